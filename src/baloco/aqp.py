@@ -1,0 +1,440 @@
+"""Section 3 method: the bilinear objective J1 minimised by alternating convex QPs.
+
+Problem (8) of the paper, on the samples t_i = i dt of a scenario:
+
+    min_{x, alpha}  J1 = sum_{i=0}^{K-1} ||eps_i||^2,
+    eps_i = M (g - a_i) - sum_j alpha_ij (c_ij - x_i),
+    s.t.  x_0 = x0,  v_0 = v0,  x_K = xf,  |a_i|_inf <= a_max,  alpha_ij >= 0,
+          x_i - c_ij in the friction cone of point j whenever alpha_ij > 0,
+
+with v_i = (x_i - x_{i-1}) / dt and a_i = (v_{i+1} - v_i) / dt (eqs. 6-7).
+With x fixed, J1 splits into one non-negative least-squares problem per
+sample (the *alpha step*). With alpha fixed, eps_i = M g - M a_i - S_i + sigma_i x_i
+where sigma_i = sum_j alpha_ij and S_i = sum_j alpha_ij c_ij, so J1 splits per
+axis into a least-squares problem whose normal matrix is pentadiagonal and the
+same for all three axes (the *CoM step*). The inequality constraints are
+handled exactly: the banded solution is kept when it satisfies them, otherwise
+the CoM step is solved as a sparse second-order cone program.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+from scipy.linalg import solveh_banded
+from scipy.optimize import nnls
+
+from .balance import judge
+from .exceptions import OptionError, ScenarioError
+from .scenario import Scenario
+from .trajectory import Discretization, Iteration, Status, Termination, Trajectory
+
+METHOD = "aqp"
+
+
+@dataclass(frozen=True)
+class AqpOptions:
+    """Options of the AQP method.
+
+    Attributes:
+        subproblems: Solve exactly this many subproblems (alpha step first)
+            and stop, as in the paper's figures; ``None`` stops on ``tolerance``.
+        max_subproblems: Cap on subproblems when ``subproblems`` is ``None``.
+        tolerance: Stop once the largest residual ||eps_i|| is at most this [N];
+            default 1e-5 M |g|, a hundred times inside the contract's 1e-3 M |g|.
+        cone_margin: Relative tightening of friction cones in the CoM step, so
+            that the result lies strictly inside the cones the check uses.
+        initial_guess: CoM positions ``(K+1, 3)`` to start from [m]; default
+            the straight line from x0 to xf.
+        progress: Called after every subproblem with its record.
+    """
+
+    subproblems: int | None = None
+    max_subproblems: int = 200
+    tolerance: float | None = None
+    cone_margin: float = 1e-4
+    initial_guess: NDArray[np.float64] | None = None
+    progress: Callable[[Iteration], None] | None = None
+
+    def __post_init__(self) -> None:
+        if self.subproblems is not None and (not isinstance(self.subproblems, int) or self.subproblems < 1):
+            raise OptionError("subproblems", f"expected a positive integer, got {self.subproblems!r}")
+        if not isinstance(self.max_subproblems, int) or self.max_subproblems < 1:
+            raise OptionError("max_subproblems", f"expected a positive integer, got {self.max_subproblems!r}")
+        if self.tolerance is not None and not self.tolerance > 0:
+            raise OptionError("tolerance", f"expected a positive number of newtons, got {self.tolerance!r}")
+        if not 0 <= self.cone_margin < 1:
+            raise OptionError("cone_margin", f"expected a number in [0, 1), got {self.cone_margin!r}")
+
+
+@dataclass(frozen=True)
+class AqpProblem:
+    """Problem (8) transcribed into arrays: one row per acceleration sample i = 0..K-1.
+
+    Contact points are padded to ``n`` per row; ``valid`` marks the real ones.
+
+    Attributes:
+        scenario: The scenario it was built from.
+        points: Contact points ``(K, n, 3)`` [m].
+        normals: Their unit normals ``(K, n, 3)``.
+        friction: Their friction coefficients ``(K, n)``, ``inf`` for none.
+        valid: Which padded entries are real points ``(K, n)``.
+        x0: Initial CoM position [m].
+        v0: Initial CoM velocity [m/s].
+        xf: Final CoM position [m].
+    """
+
+    scenario: Scenario
+    points: NDArray[np.float64]
+    normals: NDArray[np.float64]
+    friction: NDArray[np.float64]
+    valid: NDArray[np.bool_]
+    x0: NDArray[np.float64]
+    v0: NDArray[np.float64]
+    xf: NDArray[np.float64]
+    tangents: NDArray[np.float64] = field(repr=False)
+
+    @property
+    def num_rows(self) -> int:
+        """Number K of acceleration rows."""
+        return int(self.points.shape[0])
+
+    @property
+    def dt(self) -> float:
+        """Sampling period [s]."""
+        return self.scenario.dt
+
+    @property
+    def mass(self) -> float:
+        """Robot mass [kg]."""
+        return self.scenario.mass
+
+    @property
+    def gravity(self) -> NDArray[np.float64]:
+        """Gravity vector [m/s^2]."""
+        return self.scenario.gravity
+
+    def accelerations(self, com: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Accelerations a_0..a_{K-1} of CoM positions ``com`` (eqs. 6-7)."""
+        velocity = np.vstack([self.v0, np.diff(com, axis=0) / self.dt])
+        return np.asarray(np.diff(velocity, axis=0) / self.dt)
+
+    def residuals(self, com: NDArray[np.float64], alpha: NDArray[np.float64]) -> NDArray[np.float64]:
+        """eps_i of every row, ``(K, 3)`` [N]."""
+        demand = self.mass * (self.gravity[None, :] - self.accelerations(com))
+        generators = self.points - com[: self.num_rows, None, :]
+        return np.asarray(demand - np.einsum("kn,knd->kd", alpha, generators))
+
+
+def build(scenario: Scenario) -> AqpProblem:
+    """Transcribe ``scenario`` into an :class:`AqpProblem`.
+
+    Raises:
+        ScenarioError: when the scenario has no final CoM position.
+    """
+    if scenario.final_position is None:
+        raise ScenarioError(scenario.source, "com.final_position", "required by the aqp method (problem 8)")
+    rows = scenario.num_intervals
+    sets = scenario.contact_sets[:rows]
+    n = max([1, *(s.size for s in sets)])
+    points = np.zeros((rows, n, 3))
+    normals = np.zeros((rows, n, 3))
+    normals[..., 2] = 1.0
+    friction = np.full((rows, n), np.inf)
+    valid = np.zeros((rows, n), dtype=bool)
+    for i, contacts in enumerate(sets):
+        m = contacts.size
+        points[i, :m] = contacts.points
+        normals[i, :m] = contacts.normals
+        friction[i, :m] = contacts.friction
+        valid[i, :m] = True
+    return AqpProblem(
+        scenario=scenario,
+        points=points,
+        normals=normals,
+        friction=friction,
+        valid=valid,
+        x0=scenario.initial_position.copy(),
+        v0=scenario.initial_velocity.copy(),
+        xf=scenario.final_position.copy(),
+        tangents=_tangent_bases(normals),
+    )
+
+
+def _tangent_bases(normals: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Two unit vectors orthogonal to each normal, ``(..., 2, 3)``."""
+    helper = np.where(np.abs(normals[..., :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
+    first = np.cross(normals, helper)
+    first /= np.linalg.norm(first, axis=-1, keepdims=True)
+    second = np.cross(normals, first)
+    return np.stack([first, second], axis=-2)
+
+
+def usable(problem: AqpProblem, com: NDArray[np.float64], cone_margin: float) -> NDArray[np.bool_]:
+    """Which points of each row have x_i strictly inside their (tightened) friction cone, ``(K, n)``."""
+    d = com[: problem.num_rows, None, :] - problem.points
+    normal_part = np.einsum("knd,knd->kn", d, problem.normals)
+    tangential = np.linalg.norm(d - normal_part[..., None] * problem.normals, axis=-1)
+    limit = problem.friction * (1.0 - cone_margin)
+    with np.errstate(invalid="ignore"):
+        inside = np.where(np.isinf(limit), True, tangential <= limit * normal_part)
+    return np.asarray(problem.valid & (normal_part > 0) & inside, dtype=bool)
+
+
+def alpha_step(problem: AqpProblem, com: NDArray[np.float64], cone_margin: float) -> NDArray[np.float64]:
+    """Optimal multipliers for fixed CoM positions: one NNLS problem per row, ``(K, n)``."""
+    mask = usable(problem, com, cone_margin)
+    demand = problem.mass * (problem.gravity[None, :] - problem.accelerations(com))
+    alpha = np.zeros(mask.shape)
+    for i in range(problem.num_rows):
+        columns = np.flatnonzero(mask[i])
+        if columns.size:
+            alpha[i, columns] = nnls((problem.points[i, columns] - com[i]).T, demand[i])[0]
+    return alpha
+
+
+@dataclass(frozen=True)
+class _CoMSystem:
+    """The CoM step's least-squares system ||E u + f||^2 per axis, u = x_1..x_{K-1}."""
+
+    diagonals: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+    offset: NDArray[np.float64]
+
+
+def _com_system(problem: AqpProblem, alpha: NDArray[np.float64]) -> _CoMSystem:
+    """E as its three diagonals (E[j, j], E[j+1, j], E[j+2, j]) and f, for fixed ``alpha``.
+
+    Row i of E u + f is eps_i = M g - M a_i - S_i + sigma_i x_i.
+    """
+    rows, dt, mass = problem.num_rows, problem.dt, problem.mass
+    sigma = alpha.sum(axis=1)
+    weighted = np.einsum("kn,knd->kd", alpha, problem.points)
+    c = mass / dt**2
+    on_diagonal = np.full(rows - 1, -c)
+    below = 2 * c + sigma[1:]
+    below2 = np.full(rows - 1, -c)
+    below2[-1] = 0.0
+    fixed = np.zeros((rows, 3))
+    fixed[0] = -problem.x0 / dt**2 - problem.v0 / dt
+    fixed[1] += problem.x0 / dt**2
+    fixed[-1] += problem.xf / dt**2
+    offset = mass * problem.gravity[None, :] - mass * fixed - weighted
+    offset[0] += sigma[0] * problem.x0
+    return _CoMSystem((on_diagonal, below, below2), offset)
+
+
+def _banded_solution(system: _CoMSystem) -> NDArray[np.float64]:
+    """Unconstrained minimiser of ||E u + f||^2, all three axes at once, ``(K-1, 3)``."""
+    c0, c1, c2 = system.diagonals
+    f = system.offset
+    n = len(c0)
+    ab = np.zeros((3, n))
+    ab[2] = c0**2 + c1**2 + c2**2
+    ab[1, 1:] = c1[:-1] * c0[1:] + c2[:-1] * c1[1:]
+    ab[0, 2:] = c2[:-2] * c0[2:]
+    rhs = -(c0[:, None] * f[:-1] + c1[:, None] * f[1:])
+    rhs[:-1] -= c2[:-1, None] * f[2:]
+    return np.asarray(solveh_banded(ab, rhs, check_finite=False))
+
+
+def _com_from_free(problem: AqpProblem, free: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.vstack([problem.x0, free, problem.xf])
+
+
+def _feasible(problem: AqpProblem, com: NDArray[np.float64], used: NDArray[np.bool_], cone_margin: float) -> bool:
+    a_max = problem.scenario.max_acceleration
+    if np.max(np.abs(problem.accelerations(com))) > a_max * (1 + 1e-9):
+        return False
+    return bool(np.all(usable(problem, com, cone_margin)[used]))
+
+
+def _conic_com_step(
+    problem: AqpProblem, system: _CoMSystem, used: NDArray[np.bool_], cone_margin: float
+) -> NDArray[np.float64] | str:
+    """CoM step with its inequality constraints, as a sparse SOCP; the reason on failure."""
+    rows, dt = problem.num_rows, problem.dt
+    n = rows - 1
+    c0, c1, c2 = system.diagonals
+    cols = np.arange(n)
+    e = sp.csc_matrix(
+        (
+            np.concatenate([c0, c1, c2[:-1]]),
+            (np.concatenate([cols, cols + 1, cols[:-1] + 2]), np.concatenate([cols, cols, cols[:-1]])),
+        ),
+        shape=(rows, n),
+    )
+    hessian = sp.kron(sp.identity(3), 2 * (e.T @ e), format="csc")
+    linear = np.concatenate([2 * (e.T @ system.offset[:, d]) for d in range(3)])
+    # a = G u + h per axis
+    g = sp.diags([np.ones(n), -2 * np.ones(n), np.ones(n - 1)], [0, -1, -2], shape=(rows, n)) / dt**2
+    h = np.zeros((rows, 3))
+    h[0] = -problem.x0 / dt**2 - problem.v0 / dt
+    h[1] += problem.x0 / dt**2
+    h[-1] += problem.xf / dt**2
+    a_max = problem.scenario.max_acceleration
+    g3 = sp.kron(sp.identity(3), g, format="csc")
+    h3 = h.T.reshape(-1)
+    blocks = [g3, -g3]
+    rhs = [a_max - h3, a_max + h3]
+    cones: list[object] = [clarabel.NonnegativeConeT(2 * 3 * rows)]
+    rows_i, points_j = np.nonzero(used[1:])
+    rows_i = rows_i + 1
+    linear_rows: list[tuple[int, int]] = []
+    for i, j in zip(rows_i, points_j, strict=True):
+        normal, point = problem.normals[i, j], problem.points[i, j]
+        mu = problem.friction[i, j]
+        if math.isinf(mu):
+            linear_rows.append((int(i), int(j)))
+            continue
+        basis = np.vstack([mu * (1 - cone_margin) * normal, problem.tangents[i, j]])
+        select = sp.csc_matrix(
+            (basis.reshape(-1), (np.repeat(np.arange(3), 3), np.tile(np.arange(3) * n + (i - 1), 3))),
+            shape=(3, 3 * n),
+        )
+        blocks.append(-select)
+        rhs.append(-basis @ point)
+        cones.append(clarabel.SecondOrderConeT(3))
+    if linear_rows:
+        idx = np.array(linear_rows)
+        normals = problem.normals[idx[:, 0], idx[:, 1]]
+        points = problem.points[idx[:, 0], idx[:, 1]]
+        m = len(idx)
+        select = sp.csc_matrix(
+            (
+                normals.reshape(-1),
+                (np.repeat(np.arange(m), 3), (np.arange(3)[None, :] * n + idx[:, :1] - 1).reshape(-1)),
+            ),
+            shape=(m, 3 * n),
+        )
+        blocks.append(-select)
+        rhs.append(-np.einsum("md,md->m", normals, points) - 1e-9)
+        cones.append(clarabel.NonnegativeConeT(m))
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    solver = clarabel.DefaultSolver(
+        sp.triu(hessian, format="csc"), linear, sp.vstack(blocks, format="csc"), np.concatenate(rhs), cones, settings
+    )
+    solution = solver.solve()
+    status = str(solution.status)
+    if "Solved" not in status:
+        return f"CoM step SOCP: clarabel status {status}"
+    return np.asarray(solution.x).reshape(3, n).T
+
+
+@dataclass
+class AqpSolver:
+    """Alternates alpha steps and CoM steps on an :class:`AqpProblem`."""
+
+    problem: AqpProblem
+    options: AqpOptions = field(default_factory=AqpOptions)
+
+    def initial_guess(self) -> NDArray[np.float64]:
+        """The straight line from x0 to xf, or the user's guess with its ends pinned."""
+        p = self.problem
+        if self.options.initial_guess is None:
+            s = np.linspace(0.0, 1.0, p.num_rows + 1)[:, None]
+            return np.asarray(p.x0 + s * (p.xf - p.x0))
+        guess = np.array(self.options.initial_guess, dtype=float)
+        if guess.shape != (p.num_rows + 1, 3):
+            raise OptionError("initial_guess", f"expected an array of shape {(p.num_rows + 1, 3)}, got {guess.shape}")
+        guess[0], guess[-1] = p.x0, p.xf
+        return guess
+
+    def com_step(self, alpha: NDArray[np.float64], com: NDArray[np.float64]) -> NDArray[np.float64] | str:
+        """Optimal CoM positions for fixed multipliers, or the reason the step failed."""
+        p, margin = self.problem, self.options.cone_margin
+        system = _com_system(p, alpha)
+        candidate = _com_from_free(p, _banded_solution(system))
+        used = alpha > 0
+        if _feasible(p, candidate, used, margin):
+            return candidate
+        free = _conic_com_step(p, system, used, margin)
+        if isinstance(free, str):
+            return free
+        return _com_from_free(p, free)
+
+    def run(self) -> Trajectory:
+        """Solve, then judge the result with the independent balance check."""
+        p, options = self.problem, self.options
+        start = time.perf_counter()
+        tolerance = options.tolerance
+        if tolerance is None:
+            tolerance = 1e-5 * p.mass * float(np.linalg.norm(p.gravity))
+        cap = options.subproblems if options.subproblems is not None else options.max_subproblems
+        com = self.initial_guess()
+        alpha = np.zeros(p.valid.shape)
+        history: list[Iteration] = []
+        termination = Termination.SUBPROBLEM_LIMIT if options.subproblems is None else Termination.CONVERGED
+        message = ""
+        for k in range(cap):
+            tick = time.perf_counter()
+            if k % 2 == 0:
+                alpha, kind = alpha_step(p, com, options.cone_margin), "alpha"
+            else:
+                stepped = self.com_step(alpha, com)
+                kind = "com"
+                if isinstance(stepped, str):
+                    termination, message = Termination.SOLVER_FAILED, stepped
+                    break
+                com = stepped
+            eps = np.linalg.norm(p.residuals(com, alpha), axis=1)
+            record = Iteration(float(eps @ eps), float(eps.max()), time.perf_counter() - tick, kind)
+            history.append(record)
+            if options.progress is not None:
+                options.progress(record)
+            if options.subproblems is None and record.max_violation <= tolerance:
+                termination = Termination.CONVERGED
+                break
+        if termination is Termination.SUBPROBLEM_LIMIT:
+            message = f"largest residual {history[-1].max_violation:.3g} N above the tolerance {tolerance:.3g} N"
+        return judge(
+            p.scenario, self._trajectory(com, alpha, history, time.perf_counter() - start, termination, message)
+        )
+
+    def _trajectory(
+        self,
+        com: NDArray[np.float64],
+        alpha: NDArray[np.float64],
+        history: list[Iteration],
+        seconds: float,
+        termination: Termination,
+        message: str,
+    ) -> Trajectory:
+        p = self.problem
+        sets = p.scenario.contact_sets[: p.num_rows]
+        return Trajectory(
+            scenario=p.scenario.name,
+            method=METHOD,
+            discretization=Discretization.FINITE_DIFFERENCE,
+            status=Status.NOT_BALANCED,
+            mass=p.mass,
+            gravity=p.gravity.copy(),
+            dt=p.dt,
+            t=p.scenario.times,
+            com=com,
+            com_velocity=np.vstack([p.v0, np.diff(com, axis=0) / p.dt]),
+            com_acceleration=p.accelerations(com),
+            contact_points=[s.points.copy() for s in sets],
+            contact_names=[list(s.names) for s in sets],
+            alpha=[alpha[i, : s.size].copy() for i, s in enumerate(sets)],
+            iterations=history,
+            solve_seconds=seconds,
+            termination=termination,
+            message=message,
+        )
+
+
+def solve(scenario: Scenario, **options: object) -> Trajectory:
+    """Plan ``scenario`` with alternating QPs; see :class:`AqpOptions` for ``options``."""
+    try:
+        parsed = AqpOptions(**options)  # type: ignore[arg-type]
+    except TypeError as exc:
+        raise OptionError(str(exc).split("'")[1] if "'" in str(exc) else "?", "unknown option of method aqp") from None
+    return AqpSolver(build(scenario), parsed).run()

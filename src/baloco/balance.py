@@ -1,0 +1,225 @@
+"""The dynamic balance criterion of Section 2 and the independent balance check.
+
+A sample with CoM x, CoM acceleration a and active contact points c_j is
+dynamically balanced when (paper, eqs. 4-5)
+
+    M (g - a) = sum_j alpha_j (c_j - x),   alpha_j >= 0,
+
+using only the *usable* points, those whose friction cone contains x - c_j.
+The residual of a sample is the distance from M (g - a) to that cone, found by
+non-negative least squares. :func:`check_balance` judges any trajectory with
+this criterion alone: it reads the CoM rows, takes the contact points from the
+scenario and knows nothing of the method that produced the rows.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import nnls
+
+from .exceptions import BalocoError
+from .scenario import Scenario
+from .trajectory import Discretization, Status, Trajectory
+
+TOLERANCE_RATIO = 1e-3  # balance tolerance as a fraction of M |g| (trajectory contract)
+KINEMATIC_TOLERANCE = 1e-6  # [m], [m/s]: rows must follow their discretization this closely
+
+
+def usable_mask(
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    friction: NDArray[np.float64],
+    com: NDArray[np.float64],
+) -> NDArray[np.bool_]:
+    """Which contact points have the CoM inside their friction cone (paper, eq. 4).
+
+    x - c is in the cone of point c when its normal component is positive and
+    its tangential part is at most mu times the normal one (any positive
+    normal component when mu is infinite).
+    """
+    d = com[None, :] - points
+    normal_part = np.einsum("ij,ij->i", d, normals)
+    tangential = np.linalg.norm(d - normal_part[:, None] * normals, axis=1)
+    with np.errstate(invalid="ignore"):
+        inside = np.where(np.isinf(friction), True, tangential <= friction * normal_part)
+    return np.asarray((normal_part > 0) & inside, dtype=bool)
+
+
+def balance_residual(
+    mass: float,
+    gravity: NDArray[np.float64],
+    com: NDArray[np.float64],
+    acceleration: NDArray[np.float64],
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    friction: NDArray[np.float64],
+) -> tuple[float, NDArray[np.float64], NDArray[np.bool_]]:
+    """Residual of eq. 5 at one sample, by non-negative least squares.
+
+    Returns:
+        The residual min ||M (g - a) - sum alpha_j (c_j - x)|| [N] over alpha >= 0
+        on the usable points, the multipliers (zero on unusable points) and the
+        usable mask.
+    """
+    demand = mass * (gravity - acceleration)
+    usable = usable_mask(points, normals, friction, com)
+    alpha = np.zeros(len(points))
+    if not usable.any():
+        return float(np.linalg.norm(demand)), alpha, usable
+    generators = (points[usable] - com[None, :]).T
+    weights, residual = nnls(generators, demand)
+    alpha[usable] = weights
+    return float(residual), alpha, usable
+
+
+def projected_zmp(
+    com: NDArray[np.float64],
+    acceleration: NDArray[np.float64],
+    gravity: NDArray[np.float64],
+    height: float = 0.0,
+) -> NDArray[np.float64]:
+    """Projected ZMP of eq. 10: where the line from x along g - a meets z = ``height``.
+
+    Rows of ``com`` and ``acceleration`` (shape ``(n, 3)``) give ``(n, 3)``
+    points; NaN where g - a does not point down (no such point, e.g. in flight).
+    """
+    com = np.atleast_2d(com)
+    direction = gravity[None, :] - np.atleast_2d(acceleration)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = (height - com[:, 2]) / direction[:, 2]
+    scale = np.where(direction[:, 2] < -1e-9, scale, np.nan)
+    return np.asarray(com + scale[:, None] * direction)
+
+
+@dataclass(frozen=True)
+class BalanceReport:
+    """Sample-by-sample verdict of the balance check.
+
+    Attributes:
+        times: Time of each acceleration row [s].
+        residuals: Balance residual of each row [N].
+        alpha: Multipliers of each row's active points (zero where unusable).
+        usable: Usable mask of each row's active points.
+        tolerance: Largest residual still counted as balanced [N].
+        kinematic_error: Largest departure of the rows from their
+            discretization and from the scenario's initial state [m or m/s].
+    """
+
+    times: NDArray[np.float64]
+    residuals: NDArray[np.float64]
+    alpha: list[NDArray[np.float64]]
+    usable: list[NDArray[np.bool_]]
+    tolerance: float
+    kinematic_error: float
+
+    @property
+    def failing(self) -> NDArray[np.bool_]:
+        """Rows whose residual exceeds the tolerance."""
+        return np.asarray(~(self.residuals <= self.tolerance), dtype=bool)
+
+    @property
+    def unbalanced_times(self) -> list[float]:
+        """Times of the failing rows [s]."""
+        return [float(t) for t in self.times[self.failing]]
+
+    @property
+    def max_residual(self) -> float:
+        """Largest residual [N]."""
+        return float(np.max(self.residuals)) if len(self.residuals) else 0.0
+
+    @property
+    def consistent(self) -> bool:
+        """Whether the rows follow their discretization and the initial state."""
+        return self.kinematic_error <= KINEMATIC_TOLERANCE
+
+    @property
+    def balanced(self) -> bool:
+        """Whether every row is balanced and the rows are consistent."""
+        return self.consistent and not self.failing.any()
+
+
+def kinematic_error(scenario: Scenario, trajectory: Trajectory) -> float:
+    """How far the rows depart from their discretization and the initial state [m, m/s]."""
+    x, v, a, dt = trajectory.com, trajectory.com_velocity, trajectory.com_acceleration, trajectory.dt
+    errors = [
+        np.max(np.abs(x[0] - scenario.initial_position)),
+        np.max(np.abs(v[0] - scenario.initial_velocity)),
+    ]
+    if trajectory.discretization is Discretization.FINITE_DIFFERENCE:
+        errors.append(np.max(np.abs(v[1:] - np.diff(x, axis=0) / dt)) * dt)
+        errors.append(np.max(np.abs(a - np.diff(v, axis=0) / dt)) * dt * dt)
+    else:
+        jerk = np.diff(a, axis=0) / dt
+        x_next = x[:-1] + v[:-1] * dt + a[:-1] * dt**2 / 2 + jerk * dt**3 / 6
+        v_next = v[:-1] + a[:-1] * dt + jerk * dt**2 / 2
+        errors.append(np.max(np.abs(x_next - x[1:])))
+        errors.append(np.max(np.abs(v_next - v[1:])))
+        errors.append(np.max(np.abs(a[0] - scenario.initial_acceleration)) * dt * dt)
+    return float(max(errors))
+
+
+def check_balance(scenario: Scenario, trajectory: Trajectory, tolerance: float | None = None) -> BalanceReport:
+    """Judge every acceleration row of ``trajectory`` against ``scenario``'s contacts.
+
+    Args:
+        scenario: The scenario the trajectory claims to solve.
+        trajectory: Any trajectory on the scenario's time grid.
+        tolerance: Largest residual counted as balanced [N]; default 1e-3 M |g|.
+
+    Raises:
+        BalocoError: when the trajectory is not on the scenario's time grid.
+    """
+    k = scenario.num_intervals
+    if len(trajectory.t) != k + 1 or not math.isclose(trajectory.dt, scenario.dt, rel_tol=1e-9):
+        raise BalocoError(
+            f"trajectory has {len(trajectory.t) - 1} intervals of {trajectory.dt} s, "
+            f"scenario {scenario.name!r} has {k} of {scenario.dt} s"
+        )
+    if tolerance is None:
+        tolerance = TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
+    rows = len(trajectory.com_acceleration)
+    residuals = np.zeros(rows)
+    alphas: list[NDArray[np.float64]] = []
+    usables: list[NDArray[np.bool_]] = []
+    for i in range(rows):
+        contacts = scenario.contact_sets[i]
+        residual, alpha, usable = balance_residual(
+            scenario.mass,
+            scenario.gravity,
+            trajectory.com[i],
+            trajectory.com_acceleration[i],
+            contacts.points,
+            contacts.normals,
+            contacts.friction,
+        )
+        residuals[i] = residual if math.isfinite(residual) else math.inf
+        alphas.append(alpha)
+        usables.append(usable)
+    return BalanceReport(
+        times=scenario.times[:rows].copy(),
+        residuals=residuals,
+        alpha=alphas,
+        usable=usables,
+        tolerance=tolerance,
+        kinematic_error=kinematic_error(scenario, trajectory),
+    )
+
+
+def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
+    """``trajectory`` with its status and balance block set by :func:`check_balance`."""
+    report = check_balance(scenario, trajectory)
+    message = trajectory.message
+    if not report.consistent:
+        note = f"rows depart from the {trajectory.discretization.value} discretization by {report.kinematic_error:.3g}"
+        message = f"{message}; {note}" if message else note
+    return trajectory.with_(
+        status=Status.BALANCED if report.balanced else Status.NOT_BALANCED,
+        max_residual=report.max_residual,
+        unbalanced_times=report.unbalanced_times,
+        residuals=report.residuals,
+        message=message,
+    )

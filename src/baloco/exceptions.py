@@ -1,0 +1,58 @@
+"""Exceptions raised by baloco, all under :class:`BalocoError`."""
+
+from __future__ import annotations
+
+
+class BalocoError(Exception):
+    """Base class of every error baloco raises on purpose."""
+
+
+class ScenarioError(BalocoError):
+    """A scenario file or mapping does not follow the scenario format.
+
+    Attributes:
+        source: File (or other origin) of the scenario.
+        key: Offending key path, e.g. ``contacts[1].phases[0].end``.
+        expected: What the format expects at that key.
+    """
+
+    def __init__(self, source: str, key: str, expected: str) -> None:
+        self.source = source
+        self.key = key
+        self.expected = expected
+        where = f"{source}: {key}" if key else source
+        super().__init__(f"{where}: {expected}")
+
+
+class TrajectoryFormatError(BalocoError):
+    """A trajectory file does not follow the trajectory format."""
+
+    def __init__(self, source: str, key: str, expected: str) -> None:
+        self.source = source
+        self.key = key
+        self.expected = expected
+        where = f"{source}: {key}" if key else source
+        super().__init__(f"{where}: {expected}")
+
+
+class OptionError(BalocoError):
+    """A solver or command option has an invalid value."""
+
+    def __init__(self, option: str, expected: str) -> None:
+        self.option = option
+        self.expected = expected
+        super().__init__(f"option {option!r}: {expected}")
+
+
+class SolverError(BalocoError):
+    """A numerical solver failed in a way baloco could not recover from.
+
+    Attributes:
+        method: The baloco method that called the solver.
+        reason: What went wrong, in the solver's words where available.
+    """
+
+    def __init__(self, method: str, reason: str) -> None:
+        self.method = method
+        self.reason = reason
+        super().__init__(f"{method}: {reason}")

@@ -1,0 +1,276 @@
+"""Planned CoM trajectories and their file format (``baloco-trajectory/1``)."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field, replace
+from enum import Enum
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import numpy as np
+from numpy.typing import NDArray
+
+from .exceptions import TrajectoryFormatError
+
+FORMAT = "baloco-trajectory/1"
+
+
+class Status(str, Enum):
+    """Whether the independent check found every sample dynamically balanced."""
+
+    BALANCED = "balanced"
+    NOT_BALANCED = "not_balanced"
+
+
+class Discretization(str, Enum):
+    """How the position, velocity and acceleration rows relate."""
+
+    FINITE_DIFFERENCE = "finite-difference"
+    JERK = "jerk"
+
+
+class Termination(str, Enum):
+    """Why a method stopped."""
+
+    CONVERGED = "converged"
+    SUBPROBLEM_LIMIT = "subproblem_limit"
+    SOLVER_FAILED = "solver_failed"
+
+
+@dataclass(frozen=True)
+class Iteration:
+    """One convex subproblem of a method.
+
+    Attributes:
+        objective: The method's objective after it (J1 for aqp, J2 for fppsca).
+        max_violation: Largest balance residual [N] or constraint slack after it.
+        seconds: Its wall time [s].
+        kind: Which subproblem, e.g. ``alpha`` or ``com`` for aqp.
+    """
+
+    objective: float
+    max_violation: float
+    seconds: float
+    kind: str = ""
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A CoM trajectory with the contact multipliers behind it and how the solve went.
+
+    Attributes:
+        scenario: Name of the scenario it was planned for.
+        method: Method that produced it (``aqp``, ``fppsca``, ...).
+        discretization: How ``com``, ``com_velocity`` and ``com_acceleration`` relate.
+        status: Verdict of the independent balance check.
+        mass: Robot mass [kg].
+        gravity: Gravity vector [m/s^2].
+        dt: Sampling period [s].
+        t: Sample times [s], ``(K+1,)``.
+        com: CoM positions [m], ``(K+1, 3)``.
+        com_velocity: CoM velocities [m/s], ``(K+1, 3)``.
+        com_acceleration: CoM accelerations [m/s^2], ``(K, 3)`` or ``(K+1, 3)``.
+        contact_points: Active contact points of each acceleration row [m].
+        contact_names: Contact of each of those points.
+        alpha: Force multiplier of each point (force = alpha (x - c)) [N/m].
+        iterations: One record per convex subproblem.
+        solve_seconds: Wall time of the whole solve [s].
+        max_residual: Largest balance residual found by the check [N].
+        unbalanced_times: Times of the samples that fail the check [s].
+        termination: Why the method stopped.
+        message: Human-readable reason, e.g. why a solve failed.
+        extra: Further documented keys written at the top level of the file.
+    """
+
+    scenario: str
+    method: str
+    discretization: Discretization
+    status: Status
+    mass: float
+    gravity: NDArray[np.float64]
+    dt: float
+    t: NDArray[np.float64]
+    com: NDArray[np.float64]
+    com_velocity: NDArray[np.float64]
+    com_acceleration: NDArray[np.float64]
+    contact_points: list[NDArray[np.float64]]
+    contact_names: list[list[str]]
+    alpha: list[NDArray[np.float64]]
+    iterations: list[Iteration] = field(default_factory=list)
+    solve_seconds: float = 0.0
+    max_residual: float = math.nan
+    unbalanced_times: list[float] = field(default_factory=list)
+    termination: Termination = Termination.CONVERGED
+    message: str = ""
+    residuals: NDArray[np.float64] | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def is_balanced(self) -> bool:
+        """Whether the independent check passed."""
+        return self.status is Status.BALANCED
+
+    def with_(self, **changes: Any) -> Trajectory:
+        """A copy with some fields changed."""
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The trajectory as a ``baloco-trajectory/1`` mapping."""
+        balance: dict[str, Any] = {
+            "max_residual": _num(self.max_residual),
+            "unbalanced_times": [float(t) for t in self.unbalanced_times],
+        }
+        if self.residuals is not None:
+            balance["residuals"] = [_num(r) for r in self.residuals]
+        data: dict[str, Any] = {
+            "format": FORMAT,
+            "scenario": self.scenario,
+            "method": self.method,
+            "discretization": self.discretization.value,
+            "status": self.status.value,
+            "termination": self.termination.value,
+            "message": self.message,
+            "mass": self.mass,
+            "gravity": self.gravity.tolist(),
+            "dt": self.dt,
+            "t": self.t.tolist(),
+            "com": self.com.tolist(),
+            "com_velocity": self.com_velocity.tolist(),
+            "com_acceleration": self.com_acceleration.tolist(),
+            "contact_points": [p.tolist() for p in self.contact_points],
+            "contact_names": [list(n) for n in self.contact_names],
+            "alpha": [a.tolist() for a in self.alpha],
+            "iterations": [
+                {
+                    "objective": _num(i.objective),
+                    "max_violation": _num(i.max_violation),
+                    "seconds": i.seconds,
+                    "kind": i.kind,
+                }
+                for i in self.iterations
+            ],
+            "solve_seconds": self.solve_seconds,
+            "balance": balance,
+        }
+        for key, value in self.extra.items():
+            data[key] = _jsonable(value)
+        return data
+
+    def save(self, path: str | Path) -> None:
+        """Write the trajectory as JSON (``baloco-trajectory/1``)."""
+        Path(path).write_text(json.dumps(self.to_dict(), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "<memory>") -> Trajectory:
+        """Read a ``baloco-trajectory/1`` mapping.
+
+        Raises:
+            TrajectoryFormatError: naming ``source`` and the offending key.
+        """
+        error = jsonschema.exceptions.best_match(_VALIDATOR.iter_errors(data))
+        if error is not None:
+            path = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in error.absolute_path).lstrip(".")
+            raise TrajectoryFormatError(source, path, error.message)
+        if data["format"] != FORMAT:
+            raise TrajectoryFormatError(source, "format", f"expected {FORMAT!r}, got {data['format']!r}")
+        k = len(data["t"]) - 1
+        discretization = Discretization(data["discretization"])
+        rows = k if discretization is Discretization.FINITE_DIFFERENCE else k + 1
+        for key, n in (("com", k + 1), ("com_velocity", k + 1), ("com_acceleration", rows)):
+            if len(data[key]) != n:
+                raise TrajectoryFormatError(source, key, f"expected {n} rows, got {len(data[key])}")
+        for key in ("contact_points", "contact_names", "alpha"):
+            if len(data[key]) != rows:
+                raise TrajectoryFormatError(source, key, f"expected one list per acceleration row ({rows})")
+        for i, (pts, names, alpha) in enumerate(
+            zip(data["contact_points"], data["contact_names"], data["alpha"], strict=True)
+        ):
+            if not len(pts) == len(names) == len(alpha):
+                raise TrajectoryFormatError(
+                    source, f"contact_points[{i}]", "expected contact_points, contact_names and alpha of equal length"
+                )
+        balance = data["balance"]
+        known = set(_SCHEMA["properties"])
+        residuals = balance.get("residuals")
+        return cls(
+            scenario=data["scenario"],
+            method=data["method"],
+            discretization=discretization,
+            status=Status(data["status"]),
+            mass=float(data["mass"]),
+            gravity=np.array(data["gravity"], dtype=float),
+            dt=float(data["dt"]),
+            t=np.array(data["t"], dtype=float),
+            com=np.array(data["com"], dtype=float).reshape(-1, 3),
+            com_velocity=np.array(data["com_velocity"], dtype=float).reshape(-1, 3),
+            com_acceleration=np.array(data["com_acceleration"], dtype=float).reshape(-1, 3),
+            contact_points=[np.array(p, dtype=float).reshape(-1, 3) for p in data["contact_points"]],
+            contact_names=[list(n) for n in data["contact_names"]],
+            alpha=[np.array(a, dtype=float) for a in data["alpha"]],
+            iterations=[
+                Iteration(
+                    objective=_float(i.get("objective")),
+                    max_violation=_float(i.get("max_violation")),
+                    seconds=float(i.get("seconds", 0.0)),
+                    kind=str(i.get("kind", "")),
+                )
+                for i in data["iterations"]
+            ],
+            solve_seconds=float(data["solve_seconds"]),
+            max_residual=_float(balance.get("max_residual")),
+            unbalanced_times=[float(t) for t in balance.get("unbalanced_times", [])],
+            termination=Termination(data.get("termination", "converged")),
+            message=str(data.get("message", "")),
+            residuals=None if residuals is None else np.array([_float(r) for r in residuals]),
+            extra={key: value for key, value in data.items() if key not in known},
+        )
+
+    @classmethod
+    def load(cls, path: str | Path) -> Trajectory:
+        """Read a trajectory file.
+
+        Raises:
+            TrajectoryFormatError: when the file is missing, not JSON or not in the format.
+        """
+        source = str(path)
+        try:
+            data = json.loads(Path(path).read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise TrajectoryFormatError(source, "", "no such file") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise TrajectoryFormatError(source, "", f"cannot read the file: {exc}") from None
+        except json.JSONDecodeError as exc:
+            raise TrajectoryFormatError(source, "", f"expected JSON: {exc}") from None
+        return cls.from_dict(data, source)
+
+
+def _num(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+def _float(value: Any) -> float:
+    return math.nan if value is None else float(value)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, float | np.floating):
+        return _num(float(value))
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, Enum):
+        return value.value
+    return value
+
+
+_SCHEMA: dict[str, Any] = json.loads(resources.files("baloco").joinpath("schemas/trajectory.schema.json").read_text())
+_VALIDATOR = jsonschema.Draft202012Validator(_SCHEMA)
