@@ -1,0 +1,207 @@
+"""The ``baloco`` command line.
+
+Exit status: 0 done, 2 bad input, 3 solved (or checked) but not balanced.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from . import __version__
+from .balance import check_balance
+from .exceptions import BalocoError
+from .methods import METHODS, solve
+from .scenario import builtin_names, builtin_text, load_scenario
+from .trajectory import Iteration, Trajectory
+
+EXIT_OK = 0
+EXIT_BAD_INPUT = 2
+EXIT_NOT_BALANCED = 3
+
+Command = Callable[[argparse.Namespace], int]
+
+
+def _err(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+def _progress(label: str) -> Callable[[Iteration], None]:
+    count = [0]
+
+    def report(record: Iteration) -> None:
+        count[0] += 1
+        _err(
+            f"{label}: subproblem {count[0]:3d} {record.kind:6s} objective {record.objective:11.4g}"
+            f"  max violation {record.max_violation:10.3g}  {record.seconds * 1e3:7.2f} ms"
+        )
+
+    return report
+
+
+def _summary(trajectory: Trajectory, out: Path | None) -> None:
+    print(
+        f"{trajectory.scenario}: {trajectory.method} {trajectory.status.value} after "
+        f"{len(trajectory.iterations)} subproblems in {trajectory.solve_seconds * 1e3:.1f} ms, "
+        f"max residual {trajectory.max_residual:.3g} N ({trajectory.termination.value})"
+    )
+    if trajectory.message:
+        print(f"  {trajectory.message}")
+    if trajectory.unbalanced_times:
+        shown = ", ".join(f"{t:g}" for t in trajectory.unbalanced_times[:20])
+        more = " ..." if len(trajectory.unbalanced_times) > 20 else ""
+        print(f"  unbalanced at t = {shown}{more} s")
+    if out is not None:
+        print(f"  written to {out}")
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    """Plan a scenario and write the trajectory."""
+    scenario = load_scenario(args.scenario)
+    options: dict[str, object] = {}
+    if args.subproblems is not None:
+        options["subproblems"] = args.subproblems
+    if not args.quiet:
+        options["progress"] = _progress(f"{scenario.name} [{args.method}]")
+    trajectory = solve(scenario, method=args.method, **options)
+    out = Path(args.out) if args.out else Path(f"{scenario.name}-{args.method}.json")
+    trajectory.save(out)
+    _summary(trajectory, out)
+    return EXIT_OK if trajectory.is_balanced else EXIT_NOT_BALANCED
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    """Judge a trajectory file against a scenario with the independent check."""
+    scenario = load_scenario(args.scenario)
+    trajectory = Trajectory.load(args.trajectory)
+    report = check_balance(scenario, trajectory)
+    verdict = "balanced" if report.balanced else "not_balanced"
+    print(
+        f"{args.trajectory}: {verdict} on {scenario.name} ({len(report.residuals)} samples), max residual "
+        f"{report.max_residual:.3g} N, tolerance {report.tolerance:.3g} N"
+    )
+    if not report.consistent:
+        print(f"  rows depart from their discretization or the initial state by {report.kinematic_error:.3g}")
+    for t, r in zip(report.times[report.failing], report.residuals[report.failing], strict=True):
+        print(f"  t = {t:7.3f} s  residual {r:.3g} N")
+    if trajectory.status.value != verdict:
+        print(f"  note: the file says {trajectory.status.value!r}")
+    return EXIT_OK if report.balanced else EXIT_NOT_BALANCED
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    """Draw a trajectory file."""
+    from .plot import plot_trajectory
+
+    trajectory = Trajectory.load(args.trajectory)
+    scenario = load_scenario(args.scenario) if args.scenario else None
+    open_loop = Trajectory.load(args.open_loop) if args.open_loop else None
+    out = Path(args.out) if args.out else Path(args.trajectory).with_suffix(".png")
+    plot_trajectory(trajectory, scenario, out, closed_loop_of=open_loop)
+    print(f"figure written to {out}")
+    return EXIT_OK
+
+
+def cmd_scenarios(args: argparse.Namespace) -> int:
+    """List the built-in scenarios, or export them as files."""
+    names = builtin_names()
+    if args.export:
+        folder = Path(args.export)
+        folder.mkdir(parents=True, exist_ok=True)
+        for name in names:
+            (folder / f"{name}.yaml").write_text(builtin_text(name), encoding="utf-8")
+        print(f"{len(names)} scenarios written to {folder}")
+        return EXIT_OK
+    for name in names:
+        scenario = load_scenario(name)
+        first = scenario.description.strip().split(". ")[0]
+        print(f"{name:16s} K={scenario.num_intervals:<4d} dt={scenario.dt:g} s  {first}")
+    return EXIT_OK
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """Regenerate the paper's figures and results.md."""
+    from .reproduce import reproduce
+
+    results = reproduce(Path(args.out), progress=_err)
+    print(f"figures and {results} written")
+    return EXIT_OK
+
+
+def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("solve", help="plan a CoM trajectory for a scenario")
+    p.add_argument("scenario", help="scenario file or built-in name")
+    p.add_argument("--method", choices=sorted(METHODS), default="aqp")
+    p.add_argument("--subproblems", type=int, default=None, help="solve exactly N convex subproblems")
+    p.add_argument("--out", help="trajectory file to write (default SCENARIO-METHOD.json)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_solve)
+
+
+def _add_check(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("check", help="judge a trajectory file with the independent balance check")
+    p.add_argument("scenario", help="scenario file or built-in name")
+    p.add_argument("trajectory", help="trajectory JSON file")
+    p.set_defaults(func=cmd_check)
+
+
+def _add_plot(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("plot", help="draw a trajectory file")
+    p.add_argument("trajectory", help="trajectory JSON file")
+    p.add_argument("--out", help="PNG file to write (default: beside the trajectory)")
+    p.add_argument("--scenario", help="scenario file or built-in name, for the contact surfaces")
+    p.add_argument("--open-loop", help="an open-loop plan to draw beside a closed-loop trajectory")
+    p.set_defaults(func=cmd_plot)
+
+
+def _add_scenarios(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("scenarios", help="list the built-in scenarios")
+    p.add_argument("--export", metavar="DIR", help="write them as YAML files into DIR")
+    p.set_defaults(func=cmd_scenarios)
+
+
+def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("reproduce", help="regenerate the paper's figures and results.md")
+    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.set_defaults(func=cmd_reproduce)
+
+
+PARSERS: list[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None]] = [
+    _add_solve,
+    _add_check,
+    _add_plot,
+    _add_scenarios,
+    _add_reproduce,
+]
+
+
+def parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``baloco`` command."""
+    root = argparse.ArgumentParser(
+        prog="baloco", description="Dynamically balanced CoM trajectories with multiple non-coplanar contacts."
+    )
+    root.add_argument("--version", action="version", version=f"baloco {__version__}")
+    sub = root.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add in PARSERS:
+        add(sub)
+    return root
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``baloco`` command; returns the exit status."""
+    args = parser().parse_args(argv)
+    func: Command = args.func
+    try:
+        return func(args)
+    except BalocoError as exc:
+        _err(f"baloco: error: {exc}")
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        _err("baloco: interrupted")
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
