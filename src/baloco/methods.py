@@ -21,7 +21,7 @@ def _aqp() -> Solver:
 def _fppsca() -> Solver:
     from .fppsca import solve
 
-    return solve  # type: ignore[no-any-return]
+    return solve
 
 
 METHODS: dict[str, Callable[[], Solver]] = {"aqp": _aqp, "fppsca": _fppsca}

@@ -1,0 +1,33 @@
+name: fpp-walk
+description: >
+  Paper Section 4.3, scenario 1 (Fig. 6): the contacts of walk (Section 3.3), with
+  the CoM starting at rest 0.75 m high and tracking a reference that moves
+  forward in a straight line at 0.6 m. Values the paper leaves out are
+  documented in docs/fppsca.md.
+robot:
+  mass: 36.66
+timing:
+  dt: 0.1
+  duration: 4.5
+com:
+  initial_position: [0.14, 0.0, 0.75]
+  final_position: [0.85, 0.0, 0.6]
+  max_acceleration: 5.0
+reference:
+  waypoints:
+    - {t: 0.0, position: [0.14, 0.0, 0.6]}
+    - {t: 4.5, position: [0.85, 0.0, 0.6]}
+contacts:
+  - name: left_foot
+    shape: {rectangle: [0.283, 0.1045]}
+    friction: 0.8
+    phases:
+      - {start: 0.0, end: 0.6, position: [0.14, 0.1, 0.0]}
+      - {start: 1.3, end: 3.2, position: [0.495, 0.1, 0.0]}
+      - {start: 3.9, position: [0.85, 0.1, 0.0]}
+  - name: right_foot
+    shape: {rectangle: [0.283, 0.1045]}
+    friction: 0.8
+    phases:
+      - {start: 0.0, end: 1.9, position: [0.14, -0.1, 0.0]}
+      - {start: 2.6, position: [0.85, -0.1, 0.0]}

@@ -1,0 +1,323 @@
+"""Facets of the balance cone as triple-product inequalities (paper, eq. 12).
+
+At a sample with CoM x and acceleration a, balance asks that M (g - a) lie in
+the cone spanned by the vectors w_j = c_j - x from the CoM to the contact
+points. Each facet of that cone is a plane through the CoM spanned by two
+generators w_k, w_l, and the inside is
+
+    (w_k x w_l) . (g - a) >= 0.
+
+Every facet here is stored as a pair (e, d) with w_k x w_l = e + d x x, so the
+inequality (e + d x x) . (g - a) >= 0 is bilinear in (x, a). For two contact
+points e = c_k x c_l and d = c_l - c_k; a fixed helper direction h in place of
+a point gives the same form (see :func:`hull_facets`).
+
+Two constructions:
+
+- :func:`paper_facets`, the paper's: one rectangular support uses its 4
+  corners, two rectangular supports use the toe and heel midpoints of each
+  (a subset of the double-support cone, Fig. 5).
+- :func:`hull_facets`, the general one (any number of supports, points at any
+  height, hands on walls): the facets of the cone as seen from a given CoM
+  position, found as the convex hull of the central projection of the unit
+  generators on a plane across the cone. It is exact at that CoM; where the
+  contact points are coplanar it is exact for every CoM on the same side of
+  their plane (the projection of a plane of points from any point off it keeps
+  their convex hull), which covers flat-ground walking.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import nnls
+
+from .contacts import ContactSet
+
+Vectors = NDArray[np.float64]
+
+FacetKind = Literal["cone", "wedge", "ray", "subset", "flight"]
+
+MIN_GENERATOR_LENGTH = 1e-9  # [m] a contact point this close to the CoM generates no direction
+POINTED_MARGIN = 1e-6  # smallest cos(angle) between the cone's axis and a generator for a pointed cone
+SUBSET_MARGIN = 0.05  # cos(angle) to gravity a generator needs in the non-pointed fallback
+
+
+@dataclass(frozen=True)
+class Facets:
+    """Triple-product facets of one sample: (e_k + d_k x x) . (g - a) >= 0 for each k.
+
+    Attributes:
+        offsets: e_k, ``(n, 3)`` [m^2].
+        directions: d_k, ``(n, 3)`` [m].
+        kind: ``cone`` (full-dimensional cone, one inequality per facet),
+            ``wedge`` (the generators span a plane: two opposite inequalities
+            keep g - a in it), ``ray`` (one direction), ``subset`` (the
+            generators are not in one half-space; a pointed sub-cone is used),
+            ``flight`` (no contact, no facet: a = g instead).
+        vertices: Indices of the contact points on the cone's edges, in order;
+            the combinatorial structure, to tell whether it changed.
+    """
+
+    offsets: NDArray[np.float64]
+    directions: NDArray[np.float64]
+    kind: FacetKind
+    vertices: tuple[int, ...] = ()
+
+    @property
+    def size(self) -> int:
+        """Number of inequalities."""
+        return len(self.offsets)
+
+    @property
+    def structure(self) -> tuple[str, tuple[int, ...]]:
+        """Kind and ordered edge points: equal structures give the same constraint set shape."""
+        return self.kind, self.vertices
+
+    def normals(self, com: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Facet normals w_k x w_l = e + d x x at CoM ``com``, ``(n, 3)``."""
+        return np.asarray(self.offsets + np.cross(self.directions, com[None, :]))
+
+    def values(self, com: NDArray[np.float64], demand: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Triple products (w_k x w_l) . demand, ``(n,)``; all >= 0 when ``demand`` is inside."""
+        return np.asarray(self.normals(com) @ demand)
+
+
+def no_facets(kind: FacetKind = "flight") -> Facets:
+    """An empty facet set."""
+    return Facets(np.zeros((0, 3)), np.zeros((0, 3)), kind)
+
+
+def point_pair(first: Vectors, second: Vectors) -> tuple[Vectors, Vectors]:
+    """(e, d) of the facet spanned by contact points ``first`` then ``second`` (rows ``(n, 3)``)."""
+    return np.cross(first, second), second - first
+
+
+def _point_then_direction(point: Vectors, direction: Vectors) -> tuple[Vectors, Vectors]:
+    # (c - x) x h = c x h + h x x
+    return np.cross(point, direction), direction.copy()
+
+
+def _direction_then_point(direction: Vectors, point: Vectors) -> tuple[Vectors, Vectors]:
+    # h x (c - x) = h x c + (-h) x x
+    return np.cross(direction, point), -direction
+
+
+def _orthonormal_pair(axis: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Unit e1, e2 with e1 x e2 = axis (unit)."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = helper - (helper @ axis) * axis
+    e1 /= np.linalg.norm(e1)
+    return e1, np.cross(axis, e1)
+
+
+def _convex_hull_ccw(points: NDArray[np.float64]) -> list[int]:
+    """Indices of the 2-D convex hull vertices in counter-clockwise order.
+
+    Points on or within a relative 1e-9 of a hull edge are left out; the hull
+    of the rest is then inside the true one, so a cone built from it is a subset.
+    """
+    n = len(points)
+    if n <= 1:
+        return list(range(n))
+    order = sorted(range(n), key=lambda k: (points[k, 0], points[k, 1]))
+    extent = float(np.ptp(points, axis=0).max())
+    tol = 1e-9 * max(extent, 1e-12) ** 2
+
+    def turn(o: int, a: int, b: int) -> float:
+        return float(
+            (points[a, 0] - points[o, 0]) * (points[b, 1] - points[o, 1])
+            - (points[a, 1] - points[o, 1]) * (points[b, 0] - points[o, 0])
+        )
+
+    lower: list[int] = []
+    for k in order:
+        while len(lower) >= 2 and turn(lower[-2], lower[-1], k) <= tol:
+            lower.pop()
+        lower.append(k)
+    upper: list[int] = []
+    for k in reversed(order):
+        while len(upper) >= 2 and turn(upper[-2], upper[-1], k) <= tol:
+            upper.pop()
+        upper.append(k)
+    hull = lower[:-1] + upper[:-1]
+    if len(hull) == 2 and np.linalg.norm(points[hull[0]] - points[hull[1]]) <= 1e-9 * max(extent, 1e-12):
+        return hull[:1]
+    return hull
+
+
+def _cone_axis(units: NDArray[np.float64], gravity: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
+    """A direction h with h . u_j > 0 for all unit generators, and the smallest h . u_j.
+
+    The mean direction usually does; otherwise the point of the convex hull of
+    the u_j nearest the origin, which has p . u_j >= |p|^2 > 0 for all j
+    whenever the generators lie in an open half-space (and is 0 when not).
+    """
+    candidates = [units.sum(axis=0), gravity]
+    if len(units) > 1 and float((units @ units.sum(axis=0)).min()) <= 0.05 * float(np.linalg.norm(units.sum(axis=0))):
+        weight = 10.0
+        system = np.vstack([units.T, np.full((1, len(units)), weight)])
+        mix, _ = nnls(system, np.array([0.0, 0.0, 0.0, weight]))
+        candidates.append(units.T @ mix)
+    best, best_margin = candidates[1], -np.inf
+    for candidate in candidates:
+        norm = float(np.linalg.norm(candidate))
+        if norm < 1e-9:
+            continue
+        axis = candidate / norm
+        margin = float((units @ axis).min())
+        if margin > best_margin:
+            best, best_margin = axis, margin
+    norm = float(np.linalg.norm(best))
+    return best / norm, best_margin
+
+
+def _canonical_cycle(cycle: list[int]) -> tuple[int, ...]:
+    """The cycle rotated to start at its smallest index (same facets, same tuple)."""
+    start = cycle.index(min(cycle))
+    return tuple(cycle[start:] + cycle[:start])
+
+
+def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: NDArray[np.float64]) -> Facets:
+    """Facets of the cone spanned by ``points - com``, found from the contact geometry at ``com``.
+
+    The unit generators u_j are projected from the origin onto the plane
+    h . p = 1 across the cone (h: an axis with h . u_j > 0 for all j), where
+    the cone becomes a convex polygon; its hull edges in counter-clockwise
+    order about h are the facets, oriented so that the inside is positive.
+
+    Degenerate sets keep the exact cone with a helper direction: when all
+    generators lie in one plane through the CoM (two points, or points on a
+    line) the cone is a planar wedge, described by the two opposite
+    inequalities of its plane plus the two side facets of the cone spanned by
+    the wedge and the plane's normal; a single direction is a ray, described
+    the same way with two helper directions. When the generators are not in
+    any open half-space, only those within 87 degrees of gravity are kept (a
+    pointed subset of the cone).
+    """
+    w = points - com[None, :]
+    lengths = np.linalg.norm(w, axis=1)
+    keep = np.flatnonzero(lengths > MIN_GENERATOR_LENGTH)
+    if len(keep) == 0:
+        return no_facets("flight")
+    units = w[keep] / lengths[keep, None]
+    gdir = gravity / np.linalg.norm(gravity)
+    axis, margin = _cone_axis(units, gdir)
+    kind: FacetKind = "cone"
+    if margin <= POINTED_MARGIN:
+        inside = units @ gdir > SUBSET_MARGIN
+        if not inside.any():
+            return no_facets("flight")
+        keep, units, axis, kind = keep[inside], units[inside], gdir, "subset"
+    e1, e2 = _orthonormal_pair(axis)
+    projected = units / (units @ axis)[:, None]
+    plane = np.stack([projected @ e1, projected @ e2], axis=1)
+    hull = [int(keep[k]) for k in _convex_hull_ccw(plane)]
+    if len(hull) >= 3:
+        first = points[hull]
+        second = points[hull[1:] + hull[:1]]
+        e, d = point_pair(first, second)
+        return Facets(e, d, kind, _canonical_cycle(hull))
+    if len(hull) == 2:
+        a, b = points[hull[0]], points[hull[1]]
+        normal = np.cross(a - com, b - com)
+        normal /= np.linalg.norm(normal)
+        pairs = [
+            point_pair(a, b),
+            point_pair(b, a),
+            _point_then_direction(b, normal),
+            _direction_then_point(normal, a),
+        ]
+        e = np.array([p[0] for p in pairs])
+        d = np.array([p[1] for p in pairs])
+        return Facets(e, d, "wedge", tuple(hull))
+    c = points[hull[0]]
+    h1, h2 = _orthonormal_pair((c - com) / np.linalg.norm(c - com))
+    pairs = [
+        (np.cross(h1, h2), np.zeros(3)),
+        _direction_then_point(h2, c),
+        _point_then_direction(c, h2),
+        _point_then_direction(c, h1),
+        _direction_then_point(h1, c),
+    ]
+    e = np.array([p[0] for p in pairs])
+    d = np.array([p[1] for p in pairs])
+    return Facets(e, d, "ray", tuple(hull))
+
+
+class PaperFacetsError(ValueError):
+    """The paper's construction does not cover a contact set."""
+
+
+def paper_points(contacts: ContactSet) -> NDArray[np.float64]:
+    """The points of the paper's construction, in cycle order (Fig. 5).
+
+    One rectangular support: its 4 corners in order around the normal. Two
+    rectangular supports: toe and heel (midpoints of the front and back
+    edges) of the first, then heel and toe of the second.
+
+    Raises:
+        PaperFacetsError: for any other contact set.
+    """
+    supports = contacts.supports
+    if any(s.kind != "rectangle" or s.axes is None or s.size is None for s in supports) or len(supports) not in (1, 2):
+        names = ", ".join(f"{s.name} ({s.kind})" for s in supports) or "none"
+        raise PaperFacetsError(f"the paper's facets cover one or two rectangular supports, got: {names}")
+    if len(supports) == 1:
+        return supports[0].points.copy()
+    cycle = []
+    for index, support in enumerate(supports):
+        assert support.axes is not None and support.size is not None
+        half = support.size[0] / 2.0 * support.axes[0]
+        toe, heel = support.position + half, support.position - half
+        cycle.extend([toe, heel] if index == 0 else [heel, toe])
+    return np.array(cycle)
+
+
+def paper_facets(contacts: ContactSet, com: NDArray[np.float64], gravity: NDArray[np.float64]) -> Facets:
+    """The paper's facets (eq. 12) for ``contacts``, oriented so that the inside is positive at ``com``.
+
+    Raises:
+        PaperFacetsError: when ``contacts`` is not one or two rectangular supports.
+    """
+    if contacts.is_flight:
+        return no_facets("flight")
+    cycle = paper_points(contacts)
+    e, d = point_pair(cycle, np.roll(cycle, -1, axis=0))
+    units = cycle - com[None, :]
+    units /= np.linalg.norm(units, axis=1, keepdims=True)
+    axis, _ = _cone_axis(units, gravity / np.linalg.norm(gravity))
+    facets = Facets(e, d, "cone", tuple(range(len(cycle))))
+    if facets.values(com, axis).sum() < 0:
+        reverse = cycle[::-1].copy()
+        e, d = point_pair(reverse, np.roll(reverse, -1, axis=0))
+        facets = Facets(e, d, "cone", tuple(range(len(cycle) - 1, -1, -1)))
+    return facets
+
+
+def facet_quadratic(
+    offsets: NDArray[np.float64], directions: NDArray[np.float64], gravity: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Each facet as u' A u + q' u <= b in u = (x, a), the form (14) of FPP-SCA.
+
+    -(e + d x x) . (g - a) = a' [d]x x - (g x d) . x + e . a - e . g, so
+    A = 1/2 [[0, [d]x'], [[d]x, 0]], q = (-(g x d), e), b = e . g.
+
+    Returns:
+        A ``(n, 6, 6)`` (symmetric, indefinite), q ``(n, 6)``, b ``(n,)``.
+    """
+    n = len(offsets)
+    skew = np.zeros((n, 3, 3))
+    dx, dy, dz = directions[:, 0], directions[:, 1], directions[:, 2]
+    skew[:, 0, 1], skew[:, 0, 2] = -dz, dy
+    skew[:, 1, 0], skew[:, 1, 2] = dz, -dx
+    skew[:, 2, 0], skew[:, 2, 1] = -dy, dx
+    a = np.zeros((n, 6, 6))
+    a[:, :3, 3:] = 0.5 * np.transpose(skew, (0, 2, 1))
+    a[:, 3:, :3] = 0.5 * skew
+    q = np.concatenate([-np.cross(gravity[None, :], directions), offsets], axis=1)
+    b = offsets @ gravity
+    return a, q, b

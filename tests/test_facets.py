@@ -1,0 +1,155 @@
+"""Oracles for the triple-product facets of the balance cone."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from scipy.optimize import nnls
+
+from baloco.facets import facet_quadratic, hull_facets, paper_facets, paper_points
+from baloco.scenario import load_scenario
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+coord = st.floats(-1.0, 1.0, allow_nan=False)
+
+
+def cone_distance(generators: np.ndarray, demand: np.ndarray) -> float:
+    """Distance from ``demand`` to the cone of the rows of ``generators``, relative to |demand| (NNLS)."""
+    _, residual = nnls(generators.T, demand)
+    return float(residual / np.linalg.norm(demand))
+
+
+def facet_margin(values: np.ndarray, normals: np.ndarray, demand: np.ndarray) -> float:
+    """Smallest signed distance of ``demand`` to the facet planes, relative to |demand|."""
+    return float((values / np.linalg.norm(normals, axis=1)).min() / np.linalg.norm(demand))
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    points=arrays(np.float64, st.tuples(st.integers(3, 9), st.just(3)), elements=coord),
+    com=arrays(np.float64, 3, elements=coord),
+    demand=arrays(np.float64, 3, elements=coord),
+)
+def test_hull_facets_agree_with_nnls_membership(points: np.ndarray, com: np.ndarray, demand: np.ndarray) -> None:
+    """At the CoM they are built for, the facets hold exactly when NNLS puts g - a in the cone of c_j - x."""
+    com = com + np.array([0.0, 0.0, 1.5])  # above the points most of the time, not always
+    assume(np.linalg.norm(demand) > 1e-3 and np.linalg.norm(points - com, axis=1).min() > 1e-3)
+    facets = hull_facets(points, com, GRAVITY)
+    assume(facets.kind in ("cone", "subset"))
+    margin = facet_margin(facets.values(com, demand), facets.normals(com), demand)
+    distance = cone_distance(points - com, demand)
+    if margin > 1e-7:
+        assert distance < 1e-7
+    if facets.kind == "cone" and margin < -1e-6:
+        assert distance > 1e-9
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    points=arrays(np.float64, st.tuples(st.integers(3, 8), st.just(2)), elements=coord),
+    first=arrays(np.float64, 3, elements=coord),
+    second=arrays(np.float64, 3, elements=coord),
+    demand=arrays(np.float64, 3, elements=coord),
+)
+def test_coplanar_facets_hold_for_any_com_above_the_plane(
+    points: np.ndarray, first: np.ndarray, second: np.ndarray, demand: np.ndarray
+) -> None:
+    """Facets of ground points built at one CoM are exact at any other CoM above the ground (NNLS)."""
+    ground = np.column_stack([points, np.zeros(len(points))])
+    com_a = first + np.array([0.0, 0.0, 1.2])
+    com_b = second + np.array([0.0, 0.0, 1.2])
+    assume(np.linalg.norm(demand) > 1e-3)
+    facets = hull_facets(ground, com_a, GRAVITY)
+    assume(facets.kind == "cone")
+    margin = facet_margin(facets.values(com_b, demand), facets.normals(com_b), demand)
+    distance = cone_distance(ground - com_b, demand)
+    if margin > 1e-7:
+        assert distance < 1e-7
+    if margin < -1e-6:
+        assert distance > 1e-9
+
+
+def test_two_points_make_a_planar_wedge() -> None:
+    """With two contact points g - a must lie between them in their plane (analytic case)."""
+    points = np.array([[0.2, 0.0, 0.0], [-0.2, 0.0, 0.0]])
+    com = np.array([0.0, 0.0, 1.0])
+    facets = hull_facets(points, com, GRAVITY)
+    assert facets.kind == "wedge"
+    w = points - com
+    inside = 0.3 * w[0] + 0.7 * w[1]
+    assert facets.values(com, inside).min() >= -1e-12
+    assert facets.values(com, inside + np.array([0.0, 0.05, 0.0])).min() < 0  # off the plane
+    assert facets.values(com, 1.3 * w[0] - 0.3 * w[1]).min() < 0  # in the plane, outside the wedge
+
+
+def test_one_point_makes_a_ray() -> None:
+    """With one contact point g - a must point at it (analytic case)."""
+    points = np.array([[0.1, 0.2, 0.0]])
+    com = np.array([0.0, 0.0, 0.8])
+    facets = hull_facets(points, com, GRAVITY)
+    assert facets.kind == "ray"
+    w = points[0] - com
+    assert facets.values(com, 2.0 * w).min() >= -1e-12
+    assert facets.values(com, -w).min() < 0
+    assert facets.values(com, w + np.array([0.01, 0.0, 0.0])).min() < 0
+
+
+def test_paper_single_support_is_the_corner_cone() -> None:
+    """The paper's 4-corner facets of a single foot agree with NNLS membership over its corners."""
+    scenario = load_scenario("fpp-walk")
+    t = round(0.8 / scenario.dt)
+    contacts = scenario.contact_sets[t]
+    assert len(contacts.supports) == 1
+    rng = np.random.default_rng(1)
+    com = np.array([0.3, 0.0, 0.6])
+    facets = paper_facets(contacts, com, GRAVITY)
+    for _ in range(300):
+        demand = GRAVITY + rng.uniform(-6, 6, 3)
+        margin = facet_margin(facets.values(com, demand), facets.normals(com), demand)
+        distance = cone_distance(contacts.points - com, demand)
+        if margin > 1e-7:
+            assert distance < 1e-7
+        if margin < -1e-6:
+            assert distance > 1e-9
+
+
+def test_paper_double_support_is_a_subset_of_the_cone() -> None:
+    """Inside the paper's toe/heel facets implies inside the 8-corner cone (NNLS); exact on the 4 points."""
+    scenario = load_scenario("fpp-walk")
+    contacts = scenario.contact_sets[round(1.5 / scenario.dt)]
+    assert len(contacts.supports) == 2
+    rng = np.random.default_rng(2)
+    com = np.array([0.35, 0.02, 0.62])
+    facets = paper_facets(contacts, com, GRAVITY)
+    cycle = paper_points(contacts)
+    inside_count = 0
+    for _ in range(300):
+        demand = GRAVITY + rng.uniform(-6, 6, 3)
+        margin = facet_margin(facets.values(com, demand), facets.normals(com), demand)
+        if margin > 1e-7:
+            inside_count += 1
+            assert cone_distance(contacts.points - com, demand) < 1e-7
+            assert cone_distance(cycle - com, demand) < 1e-7
+        if margin < -1e-6:
+            assert cone_distance(cycle - com, demand) > 1e-9
+    assert inside_count > 10
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    pair=arrays(np.float64, (2, 3), elements=coord),
+    com=arrays(np.float64, 3, elements=coord),
+    acc=arrays(np.float64, 3, elements=st.floats(-5, 5, allow_nan=False)),
+)
+def test_facet_quadratic_is_the_negated_triple_product(pair: np.ndarray, com: np.ndarray, acc: np.ndarray) -> None:
+    """u' A u + q' u - b equals -((c_k - x) x (c_l - x)) . (g - a) with u = (x, a)."""
+    e = np.cross(pair[0], pair[1])[None, :]
+    d = (pair[1] - pair[0])[None, :]
+    a, q, b = facet_quadratic(e, d, GRAVITY)
+    u = np.concatenate([com, acc])
+    value = u @ a[0] @ u + q[0] @ u - b[0]
+    expected = -np.cross(pair[0] - com, pair[1] - com) @ (GRAVITY - acc)
+    assert abs(value - expected) <= 1e-9 * (1.0 + abs(expected))
+    np.testing.assert_allclose(a[0], a[0].T)

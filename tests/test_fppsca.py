@@ -1,0 +1,310 @@
+"""Oracles for the Section 4 method (FPP-SCA on the CoM jerk MPC)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+import baloco
+from baloco import fppsca
+from baloco.balance import check_balance
+from baloco.exceptions import OptionError, ScenarioError
+from baloco.facets import facet_quadratic
+from baloco.scenario import load_scenario, parse_scenario
+from baloco.trajectory import Discretization, Status, Termination, Trajectory
+
+EXAMPLES = sorted((Path(__file__).parent.parent / "examples" / "scenarios").glob("*.yaml"))
+FOOT = {"rectangle": [0.283, 0.1045]}
+
+
+def scenario_from(contacts: list[dict[str, Any]], duration: float = 2.0, **com: Any) -> baloco.Scenario:
+    data = {
+        "robot": {"mass": 36.66},
+        "timing": {"dt": 0.1, "duration": duration},
+        "com": {"initial_position": [0.0, 0.0, 0.6], "max_acceleration": 5.0, **com},
+        "reference": {
+            "waypoints": [{"t": 0.0, "position": [0.0, 0.0, 0.6]}, {"t": duration, "position": [0.3, 0.0, 0.6]}]
+        },
+        "contacts": contacts,
+    }
+    return parse_scenario(data, source="<test>")
+
+
+def standing(**com: Any) -> baloco.Scenario:
+    """Both feet down the whole time."""
+    return scenario_from(
+        [
+            {"name": "left", "shape": FOOT, "friction": 0.8, "phases": [{"start": 0.0, "position": [0.05, 0.1, 0.0]}]},
+            {
+                "name": "right",
+                "shape": FOOT,
+                "friction": 0.8,
+                "phases": [{"start": 0.0, "position": [0.05, -0.1, 0.0]}],
+            },
+        ],
+        **com,
+    )
+
+
+def assert_independently_balanced(scenario: baloco.Scenario, trajectory: Trajectory) -> None:
+    report = check_balance(scenario, trajectory)
+    assert report.balanced, report.unbalanced_times
+    assert trajectory.status is Status.BALANCED
+
+
+@pytest.mark.parametrize("name", ["fpp-walk", "fpp-walk-hand", "stairs"])
+def test_builtin_section4_scenarios_are_balanced(name: str) -> None:
+    """Every built-in Section 4 scenario ends balanced under the independent check, with J2/slack histories."""
+    scenario = load_scenario(name)
+    trajectory = baloco.solve(scenario, method="fppsca")
+    assert_independently_balanced(scenario, trajectory)
+    k = scenario.num_intervals
+    assert trajectory.discretization is Discretization.JERK
+    assert trajectory.com.shape == trajectory.com_acceleration.shape == (k + 1, 3)
+    assert trajectory.extra["reference"].shape == (k + 1, 3)
+    assert trajectory.extra["com_jerk"].shape == (k, 3)
+    assert 1 <= len(trajectory.iterations) <= 5
+    assert all(it.kind == "qcqp" and it.objective > 0 for it in trajectory.iterations)
+    assert trajectory.iterations[-1].max_violation <= 1e-4
+
+
+def test_fpp_walk_lowers_from_0_75_to_the_reference_height() -> None:
+    """The CoM starts at 0.75 m and ends within 1 cm of the 0.6 m reference height (Fig. 7 right)."""
+    trajectory = baloco.solve(load_scenario("fpp-walk"), method="fppsca")
+    assert trajectory.com[0, 2] == pytest.approx(0.75)
+    assert abs(trajectory.com[-10:, 2] - 0.6).max() < 0.01
+
+
+def test_stairs_track_the_height_above_the_stairs() -> None:
+    """On the stairs the CoM ends within 1 cm of 0.6 m above the top stair (0.3 m)."""
+    trajectory = baloco.solve(load_scenario("stairs"), method="fppsca")
+    assert abs(trajectory.com[-5:, 2] - 0.9).max() < 0.01
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+def test_harder_example_scenarios_are_balanced(path: Path) -> None:
+    """Side-steps by a wall, a step up with a rail, an off-reference start, uneven feet with a hand: balanced."""
+    scenario = load_scenario(path)
+    assert_independently_balanced(scenario, baloco.solve(scenario, method="fppsca"))
+
+
+def test_unbalanceable_scenario_reports_failing_times() -> None:
+    """Feet off the ground with only a hand on a wall cannot be balanced: not_balanced at those times."""
+    scenario = scenario_from(
+        [
+            {
+                "name": "feet",
+                "shape": {"rectangle": [0.283, 0.3]},
+                "friction": 0.8,
+                "phases": [{"start": 0.0, "end": 0.8, "position": [0, 0, 0]}, {"start": 1.2, "position": [0.3, 0, 0]}],
+            },
+            {
+                "name": "hand",
+                "shape": {"point": True},
+                "normal": [0, 1, 0],
+                "friction": 0.8,
+                "phases": [{"start": 0.7, "end": 1.3, "position": [0.15, -0.45, 0.6]}],
+            },
+        ]
+    )
+    trajectory = baloco.solve(scenario, method="fppsca")
+    report = check_balance(scenario, trajectory)
+    assert trajectory.status is Status.NOT_BALANCED and not report.balanced
+    assert set(np.round(report.unbalanced_times, 6)) >= {0.8, 0.9, 1.0, 1.1}
+    assert trajectory.unbalanced_times == report.unbalanced_times
+    slacks = np.asarray(trajectory.extra["slacks"])
+    assert slacks[8:12].min() > 1e-2
+
+
+@settings(max_examples=40, deadline=None)
+@given(directions=arrays(np.float64, (4, 3), elements=st.floats(-2, 2, allow_nan=False)))
+def test_split_parts_are_semidefinite_and_add_up(directions: np.ndarray) -> None:
+    """A+ + A- = A with A+ PSD and A- NSD, for the 6x6 block of every facet."""
+    offsets = np.cross(directions, directions[::-1])
+    a, _, _ = facet_quadratic(offsets, directions, np.array([0.0, 0.0, -9.81]))
+    f, g = fppsca.split_quadratic(a)
+    plus = np.einsum("nki,nkj->nij", f, f)
+    minus = -np.einsum("nki,nkj->nij", g, g)
+    np.testing.assert_allclose(plus + minus, a, atol=1e-12)
+    assert np.linalg.eigvalsh(plus).min() >= -1e-12
+    assert np.linalg.eigvalsh(minus).max() <= 1e-12
+    # Rank 2 each: the restriction keeps a 2-row cone per facet.
+    for block, d in zip(plus, directions, strict=True):
+        assert np.sum(np.linalg.eigvalsh(block) > 1e-9 * (1 + np.linalg.norm(d))) <= 2
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    pair=arrays(np.float64, (2, 3), elements=st.floats(-1, 1, allow_nan=False)),
+    u=arrays(np.float64, 6, elements=st.floats(-3, 3, allow_nan=False)),
+    z=arrays(np.float64, 6, elements=st.floats(-3, 3, allow_nan=False)),
+)
+def test_restriction_is_an_upper_bound_touching_at_the_iterate(pair: np.ndarray, u: np.ndarray, z: np.ndarray) -> None:
+    """The convexified constraint (15) is >= the original one everywhere and equal at the iterate z."""
+    e = np.cross(pair[0], pair[1])[None, :]
+    d = (pair[1] - pair[0])[None, :]
+    a, q, b = facet_quadratic(e, d, np.array([0.0, 0.0, -9.81]))
+    f, g = fppsca.split_quadratic(a)
+    a_minus = -g[0].T @ g[0]
+
+    def original(v: np.ndarray) -> float:
+        return float(v @ a[0] @ v + q[0] @ v - b[0])
+
+    def restricted(v: np.ndarray) -> float:
+        return float(np.sum((f[0] @ v) ** 2) + (2 * z @ a_minus + q[0]) @ v - b[0] - z @ a_minus @ z)
+
+    scale = 1.0 + abs(original(u)) + abs(restricted(u))
+    assert restricted(u) >= original(u) - 1e-9 * scale
+    assert restricted(z) == pytest.approx(original(z), abs=1e-9 * (1 + abs(original(z))))
+
+
+def true_facet_values(scenario: baloco.Scenario, facets: list[Any], x: Any, a: Any) -> Any:
+    """Scaled triple products (c_k - x) x (c_l - x) . (g - a) recomputed from the hull vertices."""
+    out = []
+    for i, fac in enumerate(facets):
+        if fac.kind != "cone":
+            continue
+        pts = scenario.contact_sets[i].points[list(fac.vertices)]
+        w = pts - x[i]
+        n = np.cross(w, np.roll(w, -1, axis=0))
+        out.append((n @ (scenario.gravity - a[i])) / np.linalg.norm(n, axis=1) / 9.81)
+    return np.concatenate(out)
+
+
+def test_feasible_iterate_stays_feasible_and_j2_does_not_increase() -> None:
+    """From a balanced first iterate (rest inside the feet), each subproblem stays feasible and J2 never rises."""
+    scenario = standing(initial_position=[0.05, 0.02, 0.72])
+    solver = fppsca.FppscaSolver(fppsca.build(scenario), fppsca.FppscaOptions(initial_guess="zero"))
+    x, acc, jerk = solver.initial_guess()
+    first_objective = solver.problem.objective(x, jerk)
+    facets = solver.facets(x)
+    assert true_facet_values(scenario, facets, x, acc).min() >= 0.0
+    objective = solver.problem.objective(x, jerk)
+    sub = solver._build(np.array([f.size for f in facets]))
+    for _ in range(4):
+        solver._fill(sub, facets, x, acc)
+        solution, status = solver._solve_sub(sub)
+        assert solution is not None, status
+        jerk = solution[sub.layout.j : sub.layout.s].reshape(-1, 3)
+        x, _, acc = solver.problem.states(jerk)
+        assert true_facet_values(scenario, facets, x, acc).min() >= -1e-7
+        new_objective = solver.problem.objective(x, jerk)
+        assert new_objective <= objective * (1 + 1e-6) + 1e-9
+        objective = new_objective
+    assert objective < 0.5 * first_objective
+
+
+def test_com_keeps_its_distance_from_a_hand_contact() -> None:
+    """A reference running into the wall a hand touches leaves the CoM >= min_normal_distance off the wall."""
+    scenario = parse_scenario(
+        {
+            "robot": {"mass": 36.66},
+            "timing": {"dt": 0.1, "duration": 2.0},
+            "com": {"initial_position": [0.0, 0.0, 0.6], "max_acceleration": 5.0},
+            "reference": {
+                "waypoints": [{"t": 0.0, "position": [0, 0, 0.6]}, {"t": 1.0, "position": [0.0, -0.45, 0.6]}]
+            },
+            "contacts": [
+                {
+                    "name": "feet",
+                    "shape": {"rectangle": [0.283, 0.5]},
+                    "phases": [{"start": 0.0, "position": [0, 0, 0]}],
+                },
+                {
+                    "name": "hand",
+                    "shape": {"point": True},
+                    "normal": [0, 1, 0],
+                    "phases": [{"start": 0.5, "position": [0.0, -0.45, 0.6]}],
+                },
+            ],
+        },
+        source="<test>",
+    )
+    trajectory = baloco.solve(scenario, method="fppsca", min_normal_distance=0.15)
+    hand_y = -0.45
+    assert (trajectory.com[5:, 1] - hand_y).min() >= 0.15 - 1e-6
+    assert_independently_balanced(scenario, trajectory)
+
+
+@pytest.mark.parametrize("guess", ["zero", "tracking", "reference"])
+def test_every_first_iterate_reaches_balance(guess: str) -> None:
+    """The paper's z0 = 0 and the other first iterates all end balanced on fpp-walk-hand."""
+    scenario = load_scenario("fpp-walk-hand")
+    assert_independently_balanced(scenario, baloco.solve(scenario, method="fppsca", initial_guess=guess))
+
+
+def test_paper_facets_balance_the_flat_walk_and_refuse_a_hand() -> None:
+    """facets='paper' balances fpp-walk; it has no construction for a hand, which is an OptionError."""
+    scenario = load_scenario("fpp-walk")
+    assert_independently_balanced(scenario, baloco.solve(scenario, method="fppsca", facets="paper"))
+    with pytest.raises(OptionError):
+        baloco.solve(load_scenario("fpp-walk-hand"), method="fppsca", facets="paper")
+
+
+def test_unsolvable_subproblem_is_wrapped() -> None:
+    """A hard constraint that no jerk can meet gives a full not_balanced trajectory with SOLVER_FAILED."""
+    scenario = standing(initial_velocity=[0.0, 6.0, 0.0], max_acceleration=0.5)
+    trajectory = baloco.solve(scenario, method="fppsca")
+    assert trajectory.termination is Termination.SOLVER_FAILED
+    assert "clarabel" in trajectory.message
+    assert trajectory.status is Status.NOT_BALANCED
+    assert len(trajectory.com) == scenario.num_intervals + 1
+    assert not check_balance(scenario, trajectory).balanced
+
+
+def test_bad_options_and_missing_reference() -> None:
+    """Unknown or invalid options raise OptionError; no reference and no final position raise ScenarioError."""
+    scenario = load_scenario("fpp-walk")
+    for options in ({"subproblem": 3}, {"subproblems": 0}, {"facets": "box"}, {"initial_guess": "aqp2"}):
+        with pytest.raises(OptionError):
+            baloco.solve(scenario, method="fppsca", **options)
+    with pytest.raises(OptionError):
+        baloco.solve(scenario, method="fppsca", initial_guess=np.zeros((3, 3)))
+    data = {
+        "robot": {"mass": 36.66},
+        "timing": {"dt": 0.1, "duration": 1.0},
+        "com": {"initial_position": [0.0, 0.0, 0.6], "max_acceleration": 5.0},
+        "contacts": [{"name": "feet", "shape": FOOT, "phases": [{"start": 0.0, "position": [0, 0, 0]}]}],
+    }
+    with pytest.raises(ScenarioError) as info:
+        baloco.solve(parse_scenario(data, source="bare.yaml"), method="fppsca")
+    assert info.value.key == "reference" and info.value.source == "bare.yaml"
+
+
+def test_trajectory_file_round_trip(tmp_path: Path) -> None:
+    """The result saves as baloco-trajectory/1 with discretization jerk and reads back to the same rows."""
+    scenario = load_scenario("fpp-walk")
+    trajectory = baloco.solve(scenario, method="fppsca")
+    path = tmp_path / "out.json"
+    trajectory.save(path)
+    again = Trajectory.load(path)
+    assert again.discretization is Discretization.JERK
+    np.testing.assert_allclose(again.com, trajectory.com)
+    np.testing.assert_allclose(again.extra["reference"], trajectory.extra["reference"])
+    assert check_balance(scenario, again).balanced
+
+
+def test_two_point_supports_of_a_trot_are_balanced() -> None:
+    """Diagonal pairs of point feet (planar wedge cones, with equality facets) end balanced under the check."""
+    feet = {"lf": [0.2, 0.15, 0.0], "rf": [0.2, -0.15, 0.0], "lh": [-0.2, 0.15, 0.0], "rh": [-0.2, -0.15, 0.0]}
+    swing = {"lf", "rh"}
+    contacts = [
+        {
+            "name": name,
+            "shape": {"point": True},
+            "friction": 0.9,
+            "phases": [{"start": 0.0, "end": 1.0, "position": p}, {"start": 1.5, "position": p}]
+            if name in swing
+            else [{"start": 0.0, "position": p}],
+        }
+        for name, p in feet.items()
+    ]
+    scenario = scenario_from(contacts, duration=2.5, initial_position=[0.0, 0.0, 0.4])
+    trajectory = baloco.solve(scenario, method="fppsca", subproblems=10)
+    assert_independently_balanced(scenario, trajectory)

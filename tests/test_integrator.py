@@ -1,0 +1,81 @@
+"""Oracles for the exact triple integrator."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from scipy.integrate import solve_ivp
+from scipy.linalg import expm
+
+from baloco.integrator import integrate, prediction, transition
+
+finite = st.floats(-5.0, 5.0, allow_nan=False)
+
+
+def test_transition_is_the_matrix_exponential() -> None:
+    """A and B equal the exact zero-order-hold discretisation of d/dt (x, v, a) = (v, a, j), by expm."""
+    dt = 0.137
+    continuous = np.zeros((4, 4))
+    continuous[0, 1] = continuous[1, 2] = continuous[2, 3] = 1.0
+    exact = expm(continuous * dt)
+    a, b = transition(dt)
+    np.testing.assert_allclose(a, exact[:3, :3], atol=1e-14)
+    np.testing.assert_allclose(b, exact[:3, 3], atol=1e-14)
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    initial=arrays(np.float64, (3, 3), elements=finite),
+    jerk=arrays(np.float64, (6, 3), elements=st.floats(-50.0, 50.0, allow_nan=False)),
+)
+def test_integrator_matches_fine_step_integration(initial: np.ndarray, jerk: np.ndarray) -> None:
+    """x, v, a at the samples match an adaptive ODE integration of the piecewise-constant jerk."""
+    dt = 0.1
+    x, v, a = integrate(initial, jerk, dt)
+    state = initial.copy()
+    for i in range(len(jerk)):
+
+        def rhs(_t: float, y: np.ndarray, j: np.ndarray = jerk[i]) -> np.ndarray:
+            s = y.reshape(3, 3)
+            return np.concatenate([s[1], s[2], j])
+
+        state = solve_ivp(rhs, (0.0, dt), state.ravel(), rtol=1e-12, atol=1e-12).y[:, -1].reshape(3, 3)
+        scale = 1.0 + np.abs(state).max()
+        np.testing.assert_allclose(x[i + 1], state[0], atol=1e-8 * scale)
+        np.testing.assert_allclose(v[i + 1], state[1], atol=1e-8 * scale)
+        np.testing.assert_allclose(a[i + 1], state[2], atol=1e-8 * scale)
+
+
+@settings(max_examples=5, deadline=None)
+@given(
+    initial=arrays(np.float64, (3, 3), elements=finite),
+    jerk=arrays(np.float64, (9, 3), elements=st.floats(-50.0, 50.0, allow_nan=False)),
+)
+def test_prediction_matrices_match_many_tiny_euler_steps(initial: np.ndarray, jerk: np.ndarray) -> None:
+    """The stacked Px s0 + Pu j (and V, A) match 2000 first-order steps per interval, to their O(h) error."""
+    dt, substeps = 0.05, 2000
+    pred = prediction(dt, len(jerk))
+    x, v, a = pred.states(initial, jerk)
+    h = dt / substeps
+    px, pv, pa = initial[0].copy(), initial[1].copy(), initial[2].copy()
+    for i in range(len(jerk)):
+        for _ in range(substeps):
+            px, pv, pa = px + h * pv + h * h / 2 * pa, pv + h * pa, pa + h * jerk[i]
+        elapsed = (i + 1) * dt
+        bound = h * elapsed * (1.0 + float(np.abs(jerk).max())) * (1.0 + elapsed)
+        np.testing.assert_allclose(x[i + 1], px, atol=bound)
+        np.testing.assert_allclose(v[i + 1], pv, atol=bound)
+        np.testing.assert_allclose(a[i + 1], pa, atol=1e-9 * (1.0 + float(np.abs(pa).max())))
+
+
+def test_zero_jerk_is_the_constant_acceleration_parabola() -> None:
+    """With no jerk, x(t) = x0 + v0 t + a0 t^2 / 2 exactly (analytic case)."""
+    initial = np.array([[0.1, 0.2, 0.3], [1.0, -1.0, 0.5], [0.0, 0.0, -9.81]])
+    pred = prediction(0.1, 10)
+    x, v, a = pred.states(initial, np.zeros((10, 3)))
+    t = np.arange(11)[:, None] * 0.1
+    np.testing.assert_allclose(x, initial[0] + initial[1] * t + initial[2] * t * t / 2, atol=1e-14)
+    np.testing.assert_allclose(v, initial[1] + initial[2] * t, atol=1e-14)
+    np.testing.assert_allclose(a, np.broadcast_to(initial[2], (11, 3)), atol=0)
