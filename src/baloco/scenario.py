@@ -231,7 +231,7 @@ def _describe(schema: Mapping[str, Any]) -> str:
             return f"a number >= {schema['minimum']}"
         return "a number"
     if kind == "string":
-        return "a non-empty string"
+        return "a non-empty string" if schema.get("minLength") else "a string"
     if "const" in schema:
         return f"the value {json.dumps(schema['const'])}"
     return "a valid value"
@@ -241,21 +241,23 @@ def _schema_error(error: jsonschema.ValidationError, source: str) -> ScenarioErr
     path = list(error.absolute_path)
     schema = error.schema if isinstance(error.schema, Mapping) else {}
     validator = error.validator
+    instance: Any = error.instance
     if validator == "additionalProperties":
         allowed = sorted(schema.get("properties", {}))
-        extra = sorted(set(error.instance) - set(allowed))
+        extra = sorted(set(instance) - set(allowed))
         return ScenarioError(
             source,
             key_path([*path, extra[0]]),
             f"unknown key; expected one of: {', '.join(allowed)}",
         )
     if validator == "required":
-        missing = [k for k in schema.get("required", []) if k not in error.instance]
-        return ScenarioError(source, key_path([*path, missing[0]]), "required key is missing")
+        missing = [k for k in schema.get("required", []) if k not in instance]
+        wanted = _describe(schema.get("properties", {}).get(missing[0], {}))
+        return ScenarioError(source, key_path([*path, missing[0]]), f"required key is missing; expected {wanted}")
     if validator in ("minProperties", "maxProperties"):
         options = " | ".join(sorted(schema.get("properties", {})))
         return ScenarioError(source, key_path(path), f"expected exactly one of: {options}")
-    if validator in ("minItems", "maxItems") and schema.get("items", {}).get("type") == "number":
+    if validator in ("minItems", "maxItems") and schema.get("minItems") == schema.get("maxItems"):
         return ScenarioError(source, key_path(path), f"expected {_describe(schema)}")
     if validator in ("minItems", "maxItems"):
         return ScenarioError(source, key_path(path), f"expected a list with at least {schema.get('minItems')} item(s)")

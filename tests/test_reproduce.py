@@ -1,0 +1,149 @@
+"""Oracles for ``baloco reproduce``: every figure is written, and results.md's numbers are this run's numbers."""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import baloco
+from baloco.balance import check_balance
+from baloco.reproduce import STEP2, path_distance, reproduce, settling_time
+
+SECTION3 = {"fig2_walk_aqp.png", "fig3_walk_hand_aqp.png", "fig4_jump_aqp.png", "convergence_aqp.png"}
+SECTION4 = {"fig6_fpp_walk.png", "fig7_fpp_walk_hand.png", "fig8_stairs.png", "compare_methods_walk.png"}
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def _fppsca_available() -> bool:
+    try:
+        from baloco import fppsca  # noqa: F401
+    except ImportError:
+        return False
+    return all(name in baloco.builtin_names() for name in ("fpp-walk", "fpp-walk-hand", "stairs"))
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[str]]:
+    out = tmp_path_factory.mktemp("reproduce")
+    lines: list[str] = []
+    path = reproduce(out, progress=lines.append, repeats=2)
+    return path, lines
+
+
+@pytest.fixture(scope="module")
+def results(run: tuple[Path, list[str]]) -> dict[str, Any]:
+    data: dict[str, Any] = json.loads((run[0].parent / "results.json").read_text())
+    return data
+
+
+def _row(markdown: str, key: str) -> list[str]:
+    for line in markdown.splitlines():
+        if line.startswith(f"| {key} |"):
+            return [cell.strip() for cell in re.split(r"(?<!\\)\|", line)[1:-1]]
+    raise AssertionError(f"no row {key!r} in results.md")
+
+
+def test_every_expected_png_is_written(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
+    """The Section 3 figures (and Section 4's when fppsca is installed) are non-trivial PNG files, all listed."""
+    out = run[0].parent
+    expected = SECTION3 | (SECTION4 if _fppsca_available() else set())
+    assert expected <= set(results["figures"])
+    for name in results["figures"]:
+        data = (out / name).read_bytes()
+        assert data[:8] == PNG, name
+        assert len(data) > 20_000, name
+    markdown = run[0].read_text()
+    for name in expected:
+        assert f"({name})" in markdown
+
+
+def test_progress_reports_each_step(run: tuple[Path, list[str]]) -> None:
+    """``progress`` receives one short line per step, naming the runs and ending with results.md's path."""
+    lines = run[1]
+    assert len(lines) >= 10 and all(isinstance(line, str) and line and "\n" not in line for line in lines)
+    assert any(line.startswith("walk, aqp, 2 subproblems") for line in lines)
+    assert str(run[0]) in lines[-1]
+
+
+def test_j1_ratio_agrees_with_an_independent_recomputation(run: tuple[Path, list[str]]) -> None:
+    """results.md's J1 ratio equals J1(1)/J1(4) of a fresh walk solve, with J1(4) recomputed from its rows."""
+    walk = baloco.load_scenario("walk")
+    trajectory = baloco.solve(walk, subproblems=4)
+    eps = []
+    for i, acc in enumerate(trajectory.com_acceleration):
+        x = trajectory.com[i]
+        pushes = trajectory.alpha[i] @ (trajectory.contact_points[i] - x) if len(trajectory.alpha[i]) else np.zeros(3)
+        eps.append(walk.mass * (walk.gravity - acc) - pushes)
+    j1_after_4 = float(np.sum(np.square(eps)))
+    assert j1_after_4 == pytest.approx(trajectory.iterations[3].objective, rel=1e-6)
+    ratio = trajectory.iterations[0].objective / j1_after_4
+    cells = _row(run[0].read_text(), "S3-J1-ratio")
+    reported = float(re.search(r"ratio ([0-9.e+-]+)", cells[2]).group(1))  # type: ignore[union-attr]
+    assert reported == pytest.approx(ratio, rel=1e-2)
+    assert cells[3] == ("yes" if ratio > 1000 else "**no**")
+
+
+def test_sway_numbers_agree_with_the_trajectories(run: tuple[Path, list[str]]) -> None:
+    """The step-2 sway in results.md is the largest CoM y in [1.9, 2.5] s of fresh 2-subproblem solves, in mm."""
+    cells = _row(run[0].read_text(), "S3-hand-sway")
+    numbers = [float(v) for v in re.findall(r"(-?[0-9.]+) mm without hand, (-?[0-9.]+) mm with", cells[2])[0]]
+    for name, reported in zip(("walk", "walk-hand"), numbers, strict=True):
+        trajectory = baloco.solve(baloco.load_scenario(name), subproblems=2)
+        window = (trajectory.t >= STEP2[0] - 1e-9) & (trajectory.t <= STEP2[1] + 1e-9)
+        assert reported == pytest.approx(1e3 * trajectory.com[window, 1].max(), abs=0.051)
+
+
+def test_check_table_matches_the_independent_check(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
+    """The Fig. 2 run's status and residual in results.md are what check_balance finds on a fresh solve."""
+    walk = baloco.load_scenario("walk")
+    report = check_balance(walk, baloco.solve(walk, subproblems=2))
+    row = _row(run[0].read_text(), "walk, aqp, 2 subproblems (Fig. 2)")
+    assert row[1] == ("balanced" if report.balanced else "not_balanced")
+    mg = walk.mass * float(np.linalg.norm(walk.gravity))
+    assert float(row[3]) == pytest.approx(report.max_residual / mg, rel=1e-2)
+
+
+def test_holds_column_is_computed_and_consistent(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
+    """Every claim row's verdict is yes/no/n/a and equals the machine-readable verdict of the same run."""
+    markdown = run[0].read_text()
+    assert results["claims"]
+    for claim in results["claims"]:
+        cell = _row(markdown, claim["key"])[3]
+        expected = {True: "yes", False: "**no**", None: "n/a"}[claim["holds"]]
+        assert cell == expected, claim["key"]
+
+
+def test_timings_use_the_requested_repeats(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
+    """Each paper timing is a median over the requested number of timed solves, with the paper's figure beside it."""
+    paper = [t for t in results["timings"] if t["paper_ms"] is not None]
+    assert sorted(t["paper_ms"] for t in paper) == [95.0, 95.0, 96.0, 176.0, 412.0]
+    assert all(len(t["solver_seconds"]) == 2 for t in paper)
+    assert "i7-4700MQ" in run[0].read_text()
+
+
+def test_missing_fppsca_is_skipped_with_a_note(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Without the fppsca module, Section 3 is still reproduced and results.md says why Section 4 is missing."""
+    monkeypatch.setitem(sys.modules, "baloco.fppsca", None)
+    monkeypatch.delattr(baloco, "fppsca", raising=False)
+    path = reproduce(tmp_path, repeats=1)
+    names = {p.name for p in tmp_path.glob("*.png")}
+    assert names == SECTION3
+    assert "Section 4 (Figs. 6-8, method comparison) skipped" in path.read_text()
+
+
+def test_helpers_on_known_cases() -> None:
+    """settling_time and path_distance on hand-made cases: a decaying error and two parallel segments."""
+    t = np.arange(6.0)
+    assert settling_time(t, np.array([0.2, 0.05, 0.005, 0.02, 0.001, 0.0]), 0.01) == 4.0
+    assert settling_time(t, np.full(6, 0.001), 0.01) == 0.0
+    assert settling_time(t, np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.5]), 0.01) is None
+    first = np.array([[0.0, 0.0], [1.0, 0.0]])
+    second = np.array([[0.0, 0.03], [0.5, 0.03], [1.0, 0.03]])
+    assert path_distance(first, second) == pytest.approx(0.03)
+    assert path_distance(first, first[::-1]) == pytest.approx(0.0)
