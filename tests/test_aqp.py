@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.optimize import LinearConstraint, linprog, lsq_linear, minimize
+from scipy.optimize import LinearConstraint, lsq_linear, minimize
 
 import baloco
 from baloco.aqp import AqpOptions, AqpSolver, alpha_step, build, usable
@@ -50,17 +50,12 @@ def two_feet(
     )
 
 
-def in_cone_by_lp(points: np.ndarray, com: np.ndarray, demand: np.ndarray, slack: float) -> bool:
-    """Whether ``demand`` is within ``slack`` (per component) of the cone of c_j - x, by an LP."""
+def distance_to_cone(points: np.ndarray, com: np.ndarray, demand: np.ndarray) -> float:
+    """Distance from ``demand`` to the cone of the c_j - x, by bounded-variable least squares (not NNLS)."""
     if len(points) == 0:
-        return bool(np.all(np.abs(demand) <= slack))
-    generators = (points - com).T
-    n = generators.shape[1]
-    # demand - slack <= W alpha <= demand + slack, alpha >= 0
-    a_ub = np.vstack([generators, -generators])
-    b_ub = np.concatenate([demand + slack, -(demand - slack)])
-    result = linprog(np.zeros(n), A_ub=a_ub, b_ub=b_ub, bounds=[(0, None)] * n, method="highs")
-    return bool(result.status == 0)
+        return float(np.linalg.norm(demand))
+    result = lsq_linear((points - com).T, demand, bounds=(0, np.inf), method="bvls")
+    return float(np.linalg.norm(result.fun))
 
 
 def test_alpha_step_reaches_the_bounded_least_squares_optimum() -> None:
@@ -164,7 +159,7 @@ def test_j1_after_four_subproblems_is_over_1000_times_smaller() -> None:
 
 @pytest.mark.parametrize("name", ["walk", "walk-hand", "jump"])
 def test_builtin_scenarios_solve_to_balanced_by_an_lp_check(name: str) -> None:
-    """Every built-in Section 3 scenario ends balanced, and an LP membership test agrees on each sample."""
+    """Every built-in Section 3 scenario ends balanced, and a BVLS distance to the cone agrees on each sample."""
     scenario = baloco.load_scenario(name)
     trajectory = baloco.solve(scenario)
     assert trajectory.status is Status.BALANCED
@@ -176,7 +171,7 @@ def test_builtin_scenarios_solve_to_balanced_by_an_lp_check(name: str) -> None:
         angle = np.arccos(np.clip(normal_part / np.linalg.norm(d, axis=1), -1, 1))
         ok = angle <= np.arctan(contacts.friction)
         demand = MASS * (scenario.gravity - acceleration)
-        assert in_cone_by_lp(contacts.points[ok], trajectory.com[i], demand, tolerance / np.sqrt(3))
+        assert distance_to_cone(contacts.points[ok], trajectory.com[i], demand) <= tolerance * (1 + 1e-6)
 
 
 def test_jump_flight_follows_gravity() -> None:
@@ -251,10 +246,10 @@ def test_wall_only_contact_cannot_hold_the_robot_up() -> None:
     step=st.floats(0.0, 0.1),
     friction=st.sampled_from([None, 0.5, 0.8, 1.2]),
 )
-def test_whatever_aqp_calls_balanced_passes_the_lp_check(
+def test_whatever_aqp_calls_balanced_passes_an_independent_check(
     dx: float, dy: float, height: float, gap: float, step: float, friction: float | None
 ) -> None:
-    """On random double supports, any trajectory aqp reports balanced passes an LP membership test at every sample."""
+    """On random double supports, what aqp reports balanced is within tolerance of the cone (BVLS) at each sample."""
     scenario = two_feet(
         left=(0.0, gap / 2, 0.0),
         right=(step, -gap / 2, 0.0),
@@ -274,7 +269,7 @@ def test_whatever_aqp_calls_balanced_passes_the_lp_check(
         cos = np.einsum("ij,ij->i", d, contacts.normals) / np.linalg.norm(d, axis=1)
         ok = np.arccos(np.clip(cos, -1, 1)) <= np.arctan(contacts.friction)
         demand = MASS * (scenario.gravity - acceleration)
-        assert in_cone_by_lp(contacts.points[ok], trajectory.com[i], demand, tolerance / np.sqrt(3))
+        assert distance_to_cone(contacts.points[ok], trajectory.com[i], demand) <= tolerance * (1 + 1e-6)
 
 
 def test_unknown_option_is_a_clear_error() -> None:

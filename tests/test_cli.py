@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import subprocess
 import sys
@@ -79,7 +80,7 @@ def test_check_flags_a_tampered_trajectory(tmp_path: Path, capsys: pytest.Captur
     ]
     v = data["com_velocity"]
     data["com_acceleration"] = [
-        [(b - a) / data["dt"] for a, b in zip(p, q, strict=True)] for p, q in zip(v[:-1], v[1:], strict=True)
+        [(b - a) / data["dt"] for a, b in zip(p, q, strict=True)] for p, q in itertools.pairwise(v)
     ]
     tampered = tmp_path / "tampered.json"
     tampered.write_text(json.dumps(data))

@@ -173,7 +173,10 @@ class Trajectory:
         """
         error = jsonschema.exceptions.best_match(_VALIDATOR.iter_errors(data))
         if error is not None:
-            path = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in error.absolute_path).lstrip(".")
+            parts = list(error.absolute_path)
+            if error.validator == "required" and isinstance(error.instance, dict):
+                parts.append(next(k for k in error.validator_value if k not in error.instance))
+            path = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in parts).lstrip(".")
             raise TrajectoryFormatError(source, path, error.message)
         if data["format"] != FORMAT:
             raise TrajectoryFormatError(source, "format", f"expected {FORMAT!r}, got {data['format']!r}")

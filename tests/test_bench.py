@@ -1,0 +1,66 @@
+"""``baloco bench --quick`` runs and writes well-formed output (no timing is asserted)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from baloco.cli import main
+
+TOP_KEYS = {
+    "format",
+    "date",
+    "quick",
+    "machine",
+    "paper_hardware",
+    "budget",
+    "scenarios",
+    "baselines",
+    "scaling",
+    "memory",
+    "targets",
+    "figures",
+}
+
+
+@pytest.fixture(scope="module")
+def bench_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("bench")
+    assert main(["bench", "--quick", "--out", str(folder)]) == 0
+    return folder
+
+
+def test_quick_bench_writes_json_with_the_documented_keys(bench_folder: Path) -> None:
+    """bench.json parses, is baloco-bench/1 and has every key docs/benchmarks.md documents."""
+    data = json.loads((bench_folder / "bench.json").read_text())
+    assert data["format"] == "baloco-bench/1"
+    assert set(data) >= TOP_KEYS
+    assert data["quick"] is True
+    names = {row["scenario"] for row in data["scenarios"]}
+    assert {"walk", "walk-hand", "jump"} <= names
+    for row in data["scenarios"]:
+        assert {"scenario", "method", "setting", "K", "status"} <= set(row)
+        if "wall" in row:
+            assert {"median", "q1", "q3", "min", "max"} <= set(row["wall"])
+            assert row["wall"]["min"] <= row["wall"]["median"] <= row["wall"]["max"]
+    for row in data["baselines"]:
+        assert {"scenario", "method", "problem", "status"} <= set(row)
+    assert "aqp" in data["scaling"] and "points" in data["scaling"]["aqp"]
+    assert {t["target"] for t in data["targets"]}
+    for target in data["targets"]:
+        assert {"target", "value", "threshold", "met", "detail"} <= set(target)
+
+
+def test_quick_bench_writes_the_report_and_figures(bench_folder: Path) -> None:
+    """bench.md has the targets, scenario, IPOPT and scaling sections; the figures are non-empty PNG files."""
+    text = (bench_folder / "bench.md").read_text()
+    for heading in ("## Targets", "## Built-in scenarios", "## Against IPOPT head-on", "## Scaling", "## Peak memory"):
+        assert heading in text
+    assert "other hardware" in text
+    data = json.loads((bench_folder / "bench.json").read_text())
+    assert data["figures"]
+    for name in data["figures"]:
+        content = (bench_folder / name).read_bytes()
+        assert content.startswith(b"\x89PNG")

@@ -1,0 +1,74 @@
+"""Tests of the push-recovery map (baloco.pushsweep)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from baloco import pushsweep
+from baloco.cli import main
+from baloco.scenario import load_scenario, parse_scenario
+from test_mpc import SHORT
+
+
+def test_push_times_follow_the_phases() -> None:
+    """On walk the single-foot push falls mid step 2 (1.9-2.6 s) and the double-foot one mid 1.3-1.9 s."""
+    times = pushsweep.push_times(load_scenario("walk"))
+    assert times == {"single": 2.25, "double": 1.6}
+    assert pushsweep.push_times(load_scenario("walk-hand")) == times
+
+
+def test_without_hand_is_walk() -> None:
+    """walk-hand without its hand has walk's contact points at every sample."""
+    bare = pushsweep.without_extra_contacts(load_scenario("walk-hand"))
+    assert bare is not None
+    walk = load_scenario("walk")
+    for a, b in zip(bare.contact_sets, walk.contact_sets, strict=True):
+        assert a.names == b.names
+        np.testing.assert_array_equal(a.points, b.points)
+    assert pushsweep.without_extra_contacts(walk) is None
+
+
+def test_bisection_brackets_the_threshold() -> None:
+    """For a monotone survival test the bracket holds the threshold and is no wider than the resolution."""
+    low, high, probes = pushsweep._bisect(lambda size: size <= 13.3, 60.0, 0.5)
+    assert high is not None and low <= 13.3 < high and high - low <= 0.5
+    assert all(ok == (size <= 13.3) for size, ok in probes)
+    assert pushsweep._bisect(lambda size: True, 60.0, 0.5)[:2] == (60.0, None)
+
+
+def small_options(seed: int) -> pushsweep.SweepOptions:
+    return pushsweep.SweepOptions(
+        methods=("aqp",),
+        directions=("left",),
+        horizon=0.8,
+        upper=20.0,
+        resolution=4.0,
+        settle=0.3,
+        noise=0.002,
+        seed=seed,
+        times={"double": 0.3},
+    )
+
+
+def test_sweep_is_reproducible(tmp_path: Path) -> None:
+    """The same seed gives the same map; the files are written and the JSON holds every cell."""
+    scenario = parse_scenario(SHORT)
+    first = pushsweep.sweep(scenario, small_options(7))
+    second = pushsweep.sweep(scenario, small_options(7))
+    assert first.cells == second.cells
+    assert {c.method for c in first.cells} == {"aqp", "open-loop:aqp"}
+    paths = first.write(tmp_path)
+    assert all(p.exists() and p.stat().st_size > 0 for p in paths)
+    data = json.loads(paths[1].read_text())
+    assert len(data["cells"]) == len(first.cells)
+    closed = next(c for c in first.cells if c.method == "aqp")
+    opened = next(c for c in first.cells if c.method != "aqp")
+    assert closed.survived > opened.survived
+
+
+def test_cli_push_sweep_bad_scenario(tmp_path: Path) -> None:
+    """`baloco push-sweep` on a missing scenario exits with status 2."""
+    assert main(["push-sweep", str(tmp_path / "nope.yaml"), "--out", str(tmp_path)]) == 2
