@@ -480,3 +480,41 @@ def test_judge_sets_not_balanced_when_one_sample_fails() -> None:
     assert bad.residuals is not None
     assert bad.max_residual == pytest.approx(float(np.max(bad.residuals))) and bad.max_residual > TOL
     assert np.sum(bad.residuals > TOL) == 1
+
+
+# --- the multipliers of a file are a certificate, never a verdict ------------------------------
+
+
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    scale=st.floats(1e-3, 1e3),
+    shift=st.floats(-0.05, 0.05),
+)
+def test_forged_multipliers_cannot_make_an_unbalanced_row_pass(seed: int, scale: float, shift: float) -> None:
+    """Whatever multipliers a file carries, the verdict per row equals the NNLS-only verdict."""
+    import baloco
+
+    scenario = baloco.load_scenario("walk")
+    honest = baloco.solve(scenario)
+    rng = np.random.default_rng(seed)
+    com = honest.com.copy()
+    com[1:-1, 1] += shift  # move the CoM sideways: some rows become unbalanced
+    v = np.vstack([honest.com_velocity[0], np.diff(com, axis=0) / honest.dt])
+    forged_alpha = [np.abs(rng.normal(size=len(a))) * scale * (rng.random() < 0.8) for a in honest.alpha]
+    forged = honest.with_(com=com, com_velocity=v, com_acceleration=np.diff(v, axis=0) / honest.dt, alpha=forged_alpha)
+    with_certificates = check_balance(scenario, forged)
+    nnls_only = check_balance(scenario, forged, use_multipliers=False)
+    np.testing.assert_array_equal(with_certificates.failing, nnls_only.failing)
+    assert np.all(with_certificates.residuals >= nnls_only.residuals - 1e-9)
+
+
+def test_multipliers_of_other_contact_points_are_ignored() -> None:
+    """Multipliers filed against contact points that are not the scenario's are not used as a certificate."""
+    import baloco
+
+    scenario = baloco.load_scenario("walk")
+    honest = baloco.solve(scenario)
+    moved = [p + np.array([0.0, 0.0, 0.3]) for p in honest.contact_points]
+    report = check_balance(scenario, honest.with_(contact_points=moved))
+    exact = check_balance(scenario, honest, use_multipliers=False)
+    np.testing.assert_allclose(report.residuals, exact.residuals, atol=1e-12)

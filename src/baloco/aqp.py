@@ -147,26 +147,13 @@ def build(scenario: Scenario) -> AqpProblem:
     """
     if scenario.final_position is None:
         raise ScenarioError(scenario.source, "com.final_position", "required by the aqp method (problem 8)")
-    rows = scenario.num_intervals
-    sets = scenario.contact_sets[:rows]
-    n = max([1, *(s.size for s in sets)])
-    points = np.zeros((rows, n, 3))
-    normals = np.zeros((rows, n, 3))
-    normals[..., 2] = 1.0
-    friction = np.full((rows, n), np.inf)
-    valid = np.zeros((rows, n), dtype=bool)
-    for i, contacts in enumerate(sets):
-        m = contacts.size
-        points[i, :m] = contacts.points
-        normals[i, :m] = contacts.normals
-        friction[i, :m] = contacts.friction
-        valid[i, :m] = True
+    stacked = scenario.stacked_contacts.head(scenario.num_intervals)
     return AqpProblem(
         scenario=scenario,
-        points=points,
-        normals=normals,
-        friction=friction,
-        valid=valid,
+        points=stacked.points,
+        normals=stacked.normals,
+        friction=stacked.friction,
+        valid=stacked.valid,
         x0=scenario.initial_position.copy(),
         v0=scenario.initial_velocity.copy(),
         xf=scenario.final_position.copy(),

@@ -39,11 +39,12 @@ def usable_mask(
 
     x - c is in the cone of point c when its normal component is positive and
     its tangential part is at most mu times the normal one (any positive
-    normal component when mu is infinite).
+    normal component when mu is infinite). Shapes: ``points`` and ``normals``
+    ``(..., n, 3)``, ``friction`` ``(..., n)``, ``com`` ``(..., 3)``.
     """
-    d = com[None, :] - points
-    normal_part = np.einsum("ij,ij->i", d, normals)
-    tangential = np.linalg.norm(d - normal_part[:, None] * normals, axis=1)
+    d = com[..., None, :] - points
+    normal_part = np.sum(d * normals, axis=-1)
+    tangential = np.linalg.norm(d - normal_part[..., None] * normals, axis=-1)
     with np.errstate(invalid="ignore"):
         inside = np.where(np.isinf(friction), True, tangential <= friction * normal_part)
     return np.asarray((normal_part > 0) & inside, dtype=bool)
@@ -162,13 +163,28 @@ def kinematic_error(scenario: Scenario, trajectory: Trajectory) -> float:
     return float(max(errors))
 
 
-def check_balance(scenario: Scenario, trajectory: Trajectory, tolerance: float | None = None) -> BalanceReport:
+def check_balance(
+    scenario: Scenario,
+    trajectory: Trajectory,
+    tolerance: float | None = None,
+    use_multipliers: bool = True,
+) -> BalanceReport:
     """Judge every acceleration row of ``trajectory`` against ``scenario``'s contacts.
+
+    A row passes when M (g - a) is within ``tolerance`` of the cone of its
+    usable points. The file's own multipliers are tried first as a
+    certificate: clipped to alpha >= 0 and restricted to the points this check
+    finds usable, their residual bounds the distance to the cone from above,
+    so a row they bring within tolerance is balanced whoever computed them.
+    Every other row gets its exact distance by NNLS. ``residuals`` therefore
+    holds, per row, the certificate's residual when it passes and the NNLS
+    distance otherwise; ``use_multipliers=False`` gives NNLS distances on all rows.
 
     Args:
         scenario: The scenario the trajectory claims to solve.
         trajectory: Any trajectory on the scenario's time grid.
         tolerance: Largest residual counted as balanced [N]; default 1e-3 M |g|.
+        use_multipliers: Try the file's multipliers before NNLS.
 
     Raises:
         BalocoError: when the trajectory is not on the scenario's time grid.
@@ -182,31 +198,58 @@ def check_balance(scenario: Scenario, trajectory: Trajectory, tolerance: float |
     if tolerance is None:
         tolerance = TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
     rows = len(trajectory.com_acceleration)
-    residuals = np.zeros(rows)
-    alphas: list[NDArray[np.float64]] = []
-    usables: list[NDArray[np.bool_]] = []
-    for i in range(rows):
-        contacts = scenario.contact_sets[i]
-        residual, alpha, usable = balance_residual(
-            scenario.mass,
-            scenario.gravity,
-            trajectory.com[i],
-            trajectory.com_acceleration[i],
-            contacts.points,
-            contacts.normals,
-            contacts.friction,
-        )
-        residuals[i] = residual if math.isfinite(residual) else math.inf
-        alphas.append(alpha)
-        usables.append(usable)
+    contacts = scenario.stacked_contacts.head(rows)
+    com = trajectory.com[:rows]
+    usable = usable_mask(contacts.points, contacts.normals, contacts.friction, com) & contacts.valid
+    demand = scenario.mass * (scenario.gravity[None, :] - trajectory.com_acceleration)
+    alpha = np.zeros(contacts.valid.shape)
+    residuals = np.full(rows, np.inf)
+    if use_multipliers:
+        certified = _certificates(scenario, trajectory, contacts.points, alpha)
+        alpha = np.where(usable & certified[:, None], np.maximum(alpha, 0.0), 0.0)
+        generators = contacts.points - com[:, None, :]
+        gap = np.linalg.norm(demand - np.einsum("rn,rnd->rd", alpha, generators), axis=1)
+        residuals = np.where(certified & (gap <= tolerance), gap, np.inf)
+    for i in np.flatnonzero(~(residuals <= tolerance)):
+        columns = np.flatnonzero(usable[i])
+        alpha[i] = 0.0
+        if columns.size == 0:
+            residuals[i] = float(np.linalg.norm(demand[i]))
+            continue
+        weights, distance = nnls((contacts.points[i, columns] - com[i]).T, demand[i])
+        alpha[i, columns] = weights
+        residuals[i] = distance
+    residuals = np.where(np.isfinite(residuals), residuals, np.inf)
+    sizes = [s.size for s in scenario.contact_sets[:rows]]
     return BalanceReport(
         times=scenario.times[:rows].copy(),
         residuals=residuals,
-        alpha=alphas,
-        usable=usables,
+        alpha=[alpha[i, :m] for i, m in enumerate(sizes)],
+        usable=[usable[i, :m] for i, m in enumerate(sizes)],
         tolerance=tolerance,
         kinematic_error=kinematic_error(scenario, trajectory),
     )
+
+
+def _certificates(
+    scenario: Scenario, trajectory: Trajectory, points: NDArray[np.float64], alpha: NDArray[np.float64]
+) -> NDArray[np.bool_]:
+    """Fill ``alpha`` with the file's multipliers; True on rows whose points are the scenario's."""
+    certified = np.zeros(len(points), dtype=bool)
+    if len(trajectory.alpha) != len(points) or len(trajectory.contact_points) != len(points):
+        return certified
+    filed = np.zeros_like(points)
+    for i, (multipliers, contact_points) in enumerate(zip(trajectory.alpha, trajectory.contact_points, strict=True)):
+        m = len(multipliers)
+        expected = scenario.contact_sets[i].size
+        if m != expected or contact_points.shape != (expected, 3):
+            continue
+        alpha[i, :m] = multipliers
+        filed[i, :m] = contact_points
+        certified[i] = True
+    same = np.all(np.abs(filed - points) <= 1e-9, axis=(1, 2))
+    finite = np.all(np.isfinite(alpha), axis=1)
+    return np.asarray(certified & same & finite, dtype=bool)
 
 
 def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:

@@ -144,3 +144,47 @@ def contact_sets(scenario: Scenario) -> tuple[ContactSet, ...]:
             cache[key] = contact_set_at(scenario, float(t))
         out.append(cache[key])
     return tuple(out)
+
+
+@dataclass(frozen=True)
+class StackedContacts:
+    """Contact sets of many samples padded to ``n`` points each, for vectorised code.
+
+    Attributes:
+        points: Contact points ``(R, n, 3)`` [m], zero where padded.
+        normals: Unit normals ``(R, n, 3)``, +z where padded.
+        friction: Friction coefficients ``(R, n)``, ``inf`` for none.
+        valid: Which entries are real points ``(R, n)``.
+    """
+
+    points: NDArray[np.float64]
+    normals: NDArray[np.float64]
+    friction: NDArray[np.float64]
+    valid: NDArray[np.bool_]
+
+    @property
+    def num_rows(self) -> int:
+        """Number R of samples."""
+        return int(self.points.shape[0])
+
+    def head(self, rows: int) -> StackedContacts:
+        """The first ``rows`` samples."""
+        return StackedContacts(self.points[:rows], self.normals[:rows], self.friction[:rows], self.valid[:rows])
+
+
+def stack(sets: tuple[ContactSet, ...]) -> StackedContacts:
+    """Pad the contact sets of consecutive samples into :class:`StackedContacts`."""
+    rows = len(sets)
+    n = max([1, *(s.size for s in sets)])
+    points = np.zeros((rows, n, 3))
+    normals = np.zeros((rows, n, 3))
+    normals[..., 2] = 1.0
+    friction = np.full((rows, n), np.inf)
+    valid = np.zeros((rows, n), dtype=bool)
+    for i, contacts in enumerate(sets):
+        m = contacts.size
+        points[i, :m] = contacts.points
+        normals[i, :m] = contacts.normals
+        friction[i, :m] = contacts.friction
+        valid[i, :m] = True
+    return StackedContacts(points, normals, friction, valid)

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from .exceptions import ScenarioError
 
 if TYPE_CHECKING:
-    from .contacts import ContactSet
+    from .contacts import ContactSet, StackedContacts
 
 TIME_EPS = 1e-9  # [s] tolerance of the phase activity rule and of duration / dt
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # [m/s^2]
@@ -177,6 +177,13 @@ class Scenario:
         from .contacts import contact_sets
 
         return contact_sets(self)
+
+    @cached_property
+    def stacked_contacts(self) -> StackedContacts:
+        """The contact sets of all samples t_0..t_K, padded into arrays."""
+        from .contacts import stack
+
+        return stack(self.contact_sets)
 
     def contact_points_at(self, t: float) -> ContactSet:
         """Active contact points at any time ``t`` (not only at samples)."""
