@@ -286,3 +286,17 @@ def test_missing_final_position_is_a_scenario_error() -> None:
     with pytest.raises(baloco.ScenarioError) as info:
         baloco.solve(replace(scenario, final_position=None))
     assert info.value.key == "com.final_position"
+
+
+def test_reach_limit_keeps_the_com_within_leg_length_and_balanced() -> None:
+    """With `reach` on the feet, the jump stays within reach of every foot in contact and is still balanced."""
+    scenario = baloco.load_scenario("jump-reach")
+    trajectory = baloco.solve(scenario, max_subproblems=100)
+    assert trajectory.status is Status.BALANCED
+    for i in range(1, scenario.num_intervals):
+        for contact in scenario.contacts:
+            for phase in contact.phases:
+                if contact.reach is not None and phase.is_active(float(scenario.times[i])):
+                    assert np.linalg.norm(trajectory.com[i] - phase.position) <= contact.reach + 1e-9
+    unlimited = baloco.solve(baloco.load_scenario("jump"))
+    assert trajectory.com[:, 2].max() < unlimited.com[:, 2].max() - 0.1

@@ -101,6 +101,9 @@ class AqpProblem:
     x0: NDArray[np.float64]
     v0: NDArray[np.float64]
     xf: NDArray[np.float64]
+    reach_rows: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
+    reach_centers: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
+    reach_radii: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
 
     @cached_property
     def tangents(self) -> NDArray[np.float64]:
@@ -148,6 +151,7 @@ def build(scenario: Scenario) -> AqpProblem:
     if scenario.final_position is None:
         raise ScenarioError(scenario.source, "com.final_position", "required by the aqp method (problem 8)")
     stacked = scenario.stacked_contacts.head(scenario.num_intervals)
+    reach_rows, reach_centers, reach_radii = _reach_limits(scenario)
     return AqpProblem(
         scenario=scenario,
         points=stacked.points,
@@ -157,6 +161,24 @@ def build(scenario: Scenario) -> AqpProblem:
         x0=scenario.initial_position.copy(),
         v0=scenario.initial_velocity.copy(),
         xf=scenario.final_position.copy(),
+        reach_rows=reach_rows,
+        reach_centers=reach_centers,
+        reach_radii=reach_radii,
+    )
+
+
+def _reach_limits(scenario: Scenario) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
+    """Rows, centres and radii of the limits ||x_i - p|| <= reach on the free positions x_1..x_{K-1}."""
+    limits = [
+        (i, support.position, support.reach)
+        for i in range(1, scenario.num_intervals)
+        for support in scenario.contact_sets[i].supports
+        if support.reach is not None
+    ]
+    return (
+        np.array([row for row, _, _ in limits], dtype=np.intp),
+        np.array([center for _, center, _ in limits], dtype=float).reshape(-1, 3),
+        np.array([radius for _, _, radius in limits], dtype=float),
     )
 
 
@@ -372,13 +394,26 @@ def _feasible(problem: AqpProblem, com: NDArray[np.float64], used: NDArray[np.bo
     a_max = problem.scenario.max_acceleration
     if np.max(np.abs(problem.accelerations(com))) > a_max * (1 + 1e-9):
         return False
+    distance = np.linalg.norm(com[problem.reach_rows] - problem.reach_centers, axis=1)
+    if np.any(distance > problem.reach_radii * (1 - cone_margin)):
+        return False
     return bool(np.all(usable(problem, com, cone_margin)[used]))
 
 
 def _conic_com_step(
-    problem: AqpProblem, system: _CoMSystem, used: NDArray[np.bool_], cone_margin: float
+    problem: AqpProblem,
+    system: _CoMSystem,
+    used: NDArray[np.bool_],
+    cone_margin: float,
+    origin: NDArray[np.float64],
 ) -> NDArray[np.float64] | str:
-    """CoM step with its inequality constraints, as a sparse SOCP; the reason on failure."""
+    """CoM step with its inequality constraints, as a sparse SOCP; the reason on failure.
+
+    The SOCP is written in the step d = u - ``origin`` from the current free
+    positions, so that its objective ||E d + (E origin + f)||^2 is of the size
+    of J1 rather than of ||f||^2 (about (M g)^2 K): the solver's relative
+    tolerances then bound the error on J1 itself.
+    """
     rows, dt = problem.num_rows, problem.dt
     n = rows - 1
     c0, c1, c2 = system.diagonals
@@ -391,7 +426,9 @@ def _conic_com_step(
         shape=(rows, n),
     )
     hessian = sp.kron(sp.identity(3), 2 * (e.T @ e), format="csc")
-    linear = np.concatenate([2 * (e.T @ system.offset[:, d]) for d in range(3)])
+    start = origin.T.reshape(-1)
+    current = e @ origin + system.offset
+    linear = np.concatenate([2 * (e.T @ current[:, d]) for d in range(3)])
     # a = G u + h per axis
     g = sp.diags([np.ones(n), -2 * np.ones(n), np.ones(n - 1)], [0, -1, -2], shape=(rows, n)) / dt**2
     h = np.zeros((rows, 3))
@@ -436,16 +473,22 @@ def _conic_com_step(
         blocks.append(-select)
         rhs.append(-np.einsum("md,md->m", normals, points) - 1e-9)
         cones.append(clarabel.NonnegativeConeT(m))
+    for row, center, radius in zip(problem.reach_rows, problem.reach_centers, problem.reach_radii, strict=True):
+        select = sp.csc_matrix((np.ones(3), (np.arange(1, 4), np.arange(3) * n + (row - 1))), shape=(4, 3 * n))
+        blocks.append(-select)
+        rhs.append(np.concatenate([[radius * (1 - cone_margin)], -center]))
+        cones.append(clarabel.SecondOrderConeT(4))
     settings = clarabel.DefaultSettings()
     settings.verbose = False
+    constraints = sp.vstack(blocks, format="csc")
     solver = clarabel.DefaultSolver(
-        sp.triu(hessian, format="csc"), linear, sp.vstack(blocks, format="csc"), np.concatenate(rhs), cones, settings
+        sp.triu(hessian, format="csc"), linear, constraints, np.concatenate(rhs) - constraints @ start, cones, settings
     )
     solution = solver.solve()
     status = str(solution.status)
     if "Solved" not in status:
         return f"CoM step SOCP: clarabel status {status}"
-    return np.asarray(solution.x).reshape(3, n).T
+    return np.asarray(start + np.asarray(solution.x)).reshape(3, n).T
 
 
 @dataclass
@@ -475,10 +518,13 @@ class AqpSolver:
         used = alpha > 0
         if _feasible(p, candidate, used, margin):
             return candidate
-        free = _conic_com_step(p, system, used, margin)
+        free = _conic_com_step(p, system, used, margin, com[1:-1])
         if isinstance(free, str):
             return free
-        return _com_from_free(p, free)
+        stepped = _com_from_free(p, free)
+        # Never worse than where we are (feasible by construction): J1 must not increase.
+        j1 = [float(np.sum(p.residuals(x, alpha) ** 2)) for x in (stepped, com)]
+        return stepped if j1[0] <= j1[1] or not _feasible(p, com, used, margin) else com
 
     def run(self) -> Trajectory:
         """Solve, then judge the result with the independent balance check."""

@@ -130,6 +130,58 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Time both methods, against the paper and IPOPT head-on, and write bench.md, bench.json and figures."""
+    from .bench import run_bench
+
+    report = run_bench(Path(args.out), quick=args.quick, progress=_err)
+    print(f"benchmarks written to {report} (with bench.json and figures in {report.parent})")
+    return EXIT_OK
+
+
+def cmd_mpc(args: argparse.Namespace) -> int:
+    """Run a scenario in closed loop (receding-horizon control of a simulated robot)."""
+    import numpy as np
+
+    from .mpc import MpcOptions, run
+    from .plant import Disturbances, parse_push
+
+    scenario = load_scenario(args.scenario)
+    pushes = tuple(parse_push(text) for text in args.push or ())
+    disturbances = Disturbances(pushes=pushes, mass_error=args.mass_error, noise=args.noise, seed=args.seed)
+    closed = run(scenario, MpcOptions(method=args.method, horizon=args.horizon), disturbances)
+    trajectory = closed.trajectory()
+    out = Path(args.out) if args.out else Path(f"{scenario.name}-mpc-{args.method}.json")
+    trajectory.save(out)
+    seconds = closed.solve_seconds * 1e3
+    verdict = f"FELL at t = {closed.fall_time:.2f} s ({closed.fall_reason})" if closed.fell else "did not fall"
+    print(
+        f"{scenario.name}: mpc {args.method} H = {args.horizon:g} s, "
+        f"{len(closed.periods)} periods of {scenario.dt:g} s: "
+        f"{verdict}; rows {trajectory.status.value}, max residual {trajectory.max_residual:.3g} N"
+    )
+    print(
+        f"  solve per period: median {np.median(seconds):.1f} ms, max {np.max(seconds):.1f} ms; "
+        f"subproblems per period: median {np.median(closed.subproblems):g}, max {np.max(closed.subproblems)}"
+    )
+    print(f"  written to {out}")
+    return EXIT_OK
+
+
+def cmd_push_sweep(args: argparse.Namespace) -> int:
+    """Map the largest push each method survives, by bisection."""
+    from .pushsweep import SweepOptions, sweep
+
+    scenario = load_scenario(args.scenario)
+    methods = tuple(args.method) if args.method else ("aqp", "fppsca")
+    options = SweepOptions(methods=methods, horizon=args.horizon, seed=args.seed)
+    result = sweep(scenario, options, progress=None if args.quiet else _err)
+    paths = result.write(Path(args.out))
+    print(result.table())
+    print(f"written: {', '.join(str(p) for p in paths)}")
+    return EXIT_OK
+
+
 def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("solve", help="plan a CoM trajectory for a scenario")
     p.add_argument("scenario", help="scenario file or built-in name")
@@ -168,13 +220,51 @@ def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
     p.set_defaults(func=cmd_reproduce)
 
 
+def _add_mpc(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("mpc", help="run a scenario in closed loop with a simulated, pushed robot")
+    p.add_argument("scenario", help="scenario file or built-in name")
+    p.add_argument("--method", choices=sorted(METHODS), default="aqp")
+    p.add_argument("--horizon", type=float, default=1.6, metavar="S", help="preview window [s] (default 1.6)")
+    p.add_argument(
+        "--push", nargs="+", action="extend", metavar="T:IX,IY,IZ", help="impulse [N s] applied at time T [s]"
+    )
+    p.add_argument("--mass-error", type=float, default=0.0, metavar="R", help="plant mass = M (1 + R)")
+    p.add_argument("--noise", type=float, default=0.0, metavar="SIGMA", help="position noise [m] (velocity: SIGMA/dt)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
+    p.add_argument("--out", help="closed-loop trajectory file (default SCENARIO-mpc-METHOD.json)")
+    p.set_defaults(func=cmd_mpc)
+
+
+def _add_push_sweep(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("push-sweep", help="map the largest survivable push by bisection")
+    p.add_argument("scenario", help="scenario file or built-in name")
+    p.add_argument("--method", choices=sorted(METHODS), action="append", help="method to map (repeatable; default all)")
+    p.add_argument("--horizon", type=float, default=1.6, metavar="S", help="preview window [s] (default 1.6)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
+    p.add_argument("--out", default="push-map", metavar="DIR", help="output folder (default push-map)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_push_sweep)
+
+
 PARSERS: list[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None]] = [
     _add_solve,
     _add_check,
     _add_plot,
     _add_scenarios,
     _add_reproduce,
+    _add_mpc,
+    _add_push_sweep,
 ]
+
+
+def _add_bench(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("bench", help="time both methods against the paper and IPOPT head-on")
+    p.add_argument("--out", default="bench", help="output folder (default: bench)")
+    p.add_argument("--quick", action="store_true", help="few repeats and small K (well under a minute)")
+    p.set_defaults(func=cmd_bench)
+
+
+PARSERS.append(_add_bench)
 
 
 def parser() -> argparse.ArgumentParser:

@@ -31,6 +31,7 @@ class Support:
             counter-clockwise order about the normal, starting at (+u, +v).
         axes: For a rectangle, its length and width axes (u, v), ``(2, 3)``.
         size: For a rectangle, its length and width [m].
+        reach: Largest CoM distance from ``position`` [m], ``None`` for no limit.
     """
 
     name: str
@@ -41,6 +42,7 @@ class Support:
     points: NDArray[np.float64]
     axes: NDArray[np.float64] | None = None
     size: tuple[float, float] | None = None
+    reach: float | None = None
 
 
 @dataclass(frozen=True)
@@ -119,11 +121,15 @@ def make_support(contact: Contact, phase: Phase) -> Support:
         axes = rectangle_axes(normal, phase.yaw)
         signs = ((1, 1), (-1, 1), (-1, -1), (1, -1))
         points = np.array([phase.position + su * length / 2 * axes[0] + sv * width / 2 * axes[1] for su, sv in signs])
-        return Support(contact.name, "rectangle", phase.position, normal, friction, points, axes, shape.size)
+        return Support(
+            contact.name, "rectangle", phase.position, normal, friction, points, axes, shape.size, contact.reach
+        )
     if shape.kind == "points":
         assert shape.offsets is not None
-        return Support(contact.name, "points", phase.position, normal, friction, phase.position + shape.offsets)
-    return Support(contact.name, "point", phase.position, normal, friction, phase.position[None, :].copy())
+        points = phase.position + shape.offsets
+        return Support(contact.name, "points", phase.position, normal, friction, points, reach=contact.reach)
+    points = phase.position[None, :].copy()
+    return Support(contact.name, "point", phase.position, normal, friction, points, reach=contact.reach)
 
 
 def contact_set_at(scenario: Scenario, t: float) -> ContactSet:

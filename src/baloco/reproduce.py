@@ -309,7 +309,7 @@ def _fig3(
         return save_figure(figure, out / "fig3_walk_hand_aqp.png")
 
 
-def _fig4(out: Path, jump2: Trajectory, jump: Scenario, median_ms: float) -> Path:
+def _fig4(out: Path, jump2: Trajectory, jump: Scenario, median_ms: float, reach: Trajectory | None = None) -> Path:
     with style():
         figure = new_figure(13.0, 5.4)
         grid = figure.add_gridspec(3, 2, width_ratios=[1.4, 1.0])
@@ -318,12 +318,22 @@ def _fig4(out: Path, jump2: Trajectory, jump: Scenario, median_ms: float) -> Pat
         coords = [first, figure.add_subplot(grid[1, 1], sharex=first), figure.add_subplot(grid[2, 1], sharex=first)]
         draw_top_view(top, jump2, jump, label="CoM after 2 subproblems")
         draw_coordinates(coords, jump2, label="CoM")
+        if reach is not None:
+            draw_coordinates(
+                coords,
+                reach,
+                label="CoM, leg reach 0.75 m (jump-reach)",
+                color="tab:green",
+                linestyle="--",
+                flights=False,
+                gid="reach",
+            )
         for ax in coords[:-1]:
             ax.tick_params(labelbottom=False)
         top.set_title("top view")
         coords[0].set_title("CoM coordinates (flight phase shaded)")
         finish_legend(top, below=True)
-        finish_legend(coords[2], loc="upper right", fontsize=7.5)
+        finish_legend(coords[2], loc="upper left", fontsize=7.5)
         figure.suptitle(f"Fig. 4 — jump, AQP, 2 subproblems ({median_ms:.2f} ms here, 176 ms in the paper)")
         return save_figure(figure, out / "fig4_jump_aqp.png")
 
@@ -582,10 +592,32 @@ def _section3(out: Path, results: Results, progress: Progress, repeats: int) -> 
             ),
         )
     )
-    results.figures.append(("Fig. 4", str(_fig4(out, jump2, jump, medians["jump, 2 subproblems"]).name)))
+    jump_reach = _run(results, progress, load_scenario("jump-reach"), "jump-reach, aqp, to tolerance (default)")
+    _reach_observation(results, jump_reach, load_scenario("jump-reach"))
+    figure4 = _fig4(out, jump2, jump, medians["jump, 2 subproblems"], jump_reach)
+    results.figures.append(("Fig. 4", str(figure4.name)))
     convergence = [("walk", walk10, walk), ("walk-hand", hand10, hand), ("jump", jump10, jump)]
     results.figures.append(("J1 convergence", str(_convergence(out, convergence).name)))
     return walk2, walk
+
+
+def _reach_observation(results: Results, trajectory: Trajectory, scenario: Scenario) -> None:
+    """What the optional leg-reach limit changes in the jump, measured."""
+    farthest = max(
+        (
+            float(np.linalg.norm(trajectory.com[i] - s.position))
+            for i in range(len(trajectory.t))
+            for s in scenario.contact_sets[i].supports
+        ),
+        default=math.nan,
+    )
+    z = trajectory.com[:, 2]
+    results.observations.append(
+        f"jump-reach (the jump with the optional contact key `reach: 0.75` on both feet): {trajectory.status.value} "
+        f"after {len(trajectory.iterations)} subproblems in {trajectory.solve_seconds * 1e3:.0f} ms; the CoM crouches "
+        f"to {z.min():.2f} m before the push-off and peaks at {z.max():.2f} m; the farthest CoM-to-foot-centre "
+        f"distance in contact is {farthest:.3f} m."
+    )
 
 
 def _jump_observations(results: Results, jump2: Trajectory, jump: Scenario) -> None:

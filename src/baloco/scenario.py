@@ -86,6 +86,8 @@ class Contact:
         normal: Unit surface normal, from the environment into the robot.
         friction: Coulomb coefficient, ``None`` for no friction limit.
         phases: Non-overlapping phases, sorted by start time.
+        reach: Largest distance from the CoM to a phase's position while the
+            contact is active [m] (a leg or arm length), ``None`` for no limit.
     """
 
     name: str
@@ -93,6 +95,7 @@ class Contact:
     normal: NDArray[np.float64]
     friction: float | None
     phases: tuple[Phase, ...]
+    reach: float | None = None
 
 
 @dataclass(frozen=True)
@@ -368,7 +371,8 @@ def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "sce
                     f"{where}.phases[{b}].start",
                     f"expected phases of one contact not to overlap; it overlaps {where}.phases[{a}]",
                 )
-        contacts.append(Contact(name, shape, normal, friction, tuple(phases[k] for k in order)))
+        reach = None if raw.get("reach") is None else float(raw["reach"])
+        contacts.append(Contact(name, shape, normal, friction, tuple(phases[k] for k in order), reach))
 
     reference = None
     if "reference" in data:
