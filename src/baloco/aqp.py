@@ -36,7 +36,7 @@ from scipy.optimize import nnls
 from .balance import judge
 from .exceptions import OptionError, ScenarioError
 from .scenario import Scenario
-from .trajectory import Discretization, Iteration, Status, Termination, Trajectory
+from .trajectory import Discretization, Iteration, Termination, Trajectory
 
 METHOD = "aqp"
 
@@ -574,22 +574,15 @@ class AqpSolver:
         message: str,
     ) -> Trajectory:
         p = self.problem
-        sets = p.scenario.contact_sets[: p.num_rows]
-        return Trajectory(
-            scenario=p.scenario.name,
-            method=METHOD,
-            discretization=Discretization.FINITE_DIFFERENCE,
-            status=Status.NOT_BALANCED,
-            mass=p.mass,
-            gravity=p.gravity.copy(),
-            dt=p.dt,
-            t=p.scenario.times,
+        sizes = [s.size for s in p.scenario.contact_sets[: p.num_rows]]
+        return Trajectory.planned(
+            p.scenario,
+            METHOD,
+            Discretization.FINITE_DIFFERENCE,
             com=com,
             com_velocity=np.vstack([p.v0, np.diff(com, axis=0) / p.dt]),
             com_acceleration=p.accelerations(com),
-            contact_points=[s.points.copy() for s in sets],
-            contact_names=[list(s.names) for s in sets],
-            alpha=[alpha[i, : s.size].copy() for i, s in enumerate(sets)],
+            alpha=[alpha[i, :m].copy() for i, m in enumerate(sizes)],
             iterations=history,
             solve_seconds=seconds,
             termination=termination,

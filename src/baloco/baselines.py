@@ -414,22 +414,14 @@ def problem13(scenario: Scenario) -> HeadOn:
     def decode(x: NDArray[np.float64]) -> Trajectory:
         jerk = x[3 * size :].reshape(3, k).T
         com, vel, acc = integrate(p.initial_state, jerk, dt)
-        sets = scenario.contact_sets
-        return Trajectory(
-            scenario=scenario.name,
-            method="ipopt-problem-13",
-            discretization=Discretization.JERK,
-            status=Status.NOT_BALANCED,
-            mass=scenario.mass,
-            gravity=gravity.copy(),
-            dt=dt,
-            t=scenario.times,
+        return Trajectory.planned(
+            scenario,
+            "ipopt-problem-13",
+            Discretization.JERK,
             com=com,
             com_velocity=vel,
             com_acceleration=acc,
-            contact_points=[s.points.copy() for s in sets],
-            contact_names=[list(s.names) for s in sets],
-            alpha=[np.zeros(s.size) for s in sets],
+            alpha=[np.zeros(s.size) for s in scenario.contact_sets],
         )
 
     head_on = HeadOn(

@@ -7,12 +7,12 @@ class BalocoError(Exception):
     """Base class of every error baloco raises on purpose."""
 
 
-class ScenarioError(BalocoError):
-    """A scenario file or mapping does not follow the scenario format.
+class FileFormatError(BalocoError):
+    """A file or mapping does not follow one of baloco's formats.
 
     Attributes:
-        source: File (or other origin) of the scenario.
-        key: Offending key path, e.g. ``contacts[1].phases[0].end``.
+        source: File (or other origin) of the data.
+        key: Offending key path, e.g. ``contacts[1].phases[0].end``; empty for the whole file.
         expected: What the format expects at that key.
     """
 
@@ -24,15 +24,12 @@ class ScenarioError(BalocoError):
         super().__init__(f"{where}: {expected}")
 
 
-class TrajectoryFormatError(BalocoError):
-    """A trajectory file does not follow the trajectory format."""
+class ScenarioError(FileFormatError):
+    """A scenario does not follow the scenario format, or lacks what a method needs."""
 
-    def __init__(self, source: str, key: str, expected: str) -> None:
-        self.source = source
-        self.key = key
-        self.expected = expected
-        where = f"{source}: {key}" if key else source
-        super().__init__(f"{where}: {expected}")
+
+class TrajectoryFormatError(FileFormatError):
+    """A trajectory file does not follow the trajectory format."""
 
 
 class OptionError(BalocoError):

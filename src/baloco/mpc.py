@@ -47,7 +47,7 @@ from .exceptions import BalocoError, OptionError
 from .methods import METHODS, solve
 from .plant import Command, Disturbances, FallCriterion, PeriodRecord, Plant, State, constant, linear
 from .scenario import TIME_EPS, Contact, Reference, Scenario
-from .trajectory import Discretization, Iteration, Status, Trajectory
+from .trajectory import Discretization, Iteration, Trajectory
 
 
 def target(scenario: Scenario, t: float) -> NDArray[np.float64]:
@@ -357,20 +357,13 @@ class ClosedLoop:
             if p.plan is not None and p.plan.trajectory is not None:
                 iterations.extend(p.plan.trajectory.iterations)
         true_com = self.true_com
-        trajectory = Trajectory(
-            scenario=s.name,
-            method=self.method,
-            discretization=Discretization.FINITE_DIFFERENCE,
-            status=Status.NOT_BALANCED,
-            mass=s.mass,
-            gravity=s.gravity.copy(),
-            dt=dt,
-            t=s.times,
+        trajectory = Trajectory.planned(
+            s,
+            self.method,
+            Discretization.FINITE_DIFFERENCE,
             com=position,
             com_velocity=velocity,
             com_acceleration=acceleration,
-            contact_points=[c.points.copy() for c in sets],
-            contact_names=[list(c.names) for c in sets],
             alpha=alpha,
             iterations=iterations,
             solve_seconds=float(np.sum(self.solve_seconds)),

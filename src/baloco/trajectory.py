@@ -8,13 +8,16 @@ from dataclasses import dataclass, field, replace
 from enum import Enum
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import jsonschema
 import numpy as np
 from numpy.typing import NDArray
 
 from .exceptions import TrajectoryFormatError
+
+if TYPE_CHECKING:
+    from .scenario import Scenario
 
 FORMAT = "baloco-trajectory/1"
 
@@ -108,6 +111,38 @@ class Trajectory:
     message: str = ""
     residuals: NDArray[np.float64] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def planned(
+        cls,
+        scenario: Scenario,
+        method: str,
+        discretization: Discretization,
+        com: NDArray[np.float64],
+        com_velocity: NDArray[np.float64],
+        com_acceleration: NDArray[np.float64],
+        alpha: list[NDArray[np.float64]],
+        **fields: Any,
+    ) -> Trajectory:
+        """A not-yet-judged trajectory on ``scenario``'s grid, with its contact points per acceleration row."""
+        sets = scenario.contact_sets[: len(com_acceleration)]
+        return cls(
+            scenario=scenario.name,
+            method=method,
+            discretization=discretization,
+            status=Status.NOT_BALANCED,
+            mass=scenario.mass,
+            gravity=scenario.gravity.copy(),
+            dt=scenario.dt,
+            t=scenario.times,
+            com=com,
+            com_velocity=com_velocity,
+            com_acceleration=com_acceleration,
+            contact_points=[s.points.copy() for s in sets],
+            contact_names=[list(s.names) for s in sets],
+            alpha=alpha,
+            **fields,
+        )
 
     @property
     def is_balanced(self) -> bool:
