@@ -12,11 +12,15 @@ import numpy as np
 import pytest
 
 import baloco
+from baloco import mpc, pushsweep
 from baloco.balance import check_balance
+from baloco.plant import Disturbances, Push
 from baloco.reproduce import STEP2, path_distance, reproduce, settling_time
+from baloco.reproduce_mpc import DEMO_DIRECTION, DEMO_IMPULSE, DEMO_SCENARIO, HORIZON
 
 SECTION3 = {"fig2_walk_aqp.png", "fig3_walk_hand_aqp.png", "fig4_jump_aqp.png", "convergence_aqp.png"}
 SECTION4 = {"fig6_fpp_walk.png", "fig7_fpp_walk_hand.png", "fig8_stairs.png", "compare_methods_walk.png"}
+MPC = {"mpc_push_walk_hand.png"}
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
@@ -32,7 +36,8 @@ def _fppsca_available() -> bool:
 def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[str]]:
     out = tmp_path_factory.mktemp("reproduce")
     lines: list[str] = []
-    path = reproduce(out, progress=lines.append, repeats=2)
+    # the MPC section at one control period and without the 2-minute push map, to keep the suite fast
+    path = reproduce(out, progress=lines.append, repeats=2, push_map=False, control_periods=(0.1,))
     return path, lines
 
 
@@ -52,7 +57,7 @@ def _row(markdown: str, key: str) -> list[str]:
 def test_every_expected_png_is_written(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
     """The Section 3 figures (and Section 4's when fppsca is installed) are non-trivial PNG files, all listed."""
     out = run[0].parent
-    expected = SECTION3 | (SECTION4 if _fppsca_available() else set())
+    expected = SECTION3 | MPC | (SECTION4 if _fppsca_available() else set())
     assert expected <= set(results["figures"])
     for name in results["figures"]:
         data = (out / name).read_bytes()
@@ -131,7 +136,7 @@ def test_missing_fppsca_is_skipped_with_a_note(tmp_path: Path, monkeypatch: pyte
     """Without the fppsca module, Section 3 is still reproduced and results.md says why Section 4 is missing."""
     monkeypatch.setitem(sys.modules, "baloco.fppsca", None)
     monkeypatch.delattr(baloco, "fppsca", raising=False)
-    path = reproduce(tmp_path, repeats=1)
+    path = reproduce(tmp_path, repeats=1, mpc=False)
     names = {p.name for p in tmp_path.glob("*.png")}
     assert names == SECTION3
     assert "Section 4 (Figs. 6-8, method comparison) skipped" in path.read_text()
@@ -147,3 +152,61 @@ def test_helpers_on_known_cases() -> None:
     second = np.array([[0.0, 0.03], [0.5, 0.03], [1.0, 0.03]])
     assert path_distance(first, second) == pytest.approx(0.03)
     assert path_distance(first, first[::-1]) == pytest.approx(0.0)
+
+
+def _mpc_row(markdown: str, dt: float, scenario: str, method: str, warm: bool) -> list[str]:
+    start = f"| {dt:g} | {scenario} | {method} | {'yes' if warm else 'no'} |"
+    for line in markdown.splitlines():
+        if line.startswith(start):
+            return [cell.strip() for cell in re.split(r"(?<!\\)\|", line)[1:-1]]
+    raise AssertionError(f"no MPC row {start!r} in results.md")
+
+
+def test_mpc_rows_have_one_entry_per_period(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
+    """Each closed-loop run holds one solve time and subproblem count per control period, and its results.md row
+    shows the median / p99 / max recomputed from them."""
+    markdown = run[0].read_text()
+    runs = results["numbers"]["mpc"]["runs"]
+    methods = ("aqp", "fppsca") if _fppsca_available() else ("aqp",)
+    assert {(r["scenario"], r["method"], r["warm_start"]) for r in runs} == {
+        (s, m, w) for s in ("walk", "walk-hand") for m in methods for w in (True, False)
+    }
+    for r in runs:
+        periods = round(baloco.load_scenario(r["scenario"]).duration / r["dt"])
+        assert len(r["solve_seconds"]) == len(r["subproblems"]) == periods
+        ms = 1e3 * np.array(r["solve_seconds"])
+        row = _mpc_row(markdown, r["dt"], r["scenario"], r["method"], r["warm_start"])
+        shown = [float(v) for v in row[4].split(" / ")]
+        assert shown == pytest.approx([np.median(ms), np.percentile(ms, 99), ms.max()], abs=0.051)
+        assert row[5] == f"{int(np.sum(ms > 1e3 * r['dt']))}/{periods}"
+
+
+def test_mpc_walk_row_agrees_with_a_fresh_closed_loop(run: tuple[Path, list[str]]) -> None:
+    """The walk/aqp/warm row's subproblems, fall, check verdict and distance to the full plan are those of a fresh
+    closed-loop run measured independently (check_balance, CoM distance to a fresh full plan)."""
+    walk = baloco.load_scenario("walk")
+    closed = mpc.run(walk, mpc.MpcOptions(method="aqp", horizon=HORIZON))
+    plan = mpc.full_plan(walk, "aqp")
+    distance = float(np.max(np.linalg.norm(closed.true_com - plan.com, axis=1)))
+    row = _mpc_row(run[0].read_text(), 0.1, "walk", "aqp", True)
+    subproblems = closed.subproblems
+    assert row[6].startswith(f"{np.median(subproblems):g} ({np.mean(subproblems):.1f}, {subproblems.max()})")
+    assert closed.fell == row[7].startswith("**yes**")
+    balanced = check_balance(walk, closed.trajectory()).balanced
+    assert row[8].startswith("balanced" if balanced else "not balanced")
+    assert float(row[10]) == pytest.approx(1e3 * distance, abs=0.051)
+
+
+def test_push_demo_outcomes_are_this_runs(results: dict[str, Any]) -> None:
+    """The reported open-loop outcome of the push demonstration is what replaying the full plan with that push
+    gives, and the push is the documented one (mid single support, towards the wall)."""
+    scenario = baloco.load_scenario(DEMO_SCENARIO)
+    demo = results["numbers"]["mpc"]["push_demo"][0]
+    t = pushsweep.push_times(scenario)["single"]
+    impulse = DEMO_IMPULSE * np.array(pushsweep.DIRECTIONS[DEMO_DIRECTION])
+    assert demo["push"]["time"] == pytest.approx(t)
+    np.testing.assert_allclose(demo["push"]["impulse"], impulse)
+    plan = mpc.full_plan(scenario, demo["method"])
+    opened = mpc.replay(scenario, plan, Disturbances(pushes=(Push(t, impulse),)))
+    assert opened.fell == demo["open_loop_fell"]
+    assert opened.fall_time == demo["open_loop_fall_time"]

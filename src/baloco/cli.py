@@ -125,7 +125,10 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     """Regenerate the paper's figures and results.md."""
     from .reproduce import reproduce
 
-    results = reproduce(Path(args.out), progress=_err)
+    if args.quick:
+        results = reproduce(Path(args.out), progress=_err, push_map=False, control_periods=(0.1,))
+    else:
+        results = reproduce(Path(args.out), progress=_err)
     print(f"figures and {results} written")
     return EXIT_OK
 
@@ -217,6 +220,7 @@ def _add_scenarios(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
 def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("reproduce", help="regenerate the paper's figures and results.md")
     p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.add_argument("--quick", action="store_true", help="skip the push-recovery map and the 0.05 s control period")
     p.set_defaults(func=cmd_reproduce)
 
 

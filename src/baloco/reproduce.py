@@ -111,6 +111,7 @@ class Results:
     notes: list[str] = field(default_factory=list)
     observations: list[str] = field(default_factory=list)
     numbers: dict[str, Any] = field(default_factory=dict)
+    sections: list[tuple[str, list[str]]] = field(default_factory=list)
 
 
 def _mg(scenario: Scenario) -> float:
@@ -805,6 +806,8 @@ def _markdown(results: Results, repeats: int) -> str:
             f"| {t.label} | {paper} | {t.median_ms:.2f} | {_range_ms(t.solver)} | "
             f"{1e3 * statistics.median(t.call):.2f} | {len(t.solver)} |"
         )
+    for title, body in results.sections:
+        lines += ["", f"## {title}", "", *body]
     lines += [
         "",
         "## Independent balance check of every run",
@@ -884,7 +887,14 @@ def _json(results: Results) -> dict[str, Any]:
     }
 
 
-def reproduce(out_dir: str | Path, progress: Progress | None = None, repeats: int = 25) -> Path:
+def reproduce(
+    out_dir: str | Path,
+    progress: Progress | None = None,
+    repeats: int = 25,
+    mpc: bool = True,
+    push_map: bool = True,
+    control_periods: Sequence[float] = (0.1, 0.05),
+) -> Path:
     """Run the paper's experiments; write their figures (PNG), ``results.md`` and ``results.json`` to ``out_dir``.
 
     Args:
@@ -892,6 +902,10 @@ def reproduce(out_dir: str | Path, progress: Progress | None = None, repeats: in
         progress: Called with a short line per step.
         repeats: Timed solves per configuration after a warm-up (the paper's
             times are compared with their median); tests pass a small number.
+        mpc: Also measure receding-horizon control (:mod:`baloco.reproduce_mpc`):
+            closed-loop solve times and subproblems, a push demonstration.
+        push_map: With ``mpc``, also run the push map of ``walk-hand`` (about 2 minutes).
+        control_periods: With ``mpc``, the control periods [s] the walks are run at.
 
     Returns:
         The path of ``results.md``.
@@ -905,6 +919,10 @@ def reproduce(out_dir: str | Path, progress: Progress | None = None, repeats: in
     start = time.perf_counter()
     aqp_walk, walk = _section3(out, results, report, repeats)
     _section4(out, results, report, repeats, aqp_walk, walk)
+    if mpc:
+        from .reproduce_mpc import mpc_section  # it builds on this module's Claim and Results
+
+        mpc_section(out, results, report, control_periods, push_map)
     path = out / "results.md"
     path.write_text(_markdown(results, repeats), encoding="utf-8")
     (out / "results.json").write_text(json.dumps(_json(results), indent=1) + "\n", encoding="utf-8")
