@@ -191,7 +191,7 @@ def test_feasible_iterate_stays_feasible_and_j2_does_not_increase() -> None:
         solver._fill(sub, facets, x, acc)
         solution, status = solver._solve_sub(sub)
         assert solution is not None, status
-        jerk = solution[sub.layout.j : sub.layout.s].reshape(-1, 3)
+        jerk = sub.layout.jerk(solution, solver.problem.initial_state[2], scenario.dt)
         x, _, acc = solver.problem.states(jerk)
         assert true_facet_values(scenario, facets, x, acc).min() >= -1e-7
         new_objective = solver.problem.objective(x, jerk)
@@ -308,3 +308,64 @@ def test_two_point_supports_of_a_trot_are_balanced() -> None:
     scenario = scenario_from(contacts, duration=2.5, initial_position=[0.0, 0.0, 0.4])
     trajectory = baloco.solve(scenario, method="fppsca", subproblems=10)
     assert_independently_balanced(scenario, trajectory)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    corners=arrays(np.float64, (6, 2), elements=st.floats(-0.3, 0.3, allow_nan=False)),
+    com=arrays(np.float64, 3, elements=st.floats(-0.8, 0.8, allow_nan=False)),
+    height=st.floats(0.0, 0.3),
+)
+def test_left_out_point_constraints_are_implied_by_the_kept_ones(
+    corners: np.ndarray, com: np.ndarray, height: float
+) -> None:
+    """The CoM is in the friction cone of every point iff it is in those of the kept ones; same for the distances."""
+    from baloco.contacts import ContactSet, Support
+
+    points = np.column_stack([corners, np.full(len(corners), height)])
+    normal = np.array([0.0, 0.0, 1.0])
+    supports = (
+        Support("a", "points", points[:3].mean(axis=0), normal, 0.7, points[:3]),
+        Support("b", "points", points[3:].mean(axis=0), normal, 0.7, points[3:]),
+    )
+    contacts = ContactSet.from_supports(supports)
+    rows = fppsca.point_rows(contacts)
+
+    def in_cones(index: np.ndarray) -> bool:
+        d = com[None, :] - contacts.points[index]
+        along = d @ normal
+        tangential = np.linalg.norm(d - along[:, None] * normal, axis=1)
+        return bool(np.all(tangential <= 0.7 * along + 1e-9))
+
+    assert in_cones(rows.friction) == in_cones(np.arange(contacts.size))
+    distances = (com[None, :] - contacts.points) @ normal
+    kept = com @ rows.distance_normals.T - rows.distance_offsets
+    assert kept.min() == pytest.approx(distances.min(), abs=1e-12)
+
+
+def test_socp_dynamics_are_the_exact_integrator() -> None:
+    """Positions and accelerations integrated exactly from any jerks satisfy the SOCP's dynamics rows."""
+    scenario = standing(initial_velocity=[0.3, -0.1, 0.05], initial_acceleration=[0.5, 0.2, -0.4])
+    solver = fppsca.FppscaSolver(fppsca.build(scenario))
+    k = scenario.num_intervals
+    lay = fppsca._Layout.of(np.zeros(k + 1, dtype=np.int64))
+    jerk = np.random.default_rng(3).normal(size=(k, 3)) * 5.0
+    x, _, a = solver.problem.states(jerk)
+    z = np.zeros(lay.size)
+    z[lay.x[1:].ravel()] = x[1:].ravel()
+    z[lay.a[1:].ravel()] = a[1:].ravel()
+    matrix, rhs = solver._dynamics(lay)
+    np.testing.assert_allclose(matrix @ z, rhs, atol=1e-12)
+    np.testing.assert_allclose(lay.jerk(z, a[0], scenario.dt), jerk, atol=1e-9)
+
+
+def test_tracking_guess_solves_the_unconstrained_tracking_problem() -> None:
+    """The banded tracking first iterate equals the dense least-squares solution through the prediction matrices."""
+    scenario = load_scenario("fpp-walk")
+    problem = fppsca.build(scenario)
+    solver = fppsca.FppscaSolver(problem, fppsca.FppscaOptions(initial_guess="tracking"))
+    pred = problem.prediction
+    pu, free = pred.position_jerk[1:], pred.position_state[1:] @ problem.initial_state
+    normal = problem.tracking * pu.T @ pu + problem.jerk * np.eye(problem.num_intervals)
+    dense = np.linalg.solve(normal, problem.tracking * pu.T @ (problem.reference[1:] - free))
+    np.testing.assert_allclose(solver.initial_guess()[2], dense, atol=1e-6 * np.abs(dense).max())

@@ -30,13 +30,22 @@ from typing import Any, Literal
 import clarabel
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from .balance import balance_residual, judge
+from .balance import check_balance, judge
 from .contacts import ContactSet
 from .exceptions import OptionError, ScenarioError
-from .facets import Facets, PaperFacetsError, facet_quadratic, hull_facets, no_facets, paper_facets
-from .integrator import Prediction, integrate, prediction, transition
+from .facets import (
+    Facets,
+    PaperFacetsError,
+    _convex_hull_ccw,
+    facet_quadratic,
+    hull_facets,
+    no_facets,
+    paper_facets,
+)
+from .integrator import Prediction, integrate, prediction
 from .scenario import Scenario
 from .trajectory import Discretization, Iteration, Status, Termination, Trajectory
 
@@ -111,7 +120,6 @@ class FppscaProblem:
 
     Attributes:
         scenario: The scenario.
-        prediction: Stacked triple-integrator matrices.
         initial_state: Rows x0, v0, a0 ``(3, 3)``.
         reference: Reference CoM x_r(t_i) at every sample ``(K+1, 3)`` [m].
         flight: Samples with no active contact ``(K+1,)``.
@@ -121,7 +129,6 @@ class FppscaProblem:
     """
 
     scenario: Scenario
-    prediction: Prediction
     initial_state: NDArray[np.float64]
     reference: NDArray[np.float64]
     flight: NDArray[np.bool_]
@@ -133,6 +140,11 @@ class FppscaProblem:
     def num_intervals(self) -> int:
         """K."""
         return self.scenario.num_intervals
+
+    @property
+    def prediction(self) -> Prediction:
+        """Stacked triple-integrator matrices (dense, ``(K+1, K)`` each: built on demand, not used by the solver)."""
+        return prediction(self.scenario.dt, self.num_intervals)
 
     @property
     def gravity(self) -> NDArray[np.float64]:
@@ -184,7 +196,6 @@ def build(scenario: Scenario, slack_weight: float | None = None) -> FppscaProble
     initial = np.stack([scenario.initial_position, scenario.initial_velocity, scenario.initial_acceleration])
     return FppscaProblem(
         scenario=scenario,
-        prediction=prediction(scenario.dt, scenario.num_intervals),
         initial_state=initial,
         reference=reference,
         flight=flight,
@@ -192,6 +203,17 @@ def build(scenario: Scenario, slack_weight: float | None = None) -> FppscaProble
         jerk=scenario.weights.jerk,
         slack=scenario.weights.slack if slack_weight is None else float(slack_weight),
     )
+
+
+def _settings(fast: bool) -> Any:
+    """Clarabel's settings: quiet, presolve off (so that data updates are allowed); ``fast`` see ``_solve_sub``."""
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.presolve_enable = False
+    if fast:
+        settings.iterative_refinement_enable = False
+        settings.equilibrate_enable = False
+    return settings
 
 
 def split_quadratic(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -218,34 +240,50 @@ def _tangent_bases(normals: NDArray[np.float64]) -> NDArray[np.float64]:
 
 @dataclass
 class _Layout:
-    """Variable and row indices of the SOCP: z = (x, v, a, j, s)."""
+    """Columns of the SOCP: positions and accelerations of samples 1..K, and the facet slacks.
+
+    Sample 0 is fixed by the scenario, so it has no columns; v and j have none
+    either, since the exact integrator ties x and a directly (see
+    :meth:`FppscaSolver._build`). The columns are ordered sample by sample
+    (x_i, a_i, the slacks of sample i's facets). ``x`` and ``a`` are
+    ``(K+1, 3)`` column indices (-1 in row 0), ``s`` one per facet slot.
+    """
 
     k: int
     num_facets: int
+    x: NDArray[np.int64]
+    a: NDArray[np.int64]
+    s: NDArray[np.int64]
 
-    @property
-    def x(self) -> int:
-        return 0
-
-    @property
-    def v(self) -> int:
-        return 3 * (self.k + 1)
-
-    @property
-    def a(self) -> int:
-        return 6 * (self.k + 1)
-
-    @property
-    def j(self) -> int:
-        return 9 * (self.k + 1)
-
-    @property
-    def s(self) -> int:
-        return 9 * (self.k + 1) + 3 * self.k
+    @classmethod
+    def of(cls, slots: NDArray[np.int64]) -> _Layout:
+        """The layout of ``slots`` facet slots per sample (``(K+1,)``, none at row 0)."""
+        k = len(slots) - 1
+        width = np.concatenate([[0], 6 + slots[1:]])
+        start = np.cumsum(width) - width  # first column of each sample (row 0: unused)
+        x = np.full((k + 1, 3), -1, dtype=np.int64)
+        a = np.full((k + 1, 3), -1, dtype=np.int64)
+        x[1:] = start[1:, None] + np.arange(3)
+        a[1:] = start[1:, None] + 3 + np.arange(3)
+        sample = np.repeat(np.arange(k + 1), slots)
+        within = np.arange(len(sample)) - (np.cumsum(slots) - slots)[sample]
+        return cls(k, len(sample), x, a, start[sample] + 6 + within)
 
     @property
     def size(self) -> int:
-        return self.s + self.num_facets
+        """Number of columns."""
+        return 6 * self.k + self.num_facets
+
+    def jerk(
+        self, solution: NDArray[np.float64], initial_acceleration: NDArray[np.float64], dt: float
+    ) -> NDArray[np.float64]:
+        """The jerks ``(K, 3)`` of a solution: j_i = (a_{i+1} - a_i) / dt."""
+        acc = np.vstack([initial_acceleration[None, :], solution[self.a[1:]]])
+        return np.asarray(np.diff(acc, axis=0) / dt)
+
+    def slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The facet slacks of a solution, clipped at 0."""
+        return np.clip(solution[self.s], 0.0, None)
 
 
 @dataclass
@@ -313,91 +351,70 @@ class FppscaSolver:
         """Sparsity and constant numbers of the subproblem with ``slots`` facets per sample."""
         p, opt = self.problem, self.options
         k = p.num_intervals
-        lay = _Layout(k, int(slots.sum()))
+        lay = _Layout.of(slots)
         rows: list[NDArray[np.int64]] = []
         cols: list[NDArray[np.int64]] = []
         vals: list[NDArray[np.float64]] = []
         rhs: list[NDArray[np.float64]] = []
         row = 0
 
-        def add(r: NDArray[np.int64], c: NDArray[np.int64], v: NDArray[np.float64]) -> None:
-            rows.append(np.asarray(r, dtype=np.int64).ravel())
-            cols.append(np.asarray(c, dtype=np.int64).ravel())
-            vals.append(np.asarray(v, dtype=float).ravel())
+        def add(r: NDArray[np.int64], c: NDArray[np.int64], v: NDArray[np.float64] | float) -> None:
+            r, c = np.broadcast_arrays(np.asarray(r, dtype=np.int64), np.asarray(c, dtype=np.int64))
+            rows.append(r.ravel())
+            cols.append(c.ravel())
+            vals.append(np.broadcast_to(np.asarray(v, dtype=float), r.shape).ravel())
 
-        axes = np.arange(3)
-        # Zero cone: initial state, dynamics, a = g in flight.
-        for index, offset in enumerate((lay.x, lay.v, lay.a)):
-            add(row + 3 * index + axes, offset + axes, np.ones(3))
-        rhs.append(p.initial_state.ravel())
-        row += 9
-        a_step, b_step = transition(p.scenario.dt)
-        i = np.arange(k)
-        starts = (lay.x, lay.v, lay.a)
-        for comp in range(3):
-            for axis in range(3):
-                r = row + 9 * i + 3 * comp + axis
-                add(r, starts[comp] + 3 * (i + 1) + axis, np.ones(k))
-                for src in range(3):
-                    if a_step[comp, src] != 0.0:
-                        add(r, starts[src] + 3 * i + axis, np.full(k, -a_step[comp, src]))
-                add(r, lay.j + 3 * i + axis, np.full(k, -b_step[comp]))
-        rhs.append(np.zeros(9 * k))
-        row += 9 * k
+        # Zero cone: the dynamics, then a = g in flight.
+        dyn_rows, dyn_cols, dyn_vals, dyn_rhs = self._dynamics_entries(lay)
+        add(dyn_rows, dyn_cols, dyn_vals)
+        rhs.append(dyn_rhs)
+        row += len(dyn_rhs)
         flight = np.flatnonzero(p.flight[1:]) + 1
-        for axis in range(3):
-            add(row + 3 * np.arange(len(flight)) + axis, lay.a + 3 * flight + axis, np.ones(len(flight)))
+        add(row + 3 * np.arange(len(flight))[:, None] + np.arange(3), lay.a[flight], 1.0)
         rhs.append(np.tile(p.gravity, len(flight)))
         row += 3 * len(flight)
         zero_rows = row
         # Nonnegative cone: |a| <= a_max, normal distance, slacks.
-        accel = lay.a + 3 + np.arange(3 * k)
-        add(row + np.arange(3 * k), accel, np.ones(3 * k))
-        add(row + 3 * k + np.arange(3 * k), accel, -np.ones(3 * k))
+        accel = lay.a[1:].ravel()
+        add(row + np.arange(3 * k), accel, 1.0)
+        add(row + 3 * k + np.arange(3 * k), accel, -1.0)
         rhs.append(np.full(6 * k, p.scenario.max_acceleration))
         row += 6 * k
-        samples, points, normals, friction = _active_points(p.scenario.contact_sets)
-        fixed = samples >= 1
-        samples, points, normals, friction = samples[fixed], points[fixed], normals[fixed], friction[fixed]
-        n_pts = len(samples)
-        add(
-            np.repeat(row + np.arange(n_pts), 3),
-            (lay.x + 3 * samples[:, None] + axes[None, :]).ravel(),
-            -normals.ravel(),
-        )
-        rhs.append(-np.einsum("ij,ij->i", normals, points) - opt.min_normal_distance)
-        row += n_pts
-        add(row + np.arange(lay.num_facets), lay.s + np.arange(lay.num_facets), -np.ones(lay.num_facets))
+        distance, friction_cones = _point_constraints(p.scenario.contact_sets)
+        samples, normals, offsets = distance
+        n_dist = len(samples)
+        add(row + np.arange(n_dist)[:, None], lay.x[samples], -normals)
+        rhs.append(-offsets - opt.min_normal_distance)
+        row += n_dist
+        add(row + np.arange(lay.num_facets), lay.s, -1.0)
         rhs.append(np.zeros(lay.num_facets))
         row += lay.num_facets
         nonneg_rows = row - zero_rows
         # Second-order cones: friction (3 rows per point with a finite coefficient).
-        finite = np.flatnonzero(np.isfinite(friction))
-        mu = friction[finite] * (1.0 - opt.friction_margin)
-        tangents = _tangent_bases(normals[finite])
-        coeff = np.concatenate([(mu[:, None] * normals[finite])[:, None, :], tangents], axis=1)  # (m, 3, 3)
-        com_cols = lay.x + 3 * samples[finite][:, None] + axes[None, :]
-        r = row + 3 * np.arange(len(finite))[:, None, None] + np.arange(3)[None, :, None]
-        add(np.broadcast_to(r, coeff.shape), np.broadcast_to(com_cols[:, None, :], coeff.shape), -coeff)
-        rhs.append(-np.einsum("mrc,mc->mr", coeff, points[finite]).ravel())
-        row += 3 * len(finite)
+        samples, points, normals, friction = friction_cones
+        mu = friction * (1.0 - opt.friction_margin)
+        coeff = np.concatenate([(mu[:, None] * normals)[:, None, :], _tangent_bases(normals)], axis=1)  # (m, 3, 3)
+        n_fric = len(samples)
+        r = row + 3 * np.arange(n_fric)[:, None, None] + np.arange(3)[None, :, None]
+        add(r, lay.x[samples][:, None, :], -coeff)
+        rhs.append(-np.einsum("mrc,mc->mr", coeff, points).ravel())
+        row += 3 * n_fric
         # Second-order cones of the facets: 4 rows per facet, data filled per subproblem.
         facet_row0 = row
         facet_sample = np.repeat(np.arange(k + 1), slots)
         n_f = lay.num_facets
-        block = np.concatenate([lay.x + 3 * facet_sample[:, None] + axes, lay.a + 3 * facet_sample[:, None] + axes], 1)
-        slack_col = (lay.s + np.arange(n_f))[:, None]
+        block = np.concatenate([lay.x[facet_sample], lay.a[facet_sample]], axis=1)
+        slack_col = lay.s[:, None]
         facet_cols = np.concatenate([block, slack_col, block, block, block, slack_col], axis=1)  # (F, 26)
         facet_rows = row + _ROWS_PER_FACET * np.arange(n_f)[:, None] + np.repeat([0, 1, 2, 3], [7, 6, 6, 7])[None, :]
         first_facet = sum(len(v) for v in vals)
-        add(facet_rows, facet_cols, np.ones(facet_rows.shape))
+        add(facet_rows, facet_cols, 1.0)
         rhs.append(np.zeros(_ROWS_PER_FACET * n_f))
         row += _ROWS_PER_FACET * n_f
 
         all_rows, all_cols = np.concatenate(rows), np.concatenate(cols)
         order_key = np.arange(1, len(all_rows) + 1, dtype=float)
-        shape = (row, lay.size)
-        pattern = sp.csc_matrix((order_key, (all_rows, all_cols)), shape=shape)
+        pattern = sp.csc_matrix((order_key, (all_rows, all_cols)), shape=(row, lay.size))
         pattern.sort_indices()
         position = np.empty(len(all_rows), dtype=np.int64)
         position[pattern.data.astype(np.int64) - 1] = np.arange(len(all_rows))
@@ -405,28 +422,87 @@ class FppscaSolver:
         a.data = np.concatenate(vals)[pattern.data.astype(np.int64) - 1]
         facet_entries = position[first_facet : first_facet + 26 * n_f].reshape(n_f, 26)
 
-        diag = np.zeros(lay.size)
-        diag[lay.x + 3 : lay.v] = 2.0 * p.tracking
-        diag[lay.j : lay.s] = 2.0 * p.jerk
-        diag[lay.s :] = 2.0 * p.slack
-        q = np.zeros(lay.size)
-        q[lay.x + 3 : lay.v] = -2.0 * p.tracking * p.reference[1:].ravel()
         cones: list[Any] = [clarabel.ZeroConeT(zero_rows), clarabel.NonnegativeConeT(nonneg_rows)]
-        cones += [clarabel.SecondOrderConeT(3)] * len(finite)
+        cones += [clarabel.SecondOrderConeT(3)] * n_fric
         cones += [clarabel.SecondOrderConeT(_ROWS_PER_FACET)] * n_f
+        hessian, gradient = self._objective_terms(lay)
         self.builds += 1
         return _Subproblem(
             layout=lay,
             slots=slots.copy(),
             facet_sample=facet_sample,
-            p=sp.diags(diag, format="csc"),
-            q=q,
+            p=hessian,
+            q=gradient,
             a=a,
             b=np.concatenate(rhs),
             cones=cones,
             facet_entries=facet_entries,
             facet_row0=facet_row0,
         )
+
+    def _dynamics_entries(
+        self, lay: _Layout
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+        """Rows, columns, values and right-hand side of the exact integrator's 3K equalities.
+
+        With a piecewise-linear acceleration (jerk j_i = (a_{i+1} - a_i) / dt)
+        the triple integrator is, eliminating v:
+        x_1 = x_0 + dt v_0 + dt^2 (a_0/3 + a_1/6) and
+        x_{i+2} - 2 x_{i+1} + x_i = dt^2 (a_i + 4 a_{i+1} + a_{i+2}) / 6 for
+        i = 0..K-2; the terms of the fixed sample 0 are on the right-hand side.
+        """
+        p = self.problem
+        k, dt = p.num_intervals, p.scenario.dt
+        x0, v0, a0 = p.initial_state
+        h = dt * dt / 6.0
+        axes = np.arange(3)
+        rows, cols, vals = [axes, axes], [lay.x[1], lay.a[1]], [np.ones(3), np.full(3, -h)]
+        rhs = [x0 + dt * v0 + 2.0 * h * a0]
+        if k >= 2:
+            equation = 3 + 3 * np.arange(k - 1)[:, None] + axes  # (K-1, 3): samples i, i+1, i+2
+            for shift, (cx, ca) in enumerate(((1.0, -h), (-2.0, -4.0 * h), (1.0, -h))):
+                i = np.arange(1 if shift == 0 else 0, k - 1)  # sample 0 is fixed
+                rows += [equation[i].ravel(), equation[i].ravel()]
+                cols += [lay.x[i + shift].ravel(), lay.a[i + shift].ravel()]
+                vals += [np.full(3 * len(i), cx), np.full(3 * len(i), ca)]
+            rhs += [-x0 + h * a0, np.zeros(3 * (k - 2))]
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals), np.concatenate(rhs)
+
+    def _dynamics(self, lay: _Layout) -> tuple[sp.csc_matrix, NDArray[np.float64]]:
+        """The exact integrator's equalities as a sparse matrix and right-hand side."""
+        rows, cols, vals, rhs = self._dynamics_entries(lay)
+        return sp.csc_matrix((vals, (rows, cols)), shape=(len(rhs), lay.size)), rhs
+
+    def _objective_terms(self, lay: _Layout) -> tuple[sp.csc_matrix, NDArray[np.float64]]:
+        """Upper triangle of P and q with J2 + lambda sum s^2 = z'Pz/2 + q'z + constant.
+
+        Q2 |j_i|^2 = (Q2/dt^2) |a_{i+1} - a_i|^2 with a_0 fixed: a tridiagonal
+        Hessian per axis over a_1..a_K.
+        """
+        p = self.problem
+        k = p.num_intervals
+        w = p.jerk / (p.scenario.dt * p.scenario.dt)
+        a_diag = np.full(k, 4.0 * w)
+        a_diag[-1] = 2.0 * w
+        rows = [lay.x[1:].ravel(), lay.a[1:].ravel(), lay.s]
+        cols = [lay.x[1:].ravel(), lay.a[1:].ravel(), lay.s]
+        vals = [
+            np.full(3 * k, 2.0 * p.tracking),
+            np.repeat(a_diag, 3),
+            np.full(lay.num_facets, 2.0 * p.slack),
+        ]
+        if k >= 2:
+            first, second = lay.a[1:-1].ravel(), lay.a[2:].ravel()
+            rows.append(np.minimum(first, second))
+            cols.append(np.maximum(first, second))
+            vals.append(np.full(len(first), -2.0 * w))
+        hessian = sp.csc_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(lay.size, lay.size)
+        )
+        gradient = np.zeros(lay.size)
+        gradient[lay.x[1:].ravel()] = -2.0 * p.tracking * p.reference[1:].ravel()
+        gradient[lay.a[1]] = -2.0 * w * p.initial_state[2]
+        return hessian, gradient
 
     def _fill(self, sub: _Subproblem, facets: list[Facets], com: NDArray[np.float64], acc: NDArray[np.float64]) -> None:
         """Numbers of the facet cones: restriction (15) about the iterate (``com``, ``acc``)."""
@@ -466,14 +542,22 @@ class FppscaSolver:
         sub.b[rows + 3] = (c0 - 1.0) / 2.0
 
     def _solve_sub(self, sub: _Subproblem) -> tuple[NDArray[np.float64] | None, str]:
+        """Solve the subproblem's current numbers; ``(None, why)`` when Clarabel does not solve it.
+
+        The first attempt skips Clarabel's iterative refinement of the KKT
+        solves (about 40 % of its time here: the KKT has almost no fill, so
+        every pass over it costs as much as the factorisation); the
+        termination tolerances are Clarabel's defaults either way. Anything
+        but ``Solved`` is solved again from scratch with the default settings
+        (refinement on), whose outcome then counts.
+        """
         if sub.solver is None:
-            settings = clarabel.DefaultSettings()
-            settings.verbose = False
-            settings.presolve_enable = False
-            sub.solver = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, settings)
+            sub.solver = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, _settings(fast=True))
         else:
             sub.solver.update(A=sub.a.data, b=sub.b)
         solution = sub.solver.solve()
+        if str(solution.status) != "Solved":
+            solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, _settings(fast=False)).solve()
         status = str(solution.status)
         if status not in _SOLVED:
             return None, f"clarabel status {status} after {solution.iterations} iterations"
@@ -508,12 +592,15 @@ class FppscaSolver:
         return x, a, jerk
 
     def _tracking_jerk(self) -> NDArray[np.float64]:
+        """The jerk minimising J2 with no constraint but the dynamics (a sparse, banded KKT solve)."""
         p = self.problem
-        pred = p.prediction
-        pu = pred.position_jerk[1:]
-        free = pred.position_state[1:] @ p.initial_state
-        normal = p.tracking * pu.T @ pu + p.jerk * np.eye(p.num_intervals)
-        return np.asarray(np.linalg.solve(normal, p.tracking * pu.T @ (p.reference[1:] - free)))
+        lay = _Layout.of(np.zeros(p.num_intervals + 1, dtype=np.int64))
+        hessian, gradient = self._objective_terms(lay)
+        dynamics, rhs = self._dynamics(lay)
+        hessian = hessian + sp.triu(hessian, k=1).T
+        kkt = sp.bmat([[hessian, dynamics.T], [dynamics, None]], format="csc")
+        solution = spla.spsolve(kkt, np.concatenate([-gradient, rhs]))
+        return lay.jerk(np.asarray(solution[: lay.size]), p.initial_state[2], p.scenario.dt)
 
     def _aqp_guess(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         from .methods import solve as method_solve
@@ -549,8 +636,8 @@ class FppscaSolver:
                 termination, message = Termination.SOLVER_FAILED, status
                 break
             lay = sub.layout
-            jerk = solution[lay.j : lay.s].reshape(-1, 3)
-            slacks = np.clip(solution[lay.s :], 0.0, None)
+            jerk = lay.jerk(solution, p.initial_state[2], p.scenario.dt)
+            slacks = lay.slacks(solution)
             com, _, acc = p.states(jerk)
             best_jerk = jerk
             objective = p.objective(com, jerk)
@@ -591,14 +678,10 @@ class FppscaSolver:
         scenario = p.scenario
         com, vel, acc = p.states(jerk)
         sets = scenario.contact_sets
-        alphas = [
-            balance_residual(scenario.mass, p.gravity, com[i], acc[i], s.points, s.normals, s.friction)[1]
-            for i, s in enumerate(sets)
-        ]
         per_sample = np.zeros(p.num_intervals + 1)
         if len(slacks) == len(sub.facet_sample):
             np.maximum.at(per_sample, sub.facet_sample, slacks)
-        return Trajectory(
+        trajectory = Trajectory(
             scenario=scenario.name,
             method=METHOD,
             discretization=Discretization.JERK,
@@ -612,7 +695,7 @@ class FppscaSolver:
             com_acceleration=acc,
             contact_points=[s.points.copy() for s in sets],
             contact_names=[list(s.names) for s in sets],
-            alpha=alphas,
+            alpha=[np.zeros(s.size) for s in sets],
             iterations=history,
             solve_seconds=time.perf_counter() - clock,
             termination=termination,
@@ -628,6 +711,9 @@ class FppscaSolver:
                 "solver_builds": self.builds,
             },
         )
+        # The NNLS multipliers of every row (as balance_residual gives them), in one vectorised pass;
+        # judge() then finds them as certificates and does not solve the NNLS again.
+        return trajectory.with_(alpha=check_balance(scenario, trajectory, use_multipliers=False).alpha)
 
 
 def contact_plane(contacts: ContactSet) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
@@ -647,15 +733,126 @@ def contact_plane(contacts: ContactSet) -> tuple[NDArray[np.float64], NDArray[np
     return centre, vt[2]
 
 
-def _active_points(
+COPLANAR_TOLERANCE = 1e-12  # [m] spread along the normal below which points count as coplanar
+HULL_TOLERANCE = 1e-12  # [m^2] a point this close inside the hull of the others is implied by them
+
+
+@dataclass(frozen=True)
+class _PointRows:
+    """The point constraints of one contact set that are not implied by the others.
+
+    ``distance``: one row n . x >= offset + d_min per distinct normal (the
+    largest n . c over the points with that normal; the rest are implied).
+    ``friction``: the points whose friction cone is kept, with their normals
+    and coefficients.
+    """
+
+    distance_normals: NDArray[np.float64]
+    distance_offsets: NDArray[np.float64]
+    friction: NDArray[np.int64]
+    cone_points: NDArray[np.float64]
+    cone_normals: NDArray[np.float64]
+    cone_friction: NDArray[np.float64]
+
+
+def point_rows(contacts: ContactSet) -> _PointRows:
+    """Normal-distance rows and friction cones of ``contacts`` with the implied ones left out.
+
+    Points with the same normal n and coefficient mu share one cone K, and
+    x - c in K for every c of a set S is the same as conv(S) in x - K (a convex
+    set), so only the vertices of conv(S) need a cone: a point of S inside the
+    hull of the others (the inner corners of two feet on flat ground) is
+    implied. With the same normal, n . (x - c) >= d_min binds only at the
+    largest n . c. Both reductions keep exactly the same feasible set.
+    """
+    points, normals, friction = contacts.points, contacts.normals, contacts.friction
+    groups: dict[tuple[float, ...], list[int]] = {}
+    for index, normal in enumerate(normals):
+        groups.setdefault(tuple(normal.tolist()), []).append(index)
+    distance_normals, distance_offsets, kept = [], [], []
+    for key, members in groups.items():
+        normal = np.array(key)
+        heights = points[members] @ normal
+        distance_normals.append(normal)
+        distance_offsets.append(float(heights.max()))
+        by_mu: dict[float, list[int]] = {}
+        for index in members:
+            if math.isfinite(friction[index]):
+                by_mu.setdefault(float(friction[index]), []).append(index)
+        for same in by_mu.values():
+            kept.extend(_hull_vertices(points, normal, same))
+    cones = np.array(sorted(kept), dtype=np.int64)
+    return _PointRows(
+        np.array(distance_normals).reshape(-1, 3),
+        np.array(distance_offsets),
+        cones,
+        points[cones],
+        normals[cones],
+        friction[cones],
+    )
+
+
+def _hull_vertices(points: NDArray[np.float64], normal: NDArray[np.float64], members: list[int]) -> list[int]:
+    """The members that are not inside the convex hull of the others (all of them unless coplanar)."""
+    own = points[members]
+    heights = own @ normal
+    if len(members) < 3 or float(heights.max() - heights.min()) > COPLANAR_TOLERANCE:
+        return members
+    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    t1 = helper - (helper @ normal) * normal
+    t1 /= np.linalg.norm(t1)
+    plane = np.stack([own @ t1, own @ np.cross(normal, t1)], axis=1)
+    hull = _convex_hull_ccw(plane)
+    if len(hull) < 3:
+        return members
+    corners = plane[hull]
+    edges = corners[[*range(1, len(hull)), 0]] - corners
+    offsets = plane[:, None, :] - corners[None, :, :]  # (members, hull, 2)
+    cross = edges[None, :, 0] * offsets[..., 1] - edges[None, :, 1] * offsets[..., 0]
+    inside = np.asarray(np.all(cross >= -HULL_TOLERANCE, axis=1), dtype=bool)
+    inside[hull] = False
+    return [index for index, implied in zip(members, inside, strict=True) if not implied]
+
+
+def _point_constraints(
     sets: tuple[ContactSet, ...],
-) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Sample index, position, normal and friction of every active point of every sample."""
-    samples = np.concatenate([np.full(s.size, i, dtype=np.int64) for i, s in enumerate(sets)])
-    points = np.vstack([s.points for s in sets])
-    normals = np.vstack([s.normals for s in sets])
-    friction = np.concatenate([s.friction for s in sets])
-    return samples, points, normals, friction
+) -> tuple[
+    tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]],
+    tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+]:
+    """Point constraints of samples 1..K.
+
+    Returns (sample, normal, offset) of each normal-distance row and (sample,
+    point, normal, mu) of each friction cone, implied ones left out.
+    """
+    reduced: dict[int, _PointRows] = {}
+    samples: list[int] = []
+    rows: list[_PointRows] = []
+    for i, contacts in enumerate(sets):
+        if i == 0 or contacts.is_flight:
+            continue
+        found = reduced.get(id(contacts))
+        if found is None:
+            found = reduced[id(contacts)] = point_rows(contacts)
+        samples.append(i)
+        rows.append(found)
+    if not rows:
+        empty, none, no_samples = np.zeros((0, 3)), np.zeros(0), np.zeros(0, dtype=np.int64)
+        return (no_samples, empty, none), (no_samples, empty, empty, none)
+    index = np.array(samples, dtype=np.int64)
+    return (
+        (
+            np.repeat(index, [len(r.distance_offsets) for r in rows]),
+            np.concatenate([r.distance_normals for r in rows]),
+            np.concatenate([r.distance_offsets for r in rows]),
+        ),
+        (
+            np.repeat(index, [len(r.friction) for r in rows]),
+            np.concatenate([r.cone_points for r in rows]),
+            np.concatenate([r.cone_normals for r in rows]),
+            np.concatenate([r.cone_friction for r in rows]),
+        ),
+    )
 
 
 def solve(scenario: Scenario, **options: Any) -> Trajectory:
