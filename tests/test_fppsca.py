@@ -369,3 +369,15 @@ def test_tracking_guess_solves_the_unconstrained_tracking_problem() -> None:
     normal = problem.tracking * pu.T @ pu + problem.jerk * np.eye(problem.num_intervals)
     dense = np.linalg.solve(normal, problem.tracking * pu.T @ (problem.reference[1:] - free))
     np.testing.assert_allclose(solver.initial_guess()[2], dense, atol=1e-6 * np.abs(dense).max())
+
+
+def test_reach_limit_holds_in_fppsca_and_stays_balanced() -> None:
+    """With `reach` on the feet, fppsca keeps the CoM within reach of every foot in contact, and balanced."""
+    scenario = baloco.load_scenario("jump-reach")
+    trajectory = baloco.solve(scenario, method="fppsca")
+    assert trajectory.status is Status.BALANCED
+    for i, t in enumerate(scenario.times[1:], start=1):
+        for contact in scenario.contacts:
+            for phase in contact.phases:
+                if contact.reach is not None and phase.is_active(float(t)):
+                    assert np.linalg.norm(trajectory.com[i] - phase.position) <= contact.reach * (1 + 1e-6)

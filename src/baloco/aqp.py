@@ -34,6 +34,7 @@ from scipy.linalg.lapack import dpbsv
 from scipy.optimize import nnls
 
 from .balance import judge
+from .contacts import reach_limits
 from .exceptions import OptionError, ScenarioError
 from .scenario import Scenario
 from .trajectory import Discretization, Iteration, Termination, Trajectory
@@ -151,7 +152,7 @@ def build(scenario: Scenario) -> AqpProblem:
     if scenario.final_position is None:
         raise ScenarioError(scenario.source, "com.final_position", "required by the aqp method (problem 8)")
     stacked = scenario.stacked_contacts.head(scenario.num_intervals)
-    reach_rows, reach_centers, reach_radii = _reach_limits(scenario)
+    reach_rows, reach_centers, reach_radii = reach_limits(scenario.contact_sets[: scenario.num_intervals], first=1)
     return AqpProblem(
         scenario=scenario,
         points=stacked.points,
@@ -164,21 +165,6 @@ def build(scenario: Scenario) -> AqpProblem:
         reach_rows=reach_rows,
         reach_centers=reach_centers,
         reach_radii=reach_radii,
-    )
-
-
-def _reach_limits(scenario: Scenario) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
-    """Rows, centres and radii of the limits ||x_i - p|| <= reach on the free positions x_1..x_{K-1}."""
-    limits = [
-        (i, support.position, support.reach)
-        for i in range(1, scenario.num_intervals)
-        for support in scenario.contact_sets[i].supports
-        if support.reach is not None
-    ]
-    return (
-        np.array([row for row, _, _ in limits], dtype=np.intp),
-        np.array([center for _, center, _ in limits], dtype=float).reshape(-1, 3),
-        np.array([radius for _, _, radius in limits], dtype=float),
     )
 
 

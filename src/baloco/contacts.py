@@ -194,3 +194,20 @@ def stack(sets: tuple[ContactSet, ...]) -> StackedContacts:
         friction[i, :m] = contacts.friction
         valid[i, :m] = True
     return StackedContacts(points, normals, friction, valid)
+
+
+def reach_limits(
+    sets: tuple[ContactSet, ...], first: int = 0
+) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
+    """The limits ||x_i - p|| <= reach of the supports of samples ``first``..: samples, centres p [m], radii [m]."""
+    limits = [
+        (i, support.position, support.reach)
+        for i in range(first, len(sets))
+        for support in sets[i].supports
+        if support.reach is not None
+    ]
+    return (
+        np.array([row for row, _, _ in limits], dtype=np.intp),
+        np.array([center for _, center, _ in limits], dtype=float).reshape(-1, 3),
+        np.array([radius for _, _, radius in limits], dtype=float),
+    )

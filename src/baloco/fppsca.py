@@ -34,7 +34,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from .balance import check_balance, judge
-from .contacts import ContactSet
+from .contacts import ContactSet, reach_limits
 from .exceptions import OptionError, ScenarioError
 from .facets import (
     Facets,
@@ -47,7 +47,7 @@ from .facets import (
 )
 from .integrator import Prediction, integrate, prediction
 from .scenario import Scenario
-from .trajectory import Discretization, Iteration, Status, Termination, Trajectory
+from .trajectory import Discretization, Iteration, Termination, Trajectory
 
 METHOD = "fppsca"
 FacetConstruction = Literal["hull", "paper"]
@@ -399,6 +399,12 @@ class FppscaSolver:
         add(r, lay.x[samples][:, None, :], -coeff)
         rhs.append(-np.einsum("mrc,mc->mr", coeff, points).ravel())
         row += 3 * n_fric
+        # Second-order cones: the optional reach limits ||x_i - p|| <= reach (4 rows each).
+        reach_samples, reach_centers, reach_radii = reach_limits(p.scenario.contact_sets, first=1)
+        n_reach = len(reach_samples)
+        add(row + 4 * np.arange(n_reach)[:, None] + 1 + np.arange(3), lay.x[reach_samples], -1.0)
+        rhs.append(np.concatenate([reach_radii[:, None], -reach_centers], axis=1).ravel())
+        row += 4 * n_reach
         # Second-order cones of the facets: 4 rows per facet, data filled per subproblem.
         facet_row0 = row
         facet_sample = np.repeat(np.arange(k + 1), slots)
@@ -424,6 +430,7 @@ class FppscaSolver:
 
         cones: list[Any] = [clarabel.ZeroConeT(zero_rows), clarabel.NonnegativeConeT(nonneg_rows)]
         cones += [clarabel.SecondOrderConeT(3)] * n_fric
+        cones += [clarabel.SecondOrderConeT(4)] * n_reach
         cones += [clarabel.SecondOrderConeT(_ROWS_PER_FACET)] * n_f
         hessian, gradient = self._objective_terms(lay)
         self.builds += 1
@@ -681,20 +688,13 @@ class FppscaSolver:
         per_sample = np.zeros(p.num_intervals + 1)
         if len(slacks) == len(sub.facet_sample):
             np.maximum.at(per_sample, sub.facet_sample, slacks)
-        trajectory = Trajectory(
-            scenario=scenario.name,
-            method=METHOD,
-            discretization=Discretization.JERK,
-            status=Status.NOT_BALANCED,
-            mass=scenario.mass,
-            gravity=p.gravity.copy(),
-            dt=scenario.dt,
-            t=scenario.times,
+        trajectory = Trajectory.planned(
+            scenario,
+            METHOD,
+            Discretization.JERK,
             com=com,
             com_velocity=vel,
             com_acceleration=acc,
-            contact_points=[s.points.copy() for s in sets],
-            contact_names=[list(s.names) for s in sets],
             alpha=[np.zeros(s.size) for s in sets],
             iterations=history,
             solve_seconds=time.perf_counter() - clock,
