@@ -523,7 +523,7 @@ class AqpSolver:
         com = self.initial_guess()
         alpha = np.zeros(p.valid.shape)
         history: list[Iteration] = []
-        termination = Termination.SUBPROBLEM_LIMIT if options.subproblems is None else Termination.CONVERGED
+        termination = Termination.SUBPROBLEM_LIMIT
         message = ""
         for k in range(cap):
             tick = time.perf_counter()
@@ -544,7 +544,9 @@ class AqpSolver:
             if options.subproblems is None and record.max_violation <= tolerance:
                 termination = Termination.CONVERGED
                 break
-        if termination is Termination.SUBPROBLEM_LIMIT:
+        if termination is Termination.SUBPROBLEM_LIMIT and options.subproblems is not None:
+            message = f"stopped after the requested {options.subproblems} subproblems"
+        elif termination is Termination.SUBPROBLEM_LIMIT:
             message = f"largest residual {history[-1].max_violation:.3g} N above the tolerance {tolerance:.3g} N"
         return judge(
             p.scenario, self._trajectory(com, alpha, history, time.perf_counter() - start, termination, message)
