@@ -174,20 +174,25 @@ class HeadOn:
                 return k
         return None
 
-    def first_matching_iteration(self, objective_at_most: float) -> int | None:
-        """The first IPOPT iteration that is balanced with objective at most ``objective_at_most``."""
-        return self.first_balanced_iteration(objective_at_most)
+    def balanced_stop(self, objective_at_most: float | None = None) -> int | None:
+        """The fewest IPOPT iterations whose *result* (not just an iterate) is balanced and within the bound.
 
-    def to_balanced(self, objective_at_most: float | None = None) -> BaselineRun | None:
-        """The shortest solve whose result is balanced (and within the objective bound), else ``None``."""
+        A solve stopped at the first balanced iterate may return a slightly
+        different point, so up to four more iterations are tried.
+        """
         first = self.first_balanced_iteration(objective_at_most)
         if first is None:
             return None
         for k in range(max(first, 1), first + 5):
             result = self.run(k)
             if result.balanced and (objective_at_most is None or result.objective <= objective_at_most):
-                return result
+                return k
         return None
+
+    def to_balanced(self, objective_at_most: float | None = None) -> BaselineRun | None:
+        """The shortest solve whose result is balanced (and within the objective bound), else ``None``."""
+        stop = self.balanced_stop(objective_at_most)
+        return None if stop is None else self.run(stop)
 
 
 def _recorder_class() -> Any:

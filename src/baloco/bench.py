@@ -211,7 +211,7 @@ def bench_baselines(budget: Budget, progress: Callable[[str], None], quick: bool
             k = subproblems_to_balanced(scenario, "fppsca", FPPSCA_SUBPROBLEMS) or FPPSCA_SUBPROBLEMS
             balanced_options = {"subproblems": k}
         problem = head_on(scenario, method)
-        first = _acceptable_stop(problem, problem.first_balanced_iteration())
+        first = problem.balanced_stop()
         ipopt_reps = budget.slow_repeats
         # Interleaved, so that the method and IPOPT see the same load of this shared machine.
         calls: list[Callable[[], Any]] = [
@@ -233,8 +233,7 @@ def bench_baselines(budget: Budget, progress: Callable[[str], None], quick: bool
             target_objective = 1.01 * float(converged.extra.get("objective", float("nan")))
         to_match = to_balanced
         if target_objective is not None:
-            matched = problem.first_matching_iteration(target_objective)
-            to_match = _run_at(problem, matched, ipopt_reps, target_objective)
+            to_match = _run_at(problem, target_objective, ipopt_reps)
         row.update(
             status="ok",
             method_to_balanced_seconds=statistics.median(method_balanced),
@@ -264,22 +263,9 @@ def bench_baselines(budget: Budget, progress: Callable[[str], None], quick: bool
     return rows
 
 
-def _acceptable_stop(problem: Any, iteration: int | None, objective_at_most: float | None = None) -> int | None:
-    """The fewest IPOPT iterations, from ``iteration`` on, whose result is balanced (and within the bound)."""
-    if iteration is None:
-        return None
-    for k in range(max(iteration, 1), iteration + 5):
-        result = problem.run(k)
-        if result.balanced and (objective_at_most is None or result.objective <= objective_at_most):
-            return k
-    return None
-
-
-def _run_at(
-    problem: Any, iteration: int | None, repeats: int, objective_at_most: float | None = None
-) -> tuple[float | None, int | None]:
-    """Median time of IPOPT stopped after the fewest acceptable iterations from ``iteration`` on, and that count."""
-    k = _acceptable_stop(problem, iteration, objective_at_most)
+def _run_at(problem: Any, objective_at_most: float, repeats: int) -> tuple[float | None, int | None]:
+    """Median time and iterations of the shortest IPOPT solve balanced with objective <= the bound."""
+    k = problem.balanced_stop(objective_at_most)
     if k is None:
         return None, None
     times, _ = timed(partial(problem.run, k), 0, repeats)
