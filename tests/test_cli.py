@@ -119,3 +119,15 @@ def test_unknown_method_is_rejected(tmp_path: Path) -> None:
     result = run("solve", "walk", "--method", "ipopt")
     assert result.returncode == 2
     assert "Traceback" not in result.stderr
+
+
+def test_push_sweep_rejects_a_malformed_time(capsys: pytest.CaptureFixture[str]) -> None:
+    """`push-sweep --time` without NAME=T is bad input: exit 2 with the expected form in the message."""
+    assert main(["push-sweep", "walk", "--time", "single"]) == EXIT_BAD_INPUT
+    assert "NAME=T" in capsys.readouterr().err
+
+
+def test_mpc_rejects_a_malformed_push(capsys: pytest.CaptureFixture[str]) -> None:
+    """`mpc --push` with a non-number is bad input: exit 2 naming the expected form."""
+    assert main(["mpc", "walk", "--push", "2.0:0,x,0"]) == EXIT_BAD_INPUT
+    assert "T:IX,IY,IZ" in capsys.readouterr().err

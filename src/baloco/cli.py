@@ -12,7 +12,7 @@ from pathlib import Path
 
 from . import __version__
 from .balance import check_balance
-from .exceptions import BalocoError
+from .exceptions import BalocoError, OptionError
 from .methods import METHODS, solve
 from .scenario import builtin_names, builtin_text, load_scenario
 from .trajectory import Iteration, Trajectory
@@ -171,13 +171,34 @@ def cmd_mpc(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _named_time(text: str) -> tuple[str, float]:
+    """``NAME=T`` of ``--time``, e.g. ``single=2.25``."""
+    name, _, value = text.partition("=")
+    try:
+        return name.strip(), float(value)
+    except ValueError:
+        raise OptionError(
+            "time", f"expected NAME=T (a label and a time in s), e.g. single=2.25; got {text!r}"
+        ) from None
+
+
 def cmd_push_sweep(args: argparse.Namespace) -> int:
     """Map the largest push each method survives, by bisection."""
     from .pushsweep import SweepOptions, sweep
 
     scenario = load_scenario(args.scenario)
     methods = tuple(args.method) if args.method else ("aqp", "fppsca")
-    options = SweepOptions(methods=methods, horizon=args.horizon, seed=args.seed)
+    times = dict(_named_time(text) for text in args.time) if args.time else None
+    directions = tuple(args.direction) if args.direction else SweepOptions.directions
+    options = SweepOptions(
+        methods=methods,
+        directions=directions,
+        horizon=args.horizon,
+        seed=args.seed,
+        times=times,
+        upper=args.upper,
+        resolution=args.resolution,
+    )
     result = sweep(scenario, options, progress=None if args.quiet else _err)
     paths = result.write(Path(args.out))
     print(result.table())
@@ -245,6 +266,20 @@ def _add_push_sweep(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--method", choices=sorted(METHODS), action="append", help="method to map (repeatable; default all)")
     p.add_argument("--horizon", type=float, default=1.6, metavar="S", help="preview window [s] (default 1.6)")
     p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
+    p.add_argument(
+        "--time",
+        action="append",
+        metavar="NAME=T",
+        help="push time [s] with a label (repeatable; default: mid single support and the double support before it)",
+    )
+    p.add_argument(
+        "--direction",
+        action="append",
+        choices=["forward", "backward", "left", "right"],
+        help="push direction (repeatable; default forward, left, right)",
+    )
+    p.add_argument("--upper", type=float, default=60.0, metavar="NS", help="largest impulse probed [N s] (default 60)")
+    p.add_argument("--resolution", type=float, default=2.0, metavar="NS", help="bisection resolution [N s] (default 2)")
     p.add_argument("--out", default="push-map", metavar="DIR", help="output folder (default push-map)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_push_sweep)

@@ -36,6 +36,7 @@ from .scenario import Scenario
 
 DIRECTIONS: dict[str, tuple[float, float, float]] = {
     "forward": (1.0, 0.0, 0.0),
+    "backward": (-1.0, 0.0, 0.0),
     "left": (0.0, 1.0, 0.0),
     "right": (0.0, -1.0, 0.0),
 }
