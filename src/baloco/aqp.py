@@ -20,7 +20,6 @@ the CoM step is solved as a sparse second-order cone program.
 from __future__ import annotations
 
 import itertools
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -386,6 +385,14 @@ def _feasible(problem: AqpProblem, com: NDArray[np.float64], used: NDArray[np.bo
     return bool(np.all(usable(problem, com, cone_margin)[used]))
 
 
+def _select_rows(coefficients: NDArray[np.float64], samples: NDArray[np.intp], n: int) -> sp.csc_matrix:
+    """Rows ``coefficients[k] @ x_{samples[k]}`` on the axis-major free positions, stacked, ``(m r, 3 n)``."""
+    m, r, _ = coefficients.shape
+    rows = np.broadcast_to(np.arange(m * r).reshape(m, r, 1), (m, r, 3))
+    cols = np.broadcast_to(np.arange(3)[None, None, :] * n + (samples[:, None, None] - 1), (m, r, 3))
+    return sp.csc_matrix((coefficients.reshape(-1), (rows.reshape(-1), cols.reshape(-1))), shape=(m * r, 3 * n))
+
+
 def _conic_com_step(
     problem: AqpProblem,
     system: _CoMSystem,
@@ -429,41 +436,30 @@ def _conic_com_step(
     cones: list[object] = [clarabel.NonnegativeConeT(2 * 3 * rows)]
     rows_i, points_j = np.nonzero(used[1:])
     rows_i = rows_i + 1
-    linear_rows: list[tuple[int, int]] = []
-    for i, j in zip(rows_i, points_j, strict=True):
-        normal, point = problem.normals[i, j], problem.points[i, j]
-        mu = problem.friction[i, j]
-        if math.isinf(mu):
-            linear_rows.append((int(i), int(j)))
-            continue
-        basis = np.vstack([mu * (1 - cone_margin) * normal, problem.tangents[i, j]])
-        select = sp.csc_matrix(
-            (basis.reshape(-1), (np.repeat(np.arange(3), 3), np.tile(np.arange(3) * n + (i - 1), 3))),
-            shape=(3, 3 * n),
-        )
-        blocks.append(-select)
-        rhs.append(-basis @ point)
-        cones.append(clarabel.SecondOrderConeT(3))
-    if linear_rows:
-        idx = np.array(linear_rows)
-        normals = problem.normals[idx[:, 0], idx[:, 1]]
-        points = problem.points[idx[:, 0], idx[:, 1]]
-        m = len(idx)
-        select = sp.csc_matrix(
-            (
-                normals.reshape(-1),
-                (np.repeat(np.arange(m), 3), (np.arange(3)[None, :] * n + idx[:, :1] - 1).reshape(-1)),
-            ),
-            shape=(m, 3 * n),
-        )
-        blocks.append(-select)
-        rhs.append(-np.einsum("md,md->m", normals, points) - 1e-9)
-        cones.append(clarabel.NonnegativeConeT(m))
-    for row, center, radius in zip(problem.reach_rows, problem.reach_centers, problem.reach_radii, strict=True):
-        select = sp.csc_matrix((np.ones(3), (np.arange(1, 4), np.arange(3) * n + (row - 1))), shape=(4, 3 * n))
-        blocks.append(-select)
-        rhs.append(np.concatenate([[radius * (1 - cone_margin)], -center]))
-        cones.append(clarabel.SecondOrderConeT(4))
+    finite = np.isfinite(problem.friction[rows_i, points_j])
+    # Friction cones of the used points: ||T (x_i - c)|| <= mu' n . (x_i - c), 3 rows each.
+    i, j = rows_i[finite], points_j[finite]
+    mu = problem.friction[i, j] * (1 - cone_margin)
+    basis = np.concatenate([(mu[:, None] * problem.normals[i, j])[:, None, :], problem.tangents[i, j]], axis=1)
+    blocks.append(-_select_rows(basis, i, n))
+    rhs.append(-np.einsum("mrd,md->mr", basis, problem.points[i, j]).reshape(-1))
+    cones += [clarabel.SecondOrderConeT(3)] * len(i)
+    # Points with no friction limit: n . (x_i - c) > 0, one row each.
+    i, j = rows_i[~finite], points_j[~finite]
+    if len(i):
+        normals = problem.normals[i, j]
+        blocks.append(-_select_rows(normals[:, None, :], i, n))
+        rhs.append(-np.einsum("md,md->m", normals, problem.points[i, j]) - 1e-9)
+        cones.append(clarabel.NonnegativeConeT(len(i)))
+    # Reach limits: ||x_i - p|| <= reach, 4 rows each (the first is the constant radius).
+    m = len(problem.reach_rows)
+    reach = np.zeros((m, 4, 3))
+    reach[:, 1:, :] = np.eye(3)
+    blocks.append(-_select_rows(reach, problem.reach_rows, n))
+    rhs.append(
+        np.concatenate([problem.reach_radii[:, None] * (1 - cone_margin), -problem.reach_centers], axis=1).reshape(-1)
+    )
+    cones += [clarabel.SecondOrderConeT(4)] * m
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     constraints = sp.vstack(blocks, format="csc")
