@@ -253,7 +253,12 @@ def _certificates(
 
 
 def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
-    """``trajectory`` with its status and balance block set by :func:`check_balance`."""
+    """``trajectory`` with its status, balance block and multipliers set by :func:`check_balance`.
+
+    The multipliers written are the check's: the method's own where they
+    certify a row, the NNLS ones elsewhere. A method may therefore leave its
+    multipliers at zero and let the check find them.
+    """
     report = check_balance(scenario, trajectory)
     message = trajectory.message
     if not report.consistent:
@@ -264,5 +269,6 @@ def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
         max_residual=report.max_residual,
         unbalanced_times=report.unbalanced_times,
         residuals=report.residuals,
+        alpha=report.alpha,
         message=message,
     )

@@ -33,7 +33,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from .balance import check_balance, judge
+from .balance import judge
 from .contacts import ContactSet, reach_limits
 from .exceptions import OptionError, ScenarioError
 from .facets import (
@@ -688,7 +688,7 @@ class FppscaSolver:
         per_sample = np.zeros(p.num_intervals + 1)
         if len(slacks) == len(sub.facet_sample):
             np.maximum.at(per_sample, sub.facet_sample, slacks)
-        trajectory = Trajectory.planned(
+        return Trajectory.planned(  # multipliers left at zero: judge() fills in the check's
             scenario,
             METHOD,
             Discretization.JERK,
@@ -711,9 +711,6 @@ class FppscaSolver:
                 "solver_builds": self.builds,
             },
         )
-        # The NNLS multipliers of every row (as balance_residual gives them), in one vectorised pass;
-        # judge() then finds them as certificates and does not solve the NNLS again.
-        return trajectory.with_(alpha=check_balance(scenario, trajectory, use_multipliers=False).alpha)
 
 
 def contact_plane(contacts: ContactSet) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:

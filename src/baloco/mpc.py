@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .balance import balance_residual, judge
+from .balance import judge
 from .exceptions import BalocoError, OptionError
 from .methods import METHODS, solve
 from .plant import Command, Disturbances, FallCriterion, PeriodRecord, Plant, State, constant, linear
@@ -348,10 +348,7 @@ class ClosedLoop:
         velocity = np.vstack([s.initial_velocity, s.initial_velocity + np.cumsum(acceleration * dt, axis=0)])
         position = np.vstack([s.initial_position, s.initial_position + np.cumsum(velocity[1:] * dt, axis=0)])
         sets = s.contact_sets[:k]
-        alpha = [
-            balance_residual(s.mass, s.gravity, position[i], acceleration[i], c.points, c.normals, c.friction)[1]
-            for i, c in enumerate(sets)
-        ]
+        alpha = [np.zeros(c.size) for c in sets]  # judge() fills in the check's multipliers
         iterations: list[Iteration] = []
         for p in periods:
             if p.plan is not None and p.plan.trajectory is not None:
