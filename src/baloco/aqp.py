@@ -33,7 +33,7 @@ from scipy.linalg.lapack import dpbsv
 from scipy.optimize import nnls
 
 from .balance import judge
-from .contacts import reach_limits
+from .contacts import reach_limits, tangent_bases
 from .exceptions import OptionError, ScenarioError
 from .scenario import Scenario
 from .trajectory import Discretization, Iteration, Termination, Trajectory
@@ -108,7 +108,7 @@ class AqpProblem:
     @cached_property
     def tangents(self) -> NDArray[np.float64]:
         """Two unit tangents of each point's surface ``(K, n, 2, 3)``; only the SOCP CoM step needs them."""
-        return _tangent_bases(self.normals)
+        return tangent_bases(self.normals)
 
     @property
     def num_rows(self) -> int:
@@ -165,15 +165,6 @@ def build(scenario: Scenario) -> AqpProblem:
         reach_centers=reach_centers,
         reach_radii=reach_radii,
     )
-
-
-def _tangent_bases(normals: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Two unit vectors orthogonal to each normal, ``(..., 2, 3)``."""
-    helper = np.where(np.abs(normals[..., :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
-    first = np.cross(normals, helper)
-    first /= np.linalg.norm(first, axis=-1, keepdims=True)
-    second = np.cross(normals, first)
-    return np.stack([first, second], axis=-2)
 
 
 def usable(problem: AqpProblem, com: NDArray[np.float64], cone_margin: float) -> NDArray[np.bool_]:

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.optimize import nnls
 
 if TYPE_CHECKING:
     from .scenario import Contact, Phase, Scenario, ShapeKind
@@ -91,6 +92,27 @@ class ContactSet:
             names=tuple(s.name for s, n in zip(supports, counts, strict=True) for _ in range(n)),
             support_index=np.repeat(np.arange(len(supports)), counts).astype(np.int64),
         )
+
+
+def tangent_bases(normals: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Two unit vectors t1, t2 orthogonal to each unit normal n, with t1 x t2 = n, ``(..., 2, 3)``.
+
+    t1 is the world x axis projected on the plane (the world y axis when n is
+    nearly along x), t2 = n x t1.
+    """
+    helper = np.where(np.abs(normals[..., :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
+    first = helper - np.sum(helper * normals, axis=-1, keepdims=True) * normals
+    first = first / np.linalg.norm(first, axis=-1, keepdims=True)
+    return np.stack([first, np.cross(normals, first)], axis=-2)
+
+
+def hull_projection(points: NDArray[np.float64], target: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Closest point to ``target`` in the convex hull of ``points`` (rows, any dimension)."""
+    weight = 1e4 * (1.0 + float(np.max(np.abs(points))) + float(np.max(np.abs(target))))
+    matrix = np.vstack([points.T, weight * np.ones(len(points))])
+    lam, _ = nnls(matrix, np.concatenate([target, [weight]]))
+    lam = lam / lam.sum()
+    return np.asarray(lam @ points)
 
 
 def rectangle_axes(normal: NDArray[np.float64], yaw: float) -> NDArray[np.float64]:

@@ -33,9 +33,8 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import nnls
 
-from .contacts import ContactSet
+from .contacts import ContactSet, hull_projection, tangent_bases
 
 Vectors = NDArray[np.float64]
 
@@ -106,14 +105,6 @@ def _direction_then_point(direction: Vectors, point: Vectors) -> tuple[Vectors, 
     return np.cross(direction, point), -direction
 
 
-def _orthonormal_pair(axis: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Unit e1, e2 with e1 x e2 = axis (unit)."""
-    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = helper - (helper @ axis) * axis
-    e1 /= np.linalg.norm(e1)
-    return e1, np.cross(axis, e1)
-
-
 def _convex_hull_ccw(points: NDArray[np.float64]) -> list[int]:
     """Indices of the 2-D convex hull vertices in counter-clockwise order.
 
@@ -158,10 +149,7 @@ def _cone_axis(units: NDArray[np.float64], gravity: NDArray[np.float64]) -> tupl
     """
     candidates = [units.sum(axis=0), gravity]
     if len(units) > 1 and float((units @ units.sum(axis=0)).min()) <= 0.05 * float(np.linalg.norm(units.sum(axis=0))):
-        weight = 10.0
-        system = np.vstack([units.T, np.full((1, len(units)), weight)])
-        mix, _ = nnls(system, np.array([0.0, 0.0, 0.0, weight]))
-        candidates.append(units.T @ mix)
+        candidates.append(hull_projection(units, np.zeros(3)))
     best, best_margin = candidates[1], -np.inf
     for candidate in candidates:
         norm = float(np.linalg.norm(candidate))
@@ -212,7 +200,7 @@ def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: 
         if not inside.any():
             return no_facets("flight")
         keep, units, axis, kind = keep[inside], units[inside], gdir, "subset"
-    e1, e2 = _orthonormal_pair(axis)
+    e1, e2 = tangent_bases(axis)
     projected = units / (units @ axis)[:, None]
     plane = np.stack([projected @ e1, projected @ e2], axis=1)
     hull = [int(keep[k]) for k in _convex_hull_ccw(plane)]
@@ -235,7 +223,7 @@ def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: 
         d = np.array([p[1] for p in pairs])
         return Facets(e, d, "wedge", tuple(hull))
     c = points[hull[0]]
-    h1, h2 = _orthonormal_pair((c - com) / np.linalg.norm(c - com))
+    h1, h2 = tangent_bases((c - com) / np.linalg.norm(c - com))
     pairs = [
         (np.cross(h1, h2), np.zeros(3)),
         _direction_then_point(h2, c),

@@ -34,7 +34,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from .balance import judge
-from .contacts import ContactSet, reach_limits
+from .contacts import ContactSet, reach_limits, tangent_bases
 from .exceptions import OptionError, ScenarioError
 from .facets import (
     Facets,
@@ -230,14 +230,6 @@ def split_quadratic(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArra
     return positive[:, :, None] * vt, negative[:, :, None] * vt
 
 
-def _tangent_bases(normals: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Two unit tangents per unit normal, ``(n, 2, 3)``."""
-    helper = np.where(np.abs(normals[:, :1]) < 0.9, np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]))
-    t1 = helper - np.einsum("ij,ij->i", helper, normals)[:, None] * normals
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    return np.stack([t1, np.cross(normals, t1)], axis=1)
-
-
 @dataclass
 class _Layout:
     """Columns of the SOCP: positions and accelerations of samples 1..K, and the facet slacks.
@@ -393,7 +385,7 @@ class FppscaSolver:
         # Second-order cones: friction (3 rows per point with a finite coefficient).
         samples, points, normals, friction = friction_cones
         mu = friction * (1.0 - opt.friction_margin)
-        coeff = np.concatenate([(mu[:, None] * normals)[:, None, :], _tangent_bases(normals)], axis=1)  # (m, 3, 3)
+        coeff = np.concatenate([(mu[:, None] * normals)[:, None, :], tangent_bases(normals)], axis=1)  # (m, 3, 3)
         n_fric = len(samples)
         r = row + 3 * np.arange(n_fric)[:, None, None] + np.arange(3)[None, :, None]
         add(r, lay.x[samples][:, None, :], -coeff)

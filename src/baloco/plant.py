@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from scipy.optimize import nnls
 
 from .balance import usable_mask
-from .contacts import ContactSet, make_support
+from .contacts import ContactSet, hull_projection, make_support, tangent_bases
 from .exceptions import OptionError
 from .scenario import TIME_EPS, Scenario
 
@@ -204,24 +204,6 @@ def closest_force(contacts: ContactSet, position: NDArray[np.float64], demand: N
     return ContactForce(contacts.points, usable, alpha, force)
 
 
-def _plane_basis(gravity: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Two orthonormal vectors spanning the plane orthogonal to gravity, ``(2, 3)``."""
-    down = gravity / np.linalg.norm(gravity)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(down[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    first = helper - (helper @ down) * down
-    first /= np.linalg.norm(first)
-    return np.array([first, np.cross(down, first)])
-
-
-def hull_projection(points: NDArray[np.float64], target: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Closest point to ``target`` in the convex hull of ``points`` (rows, any dimension)."""
-    weight = 1e4 * (1.0 + float(np.max(np.abs(points))) + float(np.max(np.abs(target))))
-    matrix = np.vstack([points.T, weight * np.ones(len(points))])
-    lam, _ = nnls(matrix, np.concatenate([target, [weight]]))
-    lam = lam / lam.sum()
-    return np.asarray(lam @ points)
-
-
 class Plant:
     """The simulated robot of a closed-loop run.
 
@@ -259,7 +241,7 @@ class Plant:
         self.fall_reason: str = ""
         self._pending = sorted(self.disturbances.pushes, key=lambda p: p.time)
         self._rng = np.random.default_rng(self.disturbances.seed)
-        self._basis = _plane_basis(scenario.gravity)
+        self._basis = tangent_bases(scenario.gravity / np.linalg.norm(scenario.gravity))
         self._future_cache: dict[tuple[bool, ...], NDArray[np.float64]] = {}
         self._initial_height = self._height(0.0, scenario.initial_position)
 
