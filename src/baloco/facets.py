@@ -219,9 +219,7 @@ def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: 
             _point_then_direction(b, normal),
             _direction_then_point(normal, a),
         ]
-        e = np.array([p[0] for p in pairs])
-        d = np.array([p[1] for p in pairs])
-        return Facets(e, d, "wedge", tuple(hull))
+        return _from_pairs(pairs, "wedge", hull)
     c = points[hull[0]]
     h1, h2 = tangent_bases((c - com) / np.linalg.norm(c - com))
     pairs = [
@@ -231,9 +229,14 @@ def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: 
         _point_then_direction(c, h1),
         _direction_then_point(h1, c),
     ]
-    e = np.array([p[0] for p in pairs])
-    d = np.array([p[1] for p in pairs])
-    return Facets(e, d, "ray", tuple(hull))
+    return _from_pairs(pairs, "ray", hull)
+
+
+def _from_pairs(
+    pairs: list[tuple[NDArray[np.float64], NDArray[np.float64]]], kind: FacetKind, hull: list[int]
+) -> Facets:
+    """Facets from their (e, d) pairs."""
+    return Facets(np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs]), kind, tuple(hull))
 
 
 class PaperFacetsError(ValueError):

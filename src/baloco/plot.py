@@ -527,6 +527,17 @@ def describe(trajectory: Trajectory) -> str:
     )
 
 
+def top_view_and_coordinates(figure: Figure, width_ratio: float) -> tuple[Axes, list[Axes]]:
+    """A top-view axes on the left and x, y, z axes sharing time on the right (``width_ratio`` : 1)."""
+    grid = figure.add_gridspec(3, 2, width_ratios=[width_ratio, 1.0])
+    top = figure.add_subplot(grid[:, 0])
+    first = figure.add_subplot(grid[0, 1])
+    coords = [first, figure.add_subplot(grid[1, 1], sharex=first), figure.add_subplot(grid[2, 1], sharex=first)]
+    for ax in coords[:-1]:
+        ax.tick_params(labelbottom=False)
+    return top, coords
+
+
 def plot_trajectory(
     trajectory: Trajectory,
     scenario: Scenario | None = None,
@@ -544,10 +555,7 @@ def plot_trajectory(
     """
     with style():
         figure = new_figure(13.0, 5.6)
-        grid = figure.add_gridspec(3, 2, width_ratios=[1.55, 1.0])
-        top = figure.add_subplot(grid[:, 0])
-        first = figure.add_subplot(grid[0, 1])
-        coords = [first, figure.add_subplot(grid[1, 1], sharex=first), figure.add_subplot(grid[2, 1], sharex=first)]
+        top, coords = top_view_and_coordinates(figure, 1.55)
         closed = closed_loop_of is not None
         draw_top_view(top, trajectory, scenario, label="CoM (closed loop)" if closed else "CoM")
         draw_coordinates(coords, trajectory, label="CoM (closed loop)" if closed else "CoM")
@@ -581,8 +589,6 @@ def plot_trajectory(
                 draw_pushes(ax, trajectory, time_axis=True)
         top.set_title("top view")
         coords[0].set_title("CoM coordinates")
-        for ax in coords[:-1]:
-            ax.tick_params(labelbottom=False)
         finish_legend(top, below=True)
         finish_legend(coords[0], fontsize=7.5, loc="best")
         figure.suptitle(describe(trajectory) + (" (closed loop)" if closed else ""))

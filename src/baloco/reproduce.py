@@ -39,6 +39,7 @@ from .plot import (
     save_figure,
     shade_intervals,
     style,
+    top_view_and_coordinates,
 )
 from .scenario import Scenario, load_scenario
 from .trajectory import Trajectory
@@ -313,10 +314,7 @@ def _fig3(
 def _fig4(out: Path, jump2: Trajectory, jump: Scenario, median_ms: float, reach: Trajectory | None = None) -> Path:
     with style():
         figure = new_figure(13.0, 5.4)
-        grid = figure.add_gridspec(3, 2, width_ratios=[1.4, 1.0])
-        top = figure.add_subplot(grid[:, 0])
-        first = figure.add_subplot(grid[0, 1])
-        coords = [first, figure.add_subplot(grid[1, 1], sharex=first), figure.add_subplot(grid[2, 1], sharex=first)]
+        top, coords = top_view_and_coordinates(figure, 1.4)
         draw_top_view(top, jump2, jump, label="CoM after 2 subproblems")
         draw_coordinates(coords, jump2, label="CoM")
         if reach is not None:
@@ -329,8 +327,6 @@ def _fig4(out: Path, jump2: Trajectory, jump: Scenario, median_ms: float, reach:
                 flights=False,
                 gid="reach",
             )
-        for ax in coords[:-1]:
-            ax.tick_params(labelbottom=False)
         top.set_title("top view")
         coords[0].set_title("CoM coordinates (flight phase shaded)")
         finish_legend(top, below=True)
