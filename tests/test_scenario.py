@@ -12,9 +12,11 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
+from hypothesis import given
+from hypothesis import strategies as st
 
 from baloco.exceptions import ScenarioError
-from baloco.scenario import Scenario, builtin_names, builtin_text, load_scenario, parse_scenario
+from baloco.scenario import Phase, Scenario, builtin_names, builtin_text, load_scenario, parse_scenario
 
 TIME_EPS = 1e-9  # [s] the contract's tolerance of the phase rule
 
@@ -616,3 +618,16 @@ def test_phase_ending_at_the_horizon_is_inactive_at_t_k() -> None:
     scenario = one_phase_scenario(0.0, 1.0)
     assert scenario.contact_sets[-1].is_flight
     assert not scenario.contact_sets[-2].is_flight
+
+
+@given(
+    start=st.integers(0, 40),
+    length=st.one_of(st.none(), st.integers(1, 40)),
+    now=st.integers(0, 100),
+)
+def test_lasts_past_means_active_at_some_later_time(start: int, length: int | None, now: int) -> None:
+    """Phase.lasts_past(t) holds exactly when the phase is active at some time >= t (on a 0.01 s grid)."""
+    phase = Phase(start=start * 0.1, end=None if length is None else (start + length) * 0.1, position=np.zeros(3))
+    t = now * 0.05
+    later = [t + k * 0.01 for k in range(0, 1000)]
+    assert phase.lasts_past(t) == any(phase.is_active(u) for u in later)

@@ -35,12 +35,6 @@ def samples(steps: int) -> int:
     return round((FIRST_DOUBLE_SUPPORT + steps * (SWING + DOUBLE_SUPPORT)) / DT)
 
 
-def steps_for(intervals: int) -> int:
-    """The number of steps whose walk has K closest to ``intervals`` (at least one step)."""
-    per_step = round((SWING + DOUBLE_SUPPORT) / DT)
-    return max(1, round((intervals - round(FIRST_DOUBLE_SUPPORT / DT)) / per_step))
-
-
 def long_walk_data(steps: int, initial_height: float = HEIGHT, max_acceleration: float = 5.0) -> dict[str, Any]:
     """A walk of ``steps`` steps as a scenario mapping (the scenario file format).
 

@@ -32,7 +32,6 @@ offset is stored as ``row_position_offset`` and the true positions as
 
 from __future__ import annotations
 
-import copy
 import math
 import time
 from collections.abc import Mapping
@@ -441,12 +440,6 @@ class Run:
             self.plant.fall_reason,
             self.options.warm_start,
         )
-
-    def with_disturbances(self, disturbances: Disturbances) -> Run:
-        """A copy of this run whose plant will meet ``disturbances`` from now on (pushes after now only)."""
-        branch = copy.deepcopy(self)
-        branch.plant.add_pushes(disturbances.pushes)
-        return branch
 
 
 def start(

@@ -316,18 +316,14 @@ class Plant:
     def _future_points(self, t: float) -> NDArray[np.float64]:
         """Contact points of every phase active at or after ``t`` (contacts at the end last forever)."""
         now = min(t, self.scenario.duration)
-        key = tuple(
-            phase.end is None or phase.end > now + TIME_EPS
-            for contact in self.scenario.contacts
-            for phase in contact.phases
-        )
+        key = tuple(phase.lasts_past(now) for contact in self.scenario.contacts for phase in contact.phases)
         cached = self._future_cache.get(key)
         if cached is None:
             rows = [
                 make_support(contact, phase).points
                 for contact in self.scenario.contacts
                 for phase in contact.phases
-                if phase.end is None or phase.end > now + TIME_EPS
+                if phase.lasts_past(now)
             ]
             cached = np.vstack(rows) if rows else np.zeros((0, 3))
             self._future_cache[key] = cached
@@ -370,8 +366,3 @@ def linear(acceleration: NDArray[np.float64], jerk: NDArray[np.float64]) -> Comm
     """A command ``a + jerk tau``: a piecewise-constant jerk plan over one period."""
     a0, j = np.array(acceleration, dtype=float), np.array(jerk, dtype=float)
     return lambda tau: a0 + j * tau
-
-
-def pushes_from(values: Sequence[Push] | None) -> tuple[Push, ...]:
-    """Pushes sorted by time."""
-    return tuple(sorted(values or (), key=lambda p: p.time))

@@ -75,6 +75,10 @@ class Phase:
             return False
         return self.end is None or t < self.end - TIME_EPS
 
+    def lasts_past(self, t: float) -> bool:
+        """Whether the phase is active at some time >= ``t`` or has not ended by ``t``."""
+        return self.end is None or t < self.end - TIME_EPS
+
 
 @dataclass(frozen=True)
 class Contact:
