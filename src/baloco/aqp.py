@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 from scipy.linalg.lapack import dpbsv
 from scipy.optimize import nnls
 
-from .balance import judge
+from .balance import judge, usable_mask
 from .contacts import reach_limits, tangent_bases
 from .exceptions import OptionError, ScenarioError
 from .scenario import Scenario
@@ -169,13 +169,8 @@ def build(scenario: Scenario) -> AqpProblem:
 
 def usable(problem: AqpProblem, com: NDArray[np.float64], cone_margin: float) -> NDArray[np.bool_]:
     """Which points of each row have x_i strictly inside their (tightened) friction cone, ``(K, n)``."""
-    d = com[: problem.num_rows, None, :] - problem.points
-    normal_part = np.einsum("knd,knd->kn", d, problem.normals)
-    tangential = np.linalg.norm(d - normal_part[..., None] * problem.normals, axis=-1)
-    limit = problem.friction * (1.0 - cone_margin)
-    with np.errstate(invalid="ignore"):
-        inside = np.where(np.isinf(limit), True, tangential <= limit * normal_part)
-    return np.asarray(problem.valid & (normal_part > 0) & inside, dtype=bool)
+    mask = usable_mask(problem.points, problem.normals, problem.friction * (1.0 - cone_margin), com[: problem.num_rows])
+    return np.asarray(problem.valid & mask, dtype=bool)
 
 
 def alpha_step(problem: AqpProblem, com: NDArray[np.float64], cone_margin: float) -> NDArray[np.float64]:
