@@ -631,3 +631,18 @@ def test_lasts_past_means_active_at_some_later_time(start: int, length: int | No
     t = now * 0.05
     later = [t + k * 0.01 for k in range(0, 1000)]
     assert phase.lasts_past(t) == any(phase.is_active(u) for u in later)
+
+
+def test_straight_line_and_target_follow_their_definitions() -> None:
+    """straight_line: x0 at 0, xf at T, the midpoint halfway, held after T; target prefers the reference."""
+    walk = load_scenario("walk")
+    x0, xf, duration = walk.initial_position, walk.final_position, walk.duration
+    assert xf is not None
+    line = walk.straight_line(np.array([0.0, duration / 2, duration, duration + 1.0]))
+    assert line is not None
+    np.testing.assert_allclose(line, [x0, (x0 + xf) / 2, xf, xf], atol=1e-12)
+    target = walk.target(1.0)
+    assert target is not None and np.allclose(target, walk.straight_line(1.0))
+    tracked = load_scenario("fpp-walk")
+    assert tracked.reference is not None
+    np.testing.assert_allclose(tracked.target(2.0), tracked.reference.at(2.0))

@@ -470,8 +470,9 @@ class AqpSolver:
         """The straight line from x0 to xf, or the user's guess with its ends pinned."""
         p = self.problem
         if self.options.initial_guess is None:
-            s = np.linspace(0.0, 1.0, p.num_rows + 1)[:, None]
-            return np.asarray(p.x0 + s * (p.xf - p.x0))
+            line = p.scenario.straight_line(p.scenario.times)
+            assert line is not None  # build() requires a final position
+            return line
         guess = np.array(self.options.initial_guess, dtype=float)
         if guess.shape != (p.num_rows + 1, 3):
             raise OptionError("initial_guess", f"expected an array of shape {(p.num_rows + 1, 3)}, got {guess.shape}")

@@ -167,14 +167,12 @@ def reference_positions(scenario: Scenario) -> NDArray[np.float64]:
     Raises:
         ScenarioError: when the scenario has neither a reference nor a final position.
     """
-    if scenario.reference is not None:
-        return scenario.reference.at(scenario.times)
-    if scenario.final_position is None:
+    positions = scenario.target(scenario.times)
+    if positions is None:
         raise ScenarioError(
             scenario.source, "reference", "method fppsca needs a reference (or com.final_position for a straight line)"
         )
-    s = np.linspace(0.0, 1.0, scenario.num_intervals + 1)[:, None]
-    return np.asarray(scenario.initial_position + s * (scenario.final_position - scenario.initial_position))
+    return positions
 
 
 def build(scenario: Scenario, slack_weight: float | None = None) -> FppscaProblem:

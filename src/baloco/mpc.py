@@ -58,12 +58,8 @@ def target(scenario: Scenario, t: float) -> NDArray[np.float64]:
     held after it (the paper's initial guess for ``aqp``); otherwise the
     initial position.
     """
-    if scenario.reference is not None:
-        return np.asarray(scenario.reference.at(float(t)), dtype=float)
-    if scenario.final_position is None:
-        return scenario.initial_position.copy()
-    s = min(max(t / scenario.duration, 0.0), 1.0)
-    return np.asarray(scenario.initial_position + s * (scenario.final_position - scenario.initial_position))
+    position = scenario.target(float(t))
+    return scenario.initial_position.copy() if position is None else position
 
 
 def _breakpoints(scenario: Scenario) -> NDArray[np.float64]:

@@ -178,6 +178,21 @@ class Scenario:
         """Sample times t_i = i dt, i = 0..K."""
         return np.arange(self.num_intervals + 1, dtype=np.float64) * self.dt
 
+    def straight_line(self, t: NDArray[np.float64] | float) -> NDArray[np.float64] | None:
+        """The line from the initial to the final position at constant speed over the duration, held
+        after it, at times ``t`` (``(len(t), 3)`` or ``(3,)``); ``None`` without a final position."""
+        if self.final_position is None:
+            return None
+        s = np.clip(np.asarray(t, dtype=float) / self.duration, 0.0, 1.0)[..., None]
+        return np.asarray(self.initial_position + s * (self.final_position - self.initial_position))
+
+    def target(self, t: NDArray[np.float64] | float) -> NDArray[np.float64] | None:
+        """Where the scenario wants the CoM at times ``t``: the reference when it has one, else the
+        straight line to the final position; ``None`` with neither."""
+        if self.reference is not None:
+            return self.reference.at(t)
+        return self.straight_line(t)
+
     @cached_property
     def contact_sets(self) -> tuple[ContactSet, ...]:
         """Active contact points at each sample t_0..t_K."""
