@@ -283,3 +283,16 @@ def test_missing_trajectory_file_is_reported(tmp_path: Path) -> None:
     """A missing file raises TrajectoryFormatError saying so."""
     with pytest.raises(TrajectoryFormatError, match="no such file"):
         Trajectory.load(tmp_path / "absent.json")
+
+
+def test_flight_rows_are_the_rows_with_no_contact_point() -> None:
+    """Trajectory.flight_rows marks exactly the jump's samples 2.0-2.3 s, where the scenario has no contact."""
+    import baloco
+
+    scenario = baloco.load_scenario("jump")
+    rows = baloco.solve(scenario).flight_rows
+    expected = [
+        not any(p.is_active(float(t)) for c in scenario.contacts for p in c.phases) for t in scenario.times[:-1]
+    ]
+    np.testing.assert_array_equal(rows, expected)
+    assert np.flatnonzero(rows).tolist() == [20, 21, 22, 23]

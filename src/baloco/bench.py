@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from .balance import TOLERANCE_RATIO
 from .exceptions import BalocoError
 from .longwalk import long_walk, samples
 from .methods import solve
@@ -178,7 +179,7 @@ def bench_scenarios(budget: Budget, progress: Callable[[str], None]) -> list[dic
                 if "subproblems" not in options
                 else None,
                 max_residual=trajectory.max_residual,
-                tolerance=1e-3 * scenario.mass * float(np.linalg.norm(scenario.gravity)),
+                tolerance=TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity)),
             )
             rows.append(row)
     return rows

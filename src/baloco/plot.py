@@ -212,8 +212,8 @@ def flight_intervals(trajectory: Trajectory) -> list[tuple[float, float]]:
     """Time intervals [s] with no active contact, from the trajectory's rows."""
     out: list[tuple[float, float]] = []
     dt = trajectory.dt
-    for t, pts in zip(trajectory.t, trajectory.contact_points, strict=False):
-        if len(pts):
+    for t, flight in zip(trajectory.t, trajectory.flight_rows, strict=False):
+        if not flight:
             continue
         if out and math.isclose(out[-1][1], float(t), abs_tol=1e-6):
             out[-1] = (out[-1][0], float(t) + dt)
@@ -345,8 +345,8 @@ def draw_top_view(
         zorder=4,
         gid=gid,
     )
-    in_flight = np.array([len(p) == 0 for p in trajectory.contact_points] + [False] * len(trajectory.com))
-    in_flight = in_flight[: len(trajectory.com)]
+    in_flight = np.zeros(len(trajectory.com), dtype=bool)
+    in_flight[: len(trajectory.flight_rows)] = trajectory.flight_rows
     if in_flight.any():
         ax.plot(
             trajectory.com[in_flight, 0],

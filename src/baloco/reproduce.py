@@ -169,11 +169,6 @@ def max_y_between(trajectory: Trajectory, window: tuple[float, float]) -> float:
     return float(np.max(trajectory.com[inside, 1]))
 
 
-def flight_rows(trajectory: Trajectory) -> NDArray[np.bool_]:
-    """Acceleration rows with no active contact."""
-    return np.array([len(p) == 0 for p in trajectory.contact_points], dtype=bool)
-
-
 def reference_rows(trajectory: Trajectory, scenario: Scenario) -> NDArray[np.float64] | None:
     """The reference position of every sample, from the trajectory or else the scenario, ``(K+1, 3)``."""
     ref = trajectory.extra.get("reference")
@@ -532,7 +527,7 @@ def _section3(out: Path, results: Results, progress: Progress, repeats: int) -> 
     )
     g = jump.gravity
     for label, trajectory in (("2 subproblems (Fig. 4)", jump2), ("to tolerance", jump_done)):
-        rows = flight_rows(trajectory)
+        rows = trajectory.flight_rows
         error = float(np.max(np.linalg.norm(trajectory.com_acceleration[rows] - g, axis=1))) if rows.any() else math.nan
         results.claims.append(
             Claim(
@@ -621,7 +616,7 @@ def _jump_observations(results: Results, jump2: Trajectory, jump: Scenario) -> N
     """Physically questionable features of the jump, measured."""
     z = jump2.com[:, 2]
     apex = int(np.argmax(z))
-    rows = flight_rows(jump2)
+    rows = jump2.flight_rows
     first_flight = int(np.flatnonzero(rows)[0]) if rows.any() else apex
     takeoff = first_flight - 1
     stance = jump.contact_sets[takeoff]

@@ -145,6 +145,11 @@ class Trajectory:
         )
 
     @property
+    def flight_rows(self) -> NDArray[np.bool_]:
+        """Acceleration rows with no active contact."""
+        return np.array([len(points) == 0 for points in self.contact_points], dtype=bool)
+
+    @property
     def is_balanced(self) -> bool:
         """Whether the independent check passed."""
         return self.status is Status.BALANCED
