@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 import baloco
-from baloco.plot import plot_trajectory
+from baloco.plot.figures import plot_trajectory
 
 
 def main(out: Path) -> None:

@@ -10,8 +10,8 @@ import sys
 import numpy as np
 
 import baloco
-from baloco import mpc
-from baloco.plant import Disturbances, Push
+from baloco.control import mpc
+from baloco.control.plant import Disturbances, Push
 
 
 def main(impulse: float) -> None:

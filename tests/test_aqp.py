@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 from scipy.optimize import LinearConstraint, lsq_linear, minimize
 
 import baloco
-from baloco.aqp import AqpOptions, AqpSolver, alpha_step, build, usable
-from baloco.scenario import Scenario, parse_scenario
+from baloco.methods.aqp import AqpOptions, AqpSolver, alpha_step, build, usable
+from baloco.model import Scenario, parse_scenario
 from baloco.trajectory import Status, Termination
 
 MASS = 36.66

@@ -9,7 +9,7 @@ from hypothesis.extra.numpy import arrays
 from scipy.optimize import nnls
 
 import baloco
-from baloco.aqp import _looped_nnls, alpha_step, batched_nnls, build, usable
+from baloco.methods.aqp import _looped_nnls, alpha_step, batched_nnls, build, usable
 
 # Millimetre-scale coordinates: no subnormal numbers, whose squares vanish, yet plenty of exact ties.
 coordinate = st.integers(-2000, 2000).map(lambda i: i / 1000)

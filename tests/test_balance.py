@@ -15,7 +15,7 @@ from scipy.spatial import ConvexHull
 
 from baloco.balance import balance_residual, check_balance, judge, projected_zmp, usable_mask
 from baloco.exceptions import BalocoError
-from baloco.scenario import Scenario, parse_scenario
+from baloco.model import Scenario, parse_scenario
 from baloco.trajectory import Discretization, Status, Trajectory
 
 G = np.array([0.0, 0.0, -9.81])

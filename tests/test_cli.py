@@ -38,7 +38,7 @@ def test_subproblems_flag_reaches_the_solver(tmp_path: Path) -> None:
 
 def test_bad_scenario_exits_2_naming_file_and_key_without_traceback(tmp_path: Path) -> None:
     """A typo in a scenario key gives exit status 2, the file and key path on stderr and no traceback."""
-    data = yaml.safe_load(baloco.scenario.builtin_text("walk"))
+    data = yaml.safe_load(baloco.model.builtin_text("walk"))
     data["contacts"][1]["phases"][0]["ennd"] = data["contacts"][1]["phases"][0].pop("end")
     bad = tmp_path / "typo.yaml"
     bad.write_text(yaml.safe_dump(data))

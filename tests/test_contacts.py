@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from baloco.contacts import ContactSet
-from baloco.scenario import load_scenario, parse_scenario
+from baloco.model import load_scenario, parse_scenario
+from baloco.model.contacts import ContactSet
 
 LEFT, RIGHT, HAND = "left_foot", "right_foot", "right_hand"
 

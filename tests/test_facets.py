@@ -8,8 +8,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.optimize import nnls
 
-from baloco.facets import facet_quadratic, hull_facets, paper_facets, paper_points
-from baloco.scenario import load_scenario
+from baloco.methods.facets import facet_quadratic, hull_facets, paper_facets, paper_points
+from baloco.model import load_scenario
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 coord = st.floats(-1.0, 1.0, allow_nan=False)

@@ -12,11 +12,11 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 import baloco
-from baloco import fppsca
 from baloco.balance import check_balance
 from baloco.exceptions import OptionError, ScenarioError
-from baloco.facets import facet_quadratic
-from baloco.scenario import load_scenario, parse_scenario
+from baloco.methods import fppsca
+from baloco.methods.facets import facet_quadratic
+from baloco.model import load_scenario, parse_scenario
 from baloco.trajectory import Discretization, Status, Termination, Trajectory
 
 EXAMPLES = sorted((Path(__file__).parent.parent / "examples" / "scenarios").glob("*.yaml"))
@@ -320,7 +320,7 @@ def test_left_out_point_constraints_are_implied_by_the_kept_ones(
     corners: np.ndarray, com: np.ndarray, height: float
 ) -> None:
     """The CoM is in the friction cone of every point iff it is in those of the kept ones; same for the distances."""
-    from baloco.contacts import ContactSet, Support
+    from baloco.model.contacts import ContactSet, Support
 
     points = np.column_stack([corners, np.full(len(corners), height)])
     normal = np.array([0.0, 0.0, 1.0])

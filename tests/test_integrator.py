@@ -9,7 +9,7 @@ from hypothesis.extra.numpy import arrays
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from baloco.integrator import integrate, prediction, transition
+from baloco.trajectory.integrator import integrate, prediction, transition
 
 finite = st.floats(-5.0, 5.0, allow_nan=False)
 

@@ -7,11 +7,11 @@ from typing import Any
 import numpy as np
 import pytest
 
-from baloco import mpc
 from baloco.balance import check_balance
 from baloco.cli import main
-from baloco.plant import Disturbances, Push, State
-from baloco.scenario import Scenario, load_scenario, parse_scenario
+from baloco.control import mpc
+from baloco.control.plant import Disturbances, Push, State
+from baloco.model import Scenario, load_scenario, parse_scenario
 from baloco.trajectory import Trajectory
 
 SHORT: dict[str, Any] = {

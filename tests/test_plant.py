@@ -10,10 +10,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from baloco.contacts import ContactSet, Support
+from baloco.control.plant import Disturbances, FallCriterion, Plant, Push, closest_force, constant, parse_push
 from baloco.exceptions import OptionError
-from baloco.plant import Disturbances, FallCriterion, Plant, Push, closest_force, constant, parse_push
-from baloco.scenario import load_scenario
+from baloco.model import load_scenario
+from baloco.model.contacts import ContactSet, Support
 
 unit = st.floats(-1.0, 1.0)
 

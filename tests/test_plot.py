@@ -16,8 +16,8 @@ from matplotlib.text import Annotation
 from scipy.spatial import Delaunay
 
 import baloco
-from baloco.plot import flight_intervals, footprints, plot_trajectory
-from baloco.scenario import Scenario
+from baloco.model import Scenario
+from baloco.plot.figures import flight_intervals, footprints, plot_trajectory
 from baloco.trajectory import Trajectory
 
 

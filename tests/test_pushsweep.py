@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from baloco import pushsweep
 from baloco.cli import main
-from baloco.scenario import load_scenario, parse_scenario
+from baloco.model import load_scenario, parse_scenario
+from baloco.studies import pushsweep
 from test_mpc import SHORT
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import re
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -12,24 +11,17 @@ import numpy as np
 import pytest
 
 import baloco
-from baloco import mpc, pushsweep
 from baloco.balance import check_balance
-from baloco.plant import Disturbances, Push
-from baloco.reproduce import STEP2, path_distance, reproduce, settling_time
-from baloco.reproduce_mpc import DEMO_DIRECTION, DEMO_IMPULSE, DEMO_SCENARIO, HORIZON
+from baloco.control import mpc
+from baloco.control.plant import Disturbances, Push
+from baloco.studies import pushsweep
+from baloco.studies.reproduce import STEP2, path_distance, reproduce, settling_time
+from baloco.studies.reproduce_mpc import DEMO_DIRECTION, DEMO_IMPULSE, DEMO_SCENARIO, HORIZON
 
 SECTION3 = {"fig2_walk_aqp.png", "fig3_walk_hand_aqp.png", "fig4_jump_aqp.png", "convergence_aqp.png"}
 SECTION4 = {"fig6_fpp_walk.png", "fig7_fpp_walk_hand.png", "fig8_stairs.png", "compare_methods_walk.png"}
 MPC = {"mpc_push_walk_hand.png"}
 PNG = b"\x89PNG\r\n\x1a\n"
-
-
-def _fppsca_available() -> bool:
-    try:
-        from baloco import fppsca  # noqa: F401
-    except ImportError:
-        return False
-    return all(name in baloco.builtin_names() for name in ("fpp-walk", "fpp-walk-hand", "stairs"))
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +49,7 @@ def _row(markdown: str, key: str) -> list[str]:
 def test_every_expected_png_is_written(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
     """The Section 3 figures (and Section 4's when fppsca is installed) are non-trivial PNG files, all listed."""
     out = run[0].parent
-    expected = SECTION3 | MPC | (SECTION4 if _fppsca_available() else set())
+    expected = SECTION3 | MPC | SECTION4
     assert expected <= set(results["figures"])
     for name in results["figures"]:
         data = (out / name).read_bytes()
@@ -132,16 +124,6 @@ def test_timings_use_the_requested_repeats(run: tuple[Path, list[str]], results:
     assert "i7-4700MQ" in run[0].read_text()
 
 
-def test_missing_fppsca_is_skipped_with_a_note(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Without the fppsca module, Section 3 is still reproduced and results.md says why Section 4 is missing."""
-    monkeypatch.setitem(sys.modules, "baloco.fppsca", None)
-    monkeypatch.delattr(baloco, "fppsca", raising=False)
-    path = reproduce(tmp_path, repeats=1, mpc=False)
-    names = {p.name for p in tmp_path.glob("*.png")}
-    assert names == SECTION3
-    assert "Section 4 (Figs. 6-8, method comparison) skipped" in path.read_text()
-
-
 def test_helpers_on_known_cases() -> None:
     """settling_time and path_distance on hand-made cases: a decaying error and two parallel segments."""
     t = np.arange(6.0)
@@ -167,7 +149,7 @@ def test_mpc_rows_have_one_entry_per_period(run: tuple[Path, list[str]], results
     shows the median / p99 / max recomputed from them."""
     markdown = run[0].read_text()
     runs = results["numbers"]["mpc"]["runs"]
-    methods = ("aqp", "fppsca") if _fppsca_available() else ("aqp",)
+    methods = ("aqp", "fppsca")
     assert {(r["scenario"], r["method"], r["warm_start"]) for r in runs} == {
         (s, m, w) for s in ("walk", "walk-hand") for m in methods for w in (True, False)
     }

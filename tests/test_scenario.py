@@ -16,7 +16,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from baloco.exceptions import ScenarioError
-from baloco.scenario import Phase, Scenario, builtin_names, builtin_text, load_scenario, parse_scenario
+from baloco.model import Phase, Scenario, builtin_names, builtin_text, load_scenario, parse_scenario
 
 TIME_EPS = 1e-9  # [s] the contract's tolerance of the phase rule
 

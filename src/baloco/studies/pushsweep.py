@@ -30,9 +30,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .mpc import MpcOptions, Run, full_plan, replay, start
-from .plant import Disturbances, Push
-from .scenario import Scenario
+from ..control.mpc import MpcOptions, Run, full_plan, replay, start
+from ..control.plant import Disturbances, Push
+from ..model import Scenario
 
 DIRECTIONS: dict[str, tuple[float, float, float]] = {
     "forward": (1.0, 0.0, 0.0),

@@ -8,14 +8,84 @@ at phase times.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import nnls
 
-if TYPE_CHECKING:
-    from .scenario import Contact, Phase, Scenario, ShapeKind
+from .geometry import rectangle_axes
+
+TIME_EPS = 1e-9  # [s] tolerance of the phase activity rule and of duration / dt
+
+ShapeKind = Literal["rectangle", "point", "points"]
+
+
+@dataclass(frozen=True)
+class Shape:
+    """Contact points of a contact, relative to a phase's position.
+
+    Attributes:
+        kind: ``rectangle``, ``point`` or ``points``.
+        size: Length and width of a rectangle [m], else ``None``.
+        offsets: Explicit world-frame offsets [m] of a ``points`` shape, ``(n, 3)``.
+    """
+
+    kind: ShapeKind
+    size: tuple[float, float] | None = None
+    offsets: NDArray[np.float64] | None = None
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One interval during which a contact is made at a fixed place.
+
+    Attributes:
+        start: Time the contact is made [s].
+        end: Time it is broken [s]; ``None`` means the horizon's end.
+        position: Contact position [m].
+        yaw: Rotation of a rectangle about the normal [rad].
+        normal: Surface normal override, ``None`` to use the contact's.
+        friction: Friction coefficient override, ``None`` to use the contact's.
+    """
+
+    start: float
+    end: float | None
+    position: NDArray[np.float64]
+    yaw: float = 0.0
+    normal: NDArray[np.float64] | None = None
+    friction: float | None = None
+
+    def is_active(self, t: float) -> bool:
+        """Whether the phase is active at time ``t`` (scenario format rule)."""
+        if t < self.start - TIME_EPS:
+            return False
+        return self.end is None or t < self.end - TIME_EPS
+
+    def lasts_past(self, t: float) -> bool:
+        """Whether the phase is active at some time >= ``t`` or has not ended by ``t``."""
+        return self.end is None or t < self.end - TIME_EPS
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A robot body (foot, hand) that touches the environment in phases.
+
+    Attributes:
+        name: Unique name, e.g. ``left_foot``.
+        shape: Where its contact points are relative to a phase's position.
+        normal: Unit surface normal, from the environment into the robot.
+        friction: Coulomb coefficient, ``None`` for no friction limit.
+        phases: Non-overlapping phases, sorted by start time.
+        reach: Largest distance from the CoM to a phase's position while the
+            contact is active [m] (a leg or arm length), ``None`` for no limit.
+    """
+
+    name: str
+    shape: Shape
+    normal: NDArray[np.float64]
+    friction: float | None
+    phases: tuple[Phase, ...]
+    reach: float | None = None
 
 
 @dataclass(frozen=True)
@@ -94,44 +164,6 @@ class ContactSet:
         )
 
 
-def tangent_bases(normals: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Two unit vectors t1, t2 orthogonal to each unit normal n, with t1 x t2 = n, ``(..., 2, 3)``.
-
-    t1 is the world x axis projected on the plane (the world y axis when n is
-    nearly along x), t2 = n x t1.
-    """
-    helper = np.where(np.abs(normals[..., :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
-    first = helper - np.sum(helper * normals, axis=-1, keepdims=True) * normals
-    first = first / np.linalg.norm(first, axis=-1, keepdims=True)
-    return np.stack([first, np.cross(normals, first)], axis=-2)
-
-
-def hull_projection(points: NDArray[np.float64], target: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Closest point to ``target`` in the convex hull of ``points`` (rows, any dimension)."""
-    weight = 1e4 * (1.0 + float(np.max(np.abs(points))) + float(np.max(np.abs(target))))
-    matrix = np.vstack([points.T, weight * np.ones(len(points))])
-    lam, _ = nnls(matrix, np.concatenate([target, [weight]]))
-    lam = lam / lam.sum()
-    return np.asarray(lam @ points)
-
-
-def rectangle_axes(normal: NDArray[np.float64], yaw: float) -> NDArray[np.float64]:
-    """Length and width axes (u, v) of a rectangle on a surface of unit ``normal``.
-
-    u is the world x axis projected on the surface (the world y axis when the
-    normal is parallel to x), v = n x u, both turned by ``yaw`` about n.
-    """
-    ex = np.array([1.0, 0.0, 0.0])
-    u = ex - (ex @ normal) * normal
-    if np.linalg.norm(u) < 1e-9:
-        ey = np.array([0.0, 1.0, 0.0])
-        u = ey - (ey @ normal) * normal
-    u = u / np.linalg.norm(u)
-    v = np.cross(normal, u)
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([c * u + s * v, -s * u + c * v])
-
-
 def make_support(contact: Contact, phase: Phase) -> Support:
     """Geometry of ``contact`` during ``phase``."""
     normal = contact.normal if phase.normal is None else phase.normal
@@ -154,22 +186,22 @@ def make_support(contact: Contact, phase: Phase) -> Support:
     return Support(contact.name, "point", phase.position, normal, friction, points, reach=contact.reach)
 
 
-def contact_set_at(scenario: Scenario, t: float) -> ContactSet:
-    """Contact points active at time ``t``."""
+def contact_set_at(contacts: tuple[Contact, ...], t: float) -> ContactSet:
+    """Contact points of ``contacts`` active at time ``t``."""
     supports = tuple(
-        make_support(contact, phase) for contact in scenario.contacts for phase in contact.phases if phase.is_active(t)
+        make_support(contact, phase) for contact in contacts for phase in contact.phases if phase.is_active(t)
     )
     return ContactSet.from_supports(supports)
 
 
-def contact_sets(scenario: Scenario) -> tuple[ContactSet, ...]:
-    """Contact points active at each sample t_0..t_K of ``scenario``."""
+def contact_sets(contacts: tuple[Contact, ...], times: NDArray[np.float64]) -> tuple[ContactSet, ...]:
+    """Contact points of ``contacts`` active at each of ``times``."""
     cache: dict[tuple[int, ...], ContactSet] = {}
     out = []
-    for t in scenario.times:
-        key = tuple(id(phase) for contact in scenario.contacts for phase in contact.phases if phase.is_active(float(t)))
+    for t in times:
+        key = tuple(id(phase) for contact in contacts for phase in contact.phases if phase.is_active(float(t)))
         if key not in cache:
-            cache[key] = contact_set_at(scenario, float(t))
+            cache[key] = contact_set_at(contacts, float(t))
         out.append(cache[key])
     return tuple(out)
 

@@ -32,11 +32,12 @@ from numpy.typing import NDArray
 from scipy.linalg.lapack import dpbsv
 from scipy.optimize import nnls
 
-from .balance import judge, usable_mask
-from .contacts import reach_limits, tangent_bases
-from .exceptions import OptionError, ScenarioError
-from .scenario import Scenario
-from .trajectory import Discretization, Iteration, Termination, Trajectory
+from ..balance import judge, usable_mask
+from ..exceptions import OptionError, ScenarioError
+from ..model import Scenario
+from ..model.contacts import reach_limits
+from ..model.geometry import tangent_bases
+from ..trajectory import Discretization, Iteration, Termination, Trajectory
 
 METHOD = "aqp"
 

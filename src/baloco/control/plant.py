@@ -28,10 +28,11 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import nnls
 
-from .balance import usable_mask
-from .contacts import ContactSet, hull_projection, make_support, tangent_bases
-from .exceptions import OptionError
-from .scenario import TIME_EPS, Scenario
+from ..balance import usable_mask
+from ..exceptions import OptionError
+from ..model import TIME_EPS, Scenario
+from ..model.contacts import ContactSet, make_support
+from ..model.geometry import hull_projection, tangent_bases
 
 Command = Callable[[float], NDArray[np.float64]]
 """Commanded CoM acceleration [m/s^2] as a function of the time since the period began [s]."""

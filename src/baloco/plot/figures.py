@@ -30,10 +30,10 @@ from matplotlib.patches import Polygon
 from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError
 
-from .balance import projected_zmp
-from .contacts import ContactSet
-from .scenario import Scenario
-from .trajectory import Trajectory
+from ..balance import projected_zmp
+from ..model import Scenario
+from ..model.contacts import ContactSet
+from ..trajectory import Trajectory
 
 DPI = 150
 COM_COLOR = "tab:blue"

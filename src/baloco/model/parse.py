@@ -1,10 +1,4 @@
-"""Scenarios: the robot, the time grid, the CoM boundary conditions and the contacts.
-
-A :class:`Scenario` is the planning problem as written in a scenario file
-(``docs/formats.md``, the project's copy of the scenario contract). It is
-immutable; :attr:`Scenario.contact_sets` turns its contact timing into one
-:class:`~baloco.contacts.ContactSet` per sample, once.
-"""
+"""Reading scenarios: the YAML/JSON scenario format validated into a :class:`~baloco.model.Scenario`."""
 
 from __future__ import annotations
 
@@ -12,210 +6,22 @@ import itertools
 import json
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
-from functools import cached_property
 from importlib import resources
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any
 
 import jsonschema
 import numpy as np
 import yaml
 from numpy.typing import NDArray
 
-from .exceptions import ScenarioError
-
-if TYPE_CHECKING:
-    from .contacts import ContactSet, StackedContacts
-
-TIME_EPS = 1e-9  # [s] tolerance of the phase activity rule and of duration / dt
-DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # [m/s^2]
-
-ShapeKind = Literal["rectangle", "point", "points"]
-
-
-@dataclass(frozen=True)
-class Shape:
-    """Contact points of a contact, relative to a phase's position.
-
-    Attributes:
-        kind: ``rectangle``, ``point`` or ``points``.
-        size: Length and width of a rectangle [m], else ``None``.
-        offsets: Explicit world-frame offsets [m] of a ``points`` shape, ``(n, 3)``.
-    """
-
-    kind: ShapeKind
-    size: tuple[float, float] | None = None
-    offsets: NDArray[np.float64] | None = None
-
-
-@dataclass(frozen=True)
-class Phase:
-    """One interval during which a contact is made at a fixed place.
-
-    Attributes:
-        start: Time the contact is made [s].
-        end: Time it is broken [s]; ``None`` means the horizon's end.
-        position: Contact position [m].
-        yaw: Rotation of a rectangle about the normal [rad].
-        normal: Surface normal override, ``None`` to use the contact's.
-        friction: Friction coefficient override, ``None`` to use the contact's.
-    """
-
-    start: float
-    end: float | None
-    position: NDArray[np.float64]
-    yaw: float = 0.0
-    normal: NDArray[np.float64] | None = None
-    friction: float | None = None
-
-    def is_active(self, t: float) -> bool:
-        """Whether the phase is active at time ``t`` (scenario format rule)."""
-        if t < self.start - TIME_EPS:
-            return False
-        return self.end is None or t < self.end - TIME_EPS
-
-    def lasts_past(self, t: float) -> bool:
-        """Whether the phase is active at some time >= ``t`` or has not ended by ``t``."""
-        return self.end is None or t < self.end - TIME_EPS
-
-
-@dataclass(frozen=True)
-class Contact:
-    """A robot body (foot, hand) that touches the environment in phases.
-
-    Attributes:
-        name: Unique name, e.g. ``left_foot``.
-        shape: Where its contact points are relative to a phase's position.
-        normal: Unit surface normal, from the environment into the robot.
-        friction: Coulomb coefficient, ``None`` for no friction limit.
-        phases: Non-overlapping phases, sorted by start time.
-        reach: Largest distance from the CoM to a phase's position while the
-            contact is active [m] (a leg or arm length), ``None`` for no limit.
-    """
-
-    name: str
-    shape: Shape
-    normal: NDArray[np.float64]
-    friction: float | None
-    phases: tuple[Phase, ...]
-    reach: float | None = None
-
-
-@dataclass(frozen=True)
-class Reference:
-    """Piecewise-linear reference CoM trajectory x_r(t), held constant outside.
-
-    Attributes:
-        times: Strictly increasing waypoint times [s], ``(m,)``.
-        positions: Waypoint positions [m], ``(m, 3)``.
-    """
-
-    times: NDArray[np.float64]
-    positions: NDArray[np.float64]
-
-    def at(self, t: NDArray[np.float64] | float) -> NDArray[np.float64]:
-        """Reference positions at times ``t``, shape ``(len(t), 3)`` or ``(3,)``."""
-        tt = np.atleast_1d(np.asarray(t, dtype=float))
-        out = np.stack([np.interp(tt, self.times, self.positions[:, k]) for k in range(3)], axis=1)
-        return out[0] if np.ndim(t) == 0 else out
-
-
-@dataclass(frozen=True)
-class Weights:
-    """Weights of the Section 4 objective J2 and of the FPP-SCA slack penalty."""
-
-    tracking: float = 1.0  # Q1
-    jerk: float = 1.0e-4  # Q2
-    slack: float = 1.0e4  # lambda
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A CoM planning problem: robot, time grid, boundary conditions, contacts.
-
-    Attributes:
-        name: Scenario name.
-        description: Free text.
-        mass: Robot mass M [kg].
-        gravity: Gravity vector g [m/s^2].
-        dt: Sampling period [s].
-        duration: Horizon T = K dt [s].
-        initial_position: x(t_0) [m].
-        initial_velocity: v(t_0) [m/s].
-        initial_acceleration: a(t_0) [m/s^2] (jerk formulation).
-        final_position: x(t_K) [m], ``None`` when not given.
-        max_acceleration: Bound on each component of the CoM acceleration [m/s^2].
-        reference: Tracking target, ``None`` when not given.
-        weights: Section 4 weights.
-        contacts: The contacts and their phases.
-        source: Where the scenario came from (a path or ``builtin:NAME``).
-    """
-
-    name: str
-    mass: float
-    gravity: NDArray[np.float64]
-    dt: float
-    duration: float
-    initial_position: NDArray[np.float64]
-    initial_velocity: NDArray[np.float64]
-    initial_acceleration: NDArray[np.float64]
-    final_position: NDArray[np.float64] | None
-    max_acceleration: float
-    contacts: tuple[Contact, ...]
-    reference: Reference | None = None
-    weights: Weights = field(default_factory=Weights)
-    description: str = ""
-    source: str = "<memory>"
-
-    @property
-    def num_intervals(self) -> int:
-        """Number K of sampling intervals."""
-        return round(self.duration / self.dt)
-
-    @property
-    def times(self) -> NDArray[np.float64]:
-        """Sample times t_i = i dt, i = 0..K."""
-        return np.arange(self.num_intervals + 1, dtype=np.float64) * self.dt
-
-    def straight_line(self, t: NDArray[np.float64] | float) -> NDArray[np.float64] | None:
-        """The line from the initial to the final position at constant speed over the duration, held
-        after it, at times ``t`` (``(len(t), 3)`` or ``(3,)``); ``None`` without a final position."""
-        if self.final_position is None:
-            return None
-        s = np.clip(np.asarray(t, dtype=float) / self.duration, 0.0, 1.0)[..., None]
-        return np.asarray(self.initial_position + s * (self.final_position - self.initial_position))
-
-    def target(self, t: NDArray[np.float64] | float) -> NDArray[np.float64] | None:
-        """Where the scenario wants the CoM at times ``t``: the reference when it has one, else the
-        straight line to the final position; ``None`` with neither."""
-        if self.reference is not None:
-            return self.reference.at(t)
-        return self.straight_line(t)
-
-    @cached_property
-    def contact_sets(self) -> tuple[ContactSet, ...]:
-        """Active contact points at each sample t_0..t_K."""
-        from .contacts import contact_sets
-
-        return contact_sets(self)
-
-    @cached_property
-    def stacked_contacts(self) -> StackedContacts:
-        """The contact sets of all samples t_0..t_K, padded into arrays."""
-        from .contacts import stack
-
-        return stack(self.contact_sets)
-
-    def contact_points_at(self, t: float) -> ContactSet:
-        """Active contact points at any time ``t`` (not only at samples)."""
-        from .contacts import contact_set_at
-
-        return contact_set_at(self, t)
+from ..exceptions import ScenarioError
+from .contacts import TIME_EPS, Contact, Phase, Shape
+from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
 
 
 def _schema() -> dict[str, Any]:
-    text = resources.files("baloco").joinpath("schemas/scenario.schema.json").read_text()
+    text = resources.files("baloco.model").joinpath("schemas/scenario.schema.json").read_text()
     schema: dict[str, Any] = json.loads(text)
     return schema
 
@@ -434,13 +240,13 @@ def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "sce
 
 def builtin_names() -> list[str]:
     """Names of the scenarios shipped with baloco."""
-    folder = resources.files("baloco").joinpath("data/scenarios")
+    folder = resources.files("baloco.model").joinpath("data/scenarios")
     return sorted(p.name[: -len(".yaml")] for p in folder.iterdir() if p.name.endswith(".yaml"))
 
 
 def builtin_text(name: str) -> str:
     """YAML text of a built-in scenario."""
-    return resources.files("baloco").joinpath(f"data/scenarios/{name}.yaml").read_text()
+    return resources.files("baloco.model").joinpath(f"data/scenarios/{name}.yaml").read_text()
 
 
 def load_scenario(path_or_name: str | Path) -> Scenario:

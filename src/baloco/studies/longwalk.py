@@ -15,8 +15,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from .exceptions import OptionError
-from .scenario import Scenario, parse_scenario
+from ..exceptions import OptionError
+from ..model import Scenario, parse_scenario
 
 DT = 0.1  # [s]
 FIRST_DOUBLE_SUPPORT = 0.6  # [s]

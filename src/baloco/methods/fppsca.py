@@ -33,21 +33,15 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from .balance import judge
-from .contacts import ContactSet, reach_limits, tangent_bases
-from .exceptions import OptionError, ScenarioError
-from .facets import (
-    Facets,
-    PaperFacetsError,
-    _convex_hull_ccw,
-    facet_quadratic,
-    hull_facets,
-    no_facets,
-    paper_facets,
-)
-from .integrator import Prediction, integrate, prediction
-from .scenario import Scenario
-from .trajectory import Discretization, Iteration, Termination, Trajectory
+from ..balance import judge
+from ..exceptions import OptionError, ScenarioError
+from ..model import ContactSet, Scenario
+from ..model.contacts import reach_limits
+from ..model.geometry import convex_hull_ccw, tangent_bases
+from ..trajectory import Discretization, Iteration, Termination, Trajectory
+from ..trajectory.integrator import Prediction, integrate, prediction
+from . import aqp
+from .facets import Facets, PaperFacetsError, facet_quadratic, hull_facets, no_facets, paper_facets
 
 METHOD = "fppsca"
 FacetConstruction = Literal["hull", "paper"]
@@ -600,10 +594,8 @@ class FppscaSolver:
         return lay.jerk(np.asarray(solution[: lay.size]), p.initial_state[2], p.scenario.dt)
 
     def _aqp_guess(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        from .methods import solve as method_solve
-
         p = self.problem
-        result = method_solve(p.scenario, method="aqp")
+        result = aqp.solve(p.scenario)
         com = result.com.copy()
         acc = np.vstack([result.com_acceleration, result.com_acceleration[-1:]])
         com[0], acc[0] = p.initial_state[0], p.initial_state[2]
@@ -789,7 +781,7 @@ def _hull_vertices(points: NDArray[np.float64], normal: NDArray[np.float64], mem
     t1 = helper - (helper @ normal) * normal
     t1 /= np.linalg.norm(t1)
     plane = np.stack([own @ t1, own @ np.cross(normal, t1)], axis=1)
-    hull = _convex_hull_ccw(plane)
+    hull = convex_hull_ccw(plane)
     if len(hull) < 3:
         return members
     corners = plane[hull]

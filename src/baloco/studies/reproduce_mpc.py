@@ -19,15 +19,16 @@ from typing import Any
 
 import numpy as np
 
-from . import mpc
-from .balance import check_balance
-from .mpc import ClosedLoop, MpcOptions
-from .plant import Disturbances, Push
-from .plot import finish_legend, plot_trajectory, save_figure, style
+from ..balance import check_balance
+from ..control import mpc
+from ..control.mpc import ClosedLoop, MpcOptions
+from ..control.plant import Disturbances, Push
+from ..methods import METHODS
+from ..model import Scenario, load_scenario
+from ..plot.figures import finish_legend, plot_trajectory, save_figure, style
+from ..trajectory import Trajectory
 from .pushsweep import DIRECTIONS, Cell, PushMap, SweepOptions, push_times, sweep, without_extra_contacts
 from .reproduce import Claim, Progress, Results
-from .scenario import Scenario, load_scenario
-from .trajectory import Trajectory
 
 HORIZON = 1.6  # [s] window length H of issue 4
 SCENARIOS = ("walk", "walk-hand")
@@ -103,15 +104,6 @@ class ClosedLoopRun:
     def label(self) -> str:
         """``walk aqp dt 0.1 warm``."""
         return f"{self.scenario} {self.method} dt {self.dt:g} {'warm' if self.warm_start else 'cold'}"
-
-
-def available_methods() -> tuple[str, ...]:
-    """``aqp``, and ``fppsca`` when its module can be imported."""
-    try:
-        from . import fppsca  # noqa: F401
-    except ImportError:
-        return ("aqp",)
-    return ("aqp", "fppsca")
 
 
 def resampled(scenario: Scenario, dt: float) -> Scenario:
@@ -568,7 +560,7 @@ def mpc_section(
     push_map: bool = True,
 ) -> None:
     """Add the receding-horizon control claims, tables, figures and numbers to ``results``."""
-    methods = available_methods()
+    methods = tuple(METHODS)
     if "fppsca" not in methods:
         results.notes.append("Receding-horizon control: fppsca is not available, only aqp was run.")
     runs = undisturbed_runs(progress, methods, control_periods)

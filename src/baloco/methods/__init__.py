@@ -5,26 +5,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from .exceptions import OptionError
-from .scenario import Scenario
-from .trajectory import Trajectory
+from ..exceptions import OptionError
+from ..model import Scenario
+from ..trajectory import Trajectory
+from . import aqp, fppsca
 
 Solver = Callable[..., Trajectory]
 
-
-def _aqp() -> Solver:
-    from .aqp import solve
-
-    return solve
-
-
-def _fppsca() -> Solver:
-    from .fppsca import solve
-
-    return solve
-
-
-METHODS: dict[str, Callable[[], Solver]] = {"aqp": _aqp, "fppsca": _fppsca}
+METHODS: dict[str, Solver] = {"aqp": aqp.solve, "fppsca": fppsca.solve}
 
 
 def solve(scenario: Scenario, method: str = "aqp", **options: Any) -> Trajectory:
@@ -38,4 +26,4 @@ def solve(scenario: Scenario, method: str = "aqp", **options: Any) -> Trajectory
     """
     if method not in METHODS:
         raise OptionError("method", f"expected one of {', '.join(METHODS)}, got {method!r}")
-    return METHODS[method]()(scenario, **options)
+    return METHODS[method](scenario, **options)

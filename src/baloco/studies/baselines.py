@@ -42,10 +42,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .balance import check_balance
-from .exceptions import BalocoError, ScenarioError
-from .scenario import Scenario
-from .trajectory import Discretization, Status, Trajectory
+from ..balance import check_balance
+from ..exceptions import BalocoError, ScenarioError
+from ..model import Scenario
+from ..trajectory import Discretization, Status, Trajectory
 
 MAX_ITERATIONS = 3000
 ACCELERATION_SLACK = 1e-6  # relative excess of |a|_inf over a_max still counted as within the bound
@@ -249,7 +249,7 @@ def problem8(scenario: Scenario, cone_margin: float = 1e-4) -> HeadOn:
         ScenarioError: when the scenario has no final CoM position.
     """
     ca = _casadi()
-    from .aqp import AqpSolver, build, usable
+    from ..methods.aqp import AqpSolver, build, usable
 
     start = time.perf_counter()
     p = build(scenario)
@@ -348,10 +348,10 @@ def problem13(scenario: Scenario) -> HeadOn:
     """
     ca = _casadi()
     try:
-        from .fppsca import FppscaOptions, FppscaSolver, build
+        from ..methods.fppsca import FppscaOptions, FppscaSolver, build
     except ImportError as exc:
         raise BalocoError(f"problem (13) mirrors baloco.fppsca, which cannot be imported: {exc}") from None
-    from .integrator import integrate, transition
+    from ..trajectory.integrator import integrate, transition
 
     start = time.perf_counter()
     options = FppscaOptions()

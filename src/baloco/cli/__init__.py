@@ -10,12 +10,12 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from . import __version__
-from .balance import check_balance
-from .exceptions import BalocoError, OptionError
-from .methods import METHODS, solve
-from .scenario import builtin_names, builtin_text, load_scenario
-from .trajectory import Iteration, Trajectory
+from .. import __version__
+from ..balance import check_balance
+from ..exceptions import BalocoError, OptionError
+from ..methods import METHODS, solve
+from ..model import builtin_names, builtin_text, load_scenario
+from ..trajectory import Iteration, Trajectory
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
@@ -93,7 +93,7 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 def cmd_plot(args: argparse.Namespace) -> int:
     """Draw a trajectory file."""
-    from .plot import plot_trajectory
+    from ..plot.figures import plot_trajectory
 
     trajectory = Trajectory.load(args.trajectory)
     scenario = load_scenario(args.scenario) if args.scenario else None
@@ -123,7 +123,7 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     """Regenerate the paper's figures and results.md."""
-    from .reproduce import reproduce
+    from ..studies.reproduce import reproduce
 
     if args.quick:
         results = reproduce(Path(args.out), progress=_err, push_map=False, control_periods=(0.1,))
@@ -135,7 +135,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Time both methods, against the paper and IPOPT head-on, and write bench.md, bench.json and figures."""
-    from .bench import run_bench
+    from ..studies.bench import run_bench
 
     report = run_bench(Path(args.out), quick=args.quick, progress=_err)
     print(f"benchmarks written to {report} (with bench.json and figures in {report.parent})")
@@ -146,8 +146,8 @@ def cmd_mpc(args: argparse.Namespace) -> int:
     """Run a scenario in closed loop (receding-horizon control of a simulated robot)."""
     import numpy as np
 
-    from .mpc import MpcOptions, run
-    from .plant import Disturbances, parse_push
+    from ..control.mpc import MpcOptions, run
+    from ..control.plant import Disturbances, parse_push
 
     scenario = load_scenario(args.scenario)
     pushes = tuple(parse_push(text) for text in args.push or ())
@@ -184,7 +184,7 @@ def _named_time(text: str) -> tuple[str, float]:
 
 def cmd_push_sweep(args: argparse.Namespace) -> int:
     """Map the largest push each method survives, by bisection."""
-    from .pushsweep import SweepOptions, sweep
+    from ..studies.pushsweep import SweepOptions, sweep
 
     scenario = load_scenario(args.scenario)
     methods = tuple(args.method) if args.method else ("aqp", "fppsca")

@@ -23,11 +23,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import __version__
-from .balance import TOLERANCE_RATIO
-from .exceptions import BalocoError
-from .methods import solve
-from .plot import (
+from .. import __version__
+from ..balance import TOLERANCE_RATIO
+from ..exceptions import BalocoError
+from ..methods import solve
+from ..model import Scenario, load_scenario
+from ..plot.figures import (
     COM_COLOR,
     REFERENCE_COLOR,
     SECOND_COLOR,
@@ -41,8 +42,7 @@ from .plot import (
     style,
     top_view_and_coordinates,
 )
-from .scenario import Scenario, load_scenario
-from .trajectory import Trajectory
+from ..trajectory import Trajectory
 
 Progress = Callable[[str], None]
 
@@ -634,15 +634,7 @@ def _jump_observations(results: Results, jump2: Trajectory, jump: Scenario) -> N
 def _section4(
     out: Path, results: Results, progress: Progress, repeats: int, aqp_walk: Trajectory, walk: Scenario
 ) -> None:
-    """Section 4.3 with fppsca, when available: Figs. 6-8 and both methods on the same walk."""
-    try:
-        from . import fppsca  # noqa: F401
-    except ImportError as exc:
-        results.notes.append(
-            f"Section 4 (Figs. 6-8, method comparison) skipped: the method `fppsca` is not available ({exc})."
-        )
-        progress("Section 4 skipped: fppsca not available")
-        return
+    """Section 4.3 with fppsca: Figs. 6-8 and both methods on the same walk."""
     runs: dict[str, tuple[Trajectory, Scenario]] = {}
     for name in ("fpp-walk", "fpp-walk-hand", "stairs"):
         try:

@@ -34,7 +34,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from .contacts import ContactSet, hull_projection, tangent_bases
+from ..model.contacts import ContactSet
+from ..model.geometry import convex_hull_ccw, hull_projection, tangent_bases
 
 Vectors = NDArray[np.float64]
 
@@ -105,41 +106,6 @@ def _direction_then_point(direction: Vectors, point: Vectors) -> tuple[Vectors, 
     return np.cross(direction, point), -direction
 
 
-def _convex_hull_ccw(points: NDArray[np.float64]) -> list[int]:
-    """Indices of the 2-D convex hull vertices in counter-clockwise order.
-
-    Points on or within a relative 1e-9 of a hull edge are left out; the hull
-    of the rest is then inside the true one, so a cone built from it is a subset.
-    """
-    n = len(points)
-    if n <= 1:
-        return list(range(n))
-    order = sorted(range(n), key=lambda k: (points[k, 0], points[k, 1]))
-    extent = float(np.ptp(points, axis=0).max())
-    tol = 1e-9 * max(extent, 1e-12) ** 2
-
-    def turn(o: int, a: int, b: int) -> float:
-        return float(
-            (points[a, 0] - points[o, 0]) * (points[b, 1] - points[o, 1])
-            - (points[a, 1] - points[o, 1]) * (points[b, 0] - points[o, 0])
-        )
-
-    lower: list[int] = []
-    for k in order:
-        while len(lower) >= 2 and turn(lower[-2], lower[-1], k) <= tol:
-            lower.pop()
-        lower.append(k)
-    upper: list[int] = []
-    for k in reversed(order):
-        while len(upper) >= 2 and turn(upper[-2], upper[-1], k) <= tol:
-            upper.pop()
-        upper.append(k)
-    hull = lower[:-1] + upper[:-1]
-    if len(hull) == 2 and np.linalg.norm(points[hull[0]] - points[hull[1]]) <= 1e-9 * max(extent, 1e-12):
-        return hull[:1]
-    return hull
-
-
 def _cone_axis(units: NDArray[np.float64], gravity: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
     """A direction h with h . u_j > 0 for all unit generators, and the smallest h . u_j.
 
@@ -203,7 +169,7 @@ def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: 
     e1, e2 = tangent_bases(axis)
     projected = units / (units @ axis)[:, None]
     plane = np.stack([projected @ e1, projected @ e2], axis=1)
-    hull = [int(keep[k]) for k in _convex_hull_ccw(plane)]
+    hull = [int(keep[k]) for k in convex_hull_ccw(plane)]
     if len(hull) >= 3:
         first = points[hull]
         second = points[hull[1:] + hull[:1]]

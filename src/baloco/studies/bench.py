@@ -28,12 +28,12 @@ from typing import Any
 
 import numpy as np
 
-from .balance import TOLERANCE_RATIO
-from .exceptions import BalocoError
+from ..balance import TOLERANCE_RATIO
+from ..exceptions import BalocoError
+from ..methods import solve
+from ..model import Scenario, builtin_names, load_scenario
+from ..trajectory import Trajectory
 from .longwalk import long_walk, samples
-from .methods import solve
-from .scenario import Scenario, builtin_names, load_scenario
-from .trajectory import Trajectory
 
 FORMAT = "baloco-bench/1"
 PAPER_HARDWARE = "2.4 GHz Intel Core i7-4700MQ, RobOptim + IPOPT (paper, Section 3.3)"
@@ -67,7 +67,7 @@ QUICK = Budget(warmup=1, repeats=5, slow_repeats=2, large_repeats=1)
 def fppsca_available() -> str | None:
     """``None`` when ``baloco.solve(..., method="fppsca")`` works, else why not."""
     try:
-        from . import fppsca  # noqa: F401
+        from ..methods import fppsca  # noqa: F401
     except Exception as exc:  # any import failure means the method is not there yet
         return f"not available ({type(exc).__name__}: {exc})"
     return None

@@ -41,12 +41,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .balance import judge
-from .exceptions import BalocoError, OptionError
-from .methods import METHODS, solve
+from ..balance import judge
+from ..exceptions import BalocoError, OptionError
+from ..methods import METHODS, solve
+from ..model import TIME_EPS, Contact, Reference, Scenario
+from ..trajectory import Discretization, Iteration, Trajectory
 from .plant import Command, Disturbances, FallCriterion, PeriodRecord, Plant, State, constant, linear
-from .scenario import TIME_EPS, Contact, Reference, Scenario
-from .trajectory import Discretization, Iteration, Trajectory
 
 
 def target(scenario: Scenario, t: float) -> NDArray[np.float64]:
@@ -131,35 +131,18 @@ def shift(rows: NDArray[np.float64], steps: int = 1) -> NDArray[np.float64]:
     return np.vstack([rows[steps:], tail])[: len(rows)]
 
 
-def _fppsca_guess_option() -> str | None:
-    """Name of the fppsca option taking a jerk initial guess, if that method offers one."""
-    try:
-        from . import fppsca
-    except ImportError:
-        return None
-    options = getattr(fppsca, "FppscaOptions", None)
-    fields = getattr(options, "__dataclass_fields__", {})
-    for name in ("initial_guess", "initial_jerk", "warm_start"):
-        if name in fields:
-            return name
-    return None
-
-
 def warm_start(method: str, previous: Trajectory) -> dict[str, Any]:
     """Solver options that start ``method`` from ``previous`` (last window's plan) shifted by one period.
 
     ``aqp`` gets the CoM rows shifted (it pins the first to the measured
     position and the last to the new window end); ``fppsca`` gets the jerks
-    j_i = (a_{i+1} - a_i) / dt shifted, when it accepts an initial guess.
+    j_i = (a_{i+1} - a_i) / dt shifted.
     """
     if method == "aqp":
         return {"initial_guess": shift(previous.com)}
     if method == "fppsca":
-        name = _fppsca_guess_option()
-        if name is None:
-            return {}
         jerk = np.diff(previous.com_acceleration, axis=0) / previous.dt
-        return {name: shift(jerk)}
+        return {"initial_guess": shift(jerk)}
     return {}
 
 

@@ -8,16 +8,14 @@ from dataclasses import dataclass, field, replace
 from enum import Enum
 from importlib import resources
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import jsonschema
 import numpy as np
 from numpy.typing import NDArray
 
-from .exceptions import TrajectoryFormatError
-
-if TYPE_CHECKING:
-    from .scenario import Scenario
+from ..exceptions import TrajectoryFormatError
+from ..model import Scenario
 
 FORMAT = "baloco-trajectory/1"
 
@@ -315,5 +313,7 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-_SCHEMA: dict[str, Any] = json.loads(resources.files("baloco").joinpath("schemas/trajectory.schema.json").read_text())
+_SCHEMA: dict[str, Any] = json.loads(
+    resources.files("baloco.trajectory").joinpath("schemas/trajectory.schema.json").read_text()
+)
 _VALIDATOR = jsonschema.Draft202012Validator(_SCHEMA)

@@ -1,0 +1,1 @@
+"""Receding-horizon control in closed loop with a simulated, pushed robot."""

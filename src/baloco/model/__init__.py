@@ -1,0 +1,25 @@
+"""The planning problem as written: scenarios, contacts and their geometry."""
+
+from .contacts import TIME_EPS, Contact, ContactSet, Phase, Shape, ShapeKind, StackedContacts, Support
+from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario
+from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
+
+__all__ = [
+    "DEFAULT_GRAVITY",
+    "TIME_EPS",
+    "Contact",
+    "ContactSet",
+    "Phase",
+    "Reference",
+    "Scenario",
+    "Shape",
+    "ShapeKind",
+    "StackedContacts",
+    "Support",
+    "Weights",
+    "builtin_names",
+    "builtin_text",
+    "key_path",
+    "load_scenario",
+    "parse_scenario",
+]

@@ -1,0 +1,80 @@
+"""Geometry shared by the model, the methods and the plant: surface bases, hulls, projections."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import nnls
+
+
+def tangent_bases(normals: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Two unit vectors t1, t2 orthogonal to each unit normal n, with t1 x t2 = n, ``(..., 2, 3)``.
+
+    t1 is the world x axis projected on the plane (the world y axis when n is
+    nearly along x), t2 = n x t1.
+    """
+    helper = np.where(np.abs(normals[..., :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
+    first = helper - np.sum(helper * normals, axis=-1, keepdims=True) * normals
+    first = first / np.linalg.norm(first, axis=-1, keepdims=True)
+    return np.stack([first, np.cross(normals, first)], axis=-2)
+
+
+def hull_projection(points: NDArray[np.float64], target: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Closest point to ``target`` in the convex hull of ``points`` (rows, any dimension)."""
+    weight = 1e4 * (1.0 + float(np.max(np.abs(points))) + float(np.max(np.abs(target))))
+    matrix = np.vstack([points.T, weight * np.ones(len(points))])
+    lam, _ = nnls(matrix, np.concatenate([target, [weight]]))
+    lam = lam / lam.sum()
+    return np.asarray(lam @ points)
+
+
+def rectangle_axes(normal: NDArray[np.float64], yaw: float) -> NDArray[np.float64]:
+    """Length and width axes (u, v) of a rectangle on a surface of unit ``normal``.
+
+    u is the world x axis projected on the surface (the world y axis when the
+    normal is parallel to x), v = n x u, both turned by ``yaw`` about n.
+    """
+    ex = np.array([1.0, 0.0, 0.0])
+    u = ex - (ex @ normal) * normal
+    if np.linalg.norm(u) < 1e-9:
+        ey = np.array([0.0, 1.0, 0.0])
+        u = ey - (ey @ normal) * normal
+    u = u / np.linalg.norm(u)
+    v = np.cross(normal, u)
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([c * u + s * v, -s * u + c * v])
+
+
+def convex_hull_ccw(points: NDArray[np.float64]) -> list[int]:
+    """Indices of the 2-D convex hull vertices in counter-clockwise order.
+
+    Points on or within a relative 1e-9 of a hull edge are left out; the hull
+    of the rest is then inside the true one, so a cone built from it is a subset.
+    """
+    n = len(points)
+    if n <= 1:
+        return list(range(n))
+    order = sorted(range(n), key=lambda k: (points[k, 0], points[k, 1]))
+    extent = float(np.ptp(points, axis=0).max())
+    tol = 1e-9 * max(extent, 1e-12) ** 2
+
+    def turn(o: int, a: int, b: int) -> float:
+        return float(
+            (points[a, 0] - points[o, 0]) * (points[b, 1] - points[o, 1])
+            - (points[a, 1] - points[o, 1]) * (points[b, 0] - points[o, 0])
+        )
+
+    lower: list[int] = []
+    for k in order:
+        while len(lower) >= 2 and turn(lower[-2], lower[-1], k) <= tol:
+            lower.pop()
+        lower.append(k)
+    upper: list[int] = []
+    for k in reversed(order):
+        while len(upper) >= 2 and turn(upper[-2], upper[-1], k) <= tol:
+            upper.pop()
+        upper.append(k)
+    hull = lower[:-1] + upper[:-1]
+    if len(hull) == 2 and np.linalg.norm(points[hull[0]] - points[hull[1]]) <= 1e-9 * max(extent, 1e-12):
+        return hull[:1]
+    return hull
