@@ -7,12 +7,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import nnls
 
 from ..exceptions import BalocoError
 from ..model import Scenario
 from ..trajectory import Discretization, Status, Trajectory
-from .criterion import TOLERANCE_RATIO, usable_mask
+from .criterion import TOLERANCE_RATIO, cone_residual, usable_mask
 
 KINEMATIC_TOLERANCE = 1e-6  # [m], [m/s]: rows must follow their discretization this closely
 
@@ -131,17 +130,14 @@ def check_balance(
         generators = contacts.points - com[:, None, :]
         gap = np.linalg.norm(demand - np.einsum("rn,rnd->rd", alpha, generators), axis=1)
         residuals = np.where(certified & (gap <= tolerance), gap, np.inf)
-    for i in np.flatnonzero(~(residuals <= tolerance)):
-        columns = np.flatnonzero(usable[i])
-        alpha[i] = 0.0
-        if columns.size == 0:
-            residuals[i] = float(np.linalg.norm(demand[i]))
-            continue
-        weights, distance = nnls((contacts.points[i, columns] - com[i]).T, demand[i])
-        alpha[i, columns] = weights
-        residuals[i] = distance
-    residuals = np.where(np.isfinite(residuals), residuals, np.inf)
     sizes = [s.size for s in scenario.contact_sets[:rows]]
+    for i in np.flatnonzero(~(residuals <= tolerance)):
+        m = sizes[i]
+        alpha[i] = 0.0
+        residuals[i], alpha[i, :m], _ = cone_residual(
+            contacts.points[i, :m], contacts.normals[i, :m], contacts.friction[i, :m], com[i], demand[i]
+        )
+    residuals = np.where(np.isfinite(residuals), residuals, np.inf)
     return BalanceReport(
         times=scenario.times[:rows].copy(),
         residuals=residuals,

@@ -42,6 +42,35 @@ def usable_mask(
     return np.asarray((normal_part > 0) & inside, dtype=bool)
 
 
+def cone_residual(
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    friction: NDArray[np.float64],
+    com: NDArray[np.float64],
+    demand: NDArray[np.float64],
+) -> tuple[float, NDArray[np.float64], NDArray[np.bool_]]:
+    """Distance from ``demand`` [N] to the cone of the usable points: the one NNLS of baloco.
+
+    Solves min ||demand - sum_j alpha_j (c_j - x)|| over alpha >= 0 on the
+    points whose friction cone contains x - c_j (:func:`usable_mask`), in its
+    force form: the contact force on the robot, sum_j alpha_j (x - c_j), as
+    close as possible to -demand (with demand = M (g - a), the force M (a - g)
+    the acceleration needs). The check, the plant and the residual all call it. Shapes:
+    ``points``, ``normals`` ``(n, 3)``, ``friction`` ``(n,)``, ``com`` and ``demand`` ``(3,)``.
+
+    Returns:
+        The distance [N], the multipliers ``(n,)`` [N/m] (zero on unusable
+        points) and the usable mask ``(n,)``.
+    """
+    usable = usable_mask(points, normals, friction, com)
+    alpha = np.zeros(len(points))
+    if not usable.any():
+        return float(np.linalg.norm(demand)), alpha, usable
+    weights, residual = nnls((com[None, :] - points[usable]).T, -demand)
+    alpha[usable] = weights
+    return float(residual), alpha, usable
+
+
 def balance_residual(
     mass: float,
     gravity: NDArray[np.float64],
@@ -58,15 +87,7 @@ def balance_residual(
         on the usable points, the multipliers (zero on unusable points) and the
         usable mask.
     """
-    demand = mass * (gravity - acceleration)
-    usable = usable_mask(points, normals, friction, com)
-    alpha = np.zeros(len(points))
-    if not usable.any():
-        return float(np.linalg.norm(demand)), alpha, usable
-    generators = (points[usable] - com[None, :]).T
-    weights, residual = nnls(generators, demand)
-    alpha[usable] = weights
-    return float(residual), alpha, usable
+    return cone_residual(points, normals, friction, com, mass * (gravity - acceleration))
 
 
 def projected_zmp(

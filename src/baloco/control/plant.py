@@ -3,7 +3,7 @@
 The plant is the paper's model taken as the physics (eqs. 4-5): a point mass
 ``M_true`` at the CoM whose only forces are gravity, one force
 ``alpha_j (x - c_j)``, ``alpha_j >= 0``, through the CoM from each *usable*
-contact point (x - c_j inside its friction cone, :func:`baloco.balance.usable_mask`)
+contact point (x - c_j inside its friction cone, :func:`baloco.balance.cone_residual`)
 and external pushes (instantaneous impulses).
 
 A controller commands a CoM acceleration. The controller's model has the mass
@@ -26,9 +26,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import nnls
 
-from ..balance import usable_mask
+from ..balance import cone_residual
 from ..exceptions import OptionError
 from ..model import TIME_EPS, Scenario
 from ..model.contacts import ContactSet, make_support
@@ -194,14 +193,8 @@ class ContactForce:
 
 def closest_force(contacts: ContactSet, position: NDArray[np.float64], demand: NDArray[np.float64]) -> ContactForce:
     """The realizable contact force closest to ``demand`` [N] with the CoM at ``position``."""
-    usable = usable_mask(contacts.points, contacts.normals, contacts.friction, position)
-    alpha = np.zeros(contacts.size)
-    force = np.zeros(3)
-    if usable.any():
-        generators = (position[None, :] - contacts.points[usable]).T
-        weights, _ = nnls(generators, demand)
-        alpha[usable] = weights
-        force = generators @ weights
+    _, alpha, usable = cone_residual(contacts.points, contacts.normals, contacts.friction, position, -demand)
+    force = (position[None, :] - contacts.points[usable]).T @ alpha[usable]
     return ContactForce(contacts.points, usable, alpha, force)
 
 
