@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -394,10 +395,31 @@ def test_accelerations_inconsistent_with_positions_are_not_balanced() -> None:
     acc = np.tile([1.0, 0.0, 0.0], (k, 1))  # ZMP 6 cm behind the CoM, inside the pad
     report = check_balance(scenario, trajectory(scenario, x, np.zeros((k + 1, 3)), acc))
     assert report.unbalanced_times == []
-    assert report.kinematic_error == pytest.approx(0.1 * 0.1 * 1.0)
+    assert report.kinematic_error == pytest.approx(1.0)  # [m/s^2]: a against (v_{i+1} - v_i) / dt = 0
     assert not report.consistent and not report.balanced
     judged = judge(scenario, trajectory(scenario, x, np.zeros((k + 1, 3)), acc))
     assert judged.status is Status.NOT_BALANCED and "finite-difference" in judged.message
+
+
+def test_acceleration_tolerance_does_not_shrink_with_dt() -> None:
+    """At dt = 1 ms, accelerations 0.9 m/s^2 off the positions' second differences are inconsistent
+    (a position tolerance on a dt^2 would let them pass)."""
+    scenario = dataclasses.replace(box_scenario(), dt=0.001, duration=0.05)
+    k = scenario.num_intervals
+    x = np.tile(scenario.initial_position, (k + 1, 1))
+    acc = np.tile([0.9, 0.0, 0.0], (k, 1))
+    report = check_balance(scenario, trajectory(scenario, x, np.zeros((k + 1, 3)), acc))
+    assert report.kinematic_error == pytest.approx(0.9) and not report.consistent
+
+
+def test_times_off_the_grid_are_inconsistent() -> None:
+    """A file whose sample times are reversed (same count and dt) is not consistent with the scenario's grid."""
+    scenario = box_scenario()
+    k = scenario.num_intervals
+    x = np.tile(scenario.initial_position, (k + 1, 1))
+    rows = trajectory(scenario, x, np.zeros((k + 1, 3)), np.zeros((k, 3)))
+    report = check_balance(scenario, rows.with_(t=rows.t[::-1].copy()))
+    assert report.time_error == pytest.approx(scenario.duration) and not report.balanced
 
 
 def test_trajectory_not_starting_at_the_initial_state_is_inconsistent() -> None:

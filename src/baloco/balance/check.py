@@ -13,7 +13,8 @@ from ..model import Scenario
 from ..trajectory import Discretization, Status, Trajectory
 from .criterion import TOLERANCE_RATIO, cone_residual, usable_mask
 
-KINEMATIC_TOLERANCE = 1e-6  # [m], [m/s]: rows must follow their discretization this closely
+KINEMATIC_TOLERANCE = 1e-6  # [m], [m/s], [m/s^2]: rows must follow their discretization this closely, each in its unit
+TIME_TOLERANCE = 1e-9  # [s]: sample times must be the scenario's i dt this closely
 
 
 @dataclass(frozen=True)
@@ -27,7 +28,9 @@ class BalanceReport:
         usable: Usable mask of each row's active points.
         tolerance: Largest residual still counted as balanced [N].
         kinematic_error: Largest departure of the rows from their
-            discretization and from the scenario's initial state [m or m/s].
+            discretization and from the scenario's initial state, each
+            quantity in its own unit ([m], [m/s], [m/s^2]).
+        time_error: Largest departure of the sample times from i dt [s].
     """
 
     times: NDArray[np.float64]
@@ -36,6 +39,7 @@ class BalanceReport:
     usable: list[NDArray[np.bool_]]
     tolerance: float
     kinematic_error: float
+    time_error: float = 0.0
 
     @property
     def failing(self) -> NDArray[np.bool_]:
@@ -54,8 +58,8 @@ class BalanceReport:
 
     @property
     def consistent(self) -> bool:
-        """Whether the rows follow their discretization and the initial state."""
-        return self.kinematic_error <= KINEMATIC_TOLERANCE
+        """Whether the rows follow their discretization, the initial state and the time grid."""
+        return self.kinematic_error <= KINEMATIC_TOLERANCE and self.time_error <= TIME_TOLERANCE
 
     @property
     def balanced(self) -> bool:
@@ -64,22 +68,26 @@ class BalanceReport:
 
 
 def kinematic_error(scenario: Scenario, trajectory: Trajectory) -> float:
-    """How far the rows depart from their discretization and the initial state [m, m/s]."""
+    """How far the rows depart from their discretization and the initial state, each quantity in its unit.
+
+    Positions are compared in [m], velocities in [m/s], accelerations in
+    [m/s^2], so that a tolerance means the same at any dt.
+    """
     x, v, a, dt = trajectory.com, trajectory.com_velocity, trajectory.com_acceleration, trajectory.dt
     errors = [
         np.max(np.abs(x[0] - scenario.initial_position)),
         np.max(np.abs(v[0] - scenario.initial_velocity)),
     ]
     if trajectory.discretization is Discretization.FINITE_DIFFERENCE:
-        errors.append(np.max(np.abs(v[1:] - np.diff(x, axis=0) / dt)) * dt)
-        errors.append(np.max(np.abs(a - np.diff(v, axis=0) / dt)) * dt * dt)
+        errors.append(np.max(np.abs(v[1:] - np.diff(x, axis=0) / dt)))
+        errors.append(np.max(np.abs(a - np.diff(v, axis=0) / dt)))
     else:
         jerk = np.diff(a, axis=0) / dt
         x_next = x[:-1] + v[:-1] * dt + a[:-1] * dt**2 / 2 + jerk * dt**3 / 6
         v_next = v[:-1] + a[:-1] * dt + jerk * dt**2 / 2
         errors.append(np.max(np.abs(x_next - x[1:])))
         errors.append(np.max(np.abs(v_next - v[1:])))
-        errors.append(np.max(np.abs(a[0] - scenario.initial_acceleration)) * dt * dt)
+        errors.append(np.max(np.abs(a[0] - scenario.initial_acceleration)))
     return float(max(errors))
 
 
@@ -145,6 +153,7 @@ def check_balance(
         usable=[usable[i, :m] for i, m in enumerate(sizes)],
         tolerance=tolerance,
         kinematic_error=kinematic_error(scenario, trajectory),
+        time_error=float(np.max(np.abs(trajectory.t - scenario.times))),
     )
 
 
@@ -179,7 +188,10 @@ def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
     report = check_balance(scenario, trajectory)
     message = trajectory.message
     if not report.consistent:
-        note = f"rows depart from the {trajectory.discretization.value} discretization by {report.kinematic_error:.3g}"
+        note = (
+            f"rows depart from the {trajectory.discretization.value} discretization by {report.kinematic_error:.3g}"
+            f" (tolerance {KINEMATIC_TOLERANCE:g}) or their times from i dt by {report.time_error:.3g} s"
+        )
         message = f"{message}; {note}" if message else note
     return trajectory.with_(
         status=Status.BALANCED if report.balanced else Status.NOT_BALANCED,

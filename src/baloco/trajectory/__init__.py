@@ -1,5 +1,17 @@
 """Planned CoM trajectories, their file format (``baloco-trajectory/1``) and the exact triple integrator."""
 
 from .trajectory import FORMAT, Discretization, Iteration, Status, Termination, Trajectory
+from .verdict import REST_SPEED, StopRows, Task, Terminal
 
-__all__ = ["FORMAT", "Discretization", "Iteration", "Status", "Termination", "Trajectory"]
+__all__ = [
+    "FORMAT",
+    "REST_SPEED",
+    "Discretization",
+    "Iteration",
+    "Status",
+    "StopRows",
+    "Task",
+    "Terminal",
+    "Termination",
+    "Trajectory",
+]

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import TrajectoryFormatError
 from ..model import Scenario
+from .verdict import Task, Terminal
 
 FORMAT = "baloco-trajectory/1"
 
@@ -84,6 +85,8 @@ class Trajectory:
         unbalanced_times: Times of the samples that fail the check [s].
         termination: Why the method stopped.
         message: Human-readable reason, e.g. why a solve failed.
+        task: Whether the plan does the scenario's task, and why not.
+        terminal: Capturability of the final state, with its certificate.
         extra: Further documented keys written at the top level of the file.
     """
 
@@ -108,6 +111,8 @@ class Trajectory:
     termination: Termination = Termination.CONVERGED
     message: str = ""
     residuals: NDArray[np.float64] | None = None
+    task: Task | None = None
+    terminal: Terminal | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
@@ -194,6 +199,10 @@ class Trajectory:
             "solve_seconds": self.solve_seconds,
             "balance": balance,
         }
+        if self.task is not None:
+            data["task"] = self.task.to_dict()
+        if self.terminal is not None:
+            data["terminal"] = self.terminal.to_dict()
         for key, value in self.extra.items():
             data[key] = _jsonable(value)
         return data
@@ -234,6 +243,13 @@ class Trajectory:
                 raise TrajectoryFormatError(
                     source, f"contact_points[{i}]", "expected contact_points, contact_names and alpha of equal length"
                 )
+        for key in ("t", "com", "com_velocity", "com_acceleration"):
+            if not np.all(np.isfinite(np.array(data[key], dtype=float))):
+                raise TrajectoryFormatError(source, key, "expected finite numbers (no NaN or Infinity)")
+        for key in ("contact_points", "alpha"):
+            for i, row in enumerate(data[key]):
+                if not np.all(np.isfinite(np.array(row, dtype=float))):
+                    raise TrajectoryFormatError(source, f"{key}[{i}]", "expected finite numbers (no NaN or Infinity)")
         balance = data["balance"]
         known = set(_SCHEMA["properties"])
         residuals = balance.get("residuals")
@@ -267,6 +283,8 @@ class Trajectory:
             termination=Termination(data.get("termination", "converged")),
             message=str(data.get("message", "")),
             residuals=None if residuals is None else np.array([_float(r) for r in residuals]),
+            task=None if data.get("task") is None else Task.from_dict(data["task"], source),
+            terminal=None if data.get("terminal") is None else Terminal.from_dict(data["terminal"], source),
             extra={key: value for key, value in data.items() if key not in known},
         )
 

@@ -1,0 +1,166 @@
+"""What a trajectory file says about the task: the verdict and the capturability certificate.
+
+The ``task`` and ``terminal`` keys of ``baloco-trajectory/1`` (see
+``docs/formats.md``): whether the plan does what the scenario asks, and a
+stopping continuation that proves its final state can be brought to rest.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..exceptions import TrajectoryFormatError
+
+REST_SPEED = 1e-3  # [m/s] largest speed of a state counted as at rest (trajectory contract)
+
+
+@dataclass(frozen=True)
+class Task:
+    """Whether a plan does the scenario's task.
+
+    Attributes:
+        done: Every sample balanced, boundary conditions and bounds met, the
+            method did not fail, and the final state is capturable.
+        reasons: One sentence per condition that fails, with its times.
+    """
+
+    done: bool
+    reasons: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``task`` block."""
+        return {"done": self.done, "reasons": list(self.reasons)}
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str) -> Task:
+        """Read a ``task`` block.
+
+        Raises:
+            TrajectoryFormatError: naming ``source`` and the key.
+        """
+        if not isinstance(data, Mapping) or not isinstance(data.get("done"), bool):
+            raise TrajectoryFormatError(source, "task.done", "expected true or false")
+        reasons = data.get("reasons", [])
+        if not isinstance(reasons, list) or not all(isinstance(r, str) for r in reasons):
+            raise TrajectoryFormatError(source, "task.reasons", "expected a list of strings")
+        return cls(bool(data["done"]), tuple(reasons))
+
+
+@dataclass(frozen=True)
+class StopRows:
+    """A stopping continuation: samples from the plan's last state to rest.
+
+    Attributes:
+        t: Sample times [s], starting at the plan's last time, ``(n,)``.
+        com: CoM positions [m], ``(n, 3)``.
+        com_velocity: CoM velocities [m/s], ``(n, 3)``.
+        com_acceleration: CoM accelerations [m/s^2], ``(n, 3)``; the last row is
+            the state at rest (zero), judged as static balance.
+    """
+
+    t: NDArray[np.float64]
+    com: NDArray[np.float64]
+    com_velocity: NDArray[np.float64]
+    com_acceleration: NDArray[np.float64]
+
+    @property
+    def travel(self) -> float:
+        """Distance from the first to the last position [m]."""
+        return float(np.linalg.norm(self.com[-1] - self.com[0]))
+
+    @property
+    def duration(self) -> float:
+        """Time from the first to the last sample [s]."""
+        return float(self.t[-1] - self.t[0])
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``terminal.stop`` block."""
+        return {
+            "t": self.t.tolist(),
+            "com": self.com.tolist(),
+            "com_velocity": self.com_velocity.tolist(),
+            "com_acceleration": self.com_acceleration.tolist(),
+        }
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str) -> StopRows:
+        """Read a ``terminal.stop`` block.
+
+        Raises:
+            TrajectoryFormatError: naming ``source`` and the key.
+        """
+        if not isinstance(data, Mapping):
+            raise TrajectoryFormatError(source, "terminal.stop", "expected a mapping or null")
+        t = _finite(data.get("t"), source, "terminal.stop.t", (-1,))
+        n = len(t)
+        if n < 1:
+            raise TrajectoryFormatError(source, "terminal.stop.t", "expected at least one sample")
+        rows = [_finite(data.get(key), source, f"terminal.stop.{key}", (n, 3)) for key in _ROW_KEYS]
+        return cls(t, rows[0], rows[1], rows[2])
+
+
+_ROW_KEYS = ("com", "com_velocity", "com_acceleration")
+
+
+@dataclass(frozen=True)
+class Terminal:
+    """Whether the final state can be brought to rest on the last sample's contacts.
+
+    Attributes:
+        capturable: A stopping continuation exists and passed the check.
+        stop: The continuation (the certificate), ``None`` when not capturable.
+        reason: Why no continuation was found, else ``""``.
+    """
+
+    capturable: bool
+    stop: StopRows | None
+    reason: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``terminal`` block (``travel`` [m] and ``reason`` are optional keys of baloco's)."""
+        data: dict[str, Any] = {
+            "capturable": self.capturable,
+            "stop": None if self.stop is None else self.stop.to_dict(),
+        }
+        if self.stop is not None:
+            data["travel"] = self.stop.travel
+        if self.reason:
+            data["reason"] = self.reason
+        return data
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str) -> Terminal:
+        """Read a ``terminal`` block.
+
+        Raises:
+            TrajectoryFormatError: naming ``source`` and the key.
+        """
+        if not isinstance(data, Mapping) or not isinstance(data.get("capturable"), bool):
+            raise TrajectoryFormatError(source, "terminal.capturable", "expected true or false")
+        raw = data.get("stop")
+        stop = None if raw is None else StopRows.from_dict(raw, source)
+        if data["capturable"] and stop is None:
+            raise TrajectoryFormatError(source, "terminal.stop", "expected the stopping continuation when capturable")
+        return cls(bool(data["capturable"]), stop, str(data.get("reason", "")))
+
+
+def _finite(value: Any, source: str, key: str, shape: tuple[int, ...]) -> NDArray[np.float64]:
+    """``value`` as a finite float array of ``shape`` (-1: any length)."""
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TrajectoryFormatError(source, key, f"expected numbers of shape {_shape(shape)}") from None
+    if array.ndim != len(shape) or any(want not in (-1, got) for want, got in zip(shape, array.shape, strict=True)):
+        raise TrajectoryFormatError(source, key, f"expected numbers of shape {_shape(shape)}, got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise TrajectoryFormatError(source, key, "expected finite numbers (no NaN or Infinity)")
+    return array
+
+
+def _shape(shape: tuple[int, ...]) -> str:
+    return "(" + ", ".join("n" if s == -1 else str(s) for s in shape) + ")"
