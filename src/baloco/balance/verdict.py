@@ -1,0 +1,224 @@
+"""The task verdict: is the plan balanced, within its bounds, at its boundary conditions and capturable?
+
+A plan is *done* (trajectory contract, ``task.done``) only when
+
+- every acceleration row passes the balance check and the rows are
+  consistent (:func:`~baloco.balance.check.check_balance`);
+- every row respects ``|a|_inf <= max_acceleration`` and every contact's ``reach``;
+- it starts at the scenario's initial state and ends within
+  ``FINAL_POSITION_TOLERANCE`` of its final position (the reference's end when the
+  scenario gives no final position);
+- the method did not fail;
+- its final state is *capturable*: the file carries a stopping continuation
+  (``terminal.stop``) that :func:`check_stop` accepts on the contacts active
+  at the last sample.
+
+Each failing condition becomes one sentence of ``task.reasons``, with its times.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..model import Scenario
+from ..trajectory import REST_SPEED, StopRows, Task, Termination, Trajectory
+from .check import BalanceReport
+from .criterion import TOLERANCE_RATIO, cone_residual
+
+ACCELERATION_SLACK = 1e-6  # relative excess of |a|_inf over max_acceleration still within the bound
+REACH_SLACK = 1e-6  # [m] excess over a contact's reach still within it
+STOP_POSITION_CONSISTENCY = 2e-3  # [m] x_{i+1} - x_i against the trapezoidal rule (trajectory contract)
+STOP_VELOCITY_CONSISTENCY = 1e-3  # [m/s] v_{i+1} - v_i against dt times an acceleration between a_i and a_{i+1}
+STOP_START_TOLERANCE = 1e-6  # [s], [m], [m/s]: the continuation starts at the plan's last state
+FINAL_POSITION_TOLERANCE = 0.01  # [m] how close to its final position a plan must end
+SHOWN_TIMES = 8  # times listed in one reason
+
+
+@dataclass(frozen=True)
+class StopReport:
+    """The independent check of a stopping continuation.
+
+    Attributes:
+        residuals: Balance residual of each row [N], on the last sample's contacts.
+        static_residual: Residual of the last position at rest (a = 0) [N].
+        tolerance: Largest residual counted as balanced [N].
+        start_error: Largest departure of the first sample from the plan's
+            last time, position and velocity [s, m, m/s].
+        position_error: Largest departure from the trapezoidal rule [m].
+        velocity_error: Largest velocity change not explained by the accelerations [m/s].
+        acceleration_excess: Largest |a|_inf above max_acceleration [m/s^2], 0 when within.
+        final_speed: |v| of the last sample [m/s].
+        times_increasing: Whether the times strictly increase.
+    """
+
+    residuals: NDArray[np.float64]
+    static_residual: float
+    tolerance: float
+    start_error: float
+    position_error: float
+    velocity_error: float
+    acceleration_excess: float
+    final_speed: float
+    times_increasing: bool
+
+    def problems(self) -> list[str]:
+        """One sentence per condition the continuation breaks."""
+        out = []
+        if not self.times_increasing:
+            out.append("its times do not increase")
+        if self.start_error > STOP_START_TOLERANCE:
+            out.append(f"it does not start at the plan's last state (off by {self.start_error:.3g})")
+        if self.position_error > STOP_POSITION_CONSISTENCY:
+            out.append(f"positions and velocities disagree by {self.position_error * 1e3:.3g} mm")
+        if self.velocity_error > STOP_VELOCITY_CONSISTENCY:
+            out.append(f"velocities and accelerations disagree by {self.velocity_error:.3g} m/s")
+        failing = int(np.count_nonzero(~(self.residuals <= self.tolerance)))
+        if failing:
+            out.append(f"{failing} of its {len(self.residuals)} samples are not balanced")
+        if not self.static_residual <= self.tolerance:
+            out.append(f"its last position is not statically balanced (residual {self.static_residual:.3g} N)")
+        if self.acceleration_excess > 0:
+            out.append(f"it exceeds max_acceleration by {self.acceleration_excess:.3g} m/s^2")
+        if not self.final_speed <= REST_SPEED:
+            out.append(f"it ends at {self.final_speed:.3g} m/s, not at rest (<= {REST_SPEED:g} m/s)")
+        return out
+
+    @property
+    def valid(self) -> bool:
+        """Whether the continuation proves the final state capturable."""
+        return not self.problems()
+
+
+def _segment_distance(
+    change: NDArray[np.float64], first: NDArray[np.float64], second: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Distance of each row of ``change`` to the segment from ``first`` to ``second`` (rows), ``(n,)``."""
+    span = second - first
+    length = np.sum(span * span, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(length > 0, np.sum((change - first) * span, axis=1) / length, 0.0)
+    closest = first + np.clip(s, 0.0, 1.0)[:, None] * span
+    return np.asarray(np.linalg.norm(change - closest, axis=1))
+
+
+def check_stop(
+    scenario: Scenario, trajectory: Trajectory, stop: StopRows, tolerance: float | None = None
+) -> StopReport:
+    """Judge a stopping continuation of ``trajectory`` on the contacts active at its last sample.
+
+    Every sample (x_i, a_i) is judged with the balance criterion, the last
+    position also at rest (a = 0); the velocity change over each interval must
+    be dt times an acceleration between its two samples' (within
+    ``STOP_VELOCITY_CONSISTENCY``), and the positions follow the velocities
+    by the trapezoidal rule (within ``STOP_POSITION_CONSISTENCY``).
+    """
+    if tolerance is None:
+        tolerance = TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
+    contacts = scenario.contact_sets[-1]
+
+    def residual(position: NDArray[np.float64], acceleration: NDArray[np.float64]) -> float:
+        demand = scenario.mass * (scenario.gravity - acceleration)
+        return cone_residual(contacts.points, contacts.normals, contacts.friction, position, demand)[0]
+
+    x, v, a = stop.com, stop.com_velocity, stop.com_acceleration
+    steps = np.diff(stop.t)
+    increasing = bool(np.all(steps > 0))
+    start_error = max(
+        abs(float(stop.t[0] - trajectory.t[-1])),
+        float(np.max(np.abs(x[0] - trajectory.com[-1]))),
+        float(np.max(np.abs(v[0] - trajectory.com_velocity[-1]))),
+    )
+    position_error = velocity_error = 0.0
+    if len(steps) and increasing:
+        trapezoid = x[:-1] + (v[:-1] + v[1:]) * steps[:, None] / 2
+        position_error = float(np.max(np.linalg.norm(x[1:] - trapezoid, axis=1)))
+        rate = np.diff(v, axis=0) / steps[:, None]
+        velocity_error = float(np.max(_segment_distance(rate, a[:-1], a[1:]) * steps))
+    return StopReport(
+        residuals=np.array([residual(x[i], a[i]) for i in range(len(x))]),
+        static_residual=residual(x[-1], np.zeros(3)),
+        tolerance=tolerance,
+        start_error=start_error,
+        position_error=position_error,
+        velocity_error=velocity_error,
+        acceleration_excess=max(0.0, float(np.max(np.abs(a))) - scenario.max_acceleration * (1 + ACCELERATION_SLACK)),
+        final_speed=float(np.linalg.norm(v[-1])),
+        times_increasing=increasing,
+    )
+
+
+def _times(times: Sequence[float] | NDArray[np.float64]) -> str:
+    shown = ", ".join(f"{t:g}" for t in list(times)[:SHOWN_TIMES])
+    more = f" and {len(times) - SHOWN_TIMES} more" if len(times) > SHOWN_TIMES else ""
+    return f"t = {shown}{more} s"
+
+
+def bound_reasons(scenario: Scenario, trajectory: Trajectory) -> list[str]:
+    """The acceleration-bound and reach-limit violations of ``trajectory``'s rows, one sentence each."""
+    reasons = []
+    rows = len(trajectory.com_acceleration)
+    times = scenario.times[:rows]
+    peak = np.max(np.abs(trajectory.com_acceleration), axis=1)
+    over = peak > scenario.max_acceleration * (1 + ACCELERATION_SLACK)
+    if over.any():
+        reasons.append(
+            f"|a| exceeds max_acceleration {scenario.max_acceleration:g} m/s^2 (largest {peak.max():.3g}) "
+            f"at {_times(times[over])}"
+        )
+    for contact in scenario.contacts:
+        if contact.reach is None:
+            continue
+        late = []
+        for i, contacts in enumerate(scenario.contact_sets):
+            for support in contacts.supports:
+                if support.name == contact.name:
+                    distance = float(np.linalg.norm(trajectory.com[i] - support.position))
+                    if distance > contact.reach + REACH_SLACK:
+                        late.append(float(scenario.times[i]))
+        if late:
+            reasons.append(f"the CoM is beyond the reach {contact.reach:g} m of {contact.name} at {_times(late)}")
+    return reasons
+
+
+def final_target(scenario: Scenario) -> NDArray[np.float64] | None:
+    """Where the plan must end: the final position, else the reference's end, else nowhere in particular."""
+    return scenario.target(scenario.duration)
+
+
+def task_verdict(scenario: Scenario, trajectory: Trajectory, report: BalanceReport) -> Task:
+    """Whether ``trajectory`` does ``scenario``'s task, with one reason per failing condition."""
+    reasons: list[str] = []
+    if trajectory.termination is Termination.SOLVER_FAILED:
+        reasons.append(f"the method failed: {trajectory.message}")
+    if not report.consistent:
+        reasons.append(
+            f"the rows are inconsistent with their discretization, the initial state or the time grid "
+            f"(by {max(report.kinematic_error, report.time_error):.3g})"
+        )
+    if report.failing.any():
+        reasons.append(
+            f"not balanced at {_times(report.unbalanced_times)} (largest residual {report.max_residual:.3g} N)"
+        )
+    reasons += bound_reasons(scenario, trajectory)
+    target = final_target(scenario)
+    if target is not None:
+        miss = float(np.linalg.norm(trajectory.com[-1] - target))
+        if miss > FINAL_POSITION_TOLERANCE:
+            reasons.append(
+                f"ends {miss * 1e3:.3g} mm from its final position (tolerance {FINAL_POSITION_TOLERANCE * 1e3:g} mm)"
+            )
+    terminal = trajectory.terminal
+    if terminal is None:
+        reasons.append("capturability not established: the file has no terminal block")
+    elif not terminal.capturable or terminal.stop is None:
+        why = f": {terminal.reason}" if terminal.reason else ""
+        reasons.append(f"the final state is not capturable{why}")
+    else:
+        problems = check_stop(scenario, trajectory, terminal.stop, report.tolerance).problems()
+        if problems:
+            reasons.append("the stopping continuation fails the check: " + "; ".join(problems))
+    return Task(done=not reasons, reasons=tuple(reasons))

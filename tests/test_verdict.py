@@ -1,0 +1,196 @@
+"""The task verdict, the stopping-continuation check and the contact warnings, on analytical cases."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+from baloco.balance import check_balance
+from baloco.balance.usage import contact_warnings
+from baloco.balance.verdict import FINAL_POSITION_TOLERANCE, check_stop, task_verdict
+from baloco.model import Scenario, parse_scenario
+from baloco.trajectory import Discretization, Status, StopRows, Terminal, Trajectory
+
+MASS = 30.0
+G = 9.81
+
+
+def pad_scenario(contacts: list[dict[str, Any]] | None = None, final: list[float] | None = None) -> Scenario:
+    """A 1 m x 1 m pad at the origin (support |x|, |y| <= 0.5), 1 s at dt = 0.1, no friction limit."""
+    pad = {"name": "pad", "shape": {"rectangle": [1.0, 1.0]}, "phases": [{"start": 0.0, "position": [0, 0, 0]}]}
+    com: dict[str, Any] = {"initial_position": [0.0, 0.0, 0.6], "max_acceleration": 5.0}
+    if final is not None:
+        com["final_position"] = final
+    return parse_scenario(
+        {
+            "name": "pad",
+            "robot": {"mass": MASS},
+            "timing": {"dt": 0.1, "duration": 1.0},
+            "com": com,
+            "contacts": [pad, *(contacts or [])],
+        }
+    )
+
+
+def standing(scenario: Scenario, terminal: Terminal | None = None) -> Trajectory:
+    """The CoM at rest at its initial position for the whole horizon (finite-difference rows)."""
+    k = scenario.num_intervals
+    sets = scenario.contact_sets[:k]
+    return Trajectory(
+        scenario=scenario.name,
+        method="hand",
+        discretization=Discretization.FINITE_DIFFERENCE,
+        status=Status.NOT_BALANCED,
+        mass=scenario.mass,
+        gravity=scenario.gravity,
+        dt=scenario.dt,
+        t=scenario.times,
+        com=np.tile(scenario.initial_position, (k + 1, 1)),
+        com_velocity=np.zeros((k + 1, 3)),
+        com_acceleration=np.zeros((k, 3)),
+        contact_points=[s.points for s in sets],
+        contact_names=[list(s.names) for s in sets],
+        alpha=[np.zeros(s.size) for s in sets],
+        terminal=terminal,
+    )
+
+
+def braking(x0: NDArray[np.float64], v0: float, deceleration: float, dt: float, t0: float) -> StopRows:
+    """Constant deceleration along x from speed v0 to rest (exact samples of the motion), then a = 0."""
+    duration = v0 / deceleration
+    n = round(duration / dt)
+    t = t0 + np.arange(n + 1) * dt
+    tau = t - t0
+    x = np.tile(x0, (n + 1, 1))
+    x[:, 0] += v0 * tau - deceleration * tau**2 / 2
+    v = np.zeros((n + 1, 3))
+    v[:, 0] = v0 - deceleration * tau
+    a = np.zeros((n + 1, 3))
+    a[:-1, 0] = -deceleration
+    return StopRows(t, x, v, a)
+
+
+def moving_end(scenario: Scenario, speed: float) -> Trajectory:
+    """``standing`` but with a last velocity row of ``speed`` along x (only the end state matters here)."""
+    plan = standing(scenario)
+    velocity = plan.com_velocity.copy()
+    velocity[-1, 0] = speed
+    return plan.with_(com_velocity=velocity)
+
+
+def test_braking_on_the_pad_is_a_valid_certificate() -> None:
+    """Braking from 0.3 m/s at 1 m/s^2 over the pad: the ZMP stays 6 cm from the CoM, inside the pad, so every
+    sample is balanced, the motion is exact and it ends at rest: the check accepts it."""
+    scenario = pad_scenario()
+    plan = moving_end(scenario, 0.3)
+    stop = braking(plan.com[-1], 0.3, 1.0, 0.02, float(plan.t[-1]))
+    report = check_stop(scenario, plan, stop)
+    assert report.problems() == [] and report.valid
+
+
+def test_braking_past_the_edge_is_rejected() -> None:
+    """Braking that carries the CoM 0.6 m forward ends beyond the pad's edge at x = 0.5: its last position is not
+    statically balanced (no usable point can hold M g there)."""
+    scenario = pad_scenario()
+    plan = moving_end(scenario, 0.6)
+    stop = braking(plan.com[-1], 0.6, 0.3, 0.05, float(plan.t[-1]))  # travels 0.6^2 / (2 * 0.3) = 0.6 m
+    problems = check_stop(scenario, plan, stop).problems()
+    assert any("statically balanced" in p for p in problems)
+
+
+def test_velocities_that_do_not_follow_the_accelerations_are_rejected() -> None:
+    """A forged certificate whose velocities drop to zero while every acceleration says a = 0 is rejected."""
+    scenario = pad_scenario()
+    plan = moving_end(scenario, 0.3)
+    stop = braking(plan.com[-1], 0.3, 1.0, 0.02, float(plan.t[-1]))
+    forged = StopRows(stop.t, stop.com, stop.com_velocity, np.zeros_like(stop.com_acceleration))
+    assert any("velocities and accelerations" in p for p in check_stop(scenario, plan, forged).problems())
+
+
+def test_a_continuation_ending_in_motion_is_rejected() -> None:
+    """A continuation whose last speed is 0.1 m/s is not at rest (contract: at most 1e-3 m/s)."""
+    scenario = pad_scenario()
+    plan = moving_end(scenario, 0.3)
+    stop = braking(plan.com[-1], 0.3, 1.0, 0.02, float(plan.t[-1]))
+    cut = StopRows(stop.t[:11], stop.com[:11], stop.com_velocity[:11], stop.com_acceleration[:11])
+    assert any("not at rest" in p for p in check_stop(scenario, plan, cut).problems())
+
+
+def test_standing_plan_with_its_one_sample_stop_is_done() -> None:
+    """Standing still over the pad's centre, with a one-sample stop, meets every condition of the task."""
+    scenario = pad_scenario(final=[0.0, 0.0, 0.6])
+    plan = standing(scenario)
+    stop = StopRows(plan.t[-1:], plan.com[-1:], plan.com_velocity[-1:], np.zeros((1, 3)))
+    plan = plan.with_(terminal=Terminal(True, stop))
+    task = task_verdict(scenario, plan, check_balance(scenario, plan))
+    assert task.done and task.reasons == ()
+
+
+def test_missing_the_final_position_is_a_reason() -> None:
+    """A plan that stands still while the scenario asks to end 5 cm ahead misses its final position."""
+    scenario = pad_scenario(final=[0.05, 0.0, 0.6])
+    plan = standing(scenario)
+    stop = StopRows(plan.t[-1:], plan.com[-1:], plan.com_velocity[-1:], np.zeros((1, 3)))
+    plan = plan.with_(terminal=Terminal(True, stop))
+    task = task_verdict(scenario, plan, check_balance(scenario, plan))
+    assert FINAL_POSITION_TOLERANCE < 0.05
+    assert not task.done and any("from its final position" in r for r in task.reasons)
+
+
+def test_no_terminal_block_is_not_done() -> None:
+    """Without a stopping continuation the final state's capturability is not established: not done."""
+    scenario = pad_scenario(final=[0.0, 0.0, 0.6])
+    plan = standing(scenario)
+    task = task_verdict(scenario, plan, check_balance(scenario, plan))
+    assert not task.done and any("capturability" in r for r in task.reasons)
+
+
+def test_acceleration_above_the_bound_is_a_reason() -> None:
+    """A row with |a_x| = 12 m/s^2 against max_acceleration 5 m/s^2 is reported with its time."""
+    scenario = pad_scenario(final=[0.0, 0.0, 0.6])
+    plan = standing(scenario)
+    acceleration = plan.com_acceleration.copy()
+    acceleration[3, 0] = 12.0
+    task = task_verdict(scenario, plan.with_(com_acceleration=acceleration), check_balance(scenario, plan))
+    assert any("exceeds max_acceleration" in r and "t = 0.3" in r for r in task.reasons)
+
+
+@pytest.mark.parametrize(
+    ("hand", "expected"),
+    [
+        ({"position": [0.3, 0.0, 0.72], "normal": [0, 0, 1]}, "normal points away"),  # a table top above the CoM
+        ({"position": [0.6, 0.0, 0.9], "normal": [1, 0, 0]}, "normal points away"),  # into the wall: sign error
+        ({"position": [0.6, 0.0, 0.9], "normal": [-1, 0, 0], "friction": 0.1}, "never contains the CoM"),
+    ],
+)
+def test_unusable_hands_are_named(hand: dict[str, Any], expected: str) -> None:
+    """A hand above the CoM on a table top, a wall normal with the wrong sign, and a wall too slippery for the CoM's
+    direction (|tangential| / normal distance = 0.3 / 0.6 = 0.5 > mu = 0.1) are each named with their phase."""
+    contact = {
+        "name": "right_hand",
+        "shape": {"point": True},
+        "normal": hand["normal"],
+        "phases": [{"start": 0.2, "end": 0.8, "position": hand["position"]}],
+    }
+    if "friction" in hand:
+        contact["friction"] = hand["friction"]
+    scenario = pad_scenario([contact], final=[0.0, 0.0, 0.6])
+    plan = standing(scenario)
+    warnings = contact_warnings(scenario, [plan.com])
+    assert [(w.contact, w.phase) for w in warnings] == [("right_hand", 0)]
+    assert expected in warnings[0].reason and "0.2 s" in str(warnings[0])
+
+
+def test_a_usable_hand_is_not_named() -> None:
+    """A hand on a wall 0.6 m ahead, facing the CoM (normal -x, no friction limit), is usable: no warning."""
+    contact = {
+        "name": "right_hand",
+        "shape": {"point": True},
+        "normal": [-1, 0, 0],
+        "phases": [{"start": 0.2, "end": 0.8, "position": [0.6, 0.0, 0.9]}],
+    }
+    scenario = pad_scenario([contact], final=[0.0, 0.0, 0.6])
+    assert contact_warnings(scenario, [standing(scenario).com]) == []
