@@ -1,9 +1,20 @@
 """The dynamic balance criterion of Section 2 and the independent balance check."""
 
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance, judge, kinematic_error
-from .criterion import TOLERANCE_RATIO, balance_residual, projected_zmp, usable_mask
+from .criterion import (
+    GROUND_NORMAL_MIN_Z,
+    TOLERANCE_RATIO,
+    ZMP_MAX_TILT,
+    balance_residual,
+    ground_height,
+    projected_zmp,
+    usable_mask,
+)
 
 __all__ = [
+    "GROUND_NORMAL_MIN_Z",
+    "ZMP_MAX_TILT",
+    "ground_height",
     "KINEMATIC_TOLERANCE",
     "TOLERANCE_RATIO",
     "BalanceReport",

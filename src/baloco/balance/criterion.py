@@ -14,11 +14,17 @@ scenario and knows nothing of the method that produced the rows.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import nnls
 
+from ..model import ContactSet
+
 TOLERANCE_RATIO = 1e-3  # balance tolerance as a fraction of M |g| (trajectory contract)
+GROUND_NORMAL_MIN_Z = 0.9  # a support whose normal has at least this z component counts as ground for eq. 10
+ZMP_MAX_TILT = math.radians(60.0)  # beyond it the projected ZMP lies over 1.7 CoM heights away: not shown
 
 
 def usable_mask(
@@ -74,15 +80,27 @@ def projected_zmp(
     acceleration: NDArray[np.float64],
     gravity: NDArray[np.float64],
     height: float = 0.0,
+    max_tilt: float | None = None,
 ) -> NDArray[np.float64]:
     """Projected ZMP of eq. 10: where the line from x along g - a meets z = ``height``.
 
     Rows of ``com`` and ``acceleration`` (shape ``(n, 3)``) give ``(n, 3)``
-    points; NaN where g - a does not point down (no such point, e.g. in flight).
+    points; NaN where g - a does not point down (no such point, e.g. in flight)
+    or, with ``max_tilt`` [rad], where it is tilted more than that from the vertical.
     """
     com = np.atleast_2d(com)
     direction = gravity[None, :] - np.atleast_2d(acceleration)
     with np.errstate(divide="ignore", invalid="ignore"):
         scale = (height - com[:, 2]) / direction[:, 2]
-    scale = np.where(direction[:, 2] < -1e-9, scale, np.nan)
+    down = direction[:, 2] < -1e-9
+    if max_tilt is not None:
+        down &= -direction[:, 2] >= math.cos(max_tilt) * np.linalg.norm(direction, axis=1)
+    scale = np.where(down, scale, np.nan)
     return np.asarray(com + scale[:, None] * direction)
+
+
+def ground_height(contacts: ContactSet) -> float | None:
+    """Height [m] of the ground plane of eq. 10 for a contact set: the lowest point of its supports on
+    horizontal surfaces (normal within about 25 degrees of z; hands on walls do not count), ``None`` without one."""
+    ground = [float(s.points[:, 2].min()) for s in contacts.supports if s.normal[2] >= GROUND_NORMAL_MIN_Z]
+    return min(ground) if ground else None

@@ -306,6 +306,32 @@ def _add_bench(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 PARSERS.append(_add_bench)
 
 
+def cmd_view(args: argparse.Namespace) -> int:
+    """Write the 3D viewer page of a scenario and trajectory files."""
+    from ..view import write_view
+    from ..view.robot import robot_scene
+
+    scenario = load_scenario(args.scenario)
+    trajectories = [Trajectory.load(path) for path in args.trajectory]
+    robot = robot_scene(args.whole_body) if args.whole_body else None
+    out = write_view(Path(args.out), scenario, trajectories, labels=args.label, robot=robot)
+    print(f"viewer written to {out} ({out.stat().st_size / 1e6:.2f} MB, opens offline in a browser)")
+    return EXIT_OK
+
+
+def _add_view(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("view", help="write a self-contained 3D viewer (HTML) of a scenario and trajectories")
+    p.add_argument("scenario", help="scenario file or built-in name")
+    p.add_argument("trajectory", nargs="*", help="trajectory JSON files to overlay (plans, closed loops)")
+    p.add_argument("--label", action="append", help="legend text of each trajectory, in order (repeatable)")
+    p.add_argument("--whole-body", metavar="DIR", help="output folder of baloco execute: animate the robot")
+    p.add_argument("--out", default="view.html", help="HTML file to write (default view.html)")
+    p.set_defaults(func=cmd_view)
+
+
+PARSERS.append(_add_view)
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of the ``baloco`` command."""
     root = argparse.ArgumentParser(
