@@ -81,3 +81,32 @@ def reference_rows(trajectory: Trajectory) -> NDArray[np.float64] | None:
     """The reference positions [m] the method tracked, one per sample, ``None`` when not stored."""
     ref = trajectory.extra.get("reference")
     return None if ref is None else np.asarray(ref, dtype=float).reshape(-1, 3)
+
+
+def until_fall(trajectory: Trajectory) -> int:
+    """Number of samples worth drawing: up to the first sample at or after the fall, all without one
+    (after a fall the simulated plant keeps falling, metres below the scene)."""
+    fell = fall(trajectory)
+    if fell is None:
+        return len(trajectory.t)
+    return min(len(trajectory.t), math.ceil(fell.time / trajectory.dt - 1e-9) + 1)
+
+
+def before_fall(trajectory: Trajectory) -> Trajectory:
+    """The trajectory cut after :func:`until_fall` samples (itself when it did not fall)."""
+    samples = until_fall(trajectory)
+    if samples == len(trajectory.t):
+        return trajectory
+    rows = min(samples, len(trajectory.com_acceleration))
+    last = float(trajectory.t[samples - 1])
+    return trajectory.with_(
+        t=trajectory.t[:samples],
+        com=trajectory.com[:samples],
+        com_velocity=trajectory.com_velocity[:samples],
+        com_acceleration=trajectory.com_acceleration[:rows],
+        contact_points=trajectory.contact_points[:rows],
+        contact_names=trajectory.contact_names[:rows],
+        alpha=trajectory.alpha[:rows],
+        unbalanced_times=[t for t in trajectory.unbalanced_times if t <= last + 1e-9],
+        residuals=None if trajectory.residuals is None else trajectory.residuals[:samples],
+    )

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from .geometry import rectangle_axes
 
 TIME_EPS = 1e-9  # [s] tolerance of the phase activity rule and of duration / dt
+SURFACE_WORDS = ("rail", "wall", "bar", "handle", "table", "ledge", "step", "stair")
 
 ShapeKind = Literal["rectangle", "point", "points"]
 
@@ -162,6 +163,19 @@ class ContactSet:
             names=tuple(s.name for s, n in zip(supports, counts, strict=True) for _ in range(n)),
             support_index=np.repeat(np.arange(len(supports)), counts).astype(np.int64),
         )
+
+
+def surface_kind(name: str, normal: NDArray[np.float64]) -> str:
+    """What a contact rests on, for labels: a word of its name that names a surface (``rail``, ``wall``...),
+    else the surface's orientation from its normal (``ground``, ``vertical surface``, ``inclined surface``)."""
+    for word in name.lower().replace("-", "_").split("_"):
+        if word in SURFACE_WORDS:
+            return word
+    if normal[2] >= 0.9:
+        return "ground"
+    if abs(normal[2]) <= 0.1:
+        return "vertical surface"
+    return "inclined surface"
 
 
 def make_support(contact: Contact, phase: Phase) -> Support:

@@ -24,15 +24,17 @@ import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.container import BarContainer
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
 from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError
 
-from ..balance import projected_zmp
+from ..balance import GROUND_NORMAL_MIN_Z, ZMP_MAX_TILT, ground_height, projected_zmp
+from ..control.records import before_fall, fall, push_rows, pushes, reference_rows
 from ..model import Scenario
-from ..model.contacts import ContactSet
+from ..model.contacts import ContactSet, surface_kind
 from ..trajectory import Trajectory
 
 DPI = 150
@@ -45,7 +47,9 @@ HAND_COLOR = "tab:green"
 FOOT_FILL = "0.88"
 FOOT_EDGE = "0.45"
 FLIGHT_COLOR = "0.80"
-GROUND_NORMAL_MIN_Z = 0.9  # a support whose normal has at least this z component counts as ground for eq. 10
+FALL_COLOR = "tab:red"
+STEADY_RANGE = 1e-6  # [m] a coordinate varying less than this is drawn as constant
+STEADY_HALF_SPAN = 0.05  # [m] half height of the axis of a constant coordinate
 STYLE: dict[Any, Any] = {
     "font.size": 10,
     "axes.titlesize": 11,
@@ -186,7 +190,8 @@ def support_heights(trajectory: Trajectory, scenario: Scenario | None = None) ->
     sets = _sets(trajectory, scenario)
     for i in range(rows):
         if sets is not None:
-            ground = [s.points[:, 2].min() for s in sets[i].supports if s.normal[2] >= GROUND_NORMAL_MIN_Z]
+            height = ground_height(sets[i])
+            ground = [] if height is None else [height]
         else:
             groups = _row_groups(trajectory.contact_points[i], trajectory.contact_names[i])
             ground = [float(p[:, 2].min()) for p in groups.values() if Footprint("", p, None).is_ground]
@@ -196,14 +201,20 @@ def support_heights(trajectory: Trajectory, scenario: Scenario | None = None) ->
 
 
 def zmp_points(trajectory: Trajectory, scenario: Scenario | None = None) -> NDArray[np.float64]:
-    """Projected ZMP of eq. 10 of each acceleration row on its ground plane, ``(rows, 3)``; NaN rows where undefined."""
+    """Projected ZMP of eq. 10 of each acceleration row on its ground plane, ``(rows, 3)``; NaN rows where undefined,
+    where g - a is tilted past :data:`~baloco.balance.ZMP_MAX_TILT`, or where a push acted (closed loop)."""
     rows = len(trajectory.com_acceleration)
     heights = support_heights(trajectory, scenario)
+    pushed = push_rows(trajectory)
     out = np.full((rows, 3), np.nan)
     for i in range(rows):
-        if math.isfinite(heights[i]):
+        if math.isfinite(heights[i]) and not pushed[i]:
             out[i] = projected_zmp(
-                trajectory.com[i], trajectory.com_acceleration[i], trajectory.gravity, float(heights[i])
+                trajectory.com[i],
+                trajectory.com_acceleration[i],
+                trajectory.gravity,
+                float(heights[i]),
+                max_tilt=ZMP_MAX_TILT,
             )[0]
     return out
 
@@ -286,8 +297,11 @@ def draw_footprints(ax: Axes, prints: Sequence[Footprint], annotate: bool = True
             behind = centre[:2] - 0.012 * n_xy
             ends = np.array([behind - 0.12 * along, behind + 0.12 * along])
             ends = ends[np.argsort(ends[:, 0])]
-            ax.plot(ends[:, 0], ends[:, 1], color="0.25", linewidth=3, solid_capstyle="butt", zorder=4, gid="wall")
-            ax.text(ends[0, 0], ends[0, 1], "wall ", fontsize=7, color="0.25", va="center", ha="right")
+            surface = surface_kind(fp.name, fp.normal)
+            ax.plot(
+                ends[:, 0], ends[:, 1], color="0.25", linewidth=3, solid_capstyle="butt", zorder=4, gid=f"surface:{surface}"
+            )
+            ax.text(ends[0, 0], ends[0, 1], f"{surface} ", fontsize=7, color="0.25", va="center", ha="right")
         if annotate:
             ax.annotate(
                 f"{_short(fp.name)} (z = {centre[2]:.2f} m)\n{_interval_text(fp.intervals)}",
@@ -319,9 +333,8 @@ def draw_top_view(
     and the reference (``extra['reference']``)."""
     if supports:
         draw_footprints(ax, footprints(trajectory, scenario))
-    ref = trajectory.extra.get("reference") if reference else None
-    if ref is not None:
-        ref_rows = np.asarray(ref, dtype=float).reshape(-1, 3)
+    ref_rows = reference_rows(trajectory) if reference else None
+    if ref_rows is not None:
         ax.plot(
             ref_rows[:, 0],
             ref_rows[:, 1],
@@ -395,14 +408,13 @@ def draw_top_view(
 
 def draw_pushes(ax: Axes, trajectory: Trajectory, time_axis: bool = False) -> None:
     """Pushes of a closed-loop run (``extra['closed_loop']['pushes']``) as arrows at the CoM, or as time marks."""
-    closed = trajectory.extra.get("closed_loop")
-    pushes = closed.get("pushes", []) if isinstance(closed, dict) else []
-    if not pushes:
+    marks = pushes(trajectory)
+    if not marks:
         return
-    impulses = np.array([p["impulse"] for p in pushes], dtype=float).reshape(-1, 3)
+    impulses = np.array([p.impulse for p in marks], dtype=float).reshape(-1, 3)
     biggest = float(np.max(np.linalg.norm(impulses[:, :2], axis=1))) or 1.0
-    for k, push in enumerate(pushes):
-        t = float(push["time"])
+    for k, push in enumerate(marks):
+        t = push.time
         if time_axis:
             ax.axvline(t, color="k", linewidth=0.8, linestyle=":", label="push" if k == 0 else None)
             continue
@@ -447,8 +459,7 @@ def draw_coordinates(
     gid: str = "com",
 ) -> None:
     """x, y and z of the CoM against time on three axes, the reference dashed when the trajectory has one."""
-    ref = trajectory.extra.get("reference") if reference else None
-    ref_rows = np.asarray(ref, dtype=float).reshape(-1, 3) if ref is not None else None
+    ref_rows = reference_rows(trajectory) if reference else None
     for d, ax in enumerate(axes):
         if flights:
             shade_intervals(ax, flight_intervals(trajectory), "flight")
@@ -472,7 +483,19 @@ def draw_coordinates(
                 gid=f"reference_{'xyz'[d]}",
             )
         ax.set_ylabel(f"{'xyz'[d]} [m]")
+        steady_limits(ax)
     axes[-1].set_xlabel("t [s]")
+
+
+def steady_limits(ax: Axes) -> None:
+    """No offset notation on the y axis, and a coordinate constant up to rounding (all lines within
+    :data:`STEADY_RANGE`) drawn on a fixed span about its value instead of auto-scaled noise."""
+    ax.ticklabel_format(axis="y", useOffset=False)
+    values = [np.asarray(line.get_ydata(), dtype=float) for line in ax.get_lines()]
+    finite = np.concatenate([v[np.isfinite(v)] for v in values]) if values else np.zeros(0)
+    if finite.size and float(np.ptp(finite)) < STEADY_RANGE:
+        centre = float(np.mean(finite))
+        ax.set_ylim(centre - STEADY_HALF_SPAN, centre + STEADY_HALF_SPAN)
 
 
 def draw_foot_heights(ax: Axes, scenario: Scenario) -> None:
@@ -500,17 +523,27 @@ def draw_foot_heights(ax: Axes, scenario: Scenario) -> None:
             previous = (end, z)
 
 
+def _shows_nothing(handle: Any) -> bool:
+    """Whether a legend handle is a bar series whose bars all have zero (or no) height."""
+    if not isinstance(handle, BarContainer):
+        return False
+    heights = np.array([bar.get_height() for bar in handle.patches], dtype=float)
+    return bool(np.all(~np.isfinite(heights) | (np.abs(heights) < 1e-12)))
+
+
 def _dedupe_legend(ax: Axes, **kwargs: Any) -> None:
     handles, labels = ax.get_legend_handles_labels()
     seen: dict[str, Any] = {}
     for handle, text in zip(handles, labels, strict=True):
-        seen.setdefault(text, handle)
+        if not _shows_nothing(handle):
+            seen.setdefault(text, handle)
     if seen:
         ax.legend(list(seen.values()), list(seen.keys()), **kwargs)
 
 
 def finish_legend(ax: Axes, below: bool = False, ncol: int = 3, right: bool = False, **kwargs: Any) -> None:
-    """A legend without duplicate entries; under the axes when ``below``, beside them when ``right``."""
+    """A legend without duplicate entries nor bar series of zero height; under the axes when ``below``, beside them
+    when ``right``."""
     if right:
         _dedupe_legend(ax, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False, **kwargs)
     elif below:
@@ -527,15 +560,80 @@ def describe(trajectory: Trajectory) -> str:
     )
 
 
-def top_view_and_coordinates(figure: Figure, width_ratio: float) -> tuple[Axes, list[Axes]]:
-    """A top-view axes on the left and x, y, z axes sharing time on the right (``width_ratio`` : 1)."""
-    grid = figure.add_gridspec(3, 2, width_ratios=[width_ratio, 1.0])
-    top = figure.add_subplot(grid[:, 0])
+def top_view_and_coordinates(
+    figure: Figure, width_ratio: float, side_view: bool = False
+) -> tuple[Axes, list[Axes]]:
+    """A top-view axes on the left and x, y, z axes sharing time on the right (``width_ratio`` : 1); with
+    ``side_view``, a fourth grid row across the figure is left free for it (``gridspec[3, :]``)."""
+    if side_view:
+        grid = figure.add_gridspec(4, 2, width_ratios=[width_ratio, 1.0], height_ratios=[1.0, 1.0, 1.0, 1.5])
+    else:
+        grid = figure.add_gridspec(3, 2, width_ratios=[width_ratio, 1.0])
+    top = figure.add_subplot(grid[:3, 0])
     first = figure.add_subplot(grid[0, 1])
     coords = [first, figure.add_subplot(grid[1, 1], sharex=first), figure.add_subplot(grid[2, 1], sharex=first)]
     for ax in coords[:-1]:
         ax.tick_params(labelbottom=False)
     return top, coords
+
+
+def draw_fall(top: Axes, coords: Sequence[Axes], trajectory: Trajectory) -> None:
+    """Where and when a closed loop fell: a marker at its last drawn CoM on the top view, a line on the time axes."""
+    fell = fall(trajectory)
+    if fell is None:
+        return
+    drawn = before_fall(trajectory)
+    at = drawn.com[-1]
+    label = f"fell at t = {fell.time:.2f} s"
+    top.plot(
+        [at[0]], [at[1]], marker="X", markersize=12, color=FALL_COLOR, markeredgecolor="k", linestyle="none",
+        label=label, zorder=8, gid="fall",
+    )  # fmt: skip
+    for ax in coords:
+        ax.axvline(fell.time, color=FALL_COLOR, linewidth=1.2, label=label, gid="fall_time")
+
+
+def needs_side_view(trajectory: Trajectory, scenario: Scenario | None = None) -> bool:
+    """Whether the contacts are not all at one height, so that a side view shows something the top view hides."""
+    heights = [fp.points[:, 2] for fp in footprints(trajectory, scenario)]
+    return bool(heights) and float(np.ptp(np.concatenate(heights))) > 1e-6
+
+
+def draw_side_view(ax: Axes, trajectory: Trajectory, scenario: Scenario | None = None) -> None:
+    """Side view (x-z) of the CoM path and of the contacts at their heights: feet as steps from z = 0 up to
+    their soles, hands and points as markers, each labelled with its height."""
+    labelled: set[str] = set()
+    for fp in footprints(trajectory, scenario):
+        x, z = fp.points[:, 0], fp.points[:, 2]
+        text = f"z = {fp.height:.2f} m"
+        if fp.is_area:
+            left, right, top = float(x.min()), float(x.max()), float(z.max())
+            ax.fill_between(
+                [left, right], [min(0.0, top)] * 2, [top] * 2, color=FOOT_FILL, edgecolor=FOOT_EDGE, zorder=1,
+                label=None if "foot" in labelled else "foot support at its height",
+            )  # fmt: skip
+            ax.plot([left, right], [top, top], color=FOOT_EDGE, linewidth=2.0, zorder=2, gid=f"side_support:{fp.name}")
+            ax.text((left + right) / 2, top + 0.01, text, ha="center", va="bottom", fontsize=7, color="0.3")
+            labelled.add("foot")
+            continue
+        ax.plot(
+            x, z, marker="*", markersize=12, color=HAND_COLOR, markeredgecolor="k", linestyle="none", zorder=5,
+            gid=f"side_support:{fp.name}", label=None if "hand" in labelled else "hand / point contact",
+        )  # fmt: skip
+        ax.annotate(
+            f"{_short(fp.name)}, {text}",
+            xy=(float(x.mean()), float(z.mean())),
+            xytext=(8, 6),
+            textcoords="offset points",
+            fontsize=7,
+            color="darkgreen",
+        )
+        labelled.add("hand")
+    drawn = before_fall(trajectory)
+    ax.plot(drawn.com[:, 0], drawn.com[:, 2], color=COM_COLOR, linewidth=1.8, marker="o", markersize=2, label="CoM",
+            zorder=4, gid="side_com")  # fmt: skip
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("z [m]")
 
 
 def plot_trajectory(
@@ -553,12 +651,16 @@ def plot_trajectory(
         out: PNG file to write, if any.
         closed_loop_of: The open-loop plan of a closed-loop ``trajectory``, drawn thin and dashed.
     """
+    side_view = needs_side_view(trajectory, scenario)
+    whole = trajectory
+    trajectory = before_fall(trajectory)
     with style():
-        figure = new_figure(13.0, 5.6)
-        top, coords = top_view_and_coordinates(figure, 1.55)
-        closed = closed_loop_of is not None
+        figure = new_figure(13.0, 8.2 if side_view else 5.6)
+        top, coords = top_view_and_coordinates(figure, 1.55, side_view)
+        closed = closed_loop_of is not None or "closed_loop" in trajectory.extra
         draw_top_view(top, trajectory, scenario, label="CoM (closed loop)" if closed else "CoM")
         draw_coordinates(coords, trajectory, label="CoM (closed loop)" if closed else "CoM")
+        draw_fall(top, coords, whole)
         if closed_loop_of is not None:
             draw_top_view(
                 top,
@@ -589,6 +691,11 @@ def plot_trajectory(
                 draw_pushes(ax, trajectory, time_axis=True)
         top.set_title("top view")
         coords[0].set_title("CoM coordinates")
+        if side_view:
+            side = figure.add_subplot(figure.axes[0].get_subplotspec().get_gridspec()[3, :])
+            draw_side_view(side, trajectory, scenario)
+            side.set_title("side view (x-z): contacts at their heights")
+            finish_legend(side, fontsize=7.5, loc="best")
         finish_legend(top, below=True)
         finish_legend(coords[0], fontsize=7.5, loc="best")
         figure.suptitle(describe(trajectory) + (" (closed loop)" if closed else ""))

@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 from ..control.mpc import MpcOptions, Run, full_plan, replay, start
 from ..control.plant import Disturbances, Push
 from ..model import Scenario
+from ..plot.figures import finish_legend
 
 DIRECTIONS: dict[str, tuple[float, float, float]] = {
     "forward": (1.0, 0.0, 0.0),
@@ -246,7 +247,7 @@ class PushMap:
         ax.set_xticks(x, [f"{k[0]}, {k[1]}, {k[2]}" for k in keys], fontsize=7, rotation=35, ha="right")
         ax.set_ylabel("largest survived push [N s]")
         ax.set_title(f"push recovery map: {self.scenario}")
-        ax.legend(fontsize=8)
+        finish_legend(ax, fontsize=8)
         fig.tight_layout()
         fig.savefig(path, dpi=120)
         plt.close(fig)

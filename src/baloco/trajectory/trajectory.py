@@ -142,6 +142,13 @@ class Trajectory:
             **fields,
         )
 
+    def __repr__(self) -> str:
+        closed = " closed loop" if "closed_loop" in self.extra else ""
+        return (
+            f"<Trajectory {self.scenario} {self.method}{closed}: {self.status.value}, {len(self.t)} samples "
+            f"over {float(self.t[-1]):g} s, {len(self.iterations)} subproblems, max residual {self.max_residual:.3g} N>"
+        )
+
     @property
     def flight_rows(self) -> NDArray[np.bool_]:
         """Acceleration rows with no active contact."""

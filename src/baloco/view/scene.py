@@ -16,14 +16,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..balance import ZMP_MAX_TILT, ground_height, projected_zmp
-from ..control.records import fall, push_rows, pushes
+from ..control.records import before_fall, fall, push_rows, pushes
 from ..model import Scenario, Support
-from ..model.contacts import make_support
+from ..model.contacts import make_support, surface_kind
 from ..trajectory import Trajectory
 
 DIGITS = 4
 FORCE_SCALE_WEIGHT = 0.5  # [m] arrow length of a force equal to the robot's weight M |g|
-SURFACE_WORDS = ("rail", "wall", "bar", "handle", "table", "ledge", "step", "stair")
 PATH_COLORS = ("#1f77b4", "#9467bd", "#17becf", "#8c564b", "#7f7f7f")
 MARKER_COLORS = ("#ff7f0e", "#e377c2", "#bcbd22", "#2ca02c", "#000000")
 COLORS = {
@@ -53,19 +52,6 @@ class Overlay:
 
     trajectory: Trajectory
     label: str
-
-
-def surface_kind(name: str, normal: NDArray[np.float64]) -> str:
-    """What a contact rests on, for labels: a word of its name that names a surface (``rail``, ``wall``...),
-    else the surface's orientation from its normal (``ground``, ``vertical surface``, ``inclined surface``)."""
-    for word in name.lower().replace("-", "_").split("_"):
-        if word in SURFACE_WORDS:
-            return word
-    if normal[2] >= 0.9:
-        return "ground"
-    if abs(normal[2]) <= 0.1:
-        return "vertical surface"
-    return "inclined surface"
 
 
 def _direction(normal: NDArray[np.float64]) -> str:
@@ -157,22 +143,10 @@ def _at(trajectory: Trajectory, t: float) -> NDArray[np.float64]:
     return np.array([np.interp(t, trajectory.t, trajectory.com[:, d]) for d in range(3)])
 
 
-def until_fall(trajectory: Trajectory) -> int:
-    """Number of samples worth drawing: up to the first sample at or after the fall, all without one
-    (after a fall the simulated plant keeps falling, metres below the scene)."""
-    fell = fall(trajectory)
-    if fell is None:
-        return len(trajectory.t)
-    return min(len(trajectory.t), math.ceil(fell.time / trajectory.dt - 1e-9) + 1)
-
-
 def overlay(scenario: Scenario, item: Overlay, index: int) -> dict[str, Any]:
     """The drawing data of one trajectory (up to its fall)."""
-    tr = item.trajectory
+    tr = before_fall(item.trajectory)
     fell = fall(tr)
-    samples = until_fall(tr)
-    rows = min(samples, len(tr.com_acceleration))
-    failing = [float(t) for t in tr.unbalanced_times if t <= tr.t[samples - 1] + 1e-9]
     return {
         "label": item.label,
         "method": tr.method,
@@ -180,11 +154,11 @@ def overlay(scenario: Scenario, item: Overlay, index: int) -> dict[str, Any]:
         "color": PATH_COLORS[index % len(PATH_COLORS)],
         "marker": MARKER_COLORS[index % len(MARKER_COLORS)],
         "dt": tr.dt,
-        "t": _r(tr.t[:samples]),
-        "com": _r(tr.com[:samples]),
-        "forces": contact_forces(tr)[:rows],
-        "zmp": _r(zmp_rows(scenario, tr)[:rows]),
-        "failing": [[t, *_r(_at(tr, t))] for t in failing],
+        "t": _r(tr.t),
+        "com": _r(tr.com),
+        "forces": contact_forces(tr),
+        "zmp": _r(zmp_rows(scenario, tr)),
+        "failing": [[float(t), *_r(_at(tr, t))] for t in tr.unbalanced_times],
         "pushes": [
             {"time": p.time, "impulse": _r(p.impulse), "at": _r(_at(tr, p.time))} for p in pushes(tr)
         ],

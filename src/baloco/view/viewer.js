@@ -1,5 +1,5 @@
 // baloco viewer: places the scene computed by baloco.view.scene with three.js (THREE, inlined before this).
-// URL fragment: #t=SECONDS&cones=1&forces=0&zmp=0&labels=0&robot=0&play=1
+// URL fragment: #t=SECONDS&cones=1&forces=0&zmp=0&labels=0&robot=0&info=0&play=1
 (function () {
   "use strict";
   const DATA = JSON.parse(document.getElementById("baloco-data").textContent);
@@ -348,6 +348,7 @@
     if (groups.robot) groups.robot.visible = toggles.robot;
   }
   document.getElementById("baloco-robot-toggle").hidden = !DATA.robot;
+  document.getElementById("baloco-info").hidden = params.get("info") === "0";
 
   let playing = false, last = null;
   const play = document.getElementById("baloco-play");
