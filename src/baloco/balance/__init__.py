@@ -13,13 +13,13 @@ from .criterion import (
 
 __all__ = [
     "GROUND_NORMAL_MIN_Z",
-    "ZMP_MAX_TILT",
-    "ground_height",
     "KINEMATIC_TOLERANCE",
     "TOLERANCE_RATIO",
+    "ZMP_MAX_TILT",
     "BalanceReport",
     "balance_residual",
     "check_balance",
+    "ground_height",
     "judge",
     "kinematic_error",
     "projected_zmp",

@@ -299,7 +299,13 @@ def draw_footprints(ax: Axes, prints: Sequence[Footprint], annotate: bool = True
             ends = ends[np.argsort(ends[:, 0])]
             surface = surface_kind(fp.name, fp.normal)
             ax.plot(
-                ends[:, 0], ends[:, 1], color="0.25", linewidth=3, solid_capstyle="butt", zorder=4, gid=f"surface:{surface}"
+                ends[:, 0],
+                ends[:, 1],
+                color="0.25",
+                linewidth=3,
+                solid_capstyle="butt",
+                zorder=4,
+                gid=f"surface:{surface}",
             )
             ax.text(ends[0, 0], ends[0, 1], f"{surface} ", fontsize=7, color="0.25", va="center", ha="right")
         if annotate:
@@ -560,9 +566,7 @@ def describe(trajectory: Trajectory) -> str:
     )
 
 
-def top_view_and_coordinates(
-    figure: Figure, width_ratio: float, side_view: bool = False
-) -> tuple[Axes, list[Axes]]:
+def top_view_and_coordinates(figure: Figure, width_ratio: float, side_view: bool = False) -> tuple[Axes, list[Axes]]:
     """A top-view axes on the left and x, y, z axes sharing time on the right (``width_ratio`` : 1); with
     ``side_view``, a fourth grid row across the figure is left free for it (``gridspec[3, :]``)."""
     if side_view:
@@ -692,7 +696,9 @@ def plot_trajectory(
         top.set_title("top view")
         coords[0].set_title("CoM coordinates")
         if side_view:
-            side = figure.add_subplot(figure.axes[0].get_subplotspec().get_gridspec()[3, :])
+            spec = top.get_subplotspec()
+            assert spec is not None
+            side = figure.add_subplot(spec.get_gridspec()[3, :])
             draw_side_view(side, trajectory, scenario)
             side.set_title("side view (x-z): contacts at their heights")
             finish_legend(side, fontsize=7.5, loc="best")

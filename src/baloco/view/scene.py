@@ -159,9 +159,7 @@ def overlay(scenario: Scenario, item: Overlay, index: int) -> dict[str, Any]:
         "forces": contact_forces(tr),
         "zmp": _r(zmp_rows(scenario, tr)),
         "failing": [[float(t), *_r(_at(tr, t))] for t in tr.unbalanced_times],
-        "pushes": [
-            {"time": p.time, "impulse": _r(p.impulse), "at": _r(_at(tr, p.time))} for p in pushes(tr)
-        ],
+        "pushes": [{"time": p.time, "impulse": _r(p.impulse), "at": _r(_at(tr, p.time))} for p in pushes(tr)],
         "fall": None if fell is None else {"time": fell.time, "reason": fell.reason, "at": _r(_at(tr, fell.time))},
     }
 
