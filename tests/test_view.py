@@ -65,6 +65,7 @@ def test_page_loads_nothing_from_outside(stairs: tuple[Scenario, Trajectory]) ->
     assert sum(t == "script" for t, _ in tags) == 4  # error collector, data, three.js, viewer
 
 
+@pytest.mark.slow
 def test_page_is_at_most_5_mb_for_a_closed_loop_and_its_plan(pushed: tuple[Scenario, Trajectory, Trajectory]) -> None:
     """Two overlaid trajectories without a robot stay under the issue's 5 MB."""
     scenario, plan, closed = pushed
@@ -99,6 +100,7 @@ def test_zmp_lies_on_the_line_along_g_minus_a(stairs: tuple[Scenario, Trajectory
     assert shown > len(data["zmp"]) // 2
 
 
+@pytest.mark.slow
 def test_closed_loop_shows_push_and_fall_and_stops_there(pushed: tuple[Scenario, Trajectory, Trajectory]) -> None:
     """The pushed closed loop carries its push (time, impulse) and its fall; its path ends at the first sample
     at or after the fall."""
