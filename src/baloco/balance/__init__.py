@@ -1,15 +1,27 @@
 """The dynamic balance criterion of Section 2 and the independent balance check."""
 
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance, judge, kinematic_error
-from .criterion import TOLERANCE_RATIO, balance_residual, cone_residual, projected_zmp, usable_mask
+from .criterion import (
+    GROUND_NORMAL_MIN_Z,
+    TOLERANCE_RATIO,
+    ZMP_MAX_TILT,
+    balance_residual,
+    cone_residual,
+    ground_height,
+    projected_zmp,
+    usable_mask,
+)
 
 __all__ = [
+    "GROUND_NORMAL_MIN_Z",
     "KINEMATIC_TOLERANCE",
     "TOLERANCE_RATIO",
+    "ZMP_MAX_TILT",
     "BalanceReport",
     "balance_residual",
     "check_balance",
     "cone_residual",
+    "ground_height",
     "judge",
     "kinematic_error",
     "projected_zmp",
