@@ -33,26 +33,10 @@ from ..exceptions import OptionError
 from ..model import TIME_EPS, Scenario
 from ..model.contacts import ContactSet, make_support
 from ..model.geometry import hull_projection, tangent_bases
+from ..trajectory import Push as Push  # re-exported: pushes are recorded in the trajectory file
 
 Command = Callable[[float], NDArray[np.float64]]
 """Commanded CoM acceleration [m/s^2] as a function of the time since the period began [s]."""
-
-
-@dataclass(frozen=True)
-class Push:
-    """An external push: an impulse applied instantaneously.
-
-    Attributes:
-        time: When it acts [s].
-        impulse: Impulse [N s], world frame; the CoM velocity jumps by impulse / M_true.
-    """
-
-    time: float
-    impulse: NDArray[np.float64]
-
-    def to_dict(self) -> dict[str, object]:
-        """``{"time": t, "impulse": [ix, iy, iz]}``."""
-        return {"time": float(self.time), "impulse": [float(v) for v in self.impulse]}
 
 
 def parse_push(text: str) -> Push:

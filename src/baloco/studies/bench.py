@@ -121,14 +121,16 @@ def _per_subproblem(trajectory: Trajectory) -> float:
 
 def subproblems_to_balanced(scenario: Scenario, method: str, limit: int) -> int | None:
     """Fewest subproblems after which ``method`` returns a balanced trajectory (``None`` within ``limit``)."""
+    count = "subproblems" if method == "aqp" else "max_subproblems"  # fppsca: at most k, stopping on convergence
     for k in range(1, limit + 1):
-        if solve(scenario, method=method, subproblems=k).is_balanced:
+        if solve(scenario, method=method, **{count: k}).is_balanced:
             return k
     return None
 
 
 def _label(method: str, options: dict[str, Any]) -> str:
-    return f"{method}:{options['subproblems']}" if "subproblems" in options else method
+    count = options.get("subproblems", options.get("max_subproblems"))
+    return f"{method}:{count}" if count is not None else method
 
 
 def bench_scenarios(budget: Budget, progress: Callable[[str], None]) -> list[dict[str, Any]]:
@@ -143,7 +145,7 @@ def bench_scenarios(budget: Budget, progress: Callable[[str], None]) -> list[dic
             if name == "walk-hand":
                 settings.append(("aqp", {"subproblems": 6}))
         if scenario.reference is not None:
-            settings.append(("fppsca", {"subproblems": FPPSCA_SUBPROBLEMS}))
+            settings.append(("fppsca", {"max_subproblems": FPPSCA_SUBPROBLEMS}))
         for method, options in settings:
             label = _label(method, options)
             row: dict[str, Any] = {
@@ -176,7 +178,7 @@ def bench_scenarios(budget: Budget, progress: Callable[[str], None]) -> list[dic
                 subproblems=len(trajectory.iterations),
                 per_subproblem_seconds=_per_subproblem(trajectory),
                 subproblems_to_balanced=subproblems_to_balanced(scenario, method, max(limit, 1))
-                if "subproblems" not in options
+                if not {"subproblems", "max_subproblems"} & set(options)
                 else None,
                 max_residual=trajectory.max_residual,
                 tolerance=TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity)),
@@ -208,9 +210,9 @@ def bench_baselines(budget: Budget, progress: Callable[[str], None], quick: bool
             k = subproblems_to_balanced(scenario, "aqp", 200) or 200
             balanced_options: dict[str, Any] = {"subproblems": k}
         else:
-            converged_options = {"subproblems": FPPSCA_SUBPROBLEMS}
+            converged_options = {"max_subproblems": FPPSCA_SUBPROBLEMS}
             k = subproblems_to_balanced(scenario, "fppsca", FPPSCA_SUBPROBLEMS) or FPPSCA_SUBPROBLEMS
-            balanced_options = {"subproblems": k}
+            balanced_options = {"max_subproblems": k}
         problem = head_on(scenario, method)
         first = problem.balanced_stop()
         ipopt_reps = budget.slow_repeats
@@ -231,7 +233,7 @@ def bench_baselines(budget: Budget, progress: Callable[[str], None], quick: bool
         # IPOPT to a solution as good as the method's: balanced, and J2 within 1 % of fppsca's (problem 13).
         target_objective = None
         if method == "fppsca":
-            target_objective = 1.01 * float(converged.extra.get("objective", float("nan")))
+            target_objective = 1.01 * (converged.jerk_plan.objective if converged.jerk_plan else float("nan"))
         to_match = to_balanced
         if target_objective is not None:
             to_match = _run_at(problem, target_objective, ipopt_reps)
@@ -241,8 +243,8 @@ def bench_baselines(budget: Budget, progress: Callable[[str], None], quick: bool
             method_subproblems_to_balanced=k,
             method_converged_seconds=statistics.median(method_converged),
             method_converged_setting=_label(method, converged_options),
-            method_objective=converged.extra.get("objective")
-            if method == "fppsca"
+            method_objective=converged.jerk_plan.objective
+            if converged.jerk_plan is not None
             else converged.iterations[-1].objective,
             ipopt_setup_seconds=problem.setup_seconds,
             ipopt_converged_seconds=statistics.median(ipopt_converged),
@@ -291,7 +293,7 @@ def bench_scaling(budget: Budget, progress: Callable[[str], None], quick: bool) 
         for steps in steps_list:
             scenario = long_walk(steps, initial_height=0.6 if method == "aqp" else 0.75)
             progress(f"bench: scaling {method} K={scenario.num_intervals}")
-            options: dict[str, Any] = {"subproblems": FPPSCA_SUBPROBLEMS} if method == "fppsca" else {}
+            options: dict[str, Any] = {"max_subproblems": FPPSCA_SUBPROBLEMS} if method == "fppsca" else {}
             large = scenario.num_intervals > 500 or method == "fppsca"
             # Past K = 500 the smaller walks have warmed every code path up; a solve there takes seconds.
             times, trajectory = timed(
@@ -348,7 +350,7 @@ def high_water_mb():
 
 method, steps = sys.argv[1], int(sys.argv[2])
 scenario = long_walk(steps, initial_height=0.6 if method == "aqp" else 0.75)
-options = {"subproblems": 5} if method == "fppsca" else {}
+options = {"max_subproblems": 5} if method == "fppsca" else {}
 before = high_water_mb()
 tracemalloc.start()
 trajectory = baloco.solve(scenario, method=method, **options)

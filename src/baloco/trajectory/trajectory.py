@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from enum import Enum
 from importlib import resources
@@ -16,6 +17,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import TrajectoryFormatError
 from ..model import Scenario
+from .details import ClosedLoopDetails, JerkPlanDetails, finite_or_none, jsonable, nan_if_none
 
 FORMAT = "baloco-trajectory/1"
 
@@ -48,13 +50,16 @@ class Iteration:
 
     Attributes:
         objective: The method's objective after it (J1 for aqp, J2 for fppsca).
-        max_violation: Largest balance residual [N] or constraint slack after it.
+        max_violation_ratio: Largest balance or constraint violation after it, as a
+            fraction of M |g| (dimensionless): aqp's largest residual ||eps_i|| / (M |g|),
+            fppsca's largest facet slack (a violation of M (g - a) by that fraction of M |g|).
+            Written to the file as ``iterations[].max_violation``.
         seconds: Its wall time [s].
         kind: Which subproblem, e.g. ``alpha`` or ``com`` for aqp.
     """
 
     objective: float
-    max_violation: float
+    max_violation_ratio: float
     seconds: float
     kind: str = ""
 
@@ -84,7 +89,10 @@ class Trajectory:
         unbalanced_times: Times of the samples that fail the check [s].
         termination: Why the method stopped.
         message: Human-readable reason, e.g. why a solve failed.
-        extra: Further documented keys written at the top level of the file.
+        residuals: The check's residual of each acceleration row [N], when it ran.
+        jerk_plan: What a jerk plan (``fppsca``) adds: jerks, reference, slacks, ...
+        closed_loop: What a closed-loop run adds (the ``closed_loop`` block).
+        other_keys: Top-level keys of a loaded file that baloco does not know, written back unchanged.
     """
 
     scenario: str
@@ -108,7 +116,9 @@ class Trajectory:
     termination: Termination = Termination.CONVERGED
     message: str = ""
     residuals: NDArray[np.float64] | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
+    jerk_plan: JerkPlanDetails | None = None
+    closed_loop: ClosedLoopDetails | None = None
+    other_keys: Mapping[str, Any] = field(default_factory=dict)
 
     @classmethod
     def planned(
@@ -159,11 +169,11 @@ class Trajectory:
     def to_dict(self) -> dict[str, Any]:
         """The trajectory as a ``baloco-trajectory/1`` mapping."""
         balance: dict[str, Any] = {
-            "max_residual": _num(self.max_residual),
+            "max_residual": finite_or_none(self.max_residual),
             "unbalanced_times": [float(t) for t in self.unbalanced_times],
         }
         if self.residuals is not None:
-            balance["residuals"] = [_num(r) for r in self.residuals]
+            balance["residuals"] = [finite_or_none(r) for r in self.residuals]
         data: dict[str, Any] = {
             "format": FORMAT,
             "scenario": self.scenario,
@@ -184,8 +194,8 @@ class Trajectory:
             "alpha": [a.tolist() for a in self.alpha],
             "iterations": [
                 {
-                    "objective": _num(i.objective),
-                    "max_violation": _num(i.max_violation),
+                    "objective": finite_or_none(i.objective),
+                    "max_violation": finite_or_none(i.max_violation_ratio),
                     "seconds": i.seconds,
                     "kind": i.kind,
                 }
@@ -194,8 +204,12 @@ class Trajectory:
             "solve_seconds": self.solve_seconds,
             "balance": balance,
         }
-        for key, value in self.extra.items():
-            data[key] = _jsonable(value)
+        if self.jerk_plan is not None:
+            data.update(self.jerk_plan.to_dict())
+        if self.closed_loop is not None:
+            data["closed_loop"] = self.closed_loop.to_dict()
+        for key, value in self.other_keys.items():
+            data[key] = jsonable(value)
         return data
 
     def save(self, path: str | Path) -> None:
@@ -235,7 +249,9 @@ class Trajectory:
                     source, f"contact_points[{i}]", "expected contact_points, contact_names and alpha of equal length"
                 )
         balance = data["balance"]
-        known = set(_SCHEMA["properties"])
+        known = set(_SCHEMA["properties"]) | {"closed_loop"}
+        if "com_jerk" in data:
+            known |= set(JerkPlanDetails.KEYS)
         residuals = balance.get("residuals")
         return cls(
             scenario=data["scenario"],
@@ -254,20 +270,22 @@ class Trajectory:
             alpha=[np.array(a, dtype=float) for a in data["alpha"]],
             iterations=[
                 Iteration(
-                    objective=_float(i.get("objective")),
-                    max_violation=_float(i.get("max_violation")),
+                    objective=nan_if_none(i.get("objective")),
+                    max_violation_ratio=nan_if_none(i.get("max_violation")),
                     seconds=float(i.get("seconds", 0.0)),
                     kind=str(i.get("kind", "")),
                 )
                 for i in data["iterations"]
             ],
             solve_seconds=float(data["solve_seconds"]),
-            max_residual=_float(balance.get("max_residual")),
+            max_residual=nan_if_none(balance.get("max_residual")),
             unbalanced_times=[float(t) for t in balance.get("unbalanced_times", [])],
             termination=Termination(data.get("termination", "converged")),
             message=str(data.get("message", "")),
-            residuals=None if residuals is None else np.array([_float(r) for r in residuals]),
-            extra={key: value for key, value in data.items() if key not in known},
+            residuals=None if residuals is None else np.array([nan_if_none(r) for r in residuals]),
+            jerk_plan=JerkPlanDetails.from_dict(data, source) if "com_jerk" in data else None,
+            closed_loop=ClosedLoopDetails.from_dict(data["closed_loop"], source) if "closed_loop" in data else None,
+            other_keys={key: value for key, value in data.items() if key not in known},
         )
 
     @classmethod
@@ -289,28 +307,6 @@ class Trajectory:
         return cls.from_dict(data, source)
 
 
-def _num(value: float) -> float | None:
-    return float(value) if math.isfinite(value) else None
-
-
-def _float(value: Any) -> float:
-    return math.nan if value is None else float(value)
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, float | np.floating):
-        return _num(float(value))
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, Enum):
-        return value.value
-    return value
 
 
 _SCHEMA: dict[str, Any] = json.loads(
