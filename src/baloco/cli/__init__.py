@@ -35,7 +35,7 @@ def _progress(label: str) -> Callable[[Iteration], None]:
         count[0] += 1
         _err(
             f"{label}: subproblem {count[0]:3d} {record.kind:6s} objective {record.objective:11.4g}"
-            f"  max violation {record.max_violation:10.3g}  {record.seconds * 1e3:7.2f} ms"
+            f"  max violation / (M g) {record.max_violation_ratio:10.3g}  {record.seconds * 1e3:7.2f} ms"
         )
 
     return report
@@ -63,6 +63,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
     options: dict[str, object] = {}
     if args.subproblems is not None:
         options["subproblems"] = args.subproblems
+    if args.max_subproblems is not None:
+        options["max_subproblems"] = args.max_subproblems
     if not args.quiet:
         options["progress"] = _progress(f"{scenario.name} [{args.method}]")
     trajectory = solve(scenario, method=args.method, **options)
@@ -210,7 +212,16 @@ def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p = sub.add_parser("solve", help="plan a CoM trajectory for a scenario")
     p.add_argument("scenario", help="scenario file or built-in name")
     p.add_argument("--method", choices=sorted(METHODS), default="aqp")
-    p.add_argument("--subproblems", type=int, default=None, help="solve exactly N convex subproblems")
+    p.add_argument(
+        "--subproblems", type=int, default=None, metavar="N", help="solve exactly N convex subproblems (no early stop)"
+    )
+    p.add_argument(
+        "--max-subproblems",
+        type=int,
+        default=None,
+        metavar="N",
+        help="stop on the method's tolerance, after at most N subproblems (default: aqp 200, fppsca 5)",
+    )
     p.add_argument("--out", help="trajectory file to write (default SCENARIO-METHOD.json)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_solve)

@@ -27,7 +27,7 @@ x_k+1 = x_k + v_k+1 dt, so the file is exactly consistent. Position row k
 then leads the plant's true position by (v_k - v_0) dt / 2 (with v_0 = 0 it is
 the true position at mid-period, t_k + dt/2, to O(dt^2)); the largest such
 offset is stored as ``row_position_offset`` and the true positions as
-``extra["closed_loop"]["true_com"]``.
+``closed_loop.true_com`` (:class:`baloco.trajectory.ClosedLoopDetails`).
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ from ..balance import judge
 from ..exceptions import BalocoError, OptionError
 from ..methods import METHODS, solve
 from ..model import TIME_EPS, Contact, Reference, Scenario
-from ..trajectory import Discretization, Iteration, Trajectory
+from ..trajectory import ClosedLoopDetails, Discretization, Iteration, Trajectory
 from .plant import Command, Disturbances, FallCriterion, PeriodRecord, Plant, State, constant, linear
 
 
@@ -343,38 +343,36 @@ class ClosedLoop:
             iterations=iterations,
             solve_seconds=float(np.sum(self.solve_seconds)),
             message="fell" if self.fell else "",
-            extra={"closed_loop": self.block(row_offset=float(np.max(np.abs(position - true_com[: k + 1]))))},
+            closed_loop=self.block(row_offset=float(np.max(np.abs(position - true_com[: k + 1])))),
         )
         return judge(s, trajectory)
 
-    def block(self, row_offset: float | None = None) -> dict[str, Any]:
-        """The ``closed_loop`` block of the trajectory file (one list entry per simulated period)."""
+    def block(self, row_offset: float | None = None) -> ClosedLoopDetails:
+        """The ``closed_loop`` block of the trajectory file (one entry per simulated period)."""
         d = self.disturbances
-        block: dict[str, Any] = {
-            "method": self.method,
-            "horizon": self.horizon,
-            "control_period": self.scenario.dt,
-            "periods": len(self.periods),
-            "warm_start": self.warm_start,
-            "fell": self.fell,
-            "fall_time": self.fall_time,
-            "fall_reason": self.fall_reason,
-            "solve_seconds": self.solve_seconds.tolist(),
-            "subproblems": self.subproblems.tolist(),
-            "plan_balanced": [bool(p.plan.balanced) if p.plan else None for p in self.periods],
-            "commanded_acceleration": [p.record.commanded.tolist() for p in self.periods],
-            "realized_acceleration": [p.record.realized.tolist() for p in self.periods],
-            "shortfall": [p.record.shortfall for p in self.periods],
-            "true_com": self.true_com.tolist(),
-            "true_velocity": self.true_velocity.tolist(),
-            "pushes": [push.to_dict() for p in self.periods for push in p.record.pushes],
-            "mass_error": d.mass_error,
-            "noise": d.noise,
-            "seed": d.seed,
-        }
-        if row_offset is not None:
-            block["row_position_offset"] = row_offset
-        return block
+        return ClosedLoopDetails(
+            method=self.method,
+            horizon=self.horizon,
+            control_period=self.scenario.dt,
+            periods=len(self.periods),
+            warm_start=self.warm_start,
+            fell=self.fell,
+            fall_time=self.fall_time,
+            fall_reason=self.fall_reason,
+            solve_seconds=self.solve_seconds,
+            subproblems=self.subproblems,
+            plan_balanced=tuple(bool(p.plan.balanced) if p.plan else None for p in self.periods),
+            commanded_acceleration=np.array([p.record.commanded for p in self.periods]).reshape(-1, 3),
+            realized_acceleration=np.array([p.record.realized for p in self.periods]).reshape(-1, 3),
+            shortfall=np.array([p.record.shortfall for p in self.periods], dtype=float),
+            true_com=self.true_com,
+            true_velocity=self.true_velocity,
+            pushes=tuple(push for p in self.periods for push in p.record.pushes),
+            mass_error=d.mass_error,
+            noise=d.noise,
+            seed=d.seed,
+            row_position_offset=row_offset,
+        )
 
 
 def _periods(scenario: Scenario, settle: float) -> int:

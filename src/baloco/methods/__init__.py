@@ -1,29 +1,16 @@
-"""The planning methods behind :func:`baloco.solve`."""
+"""The planning methods behind :func:`baloco.solve`, registered in :data:`METHODS`.
 
-from __future__ import annotations
+- :mod:`.registry`: the method contract (:class:`Method`), :func:`register` and :func:`solve`;
+- :mod:`.loop`: the subproblem loop's shared bookkeeping;
+- :mod:`.conic`: the Clarabel rows (friction cones, normal rows, reach limits), settings and status test;
+- :mod:`.nnls`: batched non-negative least squares;
+- :mod:`.aqp` (Section 3) and :mod:`.fppsca` (Section 4): the methods.
+"""
 
-from collections.abc import Callable
-from typing import Any
-
-from ..exceptions import OptionError
-from ..model import Scenario
-from ..trajectory import Trajectory
 from . import aqp, fppsca
+from .registry import METHODS, Method, parse_options, register, solve
 
-Solver = Callable[..., Trajectory]
+register(aqp.METHOD)
+register(fppsca.METHOD)
 
-METHODS: dict[str, Solver] = {"aqp": aqp.solve, "fppsca": fppsca.solve}
-
-
-def solve(scenario: Scenario, method: str = "aqp", **options: Any) -> Trajectory:
-    """Plan a CoM trajectory for ``scenario`` with ``method`` (``aqp`` or ``fppsca``).
-
-    The returned trajectory's status is decided by :func:`baloco.check_balance`.
-
-    Raises:
-        OptionError: for an unknown method or option.
-        ScenarioError: when the scenario lacks what the method needs.
-    """
-    if method not in METHODS:
-        raise OptionError("method", f"expected one of {', '.join(METHODS)}, got {method!r}")
-    return METHODS[method](scenario, **options)
+__all__ = ["METHODS", "Method", "parse_options", "register", "solve"]

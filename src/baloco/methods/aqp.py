@@ -19,27 +19,25 @@ the CoM step is solved as a sparse second-order cone program.
 
 from __future__ import annotations
 
-import itertools
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cache, cached_property
 
-import clarabel
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dpbsv
-from scipy.optimize import nnls
 
-from ..balance import judge, usable_mask
-from ..exceptions import OptionError, ScenarioError
+from ..balance import usable_mask
+from ..exceptions import OptionError, ScenarioError, SolverError
 from ..model import Scenario
 from ..model.contacts import reach_limits
-from ..model.geometry import tangent_bases
-from ..trajectory import Discretization, Iteration, Termination, Trajectory
+from ..trajectory import Discretization, Iteration, Trajectory
+from . import conic
+from .loop import Outcome, SubproblemLoop
+from .nnls import batched_nnls
+from .registry import Method, check_count, check_margin
 
-METHOD = "aqp"
+NAME = "aqp"
 
 
 @dataclass(frozen=True)
@@ -49,11 +47,12 @@ class AqpOptions:
     Attributes:
         subproblems: Solve exactly this many subproblems (alpha step first)
             and stop, as in the paper's figures; ``None`` stops on ``tolerance``.
-        max_subproblems: Cap on subproblems when ``subproblems`` is ``None``.
+        max_subproblems: Cap on subproblems when stopping on ``tolerance``.
         tolerance: Stop once the largest residual ||eps_i|| is at most this [N];
             default 1e-5 M |g|, a hundred times inside the contract's 1e-3 M |g|.
-        cone_margin: Relative tightening of friction cones in the CoM step, so
-            that the result lies strictly inside the cones the check uses.
+        friction_margin: Relative tightening of the friction coefficients (and
+            of the reach radii) in the CoM step, so that the result lies
+            strictly inside the cones the check uses.
         initial_guess: CoM positions ``(K+1, 3)`` to start from [m]; default
             the straight line from x0 to xf.
         progress: Called after every subproblem with its record.
@@ -62,19 +61,16 @@ class AqpOptions:
     subproblems: int | None = None
     max_subproblems: int = 200
     tolerance: float | None = None
-    cone_margin: float = 1e-4
+    friction_margin: float = 1e-4
     initial_guess: NDArray[np.float64] | None = None
     progress: Callable[[Iteration], None] | None = None
 
     def __post_init__(self) -> None:
-        if self.subproblems is not None and (not isinstance(self.subproblems, int) or self.subproblems < 1):
-            raise OptionError("subproblems", f"expected a positive integer, got {self.subproblems!r}")
-        if not isinstance(self.max_subproblems, int) or self.max_subproblems < 1:
-            raise OptionError("max_subproblems", f"expected a positive integer, got {self.max_subproblems!r}")
+        check_count("subproblems", self.subproblems, optional=True)
+        check_count("max_subproblems", self.max_subproblems)
         if self.tolerance is not None and not self.tolerance > 0:
             raise OptionError("tolerance", f"expected a positive number of newtons, got {self.tolerance!r}")
-        if not 0 <= self.cone_margin < 1:
-            raise OptionError("cone_margin", f"expected a number in [0, 1), got {self.cone_margin!r}")
+        check_margin("friction_margin", self.friction_margin)
 
 
 @dataclass(frozen=True)
@@ -105,11 +101,6 @@ class AqpProblem:
     reach_rows: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     reach_centers: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
     reach_radii: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
-
-    @cached_property
-    def tangents(self) -> NDArray[np.float64]:
-        """Two unit tangents of each point's surface ``(K, n, 2, 3)``; only the SOCP CoM step needs them."""
-        return tangent_bases(self.normals)
 
     @property
     def num_rows(self) -> int:
@@ -168,147 +159,18 @@ def build(scenario: Scenario) -> AqpProblem:
     )
 
 
-def usable(problem: AqpProblem, com: NDArray[np.float64], cone_margin: float) -> NDArray[np.bool_]:
+def usable(problem: AqpProblem, com: NDArray[np.float64], friction_margin: float) -> NDArray[np.bool_]:
     """Which points of each row have x_i strictly inside their (tightened) friction cone, ``(K, n)``."""
-    mask = usable_mask(problem.points, problem.normals, problem.friction * (1.0 - cone_margin), com[: problem.num_rows])
+    mask = usable_mask(problem.points, problem.normals, problem.friction * (1.0 - friction_margin), com[: problem.num_rows])
     return np.asarray(problem.valid & mask, dtype=bool)
 
 
-def alpha_step(problem: AqpProblem, com: NDArray[np.float64], cone_margin: float) -> NDArray[np.float64]:
+def alpha_step(problem: AqpProblem, com: NDArray[np.float64], friction_margin: float) -> NDArray[np.float64]:
     """Optimal multipliers for fixed CoM positions: one NNLS problem per row, ``(K, n)``."""
-    mask = usable(problem, com, cone_margin)
+    mask = usable(problem, com, friction_margin)
     demand = problem.mass * (problem.gravity[None, :] - problem.accelerations(com))
     generators = problem.points - com[: problem.num_rows, None, :]
     return batched_nnls(generators, demand, mask)
-
-
-_SINGULAR = 1e-10  # relative size below which a support's columns count as linearly dependent
-_MAX_ENUMERATED = 12  # points per row up to which batched_nnls enumerates supports (220 triples)
-
-
-@dataclass(frozen=True)
-class _Supports:
-    """Every support of one, two or three of ``n`` columns, as index arrays.
-
-    ``columns`` lists the candidates in the order empty, singles, pairs,
-    triples, three columns each, padded with the dummy column ``n``; ``kind``
-    (0 to 3) and ``local`` give each candidate's size and index among its size.
-    ``triple_pairs[t]`` indexes into ``pairs`` the pairs (b, c), (a, c) and
-    (a, b) of triple t = (a, b, c), for Cramer's rule from pair cross products.
-    """
-
-    pairs: NDArray[np.intp]
-    triples: NDArray[np.intp]
-    triple_pairs: NDArray[np.intp]
-    columns: NDArray[np.intp]
-    kind: NDArray[np.intp]
-    local: NDArray[np.intp]
-
-
-@cache
-def _supports(n: int) -> _Supports:
-    pairs = list(itertools.combinations(range(n), 2))
-    triples = list(itertools.combinations(range(n), 3))
-    index = {pair: p for p, pair in enumerate(pairs)}
-    triple_pairs = [(index[(b, c)], index[(a, c)], index[(a, b)]) for a, b, c in triples]
-    columns = [(n, n, n)] + [(a, n, n) for a in range(n)] + [(a, b, n) for a, b in pairs] + triples
-    return _Supports(
-        pairs=np.array(pairs, dtype=np.intp).reshape(-1, 2),
-        triples=np.array(triples, dtype=np.intp).reshape(-1, 3),
-        triple_pairs=np.array(triple_pairs, dtype=np.intp).reshape(-1, 3),
-        columns=np.array(columns, dtype=np.intp).reshape(-1, 3),
-        kind=np.repeat(np.arange(4), [1, n, len(pairs), len(triples)]).astype(np.intp),
-        local=np.concatenate([np.arange(m, dtype=np.intp) for m in (1, n, len(pairs), len(triples))]),
-    )
-
-
-def batched_nnls(
-    generators: NDArray[np.float64], demand: NDArray[np.float64], mask: NDArray[np.bool_]
-) -> NDArray[np.float64]:
-    """Solve ``min ||G_k w - b_k||`` over ``w >= 0`` for many tiny problems in R^3 at once.
-
-    Row k has the columns ``generators[k, j]`` (shape ``(K, n, 3)``) where
-    ``mask[k, j]`` and the target ``demand[k]`` (``(K, 3)``); the result is
-    ``(K, n)``, zero off the mask. Exact: some optimal ``w`` is supported on at
-    most three linearly independent columns (Caratheodory), and on such a
-    support the non-negative minimiser, when it exists, is the unconstrained
-    least-squares one. So every support of size 0 to 3 is tried, those whose
-    least-squares weights are non-negative are kept, and the one with the
-    smallest residual wins.
-    """
-    rows, n, _ = generators.shape
-    if n > _MAX_ENUMERATED:
-        return _looped_nnls(generators, demand, mask)
-    supports = _supports(n)
-    # Candidates along the first axis, rows along the last, so that gathers copy contiguous rows.
-    # Masked columns are zeroed, so any pair or triple holding one fails its determinant test.
-    gx, gy, gz = (np.where(mask, generators[..., d], 0.0).T for d in range(3))  # (n, K) each
-    bx, by, bz = demand.T  # (K,) each
-    gg = gx * gx + gy * gy + gz * gz
-    allowed = mask.T & (gg > 0)
-    gb = gx * bx + gy * by + gz * bz
-
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # One column: projection on a ray.
-        w1 = np.where(allowed, gb / gg, -1.0)
-        rx, ry, rz = bx - w1 * gx, by - w1 * gy, bz - w1 * gz
-        residual1 = np.where(w1 >= 0, rx * rx + ry * ry + rz * rz, np.inf)
-
-        # Two columns: projection on their plane, at squared distance (b . g_i x g_j)^2 / |g_i x g_j|^2,
-        # when the 2x2 normal equations (determinant |g_i x g_j|^2) give non-negative weights.
-        i, j = supports.pairs.T
-        cx = gy[i] * gz[j] - gz[i] * gy[j]
-        cy = gz[i] * gx[j] - gx[i] * gz[j]
-        cz = gx[i] * gy[j] - gy[i] * gx[j]
-        det2 = cx * cx + cy * cy + cz * cz
-        gij = gx[i] * gx[j] + gy[i] * gy[j] + gz[i] * gz[j]
-        ni = gg[j] * gb[i] - gij * gb[j]
-        nj = gg[i] * gb[j] - gij * gb[i]
-        b_cross = cx * bx + cy * by + cz * bz
-        ok2 = (det2 > _SINGULAR**2 * gg[i] * gg[j]) & (ni >= 0) & (nj >= 0)
-        residual2 = np.where(ok2, b_cross * b_cross / det2, np.inf)
-
-        # Three independent columns reach b exactly; by Cramer's rule the weights are
-        # (b . g_b x g_c, -b . g_a x g_c, b . g_a x g_b) / det, non-negative when their signs agree with det.
-        a, b, c = supports.triples.T
-        bc, ac, ab = supports.triple_pairs.T
-        det3 = gx[a] * cx[bc] + gy[a] * cy[bc] + gz[a] * cz[bc]
-        ok3 = det3 * det3 > _SINGULAR**2 * gg[a] * gg[b] * gg[c]
-        ok3 &= (b_cross[bc] * det3 >= 0) & (b_cross[ac] * det3 <= 0) & (b_cross[ab] * det3 >= 0)
-        residual3 = np.where(ok3, 0.0, np.inf)
-
-        squared = np.concatenate([(bx * bx + by * by + bz * bz)[None, :], residual1, residual2, residual3])
-        best = np.argmin(squared, axis=0)  # candidate of each row, in the order of supports.columns
-        kind, local = supports.kind[best], supports.local[best]
-        weights = np.zeros((rows, 3))
-        k = np.flatnonzero(kind == 1)
-        weights[k, 0] = w1[local[k], k]
-        k = np.flatnonzero(kind == 2)
-        weights[k, 0] = ni[local[k], k] / det2[local[k], k]
-        weights[k, 1] = nj[local[k], k] / det2[local[k], k]
-        k = np.flatnonzero(kind == 3)
-        t, d = local[k], det3[local[k], k]
-        weights[k, 0] = b_cross[bc[t], k] / d
-        weights[k, 1] = -b_cross[ac[t], k] / d
-        weights[k, 2] = b_cross[ab[t], k] / d
-    alpha = np.zeros((rows, n + 1))  # the last column takes the padding of supports.columns
-    columns, k = supports.columns[best], np.arange(rows)
-    for m in (2, 1, 0):
-        alpha[k, columns[:, m]] = weights[:, m]
-    alpha = alpha[:, :n]
-    return alpha
-
-
-def _looped_nnls(
-    generators: NDArray[np.float64], demand: NDArray[np.float64], mask: NDArray[np.bool_]
-) -> NDArray[np.float64]:
-    """:func:`batched_nnls` one row at a time with scipy, for rows with many points."""
-    alpha = np.zeros(mask.shape)
-    for k in range(len(demand)):
-        columns = np.flatnonzero(mask[k])
-        if columns.size:
-            alpha[k, columns] = nnls(generators[k, columns].T, demand[k])[0]
-    return alpha
 
 
 @dataclass(frozen=True)
@@ -354,7 +216,7 @@ def _banded_solution(system: _CoMSystem) -> NDArray[np.float64]:
     rhs[:-1] -= c2[:-1, None] * f[2:]
     _, solution, info = dpbsv(ab, rhs, lower=0, overwrite_ab=1, overwrite_b=1)
     if info != 0:
-        raise np.linalg.LinAlgError(f"CoM step normal matrix not positive definite (LAPACK dpbsv info {info})")
+        raise SolverError(NAME, f"CoM step normal matrix not positive definite (LAPACK dpbsv info {info})")
     return np.asarray(solution)
 
 
@@ -362,37 +224,32 @@ def _com_from_free(problem: AqpProblem, free: NDArray[np.float64]) -> NDArray[np
     return np.vstack([problem.x0, free, problem.xf])
 
 
-def _feasible(problem: AqpProblem, com: NDArray[np.float64], used: NDArray[np.bool_], cone_margin: float) -> bool:
+def _feasible(problem: AqpProblem, com: NDArray[np.float64], used: NDArray[np.bool_], friction_margin: float) -> bool:
     a_max = problem.scenario.max_acceleration
     if np.max(np.abs(problem.accelerations(com))) > a_max * (1 + 1e-9):
         return False
     distance = np.linalg.norm(com[problem.reach_rows] - problem.reach_centers, axis=1)
-    if np.any(distance > problem.reach_radii * (1 - cone_margin)):
+    if np.any(distance > problem.reach_radii * (1 - friction_margin)):
         return False
-    return bool(np.all(usable(problem, com, cone_margin)[used]))
-
-
-def _select_rows(coefficients: NDArray[np.float64], samples: NDArray[np.intp], n: int) -> sp.csc_matrix:
-    """Rows ``coefficients[k] @ x_{samples[k]}`` on the axis-major free positions, stacked, ``(m r, 3 n)``."""
-    m, r, _ = coefficients.shape
-    rows = np.broadcast_to(np.arange(m * r).reshape(m, r, 1), (m, r, 3))
-    cols = np.broadcast_to(np.arange(3)[None, None, :] * n + (samples[:, None, None] - 1), (m, r, 3))
-    return sp.csc_matrix((coefficients.reshape(-1), (rows.reshape(-1), cols.reshape(-1))), shape=(m * r, 3 * n))
+    return bool(np.all(usable(problem, com, friction_margin)[used]))
 
 
 def _conic_com_step(
     problem: AqpProblem,
     system: _CoMSystem,
     used: NDArray[np.bool_],
-    cone_margin: float,
+    friction_margin: float,
     origin: NDArray[np.float64],
-) -> NDArray[np.float64] | str:
-    """CoM step with its inequality constraints, as a sparse SOCP; the reason on failure.
+) -> NDArray[np.float64]:
+    """CoM step with its inequality constraints, as a sparse SOCP.
 
     The SOCP is written in the step d = u - ``origin`` from the current free
     positions, so that its objective ||E d + (E origin + f)||^2 is of the size
     of J1 rather than of ||f||^2 (about (M g)^2 K): the solver's relative
     tolerances then bound the error on J1 itself.
+
+    Raises:
+        SolverError: when Clarabel does not solve the SOCP.
     """
     rows, dt = problem.num_rows, problem.dt
     n = rows - 1
@@ -418,46 +275,34 @@ def _conic_com_step(
     a_max = problem.scenario.max_acceleration
     g3 = sp.kron(sp.identity(3), g, format="csc")
     h3 = h.T.reshape(-1)
-    blocks = [g3, -g3]
-    rhs = [a_max - h3, a_max + h3]
-    cones: list[object] = [clarabel.NonnegativeConeT(2 * 3 * rows)]
     rows_i, points_j = np.nonzero(used[1:])
     rows_i = rows_i + 1
     finite = np.isfinite(problem.friction[rows_i, points_j])
-    # Friction cones of the used points: ||T (x_i - c)|| <= mu' n . (x_i - c), 3 rows each.
     i, j = rows_i[finite], points_j[finite]
-    mu = problem.friction[i, j] * (1 - cone_margin)
-    basis = np.concatenate([(mu[:, None] * problem.normals[i, j])[:, None, :], problem.tangents[i, j]], axis=1)
-    blocks.append(-_select_rows(basis, i, n))
-    rhs.append(-np.einsum("mrd,md->mr", basis, problem.points[i, j]).reshape(-1))
-    cones += [clarabel.SecondOrderConeT(3)] * len(i)
-    # Points with no friction limit: n . (x_i - c) > 0, one row each.
+    friction = conic.friction_cones(i, problem.points[i, j], problem.normals[i, j], problem.friction[i, j], friction_margin)
     i, j = rows_i[~finite], points_j[~finite]
-    if len(i):
-        normals = problem.normals[i, j]
-        blocks.append(-_select_rows(normals[:, None, :], i, n))
-        rhs.append(-np.einsum("md,md->m", normals, problem.points[i, j]) - 1e-9)
-        cones.append(clarabel.NonnegativeConeT(len(i)))
-    # Reach limits: ||x_i - p|| <= reach, 4 rows each (the first is the constant radius).
-    m = len(problem.reach_rows)
-    reach = np.zeros((m, 4, 3))
-    reach[:, 1:, :] = np.eye(3)
-    blocks.append(-_select_rows(reach, problem.reach_rows, n))
-    rhs.append(
-        np.concatenate([problem.reach_radii[:, None] * (1 - cone_margin), -problem.reach_centers], axis=1).reshape(-1)
-    )
-    cones += [clarabel.SecondOrderConeT(4)] * m
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
+    normals = problem.normals[i, j]
+    # Points with no friction limit: n . (x_i - c) > 0.
+    unlimited = conic.normal_rows(i, normals, np.einsum("md,md->m", normals, problem.points[i, j]) + 1e-9)
+    reach = conic.reach_rows(problem.reach_rows, problem.reach_centers, problem.reach_radii, friction_margin, dense=True)
+    families = [friction, unlimited, reach]
+    # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
+    blocks = [g3, -g3] + [f.matrix(np.arange(3)[None, :] * n + (f.samples[:, None] - 1), 3 * n) for f in families]
+    rhs = [a_max - h3, a_max + h3] + [f.offsets.reshape(-1) for f in families]
+    cones = conic.nonnegative(2 * 3 * rows)
+    for family in families:
+        cones += family.cones()
     constraints = sp.vstack(blocks, format="csc")
-    solver = clarabel.DefaultSolver(
-        sp.triu(hessian, format="csc"), linear, constraints, np.concatenate(rhs) - constraints @ start, cones, settings
+    step = conic.solve(
+        sp.triu(hessian, format="csc"),
+        linear,
+        constraints,
+        np.concatenate(rhs) - constraints @ start,
+        cones,
+        NAME,
+        "CoM step SOCP",
     )
-    solution = solver.solve()
-    status = str(solution.status)
-    if "Solved" not in status:
-        return f"CoM step SOCP: clarabel status {status}"
-    return np.asarray(start + np.asarray(solution.x)).reshape(3, n).T
+    return np.asarray(start + step).reshape(3, n).T
 
 
 @dataclass
@@ -480,18 +325,19 @@ class AqpSolver:
         guess[0], guess[-1] = p.x0, p.xf
         return guess
 
-    def com_step(self, alpha: NDArray[np.float64], com: NDArray[np.float64]) -> NDArray[np.float64] | str:
-        """Optimal CoM positions for fixed multipliers, or the reason the step failed."""
-        p, margin = self.problem, self.options.cone_margin
+    def com_step(self, alpha: NDArray[np.float64], com: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Optimal CoM positions for fixed multipliers.
+
+        Raises:
+            SolverError: when the normal matrix is singular or the SOCP is not solved.
+        """
+        p, margin = self.problem, self.options.friction_margin
         system = _com_system(p, alpha)
         candidate = _com_from_free(p, _banded_solution(system))
         used = alpha > 0
         if _feasible(p, candidate, used, margin):
             return candidate
-        free = _conic_com_step(p, system, used, margin, com[1:-1])
-        if isinstance(free, str):
-            return free
-        stepped = _com_from_free(p, free)
+        stepped = _com_from_free(p, _conic_com_step(p, system, used, margin, com[1:-1]))
         # Never worse than where we are (feasible by construction): J1 must not increase.
         j1 = [float(np.sum(p.residuals(x, alpha) ** 2)) for x in (stepped, com)]
         return stepped if j1[0] <= j1[1] or not _feasible(p, com, used, margin) else com
@@ -499,73 +345,49 @@ class AqpSolver:
     def run(self) -> Trajectory:
         """Solve, then judge the result with the independent balance check."""
         p, options = self.problem, self.options
-        start = time.perf_counter()
+        loop = SubproblemLoop(NAME, options.subproblems, options.max_subproblems, options.progress)
         tolerance = options.tolerance
         if tolerance is None:
             tolerance = 1e-5 * p.mass * float(np.linalg.norm(p.gravity))
-        cap = options.subproblems if options.subproblems is not None else options.max_subproblems
+        weight = p.mass * float(np.linalg.norm(p.gravity))
         com = self.initial_guess()
         alpha = np.zeros(p.valid.shape)
-        history: list[Iteration] = []
-        termination = Termination.SUBPROBLEM_LIMIT
-        message = ""
-        for k in range(cap):
-            tick = time.perf_counter()
-            if k % 2 == 0:
-                alpha, kind = alpha_step(p, com, options.cone_margin), "alpha"
-            else:
-                stepped = self.com_step(alpha, com)
-                kind = "com"
-                if isinstance(stepped, str):
-                    termination, message = Termination.SOLVER_FAILED, stepped
-                    break
-                com = stepped
-            eps = np.linalg.norm(p.residuals(com, alpha), axis=1)
-            record = Iteration(float(eps @ eps), float(eps.max()), time.perf_counter() - tick, kind)
-            history.append(record)
-            if options.progress is not None:
-                options.progress(record)
-            if options.subproblems is None and record.max_violation <= tolerance:
-                termination = Termination.CONVERGED
-                break
-        if termination is Termination.SUBPROBLEM_LIMIT and options.subproblems is not None:
-            message = f"stopped after the requested {options.subproblems} subproblems"
-        elif termination is Termination.SUBPROBLEM_LIMIT:
-            message = f"largest residual {history[-1].max_violation:.3g} N above the tolerance {tolerance:.3g} N"
-        return judge(
-            p.scenario, self._trajectory(com, alpha, history, time.perf_counter() - start, termination, message)
-        )
+        largest = [np.inf]  # the largest residual [N] after the last subproblem
 
-    def _trajectory(
-        self,
-        com: NDArray[np.float64],
-        alpha: NDArray[np.float64],
-        history: list[Iteration],
-        seconds: float,
-        termination: Termination,
-        message: str,
-    ) -> Trajectory:
-        p = self.problem
+        def step(k: int) -> Outcome:
+            nonlocal com, alpha
+            if k % 2 == 0:
+                alpha, kind = alpha_step(p, com, options.friction_margin), "alpha"
+            else:
+                com, kind = self.com_step(alpha, com), "com"
+            eps = np.linalg.norm(p.residuals(com, alpha), axis=1)
+            largest[0] = float(eps.max())
+            return Outcome(float(eps @ eps), largest[0] / weight, kind, largest[0] <= tolerance)
+
+        loop.run(step)
         sizes = [s.size for s in p.scenario.contact_sets[: p.num_rows]]
-        return Trajectory.planned(
+        return loop.result(
             p.scenario,
-            METHOD,
+            NAME,
             Discretization.FINITE_DIFFERENCE,
             com=com,
             com_velocity=np.vstack([p.v0, np.diff(com, axis=0) / p.dt]),
             com_acceleration=p.accelerations(com),
             alpha=[alpha[i, :m].copy() for i, m in enumerate(sizes)],
-            iterations=history,
-            solve_seconds=seconds,
-            termination=termination,
-            message=message,
+            unmet=lambda: f"largest residual {largest[0]:.3g} N above the tolerance {tolerance:.3g} N",
         )
+
+
+def run(problem: AqpProblem, options: AqpOptions) -> Trajectory:
+    """The aqp solver loop on a built problem."""
+    return AqpSolver(problem, options).run()
+
+
+METHOD: Method[AqpOptions, AqpProblem] = Method(
+    NAME, AqpOptions, build, run, "Section 3: bilinear J1 by alternating convex QPs (finite differences)"
+)
 
 
 def solve(scenario: Scenario, **options: object) -> Trajectory:
     """Plan ``scenario`` with alternating QPs; see :class:`AqpOptions` for ``options``."""
-    try:
-        parsed = AqpOptions(**options)  # type: ignore[arg-type]
-    except TypeError as exc:
-        raise OptionError(str(exc).split("'")[1] if "'" in str(exc) else "?", "unknown option of method aqp") from None
-    return AqpSolver(build(scenario), parsed).run()
+    return METHOD.solve(scenario, **options)

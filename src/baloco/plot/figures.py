@@ -316,12 +316,11 @@ def draw_top_view(
     reference: bool = False,
 ) -> Line2D:
     """Top view (x-y) of the CoM path, optionally with the projected ZMP, the supports, the unbalanced samples
-    and the reference (``extra['reference']``)."""
+    and the reference of a jerk plan (``jerk_plan.reference``)."""
     if supports:
         draw_footprints(ax, footprints(trajectory, scenario))
-    ref = trajectory.extra.get("reference") if reference else None
-    if ref is not None:
-        ref_rows = np.asarray(ref, dtype=float).reshape(-1, 3)
+    if reference and trajectory.jerk_plan is not None:
+        ref_rows = trajectory.jerk_plan.reference
         ax.plot(
             ref_rows[:, 0],
             ref_rows[:, 1],
@@ -394,15 +393,14 @@ def draw_top_view(
 
 
 def draw_pushes(ax: Axes, trajectory: Trajectory, time_axis: bool = False) -> None:
-    """Pushes of a closed-loop run (``extra['closed_loop']['pushes']``) as arrows at the CoM, or as time marks."""
-    closed = trajectory.extra.get("closed_loop")
-    pushes = closed.get("pushes", []) if isinstance(closed, dict) else []
+    """Pushes of a closed-loop run (``closed_loop.pushes``) as arrows at the CoM, or as time marks."""
+    pushes = trajectory.closed_loop.pushes if trajectory.closed_loop is not None else ()
     if not pushes:
         return
-    impulses = np.array([p["impulse"] for p in pushes], dtype=float).reshape(-1, 3)
+    impulses = np.array([p.impulse for p in pushes], dtype=float).reshape(-1, 3)
     biggest = float(np.max(np.linalg.norm(impulses[:, :2], axis=1))) or 1.0
     for k, push in enumerate(pushes):
-        t = float(push["time"])
+        t = float(push.time)
         if time_axis:
             ax.axvline(t, color="k", linewidth=0.8, linestyle=":", label="push" if k == 0 else None)
             continue
@@ -447,8 +445,7 @@ def draw_coordinates(
     gid: str = "com",
 ) -> None:
     """x, y and z of the CoM against time on three axes, the reference dashed when the trajectory has one."""
-    ref = trajectory.extra.get("reference") if reference else None
-    ref_rows = np.asarray(ref, dtype=float).reshape(-1, 3) if ref is not None else None
+    ref_rows = trajectory.jerk_plan.reference if reference and trajectory.jerk_plan is not None else None
     for d, ax in enumerate(axes):
         if flights:
             shade_intervals(ax, flight_intervals(trajectory), "flight")

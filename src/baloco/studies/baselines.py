@@ -8,7 +8,7 @@ derivatives, then solved from the same first guess as the baloco method.
   multipliers alpha together, min J1 s.t. |a_i|_inf <= a_max, alpha >= 0.
   The multipliers exist for the points usable at the first guess (the straight
   line from x0 to xf, where aqp's first alpha step looks), and each such point
-  keeps x_i - c inside its friction cone (tightened by aqp's ``cone_margin``),
+  keeps x_i - c inside its friction cone (tightened by aqp's ``friction_margin``),
   written smoothly as mu^2 (n.d)^2 - |d - (n.d) n|^2 >= 0, n.d >= 0. This is
   aqp's "cone constraint for every point whose multiplier is used", fixed at
   the first guess because a head-on formulation cannot switch constraints on
@@ -242,7 +242,7 @@ def _Recorder(nx: int, ng: int, record: list[NDArray[np.float64]]) -> Any:  # no
 # -- problem (8) -------------------------------------------------------------------------------
 
 
-def problem8(scenario: Scenario, cone_margin: float = 1e-4) -> HeadOn:
+def problem8(scenario: Scenario, friction_margin: float = 1e-4) -> HeadOn:
     """Problem (8) of ``scenario`` for IPOPT: x and alpha together (see the module docstring).
 
     Raises:
@@ -255,7 +255,7 @@ def problem8(scenario: Scenario, cone_margin: float = 1e-4) -> HeadOn:
     p = build(scenario)
     k, dt, mass = p.num_rows, p.dt, p.mass
     guess = AqpSolver(p).initial_guess()
-    mask = usable(p, guess, cone_margin)
+    mask = usable(p, guess, friction_margin)
     rows, cols = np.nonzero(mask)
     m = len(rows)
     free = ca.SX.sym("x", 3 * (k - 1))
@@ -285,7 +285,7 @@ def problem8(scenario: Scenario, cone_margin: float = 1e-4) -> HeadOn:
         upper.append(np.full(1, np.inf))
         mu = p.friction[i, j]
         if math.isfinite(mu):
-            mu_t = mu * (1 - cone_margin)
+            mu_t = mu * (1 - friction_margin)
             constraints.append(mu_t**2 * along**2 - (ca.sumsqr(d) - along**2))
             lower.append(np.zeros(1))
             upper.append(np.full(1, np.inf))

@@ -171,9 +171,8 @@ def max_y_between(trajectory: Trajectory, window: tuple[float, float]) -> float:
 
 def reference_rows(trajectory: Trajectory, scenario: Scenario) -> NDArray[np.float64] | None:
     """The reference position of every sample, from the trajectory or else the scenario, ``(K+1, 3)``."""
-    ref = trajectory.extra.get("reference")
-    if ref is not None:
-        return np.asarray(ref, dtype=float).reshape(-1, 3)
+    if trajectory.jerk_plan is not None:
+        return trajectory.jerk_plan.reference
     if scenario.reference is not None:
         return scenario.reference.at(trajectory.t)
     return None
@@ -196,7 +195,7 @@ def converged_at(trajectory: Trajectory) -> int | None:
     final = history[-1].objective
     for k in range(len(history)):
         later = history[k:]
-        if all(h.max_violation <= SLACK_ZERO for h in later) and all(
+        if all(h.max_violation_ratio <= SLACK_ZERO for h in later) and all(
             abs(h.objective - final) <= J2_SETTLED * abs(final) + 1e-12 for h in later
         ):
             return k + 1
@@ -339,7 +338,7 @@ def _convergence(out: Path, runs: Sequence[tuple[str, Trajectory, Scenario]]) ->
         for (name, trajectory, scenario), color in zip(runs, colors, strict=False):
             k = np.arange(1, len(trajectory.iterations) + 1)
             j1 = np.array([i.objective for i in trajectory.iterations])
-            worst = np.array([i.max_violation for i in trajectory.iterations]) / _mg(scenario)
+            worst = np.array([i.max_violation_ratio for i in trajectory.iterations])
             left.semilogy(k, j1, marker="o", color=color, label=name, gid=f"j1:{name}")
             right.semilogy(k, worst, marker="o", color=color, label=name, gid=f"residual:{name}")
         first = runs[0][1]
@@ -654,7 +653,7 @@ def _section4(
             )
         )
         at = converged_at(trajectory)
-        slacks = ", ".join(f"{i.max_violation:.2g}" for i in trajectory.iterations)
+        slacks = ", ".join(f"{i.max_violation_ratio:.2g}" for i in trajectory.iterations)
         objectives = ", ".join(f"{i.objective:.5g}" for i in trajectory.iterations)
         results.numbers[f"fppsca_converged_at:{name}"] = at
         results.claims.append(

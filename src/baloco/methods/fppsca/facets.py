@@ -28,14 +28,16 @@ Two constructions:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..model.contacts import ContactSet
-from ..model.geometry import convex_hull_ccw, hull_projection, tangent_bases
+from ...exceptions import BalocoError, OptionError
+from ...model import Scenario
+from ...model.contacts import ContactSet
+from ...model.geometry import convex_hull_ccw, hull_projection, tangent_bases
 
 Vectors = NDArray[np.float64]
 
@@ -205,8 +207,16 @@ def _from_pairs(
     return Facets(np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs]), kind, tuple(hull))
 
 
-class PaperFacetsError(ValueError):
-    """The paper's construction does not cover a contact set."""
+class PaperFacetsError(BalocoError):
+    """The paper's construction does not cover a contact set.
+
+    Attributes:
+        supports: The contact set's supports, as ``name (kind)`` text.
+    """
+
+    def __init__(self, supports: str) -> None:
+        self.supports = supports
+        super().__init__(f"the paper's facets cover one or two rectangular supports, got: {supports}")
 
 
 def paper_points(contacts: ContactSet) -> NDArray[np.float64]:
@@ -222,7 +232,7 @@ def paper_points(contacts: ContactSet) -> NDArray[np.float64]:
     supports = contacts.supports
     if any(s.kind != "rectangle" or s.axes is None or s.size is None for s in supports) or len(supports) not in (1, 2):
         names = ", ".join(f"{s.name} ({s.kind})" for s in supports) or "none"
-        raise PaperFacetsError(f"the paper's facets cover one or two rectangular supports, got: {names}")
+        raise PaperFacetsError(names)
     if len(supports) == 1:
         return supports[0].points.copy()
     cycle = []
@@ -278,3 +288,68 @@ def facet_quadratic(
     q = np.concatenate([-np.cross(gravity[None, :], directions), offsets], axis=1)
     b = offsets @ gravity
     return a, q, b
+
+
+def contact_plane(contacts: ContactSet) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """A point and unit normal of the plane of ``contacts``' points, or ``None`` if they are not coplanar.
+
+    The facets of coplanar points seen from any CoM off their plane are the
+    edges of their convex hull in the plane, so one facet set serves every CoM
+    on the same side.
+    """
+    pts = contacts.points
+    if len(pts) < 3:
+        return None
+    centre = pts.mean(axis=0)
+    _, singular, vt = np.linalg.svd(pts - centre)
+    if len(singular) < 3 or singular[1] <= 1e-9 * singular[0] or singular[2] > 1e-9 * singular[0]:
+        return None
+    return centre, vt[2]
+
+
+@dataclass
+class FacetCache:
+    """The facets of every sample of a scenario, reusing those of coplanar contact sets.
+
+    Attributes:
+        scenario: The scenario.
+        construction: ``hull`` (any contacts) or ``paper`` (one or two rectangular supports).
+    """
+
+    scenario: Scenario
+    construction: Literal["hull", "paper"] = "hull"
+    planes: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]] | None] = field(default_factory=dict)
+    coplanar: dict[int, Facets] = field(default_factory=dict)
+
+    def facets(self, com: NDArray[np.float64]) -> list[Facets]:
+        """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none.
+
+        Raises:
+            OptionError: when ``construction`` is ``paper`` and a sample's contacts are not covered.
+        """
+        scenario, gravity = self.scenario, self.scenario.gravity
+        out: list[Facets] = [no_facets("flight")]
+        for i in range(1, scenario.num_intervals + 1):
+            contacts = scenario.contact_sets[i]
+            if contacts.is_flight:
+                out.append(no_facets("flight"))
+                continue
+            if self.construction == "paper":
+                try:
+                    out.append(paper_facets(contacts, com[i], gravity))
+                except PaperFacetsError as exc:
+                    raise OptionError("facets", f"at t = {scenario.times[i]:g} s {exc}; use facets='hull'") from None
+                continue
+            key = id(contacts)
+            if key not in self.planes:
+                self.planes[key] = contact_plane(contacts)
+            plane = self.planes[key]
+            height = 0.0 if plane is None else float((com[i] - plane[0]) @ plane[1])
+            if abs(height) > 1e-6:
+                key = 2 * key + int(height > 0)
+                if key not in self.coplanar:
+                    self.coplanar[key] = hull_facets(contacts.points, com[i], gravity)
+                out.append(self.coplanar[key])
+            else:
+                out.append(hull_facets(contacts.points, com[i], gravity))
+        return out

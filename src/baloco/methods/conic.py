@@ -1,0 +1,177 @@
+"""The conic (Clarabel) rows the methods share, their settings and the solve-status test.
+
+Clarabel solves min z'Pz/2 + q'z subject to s = b - A z in a product of cones.
+Every family of rows here is affine in one CoM position per block,
+s_m = G_m x_{i_m} + h_m, so that A holds -G_m in the columns of x_{i_m} and
+b holds h_m; each method only says where x_i's columns are.
+
+- friction cones ||T (x_i - c)|| <= mu' n . (x_i - c), mu' = mu (1 - friction_margin);
+- normal rows n . x_i >= offset (points with no friction limit, or a distance from a surface);
+- reach limits ||x_i - p|| <= r (1 - margin).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+from ..exceptions import SolverError
+from ..model.geometry import tangent_bases
+
+SOLVED = ("Solved", "AlmostSolved")
+
+
+@dataclass(frozen=True)
+class ConeRows:
+    """Rows s_m = G_m x_{i_m} + h_m, one block of r rows per entry m.
+
+    Attributes:
+        samples: Sample i_m of each block ``(m,)``.
+        coefficients: G ``(m, r, 3)``.
+        offsets: h ``(m, r)``.
+        structure: Which entries of each G are stored in A ``(r, 3)``.
+        second_order: Each block is one second-order cone of r rows; else
+            every row is a non-negative one.
+    """
+
+    samples: NDArray[np.int64]
+    coefficients: NDArray[np.float64]
+    offsets: NDArray[np.float64]
+    structure: NDArray[np.bool_]
+    second_order: bool
+
+    @property
+    def num_blocks(self) -> int:
+        """m."""
+        return len(self.samples)
+
+    @property
+    def num_rows(self) -> int:
+        """m r."""
+        return int(self.offsets.size)
+
+    def cones(self) -> list[Any]:
+        """Clarabel's cones of these rows."""
+        if self.second_order:
+            return [clarabel.SecondOrderConeT(self.coefficients.shape[1])] * self.num_blocks
+        return nonnegative(self.num_rows)
+
+    def entries(self, columns: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+        """Rows (from 0), columns and values of A = -G, with ``columns[m]`` the three columns of x_{i_m}."""
+        m, r, _ = self.coefficients.shape
+        rows = np.broadcast_to(np.arange(m * r).reshape(m, r, 1), (m, r, 3))
+        cols = np.broadcast_to(np.asarray(columns, dtype=np.int64)[:, None, :], (m, r, 3))
+        keep = np.broadcast_to(self.structure, (m, r, 3))
+        return rows[keep].astype(np.int64), cols[keep], -self.coefficients[keep]
+
+    def matrix(self, columns: NDArray[np.int64], num_columns: int) -> sp.csc_matrix:
+        """A = -G as a sparse ``(m r, num_columns)`` block."""
+        rows, cols, values = self.entries(columns)
+        return sp.csc_matrix((values, (rows, cols)), shape=(self.num_rows, num_columns))
+
+
+def friction_cones(
+    samples: NDArray[np.int64],
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    friction: NDArray[np.float64],
+    friction_margin: float,
+) -> ConeRows:
+    """x_i - c in the friction cone of each point c: ||T (x_i - c)|| <= mu (1 - margin) n . (x_i - c), 3 rows each."""
+    mu = friction * (1.0 - friction_margin)
+    basis = np.concatenate([(mu[:, None] * normals)[:, None, :], tangent_bases(normals)], axis=1)  # (m, 3, 3)
+    offsets = -np.einsum("mrd,md->mr", basis, points)
+    return ConeRows(samples, basis, offsets, np.ones((3, 3), dtype=bool), second_order=True)
+
+
+def normal_rows(samples: NDArray[np.int64], normals: NDArray[np.float64], offsets: NDArray[np.float64]) -> ConeRows:
+    """n . x_i >= offset, one non-negative row each."""
+    return ConeRows(samples, normals[:, None, :], -offsets[:, None], np.ones((1, 3), dtype=bool), second_order=False)
+
+
+def reach_rows(
+    samples: NDArray[np.int64],
+    centers: NDArray[np.float64],
+    radii: NDArray[np.float64],
+    margin: float = 0.0,
+    dense: bool = False,
+) -> ConeRows:
+    """||x_i - p|| <= r (1 - margin), 4 rows each (the first is the constant radius).
+
+    ``dense`` stores all 12 coefficients of each block, zeros included, rather
+    than the 3 ones: the stored pattern steers Clarabel's factorisation order,
+    hence its round-off, and aqp's results are those of the dense pattern.
+    """
+    m = len(samples)
+    coefficients = np.zeros((m, 4, 3))
+    coefficients[:, 1:, :] = np.eye(3)
+    offsets = np.concatenate([radii[:, None] * (1 - margin), -centers], axis=1).reshape(m, 4)
+    structure = np.ones((4, 3), dtype=bool) if dense else np.vstack([np.zeros((1, 3), dtype=bool), np.eye(3, dtype=bool)])
+    return ConeRows(samples, coefficients, offsets, structure, second_order=True)
+
+
+def nonnegative(rows: int) -> list[Any]:
+    """``rows`` non-negative rows as Clarabel's cones (none for no rows)."""
+    return [clarabel.NonnegativeConeT(rows)] if rows else []
+
+
+def zero(rows: int) -> list[Any]:
+    """``rows`` equality rows as Clarabel's cones (none for no rows)."""
+    return [clarabel.ZeroConeT(rows)] if rows else []
+
+
+def settings(*, updatable: bool = False, fast: bool = False) -> Any:
+    """Clarabel's settings, quiet.
+
+    Args:
+        updatable: Presolve off, so that the solver's data may be updated in place.
+        fast: Skip iterative refinement of the KKT solves and equilibration
+            (the termination tolerances stay Clarabel's defaults).
+    """
+    chosen = clarabel.DefaultSettings()
+    chosen.verbose = False
+    if updatable:
+        chosen.presolve_enable = False
+    if fast:
+        chosen.iterative_refinement_enable = False
+        chosen.equilibrate_enable = False
+    return chosen
+
+
+def solved(solution: Any) -> bool:
+    """Whether Clarabel's ``solution`` counts as solved."""
+    return str(solution.status) in SOLVED
+
+
+def solution_of(solution: Any, method: str, what: str) -> NDArray[np.float64]:
+    """The primal solution x of a solved Clarabel ``solution``.
+
+    Raises:
+        SolverError: when Clarabel did not solve it, with its status.
+    """
+    if not solved(solution):
+        raise SolverError(method, f"{what}: clarabel status {solution.status} after {solution.iterations} iterations")
+    return np.asarray(solution.x, dtype=float)
+
+
+def solve(
+    hessian: sp.csc_matrix,
+    linear: NDArray[np.float64],
+    constraints: sp.csc_matrix,
+    rhs: NDArray[np.float64],
+    cones: list[Any],
+    method: str,
+    what: str,
+) -> NDArray[np.float64]:
+    """Solve one conic program with the default settings (``hessian``: upper triangle of P).
+
+    Raises:
+        SolverError: when Clarabel does not solve it.
+    """
+    solver = clarabel.DefaultSolver(hessian, linear, constraints, rhs, cones, settings())
+    return solution_of(solver.solve(), method, what)

@@ -1,0 +1,26 @@
+"""Section 4 method: CoM jerk MPC with balance as non-convex quadratic constraints, by FPP-SCA.
+
+- :mod:`.problem`: options, problem (13) transcribed into arrays (:func:`build`);
+- :mod:`.facets`: the facets of the balance cone (eq. 12) and their cache;
+- :mod:`.socp`: each convex restriction as a sparse SOCP, and the Clarabel call;
+- :mod:`.solver`: first guess, loop and result.
+"""
+
+from .facets import FacetCache, Facets, PaperFacetsError
+from .problem import NAME, FppscaOptions, FppscaProblem, build, reference_positions
+from .solver import METHOD, FppscaSolver, run, solve
+
+__all__ = [
+    "METHOD",
+    "NAME",
+    "FacetCache",
+    "Facets",
+    "FppscaOptions",
+    "FppscaProblem",
+    "FppscaSolver",
+    "PaperFacetsError",
+    "build",
+    "reference_positions",
+    "run",
+    "solve",
+]

@@ -1,0 +1,318 @@
+"""Problem (13) of the paper transcribed for FPP-SCA: options, arrays and the point constraints.
+
+    min_j  J2 = sum_{i=1}^K Q1 |x_i - x_r(t_i)|^2 + sum_{i=0}^{K-1} Q2 |j_i|^2
+    s.t.   (x, v, a)_{i+1} = A (x, v, a)_i + B j_i        (exact triple integrator)
+           (x, v, a)_0 = the scenario's initial state
+           |a_i|_inf <= a_max,  a_i = g at samples with no contact,
+           x_i - c in the friction cone of every active point c, n . (x_i - c) >= d_min,
+           (e_k + d_k x x_i) . (g - a_i) >= 0 for every facet k of the sample's cone (eq. 12).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ...exceptions import OptionError, ScenarioError
+from ...model import ContactSet, Scenario
+from ...model.contacts import reach_limits
+from ...model.geometry import convex_hull_ccw
+from ...trajectory import Iteration
+from ...trajectory.integrator import integrate
+from ..registry import check_count, check_margin
+
+NAME = "fppsca"
+FacetConstruction = Literal["hull", "paper"]
+GUESSES = ("reference", "tracking", "zero", "aqp")
+
+
+@dataclass(frozen=True)
+class FppscaOptions:
+    """Options of the FPP-SCA method (keyword arguments of ``baloco.solve``).
+
+    Attributes:
+        subproblems: Solve exactly this many convex subproblems (no early
+            stop); ``None`` stops on the convergence test.
+        max_subproblems: Cap on subproblems when stopping on the convergence
+            test (the paper: 5).
+        facets: ``hull`` (general construction, any contacts) or ``paper``
+            (4 corners / toe-heel points, one or two rectangular supports only).
+        initial_guess: First iterate z0: ``reference`` (the reference
+            positions at rest), ``tracking`` (the jerk minimising J2 with no
+            constraint), ``zero`` (zero jerk, the paper's z0 = 0), ``aqp`` (the
+            Section 3 solution) or an array of jerks ``(K, 3)`` [m/s^3].
+        slack_tolerance: Slacks at or below this count as vanished (with
+            ``scaling='facet'``: a violation of the facet by this fraction of |g|).
+        objective_tolerance: Relative change of J2 counted as settled.
+        min_normal_distance: Smallest distance of the CoM from each contact's
+            surface along its normal [m].
+        friction_margin: Relative tightening of the friction coefficients, so
+            that the result lies strictly inside the cones the check uses.
+        slack_weight: lambda; default the scenario's ``weights.slack``.
+        scaling: ``facet`` divides each triple product by |w_k x w_l| |g| at
+            the iterate, so that a slack is the violation as a fraction of |g|
+            in every scenario; ``none`` keeps the paper's raw products [m^3/s^2].
+        progress: Called after every subproblem with its record.
+    """
+
+    subproblems: int | None = None
+    max_subproblems: int = 5
+    facets: FacetConstruction = "hull"
+    initial_guess: str | NDArray[np.float64] = "reference"
+    slack_tolerance: float = 1e-4
+    objective_tolerance: float = 1e-3
+    min_normal_distance: float = 0.1
+    friction_margin: float = 1e-3
+    slack_weight: float | None = None
+    scaling: Literal["facet", "none"] = "facet"
+    progress: Callable[[Iteration], None] | None = None
+
+    def __post_init__(self) -> None:
+        check_count("subproblems", self.subproblems, optional=True)
+        check_count("max_subproblems", self.max_subproblems)
+        if self.facets not in ("hull", "paper"):
+            raise OptionError("facets", f"expected 'hull' or 'paper', got {self.facets!r}")
+        if isinstance(self.initial_guess, str) and self.initial_guess not in GUESSES:
+            raise OptionError("initial_guess", f"expected one of {', '.join(GUESSES)} or a (K, 3) jerk array")
+        for name in ("slack_tolerance", "objective_tolerance"):
+            if not getattr(self, name) > 0:
+                raise OptionError(name, f"expected a positive number, got {getattr(self, name)!r}")
+        if not self.min_normal_distance >= 0:
+            raise OptionError("min_normal_distance", f"expected metres >= 0, got {self.min_normal_distance!r}")
+        check_margin("friction_margin", self.friction_margin)
+        if self.scaling not in ("facet", "none"):
+            raise OptionError("scaling", f"expected 'facet' or 'none', got {self.scaling!r}")
+        if self.slack_weight is not None and not self.slack_weight > 0:
+            raise OptionError("slack_weight", f"expected a positive number, got {self.slack_weight!r}")
+
+
+@dataclass(frozen=True)
+class FppscaProblem:
+    """Problem (13) of a scenario transcribed into arrays, built once.
+
+    Attributes:
+        scenario: The scenario.
+        initial_state: Rows x0, v0, a0 ``(3, 3)``.
+        reference: Reference CoM x_r(t_i) at every sample ``(K+1, 3)`` [m].
+        flight: Samples with no active contact ``(K+1,)``.
+        tracking: Q1.
+        jerk: Q2.
+        slack: lambda (the scenario's ``weights.slack``; the option ``slack_weight`` overrides it).
+        points: The point constraints of samples 1..K, implied ones left out.
+    """
+
+    scenario: Scenario
+    initial_state: NDArray[np.float64]
+    reference: NDArray[np.float64]
+    flight: NDArray[np.bool_]
+    tracking: float
+    jerk: float
+    slack: float
+    points: PointConstraints
+
+    @property
+    def num_intervals(self) -> int:
+        """K."""
+        return self.scenario.num_intervals
+
+    @property
+    def gravity(self) -> NDArray[np.float64]:
+        """g [m/s^2]."""
+        return self.scenario.gravity
+
+    def objective(self, com: NDArray[np.float64], jerk: NDArray[np.float64]) -> float:
+        """J2 of positions ``(K+1, 3)`` and jerks ``(K, 3)``."""
+        error = com[1:] - self.reference[1:]
+        return float(self.tracking * np.sum(error * error) + self.jerk * np.sum(jerk * jerk))
+
+    def states(self, jerk: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Exact x, v, a ``(K+1, 3)`` from the initial state and ``jerk``."""
+        return integrate(self.initial_state, jerk, self.scenario.dt)
+
+
+def reference_positions(scenario: Scenario) -> NDArray[np.float64]:
+    """x_r(t_i) at every sample: the scenario's reference, else the line from x0 to xf.
+
+    Raises:
+        ScenarioError: when the scenario has neither a reference nor a final position.
+    """
+    positions = scenario.target(scenario.times)
+    if positions is None:
+        raise ScenarioError(
+            scenario.source, "reference", "method fppsca needs a reference (or com.final_position for a straight line)"
+        )
+    return positions
+
+
+def build(scenario: Scenario) -> FppscaProblem:
+    """Transcribe ``scenario`` into an :class:`FppscaProblem`.
+
+    Raises:
+        ScenarioError: without a reference or final position, or when a flight
+            sample needs a = g beyond ``com.max_acceleration``.
+    """
+    reference = reference_positions(scenario)
+    flight = np.array([s.is_flight for s in scenario.contact_sets], dtype=bool)
+    if flight[1:].any() and float(np.abs(scenario.gravity).max()) > scenario.max_acceleration:
+        raise ScenarioError(
+            scenario.source,
+            "com.max_acceleration",
+            f"expected at least |g| component {np.abs(scenario.gravity).max():g} m/s^2: the scenario has flight "
+            "samples, where a = g",
+        )
+    initial = np.stack([scenario.initial_position, scenario.initial_velocity, scenario.initial_acceleration])
+    return FppscaProblem(
+        scenario=scenario,
+        initial_state=initial,
+        reference=reference,
+        flight=flight,
+        tracking=scenario.weights.tracking,
+        jerk=scenario.weights.jerk,
+        slack=scenario.weights.slack,
+        points=point_constraints(scenario.contact_sets),
+    )
+
+
+COPLANAR_TOLERANCE = 1e-12  # [m] spread along the normal below which points count as coplanar
+HULL_TOLERANCE = 1e-12  # [m^2] a point this close inside the hull of the others is implied by them
+
+
+@dataclass(frozen=True)
+class _PointRows:
+    """The point constraints of one contact set that are not implied by the others.
+
+    ``distance``: one row n . x >= offset + d_min per distinct normal (the
+    largest n . c over the points with that normal; the rest are implied).
+    ``friction``: the points whose friction cone is kept, with their normals
+    and coefficients.
+    """
+
+    distance_normals: NDArray[np.float64]
+    distance_offsets: NDArray[np.float64]
+    friction: NDArray[np.int64]
+    cone_points: NDArray[np.float64]
+    cone_normals: NDArray[np.float64]
+    cone_friction: NDArray[np.float64]
+
+
+def point_rows(contacts: ContactSet) -> _PointRows:
+    """Normal-distance rows and friction cones of ``contacts`` with the implied ones left out.
+
+    Points with the same normal n and coefficient mu share one cone K, and
+    x - c in K for every c of a set S is the same as conv(S) in x - K (a convex
+    set), so only the vertices of conv(S) need a cone: a point of S inside the
+    hull of the others (the inner corners of two feet on flat ground) is
+    implied. With the same normal, n . (x - c) >= d_min binds only at the
+    largest n . c. Both reductions keep exactly the same feasible set.
+    """
+    points, normals, friction = contacts.points, contacts.normals, contacts.friction
+    groups: dict[tuple[float, ...], list[int]] = {}
+    for index, normal in enumerate(normals):
+        groups.setdefault(tuple(normal.tolist()), []).append(index)
+    distance_normals, distance_offsets, kept = [], [], []
+    for key, members in groups.items():
+        normal = np.array(key)
+        heights = points[members] @ normal
+        distance_normals.append(normal)
+        distance_offsets.append(float(heights.max()))
+        by_mu: dict[float, list[int]] = {}
+        for index in members:
+            if math.isfinite(friction[index]):
+                by_mu.setdefault(float(friction[index]), []).append(index)
+        for same in by_mu.values():
+            kept.extend(_hull_vertices(points, normal, same))
+    cones = np.array(sorted(kept), dtype=np.int64)
+    return _PointRows(
+        np.array(distance_normals).reshape(-1, 3),
+        np.array(distance_offsets),
+        cones,
+        points[cones],
+        normals[cones],
+        friction[cones],
+    )
+
+
+def _hull_vertices(points: NDArray[np.float64], normal: NDArray[np.float64], members: list[int]) -> list[int]:
+    """The members that are not inside the convex hull of the others (all of them unless coplanar)."""
+    own = points[members]
+    heights = own @ normal
+    if len(members) < 3 or float(heights.max() - heights.min()) > COPLANAR_TOLERANCE:
+        return members
+    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    t1 = helper - (helper @ normal) * normal
+    t1 /= np.linalg.norm(t1)
+    plane = np.stack([own @ t1, own @ np.cross(normal, t1)], axis=1)
+    hull = convex_hull_ccw(plane)
+    if len(hull) < 3:
+        return members
+    corners = plane[hull]
+    edges = corners[[*range(1, len(hull)), 0]] - corners
+    offsets = plane[:, None, :] - corners[None, :, :]  # (members, hull, 2)
+    cross = edges[None, :, 0] * offsets[..., 1] - edges[None, :, 1] * offsets[..., 0]
+    inside = np.asarray(np.all(cross >= -HULL_TOLERANCE, axis=1), dtype=bool)
+    inside[hull] = False
+    return [index for index, implied in zip(members, inside, strict=True) if not implied]
+
+
+@dataclass(frozen=True)
+class PointConstraints:
+    """The point constraints of samples 1..K, as stacked rows.
+
+    Attributes:
+        distance_samples: Sample of each normal-distance row n . x_i >= offset + d_min.
+        distance_normals: Its normal ``(m, 3)``.
+        distance_offsets: Its offset [m].
+        cone_samples: Sample of each friction cone.
+        cone_points: Its contact point ``(m, 3)`` [m].
+        cone_normals: Its normal ``(m, 3)``.
+        cone_friction: Its friction coefficient.
+        reach_samples: Sample of each reach limit ||x_i - p|| <= r.
+        reach_centers: p ``(m, 3)`` [m].
+        reach_radii: r [m].
+    """
+
+    distance_samples: NDArray[np.int64]
+    distance_normals: NDArray[np.float64]
+    distance_offsets: NDArray[np.float64]
+    cone_samples: NDArray[np.int64]
+    cone_points: NDArray[np.float64]
+    cone_normals: NDArray[np.float64]
+    cone_friction: NDArray[np.float64]
+    reach_samples: NDArray[np.int64]
+    reach_centers: NDArray[np.float64]
+    reach_radii: NDArray[np.float64]
+
+
+def point_constraints(sets: tuple[ContactSet, ...]) -> PointConstraints:
+    """Point constraints of samples 1..K of ``sets`` (one contact set per sample), implied ones left out."""
+    reach = reach_limits(sets, first=1)
+    reduced: dict[int, _PointRows] = {}
+    samples: list[int] = []
+    rows: list[_PointRows] = []
+    for i, contacts in enumerate(sets):
+        if i == 0 or contacts.is_flight:
+            continue
+        found = reduced.get(id(contacts))
+        if found is None:
+            found = reduced[id(contacts)] = point_rows(contacts)
+        samples.append(i)
+        rows.append(found)
+    if not rows:
+        empty, none, no_samples = np.zeros((0, 3)), np.zeros(0), np.zeros(0, dtype=np.int64)
+        return PointConstraints(no_samples, empty, none, no_samples, empty, empty, none, *reach)
+    index = np.array(samples, dtype=np.int64)
+    return PointConstraints(
+        np.repeat(index, [len(r.distance_offsets) for r in rows]),
+        np.concatenate([r.distance_normals for r in rows]),
+        np.concatenate([r.distance_offsets for r in rows]),
+        np.repeat(index, [len(r.friction) for r in rows]),
+        np.concatenate([r.cone_points for r in rows]),
+        np.concatenate([r.cone_normals for r in rows]),
+        np.concatenate([r.cone_friction for r in rows]),
+        *reach,
+    )

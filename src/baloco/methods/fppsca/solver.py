@@ -1,0 +1,183 @@
+"""The FPP-SCA loop: first guess, successive convex restrictions, and the jerk-plan result.
+
+Each subproblem restricts the facet constraints about the previous iterate
+(:mod:`.socp`), is solved by Clarabel, and gives the next iterate from its
+jerks by the exact integrator. The loop stops when the slacks have vanished,
+J2 has settled and the facets' structure no longer changes (or after exactly
+``subproblems``). See docs/fppsca.md.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from ...exceptions import OptionError
+from ...model import Scenario
+from ...trajectory import Discretization, JerkPlanDetails, Trajectory
+from .. import aqp
+from ..loop import Outcome, SubproblemLoop
+from ..registry import Method
+from . import socp
+from .facets import FacetCache, Facets
+from .problem import NAME, FppscaOptions, FppscaProblem, build
+
+Iterate = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+"""CoM positions and accelerations ``(K+1, 3)`` and a consistent jerk ``(K, 3)``."""
+
+
+@dataclass
+class FppscaSolver:
+    """Successive convex restrictions of an :class:`FppscaProblem`."""
+
+    problem: FppscaProblem
+    options: FppscaOptions = field(default_factory=FppscaOptions)
+    builds: int = 0
+    cache: FacetCache | None = None
+
+    def __post_init__(self) -> None:
+        if self.options.slack_weight is not None:
+            self.problem = replace(self.problem, slack=float(self.options.slack_weight))
+        if self.cache is None:
+            self.cache = FacetCache(self.problem.scenario, self.options.facets)
+
+    def facets(self, com: NDArray[np.float64]) -> list[Facets]:
+        """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none."""
+        assert self.cache is not None
+        return self.cache.facets(com)
+
+    def assemble(self, slots: NDArray[np.int64]) -> socp.Subproblem:
+        """The subproblem's SOCP for ``slots`` facets per sample (counted in ``builds``)."""
+        self.builds += 1
+        return socp.assemble(self.problem, slots, self.options.friction_margin, self.options.min_normal_distance)
+
+    def initial_guess(self) -> Iterate:
+        """First iterate: CoM positions and accelerations ``(K+1, 3)``, and a consistent jerk ``(K, 3)``."""
+        p, guess = self.problem, self.options.initial_guess
+        k = p.num_intervals
+        zero = np.zeros((k, 3))
+        if isinstance(guess, str):
+            if guess == "zero":
+                x, _, a = p.states(zero)
+                return x, a, zero
+            if guess == "tracking":
+                jerk = self._tracking_jerk()
+                x, _, a = p.states(jerk)
+                return x, a, jerk
+            if guess == "aqp":
+                return self._aqp_guess()
+            com = p.reference.copy()
+            com[0] = p.initial_state[0]
+            acc = np.where(p.flight[:, None], p.gravity[None, :], 0.0)
+            acc[0] = p.initial_state[2]
+            return com, acc, zero
+        jerk = np.asarray(guess, dtype=float)
+        if jerk.shape != (k, 3) or not np.isfinite(jerk).all():
+            raise OptionError("initial_guess", f"expected a finite jerk array of shape {(k, 3)}, got {jerk.shape}")
+        x, _, a = p.states(jerk)
+        return x, a, jerk
+
+    def _tracking_jerk(self) -> NDArray[np.float64]:
+        """The jerk minimising J2 with no constraint but the dynamics (a sparse, banded KKT solve)."""
+        p = self.problem
+        lay = socp.Layout.of(np.zeros(p.num_intervals + 1, dtype=np.int64))
+        hessian, gradient = socp.objective_terms(p, lay)
+        dynamics, rhs = socp.dynamics(p, lay)
+        hessian = hessian + sp.triu(hessian, k=1).T
+        kkt = sp.bmat([[hessian, dynamics.T], [dynamics, None]], format="csc")
+        solution = spla.spsolve(kkt, np.concatenate([-gradient, rhs]))
+        return lay.jerk(np.asarray(solution[: lay.size]), p.initial_state[2], p.scenario.dt)
+
+    def _aqp_guess(self) -> Iterate:
+        p = self.problem
+        result = aqp.solve(p.scenario)
+        com = result.com.copy()
+        acc = np.vstack([result.com_acceleration, result.com_acceleration[-1:]])
+        com[0], acc[0] = p.initial_state[0], p.initial_state[2]
+        return com, acc, np.zeros((p.num_intervals, 3))
+
+    def run(self) -> Trajectory:
+        """Solve by successive convex restrictions, then judge the result with the balance check."""
+        p, opt = self.problem, self.options
+        loop = SubproblemLoop(NAME, opt.subproblems, opt.max_subproblems, opt.progress)
+        com, acc, jerk = self.initial_guess()
+        facets = self.facets(com)
+        sub = self.assemble(np.array([f.size for f in facets], dtype=np.int64))
+        slacks, largest, previous = np.zeros(sub.layout.num_facets), 0.0, math.inf
+
+        def step(_: int) -> Outcome:
+            nonlocal com, acc, jerk, facets, sub, slacks, largest, previous
+            sizes = np.array([f.size for f in facets], dtype=np.int64)
+            if (sizes > sub.slots).any():
+                sub = self.assemble(np.maximum(sizes, sub.slots))
+            socp.fill(p, sub, facets, com, acc, opt.scaling)
+            solution = socp.solve(sub)
+            jerk = sub.layout.jerk(solution, p.initial_state[2], p.scenario.dt)
+            slacks = sub.layout.slacks(solution)
+            com, _, acc = p.states(jerk)
+            objective = p.objective(com, jerk)
+            largest = float(slacks.max()) if len(slacks) else 0.0
+            ratios = slacks if opt.scaling == "facet" else slacks * sub.facet_scale
+            new_facets = self.facets(com)
+            settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
+            same = all(a.structure == b.structure for a, b in zip(facets, new_facets, strict=True))
+            facets, previous = new_facets, objective
+            ratio = float(ratios.max()) if len(ratios) else 0.0
+            return Outcome(objective, ratio, "qcqp", largest <= opt.slack_tolerance and settled and same)
+
+        loop.run(step)
+        if not loop.history:  # the first subproblem failed: the first guess need not be a motion
+            jerk = np.zeros((p.num_intervals, 3))
+        com, vel, acc = p.states(jerk)
+        per_sample = np.zeros(p.num_intervals + 1)
+        if len(slacks) == len(sub.facet_sample):
+            np.maximum.at(per_sample, sub.facet_sample, slacks)
+        details = JerkPlanDetails(
+            com_jerk=jerk,
+            reference=p.reference,
+            slacks=per_sample,
+            objective=p.objective(com, jerk),
+            facets=opt.facets,
+            facet_counts=sub.slots,
+            initial_guess=opt.initial_guess if isinstance(opt.initial_guess, str) else "array",
+            solver_builds=self.builds,
+        )
+        return loop.result(  # multipliers left at zero: judge() fills in the check's
+            p.scenario,
+            NAME,
+            Discretization.JERK,
+            com=com,
+            com_velocity=vel,
+            com_acceleration=acc,
+            alpha=[np.zeros(s.size) for s in p.scenario.contact_sets],
+            unmet=lambda: f"largest slack {largest:.3g} (tolerance {opt.slack_tolerance:g}), "
+            "or J2 or the facets still changing",
+            fallback="the zero-jerk motion",
+            jerk_plan=details,
+        )
+
+
+def run(problem: FppscaProblem, options: FppscaOptions) -> Trajectory:
+    """The FPP-SCA loop on a built problem."""
+    return FppscaSolver(problem, options).run()
+
+
+METHOD: Method[FppscaOptions, FppscaProblem] = Method(
+    NAME, FppscaOptions, build, run, "Section 4: jerk MPC with non-convex balance constraints, by FPP-SCA"
+)
+
+
+def solve(scenario: Scenario, **options: Any) -> Trajectory:
+    """Plan ``scenario`` with FPP-SCA; see :class:`FppscaOptions` for ``options``.
+
+    Raises:
+        OptionError: for an unknown option or a bad value.
+        ScenarioError: when the scenario has neither a reference nor a final position.
+    """
+    return METHOD.solve(scenario, **options)
