@@ -64,7 +64,7 @@ def test_alpha_step_reaches_the_bounded_least_squares_optimum() -> None:
     com = AqpSolver(problem).initial_guess()
     com = com + np.random.default_rng(0).normal(scale=0.02, size=com.shape)
     com[0], com[-1] = problem.x0, problem.xf
-    alpha = alpha_step(problem, com, cone_margin=0.0)
+    alpha = alpha_step(problem, com, friction_margin=0.0)
     eps = np.linalg.norm(problem.residuals(com, alpha), axis=1)
     demand = MASS * (problem.gravity - problem.accelerations(com))
     mask = usable(problem, com, 0.0)
@@ -100,7 +100,7 @@ def test_com_step_with_binding_acceleration_bound_matches_a_dense_qp() -> None:
     """With |a| <= a_max binding, the CoM step's J1 is no worse than an independent dense trust-constr QP solve."""
     scenario = two_feet(end=(0.3, 0.0, 0.6), duration=1.0, max_acceleration=1.5)
     problem = build(scenario)
-    solver = AqpSolver(problem, AqpOptions(cone_margin=0.0))
+    solver = AqpSolver(problem, AqpOptions(friction_margin=0.0))
     com = solver.initial_guess()
     alpha = alpha_step(problem, com, 0.0)
     stepped = solver.com_step(alpha, com)

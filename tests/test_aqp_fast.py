@@ -9,7 +9,8 @@ from hypothesis.extra.numpy import arrays
 from scipy.optimize import nnls
 
 import baloco
-from baloco.methods.aqp import _looped_nnls, alpha_step, batched_nnls, build, usable
+from baloco.methods.aqp import alpha_step, build, usable
+from baloco.methods.nnls import batched_nnls, looped_nnls
 
 # Millimetre-scale coordinates: no subnormal numbers, whose squares vanish, yet plenty of exact ties.
 coordinate = st.integers(-2000, 2000).map(lambda i: i / 1000)
@@ -69,7 +70,7 @@ def test_batched_nnls_matches_the_loop_on_the_built_in_scenarios() -> None:
         demand = problem.mass * (problem.gravity[None, :] - problem.accelerations(com))
         generators = problem.points - com[: problem.num_rows, None, :]
         fast = alpha_step(problem, com, 1e-4)
-        slow = _looped_nnls(generators, demand, mask)
+        slow = looped_nnls(generators, demand, mask)
         np.testing.assert_allclose(
             residuals_of(generators, demand, fast), residuals_of(generators, demand, slow), atol=1e-9
         )

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.optimize import nnls
 
-from baloco.methods.facets import facet_quadratic, hull_facets, paper_facets, paper_points
+from baloco.methods.fppsca.facets import facet_quadratic, hull_facets, paper_facets, paper_points
 from baloco.model import load_scenario
 
 GRAVITY = np.array([0.0, 0.0, -9.81])

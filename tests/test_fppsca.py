@@ -15,7 +15,9 @@ import baloco
 from baloco.balance import check_balance
 from baloco.exceptions import OptionError, ScenarioError
 from baloco.methods import fppsca
-from baloco.methods.facets import facet_quadratic
+from baloco.methods.fppsca import socp
+from baloco.methods.fppsca.facets import facet_quadratic
+from baloco.methods.fppsca.problem import point_rows
 from baloco.model import load_scenario, parse_scenario
 from baloco.trajectory import Discretization, Status, Termination, Trajectory
 
@@ -67,11 +69,12 @@ def test_builtin_section4_scenarios_are_balanced(name: str) -> None:
     k = scenario.num_intervals
     assert trajectory.discretization is Discretization.JERK
     assert trajectory.com.shape == trajectory.com_acceleration.shape == (k + 1, 3)
-    assert trajectory.extra["reference"].shape == (k + 1, 3)
-    assert trajectory.extra["com_jerk"].shape == (k, 3)
+    assert trajectory.jerk_plan is not None
+    assert trajectory.jerk_plan.reference.shape == (k + 1, 3)
+    assert trajectory.jerk_plan.com_jerk.shape == (k, 3)
     assert 1 <= len(trajectory.iterations) <= 5
     assert all(it.kind == "qcqp" and it.objective > 0 for it in trajectory.iterations)
-    assert trajectory.iterations[-1].max_violation <= 1e-4
+    assert trajectory.iterations[-1].max_violation_ratio <= 1e-4
 
 
 def test_fpp_walk_lowers_from_0_75_to_the_reference_height() -> None:
@@ -118,7 +121,8 @@ def test_unbalanceable_scenario_reports_failing_times() -> None:
     assert trajectory.status is Status.NOT_BALANCED and not report.balanced
     assert set(np.round(report.unbalanced_times, 6)) >= {0.8, 0.9, 1.0, 1.1}
     assert trajectory.unbalanced_times == report.unbalanced_times
-    slacks = np.asarray(trajectory.extra["slacks"])
+    assert trajectory.jerk_plan is not None
+    slacks = trajectory.jerk_plan.slacks
     assert slacks[8:12].min() > 1e-2
 
 
@@ -128,7 +132,7 @@ def test_split_parts_are_semidefinite_and_add_up(directions: np.ndarray) -> None
     """A+ + A- = A with A+ PSD and A- NSD, for the 6x6 block of every facet."""
     offsets = np.cross(directions, directions[::-1])
     a, _, _ = facet_quadratic(offsets, directions, np.array([0.0, 0.0, -9.81]))
-    f, g = fppsca.split_quadratic(a)
+    f, g = socp.split_quadratic(a)
     plus = np.einsum("nki,nkj->nij", f, f)
     minus = -np.einsum("nki,nkj->nij", g, g)
     np.testing.assert_allclose(plus + minus, a, atol=1e-12)
@@ -150,7 +154,7 @@ def test_restriction_is_an_upper_bound_touching_at_the_iterate(pair: np.ndarray,
     e = np.cross(pair[0], pair[1])[None, :]
     d = (pair[1] - pair[0])[None, :]
     a, q, b = facet_quadratic(e, d, np.array([0.0, 0.0, -9.81]))
-    f, g = fppsca.split_quadratic(a)
+    f, g = socp.split_quadratic(a)
     a_minus = -g[0].T @ g[0]
 
     def original(v: np.ndarray) -> float:
@@ -186,11 +190,10 @@ def test_feasible_iterate_stays_feasible_and_j2_does_not_increase() -> None:
     facets = solver.facets(x)
     assert true_facet_values(scenario, facets, x, acc).min() >= 0.0
     objective = solver.problem.objective(x, jerk)
-    sub = solver._build(np.array([f.size for f in facets]))
+    sub = solver.assemble(np.array([f.size for f in facets]))
     for _ in range(4):
-        solver._fill(sub, facets, x, acc)
-        solution, status = solver._solve_sub(sub)
-        assert solution is not None, status
+        socp.fill(solver.problem, sub, facets, x, acc, "facet")
+        solution = socp.solve(sub)
         jerk = sub.layout.jerk(solution, solver.problem.initial_state[2], scenario.dt)
         x, _, acc = solver.problem.states(jerk)
         assert true_facet_values(scenario, facets, x, acc).min() >= -1e-7
@@ -286,7 +289,8 @@ def test_trajectory_file_round_trip(tmp_path: Path) -> None:
     again = Trajectory.load(path)
     assert again.discretization is Discretization.JERK
     np.testing.assert_allclose(again.com, trajectory.com)
-    np.testing.assert_allclose(again.extra["reference"], trajectory.extra["reference"])
+    assert again.jerk_plan is not None and trajectory.jerk_plan is not None
+    np.testing.assert_allclose(again.jerk_plan.reference, trajectory.jerk_plan.reference)
     assert check_balance(scenario, again).balanced
 
 
@@ -306,7 +310,7 @@ def test_two_point_supports_of_a_trot_are_balanced() -> None:
         for name, p in feet.items()
     ]
     scenario = scenario_from(contacts, duration=2.5, initial_position=[0.0, 0.0, 0.4])
-    trajectory = baloco.solve(scenario, method="fppsca", subproblems=10)
+    trajectory = baloco.solve(scenario, method="fppsca", max_subproblems=10)
     assert_independently_balanced(scenario, trajectory)
 
 
@@ -329,7 +333,7 @@ def test_left_out_point_constraints_are_implied_by_the_kept_ones(
         Support("b", "points", points[3:].mean(axis=0), normal, 0.7, points[3:]),
     )
     contacts = ContactSet.from_supports(supports)
-    rows = fppsca.point_rows(contacts)
+    rows = point_rows(contacts)
 
     def in_cones(index: np.ndarray) -> bool:
         d = com[None, :] - contacts.points[index]
@@ -348,24 +352,30 @@ def test_socp_dynamics_are_the_exact_integrator() -> None:
     scenario = standing(initial_velocity=[0.3, -0.1, 0.05], initial_acceleration=[0.5, 0.2, -0.4])
     solver = fppsca.FppscaSolver(fppsca.build(scenario))
     k = scenario.num_intervals
-    lay = fppsca._Layout.of(np.zeros(k + 1, dtype=np.int64))
+    lay = socp.Layout.of(np.zeros(k + 1, dtype=np.int64))
     jerk = np.random.default_rng(3).normal(size=(k, 3)) * 5.0
     x, _, a = solver.problem.states(jerk)
     z = np.zeros(lay.size)
     z[lay.x[1:].ravel()] = x[1:].ravel()
     z[lay.a[1:].ravel()] = a[1:].ravel()
-    matrix, rhs = solver._dynamics(lay)
+    matrix, rhs = socp.dynamics(solver.problem, lay)
     np.testing.assert_allclose(matrix @ z, rhs, atol=1e-12)
     np.testing.assert_allclose(lay.jerk(z, a[0], scenario.dt), jerk, atol=1e-9)
 
 
 def test_tracking_guess_solves_the_unconstrained_tracking_problem() -> None:
-    """The banded tracking first iterate equals the dense least-squares solution through the prediction matrices."""
+    """The banded tracking first iterate equals the dense least-squares solution through the integrator's linear map."""
     scenario = load_scenario("fpp-walk")
     problem = fppsca.build(scenario)
     solver = fppsca.FppscaSolver(problem, fppsca.FppscaOptions(initial_guess="tracking"))
-    pred = problem.prediction
-    pu, free = pred.position_jerk[1:], pred.position_state[1:] @ problem.initial_state
+    k = problem.num_intervals
+    free = problem.states(np.zeros((k, 3)))[0][1:]  # x = free + Pu j, by superposition of unit jerks
+    unit = np.zeros((k, 3))
+    pu = np.zeros((k, k))
+    for column in range(k):
+        unit[:] = 0.0
+        unit[column, 0] = 1.0
+        pu[:, column] = problem.states(unit)[0][1:, 0] - free[:, 0]
     normal = problem.tracking * pu.T @ pu + problem.jerk * np.eye(problem.num_intervals)
     dense = np.linalg.solve(normal, problem.tracking * pu.T @ (problem.reference[1:] - free))
     np.testing.assert_allclose(solver.initial_guess()[2], dense, atol=1e-6 * np.abs(dense).max())

@@ -9,7 +9,7 @@ from hypothesis.extra.numpy import arrays
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from baloco.trajectory.integrator import integrate, prediction, transition
+from baloco.trajectory.integrator import integrate, transition
 
 finite = st.floats(-5.0, 5.0, allow_nan=False)
 
@@ -53,11 +53,10 @@ def test_integrator_matches_fine_step_integration(initial: np.ndarray, jerk: np.
     initial=arrays(np.float64, (3, 3), elements=finite),
     jerk=arrays(np.float64, (9, 3), elements=st.floats(-50.0, 50.0, allow_nan=False)),
 )
-def test_prediction_matrices_match_many_tiny_euler_steps(initial: np.ndarray, jerk: np.ndarray) -> None:
-    """The stacked Px s0 + Pu j (and V, A) match 2000 first-order steps per interval, to their O(h) error."""
+def test_integrator_matches_many_tiny_steps(initial: np.ndarray, jerk: np.ndarray) -> None:
+    """x, v, a at the samples match 2000 fixed small steps per interval of the jerk, to their O(h) error."""
     dt, substeps = 0.05, 2000
-    pred = prediction(dt, len(jerk))
-    x, v, a = pred.states(initial, jerk)
+    x, v, a = integrate(initial, jerk, dt)
     h = dt / substeps
     px, pv, pa = initial[0].copy(), initial[1].copy(), initial[2].copy()
     for i in range(len(jerk)):
@@ -73,8 +72,7 @@ def test_prediction_matrices_match_many_tiny_euler_steps(initial: np.ndarray, je
 def test_zero_jerk_is_the_constant_acceleration_parabola() -> None:
     """With no jerk, x(t) = x0 + v0 t + a0 t^2 / 2 exactly (analytic case)."""
     initial = np.array([[0.1, 0.2, 0.3], [1.0, -1.0, 0.5], [0.0, 0.0, -9.81]])
-    pred = prediction(0.1, 10)
-    x, v, a = pred.states(initial, np.zeros((10, 3)))
+    x, v, a = integrate(initial, np.zeros((10, 3)), 0.1)
     t = np.arange(11)[:, None] * 0.1
     np.testing.assert_allclose(x, initial[0] + initial[1] * t + initial[2] * t * t / 2, atol=1e-14)
     np.testing.assert_allclose(v, initial[1] + initial[2] * t, atol=1e-14)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 import numpy as np
@@ -157,8 +158,9 @@ def test_undisturbed_closed_loop_walks_balanced() -> None:
     assert report.kinematic_error < 1e-9
     assert report.balanced
     assert np.linalg.norm(closed.true_com[-1] - np.array([0.27, 0.0, 0.6])) < 0.02
-    block = trajectory.extra["closed_loop"]
-    assert len(block["solve_seconds"]) == len(block["subproblems"]) == scenario.num_intervals
+    block = trajectory.closed_loop
+    assert block is not None
+    assert len(block.solve_seconds) == len(block.subproblems) == scenario.num_intervals
     # documented rows: velocity rows are the plant's true velocities at the samples
     np.testing.assert_allclose(trajectory.com_velocity, closed.true_velocity, atol=1e-12)
 
@@ -180,11 +182,14 @@ def test_cli_mpc_writes_the_closed_loop(tmp_path: Any) -> None:
     path.write_text(__import__("json").dumps(SHORT), encoding="utf-8")
     out = tmp_path / "cl.json"
     assert main(["mpc", str(path), "--horizon", "0.8", "--push", "0.3:0,80,0", "--out", str(out)]) == 0
-    block = Trajectory.load(out).extra["closed_loop"]
+    block = json.loads(out.read_text(encoding="utf-8"))["closed_loop"]
     assert block["fell"] is True and block["fall_time"] is not None
     assert block["pushes"] == [{"time": 0.3, "impulse": [0.0, 80.0, 0.0]}]
     for key in ("solve_seconds", "subproblems", "commanded_acceleration", "realized_acceleration"):
         assert len(block[key]) == 16
+    loaded = Trajectory.load(out).closed_loop
+    assert loaded is not None and loaded.fell and loaded.pushes[0].time == 0.3
+    assert len(loaded.commanded_acceleration) == 16
 
 
 def test_cli_mpc_bad_push(tmp_path: Any, capsys: pytest.CaptureFixture[str]) -> None:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import struct
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
@@ -18,7 +17,7 @@ from scipy.spatial import Delaunay
 import baloco
 from baloco.model import Scenario
 from baloco.plot.figures import flight_intervals, footprints, plot_trajectory
-from baloco.trajectory import Trajectory
+from baloco.trajectory import ClosedLoopDetails, JerkPlanDetails, Push, Trajectory
 
 
 @pytest.fixture(scope="module")
@@ -164,7 +163,7 @@ def test_flight_phase_is_shaded_where_no_contact_is_active() -> None:
 
 
 def test_reference_is_drawn_dashed_when_the_trajectory_has_one(walk_converged: Trajectory, walk: Scenario) -> None:
-    """extra['reference'] appears as a dashed line in each coordinate panel, with its own values."""
+    """A jerk plan's reference appears as a dashed line in each coordinate panel, with its own values."""
     reference = np.column_stack(
         [
             np.linspace(0.14, 0.85, len(walk_converged.t)),
@@ -172,21 +171,32 @@ def test_reference_is_drawn_dashed_when_the_trajectory_has_one(walk_converged: T
             np.full(len(walk_converged.t), 0.6),
         ]
     )
-    figure = plot_trajectory(walk_converged.with_(extra={"reference": reference}), walk)
+    k = len(walk_converged.t) - 1
+    plan = JerkPlanDetails(
+        np.zeros((k, 3)), reference, np.zeros(k + 1), 0.0, "hull", np.zeros(k + 1, np.int64), "zero", 1
+    )
+    figure = plot_trajectory(walk_converged.with_(jerk_plan=plan), walk)
     for d, ax in enumerate(figure.axes[1:4]):
         line = _line(ax, f"reference_{'xyz'[d]}")
         assert line.get_linestyle() == "--"
         np.testing.assert_array_equal(np.asarray(line.get_ydata(), dtype=float), reference[:, d])
 
 
+def closed_loop_with(pushes: tuple[Push, ...]) -> ClosedLoopDetails:
+    """A closed-loop block of no period that holds only ``pushes``."""
+    empty = np.zeros(0)
+    rows = np.zeros((0, 3))
+    return ClosedLoopDetails(
+        "aqp", 1.6, 0.1, 0, True, False, None, "", empty, np.zeros(0, np.int64), (), rows, rows, empty,
+        np.zeros((1, 3)), np.zeros((1, 3)), pushes, 0.0, 0.0, 0,
+    )  # fmt: skip
+
+
 def test_closed_loop_draws_the_open_loop_plan_and_the_pushes(walk_converged: Trajectory, walk: Scenario) -> None:
     """The open-loop plan is a thin dashed line with its own data; each push is an arrow starting at the CoM then."""
     open_loop = baloco.solve(walk, subproblems=2)
-    pushes: list[dict[str, Any]] = [
-        {"time": 1.25, "impulse": [0.0, 5.0, 0.0]},
-        {"time": 3.0, "impulse": [2.0, -1.0, 0.0]},
-    ]
-    closed = walk_converged.with_(extra={"closed_loop": {"pushes": pushes}})
+    pushes = (Push(1.25, np.array([0.0, 5.0, 0.0])), Push(3.0, np.array([2.0, -1.0, 0.0])))
+    closed = walk_converged.with_(closed_loop=closed_loop_with(pushes))
     figure = plot_trajectory(closed, walk, closed_loop_of=open_loop)
     line = _line(_top(figure), "open_loop")
     np.testing.assert_array_equal(_xy(line), open_loop.com[:, :2])
@@ -194,10 +204,10 @@ def test_closed_loop_draws_the_open_loop_plan_and_the_pushes(walk_converged: Tra
     arrows = [a for a in _top(figure).texts if isinstance(a, Annotation) and a.arrow_patch is not None]
     assert len(arrows) == len(pushes)
     for arrow, push in zip(arrows, pushes, strict=True):
-        at = [np.interp(push["time"], closed.t, closed.com[:, d]) for d in range(2)]
+        at = [np.interp(push.time, closed.t, closed.com[:, d]) for d in range(2)]
         np.testing.assert_allclose(arrow.xyann, at)
         direction = np.asarray(arrow.xy) - np.asarray(arrow.xyann)
-        impulse = np.asarray(push["impulse"][:2])
+        impulse = push.impulse[:2]
         cross = direction[0] * impulse[1] - direction[1] * impulse[0]
         assert cross == pytest.approx(0.0, abs=1e-12) and direction @ impulse > 0
 

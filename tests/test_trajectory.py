@@ -15,7 +15,16 @@ from hypothesis import strategies as st
 from numpy.typing import NDArray
 
 from baloco.exceptions import TrajectoryFormatError
-from baloco.trajectory import Discretization, Iteration, Status, Termination, Trajectory
+from baloco.trajectory import (
+    ClosedLoopDetails,
+    Discretization,
+    Iteration,
+    JerkPlanDetails,
+    Push,
+    Status,
+    Termination,
+    Trajectory,
+)
 
 REQUIRED = {
     "format", "scenario", "method", "discretization", "status", "mass", "gravity", "dt", "t", "com",
@@ -47,13 +56,51 @@ def trajectories(draw: st.DrawFn) -> Trajectory:
             st.lists(st.one_of(finite, st.just(math.inf)), min_size=acceleration_rows, max_size=acceleration_rows),
         )
     )
-    extra = draw(
+    other_keys = draw(
         st.dictionaries(
-            st.sampled_from(["com_jerk", "slacks", "reference", "closed_loop"]),
+            st.sampled_from(["note", "tool", "custom_rows"]),
             st.one_of(st.lists(finite, max_size=3), st.dictionaries(names, finite, max_size=2), names),
             max_size=2,
         )
     )
+    jerk_plan = None
+    if draw(st.booleans()):
+        jerk_plan = JerkPlanDetails(
+            com_jerk=rows(draw, k),
+            reference=rows(draw, k + 1),
+            slacks=np.array([draw(maybe_finite) for _ in range(k + 1)]),
+            objective=draw(maybe_finite),
+            facets=draw(st.sampled_from(["hull", "paper"])),
+            facet_counts=np.array([draw(st.integers(0, 9)) for _ in range(k + 1)], dtype=np.int64),
+            initial_guess=draw(st.sampled_from(["reference", "array"])),
+            solver_builds=draw(st.integers(1, 4)),
+        )
+    closed_loop = None
+    if draw(st.booleans()):
+        periods = draw(st.integers(0, 3))
+        closed_loop = ClosedLoopDetails(
+            method=draw(st.sampled_from(["aqp", "open-loop:fppsca"])),
+            horizon=draw(st.floats(0.1, 3.0)),
+            control_period=dt,
+            periods=periods,
+            warm_start=draw(st.booleans()),
+            fell=draw(st.booleans()),
+            fall_time=draw(st.one_of(st.none(), st.floats(0.0, 10.0))),
+            fall_reason=draw(names),
+            solve_seconds=np.array([draw(st.floats(0.0, 1.0)) for _ in range(periods)]),
+            subproblems=np.array([draw(st.integers(0, 9)) for _ in range(periods)], dtype=np.int64),
+            plan_balanced=tuple(draw(st.sampled_from([True, False, None])) for _ in range(periods)),
+            commanded_acceleration=rows(draw, periods),
+            realized_acceleration=rows(draw, periods),
+            shortfall=np.array([draw(finite) for _ in range(periods)]),
+            true_com=rows(draw, periods + 1),
+            true_velocity=rows(draw, periods + 1),
+            pushes=tuple(Push(draw(st.floats(0.0, 5.0)), rows(draw, 1)[0]) for _ in range(draw(st.integers(0, 2)))),
+            mass_error=draw(st.floats(-0.5, 0.5)),
+            noise=draw(st.floats(0.0, 0.1)),
+            seed=draw(st.integers(0, 99)),
+            row_position_offset=draw(st.one_of(st.none(), st.floats(0.0, 0.1))),
+        )
     return Trajectory(
         scenario=draw(names),
         method=draw(st.sampled_from(["aqp", "fppsca", "mpc"])),
@@ -84,7 +131,9 @@ def trajectories(draw: st.DrawFn) -> Trajectory:
         termination=draw(st.sampled_from(list(Termination))),
         message=draw(st.text(max_size=20)),
         residuals=None if residuals is None else np.array(residuals, dtype=float),
-        extra=extra,
+        jerk_plan=jerk_plan,
+        closed_loop=closed_loop,
+        other_keys=other_keys,
     )
 
 
@@ -116,7 +165,7 @@ def assert_same(loaded: Trajectory, original: Trajectory) -> None:
         np.testing.assert_array_equal(a, b)
     assert len(loaded.iterations) == len(original.iterations)
     for a, b in zip(loaded.iterations, original.iterations, strict=True):
-        assert same_number(a.objective, b.objective) and same_number(a.max_violation, b.max_violation)
+        assert same_number(a.objective, b.objective) and same_number(a.max_violation_ratio, b.max_violation_ratio)
         assert (a.seconds, a.kind) == (b.seconds, b.kind)
     assert same_number(loaded.max_residual, original.max_residual)
     assert loaded.unbalanced_times == original.unbalanced_times
@@ -127,7 +176,13 @@ def assert_same(loaded: Trajectory, original: Trajectory) -> None:
         finite_rows = np.isfinite(original.residuals)
         np.testing.assert_array_equal(loaded.residuals[finite_rows], original.residuals[finite_rows])
         assert np.all(np.isnan(loaded.residuals[~finite_rows]))  # inf is written as null
-    assert loaded.extra == original.extra
+    for key in ("jerk_plan", "closed_loop"):
+        details = getattr(original, key)
+        again = getattr(loaded, key)
+        assert (again is None) == (details is None), key
+        if details is not None:  # same file keys and numbers (non-finite ones are null in both)
+            assert json.dumps(again.to_dict(), sort_keys=True) == json.dumps(details.to_dict(), sort_keys=True), key
+    assert loaded.other_keys == original.other_keys
 
 
 @settings(suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -149,13 +204,15 @@ def strict_json(text: str) -> Any:
 @settings(suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(trajectories())
 def test_written_file_has_the_contract_keys_and_shapes(tmp_path: Path, trajectory: Trajectory) -> None:
-    """The file holds exactly the contract's keys (plus termination, message and the trajectory's extra
-    keys), K+1 rows for t/com/com_velocity, K (finite-difference) or K+1 (jerk) acceleration rows, and
-    one contact list per acceleration row."""
+    """The file holds exactly the contract's keys (plus termination, message, the jerk plan's and
+    closed loop's keys and any passed-through keys), K+1 rows for t/com/com_velocity, K
+    (finite-difference) or K+1 (jerk) acceleration rows, and one contact list per acceleration row."""
     path = tmp_path / "trajectory.json"
     trajectory.save(path)
     data = strict_json(path.read_text(encoding="utf-8"))
-    assert set(data) == REQUIRED | DOCUMENTED_OPTIONAL | set(trajectory.extra)
+    details = set(JerkPlanDetails.KEYS) if trajectory.jerk_plan is not None else set()
+    details |= {"closed_loop"} if trajectory.closed_loop is not None else set()
+    assert set(data) == REQUIRED | DOCUMENTED_OPTIONAL | details | set(trajectory.other_keys)
     assert data["format"] == "baloco-trajectory/1"
     k = len(data["t"]) - 1
     expected_rows = k if data["discretization"] == "finite-difference" else k + 1
@@ -205,7 +262,7 @@ def test_non_finite_numbers_are_written_as_null(tmp_path: Path) -> None:
         max_residual=math.nan,
         residuals=np.array([0.0, math.inf, math.nan]),
         iterations=[Iteration(math.nan, math.inf, 0.0, "com")],
-        extra={"slacks": [1.0, math.nan]},
+        other_keys={"slacks": [1.0, math.nan]},
     )
     path = tmp_path / "nan.json"
     trajectory.save(path)

@@ -161,7 +161,9 @@ def build(scenario: Scenario) -> AqpProblem:
 
 def usable(problem: AqpProblem, com: NDArray[np.float64], friction_margin: float) -> NDArray[np.bool_]:
     """Which points of each row have x_i strictly inside their (tightened) friction cone, ``(K, n)``."""
-    mask = usable_mask(problem.points, problem.normals, problem.friction * (1.0 - friction_margin), com[: problem.num_rows])
+    mask = usable_mask(
+        problem.points, problem.normals, problem.friction * (1.0 - friction_margin), com[: problem.num_rows]
+    )
     return np.asarray(problem.valid & mask, dtype=bool)
 
 
@@ -279,12 +281,16 @@ def _conic_com_step(
     rows_i = rows_i + 1
     finite = np.isfinite(problem.friction[rows_i, points_j])
     i, j = rows_i[finite], points_j[finite]
-    friction = conic.friction_cones(i, problem.points[i, j], problem.normals[i, j], problem.friction[i, j], friction_margin)
+    friction = conic.friction_cones(
+        i, problem.points[i, j], problem.normals[i, j], problem.friction[i, j], friction_margin
+    )
     i, j = rows_i[~finite], points_j[~finite]
     normals = problem.normals[i, j]
     # Points with no friction limit: n . (x_i - c) > 0.
     unlimited = conic.normal_rows(i, normals, np.einsum("md,md->m", normals, problem.points[i, j]) + 1e-9)
-    reach = conic.reach_rows(problem.reach_rows, problem.reach_centers, problem.reach_radii, friction_margin, dense=True)
+    reach = conic.reach_rows(
+        problem.reach_rows, problem.reach_centers, problem.reach_radii, friction_margin, dense=True
+    )
     families = [friction, unlimited, reach]
     # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
     blocks = [g3, -g3] + [f.matrix(np.arange(3)[None, :] * n + (f.samples[:, None] - 1), 3 * n) for f in families]

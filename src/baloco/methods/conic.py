@@ -111,7 +111,9 @@ def reach_rows(
     coefficients = np.zeros((m, 4, 3))
     coefficients[:, 1:, :] = np.eye(3)
     offsets = np.concatenate([radii[:, None] * (1 - margin), -centers], axis=1).reshape(m, 4)
-    structure = np.ones((4, 3), dtype=bool) if dense else np.vstack([np.zeros((1, 3), dtype=bool), np.eye(3, dtype=bool)])
+    structure = (
+        np.ones((4, 3), dtype=bool) if dense else np.vstack([np.zeros((1, 3), dtype=bool), np.eye(3, dtype=bool)])
+    )
     return ConeRows(samples, coefficients, offsets, structure, second_order=True)
 
 

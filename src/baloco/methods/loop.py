@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
 from ..balance import judge
 from ..exceptions import SolverError
 from ..model import Scenario

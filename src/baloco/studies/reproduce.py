@@ -335,7 +335,7 @@ def _convergence(out: Path, runs: Sequence[tuple[str, Trajectory, Scenario]]) ->
         left = figure.add_subplot(1, 2, 1)
         right = figure.add_subplot(1, 2, 2, sharex=left)
         colors = [COM_COLOR, SECOND_COLOR, "tab:green"]
-        for (name, trajectory, scenario), color in zip(runs, colors, strict=False):
+        for (name, trajectory, _scenario), color in zip(runs, colors, strict=False):
             k = np.arange(1, len(trajectory.iterations) + 1)
             j1 = np.array([i.objective for i in trajectory.iterations])
             worst = np.array([i.max_violation_ratio for i in trajectory.iterations])

@@ -114,7 +114,16 @@ class JerkPlanDetails:
     initial_guess: str
     solver_builds: int
 
-    KEYS: ClassVar[tuple[str, ...]] = ("com_jerk", "reference", "slacks", "objective", "facets", "facet_counts", "initial_guess", "solver_builds")
+    KEYS: ClassVar[tuple[str, ...]] = (
+        "com_jerk",
+        "reference",
+        "slacks",
+        "objective",
+        "facets",
+        "facet_counts",
+        "initial_guess",
+        "solver_builds",
+    )
 
     def to_dict(self) -> dict[str, Any]:
         """The top-level keys it writes, in file order."""
@@ -190,8 +199,23 @@ class ClosedLoopDetails:
     seed: int
     row_position_offset: float | None = None
 
-    _SCALARS: ClassVar[tuple[str, ...]] = ("method", "horizon", "control_period", "periods", "warm_start", "fell", "fall_time", "fall_reason")
-    _SERIES: ClassVar[tuple[str, ...]] = ("solve_seconds", "subproblems", "plan_balanced", "commanded_acceleration", "realized_acceleration")
+    _SCALARS: ClassVar[tuple[str, ...]] = (
+        "method",
+        "horizon",
+        "control_period",
+        "periods",
+        "warm_start",
+        "fell",
+        "fall_time",
+        "fall_reason",
+    )
+    _SERIES: ClassVar[tuple[str, ...]] = (
+        "solve_seconds",
+        "subproblems",
+        "plan_balanced",
+        "commanded_acceleration",
+        "realized_acceleration",
+    )
     _STATE: ClassVar[tuple[str, ...]] = ("shortfall", "true_com", "true_velocity")
 
     def to_dict(self) -> dict[str, Any]:

@@ -307,8 +307,6 @@ class Trajectory:
         return cls.from_dict(data, source)
 
 
-
-
 _SCHEMA: dict[str, Any] = json.loads(
     resources.files("baloco.trajectory").joinpath("schemas/trajectory.schema.json").read_text()
 )

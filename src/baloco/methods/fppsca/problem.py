@@ -1,11 +1,11 @@
 """Problem (13) of the paper transcribed for FPP-SCA: options, arrays and the point constraints.
 
-    min_j  J2 = sum_{i=1}^K Q1 |x_i - x_r(t_i)|^2 + sum_{i=0}^{K-1} Q2 |j_i|^2
-    s.t.   (x, v, a)_{i+1} = A (x, v, a)_i + B j_i        (exact triple integrator)
-           (x, v, a)_0 = the scenario's initial state
-           |a_i|_inf <= a_max,  a_i = g at samples with no contact,
-           x_i - c in the friction cone of every active point c, n . (x_i - c) >= d_min,
-           (e_k + d_k x x_i) . (g - a_i) >= 0 for every facet k of the sample's cone (eq. 12).
+min_j  J2 = sum_{i=1}^K Q1 |x_i - x_r(t_i)|^2 + sum_{i=0}^{K-1} Q2 |j_i|^2
+s.t.   (x, v, a)_{i+1} = A (x, v, a)_i + B j_i        (exact triple integrator)
+       (x, v, a)_0 = the scenario's initial state
+       |a_i|_inf <= a_max,  a_i = g at samples with no contact,
+       x_i - c in the friction cone of every active point c, n . (x_i - c) >= d_min,
+       (e_k + d_k x x_i) . (g - a_i) >= 0 for every facet k of the sample's cone (eq. 12).
 """
 
 from __future__ import annotations

@@ -328,7 +328,9 @@ def solve(sub: Subproblem) -> NDArray[np.float64]:
         SolverError: when Clarabel does not solve it.
     """
     if sub.solver is None:
-        sub.solver = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, conic.settings(updatable=True, fast=True))
+        sub.solver = clarabel.DefaultSolver(
+            sub.p, sub.q, sub.a, sub.b, sub.cones, conic.settings(updatable=True, fast=True)
+        )
     else:
         sub.solver.update(A=sub.a.data, b=sub.b)
     solution = sub.solver.solve()
@@ -336,4 +338,3 @@ def solve(sub: Subproblem) -> NDArray[np.float64]:
         settings = conic.settings(updatable=True)
         solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, settings).solve()
     return conic.solution_of(solution, NAME, "subproblem SOCP")
-

@@ -110,9 +110,10 @@ class FppscaSolver:
         facets = self.facets(com)
         sub = self.assemble(np.array([f.size for f in facets], dtype=np.int64))
         slacks, largest, previous = np.zeros(sub.layout.num_facets), 0.0, math.inf
+        unmet: list[str] = []
 
-        def step(_: int) -> Outcome:
-            nonlocal com, acc, jerk, facets, sub, slacks, largest, previous
+        def step(_index: int) -> Outcome:
+            nonlocal com, acc, jerk, facets, sub, slacks, largest, previous, unmet
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any():
                 sub = self.assemble(np.maximum(sizes, sub.slots))
@@ -129,7 +130,14 @@ class FppscaSolver:
             same = all(a.structure == b.structure for a, b in zip(facets, new_facets, strict=True))
             facets, previous = new_facets, objective
             ratio = float(ratios.max()) if len(ratios) else 0.0
-            return Outcome(objective, ratio, "qcqp", largest <= opt.slack_tolerance and settled and same)
+            unmet = []
+            if largest > opt.slack_tolerance:
+                unmet.append(f"largest slack {largest:.3g} above the tolerance {opt.slack_tolerance:g}")
+            if not settled:
+                unmet.append("J2 still changing")
+            if not same:
+                unmet.append("the facets' structure still changing")
+            return Outcome(objective, ratio, "qcqp", not unmet)
 
         loop.run(step)
         if not loop.history:  # the first subproblem failed: the first guess need not be a motion
@@ -156,8 +164,7 @@ class FppscaSolver:
             com_velocity=vel,
             com_acceleration=acc,
             alpha=[np.zeros(s.size) for s in p.scenario.contact_sets],
-            unmet=lambda: f"largest slack {largest:.3g} (tolerance {opt.slack_tolerance:g}), "
-            "or J2 or the facets still changing",
+            unmet=lambda: "; ".join(unmet),
             fallback="the zero-jerk motion",
             jerk_plan=details,
         )
