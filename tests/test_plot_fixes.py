@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 import baloco
 from baloco.model import Scenario
 from baloco.plot.figures import finish_legend, new_figure, plot_trajectory, zmp_points
-from baloco.trajectory import Trajectory
+from baloco.trajectory import ClosedLoopDetails, Push, Trajectory
 
 FALL_TIME = 2.25  # [s]
 
@@ -32,13 +32,38 @@ def _fallen(trajectory: Trajectory) -> Trajectory:
     com = trajectory.com.copy()
     after = trajectory.t > FALL_TIME
     com[after, 2] -= np.cumsum(after[after]) * 1.0
-    block = {
-        "fell": True,
-        "fall_time": FALL_TIME,
-        "fall_reason": "test",
-        "pushes": [{"time": 1.0, "impulse": [0, 9, 0]}],
-    }
-    return trajectory.with_(com=com, extra={"closed_loop": block})
+    block = closed_loop(trajectory, pushes=(Push(1.0, np.array([0.0, 9.0, 0.0])),), fall_time=FALL_TIME)
+    return trajectory.with_(com=com, closed_loop=block)
+
+
+def closed_loop(
+    trajectory: Trajectory, pushes: tuple[Push, ...] = (), fall_time: float | None = None
+) -> ClosedLoopDetails:
+    """A closed-loop block for ``trajectory``'s rows with the given pushes and fall (the rest zero)."""
+    k = len(trajectory.com_acceleration)
+    zeros = np.zeros((k, 3))
+    return ClosedLoopDetails(
+        method="aqp",
+        horizon=1.6,
+        control_period=trajectory.dt,
+        periods=k,
+        warm_start=True,
+        fell=fall_time is not None,
+        fall_time=fall_time,
+        fall_reason="" if fall_time is None else "test",
+        solve_seconds=np.zeros(k),
+        subproblems=np.zeros(k, dtype=np.int64),
+        plan_balanced=(True,) * k,
+        commanded_acceleration=zeros,
+        realized_acceleration=zeros,
+        shortfall=np.zeros(k),
+        true_com=trajectory.com.copy(),
+        true_velocity=trajectory.com_velocity.copy(),
+        pushes=pushes,
+        mass_error=0.0,
+        noise=0.0,
+        seed=0,
+    )
 
 
 def _texts(figure: Figure) -> list[str]:
@@ -91,7 +116,7 @@ def test_zmp_skips_push_rows_and_near_horizontal_g_minus_a(walk: tuple[Scenario,
     acceleration[5] = [2 * 9.81, 0, 0]
     acceleration[6] = [0.5 * 9.81, 0, 0]
     pushed = plan.with_(
-        com_acceleration=acceleration, extra={"closed_loop": {"pushes": [{"time": 1.05, "impulse": [1, 0, 0]}]}}
+        com_acceleration=acceleration, closed_loop=closed_loop(plan, pushes=(Push(1.05, np.array([1.0, 0.0, 0.0])),))
     )
     zmp = zmp_points(pushed, scenario)
     assert np.isnan(zmp[10]).all() and np.isnan(zmp[5]).all()

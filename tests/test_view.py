@@ -105,13 +105,13 @@ def test_closed_loop_shows_push_and_fall_and_stops_there(pushed: tuple[Scenario,
     """The pushed closed loop carries its push (time, impulse) and its fall; its path ends at the first sample
     at or after the fall."""
     scenario, plan, closed = pushed
-    block = closed.extra["closed_loop"]
-    assert block["fell"]
+    block = closed.closed_loop
+    assert block is not None and block.fell and block.fall_time is not None
     data = scene(scenario, [Overlay(plan, "plan"), Overlay(closed, "closed")])
     drawn = data["trajectories"][1]
     assert [(p["time"], p["impulse"]) for p in drawn["pushes"]] == [(2.2, [0.0, 80.0, 0.0])]
-    assert drawn["fall"]["time"] == pytest.approx(block["fall_time"])
-    assert drawn["t"][-1] >= block["fall_time"] > drawn["t"][-2]
+    assert drawn["fall"]["time"] == pytest.approx(block.fall_time)
+    assert drawn["t"][-1] >= block.fall_time > drawn["t"][-2]
     assert data["trajectories"][0]["fall"] is None and len(data["trajectories"][0]["t"]) == len(plan.t)
 
 

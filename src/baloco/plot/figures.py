@@ -336,7 +336,7 @@ def draw_top_view(
     reference: bool = False,
 ) -> Line2D:
     """Top view (x-y) of the CoM path, optionally with the projected ZMP, the supports, the unbalanced samples
-    and the reference (``extra['reference']``)."""
+    and the reference of a jerk plan (``jerk_plan.reference``)."""
     if supports:
         draw_footprints(ax, footprints(trajectory, scenario))
     ref_rows = reference_rows(trajectory) if reference else None
@@ -413,7 +413,7 @@ def draw_top_view(
 
 
 def draw_pushes(ax: Axes, trajectory: Trajectory, time_axis: bool = False) -> None:
-    """Pushes of a closed-loop run (``extra['closed_loop']['pushes']``) as arrows at the CoM, or as time marks."""
+    """Pushes of a closed-loop run (``closed_loop.pushes``) as arrows at the CoM, or as time marks."""
     marks = pushes(trajectory)
     if not marks:
         return
@@ -661,7 +661,7 @@ def plot_trajectory(
     with style():
         figure = new_figure(13.0, 8.2 if side_view else 5.6)
         top, coords = top_view_and_coordinates(figure, 1.55, side_view)
-        closed = closed_loop_of is not None or "closed_loop" in trajectory.extra
+        closed = closed_loop_of is not None or trajectory.closed_loop is not None
         draw_top_view(top, trajectory, scenario, label="CoM (closed loop)" if closed else "CoM")
         draw_coordinates(coords, trajectory, label="CoM (closed loop)" if closed else "CoM")
         draw_fall(top, coords, whole)

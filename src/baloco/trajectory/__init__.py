@@ -1,13 +1,17 @@
 """Planned CoM trajectories, their file format (``baloco-trajectory/1``) and the exact triple integrator."""
 
+from .details import ClosedLoopDetails, JerkPlanDetails, Push
 from .trajectory import FORMAT, Discretization, Iteration, Status, Termination, Trajectory
 from .verdict import REST_SPEED, StopRows, Task, Terminal
 
 __all__ = [
     "FORMAT",
     "REST_SPEED",
+    "ClosedLoopDetails",
     "Discretization",
     "Iteration",
+    "JerkPlanDetails",
+    "Push",
     "Status",
     "StopRows",
     "Task",
