@@ -218,3 +218,26 @@ def test_phase_activity_matches_a_direct_recomputation(start: float, length: flo
     }
     expected = start - 1e-9 <= t and (end is None or t < end - 1e-9)
     assert (not parse_scenario(data).contact_points_at(t).is_flight) is expected
+
+
+@given(
+    start=st.floats(0.0, 5.0),
+    length=st.one_of(st.none(), st.floats(1e-3, 8.0)),
+    t=st.floats(0.0, 12.0),
+)
+def test_continued_contacts_hold_the_last_sample(start: float, length: float | None, t: float) -> None:
+    """continued_contact_points_at(t) is the phase rule at min(t, t_K): before t_K the raw rule, after it the
+    contacts of the last sample, whether the phase ends before, at or after t_K."""
+    end = None if length is None else start + length
+    phase: dict[str, Any] = {"start": start, "position": [0.0, 0.0, 0.0]}
+    if end is not None:
+        phase["end"] = end
+    data = {
+        "robot": {"mass": 1.0},
+        "timing": {"dt": 0.5, "duration": 5.0},
+        "com": {"initial_position": [0.0, 0.0, 1.0], "max_acceleration": 1.0},
+        "contacts": [{"name": "c", "shape": {"point": True}, "phases": [phase]}],
+    }
+    held = min(t, 5.0)
+    expected = start - 1e-9 <= held and (end is None or held < end - 1e-9)
+    assert (not parse_scenario(data).continued_contact_points_at(t).is_flight) is expected

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..balance import check_balance
+from ..control.mpc import DEFAULT_HORIZON
 from ..exceptions import BalocoError, OptionError
 from ..methods import METHODS, solve
 from ..model import builtin_names, builtin_text, load_scenario
@@ -249,7 +250,13 @@ def _add_mpc(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("mpc", help="run a scenario in closed loop with a simulated, pushed robot")
     p.add_argument("scenario", help="scenario file or built-in name")
     p.add_argument("--method", choices=sorted(METHODS), default="aqp")
-    p.add_argument("--horizon", type=float, default=1.6, metavar="S", help="preview window [s] (default 1.6)")
+    p.add_argument(
+        "--horizon",
+        type=float,
+        default=DEFAULT_HORIZON,
+        metavar="S",
+        help=f"preview window [s] (default {DEFAULT_HORIZON:g})",
+    )
     p.add_argument(
         "--push", nargs="+", action="extend", metavar="T:IX,IY,IZ", help="impulse [N s] applied at time T [s]"
     )
@@ -264,7 +271,13 @@ def _add_push_sweep(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p = sub.add_parser("push-sweep", help="map the largest survivable push by bisection")
     p.add_argument("scenario", help="scenario file or built-in name")
     p.add_argument("--method", choices=sorted(METHODS), action="append", help="method to map (repeatable; default all)")
-    p.add_argument("--horizon", type=float, default=1.6, metavar="S", help="preview window [s] (default 1.6)")
+    p.add_argument(
+        "--horizon",
+        type=float,
+        default=DEFAULT_HORIZON,
+        metavar="S",
+        help=f"preview window [s] (default {DEFAULT_HORIZON:g})",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
     p.add_argument(
         "--time",

@@ -48,6 +48,8 @@ from ..model import TIME_EPS, Contact, Reference, Scenario
 from ..trajectory import Discretization, Iteration, Trajectory
 from .plant import Command, Disturbances, FallCriterion, PeriodRecord, Plant, State, constant, linear
 
+DEFAULT_HORIZON = 1.6  # [s] preview window H of the controller
+
 
 def target(scenario: Scenario, t: float) -> NDArray[np.float64]:
     """Where the scenario wants the CoM at time ``t`` [m].
@@ -75,9 +77,10 @@ def cut_window(scenario: Scenario, start: float, horizon: float, state: State, s
     The window has the scenario's ``dt`` and round(horizon / dt) intervals
     (at least 2). Phases are shifted by ``-start``; those over before the
     window or starting after it are dropped, a phase under way starts at 0,
-    and a phase still active at the scenario's last sample has no end. The
-    window's reference is :func:`target` over the window (exact, breakpoints
-    kept) and its final position :func:`target` at the window's end: the
+    and the contacts continue past the scenario's end
+    (:attr:`~baloco.model.Scenario.continued_contacts`). The window's
+    reference is :func:`target` over the window (exact, breakpoints kept)
+    and its final position :func:`target` at the window's end: the
     terminal constraint of ``aqp``. With ``support_margin`` [m] every
     rectangle is shrunk by that much on each side, so that plans keep their
     contact forces that far inside the real feet.
@@ -90,11 +93,10 @@ def cut_window(scenario: Scenario, start: float, horizon: float, state: State, s
     intervals = max(2, round(horizon / scenario.dt))
     length = intervals * scenario.dt
     contacts: list[Contact] = []
-    for contact in scenario.contacts:
+    for contact in scenario.continued_contacts:
         phases = []
         for phase in contact.phases:
-            lasting = phase.end is None or phase.is_active(scenario.duration)
-            end = None if lasting or phase.end is None else phase.end - start
+            end = None if phase.end is None else phase.end - start
             if end is not None and end <= TIME_EPS:
                 continue
             shifted_start = phase.start - start
@@ -163,7 +165,7 @@ class MpcOptions:
     """
 
     method: str = "aqp"
-    horizon: float = 1.6
+    horizon: float = DEFAULT_HORIZON
     warm_start: bool = True
     solver_options: Mapping[str, Any] = field(default_factory=dict)
     substeps: int = 10

@@ -154,25 +154,20 @@ class PeriodRecord:
 
     Attributes:
         start: State at the start of the period.
-        middle: State at its midpoint.
         end: State at its end.
         commanded: Commanded acceleration at the start of the period [m/s^2].
         realized: Mean acceleration from gravity and contacts over the period [m/s^2].
         shortfall: Largest ||a_cmd - a_real|| over its fine steps [m/s^2]
             (zero when every command was realizable).
         pushes: Pushes applied during the period.
-        max_force_violation: Largest distance of an applied contact force from
-            the usable cones [N] (zero by construction; kept for the tests).
     """
 
     start: State
-    middle: State
     end: State
     commanded: NDArray[np.float64]
     realized: NDArray[np.float64]
     shortfall: float
     pushes: tuple[Push, ...]
-    max_force_violation: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -209,10 +204,10 @@ class Plant:
     """The simulated robot of a closed-loop run.
 
     Args:
-        scenario: Contact sequence (continued past its end with the contacts
-            active at its last sample), model mass and gravity.
+        scenario: Contact sequence (continued past its end,
+            :attr:`~baloco.model.Scenario.continued_contacts`), model mass and gravity.
         disturbances: Pushes, mass error, measurement noise.
-        substeps: Fine integration steps per control period (even: the period's midpoint is recorded).
+        substeps: Fine integration steps per control period.
         criterion: When the robot has fallen.
     """
 
@@ -223,10 +218,8 @@ class Plant:
         substeps: int = 10,
         criterion: FallCriterion | None = None,
     ) -> None:
-        if substeps < 2 or substeps % 2:
-            raise OptionError(
-                "substeps", f"expected an even number >= 2 (the midpoint is a fine step), got {substeps!r}"
-            )
+        if substeps < 1:
+            raise OptionError("substeps", f"expected a whole number >= 1, got {substeps!r}")
         self.scenario = scenario
         self.disturbances = disturbances or Disturbances()
         self.substeps = substeps
@@ -258,7 +251,7 @@ class Plant:
 
     def contacts_at(self, t: float) -> ContactSet:
         """Active contact points at ``t``; past the scenario's end, those of its last sample."""
-        return self.scenario.contact_points_at(min(t, self.scenario.duration))
+        return self.scenario.continued_contact_points_at(t)
 
     def measure(self) -> State:
         """The state as the controller sees it: position and velocity with seeded noise."""
@@ -286,8 +279,6 @@ class Plant:
         velocity_change = np.zeros(3)
         shortfall = 0.0
         a = start.acceleration
-        middle = start
-        midpoint = start.time + duration / 2
         while boundaries:
             while self._pending and self._pending[0].time <= t + TIME_EPS:
                 push = self._pending.pop(0)
@@ -304,27 +295,25 @@ class Plant:
             x = x + v * step + a * step * step / 2
             v = v + a * step
             t = stop
-            if abs(t - midpoint) < TIME_EPS:
-                middle = State(t, x.copy(), v.copy(), a.copy())
             if not self.fell:
                 reason = self.fall_check(t, x, v)
                 if reason:
                     self.fall_time, self.fall_reason = t, reason
         self.state = State(end_time, x, v, a)
         realized = (v - start.velocity - velocity_change) / duration
-        return PeriodRecord(start, middle, self.state, command(0.0), realized, shortfall, tuple(applied))
+        return PeriodRecord(start, self.state, command(0.0), realized, shortfall, tuple(applied))
 
     def _future_points(self, t: float) -> NDArray[np.float64]:
-        """Contact points of every phase active at or after ``t`` (contacts at the end last forever)."""
-        now = min(t, self.scenario.duration)
-        key = tuple(phase.lasts_past(now) for contact in self.scenario.contacts for phase in contact.phases)
+        """Contact points of every phase active at or after ``t`` (the contacts continued past the end)."""
+        contacts = self.scenario.continued_contacts
+        key = tuple(phase.lasts_past(t) for contact in contacts for phase in contact.phases)
         cached = self._future_cache.get(key)
         if cached is None:
             rows = [
                 make_support(contact, phase).points
-                for contact in self.scenario.contacts
+                for contact in contacts
                 for phase in contact.phases
-                if phase.lasts_past(now)
+                if phase.lasts_past(t)
             ]
             cached = np.vstack(rows) if rows else np.zeros((0, 3))
             self._future_cache[key] = cached

@@ -7,7 +7,7 @@ at phase times.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -192,6 +192,24 @@ def contact_set_at(contacts: tuple[Contact, ...], t: float) -> ContactSet:
         make_support(contact, phase) for contact in contacts for phase in contact.phases if phase.is_active(t)
     )
     return ContactSet.from_supports(supports)
+
+
+def continued(contacts: tuple[Contact, ...], end: float) -> tuple[Contact, ...]:
+    """``contacts`` continued past ``end`` (a scenario's last sample), the rule of closed-loop runs.
+
+    A phase active at ``end`` never ends and a phase starting after ``end`` is
+    dropped, so at every time t >= ``end`` the active contacts are those of
+    ``end``, and before it they are unchanged.
+    """
+    out = []
+    for contact in contacts:
+        phases = tuple(
+            replace(phase, end=None) if phase.is_active(end) else phase
+            for phase in contact.phases
+            if phase.start <= end + TIME_EPS
+        )
+        out.append(replace(contact, phases=phases))
+    return tuple(out)
 
 
 def contact_sets(contacts: tuple[Contact, ...], times: NDArray[np.float64]) -> tuple[ContactSet, ...]:

@@ -14,7 +14,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from .contacts import Contact, ContactSet, StackedContacts, contact_set_at, contact_sets, stack
+from .contacts import Contact, ContactSet, StackedContacts, contact_set_at, contact_sets, continued, stack
 
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # [m/s^2]
 
@@ -123,3 +123,13 @@ class Scenario:
     def contact_points_at(self, t: float) -> ContactSet:
         """Active contact points at any time ``t`` (not only at samples)."""
         return contact_set_at(self.contacts, t)
+
+    @cached_property
+    def continued_contacts(self) -> tuple[Contact, ...]:
+        """The contacts continued past t_K: every phase active at the last sample lasts forever
+        (:func:`~baloco.model.contacts.continued`); how a closed-loop run sees the scenario after its end."""
+        return continued(self.contacts, self.duration)
+
+    def continued_contact_points_at(self, t: float) -> ContactSet:
+        """Active contact points at any time ``t >= 0``, past t_K those of the last sample."""
+        return contact_set_at(self.continued_contacts, t)
