@@ -13,10 +13,12 @@ import pytest
 import baloco
 from baloco.balance import check_balance
 from baloco.control import mpc
+from baloco.control.mpc import DEFAULT_HORIZON
 from baloco.control.plant import Disturbances, Push
 from baloco.studies import pushsweep
-from baloco.studies.reproduce import STEP2, path_distance, reproduce, settling_time
-from baloco.studies.reproduce_mpc import DEMO_DIRECTION, DEMO_IMPULSE, DEMO_SCENARIO, HORIZON
+from baloco.studies.mpc_push import DEMO_DIRECTION, DEMO_IMPULSE, DEMO_SCENARIO
+from baloco.studies.paper_measures import STEP2, path_distance, settling_time
+from baloco.studies.reproduce import reproduce
 
 SECTION3 = {"fig2_walk_aqp.png", "fig3_walk_hand_aqp.png", "fig4_jump_aqp.png", "convergence_aqp.png"}
 SECTION4 = {"fig6_fpp_walk.png", "fig7_fpp_walk_hand.png", "fig8_stairs.png", "compare_methods_walk.png"}
@@ -167,7 +169,7 @@ def test_mpc_walk_row_agrees_with_a_fresh_closed_loop(run: tuple[Path, list[str]
     """The walk/aqp/warm row's subproblems, fall, check verdict and distance to the full plan are those of a fresh
     closed-loop run measured independently (check_balance, CoM distance to a fresh full plan)."""
     walk = baloco.load_scenario("walk")
-    closed = mpc.run(walk, mpc.MpcOptions(method="aqp", horizon=HORIZON))
+    closed = mpc.run(walk, mpc.MpcOptions(method="aqp", horizon=DEFAULT_HORIZON))
     plan = mpc.full_plan(walk, "aqp")
     distance = float(np.max(np.linalg.norm(closed.true_com - plan.com, axis=1)))
     row = _mpc_row(run[0].read_text(), 0.1, "walk", "aqp", True)

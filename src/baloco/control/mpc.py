@@ -2,7 +2,7 @@
 
 At each control period t_k = k dt the controller
 
-1. measures the CoM state of the plant (:class:`baloco.plant.Plant`),
+1. measures the CoM state of the plant (:class:`baloco.control.plant.Plant`),
 2. cuts the scenario to the window [t_k, t_k + H] (:func:`cut_window`): the
    contact phases shifted by -t_k and clipped to the window, the measured state
    as initial conditions, and a window end defined from the scenario

@@ -1,7 +1,7 @@
 """Per-sample contact sets: the one place where contact timing becomes geometry.
 
 Every solver, the balance checker and the plots read the contact points of a
-sample from :attr:`baloco.scenario.Scenario.contact_sets`; nothing else looks
+sample from :attr:`baloco.model.Scenario.contact_sets`; nothing else looks
 at phase times.
 """
 

@@ -3,7 +3,7 @@
 A :class:`Scenario` is the planning problem as written in a scenario file
 (``docs/formats.md``, the project's copy of the scenario contract). It is
 immutable; :attr:`Scenario.contact_sets` turns its contact timing into one
-:class:`~baloco.contacts.ContactSet` per sample, once.
+:class:`~baloco.model.contacts.ContactSet` per sample, once.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Everything draws on :class:`matplotlib.figure.Figure` objects (Agg canvas, no
 pyplot global state), so it runs headless and from several threads. The
 building blocks (:func:`draw_top_view`, :func:`draw_coordinates`, ...) are
-public so that :mod:`baloco.reproduce` can compose the paper's figures;
+public so that :mod:`baloco.studies` can compose the paper's figures;
 :func:`plot_trajectory` is the one-call figure of ``baloco plot``.
 
 Lines carry a ``gid`` naming what they show (``com``, ``zmp``, ``reference``,

@@ -67,7 +67,7 @@ def long_walk_data(steps: int, initial_height: float = HEIGHT, max_acceleration:
     end_x = (x["left_foot"] + x["right_foot"]) / 2
     return {
         "name": f"long-walk-{steps}",
-        "description": f"The gait of walk repeated for {steps} steps (K = {samples(steps)}); baloco.longwalk.",
+        "description": f"The gait of walk repeated for {steps} steps (K = {samples(steps)}); baloco.studies.longwalk.",
         "robot": {"mass": MASS},
         "timing": {"dt": DT, "duration": duration},
         "com": {
@@ -88,9 +88,9 @@ def long_walk_data(steps: int, initial_height: float = HEIGHT, max_acceleration:
 
 
 def long_walk(steps: int, initial_height: float = HEIGHT, max_acceleration: float = 5.0) -> Scenario:
-    """A walk of ``steps`` steps as a :class:`~baloco.scenario.Scenario`; see :func:`long_walk_data`."""
+    """A walk of ``steps`` steps as a :class:`~baloco.model.Scenario`; see :func:`long_walk_data`."""
     data = long_walk_data(steps, initial_height, max_acceleration)
-    return parse_scenario(data, source=f"baloco.longwalk:{steps}", default_name=str(data["name"]))
+    return parse_scenario(data, source=f"baloco.studies.longwalk:{steps}", default_name=str(data["name"]))
 
 
 def _phase(start: float, end: float | None, x: float, y: float) -> dict[str, Any]:

@@ -1,14 +1,14 @@
 """Push-recovery map: the largest push each controller survives, found by bisection.
 
 For each cell (scenario variant, method, support phase, direction) the
-closed loop (:func:`baloco.mpc.run`) is simulated without a push up to the
+closed loop (:func:`baloco.control.mpc.run`) is simulated without a push up to the
 push time, copied, and every bisection probe continues that copy with one
 impulse of the probed size. A probe is survived when the fall criterion of
-:class:`baloco.plant.FallCriterion` is not met before the scenario's end plus
+:class:`baloco.control.plant.FallCriterion` is not met before the scenario's end plus
 a settle time. Bisection assumes that a robot surviving a push survives every
 smaller one in the same direction; the probes are all reported so that a
 violation would show. The full-horizon plan replayed open loop in the same
-plant (:func:`baloco.mpc.replay`) gets the same bisection, as the baseline.
+plant (:func:`baloco.control.mpc.replay`) gets the same bisection, as the baseline.
 
 Push times are chosen from the scenario: the middle of the single-foot phase
 nearest the middle of the scenario, and the middle of the double-foot phase
@@ -22,15 +22,13 @@ from __future__ import annotations
 import copy
 import json
 import math
-from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-from ..control.mpc import MpcOptions, Run, full_plan, replay, start
+from ..control.mpc import DEFAULT_HORIZON, MpcOptions, Run, full_plan, replay, start
 from ..control.plant import Disturbances, Push
 from ..model import Scenario
 
@@ -53,14 +51,14 @@ class SweepOptions:
         upper: Largest impulse probed [N s].
         resolution: Bisection stops when the bracket is this narrow [N s].
         settle: Time simulated past the scenario's end [s].
-        noise: Measurement noise of the plant [m] (see :class:`baloco.plant.Disturbances`).
+        noise: Measurement noise of the plant [m] (see :class:`baloco.control.plant.Disturbances`).
         seed: Seed of the noise; the map is a function of it.
         times: Push times by phase name; default chosen from the scenario.
     """
 
     methods: tuple[str, ...] = ("aqp", "fppsca")
     directions: tuple[str, ...] = ("forward", "left", "right")
-    horizon: float = 1.6
+    horizon: float = DEFAULT_HORIZON
     upper: float = 60.0
     resolution: float = 2.0
     settle: float = 1.0
@@ -183,9 +181,10 @@ def _open_loop_cell(
     return Cell(scenario.name, f"open-loop:{plan_method}", phase, t, direction, survived, fallen, probes)
 
 
-def _shown(cell: Cell) -> str:
+def shown(cell: Cell) -> str:
+    """A cell's largest survived push as every push-map table shows it [N s]."""
     if cell.fallen is None:
-        return f">= {cell.survived:.0f}"
+        return f">= {cell.survived:.1f}"
     if cell.survived == 0:
         return f"< {cell.fallen:.1f}"
     return f"{cell.survived:.1f}"
@@ -223,7 +222,7 @@ class PushMap:
             row = []
             for m in methods:
                 cell = lookup.get((*key, m))
-                row.append("" if cell is None else _shown(cell))
+                row.append("" if cell is None else shown(cell))
             lines.append(f"| {key[0]} | {key[1]} | {key[2]:g} | {key[3]} | " + " | ".join(row) + " |")
         return "\n".join(lines)
 
@@ -290,8 +289,3 @@ def sweep(scenario: Scenario, options: SweepOptions | None = None, progress: Any
                                 f"survives {cell.survived:.1f} N s"
                             )
     return PushMap(scenario.name, options, times, cells)
-
-
-def impulses(cells: Sequence[Cell]) -> NDArray[np.float64]:
-    """Largest survived impulse of each cell [N s]."""
-    return np.array([c.survived for c in cells])
