@@ -12,10 +12,9 @@ from scipy.optimize import LinearConstraint, lsq_linear, minimize
 
 import baloco
 from baloco.methods.aqp import AqpOptions, AqpSolver, alpha_step, build, usable
-from baloco.model import Scenario, parse_scenario
+from baloco.model import Scenario
 from baloco.trajectory import Status, Termination
-
-MASS = 36.66
+from conftest import MASS, foot, make_scenario, point_contact
 
 
 def two_feet(
@@ -29,24 +28,13 @@ def two_feet(
     extra: list[dict[str, object]] | None = None,
 ) -> Scenario:
     """A double-support scenario built from the scenario format."""
-    feet: list[dict[str, object]] = []
-    for name, position in (("left_foot", left), ("right_foot", right)):
-        foot: dict[str, object] = {
-            "name": name,
-            "shape": {"rectangle": [0.283, 0.1045]},
-            "phases": [{"start": 0.0, "position": list(position)}],
-        }
-        if friction is not None:
-            foot["friction"] = friction
-        feet.append(foot)
-    return parse_scenario(
-        {
-            "robot": {"mass": MASS},
-            "timing": {"dt": 0.1, "duration": duration},
-            "com": {"initial_position": list(start), "final_position": list(end), "max_acceleration": max_acceleration},
-            "contacts": feet + (extra or []),
-        },
-        source="test",
+    feet = [foot("left_foot", left, friction), foot("right_foot", right, friction)]
+    return make_scenario(
+        feet + (extra or []),
+        duration=duration,
+        initial_position=start,
+        final_position=end,
+        max_acceleration=max_acceleration,
     )
 
 
@@ -197,15 +185,7 @@ def test_used_multipliers_keep_the_com_in_their_friction_cones() -> None:
 
 def test_free_fall_between_equal_ends_is_reported_not_balanced() -> None:
     """With no contact at all, returning to x0 from rest cannot follow a = g: the result is not_balanced."""
-    scenario = parse_scenario(
-        {
-            "robot": {"mass": MASS},
-            "timing": {"dt": 0.1, "duration": 1.0},
-            "com": {"initial_position": [0, 0, 0.6], "final_position": [0, 0, 0.6], "max_acceleration": 20.0},
-            "contacts": [],
-        },
-        source="test",
-    )
+    scenario = make_scenario([], final_position=(0, 0, 0.6), max_acceleration=20.0)
     trajectory = baloco.solve(scenario, max_subproblems=20)
     assert trajectory.status is Status.NOT_BALANCED
     assert trajectory.termination is Termination.SUBPROBLEM_LIMIT
@@ -218,22 +198,8 @@ def test_free_fall_between_equal_ends_is_reported_not_balanced() -> None:
 
 def test_wall_only_contact_cannot_hold_the_robot_up() -> None:
     """A single hand on a vertical wall (horizontal forces only) with fixed ends is never reported balanced."""
-    hand = {
-        "name": "hand",
-        "shape": {"point": True},
-        "normal": [0, 1, 0],
-        "friction": 0.5,
-        "phases": [{"start": 0.0, "position": [0.0, -0.4, 0.6]}],
-    }
-    scenario = parse_scenario(
-        {
-            "robot": {"mass": MASS},
-            "timing": {"dt": 0.1, "duration": 1.0},
-            "com": {"initial_position": [0, 0, 0.6], "final_position": [0, 0, 0.6], "max_acceleration": 20.0},
-            "contacts": [hand],
-        },
-        source="test",
-    )
+    hand = point_contact("hand", (0.0, -0.4, 0.6), normal=(0, 1, 0), friction=0.5)
+    scenario = make_scenario([hand], final_position=(0, 0, 0.6), max_acceleration=20.0)
     assert baloco.solve(scenario, max_subproblems=30).status is Status.NOT_BALANCED
 
 

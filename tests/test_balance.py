@@ -15,8 +15,9 @@ from scipy.spatial import ConvexHull
 
 from baloco.balance import balance_residual, check_balance, judge, projected_zmp, usable_mask
 from baloco.exceptions import BalocoError
-from baloco.model import Scenario, parse_scenario
+from baloco.model import Scenario
 from baloco.trajectory import Discretization, Status, Trajectory
+from conftest import foot, make_scenario
 
 G = np.array([0.0, 0.0, -9.81])
 MASS = 30.0
@@ -302,20 +303,15 @@ def test_projected_zmp_handles_rows() -> None:
 
 def box_scenario(duration: float = 1.0, phases: list[dict[str, Any]] | None = None, z0: float = 0.6) -> Scenario:
     """One flat 1 m x 1 m pad centred at the origin (support polygon |x|, |y| <= 0.5), no friction limit."""
-    return parse_scenario(
-        {
-            "name": "box",
-            "robot": {"mass": MASS},
-            "timing": {"dt": 0.1, "duration": duration},
-            "com": {"initial_position": [0.0, 0.0, z0], "max_acceleration": 50.0},
-            "contacts": [
-                {
-                    "name": "pad",
-                    "shape": {"rectangle": [1.0, 1.0]},
-                    "phases": phases or [{"start": 0.0, "position": [0.0, 0.0, 0.0]}],
-                }
-            ],
-        }
+    pad = foot("pad", shape={"rectangle": [1.0, 1.0]}, friction=None, phases=phases)
+    return make_scenario(
+        [pad],
+        source="<memory>",
+        name="box",
+        mass=MASS,
+        duration=duration,
+        initial_position=(0.0, 0.0, z0),
+        max_acceleration=50.0,
     )
 
 

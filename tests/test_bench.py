@@ -9,6 +9,8 @@ import pytest
 
 from baloco.cli import main
 
+pytestmark = pytest.mark.slow  # the studies run whole experiments
+
 TOP_KEYS = {
     "format",
     "date",

@@ -13,6 +13,7 @@ import yaml
 
 import baloco
 from baloco.cli import EXIT_BAD_INPUT, EXIT_NOT_BALANCED, EXIT_OK, main
+from conftest import scenario_data
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
@@ -51,13 +52,7 @@ def test_bad_scenario_exits_2_naming_file_and_key_without_traceback(tmp_path: Pa
 
 def test_unbalanceable_scenario_exits_3_and_still_writes_the_file(tmp_path: Path) -> None:
     """A scenario that cannot be balanced exits 3 and its file lists the failing times."""
-    scenario = {
-        "name": "fall",
-        "robot": {"mass": 30.0},
-        "timing": {"dt": 0.1, "duration": 1.0},
-        "com": {"initial_position": [0, 0, 0.6], "final_position": [0, 0, 0.6], "max_acceleration": 20.0},
-        "contacts": [],
-    }
+    scenario = scenario_data([], name="fall", mass=30.0, final_position=(0, 0, 0.6), max_acceleration=20.0)
     path = tmp_path / "fall.yaml"
     path.write_text(yaml.safe_dump(scenario))
     out = tmp_path / "fall.json"

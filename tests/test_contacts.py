@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from baloco.model import load_scenario, parse_scenario
 from baloco.model.contacts import ContactSet
+from conftest import one_phase_scenario
 
 LEFT, RIGHT, HAND = "left_foot", "right_foot", "right_hand"
 
@@ -207,17 +208,9 @@ def test_contact_sets_match_the_phase_rule_on_random_layouts(
 def test_phase_activity_matches_a_direct_recomputation(start: float, length: float | None, t: float) -> None:
     """contact_points_at(t) is non-empty iff start - 1e-9 <= t < end - 1e-9 (no end: t >= start - 1e-9)."""
     end = None if length is None else start + length
-    phase: dict[str, Any] = {"start": start, "position": [0.0, 0.0, 0.0]}
-    if end is not None:
-        phase["end"] = end
-    data = {
-        "robot": {"mass": 1.0},
-        "timing": {"dt": 0.5, "duration": 5.0},
-        "com": {"initial_position": [0.0, 0.0, 1.0], "max_acceleration": 1.0},
-        "contacts": [{"name": "c", "shape": {"point": True}, "phases": [phase]}],
-    }
+    scenario = one_phase_scenario(start, end, dt=0.5, duration=5.0)
     expected = start - 1e-9 <= t and (end is None or t < end - 1e-9)
-    assert (not parse_scenario(data).contact_points_at(t).is_flight) is expected
+    assert (not scenario.contact_points_at(t).is_flight) is expected
 
 
 @given(
@@ -229,15 +222,7 @@ def test_continued_contacts_hold_the_last_sample(start: float, length: float | N
     """continued_contact_points_at(t) is the phase rule at min(t, t_K): before t_K the raw rule, after it the
     contacts of the last sample, whether the phase ends before, at or after t_K."""
     end = None if length is None else start + length
-    phase: dict[str, Any] = {"start": start, "position": [0.0, 0.0, 0.0]}
-    if end is not None:
-        phase["end"] = end
-    data = {
-        "robot": {"mass": 1.0},
-        "timing": {"dt": 0.5, "duration": 5.0},
-        "com": {"initial_position": [0.0, 0.0, 1.0], "max_acceleration": 1.0},
-        "contacts": [{"name": "c", "shape": {"point": True}, "phases": [phase]}],
-    }
+    scenario = one_phase_scenario(start, end, dt=0.5, duration=5.0)
     held = min(t, 5.0)
     expected = start - 1e-9 <= held and (end is None or held < end - 1e-9)
-    assert (not parse_scenario(data).continued_contact_points_at(t).is_flight) is expected
+    assert (not scenario.continued_contact_points_at(t).is_flight) is expected

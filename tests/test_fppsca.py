@@ -18,38 +18,20 @@ from baloco.methods import fppsca
 from baloco.methods.facets import facet_quadratic
 from baloco.model import load_scenario, parse_scenario
 from baloco.trajectory import Discretization, Status, Termination, Trajectory
+from conftest import foot, make_scenario, phase_data, point_contact, scenario_data
 
 EXAMPLES = sorted((Path(__file__).parent.parent / "examples" / "scenarios").glob("*.yaml"))
-FOOT = {"rectangle": [0.283, 0.1045]}
 
 
 def scenario_from(contacts: list[dict[str, Any]], duration: float = 2.0, **com: Any) -> baloco.Scenario:
-    data = {
-        "robot": {"mass": 36.66},
-        "timing": {"dt": 0.1, "duration": duration},
-        "com": {"initial_position": [0.0, 0.0, 0.6], "max_acceleration": 5.0, **com},
-        "reference": {
-            "waypoints": [{"t": 0.0, "position": [0.0, 0.0, 0.6]}, {"t": duration, "position": [0.3, 0.0, 0.6]}]
-        },
-        "contacts": contacts,
-    }
-    return parse_scenario(data, source="<test>")
+    """A 0.6 m high scenario tracking a 0.3 m straight walk forward over ``duration``."""
+    reference = [(0.0, (0.0, 0.0, 0.6)), (duration, (0.3, 0.0, 0.6))]
+    return make_scenario(contacts, source="<test>", duration=duration, reference=reference, **com)
 
 
 def standing(**com: Any) -> baloco.Scenario:
     """Both feet down the whole time."""
-    return scenario_from(
-        [
-            {"name": "left", "shape": FOOT, "friction": 0.8, "phases": [{"start": 0.0, "position": [0.05, 0.1, 0.0]}]},
-            {
-                "name": "right",
-                "shape": FOOT,
-                "friction": 0.8,
-                "phases": [{"start": 0.0, "position": [0.05, -0.1, 0.0]}],
-            },
-        ],
-        **com,
-    )
+    return scenario_from([foot("left", (0.05, 0.1, 0.0)), foot("right", (0.05, -0.1, 0.0))], **com)
 
 
 def assert_independently_balanced(scenario: baloco.Scenario, trajectory: Trajectory) -> None:
@@ -202,29 +184,14 @@ def test_feasible_iterate_stays_feasible_and_j2_does_not_increase() -> None:
 
 def test_com_keeps_its_distance_from_a_hand_contact() -> None:
     """A reference running into the wall a hand touches leaves the CoM >= min_normal_distance off the wall."""
-    scenario = parse_scenario(
-        {
-            "robot": {"mass": 36.66},
-            "timing": {"dt": 0.1, "duration": 2.0},
-            "com": {"initial_position": [0.0, 0.0, 0.6], "max_acceleration": 5.0},
-            "reference": {
-                "waypoints": [{"t": 0.0, "position": [0, 0, 0.6]}, {"t": 1.0, "position": [0.0, -0.45, 0.6]}]
-            },
-            "contacts": [
-                {
-                    "name": "feet",
-                    "shape": {"rectangle": [0.283, 0.5]},
-                    "phases": [{"start": 0.0, "position": [0, 0, 0]}],
-                },
-                {
-                    "name": "hand",
-                    "shape": {"point": True},
-                    "normal": [0, 1, 0],
-                    "phases": [{"start": 0.5, "position": [0.0, -0.45, 0.6]}],
-                },
-            ],
-        },
+    scenario = make_scenario(
+        [
+            foot("feet", shape={"rectangle": [0.283, 0.5]}, friction=None),
+            point_contact("hand", normal=(0, 1, 0), phases=[phase_data(0.5, (0.0, -0.45, 0.6))]),
+        ],
         source="<test>",
+        duration=2.0,
+        reference=[(0.0, (0, 0, 0.6)), (1.0, (0.0, -0.45, 0.6))],
     )
     trajectory = baloco.solve(scenario, method="fppsca", min_normal_distance=0.15)
     hand_y = -0.45
@@ -266,12 +233,7 @@ def test_bad_options_and_missing_reference() -> None:
             baloco.solve(scenario, method="fppsca", **options)
     with pytest.raises(OptionError):
         baloco.solve(scenario, method="fppsca", initial_guess=np.zeros((3, 3)))
-    data = {
-        "robot": {"mass": 36.66},
-        "timing": {"dt": 0.1, "duration": 1.0},
-        "com": {"initial_position": [0.0, 0.0, 0.6], "max_acceleration": 5.0},
-        "contacts": [{"name": "feet", "shape": FOOT, "phases": [{"start": 0.0, "position": [0, 0, 0]}]}],
-    }
+    data = scenario_data([foot("feet", friction=None)])
     with pytest.raises(ScenarioError) as info:
         baloco.solve(parse_scenario(data, source="bare.yaml"), method="fppsca")
     assert info.value.key == "reference" and info.value.source == "bare.yaml"

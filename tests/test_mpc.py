@@ -13,30 +13,7 @@ from baloco.control import mpc
 from baloco.control.plant import Disturbances, Push, State
 from baloco.model import Scenario, load_scenario, parse_scenario
 from baloco.trajectory import Trajectory
-
-SHORT: dict[str, Any] = {
-    "name": "short-step",
-    "robot": {"mass": 36.66},
-    "timing": {"dt": 0.1, "duration": 1.6},
-    "com": {"initial_position": [0.14, 0.0, 0.6], "final_position": [0.27, 0.0, 0.6], "max_acceleration": 5.0},
-    "contacts": [
-        {
-            "name": "left_foot",
-            "shape": {"rectangle": [0.283, 0.1045]},
-            "friction": 0.8,
-            "phases": [
-                {"start": 0.0, "end": 0.5, "position": [0.14, 0.1, 0.0]},
-                {"start": 1.0, "position": [0.4, 0.1, 0.0]},
-            ],
-        },
-        {
-            "name": "right_foot",
-            "shape": {"rectangle": [0.283, 0.1045]},
-            "friction": 0.8,
-            "phases": [{"start": 0.0, "position": [0.14, -0.1, 0.0]}],
-        },
-    ],
-}
+from conftest import SHORT
 
 
 def short() -> Scenario:

@@ -6,11 +6,14 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from baloco.cli import main
 from baloco.model import load_scenario, parse_scenario
 from baloco.studies import pushsweep
-from test_mpc import SHORT
+from conftest import SHORT
+
+pytestmark = pytest.mark.slow  # the studies run whole experiments
 
 
 def test_push_times_follow_the_phases() -> None:

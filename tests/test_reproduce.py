@@ -20,6 +20,8 @@ from baloco.studies.mpc_push import DEMO_DIRECTION, DEMO_IMPULSE, DEMO_SCENARIO
 from baloco.studies.paper_measures import STEP2, path_distance, settling_time
 from baloco.studies.reproduce import reproduce
 
+pytestmark = pytest.mark.slow  # the studies run whole experiments
+
 SECTION3 = {"fig2_walk_aqp.png", "fig3_walk_hand_aqp.png", "fig4_jump_aqp.png", "convergence_aqp.png"}
 SECTION4 = {"fig6_fpp_walk.png", "fig7_fpp_walk_hand.png", "fig8_stairs.png", "compare_methods_walk.png"}
 MPC = {"mpc_push_walk_hand.png"}

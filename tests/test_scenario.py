@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 
 from baloco.exceptions import ScenarioError
 from baloco.model import Phase, Scenario, builtin_names, builtin_text, load_scenario, parse_scenario
+from conftest import one_phase_scenario
 
 TIME_EPS = 1e-9  # [s] the contract's tolerance of the phase rule
 
@@ -566,15 +567,6 @@ def test_phase_overrides_normal_and_friction() -> None:
 
 
 # --- the phase activity rule -----------------------------------------------------------------
-
-
-def one_phase_scenario(start: float, end: float | None) -> Scenario:
-    phase: dict[str, Any] = {"start": start, "position": [0.0, 0.0, 0.0]}
-    if end is not None:
-        phase["end"] = end
-    data = base_data()
-    data["contacts"] = [{"name": "foot", "shape": {"point": True}, "phases": [phase]}]
-    return parse_scenario(data)
 
 
 @pytest.mark.parametrize(

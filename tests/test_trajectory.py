@@ -130,6 +130,7 @@ def assert_same(loaded: Trajectory, original: Trajectory) -> None:
     assert loaded.extra == original.extra
 
 
+@pytest.mark.slow
 @settings(suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(trajectories())
 def test_save_load_round_trip_preserves_every_field(tmp_path: Path, trajectory: Trajectory) -> None:

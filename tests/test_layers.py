@@ -1,0 +1,171 @@
+"""The package's layering, read from the source by an AST scan (docs/design.md, "Layers")."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SOURCE = Path(__file__).resolve().parent.parent / "src" / "baloco"
+
+# Bottom to top; a package may import only packages of a lower rank (same-rank packages not each other).
+RANKS = {
+    "exceptions": 0,
+    "model": 1,
+    "trajectory": 2,
+    "balance": 3,
+    "methods": 4,
+    "control": 5,
+    "robot": 6,
+    "plot": 7,
+    "view": 7,
+    "cli": 8,
+    "studies": 9,
+}
+# The package root re-exports the public API; it sits above the library and below the CLI.
+ROOT_RANK = 7.5
+
+
+def module_name(path: Path) -> str:
+    """``baloco.x.y`` of a source file (a package's ``__init__.py`` is the package)."""
+    parts = list(path.relative_to(SOURCE.parent).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def imports(path: Path) -> set[str]:
+    """Every ``baloco`` module ``path`` imports, anywhere in the file (lazy imports included)."""
+    name = module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names if a.name.split(".")[0] == "baloco")
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - (node.level - 1)]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            if target.split(".")[0] != "baloco":
+                continue
+            found.add(target)
+            # ``from . import x`` / ``from .pkg import mod`` may name submodules
+            for alias in node.names:
+                candidate = f"{target}.{alias.name}"
+                if (SOURCE.parent / Path(*candidate.split("."))).with_suffix(".py").exists() or (
+                    SOURCE.parent / Path(*candidate.split(".")) / "__init__.py"
+                ).exists():
+                    found.add(candidate)
+    found.discard(name)
+    return found
+
+
+def graph() -> dict[str, set[str]]:
+    """Module -> the modules it imports, over all of src/baloco.
+
+    A package's ``__init__`` importing its own submodules (its face) and a
+    submodule naming its own package (``from . import sibling``) are not edges:
+    neither can make an import order impossible.
+    """
+    modules = {module_name(p): p for p in SOURCE.rglob("*.py")}
+    edges: dict[str, set[str]] = {}
+    for name, path in modules.items():
+        edges[name] = {
+            t for t in imports(path) if t in modules and not t.startswith(name + ".") and not name.startswith(t + ".")
+        }
+    return edges
+
+
+def layer(module: str) -> str:
+    """The subpackage (or top-level module) of ``baloco.x.y``: ``x``; the root package is ``""``."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+def rank(module: str) -> float:
+    """The layer rank of ``module``; a top-level module not in :data:`RANKS` fails the test."""
+    name = layer(module)
+    if name == "" or name == "__main__":
+        return ROOT_RANK if name == "" else RANKS["cli"]
+    assert name in RANKS, f"{module}: the layer {name!r} is not in docs/design.md's picture"
+    return RANKS[name]
+
+
+def cli_runs_a_study(source: str, target: str) -> bool:
+    """The one upward edge: the CLI's commands ``reproduce``, ``bench``, ``push-sweep`` run studies."""
+    return layer(source) == "cli" and layer(target) == "studies"
+
+
+def cycle(edges: dict[str, set[str]]) -> list[str] | None:
+    """One import cycle of ``edges`` (a module back to itself), or ``None`` (depth-first search)."""
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(node: str) -> list[str] | None:
+        state[node] = 1
+        stack.append(node)
+        for target in sorted(edges.get(node, ())):
+            if state.get(target) == 1:
+                return [*stack[stack.index(target) :], target]
+            if target not in state:
+                found = visit(target)
+                if found:
+                    return found
+        stack.pop()
+        state[node] = 2
+        return None
+
+    for node in sorted(edges):
+        if node not in state:
+            found = visit(node)
+            if found:
+                return found
+    return None
+
+
+def test_the_scan_sees_the_packages() -> None:
+    """The scan finds the core layers and the known edges (control imports methods, cli imports studies)."""
+    edges = graph()
+    assert {"baloco.model.scenario", "baloco.methods", "baloco.control.mpc", "baloco.studies.reproduce"} <= set(edges)
+    assert any(t.startswith("baloco.methods") for t in edges["baloco.control.mpc"])
+    assert any(layer(t) == "studies" for t in edges["baloco.cli"])
+
+
+def test_cycle_finder_finds_a_planted_cycle() -> None:
+    """The cycle search reports a three-module cycle and none in a chain (a hand-made graph)."""
+    assert cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert cycle({"a": {"b"}, "b": {"c"}, "c": set()}) is None
+
+
+def test_no_import_cycle() -> None:
+    """No module of src/baloco reaches itself through imports, lazy imports included."""
+    assert cycle(graph()) is None
+
+
+def test_only_the_cli_imports_the_studies() -> None:
+    """Nothing outside baloco.studies and baloco.cli imports baloco.studies."""
+    offenders = sorted(
+        f"{source} -> {target}"
+        for source, targets in graph().items()
+        for target in targets
+        if layer(target) == "studies" and layer(source) not in ("studies", "cli")
+    )
+    assert offenders == []
+
+
+@pytest.mark.parametrize("package", sorted(RANKS))
+def test_each_layer_imports_only_layers_below_it(package: str) -> None:
+    """Each subpackage imports only lower layers: exceptions < model < trajectory < balance < methods < control
+    < robot < plot, view < cli < studies, except that the CLI runs studies (absent packages pass)."""
+    offenders = sorted(
+        f"{source} -> {target}"
+        for source, targets in graph().items()
+        if layer(source) == package
+        for target in targets
+        if layer(target) != package and not rank(target) < rank(source) and not cli_runs_a_study(source, target)
+    )
+    assert offenders == []
