@@ -68,11 +68,13 @@ def test_force_is_the_closest_realizable(case: tuple[ContactSet, np.ndarray, np.
         assert float(generator @ residual) <= scale * (1 + float(np.linalg.norm(generator)))
 
 
-def test_push_in_flight_is_ballistic() -> None:
-    """With no contact, a push changes the velocity by I / M_true and the CoM follows the parabola exactly."""
+@pytest.mark.parametrize("substeps", [1, 3, 10])
+def test_push_in_flight_is_ballistic(substeps: int) -> None:
+    """With no contact, a push changes the velocity by I / M_true and the CoM follows the parabola exactly,
+    whatever the number of fine steps (odd ones included)."""
     scenario = replace(load_scenario("walk"), contacts=())
     impulse = np.array([3.0, -6.0, 9.0])
-    plant = Plant(scenario, Disturbances(pushes=(Push(0.03, impulse),), mass_error=0.5), substeps=10)
+    plant = Plant(scenario, Disturbances(pushes=(Push(0.03, impulse),), mass_error=0.5), substeps=substeps)
     plant.advance(constant(np.zeros(3)), 0.1)
     m_true = scenario.mass * 1.5
     g = scenario.gravity
