@@ -189,11 +189,6 @@ class HeadOn:
                 return k
         return None
 
-    def to_balanced(self, objective_at_most: float | None = None) -> BaselineRun | None:
-        """The shortest solve whose result is balanced (and within the objective bound), else ``None``."""
-        stop = self.balanced_stop(objective_at_most)
-        return None if stop is None else self.run(stop)
-
 
 def _recorder_class() -> Any:
     ca = _casadi()
