@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import ast
+from collections.abc import Mapping, Set
+from functools import cache
 from pathlib import Path
 
 import pytest
@@ -64,7 +66,8 @@ def imports(path: Path) -> set[str]:
     return found
 
 
-def graph() -> dict[str, set[str]]:
+@cache
+def graph() -> dict[str, frozenset[str]]:
     """Module -> the modules it imports, over all of src/baloco.
 
     A package's ``__init__`` importing its own submodules (its face) and a
@@ -100,7 +103,7 @@ def cli_runs_a_study(source: str, target: str) -> bool:
     return layer(source) == "cli" and layer(target) == "studies"
 
 
-def cycle(edges: dict[str, set[str]]) -> list[str] | None:
+def cycle(edges: Mapping[str, Set[str]]) -> list[str] | None:
     """One import cycle of ``edges`` (a module back to itself), or ``None`` (depth-first search)."""
     state: dict[str, int] = {}
     stack: list[str] = []
