@@ -7,22 +7,46 @@ at phase times.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Literal
+import itertools
+from dataclasses import dataclass, field
+from typing import Any, Literal, get_args
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..exceptions import ScenarioError
 from .geometry import rectangle_axes
+from .values import (
+    FRICTION,
+    IN_MEMORY,
+    LENGTHS,
+    TIME,
+    YAW,
+    number,
+    numbers,
+    optional_number,
+    text,
+    unit_normal,
+    vector,
+    vectors,
+)
 
 TIME_EPS = 1e-9  # [s] tolerance of the phase activity rule and of duration / dt
 
 ShapeKind = Literal["rectangle", "point", "points"]
 
 
+def _set(obj: object, name: str, value: Any) -> None:
+    """Store a coerced value on a frozen dataclass during its validation."""
+    object.__setattr__(obj, name, value)
+
+
 @dataclass(frozen=True)
 class Shape:
     """Contact points of a contact, relative to a phase's position.
+
+    Validated on construction; errors name the format's keys below the shape
+    (``rectangle[1]``, ``points[0][2]``).
 
     Attributes:
         kind: ``rectangle``, ``point`` or ``points``.
@@ -34,17 +58,41 @@ class Shape:
     size: tuple[float, float] | None = None
     offsets: NDArray[np.float64] | None = None
 
+    def __post_init__(self) -> None:
+        kinds = get_args(ShapeKind)
+        if self.kind not in kinds:
+            raise ScenarioError(IN_MEMORY, "", f"expected exactly one of: {' | '.join(sorted(kinds))}")
+        if self.kind == "rectangle":
+            length, width = numbers(self.size, "rectangle", LENGTHS, 2, "a list of 2 numbers > 0 (length, width)")
+            _set(self, "size", (float(length), float(width)))
+        elif self.size is not None:
+            raise ScenarioError(IN_MEMORY, "rectangle", f"expected no size for a {self.kind!r} shape")
+        if self.kind == "points":
+            _set(self, "offsets", vectors(self.offsets, "points", "a list of at least 1 offset [dx, dy, dz]"))
+        elif self.offsets is not None:
+            raise ScenarioError(IN_MEMORY, "points", f"expected no offsets for a {self.kind!r} shape")
+
+    @property
+    def num_points(self) -> int:
+        """Number of contact points of one phase."""
+        if self.kind == "rectangle":
+            return 4
+        return 1 if self.offsets is None else len(self.offsets)
+
 
 @dataclass(frozen=True)
 class Phase:
     """One interval during which a contact is made at a fixed place.
 
+    Validated on construction (array-likes are coerced); errors name the
+    format's keys of a phase (``end``, ``position[1]``).
+
     Attributes:
-        start: Time the contact is made [s].
-        end: Time it is broken [s]; ``None`` means the horizon's end.
+        start: Time the contact is made [s], >= 0.
+        end: Time it is broken [s], after ``start``; ``None`` means the horizon's end.
         position: Contact position [m].
         yaw: Rotation of a rectangle about the normal [rad].
-        normal: Surface normal override, ``None`` to use the contact's.
+        normal: Surface normal override (normalised), ``None`` to use the contact's.
         friction: Friction coefficient override, ``None`` to use the contact's.
     """
 
@@ -54,6 +102,22 @@ class Phase:
     yaw: float = 0.0
     normal: NDArray[np.float64] | None = None
     friction: float | None = None
+
+    def __post_init__(self) -> None:
+        start = number(self.start, "start", TIME)
+        if start < 0:
+            raise ScenarioError(
+                IN_MEMORY, "start", f"expected a start >= 0 (the samples begin at t = 0), got {start:g}"
+            )
+        end = optional_number(self.end, "end", TIME)
+        if end is not None and end <= start:
+            raise ScenarioError(IN_MEMORY, "end", f"expected an end after start = {start}, got {end}")
+        _set(self, "start", start)
+        _set(self, "end", end)
+        _set(self, "position", vector(self.position, "position"))
+        _set(self, "yaw", number(self.yaw, "yaw", YAW))
+        _set(self, "normal", None if self.normal is None else unit_normal(self.normal, "normal"))
+        _set(self, "friction", optional_number(self.friction, "friction", FRICTION))
 
     def is_active(self, t: float) -> bool:
         """Whether the phase is active at time ``t`` (scenario format rule)."""
@@ -70,14 +134,20 @@ class Phase:
 class Contact:
     """A robot body (foot, hand) that touches the environment in phases.
 
+    Validated on construction; errors name the format's keys of a contact
+    (``normal``, ``phases[1].start``, with the phases' indices as given).
+    A contact built in Python may have no phase (it is never made); a file's
+    contact lists at least one.
+
     Attributes:
         name: Unique name, e.g. ``left_foot``.
         shape: Where its contact points are relative to a phase's position.
-        normal: Unit surface normal, from the environment into the robot.
+        normal: Unit surface normal, from the environment into the robot (normalised).
         friction: Coulomb coefficient, ``None`` for no friction limit.
         phases: Non-overlapping phases, sorted by start time.
         reach: Largest distance from the CoM to a phase's position while the
             contact is active [m] (a leg or arm length), ``None`` for no limit.
+        listed: Index of each sorted phase in the order the phases were given.
     """
 
     name: str
@@ -86,6 +156,31 @@ class Contact:
     friction: float | None
     phases: tuple[Phase, ...]
     reach: float | None = None
+    listed: tuple[int, ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        text(self.name, "name", non_empty=True)
+        if not isinstance(self.shape, Shape):
+            raise ScenarioError(IN_MEMORY, "shape", f"expected a Shape, got {type(self.shape).__name__}")
+        _set(self, "normal", unit_normal(self.normal, "normal"))
+        _set(self, "friction", optional_number(self.friction, "friction", FRICTION))
+        _set(self, "reach", optional_number(self.reach, "reach", LENGTHS))
+        if not isinstance(self.phases, list | tuple):
+            raise ScenarioError(IN_MEMORY, "phases", f"expected a list of phases, got {type(self.phases).__name__}")
+        for k, phase in enumerate(self.phases):
+            if not isinstance(phase, Phase):
+                raise ScenarioError(IN_MEMORY, f"phases[{k}]", f"expected a Phase, got {type(phase).__name__}")
+        order = sorted(range(len(self.phases)), key=lambda k: self.phases[k].start)
+        for a, b in itertools.pairwise(order):
+            first, second = self.phases[a], self.phases[b]
+            if first.end is None or second.start < first.end - TIME_EPS:
+                raise ScenarioError(
+                    IN_MEMORY,
+                    f"phases[{b}].start",
+                    f"expected phases of one contact not to overlap; it overlaps phases[{a}]",
+                )
+        _set(self, "phases", tuple(self.phases[k] for k in order))
+        _set(self, "listed", tuple(order))
 
 
 @dataclass(frozen=True)

@@ -2,22 +2,22 @@
 
 from __future__ import annotations
 
-import itertools
 import json
-import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import jsonschema
-import numpy as np
-import yaml
-from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
-from .contacts import TIME_EPS, Contact, Phase, Shape
+from .contacts import Contact, Phase, Shape
 from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
+from .values import shown, within
+from .yaml12 import key_path as key_path
+from .yaml12 import read_yaml
+
+T = TypeVar("T")
 
 
 def _schema() -> dict[str, Any]:
@@ -29,44 +29,16 @@ def _schema() -> dict[str, Any]:
 _VALIDATOR = jsonschema.Draft202012Validator(_schema())
 
 
-def key_path(path: Sequence[str | int]) -> str:
-    """Format a key path as in ``contacts[1].phases[0].end``."""
-    out = ""
-    for part in path:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        else:
-            out += f".{part}" if out else str(part)
-    return out
-
-
 def _describe(schema: Mapping[str, Any]) -> str:
+    if "description" in schema:
+        return str(schema["description"])
     if "$ref" in schema:
-        ref = str(schema["$ref"]).rsplit("/", 1)[-1]
-        return {
-            "vector": "a list of 3 finite numbers",
-            "positive": "a number > 0",
-            "phase": "a phase mapping",
-            "shape": "a shape mapping",
-            "contact": "a contact mapping",
-            "waypoint": "a waypoint mapping",
-        }.get(ref, ref)
+        return f"a {str(schema['$ref']).rsplit('/', 1)[-1]} mapping"
     kind = schema.get("type")
     if kind == "array":
-        n = schema.get("minItems")
-        if n is not None and n == schema.get("maxItems"):
-            return f"a list of {n} numbers" if n != 3 else "a list of 3 finite numbers"
         return "a list"
     if kind == "object":
         return "a mapping"
-    if kind == "number":
-        if "exclusiveMinimum" in schema:
-            return f"a number > {schema['exclusiveMinimum']}"
-        if "minimum" in schema:
-            return f"a number >= {schema['minimum']}"
-        return "a number"
-    if kind == "string":
-        return "a non-empty string" if schema.get("minLength") else "a string"
     if "const" in schema:
         return f"the value {json.dumps(schema['const'])}"
     return "a valid value"
@@ -92,149 +64,117 @@ def _schema_error(error: jsonschema.ValidationError, source: str) -> ScenarioErr
     if validator in ("minProperties", "maxProperties"):
         options = " | ".join(sorted(schema.get("properties", {})))
         return ScenarioError(source, key_path(path), f"expected exactly one of: {options}")
-    if validator in ("minItems", "maxItems") and schema.get("minItems") == schema.get("maxItems"):
-        return ScenarioError(source, key_path(path), f"expected {_describe(schema)}")
-    if validator in ("minItems", "maxItems"):
+    if validator == "minItems":
         return ScenarioError(source, key_path(path), f"expected a list with at least {schema.get('minItems')} item(s)")
-    got = type(error.instance).__name__
-    if got == "NoneType":
-        got = "nothing"
-    return ScenarioError(source, key_path(path), f"expected {_describe(schema)}, got {error.instance!r} ({got})")
+    return ScenarioError(source, key_path(path), f"expected {_describe(schema)}, got {shown(instance)}")
 
 
-def _check_finite(data: Any, path: list[str | int], source: str) -> None:
-    if isinstance(data, float) and not math.isfinite(data):
-        raise ScenarioError(source, key_path(path), f"expected a finite number, got {data}")
+def _string_keys(data: Any, path: list[str | int], source: str, depth: int = 0) -> None:
+    """Reject a non-string key in the mappings the schema reads (Python data may have any key)."""
+    if depth > 8:
+        return
     if isinstance(data, Mapping):
         for key, value in data.items():
-            _check_finite(value, [*path, str(key)], source)
+            if not isinstance(key, str):
+                raise ScenarioError(source, key_path(path), f"expected string keys, got {shown(key)} as a key")
+            _string_keys(value, [*path, key], source, depth + 1)
     elif isinstance(data, list):
         for index, value in enumerate(data):
-            _check_finite(value, [*path, index], source)
+            _string_keys(value, [*path, index], source, depth + 1)
 
 
-def _vector(value: Sequence[float] | None, default: Sequence[float]) -> NDArray[np.float64]:
-    return np.array(default if value is None else value, dtype=float)
+class _Reader:
+    """Builds the model objects of one scenario mapping, re-raising their errors at their key path."""
 
+    def __init__(self, source: str) -> None:
+        self.source = source
 
-def _unit_normal(value: Sequence[float], source: str, path: str) -> NDArray[np.float64]:
-    normal = np.array(value, dtype=float)
-    norm = float(np.linalg.norm(normal))
-    if norm < 1e-12:
-        raise ScenarioError(source, path, "expected a non-zero normal vector")
-    return normal / norm
+    def build(self, prefix: str, make: Callable[[], T]) -> T:
+        try:
+            return make()
+        except ScenarioError as error:
+            raise within(error, self.source, prefix) from None
+
+    def shape(self, raw: Mapping[str, Any], prefix: str) -> Shape:
+        if "rectangle" in raw:
+            return self.build(prefix, lambda: Shape("rectangle", size=raw["rectangle"]))
+        if "points" in raw:
+            return self.build(prefix, lambda: Shape("points", offsets=raw["points"]))
+        return Shape("point")
+
+    def phase(self, raw: Mapping[str, Any], prefix: str) -> Phase:
+        return self.build(
+            prefix,
+            lambda: Phase(
+                start=raw["start"],
+                end=raw.get("end"),
+                position=raw["position"],
+                yaw=raw.get("yaw", 0.0),
+                normal=raw.get("normal"),
+                friction=raw.get("friction"),
+            ),
+        )
+
+    def contact(self, raw: Mapping[str, Any], prefix: str) -> Contact:
+        shape = self.shape(raw["shape"], f"{prefix}.shape")
+        phases = tuple(self.phase(rp, f"{prefix}.phases[{k}]") for k, rp in enumerate(raw["phases"]))
+        return self.build(
+            prefix,
+            lambda: Contact(
+                name=raw["name"],
+                shape=shape,
+                normal=raw.get("normal", (0.0, 0.0, 1.0)),
+                friction=raw.get("friction"),
+                phases=phases,
+                reach=raw.get("reach"),
+            ),
+        )
 
 
 def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "scenario") -> Scenario:
     """Validate a scenario mapping (as read from YAML) and build a :class:`Scenario`.
+
+    The JSON schema checks the structure (known keys, required keys, mappings
+    and lists); the model types check every value on construction.
 
     Raises:
         ScenarioError: naming ``source`` and the offending key path.
     """
     if not isinstance(data, Mapping):
         raise ScenarioError(source, "", "expected a mapping at the top level of the scenario")
-    _check_finite(data, [], source)
+    _string_keys(data, [], source)
     errors = sorted(_VALIDATOR.iter_errors(data), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path))))
     if errors:
         best = jsonschema.exceptions.best_match(errors)
         raise _schema_error(best if best is not None else errors[0], source)
-
+    reader = _Reader(source)
     robot, timing, com = data["robot"], data["timing"], data["com"]
-    dt = float(timing["dt"])
-    duration = float(timing["duration"])
-    steps = duration / dt
-    if abs(steps - round(steps)) * dt > TIME_EPS:
-        raise ScenarioError(source, "timing.duration", f"expected a whole multiple of timing.dt = {dt}, got {duration}")
-    duration = round(steps) * dt
-
-    contacts: list[Contact] = []
-    names: set[str] = set()
-    for ci, raw in enumerate(data["contacts"]):
-        where = f"contacts[{ci}]"
-        name = str(raw["name"])
-        if name in names:
-            raise ScenarioError(source, f"{where}.name", f"expected a unique contact name, {name!r} is used twice")
-        names.add(name)
-        raw_shape = raw["shape"]
-        if "rectangle" in raw_shape:
-            length, width = (float(v) for v in raw_shape["rectangle"])
-            shape = Shape("rectangle", size=(length, width))
-        elif "points" in raw_shape:
-            shape = Shape("points", offsets=np.array(raw_shape["points"], dtype=float).reshape(-1, 3))
-        else:
-            shape = Shape("point")
-        normal = _unit_normal(raw.get("normal", [0.0, 0.0, 1.0]), source, f"{where}.normal")
-        friction = None if raw.get("friction") is None else float(raw["friction"])
-        phases: list[Phase] = []
-        for pi, rp in enumerate(raw["phases"]):
-            pwhere = f"{where}.phases[{pi}]"
-            start = float(rp["start"])
-            end = None if rp.get("end") is None else float(rp["end"])
-            if start > duration + TIME_EPS:
-                raise ScenarioError(
-                    source, f"{pwhere}.start", f"expected a start within the horizon [0, {duration}], got {start}"
-                )
-            if end is not None and end <= start:
-                raise ScenarioError(source, f"{pwhere}.end", f"expected an end after start = {start}, got {end}")
-            phase_normal = None if rp.get("normal") is None else _unit_normal(rp["normal"], source, f"{pwhere}.normal")
-            phases.append(
-                Phase(
-                    start=start,
-                    end=end,
-                    position=np.array(rp["position"], dtype=float),
-                    yaw=float(rp.get("yaw", 0.0)),
-                    normal=phase_normal,
-                    friction=None if rp.get("friction") is None else float(rp["friction"]),
-                )
-            )
-        order = sorted(range(len(phases)), key=lambda k: phases[k].start)
-        for a, b in itertools.pairwise(order):
-            first, second = phases[a], phases[b]
-            if first.end is None or second.start < first.end - TIME_EPS:
-                raise ScenarioError(
-                    source,
-                    f"{where}.phases[{b}].start",
-                    f"expected phases of one contact not to overlap; it overlaps {where}.phases[{a}]",
-                )
-        reach = None if raw.get("reach") is None else float(raw["reach"])
-        contacts.append(Contact(name, shape, normal, friction, tuple(phases[k] for k in order), reach))
-
+    contacts = tuple(reader.contact(raw, f"contacts[{j}]") for j, raw in enumerate(data["contacts"]))
     reference = None
     if "reference" in data:
         waypoints = data["reference"]["waypoints"]
-        times = np.array([float(w["t"]) for w in waypoints])
-        for k in range(1, len(times)):
-            if times[k] <= times[k - 1]:
-                raise ScenarioError(
-                    source,
-                    f"reference.waypoints[{k}].t",
-                    f"expected strictly increasing times, got {times[k]} after {times[k - 1]}",
-                )
-        reference = Reference(times, np.array([w["position"] for w in waypoints], dtype=float))
-
-    raw_weights = data.get("weights", {})
-    defaults = Weights()
-    weights = Weights(
-        tracking=float(raw_weights.get("tracking", defaults.tracking)),
-        jerk=float(raw_weights.get("jerk", defaults.jerk)),
-        slack=float(raw_weights.get("slack", defaults.slack)),
-    )
-    return Scenario(
-        name=str(data.get("name", default_name)),
-        description=str(data.get("description", "")),
-        mass=float(robot["mass"]),
-        gravity=_vector(robot.get("gravity"), DEFAULT_GRAVITY),
-        dt=dt,
-        duration=duration,
-        initial_position=_vector(com["initial_position"], (0, 0, 0)),
-        initial_velocity=_vector(com.get("initial_velocity"), (0, 0, 0)),
-        initial_acceleration=_vector(com.get("initial_acceleration"), (0, 0, 0)),
-        final_position=None if com.get("final_position") is None else _vector(com["final_position"], (0, 0, 0)),
-        max_acceleration=float(com["max_acceleration"]),
-        contacts=tuple(contacts),
-        reference=reference,
-        weights=weights,
-        source=source,
+        times, positions = [w["t"] for w in waypoints], [w["position"] for w in waypoints]
+        reference = reader.build("", lambda: Reference(times, positions))  # type: ignore[arg-type]
+    weights = reader.build("", lambda: Weights(**data.get("weights", {})))
+    return reader.build(
+        "",
+        lambda: Scenario(
+            name=data.get("name", default_name),
+            description=data.get("description", ""),
+            mass=robot["mass"],
+            gravity=robot.get("gravity", DEFAULT_GRAVITY),
+            dt=timing["dt"],
+            duration=timing["duration"],
+            initial_position=com["initial_position"],
+            initial_velocity=com.get("initial_velocity", (0.0, 0.0, 0.0)),
+            initial_acceleration=com.get("initial_acceleration", (0.0, 0.0, 0.0)),
+            final_position=com.get("final_position"),
+            max_acceleration=com["max_acceleration"],
+            contacts=contacts,
+            reference=reference,
+            weights=weights,
+            source=source,
+        ),
     )
 
 
@@ -263,6 +203,8 @@ def load_scenario(path_or_name: str | Path) -> Scenario:
         stem = text_path
     else:
         source = text_path
+        if path.is_dir():
+            raise ScenarioError(source, "", "expected a scenario file, got a directory")
         if not path.is_file():
             known = ", ".join(builtin_names())
             raise ScenarioError(source, "", f"no such file, and not a built-in scenario (built-in: {known})")
@@ -271,10 +213,4 @@ def load_scenario(path_or_name: str | Path) -> Scenario:
         except (OSError, UnicodeDecodeError) as exc:
             raise ScenarioError(source, "", f"cannot read the file: {exc}") from None
         stem = path.stem
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise ScenarioError(source, "", f"expected valid YAML{where}: {getattr(exc, 'problem', exc)}") from None
-    return parse_scenario(data, source=source, default_name=stem)
+    return parse_scenario(read_yaml(text, source), source=source, default_name=stem)

@@ -14,7 +14,28 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from .contacts import Contact, ContactSet, StackedContacts, contact_set_at, contact_sets, stack
+from ..exceptions import ScenarioError
+from .contacts import TIME_EPS, Contact, ContactSet, StackedContacts, contact_set_at, contact_sets, stack
+from .sizes import check_grid, uncovered_phase
+from .values import (
+    ACCELERATION,
+    DT,
+    DURATION,
+    GRAVITY,
+    IN_MEMORY,
+    MASS,
+    MAX_ACCELERATION,
+    MIN_GRAVITY,
+    SLACK,
+    TIME,
+    VELOCITY,
+    WEIGHT,
+    number,
+    shown,
+    text,
+    vector,
+    within,
+)
 
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # [m/s^2]
 
@@ -23,13 +44,37 @@ DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # [m/s^2]
 class Reference:
     """Piecewise-linear reference CoM trajectory x_r(t), held constant outside.
 
+    Validated on construction; errors name ``reference.waypoints[k].t`` and
+    ``reference.waypoints[k].position``.
+
     Attributes:
-        times: Strictly increasing waypoint times [s], ``(m,)``.
+        times: Strictly increasing waypoint times [s], ``(m,)``, m >= 2.
         positions: Waypoint positions [m], ``(m, 3)``.
     """
 
     times: NDArray[np.float64]
     positions: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        where = "reference.waypoints"
+        if not isinstance(self.times, list | tuple | np.ndarray) or len(self.times) < 2:
+            raise ScenarioError(IN_MEMORY, where, f"expected a list with at least 2 waypoints, got {shown(self.times)}")
+        times = np.array([number(t, f"{where}[{k}].t", TIME) for k, t in enumerate(self.times)])
+        for k in range(1, len(times)):
+            if times[k] <= times[k - 1]:
+                raise ScenarioError(
+                    IN_MEMORY,
+                    f"{where}[{k}].t",
+                    f"expected strictly increasing times, got {times[k]} after {times[k - 1]}",
+                )
+        positions = self.positions
+        if not isinstance(positions, list | tuple | np.ndarray) or len(positions) != len(times):
+            raise ScenarioError(
+                IN_MEMORY, where, f"expected one position per time ({len(times)}), got {shown(positions)}"
+            )
+        rows = [vector(row, f"{where}[{k}].position") for k, row in enumerate(positions)]
+        object.__setattr__(self, "times", times)
+        object.__setattr__(self, "positions", np.array(rows, dtype=np.float64))
 
     def at(self, t: NDArray[np.float64] | float) -> NDArray[np.float64]:
         """Reference positions at times ``t``, shape ``(len(t), 3)`` or ``(3,)``."""
@@ -40,16 +85,26 @@ class Reference:
 
 @dataclass(frozen=True)
 class Weights:
-    """Weights of the Section 4 objective J2 and of the FPP-SCA slack penalty."""
+    """Weights of the Section 4 objective J2 and of the FPP-SCA slack penalty (validated; keys ``weights.*``)."""
 
     tracking: float = 1.0  # Q1
     jerk: float = 1.0e-4  # Q2
     slack: float = 1.0e4  # lambda
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "tracking", number(self.tracking, "weights.tracking", WEIGHT))
+        object.__setattr__(self, "jerk", number(self.jerk, "weights.jerk", WEIGHT))
+        object.__setattr__(self, "slack", number(self.slack, "weights.slack", SLACK))
+
 
 @dataclass(frozen=True)
 class Scenario:
     """A CoM planning problem: robot, time grid, boundary conditions, contacts.
+
+    Validated on construction by the rules of a scenario file (docs/formats.md),
+    array-likes coerced to float arrays; a :class:`~baloco.exceptions.ScenarioError`
+    names ``source`` and the format's key path (``robot.mass``,
+    ``contacts[1].phases[0].start``). ``duration`` is rounded to K dt.
 
     Attributes:
         name: Scenario name.
@@ -84,6 +139,69 @@ class Scenario:
     weights: Weights = field(default_factory=Weights)
     description: str = ""
     source: str = "<memory>"
+
+    def __post_init__(self) -> None:
+        try:
+            self._validate()
+        except ScenarioError as error:
+            if self.source == IN_MEMORY:
+                raise
+            raise within(error, self.source, "") from None
+
+    def _validate(self) -> None:
+        put = object.__setattr__
+        text(self.source, "source", non_empty=True)
+        put(self, "name", text(self.name, "name", non_empty=True))
+        put(self, "description", text(self.description, "description", non_empty=False))
+        put(self, "mass", number(self.mass, "robot.mass", MASS))
+        gravity = vector(self.gravity, "robot.gravity", GRAVITY)
+        if float(np.linalg.norm(gravity)) < MIN_GRAVITY:
+            raise ScenarioError(
+                IN_MEMORY,
+                "robot.gravity",
+                f"expected a gravity of at least {MIN_GRAVITY:g} m/s^2 (without it nothing can be balanced), "
+                f"got {gravity.tolist()}",
+            )
+        put(self, "gravity", gravity)
+        contacts = self.contacts
+        if not isinstance(contacts, list | tuple):
+            raise ScenarioError(IN_MEMORY, "contacts", f"expected a list of contacts, got {shown(contacts)}")
+        for j, contact in enumerate(contacts):
+            if not isinstance(contact, Contact):
+                raise ScenarioError(IN_MEMORY, f"contacts[{j}]", f"expected a Contact, got {shown(contact)}")
+        put(self, "contacts", tuple(contacts))
+        points = sum(contact.shape.num_points for contact in self.contacts)
+        put(self, "dt", number(self.dt, "timing.dt", DT))
+        put(self, "duration", check_grid(self.dt, number(self.duration, "timing.duration", DURATION), points))
+        put(self, "initial_position", vector(self.initial_position, "com.initial_position"))
+        put(self, "initial_velocity", vector(self.initial_velocity, "com.initial_velocity", VELOCITY))
+        put(self, "initial_acceleration", vector(self.initial_acceleration, "com.initial_acceleration", ACCELERATION))
+        if self.final_position is not None:
+            put(self, "final_position", vector(self.final_position, "com.final_position"))
+        put(self, "max_acceleration", number(self.max_acceleration, "com.max_acceleration", MAX_ACCELERATION))
+        if self.reference is not None and not isinstance(self.reference, Reference):
+            raise ScenarioError(IN_MEMORY, "reference", f"expected a Reference, got {shown(self.reference)}")
+        if not isinstance(self.weights, Weights):
+            raise ScenarioError(IN_MEMORY, "weights", f"expected Weights, got {shown(self.weights)}")
+        self._validate_contacts()
+
+    def _validate_contacts(self) -> None:
+        names: set[str] = set()
+        for j, contact in enumerate(self.contacts):
+            if contact.name in names:
+                raise ScenarioError(
+                    IN_MEMORY, f"contacts[{j}].name", f"expected a unique contact name, {contact.name!r} is used twice"
+                )
+            names.add(contact.name)
+            for k, phase in enumerate(contact.phases):
+                key = f"contacts[{j}].phases[{contact.listed[k]}].start"
+                if phase.start > self.duration + TIME_EPS:
+                    raise ScenarioError(
+                        IN_MEMORY, key, f"expected a start within the horizon [0, {self.duration}], got {phase.start}"
+                    )
+                reason = uncovered_phase(phase, self.dt, round(self.duration / self.dt))
+                if reason:
+                    raise ScenarioError(IN_MEMORY, key, reason)
 
     @property
     def num_intervals(self) -> int:
