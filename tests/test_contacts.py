@@ -146,6 +146,7 @@ def layouts(draw: st.DrawFn) -> tuple[dict[str, Any], list[list[tuple[int, int |
         pairs: list[tuple[int, int | None]] = []
         for j in range(0, len(cuts), 2):
             pairs.append((cuts[j], cuts[j + 1] if j + 1 < len(cuts) else None))
+        pairs = [pair for pair in pairs if any(active(pair, i) for i in range(k + 1))] or [(0, None)]  # format rule
         kind = draw(st.sampled_from(["point", "rectangle", "points"]))
         shape: dict[str, Any] = {
             "point": {"point": True},
@@ -212,7 +213,7 @@ def test_phase_activity_matches_a_direct_recomputation(start: float, length: flo
         phase["end"] = end
     data = {
         "robot": {"mass": 1.0},
-        "timing": {"dt": 0.5, "duration": 5.0},
+        "timing": {"dt": 2.5e-4, "duration": 5.0},
         "com": {"initial_position": [0.0, 0.0, 1.0], "max_acceleration": 1.0},
         "contacts": [{"name": "c", "shape": {"point": True}, "phases": [phase]}],
     }

@@ -1,7 +1,7 @@
 """The planning problem as written: scenarios, contacts and their geometry."""
 
 from .contacts import TIME_EPS, Contact, ContactSet, Phase, Shape, ShapeKind, StackedContacts, Support
-from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario
+from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario, parse_scenario_text
 from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
 
 __all__ = [
@@ -22,4 +22,5 @@ __all__ = [
     "key_path",
     "load_scenario",
     "parse_scenario",
+    "parse_scenario_text",
 ]

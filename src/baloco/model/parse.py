@@ -9,13 +9,14 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 import jsonschema
+import numpy as np
 
 from ..exceptions import ScenarioError
 from .contacts import Contact, Phase, Shape
 from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
 from .values import shown, within
+from .yaml12 import MAX_DEPTH, MAX_INTEGER_DIGITS, read_yaml
 from .yaml12 import key_path as key_path
-from .yaml12 import read_yaml
 
 T = TypeVar("T")
 
@@ -69,18 +70,25 @@ def _schema_error(error: jsonschema.ValidationError, source: str) -> ScenarioErr
     return ScenarioError(source, key_path(path), f"expected {_describe(schema)}, got {shown(instance)}")
 
 
-def _string_keys(data: Any, path: list[str | int], source: str, depth: int = 0) -> None:
-    """Reject a non-string key in the mappings the schema reads (Python data may have any key)."""
-    if depth > 8:
-        return
+def _plain(data: Any, path: list[str | int], source: str) -> Any:
+    """``data`` with what :func:`~baloco.model.yaml12.read_yaml` guarantees, for data from elsewhere:
+    string keys, at most ``MAX_DEPTH`` levels, printable integers; tuples and arrays become lists."""
+    if len(path) > MAX_DEPTH:
+        raise ScenarioError(source, key_path(path), f"expected at most {MAX_DEPTH} nested levels")
+    if isinstance(data, int) and data.bit_length() > MAX_INTEGER_DIGITS * 3:
+        raise ScenarioError(source, key_path(path), f"expected a number, got {shown(data)}")
+    if isinstance(data, np.ndarray | np.generic):
+        data = data.tolist()
     if isinstance(data, Mapping):
+        out: dict[str, Any] = {}
         for key, value in data.items():
             if not isinstance(key, str):
                 raise ScenarioError(source, key_path(path), f"expected string keys, got {shown(key)} as a key")
-            _string_keys(value, [*path, key], source, depth + 1)
-    elif isinstance(data, list):
-        for index, value in enumerate(data):
-            _string_keys(value, [*path, index], source, depth + 1)
+            out[key] = _plain(value, [*path, key], source)
+        return out
+    if isinstance(data, list | tuple):
+        return [_plain(value, [*path, index], source) for index, value in enumerate(data)]
+    return data
 
 
 class _Reader:
@@ -142,7 +150,7 @@ def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "sce
     """
     if not isinstance(data, Mapping):
         raise ScenarioError(source, "", "expected a mapping at the top level of the scenario")
-    _string_keys(data, [], source)
+    data = _plain(data, [], source)
     errors = sorted(_VALIDATOR.iter_errors(data), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path))))
     if errors:
         best = jsonschema.exceptions.best_match(errors)
@@ -213,4 +221,14 @@ def load_scenario(path_or_name: str | Path) -> Scenario:
         except (OSError, UnicodeDecodeError) as exc:
             raise ScenarioError(source, "", f"cannot read the file: {exc}") from None
         stem = path.stem
-    return parse_scenario(read_yaml(text, source), source=source, default_name=stem)
+    return parse_scenario_text(text, source=source, default_name=stem)
+
+
+def parse_scenario_text(text: str, source: str = "<memory>", default_name: str = "scenario") -> Scenario:
+    """Read the YAML (or JSON) text of a scenario file (YAML 1.2 core schema, see
+    :mod:`baloco.model.yaml12`) and build a :class:`Scenario`.
+
+    Raises:
+        ScenarioError: naming ``source`` and the key path (or line) of the first problem.
+    """
+    return parse_scenario(read_yaml(text, source), source=source, default_name=default_name)

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import reprlib
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -136,7 +135,9 @@ def optional_number(value: Any, key: str, bound: Bound, source: str = IN_MEMORY)
 
 
 def _is_sequence(value: Any) -> bool:
-    return isinstance(value, list | tuple | np.ndarray) and not isinstance(value, str | bytes | Mapping)
+    if isinstance(value, np.ndarray):
+        return value.ndim > 0
+    return isinstance(value, list | tuple)
 
 
 def numbers(
@@ -153,7 +154,7 @@ def numbers(
             inside = array > bound.low if bound.open_low else array >= bound.low
             if bool(np.all(inside & (array <= bound.high))):
                 return array
-    if not _is_sequence(value) or np.ndim(value) == 0:
+    if not _is_sequence(value):
         raise ScenarioError(source, key, f"expected {what}, got {shown(value)}")
     items = list(value)
     if length is not None and len(items) != length:
@@ -180,7 +181,7 @@ def vectors(
     if isinstance(value, np.ndarray) and value.ndim == 2 and value.shape[1] == 3 and len(value) > 0:
         rows = [vector(row, f"{key}[{i}]", bound, source) for i, row in enumerate(value)]
         return np.array(rows, dtype=np.float64).reshape(-1, 3)
-    if not _is_sequence(value) or np.ndim(value) == 0 or len(value) == 0:
+    if not _is_sequence(value) or len(value) == 0:
         raise ScenarioError(source, key, f"expected {what}, got {shown(value)}")
     return np.array([vector(row, f"{key}[{i}]", bound, source) for i, row in enumerate(value)], dtype=np.float64)
 

@@ -221,8 +221,9 @@ def read_yaml(text: str, source: str) -> Any:
         ScenarioError: naming ``source`` (and the line, or the key path) when ``text`` is not YAML
             or breaks a limit of :func:`check_graph`.
     """
-    loader = ScenarioLoader(text, source)
+    loader: ScenarioLoader | None = None
     try:
+        loader = ScenarioLoader(text, source)
         root = loader.get_single_node()
         if root is None:
             return None
@@ -231,6 +232,8 @@ def read_yaml(text: str, source: str) -> Any:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise ScenarioError(source, "", f"expected valid YAML{where}: {getattr(exc, 'problem', None) or exc}") from None
+        problem = " ".join(str(getattr(exc, "problem", None) or exc).split())
+        raise ScenarioError(source, "", f"expected valid YAML{where}: {problem}") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
