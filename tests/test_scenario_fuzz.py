@@ -1,4 +1,8 @@
-"""Fuzzing the scenario reader: mutated built-in scenarios only ever raise ScenarioError."""
+"""Fuzzing the scenario reader: mutated built-in scenarios only ever raise ScenarioError.
+
+2,100 inputs in all (1,000 mappings, 1,000 texts, 100 valid respellings), about 10 s on one core:
+marked slow to keep the fast loop under its 30 s budget; the full suite (CI) runs it.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +10,7 @@ import re
 from typing import Any
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -160,6 +165,7 @@ def mutated_text(draw: st.DrawFn) -> str:
     return text
 
 
+@pytest.mark.slow
 @FUZZ
 @given(mutated_data())
 def test_mutated_mappings_raise_only_scenario_errors(data: Any) -> None:
@@ -167,10 +173,11 @@ def test_mutated_mappings_raise_only_scenario_errors(data: Any) -> None:
     only_scenario_errors(lambda: parse_scenario(data, source="fuzz"))
 
 
+@pytest.mark.slow
 @FUZZ
 @given(mutated_text())
 def test_mutated_texts_raise_only_scenario_errors(text: str) -> None:
-    """Reading a built-in's text with nasty scalars, garbage bytes, aliases, bad keys or cuts raises only ScenarioError."""
+    """Reading a built-in's text with nasty scalars, garbage, aliases, bad keys or cuts raises only ScenarioError."""
     only_scenario_errors(lambda: parse_scenario_text(text, source="fuzz.yaml"))
 
 
@@ -182,6 +189,7 @@ def respell(number: str, style: int) -> str:
     ]
 
 
+@pytest.mark.slow
 @settings(max_examples=100, deadline=None, database=None)
 @given(st.sampled_from(sorted(TEXTS)), st.data())
 def test_respelled_numbers_load_to_the_same_scenario(name: str, data: st.DataObject) -> None:

@@ -16,6 +16,7 @@ from ..exceptions import BalocoError, OptionError
 from ..methods import METHODS, solve
 from ..model import builtin_names, builtin_text, load_scenario
 from ..trajectory import Iteration, Trajectory
+from .paths import first_sentence, output_file, write_new_file
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
@@ -57,16 +58,21 @@ def _summary(trajectory: Trajectory, out: Path | None) -> None:
         print(f"  written to {out}")
 
 
+def _scenario_files(*names: str | None) -> list[str]:
+    """The arguments that name existing files (not built-in names): inputs never to overwrite."""
+    return [name for name in names if name is not None and Path(name).exists()]
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
     """Plan a scenario and write the trajectory."""
     scenario = load_scenario(args.scenario)
+    out = output_file(args.out or f"{scenario.name}-{args.method}.json", "--out", _scenario_files(args.scenario))
     options: dict[str, object] = {}
     if args.subproblems is not None:
         options["subproblems"] = args.subproblems
     if not args.quiet:
         options["progress"] = _progress(f"{scenario.name} [{args.method}]")
     trajectory = solve(scenario, method=args.method, **options)
-    out = Path(args.out) if args.out else Path(f"{scenario.name}-{args.method}.json")
     trajectory.save(out)
     _summary(trajectory, out)
     return EXIT_OK if trajectory.is_balanced else EXIT_NOT_BALANCED
@@ -79,7 +85,8 @@ def cmd_check(args: argparse.Namespace) -> int:
     report = check_balance(scenario, trajectory)
     verdict = "balanced" if report.balanced else "not_balanced"
     print(
-        f"{args.trajectory}: {verdict} on {scenario.name} ({len(report.residuals)} samples), max residual "
+        f"{args.trajectory}: {verdict} on {scenario.name} ({len(trajectory.t)} samples, "
+        f"{len(report.residuals)} acceleration rows judged), max residual "
         f"{report.max_residual:.3g} N, tolerance {report.tolerance:.3g} N"
     )
     if not report.consistent:
@@ -95,10 +102,11 @@ def cmd_plot(args: argparse.Namespace) -> int:
     """Draw a trajectory file."""
     from ..plot.figures import plot_trajectory
 
+    inputs = _scenario_files(args.trajectory, args.scenario, args.open_loop)
+    out = output_file(args.out or Path(args.trajectory).with_suffix(".png"), "--out", inputs)
     trajectory = Trajectory.load(args.trajectory)
     scenario = load_scenario(args.scenario) if args.scenario else None
     open_loop = Trajectory.load(args.open_loop) if args.open_loop else None
-    out = Path(args.out) if args.out else Path(args.trajectory).with_suffix(".png")
     plot_trajectory(trajectory, scenario, out, closed_loop_of=open_loop)
     print(f"figure written to {out}")
     return EXIT_OK
@@ -109,14 +117,22 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
     names = builtin_names()
     if args.export:
         folder = Path(args.export)
-        folder.mkdir(parents=True, exist_ok=True)
-        for name in names:
-            (folder / f"{name}.yaml").write_text(builtin_text(name), encoding="utf-8")
+        targets = [folder / f"{name}.yaml" for name in names]
+        for target in targets:
+            output_file(target, "--export")
+        existing = [target.name for target in targets if target.exists() or target.is_symlink()]
+        if existing and not args.force:
+            raise OptionError(
+                "--export",
+                f"expected no existing files in {str(folder)!r}, found {', '.join(existing)} (--force replaces them)",
+            )
+        for name, target in zip(names, targets, strict=True):
+            write_new_file(target, builtin_text(name), force=args.force)
         print(f"{len(names)} scenarios written to {folder}")
         return EXIT_OK
     for name in names:
         scenario = load_scenario(name)
-        first = scenario.description.strip().split(". ")[0]
+        first = first_sentence(scenario.description)
         print(f"{name:16s} K={scenario.num_intervals:<4d} dt={scenario.dt:g} s  {first}")
     return EXIT_OK
 
@@ -151,24 +167,41 @@ def cmd_mpc(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     pushes = tuple(parse_push(text) for text in args.push or ())
+    out = output_file(args.out or f"{scenario.name}-mpc-{args.method}.json", "--out", _scenario_files(args.scenario))
     disturbances = Disturbances(pushes=pushes, mass_error=args.mass_error, noise=args.noise, seed=args.seed)
     closed = run(scenario, MpcOptions(method=args.method, horizon=args.horizon), disturbances)
     trajectory = closed.trajectory()
-    out = Path(args.out) if args.out else Path(f"{scenario.name}-mpc-{args.method}.json")
     trajectory.save(out)
     seconds = closed.solve_seconds * 1e3
-    verdict = f"FELL at t = {closed.fall_time:.2f} s ({closed.fall_reason})" if closed.fell else "did not fall"
+    verdict = (
+        f"FELL at t = {closed.fall_time:.2f} s ({closed.fall_reason})" if closed.fell else "survived (did not fall)"
+    )
     print(
         f"{scenario.name}: mpc {args.method} H = {args.horizon:g} s, "
-        f"{len(closed.periods)} periods of {scenario.dt:g} s: "
-        f"{verdict}; rows {trajectory.status.value}, max residual {trajectory.max_residual:.3g} N"
+        f"{len(closed.periods)} periods of {scenario.dt:g} s: {verdict}"
     )
+    print(f"  {_closed_loop_rows(trajectory, [push.time for push in pushes], scenario.dt)}")
     print(
         f"  solve per period: median {np.median(seconds):.1f} ms, max {np.max(seconds):.1f} ms; "
         f"subproblems per period: median {np.median(closed.subproblems):g}, max {np.max(closed.subproblems)}"
     )
     print(f"  written to {out}")
     return EXIT_OK
+
+
+def _closed_loop_rows(trajectory: Trajectory, push_times: list[float], dt: float) -> str:
+    """How the closed loop's rows fare, the rows of the push periods apart (their accelerations hold the impulse)."""
+    bad = list(trajectory.unbalanced_times)
+    if not push_times:
+        return f"rows {trajectory.status.value}, max residual {trajectory.max_residual:.3g} N"
+    pushed = [t for t in bad if any(t - 1e-9 <= p < t + dt - 1e-9 for p in push_times)]
+    others = [t for t in bad if t not in pushed]
+    shown = ", ".join(f"{t:g}" for t in others[:10]) + (" ..." if len(others) > 10 else "")
+    rest = f"{len(others)} other row(s) not balanced (t = {shown} s)" if others else "every other row balanced"
+    return (
+        f"the closed loop's rows include the push impulses: {len(pushed)} push row(s) not balanced by construction, "
+        f"{rest}; max residual {trajectory.max_residual:.3g} N"
+    )
 
 
 def _named_time(text: str) -> tuple[str, float]:
@@ -234,7 +267,8 @@ def _add_plot(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def _add_scenarios(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
-    p.add_argument("--export", metavar="DIR", help="write them as YAML files into DIR")
+    p.add_argument("--export", metavar="DIR", help="write them as YAML files into DIR (never over existing files)")
+    p.add_argument("--force", action="store_true", help="with --export: replace existing files (not a link's target)")
     p.set_defaults(func=cmd_scenarios)
 
 
