@@ -1,6 +1,9 @@
 """The ``baloco`` command line.
 
 Exit status: 0 done, 2 bad input, 3 solved (or checked) but not balanced.
+Output paths are checked before any work (a missing folder is created; a
+folder, an unwritable place or one of the command's input files is bad input,
+exit 2), so a long solve is never lost and an input is never overwritten.
 """
 
 from __future__ import annotations
