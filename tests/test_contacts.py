@@ -147,6 +147,7 @@ def layouts(draw: st.DrawFn) -> tuple[dict[str, Any], list[list[tuple[int, int |
         pairs: list[tuple[int, int | None]] = []
         for j in range(0, len(cuts), 2):
             pairs.append((cuts[j], cuts[j + 1] if j + 1 < len(cuts) else None))
+        pairs = [pair for pair in pairs if any(active(pair, i) for i in range(k + 1))] or [(0, None)]  # format rule
         kind = draw(st.sampled_from(["point", "rectangle", "points"]))
         shape: dict[str, Any] = {
             "point": {"point": True},
@@ -208,7 +209,7 @@ def test_contact_sets_match_the_phase_rule_on_random_layouts(
 def test_phase_activity_matches_a_direct_recomputation(start: float, length: float | None, t: float) -> None:
     """contact_points_at(t) is non-empty iff start - 1e-9 <= t < end - 1e-9 (no end: t >= start - 1e-9)."""
     end = None if length is None else start + length
-    scenario = one_phase_scenario(start, end, dt=0.5, duration=5.0)
+    scenario = one_phase_scenario(start, end, dt=2.5e-4, duration=5.0)
     expected = start - 1e-9 <= t and (end is None or t < end - 1e-9)
     assert (not scenario.contact_points_at(t).is_flight) is expected
 
@@ -222,7 +223,7 @@ def test_continued_contacts_hold_the_last_sample(start: float, length: float | N
     """continued_contact_points_at(t) is the phase rule at min(t, t_K): before t_K the raw rule, after it the
     contacts of the last sample, whether the phase ends before, at or after t_K."""
     end = None if length is None else start + length
-    scenario = one_phase_scenario(start, end, dt=0.5, duration=5.0)
+    scenario = one_phase_scenario(start, end, dt=2.5e-4, duration=5.0)
     held = min(t, 5.0)
     expected = start - 1e-9 <= held and (end is None or held < end - 1e-9)
     assert (not scenario.continued_contact_points_at(t).is_flight) is expected
