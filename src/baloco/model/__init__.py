@@ -2,15 +2,19 @@
 
 from .contacts import TIME_EPS, Contact, ContactSet, Phase, Shape, ShapeKind, StackedContacts, Support
 from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario
+from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
 from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
 
 __all__ = [
+    "BUILTIN_ROBOTS",
     "DEFAULT_GRAVITY",
     "TIME_EPS",
     "Contact",
+    "ContactFrameSpec",
     "ContactSet",
     "Phase",
     "Reference",
+    "RobotSpec",
     "Scenario",
     "Shape",
     "ShapeKind",

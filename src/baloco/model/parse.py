@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
 from .contacts import TIME_EPS, Contact, Phase, Shape
+from .robot_spec import model_mass, parse_robot_spec
 from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
 
 
@@ -50,6 +51,7 @@ def _describe(schema: Mapping[str, Any]) -> str:
             "shape": "a shape mapping",
             "contact": "a contact mapping",
             "waypoint": "a waypoint mapping",
+            "contact_frame": "a mapping with frame and an optional offset",
         }.get(ref, ref)
     kind = schema.get("type")
     if kind == "array":
@@ -125,8 +127,12 @@ def _unit_normal(value: Sequence[float], source: str, path: str) -> NDArray[np.f
     return normal / norm
 
 
-def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "scenario") -> Scenario:
+def parse_scenario(
+    data: Any, source: str = "<memory>", default_name: str = "scenario", base_dir: str = "."
+) -> Scenario:
     """Validate a scenario mapping (as read from YAML) and build a :class:`Scenario`.
+
+    ``base_dir`` is the folder relative robot file paths (``robot.urdf``, ...) are taken from.
 
     Raises:
         ScenarioError: naming ``source`` and the offending key path.
@@ -140,6 +146,13 @@ def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "sce
         raise _schema_error(best if best is not None else errors[0], source)
 
     robot, timing, com = data["robot"], data["timing"], data["com"]
+    robot_spec = parse_robot_spec(robot, source, base_dir)
+    if "mass" in robot:
+        mass = float(robot["mass"])
+    elif robot_spec is None:
+        raise ScenarioError(source, "robot.mass", "required key is missing; expected a number > 0")
+    else:
+        mass = model_mass(robot_spec, source)
     dt = float(timing["dt"])
     duration = float(timing["duration"])
     steps = duration / dt
@@ -222,7 +235,7 @@ def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "sce
     return Scenario(
         name=str(data.get("name", default_name)),
         description=str(data.get("description", "")),
-        mass=float(robot["mass"]),
+        mass=mass,
         gravity=_vector(robot.get("gravity"), DEFAULT_GRAVITY),
         dt=dt,
         duration=duration,
@@ -235,6 +248,7 @@ def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "sce
         reference=reference,
         weights=weights,
         source=source,
+        robot=robot_spec,
     )
 
 
@@ -277,4 +291,5 @@ def load_scenario(path_or_name: str | Path) -> Scenario:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         raise ScenarioError(source, "", f"expected valid YAML{where}: {getattr(exc, 'problem', exc)}") from None
-    return parse_scenario(data, source=source, default_name=stem)
+    base_dir = "." if source.startswith("builtin:") else str(path.parent)
+    return parse_scenario(data, source=source, default_name=stem, base_dir=base_dir)

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .contacts import Contact, ContactSet, StackedContacts, contact_set_at, contact_sets, stack
+from .robot_spec import RobotSpec
 
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # [m/s^2]
 
@@ -67,6 +68,7 @@ class Scenario:
         weights: Section 4 weights.
         contacts: The contacts and their phases.
         source: Where the scenario came from (a path or ``builtin:NAME``).
+        robot: The robot model it names (``robot.model`` / ``robot.urdf``), ``None`` for a point mass only.
     """
 
     name: str
@@ -84,6 +86,7 @@ class Scenario:
     weights: Weights = field(default_factory=Weights)
     description: str = ""
     source: str = "<memory>"
+    robot: RobotSpec | None = None
 
     @property
     def num_intervals(self) -> int:

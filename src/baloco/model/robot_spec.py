@@ -1,0 +1,157 @@
+"""Which robot a scenario names: the optional ``robot.model`` / ``robot.urdf`` keys of the scenario format.
+
+This layer only reads the keys and, when ``robot.mass`` is left out, sums the link masses written in the
+URDF. Building the kinematic model needs the ``robot`` extra and lives in :mod:`baloco.robot`.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..exceptions import ScenarioError
+
+EXTRA_HINT = "pip install 'baloco[robot]'"
+
+
+@dataclass(frozen=True)
+class BuiltinRobot:
+    """A robot shipped by example-robot-data: its URDF and SRDF, as paths under that package's ``robots/`` folder."""
+
+    urdf: str
+    srdf: str
+
+
+BUILTIN_ROBOTS: dict[str, BuiltinRobot] = {
+    "romeo": BuiltinRobot("romeo_description/urdf/romeo_small.urdf", "romeo_description/srdf/romeo_small.srdf"),
+    "talos": BuiltinRobot("talos_data/robots/talos_reduced.urdf", "talos_data/srdf/talos.srdf"),
+}
+
+
+@dataclass(frozen=True)
+class ContactFrameSpec:
+    """Where a scenario contact sits on the robot: a frame of the URDF and an offset in that frame [m]."""
+
+    frame: str
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """The robot a scenario names (``robot.model`` or ``robot.urdf``), not yet loaded.
+
+    Attributes:
+        model: Built-in robot name (a key of :data:`BUILTIN_ROBOTS`), or ``None`` for a user URDF.
+        urdf: The user's URDF path as written (``None`` for a built-in robot).
+        base_dir: Folder that relative ``urdf``, ``srdf`` and ``package_dirs`` are taken from (the scenario's).
+        package_dirs: Folders that ``package://NAME/...`` URIs are looked up in.
+        srdf: SRDF file whose ``half_sitting`` state is the reference posture, or ``None``.
+        contact_frames: Contact name to frame and offset, overriding the robot's defaults.
+    """
+
+    model: str | None
+    urdf: str | None = None
+    base_dir: str = "."
+    package_dirs: tuple[str, ...] = ()
+    srdf: str | None = None
+    contact_frames: Mapping[str, ContactFrameSpec] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        """The robot's name: the built-in name, or the URDF file's stem."""
+        return self.model if self.model is not None else Path(str(self.urdf)).stem
+
+
+def example_robot_data_dir() -> Path | None:
+    """example-robot-data's ``robots/`` folder, or ``None`` when the package is not installed."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    folder = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+    return folder if folder.is_dir() else None
+
+
+def resolve_package_uri(uri: str, package_dirs: tuple[Path, ...]) -> Path | None:
+    """The file a ``package://NAME/rest`` URI (or plain path) points to, or ``None`` when none exists."""
+    if not uri.startswith("package://"):
+        return Path(uri)
+    rest = uri[len("package://") :]
+    for folder in package_dirs:
+        for candidate in (folder / rest, folder.parent / rest):
+            if candidate.is_file():
+                return candidate
+    return None
+
+
+def urdf_total_mass(path: Path) -> float:
+    """Sum of the ``<inertial><mass value>`` of every link of a URDF file [kg]."""
+    root = ET.parse(path).getroot()
+    return sum(float(mass.attrib["value"]) for mass in root.iter("mass"))
+
+
+def parse_robot_spec(raw: Mapping[str, Any], source: str, base_dir: str) -> RobotSpec | None:
+    """The robot named by a scenario's (schema-valid) ``robot`` mapping, or ``None`` when it names none.
+
+    Raises:
+        ScenarioError: for both ``model`` and ``urdf``, or keys that need one of them.
+    """
+    if "model" in raw and "urdf" in raw:
+        raise ScenarioError(source, "robot.urdf", "expected either robot.model or robot.urdf, not both")
+    if "model" not in raw and "urdf" not in raw:
+        for key in ("package_dirs", "srdf", "contact_frames"):
+            if key in raw:
+                raise ScenarioError(source, f"robot.{key}", "expected robot.model or robot.urdf beside it")
+        return None
+    if "model" in raw and raw["model"] not in BUILTIN_ROBOTS:
+        known = ", ".join(sorted(BUILTIN_ROBOTS))
+        raise ScenarioError(source, "robot.model", f"expected a built-in robot ({known}), got {raw['model']!r}")
+    frames = {}
+    for name, value in raw.get("contact_frames", {}).items():
+        dx, dy, dz = (float(v) for v in value.get("offset", (0.0, 0.0, 0.0)))
+        frames[str(name)] = ContactFrameSpec(str(value["frame"]), (dx, dy, dz))
+    return RobotSpec(
+        model=None if raw.get("model") is None else str(raw["model"]),
+        urdf=None if raw.get("urdf") is None else str(raw["urdf"]),
+        base_dir=base_dir,
+        package_dirs=tuple(str(p) for p in raw.get("package_dirs", ())),
+        srdf=None if raw.get("srdf") is None else str(raw["srdf"]),
+        contact_frames=frames,
+    )
+
+
+def urdf_path(spec: RobotSpec) -> Path | None:
+    """The URDF file of ``spec``, or ``None`` for a built-in robot without example-robot-data installed."""
+    if spec.model is not None:
+        robots = example_robot_data_dir()
+        return None if robots is None else robots / BUILTIN_ROBOTS[spec.model].urdf
+    base = Path(spec.base_dir)
+    dirs = tuple(base / p for p in spec.package_dirs)
+    found = resolve_package_uri(str(spec.urdf), dirs)
+    if found is None:
+        return None
+    return found if found.is_absolute() else base / found
+
+
+def model_mass(spec: RobotSpec, source: str) -> float:
+    """The total mass of the robot ``spec`` names [kg], from its URDF.
+
+    Raises:
+        ScenarioError: at ``robot.mass`` when the URDF cannot be found or read.
+    """
+    path = urdf_path(spec)
+    if path is None or not path.is_file():
+        why = (
+            f"robot.model {spec.model!r} needs the robot extra ({EXTRA_HINT}) to supply it"
+            if spec.model is not None
+            else f"the URDF {spec.urdf!r} was not found"
+        )
+        raise ScenarioError(source, "robot.mass", f"expected a number > 0; {why}")
+    try:
+        return urdf_total_mass(path)
+    except (OSError, ET.ParseError, KeyError, ValueError) as exc:
+        raise ScenarioError(source, "robot.urdf", f"expected a readable URDF file, got {path}: {exc}") from None

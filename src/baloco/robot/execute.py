@@ -1,0 +1,249 @@
+"""Whole-body execution of a CoM plan: IK at every sample, then the verdict of the whole-body format.
+
+The verdict is computed from the configurations alone (forward kinematics), never from what the IK believed.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from ..exceptions import TrajectoryFormatError
+from ..model import Scenario
+from ..trajectory import Trajectory
+from .ik import IkOptions, WholeBodyIk
+from .models import RobotModel
+from .motion import ContactMotion, MotionOptions, phase_rotation
+
+FORMAT = "baloco-whole-body/1"
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """What "executable" allows at every sample (the whole-body format's defaults)."""
+
+    com: float = 0.010  # [m] CoM from the plan
+    contact: float = 0.005  # [m] contact centre from its placement
+    angle: float = math.radians(3.0)  # [rad] contact normal and rectangle yaw
+    trunk_tilt: float = math.radians(15.0)  # [rad] root z axis from vertical
+
+
+class Verdict(str, Enum):
+    """Outcome of a whole-body execution."""
+
+    EXECUTABLE = "executable"
+    NOT_EXECUTABLE = "not_executable"
+
+
+@dataclass(frozen=True)
+class WholeBody:
+    """A whole-body motion and its verdict (the content of ``whole_body.json``).
+
+    Attributes:
+        robot: The robot it was computed for.
+        t: Sample times [s], ``(K+1,)``.
+        q: One configuration per sample, ``(K+1, nq)``.
+        com_error: Distance of the CoM of ``q[i]`` from the plan [m].
+        contact_errors: Per contact, distance of its centre from its placement [m] (NaN while inactive).
+        normal_errors: Per rectangle contact, angle of its normal from the phase's [rad] (NaN while inactive).
+        yaw_errors: Per rectangle contact, angle of its length axis from the phase's, about the normal [rad].
+        joint_limit_margin: Smallest distance of an actuated joint to a position limit [rad or m].
+        velocity_ratio: Largest |dq/dt| / velocity limit over the actuated joints, per interval.
+        trunk_tilt: Angle of the root's z axis from vertical [rad].
+        tolerances: The tolerances of the verdict.
+        iterations: IK iterations per sample.
+        ik_seconds: IK wall time per sample [s].
+    """
+
+    robot: RobotModel
+    t: NDArray[np.float64]
+    q: NDArray[np.float64]
+    com_error: NDArray[np.float64]
+    contact_errors: dict[str, NDArray[np.float64]]
+    normal_errors: dict[str, NDArray[np.float64]]
+    yaw_errors: dict[str, NDArray[np.float64]]
+    joint_limit_margin: NDArray[np.float64]
+    velocity_ratio: NDArray[np.float64]
+    trunk_tilt: NDArray[np.float64]
+    tolerances: Tolerances = field(default_factory=Tolerances)
+    iterations: NDArray[np.int_] | None = None
+    ik_seconds: NDArray[np.float64] | None = None
+
+    def failures(self) -> tuple[NDArray[np.bool_], list[str]]:
+        """Which samples fail the verdict, and one reason per failed criterion."""
+        tol = self.tolerances
+        failing = np.zeros(len(self.t), dtype=bool)
+        reasons: list[str] = []
+
+        def record(name: str, bad: NDArray[np.bool_], worst: str) -> None:
+            if bad.any():
+                failing[:] |= bad
+                times = self.t[bad]
+                reasons.append(
+                    f"{name} at {int(bad.sum())} samples (t = {times[0]:.2f}-{times[-1]:.2f} s), worst {worst}"
+                )
+
+        record("CoM off the plan", self.com_error > tol.com, f"{np.max(self.com_error) * 1e3:.1f} mm > 10 mm")
+        for name, errors in self.contact_errors.items():
+            bad = np.nan_to_num(errors, nan=0.0) > tol.contact
+            record(f"{name} off its placement", bad, f"{np.nanmax(errors, initial=0.0) * 1e3:.1f} mm")
+        for label, table in (("normal", self.normal_errors), ("yaw", self.yaw_errors)):
+            for name, errors in table.items():
+                bad = np.nan_to_num(errors, nan=0.0) > tol.angle
+                record(f"{name} {label} off", bad, f"{math.degrees(np.nanmax(errors, initial=0.0)):.1f} deg")
+        margin = self.joint_limit_margin
+        record("joint past a position limit", margin < 0.0, f"{-np.min(margin):.3g} rad past")
+        over = np.concatenate([[False], self.velocity_ratio > 1.0])
+        ratio = float(np.max(self.velocity_ratio, initial=0.0))
+        record("joint speed over its limit", over, f"{ratio:.2f} x the limit")
+        tilt = self.trunk_tilt
+        worst_tilt = f"{math.degrees(np.max(tilt)):.1f} deg > {math.degrees(tol.trunk_tilt):.1f}"
+        record("trunk tilted", tilt > tol.trunk_tilt, worst_tilt)
+        return failing, reasons
+
+    @property
+    def executable(self) -> bool:
+        """Whether every sample passes."""
+        return not bool(self.failures()[0].any())
+
+    @property
+    def verdict(self) -> Verdict:
+        """The verdict as an enum."""
+        return Verdict.EXECUTABLE if self.executable else Verdict.NOT_EXECUTABLE
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``baloco-whole-body/1`` mapping (plus its documented optional keys)."""
+        failing, reasons = self.failures()
+
+        def nulls(values: NDArray[np.float64]) -> list[float | None]:
+            return [None if math.isnan(v) else float(v) for v in values]
+
+        tol = self.tolerances
+        return {
+            "format": FORMAT,
+            "robot": self.robot.name,
+            "urdf": self.robot.urdf,
+            "t": [float(v) for v in self.t],
+            "q": [[float(v) for v in row] for row in self.q],
+            "contact_frames": {
+                name: {"frame": frame.frame, "offset": [float(v) for v in frame.offset]}
+                for name, frame in self.robot.contact_frames.items()
+                if name in self.contact_errors
+            },
+            "executable": not bool(failing.any()),
+            "failing_times": [float(v) for v in self.t[failing]],
+            "reasons": reasons,
+            "com_error": [float(v) for v in self.com_error],
+            "contact_errors": {name: nulls(v) for name, v in self.contact_errors.items()},
+            "joint_limit_margin": [float(v) for v in self.joint_limit_margin],
+            "velocity_ratio": [float(v) for v in self.velocity_ratio],
+            "trunk_tilt": [float(v) for v in self.trunk_tilt],
+            "contact_normal_errors": {name: nulls(v) for name, v in self.normal_errors.items()},
+            "contact_yaw_errors": {name: nulls(v) for name, v in self.yaw_errors.items()},
+            "tolerances": {
+                "com": tol.com,
+                "contact": tol.contact,
+                "angle": tol.angle,
+                "trunk_tilt": tol.trunk_tilt,
+            },
+        }
+
+    def save(self, path: str | Path) -> None:
+        """Write the whole-body file."""
+        Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n", encoding="utf-8")
+
+
+def trunk_tilt(q: NDArray[np.float64]) -> float:
+    """Angle [rad] of the root's z axis from vertical, for a free-flyer configuration."""
+    rotation = pin.Quaternion(q[6], q[3], q[4], q[5]).normalized().toRotationMatrix()
+    return float(np.arccos(np.clip(rotation[2, 2], -1.0, 1.0)))
+
+
+def judge(
+    scenario: Scenario,
+    com_plan: NDArray[np.float64],
+    robot: RobotModel,
+    q: NDArray[np.float64],
+    tolerances: Tolerances | None = None,
+) -> WholeBody:
+    """Measure configurations ``q`` (one per sample) against the plan's CoM and the scenario's contacts."""
+    model = robot.model
+    data = model.createData()
+    times = scenario.times
+    n = len(times)
+    com_error = np.zeros(n)
+    contact_errors = {c.name: np.full(n, np.nan) for c in scenario.contacts}
+    rectangles = [c for c in scenario.contacts if c.shape.kind == "rectangle"]
+    normal_errors = {c.name: np.full(n, np.nan) for c in rectangles}
+    yaw_errors = {c.name: np.full(n, np.nan) for c in rectangles}
+    margin = np.zeros(n)
+    tilt = np.zeros(n)
+    for i, t in enumerate(times):
+        com = pin.centerOfMass(model, data, q[i])
+        pin.updateFramePlacements(model, data)
+        com_error[i] = float(np.linalg.norm(com - com_plan[i]))
+        for contact in scenario.contacts:
+            phase = next((p for p in contact.phases if p.is_active(float(t))), None)
+            if phase is None:
+                continue
+            centre, rotation = robot.frame(contact.name).placement(data)
+            contact_errors[contact.name][i] = float(np.linalg.norm(centre - phase.position))
+            if contact.shape.kind == "rectangle":
+                want = phase_rotation(contact, phase)
+                normal_errors[contact.name][i] = float(np.arccos(np.clip(rotation[:, 2] @ want[:, 2], -1.0, 1.0)))
+                axis = rotation[:, 0] - (rotation[:, 0] @ want[:, 2]) * want[:, 2]
+                yaw = math.atan2(float(axis @ want[:, 1]), float(axis @ want[:, 0]))
+                yaw_errors[contact.name][i] = abs(yaw)
+        joints = q[i, 7:]
+        margin[i] = float(np.min(np.minimum(joints - robot.lower, robot.upper - joints)))
+        tilt[i] = trunk_tilt(q[i])
+    velocity = np.array([np.asarray(pin.difference(model, a, b))[6:] for a, b in zip(q[:-1], q[1:], strict=True)])
+    ratio = np.max(np.abs(velocity) / scenario.dt / robot.velocity_limit, axis=1) if len(velocity) else np.zeros(0)
+    return WholeBody(
+        robot, times, q, com_error, contact_errors, normal_errors, yaw_errors, margin, ratio, tilt,
+        tolerances or Tolerances(),
+    )  # fmt: skip
+
+
+def execute(
+    scenario: Scenario,
+    trajectory: Trajectory,
+    robot: RobotModel,
+    motion: MotionOptions | None = None,
+    ik: IkOptions | None = None,
+    tolerances: Tolerances | None = None,
+) -> WholeBody:
+    """Track a CoM plan with the whole body: the contact motions of ``motion``, IK warm-started at every sample.
+
+    Raises:
+        TrajectoryFormatError: when the trajectory is not on the scenario's time grid.
+    """
+    times = scenario.times
+    if len(trajectory.t) != len(times) or not np.allclose(trajectory.t, times, atol=1e-9):
+        raise TrajectoryFormatError(
+            trajectory.scenario, "t", f"expected the {len(times)} sample times of scenario {scenario.name!r}"
+        )
+    motions = ContactMotion(scenario, robot, motion)
+    solver = WholeBodyIk(robot, ik)
+    q = np.zeros((len(times), robot.model.nq))
+    iterations = np.zeros(len(times), dtype=int)
+    seconds = np.zeros(len(times))
+    current = robot.reference.copy()
+    current[:2] += trajectory.com[0, :2] - pin.centerOfMass(robot.model, robot.model.createData(), current)[:2]
+    for i in range(len(times)):
+        start = time.perf_counter()
+        targets = motions.targets(i, trajectory.com[i])
+        current, iterations[i] = solver.solve(current, targets, scenario.dt if i > 0 else math.inf)
+        seconds[i] = time.perf_counter() - start
+        q[i] = current
+    whole = judge(scenario, trajectory.com, robot, q, tolerances)
+    return WholeBody(**{**whole.__dict__, "iterations": iterations, "ik_seconds": seconds})

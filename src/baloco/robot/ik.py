@@ -1,0 +1,171 @@
+"""Warm-started whole-body inverse kinematics per sample, with pink: CoM, contact frames, trunk, posture, limits."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+from pink import Configuration, solve_ik
+from pink.limits import ConfigurationLimit, Limit
+from pink.tasks import ComTask, FrameTask, PostureTask
+
+from .models import RobotModel
+
+FIRST_SAMPLE_ITERATIONS = 200  # the first sample starts from the reference posture, maybe far from the plan
+BUDGET_MARGIN = 1e-4  # fraction of the velocity budget kept free, so QP round-off never exceeds a limit
+UNBOUNDED = 1e3  # [rad] joint travel allowed where no velocity limit applies (reaching the first sample)
+
+
+@dataclass(frozen=True)
+class FrameTarget:
+    """Where one contact should be at a sample.
+
+    Attributes:
+        position: Contact centre (or point) in the world [m].
+        rotation: Frame orientation in the world, ``None`` to leave it free (point contacts, approaching hands).
+        in_contact: Whether the contact is active (tracked hard, and judged) or moving (swing, approach).
+    """
+
+    position: NDArray[np.float64]
+    rotation: NDArray[np.float64] | None
+    in_contact: bool
+
+
+@dataclass(frozen=True)
+class SampleTargets:
+    """The IK targets of one sample: the plan's CoM, the contact frames that are tracked, the trunk heading [rad]."""
+
+    com: NDArray[np.float64]
+    frames: Mapping[str, FrameTarget]
+    heading: float
+
+
+@dataclass(frozen=True)
+class IkOptions:
+    """Task weights and the stopping rule of the per-sample IK.
+
+    Costs are pink's (squared-error weights): contacts and the CoM dominate, the trunk keeps upright, the
+    posture regularises the redundancy.
+    """
+
+    com_cost: float = 100.0
+    contact_cost: float = 100.0
+    moving_cost: float = 3.0
+    trunk_cost: float = 3.0
+    posture_cost: float = 0.3
+    max_iterations: int = 12
+    com_tolerance: float = 1e-3  # [m] stop when the CoM and every contact are this close
+    contact_tolerance: float = 5e-4  # [m]
+    angle_tolerance: float = 3e-3  # [rad]
+    damping: float = 1e-8
+    solver: str = "daqp"
+
+
+class SampleVelocityLimit(Limit):
+    """Joint velocity limits between two samples: every actuated joint moves at most ``v_max dt`` from ``q_prev``."""
+
+    def __init__(self, robot: RobotModel) -> None:
+        self.model = robot.model
+        self.velocity_limit = robot.velocity_limit
+        self.q_prev: NDArray[np.float64] = robot.reference.copy()
+        self.budget: NDArray[np.float64] = np.full(len(self.velocity_limit), np.inf)
+        n = len(self.velocity_limit)
+        nv = self.model.nv
+        self.G = np.zeros((2 * n, nv))
+        self.G[:n, nv - n :] = np.eye(n)
+        self.G[n:, nv - n :] = -np.eye(n)
+
+    def start(self, q_prev: NDArray[np.float64], dt: float) -> None:
+        """Measure later steps from ``q_prev``, with ``dt`` [s] to the next sample."""
+        self.q_prev = q_prev.copy()
+        self.budget = self.velocity_limit * dt * (1.0 - BUDGET_MARGIN) if np.isfinite(dt) else np.full(len(self.velocity_limit), UNBOUNDED)
+
+    def compute_qp_inequalities(self, configuration: Any, dt: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        n = len(self.velocity_limit)
+        moved = np.asarray(pin.difference(self.model, self.q_prev, configuration.q))[-n:]
+        h = np.concatenate([np.maximum(self.budget - moved, 0.0), np.maximum(self.budget + moved, 0.0)])
+        return self.G, h
+
+
+def rotation_z(angle: float) -> NDArray[np.float64]:
+    """Rotation by ``angle`` [rad] about the world z axis."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+class WholeBodyIk:
+    """Per-sample IK of one robot: call :meth:`solve` in time order, each from the previous solution."""
+
+    def __init__(self, robot: RobotModel, options: IkOptions | None = None) -> None:
+        self.robot = robot
+        self.options = options or IkOptions()
+        o = self.options
+        self.com_task = ComTask(cost=o.com_cost)
+        self.trunk_task = FrameTask(robot.base_frame, position_cost=0.0, orientation_cost=o.trunk_cost)
+        self.posture_task = PostureTask(cost=o.posture_cost)
+        self.posture_task.set_target(robot.reference)
+        self.frame_tasks = {
+            name: FrameTask(frame.frame, position_cost=o.contact_cost, orientation_cost=o.contact_cost)
+            for name, frame in robot.contact_frames.items()
+        }
+        self.velocity = SampleVelocityLimit(robot)
+        self.limits = [ConfigurationLimit(robot.model, config_limit_gain=0.9), self.velocity]
+        self.data = robot.model.createData()
+
+    def _frame_task(self, name: str, target: FrameTarget, configuration: Any) -> FrameTask:
+        o = self.options
+        task = self.frame_tasks[name]
+        frame = self.robot.contact_frames[name]
+        cost = o.contact_cost if target.in_contact else o.moving_cost
+        current = configuration.get_transform_frame_to_world(frame.frame)
+        rotation = current.rotation if target.rotation is None else target.rotation
+        task.set_position_cost(cost)
+        task.set_orientation_cost(0.0 if target.rotation is None else cost)
+        task.set_target(pin.SE3(rotation, target.position - rotation @ frame.offset))
+        return task
+
+    def _converged(self, configuration: Any, targets: SampleTargets) -> bool:
+        o = self.options
+        if np.linalg.norm(self.com_task.compute_error(configuration)) > o.com_tolerance:
+            return False
+        for name, target in targets.frames.items():
+            if not target.in_contact:
+                continue
+            error = self.frame_tasks[name].compute_error(configuration)
+            if np.linalg.norm(error[:3]) > o.contact_tolerance:
+                return False
+            if target.rotation is not None and np.linalg.norm(error[3:]) > o.angle_tolerance:
+                return False
+        return True
+
+    def solve(self, q_prev: NDArray[np.float64], targets: SampleTargets, dt: float) -> tuple[NDArray[np.float64], int]:
+        """The configuration at one sample, from the previous sample's ``q_prev`` with ``dt`` [s] between them
+        (``dt = inf`` lifts the velocity limits and allows more iterations, for the first sample); returns it and
+        the iterations used."""
+        o = self.options
+        limit = o.max_iterations if np.isfinite(dt) else FIRST_SAMPLE_ITERATIONS
+        configuration = Configuration(self.robot.model, self.data, q_prev.copy(), copy_data=False)
+        self.velocity.start(q_prev, dt)
+        self.com_task.set_target(targets.com)
+        self.trunk_task.set_target(pin.SE3(rotation_z(targets.heading), np.zeros(3)))
+        tasks: list[Any] = [self.com_task, self.trunk_task, self.posture_task]
+        tasks += [self._frame_task(name, target, configuration) for name, target in targets.frames.items()]
+        iterations = 0
+        while iterations < limit:
+            if iterations > 0 and self._converged(configuration, targets):
+                break
+            step = solve_ik(
+                configuration, tasks, 1.0, solver=o.solver, damping=o.damping, limits=self.limits, safety_break=False
+            )
+            configuration.integrate_inplace(step, 1.0)
+            iterations += 1
+            for name, target in targets.frames.items():
+                if target.rotation is None:
+                    self._frame_task(name, target, configuration)
+        q = np.asarray(configuration.q, dtype=float).copy()
+        q[7:] = np.clip(q[7:], self.robot.lower, self.robot.upper)
+        return q, iterations

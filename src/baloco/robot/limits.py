@@ -1,0 +1,236 @@
+"""Kinematic limits: where the CoM can be relative to a contact, as linear inequalities derived from the URDF.
+
+For each contact of a robot, joint configurations are sampled within their limits (the contact's limb uniformly
+over its whole range, the other joints near the reference posture); the samples whose trunk is within the stated
+tilt of the contact's normal give CoM positions in the contact frame, and the polytope ``A y <= b`` is the
+smallest one with fixed facet normals (a sphere of directions) holding them all. It is an outer approximation of
+the reachable set (the approach of C-CROC and sl1m), so a plan inside it may still fail ``baloco execute``; a plan
+outside it cannot be executed with that limb in contact and that tilt.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from ..model import Scenario
+from ..trajectory import Trajectory
+from .ik import rotation_z
+from .models import RobotModel
+from .motion import heading, phase_rotation
+
+SAMPLER_VERSION = 1  # bump when the sampling rule changes: it is part of the cache key
+NUM_DIRECTIONS = 48  # facet normals of the polytope (plus the six axis directions)
+FEASIBILITY_TOLERANCE = 1e-6  # [m] slack of the checker
+
+
+@dataclass(frozen=True)
+class LimitOptions:
+    """How a region is sampled.
+
+    Attributes:
+        max_tilt: Largest angle between the trunk's z axis and the contact normal [rad].
+        samples: Accepted configurations per contact.
+        posture_spread: Half-width of the uniform spread of the other joints about the reference, as a
+            fraction of their range.
+        seed: Random seed (the regions are deterministic per robot and options).
+    """
+
+    max_tilt: float = math.radians(15.0)
+    samples: int = 4000
+    posture_spread: float = 0.1
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Region:
+    """CoM positions reachable with one contact: ``A y <= b`` for ``y`` the CoM in the contact's frame [m].
+
+    The contact frame is the scenario's: for rectangles (u, v, n) of the phase, for point contacts the world axes
+    turned by the trunk heading.
+    """
+
+    contact: str
+    A: NDArray[np.float64]
+    b: NDArray[np.float64]
+    samples: int
+
+    @property
+    def height_band(self) -> tuple[float, float]:
+        """Lowest and highest CoM along the contact normal [m] (the rows along -z and +z)."""
+        low = next(i for i, row in enumerate(self.A) if np.allclose(row, [0.0, 0.0, -1.0]))
+        high = next(i for i, row in enumerate(self.A) if np.allclose(row, [0.0, 0.0, 1.0]))
+        return -float(self.b[low]), float(self.b[high])
+
+    def contains(self, y: NDArray[np.float64], tolerance: float = FEASIBILITY_TOLERANCE) -> bool:
+        """Whether ``y`` (contact frame) is in the region."""
+        return bool(np.all(self.A @ y <= self.b + tolerance))
+
+
+def directions() -> NDArray[np.float64]:
+    """Facet normals: the six axis directions and a Fibonacci sphere of :data:`NUM_DIRECTIONS` unit vectors."""
+    k = np.arange(NUM_DIRECTIONS) + 0.5
+    z = 1.0 - 2.0 * k / NUM_DIRECTIONS
+    angle = math.pi * (1.0 + math.sqrt(5.0)) * k
+    r = np.sqrt(1.0 - z * z)
+    sphere = np.column_stack([r * np.cos(angle), r * np.sin(angle), z])
+    return np.vstack([np.eye(3), -np.eye(3), sphere])
+
+
+def sample_com(robot: RobotModel, contact: str, surface: bool, options: LimitOptions) -> NDArray[np.float64]:
+    """CoM positions relative to the contact over accepted random configurations, ``(samples, 3)``: in the
+    contact frame when ``surface`` (rectangles), else in the trunk's heading frame (point contacts)."""
+    model = robot.model
+    data = model.createData()
+    rng = np.random.default_rng(options.seed)
+    frame = robot.frame(contact)
+    limb = robot.chain_velocity_indices(contact) + 1  # actuated joints are 1-dof: q index = v index + 1
+    lower, upper = model.lowerPositionLimit, model.upperPositionLimit
+    spread = np.zeros(model.nq)
+    spread[7:] = options.posture_spread * (upper[7:] - lower[7:])
+    found: list[NDArray[np.float64]] = []
+    attempts = 0
+    while len(found) < options.samples and attempts < 400 * options.samples:
+        attempts += 1
+        q = robot.reference.copy()
+        q[:7] = [0, 0, 0, 0, 0, 0, 1]
+        others = slice(7, None)
+        q[others] = np.clip(q[others] + rng.uniform(-1, 1, model.nq - 7) * spread[others], lower[others], upper[others])
+        q[limb] = rng.uniform(lower[limb], upper[limb])
+        com = pin.centerOfMass(model, data, q)
+        pin.updateFramePlacement(model, data, frame.frame_id)
+        centre, rotation = frame.placement(data)
+        if not surface:
+            tilt_axis = rng.normal(size=2)
+            tilt = options.max_tilt * math.sqrt(rng.uniform())
+            axis = np.array([*tilt_axis / np.linalg.norm(tilt_axis), 0.0])
+            root = pin.exp3(tilt * axis)
+            found.append(root @ (com - centre))
+            continue
+        if math.acos(min(1.0, float(rotation[2, 2]))) > options.max_tilt:
+            continue
+        found.append(rotation.T @ (com - centre))
+    return np.array(found)
+
+
+def derive_region(robot: RobotModel, contact: str, surface: bool, options: LimitOptions | None = None) -> Region:
+    """The region of one contact, computed now (see :func:`region` for the cached one)."""
+    options = options or LimitOptions()
+    points = sample_com(robot, contact, surface, options)
+    normals = directions()
+    return Region(contact, normals, np.max(points @ normals.T, axis=0), len(points))
+
+
+def cache_dir() -> Path:
+    """Folder of derived robot data: ``$BALOCO_CACHE``, else ``$XDG_CACHE_HOME/baloco``, else ``~/.cache/baloco``."""
+    if os.environ.get("BALOCO_CACHE"):
+        return Path(os.environ["BALOCO_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "baloco"
+
+
+def region(robot: RobotModel, contact: str, surface: bool, options: LimitOptions | None = None) -> Region:
+    """The region of one contact (``surface``: see :func:`sample_com`), read from the cache keyed by the URDF's
+    hash, the frame and the options, and written there the first time."""
+    options = options or LimitOptions()
+    frame = robot.frame(contact)
+    key = "-".join(
+        [
+            robot.urdf_hash[:16],
+            contact,
+            "surface" if surface else "heading",
+            frame.frame,
+            ",".join(f"{v:.6g}" for v in frame.offset),
+            f"tilt{options.max_tilt:.6g}",
+            f"n{options.samples}",
+            f"s{options.posture_spread:.6g}",
+            f"seed{options.seed}",
+            f"v{SAMPLER_VERSION}",
+        ]
+    )
+    path = cache_dir() / "limits" / f"{key}.json"
+    if path.is_file():
+        data = json.loads(path.read_text(encoding="utf-8"))
+        return Region(contact, np.array(data["A"], dtype=float), np.array(data["b"], dtype=float), data["samples"])
+    found = derive_region(robot, contact, surface, options)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    payload = {"A": found.A.tolist(), "b": found.b.tolist(), "samples": found.samples}
+    temporary = path.with_suffix(f".{os.getpid()}.tmp")
+    temporary.write_text(json.dumps(payload), encoding="utf-8")
+    temporary.replace(path)
+    return found
+
+
+@dataclass(frozen=True)
+class ComConstraint:
+    """Linear constraints ``A x <= b`` on the world-frame CoM ``x`` at one sample (zero rows when none apply)."""
+
+    A: NDArray[np.float64]
+    b: NDArray[np.float64]
+
+
+def com_constraints(
+    scenario: Scenario, robot: RobotModel, options: LimitOptions | None = None
+) -> list[ComConstraint]:
+    """For every sample t_0..t_K, the kinematic limits of the contacts active there, on the world CoM."""
+    regions = {c.name: region(robot, c.name, c.shape.kind == "rectangle", options) for c in scenario.contacts}
+    out: list[ComConstraint] = []
+    for t in scenario.times:
+        rows: list[NDArray[np.float64]] = []
+        bounds: list[NDArray[np.float64]] = []
+        for contact in scenario.contacts:
+            phase = next((p for p in contact.phases if p.is_active(float(t))), None)
+            if phase is None:
+                continue
+            if contact.shape.kind == "rectangle":
+                rotation = phase_rotation(contact, phase)
+            else:
+                rotation = rotation_z(heading(scenario, float(t)))
+            found = regions[contact.name]
+            world = found.A @ rotation.T
+            rows.append(world)
+            bounds.append(found.b + world @ phase.position)
+        if rows:
+            out.append(ComConstraint(np.vstack(rows), np.concatenate(bounds)))
+        else:
+            out.append(ComConstraint(np.zeros((0, 3)), np.zeros(0)))
+    return out
+
+
+@dataclass(frozen=True)
+class LimitReport:
+    """How far a plan's CoM goes past the kinematic limits: per sample the largest excess [m] (0 inside)."""
+
+    t: NDArray[np.float64]
+    excess: NDArray[np.float64]
+
+    @property
+    def violating_times(self) -> list[float]:
+        """Times [s] of the samples outside the limits."""
+        return [float(t) for t in self.t[self.excess > FEASIBILITY_TOLERANCE]]
+
+    @property
+    def feasible(self) -> bool:
+        """Whether every sample is inside."""
+        return not self.violating_times
+
+
+def check_limits(
+    scenario: Scenario, trajectory: Trajectory, robot: RobotModel, options: LimitOptions | None = None
+) -> LimitReport:
+    """Check a plan's CoM against the kinematic limits of ``robot`` at every sample."""
+    constraints = com_constraints(scenario, robot, options)
+    excess = np.array(
+        [
+            max(0.0, float(np.max(c.A @ x - c.b, initial=0.0)))
+            for c, x in zip(constraints, trajectory.com, strict=True)
+        ]
+    )
+    return LimitReport(scenario.times, excess)
