@@ -1,6 +1,6 @@
 """The ``baloco`` command line.
 
-Exit status: 0 done, 2 bad input, 3 solved (or checked) but not balanced.
+Exit status: 0 done, 2 bad input, 3 solved (or checked) but not balanced (``execute``: not executable).
 """
 
 from __future__ import annotations
@@ -304,6 +304,52 @@ def _add_bench(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 
 PARSERS.append(_add_bench)
+
+
+def cmd_execute(args: argparse.Namespace) -> int:
+    """Execute a CoM plan with a robot's whole body and write DIR/whole_body.json with its verdict."""
+    import math
+
+    scenario = load_scenario(args.scenario)
+    trajectory = Trajectory.load(args.trajectory)
+    try:
+        from ..robot.execute import Tolerances, execute
+        from ..robot.models import scenario_robot
+        from ..robot.motion import MotionOptions
+    except ImportError as exc:
+        raise OptionError("robot", f"expected the robot extra (pip install 'baloco[robot]'): {exc}") from None
+    robot = scenario_robot(scenario, args.robot)
+    motion = MotionOptions(clearance=args.clearance)
+    tolerances = Tolerances(trunk_tilt=math.radians(args.max_tilt))
+    whole = execute(scenario, trajectory, robot, motion=motion, tolerances=tolerances)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    whole.save(out / "whole_body.json")
+    failing, reasons = whole.failures()
+    seconds = whole.ik_seconds if whole.ik_seconds is not None else [0.0]
+    print(
+        f"{scenario.name} with {robot.name}: {whole.verdict.value} ({len(whole.t)} samples, "
+        f"max CoM error {max(whole.com_error) * 1e3:.1f} mm, max trunk tilt {math.degrees(max(whole.trunk_tilt)):.1f} "
+        f"deg, IK {sum(seconds) * 1e3 / len(seconds):.2f} ms per sample)"
+    )
+    for reason in reasons:
+        print(f"  {reason}")
+    print(f"  written to {out / 'whole_body.json'}")
+    return EXIT_OK if not failing.any() else EXIT_NOT_BALANCED
+
+
+def _add_execute(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("execute", help="execute a CoM plan with a robot's whole body (needs the robot extra)")
+    p.add_argument("scenario", help="scenario file or built-in name")
+    p.add_argument("trajectory", help="trajectory JSON file planned for it")
+    p.add_argument("--robot", help="built-in robot (romeo, talos); default: the scenario's robot.model / robot.urdf")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for whole_body.json")
+    p.add_argument("--clearance", type=float, default=0.05, metavar="M", help="swing-foot clearance [m] (default 0.05)")
+    p.add_argument("--max-tilt", type=float, default=15.0, metavar="DEG", help="trunk tilt allowed [deg] (default 15)")
+    p.set_defaults(func=cmd_execute)
+
+
+PARSERS.append(_add_execute)
 
 
 def parser() -> argparse.ArgumentParser:

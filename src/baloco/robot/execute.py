@@ -62,6 +62,7 @@ class WholeBody:
         tolerances: The tolerances of the verdict.
         iterations: IK iterations per sample.
         ik_seconds: IK wall time per sample [s].
+        ik_cpu_seconds: IK processor time per sample [s] (what the IK costs on a loaded machine).
     """
 
     robot: RobotModel
@@ -77,6 +78,7 @@ class WholeBody:
     tolerances: Tolerances = field(default_factory=Tolerances)
     iterations: NDArray[np.int_] | None = None
     ik_seconds: NDArray[np.float64] | None = None
+    ik_cpu_seconds: NDArray[np.float64] | None = None
 
     def failures(self) -> tuple[NDArray[np.bool_], list[str]]:
         """Which samples fail the verdict, and one reason per failed criterion."""
@@ -237,13 +239,16 @@ def execute(
     q = np.zeros((len(times), robot.model.nq))
     iterations = np.zeros(len(times), dtype=int)
     seconds = np.zeros(len(times))
+    cpu_seconds = np.zeros(len(times))
     current = robot.reference.copy()
     current[:2] += trajectory.com[0, :2] - pin.centerOfMass(robot.model, robot.model.createData(), current)[:2]
     for i in range(len(times)):
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.process_time()
         targets = motions.targets(i, trajectory.com[i])
         current, iterations[i] = solver.solve(current, targets, scenario.dt if i > 0 else math.inf)
         seconds[i] = time.perf_counter() - start
+        cpu_seconds[i] = time.process_time() - cpu_start
         q[i] = current
     whole = judge(scenario, trajectory.com, robot, q, tolerances)
-    return WholeBody(**{**whole.__dict__, "iterations": iterations, "ik_seconds": seconds})
+    timing = {"iterations": iterations, "ik_seconds": seconds, "ik_cpu_seconds": cpu_seconds}
+    return WholeBody(**{**whole.__dict__, **timing})

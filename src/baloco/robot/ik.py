@@ -53,14 +53,14 @@ class IkOptions:
     """
 
     com_cost: float = 100.0
-    contact_cost: float = 100.0
+    contact_cost: float = 300.0
     moving_cost: float = 3.0
     trunk_cost: float = 3.0
     posture_cost: float = 0.3
-    max_iterations: int = 12
-    com_tolerance: float = 1e-3  # [m] stop when the CoM and every contact are this close
-    contact_tolerance: float = 5e-4  # [m]
-    angle_tolerance: float = 3e-3  # [rad]
+    max_iterations: int = 10
+    com_tolerance: float = 2e-3  # [m] stop when the CoM and every contact are this close
+    contact_tolerance: float = 1e-3  # [m]
+    angle_tolerance: float = 5e-3  # [rad]
     damping: float = 1e-8
     solver: str = "daqp"
 
