@@ -23,10 +23,11 @@ def base(robot: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-TWO_LINKS = """<?xml version="1.0"?>
+INERTIA = '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>'
+TWO_LINKS = f"""<?xml version="1.0"?>
 <robot name="two">
-  <link name="a"><inertial><mass value="1.5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
-  <link name="b"><inertial><mass value="2.5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <link name="a"><inertial><mass value="1.5"/>{INERTIA}</inertial></link>
+  <link name="b"><inertial><mass value="2.5"/>{INERTIA}</inertial></link>
   <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/>
     <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
 </robot>

@@ -33,9 +33,9 @@ def key_frames(scenario: Scenario, count: int = 6) -> list[int]:
                     events.add(int(np.argmin(np.abs(times - t))))
     ordered = sorted(events)
     if len(ordered) < count:
-        ordered = sorted(set(ordered) | {int(round(v)) for v in np.linspace(0, len(times) - 1, count)})
+        ordered = sorted(set(ordered) | {round(float(v)) for v in np.linspace(0, len(times) - 1, count)})
     picks = np.linspace(0, len(ordered) - 1, min(count, len(ordered)))
-    return [ordered[int(round(p))] for p in picks]
+    return [ordered[round(float(p))] for p in picks]
 
 
 def _skeleton(whole: WholeBody, q: NDArray[np.float64]) -> tuple[list[NDArray[np.float64]], NDArray[np.float64]]:

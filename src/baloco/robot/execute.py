@@ -5,6 +5,7 @@ The verdict is computed from the configurations alone (forward kinematics), neve
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import time
@@ -208,7 +209,7 @@ def judge(
         joints = q[i, 7:]
         margin[i] = float(np.min(np.minimum(joints - robot.lower, robot.upper - joints)))
         tilt[i] = trunk_tilt(q[i])
-    velocity = np.array([np.asarray(pin.difference(model, a, b))[6:] for a, b in zip(q[:-1], q[1:], strict=True)])
+    velocity = np.array([np.asarray(pin.difference(model, a, b))[6:] for a, b in itertools.pairwise(q)])
     ratio = np.max(np.abs(velocity) / scenario.dt / robot.velocity_limit, axis=1) if len(velocity) else np.zeros(0)
     return WholeBody(
         robot, times, q, com_error, contact_errors, normal_errors, yaw_errors, margin, ratio, tilt,

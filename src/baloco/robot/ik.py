@@ -65,7 +65,7 @@ class IkOptions:
     solver: str = "daqp"
 
 
-class SampleVelocityLimit(Limit):
+class SampleVelocityLimit(Limit):  # type: ignore[misc]  # pink is untyped
     """Joint velocity limits between two samples: every actuated joint moves at most ``v_max dt`` from ``q_prev``."""
 
     def __init__(self, robot: RobotModel) -> None:
@@ -82,7 +82,10 @@ class SampleVelocityLimit(Limit):
     def start(self, q_prev: NDArray[np.float64], dt: float) -> None:
         """Measure later steps from ``q_prev``, with ``dt`` [s] to the next sample."""
         self.q_prev = q_prev.copy()
-        self.budget = self.velocity_limit * dt * (1.0 - BUDGET_MARGIN) if np.isfinite(dt) else np.full(len(self.velocity_limit), UNBOUNDED)
+        if np.isfinite(dt):
+            self.budget = self.velocity_limit * dt * (1.0 - BUDGET_MARGIN)
+        else:
+            self.budget = np.full(len(self.velocity_limit), UNBOUNDED)
 
     def compute_qp_inequalities(self, configuration: Any, dt: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         n = len(self.velocity_limit)

@@ -176,9 +176,7 @@ class ComConstraint:
     b: NDArray[np.float64]
 
 
-def com_constraints(
-    scenario: Scenario, robot: RobotModel, options: LimitOptions | None = None
-) -> list[ComConstraint]:
+def com_constraints(scenario: Scenario, robot: RobotModel, options: LimitOptions | None = None) -> list[ComConstraint]:
     """For every sample t_0..t_K, the kinematic limits of the contacts active there, on the world CoM."""
     regions = {c.name: region(robot, c.name, c.shape.kind == "rectangle", options) for c in scenario.contacts}
     out: list[ComConstraint] = []
@@ -228,9 +226,6 @@ def check_limits(
     """Check a plan's CoM against the kinematic limits of ``robot`` at every sample."""
     constraints = com_constraints(scenario, robot, options)
     excess = np.array(
-        [
-            max(0.0, float(np.max(c.A @ x - c.b, initial=0.0)))
-            for c, x in zip(constraints, trajectory.com, strict=True)
-        ]
+        [max(0.0, float(np.max(c.A @ x - c.b, initial=0.0))) for c, x in zip(constraints, trajectory.com, strict=True)]
     )
     return LimitReport(scenario.times, excess)

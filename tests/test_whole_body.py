@@ -1,0 +1,180 @@
+"""``baloco execute`` and an independent forward-kinematics check of every whole_body.json it writes.
+
+The check below shares no code with baloco.robot: it builds the model from the URDF the file names, recomputes
+the CoM and the contact frames from q with Pinocchio, and compares them with the trajectory file and the
+scenario's contact placements (model layer), the URDF's limits and the contract's tolerances.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+pin = pytest.importorskip("pinocchio")
+pytest.importorskip("pink")
+
+from baloco.cli import EXIT_BAD_INPUT, EXIT_NOT_BALANCED, EXIT_OK, main  # noqa: E402
+from baloco.model import load_scenario  # noqa: E402
+from baloco.model.robot_spec import example_robot_data_dir  # noqa: E402
+from baloco.trajectory import Trajectory  # noqa: E402
+
+if example_robot_data_dir() is None:
+    pytest.skip("example-robot-data is not installed", allow_module_level=True)
+
+COM_TOL = 0.010  # [m] the whole-body contract's tolerances
+CONTACT_TOL = 0.005  # [m]
+ANGLE_TOL = math.radians(3.0)
+TILT_TOL = math.radians(15.0)
+
+
+def independent_verdict(scenario_name: str | Path, trajectory_path: Path, whole_path: Path) -> dict[str, Any]:
+    """Recompute the whole-body verdict of ``whole_path`` from its q alone."""
+    whole = json.loads(whole_path.read_text())
+    assert whole["format"] == "baloco-whole-body/1"
+    robots = example_robot_data_dir()
+    assert robots is not None
+    urdf = Path(whole["urdf"]) if Path(whole["urdf"]).is_absolute() else robots / whole["urdf"]
+    model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+    data = model.createData()
+    scenario = load_scenario(scenario_name)
+    plan = Trajectory.load(trajectory_path)
+    q = np.array(whole["q"])
+    times = np.array(whole["t"])
+    np.testing.assert_allclose(times, scenario.times, atol=1e-9)
+    assert q.shape == (len(times), model.nq)
+    tilt_tol = whole.get("tolerances", {}).get("trunk_tilt", TILT_TOL)
+    bad = np.zeros(len(times), dtype=bool)
+    com_error = np.zeros(len(times))
+    for i, t in enumerate(times):
+        com = pin.centerOfMass(model, data, q[i])
+        pin.framesForwardKinematics(model, data, q[i])
+        com_error[i] = np.linalg.norm(com - plan.com[i])
+        bad[i] |= com_error[i] > COM_TOL
+        for support in scenario.contact_points_at(float(t)).supports:
+            spec = whole["contact_frames"][support.name]
+            placement = data.oMf[model.getFrameId(spec["frame"])]
+            centre = placement.act(np.array(spec["offset"]))
+            error = np.linalg.norm(centre - support.position)
+            assert whole["contact_errors"][support.name][i] == pytest.approx(error, abs=1e-9)
+            bad[i] |= error > CONTACT_TOL
+            if support.kind == "rectangle":
+                assert support.axes is not None
+                z_axis, x_axis = placement.rotation[:, 2], placement.rotation[:, 0]
+                bad[i] |= math.acos(min(1.0, float(z_axis @ support.normal))) > ANGLE_TOL
+                yaw = math.atan2(float(x_axis @ support.axes[1]), float(x_axis @ support.axes[0]))
+                bad[i] |= abs(yaw) > ANGLE_TOL
+        joints = q[i, 7:]
+        bad[i] |= bool(np.any(joints < model.lowerPositionLimit[7:]) or np.any(joints > model.upperPositionLimit[7:]))
+        rotation = pin.Quaternion(q[i, 6], q[i, 3], q[i, 4], q[i, 5]).normalized().toRotationMatrix()
+        tilt = math.acos(min(1.0, rotation[2, 2]))
+        assert whole["trunk_tilt"][i] == pytest.approx(tilt, abs=1e-9)
+        bad[i] |= tilt > tilt_tol
+        if i > 0:
+            speed = np.abs(pin.difference(model, q[i - 1], q[i])[6:]) / scenario.dt
+            ratio = float(np.max(speed / model.velocityLimit[6:]))
+            assert whole["velocity_ratio"][i - 1] == pytest.approx(ratio, rel=1e-9)
+            bad[i] |= ratio > 1.0
+    np.testing.assert_allclose(whole["com_error"], com_error, atol=1e-9)
+    return {"executable": not bool(bad.any()), "failing_times": [float(t) for t in times[bad]], "file": whole}
+
+
+def plan_and_execute(tmp_path: Path, scenario: str | Path, method: str) -> tuple[int, Path, Path]:
+    plan = tmp_path / f"plan-{method}.json"
+    assert main(["solve", str(scenario), "--method", method, "--quiet", "--out", str(plan)]) == EXIT_OK
+    out = tmp_path / f"exec-{method}"
+    status = main(["execute", str(scenario), str(plan), "--robot", "romeo", "--out", str(out)])
+    return status, plan, out / "whole_body.json"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo"])
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_fitted_scenarios_are_executable_and_the_check_agrees(tmp_path: Path, name: str, method: str) -> None:
+    """Each robot-fitted built-in, planned by each method, executes upright (exit 0), and forward kinematics of
+    the written q confirms every criterion at every sample."""
+    status, plan, whole = plan_and_execute(tmp_path, name, method)
+    verdict = independent_verdict(name, plan, whole)
+    assert verdict["file"]["executable"] is True and status == EXIT_OK
+    assert verdict["executable"] is True and verdict["failing_times"] == []
+
+
+@pytest.mark.slow
+def test_paper_walk_is_not_executable_upright_and_the_check_agrees(tmp_path: Path) -> None:
+    """The paper's walk (CoM 0.6 m, 0.355 m strides) is not executable by Romeo upright (exit 3); the forward
+    kinematics check finds the same failing times, and the file gives the CoM error as a reason."""
+    status, plan, whole = plan_and_execute(tmp_path, "walk", "aqp")
+    verdict = independent_verdict("walk", plan, whole)
+    assert status == EXIT_NOT_BALANCED
+    assert verdict["executable"] is False and verdict["file"]["executable"] is False
+    assert verdict["failing_times"] == pytest.approx(verdict["file"]["failing_times"])
+    assert any(reason.startswith("CoM off the plan") for reason in verdict["file"]["reasons"])
+
+
+def unseen_walk() -> dict[str, Any]:
+    """A Romeo-sized walk not from baloco's files: two 0.15 m steps, elsewhere on the floor, turned by 0.3 rad."""
+    yaw = 0.3
+    forward = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    left = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
+    origin = np.array([1.0, -0.5, 0.0])
+
+    def at(x: float, y: float, z: float = 0.0) -> list[float]:
+        return [float(v) for v in origin + x * forward + y * left + np.array([0.0, 0.0, z])]
+
+    foot = {"shape": {"rectangle": [0.25, 0.1]}, "friction": 0.7}
+    return {
+        "name": "unseen-walk",
+        "robot": {"model": "romeo"},
+        "timing": {"dt": 0.1, "duration": 3.4},
+        "com": {"initial_position": at(0.0, 0.0, 0.65), "final_position": at(0.15, 0.0, 0.65), "max_acceleration": 4},
+        "contacts": [
+            {
+                "name": "left_foot",
+                **foot,
+                "phases": [
+                    {"start": 0.0, "end": 0.5, "position": at(0.0, 0.1), "yaw": yaw},
+                    {"start": 1.2, "position": at(0.15, 0.1), "yaw": yaw},
+                ],
+            },
+            {
+                "name": "right_foot",
+                **foot,
+                "phases": [
+                    {"start": 0.0, "end": 1.7, "position": at(0.0, -0.1), "yaw": yaw},
+                    {"start": 2.4, "position": at(0.15, -0.1), "yaw": yaw},
+                ],
+            },
+        ],
+    }
+
+
+@pytest.mark.slow
+def test_an_unseen_romeo_sized_walk_is_executable(tmp_path: Path) -> None:
+    """A turned, displaced Romeo-sized walk written here (mass from the model) is planned, executes with exit 0,
+    and the forward-kinematics check agrees."""
+    path = tmp_path / "unseen.yaml"
+    path.write_text(yaml.safe_dump(unseen_walk()), encoding="utf-8")
+    status, plan, whole = plan_and_execute(tmp_path, path, "aqp")
+    verdict = independent_verdict(path, plan, whole)
+    assert status == EXIT_OK and verdict["executable"] is True
+
+
+def test_execute_without_a_robot_is_bad_input(tmp_path: Path) -> None:
+    """A scenario naming no robot, executed without --robot, exits 2 before any IK."""
+    plan = tmp_path / "walk.json"
+    assert main(["solve", "walk", "--quiet", "--out", str(plan)]) == EXIT_OK
+    assert main(["execute", "walk", str(plan), "--out", str(tmp_path / "out")]) == EXIT_BAD_INPUT
+
+
+def test_execute_of_a_plan_for_another_grid_is_bad_input(tmp_path: Path) -> None:
+    """A trajectory planned on another time grid (3.4 s against walk-romeo's 4.5 s) exits 2."""
+    path = tmp_path / "unseen.yaml"
+    path.write_text(yaml.safe_dump(unseen_walk()), encoding="utf-8")
+    plan = tmp_path / "unseen.json"
+    assert main(["solve", str(path), "--quiet", "--out", str(plan)]) == EXIT_OK
+    assert main(["execute", "walk-romeo", str(plan), "--out", str(tmp_path / "out")]) == EXIT_BAD_INPUT
