@@ -152,7 +152,7 @@ def test_world_constraints_are_the_region_in_the_contact_frame(
     romeo: Any, limits_cache: Path, offset: list[float]
 ) -> None:
     """A world CoM satisfies a sample's A x <= b exactly when, turned into the yawed foot's frame, it lies in the
-    foot's region; a sample with no active contact has no rows."""
+    foot's region and height band (single support); a sample with no active contact has no rows."""
     scenario = parse_scenario(YAWED)
     found = region(romeo, "left_foot", True, FEW)
     constraints = com_constraints(scenario, romeo, FEW)
@@ -161,18 +161,19 @@ def test_world_constraints_are_the_region_in_the_contact_frame(
     frame = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     x = position + np.array(offset)
     inside_world = bool(np.all(constraints[0].A @ x <= constraints[0].b + 1e-9))
-    inside_frame = bool(np.all(found.A @ (frame.T @ (x - position)) <= found.b + 1e-9))
+    inside_frame = found.contains(frame.T @ (x - position), band=True, tolerance=1e-9)
     assert inside_world == inside_frame
     assert constraints[2].A.shape == (0, 3)
 
 
 @pytest.mark.slow
-def test_checker_reports_the_times_a_plan_leaves_the_limits(romeo: Any, limits_cache: Path) -> None:
-    """An executable plan (walk-romeo) is within the default limits; with its CoM lifted 0.5 m at t = 0.5 s it
-    violates them there and nowhere else."""
+@pytest.mark.parametrize("name", FITTED)
+def test_checker_reports_the_times_a_plan_leaves_the_limits(romeo: Any, limits_cache: Path, name: str) -> None:
+    """A plan that executes (each fitted scenario by aqp) is within the default limits; with its CoM lifted 0.5 m
+    at t = 0.5 s it violates them there and nowhere else."""
     from baloco.methods import solve
 
-    scenario = load_scenario("walk-romeo")
+    scenario = load_scenario(name)
     plan = solve(scenario, method="aqp")
     assert check_limits(scenario, plan, romeo).feasible
     com = plan.com.copy()

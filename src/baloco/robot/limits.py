@@ -3,9 +3,13 @@
 For each contact of a robot, joint configurations are sampled within their limits (the contact's limb uniformly
 over its whole range, the other joints near the reference posture); the samples whose trunk is within the stated
 tilt of the contact's normal give CoM positions in the contact frame, and the polytope ``A y <= b`` is the
-smallest one with fixed facet normals (a sphere of directions) holding them all. It is an outer approximation of
-the reachable set (the approach of C-CROC and sl1m), so a plan inside it may still fail ``baloco execute``; a plan
-outside it cannot be executed with that limb in contact and that tilt.
+smallest one with fixed facet normals (a sphere of directions) holding them all (the approach of C-CROC and
+sl1m). For surface contacts (feet) a height band is added: the lowest and highest CoM of the samples whose CoM is
+within :data:`OVER_RADIUS` of the normal through the contact centre, i.e. standing over it; it applies in single
+support, where balance keeps the CoM over the stance foot. Sampling finds only
+reachable points, and the fixed facet directions enlarge their hull a little: the region approximates the convex
+hull of what one limb reaches, so it is a necessary condition of execution, not a sufficient one (the whole body,
+both legs at once and the velocity limits are judged by ``baloco execute``).
 """
 
 from __future__ import annotations
@@ -26,9 +30,10 @@ from .ik import rotation_z
 from .models import RobotModel
 from .motion import heading, phase_rotation
 
-SAMPLER_VERSION = 1  # bump when the sampling rule changes: it is part of the cache key
+SAMPLER_VERSION = 3  # bump when the sampling rule changes: it is part of the cache key
 NUM_DIRECTIONS = 48  # facet normals of the polytope (plus the six axis directions)
 FEASIBILITY_TOLERANCE = 1e-6  # [m] slack of the checker
+OVER_RADIUS = 0.10  # [m] a CoM this close to the normal through the contact centre is "over" the contact
 
 
 @dataclass(frozen=True)
@@ -61,17 +66,21 @@ class Region:
     A: NDArray[np.float64]
     b: NDArray[np.float64]
     samples: int
+    height_band: tuple[float, float] | None = None
 
-    @property
-    def height_band(self) -> tuple[float, float]:
-        """Lowest and highest CoM along the contact normal [m] (the rows along -z and +z)."""
-        low = next(i for i, row in enumerate(self.A) if np.allclose(row, [0.0, 0.0, -1.0]))
-        high = next(i for i, row in enumerate(self.A) if np.allclose(row, [0.0, 0.0, 1.0]))
-        return -float(self.b[low]), float(self.b[high])
+    def rows(self, band: bool) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The polytope and, with ``band`` (for surface contacts), the height band ``low <= y_z <= high``,
+        as ``(A, b)``."""
+        if not band or self.height_band is None:
+            return self.A, self.b
+        low, high = self.height_band
+        normal = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]])
+        return np.vstack([self.A, normal]), np.concatenate([self.b, [-low, high]])
 
-    def contains(self, y: NDArray[np.float64], tolerance: float = FEASIBILITY_TOLERANCE) -> bool:
-        """Whether ``y`` (contact frame) is in the region."""
-        return bool(np.all(self.A @ y <= self.b + tolerance))
+    def contains(self, y: NDArray[np.float64], band: bool = False, tolerance: float = FEASIBILITY_TOLERANCE) -> bool:
+        """Whether ``y`` (contact frame) is in the region (and, with ``band``, in its height band)."""
+        A, b = self.rows(band)
+        return bool(np.all(A @ y <= b + tolerance))
 
 
 def directions() -> NDArray[np.float64]:
@@ -125,7 +134,12 @@ def derive_region(robot: RobotModel, contact: str, surface: bool, options: Limit
     options = options or LimitOptions()
     points = sample_com(robot, contact, surface, options)
     normals = directions()
-    return Region(contact, normals, np.max(points @ normals.T, axis=0), len(points))
+    band = None
+    if surface:
+        over = points[np.linalg.norm(points[:, :2], axis=1) <= OVER_RADIUS]
+        over = over if len(over) else points
+        band = (float(np.min(over[:, 2])), float(np.max(over[:, 2])))
+    return Region(contact, normals, np.max(points @ normals.T, axis=0), len(points), band)
 
 
 def cache_dir() -> Path:
@@ -158,10 +172,13 @@ def region(robot: RobotModel, contact: str, surface: bool, options: LimitOptions
     path = cache_dir() / "limits" / f"{key}.json"
     if path.is_file():
         data = json.loads(path.read_text(encoding="utf-8"))
-        return Region(contact, np.array(data["A"], dtype=float), np.array(data["b"], dtype=float), data["samples"])
+        band = None if data["height_band"] is None else (float(data["height_band"][0]), float(data["height_band"][1]))
+        return Region(
+            contact, np.array(data["A"], dtype=float), np.array(data["b"], dtype=float), data["samples"], band
+        )
     found = derive_region(robot, contact, surface, options)
     path.parent.mkdir(parents=True, exist_ok=True)
-    payload = {"A": found.A.tolist(), "b": found.b.tolist(), "samples": found.samples}
+    payload = {"A": found.A.tolist(), "b": found.b.tolist(), "samples": found.samples, "height_band": found.height_band}
     temporary = path.with_suffix(f".{os.getpid()}.tmp")
     temporary.write_text(json.dumps(payload), encoding="utf-8")
     temporary.replace(path)
@@ -177,24 +194,26 @@ class ComConstraint:
 
 
 def com_constraints(scenario: Scenario, robot: RobotModel, options: LimitOptions | None = None) -> list[ComConstraint]:
-    """For every sample t_0..t_K, the kinematic limits of the contacts active there, on the world CoM."""
+    """For every sample t_0..t_K, the kinematic limits of the contacts active there, on the world CoM: each
+    contact's region, and the height band of a surface contact that is the only one active (single support, where
+    balance keeps the CoM over it)."""
     regions = {c.name: region(robot, c.name, c.shape.kind == "rectangle", options) for c in scenario.contacts}
     out: list[ComConstraint] = []
     for t in scenario.times:
         rows: list[NDArray[np.float64]] = []
         bounds: list[NDArray[np.float64]] = []
-        for contact in scenario.contacts:
-            phase = next((p for p in contact.phases if p.is_active(float(t))), None)
-            if phase is None:
-                continue
+        active = [
+            (contact, phase) for contact in scenario.contacts for phase in contact.phases if phase.is_active(float(t))
+        ]
+        for contact, phase in active:
             if contact.shape.kind == "rectangle":
                 rotation = phase_rotation(contact, phase)
             else:
                 rotation = rotation_z(heading(scenario, float(t)))
-            found = regions[contact.name]
-            world = found.A @ rotation.T
+            A, b = regions[contact.name].rows(band=len(active) == 1)
+            world = A @ rotation.T
             rows.append(world)
-            bounds.append(found.b + world @ phase.position)
+            bounds.append(b + world @ phase.position)
         if rows:
             out.append(ComConstraint(np.vstack(rows), np.concatenate(bounds)))
         else:
