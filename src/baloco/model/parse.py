@@ -13,6 +13,7 @@ import numpy as np
 
 from ..exceptions import ScenarioError
 from .contacts import Contact, Phase, Shape
+from .robot_spec import model_mass, parse_robot_spec
 from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
 from .values import shown, within
 from .yaml12 import MAX_DEPTH, MAX_INTEGER_DIGITS, read_yaml
@@ -139,11 +140,14 @@ class _Reader:
         )
 
 
-def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "scenario") -> Scenario:
+def parse_scenario(
+    data: Any, source: str = "<memory>", default_name: str = "scenario", base_dir: str = "."
+) -> Scenario:
     """Validate a scenario mapping (as read from YAML) and build a :class:`Scenario`.
 
     The JSON schema checks the structure (known keys, required keys, mappings
-    and lists); the model types check every value on construction.
+    and lists); the model types check every value on construction. ``base_dir``
+    is the folder relative robot file paths (``robot.urdf``, ...) are taken from.
 
     Raises:
         ScenarioError: naming ``source`` and the offending key path.
@@ -157,6 +161,13 @@ def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "sce
         raise _schema_error(best if best is not None else errors[0], source)
     reader = _Reader(source)
     robot, timing, com = data["robot"], data["timing"], data["com"]
+    robot_spec = parse_robot_spec(robot, source, base_dir)
+    if "mass" in robot:
+        mass = robot["mass"]
+    elif robot_spec is None:
+        raise ScenarioError(source, "robot.mass", "required key is missing; expected a number > 0 [kg]")
+    else:
+        mass = model_mass(robot_spec, source)
     contacts = tuple(reader.contact(raw, f"contacts[{j}]") for j, raw in enumerate(data["contacts"]))
     reference = None
     if "reference" in data:
@@ -169,7 +180,7 @@ def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "sce
         lambda: Scenario(
             name=data.get("name", default_name),
             description=data.get("description", ""),
-            mass=robot["mass"],
+            mass=mass,
             gravity=robot.get("gravity", DEFAULT_GRAVITY),
             dt=timing["dt"],
             duration=timing["duration"],
@@ -182,6 +193,7 @@ def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "sce
             reference=reference,
             weights=weights,
             source=source,
+            robot=robot_spec,
         ),
     )
 
@@ -221,14 +233,17 @@ def load_scenario(path_or_name: str | Path) -> Scenario:
         except (OSError, UnicodeDecodeError) as exc:
             raise ScenarioError(source, "", f"cannot read the file: {exc}") from None
         stem = path.stem
-    return parse_scenario_text(text, source=source, default_name=stem)
+    base_dir = "." if source.startswith("builtin:") else str(path.parent)
+    return parse_scenario_text(text, source=source, default_name=stem, base_dir=base_dir)
 
 
-def parse_scenario_text(text: str, source: str = "<memory>", default_name: str = "scenario") -> Scenario:
+def parse_scenario_text(
+    text: str, source: str = "<memory>", default_name: str = "scenario", base_dir: str = "."
+) -> Scenario:
     """Read the YAML (or JSON) text of a scenario file (YAML 1.2 core schema, see
     :mod:`baloco.model.yaml12`) and build a :class:`Scenario`.
 
     Raises:
         ScenarioError: naming ``source`` and the key path (or line) of the first problem.
     """
-    return parse_scenario(read_yaml(text, source), source=source, default_name=default_name)
+    return parse_scenario(read_yaml(text, source), source=source, default_name=default_name, base_dir=base_dir)

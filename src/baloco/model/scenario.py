@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
 from .contacts import TIME_EPS, Contact, ContactSet, StackedContacts, contact_set_at, contact_sets, continued, stack
+from .robot_spec import RobotSpec
 from .sizes import check_grid, uncovered_phase
 from .values import (
     ACCELERATION,
@@ -122,6 +123,7 @@ class Scenario:
         weights: Section 4 weights.
         contacts: The contacts and their phases.
         source: Where the scenario came from (a path or ``builtin:NAME``).
+        robot: The robot model it names (``robot.model`` / ``robot.urdf``), ``None`` for a point mass only.
     """
 
     name: str
@@ -139,6 +141,7 @@ class Scenario:
     weights: Weights = field(default_factory=Weights)
     description: str = ""
     source: str = "<memory>"
+    robot: RobotSpec | None = None
 
     def __post_init__(self) -> None:
         try:
