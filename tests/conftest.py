@@ -112,7 +112,7 @@ def one_phase_scenario(start: float, end: float | None, dt: float = 0.1, duratio
         dt=dt,
         duration=duration,
         initial_position=(0.0, 0.0, 1.0),
-        max_acceleration=1.0,
+        max_acceleration=10.0,  # [m/s^2] at least |g|: the phase leaves flight samples
     )
 
 

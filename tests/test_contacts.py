@@ -169,7 +169,7 @@ def layouts(draw: st.DrawFn) -> tuple[dict[str, Any], list[list[tuple[int, int |
     data = {
         "robot": {"mass": 1.0},
         "timing": {"dt": dt, "duration": k * dt},
-        "com": {"initial_position": [0.0, 0.0, 1.0], "max_acceleration": 1.0},
+        "com": {"initial_position": [0.0, 0.0, 1.0], "max_acceleration": 10.0},
         "contacts": contacts,
     }
     return data, boundaries

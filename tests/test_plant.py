@@ -72,7 +72,7 @@ def test_force_is_the_closest_realizable(case: tuple[ContactSet, np.ndarray, np.
 def test_push_in_flight_is_ballistic(substeps: int) -> None:
     """With no contact, a push changes the velocity by I / M_true and the CoM follows the parabola exactly,
     whatever the number of fine steps (odd ones included)."""
-    scenario = replace(load_scenario("walk"), contacts=())
+    scenario = replace(load_scenario("walk"), contacts=(), max_acceleration=10.0)
     impulse = np.array([3.0, -6.0, 9.0])
     plant = Plant(scenario, Disturbances(pushes=(Push(0.03, impulse),), mass_error=0.5), substeps=substeps)
     plant.advance(constant(np.zeros(3)), 0.1)

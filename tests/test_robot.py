@@ -73,7 +73,7 @@ def test_a_contact_without_a_frame_is_rejected(romeo: Any) -> None:
     data = {
         "robot": {"model": "romeo", "mass": 40.0},
         "timing": {"dt": 0.1, "duration": 1.0},
-        "com": {"initial_position": [0, 0, 0.6], "max_acceleration": 5.0},
+        "com": {"initial_position": [0, 0, 0.6], "max_acceleration": 10.0},
         "contacts": [{"name": "tail", "shape": {"point": True}, "phases": [{"start": 0.0, "position": [0, 0, 0]}]}],
     }
     with pytest.raises(RobotError) as info:
@@ -102,7 +102,7 @@ def test_heading_follows_the_feet_yaw() -> None:
     data = {
         "robot": {"mass": 40.0},
         "timing": {"dt": 0.1, "duration": 1.0},
-        "com": {"initial_position": [0, 0, 0.6], "max_acceleration": 5.0},
+        "com": {"initial_position": [0, 0, 0.6], "max_acceleration": 10.0},
         "contacts": [{"name": "left_foot", **foot}, {"name": "right_foot", **foot}],
     }
     assert heading(parse_scenario(data), 0.5) == pytest.approx(0.7)
@@ -136,7 +136,7 @@ def test_region_is_cached_on_disk(romeo: Any, tmp_path: Path, monkeypatch: pytes
 YAWED = {
     "robot": {"model": "romeo", "mass": 40.0},
     "timing": {"dt": 0.5, "duration": 1.0},
-    "com": {"initial_position": [0, 0, 0.6], "max_acceleration": 5.0},
+    "com": {"initial_position": [0, 0, 0.6], "max_acceleration": 10.0},
     "contacts": [
         {
             "name": "left_foot",

@@ -18,7 +18,7 @@ def base(robot: dict[str, Any]) -> dict[str, Any]:
     return {
         "robot": robot,
         "timing": {"dt": 0.1, "duration": 1.0},
-        "com": {"initial_position": [0.0, 0.0, 0.6], "max_acceleration": 5.0},
+        "com": {"initial_position": [0.0, 0.0, 0.6], "max_acceleration": 10.0},
         "contacts": [],
     }
 
@@ -69,7 +69,7 @@ def test_relative_urdf_is_taken_from_the_scenario_folder(tmp_path: Path) -> None
     path = tmp_path / "s.yaml"
     path.write_text(
         "robot: {urdf: robots/two.urdf}\ntiming: {dt: 0.1, duration: 1.0}\n"
-        "com: {initial_position: [0, 0, 0.6], max_acceleration: 5}\ncontacts: []\n",
+        "com: {initial_position: [0, 0, 0.6], max_acceleration: 10}\ncontacts: []\n",
         encoding="utf-8",
     )
     assert load_scenario(path).mass == pytest.approx(4.0)

@@ -236,6 +236,32 @@ def _feasible(problem: AqpProblem, com: NDArray[np.float64], used: NDArray[np.bo
     return bool(np.all(usable(problem, com, friction_margin)[used]))
 
 
+SOCP_BUFFER = 1e-6  # extra relative tightening of the SOCP's cones and radii, beyond the solver's tolerance
+BACKTRACK = (0.99, 0.9, 0.5, 0.25, 0.1)  # fractions of an SOCP step tried when the solver's answer is still infeasible
+
+
+def _feasible_along(
+    problem: AqpProblem,
+    com: NDArray[np.float64],
+    stepped: NDArray[np.float64],
+    used: NDArray[np.bool_],
+    friction_margin: float,
+) -> NDArray[np.float64]:
+    """The longest tried fraction of the step from feasible ``com`` to ``stepped`` that is feasible, else ``com``.
+
+    The SOCP's answer may break a cone of a used point by the solver's
+    tolerance; that point would then drop out of the next alpha step and J1
+    could grow. The constraints are convex and J1 is convex in x for fixed
+    alpha, so every point of the segment is at most J1(com) when J1(stepped)
+    is: a feasible fraction keeps the descent.
+    """
+    for theta in BACKTRACK:
+        candidate = com + theta * (stepped - com)
+        if _feasible(problem, candidate, used, friction_margin):
+            return np.asarray(candidate)
+    return com
+
+
 def _conic_com_step(
     problem: AqpProblem,
     system: _CoMSystem,
@@ -343,10 +369,13 @@ class AqpSolver:
         used = alpha > 0
         if _feasible(p, candidate, used, margin):
             return candidate
-        stepped = _com_from_free(p, _conic_com_step(p, system, used, margin, com[1:-1]))
+        stepped = _com_from_free(p, _conic_com_step(p, system, used, margin + SOCP_BUFFER, com[1:-1]))
+        here = _feasible(p, com, used, margin)
+        if here and not _feasible(p, stepped, used, margin):
+            stepped = _feasible_along(p, com, stepped, used, margin)
         # Never worse than where we are (feasible by construction): J1 must not increase.
         j1 = [float(np.sum(p.residuals(x, alpha) ** 2)) for x in (stepped, com)]
-        return stepped if j1[0] <= j1[1] or not _feasible(p, com, used, margin) else com
+        return stepped if j1[0] <= j1[1] or not here else com
 
     def run(self) -> Trajectory:
         """Solve, then judge the result with the independent balance check."""

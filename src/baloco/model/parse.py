@@ -188,6 +188,8 @@ def parse_scenario(
             initial_velocity=com.get("initial_velocity", (0.0, 0.0, 0.0)),
             initial_acceleration=com.get("initial_acceleration", (0.0, 0.0, 0.0)),
             final_position=com.get("final_position"),
+            final_velocity=com.get("final_velocity"),
+            final_acceleration=com.get("final_acceleration"),
             max_acceleration=com["max_acceleration"],
             contacts=contacts,
             reference=reference,

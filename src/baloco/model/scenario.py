@@ -124,6 +124,9 @@ class Scenario:
         contacts: The contacts and their phases.
         source: Where the scenario came from (a path or ``builtin:NAME``).
         robot: The robot model it names (``robot.model`` / ``robot.urdf``), ``None`` for a point mass only.
+        final_velocity: v(t_K) [m/s] both methods must reach, ``None`` when not required.
+        final_acceleration: a at the end [m/s^2] both methods must reach, ``None`` when not required
+            (finite differences: the last acceleration row a_{K-1}; jerk: a_K).
     """
 
     name: str
@@ -142,6 +145,8 @@ class Scenario:
     description: str = ""
     source: str = "<memory>"
     robot: RobotSpec | None = None
+    final_velocity: NDArray[np.float64] | None = None
+    final_acceleration: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -181,12 +186,33 @@ class Scenario:
         put(self, "initial_acceleration", vector(self.initial_acceleration, "com.initial_acceleration", ACCELERATION))
         if self.final_position is not None:
             put(self, "final_position", vector(self.final_position, "com.final_position"))
+        if self.final_velocity is not None:
+            put(self, "final_velocity", vector(self.final_velocity, "com.final_velocity", VELOCITY))
+        if self.final_acceleration is not None:
+            put(self, "final_acceleration", vector(self.final_acceleration, "com.final_acceleration", ACCELERATION))
         put(self, "max_acceleration", number(self.max_acceleration, "com.max_acceleration", MAX_ACCELERATION))
         if self.reference is not None and not isinstance(self.reference, Reference):
             raise ScenarioError(IN_MEMORY, "reference", f"expected a Reference, got {shown(self.reference)}")
         if not isinstance(self.weights, Weights):
             raise ScenarioError(IN_MEMORY, "weights", f"expected Weights, got {shown(self.weights)}")
         self._validate_contacts()
+        self._validate_flight()
+
+    def _validate_flight(self) -> None:
+        """In flight a = g exactly: a max_acceleration below g's largest component makes the task infeasible."""
+        needed = float(np.max(np.abs(self.gravity)))
+        if needed <= self.max_acceleration:
+            return
+        flight = [
+            float(t) for t, contacts in zip(self.times[1:], self.contact_sets[1:], strict=True) if contacts.is_flight
+        ]
+        if flight:
+            raise ScenarioError(
+                IN_MEMORY,
+                "com.max_acceleration",
+                f"expected at least {needed:g} m/s^2: in flight (first at t = {flight[0]:g} s) the CoM falls with "
+                f"a = g, so max_acceleration {self.max_acceleration:g} m/s^2 makes the task infeasible",
+            )
 
     def _validate_contacts(self) -> None:
         names: set[str] = set()
