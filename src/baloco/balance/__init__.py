@@ -1,6 +1,6 @@
 """The dynamic balance criterion of Section 2 and the independent balance check."""
 
-from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance, judge, kinematic_error
+from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance, kinematic_error
 from .criterion import (
     GROUND_NORMAL_MIN_Z,
     TOLERANCE_RATIO,
@@ -11,6 +11,7 @@ from .criterion import (
     projected_zmp,
     usable_mask,
 )
+from .verdict import judge, task_verdict
 
 __all__ = [
     "GROUND_NORMAL_MIN_Z",
@@ -25,5 +26,6 @@ __all__ = [
     "judge",
     "kinematic_error",
     "projected_zmp",
+    "task_verdict",
     "usable_mask",
 ]

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import BalocoError
 from ..model import Scenario
-from ..trajectory import Discretization, Status, Trajectory
+from ..trajectory import Discretization, Trajectory
 from .criterion import TOLERANCE_RATIO, cone_residual, usable_mask
 
 KINEMATIC_TOLERANCE = 1e-6  # [m], [m/s], [m/s^2]: rows must follow their discretization this closely, each in its unit
@@ -176,28 +176,3 @@ def _certificates(
     same = np.all(np.abs(filed - points) <= 1e-9, axis=(1, 2))
     finite = np.all(np.isfinite(alpha), axis=1)
     return np.asarray(certified & same & finite, dtype=bool)
-
-
-def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
-    """``trajectory`` with its status, balance block and multipliers set by :func:`check_balance`.
-
-    The multipliers written are the check's: the method's own where they
-    certify a row, the NNLS ones elsewhere. A method may therefore leave its
-    multipliers at zero and let the check find them.
-    """
-    report = check_balance(scenario, trajectory)
-    message = trajectory.message
-    if not report.consistent:
-        note = (
-            f"rows depart from the {trajectory.discretization.value} discretization by {report.kinematic_error:.3g}"
-            f" (tolerance {KINEMATIC_TOLERANCE:g}) or their times from i dt by {report.time_error:.3g} s"
-        )
-        message = f"{message}; {note}" if message else note
-    return trajectory.with_(
-        status=Status.BALANCED if report.balanced else Status.NOT_BALANCED,
-        max_residual=report.max_residual,
-        unbalanced_times=report.unbalanced_times,
-        residuals=report.residuals,
-        alpha=report.alpha,
-        message=message,
-    )

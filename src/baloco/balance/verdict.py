@@ -25,9 +25,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..model import Scenario
-from ..trajectory import REST_SPEED, StopRows, Task, Termination, Trajectory
-from .check import BalanceReport
+from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajectory
+from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
 from .criterion import TOLERANCE_RATIO, cone_residual
+from .usage import contact_warnings
 
 ACCELERATION_SLACK = 1e-6  # relative excess of |a|_inf over max_acceleration still within the bound
 REACH_SLACK = 1e-6  # [m] excess over a contact's reach still within it
@@ -221,4 +222,38 @@ def task_verdict(scenario: Scenario, trajectory: Trajectory, report: BalanceRepo
         problems = check_stop(scenario, trajectory, terminal.stop, report.tolerance).problems()
         if problems:
             reasons.append("the stopping continuation fails the check: " + "; ".join(problems))
-    return Task(done=not reasons, reasons=tuple(reasons))
+    plans = [trajectory.com]
+    line = scenario.straight_line(scenario.times)
+    if line is not None and len(line) == len(trajectory.com):
+        plans.append(line)
+    warnings = tuple(str(w) for w in contact_warnings(scenario, plans))
+    return Task(done=not reasons, reasons=tuple(reasons), warnings=warnings)
+
+
+def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
+    """``trajectory`` with its status, balance block, multipliers and task verdict set by the independent check.
+
+    The multipliers written are the check's: the method's own where they
+    certify a row, the NNLS ones elsewhere. A method may therefore leave its
+    multipliers at zero and let the check find them. The task verdict
+    (:func:`task_verdict`) judges the trajectory's ``terminal`` certificate
+    when it carries one, and names the contacts no CoM position of the plan
+    (nor the straight-line guess) can use.
+    """
+    report = check_balance(scenario, trajectory)
+    message = trajectory.message
+    if not report.consistent:
+        note = (
+            f"rows depart from the {trajectory.discretization.value} discretization by {report.kinematic_error:.3g}"
+            f" (tolerance {KINEMATIC_TOLERANCE:g}) or their times from i dt by {report.time_error:.3g} s"
+        )
+        message = f"{message}; {note}" if message else note
+    judged = trajectory.with_(
+        status=Status.BALANCED if report.balanced else Status.NOT_BALANCED,
+        max_residual=report.max_residual,
+        unbalanced_times=report.unbalanced_times,
+        residuals=report.residuals,
+        alpha=report.alpha,
+        message=message,
+    )
+    return judged.with_(task=task_verdict(scenario, judged, report))

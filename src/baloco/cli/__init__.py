@@ -12,6 +12,7 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 from .. import __version__
 from ..balance import check_balance
@@ -71,7 +72,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     """Plan a scenario and write the trajectory."""
     scenario = load_scenario(args.scenario)
     out = output_file(args.out or f"{scenario.name}-{args.method}.json", "--out", _scenario_files(args.scenario))
-    options: dict[str, object] = {}
+    options: dict[str, Any] = {}
     if args.subproblems is not None:
         options["subproblems"] = args.subproblems
     if args.max_subproblems is not None:

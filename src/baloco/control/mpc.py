@@ -239,7 +239,7 @@ class Controller:
             extra.update(warm_start(o.method, self.previous))
         tick = time.perf_counter()
         try:
-            plan = solve(window, method=o.method, **extra)
+            plan = solve(window, method=o.method, terminal=False, **extra)
         except OptionError:
             raise
         except BalocoError as exc:

@@ -1,6 +1,7 @@
 """The planning methods behind :func:`baloco.solve`, registered in :data:`METHODS`.
 
-- :mod:`.registry`: the method contract (:class:`Method`), :func:`register` and :func:`solve`;
+- :mod:`.registry`: the method contract (:class:`Method`) and :func:`register`;
+- :mod:`.plan`: :func:`solve`, a method's solve with the capturability certificate (:mod:`.terminal`);
 - :mod:`.loop`: the subproblem loop's shared bookkeeping;
 - :mod:`.conic`: the Clarabel rows (friction cones, normal rows, reach limits), settings and status test;
 - :mod:`.nnls`: batched non-negative least squares;
@@ -8,9 +9,11 @@
 """
 
 from . import aqp, fppsca
-from .registry import METHODS, Method, parse_options, register, solve
+from .registry import METHODS, Method, parse_options, register
 
 register(aqp.METHOD)
 register(fppsca.METHOD)
+
+from .plan import solve  # noqa: E402  (after registration: it plans with the registered methods)
 
 __all__ = ["METHODS", "Method", "parse_options", "register", "solve"]

@@ -5,6 +5,7 @@ Problem (8) of the paper, on the samples t_i = i dt of a scenario:
     min_{x, alpha}  J1 = sum_{i=0}^{K-1} ||eps_i||^2,
     eps_i = M (g - a_i) - sum_j alpha_ij (c_ij - x_i),
     s.t.  x_0 = x0,  v_0 = v0,  x_K = xf,  |a_i|_inf <= a_max,  alpha_ij >= 0,
+          v_K = vf and a_{K-1} = af when the scenario asks (they fix x_{K-1}, x_{K-2}),
           x_i - c_ij in the friction cone of point j whenever alpha_ij > 0,
 
 with v_i = (x_i - x_{i-1}) / dt and a_i = (v_{i+1} - v_i) / dt (eqs. 6-7).
@@ -87,7 +88,8 @@ class AqpProblem:
         valid: Which padded entries are real points ``(K, n)``.
         x0: Initial CoM position [m].
         v0: Initial CoM velocity [m/s].
-        xf: Final CoM position [m].
+        tail: The fixed last positions x_{K-m+1}..x_K [m], ``(m, 3)``: x_K = xf,
+            and x_{K-1}, x_{K-2} when the final velocity and acceleration are required.
     """
 
     scenario: Scenario
@@ -97,7 +99,7 @@ class AqpProblem:
     valid: NDArray[np.bool_]
     x0: NDArray[np.float64]
     v0: NDArray[np.float64]
-    xf: NDArray[np.float64]
+    tail: NDArray[np.float64]
     reach_rows: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     reach_centers: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
     reach_radii: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
@@ -106,6 +108,16 @@ class AqpProblem:
     def num_rows(self) -> int:
         """Number K of acceleration rows."""
         return int(self.points.shape[0])
+
+    @property
+    def xf(self) -> NDArray[np.float64]:
+        """Final CoM position [m]."""
+        return np.asarray(self.tail[-1])
+
+    @property
+    def num_free(self) -> int:
+        """Number of free positions x_1..x_{K-m}."""
+        return self.num_rows - len(self.tail)
 
     @property
     def dt(self) -> float:
@@ -138,10 +150,26 @@ def build(scenario: Scenario) -> AqpProblem:
     """Transcribe ``scenario`` into an :class:`AqpProblem`.
 
     Raises:
-        ScenarioError: when the scenario has no final CoM position.
+        ScenarioError: when the scenario has no final CoM position, or a final
+            acceleration without a final velocity.
     """
     if scenario.final_position is None:
         raise ScenarioError(scenario.source, "com.final_position", "required by the aqp method (problem 8)")
+    tail = [scenario.final_position.copy()]
+    dt = scenario.dt
+    if scenario.final_velocity is not None:
+        tail.insert(0, tail[0] - scenario.final_velocity * dt)
+        if scenario.final_acceleration is not None:
+            before = scenario.final_velocity - scenario.final_acceleration * dt  # v_{K-1}
+            tail.insert(0, tail[0] - before * dt)
+    elif scenario.final_acceleration is not None:
+        raise ScenarioError(
+            scenario.source, "com.final_acceleration", "with the aqp method, also give com.final_velocity"
+        )
+    if len(tail) > scenario.num_intervals:
+        raise ScenarioError(
+            scenario.source, "timing.duration", f"expected more than {len(tail)} intervals for the final conditions"
+        )
     stacked = scenario.stacked_contacts.head(scenario.num_intervals)
     reach_rows, reach_centers, reach_radii = reach_limits(scenario.contact_sets[: scenario.num_intervals], first=1)
     return AqpProblem(
@@ -152,7 +180,7 @@ def build(scenario: Scenario) -> AqpProblem:
         valid=stacked.valid,
         x0=scenario.initial_position.copy(),
         v0=scenario.initial_velocity.copy(),
-        xf=scenario.final_position.copy(),
+        tail=np.array(tail),
         reach_rows=reach_rows,
         reach_centers=reach_centers,
         reach_radii=reach_radii,
@@ -188,21 +216,44 @@ def _com_system(problem: AqpProblem, alpha: NDArray[np.float64]) -> _CoMSystem:
 
     Row i of E u + f is eps_i = M g - M a_i - S_i + sigma_i x_i.
     """
-    rows, dt, mass = problem.num_rows, problem.dt, problem.mass
+    rows, dt, mass, n = problem.num_rows, problem.dt, problem.mass, problem.num_free
     sigma = alpha.sum(axis=1)
     weighted = np.einsum("kn,knd->kd", alpha, problem.points)
     c = mass / dt**2
-    on_diagonal = np.full(rows - 1, -c)
-    below = 2 * c + sigma[1:]
-    below2 = np.full(rows - 1, -c)
-    below2[-1] = 0.0
+    on_diagonal = np.full(n, -c)
+    below = 2 * c + sigma[1 : n + 1]
+    below2 = np.full(n, -c)
+    if n + 1 >= rows:
+        below2[-1] = 0.0
+    fixed = _fixed_accelerations(problem)
+    offset = mass * problem.gravity[None, :] - mass * fixed - weighted
+    offset[0] += sigma[0] * problem.x0
+    for sample, position in _fixed_tail(problem):
+        offset[sample] += sigma[sample] * position
+    return _CoMSystem((on_diagonal, below, below2), offset)
+
+
+def _fixed_tail(problem: AqpProblem) -> list[tuple[int, NDArray[np.float64]]]:
+    """The fixed last samples that are also acceleration rows (all but x_K), with their positions."""
+    first = problem.num_free + 1
+    return [(first + q, p) for q, p in enumerate(problem.tail) if first + q < problem.num_rows]
+
+
+def _fixed_accelerations(problem: AqpProblem) -> NDArray[np.float64]:
+    """The part of a_0..a_{K-1} due to the fixed x_0, v_0 and tail, ``(K, 3)`` [m/s^2]."""
+    rows, dt = problem.num_rows, problem.dt
     fixed = np.zeros((rows, 3))
     fixed[0] = -problem.x0 / dt**2 - problem.v0 / dt
     fixed[1] += problem.x0 / dt**2
-    fixed[-1] += problem.xf / dt**2
-    offset = mass * problem.gravity[None, :] - mass * fixed - weighted
-    offset[0] += sigma[0] * problem.x0
-    return _CoMSystem((on_diagonal, below, below2), offset)
+    first = problem.num_free + 1
+    for q, position in enumerate(problem.tail):
+        sample = first + q
+        fixed[sample - 1] += position / dt**2
+        if sample < rows:
+            fixed[sample] -= 2 * position / dt**2
+        if sample + 1 < rows:
+            fixed[sample + 1] += position / dt**2
+    return fixed
 
 
 def _banded_solution(system: _CoMSystem) -> NDArray[np.float64]:
@@ -214,8 +265,9 @@ def _banded_solution(system: _CoMSystem) -> NDArray[np.float64]:
     ab[2] = c0**2 + c1**2 + c2**2
     ab[1, 1:] = c1[:-1] * c0[1:] + c2[:-1] * c1[1:]
     ab[0, 2:] = c2[:-2] * c0[2:]
-    rhs = -(c0[:, None] * f[:-1] + c1[:, None] * f[1:])
-    rhs[:-1] -= c2[:-1, None] * f[2:]
+    reach2 = min(n, len(f) - 2)  # columns whose third entry is inside E
+    rhs = -(c0[:, None] * f[:n] + c1[:, None] * f[1 : n + 1])
+    rhs[:reach2] -= c2[:reach2, None] * f[2 : 2 + reach2]
     _, solution, info = dpbsv(ab, rhs, lower=0, overwrite_ab=1, overwrite_b=1)
     if info != 0:
         raise SolverError(NAME, f"CoM step normal matrix not positive definite (LAPACK dpbsv info {info})")
@@ -223,7 +275,7 @@ def _banded_solution(system: _CoMSystem) -> NDArray[np.float64]:
 
 
 def _com_from_free(problem: AqpProblem, free: NDArray[np.float64]) -> NDArray[np.float64]:
-    return np.vstack([problem.x0, free, problem.xf])
+    return np.vstack([problem.x0, free, problem.tail])
 
 
 def _feasible(problem: AqpProblem, com: NDArray[np.float64], used: NDArray[np.bool_], friction_margin: float) -> bool:
@@ -236,7 +288,7 @@ def _feasible(problem: AqpProblem, com: NDArray[np.float64], used: NDArray[np.bo
     return bool(np.all(usable(problem, com, friction_margin)[used]))
 
 
-SOCP_BUFFER = 1e-6  # extra relative tightening of the SOCP's cones and radii, beyond the solver's tolerance
+SOCP_BUFFER = 1e-7  # extra relative tightening of the SOCP's cones and radii, beyond the solver's tolerance
 BACKTRACK = (0.99, 0.9, 0.5, 0.25, 0.1)  # fractions of an SOCP step tried when the solver's answer is still infeasible
 
 
@@ -280,13 +332,14 @@ def _conic_com_step(
         SolverError: when Clarabel does not solve the SOCP.
     """
     rows, dt = problem.num_rows, problem.dt
-    n = rows - 1
+    n = problem.num_free
+    r2 = min(n, rows - 2)
     c0, c1, c2 = system.diagonals
     cols = np.arange(n)
     e = sp.csc_matrix(
         (
-            np.concatenate([c0, c1, c2[:-1]]),
-            (np.concatenate([cols, cols + 1, cols[:-1] + 2]), np.concatenate([cols, cols, cols[:-1]])),
+            np.concatenate([c0, c1, c2[:r2]]),
+            (np.concatenate([cols, cols + 1, cols[:r2] + 2]), np.concatenate([cols, cols, cols[:r2]])),
         ),
         shape=(rows, n),
     )
@@ -295,15 +348,12 @@ def _conic_com_step(
     current = e @ origin + system.offset
     linear = np.concatenate([2 * (e.T @ current[:, d]) for d in range(3)])
     # a = G u + h per axis
-    g = sp.diags([np.ones(n), -2 * np.ones(n), np.ones(n - 1)], [0, -1, -2], shape=(rows, n)) / dt**2
-    h = np.zeros((rows, 3))
-    h[0] = -problem.x0 / dt**2 - problem.v0 / dt
-    h[1] += problem.x0 / dt**2
-    h[-1] += problem.xf / dt**2
+    g = sp.diags([np.ones(n), -2 * np.ones(n), np.ones(r2)], [0, -1, -2], shape=(rows, n)) / dt**2
+    h = _fixed_accelerations(problem)
     a_max = problem.scenario.max_acceleration
     g3 = sp.kron(sp.identity(3), g, format="csc")
     h3 = h.T.reshape(-1)
-    rows_i, points_j = np.nonzero(used[1:])
+    rows_i, points_j = np.nonzero(used[1 : n + 1])
     rows_i = rows_i + 1
     finite = np.isfinite(problem.friction[rows_i, points_j])
     i, j = rows_i[finite], points_j[finite]
@@ -314,8 +364,9 @@ def _conic_com_step(
     normals = problem.normals[i, j]
     # Points with no friction limit: n . (x_i - c) > 0.
     unlimited = conic.normal_rows(i, normals, np.einsum("md,md->m", normals, problem.points[i, j]) + 1e-9)
+    free = problem.reach_rows <= n
     reach = conic.reach_rows(
-        problem.reach_rows, problem.reach_centers, problem.reach_radii, friction_margin, dense=True
+        problem.reach_rows[free], problem.reach_centers[free], problem.reach_radii[free], friction_margin, dense=True
     )
     families = [friction, unlimited, reach]
     # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
@@ -350,11 +401,12 @@ class AqpSolver:
         if self.options.initial_guess is None:
             line = p.scenario.straight_line(p.scenario.times)
             assert line is not None  # build() requires a final position
+            line[len(line) - len(p.tail) :] = p.tail
             return line
         guess = np.array(self.options.initial_guess, dtype=float)
         if guess.shape != (p.num_rows + 1, 3):
             raise OptionError("initial_guess", f"expected an array of shape {(p.num_rows + 1, 3)}, got {guess.shape}")
-        guess[0], guess[-1] = p.x0, p.xf
+        guess[0], guess[len(guess) - len(p.tail) :] = p.x0, p.tail
         return guess
 
     def com_step(self, alpha: NDArray[np.float64], com: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -369,7 +421,7 @@ class AqpSolver:
         used = alpha > 0
         if _feasible(p, candidate, used, margin):
             return candidate
-        stepped = _com_from_free(p, _conic_com_step(p, system, used, margin + SOCP_BUFFER, com[1:-1]))
+        stepped = _com_from_free(p, _conic_com_step(p, system, used, margin + SOCP_BUFFER, com[1 : p.num_free + 1]))
         here = _feasible(p, com, used, margin)
         if here and not _feasible(p, stepped, used, margin):
             stepped = _feasible_along(p, com, stepped, used, margin)

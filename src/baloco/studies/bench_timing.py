@@ -111,7 +111,8 @@ def subproblems_to_balanced(scenario: Scenario, method: str, limit: int) -> int 
     """Fewest subproblems after which ``method`` returns a balanced trajectory (``None`` within ``limit``)."""
     count = "subproblems" if method == "aqp" else "max_subproblems"  # fppsca: at most k, stopping on convergence
     for k in range(1, limit + 1):
-        if solve(scenario, method=method, **{count: k}).is_balanced:
+        options: dict[str, Any] = {count: k}
+        if solve(scenario, method=method, terminal=False, **options).is_balanced:
             return k
     return None
 
@@ -144,10 +145,10 @@ def bench_scenarios(budget: Budget, progress: Callable[[str], None]) -> list[dic
                 "paper_seconds": PAPER_SECONDS.get((name, label)),
             }
             progress(f"bench: {name} {label}")
-            first = solve(scenario, method=method, **options)
+            first = solve(scenario, method=method, terminal=False, **options)
             slow = first.solve_seconds > 0.05
             times, trajectory = timed(
-                partial(solve, scenario, method=method, **options),
+                partial(solve, scenario, method=method, terminal=False, **options),
                 budget.warmup if not slow else 1,
                 budget.slow_repeats if slow else budget.repeats,
             )
@@ -200,8 +201,8 @@ def bench_baselines(budget: Budget, progress: Callable[[str], None], quick: bool
         ipopt_reps = budget.slow_repeats
         # Interleaved, so that the method and IPOPT see the same load of this shared machine.
         calls: list[Callable[[], Any]] = [
-            partial(solve, scenario, method=method, **converged_options),
-            partial(solve, scenario, method=method, **balanced_options),
+            partial(solve, scenario, method=method, terminal=False, **converged_options),
+            partial(solve, scenario, method=method, terminal=False, **balanced_options),
             problem.run,
         ]
         if first is not None:
@@ -279,7 +280,7 @@ def bench_scaling(budget: Budget, progress: Callable[[str], None], quick: bool) 
             large = scenario.num_intervals > 500 or method == "fppsca"
             # Past K = 500 the smaller walks have warmed every code path up; a solve there takes seconds.
             times, trajectory = timed(
-                partial(solve, scenario, method=method, **options),
+                partial(solve, scenario, method=method, terminal=False, **options),
                 0 if scenario.num_intervals > 500 else 1,
                 budget.large_repeats if large else budget.repeats // 4 + 1,
             )
@@ -333,7 +334,7 @@ scenario = long_walk(steps, initial_height=0.6 if method == "aqp" else 0.75)
 options = {"max_subproblems": 5} if method == "fppsca" else {}
 before = high_water_mb()
 tracemalloc.start()
-trajectory = baloco.solve(scenario, method=method, **options)
+trajectory = baloco.solve(scenario, method=method, terminal=False, **options)
 current, peak = tracemalloc.get_traced_memory()
 print(json.dumps({"K": scenario.num_intervals, "status": trajectory.status.value,
                   "peak_rss_mb": high_water_mb(), "rss_before_solve_mb": before,

@@ -54,11 +54,11 @@ def run_solve(
 
 
 def time_solves(scenario: Scenario, label: str, paper_ms: float | None, repeats: int, **options: Any) -> Timing:
-    solve(scenario, **options)  # warm-up: imports, caches
+    solve(scenario, terminal=False, **options)  # warm-up: imports, caches (timed: the planner alone)
     solver, call = [], []
     for _ in range(repeats):
         tick = time.perf_counter()
-        trajectory = solve(scenario, **options)
+        trajectory = solve(scenario, terminal=False, **options)
         call.append(time.perf_counter() - tick)
         solver.append(trajectory.solve_seconds)
     return Timing(label, paper_ms, solver, call)

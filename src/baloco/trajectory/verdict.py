@@ -27,14 +27,19 @@ class Task:
         done: Every sample balanced, boundary conditions and bounds met, the
             method did not fail, and the final state is capturable.
         reasons: One sentence per condition that fails, with its times.
+        warnings: Contacts no CoM position of the plan can use, naming the contact and phase.
     """
 
     done: bool
     reasons: tuple[str, ...] = ()
+    warnings: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        """The ``task`` block."""
-        return {"done": self.done, "reasons": list(self.reasons)}
+        """The ``task`` block (``warnings`` is an optional key of baloco's)."""
+        data: dict[str, Any] = {"done": self.done, "reasons": list(self.reasons)}
+        if self.warnings:
+            data["warnings"] = list(self.warnings)
+        return data
 
     @classmethod
     def from_dict(cls, data: Any, source: str) -> Task:
@@ -48,7 +53,10 @@ class Task:
         reasons = data.get("reasons", [])
         if not isinstance(reasons, list) or not all(isinstance(r, str) for r in reasons):
             raise TrajectoryFormatError(source, "task.reasons", "expected a list of strings")
-        return cls(bool(data["done"]), tuple(reasons))
+        warnings = data.get("warnings", [])
+        if not isinstance(warnings, list) or not all(isinstance(w, str) for w in warnings):
+            raise TrajectoryFormatError(source, "task.warnings", "expected a list of strings")
+        return cls(bool(data["done"]), tuple(reasons), tuple(warnings))
 
 
 @dataclass(frozen=True)
@@ -70,8 +78,8 @@ class StopRows:
 
     @property
     def travel(self) -> float:
-        """Distance from the first to the last position [m]."""
-        return float(np.linalg.norm(self.com[-1] - self.com[0]))
+        """Length of the CoM's path from the first to the last position [m]."""
+        return float(np.sum(np.linalg.norm(np.diff(self.com, axis=0), axis=1)))
 
     @property
     def duration(self) -> float:

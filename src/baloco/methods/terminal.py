@@ -1,0 +1,135 @@
+"""Capturability certificates: a stopping continuation from a plan's final state to rest.
+
+The final state (x_K, v_K) of a plan is *capturable* when some balanced motion
+on the contacts active at its last sample brings the CoM to rest. A
+continuation is searched as a plan of its own: the contacts of the last
+sample held, the plan's final position and velocity as initial state, a
+statically balanced rest position x* as final position and zero final
+velocity, planned by ``aqp`` on a fine grid for a few durations, shortest
+first. The first continuation that the independent check
+(:func:`baloco.balance.verdict.check_stop`) accepts is the certificate; when
+none is accepted the state is reported not capturable, with the reason.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..balance import TOLERANCE_RATIO, cone_residual
+from ..balance.verdict import check_stop
+from ..exceptions import BalocoError
+from ..model import ContactSet, Scenario
+from ..model.geometry import hull_projection, tangent_bases
+from ..trajectory import REST_SPEED, StopRows, Terminal, Trajectory
+from . import aqp
+
+STOP_DURATIONS = (0.6, 1.0, 1.6, 2.4)  # [s] continuation lengths tried, shortest first
+STOP_DT = 0.02  # [s] sampling period of a continuation (at most; smaller for a large max_acceleration)
+TRAPEZOID_BUDGET = 1e-3  # [m] a_max dt^2 / 2 of a continuation's rows, half the contract's 2 mm
+REST_MARGINS = (0.0, 0.2, 0.4, 0.7, 1.0)  # fractions of the way from the hull's edge to its centre
+REST_RESIDUAL = 0.1  # a rest position's static residual, as a fraction of the balance tolerance
+MIN_HEIGHT = 0.05  # [m] pendulum height floor of the capture-point aim
+
+
+def stop_dt(scenario: Scenario) -> float:
+    """Sampling period of a continuation: at most ``STOP_DT``, and fine enough for the trapezoidal rule."""
+    return min(STOP_DT, math.sqrt(2 * TRAPEZOID_BUDGET / scenario.max_acceleration))
+
+
+def rest_position(
+    scenario: Scenario, contacts: ContactSet, start: NDArray[np.float64], velocity: NDArray[np.float64]
+) -> NDArray[np.float64] | None:
+    """A statically balanced CoM position near where ``start`` moving at ``velocity`` can stop, or ``None``.
+
+    Statically balanced: M g is in the cone of the usable points (a = 0). The
+    aim is the capture point of the linear inverted pendulum, start + v / omega
+    with omega = sqrt(|g| / h) (h: the height above the contacts along
+    gravity, v: the velocity across gravity), at the start's height.
+    Candidates move the aim across gravity onto the hull of the points seen
+    along gravity, then towards the hull's centre, nearest first.
+    """
+    if contacts.is_flight:
+        return None
+    tolerance = REST_RESIDUAL * TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
+    down = scenario.gravity / np.linalg.norm(scenario.gravity)
+    basis = tangent_bases(-down)
+    planar = contacts.points @ basis.T
+    height = float((contacts.points.mean(axis=0) - start) @ down)
+    across = velocity - (velocity @ down) * down
+    omega = math.sqrt(float(np.linalg.norm(scenario.gravity)) / max(height, MIN_HEIGHT))
+    aim = start + across / omega
+    here = basis @ aim
+    edge = hull_projection(planar, here)
+    centre = planar.mean(axis=0)
+    for margin in REST_MARGINS:
+        target = edge + margin * (centre - edge)
+        candidate = aim + (target - here) @ basis
+        residual, _, _ = cone_residual(
+            contacts.points, contacts.normals, contacts.friction, candidate, scenario.mass * scenario.gravity
+        )
+        if residual <= tolerance:
+            return np.asarray(candidate)
+    return None
+
+
+def stop_scenario(scenario: Scenario, plan: Trajectory, rest: NDArray[np.float64], duration: float) -> Scenario:
+    """The continuation problem: the last sample's contacts held, from the plan's final state to ``rest``."""
+    last = float(scenario.times[-1])
+    contacts = []
+    for contact in scenario.contacts:
+        phases = tuple(replace(p, start=0.0, end=None) for p in contact.phases if p.is_active(last))
+        if phases:
+            contacts.append(replace(contact, phases=phases))
+    dt = stop_dt(scenario)
+    steps = max(2, math.ceil(duration / dt - 1e-9))
+    return replace(
+        scenario,
+        name=f"{scenario.name}:stop",
+        dt=dt,
+        duration=steps * dt,
+        initial_position=plan.com[-1].copy(),
+        initial_velocity=plan.com_velocity[-1].copy(),
+        initial_acceleration=np.zeros(3),
+        final_position=np.asarray(rest, dtype=float).copy(),
+        final_velocity=np.zeros(3),
+        reference=None,
+        contacts=tuple(contacts),
+    )
+
+
+def _rows(stop: Trajectory, t0: float) -> StopRows:
+    """A continuation plan's rows with the rest state appended as the last acceleration row (a = 0)."""
+    acceleration = np.vstack([stop.com_acceleration[: len(stop.com) - 1], np.zeros((1, 3))])
+    return StopRows(t0 + stop.t, stop.com.copy(), stop.com_velocity.copy(), acceleration)
+
+
+def terminal(scenario: Scenario, plan: Trajectory) -> Terminal:
+    """The capturability certificate of ``plan``'s final state, or why none was found."""
+    contacts = scenario.contact_sets[-1]
+    start = plan.com[-1]
+    t0 = float(plan.t[-1])
+    rest = rest_position(scenario, contacts, start, plan.com_velocity[-1])
+    if rest is None:
+        return Terminal(False, None, "no statically balanced position on the last sample's contacts")
+    here = StopRows(plan.t[-1:], plan.com[-1:], plan.com_velocity[-1:], np.zeros((1, 3)))
+    if float(np.linalg.norm(plan.com_velocity[-1])) <= REST_SPEED and check_stop(scenario, plan, here).valid:
+        return Terminal(True, here)
+    last_problem = ""
+    for duration in STOP_DURATIONS:
+        problem = stop_scenario(scenario, plan, rest, duration)
+        try:
+            continuation = aqp.solve(problem)
+        except BalocoError as exc:
+            last_problem = str(exc)
+            continue
+        rows = _rows(continuation, t0)
+        problems = check_stop(scenario, plan, rows).problems()
+        if not problems:
+            return Terminal(True, rows)
+        last_problem = "; ".join(problems)
+    tried = ", ".join(f"{d:g}" for d in STOP_DURATIONS)
+    return Terminal(False, None, f"no stopping continuation found within {tried} s ({last_problem})")
