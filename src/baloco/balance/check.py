@@ -11,7 +11,8 @@ from numpy.typing import NDArray
 from ..exceptions import BalocoError
 from ..model import Scenario
 from ..trajectory import Discretization, Status, Trajectory
-from .criterion import TOLERANCE_RATIO, cone_residual, usable_mask
+from .criterion import TOLERANCE_RATIO, cone_residual, multiplier_bounds, usable_mask
+from .forces import force_error
 
 KINEMATIC_TOLERANCE = 1e-6  # [m], [m/s], [m/s^2]: rows must follow their discretization this closely, each in its unit
 TIME_TOLERANCE = 1e-9  # [s]: sample times must be the scenario's i dt this closely
@@ -31,6 +32,8 @@ class BalanceReport:
             discretization and from the scenario's initial state, each
             quantity in its own unit ([m], [m/s], [m/s^2]).
         time_error: Largest departure of the sample times from i dt [s].
+        force_error: Largest error of the file's stored ``contact_forces`` [N]
+            (:func:`~baloco.balance.forces.force_error`), 0 when it stores none.
     """
 
     times: NDArray[np.float64]
@@ -40,6 +43,7 @@ class BalanceReport:
     tolerance: float
     kinematic_error: float
     time_error: float = 0.0
+    force_error: float = 0.0
 
     @property
     def failing(self) -> NDArray[np.bool_]:
@@ -62,9 +66,14 @@ class BalanceReport:
         return self.kinematic_error <= KINEMATIC_TOLERANCE and self.time_error <= TIME_TOLERANCE
 
     @property
+    def forces_valid(self) -> bool:
+        """Whether the stored contact forces (if any) pass :func:`~baloco.balance.forces.force_error`."""
+        return self.force_error <= self.tolerance
+
+    @property
     def balanced(self) -> bool:
-        """Whether every row is balanced and the rows are consistent."""
-        return self.consistent and not self.failing.any()
+        """Whether every row is balanced, the rows are consistent and the stored forces are valid."""
+        return self.consistent and self.forces_valid and not self.failing.any()
 
 
 def kinematic_error(scenario: Scenario, trajectory: Trajectory) -> float:
@@ -128,13 +137,14 @@ def check_balance(
     rows = len(trajectory.com_acceleration)
     contacts = scenario.stacked_contacts.head(rows)
     com = trajectory.com[:rows]
-    usable = usable_mask(contacts.points, contacts.normals, contacts.friction, com) & contacts.valid
+    usable = usable_mask(contacts.points, contacts.normals, contacts.friction, com, contacts.grasp) & contacts.valid
     demand = scenario.mass * (scenario.gravity[None, :] - trajectory.com_acceleration)
     alpha = np.zeros(contacts.valid.shape)
     residuals = np.full(rows, np.inf)
     if use_multipliers:
         certified = _certificates(scenario, trajectory, contacts.points, alpha)
-        alpha = np.where(usable & certified[:, None], np.maximum(alpha, 0.0), 0.0)
+        low, high = multiplier_bounds(contacts.points, com, contacts.force_limits, contacts.grasp)
+        alpha = np.where(usable & certified[:, None], np.clip(alpha, low, high), 0.0)
         generators = contacts.points - com[:, None, :]
         gap = np.linalg.norm(demand - np.einsum("rn,rnd->rd", alpha, generators), axis=1)
         residuals = np.where(certified & (gap <= tolerance), gap, np.inf)
@@ -143,9 +153,16 @@ def check_balance(
         m = sizes[i]
         alpha[i] = 0.0
         residuals[i], alpha[i, :m], _ = cone_residual(
-            contacts.points[i, :m], contacts.normals[i, :m], contacts.friction[i, :m], com[i], demand[i]
+            contacts.points[i, :m],
+            contacts.normals[i, :m],
+            contacts.friction[i, :m],
+            com[i],
+            demand[i],
+            contacts.force_limits[i, :m],
+            contacts.grasp[i, :m],
         )
     residuals = np.where(np.isfinite(residuals), residuals, np.inf)
+    stored = trajectory.contact_forces
     return BalanceReport(
         times=scenario.times[:rows].copy(),
         residuals=residuals,
@@ -154,6 +171,7 @@ def check_balance(
         tolerance=tolerance,
         kinematic_error=kinematic_error(scenario, trajectory),
         time_error=float(np.max(np.abs(trajectory.t - scenario.times))),
+        force_error=0.0 if stored is None else force_error(scenario, trajectory, stored, residuals <= tolerance),
     )
 
 
@@ -187,6 +205,9 @@ def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
     """
     report = check_balance(scenario, trajectory)
     message = trajectory.message
+    if not report.forces_valid:
+        note = f"stored contact_forces depart from a valid force distribution by {report.force_error:.3g} N"
+        message = f"{message}; {note}" if message else note
     if not report.consistent:
         note = (
             f"rows depart from the {trajectory.discretization.value} discretization by {report.kinematic_error:.3g}"
@@ -199,5 +220,6 @@ def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
         unbalanced_times=report.unbalanced_times,
         residuals=report.residuals,
         alpha=report.alpha,
+        contact_forces=None,  # derived from the check's multipliers from now on
         message=message,
     )

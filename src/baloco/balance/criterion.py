@@ -7,7 +7,9 @@ dynamically balanced when (paper, eqs. 4-5)
 
 using only the *usable* points, those whose friction cone contains x - c_j.
 The residual of a sample is the distance from M (g - a) to that cone, found by
-non-negative least squares. :func:`check_balance` judges any trajectory with
+non-negative least squares. With force limits (``max_force``) or grasps the
+multipliers are boxed, lo_j <= alpha_j <= hi_j (:func:`multiplier_bounds`), and
+the residual is a bounded least-squares distance. :func:`check_balance` judges any trajectory with
 this criterion alone (:mod:`baloco.balance.check`): it reads the CoM rows, takes the contact points from the
 scenario and knows nothing of the method that produced the rows.
 """
@@ -18,7 +20,7 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import nnls
+from scipy.optimize import lsq_linear, nnls
 
 from ..model import ContactSet
 
@@ -32,20 +34,45 @@ def usable_mask(
     normals: NDArray[np.float64],
     friction: NDArray[np.float64],
     com: NDArray[np.float64],
+    grasp: NDArray[np.bool_] | None = None,
 ) -> NDArray[np.bool_]:
     """Which contact points have the CoM inside their friction cone (paper, eq. 4).
 
     x - c is in the cone of point c when its normal component is positive and
     its tangential part is at most mu times the normal one (any positive
-    normal component when mu is infinite). Shapes: ``points`` and ``normals``
-    ``(..., n, 3)``, ``friction`` ``(..., n)``, ``com`` ``(..., 3)``.
+    normal component when mu is infinite). A grasp point (``grasp``) is always
+    usable: the hand grips, so no cone applies. Shapes: ``points`` and ``normals``
+    ``(..., n, 3)``, ``friction`` and ``grasp`` ``(..., n)``, ``com`` ``(..., 3)``.
     """
     d = com[..., None, :] - points
     normal_part = np.sum(d * normals, axis=-1)
     tangential = np.linalg.norm(d - normal_part[..., None] * normals, axis=-1)
     with np.errstate(invalid="ignore"):
         inside = np.where(np.isinf(friction), True, tangential <= friction * normal_part)
-    return np.asarray((normal_part > 0) & inside, dtype=bool)
+    usable = (normal_part > 0) & inside
+    if grasp is not None:
+        usable = usable | grasp
+    return np.asarray(usable, dtype=bool)
+
+
+def multiplier_bounds(
+    points: NDArray[np.float64],
+    com: NDArray[np.float64],
+    force_limits: NDArray[np.float64],
+    grasp: NDArray[np.bool_],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Bounds lo <= alpha_j <= hi of the multipliers with the CoM at ``com``.
+
+    A point with force limit F_j [N] has |alpha_j| ||x - c_j|| <= F_j, so
+    hi_j = F_j / ||x - c_j|| (``inf`` without a limit); lo_j = -hi_j for a grasp
+    point (it may pull), else 0. Shapes: ``points`` ``(..., n, 3)``, ``com``
+    ``(..., 3)``, ``force_limits`` and ``grasp`` ``(..., n)``; returns two ``(..., n)`` arrays [N/m].
+    """
+    distance = np.maximum(np.linalg.norm(com[..., None, :] - points, axis=-1), 1e-12)
+    with np.errstate(invalid="ignore"):
+        high = np.where(np.isinf(force_limits), np.inf, force_limits / distance)
+    low = np.where(grasp, -high, 0.0)
+    return np.asarray(low, dtype=float), np.asarray(high, dtype=float)
 
 
 def cone_residual(
@@ -54,27 +81,64 @@ def cone_residual(
     friction: NDArray[np.float64],
     com: NDArray[np.float64],
     demand: NDArray[np.float64],
+    force_limits: NDArray[np.float64] | None = None,
+    grasp: NDArray[np.bool_] | None = None,
 ) -> tuple[float, NDArray[np.float64], NDArray[np.bool_]]:
-    """Distance from ``demand`` [N] to the cone of the usable points: the one NNLS of baloco.
+    """Distance from ``demand`` [N] to the forces the usable points can exert: the one NNLS of baloco.
 
     Solves min ||demand - sum_j alpha_j (c_j - x)|| over alpha >= 0 on the
     points whose friction cone contains x - c_j (:func:`usable_mask`), in its
     force form: the contact force on the robot, sum_j alpha_j (x - c_j), as
     close as possible to -demand (with demand = M (g - a), the force M (a - g)
-    the acceleration needs). The check, the plant and the residual all call it. Shapes:
-    ``points``, ``normals`` ``(n, 3)``, ``friction`` ``(n,)``, ``com`` and ``demand`` ``(3,)``.
+    the acceleration needs). With ``force_limits`` [N] or ``grasp`` points the
+    multipliers are boxed by :func:`multiplier_bounds` and it is a bounded least
+    squares (scipy ``lsq_linear``, BVLS); without either, plain NNLS. The check,
+    the plant and the residual all call it. Shapes: ``points``, ``normals``
+    ``(n, 3)``, ``friction``, ``force_limits``, ``grasp`` ``(n,)``, ``com`` and ``demand`` ``(3,)``.
 
     Returns:
         The distance [N], the multipliers ``(n,)`` [N/m] (zero on unusable
         points) and the usable mask ``(n,)``.
     """
-    usable = usable_mask(points, normals, friction, com)
+    usable = usable_mask(points, normals, friction, com, grasp)
     alpha = np.zeros(len(points))
     if not usable.any():
         return float(np.linalg.norm(demand)), alpha, usable
-    weights, residual = nnls((com[None, :] - points[usable]).T, -demand)
+    generators = (com[None, :] - points[usable]).T
+    bounded = force_limits is not None and bool(np.isfinite(force_limits).any())
+    if not bounded and (grasp is None or not grasp.any()):
+        weights, residual = nnls(generators, -demand)
+        alpha[usable] = weights
+        return float(residual), alpha, usable
+    limits = np.full(len(points), np.inf) if force_limits is None else force_limits
+    pulls = np.zeros(len(points), dtype=bool) if grasp is None else grasp
+    low, high = multiplier_bounds(points[usable], com, limits[usable], pulls[usable])
+    weights = bounded_least_squares(generators, -demand, low, high)
     alpha[usable] = weights
-    return float(residual), alpha, usable
+    return float(np.linalg.norm(generators @ weights + demand)), alpha, usable
+
+
+def bounded_least_squares(
+    matrix: NDArray[np.float64], target: NDArray[np.float64], low: NDArray[np.float64], high: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """argmin ||matrix w - target|| over low <= w <= high (``matrix`` ``(3, m)``), by BVLS.
+
+    A column with no finite bound on either side and low = 0 is the NNLS case;
+    an unbounded grasp column (low = -inf) is a free variable.
+    """
+    if not len(low):
+        return np.zeros(0)
+    result = lsq_linear(matrix, target, bounds=(low, high), method="bvls", tol=1e-12)
+    return np.clip(np.asarray(result.x, dtype=float), low, high)
+
+
+def contact_set_residual(
+    contacts: ContactSet, com: NDArray[np.float64], demand: NDArray[np.float64]
+) -> tuple[float, NDArray[np.float64], NDArray[np.bool_]]:
+    """:func:`cone_residual` of all the points of ``contacts``, with their force limits and grasps."""
+    return cone_residual(
+        contacts.points, contacts.normals, contacts.friction, com, demand, contacts.force_limits, contacts.grasp
+    )
 
 
 def balance_residual(

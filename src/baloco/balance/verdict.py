@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from ..model import Scenario
 from ..trajectory import REST_SPEED, StopRows, Task, Termination, Trajectory
 from .check import BalanceReport
-from .criterion import TOLERANCE_RATIO, cone_residual
+from .criterion import TOLERANCE_RATIO, contact_set_residual
 
 ACCELERATION_SLACK = 1e-6  # relative excess of |a|_inf over max_acceleration still within the bound
 REACH_SLACK = 1e-6  # [m] excess over a contact's reach still within it
@@ -122,7 +122,7 @@ def check_stop(
 
     def residual(position: NDArray[np.float64], acceleration: NDArray[np.float64]) -> float:
         demand = scenario.mass * (scenario.gravity - acceleration)
-        return cone_residual(contacts.points, contacts.normals, contacts.friction, position, demand)[0]
+        return contact_set_residual(contacts, position, demand)[0]
 
     x, v, a = stop.com, stop.com_velocity, stop.com_acceleration
     steps = np.diff(stop.t)

@@ -10,7 +10,8 @@ A controller commands a CoM acceleration. The controller's model has the mass
 ``M`` of the scenario, so the command means the total contact force
 ``F = M (a_cmd - g)``. The plant produces the closest force it can,
 ``min ||sum_j alpha_j (x - c_j) - F||`` over ``alpha >= 0`` on the usable
-points (NNLS), and accelerates by ``g + F_real / M_true``. With no mass error
+points (NNLS; with ``max_force`` or grasps, over the boxed multipliers of
+:func:`baloco.balance.multiplier_bounds`), and accelerates by ``g + F_real / M_true``. With no mass error
 this is the closest realizable acceleration to the command. The force is
 recomputed at every fine step (``substeps`` per control period) because the
 usable cones move with the CoM. Measurements add seeded Gaussian noise.
@@ -172,7 +173,15 @@ class ContactForce:
 
 def closest_force(contacts: ContactSet, position: NDArray[np.float64], demand: NDArray[np.float64]) -> ContactForce:
     """The realizable contact force closest to ``demand`` [N] with the CoM at ``position``."""
-    _, alpha, usable = cone_residual(contacts.points, contacts.normals, contacts.friction, position, -demand)
+    _, alpha, usable = cone_residual(
+        contacts.points,
+        contacts.normals,
+        contacts.friction,
+        position,
+        -demand,
+        contacts.force_limits,  # max_force and grasps: a bounded least squares
+        contacts.grasp,
+    )
     force = (position[None, :] - contacts.points[usable]).T @ alpha[usable]
     return ContactForce(contacts.points, usable, alpha, force)
 

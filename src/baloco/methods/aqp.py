@@ -6,6 +6,7 @@ Problem (8) of the paper, on the samples t_i = i dt of a scenario:
     eps_i = M (g - a_i) - sum_j alpha_ij (c_ij - x_i),
     s.t.  x_0 = x0,  v_0 = v0,  x_K = xf,  |a_i|_inf <= a_max,  alpha_ij >= 0,
           x_i - c_ij in the friction cone of point j whenever alpha_ij > 0,
+          |alpha_ij| ||x_i - c_ij|| <= F_ij  (point force limit, from ``max_force``),
 
 with v_i = (x_i - x_{i-1}) / dt and a_i = (v_{i+1} - v_i) / dt (eqs. 6-7).
 With x fixed, J1 splits into one non-negative least-squares problem per
@@ -15,6 +16,13 @@ axis into a least-squares problem whose normal matrix is pentadiagonal and the
 same for all three axes (the *CoM step*). The inequality constraints are
 handled exactly: the banded solution is kept when it satisfies them, otherwise
 the CoM step is solved as a sparse second-order cone program.
+
+Force limits and grasps (``max_force``, ``grasp``; alpha_ij may be negative on
+a grasp point, which has no friction cone) box the multipliers: with x fixed,
+lo_ij <= alpha_ij <= hi_ij (:func:`~baloco.balance.multiplier_bounds`), so the
+alpha step of such a row is a bounded least squares; with alpha fixed, the
+force limit is the ball ||x_i - c_ij|| <= F_ij / |alpha_ij| in the CoM step.
+Rows without either keep the exact batched NNLS.
 """
 
 from __future__ import annotations
@@ -27,7 +35,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dpbsv
 
-from ..balance import usable_mask
+from ..balance import bounded_least_squares, multiplier_bounds, usable_mask
 from ..exceptions import OptionError, ScenarioError, SolverError
 from ..model import Scenario
 from ..model.contacts import reach_limits
@@ -101,6 +109,15 @@ class AqpProblem:
     reach_rows: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     reach_centers: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
     reach_radii: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    force_limits: NDArray[np.float64] | None = None
+    grasp: NDArray[np.bool_] | None = None
+
+    @property
+    def bounded_rows(self) -> NDArray[np.bool_]:
+        """Rows with a force limit or a grasp point, ``(K,)``: their alpha step is a bounded least squares."""
+        if self.force_limits is None or self.grasp is None:
+            return np.zeros(self.num_rows, dtype=bool)
+        return np.asarray(np.any(self.valid & (np.isfinite(self.force_limits) | self.grasp), axis=1), dtype=bool)
 
     @property
     def num_rows(self) -> int:
@@ -156,23 +173,55 @@ def build(scenario: Scenario) -> AqpProblem:
         reach_rows=reach_rows,
         reach_centers=reach_centers,
         reach_radii=reach_radii,
+        force_limits=stacked.force_limits if stacked.has_force_bounds else None,
+        grasp=stacked.grasp if stacked.has_force_bounds else None,
     )
 
 
 def usable(problem: AqpProblem, com: NDArray[np.float64], friction_margin: float) -> NDArray[np.bool_]:
     """Which points of each row have x_i strictly inside their (tightened) friction cone, ``(K, n)``."""
     mask = usable_mask(
-        problem.points, problem.normals, problem.friction * (1.0 - friction_margin), com[: problem.num_rows]
+        problem.points,
+        problem.normals,
+        problem.friction * (1.0 - friction_margin),
+        com[: problem.num_rows],
+        problem.grasp,
     )
     return np.asarray(problem.valid & mask, dtype=bool)
 
 
 def alpha_step(problem: AqpProblem, com: NDArray[np.float64], friction_margin: float) -> NDArray[np.float64]:
-    """Optimal multipliers for fixed CoM positions: one NNLS problem per row, ``(K, n)``."""
+    """Optimal multipliers for fixed CoM positions, ``(K, n)``: one NNLS problem per row, a bounded
+    least squares on the rows with force limits or grasps (tightened by ``friction_margin``)."""
     mask = usable(problem, com, friction_margin)
     demand = problem.mass * (problem.gravity[None, :] - problem.accelerations(com))
     generators = problem.points - com[: problem.num_rows, None, :]
-    return batched_nnls(generators, demand, mask)
+    alpha = batched_nnls(generators, demand, mask)
+    if problem.force_limits is None or problem.grasp is None:
+        return alpha
+    low, high = multiplier_bounds(
+        problem.points, com[: problem.num_rows], problem.force_limits * (1.0 - friction_margin), problem.grasp
+    )
+    for i in np.flatnonzero(problem.bounded_rows):
+        columns = np.flatnonzero(mask[i])
+        alpha[i] = 0.0
+        alpha[i, columns] = bounded_least_squares(
+            generators[i, columns].T, demand[i], low[i, columns], high[i, columns]
+        )
+    return alpha
+
+
+def _force_balls(
+    problem: AqpProblem, alpha: NDArray[np.float64], first: int = 1
+) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
+    """The force limits with ``alpha`` fixed, ||x_i - c_ij|| <= F_ij / |alpha_ij|: rows, centres [m], radii [m]."""
+    if problem.force_limits is None:
+        return np.zeros(0, dtype=np.intp), np.zeros((0, 3)), np.zeros(0)
+    limited = (alpha != 0) & np.isfinite(problem.force_limits)
+    limited[:first] = False
+    rows, points = np.nonzero(limited)
+    radii = problem.force_limits[rows, points] / np.abs(alpha[rows, points])
+    return rows.astype(np.intp), problem.points[rows, points], radii
 
 
 @dataclass(frozen=True)
@@ -226,13 +275,23 @@ def _com_from_free(problem: AqpProblem, free: NDArray[np.float64]) -> NDArray[np
     return np.vstack([problem.x0, free, problem.xf])
 
 
-def _feasible(problem: AqpProblem, com: NDArray[np.float64], used: NDArray[np.bool_], friction_margin: float) -> bool:
+def _feasible(
+    problem: AqpProblem,
+    com: NDArray[np.float64],
+    used: NDArray[np.bool_],
+    friction_margin: float,
+    alpha: NDArray[np.float64] | None = None,
+) -> bool:
     a_max = problem.scenario.max_acceleration
     if np.max(np.abs(problem.accelerations(com))) > a_max * (1 + 1e-9):
         return False
     distance = np.linalg.norm(com[problem.reach_rows] - problem.reach_centers, axis=1)
     if np.any(distance > problem.reach_radii * (1 - friction_margin)):
         return False
+    if alpha is not None:
+        rows, centers, radii = _force_balls(problem, alpha)
+        if np.any(np.linalg.norm(com[rows] - centers, axis=1) > radii * (1 - friction_margin)):
+            return False
     return bool(np.all(usable(problem, com, friction_margin)[used]))
 
 
@@ -242,6 +301,7 @@ def _conic_com_step(
     used: NDArray[np.bool_],
     friction_margin: float,
     origin: NDArray[np.float64],
+    alpha: NDArray[np.float64],
 ) -> NDArray[np.float64]:
     """CoM step with its inequality constraints, as a sparse SOCP.
 
@@ -277,7 +337,8 @@ def _conic_com_step(
     a_max = problem.scenario.max_acceleration
     g3 = sp.kron(sp.identity(3), g, format="csc")
     h3 = h.T.reshape(-1)
-    rows_i, points_j = np.nonzero(used[1:])
+    gripped = np.zeros_like(used) if problem.grasp is None else problem.grasp
+    rows_i, points_j = np.nonzero(used[1:] & ~gripped[1:])  # a grasp point has no cone
     rows_i = rows_i + 1
     finite = np.isfinite(problem.friction[rows_i, points_j])
     i, j = rows_i[finite], points_j[finite]
@@ -292,6 +353,8 @@ def _conic_com_step(
         problem.reach_rows, problem.reach_centers, problem.reach_radii, friction_margin, dense=True
     )
     families = [friction, unlimited, reach]
+    if problem.force_limits is not None:
+        families.append(conic.reach_rows(*_force_balls(problem, alpha), friction_margin, dense=True))
     # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
     blocks = [g3, -g3] + [f.matrix(np.arange(3)[None, :] * n + (f.samples[:, None] - 1), 3 * n) for f in families]
     rhs = [a_max - h3, a_max + h3] + [f.offsets.reshape(-1) for f in families]
@@ -340,13 +403,13 @@ class AqpSolver:
         p, margin = self.problem, self.options.friction_margin
         system = _com_system(p, alpha)
         candidate = _com_from_free(p, _banded_solution(system))
-        used = alpha > 0
-        if _feasible(p, candidate, used, margin):
+        used = alpha != 0
+        if _feasible(p, candidate, used, margin, alpha):
             return candidate
-        stepped = _com_from_free(p, _conic_com_step(p, system, used, margin, com[1:-1]))
+        stepped = _com_from_free(p, _conic_com_step(p, system, used, margin, com[1:-1], alpha))
         # Never worse than where we are (feasible by construction): J1 must not increase.
         j1 = [float(np.sum(p.residuals(x, alpha) ** 2)) for x in (stepped, com)]
-        return stepped if j1[0] <= j1[1] or not _feasible(p, com, used, margin) else com
+        return stepped if j1[0] <= j1[1] or not _feasible(p, com, used, margin, alpha) else com
 
     def run(self) -> Trajectory:
         """Solve, then judge the result with the independent balance check."""

@@ -8,6 +8,7 @@ at phase times.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal, get_args
 
@@ -17,6 +18,7 @@ from numpy.typing import NDArray
 from ..exceptions import ScenarioError
 from .geometry import rectangle_axes
 from .values import (
+    FORCE,
     FRICTION,
     IN_MEMORY,
     LENGTHS,
@@ -25,6 +27,7 @@ from .values import (
     number,
     numbers,
     optional_number,
+    shown,
     text,
     unit_normal,
     vector,
@@ -148,6 +151,11 @@ class Contact:
         phases: Non-overlapping phases, sorted by start time.
         reach: Largest distance from the CoM to a phase's position while the
             contact is active [m] (a leg or arm length), ``None`` for no limit.
+        max_force: Largest norm of the contact's force [N], ``None`` for no limit. Shared evenly by its
+            points: each of its n points carries at most ``max_force / n`` (so the total stays within it).
+        grasp: Whether the contact grips (a hand on a rail or handle): its points may pull as well as push
+            along the line through the CoM (negative multipliers), with no friction cone; only for ``point``
+            and ``points`` shapes, and ``max_force`` is required.
         listed: Index of each sorted phase in the order the phases were given.
     """
 
@@ -157,6 +165,8 @@ class Contact:
     friction: float | None
     phases: tuple[Phase, ...]
     reach: float | None = None
+    max_force: float | None = None
+    grasp: bool = False
     listed: tuple[int, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -166,6 +176,14 @@ class Contact:
         _set(self, "normal", unit_normal(self.normal, "normal"))
         _set(self, "friction", optional_number(self.friction, "friction", FRICTION))
         _set(self, "reach", optional_number(self.reach, "reach", LENGTHS))
+        _set(self, "max_force", optional_number(self.max_force, "max_force", FORCE))
+        if not isinstance(self.grasp, bool | np.bool_):
+            raise ScenarioError(IN_MEMORY, "grasp", f"expected true or false, got {shown(self.grasp)}")
+        _set(self, "grasp", bool(self.grasp))
+        if self.grasp and self.shape.kind == "rectangle":
+            raise ScenarioError(IN_MEMORY, "grasp", "expected a point or points shape for a grasp, got a rectangle")
+        if self.grasp and self.max_force is None:
+            raise ScenarioError(IN_MEMORY, "max_force", "required with grasp: true; expected a number > 0 [N]")
         if not isinstance(self.phases, list | tuple):
             raise ScenarioError(IN_MEMORY, "phases", f"expected a list of phases, got {type(self.phases).__name__}")
         for k, phase in enumerate(self.phases):
@@ -199,6 +217,8 @@ class Support:
         axes: For a rectangle, its length and width axes (u, v), ``(2, 3)``.
         size: For a rectangle, its length and width [m].
         reach: Largest CoM distance from ``position`` [m], ``None`` for no limit.
+        max_force: Largest norm of the support's force [N], ``None`` for no limit.
+        grasp: Whether its points may pull (see :class:`Contact`).
     """
 
     name: str
@@ -210,6 +230,13 @@ class Support:
     axes: NDArray[np.float64] | None = None
     size: tuple[float, float] | None = None
     reach: float | None = None
+    max_force: float | None = None
+    grasp: bool = False
+
+    @property
+    def point_force_limit(self) -> float:
+        """Largest force norm of each of its points [N]: ``max_force`` shared evenly, ``inf`` for no limit."""
+        return math.inf if self.max_force is None else self.max_force / len(self.points)
 
 
 @dataclass(frozen=True)
@@ -223,6 +250,9 @@ class ContactSet:
         friction: Friction coefficient of each point, ``inf`` for no limit, ``(n,)``.
         names: Contact name of each point.
         support_index: Index into ``supports`` of each point, ``(n,)``.
+        force_limits: Largest force norm of each point [N], ``inf`` for no limit, ``(n,)``
+            (:attr:`Support.point_force_limit`).
+        grasp: Which points may pull, ``(n,)``.
     """
 
     supports: tuple[Support, ...]
@@ -231,6 +261,20 @@ class ContactSet:
     friction: NDArray[np.float64]
     names: tuple[str, ...]
     support_index: NDArray[np.int64]
+    force_limits: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    grasp: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
+
+    def __post_init__(self) -> None:
+        n = len(self.names)
+        if len(self.force_limits) != n:
+            _set(self, "force_limits", np.full(n, np.inf))
+        if len(self.grasp) != n:
+            _set(self, "grasp", np.zeros(n, dtype=bool))
+
+    @property
+    def has_force_bounds(self) -> bool:
+        """Whether some point has a force limit or may pull (the multipliers are then boxed, not only >= 0)."""
+        return bool(np.isfinite(self.force_limits).any() or self.grasp.any())
 
     @property
     def size(self) -> int:
@@ -257,6 +301,8 @@ class ContactSet:
             friction=np.repeat(np.array(mu, dtype=float), counts),
             names=tuple(s.name for s, n in zip(supports, counts, strict=True) for _ in range(n)),
             support_index=np.repeat(np.arange(len(supports)), counts).astype(np.int64),
+            force_limits=np.repeat(np.array([s.point_force_limit for s in supports], dtype=float), counts),
+            grasp=np.repeat(np.array([s.grasp for s in supports], dtype=bool), counts),
         )
 
 
@@ -285,14 +331,33 @@ def make_support(contact: Contact, phase: Phase) -> Support:
         signs = ((1, 1), (-1, 1), (-1, -1), (1, -1))
         points = np.array([phase.position + su * length / 2 * axes[0] + sv * width / 2 * axes[1] for su, sv in signs])
         return Support(
-            contact.name, "rectangle", phase.position, normal, friction, points, axes, shape.size, contact.reach
+            contact.name,
+            "rectangle",
+            phase.position,
+            normal,
+            friction,
+            points,
+            axes,
+            shape.size,
+            contact.reach,
+            contact.max_force,
         )
     if shape.kind == "points":
         assert shape.offsets is not None
         points = phase.position + shape.offsets
-        return Support(contact.name, "points", phase.position, normal, friction, points, reach=contact.reach)
-    points = phase.position[None, :].copy()
-    return Support(contact.name, "point", phase.position, normal, friction, points, reach=contact.reach)
+    else:
+        points = phase.position[None, :].copy()
+    return Support(
+        contact.name,
+        shape.kind,
+        phase.position,
+        normal,
+        friction,
+        points,
+        reach=contact.reach,
+        max_force=contact.max_force,
+        grasp=contact.grasp,
+    )
 
 
 def contact_set_at(contacts: tuple[Contact, ...], t: float) -> ContactSet:
@@ -342,12 +407,16 @@ class StackedContacts:
         normals: Unit normals ``(R, n, 3)``, +z where padded.
         friction: Friction coefficients ``(R, n)``, ``inf`` for none.
         valid: Which entries are real points ``(R, n)``.
+        force_limits: Largest force norm of each point [N] ``(R, n)``, ``inf`` for none or padding.
+        grasp: Which points may pull ``(R, n)``.
     """
 
     points: NDArray[np.float64]
     normals: NDArray[np.float64]
     friction: NDArray[np.float64]
     valid: NDArray[np.bool_]
+    force_limits: NDArray[np.float64]
+    grasp: NDArray[np.bool_]
 
     @property
     def num_rows(self) -> int:
@@ -356,7 +425,19 @@ class StackedContacts:
 
     def head(self, rows: int) -> StackedContacts:
         """The first ``rows`` samples."""
-        return StackedContacts(self.points[:rows], self.normals[:rows], self.friction[:rows], self.valid[:rows])
+        return StackedContacts(
+            self.points[:rows],
+            self.normals[:rows],
+            self.friction[:rows],
+            self.valid[:rows],
+            self.force_limits[:rows],
+            self.grasp[:rows],
+        )
+
+    @property
+    def has_force_bounds(self) -> bool:
+        """Whether some point has a force limit or may pull."""
+        return bool(np.isfinite(self.force_limits).any() or self.grasp.any())
 
 
 def stack(sets: tuple[ContactSet, ...]) -> StackedContacts:
@@ -368,13 +449,17 @@ def stack(sets: tuple[ContactSet, ...]) -> StackedContacts:
     normals[..., 2] = 1.0
     friction = np.full((rows, n), np.inf)
     valid = np.zeros((rows, n), dtype=bool)
+    force_limits = np.full((rows, n), np.inf)
+    grasp = np.zeros((rows, n), dtype=bool)
     for i, contacts in enumerate(sets):
         m = contacts.size
         points[i, :m] = contacts.points
         normals[i, :m] = contacts.normals
         friction[i, :m] = contacts.friction
         valid[i, :m] = True
-    return StackedContacts(points, normals, friction, valid)
+        force_limits[i, :m] = contacts.force_limits
+        grasp[i, :m] = contacts.grasp
+    return StackedContacts(points, normals, friction, valid, force_limits, grasp)
 
 
 def reach_limits(

@@ -136,6 +136,8 @@ class _Reader:
                 friction=raw.get("friction"),
                 phases=phases,
                 reach=raw.get("reach"),
+                max_force=raw.get("max_force"),
+                grasp=raw.get("grasp", False),
             ),
         )
 

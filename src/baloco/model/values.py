@@ -67,6 +67,7 @@ DURATION = Bound(0.0, 1e6, "s", "> 0", open_low=True)
 TIME = Bound(-1e6, 1e6, "s")  # phase start and end, waypoint times
 YAW = Bound(-1e3, 1e3, "rad")
 FRICTION = Bound(0.0, 1e6, "", "> 0", open_low=True)
+FORCE = Bound(0.0, 1e7, "N", "> 0", open_low=True)  # max_force of a contact
 NORMAL = Bound(-1e4, 1e4)
 WEIGHT = Bound(0.0, 1e10, "", ">= 0")
 SLACK = Bound(0.0, 1e10, "", "> 0", open_low=True)

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from ..exceptions import TrajectoryFormatError
 from ..model import Scenario
 from .details import ClosedLoopDetails, JerkPlanDetails, finite_or_none, jsonable, nan_if_none
+from .forces import per_contact, point_forces, read_forces
 from .verdict import Task, Terminal
 
 FORMAT = "baloco-trajectory/1"
@@ -80,7 +81,11 @@ class Trajectory:
         t: Sample times [s], ``(K+1,)``.
         com: CoM positions [m], ``(K+1, 3)``.
         com_velocity: CoM velocities [m/s], ``(K+1, 3)``.
-        com_acceleration: CoM accelerations [m/s^2], ``(K, 3)`` or ``(K+1, 3)``.
+        com_acceleration: CoM accelerations [m/s^2], ``(K, 3)`` for ``finite-difference``
+            (aqp: a_i = (v_{i+1} - v_i) / dt needs x_{i+1}, so there is none at t_K) or
+            ``(K+1, 3)`` for ``jerk`` (fppsca: the acceleration is a state of the triple
+            integrator, known at every sample). Every per-row quantity (contact points,
+            multipliers, forces) has one row per acceleration row.
         contact_points: Active contact points of each acceleration row [m].
         contact_names: Contact of each of those points.
         alpha: Force multiplier of each point (force = alpha (x - c)) [N/m].
@@ -96,6 +101,9 @@ class Trajectory:
         task: Whether the plan does the scenario's task, and why not.
         terminal: Capturability of the final state, with its certificate.
         other_keys: Top-level keys of a loaded file that baloco does not know, written back unchanged.
+        contact_forces: The forces a loaded file stores (``{name: (rows, 3)}`` [N]), ``None`` to derive
+            them from ``alpha`` (:meth:`forces`).
+        contacts: The scenario's contact names, in order (the keys of :meth:`contact_force_table`).
     """
 
     scenario: str
@@ -124,6 +132,8 @@ class Trajectory:
     task: Task | None = None
     terminal: Terminal | None = None
     other_keys: Mapping[str, Any] = field(default_factory=dict)
+    contact_forces: Mapping[str, NDArray[np.float64]] | None = None
+    contacts: tuple[str, ...] = ()
 
     @classmethod
     def planned(
@@ -154,6 +164,7 @@ class Trajectory:
             contact_points=[s.points.copy() for s in sets],
             contact_names=[list(s.names) for s in sets],
             alpha=alpha,
+            contacts=tuple(contact.name for contact in scenario.contacts),
             **fields,
         )
 
@@ -163,6 +174,30 @@ class Trajectory:
             f"<Trajectory {self.scenario} {self.method}{closed}: {self.status.value}, {len(self.t)} samples "
             f"over {float(self.t[-1]):g} s, {len(self.iterations)} subproblems, max residual {self.max_residual:.3g} N>"
         )
+
+    def point_forces(self) -> list[NDArray[np.float64]]:
+        """The force on the robot of each active point, per acceleration row: ``(n_i, 3)`` [N], world
+        frame, alpha_j (x_i - c_j), in the order of ``contact_points[i]``."""
+        return point_forces(self.com, self.contact_points, self.alpha)
+
+    def contact_force_table(self) -> dict[str, NDArray[np.float64]]:
+        """The force on the robot of every contact: ``{name: (rows, 3)}`` [N], world frame, one row per
+        acceleration row, zero while the contact is inactive; the stored ones for a loaded file that has them."""
+        if self.contact_forces is not None:
+            return {name: np.array(force) for name, force in self.contact_forces.items()}
+        names = self.contacts or tuple(dict.fromkeys(n for row in self.contact_names for n in row))
+        return per_contact(names, self.contact_names, self.point_forces())
+
+    def forces(self, name: str) -> NDArray[np.float64]:
+        """The force on the robot of contact ``name`` at each acceleration row, ``(rows, 3)`` [N], world frame.
+
+        Raises:
+            KeyError: when no contact has that name.
+        """
+        table = self.contact_force_table()
+        if name not in table:
+            raise KeyError(f"no contact {name!r}; contacts: {', '.join(table)}")
+        return table[name]
 
     @property
     def flight_rows(self) -> NDArray[np.bool_]:
@@ -215,6 +250,7 @@ class Trajectory:
             ],
             "solve_seconds": self.solve_seconds,
             "balance": balance,
+            "contact_forces": {name: force.tolist() for name, force in self.contact_force_table().items()},
         }
         if self.jerk_plan is not None:
             data.update(self.jerk_plan.to_dict())
@@ -272,7 +308,7 @@ class Trajectory:
                 if not np.all(np.isfinite(np.array(row, dtype=float))):
                     raise TrajectoryFormatError(source, f"{key}[{i}]", "expected finite numbers (no NaN or Infinity)")
         balance = data["balance"]
-        known = set(_SCHEMA["properties"]) | {"closed_loop"}
+        known = set(_SCHEMA["properties"]) | {"closed_loop", "contact_forces"}
         if "com_jerk" in data:
             known |= set(JerkPlanDetails.KEYS)
         residuals = balance.get("residuals")
@@ -311,6 +347,8 @@ class Trajectory:
             task=None if data.get("task") is None else Task.from_dict(data["task"], source),
             terminal=None if data.get("terminal") is None else Terminal.from_dict(data["terminal"], source),
             other_keys={key: value for key, value in data.items() if key not in known},
+            contact_forces=None if "contact_forces" not in data else read_forces(data["contact_forces"], rows, source),
+            contacts=tuple(data["contact_forces"]) if isinstance(data.get("contact_forces"), Mapping) else (),
         )
 
     @classmethod

@@ -38,6 +38,7 @@ from ...exceptions import BalocoError, OptionError
 from ...model import Scenario
 from ...model.contacts import ContactSet
 from ...model.geometry import convex_hull_ccw, hull_projection, tangent_bases
+from .forces import free_points
 
 Vectors = NDArray[np.float64]
 
@@ -285,8 +286,8 @@ def facet_quadratic(
     a = np.zeros((n, 6, 6))
     a[:, :3, 3:] = 0.5 * np.transpose(skew, (0, 2, 1))
     a[:, 3:, :3] = 0.5 * skew
-    q = np.concatenate([-np.cross(gravity[None, :], directions), offsets], axis=1)
-    b = offsets @ gravity
+    q = np.concatenate([-np.cross(np.atleast_2d(gravity), directions), offsets], axis=1)
+    b = offsets @ gravity if gravity.ndim == 1 else np.einsum("fi,fi->f", offsets, gravity)  # per-facet gravity rows
     return a, q, b
 
 
@@ -321,8 +322,11 @@ class FacetCache:
     planes: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]] | None] = field(default_factory=dict)
     coplanar: dict[int, Facets] = field(default_factory=dict)
 
-    def facets(self, com: NDArray[np.float64]) -> list[Facets]:
+    def facets(self, com: NDArray[np.float64], gravity_rows: NDArray[np.float64] | None = None) -> list[Facets]:
         """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none.
+
+        With ``gravity_rows`` (``(K+1, 3)``, :class:`~.forces.HeldForces`), a sample with held
+        forces gets the facets of its free points under its shifted gravity.
 
         Raises:
             OptionError: when ``construction`` is ``paper`` and a sample's contacts are not covered.
@@ -333,6 +337,9 @@ class FacetCache:
             contacts = scenario.contact_sets[i]
             if contacts.is_flight:
                 out.append(no_facets("flight"))
+                continue
+            if gravity_rows is not None and contacts.has_force_bounds:
+                out.append(hull_facets(free_points(contacts).points, com[i], gravity_rows[i]))
                 continue
             if self.construction == "paper":
                 try:

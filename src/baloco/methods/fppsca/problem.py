@@ -25,6 +25,7 @@ from ...model.geometry import convex_hull_ccw
 from ...trajectory import Iteration
 from ...trajectory.integrator import integrate
 from ..registry import check_count, check_margin
+from .forces import without_grasps
 
 NAME = "fppsca"
 FacetConstruction = Literal["hull", "paper"]
@@ -299,7 +300,7 @@ def point_constraints(sets: tuple[ContactSet, ...]) -> PointConstraints:
             continue
         found = reduced.get(id(contacts))
         if found is None:
-            found = reduced[id(contacts)] = point_rows(contacts)
+            found = reduced[id(contacts)] = point_rows(without_grasps(contacts))
         samples.append(i)
         rows.append(found)
     if not rows:

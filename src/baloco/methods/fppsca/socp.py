@@ -277,8 +277,10 @@ def fill(
     com: NDArray[np.float64],
     acc: NDArray[np.float64],
     scaling: Literal["facet", "none"],
+    gravity_rows: NDArray[np.float64] | None = None,
 ) -> None:
-    """Numbers of the facet cones: restriction (15) about the iterate (``com``, ``acc``)."""
+    """Numbers of the facet cones: restriction (15) about the iterate (``com``, ``acc``); with
+    ``gravity_rows`` ``(K+1, 3)``, each sample's facets use its shifted gravity (:mod:`.forces`)."""
     n_f = sub.layout.num_facets
     e = np.zeros((n_f, 3))
     d = np.zeros((n_f, 3))
@@ -295,7 +297,8 @@ def fill(
     normal_norm = np.linalg.norm(e + np.cross(d, x_bar), axis=1)
     sub.facet_scale = 1.0 / (np.maximum(normal_norm, MIN_FACET_NORM) * gnorm)
     sigma = np.where(used, sub.facet_scale if scaling == "facet" else 1.0, 0.0)
-    quad, lin, const = facet_quadratic(e, d, p.gravity)
+    gravity = p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample]
+    quad, lin, const = facet_quadratic(e, d, gravity)
     f_plus, g_minus = split_quadratic(quad)
     # Eigenvalues are -|d|/2 (twice), 0 (twice), +|d|/2 (twice): each part has rank 2.
     f_plus, g_minus = f_plus[:, 4:, :], g_minus[:, :2, :]

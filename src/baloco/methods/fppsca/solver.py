@@ -26,6 +26,7 @@ from ..loop import Outcome, SubproblemLoop
 from ..registry import Method
 from . import socp
 from .facets import FacetCache, Facets
+from .forces import HeldForces
 from .problem import NAME, FppscaOptions, FppscaProblem, build
 
 Iterate = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
@@ -40,17 +41,22 @@ class FppscaSolver:
     options: FppscaOptions = field(default_factory=FppscaOptions)
     builds: int = 0
     cache: FacetCache | None = None
+    held: HeldForces | None = None  # force limits and grasps (.forces)
+    gravity_rows: NDArray[np.float64] | None = None  # shifted gravity of the last facets
 
     def __post_init__(self) -> None:
+        self.held = HeldForces.of(self.problem.scenario)
         if self.options.slack_weight is not None:
             self.problem = replace(self.problem, slack=float(self.options.slack_weight))
         if self.cache is None:
             self.cache = FacetCache(self.problem.scenario, self.options.facets)
 
-    def facets(self, com: NDArray[np.float64]) -> list[Facets]:
-        """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none."""
+    def facets(self, com: NDArray[np.float64], acc: NDArray[np.float64] | None = None) -> list[Facets]:
+        """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none.
+        With force limits, the held forces are taken at (``com``, ``acc``) (:mod:`.forces`)."""
         assert self.cache is not None
-        return self.cache.facets(com)
+        self.gravity_rows = None if self.held is None or acc is None else self.held.gravity(com, acc)
+        return self.cache.facets(com, self.gravity_rows)
 
     def assemble(self, slots: NDArray[np.int64]) -> socp.Subproblem:
         """The subproblem's SOCP for ``slots`` facets per sample (counted in ``builds``)."""
@@ -107,7 +113,7 @@ class FppscaSolver:
         p, opt = self.problem, self.options
         loop = SubproblemLoop(NAME, opt.subproblems, opt.max_subproblems, opt.progress)
         com, acc, jerk = self.initial_guess()
-        facets = self.facets(com)
+        facets = self.facets(com, acc)
         sub = self.assemble(np.array([f.size for f in facets], dtype=np.int64))
         slacks, largest, previous = np.zeros(sub.layout.num_facets), 0.0, math.inf
         unmet: list[str] = []
@@ -117,7 +123,7 @@ class FppscaSolver:
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any():
                 sub = self.assemble(np.maximum(sizes, sub.slots))
-            socp.fill(p, sub, facets, com, acc, opt.scaling)
+            socp.fill(p, sub, facets, com, acc, opt.scaling, self.gravity_rows)
             solution = socp.solve(sub)
             jerk = sub.layout.jerk(solution, p.initial_state[2], p.scenario.dt)
             slacks = sub.layout.slacks(solution)
@@ -125,7 +131,7 @@ class FppscaSolver:
             objective = p.objective(com, jerk)
             largest = float(slacks.max()) if len(slacks) else 0.0
             ratios = slacks if opt.scaling == "facet" else slacks * sub.facet_scale
-            new_facets = self.facets(com)
+            new_facets = self.facets(com, acc)
             settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
             same = all(a.structure == b.structure for a, b in zip(facets, new_facets, strict=True))
             facets, previous = new_facets, objective
