@@ -7,7 +7,7 @@ Locomotion with Multiple Non-coplanar Contacts" (ISRR 2015).
 from .balance import BalanceReport, check_balance
 from .exceptions import BalocoError, OptionError, ScenarioError, SolverError, TrajectoryFormatError
 from .methods import solve
-from .model import Scenario, builtin_names, load_scenario
+from .model import Scenario, builtin_names, foot, hand, load_scenario, save_scenario
 from .trajectory import Discretization, Iteration, Status, Termination, Trajectory
 
 __version__ = "0.1.0"
@@ -28,6 +28,9 @@ __all__ = [
     "__version__",
     "builtin_names",
     "check_balance",
+    "foot",
+    "hand",
     "load_scenario",
+    "save_scenario",
     "solve",
 ]

@@ -1,9 +1,11 @@
 """The planning problem as written: scenarios, contacts and their geometry."""
 
+from .builder import foot, hand
 from .contacts import TIME_EPS, Contact, ContactSet, Phase, Shape, ShapeKind, StackedContacts, Support
 from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario, parse_scenario_text
 from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
 from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
+from .write import save_scenario, scenario_mapping
 
 __all__ = [
     "BUILTIN_ROBOTS",
@@ -23,8 +25,12 @@ __all__ = [
     "Weights",
     "builtin_names",
     "builtin_text",
+    "foot",
+    "hand",
     "key_path",
     "load_scenario",
     "parse_scenario",
     "parse_scenario_text",
+    "save_scenario",
+    "scenario_mapping",
 ]

@@ -32,6 +32,7 @@ from .values import (
     unit_normal,
     vector,
     vectors,
+    within,
 )
 
 TIME_EPS = 1e-9  # [s] tolerance of the phase activity rule and of duration / dt
@@ -200,6 +201,30 @@ class Contact:
                 )
         _set(self, "phases", tuple(self.phases[k] for k in order))
         _set(self, "listed", tuple(order))
+
+    def phase(
+        self,
+        start: float,
+        end: float | None = None,
+        *,
+        position: Any,
+        yaw: float = 0.0,
+        normal: Any = None,
+        friction: float | None = None,
+    ) -> Contact:
+        """This contact with one more phase: made from ``start`` to ``end`` [s] (``None``: the horizon's
+        end) at ``position`` ``(3,)`` [m], world frame; ``yaw`` [rad] turns a rectangle about the normal;
+        ``normal`` and ``friction`` override the contact's for this phase.
+
+        Raises:
+            ScenarioError: at ``phases[k]...`` for a bad value or an overlap with another phase.
+        """
+        k = len(self.phases)
+        try:
+            added = Phase(start, end, position, yaw, normal, friction)
+        except ScenarioError as error:
+            raise within(error, error.source, f"phases[{k}]") from None
+        return replace(self, phases=(*self.phases, added))
 
 
 @dataclass(frozen=True)

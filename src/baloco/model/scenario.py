@@ -8,8 +8,10 @@ immutable; :attr:`Scenario.contact_sets` turns its contact timing into one
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -205,6 +207,132 @@ class Scenario:
                 reason = uncovered_phase(phase, self.dt, round(self.duration / self.dt))
                 if reason:
                     raise ScenarioError(IN_MEMORY, key, reason)
+
+    @classmethod
+    def build(
+        cls,
+        *,
+        mass: float,
+        dt: float,
+        duration: float,
+        com: Any,
+        contacts: Sequence[Contact],
+        final_com: Any = None,
+        com_velocity: Any = (0.0, 0.0, 0.0),
+        com_acceleration: Any = (0.0, 0.0, 0.0),
+        max_acceleration: float = 5.0,
+        gravity: Any = DEFAULT_GRAVITY,
+        reference: Reference | tuple[Any, Any] | None = None,
+        weights: Weights | None = None,
+        name: str = "scenario",
+        description: str = "",
+    ) -> Scenario:
+        """A scenario from keyword arguments, validated as a scenario file (errors name the file's keys).
+
+        Args:
+            mass: Robot mass M [kg] (``robot.mass``).
+            dt: Sampling period [s] (``timing.dt``).
+            duration: Horizon [s], a whole multiple of ``dt`` (``timing.duration``).
+            com: Initial CoM position ``(3,)`` [m], world frame (``com.initial_position``).
+            contacts: The contacts, e.g. ``[baloco.foot(...).phase(...), baloco.hand(...)]``.
+            final_com: Final CoM position ``(3,)`` [m] (``com.final_position``; aqp needs it).
+            com_velocity: Initial CoM velocity ``(3,)`` [m/s].
+            com_acceleration: Initial CoM acceleration ``(3,)`` [m/s^2] (jerk formulation).
+            max_acceleration: Bound on each CoM acceleration component [m/s^2] (the file requires it;
+                here the built-in scenarios' 5.0 is the default).
+            gravity: Gravity ``(3,)`` [m/s^2].
+            reference: Tracking target of fppsca: a :class:`Reference` or ``(times (m,) [s], positions (m, 3) [m])``.
+            weights: Section 4 weights (default the paper's).
+            name: Scenario name.
+            description: Free text.
+
+        Raises:
+            ScenarioError: at the scenario-format key of the first bad value.
+        """
+        if reference is not None and not isinstance(reference, Reference):
+            reference = Reference(*reference)
+        return cls(
+            name=name,
+            description=description,
+            mass=mass,
+            gravity=gravity,
+            dt=dt,
+            duration=duration,
+            initial_position=com,
+            initial_velocity=com_velocity,
+            initial_acceleration=com_acceleration,
+            final_position=final_com,
+            max_acceleration=max_acceleration,
+            contacts=tuple(contacts),
+            reference=reference,
+            weights=Weights() if weights is None else weights,
+        )
+
+    def with_mass(self, mass: float) -> Scenario:
+        """This scenario with robot mass ``mass`` [kg] (validated as ``robot.mass``)."""
+        return replace(self, mass=mass)
+
+    def with_contact(self, contact: Contact) -> Scenario:
+        """This scenario with ``contact`` added, or replacing the contact of the same name (validated)."""
+        names = [c.name for c in self.contacts]
+        if contact.name in names:
+            j = names.index(contact.name)
+            return replace(self, contacts=(*self.contacts[:j], contact, *self.contacts[j + 1 :]))
+        return replace(self, contacts=(*self.contacts, contact))
+
+    def contact(self, name: str) -> Contact:
+        """The contact called ``name``.
+
+        Raises:
+            KeyError: when there is none.
+        """
+        for contact in self.contacts:
+            if contact.name == name:
+                return contact
+        raise KeyError(f"no contact {name!r}; contacts: {', '.join(c.name for c in self.contacts)}")
+
+    def move_phase(
+        self,
+        name: str,
+        index: int,
+        position: Any = None,
+        start: float | None = None,
+        end: float | str | None = "keep",
+        yaw: float | None = None,
+    ) -> Scenario:
+        """This scenario with phase ``index`` (in time order) of contact ``name`` changed: its ``position``
+        ``(3,)`` [m], ``start`` [s], ``end`` [s] (``None``: the horizon's end) or ``yaw`` [rad]; what is not
+        given is kept. Validated as the file would be (an overlap names ``contacts[j].phases[k].start``).
+
+        Raises:
+            KeyError: when there is no such contact.
+            IndexError: when the contact has no phase ``index``.
+        """
+        contact = self.contact(name)
+        if not -len(contact.phases) <= index < len(contact.phases):
+            raise IndexError(f"contact {name!r} has {len(contact.phases)} phase(s), no phase {index}")
+        phase = contact.phases[index]
+        changes: dict[str, Any] = {}
+        if position is not None:
+            changes["position"] = position
+        if start is not None:
+            changes["start"] = start
+        if end != "keep":
+            changes["end"] = end
+        if yaw is not None:
+            changes["yaw"] = yaw
+        j = self.contacts.index(contact)
+        prefix = f"contacts[{j}].phases[{contact.listed[index]}]"
+        try:
+            moved = replace(phase, **changes)
+        except ScenarioError as error:
+            raise within(error, self.source, prefix) from None
+        phases = tuple(moved if p is phase else p for p in contact.phases)
+        try:
+            changed = replace(contact, phases=phases)
+        except ScenarioError as error:
+            raise within(error, self.source, f"contacts[{j}]") from None
+        return self.with_contact(changed)
 
     @property
     def num_intervals(self) -> int:
