@@ -9,6 +9,7 @@ exit 2), so a long solve is never lost and an input is never overwritten.
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -20,6 +21,7 @@ from ..exceptions import BalocoError, OptionError
 from ..methods import METHODS, solve
 from ..model import builtin_names, builtin_text, load_scenario
 from ..trajectory import Iteration, Trajectory
+from .export import add_parser as add_export
 from .paths import first_sentence, output_file, write_new_file
 
 EXIT_OK = 0
@@ -97,6 +99,8 @@ def cmd_check(args: argparse.Namespace) -> int:
     )
     if not report.consistent:
         print(f"  rows depart from their discretization or the initial state by {report.kinematic_error:.3g}")
+    if not report.forces_valid:
+        print(f"  stored contact_forces depart from a valid force distribution by {report.force_error:.3g} N")
     for t, r in zip(report.times[report.failing], report.residuals[report.failing], strict=True):
         print(f"  t = {t:7.3f} s  residual {r:.3g} N")
     if trajectory.status.value != verdict:
@@ -248,7 +252,7 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
 def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("solve", help="plan a CoM trajectory for a scenario")
     p.add_argument("scenario", help="scenario file or built-in name")
-    p.add_argument("--method", choices=sorted(METHODS), default="aqp")
+    p.add_argument("--method", choices=sorted(METHODS), default="aqp", help="planning method")
     p.add_argument(
         "--subproblems", type=int, default=None, metavar="N", help="solve exactly N convex subproblems (no early stop)"
     )
@@ -297,7 +301,7 @@ def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
 def _add_mpc(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("mpc", help="run a scenario in closed loop with a simulated, pushed robot")
     p.add_argument("scenario", help="scenario file or built-in name")
-    p.add_argument("--method", choices=sorted(METHODS), default="aqp")
+    p.add_argument("--method", choices=sorted(METHODS), default="aqp", help="planning method")
     p.add_argument(
         "--horizon",
         type=float,
@@ -308,7 +312,9 @@ def _add_mpc(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument(
         "--push", nargs="+", action="extend", metavar="T:IX,IY,IZ", help="impulse [N s] applied at time T [s]"
     )
-    p.add_argument("--mass-error", type=float, default=0.0, metavar="R", help="plant mass = M (1 + R)")
+    p.add_argument(
+        "--mass-error", type=float, default=0.0, metavar="R", help="plant mass = M (1 + R); R is a ratio [-]"
+    )
     p.add_argument("--noise", type=float, default=0.0, metavar="SIGMA", help="position noise [m] (velocity: SIGMA/dt)")
     p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
     p.add_argument("--out", help="closed-loop trajectory file (default SCENARIO-mpc-METHOD.json)")
@@ -439,15 +445,37 @@ def _add_execute(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> No
 PARSERS.append(_add_execute)
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Adds ``(default: ...)`` to every option whose help does not state its default (flags and
+    required arguments excepted; an unset default reads ``not set``)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        flag = isinstance(action, argparse._StoreTrueAction | argparse._StoreFalseAction | argparse._VersionAction)
+        if "default" in text.lower() or flag or action.required or not action.option_strings:
+            return text
+        if action.default is None:
+            return f"{text} (default: not set)"
+        return f"{text} (default: %(default)s)"
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of the ``baloco`` command."""
     root = argparse.ArgumentParser(
-        prog="baloco", description="Dynamically balanced CoM trajectories with multiple non-coplanar contacts."
+        prog="baloco",
+        description="Dynamically balanced CoM trajectories with multiple non-coplanar contacts.",
+        formatter_class=HelpFormatter,
     )
     root.add_argument("--version", action="version", version=f"baloco {__version__}")
-    sub = root.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = root.add_subparsers(
+        dest="command",
+        required=True,
+        metavar="COMMAND",
+        parser_class=functools.partial(argparse.ArgumentParser, formatter_class=HelpFormatter),
+    )
     for add in PARSERS:
         add(sub)
+    add_export(sub, HelpFormatter)
     return root
 
 

@@ -121,7 +121,25 @@ def _scalar(value: Any) -> str:
         return repr(value)
     if isinstance(value, int):
         return str(value)
-    return json.dumps(str(value))
+    return "".join(_char(c) for c in json.dumps(str(value), ensure_ascii=False))
+
+
+def _printable(code: int) -> bool:
+    """YAML 1.2's printable characters (section 5.1), which may appear in a file as they are."""
+    return (
+        code == 0x9
+        or 0x20 <= code <= 0x7E
+        or 0xA0 <= code <= 0xD7FF
+        or 0xE000 <= code <= 0xFFFD
+        or 0x10000 <= code <= 0x10FFFF
+    ) and code not in (0xFEFF, 0x2028, 0x2029)
+
+
+def _char(c: str) -> str:
+    code = ord(c)
+    if _printable(code):
+        return c
+    return f"\\u{code:04x}" if code <= 0xFFFF else f"\\U{code:08x}"
 
 
 def _key(key: str) -> str:
