@@ -122,10 +122,9 @@ def test_builder_errors_match_the_parser() -> None:
 def test_move_phase_moves_the_contact_points() -> None:
     """move_phase changes only that phase: the contact points of a sample in it move by the offset."""
     scenario = baloco.load_scenario("walk")
-    moved = scenario.move_phase(
-        "left_foot", 1, position=scenario.contact("left_foot").phases[1].position + [0, 0.05, 0]
-    )
-    i = int(round(scenario.contact("left_foot").phases[1].start / scenario.dt))
+    phase = scenario.contact("left_foot").phases[1]
+    moved = scenario.move_phase("left_foot", 1, position=phase.position + np.array([0, 0.05, 0]))
+    i = round(phase.start / scenario.dt)
     before, after = scenario.contact_sets[i], moved.contact_sets[i]
     mine = np.array([n == "left_foot" for n in before.names])
     assert np.allclose(after.points[mine] - before.points[mine], [0, 0.05, 0])

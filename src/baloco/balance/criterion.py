@@ -129,7 +129,7 @@ def bounded_least_squares(
     if not len(low):
         return np.zeros(0)
     result = lsq_linear(matrix, target, bounds=(low, high), method="bvls", tol=1e-12)
-    return np.clip(np.asarray(result.x, dtype=float), low, high)
+    return np.asarray(np.clip(np.asarray(result.x, dtype=float), low, high), dtype=float)
 
 
 def contact_set_residual(

@@ -9,10 +9,10 @@ exit 2), so a long solve is never lost and an input is never overwritten.
 from __future__ import annotations
 
 import argparse
-import functools
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any, cast
 
 from .. import __version__
 from ..balance import check_balance
@@ -459,6 +459,14 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
         return f"{text} (default: %(default)s)"
 
 
+class _CommandParser(argparse.ArgumentParser):
+    """A command's parser: :class:`HelpFormatter` unless told otherwise."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of the ``baloco`` command."""
     root = argparse.ArgumentParser(
@@ -471,7 +479,7 @@ def parser() -> argparse.ArgumentParser:
         dest="command",
         required=True,
         metavar="COMMAND",
-        parser_class=functools.partial(argparse.ArgumentParser, formatter_class=HelpFormatter),
+        parser_class=cast(type[argparse.ArgumentParser], _CommandParser),
     )
     for add in PARSERS:
         add(sub)
