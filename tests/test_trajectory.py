@@ -31,7 +31,7 @@ REQUIRED = {
     "com_velocity", "com_acceleration", "contact_points", "contact_names", "alpha", "iterations",
     "solve_seconds", "balance",
 }  # fmt: skip
-DOCUMENTED_OPTIONAL = {"termination", "message"}
+DOCUMENTED_OPTIONAL = {"termination", "message", "contact_forces"}
 
 finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
 maybe_finite = st.one_of(finite, st.just(math.nan))
