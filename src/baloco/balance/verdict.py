@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from ..model import Scenario
 from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajectory
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
-from .criterion import TOLERANCE_RATIO, cone_residual
+from .criterion import TOLERANCE_RATIO, contact_set_residual
 from .usage import contact_warnings
 
 ACCELERATION_SLACK = 1e-6  # relative excess of |a|_inf over max_acceleration still within the bound
@@ -123,7 +123,7 @@ def check_stop(
 
     def residual(position: NDArray[np.float64], acceleration: NDArray[np.float64]) -> float:
         demand = scenario.mass * (scenario.gravity - acceleration)
-        return cone_residual(contacts.points, contacts.normals, contacts.friction, position, demand)[0]
+        return contact_set_residual(contacts, position, demand)[0]
 
     x, v, a = stop.com, stop.com_velocity, stop.com_acceleration
     steps = np.diff(stop.t)
@@ -242,6 +242,9 @@ def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
     """
     report = check_balance(scenario, trajectory)
     message = trajectory.message
+    if not report.forces_valid:
+        note = f"stored contact_forces depart from a valid force distribution by {report.force_error:.3g} N"
+        message = f"{message}; {note}" if message else note
     if not report.consistent:
         note = (
             f"rows depart from the {trajectory.discretization.value} discretization by {report.kinematic_error:.3g}"
@@ -254,6 +257,7 @@ def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
         unbalanced_times=report.unbalanced_times,
         residuals=report.residuals,
         alpha=report.alpha,
+        contact_forces=None,  # derived from the check's multipliers from now on
         message=message,
     )
     return judged.with_(task=task_verdict(scenario, judged, report))

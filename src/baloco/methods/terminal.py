@@ -19,7 +19,8 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import NDArray
 
-from ..balance import TOLERANCE_RATIO, cone_residual
+from ..balance import TOLERANCE_RATIO
+from ..balance.criterion import contact_set_residual
 from ..balance.verdict import check_stop
 from ..exceptions import BalocoError
 from ..model import ContactSet, Scenario
@@ -68,9 +69,7 @@ def rest_position(
     for margin in REST_MARGINS:
         target = edge + margin * (centre - edge)
         candidate = aim + (target - here) @ basis
-        residual, _, _ = cone_residual(
-            contacts.points, contacts.normals, contacts.friction, candidate, scenario.mass * scenario.gravity
-        )
+        residual, _, _ = contact_set_residual(contacts, candidate, scenario.mass * scenario.gravity)
         if residual <= tolerance:
             return np.asarray(candidate)
     return None
