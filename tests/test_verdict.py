@@ -129,6 +129,18 @@ def test_standing_plan_with_its_one_sample_stop_is_done() -> None:
     assert task.done and task.reasons == ()
 
 
+def test_an_extra_reason_makes_a_done_plan_not_done() -> None:
+    """The standing plan that meets every condition is not done once a condition judged elsewhere (a robot's
+    kinematic limits) fails, and that reason is listed last."""
+    scenario = pad_scenario(final=[0.0, 0.0, 0.6])
+    plan = standing(scenario)
+    stop = StopRows(plan.t[-1:], plan.com[-1:], plan.com_velocity[-1:], np.zeros((1, 3)))
+    plan = plan.with_(terminal=Terminal(True, stop))
+    extra = "the CoM is outside the kinematic limits of romeo at t = 1 s"
+    task = task_verdict(scenario, plan, check_balance(scenario, plan), extra_reasons=[extra])
+    assert not task.done and task.reasons == (extra,)
+
+
 def test_missing_the_final_position_is_a_reason() -> None:
     """A plan that stands still while the scenario asks to end 5 cm ahead misses its final position."""
     scenario = pad_scenario(final=[0.05, 0.0, 0.6])

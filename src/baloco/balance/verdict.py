@@ -151,7 +151,8 @@ def check_stop(
     )
 
 
-def _times(times: Sequence[float] | NDArray[np.float64]) -> str:
+def times_text(times: Sequence[float] | NDArray[np.float64]) -> str:
+    """``t = 0.1, 0.2 and 3 more s``: the times of a reason, the first :data:`SHOWN_TIMES` of them."""
     shown = ", ".join(f"{t:g}" for t in list(times)[:SHOWN_TIMES])
     more = f" and {len(times) - SHOWN_TIMES} more" if len(times) > SHOWN_TIMES else ""
     return f"t = {shown}{more} s"
@@ -167,7 +168,7 @@ def bound_reasons(scenario: Scenario, trajectory: Trajectory) -> list[str]:
     if over.any():
         reasons.append(
             f"|a| exceeds max_acceleration {scenario.max_acceleration:g} m/s^2 (largest {peak.max():.3g}) "
-            f"at {_times(times[over])}"
+            f"at {times_text(times[over])}"
         )
     for contact in scenario.contacts:
         if contact.reach is None:
@@ -180,7 +181,7 @@ def bound_reasons(scenario: Scenario, trajectory: Trajectory) -> list[str]:
                     if distance > contact.reach + REACH_SLACK:
                         late.append(float(scenario.times[i]))
         if late:
-            reasons.append(f"the CoM is beyond the reach {contact.reach:g} m of {contact.name} at {_times(late)}")
+            reasons.append(f"the CoM is beyond the reach {contact.reach:g} m of {contact.name} at {times_text(late)}")
     return reasons
 
 
@@ -189,8 +190,14 @@ def final_target(scenario: Scenario) -> NDArray[np.float64] | None:
     return scenario.target(scenario.duration)
 
 
-def task_verdict(scenario: Scenario, trajectory: Trajectory, report: BalanceReport) -> Task:
-    """Whether ``trajectory`` does ``scenario``'s task, with one reason per failing condition."""
+def task_verdict(
+    scenario: Scenario, trajectory: Trajectory, report: BalanceReport, extra_reasons: Sequence[str] = ()
+) -> Task:
+    """Whether ``trajectory`` does ``scenario``'s task, with one reason per failing condition.
+
+    ``extra_reasons`` are failing conditions judged above this layer (e.g. a robot's kinematic limits,
+    :func:`baloco.robot.limits.limit_reasons`); each one makes the task not done.
+    """
     reasons: list[str] = []
     if trajectory.termination is Termination.SOLVER_FAILED:
         reasons.append(f"the method failed: {trajectory.message}")
@@ -201,7 +208,7 @@ def task_verdict(scenario: Scenario, trajectory: Trajectory, report: BalanceRepo
         )
     if report.failing.any():
         reasons.append(
-            f"not balanced at {_times(report.unbalanced_times)} (largest residual {report.max_residual:.3g} N)"
+            f"not balanced at {times_text(report.unbalanced_times)} (largest residual {report.max_residual:.3g} N)"
         )
     reasons += bound_reasons(scenario, trajectory)
     target = final_target(scenario)
@@ -221,4 +228,5 @@ def task_verdict(scenario: Scenario, trajectory: Trajectory, report: BalanceRepo
         problems = check_stop(scenario, trajectory, terminal.stop, report.tolerance).problems()
         if problems:
             reasons.append("the stopping continuation fails the check: " + "; ".join(problems))
+    reasons += extra_reasons
     return Task(done=not reasons, reasons=tuple(reasons))

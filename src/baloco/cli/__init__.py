@@ -20,6 +20,7 @@ from ..exceptions import BalocoError, OptionError
 from ..methods import METHODS, solve
 from ..model import builtin_names, builtin_text, load_scenario
 from ..trajectory import Iteration, Trajectory
+from .limits import judge_limits, limit_options, planning_robot
 from .paths import first_sentence, output_file, write_new_file
 
 EXIT_OK = 0
@@ -78,10 +79,14 @@ def cmd_solve(args: argparse.Namespace) -> int:
         options["max_subproblems"] = args.max_subproblems
     if not args.quiet:
         options["progress"] = _progress(f"{scenario.name} [{args.method}]")
-    trajectory = solve(scenario, method=args.method, **options)
+    robot = planning_robot(scenario, args.robot, args.no_robot_limits)
+    options.update(limit_options(scenario, robot))
+    trajectory, reasons = judge_limits(scenario, solve(scenario, method=args.method, **options), robot)
     trajectory.save(out)
     _summary(trajectory, out)
-    return EXIT_OK if trajectory.is_balanced else EXIT_NOT_BALANCED
+    if robot is not None:
+        print(f"  kinematic limits of {robot.name}: " + ("; ".join(reasons) if reasons else "met at every sample"))
+    return EXIT_OK if trajectory.is_balanced and not reasons else EXIT_NOT_BALANCED
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -260,6 +265,12 @@ def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="stop on the method's tolerance, after at most N subproblems (default: aqp 200, fppsca 5)",
     )
     p.add_argument("--out", help="trajectory file to write (default SCENARIO-METHOD.json)")
+    p.add_argument(
+        "--robot", help="plan within this built-in robot's kinematic limits (default: the scenario's robot, if any)"
+    )
+    p.add_argument(
+        "--no-robot-limits", action="store_true", help="plan the point mass alone, without any robot's kinematic limits"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_solve)
 

@@ -6,6 +6,7 @@ Problem (8) of the paper, on the samples t_i = i dt of a scenario:
     eps_i = M (g - a_i) - sum_j alpha_ij (c_ij - x_i),
     s.t.  x_0 = x0,  v_0 = v0,  x_K = xf,  |a_i|_inf <= a_max,  alpha_ij >= 0,
           x_i - c_ij in the friction cone of point j whenever alpha_ij > 0,
+          A_i x_i <= b_i (optional linear limits, e.g. a robot's kinematic limits),
 
 with v_i = (x_i - x_{i-1}) / dt and a_i = (v_{i+1} - v_i) / dt (eqs. 6-7).
 With x fixed, J1 splits into one non-negative least-squares problem per
@@ -20,7 +21,7 @@ the CoM step is solved as a sparse second-order cone program.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -29,7 +30,8 @@ from scipy.linalg.lapack import dpbsv
 
 from ..balance import usable_mask
 from ..exceptions import OptionError, ScenarioError, SolverError
-from ..model import Scenario
+from ..model import ComLimits, Scenario
+from ..model.com_limits import check_com_limits
 from ..model.contacts import reach_limits
 from ..trajectory import Discretization, Iteration, Trajectory
 from . import conic
@@ -55,6 +57,9 @@ class AqpOptions:
             strictly inside the cones the check uses.
         initial_guess: CoM positions ``(K+1, 3)`` to start from [m]; default
             the straight line from x0 to xf.
+        com_limits: Linear limits A_i x_i <= b_i on the CoM of every sample
+            (one per sample t_0..t_K; those of the fixed x_0 and x_K are left
+            to the verdict), e.g. a robot's kinematic limits.
         progress: Called after every subproblem with its record.
     """
 
@@ -63,11 +68,13 @@ class AqpOptions:
     tolerance: float | None = None
     friction_margin: float = 1e-4
     initial_guess: NDArray[np.float64] | None = None
+    com_limits: ComLimits | None = None
     progress: Callable[[Iteration], None] | None = None
 
     def __post_init__(self) -> None:
         check_count("subproblems", self.subproblems, optional=True)
         check_count("max_subproblems", self.max_subproblems)
+        check_com_limits(self.com_limits)
         if self.tolerance is not None and not self.tolerance > 0:
             raise OptionError("tolerance", f"expected a positive number of newtons, got {self.tolerance!r}")
         check_margin("friction_margin", self.friction_margin)
@@ -78,6 +85,8 @@ class AqpProblem:
     """Problem (8) transcribed into arrays: one row per acceleration sample i = 0..K-1.
 
     Contact points are padded to ``n`` per row; ``valid`` marks the real ones.
+    ``reach_*`` are the contacts' reach limits, ``limit_*`` the linear CoM
+    limits a . x_i <= b of the free samples (the ``com_limits`` option).
 
     Attributes:
         scenario: The scenario it was built from.
@@ -101,6 +110,19 @@ class AqpProblem:
     reach_rows: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     reach_centers: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
     reach_radii: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    limit_samples: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    limit_normals: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
+    limit_bounds: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+
+    def with_limits(self, limits: ComLimits) -> AqpProblem:
+        """This problem with ``limits`` on the free samples x_1..x_{K-1}.
+
+        Raises:
+            OptionError: when ``limits`` has not one constraint per sample.
+        """
+        limits.check_samples(self.num_rows + 1)
+        samples, normals, bounds = limits.stacked(first=1, last=self.num_rows - 1)
+        return replace(self, limit_samples=samples, limit_normals=normals, limit_bounds=bounds)
 
     @property
     def num_rows(self) -> int:
@@ -233,6 +255,8 @@ def _feasible(problem: AqpProblem, com: NDArray[np.float64], used: NDArray[np.bo
     distance = np.linalg.norm(com[problem.reach_rows] - problem.reach_centers, axis=1)
     if np.any(distance > problem.reach_radii * (1 - friction_margin)):
         return False
+    if np.any(np.einsum("md,md->m", problem.limit_normals, com[problem.limit_samples]) > problem.limit_bounds):
+        return False
     return bool(np.all(usable(problem, com, friction_margin)[used]))
 
 
@@ -292,6 +316,8 @@ def _conic_com_step(
         problem.reach_rows, problem.reach_centers, problem.reach_radii, friction_margin, dense=True
     )
     families = [friction, unlimited, reach]
+    if len(problem.limit_samples):
+        families.append(conic.linear_rows(problem.limit_samples, problem.limit_normals, problem.limit_bounds))
     # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
     blocks = [g3, -g3] + [f.matrix(np.arange(3)[None, :] * n + (f.samples[:, None] - 1), 3 * n) for f in families]
     rhs = [a_max - h3, a_max + h3] + [f.offsets.reshape(-1) for f in families]
@@ -317,6 +343,10 @@ class AqpSolver:
 
     problem: AqpProblem
     options: AqpOptions = field(default_factory=AqpOptions)
+
+    def __post_init__(self) -> None:
+        if self.options.com_limits is not None:
+            self.problem = self.problem.with_limits(self.options.com_limits)
 
     def initial_guess(self) -> NDArray[np.float64]:
         """The straight line from x0 to xf, or the user's guess with its ends pinned."""

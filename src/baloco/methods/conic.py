@@ -6,6 +6,7 @@ s_m = G_m x_{i_m} + h_m, so that A holds -G_m in the columns of x_{i_m} and
 b holds h_m; each method only says where x_i's columns are.
 
 - friction cones ||T (x_i - c)|| <= mu' n . (x_i - c), mu' = mu (1 - friction_margin);
+- linear rows a . x_i <= b (a robot's kinematic limits on the CoM, :class:`~baloco.model.ComLimits`);
 - normal rows n . x_i >= offset (points with no friction limit, or a distance from a surface);
 - reach limits ||x_i - p|| <= r (1 - margin).
 """
@@ -89,9 +90,15 @@ def friction_cones(
     return ConeRows(samples, basis, offsets, np.ones((3, 3), dtype=bool), second_order=True)
 
 
+def linear_rows(samples: NDArray[np.int64], normals: NDArray[np.float64], bounds: NDArray[np.float64]) -> ConeRows:
+    """a . x_i <= b for rows a ``(m, 3)`` and bounds b ``(m,)`` on the CoM of samples i ``(m,)``, one non-negative
+    row each."""
+    return ConeRows(samples, -normals[:, None, :], bounds[:, None], np.ones((1, 3), dtype=bool), second_order=False)
+
+
 def normal_rows(samples: NDArray[np.int64], normals: NDArray[np.float64], offsets: NDArray[np.float64]) -> ConeRows:
     """n . x_i >= offset, one non-negative row each."""
-    return ConeRows(samples, normals[:, None, :], -offsets[:, None], np.ones((1, 3), dtype=bool), second_order=False)
+    return linear_rows(samples, -normals, -offsets)
 
 
 def reach_rows(

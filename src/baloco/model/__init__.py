@@ -1,5 +1,6 @@
 """The planning problem as written: scenarios, contacts and their geometry."""
 
+from .com_limits import ComConstraint, ComLimits
 from .contacts import TIME_EPS, Contact, ContactSet, Phase, Shape, ShapeKind, StackedContacts, Support
 from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario, parse_scenario_text
 from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
@@ -9,6 +10,8 @@ __all__ = [
     "BUILTIN_ROBOTS",
     "DEFAULT_GRAVITY",
     "TIME_EPS",
+    "ComConstraint",
+    "ComLimits",
     "Contact",
     "ContactFrameSpec",
     "ContactSet",

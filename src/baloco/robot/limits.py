@@ -24,7 +24,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..model import Scenario
+from ..balance.verdict import times_text
+from ..model import ComConstraint, ComLimits, Scenario
 from ..trajectory import Trajectory
 from .ik import rotation_z
 from .models import RobotModel
@@ -185,14 +186,6 @@ def region(robot: RobotModel, contact: str, surface: bool, options: LimitOptions
     return found
 
 
-@dataclass(frozen=True)
-class ComConstraint:
-    """Linear constraints ``A x <= b`` on the world-frame CoM ``x`` at one sample (zero rows when none apply)."""
-
-    A: NDArray[np.float64]
-    b: NDArray[np.float64]
-
-
 def com_constraints(scenario: Scenario, robot: RobotModel, options: LimitOptions | None = None) -> list[ComConstraint]:
     """For every sample t_0..t_K, the kinematic limits of the contacts active there, on the world CoM: each
     contact's region, and the height band of a surface contact that is the only one active (single support, where
@@ -243,8 +236,24 @@ def check_limits(
     scenario: Scenario, trajectory: Trajectory, robot: RobotModel, options: LimitOptions | None = None
 ) -> LimitReport:
     """Check a plan's CoM against the kinematic limits of ``robot`` at every sample."""
-    constraints = com_constraints(scenario, robot, options)
-    excess = np.array(
-        [max(0.0, float(np.max(c.A @ x - c.b, initial=0.0))) for c, x in zip(constraints, trajectory.com, strict=True)]
-    )
+    excess = ComLimits.of(com_constraints(scenario, robot, options)).excess(trajectory.com)
     return LimitReport(scenario.times, excess)
+
+
+def planner_limits(scenario: Scenario, robot: RobotModel, options: LimitOptions | None = None) -> ComLimits:
+    """The kinematic limits of ``robot`` on ``scenario``'s samples as the planners' ``com_limits`` option."""
+    return ComLimits.of(com_constraints(scenario, robot, options), robot.name)
+
+
+def limit_reasons(
+    scenario: Scenario, trajectory: Trajectory, robot: RobotModel, options: LimitOptions | None = None
+) -> list[str]:
+    """The task-verdict reason of a plan outside ``robot``'s kinematic limits, with its times (none when inside)."""
+    report = check_limits(scenario, trajectory, robot, options)
+    times = report.violating_times
+    if not times:
+        return []
+    return [
+        f"the CoM is outside the kinematic limits of {robot.name} at {times_text(times)} "
+        f"(largest excess {float(np.max(report.excess)) * 1e3:.3g} mm)"
+    ]

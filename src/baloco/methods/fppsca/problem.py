@@ -5,7 +5,8 @@ s.t.   (x, v, a)_{i+1} = A (x, v, a)_i + B j_i        (exact triple integrator)
        (x, v, a)_0 = the scenario's initial state
        |a_i|_inf <= a_max,  a_i = g at samples with no contact,
        x_i - c in the friction cone of every active point c, n . (x_i - c) >= d_min,
-       (e_k + d_k x x_i) . (g - a_i) >= 0 for every facet k of the sample's cone (eq. 12).
+       (e_k + d_k x x_i) . (g - a_i) >= 0 for every facet k of the sample's cone (eq. 12),
+       A_i x_i <= b_i (optional linear limits, e.g. a robot's kinematic limits).
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...exceptions import OptionError, ScenarioError
-from ...model import ContactSet, Scenario
+from ...model import ComLimits, ContactSet, Scenario
+from ...model.com_limits import check_com_limits
 from ...model.contacts import reach_limits
 from ...model.geometry import convex_hull_ccw
 from ...trajectory import Iteration
@@ -57,6 +59,9 @@ class FppscaOptions:
         scaling: ``facet`` divides each triple product by |w_k x w_l| |g| at
             the iterate, so that a slack is the violation as a fraction of |g|
             in every scenario; ``none`` keeps the paper's raw products [m^3/s^2].
+        com_limits: Linear limits A_i x_i <= b_i on the CoM of every sample
+            (one per sample t_0..t_K; that of the fixed x_0 is left to the
+            verdict), e.g. a robot's kinematic limits; hard constraints.
         progress: Called after every subproblem with its record.
     """
 
@@ -70,6 +75,7 @@ class FppscaOptions:
     friction_margin: float = 1e-3
     slack_weight: float | None = None
     scaling: Literal["facet", "none"] = "facet"
+    com_limits: ComLimits | None = None
     progress: Callable[[Iteration], None] | None = None
 
     def __post_init__(self) -> None:
@@ -89,6 +95,7 @@ class FppscaOptions:
             raise OptionError("scaling", f"expected 'facet' or 'none', got {self.scaling!r}")
         if self.slack_weight is not None and not self.slack_weight > 0:
             raise OptionError("slack_weight", f"expected a positive number, got {self.slack_weight!r}")
+        check_com_limits(self.com_limits)
 
 
 @dataclass(frozen=True)

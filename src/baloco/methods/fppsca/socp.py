@@ -20,6 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from ...model import ComLimits
 from .. import conic
 from .facets import Facets, facet_quadratic
 from .problem import NAME, FppscaProblem
@@ -112,10 +113,24 @@ class Subproblem:
     solver: Any = None
 
 
+def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> conic.ConeRows:
+    """The linear CoM limits A_i x_i <= b_i of the free samples 1..K, one non-negative row each.
+
+    Raises:
+        OptionError: when ``com_limits`` has not one constraint per sample.
+    """
+    com_limits.check_samples(p.num_intervals + 1)
+    return conic.linear_rows(*com_limits.stacked(first=1))
+
+
 def assemble(
-    p: FppscaProblem, slots: NDArray[np.int64], friction_margin: float, min_normal_distance: float
+    p: FppscaProblem,
+    slots: NDArray[np.int64],
+    friction_margin: float,
+    min_normal_distance: float,
+    com_limits: ComLimits | None = None,
 ) -> Subproblem:
-    """Sparsity and constant numbers of the subproblem with ``slots`` facets per sample."""
+    """Sparsity and constant numbers of the subproblem with ``slots`` facets per sample (and ``com_limits``)."""
     k = p.num_intervals
     lay = Layout.of(slots)
     rows: list[NDArray[np.int64]] = []
@@ -147,7 +162,7 @@ def assemble(
     rhs.append(np.tile(p.gravity, len(flight)))
     row += 3 * len(flight)
     zero_rows = row
-    # Nonnegative cone: |a| <= a_max, normal distance, slacks.
+    # Nonnegative cone: |a| <= a_max, normal distance, CoM limits, slacks.
     accel = lay.a[1:].ravel()
     add(row + np.arange(3 * k), accel, 1.0)
     add(row + 3 * k + np.arange(3 * k), accel, -1.0)
@@ -156,6 +171,8 @@ def assemble(
     pc = p.points
     distance = conic.normal_rows(pc.distance_samples, pc.distance_normals, pc.distance_offsets + min_normal_distance)
     add_rows(distance)
+    if com_limits is not None:
+        add_rows(limit_rows(p, com_limits))
     add(row + np.arange(lay.num_facets), lay.s, -1.0)
     rhs.append(np.zeros(lay.num_facets))
     row += lay.num_facets

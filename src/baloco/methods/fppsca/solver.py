@@ -55,7 +55,8 @@ class FppscaSolver:
     def assemble(self, slots: NDArray[np.int64]) -> socp.Subproblem:
         """The subproblem's SOCP for ``slots`` facets per sample (counted in ``builds``)."""
         self.builds += 1
-        return socp.assemble(self.problem, slots, self.options.friction_margin, self.options.min_normal_distance)
+        o = self.options
+        return socp.assemble(self.problem, slots, o.friction_margin, o.min_normal_distance, o.com_limits)
 
     def initial_guess(self) -> Iterate:
         """First iterate: CoM positions and accelerations ``(K+1, 3)``, and a consistent jerk ``(K, 3)``."""
@@ -96,7 +97,7 @@ class FppscaSolver:
 
     def _aqp_guess(self) -> Iterate:
         p = self.problem
-        result = aqp.solve(p.scenario)
+        result = aqp.solve(p.scenario, com_limits=self.options.com_limits)
         com = result.com.copy()
         acc = np.vstack([result.com_acceleration, result.com_acceleration[-1:]])
         com[0], acc[0] = p.initial_state[0], p.initial_state[2]

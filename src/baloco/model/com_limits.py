@@ -1,0 +1,96 @@
+"""Linear limits on the CoM of each sample, as data: what the planners' ``com_limits`` option takes.
+
+A robot's kinematic limits (:func:`baloco.robot.limits.com_constraints`) are ``A_i x_i <= b_i`` on the
+world-frame CoM ``x_i`` of every sample t_0..t_K. The planners enforce them without knowing where they come
+from: this module only holds the rows, so that the methods never import the robot layer.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..exceptions import OptionError
+
+
+@dataclass(frozen=True)
+class ComConstraint:
+    """Linear constraints ``A x <= b`` on the world-frame CoM ``x`` [m] at one sample (zero rows when none apply).
+
+    Attributes:
+        A: Row normals ``(r, 3)``.
+        b: Bounds ``(r,)`` [m when the rows are unit normals].
+    """
+
+    A: NDArray[np.float64]
+    b: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        A, b = np.asarray(self.A, dtype=float), np.asarray(self.b, dtype=float)
+        if A.ndim != 2 or A.shape[1] != 3 or b.shape != (A.shape[0],):
+            raise OptionError("com_limits", f"expected rows A (r, 3) and bounds b (r,), got {A.shape} and {b.shape}")
+        if not (np.isfinite(A).all() and np.isfinite(b).all()):
+            raise OptionError("com_limits", "expected finite rows and bounds")
+        object.__setattr__(self, "A", A)
+        object.__setattr__(self, "b", b)
+
+
+@dataclass(frozen=True)
+class ComLimits:
+    """``A_i x_i <= b_i`` on the CoM of every sample t_0..t_K.
+
+    Attributes:
+        samples: One :class:`ComConstraint` per sample, in time order.
+        source: What the rows stand for, for messages (e.g. ``"romeo"``).
+    """
+
+    samples: tuple[ComConstraint, ...]
+    source: str = ""
+
+    @classmethod
+    def of(cls, constraints: Sequence[ComConstraint], source: str = "") -> ComLimits:
+        """The limits of a per-sample sequence of constraints."""
+        return cls(tuple(constraints), source)
+
+    @property
+    def num_samples(self) -> int:
+        """K + 1."""
+        return len(self.samples)
+
+    def stacked(self, first: int = 0, last: int | None = None) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+        """The rows of samples ``first`` to ``last`` (inclusive; default the last sample) as one stack.
+
+        Returns:
+            The sample of each row ``(m,)``, the normals ``(m, 3)`` and the bounds ``(m,)``.
+        """
+        end = self.num_samples - 1 if last is None else last
+        chosen = range(first, end + 1)
+        counts = [len(self.samples[i].b) for i in chosen]
+        samples = np.repeat(np.arange(first, end + 1, dtype=np.int64), counts)
+        if not samples.size:
+            return samples, np.zeros((0, 3)), np.zeros(0)
+        normals = np.vstack([self.samples[i].A for i in chosen])
+        bounds = np.concatenate([self.samples[i].b for i in chosen])
+        return samples, normals, bounds
+
+    def excess(self, com: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Per sample, the largest ``A_i x_i - b_i`` of CoM positions ``com`` ``(K+1, 3)``, 0 where inside [m]."""
+        return np.array(
+            [max(0.0, float(np.max(c.A @ x - c.b, initial=0.0))) for c, x in zip(self.samples, com, strict=True)]
+        )
+
+    def check_samples(self, num_samples: int) -> None:
+        """Raise OptionError unless there is one constraint per sample of a grid of ``num_samples``."""
+        if self.num_samples != num_samples:
+            raise OptionError(
+                "com_limits", f"expected one constraint per sample ({num_samples}), got {self.num_samples}"
+            )
+
+
+def check_com_limits(value: object) -> None:
+    """Raise OptionError unless ``value`` is a :class:`ComLimits` or ``None`` (the ``com_limits`` option)."""
+    if value is not None and not isinstance(value, ComLimits):
+        raise OptionError("com_limits", f"expected baloco.model.ComLimits or None, got {type(value).__name__}")
