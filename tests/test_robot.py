@@ -169,12 +169,13 @@ def test_world_constraints_are_the_region_in_the_contact_frame(
 @pytest.mark.slow
 @pytest.mark.parametrize("name", FITTED)
 def test_checker_reports_the_times_a_plan_leaves_the_limits(romeo: Any, limits_cache: Path, name: str) -> None:
-    """A plan that executes (each fitted scenario by aqp) is within the default limits; with its CoM lifted 0.5 m
-    at t = 0.5 s it violates them there and nowhere else."""
+    """A plan that executes (each fitted scenario by aqp within Romeo's limits) is within the default limits; with
+    its CoM lifted 0.5 m at t = 0.5 s it violates them there and nowhere else."""
     from baloco.methods import solve
+    from baloco.robot.limits import planner_limits
 
     scenario = load_scenario(name)
-    plan = solve(scenario, method="aqp")
+    plan = solve(scenario, method="aqp", com_limits=planner_limits(scenario, romeo))
     assert check_limits(scenario, plan, romeo).feasible
     com = plan.com.copy()
     com[5, 2] += 0.5

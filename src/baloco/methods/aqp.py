@@ -40,6 +40,7 @@ from .nnls import batched_nnls
 from .registry import Method, check_count, check_margin
 
 NAME = "aqp"
+LIMIT_SLACK = 1e-9  # [m] round-off of the SOCP allowed on the linear CoM limits (the verdict's is 1e-6 m)
 
 
 @dataclass(frozen=True)
@@ -123,6 +124,11 @@ class AqpProblem:
         limits.check_samples(self.num_rows + 1)
         samples, normals, bounds = limits.stacked(first=1, last=self.num_rows - 1)
         return replace(self, limit_samples=samples, limit_normals=normals, limit_bounds=bounds)
+
+    def within_limits(self, com: NDArray[np.float64]) -> bool:
+        """Whether CoM positions ``com`` ``(K+1, 3)`` meet the linear CoM limits of the free samples."""
+        rows = np.einsum("md,md->m", self.limit_normals, com[self.limit_samples])
+        return bool(np.all(rows <= self.limit_bounds + LIMIT_SLACK))
 
     @property
     def num_rows(self) -> int:
@@ -255,7 +261,7 @@ def _feasible(problem: AqpProblem, com: NDArray[np.float64], used: NDArray[np.bo
     distance = np.linalg.norm(com[problem.reach_rows] - problem.reach_centers, axis=1)
     if np.any(distance > problem.reach_radii * (1 - friction_margin)):
         return False
-    if np.any(np.einsum("md,md->m", problem.limit_normals, com[problem.limit_samples]) > problem.limit_bounds):
+    if not problem.within_limits(com):
         return False
     return bool(np.all(usable(problem, com, friction_margin)[used]))
 
@@ -398,7 +404,8 @@ class AqpSolver:
                 com, kind = self.com_step(alpha, com), "com"
             eps = np.linalg.norm(p.residuals(com, alpha), axis=1)
             largest[0] = float(eps.max())
-            return Outcome(float(eps @ eps), largest[0] / weight, kind, largest[0] <= tolerance)
+            # The first guess need not meet the CoM limits: only a CoM step puts the plan inside them.
+            return Outcome(float(eps @ eps), largest[0] / weight, kind, largest[0] <= tolerance and p.within_limits(com))
 
         loop.run(step)
         sizes = [s.size for s in p.scenario.contact_sets[: p.num_rows]]
