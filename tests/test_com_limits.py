@@ -25,9 +25,7 @@ finite = st.floats(-10.0, 10.0, allow_nan=False)
     arrays(np.float64, 5, elements=finite),
     arrays(np.float64, (4, 3), elements=finite),
 )
-def test_linear_rows_slack_is_the_bound_minus_the_row(
-    normals: np.ndarray, bounds: np.ndarray, com: np.ndarray
-) -> None:
+def test_linear_rows_slack_is_the_bound_minus_the_row(normals: np.ndarray, bounds: np.ndarray, com: np.ndarray) -> None:
     """Clarabel's slack s = b - A z of each linear row is b - a . x_i, with x_i's columns placed by the caller."""
     samples = np.array([0, 3, 1, 3, 2])
     rows = conic.linear_rows(samples, normals, bounds)

@@ -90,10 +90,19 @@ def too_high(final_height: float) -> dict[str, Any]:
         "name": "too-high",
         "robot": {"model": "romeo", "mass": 40.53},
         "timing": {"dt": 0.1, "duration": 1.0},
-        "com": {"initial_position": [0.0, 0.0, 0.645], "final_position": [0.0, 0.0, final_height], "max_acceleration": 10.0},
+        "com": {
+            "initial_position": [0.0, 0.0, 0.645],
+            "final_position": [0.0, 0.0, final_height],
+            "max_acceleration": 10.0,
+        },
         "contacts": [
             {"name": "left_foot", "shape": foot, "friction": 0.8, "phases": [{"start": 0.0, "position": [0, 0.1, 0]}]},
-            {"name": "right_foot", "shape": foot, "friction": 0.8, "phases": [{"start": 0.0, "position": [0, -0.1, 0]}]},
+            {
+                "name": "right_foot",
+                "shape": foot,
+                "friction": 0.8,
+                "phases": [{"start": 0.0, "position": [0, -0.1, 0]}],
+            },
         ],
     }
 

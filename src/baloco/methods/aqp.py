@@ -405,7 +405,9 @@ class AqpSolver:
             eps = np.linalg.norm(p.residuals(com, alpha), axis=1)
             largest[0] = float(eps.max())
             # The first guess need not meet the CoM limits: only a CoM step puts the plan inside them.
-            return Outcome(float(eps @ eps), largest[0] / weight, kind, largest[0] <= tolerance and p.within_limits(com))
+            return Outcome(
+                float(eps @ eps), largest[0] / weight, kind, largest[0] <= tolerance and p.within_limits(com)
+            )
 
         loop.run(step)
         sizes = [s.size for s in p.scenario.contact_sets[: p.num_rows]]

@@ -60,7 +60,9 @@ class ComLimits:
         """K + 1."""
         return len(self.samples)
 
-    def stacked(self, first: int = 0, last: int | None = None) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    def stacked(
+        self, first: int = 0, last: int | None = None
+    ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
         """The rows of samples ``first`` to ``last`` (inclusive; default the last sample) as one stack.
 
         Returns:

@@ -10,6 +10,7 @@ import numpy as np
 from ..methods import solve
 from ..model import load_scenario
 from .execute import execute
+from .limits import planner_limits
 from .models import load_robot
 
 FITTED_SCENARIOS = ("walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo")
@@ -26,6 +27,7 @@ class IkTiming:
     executable: bool
     median: float  # [s] processor time per sample
     p95: float  # [s] processor time
+    p99: float  # [s] processor time
     worst: float  # [s] processor time
     worst_wall: float  # [s] wall time
     iterations: float  # mean IK iterations per sample
@@ -34,13 +36,14 @@ class IkTiming:
 def bench_ik(
     scenarios: Sequence[str] = FITTED_SCENARIOS, methods: Sequence[str] = ("aqp", "fppsca"), robot: str = "romeo"
 ) -> list[IkTiming]:
-    """Plan each scenario with each method, execute it with ``robot``, and time the IK per sample."""
+    """Plan each scenario with each method within ``robot``'s kinematic limits, execute it, and time the IK per
+    sample."""
     model = load_robot(robot)
     rows: list[IkTiming] = []
     for name in scenarios:
         scenario = load_scenario(name)
         for method in methods:
-            trajectory = solve(scenario, method=method)
+            trajectory = solve(scenario, method=method, com_limits=planner_limits(scenario, model))
             whole = execute(scenario, trajectory, model)
             assert whole.ik_cpu_seconds is not None and whole.ik_seconds is not None
             assert whole.iterations is not None
@@ -52,6 +55,7 @@ def bench_ik(
                     whole.executable,
                     float(np.median(seconds)),
                     float(np.percentile(seconds, 95)),
+                    float(np.percentile(seconds, 99)),
                     float(np.max(seconds)),
                     float(np.max(whole.ik_seconds[1:])),
                     float(np.mean(whole.iterations[1:])),
@@ -63,13 +67,13 @@ def bench_ik(
 def ik_table(rows: Sequence[IkTiming]) -> str:
     """A Markdown table of :func:`bench_ik`'s rows."""
     lines = [
-        "| scenario | method | executable | CPU median [ms/sample] | CPU p95 [ms] | CPU worst [ms] | wall worst [ms] "
-        "| iterations/sample |",
-        "|---|---|---|---|---|---|---|---|",
+        "| scenario | method | executable | CPU median [ms/sample] | CPU p95 [ms] | CPU p99 [ms] | CPU worst [ms] "
+        "| wall worst [ms] | iterations/sample |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
             f"| {r.scenario} | {r.method} | {'yes' if r.executable else 'no'} | {r.median * 1e3:.2f} | "
-            f"{r.p95 * 1e3:.2f} | {r.worst * 1e3:.2f} | {r.worst_wall * 1e3:.2f} | {r.iterations:.1f} |"
+            f"{r.p95 * 1e3:.2f} | {r.p99 * 1e3:.2f} | {r.worst * 1e3:.2f} | {r.worst_wall * 1e3:.2f} | {r.iterations:.1f} |"
         )
     return "\n".join(lines)

@@ -31,6 +31,7 @@ from .bench_timing import (
     machine,
 )
 from .results import jsonable
+from .whole_body import bench_whole_body_ik
 
 FORMAT = "baloco-bench/1"
 
@@ -65,6 +66,7 @@ def run_bench(out: str | Path = "bench", quick: bool = False, progress: Callable
     data["baselines"] = bench_baselines(budget, say, quick)
     data["scaling"] = bench_scaling(budget, say, quick)
     data["memory"] = bench_memory(say, quick)
+    data["whole_body_ik"] = bench_whole_body_ik(say)
     data["targets"] = targets(data)
     data["figures"] = figures(data, folder)
     (folder / "bench.json").write_text(json.dumps(jsonable(data), indent=1, allow_nan=False) + "\n", encoding="utf-8")

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from .bench_timing import FPPSCA_SUBPROBLEMS, PAPER_HARDWARE
+from .whole_body import ik_markdown
 
 
 def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
@@ -70,6 +71,14 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
             if value is not None
             else str(row.get("status")),
         )
+    ik = data.get("whole_body_ik", {}).get("rows")
+    add(
+        "whole-body IK per sample, p99 of the processor time over the fitted plans [ms]",
+        max(r["p99"] for r in ik) * 1e3 if ik else None,
+        5.0,
+        False,
+        "Romeo, warm-started, the first sample excluded" if ik else str(data.get("whole_body_ik", {}).get("skipped")),
+    )
     return out
 
 
@@ -196,6 +205,7 @@ def markdown(data: dict[str, Any]) -> str:
             f"| {r['method']} | {r['K']} | {r.get('status')} | {_fmt(r.get('peak_rss_mb'), '.1f')} | "
             f"{_fmt(r.get('rss_before_solve_mb'), '.1f')} | {_fmt(r.get('tracemalloc_peak_mb'), '.1f')} |"
         )
+    lines += ik_markdown(data.get("whole_body_ik", {}))
     lines += ["", "Figures: " + ", ".join(f"`{f}`" for f in data["figures"]), ""]
     return "\n".join(lines)
 

@@ -19,6 +19,7 @@ from .paper_claims import section3, section4
 from .report import markdown, results_json
 from .reproduce_mpc import mpc_section
 from .results import Progress, Results
+from .whole_body import whole_body_section
 
 
 def reproduce(
@@ -28,6 +29,7 @@ def reproduce(
     mpc: bool = True,
     push_map: bool = True,
     control_periods: Sequence[float] = (0.1, 0.05),
+    whole_body: bool = True,
 ) -> Path:
     """Run the paper's experiments; write their figures (PNG), ``results.md`` and ``results.json`` to ``out_dir``.
 
@@ -40,6 +42,7 @@ def reproduce(
             closed-loop solve times and subproblems, a push demonstration.
         push_map: With ``mpc``, also run the push map of ``walk-hand`` (about 2 minutes).
         control_periods: With ``mpc``, the control periods [s] the walks are run at.
+        whole_body: Also execute the plans on Romeo (:mod:`.whole_body`; skipped without the robot extra).
 
     Returns:
         The path of ``results.md``.
@@ -55,6 +58,8 @@ def reproduce(
     section4(out, results, report, repeats, aqp_walk, walk)
     if mpc:
         mpc_section(out, results, report, control_periods, push_map)
+    if whole_body:
+        whole_body_section(out, results, report, min(repeats, 5))
     path = out / "results.md"
     path.write_text(markdown(results, repeats), encoding="utf-8")
     (out / "results.json").write_text(json.dumps(results_json(results), indent=1) + "\n", encoding="utf-8")
