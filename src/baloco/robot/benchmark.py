@@ -74,6 +74,7 @@ def ik_table(rows: Sequence[IkTiming]) -> str:
     for r in rows:
         lines.append(
             f"| {r.scenario} | {r.method} | {'yes' if r.executable else 'no'} | {r.median * 1e3:.2f} | "
-            f"{r.p95 * 1e3:.2f} | {r.p99 * 1e3:.2f} | {r.worst * 1e3:.2f} | {r.worst_wall * 1e3:.2f} | {r.iterations:.1f} |"
+            f"{r.p95 * 1e3:.2f} | {r.p99 * 1e3:.2f} | {r.worst * 1e3:.2f} | {r.worst_wall * 1e3:.2f} | "
+            f"{r.iterations:.1f} |"
         )
     return "\n".join(lines)
