@@ -113,21 +113,21 @@ def execute_row(
 
 def limit_cost(scenario: Scenario, method: str, robot: RobotModel, repeats: int) -> LimitCost:
     """Median solve time and subproblems of ``method`` on ``scenario`` without and with ``robot``'s limits, and the
-    median time to build the limits' rows."""
+    median time to build the limits' rows (processor times: the machine may be shared)."""
     from ..robot.limits import planner_limits
 
     builds = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         limits = planner_limits(scenario, robot)
-        builds.append(time.perf_counter() - start)
+        builds.append(time.process_time() - start)
     measured: dict[bool, tuple[float, int]] = {}
     for limited in (False, True):
         seconds, counts = [], []
         for _ in range(repeats):
-            start = time.perf_counter()
+            start = time.process_time()
             plan = solve(scenario, method=method, com_limits=limits if limited else None)
-            seconds.append(time.perf_counter() - start)
+            seconds.append(time.process_time() - start)
             counts.append(len(plan.iterations))
         measured[limited] = (float(np.median(seconds)), int(np.median(counts)))
     rows = sum(len(c.b) for c in limits.samples)
@@ -222,7 +222,7 @@ def whole_body_section(out: Path, results: Results, progress: Progress, repeats:
                 "",
                 *row_table(rows),
                 "",
-                f"What the kinematic limits cost the planners (median of {repeats} solves):",
+                f"What the kinematic limits cost the planners (median processor time of {repeats} solves):",
                 "",
                 *cost_table(costs),
             ],

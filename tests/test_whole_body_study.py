@@ -1,0 +1,44 @@
+"""The whole-body section of ``baloco reproduce`` and the IK benchmark of ``baloco bench``."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+from baloco.studies.results import Results
+from baloco.studies.whole_body import TITLE, bench_whole_body_ik, ik_markdown, whole_body_section
+
+
+def test_without_the_robot_extra_the_section_is_a_skip_note(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """With the robot layer unimportable, the section holds only a note naming the install command, no figure is
+    written, and the bench block says it was skipped."""
+    monkeypatch.setitem(sys.modules, "baloco.robot.models", None)
+    monkeypatch.setitem(sys.modules, "baloco.robot.benchmark", None)
+    results = Results()
+    whole_body_section(tmp_path, results, lambda _line: None)
+    assert [title for title, _ in results.sections] == [TITLE]
+    assert "baloco[robot]" in results.sections[0][1][0] and results.figures == []
+    assert list(tmp_path.iterdir()) == []
+    block = bench_whole_body_ik(lambda _line: None)
+    assert "baloco[robot]" in str(block["skipped"])
+    assert ik_markdown(block)[-1].startswith("Skipped:")
+
+
+@pytest.mark.slow
+def test_the_section_executes_every_plan_and_draws_the_fitted_ones(tmp_path: Path) -> None:
+    """With the extra, the section has one row per plan (paper's scenarios without and with the limits, fitted
+    ones with them, both methods), one side view per fitted scenario, and the fitted plans are executable while
+    the paper's walk is not."""
+    pytest.importorskip("pinocchio")
+    pytest.importorskip("pink")
+    results = Results()
+    whole_body_section(tmp_path, results, lambda _line: None, repeats=1)
+    rows = results.numbers["whole_body"]
+    assert len(rows) == 4 * 2 * 2 + 4 * 2
+    assert all(r["executable"] for r in rows if r["scenario"].endswith("-romeo"))
+    assert not any(r["executable"] for r in rows if r["scenario"] == "walk")
+    assert sorted(p.name for p in tmp_path.glob("*-side.png")) == sorted(
+        f"{name}-side.png" for name in ("walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo")
+    )
