@@ -40,7 +40,8 @@ from .nnls import batched_nnls
 from .registry import Method, check_count, check_margin
 
 NAME = "aqp"
-LIMIT_SLACK = 1e-9  # [m] round-off of the SOCP allowed on the linear CoM limits (the verdict's is 1e-6 m)
+LIMIT_SLACK = 1e-9  # [m] round-off allowed on the linear CoM limits (the verdict's is 1e-6 m)
+LIMIT_BUFFER = 1e-7  # [m] the SOCP keeps the CoM this far inside them, beyond the solver's tolerance
 
 
 @dataclass(frozen=True)
@@ -349,7 +350,8 @@ def _conic_com_step(
     )
     families = [friction, unlimited, reach]
     if len(problem.limit_samples):
-        families.append(conic.linear_rows(problem.limit_samples, problem.limit_normals, problem.limit_bounds))
+        bounds = problem.limit_bounds - LIMIT_BUFFER
+        families.append(conic.linear_rows(problem.limit_samples, problem.limit_normals, bounds))
     # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
     blocks = [g3, -g3] + [f.matrix(np.arange(3)[None, :] * n + (f.samples[:, None] - 1), 3 * n) for f in families]
     rhs = [a_max - h3, a_max + h3] + [f.offsets.reshape(-1) for f in families]
