@@ -16,12 +16,14 @@ from typing import Any, cast
 
 from .. import __version__
 from ..balance import check_balance
+from ..balance.verdict import task_verdict
 from ..control.mpc import DEFAULT_HORIZON
 from ..exceptions import BalocoError, OptionError
 from ..methods import METHODS, solve
 from ..model import builtin_names, builtin_text, load_scenario
-from ..trajectory import Iteration, Trajectory
+from ..trajectory import Iteration, Task, Terminal, Trajectory
 from .export import add_parser as add_export
+from .limits import judge_limits, limit_options, planning_robot
 from .paths import first_sentence, output_file, write_new_file
 
 EXIT_OK = 0
@@ -60,8 +62,22 @@ def _summary(trajectory: Trajectory, out: Path | None) -> None:
         shown = ", ".join(f"{t:g}" for t in trajectory.unbalanced_times[:20])
         more = " ..." if len(trajectory.unbalanced_times) > 20 else ""
         print(f"  unbalanced at t = {shown}{more} s")
+    _task_lines(trajectory.task, trajectory.terminal)
     if out is not None:
         print(f"  written to {out}")
+
+
+def _task_lines(task: Task | None, terminal: Terminal | None) -> None:
+    """Print the task verdict, the capturability certificate and the contact warnings (to stderr)."""
+    if task is not None:
+        print("  task: done" if task.done else "  task: NOT done")
+        for reason in task.reasons:
+            print(f"    - {reason}")
+        for warning in task.warnings:
+            print(f"baloco: warning: {warning}", file=sys.stderr)
+    if terminal is not None and terminal.stop is not None:
+        stop = terminal.stop
+        print(f"  capturable: brought to rest in {stop.duration:.2f} s over {stop.travel * 1e3:.0f} mm")
 
 
 def _scenario_files(*names: str | None) -> list[str]:
@@ -80,10 +96,14 @@ def cmd_solve(args: argparse.Namespace) -> int:
         options["max_subproblems"] = args.max_subproblems
     if not args.quiet:
         options["progress"] = _progress(f"{scenario.name} [{args.method}]")
-    trajectory = solve(scenario, method=args.method, **options)
+    robot = planning_robot(scenario, args.robot, args.no_robot_limits)
+    options.update(limit_options(scenario, robot))
+    trajectory, reasons = judge_limits(scenario, solve(scenario, method=args.method, **options), robot)
     trajectory.save(out)
     _summary(trajectory, out)
-    return EXIT_OK if trajectory.is_balanced else EXIT_NOT_BALANCED
+    if robot is not None:
+        print(f"  kinematic limits of {robot.name}: " + ("; ".join(reasons) if reasons else "met at every sample"))
+    return EXIT_OK if trajectory.task is not None and trajectory.task.done else EXIT_NOT_BALANCED
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -105,7 +125,15 @@ def cmd_check(args: argparse.Namespace) -> int:
         print(f"  t = {t:7.3f} s  residual {r:.3g} N")
     if trajectory.status.value != verdict:
         print(f"  note: the file says {trajectory.status.value!r}")
-    return EXIT_OK if report.balanced else EXIT_NOT_BALANCED
+    if trajectory.scenario != scenario.name:
+        print(
+            f"baloco: warning: the file was planned for scenario {trajectory.scenario!r}, checked against "
+            f"{scenario.name!r}",
+            file=sys.stderr,
+        )
+    task = task_verdict(scenario, trajectory, report)
+    _task_lines(task, trajectory.terminal)
+    return EXIT_OK if task.done else EXIT_NOT_BALANCED
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
@@ -264,6 +292,12 @@ def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="stop on the method's tolerance, after at most N subproblems (default: aqp 200, fppsca 5)",
     )
     p.add_argument("--out", help="trajectory file to write (default SCENARIO-METHOD.json)")
+    p.add_argument(
+        "--robot", help="plan within this built-in robot's kinematic limits (default: the scenario's robot, if any)"
+    )
+    p.add_argument(
+        "--no-robot-limits", action="store_true", help="plan the point mass alone, without any robot's kinematic limits"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_solve)
 

@@ -8,6 +8,7 @@ Problem (8) of the paper, on the samples t_i = i dt of a scenario:
           v_K = vf and a_{K-1} = af when the scenario asks (they fix x_{K-1}, x_{K-2}),
           x_i - c_ij in the friction cone of point j whenever alpha_ij > 0,
           |alpha_ij| ||x_i - c_ij|| <= F_ij  (point force limit, from ``max_force``),
+          A_i x_i <= b_i (optional linear limits, e.g. a robot's kinematic limits),
 
 with v_i = (x_i - x_{i-1}) / dt and a_i = (v_{i+1} - v_i) / dt (eqs. 6-7).
 With x fixed, J1 splits into one non-negative least-squares problem per
@@ -29,7 +30,7 @@ Rows without either keep the exact batched NNLS.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -38,7 +39,8 @@ from scipy.linalg.lapack import dpbsv
 
 from ..balance import bounded_least_squares, multiplier_bounds, usable_mask
 from ..exceptions import OptionError, ScenarioError, SolverError
-from ..model import Scenario
+from ..model import ComLimits, Scenario
+from ..model.com_limits import check_com_limits
 from ..model.contacts import reach_limits
 from ..trajectory import Discretization, Iteration, Trajectory
 from . import conic
@@ -47,6 +49,8 @@ from .nnls import batched_nnls
 from .registry import Method, check_count, check_margin
 
 NAME = "aqp"
+LIMIT_SLACK = 1e-9  # [m] round-off allowed on the linear CoM limits (the verdict's is 1e-6 m)
+LIMIT_BUFFER = 1e-7  # [m] the SOCP keeps the CoM this far inside them, beyond the solver's tolerance
 
 
 @dataclass(frozen=True)
@@ -64,6 +68,9 @@ class AqpOptions:
             strictly inside the cones the check uses.
         initial_guess: CoM positions ``(K+1, 3)`` to start from [m]; default
             the straight line from x0 to xf.
+        com_limits: Linear limits A_i x_i <= b_i on the CoM of every sample
+            (one per sample t_0..t_K; those of the fixed x_0 and x_K are left
+            to the verdict), e.g. a robot's kinematic limits.
         progress: Called after every subproblem with its record.
     """
 
@@ -72,11 +79,13 @@ class AqpOptions:
     tolerance: float | None = None
     friction_margin: float = 1e-4
     initial_guess: NDArray[np.float64] | None = None
+    com_limits: ComLimits | None = None
     progress: Callable[[Iteration], None] | None = None
 
     def __post_init__(self) -> None:
         check_count("subproblems", self.subproblems, optional=True)
         check_count("max_subproblems", self.max_subproblems)
+        check_com_limits(self.com_limits)
         if self.tolerance is not None and not self.tolerance > 0:
             raise OptionError("tolerance", f"expected a positive number of newtons, got {self.tolerance!r}")
         check_margin("friction_margin", self.friction_margin)
@@ -87,6 +96,8 @@ class AqpProblem:
     """Problem (8) transcribed into arrays: one row per acceleration sample i = 0..K-1.
 
     Contact points are padded to ``n`` per row; ``valid`` marks the real ones.
+    ``reach_*`` are the contacts' reach limits, ``limit_*`` the linear CoM
+    limits a . x_i <= b of the free samples (the ``com_limits`` option).
 
     Attributes:
         scenario: The scenario it was built from.
@@ -120,6 +131,25 @@ class AqpProblem:
         if self.force_limits is None or self.grasp is None:
             return np.zeros(self.num_rows, dtype=bool)
         return np.asarray(np.any(self.valid & (np.isfinite(self.force_limits) | self.grasp), axis=1), dtype=bool)
+
+    limit_samples: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    limit_normals: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
+    limit_bounds: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+
+    def with_limits(self, limits: ComLimits) -> AqpProblem:
+        """This problem with ``limits`` on the free samples x_1..x_{K-m}.
+
+        Raises:
+            OptionError: when ``limits`` has not one constraint per sample.
+        """
+        limits.check_samples(self.num_rows + 1)
+        samples, normals, bounds = limits.stacked(first=1, last=self.num_free)
+        return replace(self, limit_samples=samples, limit_normals=normals, limit_bounds=bounds)
+
+    def within_limits(self, com: NDArray[np.float64]) -> bool:
+        """Whether CoM positions ``com`` ``(K+1, 3)`` meet the linear CoM limits of the free samples."""
+        rows = np.einsum("md,md->m", self.limit_normals, com[self.limit_samples])
+        return bool(np.all(rows <= self.limit_bounds + LIMIT_SLACK))
 
     @property
     def num_rows(self) -> int:
@@ -345,6 +375,8 @@ def _feasible(
         rows, centers, radii = _force_balls(problem, alpha)
         if np.any(np.linalg.norm(com[rows] - centers, axis=1) > radii * (1 - friction_margin)):
             return False
+    if not problem.within_limits(com):
+        return False
     return bool(np.all(usable(problem, com, friction_margin)[used]))
 
 
@@ -434,6 +466,9 @@ def _conic_com_step(
     families = [friction, unlimited, reach]
     if problem.force_limits is not None:
         families.append(conic.reach_rows(*_force_balls(problem, alpha), friction_margin, dense=True))
+    if len(problem.limit_samples):
+        bounds = problem.limit_bounds - LIMIT_BUFFER
+        families.append(conic.linear_rows(problem.limit_samples, problem.limit_normals, bounds))
     # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
     blocks = [g3, -g3] + [f.matrix(np.arange(3)[None, :] * n + (f.samples[:, None] - 1), 3 * n) for f in families]
     rhs = [a_max - h3, a_max + h3] + [f.offsets.reshape(-1) for f in families]
@@ -459,6 +494,10 @@ class AqpSolver:
 
     problem: AqpProblem
     options: AqpOptions = field(default_factory=AqpOptions)
+
+    def __post_init__(self) -> None:
+        if self.options.com_limits is not None:
+            self.problem = self.problem.with_limits(self.options.com_limits)
 
     def initial_guess(self) -> NDArray[np.float64]:
         """The straight line from x0 to xf, or the user's guess with its ends pinned."""
@@ -516,7 +555,10 @@ class AqpSolver:
                 com, kind = self.com_step(alpha, com), "com"
             eps = np.linalg.norm(p.residuals(com, alpha), axis=1)
             largest[0] = float(eps.max())
-            return Outcome(float(eps @ eps), largest[0] / weight, kind, largest[0] <= tolerance)
+            # The first guess need not meet the CoM limits: only a CoM step puts the plan inside them.
+            return Outcome(
+                float(eps @ eps), largest[0] / weight, kind, largest[0] <= tolerance and p.within_limits(com)
+            )
 
         loop.run(step)
         sizes = [s.size for s in p.scenario.contact_sets[: p.num_rows]]
