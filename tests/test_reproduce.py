@@ -196,3 +196,26 @@ def test_push_demo_outcomes_are_this_runs(results: dict[str, Any]) -> None:
     opened = mpc.replay(scenario, plan, Disturbances(pushes=(Push(t, impulse),)))
     assert opened.fell == demo["open_loop_fell"]
     assert opened.fall_time == demo["open_loop_fall_time"]
+
+
+def test_reproduce_refuses_a_folder_of_other_files(tmp_path: Path) -> None:
+    """A folder that holds other files than a previous run's (no results.md) is refused before any work."""
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(baloco.OptionError, match=r"results\.md"):
+        reproduce(tmp_path, repeats=1)
+    assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
+
+
+def test_a_finished_run_replaces_the_previous_folder_whole(tmp_path: Path) -> None:
+    """Moving a finished run into place removes every file of the previous one (no stale figure survives)."""
+    from baloco.studies.reproduce import _replace
+
+    final, fresh = tmp_path / "results", tmp_path / ".results.partial-x"
+    final.mkdir()
+    (final / "results.md").write_text("old")
+    (final / "stale.png").write_text("old")
+    fresh.mkdir()
+    (fresh / "results.md").write_text("new")
+    _replace(final, fresh)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
+    assert sorted(p.name for p in final.iterdir()) == ["results.md"] and (final / "results.md").read_text() == "new"

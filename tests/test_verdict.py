@@ -206,3 +206,49 @@ def test_a_usable_hand_is_not_named() -> None:
     }
     scenario = pad_scenario([contact], final=[0.0, 0.0, 0.6])
     assert contact_warnings(scenario, [standing(scenario).com]) == []
+
+
+def _in_cone_by_lp(points: NDArray[np.float64], com: NDArray[np.float64], demand: NDArray[np.float64]) -> bool:
+    """Whether demand = sum_j alpha_j (c_j - x), alpha >= 0, holds within 1e-3 |demand| (an LP, not NNLS)."""
+    from scipy.optimize import linprog
+
+    if len(points) == 0:
+        return False
+    generators = (points - com).T  # (3, n)
+    slack = 1e-3 * float(np.linalg.norm(demand))
+    n = generators.shape[1]
+    # |G alpha - demand|_inf <= slack / sqrt(3)  (inside the 2-norm ball of radius slack)
+    a_ub = np.vstack([generators, -generators])
+    b_ub = np.concatenate([demand + slack / np.sqrt(3), -demand + slack / np.sqrt(3)])
+    result = linprog(np.zeros(n), A_ub=a_ub, b_ub=b_ub, bounds=[(0, None)] * n, method="highs")
+    return bool(result.status == 0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["walk", "walk-hand", "stairs", "jump"])
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_builtin_stops_are_balanced_by_an_independent_lp(name: str, method: str) -> None:
+    """Each built-in plan's stopping continuation starts at the plan's final state, has every sample's M (g - a) in
+    the cone of the last sample's usable points (an LP, not the check's NNLS), follows the trapezoidal rule within
+    2 mm, respects max_acceleration and ends at rest (|v| <= 1e-3 m/s) with a statically balanced position."""
+    import baloco
+    from baloco.balance import usable_mask
+
+    scenario = baloco.load_scenario(name)
+    plan = baloco.solve(scenario, method=method)
+    assert plan.terminal is not None and plan.terminal.capturable and plan.terminal.stop is not None
+    stop = plan.terminal.stop
+    contacts = scenario.contact_sets[-1]
+    np.testing.assert_allclose(stop.com[0], plan.com[-1], atol=1e-9)
+    np.testing.assert_allclose(stop.com_velocity[0], plan.com_velocity[-1], atol=1e-9)
+    steps = np.diff(stop.t)[:, None]
+    trapezoid = stop.com[:-1] + (stop.com_velocity[:-1] + stop.com_velocity[1:]) * steps / 2
+    assert np.max(np.linalg.norm(stop.com[1:] - trapezoid, axis=1)) <= 2e-3
+    assert np.max(np.abs(stop.com_acceleration)) <= scenario.max_acceleration * (1 + 1e-6)
+    assert np.linalg.norm(stop.com_velocity[-1]) <= 1e-3
+    rows = [(x, a) for x, a in zip(stop.com, stop.com_acceleration, strict=True)] + [(stop.com[-1], np.zeros(3))]
+    for x, a in rows:
+        usable = usable_mask(contacts.points, contacts.normals, contacts.friction, x)
+        demand = scenario.mass * (scenario.gravity - a)
+        assert _in_cone_by_lp(contacts.points[usable], x, demand)
+    assert plan.task is not None and plan.task.done

@@ -38,7 +38,7 @@ from .paper_measures import (
     reference_rows,
     settling_time,
 )
-from .results import Claim, Progress, Results, Timing, mm, range_ms, status_text, weight
+from .results import Claim, Progress, Results, Timing, add_figure, mm, range_ms, status_text, weight
 
 
 def run_solve(
@@ -160,27 +160,15 @@ def section3(out: Path, results: Results, progress: Progress, repeats: int) -> t
 
     progress("figures 2, 3, 4 and the convergence of J1")
     medians = {t.label.split(" (")[0]: t.median_ms for t in results.timings}
-    results.figures.append(("Fig. 2", str(fig2(out, walk2, walk, medians["walk, 2 subproblems"]).name)))
-    results.figures.append(
-        (
-            "Fig. 3",
-            str(
-                fig3(
-                    out,
-                    hand2,
-                    hand6,
-                    hand,
-                    walk2,
-                    walk,
-                    (medians["walk-hand, 2 subproblems"], medians["walk-hand, 6 subproblems"]),
-                ).name
-            ),
-        )
+    add_figure(results, "Fig. 2", fig2(out, walk2, walk, medians["walk, 2 subproblems"]), walk, [walk2])
+    figure3 = fig3(
+        out, hand2, hand6, hand, walk2, walk, (medians["walk-hand, 2 subproblems"], medians["walk-hand, 6 subproblems"])
     )
+    add_figure(results, "Fig. 3", figure3, hand, [hand2, hand6], ["aqp, 2 subproblems", "aqp, 6 subproblems"])
     jump_reach = run_solve(results, progress, load_scenario("jump-reach"), "jump-reach, aqp, to tolerance (default)")
     _reach_observation(results, jump_reach, load_scenario("jump-reach"))
     figure4 = fig4(out, jump2, jump, medians["jump, 2 subproblems"], jump_reach)
-    results.figures.append(("Fig. 4", str(figure4.name)))
+    add_figure(results, "Fig. 4", figure4, jump, [jump2])
     convergence = [("walk", walk10, walk), ("walk-hand", hand10, hand), ("jump", jump10, jump)]
     results.figures.append(("J1 convergence", str(convergence_figure(out, convergence).name)))
     return walk2, walk
@@ -318,16 +306,18 @@ def section4(
         timing = time_solves(fpp_scenario, "fpp-walk, fppsca (default)", None, max(3, repeats // 4), method="fppsca")
         results.timings.append(timing)
         progress("figures 6 and the method comparison")
-        results.figures.append(("Fig. 6", str(fig6(out, fpp, fpp_scenario).name)))
+        add_figure(results, "Fig. 6", fig6(out, fpp, fpp_scenario), fpp_scenario, [fpp])
         results.figures.append(
             ("Figs. 2 and 6 side by side", str(compare_methods(out, aqp_walk, walk, fpp, fpp_scenario).name))
         )
     if "fpp-walk" in runs and "fpp-walk-hand" in runs:
         progress("figure 7")
-        results.figures.append(("Fig. 7", str(fig7(out, *runs["fpp-walk"], *runs["fpp-walk-hand"]).name)))
+        hand_plan, hand_scenario = runs["fpp-walk-hand"]
+        add_figure(results, "Fig. 7", fig7(out, *runs["fpp-walk"], *runs["fpp-walk-hand"]), hand_scenario, [hand_plan])
     if "stairs" in runs:
         progress("figure 8")
-        results.figures.append(("Fig. 8", str(fig8(out, *runs["stairs"]).name)))
+        stairs_plan, stairs_scenario = runs["stairs"]
+        add_figure(results, "Fig. 8", fig8(out, stairs_plan, stairs_scenario), stairs_scenario, [stairs_plan])
     for name, (trajectory, _) in runs.items():
         z = trajectory.com[:, 2]
         if np.ptp(z) > 0.5:

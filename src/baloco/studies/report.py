@@ -71,7 +71,10 @@ def markdown(results: Results, repeats: int) -> str:
             f"{trajectory.max_residual / weight(scenario):.4g} | {failing} |"
         )
     lines += ["", "## Figures", ""]
-    lines += [f"- {what}: [`{name}`]({name})" for what, name in results.figures]
+    lines += [
+        f"- {what}: [`{name}`]({name})" + (f" · [3D view]({results.views[name]})" if name in results.views else "")
+        for what, name in results.figures
+    ]
     if results.observations:
         lines += ["", "## Physical plausibility", ""]
         lines += [f"- {text}" for text in results.observations]

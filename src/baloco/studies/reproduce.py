@@ -11,10 +11,13 @@ own numbers.
 from __future__ import annotations
 
 import json
+import shutil
+import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..exceptions import OptionError
 from .paper_claims import section3, section4
 from .report import markdown, results_json
 from .reproduce_mpc import mpc_section
@@ -34,7 +37,7 @@ def reproduce(
     """Run the paper's experiments; write their figures (PNG), ``results.md`` and ``results.json`` to ``out_dir``.
 
     Args:
-        out_dir: Folder for the outputs (created when missing).
+        out_dir: Folder for the outputs, replaced as a whole at the end of the run (created when missing).
         progress: Called with a short line per step.
         repeats: Timed solves per configuration after a warm-up (the paper's
             times are compared with their median); tests pass a small number.
@@ -46,12 +49,22 @@ def reproduce(
 
     Returns:
         The path of ``results.md``.
+
+    Raises:
+        OptionError: when ``out_dir`` holds other files than a previous run's.
     """
     if repeats < 1:
         raise ValueError(f"repeats must be at least 1, got {repeats}")
     report: Progress = progress if progress is not None else (lambda _line: None)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    final = Path(out_dir)
+    if final.exists() and (not final.is_dir() or (any(final.iterdir()) and not (final / "results.md").exists())):
+        raise OptionError(
+            "out", f"expected a new or empty folder, or one written by baloco reproduce (with results.md), got {final}"
+        )
+    final.parent.mkdir(parents=True, exist_ok=True)
+    # Everything is written to a fresh folder beside the target and moved into place at the end, so an
+    # interrupted run never leaves new figures beside an older results.md (it leaves a .partial folder).
+    out = Path(tempfile.mkdtemp(prefix=f".{final.name}.partial-", dir=final.parent))
     results = Results()
     start = time.perf_counter()
     aqp_walk, walk = section3(out, results, report, repeats)
@@ -60,8 +73,20 @@ def reproduce(
         mpc_section(out, results, report, control_periods, push_map)
     if whole_body:
         whole_body_section(out, results, report, min(repeats, 5))
-    path = out / "results.md"
-    path.write_text(markdown(results, repeats), encoding="utf-8")
+    (out / "results.md").write_text(markdown(results, repeats), encoding="utf-8")
     (out / "results.json").write_text(json.dumps(results_json(results), indent=1) + "\n", encoding="utf-8")
+    _replace(final, out)
+    path = final / "results.md"
     report(f"results written to {path} ({time.perf_counter() - start:.1f} s)")
     return path
+
+
+def _replace(final: Path, fresh: Path) -> None:
+    """Put the folder ``fresh`` where ``final`` is, removing what was there (files of a previous run)."""
+    if final.exists():
+        old = final.with_name(f".{final.name}.old-{fresh.name.rsplit('-', 1)[-1]}")
+        final.rename(old)
+        fresh.rename(final)
+        shutil.rmtree(old)
+    else:
+        fresh.rename(final)

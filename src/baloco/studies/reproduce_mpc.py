@@ -26,7 +26,7 @@ from .mpc_push import (
     run_push_map,
 )
 from .mpc_runs import runs_table, undisturbed_claims, undisturbed_runs
-from .results import Progress, Results
+from .results import Progress, Results, add_figure
 
 
 def mpc_section(
@@ -43,7 +43,15 @@ def mpc_section(
     scenario, outcomes = push_outcomes(progress, methods)
     push_claim(results, scenario, outcomes)
     figure = push_figure(out, scenario, outcomes[0])
-    results.figures.append((f"push recovery, {scenario.name}, {outcomes[0].method}", figure.name))
+    shown = outcomes[0]
+    add_figure(
+        results,
+        f"push recovery, {scenario.name}, {shown.method}",
+        figure,
+        scenario,
+        [shown.plan, shown.closed.trajectory()],
+        ["open-loop plan", "closed loop, pushed"],
+    )
     mapped = run_push_map(out, progress, scenario, methods) if push_map else None
     reproducible_claim(results, progress, scenario, mapped)
 

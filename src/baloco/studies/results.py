@@ -19,6 +19,7 @@ import numpy as np
 
 from ..model import Scenario
 from ..trajectory import Trajectory
+from ..view import write_view
 
 Progress = Callable[[str], None]
 
@@ -70,10 +71,26 @@ class Results:
     timings: list[Timing] = field(default_factory=list)
     runs: list[tuple[str, Trajectory, Scenario]] = field(default_factory=list)
     figures: list[tuple[str, str]] = field(default_factory=list)
+    views: dict[str, str] = field(default_factory=dict)  # figure file -> its 3D viewer file
     notes: list[str] = field(default_factory=list)
     observations: list[str] = field(default_factory=list)
     numbers: dict[str, Any] = field(default_factory=dict)
     sections: list[tuple[str, list[str]]] = field(default_factory=list)
+
+
+def add_figure(
+    results: Results,
+    what: str,
+    png: Path,
+    scenario: Scenario | None = None,
+    trajectories: Sequence[Trajectory] = (),
+    labels: Sequence[str] | None = None,
+) -> None:
+    """List figure ``png`` under ``what``; with a scenario, also write its 3D viewer beside it (``.html``)."""
+    results.figures.append((what, png.name))
+    if scenario is not None:
+        view = write_view(png.with_suffix(".html"), scenario, list(trajectories), labels=labels, title=what)
+        results.views[png.name] = view.name
 
 
 def weight(scenario: Scenario) -> float:
