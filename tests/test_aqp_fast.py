@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -47,6 +48,7 @@ def nnls_batches(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return generators, demand, mask
 
 
+@pytest.mark.slow
 @settings(max_examples=300)
 @given(nnls_batches())
 def test_batched_nnls_reaches_the_scipy_optimum(batch: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:

@@ -202,6 +202,7 @@ INSIDE_EXAMPLE = {  # flat square under the CoM plus a wall point: demand well i
 }
 
 
+@pytest.mark.slow
 @given(contact_cases())
 @example(INSIDE_EXAMPLE)
 @example({**INSIDE_EXAMPLE, "demand": np.array([0.0, -5.0, -1.0])})
@@ -503,6 +504,7 @@ def test_judge_sets_not_balanced_when_one_sample_fails() -> None:
 # --- the multipliers of a file are a certificate, never a verdict ------------------------------
 
 
+@pytest.mark.slow
 @given(
     seed=st.integers(0, 2**32 - 1),
     scale=st.floats(1e-3, 1e3),

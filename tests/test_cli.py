@@ -37,6 +37,7 @@ def test_subproblems_flag_reaches_the_solver(tmp_path: Path) -> None:
     assert len(json.loads(out.read_text())["iterations"]) == 2
 
 
+@pytest.mark.slow
 def test_bad_scenario_exits_2_naming_file_and_key_without_traceback(tmp_path: Path) -> None:
     """A typo in a scenario key gives exit status 2, the file and key path on stderr and no traceback."""
     data = yaml.safe_load(baloco.model.builtin_text("walk"))

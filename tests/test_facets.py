@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -26,6 +27,7 @@ def facet_margin(values: np.ndarray, normals: np.ndarray, demand: np.ndarray) ->
     return float((values / np.linalg.norm(normals, axis=1)).min() / np.linalg.norm(demand))
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(
     points=arrays(np.float64, st.tuples(st.integers(3, 9), st.just(3)), elements=coord),

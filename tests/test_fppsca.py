@@ -256,6 +256,7 @@ def test_trajectory_file_round_trip(tmp_path: Path) -> None:
     assert check_balance(scenario, again).balanced
 
 
+@pytest.mark.slow
 def test_two_point_supports_of_a_trot_are_balanced() -> None:
     """Diagonal pairs of point feet (planar wedge cones, with equality facets) end balanced under the check."""
     feet = {"lf": [0.2, 0.15, 0.0], "rf": [0.2, -0.15, 0.0], "lh": [-0.2, 0.15, 0.0], "rh": [-0.2, -0.15, 0.0]}

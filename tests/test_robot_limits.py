@@ -130,6 +130,7 @@ def test_a_com_beyond_romeo_s_legs_is_not_done_at_its_time(romeo: Any, tmp_path:
     assert outside_times(scenario, np.array(written["com"]), romeo, None) == [1.0]
 
 
+@pytest.mark.slow
 def test_a_reachable_stand_meets_the_limits_and_no_robot_limits_skips_them(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -34,6 +34,7 @@ TWO_LINKS = f"""<?xml version="1.0"?>
 """
 
 
+@pytest.mark.slow
 def test_fitted_builtins_load_without_pinocchio() -> None:
     """The robot-fitted built-ins name robot.model and load in a process where Pinocchio cannot be imported."""
     code = textwrap.dedent(
