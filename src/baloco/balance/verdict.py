@@ -36,6 +36,8 @@ STOP_POSITION_CONSISTENCY = 2e-3  # [m] x_{i+1} - x_i against the trapezoidal ru
 STOP_VELOCITY_CONSISTENCY = 1e-3  # [m/s] v_{i+1} - v_i against dt times an acceleration between a_i and a_{i+1}
 STOP_START_TOLERANCE = 1e-6  # [s], [m], [m/s]: the continuation starts at the plan's last state
 FINAL_POSITION_TOLERANCE = 0.01  # [m] how close to its final position a plan must end
+FINAL_VELOCITY_TOLERANCE = 1e-3  # [m/s] how close to com.final_velocity, when required
+FINAL_ACCELERATION_TOLERANCE = 1e-2  # [m/s^2] how close to com.final_acceleration, when required
 SHOWN_TIMES = 8  # times listed in one reason
 
 
@@ -219,6 +221,20 @@ def task_verdict(
             reasons.append(
                 f"ends {miss * 1e3:.3g} mm from its final position (tolerance {FINAL_POSITION_TOLERANCE * 1e3:g} mm)"
             )
+    for key, wanted, reached, tolerance, unit in (
+        ("final_velocity", scenario.final_velocity, trajectory.com_velocity[-1], FINAL_VELOCITY_TOLERANCE, "m/s"),
+        (
+            "final_acceleration",
+            scenario.final_acceleration,
+            trajectory.com_acceleration[-1],
+            FINAL_ACCELERATION_TOLERANCE,
+            "m/s^2",
+        ),
+    ):
+        if wanted is not None:
+            miss = float(np.linalg.norm(reached - wanted))
+            if miss > tolerance:
+                reasons.append(f"ends {miss:.3g} {unit} from its {key} (tolerance {tolerance:g} {unit})")
     terminal = trajectory.terminal
     if terminal is None:
         reasons.append("capturability not established: the file has no terminal block")
