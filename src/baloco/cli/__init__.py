@@ -9,6 +9,7 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .. import __version__
 from ..balance import check_balance
@@ -16,6 +17,9 @@ from ..exceptions import BalocoError, OptionError
 from ..methods import METHODS, solve
 from ..model import builtin_names, builtin_text, load_scenario
 from ..trajectory import Iteration, Trajectory
+
+if TYPE_CHECKING:
+    from ..studies.runner import RunnerOptions
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
@@ -182,9 +186,23 @@ def _named_time(text: str) -> tuple[str, float]:
         ) from None
 
 
+def _runner(args: argparse.Namespace) -> RunnerOptions:
+    from ..studies.runner import runner_options
+
+    return runner_options(workers=args.workers, scheduler=args.scheduler)
+
+
+def _report_unfinished(rows: Sequence[dict[str, str]], table: Path) -> None:
+    for row in rows:
+        _err(f"  {row['cell']}: {row['status']}: {row['message']}")
+    if any(row["status"] == "lost" for row in rows):
+        _err(f"  lost cells are re-run by the same command with --resume (finished cells are kept in {table})")
+
+
 def cmd_push_sweep(args: argparse.Namespace) -> int:
-    """Map the largest push each method survives, by bisection."""
-    from ..studies.pushsweep import SweepOptions, sweep
+    """Map the largest push each method survives, by bisection, on the study runner."""
+    from ..studies.pushstudy import push_study
+    from ..studies.pushsweep import SweepOptions
 
     scenario = load_scenario(args.scenario)
     methods = tuple(args.method) if args.method else ("aqp", "fppsca")
@@ -199,11 +217,67 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
         upper=args.upper,
         resolution=args.resolution,
     )
-    result = sweep(scenario, options, progress=None if args.quiet else _err)
-    paths = result.write(Path(args.out))
-    print(result.table())
-    print(f"written: {', '.join(str(p) for p in paths)}")
+    runner = _runner(args)
+    if not args.quiet:
+        _err(f"push-sweep {scenario.name}: {runner.describe()}")
+    study = push_study(
+        scenario, options, runner, Path(args.out), resume=args.resume, progress=None if args.quiet else _err
+    )
+    paths = study.map.write(Path(args.out))
+    print(study.map.table())
+    print(f"written: {study.table}, {', '.join(str(p) for p in paths)}")
+    if study.failed:
+        _err(f"{len(study.failed)} cells gave no result:")
+        _report_unfinished(study.failed, study.table)
     return EXIT_OK
+
+
+def cmd_feasibility(args: argparse.Namespace) -> int:
+    """Plan a scenario over a grid of its parameters and map where it is balanced."""
+    from ..studies.feasibility import feasibility_study, load_mapping, parse_axis
+
+    axes = [parse_axis(text) for text in args.vary]
+    base, source, name = load_mapping(args.scenario)
+    runner = _runner(args)
+    if not args.quiet:
+        cells = 1
+        for axis in axes:
+            cells *= len(axis.values)
+        _err(f"feasibility {name}: {cells} cells, {args.method}, {runner.describe()}")
+    folder = Path(args.out)
+    result = feasibility_study(
+        base,
+        source,
+        name,
+        axes,
+        args.method,
+        runner,
+        folder,
+        seed=args.seed,
+        resume=args.resume,
+        progress=None if args.quiet else _err,
+    )
+    print(result.markdown())
+    print(f"written: {result.table}, {folder / 'feasibility.md'}, {folder / 'feasibility.png'}")
+    lost = [row for row in result.rows if row["status"] == "lost"]
+    if lost:
+        _report_unfinished(lost, result.table)
+    return EXIT_OK
+
+
+def _add_runner_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="local worker processes (default: one per core; 1 runs sequentially, without Dask)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="run on an existing Dask cluster (default: $DASK_SCHEDULER_ADDRESS when set, else a local one)",
+    )
+    p.add_argument("--resume", action="store_true", help="keep the cells already in the output table, run the rest")
 
 
 def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -282,7 +356,27 @@ def _add_push_sweep(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--resolution", type=float, default=2.0, metavar="NS", help="bisection resolution [N s] (default 2)")
     p.add_argument("--out", default="push-map", metavar="DIR", help="output folder (default push-map)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_runner_options(p)
     p.set_defaults(func=cmd_push_sweep)
+
+
+def _add_feasibility(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("feasibility", help="map where a scenario can be balanced over a grid of its parameters")
+    p.add_argument("scenario", help="scenario file or built-in name")
+    p.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="KEY=START:STOP:N",
+        help="a key path into the scenario and N grid values (repeatable), e.g. "
+        "contacts.right_foot.phases.1.position.z=0:0.3:7, robot.mass=30:45:4, reference.height=0.5:0.8:4",
+    )
+    p.add_argument("--method", choices=sorted(METHODS), default="aqp")
+    p.add_argument("--seed", type=int, default=0, help="seed recorded with every cell")
+    p.add_argument("--out", default="feasibility", metavar="DIR", help="output folder (default feasibility)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_runner_options(p)
+    p.set_defaults(func=cmd_feasibility)
 
 
 PARSERS: list[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None]] = [
@@ -293,6 +387,7 @@ PARSERS: list[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], No
     _add_reproduce,
     _add_mpc,
     _add_push_sweep,
+    _add_feasibility,
 ]
 
 

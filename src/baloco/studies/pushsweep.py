@@ -268,27 +268,75 @@ class PushMap:
         return [md, js, png]
 
 
-def sweep(scenario: Scenario, options: SweepOptions | None = None, progress: Any = None) -> PushMap:
-    """Map the largest survivable push of ``scenario`` for every method, phase and direction."""
-    options = options or SweepOptions()
+@dataclass(frozen=True)
+class CellTask:
+    """What one cell of the map computes: a picklable argument of :func:`run_cell`.
+
+    Attributes:
+        scenario: Scenario variant.
+        method: Planning method.
+        phase: Name of the push time.
+        time: Push time [s].
+        direction: Direction name.
+        open_loop: Bisect the replayed full plan instead of the closed loop.
+        options: Options of the sweep.
+    """
+
+    scenario: Scenario
+    method: str
+    phase: str
+    time: float
+    direction: str
+    open_loop: bool
+    options: SweepOptions
+
+    @property
+    def key(self) -> str:
+        """Identifier of the cell, unique within a sweep."""
+        method = f"open-loop:{self.method}" if self.open_loop else self.method
+        return f"{self.scenario.name}|{method}|{self.phase}|{self.time!r}|{self.direction}"
+
+
+def cell_tasks(scenario: Scenario, options: SweepOptions) -> tuple[dict[str, float], list[CellTask]]:
+    """The push times and every cell of the map, in the map's order."""
     times = options.times or push_times(scenario)
     variants: list[Scenario] = [scenario]
     bare = without_extra_contacts(scenario)
     if bare is not None:
         variants.append(bare)
+    tasks = [
+        CellTask(variant, method, phase, t, direction, open_loop, options)
+        for variant in variants
+        for phase, t in times.items()
+        for direction in options.directions
+        for method in options.methods
+        for open_loop in (False, True)
+    ]
+    return times, tasks
+
+
+def run_cell(task: CellTask) -> Cell:
+    """Bisect the largest survivable push of one cell."""
+    cell_of = _open_loop_cell if task.open_loop else _closed_loop_cell
+    return cell_of(task.scenario, task.method, task.phase, task.time, task.direction, task.options)
+
+
+def describe(cell: Cell) -> str:
+    """One progress line for a finished cell."""
+    where = f"{cell.scenario} {cell.method} {cell.phase} t={cell.time:g} {cell.direction}"
+    return f"{where}: survives {cell.survived:.1f} N s"
+
+
+def sweep(scenario: Scenario, options: SweepOptions | None = None, progress: Any = None) -> PushMap:
+    """Map the largest survivable push of ``scenario`` for every method, phase and direction, in this process."""
+    options = options or SweepOptions()
+    times, tasks = cell_tasks(scenario, options)
     cells: list[Cell] = []
-    for variant in variants:
-        for phase, t in times.items():
-            for direction in options.directions:
-                for method in options.methods:
-                    for cell_of in (_closed_loop_cell, _open_loop_cell):
-                        cell = cell_of(variant, method, phase, t, direction, options)
-                        cells.append(cell)
-                        if progress is not None:
-                            progress(
-                                f"{cell.scenario} {cell.method} {phase} t={t:g} {direction}: "
-                                f"survives {cell.survived:.1f} N s"
-                            )
+    for task in tasks:
+        cell = run_cell(task)
+        cells.append(cell)
+        if progress is not None:
+            progress(describe(cell))
     return PushMap(scenario.name, options, times, cells)
 
 
