@@ -4,7 +4,8 @@ Each cell sets its parameters in a copy of the scenario *mapping* (see
 :mod:`.keys`), validates it with :func:`baloco.model.parse_scenario` exactly as
 a file is validated, and plans it with one method. A cell whose scenario is
 invalid is recorded ``invalid`` with the parser's message; one that raises,
-``failed`` with its message. Cells run on a :mod:`.runner` and are appended
+``failed`` with its message. A solve whose solver fails (an infeasible
+subproblem) is ``not_balanced``, with ``termination`` ``solver_failed``. Cells run on a :mod:`.runner` and are appended
 to ``DIR/NAME.csv`` as they arrive; ``DIR/NAME.study.json`` holds the study
 (the base scenario mapping, the axes, the method, the seed), so that every
 cell can be recomputed from its row with :func:`run_cell`.
@@ -29,14 +30,24 @@ import yaml
 from ..exceptions import OptionError, ScenarioError
 from ..methods import solve
 from ..model import builtin_names, builtin_text, load_scenario, parse_scenario
-from ..trajectory import Termination
 from .feasibility_map import Axis, CellStatus, FeasibilityMap
 from .keys import apply_keys
 from .runner import Outcome, RunnerOptions, run_cells
 from .table import CellTable, check_study
 
 Edit = Callable[[MutableMapping[str, Any], Mapping[str, float]], None]
-RESULT_COLUMNS = ("method", "seed", "status", "task", "max_residual", "subproblems", "solve_seconds", "termination")
+RESULT_COLUMNS = (
+    "method",
+    "seed",
+    "status",
+    "task",
+    "max_residual",
+    "subproblems",
+    "solve_seconds",
+    "termination",
+    "worker",
+    "message",
+)
 
 
 def parse_axis(text: str) -> Axis:
@@ -117,12 +128,8 @@ def run_cell(task: FeasibilityTask) -> CellResult:
         return CellResult(CellStatus.INVALID, message=str(exc))
     trajectory = solve(scenario, method=task.method)
     verdict = getattr(trajectory, "task", None)
-    if trajectory.termination == Termination.SOLVER_FAILED:
-        status = CellStatus.FAILED
-    else:
-        status = CellStatus(trajectory.status.value)
     return CellResult(
-        status=status,
+        status=CellStatus(trajectory.status.value),
         task="" if verdict is None else str(getattr(verdict, "value", verdict)),
         max_residual=float(trajectory.max_residual),
         subproblems=len(trajectory.iterations),
@@ -185,9 +192,15 @@ def _row(task: FeasibilityTask, outcome: Outcome[CellResult]) -> dict[str, objec
         subproblems=result.subproblems,
         solve_seconds=result.solve_seconds,
         termination=result.termination,
+        worker=outcome.worker,
         message=result.message,
     )
     return row
+
+
+def _name(edit: Edit) -> str:
+    inner = getattr(edit, "func", edit)  # a functools.partial names its function
+    return f"{inner.__module__}.{inner.__qualname__}"
 
 
 def feasibility_study(
@@ -218,11 +231,11 @@ def feasibility_study(
         "mapping": base,
         "method": method,
         "seed": seed,
-        "edit": f"{edit.__module__}.{edit.__qualname__}",
+        "edit": _name(edit),
         "axes": [{"key": a.key, "values": list(a.values)} for a in axes],
     }
     check_study(folder / f"{stem}.study.json", definition, resume)
-    columns = ("cell", *(a.key for a in axes), *RESULT_COLUMNS, "message")
+    columns = ("cell", *(a.key for a in axes), *RESULT_COLUMNS)
     table = CellTable(folder / f"{stem}.csv", columns, resume)
     tasks = [
         FeasibilityTask(base, source, name, tuple(zip((a.key for a in axes), values, strict=True)), method, seed, edit)

@@ -18,7 +18,7 @@ class CellStatus(str, Enum):
     BALANCED = "balanced"
     NOT_BALANCED = "not_balanced"
     INVALID = "invalid"  # the cell's scenario does not follow the format
-    FAILED = "failed"  # the solve raised or its solver failed
+    FAILED = "failed"  # the cell raised; its message says why
     LOST = "lost"  # its worker died too often; re-run by resume
 
 
@@ -93,7 +93,7 @@ def markdown(result: FeasibilityMap) -> str:
         for a in first.values:
             shown = [SHORT.get(lookup.get((a, b), ""), "") for b in second.values]
             lines.append(f"| {a:g} | " + " | ".join(shown) + " |")
-        lines += ["", "ok: balanced, no: not balanced, inv: invalid scenario, err: failed, lost: worker lost."]
+        lines += ["", "ok: balanced, no: not balanced, inv: invalid scenario, err: the cell raised, lost: worker lost."]
         return "\n".join(lines)
     keys = [a.key for a in result.axes]
     lines.append("| " + " | ".join(keys) + " | status | max residual [N] | subproblems | message |")

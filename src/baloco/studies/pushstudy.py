@@ -32,6 +32,7 @@ COLUMNS = (
     "fallen",
     "probes",
     "seconds",
+    "worker",
     "message",
 )
 
@@ -73,6 +74,7 @@ def _row(task: CellTask, outcome: Outcome[Cell]) -> dict[str, object]:
         "direction": task.direction,
         "seed": task.options.seed,
         "seconds": outcome.seconds,
+        "worker": outcome.worker,
         "message": outcome.error,
     }
     if cell is None:

@@ -156,6 +156,8 @@ def dask_client(options: RunnerOptions) -> Iterator[Any]:
                     host="127.0.0.1",
                     scheduler_port=0,
                     dashboard_address=None,
+                    # the scheduler's HTTP routes (health, metrics) on a free port of 127.0.0.1, no dashboard
+                    scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
                     silence_logs=logging.ERROR,
                 )
             )
