@@ -9,6 +9,9 @@ import functools
 import json
 import os
 import signal
+import subprocess
+import sys
+import time
 import urllib.error
 import urllib.request
 from collections.abc import Iterator
@@ -221,3 +224,43 @@ def test_cli_uses_the_scheduler_of_the_environment(
     rows = table.read_rows(tmp_path / "feasibility.csv")
     assert len(rows) == 4
     assert {row["worker"] for row in rows.values()} <= set(client.scheduler_info()["workers"])
+
+
+def _group_gone(group: int, within: float) -> bool:
+    """Whether every process of ``group`` has exited within ``within`` s (helpers such as the resource tracker
+    exit just after their parent)."""
+    deadline = time.monotonic() + within
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(group, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+@pytest.mark.slow
+def test_ctrl_c_on_the_command_stops_cleanly(tmp_path: Path) -> None:
+    """SIGINT to the command's process group (a terminal's Ctrl-C) mid-study: exit 130, no process left, and a
+    table holding whole rows of the cells finished so far."""
+    argv = [sys.executable, "-m", "baloco", "feasibility", "walk", "--workers", "2", "--out", str(tmp_path)]
+    argv += ["--vary", "com.max_acceleration=0.3:5:6", "--vary", f"{FRICTION}=0.05:0.3:6"]
+    process = subprocess.Popen(
+        argv,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    csv = tmp_path / "feasibility.csv"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and (not csv.exists() or len(csv.read_text().splitlines()) < 2):
+        time.sleep(0.2)
+    os.killpg(process.pid, signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err.decode()
+    assert _group_gone(process.pid, within=10.0)
+    rows = table.read_rows(csv)
+    assert 1 <= len(rows) < 36
+    assert all(row["status"] in ("balanced", "not_balanced") for row in rows.values())
+    assert b"Traceback" not in err

@@ -19,9 +19,10 @@ from __future__ import annotations
 
 import logging
 import os
+import signal
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from contextlib import ExitStack, contextmanager
+from contextlib import ExitStack, contextmanager, suppress
 from dataclasses import dataclass, replace
 from typing import Any, Generic, TypeVar
 
@@ -133,6 +134,12 @@ def _require_dask() -> Any:
     return distributed
 
 
+def dask_setup(worker: Any) -> None:
+    """Dask preload hook of the local workers: leave Ctrl-C to the client, which cancels and closes the cluster."""
+    with suppress(ValueError):  # not the worker process's main thread: nothing to ignore
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 @contextmanager
 def dask_client(options: RunnerOptions) -> Iterator[Any]:
     """A ``distributed.Client`` on the cluster of ``options``, closed (with its local cluster) on exit.
@@ -159,6 +166,7 @@ def dask_client(options: RunnerOptions) -> Iterator[Any]:
                     # the scheduler's HTTP routes (health, metrics) on a free port of 127.0.0.1, no dashboard
                     scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
                     silence_logs=logging.ERROR,
+                    preload=[__name__],  # runs dask_setup in each worker
                 )
             )
             client = stack.enter_context(distributed.Client(cluster))
