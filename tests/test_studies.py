@@ -262,3 +262,49 @@ def test_interrupt_leaves_a_partial_table_and_resume_does_no_cell_twice(tmp_path
     interrupted = [cell for cell, n in executions.items() if n == 2]
     assert len(executions) == 6 and len(interrupted) == 1  # only the cell interrupted mid-way ran again
     assert math.isfinite(float(partial[next(iter(partial))]["max_residual"]))
+
+
+# -- the stairs example -----------------------------------------------------------------------------------------
+
+
+def test_stairs_edit_at_the_base_geometry_is_the_identity() -> None:
+    """Tread 0.355 m, rise 0.15 m and the hand rebuild stairs as shipped (to rounding)."""
+    data = mapping("stairs")
+    feasibility.stairs_edit(data, {"step_length": 0.355, "step_height": 0.15, "hand": 1.0})
+    edited, shipped = parse_scenario(data), parse_scenario(mapping("stairs"))
+    for a, b in zip(edited.contact_sets, shipped.contact_sets, strict=True):
+        assert a.names == b.names
+        np.testing.assert_allclose(a.points, b.points, atol=1e-12)
+    assert edited.reference is not None and shipped.reference is not None
+    np.testing.assert_allclose(edited.reference.positions, shipped.reference.positions, atol=1e-12)
+
+
+def test_stairs_edit_puts_stair_k_at_k_treads_and_k_rises() -> None:
+    """Each foot stands at x0 + k L, height k h on stair k; the final CoM is 2 rises above the start; no hand."""
+    data = mapping("stairs")
+    feasibility.stairs_edit(data, {"step_length": 0.5, "step_height": 0.25, "hand": 0.0})
+    scenario = parse_scenario(data)
+    assert [c.name for c in scenario.contacts] == ["left_foot", "right_foot"]
+    stairs = {round(float(p.position[0]), 9): float(p.position[2]) for c in scenario.contacts for p in c.phases}
+    assert stairs == {0.14: 0.0, 0.64: 0.25, 1.14: 0.5}
+    assert scenario.final_position is not None
+    np.testing.assert_allclose(scenario.final_position, [1.14, 0.0, 0.6 + 0.5], atol=1e-12)
+
+
+def test_largest_height_is_the_top_of_the_balanced_run_from_the_bottom() -> None:
+    """Balanced at 0.1 and 0.2, not at 0.3, balanced at 0.4: the largest height is 0.2; failing at 0.1: nan."""
+    axes = (
+        feasibility.Axis("hand", (1.0,)),
+        feasibility.Axis("step_length", (0.3, 0.4)),
+        feasibility.Axis("step_height", (0.1, 0.2, 0.3, 0.4)),
+    )
+    verdicts = {0.3: ["balanced", "balanced", "not_balanced", "balanced"], 0.4: ["not_balanced"] * 4}
+    rows = [
+        {"hand": "1.0", "step_length": str(length), "step_height": str(h), "status": status}
+        for length, statuses in verdicts.items()
+        for h, status in zip(axes[2].values, statuses, strict=True)
+    ]
+    result = feasibility.FeasibilityMap("stairs", "aqp", axes, rows, Path("unused.csv"))
+    best = feasibility.largest_heights(result)
+    assert best[(0.3, True)] == 0.2
+    assert math.isnan(best[(0.4, True)])

@@ -103,6 +103,14 @@ def cell_of_row(row: dict[str, str]) -> Cell:
     )
 
 
+def costly_first(tasks: list[CellTask]) -> list[CellTask]:
+    """The tasks with the closed-loop cells (an MPC run per probe) before the open-loop ones (a replay per probe).
+
+    Started first, the long cells do not leave one worker busy with the last of them while the others idle.
+    """
+    return sorted(tasks, key=lambda task: task.open_loop)
+
+
 def push_study(
     scenario: Scenario,
     options: SweepOptions,
@@ -122,7 +130,7 @@ def push_study(
     check_study(folder / f"{stem}.study.json", definition, resume)
     table = CellTable(folder / f"{stem}.csv", COLUMNS, resume)
     skip = {key for key, row in table.rows().items() if row["status"] != PushCellStatus.LOST.value}
-    todo = [task for task in tasks if task.key not in skip]
+    todo = costly_first([task for task in tasks if task.key not in skip])
     if progress is not None and resume:
         progress(f"resume: {len(tasks) - len(todo)} of {len(tasks)} cells already in {table.path}")
 

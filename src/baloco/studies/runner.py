@@ -17,6 +17,7 @@ in this process, with the same cell function.
 
 from __future__ import annotations
 
+import concurrent.futures
 import logging
 import os
 import signal
@@ -94,7 +95,7 @@ class Outcome(Generic[R]):
         index: Position of the task in the list given to :func:`run_cells`.
         value: The cell function's return value, ``None`` when it raised or was lost.
         error: ``TYPE: message`` of what it raised; empty when it returned.
-        lost: True when its worker died (repeatedly) before it finished.
+        lost: True when its workers died too often, or it was cancelled, before it finished.
         seconds: Wall time of the cell function on its worker [s]; NaN when lost.
         worker: Where it ran (``local`` or the worker's address).
     """
@@ -210,9 +211,10 @@ def _run_on(client: Any, fn: Callable[[T], R], tasks: Sequence[T], on_outcome: C
         for future in distributed.as_completed(futures):
             try:
                 outcome: Outcome[R] = future.result()
-            except Exception as exc:
-                # KilledWorker (its worker died too often), a cancelled future, a lost scheduler.
+            except (distributed.KilledWorker, concurrent.futures.CancelledError) as exc:
                 outcome = Outcome(index_of[future.key], None, error=f"{type(exc).__name__}: {exc}", lost=True)
+            except Exception as exc:  # the cell never ran: e.g. a worker that cannot unpickle (import) it
+                outcome = Outcome(index_of[future.key], None, error=f"{type(exc).__name__}: {exc}")
             future.release()
             on_outcome(outcome)
     except BaseException:
