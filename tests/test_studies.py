@@ -285,7 +285,9 @@ def test_stairs_edit_puts_stair_k_at_k_treads_and_k_rises() -> None:
     feasibility.stairs_edit(data, {"step_length": 0.5, "step_height": 0.25, "hand": 0.0})
     scenario = parse_scenario(data)
     assert [c.name for c in scenario.contacts] == ["left_foot", "right_foot"]
-    stairs = {round(float(p.position[0]), 9): float(p.position[2]) for c in scenario.contacts for p in c.phases}
+    stairs = {
+        round(float(p.position[0]), 9): round(float(p.position[2]), 12) for c in scenario.contacts for p in c.phases
+    }
     assert stairs == {0.14: 0.0, 0.64: 0.25, 1.14: 0.5}
     assert scenario.final_position is not None
     np.testing.assert_allclose(scenario.final_position, [1.14, 0.0, 0.6 + 0.5], atol=1e-12)

@@ -263,8 +263,8 @@ def feasibility_study(
 STEP_LENGTH = "step_length"
 STEP_HEIGHT = "step_height"
 HAND = "hand"
-STAIRS_LENGTHS = (0.2, 0.25, 0.3, 0.355, 0.4, 0.45, 0.5)  # [m]
-STAIRS_HEIGHTS = tuple(round(0.025 * k, 3) for k in range(1, 17))  # [m]
+STAIRS_LENGTHS = (0.2, 0.3, 0.355, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)  # [m]
+STAIRS_HEIGHTS = tuple(round(0.1 * k, 3) for k in range(1, 16))  # [m]
 
 
 def stairs_edit(data: MutableMapping[str, Any], params: Mapping[str, float]) -> None:
@@ -322,64 +322,69 @@ def largest_heights(result: FeasibilityMap) -> dict[tuple[float, bool], float]:
 def stairs_step_map(
     folder: Path,
     runner: RunnerOptions,
-    method: str = "aqp",
+    methods: Sequence[str] = ("aqp", "fppsca"),
     lengths: Sequence[float] = STAIRS_LENGTHS,
     heights: Sequence[float] = STAIRS_HEIGHTS,
     resume: bool = False,
     progress: Callable[[str], None] | None = None,
 ) -> tuple[str, Path]:
-    """The largest step-up height against the step length on ``stairs``, with and without the hand.
+    """The largest step-up height against the step length on ``stairs``, with and without the hand, per method.
 
-    Writes ``folder/stairs-steps.csv`` (every cell), ``.md`` and ``.png``; returns a markdown table and the
-    figure of the largest balanced height per step length.
+    Writes ``folder/stairs-steps-METHOD.csv`` (every cell, with ``.md`` and ``.png``) and
+    ``folder/stairs-steps.png``; returns a markdown table of the largest balanced height per step length and
+    that figure.
     """
     base = yaml.safe_load(builtin_text("stairs"))
     axes = (Axis(HAND, (1.0, 0.0)), Axis(STEP_LENGTH, tuple(lengths)), Axis(STEP_HEIGHT, tuple(heights)))
-    result = feasibility_study(
-        base,
-        "builtin:stairs",
-        "stairs",
-        axes,
-        method,
-        runner,
-        folder,
-        resume=resume,
-        progress=progress,
-        edit=stairs_edit,
-        stem="stairs-steps",
-    )
-    best = largest_heights(result)
+    best: dict[str, dict[tuple[float, bool], float]] = {}
+    for method in methods:
+        result = feasibility_study(
+            base,
+            "builtin:stairs",
+            "stairs",
+            axes,
+            method,
+            runner,
+            folder,
+            resume=resume,
+            progress=progress,
+            edit=stairs_edit,
+            stem=f"stairs-steps-{method}",
+        )
+        best[method] = largest_heights(result)
+    top = max(heights)
+    columns = [(m, hand) for m in methods for hand in (True, False)]
     lines = [
-        f"Largest step-up height [m] of `stairs` planned by {method}, against the step length (tread) [m]: the "
-        f"highest rise of the grid {min(heights):g}..{max(heights):g} m up to which every rise is balanced "
-        "(-: not even the lowest).",
+        "Largest step-up height [m] of `stairs` against the step length (tread) [m]: the highest rise of the grid "
+        f"{min(heights):g}, {sorted(heights)[1]:g}, ..., {top:g} m up to which every rise is balanced "
+        f"(>= {top:g}: the whole grid; -: not even the lowest). Balance only: the scenario has no leg kinematics.",
         "",
-        "| step length [m] | with the hand [m] | without the hand [m] |",
-        "|---|---|---|",
+        "| step length [m] | " + " | ".join(f"{m} {'with' if h else 'without'} the hand" for m, h in columns) + " |",
+        "|---|" + "---|" * len(columns),
     ]
-    shown: dict[bool, list[float]] = {True: [], False: []}
     for length in lengths:
-        row = [best.get((length, hand), math.nan) for hand in (True, False)]
-        for hand, value in zip((True, False), row, strict=True):
-            shown[hand].append(value)
-        lines.append(f"| {length:g} | " + " | ".join("-" if math.isnan(v) else f"{v:g}" for v in row) + " |")
-    figure = folder / "stairs-steps-largest.png"
-    _plot_largest(lengths, shown, method, figure)
+        values = [best[m].get((length, hand), math.nan) for m, hand in columns]
+        shown = ["-" if math.isnan(v) else (f">= {v:g}" if v >= top else f"{v:g}") for v in values]
+        lines.append(f"| {length:g} | " + " | ".join(shown) + " |")
+    figure = folder / "stairs-steps.png"
+    _plot_largest(lengths, best, figure)
     return "\n".join(lines), figure
 
 
-def _plot_largest(lengths: Sequence[float], heights: Mapping[bool, Sequence[float]], method: str, path: Path) -> None:
+def _plot_largest(lengths: Sequence[float], best: Mapping[str, Mapping[tuple[float, bool], float]], path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.0, 4.0))
-    for hand, label, marker in ((True, "with the hand on the rail", "o"), (False, "without the hand", "s")):
-        ax.plot(lengths, heights[hand], marker=marker, label=label)
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for k, (method, heights) in enumerate(best.items()):
+        for hand, label, style in ((True, "with the hand on the rail", "-o"), (False, "without the hand", "--s")):
+            values = [heights.get((length, hand), math.nan) for length in lengths]
+            ax.plot(lengths, values, style, color=f"C{k}", label=f"{method}, {label}", alpha=0.85)
     ax.set_xlabel("step length (tread) [m]")
     ax.set_ylabel("largest balanced step height [m]")
-    ax.set_title(f"stairs: largest step-up height ({method})")
+    ax.set_title("stairs: largest step-up height (top of the grid = no limit found)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
