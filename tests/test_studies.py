@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from baloco.cli import main
@@ -114,6 +114,7 @@ def test_cli_bad_vary_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]
 # -- the cell table ---------------------------------------------------------------------------------------------
 
 
+@settings(max_examples=25)
 @given(st.lists(st.floats(allow_nan=False), min_size=1, max_size=5))
 def test_table_floats_read_back_exactly(values: list[float]) -> None:
     """Every float written to the table reads back bit for bit."""

@@ -31,6 +31,8 @@ from baloco.model import builtin_text, parse_scenario  # noqa: E402
 from baloco.studies import feasibility, keys, pushsweep, runner, table  # noqa: E402
 from test_mpc import SHORT  # noqa: E402
 
+pytestmark = pytest.mark.slow  # every test starts or uses a cluster of worker processes (seconds)
+
 TIMING_COLUMNS = ("solve_seconds", "seconds", "worker")
 
 
@@ -90,7 +92,6 @@ def test_sequential_and_distributed_maps_are_identical(client: Any, tmp_path: Pa
     assert workers <= set(client.scheduler_info()["workers"])
 
 
-@pytest.mark.slow
 def test_push_sweep_on_the_cluster_is_the_sequential_sweep(client: Any, tmp_path: Path) -> None:
     """`baloco push-sweep --scheduler` gives, cell by cell, the map of the in-process pushsweep.sweep."""
     scenario_file = tmp_path / "short.yaml"
@@ -155,7 +156,6 @@ def cell_name(row: dict[str, str]) -> str:
     return "_".join(f"{float(row[a.key]):g}" for a in AXES)
 
 
-@pytest.mark.slow
 def test_a_cell_that_keeps_killing_workers_is_recorded_lost_and_resumed(tmp_path: Path) -> None:
     """A cell whose worker always dies is recorded lost, every cell is in the table; --resume reruns just the lost."""
     marks = tmp_path / "marks"
@@ -239,7 +239,6 @@ def _group_gone(group: int, within: float) -> bool:
     return False
 
 
-@pytest.mark.slow
 def test_ctrl_c_on_the_command_stops_cleanly(tmp_path: Path) -> None:
     """SIGINT to the command's process group (a terminal's Ctrl-C) mid-study: exit 130, no process left, and a
     table holding whole rows of the cells finished so far."""
