@@ -5,8 +5,9 @@ Each cell sets its parameters in a copy of the scenario *mapping* (see
 a file is validated, and plans it with one method. A cell whose scenario is
 invalid is recorded ``invalid`` with the parser's message; one that raises,
 ``failed`` with its message. A solve whose solver fails (an infeasible
-subproblem) is ``not_balanced``, with ``termination`` ``solver_failed``. Cells run on a :mod:`.runner` and are appended
-to ``DIR/NAME.csv`` as they arrive; ``DIR/NAME.study.json`` holds the study
+subproblem) is ``not_balanced``, with ``termination`` ``solver_failed``.
+Cells run on a :mod:`.runner` and are appended to ``DIR/NAME.csv`` as they
+arrive; ``DIR/NAME.study.json`` holds the study
 (the base scenario mapping, the axes, the method, the seed), so that every
 cell can be recomputed from its row with :func:`run_cell`.
 

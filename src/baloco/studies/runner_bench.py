@@ -1,4 +1,4 @@
-"""Benchmark of the study runner: a push sweep on 1 worker (in process) and on a local cluster of 2, same run.
+"""Benchmark of the study runner: a push sweep on 1 worker (in process) and on a local cluster of 2, interleaved.
 
 Reported: the wall time of each (the cluster's, with and without its start),
 the speed-up, and the runner's overhead per cell, measured two ways: the
@@ -115,9 +115,11 @@ def _nothing(index: int) -> int:
     return index
 
 
-def _collect(into: dict[int, Outcome[Any]]) -> Callable[[Outcome[Any]], None]:
+def _collect_into(into: dict[int, Outcome[Any]], indices: list[int]) -> Callable[[Outcome[Any]], None]:
+    """Keep each outcome under the index of its task in the whole sweep."""
+
     def keep(outcome: Outcome[Any]) -> None:
-        into[outcome.index] = outcome
+        into[indices[outcome.index]] = outcome
 
     return keep
 
@@ -130,33 +132,43 @@ def bench_options(quick: bool) -> SweepOptions:
 
 
 def bench_runner(
-    scenario: str = "walk-hand", quick: bool = False, workers: int = 2, progress: Callable[[str], None] | None = None
+    scenario: str = "walk-hand",
+    quick: bool = False,
+    workers: int = 2,
+    blocks: int = 4,
+    progress: Callable[[str], None] | None = None,
 ) -> RunnerBench:
-    """Time the push sweep of ``scenario`` sequentially, then on ``workers`` local workers, back to back."""
+    """Time the push sweep of ``scenario`` sequentially and on ``workers`` local workers, interleaved.
+
+    The cells are dealt into ``blocks`` blocks of the same mix (long closed-loop cells first in each); each
+    block runs in this process, then on the cluster, so that both see the same load of a shared machine.
+    """
     say = progress or (lambda line: None)
     tasks = costly_first(cell_tasks(load_scenario(scenario), bench_options(quick))[1])
+    dealt = [list(range(len(tasks)))[b::blocks] for b in range(blocks)]
     load = os.getloadavg()[0]
-    say(f"runner bench: {len(tasks)} cells of {scenario}, 1 worker")
     alone: dict[int, Outcome[tuple[Cell, float]]] = {}
-    begin = time.perf_counter()
-    run_cells(_timed_cell, tasks, RunnerOptions(workers=1), _collect(alone))
-    sequential = time.perf_counter() - begin
-
-    say(f"runner bench: {workers} workers")
     spread: dict[int, Outcome[tuple[Cell, float]]] = {}
     empty: dict[int, Outcome[Any]] = {}
+    sequential = parallel = 0.0
     options = RunnerOptions(workers=workers)
     begin = time.perf_counter()
     with dask_client(options) as client:
         client.wait_for_workers(workers)
         client.run(_warm)
         startup = time.perf_counter() - begin
-        begin = time.perf_counter()
-        run_cells(_timed_cell, tasks, options, _collect(spread), client=client)
-        parallel = time.perf_counter() - begin
+        for b, block in enumerate(dealt):
+            say(f"runner bench: block {b + 1} of {blocks}, {len(block)} cells of {scenario}, 1 worker")
+            begin = time.perf_counter()
+            run_cells(_timed_cell, [tasks[i] for i in block], RunnerOptions(workers=1), _collect_into(alone, block))
+            sequential += time.perf_counter() - begin
+            say(f"runner bench: block {b + 1} of {blocks}, {workers} workers")
+            begin = time.perf_counter()
+            run_cells(_timed_cell, [tasks[i] for i in block], options, _collect_into(spread, block), client=client)
+            parallel += time.perf_counter() - begin
         count = 400
         begin = time.perf_counter()
-        run_cells(_nothing, list(range(count)), options, _collect(empty), client=client)
+        run_cells(_nothing, list(range(count)), options, _collect_into(empty, list(range(count))), client=client)
         empty_seconds = (time.perf_counter() - begin) / count
     cells = [(alone[i].value, spread[i].value) for i in range(len(tasks))]
     identical = all(a is not None and b is not None and a[0] == b[0] for a, b in cells)
