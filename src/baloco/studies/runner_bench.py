@@ -35,6 +35,7 @@ class RunnerBench:
         cell_seconds: Sum of the cells' own wall times on the workers [s].
         sequential_cpu_seconds: CPU time of the cells in this process [s].
         parallel_cpu_seconds: CPU time of the cells' worker processes [s].
+        client_cpu_seconds: CPU time of this process (client, scheduler, nannies) during the parallel runs [s].
         empty_cell_seconds: Round trip of one empty cell, pipelined over many [s].
         identical: Whether both runs gave the same cells.
         load: 1-minute load average of the machine before the runs.
@@ -49,6 +50,7 @@ class RunnerBench:
     cell_seconds: float
     sequential_cpu_seconds: float
     parallel_cpu_seconds: float
+    client_cpu_seconds: float
     empty_cell_seconds: float
     identical: bool
     load: float
@@ -87,6 +89,7 @@ class RunnerBench:
             ("speed-up", f"{self.speedup:.2f}x ({self.speedup_with_startup:.2f}x with the start)"),
             ("overhead per cell (worker time outside cells)", f"{self.overhead_per_cell * 1e3:.0f} ms"),
             ("round trip of an empty cell", f"{self.empty_cell_seconds * 1e3:.2f} ms"),
+            ("CPU of client + scheduler per cell", f"{self.client_cpu_seconds / self.cells * 1e3:.1f} ms"),
             ("cells identical", "yes" if self.identical else "NO"),
             (
                 "CPU the cells got (cores)",
@@ -150,7 +153,7 @@ def bench_runner(
     alone: dict[int, Outcome[tuple[Cell, float]]] = {}
     spread: dict[int, Outcome[tuple[Cell, float]]] = {}
     empty: dict[int, Outcome[Any]] = {}
-    sequential = parallel = 0.0
+    sequential = parallel = client_cpu = 0.0
     options = RunnerOptions(workers=workers)
     begin = time.perf_counter()
     with dask_client(options) as client:
@@ -163,9 +166,10 @@ def bench_runner(
             run_cells(_timed_cell, [tasks[i] for i in block], RunnerOptions(workers=1), _collect_into(alone, block))
             sequential += time.perf_counter() - begin
             say(f"runner bench: block {b + 1} of {blocks}, {workers} workers")
-            begin = time.perf_counter()
+            begin, begin_cpu = time.perf_counter(), time.process_time()
             run_cells(_timed_cell, [tasks[i] for i in block], options, _collect_into(spread, block), client=client)
             parallel += time.perf_counter() - begin
+            client_cpu += time.process_time() - begin_cpu
         count = 400
         begin = time.perf_counter()
         run_cells(_nothing, list(range(count)), options, _collect_into(empty, list(range(count))), client=client)
@@ -182,6 +186,7 @@ def bench_runner(
         cell_seconds=sum(o.seconds for o in spread.values()),
         sequential_cpu_seconds=sum(o.value[1] for o in alone.values() if o.value is not None),
         parallel_cpu_seconds=sum(o.value[1] for o in spread.values() if o.value is not None),
+        client_cpu_seconds=client_cpu,
         empty_cell_seconds=empty_seconds,
         identical=identical,
         load=load,
