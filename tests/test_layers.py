@@ -135,7 +135,7 @@ def test_the_scan_sees_the_packages() -> None:
     edges = graph()
     assert {"baloco.model.scenario", "baloco.methods", "baloco.control.mpc", "baloco.studies.reproduce"} <= set(edges)
     assert any(t.startswith("baloco.methods") for t in edges["baloco.control.mpc"])
-    assert any(layer(t) == "studies" for t in edges["baloco.cli"])
+    assert any(layer(t) == "studies" for m in edges if m.startswith("baloco.cli") for t in edges[m])
 
 
 def test_cycle_finder_finds_a_planted_cycle() -> None:

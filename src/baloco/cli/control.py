@@ -1,0 +1,88 @@
+"""The ``mpc`` command: a scenario in closed loop with a simulated, pushed robot."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+
+from ..control.mpc import DEFAULT_HORIZON
+from ..methods import METHODS
+from ..model import load_scenario
+from ..trajectory import Trajectory
+from .common import (
+    EXIT_OK,
+    _scenario_files,
+)
+from .paths import output_file
+
+
+def cmd_mpc(args: argparse.Namespace) -> int:
+    """Run a scenario in closed loop (receding-horizon control of a simulated robot)."""
+    import numpy as np
+
+    from ..control.mpc import MpcOptions, run
+    from ..control.plant import Disturbances, parse_push
+
+    scenario = load_scenario(args.scenario)
+    pushes = tuple(parse_push(text) for text in args.push or ())
+    out = output_file(args.out or f"{scenario.name}-mpc-{args.method}.json", "--out", _scenario_files(args.scenario))
+    disturbances = Disturbances(pushes=pushes, mass_error=args.mass_error, noise=args.noise, seed=args.seed)
+    closed = run(scenario, MpcOptions(method=args.method, horizon=args.horizon), disturbances)
+    trajectory = closed.trajectory()
+    trajectory.save(out)
+    seconds = closed.solve_seconds * 1e3
+    verdict = (
+        f"FELL at t = {closed.fall_time:.2f} s ({closed.fall_reason})" if closed.fell else "survived (did not fall)"
+    )
+    print(
+        f"{scenario.name}: mpc {args.method} H = {args.horizon:g} s, "
+        f"{len(closed.periods)} periods of {scenario.dt:g} s: {verdict}"
+    )
+    print(f"  {_closed_loop_rows(trajectory, [push.time for push in pushes], scenario.dt)}")
+    print(
+        f"  solve per period: median {np.median(seconds):.1f} ms, max {np.max(seconds):.1f} ms; "
+        f"subproblems per period: median {np.median(closed.subproblems):g}, max {np.max(closed.subproblems)}"
+    )
+    print(f"  written to {out}")
+    return EXIT_OK
+
+
+def _closed_loop_rows(trajectory: Trajectory, push_times: list[float], dt: float) -> str:
+    """How the closed loop's rows fare, the rows of the push periods apart (their accelerations hold the impulse)."""
+    bad = list(trajectory.unbalanced_times)
+    if not push_times:
+        return f"rows {trajectory.status.value}, max residual {trajectory.max_residual:.3g} N"
+    pushed = [t for t in bad if any(t - 1e-9 <= p < t + dt - 1e-9 for p in push_times)]
+    others = [t for t in bad if t not in pushed]
+    shown = ", ".join(f"{t:g}" for t in others[:10]) + (" ..." if len(others) > 10 else "")
+    rest = f"{len(others)} other row(s) not balanced (t = {shown} s)" if others else "every other row balanced"
+    return (
+        f"the closed loop's rows include the push impulses: {len(pushed)} push row(s) not balanced by construction, "
+        f"{rest}; max residual {trajectory.max_residual:.3g} N"
+    )
+
+
+def _add_mpc(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("mpc", help="run a scenario in closed loop with a simulated, pushed robot")
+    p.add_argument("scenario", help="scenario file or built-in name")
+    p.add_argument("--method", choices=sorted(METHODS), default="aqp", help="planning method")
+    p.add_argument(
+        "--horizon",
+        type=float,
+        default=DEFAULT_HORIZON,
+        metavar="S",
+        help=f"preview window [s] (default {DEFAULT_HORIZON:g})",
+    )
+    p.add_argument(
+        "--push", nargs="+", action="extend", metavar="T:IX,IY,IZ", help="impulse [N s] applied at time T [s]"
+    )
+    p.add_argument(
+        "--mass-error", type=float, default=0.0, metavar="R", help="plant mass = M (1 + R); R is a ratio [-]"
+    )
+    p.add_argument("--noise", type=float, default=0.0, metavar="SIGMA", help="position noise [m] (velocity: SIGMA/dt)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
+    p.add_argument("--out", help="closed-loop trajectory file (default SCENARIO-mpc-METHOD.json)")
+    p.set_defaults(func=cmd_mpc)
+
+
+PARSERS: list[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None]] = [_add_mpc]

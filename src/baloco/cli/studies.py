@@ -1,0 +1,219 @@
+"""Commands that run studies: ``reproduce``, ``bench``, ``push-sweep`` and ``feasibility``."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from ..control.mpc import DEFAULT_HORIZON
+from ..exceptions import OptionError
+from ..methods import METHODS
+from ..model import load_scenario
+from .common import (
+    EXIT_OK,
+    _err,
+)
+
+if TYPE_CHECKING:
+    from ..studies.runner import RunnerOptions
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """Regenerate the paper's figures and results.md."""
+    from ..studies.reproduce import reproduce
+
+    if args.quick:
+        results = reproduce(Path(args.out), progress=_err, push_map=False, control_periods=(0.1,))
+    else:
+        results = reproduce(Path(args.out), progress=_err)
+    print(f"figures and {results} written")
+    return EXIT_OK
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Time both methods, against the paper and IPOPT head-on, and write bench.md, bench.json and figures."""
+    from ..studies.bench import run_bench
+
+    report = run_bench(Path(args.out), quick=args.quick, progress=_err)
+    print(f"benchmarks written to {report} (with bench.json and figures in {report.parent})")
+    return EXIT_OK
+
+
+def _named_time(text: str) -> tuple[str, float]:
+    """``NAME=T`` of ``--time``, e.g. ``single=2.25``."""
+    name, _, value = text.partition("=")
+    try:
+        return name.strip(), float(value)
+    except ValueError:
+        raise OptionError(
+            "time", f"expected NAME=T (a label and a time in s), e.g. single=2.25; got {text!r}"
+        ) from None
+
+
+def _runner(args: argparse.Namespace) -> RunnerOptions:
+    from ..studies.runner import runner_options
+
+    return runner_options(workers=args.workers, scheduler=args.scheduler)
+
+
+def _report_unfinished(rows: Sequence[dict[str, str]], table: Path) -> None:
+    for row in rows:
+        _err(f"  {row['cell']}: {row['status']}: {row['message']}")
+    if any(row["status"] == "lost" for row in rows):
+        _err(f"  lost cells are re-run by the same command with --resume (finished cells are kept in {table})")
+
+
+def cmd_push_sweep(args: argparse.Namespace) -> int:
+    """Map the largest push each method survives, by bisection, on the study runner."""
+    from ..studies.pushstudy import push_study
+    from ..studies.pushsweep import SweepOptions
+
+    scenario = load_scenario(args.scenario)
+    methods = tuple(args.method) if args.method else ("aqp", "fppsca")
+    times = dict(_named_time(text) for text in args.time) if args.time else None
+    directions = tuple(args.direction) if args.direction else SweepOptions.directions
+    options = SweepOptions(
+        methods=methods,
+        directions=directions,
+        horizon=args.horizon,
+        seed=args.seed,
+        times=times,
+        upper=args.upper,
+        resolution=args.resolution,
+    )
+    runner = _runner(args)
+    if not args.quiet:
+        _err(f"push-sweep {scenario.name}: {runner.describe()}")
+    study = push_study(
+        scenario, options, runner, Path(args.out), resume=args.resume, progress=None if args.quiet else _err
+    )
+    paths = study.map.write(Path(args.out))
+    print(study.map.table())
+    print(f"written: {study.table}, {', '.join(str(p) for p in paths)}")
+    if study.failed:
+        _err(f"{len(study.failed)} cells gave no result:")
+        _report_unfinished(study.failed, study.table)
+    return EXIT_OK
+
+
+def cmd_feasibility(args: argparse.Namespace) -> int:
+    """Plan a scenario over a grid of its parameters and map where it is balanced."""
+    from ..studies.feasibility import feasibility_study, load_mapping, parse_axis
+
+    axes = [parse_axis(text) for text in args.vary]
+    base, source, name = load_mapping(args.scenario)
+    runner = _runner(args)
+    if not args.quiet:
+        cells = 1
+        for axis in axes:
+            cells *= len(axis.values)
+        _err(f"feasibility {name}: {cells} cells, {args.method}, {runner.describe()}")
+    folder = Path(args.out)
+    result = feasibility_study(
+        base,
+        source,
+        name,
+        axes,
+        args.method,
+        runner,
+        folder,
+        seed=args.seed,
+        resume=args.resume,
+        progress=None if args.quiet else _err,
+    )
+    print(result.markdown())
+    print(f"written: {result.table}, {folder / 'feasibility.md'}, {folder / 'feasibility.png'}")
+    lost = [row for row in result.rows if row["status"] == "lost"]
+    if lost:
+        _report_unfinished(lost, result.table)
+    return EXIT_OK
+
+
+def _add_runner_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="local worker processes (default: one per core; 1 runs sequentially, without Dask)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="run on an existing Dask cluster (default: $DASK_SCHEDULER_ADDRESS when set, else a local one)",
+    )
+    p.add_argument("--resume", action="store_true", help="keep the cells already in the output table, run the rest")
+
+
+def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("reproduce", help="regenerate the paper's figures and results.md")
+    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.add_argument("--quick", action="store_true", help="skip the push-recovery map and the 0.05 s control period")
+    p.set_defaults(func=cmd_reproduce)
+
+
+def _add_push_sweep(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("push-sweep", help="map the largest survivable push by bisection")
+    p.add_argument("scenario", help="scenario file or built-in name")
+    p.add_argument("--method", choices=sorted(METHODS), action="append", help="method to map (repeatable; default all)")
+    p.add_argument(
+        "--horizon",
+        type=float,
+        default=DEFAULT_HORIZON,
+        metavar="S",
+        help=f"preview window [s] (default {DEFAULT_HORIZON:g})",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
+    p.add_argument(
+        "--time",
+        action="append",
+        metavar="NAME=T",
+        help="push time [s] with a label (repeatable; default: mid single support and the double support before it)",
+    )
+    p.add_argument(
+        "--direction",
+        action="append",
+        choices=["forward", "backward", "left", "right"],
+        help="push direction (repeatable; default forward, left, right)",
+    )
+    p.add_argument("--upper", type=float, default=60.0, metavar="NS", help="largest impulse probed [N s] (default 60)")
+    p.add_argument("--resolution", type=float, default=2.0, metavar="NS", help="bisection resolution [N s] (default 2)")
+    p.add_argument("--out", default="push-map", metavar="DIR", help="output folder (default push-map)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_runner_options(p)
+    p.set_defaults(func=cmd_push_sweep)
+
+
+def _add_feasibility(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("feasibility", help="map where a scenario can be balanced over a grid of its parameters")
+    p.add_argument("scenario", help="scenario file or built-in name")
+    p.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="KEY=START:STOP:N",
+        help="a key path into the scenario and N grid values (repeatable), e.g. "
+        "contacts.right_foot.phases.1.position.z=0:0.3:7, robot.mass=30:45:4, reference.height=0.5:0.8:4",
+    )
+    p.add_argument("--method", choices=sorted(METHODS), default="aqp", help="planning method of every cell")
+    p.add_argument("--seed", type=int, default=0, help="seed recorded with every cell")
+    p.add_argument("--out", default="feasibility", metavar="DIR", help="output folder (default feasibility)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_runner_options(p)
+    p.set_defaults(func=cmd_feasibility)
+
+
+def _add_bench(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("bench", help="time both methods against the paper and IPOPT head-on")
+    p.add_argument("--out", default="bench", help="output folder (default: bench)")
+    p.add_argument("--quick", action="store_true", help="few repeats and small K (well under a minute)")
+    p.set_defaults(func=cmd_bench)
+
+
+PARSERS: list[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None]] = [
+    _add_reproduce,
+    _add_push_sweep,
+    _add_feasibility,
+    _add_bench,
+]
