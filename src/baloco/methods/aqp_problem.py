@@ -1,0 +1,217 @@
+"""Problem (8) of the paper as the aqp method transcribes it: its options, its arrays and the usable test."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..balance import usable_mask
+from ..exceptions import OptionError, ScenarioError
+from ..model import ComLimits, Scenario
+from ..model.com_limits import check_com_limits
+from ..model.contacts import reach_limits
+from ..trajectory import Iteration
+from .registry import check_count, check_margin
+
+NAME = "aqp"
+
+
+LIMIT_SLACK = 1e-9  # [m] round-off allowed on the linear CoM limits (the verdict's is 1e-6 m)
+
+
+@dataclass(frozen=True)
+class AqpOptions:
+    """Options of the AQP method.
+
+    Attributes:
+        subproblems: Solve exactly this many subproblems (alpha step first)
+            and stop, as in the paper's figures; ``None`` stops on ``tolerance``.
+        max_subproblems: Cap on subproblems when stopping on ``tolerance``.
+        tolerance: Stop once the largest residual ||eps_i|| is at most this [N];
+            default 1e-5 M |g|, a hundred times inside the contract's 1e-3 M |g|.
+        friction_margin: Relative tightening of the friction coefficients (and
+            of the reach radii) in the CoM step, so that the result lies
+            strictly inside the cones the check uses.
+        initial_guess: CoM positions ``(K+1, 3)`` to start from [m]; default
+            the straight line from x0 to xf.
+        com_limits: Linear limits A_i x_i <= b_i on the CoM of every sample
+            (one per sample t_0..t_K; those of the fixed x_0 and x_K are left
+            to the verdict), e.g. a robot's kinematic limits.
+        progress: Called after every subproblem with its record.
+    """
+
+    subproblems: int | None = None
+    max_subproblems: int = 200
+    tolerance: float | None = None
+    friction_margin: float = 1e-4
+    initial_guess: NDArray[np.float64] | None = None
+    com_limits: ComLimits | None = None
+    progress: Callable[[Iteration], None] | None = None
+
+    def __post_init__(self) -> None:
+        check_count("subproblems", self.subproblems, optional=True)
+        check_count("max_subproblems", self.max_subproblems)
+        check_com_limits(self.com_limits)
+        if self.tolerance is not None and not self.tolerance > 0:
+            raise OptionError("tolerance", f"expected a positive number of newtons, got {self.tolerance!r}")
+        check_margin("friction_margin", self.friction_margin)
+
+
+@dataclass(frozen=True)
+class AqpProblem:
+    """Problem (8) transcribed into arrays: one row per acceleration sample i = 0..K-1.
+
+    Contact points are padded to ``n`` per row; ``valid`` marks the real ones.
+    ``reach_*`` are the contacts' reach limits, ``limit_*`` the linear CoM
+    limits a . x_i <= b of the free samples (the ``com_limits`` option).
+
+    Attributes:
+        scenario: The scenario it was built from.
+        points: Contact points ``(K, n, 3)`` [m].
+        normals: Their unit normals ``(K, n, 3)``.
+        friction: Their friction coefficients ``(K, n)``, ``inf`` for none.
+        valid: Which padded entries are real points ``(K, n)``.
+        x0: Initial CoM position [m].
+        v0: Initial CoM velocity [m/s].
+        tail: The fixed last positions x_{K-m+1}..x_K [m], ``(m, 3)``: x_K = xf,
+            and x_{K-1}, x_{K-2} when the final velocity and acceleration are required.
+    """
+
+    scenario: Scenario
+    points: NDArray[np.float64]
+    normals: NDArray[np.float64]
+    friction: NDArray[np.float64]
+    valid: NDArray[np.bool_]
+    x0: NDArray[np.float64]
+    v0: NDArray[np.float64]
+    tail: NDArray[np.float64]
+    reach_rows: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
+    reach_centers: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
+    reach_radii: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    force_limits: NDArray[np.float64] | None = None
+    grasp: NDArray[np.bool_] | None = None
+
+    @property
+    def bounded_rows(self) -> NDArray[np.bool_]:
+        """Rows with a force limit or a grasp point, ``(K,)``: their alpha step is a bounded least squares."""
+        if self.force_limits is None or self.grasp is None:
+            return np.zeros(self.num_rows, dtype=bool)
+        return np.asarray(np.any(self.valid & (np.isfinite(self.force_limits) | self.grasp), axis=1), dtype=bool)
+
+    limit_samples: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    limit_normals: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
+    limit_bounds: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+
+    def with_limits(self, limits: ComLimits) -> AqpProblem:
+        """This problem with ``limits`` on the free samples x_1..x_{K-m}.
+
+        Raises:
+            OptionError: when ``limits`` has not one constraint per sample.
+        """
+        limits.check_samples(self.num_rows + 1)
+        samples, normals, bounds = limits.stacked(first=1, last=self.num_free)
+        return replace(self, limit_samples=samples, limit_normals=normals, limit_bounds=bounds)
+
+    def within_limits(self, com: NDArray[np.float64]) -> bool:
+        """Whether CoM positions ``com`` ``(K+1, 3)`` meet the linear CoM limits of the free samples."""
+        rows = np.einsum("md,md->m", self.limit_normals, com[self.limit_samples])
+        return bool(np.all(rows <= self.limit_bounds + LIMIT_SLACK))
+
+    @property
+    def num_rows(self) -> int:
+        """Number K of acceleration rows."""
+        return int(self.points.shape[0])
+
+    @property
+    def xf(self) -> NDArray[np.float64]:
+        """Final CoM position [m]."""
+        return np.asarray(self.tail[-1])
+
+    @property
+    def num_free(self) -> int:
+        """Number of free positions x_1..x_{K-m}."""
+        return self.num_rows - len(self.tail)
+
+    @property
+    def dt(self) -> float:
+        """Sampling period [s]."""
+        return self.scenario.dt
+
+    @property
+    def mass(self) -> float:
+        """Robot mass [kg]."""
+        return self.scenario.mass
+
+    @property
+    def gravity(self) -> NDArray[np.float64]:
+        """Gravity vector [m/s^2]."""
+        return self.scenario.gravity
+
+    def accelerations(self, com: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Accelerations a_0..a_{K-1} of CoM positions ``com`` (eqs. 6-7)."""
+        velocity = np.vstack([self.v0, np.diff(com, axis=0) / self.dt])
+        return np.asarray(np.diff(velocity, axis=0) / self.dt)
+
+    def residuals(self, com: NDArray[np.float64], alpha: NDArray[np.float64]) -> NDArray[np.float64]:
+        """eps_i of every row, ``(K, 3)`` [N]."""
+        demand = self.mass * (self.gravity[None, :] - self.accelerations(com))
+        generators = self.points - com[: self.num_rows, None, :]
+        return np.asarray(demand - np.einsum("kn,knd->kd", alpha, generators))
+
+
+def build(scenario: Scenario) -> AqpProblem:
+    """Transcribe ``scenario`` into an :class:`AqpProblem`.
+
+    Raises:
+        ScenarioError: when the scenario has no final CoM position, or a final
+            acceleration without a final velocity.
+    """
+    if scenario.final_position is None:
+        raise ScenarioError(scenario.source, "com.final_position", "required by the aqp method (problem 8)")
+    tail = [scenario.final_position.copy()]
+    dt = scenario.dt
+    if scenario.final_velocity is not None:
+        tail.insert(0, tail[0] - scenario.final_velocity * dt)
+        if scenario.final_acceleration is not None:
+            before = scenario.final_velocity - scenario.final_acceleration * dt  # v_{K-1}
+            tail.insert(0, tail[0] - before * dt)
+    elif scenario.final_acceleration is not None:
+        raise ScenarioError(
+            scenario.source, "com.final_acceleration", "with the aqp method, also give com.final_velocity"
+        )
+    if len(tail) > scenario.num_intervals:
+        raise ScenarioError(
+            scenario.source, "timing.duration", f"expected more than {len(tail)} intervals for the final conditions"
+        )
+    stacked = scenario.stacked_contacts.head(scenario.num_intervals)
+    reach_rows, reach_centers, reach_radii = reach_limits(scenario.contact_sets[: scenario.num_intervals], first=1)
+    return AqpProblem(
+        scenario=scenario,
+        points=stacked.points,
+        normals=stacked.normals,
+        friction=stacked.friction,
+        valid=stacked.valid,
+        x0=scenario.initial_position.copy(),
+        v0=scenario.initial_velocity.copy(),
+        tail=np.array(tail),
+        reach_rows=reach_rows,
+        reach_centers=reach_centers,
+        reach_radii=reach_radii,
+        force_limits=stacked.force_limits if stacked.has_force_bounds else None,
+        grasp=stacked.grasp if stacked.has_force_bounds else None,
+    )
+
+
+def usable(problem: AqpProblem, com: NDArray[np.float64], friction_margin: float) -> NDArray[np.bool_]:
+    """Which points of each row have x_i strictly inside their (tightened) friction cone, ``(K, n)``."""
+    mask = usable_mask(
+        problem.points,
+        problem.normals,
+        problem.friction * (1.0 - friction_margin),
+        com[: problem.num_rows],
+        problem.grasp,
+    )
+    return np.asarray(problem.valid & mask, dtype=bool)

@@ -1,0 +1,261 @@
+"""The two convex steps of aqp: the alpha step (a least-squares problem per sample) and the CoM step
+(one banded least-squares solve, or a sparse SOCP when a constraint binds)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+from scipy.linalg.lapack import dpbsv
+
+from ..balance import bounded_least_squares, multiplier_bounds
+from ..exceptions import SolverError
+from . import conic
+from .aqp_problem import NAME, AqpProblem, usable
+from .nnls import batched_nnls
+
+LIMIT_BUFFER = 1e-7  # [m] the SOCP keeps the CoM this far inside them, beyond the solver's tolerance
+
+
+def alpha_step(problem: AqpProblem, com: NDArray[np.float64], friction_margin: float) -> NDArray[np.float64]:
+    """Optimal multipliers for fixed CoM positions, ``(K, n)``: one NNLS problem per row, a bounded
+    least squares on the rows with force limits or grasps (tightened by ``friction_margin``)."""
+    mask = usable(problem, com, friction_margin)
+    demand = problem.mass * (problem.gravity[None, :] - problem.accelerations(com))
+    generators = problem.points - com[: problem.num_rows, None, :]
+    alpha = batched_nnls(generators, demand, mask)
+    if problem.force_limits is None or problem.grasp is None:
+        return alpha
+    low, high = multiplier_bounds(
+        problem.points, com[: problem.num_rows], problem.force_limits * (1.0 - friction_margin), problem.grasp
+    )
+    for i in np.flatnonzero(problem.bounded_rows):
+        columns = np.flatnonzero(mask[i])
+        alpha[i] = 0.0
+        alpha[i, columns] = bounded_least_squares(
+            generators[i, columns].T, demand[i], low[i, columns], high[i, columns]
+        )
+    return alpha
+
+
+def force_balls(
+    problem: AqpProblem, alpha: NDArray[np.float64], first: int = 1
+) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
+    """The force limits with ``alpha`` fixed, ||x_i - c_ij|| <= F_ij / |alpha_ij|: rows, centres [m], radii [m]."""
+    if problem.force_limits is None:
+        return np.zeros(0, dtype=np.intp), np.zeros((0, 3)), np.zeros(0)
+    limited = (alpha != 0) & np.isfinite(problem.force_limits)
+    limited[:first] = False
+    limited[problem.num_free + 1 :] = False  # the fixed tail cannot move
+    rows, points = np.nonzero(limited)
+    radii = problem.force_limits[rows, points] / np.abs(alpha[rows, points])
+    return rows.astype(np.intp), problem.points[rows, points], radii
+
+
+@dataclass(frozen=True)
+class CoMSystem:
+    """The CoM step's least-squares system ||E u + f||^2 per axis, u = x_1..x_{K-1}."""
+
+    diagonals: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+    offset: NDArray[np.float64]
+
+
+def com_system(problem: AqpProblem, alpha: NDArray[np.float64]) -> CoMSystem:
+    """E as its three diagonals (E[j, j], E[j+1, j], E[j+2, j]) and f, for fixed ``alpha``.
+
+    Row i of E u + f is eps_i = M g - M a_i - S_i + sigma_i x_i.
+    """
+    rows, dt, mass, n = problem.num_rows, problem.dt, problem.mass, problem.num_free
+    sigma = alpha.sum(axis=1)
+    weighted = np.einsum("kn,knd->kd", alpha, problem.points)
+    c = mass / dt**2
+    on_diagonal = np.full(n, -c)
+    below = 2 * c + sigma[1 : n + 1]
+    below2 = np.full(n, -c)
+    if n + 1 >= rows:
+        below2[-1] = 0.0
+    fixed = fixed_accelerations(problem)
+    offset = mass * problem.gravity[None, :] - mass * fixed - weighted
+    offset[0] += sigma[0] * problem.x0
+    for sample, position in fixed_tail(problem):
+        offset[sample] += sigma[sample] * position
+    return CoMSystem((on_diagonal, below, below2), offset)
+
+
+def fixed_tail(problem: AqpProblem) -> list[tuple[int, NDArray[np.float64]]]:
+    """The fixed last samples that are also acceleration rows (all but x_K), with their positions."""
+    first = problem.num_free + 1
+    return [(first + q, p) for q, p in enumerate(problem.tail) if first + q < problem.num_rows]
+
+
+def fixed_accelerations(problem: AqpProblem) -> NDArray[np.float64]:
+    """The part of a_0..a_{K-1} due to the fixed x_0, v_0 and tail, ``(K, 3)`` [m/s^2]."""
+    rows, dt = problem.num_rows, problem.dt
+    fixed = np.zeros((rows, 3))
+    fixed[0] = -problem.x0 / dt**2 - problem.v0 / dt
+    fixed[1] += problem.x0 / dt**2
+    first = problem.num_free + 1
+    for q, position in enumerate(problem.tail):
+        sample = first + q
+        fixed[sample - 1] += position / dt**2
+        if sample < rows:
+            fixed[sample] -= 2 * position / dt**2
+        if sample + 1 < rows:
+            fixed[sample + 1] += position / dt**2
+    return fixed
+
+
+def banded_solution(system: CoMSystem) -> NDArray[np.float64]:
+    """Unconstrained minimiser of ||E u + f||^2, all three axes at once, ``(K-1, 3)``."""
+    c0, c1, c2 = system.diagonals
+    f = system.offset
+    n = len(c0)
+    ab = np.zeros((3, n))
+    ab[2] = c0**2 + c1**2 + c2**2
+    ab[1, 1:] = c1[:-1] * c0[1:] + c2[:-1] * c1[1:]
+    ab[0, 2:] = c2[:-2] * c0[2:]
+    reach2 = min(n, len(f) - 2)  # columns whose third entry is inside E
+    rhs = -(c0[:, None] * f[:n] + c1[:, None] * f[1 : n + 1])
+    rhs[:reach2] -= c2[:reach2, None] * f[2 : 2 + reach2]
+    _, solution, info = dpbsv(ab, rhs, lower=0, overwrite_ab=1, overwrite_b=1)
+    if info != 0:
+        raise SolverError(NAME, f"CoM step normal matrix not positive definite (LAPACK dpbsv info {info})")
+    return np.asarray(solution)
+
+
+def com_from_free(problem: AqpProblem, free: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.vstack([problem.x0, free, problem.tail])
+
+
+def feasible(
+    problem: AqpProblem,
+    com: NDArray[np.float64],
+    used: NDArray[np.bool_],
+    friction_margin: float,
+    alpha: NDArray[np.float64] | None = None,
+) -> bool:
+    a_max = problem.scenario.max_acceleration
+    if np.max(np.abs(problem.accelerations(com))) > a_max * (1 + 1e-9):
+        return False
+    distance = np.linalg.norm(com[problem.reach_rows] - problem.reach_centers, axis=1)
+    if np.any(distance > problem.reach_radii * (1 - friction_margin)):
+        return False
+    if alpha is not None:
+        rows, centers, radii = force_balls(problem, alpha)
+        if np.any(np.linalg.norm(com[rows] - centers, axis=1) > radii * (1 - friction_margin)):
+            return False
+    if not problem.within_limits(com):
+        return False
+    return bool(np.all(usable(problem, com, friction_margin)[used]))
+
+
+SOCP_BUFFER = 1e-7  # extra relative tightening of the SOCP's cones and radii, beyond the solver's tolerance
+
+
+BACKTRACK = (0.99, 0.9, 0.5, 0.25, 0.1)  # fractions of an SOCP step tried when the solver's answer is still infeasible
+
+
+def feasible_along(
+    problem: AqpProblem,
+    com: NDArray[np.float64],
+    stepped: NDArray[np.float64],
+    used: NDArray[np.bool_],
+    friction_margin: float,
+    alpha: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """The longest tried fraction of the step from feasible ``com`` to ``stepped`` that is feasible, else ``com``.
+
+    The SOCP's answer may break a cone of a used point by the solver's
+    tolerance; that point would then drop out of the next alpha step and J1
+    could grow. The constraints are convex and J1 is convex in x for fixed
+    alpha, so every point of the segment is at most J1(com) when J1(stepped)
+    is: a feasible fraction keeps the descent.
+    """
+    for theta in BACKTRACK:
+        candidate = com + theta * (stepped - com)
+        if feasible(problem, candidate, used, friction_margin, alpha):
+            return np.asarray(candidate)
+    return com
+
+
+def conic_com_step(
+    problem: AqpProblem,
+    system: CoMSystem,
+    used: NDArray[np.bool_],
+    friction_margin: float,
+    origin: NDArray[np.float64],
+    alpha: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """CoM step with its inequality constraints, as a sparse SOCP.
+
+    The SOCP is written in the step d = u - ``origin`` from the current free
+    positions, so that its objective ||E d + (E origin + f)||^2 is of the size
+    of J1 rather than of ||f||^2 (about (M g)^2 K): the solver's relative
+    tolerances then bound the error on J1 itself.
+
+    Raises:
+        SolverError: when Clarabel does not solve the SOCP.
+    """
+    rows, dt = problem.num_rows, problem.dt
+    n = problem.num_free
+    r2 = min(n, rows - 2)
+    c0, c1, c2 = system.diagonals
+    cols = np.arange(n)
+    e = sp.csc_matrix(
+        (
+            np.concatenate([c0, c1, c2[:r2]]),
+            (np.concatenate([cols, cols + 1, cols[:r2] + 2]), np.concatenate([cols, cols, cols[:r2]])),
+        ),
+        shape=(rows, n),
+    )
+    hessian = sp.kron(sp.identity(3), 2 * (e.T @ e), format="csc")
+    start = origin.T.reshape(-1)
+    current = e @ origin + system.offset
+    linear = np.concatenate([2 * (e.T @ current[:, d]) for d in range(3)])
+    # a = G u + h per axis
+    g = sp.diags([np.ones(n), -2 * np.ones(n), np.ones(r2)], [0, -1, -2], shape=(rows, n)) / dt**2
+    h = fixed_accelerations(problem)
+    a_max = problem.scenario.max_acceleration
+    g3 = sp.kron(sp.identity(3), g, format="csc")
+    h3 = h.T.reshape(-1)
+    gripped = np.zeros_like(used) if problem.grasp is None else problem.grasp
+    rows_i, points_j = np.nonzero(used[1 : n + 1] & ~gripped[1 : n + 1])  # a grasp point has no cone
+    rows_i = rows_i + 1
+    finite = np.isfinite(problem.friction[rows_i, points_j])
+    i, j = rows_i[finite], points_j[finite]
+    friction = conic.friction_cones(
+        i, problem.points[i, j], problem.normals[i, j], problem.friction[i, j], friction_margin
+    )
+    i, j = rows_i[~finite], points_j[~finite]
+    normals = problem.normals[i, j]
+    # Points with no friction limit: n . (x_i - c) > 0.
+    unlimited = conic.normal_rows(i, normals, np.einsum("md,md->m", normals, problem.points[i, j]) + 1e-9)
+    free = problem.reach_rows <= n
+    reach = conic.reach_rows(
+        problem.reach_rows[free], problem.reach_centers[free], problem.reach_radii[free], friction_margin, dense=True
+    )
+    families = [friction, unlimited, reach]
+    if problem.force_limits is not None:
+        families.append(conic.reach_rows(*force_balls(problem, alpha), friction_margin, dense=True))
+    if len(problem.limit_samples):
+        bounds = problem.limit_bounds - LIMIT_BUFFER
+        families.append(conic.linear_rows(problem.limit_samples, problem.limit_normals, bounds))
+    # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
+    blocks = [g3, -g3] + [f.matrix(np.arange(3)[None, :] * n + (f.samples[:, None] - 1), 3 * n) for f in families]
+    rhs = [a_max - h3, a_max + h3] + [f.offsets.reshape(-1) for f in families]
+    cones = conic.nonnegative(2 * 3 * rows)
+    for family in families:
+        cones += family.cones()
+    constraints = sp.vstack(blocks, format="csc")
+    step = conic.solve(
+        sp.triu(hessian, format="csc"),
+        linear,
+        constraints,
+        np.concatenate(rhs) - constraints @ start,
+        cones,
+        NAME,
+        "CoM step SOCP",
+    )
+    return np.asarray(start + step).reshape(3, n).T
