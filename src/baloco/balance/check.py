@@ -87,7 +87,8 @@ def kinematic_error(scenario: Scenario, trajectory: Trajectory) -> float:
         v_next = v[:-1] + a[:-1] * dt + jerk * dt**2 / 2
         errors.append(np.max(np.abs(x_next - x[1:])))
         errors.append(np.max(np.abs(v_next - v[1:])))
-        errors.append(np.max(np.abs(a[0] - scenario.initial_acceleration)))
+        if scenario.initial_acceleration is not None:  # None: a_0 was the planner's to choose
+            errors.append(np.max(np.abs(a[0] - scenario.initial_acceleration)))
     return float(max(errors))
 
 

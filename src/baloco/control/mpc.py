@@ -46,6 +46,7 @@ from ..exceptions import BalocoError, OptionError
 from ..methods import METHODS, solve
 from ..model import TIME_EPS, Contact, Reference, Scenario
 from ..trajectory import ClosedLoopDetails, Discretization, Iteration, Trajectory
+from .estimator import MassRatio, SteadyKalman, increments
 from .plant import Command, Disturbances, FallCriterion, PeriodRecord, Plant, State, constant, linear
 
 DEFAULT_HORIZON = 1.6  # [s] preview window H of the controller
@@ -71,7 +72,14 @@ def _breakpoints(scenario: Scenario) -> NDArray[np.float64]:
     return np.array([0.0, scenario.duration])
 
 
-def cut_window(scenario: Scenario, start: float, horizon: float, state: State, support_margin: float = 0.0) -> Scenario:
+def cut_window(
+    scenario: Scenario,
+    start: float,
+    horizon: float,
+    state: State,
+    support_margin: float = 0.0,
+    free_start: bool = False,
+) -> Scenario:
     """The scenario seen from ``start`` over the next ``horizon`` seconds, starting from ``state``.
 
     The window has the scenario's ``dt`` and round(horizon / dt) intervals
@@ -83,7 +91,9 @@ def cut_window(scenario: Scenario, start: float, horizon: float, state: State, s
     and its final position :func:`target` at the window's end: the
     terminal constraint of ``aqp``. With ``support_margin`` [m] every
     rectangle is shrunk by that much on each side, so that plans keep their
-    contact forces that far inside the real feet.
+    contact forces that far inside the real feet. With ``free_start`` the
+    window's initial acceleration is ``None`` (a decision of the jerk plan,
+    docs/mpc.md), else ``state.acceleration``.
 
     Raises:
         OptionError: when ``horizon`` is not positive.
@@ -117,7 +127,7 @@ def cut_window(scenario: Scenario, start: float, horizon: float, state: State, s
         duration=length,
         initial_position=np.array(state.position, dtype=float),
         initial_velocity=np.array(state.velocity, dtype=float),
-        initial_acceleration=np.array(state.acceleration, dtype=float),
+        initial_acceleration=None if free_start else np.array(state.acceleration, dtype=float),
         final_position=reference.positions[-1].copy(),
         reference=reference,
         contacts=tuple(contacts),
@@ -144,7 +154,7 @@ def warm_start(method: str, previous: Trajectory) -> dict[str, Any]:
         return {"initial_guess": shift(previous.com)}
     if method == "fppsca":
         jerk = np.diff(previous.com_acceleration, axis=0) / previous.dt
-        return {"initial_guess": shift(jerk)}
+        return {"initial_guess": shift(jerk), "previous_acceleration": previous.com_acceleration[1].copy()}
     return {}
 
 
@@ -162,6 +172,15 @@ class MpcOptions:
             horizon would hide is still seen.
         stop_on_fall: End the run at the fall (no trajectory can then be written).
         support_margin: Shrink of the feet in every window [m] (see :func:`cut_window`).
+        free_start: ``fppsca`` windows leave a_0 free (see docs/mpc.md); else
+            they start from the plant's last realised acceleration.
+        sensor_noise: Position measurement sigma [m] the state filter assumes
+            (velocity: sigma / dt); 0 plans from the raw measurements
+            (:class:`~baloco.control.estimator.SteadyKalman`).
+        process_noise: Acceleration disturbance sigma [m/s^2] the filter assumes.
+        innovation_gate: Velocity innovation [sigmas] that resets the filter (a push).
+        mass_adaptation: Rate of the mass-ratio estimate per period, 0 for none
+            (:class:`~baloco.control.estimator.MassRatio`).
     """
 
     method: str = "aqp"
@@ -172,6 +191,12 @@ class MpcOptions:
     settle: float = 0.0
     stop_on_fall: bool = False
     support_margin: float = 0.01
+    free_start: bool = True
+    boundary_jerk: bool = True
+    sensor_noise: float = 0.005
+    process_noise: float = 0.2
+    innovation_gate: float = 4.0
+    mass_adaptation: float = 0.1
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -180,6 +205,9 @@ class MpcOptions:
             raise OptionError("horizon", f"expected a positive number of seconds, got {self.horizon!r}")
         if not self.settle >= 0:
             raise OptionError("settle", f"expected a number of seconds >= 0, got {self.settle!r}")
+        for name in ("sensor_noise", "mass_adaptation"):
+            if not 0 <= getattr(self, name) < (1.0 if name == "mass_adaptation" else math.inf):
+                raise OptionError(name, f"expected a number >= 0 (rate < 1), got {getattr(self, name)!r}")
 
 
 @dataclass(frozen=True)
@@ -223,20 +251,56 @@ def command(plan: Trajectory, row: int = 0) -> Command:
 
 
 class Controller:
-    """The receding-horizon controller: one window plan per control period."""
+    """The receding-horizon controller: one window plan per control period.
+
+    :meth:`control` filters the measurement (:class:`SteadyKalman`), updates
+    the mass ratio (:class:`MassRatio`), plans the window and corrects the
+    command for the estimated mass; :meth:`plan` is the planning step alone.
+    """
 
     def __init__(self, scenario: Scenario, options: MpcOptions | None = None) -> None:
         self.scenario = scenario
         self.options = options or MpcOptions()
         self.previous: Trajectory | None = None
+        o = self.options
+        self.filter = (
+            SteadyKalman(scenario.dt, o.sensor_noise, o.process_noise, o.innovation_gate)
+            if o.sensor_noise > 0
+            else None
+        )
+        self.mass = MassRatio(scenario.gravity, o.mass_adaptation) if o.mass_adaptation > 0 else None
+        self._last: tuple[State, NDArray[np.float64]] | None = None  # raw measurement, mean sent acceleration
+        self._expected: tuple[NDArray[np.float64], ...] | None = None
+
+    def control(self, measured: State) -> WindowPlan:
+        """Estimate the state from ``measured``, plan the window, and return the plan with the command to send."""
+        dt, estimate = self.scenario.dt, measured
+        if self.filter is not None:
+            if self._expected is not None:
+                self.filter.predict(*self._expected)
+            self.filter.update(measured.position, measured.velocity)
+            assert self.filter.position is not None and self.filter.velocity is not None
+            estimate = replace(measured, position=self.filter.position.copy(), velocity=self.filter.velocity.copy())
+        if self.mass is not None and self._last is not None:
+            last, sent = self._last
+            self.mass.update(sent, (measured.velocity - last.velocity) / dt)
+        plan = self.plan(estimate)
+        self._expected = increments(plan.command, dt)
+        if self.mass is not None:
+            plan = replace(plan, command=self.mass.corrected(plan.command))
+        self._last = (measured, increments(plan.command, dt)[0] / dt)
+        return plan
 
     def plan(self, state: State) -> WindowPlan:
-        """Plan the window starting at ``state.time`` from the measured ``state``."""
+        """Plan the window starting at ``state.time`` from ``state``."""
         o = self.options
-        window = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin)
+        free = o.free_start and o.method == "fppsca"
+        window = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin, free)
         extra: dict[str, Any] = dict(o.solver_options)
         if o.warm_start and self.previous is not None and len(self.previous.com) == window.num_intervals + 1:
             extra.update(warm_start(o.method, self.previous))
+            if not o.boundary_jerk:
+                extra.pop("previous_acceleration", None)
         tick = time.perf_counter()
         try:
             plan = solve(window, method=o.method, **extra)
@@ -394,7 +458,7 @@ class Run:
     def step(self) -> Period:
         """Measure, plan, and run the plant for one period."""
         measured = self.plant.measure()
-        plan = self.controller.plan(measured)
+        plan = self.controller.control(measured)
         record = self.plant.advance(plan.command, self.scenario.dt)
         period = Period(plan, record)
         self.periods.append(period)
@@ -491,6 +555,7 @@ def full_plan(
     This is the open-loop baseline of :func:`replay`: one window covering the
     whole scenario from its initial state.
     """
-    state = State(0.0, scenario.initial_position, scenario.initial_velocity, scenario.initial_acceleration)
+    initial = np.zeros(3) if scenario.initial_acceleration is None else scenario.initial_acceleration
+    state = State(0.0, scenario.initial_position, scenario.initial_velocity, initial)
     window = cut_window(scenario, 0.0, scenario.duration, state, support_margin)
     return solve(window, method=method, **solver_options).with_(scenario=scenario.name)

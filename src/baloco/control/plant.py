@@ -206,7 +206,7 @@ class Plant:
             0.0,
             scenario.initial_position.copy(),
             scenario.initial_velocity.copy(),
-            scenario.initial_acceleration.copy(),
+            np.zeros(3) if scenario.initial_acceleration is None else scenario.initial_acceleration.copy(),
         )
         self.fall_time: float | None = None
         self.fall_reason: str = ""

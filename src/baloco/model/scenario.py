@@ -116,7 +116,9 @@ class Scenario:
         duration: Horizon T = K dt [s].
         initial_position: x(t_0) [m].
         initial_velocity: v(t_0) [m/s].
-        initial_acceleration: a(t_0) [m/s^2] (jerk formulation).
+        initial_acceleration: a(t_0) [m/s^2] (jerk formulation); ``None`` leaves it free, a
+            decision of the jerk planner (the controller's windows, see docs/mpc.md; a
+            scenario file always fixes it, default zero).
         final_position: x(t_K) [m], ``None`` when not given.
         max_acceleration: Bound on each component of the CoM acceleration [m/s^2].
         reference: Tracking target, ``None`` when not given.
@@ -133,7 +135,7 @@ class Scenario:
     duration: float
     initial_position: NDArray[np.float64]
     initial_velocity: NDArray[np.float64]
-    initial_acceleration: NDArray[np.float64]
+    initial_acceleration: NDArray[np.float64] | None
     final_position: NDArray[np.float64] | None
     max_acceleration: float
     contacts: tuple[Contact, ...]
@@ -178,7 +180,12 @@ class Scenario:
         put(self, "duration", check_grid(self.dt, number(self.duration, "timing.duration", DURATION), points))
         put(self, "initial_position", vector(self.initial_position, "com.initial_position"))
         put(self, "initial_velocity", vector(self.initial_velocity, "com.initial_velocity", VELOCITY))
-        put(self, "initial_acceleration", vector(self.initial_acceleration, "com.initial_acceleration", ACCELERATION))
+        if self.initial_acceleration is not None:
+            put(
+                self,
+                "initial_acceleration",
+                vector(self.initial_acceleration, "com.initial_acceleration", ACCELERATION),
+            )
         if self.final_position is not None:
             put(self, "final_position", vector(self.final_position, "com.final_position"))
         put(self, "max_acceleration", number(self.max_acceleration, "com.max_acceleration", MAX_ACCELERATION))

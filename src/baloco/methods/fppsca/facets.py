@@ -327,29 +327,31 @@ class FacetCache:
         Raises:
             OptionError: when ``construction`` is ``paper`` and a sample's contacts are not covered.
         """
+        return [no_facets("flight")] + [self.at(i, com[i]) for i in range(1, self.scenario.num_intervals + 1)]
+
+    def at(self, sample: int, com: NDArray[np.float64]) -> Facets:
+        """Facets of sample ``sample`` with the CoM at ``com`` ``(3,)`` (sample 0: those of a free start).
+
+        Raises:
+            OptionError: when ``construction`` is ``paper`` and the sample's contacts are not covered.
+        """
         scenario, gravity = self.scenario, self.scenario.gravity
-        out: list[Facets] = [no_facets("flight")]
-        for i in range(1, scenario.num_intervals + 1):
-            contacts = scenario.contact_sets[i]
-            if contacts.is_flight:
-                out.append(no_facets("flight"))
-                continue
-            if self.construction == "paper":
-                try:
-                    out.append(paper_facets(contacts, com[i], gravity))
-                except PaperFacetsError as exc:
-                    raise OptionError("facets", f"at t = {scenario.times[i]:g} s {exc}; use facets='hull'") from None
-                continue
-            key = id(contacts)
-            if key not in self.planes:
-                self.planes[key] = contact_plane(contacts)
-            plane = self.planes[key]
-            height = 0.0 if plane is None else float((com[i] - plane[0]) @ plane[1])
-            if abs(height) > 1e-6:
-                key = 2 * key + int(height > 0)
-                if key not in self.coplanar:
-                    self.coplanar[key] = hull_facets(contacts.points, com[i], gravity)
-                out.append(self.coplanar[key])
-            else:
-                out.append(hull_facets(contacts.points, com[i], gravity))
-        return out
+        contacts = scenario.contact_sets[sample]
+        if contacts.is_flight:
+            return no_facets("flight")
+        if self.construction == "paper":
+            try:
+                return paper_facets(contacts, com, gravity)
+            except PaperFacetsError as exc:
+                raise OptionError("facets", f"at t = {scenario.times[sample]:g} s {exc}; use facets='hull'") from None
+        key = id(contacts)
+        if key not in self.planes:
+            self.planes[key] = contact_plane(contacts)
+        plane = self.planes[key]
+        height = 0.0 if plane is None else float((com - plane[0]) @ plane[1])
+        if abs(height) > 1e-6:
+            key = 2 * key + int(height > 0)
+            if key not in self.coplanar:
+                self.coplanar[key] = hull_facets(contacts.points, com, gravity)
+            return self.coplanar[key]
+        return hull_facets(contacts.points, com, gravity)

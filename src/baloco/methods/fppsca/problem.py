@@ -2,7 +2,8 @@
 
 min_j  J2 = sum_{i=1}^K Q1 |x_i - x_r(t_i)|^2 + sum_{i=0}^{K-1} Q2 |j_i|^2
 s.t.   (x, v, a)_{i+1} = A (x, v, a)_i + B j_i        (exact triple integrator)
-       (x, v, a)_0 = the scenario's initial state
+       (x, v, a)_0 = the scenario's initial state (a_0 a decision when the scenario leaves it free:
+                     then |a_0|_inf <= a_max, a_0 = g in flight, and the facets at x_0, linear in a_0)
        |a_i|_inf <= a_max,  a_i = g at samples with no contact,
        x_i - c in the friction cone of every active point c, n . (x_i - c) >= d_min,
        (e_k + d_k x x_i) . (g - a_i) >= 0 for every facet k of the sample's cone (eq. 12).
@@ -12,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -58,6 +59,12 @@ class FppscaOptions:
             the iterate, so that a slack is the violation as a fraction of |g|
             in every scenario; ``none`` keeps the paper's raw products [m^3/s^2].
         progress: Called after every subproblem with its record.
+        previous_acceleration: The acceleration commanded at the end of the
+            previous control period [m/s^2], for a scenario that leaves the
+            initial acceleration free: J2 then includes the jerk across the
+            period boundary, Q2 |(a_0 - previous) / dt|^2, and the first
+            iterate starts from it (default: none, the first iterate from zero,
+            g in flight). Ignored when the scenario fixes a_0.
     """
 
     subproblems: int | None = None
@@ -71,9 +78,14 @@ class FppscaOptions:
     slack_weight: float | None = None
     scaling: Literal["facet", "none"] = "facet"
     progress: Callable[[Iteration], None] | None = None
+    previous_acceleration: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         check_count("subproblems", self.subproblems, optional=True)
+        if self.previous_acceleration is not None:
+            guess = np.asarray(self.previous_acceleration, dtype=float)
+            if guess.shape != (3,) or not np.isfinite(guess).all():
+                raise OptionError("previous_acceleration", f"expected 3 finite numbers [m/s^2], got {guess!r}")
         check_count("max_subproblems", self.max_subproblems)
         if self.facets not in ("hull", "paper"):
             raise OptionError("facets", f"expected 'hull' or 'paper', got {self.facets!r}")
@@ -97,13 +109,17 @@ class FppscaProblem:
 
     Attributes:
         scenario: The scenario.
-        initial_state: Rows x0, v0, a0 ``(3, 3)``.
+        initial_state: Rows x0, v0, a0 ``(3, 3)``; with ``free_start``, a0 is the
+            current iterate's (the SOCP then has a_0 as columns).
         reference: Reference CoM x_r(t_i) at every sample ``(K+1, 3)`` [m].
         flight: Samples with no active contact ``(K+1,)``.
         tracking: Q1.
         jerk: Q2.
         slack: lambda (the scenario's ``weights.slack``; the option ``slack_weight`` overrides it).
         points: The point constraints of samples 1..K, implied ones left out.
+        free_start: The scenario leaves a_0 free (``initial_acceleration`` is ``None``).
+        previous_acceleration: With a free start, the previous period's final
+            command: J2 then counts the jerk from it to a_0 (``None``: no such term).
     """
 
     scenario: Scenario
@@ -114,6 +130,14 @@ class FppscaProblem:
     jerk: float
     slack: float
     points: PointConstraints
+    free_start: bool = False
+    previous_acceleration: NDArray[np.float64] | None = None
+
+    def with_start_acceleration(self, acceleration: NDArray[np.float64]) -> FppscaProblem:
+        """The same problem with a0 of ``initial_state`` replaced (the free start's current iterate)."""
+        initial = self.initial_state.copy()
+        initial[2] = acceleration
+        return replace(self, initial_state=initial)
 
     @property
     def num_intervals(self) -> int:
@@ -128,7 +152,11 @@ class FppscaProblem:
     def objective(self, com: NDArray[np.float64], jerk: NDArray[np.float64]) -> float:
         """J2 of positions ``(K+1, 3)`` and jerks ``(K, 3)``."""
         error = com[1:] - self.reference[1:]
-        return float(self.tracking * np.sum(error * error) + self.jerk * np.sum(jerk * jerk))
+        value = self.tracking * np.sum(error * error) + self.jerk * np.sum(jerk * jerk)
+        if self.free_start and self.previous_acceleration is not None:
+            boundary = (self.initial_state[2] - self.previous_acceleration) / self.scenario.dt
+            value += self.jerk * np.sum(boundary * boundary)
+        return float(value)
 
     def states(self, jerk: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """Exact x, v, a ``(K+1, 3)`` from the initial state and ``jerk``."""
@@ -158,14 +186,21 @@ def build(scenario: Scenario) -> FppscaProblem:
     """
     reference = reference_positions(scenario)
     flight = np.array([s.is_flight for s in scenario.contact_sets], dtype=bool)
-    if flight[1:].any() and float(np.abs(scenario.gravity).max()) > scenario.max_acceleration:
+    free_start = scenario.initial_acceleration is None
+    if (flight[1:].any() or (free_start and flight[0])) and float(
+        np.abs(scenario.gravity).max()
+    ) > scenario.max_acceleration:
         raise ScenarioError(
             scenario.source,
             "com.max_acceleration",
             f"expected at least |g| component {np.abs(scenario.gravity).max():g} m/s^2: the scenario has flight "
             "samples, where a = g",
         )
-    initial = np.stack([scenario.initial_position, scenario.initial_velocity, scenario.initial_acceleration])
+    if scenario.initial_acceleration is not None:
+        start = scenario.initial_acceleration
+    else:
+        start = scenario.gravity if flight[0] else np.zeros(3)
+    initial = np.stack([scenario.initial_position, scenario.initial_velocity, start])
     return FppscaProblem(
         scenario=scenario,
         initial_state=initial,
@@ -175,6 +210,7 @@ def build(scenario: Scenario) -> FppscaProblem:
         jerk=scenario.weights.jerk,
         slack=scenario.weights.slack,
         points=point_constraints(scenario.contact_sets),
+        free_start=free_start,
     )
 
 

@@ -21,7 +21,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from .. import conic
-from .facets import Facets, facet_quadratic
+from .facets import Facets, facet_quadratic, no_facets
 from .problem import NAME, FppscaProblem
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
@@ -46,11 +46,13 @@ def split_quadratic(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArra
 class Layout:
     """Columns of the SOCP: positions and accelerations of samples 1..K, and the facet slacks.
 
-    Sample 0 is fixed by the scenario, so it has no columns; v and j have none
-    either, since the exact integrator ties x and a directly (see
-    :func:`assemble`). The columns are ordered sample by sample
+    Sample 0's position and velocity are fixed by the scenario, so they have no
+    columns; v and j have none either, since the exact integrator ties x and a
+    directly (see :func:`assemble`). The columns are ordered sample by sample
     (x_i, a_i, the slacks of sample i's facets). ``x`` and ``a`` are
-    ``(K+1, 3)`` column indices (-1 in row 0), ``s`` one per facet slot.
+    ``(K+1, 3)`` column indices (-1 in row 0), ``s`` one per facet slot. With
+    a free start (:func:`Layout.of` with ``start_facets``) sample 0 comes first
+    with a_0 and the slacks ``start_s`` of its facets, linear in a_0.
     """
 
     k: int
@@ -58,36 +60,60 @@ class Layout:
     x: NDArray[np.int64]
     a: NDArray[np.int64]
     s: NDArray[np.int64]
+    start_s: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @classmethod
-    def of(cls, slots: NDArray[np.int64]) -> Layout:
-        """The layout of ``slots`` facet slots per sample (``(K+1,)``, none at row 0)."""
+    def of(cls, slots: NDArray[np.int64], start_facets: int | None = None) -> Layout:
+        """The layout of ``slots`` facet slots per sample (``(K+1,)``, none at row 0).
+
+        ``start_facets``: ``None`` for a fixed a_0; else a_0 has columns, followed
+        by that many slacks of the facets at x_0.
+        """
         k = len(slots) - 1
-        width = np.concatenate([[0], 6 + slots[1:]])
-        start = np.cumsum(width) - width  # first column of each sample (row 0: unused)
+        head = 0 if start_facets is None else 3 + start_facets
+        width = np.concatenate([[head], 6 + slots[1:]])
+        start = np.cumsum(width) - width  # first column of each sample
         x = np.full((k + 1, 3), -1, dtype=np.int64)
         a = np.full((k + 1, 3), -1, dtype=np.int64)
         x[1:] = start[1:, None] + np.arange(3)
         a[1:] = start[1:, None] + 3 + np.arange(3)
+        start_s = np.zeros(0, dtype=np.int64)
+        if start_facets is not None:
+            a[0] = np.arange(3)
+            start_s = 3 + np.arange(start_facets, dtype=np.int64)
         sample = np.repeat(np.arange(k + 1), slots)
         within = np.arange(len(sample)) - (np.cumsum(slots) - slots)[sample]
-        return cls(k, len(sample), x, a, start[sample] + 6 + within)
+        return cls(k, len(sample), x, a, start[sample] + 6 + within, start_s)
+
+    @property
+    def free_start(self) -> bool:
+        """Whether a_0 is a decision (has columns)."""
+        return bool(self.a[0, 0] >= 0)
 
     @property
     def size(self) -> int:
         """Number of columns."""
-        return 6 * self.k + self.num_facets
+        return 6 * self.k + self.num_facets + (3 + len(self.start_s) if self.free_start else 0)
+
+    def start_acceleration(self, solution: NDArray[np.float64], fixed: NDArray[np.float64]) -> NDArray[np.float64]:
+        """a_0 of a solution: its columns with a free start, else ``fixed``."""
+        return np.asarray(solution[self.a[0]]) if self.free_start else fixed
 
     def jerk(
         self, solution: NDArray[np.float64], initial_acceleration: NDArray[np.float64], dt: float
     ) -> NDArray[np.float64]:
-        """The jerks ``(K, 3)`` of a solution: j_i = (a_{i+1} - a_i) / dt."""
-        acc = np.vstack([initial_acceleration[None, :], solution[self.a[1:]]])
+        """The jerks ``(K, 3)`` of a solution: j_i = (a_{i+1} - a_i) / dt (a_0 from the solution if free)."""
+        first = self.start_acceleration(solution, initial_acceleration)
+        acc = np.vstack([first[None, :], solution[self.a[1:]]])
         return np.asarray(np.diff(acc, axis=0) / dt)
 
     def slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:
         """The facet slacks of a solution, clipped at 0."""
         return np.clip(solution[self.s], 0.0, None)
+
+    def start_slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The slacks of the facets at x_0 (free start), clipped at 0."""
+        return np.clip(solution[self.start_s], 0.0, None)
 
 
 @dataclass
@@ -113,11 +139,20 @@ class Subproblem:
 
 
 def assemble(
-    p: FppscaProblem, slots: NDArray[np.int64], friction_margin: float, min_normal_distance: float
+    p: FppscaProblem,
+    slots: NDArray[np.int64],
+    friction_margin: float,
+    min_normal_distance: float,
+    start: Facets | None = None,
 ) -> Subproblem:
-    """Sparsity and constant numbers of the subproblem with ``slots`` facets per sample."""
+    """Sparsity and constant numbers of the subproblem with ``slots`` facets per sample.
+
+    With a free start (``p.free_start``) ``start`` holds the facets at x_0 (none in flight).
+    """
     k = p.num_intervals
-    lay = Layout.of(slots)
+    if p.free_start and start is None:
+        start = no_facets()
+    lay = Layout.of(slots, start.size if p.free_start and start is not None else None)
     rows: list[NDArray[np.int64]] = []
     cols: list[NDArray[np.int64]] = []
     vals: list[NDArray[np.float64]] = []
@@ -143,16 +178,23 @@ def assemble(
     rhs.append(dyn_rhs)
     row += len(dyn_rhs)
     flight = np.flatnonzero(p.flight[1:]) + 1
+    if lay.free_start and p.flight[0]:
+        flight = np.concatenate([[0], flight])
     add(row + 3 * np.arange(len(flight))[:, None] + np.arange(3), lay.a[flight], 1.0)
     rhs.append(np.tile(p.gravity, len(flight)))
     row += 3 * len(flight)
     zero_rows = row
     # Nonnegative cone: |a| <= a_max, normal distance, slacks.
-    accel = lay.a[1:].ravel()
-    add(row + np.arange(3 * k), accel, 1.0)
-    add(row + 3 * k + np.arange(3 * k), accel, -1.0)
-    rhs.append(np.full(6 * k, p.scenario.max_acceleration))
-    row += 6 * k
+    accel = (lay.a if lay.free_start else lay.a[1:]).ravel()
+    add(row + np.arange(len(accel)), accel, 1.0)
+    add(row + len(accel) + np.arange(len(accel)), accel, -1.0)
+    rhs.append(np.full(2 * len(accel), p.scenario.max_acceleration))
+    row += 2 * len(accel)
+    if lay.free_start and start is not None and start.size:
+        start_rows, start_rhs = start_facet_rows(p, lay, start)
+        add(row + start_rows[0], start_rows[1], start_rows[2])
+        rhs.append(start_rhs)
+        row += len(start_rhs)
     pc = p.points
     distance = conic.normal_rows(pc.distance_samples, pc.distance_normals, pc.distance_offsets + min_normal_distance)
     add_rows(distance)
@@ -205,6 +247,27 @@ def assemble(
     )
 
 
+def start_facet_rows(
+    p: FppscaProblem, lay: Layout, start: Facets
+) -> tuple[tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]], NDArray[np.float64]]:
+    """Non-negative rows sigma_k n_k . (g - a_0) + s_k >= 0 of the facets at the fixed x_0 (a free start).
+
+    With x_0 fixed the facet normals n_k = e_k + d_k x x_0 are constants, so
+    the balance of sample 0 is linear in a_0 and needs no restriction; sigma_k
+    = 1 / (|n_k| |g|) makes s_k a fraction of |g|, as ``scaling='facet'`` does
+    for the other samples. Returns (rows from 0, columns, values) and the
+    right-hand side.
+    """
+    normals = start.normals(p.initial_state[0])
+    sigma = 1.0 / (np.maximum(np.linalg.norm(normals, axis=1), MIN_FACET_NORM) * float(np.linalg.norm(p.gravity)))
+    m = start.size
+    index = np.arange(m)
+    rows = np.concatenate([np.repeat(index, 3), index])
+    cols = np.concatenate([np.tile(lay.a[0], m), lay.start_s])
+    vals = np.concatenate([(sigma[:, None] * normals).ravel(), np.full(m, -1.0)])
+    return (rows, cols, vals), sigma * (normals @ p.gravity)
+
+
 def dynamics_entries(
     p: FppscaProblem, lay: Layout
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
@@ -214,13 +277,18 @@ def dynamics_entries(
     the triple integrator is, eliminating v:
     x_1 = x_0 + dt v_0 + dt^2 (a_0/3 + a_1/6) and
     x_{i+2} - 2 x_{i+1} + x_i = dt^2 (a_i + 4 a_{i+1} + a_{i+2}) / 6 for
-    i = 0..K-2; the terms of the fixed sample 0 are on the right-hand side.
+    i = 0..K-2; the terms of the fixed sample 0 are on the right-hand side
+    (a_0's on the left with a free start).
     """
     k, dt = p.num_intervals, p.scenario.dt
     x0, v0, a0 = p.initial_state
+    if lay.free_start:
+        a0 = np.zeros(3)
     h = dt * dt / 6.0
     axes = np.arange(3)
     rows, cols, vals = [axes, axes], [lay.x[1], lay.a[1]], [np.ones(3), np.full(3, -h)]
+    if lay.free_start:
+        rows, cols, vals = [*rows, axes], [*cols, lay.a[0]], [*vals, np.full(3, -2.0 * h)]
     rhs = [x0 + dt * v0 + 2.0 * h * a0]
     if k >= 2:
         equation = 3 + 3 * np.arange(k - 1)[:, None] + axes  # (K-1, 3): samples i, i+1, i+2
@@ -229,6 +297,8 @@ def dynamics_entries(
             rows += [equation[i].ravel(), equation[i].ravel()]
             cols += [lay.x[i + shift].ravel(), lay.a[i + shift].ravel()]
             vals += [np.full(3 * len(i), cx), np.full(3 * len(i), ca)]
+        if lay.free_start:
+            rows, cols, vals = [*rows, equation[0]], [*cols, lay.a[0]], [*vals, np.full(3, -h)]
         rhs += [-x0 + h * a0, np.zeros(3 * (k - 2))]
     return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals), np.concatenate(rhs)
 
@@ -242,8 +312,9 @@ def dynamics(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArray[np.f
 def objective_terms(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArray[np.float64]]:
     """Upper triangle of P and q with J2 + lambda sum s^2 = z'Pz/2 + q'z + constant.
 
-    Q2 |j_i|^2 = (Q2/dt^2) |a_{i+1} - a_i|^2 with a_0 fixed: a tridiagonal
-    Hessian per axis over a_1..a_K.
+    Q2 |j_i|^2 = (Q2/dt^2) |a_{i+1} - a_i|^2: a tridiagonal Hessian per axis
+    over a_1..a_K (a_0..a_K with a free start, plus the boundary jerk from the
+    previous command when the problem has one).
     """
     k = p.num_intervals
     w = p.jerk / (p.scenario.dt * p.scenario.dt)
@@ -261,12 +332,23 @@ def objective_terms(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArr
         rows.append(np.minimum(first, second))
         cols.append(np.maximum(first, second))
         vals.append(np.full(len(first), -2.0 * w))
+    if lay.free_start:
+        anchored = p.previous_acceleration is not None  # the jerk from the previous command to a_0
+        rows += [lay.a[0], lay.a[0]]
+        cols += [lay.a[0], lay.a[1]]
+        vals += [np.full(3, (4.0 if anchored else 2.0) * w), np.full(3, -2.0 * w)]
+        rows.append(lay.start_s)
+        cols.append(lay.start_s)
+        vals.append(np.full(len(lay.start_s), 2.0 * p.slack))
     hessian = sp.csc_matrix(
         (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(lay.size, lay.size)
     )
     gradient = np.zeros(lay.size)
     gradient[lay.x[1:].ravel()] = -2.0 * p.tracking * p.reference[1:].ravel()
-    gradient[lay.a[1]] = -2.0 * w * p.initial_state[2]
+    if not lay.free_start:
+        gradient[lay.a[1]] = -2.0 * w * p.initial_state[2]
+    elif p.previous_acceleration is not None:
+        gradient[lay.a[0]] = -2.0 * w * p.previous_acceleration
     return hessian, gradient
 
 

@@ -44,6 +44,10 @@ class FppscaSolver:
     def __post_init__(self) -> None:
         if self.options.slack_weight is not None:
             self.problem = replace(self.problem, slack=float(self.options.slack_weight))
+        previous = self.options.previous_acceleration
+        if self.problem.free_start and previous is not None:
+            previous = np.asarray(previous, dtype=float)
+            self.problem = replace(self.problem, previous_acceleration=previous).with_start_acceleration(previous)
         if self.cache is None:
             self.cache = FacetCache(self.problem.scenario, self.options.facets)
 
@@ -55,7 +59,10 @@ class FppscaSolver:
     def assemble(self, slots: NDArray[np.int64]) -> socp.Subproblem:
         """The subproblem's SOCP for ``slots`` facets per sample (counted in ``builds``)."""
         self.builds += 1
-        return socp.assemble(self.problem, slots, self.options.friction_margin, self.options.min_normal_distance)
+        p = self.problem
+        assert self.cache is not None
+        start = self.cache.at(0, p.initial_state[0]) if p.free_start else None
+        return socp.assemble(p, slots, self.options.friction_margin, self.options.min_normal_distance, start)
 
     def initial_guess(self) -> Iterate:
         """First iterate: CoM positions and accelerations ``(K+1, 3)``, and a consistent jerk ``(K, 3)``."""
@@ -110,21 +117,27 @@ class FppscaSolver:
         facets = self.facets(com)
         sub = self.assemble(np.array([f.size for f in facets], dtype=np.int64))
         slacks, largest, previous = np.zeros(sub.layout.num_facets), 0.0, math.inf
+        start_slacks = np.zeros(0)
         unmet: list[str] = []
 
         def step(_index: int) -> Outcome:
-            nonlocal com, acc, jerk, facets, sub, slacks, largest, previous, unmet
+            nonlocal p, com, acc, jerk, facets, sub, slacks, start_slacks, largest, previous, unmet
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any():
                 sub = self.assemble(np.maximum(sizes, sub.slots))
             socp.fill(p, sub, facets, com, acc, opt.scaling)
             solution = socp.solve(sub)
+            if sub.layout.free_start:
+                p = self.problem = p.with_start_acceleration(
+                    sub.layout.start_acceleration(solution, p.initial_state[2])
+                )
             jerk = sub.layout.jerk(solution, p.initial_state[2], p.scenario.dt)
             slacks = sub.layout.slacks(solution)
+            start_slacks = sub.layout.start_slacks(solution)
             com, _, acc = p.states(jerk)
             objective = p.objective(com, jerk)
-            largest = float(slacks.max()) if len(slacks) else 0.0
-            ratios = slacks if opt.scaling == "facet" else slacks * sub.facet_scale
+            largest = max(float(slacks.max()) if len(slacks) else 0.0, float(start_slacks.max(initial=0.0)))
+            ratios = np.concatenate([slacks if opt.scaling == "facet" else slacks * sub.facet_scale, start_slacks])
             new_facets = self.facets(com)
             settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
             same = all(a.structure == b.structure for a, b in zip(facets, new_facets, strict=True))
@@ -146,6 +159,7 @@ class FppscaSolver:
         per_sample = np.zeros(p.num_intervals + 1)
         if len(slacks) == len(sub.facet_sample):
             np.maximum.at(per_sample, sub.facet_sample, slacks)
+        per_sample[0] = float(start_slacks.max(initial=0.0))
         details = JerkPlanDetails(
             com_jerk=jerk,
             reference=p.reference,
