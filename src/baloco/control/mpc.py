@@ -195,7 +195,7 @@ class MpcOptions:
     boundary_jerk: bool = True
     sensor_noise: float = 0.005
     process_noise: float = 0.2
-    innovation_gate: float = 4.0
+    innovation_gate: float = 3.0
     mass_adaptation: float = 0.1
 
     def __post_init__(self) -> None:
