@@ -65,6 +65,10 @@ class FppscaOptions:
             period boundary, Q2 |(a_0 - previous) / dt|^2, and the first
             iterate starts from it (default: none, the first iterate from zero,
             g in flight). Ignored when the scenario fixes a_0.
+        screen: Leave the |a| <= a_max and normal-distance rows out of the
+            subproblems while the iterate keeps a margin to them, check them on
+            each solution and re-solve with them if one is violated: the same
+            optimum (convexity), a smaller SOCP (docs/benchmarks.md).
     """
 
     subproblems: int | None = None
@@ -79,6 +83,7 @@ class FppscaOptions:
     scaling: Literal["facet", "none"] = "facet"
     progress: Callable[[Iteration], None] | None = None
     previous_acceleration: NDArray[np.float64] | None = None
+    screen: bool = True
 
     def __post_init__(self) -> None:
         check_count("subproblems", self.subproblems, optional=True)

@@ -136,6 +136,7 @@ class Subproblem:
     facet_row0: int
     facet_scale: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     solver: Any = None
+    screened: bool = False  # the |a| <= a_max and normal-distance rows are left out
 
 
 def assemble(
@@ -144,10 +145,17 @@ def assemble(
     friction_margin: float,
     min_normal_distance: float,
     start: Facets | None = None,
+    screened: bool = False,
 ) -> Subproblem:
     """Sparsity and constant numbers of the subproblem with ``slots`` facets per sample.
 
     With a free start (``p.free_start``) ``start`` holds the facets at x_0 (none in flight).
+    The slacks get no s >= 0 rows: the penalty lambda s^2 has no linear term
+    and a facet only relaxes as s grows, so a negative slack is never optimal
+    (the same optimum, fewer rows). With ``screened`` the |a| <= a_max and
+    normal-distance rows are left out as well: the caller checks them on the
+    solution (:func:`screened_violation`) and re-solves with them if one is
+    violated, which by convexity gives the same optimum.
     """
     k = p.num_intervals
     if p.free_start and start is None:
@@ -186,10 +194,11 @@ def assemble(
     zero_rows = row
     # Nonnegative cone: |a| <= a_max, normal distance, slacks.
     accel = (lay.a if lay.free_start else lay.a[1:]).ravel()
-    add(row + np.arange(len(accel)), accel, 1.0)
-    add(row + len(accel) + np.arange(len(accel)), accel, -1.0)
-    rhs.append(np.full(2 * len(accel), p.scenario.max_acceleration))
-    row += 2 * len(accel)
+    if not screened:
+        add(row + np.arange(len(accel)), accel, 1.0)
+        add(row + len(accel) + np.arange(len(accel)), accel, -1.0)
+        rhs.append(np.full(2 * len(accel), p.scenario.max_acceleration))
+        row += 2 * len(accel)
     if lay.free_start and start is not None and start.size:
         start_rows, start_rhs = start_facet_rows(p, lay, start)
         add(row + start_rows[0], start_rows[1], start_rows[2])
@@ -197,10 +206,8 @@ def assemble(
         row += len(start_rhs)
     pc = p.points
     distance = conic.normal_rows(pc.distance_samples, pc.distance_normals, pc.distance_offsets + min_normal_distance)
-    add_rows(distance)
-    add(row + np.arange(lay.num_facets), lay.s, -1.0)
-    rhs.append(np.zeros(lay.num_facets))
-    row += lay.num_facets
+    if not screened:
+        add_rows(distance)
     nonneg_rows = row - zero_rows
     # Second-order cones: friction (3 rows per point with a finite coefficient), the optional reach limits.
     friction = conic.friction_cones(pc.cone_samples, pc.cone_points, pc.cone_normals, pc.cone_friction, friction_margin)
@@ -244,7 +251,39 @@ def assemble(
         cones=cones,
         facet_entries=facet_entries,
         facet_row0=facet_row0,
+        screened=screened,
     )
+
+
+SCREEN_TOLERANCE = 1e-7  # [m/s^2, m] a screened row violated by more than this is put back
+
+
+def screening_margin(
+    p: FppscaProblem, com: NDArray[np.float64], acc: NDArray[np.float64], min_normal_distance: float
+) -> float:
+    """Smallest margin of the screened rows at an iterate: a_max - |a_i| [m/s^2] and n . x_i - offset [m]."""
+    pc = p.points
+    first = 0 if p.free_start else 1
+    margins = [p.scenario.max_acceleration - float(np.max(np.abs(acc[first:]), initial=0.0))]
+    if len(pc.distance_samples):
+        heights = np.einsum("md,md->m", pc.distance_normals, com[pc.distance_samples])
+        margins.append(float(np.min(heights - pc.distance_offsets - min_normal_distance)))
+    return min(margins)
+
+
+def screened_violation(
+    p: FppscaProblem, sub: Subproblem, solution: NDArray[np.float64], min_normal_distance: float
+) -> float:
+    """Largest violation of the rows ``sub`` left out, on ``solution`` (0 when none was left out)."""
+    if not sub.screened:
+        return 0.0
+    lay = sub.layout
+    com = np.zeros((lay.k + 1, 3))
+    acc = np.zeros((lay.k + 1, 3))
+    com[1:], acc[1:] = solution[lay.x[1:]], solution[lay.a[1:]]
+    if lay.free_start:
+        acc[0] = solution[lay.a[0]]
+    return max(0.0, -screening_margin(p, com, acc, min_normal_distance))
 
 
 def start_facet_rows(

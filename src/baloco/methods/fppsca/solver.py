@@ -28,6 +28,8 @@ from . import socp
 from .facets import FacetCache, Facets
 from .problem import NAME, FppscaOptions, FppscaProblem, build
 
+SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
+
 Iterate = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 """CoM positions and accelerations ``(K+1, 3)`` and a consistent jerk ``(K, 3)``."""
 
@@ -40,6 +42,7 @@ class FppscaSolver:
     options: FppscaOptions = field(default_factory=FppscaOptions)
     builds: int = 0
     cache: FacetCache | None = None
+    screening: bool = False  # whether subproblems leave the screened rows out (socp.assemble)
 
     def __post_init__(self) -> None:
         if self.options.slack_weight is not None:
@@ -62,7 +65,22 @@ class FppscaSolver:
         p = self.problem
         assert self.cache is not None
         start = self.cache.at(0, p.initial_state[0]) if p.free_start else None
-        return socp.assemble(p, slots, self.options.friction_margin, self.options.min_normal_distance, start)
+        o = self.options
+        return socp.assemble(p, slots, o.friction_margin, o.min_normal_distance, start, self.screening)
+
+    def solve(
+        self, sub: socp.Subproblem, facets: list[Facets], com: NDArray[np.float64], acc: NDArray[np.float64]
+    ) -> tuple[socp.Subproblem, NDArray[np.float64]]:
+        """Fill and solve ``sub`` about the iterate; a screened row violated puts them all back and re-solves."""
+        p, o = self.problem, self.options
+        socp.fill(p, sub, facets, com, acc, o.scaling)
+        solution = socp.solve(sub)
+        if socp.screened_violation(p, sub, solution, o.min_normal_distance) > socp.SCREEN_TOLERANCE:
+            self.screening = False
+            sub = self.assemble(sub.slots)
+            socp.fill(p, sub, facets, com, acc, o.scaling)
+            solution = socp.solve(sub)
+        return sub, solution
 
     def initial_guess(self) -> Iterate:
         """First iterate: CoM positions and accelerations ``(K+1, 3)``, and a consistent jerk ``(K, 3)``."""
@@ -114,6 +132,7 @@ class FppscaSolver:
         p, opt = self.problem, self.options
         loop = SubproblemLoop(NAME, opt.subproblems, opt.max_subproblems, opt.progress)
         com, acc, jerk = self.initial_guess()
+        self.screening = opt.screen and socp.screening_margin(p, com, acc, opt.min_normal_distance) > SCREEN_MARGIN
         facets = self.facets(com)
         sub = self.assemble(np.array([f.size for f in facets], dtype=np.int64))
         slacks, largest, previous = np.zeros(sub.layout.num_facets), 0.0, math.inf
@@ -125,8 +144,7 @@ class FppscaSolver:
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any():
                 sub = self.assemble(np.maximum(sizes, sub.slots))
-            socp.fill(p, sub, facets, com, acc, opt.scaling)
-            solution = socp.solve(sub)
+            sub, solution = self.solve(sub, facets, com, acc)
             if sub.layout.free_start:
                 p = self.problem = p.with_start_acceleration(
                     sub.layout.start_acceleration(solution, p.initial_state[2])
