@@ -22,6 +22,7 @@ TOP_KEYS = {
     "baselines",
     "scaling",
     "memory",
+    "fppsca",
     "targets",
     "figures",
 }
@@ -53,6 +54,8 @@ def test_quick_bench_writes_json_with_the_documented_keys(bench_folder: Path) ->
     assert {t["target"] for t in data["targets"]}
     for target in data["targets"]:
         assert {"target", "value", "threshold", "met", "detail"} <= set(target)
+    assert {"large_headon", "closed_loop"} <= set(data["fppsca"])
+    assert data["fppsca"]["closed_loop"]["p99_seconds"] >= data["fppsca"]["closed_loop"]["median_seconds"]
 
 
 def test_quick_bench_writes_the_report_and_figures(bench_folder: Path) -> None:

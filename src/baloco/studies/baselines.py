@@ -96,6 +96,11 @@ class BaselineRun:
     setup_seconds: float = 0.0
 
 
+IPOPT_OPTIONS: dict[str, Any] = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes"}
+"""CasADi ``nlpsol`` options of every head-on solve (plus ``ipopt.max_iter``); everything else is IPOPT's
+default: tol 1e-8, exact Hessian, MUMPS, monotone barrier update."""
+
+
 @dataclass
 class HeadOn:
     """A non-convex problem written for IPOPT, built once and solved many times."""
@@ -116,12 +121,7 @@ class HeadOn:
 
     def _solver(self, max_iter: int, record: list[NDArray[np.float64]] | None) -> Any:
         ca = _casadi()
-        options: dict[str, Any] = {
-            "print_time": False,
-            "ipopt.print_level": 0,
-            "ipopt.sb": "yes",
-            "ipopt.max_iter": max_iter,
-        }
+        options: dict[str, Any] = {**IPOPT_OPTIONS, "ipopt.max_iter": max_iter}
         if record is not None:
             self._callback = _Recorder(len(self.x0), len(self.lbg), record)  # IPOPT holds no reference to it
             options["iteration_callback"] = self._callback

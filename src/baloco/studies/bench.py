@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import BalocoError
+from .bench_fppsca import bench_fppsca
 from .bench_report import figures, markdown, targets
 from .bench_timing import (
     FULL,
@@ -65,6 +66,7 @@ def run_bench(out: str | Path = "bench", quick: bool = False, progress: Callable
     data["baselines"] = bench_baselines(budget, say, quick)
     data["scaling"] = bench_scaling(budget, say, quick)
     data["memory"] = bench_memory(say, quick)
+    data["fppsca"] = bench_fppsca(budget, say, quick)
     data["targets"] = targets(data)
     data["figures"] = figures(data, folder)
     (folder / "bench.json").write_text(json.dumps(jsonable(data), indent=1, allow_nan=False) + "\n", encoding="utf-8")

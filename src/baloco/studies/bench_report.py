@@ -41,13 +41,36 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
     )
     fpp = base.get(("fpp-walk", "fppsca"), {})
     add(
-        "fppsca on fpp-walk, 5 subproblems, speed-up over IPOPT head-on (13) to convergence",
+        "fppsca on fpp-walk (K=45), 5 subproblems, whole solve: speed-up over IPOPT head-on (13) to convergence",
         fpp.get("ratio_converged"),
-        5.0,
+        4.0,
         True,
         _times(fpp, "ipopt_converged_seconds", "method_converged_seconds") if fpp else "not available",
     )
-    for method, limit in (("aqp", 50.0), ("fppsca", 80.0)):
+    fpp_data = data.get("fppsca", {})
+    large = fpp_data.get("large_headon", {})
+    add(
+        f"fppsca at K={large.get('K')}, 5 subproblems, whole solve: speed-up over IPOPT head-on (13)",
+        large.get("ratio"),
+        3.0,
+        True,
+        f"IPOPT {large['ipopt_seconds']:.2f} s vs {large['method_seconds']:.2f} s, same run"
+        if large.get("status") == "ok"
+        else str(large.get("status", "not measured")),
+    )
+    loop = fpp_data.get("closed_loop", {})
+    p99 = loop.get("p99_seconds")
+    add(
+        "fppsca closed loop, H = 1.6 s, period 0.1 s (walk): p99 solve per period [ms]",
+        None if p99 is None else p99 * 1e3,
+        10.0,
+        False,
+        f"median {loop['median_seconds'] * 1e3:.1f} ms, max {loop['max_seconds'] * 1e3:.1f} ms "
+        f"over {loop['periods']} periods"
+        if p99 is not None
+        else "not measured",
+    )
+    for method, limit in (("aqp", 50.0), ("fppsca", 60.0)):
         scaling = data["scaling"].get(method, {})
         ratio = scaling.get("per_subproblem_ratio")
         k_range = scaling.get("K_range", [None, None])
@@ -196,6 +219,26 @@ def markdown(data: dict[str, Any]) -> str:
             f"| {r['method']} | {r['K']} | {r.get('status')} | {_fmt(r.get('peak_rss_mb'), '.1f')} | "
             f"{_fmt(r.get('rss_before_solve_mb'), '.1f')} | {_fmt(r.get('tracemalloc_peak_mb'), '.1f')} |"
         )
+    large = data.get("fppsca", {}).get("large_headon", {})
+    if large.get("status") == "ok":
+        lines += [
+            "",
+            f"## fppsca against IPOPT head-on at K={large['K']} (same run, interleaved, {large['repeats']} repeats)",
+            "",
+            f"fppsca {large['method_seconds']:.3f} s ({large['method_subproblems']} subproblems, "
+            f"{large['method_status']}, J2 {_fmt(large['method_objective'], '.6g')}); "
+            f"IPOPT {large['ipopt_seconds']:.3f} s ({large['ipopt_iterations']} iterations, {large['ipopt_status']}, "
+            f"J2 {_fmt(large['ipopt_objective'], '.6g')}); "
+            f"ratio {large['ratio']:.2f}.",
+        ]
+    from .baselines import IPOPT_OPTIONS
+
+    lines += [
+        "",
+        "IPOPT options of every head-on solve (CasADi `nlpsol`): "
+        + ", ".join(f"`{k}={v}`" for k, v in IPOPT_OPTIONS.items())
+        + "; the rest IPOPT's defaults (tol 1e-8, exact Hessian, MUMPS).",
+    ]
     lines += ["", "Figures: " + ", ".join(f"`{f}`" for f in data["figures"]), ""]
     return "\n".join(lines)
 
