@@ -111,15 +111,16 @@ def test_unbalanceable_scenario_reports_failing_times() -> None:
 @settings(max_examples=40, deadline=None)
 @given(directions=arrays(np.float64, (4, 3), elements=st.floats(-2, 2, allow_nan=False)))
 def test_split_parts_are_semidefinite_and_add_up(directions: np.ndarray) -> None:
-    """A+ + A- = A with A+ PSD and A- NSD, for the 6x6 block of every facet."""
+    """F'F - G'G = A (facet_quadratic's block), and F'F is A's positive part from its eigen-decomposition."""
     offsets = np.cross(directions, directions[::-1])
     a, _, _ = facet_quadratic(offsets, directions, np.array([0.0, 0.0, -9.81]))
-    f, g = socp.split_quadratic(a)
+    f, g = socp.facet_split(directions)
     plus = np.einsum("nki,nkj->nij", f, f)
     minus = -np.einsum("nki,nkj->nij", g, g)
     np.testing.assert_allclose(plus + minus, a, atol=1e-12)
-    assert np.linalg.eigvalsh(plus).min() >= -1e-12
-    assert np.linalg.eigvalsh(minus).max() <= 1e-12
+    values, vectors = np.linalg.eigh(a)
+    positive = np.einsum("nik,nk,njk->nij", vectors, np.clip(values, 0.0, None), vectors)
+    np.testing.assert_allclose(plus, positive, atol=1e-12)
     # Rank 2 each: the restriction keeps a 2-row cone per facet.
     for block, d in zip(plus, directions, strict=True):
         assert np.sum(np.linalg.eigvalsh(block) > 1e-9 * (1 + np.linalg.norm(d))) <= 2
@@ -136,7 +137,7 @@ def test_restriction_is_an_upper_bound_touching_at_the_iterate(pair: np.ndarray,
     e = np.cross(pair[0], pair[1])[None, :]
     d = (pair[1] - pair[0])[None, :]
     a, q, b = facet_quadratic(e, d, np.array([0.0, 0.0, -9.81]))
-    f, g = socp.split_quadratic(a)
+    f, g = socp.facet_split(d)
     a_minus = -g[0].T @ g[0]
 
     def original(v: np.ndarray) -> float:

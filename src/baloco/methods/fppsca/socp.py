@@ -20,6 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from ...model.geometry import tangent_bases
 from .. import conic
 from .facets import Facets, facet_quadratic, no_facets
 from .problem import NAME, FppscaProblem
@@ -28,18 +29,23 @@ MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for
 _ROWS_PER_FACET = 4
 
 
-def split_quadratic(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Factors of A = A+ + A- for a stack of symmetric blocks ``(n, m, m)``: A+ = F'F, A- = -G'G.
+def facet_split(directions: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Factors of A = A+ + A- of every facet's block (:func:`facet_quadratic`): A+ = F'F, A- = -G'G, ``(n, 2, 6)``.
 
-    Eigen-decomposition of each small block; F holds the positive part and G
-    the negative part, ``(n, m, m)`` each (rows of zero where an eigenvalue has
-    the other sign, so that every block keeps the same shape).
+    A = 1/2 [[0, S'], [S, 0]] with S = [d]x has the eigenvalues +-|d|/2
+    (twice each) and 0 (twice). With t1, t2 unit, orthogonal to d and
+    t2 = d/|d| x t1, S t1 = |d| t2 and S t2 = -|d| t1, so in u = (x, a)
+    F = sqrt|d|/2 [[t1, t2], [t2, -t1]] and G = sqrt|d|/2 [[t1, -t2], [t2, t1]]:
+    the eigen-decomposition in closed form (each part rank 2).
     """
-    values, vectors = np.linalg.eigh(a)
-    positive = np.sqrt(np.clip(values, 0.0, None))
-    negative = np.sqrt(np.clip(-values, 0.0, None))
-    vt = np.transpose(vectors, (0, 2, 1))
-    return positive[:, :, None] * vt, negative[:, :, None] * vt
+    length = np.linalg.norm(directions, axis=1)
+    unit = np.where(length[:, None] > 0, directions / np.maximum(length, 1e-300)[:, None], np.array([0.0, 0.0, 1.0]))
+    bases = tangent_bases(unit)
+    t1, t2 = bases[:, 0, :], bases[:, 1, :]
+    scale = (np.sqrt(length) / 2.0)[:, None, None]
+    plus = np.stack([np.concatenate([t1, t2], axis=1), np.concatenate([t2, -t1], axis=1)], axis=1)
+    minus = np.stack([np.concatenate([t1, -t2], axis=1), np.concatenate([t2, t1], axis=1)], axis=1)
+    return scale * plus, scale * minus
 
 
 @dataclass
@@ -417,9 +423,7 @@ def fill(
     sub.facet_scale = 1.0 / (np.maximum(normal_norm, MIN_FACET_NORM) * gnorm)
     sigma = np.where(used, sub.facet_scale if scaling == "facet" else 1.0, 0.0)
     quad, lin, const = facet_quadratic(e, d, p.gravity)
-    f_plus, g_minus = split_quadratic(quad)
-    # Eigenvalues are -|d|/2 (twice), 0 (twice), +|d|/2 (twice): each part has rank 2.
-    f_plus, g_minus = f_plus[:, 4:, :], g_minus[:, :2, :]
+    f_plus, g_minus = facet_split(d)
     z = np.concatenate([x_bar, a_bar], axis=1)
     gz = np.einsum("fij,fj->fi", g_minus, z)
     c0 = sigma * (const - np.einsum("fi,fi->f", gz, gz))
