@@ -7,6 +7,15 @@ from numpy.typing import NDArray
 from scipy.optimize import nnls
 
 
+def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """a x b of 3-vectors along the last axis, broadcast: ``numpy.cross``'s arithmetic (the same
+    products and differences) without its axis handling, which dominates for small arrays."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def tangent_bases(normals: NDArray[np.float64]) -> NDArray[np.float64]:
     """Two unit vectors t1, t2 orthogonal to each unit normal n, with t1 x t2 = n, ``(..., 2, 3)``.
 
@@ -16,7 +25,7 @@ def tangent_bases(normals: NDArray[np.float64]) -> NDArray[np.float64]:
     helper = np.where(np.abs(normals[..., :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
     first = helper - np.sum(helper * normals, axis=-1, keepdims=True) * normals
     first = first / np.linalg.norm(first, axis=-1, keepdims=True)
-    return np.stack([first, np.cross(normals, first)], axis=-2)
+    return np.stack([first, cross(normals, first)], axis=-2)
 
 
 def hull_projection(points: NDArray[np.float64], target: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -40,7 +49,7 @@ def rectangle_axes(normal: NDArray[np.float64], yaw: float) -> NDArray[np.float6
         ey = np.array([0.0, 1.0, 0.0])
         u = ey - (ey @ normal) * normal
     u = u / np.linalg.norm(u)
-    v = np.cross(normal, u)
+    v = cross(normal, u)
     c, s = np.cos(yaw), np.sin(yaw)
     return np.array([c * u + s * v, -s * u + c * v])
 

@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 from ...exceptions import BalocoError, OptionError
 from ...model import Scenario
 from ...model.contacts import ContactSet
-from ...model.geometry import convex_hull_ccw, hull_projection, tangent_bases
+from ...model.geometry import convex_hull_ccw, cross, hull_projection, tangent_bases
 
 Vectors = NDArray[np.float64]
 
@@ -81,7 +81,7 @@ class Facets:
 
     def normals(self, com: NDArray[np.float64]) -> NDArray[np.float64]:
         """Facet normals w_k x w_l = e + d x x at CoM ``com``, ``(n, 3)``."""
-        return np.asarray(self.offsets + np.cross(self.directions, com[None, :]))
+        return np.asarray(self.offsets + cross(self.directions, com[None, :]))
 
     def values(self, com: NDArray[np.float64], demand: NDArray[np.float64]) -> NDArray[np.float64]:
         """Triple products (w_k x w_l) . demand, ``(n,)``; all >= 0 when ``demand`` is inside."""
@@ -95,17 +95,17 @@ def no_facets(kind: FacetKind = "flight") -> Facets:
 
 def point_pair(first: Vectors, second: Vectors) -> tuple[Vectors, Vectors]:
     """(e, d) of the facet spanned by contact points ``first`` then ``second`` (rows ``(n, 3)``)."""
-    return np.cross(first, second), second - first
+    return cross(first, second), second - first
 
 
 def _point_then_direction(point: Vectors, direction: Vectors) -> tuple[Vectors, Vectors]:
     # (c - x) x h = c x h + h x x
-    return np.cross(point, direction), direction.copy()
+    return cross(point, direction), direction.copy()
 
 
 def _direction_then_point(direction: Vectors, point: Vectors) -> tuple[Vectors, Vectors]:
     # h x (c - x) = h x c + (-h) x x
-    return np.cross(direction, point), -direction
+    return cross(direction, point), -direction
 
 
 def _cone_axis(units: NDArray[np.float64], gravity: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
@@ -179,7 +179,7 @@ def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: 
         return Facets(e, d, kind, _canonical_cycle(hull))
     if len(hull) == 2:
         a, b = points[hull[0]], points[hull[1]]
-        normal = np.cross(a - com, b - com)
+        normal = cross(a - com, b - com)
         normal /= np.linalg.norm(normal)
         pairs = [
             point_pair(a, b),
@@ -191,7 +191,7 @@ def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: 
     c = points[hull[0]]
     h1, h2 = tangent_bases((c - com) / np.linalg.norm(c - com))
     pairs = [
-        (np.cross(h1, h2), np.zeros(3)),
+        (cross(h1, h2), np.zeros(3)),
         _direction_then_point(h2, c),
         _point_then_direction(c, h2),
         _point_then_direction(c, h1),
@@ -285,7 +285,7 @@ def facet_quadratic(
     a = np.zeros((n, 6, 6))
     a[:, :3, 3:] = 0.5 * np.transpose(skew, (0, 2, 1))
     a[:, 3:, :3] = 0.5 * skew
-    q = np.concatenate([-np.cross(gravity[None, :], directions), offsets], axis=1)
+    q = np.concatenate([-cross(gravity[None, :], directions), offsets], axis=1)
     b = offsets @ gravity
     return a, q, b
 

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from ...exceptions import OptionError, ScenarioError
 from ...model import ContactSet, Scenario
 from ...model.contacts import reach_limits
-from ...model.geometry import convex_hull_ccw
+from ...model.geometry import convex_hull_ccw, cross
 from ...trajectory import Iteration
 from ...trajectory.integrator import integrate
 from ..registry import check_count, check_margin
@@ -287,15 +287,15 @@ def _hull_vertices(points: NDArray[np.float64], normal: NDArray[np.float64], mem
     helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     t1 = helper - (helper @ normal) * normal
     t1 /= np.linalg.norm(t1)
-    plane = np.stack([own @ t1, own @ np.cross(normal, t1)], axis=1)
+    plane = np.stack([own @ t1, own @ cross(normal, t1)], axis=1)
     hull = convex_hull_ccw(plane)
     if len(hull) < 3:
         return members
     corners = plane[hull]
     edges = corners[[*range(1, len(hull)), 0]] - corners
     offsets = plane[:, None, :] - corners[None, :, :]  # (members, hull, 2)
-    cross = edges[None, :, 0] * offsets[..., 1] - edges[None, :, 1] * offsets[..., 0]
-    inside = np.asarray(np.all(cross >= -HULL_TOLERANCE, axis=1), dtype=bool)
+    turns = edges[None, :, 0] * offsets[..., 1] - edges[None, :, 1] * offsets[..., 0]
+    inside = np.asarray(np.all(turns >= -HULL_TOLERANCE, axis=1), dtype=bool)
     inside[hull] = False
     return [index for index, implied in zip(members, inside, strict=True) if not implied]
 

@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ...model.geometry import tangent_bases
+from ...model.geometry import cross, tangent_bases
 from .. import conic
 from .facets import Facets, facet_quadratic, no_facets
 from .problem import NAME, FppscaProblem
@@ -419,10 +419,10 @@ def fill(
         used[start[i] : start[i] + fac.size] = True
     gnorm = float(np.linalg.norm(p.gravity))
     x_bar, a_bar = com[sub.facet_sample], acc[sub.facet_sample]
-    normal_norm = np.linalg.norm(e + np.cross(d, x_bar), axis=1)
+    normal_norm = np.linalg.norm(e + cross(d, x_bar), axis=1)
     sub.facet_scale = 1.0 / (np.maximum(normal_norm, MIN_FACET_NORM) * gnorm)
     sigma = np.where(used, sub.facet_scale if scaling == "facet" else 1.0, 0.0)
-    quad, lin, const = facet_quadratic(e, d, p.gravity)
+    _, lin, const = facet_quadratic(e, d, p.gravity)
     f_plus, g_minus = facet_split(d)
     z = np.concatenate([x_bar, a_bar], axis=1)
     gz = np.einsum("fij,fj->fi", g_minus, z)
