@@ -96,6 +96,17 @@ def test_window_initial_state_is_the_measurement() -> None:
     np.testing.assert_array_equal(window.initial_acceleration, state.acceleration)
 
 
+def test_free_start_window_leaves_the_acceleration_free() -> None:
+    """With free_start the window's initial acceleration is None, and an fppsca plan of it is judged without a_0."""
+    scenario = short()
+    state = at_rest(scenario, 0.0)
+    window = mpc.cut_window(scenario, 0.0, 0.8, state, free_start=True)
+    assert window.initial_acceleration is None
+    np.testing.assert_array_equal(window.initial_position, state.position)
+    plan = mpc.solve(window, method="fppsca")
+    assert check_balance(window, plan).balanced
+
+
 def test_shift_advances_by_one_sample() -> None:
     """shift(rows)[i] = rows[i + 1], the last row repeated."""
     rows = np.arange(15.0).reshape(5, 3)
@@ -110,7 +121,8 @@ def test_warm_start_of_a_jerk_plan_is_the_same_motion() -> None:
     window = mpc.cut_window(scenario, 0.0, 0.8, at_rest(scenario, 0.0))
     plan = mpc.solve(window, method="fppsca")
     options = mpc.warm_start("fppsca", plan)
-    (jerk,) = options.values()
+    jerk = options["initial_guess"]
+    np.testing.assert_array_equal(options["previous_acceleration"], plan.com_acceleration[1])
     dt = plan.dt
     x, v, a = plan.com[1].copy(), plan.com_velocity[1].copy(), plan.com_acceleration[1].copy()
     for i in range(len(jerk) - 1):

@@ -175,7 +175,7 @@ def cmd_mpc(args: argparse.Namespace) -> int:
     pushes = tuple(parse_push(text) for text in args.push or ())
     out = output_file(args.out or f"{scenario.name}-mpc-{args.method}.json", "--out", _scenario_files(args.scenario))
     disturbances = Disturbances(pushes=pushes, mass_error=args.mass_error, noise=args.noise, seed=args.seed)
-    closed = run(scenario, MpcOptions(method=args.method, horizon=args.horizon), disturbances)
+    closed = run(scenario, MpcOptions(method=args.method, horizon=args.horizon).for_sensor(args.noise), disturbances)
     trajectory = closed.trajectory()
     trajectory.save(out)
     seconds = closed.solve_seconds * 1e3

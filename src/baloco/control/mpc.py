@@ -175,7 +175,9 @@ class MpcOptions:
         free_start: ``fppsca`` windows leave a_0 free (see docs/mpc.md); else
             they start from the plant's last realised acceleration.
         sensor_noise: Position measurement sigma [m] the state filter assumes
-            (velocity: sigma / dt); 0 plans from the raw measurements
+            (velocity: sigma / dt): the sensor's, so the CLI and the push sweep
+            pass the simulated noise when there is some (:meth:`for_sensor`);
+            0 plans from the raw measurements
             (:class:`~baloco.control.estimator.SteadyKalman`).
         process_noise: Acceleration disturbance sigma [m/s^2] the filter assumes.
         innovation_gate: Velocity innovation [sigmas] that resets the filter (a push).
@@ -197,6 +199,10 @@ class MpcOptions:
     process_noise: float = 0.2
     innovation_gate: float = 3.0
     mass_adaptation: float = 0.1
+
+    def for_sensor(self, noise: float) -> MpcOptions:
+        """These options with the filter set for a sensor of position sigma ``noise`` [m] (unchanged for 0)."""
+        return replace(self, sensor_noise=noise) if noise > 0 else self
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:

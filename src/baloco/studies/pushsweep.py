@@ -152,7 +152,9 @@ def _bisect(survives: Any, upper: float, resolution: float) -> tuple[float, floa
 def _closed_loop_cell(
     scenario: Scenario, method: str, phase: str, t: float, direction: str, options: SweepOptions
 ) -> Cell:
-    mpc_options = MpcOptions(method=method, horizon=options.horizon, settle=options.settle, stop_on_fall=True)
+    mpc_options = MpcOptions(
+        method=method, horizon=options.horizon, settle=options.settle, stop_on_fall=True
+    ).for_sensor(options.noise)
     base: Run = start(scenario, mpc_options, Disturbances(noise=options.noise, seed=options.seed))
     before = min(math.floor(t / scenario.dt + 1e-9), scenario.num_intervals)
     while len(base.periods) < before:
