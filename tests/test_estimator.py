@@ -15,9 +15,7 @@ from baloco.control.plant import Disturbances
 from baloco.model import load_scenario
 
 
-@given(
-    st.floats(0.01, 0.2), st.floats(0.01, 5.0), st.floats(1e-4, 0.05)
-)
+@given(st.floats(0.01, 0.2), st.floats(0.01, 5.0), st.floats(1e-4, 0.05))
 def test_position_only_gain_is_the_analytic_alpha_beta_filter(dt: float, accel: float, noise: float) -> None:
     """Measuring x only, the steady gain is Kalata's alpha-beta filter: lambda = sigma_a dt^2 / sigma_x."""
     gain, _ = steady_gain(dt, accel, noise, None)
@@ -47,7 +45,7 @@ def test_filter_error_variance_matches_the_riccati_solution() -> None:
     a = np.array([[1.0, dt], [0.0, 1.0]])
     g = np.array([[dt * dt / 2], [dt]])
     gain, innovation = steady_gain(dt, accel, sigma, sigma / dt)
-    prior = (innovation - np.diag([sigma**2, (sigma / dt) ** 2]))  # H P H' with H = I
+    prior = innovation - np.diag([sigma**2, (sigma / dt) ** 2])  # H P H' with H = I
     posterior = (np.eye(2) - gain) @ prior
     assert np.allclose(a @ posterior @ a.T + accel**2 * g @ g.T, prior, rtol=1e-6)  # the Riccati fixed point
     measured = float(np.std(np.array(errors)[100:]))

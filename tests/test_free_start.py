@@ -20,8 +20,11 @@ from conftest import foot, make_scenario, phase_data
 def stepping() -> Scenario:
     """Both feet down, then the right foot lifted: a sideways shift the plan must start at once."""
     reference = [(0.0, (0.0, 0.0, 0.6)), (1.5, (0.1, 0.0, 0.6))]
-    contacts = [foot("left", (0.05, 0.1, 0.0)), foot("right", phases=[phase_data(0.0, (0.05, -0.1, 0.0), end=0.8)])]
-    return make_scenario(contacts, source="<test>", duration=1.5, reference=reference, initial_velocity=[0.0, -0.15, 0.0])
+    right = foot("right", phases=[phase_data(0.0, (0.05, -0.1, 0.0), end=0.8)])
+    contacts = [foot("left", (0.05, 0.1, 0.0)), right]
+    return make_scenario(
+        contacts, source="<test>", duration=1.5, reference=reference, initial_velocity=[0.0, -0.15, 0.0]
+    )
 
 
 def nnls_distance(scenario: Scenario, acceleration: np.ndarray) -> float:
@@ -33,7 +36,7 @@ def nnls_distance(scenario: Scenario, acceleration: np.ndarray) -> float:
 
 
 def test_free_start_a0_is_balanced_at_x0() -> None:
-    """With a free start, the plan's a_0 is in the balance cone at the fixed x_0 (independent NNLS) and |a_0| <= a_max."""
+    """With a free start, the plan's a_0 is in the balance cone at the fixed x_0 (an independent NNLS)."""
     scenario = replace(stepping(), initial_acceleration=None)
     plan = baloco.solve(scenario, method="fppsca")
     a0 = plan.com_acceleration[0]

@@ -26,13 +26,14 @@ and velocity, and through a model mass ``M`` that may differ from the plant's
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from ..exceptions import OptionError
+from .plant import Command, State
 
 _GAUSS = (0.5 - 0.5 / np.sqrt(3.0), 0.5 + 0.5 / np.sqrt(3.0))  # 2-point Gauss-Legendre nodes on [0, 1]
 RATIO_BOUNDS = (0.5, 2.0)  # r_hat is kept in [1/2, 2]: mass errors of -50 % .. +100 %
@@ -160,3 +161,52 @@ class MassRatio:
         """The command to send for a planned acceleration ``command``: g + (a_plan - g) / r_hat."""
         g, r = self.gravity.copy(), self.ratio
         return lambda tau: g + (command(tau) - g) / r
+
+
+class Feedback:
+    """What the controller puts between the plant and the plan: the state estimate and the mass ratio.
+
+    Args:
+        dt: Control period [s].
+        gravity: g [m/s^2].
+        sensor_noise: Position sigma of the filter [m]; 0: no filter, the raw measurement.
+        process_noise: Acceleration disturbance sigma of the filter [m/s^2].
+        gate: Velocity innovation [sigmas] that resets the filter.
+        mass_adaptation: Rate of :class:`MassRatio`; 0: no mass correction.
+    """
+
+    def __init__(
+        self,
+        dt: float,
+        gravity: NDArray[np.float64],
+        sensor_noise: float,
+        process_noise: float,
+        gate: float,
+        mass_adaptation: float,
+    ) -> None:
+        self.dt = dt
+        self.filter = SteadyKalman(dt, sensor_noise, process_noise, gate) if sensor_noise > 0 else None
+        self.mass = MassRatio(gravity, mass_adaptation) if mass_adaptation > 0 else None
+        self._last: State | None = None  # the previous raw measurement
+        self._sent: NDArray[np.float64] | None = None  # mean acceleration sent over the last period
+        self._expected: tuple[NDArray[np.float64], ...] | None = None  # the plan's increments over it
+
+    def estimate(self, measured: State) -> State:
+        """The state to plan from: ``measured`` filtered; also updates the mass ratio from the last period."""
+        if self.mass is not None and self._last is not None and self._sent is not None:
+            self.mass.update(self._sent, (measured.velocity - self._last.velocity) / self.dt)
+        self._last = measured
+        if self.filter is None:
+            return measured
+        if self._expected is not None:
+            self.filter.predict(*self._expected)
+        self.filter.update(measured.position, measured.velocity)
+        assert self.filter.position is not None and self.filter.velocity is not None
+        return replace(measured, position=self.filter.position.copy(), velocity=self.filter.velocity.copy())
+
+    def send(self, planned: Command) -> Command:
+        """The command for the plant's period given the plan's acceleration ``planned`` (mass-corrected)."""
+        self._expected = increments(planned, self.dt)
+        sent = planned if self.mass is None else self.mass.corrected(planned)
+        self._sent = increments(sent, self.dt)[0] / self.dt
+        return sent

@@ -46,7 +46,7 @@ from ..exceptions import BalocoError, OptionError
 from ..methods import METHODS, solve
 from ..model import TIME_EPS, Contact, Reference, Scenario
 from ..trajectory import ClosedLoopDetails, Discretization, Iteration, Trajectory
-from .estimator import MassRatio, SteadyKalman, increments
+from .estimator import Feedback
 from .plant import Command, Disturbances, FallCriterion, PeriodRecord, Plant, State, constant, linear
 
 DEFAULT_HORIZON = 1.6  # [s] preview window H of the controller
@@ -259,9 +259,9 @@ def command(plan: Trajectory, row: int = 0) -> Command:
 class Controller:
     """The receding-horizon controller: one window plan per control period.
 
-    :meth:`control` filters the measurement (:class:`SteadyKalman`), updates
-    the mass ratio (:class:`MassRatio`), plans the window and corrects the
-    command for the estimated mass; :meth:`plan` is the planning step alone.
+    :meth:`control` estimates the state and the mass ratio (:class:`Feedback`),
+    plans the window and corrects the command for the estimated mass;
+    :meth:`plan` is the planning step alone.
     """
 
     def __init__(self, scenario: Scenario, options: MpcOptions | None = None) -> None:
@@ -269,33 +269,14 @@ class Controller:
         self.options = options or MpcOptions()
         self.previous: Trajectory | None = None
         o = self.options
-        self.filter = (
-            SteadyKalman(scenario.dt, o.sensor_noise, o.process_noise, o.innovation_gate)
-            if o.sensor_noise > 0
-            else None
+        self.feedback = Feedback(
+            scenario.dt, scenario.gravity, o.sensor_noise, o.process_noise, o.innovation_gate, o.mass_adaptation
         )
-        self.mass = MassRatio(scenario.gravity, o.mass_adaptation) if o.mass_adaptation > 0 else None
-        self._last: tuple[State, NDArray[np.float64]] | None = None  # raw measurement, mean sent acceleration
-        self._expected: tuple[NDArray[np.float64], ...] | None = None
 
     def control(self, measured: State) -> WindowPlan:
         """Estimate the state from ``measured``, plan the window, and return the plan with the command to send."""
-        dt, estimate = self.scenario.dt, measured
-        if self.filter is not None:
-            if self._expected is not None:
-                self.filter.predict(*self._expected)
-            self.filter.update(measured.position, measured.velocity)
-            assert self.filter.position is not None and self.filter.velocity is not None
-            estimate = replace(measured, position=self.filter.position.copy(), velocity=self.filter.velocity.copy())
-        if self.mass is not None and self._last is not None:
-            last, sent = self._last
-            self.mass.update(sent, (measured.velocity - last.velocity) / dt)
-        plan = self.plan(estimate)
-        self._expected = increments(plan.command, dt)
-        if self.mass is not None:
-            plan = replace(plan, command=self.mass.corrected(plan.command))
-        self._last = (measured, increments(plan.command, dt)[0] / dt)
-        return plan
+        plan = self.plan(self.feedback.estimate(measured))
+        return replace(plan, command=self.feedback.send(plan.command))
 
     def plan(self, state: State) -> WindowPlan:
         """Plan the window starting at ``state.time`` from ``state``."""
