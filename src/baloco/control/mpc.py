@@ -134,6 +134,15 @@ def cut_window(
     )
 
 
+def initial_height(scenario: Scenario) -> float:
+    """The CoM's initial height above its lowest contact point at t = 0 [m] (0 with none)."""
+    points = scenario.contact_sets[0].points
+    if len(points) == 0:
+        return 0.0
+    up = -scenario.gravity / float(np.linalg.norm(scenario.gravity))
+    return float(scenario.initial_position @ up - np.min(points @ up))
+
+
 def shift(rows: NDArray[np.float64], steps: int = 1) -> NDArray[np.float64]:
     """``rows`` advanced by ``steps`` samples, the last row repeated to keep the shape."""
     rows = np.asarray(rows, dtype=float)
@@ -183,6 +192,10 @@ class MpcOptions:
         innovation_gate: Velocity innovation [sigmas] that resets the filter (a push).
         mass_adaptation: Rate of the mass-ratio estimate per period, 0 for none
             (:class:`~baloco.control.estimator.MassRatio`).
+        min_height_ratio: ``fppsca`` windows keep the CoM at least this
+            fraction of its initial height above the supports
+            (``FppscaOptions.min_height``: the legs' shortest length; the
+            plant's collapse criterion is at 0.5); 0 for none.
     """
 
     method: str = "aqp"
@@ -199,6 +212,7 @@ class MpcOptions:
     process_noise: float = 0.2
     innovation_gate: float = 3.0
     mass_adaptation: float = 0.1
+    min_height_ratio: float = 0.6
 
     def for_sensor(self, noise: float) -> MpcOptions:
         """These options with the filter set for a sensor of position sigma ``noise`` [m] (unchanged for 0)."""
@@ -284,6 +298,8 @@ class Controller:
         free = o.free_start and o.method == "fppsca"
         window = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin, free)
         extra: dict[str, Any] = dict(o.solver_options)
+        if o.method == "fppsca" and o.min_height_ratio > 0:
+            extra.setdefault("min_height", o.min_height_ratio * initial_height(self.scenario))
         if o.warm_start and self.previous is not None and len(self.previous.com) == window.num_intervals + 1:
             extra.update(warm_start(o.method, self.previous))
             if not o.boundary_jerk:

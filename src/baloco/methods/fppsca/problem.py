@@ -52,6 +52,11 @@ class FppscaOptions:
         objective_tolerance: Relative change of J2 counted as settled.
         min_normal_distance: Smallest distance of the CoM from each contact's
             surface along its normal [m].
+        min_height: Smallest height of the CoM above each support whose normal
+            is within 45 degrees of -g [m], where it exceeds
+            ``min_normal_distance`` (a leg's shortest length; 0: none, the
+            paper's problem). The receding-horizon controller sets it
+            (:class:`~baloco.control.mpc.MpcOptions`).
         friction_margin: Relative tightening of the friction coefficients, so
             that the result lies strictly inside the cones the check uses.
         slack_weight: lambda; default the scenario's ``weights.slack``.
@@ -78,6 +83,7 @@ class FppscaOptions:
     slack_tolerance: float = 1e-4
     objective_tolerance: float = 1e-3
     min_normal_distance: float = 0.1
+    min_height: float = 0.0
     friction_margin: float = 1e-3
     slack_weight: float | None = None
     scaling: Literal["facet", "none"] = "facet"
@@ -99,6 +105,8 @@ class FppscaOptions:
         for name in ("slack_tolerance", "objective_tolerance"):
             if not getattr(self, name) > 0:
                 raise OptionError(name, f"expected a positive number, got {getattr(self, name)!r}")
+        if not self.min_height >= 0:
+            raise OptionError("min_height", f"expected metres >= 0, got {self.min_height!r}")
         if not self.min_normal_distance >= 0:
             raise OptionError("min_normal_distance", f"expected metres >= 0, got {self.min_normal_distance!r}")
         check_margin("friction_margin", self.friction_margin)

@@ -149,7 +149,7 @@ def assemble(
     p: FppscaProblem,
     slots: NDArray[np.int64],
     friction_margin: float,
-    min_normal_distance: float,
+    min_normal_distance: float | NDArray[np.float64],
     start: Facets | None = None,
     screened: bool = False,
 ) -> Subproblem:
@@ -265,7 +265,10 @@ SCREEN_TOLERANCE = 1e-7  # [m/s^2, m] a screened row violated by more than this 
 
 
 def screening_margin(
-    p: FppscaProblem, com: NDArray[np.float64], acc: NDArray[np.float64], min_normal_distance: float
+    p: FppscaProblem,
+    com: NDArray[np.float64],
+    acc: NDArray[np.float64],
+    min_normal_distance: float | NDArray[np.float64],
 ) -> float:
     """Smallest margin of the screened rows at an iterate: a_max - |a_i| [m/s^2] and n . x_i - offset [m]."""
     pc = p.points
@@ -278,7 +281,10 @@ def screening_margin(
 
 
 def screened_violation(
-    p: FppscaProblem, sub: Subproblem, solution: NDArray[np.float64], min_normal_distance: float
+    p: FppscaProblem,
+    sub: Subproblem,
+    solution: NDArray[np.float64],
+    min_normal_distance: float | NDArray[np.float64],
 ) -> float:
     """Largest violation of the rows ``sub`` left out, on ``solution`` (0 when none was left out)."""
     if not sub.screened:

@@ -28,6 +28,7 @@ from . import socp
 from .facets import FacetCache, Facets
 from .problem import NAME, FppscaOptions, FppscaProblem, build
 
+SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
 SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
 
 Iterate = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
@@ -59,6 +60,15 @@ class FppscaSolver:
         assert self.cache is not None
         return self.cache.facets(com)
 
+    def distance_margins(self) -> float | NDArray[np.float64]:
+        """d in each normal-distance row n . x >= offset + d: ``min_normal_distance``, or ``min_height`` on supports."""
+        o, points = self.options, self.problem.points
+        if o.min_height <= o.min_normal_distance:
+            return o.min_normal_distance
+        up = -self.problem.gravity / float(np.linalg.norm(self.problem.gravity))
+        support = points.distance_normals @ up > SUPPORT_COS
+        return np.where(support, o.min_height, o.min_normal_distance)
+
     def assemble(self, slots: NDArray[np.int64]) -> socp.Subproblem:
         """The subproblem's SOCP for ``slots`` facets per sample (counted in ``builds``)."""
         self.builds += 1
@@ -66,7 +76,7 @@ class FppscaSolver:
         assert self.cache is not None
         start = self.cache.at(0, p.initial_state[0]) if p.free_start else None
         o = self.options
-        return socp.assemble(p, slots, o.friction_margin, o.min_normal_distance, start, self.screening)
+        return socp.assemble(p, slots, o.friction_margin, self.distance_margins(), start, self.screening)
 
     def solve(
         self, sub: socp.Subproblem, facets: list[Facets], com: NDArray[np.float64], acc: NDArray[np.float64]
@@ -75,7 +85,7 @@ class FppscaSolver:
         p, o = self.problem, self.options
         socp.fill(p, sub, facets, com, acc, o.scaling)
         solution = socp.solve(sub)
-        if socp.screened_violation(p, sub, solution, o.min_normal_distance) > socp.SCREEN_TOLERANCE:
+        if socp.screened_violation(p, sub, solution, self.distance_margins()) > socp.SCREEN_TOLERANCE:
             self.screening = False
             sub = self.assemble(sub.slots)
             socp.fill(p, sub, facets, com, acc, o.scaling)
@@ -132,7 +142,7 @@ class FppscaSolver:
         p, opt = self.problem, self.options
         loop = SubproblemLoop(NAME, opt.subproblems, opt.max_subproblems, opt.progress)
         com, acc, jerk = self.initial_guess()
-        self.screening = opt.screen and socp.screening_margin(p, com, acc, opt.min_normal_distance) > SCREEN_MARGIN
+        self.screening = opt.screen and socp.screening_margin(p, com, acc, self.distance_margins()) > SCREEN_MARGIN
         facets = self.facets(com)
         sub = self.assemble(np.array([f.size for f in facets], dtype=np.int64))
         slacks, largest, previous = np.zeros(sub.layout.num_facets), 0.0, math.inf
