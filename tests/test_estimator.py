@@ -108,3 +108,10 @@ def test_fppsca_closed_loop_survives_the_lateral_push() -> None:
     push = Push(1.0, np.array([0.0, -8.0, 0.0]))
     closed = mpc.run(load_scenario("fpp-walk"), mpc.MpcOptions(method="fppsca"), Disturbances(pushes=(push,)))
     assert not closed.fell, closed.fall_reason
+
+
+@pytest.mark.slow
+def test_fppsca_closed_loop_lands_the_jump() -> None:
+    """fppsca in closed loop lands the jump (windows keep the CoM above 60 % of its initial height)."""
+    closed = mpc.run(load_scenario("jump"), mpc.MpcOptions(method="fppsca"))
+    assert not closed.fell, closed.fall_reason

@@ -1,4 +1,4 @@
-"""Oracles for the free initial acceleration of fppsca windows (issue 12)."""
+"""Oracles for fppsca's options for closed-loop windows (issue 12): free initial acceleration, min height."""
 
 from __future__ import annotations
 
@@ -98,3 +98,14 @@ def test_previous_acceleration_must_be_three_numbers(value: list[float]) -> None
     """A bad previous_acceleration is an OptionError naming the option."""
     with pytest.raises(baloco.OptionError, match="previous_acceleration"):
         baloco.solve(stepping(), method="fppsca", previous_acceleration=np.array(value))
+
+
+def test_min_height_keeps_the_com_above_the_supports() -> None:
+    """With min_height h, every sample's CoM is at least h above the ground, where the reference asks for less."""
+    reference = [(0.0, (0.05, 0.0, 0.6)), (1.0, (0.05, 0.0, 0.3)), (2.0, (0.05, 0.0, 0.3))]
+    contacts = [foot("left", (0.05, 0.1, 0.0)), foot("right", (0.05, -0.1, 0.0))]
+    scenario = make_scenario(contacts, source="<test>", duration=2.0, reference=reference)
+    free = baloco.solve(scenario, method="fppsca")
+    held = baloco.solve(scenario, method="fppsca", min_height=0.45)
+    assert free.com[:, 2].min() < 0.4
+    assert held.com[1:, 2].min() >= 0.45 - 1e-6
