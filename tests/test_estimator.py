@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from baloco.control import mpc
 from baloco.control.estimator import MassRatio, SteadyKalman, increments, steady_gain
 from baloco.control.plant import Disturbances
+from baloco.exceptions import OptionError
 from baloco.model import load_scenario
 
 
@@ -115,3 +116,13 @@ def test_fppsca_closed_loop_lands_the_jump() -> None:
     """fppsca in closed loop lands the jump (windows keep the CoM above 60 % of its initial height)."""
     closed = mpc.run(load_scenario("jump"), mpc.MpcOptions(method="fppsca"))
     assert not closed.fell, closed.fall_reason
+
+
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [("sensor_noise", -0.001), ("process_noise", 0.0), ("innovation_gate", -1.0), ("mass_adaptation", 1.5)],
+)
+def test_bad_estimator_option_is_an_option_error(name: str, value: float) -> None:
+    """An estimator option out of range is an OptionError naming it."""
+    with pytest.raises(OptionError, match=name):
+        mpc.MpcOptions(**{name: value})

@@ -225,9 +225,16 @@ class MpcOptions:
             raise OptionError("horizon", f"expected a positive number of seconds, got {self.horizon!r}")
         if not self.settle >= 0:
             raise OptionError("settle", f"expected a number of seconds >= 0, got {self.settle!r}")
-        for name in ("sensor_noise", "mass_adaptation"):
-            if not 0 <= getattr(self, name) < (1.0 if name == "mass_adaptation" else math.inf):
-                raise OptionError(name, f"expected a number >= 0 (rate < 1), got {getattr(self, name)!r}")
+        bounds = {
+            "sensor_noise": (0.0, math.inf, "metres >= 0"),
+            "process_noise": (1e-12, math.inf, "a positive acceleration [m/s^2]"),
+            "innovation_gate": (1e-12, math.inf, "a positive number of standard deviations"),
+            "mass_adaptation": (0.0, 1.0, "a rate in [0, 1]"),
+            "min_height_ratio": (0.0, 1.0, "a fraction in [0, 1]"),
+        }
+        for name, (low, high, expected) in bounds.items():
+            if not low <= getattr(self, name) <= high:
+                raise OptionError(name, f"expected {expected}, got {getattr(self, name)!r}")
 
 
 @dataclass(frozen=True)
