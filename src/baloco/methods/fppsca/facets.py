@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 from ...exceptions import BalocoError, OptionError
 from ...model import Scenario
 from ...model.contacts import ContactSet
-from ...model.geometry import convex_hull_ccw, hull_projection, tangent_bases
+from ...model.geometry import convex_hull_ccw, cross, hull_projection, tangent_bases
 from .forces import free_points
 
 Vectors = NDArray[np.float64]
@@ -82,7 +82,7 @@ class Facets:
 
     def normals(self, com: NDArray[np.float64]) -> NDArray[np.float64]:
         """Facet normals w_k x w_l = e + d x x at CoM ``com``, ``(n, 3)``."""
-        return np.asarray(self.offsets + np.cross(self.directions, com[None, :]))
+        return np.asarray(self.offsets + cross(self.directions, com[None, :]))
 
     def values(self, com: NDArray[np.float64], demand: NDArray[np.float64]) -> NDArray[np.float64]:
         """Triple products (w_k x w_l) . demand, ``(n,)``; all >= 0 when ``demand`` is inside."""
@@ -96,17 +96,17 @@ def no_facets(kind: FacetKind = "flight") -> Facets:
 
 def point_pair(first: Vectors, second: Vectors) -> tuple[Vectors, Vectors]:
     """(e, d) of the facet spanned by contact points ``first`` then ``second`` (rows ``(n, 3)``)."""
-    return np.cross(first, second), second - first
+    return cross(first, second), second - first
 
 
 def _point_then_direction(point: Vectors, direction: Vectors) -> tuple[Vectors, Vectors]:
     # (c - x) x h = c x h + h x x
-    return np.cross(point, direction), direction.copy()
+    return cross(point, direction), direction.copy()
 
 
 def _direction_then_point(direction: Vectors, point: Vectors) -> tuple[Vectors, Vectors]:
     # h x (c - x) = h x c + (-h) x x
-    return np.cross(direction, point), -direction
+    return cross(direction, point), -direction
 
 
 def _cone_axis(units: NDArray[np.float64], gravity: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
@@ -180,7 +180,7 @@ def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: 
         return Facets(e, d, kind, _canonical_cycle(hull))
     if len(hull) == 2:
         a, b = points[hull[0]], points[hull[1]]
-        normal = np.cross(a - com, b - com)
+        normal = cross(a - com, b - com)
         normal /= np.linalg.norm(normal)
         pairs = [
             point_pair(a, b),
@@ -192,7 +192,7 @@ def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: 
     c = points[hull[0]]
     h1, h2 = tangent_bases((c - com) / np.linalg.norm(c - com))
     pairs = [
-        (np.cross(h1, h2), np.zeros(3)),
+        (cross(h1, h2), np.zeros(3)),
         _direction_then_point(h2, c),
         _point_then_direction(c, h2),
         _point_then_direction(c, h1),
@@ -286,7 +286,7 @@ def facet_quadratic(
     a = np.zeros((n, 6, 6))
     a[:, :3, 3:] = 0.5 * np.transpose(skew, (0, 2, 1))
     a[:, 3:, :3] = 0.5 * skew
-    q = np.concatenate([-np.cross(np.atleast_2d(gravity), directions), offsets], axis=1)
+    q = np.concatenate([-cross(np.atleast_2d(gravity), directions), offsets], axis=1)
     b = offsets @ gravity if gravity.ndim == 1 else np.einsum("fi,fi->f", offsets, gravity)  # per-facet gravity rows
     return a, q, b
 
@@ -331,32 +331,38 @@ class FacetCache:
         Raises:
             OptionError: when ``construction`` is ``paper`` and a sample's contacts are not covered.
         """
+        return [no_facets("flight")] + [
+            self.at(i, com[i], None if gravity_rows is None else gravity_rows[i])
+            for i in range(1, self.scenario.num_intervals + 1)
+        ]
+
+    def at(self, sample: int, com: NDArray[np.float64], gravity_row: NDArray[np.float64] | None = None) -> Facets:
+        """Facets of sample ``sample`` with the CoM at ``com`` ``(3,)`` (sample 0: those of a free start).
+
+        With ``gravity_row``, a sample with held forces gets the facets of its free points under that gravity.
+
+        Raises:
+            OptionError: when ``construction`` is ``paper`` and the sample's contacts are not covered.
+        """
         scenario, gravity = self.scenario, self.scenario.gravity
-        out: list[Facets] = [no_facets("flight")]
-        for i in range(1, scenario.num_intervals + 1):
-            contacts = scenario.contact_sets[i]
-            if contacts.is_flight:
-                out.append(no_facets("flight"))
-                continue
-            if gravity_rows is not None and contacts.has_force_bounds:
-                out.append(hull_facets(free_points(contacts).points, com[i], gravity_rows[i]))
-                continue
-            if self.construction == "paper":
-                try:
-                    out.append(paper_facets(contacts, com[i], gravity))
-                except PaperFacetsError as exc:
-                    raise OptionError("facets", f"at t = {scenario.times[i]:g} s {exc}; use facets='hull'") from None
-                continue
-            key = id(contacts)
-            if key not in self.planes:
-                self.planes[key] = contact_plane(contacts)
-            plane = self.planes[key]
-            height = 0.0 if plane is None else float((com[i] - plane[0]) @ plane[1])
-            if abs(height) > 1e-6:
-                key = 2 * key + int(height > 0)
-                if key not in self.coplanar:
-                    self.coplanar[key] = hull_facets(contacts.points, com[i], gravity)
-                out.append(self.coplanar[key])
-            else:
-                out.append(hull_facets(contacts.points, com[i], gravity))
-        return out
+        contacts = scenario.contact_sets[sample]
+        if contacts.is_flight:
+            return no_facets("flight")
+        if gravity_row is not None and contacts.has_force_bounds:
+            return hull_facets(free_points(contacts).points, com, gravity_row)
+        if self.construction == "paper":
+            try:
+                return paper_facets(contacts, com, gravity)
+            except PaperFacetsError as exc:
+                raise OptionError("facets", f"at t = {scenario.times[sample]:g} s {exc}; use facets='hull'") from None
+        key = id(contacts)
+        if key not in self.planes:
+            self.planes[key] = contact_plane(contacts)
+        plane = self.planes[key]
+        height = 0.0 if plane is None else float((com - plane[0]) @ plane[1])
+        if abs(height) > 1e-6:
+            key = 2 * key + int(height > 0)
+            if key not in self.coplanar:
+                self.coplanar[key] = hull_facets(contacts.points, com, gravity)
+            return self.coplanar[key]
+        return hull_facets(contacts.points, com, gravity)

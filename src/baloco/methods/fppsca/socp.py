@@ -21,37 +21,45 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...model import ComLimits
+from ...model.geometry import cross, tangent_bases
 from .. import conic
-from .facets import Facets, facet_quadratic
+from .facets import Facets, facet_quadratic, no_facets
 from .problem import NAME, FppscaProblem
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
 _ROWS_PER_FACET = 4
 
 
-def split_quadratic(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Factors of A = A+ + A- for a stack of symmetric blocks ``(n, m, m)``: A+ = F'F, A- = -G'G.
+def facet_split(directions: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Factors of A = A+ + A- of every facet's block (:func:`facet_quadratic`): A+ = F'F, A- = -G'G, ``(n, 2, 6)``.
 
-    Eigen-decomposition of each small block; F holds the positive part and G
-    the negative part, ``(n, m, m)`` each (rows of zero where an eigenvalue has
-    the other sign, so that every block keeps the same shape).
+    A = 1/2 [[0, S'], [S, 0]] with S = [d]x has the eigenvalues +-|d|/2
+    (twice each) and 0 (twice). With t1, t2 unit, orthogonal to d and
+    t2 = d/|d| x t1, S t1 = |d| t2 and S t2 = -|d| t1, so in u = (x, a)
+    F = sqrt|d|/2 [[t1, t2], [t2, -t1]] and G = sqrt|d|/2 [[t1, -t2], [t2, t1]]:
+    the eigen-decomposition in closed form (each part rank 2).
     """
-    values, vectors = np.linalg.eigh(a)
-    positive = np.sqrt(np.clip(values, 0.0, None))
-    negative = np.sqrt(np.clip(-values, 0.0, None))
-    vt = np.transpose(vectors, (0, 2, 1))
-    return positive[:, :, None] * vt, negative[:, :, None] * vt
+    length = np.linalg.norm(directions, axis=1)
+    unit = np.where(length[:, None] > 0, directions / np.maximum(length, 1e-300)[:, None], np.array([0.0, 0.0, 1.0]))
+    bases = tangent_bases(unit)
+    t1, t2 = bases[:, 0, :], bases[:, 1, :]
+    scale = (np.sqrt(length) / 2.0)[:, None, None]
+    plus = np.stack([np.concatenate([t1, t2], axis=1), np.concatenate([t2, -t1], axis=1)], axis=1)
+    minus = np.stack([np.concatenate([t1, -t2], axis=1), np.concatenate([t2, t1], axis=1)], axis=1)
+    return scale * plus, scale * minus
 
 
 @dataclass
 class Layout:
     """Columns of the SOCP: positions and accelerations of samples 1..K, and the facet slacks.
 
-    Sample 0 is fixed by the scenario, so it has no columns; v and j have none
-    either, since the exact integrator ties x and a directly (see
-    :func:`assemble`). The columns are ordered sample by sample
+    Sample 0's position and velocity are fixed by the scenario, so they have no
+    columns; v and j have none either, since the exact integrator ties x and a
+    directly (see :func:`assemble`). The columns are ordered sample by sample
     (x_i, a_i, the slacks of sample i's facets). ``x`` and ``a`` are
-    ``(K+1, 3)`` column indices (-1 in row 0), ``s`` one per facet slot.
+    ``(K+1, 3)`` column indices (-1 in row 0), ``s`` one per facet slot. With
+    a free start (:func:`Layout.of` with ``start_facets``) sample 0 comes first
+    with a_0 and the slacks ``start_s`` of its facets, linear in a_0.
     """
 
     k: int
@@ -59,36 +67,60 @@ class Layout:
     x: NDArray[np.int64]
     a: NDArray[np.int64]
     s: NDArray[np.int64]
+    start_s: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @classmethod
-    def of(cls, slots: NDArray[np.int64]) -> Layout:
-        """The layout of ``slots`` facet slots per sample (``(K+1,)``, none at row 0)."""
+    def of(cls, slots: NDArray[np.int64], start_facets: int | None = None) -> Layout:
+        """The layout of ``slots`` facet slots per sample (``(K+1,)``, none at row 0).
+
+        ``start_facets``: ``None`` for a fixed a_0; else a_0 has columns, followed
+        by that many slacks of the facets at x_0.
+        """
         k = len(slots) - 1
-        width = np.concatenate([[0], 6 + slots[1:]])
-        start = np.cumsum(width) - width  # first column of each sample (row 0: unused)
+        head = 0 if start_facets is None else 3 + start_facets
+        width = np.concatenate([[head], 6 + slots[1:]])
+        start = np.cumsum(width) - width  # first column of each sample
         x = np.full((k + 1, 3), -1, dtype=np.int64)
         a = np.full((k + 1, 3), -1, dtype=np.int64)
         x[1:] = start[1:, None] + np.arange(3)
         a[1:] = start[1:, None] + 3 + np.arange(3)
+        start_s = np.zeros(0, dtype=np.int64)
+        if start_facets is not None:
+            a[0] = np.arange(3)
+            start_s = 3 + np.arange(start_facets, dtype=np.int64)
         sample = np.repeat(np.arange(k + 1), slots)
         within = np.arange(len(sample)) - (np.cumsum(slots) - slots)[sample]
-        return cls(k, len(sample), x, a, start[sample] + 6 + within)
+        return cls(k, len(sample), x, a, start[sample] + 6 + within, start_s)
+
+    @property
+    def free_start(self) -> bool:
+        """Whether a_0 is a decision (has columns)."""
+        return bool(self.a[0, 0] >= 0)
 
     @property
     def size(self) -> int:
         """Number of columns."""
-        return 6 * self.k + self.num_facets
+        return 6 * self.k + self.num_facets + (3 + len(self.start_s) if self.free_start else 0)
+
+    def start_acceleration(self, solution: NDArray[np.float64], fixed: NDArray[np.float64]) -> NDArray[np.float64]:
+        """a_0 of a solution: its columns with a free start, else ``fixed``."""
+        return np.asarray(solution[self.a[0]]) if self.free_start else fixed
 
     def jerk(
         self, solution: NDArray[np.float64], initial_acceleration: NDArray[np.float64], dt: float
     ) -> NDArray[np.float64]:
-        """The jerks ``(K, 3)`` of a solution: j_i = (a_{i+1} - a_i) / dt."""
-        acc = np.vstack([initial_acceleration[None, :], solution[self.a[1:]]])
+        """The jerks ``(K, 3)`` of a solution: j_i = (a_{i+1} - a_i) / dt (a_0 from the solution if free)."""
+        first = self.start_acceleration(solution, initial_acceleration)
+        acc = np.vstack([first[None, :], solution[self.a[1:]]])
         return np.asarray(np.diff(acc, axis=0) / dt)
 
     def slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:
         """The facet slacks of a solution, clipped at 0."""
         return np.clip(solution[self.s], 0.0, None)
+
+    def start_slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The slacks of the facets at x_0 (free start), clipped at 0."""
+        return np.clip(solution[self.start_s], 0.0, None)
 
 
 @dataclass
@@ -111,6 +143,7 @@ class Subproblem:
     facet_row0: int
     facet_scale: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     solver: Any = None
+    screened: bool = False  # the |a| <= a_max and normal-distance rows are left out
 
 
 def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> conic.ConeRows:
@@ -127,12 +160,26 @@ def assemble(
     p: FppscaProblem,
     slots: NDArray[np.int64],
     friction_margin: float,
-    min_normal_distance: float,
+    min_normal_distance: float | NDArray[np.float64],
+    start: Facets | None = None,
+    screened: bool = False,
     com_limits: ComLimits | None = None,
 ) -> Subproblem:
-    """Sparsity and constant numbers of the subproblem with ``slots`` facets per sample (and ``com_limits``)."""
+    """Sparsity and constant numbers of the subproblem with ``slots`` facets per sample.
+
+    With a free start (``p.free_start``) ``start`` holds the facets at x_0 (none in flight).
+    The slacks get no s >= 0 rows: the penalty lambda s^2 has no linear term
+    and a facet only relaxes as s grows, so a negative slack is never optimal
+    (the same optimum, fewer rows). With ``screened`` the |a| <= a_max and
+    normal-distance rows are left out as well: the caller checks them on the
+    solution (:func:`screened_violation`) and re-solves with them if one is
+    violated, which by convexity gives the same optimum. ``com_limits`` (a
+    robot's kinematic limits) are never screened.
+    """
     k = p.num_intervals
-    lay = Layout.of(slots)
+    if p.free_start and start is None:
+        start = no_facets()
+    lay = Layout.of(slots, start.size if p.free_start and start is not None else None)
     rows: list[NDArray[np.int64]] = []
     cols: list[NDArray[np.int64]] = []
     vals: list[NDArray[np.float64]] = []
@@ -158,24 +205,30 @@ def assemble(
     rhs.append(dyn_rhs)
     row += len(dyn_rhs)
     flight = np.flatnonzero(p.flight[1:]) + 1
+    if lay.free_start and p.flight[0]:
+        flight = np.concatenate([[0], flight])
     add(row + 3 * np.arange(len(flight))[:, None] + np.arange(3), lay.a[flight], 1.0)
     rhs.append(np.tile(p.gravity, len(flight)))
     row += 3 * len(flight)
     zero_rows = row
-    # Nonnegative cone: |a| <= a_max, normal distance, CoM limits, slacks.
-    accel = lay.a[1:].ravel()
-    add(row + np.arange(3 * k), accel, 1.0)
-    add(row + 3 * k + np.arange(3 * k), accel, -1.0)
-    rhs.append(np.full(6 * k, p.scenario.max_acceleration))
-    row += 6 * k
+    # Nonnegative cone: |a| <= a_max, normal distance, slacks.
+    accel = (lay.a if lay.free_start else lay.a[1:]).ravel()
+    if not screened:
+        add(row + np.arange(len(accel)), accel, 1.0)
+        add(row + len(accel) + np.arange(len(accel)), accel, -1.0)
+        rhs.append(np.full(2 * len(accel), p.scenario.max_acceleration))
+        row += 2 * len(accel)
+    if lay.free_start and start is not None and start.size:
+        start_rows, start_rhs = start_facet_rows(p, lay, start)
+        add(row + start_rows[0], start_rows[1], start_rows[2])
+        rhs.append(start_rhs)
+        row += len(start_rhs)
     pc = p.points
     distance = conic.normal_rows(pc.distance_samples, pc.distance_normals, pc.distance_offsets + min_normal_distance)
-    add_rows(distance)
+    if not screened:
+        add_rows(distance)
     if com_limits is not None:
         add_rows(limit_rows(p, com_limits))
-    add(row + np.arange(lay.num_facets), lay.s, -1.0)
-    rhs.append(np.zeros(lay.num_facets))
-    row += lay.num_facets
     nonneg_rows = row - zero_rows
     # Second-order cones: friction (3 rows per point with a finite coefficient), the optional reach limits.
     friction = conic.friction_cones(pc.cone_samples, pc.cone_points, pc.cone_normals, pc.cone_friction, friction_margin)
@@ -219,7 +272,66 @@ def assemble(
         cones=cones,
         facet_entries=facet_entries,
         facet_row0=facet_row0,
+        screened=screened,
     )
+
+
+SCREEN_TOLERANCE = 1e-7  # [m/s^2, m] a screened row violated by more than this is put back
+
+
+def screening_margin(
+    p: FppscaProblem,
+    com: NDArray[np.float64],
+    acc: NDArray[np.float64],
+    min_normal_distance: float | NDArray[np.float64],
+) -> float:
+    """Smallest margin of the screened rows at an iterate: a_max - |a_i| [m/s^2] and n . x_i - offset [m]."""
+    pc = p.points
+    first = 0 if p.free_start else 1
+    margins = [p.scenario.max_acceleration - float(np.max(np.abs(acc[first:]), initial=0.0))]
+    if len(pc.distance_samples):
+        heights = np.einsum("md,md->m", pc.distance_normals, com[pc.distance_samples])
+        margins.append(float(np.min(heights - pc.distance_offsets - min_normal_distance)))
+    return min(margins)
+
+
+def screened_violation(
+    p: FppscaProblem,
+    sub: Subproblem,
+    solution: NDArray[np.float64],
+    min_normal_distance: float | NDArray[np.float64],
+) -> float:
+    """Largest violation of the rows ``sub`` left out, on ``solution`` (0 when none was left out)."""
+    if not sub.screened:
+        return 0.0
+    lay = sub.layout
+    com = np.zeros((lay.k + 1, 3))
+    acc = np.zeros((lay.k + 1, 3))
+    com[1:], acc[1:] = solution[lay.x[1:]], solution[lay.a[1:]]
+    if lay.free_start:
+        acc[0] = solution[lay.a[0]]
+    return max(0.0, -screening_margin(p, com, acc, min_normal_distance))
+
+
+def start_facet_rows(
+    p: FppscaProblem, lay: Layout, start: Facets
+) -> tuple[tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]], NDArray[np.float64]]:
+    """Non-negative rows sigma_k n_k . (g - a_0) + s_k >= 0 of the facets at the fixed x_0 (a free start).
+
+    With x_0 fixed the facet normals n_k = e_k + d_k x x_0 are constants, so
+    the balance of sample 0 is linear in a_0 and needs no restriction; sigma_k
+    = 1 / (|n_k| |g|) makes s_k a fraction of |g|, as ``scaling='facet'`` does
+    for the other samples. Returns (rows from 0, columns, values) and the
+    right-hand side.
+    """
+    normals = start.normals(p.initial_state[0])
+    sigma = 1.0 / (np.maximum(np.linalg.norm(normals, axis=1), MIN_FACET_NORM) * float(np.linalg.norm(p.gravity)))
+    m = start.size
+    index = np.arange(m)
+    rows = np.concatenate([np.repeat(index, 3), index])
+    cols = np.concatenate([np.tile(lay.a[0], m), lay.start_s])
+    vals = np.concatenate([(sigma[:, None] * normals).ravel(), np.full(m, -1.0)])
+    return (rows, cols, vals), sigma * (normals @ p.gravity)
 
 
 def dynamics_entries(
@@ -231,13 +343,18 @@ def dynamics_entries(
     the triple integrator is, eliminating v:
     x_1 = x_0 + dt v_0 + dt^2 (a_0/3 + a_1/6) and
     x_{i+2} - 2 x_{i+1} + x_i = dt^2 (a_i + 4 a_{i+1} + a_{i+2}) / 6 for
-    i = 0..K-2; the terms of the fixed sample 0 are on the right-hand side.
+    i = 0..K-2; the terms of the fixed sample 0 are on the right-hand side
+    (a_0's on the left with a free start).
     """
     k, dt = p.num_intervals, p.scenario.dt
     x0, v0, a0 = p.initial_state
+    if lay.free_start:
+        a0 = np.zeros(3)
     h = dt * dt / 6.0
     axes = np.arange(3)
     rows, cols, vals = [axes, axes], [lay.x[1], lay.a[1]], [np.ones(3), np.full(3, -h)]
+    if lay.free_start:
+        rows, cols, vals = [*rows, axes], [*cols, lay.a[0]], [*vals, np.full(3, -2.0 * h)]
     rhs = [x0 + dt * v0 + 2.0 * h * a0]
     if k >= 2:
         equation = 3 + 3 * np.arange(k - 1)[:, None] + axes  # (K-1, 3): samples i, i+1, i+2
@@ -246,6 +363,8 @@ def dynamics_entries(
             rows += [equation[i].ravel(), equation[i].ravel()]
             cols += [lay.x[i + shift].ravel(), lay.a[i + shift].ravel()]
             vals += [np.full(3 * len(i), cx), np.full(3 * len(i), ca)]
+        if lay.free_start:
+            rows, cols, vals = [*rows, equation[0]], [*cols, lay.a[0]], [*vals, np.full(3, -h)]
         rhs += [-x0 + h * a0, np.zeros(3 * (k - 2))]
     return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals), np.concatenate(rhs)
 
@@ -259,8 +378,9 @@ def dynamics(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArray[np.f
 def objective_terms(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArray[np.float64]]:
     """Upper triangle of P and q with J2 + lambda sum s^2 = z'Pz/2 + q'z + constant.
 
-    Q2 |j_i|^2 = (Q2/dt^2) |a_{i+1} - a_i|^2 with a_0 fixed: a tridiagonal
-    Hessian per axis over a_1..a_K.
+    Q2 |j_i|^2 = (Q2/dt^2) |a_{i+1} - a_i|^2: a tridiagonal Hessian per axis
+    over a_1..a_K (a_0..a_K with a free start, plus the boundary jerk from the
+    previous command when the problem has one).
     """
     k = p.num_intervals
     w = p.jerk / (p.scenario.dt * p.scenario.dt)
@@ -278,12 +398,23 @@ def objective_terms(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArr
         rows.append(np.minimum(first, second))
         cols.append(np.maximum(first, second))
         vals.append(np.full(len(first), -2.0 * w))
+    if lay.free_start:
+        anchored = p.previous_acceleration is not None  # the jerk from the previous command to a_0
+        rows += [lay.a[0], lay.a[0]]
+        cols += [lay.a[0], lay.a[1]]
+        vals += [np.full(3, (4.0 if anchored else 2.0) * w), np.full(3, -2.0 * w)]
+        rows.append(lay.start_s)
+        cols.append(lay.start_s)
+        vals.append(np.full(len(lay.start_s), 2.0 * p.slack))
     hessian = sp.csc_matrix(
         (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(lay.size, lay.size)
     )
     gradient = np.zeros(lay.size)
     gradient[lay.x[1:].ravel()] = -2.0 * p.tracking * p.reference[1:].ravel()
-    gradient[lay.a[1]] = -2.0 * w * p.initial_state[2]
+    if not lay.free_start:
+        gradient[lay.a[1]] = -2.0 * w * p.initial_state[2]
+    elif p.previous_acceleration is not None:
+        gradient[lay.a[0]] = -2.0 * w * p.previous_acceleration
     return hessian, gradient
 
 
@@ -311,14 +442,12 @@ def fill(
         used[start[i] : start[i] + fac.size] = True
     gnorm = float(np.linalg.norm(p.gravity))
     x_bar, a_bar = com[sub.facet_sample], acc[sub.facet_sample]
-    normal_norm = np.linalg.norm(e + np.cross(d, x_bar), axis=1)
+    normal_norm = np.linalg.norm(e + cross(d, x_bar), axis=1)
     sub.facet_scale = 1.0 / (np.maximum(normal_norm, MIN_FACET_NORM) * gnorm)
     sigma = np.where(used, sub.facet_scale if scaling == "facet" else 1.0, 0.0)
     gravity = p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample]
-    quad, lin, const = facet_quadratic(e, d, gravity)
-    f_plus, g_minus = split_quadratic(quad)
-    # Eigenvalues are -|d|/2 (twice), 0 (twice), +|d|/2 (twice): each part has rank 2.
-    f_plus, g_minus = f_plus[:, 4:, :], g_minus[:, :2, :]
+    _, lin, const = facet_quadratic(e, d, gravity)
+    f_plus, g_minus = facet_split(d)
     z = np.concatenate([x_bar, a_bar], axis=1)
     gz = np.einsum("fij,fj->fi", g_minus, z)
     c0 = sigma * (const - np.einsum("fi,fi->f", gz, gz))

@@ -29,6 +29,9 @@ from .facets import FacetCache, Facets
 from .forces import HeldForces
 from .problem import NAME, FppscaOptions, FppscaProblem, build
 
+SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
+SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
+
 Iterate = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 """CoM positions and accelerations ``(K+1, 3)`` and a consistent jerk ``(K, 3)``."""
 
@@ -41,6 +44,7 @@ class FppscaSolver:
     options: FppscaOptions = field(default_factory=FppscaOptions)
     builds: int = 0
     cache: FacetCache | None = None
+    screening: bool = False  # whether subproblems leave the screened rows out (socp.assemble)
     held: HeldForces | None = None  # force limits and grasps (.forces)
     gravity_rows: NDArray[np.float64] | None = None  # shifted gravity of the last facets
 
@@ -48,6 +52,10 @@ class FppscaSolver:
         self.held = HeldForces.of(self.problem.scenario)
         if self.options.slack_weight is not None:
             self.problem = replace(self.problem, slack=float(self.options.slack_weight))
+        previous = self.options.previous_acceleration
+        if self.problem.free_start and previous is not None:
+            previous = np.asarray(previous, dtype=float)
+            self.problem = replace(self.problem, previous_acceleration=previous).with_start_acceleration(previous)
         if self.cache is None:
             self.cache = FacetCache(self.problem.scenario, self.options.facets)
 
@@ -58,11 +66,37 @@ class FppscaSolver:
         self.gravity_rows = None if self.held is None or acc is None else self.held.gravity(com, acc)
         return self.cache.facets(com, self.gravity_rows)
 
+    def distance_margins(self) -> float | NDArray[np.float64]:
+        """d in each normal-distance row n . x >= offset + d: ``min_normal_distance``, or ``min_height`` on supports."""
+        o, points = self.options, self.problem.points
+        if o.min_height <= o.min_normal_distance:
+            return o.min_normal_distance
+        up = -self.problem.gravity / float(np.linalg.norm(self.problem.gravity))
+        support = points.distance_normals @ up > SUPPORT_COS
+        return np.where(support, o.min_height, o.min_normal_distance)
+
     def assemble(self, slots: NDArray[np.int64]) -> socp.Subproblem:
         """The subproblem's SOCP for ``slots`` facets per sample (counted in ``builds``)."""
         self.builds += 1
+        p = self.problem
+        assert self.cache is not None
+        start = self.cache.at(0, p.initial_state[0]) if p.free_start else None
         o = self.options
-        return socp.assemble(self.problem, slots, o.friction_margin, o.min_normal_distance, o.com_limits)
+        return socp.assemble(p, slots, o.friction_margin, self.distance_margins(), start, self.screening, o.com_limits)
+
+    def solve(
+        self, sub: socp.Subproblem, facets: list[Facets], com: NDArray[np.float64], acc: NDArray[np.float64]
+    ) -> tuple[socp.Subproblem, NDArray[np.float64]]:
+        """Fill and solve ``sub`` about the iterate; a screened row violated puts them all back and re-solves."""
+        p, o = self.problem, self.options
+        socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
+        solution = socp.solve(sub)
+        if socp.screened_violation(p, sub, solution, self.distance_margins()) > socp.SCREEN_TOLERANCE:
+            self.screening = False
+            sub = self.assemble(sub.slots)
+            socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
+            solution = socp.solve(sub)
+        return sub, solution
 
     def initial_guess(self) -> Iterate:
         """First iterate: CoM positions and accelerations ``(K+1, 3)``, and a consistent jerk ``(K, 3)``."""
@@ -114,24 +148,30 @@ class FppscaSolver:
         p, opt = self.problem, self.options
         loop = SubproblemLoop(NAME, opt.subproblems, opt.max_subproblems, opt.progress)
         com, acc, jerk = self.initial_guess()
+        self.screening = opt.screen and socp.screening_margin(p, com, acc, self.distance_margins()) > SCREEN_MARGIN
         facets = self.facets(com, acc)
         sub = self.assemble(np.array([f.size for f in facets], dtype=np.int64))
         slacks, largest, previous = np.zeros(sub.layout.num_facets), 0.0, math.inf
+        start_slacks = np.zeros(0)
         unmet: list[str] = []
 
         def step(_index: int) -> Outcome:
-            nonlocal com, acc, jerk, facets, sub, slacks, largest, previous, unmet
+            nonlocal p, com, acc, jerk, facets, sub, slacks, start_slacks, largest, previous, unmet
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any():
                 sub = self.assemble(np.maximum(sizes, sub.slots))
-            socp.fill(p, sub, facets, com, acc, opt.scaling, self.gravity_rows)
-            solution = socp.solve(sub)
+            sub, solution = self.solve(sub, facets, com, acc)
+            if sub.layout.free_start:
+                p = self.problem = p.with_start_acceleration(
+                    sub.layout.start_acceleration(solution, p.initial_state[2])
+                )
             jerk = sub.layout.jerk(solution, p.initial_state[2], p.scenario.dt)
             slacks = sub.layout.slacks(solution)
+            start_slacks = sub.layout.start_slacks(solution)
             com, _, acc = p.states(jerk)
             objective = p.objective(com, jerk)
-            largest = float(slacks.max()) if len(slacks) else 0.0
-            ratios = slacks if opt.scaling == "facet" else slacks * sub.facet_scale
+            largest = max(float(slacks.max()) if len(slacks) else 0.0, float(start_slacks.max(initial=0.0)))
+            ratios = np.concatenate([slacks if opt.scaling == "facet" else slacks * sub.facet_scale, start_slacks])
             new_facets = self.facets(com, acc)
             settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
             same = all(a.structure == b.structure for a, b in zip(facets, new_facets, strict=True))
@@ -153,6 +193,7 @@ class FppscaSolver:
         per_sample = np.zeros(p.num_intervals + 1)
         if len(slacks) == len(sub.facet_sample):
             np.maximum.at(per_sample, sub.facet_sample, slacks)
+        per_sample[0] = float(start_slacks.max(initial=0.0))
         details = JerkPlanDetails(
             com_jerk=jerk,
             reference=p.reference,
