@@ -28,6 +28,7 @@ Two constructions:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -322,7 +323,12 @@ class FacetCache:
     planes: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]] | None] = field(default_factory=dict)
     coplanar: dict[int, Facets] = field(default_factory=dict)
 
-    def facets(self, com: NDArray[np.float64], gravity_rows: NDArray[np.float64] | None = None) -> list[Facets]:
+    def facets(
+        self,
+        com: NDArray[np.float64],
+        gravity_rows: NDArray[np.float64] | None = None,
+        used: Sequence[NDArray[np.bool_]] | None = None,
+    ) -> list[Facets]:
         """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none.
 
         With ``gravity_rows`` (``(K+1, 3)``, :class:`~.forces.HeldForces`), a sample with held
@@ -332,14 +338,21 @@ class FacetCache:
             OptionError: when ``construction`` is ``paper`` and a sample's contacts are not covered.
         """
         return [no_facets("flight")] + [
-            self.at(i, com[i], None if gravity_rows is None else gravity_rows[i])
+            self.at(i, com[i], None if gravity_rows is None else gravity_rows[i], None if used is None else used[i])
             for i in range(1, self.scenario.num_intervals + 1)
         ]
 
-    def at(self, sample: int, com: NDArray[np.float64], gravity_row: NDArray[np.float64] | None = None) -> Facets:
+    def at(
+        self,
+        sample: int,
+        com: NDArray[np.float64],
+        gravity_row: NDArray[np.float64] | None = None,
+        used: NDArray[np.bool_] | None = None,
+    ) -> Facets:
         """Facets of sample ``sample`` with the CoM at ``com`` ``(3,)`` (sample 0: those of a free start).
 
         With ``gravity_row``, a sample with held forces gets the facets of its free points under that gravity.
+        With ``used`` (a mask over the sample's points, :mod:`.usable`), only those points generate facets.
 
         Raises:
             OptionError: when ``construction`` is ``paper`` and the sample's contacts are not covered.
@@ -350,6 +363,8 @@ class FacetCache:
             return no_facets("flight")
         if gravity_row is not None and contacts.has_force_bounds:
             return hull_facets(free_points(contacts).points, com, gravity_row)
+        if used is not None and not used.all():
+            return hull_facets(contacts.points[used], com, gravity)
         if self.construction == "paper":
             try:
                 return paper_facets(contacts, com, gravity)

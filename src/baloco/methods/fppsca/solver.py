@@ -27,7 +27,8 @@ from ..registry import Method
 from . import socp
 from .facets import FacetCache, Facets
 from .forces import HeldForces
-from .problem import NAME, FppscaOptions, FppscaProblem, build
+from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
+from .usable import UsedPoints, kept, used_points
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
 SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
@@ -46,6 +47,8 @@ class FppscaSolver:
     cache: FacetCache | None = None
     screening: bool = False  # whether subproblems leave the screened rows out (socp.assemble)
     held: HeldForces | None = None  # force limits and grasps (.forces)
+    all_points: PointConstraints | None = None  # every point's rows; self.problem.points keeps the used ones
+    used: UsedPoints | None = None  # the points used at the last iterate (.usable)
     gravity_rows: NDArray[np.float64] | None = None  # shifted gravity of the last facets
 
     def __post_init__(self) -> None:
@@ -61,10 +64,22 @@ class FppscaSolver:
 
     def facets(self, com: NDArray[np.float64], acc: NDArray[np.float64] | None = None) -> list[Facets]:
         """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none.
-        With force limits, the held forces are taken at (``com``, ``acc``) (:mod:`.forces`)."""
+        With force limits, the held forces are taken at (``com``, ``acc``) (:mod:`.forces`); only the points
+        used at ``com`` generate facets (:mod:`.usable`)."""
         assert self.cache is not None
         self.gravity_rows = None if self.held is None or acc is None else self.held.gravity(com, acc)
-        return self.cache.facets(com, self.gravity_rows)
+        used = self.use(com)
+        return self.cache.facets(com, self.gravity_rows, used.per_sample)
+
+    def use(self, com: NDArray[np.float64]) -> UsedPoints:
+        """Read which points are used at ``com`` and keep only their rows in the problem; the sets found."""
+        if self.all_points is None:
+            self.all_points = self.problem.points
+        used = used_points(self.problem.scenario, self.all_points, com, self.options.friction_margin)
+        if not used.same(self.used):
+            self.used = used
+            self.problem = replace(self.problem, points=kept(self.all_points, used))
+        return used
 
     def distance_margins(self) -> float | NDArray[np.float64]:
         """d in each normal-distance row n . x >= offset + d: ``min_normal_distance``, or ``min_height`` on supports."""
@@ -151,15 +166,18 @@ class FppscaSolver:
         self.screening = opt.screen and socp.screening_margin(p, com, acc, self.distance_margins()) > SCREEN_MARGIN
         facets = self.facets(com, acc)
         sub = self.assemble(np.array([f.size for f in facets], dtype=np.int64))
+        built_for = self.used
         slacks, largest, previous = np.zeros(sub.layout.num_facets), 0.0, math.inf
         start_slacks = np.zeros(0)
         unmet: list[str] = []
 
         def step(_index: int) -> Outcome:
-            nonlocal p, com, acc, jerk, facets, sub, slacks, start_slacks, largest, previous, unmet
+            nonlocal p, com, acc, jerk, facets, sub, slacks, start_slacks, largest, previous, unmet, built_for
+            p = self.problem  # its rows follow the points used at the iterate (.usable)
             sizes = np.array([f.size for f in facets], dtype=np.int64)
-            if (sizes > sub.slots).any():
+            if (sizes > sub.slots).any() or self.used is not built_for:
                 sub = self.assemble(np.maximum(sizes, sub.slots))
+                built_for = self.used
             sub, solution = self.solve(sub, facets, com, acc)
             if sub.layout.free_start:
                 p = self.problem = p.with_start_acceleration(
@@ -174,7 +192,9 @@ class FppscaSolver:
             ratios = np.concatenate([slacks if opt.scaling == "facet" else slacks * sub.facet_scale, start_slacks])
             new_facets = self.facets(com, acc)
             settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
-            same = all(a.structure == b.structure for a, b in zip(facets, new_facets, strict=True))
+            same = self.used is built_for and all(
+                a.structure == b.structure for a, b in zip(facets, new_facets, strict=True)
+            )
             facets, previous = new_facets, objective
             ratio = float(ratios.max()) if len(ratios) else 0.0
             unmet = []
