@@ -1,0 +1,201 @@
+"""The receding-horizon controller: replan every control period over a short preview window.
+
+At each control period t_k = k dt the controller
+
+1. measures the CoM state of the plant (:class:`baloco.control.plant.Plant`),
+2. cuts the scenario to the window [t_k, t_k + H]
+   (:func:`~baloco.control.window.cut_window`): the contact phases shifted by
+   -t_k and clipped to the window, the measured state as initial conditions,
+   and a window end defined from the scenario
+   (:func:`~baloco.control.window.target`),
+3. plans the window with ``aqp`` or ``fppsca``, warm-started from the previous
+   window's plan shifted by one period
+   (:func:`~baloco.control.window.warm_start`),
+4. sends the first period of the plan to the plant as the commanded
+   acceleration: constant a_0 for the finite-difference plan of ``aqp``,
+   a_0 + j_0 tau for the jerk plan of ``fppsca``.
+
+The control period is the scenario's ``dt``; resample a scenario with
+``dataclasses.replace(scenario, dt=...)`` for another one. Past the scenario's
+end the window keeps the contacts active at its last sample and the final
+target, so every window has the same length and the robot keeps standing.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import BalocoError, OptionError
+from ..methods import METHODS, solve
+from ..model import Scenario
+from ..trajectory import Discretization, Trajectory
+from .estimator import Feedback
+from .plant import Command, State, constant, linear
+from .window import cut_window, initial_height, warm_start
+
+DEFAULT_HORIZON = 1.6  # [s] preview window H of the controller
+
+
+@dataclass(frozen=True)
+class MpcOptions:
+    """Options of the receding-horizon controller.
+
+    Attributes:
+        method: Planning method of each window, ``aqp`` or ``fppsca``.
+        horizon: Window length H [s].
+        warm_start: Start each window from the previous plan shifted by one period.
+        solver_options: Further options of the method (e.g. ``max_subproblems``).
+        substeps: Plant integration steps per control period.
+        settle: Time simulated past the scenario's end [s], so that a fall the
+            horizon would hide is still seen.
+        stop_on_fall: End the run at the fall (no trajectory can then be written).
+        support_margin: Shrink of the feet in every window [m] (see :func:`cut_window`).
+        free_start: ``fppsca`` windows leave a_0 free (see docs/mpc.md); else
+            they start from the plant's last realised acceleration.
+        sensor_noise: Position measurement sigma [m] the state filter assumes
+            (velocity: sigma / dt): the sensor's, so the CLI and the push sweep
+            pass the simulated noise when there is some (:meth:`for_sensor`);
+            0 plans from the raw measurements
+            (:class:`~baloco.control.estimator.SteadyKalman`).
+        process_noise: Acceleration disturbance sigma [m/s^2] the filter assumes.
+        innovation_gate: Velocity innovation [sigmas] that resets the filter (a push).
+        mass_adaptation: Rate of the mass-ratio estimate per period, 0 for none
+            (:class:`~baloco.control.estimator.MassRatio`).
+        min_height_ratio: ``fppsca`` windows keep the CoM at least this
+            fraction of its initial height above the supports
+            (``FppscaOptions.min_height``: the legs' shortest length; the
+            plant's collapse criterion is at 0.5); 0 for none.
+    """
+
+    method: str = "aqp"
+    horizon: float = DEFAULT_HORIZON
+    warm_start: bool = True
+    solver_options: Mapping[str, Any] = field(default_factory=dict)
+    substeps: int = 10
+    settle: float = 0.0
+    stop_on_fall: bool = False
+    support_margin: float = 0.01
+    free_start: bool = True
+    boundary_jerk: bool = True
+    sensor_noise: float = 0.005
+    process_noise: float = 0.2
+    innovation_gate: float = 3.0
+    mass_adaptation: float = 0.1
+    min_height_ratio: float = 0.6
+
+    def for_sensor(self, noise: float) -> MpcOptions:
+        """These options with the filter set for a sensor of position sigma ``noise`` [m] (unchanged for 0)."""
+        return replace(self, sensor_noise=noise) if noise > 0 else self
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise OptionError("method", f"expected one of {', '.join(METHODS)}, got {self.method!r}")
+        if not self.horizon > 0:
+            raise OptionError("horizon", f"expected a positive number of seconds, got {self.horizon!r}")
+        if not self.settle >= 0:
+            raise OptionError("settle", f"expected a number of seconds >= 0, got {self.settle!r}")
+        bounds = {
+            "sensor_noise": (0.0, math.inf, "metres >= 0"),
+            "process_noise": (1e-12, math.inf, "a positive acceleration [m/s^2]"),
+            "innovation_gate": (1e-12, math.inf, "a positive number of standard deviations"),
+            "mass_adaptation": (0.0, 1.0, "a rate in [0, 1]"),
+            "min_height_ratio": (0.0, 1.0, "a fraction in [0, 1]"),
+        }
+        for name, (low, high, expected) in bounds.items():
+            if not low <= getattr(self, name) <= high:
+                raise OptionError(name, f"expected {expected}, got {getattr(self, name)!r}")
+
+
+@dataclass(frozen=True)
+class WindowPlan:
+    """The plan of one control period.
+
+    Attributes:
+        window: The window scenario that was planned.
+        trajectory: The window's plan, ``None`` when the solver failed.
+        command: What was sent to the plant for the period.
+        seconds: Wall time of the solve [s].
+        subproblems: Convex subproblems solved.
+        message: Why the solver failed, else ``""``.
+    """
+
+    window: Scenario
+    trajectory: Trajectory | None
+    command: Command
+    seconds: float
+    subproblems: int
+    message: str = ""
+
+    @property
+    def balanced(self) -> bool:
+        """Whether the window's plan passed the independent check."""
+        return self.trajectory is not None and self.trajectory.is_balanced
+
+
+def command(plan: Trajectory, row: int = 0) -> Command:
+    """The plan's acceleration over [t_row, t_row + dt].
+
+    Jerk plans: a_row + j_row tau, exactly. Finite-difference plans: row
+    ``row`` held over the period. Past the plan's last row: zero.
+    """
+    a = plan.com_acceleration
+    if plan.discretization is Discretization.JERK:
+        if row + 1 < len(a):
+            return linear(a[row], (a[row + 1] - a[row]) / plan.dt)
+        return constant(a[-1] if row < len(a) else np.zeros(3))
+    return constant(a[row] if row < len(a) else np.zeros(3))
+
+
+class Controller:
+    """The receding-horizon controller: one window plan per control period.
+
+    :meth:`control` estimates the state and the mass ratio (:class:`Feedback`),
+    plans the window and corrects the command for the estimated mass;
+    :meth:`plan` is the planning step alone.
+    """
+
+    def __init__(self, scenario: Scenario, options: MpcOptions | None = None) -> None:
+        self.scenario = scenario
+        self.options = options or MpcOptions()
+        self.previous: Trajectory | None = None
+        o = self.options
+        self.feedback = Feedback(
+            scenario.dt, scenario.gravity, o.sensor_noise, o.process_noise, o.innovation_gate, o.mass_adaptation
+        )
+
+    def control(self, measured: State) -> WindowPlan:
+        """Estimate the state from ``measured``, plan the window, and return the plan with the command to send."""
+        plan = self.plan(self.feedback.estimate(measured))
+        return replace(plan, command=self.feedback.send(plan.command))
+
+    def plan(self, state: State) -> WindowPlan:
+        """Plan the window starting at ``state.time`` from ``state``."""
+        o = self.options
+        free = o.free_start and o.method == "fppsca"
+        window = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin, free)
+        extra: dict[str, Any] = dict(o.solver_options)
+        if o.method == "fppsca" and o.min_height_ratio > 0:
+            extra.setdefault("min_height", o.min_height_ratio * initial_height(self.scenario))
+        if o.warm_start and self.previous is not None and len(self.previous.com) == window.num_intervals + 1:
+            extra.update(warm_start(o.method, self.previous))
+            if not o.boundary_jerk:
+                extra.pop("previous_acceleration", None)
+        tick = time.perf_counter()
+        try:
+            plan = solve(window, method=o.method, terminal=False, **extra)
+        except OptionError:
+            raise
+        except BalocoError as exc:
+            seconds = time.perf_counter() - tick
+            fallback = command(self.previous, 1) if self.previous is not None else constant(np.zeros(3))
+            self.previous = None
+            return WindowPlan(window, None, fallback, seconds, 0, str(exc))
+        seconds = time.perf_counter() - tick
+        self.previous = plan
+        return WindowPlan(window, plan, command(plan), seconds, len(plan.iterations))

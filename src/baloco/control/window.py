@@ -1,0 +1,135 @@
+"""The window of one control period: the scenario cut to the preview, its target and warm start.
+
+:func:`cut_window` cuts the scenario to [t_k, t_k + H] from the measured
+state, with the window end defined from the scenario (:func:`target`);
+:func:`warm_start` starts the window's solve from the previous window's plan
+shifted by one period.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..exceptions import OptionError
+from ..model import TIME_EPS, Contact, Reference, Scenario
+from ..trajectory import Trajectory
+from .plant import State
+
+
+def target(scenario: Scenario, t: float) -> NDArray[np.float64]:
+    """Where the scenario wants the CoM at time ``t`` [m].
+
+    The reference x_r(t) when the scenario has one (held after its last
+    waypoint); otherwise the straight line from the initial to the final
+    position, travelled at constant speed over the scenario's duration and
+    held after it (the paper's initial guess for ``aqp``); otherwise the
+    initial position.
+    """
+    position = scenario.target(float(t))
+    return scenario.initial_position.copy() if position is None else position
+
+
+def _breakpoints(scenario: Scenario) -> NDArray[np.float64]:
+    """Times where :func:`target` changes slope."""
+    if scenario.reference is not None:
+        return scenario.reference.times
+    return np.array([0.0, scenario.duration])
+
+
+def cut_window(
+    scenario: Scenario,
+    start: float,
+    horizon: float,
+    state: State,
+    support_margin: float = 0.0,
+    free_start: bool = False,
+) -> Scenario:
+    """The scenario seen from ``start`` over the next ``horizon`` seconds, starting from ``state``.
+
+    The window has the scenario's ``dt`` and round(horizon / dt) intervals
+    (at least 2). Phases are shifted by ``-start``; those over before the
+    window or starting after it are dropped, a phase under way starts at 0,
+    and the contacts continue past the scenario's end
+    (:attr:`~baloco.model.Scenario.continued_contacts`). The window's
+    reference is :func:`target` over the window (exact, breakpoints kept)
+    and its final position :func:`target` at the window's end: the
+    terminal constraint of ``aqp``. With ``support_margin`` [m] every
+    rectangle is shrunk by that much on each side, so that plans keep their
+    contact forces that far inside the real feet. With ``free_start`` the
+    window's initial acceleration is ``None`` (a decision of the jerk plan,
+    docs/mpc.md), else ``state.acceleration``.
+
+    Raises:
+        OptionError: when ``horizon`` is not positive.
+    """
+    if not horizon > 0:
+        raise OptionError("horizon", f"expected a positive number of seconds, got {horizon!r}")
+    intervals = max(2, round(horizon / scenario.dt))
+    length = intervals * scenario.dt
+    contacts: list[Contact] = []
+    for contact in scenario.continued_contacts:
+        phases = []
+        for phase in contact.phases:
+            end = None if phase.end is None else phase.end - start
+            if end is not None and end <= TIME_EPS:
+                continue
+            shifted_start = phase.start - start
+            if shifted_start > length + TIME_EPS:
+                continue
+            phases.append(replace(phase, start=max(shifted_start, 0.0), end=end))
+        shape = contact.shape
+        if support_margin > 0 and shape.kind == "rectangle" and shape.size is not None:
+            size = (max(shape.size[0] - 2 * support_margin, 0.0), max(shape.size[1] - 2 * support_margin, 0.0))
+            shape = replace(shape, size=size)
+        contacts.append(replace(contact, shape=shape, phases=tuple(phases)))
+    inner = [b - start for b in _breakpoints(scenario) if TIME_EPS < b - start < length - TIME_EPS]
+    times = np.array([0.0, *inner, length])
+    reference = Reference(times, np.array([target(scenario, start + tau) for tau in times]))
+    return replace(
+        scenario,
+        name=f"{scenario.name}@{start:.3f}",
+        duration=length,
+        initial_position=np.array(state.position, dtype=float),
+        initial_velocity=np.array(state.velocity, dtype=float),
+        initial_acceleration=None if free_start else np.array(state.acceleration, dtype=float),
+        final_position=reference.positions[-1].copy(),
+        reference=reference,
+        contacts=tuple(contacts),
+    )
+
+
+def initial_height(scenario: Scenario) -> float:
+    """The CoM's initial height above its lowest contact point at t = 0 [m] (0 with none)."""
+    points = scenario.contact_sets[0].points
+    if len(points) == 0:
+        return 0.0
+    up = -scenario.gravity / float(np.linalg.norm(scenario.gravity))
+    return float(scenario.initial_position @ up - np.min(points @ up))
+
+
+def shift(rows: NDArray[np.float64], steps: int = 1) -> NDArray[np.float64]:
+    """``rows`` advanced by ``steps`` samples, the last row repeated to keep the shape."""
+    rows = np.asarray(rows, dtype=float)
+    if steps <= 0:
+        return rows.copy()
+    tail = np.repeat(rows[-1:], min(steps, len(rows)), axis=0)
+    return np.vstack([rows[steps:], tail])[: len(rows)]
+
+
+def warm_start(method: str, previous: Trajectory) -> dict[str, Any]:
+    """Solver options that start ``method`` from ``previous`` (last window's plan) shifted by one period.
+
+    ``aqp`` gets the CoM rows shifted (it pins the first to the measured
+    position and the last to the new window end); ``fppsca`` gets the jerks
+    j_i = (a_{i+1} - a_i) / dt shifted.
+    """
+    if method == "aqp":
+        return {"initial_guess": shift(previous.com)}
+    if method == "fppsca":
+        jerk = np.diff(previous.com_acceleration, axis=0) / previous.dt
+        return {"initial_guess": shift(jerk), "previous_acceleration": previous.com_acceleration[1].copy()}
+    return {}
