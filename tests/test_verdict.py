@@ -252,3 +252,25 @@ def test_builtin_stops_are_balanced_by_an_independent_lp(name: str, method: str)
         demand = scenario.mass * (scenario.gravity - a)
         assert _in_cone_by_lp(contacts.points[usable], x, demand)
     assert plan.task is not None and plan.task.done
+
+
+ISSUE_SCENARIOS = ["table-edge", "table-top", "side-step-wall", "ramp-step"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ISSUE_SCENARIOS)
+def test_both_methods_read_the_issue_scenarios_alike(name: str) -> None:
+    """aqp and fppsca reach the same task verdict on the table edge, the table top (hands above the CoM, which
+    neither method may force the CoM towards), a side step with a hand on a wall and a step onto a 10 degree ramp;
+    the unusable table-top hands are named in both verdicts' warnings."""
+    from pathlib import Path
+
+    import baloco
+
+    scenario = baloco.load_scenario(Path(__file__).parents[1] / "examples" / "scenarios" / f"{name}.yaml")
+    verdicts = [baloco.solve(scenario, method=m).task for m in ("aqp", "fppsca")]
+    assert all(v is not None for v in verdicts)
+    assert verdicts[0].done == verdicts[1].done  # type: ignore[union-attr]
+    if name == "table-top":
+        for task in verdicts:
+            assert {w.split("'")[1] for w in task.warnings} == {"left_hand", "right_hand"}  # type: ignore[union-attr]
