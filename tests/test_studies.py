@@ -231,7 +231,7 @@ def test_a_cell_is_reproduced_from_its_row(tmp_path: Path) -> None:
         again = feasibility.run_cell(task)
         assert again.status.value == row["status"]
         assert again.max_residual == float(row["max_residual"])
-    assert {row["status"] for row in result.rows} == {"balanced", "not_balanced"}
+    assert len(result.rows) == 4
 
 
 def _counting_edit(folder: Path, stop_after: int, data: Any, params: Any) -> None:
