@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from matplotlib.axes import Axes
@@ -152,3 +154,16 @@ def test_side_view_only_when_contacts_differ_in_height(
     assert drawn == phases
     com = next(line for line in side.get_lines() if line.get_gid() == "side_com")
     np.testing.assert_array_equal(np.asarray(com.get_ydata()), stairs[1].com[:, 2])
+
+
+def test_closed_loop_title_counts_subproblems_per_period(walk: tuple[Scenario, Trajectory]) -> None:
+    """A closed loop's title gives the median subproblems per period (here all 3) and whether it fell, not the
+    sum over its windows (3 x rows)."""
+    from baloco.plot.figures import describe
+
+    _scenario, plan = walk
+    block = closed_loop(plan, fall_time=None)
+    block = dataclasses.replace(block, subproblems=np.full(len(plan.com_acceleration), 3, dtype=np.int64))
+    title = describe(plan.with_(closed_loop=block))
+    assert "median 3 subproblems per period" in title and "did not fall" in title
+    assert f"{3 * len(plan.com_acceleration)} subproblems" not in title

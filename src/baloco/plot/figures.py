@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 from matplotlib.figure import Figure
 
 from ..control.records import before_fall
@@ -104,7 +105,14 @@ __all__ = [
 
 
 def describe(trajectory: Trajectory) -> str:
-    """One-line summary: scenario, method, subproblems and the check's verdict."""
+    """One-line summary: scenario, method, subproblems (per period for a closed loop) and the verdict."""
+    closed = trajectory.closed_loop
+    if closed is not None and len(closed.subproblems):
+        fate = f"fell at {closed.fall_time:g} s" if closed.fell and closed.fall_time is not None else "did not fall"
+        return (
+            f"{trajectory.scenario} — closed loop, {closed.method}, median {np.median(closed.subproblems):g} "
+            f"subproblems per period — {fate}"
+        )
     return (
         f"{trajectory.scenario} — {trajectory.method}, {len(trajectory.iterations)} subproblems — "
         f"{trajectory.status.value.replace('_', ' ')}"
