@@ -274,3 +274,27 @@ def test_both_methods_read_the_issue_scenarios_alike(name: str) -> None:
     if name == "table-top":
         for task in verdicts:
             assert {w.split("'")[1] for w in task.warnings} == {"left_hand", "right_hand"}  # type: ignore[union-attr]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_required_final_velocity_and_acceleration_are_met(method: str) -> None:
+    """With com.final_velocity = 0 and com.final_acceleration = 0 required, both methods end at rest: the last
+    velocity row, recomputed from the positions (aqp: (x_K - x_{K-1}) / dt) or integrated from the accelerations
+    (fppsca: the trapezoidal rule of a piecewise-linear a), is zero, and so is the last acceleration row."""
+    import dataclasses
+
+    import baloco
+
+    scenario = dataclasses.replace(
+        baloco.load_scenario("walk"), final_velocity=np.zeros(3), final_acceleration=np.zeros(3)
+    )
+    plan = baloco.solve(scenario, method=method, terminal=False)
+    if method == "aqp":
+        last_velocity = (plan.com[-1] - plan.com[-2]) / plan.dt
+    else:
+        a = plan.com_acceleration
+        last_velocity = scenario.initial_velocity + plan.dt * (a[0] / 2 + a[1:-1].sum(axis=0) + a[-1] / 2)
+    np.testing.assert_allclose(last_velocity, 0.0, atol=1e-6)
+    np.testing.assert_allclose(plan.com_acceleration[-1], 0.0, atol=1e-6)
+    assert plan.is_balanced

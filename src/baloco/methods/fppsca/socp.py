@@ -156,6 +156,33 @@ def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> conic.ConeRows:
     return conic.linear_rows(*com_limits.stacked(first=1))
 
 
+def final_state_rows(
+    p: FppscaProblem, lay: Layout
+) -> list[tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]]:
+    """Equalities v_K = vf and a_K = af when the scenario requires them: (rows from 0, columns, values, rhs).
+
+    With a piecewise-linear acceleration, v_K = v_0 + dt (a_0 / 2 + a_1 + ... + a_{K-1} + a_K / 2).
+    """
+    out = []
+    k, dt = p.num_intervals, p.scenario.dt
+    axes = np.arange(3)
+    if p.scenario.final_velocity is not None:
+        weights = np.full(k + 1, dt)
+        weights[0] = weights[k] = dt / 2
+        first = 0 if lay.free_start else 1
+        samples = np.arange(first, k + 1)
+        rows = np.repeat(axes, len(samples))
+        cols = lay.a[samples].T.ravel()
+        vals = np.tile(weights[samples], 3)
+        target = p.scenario.final_velocity - p.initial_state[1]
+        if not lay.free_start:
+            target = target - weights[0] * p.initial_state[2]
+        out.append((rows, cols, vals, target))
+    if p.scenario.final_acceleration is not None:
+        out.append((axes, lay.a[k], np.ones(3), p.scenario.final_acceleration.copy()))
+    return out
+
+
 def assemble(
     p: FppscaProblem,
     slots: NDArray[np.int64],
@@ -210,6 +237,10 @@ def assemble(
     add(row + 3 * np.arange(len(flight))[:, None] + np.arange(3), lay.a[flight], 1.0)
     rhs.append(np.tile(p.gravity, len(flight)))
     row += 3 * len(flight)
+    for end_rows, end_cols, end_vals, end_rhs in final_state_rows(p, lay):
+        add(row + end_rows, end_cols, end_vals)
+        rhs.append(end_rhs)
+        row += len(end_rhs)
     zero_rows = row
     # Nonnegative cone: |a| <= a_max, normal distance, slacks.
     accel = (lay.a if lay.free_start else lay.a[1:]).ravel()
