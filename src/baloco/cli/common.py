@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
+import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import TextIO
 
 from ..trajectory import Iteration, Task, Terminal, Trajectory
 
@@ -18,6 +21,101 @@ Command = Callable[[argparse.Namespace], int]
 
 def _err(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
+
+
+SPINNER = "|/-\\"
+
+
+def _clock_text(seconds: float) -> str:
+    """``m:ss`` (or ``h:mm:ss``) of a duration [s]."""
+    whole = round(seconds)
+    hours, rest = divmod(whole, 3600)
+    return f"{hours}:{rest // 60:02d}:{rest % 60:02d}" if hours else f"{rest // 60}:{rest % 60:02d}"
+
+
+class ProgressBar:
+    """One redrawn line on a terminal: k of N steps, elapsed time and estimated time left (a spinner with the
+    step count and elapsed time when N is unknown); draws nothing when ``stream`` is not a TTY or ``quiet``."""
+
+    def __init__(
+        self,
+        total: int | None,
+        label: str,
+        stream: TextIO | None = None,
+        quiet: bool = False,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.total = total
+        self.label = label
+        self.stream = stream if stream is not None else sys.stderr
+        self.quiet = quiet
+        self.active = not quiet and self.stream.isatty()
+        self.clock = clock
+        self.count = 0
+        self.started = clock()
+        self._drawn = False
+
+    def start(self, total: int | None) -> None:
+        """Start again from zero steps, now, out of ``total``."""
+        self.total = total
+        self.count = 0
+        self.started = self.clock()
+
+    def line(self, text: str = "") -> str:
+        """The line drawn after ``self.count`` steps, ending with ``text``."""
+        elapsed = self.clock() - self.started
+        if self.total is None:
+            head = f"{self.label} {SPINNER[self.count % len(SPINNER)]} {self.count} steps, {_clock_text(elapsed)}"
+        else:
+            width = 20
+            filled = width * min(self.count, self.total) // max(self.total, 1)
+            left = elapsed / self.count * max(self.total - self.count, 0) if self.count else None
+            eta = _clock_text(left) if left is not None else "?"
+            head = (
+                f"{self.label} [{'#' * filled}{'.' * (width - filled)}] {self.count}/{self.total} "
+                f"{_clock_text(elapsed)} elapsed, {eta} left"
+            )
+        return f"{head}  {text}" if text else head
+
+    def advance(self, text: str = "") -> None:
+        """Count one step done and redraw the line (on a terminal)."""
+        self.count += 1
+        if self.active:
+            columns = shutil.get_terminal_size().columns
+            self.stream.write("\r" + self.line(text)[: columns - 1] + "\x1b[K")
+            self.stream.flush()
+            self._drawn = True
+
+    def report(self, text: str) -> None:
+        """A progress line of a step done: advances the bar on a terminal, else printed as is (unless quiet)."""
+        if self.active:
+            self.advance(text)
+        else:
+            self.count += 1
+            if not self.quiet:
+                print(text, file=self.stream, flush=True)
+
+    def note(self, text: str) -> None:
+        """A line that is not a step (printed above the bar; nothing when quiet)."""
+        if self.quiet:
+            return
+        if self._drawn:
+            self.stream.write("\r\x1b[K")
+        print(text, file=self.stream, flush=True)
+        self._drawn = False
+
+    def close(self) -> None:
+        """End the bar's line, leaving the last drawing on screen."""
+        if self._drawn:
+            self.stream.write("\n")
+            self.stream.flush()
+            self._drawn = False
+
+    def __enter__(self) -> ProgressBar:
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()
 
 
 def _progress(label: str) -> Callable[[Iteration], None]:

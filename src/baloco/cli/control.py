@@ -11,6 +11,7 @@ from ..model import load_scenario
 from ..trajectory import Trajectory
 from .common import (
     EXIT_OK,
+    ProgressBar,
     _scenario_files,
 )
 from .paths import output_file
@@ -20,14 +21,19 @@ def cmd_mpc(args: argparse.Namespace) -> int:
     """Run a scenario in closed loop (receding-horizon control of a simulated robot)."""
     import numpy as np
 
-    from ..control.mpc import MpcOptions, run
+    from ..control.mpc import MpcOptions, start
     from ..control.plant import Disturbances, parse_push
 
     scenario = load_scenario(args.scenario)
     pushes = tuple(parse_push(text) for text in args.push or ())
     out = output_file(args.out or f"{scenario.name}-mpc-{args.method}.json", "--out", _scenario_files(args.scenario))
     disturbances = Disturbances(pushes=pushes, mass_error=args.mass_error, noise=args.noise, seed=args.seed)
-    closed = run(scenario, MpcOptions(method=args.method, horizon=args.horizon).for_sensor(args.noise), disturbances)
+    loop = start(scenario, MpcOptions(method=args.method, horizon=args.horizon).for_sensor(args.noise), disturbances)
+    with ProgressBar(loop.total_periods, f"mpc {scenario.name}", quiet=args.quiet) as bar:
+        while not loop.done:
+            period = loop.step()
+            bar.advance(f"t = {period.record.end.time:.2f} s")
+    closed = loop.result()
     trajectory = closed.trajectory()
     trajectory.save(out)
     seconds = closed.solve_seconds * 1e3
@@ -82,6 +88,7 @@ def _add_mpc(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--noise", type=float, default=0.0, metavar="SIGMA", help="position noise [m] (velocity: SIGMA/dt)")
     p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
     p.add_argument("--out", help="closed-loop trajectory file (default SCENARIO-mpc-METHOD.json)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_mpc)
 
 

@@ -80,13 +80,17 @@ def cmd_check(args: argparse.Namespace) -> int:
 def cmd_plot(args: argparse.Namespace) -> int:
     """Draw a trajectory file."""
     from ..plot.figures import plot_trajectory
+    from ..plot.forces import plot_forces
 
     inputs = _scenario_files(args.trajectory, args.scenario, args.open_loop)
     out = output_file(args.out or Path(args.trajectory).with_suffix(".png"), "--out", inputs)
     trajectory = Trajectory.load(args.trajectory)
     scenario = load_scenario(args.scenario) if args.scenario else None
     open_loop = Trajectory.load(args.open_loop) if args.open_loop else None
-    plot_trajectory(trajectory, scenario, out, closed_loop_of=open_loop)
+    if args.forces:
+        plot_forces(trajectory, out)
+    else:
+        plot_trajectory(trajectory, scenario, out, closed_loop_of=open_loop)
     print(f"figure written to {out}")
     return EXIT_OK
 
@@ -154,6 +158,11 @@ def _add_plot(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--out", help="PNG file to write (default: beside the trajectory)")
     p.add_argument("--scenario", help="scenario file or built-in name, for the contact surfaces")
     p.add_argument("--open-loop", help="an open-loop plan to draw beside a closed-loop trajectory")
+    p.add_argument(
+        "--forces",
+        action="store_true",
+        help="draw each contact's force [N] (norm and vertical component) against time instead, with the weight",
+    )
     p.set_defaults(func=cmd_plot)
 
 

@@ -13,6 +13,7 @@ from ..methods import METHODS
 from ..model import load_scenario
 from .common import (
     EXIT_OK,
+    ProgressBar,
     _err,
 )
 
@@ -24,10 +25,11 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     """Regenerate the paper's figures and results.md."""
     from ..studies.reproduce import reproduce
 
-    if args.quick:
-        results = reproduce(Path(args.out), progress=_err, push_map=False, control_periods=(0.1,))
-    else:
-        results = reproduce(Path(args.out), progress=_err)
+    with ProgressBar(None, "reproduce", quiet=args.quiet) as bar:
+        if args.quick:
+            results = reproduce(Path(args.out), progress=bar.report, push_map=False, control_periods=(0.1,))
+        else:
+            results = reproduce(Path(args.out), progress=bar.report)
     print(f"figures and {results} written")
     return EXIT_OK
 
@@ -36,7 +38,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     """Time both methods, against the paper and IPOPT head-on, and write bench.md, bench.json and figures."""
     from ..studies.bench import run_bench
 
-    report = run_bench(Path(args.out), quick=args.quick, progress=_err)
+    with ProgressBar(None, "bench", quiet=args.quiet) as bar:
+        report = run_bench(Path(args.out), quick=args.quick, progress=bar.report)
     print(f"benchmarks written to {report} (with bench.json and figures in {report.parent})")
     return EXIT_OK
 
@@ -86,9 +89,15 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
     runner = _runner(args)
     if not args.quiet:
         _err(f"push-sweep {scenario.name}: {runner.describe()}")
-    study = push_study(
-        scenario, options, runner, Path(args.out), resume=args.resume, progress=None if args.quiet else _err
-    )
+    bar = ProgressBar(None, f"push-sweep {scenario.name}", quiet=args.quiet)
+
+    def progress(line: str) -> None:
+        (bar.note if bar.total is None else bar.report)(line)
+
+    with bar:
+        study = push_study(
+            scenario, options, runner, Path(args.out), resume=args.resume, progress=progress, started=bar.start
+        )
     paths = study.map.write(Path(args.out))
     print(study.map.table())
     print(f"written: {study.table}, {', '.join(str(p) for p in paths)}")
@@ -150,6 +159,7 @@ def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
     p = sub.add_parser("reproduce", help="regenerate the paper's figures and results.md")
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.add_argument("--quick", action="store_true", help="skip the push-recovery map and the 0.05 s control period")
+    p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
     p.set_defaults(func=cmd_reproduce)
 
 
@@ -180,7 +190,7 @@ def _add_push_sweep(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--upper", type=float, default=60.0, metavar="NS", help="largest impulse probed [N s] (default 60)")
     p.add_argument("--resolution", type=float, default=2.0, metavar="NS", help="bisection resolution [N s] (default 2)")
     p.add_argument("--out", default="push-map", metavar="DIR", help="output folder (default push-map)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
     _add_runner_options(p)
     p.set_defaults(func=cmd_push_sweep)
 
@@ -208,6 +218,7 @@ def _add_bench(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p = sub.add_parser("bench", help="time both methods against the paper and IPOPT head-on")
     p.add_argument("--out", default="bench", help="output folder (default: bench)")
     p.add_argument("--quick", action="store_true", help="few repeats and small K (well under a minute)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
     p.set_defaults(func=cmd_bench)
 
 

@@ -184,10 +184,19 @@ class Run:
         self.periods.append(period)
         return period
 
+    @property
+    def total_periods(self) -> int:
+        """Periods of a whole run: the scenario plus the settle time."""
+        return _periods(self.scenario, self.options.settle)
+
+    @property
+    def done(self) -> bool:
+        """Whether the run is over: every period run, or the fall with ``stop_on_fall``."""
+        return len(self.periods) >= self.total_periods or (self.options.stop_on_fall and self.plant.fell)
+
     def finish(self) -> ClosedLoop:
         """Run to the end (scenario plus settle time, or the fall with ``stop_on_fall``)."""
-        total = _periods(self.scenario, self.options.settle)
-        while len(self.periods) < total and not (self.options.stop_on_fall and self.plant.fell):
+        while not self.done:
             self.step()
         return self.result()
 

@@ -118,8 +118,12 @@ def push_study(
     folder: Path,
     resume: bool = False,
     progress: Callable[[str], None] | None = None,
+    started: Callable[[int], None] | None = None,
 ) -> PushStudy:
     """Run the push map of ``scenario`` on ``runner``, writing ``folder/push-map-NAME.csv`` as cells finish.
+
+    ``progress`` gets the resume line, then one line per finished cell; ``started`` is called with the number of
+    cells left to run between the two.
 
     Raises:
         OptionError: when resuming a folder written by a different sweep, or Dask is needed but missing.
@@ -133,6 +137,8 @@ def push_study(
     todo = costly_first([task for task in tasks if task.key not in skip])
     if progress is not None and resume:
         progress(f"resume: {len(tasks) - len(todo)} of {len(tasks)} cells already in {table.path}")
+    if started is not None:
+        started(len(todo))
 
     def record(outcome: Outcome[Cell]) -> None:
         table.append(_row(todo[outcome.index], outcome))
