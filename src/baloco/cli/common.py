@@ -10,6 +10,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
+from ..control.mpc import DEFAULT_HORIZON
 from ..trajectory import Iteration, Task, Terminal, Trajectory
 
 EXIT_OK = 0
@@ -164,3 +165,14 @@ def _task_lines(task: Task | None, terminal: Terminal | None) -> None:
 def _scenario_files(*names: str | None) -> list[str]:
     """The arguments that name existing files (not built-in names): inputs never to overwrite."""
     return [name for name in names if name is not None and Path(name).exists()]
+
+
+def add_horizon(p: argparse.ArgumentParser) -> None:
+    """The ``--horizon`` option of the commands that run the controller."""
+    p.add_argument(
+        "--horizon",
+        type=float,
+        default=DEFAULT_HORIZON,
+        metavar="S",
+        help=f"preview window [s] (default {DEFAULT_HORIZON:g})",
+    )

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 
-from ..control.mpc import DEFAULT_HORIZON
 from ..methods import METHODS
 from ..model import load_scenario
 from ..trajectory import Trajectory
@@ -13,6 +12,7 @@ from .common import (
     EXIT_OK,
     ProgressBar,
     _scenario_files,
+    add_horizon,
 )
 from .paths import output_file
 
@@ -72,13 +72,7 @@ def _add_mpc(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("mpc", help="run a scenario in closed loop with a simulated, pushed robot")
     p.add_argument("scenario", help="scenario file or built-in name")
     p.add_argument("--method", choices=sorted(METHODS), default="aqp", help="planning method")
-    p.add_argument(
-        "--horizon",
-        type=float,
-        default=DEFAULT_HORIZON,
-        metavar="S",
-        help=f"preview window [s] (default {DEFAULT_HORIZON:g})",
-    )
+    add_horizon(p)
     p.add_argument(
         "--push", nargs="+", action="extend", metavar="T:IX,IY,IZ", help="impulse [N s] applied at time T [s]"
     )

@@ -7,7 +7,6 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..control.mpc import DEFAULT_HORIZON
 from ..exceptions import OptionError
 from ..methods import METHODS
 from ..model import load_scenario
@@ -15,6 +14,7 @@ from .common import (
     EXIT_OK,
     ProgressBar,
     _err,
+    add_horizon,
 )
 
 if TYPE_CHECKING:
@@ -167,13 +167,7 @@ def _add_push_sweep(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p = sub.add_parser("push-sweep", help="map the largest survivable push by bisection")
     p.add_argument("scenario", help="scenario file or built-in name")
     p.add_argument("--method", choices=sorted(METHODS), action="append", help="method to map (repeatable; default all)")
-    p.add_argument(
-        "--horizon",
-        type=float,
-        default=DEFAULT_HORIZON,
-        metavar="S",
-        help=f"preview window [s] (default {DEFAULT_HORIZON:g})",
-    )
+    add_horizon(p)
     p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
     p.add_argument(
         "--time",
