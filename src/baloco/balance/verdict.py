@@ -194,12 +194,17 @@ def final_target(scenario: Scenario) -> NDArray[np.float64] | None:
 
 
 def task_verdict(
-    scenario: Scenario, trajectory: Trajectory, report: BalanceReport, extra_reasons: Sequence[str] = ()
+    scenario: Scenario,
+    trajectory: Trajectory,
+    report: BalanceReport,
+    extra_reasons: Sequence[str] = (),
+    warn: bool = True,
 ) -> Task:
     """Whether ``trajectory`` does ``scenario``'s task, with one reason per failing condition.
 
     ``extra_reasons`` are failing conditions judged above this layer (e.g. a robot's kinematic limits,
-    :func:`baloco.robot.limits.limit_reasons`); each one makes the task not done.
+    :func:`baloco.robot.limits.limit_reasons`); each one makes the task not done. With ``warn`` the
+    contacts no CoM position of the plan (nor the straight-line guess) can use are named.
     """
     reasons: list[str] = []
     if trajectory.termination is Termination.SOLVER_FAILED:
@@ -246,23 +251,28 @@ def task_verdict(
         if problems:
             reasons.append("the stopping continuation fails the check: " + "; ".join(problems))
     reasons += extra_reasons
+    return Task(done=not reasons, reasons=tuple(reasons), warnings=_warnings(scenario, trajectory) if warn else ())
+
+
+def _warnings(scenario: Scenario, trajectory: Trajectory) -> tuple[str, ...]:
     plans = [trajectory.com]
     line = scenario.straight_line(scenario.times)
     if line is not None and len(line) == len(trajectory.com):
         plans.append(line)
-    warnings = tuple(str(w) for w in contact_warnings(scenario, plans))
-    return Task(done=not reasons, reasons=tuple(reasons), warnings=warnings)
+    return tuple(str(w) for w in contact_warnings(scenario, plans))
 
 
-def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
+def judge(scenario: Scenario, trajectory: Trajectory, warn: bool = False) -> Trajectory:
     """``trajectory`` with its status, balance block, multipliers and task verdict set by the independent check.
 
     The multipliers written are the check's: the method's own where they
     certify a row, the NNLS ones elsewhere. A method may therefore leave its
     multipliers at zero and let the check find them. The task verdict
     (:func:`task_verdict`) judges the trajectory's ``terminal`` certificate
-    when it carries one, and names the contacts no CoM position of the plan
-    (nor the straight-line guess) can use.
+    when it carries one; with ``warn`` it names the contacts no CoM position
+    of the plan (nor the straight-line guess) can use (off by default: the
+    method loops and the controller's windows judge every plan, and the
+    warnings, which cost more than the check, matter only for the final one).
     """
     report = check_balance(scenario, trajectory)
     message = trajectory.message
@@ -284,4 +294,4 @@ def judge(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
         contact_forces=None,  # derived from the check's multipliers from now on
         message=message,
     )
-    return judged.with_(task=task_verdict(scenario, judged, report))
+    return judged.with_(task=task_verdict(scenario, judged, report, warn=warn))

@@ -30,4 +30,4 @@ def solve(scenario: Scenario, method: str = "aqp", *, terminal: bool = True, **o
     planned = get(method).solve(scenario, **options)
     if not terminal:
         return planned
-    return judge(scenario, planned.with_(terminal=certificate(scenario, planned)))
+    return judge(scenario, planned.with_(terminal=certificate(scenario, planned)), warn=True)
