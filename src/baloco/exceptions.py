@@ -41,6 +41,22 @@ class OptionError(BalocoError):
         super().__init__(f"option {option!r}: {expected}")
 
 
+class UnsupportedError(BalocoError):
+    """A method cannot plan a scenario that uses a feature it does not support.
+
+    Attributes:
+        method: The baloco method.
+        feature: The scenario's feature, e.g. ``contact regions``.
+        reason: Why the method cannot honour it, and what to do instead.
+    """
+
+    def __init__(self, method: str, feature: str, reason: str) -> None:
+        self.method = method
+        self.feature = feature
+        self.reason = reason
+        super().__init__(f"{method} does not support {feature}: {reason}")
+
+
 class SolverError(BalocoError):
     """A numerical solver failed in a way baloco could not recover from.
 

@@ -13,6 +13,7 @@ from ..model import Scenario
 from ..trajectory import Discretization, Trajectory
 from .criterion import TOLERANCE_RATIO, cone_residual, multiplier_bounds, usable_mask
 from .forces import force_error
+from .placement import placement
 
 KINEMATIC_TOLERANCE = 1e-6  # [m], [m/s], [m/s^2]: rows must follow their discretization this closely, each in its unit
 TIME_TOLERANCE = 1e-9  # [s]: sample times must be the scenario's i dt this closely
@@ -34,6 +35,8 @@ class BalanceReport:
         time_error: Largest departure of the sample times from i dt [s].
         force_error: Largest error of the file's stored ``contact_forces`` [N]
             (:func:`~baloco.balance.forces.force_error`), 0 when it stores none.
+        placement_problems: What is wrong with the file's ``contact_positions``
+            (:func:`~baloco.balance.placement.placement`): a position outside its region, missing positions.
     """
 
     times: NDArray[np.float64]
@@ -44,6 +47,7 @@ class BalanceReport:
     kinematic_error: float
     time_error: float = 0.0
     force_error: float = 0.0
+    placement_problems: tuple[str, ...] = ()
 
     @property
     def failing(self) -> NDArray[np.bool_]:
@@ -72,8 +76,9 @@ class BalanceReport:
 
     @property
     def balanced(self) -> bool:
-        """Whether every row is balanced, the rows are consistent and the stored forces are valid."""
-        return self.consistent and self.forces_valid and not self.failing.any()
+        """Whether every row is balanced, the rows are consistent, the stored forces are valid and the contact
+        positions lie in their regions."""
+        return self.consistent and self.forces_valid and not self.failing.any() and not self.placement_problems
 
 
 def kinematic_error(scenario: Scenario, trajectory: Trajectory) -> float:
@@ -118,6 +123,10 @@ def check_balance(
     holds, per row, the certificate's residual when it passes and the NNLS
     distance otherwise; ``use_multipliers=False`` gives NNLS distances on all rows.
 
+    On a scenario with regions the contact points are those of the file's ``contact_positions``, which
+    must lie in their regions (:func:`~baloco.balance.placement.placement`; its problems make the
+    trajectory not balanced).
+
     Args:
         scenario: The scenario the trajectory claims to solve.
         trajectory: Any trajectory on the scenario's time grid.
@@ -135,6 +144,8 @@ def check_balance(
         )
     if tolerance is None:
         tolerance = TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
+    placed = placement(scenario, trajectory)
+    scenario = placed.scenario
     rows = len(trajectory.com_acceleration)
     contacts = scenario.stacked_contacts.head(rows)
     com = trajectory.com[:rows]
@@ -173,6 +184,7 @@ def check_balance(
         kinematic_error=kinematic_error(scenario, trajectory),
         time_error=float(np.max(np.abs(trajectory.t - scenario.times))),
         force_error=0.0 if stored is None else force_error(scenario, trajectory, stored, residuals <= tolerance),
+        placement_problems=placed.problems,
     )
 
 

@@ -28,6 +28,7 @@ from ..model import Scenario
 from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajectory
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
 from .criterion import TOLERANCE_RATIO, contact_set_residual
+from .placement import placement
 from .usage import contact_warnings
 
 ACCELERATION_SLACK = 1e-6  # relative excess of |a|_inf over max_acceleration still within the bound
@@ -204,9 +205,12 @@ def task_verdict(
 
     ``extra_reasons`` are failing conditions judged above this layer (e.g. a robot's kinematic limits,
     :func:`baloco.robot.limits.limit_reasons`); each one makes the task not done. With ``warn`` the
-    contacts no CoM position of the plan (nor the straight-line guess) can use are named.
+    contacts no CoM position of the plan (nor the straight-line guess) can use are named. On a scenario
+    with regions every condition is judged on the file's ``contact_positions``, and a position outside
+    its region (or missing) is a reason.
     """
-    reasons: list[str] = []
+    scenario = placement(scenario, trajectory).scenario
+    reasons: list[str] = list(report.placement_problems)
     if trajectory.termination is Termination.SOLVER_FAILED:
         reasons.append(f"the method failed: {trajectory.message}")
     if not report.consistent:

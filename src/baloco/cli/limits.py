@@ -61,8 +61,11 @@ def judge_limits(scenario: Scenario, trajectory: Trajectory, robot: RobotModel |
         return trajectory, []
     from ..robot.limits import limit_reasons
 
+    original = scenario
+    if trajectory.contact_positions is not None:
+        scenario = scenario.with_positions(trajectory.contact_positions)
     reasons = limit_reasons(scenario, trajectory, robot)
     if not reasons:
         return trajectory, []
-    task = task_verdict(scenario, trajectory, check_balance(scenario, trajectory), extra_reasons=reasons)
+    task = task_verdict(original, trajectory, check_balance(original, trajectory), extra_reasons=reasons)
     return trajectory.with_(task=task), reasons

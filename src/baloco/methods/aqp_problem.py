@@ -12,7 +12,7 @@ from ..balance import usable_mask
 from ..exceptions import OptionError, ScenarioError
 from ..model import ComLimits, Scenario
 from ..model.com_limits import check_com_limits
-from ..model.contacts import reach_limits
+from ..model.stacked import reach_limits
 from ..trajectory import Iteration
 from .registry import check_count, check_margin
 

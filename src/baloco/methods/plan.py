@@ -21,7 +21,8 @@ def solve(scenario: Scenario, method: str = "aqp", *, terminal: bool = True, **o
     (:mod:`baloco.methods.terminal`); without one the task is not done. A
     receding-horizon window may skip it (``terminal=False``). A solve whose
     solver fails still returns its last iterate, with ``termination``
-    ``solver_failed`` and the reason in ``message``.
+    ``solver_failed`` and the reason in ``message``. On a scenario with regions the trajectory records
+    where the method made each region phase (``contact_positions``); the certificate and the check use them.
 
     Raises:
         OptionError: for an unknown method or option, or a bad option value.
@@ -30,4 +31,5 @@ def solve(scenario: Scenario, method: str = "aqp", *, terminal: bool = True, **o
     planned = get(method).solve(scenario, **options)
     if not terminal:
         return planned
-    return judge(scenario, planned.with_(terminal=certificate(scenario, planned)), warn=True)
+    placed = scenario if planned.contact_positions is None else scenario.with_positions(planned.contact_positions)
+    return judge(scenario, planned.with_(terminal=certificate(placed, planned)), warn=True)

@@ -2,10 +2,11 @@
 
 from .builder import foot, hand
 from .com_limits import ComConstraint, ComLimits
-from .contacts import TIME_EPS, Contact, ContactSet, Phase, Shape, ShapeKind, StackedContacts, Support
+from .contacts import TIME_EPS, Contact, ContactSet, Phase, Shape, ShapeKind, Support
 from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario, parse_scenario_text
 from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
 from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
+from .stacked import StackedContacts
 from .write import save_scenario, scenario_mapping
 
 __all__ = [

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
 from .geometry import rectangle_axes
+from .regions import ContactRegion, Foothold, foothold
 from .values import (
     FORCE,
     FRICTION,
@@ -95,10 +96,15 @@ class Phase:
     Attributes:
         start: Time the contact is made [s], >= 0.
         end: Time it is broken [s], after ``start``; ``None`` means the horizon's end.
-        position: Contact position [m].
+        position: Contact position [m]. For a region phase it is derived: the centre of the region inset by
+            the margin and the shape (:attr:`~baloco.model.regions.Foothold.centre`, set by the phase's
+            :class:`Contact`), the position every consumer uses until a planner chooses one
+            (:meth:`~baloco.model.Scenario.with_positions`); a position given with a region is replaced.
         yaw: Rotation of a rectangle about the normal [rad].
         normal: Surface normal override (normalised), ``None`` to use the contact's.
         friction: Friction coefficient override, ``None`` to use the contact's.
+        region: Where a planner may choose the position (``region`` and ``region_margin`` of the format),
+            ``None`` for a fixed position.
     """
 
     start: float
@@ -107,6 +113,7 @@ class Phase:
     yaw: float = 0.0
     normal: NDArray[np.float64] | None = None
     friction: float | None = None
+    region: ContactRegion | None = None
 
     def __post_init__(self) -> None:
         start = number(self.start, "start", TIME)
@@ -119,7 +126,12 @@ class Phase:
             raise ScenarioError(IN_MEMORY, "end", f"expected an end after start = {start}, got {end}")
         _set(self, "start", start)
         _set(self, "end", end)
-        _set(self, "position", vector(self.position, "position"))
+        if self.region is not None and not isinstance(self.region, ContactRegion):
+            raise ScenarioError(IN_MEMORY, "region", f"expected a ContactRegion, got {shown(self.region)}")
+        if self.region is not None and self.position is None:
+            _set(self, "position", self.region.origin)
+        else:
+            _set(self, "position", vector(self.position, "position"))
         _set(self, "yaw", number(self.yaw, "yaw", YAW))
         _set(self, "normal", None if self.normal is None else unit_normal(self.normal, "normal"))
         _set(self, "friction", optional_number(self.friction, "friction", FRICTION))
@@ -158,6 +170,8 @@ class Contact:
             along the line through the CoM (negative multipliers), with no friction cone; only for ``point``
             and ``points`` shapes, and ``max_force`` is required.
         listed: Index of each sorted phase in the order the phases were given.
+        footholds: For each sorted phase, where its position may be (its region placed under the shape),
+            ``None`` for a fixed phase.
     """
 
     name: str
@@ -169,6 +183,7 @@ class Contact:
     max_force: float | None = None
     grasp: bool = False
     listed: tuple[int, ...] = field(init=False, repr=False, compare=False)
+    footholds: tuple[Foothold | None, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         text(self.name, "name", non_empty=True)
@@ -199,29 +214,49 @@ class Contact:
                     f"phases[{b}].start",
                     f"expected phases of one contact not to overlap; it overlaps phases[{a}]",
                 )
-        _set(self, "phases", tuple(self.phases[k] for k in order))
+        phases = [self.phases[k] for k in order]
+        footholds: list[Foothold | None] = [None] * len(phases)
+        for k, phase in enumerate(phases):
+            if phase.region is None:
+                continue
+            normal = self.normal if phase.normal is None else phase.normal
+            try:
+                footholds[k] = foothold(phase.region, normal, shape_points(self.shape, normal, phase.yaw))
+            except ScenarioError as error:
+                raise within(error, error.source, f"phases[{order[k]}]") from None
+            phases[k] = replace(phase, position=footholds[k].centre)  # type: ignore[union-attr]
+        _set(self, "phases", tuple(phases))
         _set(self, "listed", tuple(order))
+        _set(self, "footholds", tuple(footholds))
 
     def phase(
         self,
         start: float,
         end: float | None = None,
         *,
-        position: Any,
+        position: Any = None,
         yaw: float = 0.0,
         normal: Any = None,
         friction: float | None = None,
+        region: Any = None,
+        region_margin: float = 0.0,
     ) -> Contact:
         """This contact with one more phase: made from ``start`` to ``end`` [s] (``None``: the horizon's
-        end) at ``position`` ``(3,)`` [m], world frame; ``yaw`` [rad] turns a rectangle about the normal;
-        ``normal`` and ``friction`` override the contact's for this phase.
+        end) at ``position`` ``(3,)`` [m], world frame, or anywhere a planner chooses inside ``region`` (a
+        convex polygon ``(m, 3)`` [m] on the contact's plane) with the shape ``region_margin`` [m] inside
+        its edges; ``yaw`` [rad] turns a rectangle about the normal; ``normal`` and ``friction`` override
+        the contact's for this phase.
 
         Raises:
-            ScenarioError: at ``phases[k]...`` for a bad value or an overlap with another phase.
+            ScenarioError: at ``phases[k]...`` for a bad value, an overlap with another phase, or not
+                exactly one of ``position`` and ``region``.
         """
         k = len(self.phases)
         try:
-            added = Phase(start, end, position, yaw, normal, friction)
+            if (position is None) == (region is None):
+                raise ScenarioError(IN_MEMORY, "position", "expected exactly one of position and region")
+            area = None if region is None else ContactRegion(region, region_margin)
+            added = Phase(start, end, position, yaw, normal, friction, area)
         except ScenarioError as error:
             raise within(error, error.source, f"phases[{k}]") from None
         return replace(self, phases=(*self.phases, added))
@@ -344,17 +379,29 @@ def surface_kind(name: str, normal: NDArray[np.float64]) -> str:
     return "inclined surface"
 
 
+def shape_points(shape: Shape, normal: NDArray[np.float64], yaw: float) -> NDArray[np.float64]:
+    """The offsets of ``shape``'s points from a phase's position on a surface of unit ``normal`` at ``yaw``
+    [m], ``(k, 3)``; a rectangle's corners counter-clockwise about the normal, starting at (+u, +v)."""
+    if shape.kind == "rectangle":
+        assert shape.size is not None
+        length, width = shape.size
+        axes = rectangle_axes(normal, yaw)
+        signs = ((1, 1), (-1, 1), (-1, -1), (1, -1))
+        return np.array([su * length / 2 * axes[0] + sv * width / 2 * axes[1] for su, sv in signs])
+    if shape.kind == "points":
+        assert shape.offsets is not None
+        return np.array(shape.offsets)
+    return np.zeros((1, 3))
+
+
 def make_support(contact: Contact, phase: Phase) -> Support:
     """Geometry of ``contact`` during ``phase``."""
     normal = contact.normal if phase.normal is None else phase.normal
     friction = contact.friction if phase.friction is None else phase.friction
     shape = contact.shape
+    points = phase.position + shape_points(shape, normal, phase.yaw)
     if shape.kind == "rectangle":
-        assert shape.size is not None
-        length, width = shape.size
         axes = rectangle_axes(normal, phase.yaw)
-        signs = ((1, 1), (-1, 1), (-1, -1), (1, -1))
-        points = np.array([phase.position + su * length / 2 * axes[0] + sv * width / 2 * axes[1] for su, sv in signs])
         return Support(
             contact.name,
             "rectangle",
@@ -367,11 +414,6 @@ def make_support(contact: Contact, phase: Phase) -> Support:
             contact.reach,
             contact.max_force,
         )
-    if shape.kind == "points":
-        assert shape.offsets is not None
-        points = phase.position + shape.offsets
-    else:
-        points = phase.position[None, :].copy()
     return Support(
         contact.name,
         shape.kind,
@@ -421,84 +463,3 @@ def contact_sets(contacts: tuple[Contact, ...], times: NDArray[np.float64]) -> t
             cache[key] = contact_set_at(contacts, float(t))
         out.append(cache[key])
     return tuple(out)
-
-
-@dataclass(frozen=True)
-class StackedContacts:
-    """Contact sets of many samples padded to ``n`` points each, for vectorised code.
-
-    Attributes:
-        points: Contact points ``(R, n, 3)`` [m], zero where padded.
-        normals: Unit normals ``(R, n, 3)``, +z where padded.
-        friction: Friction coefficients ``(R, n)``, ``inf`` for none.
-        valid: Which entries are real points ``(R, n)``.
-        force_limits: Largest force norm of each point [N] ``(R, n)``, ``inf`` for none or padding.
-        grasp: Which points may pull ``(R, n)``.
-    """
-
-    points: NDArray[np.float64]
-    normals: NDArray[np.float64]
-    friction: NDArray[np.float64]
-    valid: NDArray[np.bool_]
-    force_limits: NDArray[np.float64]
-    grasp: NDArray[np.bool_]
-
-    @property
-    def num_rows(self) -> int:
-        """Number R of samples."""
-        return int(self.points.shape[0])
-
-    def head(self, rows: int) -> StackedContacts:
-        """The first ``rows`` samples."""
-        return StackedContacts(
-            self.points[:rows],
-            self.normals[:rows],
-            self.friction[:rows],
-            self.valid[:rows],
-            self.force_limits[:rows],
-            self.grasp[:rows],
-        )
-
-    @property
-    def has_force_bounds(self) -> bool:
-        """Whether some point has a force limit or may pull."""
-        return bool(np.isfinite(self.force_limits).any() or self.grasp.any())
-
-
-def stack(sets: tuple[ContactSet, ...]) -> StackedContacts:
-    """Pad the contact sets of consecutive samples into :class:`StackedContacts`."""
-    rows = len(sets)
-    n = max([1, *(s.size for s in sets)])
-    points = np.zeros((rows, n, 3))
-    normals = np.zeros((rows, n, 3))
-    normals[..., 2] = 1.0
-    friction = np.full((rows, n), np.inf)
-    valid = np.zeros((rows, n), dtype=bool)
-    force_limits = np.full((rows, n), np.inf)
-    grasp = np.zeros((rows, n), dtype=bool)
-    for i, contacts in enumerate(sets):
-        m = contacts.size
-        points[i, :m] = contacts.points
-        normals[i, :m] = contacts.normals
-        friction[i, :m] = contacts.friction
-        valid[i, :m] = True
-        force_limits[i, :m] = contacts.force_limits
-        grasp[i, :m] = contacts.grasp
-    return StackedContacts(points, normals, friction, valid, force_limits, grasp)
-
-
-def reach_limits(
-    sets: tuple[ContactSet, ...], first: int = 0
-) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
-    """The limits ||x_i - p|| <= reach of the supports of samples ``first``..: samples, centres p [m], radii [m]."""
-    limits = [
-        (i, support.position, support.reach)
-        for i in range(first, len(sets))
-        for support in sets[i].supports
-        if support.reach is not None
-    ]
-    return (
-        np.array([row for row, _, _ in limits], dtype=np.intp),
-        np.array([center for _, center, _ in limits], dtype=float).reshape(-1, 3),
-        np.array([radius for _, _, radius in limits], dtype=float),
-    )

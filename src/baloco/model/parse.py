@@ -13,6 +13,7 @@ import numpy as np
 
 from ..exceptions import ScenarioError
 from .contacts import Contact, Phase, Shape
+from .regions import ContactRegion
 from .robot_spec import model_mass, parse_robot_spec
 from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
 from .values import shown, within
@@ -112,15 +113,34 @@ class _Reader:
         return Shape("point")
 
     def phase(self, raw: Mapping[str, Any], prefix: str) -> Phase:
+        if "position" in raw and "region" in raw:
+            raise ScenarioError(
+                self.source,
+                f"{prefix}.region",
+                "expected either position or region, not both (a region leaves the position to the planner)",
+            )
+        if "position" not in raw and "region" not in raw:
+            raise ScenarioError(
+                self.source,
+                f"{prefix}.position",
+                "required key is missing; expected a list of 3 finite numbers [m], or a region instead",
+            )
+        if "region_margin" in raw and "region" not in raw:
+            raise ScenarioError(self.source, f"{prefix}.region_margin", "expected only together with region")
+        position: Any = raw.get("position")  # None with a region: derived from it
+        region = None
+        if "region" in raw:
+            region = self.build(prefix, lambda: ContactRegion(raw["region"], raw.get("region_margin", 0.0)))
         return self.build(
             prefix,
             lambda: Phase(
                 start=raw["start"],
                 end=raw.get("end"),
-                position=raw["position"],
+                position=position,
                 yaw=raw.get("yaw", 0.0),
                 normal=raw.get("normal"),
                 friction=raw.get("friction"),
+                region=region,
             ),
         )
 

@@ -8,7 +8,7 @@ immutable; :attr:`Scenario.contact_sets` turns its contact timing into one
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Any
@@ -17,9 +17,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
-from .contacts import TIME_EPS, Contact, ContactSet, StackedContacts, contact_set_at, contact_sets, continued, stack
+from .contacts import TIME_EPS, Contact, ContactSet, contact_set_at, contact_sets, continued
+from .positions import ContactPositions, FreePhase, current_positions, fixed_at, free_phases, positions_from
 from .robot_spec import RobotSpec
 from .sizes import check_grid, uncovered_phase
+from .stacked import StackedContacts, stack
 from .values import (
     ACCELERATION,
     DT,
@@ -366,6 +368,37 @@ class Scenario:
         except ScenarioError as error:
             raise within(error, self.source, f"contacts[{j}]") from None
         return self.with_contact(changed)
+
+    @cached_property
+    def free_phases(self) -> tuple[FreePhase, ...]:
+        """The phases whose position a planner chooses inside a region (``phases[k].region``)."""
+        return free_phases(self.contacts)
+
+    @property
+    def has_regions(self) -> bool:
+        """Whether some phase gives a region instead of a fixed position."""
+        return bool(self.free_phases)
+
+    @property
+    def positions(self) -> ContactPositions:
+        """The position of every phase of the contacts with a region phase, a region phase at its
+        default: the centre of its region inset by the margin and the shape (empty without regions)."""
+        return current_positions(self.contacts)
+
+    def with_positions(
+        self, positions: ContactPositions | Any, which: Collection[tuple[str, int]] | None = None
+    ) -> Scenario:
+        """This scenario with its region phases fixed at ``positions`` (a :class:`ContactPositions` or
+        ``{name: [[x, y, z], ...]}``, each contact's phases in the file's order): a scenario of fixed
+        contacts there, for every consumer of fixed contacts. With ``which`` (``(contact, listed phase
+        index)`` pairs) only those phases are fixed and the others keep their regions, e.g. the phases a
+        closed loop has already started. The positions need not lie in their regions: the balance check
+        judges that (:func:`baloco.balance.placement`).
+
+        Raises:
+            ScenarioError: at ``contact_positions.NAME`` for an unknown contact or a wrong number of positions.
+        """
+        return replace(self, contacts=fixed_at(self.contacts, positions_from(positions), which))
 
     @property
     def num_intervals(self) -> int:

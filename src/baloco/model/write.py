@@ -28,7 +28,11 @@ def _phase(phase: Phase) -> dict[str, Any]:
     out: dict[str, Any] = {"start": phase.start}
     if phase.end is not None:
         out["end"] = phase.end
-    out["position"] = _vector(phase.position)
+    if phase.region is None:
+        out["position"] = _vector(phase.position)
+    else:
+        out["region"] = [_vector(vertex) for vertex in phase.region.vertices]
+        out["region_margin"] = phase.region.margin
     out["yaw"] = phase.yaw
     if phase.normal is not None:
         out["normal"] = _vector(phase.normal)

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import TrajectoryFormatError
 from ..model import Scenario
+from ..model.positions import ContactPositions
 from .details import ClosedLoopDetails, JerkPlanDetails, finite_or_none, jsonable, nan_if_none
 from .forces import per_contact, point_forces, read_forces
 from .verdict import Task, Terminal
@@ -104,6 +105,8 @@ class Trajectory:
         contact_forces: The forces a loaded file stores (``{name: (rows, 3)}`` [N]), ``None`` to derive
             them from ``alpha`` (:meth:`forces`).
         contacts: The scenario's contact names, in order (the keys of :meth:`contact_force_table`).
+        contact_positions: Where a scenario with regions had its region phases made (the file's
+            ``contact_positions``), ``None`` for a scenario of fixed contacts.
     """
 
     scenario: str
@@ -134,6 +137,7 @@ class Trajectory:
     other_keys: Mapping[str, Any] = field(default_factory=dict)
     contact_forces: Mapping[str, NDArray[np.float64]] | None = None
     contacts: tuple[str, ...] = ()
+    contact_positions: ContactPositions | None = None
 
     @classmethod
     def planned(
@@ -147,8 +151,17 @@ class Trajectory:
         alpha: list[NDArray[np.float64]],
         **fields: Any,
     ) -> Trajectory:
-        """A not-yet-judged trajectory on ``scenario``'s grid, with its contact points per acceleration row."""
-        sets = scenario.contact_sets[: len(com_acceleration)]
+        """A not-yet-judged trajectory on ``scenario``'s grid, with its contact points per acceleration row.
+
+        On a scenario with regions the contact points are those of ``contact_positions`` (a field, default
+        the regions' centres, :attr:`~baloco.model.Scenario.positions`), which the file then records.
+        """
+        if scenario.has_regions:
+            chosen = fields.pop("contact_positions", None)
+            fields["contact_positions"] = scenario.positions if chosen is None else chosen
+            sets = scenario.with_positions(fields["contact_positions"]).contact_sets[: len(com_acceleration)]
+        else:
+            sets = scenario.contact_sets[: len(com_acceleration)]
         return cls(
             scenario=scenario.name,
             method=method,
@@ -260,6 +273,8 @@ class Trajectory:
             data["task"] = self.task.to_dict()
         if self.terminal is not None:
             data["terminal"] = self.terminal.to_dict()
+        if self.contact_positions is not None:
+            data["contact_positions"] = self.contact_positions.to_dict()
         for key, value in self.other_keys.items():
             data[key] = jsonable(value)
         return data
@@ -308,7 +323,7 @@ class Trajectory:
                 if not np.all(np.isfinite(np.array(row, dtype=float))):
                     raise TrajectoryFormatError(source, f"{key}[{i}]", "expected finite numbers (no NaN or Infinity)")
         balance = data["balance"]
-        known = set(_SCHEMA["properties"]) | {"closed_loop", "contact_forces"}
+        known = set(_SCHEMA["properties"]) | {"closed_loop", "contact_forces", "contact_positions"}
         if "com_jerk" in data:
             known |= set(JerkPlanDetails.KEYS)
         residuals = balance.get("residuals")
@@ -349,6 +364,9 @@ class Trajectory:
             other_keys={key: value for key, value in data.items() if key not in known},
             contact_forces=None if "contact_forces" not in data else read_forces(data["contact_forces"], rows, source),
             contacts=tuple(data["contact_forces"]) if isinstance(data.get("contact_forces"), Mapping) else (),
+            contact_positions=read_positions(data["contact_positions"], source)
+            if "contact_positions" in data
+            else None,
         )
 
     @classmethod
@@ -374,3 +392,29 @@ _SCHEMA: dict[str, Any] = json.loads(
     resources.files("baloco.trajectory").joinpath("schemas/trajectory.schema.json").read_text()
 )
 _VALIDATOR = jsonschema.Draft202012Validator(_SCHEMA)
+
+
+def read_positions(data: Any, source: str) -> ContactPositions:
+    """A file's ``contact_positions``: ``{name: [[x, y, z], ...]}`` of finite numbers.
+
+    Raises:
+        TrajectoryFormatError: at ``contact_positions`` or ``contact_positions.NAME[k]``.
+    """
+    if not isinstance(data, Mapping):
+        raise TrajectoryFormatError(source, "contact_positions", "expected a mapping {contact: [[x, y, z], ...]}")
+    for name, rows in data.items():
+        if not isinstance(rows, list) or not rows:
+            raise TrajectoryFormatError(
+                source, f"contact_positions.{name}", "expected a list of positions [x, y, z], one per phase"
+            )
+        for k, row in enumerate(rows):
+            numeric = (
+                isinstance(row, list)
+                and len(row) == 3
+                and all(isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in row)
+            )
+            if not numeric:
+                raise TrajectoryFormatError(
+                    source, f"contact_positions.{name}[{k}]", "expected a list of 3 finite numbers [m]"
+                )
+    return ContactPositions({str(name): np.array(rows, dtype=float) for name, rows in data.items()})

@@ -20,11 +20,11 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ...exceptions import OptionError, ScenarioError
+from ...exceptions import OptionError, ScenarioError, UnsupportedError
 from ...model import ComLimits, ContactSet, Scenario
 from ...model.com_limits import check_com_limits
-from ...model.contacts import reach_limits
 from ...model.geometry import convex_hull_ccw, cross
+from ...model.stacked import reach_limits
 from ...trajectory import Iteration
 from ...trajectory.integrator import integrate
 from ..registry import check_count, check_margin
@@ -205,6 +205,16 @@ def build(scenario: Scenario) -> FppscaProblem:
         ScenarioError: without a reference or final position, or when a flight
             sample needs a = g beyond ``com.max_acceleration``.
     """
+    if scenario.has_regions:
+        names = ", ".join(sorted({free.contact for free in scenario.free_phases}))
+        raise UnsupportedError(
+            "fppsca",
+            "contact regions",
+            f"the phases of {names} give regions, and fppsca's facets and cones are built from fixed contact points: "
+            "moving the points would break the guarantee that its feasible set is inside the balanced one "
+            "(docs/fppsca.md). Plan with aqp, which chooses the positions, or fix them first "
+            "(Scenario.with_positions)",
+        )
     reference = reference_positions(scenario)
     flight = np.array([s.is_flight for s in scenario.contact_sets], dtype=bool)
     free_start = scenario.initial_acceleration is None
