@@ -40,7 +40,9 @@ from ..exceptions import OptionError
 from ..model import Scenario
 from ..trajectory import Discretization, Trajectory
 from .aqp_problem import NAME, AqpOptions, AqpProblem, build, usable
+from .aqp_regions import RegionTerms, moved, region_terms
 from .aqp_steps import (
+    BACKTRACK,
     SOCP_BUFFER,
     alpha_step,
     banded_solution,
@@ -63,9 +65,15 @@ class AqpSolver:
     problem: AqpProblem
     options: AqpOptions = field(default_factory=AqpOptions)
 
+    terms: RegionTerms | None = field(init=False, default=None)
+    w: NDArray[np.float64] = field(init=False, default_factory=lambda: np.zeros((0, 2)))
+
     def __post_init__(self) -> None:
         if self.options.com_limits is not None:
             self.problem = self.problem.with_limits(self.options.com_limits)
+        self.terms = region_terms(self.problem)
+        if self.terms is not None:
+            self.w = self.terms.start()
 
     def initial_guess(self) -> NDArray[np.float64]:
         """The straight line from x0 to xf, or the user's guess with its ends pinned."""
@@ -82,26 +90,69 @@ class AqpSolver:
         return guess
 
     def com_step(self, alpha: NDArray[np.float64], com: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Optimal CoM positions for fixed multipliers.
+        """Optimal CoM positions for fixed multipliers (the contacts where they are).
 
         Raises:
             SolverError: when the normal matrix is singular or the SOCP is not solved.
         """
-        p, margin = self.problem, self.options.friction_margin
+        p, margin = self.at(self.w), self.options.friction_margin
         system = com_system(p, alpha)
         candidate = com_from_free(p, banded_solution(system))
         used = alpha != 0
         if feasible(p, candidate, used, margin, alpha):
             return candidate
-        stepped = com_from_free(
-            p, conic_com_step(p, system, used, margin + SOCP_BUFFER, com[1 : p.num_free + 1], alpha)
-        )
+        free, _ = conic_com_step(p, system, used, margin + SOCP_BUFFER, com[1 : p.num_free + 1], alpha)
+        stepped = com_from_free(p, free)
         here = feasible(p, com, used, margin, alpha)
         if here and not feasible(p, stepped, used, margin, alpha):
             stepped = feasible_along(p, com, stepped, used, margin, alpha)
         # Never worse than where we are (feasible by construction): J1 must not increase.
         j1 = [float(np.sum(p.residuals(x, alpha) ** 2)) for x in (stepped, com)]
         return stepped if j1[0] <= j1[1] or not here else com
+
+    def joint_step(
+        self, alpha: NDArray[np.float64], com: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Optimal CoM positions and region phase positions (plane coordinates) for fixed multipliers.
+
+        The step from the current (x, w) to the SOCP's answer is kept when the answer is feasible, else
+        its longest feasible tried fraction, else no step (J1 never increases: every constraint is
+        convex in (x, w), and so is J1 for fixed alpha).
+
+        Raises:
+            SolverError: when the SOCP is not solved.
+        """
+        assert self.terms is not None
+        p, margin, w = self.at(self.w), self.options.friction_margin, self.w
+        system = com_system(p, alpha)
+        used = alpha != 0
+        free, dw = conic_com_step(
+            p, system, used, margin + SOCP_BUFFER, com[1 : p.num_free + 1], alpha, (self.terms, w)
+        )
+        stepped = com_from_free(p, free)
+
+        def valid(x: NDArray[np.float64], coordinates: NDArray[np.float64]) -> bool:
+            inside = all(
+                float(np.max(f.foothold.A @ c - f.foothold.b)) <= 0
+                for f, c in zip(self.terms.phases, coordinates, strict=True)  # type: ignore[union-attr]
+            )
+            return inside and feasible(self.at(coordinates), x, used, margin, alpha)
+
+        def j1(x: NDArray[np.float64], coordinates: NDArray[np.float64]) -> float:
+            return float(np.sum(self.at(coordinates).residuals(x, alpha) ** 2))
+
+        here = valid(com, w)
+        for theta in (1.0, *BACKTRACK):
+            x, c = com + theta * (stepped - com), w + theta * dw
+            if valid(x, c):
+                break
+        else:
+            return com, w
+        return (x, c) if j1(x, c) <= j1(com, w) or not here else (com, w)
+
+    def at(self, w: NDArray[np.float64]) -> AqpProblem:
+        """The problem with the region phases at plane coordinates ``w`` (the problem itself without regions)."""
+        return self.problem if self.terms is None else moved(self.problem, self.terms, w)
 
     def run(self) -> Trajectory:
         """Solve, then judge the result with the independent balance check."""
@@ -118,10 +169,12 @@ class AqpSolver:
         def step(k: int) -> Outcome:
             nonlocal com, alpha
             if k % 2 == 0:
-                alpha, kind = alpha_step(p, com, options.friction_margin), "alpha"
-            else:
+                alpha, kind = alpha_step(self.at(self.w), com, options.friction_margin), "alpha"
+            elif self.terms is None:
                 com, kind = self.com_step(alpha, com), "com"
-            eps = np.linalg.norm(p.residuals(com, alpha), axis=1)
+            else:
+                (com, self.w), kind = self.joint_step(alpha, com), "com"
+            eps = np.linalg.norm(self.at(self.w).residuals(com, alpha), axis=1)
             largest[0] = float(eps.max())
             # The first guess need not meet the CoM limits: only a CoM step puts the plan inside them.
             return Outcome(
@@ -138,6 +191,7 @@ class AqpSolver:
             com_velocity=np.vstack([p.v0, np.diff(com, axis=0) / p.dt]),
             com_acceleration=p.accelerations(com),
             alpha=[alpha[i, :m].copy() for i, m in enumerate(sizes)],
+            contact_positions=None if self.terms is None else self.terms.positions(p, self.w),
             unmet=lambda: f"largest residual {largest[0]:.3g} N above the tolerance {tolerance:.3g} N",
         )
 

@@ -14,6 +14,7 @@ from ..balance import bounded_least_squares, multiplier_bounds
 from ..exceptions import SolverError
 from . import conic
 from .aqp_problem import NAME, AqpProblem, usable
+from .aqp_regions import RegionTerms, polygon_rows, position_columns
 from .nnls import batched_nnls
 
 LIMIT_BUFFER = 1e-7  # [m] the SOCP keeps the CoM this far inside them, beyond the solver's tolerance
@@ -40,18 +41,28 @@ def alpha_step(problem: AqpProblem, com: NDArray[np.float64], friction_margin: f
     return alpha
 
 
-def force_balls(
+def limited_points(
     problem: AqpProblem, alpha: NDArray[np.float64], first: int = 1
-) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
-    """The force limits with ``alpha`` fixed, ||x_i - c_ij|| <= F_ij / |alpha_ij|: rows, centres [m], radii [m]."""
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """The (row, point) pairs of the force limits the CoM step enforces: used, limited, on a free sample."""
     if problem.force_limits is None:
-        return np.zeros(0, dtype=np.intp), np.zeros((0, 3)), np.zeros(0)
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
     limited = (alpha != 0) & np.isfinite(problem.force_limits)
     limited[:first] = False
     limited[problem.num_free + 1 :] = False  # the fixed tail cannot move
     rows, points = np.nonzero(limited)
+    return rows.astype(np.intp), points.astype(np.intp)
+
+
+def force_balls(
+    problem: AqpProblem, alpha: NDArray[np.float64], first: int = 1
+) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
+    """The force limits with ``alpha`` fixed, ||x_i - c_ij|| <= F_ij / |alpha_ij|: rows, centres [m], radii [m]."""
+    rows, points = limited_points(problem, alpha, first)
+    if problem.force_limits is None:
+        return rows, np.zeros((0, 3)), np.zeros(0)
     radii = problem.force_limits[rows, points] / np.abs(alpha[rows, points])
-    return rows.astype(np.intp), problem.points[rows, points], radii
+    return rows, problem.points[rows, points], radii
 
 
 @dataclass(frozen=True)
@@ -187,13 +198,18 @@ def conic_com_step(
     friction_margin: float,
     origin: NDArray[np.float64],
     alpha: NDArray[np.float64],
-) -> NDArray[np.float64]:
-    """CoM step with its inequality constraints, as a sparse SOCP.
+    regions: tuple[RegionTerms, NDArray[np.float64]] | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """CoM step with its inequality constraints, as a sparse SOCP: the free positions, and the steps dw of
+    the region phases' plane coordinates (``(0, 2)`` without ``regions``).
 
     The SOCP is written in the step d = u - ``origin`` from the current free
     positions, so that its objective ||E d + (E origin + f)||^2 is of the size
     of J1 rather than of ||f||^2 (about (M g)^2 K): the solver's relative
-    tolerances then bound the error on J1 itself.
+    tolerances then bound the error on J1 itself. With ``regions`` (the terms and
+    the current coordinates w; ``problem`` is at w) the region phases' positions are
+    decisions too: eps_i gains -sum_j alpha_ij B_r^T dw_r, every row on x_i - c_ij
+    gains its dw columns, and the inset polygons bound w + dw (:mod:`.aqp_regions`).
 
     Raises:
         SolverError: when Clarabel does not solve the SOCP.
@@ -210,10 +226,15 @@ def conic_com_step(
         ),
         shape=(rows, n),
     )
-    hessian = sp.kron(sp.identity(3), 2 * (e.T @ e), format="csc")
-    start = origin.T.reshape(-1)
+    terms, w = regions if regions is not None else (None, np.zeros((0, 2)))
+    total = 3 * n + 2 * len(w)
     current = e @ origin + system.offset
-    linear = np.concatenate([2 * (e.T @ current[:, d]) for d in range(3)])
+    residual = sp.kron(sp.identity(3), e, format="csc")
+    if terms is not None:
+        residual = sp.hstack([residual, -moving_columns(terms, alpha, rows)], format="csc")
+    hessian = 2 * (residual.T @ residual)
+    start = np.concatenate([origin.T.reshape(-1), np.zeros(2 * len(w))])
+    linear = 2 * (residual.T @ current.T.reshape(-1))
     # a = G u + h per axis
     g = sp.diags([np.ones(n), -2 * np.ones(n), np.ones(r2)], [0, -1, -2], shape=(rows, n)) / dt**2
     h = fixed_accelerations(problem)
@@ -224,30 +245,46 @@ def conic_com_step(
     rows_i, points_j = np.nonzero(used[1 : n + 1] & ~gripped[1 : n + 1])  # a grasp point has no cone
     rows_i = rows_i + 1
     finite = np.isfinite(problem.friction[rows_i, points_j])
+    owner = np.full(used.shape, -1, dtype=np.intp) if terms is None else terms.owner
     i, j = rows_i[finite], points_j[finite]
     friction = conic.friction_cones(
         i, problem.points[i, j], problem.normals[i, j], problem.friction[i, j], friction_margin
     )
+    owners = [owner[i, j]]
     i, j = rows_i[~finite], points_j[~finite]
     normals = problem.normals[i, j]
     # Points with no friction limit: n . (x_i - c) > 0.
     unlimited = conic.normal_rows(i, normals, np.einsum("md,md->m", normals, problem.points[i, j]) + 1e-9)
+    owners.append(owner[i, j])
     free = problem.reach_rows <= n
     reach = conic.reach_rows(
         problem.reach_rows[free], problem.reach_centers[free], problem.reach_radii[free], friction_margin, dense=True
     )
+    owners.append(np.full(int(free.sum()), -1, dtype=np.intp) if terms is None else terms.reach_owner[free])
     families = [friction, unlimited, reach]
     if problem.force_limits is not None:
         families.append(conic.reach_rows(*force_balls(problem, alpha), friction_margin, dense=True))
+        owners.append(owner[limited_points(problem, alpha)])
     if len(problem.limit_samples):
         bounds = problem.limit_bounds - LIMIT_BUFFER
         families.append(conic.linear_rows(problem.limit_samples, problem.limit_normals, bounds))
+        owners.append(np.full(len(bounds), -1, dtype=np.intp))
     # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
-    blocks = [g3, -g3] + [f.matrix(np.arange(3)[None, :] * n + (f.samples[:, None] - 1), 3 * n) for f in families]
+    blocks = [sp.hstack([g3, sp.csc_matrix((3 * rows, total - 3 * n))]) for g3 in (g3, -g3)]
+    for f, f_owners in zip(families, owners, strict=True):
+        block = f.matrix(np.arange(3)[None, :] * n + (f.samples[:, None] - 1), total)
+        if terms is not None:
+            block = block + position_columns(f, f_owners, terms, 3 * n, total)
+        blocks.append(block)
     rhs = [a_max - h3, a_max + h3] + [f.offsets.reshape(-1) for f in families]
     cones = conic.nonnegative(2 * 3 * rows)
     for family in families:
         cones += family.cones()
+    if terms is not None:
+        polygons, bounds = polygon_rows(terms, w, LIMIT_BUFFER, 3 * n, total)
+        blocks.append(polygons)
+        rhs.append(bounds)
+        cones += conic.nonnegative(len(bounds))
     constraints = sp.vstack(blocks, format="csc")
     step = conic.solve(
         sp.triu(hessian, format="csc"),
@@ -258,4 +295,27 @@ def conic_com_step(
         NAME,
         "CoM step SOCP",
     )
-    return np.asarray(start + step).reshape(3, n).T
+    return np.asarray(start[: 3 * n] + step[: 3 * n]).reshape(3, n).T, np.asarray(step[3 * n :]).reshape(-1, 2)
+
+
+def moving_columns(terms: RegionTerms, alpha: NDArray[np.float64], rows: int) -> sp.csc_matrix:
+    """W with eps (axis-major rows) gaining -W dw: W[d K + i, 2 r + k] = sum over row i's points of phase r of
+    alpha_ij B_r[k, d]."""
+    owner = terms.owner[:rows]
+    weights = np.zeros((rows, max(terms.num_phases, 1)))
+    inside = owner >= 0
+    np.add.at(weights, (np.nonzero(inside)[0], owner[inside]), alpha[:rows][inside])
+    data, row_index, col_index = [], [], []
+    for r in range(terms.num_phases):
+        samples = np.flatnonzero(weights[:, r])
+        for d in range(3):
+            for k in range(2):
+                data.append(weights[samples, r] * terms.bases[r, k, d])
+                row_index.append(d * rows + samples)
+                col_index.append(np.full(len(samples), 2 * r + k))
+    if not data:
+        return sp.csc_matrix((3 * rows, 2 * terms.num_phases))
+    return sp.csc_matrix(
+        (np.concatenate(data), (np.concatenate(row_index), np.concatenate(col_index))),
+        shape=(3 * rows, 2 * terms.num_phases),
+    )
