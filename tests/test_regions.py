@@ -4,6 +4,7 @@ and the independent check of both."""
 from __future__ import annotations
 
 import copy
+import itertools
 import math
 from pathlib import Path
 from typing import Any
@@ -320,3 +321,72 @@ def test_fppsca_refuses_regions_with_a_clear_error(tmp_path: Path, capsys: pytes
     path.write_text(yaml.safe_dump(data))
     assert main(["solve", str(path), "--method", "fppsca", "--out", str(tmp_path / "o.json"), "--quiet"]) == 2
     assert "Traceback" not in capsys.readouterr().err
+
+
+def test_stepping_stones_builtin_is_the_generated_walk() -> None:
+    """The stepping-stones built-in has the generator's regions: 20 x 20 cm squares, one per stepped foothold."""
+    from baloco.studies.stepping import STONE, stepping_stones
+
+    builtin, generated = load_scenario("stepping-stones"), stepping_stones()
+    assert len(builtin.free_phases) == len(generated.free_phases) == 4
+    for a, b in zip(builtin.free_phases, generated.free_phases, strict=True):
+        region = builtin.contacts[a.contact_index].phases[a.phase_index].region
+        assert region is not None
+        np.testing.assert_allclose(np.ptp(region.vertices, axis=0), [STONE, STONE, 0.0])
+        np.testing.assert_allclose(a.foothold.centre, b.foothold.centre)
+
+
+@pytest.mark.slow
+def test_stepping_stones_needs_the_regions() -> None:
+    """aqp plans stepping-stones with regions (task done, the independent check passes on the recorded
+    positions, each inside its region by the LP test) and not with the feet fixed at the stones' centres."""
+    from baloco.studies.stepping import fixed_centres
+
+    scenario = load_scenario("stepping-stones")
+    plan = baloco.solve(scenario, "aqp")
+    assert plan.task is not None and plan.task.done, plan.task
+    assert check_balance(scenario, plan).balanced
+    assert plan.contact_positions is not None
+    for free in scenario.free_phases:
+        phase = scenario.contacts[free.contact_index].phases[free.phase_index]
+        assert phase.region is not None
+        position = plan.contact_positions[free.contact][free.listed]
+        contact = scenario.contacts[free.contact_index]
+        points = make_support(contact, type(phase)(phase.start, phase.end, position, phase.yaw)).points
+        polygon = phase.region.vertices
+        for q in points:
+            lp = linprog(
+                np.zeros(len(polygon)),
+                A_eq=np.vstack([polygon.T, np.ones(len(polygon))]),
+                b_eq=np.concatenate([q, [1.0]]),
+                bounds=[(0, None)] * len(polygon),
+            )
+            assert lp.status == 0
+    fixed = baloco.solve(fixed_centres(scenario), "aqp")
+    assert fixed.task is not None and not fixed.task.done
+
+
+def test_cli_solves_stepping_stones(tmp_path: Path) -> None:
+    """`baloco solve stepping-stones --method aqp` exits 0 and its file passes `baloco check`."""
+    out = tmp_path / "s.json"
+    assert main(["solve", "stepping-stones", "--method", "aqp", "--out", str(out), "--quiet"]) == 0
+    assert main(["check", "stepping-stones", str(out)]) == 0
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.floats(0.0, 0.15), st.floats(-0.1, 0.1), st.floats(0.12, 0.3), st.floats(0.5, 0.8))
+def test_j1_never_increases_with_regions(dx: float, dy: float, side: float, height: float) -> None:
+    """On random region scenarios (a region of random size, the CoM moving over random ground), aqp's J1 never
+    increases from one subproblem to the next (block-coordinate descent, alpha then (CoM, positions))."""
+    data = region_data()
+    data["timing"]["duration"] = 1.0
+    data["com"]["initial_position"] = [0.0, 0.0, height]
+    data["com"]["final_position"] = [dx, dy, height]
+    data["contacts"][0]["phases"][0]["region"] = shifted(
+        [[side, side, 0.0], [-side, side, 0.0], [-side, -side, 0.0], [side, -side, 0.0]], dx, 0.15 + dy
+    )
+    data["contacts"][0]["phases"][0]["region_margin"] = 0.0
+    plan = baloco.solve(parse_scenario(data), "aqp", subproblems=12)
+    objectives = [i.objective for i in plan.iterations]
+    for before, after in itertools.pairwise(objectives):
+        assert after <= before * (1 + 1e-6) + 1e-6, objectives

@@ -22,6 +22,7 @@ from .paper_claims import section3, section4
 from .report import markdown, results_json
 from .reproduce_mpc import mpc_section
 from .results import Progress, Results
+from .stepping import stepping_section
 from .whole_body import whole_body_section
 
 
@@ -69,6 +70,7 @@ def reproduce(
     start = time.perf_counter()
     aqp_walk, walk = section3(out, results, report, repeats)
     section4(out, results, report, repeats, aqp_walk, walk)
+    stepping_section(results, report)
     if mpc:
         mpc_section(out, results, report, control_periods, push_map)
     if whole_body:
