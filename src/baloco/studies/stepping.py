@@ -16,6 +16,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
+import numpy as np
+
 from ..methods.plan import solve
 from ..model import Scenario, load_scenario, parse_scenario
 from ..model.contacts import make_support
@@ -124,7 +126,7 @@ def with_regions(scenario: Scenario, half_size: tuple[float, float] = (0.05, 0.0
                 phase.position + su * du * support.axes[0] + sv * dv * support.axes[1]
                 for su, sv in ((1, 1), (-1, 1), (-1, -1), (1, -1))
             ]
-            listed[contact.listed[k]] = replace(phase, region=ContactRegion(corners))
+            listed[contact.listed[k]] = replace(phase, region=ContactRegion(np.array(corners)))
         contacts.append(replace(contact, phases=tuple(listed)))
     return replace(scenario, contacts=tuple(contacts))
 
