@@ -366,6 +366,7 @@ def test_stepping_stones_needs_the_regions() -> None:
     assert fixed.task is not None and not fixed.task.done
 
 
+@pytest.mark.slow
 def test_cli_solves_stepping_stones(tmp_path: Path) -> None:
     """`baloco solve stepping-stones --method aqp` exits 0 and its file passes `baloco check`."""
     out = tmp_path / "s.json"
