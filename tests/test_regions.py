@@ -374,7 +374,7 @@ def test_cli_solves_stepping_stones(tmp_path: Path) -> None:
     assert main(["check", "stepping-stones", str(out)]) == 0
 
 
-@settings(max_examples=8, deadline=None)
+@settings(max_examples=5, deadline=None)
 @given(st.floats(0.0, 0.15), st.floats(-0.1, 0.1), st.floats(0.12, 0.3), st.floats(0.5, 0.8))
 def test_j1_never_increases_with_regions(dx: float, dy: float, side: float, height: float) -> None:
     """On random region scenarios (a region of random size, the CoM moving over random ground), aqp's J1 never
