@@ -58,6 +58,11 @@ class MpcOptions:
         support_margin: Shrink of the feet in every window [m] (see :func:`cut_window`).
         free_start: ``fppsca`` windows leave a_0 free (see docs/mpc.md); else
             they start from the plant's last realised acceleration.
+        boundary_jerk: ``fppsca`` windows count the jerk across the period
+            boundary (``FppscaOptions.previous_acceleration``).
+        touch_down_delay: ``fppsca`` windows make each new contact one period
+            after its start (see :func:`cut_window`): the sample at touch-down
+            is balanced without it.
         sensor_noise: Position measurement sigma [m] the state filter assumes
             (velocity: sigma / dt): the sensor's, so the CLI and the push sweep
             pass the simulated noise when there is some (:meth:`for_sensor`);
@@ -83,6 +88,7 @@ class MpcOptions:
     support_margin: float = 0.01
     free_start: bool = True
     boundary_jerk: bool = True
+    touch_down_delay: bool = True
     sensor_noise: float = 0.005
     process_noise: float = 0.2
     innovation_gate: float = 3.0
@@ -178,7 +184,8 @@ class Controller:
         """Plan the window starting at ``state.time`` from ``state``."""
         o = self.options
         free = o.free_start and o.method == "fppsca"
-        window = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin, free)
+        delay = self.scenario.dt if o.method == "fppsca" and o.touch_down_delay else 0.0
+        window = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin, free, delay)
         extra: dict[str, Any] = dict(o.solver_options)
         if o.method == "fppsca" and o.min_height_ratio > 0:
             extra.setdefault("min_height", o.min_height_ratio * initial_height(self.scenario))

@@ -47,6 +47,7 @@ def cut_window(
     state: State,
     support_margin: float = 0.0,
     free_start: bool = False,
+    touch_down_delay: float = 0.0,
 ) -> Scenario:
     """The scenario seen from ``start`` over the next ``horizon`` seconds, starting from ``state``.
 
@@ -61,7 +62,12 @@ def cut_window(
     rectangle is shrunk by that much on each side, so that plans keep their
     contact forces that far inside the real feet. With ``free_start`` the
     window's initial acceleration is ``None`` (a decision of the jerk plan,
-    docs/mpc.md), else ``state.acceleration``.
+    docs/mpc.md), else ``state.acceleration``. A contact made after the
+    window's start is made ``touch_down_delay`` [s] later in the window
+    (dropped if it then no longer starts before its end): with one period,
+    a jerk plan, whose acceleration is continuous, is balanced at the
+    touch-down sample without the new contact, as the plant is just before
+    it (docs/mpc.md).
 
     Raises:
         OptionError: when ``horizon`` is not positive.
@@ -78,7 +84,9 @@ def cut_window(
             if end is not None and end <= TIME_EPS:
                 continue
             shifted_start = phase.start - start
-            if shifted_start > length + TIME_EPS:
+            if shifted_start > TIME_EPS:
+                shifted_start += touch_down_delay
+            if shifted_start > length + TIME_EPS or (end is not None and end <= shifted_start + TIME_EPS):
                 continue
             phases.append(replace(phase, start=max(shifted_start, 0.0), end=end))
         shape = contact.shape
