@@ -266,3 +266,18 @@ def test_reach_limit_keeps_the_com_within_leg_length_and_balanced() -> None:
                     assert np.linalg.norm(trajectory.com[i] - phase.position) <= contact.reach + 1e-9
     unlimited = baloco.solve(baloco.load_scenario("jump"))
     assert trajectory.com[:, 2].max() < unlimited.com[:, 2].max() - 0.1
+
+
+def test_a_balanced_guess_beyond_a_max_is_not_accepted_as_is() -> None:
+    """A guess that balances every sample but starts with a_0 = 6 m/s^2 > a_max = 5 (at rest while the
+    CoM falls at 0.6 m/s, as a warm start after a push) is not returned: the plan keeps |a_i| <= a_max."""
+    from dataclasses import replace
+
+    scenario = replace(two_feet(end=(0.0, 0.0, 0.6)), initial_velocity=np.array([0.0, 0.0, -0.6]))
+    guess = np.repeat(scenario.initial_position[None, :], scenario.num_intervals + 1, axis=0)
+    problem = build(scenario)
+    assert np.max(np.abs(problem.accelerations(guess))) == pytest.approx(6.0)
+    assert np.max(np.abs(problem.residuals(guess, alpha_step(problem, guess, 0.0)))) < 1e-6  # balanced as it is
+    plan = baloco.solve(scenario, method="aqp", initial_guess=guess)
+    assert plan.status is Status.BALANCED
+    assert np.max(np.abs(problem.accelerations(plan.com))) <= 5.0 * (1 + 1e-9)

@@ -50,6 +50,26 @@ def test_window_contacts_match_the_scenario(start: float, horizon: float) -> Non
             assert 0.0 <= phase.start <= window.duration + 1e-9
 
 
+@pytest.mark.parametrize("start", [0.0, 1.2, 1.8, 2.5, 4.0])
+def test_touch_down_delay_makes_a_new_contact_one_period_late(start: float) -> None:
+    """With a delay of one period, window sample m >= 1 has the scenario's contacts active both at
+    start + m dt and one period before: a touch-down sample lacks the new contact, a lift-off sample
+    lacks the lifted one."""
+    scenario = load_scenario("walk-hand")
+    dt = scenario.dt
+    window = mpc.cut_window(scenario, start, 1.6, at_rest(scenario, start), touch_down_delay=dt)
+
+    def active(contacts: Any) -> set[tuple[str, tuple[float, ...]]]:
+        return {(name, tuple(np.round(point, 9))) for name, point in zip(contacts.names, contacts.points, strict=True)}
+
+    for m, contacts in enumerate(window.contact_sets[1:], start=1):
+        t = start + m * dt
+        expected = active(scenario.continued_contact_points_at(t)) & active(
+            scenario.continued_contact_points_at(t - dt)
+        )
+        assert active(contacts) == expected, (m, t)
+
+
 def test_window_margin_shrinks_feet() -> None:
     """A support margin moves every foot corner that far inwards along both foot axes."""
     scenario = load_scenario("walk")
@@ -185,3 +205,29 @@ def test_cli_mpc_bad_push(tmp_path: Any, capsys: pytest.CaptureFixture[str]) -> 
     """A malformed --push exits with status 2 and a clear message."""
     assert main(["mpc", "walk", "--push", "1.0:0,30", "--out", str(tmp_path / "x.json")]) == 2
     assert "T:IX,IY,IZ" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_fppsca_commands_are_realised_only_with_the_touch_down_delay() -> None:
+    """Undisturbed on walk, the plant realises every fppsca command (largest shortfall of its NNLS below
+    1e-9 m/s^2) with the touch-down delay; without it the jerk plan ramps, in the period before a foot
+    lands, towards an acceleration that needs that foot (shortfall above 0.1 m/s^2)."""
+    scenario = load_scenario("walk")
+
+    def largest_shortfall(delay: bool) -> float:
+        closed = mpc.run(scenario, mpc.MpcOptions(method="fppsca", touch_down_delay=delay))
+        return max(period.record.shortfall for period in closed.periods)
+
+    assert largest_shortfall(True) < 1e-9
+    assert largest_shortfall(False) > 0.1
+
+
+@pytest.mark.slow
+def test_fppsca_catches_a_push_before_touch_down_that_aqp_catches() -> None:
+    """walk, 3.75 N s to the right at t = 2.25 s on the left foot, 0.35 s before the right foot lands
+    (the push map's no-hand single-right cell): aqp's closed loop catches it, and so does fppsca's."""
+    disturbances = Disturbances(pushes=(Push(2.25, np.array([0.0, -3.75, 0.0])),), noise=0.0005)
+    for method in ("aqp", "fppsca"):
+        options = mpc.MpcOptions(method=method, settle=1.0).for_sensor(0.0005)
+        closed = mpc.run(load_scenario("walk"), options, disturbances)
+        assert not closed.fell, (method, closed.fall_reason)

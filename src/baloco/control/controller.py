@@ -144,14 +144,22 @@ class WindowPlan:
         return self.trajectory is not None and self.trajectory.is_balanced
 
 
-def command(plan: Trajectory, row: int = 0) -> Command:
+def makes_contact(window: Scenario) -> bool:
+    """Whether ``window``'s sample 1 has a contact point its sample 0 lacks (one made during the first period)."""
+    before, after = window.contact_sets[0], window.contact_sets[1]
+    known = {(name, tuple(point)) for name, point in zip(before.names, before.points, strict=True)}
+    return any((name, tuple(point)) not in known for name, point in zip(after.names, after.points, strict=True))
+
+
+def command(plan: Trajectory, row: int = 0, hold: bool = False) -> Command:
     """The plan's acceleration over [t_row, t_row + dt].
 
-    Jerk plans: a_row + j_row tau, exactly. Finite-difference plans: row
-    ``row`` held over the period. Past the plan's last row: zero.
+    Jerk plans: a_row + j_row tau, exactly, or a_row held with ``hold``.
+    Finite-difference plans: row ``row`` held over the period. Past the
+    plan's last row: zero.
     """
     a = plan.com_acceleration
-    if plan.discretization is Discretization.JERK:
+    if plan.discretization is Discretization.JERK and not hold:
         if row + 1 < len(a):
             return linear(a[row], (a[row + 1] - a[row]) / plan.dt)
         return constant(a[-1] if row < len(a) else np.zeros(3))
@@ -205,4 +213,4 @@ class Controller:
             return WindowPlan(window, None, fallback, seconds, 0, str(exc))
         seconds = time.perf_counter() - tick
         self.previous = plan
-        return WindowPlan(window, plan, command(plan), seconds, len(plan.iterations))
+        return WindowPlan(window, plan, command(plan, hold=makes_contact(window)), seconds, len(plan.iterations))

@@ -8,6 +8,7 @@ shifted by one period.
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from typing import Any
 
@@ -40,6 +41,11 @@ def _breakpoints(scenario: Scenario) -> NDArray[np.float64]:
     return np.array([0.0, scenario.duration])
 
 
+def _first_sample(t: float, dt: float) -> int:
+    """Index of the first sample of a dt grid at or after ``t``."""
+    return math.ceil((t - TIME_EPS) / dt)
+
+
 def cut_window(
     scenario: Scenario,
     start: float,
@@ -63,11 +69,11 @@ def cut_window(
     contact forces that far inside the real feet. With ``free_start`` the
     window's initial acceleration is ``None`` (a decision of the jerk plan,
     docs/mpc.md), else ``state.acceleration``. A contact made after the
-    window's start is made ``touch_down_delay`` [s] later in the window
-    (dropped if it then no longer starts before its end): with one period,
-    a jerk plan, whose acceleration is continuous, is balanced at the
-    touch-down sample without the new contact, as the plant is just before
-    it (docs/mpc.md).
+    window's start at a sample where no contact is broken is made
+    ``touch_down_delay`` [s] later in the window (dropped if it then no
+    longer starts before its end): with one period, a jerk plan, whose
+    acceleration is continuous, is balanced at the touch-down sample
+    without the new contact, as the plant is just before it (docs/mpc.md).
 
     Raises:
         OptionError: when ``horizon`` is not positive.
@@ -76,6 +82,8 @@ def cut_window(
         raise OptionError("horizon", f"expected a positive number of seconds, got {horizon!r}")
     intervals = max(2, round(horizon / scenario.dt))
     length = intervals * scenario.dt
+    dt = scenario.dt
+    breaks = {_first_sample(p.end - start, dt) for c in scenario.continued_contacts for p in c.phases if p.end is not None}
     contacts: list[Contact] = []
     for contact in scenario.continued_contacts:
         phases = []
@@ -84,7 +92,7 @@ def cut_window(
             if end is not None and end <= TIME_EPS:
                 continue
             shifted_start = phase.start - start
-            if shifted_start > TIME_EPS:
+            if shifted_start > TIME_EPS and _first_sample(shifted_start, dt) not in breaks:
                 shifted_start += touch_down_delay
             if shifted_start > length + TIME_EPS or (end is not None and end <= shifted_start + TIME_EPS):
                 continue

@@ -123,10 +123,10 @@ class AqpSolver:
                 com, kind = self.com_step(alpha, com), "com"
             eps = np.linalg.norm(p.residuals(com, alpha), axis=1)
             largest[0] = float(eps.max())
-            # The first guess need not meet the CoM limits: only a CoM step puts the plan inside them.
-            return Outcome(
-                float(eps @ eps), largest[0] / weight, kind, largest[0] <= tolerance and p.within_limits(com)
-            )
+            # The first guess need not meet the CoM limits nor |a| <= a_max (a warm start from a pushed state):
+            # only a CoM step puts the plan inside them.
+            bounded = p.within_limits(com) and p.within_acceleration(com)
+            return Outcome(float(eps @ eps), largest[0] / weight, kind, largest[0] <= tolerance and bounded)
 
         loop.run(step)
         sizes = [s.size for s in p.scenario.contact_sets[: p.num_rows]]

@@ -120,6 +120,10 @@ class AqpProblem:
         rows = np.einsum("md,md->m", self.limit_normals, com[self.limit_samples])
         return bool(np.all(rows <= self.limit_bounds + LIMIT_SLACK))
 
+    def within_acceleration(self, com: NDArray[np.float64]) -> bool:
+        """Whether CoM positions ``com`` ``(K+1, 3)`` keep every |a_i| component within the scenario's a_max."""
+        return bool(np.max(np.abs(self.accelerations(com))) <= self.scenario.max_acceleration * (1 + 1e-9))
+
     @property
     def num_rows(self) -> int:
         """Number K of acceleration rows."""

@@ -136,8 +136,7 @@ def feasible(
     friction_margin: float,
     alpha: NDArray[np.float64] | None = None,
 ) -> bool:
-    a_max = problem.scenario.max_acceleration
-    if np.max(np.abs(problem.accelerations(com))) > a_max * (1 + 1e-9):
+    if not problem.within_acceleration(com):
         return False
     distance = np.linalg.norm(com[problem.reach_rows] - problem.reach_centers, axis=1)
     if np.any(distance > problem.reach_radii * (1 - friction_margin)):
