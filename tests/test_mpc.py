@@ -223,6 +223,17 @@ def test_fppsca_commands_are_realised_only_with_the_touch_down_delay() -> None:
 
 
 @pytest.mark.slow
+def test_fppsca_commands_are_realised_where_the_hand_replaces_a_foot() -> None:
+    """Undisturbed on walk-hand, where the hand is placed as the right foot lifts (1.9 s) and lifts as
+    it lands (2.6 s), the plant realises every fppsca command (largest shortfall below 1e-9 m/s^2): the
+    period before such an exchange holds a_0 instead of ramping to an a_1 that needs the new contact."""
+    closed = mpc.run(load_scenario("walk-hand"), mpc.MpcOptions(method="fppsca"))
+    held = [period.plan is not None and mpc.makes_contact(period.plan.window) for period in closed.periods]
+    assert sum(held) == 2
+    assert max(period.record.shortfall for period in closed.periods) < 1e-9
+
+
+@pytest.mark.slow
 def test_fppsca_catches_a_push_before_touch_down_that_aqp_catches() -> None:
     """walk, 3.75 N s to the right at t = 2.25 s on the left foot, 0.35 s before the right foot lands
     (the push map's no-hand single-right cell): aqp's closed loop catches it, and so does fppsca's."""

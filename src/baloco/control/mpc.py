@@ -5,7 +5,7 @@ The controller's public names in one place:
 - :mod:`baloco.control.window`: the window of one period (:func:`cut_window`,
   :func:`target`, :func:`warm_start`);
 - :mod:`baloco.control.controller`: :class:`MpcOptions`, :class:`Controller`,
-  :class:`WindowPlan`, :func:`command`;
+  :class:`WindowPlan`, :func:`command`, :func:`makes_contact`;
 - :mod:`baloco.control.closed_loop`: closed-loop runs (:func:`run`,
   :func:`start`, :class:`ClosedLoop`) and the open-loop baseline
   (:func:`full_plan`, :func:`replay`, :func:`closeness`).
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from ..methods import solve as solve  # tests plan windows with mpc.solve
 from .closed_loop import ClosedLoop, Period, Run, closeness, full_plan, replay, run, start
-from .controller import DEFAULT_HORIZON, Controller, MpcOptions, WindowPlan, command
+from .controller import DEFAULT_HORIZON, Controller, MpcOptions, WindowPlan, command, makes_contact
 from .window import cut_window, initial_height, shift, target, warm_start
 
 __all__ = [
@@ -31,6 +31,7 @@ __all__ = [
     "cut_window",
     "full_plan",
     "initial_height",
+    "makes_contact",
     "replay",
     "run",
     "shift",

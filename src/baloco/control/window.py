@@ -83,7 +83,8 @@ def cut_window(
     intervals = max(2, round(horizon / scenario.dt))
     length = intervals * scenario.dt
     dt = scenario.dt
-    breaks = {_first_sample(p.end - start, dt) for c in scenario.continued_contacts for p in c.phases if p.end is not None}
+    ends = [phase.end for contact in scenario.continued_contacts for phase in contact.phases if phase.end is not None]
+    breaks = {_first_sample(end - start, dt) for end in ends}  # samples where a contact is no longer active
     contacts: list[Contact] = []
     for contact in scenario.continued_contacts:
         phases = []
