@@ -53,8 +53,9 @@ def test_window_contacts_match_the_scenario(start: float, horizon: float) -> Non
 @pytest.mark.parametrize("start", [0.0, 1.2, 1.8, 2.5, 4.0])
 def test_touch_down_delay_makes_a_new_contact_one_period_late(start: float) -> None:
     """With a delay of one period, window sample m >= 1 has the scenario's contacts active both at
-    start + m dt and one period before: a touch-down sample lacks the new contact, a lift-off sample
-    lacks the lifted one."""
+    start + m dt and one period before (a touch-down sample lacks the new contact, a lift-off sample
+    the lifted one), except at an exchange, where a contact is placed as another lifts: there it has
+    the scenario's contacts."""
     scenario = load_scenario("walk-hand")
     dt = scenario.dt
     window = mpc.cut_window(scenario, start, 1.6, at_rest(scenario, start), touch_down_delay=dt)
@@ -64,9 +65,11 @@ def test_touch_down_delay_makes_a_new_contact_one_period_late(start: float) -> N
 
     for m, contacts in enumerate(window.contact_sets[1:], start=1):
         t = start + m * dt
-        expected = active(scenario.continued_contact_points_at(t)) & active(
-            scenario.continued_contact_points_at(t - dt)
+        now, before = (
+            active(scenario.continued_contact_points_at(t)),
+            active(scenario.continued_contact_points_at(t - dt)),
         )
+        expected = now if before - now else now & before
         assert active(contacts) == expected, (m, t)
 
 
