@@ -36,10 +36,10 @@ def test_without_hand_is_walk() -> None:
 
 def test_bisection_brackets_the_threshold() -> None:
     """For a monotone survival test the bracket holds the threshold and is no wider than the resolution."""
-    low, high, probes = pushsweep._bisect(lambda size: size <= 13.3, 60.0, 0.5)
+    low, high, probes = pushsweep.bisect(lambda size: size <= 13.3, 60.0, 0.5)
     assert high is not None and low <= 13.3 < high and high - low <= 0.5
     assert all(ok == (size <= 13.3) for size, ok in probes)
-    assert pushsweep._bisect(lambda size: True, 60.0, 0.5)[:2] == (60.0, None)
+    assert pushsweep.bisect(lambda size: True, 60.0, 0.5)[:2] == (60.0, None)
 
 
 def small_options(seed: int) -> pushsweep.SweepOptions:
@@ -75,3 +75,31 @@ def test_sweep_is_reproducible(tmp_path: Path) -> None:
 def test_cli_push_sweep_bad_scenario(tmp_path: Path) -> None:
     """`baloco push-sweep` on a missing scenario exits with status 2."""
     assert main(["push-sweep", str(tmp_path / "nope.yaml"), "--out", str(tmp_path)]) == 2
+
+
+def test_window_bound_brackets_the_independent_check() -> None:
+    """The window bound brackets the threshold of the independent balance check: the window planned
+    from the plant's state one period after a push of `survived` passes check_balance, after `fallen`
+    it does not (state and window rebuilt here from mpc.start, cut_window and solve)."""
+    from baloco.balance import check_balance
+    from baloco.control import mpc
+    from baloco.control.plant import Disturbances, Push
+    from baloco.studies.pushbound import window_bound
+
+    scenario = parse_scenario(SHORT)
+    options = pushsweep.SweepOptions(horizon=0.8, upper=40.0, resolution=2.0, noise=0.0)
+    bound = window_bound(scenario, "aqp", "aqp", 0.3, "right", options)
+    assert bound.fallen is not None and 0 < bound.survived < bound.fallen
+
+    def balanced_after(size: float) -> bool:
+        run = mpc.start(scenario, mpc.MpcOptions(method="aqp", horizon=0.8), Disturbances())
+        for _ in range(3):
+            run.step()
+        run.plant.add_pushes([Push(0.3, np.array([0.0, -size, 0.0]))])
+        run.step()
+        state = run.plant.state
+        window = mpc.cut_window(scenario, state.time, 0.8, state, support_margin=0.01)
+        return check_balance(window, mpc.solve(window, method="aqp", terminal=False)).balanced
+
+    assert balanced_after(bound.survived)
+    assert not balanced_after(bound.fallen)

@@ -129,7 +129,8 @@ def without_extra_contacts(scenario: Scenario) -> Scenario | None:
     return replace(scenario, name=f"{scenario.name} (no hand)", contacts=feet)
 
 
-def _bisect(survives: Any, upper: float, resolution: float) -> tuple[float, float | None, list[tuple[float, bool]]]:
+def bisect(survives: Any, upper: float, resolution: float) -> tuple[float, float | None, list[tuple[float, bool]]]:
+    """(largest size survived, smallest failed or ``None``, every probe): bisection of [0, ``upper``]."""
     probes: list[tuple[float, bool]] = []
 
     def probe(size: float) -> bool:
@@ -166,7 +167,7 @@ def _closed_loop_cell(
         branch.plant.add_pushes([Push(t, size * unit)])
         return not branch.finish().fell
 
-    survived, fallen, probes = _bisect(survives, options.upper, options.resolution)
+    survived, fallen, probes = bisect(survives, options.upper, options.resolution)
     return Cell(scenario.name, method, phase, t, direction, survived, fallen, probes)
 
 
@@ -180,7 +181,7 @@ def _open_loop_cell(
         disturbances = Disturbances(pushes=(Push(t, size * unit),), noise=options.noise, seed=options.seed)
         return not replay(scenario, plan, disturbances, settle=options.settle, stop_on_fall=True).fell
 
-    survived, fallen, probes = _bisect(survives, options.upper, options.resolution)
+    survived, fallen, probes = bisect(survives, options.upper, options.resolution)
     return Cell(scenario.name, f"open-loop:{plan_method}", phase, t, direction, survived, fallen, probes)
 
 
