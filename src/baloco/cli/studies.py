@@ -1,4 +1,4 @@
-"""Commands that run studies: ``reproduce``, ``bench``, ``push-sweep`` and ``feasibility``."""
+"""Commands that run studies: ``reproduce``, ``bench``, ``push-sweep``, ``feasibility`` and ``optimality``."""
 
 from __future__ import annotations
 
@@ -23,11 +23,18 @@ if TYPE_CHECKING:
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     """Regenerate the paper's figures and results.md."""
+    from ..studies.optimality import OptimalityOptions
     from ..studies.reproduce import reproduce
 
     with ProgressBar(None, "reproduce", quiet=args.quiet) as bar:
         if args.quick:
-            results = reproduce(Path(args.out), progress=bar.report, push_map=False, control_periods=(0.1,))
+            results = reproduce(
+                Path(args.out),
+                progress=bar.report,
+                push_map=False,
+                control_periods=(0.1,),
+                optimality=OptimalityOptions.quick(),
+            )
         else:
             results = reproduce(Path(args.out), progress=bar.report)
     print(f"figures and {results} written")
@@ -140,7 +147,31 @@ def cmd_feasibility(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _add_runner_options(p: argparse.ArgumentParser) -> None:
+def cmd_optimality(args: argparse.Namespace) -> int:
+    """Compare aqp and fppsca with the best of many IPOPT starts on built-in and random scenarios."""
+    from ..studies.optimality import OptimalityOptions
+    from ..studies.optimality_report import write_optimality
+
+    base = OptimalityOptions.quick() if args.quick else OptimalityOptions()
+    options = OptimalityOptions(
+        builtins=base.builtins,
+        random_count=base.random_count if args.random is None else args.random,
+        seed=args.seed if args.seed is not None else base.seed,
+        starts=base.starts if args.starts is None else args.starts,
+    )
+    if options.random_count < 0:
+        raise OptionError("random", f"expected a whole number >= 0, got {options.random_count}")
+    if options.starts < 1:
+        raise OptionError("starts", f"expected a whole number >= 1, got {options.starts}")
+    runner = _runner(args)
+    if not args.quiet:
+        _err(f"optimality: {len(options.builtins) + options.random_count} scenarios, {runner.describe()}")
+    report = write_optimality(Path(args.out), options, runner, (lambda _line: None) if args.quiet else _err)
+    print(f"optimality study written to {report} (with optimality.json)")
+    return EXIT_OK
+
+
+def _add_runner_options(p: argparse.ArgumentParser, resume: bool = True) -> None:
     p.add_argument(
         "--workers",
         type=int,
@@ -152,13 +183,18 @@ def _add_runner_options(p: argparse.ArgumentParser) -> None:
         metavar="tcp://HOST:PORT",
         help="run on an existing Dask cluster (default: $DASK_SCHEDULER_ADDRESS when set, else a local one)",
     )
-    p.add_argument("--resume", action="store_true", help="keep the cells already in the output table, run the rest")
+    if resume:
+        p.add_argument("--resume", action="store_true", help="keep the cells already in the output table, run the rest")
 
 
 def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("reproduce", help="regenerate the paper's figures and results.md")
     p.add_argument("--out", default="results", help="output folder (default: results)")
-    p.add_argument("--quick", action="store_true", help="skip the push-recovery map and the 0.05 s control period")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="skip the push-recovery map and the 0.05 s control period; a small optimality study",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
     p.set_defaults(func=cmd_reproduce)
 
@@ -216,9 +252,22 @@ def _add_bench(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.set_defaults(func=cmd_bench)
 
 
+def _add_optimality(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("optimality", help="aqp and fppsca against the best of many IPOPT starts (needs CasADi)")
+    p.add_argument("--out", default="optimality", metavar="DIR", help="output folder (default optimality)")
+    p.add_argument("--quick", action="store_true", help="2 built-ins, 5 random scenarios, 3 starts")
+    p.add_argument("--random", type=int, metavar="N", help="random scenarios (default 50)")
+    p.add_argument("--seed", type=int, help="seed of the random scenarios")
+    p.add_argument("--starts", type=int, metavar="N", help="IPOPT starts per scenario and problem (default 20)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_runner_options(p, resume=False)
+    p.set_defaults(func=cmd_optimality)
+
+
 PARSERS: list[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None]] = [
     _add_reproduce,
     _add_push_sweep,
     _add_feasibility,
     _add_bench,
+    _add_optimality,
 ]

@@ -115,6 +115,7 @@ class HeadOn:
     ubg: NDArray[np.float64]
     decode: Any  # callable: IPOPT's x -> Trajectory
     objective: Any  # callable: IPOPT's x -> float
+    perturb: Any = None  # callable: (numpy Generator, spread [m]) -> a start point near the first guess
     setup_seconds: float = 0.0
     _solvers: dict[tuple[int, bool], Any] = field(default_factory=dict)
     _callback: Any = None
@@ -131,9 +132,12 @@ class HeadOn:
             self._solvers[key] = ca.nlpsol("headon", "ipopt", self.nlp, options)
         return self._solvers[key]
 
-    def _call(self, solver: Any) -> tuple[NDArray[np.float64], float, int, str]:
+    def _call(
+        self, solver: Any, start_point: NDArray[np.float64] | None = None
+    ) -> tuple[NDArray[np.float64], float, int, str]:
+        x0 = self.x0 if start_point is None else start_point
         start = time.perf_counter()
-        out = solver(x0=self.x0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
+        out = solver(x0=x0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
         seconds = time.perf_counter() - start
         stats = solver.stats()
         return np.asarray(out["x"]).ravel(), seconds, int(stats.get("iter_count", -1)), str(stats["return_status"])
@@ -146,9 +150,22 @@ class HeadOn:
         within = bool(np.max(np.abs(rows), initial=0.0) <= self.scenario.max_acceleration * (1 + ACCELERATION_SLACK))
         return report.balanced and within, report.max_residual
 
-    def run(self, max_iter: int = MAX_ITERATIONS) -> BaselineRun:
-        """Solve from the first guess, stopping after ``max_iter`` IPOPT iterations."""
-        x, seconds, iterations, status = self._call(self._solver(max_iter, None))
+    def solve(
+        self, max_iter: int = MAX_ITERATIONS, start: NDArray[np.float64] | None = None
+    ) -> tuple[NDArray[np.float64], float, int, str]:
+        """IPOPT's answer from ``start`` (default the first guess): its x, wall time [s], iterations and status."""
+        if start is not None and start.shape != self.x0.shape:
+            raise ValueError(f"expected a start point of shape {self.x0.shape}, got {start.shape}")
+        return self._call(self._solver(max_iter, None), start)
+
+    def start_points(self, count: int, seed: int, spread: float) -> list[NDArray[np.float64]]:
+        """``count`` start points: the first guess, then seeded random perturbations of it (see :attr:`perturb`)."""
+        rng = np.random.default_rng(seed)
+        return [self.x0.copy()] + [np.asarray(self.perturb(rng, spread)) for _ in range(count - 1)]
+
+    def run(self, max_iter: int = MAX_ITERATIONS, start: NDArray[np.float64] | None = None) -> BaselineRun:
+        """Solve from ``start`` (default the first guess), stopping after ``max_iter`` IPOPT iterations."""
+        x, seconds, iterations, status = self.solve(max_iter, start)
         balanced, residual = self.judge(x)
         return BaselineRun(
             self.problem,
@@ -314,6 +331,14 @@ def problem8(scenario: Scenario, friction_margin: float = 1e-4) -> HeadOn:
             alpha=[multipliers[i, : s.size].copy() for i, s in enumerate(sets)],
         )
 
+    def perturb(rng: np.random.Generator, spread: float) -> NDArray[np.float64]:
+        # positions moved by N(0, spread^2) per coordinate; multipliers drawn around the share of the
+        # weight each point of the row would carry at the moved positions
+        positions = np.vstack([p.x0, guess[1:-1] + rng.normal(scale=spread, size=guess[1:-1].shape), p.xf])
+        distance = np.maximum(np.linalg.norm(p.points[rows, cols] - positions[rows], axis=1), 0.05)
+        share = mass * float(np.linalg.norm(p.gravity)) / np.bincount(rows, minlength=k)[rows]
+        return np.concatenate([positions[1:-1].ravel(), rng.exponential(share / distance)])
+
     head_on = HeadOn(
         8,
         scenario,
@@ -325,6 +350,7 @@ def problem8(scenario: Scenario, friction_margin: float = 1e-4) -> HeadOn:
         np.concatenate(upper),
         decode,
         lambda x: float(objective(x)),
+        perturb,
     )
     head_on._solver(MAX_ITERATIONS, None)
     head_on.setup_seconds = time.perf_counter() - start
@@ -424,6 +450,12 @@ def problem13(scenario: Scenario) -> HeadOn:
             alpha=[np.zeros(s.size) for s in scenario.contact_sets],
         )
 
+    def perturb(rng: np.random.Generator, spread: float) -> NDArray[np.float64]:
+        # positions x_1..x_K moved by N(0, spread^2) per coordinate; velocities, accelerations and jerks kept
+        moved = com_guess.copy()
+        moved[1:] += rng.normal(scale=spread, size=moved[1:].shape)
+        return np.concatenate([column(moved), x0[size:]])
+
     head_on = HeadOn(
         13,
         scenario,
@@ -435,6 +467,7 @@ def problem13(scenario: Scenario) -> HeadOn:
         ubg,
         decode,
         lambda x: float(objective(x)),
+        perturb,
     )
     head_on._solver(MAX_ITERATIONS, None)
     head_on.setup_seconds = time.perf_counter() - start

@@ -3,7 +3,8 @@
 :func:`reproduce` runs the Section 3.3 scenarios with ``aqp`` (Figs. 2-4 and
 the convergence of J1) and the Section 4.3 ones with ``fppsca`` (Figs. 6-8 and
 both methods side by side) (:mod:`.paper_claims`), then receding-horizon
-control (:mod:`.reproduce_mpc`). Every "holds?" verdict in ``results.md`` is
+control (:mod:`.reproduce_mpc`), the whole-body execution (:mod:`.whole_body`) and the optimality study
+(:mod:`.optimality`). Every "holds?" verdict in ``results.md`` is
 computed from this run; nothing is copied from the paper except the paper's
 own numbers.
 """
@@ -18,6 +19,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..exceptions import OptionError
+from .optimality import OptimalityOptions
+from .optimality_report import default_runner, optimality_section
 from .paper_claims import section3, section4
 from .report import markdown, results_json
 from .reproduce_mpc import mpc_section
@@ -33,6 +36,7 @@ def reproduce(
     push_map: bool = True,
     control_periods: Sequence[float] = (0.1, 0.05),
     whole_body: bool = True,
+    optimality: OptimalityOptions | None = OptimalityOptions(),  # noqa: B008 - frozen, never mutated
 ) -> Path:
     """Run the paper's experiments; write their figures (PNG), ``results.md`` and ``results.json`` to ``out_dir``.
 
@@ -46,6 +50,9 @@ def reproduce(
         push_map: With ``mpc``, also run the push map of ``walk-hand`` (about 2 minutes).
         control_periods: With ``mpc``, the control periods [s] the walks are run at.
         whole_body: Also execute the plans on Romeo (:mod:`.whole_body`; skipped without the robot extra).
+        optimality: The optimality study's options (:mod:`.optimality`; skipped without CasADi), ``None``
+            to leave it out; :meth:`OptimalityOptions.quick` for a small one. Its cells run on the local
+            cores (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed.
 
     Returns:
         The path of ``results.md``.
@@ -73,6 +80,8 @@ def reproduce(
         mpc_section(out, results, report, control_periods, push_map)
     if whole_body:
         whole_body_section(out, results, report, min(repeats, 5))
+    if optimality is not None:
+        optimality_section(results, report, optimality, default_runner())
     (out / "results.md").write_text(markdown(results, repeats), encoding="utf-8")
     (out / "results.json").write_text(json.dumps(results_json(results), indent=1) + "\n", encoding="utf-8")
     _replace(final, out)
