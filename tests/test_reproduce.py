@@ -17,6 +17,7 @@ from baloco.control.mpc import DEFAULT_HORIZON
 from baloco.control.plant import Disturbances, Push
 from baloco.studies import pushsweep
 from baloco.studies.mpc_push import DEMO_DIRECTION, DEMO_IMPULSE, DEMO_SCENARIO
+from baloco.studies.optimality import OptimalityOptions
 from baloco.studies.paper_measures import STEP2, path_distance, settling_time
 from baloco.studies.reproduce import reproduce
 
@@ -33,7 +34,14 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[str]]:
     out = tmp_path_factory.mktemp("reproduce")
     lines: list[str] = []
     # the MPC section at one control period and without the 2-minute push map, to keep the suite fast
-    path = reproduce(out, progress=lines.append, repeats=2, push_map=False, control_periods=(0.1,))
+    path = reproduce(
+        out,
+        progress=lines.append,
+        repeats=2,
+        push_map=False,
+        control_periods=(0.1,),
+        optimality=OptimalityOptions.quick(),
+    )
     return path, lines
 
 

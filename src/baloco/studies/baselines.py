@@ -12,14 +12,17 @@ derivatives, then solved from the same first guess as the baloco method.
   written smoothly as mu^2 (n.d)^2 - |d - (n.d) n|^2 >= 0, n.d >= 0. This is
   aqp's "cone constraint for every point whose multiplier is used", fixed at
   the first guess because a head-on formulation cannot switch constraints on
-  and off. First guess: the straight line, alpha = 0 (aqp's starting point).
+  and off. Every contact's ``reach`` is kept, ||x_i - p|| <= r. First guess:
+  the straight line, alpha = 0 (aqp's starting point).
 - **Problem (13)** (vs ``fppsca``): the states (x, v, a) and jerks j of every
   sample, the exact triple-integrator dynamics as equality constraints, min J2
   s.t. the facet constraints (e_k + d_k x x_i) . (g - a_i) >= 0 with *no
   slack*, |a_i|_inf <= a_max, a = g in flight, the friction cones and the
-  normal distance of :mod:`baloco.fppsca`. The facets are those fppsca's first
-  subproblem uses (found at the reference positions; for flat-ground walking
-  they are exact for any CoM above the ground). First guess: fppsca's default,
+  normal distance of :mod:`baloco.fppsca` and every contact's ``reach``. The
+  facets, cones and distances are those of the points fppsca's first subproblem
+  uses (found at the reference positions: the points usable there,
+  :mod:`baloco.methods.fppsca.usable`; for flat-ground walking the facets are
+  exact for any CoM above the ground). First guess: fppsca's default,
   x = the reference, v = 0, a = 0 (g in flight), j = 0.
 
 Either way a solution is *balanced* when :func:`baloco.balance.check_balance`
@@ -45,6 +48,7 @@ from numpy.typing import NDArray
 from ..balance import check_balance
 from ..exceptions import BalocoError, ScenarioError
 from ..model import Scenario
+from ..model.contacts import reach_limits
 from ..trajectory import Discretization, Status, Trajectory
 
 MAX_ITERATIONS = 3000
@@ -301,6 +305,10 @@ def problem8(scenario: Scenario, friction_margin: float = 1e-4) -> HeadOn:
             constraints.append(mu_t**2 * along**2 - (ca.sumsqr(d) - along**2))
             lower.append(np.zeros(1))
             upper.append(np.full(1, np.inf))
+    for i, center, radius in zip(*reach_limits(scenario.contact_sets[:k], first=1), strict=True):
+        constraints.append(ca.sumsqr(com[int(i), :].T - ca.DM(center)))
+        lower.append(np.full(1, -np.inf))
+        upper.append(np.full(1, radius**2))
     g = ca.vertcat(*constraints)
     z = ca.vertcat(free, alpha)
     nlp = {"x": z, "f": j1, "g": g}
@@ -405,9 +413,14 @@ def problem13(scenario: Scenario) -> HeadOn:
         equalities.append((accs[int(sample), :] - ca.DM(gravity).T).T)
     eq = ca.vertcat(*equalities)
     inequalities: list[Any] = []  # each >= 0
+    assert solver.used is not None  # read by solver.facets
     for i in range(1, k + 1):
         contacts = scenario.contact_sets[i]
-        for c, normal, mu in zip(contacts.points, contacts.normals, contacts.friction, strict=True):
+        for c, normal, mu, used in zip(
+            contacts.points, contacts.normals, contacts.friction, solver.used.per_sample[i], strict=True
+        ):
+            if not used:
+                continue
             d = xs[i, :].T - ca.DM(c)
             along = ca.dot(ca.DM(normal), d)
             inequalities.append(along - options.min_normal_distance)
@@ -419,6 +432,8 @@ def problem13(scenario: Scenario) -> HeadOn:
             normal_vec = ca.DM(e) + ca.cross(ca.DM(dk), xs[i, :].T)
             scale = 1.0 / (max(float(np.linalg.norm(e + np.cross(dk, com_guess[i]))), 1e-4) * gnorm)
             inequalities.append(scale * ca.dot(normal_vec, ca.DM(gravity) - accs[i, :].T))
+    for i, center, radius in zip(*reach_limits(scenario.contact_sets, first=1), strict=True):
+        inequalities.append(radius**2 - ca.sumsqr(xs[int(i), :].T - ca.DM(center)))
     ineq = ca.vertcat(*inequalities)
     accel = ca.reshape(accs[1:, :], -1, 1)
     g = ca.vertcat(eq, ineq, accel)

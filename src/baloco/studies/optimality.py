@@ -63,6 +63,11 @@ class OptimalityOptions:
     spread: float = SPREAD
     max_iterations: int = IPOPT_ITERATIONS
 
+    @property
+    def case_count(self) -> int:
+        """Scenarios of the study."""
+        return len(self.builtins) + self.random_count
+
     @classmethod
     def quick(cls) -> OptimalityOptions:
         """Two built-ins, five random scenarios (one infeasible by construction), three starts."""
@@ -276,4 +281,3 @@ def run_case(case: Case) -> CaseResult:
         except Exception as exc:  # a failing method is reported, the other still runs
             errors.append(f"{method}: {type(exc).__name__}: {exc}")
     return CaseResult(case.name, case.origin, case.kind, case.infeasible_for, runs, "; ".join(errors))
-

@@ -53,7 +53,9 @@ def relative_gap(value: float, best: float, eps: float = EPS) -> float:
     return (value - best) / max(abs(best), eps)
 
 
-def gap_statistics(values: Sequence[float], best: Sequence[float], within: float = WITHIN, eps: float = EPS) -> GapStats:
+def gap_statistics(
+    values: Sequence[float], best: Sequence[float], within: float = WITHIN, eps: float = EPS
+) -> GapStats:
     """The relative gaps of ``values`` to ``best``, pair by pair, summarised."""
     gaps = np.array([relative_gap(v, b, eps) for v, b in zip(values, best, strict=True)], dtype=float)
     if not len(gaps):
@@ -72,16 +74,17 @@ def gap_statistics(values: Sequence[float], best: Sequence[float], within: float
     )
 
 
-GROUPS = (
-    ("built-in", lambda r, m: r.origin == "built-in"),
-    ("random, not infeasible by construction", lambda r, m: r.origin == "random" and m not in r.infeasible_for),
-    ("random, infeasible by construction", lambda r, m: r.origin == "random" and m in r.infeasible_for),
-)
+GROUPS = ("built-in", "random, not infeasible by construction", "random, infeasible by construction")
+
+
+def _group(result: CaseResult, method: str) -> int:
+    if result.origin == "built-in":
+        return 0
+    return 2 if method in result.infeasible_for else 1
 
 
 def _runs(results: Sequence[CaseResult], method: str, group: int | None = None) -> list[tuple[CaseResult, MethodRun]]:
-    keep = (lambda r, m: True) if group is None else GROUPS[group][1]
-    return [(r, r.runs[method]) for r in results if method in r.runs and keep(r, method)]
+    return [(r, r.runs[method]) for r in results if method in r.runs and (group is None or _group(r, method) == group)]
 
 
 def completeness_table(results: Sequence[CaseResult], starts: int) -> list[str]:
@@ -91,7 +94,7 @@ def completeness_table(results: Sequence[CaseResult], starts: int) -> list[str]:
         "aqp runs with a J1 rise |",
         "|---|---|---|---|---|---|---|",
     ]
-    for index, (label, _) in enumerate(GROUPS):
+    for index, label in enumerate(GROUPS):
         pairs = _runs(results, "aqp", index)
         ipopt = [run.ipopt.balanced_count > 0 for _, run in pairs]
         ours = [run.balanced for _, run in pairs]
@@ -156,7 +159,7 @@ def scenario_table(results: Sequence[CaseResult], starts: int) -> list[str]:
                 _g(run.ipopt.best_balanced),
             ]
         gap = math.nan if f is None or not f.balanced else relative_gap(f.objective, f.ipopt.best_balanced)
-        iterates = "—" if f is None or not f.iterates_balanced else "".join("+" if b else "." for b in f.iterates_balanced)
+        iterates = "—" if f is None or not f.iterates_balanced else "".join(".+"[b] for b in f.iterates_balanced)
         lines.append("| " + " | ".join([*cells, _g(gap), iterates]) + " |")
     return lines
 
@@ -182,9 +185,12 @@ def section_lines(results: Sequence[CaseResult], options: OptimalityOptions, sec
         "",
         "**fppsca: optimality on problem (13).** Relative gap (J2_fppsca - J2_best) / max(|J2_best|, 1e-12), "
         "J2_best the least J2 of a balanced IPOPT answer, on the scenarios where fppsca and at least one start are "
-        "balanced. A negative gap: fppsca found a better point than every start (problem (13) keeps the facets of "
-        "fppsca's first subproblem, exact on flat ground only, so on stairs and with hands IPOPT's feasible set is "
-        "smaller). Iterates are judged by re-running fppsca for exactly k subproblems (the loop is deterministic; "
+        "balanced. A negative gap: fppsca found a better point than every start. Problem (13) keeps the points, "
+        "facets and cones of fppsca's first subproblem (at the reference), exact on flat ground but a restriction "
+        "where the facets depend on the CoM (stairs, hands). And fppsca's answer keeps small facet slacks (penalised "
+        "by lambda = 1e4, accepted up to its `slack_tolerance` 1e-4; 5.8e-6 on `walk`), so it lies marginally "
+        "outside the slack-free set IPOPT solves on: gaps of order -1e-4 are that, not better optima. "
+        "Iterates are judged by re-running fppsca for exactly k subproblems (the loop is deterministic; "
         "each k-th J2 is checked against the full run's record).",
         "",
         *optimality_table(results, options.starts),
@@ -198,8 +204,14 @@ def section_lines(results: Sequence[CaseResult], options: OptimalityOptions, sec
     return lines
 
 
-def default_runner() -> RunnerOptions:
-    """One worker per core (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed, else in this process."""
+SEQUENTIAL_BELOW = 10  # cells: fewer run in this process, where starting a local cluster costs more than it saves
+
+
+def default_runner(cells: int) -> RunnerOptions:
+    """For ``cells`` cells: one worker per core (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed and
+    there are at least :data:`SEQUENTIAL_BELOW` cells, else in this process."""
+    if cells < SEQUENTIAL_BELOW:
+        return RunnerOptions(workers=1)
     try:
         import distributed  # noqa: F401
     except ImportError:
@@ -216,9 +228,7 @@ def casadi_missing() -> str | None:
     return None
 
 
-def run_study(
-    options: OptimalityOptions, runner: RunnerOptions, progress: Progress
-) -> tuple[list[CaseResult], float]:
+def run_study(options: OptimalityOptions, runner: RunnerOptions, progress: Progress) -> tuple[list[CaseResult], float]:
     """Every case of ``options`` on ``runner``, in the cases' order, and the wall time [s]."""
     todo = cases(options)
     found: dict[int, CaseResult] = {}
@@ -239,7 +249,7 @@ def run_study(
 def numbers(results: Sequence[CaseResult], options: OptimalityOptions, seconds: float) -> dict[str, Any]:
     """The study's numbers for ``results.json``: options, the gap summary and every scenario's runs."""
     stats, _ = fppsca_gaps(results)
-    return jsonable(
+    data: dict[str, Any] = jsonable(
         {
             "options": asdict(options),
             "seconds": seconds,
@@ -247,11 +257,10 @@ def numbers(results: Sequence[CaseResult], options: OptimalityOptions, seconds: 
             "scenarios": [asdict(r) for r in results],
         }
     )
+    return data
 
 
-def optimality_section(
-    results: Results, progress: Progress, options: OptimalityOptions, runner: RunnerOptions
-) -> None:
+def optimality_section(results: Results, progress: Progress, options: OptimalityOptions, runner: RunnerOptions) -> None:
     """Run the study and add its section to ``results`` (or the note that it was skipped without CasADi)."""
     missing = casadi_missing()
     if missing is not None:

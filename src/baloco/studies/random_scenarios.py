@@ -5,7 +5,8 @@ scenario format, so the same seed gives the same files. Samples are dt = 0.1 s o
 enough for twenty IPOPT starts per scenario. The kinds:
 
 - ``walk``: 1-3 steps on flat ground or stairs (each step up 0-15 cm), random step length (0.1-0.6 m), width,
-  timings (swing 0.3-0.9 s, double support 0.1-0.7 s), CoM height, friction (0.2-1) and acceleration bound (2-8 m/s^2); with probability 0.3 a hand on a side wall during one single support.
+  timings (swing 0.3-0.9 s, double support 0.1-0.7 s), CoM height, friction (0.2-1) and acceleration bound
+  (2-8 m/s^2); with probability 0.3 a hand on a side wall during one single support.
 - ``shift``: double support only, the CoM moving between two points above the support polygon (J1 = 0 is
   attainable when the moves are slow).
 
@@ -138,7 +139,11 @@ def _walk(draw: _Draw, name: str) -> dict[str, Any]:
         swing_time = draw.ticks(0.3, 0.9)
         if step == hand_step:
             side = 1.0 if swing == "left_foot" else -1.0
-            wall = [feet[stance][0] + length / 2, side * draw.uniform(0.4, 0.5), feet[stance][2] + draw.uniform(0.6, 0.9)]
+            wall = [
+                feet[stance][0] + length / 2,
+                side * draw.uniform(0.4, 0.5),
+                feet[stance][2] + draw.uniform(0.6, 0.9),
+            ]
             hand = {
                 "name": "hand",
                 "shape": {"point": True},

@@ -81,7 +81,7 @@ def reproduce(
     if whole_body:
         whole_body_section(out, results, report, min(repeats, 5))
     if optimality is not None:
-        optimality_section(results, report, optimality, default_runner())
+        optimality_section(results, report, optimality, default_runner(optimality.case_count))
     (out / "results.md").write_text(markdown(results, repeats), encoding="utf-8")
     (out / "results.json").write_text(json.dumps(results_json(results), indent=1) + "\n", encoding="utf-8")
     _replace(final, out)

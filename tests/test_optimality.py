@@ -1,0 +1,154 @@
+"""Oracles for the optimality study: its random scenarios, its statistics, and both solvers on known cases."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import baloco
+from baloco.balance import check_balance
+from baloco.model import parse_scenario, scenario_mapping
+from baloco.studies.optimality import OptimalityOptions, balanced, multi_start, rises
+from baloco.studies.optimality_report import gap_statistics, optimality_section, relative_gap
+from baloco.studies.random_scenarios import random_scenarios
+from baloco.studies.results import Results
+from baloco.studies.runner import RunnerOptions
+from conftest import MASS, foot, make_scenario
+
+GRAVITY = 9.81
+
+
+def test_random_scenarios_are_the_same_for_a_seed_and_differ_across_seeds() -> None:
+    """Two draws with one seed give identical mappings; another seed gives other scenarios."""
+    first, again, other = random_scenarios(12, seed=3), random_scenarios(12, seed=3), random_scenarios(12, seed=4)
+    assert [r.mapping for r in first] == [r.mapping for r in again]
+    assert [r.mapping for r in first] != [r.mapping for r in other]
+
+
+def test_random_scenarios_are_valid_and_survive_a_write_read_round_trip() -> None:
+    """Every random scenario parses, stays within dt 0.1 s and 4 s, and reads back identically once written."""
+    for drawn in random_scenarios():
+        scenario = drawn.scenario()
+        assert scenario.dt == pytest.approx(0.1) and scenario.duration <= 4.0 + 1e-9
+        written = scenario_mapping(scenario)
+        reread = parse_scenario(written, source="<round trip>")
+        assert scenario_mapping(reread) == written
+        assert np.allclose(reread.stacked_contacts.points, scenario.stacked_contacts.points)
+
+
+def test_infeasible_random_scenarios_meet_their_stated_condition() -> None:
+    """Each infeasible-by-construction scenario meets its condition, recomputed from the parsed scenario."""
+    drawn = random_scenarios()
+    kinds = {r.kind for r in drawn if r.infeasible_for}
+    assert kinds == {"slippery", "overstretched", "wall"}
+    for r in drawn:
+        scenario = r.scenario()
+        if r.kind == "slippery":  # from rest, |a_horizontal| <= mu (|g| + a_max): x_K - x_0 <= that dt^2 K (K+1) / 2
+            mu = max(c.friction or math.inf for c in scenario.contacts)
+            k = scenario.num_intervals
+            reach = mu * (GRAVITY + scenario.max_acceleration) * scenario.dt**2 * k * (k + 1) / 2
+            assert scenario.final_position is not None
+            assert np.linalg.norm((scenario.final_position - scenario.initial_position)[:2]) > reach
+        elif r.kind == "overstretched":
+            left, right = (c.phases[0].position for c in scenario.contacts)
+            assert np.linalg.norm(left - right) > 2 * max(c.reach or 0.0 for c in scenario.contacts)
+        elif r.kind == "wall":
+            (hand,) = scenario.contacts
+            assert abs(hand.normal[2]) < 1e-12
+            assert hand.friction is not None
+            assert (GRAVITY - scenario.max_acceleration) / hand.friction > scenario.max_acceleration
+
+
+def test_gap_statistics_on_hand_made_numbers() -> None:
+    """Gaps 0, 0.5, 1, -0.5 (best 1): median 0.25, quartiles -0.125 and 0.625, two within 1e-6, one below."""
+    stats = gap_statistics([1.0, 1.5, 2.0, 0.5], [1.0, 1.0, 1.0, 1.0])
+    assert (stats.count, stats.within, stats.below) == (4, 2, 1)
+    assert stats.median == pytest.approx(0.25)
+    assert (stats.lower_quartile, stats.upper_quartile) == (pytest.approx(-0.125), pytest.approx(0.625))
+    assert (stats.smallest, stats.largest) == (pytest.approx(-0.5), pytest.approx(1.0))
+    assert relative_gap(1e-13, 0.0) == pytest.approx(0.1)  # |best| floored at 1e-12
+    assert gap_statistics([], []).count == 0 and math.isnan(gap_statistics([], []).median)
+
+
+def test_rises_counts_increases_beyond_the_relative_tolerance() -> None:
+    """[3, 2, 2 (1 + 1e-12), 5, 1]: only 2 -> 5 is a rise; a round-off change of 1e-12 relative is not."""
+    assert rises([3.0, 2.0, 2.0 * (1 + 1e-12), 5.0, 1.0]) == 1
+    assert rises([]) == 0
+
+
+def test_section_is_skipped_with_a_note_without_casadi(monkeypatch: pytest.MonkeyPatch) -> None:
+    """With CasADi not importable, the section says it was skipped and why, and measures nothing."""
+    monkeypatch.setitem(sys.modules, "casadi", None)
+    results = Results()
+    optimality_section(results, lambda _line: None, OptimalityOptions.quick(), RunnerOptions(workers=1))
+    ((title, body),) = results.sections
+    assert title == "Optimality and completeness" and "CasADi" in body[0] and "Skipped" in body[0]
+    assert "optimality" not in results.numbers
+
+
+@pytest.mark.slow
+@settings(max_examples=8)
+@given(seed=st.integers(0, 10_000))
+def test_j1_never_rises_on_random_walks(seed: int) -> None:
+    """On the study's random walks and double supports (any seed), J1 never rises from one subproblem to the next."""
+    (drawn,) = random_scenarios(1, seed=seed)
+    trajectory = baloco.solve(drawn.scenario(), method="aqp", max_subproblems=60)
+    assert rises([record.objective for record in trajectory.iterations]) == 0
+
+
+def standing() -> baloco.Scenario:
+    """Both feet flat, the CoM held 0.6 m above the middle: a = 0 and M g in the cone, so J1 = 0 is attainable."""
+    feet = [foot("left_foot", (0.0, 0.1, 0.0)), foot("right_foot", (0.0, -0.1, 0.0))]
+    return make_scenario(feet, duration=1.5, initial_position=(0, 0, 0.6), final_position=(0, 0, 0.6))
+
+
+def wall_only() -> baloco.Scenario:
+    """One hand on a vertical wall, friction 0.3, a_max 5: holding the weight needs |a| >= 16 m/s^2."""
+    hand = foot("hand", (0.0, 0.4, 0.6), friction=0.3, shape={"rectangle": [0.1, 0.1]}, normal=[0, -1, 0])
+    return make_scenario([hand], duration=1.5, initial_position=(0, 0, 0.6), final_position=(0.05, 0, 0.6))
+
+
+@pytest.mark.slow
+def test_aqp_and_ipopt_both_reach_j1_zero_on_a_standing_robot() -> None:
+    """Standing above the support polygon: aqp and every IPOPT start end balanced with J1 ~ 0 (< 1e-6 (M g)^2)."""
+    pytest.importorskip("casadi")
+    from baloco.studies.baselines import problem8
+
+    scenario = standing()
+    trajectory = baloco.solve(scenario, method="aqp")
+    assert balanced(scenario, trajectory) and check_balance(scenario, trajectory).max_residual < 1e-3 * MASS * GRAVITY
+    assert trajectory.iterations[-1].objective < 1e-6 * (MASS * GRAVITY) ** 2
+    starts = multi_start(problem8(scenario), scenario, OptimalityOptions(starts=4), seed=1)
+    assert all(starts.balanced)
+    assert max(starts.objectives) < 1e-6 * (MASS * GRAVITY) ** 2
+
+
+@pytest.mark.slow
+def test_fppsca_iterates_stay_balanced_and_match_ipopt_on_a_standing_robot() -> None:
+    """Standing still tracks its reference exactly: fppsca and IPOPT both reach J2 ~ 0, every iterate balanced."""
+    pytest.importorskip("casadi")
+    from baloco.studies.optimality import fppsca_run
+
+    run = fppsca_run(standing(), OptimalityOptions(starts=3), seed=1)
+    assert run.balanced and run.ipopt.balanced_count == 3
+    assert run.objective < 1e-8 and run.ipopt.best_balanced < 1e-8
+    assert run.first_balanced_iterate == 1 and run.stays_balanced
+
+
+@pytest.mark.slow
+def test_a_wall_alone_is_balanced_by_neither_aqp_nor_ipopt() -> None:
+    """Infeasible by construction (a wall with friction 0.3): the independent check rejects aqp and every start."""
+    pytest.importorskip("casadi")
+    from baloco.studies.baselines import problem8, problem13
+
+    scenario = wall_only()
+    trajectory = baloco.solve(scenario, method="aqp", max_subproblems=40)
+    assert not check_balance(scenario, trajectory).balanced
+    options = OptimalityOptions(starts=3)
+    for head_on in (problem8(scenario), problem13(scenario)):
+        assert multi_start(head_on, scenario, options, seed=2).balanced_count == 0
