@@ -227,3 +227,17 @@ def test_a_finished_run_replaces_the_previous_folder_whole(tmp_path: Path) -> No
     _replace(final, fresh)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
     assert sorted(p.name for p in final.iterdir()) == ["results.md"] and (final / "results.md").read_text() == "new"
+
+
+def test_optimality_section_counts_its_scenarios_verdicts(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
+    """The completeness table counts the per-scenario verdicts of results.json, and walk's matches a fresh check."""
+    pytest.importorskip("casadi")
+    text = run[0].read_text()
+    assert "## Optimality and completeness" in text
+    scenarios = results["numbers"]["optimality"]["scenarios"]
+    built = [s for s in scenarios if s["origin"] == "built-in"]
+    count = sum(s["runs"]["aqp"]["balanced"] for s in built)
+    assert f"| built-in | {len(built)} | {count} |" in text
+    walk = next(s for s in built if s["name"] == "walk")
+    scenario = baloco.load_scenario("walk")
+    assert walk["runs"]["aqp"]["balanced"] == check_balance(scenario, baloco.solve(scenario, method="aqp")).balanced

@@ -179,7 +179,8 @@ class MethodRun:
 
 @dataclass(frozen=True)
 class CaseResult:
-    """Both methods on one scenario; ``error`` says why a method is missing."""
+    """Both methods on one scenario; ``error`` says why a method is missing, ``cpu_seconds`` is the cell's
+    processor time [s] (NaN when it did not finish)."""
 
     name: str
     origin: str
@@ -187,6 +188,7 @@ class CaseResult:
     infeasible_for: tuple[str, ...]
     runs: dict[str, MethodRun] = field(default_factory=dict)
     error: str = ""
+    cpu_seconds: float = math.nan
 
 
 def balanced(scenario: Scenario, trajectory: Trajectory) -> bool:
@@ -271,6 +273,7 @@ def fppsca_run(scenario: Scenario, options: OptimalityOptions, seed: int) -> Met
 
 def run_case(case: Case) -> CaseResult:
     """Both methods and their IPOPT multi-starts on one scenario (a cell of the study runner)."""
+    cpu = time.process_time()
     scenario = case.scenario()
     seed = case.options.start_seed
     runs: dict[str, MethodRun] = {}
@@ -280,4 +283,6 @@ def run_case(case: Case) -> CaseResult:
             runs[method] = run(scenario, case.options, seed)
         except Exception as exc:  # a failing method is reported, the other still runs
             errors.append(f"{method}: {type(exc).__name__}: {exc}")
-    return CaseResult(case.name, case.origin, case.kind, case.infeasible_for, runs, "; ".join(errors))
+    return CaseResult(
+        case.name, case.origin, case.kind, case.infeasible_for, runs, "; ".join(errors), time.process_time() - cpu
+    )

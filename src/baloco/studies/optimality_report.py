@@ -167,6 +167,7 @@ def scenario_table(results: Sequence[CaseResult], starts: int) -> list[str]:
 def section_lines(results: Sequence[CaseResult], options: OptimalityOptions, seconds: float, where: str) -> list[str]:
     """The section's text: method, the two summary tables, the built-ins' rows and what failed."""
     failed = [r for r in results if r.error]
+    cpu = float(np.nansum([r.cpu_seconds for r in results]))
     lines = [
         f"{len(results)} scenarios: the built-ins {', '.join(options.builtins)} and {options.random_count} random "
         f"ones (`baloco.studies.random_scenarios`, seed {options.seed}; one in five infeasible by construction). "
@@ -174,7 +175,7 @@ def section_lines(results: Sequence[CaseResult], options: OptimalityOptions, sec
         f"each: the first guess and perturbations of every CoM coordinate by N(0, ({options.spread:g} m)^2) "
         f"(seed {options.start_seed}), at most {options.max_iterations} iterations per start. *Balanced* is the "
         "independent check plus the acceleration bound and reach of the task verdict, for every solver alike. "
-        f"Run time {seconds:.0f} s ({where}).",
+        f"Run time {seconds:.0f} s ({where}); the cells' processor time {cpu:.0f} s.",
         "",
         "**aqp: completeness on problem (8).** J1 >= 0, and J1 = 0 exactly when balanced: aqp is complete on a "
         "scenario when it balances it whenever some IPOPT start does. A *J1 rise* is an increase of J1 from one "
@@ -185,10 +186,11 @@ def section_lines(results: Sequence[CaseResult], options: OptimalityOptions, sec
         "",
         "**fppsca: optimality on problem (13).** Relative gap (J2_fppsca - J2_best) / max(|J2_best|, 1e-12), "
         "J2_best the least J2 of a balanced IPOPT answer, on the scenarios where fppsca and at least one start are "
-        "balanced. A negative gap: fppsca found a better point than every start. Problem (13) keeps the points, "
-        "facets and cones of fppsca's first subproblem (at the reference), exact on flat ground but a restriction "
-        "where the facets depend on the CoM (stairs, hands). And fppsca's answer keeps small facet slacks (penalised "
-        "by lambda = 1e4, accepted up to its `slack_tolerance` 1e-4; 5.8e-6 on `walk`), so it lies marginally "
+        "balanced. A negative gap: fppsca found a better point than every start. Problem (13) keeps the used "
+        "points, cones and facets of fppsca's first subproblem (at the reference) where fppsca re-reads them at "
+        "every iterate, a restriction when other points would do better. And fppsca's answer keeps small facet "
+        "slacks (penalised by lambda = 1e4, accepted up to its `slack_tolerance` 1e-4; 5.8e-6 on `walk`), so it "
+        "lies marginally "
         "outside the slack-free set IPOPT solves on: gaps of order -1e-4 are that, not better optima. "
         "Iterates are judged by re-running fppsca for exactly k subproblems (the loop is deterministic; "
         "each k-th J2 is checked against the full run's record).",
