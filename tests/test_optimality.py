@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +14,7 @@ from hypothesis import strategies as st
 
 import baloco
 from baloco.balance import check_balance
+from baloco.cli import EXIT_BAD_INPUT, EXIT_OK, main
 from baloco.model import parse_scenario, scenario_mapping
 from baloco.studies.optimality import OptimalityOptions, balanced, multi_start, rises
 from baloco.studies.optimality_report import gap_statistics, optimality_section, relative_gap
@@ -152,3 +155,24 @@ def test_a_wall_alone_is_balanced_by_neither_aqp_nor_ipopt() -> None:
     options = OptimalityOptions(starts=3)
     for head_on in (problem8(scenario), problem13(scenario)):
         assert multi_start(head_on, scenario, options, seed=2).balanced_count == 0
+
+
+def test_cli_refuses_a_start_count_below_one(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """`baloco optimality --starts 0` exits with status 2 and names the option, before any solve."""
+    assert main(["optimality", "--starts", "0", "--out", str(tmp_path / "o"), "--quiet"]) == EXIT_BAD_INPUT
+    assert "starts" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.slow
+def test_cli_quick_study_writes_its_rows_with_the_independent_verdicts(tmp_path: Path) -> None:
+    """`baloco optimality --quick` writes one row per scenario; walk's aqp verdict is a fresh check's."""
+    pytest.importorskip("casadi")
+    assert main(["optimality", "--quick", "--workers", "1", "--out", str(tmp_path), "--quiet"]) == EXIT_OK
+    data = json.loads((tmp_path / "optimality.json").read_text())
+    names = [row["name"] for row in data["scenarios"]]
+    assert names == ["walk", "jump"] + [r.name for r in random_scenarios(5)]
+    walk = baloco.load_scenario("walk")
+    fresh = check_balance(walk, baloco.solve(walk, method="aqp")).balanced
+    assert data["scenarios"][0]["runs"]["aqp"]["balanced"] == fresh
+    assert "| walk |" in (tmp_path / "optimality.md").read_text()
