@@ -17,6 +17,7 @@ from baloco.control.mpc import DEFAULT_HORIZON
 from baloco.control.plant import Disturbances, Push
 from baloco.studies import pushsweep
 from baloco.studies.mpc_push import DEMO_DIRECTION, DEMO_IMPULSE, DEMO_SCENARIO
+from baloco.studies.optimality import OptimalityOptions
 from baloco.studies.paper_measures import STEP2, path_distance, settling_time
 from baloco.studies.reproduce import reproduce
 
@@ -33,7 +34,14 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[str]]:
     out = tmp_path_factory.mktemp("reproduce")
     lines: list[str] = []
     # the MPC section at one control period and without the 2-minute push map, to keep the suite fast
-    path = reproduce(out, progress=lines.append, repeats=2, push_map=False, control_periods=(0.1,))
+    path = reproduce(
+        out,
+        progress=lines.append,
+        repeats=2,
+        push_map=False,
+        control_periods=(0.1,),
+        optimality=OptimalityOptions.quick(),
+    )
     return path, lines
 
 
@@ -219,3 +227,17 @@ def test_a_finished_run_replaces_the_previous_folder_whole(tmp_path: Path) -> No
     _replace(final, fresh)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
     assert sorted(p.name for p in final.iterdir()) == ["results.md"] and (final / "results.md").read_text() == "new"
+
+
+def test_optimality_section_counts_its_scenarios_verdicts(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
+    """The completeness table counts the per-scenario verdicts of results.json, and walk's matches a fresh check."""
+    pytest.importorskip("casadi")
+    text = run[0].read_text()
+    assert "## Optimality and completeness" in text
+    scenarios = results["numbers"]["optimality"]["scenarios"]
+    built = [s for s in scenarios if s["origin"] == "built-in"]
+    count = sum(s["runs"]["aqp"]["balanced"] for s in built)
+    assert f"| built-in | {len(built)} | {count} |" in text
+    walk = next(s for s in built if s["name"] == "walk")
+    scenario = baloco.load_scenario("walk")
+    assert walk["runs"]["aqp"]["balanced"] == check_balance(scenario, baloco.solve(scenario, method="aqp")).balanced
