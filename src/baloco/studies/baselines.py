@@ -48,7 +48,7 @@ from numpy.typing import NDArray
 from ..balance import check_balance
 from ..exceptions import BalocoError, ScenarioError
 from ..model import Scenario
-from ..model.contacts import reach_limits
+from ..model.stacked import reach_limits
 from ..trajectory import Discretization, Status, Trajectory
 
 MAX_ITERATIONS = 3000
