@@ -30,10 +30,11 @@ from ..balance import judge
 from ..exceptions import BalocoError
 from ..methods import solve
 from ..model import Scenario
+from ..model.positions import ContactPositions
 from ..trajectory import ClosedLoopDetails, Discretization, Iteration, Trajectory
 from .controller import Controller, MpcOptions, WindowPlan, command
 from .plant import Disturbances, FallCriterion, PeriodRecord, Plant, State, constant
-from .window import cut_window
+from .window import chosen_positions, cut_window, positions_with
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,8 @@ class ClosedLoop:
         fall_time: When the fall criterion was met [s], ``None`` if never.
         fall_reason: Which condition, else ``""``.
         warm_start: Whether windows were warm-started.
+        contact_positions: On a scenario with regions, where each region phase was made (the frozen
+            footholds; a phase the run did not reach: the latest choice), ``None`` without regions.
     """
 
     scenario: Scenario
@@ -67,6 +70,7 @@ class ClosedLoop:
     fall_time: float | None
     fall_reason: str
     warm_start: bool = True
+    contact_positions: ContactPositions | None = None
 
     @property
     def fell(self) -> bool:
@@ -118,6 +122,9 @@ class ClosedLoop:
             if p.plan is not None and p.plan.trajectory is not None:
                 iterations.extend(p.plan.trajectory.iterations)
         true_com = self.true_com
+        placed: dict[str, Any] = {}
+        if self.contact_positions is not None:
+            placed["contact_positions"] = self.contact_positions
         trajectory = Trajectory.planned(
             s,
             self.method,
@@ -130,6 +137,7 @@ class ClosedLoop:
             solve_seconds=float(np.sum(self.solve_seconds)),
             message="fell" if self.fell else "",
             closed_loop=self.block(row_offset=float(np.max(np.abs(position - true_com[: k + 1])))),
+            **placed,
         )
         return judge(s, trajectory)
 
@@ -176,9 +184,15 @@ class Run:
     periods: list[Period] = field(default_factory=list)
 
     def step(self) -> Period:
-        """Measure, plan, and run the plant for one period."""
+        """Measure, plan, and run the plant for one period.
+
+        The region phases starting within the period are fixed where this period's plan put them
+        (:meth:`Controller.start_phases`), and the plant continues on those footholds.
+        """
         measured = self.plant.measure()
         plan = self.controller.control(measured)
+        if self.controller.start_phases(self.plant.state.time + self.scenario.dt):
+            self.plant.place(self.controller.scenario)
         record = self.plant.advance(plan.command, self.scenario.dt)
         period = Period(plan, record)
         self.periods.append(period)
@@ -211,6 +225,7 @@ class Run:
             self.plant.fall_time,
             self.plant.fall_reason,
             self.options.warm_start,
+            self.controller.positions if self.scenario.has_regions else None,
         )
 
 
@@ -248,9 +263,13 @@ def replay(
     """Play a full-horizon ``plan`` open loop in the same plant: its accelerations, no feedback.
 
     Past the plan's end the last acceleration row of ``plan`` is held at zero
-    (the command a = 0).
+    (the command a = 0). On a scenario with regions the plant's contacts are
+    where the plan made them (its ``contact_positions``).
     """
-    plant = Plant(scenario, disturbances, substeps=substeps, criterion=criterion)
+    placed = scenario
+    if scenario.has_regions and plan.contact_positions is not None:
+        placed = scenario.with_positions(plan.contact_positions)
+    plant = Plant(placed, disturbances, substeps=substeps, criterion=criterion)
     periods: list[Period] = []
     rows = len(plan.com_acceleration)
     for k in range(_periods(scenario, settle)):
@@ -267,6 +286,7 @@ def replay(
         plant.fall_time,
         plant.fall_reason,
         warm_start=False,
+        contact_positions=plan.contact_positions if scenario.has_regions else None,
     )
 
 
@@ -282,9 +302,13 @@ def full_plan(
     """The full-horizon plan of ``scenario`` on the same shrunk feet the controller's windows use.
 
     This is the open-loop baseline of :func:`replay`: one window covering the
-    whole scenario from its initial state.
+    whole scenario from its initial state. On a scenario with regions its
+    ``contact_positions`` are in the scenario's phase order.
     """
     initial = np.zeros(3) if scenario.initial_acceleration is None else scenario.initial_acceleration
     state = State(0.0, scenario.initial_position, scenario.initial_velocity, initial)
     window = cut_window(scenario, 0.0, scenario.duration, state, support_margin)
-    return solve(window, method=method, **solver_options).with_(scenario=scenario.name)
+    plan = solve(window, method=method, **solver_options).with_(scenario=scenario.name)
+    if not scenario.has_regions or plan.contact_positions is None:
+        return plan
+    return plan.with_(contact_positions=positions_with(scenario, chosen_positions(scenario, 0.0, window, plan)))

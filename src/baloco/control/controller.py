@@ -15,6 +15,14 @@ At each control period t_k = k dt the controller
    acceleration: constant a_0 for the finite-difference plan of ``aqp``,
    a_0 + j_0 tau for the jerk plan of ``fppsca``.
 
+A contact phase with a region (``phases[k].region``) that has not started
+stays free in every window, so each window plan chooses its position again
+(``aqp`` optimises it jointly with the CoM); when a period's interval
+contains its start, :meth:`Controller.start_phases` fixes it where the
+latest plan put it, and every later window and the plant use that foothold.
+A window whose solve fails leaves the previous choice (at first, the
+region's default: the centre of its inset region).
+
 The control period is the scenario's ``dt``; resample a scenario with
 ``dataclasses.replace(scenario, dt=...)`` for another one. Past the scenario's
 end the window keeps the contacts active at its last sample and the final
@@ -30,14 +38,16 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
-from ..exceptions import BalocoError, OptionError
+from ..exceptions import BalocoError, OptionError, UnsupportedError
 from ..methods import METHODS, solve
-from ..model import Scenario
+from ..model import TIME_EPS, Scenario
+from ..model.positions import ContactPositions
 from ..trajectory import Discretization, Trajectory
 from .estimator import Feedback
 from .plant import Command, State, constant, linear
-from .window import cut_window, initial_height, warm_start
+from .window import chosen_positions, cut_window, initial_height, positions_with, warm_start
 
 DEFAULT_HORIZON = 1.6  # [s] preview window H of the controller
 
@@ -157,13 +167,25 @@ class Controller:
 
     :meth:`control` estimates the state and the mass ratio (:class:`Feedback`),
     plans the window and corrects the command for the estimated mass;
-    :meth:`plan` is the planning step alone.
+    :meth:`plan` is the planning step alone; :meth:`start_phases` fixes the
+    region phases that start (see the module's docstring).
+
+    Attributes:
+        original: The scenario as given (with its regions).
+        scenario: The scenario the windows are cut from: ``original`` with the
+            region phases that have started fixed at their chosen positions.
+        chosen: The latest chosen position of each region phase,
+            ``{(contact, listed phase index): position [m]}``.
+        started: The region phases fixed so far.
     """
 
     def __init__(self, scenario: Scenario, options: MpcOptions | None = None) -> None:
+        self.original = scenario
         self.scenario = scenario
         self.options = options or MpcOptions()
         self.previous: Trajectory | None = None
+        self.chosen: dict[tuple[str, int], NDArray[np.float64]] = {}
+        self.started: set[tuple[str, int]] = set()
         o = self.options
         self.feedback = Feedback(
             scenario.dt, scenario.gravity, o.sensor_noise, o.process_noise, o.innovation_gate, o.mass_adaptation
@@ -189,8 +211,8 @@ class Controller:
         tick = time.perf_counter()
         try:
             plan = solve(window, method=o.method, terminal=False, **extra)
-        except OptionError:
-            raise
+        except (OptionError, UnsupportedError):
+            raise  # a bad option or a method that refuses the scenario (fppsca and regions): no plan ever
         except BalocoError as exc:
             seconds = time.perf_counter() - tick
             fallback = command(self.previous, 1) if self.previous is not None else constant(np.zeros(3))
@@ -198,4 +220,21 @@ class Controller:
             return WindowPlan(window, None, fallback, seconds, 0, str(exc))
         seconds = time.perf_counter() - tick
         self.previous = plan
+        self.chosen.update(chosen_positions(self.scenario, state.time, window, plan))
         return WindowPlan(window, plan, command(plan), seconds, len(plan.iterations))
+
+    @property
+    def positions(self) -> ContactPositions:
+        """The position of every phase of the contacts with a region phase: fixed phases where given, region
+        phases where chosen last (their default centre before any plan chose one); empty without regions."""
+        return positions_with(self.original, self.chosen)
+
+    def start_phases(self, until: float) -> bool:
+        """Fix the region phases that start before ``until`` [s] (the end of the period being run) at their
+        chosen positions; whether any was fixed (then :attr:`scenario` changed)."""
+        starting = {(free.contact, free.listed) for free in self.scenario.free_phases if free.start < until - TIME_EPS}
+        if not starting:
+            return False
+        self.started |= starting
+        self.scenario = self.original.with_positions(self.positions, which=self.started)
+        return True

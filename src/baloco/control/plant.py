@@ -30,9 +30,10 @@ from numpy.typing import NDArray
 
 from ..balance import cone_residual
 from ..exceptions import OptionError
-from ..model import TIME_EPS, Scenario
+from ..model import TIME_EPS, Contact, Phase, Scenario
 from ..model.contacts import ContactSet, make_support
 from ..model.geometry import hull_projection, tangent_bases
+from ..model.regions import Foothold
 from ..trajectory import Push as Push  # re-exported: pushes are recorded in the trajectory file
 
 Command = Callable[[float], NDArray[np.float64]]
@@ -93,8 +94,9 @@ class FallCriterion:
 
     1. *Uncatchable*: the CoM's projection on the plane orthogonal to gravity
        lies outside the convex hull of every contact point that is active now
-       or will be active later in the scenario, and is not moving back towards
-       it. Every contact force alpha_j (x - c_j) then has a non-negative
+       or will be active later in the scenario (for a phase whose position is
+       still to be chosen in a region, every point its shape can take there),
+       and is not moving back towards it. Every contact force alpha_j (x - c_j) then has a non-negative
        component along the outward direction d (x's distance vector from the
        hull), gravity has none, so d . x can only grow: no remaining support
        of the scenario can ever bring the CoM back. This needs no model of
@@ -230,6 +232,12 @@ class Plant:
         """Whether the fall criterion has been met."""
         return self.fall_time is not None
 
+    def place(self, scenario: Scenario) -> None:
+        """Continue on ``scenario``: the same contacts with more region phases fixed (the footholds a
+        controller chose as their phases start)."""
+        self.scenario = scenario
+        self._future_cache.clear()
+
     def add_pushes(self, pushes: Sequence[Push]) -> None:
         """Schedule more pushes (those dated before now act at the start of the next step)."""
         self._pending = sorted([*self._pending, *pushes], key=lambda p: p.time)
@@ -296,9 +304,9 @@ class Plant:
         cached = self._future_cache.get(key)
         if cached is None:
             rows = [
-                make_support(contact, phase).points
+                _reachable_points(contact, phase, hold)
                 for contact in contacts
-                for phase in contact.phases
+                for phase, hold in zip(contact.phases, contact.footholds, strict=True)
                 if phase.lasts_past(t)
             ]
             cached = np.vstack(rows) if rows else np.zeros((0, 3))
@@ -330,6 +338,17 @@ class Plant:
             ratio, initial = self.criterion.height_ratio, self._initial_height
             return f"collapse: CoM height {height:.3f} m below {ratio:g} x {initial:.3f} m"
         return ""
+
+
+def _reachable_points(contact: Contact, phase: Phase, hold: Foothold | None) -> NDArray[np.float64]:
+    """The points of ``phase``: where its shape is, or for a region phase (``hold``) the shape's points at
+    every corner of its feasible positions (their hull is every point the shape can take there)."""
+    support = make_support(contact, phase)
+    if hold is None:
+        return support.points
+    offsets = support.points - phase.position
+    corners = np.array([hold.position(w) for w in hold.inset])
+    return np.asarray((corners[:, None, :] + offsets[None, :, :]).reshape(-1, 3))
 
 
 def constant(acceleration: NDArray[np.float64]) -> Command:

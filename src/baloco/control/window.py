@@ -15,7 +15,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import OptionError
-from ..model import TIME_EPS, Contact, Reference, Scenario
+from ..model import TIME_EPS, Contact, Phase, Reference, Scenario, Shape
+from ..model.positions import ContactPositions
+from ..model.regions import ContactRegion
 from ..trajectory import Trajectory
 from .plant import State
 
@@ -63,6 +65,14 @@ def cut_window(
     window's initial acceleration is ``None`` (a decision of the jerk plan,
     docs/mpc.md), else ``state.acceleration``.
 
+    A phase with a region (``phases[k].region``) keeps it, so that the
+    window's plan chooses its position; its ``region_margin`` grows by what
+    the shrink gives back (:func:`_regions_for_real_shape`), so that the
+    position chosen under the shrunk rectangle keeps the real one inside the
+    region. Fix the region phases under way before cutting
+    (:meth:`~baloco.model.Scenario.with_positions`, as the controller does):
+    a foot cannot move once down.
+
     Raises:
         OptionError: when ``horizon`` is not positive.
     """
@@ -85,6 +95,8 @@ def cut_window(
         if support_margin > 0 and shape.kind == "rectangle" and shape.size is not None:
             size = (max(shape.size[0] - 2 * support_margin, 0.0), max(shape.size[1] - 2 * support_margin, 0.0))
             shape = replace(shape, size=size)
+            if any(phase.region is not None for phase in phases):
+                phases = _regions_for_real_shape(contact, shape, phases)
         contacts.append(replace(contact, shape=shape, phases=tuple(phases)))
     inner = [b - start for b in _breakpoints(scenario) if TIME_EPS < b - start < length - TIME_EPS]
     times = np.array([0.0, *inner, length])
@@ -100,6 +112,51 @@ def cut_window(
         reference=reference,
         contacts=tuple(contacts),
     )
+
+
+def _regions_for_real_shape(contact: Contact, shrunk: Shape, phases: list[Phase]) -> list[Phase]:
+    """``phases`` (sorted by start) with each region's margin raised so that a position feasible for the
+    ``shrunk`` shape is feasible for ``contact``'s own: by the largest loosening of an inset edge that the
+    shrink gives (the shrink itself for edges along the shape's sides, up to sqrt 2 times it diagonally)."""
+    real = replace(contact, phases=tuple(phases))
+    small = replace(contact, shape=shrunk, phases=tuple(phases))
+    out = list(phases)
+    for k, (hold, loose) in enumerate(zip(real.footholds, small.footholds, strict=True)):
+        region = phases[k].region
+        if hold is None or loose is None or region is None:
+            continue
+        extra = max(0.0, float(np.max(loose.b - hold.b)))
+        out[k] = replace(phases[k], region=ContactRegion(region.vertices, region.margin + extra))
+    return out
+
+
+def chosen_positions(
+    scenario: Scenario, start: float, window: Scenario, plan: Trajectory
+) -> dict[tuple[str, int], NDArray[np.float64]]:
+    """Where ``plan`` (of the window of ``scenario`` cut at ``start``) made the region phases it saw, as
+    ``{(contact, listed phase index in scenario): position [m]}``; empty when the plan records none."""
+    if plan.contact_positions is None:
+        return {}
+    wanted = {(free.contact, free.start): free.listed for free in scenario.free_phases}
+    out: dict[tuple[str, int], NDArray[np.float64]] = {}
+    for free in window.free_phases:
+        rows = plan.contact_positions.table.get(free.contact)
+        if rows is None:
+            continue
+        for (name, begins), listed in wanted.items():
+            if name == free.contact and abs(begins - (free.start + start)) <= TIME_EPS:
+                out[(name, listed)] = np.array(rows[free.listed], dtype=float)
+    return out
+
+
+def positions_with(scenario: Scenario, chosen: dict[tuple[str, int], NDArray[np.float64]]) -> ContactPositions:
+    """The positions of every phase of ``scenario``'s contacts with a region phase (its default,
+    :attr:`~baloco.model.Scenario.positions`) with those ``chosen`` (``{(contact, listed index): position}``)
+    substituted."""
+    table = {name: rows.copy() for name, rows in scenario.positions.table.items()}
+    for (name, listed), position in chosen.items():
+        table[name][listed] = position
+    return ContactPositions(table)
 
 
 def initial_height(scenario: Scenario) -> float:
