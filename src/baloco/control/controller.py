@@ -81,6 +81,9 @@ class MpcOptions:
             fraction of its initial height above the supports
             (``FppscaOptions.min_height``: the legs' shortest length; the
             plant's collapse criterion is at 0.5); 0 for none.
+        keep_footholds: Plan each window with the region phases ahead at their latest chosen positions
+            first, and free them only when that plan is not balanced (see :meth:`Controller.plan`); else
+            every window chooses them afresh.
     """
 
     method: str = "aqp"
@@ -98,6 +101,7 @@ class MpcOptions:
     innovation_gate: float = 3.0
     mass_adaptation: float = 0.1
     min_height_ratio: float = 0.6
+    keep_footholds: bool = True
 
     def for_sensor(self, noise: float) -> MpcOptions:
         """These options with the filter set for a sensor of position sigma ``noise`` [m] (unchanged for 0)."""
@@ -197,7 +201,12 @@ class Controller:
         return replace(plan, command=self.feedback.send(plan.command))
 
     def plan(self, state: State) -> WindowPlan:
-        """Plan the window starting at ``state.time`` from ``state``."""
+        """Plan the window starting at ``state.time`` from ``state``.
+
+        With region phases ahead and ``keep_footholds``, the window is first planned with them at their
+        latest chosen positions; only when that plan is not balanced is it planned again with the regions
+        free (the method then chooses new positions).
+        """
         o = self.options
         free = o.free_start and o.method == "fppsca"
         window = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin, free)
@@ -209,7 +218,16 @@ class Controller:
             if not o.boundary_jerk:
                 extra.pop("previous_acceleration", None)
         tick = time.perf_counter()
+        subproblems = 0
         try:
+            if o.keep_footholds and window.has_regions and o.method != "fppsca":
+                placed = self.original.with_positions(self.positions)
+                kept = cut_window(placed, state.time, o.horizon, state, o.support_margin, free)
+                plan = solve(kept, method=o.method, terminal=False, **extra)
+                if plan.is_balanced:
+                    self.previous = plan
+                    return WindowPlan(kept, plan, command(plan), time.perf_counter() - tick, len(plan.iterations))
+                subproblems = len(plan.iterations)
             plan = solve(window, method=o.method, terminal=False, **extra)
         except (OptionError, UnsupportedError):
             raise  # a bad option or a method that refuses the scenario (fppsca and regions): no plan ever
@@ -217,11 +235,11 @@ class Controller:
             seconds = time.perf_counter() - tick
             fallback = command(self.previous, 1) if self.previous is not None else constant(np.zeros(3))
             self.previous = None
-            return WindowPlan(window, None, fallback, seconds, 0, str(exc))
+            return WindowPlan(window, None, fallback, seconds, subproblems, str(exc))
         seconds = time.perf_counter() - tick
         self.previous = plan
         self.chosen.update(chosen_positions(self.scenario, state.time, window, plan))
-        return WindowPlan(window, plan, command(plan), seconds, len(plan.iterations))
+        return WindowPlan(window, plan, command(plan), seconds, subproblems + len(plan.iterations))
 
     @property
     def positions(self) -> ContactPositions:

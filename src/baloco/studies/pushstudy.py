@@ -31,6 +31,7 @@ COLUMNS = (
     "survived",
     "fallen",
     "probes",
+    "moved",
     "seconds",
     "worker",
     "message",
@@ -64,7 +65,7 @@ class PushStudy:
 
 def _row(task: CellTask, outcome: Outcome[Cell]) -> dict[str, object]:
     cell = outcome.value
-    method = f"open-loop:{task.method}" if task.open_loop else task.method
+    method = task.label
     row: dict[str, object] = {
         "cell": task.key,
         "scenario": task.scenario.name,
@@ -85,6 +86,7 @@ def _row(task: CellTask, outcome: Outcome[Cell]) -> dict[str, object]:
         survived=cell.survived,
         fallen=cell.fallen,
         probes=json.dumps([[size, ok] for size, ok in cell.probes]),
+        moved=json.dumps(cell.moved),
     )
     return row
 
@@ -100,6 +102,7 @@ def cell_of_row(row: dict[str, str]) -> Cell:
         survived=float(row["survived"]),
         fallen=None if row["fallen"] == "" else float(row["fallen"]),
         probes=[(float(size), bool(ok)) for size, ok in json.loads(row["probes"])],
+        moved=json.loads(row.get("moved") or "{}"),
     )
 
 

@@ -14,7 +14,11 @@ Push times are chosen from the scenario: the middle of the single-foot phase
 nearest the middle of the scenario, and the middle of the double-foot phase
 before it (a *foot* is a rectangle contact). When the scenario has other
 contacts (a hand), every cell is also run on the scenario without them, to
-show what they buy.
+show what they buy. With ``SweepOptions.footholds`` every closed-loop cell of
+those methods is also run on the scenario whose foot phases starting after
+the push time have regions (:func:`~.footholds.with_foothold_regions`): the
+column ``METHOD (foothold adaptation)``, whose cells record where the
+footholds were made in the largest survived run.
 """
 
 from __future__ import annotations
@@ -32,6 +36,9 @@ from ..control.mpc import DEFAULT_HORIZON, MpcOptions, Run, full_plan, replay, s
 from ..control.plant import Disturbances, Push
 from ..model import Scenario
 from ..plot.figures import finish_legend
+from .footholds import FOOTHOLD_REGION, displacements, with_foothold_regions
+
+ADAPTED = " (foothold adaptation)"  # suffix of a method's column on the foothold-region variant
 
 DIRECTIONS: dict[str, tuple[float, float, float]] = {
     "forward": (1.0, 0.0, 0.0),
@@ -55,6 +62,8 @@ class SweepOptions:
         noise: Measurement noise of the plant [m] (see :class:`baloco.control.plant.Disturbances`).
         seed: Seed of the noise; the map is a function of it.
         times: Push times by phase name; default chosen from the scenario.
+        footholds: Methods whose closed loop is also mapped with foothold adaptation.
+        foothold_region: Length and width [m] of each next foothold's region (see :mod:`.footholds`).
     """
 
     methods: tuple[str, ...] = ("aqp", "fppsca")
@@ -66,6 +75,8 @@ class SweepOptions:
     noise: float = 0.0005
     seed: int = 0
     times: dict[str, float] | None = None
+    footholds: tuple[str, ...] = ()
+    foothold_region: tuple[float, float] = FOOTHOLD_REGION
 
 
 @dataclass(frozen=True)
@@ -81,6 +92,9 @@ class Cell:
         survived: Largest impulse survived [N s] (``upper`` when none fell).
         fallen: Smallest impulse that made it fall [N s], ``None`` if none did.
         probes: Every impulse tried and whether it was survived.
+        moved: With foothold adaptation, how far each region phase was made from its original position
+            in the run of the largest survived push (else the smallest fallen one),
+            ``{"contact[listed index]": [dx, dy, dz]}`` [m]; empty otherwise.
     """
 
     scenario: str
@@ -91,6 +105,7 @@ class Cell:
     survived: float
     fallen: float | None
     probes: list[tuple[float, bool]] = field(default_factory=list)
+    moved: dict[str, list[float]] = field(default_factory=dict)
 
 
 def feet_count(scenario: Scenario, t: float) -> int:
@@ -150,8 +165,11 @@ def _bisect(survives: Any, upper: float, resolution: float) -> tuple[float, floa
 
 
 def _closed_loop_cell(
-    scenario: Scenario, method: str, phase: str, t: float, direction: str, options: SweepOptions
+    scenario: Scenario, method: str, phase: str, t: float, direction: str, options: SweepOptions, adapt: bool = False
 ) -> Cell:
+    label, name = method + ADAPTED if adapt else method, scenario.name
+    if adapt:
+        scenario = with_foothold_regions(scenario, t, options.foothold_region)
     mpc_options = MpcOptions(
         method=method, horizon=options.horizon, settle=options.settle, stop_on_fall=True
     ).for_sensor(options.noise)
@@ -160,14 +178,20 @@ def _closed_loop_cell(
     while len(base.periods) < before:
         base.step()
     unit = np.array(DIRECTIONS[direction])
+    moved: dict[float, dict[str, list[float]]] = {}
 
     def survives(size: float) -> bool:
         branch = copy.deepcopy(base)
         branch.plant.add_pushes([Push(t, size * unit)])
-        return not branch.finish().fell
+        closed = branch.finish()
+        if closed.contact_positions is not None:
+            shifts = displacements(scenario, closed.contact_positions)
+            moved[size] = {f"{c}[{k}]": shift.tolist() for (c, k), shift in shifts.items()}
+        return not closed.fell
 
     survived, fallen, probes = _bisect(survives, options.upper, options.resolution)
-    return Cell(scenario.name, method, phase, t, direction, survived, fallen, probes)
+    where = moved.get(survived, moved.get(fallen if fallen is not None else -1.0, {}))
+    return Cell(name, label, phase, t, direction, survived, fallen, probes, where)
 
 
 def _open_loop_cell(
@@ -282,6 +306,7 @@ class CellTask:
         direction: Direction name.
         open_loop: Bisect the replayed full plan instead of the closed loop.
         options: Options of the sweep.
+        footholds: Run the closed loop with foothold adaptation (see the module's docstring).
     """
 
     scenario: Scenario
@@ -291,11 +316,19 @@ class CellTask:
     direction: str
     open_loop: bool
     options: SweepOptions
+    footholds: bool = False
+
+    @property
+    def label(self) -> str:
+        """The cell's method column: ``METHOD``, ``open-loop:METHOD`` or ``METHOD (foothold adaptation)``."""
+        if self.open_loop:
+            return f"open-loop:{self.method}"
+        return self.method + ADAPTED if self.footholds else self.method
 
     @property
     def key(self) -> str:
         """Identifier of the cell, unique within a sweep."""
-        method = f"open-loop:{self.method}" if self.open_loop else self.method
+        method = self.label
         return f"{self.scenario.name}|{method}|{self.phase}|{self.time!r}|{self.direction}"
 
 
@@ -314,13 +347,23 @@ def cell_tasks(scenario: Scenario, options: SweepOptions) -> tuple[dict[str, flo
         for method in options.methods
         for open_loop in (False, True)
     ]
+    tasks += [
+        CellTask(variant, method, phase, t, direction, False, options, footholds=True)
+        for variant in variants
+        for phase, t in times.items()
+        for direction in options.directions
+        for method in options.footholds
+    ]
     return times, tasks
 
 
 def run_cell(task: CellTask) -> Cell:
     """Bisect the largest survivable push of one cell."""
-    cell_of = _open_loop_cell if task.open_loop else _closed_loop_cell
-    return cell_of(task.scenario, task.method, task.phase, task.time, task.direction, task.options)
+    if task.open_loop:
+        return _open_loop_cell(task.scenario, task.method, task.phase, task.time, task.direction, task.options)
+    return _closed_loop_cell(
+        task.scenario, task.method, task.phase, task.time, task.direction, task.options, task.footholds
+    )
 
 
 def describe(cell: Cell) -> str:

@@ -1,0 +1,224 @@
+"""Foothold adaptation in closed loop: region phases re-planned in every MPC window, fixed as they start."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+from baloco.control import mpc
+from baloco.control.plant import Disturbances, Plant, Push, State
+from baloco.exceptions import UnsupportedError
+from baloco.model import Scenario, load_scenario
+from baloco.studies.footholds import FOOTHOLD_REGION, next_footholds, with_foothold_regions
+from baloco.studies.pushsweep import ADAPTED, SweepOptions, cell_tasks
+
+NOISE = 0.0005  # [m] the push map's measurement noise
+FOOT = (0.283, 0.1045)  # [m] walk's foot rectangle (length, width)
+
+
+def region_walk(after: float = 1.6) -> Scenario:
+    return with_foothold_regions(load_scenario("walk"), after)
+
+
+def corners(position: NDArray[np.float64], size: tuple[float, float] = FOOT) -> NDArray[np.float64]:
+    """The corners of a yaw-0 rectangle of ``size`` centred at ``position`` on flat ground."""
+    half = np.array([size[0] / 2, size[1] / 2, 0.0])
+    return np.array([position + half * np.array([sx, sy, 0.0]) for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
+
+
+def inside(polygon: NDArray[np.float64], points: NDArray[np.float64], margin: float = 0.0) -> bool:
+    """Whether every point is at least ``margin`` inside every edge of the convex ``polygon`` (x, y), either winding."""
+    xy, pts = polygon[:, :2], points[:, :2]
+    area = np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1])
+    sign = 1.0 if area > 0 else -1.0
+    for a, b in zip(xy, np.roll(xy, -1, axis=0), strict=True):
+        edge = b - a
+        # inward distance of each point from the edge's line
+        distance = sign * (edge[0] * (pts[:, 1] - a[1]) - edge[1] * (pts[:, 0] - a[0])) / np.linalg.norm(edge)
+        if np.any(distance < margin - 1e-9):
+            return False
+    return True
+
+
+def at_rest(scenario: Scenario, t: float) -> State:
+    return State(t, scenario.initial_position, scenario.initial_velocity, np.zeros(3))
+
+
+# --- the variant ---------------------------------------------------------------------------------
+
+
+def test_variant_regions_are_30_by_20_cm_centred_on_the_original_positions() -> None:
+    """Each foot phase starting after the given time gets a 30 x 20 cm region centred on its original position."""
+    walk, variant = load_scenario("walk"), region_walk()
+    expected = {("right_foot", 1), ("left_foot", 2)}  # walk's foot phases starting after 1.6 s (2.6 s and 3.9 s)
+    assert {(f.contact, f.listed) for f in variant.free_phases} == expected
+    for free in variant.free_phases:
+        region = variant.contact(free.contact).phases[free.phase_index].region
+        assert region is not None and region.margin == 0.0
+        original = walk.contact(free.contact).phases[free.phase_index].position
+        np.testing.assert_allclose(np.ptp(region.vertices, axis=0), [*FOOTHOLD_REGION, 0.0], atol=1e-12)
+        np.testing.assert_allclose(region.vertices.mean(axis=0), original, atol=1e-12)
+        np.testing.assert_allclose(variant.positions[free.contact][free.listed], original, atol=1e-12)
+
+
+def test_next_footholds_are_the_foot_phases_after_the_time() -> None:
+    """next_footholds lists exactly the rectangle phases whose start is after the time (walk at 2.25 s: 2.6, 3.9)."""
+    walk = load_scenario("walk")
+    found = next_footholds(walk, 2.25)
+    starts = sorted(walk.contact(name).phases[walk.contact(name).listed.index(k)].start for name, k in found)
+    assert starts == [2.6, 3.9]
+
+
+# --- the window ------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("start", [0.0, 1.7, 2.5])
+def test_window_keeps_future_regions_shifted(start: float) -> None:
+    """cut_window keeps the region of every phase starting within the window, its start shifted by -start."""
+    variant = region_walk()
+    window = mpc.cut_window(variant, start, 1.6, at_rest(variant, start), support_margin=0.01)
+    seen = {(f.contact, round(f.start + start, 9)) for f in window.free_phases}
+    wanted = {(f.contact, f.start) for f in variant.free_phases if f.start <= start + 1.6 + 1e-9}
+    assert seen == wanted
+
+
+def test_window_positions_keep_the_real_foot_inside_the_region() -> None:
+    """Every position the shrunk-foot window allows keeps the real (unshrunk) foot inside the region."""
+    variant = region_walk()
+    window = mpc.cut_window(variant, 1.7, 1.6, at_rest(variant, 1.7), support_margin=0.01)
+    regions = {(f.contact, f.start): variant.contact(f.contact).phases[f.phase_index].region for f in variant.free_phases}
+    assert window.free_phases
+    for free in window.free_phases:
+        region = regions[(free.contact, round(free.start + 1.7, 9))]
+        assert region is not None
+        for w in free.foothold.inset:
+            position = free.foothold.position(w)
+            assert inside(region.vertices, corners(position)), (free.contact, position)
+
+
+def test_fppsca_refuses_regions_in_closed_loop() -> None:
+    """mpc with fppsca on a scenario with regions is an error naming the feature, not a silent fallback."""
+    with pytest.raises(UnsupportedError) as info:
+        mpc.run(region_walk(), mpc.MpcOptions(method="fppsca"))
+    assert "region" in str(info.value)
+
+
+def test_plant_counts_a_region_foot_anywhere_in_its_region() -> None:
+    """A CoM just past the fixed feet's front edge but inside the next footholds' regions is not uncatchable."""
+    walk, variant = load_scenario("walk"), region_walk()
+    front = 0.85 + FOOTHOLD_REGION[0] / 2  # the regions' front edge; the fixed feet end at 0.85 + 0.1415
+    com, velocity = np.array([front - 0.004, 0.0, 0.6]), np.array([0.1, 0.0, 0.0])
+    assert Plant(walk).fall_check(2.0, com, velocity).startswith("uncatchable")
+    assert Plant(variant).fall_check(2.0, com, velocity) == ""
+
+
+def test_sweep_adds_a_foothold_column_per_closed_loop_cell() -> None:
+    """With footholds=("aqp",) the sweep has one foothold-adaptation cell per closed-loop aqp cell, same rows."""
+    options = SweepOptions(methods=("aqp",), footholds=("aqp",), directions=("forward", "left"))
+    _, tasks = cell_tasks(load_scenario("walk"), options)
+    plain = {(t.scenario.name, t.phase, t.direction) for t in tasks if not t.open_loop and not t.footholds}
+    adapted = {(t.scenario.name, t.phase, t.direction) for t in tasks if t.footholds}
+    assert plain == adapted and all(t.label == "aqp" + ADAPTED for t in tasks if t.footholds)
+
+
+# --- closed loop -----------------------------------------------------------------------------------
+
+PUSH = 20.0  # [N s] forward at 1.6 s (double support): see docs/mpc.md, "Foothold adaptation"
+
+
+def run_recording(scenario: Scenario, disturbances: Disturbances, **options: Any) -> tuple[mpc.Run, dict[Any, Any]]:
+    """A closed loop run to its end, with each region phase's chosen position at the period it started."""
+    run = mpc.start(scenario, mpc.MpcOptions(method="aqp", **options).for_sensor(disturbances.noise), disturbances)
+    at_start: dict[tuple[str, int], NDArray[np.float64]] = {}
+    while not run.done:
+        before = set(run.controller.started)
+        run.step()
+        for name, listed in run.controller.started - before:
+            at_start[(name, listed)] = run.controller.positions[name][listed].copy()
+    return run, at_start
+
+
+@pytest.fixture(scope="module")
+def pushed() -> tuple[Scenario, mpc.Run, dict[Any, Any]]:
+    scenario = region_walk()
+    disturbances = Disturbances(pushes=(Push(1.6, np.array([PUSH, 0.0, 0.0])),), noise=NOISE, seed=0)
+    run, at_start = run_recording(scenario, disturbances, settle=1.0)
+    return scenario, run, at_start
+
+
+@pytest.mark.slow
+def test_frozen_footholds_stay_inside_their_regions(pushed: tuple[Scenario, mpc.Run, dict[Any, Any]]) -> None:
+    """Every foothold the closed loop fixed keeps the whole foot inside its region (half-plane test)."""
+    scenario, run, at_start = pushed
+    assert set(at_start) == {(f.contact, f.listed) for f in scenario.free_phases}
+    for (name, listed), position in at_start.items():
+        contact = scenario.contact(name)
+        region = contact.phases[contact.listed.index(listed)].region
+        assert region is not None
+        assert inside(region.vertices, corners(position), region.margin - 1e-6), (name, position)
+
+
+@pytest.mark.slow
+def test_plant_feet_after_the_start_are_the_foothold_chosen_then(
+    pushed: tuple[Scenario, mpc.Run, dict[Any, Any]],
+) -> None:
+    """After a region phase starts, the plant's contact points are the position chosen at its start plus the foot's corners."""
+    scenario, run, at_start = pushed
+    for (name, listed), position in at_start.items():
+        contact = scenario.contact(name)
+        phase = contact.phases[contact.listed.index(listed)]
+        t = phase.start + 0.05
+        contacts = run.plant.contacts_at(t)
+        mine = contacts.points[np.array([s.name == name for s in contacts.supports])[contacts.support_index]]
+        expected = corners(position)
+        np.testing.assert_allclose(np.sort(mine, axis=0), np.sort(expected, axis=0), atol=1e-12)
+        np.testing.assert_allclose(run.controller.positions[name][listed], position, atol=0)  # never changed after
+
+
+@pytest.mark.slow
+def test_closed_loop_file_records_the_footholds_and_the_check_accepts_them(
+    pushed: tuple[Scenario, mpc.Run, dict[Any, Any]],
+) -> None:
+    """The closed-loop trajectory records the fixed footholds as contact_positions, inside their regions for the check."""
+    scenario, run, at_start = pushed
+    closed = run.result()
+    trajectory = closed.trajectory()
+    assert trajectory.contact_positions is not None
+    for (name, listed), position in at_start.items():
+        np.testing.assert_allclose(trajectory.contact_positions[name][listed], position)
+    assert not any("region" in reason for reason in (trajectory.task.reasons if trajectory.task else ()))
+
+
+@pytest.mark.slow
+def test_forward_push_moves_the_next_foothold_forward(pushed: tuple[Scenario, mpc.Run, dict[Any, Any]]) -> None:
+    """After a forward push in double support the next foothold (right foot at 2.6 s) is made ahead of its original."""
+    scenario, _, at_start = pushed
+    original = load_scenario("walk").contact("right_foot").phases[1].position
+    assert at_start[("right_foot", 1)][0] > original[0] + 1e-3
+
+
+@pytest.mark.slow
+def test_foothold_adaptation_survives_a_push_fixed_feet_do_not() -> None:
+    """A push the fixed-foothold closed loop falls from is survived with foothold adaptation (same plant, noise, seed)."""
+    disturbances = Disturbances(pushes=(Push(1.6, np.array([PUSH, 0.0, 0.0])),), noise=NOISE, seed=0)
+    options = mpc.MpcOptions(method="aqp", settle=1.0, stop_on_fall=True).for_sensor(NOISE)
+    assert mpc.run(load_scenario("walk"), options, disturbances).fell
+    assert not mpc.run(region_walk(), options, disturbances).fell
+
+
+@pytest.mark.slow
+def test_without_regions_the_new_path_changes_nothing() -> None:
+    """On walk (no regions) the closed loop with keep_footholds on and off is identical, and the plant keeps its scenario."""
+    walk = load_scenario("walk")
+    disturbances = Disturbances(pushes=(Push(1.6, np.array([10.0, 0.0, 0.0])),), noise=NOISE, seed=0)
+    runs = []
+    for keep in (True, False):
+        run = mpc.start(walk, mpc.MpcOptions(keep_footholds=keep).for_sensor(NOISE), disturbances)
+        closed = run.finish()
+        assert run.plant.scenario is walk and closed.contact_positions is None
+        runs.append(closed)
+    np.testing.assert_array_equal(runs[0].true_com, runs[1].true_com)
+    np.testing.assert_array_equal(runs[0].block().commanded_acceleration, runs[1].block().commanded_acceleration)
