@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
+from baloco.balance import check_balance
 from baloco.control import mpc
 from baloco.control.plant import Disturbances, Plant, Push, State
 from baloco.exceptions import UnsupportedError
@@ -89,7 +90,9 @@ def test_window_positions_keep_the_real_foot_inside_the_region() -> None:
     """Every position the shrunk-foot window allows keeps the real (unshrunk) foot inside the region."""
     variant = region_walk()
     window = mpc.cut_window(variant, 1.7, 1.6, at_rest(variant, 1.7), support_margin=0.01)
-    regions = {(f.contact, f.start): variant.contact(f.contact).phases[f.phase_index].region for f in variant.free_phases}
+    regions = {
+        (f.contact, f.start): variant.contact(f.contact).phases[f.phase_index].region for f in variant.free_phases
+    }
     assert window.free_phases
     for free in window.free_phases:
         region = regions[(free.contact, round(free.start + 1.7, 9))]
@@ -126,7 +129,10 @@ def test_sweep_adds_a_foothold_column_per_closed_loop_cell() -> None:
 
 # --- closed loop -----------------------------------------------------------------------------------
 
-PUSH = 20.0  # [N s] forward at 1.6 s (double support): see docs/mpc.md, "Foothold adaptation"
+# A push to the right (towards -y) at 2.25 s, in single support on the left foot, 0.35 s before the right foot
+# lands: measured by the push map at 0.25 N s resolution (docs/mpc.md, "Foothold adaptation"), the fixed
+# footholds survive 5.4 N s and fall at 5.6, foothold adaptation survives 7.0; 6.25 is between with margin.
+PUSH = Push(2.25, np.array([0.0, -6.25, 0.0]))
 
 
 def run_recording(scenario: Scenario, disturbances: Disturbances, **options: Any) -> tuple[mpc.Run, dict[Any, Any]]:
@@ -144,15 +150,14 @@ def run_recording(scenario: Scenario, disturbances: Disturbances, **options: Any
 @pytest.fixture(scope="module")
 def pushed() -> tuple[Scenario, mpc.Run, dict[Any, Any]]:
     scenario = region_walk()
-    disturbances = Disturbances(pushes=(Push(1.6, np.array([PUSH, 0.0, 0.0])),), noise=NOISE, seed=0)
-    run, at_start = run_recording(scenario, disturbances, settle=1.0)
+    run, at_start = run_recording(scenario, Disturbances(pushes=(PUSH,), noise=NOISE, seed=0), settle=1.0)
     return scenario, run, at_start
 
 
 @pytest.mark.slow
 def test_frozen_footholds_stay_inside_their_regions(pushed: tuple[Scenario, mpc.Run, dict[Any, Any]]) -> None:
     """Every foothold the closed loop fixed keeps the whole foot inside its region (half-plane test)."""
-    scenario, run, at_start = pushed
+    scenario, _, at_start = pushed
     assert set(at_start) == {(f.contact, f.listed) for f in scenario.free_phases}
     for (name, listed), position in at_start.items():
         contact = scenario.contact(name)
@@ -165,53 +170,54 @@ def test_frozen_footholds_stay_inside_their_regions(pushed: tuple[Scenario, mpc.
 def test_plant_feet_after_the_start_are_the_foothold_chosen_then(
     pushed: tuple[Scenario, mpc.Run, dict[Any, Any]],
 ) -> None:
-    """After a region phase starts, the plant's contact points are the position chosen at its start plus the foot's corners."""
+    """After a region phase starts, the plant's feet are the position chosen at its start plus the foot's corners."""
     scenario, run, at_start = pushed
     for (name, listed), position in at_start.items():
         contact = scenario.contact(name)
         phase = contact.phases[contact.listed.index(listed)]
-        t = phase.start + 0.05
-        contacts = run.plant.contacts_at(t)
+        contacts = run.plant.contacts_at(phase.start + 0.05)
         mine = contacts.points[np.array([s.name == name for s in contacts.supports])[contacts.support_index]]
-        expected = corners(position)
-        np.testing.assert_allclose(np.sort(mine, axis=0), np.sort(expected, axis=0), atol=1e-12)
-        np.testing.assert_allclose(run.controller.positions[name][listed], position, atol=0)  # never changed after
+        np.testing.assert_allclose(np.sort(mine, axis=0), np.sort(corners(position), axis=0), atol=1e-12)
+        np.testing.assert_array_equal(run.controller.positions[name][listed], position)  # never changed after
 
 
 @pytest.mark.slow
 def test_closed_loop_file_records_the_footholds_and_the_check_accepts_them(
     pushed: tuple[Scenario, mpc.Run, dict[Any, Any]],
 ) -> None:
-    """The closed-loop trajectory records the fixed footholds as contact_positions, inside their regions for the check."""
+    """The closed-loop file records the fixed footholds as contact_positions, inside their regions for the check."""
     scenario, run, at_start = pushed
-    closed = run.result()
-    trajectory = closed.trajectory()
+    trajectory = run.result().trajectory()
     assert trajectory.contact_positions is not None
     for (name, listed), position in at_start.items():
-        np.testing.assert_allclose(trajectory.contact_positions[name][listed], position)
-    assert not any("region" in reason for reason in (trajectory.task.reasons if trajectory.task else ()))
+        np.testing.assert_array_equal(trajectory.contact_positions[name][listed], position)
+    assert check_balance(scenario, trajectory).placement_problems == ()
 
 
 @pytest.mark.slow
-def test_forward_push_moves_the_next_foothold_forward(pushed: tuple[Scenario, mpc.Run, dict[Any, Any]]) -> None:
-    """After a forward push in double support the next foothold (right foot at 2.6 s) is made ahead of its original."""
-    scenario, _, at_start = pushed
+def test_a_push_to_the_right_moves_the_next_right_foothold_right(
+    pushed: tuple[Scenario, mpc.Run, dict[Any, Any]],
+) -> None:
+    """After a push to the right in single support the next right foothold (2.6 s) is made right of its original."""
+    _, _, at_start = pushed
     original = load_scenario("walk").contact("right_foot").phases[1].position
-    assert at_start[("right_foot", 1)][0] > original[0] + 1e-3
+    assert at_start[("right_foot", 1)][1] < original[1] - 0.01
 
 
 @pytest.mark.slow
-def test_foothold_adaptation_survives_a_push_fixed_feet_do_not() -> None:
-    """A push the fixed-foothold closed loop falls from is survived with foothold adaptation (same plant, noise, seed)."""
-    disturbances = Disturbances(pushes=(Push(1.6, np.array([PUSH, 0.0, 0.0])),), noise=NOISE, seed=0)
+def test_foothold_adaptation_survives_a_push_fixed_feet_do_not(
+    pushed: tuple[Scenario, mpc.Run, dict[Any, Any]],
+) -> None:
+    """The push the region walk survives with foothold adaptation makes the fixed-foothold walk fall (same seed)."""
+    _, run, _ = pushed
+    assert not run.plant.fell
     options = mpc.MpcOptions(method="aqp", settle=1.0, stop_on_fall=True).for_sensor(NOISE)
-    assert mpc.run(load_scenario("walk"), options, disturbances).fell
-    assert not mpc.run(region_walk(), options, disturbances).fell
+    assert mpc.run(load_scenario("walk"), options, Disturbances(pushes=(PUSH,), noise=NOISE, seed=0)).fell
 
 
 @pytest.mark.slow
 def test_without_regions_the_new_path_changes_nothing() -> None:
-    """On walk (no regions) the closed loop with keep_footholds on and off is identical, and the plant keeps its scenario."""
+    """On walk (no regions) keep_footholds on and off give the same closed loop, and the plant keeps its scenario."""
     walk = load_scenario("walk")
     disturbances = Disturbances(pushes=(Push(1.6, np.array([10.0, 0.0, 0.0])),), noise=NOISE, seed=0)
     runs = []

@@ -77,6 +77,8 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
     methods = tuple(args.method) if args.method else ("aqp", "fppsca")
     times = dict(_named_time(text) for text in args.time) if args.time else None
     directions = tuple(args.direction) if args.direction else SweepOptions.directions
+    if args.footholds and "aqp" not in methods:
+        raise OptionError("footholds", "foothold adaptation needs aqp among the methods (fppsca refuses regions)")
     options = SweepOptions(
         methods=methods,
         directions=directions,
@@ -85,6 +87,7 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
         times=times,
         upper=args.upper,
         resolution=args.resolution,
+        footholds=("aqp",) if args.footholds else (),
     )
     runner = _runner(args)
     if not args.quiet:
@@ -183,6 +186,11 @@ def _add_push_sweep(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     p.add_argument("--upper", type=float, default=60.0, metavar="NS", help="largest impulse probed [N s] (default 60)")
     p.add_argument("--resolution", type=float, default=2.0, metavar="NS", help="bisection resolution [N s] (default 2)")
+    p.add_argument(
+        "--footholds",
+        action="store_true",
+        help="add the column 'aqp (foothold adaptation)': the next footholds after each push get 30 x 20 cm regions",
+    )
     p.add_argument("--out", default="push-map", metavar="DIR", help="output folder (default push-map)")
     p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
     _add_runner_options(p)

@@ -33,8 +33,11 @@ def next_footholds(scenario: Scenario, after: float) -> list[tuple[str, int]]:
     ]
 
 
-def _region_phase(contact: Contact, phase: Phase, size: tuple[float, float], margin: float) -> Phase:
+def _region_phase(contact: Contact, phase: Phase, size: tuple[float, float], margin: float, play: bool) -> Phase:
     normal = contact.normal if phase.normal is None else phase.normal
+    if play:
+        assert contact.shape.size is not None
+        size = (size[0] + contact.shape.size[0] + 2 * margin, size[1] + contact.shape.size[1] + 2 * margin)
     corners = phase.position + shape_points(Shape("rectangle", size=size), normal, phase.yaw)
     return replace(phase, region=ContactRegion(corners, margin))
 
@@ -44,18 +47,23 @@ def with_foothold_regions(
     after: float,
     size: tuple[float, float] = FOOTHOLD_REGION,
     margin: float = 0.0,
+    play: bool = False,
 ) -> Scenario:
     """``scenario`` with every foot phase starting after ``after`` [s] given a region: a ``size`` (length,
     width) [m] rectangle centred on its position, aligned with the foot (its yaw), on its plane, with
     ``region_margin`` ``margin`` [m]; named ``NAME (footholds)``. The default position of each such phase
-    (the centre of its inset region) is its original position."""
+    (the centre of its inset region) is its original position.
+
+    The foot must fit inside the region (the format's rule), so a 30 x 20 cm region leaves a 28.3 x 10.45 cm
+    foot 1.7 x 9.55 cm of play. With ``play`` ``size`` is the play instead: the range of the foot's position,
+    the region being the foot (and the margin) larger."""
     chosen = set(next_footholds(scenario, after))
     contacts = []
     for contact in scenario.contacts:
         listed = list(contact.phases)  # rebuilt in the file's order, so that listed indices survive
         for k, phase in enumerate(contact.phases):
             row = contact.listed[k]
-            listed[row] = _region_phase(contact, phase, size, margin) if (contact.name, row) in chosen else phase
+            listed[row] = _region_phase(contact, phase, size, margin, play) if (contact.name, row) in chosen else phase
         contacts.append(replace(contact, phases=tuple(listed)))
     return replace(scenario, name=scenario.name + FOOTHOLD_SUFFIX, contacts=tuple(contacts))
 
@@ -68,3 +76,9 @@ def displacements(scenario: Scenario, positions: ContactPositions) -> dict[tuple
         (free.contact, free.listed): positions[free.contact][free.listed] - default[free.contact][free.listed]
         for free in scenario.free_phases
     }
+
+
+def moved_text(moved: dict[str, list[float]]) -> str:
+    """Where a cell's footholds were made, relative to their original positions, e.g. ``right_foot[1] +0.8 / -4.8``
+    (x / y [cm])."""
+    return ", ".join(f"{name} {shift[0] * 100:+.1f} / {shift[1] * 100:+.1f}" for name, shift in sorted(moved.items()))

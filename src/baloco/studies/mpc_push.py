@@ -17,7 +17,17 @@ from ..control.plant import Disturbances, Push
 from ..model import Scenario, load_scenario
 from ..plot.figures import finish_legend, plot_trajectory, save_figure, style
 from ..trajectory import Trajectory
-from .pushsweep import DIRECTIONS, Cell, PushMap, SweepOptions, push_times, shown, sweep, without_extra_contacts
+from .pushsweep import (
+    ADAPTED,
+    DIRECTIONS,
+    Cell,
+    PushMap,
+    SweepOptions,
+    push_times,
+    shown,
+    sweep,
+    without_extra_contacts,
+)
 from .results import Claim, Progress, Results
 
 DEMO_SCENARIO = "walk-hand"
@@ -229,7 +239,7 @@ def _towards(scenario: Scenario, t: float, position: np.ndarray, direction: str)
 
 def push_map_summary(results: Results, scenario: Scenario, push_map: PushMap, methods: Sequence[str]) -> list[str]:
     """Claims on the map and the lines under its table."""
-    cells = push_map.cells
+    cells = [c for c in push_map.cells if not c.method.endswith(ADAPTED)]  # the adapted column: .mpc_footholds
     closed = [c for c in cells if not c.method.startswith("open-loop:")]
     opened = [c for c in cells if c.method.startswith("open-loop:")]
     better = [(c, _survived(cells, c.scenario, f"open-loop:{c.method}", c.phase, c.direction)) for c in closed]
@@ -300,8 +310,10 @@ def push_map_summary(results: Results, scenario: Scenario, push_map: PushMap, me
 
 
 def run_push_map(out: Path, progress: Progress, scenario: Scenario, methods: Sequence[str]) -> PushMap:
-    """The push map of ``scenario`` (default options), its files written into ``out``."""
-    progress(f"push map of {scenario.name} (bisection per cell, about 2 minutes)")
-    push_map = sweep(scenario, SweepOptions(methods=tuple(methods)), progress=progress)
+    """The push map of ``scenario`` (default options, and the foothold-adaptation column of aqp), its files written
+    into ``out``."""
+    progress(f"push map of {scenario.name} (bisection per cell, about 30 minutes with foothold adaptation)")
+    adapted = ("aqp",) if "aqp" in methods else ()
+    push_map = sweep(scenario, SweepOptions(methods=tuple(methods), footholds=adapted), progress=progress)
     push_map.write(out)
     return push_map

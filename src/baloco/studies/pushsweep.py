@@ -64,6 +64,7 @@ class SweepOptions:
         times: Push times by phase name; default chosen from the scenario.
         footholds: Methods whose closed loop is also mapped with foothold adaptation.
         foothold_region: Length and width [m] of each next foothold's region (see :mod:`.footholds`).
+        foothold_play: ``foothold_region`` is the range of the foot's position, not the polygon it fits in.
     """
 
     methods: tuple[str, ...] = ("aqp", "fppsca")
@@ -77,6 +78,7 @@ class SweepOptions:
     times: dict[str, float] | None = None
     footholds: tuple[str, ...] = ()
     foothold_region: tuple[float, float] = FOOTHOLD_REGION
+    foothold_play: bool = False
 
 
 @dataclass(frozen=True)
@@ -169,7 +171,7 @@ def _closed_loop_cell(
 ) -> Cell:
     label, name = method + ADAPTED if adapt else method, scenario.name
     if adapt:
-        scenario = with_foothold_regions(scenario, t, options.foothold_region)
+        scenario = with_foothold_regions(scenario, t, options.foothold_region, play=options.foothold_play)
     mpc_options = MpcOptions(
         method=method, horizon=options.horizon, settle=options.settle, stop_on_fall=True
     ).for_sensor(options.noise)

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..control.mpc import DEFAULT_HORIZON
 from ..methods import METHODS
+from .mpc_footholds import adaptation_summary
 from .mpc_push import (
     DEMO_DIRECTION,
     outcome_text,
@@ -95,6 +96,7 @@ def mpc_section(
             f"![push map]({stem}.png)",
             "",
             *push_map_summary(results, scenario, mapped, methods),
+            *adaptation_summary(results, mapped),
         ]
         results.figures.append((f"push recovery map, {mapped.scenario}", f"{stem}.png"))
     else:
