@@ -65,6 +65,18 @@ def test_variant_regions_are_30_by_20_cm_centred_on_the_original_positions() -> 
         np.testing.assert_allclose(variant.positions[free.contact][free.listed], original, atol=1e-12)
 
 
+def test_builtin_walk_footholds_is_the_variant() -> None:
+    """The built-in walk-footholds has the regions and positions with_foothold_regions(walk, 1.6) gives."""
+    builtin, variant = load_scenario("walk-footholds"), region_walk()
+    for mine, theirs in zip(builtin.contacts, variant.contacts, strict=True):
+        assert mine.name == theirs.name
+        for a, b in zip(mine.phases, theirs.phases, strict=True):
+            np.testing.assert_allclose(a.position, b.position, atol=1e-12)
+            assert (a.region is None) == (b.region is None)
+            if a.region is not None and b.region is not None:
+                np.testing.assert_allclose(a.region.vertices, b.region.vertices, atol=1e-12)
+
+
 def test_next_footholds_are_the_foot_phases_after_the_time() -> None:
     """next_footholds lists exactly the rectangle phases whose start is after the time (walk at 2.25 s: 2.6, 3.9)."""
     walk = load_scenario("walk")
