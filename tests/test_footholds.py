@@ -217,6 +217,20 @@ def test_a_push_to_the_right_moves_the_next_right_foothold_right(
 
 
 @pytest.mark.slow
+def test_a_forward_double_support_push_moves_the_next_foothold_forward() -> None:
+    """After a forward push in double support the next foothold (right foot, 2.6 s) is made ahead of its original.
+
+    The region gives the foot 30 cm of play along the walk and none across (the issue's 30 x 20 cm region leaves
+    it 1.7 cm along), so that the choice is about where the step lands, not how wide.
+    """
+    variant = with_foothold_regions(load_scenario("walk"), 1.6, (0.30, 0.002), play=True)
+    disturbances = Disturbances(pushes=(Push(1.6, np.array([15.0, 0.0, 0.0])),), noise=NOISE, seed=0)
+    _, at_start = run_recording(variant, disturbances, settle=1.0)
+    original = load_scenario("walk").contact("right_foot").phases[1].position
+    assert at_start[("right_foot", 1)][0] > original[0] + 0.005
+
+
+@pytest.mark.slow
 def test_foothold_adaptation_survives_a_push_fixed_feet_do_not(
     pushed: tuple[Scenario, mpc.Run, dict[Any, Any]],
 ) -> None:

@@ -220,6 +220,7 @@ class Controller:
         tick = time.perf_counter()
         subproblems = 0
         try:
+            # fppsca refuses regions: its solve of the free window below says so (an error, not kept footholds)
             if o.keep_footholds and window.has_regions and o.method != "fppsca":
                 placed = self.original.with_positions(self.positions)
                 kept = cut_window(placed, state.time, o.horizon, state, o.support_margin, free)
