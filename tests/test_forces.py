@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 from scipy.optimize import linprog, lsq_linear
 
@@ -103,11 +103,15 @@ points_strategy = st.lists(st.tuples(*[st.floats(-1.0, 1.0) for _ in range(3)]),
     st.lists(st.booleans(), min_size=6, max_size=6),
     st.tuples(*[st.floats(-400.0, 400.0) for _ in range(3)]),
 )
+@example(
+    [(-0.28125, 0.0, 0.0), (0.0, 0.0, 0.0), (0.125, 0.0, 0.0)], [1.0] + [None] * 5, [False] * 6, (-38.0, 0.0, -101.0)
+)
 def test_bounded_residual_matches_lsq_linear(
     points: list[tuple[float, float, float]], limits: list[float | None], grasp: list[bool], demand: tuple[float, ...]
 ) -> None:
     """For random contact sets, limits and grasps, cone_residual's bounded distance equals scipy lsq_linear's
-    (run here with its default 'trf' solver on the usable columns) and its multipliers respect the bounds."""
+    (the better of its 'trf' and 'bvls' solvers on the usable columns: 'trf' alone can stop short on
+    collinear points) and is the residual of its multipliers, which respect the bounds."""
     pts = np.array(points, dtype=float)
     n = len(pts)
     com = np.array([0.05, -0.02, 0.7])
@@ -124,8 +128,11 @@ def test_bounded_residual_matches_lsq_linear(
         assert distance == pytest.approx(np.linalg.norm(target))
         return
     g = (com[None, :] - pts[usable]).T
-    reference = lsq_linear(g, -target, bounds=(low[usable], high[usable]), tol=1e-12, lsmr_tol="auto")
-    expected = float(np.linalg.norm(g @ reference.x + target))
+    expected = min(
+        float(np.linalg.norm(g @ lsq_linear(g, -target, bounds=(low[usable], high[usable]), **options).x + target))
+        for options in ({"method": "trf", "tol": 1e-12, "lsmr_tol": "auto"}, {"method": "bvls", "tol": 1e-12})
+    )
+    assert distance == pytest.approx(float(np.linalg.norm(g @ alpha[usable] + target)), rel=1e-9, abs=1e-9)
     assert distance <= expected + 1e-6 * (1 + np.linalg.norm(target))
     assert distance >= expected - 1e-4 * (1 + np.linalg.norm(target))
 
