@@ -14,7 +14,9 @@ from baloco.control.plant import Disturbances, Plant, Push, State
 from baloco.exceptions import UnsupportedError
 from baloco.model import Scenario, load_scenario
 from baloco.studies.footholds import FOOTHOLD_REGION, next_footholds, with_foothold_regions
-from baloco.studies.pushsweep import ADAPTED, SweepOptions, cell_tasks
+from baloco.studies.mpc_footholds import adaptation_summary
+from baloco.studies.pushsweep import ADAPTED, Cell, PushMap, SweepOptions, cell_tasks
+from baloco.studies.results import Results
 
 NOISE = 0.0005  # [m] the push map's measurement noise
 FOOT = (0.283, 0.1045)  # [m] walk's foot rectangle (length, width)
@@ -254,3 +256,21 @@ def test_without_regions_the_new_path_changes_nothing() -> None:
         runs.append(closed)
     np.testing.assert_array_equal(runs[0].true_com, runs[1].true_com)
     np.testing.assert_array_equal(runs[0].block().commanded_acceleration, runs[1].block().commanded_acceleration)
+
+
+def test_reproduce_claim_holds_only_when_every_double_support_cell_grows() -> None:
+    """The issue-15 claim of results.md holds iff adaptation survives more in every double-support cell mapped."""
+
+    def claim(double_gain: float) -> bool | None:
+        cells = []
+        for phase, t, gain in (("single", 2.25, 1.0), ("double", 1.6, double_gain)):
+            for direction in ("forward", "right"):
+                cells.append(Cell("walk", "aqp", phase, t, direction, 10.0, 12.0))
+                cells.append(Cell("walk", "aqp" + ADAPTED, phase, t, direction, 10.0 + gain, 12.0 + gain))
+        results = Results()
+        lines = adaptation_summary(results, PushMap("walk", SweepOptions(), {"single": 2.25, "double": 1.6}, cells))
+        assert len([line for line in lines if line.startswith("| walk |")]) == 4  # one table row per cell pair
+        return next(c.holds for c in results.claims if c.key == "MPC-footholds")
+
+    assert claim(0.5) is True
+    assert claim(0.0) is False
