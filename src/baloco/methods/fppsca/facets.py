@@ -322,6 +322,7 @@ class FacetCache:
     construction: Literal["hull", "paper"] = "hull"
     planes: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]] | None] = field(default_factory=dict)
     coplanar: dict[int, Facets] = field(default_factory=dict)
+    stacked_planes: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]] | None = None
 
     def facets(
         self,
@@ -337,10 +338,41 @@ class FacetCache:
         Raises:
             OptionError: when ``construction`` is ``paper`` and a sample's contacts are not covered.
         """
-        return [no_facets("flight")] + [
-            self.at(i, com[i], None if gravity_rows is None else gravity_rows[i], None if used is None else used[i])
-            for i in range(1, self.scenario.num_intervals + 1)
-        ]
+        k = self.scenario.num_intervals
+        if gravity_rows is not None or self.construction != "hull":
+            return [no_facets("flight")] + [
+                self.at(i, com[i], None if gravity_rows is None else gravity_rows[i], None if used is None else used[i])
+                for i in range(1, k + 1)
+            ]
+        # Coplanar contact sets seen from off their plane: one cached facet set per set and side.
+        centres, normals, keys = self._planes()
+        heights = np.sum((com - centres) * normals, axis=1)
+        side = np.where(np.abs(heights) > 1e-6, 2 * keys + (heights > 0), -1)
+        out = [no_facets("flight")]
+        sets = self.scenario.contact_sets
+        for i in range(1, k + 1):
+            found = self.coplanar.get(int(side[i])) if side[i] >= 0 else None
+            if found is not None and (used is None or used[i].all()) and not sets[i].is_flight:
+                out.append(found)
+            else:
+                out.append(self.at(i, com[i], None, None if used is None else used[i]))
+        return out
+
+    def _planes(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
+        """Per sample: a point and the normal of its contact set's plane (NaN if none) and the set's key."""
+        if self.stacked_planes is None:
+            sets = self.scenario.contact_sets
+            centres = np.full((len(sets), 3), np.nan)
+            normals = np.full((len(sets), 3), np.nan)
+            for i, contacts in enumerate(sets):
+                if id(contacts) not in self.planes:
+                    self.planes[id(contacts)] = contact_plane(contacts)
+                plane = self.planes[id(contacts)]
+                if plane is not None:
+                    centres[i], normals[i] = plane
+            keys = np.array([id(c) for c in sets], dtype=np.int64)
+            self.stacked_planes = (centres, normals, keys)
+        return self.stacked_planes
 
     def at(
         self,

@@ -80,6 +80,9 @@ class FppscaOptions:
             subproblems while the iterate keeps a margin to them, check them on
             each solution and re-solve with them if one is violated: the same
             optimum (convexity), a smaller SOCP (docs/benchmarks.md).
+        solver: The SOCP solver of the subproblems: ``ipm``, the banded
+            interior-point method of :mod:`.ipm` (Clarabel when it fails), or
+            ``clarabel``. Both solve the same subproblems to the same tolerances.
     """
 
     subproblems: int | None = None
@@ -97,6 +100,7 @@ class FppscaOptions:
     progress: Callable[[Iteration], None] | None = None
     previous_acceleration: NDArray[np.float64] | None = None
     screen: bool = True
+    solver: Literal["ipm", "clarabel"] = "ipm"
 
     def __post_init__(self) -> None:
         check_count("subproblems", self.subproblems, optional=True)
@@ -117,6 +121,8 @@ class FppscaOptions:
         if not self.min_normal_distance >= 0:
             raise OptionError("min_normal_distance", f"expected metres >= 0, got {self.min_normal_distance!r}")
         check_margin("friction_margin", self.friction_margin)
+        if self.solver not in ("ipm", "clarabel"):
+            raise OptionError("solver", f"expected 'ipm' or 'clarabel', got {self.solver!r}")
         if self.scaling not in ("facet", "none"):
             raise OptionError("scaling", f"expected 'facet' or 'none', got {self.scaling!r}")
         if self.slack_weight is not None and not self.slack_weight > 0:

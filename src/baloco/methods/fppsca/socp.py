@@ -20,9 +20,11 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from ...exceptions import SolverError
 from ...model import ComLimits
 from ...model.geometry import cross, tangent_bases
 from .. import conic
+from . import ipm, kkt
 from .facets import Facets, facet_quadratic, no_facets
 from .problem import NAME, FppscaProblem
 
@@ -144,6 +146,26 @@ class Subproblem:
     facet_scale: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     solver: Any = None
     screened: bool = False  # the |a| <= a_max and normal-distance rows are left out
+    dims: kkt.ConeDims = field(default_factory=lambda: kkt.ConeDims(0, 0, ()))
+    backend: Literal["ipm", "clarabel"] = "ipm"
+    conic: ipm.ConicData | None = None  # the interior-point method's data, built on the first solve
+    point: ipm.Point | None = None  # its last solution, the next solve's warm start
+    iterations: int = 0  # interior-point iterations of the last solve
+
+    def stages(self) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
+        """The sample of every column and which columns are facet slacks (:mod:`.kkt`'s stages)."""
+        lay = self.layout
+        stage = np.zeros(lay.size, dtype=np.int64)
+        samples = np.arange(lay.k + 1)
+        valid = lay.x[:, 0] >= 0
+        stage[lay.x[valid].ravel()] = np.repeat(samples[valid], 3)
+        valid = lay.a[:, 0] >= 0
+        stage[lay.a[valid].ravel()] = np.repeat(samples[valid], 3)
+        stage[lay.s] = self.facet_sample
+        slack = np.zeros(lay.size, dtype=bool)
+        slack[lay.s] = True
+        slack[lay.start_s] = True
+        return stage, slack
 
 
 def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> conic.ConeRows:
@@ -191,6 +213,7 @@ def assemble(
     start: Facets | None = None,
     screened: bool = False,
     com_limits: ComLimits | None = None,
+    backend: Literal["ipm", "clarabel"] = "ipm",
 ) -> Subproblem:
     """Sparsity and constant numbers of the subproblem with ``slots`` facets per sample.
 
@@ -304,6 +327,10 @@ def assemble(
         facet_entries=facet_entries,
         facet_row0=facet_row0,
         screened=screened,
+        dims=kkt.ConeDims(
+            zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach.num_blocks + (_ROWS_PER_FACET,) * n_f
+        ),
+        backend=backend,
     )
 
 
@@ -464,13 +491,15 @@ def fill(
     e = np.zeros((n_f, 3))
     d = np.zeros((n_f, 3))
     start = np.concatenate([[0], np.cumsum(sub.slots)[:-1]])
-    for i, fac in enumerate(facets):
-        if fac.size:
-            e[start[i] : start[i] + fac.size] = fac.offsets
-            d[start[i] : start[i] + fac.size] = fac.directions
+    sizes = np.array([fac.size for fac in facets], dtype=np.int64)
+    within = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    slots = np.repeat(start, sizes) + within
+    present = [fac for fac in facets if fac.size]
+    if present:
+        e[slots] = np.concatenate([fac.offsets for fac in present])
+        d[slots] = np.concatenate([fac.directions for fac in present])
     used = np.zeros(n_f, dtype=bool)
-    for i, fac in enumerate(facets):
-        used[start[i] : start[i] + fac.size] = True
+    used[slots] = True
     gnorm = float(np.linalg.norm(p.gravity))
     x_bar, a_bar = com[sub.facet_sample], acc[sub.facet_sample]
     normal_norm = np.linalg.norm(e + cross(d, x_bar), axis=1)
@@ -494,8 +523,53 @@ def fill(
     sub.b[rows + 3] = (c0 - 1.0) / 2.0
 
 
-def solve(sub: Subproblem) -> NDArray[np.float64]:
-    """Solve the subproblem's current numbers.
+def guess(sub: Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The columns of an iterate: its positions and accelerations, zero slacks."""
+    lay = sub.layout
+    x = np.zeros(lay.size)
+    x[lay.x[1:]] = com[1:]
+    x[lay.a[1:]] = acc[1:]
+    if lay.free_start:
+        x[lay.a[0]] = acc[0]
+    return x
+
+
+def solve(sub: Subproblem, first: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+    """Solve the subproblem's current numbers with its backend.
+
+    ``ipm`` (:mod:`.ipm`): the banded interior-point method, warm-started from
+    the previous solve of the same subproblem layout (else from the primal
+    guess ``first``, the iterate's columns); when it fails (or the
+    layout is not local in the samples) Clarabel with its default settings
+    solves it and its outcome counts. ``clarabel``: see :func:`solve_clarabel`.
+
+    Raises:
+        SolverError: when the subproblem is not solved.
+    """
+    if sub.backend == "ipm":
+        try:
+            if sub.conic is None:
+                stage, slack = sub.stages()
+                structure = kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack)
+                full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
+                sub.conic = ipm.ConicData(structure, full, sub.q, sub.a, sub.b)
+            sub.conic.rhs = sub.b
+            start = sub.point
+            if start is None and first is not None:
+                start = ipm.primal_start(sub.conic, first)
+            point = ipm.solve(sub.conic, start)
+        except (SolverError, kkt.StructureError):
+            sub.point = None
+            settings = conic.settings(updatable=True)
+            solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, settings).solve()
+            return conic.solution_of(solution, NAME, "subproblem SOCP")
+        sub.point, sub.iterations = point, point.iterations
+        return point.x
+    return solve_clarabel(sub)
+
+
+def solve_clarabel(sub: Subproblem) -> NDArray[np.float64]:
+    """Solve the subproblem's current numbers with Clarabel.
 
     The first attempt skips Clarabel's iterative refinement of the KKT
     solves (about 40 % of its time here: the KKT has almost no fill, so
@@ -514,6 +588,7 @@ def solve(sub: Subproblem) -> NDArray[np.float64]:
     else:
         sub.solver.update(A=sub.a.data, b=sub.b)
     solution = sub.solver.solve()
+    sub.iterations = int(solution.iterations)
     if str(solution.status) != "Solved":
         settings = conic.settings(updatable=True)
         solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, settings).solve()

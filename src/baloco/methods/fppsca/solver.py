@@ -28,7 +28,7 @@ from . import socp
 from .facets import FacetCache, Facets
 from .forces import HeldForces
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
-from .usable import UsedPoints, kept, used_points
+from .usable import PointUsage, UsedPoints, kept
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
 SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
@@ -50,6 +50,7 @@ class FppscaSolver:
     all_points: PointConstraints | None = None  # every point's rows; self.problem.points keeps the used ones
     used: UsedPoints | None = None  # the points used at the last iterate (.usable)
     gravity_rows: NDArray[np.float64] | None = None  # shifted gravity of the last facets
+    usage: PointUsage | None = None  # the index used_points reads (.usable), built once
 
     def __post_init__(self) -> None:
         self.held = HeldForces.of(self.problem.scenario)
@@ -75,7 +76,9 @@ class FppscaSolver:
         """Read which points are used at ``com`` and keep only their rows in the problem; the sets found."""
         if self.all_points is None:
             self.all_points = self.problem.points
-        used = used_points(self.problem.scenario, self.all_points, com, self.options.friction_margin)
+        if self.usage is None:
+            self.usage = PointUsage.of(self.problem.scenario, self.all_points, self.options.friction_margin)
+        used = self.usage.at(com)
         if not used.same(self.used):
             self.used = used
             self.problem = replace(self.problem, points=kept(self.all_points, used))
@@ -97,7 +100,9 @@ class FppscaSolver:
         assert self.cache is not None
         start = self.cache.at(0, p.initial_state[0]) if p.free_start else None
         o = self.options
-        return socp.assemble(p, slots, o.friction_margin, self.distance_margins(), start, self.screening, o.com_limits)
+        return socp.assemble(
+            p, slots, o.friction_margin, self.distance_margins(), start, self.screening, o.com_limits, o.solver
+        )
 
     def solve(
         self, sub: socp.Subproblem, facets: list[Facets], com: NDArray[np.float64], acc: NDArray[np.float64]
@@ -105,12 +110,12 @@ class FppscaSolver:
         """Fill and solve ``sub`` about the iterate; a screened row violated puts them all back and re-solves."""
         p, o = self.problem, self.options
         socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-        solution = socp.solve(sub)
+        solution = socp.solve(sub, socp.guess(sub, com, acc))
         if socp.screened_violation(p, sub, solution, self.distance_margins()) > socp.SCREEN_TOLERANCE:
             self.screening = False
             sub = self.assemble(sub.slots)
             socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-            solution = socp.solve(sub)
+            solution = socp.solve(sub, socp.guess(sub, com, acc))
         return sub, solution
 
     def initial_guess(self) -> Iterate:

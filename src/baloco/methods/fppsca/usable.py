@@ -15,6 +15,7 @@ assembled anew.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,12 +34,14 @@ class UsedPoints:
         cones: Mask over the friction-cone rows of :class:`PointConstraints`.
         distances: Mask over its normal-distance rows.
         offsets: Each normal-distance row's offset over the used points only, max n . c [m].
+        flat: The per-sample masks end to end.
     """
 
     per_sample: tuple[NDArray[np.bool_], ...]
     cones: NDArray[np.bool_]
     distances: NDArray[np.bool_]
     offsets: NDArray[np.float64]
+    flat: NDArray[np.bool_]
 
     def same(self, other: UsedPoints | None) -> bool:
         """Whether ``other`` keeps the same rows."""
@@ -47,36 +50,115 @@ class UsedPoints:
             and np.array_equal(self.cones, other.cones)
             and np.array_equal(self.distances, other.distances)
             and np.array_equal(self.offsets, other.offsets)
-            and all(np.array_equal(a, b) for a, b in zip(self.per_sample, other.per_sample, strict=True))
+            and np.array_equal(self.flat, other.flat)
         )
+
+
+@dataclass(frozen=True)
+class PointUsage:
+    """Everything :func:`used_points` needs that does not change with the iterate, stacked over all samples.
+
+    Attributes:
+        scenario: The scenario.
+        sample: Sample of every stacked contact point ``(P,)``.
+        points, normals, friction, grasp: The stacked points (friction tightened).
+        starts: First stacked point of each sample ``(K+2,)``.
+        cone_pairs: (cone row, stacked point) pairs of the points at the row's contact point.
+        cone_unmatched: Friction-cone rows that match no point of their sample (always kept).
+        distance_pairs: (distance row, stacked point) pairs of the points with the row's normal,
+            and n . c of each pair.
+    """
+
+    scenario: Scenario
+    sample: NDArray[np.int64]
+    points: NDArray[np.float64]
+    normals: NDArray[np.float64]
+    friction: NDArray[np.float64]
+    grasp: NDArray[np.bool_]
+    starts: NDArray[np.int64]
+    cone_pairs: tuple[NDArray[np.int64], NDArray[np.int64]]
+    cone_unmatched: NDArray[np.bool_]
+    distance_pairs: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]
+    num_cones: int
+    distance_offsets: NDArray[np.float64]
+
+    @classmethod
+    def of(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
+        """The index of ``scenario``'s points and of the rows of ``points``."""
+        sets = scenario.contact_sets
+        sizes = np.array([c.size for c in sets], dtype=np.int64)
+        starts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        sample = np.repeat(np.arange(len(sets), dtype=np.int64), sizes)
+        stacked = [c for c in sets if c.size]
+
+        def cat(name: str, empty: NDArray[Any]) -> NDArray[Any]:
+            return np.concatenate([getattr(c, name) for c in stacked]) if stacked else empty
+
+        all_points = cat("points", np.zeros((0, 3)))
+        all_normals = cat("normals", np.zeros((0, 3)))
+        friction = cat("friction", np.zeros(0)) * (1 - friction_margin)
+        grasp = cat("grasp", np.zeros(0, dtype=bool))
+        cone_rows, cone_points = _pairs(starts, points.cone_samples)
+        match = np.all(np.abs(all_points[cone_points] - points.cone_points[cone_rows]) <= 1e-12, axis=1)
+        cone_rows, cone_points = cone_rows[match], cone_points[match]
+        unmatched = np.bincount(cone_rows, minlength=len(points.cone_samples)) == 0
+        distance_rows, distance_points = _pairs(starts, points.distance_samples)
+        normals = points.distance_normals[distance_rows]
+        mine = np.abs(np.sum(all_normals[distance_points] * normals, axis=1) - 1.0) <= 1e-9
+        distance_rows, distance_points = distance_rows[mine], distance_points[mine]
+        heights = np.sum(all_points[distance_points] * points.distance_normals[distance_rows], axis=1)
+        return cls(
+            scenario,
+            sample,
+            all_points,
+            all_normals,
+            friction,
+            grasp,
+            starts,
+            (cone_rows, cone_points),
+            unmatched,
+            (distance_rows, distance_points, heights),
+            len(points.cone_samples),
+            points.distance_offsets,
+        )
+
+    def at(self, com: NDArray[np.float64]) -> UsedPoints:
+        """The points used at CoM positions ``com`` ``(K+1, 3)`` (all of a sample's when none is usable)."""
+        mask = usable_mask(self.points[:, None], self.normals[:, None], self.friction[:, None], com[self.sample])[:, 0]
+        mask |= self.grasp
+        num_samples = len(self.starts) - 1
+        any_usable = np.bincount(self.sample[mask], minlength=num_samples) > 0
+        mask |= ~any_usable[self.sample]  # a sample with no usable point keeps them all (the paper's reading)
+        per_sample = tuple(np.split(mask, self.starts[1:-1]))
+        cone_rows, cone_points = self.cone_pairs
+        cones = np.bincount(cone_rows[mask[cone_points]], minlength=self.num_cones) > 0
+        cones |= self.cone_unmatched
+        rows, pairs, heights = self.distance_pairs
+        count = len(self.distance_offsets)
+        chosen = mask[pairs]
+        distances = np.bincount(rows[chosen], minlength=count) > 0
+        offsets = self.distance_offsets.copy()
+        best = np.full(count, -np.inf)
+        np.maximum.at(best, rows[chosen], heights[chosen])
+        offsets[distances] = best[
+            distances
+        ]  # a table top above the CoM shares the feet's normal: it must not lift their row
+        return UsedPoints(per_sample, cones, distances, offsets, mask)
+
+
+def _pairs(starts: NDArray[np.int64], samples: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """(row, stacked point) for every row of ``samples`` and every point of its sample."""
+    sizes = (starts[1:] - starts[:-1])[samples]
+    rows = np.repeat(np.arange(len(samples), dtype=np.int64), sizes)
+    first = np.repeat(starts[samples] - (np.cumsum(sizes) - sizes), sizes)
+    return rows, first + np.arange(len(rows), dtype=np.int64)
 
 
 def used_points(
     scenario: Scenario, points: PointConstraints, com: NDArray[np.float64], friction_margin: float
 ) -> UsedPoints:
     """The points used at CoM positions ``com`` ``(K+1, 3)`` (all of a sample's when none is usable)."""
-    per_sample = []
-    for i, contacts in enumerate(scenario.contact_sets):
-        if contacts.is_flight:
-            per_sample.append(np.zeros(0, dtype=bool))
-            continue
-        mask = usable_mask(contacts.points, contacts.normals, contacts.friction * (1 - friction_margin), com[i])
-        mask = mask | contacts.grasp  # a grasp point has no cone: always usable
-        per_sample.append(mask if mask.any() else np.ones(contacts.size, dtype=bool))
-    cones = np.ones(len(points.cone_samples), dtype=bool)
-    for row, (sample, point) in enumerate(zip(points.cone_samples, points.cone_points, strict=True)):
-        contacts = scenario.contact_sets[sample]
-        match = np.all(np.abs(contacts.points - point) <= 1e-12, axis=1)
-        cones[row] = bool(per_sample[sample][match].any()) if match.any() else True
-    distances = np.ones(len(points.distance_samples), dtype=bool)
-    offsets = points.distance_offsets.copy()
-    for row, (sample, normal) in enumerate(zip(points.distance_samples, points.distance_normals, strict=True)):
-        contacts = scenario.contact_sets[sample]
-        mine = (np.abs(contacts.normals @ normal - 1.0) <= 1e-9) & per_sample[sample]
-        distances[row] = bool(mine.any())
-        if mine.any():  # a table top above the CoM shares the feet's normal: it must not lift their row
-            offsets[row] = float(np.max(contacts.points[mine] @ normal))
-    return UsedPoints(tuple(per_sample), cones, distances, offsets)
+    return PointUsage.of(scenario, points, friction_margin).at(com)
 
 
 def kept(points: PointConstraints, used: UsedPoints) -> PointConstraints:

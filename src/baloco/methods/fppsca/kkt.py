@@ -1,0 +1,405 @@
+"""The reduced KKT system of a conic QP whose constraints are local in a chain of stages, banded.
+
+The interior-point method (:mod:`.ipm`) solves, at every iteration, the Newton
+system of min z'Pz/2 + q'z subject to A_E z = b_E and h - G z in a product of
+cones, with the cone slacks eliminated through the Nesterov-Todd scaling W:
+
+    [ P + G' W^2 G   A_E' ] [dz]   [r_1]
+    [ A_E            0    ] [dy] = [r_2].
+
+In fppsca's subproblem (:mod:`.socp`) every column belongs to one sample (a
+*stage*): x_i, a_i and the slacks of sample i's facets. Every cone touches the
+columns of one stage only, P couples neighbouring stages (the jerk), and
+every equality row (the exact integrator) couples at most three consecutive
+stages. A column that appears in one cone only and nowhere else (a facet
+slack: P diagonal there) is *eliminated*: its row of the system is a scalar
+equation, solved for it and substituted (a Schur complement per cone). What
+remains is ordered stage by stage (the stage's kept columns, then the
+equality rows assigned to it, the middle stage they touch), which makes the
+matrix banded with a bandwidth of about two stages, independent of the number
+of stages. It is symmetric but indefinite (the equality multipliers), so it
+is factored by LAPACK's banded LU with partial pivoting (``dgbtrf``), which
+keeps the band: O(K) work and memory. Equality rows that touch more than
+three stages (a final velocity, a sum over all samples) border the band and
+are solved by their Schur complement.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+from ...exceptions import SolverError
+from . import cones
+
+BORDER_SPAN = 2  # an equality row spanning more stages than this borders the band
+
+
+class StructureError(ValueError):
+    """The conic QP is not local in the stages given (a cone touches two stages)."""
+
+
+@dataclass(frozen=True)
+class ConeDims:
+    """Row blocks of the constraints, in Clarabel's order: equalities, non-negative rows, second-order cones."""
+
+    zero: int
+    nonneg: int
+    soc: tuple[int, ...]
+
+    @property
+    def degree(self) -> int:
+        """The barrier degree: one per non-negative row and per second-order cone."""
+        return self.nonneg + len(self.soc)
+
+
+@dataclass
+class ConeGroup:
+    """All cones as dense per-cone blocks of M rows (a non-negative row: a cone of dimension 1), padded.
+
+    Attributes:
+        rows: Inequality rows of each cone ``(c, M)`` (0 = the first row after the equalities;
+            padding: the number of inequality rows).
+        entries: Positions in ``A.data`` (or the zero sentinel) of each cone's coefficients
+            on its stage's kept columns ``(c, m, w)``.
+        slack_entries: Positions of the coefficients on the cone's eliminated column ``(c, m)``.
+        slack: The eliminated column of each cone, -1 for none ``(c,)``.
+        columns: The cone's stage's kept columns ``(c, w)`` (-1: padding).
+        slots: Their reduced positions ``(c, w)`` (-1: padding).
+        block_positions: Band positions of the ``(w, w)`` block of each cone ``(c, w, w)``.
+    """
+
+    rows: NDArray[np.int64]
+    entries: NDArray[np.int64]
+    slack_entries: NDArray[np.int64]
+    slack: NDArray[np.int64]
+    columns: NDArray[np.int64]
+    slots: NDArray[np.int64]
+    block_positions: NDArray[np.int64]
+
+    @property
+    def dim(self) -> int:
+        """m."""
+        return int(self.rows.shape[1])
+
+
+@dataclass
+class KktStructure:
+    """Where every number of the reduced KKT goes, built once per sparsity pattern.
+
+    Attributes:
+        num_columns: n.
+        dims: The cone blocks.
+        kept: Columns kept in the reduced system (not eliminated).
+        column_position: Reduced position of each kept column (-1 for eliminated ones) ``(n,)``.
+        row_position: Reduced position of each banded equality row (-1: a border row) ``(m_E,)``.
+        border: The border's equality rows.
+        size: Order of the banded matrix.
+        bandwidth: Its lower (= upper) bandwidth.
+        cones: All cones, padded to the largest dimension.
+        constant: Band values that do not change (P on kept columns).
+        equality_entries: Positions in ``A.data`` of the banded equality entries, and their
+            two band positions (the entry and its transpose).
+        border_entries: Positions in ``A.data`` of the border's entries, their border row and
+            reduced column position.
+        slack_hessian: P's diagonal on the eliminated columns ``(n,)`` (0 elsewhere).
+        num_inequalities: Rows after the equalities (also the padding's row index).
+    """
+
+    num_columns: int
+    dims: ConeDims
+    kept: NDArray[np.int64]
+    column_position: NDArray[np.int64]
+    row_position: NDArray[np.int64]
+    border: NDArray[np.int64]
+    size: int
+    bandwidth: int
+    cones: ConeGroup
+    constant: NDArray[np.float64]
+    equality_entries: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
+    border_entries: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
+    slack_hessian: NDArray[np.float64]
+    num_inequalities: int = 0
+
+    @property
+    def has_slack(self) -> NDArray[np.bool_]:
+        """Which cones have an eliminated column."""
+        return np.asarray(self.cones.slack >= 0)
+
+    @property
+    def rows(self) -> int:
+        """Rows of the lower band storage: the diagonal and ``bandwidth`` sub-diagonals."""
+        return self.bandwidth + 1
+
+    def band_index(self, i: NDArray[np.int64], j: NDArray[np.int64]) -> NDArray[np.int64]:
+        """Flat index of entries (i, j), i >= j, in the lower band storage (column j at ``j * rows``);
+        entries above the diagonal go to the trash slot (the matrix is symmetric)."""
+        return np.where(i >= j, (i - j) + j * self.rows, self.rows * self.size)
+
+    @classmethod
+    def of(
+        cls,
+        hessian: sp.csc_matrix,
+        constraints: sp.csc_matrix,
+        dims: ConeDims,
+        stage: NDArray[np.int64],
+        eliminable: NDArray[np.bool_],
+    ) -> KktStructure:
+        """The structure of the QP with upper-triangle ``hessian``, ``constraints`` (csc, sorted indices) and ``dims``.
+
+        ``stage`` gives each column's stage; ``eliminable`` the candidates for
+        elimination (kept instead where they appear outside a single cone).
+
+        Raises:
+            StructureError: when a cone touches kept columns of two stages.
+        """
+        n = constraints.shape[1]
+        nnz = constraints.nnz
+        rows = constraints.indices.astype(np.int64)
+        cols = np.repeat(np.arange(n, dtype=np.int64), np.diff(constraints.indptr))
+        m_e = dims.zero
+        ineq = rows >= m_e
+        cone_of_row = np.concatenate(
+            [np.arange(dims.nonneg), dims.nonneg + np.repeat(np.arange(len(dims.soc)), dims.soc)]
+        ).astype(np.int64)
+        num_cones = dims.nonneg + len(dims.soc)
+        cone_start = np.concatenate([np.arange(dims.nonneg), dims.nonneg + np.cumsum((0, *dims.soc))[:-1]])
+        cone_dim = np.concatenate([np.ones(dims.nonneg, dtype=np.int64), np.array(dims.soc, dtype=np.int64)])
+
+        # Eliminable columns: in one cone only, in no equality row, no off-diagonal Hessian entry.
+        p_upper = sp.triu(hessian, format="coo")
+        off = p_upper.row != p_upper.col
+        hessian_links = np.zeros(n, dtype=bool)
+        hessian_links[p_upper.row[off]] = True
+        hessian_links[p_upper.col[off]] = True
+        entry_cone = np.where(ineq, cone_of_row[np.maximum(rows - m_e, 0)], -1)
+        in_equality = np.bincount(cols[~ineq], minlength=n) > 0
+        lowest = np.full(n, num_cones, dtype=np.int64)
+        highest = np.full(n, -1, dtype=np.int64)
+        np.minimum.at(lowest, cols[ineq], entry_cone[ineq])
+        np.maximum.at(highest, cols[ineq], entry_cone[ineq])
+        eliminated = eliminable & ~in_equality & ~hessian_links & (lowest == highest)
+        per_cone = np.bincount(lowest[eliminated], minlength=num_cones + 1)
+        eliminated &= per_cone[np.minimum(lowest, num_cones)] == 1
+        cone_slack = np.full(num_cones, -1, dtype=np.int64)
+        cone_slack[lowest[eliminated]] = np.flatnonzero(eliminated)
+
+        # Stages of the cones and of the equality rows (from their kept columns).
+        kept_entry = ~eliminated[cols]
+        cone_low = np.full(num_cones, np.iinfo(np.int64).max, dtype=np.int64)
+        cone_high = np.full(num_cones, -1, dtype=np.int64)
+        mask = ineq & kept_entry
+        np.minimum.at(cone_low, entry_cone[mask], stage[cols[mask]])
+        np.maximum.at(cone_high, entry_cone[mask], stage[cols[mask]])
+        if ((cone_high >= 0) & (cone_low != cone_high)).any():
+            raise StructureError("a cone touches the columns of two stages")
+        cone_stage = np.where(cone_high >= 0, cone_high, 0)
+        row_low = np.full(m_e, np.iinfo(np.int64).max, dtype=np.int64)
+        row_high = np.full(m_e, -1, dtype=np.int64)
+        np.minimum.at(row_low, rows[~ineq], stage[cols[~ineq]])
+        np.maximum.at(row_high, rows[~ineq], stage[cols[~ineq]])
+        row_high = np.where(row_high >= 0, row_high, 0)
+        row_low = np.minimum(row_low, row_high)
+        banded_row = row_high - row_low <= BORDER_SPAN
+        row_stage = (row_low + row_high) // 2
+
+        # Reduced order: per stage its kept columns, then its equality rows.
+        kept = np.flatnonzero(~eliminated)
+        keys = np.concatenate([stage[kept] * 2, row_stage[banded_row] * 2 + 1])
+        items = np.concatenate([kept, n + np.flatnonzero(banded_row)])
+        order = items[np.lexsort((items, keys))]
+        size = len(order)
+        column_position = np.full(n, -1, dtype=np.int64)
+        row_position = np.full(m_e, -1, dtype=np.int64)
+        is_column = order < n
+        column_position[order[is_column]] = np.flatnonzero(is_column)
+        row_position[order[~is_column] - n] = np.flatnonzero(~is_column)
+
+        num_stages = int(stage.max(initial=0)) + 1
+        kept_stage = stage[kept]
+        width = int(np.bincount(kept_stage, minlength=num_stages).max(initial=1))
+        slots = np.full((num_stages, width), -1, dtype=np.int64)
+        by_stage = kept[np.argsort(kept_stage, kind="stable")]
+        counts = np.bincount(kept_stage, minlength=num_stages)
+        within = np.arange(len(kept)) - np.repeat(np.cumsum(counts) - counts, counts)
+        slots[np.sort(kept_stage), within] = column_position[by_stage]
+
+        # Bandwidth over every entry the reduced matrix can hold.
+        pairs_i, pairs_j = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
+        kept_p = ~eliminated[p_upper.row] & ~eliminated[p_upper.col]
+        pairs_i.append(column_position[p_upper.row[kept_p]])
+        pairs_j.append(column_position[p_upper.col[kept_p]])
+        banded_entry = ~ineq & banded_row[np.minimum(rows, max(m_e - 1, 0))] if m_e else np.zeros(nnz, dtype=bool)
+        pairs_i.append(row_position[rows[banded_entry]])
+        pairs_j.append(column_position[cols[banded_entry]])
+        stage_slots = slots[np.unique(cone_stage)] if num_cones else np.zeros((0, width), dtype=np.int64)
+        a_slots = np.where(stage_slots >= 0, stage_slots, stage_slots.max(axis=1, keepdims=True))
+        pairs_i.append(np.repeat(a_slots, width, axis=1).ravel())
+        pairs_j.append(np.tile(a_slots, (1, width)).ravel())
+        spread = np.abs(np.concatenate(pairs_i) - np.concatenate(pairs_j))
+        bandwidth = max(int(spread.max(initial=0)), 1)
+
+        structure = cls(
+            num_columns=n,
+            dims=dims,
+            kept=kept,
+            column_position=column_position,
+            row_position=row_position,
+            border=np.flatnonzero(~banded_row),
+            size=size,
+            bandwidth=bandwidth,
+            cones=ConeGroup(*(np.zeros((0, 1), dtype=np.int64),) * 7),
+            constant=np.zeros(0),
+            equality_entries=(np.zeros(0, dtype=np.int64),) * 3,
+            border_entries=(np.zeros(0, dtype=np.int64),) * 3,
+            slack_hessian=np.zeros(n),
+            num_inequalities=constraints.shape[0] - m_e,
+        )
+        trash = structure.rows * size  # one slot past the band: padding contributions go there
+        ci, cj = column_position[p_upper.row[kept_p]], column_position[p_upper.col[kept_p]]
+        values = p_upper.data[kept_p]
+        diagonal = ci == cj
+        where = np.concatenate([structure.band_index(ci, cj), structure.band_index(cj[~diagonal], ci[~diagonal])])
+        structure.constant = np.bincount(
+            where, weights=np.concatenate([values, values[~diagonal]]), minlength=trash + 1
+        ).astype(np.float64)
+        slack_diag = p_upper.row == p_upper.col
+        structure.slack_hessian[p_upper.row[slack_diag]] = p_upper.data[slack_diag]
+        structure.slack_hessian[~eliminated] = 0.0
+        e_data = np.flatnonzero(banded_entry)
+        ei, ej = row_position[rows[e_data]], column_position[cols[e_data]]
+        structure.equality_entries = (e_data, structure.band_index(ei, ej), structure.band_index(ej, ei))
+        border_index = np.full(m_e, -1, dtype=np.int64)
+        border_index[structure.border] = np.arange(len(structure.border))
+        b_data = np.flatnonzero(~ineq & (border_index[np.minimum(rows, max(m_e - 1, 0))] >= 0)) if m_e else e_data[:0]
+        structure.border_entries = (b_data, border_index[rows[b_data]], column_position[cols[b_data]])
+
+        # The cone groups: dense per-cone coefficient blocks on the stage's kept columns.
+        keys_sorted = rows * n + cols  # csc with sorted indices: increasing within each column only
+        key_order = np.argsort(keys_sorted, kind="stable")
+        sorted_keys = keys_sorted[key_order]
+
+        def lookup(r: NDArray[np.int64], c: NDArray[np.int64]) -> NDArray[np.int64]:
+            key = r * n + c
+            at = np.minimum(np.searchsorted(sorted_keys, key), max(nnz - 1, 0))
+            found = (c >= 0) & (nnz > 0) & (sorted_keys[at] == key) if nnz else np.zeros(key.shape, dtype=bool)
+            return np.asarray(np.where(found, key_order[at], nnz), dtype=np.int64)
+
+        # One group of all cones, padded to the largest dimension M: a non-negative row is a cone
+        # (s_0) of dimension 1 and a padded row is fixed at 0 (coefficients, b, s and z all zero there).
+        dim = int(cone_dim.max(initial=1))
+        m_i = constraints.shape[0] - m_e
+        within_cone = np.arange(dim)[None, :]
+        cone_rows = np.where(within_cone < cone_dim[:, None], cone_start[:, None] + within_cone, m_i)
+        stage_cols = _columns_of(slots[cone_stage], column_position, kept)
+        padded = cone_rows >= m_i
+        global_rows = np.where(padded, -1, m_e + cone_rows)
+        entries = lookup(np.broadcast_to(global_rows[:, :, None], (num_cones, dim, width)), stage_cols[:, None, :])
+        entries = np.where(padded[:, :, None], nnz, entries)
+        slack_entries = lookup(global_rows, np.broadcast_to(cone_slack[:, None], cone_rows.shape))
+        slack_entries = np.where(padded, nnz, slack_entries)
+        cone_slots = slots[cone_stage]
+        bi = np.broadcast_to(cone_slots[:, :, None], (num_cones, width, width))
+        bj = np.broadcast_to(cone_slots[:, None, :], (num_cones, width, width))
+        positions = np.where((bi >= 0) & (bj >= 0), structure.band_index(bi, bj), trash)
+        structure.cones = ConeGroup(cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, positions)
+        return structure
+
+
+def _columns_of(
+    slot_positions: NDArray[np.int64], column_position: NDArray[np.int64], kept: NDArray[np.int64]
+) -> NDArray[np.int64]:
+    """The columns at reduced positions ``slot_positions`` (-1 stays -1)."""
+    column_at = np.full(int(column_position.max(initial=-1)) + 2, -1, dtype=np.int64)
+    column_at[column_position[kept]] = kept
+    return np.where(slot_positions >= 0, column_at[np.maximum(slot_positions, 0)], -1)
+
+
+@dataclass
+class Factor:
+    """A factored reduced KKT: the banded L D L', the eliminated columns' pivots and the border's Schur complement.
+
+    Attributes:
+        structure: The structure.
+        band: L (below the diagonal) and D (on it) in the lower band storage, flat.
+        slack_pivot: H_ss of each cone's eliminated column ``(c,)`` (1 where none).
+        slack_coupling: H_us ``(c, w)`` (zero where no eliminated column).
+        border_columns: The border columns B in the reduced order ``(size, b)``.
+        border_solved: K^-1 B ``(size, b)``.
+        border_inverse: (B' K^-1 B)^-1 ``(b, b)``.
+    """
+
+    structure: KktStructure
+    band: NDArray[np.float64]
+    slack_pivot: NDArray[np.float64]
+    slack_coupling: NDArray[np.float64]
+    border_columns: NDArray[np.float64]
+    border_solved: NDArray[np.float64]
+    border_inverse: NDArray[np.float64]
+
+    def solve(
+        self, columns: NDArray[np.float64], equalities: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Solve [H A_E'; A_E 0] [dz; dy] = [``columns``; ``equalities``] for all n columns and m_E rows."""
+        st, c = self.structure, self.structure.cones
+        return cones.kkt_solve(
+            self.band,
+            st.bandwidth,
+            columns,
+            equalities,
+            st.kept,
+            st.column_position,
+            st.row_position,
+            st.border,
+            c.slack,
+            c.slots,
+            self.slack_pivot,
+            self.slack_coupling,
+            self.border_columns,
+            self.border_solved,
+            self.border_inverse,
+        )
+
+
+def factor(
+    structure: KktStructure, data: NDArray[np.float64], beta: NDArray[np.float64], w: NDArray[np.float64]
+) -> Factor:
+    """Assemble and factor (L D L', no pivoting) the reduced KKT for ``data`` (``A.data`` with a trailing 0).
+
+    Raises:
+        SolverError: when a pivot vanishes.
+    """
+    st, c = structure, structure.cones
+    e_data, e_pos, e_pos_t = st.equality_entries
+    band, pivot, coupling, failed = cones.factor(
+        data,
+        c.entries,
+        c.slack_entries,
+        c.slack,
+        st.slack_hessian,
+        c.block_positions,
+        beta,
+        w,
+        st.constant,
+        e_data,
+        e_pos,
+        e_pos_t,
+        st.bandwidth,
+        st.size,
+    )
+    if failed >= 0:
+        raise SolverError("fppsca", f"the reduced KKT matrix has a vanishing pivot at row {failed}")
+    nb = len(st.border)
+    columns_b = np.zeros((st.size, nb))
+    solved_b = np.zeros((st.size, nb))
+    inverse: NDArray[np.float64] = np.zeros((nb, nb))
+    if nb:
+        b_data, b_row, b_col = st.border_entries
+        np.add.at(columns_b, (b_col, b_row), data[b_data])
+        for k in range(nb):
+            solved_b[:, k] = cones.band_solve(band, st.bandwidth, columns_b[:, k])
+        inverse = np.asarray(np.linalg.inv(columns_b.T @ solved_b), dtype=np.float64)
+    return Factor(st, band, pivot, coupling, columns_b, solved_b, inverse)
