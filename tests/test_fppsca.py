@@ -15,7 +15,7 @@ import baloco
 from baloco.balance import check_balance
 from baloco.exceptions import OptionError, ScenarioError
 from baloco.methods import fppsca
-from baloco.methods.fppsca import socp
+from baloco.methods.fppsca import backends, socp
 from baloco.methods.fppsca.facets import facet_quadratic
 from baloco.methods.fppsca.problem import point_rows
 from baloco.model import load_scenario, parse_scenario
@@ -176,7 +176,7 @@ def test_feasible_iterate_stays_feasible_and_j2_does_not_increase() -> None:
     sub = solver.assemble(np.array([f.size for f in facets]))
     for _ in range(4):
         socp.fill(solver.problem, sub, facets, x, acc, "facet")
-        solution = socp.solve(sub)
+        solution = backends.solve(sub)
         jerk = sub.layout.jerk(solution, solver.problem.initial_state[2], scenario.dt)
         x, _, acc = solver.problem.states(jerk)
         assert true_facet_values(scenario, facets, x, acc).min() >= -1e-7

@@ -18,7 +18,7 @@ import baloco
 from baloco.cli import main
 from baloco.exceptions import BalocoError, OptionError, SolverError
 from baloco.methods import METHODS, aqp
-from baloco.methods.fppsca import FppscaSolver, socp
+from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, socp
 from baloco.methods.fppsca import build as build_fppsca
 from baloco.methods.fppsca.facets import PaperFacetsError
 from baloco.trajectory import Termination
@@ -128,17 +128,18 @@ def test_aqp_com_step_raises_solver_error() -> None:
 
 @pytest.mark.usefixtures("clarabel_fails")
 def test_failed_fppsca_subproblem_raises_and_the_solve_still_returns() -> None:
-    """The fppsca subproblem solve raises SolverError; the whole solve returns a full trajectory, SOLVER_FAILED."""
+    """With solver='clarabel', the fppsca subproblem solve raises SolverError when Clarabel fails; the whole
+    solve returns a full trajectory, SOLVER_FAILED."""
     scenario = baloco.load_scenario("fpp-walk")
-    solver = FppscaSolver(build_fppsca(scenario))
+    solver = FppscaSolver(build_fppsca(scenario), FppscaOptions(solver="clarabel"))
     com, acc, _ = solver.initial_guess()
     facets = solver.facets(com)
     sub = solver.assemble(np.array([f.size for f in facets]))
     socp.fill(solver.problem, sub, facets, com, acc, "facet")
     with pytest.raises(SolverError) as info:
-        socp.solve(sub)
+        backends.solve(sub)
     assert info.value.method == "fppsca"
-    trajectory = baloco.solve(scenario, method="fppsca")
+    trajectory = baloco.solve(scenario, method="fppsca", solver="clarabel")
     assert trajectory.termination is Termination.SOLVER_FAILED and "NumericalError" in trajectory.message
     assert not trajectory.iterations and len(trajectory.com) == scenario.num_intervals + 1
 

@@ -2,7 +2,9 @@
 
 - :mod:`.problem`: options, problem (13) transcribed into arrays (:func:`build`);
 - :mod:`.facets`: the facets of the balance cone (eq. 12) and their cache;
-- :mod:`.socp`: each convex restriction as a sparse SOCP, and the Clarabel call;
+- :mod:`.socp`: each convex restriction as a sparse SOCP;
+- :mod:`.backends`: its solvers: :mod:`.ipm`, a banded interior-point method (:mod:`.kkt`, compiled
+  kernels :mod:`.band`, :mod:`.cones`), or Clarabel;
 - :mod:`.solver`: first guess, loop and result.
 """
 

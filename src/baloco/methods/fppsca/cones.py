@@ -1,4 +1,4 @@
-"""Per-cone kernels of the interior-point method (:mod:`.ipm`), compiled by numba.
+"""Per-cone kernels of the interior-point method (:mod:`.ipm`), compiled by numba: the cone algebra.
 
 Every inequality cone is a block of M rows (second-order cones of dimension
 3 or 4, non-negative rows as cones of dimension 1, padded with zero rows that
@@ -21,7 +21,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 F = TypeVar("F", bound=Callable[..., Any])
-PIVOT_TOLERANCE = 1e-26  # relative to the largest diagonal entry: a smaller L D L' pivot counts as vanishing
 
 Floats = NDArray[np.float64]
 Ints = NDArray[np.int64]
@@ -30,48 +29,6 @@ Ints = NDArray[np.int64]
 def kernel(function: F) -> F:
     """Compile ``function`` with numba (no Python objects, cached on disk)."""
     return cast(F, numba.njit(cache=True, nogil=True, error_model="numpy")(function))
-
-
-@kernel
-def times_g(
-    data: Floats, entries: Ints, slack_entries: Ints, columns: Ints, slack: Ints, x: Floats
-) -> Floats:  # pragma: no cover - compiled
-    """G x as cone blocks ``(c, M)``: the inequality rows of A times x."""
-    cones, dim, width = entries.shape
-    out = np.zeros((cones, dim))
-    for c in range(cones):
-        for m in range(dim):
-            total = 0.0
-            for k in range(width):
-                if columns[c, k] >= 0:
-                    total += data[entries[c, m, k]] * x[columns[c, k]]
-            if slack[c] >= 0:
-                total += data[slack_entries[c, m]] * x[slack[c]]
-            out[c, m] = total
-    return out
-
-
-@kernel
-def times_g_transpose(
-    data: Floats, entries: Ints, slack_entries: Ints, columns: Ints, slack: Ints, v: Floats, size: int
-) -> Floats:  # pragma: no cover - compiled
-    """G' v for cone blocks ``v`` ``(c, M)``, as a vector over the ``size`` columns."""
-    cones, dim, width = entries.shape
-    out = np.zeros(size)
-    for c in range(cones):
-        for k in range(width):
-            col = columns[c, k]
-            if col >= 0:
-                total = 0.0
-                for m in range(dim):
-                    total += data[entries[c, m, k]] * v[c, m]
-                out[col] += total
-        if slack[c] >= 0:
-            total = 0.0
-            for m in range(dim):
-                total += data[slack_entries[c, m]] * v[c, m]
-            out[slack[c]] += total
-    return out
 
 
 @kernel
@@ -152,265 +109,13 @@ def scale(beta: Floats, w: Floats, v: Floats, power: int) -> Floats:  # pragma: 
 
 
 @kernel
-def factor(
-    data: Floats,
-    entries: Ints,
-    slack_entries: Ints,
-    slack: Ints,
-    slack_hessian: Floats,
-    block_positions: Ints,
-    beta: Floats,
-    w: Floats,
-    constant: Floats,
-    equality_data: Ints,
-    equality_positions: Ints,
-    equality_transposed: Ints,
-    bandwidth: int,
-    size: int,
-) -> tuple[Floats, Floats, Floats, int]:  # pragma: no cover - compiled
-    """The reduced KKT (:func:`assemble`) factored in place as L D L' (lower band storage), the slack
-    pivots and couplings, and the row of a vanishing pivot (-1: none)."""
-    band, pivot, coupling = assemble(
-        data,
-        entries,
-        slack_entries,
-        slack,
-        slack_hessian,
-        block_positions,
-        beta,
-        w,
-        constant,
-        equality_data,
-        equality_positions,
-        equality_transposed,
-    )
-    return band, pivot, coupling, ldl(band, bandwidth, size)
-
-
-@kernel
-def ldl(band: Floats, bandwidth: int, size: int) -> int:  # pragma: no cover - compiled
-    """Factor the symmetric banded matrix in ``band`` (lower storage: A[i, j] at (i - j) + j (bandwidth + 1))
-    in place as L D L' without pivoting; the row of a vanishing pivot, or -1."""
-    rows = bandwidth + 1
-    largest = 0.0
-    for j in range(size):
-        largest = max(largest, abs(band[j * rows]))
-    tiny = PIVOT_TOLERANCE * largest + 1e-300
-    for j in range(size):
-        d = band[j * rows]
-        if not abs(d) > tiny:
-            return j
-        last = min(size - 1, j + bandwidth)
-        # column j of L: l_ij = a_ij / d; then the trailing update a_ik -= l_ij d l_kj
-        for i in range(j + 1, last + 1):
-            band[(i - j) + j * rows] /= d
-        for k in range(j + 1, last + 1):
-            lkj = band[(k - j) + j * rows] * d
-            if lkj != 0.0:
-                for i in range(k, last + 1):
-                    band[(i - k) + k * rows] -= band[(i - j) + j * rows] * lkj
-    return -1
-
-
-@kernel
-def band_solve(band: Floats, bandwidth: int, rhs: Floats) -> Floats:  # pragma: no cover - compiled
-    """Solve L D L' x = rhs with the factors of :func:`ldl`."""
-    rows = bandwidth + 1
-    size = len(rhs)
-    x = rhs.copy()
-    for j in range(size):
-        xj = x[j]
-        if xj != 0.0:
-            for i in range(j + 1, min(size, j + bandwidth + 1)):
-                x[i] -= band[(i - j) + j * rows] * xj
-    for j in range(size):
-        x[j] /= band[j * rows]
-    for j in range(size - 1, -1, -1):
-        total = x[j]
-        for i in range(j + 1, min(size, j + bandwidth + 1)):
-            total -= band[(i - j) + j * rows] * x[i]
-        x[j] = total
-    return x
-
-
-@kernel
-def kkt_solve(
-    band: Floats,
-    bandwidth: int,
-    columns: Floats,
-    equalities: Floats,
-    kept: Ints,
-    column_position: Ints,
-    row_position: Ints,
-    border: Ints,
-    slack: Ints,
-    slots: Ints,
-    pivot: Floats,
-    coupling: Floats,
-    border_columns: Floats,
-    border_solved: Floats,
-    border_inverse: Floats,
-) -> tuple[Floats, Floats]:  # pragma: no cover - compiled
-    """The step of every column and the equality multipliers: slacks substituted, the banded solve,
-    the border by its Schur complement, the slacks recovered."""
-    size = border_columns.shape[0]
-    reduced = reduce_rhs(columns, equalities, kept, column_position, row_position, slack, slots, pivot, coupling, size)
-    solution = band_solve(band, bandwidth, reduced)
-    nb = len(border)
-    if nb:
-        residual = border_columns.T @ solution
-        for k in range(nb):
-            residual[k] -= equalities[border[k]]
-        border_y = border_inverse @ residual
-        solution = solution - border_solved @ border_y
-    step = expand(solution, columns, kept, column_position, slack, slots, pivot, coupling, len(columns))
-    dual = np.zeros(len(equalities))
-    for r in range(len(row_position)):
-        if row_position[r] >= 0:
-            dual[r] = solution[row_position[r]]
-    if nb:
-        for k in range(nb):
-            dual[border[k]] = border_y[k]
-    return step, dual
-
-
-@kernel
-def assemble(
-    data: Floats,
-    entries: Ints,
-    slack_entries: Ints,
-    slack: Ints,
-    slack_hessian: Floats,
-    block_positions: Ints,
-    beta: Floats,
-    w: Floats,
-    constant: Floats,
-    equality_data: Ints,
-    equality_positions: Ints,
-    equality_transposed: Ints,
-) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
-    """The reduced KKT in band storage (flat, with a trash slot last), each cone's slack pivot and coupling.
-
-    Per cone, G'W^2G = beta^2 (2 (G'w)(G'w)' - G'JG) on its stage's kept
-    columns; with an eliminated slack sigma, H_ss = P_ss + g_s'W^2 g_s and
-    H_us = G'W^2 g_s, and the block becomes G'W^2G - H_us H_us' / H_ss.
-    """
-    cones, dim, width = entries.shape
-    band = constant.copy()
-    pivot = np.ones(cones)
-    coupling = np.zeros((cones, width))
-    g = np.empty((dim, width))
-    gs = np.empty(dim)
-    u = np.empty(width)
-    block = np.empty((width, width))
-    for c in range(cones):
-        b2 = beta[c] * beta[c]
-        for m in range(dim):
-            for k in range(width):
-                g[m, k] = data[entries[c, m, k]]
-            gs[m] = data[slack_entries[c, m]]
-        us = 0.0
-        for m in range(dim):
-            us += gs[m] * w[c, m]
-        for k in range(width):
-            total = 0.0
-            for m in range(dim):
-                total += g[m, k] * w[c, m]
-            u[k] = total
-        for i in range(width):
-            for j in range(width):
-                jg = g[0, i] * g[0, j]
-                for m in range(1, dim):
-                    jg -= g[m, i] * g[m, j]
-                block[i, j] = b2 * (2.0 * u[i] * u[j] - jg)
-        if slack[c] >= 0:
-            jss = gs[0] * gs[0]
-            for m in range(1, dim):
-                jss -= gs[m] * gs[m]
-            h_ss = slack_hessian[slack[c]] + b2 * (2.0 * us * us - jss)
-            pivot[c] = h_ss
-            for k in range(width):
-                jgs = g[0, k] * gs[0]
-                for m in range(1, dim):
-                    jgs -= g[m, k] * gs[m]
-                coupling[c, k] = b2 * (2.0 * u[k] * us - jgs)
-            for i in range(width):
-                for j in range(width):
-                    block[i, j] -= coupling[c, i] * coupling[c, j] / h_ss
-        for i in range(width):
-            for j in range(width):
-                band[block_positions[c, i, j]] += block[i, j]
-    for e in range(len(equality_data)):
-        value = data[equality_data[e]]
-        band[equality_positions[e]] += value
-        band[equality_transposed[e]] += value
-    return band, pivot, coupling
-
-
-@kernel
-def reduce_rhs(
-    columns: Floats,
-    equalities: Floats,
-    kept: Ints,
-    column_position: Ints,
-    row_position: Ints,
-    slack: Ints,
-    slots: Ints,
-    pivot: Floats,
-    coupling: Floats,
-    size: int,
-) -> Floats:  # pragma: no cover - compiled
-    """The right-hand side of the banded system: the slacks' rows substituted, equalities in place."""
-    out = np.zeros(size)
-    for col in kept:
-        out[column_position[col]] = columns[col]
-    cones, width = slots.shape
-    for c in range(cones):
-        if slack[c] >= 0:
-            ratio = columns[slack[c]] / pivot[c]
-            for k in range(width):
-                if slots[c, k] >= 0:
-                    out[slots[c, k]] -= coupling[c, k] * ratio
-    for r in range(len(row_position)):
-        if row_position[r] >= 0:
-            out[row_position[r]] = equalities[r]
-    return out
-
-
-@kernel
-def expand(
-    solution: Floats,
-    columns: Floats,
-    kept: Ints,
-    column_position: Ints,
-    slack: Ints,
-    slots: Ints,
-    pivot: Floats,
-    coupling: Floats,
-    num_columns: int,
-) -> Floats:  # pragma: no cover - compiled
-    """All columns of the step: the kept ones from the banded solution, each slack from its cone's row."""
-    out = np.zeros(num_columns)
-    for col in kept:
-        out[col] = solution[column_position[col]]
-    cones, width = slots.shape
-    for c in range(cones):
-        if slack[c] >= 0:
-            total = columns[slack[c]]
-            for k in range(width):
-                if slots[c, k] >= 0:
-                    total -= coupling[c, k] * solution[slots[c, k]]
-            out[slack[c]] = total / pivot[c]
-    return out
-
-
-@kernel
 def max_step(u: Floats, du: Floats) -> float:  # pragma: no cover - compiled
     """Longest alpha with u + alpha du in every cone (u inside); ``inf`` when unbounded.
 
     With c = u'Ju, b = u'J du, a = du'J du the boundary is the smallest
     positive root of a t^2 + 2 b t + c, which is c / (sqrt(b^2 - a c) - b)
-    whenever that denominator is positive.
+    whenever that denominator is positive; u_0 + alpha du_0 >= 0 is imposed as
+    well (on a row of dimension 1 the discriminant is 0 and rounding can make it negative).
     """
     cones, dim = u.shape
     best = np.inf
@@ -421,6 +126,8 @@ def max_step(u: Floats, du: Floats) -> float:  # pragma: no cover - compiled
         for m in range(1, dim):
             bb -= u[c, m] * du[c, m]
             aa -= du[c, m] * du[c, m]
+        if du[c, 0] < 0.0 and -u[c, 0] / du[c, 0] < best:  # u_0 >= 0 (exact for the non-negative rows)
+            best = -u[c, 0] / du[c, 0]
         disc = bb * bb - aa * cc
         if disc >= 0.0:
             denominator = math.sqrt(disc) - bb
@@ -460,57 +167,3 @@ def corrector(
         for m in range(1, dim):
             out[c, m] = (r[m] - lam[c, m] * x0) / lam[c, 0]
     return out
-
-
-@kernel
-def direction(
-    data: Floats,
-    entries: Ints,
-    slack_entries: Ints,
-    columns: Ints,
-    slack: Ints,
-    beta: Floats,
-    w: Floats,
-    r4: Floats,
-    r_ineq: Floats,
-    r_dual: Floats,
-    r_eq: Floats,
-    band: Floats,
-    bandwidth: int,
-    kept: Ints,
-    column_position: Ints,
-    row_position: Ints,
-    border: Ints,
-    slots: Ints,
-    pivot: Floats,
-    coupling: Floats,
-    border_columns: Floats,
-    border_solved: Floats,
-    border_inverse: Floats,
-) -> tuple[Floats, Floats, Floats, Floats]:  # pragma: no cover - compiled
-    """One Newton direction (dx, dy, ds, dz) for the complementarity right-hand side ``r4``.
-
-    dz = W^2 (G dx - r_3 + W^-1 r_4) and ds = r_3 - G dx with r_3 = -r_ineq,
-    where (P + G'W^2G) dx + A_E'dy = -r_dual + G'W^2 (r_3 - W^-1 r_4) and A_E dx = -r_eq.
-    """
-    t = scale(beta, w, -r_ineq - scale(beta, w, r4, -1), 2)
-    rhs = times_g_transpose(data, entries, slack_entries, columns, slack, t, len(r_dual)) - r_dual
-    dx, dy = kkt_solve(
-        band,
-        bandwidth,
-        rhs,
-        -r_eq,
-        kept,
-        column_position,
-        row_position,
-        border,
-        slack,
-        slots,
-        pivot,
-        coupling,
-        border_columns,
-        border_solved,
-        border_inverse,
-    )
-    g_dx = times_g(data, entries, slack_entries, columns, slack, dx)
-    return dx, dy, -r_ineq - g_dx, scale(beta, w, g_dx, 2) - t

@@ -29,7 +29,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...exceptions import SolverError
-from . import cones, kkt
+from . import band, cones, kkt
 
 TOLERANCE = 1e-8  # Clarabel's tol_gap_abs, tol_gap_rel and tol_feas
 REDUCED_TOLERANCE = 5e-5  # accepted when the iterations stall there (Clarabel's "AlmostSolved")
@@ -183,8 +183,8 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
     g_args = (ext, c.entries, c.slack_entries, c.columns, c.slack)
     for iteration in range(MAX_ITERATIONS + 1):
         px = p @ x
-        gx = cones.times_g(*g_args, x)
-        aty = equalities_t @ y + cones.times_g_transpose(*g_args, z, n)
+        gx = band.times_g(*g_args, x)
+        aty = equalities_t @ y + band.times_g_transpose(*g_args, z, n)
         r_dual = px + q + aty
         r_eq = equalities @ x - b_e
         r_ineq = gx + s - h
@@ -220,7 +220,7 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
             r_eq: NDArray[np.float64] = r_eq,
             r_ineq: NDArray[np.float64] = r_ineq,
         ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-            return cones.direction(
+            return band.direction(
                 *g_args,
                 beta,
                 w,

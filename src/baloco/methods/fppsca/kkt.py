@@ -33,13 +33,13 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...exceptions import SolverError
-from . import cones
+from . import band
 
 BORDER_SPAN = 2  # an equality row spanning more stages than this borders the band
 
 
-class StructureError(ValueError):
-    """The conic QP is not local in the stages given (a cone touches two stages)."""
+class StructureError(SolverError):
+    """The conic QP is not local in the stages given (a cone touches two stages): the banded solver does not apply."""
 
 
 @dataclass(frozen=True)
@@ -195,7 +195,7 @@ class KktStructure:
         np.minimum.at(cone_low, entry_cone[mask], stage[cols[mask]])
         np.maximum.at(cone_high, entry_cone[mask], stage[cols[mask]])
         if ((cone_high >= 0) & (cone_low != cone_high)).any():
-            raise StructureError("a cone touches the columns of two stages")
+            raise StructureError("fppsca", "a cone touches the columns of two stages")
         cone_stage = np.where(cone_high >= 0, cone_high, 0)
         row_low = np.full(m_e, np.iinfo(np.int64).max, dtype=np.int64)
         row_high = np.full(m_e, -1, dtype=np.int64)
@@ -345,7 +345,7 @@ class Factor:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Solve [H A_E'; A_E 0] [dz; dy] = [``columns``; ``equalities``] for all n columns and m_E rows."""
         st, c = self.structure, self.structure.cones
-        return cones.kkt_solve(
+        return band.kkt_solve(
             self.band,
             st.bandwidth,
             columns,
@@ -374,7 +374,7 @@ def factor(
     """
     st, c = structure, structure.cones
     e_data, e_pos, e_pos_t = st.equality_entries
-    band, pivot, coupling, failed = cones.factor(
+    factors, pivot, coupling, failed = band.factor(
         data,
         c.entries,
         c.slack_entries,
@@ -400,6 +400,6 @@ def factor(
         b_data, b_row, b_col = st.border_entries
         np.add.at(columns_b, (b_col, b_row), data[b_data])
         for k in range(nb):
-            solved_b[:, k] = cones.band_solve(band, st.bandwidth, columns_b[:, k])
+            solved_b[:, k] = band.band_solve(factors, st.bandwidth, columns_b[:, k])
         inverse = np.asarray(np.linalg.inv(columns_b.T @ solved_b), dtype=np.float64)
-    return Factor(st, band, pivot, coupling, columns_b, solved_b, inverse)
+    return Factor(st, factors, pivot, coupling, columns_b, solved_b, inverse)

@@ -1,4 +1,4 @@
-"""The FPP-SCA subproblem as a sparse SOCP: column layout, assembly, numeric fill and the Clarabel call.
+"""The FPP-SCA subproblem as a sparse SOCP: column layout, assembly and numeric fill (solved by :mod:`.backends`).
 
 Each facet inequality of problem (13) is u' A_k u + q_k' u <= b_k in
 u = (x_i, a_i), with A_k indefinite (rank 4: eigenvalues +-|d_k|/2). FPP-SCA
@@ -20,13 +20,12 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ...exceptions import SolverError
 from ...model import ComLimits
 from ...model.geometry import cross, tangent_bases
 from .. import conic
 from . import ipm, kkt
 from .facets import Facets, facet_quadratic, no_facets
-from .problem import NAME, FppscaProblem
+from .problem import FppscaProblem
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
 _ROWS_PER_FACET = 4
@@ -151,21 +150,6 @@ class Subproblem:
     conic: ipm.ConicData | None = None  # the interior-point method's data, built on the first solve
     point: ipm.Point | None = None  # its last solution, the next solve's warm start
     iterations: int = 0  # interior-point iterations of the last solve
-
-    def stages(self) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
-        """The sample of every column and which columns are facet slacks (:mod:`.kkt`'s stages)."""
-        lay = self.layout
-        stage = np.zeros(lay.size, dtype=np.int64)
-        samples = np.arange(lay.k + 1)
-        valid = lay.x[:, 0] >= 0
-        stage[lay.x[valid].ravel()] = np.repeat(samples[valid], 3)
-        valid = lay.a[:, 0] >= 0
-        stage[lay.a[valid].ravel()] = np.repeat(samples[valid], 3)
-        stage[lay.s] = self.facet_sample
-        slack = np.zeros(lay.size, dtype=bool)
-        slack[lay.s] = True
-        slack[lay.start_s] = True
-        return stage, slack
 
 
 def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> conic.ConeRows:
@@ -521,75 +505,3 @@ def fill(
     sub.b[rows + 1] = 0.0
     sub.b[rows + 2] = 0.0
     sub.b[rows + 3] = (c0 - 1.0) / 2.0
-
-
-def guess(sub: Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The columns of an iterate: its positions and accelerations, zero slacks."""
-    lay = sub.layout
-    x = np.zeros(lay.size)
-    x[lay.x[1:]] = com[1:]
-    x[lay.a[1:]] = acc[1:]
-    if lay.free_start:
-        x[lay.a[0]] = acc[0]
-    return x
-
-
-def solve(sub: Subproblem, first: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
-    """Solve the subproblem's current numbers with its backend.
-
-    ``ipm`` (:mod:`.ipm`): the banded interior-point method, warm-started from
-    the previous solve of the same subproblem layout (else from the primal
-    guess ``first``, the iterate's columns); when it fails (or the
-    layout is not local in the samples) Clarabel with its default settings
-    solves it and its outcome counts. ``clarabel``: see :func:`solve_clarabel`.
-
-    Raises:
-        SolverError: when the subproblem is not solved.
-    """
-    if sub.backend == "ipm":
-        try:
-            if sub.conic is None:
-                stage, slack = sub.stages()
-                structure = kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack)
-                full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
-                sub.conic = ipm.ConicData(structure, full, sub.q, sub.a, sub.b)
-            sub.conic.rhs = sub.b
-            start = sub.point
-            if start is None and first is not None:
-                start = ipm.primal_start(sub.conic, first)
-            point = ipm.solve(sub.conic, start)
-        except (SolverError, kkt.StructureError):
-            sub.point = None
-            settings = conic.settings(updatable=True)
-            solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, settings).solve()
-            return conic.solution_of(solution, NAME, "subproblem SOCP")
-        sub.point, sub.iterations = point, point.iterations
-        return point.x
-    return solve_clarabel(sub)
-
-
-def solve_clarabel(sub: Subproblem) -> NDArray[np.float64]:
-    """Solve the subproblem's current numbers with Clarabel.
-
-    The first attempt skips Clarabel's iterative refinement of the KKT
-    solves (about 40 % of its time here: the KKT has almost no fill, so
-    every pass over it costs as much as the factorisation); the
-    termination tolerances are Clarabel's defaults either way. Anything
-    but ``Solved`` is solved again from scratch with the default settings
-    (refinement on), whose outcome then counts.
-
-    Raises:
-        SolverError: when Clarabel does not solve it.
-    """
-    if sub.solver is None:
-        sub.solver = clarabel.DefaultSolver(
-            sub.p, sub.q, sub.a, sub.b, sub.cones, conic.settings(updatable=True, fast=True)
-        )
-    else:
-        sub.solver.update(A=sub.a.data, b=sub.b)
-    solution = sub.solver.solve()
-    sub.iterations = int(solution.iterations)
-    if str(solution.status) != "Solved":
-        settings = conic.settings(updatable=True)
-        solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, settings).solve()
-    return conic.solution_of(solution, NAME, "subproblem SOCP")

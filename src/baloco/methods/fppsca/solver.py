@@ -24,7 +24,7 @@ from ...trajectory import Discretization, JerkPlanDetails, Trajectory
 from .. import aqp
 from ..loop import Outcome, SubproblemLoop
 from ..registry import Method
-from . import socp
+from . import backends, socp
 from .facets import FacetCache, Facets
 from .forces import HeldForces
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
@@ -110,12 +110,12 @@ class FppscaSolver:
         """Fill and solve ``sub`` about the iterate; a screened row violated puts them all back and re-solves."""
         p, o = self.problem, self.options
         socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-        solution = socp.solve(sub, socp.guess(sub, com, acc))
+        solution = backends.solve(sub, backends.guess(sub, com, acc))
         if socp.screened_violation(p, sub, solution, self.distance_margins()) > socp.SCREEN_TOLERANCE:
             self.screening = False
             sub = self.assemble(sub.slots)
             socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-            solution = socp.solve(sub, socp.guess(sub, com, acc))
+            solution = backends.solve(sub, backends.guess(sub, com, acc))
         return sub, solution
 
     def initial_guess(self) -> Iterate:
