@@ -64,6 +64,7 @@ def factor(
     slack: Ints,
     slack_hessian: Floats,
     block_positions: Ints,
+    widths: Ints,
     beta: Floats,
     w: Floats,
     constant: Floats,
@@ -82,6 +83,7 @@ def factor(
         slack,
         slack_hessian,
         block_positions,
+        widths,
         beta,
         w,
         constant,
@@ -183,6 +185,7 @@ def assemble(
     slack: Ints,
     slack_hessian: Floats,
     block_positions: Ints,
+    widths: Ints,
     beta: Floats,
     w: Floats,
     constant: Floats,
@@ -205,21 +208,22 @@ def assemble(
     u = np.empty(width)
     block = np.empty((width, width))
     for c in range(cones):
+        active = widths[c]
         b2 = beta[c] * beta[c]
         for m in range(dim):
-            for k in range(width):
+            for k in range(active):
                 g[m, k] = data[entries[c, m, k]]
             gs[m] = data[slack_entries[c, m]]
         us = 0.0
         for m in range(dim):
             us += gs[m] * w[c, m]
-        for k in range(width):
+        for k in range(active):
             total = 0.0
             for m in range(dim):
                 total += g[m, k] * w[c, m]
             u[k] = total
-        for i in range(width):
-            for j in range(width):
+        for i in range(active):
+            for j in range(active):
                 jg = g[0, i] * g[0, j]
                 for m in range(1, dim):
                     jg -= g[m, i] * g[m, j]
@@ -230,16 +234,16 @@ def assemble(
                 jss -= gs[m] * gs[m]
             h_ss = slack_hessian[slack[c]] + b2 * (2.0 * us * us - jss)
             pivot[c] = h_ss
-            for k in range(width):
+            for k in range(active):
                 jgs = g[0, k] * gs[0]
                 for m in range(1, dim):
                     jgs -= g[m, k] * gs[m]
                 coupling[c, k] = b2 * (2.0 * u[k] * us - jgs)
-            for i in range(width):
-                for j in range(width):
+            for i in range(active):
+                for j in range(active):
                     block[i, j] -= coupling[c, i] * coupling[c, j] / h_ss
-        for i in range(width):
-            for j in range(width):
+        for i in range(active):
+            for j in range(active):
                 band[block_positions[c, i, j]] += block[i, j]
     for e in range(len(equality_data)):
         value = data[equality_data[e]]

@@ -49,7 +49,7 @@ def scaling(s: Floats, z: Floats) -> tuple[Floats, Floats, Floats]:  # pragma: n
         for m in range(1, dim):
             w[c, m] = (z[c, m] / z_norm - s[c, m] / s_norm) / (2.0 * gamma)
         beta[c] = math.sqrt(z_norm / s_norm)
-        apply_bar(w[c], s[c], lam[c])
+        apply_bar(w, s, lam, c, 1.0)
         for m in range(dim):
             lam[c, m] *= beta[c]
     return beta, w, lam
@@ -66,16 +66,20 @@ def jnorm2(u: Floats) -> float:  # pragma: no cover - compiled
 
 
 @kernel
-def apply_bar(w: Floats, v: Floats, out: Floats) -> None:  # pragma: no cover - compiled
-    """out = W_bar v for one cone."""
-    dim = len(w)
+def apply_bar(w: Floats, v: Floats, out: Floats, c: int, sign: float) -> None:  # pragma: no cover - compiled
+    """out[c] = W_bar J' v[c] J' with J' = diag(1, sign, ..., sign) (sign -1: J W_bar J), rows of ``(c, M)`` arrays.
+
+    Written on whole arrays with a row index: numba builds no array views in the loops over cones.
+    """
+    dim = w.shape[1]
     dot = 0.0
     for m in range(1, dim):
-        dot += w[m] * v[m]
-    out[0] = w[0] * v[0] + dot
-    factor = v[0] + dot / (1.0 + w[0])
+        dot += w[c, m] * v[c, m]
+    dot *= sign
+    out[c, 0] = w[c, 0] * v[c, 0] + dot
+    factor = v[c, 0] + dot / (1.0 + w[c, 0])
     for m in range(1, dim):
-        out[m] = v[m] + w[m] * factor
+        out[c, m] = v[c, m] + sign * w[c, m] * factor
 
 
 @kernel
@@ -83,20 +87,15 @@ def scale(beta: Floats, w: Floats, v: Floats, power: int) -> Floats:  # pragma: 
     """W^power v per cone, for power 1, -1 or 2."""
     cones, dim = v.shape
     out = np.zeros((cones, dim))
-    flipped = np.empty(dim)
     for c in range(cones):
         if power == 1:
-            apply_bar(w[c], v[c], out[c])
+            apply_bar(w, v, out, c, 1.0)
             for m in range(dim):
                 out[c, m] *= beta[c]
         elif power == -1:
-            flipped[0] = v[c, 0]
-            for m in range(1, dim):
-                flipped[m] = -v[c, m]
-            apply_bar(w[c], flipped, out[c])
-            out[c, 0] /= beta[c]
-            for m in range(1, dim):
-                out[c, m] = -out[c, m] / beta[c]
+            apply_bar(w, v, out, c, -1.0)
+            for m in range(dim):
+                out[c, m] /= beta[c]
         else:
             dot = 0.0
             for m in range(dim):
@@ -167,3 +166,13 @@ def corrector(
         for m in range(1, dim):
             out[c, m] = (r[m] - lam[c, m] * x0) / lam[c, 0]
     return out
+
+
+@kernel
+def dot(u: Floats, v: Floats) -> float:  # pragma: no cover - compiled
+    """u . v of flat arrays, without BLAS (whose threads cost milliseconds on a loaded machine at K ~ 2000)."""
+    total = 0.0
+    flat_u, flat_v = u.ravel(), v.ravel()
+    for i in range(len(flat_u)):
+        total += flat_u[i] * flat_v[i]
+    return total

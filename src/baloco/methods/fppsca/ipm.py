@@ -135,7 +135,7 @@ def _warm_start(data: ConicData, previous: Point) -> Point:
     st = data.structure
     m_e = st.dims.zero
     s = _padded(st, data.rhs[m_e:] - (data.constraints @ previous.x)[m_e:])
-    scale = math.sqrt(max(float(np.sum(previous.s * previous.z)) / max(st.dims.degree, 1), 0.0))
+    scale = math.sqrt(max(cones.dot(previous.s, previous.z) / max(st.dims.degree, 1), 0.0))
     margin = max(WARM_MARGIN, scale)
     return Point(previous.x.copy(), previous.y.copy(), _push(s, margin), _push(previous.z, margin))
 
@@ -188,9 +188,9 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
         r_dual = px + q + aty
         r_eq = equalities @ x - b_e
         r_ineq = gx + s - h
-        xpx = float(x @ px)
-        primal_cost = 0.5 * xpx + float(q @ x)
-        dual_cost = -0.5 * xpx - float(b_e @ y) - float(np.sum(h * z))
+        xpx = cones.dot(x, px)
+        primal_cost = 0.5 * xpx + cones.dot(q, x)
+        dual_cost = -0.5 * xpx - cones.dot(b_e, y) - cones.dot(h, z)
         gap = abs(primal_cost - dual_cost)
         gap_rel = gap / max(1.0, min(abs(primal_cost), abs(dual_cost)))
         r_primal = max(_norm(r_eq), _norm(r_ineq)) / max(1.0, norm_b + _norm(x) + _norm(s))
@@ -209,7 +209,7 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
             fac = kkt.factor(st, ext, beta, w)
         except SolverError:
             break
-        mu = float(np.sum(s * z)) / degree
+        mu = cones.dot(s, z) / degree
 
         def direction(
             r4: NDArray[np.float64],
@@ -244,7 +244,7 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
 
         dx, dy, ds, dz = direction(-lam)
         alpha = min(1.0, cones.max_step(s, ds), cones.max_step(z, dz))
-        mu_affine = float(np.sum((s + alpha * ds) * (z + alpha * dz))) / degree
+        mu_affine = cones.dot(s + alpha * ds, z + alpha * dz) / degree
         sigma = min(1.0, max(0.0, mu_affine / mu)) ** 3 if mu > 0 else 0.0
         r4 = cones.corrector(lam, cones.scale(beta, w, ds, 1), cones.scale(beta, w, dz, -1), sigma * mu)
         dx, dy, ds, dz = direction(r4)

@@ -70,6 +70,7 @@ class ConeGroup:
         columns: The cone's stage's kept columns ``(c, w)`` (-1: padding).
         slots: Their reduced positions ``(c, w)`` (-1: padding).
         block_positions: Band positions of the ``(w, w)`` block of each cone ``(c, w, w)``.
+        widths: Columns with coefficients in each cone (those come first) ``(c,)``.
     """
 
     rows: NDArray[np.int64]
@@ -79,6 +80,7 @@ class ConeGroup:
     columns: NDArray[np.int64]
     slots: NDArray[np.int64]
     block_positions: NDArray[np.int64]
+    widths: NDArray[np.int64]
 
     @property
     def dim(self) -> int:
@@ -251,7 +253,7 @@ class KktStructure:
             border=np.flatnonzero(~banded_row),
             size=size,
             bandwidth=bandwidth,
-            cones=ConeGroup(*(np.zeros((0, 1), dtype=np.int64),) * 7),
+            cones=ConeGroup(*(np.zeros((0, 1), dtype=np.int64),) * 7, np.zeros(0, dtype=np.int64)),
             constant=np.zeros(0),
             equality_entries=(np.zeros(0, dtype=np.int64),) * 3,
             border_entries=(np.zeros(0, dtype=np.int64),) * 3,
@@ -302,10 +304,20 @@ class KktStructure:
         slack_entries = lookup(global_rows, np.broadcast_to(cone_slack[:, None], cone_rows.shape))
         slack_entries = np.where(padded, nnz, slack_entries)
         cone_slots = slots[cone_stage]
+        # Each cone's columns with coefficients first (a friction cone has none on a_i): the kernels stop at widths.
+        active = (entries != nnz).any(axis=1) & (stage_cols >= 0)
+        order = np.argsort(~active, axis=1, kind="stable")
+        active = np.take_along_axis(active, order, axis=1)
+        stage_cols = np.where(active, np.take_along_axis(stage_cols, order, axis=1), -1)
+        cone_slots = np.where(active, np.take_along_axis(cone_slots, order, axis=1), -1)
+        entries = np.take_along_axis(entries, np.broadcast_to(order[:, None, :], entries.shape), axis=2)
+        widths = active.sum(axis=1).astype(np.int64)
         bi = np.broadcast_to(cone_slots[:, :, None], (num_cones, width, width))
         bj = np.broadcast_to(cone_slots[:, None, :], (num_cones, width, width))
         positions = np.where((bi >= 0) & (bj >= 0), structure.band_index(bi, bj), trash)
-        structure.cones = ConeGroup(cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, positions)
+        structure.cones = ConeGroup(
+            cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, positions, widths
+        )
         return structure
 
 
@@ -381,6 +393,7 @@ def factor(
         c.slack,
         st.slack_hessian,
         c.block_positions,
+        c.widths,
         beta,
         w,
         st.constant,
