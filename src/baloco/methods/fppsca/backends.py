@@ -7,6 +7,9 @@ Clarabel's default tolerances; the option ``solver`` of
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
+
 import clarabel
 import numpy as np
 import scipy.sparse as sp
@@ -35,6 +38,29 @@ def stages(sub: Subproblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
     return stage, slack
 
 
+STRUCTURES: OrderedDict[bytes, kkt.KktStructure] = OrderedDict()
+"""The last few KKT structures built, by sparsity and P: a controller's windows mostly repeat one."""
+CACHED_STRUCTURES = 8
+
+
+def structure_of(sub: Subproblem) -> kkt.KktStructure:
+    """The KKT structure of ``sub``'s sparsity (and P, whose values it holds), reused when seen recently."""
+    stage, slack = stages(sub)
+    key = hashlib.blake2b(digest_size=16)
+    for part in (sub.a.indptr, sub.a.indices, sub.p.indptr, sub.p.indices, sub.p.data, stage, slack):
+        key.update(np.ascontiguousarray(part).tobytes())
+    key.update(repr(sub.dims).encode())
+    digest = key.digest()
+    found = STRUCTURES.get(digest)
+    if found is None:
+        found = STRUCTURES[digest] = kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack)
+        while len(STRUCTURES) > CACHED_STRUCTURES:
+            STRUCTURES.popitem(last=False)
+    else:
+        STRUCTURES.move_to_end(digest)
+    return found
+
+
 def guess(sub: Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -> NDArray[np.float64]:
     """The columns of an iterate: its positions and accelerations, zero slacks."""
     lay = sub.layout
@@ -61,10 +87,8 @@ def solve(sub: Subproblem, first: NDArray[np.float64] | None = None) -> NDArray[
     if sub.backend == "ipm":
         try:
             if sub.conic is None:
-                stage, slack = stages(sub)
-                structure = kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack)
                 full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
-                sub.conic = ipm.ConicData(structure, full, sub.q, sub.a, sub.b)
+                sub.conic = ipm.ConicData(structure_of(sub), full, sub.q, sub.a, sub.b)
             sub.conic.rhs = sub.b
             start = sub.point
             if start is None and first is not None:

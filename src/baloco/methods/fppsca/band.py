@@ -361,3 +361,51 @@ def direction(
     )
     g_dx = times_g(data, entries, slack_entries, columns, slack, dx)
     return dx, dy, -r_ineq - g_dx, scale(beta, w, g_dx, 2) - t
+
+
+@kernel
+def csr_times(indptr: Ints, indices: Ints, values: Floats, x: Floats) -> Floats:  # pragma: no cover - compiled
+    """A x for A in CSR arrays."""
+    rows = len(indptr) - 1
+    out = np.zeros(rows)
+    for r in range(rows):
+        total = 0.0
+        for k in range(indptr[r], indptr[r + 1]):
+            total += values[k] * x[indices[k]]
+        out[r] = total
+    return out
+
+
+@kernel
+def residuals(
+    hessian: tuple[Ints, Ints, Floats],
+    equalities: tuple[Ints, Ints, Floats],
+    equalities_t: tuple[Ints, Ints, Floats],
+    data: Floats,
+    entries: Ints,
+    slack_entries: Ints,
+    columns: Ints,
+    slack: Ints,
+    x: Floats,
+    y: Floats,
+    s: Floats,
+    z: Floats,
+    q: Floats,
+    b_e: Floats,
+    h: Floats,
+) -> tuple[Floats, Floats, Floats, Floats]:  # pragma: no cover - compiled
+    """The residuals P x + q + A'(y, z), A_E x - b_E and G x + s - h, and the numbers of Clarabel's test:
+    primal and dual cost, then the largest |r_eq|, |r_ineq|, |x|, |s|, |P x|, |q|, |A'(y, z)|, |r_dual|."""
+    px = csr_times(hessian[0], hessian[1], hessian[2], x)
+    aty = csr_times(equalities_t[0], equalities_t[1], equalities_t[2], y)
+    aty += times_g_transpose(data, entries, slack_entries, columns, slack, z, len(x))
+    r_dual = px + q + aty
+    r_eq = csr_times(equalities[0], equalities[1], equalities[2], x) - b_e
+    r_ineq = times_g(data, entries, slack_entries, columns, slack, x) + s - h
+    xpx = np.sum(x * px)
+    stats = np.empty(10)
+    stats[0] = 0.5 * xpx + np.sum(q * x)
+    stats[1] = -0.5 * xpx - np.sum(b_e * y) - np.sum(h * z)
+    for k, v in enumerate((r_eq, r_ineq.ravel(), x, s.ravel(), px, q, aty, r_dual)):
+        stats[2 + k] = np.max(np.abs(v)) if len(v) else 0.0
+    return r_dual, r_eq, r_ineq, stats

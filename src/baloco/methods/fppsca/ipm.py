@@ -82,6 +82,22 @@ class ConicData:
     linear: NDArray[np.float64]
     constraints: sp.csc_matrix
     rhs: NDArray[np.float64]
+    csr: tuple[CsrArrays, CsrArrays, CsrArrays] | None = None
+
+    def arrays(self) -> tuple[CsrArrays, CsrArrays, CsrArrays]:
+        """P, A_E and A_E' as CSR arrays for the kernels (built once: a subproblem's fill changes neither)."""
+        if self.csr is None:
+            m_e = self.structure.dims.zero
+            rows = self.constraints[:m_e].tocsr()
+            self.csr = (_csr(self.hessian), _csr(rows), _csr(rows.T.tocsr()))
+        return self.csr
+
+
+CsrArrays = tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]
+
+
+def _csr(matrix: sp.csr_matrix) -> CsrArrays:
+    return matrix.indptr.astype(np.int64), matrix.indices.astype(np.int64), np.asarray(matrix.data, dtype=np.float64)
 
 
 def _padded(structure: kkt.KktStructure, v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -164,11 +180,10 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
         SolverError: when the iterations do not converge (e.g. an infeasible subproblem).
     """
     st, c = data.structure, data.structure.cones
-    m_e, n = st.dims.zero, st.num_columns
-    a, b, q, p = data.constraints, data.rhs, data.linear, data.hessian
+    m_e = st.dims.zero
+    a, b, q = data.constraints, data.rhs, data.linear
     ext = np.concatenate([a.data, [0.0]])
-    equalities = a[:m_e].tocsr() if m_e else sp.csr_matrix((0, n))
-    equalities_t = equalities.T.tocsr()
+    hessian, equality_rows, equality_columns = data.arrays()
     b_e, h = b[:m_e], _padded(st, b[m_e:])
     if start is None:
         point = _cold_start(data)
@@ -182,19 +197,14 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
     best: tuple[float, Point] | None = None
     g_args = (ext, c.entries, c.slack_entries, c.columns, c.slack)
     for iteration in range(MAX_ITERATIONS + 1):
-        px = p @ x
-        gx = band.times_g(*g_args, x)
-        aty = equalities_t @ y + band.times_g_transpose(*g_args, z, n)
-        r_dual = px + q + aty
-        r_eq = equalities @ x - b_e
-        r_ineq = gx + s - h
-        xpx = cones.dot(x, px)
-        primal_cost = 0.5 * xpx + cones.dot(q, x)
-        dual_cost = -0.5 * xpx - cones.dot(b_e, y) - cones.dot(h, z)
+        r_dual, r_eq, r_ineq, stats = band.residuals(
+            hessian, equality_rows, equality_columns, *g_args, x, y, s, z, q, b_e, h
+        )
+        primal_cost, dual_cost = float(stats[0]), float(stats[1])
         gap = abs(primal_cost - dual_cost)
         gap_rel = gap / max(1.0, min(abs(primal_cost), abs(dual_cost)))
-        r_primal = max(_norm(r_eq), _norm(r_ineq)) / max(1.0, norm_b + _norm(x) + _norm(s))
-        r_dual_n = _norm(r_dual) / max(1.0, _norm(px) + _norm(q) + _norm(aty))
+        r_primal = max(stats[2], stats[3]) / max(1.0, norm_b + stats[4] + stats[5])
+        r_dual_n = stats[9] / max(1.0, stats[6] + stats[7] + stats[8])
         if not (math.isfinite(gap) and math.isfinite(r_primal) and math.isfinite(r_dual_n)):
             break
         worst = max(min(gap, gap_rel), r_primal, r_dual_n)
