@@ -15,6 +15,7 @@ import numpy as np
 
 from ..control import mpc
 from ..methods import solve
+from ..methods.fppsca import FppscaOptions, FppscaSolver, build
 from ..model import load_scenario
 from .bench_timing import FPPSCA_SUBPROBLEMS, Budget, casadi_available, interleaved
 from .longwalk import long_walk
@@ -76,9 +77,37 @@ def bench_closed_loop(progress: Callable[[str], None]) -> dict[str, Any]:
         "p99_seconds": float(np.percentile(seconds, 99)),
         "max_seconds": float(np.max(seconds)),
         "subproblems_median": float(np.median(closed.subproblems)),
+        "solver": "ipm (default)",
     }
 
 
+def bench_iterations(quick: bool) -> list[dict[str, Any]]:
+    """Interior-point iterations per subproblem SOCP of each backend, on fpp-walk (K = 45) and the long walk."""
+    steps = LARGE_STEPS_QUICK if quick else LARGE_STEPS_FULL
+    rows = []
+    for name, scenario in (("fpp-walk", load_scenario("fpp-walk")), (f"long walk {steps}", long_walk(steps, 0.75))):
+        for backend in ("ipm", "clarabel"):
+            options = FppscaOptions(max_subproblems=FPPSCA_SUBPROBLEMS, solver=backend)
+            solver = FppscaSolver(build(scenario), options)
+            solver.run()
+            counts = solver.solver_iterations
+            rows.append(
+                {
+                    "scenario": name,
+                    "K": scenario.num_intervals,
+                    "solver": backend,
+                    "iterations": counts,
+                    "median": float(np.median(counts)) if counts else None,
+                }
+            )
+    return rows
+
+
 def bench_fppsca(budget: Budget, progress: Callable[[str], None], quick: bool) -> dict[str, Any]:
-    """Both issue-12 measurements."""
-    return {"large_headon": bench_large_headon(budget, progress, quick), "closed_loop": bench_closed_loop(progress)}
+    """The issue-12 measurements: head-on at large K, the closed loop, the SOCP solvers' iterations."""
+    progress("bench: fppsca interior-point iterations per subproblem")
+    return {
+        "large_headon": bench_large_headon(budget, progress, quick),
+        "closed_loop": bench_closed_loop(progress),
+        "solver_iterations": bench_iterations(quick),
+    }

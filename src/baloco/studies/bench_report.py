@@ -241,6 +241,23 @@ def markdown(data: dict[str, Any]) -> str:
             f"J2 {_fmt(large['ipopt_objective'], '.6g')}); "
             f"ratio {large['ratio']:.2f}.",
         ]
+    counts = data.get("fppsca", {}).get("solver_iterations", [])
+    if counts:
+        lines += [
+            "",
+            "## fppsca's SOCP solvers: iterations per subproblem",
+            "",
+            "The default is `solver='ipm'` (the banded interior-point method, docs/fppsca.md); `clarabel` solves the "
+            "same subproblems. Both to Clarabel's default tolerances (1e-8).",
+            "",
+            "| scenario | K | solver | iterations per subproblem | median |",
+            "|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {r['scenario']} | {r['K']} | {r['solver']} | {', '.join(str(i) for i in r['iterations'])} | "
+            f"{_fmt(r['median'], '.1f')} |"
+            for r in counts
+        ]
     from .baselines import IPOPT_OPTIONS
 
     lines += [

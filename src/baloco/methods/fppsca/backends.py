@@ -38,13 +38,14 @@ def stages(sub: Subproblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
     return stage, slack
 
 
-STRUCTURES: OrderedDict[bytes, kkt.KktStructure] = OrderedDict()
-"""The last few KKT structures built, by sparsity and P: a controller's windows mostly repeat one."""
+STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()
+"""The last few KKT structures built and their full P, by sparsity and P: a controller's windows repeat a few."""
 CACHED_STRUCTURES = 8
 
 
-def structure_of(sub: Subproblem) -> kkt.KktStructure:
-    """The KKT structure of ``sub``'s sparsity (and P, whose values it holds), reused when seen recently."""
+def structure_of(sub: Subproblem) -> tuple[kkt.KktStructure, sp.csr_matrix]:
+    """The KKT structure of ``sub``'s sparsity (and P, whose values it holds) and P in full (both triangles),
+    reused when seen recently."""
     stage, slack = stages(sub)
     key = hashlib.blake2b(digest_size=16)
     for part in (sub.a.indptr, sub.a.indices, sub.p.indptr, sub.p.indices, sub.p.data, stage, slack):
@@ -53,7 +54,8 @@ def structure_of(sub: Subproblem) -> kkt.KktStructure:
     digest = key.digest()
     found = STRUCTURES.get(digest)
     if found is None:
-        found = STRUCTURES[digest] = kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack)
+        full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
+        found = STRUCTURES[digest] = (kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack), full)
         while len(STRUCTURES) > CACHED_STRUCTURES:
             STRUCTURES.popitem(last=False)
     else:
@@ -87,8 +89,7 @@ def solve(sub: Subproblem, first: NDArray[np.float64] | None = None) -> NDArray[
     if sub.backend == "ipm":
         try:
             if sub.conic is None:
-                full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
-                sub.conic = ipm.ConicData(structure_of(sub), full, sub.q, sub.a, sub.b)
+                sub.conic = ipm.ConicData(*structure_of(sub), sub.q, sub.a, sub.b)
             sub.conic.rhs = sub.b
             start = sub.point
             if start is None and first is not None:
@@ -98,6 +99,7 @@ def solve(sub: Subproblem, first: NDArray[np.float64] | None = None) -> NDArray[
             sub.point = None
             settings = conic.settings(updatable=True)
             solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, settings).solve()
+            sub.iterations = int(solution.iterations)
             return conic.solution_of(solution, NAME, "subproblem SOCP")
         sub.point, sub.iterations = point, point.iterations
         return point.x

@@ -89,7 +89,9 @@ class ConicData:
         if self.csr is None:
             m_e = self.structure.dims.zero
             rows = self.constraints[:m_e].tocsr()
-            self.csr = (_csr(self.hessian), _csr(rows), _csr(rows.T.tocsr()))
+            if self.structure.hessian_csr is None:
+                self.structure.hessian_csr = _csr(self.hessian)
+            self.csr = (self.structure.hessian_csr, _csr(rows), _csr(rows.T.tocsr()))
         return self.csr
 
 

@@ -109,6 +109,7 @@ class KktStructure:
             reduced column position.
         slack_hessian: P's diagonal on the eliminated columns ``(n,)`` (0 elsewhere).
         num_inequalities: Rows after the equalities (also the padding's row index).
+        hessian_csr: P (both triangles) as CSR arrays, set by the first solve (:mod:`.ipm`).
     """
 
     num_columns: int
@@ -125,6 +126,7 @@ class KktStructure:
     border_entries: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
     slack_hessian: NDArray[np.float64]
     num_inequalities: int = 0
+    hessian_csr: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]] | None = None  # P, full, in CSR
 
     @property
     def has_slack(self) -> NDArray[np.bool_]:

@@ -149,7 +149,7 @@ class Subproblem:
     backend: Literal["ipm", "clarabel"] = "ipm"
     conic: ipm.ConicData | None = None  # the interior-point method's data, built on the first solve
     point: ipm.Point | None = None  # its last solution, the next solve's warm start
-    iterations: int = 0  # interior-point iterations of the last solve
+    iterations: int = 0  # interior-point iterations of the last solve (either backend)
 
 
 def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> conic.ConeRows:

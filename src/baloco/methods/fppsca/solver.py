@@ -51,6 +51,7 @@ class FppscaSolver:
     used: UsedPoints | None = None  # the points used at the last iterate (.usable)
     gravity_rows: NDArray[np.float64] | None = None  # shifted gravity of the last facets
     usage: PointUsage | None = None  # the index used_points reads (.usable), built once
+    solver_iterations: list[int] = field(default_factory=list)  # interior-point iterations of each SOCP solve
 
     def __post_init__(self) -> None:
         self.held = HeldForces.of(self.problem.scenario)
@@ -111,11 +112,13 @@ class FppscaSolver:
         p, o = self.problem, self.options
         socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
         solution = backends.solve(sub, backends.guess(sub, com, acc))
+        self.solver_iterations.append(sub.iterations)
         if socp.screened_violation(p, sub, solution, self.distance_margins()) > socp.SCREEN_TOLERANCE:
             self.screening = False
             sub = self.assemble(sub.slots)
             socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
             solution = backends.solve(sub, backends.guess(sub, com, acc))
+            self.solver_iterations.append(sub.iterations)
         return sub, solution
 
     def initial_guess(self) -> Iterate:
