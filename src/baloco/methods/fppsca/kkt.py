@@ -82,11 +82,6 @@ class ConeGroup:
     block_positions: NDArray[np.int64]
     widths: NDArray[np.int64]
 
-    @property
-    def dim(self) -> int:
-        """m."""
-        return int(self.rows.shape[1])
-
 
 @dataclass
 class KktStructure:
@@ -127,11 +122,6 @@ class KktStructure:
     slack_hessian: NDArray[np.float64]
     num_inequalities: int = 0
     hessian_csr: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]] | None = None  # P, full, in CSR
-
-    @property
-    def has_slack(self) -> NDArray[np.bool_]:
-        """Which cones have an eliminated column."""
-        return np.asarray(self.cones.slack >= 0)
 
     @property
     def rows(self) -> int:
