@@ -17,7 +17,7 @@ from baloco.exceptions import SolverError
 from baloco.methods import conic
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, band, build, cones, ipm, kkt, socp
 from baloco.studies.longwalk import long_walk
-from baloco.trajectory import Status
+from baloco.trajectory import Status, Termination
 
 BUILT_IN = ["fpp-walk", "fpp-walk-hand", "stairs", "walk", "walk-hand", "jump", "stairs-grasp"]
 
@@ -237,3 +237,38 @@ def test_solver_option_is_checked() -> None:
     with pytest.raises(baloco.OptionError) as info:
         FppscaOptions(solver="cvxopt")  # type: ignore[arg-type]
     assert info.value.option == "solver"
+
+
+def _ipm_fails(*_args: Any, **_kwargs: Any) -> ipm.Point:
+    raise SolverError("fppsca", "interior-point method did not converge (forced)")
+
+
+def test_a_failed_interior_point_solve_falls_back_to_clarabel(monkeypatch: pytest.MonkeyPatch) -> None:
+    """When the IPM raises SolverError, Clarabel solves the subproblems: the plan is the solver='clarabel' one
+    (same status and subproblem count, J2 to 1e-5 relative)."""
+    scenario = baloco.load_scenario("fpp-walk")
+    reference = baloco.solve(scenario, method="fppsca", solver="clarabel")
+    monkeypatch.setattr(ipm, "solve", _ipm_fails)
+    fallback = baloco.solve(scenario, method="fppsca")
+    assert fallback.status is reference.status and len(fallback.iterations) == len(reference.iterations)
+    assert fallback.jerk_plan is not None and reference.jerk_plan is not None
+    assert abs(fallback.jerk_plan.objective - reference.jerk_plan.objective) <= 1e-5 * reference.jerk_plan.objective
+
+
+def test_when_both_solvers_fail_the_plan_reports_solver_failed(monkeypatch: pytest.MonkeyPatch) -> None:
+    """With the IPM and Clarabel both failing, the default solve returns a full trajectory, SOLVER_FAILED,
+    with Clarabel's status in the message."""
+
+    class Failing:
+        def __init__(self, *_args: Any) -> None:
+            pass
+
+        def solve(self) -> Any:
+            return type("Solution", (), {"status": "NumericalError", "iterations": 0, "x": []})()
+
+    monkeypatch.setattr(ipm, "solve", _ipm_fails)
+    monkeypatch.setattr(clarabel, "DefaultSolver", Failing)
+    scenario = baloco.load_scenario("fpp-walk")
+    trajectory = baloco.solve(scenario, method="fppsca")
+    assert trajectory.termination is Termination.SOLVER_FAILED and "NumericalError" in trajectory.message
+    assert len(trajectory.com) == scenario.num_intervals + 1

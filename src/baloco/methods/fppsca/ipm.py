@@ -11,9 +11,10 @@ cones) and Clarabel's termination test on the unscaled problem:
 - the cone slacks eliminated (the Newton system in z, y only), the facet slacks
   eliminated per cone and the rest banded per sample (:mod:`.kkt`): O(K) per
   iteration;
-- a cold start from the least-squares point of CVXOPT (shifted into the cones),
-  or a warm start from the previous subproblem's point: its x and y, the slack
-  s = b - A x of the new data and its z, both pushed into the interior.
+- a start from a primal guess (:func:`primal_start`: s = b - A x pushed into
+  the cones, z centred on it), a warm start from the previous subproblem's
+  point (its x and y, the slack s = b - A x of the new data and its z, both
+  pushed into the interior), or else CVXOPT's least-squares point.
 
 Raises :class:`~baloco.exceptions.SolverError` when it does not converge (an
 infeasible subproblem ends there).
@@ -45,7 +46,10 @@ class Point:
     """A primal-dual point: columns x, equality multipliers y, cone slacks s and multipliers z.
 
     Attributes:
-        iterations: Interior-point iterations that produced it.
+        s: The cones' slacks as padded blocks ``(c, M)`` (:class:`~.kkt.ConeGroup`).
+        z: Their multipliers, the same way.
+        iterations: Interior-point iterations that produced it; -1 marks a
+            first point to take as it is (:func:`primal_start`).
     """
 
     x: NDArray[np.float64]
