@@ -19,6 +19,8 @@ from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, band, b
 from baloco.studies.longwalk import long_walk
 from baloco.trajectory import Status, Termination
 
+cones.compile_kernels()  # the tests call the kernels directly, compiled as the solver runs them
+
 BUILT_IN = ["fpp-walk", "fpp-walk-hand", "stairs", "walk", "walk-hand", "jump", "stairs-grasp"]
 
 

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from ...exceptions import SolverError
 from .. import conic
-from . import ipm, kkt
+from . import cones, ipm, kkt
 from .problem import NAME
 from .socp import Subproblem
 
@@ -39,8 +39,10 @@ def stages(sub: Subproblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
 
 
 STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()
-"""The last few KKT structures built and their full P, by sparsity and P: a controller's windows repeat a few."""
+"""The last few small KKT structures built and their full P, by sparsity and P: a controller's windows
+repeat a few."""
 CACHED_STRUCTURES = 8
+CACHED_COLUMNS = 5000  # only structures this small are kept (a window's: 16 MB each at K = 1995 would stay in memory)
 
 
 def structure_of(sub: Subproblem) -> tuple[kkt.KktStructure, sp.csr_matrix]:
@@ -55,7 +57,9 @@ def structure_of(sub: Subproblem) -> tuple[kkt.KktStructure, sp.csr_matrix]:
     found = STRUCTURES.get(digest)
     if found is None:
         full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
-        found = STRUCTURES[digest] = (kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack), full)
+        found = (kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack), full)
+        if sub.layout.size <= CACHED_COLUMNS:
+            STRUCTURES[digest] = found
         while len(STRUCTURES) > CACHED_STRUCTURES:
             STRUCTURES.popitem(last=False)
     else:
@@ -87,6 +91,7 @@ def solve(sub: Subproblem, first: NDArray[np.float64] | None = None) -> NDArray[
         SolverError: when the subproblem is not solved.
     """
     if sub.backend == "ipm":
+        cones.compile_kernels()
         try:
             if sub.conic is None:
                 sub.conic = ipm.ConicData(*structure_of(sub), sub.q, sub.a, sub.b)

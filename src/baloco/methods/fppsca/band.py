@@ -409,3 +409,21 @@ def residuals(
     for k, v in enumerate((r_eq, r_ineq.ravel(), x, s.ravel(), px, q, aty, r_dual)):
         stats[2 + k] = np.max(np.abs(v)) if len(v) else 0.0
     return r_dual, r_eq, r_ineq, stats
+
+
+@kernel
+def block_positions(slots: Ints, rows: int, trash: int) -> Ints:  # pragma: no cover - compiled
+    """Band positions of every cone's (w, w) block on its kept columns' reduced positions ``slots``
+    ``(c, w)``: (i - j) + j rows for i >= j, ``trash`` above the diagonal and on padding (-1)."""
+    cones, width = slots.shape
+    out = np.full((cones, width, width), trash, dtype=np.int64)
+    for c in range(cones):
+        for a in range(width):
+            i = slots[c, a]
+            if i < 0:
+                continue
+            for b in range(width):
+                j = slots[c, b]
+                if 0 <= j <= i:
+                    out[c, a, b] = (i - j) + j * rows
+    return out

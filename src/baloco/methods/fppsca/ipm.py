@@ -185,6 +185,7 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
     Raises:
         SolverError: when the iterations do not converge (e.g. an infeasible subproblem).
     """
+    cones.compile_kernels()
     st, c = data.structure, data.structure.cones
     m_e = st.dims.zero
     a, b, q = data.constraints, data.rhs, data.linear

@@ -33,7 +33,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...exceptions import SolverError
-from . import band
+from . import band, cones
 
 BORDER_SPAN = 2  # an equality row spanning more stages than this borders the band
 
@@ -150,6 +150,7 @@ class KktStructure:
         Raises:
             StructureError: when a cone touches kept columns of two stages.
         """
+        cones.compile_kernels()
         n = constraints.shape[1]
         nnz = constraints.nnz
         rows = constraints.indices.astype(np.int64)
@@ -304,9 +305,7 @@ class KktStructure:
         cone_slots = np.where(active, np.take_along_axis(cone_slots, order, axis=1), -1)
         entries = np.take_along_axis(entries, np.broadcast_to(order[:, None, :], entries.shape), axis=2)
         widths = active.sum(axis=1).astype(np.int64)
-        bi = np.broadcast_to(cone_slots[:, :, None], (num_cones, width, width))
-        bj = np.broadcast_to(cone_slots[:, None, :], (num_cones, width, width))
-        positions = np.where((bi >= 0) & (bj >= 0), structure.band_index(bi, bj), trash)
+        positions = band.block_positions(cone_slots, structure.rows, trash)
         structure.cones = ConeGroup(
             cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, positions, widths
         )
