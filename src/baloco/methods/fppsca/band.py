@@ -427,3 +427,28 @@ def block_positions(slots: Ints, rows: int, trash: int) -> Ints:  # pragma: no c
                 if 0 <= j <= i:
                     out[c, a, b] = (i - j) + j * rows
     return out
+
+
+@kernel
+def entry_positions(
+    indptr: Ints, indices: Ints, rows: Ints, columns: Ints, missing: int
+) -> Ints:  # pragma: no cover - compiled
+    """Positions in a CSC matrix's data (sorted indices) of the entries (rows[c, m], columns[c, k]),
+    ``(c, M, w)``; ``missing`` where there is none or the row or column is -1."""
+    cones, dim = rows.shape
+    width = columns.shape[1]
+    out = np.full((cones, dim, width), missing, dtype=np.int64)
+    for c in range(cones):
+        for k in range(width):
+            col = columns[c, k]
+            if col < 0:
+                continue
+            low, high = indptr[col], indptr[col + 1]
+            for m in range(dim):
+                row = rows[c, m]
+                if row < 0:
+                    continue
+                at = low + np.searchsorted(indices[low:high], row)
+                if at < high and indices[at] == row:
+                    out[c, m, k] = at
+    return out

@@ -273,15 +273,8 @@ class KktStructure:
         structure.border_entries = (b_data, border_index[rows[b_data]], column_position[cols[b_data]])
 
         # The cone groups: dense per-cone coefficient blocks on the stage's kept columns.
-        keys_sorted = rows * n + cols  # csc with sorted indices: increasing within each column only
-        key_order = np.argsort(keys_sorted, kind="stable")
-        sorted_keys = keys_sorted[key_order]
-
-        def lookup(r: NDArray[np.int64], c: NDArray[np.int64]) -> NDArray[np.int64]:
-            key = r * n + c
-            at = np.minimum(np.searchsorted(sorted_keys, key), max(nnz - 1, 0))
-            found = (c >= 0) & (nnz > 0) & (sorted_keys[at] == key) if nnz else np.zeros(key.shape, dtype=bool)
-            return np.asarray(np.where(found, key_order[at], nnz), dtype=np.int64)
+        indptr = constraints.indptr.astype(np.int64)
+        indices = constraints.indices.astype(np.int64)
 
         # One group of all cones, padded to the largest dimension M: a non-negative row is a cone
         # (s_0) of dimension 1 and a padded row is fixed at 0 (coefficients, b, s and z all zero there).
@@ -292,10 +285,8 @@ class KktStructure:
         stage_cols = _columns_of(slots[cone_stage], column_position, kept)
         padded = cone_rows >= m_i
         global_rows = np.where(padded, -1, m_e + cone_rows)
-        entries = lookup(np.broadcast_to(global_rows[:, :, None], (num_cones, dim, width)), stage_cols[:, None, :])
-        entries = np.where(padded[:, :, None], nnz, entries)
-        slack_entries = lookup(global_rows, np.broadcast_to(cone_slack[:, None], cone_rows.shape))
-        slack_entries = np.where(padded, nnz, slack_entries)
+        entries = band.entry_positions(indptr, indices, global_rows, stage_cols, nnz)
+        slack_entries = band.entry_positions(indptr, indices, global_rows, cone_slack[:, None], nnz)[:, :, 0]
         cone_slots = slots[cone_stage]
         # Each cone's columns with coefficients first (a friction cone has none on a_i): the kernels stop at widths.
         active = (entries != nnz).any(axis=1) & (stage_cols >= 0)

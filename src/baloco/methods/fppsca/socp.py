@@ -151,6 +151,12 @@ class Subproblem:
     point: ipm.Point | None = None  # its last solution, the next solve's warm start
     iterations: int = 0  # interior-point iterations of the last solve (either backend)
 
+    def release(self) -> None:
+        """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""
+        self.solver = None
+        self.conic = None
+        self.point = None
+
 
 def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> conic.ConeRows:
     """The linear CoM limits A_i x_i <= b_i of the free samples 1..K, one non-negative row each.
