@@ -323,6 +323,7 @@ class FacetCache:
     planes: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]] | None] = field(default_factory=dict)
     coplanar: dict[int, Facets] = field(default_factory=dict)
     stacked_planes: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]] | None = None
+    subsets: dict[tuple[int, bool, bytes], Facets] = field(default_factory=dict)
 
     def facets(
         self,
@@ -357,6 +358,25 @@ class FacetCache:
             else:
                 out.append(self.at(i, com[i], None, None if used is None else used[i]))
         return out
+
+    def _used_only(self, contacts: ContactSet, com: NDArray[np.float64], used: NDArray[np.bool_]) -> Facets:
+        """Facets of the used points of ``contacts``; for coplanar contacts seen from off their plane, the
+        same for every CoM on that side when they span a cone (cached by set, side and mask)."""
+        gravity = self.scenario.gravity
+        if id(contacts) not in self.planes:
+            self.planes[id(contacts)] = contact_plane(contacts)
+        plane = self.planes[id(contacts)]
+        height = 0.0 if plane is None else float((com - plane[0]) @ plane[1])
+        if abs(height) <= 1e-6:
+            return hull_facets(contacts.points[used], com, gravity)
+        key = (id(contacts), height > 0, used.tobytes())
+        found = self.subsets.get(key)
+        if found is None:
+            found = hull_facets(contacts.points[used], com, gravity)
+            if found.kind != "cone":  # a wedge or a ray: its helper directions depend on the CoM
+                return found
+            self.subsets[key] = found
+        return found
 
     def _planes(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
         """Per sample: a point and the normal of its contact set's plane (NaN if none) and the set's key."""
@@ -396,7 +416,7 @@ class FacetCache:
         if gravity_row is not None and contacts.has_force_bounds:
             return hull_facets(free_points(contacts).points, com, gravity_row)
         if used is not None and not used.all():
-            return hull_facets(contacts.points[used], com, gravity)
+            return self._used_only(contacts, com, used)
         if self.construction == "paper":
             try:
                 return paper_facets(contacts, com, gravity)
