@@ -35,7 +35,7 @@ from . import band, cones, kkt
 TOLERANCE = 1e-8  # Clarabel's tol_gap_abs, tol_gap_rel and tol_feas
 REDUCED_TOLERANCE = 5e-5  # accepted when the iterations stall there (Clarabel's "AlmostSolved")
 MAX_ITERATIONS = 50
-PRIMAL_MU = 0.1  # mu of a first point from a primal guess (measured: 8 iterations instead of 12 on the walks)
+PRIMAL_MU = 1.0  # of a first point from a primal guess (iterations fpp-walk 9, jump 17, K = 526 12; 0.1: 8, 21, 16)
 PRIMAL_MARGIN = 1e-2
 STEP_FRACTION = 0.99  # of the longest step to the cones' boundary
 WARM_MARGIN = 1e-2  # a warm start's s and z are pushed at least this far into their cones
