@@ -58,6 +58,11 @@ class MpcOptions:
         support_margin: Shrink of the feet in every window [m] (see :func:`cut_window`).
         free_start: ``fppsca`` windows leave a_0 free (see docs/mpc.md); else
             they start from the plant's last realised acceleration.
+        boundary_jerk: ``fppsca`` windows count the jerk across the period
+            boundary (``FppscaOptions.previous_acceleration``).
+        touch_down_delay: ``fppsca`` windows make each new contact one period
+            after its start (see :func:`cut_window`): the sample at touch-down
+            is balanced without it.
         sensor_noise: Position measurement sigma [m] the state filter assumes
             (velocity: sigma / dt): the sensor's, so the CLI and the push sweep
             pass the simulated noise when there is some (:meth:`for_sensor`);
@@ -83,6 +88,7 @@ class MpcOptions:
     support_margin: float = 0.01
     free_start: bool = True
     boundary_jerk: bool = True
+    touch_down_delay: bool = True
     sensor_noise: float = 0.005
     process_noise: float = 0.2
     innovation_gate: float = 3.0
@@ -138,14 +144,22 @@ class WindowPlan:
         return self.trajectory is not None and self.trajectory.is_balanced
 
 
-def command(plan: Trajectory, row: int = 0) -> Command:
+def makes_contact(window: Scenario) -> bool:
+    """Whether ``window``'s sample 1 has a contact point its sample 0 lacks (one made during the first period)."""
+    before, after = window.contact_sets[0], window.contact_sets[1]
+    known = {(name, tuple(point)) for name, point in zip(before.names, before.points, strict=True)}
+    return any((name, tuple(point)) not in known for name, point in zip(after.names, after.points, strict=True))
+
+
+def command(plan: Trajectory, row: int = 0, hold: bool = False) -> Command:
     """The plan's acceleration over [t_row, t_row + dt].
 
-    Jerk plans: a_row + j_row tau, exactly. Finite-difference plans: row
-    ``row`` held over the period. Past the plan's last row: zero.
+    Jerk plans: a_row + j_row tau, exactly, or a_row held with ``hold``.
+    Finite-difference plans: row ``row`` held over the period. Past the
+    plan's last row: zero.
     """
     a = plan.com_acceleration
-    if plan.discretization is Discretization.JERK:
+    if plan.discretization is Discretization.JERK and not hold:
         if row + 1 < len(a):
             return linear(a[row], (a[row + 1] - a[row]) / plan.dt)
         return constant(a[-1] if row < len(a) else np.zeros(3))
@@ -178,7 +192,8 @@ class Controller:
         """Plan the window starting at ``state.time`` from ``state``."""
         o = self.options
         free = o.free_start and o.method == "fppsca"
-        window = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin, free)
+        delay = self.scenario.dt if o.method == "fppsca" and o.touch_down_delay else 0.0
+        window = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin, free, delay)
         extra: dict[str, Any] = dict(o.solver_options)
         if o.method == "fppsca" and o.min_height_ratio > 0:
             extra.setdefault("min_height", o.min_height_ratio * initial_height(self.scenario))
@@ -198,4 +213,4 @@ class Controller:
             return WindowPlan(window, None, fallback, seconds, 0, str(exc))
         seconds = time.perf_counter() - tick
         self.previous = plan
-        return WindowPlan(window, plan, command(plan), seconds, len(plan.iterations))
+        return WindowPlan(window, plan, command(plan, hold=makes_contact(window)), seconds, len(plan.iterations))

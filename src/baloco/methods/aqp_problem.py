@@ -12,7 +12,7 @@ from ..balance import usable_mask
 from ..exceptions import OptionError, ScenarioError
 from ..model import ComLimits, Scenario
 from ..model.com_limits import check_com_limits
-from ..model.contacts import reach_limits
+from ..model.stacked import reach_limits
 from ..trajectory import Iteration
 from .registry import check_count, check_margin
 
@@ -119,6 +119,10 @@ class AqpProblem:
         """Whether CoM positions ``com`` ``(K+1, 3)`` meet the linear CoM limits of the free samples."""
         rows = np.einsum("md,md->m", self.limit_normals, com[self.limit_samples])
         return bool(np.all(rows <= self.limit_bounds + LIMIT_SLACK))
+
+    def within_acceleration(self, com: NDArray[np.float64]) -> bool:
+        """Whether CoM positions ``com`` ``(K+1, 3)`` keep every |a_i| component within the scenario's a_max."""
+        return bool(np.max(np.abs(self.accelerations(com))) <= self.scenario.max_acceleration * (1 + 1e-9))
 
     @property
     def num_rows(self) -> int:

@@ -12,14 +12,17 @@ derivatives, then solved from the same first guess as the baloco method.
   written smoothly as mu^2 (n.d)^2 - |d - (n.d) n|^2 >= 0, n.d >= 0. This is
   aqp's "cone constraint for every point whose multiplier is used", fixed at
   the first guess because a head-on formulation cannot switch constraints on
-  and off. First guess: the straight line, alpha = 0 (aqp's starting point).
+  and off. Every contact's ``reach`` is kept, ||x_i - p|| <= r. First guess:
+  the straight line, alpha = 0 (aqp's starting point).
 - **Problem (13)** (vs ``fppsca``): the states (x, v, a) and jerks j of every
   sample, the exact triple-integrator dynamics as equality constraints, min J2
   s.t. the facet constraints (e_k + d_k x x_i) . (g - a_i) >= 0 with *no
   slack*, |a_i|_inf <= a_max, a = g in flight, the friction cones and the
-  normal distance of :mod:`baloco.fppsca`. The facets are those fppsca's first
-  subproblem uses (found at the reference positions; for flat-ground walking
-  they are exact for any CoM above the ground). First guess: fppsca's default,
+  normal distance of :mod:`baloco.fppsca` and every contact's ``reach``. The
+  facets, cones and distances are those of the points fppsca's first subproblem
+  uses (found at the reference positions: the points usable there,
+  :mod:`baloco.methods.fppsca.usable`; for flat-ground walking the facets are
+  exact for any CoM above the ground). First guess: fppsca's default,
   x = the reference, v = 0, a = 0 (g in flight), j = 0.
 
 Either way a solution is *balanced* when :func:`baloco.balance.check_balance`
@@ -45,6 +48,7 @@ from numpy.typing import NDArray
 from ..balance import check_balance
 from ..exceptions import BalocoError, ScenarioError
 from ..model import Scenario
+from ..model.stacked import reach_limits
 from ..trajectory import Discretization, Status, Trajectory
 
 MAX_ITERATIONS = 3000
@@ -115,6 +119,7 @@ class HeadOn:
     ubg: NDArray[np.float64]
     decode: Any  # callable: IPOPT's x -> Trajectory
     objective: Any  # callable: IPOPT's x -> float
+    perturb: Any = None  # callable: (numpy Generator, spread [m]) -> a start point near the first guess
     setup_seconds: float = 0.0
     _solvers: dict[tuple[int, bool], Any] = field(default_factory=dict)
     _callback: Any = None
@@ -131,9 +136,12 @@ class HeadOn:
             self._solvers[key] = ca.nlpsol("headon", "ipopt", self.nlp, options)
         return self._solvers[key]
 
-    def _call(self, solver: Any) -> tuple[NDArray[np.float64], float, int, str]:
+    def _call(
+        self, solver: Any, start_point: NDArray[np.float64] | None = None
+    ) -> tuple[NDArray[np.float64], float, int, str]:
+        x0 = self.x0 if start_point is None else start_point
         start = time.perf_counter()
-        out = solver(x0=self.x0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
+        out = solver(x0=x0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
         seconds = time.perf_counter() - start
         stats = solver.stats()
         return np.asarray(out["x"]).ravel(), seconds, int(stats.get("iter_count", -1)), str(stats["return_status"])
@@ -146,9 +154,22 @@ class HeadOn:
         within = bool(np.max(np.abs(rows), initial=0.0) <= self.scenario.max_acceleration * (1 + ACCELERATION_SLACK))
         return report.balanced and within, report.max_residual
 
-    def run(self, max_iter: int = MAX_ITERATIONS) -> BaselineRun:
-        """Solve from the first guess, stopping after ``max_iter`` IPOPT iterations."""
-        x, seconds, iterations, status = self._call(self._solver(max_iter, None))
+    def solve(
+        self, max_iter: int = MAX_ITERATIONS, start: NDArray[np.float64] | None = None
+    ) -> tuple[NDArray[np.float64], float, int, str]:
+        """IPOPT's answer from ``start`` (default the first guess): its x, wall time [s], iterations and status."""
+        if start is not None and start.shape != self.x0.shape:
+            raise ValueError(f"expected a start point of shape {self.x0.shape}, got {start.shape}")
+        return self._call(self._solver(max_iter, None), start)
+
+    def start_points(self, count: int, seed: int, spread: float) -> list[NDArray[np.float64]]:
+        """``count`` start points: the first guess, then seeded random perturbations of it (see :attr:`perturb`)."""
+        rng = np.random.default_rng(seed)
+        return [self.x0.copy()] + [np.asarray(self.perturb(rng, spread)) for _ in range(count - 1)]
+
+    def run(self, max_iter: int = MAX_ITERATIONS, start: NDArray[np.float64] | None = None) -> BaselineRun:
+        """Solve from ``start`` (default the first guess), stopping after ``max_iter`` IPOPT iterations."""
+        x, seconds, iterations, status = self.solve(max_iter, start)
         balanced, residual = self.judge(x)
         return BaselineRun(
             self.problem,
@@ -284,6 +305,10 @@ def problem8(scenario: Scenario, friction_margin: float = 1e-4) -> HeadOn:
             constraints.append(mu_t**2 * along**2 - (ca.sumsqr(d) - along**2))
             lower.append(np.zeros(1))
             upper.append(np.full(1, np.inf))
+    for i, center, radius in zip(*reach_limits(scenario.contact_sets[:k], first=1), strict=True):
+        constraints.append(ca.sumsqr(com[int(i), :].T - ca.DM(center)))
+        lower.append(np.full(1, -np.inf))
+        upper.append(np.full(1, radius**2))
     g = ca.vertcat(*constraints)
     z = ca.vertcat(free, alpha)
     nlp = {"x": z, "f": j1, "g": g}
@@ -314,6 +339,14 @@ def problem8(scenario: Scenario, friction_margin: float = 1e-4) -> HeadOn:
             alpha=[multipliers[i, : s.size].copy() for i, s in enumerate(sets)],
         )
 
+    def perturb(rng: np.random.Generator, spread: float) -> NDArray[np.float64]:
+        # positions moved by N(0, spread^2) per coordinate; multipliers drawn around the share of the
+        # weight each point of the row would carry at the moved positions
+        positions = np.vstack([p.x0, guess[1:-1] + rng.normal(scale=spread, size=guess[1:-1].shape), p.xf])
+        distance = np.maximum(np.linalg.norm(p.points[rows, cols] - positions[rows], axis=1), 0.05)
+        share = mass * float(np.linalg.norm(p.gravity)) / np.bincount(rows, minlength=k)[rows]
+        return np.concatenate([positions[1:-1].ravel(), rng.exponential(share / distance)])
+
     head_on = HeadOn(
         8,
         scenario,
@@ -325,6 +358,7 @@ def problem8(scenario: Scenario, friction_margin: float = 1e-4) -> HeadOn:
         np.concatenate(upper),
         decode,
         lambda x: float(objective(x)),
+        perturb,
     )
     head_on._solver(MAX_ITERATIONS, None)
     head_on.setup_seconds = time.perf_counter() - start
@@ -379,9 +413,14 @@ def problem13(scenario: Scenario) -> HeadOn:
         equalities.append((accs[int(sample), :] - ca.DM(gravity).T).T)
     eq = ca.vertcat(*equalities)
     inequalities: list[Any] = []  # each >= 0
+    assert solver.used is not None  # read by solver.facets
     for i in range(1, k + 1):
         contacts = scenario.contact_sets[i]
-        for c, normal, mu in zip(contacts.points, contacts.normals, contacts.friction, strict=True):
+        for c, normal, mu, used in zip(
+            contacts.points, contacts.normals, contacts.friction, solver.used.per_sample[i], strict=True
+        ):
+            if not used:
+                continue
             d = xs[i, :].T - ca.DM(c)
             along = ca.dot(ca.DM(normal), d)
             inequalities.append(along - options.min_normal_distance)
@@ -393,6 +432,8 @@ def problem13(scenario: Scenario) -> HeadOn:
             normal_vec = ca.DM(e) + ca.cross(ca.DM(dk), xs[i, :].T)
             scale = 1.0 / (max(float(np.linalg.norm(e + np.cross(dk, com_guess[i]))), 1e-4) * gnorm)
             inequalities.append(scale * ca.dot(normal_vec, ca.DM(gravity) - accs[i, :].T))
+    for i, center, radius in zip(*reach_limits(scenario.contact_sets, first=1), strict=True):
+        inequalities.append(radius**2 - ca.sumsqr(xs[int(i), :].T - ca.DM(center)))
     ineq = ca.vertcat(*inequalities)
     accel = ca.reshape(accs[1:, :], -1, 1)
     g = ca.vertcat(eq, ineq, accel)
@@ -424,6 +465,12 @@ def problem13(scenario: Scenario) -> HeadOn:
             alpha=[np.zeros(s.size) for s in scenario.contact_sets],
         )
 
+    def perturb(rng: np.random.Generator, spread: float) -> NDArray[np.float64]:
+        # positions x_1..x_K moved by N(0, spread^2) per coordinate; velocities, accelerations and jerks kept
+        moved = com_guess.copy()
+        moved[1:] += rng.normal(scale=spread, size=moved[1:].shape)
+        return np.concatenate([column(moved), x0[size:]])
+
     head_on = HeadOn(
         13,
         scenario,
@@ -435,6 +482,7 @@ def problem13(scenario: Scenario) -> HeadOn:
         ubg,
         decode,
         lambda x: float(objective(x)),
+        perturb,
     )
     head_on._solver(MAX_ITERATIONS, None)
     head_on.setup_seconds = time.perf_counter() - start
