@@ -1,4 +1,4 @@
-"""The FPP-SCA subproblem as a sparse SOCP: column layout, assembly, numeric fill and the Clarabel call.
+"""The FPP-SCA subproblem as a sparse SOCP: column layout, assembly and numeric fill (solved by :mod:`.backends`).
 
 Each facet inequality of problem (13) is u' A_k u + q_k' u <= b_k in
 u = (x_i, a_i), with A_k indefinite (rank 4: eigenvalues +-|d_k|/2). FPP-SCA
@@ -23,8 +23,9 @@ from numpy.typing import NDArray
 from ...model import ComLimits
 from ...model.geometry import cross, tangent_bases
 from .. import conic
+from . import ipm, kkt
 from .facets import Facets, facet_quadratic, no_facets
-from .problem import NAME, FppscaProblem
+from .problem import FppscaProblem
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
 _ROWS_PER_FACET = 4
@@ -144,6 +145,17 @@ class Subproblem:
     facet_scale: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     solver: Any = None
     screened: bool = False  # the |a| <= a_max and normal-distance rows are left out
+    dims: kkt.ConeDims = field(default_factory=lambda: kkt.ConeDims(0, 0, ()))
+    backend: Literal["ipm", "clarabel"] = "ipm"
+    conic: ipm.ConicData | None = None  # the interior-point method's data, built on the first solve
+    point: ipm.Point | None = None  # its last solution, the next solve's warm start
+    iterations: int = 0  # interior-point iterations of the last solve (either backend)
+
+    def release(self) -> None:
+        """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""
+        self.solver = None
+        self.conic = None
+        self.point = None
 
 
 def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> conic.ConeRows:
@@ -191,6 +203,7 @@ def assemble(
     start: Facets | None = None,
     screened: bool = False,
     com_limits: ComLimits | None = None,
+    backend: Literal["ipm", "clarabel"] = "ipm",
 ) -> Subproblem:
     """Sparsity and constant numbers of the subproblem with ``slots`` facets per sample.
 
@@ -304,6 +317,10 @@ def assemble(
         facet_entries=facet_entries,
         facet_row0=facet_row0,
         screened=screened,
+        dims=kkt.ConeDims(
+            zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach.num_blocks + (_ROWS_PER_FACET,) * n_f
+        ),
+        backend=backend,
     )
 
 
@@ -464,13 +481,15 @@ def fill(
     e = np.zeros((n_f, 3))
     d = np.zeros((n_f, 3))
     start = np.concatenate([[0], np.cumsum(sub.slots)[:-1]])
-    for i, fac in enumerate(facets):
-        if fac.size:
-            e[start[i] : start[i] + fac.size] = fac.offsets
-            d[start[i] : start[i] + fac.size] = fac.directions
+    sizes = np.array([fac.size for fac in facets], dtype=np.int64)
+    within = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    slots = np.repeat(start, sizes) + within
+    present = [fac for fac in facets if fac.size]
+    if present:
+        e[slots] = np.concatenate([fac.offsets for fac in present])
+        d[slots] = np.concatenate([fac.directions for fac in present])
     used = np.zeros(n_f, dtype=bool)
-    for i, fac in enumerate(facets):
-        used[start[i] : start[i] + fac.size] = True
+    used[slots] = True
     gnorm = float(np.linalg.norm(p.gravity))
     x_bar, a_bar = com[sub.facet_sample], acc[sub.facet_sample]
     normal_norm = np.linalg.norm(e + cross(d, x_bar), axis=1)
@@ -492,29 +511,3 @@ def fill(
     sub.b[rows + 1] = 0.0
     sub.b[rows + 2] = 0.0
     sub.b[rows + 3] = (c0 - 1.0) / 2.0
-
-
-def solve(sub: Subproblem) -> NDArray[np.float64]:
-    """Solve the subproblem's current numbers.
-
-    The first attempt skips Clarabel's iterative refinement of the KKT
-    solves (about 40 % of its time here: the KKT has almost no fill, so
-    every pass over it costs as much as the factorisation); the
-    termination tolerances are Clarabel's defaults either way. Anything
-    but ``Solved`` is solved again from scratch with the default settings
-    (refinement on), whose outcome then counts.
-
-    Raises:
-        SolverError: when Clarabel does not solve it.
-    """
-    if sub.solver is None:
-        sub.solver = clarabel.DefaultSolver(
-            sub.p, sub.q, sub.a, sub.b, sub.cones, conic.settings(updatable=True, fast=True)
-        )
-    else:
-        sub.solver.update(A=sub.a.data, b=sub.b)
-    solution = sub.solver.solve()
-    if str(solution.status) != "Solved":
-        settings = conic.settings(updatable=True)
-        solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, settings).solve()
-    return conic.solution_of(solution, NAME, "subproblem SOCP")

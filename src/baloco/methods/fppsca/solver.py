@@ -24,11 +24,11 @@ from ...trajectory import Discretization, JerkPlanDetails, Trajectory
 from .. import aqp
 from ..loop import Outcome, SubproblemLoop
 from ..registry import Method
-from . import socp
+from . import backends, socp
 from .facets import FacetCache, Facets
 from .forces import HeldForces
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
-from .usable import UsedPoints, kept, used_points
+from .usable import PointUsage, UsedPoints, kept
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
 SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
@@ -50,6 +50,8 @@ class FppscaSolver:
     all_points: PointConstraints | None = None  # every point's rows; self.problem.points keeps the used ones
     used: UsedPoints | None = None  # the points used at the last iterate (.usable)
     gravity_rows: NDArray[np.float64] | None = None  # shifted gravity of the last facets
+    usage: PointUsage | None = None  # the index used_points reads (.usable), built once
+    solver_iterations: list[int] = field(default_factory=list)  # interior-point iterations of each SOCP solve
 
     def __post_init__(self) -> None:
         self.held = HeldForces.of(self.problem.scenario)
@@ -75,7 +77,9 @@ class FppscaSolver:
         """Read which points are used at ``com`` and keep only their rows in the problem; the sets found."""
         if self.all_points is None:
             self.all_points = self.problem.points
-        used = used_points(self.problem.scenario, self.all_points, com, self.options.friction_margin)
+        if self.usage is None:
+            self.usage = PointUsage.of(self.problem.scenario, self.all_points, self.options.friction_margin)
+        used = self.usage.at(com)
         if not used.same(self.used):
             self.used = used
             self.problem = replace(self.problem, points=kept(self.all_points, used))
@@ -97,7 +101,9 @@ class FppscaSolver:
         assert self.cache is not None
         start = self.cache.at(0, p.initial_state[0]) if p.free_start else None
         o = self.options
-        return socp.assemble(p, slots, o.friction_margin, self.distance_margins(), start, self.screening, o.com_limits)
+        return socp.assemble(
+            p, slots, o.friction_margin, self.distance_margins(), start, self.screening, o.com_limits, o.solver
+        )
 
     def solve(
         self, sub: socp.Subproblem, facets: list[Facets], com: NDArray[np.float64], acc: NDArray[np.float64]
@@ -105,12 +111,14 @@ class FppscaSolver:
         """Fill and solve ``sub`` about the iterate; a screened row violated puts them all back and re-solves."""
         p, o = self.problem, self.options
         socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-        solution = socp.solve(sub)
+        solution = backends.solve(sub, backends.guess(sub, com, acc))
+        self.solver_iterations.append(sub.iterations)
         if socp.screened_violation(p, sub, solution, self.distance_margins()) > socp.SCREEN_TOLERANCE:
             self.screening = False
             sub = self.assemble(sub.slots)
             socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-            solution = socp.solve(sub)
+            solution = backends.solve(sub, backends.guess(sub, com, acc))
+            self.solver_iterations.append(sub.iterations)
         return sub, solution
 
     def initial_guess(self) -> Iterate:
@@ -176,6 +184,7 @@ class FppscaSolver:
             p = self.problem  # its rows follow the points used at the iterate (.usable)
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any() or self.used is not built_for:
+                sub.release()  # its solver data goes before the new layout's is built (peak memory at large K)
                 sub = self.assemble(np.maximum(sizes, sub.slots))
                 built_for = self.used
             sub, solution = self.solve(sub, facets, com, acc)

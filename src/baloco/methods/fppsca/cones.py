@@ -1,0 +1,204 @@
+"""Per-cone kernels of the interior-point method (:mod:`.ipm`), compiled by numba (:func:`compile_kernels`,
+numba imported on the first interior-point solve only): the cone algebra.
+
+Every inequality cone is a block of M rows (second-order cones of dimension
+3 or 4, non-negative rows as cones of dimension 1, padded with zero rows that
+stay zero). The kernels loop over the cones, each touching the kept columns
+of one sample and at most one eliminated slack (:mod:`.kkt`), so that an
+interior-point iteration costs a few compiled passes over the data instead of
+hundreds of small numpy calls (measured: 1-2 ms per iteration at K = 45 with
+numpy, docs/benchmarks.md). J = diag(1, -1, ..., -1); the Nesterov-Todd
+scaling of a cone is W = beta W_bar with W_bar^2 = 2 w w' - J and w'Jw = 1.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+Floats = NDArray[np.float64]
+Ints = NDArray[np.int64]
+
+
+KERNELS: list[Callable[..., Any]] = []
+"""Every kernel of :mod:`.cones` and :mod:`.band`, as written (plain Python until compiled)."""
+compiled: list[bool] = [False]
+
+
+def kernel(function: F) -> F:
+    """Register ``function`` for compilation by :func:`compile_kernels` (numba is imported only then)."""
+    KERNELS.append(function)
+    return function
+
+
+def compile_kernels() -> None:
+    """Bind every kernel to its numba dispatcher (no Python objects, cached on disk) in the modules that name it.
+
+    Called before the interior-point method runs, so that ``import baloco`` does not load numba
+    (60 MB of resident memory) for a user who never plans with fppsca. Compilation itself happens
+    at each kernel's first call (or is loaded from numba's cache).
+    """
+    if compiled[0]:
+        return
+    import numba
+
+    dispatchers = {id(f): numba.njit(cache=True, nogil=True, error_model="numpy")(f) for f in KERNELS}
+    for module in {sys.modules[f.__module__] for f in KERNELS}:
+        for name, value in list(vars(module).items()):
+            if id(value) in dispatchers:
+                setattr(module, name, dispatchers[id(value)])
+    compiled[0] = True
+
+
+@kernel
+def scaling(s: Floats, z: Floats) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
+    """Nesterov-Todd scaling of every cone: beta ``(c,)``, w ``(c, M)`` and lambda = W s ``(c, M)``."""
+    cones, dim = s.shape
+    beta = np.empty(cones)
+    w = np.zeros((cones, dim))
+    lam = np.zeros((cones, dim))
+    for c in range(cones):
+        s_norm = math.sqrt(jnorm2(s[c]))
+        z_norm = math.sqrt(jnorm2(z[c]))
+        dot = 0.0
+        for m in range(dim):
+            dot += s[c, m] * z[c, m]
+        gamma = math.sqrt((1.0 + dot / (s_norm * z_norm)) / 2.0)
+        w[c, 0] = (z[c, 0] / z_norm + s[c, 0] / s_norm) / (2.0 * gamma)
+        for m in range(1, dim):
+            w[c, m] = (z[c, m] / z_norm - s[c, m] / s_norm) / (2.0 * gamma)
+        beta[c] = math.sqrt(z_norm / s_norm)
+        apply_bar(w, s, lam, c, 1.0)
+        for m in range(dim):
+            lam[c, m] *= beta[c]
+    return beta, w, lam
+
+
+@kernel
+def jnorm2(u: Floats) -> float:  # pragma: no cover - compiled
+    """u'Ju of one cone as (u_0 - |u_1|)(u_0 + |u_1|), without the cancellation of u_0^2 - |u_1|^2."""
+    tail = 0.0
+    for m in range(1, len(u)):
+        tail += u[m] * u[m]
+    tail = math.sqrt(tail)
+    return float((u[0] - tail) * (u[0] + tail))
+
+
+@kernel
+def apply_bar(w: Floats, v: Floats, out: Floats, c: int, sign: float) -> None:  # pragma: no cover - compiled
+    """out[c] = W_bar J' v[c] J' with J' = diag(1, sign, ..., sign) (sign -1: J W_bar J), rows of ``(c, M)`` arrays.
+
+    Written on whole arrays with a row index: numba builds no array views in the loops over cones.
+    """
+    dim = w.shape[1]
+    dot = 0.0
+    for m in range(1, dim):
+        dot += w[c, m] * v[c, m]
+    dot *= sign
+    out[c, 0] = w[c, 0] * v[c, 0] + dot
+    factor = v[c, 0] + dot / (1.0 + w[c, 0])
+    for m in range(1, dim):
+        out[c, m] = v[c, m] + sign * w[c, m] * factor
+
+
+@kernel
+def scale(beta: Floats, w: Floats, v: Floats, power: int) -> Floats:  # pragma: no cover - compiled
+    """W^power v per cone, for power 1, -1 or 2."""
+    cones, dim = v.shape
+    out = np.zeros((cones, dim))
+    for c in range(cones):
+        if power == 1:
+            apply_bar(w, v, out, c, 1.0)
+            for m in range(dim):
+                out[c, m] *= beta[c]
+        elif power == -1:
+            apply_bar(w, v, out, c, -1.0)
+            for m in range(dim):
+                out[c, m] /= beta[c]
+        else:
+            dot = 0.0
+            for m in range(dim):
+                dot += w[c, m] * v[c, m]
+            b2 = beta[c] * beta[c]
+            out[c, 0] = b2 * (2.0 * w[c, 0] * dot - v[c, 0])
+            for m in range(1, dim):
+                out[c, m] = b2 * (2.0 * w[c, m] * dot + v[c, m])
+    return out
+
+
+@kernel
+def max_step(u: Floats, du: Floats) -> float:  # pragma: no cover - compiled
+    """Longest alpha with u + alpha du in every cone (u inside); ``inf`` when unbounded.
+
+    With c = u'Ju, b = u'J du, a = du'J du the boundary is the smallest
+    positive root of a t^2 + 2 b t + c, which is c / (sqrt(b^2 - a c) - b)
+    whenever that denominator is positive; u_0 + alpha du_0 >= 0 is imposed as
+    well (on a row of dimension 1 the discriminant is 0 and rounding can make it negative).
+    """
+    cones, dim = u.shape
+    best = np.inf
+    for c in range(cones):
+        cc = jnorm2(u[c])
+        bb = u[c, 0] * du[c, 0]
+        aa = du[c, 0] * du[c, 0]
+        for m in range(1, dim):
+            bb -= u[c, m] * du[c, m]
+            aa -= du[c, m] * du[c, m]
+        if du[c, 0] < 0.0 and -u[c, 0] / du[c, 0] < best:  # u_0 >= 0 (exact for the non-negative rows)
+            best = -u[c, 0] / du[c, 0]
+        disc = bb * bb - aa * cc
+        if disc >= 0.0:
+            denominator = math.sqrt(disc) - bb
+            if denominator > 0.0:
+                alpha = cc / denominator
+                if alpha < best:
+                    best = alpha
+    return best
+
+
+@kernel
+def corrector(
+    lam: Floats, scaled_ds: Floats, scaled_dz: Floats, centring: float
+) -> Floats:  # pragma: no cover - compiled
+    """lambda \\ (-lambda o lambda - (W ds) o (W^-1 dz) + centring e): the combined step's r_4."""
+    cones, dim = lam.shape
+    out = np.zeros((cones, dim))
+    r = np.empty(dim)
+    for c in range(cones):
+        dot_ll = 0.0
+        dot_dd = 0.0
+        for m in range(dim):
+            dot_ll += lam[c, m] * lam[c, m]
+            dot_dd += scaled_ds[c, m] * scaled_dz[c, m]
+        r[0] = -dot_ll - dot_dd + centring
+        for m in range(1, dim):
+            r[m] = -2.0 * lam[c, 0] * lam[c, m] - (
+                scaled_ds[c, 0] * scaled_dz[c, m] + scaled_dz[c, 0] * scaled_ds[c, m]
+            )
+        jll = lam[c, 0] * lam[c, 0]
+        dot1 = 0.0
+        for m in range(1, dim):
+            jll -= lam[c, m] * lam[c, m]
+            dot1 += lam[c, m] * r[m]
+        x0 = (lam[c, 0] * r[0] - dot1) / jll
+        out[c, 0] = x0
+        for m in range(1, dim):
+            out[c, m] = (r[m] - lam[c, m] * x0) / lam[c, 0]
+    return out
+
+
+@kernel
+def dot(u: Floats, v: Floats) -> float:  # pragma: no cover - compiled
+    """u . v of flat arrays, without BLAS (whose threads cost milliseconds on a loaded machine at K ~ 2000)."""
+    total = 0.0
+    flat_u, flat_v = u.ravel(), v.ravel()
+    for i in range(len(flat_u)):
+        total += flat_u[i] * flat_v[i]
+    return total
