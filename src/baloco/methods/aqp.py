@@ -178,7 +178,7 @@ class AqpSolver:
             largest[0] = float(eps.max())
             # The first guess need not meet the CoM limits nor |a| <= a_max (a warm start from a pushed state):
             # only a CoM step puts the plan inside them.
-            bounded = p.within_limits(com) and p.within_acceleration(com)
+            bounded = self.at(self.w).within_limits(com) and p.within_acceleration(com)  # limits move with w
             return Outcome(float(eps @ eps), largest[0] / weight, kind, largest[0] <= tolerance and bounded)
 
         loop.run(step)

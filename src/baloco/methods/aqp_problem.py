@@ -104,6 +104,7 @@ class AqpProblem:
     limit_samples: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     limit_normals: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
     limit_bounds: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    limit_anchors: tuple[tuple[str, int] | None, ...] = ()  # the contact phase each limit row moves with
 
     def with_limits(self, limits: ComLimits) -> AqpProblem:
         """This problem with ``limits`` on the free samples x_1..x_{K-m}.
@@ -113,7 +114,8 @@ class AqpProblem:
         """
         limits.check_samples(self.num_rows + 1)
         samples, normals, bounds = limits.stacked(first=1, last=self.num_free)
-        return replace(self, limit_samples=samples, limit_normals=normals, limit_bounds=bounds)
+        anchors = limits.stacked_anchors(first=1, last=self.num_free)
+        return replace(self, limit_samples=samples, limit_normals=normals, limit_bounds=bounds, limit_anchors=anchors)
 
     def within_limits(self, com: NDArray[np.float64]) -> bool:
         """Whether CoM positions ``com`` ``(K+1, 3)`` meet the linear CoM limits of the free samples."""

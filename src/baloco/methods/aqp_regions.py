@@ -5,12 +5,14 @@ the positions of the region phases jointly: a region phase's points move rigidly
 (yaw fixed), c_ij = c0_ij + B_r^T w_r, with w_r in R^2 the position's plane coordinates (p = origin +
 B_r^T w_r, :class:`~baloco.model.regions.Foothold`). The CoM step becomes one SOCP in (x, w): the inset
 polygons A_r w_r <= b_r are linear rows, and every cone, reach ball and force ball depends on
-x_i - c_ij, which is linear in (x, w). The alpha step is unchanged, on the current positions.
+x_i - c_ij, which is linear in (x, w). So does a robot's kinematic limit row anchored to a region phase
+(:class:`~baloco.model.ComConstraint`): a . (x_i - p_r) <= b_rel moves with the foothold. The alpha step
+is unchanged, on the current positions.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -32,6 +34,8 @@ class RegionTerms:
         reach_owner: The region phase of each reach limit (``reach_rows`` order), -1 for none.
         points: The contact points with every region phase at ``w = 0`` (its origin) ``(K, n, 3)`` [m].
         reach_centers: The reach centres likewise ``(m, 3)`` [m].
+        limit_owner: The region phase each linear CoM limit row is anchored to (``limit_*`` order), -1 for none.
+        limit_bounds: Those rows' bounds with every region phase at its origin ``(l,)`` [m].
     """
 
     phases: tuple[FreePhase, ...]
@@ -40,6 +44,8 @@ class RegionTerms:
     reach_owner: NDArray[np.intp]
     points: NDArray[np.float64]
     reach_centers: NDArray[np.float64]
+    limit_owner: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
+    limit_bounds: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
 
     @property
     def num_phases(self) -> int:
@@ -95,17 +101,40 @@ def region_terms(problem: AqpProblem) -> RegionTerms | None:
     terms = RegionTerms(phases, bases, owner, reach_owner, problem.points, problem.reach_centers)
     start = terms.start()
     valid = problem.valid[..., None]
+    limit_owner = anchored_limits(problem, phases)
     return replace(
         terms,
         points=np.where(valid, problem.points - terms.shifts(owner, start), problem.points),
         reach_centers=problem.reach_centers - terms.shifts(reach_owner, start),
+        limit_owner=limit_owner,
+        limit_bounds=problem.limit_bounds - limit_shifts(problem, terms, limit_owner, start),
     )
 
 
+def anchored_limits(problem: AqpProblem, phases: tuple[FreePhase, ...]) -> NDArray[np.intp]:
+    """The region phase each linear CoM limit row of ``problem`` is anchored to, -1 for none ``(l,)``."""
+    index = {(free.contact, free.listed): r for r, free in enumerate(phases)}
+    anchors = problem.limit_anchors or (None,) * len(problem.limit_bounds)
+    return np.array([-1 if a is None else index.get(a, -1) for a in anchors], dtype=np.intp)
+
+
+def limit_shifts(
+    problem: AqpProblem, terms: RegionTerms, limit_owner: NDArray[np.intp], w: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """a . B_r^T w_r for each linear CoM limit row a anchored to region phase r (zero for the others), ``(l,)``."""
+    return np.asarray(np.einsum("md,md->m", problem.limit_normals, terms.shifts(limit_owner, w)))
+
+
 def moved(problem: AqpProblem, terms: RegionTerms, w: NDArray[np.float64]) -> AqpProblem:
-    """``problem`` with every region phase at plane coordinates ``w`` ``(R, 2)``: its points and reach centres."""
+    """``problem`` with every region phase at plane coordinates ``w`` ``(R, 2)``: its points, reach centres
+    and the bounds of the CoM limit rows anchored to a region phase."""
     points = np.where(problem.valid[..., None], terms.points + terms.shifts(terms.owner, w), problem.points)
-    return replace(problem, points=points, reach_centers=terms.reach_centers + terms.shifts(terms.reach_owner, w))
+    return replace(
+        problem,
+        points=points,
+        reach_centers=terms.reach_centers + terms.shifts(terms.reach_owner, w),
+        limit_bounds=terms.limit_bounds + limit_shifts(problem, terms, terms.limit_owner, w),
+    )
 
 
 def position_columns(

@@ -208,7 +208,8 @@ def conic_com_step(
     tolerances then bound the error on J1 itself. With ``regions`` (the terms and
     the current coordinates w; ``problem`` is at w) the region phases' positions are
     decisions too: eps_i gains -sum_j alpha_ij B_r^T dw_r, every row on x_i - c_ij
-    gains its dw columns, and the inset polygons bound w + dw (:mod:`.aqp_regions`).
+    gains its dw columns (a CoM limit row anchored to a region phase too), and the inset polygons bound
+    w + dw (:mod:`.aqp_regions`).
 
     Raises:
         SolverError: when Clarabel does not solve the SOCP.
@@ -267,7 +268,7 @@ def conic_com_step(
     if len(problem.limit_samples):
         bounds = problem.limit_bounds - LIMIT_BUFFER
         families.append(conic.linear_rows(problem.limit_samples, problem.limit_normals, bounds))
-        owners.append(np.full(len(bounds), -1, dtype=np.intp))
+        owners.append(np.full(len(bounds), -1, dtype=np.intp) if terms is None else terms.limit_owner)
     # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
     blocks = [sp.hstack([g3, sp.csc_matrix((3 * rows, total - 3 * n))]) for g3 in (g3, -g3)]
     for f, f_owners in zip(families, owners, strict=True):

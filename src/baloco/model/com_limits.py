@@ -22,11 +22,17 @@ class ComConstraint:
 
     Attributes:
         A: Row normals ``(r, 3)``.
-        b: Bounds ``(r,)`` [m when the rows are unit normals].
+        b: Bounds ``(r,)`` [m when the rows are unit normals], with every anchor phase at the scenario's
+            position (a region phase at its default, :attr:`~baloco.model.Scenario.positions`).
+        anchors: Per row, the contact phase ``(contact, listed phase index)`` the row moves with, ``None``
+            for a row fixed in the world; empty (the default) for no anchors at all. A row anchored to a
+            phase at p reads a . (x - p) <= b - a . p_0, p_0 the position ``b`` was built with, so that a
+            planner that moves the phase by d shifts its bound by a . d.
     """
 
     A: NDArray[np.float64]
     b: NDArray[np.float64]
+    anchors: tuple[tuple[str, int] | None, ...] = ()
 
     def __post_init__(self) -> None:
         A, b = np.asarray(self.A, dtype=float), np.asarray(self.b, dtype=float)
@@ -34,6 +40,12 @@ class ComConstraint:
             raise OptionError("com_limits", f"expected rows A (r, 3) and bounds b (r,), got {A.shape} and {b.shape}")
         if not (np.isfinite(A).all() and np.isfinite(b).all()):
             raise OptionError("com_limits", "expected finite rows and bounds")
+        anchors = tuple(self.anchors)
+        if anchors and len(anchors) != len(b):
+            raise OptionError("com_limits", f"expected no anchors or one per row ({len(b)}), got {len(anchors)}")
+        if not all(a is None or (len(a) == 2 and isinstance(a[0], str) and isinstance(a[1], int)) for a in anchors):
+            raise OptionError("com_limits", "expected each anchor to be None or a (contact name, phase index) pair")
+        object.__setattr__(self, "anchors", tuple(None if a is None else (a[0], a[1]) for a in anchors))
         object.__setattr__(self, "A", A)
         object.__setattr__(self, "b", b)
 
@@ -77,6 +89,11 @@ class ComLimits:
         normals = np.vstack([self.samples[i].A for i in chosen])
         bounds = np.concatenate([self.samples[i].b for i in chosen])
         return samples, normals, bounds
+
+    def stacked_anchors(self, first: int = 0, last: int | None = None) -> tuple[tuple[str, int] | None, ...]:
+        """The anchor of each row of :meth:`stacked` (same arguments), ``None`` for an unanchored row."""
+        end = self.num_samples - 1 if last is None else last
+        return tuple(anchor for c in self.samples[first : end + 1] for anchor in (c.anchors or (None,) * len(c.b)))
 
     def excess(self, com: NDArray[np.float64]) -> NDArray[np.float64]:
         """Per sample, the largest ``A_i x_i - b_i`` of CoM positions ``com`` ``(K+1, 3)``, 0 where inside [m]."""

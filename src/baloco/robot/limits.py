@@ -189,16 +189,21 @@ def region(robot: RobotModel, contact: str, surface: bool, options: LimitOptions
 def com_constraints(scenario: Scenario, robot: RobotModel, options: LimitOptions | None = None) -> list[ComConstraint]:
     """For every sample t_0..t_K, the kinematic limits of the contacts active there, on the world CoM: each
     contact's region, and the height band of a surface contact that is the only one active (single support, where
-    balance keeps the CoM over it)."""
+    balance keeps the CoM over it). Each row is anchored to its contact phase, so that a planner choosing a
+    region phase's position moves the rows with it (:class:`~baloco.model.ComConstraint`)."""
     regions = {c.name: region(robot, c.name, c.shape.kind == "rectangle", options) for c in scenario.contacts}
     out: list[ComConstraint] = []
     for t in scenario.times:
         rows: list[NDArray[np.float64]] = []
         bounds: list[NDArray[np.float64]] = []
+        anchors: list[tuple[str, int]] = []
         active = [
-            (contact, phase) for contact in scenario.contacts for phase in contact.phases if phase.is_active(float(t))
+            (contact, k, phase)
+            for contact in scenario.contacts
+            for k, phase in enumerate(contact.phases)
+            if phase.is_active(float(t))
         ]
-        for contact, phase in active:
+        for contact, k, phase in active:
             if contact.shape.kind == "rectangle":
                 rotation = phase_rotation(contact, phase)
             else:
@@ -207,8 +212,9 @@ def com_constraints(scenario: Scenario, robot: RobotModel, options: LimitOptions
             world = A @ rotation.T
             rows.append(world)
             bounds.append(b + world @ phase.position)
+            anchors += [(contact.name, contact.listed[k])] * len(b)
         if rows:
-            out.append(ComConstraint(np.vstack(rows), np.concatenate(bounds)))
+            out.append(ComConstraint(np.vstack(rows), np.concatenate(bounds), tuple(anchors)))
         else:
             out.append(ComConstraint(np.zeros((0, 3)), np.zeros(0)))
     return out
