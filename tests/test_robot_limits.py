@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 from collections.abc import Iterator
 from pathlib import Path
@@ -9,6 +10,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+import yaml
 
 pin = pytest.importorskip("pinocchio")
 pytest.importorskip("pink")
@@ -16,13 +18,14 @@ pytest.importorskip("pink")
 from baloco.cli import EXIT_NOT_BALANCED, EXIT_OK, main  # noqa: E402
 from baloco.methods import solve  # noqa: E402
 from baloco.model import Scenario, load_scenario, parse_scenario  # noqa: E402
+from baloco.model.parse import builtin_text  # noqa: E402
 from baloco.model.robot_spec import example_robot_data_dir  # noqa: E402
 
 if example_robot_data_dir() is None:
     pytest.skip("example-robot-data is not installed", allow_module_level=True)
 
 from baloco.robot.ik import rotation_z  # noqa: E402
-from baloco.robot.limits import LimitOptions, planner_limits, region  # noqa: E402
+from baloco.robot.limits import LimitOptions, com_constraints, planner_limits, region  # noqa: E402
 from baloco.robot.models import load_robot  # noqa: E402
 from baloco.robot.motion import heading, phase_rotation  # noqa: E402
 
@@ -143,3 +146,44 @@ def test_a_reachable_stand_meets_the_limits_and_no_robot_limits_skips_them(
         assert main(["solve", str(path), "--quiet", "--out", str(out), *extra]) == EXIT_OK
         assert json.loads(out.read_text())["task"] == {"done": True, "reasons": []}
         assert ("kinematic limits of romeo: met at every sample" in capsys.readouterr().out) is stated
+
+
+def test_romeo_s_rows_are_anchored_to_the_phase_they_move_with(romeo: Any) -> None:
+    """Translating the left foot's second phase of walk-romeo by d shifts the bound of exactly the rows anchored
+    to that phase by a . d (the rows' normals unchanged), and leaves every other row as it was: the anchors name
+    the phase each row moves with."""
+    data = yaml.safe_load(builtin_text("walk-romeo"))
+    d = np.array([0.03, -0.02, 0.0])
+    shifted = copy.deepcopy(data)
+    phase = shifted["contacts"][0]["phases"][1]
+    phase["position"] = (np.array(phase["position"]) + d).tolist()
+    before = com_constraints(parse_scenario(data), romeo, FEW)
+    after = com_constraints(parse_scenario(shifted), romeo, FEW)
+    moved = 0
+    for a, b in zip(before, after, strict=True):
+        assert len(a.anchors) == len(a.b) and a.anchors == b.anchors
+        np.testing.assert_allclose(b.A, a.A, atol=1e-12)
+        follows = np.array([anchor == ("left_foot", 1) for anchor in a.anchors], dtype=bool)
+        np.testing.assert_allclose(b.b, a.b + np.where(follows, a.A @ d, 0.0), atol=1e-12)
+        moved += int(follows.sum())
+    assert moved > 0
+
+
+def test_a_chosen_foothold_keeps_the_com_inside_romeo_s_regions(romeo: Any) -> None:
+    """walk-romeo with the left foot's second step in a 40 x 20 cm region: aqp with Romeo's limits plans it done,
+    and the CoM is inside each contact's region read at the recorded positions (one by one, contact frame)."""
+    data = yaml.safe_load(builtin_text("walk-romeo"))
+    phase = data["contacts"][0]["phases"][1]
+    x, y, _ = phase.pop("position")
+    phase["region"] = [
+        [x + 0.2, y + 0.1, 0.0],
+        [x - 0.2, y + 0.1, 0.0],
+        [x - 0.2, y - 0.1, 0.0],
+        [x + 0.2, y - 0.1, 0.0],
+    ]
+    scenario = parse_scenario(data)
+    plan = solve(scenario, method="aqp", com_limits=planner_limits(scenario, romeo, FEW))
+    assert plan.task is not None and plan.task.done, plan.task
+    assert plan.contact_positions is not None
+    chosen = scenario.with_positions(plan.contact_positions)
+    assert outside_times(chosen, plan.com, romeo, FEW) == []
