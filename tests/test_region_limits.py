@@ -63,7 +63,6 @@ def reach_limits(scenario: Scenario, anchored: bool) -> ComLimits:
     return ComLimits.of([ComConstraint(rows, bounds, anchors)] * (scenario.num_intervals + 1), "reach")
 
 
-@pytest.mark.slow
 def test_an_anchored_limit_follows_the_chosen_foothold() -> None:
     """With the left foot's reach anchored to its phase, aqp's plan is done with the foot moved to within REACH
     of every free CoM sample (p_y - y_i <= REACH from the recorded position, which the default 0.15 m cannot
@@ -104,6 +103,13 @@ def test_anchors_must_be_one_per_row() -> None:
     """Two rows with one anchor are not a constraint: the option names com_limits."""
     with pytest.raises(OptionError, match="com_limits"):
         ComConstraint(np.zeros((2, 3)), np.zeros(2), (("left_foot", 0),))
+
+
+@pytest.mark.parametrize("anchor", [5, ("left_foot",), (0, "left_foot")])
+def test_an_anchor_that_is_not_a_contact_phase_is_rejected(anchor: object) -> None:
+    """An anchor must be None or a (contact name, phase index) pair: anything else names com_limits."""
+    with pytest.raises(OptionError, match="com_limits"):
+        ComConstraint(np.zeros((1, 3)), np.zeros(1), (anchor,))  # type: ignore[arg-type]
 
 
 def test_stacked_anchors_follow_the_stacked_rows() -> None:

@@ -43,7 +43,11 @@ class ComConstraint:
         anchors = tuple(self.anchors)
         if anchors and len(anchors) != len(b):
             raise OptionError("com_limits", f"expected no anchors or one per row ({len(b)}), got {len(anchors)}")
-        if not all(a is None or (len(a) == 2 and isinstance(a[0], str) and isinstance(a[1], int)) for a in anchors):
+        if not all(
+            a is None
+            or (isinstance(a, tuple | list) and len(a) == 2 and isinstance(a[0], str) and isinstance(a[1], int))
+            for a in anchors
+        ):
             raise OptionError("com_limits", "expected each anchor to be None or a (contact name, phase index) pair")
         object.__setattr__(self, "anchors", tuple(None if a is None else (a[0], a[1]) for a in anchors))
         object.__setattr__(self, "A", A)
