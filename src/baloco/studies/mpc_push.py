@@ -182,10 +182,8 @@ def reproducible_claim(results: Results, progress: Progress, scenario: Scenario,
     """
     if full is not None:
         options = rerun_options(full.options, full.times)
-        methods = (RERUN_METHOD, f"open-loop:{RERUN_METHOD}")
-        first = [
-            c for c in full.cells if c.method in methods and c.direction == RERUN_DIRECTION and c.phase == RERUN_PHASE
-        ]
+        first = [c for c in full.cells if c.direction == RERUN_DIRECTION and c.phase == RERUN_PHASE]
+        first = [c for c in first if c.method.removesuffix(ADAPTED).removeprefix("open-loop:") == RERUN_METHOD]
         what = f"cells of the push map above ({scenario.name} and its no-hand variant)"
     else:
         scenario = load_scenario("walk")
