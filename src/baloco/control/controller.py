@@ -47,9 +47,10 @@ from ..model.positions import ContactPositions
 from ..trajectory import Discretization, Trajectory
 from .estimator import Feedback
 from .plant import Command, State, constant, linear
-from .window import chosen_positions, cut_window, initial_height, positions_with, warm_start
+from .window import chosen_positions, cut_window, initial_height, positions_with, preferred_in, warm_start
 
 DEFAULT_HORIZON = 1.6  # [s] preview window H of the controller
+FOOTHOLD_WEIGHT = 1.0  # [N^2/m^2] aqp's position cost towards the latest choice (docs/mpc.md, Foothold adaptation)
 
 
 @dataclass(frozen=True)
@@ -250,6 +251,9 @@ class Controller:
                         len(plan.iterations),
                     )
                 subproblems = len(plan.iterations)
+            if window.has_regions and o.method == "aqp":  # prefer (and start from) the latest choice
+                extra.setdefault("preferred_positions", preferred_in(self.original, state.time, window, self.positions))
+                extra.setdefault("position_weight", FOOTHOLD_WEIGHT)
             plan = solve(window, method=o.method, terminal=False, **extra)
         except (OptionError, UnsupportedError):
             raise  # a bad option or a method that refuses the scenario (fppsca and regions): no plan ever

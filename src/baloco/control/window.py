@@ -166,6 +166,21 @@ def chosen_positions(
     return out
 
 
+def preferred_in(
+    scenario: Scenario, start: float, window: Scenario, positions: ContactPositions
+) -> dict[tuple[str, int], NDArray[np.float64]]:
+    """The positions (of ``scenario``'s phases, ``positions``) of the region phases of ``window`` (cut from
+    ``scenario`` at ``start``), keyed by the window's own ``(contact, listed phase index)``: the inverse
+    of :func:`chosen_positions`."""
+    listed = {(free.contact, free.start): free.listed for free in scenario.free_phases}
+    out: dict[tuple[str, int], NDArray[np.float64]] = {}
+    for free in window.free_phases:
+        for (name, begins), row in listed.items():
+            if name == free.contact and abs(begins - (free.start + start)) <= TIME_EPS:
+                out[(name, free.listed)] = np.array(positions[name][row], dtype=float)
+    return out
+
+
 def positions_with(scenario: Scenario, chosen: dict[tuple[str, int], NDArray[np.float64]]) -> ContactPositions:
     """The positions of every phase of ``scenario``'s contacts with a region phase (its default,
     :attr:`~baloco.model.Scenario.positions`) with those ``chosen`` (``{(contact, listed index): position}``)

@@ -71,8 +71,9 @@ class AqpSolver:
     def __post_init__(self) -> None:
         if self.options.com_limits is not None:
             self.problem = self.problem.with_limits(self.options.com_limits)
-        self.terms = region_terms(self.problem)
-        if self.terms is not None:
+        terms = region_terms(self.problem)
+        if terms is not None:
+            self.terms = terms.preferring(self.options.position_weight, self.options.preferred_positions)
             self.w = self.terms.start()
 
     def initial_guess(self) -> NDArray[np.float64]:
@@ -115,9 +116,10 @@ class AqpSolver:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Optimal CoM positions and region phase positions (plane coordinates) for fixed multipliers.
 
-        The step from the current (x, w) to the SOCP's answer is kept when the answer is feasible, else
-        its longest feasible tried fraction, else no step (J1 never increases: every constraint is
-        convex in (x, w), and so is J1 for fixed alpha).
+        The SOCP minimises J1 + the position cost (:meth:`RegionTerms.cost`). The step from the current
+        (x, w) to its answer is kept when the answer is feasible, else its longest feasible tried fraction,
+        else no step (J1 + cost never increases: every constraint is convex in (x, w), and so is J1 + cost
+        for fixed alpha).
 
         Raises:
             SolverError: when the SOCP is not solved.
@@ -139,7 +141,8 @@ class AqpSolver:
             return inside and feasible(self.at(coordinates), x, used, margin, alpha)
 
         def j1(x: NDArray[np.float64], coordinates: NDArray[np.float64]) -> float:
-            return float(np.sum(self.at(coordinates).residuals(x, alpha) ** 2))
+            cost = self.terms.cost(coordinates)  # type: ignore[union-attr]
+            return float(np.sum(self.at(coordinates).residuals(x, alpha) ** 2)) + cost
 
         here = valid(com, w)
         for theta in (1.0, *BACKTRACK):
@@ -179,7 +182,8 @@ class AqpSolver:
             # The first guess need not meet the CoM limits nor |a| <= a_max (a warm start from a pushed state):
             # only a CoM step puts the plan inside them.
             bounded = p.within_limits(com) and p.within_acceleration(com)
-            return Outcome(float(eps @ eps), largest[0] / weight, kind, largest[0] <= tolerance and bounded)
+            cost = 0.0 if self.terms is None else self.terms.cost(self.w)  # the objective is J1 + position cost
+            return Outcome(float(eps @ eps) + cost, largest[0] / weight, kind, largest[0] <= tolerance and bounded)
 
         loop.run(step)
         sizes = [s.size for s in p.scenario.contact_sets[: p.num_rows]]

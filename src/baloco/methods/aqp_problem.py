@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -40,6 +40,12 @@ class AqpOptions:
         com_limits: Linear limits A_i x_i <= b_i on the CoM of every sample
             (one per sample t_0..t_K; those of the fixed x_0 and x_K are left
             to the verdict), e.g. a robot's kinematic limits.
+        position_weight: rho of the position cost rho sum_r |p_r - p_ref_r|^2 [N^2/m^2] that the CoM step
+            adds to J1 with contact regions (docs/aqp.md, "Optimised contact positions"): small, so that it
+            chooses among the positions that balance and hardly trades balance for it.
+        preferred_positions: Each region phase's preferred position p_ref [m],
+            ``{(contact, listed phase index): (3,)}``, also the position it starts from (when inside its inset
+            region); a phase not in it prefers the centre of its inset region.
         progress: Called after every subproblem with its record.
     """
 
@@ -49,6 +55,8 @@ class AqpOptions:
     friction_margin: float = 1e-4
     initial_guess: NDArray[np.float64] | None = None
     com_limits: ComLimits | None = None
+    position_weight: float = 0.0
+    preferred_positions: Mapping[tuple[str, int], NDArray[np.float64]] | None = None
     progress: Callable[[Iteration], None] | None = None
 
     def __post_init__(self) -> None:
@@ -58,6 +66,12 @@ class AqpOptions:
         if self.tolerance is not None and not self.tolerance > 0:
             raise OptionError("tolerance", f"expected a positive number of newtons, got {self.tolerance!r}")
         check_margin("friction_margin", self.friction_margin)
+        weight = self.position_weight
+        if isinstance(weight, bool) or not isinstance(weight, int | float) or not 0 <= weight < np.inf:
+            raise OptionError("position_weight", f"expected a finite number >= 0 of N^2/m^2, got {weight!r}")
+        for key, position in (self.preferred_positions or {}).items():
+            if np.shape(position) != (3,) or not np.all(np.isfinite(position)):
+                raise OptionError("preferred_positions", f"expected a finite (3,) position [m] at {key!r}")
 
 
 @dataclass(frozen=True)

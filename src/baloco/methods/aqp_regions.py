@@ -6,11 +6,17 @@ the positions of the region phases jointly: a region phase's points move rigidly
 B_r^T w_r, :class:`~baloco.model.regions.Foothold`). The CoM step becomes one SOCP in (x, w): the inset
 polygons A_r w_r <= b_r are linear rows, and every cone, reach ball and force ball depends on
 x_i - c_ij, which is linear in (x, w). The alpha step is unchanged, on the current positions.
+
+Once a window is balanced J1 is indifferent to where the foot goes; the CoM step therefore minimises
+J1 + rho sum_r |p_r - p_ref_r|^2, with p_ref each phase's preferred position (the inset centre, or the
+``preferred_positions`` option, e.g. a controller's previous choice) and rho small (``position_weight``),
+so that the cost picks among the balanced positions and barely moves a position that balance needs.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -32,6 +38,10 @@ class RegionTerms:
         reach_owner: The region phase of each reach limit (``reach_rows`` order), -1 for none.
         points: The contact points with every region phase at ``w = 0`` (its origin) ``(K, n, 3)`` [m].
         reach_centers: The reach centres likewise ``(m, 3)`` [m].
+        preferred: Each phase's preferred position p_ref as plane coordinates ``(R, 2)`` (default the inset
+            centre): the position cost is ``weight`` sum_r |w_r - preferred_r|^2 = sum_r |p_r - p_ref_r|^2 times
+            ``weight`` (the axes B_r are orthonormal, p_ref projected on the plane).
+        weight: rho of the position cost [N^2/m^2].
     """
 
     phases: tuple[FreePhase, ...]
@@ -40,15 +50,42 @@ class RegionTerms:
     reach_owner: NDArray[np.intp]
     points: NDArray[np.float64]
     reach_centers: NDArray[np.float64]
+    preferred: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
+    weight: float = 0.0
 
     @property
     def num_phases(self) -> int:
         """R."""
         return len(self.phases)
 
-    def start(self) -> NDArray[np.float64]:
+    def centres(self) -> NDArray[np.float64]:
         """Plane coordinates of each phase's default position, the inset centre ``(R, 2)``."""
         return np.array([f.foothold.coordinates(f.foothold.centre) for f in self.phases]).reshape(-1, 2)
+
+    def start(self) -> NDArray[np.float64]:
+        """Plane coordinates to start from ``(R, 2)``: each phase's preferred position where it lies in the
+        inset polygon, else the inset centre."""
+        out = self.centres()
+        for r, (free, preferred) in enumerate(zip(self.phases, self.preferred, strict=True)):
+            if float(np.max(free.foothold.A @ preferred - free.foothold.b)) <= 0:
+                out[r] = preferred
+        return out
+
+    def cost(self, w: NDArray[np.float64]) -> float:
+        """The position cost rho sum_r |w_r - preferred_r|^2 at plane coordinates ``w`` [N^2]."""
+        return self.weight * float(np.sum((w - self.preferred) ** 2))
+
+    def preferring(
+        self, weight: float, preferred: Mapping[tuple[str, int], NDArray[np.float64]] | None
+    ) -> RegionTerms:
+        """These terms with the cost weight ``weight`` and the preferred positions [m] ``preferred``
+        (``{(contact, listed phase index): position}``; a phase not in it prefers its inset centre)."""
+        wanted = self.centres()
+        for r, free in enumerate(self.phases):
+            given = (preferred or {}).get((free.contact, free.listed))
+            if given is not None:
+                wanted[r] = free.foothold.coordinates(np.asarray(given, dtype=float))
+        return replace(self, preferred=wanted, weight=weight)
 
     def shifts(self, owner: NDArray[np.intp], w: NDArray[np.float64]) -> NDArray[np.float64]:
         """The displacement B_r^T w_r of each entry of ``owner`` (zero where -1), ``(..., 3)``."""
@@ -93,12 +130,13 @@ def region_terms(problem: AqpProblem) -> RegionTerms | None:
             reach_owner[m] = owner[i, points[0]]
             m += 1
     terms = RegionTerms(phases, bases, owner, reach_owner, problem.points, problem.reach_centers)
-    start = terms.start()
+    start = terms.centres()
     valid = problem.valid[..., None]
     return replace(
         terms,
         points=np.where(valid, problem.points - terms.shifts(owner, start), problem.points),
         reach_centers=problem.reach_centers - terms.shifts(reach_owner, start),
+        preferred=start,
     )
 
 

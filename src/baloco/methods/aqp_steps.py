@@ -208,7 +208,8 @@ def conic_com_step(
     tolerances then bound the error on J1 itself. With ``regions`` (the terms and
     the current coordinates w; ``problem`` is at w) the region phases' positions are
     decisions too: eps_i gains -sum_j alpha_ij B_r^T dw_r, every row on x_i - c_ij
-    gains its dw columns, and the inset polygons bound w + dw (:mod:`.aqp_regions`).
+    gains its dw columns, and the inset polygons bound w + dw (:mod:`.aqp_regions`); the objective gains the
+    position cost rho |w + dw - w_ref|^2 (``terms.weight``, ``terms.preferred``).
 
     Raises:
         SolverError: when Clarabel does not solve the SOCP.
@@ -234,6 +235,10 @@ def conic_com_step(
     hessian = 2 * (residual.T @ residual)
     start = np.concatenate([origin.T.reshape(-1), np.zeros(2 * len(w))])
     linear = 2 * (residual.T @ current.T.reshape(-1))
+    if terms is not None and terms.weight > 0:  # rho |w + dw - w_ref|^2
+        position = np.concatenate([np.zeros(3 * n), np.ones(2 * len(w))])
+        hessian = hessian + sp.diags(2 * terms.weight * position, format="csc")
+        linear = linear + np.concatenate([np.zeros(3 * n), 2 * terms.weight * (w - terms.preferred).reshape(-1)])
     # a = G u + h per axis
     g = sp.diags([np.ones(n), -2 * np.ones(n), np.ones(r2)], [0, -1, -2], shape=(rows, n)) / dt**2
     h = fixed_accelerations(problem)
