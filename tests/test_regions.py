@@ -19,7 +19,7 @@ from scipy.optimize import linprog, nnls
 import baloco
 from baloco.balance import check_balance, task_verdict
 from baloco.cli import main
-from baloco.exceptions import ScenarioError, TrajectoryFormatError, UnsupportedError
+from baloco.exceptions import OptionError, ScenarioError, TrajectoryFormatError, UnsupportedError
 from baloco.model import load_scenario, parse_scenario
 from baloco.model.contacts import make_support
 from baloco.model.positions import ContactPositions
@@ -375,10 +375,22 @@ def test_cli_solves_stepping_stones(tmp_path: Path) -> None:
 
 
 @settings(max_examples=5, deadline=None)
-@given(st.floats(0.0, 0.15), st.floats(-0.1, 0.1), st.floats(0.12, 0.3), st.floats(0.5, 0.8))
-def test_j1_never_increases_with_regions(dx: float, dy: float, side: float, height: float) -> None:
-    """On random region scenarios (a region of random size, the CoM moving over random ground), aqp's J1 never
-    increases from one subproblem to the next (block-coordinate descent, alpha then (CoM, positions))."""
+@given(
+    st.floats(0.0, 0.15),
+    st.floats(-0.1, 0.1),
+    st.floats(0.12, 0.3),
+    st.floats(0.5, 0.8),
+    st.sampled_from([0.0, 1.0, 100.0]),
+    st.floats(-1.0, 1.0),
+    st.floats(-1.0, 1.0),
+)
+def test_j1_never_increases_with_regions(
+    dx: float, dy: float, side: float, height: float, weight: float, u: float, v: float
+) -> None:
+    """On random region scenarios (a region of random size, the CoM moving over random ground, a random position
+    cost rho |p - p_ref|^2 with p_ref anywhere in the region), aqp's objective J1 + cost never increases from one
+    subproblem to the next (block-coordinate descent, alpha then (CoM, positions)), and the final one is at least
+    the cost of the chosen position (J1 >= 0)."""
     data = region_data()
     data["timing"]["duration"] = 1.0
     data["com"]["initial_position"] = [0.0, 0.0, height]
@@ -387,7 +399,61 @@ def test_j1_never_increases_with_regions(dx: float, dy: float, side: float, heig
         [[side, side, 0.0], [-side, side, 0.0], [-side, -side, 0.0], [side, -side, 0.0]], dx, 0.15 + dy
     )
     data["contacts"][0]["phases"][0]["region_margin"] = 0.0
-    plan = baloco.solve(parse_scenario(data), "aqp", subproblems=12)
+    preferred = np.array([dx + u * side, 0.15 + dy + v * side, 0.0])
+    plan = baloco.solve(
+        parse_scenario(data),
+        "aqp",
+        subproblems=12,
+        position_weight=weight,
+        preferred_positions={("left_foot", 0): preferred},
+    )
     objectives = [i.objective for i in plan.iterations]
     for before, after in itertools.pairwise(objectives):
         assert after <= before * (1 + 1e-6) + 1e-6, objectives
+    assert plan.contact_positions is not None
+    cost = weight * float(np.sum((plan.contact_positions["left_foot"][0] - preferred) ** 2))
+    assert objectives[-1] >= cost * (1 - 1e-9) - 1e-12
+
+
+def walk_with_play() -> baloco.Scenario:
+    """walk, every foot phase after 0.5 s in a region giving its position 10 x 10 cm of play."""
+    from baloco.studies.footholds import with_foothold_regions
+
+    return with_foothold_regions(load_scenario("walk"), after=0.5, size=(0.10, 0.10), play=True)
+
+
+@pytest.mark.parametrize("offset", [(0.0, 0.0), (0.02, -0.01)], ids=["centres", "moved"])
+def test_positions_stay_at_the_preferred_ones_when_those_balance(offset: tuple[float, float]) -> None:
+    """With a position cost (rho = 100 N^2/m^2) towards p_ref, and the walk with every foot fixed at p_ref balanced
+    (an independent check of a fixed-contact plan), aqp with the regions chooses p_ref within 1 mm: the cost's
+    minimiser among the balanced positions; without the cost it goes elsewhere."""
+    scenario = walk_with_play()
+    shift = np.array([*offset, 0.0])
+    preferred = {(f.contact, f.listed): scenario.positions[f.contact][f.listed] + shift for f in scenario.free_phases}
+    table = {name: rows.copy() for name, rows in scenario.positions.table.items()}
+    for (name, listed), position in preferred.items():
+        table[name][listed] = position
+    fixed = scenario.with_positions(ContactPositions(table))
+    assert not fixed.has_regions
+    fixed_plan = baloco.solve(fixed, "aqp")
+    assert check_balance(fixed, fixed_plan).balanced
+    plan = baloco.solve(scenario, "aqp", position_weight=100.0, preferred_positions=preferred)
+    assert plan.is_balanced and plan.contact_positions is not None
+    for (name, listed), position in preferred.items():
+        np.testing.assert_allclose(plan.contact_positions[name][listed], position, atol=1e-3)
+    free = baloco.solve(scenario, "aqp")
+    assert free.contact_positions is not None
+    moved = [free.contact_positions[name][listed] - position for (name, listed), position in preferred.items()]
+    assert max(float(np.max(np.abs(shift))) for shift in moved) > 1e-2
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [("position_weight", -1.0), ("position_weight", float("inf")), ("preferred_positions", {("a", 0): [0.0, 1.0]})],
+)
+def test_bad_position_cost_option_names_it(option: str, value: object) -> None:
+    """A negative or infinite position_weight, or a preferred position that is not a 3-vector, raises OptionError
+    naming the option."""
+    with pytest.raises(OptionError) as info:
+        baloco.solve(parse_scenario(region_data()), "aqp", **{option: value})
+    assert info.value.option == option

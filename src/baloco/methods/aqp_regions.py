@@ -75,9 +75,7 @@ class RegionTerms:
         """The position cost rho sum_r |w_r - preferred_r|^2 at plane coordinates ``w`` [N^2]."""
         return self.weight * float(np.sum((w - self.preferred) ** 2))
 
-    def preferring(
-        self, weight: float, preferred: Mapping[tuple[str, int], NDArray[np.float64]] | None
-    ) -> RegionTerms:
+    def preferring(self, weight: float, preferred: Mapping[tuple[str, int], NDArray[np.float64]] | None) -> RegionTerms:
         """These terms with the cost weight ``weight`` and the preferred positions [m] ``preferred``
         (``{(contact, listed phase index): position}``; a phase not in it prefers its inset centre)."""
         wanted = self.centres()
