@@ -93,6 +93,7 @@ def scenarios(draw: st.DrawFn) -> baloco.Scenario:
     )
 
 
+@pytest.mark.slow
 @given(scenarios())
 def test_builder_round_trip(scenario: baloco.Scenario) -> None:
     """Any scenario the builder accepts, written by save_scenario and read by the YAML reader, is equal to it."""
@@ -133,6 +134,7 @@ def test_move_phase_moves_the_contact_points() -> None:
         scenario.move_phase("left_foot", 1, end=-1.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["aqp", "fppsca"])
 def test_export_csv_reads_back(method: str, tmp_path: Path) -> None:
     """baloco export --format csv: read back with the csv module, each column equals the trajectory's

@@ -110,6 +110,7 @@ def test_scenarios_export_round_trips(tmp_path: Path) -> None:
         assert len(from_file.contacts) == len(by_name.contacts)
 
 
+@pytest.mark.slow
 def test_unknown_method_is_rejected(tmp_path: Path) -> None:
     """An unknown --method is a usage error (exit 2) from argparse."""
     result = run("solve", "walk", "--method", "ipopt")

@@ -180,6 +180,7 @@ def active(pair: tuple[int, int | None], i: int) -> bool:
     return start <= 2 * i and (end is None or 2 * i < end)
 
 
+@pytest.mark.slow
 @given(layouts())
 def test_contact_sets_match_the_phase_rule_on_random_layouts(
     layout: tuple[dict[str, Any], list[list[tuple[int, int | None]]]],

@@ -165,6 +165,7 @@ def test_grasp_pulls_when_pushing_cannot_hold() -> None:
     assert weak == pytest.approx(mass * 9.81 - 50.0)
 
 
+@pytest.mark.slow
 def test_force_limit_enforced_by_aqp_on_a_foot() -> None:
     """With max_force = 370 N on the right foot (the weight is 360 N), aqp balances walk with every corner
     force of that foot at most 370/4 N, recomputed from the multipliers and the points."""

@@ -72,6 +72,7 @@ def test_stairs_track_the_height_above_the_stairs() -> None:
     assert abs(trajectory.com[-5:, 2] - 0.9).max() < 0.01
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
 def test_harder_example_scenarios_are_balanced(path: Path) -> None:
     """Side-steps by a wall, a step up with a rail, an off-reference start, uneven feet with a hand: balanced."""

@@ -45,6 +45,7 @@ def test_free_start_a0_is_balanced_at_x0() -> None:
     assert kinematic_error(scenario, plan) <= 1e-9  # rows consistent with the exact integrator from (x_0, v_0)
 
 
+@pytest.mark.slow
 def test_free_start_is_at_least_as_good_as_any_fixed_start() -> None:
     """Freeing a_0 relaxes the problem: its J2 is no larger than the fixed-start J2 at the free plan's own a_0."""
     free = baloco.solve(replace(stepping(), initial_acceleration=None), method="fppsca", subproblems=3)
@@ -85,6 +86,7 @@ def test_free_start_dynamics_match_the_integrator() -> None:
     np.testing.assert_allclose(lay.jerk(z, np.zeros(3), scenario.dt), jerk, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_boundary_jerk_pulls_a0_to_the_previous_command() -> None:
     """The boundary-jerk term Q2 |(a_0 - a_prev)/dt|^2 moves a_0 towards a_prev (a larger a_prev, a larger a_0)."""
     scenario = replace(stepping(), initial_acceleration=None)

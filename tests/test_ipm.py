@@ -78,6 +78,7 @@ def flat_cones(structure: kkt.KktStructure, blocks: np.ndarray) -> np.ndarray:
     return out[:-1]
 
 
+@pytest.mark.slow
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     steps=st.integers(1, 2),

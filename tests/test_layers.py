@@ -130,6 +130,7 @@ def cycle(edges: Mapping[str, Set[str]]) -> list[str] | None:
     return None
 
 
+@pytest.mark.slow
 def test_the_scan_sees_the_packages() -> None:
     """The scan finds the core layers and the known edges (control imports methods, cli imports studies)."""
     edges = graph()

@@ -177,6 +177,7 @@ def test_undisturbed_closed_loop_walks_balanced() -> None:
     np.testing.assert_allclose(trajectory.com_velocity, closed.true_velocity, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_closed_loop_recovers_where_open_loop_falls() -> None:
     """A 6 N s sideways push is survived in closed loop but not by the replayed full-horizon plan."""
     scenario = short()

@@ -69,6 +69,7 @@ def test_weight_line_is_m_g(walk: Trajectory) -> None:
         np.testing.assert_allclose(line.get_ydata(), walk.mass * np.linalg.norm(walk.gravity))
 
 
+@pytest.mark.slow
 def test_plot_forces_command_writes_a_png(walk: Trajectory, tmp_path: Path) -> None:
     """``baloco plot --forces`` writes a PNG file (its signature bytes) from a trajectory file."""
     source, out = tmp_path / "walk.json", tmp_path / "f.png"

@@ -160,6 +160,7 @@ def shape_inside(
     return True
 
 
+@pytest.mark.slow
 @settings(max_examples=40, deadline=None)
 @given(
     st.floats(0.05, 0.4),
@@ -374,6 +375,7 @@ def test_cli_solves_stepping_stones(tmp_path: Path) -> None:
     assert main(["check", "stepping-stones", str(out)]) == 0
 
 
+@pytest.mark.slow
 @settings(max_examples=5, deadline=None)
 @given(
     st.floats(0.0, 0.15),

@@ -62,6 +62,7 @@ def outside_times(scenario: Scenario, com: np.ndarray, robot: Any, options: Limi
     return times
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["aqp", "fppsca"])
 def test_the_paper_s_walk_planned_within_romeo_s_limits_stays_inside_them(romeo: Any, method: str) -> None:
     """The paper's walk planned without limits leaves Romeo's foot regions (the rear leg at t = 1.6-1.8 s); planned

@@ -183,6 +183,7 @@ def test_a_raising_cell_is_recorded_and_the_rest_go_on() -> None:
     assert not any(o.lost for o in outcomes)
 
 
+@pytest.mark.slow
 def test_without_dask_only_the_sequential_path_runs(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     """With distributed not importable, --workers 1 works and --workers 2 exits 2 saying to install the extra."""
     monkeypatch.setitem(sys.modules, "distributed", None)
@@ -213,6 +214,7 @@ def test_invalid_cell_is_recorded_with_the_parser_message(tmp_path: Path) -> Non
     assert (tmp_path / "feasibility.png").stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_a_cell_is_reproduced_from_its_row(tmp_path: Path) -> None:
     """Re-running a cell from the study file and its row's parameters gives the row's verdict and residual."""
     axes = [

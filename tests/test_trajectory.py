@@ -202,6 +202,7 @@ def strict_json(text: str) -> Any:
     return json.loads(text, parse_constant=refuse)
 
 
+@pytest.mark.slow
 @settings(suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(trajectories())
 def test_written_file_has_the_contract_keys_and_shapes(tmp_path: Path, trajectory: Trajectory) -> None:
