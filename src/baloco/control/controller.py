@@ -235,26 +235,24 @@ class Controller:
                 extra.pop("previous_acceleration", None)
         tick = time.perf_counter()
         subproblems = 0
+        plan: Trajectory | None = None
         try:
             # fppsca refuses regions: its solve of the free window below says so (an error, not kept footholds)
             if o.keep_footholds and window.has_regions and o.method != "fppsca":
                 placed = self.original.with_positions(self.positions)
                 kept = cut_window(placed, state.time, o.horizon, state, o.support_margin, free, delay)
-                plan = solve(kept, method=o.method, terminal=False, **extra)
-                if plan.is_balanced:
-                    self.previous = plan
-                    return WindowPlan(
-                        kept,
-                        plan,
-                        command(plan, hold=makes_contact(kept)),
-                        time.perf_counter() - tick,
-                        len(plan.iterations),
+                attempt = solve(kept, method=o.method, terminal=False, **extra)
+                if attempt.is_balanced:
+                    window, plan = kept, attempt
+                else:
+                    subproblems = len(attempt.iterations)
+            if plan is None:
+                if window.has_regions and o.method == "aqp":  # prefer (and start from) the latest choice
+                    extra.setdefault(
+                        "preferred_positions", preferred_in(self.original, state.time, window, self.positions)
                     )
-                subproblems = len(plan.iterations)
-            if window.has_regions and o.method == "aqp":  # prefer (and start from) the latest choice
-                extra.setdefault("preferred_positions", preferred_in(self.original, state.time, window, self.positions))
-                extra.setdefault("position_weight", FOOTHOLD_WEIGHT)
-            plan = solve(window, method=o.method, terminal=False, **extra)
+                    extra.setdefault("position_weight", FOOTHOLD_WEIGHT)
+                plan = solve(window, method=o.method, terminal=False, **extra)
         except (OptionError, UnsupportedError):
             raise  # a bad option or a method that refuses the scenario (fppsca and regions): no plan ever
         except BalocoError as exc:
@@ -264,7 +262,7 @@ class Controller:
             return WindowPlan(window, None, fallback, seconds, subproblems, str(exc))
         seconds = time.perf_counter() - tick
         self.previous = plan
-        self.chosen.update(chosen_positions(self.scenario, state.time, window, plan))
+        self.chosen.update(chosen_positions(self.scenario, state.time, window, plan))  # none from a kept window
         return WindowPlan(
             window, plan, command(plan, hold=makes_contact(window)), seconds, subproblems + len(plan.iterations)
         )

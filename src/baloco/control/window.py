@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import OptionError
 from ..model import TIME_EPS, Contact, Phase, Reference, Scenario, Shape
-from ..model.positions import ContactPositions
+from ..model.positions import ContactPositions, FreePhase
 from ..model.regions import ContactRegion
 from ..trajectory import Trajectory
 from .plant import State
@@ -147,23 +147,29 @@ def _regions_for_real_shape(contact: Contact, shrunk: Shape, phases: list[Phase]
     return out
 
 
+def matched_phases(scenario: Scenario, start: float, window: Scenario) -> list[tuple[FreePhase, int]]:
+    """The region phases of ``window`` (cut from ``scenario`` at ``start``), each with the listed index of
+    the same phase in ``scenario`` (same contact, start shifted by ``start``)."""
+    listed = {(free.contact, free.start): free.listed for free in scenario.free_phases}
+    return [
+        (free, row)
+        for free in window.free_phases
+        for (name, begins), row in listed.items()
+        if name == free.contact and abs(begins - (free.start + start)) <= TIME_EPS
+    ]
+
+
 def chosen_positions(
     scenario: Scenario, start: float, window: Scenario, plan: Trajectory
 ) -> dict[tuple[str, int], NDArray[np.float64]]:
     """Where ``plan`` (of the window of ``scenario`` cut at ``start``) made the region phases it saw, as
     ``{(contact, listed phase index in scenario): position [m]}``; empty when the plan records none."""
-    if plan.contact_positions is None:
-        return {}
-    wanted = {(free.contact, free.start): free.listed for free in scenario.free_phases}
-    out: dict[tuple[str, int], NDArray[np.float64]] = {}
-    for free in window.free_phases:
-        rows = plan.contact_positions.table.get(free.contact)
-        if rows is None:
-            continue
-        for (name, begins), listed in wanted.items():
-            if name == free.contact and abs(begins - (free.start + start)) <= TIME_EPS:
-                out[(name, listed)] = np.array(rows[free.listed], dtype=float)
-    return out
+    table = {} if plan.contact_positions is None else plan.contact_positions.table
+    return {
+        (free.contact, row): np.array(table[free.contact][free.listed], dtype=float)
+        for free, row in matched_phases(scenario, start, window)
+        if free.contact in table
+    }
 
 
 def preferred_in(
@@ -172,13 +178,10 @@ def preferred_in(
     """The positions (of ``scenario``'s phases, ``positions``) of the region phases of ``window`` (cut from
     ``scenario`` at ``start``), keyed by the window's own ``(contact, listed phase index)``: the inverse
     of :func:`chosen_positions`."""
-    listed = {(free.contact, free.start): free.listed for free in scenario.free_phases}
-    out: dict[tuple[str, int], NDArray[np.float64]] = {}
-    for free in window.free_phases:
-        for (name, begins), row in listed.items():
-            if name == free.contact and abs(begins - (free.start + start)) <= TIME_EPS:
-                out[(name, free.listed)] = np.array(positions[name][row], dtype=float)
-    return out
+    return {
+        (free.contact, free.listed): np.array(positions[free.contact][row], dtype=float)
+        for free, row in matched_phases(scenario, start, window)
+    }
 
 
 def positions_with(scenario: Scenario, chosen: dict[tuple[str, int], NDArray[np.float64]]) -> ContactPositions:
