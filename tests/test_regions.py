@@ -135,6 +135,17 @@ def test_region_phase_defaults_to_the_inset_centre() -> None:
     assert scenario.positions["left_foot"].shape == (1, 3)
 
 
+def in_hull(polygon: np.ndarray, q: np.ndarray) -> bool:
+    """Whether ``q`` is a convex combination of the rows of ``polygon`` (an LP feasibility test)."""
+    lp = linprog(
+        np.zeros(len(polygon)),
+        A_eq=np.vstack([polygon.T, np.ones(len(polygon))]),
+        b_eq=np.concatenate([q, [1.0]]),
+        bounds=[(0, None)] * len(polygon),
+    )
+    return bool(lp.status == 0)
+
+
 def shape_inside(
     scenario: baloco.Scenario, name: str, position: np.ndarray, polygon: np.ndarray, margin: float
 ) -> bool:
@@ -144,13 +155,7 @@ def shape_inside(
     phase = contact.phases[0]
     points = make_support(contact, type(phase)(phase.start, phase.end, position, phase.yaw)).points
     for q in points:
-        lp = linprog(
-            np.zeros(len(polygon)),
-            A_eq=np.vstack([polygon.T, np.ones(len(polygon))]),
-            b_eq=np.concatenate([q, [1.0]]),
-            bounds=[(0, None)] * len(polygon),
-        )
-        if lp.status != 0:
+        if not in_hull(polygon, q):
             return False
         for k in range(len(polygon)):
             a, b = polygon[k], polygon[(k + 1) % len(polygon)]
@@ -356,13 +361,7 @@ def test_stepping_stones_needs_the_regions() -> None:
         points = make_support(contact, type(phase)(phase.start, phase.end, position, phase.yaw)).points
         polygon = phase.region.vertices
         for q in points:
-            lp = linprog(
-                np.zeros(len(polygon)),
-                A_eq=np.vstack([polygon.T, np.ones(len(polygon))]),
-                b_eq=np.concatenate([q, [1.0]]),
-                bounds=[(0, None)] * len(polygon),
-            )
-            assert lp.status == 0
+            assert in_hull(polygon, q)
     fixed = baloco.solve(fixed_centres(scenario), "aqp")
     assert fixed.task is not None and not fixed.task.done
 
