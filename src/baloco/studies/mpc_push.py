@@ -310,7 +310,7 @@ def push_map_summary(results: Results, scenario: Scenario, push_map: PushMap, me
 def run_push_map(out: Path, progress: Progress, scenario: Scenario, methods: Sequence[str]) -> PushMap:
     """The push map of ``scenario`` (default options, and the foothold-adaptation column of aqp), its files written
     into ``out``."""
-    progress(f"push map of {scenario.name} (bisection per cell, about 30 minutes with foothold adaptation)")
+    progress(f"push map of {scenario.name} (bisection per cell, with the foothold-adaptation column: minutes)")
     adapted = ("aqp",) if "aqp" in methods else ()
     push_map = sweep(scenario, SweepOptions(methods=tuple(methods), footholds=adapted), progress=progress)
     push_map.write(out)

@@ -48,7 +48,7 @@ def reproduce(
             times are compared with their median); tests pass a small number.
         mpc: Also measure receding-horizon control (:mod:`.reproduce_mpc`):
             closed-loop solve times and subproblems, a push demonstration.
-        push_map: With ``mpc``, also run the push map of ``walk-hand`` (about 2 minutes).
+        push_map: With ``mpc``, also run the push map of ``walk-hand`` with its foothold-adaptation column (minutes).
         control_periods: With ``mpc``, the control periods [s] the walks are run at.
         whole_body: Also execute the plans on Romeo (:mod:`.whole_body`; skipped without the robot extra).
         optimality: The optimality study's options (:mod:`.optimality`; skipped without CasADi), ``None``
