@@ -1,15 +1,20 @@
-"""Where a trajectory's contacts were made: a scenario's region phases fixed at the file's ``contact_positions``,
-and every way those positions break the scenario (outside a region, off a fixed phase, missing)."""
+"""Where and when a trajectory's contacts were made: a scenario's region phases fixed at the file's
+``contact_positions`` and its phases at the file's ``contact_times``, every way those positions break the
+scenario (outside a region, off a fixed phase, missing) or those times break the format, and which phases
+were made at other times than the scenario's (a closed loop's step timing adaptation)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..model import Scenario
+from ..exceptions import ScenarioError
+from ..model import TIME_EPS, Scenario
 from ..model.positions import ContactPositions
 from ..model.regions import INSIDE_TOLERANCE
+from ..model.timing import PhaseTimes, phase_times, with_phase_times
 from ..trajectory import Trajectory
 
 
@@ -19,15 +24,50 @@ class Placement:
 
     Attributes:
         scenario: The scenario with its region phases fixed where the file says (those it cannot place
-            stay at their regions' centres).
-        problems: One sentence per position that breaks the scenario; none when every position is valid.
+            stay at their regions' centres), made at the file's times.
+        problems: One sentence per position or time that breaks the scenario; none when every one is valid.
+        retimed: One sentence per phase made or broken at another time than the scenario's.
     """
 
     scenario: Scenario
     problems: tuple[str, ...] = ()
+    retimed: tuple[str, ...] = ()
 
 
 def placement(scenario: Scenario, trajectory: Trajectory, tolerance: float = INSIDE_TOLERANCE) -> Placement:
+    """``scenario`` with ``trajectory``'s ``contact_positions`` and ``contact_times`` substituted, what is
+    wrong with them (:func:`positioned`; times: the format's rules for phases), and which phases moved in time.
+    """
+    placed = positioned(scenario, trajectory, tolerance)
+    times = trajectory.contact_times
+    if times is None:
+        return placed
+    try:
+        made = with_phase_times(placed.scenario, times)
+    except ScenarioError as error:
+        return replace(placed, problems=(*placed.problems, f"{error.key}: {error.expected}"))
+    return replace(placed, scenario=made, retimed=tuple(retimed_phases(scenario, times)))
+
+
+def retimed_phases(scenario: Scenario, times: PhaseTimes) -> Iterator[str]:
+    """A sentence for each phase of ``scenario`` whose start or end ``times`` change."""
+    given = phase_times(scenario)
+    for name, rows in times.items():
+        for k, (old, new) in enumerate(zip(given.get(name, ()), rows, strict=False)):
+            where = f"{name}'s phase {k} (contact_times.{name}[{k}])"
+            if abs(old[0] - new[0]) > TIME_EPS:
+                yield f"{where} was made at {new[0]:g} s instead of {old[0]:g} s"
+            if (old[1] is None) != (new[1] is None) or (
+                old[1] is not None and new[1] is not None and abs(old[1] - new[1]) > TIME_EPS
+            ):
+                yield f"{where} was broken at {_end(new[1])} instead of {_end(old[1])}"
+
+
+def _end(end: float | None) -> str:
+    return "the horizon's end" if end is None else f"{end:g} s"
+
+
+def positioned(scenario: Scenario, trajectory: Trajectory, tolerance: float = INSIDE_TOLERANCE) -> Placement:
     """``scenario`` with ``trajectory``'s ``contact_positions`` substituted, and what is wrong with them.
 
     A region phase's position must lie on its region's plane, with every point of the contact's shape (at

@@ -207,9 +207,11 @@ def task_verdict(
     :func:`baloco.robot.limits.limit_reasons`); each one makes the task not done. With ``warn`` the
     contacts no CoM position of the plan (nor the straight-line guess) can use are named. On a scenario
     with regions every condition is judged on the file's ``contact_positions``, and a position outside
-    its region (or missing) is a reason.
+    its region (or missing) is a reason; with ``contact_times`` on the contacts made at those times, each
+    phase made or broken at another time than the scenario's being a warning (given even without ``warn``).
     """
-    scenario = placement(scenario, trajectory).scenario
+    placed = placement(scenario, trajectory)
+    scenario = placed.scenario
     reasons: list[str] = list(report.placement_problems)
     if trajectory.termination is Termination.SOLVER_FAILED:
         reasons.append(f"the method failed: {trajectory.message}")
@@ -255,7 +257,8 @@ def task_verdict(
         if problems:
             reasons.append("the stopping continuation fails the check: " + "; ".join(problems))
     reasons += extra_reasons
-    return Task(done=not reasons, reasons=tuple(reasons), warnings=_warnings(scenario, trajectory) if warn else ())
+    warnings = (*placed.retimed, *(_warnings(scenario, trajectory) if warn else ()))
+    return Task(done=not reasons, reasons=tuple(reasons), warnings=warnings)
 
 
 def _warnings(scenario: Scenario, trajectory: Trajectory) -> tuple[str, ...]:

@@ -31,6 +31,7 @@ from ..exceptions import BalocoError
 from ..methods import solve
 from ..model import Scenario
 from ..model.positions import ContactPositions
+from ..model.timing import PhaseTimes, phase_times, with_phase_times
 from ..trajectory import ClosedLoopDetails, Discretization, Iteration, Trajectory
 from .controller import Controller, MpcOptions, WindowPlan, command
 from .plant import Disturbances, FallCriterion, PeriodRecord, Plant, State, constant
@@ -60,6 +61,8 @@ class ClosedLoop:
         warm_start: Whether windows were warm-started.
         contact_positions: On a scenario with regions, where each region phase was made (the frozen
             footholds; a phase the run did not reach: the latest choice), ``None`` without regions.
+        contact_times: The phase times of the contacts whose step timing the controller adapted
+            (``step_timing``), ``None`` when every contact kept the scenario's.
     """
 
     scenario: Scenario
@@ -71,6 +74,7 @@ class ClosedLoop:
     fall_reason: str
     warm_start: bool = True
     contact_positions: ContactPositions | None = None
+    contact_times: PhaseTimes | None = None
 
     @property
     def fell(self) -> bool:
@@ -115,7 +119,7 @@ class ClosedLoop:
         acceleration = np.diff(velocity, axis=0) / dt
         velocity = np.vstack([s.initial_velocity, s.initial_velocity + np.cumsum(acceleration * dt, axis=0)])
         position = np.vstack([s.initial_position, s.initial_position + np.cumsum(velocity[1:] * dt, axis=0)])
-        sets = s.contact_sets[:k]
+        sets = (s if self.contact_times is None else with_phase_times(s, self.contact_times)).contact_sets[:k]
         alpha = [np.zeros(c.size) for c in sets]  # judge() fills in the check's multipliers
         iterations: list[Iteration] = []
         for p in periods:
@@ -125,6 +129,8 @@ class ClosedLoop:
         placed: dict[str, Any] = {}
         if self.contact_positions is not None:
             placed["contact_positions"] = self.contact_positions
+        if self.contact_times is not None:
+            placed["contact_times"] = self.contact_times
         trajectory = Trajectory.planned(
             s,
             self.method,
@@ -187,11 +193,13 @@ class Run:
         """Measure, plan, and run the plant for one period.
 
         The region phases starting within the period are fixed where this period's plan put them
-        (:meth:`Controller.start_phases`), and the plant continues on those footholds.
+        (:meth:`Controller.start_phases`), and the plant continues on those footholds, and on the step
+        timing the controller adapted (``step_timing``).
         """
         measured = self.plant.measure()
         plan = self.controller.control(measured)
-        if self.controller.start_phases(self.plant.state.time + self.scenario.dt):
+        self.controller.start_phases(self.plant.state.time + self.scenario.dt)
+        if self.plant.scenario is not self.controller.scenario:
             self.plant.place(self.controller.scenario)
         record = self.plant.advance(plan.command, self.scenario.dt)
         period = Period(plan, record)
@@ -226,7 +234,15 @@ class Run:
             self.plant.fall_reason,
             self.options.warm_start,
             self.controller.positions if self.scenario.has_regions else None,
+            adapted_times(self.scenario, self.controller.scenario),
         )
+
+
+def adapted_times(given: Scenario, made: Scenario) -> PhaseTimes | None:
+    """The phase times in ``made`` of the contacts whose times differ from ``given``'s, ``None`` if none."""
+    before, after = phase_times(given), phase_times(made)
+    changed = {name: rows for name, rows in after.items() if rows != before[name]}
+    return changed or None
 
 
 def start(

@@ -44,6 +44,7 @@ from ..exceptions import BalocoError, OptionError, UnsupportedError
 from ..methods import METHODS, solve
 from ..model import TIME_EPS, Scenario
 from ..model.positions import ContactPositions
+from ..model.timing import earlier_step, earlier_touch_downs, next_step
 from ..trajectory import Discretization, Trajectory
 from .estimator import Feedback
 from .plant import Command, State, constant, linear
@@ -90,6 +91,10 @@ class MpcOptions:
         keep_footholds: Plan each window with the region phases ahead at their latest chosen positions
             first, and free them only when that plan is not balanced (see :meth:`Controller.plan`); else
             every window chooses them afresh.
+        step_timing: When a window's plan is not balanced, plan it again with the next step made earlier,
+            one period at a time, and keep the first timing whose plan is balanced (see :meth:`Controller.plan`).
+        min_swing: Shortest swing of a step the timing adaptation makes [s]: a step made earlier lifts its
+            foot earlier when its swing would be shorter.
     """
 
     method: str = "aqp"
@@ -109,6 +114,8 @@ class MpcOptions:
     mass_adaptation: float = 0.1
     min_height_ratio: float = 0.6
     keep_footholds: bool = True
+    step_timing: bool = False
+    min_swing: float = 0.4
 
     def for_sensor(self, noise: float) -> MpcOptions:
         """These options with the filter set for a sensor of position sigma ``noise`` [m] (unchanged for 0)."""
@@ -127,6 +134,7 @@ class MpcOptions:
             "innovation_gate": (1e-12, math.inf, "a positive number of standard deviations"),
             "mass_adaptation": (0.0, 1.0, "a rate in [0, 1]"),
             "min_height_ratio": (0.0, 1.0, "a fraction in [0, 1]"),
+            "min_swing": (0.0, math.inf, "a duration >= 0 [s]"),
         }
         for name, (low, high, expected) in bounds.items():
             if not low <= getattr(self, name) <= high:
@@ -220,52 +228,83 @@ class Controller:
 
         With region phases ahead and ``keep_footholds``, the window is first planned with them at their
         latest chosen positions; only when that plan is not balanced is it planned again with the regions
-        free (the method then chooses new positions).
+        free (the method then chooses new positions). With ``step_timing``, a plan still not balanced is
+        followed by plans with the next step made one period earlier, then two, down to the shortest swing
+        (``min_swing``): the first balanced one is kept, with its timing for every later window and the plant
+        (:attr:`scenario`); when none is, the timing stays.
         """
         o = self.options
-        free = o.free_start and o.method == "fppsca"
-        delay = self.scenario.dt if o.method == "fppsca" and o.touch_down_delay else 0.0
-        window = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin, free, delay)
-        extra: dict[str, Any] = dict(o.solver_options)
-        if o.method == "fppsca" and o.min_height_ratio > 0:
-            extra.setdefault("min_height", o.min_height_ratio * initial_height(self.scenario))
-        if o.warm_start and self.previous is not None and len(self.previous.com) == window.num_intervals + 1:
-            extra.update(warm_start(o.method, self.previous))
-            if not o.boundary_jerk:
-                extra.pop("previous_acceleration", None)
         tick = time.perf_counter()
         subproblems = 0
-        plan: Trajectory | None = None
         try:
-            # fppsca refuses regions: its solve of the free window below says so (an error, not kept footholds)
-            if o.keep_footholds and window.has_regions and o.method != "fppsca":
-                placed = self.original.with_positions(self.positions)
-                kept = cut_window(placed, state.time, o.horizon, state, o.support_margin, free, delay)
-                attempt = solve(kept, method=o.method, terminal=False, **extra)
-                if attempt.is_balanced:
-                    window, plan = kept, attempt
-                else:
-                    subproblems = len(attempt.iterations)
-            if plan is None:
-                if window.has_regions and o.method == "aqp":  # prefer (and start from) the latest choice
-                    extra.setdefault(
-                        "preferred_positions", preferred_in(self.original, state.time, window, self.positions)
-                    )
-                    extra.setdefault("position_weight", FOOTHOLD_WEIGHT)
-                plan = solve(window, method=o.method, terminal=False, **extra)
+            window, plan, subproblems = self._planned(self.original, self.scenario, state)
+            if o.step_timing and not plan.is_balanced:
+                window, plan, subproblems = self._retimed(state, window, plan, subproblems)
         except (OptionError, UnsupportedError):
             raise  # a bad option or a method that refuses the scenario (fppsca and regions): no plan ever
         except BalocoError as exc:
             seconds = time.perf_counter() - tick
             fallback = command(self.previous, 1) if self.previous is not None else constant(np.zeros(3))
             self.previous = None
-            return WindowPlan(window, None, fallback, seconds, subproblems, str(exc))
+            failed = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin)
+            return WindowPlan(failed, None, fallback, seconds, subproblems, str(exc))
         seconds = time.perf_counter() - tick
         self.previous = plan
         self.chosen.update(chosen_positions(self.scenario, state.time, window, plan))  # none from a kept window
-        return WindowPlan(
-            window, plan, command(plan, hold=makes_contact(window)), seconds, subproblems + len(plan.iterations)
-        )
+        return WindowPlan(window, plan, command(plan, hold=makes_contact(window)), seconds, subproblems)
+
+    def _planned(self, original: Scenario, scenario: Scenario, state: State) -> tuple[Scenario, Trajectory, int]:
+        """The window of ``scenario`` (``original`` with the started region phases fixed) from ``state``, its
+        plan, and the subproblems solved for it (see :meth:`plan`)."""
+        o = self.options
+        free = o.free_start and o.method == "fppsca"
+        delay = scenario.dt if o.method == "fppsca" and o.touch_down_delay else 0.0
+        window = cut_window(scenario, state.time, o.horizon, state, o.support_margin, free, delay)
+        extra: dict[str, Any] = dict(o.solver_options)
+        if o.method == "fppsca" and o.min_height_ratio > 0:
+            extra.setdefault("min_height", o.min_height_ratio * initial_height(scenario))
+        if o.warm_start and self.previous is not None and len(self.previous.com) == window.num_intervals + 1:
+            extra.update(warm_start(o.method, self.previous))
+            if not o.boundary_jerk:
+                extra.pop("previous_acceleration", None)
+        subproblems = 0
+        # fppsca refuses regions: its solve of the free window below says so (an error, not kept footholds)
+        if o.keep_footholds and window.has_regions and o.method != "fppsca":
+            placed = original.with_positions(self.positions)
+            kept = cut_window(placed, state.time, o.horizon, state, o.support_margin, free, delay)
+            attempt = solve(kept, method=o.method, terminal=False, **extra)
+            if attempt.is_balanced:
+                return kept, attempt, len(attempt.iterations)
+            subproblems = len(attempt.iterations)
+        if window.has_regions and o.method == "aqp":  # prefer (and start from) the latest choice
+            extra.setdefault("preferred_positions", preferred_in(original, state.time, window, self.positions))
+            extra.setdefault("position_weight", FOOTHOLD_WEIGHT)
+        plan = solve(window, method=o.method, terminal=False, **extra)
+        return window, plan, subproblems + len(plan.iterations)
+
+    def _retimed(
+        self, state: State, window: Scenario, plan: Trajectory, subproblems: int
+    ) -> tuple[Scenario, Trajectory, int]:
+        """The first balanced plan with the next step made earlier, its timing kept (see :meth:`plan`); else
+        the plan given."""
+        o = self.options
+        step = next_step(self.scenario, state.time)
+        if step is None:
+            return window, plan, subproblems
+        for touch_down in earlier_touch_downs(step, state.time, o.min_swing, self.scenario.dt):
+            scenario = earlier_step(self.scenario, step, touch_down, o.min_swing, state.time)
+            original = earlier_step(self.original, step, touch_down, o.min_swing, state.time)
+            if scenario is None or original is None:
+                return window, plan, subproblems
+            try:
+                earlier, attempt, solved = self._planned(original, scenario, state)
+            except BalocoError:
+                continue
+            subproblems += solved
+            if attempt.is_balanced:
+                self.original, self.scenario = original, scenario
+                return earlier, attempt, subproblems
+        return window, plan, subproblems
 
     @property
     def positions(self) -> ContactPositions:

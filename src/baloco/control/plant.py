@@ -234,7 +234,7 @@ class Plant:
 
     def place(self, scenario: Scenario) -> None:
         """Continue on ``scenario``: the same contacts with more region phases fixed (the footholds a
-        controller chose as their phases start)."""
+        controller chose as their phases start), or with a step made earlier (its timing adaptation)."""
         self.scenario = scenario
         self._future_cache.clear()
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal, get_args
 
@@ -228,6 +229,14 @@ class Contact:
         _set(self, "phases", tuple(phases))
         _set(self, "listed", tuple(order))
         _set(self, "footholds", tuple(footholds))
+
+    def with_phases(self, phases: Sequence[Phase]) -> Contact:
+        """This contact with its phases replaced by ``phases``, given in time order like :attr:`phases`; they
+        are listed in the file's order again, so that listed indices keep naming the same phases."""
+        listed: list[Phase] = list(phases)
+        for k, phase in enumerate(phases):
+            listed[self.listed[k]] = phase
+        return replace(self, phases=tuple(listed))
 
     def phase(
         self,

@@ -362,9 +362,9 @@ class Scenario:
             moved = replace(phase, **changes)
         except ScenarioError as error:
             raise within(error, self.source, prefix) from None
-        phases = tuple(moved if p is phase else p for p in contact.phases)
+        phases = [moved if p is phase else p for p in contact.phases]
         try:
-            changed = replace(contact, phases=phases)
+            changed = contact.with_phases(phases)
         except ScenarioError as error:
             raise within(error, self.source, f"contacts[{j}]") from None
         return self.with_contact(changed)

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from ..exceptions import TrajectoryFormatError
 from ..model import Scenario
 from ..model.positions import ContactPositions
+from ..model.timing import PhaseTimes, with_phase_times
 from .details import ClosedLoopDetails, JerkPlanDetails, finite_or_none, jsonable, nan_if_none
 from .forces import per_contact, point_forces, read_forces
 from .verdict import Task, Terminal
@@ -107,6 +108,9 @@ class Trajectory:
         contacts: The scenario's contact names, in order (the keys of :meth:`contact_force_table`).
         contact_positions: Where a scenario with regions had its region phases made (the file's
             ``contact_positions``), ``None`` for a scenario of fixed contacts.
+        contact_times: When the contacts whose timing was adapted (a closed loop's ``step_timing``) made
+            and broke each phase (the file's ``contact_times``), ``None`` when every contact kept the
+            scenario's times.
     """
 
     scenario: str
@@ -138,6 +142,7 @@ class Trajectory:
     contact_forces: Mapping[str, NDArray[np.float64]] | None = None
     contacts: tuple[str, ...] = ()
     contact_positions: ContactPositions | None = None
+    contact_times: PhaseTimes | None = None
 
     @classmethod
     def planned(
@@ -154,14 +159,17 @@ class Trajectory:
         """A not-yet-judged trajectory on ``scenario``'s grid, with its contact points per acceleration row.
 
         On a scenario with regions the contact points are those of ``contact_positions`` (a field, default
-        the regions' centres, :attr:`~baloco.model.Scenario.positions`), which the file then records.
+        the regions' centres, :attr:`~baloco.model.Scenario.positions`), which the file then records; with
+        ``contact_times`` (a field) the contacts are made at those times.
         """
+        made = scenario
         if scenario.has_regions:
             chosen = fields.pop("contact_positions", None)
             fields["contact_positions"] = scenario.positions if chosen is None else chosen
-            sets = scenario.with_positions(fields["contact_positions"]).contact_sets[: len(com_acceleration)]
-        else:
-            sets = scenario.contact_sets[: len(com_acceleration)]
+            made = scenario.with_positions(fields["contact_positions"])
+        if fields.get("contact_times") is not None:
+            made = with_phase_times(made, fields["contact_times"])
+        sets = made.contact_sets[: len(com_acceleration)]
         return cls(
             scenario=scenario.name,
             method=method,
@@ -275,6 +283,8 @@ class Trajectory:
             data["terminal"] = self.terminal.to_dict()
         if self.contact_positions is not None:
             data["contact_positions"] = self.contact_positions.to_dict()
+        if self.contact_times is not None:
+            data["contact_times"] = {name: [list(row) for row in rows] for name, rows in self.contact_times.items()}
         for key, value in self.other_keys.items():
             data[key] = jsonable(value)
         return data
@@ -323,7 +333,7 @@ class Trajectory:
                 if not np.all(np.isfinite(np.array(row, dtype=float))):
                     raise TrajectoryFormatError(source, f"{key}[{i}]", "expected finite numbers (no NaN or Infinity)")
         balance = data["balance"]
-        known = set(_SCHEMA["properties"]) | {"closed_loop", "contact_forces", "contact_positions"}
+        known = set(_SCHEMA["properties"]) | {"closed_loop", "contact_forces", "contact_positions", "contact_times"}
         if "com_jerk" in data:
             known |= set(JerkPlanDetails.KEYS)
         residuals = balance.get("residuals")
@@ -367,6 +377,7 @@ class Trajectory:
             contact_positions=read_positions(data["contact_positions"], source)
             if "contact_positions" in data
             else None,
+            contact_times=read_times(data["contact_times"], source) if "contact_times" in data else None,
         )
 
     @classmethod
@@ -418,3 +429,31 @@ def read_positions(data: Any, source: str) -> ContactPositions:
                     source, f"contact_positions.{name}[{k}]", "expected a list of 3 finite numbers [m]"
                 )
     return ContactPositions({str(name): np.array(rows, dtype=float) for name, rows in data.items()})
+
+
+def read_times(data: Any, source: str) -> PhaseTimes:
+    """A file's ``contact_times``: ``{name: [[start, end], ...]}`` [s], ``end`` a number or ``null``.
+
+    Raises:
+        TrajectoryFormatError: at ``contact_times`` or ``contact_times.NAME[k]``.
+    """
+    if not isinstance(data, Mapping):
+        raise TrajectoryFormatError(source, "contact_times", "expected a mapping {contact: [[start, end], ...]}")
+
+    def seconds(value: Any) -> bool:
+        return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value) and value >= 0
+
+    out: dict[str, tuple[tuple[float, float | None], ...]] = {}
+    for name, rows in data.items():
+        if not isinstance(rows, list) or not rows:
+            raise TrajectoryFormatError(
+                source, f"contact_times.{name}", "expected a list of [start, end] pairs, one per phase"
+            )
+        for k, row in enumerate(rows):
+            pair = isinstance(row, list) and len(row) == 2
+            if not (pair and seconds(row[0]) and (row[1] is None or seconds(row[1]))):
+                raise TrajectoryFormatError(
+                    source, f"contact_times.{name}[{k}]", "expected [start, end]: times >= 0 [s], end null for none"
+                )
+        out[str(name)] = tuple((float(a), None if b is None else float(b)) for a, b in rows)
+    return out
