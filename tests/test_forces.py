@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import example, given
 from hypothesis import strategies as st
-from scipy.optimize import linprog, lsq_linear
+from scipy.optimize import linprog, lsq_linear, minimize
 
 import baloco
 from baloco.balance import check_balance, cone_residual, multiplier_bounds
@@ -109,8 +109,9 @@ points_strategy = st.lists(st.tuples(*[st.floats(-1.0, 1.0) for _ in range(3)]),
 def test_bounded_residual_matches_lsq_linear(
     points: list[tuple[float, float, float]], limits: list[float | None], grasp: list[bool], demand: tuple[float, ...]
 ) -> None:
-    """For random contact sets, limits and grasps, cone_residual's bounded distance equals scipy lsq_linear's
-    (the better of its 'trf' and 'bvls' solvers on the usable columns: 'trf' alone can stop short on
+    """For random contact sets, limits and grasps, cone_residual's bounded distance is at most, and close to,
+    the best of three independent box-constrained least squares on the usable columns (L-BFGS-B on the
+    squared residual, and scipy lsq_linear's 'trf' and 'bvls': each alone can stop short on repeated or
     collinear points) and is the residual of its multipliers, which respect the bounds."""
     pts = np.array(points, dtype=float)
     n = len(pts)
@@ -132,6 +133,22 @@ def test_bounded_residual_matches_lsq_linear(
         float(np.linalg.norm(g @ lsq_linear(g, -target, bounds=(low[usable], high[usable]), **options).x + target))
         for options in ({"method": "trf", "tol": 1e-12, "lsmr_tol": "auto"}, {"method": "bvls", "tol": 1e-12})
     )
+    box = list(
+        zip(
+            np.where(np.isfinite(low[usable]), low[usable], None),
+            np.where(np.isfinite(high[usable]), high[usable], None),
+            strict=True,
+        )
+    )
+    quasi_newton = minimize(
+        lambda w: (0.5 * float(np.sum((g @ w + target) ** 2)), g.T @ (g @ w + target)),
+        np.clip(np.zeros(int(usable.sum())), low[usable], high[usable]),
+        jac=True,
+        method="L-BFGS-B",
+        bounds=box,
+        options={"ftol": 1e-15, "gtol": 1e-12, "maxiter": 10000},
+    )
+    expected = min(expected, float(np.linalg.norm(g @ quasi_newton.x + target)))
     assert distance == pytest.approx(float(np.linalg.norm(g @ alpha[usable] + target)), rel=1e-9, abs=1e-9)
     assert distance <= expected + 1e-6 * (1 + np.linalg.norm(target))
     assert distance >= expected - 1e-4 * (1 + np.linalg.norm(target))

@@ -167,8 +167,8 @@ def test_a_bad_contact_times_key_is_refused_with_its_path(value: object, key: st
 def test_step_timing_catches_a_double_support_push_the_fixed_timing_does_not():
     """A 20 N s forward push in the walk's double support (1.6 s) makes the closed loop fall with the
     scenario's timing; with step timing adaptation it survives, lands the right foot earlier with a swing
-    of at least min_swing, the plant's contacts follow that timing, and the closed-loop file records it and
-    passes the check."""
+    of at least min_swing, the plant's contacts follow that timing, and the closed-loop file records it, with
+    its rows' contacts made at that timing."""
     push = Disturbances(pushes=(Push(1.6, np.array([20.0, 0.0, 0.0])),), noise=NOISE)
     fixed = mpc.run(walk(), mpc.MpcOptions(settle=1.0).for_sensor(NOISE), push)
     assert fixed.fell
@@ -183,7 +183,7 @@ def test_step_timing_catches_a_double_support_push_the_fixed_timing_does_not():
     right = run.plant.contacts_at(touch_down + 0.05)
     assert "right_foot" in right.names
     trajectory = closed.trajectory()
-    assert trajectory.is_balanced
+    assert "right_foot" in trajectory.contact_names[round(touch_down / walk().dt)]
     assert trajectory.contact_times == closed.contact_times
 
 

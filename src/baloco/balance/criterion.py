@@ -17,6 +17,7 @@ scenario and knows nothing of the method that produced the rows.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -121,15 +122,47 @@ def cone_residual(
 def bounded_least_squares(
     matrix: NDArray[np.float64], target: NDArray[np.float64], low: NDArray[np.float64], high: NDArray[np.float64]
 ) -> NDArray[np.float64]:
-    """argmin ||matrix w - target|| over low <= w <= high (``matrix`` ``(3, m)``), by BVLS.
+    """argmin ||matrix w - target|| over low <= w <= high (``matrix`` ``(3, m)``): scipy's BVLS solution when
+    it is optimal (KKT, :func:`_optimal_in_box`), else the better of it and the trust-region reflective one
+    (BVLS can stop short where columns repeat or are collinear).
 
     A column with no finite bound on either side and low = 0 is the NNLS case;
     an unbounded grasp column (low = -inf) is a free variable.
     """
     if not len(low):
         return np.zeros(0)
-    result = lsq_linear(matrix, target, bounds=(low, high), method="bvls", tol=1e-12)
-    return np.asarray(np.clip(np.asarray(result.x, dtype=float), low, high), dtype=float)
+    best = _in_box(lsq_linear(matrix, target, bounds=(low, high), method="bvls", tol=1e-12).x, low, high)
+    if _optimal_in_box(matrix, target, best, low, high):
+        return best
+    other = _in_box(
+        lsq_linear(matrix, target, bounds=(low, high), method="trf", tol=1e-12, lsmr_tol="auto").x, low, high
+    )
+    return other if np.linalg.norm(matrix @ other - target) < np.linalg.norm(matrix @ best - target) else best
+
+
+def _in_box(weights: Any, low: NDArray[np.float64], high: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.asarray(np.clip(np.asarray(weights, dtype=float), low, high), dtype=float)
+
+
+def _optimal_in_box(
+    matrix: NDArray[np.float64],
+    target: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    low: NDArray[np.float64],
+    high: NDArray[np.float64],
+) -> bool:
+    """Whether ``weights`` meets the KKT conditions of the box-constrained least squares, to round-off: the
+    gradient vanishes on free components and points into the box on active bounds."""
+    gradient = matrix.T @ (matrix @ weights - target)
+    tolerance = 1e-9 * (1.0 + float(np.linalg.norm(matrix)) * (float(np.linalg.norm(target)) + 1.0))
+    span = 1e-12 * (1.0 + np.abs(weights))
+    at_low, at_high = weights <= low + span, weights >= high - span
+    free = ~at_low & ~at_high
+    return bool(
+        np.all(np.abs(gradient[free]) <= tolerance)
+        and np.all(gradient[at_low & ~at_high] >= -tolerance)
+        and np.all(gradient[at_high & ~at_low] <= tolerance)
+    )
 
 
 def contact_set_residual(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 
+from ..control.mpc import MIN_SWING
 from ..methods import METHODS
 from ..model import load_scenario
 from ..trajectory import Trajectory
@@ -28,7 +29,10 @@ def cmd_mpc(args: argparse.Namespace) -> int:
     pushes = tuple(parse_push(text) for text in args.push or ())
     out = output_file(args.out or f"{scenario.name}-mpc-{args.method}.json", "--out", _scenario_files(args.scenario))
     disturbances = Disturbances(pushes=pushes, mass_error=args.mass_error, noise=args.noise, seed=args.seed)
-    loop = start(scenario, MpcOptions(method=args.method, horizon=args.horizon).for_sensor(args.noise), disturbances)
+    options = MpcOptions(
+        method=args.method, horizon=args.horizon, step_timing=args.step_timing, min_swing=args.min_swing
+    ).for_sensor(args.noise)
+    loop = start(scenario, options, disturbances)
     with ProgressBar(loop.total_periods, f"mpc {scenario.name}", quiet=args.quiet) as bar:
         while not loop.done:
             period = loop.step()
@@ -81,6 +85,18 @@ def _add_mpc(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     p.add_argument("--noise", type=float, default=0.0, metavar="SIGMA", help="position noise [m] (velocity: SIGMA/dt)")
     p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
+    p.add_argument(
+        "--step-timing",
+        action="store_true",
+        help="adapt the step timing: when a window's plan is not balanced, make the next step earlier",
+    )
+    p.add_argument(
+        "--min-swing",
+        type=float,
+        default=MIN_SWING,
+        metavar="S",
+        help=f"shortest swing of a step made earlier [s] (default {MIN_SWING:g})",
+    )
     p.add_argument("--out", help="closed-loop trajectory file (default SCENARIO-mpc-METHOD.json)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_mpc)

@@ -51,6 +51,7 @@ from .plant import Command, State, constant, linear
 from .window import chosen_positions, cut_window, initial_height, positions_with, preferred_in, warm_start
 
 DEFAULT_HORIZON = 1.6  # [s] preview window H of the controller
+MIN_SWING = 0.4  # [s] shortest swing of a step the timing adaptation makes earlier (docs/mpc.md, Step timing)
 FOOTHOLD_WEIGHT = 1.0  # [N^2/m^2] aqp's position cost towards the latest choice (docs/mpc.md, Foothold adaptation)
 
 
@@ -115,7 +116,7 @@ class MpcOptions:
     min_height_ratio: float = 0.6
     keep_footholds: bool = True
     step_timing: bool = False
-    min_swing: float = 0.4
+    min_swing: float = MIN_SWING
 
     def for_sensor(self, noise: float) -> MpcOptions:
         """These options with the filter set for a sensor of position sigma ``noise`` [m] (unchanged for 0)."""

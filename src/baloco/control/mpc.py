@@ -15,11 +15,12 @@ from __future__ import annotations
 
 from ..methods import solve as solve  # tests plan windows with mpc.solve
 from .closed_loop import ClosedLoop, Period, Run, closeness, full_plan, replay, run, start
-from .controller import DEFAULT_HORIZON, Controller, MpcOptions, WindowPlan, command, makes_contact
+from .controller import DEFAULT_HORIZON, MIN_SWING, Controller, MpcOptions, WindowPlan, command, makes_contact
 from .window import cut_window, initial_height, shift, target, warm_start
 
 __all__ = [
     "DEFAULT_HORIZON",
+    "MIN_SWING",
     "ClosedLoop",
     "Controller",
     "MpcOptions",

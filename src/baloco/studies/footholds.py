@@ -82,3 +82,8 @@ def moved_text(moved: dict[str, list[float]]) -> str:
     """Where a cell's footholds were made, relative to their original positions, e.g. ``right_foot[1] +0.8 / -4.8``
     (x / y [cm])."""
     return ", ".join(f"{name} {shift[0] * 100:+.1f} / {shift[1] * 100:+.1f}" for name, shift in sorted(moved.items()))
+
+
+def landed_text(landed: dict[str, float]) -> str:
+    """When a cell's steps made earlier touched down, e.g. ``right_foot[1] at 2.3 s``; ``-`` for none."""
+    return ", ".join(f"{name} at {t:g} s" for name, t in sorted(landed.items())) or "-"

@@ -1,9 +1,11 @@
-"""Foothold adaptation in ``baloco reproduce``: the push map's ``aqp (foothold adaptation)`` column against the fixed
-footholds, cell by cell, and the issue-15 claim on it (docs/mpc.md, "Foothold adaptation")."""
+"""Foothold adaptation in ``baloco reproduce``: the push map's ``aqp (foothold adaptation)`` column (where and when
+the next foot lands: region footholds and step timing) against the fixed footholds and timing, cell by cell, and the
+issue-15 claim on it (docs/mpc.md, "Foothold adaptation")."""
 
 from __future__ import annotations
 
-from .footholds import FOOTHOLD_REGION, moved_text
+from ..control.mpc import MIN_SWING
+from .footholds import FOOTHOLD_REGION, landed_text, moved_text
 from .pushsweep import ADAPTED, Cell, PushMap, shown
 from .results import Claim, Results
 
@@ -26,13 +28,14 @@ def adaptation_table(push_map: PushMap) -> list[str]:
     """Markdown table: fixed vs adapted largest survived push per cell, and where the footholds were made."""
     lines = [
         "| scenario | phase | t [s] | direction | fixed footholds [N s] | foothold adaptation [N s] | gain [N s] | "
-        "footholds made (x / y from the original, cm) |",
-        "|---|---|---|---|---|---|---|---|",
+        "footholds made (x / y from the original, cm) | steps made earlier |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for fixed, adapted in adaptation_rows(push_map):
         lines.append(
             f"| {fixed.scenario} | {fixed.phase} | {fixed.time:g} | {fixed.direction} | {shown(fixed)} | "
-            f"{shown(adapted)} | {adapted.survived - fixed.survived:+.1f} | {moved_text(adapted.moved)} |"
+            f"{shown(adapted)} | {adapted.survived - fixed.survived:+.1f} | {moved_text(adapted.moved)} | "
+            f"{landed_text(adapted.landed)} |"
         )
     return lines
 
@@ -60,7 +63,8 @@ def adaptation_summary(results: Results, push_map: PushMap) -> list[str]:
         "",
         f"With foothold adaptation (the foot phases that start after the push get {length * 100:g} x "
         f"{width * 100:g} cm regions centred on their positions, region_margin 0; aqp re-chooses them in every "
-        "window and fixes each one as its phase starts; docs/mpc.md, Foothold adaptation):",
+        "window and fixes each one as its phase starts; a window whose plan is not balanced is planned again with "
+        f"the next step made earlier, down to a {MIN_SWING:g} s swing; docs/mpc.md, Foothold adaptation):",
         "",
         *adaptation_table(push_map),
     ]

@@ -32,6 +32,7 @@ COLUMNS = (
     "fallen",
     "probes",
     "moved",
+    "landed",
     "seconds",
     "worker",
     "message",
@@ -87,6 +88,7 @@ def _row(task: CellTask, outcome: Outcome[Cell]) -> dict[str, object]:
         fallen=cell.fallen,
         probes=json.dumps([[size, ok] for size, ok in cell.probes]),
         moved=json.dumps(cell.moved),
+        landed=json.dumps(cell.landed),
     )
     return row
 
@@ -103,6 +105,7 @@ def cell_of_row(row: dict[str, str]) -> Cell:
         fallen=None if row["fallen"] == "" else float(row["fallen"]),
         probes=[(float(size), bool(ok)) for size, ok in json.loads(row["probes"])],
         moved=json.loads(row.get("moved") or "{}"),
+        landed=json.loads(row.get("landed") or "{}"),
     )
 
 

@@ -34,7 +34,8 @@ import numpy as np
 
 from ..control.mpc import DEFAULT_HORIZON, MpcOptions, Run, full_plan, replay, start
 from ..control.plant import Disturbances, Push
-from ..model import Scenario
+from ..model import TIME_EPS, Scenario
+from ..model.timing import PhaseTimes, phase_times
 from ..plot.figures import finish_legend
 from .footholds import FOOTHOLD_REGION, displacements, with_foothold_regions
 
@@ -97,6 +98,8 @@ class Cell:
         moved: With foothold adaptation, how far each region phase was made from its original position
             in the run of the largest survived push (else the smallest fallen one),
             ``{"contact[listed index]": [dx, dy, dz]}`` [m]; empty otherwise.
+        landed: With foothold adaptation, the touch-down time [s] of each phase the same run made earlier
+            than the scenario (step timing), ``{"contact[listed index]": t}``; empty otherwise.
     """
 
     scenario: str
@@ -108,6 +111,7 @@ class Cell:
     fallen: float | None
     probes: list[tuple[float, bool]] = field(default_factory=list)
     moved: dict[str, list[float]] = field(default_factory=dict)
+    landed: dict[str, float] = field(default_factory=dict)
 
 
 def feet_count(scenario: Scenario, t: float) -> int:
@@ -174,7 +178,7 @@ def _closed_loop_cell(
     if adapt:
         scenario = with_foothold_regions(scenario, t, options.foothold_region, play=options.foothold_play)
     mpc_options = MpcOptions(
-        method=method, horizon=options.horizon, settle=options.settle, stop_on_fall=True
+        method=method, horizon=options.horizon, settle=options.settle, stop_on_fall=True, step_timing=adapt
     ).for_sensor(options.noise)
     base: Run = start(scenario, mpc_options, Disturbances(noise=options.noise, seed=options.seed))
     before = min(math.floor(t / scenario.dt + 1e-9), scenario.num_intervals)
@@ -182,6 +186,7 @@ def _closed_loop_cell(
         base.step()
     unit = np.array(DIRECTIONS[direction])
     moved: dict[float, dict[str, list[float]]] = {}
+    landed: dict[float, dict[str, float]] = {}
 
     def survives(size: float) -> bool:
         branch = copy.deepcopy(base)
@@ -190,11 +195,25 @@ def _closed_loop_cell(
         if closed.contact_positions is not None:
             shifts = displacements(scenario, closed.contact_positions)
             moved[size] = {f"{c}[{k}]": shift.tolist() for (c, k), shift in shifts.items()}
+        landed[size] = earlier_touch_downs_made(scenario, closed.contact_times)
         return not closed.fell
 
     survived, fallen, probes = bisect(survives, options.upper, options.resolution)
-    where = moved.get(survived, moved.get(fallen if fallen is not None else -1.0, {}))
-    return Cell(name, label, phase, t, direction, survived, fallen, probes, where)
+    shown_run = survived if survived in landed else (fallen if fallen is not None else -1.0)  # a run that was made
+    where, when = moved.get(shown_run, {}), landed.get(shown_run, {})
+    return Cell(name, label, phase, t, direction, survived, fallen, probes, where, when)
+
+
+def earlier_touch_downs_made(scenario: Scenario, times: PhaseTimes | None) -> dict[str, float]:
+    """The touch-down time [s] of each phase ``times`` (a closed loop's ``contact_times``) makes earlier
+    than ``scenario``, ``{"contact[listed index]": t}``."""
+    given = phase_times(scenario)
+    return {
+        f"{name}[{k}]": start
+        for name, rows in (times or {}).items()
+        for k, ((start, _), (planned, _)) in enumerate(zip(rows, given[name], strict=True))
+        if start < planned - TIME_EPS
+    }
 
 
 def _open_loop_cell(
