@@ -258,19 +258,23 @@ def test_without_regions_the_new_path_changes_nothing() -> None:
     np.testing.assert_array_equal(runs[0].block().commanded_acceleration, runs[1].block().commanded_acceleration)
 
 
-def test_reproduce_claim_holds_only_when_every_double_support_cell_grows() -> None:
-    """The issue-15 claim of results.md holds iff adaptation survives more in every double-support cell mapped."""
+def test_reproduce_claim_holds_only_when_every_double_support_cell_a_step_can_catch_grows() -> None:
+    """The issue-15 claim of results.md holds iff adaptation survives more in every double-support cell whose
+    push a next step can catch: on the walk at 1.6 s the right foot steps next (to y = -0.1 m, 0.85 m ahead),
+    so forward and right pushes count and a left push (away from it) does not."""
 
-    def claim(double_gain: float) -> bool | None:
+    def claim(double_gain: float, left_gain: float) -> bool | None:
         cells = []
         for phase, t, gain in (("single", 2.25, 1.0), ("double", 1.6, double_gain)):
-            for direction in ("forward", "right"):
+            for direction in ("forward", "right", "left"):
+                grown = left_gain if direction == "left" else gain
                 cells.append(Cell("walk", "aqp", phase, t, direction, 10.0, 12.0))
-                cells.append(Cell("walk", "aqp" + ADAPTED, phase, t, direction, 10.0 + gain, 12.0 + gain))
+                cells.append(Cell("walk", "aqp" + ADAPTED, phase, t, direction, 10.0 + grown, 12.0 + grown))
         results = Results()
-        lines = adaptation_summary(results, PushMap("walk", SweepOptions(), {"single": 2.25, "double": 1.6}, cells))
-        assert len([line for line in lines if line.startswith("| walk |")]) == 4  # one table row per cell pair
+        push_map = PushMap("walk", SweepOptions(), {"single": 2.25, "double": 1.6}, cells)
+        lines = adaptation_summary(results, push_map, load_scenario("walk"))
+        assert len([line for line in lines if line.startswith("| walk |")]) == 6  # one table row per cell pair
         return next(c.holds for c in results.claims if c.key == "MPC-footholds")
 
-    assert claim(0.5) is True
-    assert claim(0.0) is False
+    assert claim(0.5, 0.0) is True
+    assert claim(0.0, 0.5) is False

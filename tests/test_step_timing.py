@@ -15,7 +15,7 @@ from baloco.control import mpc
 from baloco.control.plant import Disturbances, Push
 from baloco.exceptions import ScenarioError, TrajectoryFormatError
 from baloco.model import TIME_EPS, Scenario, load_scenario
-from baloco.model.timing import earlier_step, earlier_touch_downs, next_step, phase_times, with_phase_times
+from baloco.model.timing import Step, earlier_step, earlier_touch_downs, next_steps, phase_times, with_phase_times
 
 NOISE = 0.0005  # [m] the push map's measurement noise
 
@@ -24,17 +24,22 @@ def walk() -> Scenario:
     return load_scenario("walk")
 
 
-def test_next_step_of_the_walk_in_double_support_is_the_right_foot_landing():
-    """At 1.6 s (both feet down) the walk's next contact made is the right foot's at 2.6 s, lifted at 1.9 s
-    (the built-in file: right_foot phases [0, 1.9] and [2.6, end])."""
-    step = next_step(walk(), 1.6)
-    assert step is not None
-    assert (step.contact, step.index, step.lift_off, step.touch_down) == ("right_foot", 1, 1.9, 2.6)
+def test_next_steps_of_the_walk_in_double_support():
+    """At 1.6 s (both feet down) the walk's next steps are the right foot's landing at 2.6 s, lifted at 1.9 s,
+    then the left foot's at 3.9 s, lifted at 3.2 s (the built-in file); by 3.2 s only the first."""
+    assert next_steps(walk(), 1.6) == [Step("right_foot", 1, 1.9, 2.6), Step("left_foot", 2, 3.2, 3.9)]
+    assert next_steps(walk(), 1.6, until=3.2) == [Step("right_foot", 1, 1.9, 2.6)]
+
+
+def test_a_first_contact_is_a_step_without_lift_off():
+    """walk-hand's hand touches the wall first at 1.9 s: after 1.6 s that is its next step, with no lift-off."""
+    hand = [step for step in next_steps(load_scenario("walk-hand"), 1.6) if step.contact == "right_hand"]
+    assert hand == [Step("right_hand", 0, None, 1.9)]
 
 
 def test_no_step_after_the_last_touch_down():
     """After the walk's last touch-down (left foot, 3.9 s) there is no next step."""
-    assert next_step(walk(), 3.9) is None
+    assert next_steps(walk(), 3.9) == []
 
 
 @settings(max_examples=40, deadline=None)
@@ -47,8 +52,7 @@ def test_an_earlier_step_keeps_the_past_and_the_shortest_swing(now: float, min_s
     unchanged, lifts the foot no earlier than now (or keeps a lift-off already made), keeps the swing at
     least min_swing, and lands before the scenario's touch-down and after now."""
     scenario = walk()
-    step = next_step(scenario, now)
-    assert step is not None
+    step = next_steps(scenario, now)[0]
     for touch_down in earlier_touch_downs(step, now, min_swing, scenario.dt):
         made = earlier_step(scenario, step, touch_down, min_swing, now)
         if made is None:
@@ -68,8 +72,7 @@ def test_an_earlier_step_keeps_the_past_and_the_shortest_swing(now: float, min_s
 def test_a_lift_off_before_now_is_refused():
     """At 1.6 s the right foot cannot land at 1.7 s with a 0.4 s swing: it would have lifted at 1.3 s."""
     scenario = walk()
-    step = next_step(scenario, 1.6)
-    assert step is not None
+    step = next_steps(scenario, 1.6)[0]
     assert earlier_step(scenario, step, 1.7, 0.4, 1.6) is None
 
 
@@ -78,8 +81,8 @@ def test_a_lift_off_that_would_leave_the_robot_in_the_air_is_refused():
     0.4 s swing) leaves no foot down over [1.7, 1.9): refused; landing at 2.4 s keeps its lift-off at 1.9 s
     and is not."""
     scenario = replace(walk(), max_acceleration=20.0).move_phase("left_foot", 1, end=1.7)
-    step = next_step(scenario, 1.5)
-    assert step is not None and step.contact == "right_foot"
+    step = next_steps(scenario, 1.5)[0]
+    assert step.contact == "right_foot"
     assert earlier_step(scenario, step, 2.0, 0.4, 1.5) is None
     kept = earlier_step(scenario, step, 2.4, 0.4, 1.5)
     assert kept is not None and kept.contact("right_foot").phases[0].end == 1.9
@@ -110,8 +113,7 @@ def test_bad_phase_times_name_the_key():
 def retimed_plan() -> tuple[Scenario, Scenario, Trajectory]:
     """The walk, the walk with the right foot landing at 2.2 s, and an aqp plan made on the latter."""
     scenario = walk()
-    step = next_step(scenario, 1.6)
-    assert step is not None
+    step = next_steps(scenario, 1.6)[0]
     made = earlier_step(scenario, step, 2.2, 0.4, 1.6)
     assert made is not None
     plan = solve(made, method="aqp", terminal=False)

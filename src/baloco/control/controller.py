@@ -44,7 +44,7 @@ from ..exceptions import BalocoError, OptionError, UnsupportedError
 from ..methods import METHODS, solve
 from ..model import TIME_EPS, Scenario
 from ..model.positions import ContactPositions
-from ..model.timing import earlier_step, earlier_touch_downs, next_step
+from ..model.timing import earlier_step, earlier_touch_downs, next_steps
 from ..trajectory import Discretization, Trajectory
 from .estimator import Feedback
 from .plant import Command, State, constant, linear
@@ -92,7 +92,7 @@ class MpcOptions:
         keep_footholds: Plan each window with the region phases ahead at their latest chosen positions
             first, and free them only when that plan is not balanced (see :meth:`Controller.plan`); else
             every window chooses them afresh.
-        step_timing: When a window's plan is not balanced, plan it again with the next step made earlier,
+        step_timing: When a window's plan is not balanced, plan it again with a next step made earlier,
             one period at a time, and keep the first timing whose plan is balanced (see :meth:`Controller.plan`).
         min_swing: Shortest swing of a step the timing adaptation makes [s]: a step made earlier lifts its
             foot earlier when its swing would be shorter.
@@ -230,9 +230,11 @@ class Controller:
         With region phases ahead and ``keep_footholds``, the window is first planned with them at their
         latest chosen positions; only when that plan is not balanced is it planned again with the regions
         free (the method then chooses new positions). With ``step_timing``, a plan still not balanced is
-        followed by plans with the next step made one period earlier, then two, down to the shortest swing
-        (``min_swing``): the first balanced one is kept, with its timing for every later window and the plant
-        (:attr:`scenario`); when none is, the timing stays.
+        followed by plans with one of the next steps in the window (each contact's next phase, the earliest
+        first) made earlier, by whole periods down to the shortest swing (``min_swing``): the least advance
+        whose plan is balanced is kept (found by bisection, taking balance as monotone in the advance: the
+        earliest touch-down is tried first, and when it is not balanced the step is left), with its timing for
+        every later window and the plant (:attr:`scenario`); when none is, the timing stays.
         """
         o = self.options
         tick = time.perf_counter()
@@ -286,26 +288,56 @@ class Controller:
     def _retimed(
         self, state: State, window: Scenario, plan: Trajectory, subproblems: int
     ) -> tuple[Scenario, Trajectory, int]:
-        """The first balanced plan with the next step made earlier, its timing kept (see :meth:`plan`); else
-        the plan given."""
+        """The balanced plan with a next step in the window made the least earlier, its timing kept (see
+        :meth:`plan`); else the plan given."""
         o = self.options
-        step = next_step(self.scenario, state.time)
-        if step is None:
-            return window, plan, subproblems
-        for touch_down in earlier_touch_downs(step, state.time, o.min_swing, self.scenario.dt):
-            scenario = earlier_step(self.scenario, step, touch_down, o.min_swing, state.time)
-            original = earlier_step(self.original, step, touch_down, o.min_swing, state.time)
-            if scenario is None or original is None:
-                return window, plan, subproblems
-            try:
-                earlier, attempt, solved = self._planned(original, scenario, state)
-            except BalocoError:
-                continue
+        now = state.time
+        for step in next_steps(self.scenario, now, now + o.horizon):
+            timings: list[tuple[Scenario, Scenario]] = []
+            for touch_down in earlier_touch_downs(step, now, o.min_swing, self.scenario.dt):
+                scenario = earlier_step(self.scenario, step, touch_down, o.min_swing, now)
+                original = earlier_step(self.original, step, touch_down, o.min_swing, now)
+                if scenario is None or original is None:
+                    break  # an earlier touch-down needs an earlier lift-off still: refused too
+                timings.append((original, scenario))
+            found, solved = self._least_advance(state, timings)
             subproblems += solved
-            if attempt.is_balanced:
-                self.original, self.scenario = original, scenario
-                return earlier, attempt, subproblems
+            if found is not None:
+                k, earlier, balanced = found
+                self.original, self.scenario = timings[k]
+                return earlier, balanced, subproblems
         return window, plan, subproblems
+
+    def _least_advance(
+        self, state: State, timings: list[tuple[Scenario, Scenario]]
+    ) -> tuple[tuple[int, Scenario, Trajectory] | None, int]:
+        """The first of ``timings`` (``(original, scenario)`` with one step made one period earlier, two, ...)
+        whose window plan is balanced, as (index, window, plan), found by bisection from the earliest (balance
+        taken as monotone in the advance), ``None`` when the earliest is not balanced; and the subproblems
+        solved."""
+        solved = 0
+        plans: dict[int, tuple[Scenario, Trajectory]] = {}
+
+        def balanced(k: int) -> bool:
+            nonlocal solved
+            try:
+                window, plan, count = self._planned(*timings[k], state)
+            except BalocoError:
+                return False
+            solved += count
+            plans[k] = (window, plan)
+            return plan.is_balanced
+
+        if not timings or not balanced(len(timings) - 1):
+            return None, solved
+        low, high = -1, len(timings) - 1  # timings[high] balanced; none known at or below low
+        while high - low > 1:
+            middle = (low + high) // 2
+            if balanced(middle):
+                high = middle
+            else:
+                low = middle
+        return (high, *plans[high]), solved
 
     @property
     def positions(self) -> ContactPositions:

@@ -1,15 +1,16 @@
-"""Step timing: a scenario's next step, and the scenario with that step made earlier.
+"""Step timing: a scenario's next steps, and the scenario with one of them made earlier.
 
 A *step* of a contact is the phase it makes next (its touch-down) together with the phase it breaks
 before it (its lift-off), when there is one. A controller that adapts the step timing
 (:class:`baloco.control.controller.MpcOptions`, ``step_timing``) makes the next step earlier after a
-push: :func:`earlier_step` moves the touch-down, and the lift-off only as far as the swing's shortest
+push: :func:`earlier_step` moves a touch-down, and the lift-off only as far as the swing's shortest
 duration needs. Every consumer of the per-sample contact sets follows the new times, since they are
 derived from the phases (:attr:`~baloco.model.Scenario.contact_sets`).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, replace
 
@@ -42,15 +43,14 @@ class Step:
     touch_down: float
 
 
-def next_step(scenario: Scenario, t: float) -> Step | None:
-    """The first phase of any contact that starts after ``t`` [s], ``None`` when none does."""
-    steps = [
-        Step(contact.name, k, contact.phases[k - 1].end if k > 0 else None, phase.start)
-        for contact in scenario.contacts
-        for k, phase in enumerate(contact.phases)
-        if phase.start > t + TIME_EPS
-    ]
-    return min(steps, key=lambda step: step.touch_down, default=None)
+def next_steps(scenario: Scenario, t: float, until: float = math.inf) -> list[Step]:
+    """Each contact's first phase that starts after ``t`` [s] and by ``until`` [s], by touch-down time."""
+    steps = []
+    for contact in scenario.contacts:
+        k = next((k for k, phase in enumerate(contact.phases) if phase.start > t + TIME_EPS), None)
+        if k is not None and contact.phases[k].start <= until + TIME_EPS:
+            steps.append(Step(contact.name, k, contact.phases[k - 1].end if k > 0 else None, contact.phases[k].start))
+    return sorted(steps, key=lambda step: step.touch_down)
 
 
 def earlier_touch_downs(step: Step, now: float, min_swing: float, dt: float) -> Iterator[float]:

@@ -4,12 +4,14 @@ issue-15 claim on it (docs/mpc.md, "Foothold adaptation")."""
 
 from __future__ import annotations
 
-from ..control.mpc import MIN_SWING
-from .footholds import FOOTHOLD_REGION, landed_text, moved_text
-from .pushsweep import ADAPTED, Cell, PushMap, shown
-from .results import Claim, Results
+import numpy as np
 
-HELPED = ("forward", "left", "right")  # the directions where a next step could catch a double-support push
+from ..control.mpc import DEFAULT_HORIZON, MIN_SWING
+from ..model import Scenario
+from ..model.timing import next_steps
+from .footholds import FOOTHOLD_REGION, landed_text, moved_text
+from .pushsweep import ADAPTED, DIRECTIONS, Cell, PushMap, shown
+from .results import Claim, Results
 
 
 def adaptation_rows(push_map: PushMap) -> list[tuple[Cell, Cell]]:
@@ -40,20 +42,40 @@ def adaptation_table(push_map: PushMap) -> list[str]:
     return lines
 
 
-def adaptation_summary(results: Results, push_map: PushMap) -> list[str]:
-    """The foothold-adaptation table and the issue-15 claim: more survived in double support before a step."""
+def step_helps(scenario: Scenario, t: float, direction: str, horizon: float = DEFAULT_HORIZON) -> bool:
+    """Whether a foot step the controller sees at ``t`` [s] (a rectangle contact's next phase within the
+    horizon [s]) lands on the side of the CoM that a push along ``direction`` drives it to: only such a step
+    can catch it (a push to the left while the right foot steps next is not one)."""
+    centre = scenario.target(t)
+    where = scenario.initial_position if centre is None else centre
+    unit = np.array(DIRECTIONS[direction])
+    feet = {contact.name: contact for contact in scenario.contacts if contact.shape.kind == "rectangle"}
+    return any(
+        float((feet[step.contact].phases[step.index].position - where) @ unit) > 0
+        for step in next_steps(scenario, t, t + horizon)
+        if step.contact in feet
+    )
+
+
+def adaptation_summary(results: Results, push_map: PushMap, scenario: Scenario) -> list[str]:
+    """The foothold-adaptation table and the issue-15 claim: more survived in double support before a step,
+    in the cells where the next step can catch the push (:func:`step_helps` on ``scenario``, the map's)."""
     pairs = adaptation_rows(push_map)
     if not pairs:
         return []
-    helped = [(f, a) for f, a in pairs if f.phase == "double" and f.direction in HELPED]
+    helped = [
+        (f, a)
+        for f, a in pairs
+        if f.phase == "double" and step_helps(scenario, f.time, f.direction, push_map.options.horizon)
+    ]
     gains = [a.survived > f.survived for f, a in helped]
     length, width = FOOTHOLD_REGION
     results.claims.append(
         Claim(
             "MPC-footholds",
-            "issue 15: with foothold adaptation the survived push grows where stepping helps (pushes forward and "
-            "sideways in double support before a step)",
-            "double support, fixed vs adapted footholds: "
+            "issue 15: with foothold adaptation the survived push grows where stepping helps (pushes in double "
+            "support before a step, towards where the next step lands: forward, and sideways to its side)",
+            "double support, fixed vs adapted: "
             + "; ".join(f"{f.scenario} {f.direction} {shown(f)} vs {shown(a)}" for f, a in helped)
             + " N s",
             bool(gains) and all(gains),
@@ -64,7 +86,7 @@ def adaptation_summary(results: Results, push_map: PushMap) -> list[str]:
         f"With foothold adaptation (the foot phases that start after the push get {length * 100:g} x "
         f"{width * 100:g} cm regions centred on their positions, region_margin 0; aqp re-chooses them in every "
         "window and fixes each one as its phase starts; a window whose plan is not balanced is planned again with "
-        f"the next step made earlier, down to a {MIN_SWING:g} s swing; docs/mpc.md, Foothold adaptation):",
+        f"a next step made earlier, down to a {MIN_SWING:g} s swing; docs/mpc.md, Foothold adaptation):",
         "",
         *adaptation_table(push_map),
     ]

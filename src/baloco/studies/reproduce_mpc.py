@@ -96,7 +96,7 @@ def mpc_section(
             f"![push map]({stem}.png)",
             "",
             *push_map_summary(results, scenario, mapped, methods),
-            *adaptation_summary(results, mapped),
+            *adaptation_summary(results, mapped, scenario),
         ]
         results.figures.append((f"push recovery map, {mapped.scenario}", f"{stem}.png"))
     else:
