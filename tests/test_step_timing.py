@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from baloco import Trajectory, check_balance, solve
 from baloco.balance import judge
 from baloco.control import mpc
-from baloco.control.plant import Disturbances, Push
+from baloco.control.plant import Disturbances, Push, State
 from baloco.exceptions import ScenarioError, TrajectoryFormatError
 from baloco.model import TIME_EPS, Scenario, load_scenario
 from baloco.model.timing import Step, earlier_step, earlier_touch_downs, next_steps, phase_times, with_phase_times
@@ -198,3 +198,33 @@ def test_step_timing_leaves_an_undisturbed_walk_unchanged():
     timed = mpc.run(walk(), mpc.MpcOptions(step_timing=True))
     assert timed.contact_times is None
     np.testing.assert_array_equal(plain.true_com, timed.true_com)
+
+
+@pytest.mark.slow
+def test_the_controller_keeps_the_least_advance_whose_window_is_balanced():
+    """After a 22 N s forward push in double support, a fresh controller's window at 1.7 s keeps the latest
+    touch-down of the right foot whose window plan is balanced, as found by planning the window at every
+    earlier touch-down in turn (the window of the scenario's timing is not balanced)."""
+    scenario = walk()
+    undisturbed = mpc.run(scenario, mpc.MpcOptions())
+    row = round(1.7 / scenario.dt)
+    pushed = undisturbed.true_velocity[row] + np.array([22.0 / scenario.mass, 0.0, 0.0])
+    state = State(1.7, undisturbed.true_com[row], pushed, np.zeros(3))
+    options = mpc.MpcOptions(step_timing=True, warm_start=False)
+
+    def balanced(made: Scenario) -> bool:
+        window = mpc.cut_window(made, 1.7, options.horizon, state, options.support_margin)
+        return mpc.solve(window, terminal=False).is_balanced
+
+    assert not balanced(scenario)
+    step = next_steps(scenario, 1.7)[0]
+    latest = None
+    for touch_down in earlier_touch_downs(step, 1.7, options.min_swing, scenario.dt):
+        made = earlier_step(scenario, step, touch_down, options.min_swing, 1.7)
+        if made is not None and balanced(made):
+            latest = touch_down
+            break
+    assert latest is not None
+    controller = mpc.Controller(scenario, options)
+    controller.plan(state)
+    assert controller.scenario.contact("right_foot").phases[1].start == pytest.approx(latest)

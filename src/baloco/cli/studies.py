@@ -225,7 +225,8 @@ def _add_push_sweep(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument(
         "--footholds",
         action="store_true",
-        help="add the column 'aqp (foothold adaptation)': the next footholds after each push get 30 x 20 cm regions",
+        help="add the column 'aqp (foothold adaptation)': the next footholds after each push get 30 x 20 cm regions "
+        "and the controller may make the next step earlier (step timing)",
     )
     p.add_argument("--out", default="push-map", metavar="DIR", help="output folder (default push-map)")
     p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")

@@ -231,10 +231,10 @@ class Controller:
         latest chosen positions; only when that plan is not balanced is it planned again with the regions
         free (the method then chooses new positions). With ``step_timing``, a plan still not balanced is
         followed by plans with one of the next steps in the window (each contact's next phase, the earliest
-        first) made earlier, by whole periods down to the shortest swing (``min_swing``): the least advance
-        whose plan is balanced is kept (found by bisection, taking balance as monotone in the advance: the
-        earliest touch-down is tried first, and when it is not balanced the step is left), with its timing for
-        every later window and the plant (:attr:`scenario`); when none is, the timing stays.
+        first) made one period earlier, then two, down to the shortest swing (``min_swing``): the first
+        balanced one is kept (the least advance: balance is not monotone in it, a lift-off right now can lose
+        what a later one wins), with its timing for every later window and the plant (:attr:`scenario`); when
+        none is, the timing stays.
         """
         o = self.options
         tick = time.perf_counter()
@@ -288,56 +288,25 @@ class Controller:
     def _retimed(
         self, state: State, window: Scenario, plan: Trajectory, subproblems: int
     ) -> tuple[Scenario, Trajectory, int]:
-        """The balanced plan with a next step in the window made the least earlier, its timing kept (see
+        """The first balanced plan with a next step in the window made earlier, its timing kept (see
         :meth:`plan`); else the plan given."""
         o = self.options
         now = state.time
         for step in next_steps(self.scenario, now, now + o.horizon):
-            timings: list[tuple[Scenario, Scenario]] = []
             for touch_down in earlier_touch_downs(step, now, o.min_swing, self.scenario.dt):
                 scenario = earlier_step(self.scenario, step, touch_down, o.min_swing, now)
                 original = earlier_step(self.original, step, touch_down, o.min_swing, now)
                 if scenario is None or original is None:
                     break  # an earlier touch-down needs an earlier lift-off still: refused too
-                timings.append((original, scenario))
-            found, solved = self._least_advance(state, timings)
-            subproblems += solved
-            if found is not None:
-                k, earlier, balanced = found
-                self.original, self.scenario = timings[k]
-                return earlier, balanced, subproblems
+                try:
+                    earlier, attempt, solved = self._planned(original, scenario, state)
+                except BalocoError:
+                    continue
+                subproblems += solved
+                if attempt.is_balanced:
+                    self.original, self.scenario = original, scenario
+                    return earlier, attempt, subproblems
         return window, plan, subproblems
-
-    def _least_advance(
-        self, state: State, timings: list[tuple[Scenario, Scenario]]
-    ) -> tuple[tuple[int, Scenario, Trajectory] | None, int]:
-        """The first of ``timings`` (``(original, scenario)`` with one step made one period earlier, two, ...)
-        whose window plan is balanced, as (index, window, plan), found by bisection from the earliest (balance
-        taken as monotone in the advance), ``None`` when the earliest is not balanced; and the subproblems
-        solved."""
-        solved = 0
-        plans: dict[int, tuple[Scenario, Trajectory]] = {}
-
-        def balanced(k: int) -> bool:
-            nonlocal solved
-            try:
-                window, plan, count = self._planned(*timings[k], state)
-            except BalocoError:
-                return False
-            solved += count
-            plans[k] = (window, plan)
-            return plan.is_balanced
-
-        if not timings or not balanced(len(timings) - 1):
-            return None, solved
-        low, high = -1, len(timings) - 1  # timings[high] balanced; none known at or below low
-        while high - low > 1:
-            middle = (low + high) // 2
-            if balanced(middle):
-                high = middle
-            else:
-                low = middle
-        return (high, *plans[high]), solved
 
     @property
     def positions(self) -> ContactPositions:
