@@ -231,7 +231,8 @@ class Controller:
         latest chosen positions; only when that plan is not balanced is it planned again with the regions
         free (the method then chooses new positions). With ``step_timing``, a plan still not balanced is
         followed by plans with one of the next steps in the window (each contact's next phase, the earliest
-        first) made one period earlier, then two, down to the shortest swing (``min_swing``): the first
+        first) made one period earlier, then two, down to the shortest swing (``min_swing``), the region phases
+        at their latest chosen positions (a free-region plan per timing would cost ten times as much): the first
         balanced one is kept (the least advance: balance is not monotone in it, a lift-off right now can lose
         what a later one wins), with its timing for every later window and the plant (:attr:`scenario`); when
         none is, the timing stays.
@@ -256,9 +257,12 @@ class Controller:
         self.chosen.update(chosen_positions(self.scenario, state.time, window, plan))  # none from a kept window
         return WindowPlan(window, plan, command(plan, hold=makes_contact(window)), seconds, subproblems)
 
-    def _planned(self, original: Scenario, scenario: Scenario, state: State) -> tuple[Scenario, Trajectory, int]:
+    def _planned(
+        self, original: Scenario, scenario: Scenario, state: State, free_regions: bool = True
+    ) -> tuple[Scenario, Trajectory, int]:
         """The window of ``scenario`` (``original`` with the started region phases fixed) from ``state``, its
-        plan, and the subproblems solved for it (see :meth:`plan`)."""
+        plan, and the subproblems solved for it (see :meth:`plan`); without ``free_regions`` the region
+        phases stay at their latest chosen positions."""
         o = self.options
         free = o.free_start and o.method == "fppsca"
         delay = scenario.dt if o.method == "fppsca" and o.touch_down_delay else 0.0
@@ -272,11 +276,11 @@ class Controller:
                 extra.pop("previous_acceleration", None)
         subproblems = 0
         # fppsca refuses regions: its solve of the free window below says so (an error, not kept footholds)
-        if o.keep_footholds and window.has_regions and o.method != "fppsca":
+        if (o.keep_footholds or not free_regions) and window.has_regions and o.method != "fppsca":
             placed = original.with_positions(self.positions)
             kept = cut_window(placed, state.time, o.horizon, state, o.support_margin, free, delay)
             attempt = solve(kept, method=o.method, terminal=False, **extra)
-            if attempt.is_balanced:
+            if attempt.is_balanced or not free_regions:
                 return kept, attempt, len(attempt.iterations)
             subproblems = len(attempt.iterations)
         if window.has_regions and o.method == "aqp":  # prefer (and start from) the latest choice
@@ -299,7 +303,7 @@ class Controller:
                 if scenario is None or original is None:
                     break  # an earlier touch-down needs an earlier lift-off still: refused too
                 try:
-                    earlier, attempt, solved = self._planned(original, scenario, state)
+                    earlier, attempt, solved = self._planned(original, scenario, state, free_regions=False)
                 except BalocoError:
                     continue
                 subproblems += solved
