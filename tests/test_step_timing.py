@@ -16,6 +16,7 @@ from baloco.control.plant import Disturbances, Push, State
 from baloco.exceptions import ScenarioError, TrajectoryFormatError
 from baloco.model import TIME_EPS, Scenario, load_scenario
 from baloco.model.timing import Step, earlier_step, earlier_touch_downs, next_steps, phase_times, with_phase_times
+from baloco.view import Overlay, scene
 
 NOISE = 0.0005  # [m] the push map's measurement noise
 
@@ -228,3 +229,12 @@ def test_the_controller_keeps_the_least_advance_whose_window_is_balanced():
     controller = mpc.Controller(scenario, options)
     controller.plan(state)
     assert controller.scenario.contact("right_foot").phases[1].start == pytest.approx(latest)
+
+
+def test_the_viewer_draws_the_supports_when_the_file_made_them():
+    """The 3D viewer's right-foot support of a retimed plan starts when its file's contact_times say (2.2 s),
+    not at the scenario's 2.6 s."""
+    scenario, _, plan = retimed_plan()
+    drawn = scene(scenario, [Overlay(plan, "plan")])["supports"]
+    right = sorted(s["start"] for s in drawn if s["name"] == "right_foot")
+    assert right == [0.0, 2.2]

@@ -178,3 +178,40 @@ def test_execute_of_a_plan_for_another_grid_is_bad_input(tmp_path: Path) -> None
     plan = tmp_path / "unseen.json"
     assert main(["solve", str(path), "--quiet", "--out", str(plan)]) == EXIT_OK
     assert main(["execute", "walk-romeo", str(plan), "--out", str(tmp_path / "out")]) == EXIT_BAD_INPUT
+
+
+@pytest.mark.slow
+def test_whole_body_puts_a_region_foot_where_the_plan_chose(tmp_path: Path) -> None:
+    """A plan of walk-romeo whose right foot lands 3 cm ahead of its region's centre (its file's
+    contact_positions) is executed with that foot there: forward kinematics of the written q puts the foot's
+    contact frame within the contract's 5 mm of the chosen position once it has landed, 3 cm from the default."""
+    from baloco import solve
+    from baloco.balance import judge
+    from baloco.model import save_scenario
+    from baloco.model.positions import ContactPositions
+    from baloco.studies.footholds import with_foothold_regions
+
+    scenario = with_foothold_regions(load_scenario("walk-romeo"), 1.6, size=(0.1, 0.1), play=True)
+    table = {name: rows.copy() for name, rows in scenario.positions.table.items()}
+    default = table["right_foot"][1].copy()
+    table["right_foot"][1] = default + np.array([0.03, 0.0, 0.0])
+    chosen = ContactPositions(table)
+    plan = solve(scenario.with_positions(chosen)).with_(scenario=scenario.name, contact_positions=chosen)
+    plan = judge(scenario, plan)
+    assert plan.is_balanced
+    scenario_path, plan_path, out = tmp_path / "s.yaml", tmp_path / "plan.json", tmp_path / "wb"
+    save_scenario(scenario, scenario_path)
+    plan.save(plan_path)
+    main(["execute", str(scenario_path), str(plan_path), "--robot", "romeo", "--out", str(out)])
+    whole = json.loads((out / "whole_body.json").read_text())
+    robots = example_robot_data_dir()
+    assert robots is not None
+    urdf = Path(whole["urdf"]) if Path(whole["urdf"]).is_absolute() else robots / whole["urdf"]
+    model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+    data = model.createData()
+    spec = whole["contact_frames"]["right_foot"]
+    landed = [i for i, t in enumerate(whole["t"]) if t >= 2.6 - 1e-9]
+    for i in landed:
+        pin.framesForwardKinematics(model, data, np.array(whole["q"][i]))
+        centre = data.oMf[model.getFrameId(spec["frame"])].act(np.array(spec["offset"]))
+        assert np.linalg.norm(centre - table["right_foot"][1]) <= CONTACT_TOL

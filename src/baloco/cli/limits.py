@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..balance import check_balance
+from ..balance.placement import placement
 from ..balance.verdict import task_verdict
 from ..exceptions import OptionError
 from ..model import Scenario
@@ -62,8 +63,7 @@ def judge_limits(scenario: Scenario, trajectory: Trajectory, robot: RobotModel |
     from ..robot.limits import limit_reasons
 
     original = scenario
-    if trajectory.contact_positions is not None:
-        scenario = scenario.with_positions(trajectory.contact_positions)
+    scenario = placement(scenario, trajectory).scenario  # where and when the file made its contacts
     reasons = limit_reasons(scenario, trajectory, robot)
     if not reasons:
         return trajectory, []

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..balance.placement import placement
 from ..control.records import before_fall
 from ..model import Scenario
 from ..trajectory import Trajectory
@@ -129,11 +130,14 @@ def plot_trajectory(
 
     Args:
         trajectory: The trajectory to draw.
-        scenario: Its scenario, for exact support shapes, normals and ground heights;
-            without it they are read from the trajectory's contact points.
+        scenario: Its scenario, for exact support shapes, normals and ground heights, where and when the
+            trajectory made them (:func:`baloco.balance.placement`); without it they are read from the
+            trajectory's contact points.
         out: PNG file to write, if any.
         closed_loop_of: The open-loop plan of a closed-loop ``trajectory``, drawn thin and dashed.
     """
+    if scenario is not None:
+        scenario = placement(scenario, trajectory).scenario
     side_view = needs_side_view(trajectory, scenario)
     whole = trajectory
     trajectory = before_fall(trajectory)

@@ -18,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from ..balance.placement import placement
 from ..exceptions import TrajectoryFormatError
 from ..model import Scenario
 from ..trajectory import Trajectory
@@ -225,11 +226,14 @@ def execute(
     ik: IkOptions | None = None,
     tolerances: Tolerances | None = None,
 ) -> WholeBody:
-    """Track a CoM plan with the whole body: the contact motions of ``motion``, IK warm-started at every sample.
+    """Track a CoM plan with the whole body: the contact motions of ``motion``, IK warm-started at every sample;
+    the contacts are where and when the plan made them (its ``contact_positions`` and ``contact_times``,
+    :func:`baloco.balance.placement`).
 
     Raises:
         TrajectoryFormatError: when the trajectory is not on the scenario's time grid.
     """
+    scenario = placement(scenario, trajectory).scenario
     times = scenario.times
     if len(trajectory.t) != len(times) or not np.allclose(trajectory.t, times, atol=1e-9):
         raise TrajectoryFormatError(

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..balance import ZMP_MAX_TILT, ground_height, projected_zmp
+from ..balance.placement import placement
 from ..control.records import before_fall, fall, push_rows, pushes
 from ..model import Scenario, Support
 from ..model.contacts import make_support, surface_kind
@@ -157,7 +158,7 @@ def overlay(scenario: Scenario, item: Overlay, index: int) -> dict[str, Any]:
         "t": _r(tr.t),
         "com": _r(tr.com),
         "forces": contact_forces(tr),
-        "zmp": _r(zmp_rows(scenario, tr)),
+        "zmp": _r(zmp_rows(placement(scenario, tr).scenario, tr)),
         "failing": [[float(t), *_r(_at(tr, t))] for t in tr.unbalanced_times],
         "pushes": [{"time": p.time, "impulse": _r(p.impulse), "at": _r(_at(tr, p.time))} for p in pushes(tr)],
         "fall": None if fell is None else {"time": fell.time, "reason": fell.reason, "at": _r(_at(tr, fell.time))},
@@ -165,7 +166,9 @@ def overlay(scenario: Scenario, item: Overlay, index: int) -> dict[str, Any]:
 
 
 def scene(scenario: Scenario, overlays: Sequence[Overlay], title: str = "") -> dict[str, Any]:
-    """The whole scene of the page, as JSON-ready data."""
+    """The whole scene of the page, as JSON-ready data; the supports are where and when the first
+    trajectory made them (its ``contact_positions`` and ``contact_times``, :func:`baloco.balance.placement`)."""
+    made = placement(scenario, overlays[0].trajectory).scenario if overlays else scenario
     weight = scenario.mass * float(np.linalg.norm(scenario.gravity))
     return {
         "format": "baloco-view/1",
@@ -176,7 +179,7 @@ def scene(scenario: Scenario, overlays: Sequence[Overlay], title: str = "") -> d
         "weight": weight,
         "force_scale": FORCE_SCALE_WEIGHT / weight,
         "colors": COLORS,
-        "supports": supports(scenario),
+        "supports": supports(made),
         "trajectories": [overlay(scenario, item, k) for k, item in enumerate(overlays)],
         "robot": None,
     }
