@@ -9,7 +9,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.optimize import nnls
 
-from baloco.methods.fppsca.facets import facet_quadratic, hull_facets, paper_facets, paper_points
+from baloco.methods.fppsca import facets as facets_module
+from baloco.methods.fppsca.facets import coplanar_facets, facet_quadratic, hull_facets, paper_facets, paper_points
 from baloco.model import load_scenario
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -71,6 +72,48 @@ def test_coplanar_facets_hold_for_any_com_above_the_plane(
         assert distance < 1e-7
     if margin < -1e-6:
         assert distance > 1e-9
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    points=arrays(np.float64, st.tuples(st.integers(3, 8), st.just(2)), elements=coord),
+    first=arrays(np.float64, 3, elements=coord),
+    second=arrays(np.float64, 3, elements=coord),
+    demand=arrays(np.float64, 3, elements=coord),
+)
+def test_shared_coplanar_facets_are_exact_at_the_next_solves_com(
+    points: np.ndarray, first: np.ndarray, second: np.ndarray, demand: np.ndarray
+) -> None:
+    """Facets kept from one CoM and looked up at another on the same side agree with NNLS membership there."""
+    facets_module.SHARED.clear()
+    ground = np.column_stack([points, np.zeros(len(points))])
+    com_a = first + np.array([0.0, 0.0, 1.2])
+    com_b = second + np.array([0.0, 0.0, 1.2])
+    assume(np.linalg.norm(demand) > 1e-3)
+    kept = coplanar_facets(ground, com_a, GRAVITY, True)
+    assume(kept.kind == "cone")
+    found = coplanar_facets(ground, com_b, GRAVITY, True)
+    assert found is kept  # no second hull
+    margin = facet_margin(found.values(com_b, demand), found.normals(com_b), demand)
+    distance = cone_distance(ground - com_b, demand)
+    if margin > 1e-7:
+        assert distance < 1e-7
+    if margin < -1e-6:
+        assert distance > 1e-9
+
+
+def test_shared_coplanar_facets_are_per_side_and_keep_no_wedge() -> None:
+    """The other side of the plane gets its own facets (outward there); two points (a wedge) are never kept."""
+    facets_module.SHARED.clear()
+    square = np.array([[0.1, 0.1, 0.0], [-0.1, 0.1, 0.0], [-0.1, -0.1, 0.0], [0.1, -0.1, 0.0]])
+    above = coplanar_facets(square, np.array([0.0, 0.0, 1.0]), GRAVITY, True)
+    below = coplanar_facets(square, np.array([0.0, 0.0, -1.0]), GRAVITY, False)
+    assert above is not below
+    assert above.values(np.array([0.0, 0.0, 1.0]), -GRAVITY).min() < 0  # pulling up: outside from above
+    assert below.values(np.array([0.0, 0.0, -1.0]), -GRAVITY).min() > 0  # the points are above this CoM
+    wedge = square[:2]
+    coplanar_facets(wedge, np.array([0.0, 0.0, 1.0]), GRAVITY, True)
+    assert len(facets_module.SHARED) == 2
 
 
 def test_two_points_make_a_planar_wedge() -> None:

@@ -77,3 +77,22 @@ def test_zero_jerk_is_the_constant_acceleration_parabola() -> None:
     np.testing.assert_allclose(x, initial[0] + initial[1] * t + initial[2] * t * t / 2, atol=1e-14)
     np.testing.assert_allclose(v, initial[1] + initial[2] * t, atol=1e-14)
     np.testing.assert_allclose(a, np.broadcast_to(initial[2], (11, 3)), atol=0)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    initial=arrays(np.float64, (3, 3), elements=finite),
+    jerk=arrays(np.float64, st.tuples(st.integers(0, 40), st.just(3)), elements=st.floats(-50.0, 50.0)),
+    dt=st.floats(0.005, 0.3),
+)
+def test_integrator_is_the_recursion_of_the_transition(initial: np.ndarray, jerk: np.ndarray, dt: float) -> None:
+    """The summed steps equal s_{i+1} = A s_i + B j_i applied one step at a time, to rounding."""
+    a_step, b_step = transition(dt)
+    x, v, a = integrate(initial, jerk, dt)
+    state = initial.copy()
+    assert x.shape == v.shape == a.shape == (len(jerk) + 1, 3)
+    for i in range(len(jerk) + 1):
+        scale = 1.0 + np.abs(state).max()
+        np.testing.assert_allclose(np.stack([x[i], v[i], a[i]]), state, rtol=0, atol=1e-12 * scale * (i + 1))
+        if i < len(jerk):
+            state = a_step @ state + b_step[:, None] * jerk[i][None, :]

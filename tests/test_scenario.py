@@ -588,6 +588,19 @@ def test_phase_is_active_from_start_minus_eps_to_end_minus_eps(t: float, active:
     assert (not scenario.contact_points_at(t).is_flight) is active
 
 
+def test_phase_activity_of_an_array_of_times_is_the_rule_at_each() -> None:
+    """``Phase.active_at`` of many times is start - 1e-9 <= t < end - 1e-9 at each (closed and open phases)."""
+    from baloco.model import Phase
+
+    times = np.array([0.0, 0.3 - 2e-9, 0.3 - 0.5e-9, 0.3, 0.45, 0.6 - 2e-9, 0.6 - 0.5e-9, 0.6, 0.7])
+    closed = Phase(start=0.3, end=0.6, position=np.zeros(3))
+    opened = Phase(start=0.3, end=None, position=np.zeros(3))
+    expected = [False, False, True, True, True, True, False, False, False]
+    assert closed.active_at(times).tolist() == expected
+    assert opened.active_at(times).tolist() == [False, False, True, True, True, True, True, True, True]
+    assert [closed.is_active(float(t)) for t in times] == expected
+
+
 def test_phase_rule_is_robust_to_sample_rounding() -> None:
     """At t_3 = 3 * 0.1 (= 0.30000000000000004) a phase [0.3, 0.6) is active and [0.0, 0.3) is not."""
     assert 3 * 0.1 != 0.3

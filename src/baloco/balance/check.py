@@ -172,6 +172,7 @@ def check_balance(
             demand[i],
             contacts.force_limits[i, :m],
             contacts.grasp[i, :m],
+            usable[i, :m],
         )
     residuals = np.where(np.isfinite(residuals), residuals, np.inf)
     stored = trajectory.contact_forces

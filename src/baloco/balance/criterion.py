@@ -83,6 +83,7 @@ def cone_residual(
     demand: NDArray[np.float64],
     force_limits: NDArray[np.float64] | None = None,
     grasp: NDArray[np.bool_] | None = None,
+    usable: NDArray[np.bool_] | None = None,
 ) -> tuple[float, NDArray[np.float64], NDArray[np.bool_]]:
     """Distance from ``demand`` [N] to the forces the usable points can exert: the one NNLS of baloco.
 
@@ -95,12 +96,14 @@ def cone_residual(
     squares (scipy ``lsq_linear``, BVLS); without either, plain NNLS. The check,
     the plant and the residual all call it. Shapes: ``points``, ``normals``
     ``(n, 3)``, ``friction``, ``force_limits``, ``grasp`` ``(n,)``, ``com`` and ``demand`` ``(3,)``.
+    ``usable``: the points' :func:`usable_mask` when the caller has it (the check computes all rows' at once).
 
     Returns:
         The distance [N], the multipliers ``(n,)`` [N/m] (zero on unusable
         points) and the usable mask ``(n,)``.
     """
-    usable = usable_mask(points, normals, friction, com, grasp)
+    if usable is None:
+        usable = usable_mask(points, normals, friction, com, grasp)
     alpha = np.zeros(len(points))
     if not usable.any():
         return float(np.linalg.norm(demand)), alpha, usable

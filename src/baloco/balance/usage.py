@@ -51,7 +51,7 @@ def contact_warnings(scenario: Scenario, plans: Sequence[NDArray[np.float64]]) -
     for contact in scenario.contacts:
         for index, phase in enumerate(contact.phases):
             support = make_support(contact, phase)
-            active = np.array([phase.is_active(float(t)) for t in times], dtype=bool)
+            active = phase.active_at(times)
             behind = True
             used = False
             n = len(support.points)

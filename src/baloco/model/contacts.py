@@ -137,10 +137,17 @@ class Phase:
         _set(self, "friction", optional_number(self.friction, "friction", FRICTION))
 
     def is_active(self, t: float) -> bool:
-        """Whether the phase is active at time ``t`` (scenario format rule)."""
-        if t < self.start - TIME_EPS:
-            return False
-        return self.end is None or t < self.end - TIME_EPS
+        """Whether the phase is active at time ``t`` (scenario format rule: from start - eps to end - eps, exclusive)."""
+        return bool(self._active(t))
+
+    def active_at(self, times: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """:meth:`is_active` at each of ``times`` ``(n,)`` [s]."""
+        return np.asarray(self._active(times), dtype=bool)
+
+    def _active(self, t: Any) -> Any:
+        """The rule on a time or an array of times (one expression for both)."""
+        started = t >= self.start - TIME_EPS
+        return started if self.end is None else started & (t < self.end - TIME_EPS)
 
     def lasts_past(self, t: float) -> bool:
         """Whether the phase is active at some time >= ``t`` or has not ended by ``t``."""

@@ -21,17 +21,20 @@ def transition(dt: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
 def integrate(
     initial: NDArray[np.float64], jerk: NDArray[np.float64], dt: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Positions, velocities, accelerations ``(K+1, 3)`` by stepping s_{i+1} = A s_i + B j_i.
+    """Positions, velocities, accelerations ``(K+1, 3)`` of the steps s_{i+1} = A s_i + B j_i.
 
     Args:
         initial: Rows x0, v0, a0, ``(3, 3)``.
         jerk: Jerk of each step, ``(K, 3)`` [m/s^3].
         dt: Sampling period [s].
     """
-    a_step, b_step = transition(dt)
-    k = len(jerk)
-    states = np.zeros((k + 1, 3, 3))
-    states[0] = initial
-    for i in range(k):
-        states[i + 1] = a_step @ states[i] + b_step[:, None] * jerk[i][None, :]
-    return states[:, 0, :].copy(), states[:, 1, :].copy(), states[:, 2, :].copy()
+    x0, v0, a0 = (np.asarray(row, dtype=float) for row in initial)
+    jerk = np.asarray(jerk, dtype=float).reshape(-1, 3)
+    zero = np.zeros((1, 3))
+    # The steps of s_{i+1} = A s_i + B j_i, summed: a first, then v (which needs a_i), then x.
+    acc = a0 + np.cumsum(np.vstack([zero, dt * jerk]), axis=0)
+    vel = v0 + np.cumsum(np.vstack([zero, dt * acc[:-1] + (dt * dt / 2.0) * jerk]), axis=0)
+    com = x0 + np.cumsum(
+        np.vstack([zero, dt * vel[:-1] + (dt * dt / 2.0) * acc[:-1] + (dt**3 / 6.0) * jerk]), axis=0
+    )
+    return com, vel, acc

@@ -28,6 +28,7 @@ Two constructions:
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -48,6 +49,7 @@ FacetKind = Literal["cone", "wedge", "ray", "subset", "flight"]
 MIN_GENERATOR_LENGTH = 1e-9  # [m] a contact point this close to the CoM generates no direction
 POINTED_MARGIN = 1e-6  # smallest cos(angle) between the cone's axis and a generator for a pointed cone
 SUBSET_MARGIN = 0.05  # cos(angle) to gravity a generator needs in the non-pointed fallback
+SHARED_FACETS = 512  # coplanar facet sets kept across solves (a controller's windows repeat the same contacts)
 
 
 @dataclass(frozen=True)
@@ -309,6 +311,30 @@ def contact_plane(contacts: ContactSet) -> tuple[NDArray[np.float64], NDArray[np
     return centre, vt[2]
 
 
+SHARED: OrderedDict[bytes, Facets] = OrderedDict()
+"""Facets of coplanar points seen from one side, by the points, gravity and side: the same for every CoM on
+that side, so shared by every solve that meets the same contacts (each :class:`FacetCache` is one solve's)."""
+
+
+def coplanar_facets(
+    points: NDArray[np.float64], com: NDArray[np.float64], gravity: NDArray[np.float64], above: bool
+) -> Facets:
+    """:func:`hull_facets` of coplanar ``points`` at ``com`` on the side ``above`` of their plane, computed
+    once per points, gravity and side (a cone's facets do not depend on the CoM there); a wedge or a ray
+    (whose helper directions do) is not kept."""
+    key = b"".join((np.ascontiguousarray(points).tobytes(), gravity.tobytes(), b"+" if above else b"-"))
+    found = SHARED.get(key)
+    if found is not None:
+        SHARED.move_to_end(key)
+        return found
+    found = hull_facets(points, com, gravity)
+    if found.kind == "cone":
+        SHARED[key] = found
+        while len(SHARED) > SHARED_FACETS:
+            SHARED.popitem(last=False)
+    return found
+
+
 @dataclass
 class FacetCache:
     """The facets of every sample of a scenario, reusing those of coplanar contact sets.
@@ -372,7 +398,7 @@ class FacetCache:
         key = (id(contacts), height > 0, used.tobytes())
         found = self.subsets.get(key)
         if found is None:
-            found = hull_facets(contacts.points[used], com, gravity)
+            found = coplanar_facets(contacts.points[used], com, gravity, height > 0)
             if found.kind != "cone":  # a wedge or a ray: its helper directions depend on the CoM
                 return found
             self.subsets[key] = found
@@ -430,6 +456,6 @@ class FacetCache:
         if abs(height) > 1e-6:
             key = 2 * key + int(height > 0)
             if key not in self.coplanar:
-                self.coplanar[key] = hull_facets(contacts.points, com, gravity)
+                self.coplanar[key] = coplanar_facets(contacts.points, com, gravity, height > 0)
             return self.coplanar[key]
         return hull_facets(contacts.points, com, gravity)
