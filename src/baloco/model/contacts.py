@@ -137,7 +137,7 @@ class Phase:
         _set(self, "friction", optional_number(self.friction, "friction", FRICTION))
 
     def is_active(self, t: float) -> bool:
-        """Whether the phase is active at time ``t`` (scenario format rule: from start - eps to end - eps, exclusive)."""
+        """Whether the phase is active at time ``t`` (format rule: from start - eps to end - eps, exclusive)."""
         return bool(self._active(t))
 
     def active_at(self, times: NDArray[np.float64]) -> NDArray[np.bool_]:

@@ -34,7 +34,5 @@ def integrate(
     # The steps of s_{i+1} = A s_i + B j_i, summed: a first, then v (which needs a_i), then x.
     acc = a0 + np.cumsum(np.vstack([zero, dt * jerk]), axis=0)
     vel = v0 + np.cumsum(np.vstack([zero, dt * acc[:-1] + (dt * dt / 2.0) * jerk]), axis=0)
-    com = x0 + np.cumsum(
-        np.vstack([zero, dt * vel[:-1] + (dt * dt / 2.0) * acc[:-1] + (dt**3 / 6.0) * jerk]), axis=0
-    )
+    com = x0 + np.cumsum(np.vstack([zero, dt * vel[:-1] + (dt * dt / 2.0) * acc[:-1] + (dt**3 / 6.0) * jerk]), axis=0)
     return com, vel, acc
