@@ -356,3 +356,17 @@ def test_reach_limit_holds_in_fppsca_and_stays_balanced() -> None:
             for phase in contact.phases:
                 if contact.reach is not None and phase.is_active(float(t)):
                     assert np.linalg.norm(trajectory.com[i] - phase.position) <= contact.reach * (1 + 1e-6)
+
+
+def test_shared_point_rows_are_those_of_each_contact_set() -> None:
+    """Rows kept across builds (by the sets' numbers) equal point_rows of each set computed afresh."""
+    from baloco.methods.fppsca import problem as problem_module
+    from baloco.methods.fppsca.forces import without_grasps
+
+    problem_module.SHARED_ROWS.clear()
+    for name in ("stairs", "fpp-walk-hand", "fpp-walk", "stairs"):
+        for contacts in load_scenario(name).contact_sets:
+            shared = problem_module.shared_point_rows(contacts)
+            fresh = problem_module.point_rows(without_grasps(contacts))
+            for got, want in zip(vars(shared).values(), vars(fresh).values(), strict=True):
+                np.testing.assert_array_equal(got, want)

@@ -13,6 +13,7 @@ s.t.   (x, v, a)_{i+1} = A (x, v, a)_i + B j_i        (exact triple integrator)
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Literal
@@ -361,6 +362,28 @@ class PointConstraints:
     reach_radii: NDArray[np.float64]
 
 
+SHARED_ROWS: OrderedDict[bytes, _PointRows] = OrderedDict()
+""":func:`point_rows` by the contact set's points, normals, friction and grasps: the same for every scenario
+that meets the same contacts (a controller's windows), so kept across builds."""
+SHARED_ROWS_SIZE = 512
+
+
+def shared_point_rows(contacts: ContactSet) -> _PointRows:
+    """:func:`point_rows` of ``contacts`` without its grasps, computed once per set of the same numbers."""
+    key = b"".join(
+        np.ascontiguousarray(a).tobytes()
+        for a in (contacts.points, contacts.normals, contacts.friction, contacts.grasp)
+    )
+    found = SHARED_ROWS.get(key)
+    if found is None:
+        found = SHARED_ROWS[key] = point_rows(without_grasps(contacts))
+        while len(SHARED_ROWS) > SHARED_ROWS_SIZE:
+            SHARED_ROWS.popitem(last=False)
+    else:
+        SHARED_ROWS.move_to_end(key)
+    return found
+
+
 def point_constraints(sets: tuple[ContactSet, ...]) -> PointConstraints:
     """Point constraints of samples 1..K of ``sets`` (one contact set per sample), implied ones left out."""
     reach = reach_limits(sets, first=1)
@@ -372,7 +395,7 @@ def point_constraints(sets: tuple[ContactSet, ...]) -> PointConstraints:
             continue
         found = reduced.get(id(contacts))
         if found is None:
-            found = reduced[id(contacts)] = point_rows(without_grasps(contacts))
+            found = reduced[id(contacts)] = shared_point_rows(contacts)
         samples.append(i)
         rows.append(found)
     if not rows:
