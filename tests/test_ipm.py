@@ -139,24 +139,35 @@ def test_infeasible_subproblem_raises_solver_error() -> None:
     assert "Infeasible" in str(solution.status)  # Clarabel agrees
 
 
-@settings(max_examples=40, deadline=None)
-@given(size=st.integers(1, 40), bandwidth=st.integers(1, 6), seed=st.integers(0, 10**6))
-def test_banded_ldl_solve_equals_a_dense_solve(size: int, bandwidth: int, seed: int) -> None:
-    """L D L' in lower band storage, then the solve, equals numpy's dense solve on random SPD banded matrices."""
+@settings(max_examples=60, deadline=None)
+@given(
+    size=st.integers(1, 40),
+    bandwidth=st.integers(1, 6),
+    density=st.sampled_from([1.0, 0.5, 0.2]),
+    seed=st.integers(0, 10**6),
+)
+def test_banded_ldl_solve_equals_a_dense_solve(size: int, bandwidth: int, density: float, seed: int) -> None:
+    """L D L' in lower band storage over the envelope of the nonzeros, then the solve, equals numpy's dense
+    solve on random SPD banded matrices, full or with random zero entries in the band."""
     rng = np.random.default_rng(seed)
     factor = np.tril(np.triu(rng.normal(size=(size, size)), -bandwidth // 2), 0)
     matrix = factor @ factor.T + 0.5 * np.eye(size)
     matrix = np.where(np.abs(np.subtract.outer(np.arange(size), np.arange(size))) <= bandwidth, matrix, 0.0)
+    keep = np.tril(rng.random((size, size)) < density, -1)
+    matrix = np.where(keep | keep.T | np.eye(size, dtype=bool), matrix, 0.0)
     matrix += (np.abs(matrix).sum(axis=1).max() + 1.0) * np.eye(size)  # diagonally dominant: SPD after the cut
     rows = bandwidth + 1
     storage = np.zeros(rows * size + 1)
     for j in range(size):
         for i in range(j, min(size, j + rows)):
             storage[(i - j) + j * rows] = matrix[i, j]
-    assert band.ldl(storage, bandwidth, size) == -1
+    positions = np.flatnonzero(storage[:-1])
+    last = kkt.envelope(positions, rows, size)
+    assert (last >= np.arange(size)).all() and (last <= np.minimum(np.arange(size) + bandwidth, size - 1)).all()
+    assert band.ldl(storage, bandwidth, last) == -1
     rhs = rng.normal(size=size)
     np.testing.assert_allclose(
-        band.band_solve(storage, bandwidth, rhs), np.linalg.solve(matrix, rhs), rtol=1e-9, atol=1e-10
+        band.band_solve(storage, bandwidth, last, rhs), np.linalg.solve(matrix, rhs), rtol=1e-9, atol=1e-10
     )
 
 

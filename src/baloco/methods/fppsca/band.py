@@ -15,30 +15,72 @@ from .cones import Floats, Ints, kernel, scale
 
 
 @kernel
-def times_g(
-    data: Floats, entries: Ints, slack_entries: Ints, columns: Ints, slack: Ints, x: Floats
-) -> Floats:  # pragma: no cover - compiled
-    """G x as cone blocks ``(c, M)``: the inequality rows of A times x."""
+def cone_blocks(data: Floats, entries: Ints, slack_entries: Ints) -> tuple[Floats, Floats]:  # pragma: no cover
+    """Each cone's coefficients gathered from ``data`` (``A.data`` with a trailing 0): on its kept columns
+    ``(c, M, w)`` and on its eliminated slack ``(c, M)`` (0 on padding), fixed while the data is."""
     cones, dim, width = entries.shape
+    g = np.empty((cones, dim, width))
+    gs = np.empty((cones, dim))
+    for c in range(cones):
+        for m in range(dim):
+            for k in range(width):
+                g[c, m, k] = data[entries[c, m, k]]
+            gs[c, m] = data[slack_entries[c, m]]
+    return g, gs
+
+
+@kernel
+def cone_metric(g: Floats, gs: Floats, widths: Ints, slack: Ints) -> tuple[Floats, Floats, Floats]:  # pragma: no cover
+    """The scaling-free parts of each cone's KKT block: G'JG ``(c, w, w)``, G'J g_s ``(c, w)`` and g_s'J g_s
+    ``(c,)`` on its active columns (J = diag(1, -1, ..., -1)), fixed while the data is."""
+    cones, dim, width = g.shape
+    gjg = np.zeros((cones, width, width))
+    gjs = np.zeros((cones, width))
+    jss = np.zeros(cones)
+    for c in range(cones):
+        active = widths[c]
+        for i in range(active):
+            for j in range(active):
+                jg = g[c, 0, i] * g[c, 0, j]
+                for m in range(1, dim):
+                    jg -= g[c, m, i] * g[c, m, j]
+                gjg[c, i, j] = jg
+        if slack[c] >= 0:
+            total = gs[c, 0] * gs[c, 0]
+            for m in range(1, dim):
+                total -= gs[c, m] * gs[c, m]
+            jss[c] = total
+            for k in range(active):
+                jgs = g[c, 0, k] * gs[c, 0]
+                for m in range(1, dim):
+                    jgs -= g[c, m, k] * gs[c, m]
+                gjs[c, k] = jgs
+    return gjg, gjs, jss
+
+
+@kernel
+def times_g(g: Floats, gs: Floats, columns: Ints, slack: Ints, x: Floats) -> Floats:  # pragma: no cover - compiled
+    """G x as cone blocks ``(c, M)``: the inequality rows of A times x (``g``, ``gs``: :func:`cone_blocks`)."""
+    cones, dim, width = g.shape
     out = np.zeros((cones, dim))
     for c in range(cones):
         for m in range(dim):
             total = 0.0
             for k in range(width):
                 if columns[c, k] >= 0:
-                    total += data[entries[c, m, k]] * x[columns[c, k]]
+                    total += g[c, m, k] * x[columns[c, k]]
             if slack[c] >= 0:
-                total += data[slack_entries[c, m]] * x[slack[c]]
+                total += gs[c, m] * x[slack[c]]
             out[c, m] = total
     return out
 
 
 @kernel
 def times_g_transpose(
-    data: Floats, entries: Ints, slack_entries: Ints, columns: Ints, slack: Ints, v: Floats, size: int
+    g: Floats, gs: Floats, columns: Ints, slack: Ints, v: Floats, size: int
 ) -> Floats:  # pragma: no cover - compiled
     """G' v for cone blocks ``v`` ``(c, M)``, as a vector over the ``size`` columns."""
-    cones, dim, width = entries.shape
+    cones, dim, width = g.shape
     out = np.zeros(size)
     for c in range(cones):
         for k in range(width):
@@ -46,12 +88,12 @@ def times_g_transpose(
             if col >= 0:
                 total = 0.0
                 for m in range(dim):
-                    total += data[entries[c, m, k]] * v[c, m]
+                    total += g[c, m, k] * v[c, m]
                 out[col] += total
         if slack[c] >= 0:
             total = 0.0
             for m in range(dim):
-                total += data[slack_entries[c, m]] * v[c, m]
+                total += gs[c, m] * v[c, m]
             out[slack[c]] += total
     return out
 
@@ -59,8 +101,11 @@ def times_g_transpose(
 @kernel
 def factor(
     data: Floats,
-    entries: Ints,
-    slack_entries: Ints,
+    g: Floats,
+    gs: Floats,
+    gjg: Floats,
+    gjs: Floats,
+    jss: Floats,
     slack: Ints,
     slack_hessian: Floats,
     block_positions: Ints,
@@ -72,14 +117,17 @@ def factor(
     equality_positions: Ints,
     equality_transposed: Ints,
     bandwidth: int,
-    size: int,
+    last: Ints,
 ) -> tuple[Floats, Floats, Floats, int]:  # pragma: no cover - compiled
     """The reduced KKT (:func:`assemble`) factored in place as L D L' (lower band storage), the slack
     pivots and couplings, and the row of a vanishing pivot (-1: none)."""
     band, pivot, coupling = assemble(
         data,
-        entries,
-        slack_entries,
+        g,
+        gs,
+        gjg,
+        gjs,
+        jss,
         slack,
         slack_hessian,
         block_positions,
@@ -91,46 +139,50 @@ def factor(
         equality_positions,
         equality_transposed,
     )
-    return band, pivot, coupling, ldl(band, bandwidth, size)
+    return band, pivot, coupling, ldl(band, bandwidth, last)
 
 
 @kernel
-def ldl(band: Floats, bandwidth: int, size: int) -> int:  # pragma: no cover - compiled
+def ldl(band: Floats, bandwidth: int, last: Ints) -> int:  # pragma: no cover - compiled
     """Factor the symmetric banded matrix in ``band`` (lower storage: A[i, j] at (i - j) + j (bandwidth + 1))
-    in place as L D L' without pivoting; the row of a vanishing pivot, or -1."""
+    in place as L D L' without pivoting; the row of a vanishing pivot, or -1.
+
+    ``last[j]``: the last row column j of L can reach (:func:`~.kkt.envelope`; at most j + bandwidth): the
+    entries below it are zero and stay zero, so they are skipped.
+    """
     rows = bandwidth + 1
-    for j in range(size):
+    for j in range(len(last)):
         d = band[j * rows]
         if not abs(d) > 1e-300:  # zero or NaN
             return j
-        last = min(size - 1, j + bandwidth)
+        end = last[j]
         # column j of L: l_ij = a_ij / d; then the trailing update a_ik -= l_ij d l_kj
-        for i in range(j + 1, last + 1):
+        for i in range(j + 1, end + 1):
             band[(i - j) + j * rows] /= d
-        for k in range(j + 1, last + 1):
+        for k in range(j + 1, end + 1):
             lkj = band[(k - j) + j * rows] * d
             if lkj != 0.0:
-                for i in range(k, last + 1):
+                for i in range(k, end + 1):
                     band[(i - k) + k * rows] -= band[(i - j) + j * rows] * lkj
     return -1
 
 
 @kernel
-def band_solve(band: Floats, bandwidth: int, rhs: Floats) -> Floats:  # pragma: no cover - compiled
-    """Solve L D L' x = rhs with the factors of :func:`ldl`."""
+def band_solve(band: Floats, bandwidth: int, last: Ints, rhs: Floats) -> Floats:  # pragma: no cover - compiled
+    """Solve L D L' x = rhs with the factors of :func:`ldl` (``last``: its envelope)."""
     rows = bandwidth + 1
     size = len(rhs)
     x = rhs.copy()
     for j in range(size):
         xj = x[j]
         if xj != 0.0:
-            for i in range(j + 1, min(size, j + bandwidth + 1)):
+            for i in range(j + 1, last[j] + 1):
                 x[i] -= band[(i - j) + j * rows] * xj
     for j in range(size):
         x[j] /= band[j * rows]
     for j in range(size - 1, -1, -1):
         total = x[j]
-        for i in range(j + 1, min(size, j + bandwidth + 1)):
+        for i in range(j + 1, last[j] + 1):
             total -= band[(i - j) + j * rows] * x[i]
         x[j] = total
     return x
@@ -140,6 +192,7 @@ def band_solve(band: Floats, bandwidth: int, rhs: Floats) -> Floats:  # pragma: 
 def kkt_solve(
     band: Floats,
     bandwidth: int,
+    last: Ints,
     columns: Floats,
     equalities: Floats,
     kept: Ints,
@@ -158,7 +211,7 @@ def kkt_solve(
     the border by its Schur complement, the slacks recovered."""
     size = border_columns.shape[0]
     reduced = reduce_rhs(columns, equalities, kept, column_position, row_position, slack, slots, pivot, coupling, size)
-    solution = band_solve(band, bandwidth, reduced)
+    solution = band_solve(band, bandwidth, last, reduced)
     nb = len(border)
     if nb:
         residual = border_columns.T @ solution
@@ -180,8 +233,11 @@ def kkt_solve(
 @kernel
 def assemble(
     data: Floats,
-    entries: Ints,
-    slack_entries: Ints,
+    g: Floats,
+    gs: Floats,
+    gjg: Floats,
+    gjs: Floats,
+    jss: Floats,
     slack: Ints,
     slack_hessian: Floats,
     block_positions: Ints,
@@ -197,48 +253,34 @@ def assemble(
 
     Per cone, G'W^2G = beta^2 (2 (G'w)(G'w)' - G'JG) on its stage's kept
     columns; with an eliminated slack sigma, H_ss = P_ss + g_s'W^2 g_s and
-    H_us = G'W^2 g_s, and the block becomes G'W^2G - H_us H_us' / H_ss.
+    H_us = G'W^2 g_s, and the block becomes G'W^2G - H_us H_us' / H_ss
+    (``g``, ``gs``: :func:`cone_blocks`; ``gjg``, ``gjs``, ``jss``: :func:`cone_metric`).
     """
-    cones, dim, width = entries.shape
+    cones, dim, width = g.shape
     band = constant.copy()
     pivot = np.ones(cones)
     coupling = np.zeros((cones, width))
-    g = np.empty((dim, width))
-    gs = np.empty(dim)
     u = np.empty(width)
     block = np.empty((width, width))
     for c in range(cones):
         active = widths[c]
         b2 = beta[c] * beta[c]
-        for m in range(dim):
-            for k in range(active):
-                g[m, k] = data[entries[c, m, k]]
-            gs[m] = data[slack_entries[c, m]]
         us = 0.0
         for m in range(dim):
-            us += gs[m] * w[c, m]
+            us += gs[c, m] * w[c, m]
         for k in range(active):
             total = 0.0
             for m in range(dim):
-                total += g[m, k] * w[c, m]
+                total += g[c, m, k] * w[c, m]
             u[k] = total
         for i in range(active):
             for j in range(active):
-                jg = g[0, i] * g[0, j]
-                for m in range(1, dim):
-                    jg -= g[m, i] * g[m, j]
-                block[i, j] = b2 * (2.0 * u[i] * u[j] - jg)
+                block[i, j] = b2 * (2.0 * u[i] * u[j] - gjg[c, i, j])
         if slack[c] >= 0:
-            jss = gs[0] * gs[0]
-            for m in range(1, dim):
-                jss -= gs[m] * gs[m]
-            h_ss = slack_hessian[slack[c]] + b2 * (2.0 * us * us - jss)
+            h_ss = slack_hessian[slack[c]] + b2 * (2.0 * us * us - jss[c])
             pivot[c] = h_ss
             for k in range(active):
-                jgs = g[0, k] * gs[0]
-                for m in range(1, dim):
-                    jgs -= g[m, k] * gs[m]
-                coupling[c, k] = b2 * (2.0 * u[k] * us - jgs)
+                coupling[c, k] = b2 * (2.0 * u[k] * us - gjs[c, k])
             for i in range(active):
                 for j in range(active):
                     block[i, j] -= coupling[c, i] * coupling[c, j] / h_ss
@@ -311,9 +353,8 @@ def expand(
 
 @kernel
 def direction(
-    data: Floats,
-    entries: Ints,
-    slack_entries: Ints,
+    g: Floats,
+    gs: Floats,
     columns: Ints,
     slack: Ints,
     beta: Floats,
@@ -324,6 +365,7 @@ def direction(
     r_eq: Floats,
     band: Floats,
     bandwidth: int,
+    last: Ints,
     kept: Ints,
     column_position: Ints,
     row_position: Ints,
@@ -341,10 +383,11 @@ def direction(
     where (P + G'W^2G) dx + A_E'dy = -r_dual + G'W^2 (r_3 - W^-1 r_4) and A_E dx = -r_eq.
     """
     t = scale(beta, w, -r_ineq - scale(beta, w, r4, -1), 2)
-    rhs = times_g_transpose(data, entries, slack_entries, columns, slack, t, len(r_dual)) - r_dual
+    rhs = times_g_transpose(g, gs, columns, slack, t, len(r_dual)) - r_dual
     dx, dy = kkt_solve(
         band,
         bandwidth,
+        last,
         rhs,
         -r_eq,
         kept,
@@ -359,7 +402,7 @@ def direction(
         border_solved,
         border_inverse,
     )
-    g_dx = times_g(data, entries, slack_entries, columns, slack, dx)
+    g_dx = times_g(g, gs, columns, slack, dx)
     return dx, dy, -r_ineq - g_dx, scale(beta, w, g_dx, 2) - t
 
 
@@ -381,9 +424,8 @@ def residuals(
     hessian: tuple[Ints, Ints, Floats],
     equalities: tuple[Ints, Ints, Floats],
     equalities_t: tuple[Ints, Ints, Floats],
-    data: Floats,
-    entries: Ints,
-    slack_entries: Ints,
+    g: Floats,
+    gs: Floats,
     columns: Ints,
     slack: Ints,
     x: Floats,
@@ -398,10 +440,10 @@ def residuals(
     primal and dual cost, then the largest |r_eq|, |r_ineq|, |x|, |s|, |P x|, |q|, |A'(y, z)|, |r_dual|."""
     px = csr_times(hessian[0], hessian[1], hessian[2], x)
     aty = csr_times(equalities_t[0], equalities_t[1], equalities_t[2], y)
-    aty += times_g_transpose(data, entries, slack_entries, columns, slack, z, len(x))
+    aty += times_g_transpose(g, gs, columns, slack, z, len(x))
     r_dual = px + q + aty
     r_eq = csr_times(equalities[0], equalities[1], equalities[2], x) - b_e
-    r_ineq = times_g(data, entries, slack_entries, columns, slack, x) + s - h
+    r_ineq = times_g(g, gs, columns, slack, x) + s - h
     xpx = np.sum(x * px)
     stats = np.empty(10)
     stats[0] = 0.5 * xpx + np.sum(q * x)

@@ -202,7 +202,8 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
     degree = max(st.dims.degree, 1)
     norm_b = _norm(b)
     best: tuple[float, Point] | None = None
-    g_args = (ext, c.entries, c.slack_entries, c.columns, c.slack)
+    blocks = kkt.ConeBlocks.of(st, ext)
+    g_args = (blocks.g, blocks.slack, c.columns, c.slack)
     for iteration in range(MAX_ITERATIONS + 1):
         r_dual, r_eq, r_ineq, stats = band.residuals(
             hessian, equality_rows, equality_columns, *g_args, x, y, s, z, q, b_e, h
@@ -223,7 +224,7 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
         if not np.isfinite(beta).all():
             break
         try:
-            fac = kkt.factor(st, ext, beta, w)
+            fac = kkt.factor(st, ext, beta, w, blocks)
         except SolverError:
             break
         mu = cones.dot(s, z) / degree
@@ -247,6 +248,7 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
                 r_eq,
                 fac.band,
                 st.bandwidth,
+                st.envelope,
                 st.kept,
                 st.column_position,
                 st.row_position,

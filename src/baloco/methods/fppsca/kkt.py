@@ -26,7 +26,7 @@ are solved by their Schur complement.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
@@ -105,6 +105,7 @@ class KktStructure:
         slack_hessian: P's diagonal on the eliminated columns ``(n,)`` (0 elsewhere).
         num_inequalities: Rows after the equalities (also the padding's row index).
         hessian_csr: P (both triangles) as CSR arrays, set by the first solve (:mod:`.ipm`).
+        envelope: The last row each column of L can reach (:func:`envelope`), ``(size,)``.
     """
 
     num_columns: int
@@ -122,6 +123,7 @@ class KktStructure:
     slack_hessian: NDArray[np.float64]
     num_inequalities: int = 0
     hessian_csr: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]] | None = None  # P, full, in CSR
+    envelope: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property
     def rows(self) -> int:
@@ -300,7 +302,22 @@ class KktStructure:
         structure.cones = ConeGroup(
             cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, positions, widths
         )
+        occupied = np.concatenate([where, positions.ravel(), structure.equality_entries[1], structure.equality_entries[2]])
+        structure.envelope = envelope(occupied[occupied < trash], structure.rows, size)
         return structure
+
+
+def envelope(positions: NDArray[np.int64], rows: int, size: int) -> NDArray[np.int64]:
+    """The last row of each column of L in the L D L' of a symmetric band matrix (lower storage, ``rows`` per
+    column) whose lower entries can be nonzero at flat ``positions`` only: the envelope, a superset of L's pattern.
+
+    Column j of L reaches the last row of A's column j and, through the update by any earlier column k it
+    touches (L[j, k] != 0, so k's last row is >= j), k's last row: the running maximum of A's last rows.
+    """
+    column = positions // rows
+    last = np.arange(size, dtype=np.int64)
+    np.maximum.at(last, column, column + positions % rows)
+    return np.maximum.accumulate(last)
 
 
 def _columns_of(
@@ -342,6 +359,7 @@ class Factor:
         return band.kkt_solve(
             self.band,
             st.bandwidth,
+            st.envelope,
             columns,
             equalities,
             st.kept,
@@ -358,20 +376,56 @@ class Factor:
         )
 
 
+@dataclass(frozen=True)
+class ConeBlocks:
+    """The cones' coefficients for one ``A.data`` (:func:`~.band.cone_blocks`) and their scaling-free KKT
+    parts (:func:`~.band.cone_metric`): computed once per data, used by every interior-point iteration.
+
+    Attributes:
+        g: Coefficients on the kept columns ``(c, M, w)``.
+        slack: Coefficients on the eliminated slack ``(c, M)``.
+        gjg: G'JG ``(c, w, w)``.
+        gjs: G'J g_s ``(c, w)``.
+        jss: g_s'J g_s ``(c,)``.
+    """
+
+    g: NDArray[np.float64]
+    slack: NDArray[np.float64]
+    gjg: NDArray[np.float64]
+    gjs: NDArray[np.float64]
+    jss: NDArray[np.float64]
+
+    @classmethod
+    def of(cls, structure: KktStructure, data: NDArray[np.float64]) -> ConeBlocks:
+        """The blocks of ``data`` (``A.data`` with a trailing 0)."""
+        c = structure.cones
+        g, gs = band.cone_blocks(data, c.entries, c.slack_entries)
+        return cls(g, gs, *band.cone_metric(g, gs, c.widths, c.slack))
+
+
 def factor(
-    structure: KktStructure, data: NDArray[np.float64], beta: NDArray[np.float64], w: NDArray[np.float64]
+    structure: KktStructure,
+    data: NDArray[np.float64],
+    beta: NDArray[np.float64],
+    w: NDArray[np.float64],
+    blocks: ConeBlocks | None = None,
 ) -> Factor:
-    """Assemble and factor (L D L', no pivoting) the reduced KKT for ``data`` (``A.data`` with a trailing 0).
+    """Assemble and factor (L D L', no pivoting) the reduced KKT for ``data`` (``A.data`` with a trailing 0)
+    and its ``blocks`` (computed here when not given).
 
     Raises:
         SolverError: when a pivot vanishes.
     """
     st, c = structure, structure.cones
+    b = ConeBlocks.of(st, data) if blocks is None else blocks
     e_data, e_pos, e_pos_t = st.equality_entries
     factors, pivot, coupling, failed = band.factor(
         data,
-        c.entries,
-        c.slack_entries,
+        b.g,
+        b.slack,
+        b.gjg,
+        b.gjs,
+        b.jss,
         c.slack,
         st.slack_hessian,
         c.block_positions,
@@ -383,7 +437,7 @@ def factor(
         e_pos,
         e_pos_t,
         st.bandwidth,
-        st.size,
+        st.envelope,
     )
     if failed >= 0:
         raise SolverError("fppsca", f"the reduced KKT matrix has a vanishing pivot at row {failed}")
@@ -395,6 +449,6 @@ def factor(
         b_data, b_row, b_col = st.border_entries
         np.add.at(columns_b, (b_col, b_row), data[b_data])
         for k in range(nb):
-            solved_b[:, k] = band.band_solve(factors, st.bandwidth, columns_b[:, k])
+            solved_b[:, k] = band.band_solve(factors, st.bandwidth, st.envelope, columns_b[:, k])
         inverse = np.asarray(np.linalg.inv(columns_b.T @ solved_b), dtype=np.float64)
     return Factor(st, factors, pivot, coupling, columns_b, solved_b, inverse)
