@@ -302,7 +302,7 @@ class KktStructure:
         structure.cones = ConeGroup(
             cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, positions, widths
         )
-        occupied = np.concatenate([where, positions.ravel(), structure.equality_entries[1], structure.equality_entries[2]])
+        occupied = np.concatenate([where, positions.ravel(), *structure.equality_entries[1:]])
         structure.envelope = envelope(occupied[occupied < trash], structure.rows, size)
         return structure
 
