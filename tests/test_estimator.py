@@ -126,3 +126,28 @@ def test_bad_estimator_option_is_an_option_error(name: str, value: float) -> Non
     """An estimator option out of range is an OptionError naming it."""
     with pytest.raises(OptionError, match=name):
         mpc.MpcOptions(**{name: value})
+
+
+@given(
+    st.floats(0.01, 0.2),
+    st.floats(0.01, 5.0),
+    st.floats(1e-4, 0.05),
+    st.one_of(st.none(), st.floats(1e-3, 1.0)),
+)
+def test_filter_riccati_is_scipys_discrete_are(dt: float, accel: float, noise: float, velocity: float | None) -> None:
+    """The doubling solution of the filter Riccati equation equals scipy's solve_discrete_are (another algorithm)."""
+    import scipy.linalg as sla
+
+    from baloco.control.estimator import filter_riccati
+
+    a = np.array([[1.0, dt], [0.0, 1.0]])
+    g = np.array([[dt * dt / 2.0], [dt]])
+    q = accel**2 * (g @ g.T)
+    h, r = (
+        (np.array([[1.0, 0.0]]), np.array([[noise**2]]))
+        if velocity is None
+        else (np.eye(2), np.diag([noise**2, velocity**2]))
+    )
+    np.testing.assert_allclose(
+        filter_riccati(a, h, q, r), sla.solve_discrete_are(a.T, h.T, q, r), rtol=1e-8, atol=1e-14
+    )

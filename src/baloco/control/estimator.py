@@ -29,7 +29,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from ..exceptions import OptionError
@@ -37,6 +36,7 @@ from .plant import Command, State
 
 _GAUSS = (0.5 - 0.5 / np.sqrt(3.0), 0.5 + 0.5 / np.sqrt(3.0))  # 2-point Gauss-Legendre nodes on [0, 1]
 RATIO_BOUNDS = (0.5, 2.0)  # r_hat is kept in [1/2, 2]: mass errors of -50 % .. +100 %
+MAX_DOUBLINGS = 60  # of filter_riccati; each squares the convergence factor (a few suffice)
 PRIOR_PERIODS = 0.5  # weight of the prior r = 1, in periods standing still
 
 
@@ -47,6 +47,29 @@ def increments(command: Callable[[float], NDArray[np.float64]], dt: float) -> tu
     dv = dt * (samples[0] + samples[1]) / 2.0
     dx = dt * dt * ((1.0 - _GAUSS[0]) * samples[0] + (1.0 - _GAUSS[1]) * samples[1]) / 2.0
     return dv, dx
+
+
+def filter_riccati(
+    a: NDArray[np.float64], h: NDArray[np.float64], q: NDArray[np.float64], r: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The stabilising solution P of P = A P A' - A P H' (H P H' + R)^-1 H P A' + Q (the steady prior covariance).
+
+    By the structured doubling algorithm (quadratic convergence), in numpy only: scipy's
+    ``solve_discrete_are`` wakes its BLAS's worker threads, which then spin for about 0.1 s on a
+    2-core machine, slowing the first control periods of every closed-loop run by 2-3x (docs/benchmarks.md).
+    """
+    n = len(a)
+    step, coupling, solution = a.T, h.T @ np.linalg.solve(r, h), q
+    for _ in range(MAX_DOUBLINGS):
+        inverse = np.linalg.inv(np.eye(n) + coupling @ solution)
+        next_solution = solution + step.T @ solution @ inverse @ step
+        coupling = coupling + step @ inverse @ coupling @ step.T
+        step = step @ inverse @ step
+        done = np.abs(next_solution - solution).max() <= 1e-15 * np.abs(next_solution).max()
+        solution = (next_solution + next_solution.T) / 2.0
+        if done:
+            break
+    return np.asarray(solution, dtype=float)
 
 
 def steady_gain(
@@ -66,7 +89,7 @@ def steady_gain(
         h, r = np.array([[1.0, 0.0]]), np.array([[position_noise**2]])
     else:
         h, r = np.eye(2), np.diag([position_noise**2, velocity_noise**2])
-    prior = sla.solve_discrete_are(a.T, h.T, q, r)
+    prior = filter_riccati(a, h, q, r)
     innovation = h @ prior @ h.T + r
     return prior @ h.T @ np.linalg.inv(innovation), innovation
 
