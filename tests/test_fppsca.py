@@ -370,3 +370,24 @@ def test_shared_point_rows_are_those_of_each_contact_set() -> None:
             fresh = problem_module.point_rows(without_grasps(contacts))
             for got, want in zip(vars(shared).values(), vars(fresh).values(), strict=True):
                 np.testing.assert_array_equal(got, want)
+
+
+def test_refill_with_the_same_facets_equals_a_fresh_fill() -> None:
+    """Filling a subproblem again about a new iterate (facet numbers kept) gives the A and b of a fresh assembly
+    filled once about that iterate (everything recomputed)."""
+    scenario = load_scenario("fpp-walk-hand")
+    solver = fppsca.FppscaSolver(fppsca.build(scenario), fppsca.FppscaOptions())
+    x, acc, _ = solver.initial_guess()
+    facets = solver.facets(x, acc)
+    sizes = np.array([f.size for f in facets])
+    kept = solver.assemble(sizes)
+    socp.fill(solver.problem, kept, facets, x, acc, "facet")
+    rng = np.random.default_rng(3)
+    x2, acc2 = x + rng.normal(0.0, 0.01, x.shape), acc + rng.normal(0.0, 0.2, acc.shape)
+    socp.fill(solver.problem, kept, facets, x2, acc2, "facet")
+    assert kept.facet_parts is not None and kept.facet_parts.holds(facets)
+    fresh = solver.assemble(sizes)
+    socp.fill(solver.problem, fresh, facets, x2, acc2, "facet")
+    np.testing.assert_array_equal(kept.a.toarray(), fresh.a.toarray())
+    np.testing.assert_array_equal(kept.b, fresh.b)
+    np.testing.assert_array_equal(kept.facet_scale, fresh.facet_scale)

@@ -124,6 +124,34 @@ class Layout:
         return np.clip(solution[self.start_s], 0.0, None)
 
 
+@dataclass(frozen=True)
+class FacetParts:
+    """The numbers of a fill that depend on the facets only, not on the iterate: kept while the facets are.
+
+    Attributes:
+        facets: The facets of every sample they were computed for (compared by identity).
+        offsets: e of every facet slot ``(F, 3)`` (zero in unused slots), ``directions`` d likewise.
+        used: Which slots hold a facet ``(F,)``.
+        linear: q of :func:`~.facets.facet_quadratic` ``(F, 6)``; ``constant`` its b ``(F,)``.
+        plus: F of :func:`facet_split` ``(F, 2, 6)``; ``minus`` G.
+    """
+
+    facets: tuple[Facets, ...]
+    offsets: NDArray[np.float64]
+    directions: NDArray[np.float64]
+    used: NDArray[np.bool_]
+    linear: NDArray[np.float64]
+    constant: NDArray[np.float64]
+    plus: NDArray[np.float64]
+    minus: NDArray[np.float64]
+
+    def holds(self, facets: list[Facets]) -> bool:
+        """Whether these parts are those of ``facets`` (the same objects, or none, sample by sample)."""
+        return len(facets) == len(self.facets) and all(
+            a is b or not (a.size or b.size) for a, b in zip(facets, self.facets, strict=True)
+        )
+
+
 @dataclass
 class Subproblem:
     """Clarabel data of one facet layout; only numbers change between subproblems.
@@ -150,6 +178,7 @@ class Subproblem:
     conic: ipm.ConicData | None = None  # the interior-point method's data, built on the first solve
     point: ipm.Point | None = None  # its last solution, the next solve's warm start
     iterations: int = 0  # interior-point iterations of the last solve (either backend)
+    facet_parts: FacetParts | None = None  # the iterate-free numbers of the last fill's facets
 
     def release(self) -> None:
         """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""
@@ -478,26 +507,24 @@ def fill(
     """Numbers of the facet cones: restriction (15) about the iterate (``com``, ``acc``); with
     ``gravity_rows`` ``(K+1, 3)``, each sample's facets use its shifted gravity (:mod:`.forces`)."""
     n_f = sub.layout.num_facets
-    e = np.zeros((n_f, 3))
-    d = np.zeros((n_f, 3))
-    start = np.concatenate([[0], np.cumsum(sub.slots)[:-1]])
-    sizes = np.array([fac.size for fac in facets], dtype=np.int64)
-    within = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-    slots = np.repeat(start, sizes) + within
-    present = [fac for fac in facets if fac.size]
-    if present:
-        e[slots] = np.concatenate([fac.offsets for fac in present])
-        d[slots] = np.concatenate([fac.directions for fac in present])
-    used = np.zeros(n_f, dtype=bool)
-    used[slots] = True
+    parts = sub.facet_parts
+    if gravity_rows is not None or parts is None or not parts.holds(facets):
+        parts = facet_parts(sub, facets, p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample])
+        sub.facet_parts = None if gravity_rows is not None else parts
+    e, d, used, lin, const, f_plus, g_minus = (
+        parts.offsets,
+        parts.directions,
+        parts.used,
+        parts.linear,
+        parts.constant,
+        parts.plus,
+        parts.minus,
+    )
     gnorm = float(np.linalg.norm(p.gravity))
     x_bar, a_bar = com[sub.facet_sample], acc[sub.facet_sample]
     normal_norm = np.linalg.norm(e + cross(d, x_bar), axis=1)
     sub.facet_scale = 1.0 / (np.maximum(normal_norm, MIN_FACET_NORM) * gnorm)
     sigma = np.where(used, sub.facet_scale if scaling == "facet" else 1.0, 0.0)
-    gravity = p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample]
-    _, lin, const = facet_quadratic(e, d, gravity)
-    f_plus, g_minus = facet_split(d)
     z = np.concatenate([x_bar, a_bar], axis=1)
     gz = np.einsum("fij,fj->fi", g_minus, z)
     c0 = sigma * (const - np.einsum("fi,fi->f", gz, gz))
@@ -511,3 +538,23 @@ def fill(
     sub.b[rows + 1] = 0.0
     sub.b[rows + 2] = 0.0
     sub.b[rows + 3] = (c0 - 1.0) / 2.0
+
+
+def facet_parts(sub: Subproblem, facets: list[Facets], gravity: NDArray[np.float64]) -> FacetParts:
+    """The iterate-free numbers of ``facets`` in ``sub``'s slots, under ``gravity`` (``(3,)`` or per slot)."""
+    n_f = sub.layout.num_facets
+    e = np.zeros((n_f, 3))
+    d = np.zeros((n_f, 3))
+    start = np.concatenate([[0], np.cumsum(sub.slots)[:-1]])
+    sizes = np.array([fac.size for fac in facets], dtype=np.int64)
+    within = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    slots = np.repeat(start, sizes) + within
+    present = [fac for fac in facets if fac.size]
+    if present:
+        e[slots] = np.concatenate([fac.offsets for fac in present])
+        d[slots] = np.concatenate([fac.directions for fac in present])
+    used = np.zeros(n_f, dtype=bool)
+    used[slots] = True
+    _, lin, const = facet_quadratic(e, d, gravity)
+    f_plus, g_minus = facet_split(d)
+    return FacetParts(tuple(facets), e, d, used, lin, const, f_plus, g_minus)
