@@ -350,17 +350,21 @@ class FacetCache:
     coplanar: dict[int, Facets] = field(default_factory=dict)
     stacked_planes: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]] | None = None
     subsets: dict[tuple[int, bool, bytes], Facets] = field(default_factory=dict)
+    flight: NDArray[np.bool_] | None = None
 
     def facets(
         self,
         com: NDArray[np.float64],
         gravity_rows: NDArray[np.float64] | None = None,
         used: Sequence[NDArray[np.bool_]] | None = None,
+        complete: NDArray[np.bool_] | None = None,
     ) -> list[Facets]:
         """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none.
 
         With ``gravity_rows`` (``(K+1, 3)``, :class:`~.forces.HeldForces`), a sample with held
-        forces gets the facets of its free points under its shifted gravity.
+        forces gets the facets of its free points under its shifted gravity. ``used``: per sample,
+        the mask of the points that generate facets (:mod:`.usable`), and ``complete`` whether a
+        sample uses all of them (computed from ``used`` when not given).
 
         Raises:
             OptionError: when ``construction`` is ``paper`` and a sample's contacts are not covered.
@@ -375,15 +379,21 @@ class FacetCache:
         centres, normals, keys = self._planes()
         heights = np.sum((com - centres) * normals, axis=1)
         side = np.where(np.abs(heights) > 1e-6, 2 * keys + (heights > 0), -1)
+        if complete is None:
+            complete = np.ones(k + 1, dtype=bool) if used is None else np.array([bool(u.all()) for u in used])
+        shared = ((side >= 0) & complete & ~self._flight()).tolist()
+        sides = side.tolist()
         out = [no_facets("flight")]
-        sets = self.scenario.contact_sets
         for i in range(1, k + 1):
-            found = self.coplanar.get(int(side[i])) if side[i] >= 0 else None
-            if found is not None and (used is None or used[i].all()) and not sets[i].is_flight:
-                out.append(found)
-            else:
-                out.append(self.at(i, com[i], None, None if used is None else used[i]))
+            found = self.coplanar.get(sides[i]) if shared[i] else None
+            out.append(found if found is not None else self.at(i, com[i], None, None if used is None else used[i]))
         return out
+
+    def _flight(self) -> NDArray[np.bool_]:
+        """Per sample, whether it has no contact."""
+        if self.flight is None:
+            self.flight = np.array([c.is_flight for c in self.scenario.contact_sets], dtype=bool)
+        return self.flight
 
     def _used_only(self, contacts: ContactSet, com: NDArray[np.float64], used: NDArray[np.bool_]) -> Facets:
         """Facets of the used points of ``contacts``; for coplanar contacts seen from off their plane, the

@@ -314,9 +314,11 @@ def envelope(positions: NDArray[np.int64], rows: int, size: int) -> NDArray[np.i
     Column j of L reaches the last row of A's column j and, through the update by any earlier column k it
     touches (L[j, k] != 0, so k's last row is >= j), k's last row: the running maximum of A's last rows.
     """
-    column = positions // rows
-    last = np.arange(size, dtype=np.int64)
-    np.maximum.at(last, column, column + positions % rows)
+    occupied = np.zeros(size * rows, dtype=bool)
+    occupied[positions] = True
+    by_column = occupied.reshape(size, rows)[:, ::-1]
+    lowest = rows - 1 - np.argmax(by_column, axis=1)  # the last occupied row offset in each column
+    last = np.arange(size, dtype=np.int64) + np.where(by_column.any(axis=1), lowest, 0)
     return np.maximum.accumulate(last)
 
 

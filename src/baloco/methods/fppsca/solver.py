@@ -71,7 +71,7 @@ class FppscaSolver:
         assert self.cache is not None
         self.gravity_rows = None if self.held is None or acc is None else self.held.gravity(com, acc)
         used = self.use(com)
-        return self.cache.facets(com, self.gravity_rows, used.per_sample)
+        return self.cache.facets(com, self.gravity_rows, used.per_sample, used.complete)
 
     def use(self, com: NDArray[np.float64]) -> UsedPoints:
         """Read which points are used at ``com`` and keep only their rows in the problem; the sets found."""

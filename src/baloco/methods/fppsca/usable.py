@@ -15,6 +15,7 @@ assembled anew.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from itertools import pairwise
 from typing import Any
 
 import numpy as np
@@ -35,6 +36,7 @@ class UsedPoints:
         distances: Mask over its normal-distance rows.
         offsets: Each normal-distance row's offset over the used points only, max n . c [m].
         flat: The per-sample masks end to end.
+        complete: Per sample, whether it uses all its points ``(K+1,)``.
     """
 
     per_sample: tuple[NDArray[np.bool_], ...]
@@ -42,6 +44,7 @@ class UsedPoints:
     distances: NDArray[np.bool_]
     offsets: NDArray[np.float64]
     flat: NDArray[np.bool_]
+    complete: NDArray[np.bool_]
 
     def same(self, other: UsedPoints | None) -> bool:
         """Whether ``other`` keeps the same rows."""
@@ -129,7 +132,7 @@ class PointUsage:
         num_samples = len(self.starts) - 1
         any_usable = np.bincount(self.sample[mask], minlength=num_samples) > 0
         mask |= ~any_usable[self.sample]  # a sample with no usable point keeps them all (the paper's reading)
-        per_sample = tuple(np.split(mask, self.starts[1:-1]))
+        per_sample = tuple(mask[a:b] for a, b in pairwise(self.starts.tolist()))
         cone_rows, cone_points = self.cone_pairs
         cones = np.bincount(cone_rows[mask[cone_points]], minlength=self.num_cones) > 0
         cones |= self.cone_unmatched
@@ -143,7 +146,8 @@ class PointUsage:
         offsets[distances] = best[
             distances
         ]  # a table top above the CoM shares the feet's normal: it must not lift their row
-        return UsedPoints(per_sample, cones, distances, offsets, mask)
+        complete = np.bincount(self.sample[~mask], minlength=num_samples) == 0
+        return UsedPoints(per_sample, cones, distances, offsets, mask, complete)
 
 
 def _pairs(starts: NDArray[np.int64], samples: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
