@@ -111,6 +111,10 @@ def main() -> None:
         print(f"K=45 whole solve: fppsca {fpp * 1e3:.2f} ms, IPOPT {ipo * 1e3:.2f} ms, ratio {ipo / fpp:.2f}x")
         print(f"     J2 {results[-1]['k45_objective']:.6f}, per subproblem (3-step walk) {sub45 * 1e3:.3f} ms")
         fell = [r["closed_loop_fell"] for r in results]
+        slowest = sorted(
+            ((t, n, i) for n, r in enumerate(results) for i, t in enumerate(r["closed_loop"])), reverse=True
+        )
+        print("     slowest periods (ms, round, period):", [(round(t * 1e3, 1), n, i) for t, n, i in slowest[:4]])
         print(
             f"closed loop: median {med(periods) * 1e3:.2f} ms, p99 {p99 * 1e3:.2f} ms, "
             f"max {max(periods) * 1e3:.2f} ms over {len(periods)} periods, fell {fell}"

@@ -162,7 +162,7 @@ def test_banded_ldl_solve_equals_a_dense_solve(size: int, bandwidth: int, densit
         for i in range(j, min(size, j + rows)):
             storage[(i - j) + j * rows] = matrix[i, j]
     positions = np.flatnonzero(storage[:-1])
-    last = kkt.envelope(positions, rows, size)
+    last = kkt.envelope([positions], rows, size)
     assert (last >= np.arange(size)).all() and (last <= np.minimum(np.arange(size) + bandwidth, size - 1)).all()
     assert band.ldl(storage, bandwidth, last) == -1
     rhs = rng.normal(size=size)

@@ -30,32 +30,24 @@ def cone_blocks(data: Floats, entries: Ints, slack_entries: Ints) -> tuple[Float
 
 
 @kernel
-def cone_metric(g: Floats, gs: Floats, widths: Ints, slack: Ints) -> tuple[Floats, Floats, Floats]:  # pragma: no cover
-    """The scaling-free parts of each cone's KKT block: G'JG ``(c, w, w)``, G'J g_s ``(c, w)`` and g_s'J g_s
-    ``(c,)`` on its active columns (J = diag(1, -1, ..., -1)), fixed while the data is."""
+def cone_metric(g: Floats, gs: Floats, widths: Ints, slack: Ints) -> tuple[Floats, Floats]:  # pragma: no cover
+    """The scaling-free parts of each cone's coupling to its eliminated slack: G'J g_s ``(c, w)`` on its
+    active columns and g_s'J g_s ``(c,)`` (J = diag(1, -1, ..., -1)), fixed while the data is."""
     cones, dim, width = g.shape
-    gjg = np.zeros((cones, width, width))
     gjs = np.zeros((cones, width))
     jss = np.zeros(cones)
     for c in range(cones):
-        active = widths[c]
-        for i in range(active):
-            for j in range(active):
-                jg = g[c, 0, i] * g[c, 0, j]
-                for m in range(1, dim):
-                    jg -= g[c, m, i] * g[c, m, j]
-                gjg[c, i, j] = jg
         if slack[c] >= 0:
             total = gs[c, 0] * gs[c, 0]
             for m in range(1, dim):
                 total -= gs[c, m] * gs[c, m]
             jss[c] = total
-            for k in range(active):
+            for k in range(widths[c]):
                 jgs = g[c, 0, k] * gs[c, 0]
                 for m in range(1, dim):
                     jgs -= g[c, m, k] * gs[c, m]
                 gjs[c, k] = jgs
-    return gjg, gjs, jss
+    return gjs, jss
 
 
 @kernel
@@ -103,7 +95,6 @@ def factor(
     data: Floats,
     g: Floats,
     gs: Floats,
-    gjg: Floats,
     gjs: Floats,
     jss: Floats,
     slack: Ints,
@@ -125,7 +116,6 @@ def factor(
         data,
         g,
         gs,
-        gjg,
         gjs,
         jss,
         slack,
@@ -235,7 +225,6 @@ def assemble(
     data: Floats,
     g: Floats,
     gs: Floats,
-    gjg: Floats,
     gjs: Floats,
     jss: Floats,
     slack: Ints,
@@ -254,7 +243,7 @@ def assemble(
     Per cone, G'W^2G = beta^2 (2 (G'w)(G'w)' - G'JG) on its stage's kept
     columns; with an eliminated slack sigma, H_ss = P_ss + g_s'W^2 g_s and
     H_us = G'W^2 g_s, and the block becomes G'W^2G - H_us H_us' / H_ss
-    (``g``, ``gs``: :func:`cone_blocks`; ``gjg``, ``gjs``, ``jss``: :func:`cone_metric`).
+    (``g``, ``gs``: :func:`cone_blocks`; ``gjs``, ``jss``: :func:`cone_metric`).
     """
     cones, dim, width = g.shape
     band = constant.copy()
@@ -274,8 +263,12 @@ def assemble(
                 total += g[c, m, k] * w[c, m]
             u[k] = total
         for i in range(active):
-            for j in range(active):
-                block[i, j] = b2 * (2.0 * u[i] * u[j] - gjg[c, i, j])
+            for j in range(i, active):
+                jg = g[c, 0, i] * g[c, 0, j]
+                for m in range(1, dim):
+                    jg -= g[c, m, i] * g[c, m, j]
+                block[i, j] = b2 * (2.0 * u[i] * u[j] - jg)
+                block[j, i] = block[i, j]
         if slack[c] >= 0:
             h_ss = slack_hessian[slack[c]] + b2 * (2.0 * us * us - jss[c])
             pivot[c] = h_ss

@@ -26,6 +26,7 @@ are solved by their Schur complement.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -302,20 +303,22 @@ class KktStructure:
         structure.cones = ConeGroup(
             cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, positions, widths
         )
-        occupied = np.concatenate([where, positions.ravel(), *structure.equality_entries[1:]])
-        structure.envelope = envelope(occupied[occupied < trash], structure.rows, size)
+        structure.envelope = envelope([where, positions, *structure.equality_entries[1:]], structure.rows, size)
         return structure
 
 
-def envelope(positions: NDArray[np.int64], rows: int, size: int) -> NDArray[np.int64]:
+def envelope(positions: Sequence[NDArray[np.int64]], rows: int, size: int) -> NDArray[np.int64]:
     """The last row of each column of L in the L D L' of a symmetric band matrix (lower storage, ``rows`` per
-    column) whose lower entries can be nonzero at flat ``positions`` only: the envelope, a superset of L's pattern.
+    column) whose lower entries can be nonzero at the flat ``positions`` only (any shape; the trash slot
+    ``rows * size`` ignored): the envelope, a superset of L's pattern.
 
     Column j of L reaches the last row of A's column j and, through the update by any earlier column k it
     touches (L[j, k] != 0, so k's last row is >= j), k's last row: the running maximum of A's last rows.
     """
-    occupied = np.zeros(size * rows, dtype=bool)
-    occupied[positions] = True
+    occupied = np.zeros(size * rows + 1, dtype=bool)
+    for part in positions:
+        occupied[part] = True
+    occupied = occupied[:-1]
     by_column = occupied.reshape(size, rows)[:, ::-1]
     lowest = rows - 1 - np.argmax(by_column, axis=1)  # the last occupied row offset in each column
     last = np.arange(size, dtype=np.int64) + np.where(by_column.any(axis=1), lowest, 0)
@@ -380,20 +383,19 @@ class Factor:
 
 @dataclass(frozen=True)
 class ConeBlocks:
-    """The cones' coefficients for one ``A.data`` (:func:`~.band.cone_blocks`) and their scaling-free KKT
-    parts (:func:`~.band.cone_metric`): computed once per data, used by every interior-point iteration.
+    """The cones' coefficients for one ``A.data`` (:func:`~.band.cone_blocks`) and the scaling-free parts of
+    their slacks' couplings (:func:`~.band.cone_metric`): computed once per data, used by every interior-point
+    iteration.
 
     Attributes:
         g: Coefficients on the kept columns ``(c, M, w)``.
         slack: Coefficients on the eliminated slack ``(c, M)``.
-        gjg: G'JG ``(c, w, w)``.
         gjs: G'J g_s ``(c, w)``.
         jss: g_s'J g_s ``(c,)``.
     """
 
     g: NDArray[np.float64]
     slack: NDArray[np.float64]
-    gjg: NDArray[np.float64]
     gjs: NDArray[np.float64]
     jss: NDArray[np.float64]
 
@@ -425,7 +427,6 @@ def factor(
         data,
         b.g,
         b.slack,
-        b.gjg,
         b.gjs,
         b.jss,
         c.slack,
