@@ -74,6 +74,9 @@ def test_coplanar_facets_hold_for_any_com_above_the_plane(
         assert distance > 1e-9
 
 
+UP = np.array([0.0, 0.0, 1.0])
+
+
 @settings(max_examples=40, deadline=None)
 @given(
     points=arrays(np.float64, st.tuples(st.integers(3, 8), st.just(2)), elements=coord),
@@ -81,38 +84,57 @@ def test_coplanar_facets_hold_for_any_com_above_the_plane(
     second=arrays(np.float64, 3, elements=coord),
     demand=arrays(np.float64, 3, elements=coord),
 )
-def test_shared_coplanar_facets_are_exact_at_the_next_solves_com(
+def test_shared_coplanar_facets_are_exact_at_any_com_on_their_side(
     points: np.ndarray, first: np.ndarray, second: np.ndarray, demand: np.ndarray
 ) -> None:
-    """Facets kept from one CoM and looked up at another on the same side agree with NNLS membership there."""
+    """Facets kept for ground points, asked for at two CoMs above the ground, are one object and agree with
+    NNLS membership at each CoM."""
     facets_module.SHARED.clear()
     ground = np.column_stack([points, np.zeros(len(points))])
     com_a = first + np.array([0.0, 0.0, 1.2])
     com_b = second + np.array([0.0, 0.0, 1.2])
     assume(np.linalg.norm(demand) > 1e-3)
-    kept = coplanar_facets(ground, com_a, GRAVITY, True)
+    kept = coplanar_facets(ground, UP, com_a, GRAVITY, True)
     assume(kept.kind == "cone")
-    found = coplanar_facets(ground, com_b, GRAVITY, True)
-    assert found is kept  # no second hull
-    margin = facet_margin(found.values(com_b, demand), found.normals(com_b), demand)
-    distance = cone_distance(ground - com_b, demand)
-    if margin > 1e-7:
-        assert distance < 1e-7
-    if margin < -1e-6:
-        assert distance > 1e-9
+    assert coplanar_facets(ground, UP, com_b, GRAVITY, True) is kept  # no second hull
+    for com in (com_a, com_b):
+        margin = facet_margin(kept.values(com, demand), kept.normals(com), demand)
+        distance = cone_distance(ground - com, demand)
+        if margin > 1e-7:
+            assert distance < 1e-7
+        if margin < -1e-6:
+            assert distance > 1e-9
+
+
+def test_shared_coplanar_facets_do_not_depend_on_the_first_com() -> None:
+    """Two feet side by side (corners on one line): the facets kept are the same rows whichever CoM asks first."""
+    left = np.array([[0.1, 0.2, 0.0], [-0.1, 0.2, 0.0], [-0.1, 0.05, 0.0], [0.1, 0.05, 0.0]])
+    feet = np.vstack([left, left * np.array([1.0, -1.0, 1.0])])
+    rows = []
+    for com in (np.array([0.03, 0.01, 0.8]), np.array([-0.07, 0.09, 0.6])):
+        facets_module.SHARED.clear()
+        rows.append(coplanar_facets(feet, UP, com, GRAVITY, True))
+    assert rows[0].vertices == rows[1].vertices
+    np.testing.assert_array_equal(rows[0].offsets, rows[1].offsets)
+    np.testing.assert_array_equal(rows[0].directions, rows[1].directions)
 
 
 def test_shared_coplanar_facets_are_per_side_and_keep_no_wedge() -> None:
-    """The other side of the plane gets its own facets (outward there); two points (a wedge) are never kept."""
+    """The other side of the plane gets its own facets (outward there); two points (a wedge) are built at the
+    CoM asked for and never kept."""
     facets_module.SHARED.clear()
     square = np.array([[0.1, 0.1, 0.0], [-0.1, 0.1, 0.0], [-0.1, -0.1, 0.0], [0.1, -0.1, 0.0]])
-    above = coplanar_facets(square, np.array([0.0, 0.0, 1.0]), GRAVITY, True)
-    below = coplanar_facets(square, np.array([0.0, 0.0, -1.0]), GRAVITY, False)
+    above = coplanar_facets(square, UP, np.array([0.0, 0.0, 1.0]), GRAVITY, True)
+    below = coplanar_facets(square, UP, np.array([0.0, 0.0, -1.0]), GRAVITY, False)
     assert above is not below
     assert above.values(np.array([0.0, 0.0, 1.0]), -GRAVITY).min() < 0  # pulling up: outside from above
     assert below.values(np.array([0.0, 0.0, -1.0]), -GRAVITY).min() > 0  # the points are above this CoM
-    wedge = square[:2]
-    coplanar_facets(wedge, np.array([0.0, 0.0, 1.0]), GRAVITY, True)
+    com = np.array([0.05, 0.3, 0.9])
+    wedge = coplanar_facets(square[:2], UP, com, GRAVITY, True)
+    direct = hull_facets(square[:2], com, GRAVITY)
+    assert wedge.kind == "wedge"
+    np.testing.assert_array_equal(wedge.offsets, direct.offsets)
+    np.testing.assert_array_equal(wedge.directions, direct.directions)
     assert len(facets_module.SHARED) == 2
 
 

@@ -15,7 +15,7 @@ import baloco
 from baloco.balance import check_balance
 from baloco.exceptions import OptionError, ScenarioError
 from baloco.methods import fppsca
-from baloco.methods.fppsca import backends, socp
+from baloco.methods.fppsca import backends, restriction, socp
 from baloco.methods.fppsca.facets import facet_quadratic
 from baloco.methods.fppsca.problem import point_rows
 from baloco.model import load_scenario, parse_scenario
@@ -115,7 +115,7 @@ def test_split_parts_are_semidefinite_and_add_up(directions: np.ndarray) -> None
     """F'F - G'G = A (facet_quadratic's block), and F'F is A's positive part from its eigen-decomposition."""
     offsets = np.cross(directions, directions[::-1])
     a, _, _ = facet_quadratic(offsets, directions, np.array([0.0, 0.0, -9.81]))
-    f, g = socp.facet_split(directions)
+    f, g = restriction.facet_split(directions)
     plus = np.einsum("nki,nkj->nij", f, f)
     minus = -np.einsum("nki,nkj->nij", g, g)
     np.testing.assert_allclose(plus + minus, a, atol=1e-12)
@@ -138,7 +138,7 @@ def test_restriction_is_an_upper_bound_touching_at_the_iterate(pair: np.ndarray,
     e = np.cross(pair[0], pair[1])[None, :]
     d = (pair[1] - pair[0])[None, :]
     a, q, b = facet_quadratic(e, d, np.array([0.0, 0.0, -9.81]))
-    f, g = socp.facet_split(d)
+    f, g = restriction.facet_split(d)
     a_minus = -g[0].T @ g[0]
 
     def original(v: np.ndarray) -> float:

@@ -177,10 +177,11 @@ def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: 
     plane = np.stack([projected @ e1, projected @ e2], axis=1)
     hull = [int(keep[k]) for k in convex_hull_ccw(plane)]
     if len(hull) >= 3:
+        hull = list(_canonical_cycle(hull))  # rows in a CoM-free order: facets shared across CoMs are the same
         first = points[hull]
         second = points[hull[1:] + hull[:1]]
         e, d = point_pair(first, second)
-        return Facets(e, d, kind, _canonical_cycle(hull))
+        return Facets(e, d, kind, tuple(hull))
     if len(hull) == 2:
         a, b = points[hull[0]], points[hull[1]]
         normal = cross(a - com, b - com)
@@ -317,21 +318,34 @@ that side, so shared by every solve that meets the same contacts (each :class:`F
 
 
 def coplanar_facets(
-    points: NDArray[np.float64], com: NDArray[np.float64], gravity: NDArray[np.float64], above: bool
+    points: NDArray[np.float64],
+    normal: NDArray[np.float64],
+    com: NDArray[np.float64],
+    gravity: NDArray[np.float64],
+    above: bool,
 ) -> Facets:
-    """:func:`hull_facets` of coplanar ``points`` at ``com`` on the side ``above`` of their plane, computed
-    once per points, gravity and side (a cone's facets do not depend on the CoM there); a wedge or a ray
-    (whose helper directions do) is not kept."""
+    """:func:`hull_facets` of coplanar ``points`` (their plane's unit ``normal``) at ``com``, on the side
+    ``above`` (along +``normal``) of their plane; a cone computed once per points, gravity and side.
+
+    A cone's facets are the same for every CoM on that side, up to which of several points on one hull
+    edge is kept (any of them gives the same cone). They are built from one CoM fixed by the points (off
+    their centroid along the normal), so that the rows do not depend on the iterate, or on which solve
+    met the contacts first. A wedge or a ray (whose helper directions depend on the CoM) is built at
+    ``com`` and not kept.
+    """
     key = b"".join((np.ascontiguousarray(points).tobytes(), gravity.tobytes(), b"+" if above else b"-"))
     found = SHARED.get(key)
     if found is not None:
         SHARED.move_to_end(key)
         return found
-    found = hull_facets(points, com, gravity)
-    if found.kind == "cone":
-        SHARED[key] = found
-        while len(SHARED) > SHARED_FACETS:
-            SHARED.popitem(last=False)
+    centre = points.mean(axis=0)
+    reach = max(1.0, float(np.linalg.norm(points - centre, axis=1).max(initial=0.0)))
+    found = hull_facets(points, centre + (reach if above else -reach) * normal, gravity)
+    if found.kind != "cone":
+        return hull_facets(points, com, gravity)
+    SHARED[key] = found
+    while len(SHARED) > SHARED_FACETS:
+        SHARED.popitem(last=False)
     return found
 
 
@@ -403,12 +417,12 @@ class FacetCache:
             self.planes[id(contacts)] = contact_plane(contacts)
         plane = self.planes[id(contacts)]
         height = 0.0 if plane is None else float((com - plane[0]) @ plane[1])
-        if abs(height) <= 1e-6:
+        if plane is None or abs(height) <= 1e-6:
             return hull_facets(contacts.points[used], com, gravity)
         key = (id(contacts), height > 0, used.tobytes())
         found = self.subsets.get(key)
         if found is None:
-            found = coplanar_facets(contacts.points[used], com, gravity, height > 0)
+            found = coplanar_facets(contacts.points[used], plane[1], com, gravity, height > 0)
             if found.kind != "cone":  # a wedge or a ray: its helper directions depend on the CoM
                 return found
             self.subsets[key] = found
@@ -463,9 +477,9 @@ class FacetCache:
             self.planes[key] = contact_plane(contacts)
         plane = self.planes[key]
         height = 0.0 if plane is None else float((com - plane[0]) @ plane[1])
-        if abs(height) > 1e-6:
+        if plane is not None and abs(height) > 1e-6:
             key = 2 * key + int(height > 0)
             if key not in self.coplanar:
-                self.coplanar[key] = coplanar_facets(contacts.points, com, gravity, height > 0)
+                self.coplanar[key] = coplanar_facets(contacts.points, plane[1], com, gravity, height > 0)
             return self.coplanar[key]
         return hull_facets(contacts.points, com, gravity)

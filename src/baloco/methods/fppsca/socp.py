@@ -21,33 +21,15 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...model import ComLimits
-from ...model.geometry import cross, tangent_bases
+from ...model.geometry import cross
 from .. import conic
 from . import ipm, kkt
-from .facets import Facets, facet_quadratic, no_facets
+from .facets import Facets, no_facets
 from .problem import FppscaProblem
+from .restriction import FacetParts, facet_parts
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
 _ROWS_PER_FACET = 4
-
-
-def facet_split(directions: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Factors of A = A+ + A- of every facet's block (:func:`facet_quadratic`): A+ = F'F, A- = -G'G, ``(n, 2, 6)``.
-
-    A = 1/2 [[0, S'], [S, 0]] with S = [d]x has the eigenvalues +-|d|/2
-    (twice each) and 0 (twice). With t1, t2 unit, orthogonal to d and
-    t2 = d/|d| x t1, S t1 = |d| t2 and S t2 = -|d| t1, so in u = (x, a)
-    F = sqrt|d|/2 [[t1, t2], [t2, -t1]] and G = sqrt|d|/2 [[t1, -t2], [t2, t1]]:
-    the eigen-decomposition in closed form (each part rank 2).
-    """
-    length = np.linalg.norm(directions, axis=1)
-    unit = np.where(length[:, None] > 0, directions / np.maximum(length, 1e-300)[:, None], np.array([0.0, 0.0, 1.0]))
-    bases = tangent_bases(unit)
-    t1, t2 = bases[:, 0, :], bases[:, 1, :]
-    scale = (np.sqrt(length) / 2.0)[:, None, None]
-    plus = np.stack([np.concatenate([t1, t2], axis=1), np.concatenate([t2, -t1], axis=1)], axis=1)
-    minus = np.stack([np.concatenate([t1, -t2], axis=1), np.concatenate([t2, t1], axis=1)], axis=1)
-    return scale * plus, scale * minus
 
 
 @dataclass
@@ -122,34 +104,6 @@ class Layout:
     def start_slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:
         """The slacks of the facets at x_0 (free start), clipped at 0."""
         return np.clip(solution[self.start_s], 0.0, None)
-
-
-@dataclass(frozen=True)
-class FacetParts:
-    """The numbers of a fill that depend on the facets only, not on the iterate: kept while the facets are.
-
-    Attributes:
-        facets: The facets of every sample they were computed for (compared by identity).
-        offsets: e of every facet slot ``(F, 3)`` (zero in unused slots), ``directions`` d likewise.
-        used: Which slots hold a facet ``(F,)``.
-        linear: q of :func:`~.facets.facet_quadratic` ``(F, 6)``; ``constant`` its b ``(F,)``.
-        plus: F of :func:`facet_split` ``(F, 2, 6)``; ``minus`` G.
-    """
-
-    facets: tuple[Facets, ...]
-    offsets: NDArray[np.float64]
-    directions: NDArray[np.float64]
-    used: NDArray[np.bool_]
-    linear: NDArray[np.float64]
-    constant: NDArray[np.float64]
-    plus: NDArray[np.float64]
-    minus: NDArray[np.float64]
-
-    def holds(self, facets: list[Facets]) -> bool:
-        """Whether these parts are those of ``facets`` (the same objects, or none, sample by sample)."""
-        return len(facets) == len(self.facets) and all(
-            a is b or not (a.size or b.size) for a, b in zip(facets, self.facets, strict=True)
-        )
 
 
 @dataclass
@@ -509,7 +463,7 @@ def fill(
     n_f = sub.layout.num_facets
     parts = sub.facet_parts
     if gravity_rows is not None or parts is None or not parts.holds(facets):
-        parts = facet_parts(sub, facets, p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample])
+        parts = facet_parts(sub.slots, facets, p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample])
         sub.facet_parts = None if gravity_rows is not None else parts
     e, d, used, lin, const, f_plus, g_minus = (
         parts.offsets,
@@ -538,23 +492,3 @@ def fill(
     sub.b[rows + 1] = 0.0
     sub.b[rows + 2] = 0.0
     sub.b[rows + 3] = (c0 - 1.0) / 2.0
-
-
-def facet_parts(sub: Subproblem, facets: list[Facets], gravity: NDArray[np.float64]) -> FacetParts:
-    """The iterate-free numbers of ``facets`` in ``sub``'s slots, under ``gravity`` (``(3,)`` or per slot)."""
-    n_f = sub.layout.num_facets
-    e = np.zeros((n_f, 3))
-    d = np.zeros((n_f, 3))
-    start = np.concatenate([[0], np.cumsum(sub.slots)[:-1]])
-    sizes = np.array([fac.size for fac in facets], dtype=np.int64)
-    within = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-    slots = np.repeat(start, sizes) + within
-    present = [fac for fac in facets if fac.size]
-    if present:
-        e[slots] = np.concatenate([fac.offsets for fac in present])
-        d[slots] = np.concatenate([fac.directions for fac in present])
-    used = np.zeros(n_f, dtype=bool)
-    used[slots] = True
-    _, lin, const = facet_quadratic(e, d, gravity)
-    f_plus, g_minus = facet_split(d)
-    return FacetParts(tuple(facets), e, d, used, lin, const, f_plus, g_minus)
