@@ -220,3 +220,55 @@ def test_facet_quadratic_is_the_negated_triple_product(pair: np.ndarray, com: np
     expected = -np.cross(pair[0] - com, pair[1] - com) @ (GRAVITY - acc)
     assert abs(value - expected) <= 1e-9 * (1.0 + abs(expected))
     np.testing.assert_allclose(a[0], a[0].T)
+
+
+def _inside_hull(points: np.ndarray, hull: list[int]) -> bool:
+    """Every point on the inner side of every hull edge, to 1e-8 of the extent squared (cross products)."""
+    corners = points[hull]
+    edges = np.roll(corners, -1, axis=0) - corners
+    offsets = points[:, None, :] - corners[None, :, :]
+    turns = edges[None, :, 0] * offsets[..., 1] - edges[None, :, 1] * offsets[..., 0]
+    extent = float(np.ptp(points, axis=0).max())
+    return bool((turns >= -1e-8 * extent**2).all())
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    base=arrays(np.float64, st.tuples(st.integers(3, 6), st.just(2)), elements=st.floats(-1.0, 1.0)),
+    steps=st.lists(st.floats(0.0, 1.0), min_size=0, max_size=3),
+    shear=st.floats(-1.0, 1.0),
+)
+def test_convex_hull_keeps_the_extremes_of_edges_with_points_on_them(
+    base: np.ndarray, steps: list[float], shear: float
+) -> None:
+    """With duplicate points and points on an edge (then sheared, so that rounding reorders them), the
+    hull still contains every point: no extreme is lost to a point of its edge."""
+    from baloco.model.geometry import convex_hull_ccw
+
+    a, b = base[0], base[1]
+    extra = [a + t * (b - a) for t in steps] + [a.copy()]  # on the segment a-b, and a duplicate of a
+    points = np.vstack([base, np.array(extra).reshape(-1, 2)]) @ np.array([[1.0, shear], [0.0, 1.0]])
+    assume(float(np.ptp(points, axis=0).max()) > 1e-3)
+    hull = convex_hull_ccw(points)
+    assume(len(hull) >= 3)
+    assert _inside_hull(points, hull)
+
+
+def test_convex_hull_of_a_point_first_in_the_sort_by_rounding() -> None:
+    """Three points on a line x = const where the middle one's x is one ulp smaller (projected generators of
+    a foot's edge): the hull keeps the two ends, not the middle point (analytic case)."""
+    from baloco.model.geometry import convex_hull_ccw
+
+    x = -0.13990794509445206
+    points = np.array(
+        [
+            [x, 0.5114652519031795],
+            [0.6387346976073565, -0.20724607827556837],
+            [np.nextafter(x, -1.0), 0.17219817841838192],
+            [x, -0.23203867957321564],
+            [x, -0.23203867957321564],
+        ]
+    )
+    hull = convex_hull_ccw(points)
+    assert 0 in hull and 1 in hull and (3 in hull or 4 in hull) and 2 not in hull
+    assert _inside_hull(points, hull)

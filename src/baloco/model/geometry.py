@@ -59,6 +59,9 @@ def convex_hull_ccw(points: NDArray[np.float64]) -> list[int]:
 
     Points on or within a relative 1e-9 of a hull edge are left out; the hull
     of the rest is then inside the true one, so a cone built from it is a subset.
+    The chain itself keeps every strictly convex vertex (so the extremes stay,
+    even when rounding puts a point of an edge first in the sort); the points
+    within the tolerance of the edge joining their neighbours are dropped after.
     """
     n = len(points)
     if n <= 1:
@@ -75,15 +78,24 @@ def convex_hull_ccw(points: NDArray[np.float64]) -> list[int]:
 
     lower: list[int] = []
     for k in order:
-        while len(lower) >= 2 and turn(lower[-2], lower[-1], k) <= tol:
+        while len(lower) >= 2 and turn(lower[-2], lower[-1], k) <= 0.0:
             lower.pop()
         lower.append(k)
     upper: list[int] = []
     for k in reversed(order):
-        while len(upper) >= 2 and turn(upper[-2], upper[-1], k) <= tol:
+        while len(upper) >= 2 and turn(upper[-2], upper[-1], k) <= 0.0:
             upper.pop()
         upper.append(k)
     hull = lower[:-1] + upper[:-1]
+    while len(hull) > 2:
+        flat = [i for i in range(len(hull)) if turn(hull[i - 1], hull[i], hull[(i + 1) % len(hull)]) <= tol]
+        if not flat:
+            break
+
+        def span(i: int) -> float:  # the middle point of a nearly straight run has the farthest neighbours
+            return float(np.sum((points[hull[(i + 1) % len(hull)]] - points[hull[i - 1]]) ** 2))
+
+        del hull[max(flat, key=span)]
     if len(hull) == 2 and np.linalg.norm(points[hull[0]] - points[hull[1]]) <= 1e-9 * max(extent, 1e-12):
         return hull[:1]
     return hull
