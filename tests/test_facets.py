@@ -9,7 +9,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.optimize import nnls
 
-from baloco.methods.fppsca.facets import facet_quadratic, hull_facets, paper_facets, paper_points
+from baloco.methods.fppsca import facets as facets_module
+from baloco.methods.fppsca.facets import coplanar_facets, facet_quadratic, hull_facets, paper_facets, paper_points
 from baloco.model import load_scenario
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -71,6 +72,70 @@ def test_coplanar_facets_hold_for_any_com_above_the_plane(
         assert distance < 1e-7
     if margin < -1e-6:
         assert distance > 1e-9
+
+
+UP = np.array([0.0, 0.0, 1.0])
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    points=arrays(np.float64, st.tuples(st.integers(3, 8), st.just(2)), elements=coord),
+    first=arrays(np.float64, 3, elements=coord),
+    second=arrays(np.float64, 3, elements=coord),
+    demand=arrays(np.float64, 3, elements=coord),
+)
+def test_shared_coplanar_facets_are_exact_at_any_com_on_their_side(
+    points: np.ndarray, first: np.ndarray, second: np.ndarray, demand: np.ndarray
+) -> None:
+    """Facets kept for ground points, asked for at two CoMs above the ground, are one object and agree with
+    NNLS membership at each CoM."""
+    facets_module.SHARED.clear()
+    ground = np.column_stack([points, np.zeros(len(points))])
+    com_a = first + np.array([0.0, 0.0, 1.2])
+    com_b = second + np.array([0.0, 0.0, 1.2])
+    assume(np.linalg.norm(demand) > 1e-3)
+    kept = coplanar_facets(ground, UP, com_a, GRAVITY, True)
+    assume(kept.kind == "cone")
+    assert coplanar_facets(ground, UP, com_b, GRAVITY, True) is kept  # no second hull
+    for com in (com_a, com_b):
+        margin = facet_margin(kept.values(com, demand), kept.normals(com), demand)
+        distance = cone_distance(ground - com, demand)
+        if margin > 1e-7:
+            assert distance < 1e-7
+        if margin < -1e-6:
+            assert distance > 1e-9
+
+
+def test_shared_coplanar_facets_do_not_depend_on_the_first_com() -> None:
+    """Two feet side by side (corners on one line): the facets kept are the same rows whichever CoM asks first."""
+    left = np.array([[0.1, 0.2, 0.0], [-0.1, 0.2, 0.0], [-0.1, 0.05, 0.0], [0.1, 0.05, 0.0]])
+    feet = np.vstack([left, left * np.array([1.0, -1.0, 1.0])])
+    rows = []
+    for com in (np.array([0.03, 0.01, 0.8]), np.array([-0.07, 0.09, 0.6])):
+        facets_module.SHARED.clear()
+        rows.append(coplanar_facets(feet, UP, com, GRAVITY, True))
+    assert rows[0].vertices == rows[1].vertices
+    np.testing.assert_array_equal(rows[0].offsets, rows[1].offsets)
+    np.testing.assert_array_equal(rows[0].directions, rows[1].directions)
+
+
+def test_shared_coplanar_facets_are_per_side_and_keep_no_wedge() -> None:
+    """The other side of the plane gets its own facets (outward there); two points (a wedge) are built at the
+    CoM asked for and never kept."""
+    facets_module.SHARED.clear()
+    square = np.array([[0.1, 0.1, 0.0], [-0.1, 0.1, 0.0], [-0.1, -0.1, 0.0], [0.1, -0.1, 0.0]])
+    above = coplanar_facets(square, UP, np.array([0.0, 0.0, 1.0]), GRAVITY, True)
+    below = coplanar_facets(square, UP, np.array([0.0, 0.0, -1.0]), GRAVITY, False)
+    assert above is not below
+    assert above.values(np.array([0.0, 0.0, 1.0]), -GRAVITY).min() < 0  # pulling up: outside from above
+    assert below.values(np.array([0.0, 0.0, -1.0]), -GRAVITY).min() > 0  # the points are above this CoM
+    com = np.array([0.05, 0.3, 0.9])
+    wedge = coplanar_facets(square[:2], UP, com, GRAVITY, True)
+    direct = hull_facets(square[:2], com, GRAVITY)
+    assert wedge.kind == "wedge"
+    np.testing.assert_array_equal(wedge.offsets, direct.offsets)
+    np.testing.assert_array_equal(wedge.directions, direct.directions)
+    assert len(facets_module.SHARED) == 2
 
 
 def test_two_points_make_a_planar_wedge() -> None:
@@ -155,3 +220,55 @@ def test_facet_quadratic_is_the_negated_triple_product(pair: np.ndarray, com: np
     expected = -np.cross(pair[0] - com, pair[1] - com) @ (GRAVITY - acc)
     assert abs(value - expected) <= 1e-9 * (1.0 + abs(expected))
     np.testing.assert_allclose(a[0], a[0].T)
+
+
+def _inside_hull(points: np.ndarray, hull: list[int]) -> bool:
+    """Every point on the inner side of every hull edge, to 1e-8 of the extent squared (cross products)."""
+    corners = points[hull]
+    edges = np.roll(corners, -1, axis=0) - corners
+    offsets = points[:, None, :] - corners[None, :, :]
+    turns = edges[None, :, 0] * offsets[..., 1] - edges[None, :, 1] * offsets[..., 0]
+    extent = float(np.ptp(points, axis=0).max())
+    return bool((turns >= -1e-8 * extent**2).all())
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    base=arrays(np.float64, st.tuples(st.integers(3, 6), st.just(2)), elements=st.floats(-1.0, 1.0)),
+    steps=st.lists(st.floats(0.0, 1.0), min_size=0, max_size=3),
+    shear=st.floats(-1.0, 1.0),
+)
+def test_convex_hull_keeps_the_extremes_of_edges_with_points_on_them(
+    base: np.ndarray, steps: list[float], shear: float
+) -> None:
+    """With duplicate points and points on an edge (then sheared, so that rounding reorders them), the
+    hull still contains every point: no extreme is lost to a point of its edge."""
+    from baloco.model.geometry import convex_hull_ccw
+
+    a, b = base[0], base[1]
+    extra = [a + t * (b - a) for t in steps] + [a.copy()]  # on the segment a-b, and a duplicate of a
+    points = np.vstack([base, np.array(extra).reshape(-1, 2)]) @ np.array([[1.0, shear], [0.0, 1.0]])
+    assume(float(np.ptp(points, axis=0).max()) > 1e-3)
+    hull = convex_hull_ccw(points)
+    assume(len(hull) >= 3)
+    assert _inside_hull(points, hull)
+
+
+def test_convex_hull_of_a_point_first_in_the_sort_by_rounding() -> None:
+    """Three points on a line x = const where the middle one's x is one ulp smaller (projected generators of
+    a foot's edge): the hull keeps the two ends, not the middle point (analytic case)."""
+    from baloco.model.geometry import convex_hull_ccw
+
+    x = -0.13990794509445206
+    points = np.array(
+        [
+            [x, 0.5114652519031795],
+            [0.6387346976073565, -0.20724607827556837],
+            [np.nextafter(x, -1.0), 0.17219817841838192],
+            [x, -0.23203867957321564],
+            [x, -0.23203867957321564],
+        ]
+    )
+    hull = convex_hull_ccw(points)
+    assert 0 in hull and 1 in hull and (3 in hull or 4 in hull) and 2 not in hull
+    assert _inside_hull(points, hull)

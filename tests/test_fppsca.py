@@ -15,7 +15,7 @@ import baloco
 from baloco.balance import check_balance
 from baloco.exceptions import OptionError, ScenarioError
 from baloco.methods import fppsca
-from baloco.methods.fppsca import backends, socp
+from baloco.methods.fppsca import backends, restriction, socp
 from baloco.methods.fppsca.facets import facet_quadratic
 from baloco.methods.fppsca.problem import point_rows
 from baloco.model import load_scenario, parse_scenario
@@ -115,7 +115,7 @@ def test_split_parts_are_semidefinite_and_add_up(directions: np.ndarray) -> None
     """F'F - G'G = A (facet_quadratic's block), and F'F is A's positive part from its eigen-decomposition."""
     offsets = np.cross(directions, directions[::-1])
     a, _, _ = facet_quadratic(offsets, directions, np.array([0.0, 0.0, -9.81]))
-    f, g = socp.facet_split(directions)
+    f, g = restriction.facet_split(directions)
     plus = np.einsum("nki,nkj->nij", f, f)
     minus = -np.einsum("nki,nkj->nij", g, g)
     np.testing.assert_allclose(plus + minus, a, atol=1e-12)
@@ -138,7 +138,7 @@ def test_restriction_is_an_upper_bound_touching_at_the_iterate(pair: np.ndarray,
     e = np.cross(pair[0], pair[1])[None, :]
     d = (pair[1] - pair[0])[None, :]
     a, q, b = facet_quadratic(e, d, np.array([0.0, 0.0, -9.81]))
-    f, g = socp.facet_split(d)
+    f, g = restriction.facet_split(d)
     a_minus = -g[0].T @ g[0]
 
     def original(v: np.ndarray) -> float:
@@ -356,3 +356,38 @@ def test_reach_limit_holds_in_fppsca_and_stays_balanced() -> None:
             for phase in contact.phases:
                 if contact.reach is not None and phase.is_active(float(t)):
                     assert np.linalg.norm(trajectory.com[i] - phase.position) <= contact.reach * (1 + 1e-6)
+
+
+def test_shared_point_rows_are_those_of_each_contact_set() -> None:
+    """Rows kept across builds (by the sets' numbers) equal point_rows of each set computed afresh."""
+    from baloco.methods.fppsca import problem as problem_module
+    from baloco.methods.fppsca.forces import without_grasps
+
+    problem_module.SHARED_ROWS.clear()
+    for name in ("stairs", "fpp-walk-hand", "fpp-walk", "stairs"):
+        for contacts in load_scenario(name).contact_sets:
+            shared = problem_module.shared_point_rows(contacts)
+            fresh = problem_module.point_rows(without_grasps(contacts))
+            for got, want in zip(vars(shared).values(), vars(fresh).values(), strict=True):
+                np.testing.assert_array_equal(got, want)
+
+
+def test_refill_with_the_same_facets_equals_a_fresh_fill() -> None:
+    """Filling a subproblem again about a new iterate (facet numbers kept) gives the A and b of a fresh assembly
+    filled once about that iterate (everything recomputed)."""
+    scenario = load_scenario("fpp-walk-hand")
+    solver = fppsca.FppscaSolver(fppsca.build(scenario), fppsca.FppscaOptions())
+    x, acc, _ = solver.initial_guess()
+    facets = solver.facets(x, acc)
+    sizes = np.array([f.size for f in facets])
+    kept = solver.assemble(sizes)
+    socp.fill(solver.problem, kept, facets, x, acc, "facet")
+    rng = np.random.default_rng(3)
+    x2, acc2 = x + rng.normal(0.0, 0.01, x.shape), acc + rng.normal(0.0, 0.2, acc.shape)
+    socp.fill(solver.problem, kept, facets, x2, acc2, "facet")
+    assert kept.facet_parts is not None and kept.facet_parts.holds(facets)
+    fresh = solver.assemble(sizes)
+    socp.fill(solver.problem, fresh, facets, x2, acc2, "facet")
+    np.testing.assert_array_equal(kept.a.toarray(), fresh.a.toarray())
+    np.testing.assert_array_equal(kept.b, fresh.b)
+    np.testing.assert_array_equal(kept.facet_scale, fresh.facet_scale)

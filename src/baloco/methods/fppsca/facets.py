@@ -28,6 +28,7 @@ Two constructions:
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -48,6 +49,7 @@ FacetKind = Literal["cone", "wedge", "ray", "subset", "flight"]
 MIN_GENERATOR_LENGTH = 1e-9  # [m] a contact point this close to the CoM generates no direction
 POINTED_MARGIN = 1e-6  # smallest cos(angle) between the cone's axis and a generator for a pointed cone
 SUBSET_MARGIN = 0.05  # cos(angle) to gravity a generator needs in the non-pointed fallback
+SHARED_FACETS = 512  # coplanar facet sets kept across solves (a controller's windows repeat the same contacts)
 
 
 @dataclass(frozen=True)
@@ -175,10 +177,11 @@ def hull_facets(points: NDArray[np.float64], com: NDArray[np.float64], gravity: 
     plane = np.stack([projected @ e1, projected @ e2], axis=1)
     hull = [int(keep[k]) for k in convex_hull_ccw(plane)]
     if len(hull) >= 3:
+        hull = list(_canonical_cycle(hull))  # rows in a CoM-free order: facets shared across CoMs are the same
         first = points[hull]
         second = points[hull[1:] + hull[:1]]
         e, d = point_pair(first, second)
-        return Facets(e, d, kind, _canonical_cycle(hull))
+        return Facets(e, d, kind, tuple(hull))
     if len(hull) == 2:
         a, b = points[hull[0]], points[hull[1]]
         normal = cross(a - com, b - com)
@@ -309,6 +312,43 @@ def contact_plane(contacts: ContactSet) -> tuple[NDArray[np.float64], NDArray[np
     return centre, vt[2]
 
 
+SHARED: OrderedDict[bytes, Facets] = OrderedDict()
+"""Facets of coplanar points seen from one side, by the points, gravity and side: the same for every CoM on
+that side, so shared by every solve that meets the same contacts (each :class:`FacetCache` is one solve's)."""
+
+
+def coplanar_facets(
+    points: NDArray[np.float64],
+    normal: NDArray[np.float64],
+    com: NDArray[np.float64],
+    gravity: NDArray[np.float64],
+    above: bool,
+) -> Facets:
+    """:func:`hull_facets` of coplanar ``points`` (their plane's unit ``normal``) at ``com``, on the side
+    ``above`` (along +``normal``) of their plane; a cone computed once per points, gravity and side.
+
+    A cone's facets are the same for every CoM on that side, up to which of several points on one hull
+    edge is kept (any of them gives the same cone). They are built from one CoM fixed by the points (off
+    their centroid along the normal), so that the rows do not depend on the iterate, or on which solve
+    met the contacts first. A wedge or a ray (whose helper directions depend on the CoM) is built at
+    ``com`` and not kept.
+    """
+    key = b"".join((np.ascontiguousarray(points).tobytes(), gravity.tobytes(), b"+" if above else b"-"))
+    found = SHARED.get(key)
+    if found is not None:
+        SHARED.move_to_end(key)
+        return found
+    centre = points.mean(axis=0)
+    reach = max(1.0, float(np.linalg.norm(points - centre, axis=1).max(initial=0.0)))
+    found = hull_facets(points, centre + (reach if above else -reach) * normal, gravity)
+    if found.kind != "cone":
+        return hull_facets(points, com, gravity)
+    SHARED[key] = found
+    while len(SHARED) > SHARED_FACETS:
+        SHARED.popitem(last=False)
+    return found
+
+
 @dataclass
 class FacetCache:
     """The facets of every sample of a scenario, reusing those of coplanar contact sets.
@@ -324,17 +364,21 @@ class FacetCache:
     coplanar: dict[int, Facets] = field(default_factory=dict)
     stacked_planes: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]] | None = None
     subsets: dict[tuple[int, bool, bytes], Facets] = field(default_factory=dict)
+    flight: NDArray[np.bool_] | None = None
 
     def facets(
         self,
         com: NDArray[np.float64],
         gravity_rows: NDArray[np.float64] | None = None,
         used: Sequence[NDArray[np.bool_]] | None = None,
+        complete: NDArray[np.bool_] | None = None,
     ) -> list[Facets]:
         """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none.
 
         With ``gravity_rows`` (``(K+1, 3)``, :class:`~.forces.HeldForces`), a sample with held
-        forces gets the facets of its free points under its shifted gravity.
+        forces gets the facets of its free points under its shifted gravity. ``used``: per sample,
+        the mask of the points that generate facets (:mod:`.usable`), and ``complete`` whether a
+        sample uses all of them (computed from ``used`` when not given).
 
         Raises:
             OptionError: when ``construction`` is ``paper`` and a sample's contacts are not covered.
@@ -349,15 +393,21 @@ class FacetCache:
         centres, normals, keys = self._planes()
         heights = np.sum((com - centres) * normals, axis=1)
         side = np.where(np.abs(heights) > 1e-6, 2 * keys + (heights > 0), -1)
+        if complete is None:
+            complete = np.ones(k + 1, dtype=bool) if used is None else np.array([bool(u.all()) for u in used])
+        shared = ((side >= 0) & complete & ~self._flight()).tolist()
+        sides = side.tolist()
         out = [no_facets("flight")]
-        sets = self.scenario.contact_sets
         for i in range(1, k + 1):
-            found = self.coplanar.get(int(side[i])) if side[i] >= 0 else None
-            if found is not None and (used is None or used[i].all()) and not sets[i].is_flight:
-                out.append(found)
-            else:
-                out.append(self.at(i, com[i], None, None if used is None else used[i]))
+            found = self.coplanar.get(sides[i]) if shared[i] else None
+            out.append(found if found is not None else self.at(i, com[i], None, None if used is None else used[i]))
         return out
+
+    def _flight(self) -> NDArray[np.bool_]:
+        """Per sample, whether it has no contact."""
+        if self.flight is None:
+            self.flight = np.array([c.is_flight for c in self.scenario.contact_sets], dtype=bool)
+        return self.flight
 
     def _used_only(self, contacts: ContactSet, com: NDArray[np.float64], used: NDArray[np.bool_]) -> Facets:
         """Facets of the used points of ``contacts``; for coplanar contacts seen from off their plane, the
@@ -367,12 +417,12 @@ class FacetCache:
             self.planes[id(contacts)] = contact_plane(contacts)
         plane = self.planes[id(contacts)]
         height = 0.0 if plane is None else float((com - plane[0]) @ plane[1])
-        if abs(height) <= 1e-6:
+        if plane is None or abs(height) <= 1e-6:
             return hull_facets(contacts.points[used], com, gravity)
         key = (id(contacts), height > 0, used.tobytes())
         found = self.subsets.get(key)
         if found is None:
-            found = hull_facets(contacts.points[used], com, gravity)
+            found = coplanar_facets(contacts.points[used], plane[1], com, gravity, height > 0)
             if found.kind != "cone":  # a wedge or a ray: its helper directions depend on the CoM
                 return found
             self.subsets[key] = found
@@ -427,9 +477,9 @@ class FacetCache:
             self.planes[key] = contact_plane(contacts)
         plane = self.planes[key]
         height = 0.0 if plane is None else float((com - plane[0]) @ plane[1])
-        if abs(height) > 1e-6:
+        if plane is not None and abs(height) > 1e-6:
             key = 2 * key + int(height > 0)
             if key not in self.coplanar:
-                self.coplanar[key] = hull_facets(contacts.points, com, gravity)
+                self.coplanar[key] = coplanar_facets(contacts.points, plane[1], com, gravity, height > 0)
             return self.coplanar[key]
         return hull_facets(contacts.points, com, gravity)

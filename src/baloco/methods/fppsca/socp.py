@@ -21,33 +21,15 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...model import ComLimits
-from ...model.geometry import cross, tangent_bases
+from ...model.geometry import cross
 from .. import conic
 from . import ipm, kkt
-from .facets import Facets, facet_quadratic, no_facets
+from .facets import Facets, no_facets
 from .problem import FppscaProblem
+from .restriction import FacetParts, facet_parts
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
 _ROWS_PER_FACET = 4
-
-
-def facet_split(directions: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Factors of A = A+ + A- of every facet's block (:func:`facet_quadratic`): A+ = F'F, A- = -G'G, ``(n, 2, 6)``.
-
-    A = 1/2 [[0, S'], [S, 0]] with S = [d]x has the eigenvalues +-|d|/2
-    (twice each) and 0 (twice). With t1, t2 unit, orthogonal to d and
-    t2 = d/|d| x t1, S t1 = |d| t2 and S t2 = -|d| t1, so in u = (x, a)
-    F = sqrt|d|/2 [[t1, t2], [t2, -t1]] and G = sqrt|d|/2 [[t1, -t2], [t2, t1]]:
-    the eigen-decomposition in closed form (each part rank 2).
-    """
-    length = np.linalg.norm(directions, axis=1)
-    unit = np.where(length[:, None] > 0, directions / np.maximum(length, 1e-300)[:, None], np.array([0.0, 0.0, 1.0]))
-    bases = tangent_bases(unit)
-    t1, t2 = bases[:, 0, :], bases[:, 1, :]
-    scale = (np.sqrt(length) / 2.0)[:, None, None]
-    plus = np.stack([np.concatenate([t1, t2], axis=1), np.concatenate([t2, -t1], axis=1)], axis=1)
-    minus = np.stack([np.concatenate([t1, -t2], axis=1), np.concatenate([t2, t1], axis=1)], axis=1)
-    return scale * plus, scale * minus
 
 
 @dataclass
@@ -150,6 +132,7 @@ class Subproblem:
     conic: ipm.ConicData | None = None  # the interior-point method's data, built on the first solve
     point: ipm.Point | None = None  # its last solution, the next solve's warm start
     iterations: int = 0  # interior-point iterations of the last solve (either backend)
+    facet_parts: FacetParts | None = None  # the iterate-free numbers of the last fill's facets
 
     def release(self) -> None:
         """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""
@@ -478,26 +461,24 @@ def fill(
     """Numbers of the facet cones: restriction (15) about the iterate (``com``, ``acc``); with
     ``gravity_rows`` ``(K+1, 3)``, each sample's facets use its shifted gravity (:mod:`.forces`)."""
     n_f = sub.layout.num_facets
-    e = np.zeros((n_f, 3))
-    d = np.zeros((n_f, 3))
-    start = np.concatenate([[0], np.cumsum(sub.slots)[:-1]])
-    sizes = np.array([fac.size for fac in facets], dtype=np.int64)
-    within = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-    slots = np.repeat(start, sizes) + within
-    present = [fac for fac in facets if fac.size]
-    if present:
-        e[slots] = np.concatenate([fac.offsets for fac in present])
-        d[slots] = np.concatenate([fac.directions for fac in present])
-    used = np.zeros(n_f, dtype=bool)
-    used[slots] = True
+    parts = sub.facet_parts
+    if gravity_rows is not None or parts is None or not parts.holds(facets):
+        parts = facet_parts(sub.slots, facets, p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample])
+        sub.facet_parts = None if gravity_rows is not None else parts
+    e, d, used, lin, const, f_plus, g_minus = (
+        parts.offsets,
+        parts.directions,
+        parts.used,
+        parts.linear,
+        parts.constant,
+        parts.plus,
+        parts.minus,
+    )
     gnorm = float(np.linalg.norm(p.gravity))
     x_bar, a_bar = com[sub.facet_sample], acc[sub.facet_sample]
     normal_norm = np.linalg.norm(e + cross(d, x_bar), axis=1)
     sub.facet_scale = 1.0 / (np.maximum(normal_norm, MIN_FACET_NORM) * gnorm)
     sigma = np.where(used, sub.facet_scale if scaling == "facet" else 1.0, 0.0)
-    gravity = p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample]
-    _, lin, const = facet_quadratic(e, d, gravity)
-    f_plus, g_minus = facet_split(d)
     z = np.concatenate([x_bar, a_bar], axis=1)
     gz = np.einsum("fij,fj->fi", g_minus, z)
     c0 = sigma * (const - np.einsum("fi,fi->f", gz, gz))
