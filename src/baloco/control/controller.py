@@ -150,7 +150,8 @@ class WindowPlan:
         window: The window scenario that was planned.
         trajectory: The window's plan, ``None`` when the solver failed.
         command: What was sent to the plant for the period.
-        seconds: Wall time of the solve [s].
+        seconds: Wall time of the window's solves [s]: every solve call of the period (cutting a window, a
+            median 0.5 ms for the walk's, is not counted).
         subproblems: Convex subproblems solved.
         message: Why the solver failed, else ``""``.
     """
@@ -214,6 +215,7 @@ class Controller:
         self.previous: Trajectory | None = None
         self.chosen: dict[tuple[str, int], NDArray[np.float64]] = {}
         self.started: set[tuple[str, int]] = set()
+        self._solve_seconds = 0.0
         o = self.options
         self.feedback = Feedback(
             scenario.dt, scenario.gravity, o.sensor_noise, o.process_noise, o.innovation_gate, o.mass_adaptation
@@ -238,7 +240,7 @@ class Controller:
         none is, the timing stays.
         """
         o = self.options
-        tick = time.perf_counter()
+        self._solve_seconds = 0.0
         subproblems = 0
         try:
             window, plan, subproblems = self._planned(self.original, self.scenario, state)
@@ -247,12 +249,12 @@ class Controller:
         except (OptionError, UnsupportedError):
             raise  # a bad option or a method that refuses the scenario (fppsca and regions): no plan ever
         except BalocoError as exc:
-            seconds = time.perf_counter() - tick
+            seconds = self._solve_seconds
             fallback = command(self.previous, 1) if self.previous is not None else constant(np.zeros(3))
             self.previous = None
             failed = cut_window(self.scenario, state.time, o.horizon, state, o.support_margin)
             return WindowPlan(failed, None, fallback, seconds, subproblems, str(exc))
-        seconds = time.perf_counter() - tick
+        seconds = self._solve_seconds
         self.previous = plan
         self.chosen.update(chosen_positions(self.scenario, state.time, window, plan))  # none from a kept window
         return WindowPlan(window, plan, command(plan, hold=makes_contact(window)), seconds, subproblems)
@@ -279,15 +281,23 @@ class Controller:
         if (o.keep_footholds or not free_regions) and window.has_regions and o.method != "fppsca":
             placed = original.with_positions(self.positions)
             kept = cut_window(placed, state.time, o.horizon, state, o.support_margin, free, delay)
-            attempt = solve(kept, method=o.method, terminal=False, **extra)
+            attempt = self._solve(kept, extra)
             if attempt.is_balanced or not free_regions:
                 return kept, attempt, len(attempt.iterations)
             subproblems = len(attempt.iterations)
         if window.has_regions and o.method == "aqp":  # prefer (and start from) the latest choice
             extra.setdefault("preferred_positions", preferred_in(original, state.time, window, self.positions))
             extra.setdefault("position_weight", FOOTHOLD_WEIGHT)
-        plan = solve(window, method=o.method, terminal=False, **extra)
+        plan = self._solve(window, extra)
         return window, plan, subproblems + len(plan.iterations)
+
+    def _solve(self, window: Scenario, extra: dict[str, Any]) -> Trajectory:
+        """The method's plan of ``window``, its wall time added to the period's solve time."""
+        tick = time.perf_counter()
+        try:
+            return solve(window, method=self.options.method, terminal=False, **extra)
+        finally:
+            self._solve_seconds += time.perf_counter() - tick
 
     def _retimed(
         self, state: State, window: Scenario, plan: Trajectory, subproblems: int
