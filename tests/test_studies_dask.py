@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import functools
 import json
+import logging
 import os
 import signal
 import subprocess
@@ -263,3 +264,16 @@ def test_ctrl_c_on_the_command_stops_cleanly(tmp_path: Path) -> None:
     assert 1 <= len(rows) < 36
     assert all(row["status"] in ("balanced", "not_balanced") for row in rows.values())
     assert b"Traceback" not in err
+
+
+def test_the_workers_drop_only_the_heartbeat_failure_of_a_closed_scheduler() -> None:
+    """The local workers' log filter drops distributed's "Failed to communicate with scheduler during
+    heartbeat." record (what a worker logs, with a traceback, after Ctrl-C closed its scheduler) and keeps
+    every other worker record, e.g. its "Unexpected exception during heartbeat. Closing worker."."""
+    from baloco.studies.runner import _not_a_heartbeat_failure
+
+    def record(message: str) -> logging.LogRecord:
+        return logging.LogRecord("distributed.worker", logging.ERROR, __file__, 1, message, None, None)
+
+    assert not _not_a_heartbeat_failure(record("Failed to communicate with scheduler during heartbeat."))
+    assert _not_a_heartbeat_failure(record("Unexpected exception during heartbeat. Closing worker."))

@@ -136,9 +136,17 @@ def _require_dask() -> Any:
 
 
 def dask_setup(worker: Any) -> None:
-    """Dask preload hook of the local workers: leave Ctrl-C to the client, which cancels and closes the cluster."""
+    """Dask preload hook of the local workers: leave Ctrl-C to the client, which cancels and closes the cluster,
+    and keep the heartbeat failures of a worker whose scheduler has just been closed off the terminal."""
     with suppress(ValueError):  # not the worker process's main thread: nothing to ignore
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+    logging.getLogger("distributed.worker").addFilter(_not_a_heartbeat_failure)
+
+
+def _not_a_heartbeat_failure(record: logging.LogRecord) -> bool:
+    """Whether ``record`` is not a worker's "Failed to communicate with scheduler during heartbeat" (with its
+    traceback): after Ctrl-C the client closes the scheduler first, and the worker's next beat fails."""
+    return not record.getMessage().startswith("Failed to communicate with scheduler during heartbeat")
 
 
 @contextmanager
