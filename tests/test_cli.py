@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -128,3 +129,18 @@ def test_mpc_rejects_a_malformed_push(capsys: pytest.CaptureFixture[str]) -> Non
     """`mpc --push` with a non-number is bad input: exit 2 naming the expected form."""
     assert main(["mpc", "walk", "--push", "2.0:0,x,0"]) == EXIT_BAD_INPUT
     assert "T:IX,IY,IZ" in capsys.readouterr().err
+
+
+def test_a_reader_that_leaves_early_gets_no_traceback() -> None:
+    """``baloco scenarios | head -1``: when the reader of stdout has gone (here: before the first write), the
+    command stops with the shell's SIGPIPE status (141) and writes no traceback."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        done = subprocess.run(
+            [sys.executable, "-m", "baloco", "scenarios"], stdout=write_end, stderr=subprocess.PIPE, timeout=60
+        )
+    finally:
+        os.close(write_end)
+    assert done.returncode == 141
+    assert b"Traceback" not in done.stderr

@@ -16,6 +16,7 @@ from ..trajectory import Iteration, Task, Terminal, Trajectory
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
 EXIT_NOT_BALANCED = 3
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a writer whose reader left
 
 Command = Callable[[argparse.Namespace], int]
 
