@@ -217,11 +217,19 @@ def warm_start(method: str, previous: Trajectory) -> dict[str, Any]:
 
     ``aqp`` gets the CoM rows shifted (it pins the first to the measured
     position and the last to the new window end); ``fppsca`` gets the jerks
-    j_i = (a_{i+1} - a_i) / dt shifted.
+    j_i = (a_{i+1} - a_i) / dt shifted, and the multipliers of the plan's last
+    subproblem shifted (its interior-point method's start, ``dual_start``).
     """
     if method == "aqp":
         return {"initial_guess": shift(previous.com)}
     if method == "fppsca":
         jerk = np.diff(previous.com_acceleration, axis=0) / previous.dt
-        return {"initial_guess": shift(jerk), "previous_acceleration": previous.com_acceleration[1].copy()}
+        options: dict[str, Any] = {
+            "initial_guess": shift(jerk),
+            "previous_acceleration": previous.com_acceleration[1].copy(),
+        }
+        plan = previous.jerk_plan
+        if plan is not None and plan.multipliers is not None:
+            options["dual_start"] = plan.multipliers.shifted(1)
+        return options
     return {}

@@ -1,6 +1,6 @@
 """Planned CoM trajectories, their file format (``baloco-trajectory/1``) and the exact triple integrator."""
 
-from .details import ClosedLoopDetails, JerkPlanDetails, Push
+from .details import ClosedLoopDetails, JerkPlanDetails, Push, RowMultipliers
 from .trajectory import FORMAT, Discretization, Iteration, Status, Termination, Trajectory
 from .verdict import REST_SPEED, StopRows, Task, Terminal
 
@@ -12,6 +12,7 @@ __all__ = [
     "Iteration",
     "JerkPlanDetails",
     "Push",
+    "RowMultipliers",
     "Status",
     "StopRows",
     "Task",

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any, ClassVar
 
@@ -90,6 +90,29 @@ class Push:
 
 
 @dataclass(frozen=True)
+class RowMultipliers:
+    """The Lagrange multipliers of a jerk plan's last convex subproblem, one per constraint row.
+
+    Each row is named by ``keys`` ``(m, 3)``: its family (which kind of
+    constraint), its sample and its place among that family's rows of that
+    sample, so that another subproblem's rows (another layout, a later
+    window) can find theirs. Kept in memory only (never written to a file):
+    the next control period's solve starts its interior-point method from
+    them (:func:`~baloco.control.window.warm_start`).
+    """
+
+    keys: NDArray[np.int64]
+    values: NDArray[np.float64]
+
+    def shifted(self, samples: int) -> RowMultipliers:
+        """The same multipliers for a window starting ``samples`` later (rows before its start dropped)."""
+        keys = self.keys.copy()
+        keys[:, 1] -= samples
+        kept = keys[:, 1] >= 0
+        return RowMultipliers(keys[kept], self.values[kept].copy())
+
+
+@dataclass(frozen=True)
 class JerkPlanDetails:
     """What a jerk plan (``fppsca``) adds to its trajectory, as top-level file keys.
 
@@ -103,6 +126,8 @@ class JerkPlanDetails:
         facet_counts: Facet slots of each sample in the last subproblem ``(K+1,)``.
         initial_guess: Which first iterate (``reference``, ``tracking``, ``zero``, ``aqp`` or ``array``).
         solver_builds: How many times the subproblem's sparsity was built.
+        multipliers: The last subproblem's multipliers (:class:`RowMultipliers`;
+            in memory only, ``None`` when read from a file or not available).
     """
 
     com_jerk: NDArray[np.float64]
@@ -113,6 +138,7 @@ class JerkPlanDetails:
     facet_counts: NDArray[np.int64]
     initial_guess: str
     solver_builds: int
+    multipliers: RowMultipliers | None = field(default=None, compare=False, repr=False)
 
     KEYS: ClassVar[tuple[str, ...]] = (
         "com_jerk",

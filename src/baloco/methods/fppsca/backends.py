@@ -16,8 +16,9 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...exceptions import SolverError
+from ...trajectory import RowMultipliers
 from .. import conic
-from . import cones, ipm, kkt
+from . import cones, ipm, kkt, rows
 from .problem import NAME
 from .socp import Subproblem
 
@@ -25,17 +26,10 @@ from .socp import Subproblem
 def stages(sub: Subproblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
     """The sample of every column and which columns are facet slacks (:mod:`.kkt`'s stages)."""
     lay = sub.layout
-    stage = np.zeros(lay.size, dtype=np.int64)
-    samples = np.arange(lay.k + 1)
-    valid = lay.x[:, 0] >= 0
-    stage[lay.x[valid].ravel()] = np.repeat(samples[valid], 3)
-    valid = lay.a[:, 0] >= 0
-    stage[lay.a[valid].ravel()] = np.repeat(samples[valid], 3)
-    stage[lay.s] = sub.facet_sample
     slack = np.zeros(lay.size, dtype=bool)
     slack[lay.s] = True
     slack[lay.start_s] = True
-    return stage, slack
+    return rows.column_samples(lay, sub.facet_sample), slack
 
 
 STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()
@@ -78,12 +72,16 @@ def guess(sub: Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -
     return x
 
 
-def solve(sub: Subproblem, first: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+def solve(
+    sub: Subproblem, first: NDArray[np.float64] | None = None, known: RowMultipliers | None = None
+) -> NDArray[np.float64]:
     """Solve the subproblem's current numbers with its backend.
 
     ``ipm`` (:mod:`.ipm`): the banded interior-point method, warm-started from
     the previous solve of the same subproblem layout (else from the primal
-    guess ``first``, the iterate's columns); when it fails (or the
+    guess ``first``, the iterate's columns, with the multipliers ``known``
+    of the rows they name, e.g. another layout's or the previous control
+    period's: :func:`.ipm.primal_dual_start`); when it fails (or the
     layout is not local in the samples) Clarabel with its default settings
     solves it and its outcome counts. ``clarabel``: see :func:`solve_clarabel`.
 
@@ -97,7 +95,9 @@ def solve(sub: Subproblem, first: NDArray[np.float64] | None = None) -> NDArray[
                 sub.conic = ipm.ConicData(*structure_of(sub), sub.q, sub.a, sub.b)
             sub.conic.rhs = sub.b
             start = sub.point
-            if start is None and first is not None:
+            if start is None and first is not None and known is not None:
+                start = ipm.primal_dual_start(sub.conic, first, *rows.matched(sub.row_keys, known))
+            elif start is None and first is not None:
                 start = ipm.primal_start(sub.conic, first)
             point = ipm.solve(sub.conic, start)
         except SolverError:  # includes kkt.StructureError
@@ -136,3 +136,10 @@ def solve_clarabel(sub: Subproblem) -> NDArray[np.float64]:
         settings = conic.settings(updatable=True)
         solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, settings).solve()
     return conic.solution_of(solution, NAME, "subproblem SOCP")
+
+
+def last_multipliers(sub: Subproblem) -> RowMultipliers | None:
+    """The multipliers of ``sub``'s last interior-point solution, named by its rows (``None`` without one)."""
+    if sub.point is None or sub.conic is None:
+        return None
+    return RowMultipliers(sub.row_keys, ipm.multipliers(sub.conic, sub.point))

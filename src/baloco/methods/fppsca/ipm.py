@@ -12,9 +12,11 @@ cones) and Clarabel's termination test on the unscaled problem:
   eliminated per cone and the rest banded per sample (:mod:`.kkt`): O(K) per
   iteration;
 - a start from a primal guess (:func:`primal_start`: s = b - A x pushed into
-  the cones, z centred on it), a warm start from the previous subproblem's
-  point (its x and y, the slack s = b - A x of the new data and its z, both
-  pushed into the interior), or else CVXOPT's least-squares point.
+  the cones, z centred on it), the same with the multipliers of another
+  subproblem's rows where known (:func:`primal_dual_start`: the previous
+  control period's, another layout's), a warm start from the previous
+  subproblem's point (its x and y, the slack s = b - A x of the new data and
+  its z, both pushed into the interior), or else CVXOPT's least-squares point.
 
 Raises :class:`~baloco.exceptions.SolverError` when it does not converge (an
 infeasible subproblem ends there).
@@ -174,6 +176,33 @@ def primal_start(data: ConicData, x: NDArray[np.float64], margin: float = PRIMAL
     inverse[:, 1:] *= -1.0
     inverse /= jdot(s, s)[:, None]
     return Point(x.copy(), np.zeros(m_e), s, PRIMAL_MU * inverse, iterations=-1)
+
+
+def primal_dual_start(
+    data: ConicData,
+    x: NDArray[np.float64],
+    multipliers: NDArray[np.float64],
+    known: NDArray[np.bool_],
+    margin: float = PRIMAL_MARGIN,
+) -> Point:
+    """A first point from a primal guess ``x`` and multipliers (one per row of A, in its order) where ``known``.
+
+    s as :func:`primal_start`; y and z the known multipliers (else 0), z
+    pushed at least ``margin`` into the cones.
+    """
+    point = primal_start(data, x, margin)
+    st = data.structure
+    m_e = st.dims.zero
+    y = np.where(known[:m_e], multipliers[:m_e], 0.0)
+    inside = _padded(st, known[m_e:].astype(float)) > 0.5
+    z = np.where(inside, _padded(st, multipliers[m_e:]), 0.0)
+    return Point(point.x, y, point.s, _push(z, margin), iterations=-1)
+
+
+def multipliers(data: ConicData, point: Point) -> NDArray[np.float64]:
+    """y and z of ``point`` as one multiplier per row of A, in its order."""
+    m_e = data.structure.dims.zero
+    return np.concatenate([point.y, _flat(data.structure, point.z)[m_e:]])
 
 
 def solve(data: ConicData, start: Point | None = None, what: str = "subproblem SOCP") -> Point:

@@ -26,7 +26,7 @@ from ...model import ComLimits, ContactSet, Scenario
 from ...model.com_limits import check_com_limits
 from ...model.geometry import convex_hull_ccw, cross
 from ...model.stacked import reach_limits
-from ...trajectory import Iteration
+from ...trajectory import Iteration, RowMultipliers
 from ...trajectory.integrator import integrate
 from ..registry import check_count, check_margin
 from .forces import without_grasps
@@ -84,6 +84,11 @@ class FppscaOptions:
         solver: The SOCP solver of the subproblems: ``ipm``, the banded
             interior-point method of :mod:`.ipm` (Clarabel when it fails), or
             ``clarabel``. Both solve the same subproblems to the same tolerances.
+        dual_start: Multipliers of a previous plan's last subproblem, named by
+            their rows (:class:`~baloco.trajectory.RowMultipliers`, e.g. the
+            previous control period's shifted by one sample): the interior-point
+            method's first point takes those of the rows they name (a start
+            only: the same subproblems and answers, to the solver's tolerance).
     """
 
     subproblems: int | None = None
@@ -102,6 +107,7 @@ class FppscaOptions:
     previous_acceleration: NDArray[np.float64] | None = None
     screen: bool = True
     solver: Literal["ipm", "clarabel"] = "ipm"
+    dual_start: RowMultipliers | None = None
 
     def __post_init__(self) -> None:
         check_count("subproblems", self.subproblems, optional=True)
@@ -129,6 +135,8 @@ class FppscaOptions:
         if self.slack_weight is not None and not self.slack_weight > 0:
             raise OptionError("slack_weight", f"expected a positive number, got {self.slack_weight!r}")
         check_com_limits(self.com_limits)
+        if self.dual_start is not None and not isinstance(self.dual_start, RowMultipliers):
+            raise OptionError("dual_start", f"expected RowMultipliers, got {type(self.dual_start).__name__}")
 
 
 @dataclass(frozen=True)

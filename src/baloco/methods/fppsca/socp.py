@@ -27,6 +27,7 @@ from . import ipm, kkt
 from .facets import Facets, no_facets
 from .problem import FppscaProblem
 from .restriction import FacetParts, facet_parts
+from .rows import ROW_FAMILIES, column_samples, row_keys
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
 _ROWS_PER_FACET = 4
@@ -133,6 +134,7 @@ class Subproblem:
     point: ipm.Point | None = None  # its last solution, the next solve's warm start
     iterations: int = 0  # interior-point iterations of the last solve (either backend)
     facet_parts: FacetParts | None = None  # the iterate-free numbers of the last fill's facets
+    row_keys: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))  # (m, 3)
 
     def release(self) -> None:
         """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""
@@ -208,6 +210,12 @@ def assemble(
     vals: list[NDArray[np.float64]] = []
     rhs: list[NDArray[np.float64]] = []
     row = 0
+    family: list[NDArray[np.int64]] = []  # the family (ROW_FAMILIES) of every row
+
+    def grow(count: int, name: str) -> None:
+        nonlocal row
+        family.append(np.full(count, ROW_FAMILIES.index(name), dtype=np.int64))
+        row += count
 
     def add(r: NDArray[np.int64], c: NDArray[np.int64], v: NDArray[np.float64] | float) -> None:
         r, c = np.broadcast_arrays(np.asarray(r, dtype=np.int64), np.asarray(c, dtype=np.int64))
@@ -215,28 +223,27 @@ def assemble(
         cols.append(c.ravel())
         vals.append(np.broadcast_to(np.asarray(v, dtype=float), r.shape).ravel())
 
-    def add_rows(family: conic.ConeRows) -> None:
-        nonlocal row
-        r, c, v = family.entries(lay.x[family.samples])
+    def add_rows(rows_of: conic.ConeRows, name: str) -> None:
+        r, c, v = rows_of.entries(lay.x[rows_of.samples])
         add(row + r, c, v)
-        rhs.append(family.offsets.ravel())
-        row += family.num_rows
+        rhs.append(rows_of.offsets.ravel())
+        grow(rows_of.num_rows, name)
 
     # Zero cone: the dynamics, then a = g in flight.
     dyn_rows, dyn_cols, dyn_vals, dyn_rhs = dynamics_entries(p, lay)
     add(dyn_rows, dyn_cols, dyn_vals)
     rhs.append(dyn_rhs)
-    row += len(dyn_rhs)
+    grow(len(dyn_rhs), "dynamics")
     flight = np.flatnonzero(p.flight[1:]) + 1
     if lay.free_start and p.flight[0]:
         flight = np.concatenate([[0], flight])
     add(row + 3 * np.arange(len(flight))[:, None] + np.arange(3), lay.a[flight], 1.0)
     rhs.append(np.tile(p.gravity, len(flight)))
-    row += 3 * len(flight)
+    grow(3 * len(flight), "flight")
     for end_rows, end_cols, end_vals, end_rhs in final_state_rows(p, lay):
         add(row + end_rows, end_cols, end_vals)
         rhs.append(end_rhs)
-        row += len(end_rhs)
+        grow(len(end_rhs), "final")
     zero_rows = row
     # Nonnegative cone: |a| <= a_max, normal distance, slacks.
     accel = (lay.a if lay.free_start else lay.a[1:]).ravel()
@@ -244,24 +251,24 @@ def assemble(
         add(row + np.arange(len(accel)), accel, 1.0)
         add(row + len(accel) + np.arange(len(accel)), accel, -1.0)
         rhs.append(np.full(2 * len(accel), p.scenario.max_acceleration))
-        row += 2 * len(accel)
+        grow(2 * len(accel), "acceleration")
     if lay.free_start and start is not None and start.size:
         start_rows, start_rhs = start_facet_rows(p, lay, start)
         add(row + start_rows[0], start_rows[1], start_rows[2])
         rhs.append(start_rhs)
-        row += len(start_rhs)
+        grow(len(start_rhs), "start facets")
     pc = p.points
     distance = conic.normal_rows(pc.distance_samples, pc.distance_normals, pc.distance_offsets + min_normal_distance)
     if not screened:
-        add_rows(distance)
+        add_rows(distance, "distance")
     if com_limits is not None:
-        add_rows(limit_rows(p, com_limits))
+        add_rows(limit_rows(p, com_limits), "limits")
     nonneg_rows = row - zero_rows
     # Second-order cones: friction (3 rows per point with a finite coefficient), the optional reach limits.
     friction = conic.friction_cones(pc.cone_samples, pc.cone_points, pc.cone_normals, pc.cone_friction, friction_margin)
-    add_rows(friction)
+    add_rows(friction, "friction")
     reach = conic.reach_rows(pc.reach_samples, pc.reach_centers, pc.reach_radii)
-    add_rows(reach)
+    add_rows(reach, "reach")
     # Second-order cones of the facets: 4 rows per facet, data filled per subproblem.
     facet_row0 = row
     facet_sample = np.repeat(np.arange(k + 1), slots)
@@ -273,7 +280,7 @@ def assemble(
     first_facet = sum(len(v) for v in vals)
     add(facet_rows, facet_cols, 1.0)
     rhs.append(np.zeros(_ROWS_PER_FACET * n_f))
-    row += _ROWS_PER_FACET * n_f
+    grow(_ROWS_PER_FACET * n_f, "facets")
 
     all_rows, all_cols = np.concatenate(rows), np.concatenate(cols)
     order_key = np.arange(1, len(all_rows) + 1, dtype=float)
@@ -304,6 +311,7 @@ def assemble(
             zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach.num_blocks + (_ROWS_PER_FACET,) * n_f
         ),
         backend=backend,
+        row_keys=row_keys(np.concatenate(family), all_rows, column_samples(lay, facet_sample)[all_cols]),
     )
 
 

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from ...exceptions import OptionError
 from ...model import Scenario
-from ...trajectory import Discretization, JerkPlanDetails, Trajectory
+from ...trajectory import Discretization, JerkPlanDetails, RowMultipliers, Trajectory
 from .. import aqp
 from ..loop import Outcome, SubproblemLoop
 from ..registry import Method
@@ -52,6 +52,7 @@ class FppscaSolver:
     gravity_rows: NDArray[np.float64] | None = None  # shifted gravity of the last facets
     usage: PointUsage | None = None  # the index used_points reads (.usable), built once
     solver_iterations: list[int] = field(default_factory=list)  # interior-point iterations of each SOCP solve
+    known: RowMultipliers | None = None  # the last multipliers met, a new layout's first start (.backends)
 
     def __post_init__(self) -> None:
         self.held = HeldForces.of(self.problem.scenario)
@@ -63,6 +64,7 @@ class FppscaSolver:
             self.problem = replace(self.problem, previous_acceleration=previous).with_start_acceleration(previous)
         if self.cache is None:
             self.cache = FacetCache(self.problem.scenario, self.options.facets)
+        self.known = self.options.dual_start
 
     def facets(self, com: NDArray[np.float64], acc: NDArray[np.float64] | None = None) -> list[Facets]:
         """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none.
@@ -111,15 +113,20 @@ class FppscaSolver:
         """Fill and solve ``sub`` about the iterate; a screened row violated puts them all back and re-solves."""
         p, o = self.problem, self.options
         socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-        solution = backends.solve(sub, backends.guess(sub, com, acc))
-        self.solver_iterations.append(sub.iterations)
+        solution = self._solved(sub, com, acc)
         if socp.screened_violation(p, sub, solution, self.distance_margins()) > socp.SCREEN_TOLERANCE:
             self.screening = False
             sub = self.assemble(sub.slots)
             socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-            solution = backends.solve(sub, backends.guess(sub, com, acc))
-            self.solver_iterations.append(sub.iterations)
+            solution = self._solved(sub, com, acc)
         return sub, solution
+
+    def _solved(self, sub: socp.Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The solution of ``sub``'s filled numbers; a new layout starts from the iterate and the last multipliers."""
+        solution = backends.solve(sub, backends.guess(sub, com, acc), self.known if sub.point is None else None)
+        self.solver_iterations.append(sub.iterations)
+        self.known = backends.last_multipliers(sub) or self.known
+        return solution
 
     def initial_guess(self) -> Iterate:
         """First iterate: CoM positions and accelerations ``(K+1, 3)``, and a consistent jerk ``(K, 3)``."""
@@ -232,6 +239,7 @@ class FppscaSolver:
             facet_counts=sub.slots,
             initial_guess=opt.initial_guess if isinstance(opt.initial_guess, str) else "array",
             solver_builds=self.builds,
+            multipliers=backends.last_multipliers(sub),
         )
         return loop.result(  # multipliers left at zero: judge() fills in the check's
             p.scenario,

@@ -1,0 +1,94 @@
+"""Names of a subproblem's constraint rows, so that another subproblem's rows can find their multipliers.
+
+A row is named by its family (:data:`ROW_FAMILIES`), its sample and its
+place among that family's rows of that sample
+(:class:`~baloco.trajectory.RowMultipliers`): the same name in another
+layout of the same window, or shifted by one sample in the next control
+period's window, is the same constraint at the same time (up to the facets'
+and used points' changes, which only make a start worse, never an answer).
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ...trajectory import RowMultipliers
+
+ROW_FAMILIES = (
+    "dynamics",
+    "flight",
+    "final",
+    "acceleration",
+    "start facets",
+    "distance",
+    "limits",
+    "friction",
+    "reach",
+    "facets",
+)
+"""The kinds of constraint rows, in the order :func:`assemble` writes them."""
+
+
+class Columns(Protocol):
+    """What :func:`column_samples` reads of a :class:`~.socp.Layout`."""
+
+    k: int
+    x: NDArray[np.int64]
+    a: NDArray[np.int64]
+    s: NDArray[np.int64]
+
+    @property
+    def size(self) -> int: ...
+
+
+def column_samples(lay: Columns, facet_sample: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The sample of every column: x_i and a_i that of i, a facet slack its facet's (a_0's slacks 0)."""
+    sample = np.zeros(lay.size, dtype=np.int64)
+    samples = np.arange(lay.k + 1)
+    valid = lay.x[:, 0] >= 0
+    sample[lay.x[valid].ravel()] = np.repeat(samples[valid], 3)
+    valid = lay.a[:, 0] >= 0
+    sample[lay.a[valid].ravel()] = np.repeat(samples[valid], 3)
+    sample[lay.s] = facet_sample
+    return sample
+
+
+def row_keys(
+    family: NDArray[np.int64], entry_rows: NDArray[np.int64], entry_samples: NDArray[np.int64]
+) -> NDArray[np.int64]:
+    """``(m, 3)`` names of the rows (:class:`~baloco.trajectory.RowMultipliers`): each row's family, its sample
+    (the latest of its entries' columns: a dynamics row of x_i, x_{i+1}, x_{i+2} is i+2's) and its place among
+    the rows of that family and sample, in row order."""
+    m = len(family)
+    sample = np.zeros(m, dtype=np.int64)
+    np.maximum.at(sample, entry_rows, entry_samples)
+    order = np.lexsort((np.arange(m), sample, family))
+    first = np.ones(m, dtype=bool)
+    first[1:] = (family[order][1:] != family[order][:-1]) | (sample[order][1:] != sample[order][:-1])
+    starts = np.flatnonzero(first)
+    group = np.cumsum(first) - 1
+    place = np.empty(m, dtype=np.int64)
+    place[order] = np.arange(m) - starts[group]
+    return np.stack([family, sample, place], axis=1)
+
+
+def _codes(keys: NDArray[np.int64]) -> NDArray[np.int64]:
+    return np.asarray((keys[:, 0] << 42) | (keys[:, 1] << 21) | keys[:, 2], dtype=np.int64)
+
+
+def matched(row_keys: NDArray[np.int64], known: RowMultipliers) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """The multipliers of ``known`` on the rows named ``row_keys`` (0 elsewhere) and which rows have one."""
+    values = np.zeros(len(row_keys))
+    if not len(known.keys) or not len(row_keys):
+        return values, np.zeros(len(row_keys), dtype=bool)
+    codes = _codes(known.keys)
+    order = np.argsort(codes)
+    codes = codes[order]
+    wanted = _codes(row_keys)
+    at = np.minimum(np.searchsorted(codes, wanted), len(codes) - 1)
+    found = codes[at] == wanted
+    values[found] = known.values[order[at[found]]]
+    return values, found
