@@ -286,3 +286,14 @@ def test_when_both_solvers_fail_the_plan_reports_solver_failed(monkeypatch: pyte
     trajectory = baloco.solve(scenario, method="fppsca")
     assert trajectory.termination is Termination.SOLVER_FAILED and "NumericalError" in trajectory.message
     assert len(trajectory.com) == scenario.num_intervals + 1
+
+
+@settings(max_examples=30, deadline=None)
+@given(size=st.integers(1, 30), density=st.floats(0.0, 0.5), seed=st.integers(0, 10_000))
+def test_symmetric_and_upper_triangle_equal_scipys(size: int, density: float, seed: int) -> None:
+    """On random sparse matrices, kkt.upper_triangle equals sp.triu and kkt.symmetric of the upper triangle
+    equals U + triu(U, 1)' (as dense arrays)."""
+    matrix = sp.random(size, size, density=density, random_state=seed, format="csc")
+    upper = sp.triu(matrix, format="csc")
+    np.testing.assert_array_equal(kkt.upper_triangle(matrix).toarray(), upper.toarray())
+    np.testing.assert_array_equal(kkt.symmetric(upper).toarray(), (upper + sp.triu(upper, k=1).T).toarray())

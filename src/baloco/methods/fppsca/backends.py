@@ -50,7 +50,7 @@ def structure_of(sub: Subproblem) -> tuple[kkt.KktStructure, sp.csr_matrix]:
     digest = key.digest()
     found = STRUCTURES.get(digest)
     if found is None:
-        full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
+        full = kkt.symmetric(sub.p)
         found = (kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack), full)
         if sub.layout.size <= CACHED_COLUMNS:
             STRUCTURES[digest] = found

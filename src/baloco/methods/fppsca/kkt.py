@@ -168,7 +168,7 @@ class KktStructure:
         cone_dim = np.concatenate([np.ones(dims.nonneg, dtype=np.int64), np.array(dims.soc, dtype=np.int64)])
 
         # Eliminable columns: in one cone only, in no equality row, no off-diagonal Hessian entry.
-        p_upper = sp.triu(hessian, format="coo")
+        p_upper = upper_triangle(hessian)
         off = p_upper.row != p_upper.col
         hessian_links = np.zeros(n, dtype=bool)
         hessian_links[p_upper.row[off]] = True
@@ -305,6 +305,22 @@ class KktStructure:
         )
         structure.envelope = envelope([where, positions, *structure.equality_entries[1:]], structure.rows, size)
         return structure
+
+
+def upper_triangle(matrix: sp.spmatrix) -> sp.coo_matrix:
+    """The entries of ``matrix`` on and above the diagonal (``sp.triu``'s, without its general-purpose cost)."""
+    entries = matrix.tocoo()
+    upper = entries.row <= entries.col
+    return sp.coo_matrix((entries.data[upper], (entries.row[upper], entries.col[upper])), shape=matrix.shape)
+
+
+def symmetric(upper: sp.spmatrix) -> sp.csr_matrix:
+    """The full symmetric matrix whose upper triangle is ``upper`` (which holds no entry below the diagonal)."""
+    entries = upper.tocoo()
+    off = entries.row != entries.col
+    rows = np.concatenate([entries.row, entries.col[off]])
+    cols = np.concatenate([entries.col, entries.row[off]])
+    return sp.csr_matrix((np.concatenate([entries.data, entries.data[off]]), (rows, cols)), shape=upper.shape)
 
 
 def envelope(positions: Sequence[NDArray[np.int64]], rows: int, size: int) -> NDArray[np.int64]:
