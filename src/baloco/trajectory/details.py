@@ -101,7 +101,7 @@ class RowMultipliers:
     them (:func:`~baloco.control.window.warm_start`).
     """
 
-    keys: NDArray[np.int64]
+    keys: NDArray[np.integer[Any]]
     values: NDArray[np.float64]
 
     def shifted(self, samples: int) -> RowMultipliers:

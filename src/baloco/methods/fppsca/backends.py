@@ -139,7 +139,8 @@ def solve_clarabel(sub: Subproblem) -> NDArray[np.float64]:
 
 
 def last_multipliers(sub: Subproblem) -> RowMultipliers | None:
-    """The multipliers of ``sub``'s last interior-point solution, named by its rows (``None`` without one)."""
+    """The multipliers of ``sub``'s last interior-point solution, named by its rows (``None`` without one); the
+    names as int32, since every control period's plan keeps them."""
     if sub.point is None or sub.conic is None:
         return None
-    return RowMultipliers(sub.row_keys, ipm.multipliers(sub.conic, sub.point))
+    return RowMultipliers(sub.row_keys.astype(np.int32), ipm.multipliers(sub.conic, sub.point))

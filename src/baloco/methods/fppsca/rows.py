@@ -10,7 +10,7 @@ and used points' changes, which only make a start worse, never an answer).
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -75,8 +75,9 @@ def row_keys(
     return np.stack([family, sample, place], axis=1)
 
 
-def _codes(keys: NDArray[np.int64]) -> NDArray[np.int64]:
-    return np.asarray((keys[:, 0] << 42) | (keys[:, 1] << 21) | keys[:, 2], dtype=np.int64)
+def _codes(keys: NDArray[np.integer[Any]]) -> NDArray[np.int64]:
+    wide = keys.astype(np.int64)
+    return np.asarray((wide[:, 0] << 42) | (wide[:, 1] << 21) | wide[:, 2], dtype=np.int64)
 
 
 def matched(row_keys: NDArray[np.int64], known: RowMultipliers) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
