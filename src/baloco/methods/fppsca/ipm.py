@@ -93,15 +93,33 @@ class ConicData:
     def arrays(self) -> tuple[CsrArrays, CsrArrays, CsrArrays]:
         """P, A_E and A_E' as CSR arrays for the kernels (built once: a subproblem's fill changes neither)."""
         if self.csr is None:
-            m_e = self.structure.dims.zero
-            rows = self.constraints[:m_e].tocsr()
             if self.structure.hessian_csr is None:
                 self.structure.hessian_csr = _csr(self.hessian)
-            self.csr = (self.structure.hessian_csr, _csr(rows), _csr(rows.T.tocsr()))
+            self.csr = (self.structure.hessian_csr, *equality_arrays(self.constraints, self.structure.dims.zero))
         return self.csr
 
 
 CsrArrays = tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]
+
+
+def equality_arrays(constraints: sp.csc_matrix, rows: int) -> tuple[CsrArrays, CsrArrays]:
+    """The first ``rows`` rows of ``constraints`` (csc, sorted indices) as CSR arrays, and their transpose's.
+
+    The csc entries of those rows, in column order, are the transpose's CSR;
+    a stable sort by row gives the rows' own.
+    """
+    n = constraints.shape[1]
+    indices = constraints.indices.astype(np.int64)
+    columns = np.repeat(np.arange(n, dtype=np.int64), np.diff(constraints.indptr))
+    kept = indices < rows
+    row, column, value = indices[kept], columns[kept], np.asarray(constraints.data[kept], dtype=np.float64)
+    order = np.argsort(row, kind="stable")
+    return (_pointers(row, rows), column[order], value[order]), (_pointers(column, n), row, value)
+
+
+def _pointers(major: NDArray[np.int64], count: int) -> NDArray[np.int64]:
+    """CSR/CSC pointers of entries with these major indices (0..count-1), stored in major order."""
+    return np.concatenate([[0], np.cumsum(np.bincount(major, minlength=count))]).astype(np.int64)
 
 
 def _csr(matrix: sp.csr_matrix) -> CsrArrays:
