@@ -200,7 +200,8 @@ class Controller:
     region phases that start (see the module's docstring).
 
     Attributes:
-        original: The scenario as given (with its regions).
+        original: The scenario as given (with its regions), with the steps the controller made earlier
+            (``step_timing``).
         scenario: The scenario the windows are cut from: ``original`` with the
             region phases that have started fixed at their chosen positions.
         chosen: The latest chosen position of each region phase,
