@@ -329,12 +329,10 @@ class Controller:
         phases where chosen last (their default centre before any plan chose one); empty without regions."""
         return positions_with(self.original, self.chosen)
 
-    def start_phases(self, until: float) -> bool:
+    def start_phases(self, until: float) -> None:
         """Fix the region phases that start before ``until`` [s] (the end of the period being run) at their
-        chosen positions; whether any was fixed (then :attr:`scenario` changed)."""
+        chosen positions (:attr:`scenario` changes when some do)."""
         starting = {(free.contact, free.listed) for free in self.scenario.free_phases if free.start < until - TIME_EPS}
-        if not starting:
-            return False
-        self.started |= starting
-        self.scenario = self.original.with_positions(self.positions, which=self.started)
-        return True
+        if starting:
+            self.started |= starting
+            self.scenario = self.original.with_positions(self.positions, which=self.started)
