@@ -30,13 +30,24 @@ def cone_blocks(data: Floats, entries: Ints, slack_entries: Ints) -> tuple[Float
 
 
 @kernel
-def cone_metric(g: Floats, gs: Floats, widths: Ints, slack: Ints) -> tuple[Floats, Floats]:  # pragma: no cover
-    """The scaling-free parts of each cone's coupling to its eliminated slack: G'J g_s ``(c, w)`` on its
-    active columns and g_s'J g_s ``(c,)`` (J = diag(1, -1, ..., -1)), fixed while the data is."""
+def cone_metric(
+    g: Floats, gs: Floats, widths: Ints, slack: Ints
+) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
+    """The scaling-free parts of each cone's block and of its coupling to its eliminated slack: G'J g_s
+    ``(c, w)`` on its active columns, g_s'J g_s ``(c,)`` and G'JG ``(c, w, w)`` (J = diag(1, -1, ..., -1)),
+    fixed while the data is."""
     cones, dim, width = g.shape
     gjs = np.zeros((cones, width))
     jss = np.zeros(cones)
+    gjg = np.zeros((cones, width, width))
     for c in range(cones):
+        for i in range(widths[c]):
+            for j in range(i, widths[c]):
+                jg = g[c, 0, i] * g[c, 0, j]
+                for m in range(1, dim):
+                    jg -= g[c, m, i] * g[c, m, j]
+                gjg[c, i, j] = jg
+                gjg[c, j, i] = jg
         if slack[c] >= 0:
             total = gs[c, 0] * gs[c, 0]
             for m in range(1, dim):
@@ -47,44 +58,45 @@ def cone_metric(g: Floats, gs: Floats, widths: Ints, slack: Ints) -> tuple[Float
                 for m in range(1, dim):
                     jgs -= g[c, m, k] * gs[c, m]
                 gjs[c, k] = jgs
-    return gjs, jss
+    return gjs, jss, gjg
 
 
 @kernel
-def times_g(g: Floats, gs: Floats, columns: Ints, slack: Ints, x: Floats) -> Floats:  # pragma: no cover - compiled
-    """G x as cone blocks ``(c, M)``: the inequality rows of A times x (``g``, ``gs``: :func:`cone_blocks`)."""
+def times_g(
+    g: Floats, gs: Floats, columns: Ints, slack: Ints, widths: Ints, dims: Ints, x: Floats
+) -> Floats:  # pragma: no cover - compiled
+    """G x as cone blocks ``(c, M)``: the inequality rows of A times x (``g``, ``gs``: :func:`cone_blocks`;
+    each cone's ``widths`` columns with coefficients and its ``dims`` rows, zero on the padding)."""
     cones, dim, width = g.shape
     out = np.zeros((cones, dim))
     for c in range(cones):
-        for m in range(dim):
+        sc = slack[c]
+        for m in range(dims[c]):
             total = 0.0
-            for k in range(width):
-                if columns[c, k] >= 0:
-                    total += g[c, m, k] * x[columns[c, k]]
-            if slack[c] >= 0:
-                total += gs[c, m] * x[slack[c]]
+            for k in range(widths[c]):
+                total += g[c, m, k] * x[columns[c, k]]
+            if sc >= 0:
+                total += gs[c, m] * x[sc]
             out[c, m] = total
     return out
 
 
 @kernel
 def times_g_transpose(
-    g: Floats, gs: Floats, columns: Ints, slack: Ints, v: Floats, size: int
+    g: Floats, gs: Floats, columns: Ints, slack: Ints, widths: Ints, dims: Ints, v: Floats, size: int
 ) -> Floats:  # pragma: no cover - compiled
     """G' v for cone blocks ``v`` ``(c, M)``, as a vector over the ``size`` columns."""
-    cones, dim, width = g.shape
+    cones = g.shape[0]
     out = np.zeros(size)
     for c in range(cones):
-        for k in range(width):
-            col = columns[c, k]
-            if col >= 0:
-                total = 0.0
-                for m in range(dim):
-                    total += g[c, m, k] * v[c, m]
-                out[col] += total
+        for k in range(widths[c]):
+            total = 0.0
+            for m in range(dims[c]):
+                total += g[c, m, k] * v[c, m]
+            out[columns[c, k]] += total
         if slack[c] >= 0:
             total = 0.0
-            for m in range(dim):
+            for m in range(dims[c]):
                 total += gs[c, m] * v[c, m]
             out[slack[c]] += total
     return out
@@ -97,10 +109,12 @@ def factor(
     gs: Floats,
     gjs: Floats,
     jss: Floats,
+    gjg: Floats,
     slack: Ints,
     slack_hessian: Floats,
     block_positions: Ints,
     widths: Ints,
+    dims: Ints,
     beta: Floats,
     w: Floats,
     constant: Floats,
@@ -118,10 +132,12 @@ def factor(
         gs,
         gjs,
         jss,
+        gjg,
         slack,
         slack_hessian,
         block_positions,
         widths,
+        dims,
         beta,
         w,
         constant,
@@ -227,10 +243,12 @@ def assemble(
     gs: Floats,
     gjs: Floats,
     jss: Floats,
+    gjg: Floats,
     slack: Ints,
     slack_hessian: Floats,
     block_positions: Ints,
     widths: Ints,
+    dims: Ints,
     beta: Floats,
     w: Floats,
     constant: Floats,
@@ -243,43 +261,37 @@ def assemble(
     Per cone, G'W^2G = beta^2 (2 (G'w)(G'w)' - G'JG) on its stage's kept
     columns; with an eliminated slack sigma, H_ss = P_ss + g_s'W^2 g_s and
     H_us = G'W^2 g_s, and the block becomes G'W^2G - H_us H_us' / H_ss
-    (``g``, ``gs``: :func:`cone_blocks`; ``gjs``, ``jss``: :func:`cone_metric`).
+    (``g``, ``gs``: :func:`cone_blocks`; ``gjs``, ``jss``, ``gjg``: :func:`cone_metric`). Of each pair of
+    symmetric entries one lands in the band, the other in the trash slot (the largest position).
     """
     cones, dim, width = g.shape
     band = constant.copy()
     pivot = np.ones(cones)
     coupling = np.zeros((cones, width))
     u = np.empty(width)
-    block = np.empty((width, width))
     for c in range(cones):
         active = widths[c]
         b2 = beta[c] * beta[c]
         us = 0.0
-        for m in range(dim):
+        for m in range(dims[c]):
             us += gs[c, m] * w[c, m]
         for k in range(active):
             total = 0.0
-            for m in range(dim):
+            for m in range(dims[c]):
                 total += g[c, m, k] * w[c, m]
             u[k] = total
-        for i in range(active):
-            for j in range(i, active):
-                jg = g[c, 0, i] * g[c, 0, j]
-                for m in range(1, dim):
-                    jg -= g[c, m, i] * g[c, m, j]
-                block[i, j] = b2 * (2.0 * u[i] * u[j] - jg)
-                block[j, i] = block[i, j]
+        h_ss = 1.0
         if slack[c] >= 0:
             h_ss = slack_hessian[slack[c]] + b2 * (2.0 * us * us - jss[c])
             pivot[c] = h_ss
             for k in range(active):
                 coupling[c, k] = b2 * (2.0 * u[k] * us - gjs[c, k])
-            for i in range(active):
-                for j in range(active):
-                    block[i, j] -= coupling[c, i] * coupling[c, j] / h_ss
         for i in range(active):
-            for j in range(active):
-                band[block_positions[c, i, j]] += block[i, j]
+            for j in range(i, active):
+                value = b2 * (2.0 * u[i] * u[j] - gjg[c, i, j])
+                if slack[c] >= 0:
+                    value -= coupling[c, i] * coupling[c, j] / h_ss
+                band[min(block_positions[c, i, j], block_positions[c, j, i])] += value
     for e in range(len(equality_data)):
         value = data[equality_data[e]]
         band[equality_positions[e]] += value
@@ -350,6 +362,8 @@ def direction(
     gs: Floats,
     columns: Ints,
     slack: Ints,
+    widths: Ints,
+    dims: Ints,
     beta: Floats,
     w: Floats,
     r4: Floats,
@@ -376,7 +390,7 @@ def direction(
     where (P + G'W^2G) dx + A_E'dy = -r_dual + G'W^2 (r_3 - W^-1 r_4) and A_E dx = -r_eq.
     """
     t = scale(beta, w, -r_ineq - scale(beta, w, r4, -1), 2)
-    rhs = times_g_transpose(g, gs, columns, slack, t, len(r_dual)) - r_dual
+    rhs = times_g_transpose(g, gs, columns, slack, widths, dims, t, len(r_dual)) - r_dual
     dx, dy = kkt_solve(
         band,
         bandwidth,
@@ -395,7 +409,7 @@ def direction(
         border_solved,
         border_inverse,
     )
-    g_dx = times_g(g, gs, columns, slack, dx)
+    g_dx = times_g(g, gs, columns, slack, widths, dims, dx)
     return dx, dy, -r_ineq - g_dx, scale(beta, w, g_dx, 2) - t
 
 
@@ -421,6 +435,8 @@ def residuals(
     gs: Floats,
     columns: Ints,
     slack: Ints,
+    widths: Ints,
+    dims: Ints,
     x: Floats,
     y: Floats,
     s: Floats,
@@ -433,17 +449,30 @@ def residuals(
     primal and dual cost, then the largest |r_eq|, |r_ineq|, |x|, |s|, |P x|, |q|, |A'(y, z)|, |r_dual|."""
     px = csr_times(hessian[0], hessian[1], hessian[2], x)
     aty = csr_times(equalities_t[0], equalities_t[1], equalities_t[2], y)
-    aty += times_g_transpose(g, gs, columns, slack, z, len(x))
+    aty += times_g_transpose(g, gs, columns, slack, widths, dims, z, len(x))
     r_dual = px + q + aty
     r_eq = csr_times(equalities[0], equalities[1], equalities[2], x) - b_e
-    r_ineq = times_g(g, gs, columns, slack, x) + s - h
+    r_ineq = times_g(g, gs, columns, slack, widths, dims, x) + s - h
     xpx = np.sum(x * px)
     stats = np.empty(10)
     stats[0] = 0.5 * xpx + np.sum(q * x)
     stats[1] = -0.5 * xpx - np.sum(b_e * y) - np.sum(h * z)
     for k, v in enumerate((r_eq, r_ineq.ravel(), x, s.ravel(), px, q, aty, r_dual)):
-        stats[2 + k] = np.max(np.abs(v)) if len(v) else 0.0
+        stats[2 + k] = largest(v)
     return r_dual, r_eq, r_ineq, stats
+
+
+@kernel
+def largest(v: Floats) -> float:  # pragma: no cover - compiled
+    """max |v_i| (0 for an empty ``v``, NaN when one is)."""
+    top = 0.0
+    for i in range(len(v)):
+        size = abs(v[i])
+        if size > top:
+            top = size
+        elif size != size:
+            return np.nan
+    return top
 
 
 @kernel

@@ -32,7 +32,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...exceptions import SolverError
-from . import band, cones, kkt
+from . import cones, kkt, newton
 
 TOLERANCE = 1e-8  # Clarabel's tol_gap_abs, tol_gap_rel and tol_feas
 REDUCED_TOLERANCE = 5e-5  # accepted when the iterations stall there (Clarabel's "AlmostSolved")
@@ -245,79 +245,24 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
         point = start
     else:
         point = _warm_start(data, start)
-    x, y, s, z = point.x, point.y, point.s, point.z
-    degree = max(st.dims.degree, 1)
-    norm_b = _norm(b)
-    best: tuple[float, Point] | None = None
     blocks = kkt.ConeBlocks.of(st, ext)
-    g_args = (blocks.g, blocks.slack, c.columns, c.slack)
-    for iteration in range(MAX_ITERATIONS + 1):
-        r_dual, r_eq, r_ineq, stats = band.residuals(
-            hessian, equality_rows, equality_columns, *g_args, x, y, s, z, q, b_e, h
-        )
-        primal_cost, dual_cost = float(stats[0]), float(stats[1])
-        gap = abs(primal_cost - dual_cost)
-        gap_rel = gap / max(1.0, min(abs(primal_cost), abs(dual_cost)))
-        r_primal = max(stats[2], stats[3]) / max(1.0, norm_b + stats[4] + stats[5])
-        r_dual_n = stats[9] / max(1.0, stats[6] + stats[7] + stats[8])
-        if not (math.isfinite(gap) and math.isfinite(r_primal) and math.isfinite(r_dual_n)):
-            break
-        worst = max(min(gap, gap_rel), r_primal, r_dual_n)
-        if best is None or worst < best[0]:
-            best = (worst, Point(x, y, s, z, iteration))
-        if worst <= TOLERANCE or iteration == MAX_ITERATIONS:
-            break
-        beta, w, lam = cones.scaling(s, z)
-        if not np.isfinite(beta).all():
-            break
-        try:
-            fac = kkt.factor(st, ext, beta, w, blocks)
-        except SolverError:
-            break
-        mu = cones.dot(s, z) / degree
-
-        def direction(
-            r4: NDArray[np.float64],
-            fac: kkt.Factor = fac,
-            beta: NDArray[np.float64] = beta,
-            w: NDArray[np.float64] = w,
-            r_dual: NDArray[np.float64] = r_dual,
-            r_eq: NDArray[np.float64] = r_eq,
-            r_ineq: NDArray[np.float64] = r_ineq,
-        ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-            return band.direction(
-                *g_args,
-                beta,
-                w,
-                r4,
-                r_ineq,
-                r_dual,
-                r_eq,
-                fac.band,
-                st.bandwidth,
-                st.envelope,
-                st.kept,
-                st.column_position,
-                st.row_position,
-                st.border,
-                c.slots,
-                fac.slack_pivot,
-                fac.slack_coupling,
-                fac.border_columns,
-                fac.border_solved,
-                fac.border_inverse,
-            )
-
-        dx, dy, ds, dz = direction(-lam)
-        alpha = min(1.0, cones.max_step(s, ds), cones.max_step(z, dz))
-        mu_affine = cones.dot(s + alpha * ds, z + alpha * dz) / degree
-        sigma = min(1.0, max(0.0, mu_affine / mu)) ** 3 if mu > 0 else 0.0
-        r4 = cones.corrector(lam, cones.scale(beta, w, ds, 1), cones.scale(beta, w, dz, -1), sigma * mu)
-        dx, dy, ds, dz = direction(r4)
-        alpha = min(1.0, STEP_FRACTION * min(cones.max_step(s, ds), cones.max_step(z, dz)))
-        if not alpha > 1e-10:
-            break
-        x, y, s, z = x + alpha * dx, y + alpha * dy, s + alpha * ds, z + alpha * dz
+    e_data, e_pos, e_pos_t = st.equality_entries
+    x, y, s, z, iterations, worst = newton.iterate(
+        (hessian, equality_rows, equality_columns),
+        (blocks.g, blocks.slack, blocks.gjs, blocks.jss, blocks.gjg, blocks.dims),
+        (c.columns, c.slack, c.widths, c.block_positions, c.slots),
+        (st.slack_hessian, st.constant, e_data, e_pos, e_pos_t, st.envelope, st.kept, st.column_position,
+         st.row_position, st.border),
+        st.border_entries,
+        ext,
+        st.bandwidth,
+        (point.x, point.y, point.s, point.z),
+        (q, b_e, h),
+        _norm(b),
+        max(st.dims.degree, 1),
+        (MAX_ITERATIONS, TOLERANCE, STEP_FRACTION),
+    )  # fmt: skip
+    best = None if iterations < 0 else (worst, Point(x, y, s, z, iterations))
     if best is not None and best[0] <= REDUCED_TOLERANCE:
         return best[1]
     raise SolverError(

@@ -408,19 +408,24 @@ class ConeBlocks:
         slack: Coefficients on the eliminated slack ``(c, M)``.
         gjs: G'J g_s ``(c, w)``.
         jss: g_s'J g_s ``(c,)``.
+        gjg: G'JG on the kept columns ``(c, w, w)``.
+        dims: Each cone's dimension (rows before its padding) ``(c,)``.
     """
 
     g: NDArray[np.float64]
     slack: NDArray[np.float64]
     gjs: NDArray[np.float64]
     jss: NDArray[np.float64]
+    gjg: NDArray[np.float64]
+    dims: NDArray[np.int64]
 
     @classmethod
     def of(cls, structure: KktStructure, data: NDArray[np.float64]) -> ConeBlocks:
         """The blocks of ``data`` (``A.data`` with a trailing 0)."""
         c = structure.cones
         g, gs = band.cone_blocks(data, c.entries, c.slack_entries)
-        return cls(g, gs, *band.cone_metric(g, gs, c.widths, c.slack))
+        dims = np.count_nonzero(c.rows < structure.num_inequalities, axis=1).astype(np.int64)
+        return cls(g, gs, *band.cone_metric(g, gs, c.widths, c.slack), dims)
 
 
 def factor(
@@ -445,10 +450,12 @@ def factor(
         b.slack,
         b.gjs,
         b.jss,
+        b.gjg,
         c.slack,
         st.slack_hessian,
         c.block_positions,
         c.widths,
+        b.dims,
         beta,
         w,
         st.constant,
