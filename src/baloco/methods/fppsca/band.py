@@ -15,50 +15,48 @@ from .cones import Floats, Ints, kernel, scale
 
 
 @kernel
-def cone_blocks(data: Floats, entries: Ints, slack_entries: Ints) -> tuple[Floats, Floats]:  # pragma: no cover
-    """Each cone's coefficients gathered from ``data`` (``A.data`` with a trailing 0): on its kept columns
-    ``(c, M, w)`` and on its eliminated slack ``(c, M)`` (0 on padding), fixed while the data is."""
+def cone_blocks(
+    data: Floats, entries: Ints, slack_entries: Ints, widths: Ints, slack: Ints, rows: Ints, padding: int
+) -> tuple[Floats, Floats, Floats, Floats, Floats, Ints]:  # pragma: no cover - compiled
+    """Each cone's coefficients gathered from ``data`` (``A.data`` with a trailing 0) and the scaling-free
+    parts of its block, fixed while the data is: G on its kept columns ``(c, M, w)``, g_s on its eliminated
+    slack ``(c, M)`` (0 on padding), G'J g_s ``(c, w)`` on its active columns, g_s'J g_s ``(c,)``, G'JG
+    ``(c, w, w)`` (J = diag(1, -1, ..., -1)) and its dimension (``rows`` before the ``padding`` row) ``(c,)``."""
     cones, dim, width = entries.shape
-    g = np.empty((cones, dim, width))
-    gs = np.empty((cones, dim))
-    for c in range(cones):
-        for m in range(dim):
-            for k in range(width):
-                g[c, m, k] = data[entries[c, m, k]]
-            gs[c, m] = data[slack_entries[c, m]]
-    return g, gs
-
-
-@kernel
-def cone_metric(
-    g: Floats, gs: Floats, widths: Ints, slack: Ints
-) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
-    """The scaling-free parts of each cone's block and of its coupling to its eliminated slack: G'J g_s
-    ``(c, w)`` on its active columns, g_s'J g_s ``(c,)`` and G'JG ``(c, w, w)`` (J = diag(1, -1, ..., -1)),
-    fixed while the data is."""
-    cones, dim, width = g.shape
+    g = np.zeros((cones, dim, width))
+    gs = np.zeros((cones, dim))
     gjs = np.zeros((cones, width))
     jss = np.zeros(cones)
     gjg = np.zeros((cones, width, width))
+    dims = np.zeros(cones, dtype=np.int64)
     for c in range(cones):
+        d = 0
+        for m in range(dim):
+            if rows[c, m] < padding:
+                d += 1
+        dims[c] = d
+        for m in range(d):
+            for k in range(width):
+                g[c, m, k] = data[entries[c, m, k]]
+            gs[c, m] = data[slack_entries[c, m]]
         for i in range(widths[c]):
             for j in range(i, widths[c]):
                 jg = g[c, 0, i] * g[c, 0, j]
-                for m in range(1, dim):
+                for m in range(1, d):
                     jg -= g[c, m, i] * g[c, m, j]
                 gjg[c, i, j] = jg
                 gjg[c, j, i] = jg
         if slack[c] >= 0:
             total = gs[c, 0] * gs[c, 0]
-            for m in range(1, dim):
+            for m in range(1, d):
                 total -= gs[c, m] * gs[c, m]
             jss[c] = total
             for k in range(widths[c]):
                 jgs = g[c, 0, k] * gs[c, 0]
-                for m in range(1, dim):
+                for m in range(1, d):
                     jgs -= g[c, m, k] * gs[c, m]
                 gjs[c, k] = jgs
-    return gjs, jss, gjg
+    return g, gs, gjs, jss, gjg, dims
 
 
 @kernel
@@ -261,7 +259,7 @@ def assemble(
     Per cone, G'W^2G = beta^2 (2 (G'w)(G'w)' - G'JG) on its stage's kept
     columns; with an eliminated slack sigma, H_ss = P_ss + g_s'W^2 g_s and
     H_us = G'W^2 g_s, and the block becomes G'W^2G - H_us H_us' / H_ss
-    (``g``, ``gs``: :func:`cone_blocks`; ``gjs``, ``jss``, ``gjg``: :func:`cone_metric`). Of each pair of
+    (``g``, ``gs``, ``gjs``, ``jss``, ``gjg``: :func:`cone_blocks`). Of each pair of
     symmetric entries one lands in the band, the other in the trash slot (the largest position).
     """
     cones, dim, width = g.shape
@@ -389,8 +387,38 @@ def direction(
     dz = W^2 (G dx - r_3 + W^-1 r_4) and ds = r_3 - G dx with r_3 = -r_ineq,
     where (P + G'W^2G) dx + A_E'dy = -r_dual + G'W^2 (r_3 - W^-1 r_4) and A_E dx = -r_eq.
     """
-    t = scale(beta, w, -r_ineq - scale(beta, w, r4, -1), 2)
-    rhs = times_g_transpose(g, gs, columns, slack, widths, dims, t, len(r_dual)) - r_dual
+    cones, dim, width = g.shape
+    t = np.zeros((cones, dim))
+    rhs = np.zeros(len(r_dual))
+    u = np.empty(dim)
+    for c in range(cones):  # t = W^2 (r_3 - W^-1 r_4) and G't, cone by cone
+        b2 = beta[c] * beta[c]
+        d = dims[c]
+        bar = 0.0
+        for m in range(1, d):
+            bar += w[c, m] * r4[c, m]
+        bar *= -1.0
+        u[0] = -r_ineq[c, 0] - (w[c, 0] * r4[c, 0] + bar) / beta[c]
+        along = r4[c, 0] + bar / (1.0 + w[c, 0])
+        for m in range(1, d):
+            u[m] = -r_ineq[c, m] - (r4[c, m] + -1.0 * w[c, m] * along) / beta[c]
+        total = 0.0
+        for m in range(d):
+            total += w[c, m] * u[m]
+        t[c, 0] = b2 * (2.0 * w[c, 0] * total - u[0])
+        for m in range(1, d):
+            t[c, m] = b2 * (2.0 * w[c, m] * total + u[m])
+        for k in range(widths[c]):
+            total = 0.0
+            for m in range(d):
+                total += g[c, m, k] * t[c, m]
+            rhs[columns[c, k]] += total
+        if slack[c] >= 0:
+            total = 0.0
+            for m in range(d):
+                total += gs[c, m] * t[c, m]
+            rhs[slack[c]] += total
+    rhs -= r_dual
     dx, dy = kkt_solve(
         band,
         bandwidth,
@@ -409,8 +437,26 @@ def direction(
         border_solved,
         border_inverse,
     )
-    g_dx = times_g(g, gs, columns, slack, widths, dims, dx)
-    return dx, dy, -r_ineq - g_dx, scale(beta, w, g_dx, 2) - t
+    ds = np.zeros((cones, dim))
+    dz = np.zeros((cones, dim))
+    for c in range(cones):  # G dx, ds = r_3 - G dx and dz = W^2 G dx - t, cone by cone
+        d = dims[c]
+        for m in range(d):
+            total = 0.0
+            for k in range(widths[c]):
+                total += g[c, m, k] * dx[columns[c, k]]
+            if slack[c] >= 0:
+                total += gs[c, m] * dx[slack[c]]
+            u[m] = total
+            ds[c, m] = -r_ineq[c, m] - total
+        b2 = beta[c] * beta[c]
+        total = 0.0
+        for m in range(d):
+            total += w[c, m] * u[m]
+        dz[c, 0] = b2 * (2.0 * w[c, 0] * total - u[0]) - t[c, 0]
+        for m in range(1, d):
+            dz[c, m] = b2 * (2.0 * w[c, m] * total + u[m]) - t[c, m]
+    return dx, dy, ds, dz
 
 
 @kernel

@@ -65,8 +65,8 @@ def scaling(s: Floats, z: Floats) -> tuple[Floats, Floats, Floats]:  # pragma: n
     w = np.zeros((cones, dim))
     lam = np.zeros((cones, dim))
     for c in range(cones):
-        s_norm = math.sqrt(jnorm2(s[c]))
-        z_norm = math.sqrt(jnorm2(z[c]))
+        s_norm = math.sqrt(jnorm2(s, c))
+        z_norm = math.sqrt(jnorm2(z, c))
         dot = 0.0
         for m in range(dim):
             dot += s[c, m] * z[c, m]
@@ -82,13 +82,14 @@ def scaling(s: Floats, z: Floats) -> tuple[Floats, Floats, Floats]:  # pragma: n
 
 
 @kernel
-def jnorm2(u: Floats) -> float:  # pragma: no cover - compiled
-    """u'Ju of one cone as (u_0 - |u_1|)(u_0 + |u_1|), without the cancellation of u_0^2 - |u_1|^2."""
+def jnorm2(u: Floats, c: int) -> float:  # pragma: no cover - compiled
+    """u'Ju of cone ``c`` (a row of ``u``) as (u_0 - |u_1|)(u_0 + |u_1|), without the cancellation of
+    u_0^2 - |u_1|^2."""
     tail = 0.0
-    for m in range(1, len(u)):
-        tail += u[m] * u[m]
+    for m in range(1, u.shape[1]):
+        tail += u[c, m] * u[c, m]
     tail = math.sqrt(tail)
-    return float((u[0] - tail) * (u[0] + tail))
+    return float((u[c, 0] - tail) * (u[c, 0] + tail))
 
 
 @kernel
@@ -145,7 +146,7 @@ def max_step(u: Floats, du: Floats) -> float:  # pragma: no cover - compiled
     cones, dim = u.shape
     best = np.inf
     for c in range(cones):
-        cc = jnorm2(u[c])
+        cc = jnorm2(u, c)
         bb = u[c, 0] * du[c, 0]
         aa = du[c, 0] * du[c, 0]
         for m in range(1, dim):
@@ -202,3 +203,18 @@ def dot(u: Floats, v: Floats) -> float:  # pragma: no cover - compiled
     for i in range(len(flat_u)):
         total += flat_u[i] * flat_v[i]
     return total
+
+
+@kernel
+def push(u: Floats, margin: float) -> Floats:  # pragma: no cover - compiled
+    """Each cone's vector moved along e until its smallest eigenvalue u_0 - |u_1| is at least ``margin``."""
+    cones, dim = u.shape
+    out = u.copy()
+    for c in range(cones):
+        tail = 0.0
+        for m in range(1, dim):
+            tail += u[c, m] * u[c, m]
+        lift = margin - (u[c, 0] - math.sqrt(tail))
+        if lift > 0.0 or lift != lift:
+            out[c, 0] += lift
+    return out

@@ -138,11 +138,11 @@ def _flat(structure: kkt.KktStructure, blocks: NDArray[np.float64]) -> NDArray[n
     return out[:-1]
 
 
-def _push(u: NDArray[np.float64], margin: float) -> NDArray[np.float64]:
-    """Each cone's vector moved along e until its smallest eigenvalue is at least ``margin``."""
-    out = u.copy()
-    out[:, 0] += np.maximum(margin - smallest_eigenvalue(u), 0.0)
-    return out
+def _slack(data: ConicData, x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """s = b - A x of the inequality rows as the cones' padded blocks."""
+    a, st = data.constraints, data.structure
+    cones.compile_kernels()
+    return newton.inequality_slack(a.indptr, a.indices, a.data, x, data.rhs, st.dims.zero, st.cones.rows)
 
 
 def _shifted(u: NDArray[np.float64], shift: float) -> NDArray[np.float64]:
@@ -175,11 +175,10 @@ def _cold_start(data: ConicData) -> Point:
 def _warm_start(data: ConicData, previous: Point) -> Point:
     """The previous point with s = b - A x of the new data, s and z pushed into the cones."""
     st = data.structure
-    m_e = st.dims.zero
-    s = _padded(st, data.rhs[m_e:] - (data.constraints @ previous.x)[m_e:])
+    s = _slack(data, previous.x)
     scale = math.sqrt(max(cones.dot(previous.s, previous.z) / max(st.dims.degree, 1), 0.0))
     margin = max(WARM_MARGIN, scale)
-    return Point(previous.x.copy(), previous.y.copy(), _push(s, margin), _push(previous.z, margin))
+    return Point(previous.x.copy(), previous.y.copy(), cones.push(s, margin), cones.push(previous.z, margin))
 
 
 def primal_start(data: ConicData, x: NDArray[np.float64], margin: float = PRIMAL_MARGIN) -> Point:
@@ -189,7 +188,7 @@ def primal_start(data: ConicData, x: NDArray[np.float64], margin: float = PRIMAL
     """
     st = data.structure
     m_e = st.dims.zero
-    s = _push(_padded(st, data.rhs[m_e:] - (data.constraints @ x)[m_e:]), margin)
+    s = cones.push(_slack(data, x), margin)
     inverse = s.copy()
     inverse[:, 1:] *= -1.0
     inverse /= jdot(s, s)[:, None]
@@ -214,7 +213,7 @@ def primal_dual_start(
     y = np.where(known[:m_e], multipliers[:m_e], 0.0)
     inside = _padded(st, known[m_e:].astype(float)) > 0.5
     z = np.where(inside, _padded(st, multipliers[m_e:]), 0.0)
-    return Point(point.x, y, point.s, _push(z, margin), iterations=-1)
+    return Point(point.x, y, point.s, cones.push(z, margin), iterations=-1)
 
 
 def multipliers(data: ConicData, point: Point) -> NDArray[np.float64]:

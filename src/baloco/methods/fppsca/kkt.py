@@ -399,9 +399,8 @@ class Factor:
 
 @dataclass(frozen=True)
 class ConeBlocks:
-    """The cones' coefficients for one ``A.data`` (:func:`~.band.cone_blocks`) and the scaling-free parts of
-    their slacks' couplings (:func:`~.band.cone_metric`): computed once per data, used by every interior-point
-    iteration.
+    """The cones' coefficients for one ``A.data`` and the scaling-free parts of their blocks
+    (:func:`~.band.cone_blocks`): computed once per data, used by every interior-point iteration.
 
     Attributes:
         g: Coefficients on the kept columns ``(c, M, w)``.
@@ -423,9 +422,9 @@ class ConeBlocks:
     def of(cls, structure: KktStructure, data: NDArray[np.float64]) -> ConeBlocks:
         """The blocks of ``data`` (``A.data`` with a trailing 0)."""
         c = structure.cones
-        g, gs = band.cone_blocks(data, c.entries, c.slack_entries)
-        dims = np.count_nonzero(c.rows < structure.num_inequalities, axis=1).astype(np.int64)
-        return cls(g, gs, *band.cone_metric(g, gs, c.widths, c.slack), dims)
+        return cls(
+            *band.cone_blocks(data, c.entries, c.slack_entries, c.widths, c.slack, c.rows, structure.num_inequalities)
+        )
 
 
 def factor(

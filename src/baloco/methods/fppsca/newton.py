@@ -15,6 +15,26 @@ from .cones import Floats, Ints, corrector, dot, kernel, max_step, scale, scalin
 
 
 @kernel
+def inequality_slack(
+    indptr: Ints, indices: Ints, values: Floats, x: Floats, rhs: Floats, equalities: int, rows: Ints
+) -> Floats:  # pragma: no cover - compiled
+    """b - A x on the inequality rows (A in CSC arrays, after ``equalities`` rows) as the cones' padded blocks
+    ``rows`` ``(c, M)`` (zero on the padding), A x summed column by column as scipy's product does."""
+    product = np.zeros(len(rhs))
+    for j in range(len(indptr) - 1):
+        for k in range(indptr[j], indptr[j + 1]):
+            product[indices[k]] += values[k] * x[j]
+    padding = len(rhs) - equalities
+    cones, dim = rows.shape
+    out = np.zeros((cones, dim))
+    for c in range(cones):
+        for m in range(dim):
+            if rows[c, m] < padding:
+                out[c, m] = rhs[equalities + rows[c, m]] - product[equalities + rows[c, m]]
+    return out
+
+
+@kernel
 def border_factor(
     band: Floats, bandwidth: int, last: Ints, data: Floats, border_entries: tuple[Ints, Ints, Ints], size: int, nb: int
 ) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
