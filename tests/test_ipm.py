@@ -227,9 +227,12 @@ def test_nesterov_todd_scaling_maps_s_and_z_to_the_same_point() -> None:
     s[:, 0] = np.linalg.norm(s[:, 1:], axis=1) + rng.uniform(0.01, 2.0, 30)
     z[:, 0] = np.linalg.norm(z[:, 1:], axis=1) + rng.uniform(0.01, 2.0, 30)
     beta, w, lam = cones.scaling(s, z)
-    np.testing.assert_allclose(cones.scale(beta, w, s, 1), lam, atol=1e-12)
-    np.testing.assert_allclose(cones.scale(beta, w, z, -1), lam, atol=1e-12)
-    np.testing.assert_allclose(cones.scale(beta, w, s, 2), z, atol=1e-12)
+    for c in range(30):  # W = beta [[w_0, w_1'], [w_1, I + w_1 w_1' / (1 + w_0)]], dense
+        w0, w1 = w[c, 0], w[c, 1:]
+        corner = np.eye(3) + np.outer(w1, w1) / (1 + w0)
+        scaling = beta[c] * np.block([[np.array([[w0]]), w1[None, :]], [w1[:, None], corner]])
+        np.testing.assert_allclose(scaling @ s[c], lam[c], atol=1e-12)
+        np.testing.assert_allclose(np.linalg.solve(scaling, z[c]), lam[c], atol=1e-12)
 
 
 @pytest.mark.parametrize("name", BUILT_IN)

@@ -11,24 +11,35 @@ from __future__ import annotations
 
 import numpy as np
 
-from .cones import Floats, Ints, kernel, scale
+from .cones import Floats, Ints, kernel
 
 
 @kernel
 def cone_blocks(
-    data: Floats, entries: Ints, slack_entries: Ints, widths: Ints, slack: Ints, rows: Ints, padding: int
-) -> tuple[Floats, Floats, Floats, Floats, Floats, Ints]:  # pragma: no cover - compiled
+    data: Floats,
+    entries: Ints,
+    slack_entries: Ints,
+    widths: Ints,
+    slack: Ints,
+    rows: Ints,
+    padding: int,
+    block_positions: Ints,
+) -> tuple[Floats, Floats, Floats, Floats, Floats, Ints, Ints]:  # pragma: no cover - compiled
     """Each cone's coefficients gathered from ``data`` (``A.data`` with a trailing 0) and the scaling-free
     parts of its block, fixed while the data is: G on its kept columns ``(c, M, w)``, g_s on its eliminated
     slack ``(c, M)`` (0 on padding), G'J g_s ``(c, w)`` on its active columns, g_s'J g_s ``(c,)``, G'JG
-    ``(c, w, w)`` (J = diag(1, -1, ..., -1)) and its dimension (``rows`` before the ``padding`` row) ``(c,)``."""
+    (J = diag(1, -1, ..., -1)) on the pairs i <= j of active columns, packed row by row ``(c, w (w + 1) / 2)``,
+    the cone's dimension (``rows`` before the ``padding`` row) ``(c,)`` and the band position of each packed
+    pair (of (i, j) and (j, i), the one in the band, from ``block_positions``) ``(c, w (w + 1) / 2)``."""
     cones, dim, width = entries.shape
+    pairs = width * (width + 1) // 2
     g = np.zeros((cones, dim, width))
     gs = np.zeros((cones, dim))
     gjs = np.zeros((cones, width))
     jss = np.zeros(cones)
-    gjg = np.zeros((cones, width, width))
+    gjg = np.zeros((cones, pairs))
     dims = np.zeros(cones, dtype=np.int64)
+    lower = np.zeros((cones, pairs), dtype=np.int64)
     for c in range(cones):
         d = 0
         for m in range(dim):
@@ -39,13 +50,15 @@ def cone_blocks(
             for k in range(width):
                 g[c, m, k] = data[entries[c, m, k]]
             gs[c, m] = data[slack_entries[c, m]]
+        pair = 0
         for i in range(widths[c]):
             for j in range(i, widths[c]):
                 jg = g[c, 0, i] * g[c, 0, j]
                 for m in range(1, d):
                     jg -= g[c, m, i] * g[c, m, j]
-                gjg[c, i, j] = jg
-                gjg[c, j, i] = jg
+                gjg[c, pair] = jg
+                lower[c, pair] = min(block_positions[c, i, j], block_positions[c, j, i])
+                pair += 1
         if slack[c] >= 0:
             total = gs[c, 0] * gs[c, 0]
             for m in range(1, d):
@@ -56,48 +69,7 @@ def cone_blocks(
                 for m in range(1, d):
                     jgs -= g[c, m, k] * gs[c, m]
                 gjs[c, k] = jgs
-    return g, gs, gjs, jss, gjg, dims
-
-
-@kernel
-def times_g(
-    g: Floats, gs: Floats, columns: Ints, slack: Ints, widths: Ints, dims: Ints, x: Floats
-) -> Floats:  # pragma: no cover - compiled
-    """G x as cone blocks ``(c, M)``: the inequality rows of A times x (``g``, ``gs``: :func:`cone_blocks`;
-    each cone's ``widths`` columns with coefficients and its ``dims`` rows, zero on the padding)."""
-    cones, dim, width = g.shape
-    out = np.zeros((cones, dim))
-    for c in range(cones):
-        sc = slack[c]
-        for m in range(dims[c]):
-            total = 0.0
-            for k in range(widths[c]):
-                total += g[c, m, k] * x[columns[c, k]]
-            if sc >= 0:
-                total += gs[c, m] * x[sc]
-            out[c, m] = total
-    return out
-
-
-@kernel
-def times_g_transpose(
-    g: Floats, gs: Floats, columns: Ints, slack: Ints, widths: Ints, dims: Ints, v: Floats, size: int
-) -> Floats:  # pragma: no cover - compiled
-    """G' v for cone blocks ``v`` ``(c, M)``, as a vector over the ``size`` columns."""
-    cones = g.shape[0]
-    out = np.zeros(size)
-    for c in range(cones):
-        for k in range(widths[c]):
-            total = 0.0
-            for m in range(dims[c]):
-                total += g[c, m, k] * v[c, m]
-            out[columns[c, k]] += total
-        if slack[c] >= 0:
-            total = 0.0
-            for m in range(dims[c]):
-                total += gs[c, m] * v[c, m]
-            out[slack[c]] += total
-    return out
+    return g, gs, gjs, jss, gjg, dims, lower
 
 
 @kernel
@@ -110,7 +82,7 @@ def factor(
     gjg: Floats,
     slack: Ints,
     slack_hessian: Floats,
-    block_positions: Ints,
+    lower: Ints,
     widths: Ints,
     dims: Ints,
     beta: Floats,
@@ -133,7 +105,7 @@ def factor(
         gjg,
         slack,
         slack_hessian,
-        block_positions,
+        lower,
         widths,
         dims,
         beta,
@@ -244,7 +216,7 @@ def assemble(
     gjg: Floats,
     slack: Ints,
     slack_hessian: Floats,
-    block_positions: Ints,
+    lower: Ints,
     widths: Ints,
     dims: Ints,
     beta: Floats,
@@ -260,9 +232,9 @@ def assemble(
     columns; with an eliminated slack sigma, H_ss = P_ss + g_s'W^2 g_s and
     H_us = G'W^2 g_s, and the block becomes G'W^2G - H_us H_us' / H_ss
     (``g``, ``gs``, ``gjs``, ``jss``, ``gjg``: :func:`cone_blocks`). Of each pair of
-    symmetric entries one lands in the band, the other in the trash slot (the largest position).
+    symmetric entries one lands in the band (``lower``), the other in the trash slot (the largest position).
     """
-    cones, dim, width = g.shape
+    cones, width = g.shape[0], g.shape[2]
     band = constant.copy()
     pivot = np.ones(cones)
     coupling = np.zeros((cones, width))
@@ -284,12 +256,14 @@ def assemble(
             pivot[c] = h_ss
             for k in range(active):
                 coupling[c, k] = b2 * (2.0 * u[k] * us - gjs[c, k])
+        pair = 0
         for i in range(active):
             for j in range(i, active):
-                value = b2 * (2.0 * u[i] * u[j] - gjg[c, i, j])
+                value = b2 * (2.0 * u[i] * u[j] - gjg[c, pair])
                 if slack[c] >= 0:
                     value -= coupling[c, i] * coupling[c, j] / h_ss
-                band[min(block_positions[c, i, j], block_positions[c, j, i])] += value
+                band[lower[c, pair]] += value
+                pair += 1
     for e in range(len(equality_data)):
         value = data[equality_data[e]]
         band[equality_positions[e]] += value
@@ -352,173 +326,6 @@ def expand(
                     total -= coupling[c, k] * solution[slots[c, k]]
             out[slack[c]] = total / pivot[c]
     return out
-
-
-@kernel
-def direction(
-    g: Floats,
-    gs: Floats,
-    columns: Ints,
-    slack: Ints,
-    widths: Ints,
-    dims: Ints,
-    beta: Floats,
-    w: Floats,
-    r4: Floats,
-    r_ineq: Floats,
-    r_dual: Floats,
-    r_eq: Floats,
-    band: Floats,
-    bandwidth: int,
-    last: Ints,
-    kept: Ints,
-    column_position: Ints,
-    row_position: Ints,
-    border: Ints,
-    slots: Ints,
-    pivot: Floats,
-    coupling: Floats,
-    border_columns: Floats,
-    border_solved: Floats,
-    border_inverse: Floats,
-) -> tuple[Floats, Floats, Floats, Floats]:  # pragma: no cover - compiled
-    """One Newton direction (dx, dy, ds, dz) for the complementarity right-hand side ``r4``.
-
-    dz = W^2 (G dx - r_3 + W^-1 r_4) and ds = r_3 - G dx with r_3 = -r_ineq,
-    where (P + G'W^2G) dx + A_E'dy = -r_dual + G'W^2 (r_3 - W^-1 r_4) and A_E dx = -r_eq.
-    """
-    cones, dim, width = g.shape
-    t = np.zeros((cones, dim))
-    rhs = np.zeros(len(r_dual))
-    u = np.empty(dim)
-    for c in range(cones):  # t = W^2 (r_3 - W^-1 r_4) and G't, cone by cone
-        b2 = beta[c] * beta[c]
-        d = dims[c]
-        bar = 0.0
-        for m in range(1, d):
-            bar += w[c, m] * r4[c, m]
-        bar *= -1.0
-        u[0] = -r_ineq[c, 0] - (w[c, 0] * r4[c, 0] + bar) / beta[c]
-        along = r4[c, 0] + bar / (1.0 + w[c, 0])
-        for m in range(1, d):
-            u[m] = -r_ineq[c, m] - (r4[c, m] + -1.0 * w[c, m] * along) / beta[c]
-        total = 0.0
-        for m in range(d):
-            total += w[c, m] * u[m]
-        t[c, 0] = b2 * (2.0 * w[c, 0] * total - u[0])
-        for m in range(1, d):
-            t[c, m] = b2 * (2.0 * w[c, m] * total + u[m])
-        for k in range(widths[c]):
-            total = 0.0
-            for m in range(d):
-                total += g[c, m, k] * t[c, m]
-            rhs[columns[c, k]] += total
-        if slack[c] >= 0:
-            total = 0.0
-            for m in range(d):
-                total += gs[c, m] * t[c, m]
-            rhs[slack[c]] += total
-    rhs -= r_dual
-    dx, dy = kkt_solve(
-        band,
-        bandwidth,
-        last,
-        rhs,
-        -r_eq,
-        kept,
-        column_position,
-        row_position,
-        border,
-        slack,
-        slots,
-        pivot,
-        coupling,
-        border_columns,
-        border_solved,
-        border_inverse,
-    )
-    ds = np.zeros((cones, dim))
-    dz = np.zeros((cones, dim))
-    for c in range(cones):  # G dx, ds = r_3 - G dx and dz = W^2 G dx - t, cone by cone
-        d = dims[c]
-        for m in range(d):
-            total = 0.0
-            for k in range(widths[c]):
-                total += g[c, m, k] * dx[columns[c, k]]
-            if slack[c] >= 0:
-                total += gs[c, m] * dx[slack[c]]
-            u[m] = total
-            ds[c, m] = -r_ineq[c, m] - total
-        b2 = beta[c] * beta[c]
-        total = 0.0
-        for m in range(d):
-            total += w[c, m] * u[m]
-        dz[c, 0] = b2 * (2.0 * w[c, 0] * total - u[0]) - t[c, 0]
-        for m in range(1, d):
-            dz[c, m] = b2 * (2.0 * w[c, m] * total + u[m]) - t[c, m]
-    return dx, dy, ds, dz
-
-
-@kernel
-def csr_times(indptr: Ints, indices: Ints, values: Floats, x: Floats) -> Floats:  # pragma: no cover - compiled
-    """A x for A in CSR arrays."""
-    rows = len(indptr) - 1
-    out = np.zeros(rows)
-    for r in range(rows):
-        total = 0.0
-        for k in range(indptr[r], indptr[r + 1]):
-            total += values[k] * x[indices[k]]
-        out[r] = total
-    return out
-
-
-@kernel
-def residuals(
-    hessian: tuple[Ints, Ints, Floats],
-    equalities: tuple[Ints, Ints, Floats],
-    equalities_t: tuple[Ints, Ints, Floats],
-    g: Floats,
-    gs: Floats,
-    columns: Ints,
-    slack: Ints,
-    widths: Ints,
-    dims: Ints,
-    x: Floats,
-    y: Floats,
-    s: Floats,
-    z: Floats,
-    q: Floats,
-    b_e: Floats,
-    h: Floats,
-) -> tuple[Floats, Floats, Floats, Floats]:  # pragma: no cover - compiled
-    """The residuals P x + q + A'(y, z), A_E x - b_E and G x + s - h, and the numbers of Clarabel's test:
-    primal and dual cost, then the largest |r_eq|, |r_ineq|, |x|, |s|, |P x|, |q|, |A'(y, z)|, |r_dual|."""
-    px = csr_times(hessian[0], hessian[1], hessian[2], x)
-    aty = csr_times(equalities_t[0], equalities_t[1], equalities_t[2], y)
-    aty += times_g_transpose(g, gs, columns, slack, widths, dims, z, len(x))
-    r_dual = px + q + aty
-    r_eq = csr_times(equalities[0], equalities[1], equalities[2], x) - b_e
-    r_ineq = times_g(g, gs, columns, slack, widths, dims, x) + s - h
-    xpx = np.sum(x * px)
-    stats = np.empty(10)
-    stats[0] = 0.5 * xpx + np.sum(q * x)
-    stats[1] = -0.5 * xpx - np.sum(b_e * y) - np.sum(h * z)
-    for k, v in enumerate((r_eq, r_ineq.ravel(), x, s.ravel(), px, q, aty, r_dual)):
-        stats[2 + k] = largest(v)
-    return r_dual, r_eq, r_ineq, stats
-
-
-@kernel
-def largest(v: Floats) -> float:  # pragma: no cover - compiled
-    """max |v_i| (0 for an empty ``v``, NaN when one is)."""
-    top = 0.0
-    for i in range(len(v)):
-        size = abs(v[i])
-        if size > top:
-            top = size
-        elif size != size:
-            return np.nan
-    return top
 
 
 @kernel

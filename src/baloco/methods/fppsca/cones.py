@@ -75,7 +75,7 @@ def scaling(s: Floats, z: Floats) -> tuple[Floats, Floats, Floats]:  # pragma: n
         for m in range(1, dim):
             w[c, m] = (z[c, m] / z_norm - s[c, m] / s_norm) / (2.0 * gamma)
         beta[c] = math.sqrt(z_norm / s_norm)
-        apply_bar(w, s, lam, c, 1.0)
+        apply_bar(w, s, c, 1.0, lam, c)
         for m in range(dim):
             lam[c, m] *= beta[c]
     return beta, w, lam
@@ -93,8 +93,9 @@ def jnorm2(u: Floats, c: int) -> float:  # pragma: no cover - compiled
 
 
 @kernel
-def apply_bar(w: Floats, v: Floats, out: Floats, c: int, sign: float) -> None:  # pragma: no cover - compiled
-    """out[c] = W_bar J' v[c] J' with J' = diag(1, sign, ..., sign) (sign -1: J W_bar J), rows of ``(c, M)`` arrays.
+def apply_bar(w: Floats, v: Floats, c: int, sign: float, out: Floats, row: int) -> None:  # pragma: no cover
+    """out[row] = W_bar J' v[c] J' for cone ``c`` with J' = diag(1, sign, ..., sign) (sign -1: J W_bar J),
+    rows of ``(c, M)`` arrays (``out``: any 2-d array of M columns).
 
     Written on whole arrays with a row index: numba builds no array views in the loops over cones.
     """
@@ -103,35 +104,10 @@ def apply_bar(w: Floats, v: Floats, out: Floats, c: int, sign: float) -> None:  
     for m in range(1, dim):
         dot += w[c, m] * v[c, m]
     dot *= sign
-    out[c, 0] = w[c, 0] * v[c, 0] + dot
+    out[row, 0] = w[c, 0] * v[c, 0] + dot
     factor = v[c, 0] + dot / (1.0 + w[c, 0])
     for m in range(1, dim):
-        out[c, m] = v[c, m] + sign * w[c, m] * factor
-
-
-@kernel
-def scale(beta: Floats, w: Floats, v: Floats, power: int) -> Floats:  # pragma: no cover - compiled
-    """W^power v per cone, for power 1, -1 or 2."""
-    cones, dim = v.shape
-    out = np.zeros((cones, dim))
-    for c in range(cones):
-        if power == 1:
-            apply_bar(w, v, out, c, 1.0)
-            for m in range(dim):
-                out[c, m] *= beta[c]
-        elif power == -1:
-            apply_bar(w, v, out, c, -1.0)
-            for m in range(dim):
-                out[c, m] /= beta[c]
-        else:
-            dot = 0.0
-            for m in range(dim):
-                dot += w[c, m] * v[c, m]
-            b2 = beta[c] * beta[c]
-            out[c, 0] = b2 * (2.0 * w[c, 0] * dot - v[c, 0])
-            for m in range(1, dim):
-                out[c, m] = b2 * (2.0 * w[c, m] * dot + v[c, m])
-    return out
+        out[row, m] = v[c, m] + sign * w[c, m] * factor
 
 
 @kernel
@@ -166,23 +142,28 @@ def max_step(u: Floats, du: Floats) -> float:  # pragma: no cover - compiled
 
 @kernel
 def corrector(
-    lam: Floats, scaled_ds: Floats, scaled_dz: Floats, centring: float
+    lam: Floats, beta: Floats, w: Floats, ds: Floats, dz: Floats, centring: float
 ) -> Floats:  # pragma: no cover - compiled
-    """lambda \\ (-lambda o lambda - (W ds) o (W^-1 dz) + centring e): the combined step's r_4."""
+    """lambda \\ (-lambda o lambda - (W ds) o (W^-1 dz) + centring e): the combined step's r_4 for the affine
+    step (``ds``, ``dz``) in the scaling (``beta``, ``w``)."""
     cones, dim = lam.shape
     out = np.zeros((cones, dim))
     r = np.empty(dim)
+    scaled = np.empty((2, dim))  # W ds, W^-1 dz of one cone
     for c in range(cones):
+        apply_bar(w, ds, c, 1.0, scaled, 0)
+        apply_bar(w, dz, c, -1.0, scaled, 1)
+        for m in range(dim):
+            scaled[0, m] *= beta[c]
+            scaled[1, m] /= beta[c]
         dot_ll = 0.0
         dot_dd = 0.0
         for m in range(dim):
             dot_ll += lam[c, m] * lam[c, m]
-            dot_dd += scaled_ds[c, m] * scaled_dz[c, m]
+            dot_dd += scaled[0, m] * scaled[1, m]
         r[0] = -dot_ll - dot_dd + centring
         for m in range(1, dim):
-            r[m] = -2.0 * lam[c, 0] * lam[c, m] - (
-                scaled_ds[c, 0] * scaled_dz[c, m] + scaled_dz[c, 0] * scaled_ds[c, m]
-            )
+            r[m] = -2.0 * lam[c, 0] * lam[c, m] - (scaled[0, 0] * scaled[1, m] + scaled[1, 0] * scaled[0, m])
         jll = lam[c, 0] * lam[c, 0]
         dot1 = 0.0
         for m in range(1, dim):
@@ -218,3 +199,13 @@ def push(u: Floats, margin: float) -> Floats:  # pragma: no cover - compiled
         if lift > 0.0 or lift != lift:
             out[c, 0] += lift
     return out
+
+
+@kernel
+def step_dot(s: Floats, ds: Floats, z: Floats, dz: Floats, alpha: float) -> float:  # pragma: no cover - compiled
+    """(s + alpha ds) . (z + alpha dz) of flat arrays."""
+    total = 0.0
+    flat_s, flat_ds, flat_z, flat_dz = s.ravel(), ds.ravel(), z.ravel(), dz.ravel()
+    for i in range(len(flat_s)):
+        total += (flat_s[i] + alpha * flat_ds[i]) * (flat_z[i] + alpha * flat_dz[i])
+    return total

@@ -248,8 +248,8 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
     e_data, e_pos, e_pos_t = st.equality_entries
     x, y, s, z, iterations, worst = newton.iterate(
         (hessian, equality_rows, equality_columns),
-        (blocks.g, blocks.slack, blocks.gjs, blocks.jss, blocks.gjg, blocks.dims),
-        (c.columns, c.slack, c.widths, c.block_positions, c.slots),
+        (blocks.g, blocks.slack, blocks.gjs, blocks.jss, blocks.gjg, blocks.dims, blocks.lower),
+        (c.columns, c.slack, c.widths, c.slots),
         (st.slack_hessian, st.constant, e_data, e_pos, e_pos_t, st.envelope, st.kept, st.column_position,
          st.row_position, st.border),
         st.border_entries,

@@ -407,8 +407,9 @@ class ConeBlocks:
         slack: Coefficients on the eliminated slack ``(c, M)``.
         gjs: G'J g_s ``(c, w)``.
         jss: g_s'J g_s ``(c,)``.
-        gjg: G'JG on the kept columns ``(c, w, w)``.
+        gjg: G'JG on the pairs i <= j of active columns, packed ``(c, w (w + 1) / 2)``.
         dims: Each cone's dimension (rows before its padding) ``(c,)``.
+        lower: The band position of each packed pair ``(c, w (w + 1) / 2)``.
     """
 
     g: NDArray[np.float64]
@@ -417,14 +418,14 @@ class ConeBlocks:
     jss: NDArray[np.float64]
     gjg: NDArray[np.float64]
     dims: NDArray[np.int64]
+    lower: NDArray[np.int64]
 
     @classmethod
     def of(cls, structure: KktStructure, data: NDArray[np.float64]) -> ConeBlocks:
         """The blocks of ``data`` (``A.data`` with a trailing 0)."""
         c = structure.cones
-        return cls(
-            *band.cone_blocks(data, c.entries, c.slack_entries, c.widths, c.slack, c.rows, structure.num_inequalities)
-        )
+        layout = (c.widths, c.slack, c.rows, structure.num_inequalities, c.block_positions)
+        return cls(*band.cone_blocks(data, c.entries, c.slack_entries, *layout))
 
 
 def factor(
@@ -452,7 +453,7 @@ def factor(
         b.gjg,
         c.slack,
         st.slack_hessian,
-        c.block_positions,
+        b.lower,
         c.widths,
         b.dims,
         beta,

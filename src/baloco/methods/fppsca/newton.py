@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .band import band_solve, direction, factor, residuals
-from .cones import Floats, Ints, corrector, dot, kernel, max_step, scale, scaling
+from .band import band_solve, factor, kkt_solve
+from .cones import Floats, Ints, corrector, dot, kernel, max_step, scaling, step_dot
 
 
 @kernel
@@ -55,8 +55,8 @@ def border_factor(
 @kernel
 def iterate(
     matrices: tuple[tuple[Ints, Ints, Floats], tuple[Ints, Ints, Floats], tuple[Ints, Ints, Floats]],
-    blocks: tuple[Floats, Floats, Floats, Floats, Floats, Ints],
-    cone_layout: tuple[Ints, Ints, Ints, Ints, Ints],
+    blocks: tuple[Floats, Floats, Floats, Floats, Floats, Ints, Ints],
+    cone_layout: tuple[Ints, Ints, Ints, Ints],
     kkt_layout: tuple[Floats, Floats, Ints, Ints, Ints, Ints, Ints, Ints, Ints, Ints],
     border_entries: tuple[Ints, Ints, Ints],
     data: Floats,
@@ -74,8 +74,8 @@ def iterate(
     ``settings``: (max_iterations, tolerance, step_fraction); ``problem``: (q, b_E, h).
     """
     hessian, equalities, equalities_t = matrices
-    g, gs, gjs, jss, gjg, dims = blocks
-    columns, slack, widths, block_positions, slots = cone_layout
+    g, gs, gjs, jss, gjg, dims, lower = blocks
+    columns, slack, widths, slots = cone_layout
     slack_hessian, constant, e_data, e_pos, e_pos_t, last, kept, column_position, row_position, border = kkt_layout
     max_iterations, tolerance, step_fraction = settings
     q, b_e, h = problem
@@ -114,7 +114,7 @@ def iterate(
             gjg,
             slack,
             slack_hessian,
-            block_positions,
+            lower,
             widths,
             dims,
             beta,
@@ -135,13 +135,13 @@ def iterate(
             column_position, row_position, border, slots, pivot, coupling, columns_b, solved_b, inverse,
         )  # fmt: skip
         alpha = min(1.0, max_step(s, ds), max_step(z, dz))
-        mu_affine = dot(s + alpha * ds, z + alpha * dz) / degree
+        mu_affine = step_dot(s, ds, z, dz, alpha) / degree
         sigma = 0.0
         if mu > 0:
             ratio = mu_affine / mu
             clipped = ratio if ratio > 0.0 else 0.0
             sigma = (clipped if clipped < 1.0 else 1.0) ** 3.0
-        r4 = corrector(lam, scale(beta, w, ds, 1), scale(beta, w, dz, -1), sigma * mu)
+        r4 = corrector(lam, beta, w, ds, dz, sigma * mu)
         dx, dy, ds, dz = direction(
             g, gs, columns, slack, widths, dims, beta, w, r4, r_ineq, r_dual, r_eq, band, bandwidth, last, kept,
             column_position, row_position, border, slots, pivot, coupling, columns_b, solved_b, inverse,
@@ -151,3 +151,191 @@ def iterate(
             break
         x, y, s, z = x + alpha * dx, y + alpha * dy, s + alpha * ds, z + alpha * dz
     return best_x, best_y, best_s, best_z, best_iteration, best_worst
+
+
+@kernel
+def residuals(
+    hessian: tuple[Ints, Ints, Floats],
+    equalities: tuple[Ints, Ints, Floats],
+    equalities_t: tuple[Ints, Ints, Floats],
+    g: Floats,
+    gs: Floats,
+    columns: Ints,
+    slack: Ints,
+    widths: Ints,
+    dims: Ints,
+    x: Floats,
+    y: Floats,
+    s: Floats,
+    z: Floats,
+    q: Floats,
+    b_e: Floats,
+    h: Floats,
+) -> tuple[Floats, Floats, Floats, Floats]:  # pragma: no cover - compiled
+    """The residuals P x + q + A'(y, z), A_E x - b_E and G x + s - h, and the numbers of Clarabel's test:
+    primal and dual cost, then the largest |r_eq|, |r_ineq|, |x|, |s|, |P x|, |q|, |A'(y, z)|, |r_dual|."""
+    px = csr_times(hessian[0], hessian[1], hessian[2], x)
+    aty = csr_times(equalities_t[0], equalities_t[1], equalities_t[2], y)
+    cones, dim = g.shape[0], g.shape[1]
+    gtz = np.zeros(len(x))
+    r_ineq = np.zeros((cones, dim))
+    for c in range(cones):  # G'z and G x + s - h, cone by cone
+        sc = slack[c]
+        for k in range(widths[c]):
+            total = 0.0
+            for m in range(dims[c]):
+                total += g[c, m, k] * z[c, m]
+            gtz[columns[c, k]] += total
+        if sc >= 0:
+            total = 0.0
+            for m in range(dims[c]):
+                total += gs[c, m] * z[c, m]
+            gtz[sc] += total
+        for m in range(dims[c]):
+            total = 0.0
+            for k in range(widths[c]):
+                total += g[c, m, k] * x[columns[c, k]]
+            if sc >= 0:
+                total += gs[c, m] * x[sc]
+            r_ineq[c, m] = total + s[c, m] - h[c, m]
+    aty += gtz
+    r_dual = px + q + aty
+    r_eq = csr_times(equalities[0], equalities[1], equalities[2], x) - b_e
+    xpx = np.sum(x * px)
+    stats = np.empty(10)
+    stats[0] = 0.5 * xpx + np.sum(q * x)
+    stats[1] = -0.5 * xpx - np.sum(b_e * y) - np.sum(h * z)
+    for k, v in enumerate((r_eq, r_ineq.ravel(), x, s.ravel(), px, q, aty, r_dual)):
+        stats[2 + k] = largest(v)
+    return r_dual, r_eq, r_ineq, stats
+
+
+@kernel
+def largest(v: Floats) -> float:  # pragma: no cover - compiled
+    """max |v_i| (0 for an empty ``v``, NaN when one is)."""
+    top = 0.0
+    for i in range(len(v)):
+        size = abs(v[i])
+        if size > top:
+            top = size
+        elif size != size:
+            return np.nan
+    return top
+
+
+@kernel
+def csr_times(indptr: Ints, indices: Ints, values: Floats, x: Floats) -> Floats:  # pragma: no cover - compiled
+    """A x for A in CSR arrays."""
+    rows = len(indptr) - 1
+    out = np.zeros(rows)
+    for r in range(rows):
+        total = 0.0
+        for k in range(indptr[r], indptr[r + 1]):
+            total += values[k] * x[indices[k]]
+        out[r] = total
+    return out
+
+
+@kernel
+def direction(
+    g: Floats,
+    gs: Floats,
+    columns: Ints,
+    slack: Ints,
+    widths: Ints,
+    dims: Ints,
+    beta: Floats,
+    w: Floats,
+    r4: Floats,
+    r_ineq: Floats,
+    r_dual: Floats,
+    r_eq: Floats,
+    band: Floats,
+    bandwidth: int,
+    last: Ints,
+    kept: Ints,
+    column_position: Ints,
+    row_position: Ints,
+    border: Ints,
+    slots: Ints,
+    pivot: Floats,
+    coupling: Floats,
+    border_columns: Floats,
+    border_solved: Floats,
+    border_inverse: Floats,
+) -> tuple[Floats, Floats, Floats, Floats]:  # pragma: no cover - compiled
+    """One Newton direction (dx, dy, ds, dz) for the complementarity right-hand side ``r4``.
+
+    dz = W^2 (G dx - r_3 + W^-1 r_4) and ds = r_3 - G dx with r_3 = -r_ineq,
+    where (P + G'W^2G) dx + A_E'dy = -r_dual + G'W^2 (r_3 - W^-1 r_4) and A_E dx = -r_eq.
+    """
+    cones, dim = g.shape[0], g.shape[1]
+    t = np.zeros((cones, dim))
+    rhs = np.zeros(len(r_dual))
+    u = np.empty(dim)
+    for c in range(cones):  # t = W^2 (r_3 - W^-1 r_4) and G't, cone by cone
+        b2 = beta[c] * beta[c]
+        d = dims[c]
+        bar = 0.0
+        for m in range(1, d):
+            bar += w[c, m] * r4[c, m]
+        bar *= -1.0
+        u[0] = -r_ineq[c, 0] - (w[c, 0] * r4[c, 0] + bar) / beta[c]
+        along = r4[c, 0] + bar / (1.0 + w[c, 0])
+        for m in range(1, d):
+            u[m] = -r_ineq[c, m] - (r4[c, m] + -1.0 * w[c, m] * along) / beta[c]
+        total = 0.0
+        for m in range(d):
+            total += w[c, m] * u[m]
+        t[c, 0] = b2 * (2.0 * w[c, 0] * total - u[0])
+        for m in range(1, d):
+            t[c, m] = b2 * (2.0 * w[c, m] * total + u[m])
+        for k in range(widths[c]):
+            total = 0.0
+            for m in range(d):
+                total += g[c, m, k] * t[c, m]
+            rhs[columns[c, k]] += total
+        if slack[c] >= 0:
+            total = 0.0
+            for m in range(d):
+                total += gs[c, m] * t[c, m]
+            rhs[slack[c]] += total
+    rhs -= r_dual
+    dx, dy = kkt_solve(
+        band,
+        bandwidth,
+        last,
+        rhs,
+        -r_eq,
+        kept,
+        column_position,
+        row_position,
+        border,
+        slack,
+        slots,
+        pivot,
+        coupling,
+        border_columns,
+        border_solved,
+        border_inverse,
+    )
+    ds = np.zeros((cones, dim))
+    dz = np.zeros((cones, dim))
+    for c in range(cones):  # G dx, ds = r_3 - G dx and dz = W^2 G dx - t, cone by cone
+        d = dims[c]
+        for m in range(d):
+            total = 0.0
+            for k in range(widths[c]):
+                total += g[c, m, k] * dx[columns[c, k]]
+            if slack[c] >= 0:
+                total += gs[c, m] * dx[slack[c]]
+            u[m] = total
+            ds[c, m] = -r_ineq[c, m] - total
+        b2 = beta[c] * beta[c]
+        total = 0.0
+        for m in range(d):
+            total += w[c, m] * u[m]
+        dz[c, 0] = b2 * (2.0 * w[c, 0] * total - u[0]) - t[c, 0]
+        for m in range(1, d):
+            dz[c, m] = b2 * (2.0 * w[c, m] * total + u[m]) - t[c, m]
+    return dx, dy, ds, dz
