@@ -129,6 +129,41 @@ def test_ipm_point_satisfies_the_kkt_conditions(name: str) -> None:
     assert abs(float(slack @ multipliers)) <= 1e-6 * max(1.0, abs(objective(sub, point.x)))
 
 
+def test_ipm_with_a_border_reaches_clarabels_optimum() -> None:
+    """With a final-velocity constraint (equality rows bordering the band), the IPM's objective equals Clarabel's
+    to 1e-6 relative and its point is feasible to 1e-6."""
+    scenario = replace(baloco.load_scenario("fpp-walk"), final_velocity=np.zeros(3))
+    sub = subproblem(scenario, 0.01, 2)
+    data = conic_data(sub)
+    assert len(data.structure.border) == 3
+    _, reference_cost = clarabel_solution(sub)
+    point = ipm.solve(data)
+    assert cone_distance(sub, sub.b - sub.a @ point.x) <= 1e-6
+    assert abs(objective(sub, point.x) - reference_cost) <= 1e-6 * max(1.0, abs(reference_cost))
+
+
+def test_primal_start_is_b_minus_a_x_pushed_into_the_cones() -> None:
+    """primal_start's s is b - A x (scipy's product) on every inequality row, except that each cone whose
+    smallest eigenvalue s_0 - |s_1| is below the margin has s_0 raised to reach it exactly."""
+    sub = subproblem(baloco.load_scenario("fpp-walk"), 0.01, 4)
+    data = conic_data(sub)
+    x = np.random.default_rng(3).normal(size=sub.a.shape[1])
+    margin = 0.05
+    got = flat_cones(data.structure, ipm.primal_start(data, x, margin).s)
+    expected = (sub.b - sub.a @ x)[sub.dims.zero :]
+    first = np.concatenate([np.arange(sub.dims.nonneg), sub.dims.nonneg + np.cumsum((0, *sub.dims.soc))[:-1]])
+    others = np.setdiff1d(np.arange(len(expected)), first)
+    np.testing.assert_array_equal(got[others], expected[others])
+    row = sub.dims.nonneg
+    eigen = list(got[: sub.dims.nonneg] - margin)
+    for dim in sub.dims.soc:
+        eigen.append(got[row] - np.linalg.norm(got[row + 1 : row + dim]) - margin)
+        row += dim
+    lifted = got[first] != expected[first]
+    assert (np.array(eigen) >= -1e-12).all()
+    np.testing.assert_allclose(np.array(eigen)[lifted], 0.0, atol=1e-12)
+
+
 def test_infeasible_subproblem_raises_solver_error() -> None:
     """A subproblem whose CoM must be 50 m above the feet one sample after rest has no feasible point: SolverError."""
     sub = subproblem(baloco.load_scenario("fpp-walk"), min_normal_distance=50.0)

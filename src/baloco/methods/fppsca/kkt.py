@@ -34,7 +34,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...exceptions import SolverError
-from . import band, cones
+from . import band, cones, newton
 
 BORDER_SPAN = 2  # an equality row spanning more stages than this borders the band
 
@@ -467,14 +467,5 @@ def factor(
     )
     if failed >= 0:
         raise SolverError("fppsca", f"the reduced KKT matrix has a vanishing pivot at row {failed}")
-    nb = len(st.border)
-    columns_b = np.zeros((st.size, nb))
-    solved_b = np.zeros((st.size, nb))
-    inverse: NDArray[np.float64] = np.zeros((nb, nb))
-    if nb:
-        b_data, b_row, b_col = st.border_entries
-        np.add.at(columns_b, (b_col, b_row), data[b_data])
-        for k in range(nb):
-            solved_b[:, k] = band.band_solve(factors, st.bandwidth, st.envelope, columns_b[:, k])
-        inverse = np.asarray(np.linalg.inv(columns_b.T @ solved_b), dtype=np.float64)
-    return Factor(st, factors, pivot, coupling, columns_b, solved_b, inverse)
+    border = newton.border_factor(factors, st.bandwidth, st.envelope, data, st.border_entries, st.size, len(st.border))
+    return Factor(st, factors, pivot, coupling, *border)

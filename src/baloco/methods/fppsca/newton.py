@@ -48,7 +48,7 @@ def border_factor(
             columns_b[b_col[e], b_row[e]] += data[b_data[e]]
         for k in range(nb):
             solved_b[:, k] = band_solve(band, bandwidth, last, np.ascontiguousarray(columns_b[:, k]))
-        inverse = np.linalg.inv(columns_b.T @ solved_b)
+        inverse[:, :] = np.linalg.inv(columns_b.T @ solved_b)
     return columns_b, solved_b, inverse
 
 
