@@ -1,4 +1,4 @@
-"""Compiled kernels of the reduced KKT (:mod:`.kkt`): products with G, assembly, banded L D L', solves.
+"""Compiled kernels of the reduced KKT (:mod:`.kkt`): the cones' blocks, assembly, banded L D L', solves.
 
 The cones are the padded blocks of :mod:`.cones`; every cone touches the
 kept columns of one stage (``columns``, reduced positions ``slots``) and at
@@ -91,11 +91,13 @@ def factor(
     equality_data: Ints,
     equality_positions: Ints,
     equality_transposed: Ints,
+    band: Floats,
     bandwidth: int,
     last: Ints,
 ) -> tuple[Floats, Floats, Floats, int]:  # pragma: no cover - compiled
     """The reduced KKT (:func:`assemble`) factored in place as L D L' (lower band storage), the slack
-    pivots and couplings, and the row of a vanishing pivot (-1: none)."""
+    pivots and couplings, and the row of a vanishing pivot (-1: none); ``band`` is the work array
+    (``constant``'s length) that receives the factors."""
     band, pivot, coupling = assemble(
         data,
         g,
@@ -114,6 +116,7 @@ def factor(
         equality_data,
         equality_positions,
         equality_transposed,
+        band,
     )
     return band, pivot, coupling, ldl(band, bandwidth, last)
 
@@ -133,8 +136,9 @@ def ldl(band: Floats, bandwidth: int, last: Ints) -> int:  # pragma: no cover - 
             return j
         end = last[j]
         # column j of L: l_ij = a_ij / d; then the trailing update a_ik -= l_ij d l_kj
+        inverse = 1.0 / d
         for i in range(j + 1, end + 1):
-            band[(i - j) + j * rows] /= d
+            band[(i - j) + j * rows] *= inverse
         for k in range(j + 1, end + 1):
             lkj = band[(k - j) + j * rows] * d
             if lkj != 0.0:
@@ -225,8 +229,10 @@ def assemble(
     equality_data: Ints,
     equality_positions: Ints,
     equality_transposed: Ints,
+    band: Floats,
 ) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
-    """The reduced KKT in band storage (flat, with a trash slot last), each cone's slack pivot and coupling.
+    """The reduced KKT in band storage (flat, with a trash slot last; written into ``band``), each cone's slack
+    pivot and coupling.
 
     Per cone, G'W^2G = beta^2 (2 (G'w)(G'w)' - G'JG) on its stage's kept
     columns; with an eliminated slack sigma, H_ss = P_ss + g_s'W^2 g_s and
@@ -235,7 +241,7 @@ def assemble(
     symmetric entries one lands in the band (``lower``), the other in the trash slot (the largest position).
     """
     cones, width = g.shape[0], g.shape[2]
-    band = constant.copy()
+    band[:] = constant
     pivot = np.ones(cones)
     coupling = np.zeros((cones, width))
     u = np.empty(width)
@@ -250,10 +256,11 @@ def assemble(
             for m in range(dims[c]):
                 total += g[c, m, k] * w[c, m]
             u[k] = total
-        h_ss = 1.0
+        inverse = 0.0
         if slack[c] >= 0:
             h_ss = slack_hessian[slack[c]] + b2 * (2.0 * us * us - jss[c])
             pivot[c] = h_ss
+            inverse = 1.0 / h_ss
             for k in range(active):
                 coupling[c, k] = b2 * (2.0 * u[k] * us - gjs[c, k])
         pair = 0
@@ -261,7 +268,7 @@ def assemble(
             for j in range(i, active):
                 value = b2 * (2.0 * u[i] * u[j] - gjg[c, pair])
                 if slack[c] >= 0:
-                    value -= coupling[c, i] * coupling[c, j] / h_ss
+                    value -= coupling[c, i] * coupling[c, j] * inverse
                 band[lower[c, pair]] += value
                 pair += 1
     for e in range(len(equality_data)):

@@ -10,7 +10,7 @@ cones) and Clarabel's termination test on the unscaled problem:
   as cones of dimension 1);
 - the cone slacks eliminated (the Newton system in z, y only), the facet slacks
   eliminated per cone and the rest banded per sample (:mod:`.kkt`): O(K) per
-  iteration;
+  iteration, the whole loop one compiled call (:func:`.newton.iterate`);
 - a start from a primal guess (:func:`primal_start`: s = b - A x pushed into
   the cones, z centred on it), the same with the multipliers of another
   subproblem's rows where known (:func:`primal_dual_start`: the previous

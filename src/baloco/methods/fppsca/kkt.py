@@ -462,6 +462,7 @@ def factor(
         e_data,
         e_pos,
         e_pos_t,
+        np.empty_like(st.constant),
         st.bandwidth,
         st.envelope,
     )

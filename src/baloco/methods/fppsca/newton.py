@@ -85,6 +85,7 @@ def iterate(
     best_x, best_y, best_s, best_z = x, y, s, z
     best_iteration = -1
     best_worst = np.inf
+    work = np.empty_like(constant)  # the factors, every iteration
     for iteration in range(max_iterations + 1):
         r_dual, r_eq, r_ineq, stats = residuals(
             hessian, equalities, equalities_t, g, gs, columns, slack, widths, dims, x, y, s, z, q, b_e, h
@@ -123,6 +124,7 @@ def iterate(
             e_data,
             e_pos,
             e_pos_t,
+            work,
             bandwidth,
             last,
         )
