@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 
 from ...exceptions import SolverError
 from . import band, cones
+from .pattern import compressed
 
 BORDER_SPAN = 2  # an equality row spanning more stages than this borders the band
 
@@ -168,11 +169,11 @@ class KktStructure:
         cone_dim = np.concatenate([np.ones(dims.nonneg, dtype=np.int64), np.array(dims.soc, dtype=np.int64)])
 
         # Eliminable columns: in one cone only, in no equality row, no off-diagonal Hessian entry.
-        p_upper = upper_triangle(hessian)
-        off = p_upper.row != p_upper.col
+        p_row, p_col, p_data = upper_entries(hessian)
+        off = p_row != p_col
         hessian_links = np.zeros(n, dtype=bool)
-        hessian_links[p_upper.row[off]] = True
-        hessian_links[p_upper.col[off]] = True
+        hessian_links[p_row[off]] = True
+        hessian_links[p_col[off]] = True
         entry_cone = np.where(ineq, cone_of_row[np.maximum(rows - m_e, 0)], -1)
         in_equality = np.bincount(cols[~ineq], minlength=n) > 0
         lowest = np.full(n, num_cones, dtype=np.int64)
@@ -227,9 +228,9 @@ class KktStructure:
 
         # Bandwidth over every entry the reduced matrix can hold.
         pairs_i, pairs_j = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
-        kept_p = ~eliminated[p_upper.row] & ~eliminated[p_upper.col]
-        pairs_i.append(column_position[p_upper.row[kept_p]])
-        pairs_j.append(column_position[p_upper.col[kept_p]])
+        kept_p = ~eliminated[p_row] & ~eliminated[p_col]
+        pairs_i.append(column_position[p_row[kept_p]])
+        pairs_j.append(column_position[p_col[kept_p]])
         banded_entry = ~ineq & banded_row[np.minimum(rows, max(m_e - 1, 0))] if m_e else np.zeros(nnz, dtype=bool)
         pairs_i.append(row_position[rows[banded_entry]])
         pairs_j.append(column_position[cols[banded_entry]])
@@ -257,15 +258,15 @@ class KktStructure:
             num_inequalities=constraints.shape[0] - m_e,
         )
         trash = structure.rows * size  # one slot past the band: padding contributions go there
-        ci, cj = column_position[p_upper.row[kept_p]], column_position[p_upper.col[kept_p]]
-        values = p_upper.data[kept_p]
+        ci, cj = column_position[p_row[kept_p]], column_position[p_col[kept_p]]
+        values = p_data[kept_p]
         diagonal = ci == cj
         where = np.concatenate([structure.band_index(ci, cj), structure.band_index(cj[~diagonal], ci[~diagonal])])
         structure.constant = np.bincount(
             where, weights=np.concatenate([values, values[~diagonal]]), minlength=trash + 1
         ).astype(np.float64)
-        slack_diag = p_upper.row == p_upper.col
-        structure.slack_hessian[p_upper.row[slack_diag]] = p_upper.data[slack_diag]
+        slack_diag = p_row == p_col
+        structure.slack_hessian[p_row[slack_diag]] = p_data[slack_diag]
         structure.slack_hessian[~eliminated] = 0.0
         e_data = np.flatnonzero(banded_entry)
         ei, ej = row_position[rows[e_data]], column_position[cols[e_data]]
@@ -307,20 +308,35 @@ class KktStructure:
         return structure
 
 
+def upper_entries(
+    matrix: sp.spmatrix,
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+    """Rows, columns and values of the entries of ``matrix`` on and above the diagonal, in storage order."""
+    if isinstance(matrix, sp.csc_matrix):
+        rows = matrix.indices.astype(np.int64)
+        cols = np.repeat(np.arange(matrix.shape[1], dtype=np.int64), np.diff(matrix.indptr))
+        data = matrix.data
+    else:
+        entries = matrix.tocoo()
+        rows, cols, data = entries.row.astype(np.int64), entries.col.astype(np.int64), entries.data
+    upper = rows <= cols
+    return rows[upper], cols[upper], np.asarray(data[upper], dtype=np.float64)
+
+
 def upper_triangle(matrix: sp.spmatrix) -> sp.coo_matrix:
     """The entries of ``matrix`` on and above the diagonal (``sp.triu``'s, without its general-purpose cost)."""
-    entries = matrix.tocoo()
-    upper = entries.row <= entries.col
-    return sp.coo_matrix((entries.data[upper], (entries.row[upper], entries.col[upper])), shape=matrix.shape)
+    rows, cols, data = upper_entries(matrix)
+    return sp.coo_matrix((data, (rows, cols)), shape=matrix.shape)
 
 
 def symmetric(upper: sp.spmatrix) -> sp.csr_matrix:
     """The full symmetric matrix whose upper triangle is ``upper`` (which holds no entry below the diagonal)."""
-    entries = upper.tocoo()
-    off = entries.row != entries.col
-    rows = np.concatenate([entries.row, entries.col[off]])
-    cols = np.concatenate([entries.col, entries.row[off]])
-    return sp.csr_matrix((np.concatenate([entries.data, entries.data[off]]), (rows, cols)), shape=upper.shape)
+    row, col, data = upper_entries(upper)
+    off = row != col
+    rows = np.concatenate([row, col[off]])
+    cols = np.concatenate([col, row[off]])
+    full, _ = compressed(rows, cols, np.concatenate([data, data[off]]), upper.shape, "csr")
+    return full
 
 
 def envelope(positions: Sequence[NDArray[np.int64]], rows: int, size: int) -> NDArray[np.int64]:

@@ -65,7 +65,7 @@ def row_keys(
     m = len(family)
     sample = np.zeros(m, dtype=np.int64)
     np.maximum.at(sample, entry_rows, entry_samples)
-    order = np.lexsort((np.arange(m), sample, family))
+    order = np.argsort(family * (int(sample.max(initial=0)) + 1) + sample, kind="stable")
     first = np.ones(m, dtype=bool)
     first[1:] = (family[order][1:] != family[order][:-1]) | (sample[order][1:] != sample[order][:-1])
     starts = np.flatnonzero(first)

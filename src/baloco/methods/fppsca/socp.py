@@ -25,6 +25,7 @@ from ...model.geometry import cross
 from .. import conic
 from . import ipm, kkt
 from .facets import Facets, no_facets
+from .pattern import compressed
 from .problem import FppscaProblem
 from .restriction import FacetParts, facet_parts
 from .rows import ROW_FAMILIES, column_samples, row_keys
@@ -283,13 +284,9 @@ def assemble(
     grow(_ROWS_PER_FACET * n_f, "facets")
 
     all_rows, all_cols = np.concatenate(rows), np.concatenate(cols)
-    order_key = np.arange(1, len(all_rows) + 1, dtype=float)
-    pattern = sp.csc_matrix((order_key, (all_rows, all_cols)), shape=(row, lay.size))
-    pattern.sort_indices()
+    a, order = compressed(all_rows, all_cols, np.concatenate(vals), (row, lay.size))
     position = np.empty(len(all_rows), dtype=np.int64)
-    position[pattern.data.astype(np.int64) - 1] = np.arange(len(all_rows))
-    a = pattern.copy()
-    a.data = np.concatenate(vals)[pattern.data.astype(np.int64) - 1]
+    position[order] = np.arange(len(all_rows))
     facet_entries = position[first_facet : first_facet + 26 * n_f].reshape(n_f, 26)
 
     cones = conic.zero(zero_rows) + conic.nonnegative(nonneg_rows) + friction.cones() + reach.cones()
@@ -445,9 +442,7 @@ def objective_terms(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArr
         rows.append(lay.start_s)
         cols.append(lay.start_s)
         vals.append(np.full(len(lay.start_s), 2.0 * p.slack))
-    hessian = sp.csc_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(lay.size, lay.size)
-    )
+    hessian, _ = compressed(np.concatenate(rows), np.concatenate(cols), np.concatenate(vals), (lay.size, lay.size))
     gradient = np.zeros(lay.size)
     gradient[lay.x[1:].ravel()] = -2.0 * p.tracking * p.reference[1:].ravel()
     if not lay.free_start:
