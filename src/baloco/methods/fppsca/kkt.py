@@ -34,7 +34,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...exceptions import SolverError
-from . import band, cones
+from . import band, cones, kkt_kernels
 from .pattern import compressed
 
 BORDER_SPAN = 2  # an equality row spanning more stages than this borders the band
@@ -234,7 +234,8 @@ class KktStructure:
         banded_entry = ~ineq & banded_row[np.minimum(rows, max(m_e - 1, 0))] if m_e else np.zeros(nnz, dtype=bool)
         pairs_i.append(row_position[rows[banded_entry]])
         pairs_j.append(column_position[cols[banded_entry]])
-        stage_slots = slots[np.unique(cone_stage)] if num_cones else np.zeros((0, width), dtype=np.int64)
+        cone_stages = np.flatnonzero(np.bincount(cone_stage, minlength=num_stages))  # sorted, each once
+        stage_slots = slots[cone_stages] if num_cones else np.zeros((0, width), dtype=np.int64)
         a_slots = np.where(stage_slots >= 0, stage_slots, stage_slots.max(axis=1, keepdims=True))
         pairs_i.append(np.repeat(a_slots, width, axis=1).ravel())
         pairs_j.append(np.tile(a_slots, (1, width)).ravel())
@@ -293,13 +294,7 @@ class KktStructure:
         slack_entries = band.entry_positions(indptr, indices, global_rows, cone_slack[:, None], nnz)[:, :, 0]
         cone_slots = slots[cone_stage]
         # Each cone's columns with coefficients first (a friction cone has none on a_i): the kernels stop at widths.
-        active = (entries != nnz).any(axis=1) & (stage_cols >= 0)
-        order = np.argsort(~active, axis=1, kind="stable")
-        active = np.take_along_axis(active, order, axis=1)
-        stage_cols = np.where(active, np.take_along_axis(stage_cols, order, axis=1), -1)
-        cone_slots = np.where(active, np.take_along_axis(cone_slots, order, axis=1), -1)
-        entries = np.take_along_axis(entries, np.broadcast_to(order[:, None, :], entries.shape), axis=2)
-        widths = active.sum(axis=1).astype(np.int64)
+        entries, stage_cols, cone_slots, widths = kkt_kernels.active_first(entries, stage_cols, cone_slots, nnz)
         positions = band.block_positions(cone_slots, structure.rows, trash)
         structure.cones = ConeGroup(
             cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, positions, widths
@@ -347,13 +342,10 @@ def envelope(positions: Sequence[NDArray[np.int64]], rows: int, size: int) -> ND
     Column j of L reaches the last row of A's column j and, through the update by any earlier column k it
     touches (L[j, k] != 0, so k's last row is >= j), k's last row: the running maximum of A's last rows.
     """
-    occupied = np.zeros(size * rows + 1, dtype=bool)
+    cones.compile_kernels()
+    last = np.arange(size, dtype=np.int64)
     for part in positions:
-        occupied[part] = True
-    occupied = occupied[:-1]
-    by_column = occupied.reshape(size, rows)[:, ::-1]
-    lowest = rows - 1 - np.argmax(by_column, axis=1)  # the last occupied row offset in each column
-    last = np.arange(size, dtype=np.int64) + np.where(by_column.any(axis=1), lowest, 0)
+        kkt_kernels.last_rows(last, np.ascontiguousarray(part, dtype=np.int64).ravel(), rows)
     return np.maximum.accumulate(last)
 
 

@@ -219,10 +219,12 @@ def assemble(
         row += count
 
     def add(r: NDArray[np.int64], c: NDArray[np.int64], v: NDArray[np.float64] | float) -> None:
-        r, c = np.broadcast_arrays(np.asarray(r, dtype=np.int64), np.asarray(c, dtype=np.int64))
+        r, c = np.asarray(r, dtype=np.int64), np.asarray(c, dtype=np.int64)
+        if r.shape != c.shape:
+            r, c = np.broadcast_arrays(r, c)
         rows.append(r.ravel())
         cols.append(c.ravel())
-        vals.append(np.broadcast_to(np.asarray(v, dtype=float), r.shape).ravel())
+        vals.append(np.full(r.size, v) if isinstance(v, float) else np.asarray(v, dtype=float).ravel())
 
     def add_rows(rows_of: conic.ConeRows, name: str) -> None:
         r, c, v = rows_of.entries(lay.x[rows_of.samples])
