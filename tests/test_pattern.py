@@ -1,4 +1,4 @@
-"""fppsca's direct compressed matrices against scipy's COO conversion."""
+"""fppsca's per-layout setup kernels: compressed matrices against scipy's COO conversion, row names against a sort."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from baloco.methods.fppsca.pattern import compressed
+from baloco.methods.fppsca.rows import ROW_FAMILIES, row_keys
 
 
 @settings(max_examples=40, deadline=None)
@@ -34,3 +35,22 @@ def test_compressed_equals_scipys_conversion(rows: int, cols: int, density: floa
     np.testing.assert_array_equal(matrix.indices, expected.indices)
     np.testing.assert_array_equal(matrix.data, expected.data)
     np.testing.assert_array_equal(matrix.data, values[order])
+
+
+@settings(max_examples=40, deadline=None)
+@given(rows=st.integers(1, 60), entries=st.integers(0, 200), seed=st.integers(0, 10_000))
+def test_row_keys_rank_rows_within_family_and_sample(rows: int, entries: int, seed: int) -> None:
+    """On random rows and entries, row_keys names each row by its family, the largest sample of its entries
+    (0 without any) and its rank among the rows of that family and sample (a lexicographic sort)."""
+    rng = np.random.default_rng(seed)
+    family = np.sort(rng.integers(0, len(ROW_FAMILIES), rows))
+    entry_rows = rng.integers(0, rows, entries)
+    entry_samples = rng.integers(0, 12, entries)
+    sample = np.array([entry_samples[entry_rows == r].max(initial=0) for r in range(rows)])
+    order = np.lexsort((np.arange(rows), sample, family))
+    place = np.empty(rows, dtype=np.int64)
+    for rank, r in enumerate(order):
+        earlier = order[:rank]
+        place[r] = int(np.sum((family[earlier] == family[r]) & (sample[earlier] == sample[r])))
+    keys = row_keys(family, entry_rows, entry_samples)
+    np.testing.assert_array_equal(keys, np.stack([family, sample, place], axis=1))

@@ -29,7 +29,8 @@ def stages(sub: Subproblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
     slack = np.zeros(lay.size, dtype=bool)
     slack[lay.s] = True
     slack[lay.start_s] = True
-    return rows.column_samples(lay, sub.facet_sample), slack
+    sample = sub.column_sample if len(sub.column_sample) == lay.size else rows.column_samples(lay, sub.facet_sample)
+    return sample, slack
 
 
 STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()

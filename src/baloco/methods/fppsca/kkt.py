@@ -34,7 +34,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...exceptions import SolverError
-from . import band, cones, kkt_kernels
+from . import band, cones, setup_kernels
 from .pattern import compressed
 
 BORDER_SPAN = 2  # an equality row spanning more stages than this borders the band
@@ -294,7 +294,7 @@ class KktStructure:
         slack_entries = band.entry_positions(indptr, indices, global_rows, cone_slack[:, None], nnz)[:, :, 0]
         cone_slots = slots[cone_stage]
         # Each cone's columns with coefficients first (a friction cone has none on a_i): the kernels stop at widths.
-        entries, stage_cols, cone_slots, widths = kkt_kernels.active_first(entries, stage_cols, cone_slots, nnz)
+        entries, stage_cols, cone_slots, widths = setup_kernels.active_first(entries, stage_cols, cone_slots, nnz)
         positions = band.block_positions(cone_slots, structure.rows, trash)
         structure.cones = ConeGroup(
             cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, positions, widths
@@ -345,7 +345,7 @@ def envelope(positions: Sequence[NDArray[np.int64]], rows: int, size: int) -> ND
     cones.compile_kernels()
     last = np.arange(size, dtype=np.int64)
     for part in positions:
-        kkt_kernels.last_rows(last, np.ascontiguousarray(part, dtype=np.int64).ravel(), rows)
+        setup_kernels.last_rows(last, np.ascontiguousarray(part, dtype=np.int64).ravel(), rows)
     return np.maximum.accumulate(last)
 
 

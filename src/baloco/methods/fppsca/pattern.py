@@ -4,7 +4,8 @@ A subproblem's matrices are built once per facet layout from triplets that
 hold no duplicate; :func:`compressed` sorts them once (by major, then minor
 index, ties in entry order) and wraps the arrays, which is what
 ``scipy.sparse``'s COO conversion computes, at a fraction of its overhead on
-the small matrices of a control window.
+the small matrices of a control window (a compiled counting sort,
+:func:`~.setup_kernels.compressed_order`).
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ from typing import Literal
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
+
+from . import cones, setup_kernels
 
 
 def compressed(
@@ -25,13 +28,14 @@ def compressed(
 ) -> tuple[sp.csc_matrix | sp.csr_matrix, NDArray[np.int64]]:
     """The ``form`` matrix of ``shape`` with the entries (``rows``, ``cols``, ``values``) (no two at the same place),
     with sorted indices, and the order of the entries in its data (``data = values[order]``)."""
+    cones.compile_kernels()
     major, minor = (cols, rows) if form == "csc" else (rows, cols)
-    order = np.argsort(major.astype(np.int64) * shape[0 if form == "csc" else 1] + minor, kind="stable")
     count = shape[1] if form == "csc" else shape[0]
+    indptr, order = setup_kernels.compressed_order(
+        np.asarray(major, dtype=np.int64), np.asarray(minor, dtype=np.int64), count
+    )
     index = np.int32 if max(shape[0], shape[1], len(rows)) < np.iinfo(np.int32).max else np.int64
-    indptr = np.zeros(count + 1, dtype=index)
-    np.cumsum(np.bincount(major, minlength=count), out=indptr[1:])
     kind = sp.csc_matrix if form == "csc" else sp.csr_matrix
-    matrix = kind((values[order], minor[order].astype(index), indptr), shape=shape)
+    matrix = kind((values[order], minor[order].astype(index), indptr.astype(index)), shape=shape)
     matrix.has_sorted_indices = True
     return matrix, order

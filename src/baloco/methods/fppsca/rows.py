@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...trajectory import RowMultipliers
+from . import cones, setup_kernels
 
 ROW_FAMILIES = (
     "dynamics",
@@ -62,17 +63,8 @@ def row_keys(
     """``(m, 3)`` names of the rows (:class:`~baloco.trajectory.RowMultipliers`): each row's family, its sample
     (the latest of its entries' columns: a dynamics row of x_i, x_{i+1}, x_{i+2} is i+2's) and its place among
     the rows of that family and sample, in row order."""
-    m = len(family)
-    sample = np.zeros(m, dtype=np.int64)
-    np.maximum.at(sample, entry_rows, entry_samples)
-    order = np.argsort(family * (int(sample.max(initial=0)) + 1) + sample, kind="stable")
-    first = np.ones(m, dtype=bool)
-    first[1:] = (family[order][1:] != family[order][:-1]) | (sample[order][1:] != sample[order][:-1])
-    starts = np.flatnonzero(first)
-    group = np.cumsum(first) - 1
-    place = np.empty(m, dtype=np.int64)
-    place[order] = np.arange(m) - starts[group]
-    return np.stack([family, sample, place], axis=1)
+    cones.compile_kernels()
+    return np.asarray(setup_kernels.row_names(family, entry_rows, entry_samples, len(ROW_FAMILIES)), dtype=np.int64)
 
 
 def _codes(keys: NDArray[np.integer[Any]]) -> NDArray[np.int64]:

@@ -136,6 +136,7 @@ class Subproblem:
     iterations: int = 0  # interior-point iterations of the last solve (either backend)
     facet_parts: FacetParts | None = None  # the iterate-free numbers of the last fill's facets
     row_keys: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))  # (m, 3)
+    column_sample: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  # of each column
 
     def release(self) -> None:
         """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""
@@ -294,6 +295,7 @@ def assemble(
     cones = conic.zero(zero_rows) + conic.nonnegative(nonneg_rows) + friction.cones() + reach.cones()
     cones += [clarabel.SecondOrderConeT(_ROWS_PER_FACET)] * n_f
     hessian, gradient = objective_terms(p, lay)
+    column_sample = column_samples(lay, facet_sample)
     return Subproblem(
         layout=lay,
         slots=slots.copy(),
@@ -310,7 +312,8 @@ def assemble(
             zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach.num_blocks + (_ROWS_PER_FACET,) * n_f
         ),
         backend=backend,
-        row_keys=row_keys(np.concatenate(family), all_rows, column_samples(lay, facet_sample)[all_cols]),
+        row_keys=row_keys(np.concatenate(family), all_rows, column_sample[all_cols]),
+        column_sample=column_sample,
     )
 
 
@@ -395,14 +398,16 @@ def dynamics_entries(
         rows, cols, vals = [*rows, axes], [*cols, lay.a[0]], [*vals, np.full(3, -2.0 * h)]
     rhs = [x0 + dt * v0 + 2.0 * h * a0]
     if k >= 2:
-        equation = 3 + 3 * np.arange(k - 1)[:, None] + axes  # (K-1, 3): samples i, i+1, i+2
-        for shift, (cx, ca) in enumerate(((1.0, -h), (-2.0, -4.0 * h), (1.0, -h))):
-            i = np.arange(1 if shift == 0 else 0, k - 1)  # sample 0 is fixed
-            rows += [equation[i].ravel(), equation[i].ravel()]
-            cols += [lay.x[i + shift].ravel(), lay.a[i + shift].ravel()]
-            vals += [np.full(3 * len(i), cx), np.full(3 * len(i), ca)]
-        if lay.free_start:
-            rows, cols, vals = [*rows, equation[0]], [*cols, lay.a[0]], [*vals, np.full(3, -h)]
+        # Equation 1 + i ties samples i, i+1, i+2 (i = 0..K-2); sample 0 has no columns (but a_0 with a free start).
+        equation = np.broadcast_to((3 + 3 * np.arange(k - 1))[:, None, None] + axes, (k - 1, 3, 3))
+        sample = np.arange(k - 1)[:, None] + np.arange(3)  # (K-1, 3): samples i, i+1, i+2
+        x_cols, a_cols = lay.x[sample], lay.a[sample]  # (K-1, 3 samples, 3 axes)
+        x_vals = np.broadcast_to(np.array([1.0, -2.0, 1.0])[None, :, None], x_cols.shape)
+        a_vals = np.broadcast_to(np.array([-h, -4.0 * h, -h])[None, :, None], a_cols.shape)
+        has_x, has_a = x_cols >= 0, a_cols >= 0
+        rows += [equation[has_x], equation[has_a]]
+        cols += [x_cols[has_x], a_cols[has_a]]
+        vals += [x_vals[has_x], a_vals[has_a]]
         rhs += [-x0 + h * a0, np.zeros(3 * (k - 2))]
     return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals), np.concatenate(rhs)
 
