@@ -32,9 +32,13 @@ def facet_split(directions: NDArray[np.float64]) -> tuple[NDArray[np.float64], N
     bases = tangent_bases(unit)
     t1, t2 = bases[:, 0, :], bases[:, 1, :]
     scale = (np.sqrt(length) / 2.0)[:, None, None]
-    plus = np.stack([np.concatenate([t1, t2], axis=1), np.concatenate([t2, -t1], axis=1)], axis=1)
-    minus = np.stack([np.concatenate([t1, -t2], axis=1), np.concatenate([t2, t1], axis=1)], axis=1)
-    return scale * plus, scale * minus
+    plus = np.empty((len(directions), 2, 6))
+    plus[:, 0, :3], plus[:, 0, 3:], plus[:, 1, :3], plus[:, 1, 3:] = t1, t2, t2, -t1
+    minus = np.empty((len(directions), 2, 6))
+    minus[:, 0, :3], minus[:, 0, 3:], minus[:, 1, :3], minus[:, 1, 3:] = t1, -t2, t2, t1
+    plus *= scale
+    minus *= scale
+    return plus, minus
 
 
 @dataclass(frozen=True)
