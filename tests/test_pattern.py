@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from baloco.methods.fppsca import kkt
 from baloco.methods.fppsca.pattern import compressed
 from baloco.methods.fppsca.rows import ROW_FAMILIES, row_keys
 
@@ -54,3 +56,16 @@ def test_row_keys_rank_rows_within_family_and_sample(rows: int, entries: int, se
         place[r] = int(np.sum((family[earlier] == family[r]) & (sample[earlier] == sample[r])))
     keys = row_keys(family, entry_rows, entry_samples)
     np.testing.assert_array_equal(keys, np.stack([family, sample, place], axis=1))
+
+
+def test_a_cone_on_two_stages_is_not_banded() -> None:
+    """A second-order cone whose kept columns belong to two stages raises StructureError (the banded KKT's
+    locality does not hold), and the same cone on one stage builds: its rows then reach both columns."""
+    hessian = sp.csc_matrix(np.eye(3))
+    constraints = sp.csc_matrix(np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]))
+    dims = kkt.ConeDims(0, 0, (3,))
+    no_slack = np.zeros(3, dtype=bool)
+    with pytest.raises(kkt.StructureError):
+        kkt.KktStructure.of(hessian, constraints, dims, np.array([0, 0, 1]), no_slack)
+    structure = kkt.KktStructure.of(hessian, constraints, dims, np.array([1, 1, 1]), no_slack)
+    assert structure.size == 3 and int(structure.cones.widths[0]) == 3

@@ -174,57 +174,16 @@ class KktStructure:
         hessian_links = np.zeros(n, dtype=bool)
         hessian_links[p_row[off]] = True
         hessian_links[p_col[off]] = True
-        entry_cone = np.where(ineq, cone_of_row[np.maximum(rows - m_e, 0)], -1)
-        in_equality = np.bincount(cols[~ineq], minlength=n) > 0
-        lowest = np.full(n, num_cones, dtype=np.int64)
-        highest = np.full(n, -1, dtype=np.int64)
-        np.minimum.at(lowest, cols[ineq], entry_cone[ineq])
-        np.maximum.at(highest, cols[ineq], entry_cone[ineq])
-        eliminated = eliminable & ~in_equality & ~hessian_links & (lowest == highest)
-        per_cone = np.bincount(lowest[eliminated], minlength=num_cones + 1)
-        eliminated &= per_cone[np.minimum(lowest, num_cones)] == 1
-        cone_slack = np.full(num_cones, -1, dtype=np.int64)
-        cone_slack[lowest[eliminated]] = np.flatnonzero(eliminated)
-
-        # Stages of the cones and of the equality rows (from their kept columns).
-        kept_entry = ~eliminated[cols]
-        cone_low = np.full(num_cones, np.iinfo(np.int64).max, dtype=np.int64)
-        cone_high = np.full(num_cones, -1, dtype=np.int64)
-        mask = ineq & kept_entry
-        np.minimum.at(cone_low, entry_cone[mask], stage[cols[mask]])
-        np.maximum.at(cone_high, entry_cone[mask], stage[cols[mask]])
-        if ((cone_high >= 0) & (cone_low != cone_high)).any():
+        eliminated, cone_slack, cone_stage, banded_row, column_position, row_position, slots, split = (
+            setup_kernels.reduced_order(
+                rows, cols, m_e, cone_of_row, num_cones, eliminable, hessian_links, stage, BORDER_SPAN
+            )
+        )
+        if split:
             raise StructureError("fppsca", "a cone touches the columns of two stages")
-        cone_stage = np.where(cone_high >= 0, cone_high, 0)
-        row_low = np.full(m_e, np.iinfo(np.int64).max, dtype=np.int64)
-        row_high = np.full(m_e, -1, dtype=np.int64)
-        np.minimum.at(row_low, rows[~ineq], stage[cols[~ineq]])
-        np.maximum.at(row_high, rows[~ineq], stage[cols[~ineq]])
-        row_high = np.where(row_high >= 0, row_high, 0)
-        row_low = np.minimum(row_low, row_high)
-        banded_row = row_high - row_low <= BORDER_SPAN
-        row_stage = (row_low + row_high) // 2
-
-        # Reduced order: per stage its kept columns, then its equality rows.
         kept = np.flatnonzero(~eliminated)
-        keys = np.concatenate([stage[kept] * 2, row_stage[banded_row] * 2 + 1])
-        items = np.concatenate([kept, n + np.flatnonzero(banded_row)])
-        order = items[np.lexsort((items, keys))]
-        size = len(order)
-        column_position = np.full(n, -1, dtype=np.int64)
-        row_position = np.full(m_e, -1, dtype=np.int64)
-        is_column = order < n
-        column_position[order[is_column]] = np.flatnonzero(is_column)
-        row_position[order[~is_column] - n] = np.flatnonzero(~is_column)
-
-        num_stages = int(stage.max(initial=0)) + 1
-        kept_stage = stage[kept]
-        width = int(np.bincount(kept_stage, minlength=num_stages).max(initial=1))
-        slots = np.full((num_stages, width), -1, dtype=np.int64)
-        by_stage = kept[np.argsort(kept_stage, kind="stable")]
-        counts = np.bincount(kept_stage, minlength=num_stages)
-        within = np.arange(len(kept)) - np.repeat(np.cumsum(counts) - counts, counts)
-        slots[np.sort(kept_stage), within] = column_position[by_stage]
+        size = len(kept) + int(np.count_nonzero(banded_row))
+        num_stages, width = slots.shape
 
         # Bandwidth over every entry the reduced matrix can hold.
         pairs_i, pairs_j = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]

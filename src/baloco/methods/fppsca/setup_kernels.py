@@ -106,3 +106,117 @@ def row_names(
         out[r, 2] = seen[f, s]
         seen[f, s] += 1
     return out
+
+
+@kernel
+def reduced_order(
+    rows: Ints,
+    cols: Ints,
+    num_equalities: int,
+    cone_of_row: Ints,
+    num_cones: int,
+    eliminable: NDArray[np.bool_],
+    hessian_links: NDArray[np.bool_],
+    stage: Ints,
+    border_span: int,
+) -> tuple[NDArray[np.bool_], Ints, Ints, NDArray[np.bool_], Ints, Ints, Ints, bool]:  # pragma: no cover - compiled
+    """The eliminated columns and the reduced order of :meth:`.kkt.KktStructure.of` from A's entries
+    (``rows``, ``cols``; rows below ``num_equalities`` are equalities, the others in the cones ``cone_of_row``).
+
+    A candidate column is eliminated when it is in no equality, has no off-diagonal Hessian entry, and is in
+    one cone only, that cone's only such column. A cone's stage is that of its kept columns, an equality's
+    the middle of the stages it spans (banded when it spans at most ``border_span``). The reduced order holds,
+    stage by stage, its kept columns, then its banded equalities (each by index). Returns the eliminated mask,
+    each cone's eliminated column (-1: none), each cone's stage, the banded rows, the reduced positions of the
+    columns and rows (-1: none), the stages' kept reduced positions ``(stages, width)`` (-1: padding), and
+    whether a cone touches kept columns of two stages (then the rest is undefined).
+    """
+    n = len(stage)
+    nnz = len(rows)
+    in_equality = np.zeros(n, dtype=np.bool_)
+    lowest = np.full(n, num_cones, dtype=np.int64)
+    highest = np.full(n, -1, dtype=np.int64)
+    for k in range(nnz):
+        c = cols[k]
+        if rows[k] < num_equalities:
+            in_equality[c] = True
+        else:
+            cone = cone_of_row[rows[k] - num_equalities]
+            lowest[c] = min(lowest[c], cone)
+            highest[c] = max(highest[c], cone)
+    eliminated = np.zeros(n, dtype=np.bool_)
+    per_cone = np.zeros(num_cones + 1, dtype=np.int64)
+    for c in range(n):
+        if eliminable[c] and not in_equality[c] and not hessian_links[c] and lowest[c] == highest[c]:
+            eliminated[c] = True
+            per_cone[lowest[c]] += 1
+    cone_slack = np.full(num_cones, -1, dtype=np.int64)
+    for c in range(n):
+        if eliminated[c]:
+            if per_cone[lowest[c]] == 1:
+                cone_slack[lowest[c]] = c
+            else:
+                eliminated[c] = False
+    big = np.iinfo(np.int64).max
+    cone_low = np.full(num_cones, big, dtype=np.int64)
+    cone_high = np.full(num_cones, -1, dtype=np.int64)
+    row_low = np.full(num_equalities, big, dtype=np.int64)
+    row_high = np.full(num_equalities, -1, dtype=np.int64)
+    for k in range(nnz):
+        c, r = cols[k], rows[k]
+        s = stage[c]
+        if r < num_equalities:
+            row_low[r] = min(row_low[r], s)
+            row_high[r] = max(row_high[r], s)
+        elif not eliminated[c]:
+            cone = cone_of_row[r - num_equalities]
+            cone_low[cone] = min(cone_low[cone], s)
+            cone_high[cone] = max(cone_high[cone], s)
+    split = False
+    cone_stage = np.zeros(num_cones, dtype=np.int64)
+    for cone in range(num_cones):
+        if cone_high[cone] >= 0:
+            split = split or cone_low[cone] != cone_high[cone]
+            cone_stage[cone] = cone_high[cone]
+    num_stages = 1
+    for c in range(n):
+        num_stages = max(num_stages, stage[c] + 1)
+    banded = np.zeros(num_equalities, dtype=np.bool_)
+    row_stage = np.zeros(num_equalities, dtype=np.int64)
+    for r in range(num_equalities):
+        high = max(row_high[r], 0)
+        low = min(row_low[r], high)
+        banded[r] = high - low <= border_span
+        row_stage[r] = (low + high) // 2
+    # Counting sort by key 2 stage (kept columns) or 2 stage + 1 (banded rows), by index within a key.
+    start = np.zeros(2 * num_stages + 1, dtype=np.int64)
+    per_stage = np.zeros(num_stages, dtype=np.int64)
+    for c in range(n):
+        if not eliminated[c]:
+            start[2 * stage[c] + 1] += 1
+            per_stage[stage[c]] += 1
+    for r in range(num_equalities):
+        if banded[r]:
+            start[2 * row_stage[r] + 2] += 1
+    for key in range(2 * num_stages):
+        start[key + 1] += start[key]
+    width = 1
+    for s in range(num_stages):
+        width = max(width, per_stage[s])
+    slots = np.full((num_stages, width), -1, dtype=np.int64)
+    column_position = np.full(n, -1, dtype=np.int64)
+    row_position = np.full(num_equalities, -1, dtype=np.int64)
+    per_stage[:] = 0
+    for c in range(n):
+        if not eliminated[c]:
+            s = stage[c]
+            column_position[c] = start[2 * s]
+            start[2 * s] += 1
+            slots[s, per_stage[s]] = column_position[c]
+            per_stage[s] += 1
+    for r in range(num_equalities):
+        if banded[r]:
+            key = 2 * row_stage[r] + 1
+            row_position[r] = start[key]
+            start[key] += 1
+    return eliminated, cone_slack, cone_stage, banded, column_position, row_position, slots, split
