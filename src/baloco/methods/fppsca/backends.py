@@ -29,8 +29,7 @@ def stages(sub: Subproblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
     slack = np.zeros(lay.size, dtype=bool)
     slack[lay.s] = True
     slack[lay.start_s] = True
-    sample = sub.column_sample if len(sub.column_sample) == lay.size else rows.column_samples(lay, sub.facet_sample)
-    return sample, slack
+    return lay.sample, slack
 
 
 STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()

@@ -10,7 +10,7 @@ and used points' changes, which only make a start worse, never an answer).
 
 from __future__ import annotations
 
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -31,30 +31,6 @@ ROW_FAMILIES = (
     "facets",
 )
 """The kinds of constraint rows, in the order :func:`assemble` writes them."""
-
-
-class Columns(Protocol):
-    """What :func:`column_samples` reads of a :class:`~.socp.Layout`."""
-
-    k: int
-    x: NDArray[np.int64]
-    a: NDArray[np.int64]
-    s: NDArray[np.int64]
-
-    @property
-    def size(self) -> int: ...
-
-
-def column_samples(lay: Columns, facet_sample: NDArray[np.int64]) -> NDArray[np.int64]:
-    """The sample of every column: x_i and a_i that of i, a facet slack its facet's (a_0's slacks 0)."""
-    sample = np.zeros(lay.size, dtype=np.int64)
-    samples = np.arange(lay.k + 1)
-    valid = lay.x[:, 0] >= 0
-    sample[lay.x[valid].ravel()] = np.repeat(samples[valid], 3)
-    valid = lay.a[:, 0] >= 0
-    sample[lay.a[valid].ravel()] = np.repeat(samples[valid], 3)
-    sample[lay.s] = facet_sample
-    return sample
 
 
 def row_keys(

@@ -28,7 +28,7 @@ from .facets import Facets, no_facets
 from .pattern import compressed
 from .problem import FppscaProblem
 from .restriction import FacetParts, facet_parts
-from .rows import ROW_FAMILIES, column_samples, row_keys
+from .rows import ROW_FAMILIES, row_keys
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
 _ROWS_PER_FACET = 4
@@ -42,7 +42,8 @@ class Layout:
     columns; v and j have none either, since the exact integrator ties x and a
     directly (see :func:`assemble`). The columns are ordered sample by sample
     (x_i, a_i, the slacks of sample i's facets). ``x`` and ``a`` are
-    ``(K+1, 3)`` column indices (-1 in row 0), ``s`` one per facet slot. With
+    ``(K+1, 3)`` column indices (-1 in row 0), ``s`` one per facet slot, ``sample`` the sample of every
+    column (a slack its facet's). With
     a free start (:func:`Layout.of` with ``start_facets``) sample 0 comes first
     with a_0 and the slacks ``start_s`` of its facets, linear in a_0.
     """
@@ -53,6 +54,7 @@ class Layout:
     a: NDArray[np.int64]
     s: NDArray[np.int64]
     start_s: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    sample: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  # of every column
 
     @classmethod
     def of(cls, slots: NDArray[np.int64], start_facets: int | None = None) -> Layout:
@@ -75,7 +77,7 @@ class Layout:
             start_s = 3 + np.arange(start_facets, dtype=np.int64)
         sample = np.repeat(np.arange(k + 1), slots)
         within = np.arange(len(sample)) - (np.cumsum(slots) - slots)[sample]
-        return cls(k, len(sample), x, a, start[sample] + 6 + within, start_s)
+        return cls(k, len(sample), x, a, start[sample] + 6 + within, start_s, np.repeat(np.arange(k + 1), width))
 
     @property
     def free_start(self) -> bool:
@@ -136,7 +138,6 @@ class Subproblem:
     iterations: int = 0  # interior-point iterations of the last solve (either backend)
     facet_parts: FacetParts | None = None  # the iterate-free numbers of the last fill's facets
     row_keys: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))  # (m, 3)
-    column_sample: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  # of each column
 
     def release(self) -> None:
         """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""
@@ -295,7 +296,6 @@ def assemble(
     cones = conic.zero(zero_rows) + conic.nonnegative(nonneg_rows) + friction.cones() + reach.cones()
     cones += [clarabel.SecondOrderConeT(_ROWS_PER_FACET)] * n_f
     hessian, gradient = objective_terms(p, lay)
-    column_sample = column_samples(lay, facet_sample)
     return Subproblem(
         layout=lay,
         slots=slots.copy(),
@@ -312,8 +312,7 @@ def assemble(
             zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach.num_blocks + (_ROWS_PER_FACET,) * n_f
         ),
         backend=backend,
-        row_keys=row_keys(np.concatenate(family), all_rows, column_sample[all_cols]),
-        column_sample=column_sample,
+        row_keys=row_keys(np.concatenate(family), all_rows, lay.sample[all_cols]),
     )
 
 
