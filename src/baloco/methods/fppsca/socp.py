@@ -493,11 +493,11 @@ def fill(
     c0 = sigma * (const - np.einsum("fi,fi->f", gz, gz))
     c = sigma[:, None] * (2.0 * np.einsum("fij,fi->fj", g_minus, gz) - lin)
     y = np.sqrt(sigma)[:, None, None] * f_plus  # (F, 2, 6)
-    half = np.concatenate([-c / 2.0, np.full((n_f, 1), -0.5)], axis=1)
-    values = np.concatenate([half, -y[:, 0, :], -y[:, 1, :], half], axis=1)
+    values = np.empty((n_f, 26))
+    values[:, :6] = values[:, 19:25] = -c / 2.0
+    values[:, 6] = values[:, 25] = -0.5
+    np.negative(y.reshape(n_f, 12), out=values[:, 7:19])
     sub.a.data[sub.facet_entries] = values
-    rows = sub.facet_row0 + _ROWS_PER_FACET * np.arange(n_f)
-    sub.b[rows] = (c0 + 1.0) / 2.0
-    sub.b[rows + 1] = 0.0
-    sub.b[rows + 2] = 0.0
-    sub.b[rows + 3] = (c0 - 1.0) / 2.0
+    facet_b = sub.b[sub.facet_row0 : sub.facet_row0 + _ROWS_PER_FACET * n_f].reshape(n_f, _ROWS_PER_FACET)
+    facet_b[:, 0] = (c0 + 1.0) / 2.0  # rows 1 and 2 stay 0 (assemble)
+    facet_b[:, 3] = (c0 - 1.0) / 2.0
