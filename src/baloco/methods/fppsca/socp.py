@@ -41,11 +41,10 @@ class Layout:
     Sample 0's position and velocity are fixed by the scenario, so they have no
     columns; v and j have none either, since the exact integrator ties x and a
     directly (see :func:`assemble`). The columns are ordered sample by sample
-    (x_i, a_i, the slacks of sample i's facets). ``x`` and ``a`` are
-    ``(K+1, 3)`` column indices (-1 in row 0), ``s`` one per facet slot, ``sample`` the sample of every
-    column (a slack its facet's). With
-    a free start (:func:`Layout.of` with ``start_facets``) sample 0 comes first
-    with a_0 and the slacks ``start_s`` of its facets, linear in a_0.
+    (x_i, a_i, the slacks of sample i's facets). ``x`` and ``a`` are ``(K+1, 3)`` column indices (-1 in
+    row 0), ``s`` one per facet slot, ``sample`` the sample of every column (a slack its facet's). With a
+    free start (:func:`Layout.of` with ``start_facets``) sample 0 comes first with a_0 and the slacks
+    ``start_s`` of its facets, linear in a_0.
     """
 
     k: int
