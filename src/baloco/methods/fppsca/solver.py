@@ -53,6 +53,7 @@ class FppscaSolver:
     usage: PointUsage | None = None  # the index used_points reads (.usable), built once
     solver_iterations: list[int] = field(default_factory=list)  # interior-point iterations of each SOCP solve
     known: RowMultipliers | None = None  # the last multipliers met, a new layout's first start (.backends)
+    margins: tuple[PointConstraints, float | NDArray[np.float64]] | None = None  # distance_margins' last answer
 
     def __post_init__(self) -> None:
         self.held = HeldForces.of(self.problem.scenario)
@@ -92,9 +93,11 @@ class FppscaSolver:
         o, points = self.options, self.problem.points
         if o.min_height <= o.min_normal_distance:
             return o.min_normal_distance
-        up = -self.problem.gravity / float(np.linalg.norm(self.problem.gravity))
-        support = points.distance_normals @ up > SUPPORT_COS
-        return np.where(support, o.min_height, o.min_normal_distance)
+        if self.margins is None or self.margins[0] is not points:
+            up = -self.problem.gravity / float(np.linalg.norm(self.problem.gravity))
+            support = points.distance_normals @ up > SUPPORT_COS
+            self.margins = (points, np.where(support, o.min_height, o.min_normal_distance))
+        return self.margins[1]
 
     def assemble(self, slots: NDArray[np.int64]) -> socp.Subproblem:
         """The subproblem's SOCP for ``slots`` facets per sample (counted in ``builds``)."""
