@@ -29,7 +29,7 @@ def stages(sub: Subproblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
     slack = np.zeros(lay.size, dtype=bool)
     slack[lay.s] = True
     slack[lay.start_s] = True
-    return rows.column_samples(lay, sub.facet_sample), slack
+    return lay.sample, slack
 
 
 STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()

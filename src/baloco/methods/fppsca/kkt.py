@@ -34,7 +34,8 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...exceptions import SolverError
-from . import band, cones, newton
+from . import band, cones, newton, setup_kernels
+from .pattern import compressed
 
 BORDER_SPAN = 2  # an equality row spanning more stages than this borders the band
 
@@ -168,72 +169,32 @@ class KktStructure:
         cone_dim = np.concatenate([np.ones(dims.nonneg, dtype=np.int64), np.array(dims.soc, dtype=np.int64)])
 
         # Eliminable columns: in one cone only, in no equality row, no off-diagonal Hessian entry.
-        p_upper = upper_triangle(hessian)
-        off = p_upper.row != p_upper.col
+        p_row, p_col, p_data = upper_entries(hessian)
+        off = p_row != p_col
         hessian_links = np.zeros(n, dtype=bool)
-        hessian_links[p_upper.row[off]] = True
-        hessian_links[p_upper.col[off]] = True
-        entry_cone = np.where(ineq, cone_of_row[np.maximum(rows - m_e, 0)], -1)
-        in_equality = np.bincount(cols[~ineq], minlength=n) > 0
-        lowest = np.full(n, num_cones, dtype=np.int64)
-        highest = np.full(n, -1, dtype=np.int64)
-        np.minimum.at(lowest, cols[ineq], entry_cone[ineq])
-        np.maximum.at(highest, cols[ineq], entry_cone[ineq])
-        eliminated = eliminable & ~in_equality & ~hessian_links & (lowest == highest)
-        per_cone = np.bincount(lowest[eliminated], minlength=num_cones + 1)
-        eliminated &= per_cone[np.minimum(lowest, num_cones)] == 1
-        cone_slack = np.full(num_cones, -1, dtype=np.int64)
-        cone_slack[lowest[eliminated]] = np.flatnonzero(eliminated)
-
-        # Stages of the cones and of the equality rows (from their kept columns).
-        kept_entry = ~eliminated[cols]
-        cone_low = np.full(num_cones, np.iinfo(np.int64).max, dtype=np.int64)
-        cone_high = np.full(num_cones, -1, dtype=np.int64)
-        mask = ineq & kept_entry
-        np.minimum.at(cone_low, entry_cone[mask], stage[cols[mask]])
-        np.maximum.at(cone_high, entry_cone[mask], stage[cols[mask]])
-        if ((cone_high >= 0) & (cone_low != cone_high)).any():
+        hessian_links[p_row[off]] = True
+        hessian_links[p_col[off]] = True
+        eliminated, cone_slack, cone_stage, banded_row, column_position, row_position, slots, split = (
+            setup_kernels.reduced_order(
+                rows, cols, m_e, cone_of_row, num_cones, eliminable, hessian_links, stage, BORDER_SPAN
+            )
+        )
+        if split:
             raise StructureError("fppsca", "a cone touches the columns of two stages")
-        cone_stage = np.where(cone_high >= 0, cone_high, 0)
-        row_low = np.full(m_e, np.iinfo(np.int64).max, dtype=np.int64)
-        row_high = np.full(m_e, -1, dtype=np.int64)
-        np.minimum.at(row_low, rows[~ineq], stage[cols[~ineq]])
-        np.maximum.at(row_high, rows[~ineq], stage[cols[~ineq]])
-        row_high = np.where(row_high >= 0, row_high, 0)
-        row_low = np.minimum(row_low, row_high)
-        banded_row = row_high - row_low <= BORDER_SPAN
-        row_stage = (row_low + row_high) // 2
-
-        # Reduced order: per stage its kept columns, then its equality rows.
         kept = np.flatnonzero(~eliminated)
-        keys = np.concatenate([stage[kept] * 2, row_stage[banded_row] * 2 + 1])
-        items = np.concatenate([kept, n + np.flatnonzero(banded_row)])
-        order = items[np.lexsort((items, keys))]
-        size = len(order)
-        column_position = np.full(n, -1, dtype=np.int64)
-        row_position = np.full(m_e, -1, dtype=np.int64)
-        is_column = order < n
-        column_position[order[is_column]] = np.flatnonzero(is_column)
-        row_position[order[~is_column] - n] = np.flatnonzero(~is_column)
-
-        num_stages = int(stage.max(initial=0)) + 1
-        kept_stage = stage[kept]
-        width = int(np.bincount(kept_stage, minlength=num_stages).max(initial=1))
-        slots = np.full((num_stages, width), -1, dtype=np.int64)
-        by_stage = kept[np.argsort(kept_stage, kind="stable")]
-        counts = np.bincount(kept_stage, minlength=num_stages)
-        within = np.arange(len(kept)) - np.repeat(np.cumsum(counts) - counts, counts)
-        slots[np.sort(kept_stage), within] = column_position[by_stage]
+        size = len(kept) + int(np.count_nonzero(banded_row))
+        num_stages, width = slots.shape
 
         # Bandwidth over every entry the reduced matrix can hold.
         pairs_i, pairs_j = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
-        kept_p = ~eliminated[p_upper.row] & ~eliminated[p_upper.col]
-        pairs_i.append(column_position[p_upper.row[kept_p]])
-        pairs_j.append(column_position[p_upper.col[kept_p]])
+        kept_p = ~eliminated[p_row] & ~eliminated[p_col]
+        pairs_i.append(column_position[p_row[kept_p]])
+        pairs_j.append(column_position[p_col[kept_p]])
         banded_entry = ~ineq & banded_row[np.minimum(rows, max(m_e - 1, 0))] if m_e else np.zeros(nnz, dtype=bool)
         pairs_i.append(row_position[rows[banded_entry]])
         pairs_j.append(column_position[cols[banded_entry]])
-        stage_slots = slots[np.unique(cone_stage)] if num_cones else np.zeros((0, width), dtype=np.int64)
+        cone_stages = np.flatnonzero(np.bincount(cone_stage, minlength=num_stages))  # sorted, each once
+        stage_slots = slots[cone_stages] if num_cones else np.zeros((0, width), dtype=np.int64)
         a_slots = np.where(stage_slots >= 0, stage_slots, stage_slots.max(axis=1, keepdims=True))
         pairs_i.append(np.repeat(a_slots, width, axis=1).ravel())
         pairs_j.append(np.tile(a_slots, (1, width)).ravel())
@@ -257,15 +218,15 @@ class KktStructure:
             num_inequalities=constraints.shape[0] - m_e,
         )
         trash = structure.rows * size  # one slot past the band: padding contributions go there
-        ci, cj = column_position[p_upper.row[kept_p]], column_position[p_upper.col[kept_p]]
-        values = p_upper.data[kept_p]
+        ci, cj = column_position[p_row[kept_p]], column_position[p_col[kept_p]]
+        values = p_data[kept_p]
         diagonal = ci == cj
         where = np.concatenate([structure.band_index(ci, cj), structure.band_index(cj[~diagonal], ci[~diagonal])])
         structure.constant = np.bincount(
             where, weights=np.concatenate([values, values[~diagonal]]), minlength=trash + 1
         ).astype(np.float64)
-        slack_diag = p_upper.row == p_upper.col
-        structure.slack_hessian[p_upper.row[slack_diag]] = p_upper.data[slack_diag]
+        slack_diag = p_row == p_col
+        structure.slack_hessian[p_row[slack_diag]] = p_data[slack_diag]
         structure.slack_hessian[~eliminated] = 0.0
         e_data = np.flatnonzero(banded_entry)
         ei, ej = row_position[rows[e_data]], column_position[cols[e_data]]
@@ -292,13 +253,7 @@ class KktStructure:
         slack_entries = band.entry_positions(indptr, indices, global_rows, cone_slack[:, None], nnz)[:, :, 0]
         cone_slots = slots[cone_stage]
         # Each cone's columns with coefficients first (a friction cone has none on a_i): the kernels stop at widths.
-        active = (entries != nnz).any(axis=1) & (stage_cols >= 0)
-        order = np.argsort(~active, axis=1, kind="stable")
-        active = np.take_along_axis(active, order, axis=1)
-        stage_cols = np.where(active, np.take_along_axis(stage_cols, order, axis=1), -1)
-        cone_slots = np.where(active, np.take_along_axis(cone_slots, order, axis=1), -1)
-        entries = np.take_along_axis(entries, np.broadcast_to(order[:, None, :], entries.shape), axis=2)
-        widths = active.sum(axis=1).astype(np.int64)
+        entries, stage_cols, cone_slots, widths = setup_kernels.active_first(entries, stage_cols, cone_slots, nnz)
         positions = band.block_positions(cone_slots, structure.rows, trash)
         structure.cones = ConeGroup(
             cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, positions, widths
@@ -307,20 +262,35 @@ class KktStructure:
         return structure
 
 
+def upper_entries(
+    matrix: sp.spmatrix,
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+    """Rows, columns and values of the entries of ``matrix`` on and above the diagonal, in storage order."""
+    if isinstance(matrix, sp.csc_matrix):
+        rows = matrix.indices.astype(np.int64)
+        cols = np.repeat(np.arange(matrix.shape[1], dtype=np.int64), np.diff(matrix.indptr))
+        data = matrix.data
+    else:
+        entries = matrix.tocoo()
+        rows, cols, data = entries.row.astype(np.int64), entries.col.astype(np.int64), entries.data
+    upper = rows <= cols
+    return rows[upper], cols[upper], np.asarray(data[upper], dtype=np.float64)
+
+
 def upper_triangle(matrix: sp.spmatrix) -> sp.coo_matrix:
     """The entries of ``matrix`` on and above the diagonal (``sp.triu``'s, without its general-purpose cost)."""
-    entries = matrix.tocoo()
-    upper = entries.row <= entries.col
-    return sp.coo_matrix((entries.data[upper], (entries.row[upper], entries.col[upper])), shape=matrix.shape)
+    rows, cols, data = upper_entries(matrix)
+    return sp.coo_matrix((data, (rows, cols)), shape=matrix.shape)
 
 
 def symmetric(upper: sp.spmatrix) -> sp.csr_matrix:
     """The full symmetric matrix whose upper triangle is ``upper`` (which holds no entry below the diagonal)."""
-    entries = upper.tocoo()
-    off = entries.row != entries.col
-    rows = np.concatenate([entries.row, entries.col[off]])
-    cols = np.concatenate([entries.col, entries.row[off]])
-    return sp.csr_matrix((np.concatenate([entries.data, entries.data[off]]), (rows, cols)), shape=upper.shape)
+    row, col, data = upper_entries(upper)
+    off = row != col
+    rows = np.concatenate([row, col[off]])
+    cols = np.concatenate([col, row[off]])
+    full, _ = compressed(rows, cols, np.concatenate([data, data[off]]), upper.shape, "csr")
+    return full
 
 
 def envelope(positions: Sequence[NDArray[np.int64]], rows: int, size: int) -> NDArray[np.int64]:
@@ -331,13 +301,10 @@ def envelope(positions: Sequence[NDArray[np.int64]], rows: int, size: int) -> ND
     Column j of L reaches the last row of A's column j and, through the update by any earlier column k it
     touches (L[j, k] != 0, so k's last row is >= j), k's last row: the running maximum of A's last rows.
     """
-    occupied = np.zeros(size * rows + 1, dtype=bool)
+    cones.compile_kernels()
+    last = np.arange(size, dtype=np.int64)
     for part in positions:
-        occupied[part] = True
-    occupied = occupied[:-1]
-    by_column = occupied.reshape(size, rows)[:, ::-1]
-    lowest = rows - 1 - np.argmax(by_column, axis=1)  # the last occupied row offset in each column
-    last = np.arange(size, dtype=np.int64) + np.where(by_column.any(axis=1), lowest, 0)
+        setup_kernels.last_rows(last, np.ascontiguousarray(part, dtype=np.int64).ravel(), rows)
     return np.maximum.accumulate(last)
 
 

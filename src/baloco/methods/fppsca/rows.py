@@ -10,12 +10,13 @@ and used points' changes, which only make a start worse, never an answer).
 
 from __future__ import annotations
 
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ...trajectory import RowMultipliers
+from . import cones, setup_kernels
 
 ROW_FAMILIES = (
     "dynamics",
@@ -32,47 +33,14 @@ ROW_FAMILIES = (
 """The kinds of constraint rows, in the order :func:`assemble` writes them."""
 
 
-class Columns(Protocol):
-    """What :func:`column_samples` reads of a :class:`~.socp.Layout`."""
-
-    k: int
-    x: NDArray[np.int64]
-    a: NDArray[np.int64]
-    s: NDArray[np.int64]
-
-    @property
-    def size(self) -> int: ...
-
-
-def column_samples(lay: Columns, facet_sample: NDArray[np.int64]) -> NDArray[np.int64]:
-    """The sample of every column: x_i and a_i that of i, a facet slack its facet's (a_0's slacks 0)."""
-    sample = np.zeros(lay.size, dtype=np.int64)
-    samples = np.arange(lay.k + 1)
-    valid = lay.x[:, 0] >= 0
-    sample[lay.x[valid].ravel()] = np.repeat(samples[valid], 3)
-    valid = lay.a[:, 0] >= 0
-    sample[lay.a[valid].ravel()] = np.repeat(samples[valid], 3)
-    sample[lay.s] = facet_sample
-    return sample
-
-
 def row_keys(
     family: NDArray[np.int64], entry_rows: NDArray[np.int64], entry_samples: NDArray[np.int64]
 ) -> NDArray[np.int64]:
     """``(m, 3)`` names of the rows (:class:`~baloco.trajectory.RowMultipliers`): each row's family, its sample
     (the latest of its entries' columns: a dynamics row of x_i, x_{i+1}, x_{i+2} is i+2's) and its place among
     the rows of that family and sample, in row order."""
-    m = len(family)
-    sample = np.zeros(m, dtype=np.int64)
-    np.maximum.at(sample, entry_rows, entry_samples)
-    order = np.lexsort((np.arange(m), sample, family))
-    first = np.ones(m, dtype=bool)
-    first[1:] = (family[order][1:] != family[order][:-1]) | (sample[order][1:] != sample[order][:-1])
-    starts = np.flatnonzero(first)
-    group = np.cumsum(first) - 1
-    place = np.empty(m, dtype=np.int64)
-    place[order] = np.arange(m) - starts[group]
-    return np.stack([family, sample, place], axis=1)
+    cones.compile_kernels()
+    return np.asarray(setup_kernels.row_names(family, entry_rows, entry_samples, len(ROW_FAMILIES)), dtype=np.int64)
 
 
 def _codes(keys: NDArray[np.integer[Any]]) -> NDArray[np.int64]:

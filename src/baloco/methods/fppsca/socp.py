@@ -25,9 +25,10 @@ from ...model.geometry import cross
 from .. import conic
 from . import ipm, kkt
 from .facets import Facets, no_facets
+from .pattern import compressed
 from .problem import FppscaProblem
 from .restriction import FacetParts, facet_parts
-from .rows import ROW_FAMILIES, column_samples, row_keys
+from .rows import ROW_FAMILIES, row_keys
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
 _ROWS_PER_FACET = 4
@@ -40,10 +41,10 @@ class Layout:
     Sample 0's position and velocity are fixed by the scenario, so they have no
     columns; v and j have none either, since the exact integrator ties x and a
     directly (see :func:`assemble`). The columns are ordered sample by sample
-    (x_i, a_i, the slacks of sample i's facets). ``x`` and ``a`` are
-    ``(K+1, 3)`` column indices (-1 in row 0), ``s`` one per facet slot. With
-    a free start (:func:`Layout.of` with ``start_facets``) sample 0 comes first
-    with a_0 and the slacks ``start_s`` of its facets, linear in a_0.
+    (x_i, a_i, the slacks of sample i's facets). ``x`` and ``a`` are ``(K+1, 3)`` column indices (-1 in
+    row 0), ``s`` one per facet slot, ``sample`` the sample of every column (a slack its facet's). With a
+    free start (:func:`Layout.of` with ``start_facets``) sample 0 comes first with a_0 and the slacks
+    ``start_s`` of its facets, linear in a_0.
     """
 
     k: int
@@ -52,6 +53,7 @@ class Layout:
     a: NDArray[np.int64]
     s: NDArray[np.int64]
     start_s: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    sample: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  # of every column
 
     @classmethod
     def of(cls, slots: NDArray[np.int64], start_facets: int | None = None) -> Layout:
@@ -74,7 +76,7 @@ class Layout:
             start_s = 3 + np.arange(start_facets, dtype=np.int64)
         sample = np.repeat(np.arange(k + 1), slots)
         within = np.arange(len(sample)) - (np.cumsum(slots) - slots)[sample]
-        return cls(k, len(sample), x, a, start[sample] + 6 + within, start_s)
+        return cls(k, len(sample), x, a, start[sample] + 6 + within, start_s, np.repeat(np.arange(k + 1), width))
 
     @property
     def free_start(self) -> bool:
@@ -218,10 +220,12 @@ def assemble(
         row += count
 
     def add(r: NDArray[np.int64], c: NDArray[np.int64], v: NDArray[np.float64] | float) -> None:
-        r, c = np.broadcast_arrays(np.asarray(r, dtype=np.int64), np.asarray(c, dtype=np.int64))
+        r, c = np.asarray(r, dtype=np.int64), np.asarray(c, dtype=np.int64)
+        if r.shape != c.shape:
+            r, c = np.broadcast_arrays(r, c)
         rows.append(r.ravel())
         cols.append(c.ravel())
-        vals.append(np.broadcast_to(np.asarray(v, dtype=float), r.shape).ravel())
+        vals.append(np.full(r.size, v) if isinstance(v, float) else np.asarray(v, dtype=float).ravel())
 
     def add_rows(rows_of: conic.ConeRows, name: str) -> None:
         r, c, v = rows_of.entries(lay.x[rows_of.samples])
@@ -283,13 +287,9 @@ def assemble(
     grow(_ROWS_PER_FACET * n_f, "facets")
 
     all_rows, all_cols = np.concatenate(rows), np.concatenate(cols)
-    order_key = np.arange(1, len(all_rows) + 1, dtype=float)
-    pattern = sp.csc_matrix((order_key, (all_rows, all_cols)), shape=(row, lay.size))
-    pattern.sort_indices()
+    a, order = compressed(all_rows, all_cols, np.concatenate(vals), (row, lay.size))
     position = np.empty(len(all_rows), dtype=np.int64)
-    position[pattern.data.astype(np.int64) - 1] = np.arange(len(all_rows))
-    a = pattern.copy()
-    a.data = np.concatenate(vals)[pattern.data.astype(np.int64) - 1]
+    position[order] = np.arange(len(all_rows))
     facet_entries = position[first_facet : first_facet + 26 * n_f].reshape(n_f, 26)
 
     cones = conic.zero(zero_rows) + conic.nonnegative(nonneg_rows) + friction.cones() + reach.cones()
@@ -311,7 +311,7 @@ def assemble(
             zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach.num_blocks + (_ROWS_PER_FACET,) * n_f
         ),
         backend=backend,
-        row_keys=row_keys(np.concatenate(family), all_rows, column_samples(lay, facet_sample)[all_cols]),
+        row_keys=row_keys(np.concatenate(family), all_rows, lay.sample[all_cols]),
     )
 
 
@@ -396,14 +396,16 @@ def dynamics_entries(
         rows, cols, vals = [*rows, axes], [*cols, lay.a[0]], [*vals, np.full(3, -2.0 * h)]
     rhs = [x0 + dt * v0 + 2.0 * h * a0]
     if k >= 2:
-        equation = 3 + 3 * np.arange(k - 1)[:, None] + axes  # (K-1, 3): samples i, i+1, i+2
-        for shift, (cx, ca) in enumerate(((1.0, -h), (-2.0, -4.0 * h), (1.0, -h))):
-            i = np.arange(1 if shift == 0 else 0, k - 1)  # sample 0 is fixed
-            rows += [equation[i].ravel(), equation[i].ravel()]
-            cols += [lay.x[i + shift].ravel(), lay.a[i + shift].ravel()]
-            vals += [np.full(3 * len(i), cx), np.full(3 * len(i), ca)]
-        if lay.free_start:
-            rows, cols, vals = [*rows, equation[0]], [*cols, lay.a[0]], [*vals, np.full(3, -h)]
+        # Equation 1 + i ties samples i, i+1, i+2 (i = 0..K-2); sample 0 has no columns (but a_0 with a free start).
+        equation = np.broadcast_to((3 + 3 * np.arange(k - 1))[:, None, None] + axes, (k - 1, 3, 3))
+        sample = np.arange(k - 1)[:, None] + np.arange(3)  # (K-1, 3): samples i, i+1, i+2
+        x_cols, a_cols = lay.x[sample], lay.a[sample]  # (K-1, 3 samples, 3 axes)
+        x_vals = np.broadcast_to(np.array([1.0, -2.0, 1.0])[None, :, None], x_cols.shape)
+        a_vals = np.broadcast_to(np.array([-h, -4.0 * h, -h])[None, :, None], a_cols.shape)
+        has_x, has_a = x_cols >= 0, a_cols >= 0
+        rows += [equation[has_x], equation[has_a]]
+        cols += [x_cols[has_x], a_cols[has_a]]
+        vals += [x_vals[has_x], a_vals[has_a]]
         rhs += [-x0 + h * a0, np.zeros(3 * (k - 2))]
     return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals), np.concatenate(rhs)
 
@@ -445,9 +447,7 @@ def objective_terms(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArr
         rows.append(lay.start_s)
         cols.append(lay.start_s)
         vals.append(np.full(len(lay.start_s), 2.0 * p.slack))
-    hessian = sp.csc_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(lay.size, lay.size)
-    )
+    hessian, _ = compressed(np.concatenate(rows), np.concatenate(cols), np.concatenate(vals), (lay.size, lay.size))
     gradient = np.zeros(lay.size)
     gradient[lay.x[1:].ravel()] = -2.0 * p.tracking * p.reference[1:].ravel()
     if not lay.free_start:
@@ -492,11 +492,11 @@ def fill(
     c0 = sigma * (const - np.einsum("fi,fi->f", gz, gz))
     c = sigma[:, None] * (2.0 * np.einsum("fij,fi->fj", g_minus, gz) - lin)
     y = np.sqrt(sigma)[:, None, None] * f_plus  # (F, 2, 6)
-    half = np.concatenate([-c / 2.0, np.full((n_f, 1), -0.5)], axis=1)
-    values = np.concatenate([half, -y[:, 0, :], -y[:, 1, :], half], axis=1)
+    values = np.empty((n_f, 26))
+    values[:, :6] = values[:, 19:25] = -c / 2.0
+    values[:, 6] = values[:, 25] = -0.5
+    np.negative(y.reshape(n_f, 12), out=values[:, 7:19])
     sub.a.data[sub.facet_entries] = values
-    rows = sub.facet_row0 + _ROWS_PER_FACET * np.arange(n_f)
-    sub.b[rows] = (c0 + 1.0) / 2.0
-    sub.b[rows + 1] = 0.0
-    sub.b[rows + 2] = 0.0
-    sub.b[rows + 3] = (c0 - 1.0) / 2.0
+    facet_b = sub.b[sub.facet_row0 : sub.facet_row0 + _ROWS_PER_FACET * n_f].reshape(n_f, _ROWS_PER_FACET)
+    facet_b[:, 0] = (c0 + 1.0) / 2.0  # rows 1 and 2 stay 0 (assemble)
+    facet_b[:, 3] = (c0 - 1.0) / 2.0

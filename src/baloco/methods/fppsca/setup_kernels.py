@@ -1,0 +1,222 @@
+"""Compiled kernels (:func:`~.cones.kernel`) of a subproblem's per-layout setup: its compressed matrices
+(:mod:`.pattern`), its rows' names (:mod:`.rows`) and its KKT structure (:meth:`.kkt.KktStructure.of`). Each is
+one pass over the entries where numpy would make a dozen small calls, every control window."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .cones import kernel
+
+Ints = NDArray[np.int64]
+
+
+@kernel
+def active_first(
+    entries: Ints, columns: Ints, slots: Ints, missing: int
+) -> tuple[Ints, Ints, Ints, Ints]:  # pragma: no cover - compiled
+    """Each cone's columns with a coefficient first, in their order: the cone's ``entries`` ``(c, M, w)``
+    (``missing`` where none), ``columns`` and ``slots`` ``(c, w)`` (-1 after the active ones) reordered, and
+    the number of active columns ``(c,)``."""
+    cones, dim, width = entries.shape
+    out_entries = np.full((cones, dim, width), missing, dtype=np.int64)
+    out_columns = np.full((cones, width), -1, dtype=np.int64)
+    out_slots = np.full((cones, width), -1, dtype=np.int64)
+    widths = np.zeros(cones, dtype=np.int64)
+    for c in range(cones):
+        at = 0
+        for k in range(width):
+            if columns[c, k] < 0:
+                continue
+            active = False
+            for m in range(dim):
+                if entries[c, m, k] != missing:
+                    active = True
+                    break
+            if not active:
+                continue
+            for m in range(dim):
+                out_entries[c, m, at] = entries[c, m, k]
+            out_columns[c, at] = columns[c, k]
+            out_slots[c, at] = slots[c, k]
+            at += 1
+        widths[c] = at
+    return out_entries, out_columns, out_slots, widths
+
+
+@kernel
+def last_rows(last: Ints, positions: Ints, rows: int) -> None:  # pragma: no cover - compiled
+    """Raise ``last[j]`` to the row of every flat lower band position in column j (``rows`` per column;
+    positions past the band, the trash slot, ignored)."""
+    size = len(last)
+    for p in positions:
+        column = p // rows
+        if column < size:
+            row = column + p % rows
+            if row > last[column]:
+                last[column] = row
+
+
+@kernel
+def compressed_order(major: Ints, minor: Ints, count: int) -> tuple[Ints, Ints]:  # pragma: no cover - compiled
+    """Pointers ``(count + 1,)`` of entries with these ``major`` indices in 0..count-1, and the entries' order
+    sorted by major, then minor index, ties in entry order (a counting sort, then an insertion sort within each
+    major index: the entries come nearly sorted)."""
+    n = len(major)
+    indptr = np.zeros(count + 1, dtype=np.int64)
+    for k in range(n):
+        indptr[major[k] + 1] += 1
+    for j in range(count):
+        indptr[j + 1] += indptr[j]
+    fill = indptr[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        j = major[k]
+        at = fill[j]
+        fill[j] += 1
+        while at > indptr[j] and minor[order[at - 1]] > minor[k]:
+            order[at] = order[at - 1]
+            at -= 1
+        order[at] = k
+    return indptr, order
+
+
+@kernel
+def row_names(
+    family: Ints, entry_rows: Ints, entry_samples: Ints, num_families: int
+) -> Ints:  # pragma: no cover - compiled
+    """``(m, 3)`` names of m rows (:func:`.rows.row_keys`): family, the latest sample of the row's entries (0
+    for none), and the number of earlier rows with the same family and sample."""
+    m = len(family)
+    sample = np.zeros(m, dtype=np.int64)
+    for k in range(len(entry_rows)):
+        r = entry_rows[k]
+        if entry_samples[k] > sample[r]:
+            sample[r] = entry_samples[k]
+    top = 0
+    for r in range(m):
+        top = max(top, sample[r])
+    seen = np.zeros((num_families, top + 1), dtype=np.int64)
+    out = np.empty((m, 3), dtype=np.int64)
+    for r in range(m):
+        f, s = family[r], sample[r]
+        out[r, 0] = f
+        out[r, 1] = s
+        out[r, 2] = seen[f, s]
+        seen[f, s] += 1
+    return out
+
+
+@kernel
+def reduced_order(
+    rows: Ints,
+    cols: Ints,
+    num_equalities: int,
+    cone_of_row: Ints,
+    num_cones: int,
+    eliminable: NDArray[np.bool_],
+    hessian_links: NDArray[np.bool_],
+    stage: Ints,
+    border_span: int,
+) -> tuple[NDArray[np.bool_], Ints, Ints, NDArray[np.bool_], Ints, Ints, Ints, bool]:  # pragma: no cover - compiled
+    """The eliminated columns and the reduced order of :meth:`.kkt.KktStructure.of` from A's entries
+    (``rows``, ``cols``; rows below ``num_equalities`` are equalities, the others in the cones ``cone_of_row``).
+
+    A candidate column is eliminated when it is in no equality, has no off-diagonal Hessian entry, and is in
+    one cone only, that cone's only such column. A cone's stage is that of its kept columns, an equality's
+    the middle of the stages it spans (banded when it spans at most ``border_span``). The reduced order holds,
+    stage by stage, its kept columns, then its banded equalities (each by index). Returns the eliminated mask,
+    each cone's eliminated column (-1: none), each cone's stage, the banded rows, the reduced positions of the
+    columns and rows (-1: none), the stages' kept reduced positions ``(stages, width)`` (-1: padding), and
+    whether a cone touches kept columns of two stages (then the rest is undefined).
+    """
+    n = len(stage)
+    nnz = len(rows)
+    in_equality = np.zeros(n, dtype=np.bool_)
+    lowest = np.full(n, num_cones, dtype=np.int64)
+    highest = np.full(n, -1, dtype=np.int64)
+    for k in range(nnz):
+        c = cols[k]
+        if rows[k] < num_equalities:
+            in_equality[c] = True
+        else:
+            cone = cone_of_row[rows[k] - num_equalities]
+            lowest[c] = min(lowest[c], cone)
+            highest[c] = max(highest[c], cone)
+    eliminated = np.zeros(n, dtype=np.bool_)
+    per_cone = np.zeros(num_cones + 1, dtype=np.int64)
+    for c in range(n):
+        if eliminable[c] and not in_equality[c] and not hessian_links[c] and lowest[c] == highest[c]:
+            eliminated[c] = True
+            per_cone[lowest[c]] += 1
+    cone_slack = np.full(num_cones, -1, dtype=np.int64)
+    for c in range(n):
+        if eliminated[c]:
+            if per_cone[lowest[c]] == 1:
+                cone_slack[lowest[c]] = c
+            else:
+                eliminated[c] = False
+    big = np.iinfo(np.int64).max
+    cone_low = np.full(num_cones, big, dtype=np.int64)
+    cone_high = np.full(num_cones, -1, dtype=np.int64)
+    row_low = np.full(num_equalities, big, dtype=np.int64)
+    row_high = np.full(num_equalities, -1, dtype=np.int64)
+    for k in range(nnz):
+        c, r = cols[k], rows[k]
+        s = stage[c]
+        if r < num_equalities:
+            row_low[r] = min(row_low[r], s)
+            row_high[r] = max(row_high[r], s)
+        elif not eliminated[c]:
+            cone = cone_of_row[r - num_equalities]
+            cone_low[cone] = min(cone_low[cone], s)
+            cone_high[cone] = max(cone_high[cone], s)
+    split = False
+    cone_stage = np.zeros(num_cones, dtype=np.int64)
+    for cone in range(num_cones):
+        if cone_high[cone] >= 0:
+            split = split or cone_low[cone] != cone_high[cone]
+            cone_stage[cone] = cone_high[cone]
+    num_stages = 1
+    for c in range(n):
+        num_stages = max(num_stages, stage[c] + 1)
+    banded = np.zeros(num_equalities, dtype=np.bool_)
+    row_stage = np.zeros(num_equalities, dtype=np.int64)
+    for r in range(num_equalities):
+        high = max(row_high[r], 0)
+        low = min(row_low[r], high)
+        banded[r] = high - low <= border_span
+        row_stage[r] = (low + high) // 2
+    # Counting sort by key 2 stage (kept columns) or 2 stage + 1 (banded rows), by index within a key.
+    start = np.zeros(2 * num_stages + 1, dtype=np.int64)
+    per_stage = np.zeros(num_stages, dtype=np.int64)
+    for c in range(n):
+        if not eliminated[c]:
+            start[2 * stage[c] + 1] += 1
+            per_stage[stage[c]] += 1
+    for r in range(num_equalities):
+        if banded[r]:
+            start[2 * row_stage[r] + 2] += 1
+    for key in range(2 * num_stages):
+        start[key + 1] += start[key]
+    width = 1
+    for s in range(num_stages):
+        width = max(width, per_stage[s])
+    slots = np.full((num_stages, width), -1, dtype=np.int64)
+    column_position = np.full(n, -1, dtype=np.int64)
+    row_position = np.full(num_equalities, -1, dtype=np.int64)
+    per_stage[:] = 0
+    for c in range(n):
+        if not eliminated[c]:
+            s = stage[c]
+            column_position[c] = start[2 * s]
+            start[2 * s] += 1
+            slots[s, per_stage[s]] = column_position[c]
+            per_stage[s] += 1
+    for r in range(num_equalities):
+        if banded[r]:
+            key = 2 * row_stage[r] + 1
+            row_position[r] = start[key]
+            start[key] += 1
+    return eliminated, cone_slack, cone_stage, banded, column_position, row_position, slots, split
