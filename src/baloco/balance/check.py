@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from ..exceptions import BalocoError
 from ..model import Scenario
 from ..trajectory import Discretization, Trajectory
-from .criterion import TOLERANCE_RATIO, cone_residual, multiplier_bounds, usable_mask
+from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, usable_mask
 from .forces import force_error
 from .placement import placement
 
@@ -119,7 +119,7 @@ def check_balance(
     certificate: clipped to alpha >= 0 and restricted to the points this check
     finds usable, their residual bounds the distance to the cone from above,
     so a row they bring within tolerance is balanced whoever computed them.
-    Every other row gets its exact distance by NNLS. ``residuals`` therefore
+    Every other row gets its exact distance by NNLS (all of them in one call, :func:`.criterion.cone_residuals`). ``residuals`` therefore
     holds, per row, the certificate's residual when it passes and the NNLS
     distance otherwise; ``use_multipliers=False`` gives NNLS distances on all rows.
 
@@ -161,18 +161,17 @@ def check_balance(
         gap = np.linalg.norm(demand - np.einsum("rn,rnd->rd", alpha, generators), axis=1)
         residuals = np.where(certified & (gap <= tolerance), gap, np.inf)
     sizes = [s.size for s in scenario.contact_sets[:rows]]
-    for i in np.flatnonzero(~(residuals <= tolerance)):
-        m = sizes[i]
-        alpha[i] = 0.0
-        residuals[i], alpha[i, :m], _ = cone_residual(
-            contacts.points[i, :m],
-            contacts.normals[i, :m],
-            contacts.friction[i, :m],
-            com[i],
-            demand[i],
-            contacts.force_limits[i, :m],
-            contacts.grasp[i, :m],
-            usable[i, :m],
+    rest = np.flatnonzero(~(residuals <= tolerance))
+    if len(rest):
+        residuals[rest], alpha[rest], _ = cone_residuals(
+            contacts.points[rest],
+            contacts.normals[rest],
+            contacts.friction[rest],
+            com[rest],
+            demand[rest],
+            contacts.force_limits[rest],
+            contacts.grasp[rest],
+            usable[rest],
         )
     residuals = np.where(np.isfinite(residuals), residuals, np.inf)
     stored = trajectory.contact_forces

@@ -21,9 +21,10 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import lsq_linear, nnls
+from scipy.optimize import lsq_linear
 
 from ..model import ContactSet
+from .lawson import solve_rows
 
 TOLERANCE_RATIO = 1e-3  # balance tolerance as a fraction of M |g| (trajectory contract)
 GROUND_NORMAL_MIN_Z = 0.9  # a support whose normal has at least this z component counts as ground for eq. 10
@@ -94,32 +95,78 @@ def cone_residual(
     close as possible to -demand (with demand = M (g - a), the force M (a - g)
     the acceleration needs). With ``force_limits`` [N] or ``grasp`` points the
     multipliers are boxed by :func:`multiplier_bounds` and it is a bounded least
-    squares (scipy ``lsq_linear``, BVLS); without either, plain NNLS. The check,
-    the plant and the residual all call it. Shapes: ``points``, ``normals``
+    squares (scipy ``lsq_linear``, BVLS); without either, plain NNLS (Lawson-Hanson,
+    :mod:`.lawson`). The check, the plant and the residual all call it (the check all its rows at
+    once, :func:`cone_residuals`). Shapes: ``points``, ``normals``
     ``(n, 3)``, ``friction``, ``force_limits``, ``grasp`` ``(n,)``, ``com`` and ``demand`` ``(3,)``.
-    ``usable``: the points' :func:`usable_mask` when the caller has it (the check computes all rows' at once).
+    ``usable``: the points' :func:`usable_mask` when the caller has it.
 
     Returns:
         The distance [N], the multipliers ``(n,)`` [N/m] (zero on unusable
         points) and the usable mask ``(n,)``.
     """
+    residuals, alpha, usable = cone_residuals(
+        points[None],
+        normals[None],
+        friction[None],
+        com[None],
+        demand[None],
+        None if force_limits is None else force_limits[None],
+        None if grasp is None else grasp[None],
+        None if usable is None else usable[None],
+    )
+    return float(residuals[0]), alpha[0], usable[0]
+
+
+def cone_residuals(
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    friction: NDArray[np.float64],
+    com: NDArray[np.float64],
+    demand: NDArray[np.float64],
+    force_limits: NDArray[np.float64] | None = None,
+    grasp: NDArray[np.bool_] | None = None,
+    usable: NDArray[np.bool_] | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """:func:`cone_residual` of many samples at once: shapes ``(r, n, 3)``, ``(r, n)`` and ``(r, 3)``.
+
+    The rows without force limits or grasps are solved together by one compiled NNLS
+    (:func:`.lawson.solve_rows`), the others one by one by :func:`bounded_least_squares`. Padding
+    points (where ``usable`` is False) take no part.
+
+    Returns:
+        The distances ``(r,)`` [N], the multipliers ``(r, n)`` [N/m] and the usable masks ``(r, n)``.
+    """
     if usable is None:
         usable = usable_mask(points, normals, friction, com, grasp)
-    alpha = np.zeros(len(points))
-    if not usable.any():
-        return float(np.linalg.norm(demand)), alpha, usable
-    generators = (com[None, :] - points[usable]).T
-    bounded = force_limits is not None and bool(np.isfinite(force_limits).any())
-    if not bounded and (grasp is None or not grasp.any()):
-        weights, residual = nnls(generators, -demand)
-        alpha[usable] = weights
-        return float(residual), alpha, usable
-    limits = np.full(len(points), np.inf) if force_limits is None else force_limits
-    pulls = np.zeros(len(points), dtype=bool) if grasp is None else grasp
-    low, high = multiplier_bounds(points[usable], com, limits[usable], pulls[usable])
-    weights = bounded_least_squares(generators, -demand, low, high)
-    alpha[usable] = weights
-    return float(np.linalg.norm(generators @ weights + demand)), alpha, usable
+    usable = np.asarray(usable, dtype=bool)
+    generators = com[:, None, :] - points
+    bounded = np.zeros(len(points), dtype=bool)
+    if force_limits is not None:
+        bounded |= np.isfinite(force_limits).any(axis=1)
+    if grasp is not None:
+        bounded |= grasp.any(axis=1)
+    if not bounded.any():
+        alpha, residuals = solve_rows(generators, usable, -demand)
+        return residuals, alpha, usable
+    alpha = np.zeros(usable.shape)
+    residuals = np.zeros(len(points))
+    plain = np.flatnonzero(~bounded)
+    if len(plain):
+        alpha[plain], residuals[plain] = solve_rows(generators[plain], usable[plain], -demand[plain])
+    limits = np.full(usable.shape, np.inf) if force_limits is None else force_limits
+    pulls = np.zeros(usable.shape, dtype=bool) if grasp is None else grasp
+    for i in np.flatnonzero(bounded):
+        mask = usable[i]
+        if not mask.any():
+            residuals[i] = float(np.linalg.norm(demand[i]))
+            continue
+        matrix = generators[i, mask].T
+        low, high = multiplier_bounds(points[i, mask], com[i], limits[i, mask], pulls[i, mask])
+        weights = bounded_least_squares(matrix, -demand[i], low, high)
+        alpha[i, mask] = weights
+        residuals[i] = float(np.linalg.norm(matrix @ weights + demand[i]))
+    return residuals, alpha, usable
 
 
 def bounded_least_squares(

@@ -1,0 +1,197 @@
+"""Lawson-Hanson non-negative least squares in R^3, many rows in one compiled call (numba, loaded lazily).
+
+Each row is min ||G w - b|| over w >= 0 with the columns of G the row's usable generators
+(:func:`baloco.balance.criterion.cone_residuals`). The active-set method of Lawson and Hanson
+(Solving Least Squares Problems, ch. 23) is exact: it stops when the KKT conditions hold to
+round-off, the least squares on the passive set solved by Gram-Schmidt with reorthogonalisation.
+Its passive columns stay linearly independent, so there are at most 3 of them. numba is imported
+on the first call only, so that ``import baloco`` does not load it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+EPSILON = float(np.finfo(float).eps)
+DEPENDENT = 1e-10  # a column whose part orthogonal to the passive ones is this fraction of its norm adds nothing
+
+
+def _passive_solution(
+    matrix: NDArray[np.float64],
+    target: NDArray[np.float64],
+    passive: NDArray[np.int64],
+    count: int,
+    q: NDArray[np.float64],
+    r: NDArray[np.float64],
+    solution: NDArray[np.float64],
+) -> bool:
+    """Least-squares weights of the ``count`` columns ``passive[:count]`` of ``matrix`` ``(3, m)`` for ``target``
+    into ``solution[:count]`` (``q``, ``r``: 3 x 3 scratch); whether the last column is independent of the others."""
+    for k in range(count):
+        j = passive[k]
+        c0, c1, c2 = matrix[0, j], matrix[1, j], matrix[2, j]
+        norm = math.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        for p in range(k):
+            r[p, k] = 0.0
+        for _ in range(2):  # twice is enough (Kahan): the columns stay orthogonal to round-off
+            for p in range(k):
+                projection = q[0, p] * c0 + q[1, p] * c1 + q[2, p] * c2
+                r[p, k] += projection
+                c0 -= projection * q[0, p]
+                c1 -= projection * q[1, p]
+                c2 -= projection * q[2, p]
+        length = math.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        if length <= DEPENDENT * norm or length == 0.0:
+            return False
+        r[k, k] = length
+        q[0, k], q[1, k], q[2, k] = c0 / length, c1 / length, c2 / length
+    for k in range(count - 1, -1, -1):
+        value = q[0, k] * target[0] + q[1, k] * target[1] + q[2, k] * target[2]
+        for p in range(k + 1, count):
+            value -= r[k, p] * solution[p]
+        solution[k] = value / r[k, k]
+    return True
+
+
+def _gap(
+    matrix: NDArray[np.float64], weights: NDArray[np.float64], target: NDArray[np.float64], gap: NDArray[np.float64]
+) -> float:
+    """target - matrix weights into ``gap`` ``(3,)``; its norm."""
+    g0, g1, g2 = target[0], target[1], target[2]
+    for j in range(matrix.shape[1]):
+        w = weights[j]
+        if w != 0.0:
+            g0 -= w * matrix[0, j]
+            g1 -= w * matrix[1, j]
+            g2 -= w * matrix[2, j]
+    gap[0], gap[1], gap[2] = g0, g1, g2
+    return math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+
+
+def nnls_columns(matrix: NDArray[np.float64], target: NDArray[np.float64], weights: NDArray[np.float64]) -> float:
+    """argmin ||matrix w - target|| over w >= 0 for ``matrix`` ``(3, m)`` (Lawson-Hanson) into ``weights`` ``(m,)``
+    (zero on entry); the distance."""
+    m = matrix.shape[1]
+    passive = np.zeros(3, dtype=np.int64)
+    q = np.zeros((3, 3))
+    r = np.zeros((3, 3))
+    solution = np.zeros(3)
+    gap = np.zeros(3)
+    count = 0
+    scale = 0.0
+    for j in range(m):
+        scale = max(scale, math.sqrt(matrix[0, j] ** 2 + matrix[1, j] ** 2 + matrix[2, j] ** 2))
+    size = math.sqrt(target[0] ** 2 + target[1] ** 2 + target[2] ** 2)
+    tolerance = 10.0 * (m + 3) * EPSILON * scale * size  # round-off of the gradient
+    excluded = np.zeros(m, dtype=np.bool_)
+    in_passive = np.zeros(m, dtype=np.bool_)
+    for _ in range(3 * m + 3):
+        _gap(matrix, weights, target, gap)
+        entering, best = -1, tolerance
+        for j in range(m):
+            gradient = matrix[0, j] * gap[0] + matrix[1, j] * gap[1] + matrix[2, j] * gap[2]
+            if not in_passive[j] and not excluded[j] and gradient > best:
+                entering, best = j, gradient
+        if entering < 0 or count == 3:
+            break
+        passive[count] = entering
+        count += 1
+        in_passive[entering] = True
+        first = True
+        while count > 0:
+            independent = _passive_solution(matrix, target, passive, count, q, r, solution)
+            if first and (not independent or solution[count - 1] <= 0.0):
+                count -= 1  # round-off made the entering column useless: try the next one
+                in_passive[entering] = False
+                excluded[entering] = True
+                break
+            first = False
+            feasible = True
+            for k in range(count):
+                feasible = feasible and solution[k] > 0.0
+            if feasible:
+                for k in range(count):
+                    weights[passive[k]] = solution[k]
+                excluded[:] = False
+                break
+            step, blocking = 1.0, -1
+            for k in range(count):
+                if solution[k] <= 0.0:
+                    current = weights[passive[k]]
+                    ratio = current / (current - solution[k])
+                    if ratio < step or blocking < 0:
+                        step, blocking = ratio, k
+            kept = 0
+            for k in range(count):
+                j = passive[k]
+                weights[j] += step * (solution[k] - weights[j])
+                if k == blocking or weights[j] <= 0.0:
+                    weights[j] = 0.0
+                    in_passive[j] = False
+                else:
+                    passive[kept] = j
+                    kept += 1
+            count = kept
+    return _gap(matrix, weights, target, gap)
+
+
+def nnls_rows(
+    generators: NDArray[np.float64],
+    usable: NDArray[np.bool_],
+    targets: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    residuals: NDArray[np.float64],
+) -> None:
+    """Fill ``weights`` ``(r, n)`` and ``residuals`` ``(r,)`` with each row's NNLS of its usable generators.
+
+    Row i solves min ||sum_j w_j generators[i, j] - targets[i]|| over w >= 0 on the j with ``usable[i, j]``
+    (``generators`` ``(r, n, 3)``, ``targets`` ``(r, 3)``); the other weights are left as they are (zero).
+    """
+    rows, n = usable.shape
+    columns = np.zeros(n, dtype=np.int64)
+    matrix = np.zeros((3, n))
+    solution = np.zeros(n)
+    for i in range(rows):
+        m = 0
+        for j in range(n):
+            if usable[i, j]:
+                columns[m] = j
+                matrix[0, m], matrix[1, m], matrix[2, m] = generators[i, j, 0], generators[i, j, 1], generators[i, j, 2]
+                m += 1
+        solution[:m] = 0.0
+        residuals[i] = nnls_columns(matrix[:, :m], targets[i], solution[:m])
+        for k in range(m):
+            weights[i, columns[k]] = solution[k]
+
+
+_compiled: list[Callable[..., Any]] = []
+
+
+def solve_rows(
+    generators: NDArray[np.float64], usable: NDArray[np.bool_], targets: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The weights ``(r, n)`` and residual distances ``(r,)`` of :func:`nnls_rows`, by its compiled form."""
+    if not _compiled:
+        import numba
+
+        options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
+        global _passive_solution, _gap, nnls_columns
+        _passive_solution = numba.njit(**options)(_passive_solution)
+        _gap = numba.njit(**options)(_gap)
+        nnls_columns = numba.njit(**options)(nnls_columns)
+        _compiled.append(numba.njit(**options)(nnls_rows))
+    weights = np.zeros(usable.shape)
+    residuals = np.zeros(len(usable))
+    _compiled[0](
+        np.ascontiguousarray(generators, dtype=float),
+        np.ascontiguousarray(usable, dtype=np.bool_),
+        np.ascontiguousarray(targets, dtype=float),
+        weights,
+        residuals,
+    )
+    return weights, residuals
