@@ -47,14 +47,20 @@ def usable_mask(
     ``(..., n, 3)``, ``friction`` and ``grasp`` ``(..., n)``, ``com`` ``(..., 3)``.
     """
     d = com[..., None, :] - points
-    normal_part = np.sum(d * normals, axis=-1)
-    tangential = np.linalg.norm(d - normal_part[..., None] * normals, axis=-1)
-    with np.errstate(invalid="ignore"):
-        inside = np.where(np.isinf(friction), True, tangential <= friction * normal_part)
+    normal_part = _dot(d, normals)
+    tangent = d - normal_part[..., None] * normals
+    tangential = np.sqrt(_dot(tangent, tangent))
+    bounded = np.isfinite(friction)
+    inside = (tangential <= np.where(bounded, friction, 0.0) * normal_part) | ~bounded
     usable = (normal_part > 0) & inside
     if grasp is not None:
         usable = usable | grasp
     return np.asarray(usable, dtype=bool)
+
+
+def _dot(first: NDArray[np.float64], second: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Dot products along the last axis (of length 3), summed left to right as ``np.sum`` does, faster."""
+    return np.asarray(first[..., 0] * second[..., 0] + first[..., 1] * second[..., 1] + first[..., 2] * second[..., 2])
 
 
 def multiplier_bounds(

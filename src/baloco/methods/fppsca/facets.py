@@ -312,6 +312,9 @@ def contact_plane(contacts: ContactSet) -> tuple[NDArray[np.float64], NDArray[np
     return centre, vt[2]
 
 
+PLANES: OrderedDict[bytes, tuple[NDArray[np.float64], NDArray[np.float64]] | None] = OrderedDict()
+""":func:`contact_plane` of contact points, by the points: the same for every solve that meets them."""
+
 SHARED: OrderedDict[bytes, Facets] = OrderedDict()
 """Facets of coplanar points seen from one side, by the points, gravity and side: the same for every CoM on
 that side, so shared by every solve that meets the same contacts (each :class:`FacetCache` is one solve's)."""
@@ -413,9 +416,7 @@ class FacetCache:
         """Facets of the used points of ``contacts``; for coplanar contacts seen from off their plane, the
         same for every CoM on that side when they span a cone (cached by set, side and mask)."""
         gravity = self.scenario.gravity
-        if id(contacts) not in self.planes:
-            self.planes[id(contacts)] = contact_plane(contacts)
-        plane = self.planes[id(contacts)]
+        plane = self._plane(contacts)
         height = 0.0 if plane is None else float((com - plane[0]) @ plane[1])
         if plane is None or abs(height) <= 1e-6:
             return hull_facets(contacts.points[used], com, gravity)
@@ -428,6 +429,22 @@ class FacetCache:
             self.subsets[key] = found
         return found
 
+    def _plane(self, contacts: ContactSet) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+        """:func:`contact_plane` of ``contacts``, kept by this cache (by set) and across solves (by points)."""
+        known = id(contacts)
+        if known in self.planes:
+            return self.planes[known]
+        key = np.ascontiguousarray(contacts.points).tobytes()
+        if key in PLANES:
+            PLANES.move_to_end(key)
+            plane = PLANES[key]
+        else:
+            plane = PLANES[key] = contact_plane(contacts)
+            while len(PLANES) > SHARED_FACETS:
+                PLANES.popitem(last=False)
+        self.planes[known] = plane
+        return plane
+
     def _planes(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
         """Per sample: a point and the normal of its contact set's plane (NaN if none) and the set's key."""
         if self.stacked_planes is None:
@@ -435,9 +452,7 @@ class FacetCache:
             centres = np.full((len(sets), 3), np.nan)
             normals = np.full((len(sets), 3), np.nan)
             for i, contacts in enumerate(sets):
-                if id(contacts) not in self.planes:
-                    self.planes[id(contacts)] = contact_plane(contacts)
-                plane = self.planes[id(contacts)]
+                plane = self._plane(contacts)
                 if plane is not None:
                     centres[i], normals[i] = plane
             keys = np.array([id(c) for c in sets], dtype=np.int64)
@@ -473,9 +488,7 @@ class FacetCache:
             except PaperFacetsError as exc:
                 raise OptionError("facets", f"at t = {scenario.times[sample]:g} s {exc}; use facets='hull'") from None
         key = id(contacts)
-        if key not in self.planes:
-            self.planes[key] = contact_plane(contacts)
-        plane = self.planes[key]
+        plane = self._plane(contacts)
         height = 0.0 if plane is None else float((com - plane[0]) @ plane[1])
         if plane is not None and abs(height) > 1e-6:
             key = 2 * key + int(height > 0)

@@ -88,19 +88,15 @@ class PointUsage:
     @classmethod
     def of(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
         """The index of ``scenario``'s points and of the rows of ``points``."""
-        sets = scenario.contact_sets
-        sizes = np.array([c.size for c in sets], dtype=np.int64)
+        stacked = scenario.stacked_contacts  # shared with the check, which pads the same sets
+        valid = stacked.valid
+        sizes = np.count_nonzero(valid, axis=1).astype(np.int64)
         starts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-        sample = np.repeat(np.arange(len(sets), dtype=np.int64), sizes)
-        stacked = [c for c in sets if c.size]
-
-        def cat(name: str, empty: NDArray[Any]) -> NDArray[Any]:
-            return np.concatenate([getattr(c, name) for c in stacked]) if stacked else empty
-
-        all_points = cat("points", np.zeros((0, 3)))
-        all_normals = cat("normals", np.zeros((0, 3)))
-        friction = cat("friction", np.zeros(0)) * (1 - friction_margin)
-        grasp = cat("grasp", np.zeros(0, dtype=bool))
+        sample = np.repeat(np.arange(len(sizes), dtype=np.int64), sizes)
+        all_points = stacked.points[valid]
+        all_normals = stacked.normals[valid]
+        friction = stacked.friction[valid] * (1 - friction_margin)
+        grasp = stacked.grasp[valid]
         cone_rows, cone_points = _pairs(starts, points.cone_samples)
         match = np.all(np.abs(all_points[cone_points] - points.cone_points[cone_rows]) <= 1e-12, axis=1)
         cone_rows, cone_points = cone_rows[match], cone_points[match]
