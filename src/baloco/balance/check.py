@@ -192,18 +192,25 @@ def _certificates(
     scenario: Scenario, trajectory: Trajectory, points: NDArray[np.float64], alpha: NDArray[np.float64]
 ) -> NDArray[np.bool_]:
     """Fill ``alpha`` with the file's multipliers; True on rows whose points are the scenario's."""
-    certified = np.zeros(len(points), dtype=bool)
-    if len(trajectory.alpha) != len(points) or len(trajectory.contact_points) != len(points):
-        return certified
+    rows = len(points)
+    if len(trajectory.alpha) != rows or len(trajectory.contact_points) != rows:
+        return np.zeros(rows, dtype=bool)
+    sizes = [s.size for s in scenario.contact_sets[:rows]]
+    certified = np.array(
+        [
+            len(multipliers) == m and contact_points.shape == (m, 3)
+            for multipliers, contact_points, m in zip(trajectory.alpha, trajectory.contact_points, sizes, strict=True)
+        ],
+        dtype=bool,
+    )
     filed = np.zeros_like(points)
-    for i, (multipliers, contact_points) in enumerate(zip(trajectory.alpha, trajectory.contact_points, strict=True)):
-        m = len(multipliers)
-        expected = scenario.contact_sets[i].size
-        if m != expected or contact_points.shape != (expected, 3):
-            continue
-        alpha[i, :m] = multipliers
-        filed[i, :m] = contact_points
-        certified[i] = True
-    same = np.all(np.abs(filed - points) <= 1e-9, axis=(1, 2))
+    kept = np.flatnonzero(certified)
+    if len(kept):
+        entries = np.arange(points.shape[1])[None, :] < np.array(sizes)[:, None]
+        entries &= certified[:, None]
+        alpha[entries] = np.concatenate([trajectory.alpha[i] for i in kept])
+        filed[entries] = np.concatenate([trajectory.contact_points[i] for i in kept])
+    close = np.abs(filed - points) <= 1e-9
+    same = np.all(close.reshape(rows, -1), axis=1)
     finite = np.all(np.isfinite(alpha), axis=1)
     return np.asarray(certified & same & finite, dtype=bool)

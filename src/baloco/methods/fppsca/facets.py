@@ -394,17 +394,18 @@ class FacetCache:
             ]
         # Coplanar contact sets seen from off their plane: one cached facet set per set and side.
         centres, normals, keys = self._planes()
-        heights = np.sum((com - centres) * normals, axis=1)
+        offset = com - centres
+        heights = offset[:, 0] * normals[:, 0] + offset[:, 1] * normals[:, 1] + offset[:, 2] * normals[:, 2]
         side = np.where(np.abs(heights) > 1e-6, 2 * keys + (heights > 0), -1)
         if complete is None:
             complete = np.ones(k + 1, dtype=bool) if used is None else np.array([bool(u.all()) for u in used])
-        shared = ((side >= 0) & complete & ~self._flight()).tolist()
-        sides = side.tolist()
-        out = [no_facets("flight")]
-        for i in range(1, k + 1):
-            found = self.coplanar.get(sides[i]) if shared[i] else None
-            out.append(found if found is not None else self.at(i, com[i], None, None if used is None else used[i]))
-        return out
+        shared = (side >= 0) & complete & ~self._flight()
+        coplanar = self.coplanar
+        out: list[Facets | None] = [no_facets("flight")]
+        out += [coplanar.get(s) if keep else None for s, keep in zip(side[1:].tolist(), shared[1:].tolist())]
+        for i in [i for i, found in enumerate(out) if found is None]:
+            out[i] = self.at(i, com[i], None, None if used is None else used[i])
+        return [found for found in out if found is not None]
 
     def _flight(self) -> NDArray[np.bool_]:
         """Per sample, whether it has no contact."""

@@ -98,14 +98,15 @@ class PointUsage:
         friction = stacked.friction[valid] * (1 - friction_margin)
         grasp = stacked.grasp[valid]
         cone_rows, cone_points = _pairs(starts, points.cone_samples)
-        match = np.all(np.abs(all_points[cone_points] - points.cone_points[cone_rows]) <= 1e-12, axis=1)
+        close = np.abs(all_points[cone_points] - points.cone_points[cone_rows]) <= 1e-12
+        match = close[:, 0] & close[:, 1] & close[:, 2]
         cone_rows, cone_points = cone_rows[match], cone_points[match]
         unmatched = np.bincount(cone_rows, minlength=len(points.cone_samples)) == 0
         distance_rows, distance_points = _pairs(starts, points.distance_samples)
         normals = points.distance_normals[distance_rows]
-        mine = np.abs(np.sum(all_normals[distance_points] * normals, axis=1) - 1.0) <= 1e-9
+        mine = np.abs(_dot(all_normals[distance_points], normals) - 1.0) <= 1e-9
         distance_rows, distance_points = distance_rows[mine], distance_points[mine]
-        heights = np.sum(all_points[distance_points] * points.distance_normals[distance_rows], axis=1)
+        heights = _dot(all_points[distance_points], points.distance_normals[distance_rows])
         return cls(
             scenario,
             sample,
@@ -144,6 +145,11 @@ class PointUsage:
         ]  # a table top above the CoM shares the feet's normal: it must not lift their row
         complete = np.bincount(self.sample[~mask], minlength=num_samples) == 0
         return UsedPoints(per_sample, cones, distances, offsets, mask, complete)
+
+
+def _dot(first: NDArray[np.float64], second: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Row-wise dot products of ``(n, 3)`` arrays, summed left to right as ``np.sum`` does, faster."""
+    return np.asarray(first[:, 0] * second[:, 0] + first[:, 1] * second[:, 1] + first[:, 2] * second[:, 2])
 
 
 def _pairs(starts: NDArray[np.int64], samples: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
