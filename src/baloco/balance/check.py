@@ -119,7 +119,8 @@ def check_balance(
     certificate: clipped to alpha >= 0 and restricted to the points this check
     finds usable, their residual bounds the distance to the cone from above,
     so a row they bring within tolerance is balanced whoever computed them.
-    Every other row gets its exact distance by NNLS (all of them in one call, :func:`.criterion.cone_residuals`). ``residuals`` therefore
+    Every other row gets its exact distance by NNLS (all in one call,
+    :func:`~baloco.balance.criterion.cone_residuals`). ``residuals`` therefore
     holds, per row, the certificate's residual when it passes and the NNLS
     distance otherwise; ``use_multipliers=False`` gives NNLS distances on all rows.
 
