@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,7 +28,7 @@ from numpy.typing import NDArray
 from ..model import Scenario
 from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajectory
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
-from .criterion import TOLERANCE_RATIO, contact_set_residual
+from .criterion import TOLERANCE_RATIO, cone_residuals
 from .placement import placement
 from .usage import contact_warnings
 
@@ -123,12 +124,22 @@ def check_stop(
     if tolerance is None:
         tolerance = TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
     contacts = scenario.contact_sets[-1]
-
-    def residual(position: NDArray[np.float64], acceleration: NDArray[np.float64]) -> float:
-        demand = scenario.mass * (scenario.gravity - acceleration)
-        return contact_set_residual(contacts, position, demand)[0]
-
     x, v, a = stop.com, stop.com_velocity, stop.com_acceleration
+    positions, accelerations = np.vstack([x, x[-1:]]), np.vstack([a, np.zeros((1, 3))])  # the last also at rest
+    rows = len(positions)
+
+    def tiled(values: NDArray[Any]) -> NDArray[Any]:
+        return np.broadcast_to(values, (rows, *values.shape))
+
+    residuals = cone_residuals(
+        tiled(contacts.points),
+        tiled(contacts.normals),
+        tiled(contacts.friction),
+        positions,
+        scenario.mass * (scenario.gravity[None, :] - accelerations),
+        tiled(contacts.force_limits),
+        tiled(contacts.grasp),
+    )[0]
     steps = np.diff(stop.t)
     increasing = bool(np.all(steps > 0))
     start_error = max(
@@ -143,8 +154,8 @@ def check_stop(
         rate = np.diff(v, axis=0) / steps[:, None]
         velocity_error = float(np.max(_segment_distance(rate, a[:-1], a[1:]) * steps))
     return StopReport(
-        residuals=np.array([residual(x[i], a[i]) for i in range(len(x))]),
-        static_residual=residual(x[-1], np.zeros(3)),
+        residuals=residuals[:-1],
+        static_residual=float(residuals[-1]),
         tolerance=tolerance,
         start_error=start_error,
         position_error=position_error,
