@@ -400,11 +400,12 @@ class FacetCache:
         if complete is None:
             complete = np.ones(k + 1, dtype=bool) if used is None else np.array([bool(u.all()) for u in used])
         shared = (side >= 0) & complete & ~self._flight()
-        coplanar, pairs = self.coplanar, zip(side[1:].tolist(), shared[1:].tolist(), strict=True)
+        coplanar, sides, keep = self.coplanar, side.tolist(), shared.tolist()
         out: list[Facets | None] = [no_facets("flight")]
-        out += [coplanar.get(s) if keep else None for s, keep in pairs]
-        for i in [i for i, found in enumerate(out) if found is None]:
-            out[i] = self.at(i, com[i], None, None if used is None else used[i])
+        out += [coplanar.get(sides[i]) if keep[i] else None for i in range(1, k + 1)]
+        for i in [i for i, found in enumerate(out) if found is None]:  # at() fills coplanar for the next ones
+            found = coplanar.get(sides[i]) if keep[i] else None
+            out[i] = found if found is not None else self.at(i, com[i], None, None if used is None else used[i])
         return [found for found in out if found is not None]
 
     def _flight(self) -> NDArray[np.bool_]:
