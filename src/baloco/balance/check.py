@@ -165,14 +165,14 @@ def check_balance(
     rest = np.flatnonzero(~(residuals <= tolerance))
     if len(rest):
         residuals[rest], alpha[rest], _ = cone_residuals(
-            contacts.points[rest],
-            contacts.normals[rest],
-            contacts.friction[rest],
-            com[rest],
-            demand[rest],
-            contacts.force_limits[rest],
-            contacts.grasp[rest],
-            usable[rest],
+            contacts.points.take(rest, axis=0),
+            contacts.normals.take(rest, axis=0),
+            contacts.friction.take(rest, axis=0),
+            com.take(rest, axis=0),
+            demand.take(rest, axis=0),
+            contacts.force_limits.take(rest, axis=0),
+            contacts.grasp.take(rest, axis=0),
+            usable.take(rest, axis=0),
         )
     residuals = np.where(np.isfinite(residuals), residuals, np.inf)
     stored = trajectory.contact_forces

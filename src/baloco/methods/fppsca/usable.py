@@ -97,15 +97,15 @@ class PointUsage:
         friction = stacked.friction[valid] * (1 - friction_margin)
         grasp = stacked.grasp[valid]
         cone_rows, cone_points = _pairs(starts, points.cone_samples)
-        close = np.abs(all_points[cone_points] - points.cone_points[cone_rows]) <= 1e-12
+        close = np.abs(all_points.take(cone_points, axis=0) - points.cone_points.take(cone_rows, axis=0)) <= 1e-12
         match = close[:, 0] & close[:, 1] & close[:, 2]
         cone_rows, cone_points = cone_rows[match], cone_points[match]
         unmatched = np.bincount(cone_rows, minlength=len(points.cone_samples)) == 0
         distance_rows, distance_points = _pairs(starts, points.distance_samples)
-        normals = points.distance_normals[distance_rows]
-        mine = np.abs(_dot(all_normals[distance_points], normals) - 1.0) <= 1e-9
+        normals = points.distance_normals.take(distance_rows, axis=0)
+        mine = np.abs(_dot(all_normals.take(distance_points, axis=0), normals) - 1.0) <= 1e-9
         distance_rows, distance_points = distance_rows[mine], distance_points[mine]
-        heights = _dot(all_points[distance_points], points.distance_normals[distance_rows])
+        heights = _dot(all_points.take(distance_points, axis=0), normals[mine])
         return cls(
             scenario,
             sample,
@@ -123,7 +123,8 @@ class PointUsage:
 
     def at(self, com: NDArray[np.float64]) -> UsedPoints:
         """The points used at CoM positions ``com`` ``(K+1, 3)`` (all of a sample's when none is usable)."""
-        mask = usable_mask(self.points[:, None], self.normals[:, None], self.friction[:, None], com[self.sample])[:, 0]
+        at_points = com.take(self.sample, axis=0)
+        mask = usable_mask(self.points[:, None], self.normals[:, None], self.friction[:, None], at_points)[:, 0]
         mask |= self.grasp
         num_samples = len(self.starts) - 1
         any_usable = np.bincount(self.sample[mask], minlength=num_samples) > 0
