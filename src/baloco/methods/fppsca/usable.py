@@ -14,7 +14,7 @@ assembled anew.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from itertools import pairwise
 
 import numpy as np
@@ -47,7 +47,7 @@ class UsedPoints:
 
     def same(self, other: UsedPoints | None) -> bool:
         """Whether ``other`` keeps the same rows."""
-        return (
+        return other is self or (
             other is not None
             and np.array_equal(self.cones, other.cones)
             and np.array_equal(self.distances, other.distances)
@@ -83,6 +83,7 @@ class PointUsage:
     distance_pairs: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]
     num_cones: int
     distance_offsets: NDArray[np.float64]
+    last: list[UsedPoints] = field(default_factory=list, compare=False)  # the sets of the last call to at()
 
     @classmethod
     def of(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
@@ -129,6 +130,8 @@ class PointUsage:
         num_samples = len(self.starts) - 1
         any_usable = np.bincount(self.sample[mask], minlength=num_samples) > 0
         mask |= ~any_usable[self.sample]  # a sample with no usable point keeps them all (the paper's reading)
+        if self.last and np.array_equal(self.last[0].flat, mask):
+            return self.last[0]  # everything below is a function of the mask
         per_sample = tuple(mask[a:b] for a, b in pairwise(self.starts.tolist()))
         cone_rows, cone_points = self.cone_pairs
         cones = np.bincount(cone_rows[mask[cone_points]], minlength=self.num_cones) > 0
@@ -144,7 +147,8 @@ class PointUsage:
             distances
         ]  # a table top above the CoM shares the feet's normal: it must not lift their row
         complete = np.bincount(self.sample[~mask], minlength=num_samples) == 0
-        return UsedPoints(per_sample, cones, distances, offsets, mask, complete)
+        self.last[:] = [UsedPoints(per_sample, cones, distances, offsets, mask, complete)]
+        return self.last[0]
 
 
 def _dot(first: NDArray[np.float64], second: NDArray[np.float64]) -> NDArray[np.float64]:
