@@ -155,7 +155,7 @@ def check_balance(
     alpha = np.zeros(contacts.valid.shape)
     residuals = np.full(rows, np.inf)
     if use_multipliers:
-        certified = _certificates(scenario, trajectory, contacts.points, alpha)
+        certified = _certificates(scenario, trajectory, contacts.points, contacts.valid, alpha)
         low, high = multiplier_bounds(contacts.points, com, contacts.force_limits, contacts.grasp)
         alpha = np.where(usable & certified[:, None], np.clip(alpha, low, high), 0.0)
         generators = contacts.points - com[:, None, :]
@@ -190,9 +190,14 @@ def check_balance(
 
 
 def _certificates(
-    scenario: Scenario, trajectory: Trajectory, points: NDArray[np.float64], alpha: NDArray[np.float64]
+    scenario: Scenario,
+    trajectory: Trajectory,
+    points: NDArray[np.float64],
+    valid: NDArray[np.bool_],
+    alpha: NDArray[np.float64],
 ) -> NDArray[np.bool_]:
-    """Fill ``alpha`` with the file's multipliers; True on rows whose points are the scenario's."""
+    """Fill ``alpha`` with the file's multipliers; True on rows whose points are the scenario's (``points``,
+    padded, real where ``valid``)."""
     rows = len(points)
     if len(trajectory.alpha) != rows or len(trajectory.contact_points) != rows:
         return np.zeros(rows, dtype=bool)
@@ -207,8 +212,7 @@ def _certificates(
     filed = np.zeros_like(points)
     kept = np.flatnonzero(certified)
     if len(kept):
-        entries = np.arange(points.shape[1])[None, :] < np.array(sizes)[:, None]
-        entries &= certified[:, None]
+        entries = valid & certified[:, None]
         alpha[entries] = np.concatenate([trajectory.alpha[i] for i in kept])
         filed[entries] = np.concatenate([trajectory.contact_points[i] for i in kept])
     close = np.abs(filed - points) <= 1e-9
