@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from ..exceptions import BalocoError
 from ..model import Scenario
 from ..trajectory import Discretization, Trajectory
-from .criterion import TOLERANCE_RATIO, cone_residual, multiplier_bounds, usable_mask
+from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, usable_mask
 from .forces import force_error
 from .placement import placement
 
@@ -119,7 +119,8 @@ def check_balance(
     certificate: clipped to alpha >= 0 and restricted to the points this check
     finds usable, their residual bounds the distance to the cone from above,
     so a row they bring within tolerance is balanced whoever computed them.
-    Every other row gets its exact distance by NNLS. ``residuals`` therefore
+    Every other row gets its exact distance by NNLS (all in one call,
+    :func:`~baloco.balance.criterion.cone_residuals`). ``residuals`` therefore
     holds, per row, the certificate's residual when it passes and the NNLS
     distance otherwise; ``use_multipliers=False`` gives NNLS distances on all rows.
 
@@ -154,25 +155,24 @@ def check_balance(
     alpha = np.zeros(contacts.valid.shape)
     residuals = np.full(rows, np.inf)
     if use_multipliers:
-        certified = _certificates(scenario, trajectory, contacts.points, alpha)
+        certified = _certificates(scenario, trajectory, contacts.points, contacts.valid, alpha)
         low, high = multiplier_bounds(contacts.points, com, contacts.force_limits, contacts.grasp)
         alpha = np.where(usable & certified[:, None], np.clip(alpha, low, high), 0.0)
         generators = contacts.points - com[:, None, :]
         gap = np.linalg.norm(demand - np.einsum("rn,rnd->rd", alpha, generators), axis=1)
         residuals = np.where(certified & (gap <= tolerance), gap, np.inf)
     sizes = [s.size for s in scenario.contact_sets[:rows]]
-    for i in np.flatnonzero(~(residuals <= tolerance)):
-        m = sizes[i]
-        alpha[i] = 0.0
-        residuals[i], alpha[i, :m], _ = cone_residual(
-            contacts.points[i, :m],
-            contacts.normals[i, :m],
-            contacts.friction[i, :m],
-            com[i],
-            demand[i],
-            contacts.force_limits[i, :m],
-            contacts.grasp[i, :m],
-            usable[i, :m],
+    rest = np.flatnonzero(~(residuals <= tolerance))
+    if len(rest):
+        residuals[rest], alpha[rest], _ = cone_residuals(
+            contacts.points.take(rest, axis=0),
+            contacts.normals.take(rest, axis=0),
+            contacts.friction.take(rest, axis=0),
+            com.take(rest, axis=0),
+            demand.take(rest, axis=0),
+            contacts.force_limits.take(rest, axis=0),
+            contacts.grasp.take(rest, axis=0),
+            usable.take(rest, axis=0),
         )
     residuals = np.where(np.isfinite(residuals), residuals, np.inf)
     stored = trajectory.contact_forces
@@ -190,21 +190,32 @@ def check_balance(
 
 
 def _certificates(
-    scenario: Scenario, trajectory: Trajectory, points: NDArray[np.float64], alpha: NDArray[np.float64]
+    scenario: Scenario,
+    trajectory: Trajectory,
+    points: NDArray[np.float64],
+    valid: NDArray[np.bool_],
+    alpha: NDArray[np.float64],
 ) -> NDArray[np.bool_]:
-    """Fill ``alpha`` with the file's multipliers; True on rows whose points are the scenario's."""
-    certified = np.zeros(len(points), dtype=bool)
-    if len(trajectory.alpha) != len(points) or len(trajectory.contact_points) != len(points):
-        return certified
+    """Fill ``alpha`` with the file's multipliers; True on rows whose points are the scenario's (``points``,
+    padded, real where ``valid``)."""
+    rows = len(points)
+    if len(trajectory.alpha) != rows or len(trajectory.contact_points) != rows:
+        return np.zeros(rows, dtype=bool)
+    sizes = [s.size for s in scenario.contact_sets[:rows]]
+    certified = np.array(
+        [
+            len(multipliers) == m and contact_points.shape == (m, 3)
+            for multipliers, contact_points, m in zip(trajectory.alpha, trajectory.contact_points, sizes, strict=True)
+        ],
+        dtype=bool,
+    )
     filed = np.zeros_like(points)
-    for i, (multipliers, contact_points) in enumerate(zip(trajectory.alpha, trajectory.contact_points, strict=True)):
-        m = len(multipliers)
-        expected = scenario.contact_sets[i].size
-        if m != expected or contact_points.shape != (expected, 3):
-            continue
-        alpha[i, :m] = multipliers
-        filed[i, :m] = contact_points
-        certified[i] = True
-    same = np.all(np.abs(filed - points) <= 1e-9, axis=(1, 2))
+    kept = np.flatnonzero(certified)
+    if len(kept):
+        entries = valid & certified[:, None]
+        alpha[entries] = np.concatenate([trajectory.alpha[i] for i in kept])
+        filed[entries] = np.concatenate([trajectory.contact_points[i] for i in kept])
+    close = np.abs(filed - points) <= 1e-9
+    same = np.all(close.reshape(rows, -1), axis=1)
     finite = np.all(np.isfinite(alpha), axis=1)
     return np.asarray(certified & same & finite, dtype=bool)

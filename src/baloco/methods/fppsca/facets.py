@@ -312,6 +312,9 @@ def contact_plane(contacts: ContactSet) -> tuple[NDArray[np.float64], NDArray[np
     return centre, vt[2]
 
 
+PLANES: OrderedDict[bytes, tuple[NDArray[np.float64], NDArray[np.float64]] | None] = OrderedDict()
+""":func:`contact_plane` of contact points, by the points: the same for every solve that meets them."""
+
 SHARED: OrderedDict[bytes, Facets] = OrderedDict()
 """Facets of coplanar points seen from one side, by the points, gravity and side: the same for every CoM on
 that side, so shared by every solve that meets the same contacts (each :class:`FacetCache` is one solve's)."""
@@ -391,17 +394,19 @@ class FacetCache:
             ]
         # Coplanar contact sets seen from off their plane: one cached facet set per set and side.
         centres, normals, keys = self._planes()
-        heights = np.sum((com - centres) * normals, axis=1)
+        offset = com - centres
+        heights = offset[:, 0] * normals[:, 0] + offset[:, 1] * normals[:, 1] + offset[:, 2] * normals[:, 2]
         side = np.where(np.abs(heights) > 1e-6, 2 * keys + (heights > 0), -1)
         if complete is None:
             complete = np.ones(k + 1, dtype=bool) if used is None else np.array([bool(u.all()) for u in used])
-        shared = ((side >= 0) & complete & ~self._flight()).tolist()
-        sides = side.tolist()
-        out = [no_facets("flight")]
-        for i in range(1, k + 1):
-            found = self.coplanar.get(sides[i]) if shared[i] else None
-            out.append(found if found is not None else self.at(i, com[i], None, None if used is None else used[i]))
-        return out
+        shared = (side >= 0) & complete & ~self._flight()
+        coplanar, sides, keep = self.coplanar, side.tolist(), shared.tolist()
+        out: list[Facets | None] = [no_facets("flight")]
+        out += [coplanar.get(sides[i]) if keep[i] else None for i in range(1, k + 1)]
+        for i in [i for i, found in enumerate(out) if found is None]:  # at() fills coplanar for the next ones
+            found = coplanar.get(sides[i]) if keep[i] else None
+            out[i] = found if found is not None else self.at(i, com[i], None, None if used is None else used[i])
+        return [found for found in out if found is not None]
 
     def _flight(self) -> NDArray[np.bool_]:
         """Per sample, whether it has no contact."""
@@ -413,9 +418,7 @@ class FacetCache:
         """Facets of the used points of ``contacts``; for coplanar contacts seen from off their plane, the
         same for every CoM on that side when they span a cone (cached by set, side and mask)."""
         gravity = self.scenario.gravity
-        if id(contacts) not in self.planes:
-            self.planes[id(contacts)] = contact_plane(contacts)
-        plane = self.planes[id(contacts)]
+        plane = self._plane(contacts)
         height = 0.0 if plane is None else float((com - plane[0]) @ plane[1])
         if plane is None or abs(height) <= 1e-6:
             return hull_facets(contacts.points[used], com, gravity)
@@ -428,6 +431,22 @@ class FacetCache:
             self.subsets[key] = found
         return found
 
+    def _plane(self, contacts: ContactSet) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+        """:func:`contact_plane` of ``contacts``, kept by this cache (by set) and across solves (by points)."""
+        known = id(contacts)
+        if known in self.planes:
+            return self.planes[known]
+        key = np.ascontiguousarray(contacts.points).tobytes()
+        if key in PLANES:
+            PLANES.move_to_end(key)
+            plane = PLANES[key]
+        else:
+            plane = PLANES[key] = contact_plane(contacts)
+            while len(PLANES) > SHARED_FACETS:
+                PLANES.popitem(last=False)
+        self.planes[known] = plane
+        return plane
+
     def _planes(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
         """Per sample: a point and the normal of its contact set's plane (NaN if none) and the set's key."""
         if self.stacked_planes is None:
@@ -435,9 +454,7 @@ class FacetCache:
             centres = np.full((len(sets), 3), np.nan)
             normals = np.full((len(sets), 3), np.nan)
             for i, contacts in enumerate(sets):
-                if id(contacts) not in self.planes:
-                    self.planes[id(contacts)] = contact_plane(contacts)
-                plane = self.planes[id(contacts)]
+                plane = self._plane(contacts)
                 if plane is not None:
                     centres[i], normals[i] = plane
             keys = np.array([id(c) for c in sets], dtype=np.int64)
@@ -473,9 +490,7 @@ class FacetCache:
             except PaperFacetsError as exc:
                 raise OptionError("facets", f"at t = {scenario.times[sample]:g} s {exc}; use facets='hull'") from None
         key = id(contacts)
-        if key not in self.planes:
-            self.planes[key] = contact_plane(contacts)
-        plane = self.planes[key]
+        plane = self._plane(contacts)
         height = 0.0 if plane is None else float((com - plane[0]) @ plane[1])
         if plane is not None and abs(height) > 1e-6:
             key = 2 * key + int(height > 0)

@@ -14,9 +14,8 @@ assembled anew.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from itertools import pairwise
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -48,7 +47,7 @@ class UsedPoints:
 
     def same(self, other: UsedPoints | None) -> bool:
         """Whether ``other`` keeps the same rows."""
-        return (
+        return other is self or (
             other is not None
             and np.array_equal(self.cones, other.cones)
             and np.array_equal(self.distances, other.distances)
@@ -84,32 +83,30 @@ class PointUsage:
     distance_pairs: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]
     num_cones: int
     distance_offsets: NDArray[np.float64]
+    last: list[UsedPoints] = field(default_factory=list, compare=False)  # the sets of the last call to at()
 
     @classmethod
     def of(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
         """The index of ``scenario``'s points and of the rows of ``points``."""
-        sets = scenario.contact_sets
-        sizes = np.array([c.size for c in sets], dtype=np.int64)
+        stacked = scenario.stacked_contacts  # shared with the check, which pads the same sets
+        valid = stacked.valid
+        sizes = np.count_nonzero(valid, axis=1).astype(np.int64)
         starts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-        sample = np.repeat(np.arange(len(sets), dtype=np.int64), sizes)
-        stacked = [c for c in sets if c.size]
-
-        def cat(name: str, empty: NDArray[Any]) -> NDArray[Any]:
-            return np.concatenate([getattr(c, name) for c in stacked]) if stacked else empty
-
-        all_points = cat("points", np.zeros((0, 3)))
-        all_normals = cat("normals", np.zeros((0, 3)))
-        friction = cat("friction", np.zeros(0)) * (1 - friction_margin)
-        grasp = cat("grasp", np.zeros(0, dtype=bool))
+        sample = np.repeat(np.arange(len(sizes), dtype=np.int64), sizes)
+        all_points = stacked.points[valid]
+        all_normals = stacked.normals[valid]
+        friction = stacked.friction[valid] * (1 - friction_margin)
+        grasp = stacked.grasp[valid]
         cone_rows, cone_points = _pairs(starts, points.cone_samples)
-        match = np.all(np.abs(all_points[cone_points] - points.cone_points[cone_rows]) <= 1e-12, axis=1)
+        close = np.abs(all_points.take(cone_points, axis=0) - points.cone_points.take(cone_rows, axis=0)) <= 1e-12
+        match = close[:, 0] & close[:, 1] & close[:, 2]
         cone_rows, cone_points = cone_rows[match], cone_points[match]
         unmatched = np.bincount(cone_rows, minlength=len(points.cone_samples)) == 0
         distance_rows, distance_points = _pairs(starts, points.distance_samples)
-        normals = points.distance_normals[distance_rows]
-        mine = np.abs(np.sum(all_normals[distance_points] * normals, axis=1) - 1.0) <= 1e-9
+        normals = points.distance_normals.take(distance_rows, axis=0)
+        mine = np.abs(_dot(all_normals.take(distance_points, axis=0), normals) - 1.0) <= 1e-9
         distance_rows, distance_points = distance_rows[mine], distance_points[mine]
-        heights = np.sum(all_points[distance_points] * points.distance_normals[distance_rows], axis=1)
+        heights = _dot(all_points.take(distance_points, axis=0), normals[mine])
         return cls(
             scenario,
             sample,
@@ -127,11 +124,14 @@ class PointUsage:
 
     def at(self, com: NDArray[np.float64]) -> UsedPoints:
         """The points used at CoM positions ``com`` ``(K+1, 3)`` (all of a sample's when none is usable)."""
-        mask = usable_mask(self.points[:, None], self.normals[:, None], self.friction[:, None], com[self.sample])[:, 0]
+        at_points = com.take(self.sample, axis=0)
+        mask = usable_mask(self.points[:, None], self.normals[:, None], self.friction[:, None], at_points)[:, 0]
         mask |= self.grasp
         num_samples = len(self.starts) - 1
         any_usable = np.bincount(self.sample[mask], minlength=num_samples) > 0
         mask |= ~any_usable[self.sample]  # a sample with no usable point keeps them all (the paper's reading)
+        if self.last and np.array_equal(self.last[0].flat, mask):
+            return self.last[0]  # everything below is a function of the mask
         per_sample = tuple(mask[a:b] for a, b in pairwise(self.starts.tolist()))
         cone_rows, cone_points = self.cone_pairs
         cones = np.bincount(cone_rows[mask[cone_points]], minlength=self.num_cones) > 0
@@ -147,7 +147,13 @@ class PointUsage:
             distances
         ]  # a table top above the CoM shares the feet's normal: it must not lift their row
         complete = np.bincount(self.sample[~mask], minlength=num_samples) == 0
-        return UsedPoints(per_sample, cones, distances, offsets, mask, complete)
+        self.last[:] = [UsedPoints(per_sample, cones, distances, offsets, mask, complete)]
+        return self.last[0]
+
+
+def _dot(first: NDArray[np.float64], second: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Row-wise dot products of ``(n, 3)`` arrays, summed left to right as ``np.sum`` does, faster."""
+    return np.asarray(first[:, 0] * second[:, 0] + first[:, 1] * second[:, 1] + first[:, 2] * second[:, 2])
 
 
 def _pairs(starts: NDArray[np.int64], samples: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
