@@ -135,7 +135,8 @@ def test_bad_estimator_option_is_an_option_error(name: str, value: float) -> Non
     st.one_of(st.none(), st.floats(1e-3, 1.0)),
 )
 def test_filter_riccati_is_scipys_discrete_are(dt: float, accel: float, noise: float, velocity: float | None) -> None:
-    """The doubling solution of the filter Riccati equation equals scipy's solve_discrete_are (another algorithm)."""
+    """The doubling solution of the filter Riccati equation equals scipy's solve_discrete_are (another algorithm),
+    or solves the equation where scipy finds the pencil too ill-conditioned."""
     import scipy.linalg as sla
 
     from baloco.control.estimator import filter_riccati
@@ -148,6 +149,11 @@ def test_filter_riccati_is_scipys_discrete_are(dt: float, accel: float, noise: f
         if velocity is None
         else (np.eye(2), np.diag([noise**2, velocity**2]))
     )
-    np.testing.assert_allclose(
-        filter_riccati(a, h, q, r), sla.solve_discrete_are(a.T, h.T, q, r), rtol=1e-8, atol=1e-14
-    )
+    try:
+        expected = sla.solve_discrete_are(a.T, h.T, q, r)
+    except ValueError:  # scipy refuses ill-conditioned pencils (tiny q and r): the equation itself is the oracle
+        p = filter_riccati(a, h, q, r)
+        gain = a @ p @ h.T @ np.linalg.inv(h @ p @ h.T + r)
+        np.testing.assert_allclose(a @ p @ a.T - gain @ h @ p @ a.T + q, p, rtol=1e-8, atol=1e-14)
+        return
+    np.testing.assert_allclose(filter_riccati(a, h, q, r), expected, rtol=1e-8, atol=1e-14)
