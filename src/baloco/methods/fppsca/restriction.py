@@ -9,13 +9,17 @@ computes only what depends on the iterate.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ...model.geometry import tangent_bases
+from .cones import kernel
 from .facets import Facets, facet_quadratic
+
+Floats = NDArray[np.float64]
 
 
 def facet_split(directions: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -88,3 +92,53 @@ def facet_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray
     _, lin, const = facet_quadratic(e, d, gravity)
     f_plus, g_minus = facet_split(d)
     return FacetParts(tuple(facets), e, d, used, lin, const, f_plus, g_minus)
+
+
+@kernel
+def restricted(
+    parts: tuple[Floats, Floats, NDArray[np.bool_], Floats, Floats, Floats, Floats],
+    x_bar: Floats,
+    a_bar: Floats,
+    scale_floor: float,
+    gravity_norm: float,
+    facet_scaling: bool,
+    data: Floats,
+    entries: NDArray[np.int64],
+    rhs: Floats,
+    facet_scale: Floats,
+) -> None:  # pragma: no cover - compiled
+    """Write restriction (15) of every facet about the iterate (``x_bar``, ``a_bar`` ``(F, 3)``) into its cone:
+    the 26 coefficients at ``entries`` ``(F, 26)`` of ``data`` and rows 0 and 3 of its 4 in ``rhs`` ``(4 F,)``,
+    with 1 / (max(|e + d x x_bar|, ``scale_floor``) |g|) into ``facet_scale``; ``parts`` are :class:`FacetParts`'
+    (offsets, directions, used, linear, constant, plus, minus). Each facet's row is scaled by that factor
+    (``facet_scaling``) or 1, and 0 in an unused slot."""
+    e, d, used, lin, const, plus, minus = parts
+    z = np.empty(6)
+    gz = np.empty(2)
+    for f in range(e.shape[0]):
+        x0, x1, x2 = x_bar[f, 0], x_bar[f, 1], x_bar[f, 2]
+        n0 = e[f, 0] + (d[f, 1] * x2 - d[f, 2] * x1)
+        n1 = e[f, 1] + (d[f, 2] * x0 - d[f, 0] * x2)
+        n2 = e[f, 2] + (d[f, 0] * x1 - d[f, 1] * x0)
+        scale = 1.0 / (max(math.sqrt(n0 * n0 + n1 * n1 + n2 * n2), scale_floor) * gravity_norm)
+        facet_scale[f] = scale
+        sigma = (scale if facet_scaling else 1.0) if used[f] else 0.0
+        for j in range(3):
+            z[j] = x_bar[f, j]
+            z[3 + j] = a_bar[f, j]
+        for i in range(2):  # summed as numpy's einsum does (even and odd terms apart): the same rounding
+            even = minus[f, i, 0] * z[0] + minus[f, i, 2] * z[2] + minus[f, i, 4] * z[4]
+            odd = minus[f, i, 1] * z[1] + minus[f, i, 3] * z[3] + minus[f, i, 5] * z[5]
+            gz[i] = even + odd
+        c0 = sigma * (const[f] - (gz[0] * gz[0] + gz[1] * gz[1]))
+        row = entries[f]
+        for j in range(6):
+            c = sigma * (2.0 * (minus[f, 0, j] * gz[0] + minus[f, 1, j] * gz[1]) - lin[f, j])
+            data[row[j]] = data[row[19 + j]] = -c / 2.0
+        data[row[6]] = data[row[25]] = -0.5
+        root = math.sqrt(sigma)
+        for i in range(2):
+            for j in range(6):
+                data[row[7 + 6 * i + j]] = -(root * plus[f, i, j])
+        rhs[4 * f] = (c0 + 1.0) / 2.0  # rows 1 and 2 stay 0 (.socp.assemble)
+        rhs[4 * f + 3] = (c0 - 1.0) / 2.0

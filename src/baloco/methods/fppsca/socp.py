@@ -21,9 +21,8 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...model import ComLimits
-from ...model.geometry import cross
 from .. import conic
-from . import ipm, kkt
+from . import cones, ipm, kkt, restriction
 from .facets import Facets, no_facets
 from .pattern import compressed
 from .problem import FppscaProblem
@@ -473,30 +472,17 @@ def fill(
     if gravity_rows is not None or parts is None or not parts.holds(facets):
         parts = facet_parts(sub.slots, facets, p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample])
         sub.facet_parts = None if gravity_rows is not None else parts
-    e, d, used, lin, const, f_plus, g_minus = (
-        parts.offsets,
-        parts.directions,
-        parts.used,
-        parts.linear,
-        parts.constant,
-        parts.plus,
-        parts.minus,
+    cones.compile_kernels()
+    sub.facet_scale = np.empty(n_f)
+    restriction.restricted(
+        (parts.offsets, parts.directions, parts.used, parts.linear, parts.constant, parts.plus, parts.minus),
+        com[sub.facet_sample],
+        acc[sub.facet_sample],
+        MIN_FACET_NORM,
+        float(np.linalg.norm(p.gravity)),
+        scaling == "facet",
+        sub.a.data,
+        sub.facet_entries,
+        sub.b[sub.facet_row0 : sub.facet_row0 + _ROWS_PER_FACET * n_f],
+        sub.facet_scale,
     )
-    gnorm = float(np.linalg.norm(p.gravity))
-    x_bar, a_bar = com[sub.facet_sample], acc[sub.facet_sample]
-    normal_norm = np.linalg.norm(e + cross(d, x_bar), axis=1)
-    sub.facet_scale = 1.0 / (np.maximum(normal_norm, MIN_FACET_NORM) * gnorm)
-    sigma = np.where(used, sub.facet_scale if scaling == "facet" else 1.0, 0.0)
-    z = np.concatenate([x_bar, a_bar], axis=1)
-    gz = np.einsum("fij,fj->fi", g_minus, z)
-    c0 = sigma * (const - np.einsum("fi,fi->f", gz, gz))
-    c = sigma[:, None] * (2.0 * np.einsum("fij,fi->fj", g_minus, gz) - lin)
-    y = np.sqrt(sigma)[:, None, None] * f_plus  # (F, 2, 6)
-    values = np.empty((n_f, 26))
-    values[:, :6] = values[:, 19:25] = -c / 2.0
-    values[:, 6] = values[:, 25] = -0.5
-    np.negative(y.reshape(n_f, 12), out=values[:, 7:19])
-    sub.a.data[sub.facet_entries] = values
-    facet_b = sub.b[sub.facet_row0 : sub.facet_row0 + _ROWS_PER_FACET * n_f].reshape(n_f, _ROWS_PER_FACET)
-    facet_b[:, 0] = (c0 + 1.0) / 2.0  # rows 1 and 2 stay 0 (assemble)
-    facet_b[:, 3] = (c0 - 1.0) / 2.0
