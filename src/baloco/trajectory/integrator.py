@@ -30,9 +30,12 @@ def integrate(
     """
     x0, v0, a0 = (np.asarray(row, dtype=float) for row in initial)
     jerk = np.asarray(jerk, dtype=float).reshape(-1, 3)
-    zero = np.zeros((1, 3))
+    steps = np.zeros((len(jerk) + 1, 3))
     # The steps of s_{i+1} = A s_i + B j_i, summed: a first, then v (which needs a_i), then x.
-    acc = a0 + np.cumsum(np.vstack([zero, dt * jerk]), axis=0)
-    vel = v0 + np.cumsum(np.vstack([zero, dt * acc[:-1] + (dt * dt / 2.0) * jerk]), axis=0)
-    com = x0 + np.cumsum(np.vstack([zero, dt * vel[:-1] + (dt * dt / 2.0) * acc[:-1] + (dt**3 / 6.0) * jerk]), axis=0)
+    np.multiply(dt, jerk, out=steps[1:])
+    acc = a0 + np.cumsum(steps, axis=0)
+    steps[1:] = dt * acc[:-1] + (dt * dt / 2.0) * jerk
+    vel = v0 + np.cumsum(steps, axis=0)
+    steps[1:] = dt * vel[:-1] + (dt * dt / 2.0) * acc[:-1] + (dt**3 / 6.0) * jerk
+    com = x0 + np.cumsum(steps, axis=0)
     return com, vel, acc

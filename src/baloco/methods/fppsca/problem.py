@@ -12,10 +12,11 @@ s.t.   (x, v, a)_{i+1} = A (x, v, a)_i + B j_i        (exact triple integrator)
 
 from __future__ import annotations
 
+import copy
 import math
 from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -173,7 +174,9 @@ class FppscaProblem:
         """The same problem with a0 of ``initial_state`` replaced (the free start's current iterate)."""
         initial = self.initial_state.copy()
         initial[2] = acceleration
-        return replace(self, initial_state=initial)
+        changed = copy.copy(self)  # dataclasses.replace's field-by-field __init__ costs more, every subproblem
+        object.__setattr__(changed, "initial_state", initial)
+        return changed
 
     @property
     def num_intervals(self) -> int:
