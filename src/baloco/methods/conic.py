@@ -65,10 +65,11 @@ class ConeRows:
     def entries(self, columns: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
         """Rows (from 0), columns and values of A = -G, with ``columns[m]`` the three columns of x_{i_m}."""
         m, r, _ = self.coefficients.shape
-        rows = np.broadcast_to(np.arange(m * r).reshape(m, r, 1), (m, r, 3))
-        cols = np.broadcast_to(np.asarray(columns, dtype=np.int64)[:, None, :], (m, r, 3))
-        keep = np.broadcast_to(self.structure, (m, r, 3))
-        return rows[keep].astype(np.int64), cols[keep], -self.coefficients[keep]
+        stored = np.flatnonzero(self.structure)  # block by block, in G's (row, axis) order
+        row, axis = np.divmod(stored, 3)
+        rows = (r * np.arange(m, dtype=np.int64)[:, None] + row).ravel()
+        cols = np.asarray(columns, dtype=np.int64)[:, axis].reshape(-1)
+        return rows, cols, -self.coefficients.reshape(m, 3 * r)[:, stored].ravel()
 
     def matrix(self, columns: NDArray[np.int64], num_columns: int) -> sp.csc_matrix:
         """A = -G as a sparse ``(m r, num_columns)`` block."""

@@ -161,12 +161,13 @@ class KktStructure:
         cols = np.repeat(np.arange(n, dtype=np.int64), np.diff(constraints.indptr))
         m_e = dims.zero
         ineq = rows >= m_e
+        soc = np.array(dims.soc, dtype=np.int64)
         cone_of_row = np.concatenate(
-            [np.arange(dims.nonneg), dims.nonneg + np.repeat(np.arange(len(dims.soc)), dims.soc)]
+            [np.arange(dims.nonneg), dims.nonneg + np.repeat(np.arange(len(soc)), soc)]
         ).astype(np.int64)
-        num_cones = dims.nonneg + len(dims.soc)
-        cone_start = np.concatenate([np.arange(dims.nonneg), dims.nonneg + np.cumsum((0, *dims.soc))[:-1]])
-        cone_dim = np.concatenate([np.ones(dims.nonneg, dtype=np.int64), np.array(dims.soc, dtype=np.int64)])
+        num_cones = dims.nonneg + len(soc)
+        cone_start = np.concatenate([np.arange(dims.nonneg), dims.nonneg + np.cumsum(soc) - soc])
+        cone_dim = np.concatenate([np.ones(dims.nonneg, dtype=np.int64), soc])
 
         # Eliminable columns: in one cone only, in no equality row, no off-diagonal Hessian entry.
         p_row, p_col, p_data = upper_entries(hessian)

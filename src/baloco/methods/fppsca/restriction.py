@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ...model.geometry import tangent_bases
+from . import cones
 from .cones import kernel
 from .facets import Facets, facet_quadratic
 
@@ -31,17 +31,38 @@ def facet_split(directions: NDArray[np.float64]) -> tuple[NDArray[np.float64], N
     F = sqrt|d|/2 [[t1, t2], [t2, -t1]] and G = sqrt|d|/2 [[t1, -t2], [t2, t1]]:
     the eigen-decomposition in closed form (each part rank 2).
     """
-    length = np.linalg.norm(directions, axis=1)
-    unit = np.where(length[:, None] > 0, directions / np.maximum(length, 1e-300)[:, None], np.array([0.0, 0.0, 1.0]))
-    bases = tangent_bases(unit)
-    t1, t2 = bases[:, 0, :], bases[:, 1, :]
-    scale = (np.sqrt(length) / 2.0)[:, None, None]
-    plus = np.empty((len(directions), 2, 6))
-    plus[:, 0, :3], plus[:, 0, 3:], plus[:, 1, :3], plus[:, 1, 3:] = t1, t2, t2, -t1
-    minus = np.empty((len(directions), 2, 6))
-    minus[:, 0, :3], minus[:, 0, 3:], minus[:, 1, :3], minus[:, 1, 3:] = t1, -t2, t2, t1
-    plus *= scale
-    minus *= scale
+    cones.compile_kernels()
+    return split_blocks(np.ascontiguousarray(directions, dtype=np.float64))
+
+
+@kernel
+def split_blocks(directions: Floats) -> tuple[Floats, Floats]:  # pragma: no cover - compiled
+    """:func:`facet_split` in one pass, with the same arithmetic as numpy's (the unit direction's tangent
+    basis as :func:`~baloco.model.geometry.tangent_bases` computes it), so the same rounding."""
+    plus = np.empty((directions.shape[0], 2, 6))
+    minus = np.empty((directions.shape[0], 2, 6))
+    for f in range(directions.shape[0]):
+        d0, d1, d2 = directions[f, 0], directions[f, 1], directions[f, 2]
+        length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        u0, u1, u2 = 0.0, 0.0, 1.0
+        if length > 0:
+            u0, u1, u2 = d0 / max(length, 1e-300), d1 / max(length, 1e-300), d2 / max(length, 1e-300)
+        h0, h1 = (1.0, 0.0) if abs(u0) < 0.9 else (0.0, 1.0)
+        along = h0 * u0 + h1 * u1 + 0.0 * u2
+        f0, f1, f2 = h0 - along * u0, h1 - along * u1, 0.0 - along * u2
+        size = math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
+        t1 = (f0 / size, f1 / size, f2 / size)
+        t2 = (u1 * t1[2] - u2 * t1[1], u2 * t1[0] - u0 * t1[2], u0 * t1[1] - u1 * t1[0])
+        scale = math.sqrt(length) / 2.0
+        for j in range(3):
+            plus[f, 0, j] = t1[j] * scale
+            plus[f, 0, 3 + j] = t2[j] * scale
+            plus[f, 1, j] = t2[j] * scale
+            plus[f, 1, 3 + j] = -t1[j] * scale
+            minus[f, 0, j] = t1[j] * scale
+            minus[f, 0, 3 + j] = -t2[j] * scale
+            minus[f, 1, j] = t2[j] * scale
+            minus[f, 1, 3 + j] = t1[j] * scale
     return plus, minus
 
 
