@@ -13,6 +13,7 @@ the numbers of the facet cones change between subproblems (:func:`fill`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any, Literal
 
 import clarabel
@@ -77,12 +78,12 @@ class Layout:
         within = np.arange(len(sample)) - (np.cumsum(slots) - slots)[sample]
         return cls(k, len(sample), x, a, start[sample] + 6 + within, start_s, np.repeat(np.arange(k + 1), width))
 
-    @property
+    @cached_property
     def free_start(self) -> bool:
         """Whether a_0 is a decision (has columns)."""
         return bool(self.a[0, 0] >= 0)
 
-    @property
+    @cached_property
     def size(self) -> int:
         """Number of columns."""
         return 6 * self.k + self.num_facets + (3 + len(self.start_s) if self.free_start else 0)

@@ -212,7 +212,7 @@ class FppscaSolver:
             new_facets = self.facets(com, acc)
             settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
             same = self.used is built_for and all(
-                a.structure == b.structure for a, b in zip(facets, new_facets, strict=True)
+                a is b or a.structure == b.structure for a, b in zip(facets, new_facets, strict=True)
             )
             facets, previous = new_facets, objective
             ratio = float(ratios.max()) if len(ratios) else 0.0
