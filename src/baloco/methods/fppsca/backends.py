@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 from collections import OrderedDict
+from dataclasses import dataclass
 
 import clarabel
 import numpy as np
@@ -138,9 +139,28 @@ def solve_clarabel(sub: Subproblem) -> NDArray[np.float64]:
     return conic.solution_of(solution, NAME, "subproblem SOCP")
 
 
-def last_multipliers(sub: Subproblem) -> RowMultipliers | None:
-    """The multipliers of ``sub``'s last interior-point solution, named by its rows (``None`` without one); the
-    names as int32, since every control period's plan keeps them."""
+@dataclass(frozen=True)
+class Solved:
+    """An interior-point solution of a subproblem with what names its multipliers (a solution is never changed
+    in place: the next solve starts from copies)."""
+
+    row_keys: NDArray[np.int64]
+    conic: ipm.ConicData
+    point: ipm.Point
+
+    def multipliers(self) -> RowMultipliers:
+        """Its multipliers named by the rows; the names as int32, since every control period's plan keeps them."""
+        return RowMultipliers(self.row_keys.astype(np.int32), ipm.multipliers(self.conic, self.point))
+
+
+def solved(sub: Subproblem) -> Solved | None:
+    """``sub``'s last interior-point solution (``None`` without one)."""
     if sub.point is None or sub.conic is None:
         return None
-    return RowMultipliers(sub.row_keys.astype(np.int32), ipm.multipliers(sub.conic, sub.point))
+    return Solved(sub.row_keys, sub.conic, sub.point)
+
+
+def last_multipliers(sub: Subproblem) -> RowMultipliers | None:
+    """The multipliers of ``sub``'s last interior-point solution, named by its rows (``None`` without one)."""
+    found = solved(sub)
+    return None if found is None else found.multipliers()

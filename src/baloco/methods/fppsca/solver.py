@@ -53,6 +53,7 @@ class FppscaSolver:
     usage: PointUsage | None = None  # the index used_points reads (.usable), built once
     solver_iterations: list[int] = field(default_factory=list)  # interior-point iterations of each SOCP solve
     known: RowMultipliers | None = None  # the last multipliers met, a new layout's first start (.backends)
+    solved: backends.Solved | None = None  # the last interior-point solution, whose multipliers replace known
     margins: tuple[PointConstraints, float | NDArray[np.float64]] | None = None  # distance_margins' last answer
 
     def __post_init__(self) -> None:
@@ -126,10 +127,17 @@ class FppscaSolver:
 
     def _solved(self, sub: socp.Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -> NDArray[np.float64]:
         """The solution of ``sub``'s filled numbers; a new layout starts from the iterate and the last multipliers."""
-        solution = backends.solve(sub, backends.guess(sub, com, acc), self.known if sub.point is None else None)
+        solution = backends.solve(sub, backends.guess(sub, com, acc), self.last_known() if sub.point is None else None)
         self.solver_iterations.append(sub.iterations)
-        self.known = backends.last_multipliers(sub) or self.known
+        self.solved = backends.solved(sub) or self.solved
         return solution
+
+    def last_known(self) -> RowMultipliers | None:
+        """The multipliers of the last interior-point solution (named by rows), else the option ``dual_start``;
+        read only when a new layout starts, so not every subproblem pays for naming them."""
+        if self.solved is not None:
+            self.known, self.solved = self.solved.multipliers(), None
+        return self.known
 
     def initial_guess(self) -> Iterate:
         """First iterate: CoM positions and accelerations ``(K+1, 3)``, and a consistent jerk ``(K, 3)``."""
@@ -194,6 +202,7 @@ class FppscaSolver:
             p = self.problem  # its rows follow the points used at the iterate (.usable)
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any() or self.used is not built_for:
+                self.last_known()  # named before its solver data goes, as the new layout starts from them
                 sub.release()  # its solver data goes before the new layout's is built (peak memory at large K)
                 sub = self.assemble(np.maximum(sizes, sub.slots))
                 built_for = self.used
