@@ -325,11 +325,21 @@ def screening_margin(
     min_normal_distance: float | NDArray[np.float64],
 ) -> float:
     """Smallest margin of the screened rows at an iterate: a_max - |a_i| [m/s^2] and n . x_i - offset [m]."""
-    pc = p.points
     first = 0 if p.free_start else 1
-    margins = [p.scenario.max_acceleration - float(np.max(np.abs(acc[first:]), initial=0.0))]
+    return _screened_margin(p, com[p.points.distance_samples], acc[first:], min_normal_distance)
+
+
+def _screened_margin(
+    p: FppscaProblem,
+    distance_com: NDArray[np.float64],
+    acc: NDArray[np.float64],
+    min_normal_distance: float | NDArray[np.float64],
+) -> float:
+    """:func:`screening_margin` of the CoM at each normal-distance row and the free accelerations."""
+    pc = p.points
+    margins = [p.scenario.max_acceleration - float(np.max(np.abs(acc), initial=0.0))]
     if len(pc.distance_samples):
-        heights = np.einsum("md,md->m", pc.distance_normals, com[pc.distance_samples])
+        heights = np.einsum("md,md->m", pc.distance_normals, distance_com)
         margins.append(float(np.min(heights - pc.distance_offsets - min_normal_distance)))
     return min(margins)
 
@@ -343,13 +353,9 @@ def screened_violation(
     """Largest violation of the rows ``sub`` left out, on ``solution`` (0 when none was left out)."""
     if not sub.screened:
         return 0.0
-    lay = sub.layout
-    com = np.zeros((lay.k + 1, 3))
-    acc = np.zeros((lay.k + 1, 3))
-    com[1:], acc[1:] = solution[lay.x[1:]], solution[lay.a[1:]]
-    if lay.free_start:
-        acc[0] = solution[lay.a[0]]
-    return max(0.0, -screening_margin(p, com, acc, min_normal_distance))
+    lay = sub.layout  # the distance rows are on samples 1..K, which have columns
+    acc = solution[lay.a if lay.free_start else lay.a[1:]]
+    return max(0.0, -_screened_margin(p, solution[lay.x[p.points.distance_samples]], acc, min_normal_distance))
 
 
 def start_facet_rows(

@@ -196,9 +196,11 @@ class FppscaSolver:
         slacks, largest, previous = np.zeros(sub.layout.num_facets), 0.0, math.inf
         start_slacks = np.zeros(0)
         unmet: list[str] = []
+        planned: tuple[FppscaProblem, Iterate, NDArray[np.float64], float] | None = None  # the last step's motion
 
         def step(_index: int) -> Outcome:
             nonlocal p, com, acc, jerk, facets, sub, slacks, start_slacks, largest, previous, unmet, built_for
+            nonlocal planned
             p = self.problem  # its rows follow the points used at the iterate (.usable)
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any() or self.used is not built_for:
@@ -214,8 +216,9 @@ class FppscaSolver:
             jerk = sub.layout.jerk(solution, p.initial_state[2], p.scenario.dt)
             slacks = sub.layout.slacks(solution)
             start_slacks = sub.layout.start_slacks(solution)
-            com, _, acc = p.states(jerk)
+            com, vel, acc = p.states(jerk)
             objective = p.objective(com, jerk)
+            planned = (p, (com, acc, jerk), vel, objective)
             largest = max(float(slacks.max()) if len(slacks) else 0.0, float(start_slacks.max(initial=0.0)))
             ratios = np.concatenate([slacks if opt.scaling == "facet" else slacks * sub.facet_scale, start_slacks])
             new_facets = self.facets(com, acc)
@@ -237,7 +240,11 @@ class FppscaSolver:
         loop.run(step)
         if not loop.history:  # the first subproblem failed: the first guess need not be a motion
             jerk = np.zeros((p.num_intervals, 3))
-        com, vel, acc = p.states(jerk)
+        if planned is not None and planned[0] is p and planned[1][2] is jerk:
+            (com, acc, _), vel, objective = planned[1:]
+        else:
+            com, vel, acc = p.states(jerk)
+            objective = p.objective(com, jerk)
         per_sample = np.zeros(p.num_intervals + 1)
         if len(slacks) == len(sub.facet_sample):
             np.maximum.at(per_sample, sub.facet_sample, slacks)
@@ -246,7 +253,7 @@ class FppscaSolver:
             com_jerk=jerk,
             reference=p.reference,
             slacks=per_sample,
-            objective=p.objective(com, jerk),
+            objective=objective,
             facets=opt.facets,
             facet_counts=sub.slots,
             initial_guess=opt.initial_guess if isinstance(opt.initial_guess, str) else "array",
