@@ -15,7 +15,7 @@ import baloco
 from baloco.balance import check_balance
 from baloco.exceptions import OptionError, ScenarioError
 from baloco.methods import fppsca
-from baloco.methods.fppsca import backends, restriction, socp
+from baloco.methods.fppsca import backends, layout, restriction, socp
 from baloco.methods.fppsca.facets import facet_quadratic
 from baloco.methods.fppsca.problem import point_rows
 from baloco.model import load_scenario, parse_scenario
@@ -317,13 +317,13 @@ def test_socp_dynamics_are_the_exact_integrator() -> None:
     scenario = standing(initial_velocity=[0.3, -0.1, 0.05], initial_acceleration=[0.5, 0.2, -0.4])
     solver = fppsca.FppscaSolver(fppsca.build(scenario))
     k = scenario.num_intervals
-    lay = socp.Layout.of(np.zeros(k + 1, dtype=np.int64))
+    lay = layout.Layout.of(np.zeros(k + 1, dtype=np.int64))
     jerk = np.random.default_rng(3).normal(size=(k, 3)) * 5.0
     x, _, a = solver.problem.states(jerk)
     z = np.zeros(lay.size)
     z[lay.x[1:].ravel()] = x[1:].ravel()
     z[lay.a[1:].ravel()] = a[1:].ravel()
-    matrix, rhs = socp.dynamics(solver.problem, lay)
+    matrix, rhs = layout.dynamics(solver.problem, lay)
     np.testing.assert_allclose(matrix @ z, rhs, atol=1e-12)
     np.testing.assert_allclose(lay.jerk(z, a[0], scenario.dt), jerk, atol=1e-9)
 

@@ -10,7 +10,7 @@ from scipy.optimize import nnls
 
 import baloco
 from baloco.balance.check import kinematic_error
-from baloco.methods.fppsca import socp
+from baloco.methods.fppsca import layout
 from baloco.methods.fppsca.problem import build
 from baloco.methods.fppsca.solver import FppscaSolver
 from baloco.model import Scenario
@@ -75,13 +75,13 @@ def test_free_start_dynamics_match_the_integrator() -> None:
     rng = np.random.default_rng(3)
     a0 = rng.normal(size=3)
     problem = problem.with_start_acceleration(a0)
-    lay = socp.Layout.of(np.zeros(scenario.num_intervals + 1, dtype=np.int64), start_facets=0)
+    lay = layout.Layout.of(np.zeros(scenario.num_intervals + 1, dtype=np.int64), start_facets=0)
     jerk = rng.normal(size=(scenario.num_intervals, 3))
     x, _, a = problem.states(jerk)
     z = np.zeros(lay.size)
     z[lay.x[1:].ravel()] = x[1:].ravel()
     z[lay.a.ravel()] = a.ravel()
-    matrix, rhs = socp.dynamics(problem, lay)
+    matrix, rhs = layout.dynamics(problem, lay)
     np.testing.assert_allclose(matrix @ z, rhs, atol=1e-12)
     np.testing.assert_allclose(lay.jerk(z, np.zeros(3), scenario.dt), jerk, atol=1e-9)
 

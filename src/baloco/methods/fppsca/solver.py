@@ -24,7 +24,7 @@ from ...trajectory import Discretization, JerkPlanDetails, RowMultipliers, Traje
 from .. import aqp
 from ..loop import Outcome, SubproblemLoop
 from ..registry import Method
-from . import backends, socp
+from . import backends, layout, socp
 from .facets import FacetCache, Facets
 from .forces import HeldForces
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
@@ -168,9 +168,9 @@ class FppscaSolver:
     def _tracking_jerk(self) -> NDArray[np.float64]:
         """The jerk minimising J2 with no constraint but the dynamics (a sparse, banded KKT solve)."""
         p = self.problem
-        lay = socp.Layout.of(np.zeros(p.num_intervals + 1, dtype=np.int64))
-        hessian, gradient = socp.objective_terms(p, lay)
-        dynamics, rhs = socp.dynamics(p, lay)
+        lay = layout.Layout.of(np.zeros(p.num_intervals + 1, dtype=np.int64))
+        hessian, gradient = layout.objective_terms(p, lay)
+        dynamics, rhs = layout.dynamics(p, lay)
         hessian = hessian + sp.triu(hessian, k=1).T
         kkt = sp.bmat([[hessian, dynamics.T], [dynamics, None]], format="csc")
         solution = spla.spsolve(kkt, np.concatenate([-gradient, rhs]))
