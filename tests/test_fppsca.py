@@ -391,3 +391,63 @@ def test_refill_with_the_same_facets_equals_a_fresh_fill() -> None:
     np.testing.assert_array_equal(kept.a.toarray(), fresh.a.toarray())
     np.testing.assert_array_equal(kept.b, fresh.b)
     np.testing.assert_array_equal(kept.facet_scale, fresh.facet_scale)
+
+
+def test_filled_facet_cones_encode_restriction_15_at_any_point() -> None:
+    """At any column vector v, each filled facet cone's rows s = b - A v satisfy
+    (s0 - s3)(s0 + s3) - s1^2 - s2^2 = s_k - sigma_k r_k(u): the cone holds exactly when the scaled restriction
+    (15) about the iterate z, r_k(u) = u'(A - A-)u + (q + 2 A- z)'u - b + ... recomputed from the facet's
+    quadratic and its concave part, is at most the slack."""
+    scenario = load_scenario("fpp-walk-hand")
+    solver = fppsca.FppscaSolver(fppsca.build(scenario), fppsca.FppscaOptions())
+    com, acc, _ = solver.initial_guess()
+    facets = solver.facets(com, acc)
+    sub = solver.assemble(np.array([f.size for f in facets]))
+    socp.fill(solver.problem, sub, facets, com, acc, "facet")
+    lay = sub.layout
+    v = np.random.default_rng(5).normal(0.0, 1.0, lay.size)
+    s = (sub.b - sub.a @ v)[sub.facet_row0 :].reshape(-1, 4)
+    slot = 0
+    for i, fac in enumerate(facets):
+        if fac.size:
+            a, q, b = facet_quadratic(fac.offsets, fac.directions, scenario.gravity)
+            _, g = restriction.facet_split(fac.directions)
+        for k in range(int(sub.slots[i])):
+            cone, slack = s[slot], v[lay.s[slot]]
+            margin = (cone[0] - cone[3]) * (cone[0] + cone[3]) - cone[1] ** 2 - cone[2] ** 2
+            if k < fac.size:
+                u = np.concatenate([v[lay.x[i]], v[lay.a[i]]])
+                z = np.concatenate([com[i], acc[i]])
+                concave = -g[k].T @ g[k]
+                r = u @ (a[k] - concave) @ u + (q[k] + 2.0 * concave @ z) @ u - b[k] - z @ concave @ z
+                normal = fac.offsets[k] + np.cross(fac.directions[k], com[i])
+                sigma = 1.0 / (max(float(np.linalg.norm(normal)), layout.MIN_FACET_NORM) * 9.81)
+                assert margin == pytest.approx(slack - sigma * r, rel=1e-9, abs=1e-9)
+            else:  # an unused slot constrains nothing but its own slack
+                assert margin == pytest.approx(slack, rel=1e-9, abs=1e-9)
+            slot += 1
+    assert slot == lay.num_facets
+
+
+def test_screened_violation_is_the_largest_violation_of_the_left_out_rows() -> None:
+    """On any solution vector, screened_violation is the largest violation, row by row, of |a_i| <= a_max and of
+    n . x_i >= offset + d over the rows a screened subproblem leaves out (0 when none is violated)."""
+    solver = fppsca.FppscaSolver(fppsca.build(load_scenario("fpp-walk")), fppsca.FppscaOptions())
+    com, acc, _ = solver.initial_guess()
+    facets = solver.facets(com, acc)
+    solver.screening = True
+    sub = solver.assemble(np.array([f.size for f in facets]))
+    assert sub.screened
+    p, lay, margin = solver.problem, sub.layout, solver.distance_margins()
+    d = np.broadcast_to(margin, p.points.distance_offsets.shape)
+    first = 0 if lay.free_start else 1
+    for scale in (0.01, 30.0):
+        v = np.random.default_rng(7).normal(0.0, scale, lay.size) + backends.guess(sub, com, acc)
+        worst = 0.0
+        for i in range(first, lay.k + 1):
+            for axis in range(3):
+                worst = max(worst, abs(v[lay.a[i, axis]]) - p.scenario.max_acceleration)
+        for row, sample in enumerate(p.points.distance_samples):
+            height = float(p.points.distance_normals[row] @ v[lay.x[sample]])
+            worst = max(worst, p.points.distance_offsets[row] + d[row] - height)
+        assert socp.screened_violation(p, sub, v, margin) == pytest.approx(worst, rel=1e-12, abs=1e-12)
