@@ -24,7 +24,7 @@ from ...trajectory import Discretization, JerkPlanDetails, RowMultipliers, Traje
 from .. import aqp
 from ..loop import Outcome, SubproblemLoop
 from ..registry import Method
-from . import backends, socp
+from . import backends, layout, socp
 from .facets import FacetCache, Facets
 from .forces import HeldForces
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
@@ -53,6 +53,7 @@ class FppscaSolver:
     usage: PointUsage | None = None  # the index used_points reads (.usable), built once
     solver_iterations: list[int] = field(default_factory=list)  # interior-point iterations of each SOCP solve
     known: RowMultipliers | None = None  # the last multipliers met, a new layout's first start (.backends)
+    solved: backends.Solved | None = None  # the last interior-point solution, whose multipliers replace known
     margins: tuple[PointConstraints, float | NDArray[np.float64]] | None = None  # distance_margins' last answer
 
     def __post_init__(self) -> None:
@@ -126,10 +127,17 @@ class FppscaSolver:
 
     def _solved(self, sub: socp.Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -> NDArray[np.float64]:
         """The solution of ``sub``'s filled numbers; a new layout starts from the iterate and the last multipliers."""
-        solution = backends.solve(sub, backends.guess(sub, com, acc), self.known if sub.point is None else None)
+        solution = backends.solve(sub, backends.guess(sub, com, acc), self.last_known() if sub.point is None else None)
         self.solver_iterations.append(sub.iterations)
-        self.known = backends.last_multipliers(sub) or self.known
+        self.solved = backends.solved(sub) or self.solved
         return solution
+
+    def last_known(self) -> RowMultipliers | None:
+        """The multipliers of the last interior-point solution (named by rows), else the option ``dual_start``;
+        read only when a new layout starts, so not every subproblem pays for naming them."""
+        if self.solved is not None:
+            self.known, self.solved = self.solved.multipliers(), None
+        return self.known
 
     def initial_guess(self) -> Iterate:
         """First iterate: CoM positions and accelerations ``(K+1, 3)``, and a consistent jerk ``(K, 3)``."""
@@ -160,9 +168,9 @@ class FppscaSolver:
     def _tracking_jerk(self) -> NDArray[np.float64]:
         """The jerk minimising J2 with no constraint but the dynamics (a sparse, banded KKT solve)."""
         p = self.problem
-        lay = socp.Layout.of(np.zeros(p.num_intervals + 1, dtype=np.int64))
-        hessian, gradient = socp.objective_terms(p, lay)
-        dynamics, rhs = socp.dynamics(p, lay)
+        lay = layout.Layout.of(np.zeros(p.num_intervals + 1, dtype=np.int64))
+        hessian, gradient = layout.objective_terms(p, lay)
+        dynamics, rhs = layout.dynamics(p, lay)
         hessian = hessian + sp.triu(hessian, k=1).T
         kkt = sp.bmat([[hessian, dynamics.T], [dynamics, None]], format="csc")
         solution = spla.spsolve(kkt, np.concatenate([-gradient, rhs]))
@@ -188,12 +196,15 @@ class FppscaSolver:
         slacks, largest, previous = np.zeros(sub.layout.num_facets), 0.0, math.inf
         start_slacks = np.zeros(0)
         unmet: list[str] = []
+        planned: tuple[FppscaProblem, Iterate, NDArray[np.float64], float] | None = None  # the last step's motion
 
         def step(_index: int) -> Outcome:
             nonlocal p, com, acc, jerk, facets, sub, slacks, start_slacks, largest, previous, unmet, built_for
+            nonlocal planned
             p = self.problem  # its rows follow the points used at the iterate (.usable)
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any() or self.used is not built_for:
+                self.last_known()  # named before its solver data goes, as the new layout starts from them
                 sub.release()  # its solver data goes before the new layout's is built (peak memory at large K)
                 sub = self.assemble(np.maximum(sizes, sub.slots))
                 built_for = self.used
@@ -205,14 +216,15 @@ class FppscaSolver:
             jerk = sub.layout.jerk(solution, p.initial_state[2], p.scenario.dt)
             slacks = sub.layout.slacks(solution)
             start_slacks = sub.layout.start_slacks(solution)
-            com, _, acc = p.states(jerk)
+            com, vel, acc = p.states(jerk)
             objective = p.objective(com, jerk)
+            planned = (p, (com, acc, jerk), vel, objective)
             largest = max(float(slacks.max()) if len(slacks) else 0.0, float(start_slacks.max(initial=0.0)))
             ratios = np.concatenate([slacks if opt.scaling == "facet" else slacks * sub.facet_scale, start_slacks])
             new_facets = self.facets(com, acc)
             settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
             same = self.used is built_for and all(
-                a.structure == b.structure for a, b in zip(facets, new_facets, strict=True)
+                a is b or a.structure == b.structure for a, b in zip(facets, new_facets, strict=True)
             )
             facets, previous = new_facets, objective
             ratio = float(ratios.max()) if len(ratios) else 0.0
@@ -228,7 +240,11 @@ class FppscaSolver:
         loop.run(step)
         if not loop.history:  # the first subproblem failed: the first guess need not be a motion
             jerk = np.zeros((p.num_intervals, 3))
-        com, vel, acc = p.states(jerk)
+        if planned is not None and planned[0] is p and planned[1][2] is jerk:
+            (com, acc, _), vel, objective = planned[1:]
+        else:
+            com, vel, acc = p.states(jerk)
+            objective = p.objective(com, jerk)
         per_sample = np.zeros(p.num_intervals + 1)
         if len(slacks) == len(sub.facet_sample):
             np.maximum.at(per_sample, sub.facet_sample, slacks)
@@ -237,7 +253,7 @@ class FppscaSolver:
             com_jerk=jerk,
             reference=p.reference,
             slacks=per_sample,
-            objective=p.objective(com, jerk),
+            objective=objective,
             facets=opt.facets,
             facet_counts=sub.slots,
             initial_guess=opt.initial_guess if isinstance(opt.initial_guess, str) else "array",
