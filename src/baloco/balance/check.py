@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import BalocoError
 from ..model import Scenario
+from ..model.stacked import StackedContacts
 from ..trajectory import Discretization, Trajectory
-from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, usable_mask
+from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, usable_mask, vector_norm
 from .forces import force_error
 from .placement import placement
 
@@ -49,7 +51,7 @@ class BalanceReport:
     force_error: float = 0.0
     placement_problems: tuple[str, ...] = ()
 
-    @property
+    @cached_property
     def failing(self) -> NDArray[np.bool_]:
         """Rows whose residual exceeds the tolerance."""
         return np.asarray(~(self.residuals <= self.tolerance), dtype=bool)
@@ -57,7 +59,8 @@ class BalanceReport:
     @property
     def unbalanced_times(self) -> list[float]:
         """Times of the failing rows [s]."""
-        return [float(t) for t in self.times[self.failing]]
+        times: list[float] = self.times[self.failing].tolist()
+        return times
 
     @property
     def max_residual(self) -> float:
@@ -89,20 +92,20 @@ def kinematic_error(scenario: Scenario, trajectory: Trajectory) -> float:
     """
     x, v, a, dt = trajectory.com, trajectory.com_velocity, trajectory.com_acceleration, trajectory.dt
     errors = [
-        np.max(np.abs(x[0] - scenario.initial_position)),
-        np.max(np.abs(v[0] - scenario.initial_velocity)),
+        np.abs(x[0] - scenario.initial_position).max(),
+        np.abs(v[0] - scenario.initial_velocity).max(),
     ]
     if trajectory.discretization is Discretization.FINITE_DIFFERENCE:
-        errors.append(np.max(np.abs(v[1:] - np.diff(x, axis=0) / dt)))
-        errors.append(np.max(np.abs(a - np.diff(v, axis=0) / dt)))
+        errors.append(np.abs(v[1:] - (x[1:] - x[:-1]) / dt).max())
+        errors.append(np.abs(a - (v[1:] - v[:-1]) / dt).max())
     else:
-        jerk = np.diff(a, axis=0) / dt
-        x_next = x[:-1] + v[:-1] * dt + a[:-1] * dt**2 / 2 + jerk * dt**3 / 6
-        v_next = v[:-1] + a[:-1] * dt + jerk * dt**2 / 2
-        errors.append(np.max(np.abs(x_next - x[1:])))
-        errors.append(np.max(np.abs(v_next - v[1:])))
+        head, jerk = a[:-1], (a[1:] - a[:-1]) / dt
+        x_next = x[:-1] + v[:-1] * dt + head * dt**2 / 2 + jerk * dt**3 / 6
+        v_next = v[:-1] + head * dt + jerk * dt**2 / 2
+        errors.append(np.abs(x_next - x[1:]).max())
+        errors.append(np.abs(v_next - v[1:]).max())
         if scenario.initial_acceleration is not None:  # None: a_0 was the planner's to choose
-            errors.append(np.max(np.abs(a[0] - scenario.initial_acceleration)))
+            errors.append(np.abs(a[0] - scenario.initial_acceleration).max())
     return float(max(errors))
 
 
@@ -144,7 +147,7 @@ def check_balance(
             f"scenario {scenario.name!r} has {k} of {scenario.dt} s"
         )
     if tolerance is None:
-        tolerance = TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
+        tolerance = TOLERANCE_RATIO * scenario.mass * vector_norm(scenario.gravity)
     placed = placement(scenario, trajectory)
     scenario = placed.scenario
     rows = len(trajectory.com_acceleration)
@@ -155,15 +158,30 @@ def check_balance(
     alpha = np.zeros(contacts.valid.shape)
     residuals = np.full(rows, np.inf)
     if use_multipliers:
-        certified = _certificates(scenario, trajectory, contacts.points, contacts.valid, alpha)
-        low, high = multiplier_bounds(contacts.points, com, contacts.force_limits, contacts.grasp)
-        alpha = np.where(usable & certified[:, None], np.clip(alpha, low, high), 0.0)
-        generators = contacts.points - com[:, None, :]
-        gap = np.linalg.norm(demand - np.einsum("rn,rnd->rd", alpha, generators), axis=1)
-        residuals = np.where(certified & (gap <= tolerance), gap, np.inf)
-    sizes = [s.size for s in scenario.contact_sets[:rows]]
+        certified = _certificates(trajectory, contacts, alpha)
+        if certified.any():
+            if contacts.has_force_bounds:
+                low, high = multiplier_bounds(contacts.points, com, contacts.force_limits, contacts.grasp)
+                clipped = np.clip(alpha, low, high)
+            else:  # the bounds are 0 and inf
+                clipped = np.clip(alpha, 0.0, np.inf)
+            alpha = np.where(usable & certified[:, None], clipped, 0.0)
+            generators = contacts.points - com[:, None, :]
+            gap = np.linalg.norm(demand - np.einsum("rn,rnd->rd", alpha, generators), axis=1)
+            residuals = np.where(certified & (gap <= tolerance), gap, np.inf)
     rest = np.flatnonzero(~(residuals <= tolerance))
-    if len(rest):
+    if 0 < len(rest) == rows:
+        residuals, alpha, _ = cone_residuals(
+            contacts.points,
+            contacts.normals,
+            contacts.friction,
+            com,
+            demand,
+            contacts.force_limits,
+            contacts.grasp,
+            usable,
+        )
+    elif len(rest):
         residuals[rest], alpha[rest], _ = cone_residuals(
             contacts.points.take(rest, axis=0),
             contacts.normals.take(rest, axis=0),
@@ -176,32 +194,27 @@ def check_balance(
         )
     residuals = np.where(np.isfinite(residuals), residuals, np.inf)
     stored = trajectory.contact_forces
+    times = scenario.times
+    sizes = contacts.sizes.tolist()
     return BalanceReport(
-        times=scenario.times[:rows].copy(),
+        times=times[:rows],
         residuals=residuals,
         alpha=[alpha[i, :m] for i, m in enumerate(sizes)],
         usable=[usable[i, :m] for i, m in enumerate(sizes)],
         tolerance=tolerance,
         kinematic_error=kinematic_error(scenario, trajectory),
-        time_error=float(np.max(np.abs(trajectory.t - scenario.times))),
+        time_error=float(np.abs(trajectory.t - times).max()),
         force_error=0.0 if stored is None else force_error(scenario, trajectory, stored, residuals <= tolerance),
         placement_problems=placed.problems,
     )
 
 
-def _certificates(
-    scenario: Scenario,
-    trajectory: Trajectory,
-    points: NDArray[np.float64],
-    valid: NDArray[np.bool_],
-    alpha: NDArray[np.float64],
-) -> NDArray[np.bool_]:
-    """Fill ``alpha`` with the file's multipliers; True on rows whose points are the scenario's (``points``,
-    padded, real where ``valid``)."""
-    rows = len(points)
+def _certificates(trajectory: Trajectory, contacts: StackedContacts, alpha: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Fill ``alpha`` with the file's multipliers; True on rows whose points are the scenario's ``contacts``."""
+    rows = contacts.num_rows
     if len(trajectory.alpha) != rows or len(trajectory.contact_points) != rows:
         return np.zeros(rows, dtype=bool)
-    sizes = [s.size for s in scenario.contact_sets[:rows]]
+    sizes = contacts.sizes.tolist()
     certified = np.array(
         [
             len(multipliers) == m and contact_points.shape == (m, 3)
@@ -209,13 +222,19 @@ def _certificates(
         ],
         dtype=bool,
     )
+    if not certified.any():
+        return certified
+    points = contacts.points
     filed = np.zeros_like(points)
-    kept = np.flatnonzero(certified)
-    if len(kept):
-        entries = valid & certified[:, None]
+    if certified.all():
+        entries = contacts.valid
+        alpha[entries] = np.concatenate(trajectory.alpha)
+        filed[entries] = np.concatenate(trajectory.contact_points)
+    else:
+        entries = contacts.valid & certified[:, None]
+        kept = np.flatnonzero(certified)
         alpha[entries] = np.concatenate([trajectory.alpha[i] for i in kept])
         filed[entries] = np.concatenate([trajectory.contact_points[i] for i in kept])
-    close = np.abs(filed - points) <= 1e-9
-    same = np.all(close.reshape(rows, -1), axis=1)
-    finite = np.all(np.isfinite(alpha), axis=1)
+    same = (np.abs(filed - points) <= 1e-9).reshape(rows, -1).all(axis=1)
+    finite = np.isfinite(alpha).all(axis=1)
     return np.asarray(certified & same & finite, dtype=bool)

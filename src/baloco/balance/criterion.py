@@ -46,16 +46,33 @@ def usable_mask(
     usable: the hand grips, so no cone applies. Shapes: ``points`` and ``normals``
     ``(..., n, 3)``, ``friction`` and ``grasp`` ``(..., n)``, ``com`` ``(..., 3)``.
     """
-    d = com[..., None, :] - points
-    normal_part = _dot(d, normals)
-    tangent = d - normal_part[..., None] * normals
-    tangential = np.sqrt(_dot(tangent, tangent))
     bounded = np.isfinite(friction)
-    inside = (tangential <= np.where(bounded, friction, 0.0) * normal_part) | ~bounded
-    usable = (normal_part > 0) & inside
+    usable = inside_cones(com[..., None, :] - points, normals, np.where(bounded, friction, 0.0), ~bounded)
     if grasp is not None:
         usable = usable | grasp
     return np.asarray(usable, dtype=bool)
+
+
+def inside_cones(
+    offsets: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    limits: NDArray[np.float64],
+    unbounded: NDArray[np.bool_],
+) -> NDArray[np.bool_]:
+    """The cone test of :func:`usable_mask` on offsets x - c ``(..., 3)`` from the points of unit ``normals``,
+    their friction coefficients as ``limits`` where finite (0 elsewhere) and ``unbounded`` where infinite; for a
+    caller that tests the same points at many CoM positions and keeps the last two."""
+    normal_part = _dot(offsets, normals)
+    tangent = offsets - normal_part[..., None] * normals
+    tangential = np.sqrt(_dot(tangent, tangent))
+    inside = (tangential <= limits * normal_part) | unbounded
+    return np.asarray((normal_part > 0) & inside, dtype=bool)
+
+
+def vector_norm(vector: NDArray[np.float64]) -> float:
+    """Euclidean norm of one vector, as ``np.linalg.norm`` computes it (the square root of its dot product with
+    itself), without its overhead."""
+    return math.sqrt(float(vector.dot(vector)))
 
 
 def _dot(first: NDArray[np.float64], second: NDArray[np.float64]) -> NDArray[np.float64]:

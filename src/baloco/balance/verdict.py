@@ -178,7 +178,7 @@ def bound_reasons(scenario: Scenario, trajectory: Trajectory) -> list[str]:
     reasons = []
     rows = len(trajectory.com_acceleration)
     times = scenario.times[:rows]
-    peak = np.max(np.abs(trajectory.com_acceleration), axis=1)
+    peak = np.abs(trajectory.com_acceleration).max(axis=1)
     over = peak > scenario.max_acceleration * (1 + ACCELERATION_SLACK)
     if over.any():
         reasons.append(

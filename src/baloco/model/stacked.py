@@ -21,6 +21,8 @@ class StackedContacts:
         valid: Which entries are real points ``(R, n)``.
         force_limits: Largest force norm of each point [N] ``(R, n)``, ``inf`` for none or padding.
         grasp: Which points may pull ``(R, n)``.
+        sizes: Number of real points of each sample ``(R,)``.
+        has_force_bounds: Whether some point has a force limit or may pull.
     """
 
     points: NDArray[np.float64]
@@ -29,6 +31,8 @@ class StackedContacts:
     valid: NDArray[np.bool_]
     force_limits: NDArray[np.float64]
     grasp: NDArray[np.bool_]
+    sizes: NDArray[np.int64]
+    has_force_bounds: bool
 
     @property
     def num_rows(self) -> int:
@@ -37,6 +41,8 @@ class StackedContacts:
 
     def head(self, rows: int) -> StackedContacts:
         """The first ``rows`` samples."""
+        if rows >= self.num_rows:
+            return self
         return StackedContacts(
             self.points[:rows],
             self.normals[:rows],
@@ -44,26 +50,46 @@ class StackedContacts:
             self.valid[:rows],
             self.force_limits[:rows],
             self.grasp[:rows],
+            self.sizes[:rows],
+            _force_bounds(self.force_limits[:rows], self.grasp[:rows]),
         )
 
-    @property
-    def has_force_bounds(self) -> bool:
-        """Whether some point has a force limit or may pull."""
-        return bool(np.isfinite(self.force_limits).any() or self.grasp.any())
+
+def _force_bounds(force_limits: NDArray[np.float64], grasp: NDArray[np.bool_]) -> bool:
+    return bool(np.isfinite(force_limits).any() or grasp.any())
+
+
+def distinct_sets(sets: tuple[ContactSet, ...]) -> tuple[list[ContactSet], NDArray[np.intp]]:
+    """The distinct :class:`ContactSet` objects of ``sets`` (samples share one while the same phases are
+    active, :func:`~baloco.model.contacts.contact_sets`), and the index of each sample's among them."""
+    index: dict[int, int] = {}
+    distinct: list[ContactSet] = []
+    rows = []
+    for contacts in sets:
+        row = index.get(id(contacts))
+        if row is None:
+            row = index[id(contacts)] = len(distinct)
+            distinct.append(contacts)
+        rows.append(row)
+    return distinct, np.array(rows, dtype=np.intp)
 
 
 def stack(sets: tuple[ContactSet, ...]) -> StackedContacts:
-    """Pad the contact sets of consecutive samples into :class:`StackedContacts`."""
-    rows = len(sets)
-    n = max([1, *(s.size for s in sets)])
-    points = np.zeros((rows, n, 3))
-    normals = np.zeros((rows, n, 3))
+    """Pad the contact sets of consecutive samples into :class:`StackedContacts`.
+
+    Each distinct set (:func:`distinct_sets`) is padded once and the rows are taken from those.
+    """
+    distinct, taken = distinct_sets(sets)
+    n = max([1, *(s.size for s in distinct)])
+    count = len(distinct)
+    points = np.zeros((count, n, 3))
+    normals = np.zeros((count, n, 3))
     normals[..., 2] = 1.0
-    friction = np.full((rows, n), np.inf)
-    valid = np.zeros((rows, n), dtype=bool)
-    force_limits = np.full((rows, n), np.inf)
-    grasp = np.zeros((rows, n), dtype=bool)
-    for i, contacts in enumerate(sets):
+    friction = np.full((count, n), np.inf)
+    valid = np.zeros((count, n), dtype=bool)
+    force_limits = np.full((count, n), np.inf)
+    grasp = np.zeros((count, n), dtype=bool)
+    for i, contacts in enumerate(distinct):
         m = contacts.size
         points[i, :m] = contacts.points
         normals[i, :m] = contacts.normals
@@ -71,7 +97,18 @@ def stack(sets: tuple[ContactSet, ...]) -> StackedContacts:
         valid[i, :m] = True
         force_limits[i, :m] = contacts.force_limits
         grasp[i, :m] = contacts.grasp
-    return StackedContacts(points, normals, friction, valid, force_limits, grasp)
+    sizes = np.array([s.size for s in distinct], dtype=np.int64).take(taken)
+    limits, pulls = force_limits.take(taken, axis=0), grasp.take(taken, axis=0)
+    return StackedContacts(
+        points.take(taken, axis=0),
+        normals.take(taken, axis=0),
+        friction.take(taken, axis=0),
+        valid.take(taken, axis=0),
+        limits,
+        pulls,
+        sizes,
+        _force_bounds(limits, pulls),
+    )
 
 
 def reach_limits(

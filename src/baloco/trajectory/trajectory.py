@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields
 from enum import Enum
 from importlib import resources
 from pathlib import Path
@@ -231,8 +231,18 @@ class Trajectory:
         return self.status is Status.BALANCED
 
     def with_(self, **changes: Any) -> Trajectory:
-        """A copy with some fields changed."""
-        return replace(self, **changes)
+        """A copy with some fields changed.
+
+        Raises:
+            TypeError: when a change names no field.
+        """
+        unknown = changes.keys() - _FIELDS
+        if unknown:
+            raise TypeError(f"Trajectory has no field {', '.join(sorted(unknown))}")
+        copied = object.__new__(type(self))  # replace() runs __init__ on every field: judge() copies each plan twice
+        copied.__dict__.update(self.__dict__)
+        copied.__dict__.update(changes)
+        return copied
 
     def to_dict(self) -> dict[str, Any]:
         """The trajectory as a ``baloco-trajectory/1`` mapping."""
@@ -398,6 +408,8 @@ class Trajectory:
             raise TrajectoryFormatError(source, "", f"expected JSON: {exc}") from None
         return cls.from_dict(data, source)
 
+
+_FIELDS = frozenset(f.name for f in fields(Trajectory))
 
 _SCHEMA: dict[str, Any] = json.loads(
     resources.files("baloco.trajectory").joinpath("schemas/trajectory.schema.json").read_text()

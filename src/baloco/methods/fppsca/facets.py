@@ -40,6 +40,7 @@ from ...exceptions import BalocoError, OptionError
 from ...model import Scenario
 from ...model.contacts import ContactSet
 from ...model.geometry import convex_hull_ccw, cross, hull_projection, tangent_bases
+from ...model.stacked import distinct_sets
 from .forces import free_points
 
 Vectors = NDArray[np.float64]
@@ -367,7 +368,6 @@ class FacetCache:
     coplanar: dict[int, Facets] = field(default_factory=dict)
     stacked_planes: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]] | None = None
     subsets: dict[tuple[int, bool, bytes], Facets] = field(default_factory=dict)
-    flight: NDArray[np.bool_] | None = None
 
     def facets(
         self,
@@ -396,10 +396,10 @@ class FacetCache:
         centres, normals, keys = self._planes()
         offset = com - centres
         heights = offset[:, 0] * normals[:, 0] + offset[:, 1] * normals[:, 1] + offset[:, 2] * normals[:, 2]
-        side = np.where(np.abs(heights) > 1e-6, 2 * keys + (heights > 0), -1)
+        side = np.where(np.abs(heights) > 1e-6, keys + (heights > 0), -1)
         if complete is None:
             complete = np.ones(k + 1, dtype=bool) if used is None else np.array([bool(u.all()) for u in used])
-        shared = (side >= 0) & complete & ~self._flight()
+        shared = (side >= 0) & complete
         coplanar, sides, keep = self.coplanar, side.tolist(), shared.tolist()
         out: list[Facets | None] = [no_facets("flight")]
         out += [coplanar.get(sides[i]) if keep[i] else None for i in range(1, k + 1)]
@@ -407,12 +407,6 @@ class FacetCache:
             found = coplanar.get(sides[i]) if keep[i] else None
             out[i] = found if found is not None else self.at(i, com[i], None, None if used is None else used[i])
         return [found for found in out if found is not None]
-
-    def _flight(self) -> NDArray[np.bool_]:
-        """Per sample, whether it has no contact."""
-        if self.flight is None:
-            self.flight = np.array([c.is_flight for c in self.scenario.contact_sets], dtype=bool)
-        return self.flight
 
     def _used_only(self, contacts: ContactSet, com: NDArray[np.float64], used: NDArray[np.bool_]) -> Facets:
         """Facets of the used points of ``contacts``; for coplanar contacts seen from off their plane, the
@@ -448,17 +442,18 @@ class FacetCache:
         return plane
 
     def _planes(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
-        """Per sample: a point and the normal of its contact set's plane (NaN if none) and the set's key."""
+        """Per sample: a point and the normal of its contact set's plane (NaN if none) and twice the set's key
+        (its facets' key below the plane)."""
         if self.stacked_planes is None:
-            sets = self.scenario.contact_sets
-            centres = np.full((len(sets), 3), np.nan)
-            normals = np.full((len(sets), 3), np.nan)
-            for i, contacts in enumerate(sets):
+            distinct, index = distinct_sets(self.scenario.contact_sets)
+            centres = np.full((len(distinct), 3), np.nan)
+            normals = np.full((len(distinct), 3), np.nan)
+            for i, contacts in enumerate(distinct):
                 plane = self._plane(contacts)
                 if plane is not None:
                     centres[i], normals[i] = plane
-            keys = np.array([id(c) for c in sets], dtype=np.int64)
-            self.stacked_planes = (centres, normals, keys)
+            keys = 2 * np.array([id(c) for c in distinct], dtype=np.int64)
+            self.stacked_planes = (centres.take(index, axis=0), normals.take(index, axis=0), keys.take(index))
         return self.stacked_planes
 
     def at(

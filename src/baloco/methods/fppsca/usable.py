@@ -20,7 +20,7 @@ from itertools import pairwise
 import numpy as np
 from numpy.typing import NDArray
 
-from ...balance import usable_mask
+from ...balance import inside_cones
 from ...model import Scenario
 from .problem import PointConstraints
 
@@ -64,6 +64,8 @@ class PointUsage:
         scenario: The scenario.
         sample: Sample of every stacked contact point ``(P,)``.
         points, normals, friction, grasp: The stacked points (friction tightened).
+        limits, unbounded: The tightened friction where finite (0 elsewhere), and where it is infinite
+            (:func:`~baloco.balance.criterion.inside_cones`).
         starts: First stacked point of each sample ``(K+2,)``.
         cone_pairs: (cone row, stacked point) pairs of the points at the row's contact point.
         cone_unmatched: Friction-cone rows that match no point of their sample (always kept).
@@ -77,6 +79,8 @@ class PointUsage:
     normals: NDArray[np.float64]
     friction: NDArray[np.float64]
     grasp: NDArray[np.bool_]
+    limits: NDArray[np.float64]
+    unbounded: NDArray[np.bool_]
     starts: NDArray[np.int64]
     cone_pairs: tuple[NDArray[np.int64], NDArray[np.int64]]
     cone_unmatched: NDArray[np.bool_]
@@ -89,14 +93,14 @@ class PointUsage:
     def of(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
         """The index of ``scenario``'s points and of the rows of ``points``."""
         stacked = scenario.stacked_contacts  # shared with the check, which pads the same sets
-        valid = stacked.valid
-        sizes = np.count_nonzero(valid, axis=1).astype(np.int64)
+        valid, sizes = stacked.valid, stacked.sizes
         starts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
         sample = np.repeat(np.arange(len(sizes), dtype=np.int64), sizes)
         all_points = stacked.points[valid]
         all_normals = stacked.normals[valid]
         friction = stacked.friction[valid] * (1 - friction_margin)
         grasp = stacked.grasp[valid]
+        bounded = np.isfinite(friction)
         cone_rows, cone_points = _pairs(starts, points.cone_samples)
         close = np.abs(all_points.take(cone_points, axis=0) - points.cone_points.take(cone_rows, axis=0)) <= 1e-12
         match = close[:, 0] & close[:, 1] & close[:, 2]
@@ -114,6 +118,8 @@ class PointUsage:
             all_normals,
             friction,
             grasp,
+            np.where(bounded, friction, 0.0),
+            ~bounded,
             starts,
             (cone_rows, cone_points),
             unmatched,
@@ -124,13 +130,12 @@ class PointUsage:
 
     def at(self, com: NDArray[np.float64]) -> UsedPoints:
         """The points used at CoM positions ``com`` ``(K+1, 3)`` (all of a sample's when none is usable)."""
-        at_points = com.take(self.sample, axis=0)
-        mask = usable_mask(self.points[:, None], self.normals[:, None], self.friction[:, None], at_points)[:, 0]
+        mask = inside_cones(com.take(self.sample, axis=0) - self.points, self.normals, self.limits, self.unbounded)
         mask |= self.grasp
         num_samples = len(self.starts) - 1
         any_usable = np.bincount(self.sample[mask], minlength=num_samples) > 0
         mask |= ~any_usable[self.sample]  # a sample with no usable point keeps them all (the paper's reading)
-        if self.last and np.array_equal(self.last[0].flat, mask):
+        if self.last and self.last[0].flat.tobytes() == mask.tobytes():
             return self.last[0]  # everything below is a function of the mask
         per_sample = tuple(mask[a:b] for a, b in pairwise(self.starts.tolist()))
         cone_rows, cone_points = self.cone_pairs
