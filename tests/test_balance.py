@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
-from baloco.balance import balance_residual, check_balance, judge, projected_zmp, usable_mask
+from baloco.balance import balance_residual, check_balance, inside_cones, judge, projected_zmp, usable_mask
 from baloco.exceptions import BalocoError
 from baloco.model import Scenario
 from baloco.trajectory import Discretization, Status, Trajectory
@@ -261,6 +261,29 @@ def test_usable_mask_agrees_with_the_cone_angle(
     expected, margin = angle_usable(points, normals, mu, com)
     assume(np.min(margin) > 1e-9)
     np.testing.assert_array_equal(usable_mask(points, normals, mu, com), expected)
+
+
+@given(
+    st.lists(
+        st.tuples(vec(-1.0, 1.0), unit_vectors(), st.one_of(st.just(math.inf), st.floats(0.05, 5.0))),
+        min_size=1,
+        max_size=8,
+    ),
+    vec(-1.0, 1.0),
+)
+def test_inside_cones_agrees_with_the_cone_angle(
+    contacts: list[tuple[NDArray[np.float64], NDArray[np.float64], float]], com: NDArray[np.float64]
+) -> None:
+    """The cone test on precomputed limits keeps a point iff the angle between x - c and n is at most atan(mu)."""
+    points = np.array([c[0] for c in contacts])
+    normals = np.array([c[1] for c in contacts])
+    mu = np.array([c[2] for c in contacts])
+    assume(np.min(np.linalg.norm(points - com, axis=1)) > 1e-3)
+    expected, margin = angle_usable(points, normals, mu, com)
+    assume(np.min(margin) > 1e-9)
+    bounded = np.isfinite(mu)
+    found = inside_cones(com[None, :] - points, normals, np.where(bounded, mu, 0.0), ~bounded)
+    np.testing.assert_array_equal(found, expected)
 
 
 @pytest.mark.parametrize(

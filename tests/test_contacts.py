@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from baloco.model import load_scenario, parse_scenario
 from baloco.model.contacts import ContactSet
+from baloco.model.stacked import stack
 from conftest import one_phase_scenario
 
 LEFT, RIGHT, HAND = "left_foot", "right_foot", "right_hand"
@@ -228,3 +229,29 @@ def test_continued_contacts_hold_the_last_sample(start: float, length: float | N
     held = min(t, 5.0)
     expected = start - 1e-9 <= held and (end is None or held < end - 1e-9)
     assert (not scenario.continued_contact_points_at(t).is_flight) is expected
+
+
+@pytest.mark.parametrize("name", ["walk", "stairs-grasp", "jump", "walk-hand"])
+def test_stacked_rows_are_each_samples_contact_set_padded(name: str) -> None:
+    """Row i of the stacked contacts holds sample i's points, normals, friction, force limits and grasps, then
+    padding (zero points, +z normals, no friction or force limit, not valid), as a per-sample copy builds it."""
+    sets = load_scenario(name).contact_sets
+    stacked = stack(sets)
+    width = max(1, *(s.size for s in sets))
+    assert stacked.points.shape == (len(sets), width, 3)
+    for i, contacts in enumerate(sets):
+        m = contacts.size
+        assert stacked.sizes[i] == m
+        np.testing.assert_array_equal(stacked.points[i, :m], contacts.points)
+        np.testing.assert_array_equal(stacked.normals[i, :m], contacts.normals)
+        np.testing.assert_array_equal(stacked.friction[i, :m], contacts.friction)
+        np.testing.assert_array_equal(stacked.force_limits[i, :m], contacts.force_limits)
+        np.testing.assert_array_equal(stacked.grasp[i, :m], contacts.grasp)
+        assert stacked.valid[i].tolist() == [True] * m + [False] * (width - m)
+        np.testing.assert_array_equal(stacked.points[i, m:], 0.0)
+        np.testing.assert_array_equal(stacked.normals[i, m:], np.tile([0.0, 0.0, 1.0], (width - m, 1)))
+        assert np.all(np.isinf(stacked.friction[i, m:])) and np.all(np.isinf(stacked.force_limits[i, m:]))
+        assert not stacked.grasp[i, m:].any()
+    assert stacked.has_force_bounds == any(c.has_force_bounds for c in sets)
+    head = stacked.head(len(sets) // 2)
+    assert head.has_force_bounds == any(c.has_force_bounds for c in sets[: len(sets) // 2])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -355,3 +356,19 @@ def test_flight_rows_are_the_rows_with_no_contact_point() -> None:
     ]
     np.testing.assert_array_equal(rows, expected)
     assert np.flatnonzero(rows).tolist() == [20, 21, 22, 23]
+
+
+@given(trajectories(), st.floats(0.0, 10.0), st.text(max_size=8))
+def test_with_changes_the_named_fields_as_dataclasses_replace_does(
+    trajectory: Trajectory, seconds: float, message: str
+) -> None:
+    """with_ gives the trajectory dataclasses.replace builds: the named fields changed, every other one kept."""
+    before = {f.name: getattr(trajectory, f.name) for f in dataclasses.fields(Trajectory)}
+    changed = trajectory.with_(solve_seconds=seconds, message=message, status=Status.BALANCED)
+    expected = dataclasses.replace(trajectory, solve_seconds=seconds, message=message, status=Status.BALANCED)
+    assert type(changed) is type(expected)
+    for f in dataclasses.fields(Trajectory):
+        assert getattr(changed, f.name) is getattr(expected, f.name), f.name
+    assert all(getattr(trajectory, name) is value for name, value in before.items())  # the original is untouched
+    with pytest.raises(TypeError, match="no field"):
+        trajectory.with_(colour="red")
