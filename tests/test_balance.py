@@ -242,14 +242,15 @@ def test_nnls_residual_agrees_with_lp_membership(case: dict[str, Any]) -> None:
 # --- usable points and the projected ZMP ---------------------------------------------------
 
 
-@given(
-    st.lists(
-        st.tuples(vec(-1.0, 1.0), unit_vectors(), st.one_of(st.just(math.inf), st.floats(0.05, 5.0))),
-        min_size=1,
-        max_size=8,
-    ),
-    vec(-1.0, 1.0),
+CONE_CONTACTS = st.lists(
+    st.tuples(vec(-1.0, 1.0), unit_vectors(), st.one_of(st.just(math.inf), st.floats(0.05, 5.0))),
+    min_size=1,
+    max_size=8,
 )
+"""Up to 8 contact points (position, unit normal, friction coefficient or none)."""
+
+
+@given(CONE_CONTACTS, vec(-1.0, 1.0))
 def test_usable_mask_agrees_with_the_cone_angle(
     contacts: list[tuple[NDArray[np.float64], NDArray[np.float64], float]], com: NDArray[np.float64]
 ) -> None:
@@ -263,14 +264,7 @@ def test_usable_mask_agrees_with_the_cone_angle(
     np.testing.assert_array_equal(usable_mask(points, normals, mu, com), expected)
 
 
-@given(
-    st.lists(
-        st.tuples(vec(-1.0, 1.0), unit_vectors(), st.one_of(st.just(math.inf), st.floats(0.05, 5.0))),
-        min_size=1,
-        max_size=8,
-    ),
-    vec(-1.0, 1.0),
-)
+@given(CONE_CONTACTS, vec(-1.0, 1.0))
 def test_inside_cones_agrees_with_the_cone_angle(
     contacts: list[tuple[NDArray[np.float64], NDArray[np.float64], float]], com: NDArray[np.float64]
 ) -> None:
