@@ -250,17 +250,26 @@ CONE_CONTACTS = st.lists(
 """Up to 8 contact points (position, unit normal, friction coefficient or none)."""
 
 
-@given(CONE_CONTACTS, vec(-1.0, 1.0))
-def test_usable_mask_agrees_with_the_cone_angle(
+def clear_of_the_cone_edges(
     contacts: list[tuple[NDArray[np.float64], NDArray[np.float64], float]], com: NDArray[np.float64]
-) -> None:
-    """A point is usable iff the angle between x - c and n is at most atan(mu) (below 90 deg with no limit)."""
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """The contacts' points, normals and friction, and which are usable by the cone angle; examples with the
+    CoM on a point or within 1e-9 rad of a cone's edge are rejected (round-off decides there)."""
     points = np.array([c[0] for c in contacts])
     normals = np.array([c[1] for c in contacts])
     mu = np.array([c[2] for c in contacts])
     assume(np.min(np.linalg.norm(points - com, axis=1)) > 1e-3)
     expected, margin = angle_usable(points, normals, mu, com)
     assume(np.min(margin) > 1e-9)
+    return points, normals, mu, expected
+
+
+@given(CONE_CONTACTS, vec(-1.0, 1.0))
+def test_usable_mask_agrees_with_the_cone_angle(
+    contacts: list[tuple[NDArray[np.float64], NDArray[np.float64], float]], com: NDArray[np.float64]
+) -> None:
+    """A point is usable iff the angle between x - c and n is at most atan(mu) (below 90 deg with no limit)."""
+    points, normals, mu, expected = clear_of_the_cone_edges(contacts, com)
     np.testing.assert_array_equal(usable_mask(points, normals, mu, com), expected)
 
 
@@ -269,12 +278,7 @@ def test_inside_cones_agrees_with_the_cone_angle(
     contacts: list[tuple[NDArray[np.float64], NDArray[np.float64], float]], com: NDArray[np.float64]
 ) -> None:
     """The cone test on precomputed limits keeps a point iff the angle between x - c and n is at most atan(mu)."""
-    points = np.array([c[0] for c in contacts])
-    normals = np.array([c[1] for c in contacts])
-    mu = np.array([c[2] for c in contacts])
-    assume(np.min(np.linalg.norm(points - com, axis=1)) > 1e-3)
-    expected, margin = angle_usable(points, normals, mu, com)
-    assume(np.min(margin) > 1e-9)
+    points, normals, mu, expected = clear_of_the_cone_edges(contacts, com)
     bounded = np.isfinite(mu)
     found = inside_cones(com[None, :] - points, normals, np.where(bounded, mu, 0.0), ~bounded)
     np.testing.assert_array_equal(found, expected)
