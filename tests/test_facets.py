@@ -10,7 +10,14 @@ from hypothesis.extra.numpy import arrays
 from scipy.optimize import nnls
 
 from baloco.methods.fppsca import facets as facets_module
-from baloco.methods.fppsca.facets import coplanar_facets, facet_quadratic, hull_facets, paper_facets, paper_points
+from baloco.methods.fppsca.facets import (
+    Facets,
+    coplanar_facets,
+    facet_quadratic,
+    hull_facets,
+    paper_facets,
+    paper_points,
+)
 from baloco.model import load_scenario
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -66,8 +73,14 @@ def test_coplanar_facets_hold_for_any_com_above_the_plane(
     assume(np.linalg.norm(demand) > 1e-3)
     facets = hull_facets(ground, com_a, GRAVITY)
     assume(facets.kind == "cone")
-    margin = facet_margin(facets.values(com_b, demand), facets.normals(com_b), demand)
-    distance = cone_distance(ground - com_b, demand)
+    assert_membership_agrees(facets, ground, com_b, demand)
+
+
+def assert_membership_agrees(facets: Facets, points: np.ndarray, com: np.ndarray, demand: np.ndarray) -> None:
+    """The facets' margin at ``com`` and the NNLS distance of ``demand`` to the cone of ``points - com`` agree:
+    inside by more than 1e-7 means distance 0, outside by more than 1e-6 a positive distance."""
+    margin = facet_margin(facets.values(com, demand), facets.normals(com), demand)
+    distance = cone_distance(points - com, demand)
     if margin > 1e-7:
         assert distance < 1e-7
     if margin < -1e-6:
@@ -98,12 +111,7 @@ def test_shared_coplanar_facets_are_exact_at_any_com_on_their_side(
     assume(kept.kind == "cone")
     assert coplanar_facets(ground, UP, com_b, GRAVITY, True) is kept  # no second hull
     for com in (com_a, com_b):
-        margin = facet_margin(kept.values(com, demand), kept.normals(com), demand)
-        distance = cone_distance(ground - com, demand)
-        if margin > 1e-7:
-            assert distance < 1e-7
-        if margin < -1e-6:
-            assert distance > 1e-9
+        assert_membership_agrees(kept, ground, com, demand)
 
 
 def test_shared_coplanar_facets_do_not_depend_on_the_first_com() -> None:
