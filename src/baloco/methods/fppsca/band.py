@@ -16,21 +16,13 @@ from .cones import Floats, Ints, kernel
 
 @kernel
 def cone_blocks(
-    data: Floats,
-    entries: Ints,
-    slack_entries: Ints,
-    widths: Ints,
-    slack: Ints,
-    rows: Ints,
-    padding: int,
-    block_positions: Ints,
-) -> tuple[Floats, Floats, Floats, Floats, Floats, Ints, Ints]:  # pragma: no cover - compiled
+    data: Floats, entries: Ints, slack_entries: Ints, widths: Ints, slack: Ints, dims: Ints
+) -> tuple[Floats, Floats, Floats, Floats, Floats]:  # pragma: no cover - compiled
     """Each cone's coefficients gathered from ``data`` (``A.data`` with a trailing 0) and the scaling-free
     parts of its block, fixed while the data is: G on its kept columns ``(c, M, w)``, g_s on its eliminated
-    slack ``(c, M)`` (0 on padding), G'J g_s ``(c, w)`` on its active columns, g_s'J g_s ``(c,)``, G'JG
-    (J = diag(1, -1, ..., -1)) on the pairs i <= j of active columns, packed row by row ``(c, w (w + 1) / 2)``,
-    the cone's dimension (``rows`` before the ``padding`` row) ``(c,)`` and the band position of each packed
-    pair (of (i, j) and (j, i), the one in the band, from ``block_positions``) ``(c, w (w + 1) / 2)``."""
+    slack ``(c, M)`` (0 on padding), G'J g_s ``(c, w)`` on its active columns, g_s'J g_s ``(c,)`` and G'JG
+    (J = diag(1, -1, ..., -1)) on the pairs i <= j of active columns, packed row by row ``(c, w (w + 1) / 2)``
+    (``dims``: each cone's dimension, :func:`pair_positions`)."""
     cones, dim, width = entries.shape
     pairs = width * (width + 1) // 2
     g = np.zeros((cones, dim, width))
@@ -38,14 +30,8 @@ def cone_blocks(
     gjs = np.zeros((cones, width))
     jss = np.zeros(cones)
     gjg = np.zeros((cones, pairs))
-    dims = np.zeros(cones, dtype=np.int64)
-    lower = np.zeros((cones, pairs), dtype=np.int64)
     for c in range(cones):
-        d = 0
-        for m in range(dim):
-            if rows[c, m] < padding:
-                d += 1
-        dims[c] = d
+        d = dims[c]
         for m in range(d):
             for k in range(width):
                 g[c, m, k] = data[entries[c, m, k]]
@@ -57,7 +43,6 @@ def cone_blocks(
                 for m in range(1, d):
                     jg -= g[c, m, i] * g[c, m, j]
                 gjg[c, pair] = jg
-                lower[c, pair] = min(block_positions[c, i, j], block_positions[c, j, i])
                 pair += 1
         if slack[c] >= 0:
             total = gs[c, 0] * gs[c, 0]
@@ -69,7 +54,32 @@ def cone_blocks(
                 for m in range(1, d):
                     jgs -= g[c, m, k] * gs[c, m]
                 gjs[c, k] = jgs
-    return g, gs, gjs, jss, gjg, dims, lower
+    return g, gs, gjs, jss, gjg
+
+
+@kernel
+def pair_positions(
+    rows: Ints, padding: int, widths: Ints, block_positions: Ints
+) -> tuple[Ints, Ints]:  # pragma: no cover - compiled
+    """The parts of :func:`cone_blocks`' layout fixed by the sparsity: each cone's dimension (its ``rows``
+    before the ``padding`` row) ``(c,)`` and the band position of each packed pair i <= j of active columns
+    (of (i, j) and (j, i), the one in the band, from ``block_positions``) ``(c, w (w + 1) / 2)``."""
+    cones, dim = rows.shape
+    width = block_positions.shape[1]
+    dims = np.zeros(cones, dtype=np.int64)
+    lower = np.zeros((cones, width * (width + 1) // 2), dtype=np.int64)
+    for c in range(cones):
+        d = 0
+        for m in range(dim):
+            if rows[c, m] < padding:
+                d += 1
+        dims[c] = d
+        pair = 0
+        for i in range(widths[c]):
+            for j in range(i, widths[c]):
+                lower[c, pair] = min(block_positions[c, i, j], block_positions[c, j, i])
+                pair += 1
+    return dims, lower
 
 
 @kernel

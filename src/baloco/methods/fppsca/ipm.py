@@ -248,7 +248,7 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
     e_data, e_pos, e_pos_t = st.equality_entries
     x, y, s, z, iterations, worst = newton.iterate(
         (hessian, equality_rows, equality_columns),
-        (blocks.g, blocks.slack, blocks.gjs, blocks.jss, blocks.gjg, blocks.dims, blocks.lower),
+        (blocks.g, blocks.slack, blocks.gjs, blocks.jss, blocks.gjg, c.dims, c.lower),
         (c.columns, c.slack, c.widths, c.slots),
         (st.slack_hessian, st.constant, e_data, e_pos, e_pos_t, st.envelope, st.kept, st.column_position,
          st.row_position, st.border),

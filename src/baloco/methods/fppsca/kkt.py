@@ -71,8 +71,9 @@ class ConeGroup:
         slack: The eliminated column of each cone, -1 for none ``(c,)``.
         columns: The cone's stage's kept columns ``(c, w)`` (-1: padding).
         slots: Their reduced positions ``(c, w)`` (-1: padding).
-        block_positions: Band positions of the ``(w, w)`` block of each cone ``(c, w, w)``.
         widths: Columns with coefficients in each cone (those come first) ``(c,)``.
+        dims: Each cone's dimension (rows before its padding) ``(c,)``.
+        lower: The band position of each packed pair i <= j of its active columns ``(c, w (w + 1) / 2)``.
     """
 
     rows: NDArray[np.int64]
@@ -81,8 +82,9 @@ class ConeGroup:
     slack: NDArray[np.int64]
     columns: NDArray[np.int64]
     slots: NDArray[np.int64]
-    block_positions: NDArray[np.int64]
     widths: NDArray[np.int64]
+    dims: NDArray[np.int64]
+    lower: NDArray[np.int64]
 
 
 @dataclass
@@ -211,7 +213,11 @@ class KktStructure:
             border=np.flatnonzero(~banded_row),
             size=size,
             bandwidth=bandwidth,
-            cones=ConeGroup(*(np.zeros((0, 1), dtype=np.int64),) * 7, np.zeros(0, dtype=np.int64)),
+            cones=ConeGroup(
+                *(np.zeros((0, 1), dtype=np.int64),) * 6,
+                *(np.zeros(0, dtype=np.int64),) * 2,
+                np.zeros((0, 1), dtype=np.int64),
+            ),
             constant=np.zeros(0),
             equality_entries=(np.zeros(0, dtype=np.int64),) * 3,
             border_entries=(np.zeros(0, dtype=np.int64),) * 3,
@@ -256,8 +262,9 @@ class KktStructure:
         # Each cone's columns with coefficients first (a friction cone has none on a_i): the kernels stop at widths.
         entries, stage_cols, cone_slots, widths = setup_kernels.active_first(entries, stage_cols, cone_slots, nnz)
         positions = band.block_positions(cone_slots, structure.rows, trash)
+        dims_of, lower = band.pair_positions(cone_rows, m_i, widths, positions)
         structure.cones = ConeGroup(
-            cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, positions, widths
+            cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, widths, dims_of, lower
         )
         structure.envelope = envelope([where, positions, *structure.equality_entries[1:]], structure.rows, size)
         return structure
@@ -376,8 +383,6 @@ class ConeBlocks:
         gjs: G'J g_s ``(c, w)``.
         jss: g_s'J g_s ``(c,)``.
         gjg: G'JG on the pairs i <= j of active columns, packed ``(c, w (w + 1) / 2)``.
-        dims: Each cone's dimension (rows before its padding) ``(c,)``.
-        lower: The band position of each packed pair ``(c, w (w + 1) / 2)``.
     """
 
     g: NDArray[np.float64]
@@ -385,15 +390,12 @@ class ConeBlocks:
     gjs: NDArray[np.float64]
     jss: NDArray[np.float64]
     gjg: NDArray[np.float64]
-    dims: NDArray[np.int64]
-    lower: NDArray[np.int64]
 
     @classmethod
     def of(cls, structure: KktStructure, data: NDArray[np.float64]) -> ConeBlocks:
         """The blocks of ``data`` (``A.data`` with a trailing 0)."""
         c = structure.cones
-        layout = (c.widths, c.slack, c.rows, structure.num_inequalities, c.block_positions)
-        return cls(*band.cone_blocks(data, c.entries, c.slack_entries, *layout))
+        return cls(*band.cone_blocks(data, c.entries, c.slack_entries, c.widths, c.slack, c.dims))
 
 
 def factor(
@@ -421,9 +423,9 @@ def factor(
         b.gjg,
         c.slack,
         st.slack_hessian,
-        b.lower,
+        c.lower,
         c.widths,
-        b.dims,
+        c.dims,
         beta,
         w,
         st.constant,
