@@ -270,6 +270,56 @@ def test_nesterov_todd_scaling_maps_s_and_z_to_the_same_point() -> None:
         np.testing.assert_allclose(np.linalg.solve(scaling, z[c]), lam[c], atol=1e-12)
 
 
+def _inside_cones(rng: np.random.Generator, count: int) -> np.ndarray:
+    """Random points inside cones of dimension 1, 3 and 4 (padded to 4 columns)."""
+    u = rng.normal(size=(count, 4))
+    u[: count // 3, 1:] = 0.0
+    u[count // 3 : 2 * count // 3, 3] = 0.0
+    u[:, 0] = np.linalg.norm(u[:, 1:], axis=1) + rng.uniform(0.01, 2.0, count)
+    return u
+
+
+def _jordan(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return np.concatenate([[u @ v], u[0] * v[1:] + v[0] * u[1:]])
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), step=st.floats(0.05, 1.0), target=st.floats(1e-6, 1.0))
+def test_centrality_correction_moves_the_trial_complementarity_into_the_band(
+    seed: int, step: float, target: float
+) -> None:
+    """lambda o correction = t - v per cone, against a dense computation: v = (W s~) o (W^-1 z~) at the trial
+    step, t its eigenvalues (from the spectral decomposition) clipped to [target / 10, 10 target], the
+    e-component of t - v at least -10 target; cones already inside the band get no correction and are not
+    listed as corrected."""
+    rng = np.random.default_rng(seed)
+    count = 24
+    s, z = _inside_cones(rng, count), _inside_cones(rng, count)
+    ds, dz = rng.normal(size=(count, 4)), rng.normal(size=(count, 4))
+    ds[: count // 3, 1:] = dz[: count // 3, 1:] = 0.0
+    ds[count // 3 : 2 * count // 3, 3] = dz[count // 3 : 2 * count // 3, 3] = 0.0
+    beta, w, lam = cones.scaling(s, z)
+    out, corrected = cones.centrality_correction(lam, beta, w, ds, dz, step, target, 10.0)
+    outside = []
+    for c in range(count):
+        w0, w1 = w[c, 0], w[c, 1:]
+        corner = np.eye(3) + np.outer(w1, w1) / (1 + w0)
+        scaling = beta[c] * np.block([[np.array([[w0]]), w1[None, :]], [w1[:, None], corner]])
+        v = _jordan(lam[c] + step * scaling @ ds[c], lam[c] + step * np.linalg.solve(scaling, dz[c]))
+        tail = np.linalg.norm(v[1:])
+        unit = v[1:] / tail if tail > 0 else np.zeros(3)
+        eigen = np.array([v[0] + tail, v[0] - tail])
+        clipped = np.clip(eigen, target / 10, 10 * target)
+        wanted = np.concatenate([[clipped.mean()], unit * (clipped[0] - clipped[1]) / 2]) - v
+        wanted[0] = max(wanted[0], -10 * target)
+        if np.all(clipped == eigen):
+            wanted[:] = 0.0
+        else:
+            outside.append(c)
+        np.testing.assert_allclose(_jordan(lam[c], out[c]), wanted, atol=1e-9 * max(1.0, np.abs(v).max()))
+    assert corrected.tolist() == outside
+
+
 @pytest.mark.parametrize("name", BUILT_IN)
 def test_ipm_and_clarabel_give_the_same_plan_on_the_built_ins(name: str) -> None:
     """solver='ipm' and solver='clarabel' give the same status, subproblem count and J2 (to 1e-5 relative) and

@@ -177,6 +177,58 @@ def corrector(
 
 
 @kernel
+def centrality_correction(
+    lam: Floats, beta: Floats, w: Floats, ds: Floats, dz: Floats, step: float, target: float, spread: float
+) -> tuple[Floats, Ints]:  # pragma: no cover - compiled
+    """Gondzio's centrality corrector in every cone: lambda \\ (t - v), where v = (lambda + step W ds) o
+    (lambda + step W^-1 dz) is the scaled complementarity after a trial ``step`` along (``ds``, ``dz``) and
+    t is v with its eigenvalues v_0 +- |v_1| clipped to [``target`` / ``spread``, ``target`` * ``spread``]
+    (t - v at least -``target`` * ``spread`` along e); and the cones corrected, those outside that band."""
+    cones, dim = lam.shape
+    out = np.zeros((cones, dim))
+    corrected = np.empty(cones, dtype=np.int64)
+    count = 0
+    scaled = np.empty((2, dim))  # the trial W s and W^-1 z of one cone
+    v = np.empty(dim)
+    lowest, highest = target / spread, target * spread
+    for c in range(cones):
+        apply_bar(w, ds, c, 1.0, scaled, 0)
+        apply_bar(w, dz, c, -1.0, scaled, 1)
+        for m in range(dim):
+            scaled[0, m] = lam[c, m] + step * beta[c] * scaled[0, m]
+            scaled[1, m] = lam[c, m] + step * scaled[1, m] / beta[c]
+        v[0] = 0.0
+        for m in range(dim):
+            v[0] += scaled[0, m] * scaled[1, m]
+        tail = 0.0
+        for m in range(1, dim):
+            v[m] = scaled[0, 0] * scaled[1, m] + scaled[1, 0] * scaled[0, m]
+            tail += v[m] * v[m]
+        tail = math.sqrt(tail)
+        high, low = v[0] + tail, v[0] - tail
+        if lowest <= low and high <= highest:
+            continue
+        corrected[count] = c
+        count += 1
+        high_t = min(max(high, lowest), highest)
+        low_t = min(max(low, lowest), highest)
+        ratio = (high_t - low_t) / (2.0 * tail) if tail > 0.0 else 0.0
+        v[0] = max((high_t + low_t) / 2.0 - v[0], -highest)
+        for m in range(1, dim):
+            v[m] = v[m] * ratio - v[m]
+        jll = lam[c, 0] * lam[c, 0]
+        dot1 = 0.0
+        for m in range(1, dim):
+            jll -= lam[c, m] * lam[c, m]
+            dot1 += lam[c, m] * v[m]
+        x0 = (lam[c, 0] * v[0] - dot1) / jll
+        out[c, 0] = x0
+        for m in range(1, dim):
+            out[c, m] = (v[m] - lam[c, m] * x0) / lam[c, 0]
+    return out, corrected[:count]
+
+
+@kernel
 def dot(u: Floats, v: Floats) -> float:  # pragma: no cover - compiled
     """u . v of flat arrays, without BLAS (whose threads cost milliseconds on a loaded machine at K ~ 2000)."""
     total = 0.0

@@ -41,6 +41,7 @@ PRIMAL_MU = 1.0  # of a first point from a primal guess (iterations fpp-walk 9, 
 PRIMAL_MARGIN = 1e-2
 STEP_FRACTION = 0.99  # of the longest step to the cones' boundary
 WARM_MARGIN = 1e-2  # a warm start's s and z are pushed at least this far into their cones
+CORRECTORS = (2, 0.8, 0.3, 10.0)  # Gondzio's: at most 2 per iteration, below a step of 0.8, trial step + 0.3, band 10
 
 
 @dataclass
@@ -259,7 +260,7 @@ def solve(data: ConicData, start: Point | None = None, what: str = "subproblem S
         (q, b_e, h),
         _norm(b),
         max(st.dims.degree, 1),
-        (MAX_ITERATIONS, TOLERANCE, STEP_FRACTION),
+        (MAX_ITERATIONS, TOLERANCE, STEP_FRACTION, CORRECTORS),
     )  # fmt: skip
     best = None if iterations < 0 else (worst, Point(x, y, s, z, iterations))
     if best is not None and best[0] <= REDUCED_TOLERANCE:

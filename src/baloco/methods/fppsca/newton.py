@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .band import band_solve, factor, kkt_solve
-from .cones import Floats, Ints, corrector, dot, kernel, max_step, scaling, step_dot
+from .cones import Floats, Ints, centrality_correction, corrector, dot, kernel, max_step, scaling, step_dot
 
 
 @kernel
@@ -65,19 +65,24 @@ def iterate(
     problem: tuple[Floats, Floats, Floats],
     norm_b: float,
     degree: int,
-    settings: tuple[int, float, float],
+    settings: tuple[int, float, float, tuple[int, float, float, float]],
 ) -> tuple[Floats, Floats, Floats, Floats, int, float]:  # pragma: no cover - compiled
     """Mehrotra's predictor-corrector from ``start`` (x, y, s, z) until Clarabel's test passes at ``tolerance``,
     ``max_iterations`` are done or a step fails; the best point seen (by its worst residual), its iteration
     (-1: none) and that residual.
 
-    ``settings``: (max_iterations, tolerance, step_fraction); ``problem``: (q, b_E, h).
+    While the longest step is below ``trigger``, up to ``correctors`` of Gondzio's centrality correctors
+    (:func:`~.cones.centrality_correction` at the trial step ``+ lengthening``, band ``spread``) are
+    added to the combined direction, each kept only if it lengthens the step by a tenth of ``lengthening``.
+
+    ``settings``: (max_iterations, tolerance, step_fraction, (correctors, trigger, lengthening, spread));
+    ``problem``: (q, b_E, h).
     """
     hessian, equalities, equalities_t = matrices
     g, gs, gjs, jss, gjg, dims, lower = blocks
     columns, slack, widths, slots = cone_layout
     slack_hessian, constant, e_data, e_pos, e_pos_t, last, kept, column_position, row_position, border = kkt_layout
-    max_iterations, tolerance, step_fraction = settings
+    max_iterations, tolerance, step_fraction, (correctors, trigger, lengthening, spread) = settings
     q, b_e, h = problem
     x, y, s, z = start
     size = len(last)
@@ -86,6 +91,8 @@ def iterate(
     best_iteration = -1
     best_worst = np.inf
     work = np.empty_like(constant)  # the factors, every iteration
+    every_cone = np.arange(g.shape[0])
+    zero_ineq, zero_dual, zero_eq = np.zeros_like(s), np.zeros(len(x)), np.zeros(len(y))
     for iteration in range(max_iterations + 1):
         r_dual, r_eq, r_ineq, stats = residuals(
             hessian, equalities, equalities_t, g, gs, columns, slack, widths, dims, x, y, s, z, q, b_e, h
@@ -134,7 +141,7 @@ def iterate(
         mu = dot(s, z) / degree
         dx, dy, ds, dz = direction(
             g, gs, columns, slack, widths, dims, beta, w, -lam, r_ineq, r_dual, r_eq, band, bandwidth, last, kept,
-            column_position, row_position, border, slots, pivot, coupling, columns_b, solved_b, inverse,
+            column_position, row_position, border, slots, pivot, coupling, columns_b, solved_b, inverse, every_cone,
         )  # fmt: skip
         alpha = min(1.0, max_step(s, ds), max_step(z, dz))
         mu_affine = step_dot(s, ds, z, dz, alpha) / degree
@@ -146,9 +153,30 @@ def iterate(
         r4 = corrector(lam, beta, w, ds, dz, sigma * mu)
         dx, dy, ds, dz = direction(
             g, gs, columns, slack, widths, dims, beta, w, r4, r_ineq, r_dual, r_eq, band, bandwidth, last, kept,
-            column_position, row_position, border, slots, pivot, coupling, columns_b, solved_b, inverse,
+            column_position, row_position, border, slots, pivot, coupling, columns_b, solved_b, inverse, every_cone,
         )  # fmt: skip
-        alpha = min(1.0, step_fraction * min(max_step(s, ds), max_step(z, dz)))
+        longest = min(max_step(s, ds), max_step(z, dz))
+        for _ in range(correctors):
+            if not longest < trigger:
+                break
+            trial = min(1.0, longest + lengthening)
+            r4_c, corrected = centrality_correction(lam, beta, w, ds, dz, trial, sigma * mu, spread)
+            # The direction is linear in its right-hand sides: the correction's alone, which is zero outside
+            # the corrected cones, added to the current one.
+            dx_c, dy_c, ds_c, dz_c = direction(
+                g, gs, columns, slack, widths, dims, beta, w, r4_c, zero_ineq, zero_dual, zero_eq, band, bandwidth,
+                last, kept, column_position, row_position, border, slots, pivot, coupling, columns_b, solved_b,
+                inverse, corrected,
+            )  # fmt: skip
+            dx_c += dx
+            dy_c += dy
+            ds_c += ds
+            dz_c += dz
+            longest_c = min(max_step(s, ds_c), max_step(z, dz_c))
+            if not longest_c >= longest + 0.1 * lengthening:
+                break
+            dx, dy, ds, dz, longest = dx_c, dy_c, ds_c, dz_c, longest_c
+        alpha = min(1.0, step_fraction * longest)
         if not alpha > 1e-10:
             break
         x, y, s, z = x + alpha * dx, y + alpha * dy, s + alpha * ds, z + alpha * dz
@@ -265,8 +293,10 @@ def direction(
     border_columns: Floats,
     border_solved: Floats,
     border_inverse: Floats,
+    nonzero: Ints,
 ) -> tuple[Floats, Floats, Floats, Floats]:  # pragma: no cover - compiled
-    """One Newton direction (dx, dy, ds, dz) for the complementarity right-hand side ``r4``.
+    """One Newton direction (dx, dy, ds, dz) for the complementarity right-hand side ``r4``
+    (``nonzero``: the cones where ``r4`` or ``r_ineq`` may be nonzero).
 
     dz = W^2 (G dx - r_3 + W^-1 r_4) and ds = r_3 - G dx with r_3 = -r_ineq,
     where (P + G'W^2G) dx + A_E'dy = -r_dual + G'W^2 (r_3 - W^-1 r_4) and A_E dx = -r_eq.
@@ -275,7 +305,7 @@ def direction(
     t = np.zeros((cones, dim))
     rhs = np.zeros(len(r_dual))
     u = np.empty(dim)
-    for c in range(cones):  # t = W^2 (r_3 - W^-1 r_4) and G't, cone by cone
+    for c in nonzero:  # t = W^2 (r_3 - W^-1 r_4) and G't, cone by cone
         b2 = beta[c] * beta[c]
         d = dims[c]
         bar = 0.0
