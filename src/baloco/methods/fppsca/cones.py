@@ -164,15 +164,7 @@ def corrector(
         r[0] = -dot_ll - dot_dd + centring
         for m in range(1, dim):
             r[m] = -2.0 * lam[c, 0] * lam[c, m] - (scaled[0, 0] * scaled[1, m] + scaled[1, 0] * scaled[0, m])
-        jll = lam[c, 0] * lam[c, 0]
-        dot1 = 0.0
-        for m in range(1, dim):
-            jll -= lam[c, m] * lam[c, m]
-            dot1 += lam[c, m] * r[m]
-        x0 = (lam[c, 0] * r[0] - dot1) / jll
-        out[c, 0] = x0
-        for m in range(1, dim):
-            out[c, m] = (r[m] - lam[c, m] * x0) / lam[c, 0]
+        jordan_divide(lam, c, r, out)
     return out
 
 
@@ -216,16 +208,23 @@ def centrality_correction(
         v[0] = max((high_t + low_t) / 2.0 - v[0], -highest)
         for m in range(1, dim):
             v[m] = v[m] * ratio - v[m]
-        jll = lam[c, 0] * lam[c, 0]
-        dot1 = 0.0
-        for m in range(1, dim):
-            jll -= lam[c, m] * lam[c, m]
-            dot1 += lam[c, m] * v[m]
-        x0 = (lam[c, 0] * v[0] - dot1) / jll
-        out[c, 0] = x0
-        for m in range(1, dim):
-            out[c, m] = (v[m] - lam[c, m] * x0) / lam[c, 0]
+        jordan_divide(lam, c, v, out)
     return out, corrected[:count]
+
+
+@kernel
+def jordan_divide(lam: Floats, c: int, u: Floats, out: Floats) -> None:  # pragma: no cover - compiled
+    """out[c] = lambda[c] \\ u: the x with lambda[c] o x = u (o the Jordan product of the cone)."""
+    dim = lam.shape[1]
+    jll = lam[c, 0] * lam[c, 0]
+    dot1 = 0.0
+    for m in range(1, dim):
+        jll -= lam[c, m] * lam[c, m]
+        dot1 += lam[c, m] * u[m]
+    x0 = (lam[c, 0] * u[0] - dot1) / jll
+    out[c, 0] = x0
+    for m in range(1, dim):
+        out[c, m] = (u[m] - lam[c, m] * x0) / lam[c, 0]
 
 
 @kernel
