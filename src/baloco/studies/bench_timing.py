@@ -107,6 +107,13 @@ def _per_subproblem(trajectory: Trajectory) -> float:
     return statistics.median(i.seconds for i in trajectory.iterations) if trajectory.iterations else float("nan")
 
 
+def _kept(into: list[Trajectory], call: Callable[[], Trajectory]) -> Trajectory:
+    """``call()``, its result also appended to ``into``."""
+    result = call()
+    into.append(result)
+    return result
+
+
 def subproblems_to_balanced(scenario: Scenario, method: str, limit: int) -> int | None:
     """Fewest subproblems after which ``method`` returns a balanced trajectory (``None`` within ``limit``)."""
     count = "subproblems" if method == "aqp" else "max_subproblems"  # fppsca: at most k, stopping on convergence
@@ -277,13 +284,15 @@ def bench_scaling(budget: Budget, progress: Callable[[str], None], quick: bool) 
             scenario = long_walk(steps, initial_height=0.6 if method == "aqp" else 0.75)
             progress(f"bench: scaling {method} K={scenario.num_intervals}")
             options: dict[str, Any] = {"max_subproblems": FPPSCA_SUBPROBLEMS} if method == "fppsca" else {}
-            large = scenario.num_intervals > 500 or method == "fppsca"
+            large = scenario.num_intervals > 500
             # Past K = 500 the smaller walks have warmed every code path up; a solve there takes seconds.
+            solved: list[Trajectory] = []
             times, trajectory = timed(
-                partial(solve, scenario, method=method, terminal=False, **options),
-                0 if scenario.num_intervals > 500 else 1,
+                partial(_kept, solved, partial(solve, scenario, method=method, terminal=False, **options)),
+                0 if large else 1,
                 budget.large_repeats if large else budget.repeats // 4 + 1,
             )
+            timed_solves = solved[len(solved) - len(times) :]
             points.append(
                 {
                     "steps": steps,
@@ -291,7 +300,7 @@ def bench_scaling(budget: Budget, progress: Callable[[str], None], quick: bool) 
                     "wall_seconds": statistics.median(times),
                     "method_seconds": trajectory.solve_seconds,
                     "subproblems": len(trajectory.iterations),
-                    "per_subproblem_seconds": _per_subproblem(trajectory),
+                    "per_subproblem_seconds": statistics.median(_per_subproblem(t) for t in timed_solves),
                     "status": trajectory.status.value,
                     "repeats": len(times),
                 }
