@@ -196,8 +196,9 @@ def markdown(data: dict[str, Any]) -> str:
             ]
     lines += ["", "## Scaling on long walks (`baloco.studies.longwalk`)", ""]
     lines += [
-        "Per subproblem: the median over the timed solves of each solve's median subproblem time; "
-        "solve: the median wall time of those solves (`terminal=False`).",
+        "All sizes of a method take turns (one warm-up solve each, then the repeats), so that their ratios are "
+        "measured under the same load. Per subproblem: the median over the timed solves of each solve's "
+        "median subproblem time; solve: the median wall time of those solves (`terminal=False`).",
         "",
         "| method | steps | K | subproblems | status | per subproblem [ms] | solve [ms] |",
         "|---|---|---|---|---|---|---|",
