@@ -61,7 +61,6 @@ def run_bench(out: str | Path = "bench", quick: bool = False, progress: Callable
             "repeats": budget.repeats,
             "slow_repeats": budget.slow_repeats,
             "large_repeats": budget.large_repeats,
-            "scaling_repeats": budget.scaling_repeats,
         },
     }
     data["scenarios"] = bench_scenarios(budget, say)

@@ -196,9 +196,8 @@ def markdown(data: dict[str, Any]) -> str:
             ]
     lines += ["", "## Scaling on long walks (`baloco.studies.longwalk`)", ""]
     lines += [
-        "All sizes of a method take turns (one warm-up solve each, then the repeats), so that their ratios are "
-        "measured under the same load. Per subproblem: the median over the timed solves of each solve's "
-        "median subproblem time; solve: the median wall time of those solves (`terminal=False`).",
+        "Per subproblem: the median over the timed solves of each solve's median subproblem time; "
+        "solve: the median wall time of those solves (`terminal=False`).",
         "",
         "| method | steps | K | subproblems | status | per subproblem [ms] | solve [ms] |",
         "|---|---|---|---|---|---|---|",

@@ -54,12 +54,11 @@ class Budget:
     repeats: int
     slow_repeats: int  # for solves over ~50 ms
     large_repeats: int  # for the long walks
-    scaling_repeats: int  # of the scaling study's long walks, all sizes in turn
 
 
-FULL = Budget(warmup=3, repeats=41, slow_repeats=11, large_repeats=3, scaling_repeats=5)
+FULL = Budget(warmup=3, repeats=41, slow_repeats=11, large_repeats=3)
 
-QUICK = Budget(warmup=1, repeats=5, slow_repeats=2, large_repeats=1, scaling_repeats=1)
+QUICK = Budget(warmup=1, repeats=5, slow_repeats=2, large_repeats=1)
 
 
 def casadi_available() -> str | None:
@@ -280,21 +279,20 @@ def bench_scaling(budget: Budget, progress: Callable[[str], None], quick: bool) 
         "fppsca": LONG_STEPS_QUICK[:2] if quick else FPPSCA_STEPS_FULL,
     }
     for method, steps_list in plans.items():
-        progress(f"bench: scaling {method}, K interleaved")
-        options: dict[str, Any] = {"max_subproblems": FPPSCA_SUBPROBLEMS} if method == "fppsca" else {}
-        scenarios = [long_walk(steps, initial_height=0.6 if method == "aqp" else 0.75) for steps in steps_list]
-        solved: list[list[Trajectory]] = [[] for _ in scenarios]
-        # All sizes take turns, so that the ratios between them are measured under the same machine load; the
-        # warm-up solve also pays for first touching a large walk's memory (some 200 MB for fppsca at K = 1995).
-        calls: list[Callable[[], Any]] = [
-            partial(_kept, kept, partial(solve, scenario, method=method, terminal=False, **options))
-            for kept, scenario in zip(solved, scenarios, strict=True)
-        ]
-        all_times, results = interleaved(calls, 1, budget.scaling_repeats)
         points = []
-        for steps, scenario, times, trajectory, kept in zip(
-            steps_list, scenarios, all_times, results, solved, strict=True
-        ):
+        for steps in steps_list:
+            scenario = long_walk(steps, initial_height=0.6 if method == "aqp" else 0.75)
+            progress(f"bench: scaling {method} K={scenario.num_intervals}")
+            options: dict[str, Any] = {"max_subproblems": FPPSCA_SUBPROBLEMS} if method == "fppsca" else {}
+            large = scenario.num_intervals > 500
+            # Past K = 500 the smaller walks have warmed every code path up; a solve there takes seconds.
+            solved: list[Trajectory] = []
+            times, trajectory = timed(
+                partial(_kept, solved, partial(solve, scenario, method=method, terminal=False, **options)),
+                0 if large else 1,
+                budget.large_repeats if large else budget.repeats // 4 + 1,
+            )
+            timed_solves = solved[len(solved) - len(times) :]
             points.append(
                 {
                     "steps": steps,
@@ -302,7 +300,7 @@ def bench_scaling(budget: Budget, progress: Callable[[str], None], quick: bool) 
                     "wall_seconds": statistics.median(times),
                     "method_seconds": trajectory.solve_seconds,
                     "subproblems": len(trajectory.iterations),
-                    "per_subproblem_seconds": statistics.median(_per_subproblem(t) for t in kept[1:]),
+                    "per_subproblem_seconds": statistics.median(_per_subproblem(t) for t in timed_solves),
                     "status": trajectory.status.value,
                     "repeats": len(times),
                 }
