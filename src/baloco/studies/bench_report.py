@@ -196,8 +196,8 @@ def markdown(data: dict[str, Any]) -> str:
             ]
     lines += ["", "## Scaling on long walks (`baloco.studies.longwalk`)", ""]
     lines += [
-        "Per subproblem: the median over the timed solves of each solve's median subproblem time; "
-        "solve: the median wall time of those solves (`terminal=False`).",
+        "One warm-up solve per size, then the timed ones. Per subproblem: the median over the timed solves "
+        "of each solve's median subproblem time; solve: the median wall time of those solves (`terminal=False`).",
         "",
         "| method | steps | K | subproblems | status | per subproblem [ms] | solve [ms] |",
         "|---|---|---|---|---|---|---|",

@@ -285,11 +285,12 @@ def bench_scaling(budget: Budget, progress: Callable[[str], None], quick: bool) 
             progress(f"bench: scaling {method} K={scenario.num_intervals}")
             options: dict[str, Any] = {"max_subproblems": FPPSCA_SUBPROBLEMS} if method == "fppsca" else {}
             large = scenario.num_intervals > 500
-            # Past K = 500 the smaller walks have warmed every code path up; a solve there takes seconds.
+            # One warm-up solve at every size: the first solve of a large walk also pays for first touching
+            # its memory (a K = 1995 fppsca solve allocates some 200 MB), which the later ones reuse.
             solved: list[Trajectory] = []
             times, trajectory = timed(
                 partial(_kept, solved, partial(solve, scenario, method=method, terminal=False, **options)),
-                0 if large else 1,
+                1,
                 budget.large_repeats if large else budget.repeats // 4 + 1,
             )
             timed_solves = solved[len(solved) - len(times) :]
