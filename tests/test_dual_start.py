@@ -9,7 +9,7 @@ import scipy.sparse as sp
 import baloco
 from baloco.control import mpc
 from baloco.control.plant import State
-from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, build, cones, ipm, kkt, rows, socp
+from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, build, cones, ipm, kkt, rows, screen, socp
 from baloco.trajectory import RowMultipliers, Trajectory
 
 cones.compile_kernels()
@@ -41,7 +41,7 @@ def first_subproblem(window: baloco.Scenario, plan: Trajectory) -> tuple[socp.Su
 
 
 def conic_data(sub: socp.Subproblem) -> ipm.ConicData:
-    stage, slack = backends.stages(sub)
+    stage, slack = screen.stages(sub)
     full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
     return ipm.ConicData(kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack), full, sub.q, sub.a, sub.b)
 

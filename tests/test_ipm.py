@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 import baloco
 from baloco.exceptions import SolverError
 from baloco.methods import conic
-from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, band, build, cones, ipm, kkt, socp
+from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, band, build, cones, ipm, kkt, screen, socp
 from baloco.studies.longwalk import long_walk
 from baloco.trajectory import Status, Termination
 
@@ -46,7 +46,7 @@ def clarabel_solution(sub: socp.Subproblem) -> tuple[np.ndarray, float]:
 
 
 def conic_data(sub: socp.Subproblem) -> ipm.ConicData:
-    stage, slack = backends.stages(sub)
+    stage, slack = screen.stages(sub)
     structure = kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack)
     full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
     return ipm.ConicData(structure, full, sub.q, sub.a, sub.b)

@@ -19,19 +19,9 @@ from numpy.typing import NDArray
 from ...exceptions import SolverError
 from ...trajectory import RowMultipliers
 from .. import conic
-from . import cones, ipm, kkt, rows
+from . import cones, ipm, kkt, rows, screen
 from .problem import NAME
 from .socp import Subproblem
-
-
-def stages(sub: Subproblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
-    """The sample of every column and which columns are facet slacks (:mod:`.kkt`'s stages)."""
-    lay = sub.layout
-    slack = np.zeros(lay.size, dtype=bool)
-    slack[lay.s] = True
-    slack[lay.start_s] = True
-    return lay.sample, slack
-
 
 STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()
 """The last few small KKT structures built and their full P, by sparsity and P: a controller's windows
@@ -40,20 +30,20 @@ CACHED_STRUCTURES = 8
 CACHED_COLUMNS = 5000  # only structures this small are kept (a window's: 16 MB each at K = 1995 would stay in memory)
 
 
-def structure_of(sub: Subproblem) -> tuple[kkt.KktStructure, sp.csr_matrix]:
-    """The KKT structure of ``sub``'s sparsity (and P, whose values it holds) and P in full (both triangles),
-    reused when seen recently."""
-    stage, slack = stages(sub)
+def structure_of(kept: screen.Screen) -> tuple[kkt.KktStructure, sp.csr_matrix]:
+    """The KKT structure of the kept problem's sparsity (and P, whose values it holds) and P in full (both
+    triangles), reused when seen recently."""
+    p, a = kept.hessian, kept.constraints
     key = hashlib.blake2b(digest_size=16)
-    for part in (sub.a.indptr, sub.a.indices, sub.p.indptr, sub.p.indices, sub.p.data, stage, slack):
+    for part in (a.indptr, a.indices, p.indptr, p.indices, p.data, kept.stage, kept.slack):
         key.update(np.ascontiguousarray(part).tobytes())
-    key.update(repr(sub.dims).encode())
+    key.update(repr(kept.dims).encode())
     digest = key.digest()
     found = STRUCTURES.get(digest)
     if found is None:
-        full = kkt.symmetric(sub.p)
-        found = (kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack), full)
-        if sub.layout.size <= CACHED_COLUMNS:
+        full = kkt.symmetric(p)
+        found = (kkt.KktStructure.of(p, a, kept.dims, kept.stage, kept.slack), full)
+        if a.shape[1] <= CACHED_COLUMNS:
             STRUCTURES[digest] = found
         while len(STRUCTURES) > CACHED_STRUCTURES:
             STRUCTURES.popitem(last=False)
@@ -92,24 +82,102 @@ def solve(
     if sub.backend == "ipm":
         cones.compile_kernels()
         try:
-            if sub.conic is None:
-                sub.conic = ipm.ConicData(*structure_of(sub), sub.q, sub.a, sub.b)
-            sub.conic.rhs = sub.b
-            start = sub.point
-            if start is None and first is not None and known is not None:
-                start = ipm.primal_dual_start(sub.conic, first, *rows.matched(sub.row_keys, known))
-            elif start is None and first is not None:
-                start = ipm.primal_start(sub.conic, first)
-            point = ipm.solve(sub.conic, start)
+            return _solve_ipm(sub, first, known)
         except SolverError:  # includes kkt.StructureError
             sub.point = None
             settings = conic.settings(updatable=True)
             solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, settings).solve()
             sub.iterations = int(solution.iterations)
             return conic.solution_of(solution, NAME, "subproblem SOCP")
-        sub.point, sub.iterations = point, point.iterations
-        return point.x
     return solve_clarabel(sub)
+
+
+def _solve_ipm(sub: Subproblem, first: NDArray[np.float64] | None, known: RowMultipliers | None) -> NDArray[np.float64]:
+    """:func:`solve` by the interior-point method on the cones kept (:mod:`.screen`).
+
+    The cones to leave out are chosen at the iterate ``first`` when it is a
+    solution: another layout's (with the multipliers ``known``; with wider
+    margins, and chosen again on the next solve) or this layout's previous
+    one, not the first guess; again when one left out has come close to its
+    threshold. When one left out is violated, the
+    subproblem is solved again from the same start without those left out
+    that are no longer far inside, then (violated again) with every cone; the
+    next solve chooses again.
+    """
+    choose = sub.screen_cones and first is not None
+    previous, before = sub.point, sub.screen
+    if sub.conic is None or before is None:
+        left_out = None
+        if choose and first is not None and known is not None:
+            left_out = screen.chosen(sub, first, screen.NEW_LAYOUT)
+        _keep(sub, screen.Screen.of(sub, left_out, provisional=True))
+        start = _first_point(sub, first, known)
+    elif choose and first is not None and previous is not None and _again(sub, before, first):
+        start = _moved(sub, previous, before, screen.Screen.of(sub, screen.chosen(sub, first)))
+    else:
+        start = previous
+    assert sub.screen is not None and sub.conic is not None
+    sub.conic.constraints, sub.conic.rhs = sub.screen.refreshed(sub)
+    point = ipm.solve(sub.conic, start)
+    iterations = point.iterations
+    solution = sub.screen.full(point.x)
+    for fewer in (True, False):
+        if not screen.violated(sub, sub.screen, solution):
+            break
+        kept = screen.Screen.of(sub, screen.fewer(sub, sub.screen, solution) if fewer else None, provisional=True)
+        if previous is None or before is None:
+            _keep(sub, kept)
+            start = _first_point(sub, first, known)
+        else:
+            start = _moved(sub, previous, before, kept)
+        assert sub.conic is not None and sub.screen is not None
+        point = ipm.solve(sub.conic, start)
+        iterations += point.iterations
+        solution = sub.screen.full(point.x)
+    sub.point, sub.iterations = point, iterations
+    return solution
+
+
+def _again(sub: Subproblem, kept: screen.Screen, first: NDArray[np.float64]) -> bool:
+    """Whether to choose the cones again at the iterate ``first`` (:func:`_solve_ipm`)."""
+    return kept.provisional or screen.stale(sub, kept, first)
+
+
+def _keep(sub: Subproblem, kept: screen.Screen) -> None:
+    """Solve ``sub`` from now on with the rows and columns ``kept`` (a new interior-point problem, no point)."""
+    constraints, rhs = kept.refreshed(sub)
+    sub.screen, sub.point = kept, None
+    sub.conic = ipm.ConicData(*structure_of(kept), sub.q[kept.columns], constraints, rhs)
+
+
+def _moved(sub: Subproblem, point: ipm.Point, of: screen.Screen, kept: screen.Screen) -> ipm.Point:
+    """Solve ``sub`` from now on with ``kept``, warm-started from ``point`` of the rows and columns ``of``: the same
+    x and y, and s and z on the cones both keep (0 on the others: :func:`.ipm.solve` pushes them into their
+    cones)."""
+    full = of.full(point.x)
+    _keep(sub, kept)
+    assert sub.conic is not None
+    before, after = screen.cone_ids(sub, of), screen.cone_ids(sub, kept)
+    width, new_width = point.s.shape[1], sub.conic.structure.cones.rows.shape[1]
+    at = np.minimum(np.searchsorted(before, after), max(len(before) - 1, 0))
+    found = before[at] == after if len(before) else np.zeros(len(after), dtype=bool)
+    common = min(width, new_width)
+    s, z = np.zeros((len(after), new_width)), np.zeros((len(after), new_width))
+    s[found, :common] = point.s[at[found], :common]
+    z[found, :common] = point.z[at[found], :common]
+    return ipm.Point(full[kept.columns], point.y.copy(), s, z)
+
+
+def _first_point(sub: Subproblem, first: NDArray[np.float64] | None, known: RowMultipliers | None) -> ipm.Point | None:
+    """A first point of ``sub``'s kept problem from the columns ``first`` and, where they name its rows, the
+    multipliers ``known`` (``None`` without ``first``: a cold start)."""
+    assert sub.conic is not None and sub.screen is not None
+    if first is None:
+        return None
+    x = first[sub.screen.columns]
+    if known is None:
+        return ipm.primal_start(sub.conic, x)
+    return ipm.primal_dual_start(sub.conic, x, *rows.matched(sub.screen.row_keys, known))
 
 
 def solve_clarabel(sub: Subproblem) -> NDArray[np.float64]:
@@ -155,9 +223,9 @@ class Solved:
 
 def solved(sub: Subproblem) -> Solved | None:
     """``sub``'s last interior-point solution (``None`` without one)."""
-    if sub.point is None or sub.conic is None:
+    if sub.point is None or sub.conic is None or sub.screen is None:
         return None
-    return Solved(sub.row_keys, sub.conic, sub.point)
+    return Solved(sub.screen.row_keys, sub.conic, sub.point)
 
 
 def last_multipliers(sub: Subproblem) -> RowMultipliers | None:

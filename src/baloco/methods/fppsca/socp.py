@@ -70,12 +70,16 @@ class Subproblem:
     iterations: int = 0  # interior-point iterations of the last solve (either backend)
     facet_parts: FacetParts | None = None  # the iterate-free numbers of the last fill's facets
     row_keys: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))  # (m, 3)
+    facet_units: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))  # a facet row's value to |g|s
+    screen_cones: bool = True  # the interior-point method leaves out the cones far inside (.screen)
+    screen: Any = None  # the rows and columns it keeps (.screen.Screen), chosen on the first solve
 
     def release(self) -> None:
         """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""
         self.solver = None
         self.conic = None
         self.point = None
+        self.screen = None
 
 
 def assemble(
@@ -284,3 +288,4 @@ def fill(
         sub.b[sub.facet_row0 : sub.facet_row0 + _ROWS_PER_FACET * n_f],
         sub.facet_scale,
     )
+    sub.facet_units = np.where(parts.used, 1.0 if scaling == "facet" else sub.facet_scale, 0.0)

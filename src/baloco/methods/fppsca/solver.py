@@ -107,9 +107,11 @@ class FppscaSolver:
         assert self.cache is not None
         start = self.cache.at(0, p.initial_state[0]) if p.free_start else None
         o = self.options
-        return socp.assemble(
+        sub = socp.assemble(
             p, slots, o.friction_margin, self.distance_margins(), start, self.screening, o.com_limits, o.solver
         )
+        sub.screen_cones = o.screen
+        return sub
 
     def solve(
         self, sub: socp.Subproblem, facets: list[Facets], com: NDArray[np.float64], acc: NDArray[np.float64]
