@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 import baloco
 from baloco.exceptions import SolverError
 from baloco.methods import conic
-from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, band, build, cones, ipm, kkt, screen, socp
+from baloco.methods.fppsca import FppscaOptions, FppscaSolver, band, build, cones, ipm, kkt, screen, socp
 from baloco.studies.longwalk import long_walk
 from baloco.trajectory import Status, Termination
 

@@ -99,10 +99,10 @@ def _solve_ipm(sub: Subproblem, first: NDArray[np.float64] | None, known: RowMul
     solution: another layout's (with the multipliers ``known``; with wider
     margins, and chosen again on the next solve) or this layout's previous
     one, not the first guess; again when one left out has come close to its
-    threshold. When one left out is violated, the
-    subproblem is solved again from the same start without those left out
-    that are no longer far inside, then (violated again) with every cone; the
-    next solve chooses again.
+    threshold. When one left out is violated, the subproblem is solved again
+    from the same start without those left out that are no longer far
+    inside, then (violated again) with every cone; the next solve chooses
+    again.
     """
     choose = sub.screen_cones and first is not None
     previous, before = sub.point, sub.screen
@@ -116,26 +116,33 @@ def _solve_ipm(sub: Subproblem, first: NDArray[np.float64] | None, known: RowMul
         start = _moved(sub, previous, before, screen.Screen.of(sub, screen.chosen(sub, first)))
     else:
         start = previous
-    assert sub.screen is not None and sub.conic is not None
-    sub.conic.constraints, sub.conic.rhs = sub.screen.refreshed(sub)
+    assert sub.conic is not None
+    sub.conic.constraints, sub.conic.rhs = _kept(sub).refreshed(sub)
     point = ipm.solve(sub.conic, start)
     iterations = point.iterations
-    solution = sub.screen.full(point.x)
+    solution = _kept(sub).full(point.x)
     for fewer in (True, False):
-        if not screen.violated(sub, sub.screen, solution):
+        if not screen.violated(sub, _kept(sub), solution):
             break
-        kept = screen.Screen.of(sub, screen.fewer(sub, sub.screen, solution) if fewer else None, provisional=True)
+        left_out = screen.fewer(sub, _kept(sub), solution) if fewer else None
+        kept = screen.Screen.of(sub, left_out, provisional=True)
         if previous is None or before is None:
             _keep(sub, kept)
             start = _first_point(sub, first, known)
         else:
             start = _moved(sub, previous, before, kept)
-        assert sub.conic is not None and sub.screen is not None
+        assert sub.conic is not None
         point = ipm.solve(sub.conic, start)
         iterations += point.iterations
-        solution = sub.screen.full(point.x)
+        solution = _kept(sub).full(point.x)
     sub.point, sub.iterations = point, iterations
     return solution
+
+
+def _kept(sub: Subproblem) -> screen.Screen:
+    """The rows and columns ``sub``'s interior-point problem keeps."""
+    assert isinstance(sub.screen, screen.Screen)
+    return sub.screen
 
 
 def _again(sub: Subproblem, kept: screen.Screen, first: NDArray[np.float64]) -> bool:
@@ -171,13 +178,13 @@ def _moved(sub: Subproblem, point: ipm.Point, of: screen.Screen, kept: screen.Sc
 def _first_point(sub: Subproblem, first: NDArray[np.float64] | None, known: RowMultipliers | None) -> ipm.Point | None:
     """A first point of ``sub``'s kept problem from the columns ``first`` and, where they name its rows, the
     multipliers ``known`` (``None`` without ``first``: a cold start)."""
-    assert sub.conic is not None and sub.screen is not None
+    assert sub.conic is not None
     if first is None:
         return None
-    x = first[sub.screen.columns]
+    x = first[_kept(sub).columns]
     if known is None:
         return ipm.primal_start(sub.conic, x)
-    return ipm.primal_dual_start(sub.conic, x, *rows.matched(sub.screen.row_keys, known))
+    return ipm.primal_dual_start(sub.conic, x, *rows.matched(_kept(sub).row_keys, known))
 
 
 def solve_clarabel(sub: Subproblem) -> NDArray[np.float64]:

@@ -79,8 +79,10 @@ class FppscaOptions:
             iterate starts from it (default: none, the first iterate from zero,
             g in flight). Ignored when the scenario fixes a_0.
         screen: Leave the |a| <= a_max and normal-distance rows out of the
-            subproblems while the iterate keeps a margin to them, check them on
-            each solution and re-solve with them if one is violated: the same
+            subproblems while the iterate keeps a margin to them, and (on large
+            subproblems, :mod:`.screen`) the interior-point method's facet and
+            friction cones far inside at the iterate; check them on each
+            solution and re-solve with them if one is violated: the same
             optimum (convexity), a smaller SOCP (docs/benchmarks.md).
         solver: The SOCP solver of the subproblems: ``ipm``, the banded
             interior-point method of :mod:`.ipm` (Clarabel when it fails), or
