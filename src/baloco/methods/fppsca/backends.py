@@ -104,7 +104,7 @@ def _solve_ipm(sub: Subproblem, first: NDArray[np.float64] | None, known: RowMul
     inside, then (violated again) with every cone; the next solve chooses
     again.
     """
-    choose = sub.screen_cones and first is not None
+    choose = sub.screen_cones and first is not None and screen.applies(sub)
     previous, before = sub.point, sub.screen
     if sub.conic is None or before is None:
         left_out = None

@@ -45,7 +45,8 @@ class Screen:
             ``None``: none.
         provisional: Chosen at none but the first guess, or none after a violation: the next solve chooses.
         rows: The rows kept, in order; ``columns`` likewise.
-        entries: Position in the subproblem's ``a.data`` of every entry of the kept matrix ``constraints``.
+        entries: Position in the subproblem's ``a.data`` of every entry of the kept matrix ``constraints``
+            (``None`` when it keeps everything: ``constraints`` is then the subproblem's ``a`` itself).
         hessian: P on the kept columns (upper triangle); ``constraints`` A on the kept rows and columns.
         dims: The kept rows' cones; ``stage`` and ``slack`` the kept columns' (:func:`stages`).
         row_keys: The kept rows' names (:mod:`.rows`).
@@ -55,7 +56,7 @@ class Screen:
     provisional: bool
     rows: NDArray[np.int64]
     columns: NDArray[np.int64]
-    entries: NDArray[np.int64]
+    entries: NDArray[np.int64] | None
     hessian: sp.csc_matrix
     constraints: sp.csc_matrix
     dims: kkt.ConeDims
@@ -71,12 +72,14 @@ class Screen:
         out = np.zeros(len(dim), dtype=bool) if left_out is None else left_out
         m_e, m_n = sub.dims.zero, sub.dims.nonneg
         kept_row = np.concatenate([np.ones(m_e + m_n, dtype=bool), ~np.repeat(out, dim)])
-        kept_rows = np.flatnonzero(kept_row)
         kept_column = np.ones(sub.layout.size, dtype=bool)
         kept_column[sub.layout.s[out[_facet_cones(sub)]]] = False
-        constraints, entries = _kept_part(sub.a, kept_row, kept_column)
-        hessian, _ = _kept_part(sub.p, kept_column, kept_column)
-        kept_columns = np.flatnonzero(kept_column)
+        if out.any():
+            constraints, entries = _kept_part(sub.a, kept_row, kept_column)
+            hessian, _ = _kept_part(sub.p, kept_column, kept_column)
+        else:  # the subproblem's own matrices, refreshed by its fill
+            constraints, entries, hessian = sub.a, None, sub.p
+        kept_rows, kept_columns = np.flatnonzero(kept_row), np.flatnonzero(kept_column)
         stage, slack = stages(sub)
         return cls(
             left_out=left_out,
@@ -95,11 +98,15 @@ class Screen:
 
     def refreshed(self, sub: Subproblem) -> tuple[sp.csc_matrix, NDArray[np.float64]]:
         """A and b of the kept rows and columns with ``sub``'s current numbers (``constraints`` updated in place)."""
+        if self.entries is None:
+            return sub.a, sub.b
         self.constraints.data[:] = sub.a.data[self.entries]
         return self.constraints, sub.b[self.rows]
 
     def full(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """The subproblem's columns from the kept ones ``x`` (a facet slack left out is 0: its optimum)."""
+        if self.entries is None:
+            return x
         out = np.zeros(self.num_columns)
         out[self.columns] = x
         return out
@@ -173,11 +180,14 @@ def _thresholds(sub: Subproblem) -> NDArray[np.float64]:
     return np.where(facets, FACET_MARGIN, FRICTION_MARGIN)
 
 
+def applies(sub: Subproblem) -> bool:
+    """Whether cones may be left out of ``sub``: it has at least :data:`MIN_CONES` second-order cones."""
+    return len(sub.dims.soc) >= MIN_CONES
+
+
 def chosen(sub: Subproblem, x: NDArray[np.float64], factor: float = 1.0) -> NDArray[np.bool_] | None:
     """The second-order cones to leave out at the columns ``x`` (a previous subproblem's solution), the margins
-    times ``factor``; ``None`` for none: in a subproblem of fewer than :data:`MIN_CONES` or none far inside."""
-    if len(sub.dims.soc) < MIN_CONES:
-        return None
+    times ``factor``; ``None`` for none far inside."""
     out = margins(sub, x) > factor * _thresholds(sub)
     return out if out.any() else None
 
