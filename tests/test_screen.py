@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 import baloco
 from baloco.methods import conic
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, build, screen, socp
+from baloco.methods.fppsca.rows import ROW_FAMILIES
 from baloco.studies.longwalk import long_walk
 
 
@@ -61,7 +62,9 @@ def test_a_margin_is_nonnegative_exactly_where_the_cone_holds(name: str, noise: 
     judged = np.isfinite(margins) & (np.abs(eigen) > 1e-9)
     assert judged.sum() > len(margins) // 2
     assert np.array_equal(margins[judged] >= 0, eigen[judged] >= 0)
-    friction = sub.row_keys[sub.dims.zero + sub.dims.nonneg + np.cumsum(sub.dims.soc) - sub.dims.soc, 0] == 7
+    friction = sub.row_keys[
+        sub.dims.zero + sub.dims.nonneg + np.cumsum(sub.dims.soc) - sub.dims.soc, 0
+    ] == ROW_FAMILIES.index("friction")
     assert np.allclose(margins[friction], eigen[friction], atol=1e-12)
 
 

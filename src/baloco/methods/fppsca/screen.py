@@ -1,17 +1,18 @@
-"""The cones the interior-point method leaves out of a subproblem: those far inside at the iterate.
+"""The cones the interior-point method leaves out of a large subproblem: those far inside at the iterate.
 
-A facet cone whose restricted constraint (eq. 15) holds with more than
-:data:`FACET_MARGIN` |g| to spare at the iterate, and a friction cone whose
-CoM is more than :data:`FRICTION_MARGIN` inside it, are left out of the
-interior-point method's problem with the facet's slack column; so is a facet
-slot no facet fills (its cone only says s_k >= 0). Every solution is checked
-against the cones left out (:func:`violated`); one violated goes back and the
-subproblem is solved again. By convexity nothing changes: the problem left is
-a relaxation, and a relaxation's optimum that meets the constraints left out
-is the optimum of the whole problem (unique: the objective is strictly convex).
-The set is chosen once per facet layout, so that the subproblems of a layout
-share one KKT structure and warm-start from each other.
-"""
+On a subproblem of at least :data:`MIN_CONES` second-order cones, a facet cone
+whose restricted constraint (eq. 15) holds with more than :data:`FACET_MARGIN`
+|g| to spare at the iterate, and a friction cone whose CoM is more than
+:data:`FRICTION_MARGIN` inside it, are left out of the interior-point method's
+problem with the facet's slack column; so is a facet slot no facet fills (its
+cone only says s_k >= 0). Every solution is checked against the cones left out
+(:func:`violated`); when one is violated the subproblem is solved again
+(:func:`.backends.solve`). By convexity nothing changes: the problem left is a
+relaxation, and a relaxation's optimum that meets the constraints left out is
+the optimum of the whole problem (unique: the objective is strictly convex).
+The cones are chosen at iterates that are solutions, not at the first guess,
+and kept while none left out comes close, so that the subproblems of a layout
+share one KKT structure and warm-start from each other (docs/fppsca.md)."""
 
 from __future__ import annotations
 
@@ -43,13 +44,15 @@ class Screen:
     Attributes:
         left_out: Which second-order cones are left out ``(c,)``, in the order of ``Subproblem.dims.soc``;
             ``None``: none.
-        provisional: Chosen at none but the first guess, or none after a violation: the next solve chooses.
+        provisional: Whether the next solve chooses again: none chosen yet (at a first guess, after a
+            violation) or chosen with the wider margins of a new layout.
         rows: The rows kept, in order; ``columns`` likewise.
         entries: Position in the subproblem's ``a.data`` of every entry of the kept matrix ``constraints``
             (``None`` when it keeps everything: ``constraints`` is then the subproblem's ``a`` itself).
         hessian: P on the kept columns (upper triangle); ``constraints`` A on the kept rows and columns.
         dims: The kept rows' cones; ``stage`` and ``slack`` the kept columns' (:func:`stages`).
         row_keys: The kept rows' names (:mod:`.rows`).
+        num_columns: The subproblem's number of columns.
     """
 
     left_out: NDArray[np.bool_] | None
