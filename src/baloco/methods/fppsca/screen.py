@@ -71,19 +71,21 @@ class Screen:
     @classmethod
     def of(cls, sub: Subproblem, left_out: NDArray[np.bool_] | None, provisional: bool = False) -> Screen:
         """The screen of ``sub`` without the second-order cones ``left_out`` (and their facets' slack columns)."""
-        _, dim = _cones(sub)
-        out = np.zeros(len(dim), dtype=bool) if left_out is None else left_out
-        m_e, m_n = sub.dims.zero, sub.dims.nonneg
-        kept_row = np.concatenate([np.ones(m_e + m_n, dtype=bool), ~np.repeat(out, dim)])
-        kept_column = np.ones(sub.layout.size, dtype=bool)
-        kept_column[sub.layout.s[out[_facet_cones(sub)]]] = False
-        if out.any():
-            constraints, entries = _kept_part(sub.a, kept_row, kept_column)
-            hessian, _ = _kept_part(sub.p, kept_column, kept_column)
-        else:  # the subproblem's own matrices, refreshed by its fill
-            constraints, entries, hessian = sub.a, None, sub.p
-        kept_rows, kept_columns = np.flatnonzero(kept_row), np.flatnonzero(kept_column)
         stage, slack = stages(sub)
+        if left_out is None or not left_out.any():  # the subproblem's own matrices, refreshed by its fill
+            every_row, every_column = np.arange(sub.a.shape[0]), np.arange(sub.layout.size)
+            return cls(
+                None, provisional, every_row, every_column, None, sub.p, sub.a, sub.dims, stage, slack,
+                sub.row_keys, sub.layout.size,
+            )  # fmt: skip
+        _, dim = _cones(sub)
+        m_e, m_n = sub.dims.zero, sub.dims.nonneg
+        kept_row = np.concatenate([np.ones(m_e + m_n, dtype=bool), ~np.repeat(left_out, dim)])
+        kept_column = np.ones(sub.layout.size, dtype=bool)
+        kept_column[sub.layout.s[left_out[_facet_cones(sub)]]] = False
+        constraints, entries = _kept_part(sub.a, kept_row, kept_column)
+        hessian, _ = _kept_part(sub.p, kept_column, kept_column)
+        kept_rows, kept_columns = np.flatnonzero(kept_row), np.flatnonzero(kept_column)
         return cls(
             left_out=left_out,
             provisional=provisional,
@@ -92,7 +94,7 @@ class Screen:
             entries=entries,
             hessian=hessian,
             constraints=constraints,
-            dims=kkt.ConeDims(m_e, m_n, tuple(int(d) for d in dim[~out])),
+            dims=kkt.ConeDims(m_e, m_n, tuple(int(d) for d in dim[~left_out])),
             stage=stage[kept_columns],
             slack=slack[kept_columns],
             row_keys=sub.row_keys[kept_rows],
