@@ -113,7 +113,9 @@ def _solve_ipm(sub: Subproblem, first: NDArray[np.float64] | None, known: RowMul
         _keep(sub, screen.Screen.of(sub, left_out, provisional=True))
         start = _first_point(sub, first, known)
     elif choose and first is not None and previous is not None and _again(sub, before, first):
-        start = _moved(sub, previous, before, screen.Screen.of(sub, screen.chosen(sub, first)))
+        left_out = screen.chosen(sub, first)
+        same = left_out is None and before.left_out is None  # nothing to leave out: keep the structure
+        start = previous if same else _moved(sub, previous, before, screen.Screen.of(sub, left_out))
     else:
         start = previous
     assert sub.conic is not None
