@@ -127,8 +127,8 @@ def test_a_violated_cone_left_out_is_put_back(monkeypatch: pytest.MonkeyPatch) -
     violations: list[bool] = []
     violated = screen.violated
 
-    def spied(sub: socp.Subproblem, kept: screen.Screen, x: np.ndarray) -> bool:
-        found = violated(sub, kept, x)
+    def spied(kept: screen.Screen, margin: np.ndarray) -> bool:
+        found = violated(kept, margin)
         violations.append(found)
         return found
 

@@ -109,13 +109,15 @@ def _solve_ipm(sub: Subproblem, first: NDArray[np.float64] | None, known: RowMul
     if sub.conic is None or before is None:
         left_out = None
         if choose and first is not None and known is not None:
-            left_out = screen.chosen(sub, first, screen.NEW_LAYOUT)
+            left_out = screen.chosen(sub, screen.margins(sub, first), screen.NEW_LAYOUT)
         _keep(sub, screen.Screen.of(sub, left_out, provisional=True))
         start = _first_point(sub, first, known)
-    elif choose and first is not None and previous is not None and _again(sub, before, first):
-        left_out = screen.chosen(sub, first)
-        same = left_out is None and before.left_out is None  # nothing to leave out: keep the structure
-        start = previous if same else _moved(sub, previous, before, screen.Screen.of(sub, left_out))
+    elif choose and first is not None and previous is not None:
+        start, margin = previous, screen.margins(sub, first)
+        if before.provisional or screen.stale(sub, before, margin):
+            left_out = screen.chosen(sub, margin)
+            same = left_out is None and before.left_out is None  # nothing to leave out: keep the structure
+            start = previous if same else _moved(sub, previous, before, screen.Screen.of(sub, left_out))
     else:
         start = previous
     assert sub.conic is not None
@@ -124,9 +126,12 @@ def _solve_ipm(sub: Subproblem, first: NDArray[np.float64] | None, known: RowMul
     iterations = point.iterations
     solution = _kept(sub).full(point.x)
     for fewer in (True, False):
-        if not screen.violated(sub, _kept(sub), solution):
+        if _kept(sub).left_out is None:
             break
-        left_out = screen.fewer(sub, _kept(sub), solution) if fewer else None
+        margin = screen.margins(sub, solution)
+        if not screen.violated(_kept(sub), margin):
+            break
+        left_out = screen.fewer(sub, _kept(sub), margin) if fewer else None
         kept = screen.Screen.of(sub, left_out, provisional=True)
         if previous is None or before is None:
             _keep(sub, kept)
@@ -145,11 +150,6 @@ def _kept(sub: Subproblem) -> screen.Screen:
     """The rows and columns ``sub``'s interior-point problem keeps."""
     assert isinstance(sub.screen, screen.Screen)
     return sub.screen
-
-
-def _again(sub: Subproblem, kept: screen.Screen, first: NDArray[np.float64]) -> bool:
-    """Whether to choose the cones again at the iterate ``first`` (:func:`_solve_ipm`)."""
-    return kept.provisional or screen.stale(sub, kept, first)
 
 
 def _keep(sub: Subproblem, kept: screen.Screen) -> None:

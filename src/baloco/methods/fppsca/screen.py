@@ -190,33 +190,35 @@ def applies(sub: Subproblem) -> bool:
     return len(sub.dims.soc) >= MIN_CONES
 
 
-def chosen(sub: Subproblem, x: NDArray[np.float64], factor: float = 1.0) -> NDArray[np.bool_] | None:
-    """The second-order cones to leave out at the columns ``x`` (a previous subproblem's solution), the margins
-    times ``factor``; ``None`` for none far inside."""
-    out = margins(sub, x) > factor * _thresholds(sub)
+def chosen(sub: Subproblem, margin: NDArray[np.float64], factor: float = 1.0) -> NDArray[np.bool_] | None:
+    """The second-order cones to leave out at :func:`margins` ``margin`` (of a previous subproblem's solution),
+    the thresholds times ``factor``; ``None`` for none far inside."""
+    out = margin > factor * _thresholds(sub)
     return out if out.any() else None
 
 
-def fewer(sub: Subproblem, screen: Screen, x: NDArray[np.float64]) -> NDArray[np.bool_] | None:
-    """The cones ``screen`` left out that are still far inside at the columns ``x`` (``None`` for none)."""
+def fewer(sub: Subproblem, screen: Screen, margin: NDArray[np.float64]) -> NDArray[np.bool_] | None:
+    """The cones ``screen`` left out that are still far inside at :func:`margins` ``margin`` (``None`` for none)."""
     if screen.left_out is None:
         return None
-    out = screen.left_out & (margins(sub, x) > _thresholds(sub))
+    out = screen.left_out & (margin > _thresholds(sub))
     return out if out.any() else None
 
 
-def stale(sub: Subproblem, screen: Screen, x: NDArray[np.float64]) -> bool:
-    """Whether a cone ``screen`` left out has come within :data:`STALE` of its threshold at the columns ``x``."""
+def stale(sub: Subproblem, screen: Screen, margin: NDArray[np.float64]) -> bool:
+    """Whether a cone ``screen`` left out has come within :data:`STALE` of its threshold at :func:`margins`
+    ``margin``."""
     if screen.left_out is None:
         return False
-    return bool((margins(sub, x) < STALE * _thresholds(sub))[screen.left_out].any())
+    return bool((margin < STALE * _thresholds(sub))[screen.left_out].any())
 
 
-def violated(sub: Subproblem, screen: Screen, x: NDArray[np.float64]) -> bool:
-    """Whether a cone ``screen`` left out is violated at the columns ``x`` by more than :data:`TOLERANCE`."""
-    if screen.left_out is None or not screen.left_out.any():
+def violated(screen: Screen, margin: NDArray[np.float64]) -> bool:
+    """Whether a cone ``screen`` left out is violated by more than :data:`TOLERANCE` at :func:`margins`
+    ``margin``."""
+    if screen.left_out is None:
         return False
-    return bool((margins(sub, x)[screen.left_out] < -TOLERANCE).any())
+    return bool((margin[screen.left_out] < -TOLERANCE).any())
 
 
 def cone_ids(sub: Subproblem, screen: Screen) -> NDArray[np.int64]:
