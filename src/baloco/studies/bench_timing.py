@@ -70,17 +70,16 @@ def casadi_available() -> str | None:
     return None
 
 
-def timed(call: Callable[[], Any], warmup: int, repeats: int) -> tuple[list[float], Any]:
-    """Wall times of ``repeats`` calls after ``warmup`` untimed ones, and the last result."""
-    result = None
+def timed(call: Callable[[], Any], warmup: int, repeats: int) -> tuple[list[float], list[Any]]:
+    """Wall times of ``repeats`` calls after ``warmup`` untimed ones, and the timed calls' results."""
     for _ in range(warmup):
-        result = call()
-    times = []
+        call()
+    times, results = [], []
     for _ in range(repeats):
         start = time.perf_counter()
-        result = call()
+        results.append(call())
         times.append(time.perf_counter() - start)
-    return times, result
+    return times, results
 
 
 def interleaved(calls: list[Callable[[], Any]], warmup: int, repeats: int) -> tuple[list[list[float]], list[Any]]:
@@ -105,13 +104,6 @@ def summary(times: list[float]) -> dict[str, float]:
 
 def _per_subproblem(trajectory: Trajectory) -> float:
     return statistics.median(i.seconds for i in trajectory.iterations) if trajectory.iterations else float("nan")
-
-
-def _kept(into: list[Trajectory], call: Callable[[], Trajectory]) -> Trajectory:
-    """``call()``, its result also appended to ``into``."""
-    result = call()
-    into.append(result)
-    return result
 
 
 def subproblems_to_balanced(scenario: Scenario, method: str, limit: int) -> int | None:
@@ -154,11 +146,12 @@ def bench_scenarios(budget: Budget, progress: Callable[[str], None]) -> list[dic
             progress(f"bench: {name} {label}")
             first = solve(scenario, method=method, terminal=False, **options)
             slow = first.solve_seconds > 0.05
-            times, trajectory = timed(
+            times, results = timed(
                 partial(solve, scenario, method=method, terminal=False, **options),
                 budget.warmup if not slow else 1,
                 budget.slow_repeats if slow else budget.repeats,
             )
+            trajectory = results[-1]
             solve_times = [trajectory.solve_seconds]
             limit = len(first.iterations) if method == "aqp" else FPPSCA_SUBPROBLEMS
             row.update(
@@ -287,13 +280,12 @@ def bench_scaling(budget: Budget, progress: Callable[[str], None], quick: bool) 
             large = scenario.num_intervals > 500
             # One warm-up solve at every size: the first solve of a large walk also pays for first touching
             # its memory (a K = 1995 fppsca solve allocates some 200 MB), which the later ones reuse.
-            solved: list[Trajectory] = []
-            times, trajectory = timed(
-                partial(_kept, solved, partial(solve, scenario, method=method, terminal=False, **options)),
+            times, solved = timed(
+                partial(solve, scenario, method=method, terminal=False, **options),
                 1,
                 budget.large_repeats if large else budget.repeats // 4 + 1,
             )
-            timed_solves = solved[len(solved) - len(times) :]
+            trajectory = solved[-1]
             points.append(
                 {
                     "steps": steps,
@@ -301,7 +293,7 @@ def bench_scaling(budget: Budget, progress: Callable[[str], None], quick: bool) 
                     "wall_seconds": statistics.median(times),
                     "method_seconds": trajectory.solve_seconds,
                     "subproblems": len(trajectory.iterations),
-                    "per_subproblem_seconds": statistics.median(_per_subproblem(t) for t in timed_solves),
+                    "per_subproblem_seconds": statistics.median(_per_subproblem(t) for t in solved),
                     "status": trajectory.status.value,
                     "repeats": len(times),
                 }
