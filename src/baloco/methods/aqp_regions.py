@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from ..model.positions import ContactPositions, FreePhase
 from .aqp_problem import AqpProblem
-from .conic import ConeRows
+from .rows import ConeRows
 
 
 @dataclass(frozen=True)

@@ -2,10 +2,11 @@
 
 - :mod:`.problem`: options, problem (13) transcribed into arrays (:func:`build`);
 - :mod:`.facets`: the facets of the balance cone (eq. 12) and their cache;
-- :mod:`.socp`: each convex restriction as a sparse SOCP;
-- :mod:`.backends`: its solvers: :mod:`.ipm`, a banded interior-point method (:mod:`.kkt`, compiled
-  kernels :mod:`.band`, :mod:`.cones`), or Clarabel;
-- :mod:`.solver`: first guess, loop and result.
+- :mod:`.socp`: each convex restriction as a sparse SOCP (columns and constant rows: :mod:`.layout`; row
+  names: :mod:`.rows`);
+- :mod:`.subsolve`: the SOCP handed to :func:`baloco.conic.solve_socp` (its banded interior-point method, or
+  Clarabel), with the rule of the cones a large subproblem leaves out;
+- :mod:`.guess` and :mod:`.solver`: first guess, loop and result.
 """
 
 from .facets import FacetCache, Facets, PaperFacetsError

@@ -11,10 +11,10 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from ...conic import compressed
 from ...model import ComLimits
-from .. import conic
+from ..rows import ConeRows, linear_rows
 from .facets import Facets
-from .pattern import compressed
 from .problem import FppscaProblem
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
@@ -95,14 +95,14 @@ class Layout:
         return np.clip(solution[self.start_s], 0.0, None)
 
 
-def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> conic.ConeRows:
+def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> ConeRows:
     """The linear CoM limits A_i x_i <= b_i of the free samples 1..K, one non-negative row each.
 
     Raises:
         OptionError: when ``com_limits`` has not one constraint per sample.
     """
     com_limits.check_samples(p.num_intervals + 1)
-    return conic.linear_rows(*com_limits.stacked(first=1))
+    return linear_rows(*com_limits.stacked(first=1))
 
 
 def final_state_rows(

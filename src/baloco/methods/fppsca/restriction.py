@@ -15,8 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from . import cones
-from .cones import kernel
+from ...conic import compile_kernels, kernel
 from .facets import Facets, facet_quadratic
 
 Floats = NDArray[np.float64]
@@ -31,7 +30,7 @@ def facet_split(directions: NDArray[np.float64]) -> tuple[NDArray[np.float64], N
     F = sqrt|d|/2 [[t1, t2], [t2, -t1]] and G = sqrt|d|/2 [[t1, -t2], [t2, t1]]:
     the eigen-decomposition in closed form (each part rank 2).
     """
-    cones.compile_kernels()
+    compile_kernels()
     return split_blocks(np.ascontiguousarray(directions, dtype=np.float64))
 
 

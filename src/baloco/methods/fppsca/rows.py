@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ...conic import compile_kernels, kernel
 from ...trajectory import RowMultipliers
-from . import cones, setup_kernels
 
 ROW_FAMILIES = (
     "dynamics",
@@ -39,8 +39,34 @@ def row_keys(
     """``(m, 3)`` names of the rows (:class:`~baloco.trajectory.RowMultipliers`): each row's family, its sample
     (the latest of its entries' columns: a dynamics row of x_i, x_{i+1}, x_{i+2} is i+2's) and its place among
     the rows of that family and sample, in row order."""
-    cones.compile_kernels()
-    return np.asarray(setup_kernels.row_names(family, entry_rows, entry_samples, len(ROW_FAMILIES)), dtype=np.int64)
+    compile_kernels()
+    return np.asarray(row_names(family, entry_rows, entry_samples, len(ROW_FAMILIES)), dtype=np.int64)
+
+
+@kernel
+def row_names(
+    family: Ints, entry_rows: Ints, entry_samples: Ints, num_families: int
+) -> Ints:  # pragma: no cover - compiled
+    """``(m, 3)`` names of m rows (:func:`row_keys`): family, the latest sample of the row's entries (0
+    for none), and the number of earlier rows with the same family and sample."""
+    m = len(family)
+    sample = np.zeros(m, dtype=np.int64)
+    for k in range(len(entry_rows)):
+        r = entry_rows[k]
+        if entry_samples[k] > sample[r]:
+            sample[r] = entry_samples[k]
+    top = 0
+    for r in range(m):
+        top = max(top, sample[r])
+    seen = np.zeros((num_families, top + 1), dtype=np.int64)
+    out = np.empty((m, 3), dtype=np.int64)
+    for r in range(m):
+        f, s = family[r], sample[r]
+        out[r, 0] = f
+        out[r, 1] = s
+        out[r, 2] = seen[f, s]
+        seen[f, s] += 1
+    return out
 
 
 def _codes(keys: NDArray[np.integer[Any]]) -> NDArray[np.int64]:

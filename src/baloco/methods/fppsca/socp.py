@@ -1,4 +1,4 @@
-"""The FPP-SCA subproblem as a sparse SOCP: assembly and numeric fill (solved by :mod:`.backends`; its columns
+"""The FPP-SCA subproblem as a sparse SOCP: assembly and numeric fill (solved by :mod:`.subsolve`; its columns
 and constant rows in :mod:`.layout`).
 
 Each facet inequality of problem (13) is u' A_k u + q_k' u <= b_k in
@@ -14,16 +14,16 @@ the numbers of the facet cones change between subproblems (:func:`fill`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Literal
 
-import clarabel
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from ...conic import Backend, ConeDims, Solution, compile_kernels, compressed
 from ...model import ComLimits
-from .. import conic
-from . import cones, ipm, kkt, restriction
+from ..rows import ConeRows, friction_cones, normal_rows, reach_rows
+from . import restriction
 from .facets import Facets, no_facets
 from .layout import (
     MIN_FACET_NORM,
@@ -34,7 +34,6 @@ from .layout import (
     objective_terms,
     start_facet_rows,
 )
-from .pattern import compressed
 from .problem import FppscaProblem
 from .restriction import FacetParts, facet_parts
 from .rows import ROW_FAMILIES, row_keys
@@ -44,7 +43,7 @@ _ROWS_PER_FACET = 4
 
 @dataclass
 class Subproblem:
-    """Clarabel data of one facet layout; only numbers change between subproblems.
+    """The conic data of one facet layout (Clarabel's form); only numbers change between subproblems.
 
     ``facet_scale`` is 1 / (|w_k x w_l| |g|) of each facet at the last fill's
     iterate: a slack in raw units times it is the violation as a fraction of |g|.
@@ -57,29 +56,21 @@ class Subproblem:
     q: NDArray[np.float64]
     a: sp.csc_matrix
     b: NDArray[np.float64]
-    cones: list[Any]
     facet_entries: NDArray[np.int64]  # positions in a.data of the facet blocks, (F, 26)
     facet_row0: int
     facet_scale: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
-    solver: Any = None
     screened: bool = False  # the |a| <= a_max and normal-distance rows are left out
-    dims: kkt.ConeDims = field(default_factory=lambda: kkt.ConeDims(0, 0, ()))
-    backend: Literal["ipm", "clarabel"] = "ipm"
-    conic: ipm.ConicData | None = None  # the interior-point method's data, built on the first solve
-    point: ipm.Point | None = None  # its last solution, the next solve's warm start
-    iterations: int = 0  # interior-point iterations of the last solve (either backend)
+    dims: ConeDims = field(default_factory=lambda: ConeDims(0, 0, ()))
+    backend: Backend = "ipm"
+    solution: Solution | None = None  # the last solve's, the next solve's start (its workspace: the solvers' data)
     facet_parts: FacetParts | None = None  # the iterate-free numbers of the last fill's facets
     row_keys: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))  # (m, 3)
     facet_units: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))  # a facet row's value to |g|s
-    screen_cones: bool = True  # the interior-point method leaves out the cones far inside (.screen)
-    screen: Any = None  # the rows and columns it keeps (.screen.Screen), chosen on the first solve
+    screen_cones: bool = True  # the interior-point method leaves out the cones far inside (baloco.conic.screen)
 
     def release(self) -> None:
         """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""
-        self.solver = None
-        self.conic = None
-        self.point = None
-        self.screen = None
+        self.solution = None
 
 
 def assemble(
@@ -90,7 +81,7 @@ def assemble(
     start: Facets | None = None,
     screened: bool = False,
     com_limits: ComLimits | None = None,
-    backend: Literal["ipm", "clarabel"] = "ipm",
+    backend: Backend = "ipm",
 ) -> Subproblem:
     """Sparsity and constant numbers of the subproblem with ``slots`` facets per sample.
 
@@ -127,7 +118,7 @@ def assemble(
         cols.append(c.ravel())
         vals.append(np.full(r.size, v) if isinstance(v, float) else np.asarray(v, dtype=float).ravel())
 
-    def add_rows(rows_of: conic.ConeRows, name: str) -> None:
+    def add_rows(rows_of: ConeRows, name: str) -> None:
         r, c, v = rows_of.entries(lay.x[rows_of.samples])
         add(row + r, c, v)
         rhs.append(rows_of.offsets.ravel())
@@ -162,16 +153,16 @@ def assemble(
         rhs.append(start_rhs)
         grow(len(start_rhs), "start facets")
     pc = p.points
-    distance = conic.normal_rows(pc.distance_samples, pc.distance_normals, pc.distance_offsets + min_normal_distance)
+    distance = normal_rows(pc.distance_samples, pc.distance_normals, pc.distance_offsets + min_normal_distance)
     if not screened:
         add_rows(distance, "distance")
     if com_limits is not None:
         add_rows(limit_rows(p, com_limits), "limits")
     nonneg_rows = row - zero_rows
     # Second-order cones: friction (3 rows per point with a finite coefficient), the optional reach limits.
-    friction = conic.friction_cones(pc.cone_samples, pc.cone_points, pc.cone_normals, pc.cone_friction, friction_margin)
+    friction = friction_cones(pc.cone_samples, pc.cone_points, pc.cone_normals, pc.cone_friction, friction_margin)
     add_rows(friction, "friction")
-    reach = conic.reach_rows(pc.reach_samples, pc.reach_centers, pc.reach_radii)
+    reach = reach_rows(pc.reach_samples, pc.reach_centers, pc.reach_radii)
     add_rows(reach, "reach")
     # Second-order cones of the facets: 4 rows per facet, data filled per subproblem.
     facet_row0 = row
@@ -192,8 +183,6 @@ def assemble(
     position[order] = np.arange(len(all_rows))
     facet_entries = position[first_facet : first_facet + 26 * n_f].reshape(n_f, 26)
 
-    cones = conic.zero(zero_rows) + conic.nonnegative(nonneg_rows) + friction.cones() + reach.cones()
-    cones += [clarabel.SecondOrderConeT(_ROWS_PER_FACET)] * n_f
     hessian, gradient = objective_terms(p, lay)
     return Subproblem(
         layout=lay,
@@ -203,11 +192,10 @@ def assemble(
         q=gradient,
         a=a,
         b=np.concatenate(rhs),
-        cones=cones,
         facet_entries=facet_entries,
         facet_row0=facet_row0,
         screened=screened,
-        dims=kkt.ConeDims(
+        dims=ConeDims(
             zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach.num_blocks + (_ROWS_PER_FACET,) * n_f
         ),
         backend=backend,
@@ -274,7 +262,7 @@ def fill(
     if gravity_rows is not None or parts is None or not parts.holds(facets):
         parts = facet_parts(sub.slots, facets, p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample])
         sub.facet_parts = None if gravity_rows is not None else parts
-    cones.compile_kernels()
+    compile_kernels()
     sub.facet_scale = np.empty(n_f)
     restriction.restricted(
         (parts.offsets, parts.directions, parts.used, parts.linear, parts.constant, parts.plus, parts.minus),

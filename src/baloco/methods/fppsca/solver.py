@@ -1,7 +1,7 @@
 """The FPP-SCA loop: first guess, successive convex restrictions, and the jerk-plan result.
 
 Each subproblem restricts the facet constraints about the previous iterate
-(:mod:`.socp`), is solved by Clarabel, and gives the next iterate from its
+(:mod:`.socp`), is solved by :mod:`baloco.conic` (:mod:`.subsolve`), and gives the next iterate from its
 jerks by the exact integrator. The loop stops when the slacks have vanished,
 J2 has settled and the facets' structure no longer changes (or after exactly
 ``subproblems``). See docs/fppsca.md.
@@ -14,27 +14,21 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from ...exceptions import OptionError
 from ...model import Scenario
 from ...trajectory import Discretization, JerkPlanDetails, RowMultipliers, Trajectory
-from .. import aqp
 from ..loop import Outcome, SubproblemLoop
 from ..registry import Method
-from . import backends, layout, socp
+from . import socp, subsolve
 from .facets import FacetCache, Facets
 from .forces import HeldForces
+from .guess import Iterate, initial_guess
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
 from .usable import PointUsage, UsedPoints, kept
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
 SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
-
-Iterate = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
-"""CoM positions and accelerations ``(K+1, 3)`` and a consistent jerk ``(K, 3)``."""
 
 
 @dataclass
@@ -52,8 +46,8 @@ class FppscaSolver:
     gravity_rows: NDArray[np.float64] | None = None  # shifted gravity of the last facets
     usage: PointUsage | None = None  # the index used_points reads (.usable), built once
     solver_iterations: list[int] = field(default_factory=list)  # interior-point iterations of each SOCP solve
-    known: RowMultipliers | None = None  # the last multipliers met, a new layout's first start (.backends)
-    solved: backends.Solved | None = None  # the last interior-point solution, whose multipliers replace known
+    known: RowMultipliers | None = None  # the last multipliers met, a new layout's first start (.subsolve)
+    solved: subsolve.Solved | None = None  # the last interior-point solution, whose multipliers replace known
     margins: tuple[PointConstraints, float | NDArray[np.float64]] | None = None  # distance_margins' last answer
 
     def __post_init__(self) -> None:
@@ -129,9 +123,11 @@ class FppscaSolver:
 
     def _solved(self, sub: socp.Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -> NDArray[np.float64]:
         """The solution of ``sub``'s filled numbers; a new layout starts from the iterate and the last multipliers."""
-        solution = backends.solve(sub, backends.guess(sub, com, acc), self.last_known() if sub.point is None else None)
-        self.solver_iterations.append(sub.iterations)
-        self.solved = backends.solved(sub) or self.solved
+        known = None if subsolve.warm(sub) else self.last_known()
+        solution = subsolve.solve(sub, subsolve.guess(sub, com, acc), known)
+        assert sub.solution is not None
+        self.solver_iterations.append(sub.solution.iterations)
+        self.solved = subsolve.solved(sub) or self.solved
         return solution
 
     def last_known(self) -> RowMultipliers | None:
@@ -143,48 +139,7 @@ class FppscaSolver:
 
     def initial_guess(self) -> Iterate:
         """First iterate: CoM positions and accelerations ``(K+1, 3)``, and a consistent jerk ``(K, 3)``."""
-        p, guess = self.problem, self.options.initial_guess
-        k = p.num_intervals
-        zero = np.zeros((k, 3))
-        if isinstance(guess, str):
-            if guess == "zero":
-                x, _, a = p.states(zero)
-                return x, a, zero
-            if guess == "tracking":
-                jerk = self._tracking_jerk()
-                x, _, a = p.states(jerk)
-                return x, a, jerk
-            if guess == "aqp":
-                return self._aqp_guess()
-            com = p.reference.copy()
-            com[0] = p.initial_state[0]
-            acc = np.where(p.flight[:, None], p.gravity[None, :], 0.0)
-            acc[0] = p.initial_state[2]
-            return com, acc, zero
-        jerk = np.asarray(guess, dtype=float)
-        if jerk.shape != (k, 3) or not np.isfinite(jerk).all():
-            raise OptionError("initial_guess", f"expected a finite jerk array of shape {(k, 3)}, got {jerk.shape}")
-        x, _, a = p.states(jerk)
-        return x, a, jerk
-
-    def _tracking_jerk(self) -> NDArray[np.float64]:
-        """The jerk minimising J2 with no constraint but the dynamics (a sparse, banded KKT solve)."""
-        p = self.problem
-        lay = layout.Layout.of(np.zeros(p.num_intervals + 1, dtype=np.int64))
-        hessian, gradient = layout.objective_terms(p, lay)
-        dynamics, rhs = layout.dynamics(p, lay)
-        hessian = hessian + sp.triu(hessian, k=1).T
-        kkt = sp.bmat([[hessian, dynamics.T], [dynamics, None]], format="csc")
-        solution = spla.spsolve(kkt, np.concatenate([-gradient, rhs]))
-        return lay.jerk(np.asarray(solution[: lay.size]), p.initial_state[2], p.scenario.dt)
-
-    def _aqp_guess(self) -> Iterate:
-        p = self.problem
-        result = aqp.solve(p.scenario, com_limits=self.options.com_limits)
-        com = result.com.copy()
-        acc = np.vstack([result.com_acceleration, result.com_acceleration[-1:]])
-        com[0], acc[0] = p.initial_state[0], p.initial_state[2]
-        return com, acc, np.zeros((p.num_intervals, 3))
+        return initial_guess(self.problem, self.options)
 
     def run(self) -> Trajectory:
         """Solve by successive convex restrictions, then judge the result with the balance check."""
@@ -260,7 +215,7 @@ class FppscaSolver:
             facet_counts=sub.slots,
             initial_guess=opt.initial_guess if isinstance(opt.initial_guess, str) else "array",
             solver_builds=self.builds,
-            multipliers=backends.last_multipliers(sub),
+            multipliers=subsolve.last_multipliers(sub),
         )
         return loop.result(  # multipliers left at zero: judge() fills in the check's
             p.scenario,

@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .band import band_solve, factor, kkt_solve
-from .cones import Floats, Ints, centrality_correction, corrector, dot, kernel, max_step, scaling, step_dot
+from .arrays import BandArrays, ConeArrays, ConeBlocks, Csr, Factors, IpmSettings
+from .band import factorization, kkt_solve
+from .compiled import Floats, Ints, kernel
+from .cones import centrality_correction, corrector, dot, max_step, scaling, step_dot
 
 
 @kernel
@@ -35,37 +37,17 @@ def inequality_slack(
 
 
 @kernel
-def border_factor(
-    band: Floats, bandwidth: int, last: Ints, data: Floats, border_entries: tuple[Ints, Ints, Ints], size: int, nb: int
-) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
-    """The border columns B ``(size, b)``, K^-1 B and (B' K^-1 B)^-1 for factors ``band`` of :func:`~.band.ldl`."""
-    b_data, b_row, b_col = border_entries
-    columns_b = np.zeros((size, nb))
-    solved_b = np.zeros((size, nb))
-    inverse = np.zeros((nb, nb))
-    if nb:
-        for e in range(len(b_data)):
-            columns_b[b_col[e], b_row[e]] += data[b_data[e]]
-        for k in range(nb):
-            solved_b[:, k] = band_solve(band, bandwidth, last, np.ascontiguousarray(columns_b[:, k]))
-        inverse[:, :] = np.linalg.inv(columns_b.T @ solved_b)
-    return columns_b, solved_b, inverse
-
-
-@kernel
 def iterate(
-    matrices: tuple[tuple[Ints, Ints, Floats], tuple[Ints, Ints, Floats], tuple[Ints, Ints, Floats]],
-    blocks: tuple[Floats, Floats, Floats, Floats, Floats, Ints, Ints],
-    cone_layout: tuple[Ints, Ints, Ints, Ints],
-    kkt_layout: tuple[Floats, Floats, Ints, Ints, Ints, Ints, Ints, Ints, Ints, Ints],
-    border_entries: tuple[Ints, Ints, Ints],
+    matrices: tuple[Csr, Csr, Csr],
+    blocks: ConeBlocks,
+    cones: ConeArrays,
+    arrays: BandArrays,
     data: Floats,
-    bandwidth: int,
     start: tuple[Floats, Floats, Floats, Floats],
     problem: tuple[Floats, Floats, Floats],
     norm_b: float,
     degree: int,
-    settings: tuple[int, float, float, tuple[int, float, float, float]],
+    settings: IpmSettings,
 ) -> tuple[Floats, Floats, Floats, Floats, int, float]:  # pragma: no cover - compiled
     """Mehrotra's predictor-corrector from ``start`` (x, y, s, z) until Clarabel's test passes at ``tolerance``,
     ``max_iterations`` are done or a step fails; the best point seen (by its worst residual), its iteration
@@ -75,28 +57,19 @@ def iterate(
     (:func:`~.cones.centrality_correction` at the trial step ``+ lengthening``, band ``spread``) are
     added to the combined direction, each kept only if it lengthens the step by a tenth of ``lengthening``.
 
-    ``settings``: (max_iterations, tolerance, step_fraction, (correctors, trigger, lengthening, spread));
-    ``problem``: (q, b_E, h).
+    ``matrices``: P, A_E and A_E'; ``problem``: (q, b_E, h).
     """
-    hessian, equalities, equalities_t = matrices
-    g, gs, gjs, jss, gjg, dims, lower = blocks
-    columns, slack, widths, slots = cone_layout
-    slack_hessian, constant, e_data, e_pos, e_pos_t, last, kept, column_position, row_position, border = kkt_layout
-    max_iterations, tolerance, step_fraction, (correctors, trigger, lengthening, spread) = settings
+    max_iterations, tolerance, step_fraction, correctors, trigger, lengthening, spread = settings
     q, b_e, h = problem
     x, y, s, z = start
-    size = len(last)
-    nb = len(border)
     best_x, best_y, best_s, best_z = x, y, s, z
     best_iteration = -1
     best_worst = np.inf
-    work = np.empty_like(constant)  # the factors, every iteration
-    every_cone = np.arange(g.shape[0])
+    work = np.empty_like(arrays.constant)  # the factors, every iteration
+    every_cone = np.arange(blocks.g.shape[0])
     zero_ineq, zero_dual, zero_eq = np.zeros_like(s), np.zeros(len(x)), np.zeros(len(y))
     for iteration in range(max_iterations + 1):
-        r_dual, r_eq, r_ineq, stats = residuals(
-            hessian, equalities, equalities_t, g, gs, columns, slack, widths, dims, x, y, s, z, q, b_e, h
-        )
+        r_dual, r_eq, r_ineq, stats = residuals(matrices, blocks, cones, x, y, s, z, q, b_e, h)
         primal_cost, dual_cost = stats[0], stats[1]
         gap = abs(primal_cost - dual_cost)
         gap_rel = gap / max(1.0, min(abs(primal_cost), abs(dual_cost)))
@@ -113,36 +86,11 @@ def iterate(
         beta, w, lam = scaling(s, z)
         if not np.isfinite(beta).all():
             break
-        band, pivot, coupling, failed = factor(
-            data,
-            g,
-            gs,
-            gjs,
-            jss,
-            gjg,
-            slack,
-            slack_hessian,
-            lower,
-            widths,
-            dims,
-            beta,
-            w,
-            constant,
-            e_data,
-            e_pos,
-            e_pos_t,
-            work,
-            bandwidth,
-            last,
-        )
+        factors, failed = factorization(data, blocks, cones, arrays, beta, w, work)
         if failed >= 0:
             break
-        columns_b, solved_b, inverse = border_factor(band, bandwidth, last, data, border_entries, size, nb)
         mu = dot(s, z) / degree
-        dx, dy, ds, dz = direction(
-            g, gs, columns, slack, widths, dims, beta, w, -lam, r_ineq, r_dual, r_eq, band, bandwidth, last, kept,
-            column_position, row_position, border, slots, pivot, coupling, columns_b, solved_b, inverse, every_cone,
-        )  # fmt: skip
+        dx, dy, ds, dz = direction(blocks, cones, arrays, factors, beta, w, -lam, r_ineq, r_dual, r_eq, every_cone)
         alpha = min(1.0, max_step(s, ds), max_step(z, dz))
         mu_affine = step_dot(s, ds, z, dz, alpha) / degree
         sigma = 0.0
@@ -151,10 +99,7 @@ def iterate(
             clipped = ratio if ratio > 0.0 else 0.0
             sigma = (clipped if clipped < 1.0 else 1.0) ** 3.0
         r4 = corrector(lam, beta, w, ds, dz, sigma * mu)
-        dx, dy, ds, dz = direction(
-            g, gs, columns, slack, widths, dims, beta, w, r4, r_ineq, r_dual, r_eq, band, bandwidth, last, kept,
-            column_position, row_position, border, slots, pivot, coupling, columns_b, solved_b, inverse, every_cone,
-        )  # fmt: skip
+        dx, dy, ds, dz = direction(blocks, cones, arrays, factors, beta, w, r4, r_ineq, r_dual, r_eq, every_cone)
         longest = min(max_step(s, ds), max_step(z, dz))
         for _ in range(correctors):
             if not longest < trigger:
@@ -164,10 +109,8 @@ def iterate(
             # The direction is linear in its right-hand sides: the correction's alone, which is zero outside
             # the corrected cones, added to the current one.
             dx_c, dy_c, ds_c, dz_c = direction(
-                g, gs, columns, slack, widths, dims, beta, w, r4_c, zero_ineq, zero_dual, zero_eq, band, bandwidth,
-                last, kept, column_position, row_position, border, slots, pivot, coupling, columns_b, solved_b,
-                inverse, corrected,
-            )  # fmt: skip
+                blocks, cones, arrays, factors, beta, w, r4_c, zero_ineq, zero_dual, zero_eq, corrected
+            )
             dx_c += dx
             dy_c += dy
             ds_c += ds
@@ -185,15 +128,9 @@ def iterate(
 
 @kernel
 def residuals(
-    hessian: tuple[Ints, Ints, Floats],
-    equalities: tuple[Ints, Ints, Floats],
-    equalities_t: tuple[Ints, Ints, Floats],
-    g: Floats,
-    gs: Floats,
-    columns: Ints,
-    slack: Ints,
-    widths: Ints,
-    dims: Ints,
+    matrices: tuple[Csr, Csr, Csr],
+    blocks: ConeBlocks,
+    cones: ConeArrays,
     x: Floats,
     y: Floats,
     s: Floats,
@@ -204,12 +141,15 @@ def residuals(
 ) -> tuple[Floats, Floats, Floats, Floats]:  # pragma: no cover - compiled
     """The residuals P x + q + A'(y, z), A_E x - b_E and G x + s - h, and the numbers of Clarabel's test:
     primal and dual cost, then the largest |r_eq|, |r_ineq|, |x|, |s|, |P x|, |q|, |A'(y, z)|, |r_dual|."""
-    px = csr_times(hessian[0], hessian[1], hessian[2], x)
-    aty = csr_times(equalities_t[0], equalities_t[1], equalities_t[2], y)
-    cones, dim = g.shape[0], g.shape[1]
+    hessian, equalities, equalities_t = matrices
+    g, gs = blocks.g, blocks.slack
+    columns, slack, widths, dims = cones.columns, cones.slack, cones.widths, cones.dims
+    px = csr_times(hessian.indptr, hessian.indices, hessian.values, x)
+    aty = csr_times(equalities_t.indptr, equalities_t.indices, equalities_t.values, y)
+    count, dim = g.shape[0], g.shape[1]
     gtz = np.zeros(len(x))
-    r_ineq = np.zeros((cones, dim))
-    for c in range(cones):  # G'z and G x + s - h, cone by cone
+    r_ineq = np.zeros((count, dim))
+    for c in range(count):  # G'z and G x + s - h, cone by cone
         sc = slack[c]
         for k in range(widths[c]):
             total = 0.0
@@ -230,7 +170,7 @@ def residuals(
             r_ineq[c, m] = total + s[c, m] - h[c, m]
     aty += gtz
     r_dual = px + q + aty
-    r_eq = csr_times(equalities[0], equalities[1], equalities[2], x) - b_e
+    r_eq = csr_times(equalities.indptr, equalities.indices, equalities.values, x) - b_e
     xpx = np.sum(x * px)
     stats = np.empty(10)
     stats[0] = 0.5 * xpx + np.sum(q * x)
@@ -268,31 +208,16 @@ def csr_times(indptr: Ints, indices: Ints, values: Floats, x: Floats) -> Floats:
 
 @kernel
 def direction(
-    g: Floats,
-    gs: Floats,
-    columns: Ints,
-    slack: Ints,
-    widths: Ints,
-    dims: Ints,
+    blocks: ConeBlocks,
+    cones: ConeArrays,
+    arrays: BandArrays,
+    factors: Factors,
     beta: Floats,
     w: Floats,
     r4: Floats,
     r_ineq: Floats,
     r_dual: Floats,
     r_eq: Floats,
-    band: Floats,
-    bandwidth: int,
-    last: Ints,
-    kept: Ints,
-    column_position: Ints,
-    row_position: Ints,
-    border: Ints,
-    slots: Ints,
-    pivot: Floats,
-    coupling: Floats,
-    border_columns: Floats,
-    border_solved: Floats,
-    border_inverse: Floats,
     nonzero: Ints,
 ) -> tuple[Floats, Floats, Floats, Floats]:  # pragma: no cover - compiled
     """One Newton direction (dx, dy, ds, dz) for the complementarity right-hand side ``r4``
@@ -301,8 +226,10 @@ def direction(
     dz = W^2 (G dx - r_3 + W^-1 r_4) and ds = r_3 - G dx with r_3 = -r_ineq,
     where (P + G'W^2G) dx + A_E'dy = -r_dual + G'W^2 (r_3 - W^-1 r_4) and A_E dx = -r_eq.
     """
-    cones, dim = g.shape[0], g.shape[1]
-    t = np.zeros((cones, dim))
+    g, gs = blocks.g, blocks.slack
+    columns, slack, widths, dims = cones.columns, cones.slack, cones.widths, cones.dims
+    count, dim = g.shape[0], g.shape[1]
+    t = np.zeros((count, dim))
     rhs = np.zeros(len(r_dual))
     u = np.empty(dim)
     for c in nonzero:  # t = W^2 (r_3 - W^-1 r_4) and G't, cone by cone
@@ -333,27 +260,10 @@ def direction(
                 total += gs[c, m] * t[c, m]
             rhs[slack[c]] += total
     rhs -= r_dual
-    dx, dy = kkt_solve(
-        band,
-        bandwidth,
-        last,
-        rhs,
-        -r_eq,
-        kept,
-        column_position,
-        row_position,
-        border,
-        slack,
-        slots,
-        pivot,
-        coupling,
-        border_columns,
-        border_solved,
-        border_inverse,
-    )
-    ds = np.zeros((cones, dim))
-    dz = np.zeros((cones, dim))
-    for c in range(cones):  # G dx, ds = r_3 - G dx and dz = W^2 G dx - t, cone by cone
+    dx, dy = kkt_solve(factors, arrays, cones, rhs, -r_eq)
+    ds = np.zeros((count, dim))
+    dz = np.zeros((count, dim))
+    for c in range(count):  # G dx, ds = r_3 - G dx and dz = W^2 G dx - t, cone by cone
         d = dims[c]
         for m in range(d):
             total = 0.0

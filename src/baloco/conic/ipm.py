@@ -1,4 +1,4 @@
-"""A primal-dual interior-point method for fppsca's SOCP subproblem, on the banded reduced KKT of :mod:`.kkt`.
+"""A primal-dual interior-point method for a staged conic QP, on the banded reduced KKT of :mod:`.kkt`.
 
 It solves the same conic QP as Clarabel, with Clarabel's data (min z'Pz/2 +
 q'z subject to b - A z in a product of zero, non-negative and second-order
@@ -12,14 +12,14 @@ cones) and Clarabel's termination test on the unscaled problem:
   eliminated per cone and the rest banded per sample (:mod:`.kkt`): O(K) per
   iteration, the whole loop one compiled call (:func:`.newton.iterate`);
 - a start from a primal guess (:func:`primal_start`: s = b - A x pushed into
-  the cones, z centred on it), the same with the multipliers of another
-  subproblem's rows where known (:func:`primal_dual_start`: the previous
-  control period's, another layout's), a warm start from the previous
-  subproblem's point (its x and y, the slack s = b - A x of the new data and
-  its z, both pushed into the interior), or else CVXOPT's least-squares point.
+  the cones, z centred on it), the same with multipliers where known
+  (:func:`primal_dual_start`, e.g. those of a related problem), a warm start
+  from a previous point of the same structure (its x and y, the slack
+  s = b - A x of the new data and its z, both pushed into the interior), or
+  else CVXOPT's least-squares point.
 
 Raises :class:`~baloco.exceptions.SolverError` when it does not converge (an
-infeasible subproblem ends there).
+infeasible problem ends there).
 """
 
 from __future__ import annotations
@@ -31,8 +31,10 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ...exceptions import SolverError
+from ..exceptions import SolverError
 from . import cones, kkt, newton
+from .arrays import Csr, IpmSettings
+from .compiled import compile_kernels
 
 TOLERANCE = 1e-8  # Clarabel's tol_gap_abs, tol_gap_rel and tol_feas
 REDUCED_TOLERANCE = 5e-5  # accepted when the iterations stall there (Clarabel's "AlmostSolved")
@@ -41,7 +43,9 @@ PRIMAL_MU = 1.0  # of a first point from a primal guess (iterations fpp-walk 9, 
 PRIMAL_MARGIN = 1e-2
 STEP_FRACTION = 0.99  # of the longest step to the cones' boundary
 WARM_MARGIN = 1e-2  # a warm start's s and z are pushed at least this far into their cones
-CORRECTORS = (2, 0.8, 0.3, 10.0)  # Gondzio's: at most 2 per iteration, below a step of 0.8, trial step + 0.3, band 10
+SETTINGS = IpmSettings(
+    MAX_ITERATIONS, TOLERANCE, STEP_FRACTION, correctors=2, trigger=0.8, lengthening=0.3, spread=10.0
+)  # Gondzio's correctors: at most 2 per iteration, below a step of 0.8, trial step + 0.3, band 10
 
 
 @dataclass
@@ -60,6 +64,7 @@ class Point:
     s: NDArray[np.float64]
     z: NDArray[np.float64]
     iterations: int = 0
+    residual: float = 0.0  # the worst of Clarabel's termination measures at the point
 
 
 def jdot(u: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -89,10 +94,10 @@ class ConicData:
     linear: NDArray[np.float64]
     constraints: sp.csc_matrix
     rhs: NDArray[np.float64]
-    csr: tuple[CsrArrays, CsrArrays, CsrArrays] | None = None
+    csr: tuple[Csr, Csr, Csr] | None = None
 
-    def arrays(self) -> tuple[CsrArrays, CsrArrays, CsrArrays]:
-        """P, A_E and A_E' as CSR arrays for the kernels (built once: a subproblem's fill changes neither)."""
+    def arrays(self) -> tuple[Csr, Csr, Csr]:
+        """P, A_E and A_E' as CSR arrays for the kernels (built once: new numbers in A change neither)."""
         if self.csr is None:
             if self.structure.hessian_csr is None:
                 self.structure.hessian_csr = _csr(self.hessian)
@@ -100,10 +105,7 @@ class ConicData:
         return self.csr
 
 
-CsrArrays = tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]
-
-
-def equality_arrays(constraints: sp.csc_matrix, rows: int) -> tuple[CsrArrays, CsrArrays]:
+def equality_arrays(constraints: sp.csc_matrix, rows: int) -> tuple[Csr, Csr]:
     """The first ``rows`` rows of ``constraints`` (csc, sorted indices) as CSR arrays, and their transpose's.
 
     The csc entries of those rows, in column order, are the transpose's CSR;
@@ -115,7 +117,7 @@ def equality_arrays(constraints: sp.csc_matrix, rows: int) -> tuple[CsrArrays, C
     kept = indices < rows
     row, column, value = indices[kept], columns[kept], np.asarray(constraints.data[kept], dtype=np.float64)
     order = np.argsort(row, kind="stable")
-    return (_pointers(row, rows), column[order], value[order]), (_pointers(column, n), row, value)
+    return Csr(_pointers(row, rows), column[order], value[order]), Csr(_pointers(column, n), row, value)
 
 
 def _pointers(major: NDArray[np.int64], count: int) -> NDArray[np.int64]:
@@ -123,8 +125,8 @@ def _pointers(major: NDArray[np.int64], count: int) -> NDArray[np.int64]:
     return np.concatenate([[0], np.cumsum(np.bincount(major, minlength=count))]).astype(np.int64)
 
 
-def _csr(matrix: sp.csr_matrix) -> CsrArrays:
-    return matrix.indptr.astype(np.int64), matrix.indices.astype(np.int64), np.asarray(matrix.data, dtype=np.float64)
+def _csr(matrix: sp.csr_matrix) -> Csr:
+    return Csr(matrix.indptr.astype(np.int64), matrix.indices.astype(np.int64), np.asarray(matrix.data, dtype=np.float64))
 
 
 def _padded(structure: kkt.KktStructure, v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -142,7 +144,7 @@ def _flat(structure: kkt.KktStructure, blocks: NDArray[np.float64]) -> NDArray[n
 def _slack(data: ConicData, x: NDArray[np.float64]) -> NDArray[np.float64]:
     """s = b - A x of the inequality rows as the cones' padded blocks."""
     a, st = data.constraints, data.structure
-    cones.compile_kernels()
+    compile_kernels()
     return newton.inequality_slack(a.indptr, a.indices, a.data, x, data.rhs, st.dims.zero, st.cones.rows)
 
 
@@ -155,7 +157,7 @@ def _shifted(u: NDArray[np.float64], shift: float) -> NDArray[np.float64]:
     return out
 
 
-def _cold_start(data: ConicData) -> Point:
+def _cold_start(data: ConicData, method: str) -> Point:
     """CVXOPT's first point: the least-squares x, s = b - A x and z = -s, shifted into the cones."""
     st = data.structure
     m_e = st.dims.zero
@@ -164,7 +166,7 @@ def _cold_start(data: ConicData) -> Point:
     w = np.zeros((count, dim))
     w[:, 0] = 1.0
     ext = np.concatenate([a.data, [0.0]])
-    fac = kkt.factor(st, ext, np.ones(count), w)
+    fac = kkt.factor(st, ext, np.ones(count), w, method)
     h = _padded(st, b[m_e:])
     x, y = fac.solve(-data.linear + a.T @ _flat(st, h), b[:m_e])
     s = h - _padded(st, (a @ x)[m_e:])
@@ -223,50 +225,46 @@ def multipliers(data: ConicData, point: Point) -> NDArray[np.float64]:
     return np.concatenate([point.y, _flat(data.structure, point.z)[m_e:]])
 
 
-def solve(data: ConicData, start: Point | None = None, what: str = "subproblem SOCP") -> Point:
+def solve(data: ConicData, start: Point | None, method: str, what: str) -> Point:
     """The optimum of ``data`` to Clarabel's default tolerances, from ``start`` (warm) or a cold start.
 
     ``start`` with negative ``iterations`` (:func:`primal_start`) is taken as
     it is; another is a previous solution, pushed into the cones.
 
     Raises:
-        SolverError: when the iterations do not converge (e.g. an infeasible subproblem).
+        SolverError: when the iterations do not converge (e.g. an infeasible problem), naming ``method`` and
+            ``what``.
     """
-    cones.compile_kernels()
-    st, c = data.structure, data.structure.cones
+    compile_kernels()
+    st = data.structure
     m_e = st.dims.zero
     a, b, q = data.constraints, data.rhs, data.linear
     ext = np.concatenate([a.data, [0.0]])
     hessian, equality_rows, equality_columns = data.arrays()
     b_e, h = b[:m_e], _padded(st, b[m_e:])
     if start is None:
-        point = _cold_start(data)
+        point = _cold_start(data, method)
     elif start.iterations < 0:
         point = start
     else:
         point = _warm_start(data, start)
-    blocks = kkt.ConeBlocks.of(st, ext)
-    e_data, e_pos, e_pos_t = st.equality_entries
     x, y, s, z, iterations, worst = newton.iterate(
         (hessian, equality_rows, equality_columns),
-        (blocks.g, blocks.slack, blocks.gjs, blocks.jss, blocks.gjg, c.dims, c.lower),
-        (c.columns, c.slack, c.widths, c.slots),
-        (st.slack_hessian, st.constant, e_data, e_pos, e_pos_t, st.envelope, st.kept, st.column_position,
-         st.row_position, st.border),
-        st.border_entries,
+        kkt.cone_blocks(st, ext),
+        st.cone_arrays(),
+        st.band_arrays(),
         ext,
-        st.bandwidth,
         (point.x, point.y, point.s, point.z),
         (q, b_e, h),
         _norm(b),
         max(st.dims.degree, 1),
-        (MAX_ITERATIONS, TOLERANCE, STEP_FRACTION, CORRECTORS),
-    )  # fmt: skip
-    best = None if iterations < 0 else (worst, Point(x, y, s, z, iterations))
+        SETTINGS,
+    )
+    best = None if iterations < 0 else (worst, Point(x, y, s, z, iterations, worst))
     if best is not None and best[0] <= REDUCED_TOLERANCE:
         return best[1]
     raise SolverError(
-        "fppsca",
+        method,
         f"{what}: interior-point method did not converge"
         + ("" if best is None else f" (worst residual {best[0]:.3g} after {best[1].iterations} iterations)"),
     )

@@ -1,11 +1,10 @@
 """Compressed sparse matrices straight from their entries, without scipy's general conversions.
 
-A subproblem's matrices are built once per facet layout from triplets that
-hold no duplicate; :func:`compressed` sorts them once (by major, then minor
-index, ties in entry order) and wraps the arrays, which is what
-``scipy.sparse``'s COO conversion computes, at a fraction of its overhead on
-the small matrices of a control window (a compiled counting sort,
-:func:`~.setup_kernels.compressed_order`).
+A problem's matrices are built once per sparsity from triplets that hold no
+duplicate; :func:`compressed` sorts them once (by major, then minor index,
+ties in entry order) and wraps the arrays, which is what ``scipy.sparse``'s
+COO conversion computes, at a fraction of its overhead on small matrices
+(a compiled counting sort, :func:`~.setup_kernels.compressed_order`).
 """
 
 from __future__ import annotations
@@ -16,7 +15,8 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from . import cones, setup_kernels
+from . import setup_kernels
+from .compiled import compile_kernels
 
 
 def compressed(
@@ -28,7 +28,7 @@ def compressed(
 ) -> tuple[sp.csc_matrix | sp.csr_matrix, NDArray[np.int64]]:
     """The ``form`` matrix of ``shape`` with the entries (``rows``, ``cols``, ``values``) (no two at the same place),
     with sorted indices, and the order of the entries in its data (``data = values[order]``)."""
-    cones.compile_kernels()
+    compile_kernels()
     major, minor = (cols, rows) if form == "csc" else (rows, cols)
     count = shape[1] if form == "csc" else shape[0]
     indptr, order = setup_kernels.compressed_order(

@@ -1,60 +1,21 @@
-"""Per-cone kernels of the interior-point method (:mod:`.ipm`), compiled by numba (:func:`compile_kernels`,
-numba imported on the first interior-point solve only): the cone algebra.
+"""Per-cone kernels of the interior-point method (:mod:`.ipm`), compiled by numba (:mod:`.compiled`): the cone
+algebra.
 
-Every inequality cone is a block of M rows (second-order cones of dimension
-3 or 4, non-negative rows as cones of dimension 1, padded with zero rows that
-stay zero). The kernels loop over the cones, each touching the kept columns
-of one sample and at most one eliminated slack (:mod:`.kkt`), so that an
-interior-point iteration costs a few compiled passes over the data instead of
-hundreds of small numpy calls (measured: 1-2 ms per iteration at K = 45 with
-numpy, docs/benchmarks.md). J = diag(1, -1, ..., -1); the Nesterov-Todd
-scaling of a cone is W = beta W_bar with W_bar^2 = 2 w w' - J and w'Jw = 1.
+Every inequality cone is a block of M rows (second-order cones of any dimension, non-negative rows as
+cones of dimension 1, padded with zero rows that stay zero). The kernels loop over the cones, each
+touching the kept columns of one stage and at most one eliminated column (:mod:`.kkt`), so that an
+interior-point iteration costs a few compiled passes over the data instead of hundreds of small numpy
+calls (measured: 1-2 ms per iteration at K = 45 with numpy, docs/benchmarks.md). J = diag(1, -1, ..., -1);
+the Nesterov-Todd scaling of a cone is W = beta W_bar with W_bar^2 = 2 w w' - J and w'Jw = 1.
 """
 
 from __future__ import annotations
 
 import math
-import sys
-from collections.abc import Callable
-from typing import Any, TypeVar
 
 import numpy as np
-from numpy.typing import NDArray
 
-F = TypeVar("F", bound=Callable[..., Any])
-
-Floats = NDArray[np.float64]
-Ints = NDArray[np.int64]
-
-
-KERNELS: list[Callable[..., Any]] = []
-"""Every kernel of :mod:`.cones` and :mod:`.band`, as written (plain Python until compiled)."""
-compiled: list[bool] = [False]
-
-
-def kernel(function: F) -> F:
-    """Register ``function`` for compilation by :func:`compile_kernels` (numba is imported only then)."""
-    KERNELS.append(function)
-    return function
-
-
-def compile_kernels() -> None:
-    """Bind every kernel to its numba dispatcher (no Python objects, cached on disk) in the modules that name it.
-
-    Called before the interior-point method runs, so that ``import baloco`` does not load numba
-    (60 MB of resident memory) for a user who never plans with fppsca. Compilation itself happens
-    at each kernel's first call (or is loaded from numba's cache).
-    """
-    if compiled[0]:
-        return
-    import numba
-
-    dispatchers = {id(f): numba.njit(cache=True, nogil=True, error_model="numpy")(f) for f in KERNELS}
-    for module in {sys.modules[f.__module__] for f in KERNELS}:
-        for name, value in list(vars(module).items()):
-            if id(value) in dispatchers:
-                setattr(module, name, dispatchers[id(value)])
-    compiled[0] = True
+from .compiled import Floats, Ints, kernel
 
 
 @kernel

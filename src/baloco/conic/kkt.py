@@ -7,21 +7,19 @@ cones, with the cone slacks eliminated through the Nesterov-Todd scaling W:
     [ P + G' W^2 G   A_E' ] [dz]   [r_1]
     [ A_E            0    ] [dy] = [r_2].
 
-In fppsca's subproblem (:mod:`.socp`) every column belongs to one sample (a
-*stage*): x_i, a_i and the slacks of sample i's facets. Every cone touches the
-columns of one stage only, P couples neighbouring stages (the jerk), and
-every equality row (the exact integrator) couples at most three consecutive
-stages. A column that appears in one cone only and nowhere else (a facet
-slack: P diagonal there) is *eliminated*: its row of the system is a scalar
-equation, solved for it and substituted (a Schur complement per cone). What
-remains is ordered stage by stage (the stage's kept columns, then the
-equality rows assigned to it, the middle stage they touch), which makes the
-matrix banded with a bandwidth of about two stages, independent of the number
-of stages. It is symmetric but indefinite (the equality multipliers), so it
-is factored by LAPACK's banded LU with partial pivoting (``dgbtrf``), which
-keeps the band: O(K) work and memory. Equality rows that touch more than
-three stages (a final velocity, a sum over all samples) border the band and
-are solved by their Schur complement.
+Every column belongs to one *stage* (e.g. one time sample of a trajectory).
+Every cone touches the kept columns of one stage only, P couples neighbouring
+stages, and an equality row couples a few consecutive stages. A column that
+appears in one cone only and nowhere else (a slack: P diagonal there) is
+*eliminated*: its row of the system is a scalar equation, solved for it and
+substituted (a Schur complement per cone). What remains is ordered stage by
+stage (the stage's kept columns, then the equality rows assigned to it, the
+middle stage they touch), which makes the matrix banded with a bandwidth of
+about two stages, independent of the number of stages. It is symmetric but
+indefinite (the equality multipliers); its L D L' without pivoting
+(:func:`~.band.ldl`) keeps the band: O(K) work and memory. Equality rows that
+touch more than :data:`BORDER_SPAN` + 1 stages (e.g. a sum over all stages)
+border the band and are solved by their Schur complement.
 """
 
 from __future__ import annotations
@@ -33,29 +31,18 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ...exceptions import SolverError
-from . import band, cones, newton, setup_kernels
+from ..exceptions import SolverError
+from . import band, setup_kernels
+from .arrays import BandArrays, ConeArrays, ConeBlocks, Csr, Factors
+from .compiled import compile_kernels
 from .pattern import compressed
+from .problem import ConeDims
 
 BORDER_SPAN = 2  # an equality row spanning more stages than this borders the band
 
 
 class StructureError(SolverError):
     """The conic QP is not local in the stages given (a cone touches two stages): the banded solver does not apply."""
-
-
-@dataclass(frozen=True)
-class ConeDims:
-    """Row blocks of the constraints, in Clarabel's order: equalities, non-negative rows, second-order cones."""
-
-    zero: int
-    nonneg: int
-    soc: tuple[int, ...]
-
-    @property
-    def degree(self) -> int:
-        """The barrier degree: one per non-negative row and per second-order cone."""
-        return self.nonneg + len(self.soc)
 
 
 @dataclass
@@ -126,7 +113,7 @@ class KktStructure:
     border_entries: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
     slack_hessian: NDArray[np.float64]
     num_inequalities: int = 0
-    hessian_csr: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]] | None = None  # P, full, in CSR
+    hessian_csr: Csr | None = None  # P, full, in CSR
     envelope: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property
@@ -139,6 +126,20 @@ class KktStructure:
         entries above the diagonal go to the trash slot (the matrix is symmetric)."""
         return np.where(i >= j, (i - j) + j * self.rows, self.rows * self.size)
 
+    def band_arrays(self) -> BandArrays:
+        """Where the reduced KKT's numbers go, for the kernels."""
+        e_data, e_pos, e_pos_t = self.equality_entries
+        b_data, b_row, b_col = self.border_entries
+        return BandArrays(
+            self.constant, self.slack_hessian, e_data, e_pos, e_pos_t, b_data, b_row, b_col, self.kept,
+            self.column_position, self.row_position, self.border, self.bandwidth, self.envelope,
+        )  # fmt: skip
+
+    def cone_arrays(self) -> ConeArrays:
+        """Where each cone's numbers are, for the kernels."""
+        c = self.cones
+        return ConeArrays(c.columns, c.slack, c.slots, c.widths, c.dims, c.lower)
+
     @classmethod
     def of(
         cls,
@@ -147,6 +148,7 @@ class KktStructure:
         dims: ConeDims,
         stage: NDArray[np.int64],
         eliminable: NDArray[np.bool_],
+        method: str,
     ) -> KktStructure:
         """The structure of the QP with upper-triangle ``hessian``, ``constraints`` (csc, sorted indices) and ``dims``.
 
@@ -154,9 +156,9 @@ class KktStructure:
         elimination (kept instead where they appear outside a single cone).
 
         Raises:
-            StructureError: when a cone touches kept columns of two stages.
+            StructureError: when a cone touches kept columns of two stages (naming ``method``, the caller).
         """
-        cones.compile_kernels()
+        compile_kernels()
         n = constraints.shape[1]
         nnz = constraints.nnz
         rows = constraints.indices.astype(np.int64)
@@ -183,7 +185,7 @@ class KktStructure:
             )
         )
         if split:
-            raise StructureError("fppsca", "a cone touches the columns of two stages")
+            raise StructureError(method, "a cone touches the columns of two stages")
         kept = np.flatnonzero(~eliminated)
         size = len(kept) + int(np.count_nonzero(banded_row))
         num_stages, width = slots.shape
@@ -309,7 +311,7 @@ def envelope(positions: Sequence[NDArray[np.int64]], rows: int, size: int) -> ND
     Column j of L reaches the last row of A's column j and, through the update by any earlier column k it
     touches (L[j, k] != 0, so k's last row is >= j), k's last row: the running maximum of A's last rows.
     """
-    cones.compile_kernels()
+    compile_kernels()
     last = np.arange(size, dtype=np.int64)
     for part in positions:
         setup_kernels.last_rows(last, np.ascontiguousarray(part, dtype=np.int64).ravel(), rows)
@@ -325,77 +327,25 @@ def _columns_of(
     return np.where(slot_positions >= 0, column_at[np.maximum(slot_positions, 0)], -1)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Factor:
-    """A factored reduced KKT: the banded L D L', the eliminated columns' pivots and the border's Schur complement.
-
-    Attributes:
-        structure: The structure.
-        band: L (below the diagonal) and D (on it) in the lower band storage, flat.
-        slack_pivot: H_ss of each cone's eliminated column ``(c,)`` (1 where none).
-        slack_coupling: H_us ``(c, w)`` (zero where no eliminated column).
-        border_columns: The border columns B in the reduced order ``(size, b)``.
-        border_solved: K^-1 B ``(size, b)``.
-        border_inverse: (B' K^-1 B)^-1 ``(b, b)``.
-    """
+    """A factored reduced KKT: the banded L D L', the eliminated columns' pivots and the border's Schur complement."""
 
     structure: KktStructure
-    band: NDArray[np.float64]
-    slack_pivot: NDArray[np.float64]
-    slack_coupling: NDArray[np.float64]
-    border_columns: NDArray[np.float64]
-    border_solved: NDArray[np.float64]
-    border_inverse: NDArray[np.float64]
+    factors: Factors
 
     def solve(
         self, columns: NDArray[np.float64], equalities: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Solve [H A_E'; A_E 0] [dz; dy] = [``columns``; ``equalities``] for all n columns and m_E rows."""
-        st, c = self.structure, self.structure.cones
-        return band.kkt_solve(
-            self.band,
-            st.bandwidth,
-            st.envelope,
-            columns,
-            equalities,
-            st.kept,
-            st.column_position,
-            st.row_position,
-            st.border,
-            c.slack,
-            c.slots,
-            self.slack_pivot,
-            self.slack_coupling,
-            self.border_columns,
-            self.border_solved,
-            self.border_inverse,
-        )
+        st = self.structure
+        return band.kkt_solve(self.factors, st.band_arrays(), st.cone_arrays(), columns, equalities)
 
 
-@dataclass(frozen=True)
-class ConeBlocks:
-    """The cones' coefficients for one ``A.data`` and the scaling-free parts of their blocks
-    (:func:`~.band.cone_blocks`): computed once per data, used by every interior-point iteration.
-
-    Attributes:
-        g: Coefficients on the kept columns ``(c, M, w)``.
-        slack: Coefficients on the eliminated slack ``(c, M)``.
-        gjs: G'J g_s ``(c, w)``.
-        jss: g_s'J g_s ``(c,)``.
-        gjg: G'JG on the pairs i <= j of active columns, packed ``(c, w (w + 1) / 2)``.
-    """
-
-    g: NDArray[np.float64]
-    slack: NDArray[np.float64]
-    gjs: NDArray[np.float64]
-    jss: NDArray[np.float64]
-    gjg: NDArray[np.float64]
-
-    @classmethod
-    def of(cls, structure: KktStructure, data: NDArray[np.float64]) -> ConeBlocks:
-        """The blocks of ``data`` (``A.data`` with a trailing 0)."""
-        c = structure.cones
-        return cls(*band.cone_blocks(data, c.entries, c.slack_entries, c.widths, c.slack, c.dims))
+def cone_blocks(structure: KktStructure, data: NDArray[np.float64]) -> ConeBlocks:
+    """The cones' blocks of ``data`` (``A.data`` with a trailing 0)."""
+    c = structure.cones
+    return ConeBlocks(*band.cone_blocks(data, c.entries, c.slack_entries, c.widths, c.slack, c.dims))
 
 
 def factor(
@@ -403,40 +353,19 @@ def factor(
     data: NDArray[np.float64],
     beta: NDArray[np.float64],
     w: NDArray[np.float64],
+    method: str,
     blocks: ConeBlocks | None = None,
 ) -> Factor:
     """Assemble and factor (L D L', no pivoting) the reduced KKT for ``data`` (``A.data`` with a trailing 0)
     and its ``blocks`` (computed here when not given).
 
     Raises:
-        SolverError: when a pivot vanishes.
+        SolverError: when a pivot vanishes (naming ``method``, the caller).
     """
-    st, c = structure, structure.cones
-    b = ConeBlocks.of(st, data) if blocks is None else blocks
-    e_data, e_pos, e_pos_t = st.equality_entries
-    factors, pivot, coupling, failed = band.factor(
-        data,
-        b.g,
-        b.slack,
-        b.gjs,
-        b.jss,
-        b.gjg,
-        c.slack,
-        st.slack_hessian,
-        c.lower,
-        c.widths,
-        c.dims,
-        beta,
-        w,
-        st.constant,
-        e_data,
-        e_pos,
-        e_pos_t,
-        np.empty_like(st.constant),
-        st.bandwidth,
-        st.envelope,
-    )
+    st = structure
+    b = cone_blocks(st, data) if blocks is None else blocks
+    work = np.empty_like(st.constant)
+    factors, failed = band.factorization(data, b, st.cone_arrays(), st.band_arrays(), beta, w, work)
     if failed >= 0:
-        raise SolverError("fppsca", f"the reduced KKT matrix has a vanishing pivot at row {failed}")
-    border = newton.border_factor(factors, st.bandwidth, st.envelope, data, st.border_entries, st.size, len(st.border))
-    return Factor(st, factors, pivot, coupling, *border)
+        raise SolverError(method, f"the reduced KKT matrix has a vanishing pivot at row {failed}")
+    return Factor(st, factors)

@@ -2,16 +2,18 @@
 
 The cones are the padded blocks of :mod:`.cones`; every cone touches the
 kept columns of one stage (``columns``, reduced positions ``slots``) and at
-most one eliminated slack. The banded matrix is stored by columns in lower
+most one eliminated column. The banded matrix is stored by columns in lower
 band storage: A[i, j] (i >= j) at (i - j) + j (bandwidth + 1), and a trash
-slot after it for entries that land above the diagonal or on padding.
+slot after it for entries that land above the diagonal or on padding
+(:mod:`.arrays`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .cones import Floats, Ints, kernel
+from .arrays import BandArrays, ConeArrays, ConeBlocks, Factors
+from .compiled import Floats, Ints, kernel
 
 
 @kernel
@@ -83,52 +85,46 @@ def pair_positions(
 
 
 @kernel
+def factorization(
+    data: Floats, blocks: ConeBlocks, cones: ConeArrays, arrays: BandArrays, beta: Floats, w: Floats, work: Floats
+) -> tuple[Factors, int]:  # pragma: no cover - compiled
+    """The reduced KKT for ``data`` (``A.data`` with a trailing 0) in the scaling (``beta``, ``w``), factored:
+    :func:`factor`, then the border's Schur complement (:func:`border_factor`); and the row of a vanishing
+    pivot (-1: none; the border is then left empty). ``work`` (``arrays.constant``'s length) receives the band."""
+    band, pivot, coupling, failed = factor(data, blocks, cones, arrays, beta, w, work)
+    if failed >= 0:
+        empty = np.zeros((0, 0))
+        return Factors(band, pivot, coupling, empty, empty, empty), failed
+    columns_b, solved_b, inverse = border_factor(band, arrays, data)
+    return Factors(band, pivot, coupling, columns_b, solved_b, inverse), -1
+
+
+@kernel
 def factor(
-    data: Floats,
-    g: Floats,
-    gs: Floats,
-    gjs: Floats,
-    jss: Floats,
-    gjg: Floats,
-    slack: Ints,
-    slack_hessian: Floats,
-    lower: Ints,
-    widths: Ints,
-    dims: Ints,
-    beta: Floats,
-    w: Floats,
-    constant: Floats,
-    equality_data: Ints,
-    equality_positions: Ints,
-    equality_transposed: Ints,
-    band: Floats,
-    bandwidth: int,
-    last: Ints,
+    data: Floats, blocks: ConeBlocks, cones: ConeArrays, arrays: BandArrays, beta: Floats, w: Floats, band: Floats
 ) -> tuple[Floats, Floats, Floats, int]:  # pragma: no cover - compiled
     """The reduced KKT (:func:`assemble`) factored in place as L D L' (lower band storage), the slack
     pivots and couplings, and the row of a vanishing pivot (-1: none); ``band`` is the work array
-    (``constant``'s length) that receives the factors."""
-    band, pivot, coupling = assemble(
-        data,
-        g,
-        gs,
-        gjs,
-        jss,
-        gjg,
-        slack,
-        slack_hessian,
-        lower,
-        widths,
-        dims,
-        beta,
-        w,
-        constant,
-        equality_data,
-        equality_positions,
-        equality_transposed,
-        band,
-    )
-    return band, pivot, coupling, ldl(band, bandwidth, last)
+    (``arrays.constant``'s length) that receives the factors."""
+    band, pivot, coupling = assemble(data, blocks, cones, arrays, beta, w, band)
+    return band, pivot, coupling, ldl(band, arrays.bandwidth, arrays.last)
+
+
+@kernel
+def border_factor(band: Floats, arrays: BandArrays, data: Floats) -> tuple[Floats, Floats, Floats]:  # pragma: no cover
+    """The border columns B ``(size, b)``, K^-1 B and (B' K^-1 B)^-1 for factors ``band`` of :func:`ldl`."""
+    size, nb = len(arrays.last), len(arrays.border)
+    b_data, b_row, b_col = arrays.border_data, arrays.border_rows, arrays.border_columns
+    columns_b = np.zeros((size, nb))
+    solved_b = np.zeros((size, nb))
+    inverse = np.zeros((nb, nb))
+    if nb:
+        for e in range(len(b_data)):
+            columns_b[b_col[e], b_row[e]] += data[b_data[e]]
+        for k in range(nb):
+            solved_b[:, k] = band_solve(band, arrays.bandwidth, arrays.last, np.ascontiguousarray(columns_b[:, k]))
+        inverse[:, :] = np.linalg.inv(columns_b.T @ solved_b)
+    return columns_b, solved_b, inverse
 
 
 @kernel
@@ -180,35 +176,22 @@ def band_solve(band: Floats, bandwidth: int, last: Ints, rhs: Floats) -> Floats:
 
 @kernel
 def kkt_solve(
-    band: Floats,
-    bandwidth: int,
-    last: Ints,
-    columns: Floats,
-    equalities: Floats,
-    kept: Ints,
-    column_position: Ints,
-    row_position: Ints,
-    border: Ints,
-    slack: Ints,
-    slots: Ints,
-    pivot: Floats,
-    coupling: Floats,
-    border_columns: Floats,
-    border_solved: Floats,
-    border_inverse: Floats,
+    factors: Factors, arrays: BandArrays, cones: ConeArrays, columns: Floats, equalities: Floats
 ) -> tuple[Floats, Floats]:  # pragma: no cover - compiled
     """The step of every column and the equality multipliers: slacks substituted, the banded solve,
     the border by its Schur complement, the slacks recovered."""
-    size = border_columns.shape[0]
+    kept, column_position, row_position, border = arrays.kept, arrays.column_position, arrays.row_position, arrays.border
+    slack, slots, pivot, coupling = cones.slack, cones.slots, factors.pivot, factors.coupling
+    size = factors.border_columns.shape[0]
     reduced = reduce_rhs(columns, equalities, kept, column_position, row_position, slack, slots, pivot, coupling, size)
-    solution = band_solve(band, bandwidth, last, reduced)
+    solution = band_solve(factors.band, arrays.bandwidth, arrays.last, reduced)
     nb = len(border)
     if nb:
-        residual = border_columns.T @ solution
+        residual = factors.border_columns.T @ solution
         for k in range(nb):
             residual[k] -= equalities[border[k]]
-        border_y = border_inverse @ residual
-        solution = solution - border_solved @ border_y
+        border_y = factors.border_inverse @ residual
+        solution = solution - factors.border_solved @ border_y
     step = expand(solution, columns, kept, column_position, slack, slots, pivot, coupling, len(columns))
     dual = np.zeros(len(equalities))
     for r in range(len(row_position)):
@@ -222,24 +205,7 @@ def kkt_solve(
 
 @kernel
 def assemble(
-    data: Floats,
-    g: Floats,
-    gs: Floats,
-    gjs: Floats,
-    jss: Floats,
-    gjg: Floats,
-    slack: Ints,
-    slack_hessian: Floats,
-    lower: Ints,
-    widths: Ints,
-    dims: Ints,
-    beta: Floats,
-    w: Floats,
-    constant: Floats,
-    equality_data: Ints,
-    equality_positions: Ints,
-    equality_transposed: Ints,
-    band: Floats,
+    data: Floats, blocks: ConeBlocks, cones: ConeArrays, arrays: BandArrays, beta: Floats, w: Floats, band: Floats
 ) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
     """The reduced KKT in band storage (flat, with a trash slot last; written into ``band``), each cone's slack
     pivot and coupling.
@@ -250,12 +216,15 @@ def assemble(
     (``g``, ``gs``, ``gjs``, ``jss``, ``gjg``: :func:`cone_blocks`). Of each pair of
     symmetric entries one lands in the band (``lower``), the other in the trash slot (the largest position).
     """
-    cones, width = g.shape[0], g.shape[2]
-    band[:] = constant
-    pivot = np.ones(cones)
-    coupling = np.zeros((cones, width))
+    g, gs, gjs, jss, gjg = blocks
+    slack, lower, widths, dims = cones.slack, cones.lower, cones.widths, cones.dims
+    slack_hessian = arrays.slack_hessian
+    count, width = g.shape[0], g.shape[2]
+    band[:] = arrays.constant
+    pivot = np.ones(count)
+    coupling = np.zeros((count, width))
     u = np.empty(width)
-    for c in range(cones):
+    for c in range(count):
         active = widths[c]
         b2 = beta[c] * beta[c]
         us = 0.0
@@ -281,10 +250,10 @@ def assemble(
                     value -= coupling[c, i] * coupling[c, j] * inverse
                 band[lower[c, pair]] += value
                 pair += 1
-    for e in range(len(equality_data)):
-        value = data[equality_data[e]]
-        band[equality_positions[e]] += value
-        band[equality_transposed[e]] += value
+    for e in range(len(arrays.equality_data)):
+        value = data[arrays.equality_data[e]]
+        band[arrays.equality_positions[e]] += value
+        band[arrays.equality_transposed[e]] += value
     return band, pivot, coupling
 
 

@@ -1,6 +1,6 @@
-"""The conic (Clarabel) rows the methods share, their settings and the solve-status test.
+"""The conic rows the methods share: contacts, limits and reach transcribed as cone rows for
+:mod:`baloco.conic` (Clarabel's form: s = b - A z in a product of cones).
 
-Clarabel solves min z'Pz/2 + q'z subject to s = b - A z in a product of cones.
 Every family of rows here is affine in one CoM position per block,
 s_m = G_m x_{i_m} + h_m, so that A holds -G_m in the columns of x_{i_m} and
 b holds h_m; each method only says where x_i's columns are.
@@ -16,15 +16,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-import clarabel
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ..exceptions import SolverError
+from ..conic import nonnegative, second_order
 from ..model.geometry import tangent_bases
-
-SOLVED = ("Solved", "AlmostSolved")
 
 
 @dataclass(frozen=True)
@@ -59,7 +56,7 @@ class ConeRows:
     def cones(self) -> list[Any]:
         """Clarabel's cones of these rows."""
         if self.second_order:
-            return [clarabel.SecondOrderConeT(self.coefficients.shape[1])] * self.num_blocks
+            return second_order((self.coefficients.shape[1],) * self.num_blocks)
         return nonnegative(self.num_rows)
 
     def entries(self, columns: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
@@ -123,65 +120,3 @@ def reach_rows(
         np.ones((4, 3), dtype=bool) if dense else np.vstack([np.zeros((1, 3), dtype=bool), np.eye(3, dtype=bool)])
     )
     return ConeRows(samples, coefficients, offsets, structure, second_order=True)
-
-
-def nonnegative(rows: int) -> list[Any]:
-    """``rows`` non-negative rows as Clarabel's cones (none for no rows)."""
-    return [clarabel.NonnegativeConeT(rows)] if rows else []
-
-
-def zero(rows: int) -> list[Any]:
-    """``rows`` equality rows as Clarabel's cones (none for no rows)."""
-    return [clarabel.ZeroConeT(rows)] if rows else []
-
-
-def settings(*, updatable: bool = False, fast: bool = False) -> Any:
-    """Clarabel's settings, quiet.
-
-    Args:
-        updatable: Presolve off, so that the solver's data may be updated in place.
-        fast: Skip iterative refinement of the KKT solves and equilibration
-            (the termination tolerances stay Clarabel's defaults).
-    """
-    chosen = clarabel.DefaultSettings()
-    chosen.verbose = False
-    if updatable:
-        chosen.presolve_enable = False
-    if fast:
-        chosen.iterative_refinement_enable = False
-        chosen.equilibrate_enable = False
-    return chosen
-
-
-def solved(solution: Any) -> bool:
-    """Whether Clarabel's ``solution`` counts as solved."""
-    return str(solution.status) in SOLVED
-
-
-def solution_of(solution: Any, method: str, what: str) -> NDArray[np.float64]:
-    """The primal solution x of a solved Clarabel ``solution``.
-
-    Raises:
-        SolverError: when Clarabel did not solve it, with its status.
-    """
-    if not solved(solution):
-        raise SolverError(method, f"{what}: clarabel status {solution.status} after {solution.iterations} iterations")
-    return np.asarray(solution.x, dtype=float)
-
-
-def solve(
-    hessian: sp.csc_matrix,
-    linear: NDArray[np.float64],
-    constraints: sp.csc_matrix,
-    rhs: NDArray[np.float64],
-    cones: list[Any],
-    method: str,
-    what: str,
-) -> NDArray[np.float64]:
-    """Solve one conic program with the default settings (``hessian``: upper triangle of P).
-
-    Raises:
-        SolverError: when Clarabel does not solve it.
-    """
-    solver = clarabel.DefaultSolver(hessian, linear, constraints, rhs, cones, settings())
-    return solution_of(solver.solve(), method, what)

@@ -1,15 +1,13 @@
-"""Compiled kernels (:func:`~.cones.kernel`) of a subproblem's per-layout setup: its compressed matrices
-(:mod:`.pattern`), its rows' names (:mod:`.rows`) and its KKT structure (:meth:`.kkt.KktStructure.of`). Each is
-one pass over the entries where numpy would make a dozen small calls, every control window."""
+"""Compiled kernels (:func:`~.compiled.kernel`) of a problem's per-sparsity setup: compressed matrices
+(:mod:`.pattern`) and the KKT structure (:meth:`.kkt.KktStructure.of`). Each is one pass over the entries
+where numpy would make a dozen small calls, for every new sparsity (e.g. every control window)."""
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .cones import kernel
-
-Ints = NDArray[np.int64]
+from .compiled import Ints, kernel
 
 
 @kernel
@@ -80,32 +78,6 @@ def compressed_order(major: Ints, minor: Ints, count: int) -> tuple[Ints, Ints]:
             at -= 1
         order[at] = k
     return indptr, order
-
-
-@kernel
-def row_names(
-    family: Ints, entry_rows: Ints, entry_samples: Ints, num_families: int
-) -> Ints:  # pragma: no cover - compiled
-    """``(m, 3)`` names of m rows (:func:`.rows.row_keys`): family, the latest sample of the row's entries (0
-    for none), and the number of earlier rows with the same family and sample."""
-    m = len(family)
-    sample = np.zeros(m, dtype=np.int64)
-    for k in range(len(entry_rows)):
-        r = entry_rows[k]
-        if entry_samples[k] > sample[r]:
-            sample[r] = entry_samples[k]
-    top = 0
-    for r in range(m):
-        top = max(top, sample[r])
-    seen = np.zeros((num_families, top + 1), dtype=np.int64)
-    out = np.empty((m, 3), dtype=np.int64)
-    for r in range(m):
-        f, s = family[r], sample[r]
-        out[r, 0] = f
-        out[r, 1] = s
-        out[r, 2] = seen[f, s]
-        seen[f, s] += 1
-    return out
 
 
 @kernel

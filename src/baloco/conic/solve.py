@@ -1,0 +1,241 @@
+"""The one solving call, :func:`solve_socp`: the banded interior-point method (default) or Clarabel.
+
+Both solve the same conic program to Clarabel's default tolerances; the setting ``backend`` chooses
+(docs/fppsca.md, docs/benchmarks.md). The interior-point method leaves out of a large problem the cones
+far inside (:mod:`.screen`) and falls back to Clarabel when it fails.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections import OrderedDict
+from typing import Any
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+
+from ..exceptions import SolverError
+from . import ipm, kkt, screen
+from .clarabel_calls import clarabel_cones, clarabel_settings, solution_of
+from .compiled import compile_kernels
+from .problem import SocpProblem
+from .screen import Screen
+from .solution import Attempt, SocpSettings, Solution, SolveStatus, Start, Workspace
+
+STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()
+"""The last few small KKT structures built and their full P, by sparsity and P: a controller's windows
+repeat a few."""
+CACHED_STRUCTURES = 8
+CACHED_COLUMNS = 5000  # only structures this small are kept (a window's: 16 MB each at K = 1995 would stay in memory)
+
+
+def solve_socp(problem: SocpProblem, start: Start | None = None, settings: SocpSettings | None = None) -> Solution:
+    """Solve ``problem`` from ``start`` with ``settings``' backend.
+
+    ``ipm`` (:mod:`.ipm`): the banded interior-point method, warm-started from the point of
+    ``start.previous`` (a solution of the same sparsity), else from the primal guess ``start.x`` with the
+    multipliers ``start.duals`` where ``start.known`` (:func:`.ipm.primal_dual_start`), else cold; when it
+    fails (or the problem is not local in its stages) Clarabel with its default settings solves it and its
+    outcome counts. ``clarabel``: Clarabel without iterative refinement first (about 40 % of its time on a
+    banded problem: the KKT has almost no fill, so every pass over it costs as much as the factorisation;
+    the termination tolerances are Clarabel's defaults either way), updated in place from the previous
+    solve; anything but ``Solved`` is solved again from scratch with the default settings, whose outcome
+    then counts.
+
+    Raises:
+        SolverError: when the problem is not solved (naming ``settings.method``).
+    """
+    start = Start() if start is None else start
+    settings = SocpSettings() if settings is None else settings
+    workspace = Workspace() if start.previous is None else start.previous.workspace
+    if settings.backend == "clarabel":
+        return _solve_clarabel(problem, workspace, settings)
+    compile_kernels()
+    history: list[Attempt] = []
+    try:
+        return _solve_ipm(problem, start, workspace, settings, history)
+    except SolverError:  # includes kkt.StructureError
+        workspace.point = None
+        history.append(Attempt("ipm", 0, failed=True))
+        cones = clarabel_cones(problem.dims)
+        p, q, a, b = problem.hessian, problem.linear, problem.constraints, problem.rhs
+        found = clarabel.DefaultSolver(p, q, a, b, cones, clarabel_settings(updatable=True)).solve()
+        iterations = int(found.iterations)
+        return _clarabel_solution(found, iterations, workspace, settings, (*history, Attempt("clarabel", iterations)))
+
+
+def _solve_clarabel(problem: SocpProblem, workspace: Workspace, settings: SocpSettings) -> Solution:
+    """:func:`solve_socp` by Clarabel."""
+    p, q, a, b = problem.hessian, problem.linear, problem.constraints, problem.rhs
+    cones = clarabel_cones(problem.dims)
+    if workspace.clarabel is None:
+        workspace.clarabel = clarabel.DefaultSolver(p, q, a, b, cones, clarabel_settings(updatable=True, fast=True))
+    else:
+        workspace.clarabel.update(A=a.data, b=b)
+    found = workspace.clarabel.solve()
+    iterations = int(found.iterations)
+    history = (Attempt("clarabel", iterations),)
+    if str(found.status) != "Solved":
+        found = clarabel.DefaultSolver(p, q, a, b, cones, clarabel_settings(updatable=True)).solve()
+        history = (Attempt("clarabel", iterations, failed=True), Attempt("clarabel", int(found.iterations)))
+    return _clarabel_solution(found, iterations, workspace, settings, history)
+
+
+def _clarabel_solution(
+    found: Any, iterations: int, workspace: Workspace, settings: SocpSettings, history: tuple[Attempt, ...]
+) -> Solution:
+    """The :class:`Solution` of Clarabel's ``found``.
+
+    Raises:
+        SolverError: when Clarabel did not solve it.
+    """
+    x = solution_of(found, settings.method, settings.what)
+    status = SolveStatus.SOLVED if str(found.status) == "Solved" else SolveStatus.ALMOST_SOLVED
+    z = found.z
+    return Solution(
+        status, x, float(found.obj_val), iterations, "clarabel", history, workspace, lambda: np.asarray(z, dtype=float)
+    )
+
+
+def _solve_ipm(
+    problem: SocpProblem, start: Start, workspace: Workspace, settings: SocpSettings, history: list[Attempt]
+) -> Solution:
+    """:func:`solve_socp` by the interior-point method on the cones kept (:mod:`.screen`).
+
+    The cones to leave out are chosen at the primal guess ``start.x`` when it is a solution: of another
+    sparsity (with known multipliers; with wider margins, and chosen again on the next solve) or of this
+    sparsity's previous solve, not a first guess; again when one left out has come close to its threshold.
+    When one left out is violated, the problem is solved again from the same start without those left out
+    that are no longer far inside, then (violated again) with every cone; the next solve chooses again.
+    """
+    first, rule, method = start.x, problem.screen, settings.method
+    choose = settings.screen and first is not None and screen.applies(problem)
+    previous, before = workspace.point, workspace.screen
+    if workspace.data is None or before is None:
+        left_out = None
+        if choose and first is not None and rule is not None and start.duals is not None:
+            left_out = screen.chosen(rule, screen.margins(problem, rule, first), screen.NEW_LAYOUT)
+        _keep(problem, workspace, Screen.of(problem, left_out, provisional=True), method)
+        begin = _first_point(workspace, start)
+    elif choose and first is not None and rule is not None and previous is not None:
+        begin, margin = previous, screen.margins(problem, rule, first)
+        if before.provisional or screen.stale(rule, before, margin):
+            left_out = screen.chosen(rule, margin)
+            same = left_out is None and before.left_out is None  # nothing to leave out: keep the structure
+            if not same:
+                begin = _moved(problem, workspace, previous, before, Screen.of(problem, left_out), method)
+    else:
+        begin = previous
+    data, kept = _current(workspace)
+    data.constraints, data.rhs = kept.refreshed(problem)
+    point = ipm.solve(data, begin, method, settings.what)
+    history.append(Attempt("ipm", point.iterations, _count(kept)))
+    iterations = point.iterations
+    solution = kept.full(point.x)
+    for fewer in (True, False):
+        if kept.left_out is None or rule is None:
+            break
+        margin = screen.margins(problem, rule, solution)
+        if not screen.violated(kept, margin):
+            break
+        left_out = screen.fewer(rule, kept, margin) if fewer else None
+        again = Screen.of(problem, left_out, provisional=True)
+        if previous is None or before is None:
+            _keep(problem, workspace, again, method)
+            begin = _first_point(workspace, start)
+        else:
+            begin = _moved(problem, workspace, previous, before, again, method)
+        data, kept = _current(workspace)
+        point = ipm.solve(data, begin, method, settings.what)
+        history.append(Attempt("ipm", point.iterations, _count(kept)))
+        iterations += point.iterations
+        solution = kept.full(point.x)
+    workspace.point = point
+    status = SolveStatus.SOLVED if point.residual <= ipm.TOLERANCE else SolveStatus.ALMOST_SOLVED
+    objective = float(0.5 * point.x @ (data.hessian @ point.x) + data.linear @ point.x)
+    return Solution(
+        status, solution, objective, iterations, "ipm", tuple(history), workspace,
+        lambda: kept.full_rows(ipm.multipliers(data, point)),
+    )  # fmt: skip
+
+
+def _count(kept: Screen) -> int:
+    return 0 if kept.left_out is None else int(kept.left_out.sum())
+
+
+def _current(workspace: Workspace) -> tuple[ipm.ConicData, Screen]:
+    """The interior-point problem and the rows and columns it keeps."""
+    assert workspace.data is not None and workspace.screen is not None
+    return workspace.data, workspace.screen
+
+
+def structure_of(kept: Screen, method: str) -> tuple[kkt.KktStructure, sp.csr_matrix]:
+    """The KKT structure of the kept problem's sparsity (and P, whose values it holds) and P in full (both
+    triangles), reused when seen recently.
+
+    Raises:
+        StructureError: when the kept problem is not local in its stages.
+    """
+    p, a = kept.hessian, kept.constraints
+    key = hashlib.blake2b(digest_size=16)
+    for part in (a.indptr, a.indices, p.indptr, p.indices, p.data, kept.stage, kept.eliminable):
+        key.update(np.ascontiguousarray(part).tobytes())
+    key.update(repr(kept.dims).encode())
+    digest = key.digest()
+    found = STRUCTURES.get(digest)
+    if found is None:
+        full = kkt.symmetric(p)
+        found = (kkt.KktStructure.of(p, a, kept.dims, kept.stage, kept.eliminable, method), full)
+        if a.shape[1] <= CACHED_COLUMNS:
+            STRUCTURES[digest] = found
+        while len(STRUCTURES) > CACHED_STRUCTURES:
+            STRUCTURES.popitem(last=False)
+    else:
+        STRUCTURES.move_to_end(digest)
+    return found
+
+
+def _keep(problem: SocpProblem, workspace: Workspace, kept: Screen, method: str) -> None:
+    """Solve ``problem`` from now on with the rows and columns ``kept`` (a new interior-point problem, no point)."""
+    constraints, rhs = kept.refreshed(problem)
+    workspace.screen, workspace.point = kept, None
+    workspace.data = ipm.ConicData(*structure_of(kept, method), problem.linear[kept.columns], constraints, rhs)
+
+
+def _moved(
+    problem: SocpProblem, workspace: Workspace, point: ipm.Point, of: Screen, kept: Screen, method: str
+) -> ipm.Point:
+    """Solve ``problem`` from now on with ``kept``, warm-started from ``point`` of the rows and columns ``of``:
+    the same x and y, and s and z on the cones both keep (0 on the others: :func:`.ipm.solve` pushes them into
+    their cones).
+
+    Raises:
+        StructureError: when the kept problem is not local in its stages.
+    """
+    full = of.full(point.x)
+    _keep(problem, workspace, kept, method)
+    data, _ = _current(workspace)
+    before, after = of.cone_ids(), kept.cone_ids()
+    width, new_width = point.s.shape[1], data.structure.cones.rows.shape[1]
+    at = np.minimum(np.searchsorted(before, after), max(len(before) - 1, 0))
+    found = before[at] == after if len(before) else np.zeros(len(after), dtype=bool)
+    common = min(width, new_width)
+    s, z = np.zeros((len(after), new_width)), np.zeros((len(after), new_width))
+    s[found, :common] = point.s[at[found], :common]
+    z[found, :common] = point.z[at[found], :common]
+    return ipm.Point(full[kept.columns], point.y.copy(), s, z)
+
+
+def _first_point(workspace: Workspace, start: Start) -> ipm.Point | None:
+    """A first point of the kept problem from the columns ``start.x`` and, where they are known, the
+    multipliers ``start.duals`` (``None`` without ``start.x``: a cold start)."""
+    data, kept = _current(workspace)
+    if start.x is None:
+        return None
+    x = start.x[kept.columns]
+    if start.duals is None:
+        return ipm.primal_start(data, x)
+    known = np.ones(len(start.duals), dtype=bool) if start.known is None else start.known
+    return ipm.primal_dual_start(data, x, start.duals[kept.rows], known[kept.rows])
+
