@@ -13,7 +13,8 @@ from hypothesis.extra.numpy import arrays
 
 from baloco.cli import main
 from baloco.exceptions import OptionError
-from baloco.methods import conic, solve
+from baloco.methods import rows as cone_rows
+from baloco.methods import solve
 from baloco.model import ComConstraint, ComLimits, load_scenario
 
 LATERAL = 0.033  # [m] |y| bound on the walk's CoM; the unconstrained plans sway to 0.035-0.038 m
@@ -28,7 +29,7 @@ finite = st.floats(-10.0, 10.0, allow_nan=False)
 def test_linear_rows_slack_is_the_bound_minus_the_row(normals: np.ndarray, bounds: np.ndarray, com: np.ndarray) -> None:
     """Clarabel's slack s = b - A z of each linear row is b - a . x_i, with x_i's columns placed by the caller."""
     samples = np.array([0, 3, 1, 3, 2])
-    rows = conic.linear_rows(samples, normals, bounds)
+    rows = cone_rows.linear_rows(samples, normals, bounds)
     columns = 3 * np.arange(4)[samples, None] + np.arange(3)
     z = com.reshape(-1)
     slack = bounds - rows.matrix(columns, 12) @ z

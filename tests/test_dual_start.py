@@ -7,12 +7,13 @@ import pytest
 import scipy.sparse as sp
 
 import baloco
+from baloco.conic import SocpSettings, compile_kernels, ipm, kkt, solve_socp
 from baloco.control import mpc
 from baloco.control.plant import State
-from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, build, cones, ipm, kkt, rows, screen, socp
+from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, rows, socp, subsolve
 from baloco.trajectory import RowMultipliers, Trajectory
 
-cones.compile_kernels()
+compile_kernels()
 
 HORIZON = 1.6  # [s] the closed loop's default preview
 
@@ -37,13 +38,15 @@ def first_subproblem(window: baloco.Scenario, plan: Trajectory) -> tuple[socp.Su
     facets = solver.facets(com, acc)
     sub = solver.assemble(np.array([f.size for f in facets], dtype=np.int64))
     socp.fill(solver.problem, sub, facets, com, acc, options.scaling, solver.gravity_rows)
-    return sub, backends.guess(sub, com, acc), options
+    return sub, subsolve.guess(sub, com, acc), options
 
 
 def conic_data(sub: socp.Subproblem) -> ipm.ConicData:
-    stage, slack = screen.stages(sub)
+    """The interior-point method's data of the whole subproblem, its stages fppsca's."""
     full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
-    return ipm.ConicData(kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack), full, sub.q, sub.a, sub.b)
+    slack = subsolve.slack_columns(sub)
+    structure = kkt.KktStructure.of(sub.p, sub.a, sub.dims, sub.layout.sample, slack, "fppsca")
+    return ipm.ConicData(structure, full, sub.q, sub.a, sub.b)
 
 
 def cost(sub: socp.Subproblem, x: np.ndarray) -> float:
@@ -59,9 +62,11 @@ def test_started_from_the_previous_periods_multipliers_the_subproblem_has_the_sa
     sub, guess, options = first_subproblem(window, plan)
     assert options.dual_start is not None
     data = conic_data(sub)
-    cold = ipm.solve(data, ipm.primal_start(data, guess))
-    warm = ipm.solve(data, ipm.primal_dual_start(data, guess, *rows.matched(sub.row_keys, options.dual_start)))
-    reference = backends.solve_clarabel(sub)
+    cold = ipm.solve(data, ipm.primal_start(data, guess), "fppsca", "SOCP")
+    warm = ipm.solve(
+        data, ipm.primal_dual_start(data, guess, *rows.matched(sub.row_keys, options.dual_start)), "fppsca", "SOCP"
+    )
+    reference = solve_socp(subsolve.conic_problem(sub), settings=SocpSettings("clarabel")).x
     for x in (warm.x, reference):
         assert abs(cost(sub, x) - cost(sub, cold.x)) <= 1e-7 * max(1.0, abs(cost(sub, cold.x)))
         columns = np.concatenate([sub.layout.x[1:].ravel(), sub.layout.a[1:].ravel()])

@@ -15,7 +15,7 @@ import baloco
 from baloco.balance import check_balance
 from baloco.exceptions import OptionError, ScenarioError
 from baloco.methods import fppsca
-from baloco.methods.fppsca import backends, layout, restriction, socp
+from baloco.methods.fppsca import layout, restriction, socp, subsolve
 from baloco.methods.fppsca.facets import facet_quadratic
 from baloco.methods.fppsca.problem import point_rows
 from baloco.model import load_scenario, parse_scenario
@@ -177,7 +177,7 @@ def test_feasible_iterate_stays_feasible_and_j2_does_not_increase() -> None:
     sub = solver.assemble(np.array([f.size for f in facets]))
     for _ in range(4):
         socp.fill(solver.problem, sub, facets, x, acc, "facet")
-        solution = backends.solve(sub)
+        solution = subsolve.solve(sub)
         jerk = sub.layout.jerk(solution, solver.problem.initial_state[2], scenario.dt)
         x, _, acc = solver.problem.states(jerk)
         assert true_facet_values(scenario, facets, x, acc).min() >= -1e-7
@@ -442,7 +442,7 @@ def test_screened_violation_is_the_largest_violation_of_the_left_out_rows() -> N
     d = np.broadcast_to(margin, p.points.distance_offsets.shape)
     first = 0 if lay.free_start else 1
     for scale in (0.01, 30.0):
-        v = np.random.default_rng(7).normal(0.0, scale, lay.size) + backends.guess(sub, com, acc)
+        v = np.random.default_rng(7).normal(0.0, scale, lay.size) + subsolve.guess(sub, com, acc)
         worst = 0.0
         for i in range(first, lay.k + 1):
             for axis in range(3):

@@ -1,4 +1,5 @@
-"""Oracles for fppsca's banded interior-point method (methods/fppsca/ipm.py, kkt.py, band.py, cones.py)."""
+"""Oracles for baloco.conic's banded interior-point method (conic/ipm.py, kkt.py, band.py, cones.py) on fppsca's
+subproblems, and its use by fppsca (backends, fallback)."""
 
 from __future__ import annotations
 
@@ -13,13 +14,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import baloco
+from baloco.conic import band, clarabel_cones, clarabel_settings, compile_kernels, cones, ipm, kkt
 from baloco.exceptions import SolverError
-from baloco.methods import conic
-from baloco.methods.fppsca import FppscaOptions, FppscaSolver, band, build, cones, ipm, kkt, screen, socp
+from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, subsolve
 from baloco.studies.longwalk import long_walk
 from baloco.trajectory import Status, Termination
 
-cones.compile_kernels()  # the tests call the kernels directly, compiled as the solver runs them
+compile_kernels()  # the tests call the kernels directly, compiled as the solver runs them
 
 BUILT_IN = ["fpp-walk", "fpp-walk-hand", "stairs", "walk", "walk-hand", "jump", "stairs-grasp"]
 
@@ -40,14 +41,15 @@ def subproblem(scenario: baloco.Scenario, noise: float = 0.0, seed: int = 0, **o
 
 def clarabel_solution(sub: socp.Subproblem) -> tuple[np.ndarray, float]:
     """Clarabel's x and objective on the subproblem's data, default settings."""
-    solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, conic.settings()).solve()
+    cones_ = clarabel_cones(sub.dims)
+    solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, cones_, clarabel_settings()).solve()
     assert str(solution.status) == "Solved"
     return np.asarray(solution.x), float(solution.obj_val)
 
 
 def conic_data(sub: socp.Subproblem) -> ipm.ConicData:
-    stage, slack = screen.stages(sub)
-    structure = kkt.KktStructure.of(sub.p, sub.a, sub.dims, stage, slack)
+    """The interior-point method's data of the whole subproblem (every cone), its stages fppsca's."""
+    structure = kkt.KktStructure.of(sub.p, sub.a, sub.dims, sub.layout.sample, subsolve.slack_columns(sub), "fppsca")
     full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
     return ipm.ConicData(structure, full, sub.q, sub.a, sub.b)
 
@@ -100,7 +102,7 @@ def test_ipm_reaches_clarabels_optimum_on_random_subproblems(
     scenario = replace(scenario, **changes)
     sub = subproblem(scenario, noise, seed, screen=screen)
     reference_x, reference_cost = clarabel_solution(sub)
-    point = ipm.solve(conic_data(sub))
+    point = ipm.solve(conic_data(sub), None, "fppsca", "SOCP")
     assert cone_distance(sub, sub.b - sub.a @ point.x) <= 1e-6
     cost = objective(sub, point.x)
     assert abs(cost - reference_cost) <= 1e-6 * max(1.0, abs(reference_cost))
@@ -113,7 +115,7 @@ def test_ipm_point_satisfies_the_kkt_conditions(name: str) -> None:
     P x + q + A'(y, z) = 0 and s'z = 0, each to 1e-6 of the data's scale."""
     sub = subproblem(baloco.load_scenario(name), 0.01, 3)
     data = conic_data(sub)
-    point = ipm.solve(data)
+    point = ipm.solve(data, None, "fppsca", "SOCP")
     st_ = data.structure
     slack = np.concatenate([np.zeros(sub.dims.zero), flat_cones(st_, point.s)])
     multipliers = np.concatenate([point.y, flat_cones(st_, point.z)])
@@ -137,7 +139,7 @@ def test_ipm_with_a_border_reaches_clarabels_optimum() -> None:
     data = conic_data(sub)
     assert len(data.structure.border) == 3
     _, reference_cost = clarabel_solution(sub)
-    point = ipm.solve(data)
+    point = ipm.solve(data, None, "fppsca", "SOCP")
     assert cone_distance(sub, sub.b - sub.a @ point.x) <= 1e-6
     assert abs(objective(sub, point.x) - reference_cost) <= 1e-6 * max(1.0, abs(reference_cost))
 
@@ -168,9 +170,10 @@ def test_infeasible_subproblem_raises_solver_error() -> None:
     """A subproblem whose CoM must be 50 m above the feet one sample after rest has no feasible point: SolverError."""
     sub = subproblem(baloco.load_scenario("fpp-walk"), min_normal_distance=50.0)
     with pytest.raises(SolverError) as info:
-        ipm.solve(conic_data(sub))
+        ipm.solve(conic_data(sub), None, "fppsca", "SOCP")
     assert info.value.method == "fppsca"
-    solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, conic.settings()).solve()
+    cones_ = clarabel_cones(sub.dims)
+    solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, cones_, clarabel_settings()).solve()
     assert "Infeasible" in str(solution.status)  # Clarabel agrees
 
 
@@ -229,7 +232,7 @@ def test_reduced_kkt_solve_equals_the_dense_newton_system(name: str, free: bool)
     s[pad], z[pad] = 0.0, 0.0
     beta, w, _ = cones.scaling(s, z)
     ext = np.concatenate([sub.a.data, [0.0]])
-    factor = kkt.factor(structure, ext, beta, w)
+    factor = kkt.factor(structure, ext, beta, w, "fppsca")
     m_e = sub.dims.zero
     g = sub.a[m_e:].toarray()
     j = -np.eye(dim)

@@ -17,6 +17,7 @@ RANKS = {
     "model": 1,
     "trajectory": 2,
     "balance": 3,
+    "conic": 3.5,
     "methods": 4,
     "control": 5,
     "robot": 6,
@@ -163,7 +164,7 @@ def test_only_the_cli_imports_the_studies() -> None:
 
 @pytest.mark.parametrize("package", sorted(RANKS))
 def test_each_layer_imports_only_layers_below_it(package: str) -> None:
-    """Each subpackage imports only lower layers: exceptions < model < trajectory < balance < methods < control
+    """Each subpackage imports only lower layers: exceptions < model < trajectory < balance < conic < methods < control
     < robot < plot, view < cli < studies, except that the CLI runs studies (absent packages pass)."""
     offenders = sorted(
         f"{source} -> {target}"

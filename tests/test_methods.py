@@ -18,7 +18,7 @@ import baloco
 from baloco.cli import main
 from baloco.exceptions import BalocoError, OptionError, SolverError
 from baloco.methods import METHODS, aqp
-from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, socp
+from baloco.methods.fppsca import FppscaOptions, FppscaSolver, socp, subsolve
 from baloco.methods.fppsca import build as build_fppsca
 from baloco.methods.fppsca.facets import PaperFacetsError
 from baloco.trajectory import Termination
@@ -137,7 +137,7 @@ def test_failed_fppsca_subproblem_raises_and_the_solve_still_returns() -> None:
     sub = solver.assemble(np.array([f.size for f in facets]))
     socp.fill(solver.problem, sub, facets, com, acc, "facet")
     with pytest.raises(SolverError) as info:
-        backends.solve(sub)
+        subsolve.solve(sub)
     assert info.value.method == "fppsca"
     trajectory = baloco.solve(scenario, method="fppsca", solver="clarabel")
     assert trajectory.termination is Termination.SOLVER_FAILED and "NumericalError" in trajectory.message

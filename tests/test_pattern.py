@@ -1,4 +1,5 @@
-"""fppsca's per-layout setup kernels: compressed matrices against scipy's COO conversion, row names against a sort."""
+"""Per-layout setup kernels: compressed matrices (baloco.conic) against scipy's COO conversion, the KKT structure's
+locality test, and fppsca's row names against a sort."""
 
 from __future__ import annotations
 
@@ -8,8 +9,7 @@ import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from baloco.methods.fppsca import kkt
-from baloco.methods.fppsca.pattern import compressed
+from baloco.conic import ConeDims, StructureError, compressed, kkt
 from baloco.methods.fppsca.rows import ROW_FAMILIES, row_keys
 
 
@@ -63,9 +63,9 @@ def test_a_cone_on_two_stages_is_not_banded() -> None:
     locality does not hold), and the same cone on one stage builds: its rows then reach both columns."""
     hessian = sp.csc_matrix(np.eye(3))
     constraints = sp.csc_matrix(np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]))
-    dims = kkt.ConeDims(0, 0, (3,))
+    dims = ConeDims(0, 0, (3,))
     no_slack = np.zeros(3, dtype=bool)
-    with pytest.raises(kkt.StructureError):
-        kkt.KktStructure.of(hessian, constraints, dims, np.array([0, 0, 1]), no_slack)
-    structure = kkt.KktStructure.of(hessian, constraints, dims, np.array([1, 1, 1]), no_slack)
+    with pytest.raises(StructureError):
+        kkt.KktStructure.of(hessian, constraints, dims, np.array([0, 0, 1]), no_slack, "conic")
+    structure = kkt.KktStructure.of(hessian, constraints, dims, np.array([1, 1, 1]), no_slack, "conic")
     assert structure.size == 3 and int(structure.cones.widths[0]) == 3

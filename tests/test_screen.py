@@ -1,4 +1,5 @@
-"""Oracles for the cones fppsca's interior-point method leaves out of a subproblem (methods/fppsca/screen.py)."""
+"""Oracles for the cones the interior-point method leaves out of fppsca's subproblems (conic/screen.py, the rule
+of methods/fppsca/subsolve.py)."""
 
 from __future__ import annotations
 
@@ -12,8 +13,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import baloco
-from baloco.methods import conic
-from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, build, screen, socp
+from baloco.conic import clarabel_cones, clarabel_settings, screen
+from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, subsolve
 from baloco.methods.fppsca.rows import ROW_FAMILIES
 from baloco.studies.longwalk import long_walk
 
@@ -25,7 +26,7 @@ def filled(name: str) -> tuple[socp.Subproblem, np.ndarray]:
     facets = solver.facets(com, acc)
     sub = solver.assemble(np.array([f.size for f in facets], dtype=np.int64))
     socp.fill(solver.problem, sub, facets, com, acc, solver.options.scaling, solver.gravity_rows)
-    return sub, backends.guess(sub, com, acc)
+    return sub, subsolve.guess(sub, com, acc)
 
 
 def smallest_eigenvalues(sub: socp.Subproblem, x: np.ndarray) -> np.ndarray:
@@ -40,7 +41,8 @@ def smallest_eigenvalues(sub: socp.Subproblem, x: np.ndarray) -> np.ndarray:
 
 def full_solution(sub: socp.Subproblem) -> tuple[np.ndarray, float]:
     """Clarabel's x and objective on the whole subproblem (every cone), default settings."""
-    solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, sub.cones, conic.settings()).solve()
+    cones = clarabel_cones(sub.dims)
+    solution = clarabel.DefaultSolver(sub.p, sub.q, sub.a, sub.b, cones, clarabel_settings()).solve()
     assert str(solution.status) == "Solved"
     return np.asarray(solution.x), float(solution.obj_val)
 
@@ -57,7 +59,7 @@ def test_a_margin_is_nonnegative_exactly_where_the_cone_holds(name: str, noise: 
     (s_0 >= |s_1|), and a friction cone's margin is s_0 - |s_1| itself."""
     sub, x = filled(name)
     x = x + np.random.default_rng(seed).normal(0.0, noise, x.shape)
-    margins = screen.margins(sub, x)
+    margins = screen.margins(subsolve.conic_problem(sub), subsolve.screen_rule(sub), x)
     eigen = smallest_eigenvalues(sub, x)
     judged = np.isfinite(margins) & (np.abs(eigen) > 1e-9)
     assert judged.sum() > len(margins) // 2
@@ -74,7 +76,7 @@ def test_the_kept_problem_is_the_whole_one_without_the_cones_left_out() -> None:
     sub, _ = filled("fpp-walk")
     rng = np.random.default_rng(5)
     left_out = rng.random(len(sub.dims.soc)) < 0.5
-    kept = screen.Screen.of(sub, left_out)
+    kept = screen.Screen.of(subsolve.conic_problem(sub), left_out)
     starts = sub.dims.zero + sub.dims.nonneg + np.cumsum(sub.dims.soc) - sub.dims.soc
     rows = [np.arange(sub.dims.zero + sub.dims.nonneg)]
     rows += [np.arange(r, r + d) for r, d, out in zip(starts, sub.dims.soc, left_out, strict=True) if not out]
@@ -86,7 +88,7 @@ def test_the_kept_problem_is_the_whole_one_without_the_cones_left_out() -> None:
     assert kept.dims.soc == tuple(d for d, out in zip(sub.dims.soc, left_out, strict=True) if not out)
     sub.a.data[:] = rng.normal(size=sub.a.nnz)
     sub.b[:] = rng.normal(size=len(sub.b))
-    a, b = kept.refreshed(sub)
+    a, b = kept.refreshed(subsolve.conic_problem(sub))
     assert np.array_equal(a.toarray(), sub.a.toarray()[np.concatenate(rows)][:, columns])
     assert np.array_equal(b, sub.b[np.concatenate(rows)])
 
@@ -94,16 +96,16 @@ def test_the_kept_problem_is_the_whole_one_without_the_cones_left_out() -> None:
 def _checked_solves(monkeypatch: pytest.MonkeyPatch) -> list[tuple[float, float, int]]:
     """Every subproblem solve's objective, Clarabel's on the whole subproblem, and the cones left out."""
     seen: list[tuple[float, float, int]] = []
-    solve = backends.solve
+    solve = subsolve.solve
 
     def checked(sub: socp.Subproblem, first: Any = None, known: Any = None) -> np.ndarray:
         x = solve(sub, first, known)
         _, reference = full_solution(sub)
-        left = sub.screen.left_out if sub.screen is not None else None
-        seen.append((objective(sub, x), reference, 0 if left is None else int(left.sum())))
+        assert sub.solution is not None
+        seen.append((objective(sub, x), reference, sub.solution.history[-1].left_out))
         return x
 
-    monkeypatch.setattr(backends, "solve", checked)
+    monkeypatch.setattr(subsolve, "solve", checked)
     return seen
 
 
@@ -123,7 +125,7 @@ def test_a_violated_cone_left_out_is_put_back(monkeypatch: pytest.MonkeyPatch) -
     """Leaving out every facet with any room at the iterate (margin 0) violates some on jump; each such
     subproblem is solved again and still reaches the whole subproblem's objective to 1e-6 relative."""
     monkeypatch.setattr(screen, "MIN_CONES", 0)
-    monkeypatch.setattr(screen, "FACET_MARGIN", 0.0)
+    monkeypatch.setattr(subsolve, "FACET_MARGIN", 0.0)
     violations: list[bool] = []
     violated = screen.violated
 

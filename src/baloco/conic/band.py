@@ -180,7 +180,12 @@ def kkt_solve(
 ) -> tuple[Floats, Floats]:  # pragma: no cover - compiled
     """The step of every column and the equality multipliers: slacks substituted, the banded solve,
     the border by its Schur complement, the slacks recovered."""
-    kept, column_position, row_position, border = arrays.kept, arrays.column_position, arrays.row_position, arrays.border
+    kept, column_position, row_position, border = (
+        arrays.kept,
+        arrays.column_position,
+        arrays.row_position,
+        arrays.border,
+    )
     slack, slots, pivot, coupling = cones.slack, cones.slots, factors.pivot, factors.coupling
     size = factors.border_columns.shape[0]
     reduced = reduce_rhs(columns, equalities, kept, column_position, row_position, slack, slots, pivot, coupling, size)

@@ -126,7 +126,9 @@ def _pointers(major: NDArray[np.int64], count: int) -> NDArray[np.int64]:
 
 
 def _csr(matrix: sp.csr_matrix) -> Csr:
-    return Csr(matrix.indptr.astype(np.int64), matrix.indices.astype(np.int64), np.asarray(matrix.data, dtype=np.float64))
+    return Csr(
+        matrix.indptr.astype(np.int64), matrix.indices.astype(np.int64), np.asarray(matrix.data, dtype=np.float64)
+    )
 
 
 def _padded(structure: kkt.KktStructure, v: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -75,7 +75,7 @@ def _solve_clarabel(problem: SocpProblem, workspace: Workspace, settings: SocpSe
         workspace.clarabel.update(A=a.data, b=b)
     found = workspace.clarabel.solve()
     iterations = int(found.iterations)
-    history = (Attempt("clarabel", iterations),)
+    history: tuple[Attempt, ...] = (Attempt("clarabel", iterations),)
     if str(found.status) != "Solved":
         found = clarabel.DefaultSolver(p, q, a, b, cones, clarabel_settings(updatable=True)).solve()
         history = (Attempt("clarabel", iterations, failed=True), Attempt("clarabel", int(found.iterations)))
@@ -238,4 +238,3 @@ def _first_point(workspace: Workspace, start: Start) -> ipm.Point | None:
         return ipm.primal_start(data, x)
     known = np.ones(len(start.duals), dtype=bool) if start.known is None else start.known
     return ipm.primal_dual_start(data, x, start.duals[kept.rows], known[kept.rows])
-

@@ -10,13 +10,13 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dpbsv
 
-from ..balance import bounded_least_squares, multiplier_bounds
 from .. import conic
+from ..balance import bounded_least_squares, multiplier_bounds
 from ..exceptions import SolverError
+from . import rows as cone_rows
 from .aqp_problem import NAME, AqpProblem, usable
 from .aqp_regions import RegionTerms, polygon_rows, position_columns
 from .nnls import batched_nnls
-from .rows import friction_cones, linear_rows, normal_rows, reach_rows
 
 LIMIT_BUFFER = 1e-7  # [m] the SOCP keeps the CoM this far inside them, beyond the solver's tolerance
 
@@ -253,27 +253,27 @@ def conic_com_step(
     finite = np.isfinite(problem.friction[rows_i, points_j])
     owner = np.full(used.shape, -1, dtype=np.intp) if terms is None else terms.owner
     i, j = rows_i[finite], points_j[finite]
-    friction = friction_cones(
+    friction = cone_rows.friction_cones(
         i, problem.points[i, j], problem.normals[i, j], problem.friction[i, j], friction_margin
     )
     owners = [owner[i, j]]
     i, j = rows_i[~finite], points_j[~finite]
     normals = problem.normals[i, j]
     # Points with no friction limit: n . (x_i - c) > 0.
-    unlimited = normal_rows(i, normals, np.einsum("md,md->m", normals, problem.points[i, j]) + 1e-9)
+    unlimited = cone_rows.normal_rows(i, normals, np.einsum("md,md->m", normals, problem.points[i, j]) + 1e-9)
     owners.append(owner[i, j])
     free = problem.reach_rows <= n
-    reach = reach_rows(
+    reach = cone_rows.reach_rows(
         problem.reach_rows[free], problem.reach_centers[free], problem.reach_radii[free], friction_margin, dense=True
     )
     owners.append(np.full(int(free.sum()), -1, dtype=np.intp) if terms is None else terms.reach_owner[free])
     families = [friction, unlimited, reach]
     if problem.force_limits is not None:
-        families.append(reach_rows(*force_balls(problem, alpha), friction_margin, dense=True))
+        families.append(cone_rows.reach_rows(*force_balls(problem, alpha), friction_margin, dense=True))
         owners.append(owner[limited_points(problem, alpha)])
     if len(problem.limit_samples):
         bounds = problem.limit_bounds - LIMIT_BUFFER
-        families.append(linear_rows(problem.limit_samples, problem.limit_normals, bounds))
+        families.append(cone_rows.linear_rows(problem.limit_samples, problem.limit_normals, bounds))
         owners.append(np.full(len(bounds), -1, dtype=np.intp) if terms is None else terms.limit_owner)
     # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
     blocks = [sp.hstack([g3, sp.csc_matrix((3 * rows, total - 3 * n))]) for g3 in (g3, -g3)]

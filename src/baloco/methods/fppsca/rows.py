@@ -18,6 +18,8 @@ from numpy.typing import NDArray
 from ...conic import compile_kernels, kernel
 from ...trajectory import RowMultipliers
 
+Ints = NDArray[np.int64]
+
 ROW_FAMILIES = (
     "dynamics",
     "flight",

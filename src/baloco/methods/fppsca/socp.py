@@ -66,7 +66,7 @@ class Subproblem:
     facet_parts: FacetParts | None = None  # the iterate-free numbers of the last fill's facets
     row_keys: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))  # (m, 3)
     facet_units: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))  # a facet row's value to |g|s
-    screen_cones: bool = True  # the interior-point method leaves out the cones far inside (baloco.conic.screen)
+    screen_cones: bool = True  # the interior-point method leaves out the cones far inside (.subsolve)
 
     def release(self) -> None:
         """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""

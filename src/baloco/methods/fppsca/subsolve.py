@@ -2,7 +2,7 @@
 (the facet slacks), the rule by which a large subproblem leaves out the cones far inside, its start, and its
 multipliers named by rows (:mod:`.rows`).
 
-The screen (:mod:`baloco.conic.screen`): a facet cone whose restricted constraint (eq. 15) holds with more
+The screen of the interior-point method: a facet cone whose restricted constraint (eq. 15) holds with more
 than :data:`FACET_MARGIN` |g| to spare at the iterate, and a friction cone whose CoM is more than
 :data:`FRICTION_MARGIN` inside it, are left out with the facet's slack column; so is a facet slot no facet
 fills (its cone only says s_k >= 0). A facet cone ((t + 1) / 2, w, (t - 1) / 2) is the quadratic constraint
