@@ -174,3 +174,15 @@ def test_each_layer_imports_only_layers_below_it(package: str) -> None:
         if layer(target) != package and not rank(target) < rank(source) and not cli_runs_a_study(source, target)
     )
     assert offenders == []
+
+
+def test_the_conic_solver_imports_only_the_exceptions() -> None:
+    """baloco.conic is a solver of its own: of baloco it imports only baloco.exceptions."""
+    offenders = sorted(
+        f"{source} -> {target}"
+        for source, targets in graph().items()
+        if layer(source) == "conic"
+        for target in targets
+        if layer(target) not in ("conic", "exceptions")
+    )
+    assert offenders == []
