@@ -79,6 +79,7 @@ class Solution:
         backend: The backend whose answer this is.
         history: Every attempt, in order (a failed one included).
         workspace: What the next solve of the same sparsity starts from (:attr:`Start.previous`).
+        compute_duals: Computes :attr:`duals` (when first read: naming them costs a pass over the rows).
     """
 
     status: SolveStatus
@@ -88,13 +89,13 @@ class Solution:
     backend: Backend
     history: tuple[Attempt, ...]
     workspace: Workspace = field(repr=False, compare=False)
-    multipliers: Callable[[], NDArray[np.float64]] = field(repr=False, compare=False)
+    compute_duals: Callable[[], NDArray[np.float64]] = field(repr=False, compare=False)
 
     @cached_property
     def duals(self) -> NDArray[np.float64]:
         """The multipliers (y, z), one per row of A in its order (0 on rows a screen left out), computed when
         first read."""
-        return self.multipliers()
+        return self.compute_duals()
 
 
 @dataclass(frozen=True)
