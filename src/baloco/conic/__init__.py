@@ -17,18 +17,9 @@ a failure raises :class:`~baloco.exceptions.SolverError`. Behind it:
 It imports nothing from baloco but :mod:`baloco.exceptions`.
 """
 
-from .clarabel_calls import (
-    clarabel_cones,
-    clarabel_settings,
-    nonnegative,
-    second_order,
-    solution_of,
-    solve_clarabel,
-    solved,
-    zero,
-)
+from .clarabel_calls import clarabel_cones, clarabel_settings, nonnegative, second_order, solve_clarabel
 from .compiled import compile_kernels, kernel
-from .kkt import StructureError, symmetric
+from .kkt import StructureError
 from .pattern import compressed
 from .problem import ConeDims, Margin, ScreenRule, SocpProblem
 from .solution import Attempt, Backend, SocpSettings, Solution, SolveStatus, Start
@@ -53,10 +44,6 @@ __all__ = [
     "kernel",
     "nonnegative",
     "second_order",
-    "solution_of",
     "solve_clarabel",
     "solve_socp",
-    "solved",
-    "symmetric",
-    "zero",
 ]

@@ -72,8 +72,9 @@ class SocpProblem:
         rhs: b ``(m,)``.
         dims: The rows' cones.
         stage: The stage of every column ``(n,)``: every cone must touch the columns of one stage only (columns
-            it alone holds excepted), an equality row a few consecutive stages, P neighbouring ones; ``None``:
-            no such structure (solved by Clarabel).
+            it alone holds excepted), else Clarabel solves it; an equality row spanning more than three stages
+            borders the band, P should couple neighbouring stages only (the band's width grows with the spread).
+            ``None``: one stage (a dense band, for small problems).
         eliminable: The columns that may be eliminated: each in one cone only, in no equality, with no
             off-diagonal entry of P ``(n,)`` (others are kept); ``None``: none.
         screen: Which cones may be left out of a large problem (``None``: none).
