@@ -65,6 +65,7 @@ class Point:
     z: NDArray[np.float64]
     iterations: int = 0
     residual: float = 0.0  # the worst of Clarabel's termination measures at the point
+    objective: float = math.nan  # x'Px/2 + q'x at the point
 
 
 def jdot(u: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -250,7 +251,7 @@ def solve(data: ConicData, start: Point | None, method: str, what: str) -> Point
         point = start
     else:
         point = _warm_start(data, start)
-    x, y, s, z, iterations, worst = newton.iterate(
+    x, y, s, z, iterations, worst, cost = newton.iterate(
         (hessian, equality_rows, equality_columns),
         kkt.cone_blocks(st, ext),
         st.cone_arrays(),
@@ -262,7 +263,7 @@ def solve(data: ConicData, start: Point | None, method: str, what: str) -> Point
         max(st.dims.degree, 1),
         SETTINGS,
     )
-    best = None if iterations < 0 else (worst, Point(x, y, s, z, iterations, worst))
+    best = None if iterations < 0 else (worst, Point(x, y, s, z, iterations, worst, cost))
     if best is not None and best[0] <= REDUCED_TOLERANCE:
         return best[1]
     raise SolverError(

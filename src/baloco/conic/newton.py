@@ -48,10 +48,10 @@ def iterate(
     norm_b: float,
     degree: int,
     settings: IpmSettings,
-) -> tuple[Floats, Floats, Floats, Floats, int, float]:  # pragma: no cover - compiled
+) -> tuple[Floats, Floats, Floats, Floats, int, float, float]:  # pragma: no cover - compiled
     """Mehrotra's predictor-corrector from ``start`` (x, y, s, z) until Clarabel's test passes at ``tolerance``,
     ``max_iterations`` are done or a step fails; the best point seen (by its worst residual), its iteration
-    (-1: none) and that residual.
+    (-1: none), that residual and its primal cost x'Px/2 + q'x.
 
     While the longest step is below ``trigger``, up to ``correctors`` of Gondzio's centrality correctors
     (:func:`~.cones.centrality_correction` at the trial step ``+ lengthening``, band ``spread``) are
@@ -65,6 +65,7 @@ def iterate(
     best_x, best_y, best_s, best_z = x, y, s, z
     best_iteration = -1
     best_worst = np.inf
+    best_cost = np.nan
     work = np.empty_like(arrays.constant)  # the factors, every iteration
     every_cone = np.arange(blocks.g.shape[0])
     zero_ineq, zero_dual, zero_eq = np.zeros_like(s), np.zeros(len(x)), np.zeros(len(y))
@@ -80,7 +81,7 @@ def iterate(
         worst = max(min(gap, gap_rel), r_primal, r_dual_n)
         if worst < best_worst:
             best_x, best_y, best_s, best_z = x, y, s, z
-            best_iteration, best_worst = iteration, worst
+            best_iteration, best_worst, best_cost = iteration, worst, primal_cost
         if worst <= tolerance or iteration == max_iterations:
             break
         beta, w, lam = scaling(s, z)
@@ -123,7 +124,7 @@ def iterate(
         if not alpha > 1e-10:
             break
         x, y, s, z = x + alpha * dx, y + alpha * dy, s + alpha * ds, z + alpha * dz
-    return best_x, best_y, best_s, best_z, best_iteration, best_worst
+    return best_x, best_y, best_s, best_z, best_iteration, best_worst, best_cost
 
 
 @kernel

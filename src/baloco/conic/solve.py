@@ -153,9 +153,8 @@ def _solve_ipm(
         solution = kept.full(point.x)
     workspace.point = point
     status = SolveStatus.SOLVED if point.residual <= ipm.TOLERANCE else SolveStatus.ALMOST_SOLVED
-    objective = float(0.5 * point.x @ (data.hessian @ point.x) + data.linear @ point.x)
     return Solution(
-        status, solution, objective, iterations, "ipm", tuple(history), workspace,
+        status, solution, point.objective, iterations, "ipm", tuple(history), workspace,
         lambda: kept.full_rows(ipm.multipliers(data, point)),
     )  # fmt: skip
 

@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ...conic import Backend, ConeDims, Solution, compile_kernels, compressed
+from ...conic import Backend, ConeDims, ScreenRule, Solution, compile_kernels, compressed
 from ...model import ComLimits
 from ..rows import ConeRows, friction_cones, normal_rows, reach_rows
 from . import restriction
@@ -67,6 +67,8 @@ class Subproblem:
     row_keys: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))  # (m, 3)
     facet_units: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))  # a facet row's value to |g|s
     screen_cones: bool = True  # the interior-point method leaves out the cones far inside (.subsolve)
+    eliminable: NDArray[np.bool_] | None = None  # the facet slacks' columns, set by the first solve (.subsolve)
+    screen_rule: ScreenRule | None = None  # the rule of the cones left out but its scales, likewise
 
     def release(self) -> None:
         """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""

@@ -12,7 +12,7 @@ fills (its cone only says s_k >= 0). A facet cone ((t + 1) / 2, w, (t - 1) / 2) 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -52,7 +52,20 @@ def slack_columns(sub: Subproblem) -> NDArray[np.bool_]:
 
 
 def screen_rule(sub: Subproblem) -> ScreenRule:
-    """The rule of the cones ``sub`` may leave out (see the module), at its last fill's numbers."""
+    """The rule of the cones ``sub`` may leave out (see the module), at its last fill's numbers (all but the
+    facets' units kept from the layout's first call)."""
+    rule = sub.screen_rule
+    if rule is None:
+        rule = sub.screen_rule = _fixed_rule(sub)
+    if not sub.layout.num_facets:
+        return rule
+    scale = rule.scale.copy()
+    scale[len(scale) - sub.layout.num_facets :] = sub.facet_units
+    return replace(rule, scale=scale)
+
+
+def _fixed_rule(sub: Subproblem) -> ScreenRule:
+    """:func:`screen_rule` with unit scales: what the layout fixes."""
     dim = np.array(sub.dims.soc, dtype=np.int64)
     start = sub.dims.zero + sub.dims.nonneg + np.cumsum(dim) - dim
     family = sub.row_keys[start, 0] if len(start) else np.zeros(0, dtype=np.int64)
@@ -64,7 +77,6 @@ def screen_rule(sub: Subproblem) -> ScreenRule:
     scale = np.ones(len(dim))
     column = np.full(len(dim), -1, dtype=np.int64)
     if n_f:
-        scale[facet] = sub.facet_units
         column[facet] = sub.layout.s
     threshold = np.where(family == _FACETS, FACET_MARGIN, FRICTION_MARGIN)
     return ScreenRule(margin, threshold, scale, column)
@@ -72,8 +84,9 @@ def screen_rule(sub: Subproblem) -> ScreenRule:
 
 def conic_problem(sub: Subproblem) -> SocpProblem:
     """``sub``'s current numbers as :mod:`baloco.conic`'s problem."""
-    rule = screen_rule(sub)
-    return SocpProblem(sub.p, sub.q, sub.a, sub.b, sub.dims, sub.layout.sample, slack_columns(sub), rule)
+    if sub.eliminable is None:
+        sub.eliminable = slack_columns(sub)
+    return SocpProblem(sub.p, sub.q, sub.a, sub.b, sub.dims, sub.layout.sample, sub.eliminable, screen_rule(sub))
 
 
 def solve(
