@@ -8,8 +8,8 @@ cones) and Clarabel's termination test on the unscaled problem:
   second-order correction) in the Nesterov-Todd scaling of every cone
   (W s = W^-1 z = lambda; W = beta (2 w w' - J)^(1/2), the non-negative rows
   as cones of dimension 1);
-- the cone slacks eliminated (the Newton system in z, y only), the facet slacks
-  eliminated per cone and the rest banded per sample (:mod:`.kkt`): O(K) per
+- the cone slacks eliminated (the Newton system in z, y only), the columns only
+  one cone holds eliminated and the rest banded per stage (:mod:`.kkt`): O(stages) per
   iteration, the whole loop one compiled call (:func:`.newton.iterate`);
 - a start from a primal guess (:func:`primal_start`: s = b - A x pushed into
   the cones, z centred on it), the same with multipliers where known

@@ -261,7 +261,7 @@ class KktStructure:
         entries = band.entry_positions(indptr, indices, global_rows, stage_cols, nnz)
         slack_entries = band.entry_positions(indptr, indices, global_rows, cone_slack[:, None], nnz)[:, :, 0]
         cone_slots = slots[cone_stage]
-        # Each cone's columns with coefficients first (a friction cone has none on a_i): the kernels stop at widths.
+        # Each cone's columns with coefficients first (it need not touch all its stage's): the kernels stop at widths.
         entries, stage_cols, cone_slots, widths = setup_kernels.active_first(entries, stage_cols, cone_slots, nnz)
         positions = band.block_positions(cone_slots, structure.rows, trash)
         dims_of, lower = band.pair_positions(cone_rows, m_i, widths, positions)
