@@ -3,7 +3,8 @@
 - :mod:`.registry`: the method contract (:class:`Method`) and :func:`register`;
 - :mod:`.plan`: :func:`solve`, a method's solve with the capturability certificate (:mod:`.terminal`);
 - :mod:`.loop`: the subproblem loop's shared bookkeeping;
-- :mod:`.conic`: the Clarabel rows (friction cones, normal rows, reach limits), settings and status test;
+- :mod:`.rows`: the cone rows the methods share (friction cones, normal and linear rows, reach limits), solved
+  by :mod:`baloco.conic`;
 - :mod:`.nnls`: batched non-negative least squares;
 - :mod:`.aqp` (Section 3) and :mod:`.fppsca` (Section 4): the methods.
 """
