@@ -18,12 +18,12 @@ from .common import (
 )
 
 if TYPE_CHECKING:
-    from ..studies.runner import RunnerOptions
+    from ..studies.runner.cells import RunnerOptions
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     """Regenerate the paper's figures and results.md."""
-    from ..studies.optimality import OptimalityOptions
+    from ..studies.bench.optimality import OptimalityOptions
     from ..studies.reproduce import reproduce
 
     with ProgressBar(None, "reproduce", quiet=args.quiet) as bar:
@@ -43,7 +43,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Time both methods, against the paper and IPOPT head-on, and write bench.md, bench.json and figures."""
-    from ..studies.bench import run_bench
+    from ..studies.bench.run import run_bench
 
     with ProgressBar(None, "bench", quiet=args.quiet) as bar:
         report = run_bench(Path(args.out), quick=args.quick, progress=bar.report)
@@ -63,7 +63,7 @@ def _named_time(text: str) -> tuple[str, float]:
 
 
 def _runner(args: argparse.Namespace) -> RunnerOptions:
-    from ..studies.runner import runner_options
+    from ..studies.runner.cells import runner_options
 
     return runner_options(workers=args.workers, scheduler=args.scheduler)
 
@@ -77,8 +77,8 @@ def _report_unfinished(rows: Sequence[dict[str, str]], table: Path) -> None:
 
 def cmd_push_sweep(args: argparse.Namespace) -> int:
     """Map the largest push each method survives, by bisection, on the study runner."""
-    from ..studies.pushstudy import push_study
-    from ..studies.pushsweep import SweepOptions
+    from ..studies.mpc.push_study import push_study
+    from ..studies.mpc.push_sweep import SweepOptions
 
     scenario = load_scenario(args.scenario)
     methods = tuple(args.method) if args.method else ("aqp", "fppsca")
@@ -119,7 +119,7 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
 
 def cmd_feasibility(args: argparse.Namespace) -> int:
     """Plan a scenario over a grid of its parameters and map where it is balanced."""
-    from ..studies.feasibility import feasibility_study, load_mapping, parse_axis
+    from ..studies.feasibility.study import feasibility_study, load_mapping, parse_axis
 
     axes = [parse_axis(text) for text in args.vary]
     base, source, name = load_mapping(args.scenario)
@@ -152,8 +152,8 @@ def cmd_feasibility(args: argparse.Namespace) -> int:
 
 def cmd_optimality(args: argparse.Namespace) -> int:
     """Compare aqp and fppsca with the best of many IPOPT starts on built-in and random scenarios."""
-    from ..studies.optimality import OptimalityOptions
-    from ..studies.optimality_report import write_optimality
+    from ..studies.bench.optimality import OptimalityOptions
+    from ..studies.bench.optimality_report import write_optimality
 
     base = OptimalityOptions.quick() if args.quick else OptimalityOptions()
     options = OptimalityOptions(

@@ -1,8 +1,19 @@
-"""The planning problem as written: scenarios, contacts and their geometry."""
+"""The planning problem as written: scenarios, contacts and their geometry, and the scenario generators."""
 
 from .builder import foot, hand
 from .com_limits import ComConstraint, ComLimits
 from .contacts import TIME_EPS, Contact, ContactSet, Phase, Shape, ShapeKind, Support
+from .generators import (
+    RandomScenario,
+    fixed_centres,
+    long_walk,
+    long_walk_data,
+    random_scenarios,
+    stepping_stones,
+    stepping_stones_data,
+    with_foothold_regions,
+    with_regions,
+)
 from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario, parse_scenario_text
 from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
 from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
@@ -19,6 +30,7 @@ __all__ = [
     "ContactFrameSpec",
     "ContactSet",
     "Phase",
+    "RandomScenario",
     "Reference",
     "RobotSpec",
     "Scenario",
@@ -29,12 +41,20 @@ __all__ = [
     "Weights",
     "builtin_names",
     "builtin_text",
+    "fixed_centres",
     "foot",
     "hand",
     "key_path",
     "load_scenario",
+    "long_walk",
+    "long_walk_data",
     "parse_scenario",
     "parse_scenario_text",
+    "random_scenarios",
     "save_scenario",
     "scenario_mapping",
+    "stepping_stones",
+    "stepping_stones_data",
+    "with_foothold_regions",
+    "with_regions",
 ]

@@ -2,9 +2,9 @@
 
 :func:`reproduce` runs the Section 3.3 scenarios with ``aqp`` (Figs. 2-4 and
 the convergence of J1) and the Section 4.3 ones with ``fppsca`` (Figs. 6-8 and
-both methods side by side) (:mod:`.paper_claims`), then receding-horizon
-control (:mod:`.reproduce_mpc`), the whole-body execution (:mod:`.whole_body`) and the optimality study
-(:mod:`.optimality`). Every "holds?" verdict in ``results.md`` is
+both methods side by side) (:mod:`.paper.claims`), then receding-horizon
+control (:mod:`.mpc.section`), the whole-body execution (:mod:`.robot.whole_body`) and the optimality study
+(:mod:`.bench.optimality`). Every "holds?" verdict in ``results.md`` is
 computed from this run; nothing is copied from the paper except the paper's
 own numbers.
 """
@@ -19,14 +19,14 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..exceptions import OptionError
-from .optimality import OptimalityOptions
-from .optimality_report import default_runner, optimality_section
-from .paper_claims import section3, section4
-from .report import markdown, results_json
-from .reproduce_mpc import mpc_section
-from .results import Progress, Results
-from .stepping import stepping_section
-from .whole_body import whole_body_section
+from .bench.optimality import OptimalityOptions
+from .bench.optimality_report import default_runner, optimality_section
+from .feasibility.stepping import stepping_section
+from .mpc.section import mpc_section
+from .paper.claims import section3, section4
+from .paper.report import markdown, results_json
+from .robot.whole_body import whole_body_section
+from .runner.results import Progress, Results
 
 
 def reproduce(
@@ -46,12 +46,12 @@ def reproduce(
         progress: Called with a short line per step.
         repeats: Timed solves per configuration after a warm-up (the paper's
             times are compared with their median); tests pass a small number.
-        mpc: Also measure receding-horizon control (:mod:`.reproduce_mpc`):
+        mpc: Also measure receding-horizon control (:mod:`.mpc.section`):
             closed-loop solve times and subproblems, a push demonstration.
         push_map: With ``mpc``, also run the push map of ``walk-hand`` with its foothold-adaptation column (minutes).
         control_periods: With ``mpc``, the control periods [s] the walks are run at.
-        whole_body: Also execute the plans on Romeo (:mod:`.whole_body`; skipped without the robot extra).
-        optimality: The optimality study's options (:mod:`.optimality`; skipped without CasADi), ``None``
+        whole_body: Also execute the plans on Romeo (:mod:`.robot.whole_body`; skipped without the robot extra).
+        optimality: The optimality study's options (:mod:`.bench.optimality`; skipped without CasADi), ``None``
             to leave it out; :meth:`OptimalityOptions.quick` for a small one. Its cells run on the local
             cores (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed.
 

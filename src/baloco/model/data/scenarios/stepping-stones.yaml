@@ -1,4 +1,4 @@
-# stepping stones (docs/scenarios.md), as baloco.studies.stepping.stepping_stones_data() writes it
+# stepping stones (docs/scenarios.md), as baloco.model.stepping_stones_data() writes it
 "name": "stepping-stones"
 "description": "A walk over 20 x 20 cm stepping stones 0.8 m apart (regions): four steps with small 0.12 x 0.08 m feet and legs of 0.75 m reach. With the feet at the stones' centres the steps are too long to balance; inside the regions aqp finds footholds that work (docs/aqp.md, Optimised contact positions)."
 "robot":

@@ -1,4 +1,4 @@
-# walk-footholds (docs/mpc.md, Foothold adaptation), as baloco.studies.footholds.with_foothold_regions(walk, 1.6) writes it
+# walk-footholds (docs/mpc.md, Foothold adaptation), as baloco.model.with_foothold_regions(walk, 1.6) writes it
 "name": "walk-footholds"
 "description": "The walk (paper Section 3.3, scenario 1) with its next footholds, the foot phases that start after 1.6 s (right foot at 2.6 s, left foot at 3.9 s), in 30 x 20 cm regions centred on their positions (region_margin 0): the foothold-adaptation variant of the push map (docs/mpc.md, Foothold adaptation)."
 "robot":

@@ -1,0 +1,329 @@
+"""The benchmark report: the issue's targets, ``bench.md`` and the figures, from the measured data."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..robot.whole_body import ik_markdown
+from .timing import FPPSCA_SUBPROBLEMS, PAPER_HARDWARE
+
+
+def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
+    """The issue's targets, each with its measured value and whether it is met."""
+    out: list[dict[str, Any]] = []
+
+    def add(name: str, value: float | None, threshold: float, higher_is_better: bool, detail: str) -> None:
+        met = None if value is None else (value >= threshold if higher_is_better else value <= threshold)
+        out.append({"target": name, "value": value, "threshold": threshold, "met": met, "detail": detail})
+
+    base = {(r["scenario"], r["method"]): r for r in data["baselines"]}
+    walk = base.get(("walk", "aqp"), {})
+    add(
+        "aqp on walk to balanced, speed-up over IPOPT head-on (8) to balanced",
+        walk.get("ratio_to_balanced"),
+        50.0,
+        True,
+        _times(walk, "ipopt_to_balanced_seconds", "method_to_balanced_seconds"),
+    )
+    two: dict[str, Any] = next(
+        (r for r in data["scenarios"] if r["scenario"] == "walk" and r["setting"] == "aqp:2"), {}
+    )
+    value = two.get("wall", {}).get("median")
+    add(
+        "aqp, 2 subproblems, on walk: wall time [ms]",
+        None if value is None else value * 1e3,
+        2.0,
+        False,
+        "full baloco.solve call (transcription, 2 subproblems, independent balance check)"
+        + (f"; method alone {two['method_seconds'] * 1e3:.2f} ms" if "method_seconds" in two else ""),
+    )
+    fpp = base.get(("fpp-walk", "fppsca"), {})
+    add(
+        "fppsca on fpp-walk (K=45), 5 subproblems, whole solve: speed-up over IPOPT head-on (13) to convergence",
+        fpp.get("ratio_converged"),
+        4.0,
+        True,
+        _times(fpp, "ipopt_converged_seconds", "method_converged_seconds") if fpp else "not available",
+    )
+    fpp_data = data.get("fppsca", {})
+    large = fpp_data.get("large_headon", {})
+    add(
+        f"fppsca at K={large.get('K')}, 5 subproblems, whole solve: speed-up over IPOPT head-on (13)",
+        large.get("ratio"),
+        3.0,
+        True,
+        f"IPOPT {large['ipopt_seconds']:.2f} s vs {large['method_seconds']:.2f} s, same run"
+        if large.get("status") == "ok"
+        else str(large.get("status", "not measured")),
+    )
+    loop = fpp_data.get("closed_loop", {})
+    p99 = loop.get("p99_seconds")
+    add(
+        "fppsca closed loop, H = 1.6 s, period 0.1 s (walk): p99 solve per period [ms]",
+        None if p99 is None else p99 * 1e3,
+        10.0,
+        False,
+        f"median {loop['median_seconds'] * 1e3:.1f} ms, max {loop['max_seconds'] * 1e3:.1f} ms "
+        f"over {loop['periods']} periods"
+        if p99 is not None
+        else "not measured",
+    )
+    for method, limit in (("aqp", 50.0), ("fppsca", 60.0)):
+        scaling = data["scaling"].get(method, {})
+        ratio = scaling.get("per_subproblem_ratio")
+        k_range = scaling.get("K_range", [None, None])
+        add(
+            f"{method}: time per subproblem at K={k_range[1]} / at K={k_range[0]}",
+            ratio,
+            limit,
+            False,
+            f"fitted slope {scaling['slopes']['per_subproblem_seconds']:.2f}" if "slopes" in scaling else "n/a",
+        )
+    for row in data["memory"]:
+        value = row.get("peak_rss_mb")
+        add(
+            f"{row['method']}: peak memory of a K={row['K']} solve [MB]",
+            value,
+            300.0,
+            False,
+            f"peak RSS (VmHWM) of a fresh interpreter, {row['rss_before_solve_mb']:.0f} MB of it before the solve; "
+            f"tracemalloc peak {row['tracemalloc_peak_mb']:.1f} MB"
+            if value is not None
+            else str(row.get("status")),
+        )
+    ik = data.get("whole_body_ik", {}).get("rows")
+    add(
+        "whole-body IK per sample, p99 of the processor time over the fitted plans [ms]",
+        max(r["p99"] for r in ik) * 1e3 if ik else None,
+        5.0,
+        False,
+        "Romeo, warm-started, the first sample excluded" if ik else str(data.get("whole_body_ik", {}).get("skipped")),
+    )
+    return out
+
+
+def _times(row: dict[str, Any], slow: str, fast: str) -> str:
+    if row.get(slow) is None or row.get(fast) is None:
+        return str(row.get("status", "n/a"))
+    return f"IPOPT {row[slow] * 1e3:.1f} ms vs {row[fast] * 1e3:.2f} ms"
+
+
+def _ms(value: float | None, digits: int = 2) -> str:
+    return "-" if value is None or not np.isfinite(value) else f"{value * 1e3:.{digits}f}"
+
+
+def _fmt(value: Any, spec: str = ".3g") -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return format(value, spec) if np.isfinite(value) else "-"
+    return str(value)
+
+
+def markdown(data: dict[str, Any]) -> str:
+    """bench.md."""
+    m = data["machine"]
+    lines = [
+        "# baloco benchmarks",
+        "",
+        f"Run {data['date']} ({'quick' if data['quick'] else 'full'}) on {m['cpu']}, {m['cpus']} CPUs "
+        f"(shared; load average {', '.join(f'{x:.2f}' for x in m['load_average'] or [])}), Python {m['python']}, "
+        f"numpy {m['numpy']}, scipy {m['scipy']}, clarabel {m['clarabel']}, CasADi {m['casadi'] or '-'}.",
+        f"Medians after {data['budget']['warmup']} warm-up runs; wall time of the whole `baloco.solve` call "
+        "(transcription, subproblems, independent balance check). The paper's column is other hardware: "
+        f"{PAPER_HARDWARE}.",
+        "",
+        "## Targets",
+        "",
+        "| target | measured | threshold | met | detail |",
+        "|---|---|---|---|---|",
+    ]
+    for t in data["targets"]:
+        met = {True: "met", False: "**not met**", None: "n/a"}[t["met"]]
+        lines.append(f"| {t['target']} | {_fmt(t['value'])} | {t['threshold']:g} | {met} | {t['detail']} |")
+    lines += [
+        "",
+        "## Built-in scenarios",
+        "",
+        "| scenario | K | method | status | repeats | wall median [ms] | IQR [ms] | min-max [ms] | "
+        "subproblems | per subproblem [ms] | subproblems to balanced | max residual [N] | "
+        "paper, other hardware [ms] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in data["scenarios"]:
+        if "wall" not in r:
+            lines.append(f"| {r['scenario']} | {r['K']} | {r['setting']} | {r['status']} |" + " - |" * 9)
+            continue
+        w = r["wall"]
+        lines.append(
+            f"| {r['scenario']} | {r['K']} | {r['setting']} | {r['status']} | {r['repeats']} | {_ms(w['median'])} | "
+            f"{_ms(w['q1'])}-{_ms(w['q3'])} | {_ms(w['min'])}-{_ms(w['max'])} | {r['subproblems']} | "
+            f"{_ms(r['per_subproblem_seconds'], 3)} | {_fmt(r['subproblems_to_balanced'])} | "
+            f"{_fmt(r['max_residual'])} | {_ms(r['paper_seconds'], 0)} |"
+        )
+    lines += [
+        "",
+        "## Against IPOPT head-on (same problem, same first guess, same run)",
+        "",
+        "| scenario | method vs problem | method to balanced [ms] | IPOPT to balanced [ms] (iterations) | ratio | "
+        "method converged [ms] | IPOPT converged [ms] (iterations, status) | ratio | IPOPT setup [ms] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in data["baselines"]:
+        if r.get("status") != "ok":
+            lines.append(f"| {r['scenario']} | {r['method']} vs ({r['problem']}) | {r['status']} |" + " - |" * 6)
+            continue
+        lines.append(
+            f"| {r['scenario']} | {r['method']} vs ({r['problem']}) | {_ms(r['method_to_balanced_seconds'])} "
+            f"({r['method_subproblems_to_balanced']} subproblems) | {_ms(r['ipopt_to_balanced_seconds'], 1)} "
+            f"({_fmt(r['ipopt_to_balanced_iterations'])}) | {_fmt(r['ratio_to_balanced'], '.1f')} | "
+            f"{_ms(r['method_converged_seconds'])} ({r['method_converged_setting']}) | "
+            f"{_ms(r['ipopt_converged_seconds'], 1)} ({r['ipopt_converged_iterations']}, {r['ipopt_status']}) | "
+            f"{_fmt(r['ratio_converged'], '.1f')} | {_ms(r['ipopt_setup_seconds'], 0)} |"
+        )
+    for r in data["baselines"]:
+        if r.get("status") == "ok" and r.get("target_objective") is not None:
+            lines += [
+                "",
+                f"Problem (13) on {r['scenario']}: the first iterate (zero jerk: standing still) is already balanced, "
+                f"so 'to balanced' is trivial there. IPOPT reaches a balanced iterate with J2 within 1 % of "
+                f"fppsca's ({r['method_objective']:.4g}) after {_fmt(r['ipopt_to_match_iterations'])} iterations, "
+                f"{_ms(r['ipopt_to_match_seconds'], 1)} ms: ratio {_fmt(r['ratio_to_match'], '.2f')} against "
+                f"fppsca's {FPPSCA_SUBPROBLEMS} subproblems. IPOPT's converged J2: {r['ipopt_objective']:.4g}.",
+            ]
+    lines += ["", "## Scaling on long walks (`baloco.model.long_walk`)", ""]
+    lines += [
+        "One warm-up solve per size, then the timed ones. Per subproblem: the median over the timed solves "
+        "of each solve's median subproblem time; solve: the median wall time of those solves (`terminal=False`).",
+        "",
+        "| method | steps | K | subproblems | status | per subproblem [ms] | solve [ms] |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for method, block in data["scaling"].items():
+        for p in block.get("points", []):
+            lines.append(
+                f"| {method} | {p['steps']} | {p['K']} | {p['subproblems']} | {p['status']} | "
+                f"{_ms(p['per_subproblem_seconds'], 3)} | {_ms(p['wall_seconds'], 1)} |"
+            )
+    lines.append("")
+    for method, block in data["scaling"].items():
+        if "slopes" in block:
+            s = block["slopes"]
+            lines.append(
+                f"- {method}: fitted log-log slope {_fmt(s['per_subproblem_seconds'], '.2f')} per subproblem, "
+                f"{_fmt(s['wall_seconds'], '.2f')} per solve; per-subproblem time grows "
+                f"{block['per_subproblem_ratio']:.1f}x from K={block['K_range'][0]} to K={block['K_range'][1]}."
+            )
+        else:
+            lines.append(f"- {method}: {block.get('status')}")
+    lines += [
+        "",
+        "## Peak memory",
+        "",
+        "| method | K | status | peak RSS [MB] | RSS before the solve [MB] | tracemalloc peak [MB] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in data["memory"]:
+        lines.append(
+            f"| {r['method']} | {r['K']} | {r.get('status')} | {_fmt(r.get('peak_rss_mb'), '.1f')} | "
+            f"{_fmt(r.get('rss_before_solve_mb'), '.1f')} | {_fmt(r.get('tracemalloc_peak_mb'), '.1f')} |"
+        )
+    lines += ik_markdown(data.get("whole_body_ik", {}))
+    large = data.get("fppsca", {}).get("large_headon", {})
+    if large.get("status") == "ok":
+        lines += [
+            "",
+            f"## fppsca against IPOPT head-on at K={large['K']} (same run, interleaved, {large['repeats']} repeats)",
+            "",
+            f"fppsca {large['method_seconds']:.3f} s ({large['method_subproblems']} subproblems, "
+            f"{large['method_status']}, J2 {_fmt(large['method_objective'], '.6g')}); "
+            f"IPOPT {large['ipopt_seconds']:.3f} s ({large['ipopt_iterations']} iterations, {large['ipopt_status']}, "
+            f"J2 {_fmt(large['ipopt_objective'], '.6g')}); "
+            f"ratio {large['ratio']:.2f}.",
+        ]
+    counts = data.get("fppsca", {}).get("solver_iterations", [])
+    if counts:
+        lines += [
+            "",
+            "## fppsca's SOCP solvers: iterations per subproblem",
+            "",
+            "The default is `solver='ipm'` (the banded interior-point method, docs/fppsca.md); `clarabel` solves the "
+            "same subproblems. Both to Clarabel's default tolerances (1e-8).",
+            "",
+            "| scenario | K | solver | iterations per subproblem | median |",
+            "|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {r['scenario']} | {r['K']} | {r['solver']} | {', '.join(str(i) for i in r['iterations'])} | "
+            f"{_fmt(r['median'], '.1f')} |"
+            for r in counts
+        ]
+    from .baselines import IPOPT_OPTIONS
+
+    lines += [
+        "",
+        "IPOPT options of every head-on solve (CasADi `nlpsol`): "
+        + ", ".join(f"`{k}={v}`" for k, v in IPOPT_OPTIONS.items())
+        + "; the rest IPOPT's defaults (tol 1e-8, exact Hessian, MUMPS).",
+    ]
+    lines += ["", "Figures: " + ", ".join(f"`{f}`" for f in data["figures"]), ""]
+    return "\n".join(lines)
+
+
+def figures(data: dict[str, Any], out: Path) -> list[str]:
+    """scaling.png and comparison.png."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    names = []
+    figure = Figure(figsize=(9, 4), layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(1, 2)
+    for ax, key, title in zip(
+        axes, ("per_subproblem_seconds", "wall_seconds"), ("time per subproblem", "time per solve"), strict=True
+    ):
+        for method, block in data["scaling"].items():
+            points = block.get("points", [])
+            if not points:
+                continue
+            k = np.array([p["K"] for p in points], dtype=float)
+            y = np.array([p[key] for p in points], dtype=float)
+            slope = block["slopes"][key]
+            ax.loglog(k, y, "o-", label=f"{method} (slope {slope:.2f})" if slope is not None else method)
+            if slope is not None:
+                fit = np.polyfit(np.log(k), np.log(y), 1)
+                ax.loglog(k, np.exp(np.polyval(fit, np.log(k))), ":", color="grey")
+        ax.set_xlabel("K (samples)")
+        ax.set_ylabel("seconds")
+        ax.set_title(title)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+    figure.savefig(out / "scaling.png", dpi=110)
+    names.append("scaling.png")
+
+    figure = Figure(figsize=(8, 4), layout="constrained")
+    FigureCanvasAgg(figure)
+    ax = figure.subplots()
+    rows = [r for r in data["baselines"] if r.get("status") == "ok"]
+    labels = [f"{r['scenario']}\n{r['method']} vs ({r['problem']})" for r in rows]
+    x = np.arange(len(rows))
+    series = [
+        ("method to balanced", "method_to_balanced_seconds"),
+        ("IPOPT to balanced", "ipopt_to_balanced_seconds"),
+        ("method converged", "method_converged_seconds"),
+        ("IPOPT converged", "ipopt_converged_seconds"),
+    ]
+    for n, (label, key) in enumerate(series):
+        values = [r[key] if r.get(key) is not None else np.nan for r in rows]
+        ax.bar(x + (n - 1.5) * 0.2, values, 0.2, label=label)
+    ax.set_xticks(x, labels)
+    ax.set_yscale("log")
+    ax.set_ylabel("seconds (median)")
+    ax.legend(fontsize="small")
+    ax.grid(True, axis="y", which="both", alpha=0.3)
+    figure.savefig(out / "comparison.png", dpi=110)
+    names.append("comparison.png")
+    return names

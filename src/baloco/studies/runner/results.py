@@ -1,0 +1,127 @@
+"""What the studies measure and how they write it: claims beside measurements, timings, shared formatting.
+
+Every section of ``baloco reproduce`` (:mod:`baloco.studies.paper.claims`, :mod:`baloco.studies.mpc.section`, ...)
+adds to one :class:`Results`; :mod:`baloco.studies.paper.report` writes it as ``results.md`` and ``results.json``.
+Study files are cleaned for JSON by :func:`baloco.trajectory.details.jsonable`, the trajectory format's own.
+"""
+
+from __future__ import annotations
+
+import platform
+import statistics
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ...model import Scenario
+from ...trajectory import Trajectory
+from ...view import write_view
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One paper claim beside this run's measurement.
+
+    Attributes:
+        key: Short identifier, e.g. ``S3-J1-ratio``.
+        paper: What the paper says.
+        measured: What this run measured.
+        holds: Whether the measurement supports the claim, ``None`` when not measured.
+    """
+
+    key: str
+    paper: str
+    measured: str
+    holds: bool | None
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Wall times of repeated solves of one configuration.
+
+    Attributes:
+        label: What was solved, e.g. ``walk, 2 subproblems``.
+        paper_ms: The paper's time [ms], ``None`` when it gives none.
+        solver: The methods' own solve times (``solve_seconds``) [s].
+        call: The whole ``baloco.solve`` call incl. building the problem and the independent check [s].
+    """
+
+    label: str
+    paper_ms: float | None
+    solver: list[float]
+    call: list[float]
+
+    @property
+    def median_ms(self) -> float:
+        """Median solver time [ms]."""
+        return 1e3 * statistics.median(self.solver)
+
+
+@dataclass
+class Results:
+    """Everything :func:`reproduce` measured, for ``results.md`` and ``results.json``."""
+
+    claims: list[Claim] = field(default_factory=list)
+    timings: list[Timing] = field(default_factory=list)
+    runs: list[tuple[str, Trajectory, Scenario]] = field(default_factory=list)
+    figures: list[tuple[str, str]] = field(default_factory=list)
+    views: dict[str, str] = field(default_factory=dict)  # figure file -> its 3D viewer file
+    notes: list[str] = field(default_factory=list)
+    observations: list[str] = field(default_factory=list)
+    numbers: dict[str, Any] = field(default_factory=dict)
+    sections: list[tuple[str, list[str]]] = field(default_factory=list)
+
+
+def add_figure(
+    results: Results,
+    what: str,
+    png: Path,
+    scenario: Scenario | None = None,
+    trajectories: Sequence[Trajectory] = (),
+    labels: Sequence[str] | None = None,
+) -> None:
+    """List figure ``png`` under ``what``; with a scenario, also write its 3D viewer beside it (``.html``)."""
+    results.figures.append((what, png.name))
+    if scenario is not None:
+        view = write_view(png.with_suffix(".html"), scenario, list(trajectories), labels=labels, title=what)
+        results.views[png.name] = view.name
+
+
+def weight(scenario: Scenario) -> float:
+    """The robot's weight M |g| [N], the unit of the reports' residuals."""
+    return scenario.mass * float(np.linalg.norm(scenario.gravity))
+
+
+def mm(value: float) -> str:
+    """A length [m] written in millimetres."""
+    return f"{value * 1e3:.1f} mm"
+
+
+def range_ms(seconds: Sequence[float]) -> str:
+    """The range of ``seconds`` written in milliseconds, ``min–max``."""
+    return f"{1e3 * min(seconds):.2f}\u2013{1e3 * max(seconds):.2f}"
+
+
+def status_text(trajectory: Trajectory, scenario: Scenario) -> str:
+    """The check's verdict on ``trajectory`` with its largest residual and the first failing times."""
+    text = f"{trajectory.status.value} (max residual {trajectory.max_residual / weight(scenario):.4g} M|g|"
+    if trajectory.unbalanced_times:
+        text += ", failing at t = " + ", ".join(f"{t:g}" for t in trajectory.unbalanced_times[:6])
+        text += " s" if len(trajectory.unbalanced_times) <= 6 else " ... s"
+    return text + ")"
+
+
+def cpu_name() -> str:
+    """The CPU model of this machine, for the reports."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
