@@ -23,6 +23,7 @@ TOP_KEYS = {
     "scaling",
     "memory",
     "fppsca",
+    "dask_scaling",
     "targets",
     "figures",
 }
@@ -61,7 +62,14 @@ def test_quick_bench_writes_json_with_the_documented_keys(bench_folder: Path) ->
 def test_quick_bench_writes_the_report_and_figures(bench_folder: Path) -> None:
     """bench.md has the targets, scenario, IPOPT and scaling sections; the figures are non-empty PNG files."""
     text = (bench_folder / "bench.md").read_text()
-    for heading in ("## Targets", "## Built-in scenarios", "## Against IPOPT head-on", "## Scaling", "## Peak memory"):
+    for heading in (
+        "## Targets",
+        "## Built-in scenarios",
+        "## Against IPOPT head-on",
+        "## Scaling",
+        "## Peak memory",
+        "## Study runner on Dask",
+    ):
         assert heading in text
     assert "other hardware" in text
     data = json.loads((bench_folder / "bench.json").read_text())

@@ -12,11 +12,8 @@ from baloco.balance import check_balance
 from baloco.control import mpc
 from baloco.control.plant import Disturbances, Plant, Push, State
 from baloco.exceptions import UnsupportedError
-from baloco.model import Scenario, load_scenario
-from baloco.studies.footholds import FOOTHOLD_REGION, next_footholds, with_foothold_regions
-from baloco.studies.mpc_footholds import adaptation_summary
-from baloco.studies.pushsweep import ADAPTED, Cell, PushMap, SweepOptions, cell_tasks
-from baloco.studies.results import Results
+from baloco.model import Scenario, load_scenario, with_foothold_regions
+from baloco.model.generators import FOOTHOLD_REGION
 
 NOISE = 0.0005  # [m] the push map's measurement noise
 FOOT = (0.283, 0.1045)  # [m] walk's foot rectangle (length, width)
@@ -51,40 +48,6 @@ def at_rest(scenario: Scenario, t: float) -> State:
 
 
 # --- the variant ---------------------------------------------------------------------------------
-
-
-def test_variant_regions_are_30_by_20_cm_centred_on_the_original_positions() -> None:
-    """Each foot phase starting after the given time gets a 30 x 20 cm region centred on its original position."""
-    walk, variant = load_scenario("walk"), region_walk()
-    expected = {("right_foot", 1), ("left_foot", 2)}  # walk's foot phases starting after 1.6 s (2.6 s and 3.9 s)
-    assert {(f.contact, f.listed) for f in variant.free_phases} == expected
-    for free in variant.free_phases:
-        region = variant.contact(free.contact).phases[free.phase_index].region
-        assert region is not None and region.margin == 0.0
-        original = walk.contact(free.contact).phases[free.phase_index].position
-        np.testing.assert_allclose(np.ptp(region.vertices, axis=0), [*FOOTHOLD_REGION, 0.0], atol=1e-12)
-        np.testing.assert_allclose(region.vertices.mean(axis=0), original, atol=1e-12)
-        np.testing.assert_allclose(variant.positions[free.contact][free.listed], original, atol=1e-12)
-
-
-def test_builtin_walk_footholds_is_the_variant() -> None:
-    """The built-in walk-footholds has the regions and positions with_foothold_regions(walk, 1.6) gives."""
-    builtin, variant = load_scenario("walk-footholds"), region_walk()
-    for mine, theirs in zip(builtin.contacts, variant.contacts, strict=True):
-        assert mine.name == theirs.name
-        for a, b in zip(mine.phases, theirs.phases, strict=True):
-            np.testing.assert_allclose(a.position, b.position, atol=1e-12)
-            assert (a.region is None) == (b.region is None)
-            if a.region is not None and b.region is not None:
-                np.testing.assert_allclose(a.region.vertices, b.region.vertices, atol=1e-12)
-
-
-def test_next_footholds_are_the_foot_phases_after_the_time() -> None:
-    """next_footholds lists exactly the rectangle phases whose start is after the time (walk at 2.25 s: 2.6, 3.9)."""
-    walk = load_scenario("walk")
-    found = next_footholds(walk, 2.25)
-    starts = sorted(walk.contact(name).phases[walk.contact(name).listed.index(k)].start for name, k in found)
-    assert starts == [2.6, 3.9]
 
 
 # --- the window ------------------------------------------------------------------------------------
@@ -130,15 +93,6 @@ def test_plant_counts_a_region_foot_anywhere_in_its_region() -> None:
     com, velocity = np.array([front - 0.004, 0.0, 0.6]), np.array([0.1, 0.0, 0.0])
     assert Plant(walk).fall_check(2.0, com, velocity).startswith("uncatchable")
     assert Plant(variant).fall_check(2.0, com, velocity) == ""
-
-
-def test_sweep_adds_a_foothold_column_per_closed_loop_cell() -> None:
-    """With footholds=("aqp",) the sweep has one foothold-adaptation cell per closed-loop aqp cell, same rows."""
-    options = SweepOptions(methods=("aqp",), footholds=("aqp",), directions=("forward", "left"))
-    _, tasks = cell_tasks(load_scenario("walk"), options)
-    plain = {(t.scenario.name, t.phase, t.direction) for t in tasks if not t.open_loop and not t.footholds}
-    adapted = {(t.scenario.name, t.phase, t.direction) for t in tasks if t.footholds}
-    assert plain == adapted and all(t.label == "aqp" + ADAPTED for t in tasks if t.footholds)
 
 
 # --- closed loop -----------------------------------------------------------------------------------
@@ -256,25 +210,3 @@ def test_without_regions_the_new_path_changes_nothing() -> None:
         runs.append(closed)
     np.testing.assert_array_equal(runs[0].true_com, runs[1].true_com)
     np.testing.assert_array_equal(runs[0].block().commanded_acceleration, runs[1].block().commanded_acceleration)
-
-
-def test_reproduce_claim_holds_only_when_every_double_support_cell_a_step_can_catch_grows() -> None:
-    """The issue-15 claim of results.md holds iff adaptation survives more in every double-support cell whose
-    push a next step can catch: on the walk at 1.6 s the right foot steps next (to y = -0.1 m, 0.85 m ahead),
-    so forward and right pushes count and a left push (away from it) does not."""
-
-    def claim(double_gain: float, left_gain: float) -> bool | None:
-        cells = []
-        for phase, t, gain in (("single", 2.25, 1.0), ("double", 1.6, double_gain)):
-            for direction in ("forward", "right", "left"):
-                grown = left_gain if direction == "left" else gain
-                cells.append(Cell("walk", "aqp", phase, t, direction, 10.0, 12.0))
-                cells.append(Cell("walk", "aqp" + ADAPTED, phase, t, direction, 10.0 + grown, 12.0 + grown))
-        results = Results()
-        push_map = PushMap("walk", SweepOptions(), {"single": 2.25, "double": 1.6}, cells)
-        lines = adaptation_summary(results, push_map, load_scenario("walk"))
-        assert len([line for line in lines if line.startswith("| walk |")]) == 6  # one table row per cell pair
-        return next(c.holds for c in results.claims if c.key == "MPC-footholds")
-
-    assert claim(0.5, 0.0) is True
-    assert claim(0.0, 0.5) is False

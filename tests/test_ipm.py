@@ -16,7 +16,7 @@ import baloco
 from baloco.exceptions import SolverError
 from baloco.methods import conic
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, band, build, cones, ipm, kkt, screen, socp
-from baloco.studies.longwalk import long_walk
+from baloco.model import long_walk
 from baloco.trajectory import Status, Termination
 
 cones.compile_kernels()  # the tests call the kernels directly, compiled as the solver runs them

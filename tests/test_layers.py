@@ -22,11 +22,25 @@ RANKS = {
     "robot": 6,
     "plot": 7,
     "view": 7,
-    "cli": 8,
-    "studies": 9,
+    "studies": 8,
+    "cli": 9,
 }
-# The package root re-exports the public API; it sits above the library and below the CLI.
+# The package root re-exports the public API; it sits above the library and below the studies and the CLI.
 ROOT_RANK = 7.5
+# The rooms of baloco.studies (docs/design.md): each may import the library, the runner room and the rooms listed.
+STUDY_ROOMS: dict[str, frozenset[str]] = {
+    "runner": frozenset(),
+    "paper": frozenset({"runner"}),
+    "mpc": frozenset({"runner"}),
+    "feasibility": frozenset({"runner"}),
+    "robot": frozenset({"runner"}),
+    "bench": frozenset({"runner", "mpc"}),  # the Dask scaling report times the push sweep's cells
+    "reproduce": frozenset({"runner", "paper", "mpc", "feasibility", "robot", "bench"}),  # every room's section
+}
+# Study modules no other module imports, each with what calls it.
+CALLED_FROM_PYTHON = {
+    "baloco.studies.mpc.push_bound": "docs/mpc.md's push bounds (window_bound, cross_bound), run from Python",
+}
 
 
 def module_name(path: Path) -> str:
@@ -98,9 +112,10 @@ def rank(module: str) -> float:
     return RANKS[name]
 
 
-def cli_runs_a_study(source: str, target: str) -> bool:
-    """The one upward edge: the CLI's commands ``reproduce``, ``bench``, ``push-sweep`` run studies."""
-    return layer(source) == "cli" and layer(target) == "studies"
+def room(module: str) -> str | None:
+    """The room of a ``baloco.studies`` module: ``runner`` for ``baloco.studies.runner.cells``; ``None`` outside."""
+    parts = module.split(".")
+    return parts[2] if len(parts) > 2 and parts[1] == "studies" else None
 
 
 def cycle(edges: Mapping[str, Set[str]]) -> list[str] | None:
@@ -164,12 +179,42 @@ def test_only_the_cli_imports_the_studies() -> None:
 @pytest.mark.parametrize("package", sorted(RANKS))
 def test_each_layer_imports_only_layers_below_it(package: str) -> None:
     """Each subpackage imports only lower layers: exceptions < model < trajectory < balance < methods < control
-    < robot < plot, view < cli < studies, except that the CLI runs studies (absent packages pass)."""
+    < robot < plot, view < studies < cli (absent packages pass)."""
     offenders = sorted(
         f"{source} -> {target}"
         for source, targets in graph().items()
         if layer(source) == package
         for target in targets
-        if layer(target) != package and not rank(target) < rank(source) and not cli_runs_a_study(source, target)
+        if layer(target) != package and not rank(target) < rank(source)
     )
     assert offenders == []
+
+
+def test_every_study_module_is_in_a_room() -> None:
+    """baloco.studies holds only its rooms (subpackages of STUDY_ROOMS) and the module ``reproduce``."""
+    modules = {m for m in graph() if layer(m) == "studies" and m != "baloco.studies"}
+    assert {room(m) for m in modules} == set(STUDY_ROOMS)
+
+
+def test_each_study_room_imports_only_the_rooms_it_lists() -> None:
+    """A room of baloco.studies imports the library, the runner room and the rooms STUDY_ROOMS lists, no other."""
+    offenders = sorted(
+        f"{source} -> {target}"
+        for source, targets in graph().items()
+        for target in targets
+        if (a := room(source)) is not None
+        and (b := room(target)) is not None
+        and a != b
+        and b not in STUDY_ROOMS.get(a, frozenset())
+    )
+    assert offenders == []
+
+
+def test_every_study_module_is_imported() -> None:
+    """Every module of baloco.studies is imported by another module (``reproduce`` by the CLI), or listed in
+    CALLED_FROM_PYTHON: no dead study."""
+    edges = graph()
+    imported = {t for targets in edges.values() for t in targets}
+    study_modules = {m for m in edges if layer(m) == "studies" and m.count(".") == 3}
+    assert sorted(study_modules - imported - set(CALLED_FROM_PYTHON)) == []
+    assert "baloco.studies.reproduce" in imported

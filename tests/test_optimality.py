@@ -1,4 +1,4 @@
-"""Oracles for the optimality study: its random scenarios, its statistics, and both solvers on known cases."""
+"""Oracles for the optimality study: its statistics, and both solvers on known cases."""
 
 from __future__ import annotations
 
@@ -7,7 +7,6 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -15,56 +14,14 @@ from hypothesis import strategies as st
 import baloco
 from baloco.balance import check_balance
 from baloco.cli import EXIT_BAD_INPUT, EXIT_OK, main
-from baloco.model import parse_scenario, scenario_mapping
-from baloco.studies.optimality import OptimalityOptions, balanced, multi_start, rises
-from baloco.studies.optimality_report import gap_statistics, optimality_section, relative_gap
-from baloco.studies.random_scenarios import random_scenarios
-from baloco.studies.results import Results
-from baloco.studies.runner import RunnerOptions
+from baloco.model import random_scenarios
+from baloco.studies.bench.optimality import OptimalityOptions, balanced, multi_start, rises
+from baloco.studies.bench.optimality_report import gap_statistics, optimality_section, relative_gap
+from baloco.studies.runner.cells import RunnerOptions
+from baloco.studies.runner.results import Results
 from conftest import MASS, foot, make_scenario
 
 GRAVITY = 9.81
-
-
-def test_random_scenarios_are_the_same_for_a_seed_and_differ_across_seeds() -> None:
-    """Two draws with one seed give identical mappings; another seed gives other scenarios."""
-    first, again, other = random_scenarios(12, seed=3), random_scenarios(12, seed=3), random_scenarios(12, seed=4)
-    assert [r.mapping for r in first] == [r.mapping for r in again]
-    assert [r.mapping for r in first] != [r.mapping for r in other]
-
-
-def test_random_scenarios_are_valid_and_survive_a_write_read_round_trip() -> None:
-    """Every random scenario parses, stays within dt 0.1 s and 4 s, and reads back identically once written."""
-    for drawn in random_scenarios():
-        scenario = drawn.scenario()
-        assert scenario.dt == pytest.approx(0.1) and scenario.duration <= 4.0 + 1e-9
-        written = scenario_mapping(scenario)
-        reread = parse_scenario(written, source="<round trip>")
-        assert scenario_mapping(reread) == written
-        assert np.allclose(reread.stacked_contacts.points, scenario.stacked_contacts.points)
-
-
-def test_infeasible_random_scenarios_meet_their_stated_condition() -> None:
-    """Each infeasible-by-construction scenario meets its condition, recomputed from the parsed scenario."""
-    drawn = random_scenarios()
-    kinds = {r.kind for r in drawn if r.infeasible_for}
-    assert kinds == {"slippery", "overstretched", "wall"}
-    for r in drawn:
-        scenario = r.scenario()
-        if r.kind == "slippery":  # from rest, |a_horizontal| <= mu (|g| + a_max): x_K - x_0 <= that dt^2 K (K+1) / 2
-            mu = max(c.friction or math.inf for c in scenario.contacts)
-            k = scenario.num_intervals
-            reach = mu * (GRAVITY + scenario.max_acceleration) * scenario.dt**2 * k * (k + 1) / 2
-            assert scenario.final_position is not None
-            assert np.linalg.norm((scenario.final_position - scenario.initial_position)[:2]) > reach
-        elif r.kind == "overstretched":
-            left, right = (c.phases[0].position for c in scenario.contacts)
-            assert np.linalg.norm(left - right) > 2 * max(c.reach or 0.0 for c in scenario.contacts)
-        elif r.kind == "wall":
-            (hand,) = scenario.contacts
-            assert abs(hand.normal[2]) < 1e-12
-            assert hand.friction is not None
-            assert (GRAVITY - scenario.max_acceleration) / hand.friction > scenario.max_acceleration
 
 
 def test_gap_statistics_on_hand_made_numbers() -> None:
@@ -120,7 +77,7 @@ def wall_only() -> baloco.Scenario:
 def test_aqp_and_ipopt_both_reach_j1_zero_on_a_standing_robot() -> None:
     """Standing above the support polygon: aqp and every IPOPT start end balanced with J1 ~ 0 (< 1e-6 (M g)^2)."""
     pytest.importorskip("casadi")
-    from baloco.studies.baselines import problem8
+    from baloco.studies.bench.baselines import problem8
 
     scenario = standing()
     trajectory = baloco.solve(scenario, method="aqp")
@@ -135,7 +92,7 @@ def test_aqp_and_ipopt_both_reach_j1_zero_on_a_standing_robot() -> None:
 def test_fppsca_iterates_stay_balanced_and_match_ipopt_on_a_standing_robot() -> None:
     """Standing still tracks its reference exactly: fppsca and IPOPT both reach J2 ~ 0, every iterate balanced."""
     pytest.importorskip("casadi")
-    from baloco.studies.optimality import fppsca_run
+    from baloco.studies.bench.optimality import fppsca_run
 
     run = fppsca_run(standing(), OptimalityOptions(starts=3), seed=1)
     assert run.balanced and run.ipopt.balanced_count == 3
@@ -147,7 +104,7 @@ def test_fppsca_iterates_stay_balanced_and_match_ipopt_on_a_standing_robot() -> 
 def test_a_wall_alone_is_balanced_by_neither_aqp_nor_ipopt() -> None:
     """Infeasible by construction (a wall with friction 0.3): the independent check rejects aqp and every start."""
     pytest.importorskip("casadi")
-    from baloco.studies.baselines import problem8, problem13
+    from baloco.studies.bench.baselines import problem8, problem13
 
     scenario = wall_only()
     trajectory = baloco.solve(scenario, method="aqp", max_subproblems=40)

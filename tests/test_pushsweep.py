@@ -10,7 +10,7 @@ import pytest
 
 from baloco.cli import main
 from baloco.model import load_scenario, parse_scenario
-from baloco.studies import pushsweep
+from baloco.studies.mpc import push_sweep
 from conftest import SHORT
 
 pytestmark = pytest.mark.slow  # the studies run whole experiments
@@ -18,32 +18,32 @@ pytestmark = pytest.mark.slow  # the studies run whole experiments
 
 def test_push_times_follow_the_phases() -> None:
     """On walk the single-foot push falls mid step 2 (1.9-2.6 s) and the double-foot one mid 1.3-1.9 s."""
-    times = pushsweep.push_times(load_scenario("walk"))
+    times = push_sweep.push_times(load_scenario("walk"))
     assert times == {"single": 2.25, "double": 1.6}
-    assert pushsweep.push_times(load_scenario("walk-hand")) == times
+    assert push_sweep.push_times(load_scenario("walk-hand")) == times
 
 
 def test_without_hand_is_walk() -> None:
     """walk-hand without its hand has walk's contact points at every sample."""
-    bare = pushsweep.without_extra_contacts(load_scenario("walk-hand"))
+    bare = push_sweep.without_extra_contacts(load_scenario("walk-hand"))
     assert bare is not None
     walk = load_scenario("walk")
     for a, b in zip(bare.contact_sets, walk.contact_sets, strict=True):
         assert a.names == b.names
         np.testing.assert_array_equal(a.points, b.points)
-    assert pushsweep.without_extra_contacts(walk) is None
+    assert push_sweep.without_extra_contacts(walk) is None
 
 
 def test_bisection_brackets_the_threshold() -> None:
     """For a monotone survival test the bracket holds the threshold and is no wider than the resolution."""
-    low, high, probes = pushsweep.bisect(lambda size: size <= 13.3, 60.0, 0.5)
+    low, high, probes = push_sweep.bisect(lambda size: size <= 13.3, 60.0, 0.5)
     assert high is not None and low <= 13.3 < high and high - low <= 0.5
     assert all(ok == (size <= 13.3) for size, ok in probes)
-    assert pushsweep.bisect(lambda size: True, 60.0, 0.5)[:2] == (60.0, None)
+    assert push_sweep.bisect(lambda size: True, 60.0, 0.5)[:2] == (60.0, None)
 
 
-def small_options(seed: int) -> pushsweep.SweepOptions:
-    return pushsweep.SweepOptions(
+def small_options(seed: int) -> push_sweep.SweepOptions:
+    return push_sweep.SweepOptions(
         methods=("aqp",),
         directions=("left",),
         horizon=0.8,
@@ -59,8 +59,8 @@ def small_options(seed: int) -> pushsweep.SweepOptions:
 def test_sweep_is_reproducible(tmp_path: Path) -> None:
     """The same seed gives the same map; the files are written and the JSON holds every cell."""
     scenario = parse_scenario(SHORT)
-    first = pushsweep.sweep(scenario, small_options(7))
-    second = pushsweep.sweep(scenario, small_options(7))
+    first = push_sweep.sweep(scenario, small_options(7))
+    second = push_sweep.sweep(scenario, small_options(7))
     assert first.cells == second.cells
     assert {c.method for c in first.cells} == {"aqp", "open-loop:aqp"}
     paths = first.write(tmp_path)
@@ -84,10 +84,10 @@ def test_window_bound_brackets_the_independent_check() -> None:
     from baloco.balance import check_balance
     from baloco.control import mpc
     from baloco.control.plant import Disturbances, Push
-    from baloco.studies.pushbound import window_bound
+    from baloco.studies.mpc.push_bound import window_bound
 
     scenario = parse_scenario(SHORT)
-    options = pushsweep.SweepOptions(horizon=0.8, upper=40.0, resolution=2.0, noise=0.0)
+    options = push_sweep.SweepOptions(horizon=0.8, upper=40.0, resolution=2.0, noise=0.0)
     bound = window_bound(scenario, "aqp", "aqp", 0.3, "right", options)
     assert bound.fallen is not None and 0 < bound.survived < bound.fallen
 

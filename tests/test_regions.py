@@ -20,7 +20,7 @@ import baloco
 from baloco.balance import check_balance, task_verdict
 from baloco.cli import main
 from baloco.exceptions import OptionError, ScenarioError, TrajectoryFormatError, UnsupportedError
-from baloco.model import load_scenario, parse_scenario
+from baloco.model import fixed_centres, load_scenario, parse_scenario, with_foothold_regions
 from baloco.model.contacts import make_support
 from baloco.model.positions import ContactPositions
 from baloco.trajectory import Discretization, Trajectory
@@ -329,25 +329,10 @@ def test_fppsca_refuses_regions_with_a_clear_error(tmp_path: Path, capsys: pytes
     assert "Traceback" not in capsys.readouterr().err
 
 
-def test_stepping_stones_builtin_is_the_generated_walk() -> None:
-    """The stepping-stones built-in has the generator's regions: 20 x 20 cm squares, one per stepped foothold."""
-    from baloco.studies.stepping import STONE, stepping_stones
-
-    builtin, generated = load_scenario("stepping-stones"), stepping_stones()
-    assert len(builtin.free_phases) == len(generated.free_phases) == 4
-    for a, b in zip(builtin.free_phases, generated.free_phases, strict=True):
-        region = builtin.contacts[a.contact_index].phases[a.phase_index].region
-        assert region is not None
-        np.testing.assert_allclose(np.ptp(region.vertices, axis=0), [STONE, STONE, 0.0])
-        np.testing.assert_allclose(a.foothold.centre, b.foothold.centre)
-
-
 @pytest.mark.slow
 def test_stepping_stones_needs_the_regions() -> None:
     """aqp plans stepping-stones with regions (task done, the independent check passes on the recorded
     positions, each inside its region by the LP test) and not with the feet fixed at the stones' centres."""
-    from baloco.studies.stepping import fixed_centres
-
     scenario = load_scenario("stepping-stones")
     plan = baloco.solve(scenario, "aqp")
     assert plan.task is not None and plan.task.done, plan.task
@@ -418,8 +403,6 @@ def test_j1_never_increases_with_regions(
 
 def walk_with_play() -> baloco.Scenario:
     """walk, every foot phase after 0.5 s in a region giving its position 10 x 10 cm of play."""
-    from baloco.studies.footholds import with_foothold_regions
-
     return with_foothold_regions(load_scenario("walk"), after=0.5, size=(0.10, 0.10), play=True)
 
 

@@ -15,10 +15,11 @@ from baloco.balance import check_balance
 from baloco.control import mpc
 from baloco.control.mpc import DEFAULT_HORIZON
 from baloco.control.plant import Disturbances, Push
-from baloco.studies import pushsweep
-from baloco.studies.mpc_push import DEMO_DIRECTION, DEMO_IMPULSE, DEMO_SCENARIO
-from baloco.studies.optimality import OptimalityOptions
-from baloco.studies.paper_measures import STEP2, path_distance, settling_time
+from baloco.studies.bench.optimality import OptimalityOptions
+from baloco.studies.feasibility.stairs import StairsGrid, stairs_edit
+from baloco.studies.mpc import push_sweep
+from baloco.studies.mpc.push_claims import DEMO_DIRECTION, DEMO_IMPULSE, DEMO_SCENARIO
+from baloco.studies.paper.measures import STEP2, path_distance, settling_time
 from baloco.studies.reproduce import reproduce
 
 pytestmark = pytest.mark.slow  # the studies run whole experiments
@@ -41,6 +42,8 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[str]]:
         push_map=False,
         control_periods=(0.1,),
         optimality=OptimalityOptions.quick(),
+        grasp=False,
+        stairs=StairsGrid.quick(),
     )
     return path, lines
 
@@ -196,8 +199,8 @@ def test_push_demo_outcomes_are_this_runs(results: dict[str, Any]) -> None:
     gives, and the push is the documented one (mid single support, towards the wall)."""
     scenario = baloco.load_scenario(DEMO_SCENARIO)
     demo = results["numbers"]["mpc"]["push_demo"][0]
-    t = pushsweep.push_times(scenario)["single"]
-    impulse = DEMO_IMPULSE * np.array(pushsweep.DIRECTIONS[DEMO_DIRECTION])
+    t = push_sweep.push_times(scenario)["single"]
+    impulse = DEMO_IMPULSE * np.array(push_sweep.DIRECTIONS[DEMO_DIRECTION])
     assert demo["push"]["time"] == pytest.approx(t)
     np.testing.assert_allclose(demo["push"]["impulse"], impulse)
     plan = mpc.full_plan(scenario, demo["method"])
@@ -241,3 +244,28 @@ def test_optimality_section_counts_its_scenarios_verdicts(run: tuple[Path, list[
     walk = next(s for s in built if s["name"] == "walk")
     scenario = baloco.load_scenario("walk")
     assert walk["runs"]["aqp"]["balanced"] == check_balance(scenario, baloco.solve(scenario, method="aqp")).balanced
+
+
+def test_stairs_section_agrees_with_fresh_solves(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
+    """The step-up map's largest heights in results.json follow fresh solves of the rebuilt stairs: a height is
+    listed only if it and every lower height of the grid are balanced by the independent check, and the next
+    height of the grid is not (or the grid ends)."""
+    import yaml
+
+    from baloco.model import builtin_text, parse_scenario
+
+    grid = StairsGrid.quick()
+    found = results["numbers"]["stairs_steps"]
+    assert "## Step-up height of stairs" in run[0].read_text()
+    for method in grid.methods:
+        for hand in (True, False):
+            length = grid.lengths[0]
+            balanced = []
+            for height in grid.heights:
+                data = yaml.safe_load(builtin_text("stairs"))
+                stairs_edit(data, {"step_length": length, "step_height": height, "hand": 1.0 if hand else 0.0})
+                scenario = parse_scenario(data)
+                balanced.append(check_balance(scenario, baloco.solve(scenario, method)).balanced)
+            prefix = next((k for k, ok in enumerate(balanced) if not ok), len(balanced))
+            expected = grid.heights[prefix - 1] if prefix else None
+            assert found[method]["hand" if hand else "no hand"][f"{length:g}"] == expected

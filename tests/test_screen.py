@@ -15,7 +15,7 @@ import baloco
 from baloco.methods import conic
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, build, screen, socp
 from baloco.methods.fppsca.rows import ROW_FAMILIES
-from baloco.studies.longwalk import long_walk
+from baloco.model import long_walk
 
 
 def filled(name: str) -> tuple[socp.Subproblem, np.ndarray]:

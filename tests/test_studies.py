@@ -19,7 +19,10 @@ from hypothesis import strategies as st
 from baloco.cli import main
 from baloco.exceptions import OptionError, ScenarioError
 from baloco.model import builtin_text, parse_scenario
-from baloco.studies import feasibility, keys, runner, table
+from baloco.studies.feasibility import keys, maps, stairs
+from baloco.studies.feasibility import study as feasibility
+from baloco.studies.runner import cells as runner
+from baloco.studies.runner import table
 
 
 def mapping(name: str) -> dict[str, Any]:
@@ -100,7 +103,7 @@ def test_reference_height_shifts_reference_and_ends() -> None:
 def test_bad_key_names_what_is_there(key: str, named: str) -> None:
     """A key leading nowhere is an OptionError that says what the scenario has instead."""
     with pytest.raises(OptionError, match=named):
-        feasibility.check_axes(mapping("walk"), "builtin:walk", [feasibility.Axis(key, (0.5,))])
+        feasibility.check_axes(mapping("walk"), "builtin:walk", [maps.Axis(key, (0.5,))])
 
 
 def test_cli_bad_vary_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -200,7 +203,7 @@ def test_without_dask_only_the_sequential_path_runs(monkeypatch: pytest.MonkeyPa
 
 def test_invalid_cell_is_recorded_with_the_parser_message(tmp_path: Path) -> None:
     """A cell with mass <= 0 is recorded invalid with the message parse_scenario gives for that mapping."""
-    axes = [feasibility.Axis("robot.mass", (-5.0, 36.66))]
+    axes = [maps.Axis("robot.mass", (-5.0, 36.66))]
     result = feasibility.feasibility_study(
         mapping("walk"), "builtin:walk", "walk", axes, "aqp", runner.RunnerOptions(workers=1), tmp_path
     )
@@ -218,8 +221,8 @@ def test_invalid_cell_is_recorded_with_the_parser_message(tmp_path: Path) -> Non
 def test_a_cell_is_reproduced_from_its_row(tmp_path: Path) -> None:
     """Re-running a cell from the study file and its row's parameters gives the row's verdict and residual."""
     axes = [
-        feasibility.Axis("com.max_acceleration", (0.3, 1.0)),
-        feasibility.Axis("contacts.left_foot.friction", (0.3, 0.8)),
+        maps.Axis("com.max_acceleration", (0.3, 1.0)),
+        maps.Axis("contacts.left_foot.friction", (0.3, 0.8)),
     ]
     result = feasibility.feasibility_study(
         mapping("fpp-walk"), "builtin:fpp-walk", "fpp-walk", axes, "fppsca", runner.RunnerOptions(workers=1), tmp_path
@@ -250,7 +253,7 @@ def test_interrupt_leaves_a_partial_table_and_resume_does_no_cell_twice(tmp_path
     """Ctrl-C after 3 cells leaves those 3 in the table; --resume runs every other cell once and no cell twice."""
     marks = tmp_path / "marks"
     marks.mkdir()
-    axes = [feasibility.Axis("robot.mass", (30.0, 33.0, 36.0)), feasibility.Axis("com.max_acceleration", (4.0, 6.0))]
+    axes = [maps.Axis("robot.mass", (30.0, 33.0, 36.0)), maps.Axis("com.max_acceleration", (4.0, 6.0))]
     args = (mapping("walk"), "builtin:walk", "walk", axes, "aqp", runner.RunnerOptions(workers=1), tmp_path / "o")
     with pytest.raises(KeyboardInterrupt):
         feasibility.feasibility_study(*args, edit=functools.partial(_counting_edit, marks, 3))
@@ -273,7 +276,7 @@ def test_interrupt_leaves_a_partial_table_and_resume_does_no_cell_twice(tmp_path
 def test_stairs_edit_at_the_base_geometry_is_the_identity() -> None:
     """Tread 0.355 m, rise 0.15 m and the hand rebuild stairs as shipped (to rounding)."""
     data = mapping("stairs")
-    feasibility.stairs_edit(data, {"step_length": 0.355, "step_height": 0.15, "hand": 1.0})
+    stairs.stairs_edit(data, {"step_length": 0.355, "step_height": 0.15, "hand": 1.0})
     edited, shipped = parse_scenario(data), parse_scenario(mapping("stairs"))
     for a, b in zip(edited.contact_sets, shipped.contact_sets, strict=True):
         assert a.names == b.names
@@ -285,13 +288,13 @@ def test_stairs_edit_at_the_base_geometry_is_the_identity() -> None:
 def test_stairs_edit_puts_stair_k_at_k_treads_and_k_rises() -> None:
     """Each foot stands at x0 + k L, height k h on stair k; the final CoM is 2 rises above the start; no hand."""
     data = mapping("stairs")
-    feasibility.stairs_edit(data, {"step_length": 0.5, "step_height": 0.25, "hand": 0.0})
+    stairs.stairs_edit(data, {"step_length": 0.5, "step_height": 0.25, "hand": 0.0})
     scenario = parse_scenario(data)
     assert [c.name for c in scenario.contacts] == ["left_foot", "right_foot"]
-    stairs = {
+    heights = {
         round(float(p.position[0]), 9): round(float(p.position[2]), 12) for c in scenario.contacts for p in c.phases
     }
-    assert stairs == {0.14: 0.0, 0.64: 0.25, 1.14: 0.5}
+    assert heights == {0.14: 0.0, 0.64: 0.25, 1.14: 0.5}
     assert scenario.final_position is not None
     np.testing.assert_allclose(scenario.final_position, [1.14, 0.0, 0.6 + 0.5], atol=1e-12)
 
@@ -299,9 +302,9 @@ def test_stairs_edit_puts_stair_k_at_k_treads_and_k_rises() -> None:
 def test_largest_height_is_the_top_of_the_balanced_run_from_the_bottom() -> None:
     """Balanced at 0.1 and 0.2, not at 0.3, balanced at 0.4: the largest height is 0.2; failing at 0.1: nan."""
     axes = (
-        feasibility.Axis("hand", (1.0,)),
-        feasibility.Axis("step_length", (0.3, 0.4)),
-        feasibility.Axis("step_height", (0.1, 0.2, 0.3, 0.4)),
+        maps.Axis("hand", (1.0,)),
+        maps.Axis("step_length", (0.3, 0.4)),
+        maps.Axis("step_height", (0.1, 0.2, 0.3, 0.4)),
     )
     verdicts = {0.3: ["balanced", "balanced", "not_balanced", "balanced"], 0.4: ["not_balanced"] * 4}
     rows = [
@@ -309,7 +312,7 @@ def test_largest_height_is_the_top_of_the_balanced_run_from_the_bottom() -> None
         for length, statuses in verdicts.items()
         for h, status in zip(axes[2].values, statuses, strict=True)
     ]
-    result = feasibility.FeasibilityMap("stairs", "aqp", axes, rows, Path("unused.csv"))
-    best = feasibility.largest_heights(result)
+    result = maps.FeasibilityMap("stairs", "aqp", axes, rows, Path("unused.csv"))
+    best = stairs.largest_heights(result)
     assert best[(0.3, True)] == 0.2
     assert math.isnan(best[(0.4, True)])

@@ -29,7 +29,11 @@ import psutil  # noqa: E402
 
 from baloco.cli import main  # noqa: E402
 from baloco.model import builtin_text, parse_scenario  # noqa: E402
-from baloco.studies import feasibility, keys, pushsweep, runner, table  # noqa: E402
+from baloco.studies.feasibility import keys, maps  # noqa: E402
+from baloco.studies.feasibility import study as feasibility  # noqa: E402
+from baloco.studies.mpc import push_sweep  # noqa: E402
+from baloco.studies.runner import cells as runner  # noqa: E402
+from baloco.studies.runner import table  # noqa: E402
 from test_mpc import SHORT  # noqa: E402
 
 pytestmark = pytest.mark.slow  # every test starts or uses a cluster of worker processes (seconds)
@@ -55,10 +59,10 @@ def walk() -> dict[str, Any]:
 
 
 FRICTION = "contacts.left_foot.friction"
-AXES = [feasibility.Axis("com.max_acceleration", (0.05, 2.525, 5.0)), feasibility.Axis(FRICTION, (0.4, 0.6, 0.8))]
+AXES = [maps.Axis("com.max_acceleration", (0.05, 2.525, 5.0)), maps.Axis(FRICTION, (0.4, 0.6, 0.8))]
 
 
-def study(options: runner.RunnerOptions, folder: Path, **extra: Any) -> feasibility.FeasibilityMap:
+def study(options: runner.RunnerOptions, folder: Path, **extra: Any) -> maps.FeasibilityMap:
     return feasibility.feasibility_study(walk(), "builtin:walk", "walk", AXES, "aqp", options, folder, **extra)
 
 
@@ -94,14 +98,14 @@ def test_sequential_and_distributed_maps_are_identical(client: Any, tmp_path: Pa
 
 
 def test_push_sweep_on_the_cluster_is_the_sequential_sweep(client: Any, tmp_path: Path) -> None:
-    """`baloco push-sweep --scheduler` gives, cell by cell, the map of the in-process pushsweep.sweep."""
+    """`baloco push-sweep --scheduler` gives, cell by cell, the map of the in-process push_sweep.sweep."""
     scenario_file = tmp_path / "short.yaml"
     scenario_file.write_text(yaml.safe_dump(SHORT))
     argv = ["push-sweep", str(scenario_file), "--method", "aqp", "--direction", "left", "--time", "double=0.3"]
     argv += ["--horizon", "0.8", "--upper", "20", "--resolution", "4", "--seed", "5", "--quiet"]
-    expected = pushsweep.sweep(
+    expected = push_sweep.sweep(
         parse_scenario(SHORT),
-        pushsweep.SweepOptions(
+        push_sweep.SweepOptions(
             methods=("aqp",),
             directions=("left",),
             horizon=0.8,
@@ -270,7 +274,7 @@ def test_the_workers_drop_only_the_heartbeat_failure_of_a_closed_scheduler() -> 
     """The local workers' log filter drops distributed's "Failed to communicate with scheduler during
     heartbeat." record (what a worker logs, with a traceback, after Ctrl-C closed its scheduler) and keeps
     every other worker record, e.g. its "Unexpected exception during heartbeat. Closing worker."."""
-    from baloco.studies.runner import _not_a_heartbeat_failure
+    from baloco.studies.runner.cells import _not_a_heartbeat_failure
 
     def record(message: str) -> logging.LogRecord:
         return logging.LogRecord("distributed.worker", logging.ERROR, __file__, 1, message, None, None)

@@ -187,9 +187,8 @@ def test_whole_body_puts_a_region_foot_where_the_plan_chose(tmp_path: Path) -> N
     contact frame within the contract's 5 mm of the chosen position once it has landed, 3 cm from the default."""
     from baloco import solve
     from baloco.balance import judge
-    from baloco.model import save_scenario
+    from baloco.model import save_scenario, with_foothold_regions
     from baloco.model.positions import ContactPositions
-    from baloco.studies.footholds import with_foothold_regions
 
     scenario = with_foothold_regions(load_scenario("walk-romeo"), 1.6, size=(0.1, 0.1), play=True)
     table = {name: rows.copy() for name, rows in scenario.positions.table.items()}

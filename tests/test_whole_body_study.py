@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from baloco.studies.results import Results
-from baloco.studies.whole_body import TITLE, bench_whole_body_ik, ik_markdown, whole_body_section
+from baloco.studies.bench.whole_body_ik import bench_whole_body_ik, ik_markdown
+from baloco.studies.robot.whole_body import TITLE, whole_body_section
+from baloco.studies.runner.results import Results
 
 
 def test_without_the_robot_extra_the_section_is_a_skip_note(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -24,6 +24,7 @@ if TYPE_CHECKING:
 def cmd_reproduce(args: argparse.Namespace) -> int:
     """Regenerate the paper's figures and results.md."""
     from ..studies.bench.optimality import OptimalityOptions
+    from ..studies.feasibility.stairs import StairsGrid
     from ..studies.reproduce import reproduce
 
     with ProgressBar(None, "reproduce", quiet=args.quiet) as bar:
@@ -34,6 +35,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
                 push_map=False,
                 control_periods=(0.1,),
                 optimality=OptimalityOptions.quick(),
+                grasp=False,
+                stairs=StairsGrid.quick(),
             )
         else:
             results = reproduce(Path(args.out), progress=bar.report)
@@ -196,7 +199,8 @@ def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
     p.add_argument(
         "--quick",
         action="store_true",
-        help="skip the push-recovery map and the 0.05 s control period; a small optimality study",
+        help="skip the push-recovery map, the 0.05 s control period and the grasp table; a small optimality study "
+        "and a coarse stairs step-up map",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
     p.set_defaults(func=cmd_reproduce)

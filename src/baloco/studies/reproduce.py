@@ -3,8 +3,9 @@
 :func:`reproduce` runs the Section 3.3 scenarios with ``aqp`` (Figs. 2-4 and
 the convergence of J1) and the Section 4.3 ones with ``fppsca`` (Figs. 6-8 and
 both methods side by side) (:mod:`.paper.claims`), then receding-horizon
-control (:mod:`.mpc.section`), the whole-body execution (:mod:`.robot.whole_body`) and the optimality study
-(:mod:`.bench.optimality`). Every "holds?" verdict in ``results.md`` is
+control (:mod:`.mpc.section`), the whole-body execution (:mod:`.robot.whole_body`), what a grasp buys
+(:mod:`.mpc.grasp`), the step-up map of ``stairs`` (:mod:`.feasibility.stairs`) and the optimality study
+(:mod:`.bench.optimality`): each room's section of ``results.md``. Every "holds?" verdict in ``results.md`` is
 computed from this run; nothing is copied from the paper except the paper's
 own numbers.
 """
@@ -20,12 +21,15 @@ from pathlib import Path
 
 from ..exceptions import OptionError
 from .bench.optimality import OptimalityOptions
-from .bench.optimality_report import default_runner, optimality_section
+from .bench.optimality_report import optimality_section
+from .feasibility.stairs import StairsGrid, stairs_section
 from .feasibility.stepping import stepping_section
+from .mpc.grasp import grasp_section
 from .mpc.section import mpc_section
 from .paper.claims import section3, section4
 from .paper.report import markdown, results_json
 from .robot.whole_body import whole_body_section
+from .runner.cells import default_runner
 from .runner.results import Progress, Results
 
 
@@ -38,6 +42,8 @@ def reproduce(
     control_periods: Sequence[float] = (0.1, 0.05),
     whole_body: bool = True,
     optimality: OptimalityOptions | None = OptimalityOptions(),  # noqa: B008 - frozen, never mutated
+    grasp: bool = True,
+    stairs: StairsGrid | None = StairsGrid(),  # noqa: B008 - frozen, never mutated
 ) -> Path:
     """Run the paper's experiments; write their figures (PNG), ``results.md`` and ``results.json`` to ``out_dir``.
 
@@ -54,6 +60,9 @@ def reproduce(
         optimality: The optimality study's options (:mod:`.bench.optimality`; skipped without CasADi), ``None``
             to leave it out; :meth:`OptimalityOptions.quick` for a small one. Its cells run on the local
             cores (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed.
+        grasp: Also measure what a grasp buys on ``stairs-grasp`` (:mod:`.mpc.grasp`; a push sweep, about 20 s).
+        stairs: The grid of the ``stairs`` step-up map (:mod:`.feasibility.stairs`), ``None`` to leave it out;
+            :meth:`StairsGrid.quick` for a coarse one. Its cells and figure are written beside ``results.md``.
 
     Returns:
         The path of ``results.md``.
@@ -82,6 +91,10 @@ def reproduce(
         mpc_section(out, results, report, control_periods, push_map)
     if whole_body:
         whole_body_section(out, results, report, min(repeats, 5))
+    if grasp:
+        grasp_section(results, report)
+    if stairs is not None:
+        stairs_section(out, results, report, stairs)
     if optimality is not None:
         optimality_section(results, report, optimality, default_runner(optimality.case_count))
     (out / "results.md").write_text(markdown(results, repeats), encoding="utf-8")

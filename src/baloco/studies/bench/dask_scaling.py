@@ -1,4 +1,5 @@
-"""Benchmark of the study runner: a push sweep on 1 worker (in process) and on a local cluster of 2, interleaved.
+"""Scaling of the study runner on Dask, for ``baloco bench``: a push sweep on 1 worker (in process) and on a local
+cluster of 2, interleaved.
 
 Reported: the wall time of each (the cluster's, with and without its start),
 the speed-up, and the runner's overhead per cell, measured two ways: the
@@ -12,7 +13,7 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from ...model import load_scenario
@@ -128,9 +129,11 @@ def _collect_into(into: dict[int, Outcome[Any]], indices: list[int]) -> Callable
 
 
 def bench_options(quick: bool) -> SweepOptions:
-    """The sweep timed: the default map (48 cells on walk-hand), or a coarse one for ``quick``."""
+    """The sweep timed: the default map (48 cells on walk-hand), or a coarse one of 8 aqp cells for ``quick``."""
     if quick:
-        return SweepOptions(horizon=0.8, upper=40.0, resolution=10.0, settle=0.5, directions=("forward", "left"))
+        return SweepOptions(
+            methods=("aqp",), horizon=0.8, upper=40.0, resolution=10.0, settle=0.5, directions=("forward",)
+        )
     return SweepOptions()
 
 
@@ -191,3 +194,22 @@ def bench_runner(
         identical=identical,
         load=load,
     )
+
+
+def bench_dask_scaling(quick: bool, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """:func:`bench_runner` for ``baloco bench``: :meth:`RunnerBench.to_dict`, or ``{"skipped": why}`` without
+    dask.distributed (the ``studies`` extra)."""
+    try:
+        import distributed  # noqa: F401
+    except ImportError as exc:
+        return {"skipped": f"dask.distributed is not installed (pip install baloco[studies]): {exc}"}
+    return bench_runner(quick=quick, progress=progress).to_dict()
+
+
+def scaling_markdown(block: dict[str, Any]) -> list[str]:
+    """The ``baloco bench`` section of :func:`bench_dask_scaling`'s block."""
+    lines = ["", "## Study runner on Dask", ""]
+    if "skipped" in block or not block:
+        return [*lines, f"Skipped: {block.get('skipped', 'not measured')}."]
+    measured = RunnerBench(**{f.name: block[f.name] for f in fields(RunnerBench)})
+    return [*lines, measured.markdown()]

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ...trajectory.details import jsonable
-from ..runner.cells import Outcome, RunnerOptions, run_cells, runner_options
+from ..runner.cells import Outcome, RunnerOptions, run_cells
 from ..runner.results import Progress, Results
 from .optimality import RISE, CaseResult, MethodRun, OptimalityOptions, cases, run_case
 
@@ -205,21 +205,6 @@ def section_lines(results: Sequence[CaseResult], options: OptimalityOptions, sec
     if failed:
         lines += ["", "Cells with an error: " + "; ".join(f"{r.name}: {r.error}" for r in failed) + "."]
     return lines
-
-
-SEQUENTIAL_BELOW = 10  # cells: fewer run in this process, where starting a local cluster costs more than it saves
-
-
-def default_runner(cells: int) -> RunnerOptions:
-    """For ``cells`` cells: one worker per core (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed and
-    there are at least :data:`SEQUENTIAL_BELOW` cells, else in this process."""
-    if cells < SEQUENTIAL_BELOW:
-        return RunnerOptions(workers=1)
-    try:
-        import distributed  # noqa: F401
-    except ImportError:
-        return RunnerOptions(workers=1)
-    return runner_options()
 
 
 def casadi_missing() -> str | None:

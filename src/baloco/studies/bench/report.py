@@ -7,8 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from ..robot.whole_body import ik_markdown
+from .dask_scaling import scaling_markdown
 from .timing import FPPSCA_SUBPROBLEMS, PAPER_HARDWARE
+from .whole_body_ik import ik_markdown
 
 
 def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
@@ -232,6 +233,7 @@ def markdown(data: dict[str, Any]) -> str:
             f"{_fmt(r.get('rss_before_solve_mb'), '.1f')} | {_fmt(r.get('tracemalloc_peak_mb'), '.1f')} |"
         )
     lines += ik_markdown(data.get("whole_body_ik", {}))
+    lines += scaling_markdown(data.get("dask_scaling", {}))
     large = data.get("fppsca", {}).get("large_headon", {})
     if large.get("status") == "ok":
         lines += [

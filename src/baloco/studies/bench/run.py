@@ -7,6 +7,8 @@
 - ``scaling.png``: time per subproblem and per solve against K, log-log, fitted slopes;
 - ``comparison.png``: each method against IPOPT head-on, to balanced and to convergence.
 
+It also times the study runner on Dask (:mod:`.dask_scaling`, skipped without the ``studies`` extra).
+
 The measurements are in :mod:`.timing`.
 """
 
@@ -20,7 +22,7 @@ from typing import Any
 
 from ...exceptions import BalocoError
 from ...trajectory.details import jsonable
-from ..robot.whole_body import bench_whole_body_ik
+from .dask_scaling import bench_dask_scaling
 from .fppsca import bench_fppsca
 from .report import figures, markdown, targets
 from .timing import (
@@ -33,6 +35,7 @@ from .timing import (
     bench_scenarios,
     machine,
 )
+from .whole_body_ik import bench_whole_body_ik
 
 FORMAT = "baloco-bench/1"
 
@@ -69,6 +72,7 @@ def run_bench(out: str | Path = "bench", quick: bool = False, progress: Callable
     data["memory"] = bench_memory(say, quick)
     data["whole_body_ik"] = bench_whole_body_ik(say)
     data["fppsca"] = bench_fppsca(budget, say, quick)
+    data["dask_scaling"] = bench_dask_scaling(quick, say)
     data["targets"] = targets(data)
     data["figures"] = figures(data, folder)
     (folder / "bench.json").write_text(json.dumps(jsonable(data), indent=1, allow_nan=False) + "\n", encoding="utf-8")

@@ -9,14 +9,18 @@ to which every height of the grid is balanced (:func:`largest_heights`).
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Mapping, MutableMapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import yaml
 
 from ...model import builtin_text
-from ..runner.cells import RunnerOptions
+from ...trajectory.details import jsonable
+from ..runner.cells import RunnerOptions, default_runner
+from ..runner.results import Results, add_figure
 from .maps import Axis, CellStatus, FeasibilityMap
 from .study import feasibility_study
 
@@ -25,6 +29,33 @@ STEP_HEIGHT = "step_height"
 HAND = "hand"
 STAIRS_LENGTHS = (0.2, 0.3, 0.355, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)  # [m]
 STAIRS_HEIGHTS = tuple(round(0.1 * k, 3) for k in range(1, 16))  # [m]
+TITLE = "Step-up height of stairs (feasibility map)"
+
+
+@dataclass(frozen=True)
+class StairsGrid:
+    """The grid of :func:`stairs_section`.
+
+    Attributes:
+        lengths: Step lengths (treads) [m].
+        heights: Step heights (rises) [m], increasing.
+        methods: Methods mapped, one map each.
+    """
+
+    lengths: tuple[float, ...] = STAIRS_LENGTHS
+    heights: tuple[float, ...] = STAIRS_HEIGHTS
+    methods: tuple[str, ...] = ("aqp", "fppsca")
+
+    @classmethod
+    def quick(cls) -> StairsGrid:
+        """A coarse grid of 2 lengths x 2 heights (8 cells per method, run in this process), for ``baloco
+        reproduce --quick``."""
+        return cls(lengths=(0.355, 0.9), heights=(0.7, 1.4))
+
+    @property
+    def cells(self) -> int:
+        """Cells per method: lengths x heights x hand or not."""
+        return 2 * len(self.lengths) * len(self.heights)
 
 
 def stairs_edit(data: MutableMapping[str, Any], params: Mapping[str, float]) -> None:
@@ -79,6 +110,58 @@ def largest_heights(result: FeasibilityMap) -> dict[tuple[float, bool], float]:
     return out
 
 
+@dataclass(frozen=True)
+class StairsStepMap:
+    """What :func:`stairs_step_map` found.
+
+    Attributes:
+        lengths: Step lengths of the grid [m].
+        heights: Step heights of the grid [m].
+        best: Per method, per (step length, hand): the largest height up to which every height is balanced
+            (``nan`` when the lowest fails; :func:`largest_heights`).
+        figure: The figure of ``best`` against the step length.
+    """
+
+    lengths: tuple[float, ...]
+    heights: tuple[float, ...]
+    best: dict[str, dict[tuple[float, bool], float]]
+    figure: Path
+
+    def markdown(self) -> str:
+        """A markdown table of the largest balanced height per step length, one column per method and hand."""
+        top = max(self.heights)
+        columns = [(m, hand) for m in self.best for hand in (True, False)]
+        lines = [
+            "Largest step-up height [m] of `stairs` against the step length (tread) [m]: the highest rise of the "
+            f"grid {min(self.heights):g}, {sorted(self.heights)[1]:g}, ..., {top:g} m up to which every rise is "
+            f"balanced (>= {top:g}: the whole grid; -: not even the lowest). Balance only: the scenario has no leg "
+            "kinematics.",
+            "",
+            "| step length [m] | "
+            + " | ".join(f"{m} {'with' if h else 'without'} the hand" for m, h in columns)
+            + " |",
+            "|---|" + "---|" * len(columns),
+        ]
+        for length in self.lengths:
+            values = [self.best[m].get((length, hand), math.nan) for m, hand in columns]
+            shown = ["-" if math.isnan(v) else (f">= {v:g}" if v >= top else f"{v:g}") for v in values]
+            lines.append(f"| {length:g} | " + " | ".join(shown) + " |")
+        return "\n".join(lines)
+
+    def numbers(self) -> dict[str, Any]:
+        """``best`` for JSON: method -> ``hand`` or ``no hand`` -> step length (``%g``) -> height (``None``: none)."""
+        found: dict[str, Any] = jsonable(
+            {
+                method: {
+                    "hand" if hand else "no hand": {f"{length:g}": by[(length, hand)] for length in self.lengths}
+                    for hand in (True, False)
+                }
+                for method, by in self.best.items()
+            }
+        )
+        return found
+
+
 def stairs_step_map(
     folder: Path,
     runner: RunnerOptions,
@@ -87,12 +170,11 @@ def stairs_step_map(
     heights: Sequence[float] = STAIRS_HEIGHTS,
     resume: bool = False,
     progress: Callable[[str], None] | None = None,
-) -> tuple[str, Path]:
+) -> StairsStepMap:
     """The largest step-up height against the step length on ``stairs``, with and without the hand, per method.
 
-    Writes ``folder/stairs-steps-METHOD.csv`` (every cell, with ``.md`` and ``.png``) and
-    ``folder/stairs-steps.png``; returns a markdown table of the largest balanced height per step length and
-    that figure.
+    Writes ``folder/stairs-steps-METHOD.csv`` (every cell, with ``.md`` and ``.png``) and the figure
+    ``folder/stairs-steps.png``.
     """
     base = yaml.safe_load(builtin_text("stairs"))
     axes = (Axis(HAND, (1.0, 0.0)), Axis(STEP_LENGTH, tuple(lengths)), Axis(STEP_HEIGHT, tuple(heights)))
@@ -112,23 +194,9 @@ def stairs_step_map(
             stem=f"stairs-steps-{method}",
         )
         best[method] = largest_heights(result)
-    top = max(heights)
-    columns = [(m, hand) for m in methods for hand in (True, False)]
-    lines = [
-        "Largest step-up height [m] of `stairs` against the step length (tread) [m]: the highest rise of the grid "
-        f"{min(heights):g}, {sorted(heights)[1]:g}, ..., {top:g} m up to which every rise is balanced "
-        f"(>= {top:g}: the whole grid; -: not even the lowest). Balance only: the scenario has no leg kinematics.",
-        "",
-        "| step length [m] | " + " | ".join(f"{m} {'with' if h else 'without'} the hand" for m, h in columns) + " |",
-        "|---|" + "---|" * len(columns),
-    ]
-    for length in lengths:
-        values = [best[m].get((length, hand), math.nan) for m, hand in columns]
-        shown = ["-" if math.isnan(v) else (f">= {v:g}" if v >= top else f"{v:g}") for v in values]
-        lines.append(f"| {length:g} | " + " | ".join(shown) + " |")
     figure = folder / "stairs-steps.png"
     _plot_largest(lengths, best, figure)
-    return "\n".join(lines), figure
+    return StairsStepMap(tuple(lengths), tuple(heights), best, figure)
 
 
 def _plot_largest(lengths: Sequence[float], best: Mapping[str, Mapping[tuple[float, bool], float]], path: Path) -> None:
@@ -150,3 +218,21 @@ def _plot_largest(lengths: Sequence[float], best: Mapping[str, Mapping[tuple[flo
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def stairs_section(out: Path, results: Results, progress: Callable[[str], None], grid: StairsGrid) -> None:
+    """Map ``grid`` (cells and figure into ``out``) and add the step-up table to ``results``: a section, the
+    figure and ``numbers["stairs_steps"]`` (:meth:`StairsStepMap.numbers`)."""
+    start = time.perf_counter()
+    found = stairs_step_map(
+        out, default_runner(grid.cells), grid.methods, grid.lengths, grid.heights, progress=progress
+    )
+    lines = [
+        *found.markdown().splitlines(),
+        "",
+        f"{grid.cells} cells per method, every cell in `stairs-steps-METHOD.csv` "
+        f"({time.perf_counter() - start:.1f} s for this section; docs/studies.md).",
+    ]
+    results.sections.append((TITLE, lines))
+    add_figure(results, "stairs: largest step-up height against the step length", found.figure)
+    results.numbers["stairs_steps"] = found.numbers()

@@ -87,6 +87,21 @@ def runner_options(
     return RunnerOptions(workers=workers, scheduler=scheduler)
 
 
+SEQUENTIAL_BELOW = 10  # cells: fewer run in this process, where starting a local cluster costs more than it saves
+
+
+def default_runner(cells: int) -> RunnerOptions:
+    """For ``cells`` cells: one worker per core (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed and
+    there are at least :data:`SEQUENTIAL_BELOW` cells, else in this process."""
+    if cells < SEQUENTIAL_BELOW:
+        return RunnerOptions(workers=1)
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        return RunnerOptions(workers=1)
+    return runner_options()
+
+
 @dataclass(frozen=True)
 class Outcome(Generic[R]):
     """What one cell gave.
