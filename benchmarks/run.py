@@ -9,7 +9,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from baloco.studies.bench import run_bench
+from baloco.studies.bench.run import run_bench
 
 
 def main(argv: list[str] | None = None) -> int:

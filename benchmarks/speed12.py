@@ -10,7 +10,7 @@ head-on (CasADi) in the same process:
 - fpp-walk (K = 45), 5 subproblems, ``terminal=False``: whole ``solve`` against IPOPT;
 - the long walk of 153 steps (K = 1995): whole ``solve`` against IPOPT (as
   ``bench_fppsca.bench_large_headon``), and per subproblem against the 3-step walk (K = 45,
-  as ``bench_timing.bench_scaling``);
+  as ``baloco.studies.bench.timing.bench_scaling``);
 - the closed loop (walk, H = 1.6 s, period 0.1 s): median and p99 per period.
 
 The medians over all rounds are printed per tree. ``--quick`` skips K = 1995.
@@ -31,8 +31,8 @@ import json, statistics, sys, time
 import numpy as np
 from baloco import load_scenario, solve
 from baloco.control import mpc
-from baloco.studies.baselines import head_on
-from baloco.studies.longwalk import long_walk
+from baloco.studies.bench.baselines import head_on
+from baloco.model import long_walk
 
 quick = sys.argv[1] == "1"
 out = {}
