@@ -1,6 +1,6 @@
 """The issue-12 speed measurements of fppsca: IPOPT head-on at K ~ 2000, and the closed loop's period time.
 
-Both in the same run as the rest of ``baloco bench`` (``bench_timing``); the
+Both in the same run as the rest of ``baloco bench`` (:mod:`.timing`); the
 K = 45 head-on ratio is :func:`baloco.studies.bench.timing.bench_baselines`'.
 """
 
