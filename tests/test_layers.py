@@ -37,10 +37,6 @@ STUDY_ROOMS: dict[str, frozenset[str]] = {
     "bench": frozenset({"runner", "mpc"}),  # the Dask scaling report times the push sweep's cells
     "reproduce": frozenset({"runner", "paper", "mpc", "feasibility", "robot", "bench"}),  # every room's section
 }
-# Study modules no other module imports, each with what calls it.
-CALLED_FROM_PYTHON = {
-    "baloco.studies.mpc.push_bound": "docs/mpc.md's push bounds (window_bound, cross_bound), run from Python",
-}
 
 
 def module_name(path: Path) -> str:
@@ -211,10 +207,9 @@ def test_each_study_room_imports_only_the_rooms_it_lists() -> None:
 
 
 def test_every_study_module_is_imported() -> None:
-    """Every module of baloco.studies is imported by another module (``reproduce`` by the CLI), or listed in
-    CALLED_FROM_PYTHON: no dead study."""
+    """Every module of baloco.studies is imported by another module (``reproduce`` by the CLI): no dead study."""
     edges = graph()
     imported = {t for targets in edges.values() for t in targets}
     study_modules = {m for m in edges if layer(m) == "studies" and m.count(".") == 3}
-    assert sorted(study_modules - imported - set(CALLED_FROM_PYTHON)) == []
+    assert sorted(study_modules - imported) == []
     assert "baloco.studies.reproduce" in imported

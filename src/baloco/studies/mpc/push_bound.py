@@ -13,14 +13,16 @@ does; the *controller* (or *window*) of method W is a fresh
 - :func:`cross_bound`: the largest push W's closed loop survives from S's
   state (the plant copied at the push period, W's controller from there).
 
-With S = W's own method the second is the sweep's cell up to the warm start.
+With S = W's own method the second is the sweep's cell up to the warm start. :func:`bound_lines` measures
+both on the two cells docs/mpc.md ("The push map") discusses, for the MPC section of ``results.md``.
 """
 
 from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Mapping
+import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,10 +30,14 @@ import numpy as np
 
 from ...control.mpc import Controller, MpcOptions, Run, start
 from ...control.plant import Disturbances, Push
-from ...model import Scenario
-from .push_sweep import DIRECTIONS, SweepOptions, bisect
+from ...model import Scenario, load_scenario
+from .push_sweep import DIRECTIONS, SweepOptions, bisect, without_extra_contacts
 
 WINDOW_SUBPROBLEMS = 50  # fppsca budget of the bound's windows (the controller's default is 5)
+# The push-map cells of walk-hand without the hand, pushed left, where fppsca stays below 90 % of aqp (docs/mpc.md).
+BOUND_CELLS = (("single", 2.25), ("double", 1.6))
+BOUND_DIRECTION = "left"
+BOUND_RESOLUTION = 0.5  # [N s] asked; the bisection stops at 0.47 N s
 
 
 @dataclass(frozen=True)
@@ -100,3 +106,51 @@ def cross_bound(
 
     survived, fallen, _ = bisect(survives, options.upper, options.resolution)
     return Bound(state, controller, survived, fallen)
+
+
+def bound_lines(
+    progress: Callable[[str], None], methods: Sequence[str] = ("aqp", "fppsca")
+) -> tuple[list[str], list[dict[str, Any]]]:
+    """:func:`window_bound` and :func:`cross_bound` on :data:`BOUND_CELLS` from each method's pre-push state, as
+    markdown lines and JSON rows (cell, time, state, window and closed loop per controller) [N s]."""
+    start_time = time.perf_counter()
+    scenario = without_extra_contacts(load_scenario("walk-hand"))
+    assert scenario is not None  # walk-hand has a hand
+    options = SweepOptions(resolution=BOUND_RESOLUTION)
+    rows: list[dict[str, Any]] = []
+    lines = [
+        f"Push bounds on two cells of the map of `{scenario.name}`, pushed {BOUND_DIRECTION} (docs/mpc.md, "
+        f'"The push map"; bisection to {BOUND_RESOLUTION:g} N s): from the pre-push state of each method, the '
+        "largest push with a balanced window plan one period after it (a fresh controller; fppsca windows with "
+        f"{WINDOW_SUBPROBLEMS} subproblems), and the largest push a closed loop started cold from that state survives.",
+        "",
+        "| cell | from the pre-push state of | window: "
+        + " / ".join(methods)
+        + " | closed loop: "
+        + " / ".join(methods)
+        + " |",
+        "|---|---|---|---|",
+    ]
+    for phase, t in BOUND_CELLS:
+        for state in methods:
+            progress(f"push bounds: {phase} support t = {t:g} s from {state}'s state")
+            window = [window_bound(scenario, state, m, t, BOUND_DIRECTION, options).survived for m in methods]
+            closed = [cross_bound(scenario, state, m, t, BOUND_DIRECTION, options).survived for m in methods]
+            rows.append(
+                {
+                    "cell": phase,
+                    "time": t,
+                    "state": state,
+                    "window": dict(zip(methods, window, strict=True)),
+                    "closed_loop": dict(zip(methods, closed, strict=True)),
+                }
+            )
+            lines.append(
+                f"| {phase} {BOUND_DIRECTION} ({t:g} s) | {state} | "
+                + " / ".join(f"{v:.1f}" for v in window)
+                + " | "
+                + " / ".join(f"{v:.1f}" for v in closed)
+                + " |"
+            )
+    lines += ["", f"({time.perf_counter() - start_time:.1f} s for these bounds.)"]
+    return lines, rows

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -17,6 +18,7 @@ from ...control.mpc import DEFAULT_HORIZON
 from ...methods import METHODS
 from ..runner.results import Progress, Results, add_figure
 from .footholds import adaptation_summary
+from .push_bound import bound_lines
 from .push_claims import (
     DEMO_DIRECTION,
     outcome_text,
@@ -54,6 +56,7 @@ def mpc_section(
         ["open-loop plan", "closed loop, pushed"],
     )
     mapped = run_push_map(out, progress, scenario, methods) if push_map else None
+    bound_rows: list[dict[str, Any]] = []
     reproducible_claim(results, progress, scenario, mapped)
 
     lines = [
@@ -98,6 +101,8 @@ def mpc_section(
             *push_map_summary(results, scenario, mapped, methods),
             *adaptation_summary(results, mapped, scenario),
         ]
+        bounds, bound_rows = bound_lines(progress)
+        lines += ["", "### Push bounds", "", *bounds]
         results.figures.append((f"push recovery map, {mapped.scenario}", f"{stem}.png"))
     else:
         results.notes.append("Push map skipped (`push_map=False`); `baloco push-sweep walk-hand` makes it.")
@@ -107,4 +112,5 @@ def mpc_section(
         "runs": [asdict(r) for r in runs],
         "push_demo": [o.to_dict() for o in outcomes],
         "push_map": None if mapped is None else f"push-map-{mapped.scenario}.json",
+        "push_bounds": bound_rows,
     }
