@@ -54,7 +54,8 @@ def reproduce(
             times are compared with their median); tests pass a small number.
         mpc: Also measure receding-horizon control (:mod:`.mpc.section`):
             closed-loop solve times and subproblems, a push demonstration.
-        push_map: With ``mpc``, also run the push map of ``walk-hand`` with its foothold-adaptation column (minutes).
+        push_map: With ``mpc``, also run the push map of ``walk-hand`` with its foothold-adaptation column and the
+            push bounds of docs/mpc.md (:mod:`.mpc.push_bound`; minutes).
         control_periods: With ``mpc``, the control periods [s] the walks are run at.
         whole_body: Also execute the plans on Romeo (:mod:`.robot.whole_body`; skipped without the robot extra).
         optimality: The optimality study's options (:mod:`.bench.optimality`; skipped without CasADi), ``None``
