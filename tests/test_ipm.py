@@ -17,7 +17,7 @@ import baloco
 from baloco.conic import clarabel_cones, clarabel_settings, compile_kernels, cones, ipm, kkt
 from baloco.exceptions import SolverError
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, subsolve
-from baloco.studies.longwalk import long_walk
+from baloco.model import long_walk
 from baloco.trajectory import Status, Termination
 
 compile_kernels()  # the tests call the kernels directly, compiled as the solver runs them

@@ -16,7 +16,7 @@ import baloco
 from baloco.conic import clarabel_cones, clarabel_settings, screen
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, subsolve
 from baloco.methods.fppsca.rows import ROW_FAMILIES
-from baloco.studies.longwalk import long_walk
+from baloco.model import long_walk
 
 
 def filled(name: str) -> tuple[socp.Subproblem, np.ndarray]:
