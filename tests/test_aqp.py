@@ -135,13 +135,13 @@ def test_subproblems_option_solves_exactly_that_many_alternating_steps() -> None
     """subproblems=N records N subproblems, alternating alpha and CoM steps, alpha first (paper's Fig. 2 = 2)."""
     for n in (1, 2, 5):
         trajectory = baloco.solve(baloco.load_scenario("walk"), subproblems=n)
-        kinds = [record.kind for record in trajectory.iterations]
+        kinds = [record.kind for record in trajectory.solver.iterations]
         assert kinds == ["alpha" if k % 2 == 0 else "com" for k in range(n)]
 
 
 def test_j1_after_four_subproblems_is_over_1000_times_smaller() -> None:
     """The paper's claim on the walk: J1 after 4 optimisations is more than 1000 times smaller than after the first."""
-    history = baloco.solve(baloco.load_scenario("walk"), subproblems=4).iterations
+    history = baloco.solve(baloco.load_scenario("walk"), subproblems=4).solver.iterations
     assert history[3].objective < history[0].objective / 1000
 
 
@@ -188,9 +188,9 @@ def test_free_fall_between_equal_ends_is_reported_not_balanced() -> None:
     scenario = make_scenario([], final_position=(0, 0, 0.6), max_acceleration=20.0)
     trajectory = baloco.solve(scenario, max_subproblems=20)
     assert trajectory.status is Status.NOT_BALANCED
-    assert trajectory.termination is Termination.SUBPROBLEM_LIMIT
-    assert len(trajectory.unbalanced_times) > 0
-    failing = set(np.round(trajectory.unbalanced_times, 9))
+    assert trajectory.solver.termination is Termination.SUBPROBLEM_LIMIT
+    assert len(trajectory.verdict.unbalanced_times) > 0
+    failing = set(np.round(trajectory.verdict.unbalanced_times, 9))
     for t, acceleration in zip(scenario.times, trajectory.com_acceleration, strict=False):
         off = MASS * np.linalg.norm(acceleration - scenario.gravity) > 1e-3 * MASS * 9.81
         assert off == (round(float(t), 9) in failing)
@@ -224,7 +224,7 @@ def test_whatever_aqp_calls_balanced_passes_an_independent_check(
         friction=friction,
     )
     trajectory = baloco.solve(scenario, max_subproblems=30)
-    history = [record.objective for record in trajectory.iterations]
+    history = [record.objective for record in trajectory.solver.iterations]
     assert all(b <= a * (1 + 1e-9) + 1e-9 for a, b in itertools.pairwise(history))
     if trajectory.status is not Status.BALANCED:
         return

@@ -361,7 +361,6 @@ def trajectory(
         scenario=scenario.name,
         method="hand",
         discretization=discretization,
-        status=Status.NOT_BALANCED,
         mass=scenario.mass,
         gravity=scenario.gravity,
         dt=scenario.dt,
@@ -416,7 +415,7 @@ def test_accelerations_inconsistent_with_positions_are_not_balanced() -> None:
     assert report.kinematic_error == pytest.approx(1.0)  # [m/s^2]: a against (v_{i+1} - v_i) / dt = 0
     assert not report.consistent and not report.balanced
     judged = judge(scenario, trajectory(scenario, x, np.zeros((k + 1, 3)), acc))
-    assert judged.status is Status.NOT_BALANCED and "finite-difference" in judged.message
+    assert judged.status is Status.NOT_BALANCED and "finite-difference" in judged.solver.message
 
 
 def test_acceleration_tolerance_does_not_shrink_with_dt() -> None:
@@ -510,16 +509,16 @@ def test_judge_sets_not_balanced_when_one_sample_fails() -> None:
     acc = np.zeros((k, 3))
     x, v = integrate_fd(scenario, acc)
     good = judge(scenario, trajectory(scenario, x, v, acc))
-    assert good.status is Status.BALANCED and good.is_balanced and good.unbalanced_times == []
-    assert good.residuals is not None and len(good.residuals) == k
+    assert good.status is Status.BALANCED and good.is_balanced and good.verdict.unbalanced_times == ()
+    assert good.verdict.residuals is not None and len(good.verdict.residuals) == k
     acc[k - 1, 0] = 10.0
     x, v = integrate_fd(scenario, acc)
     bad = judge(scenario, trajectory(scenario, x, v, acc))
     assert bad.status is Status.NOT_BALANCED and not bad.is_balanced
-    np.testing.assert_allclose(bad.unbalanced_times, [scenario.times[k - 1]])
-    assert bad.residuals is not None
-    assert bad.max_residual == pytest.approx(float(np.max(bad.residuals))) and bad.max_residual > TOL
-    assert np.sum(bad.residuals > TOL) == 1
+    np.testing.assert_allclose(bad.verdict.unbalanced_times, [scenario.times[k - 1]])
+    assert bad.verdict.residuals is not None
+    assert bad.max_residual == pytest.approx(float(np.max(bad.verdict.residuals))) and bad.max_residual > TOL
+    assert np.sum(bad.verdict.residuals > TOL) == 1
 
 
 # --- the multipliers of a file are a certificate, never a verdict ------------------------------

@@ -78,8 +78,10 @@ def test_a_window_planned_from_the_previous_multipliers_is_the_same_plan() -> No
     options.pop("dual_start")
     cold = mpc.solve(window, method="fppsca", terminal=False, **options)
     assert warm.status == cold.status and warm.is_balanced == cold.is_balanced
-    assert warm.jerk_plan is not None and cold.jerk_plan is not None
-    assert abs(warm.jerk_plan.objective - cold.jerk_plan.objective) <= 1e-6 * abs(cold.jerk_plan.objective)
+    assert warm.details.jerk_plan is not None and cold.details.jerk_plan is not None
+    assert abs(warm.details.jerk_plan.objective - cold.details.jerk_plan.objective) <= 1e-6 * abs(
+        cold.details.jerk_plan.objective
+    )
     assert np.abs(warm.com - cold.com).max() <= 1e-5
 
 

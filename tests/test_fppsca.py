@@ -51,12 +51,12 @@ def test_builtin_section4_scenarios_are_balanced(name: str) -> None:
     k = scenario.num_intervals
     assert trajectory.discretization is Discretization.JERK
     assert trajectory.com.shape == trajectory.com_acceleration.shape == (k + 1, 3)
-    assert trajectory.jerk_plan is not None
-    assert trajectory.jerk_plan.reference.shape == (k + 1, 3)
-    assert trajectory.jerk_plan.com_jerk.shape == (k, 3)
-    assert 1 <= len(trajectory.iterations) <= 5
-    assert all(it.kind == "qcqp" and it.objective > 0 for it in trajectory.iterations)
-    assert trajectory.iterations[-1].max_violation_ratio <= 1e-4
+    assert trajectory.details.jerk_plan is not None
+    assert trajectory.details.jerk_plan.reference.shape == (k + 1, 3)
+    assert trajectory.details.jerk_plan.com_jerk.shape == (k, 3)
+    assert 1 <= len(trajectory.solver.iterations) <= 5
+    assert all(it.kind == "qcqp" and it.objective > 0 for it in trajectory.solver.iterations)
+    assert trajectory.solver.iterations[-1].max_violation_ratio <= 1e-4
 
 
 def test_fpp_walk_lowers_from_0_75_to_the_reference_height() -> None:
@@ -103,9 +103,9 @@ def test_unbalanceable_scenario_reports_failing_times() -> None:
     report = check_balance(scenario, trajectory)
     assert trajectory.status is Status.NOT_BALANCED and not report.balanced
     assert set(np.round(report.unbalanced_times, 6)) >= {0.8, 0.9, 1.0, 1.1}
-    assert trajectory.unbalanced_times == report.unbalanced_times
-    assert trajectory.jerk_plan is not None
-    slacks = trajectory.jerk_plan.slacks
+    assert list(trajectory.verdict.unbalanced_times) == report.unbalanced_times
+    assert trajectory.details.jerk_plan is not None
+    slacks = trajectory.details.jerk_plan.slacks
     assert slacks[8:12].min() > 1e-2
 
 
@@ -223,8 +223,8 @@ def test_unsolvable_subproblem_is_wrapped() -> None:
     """A hard constraint that no jerk can meet gives a full not_balanced trajectory with SOLVER_FAILED."""
     scenario = standing(initial_velocity=[0.0, 6.0, 0.0], max_acceleration=0.5)
     trajectory = baloco.solve(scenario, method="fppsca")
-    assert trajectory.termination is Termination.SOLVER_FAILED
-    assert "clarabel" in trajectory.message
+    assert trajectory.solver.termination is Termination.SOLVER_FAILED
+    assert "clarabel" in trajectory.solver.message
     assert trajectory.status is Status.NOT_BALANCED
     assert len(trajectory.com) == scenario.num_intervals + 1
     assert not check_balance(scenario, trajectory).balanced
@@ -253,8 +253,8 @@ def test_trajectory_file_round_trip(tmp_path: Path) -> None:
     again = Trajectory.load(path)
     assert again.discretization is Discretization.JERK
     np.testing.assert_allclose(again.com, trajectory.com)
-    assert again.jerk_plan is not None and trajectory.jerk_plan is not None
-    np.testing.assert_allclose(again.jerk_plan.reference, trajectory.jerk_plan.reference)
+    assert again.details.jerk_plan is not None and trajectory.details.jerk_plan is not None
+    np.testing.assert_allclose(again.details.jerk_plan.reference, trajectory.details.jerk_plan.reference)
     assert check_balance(scenario, again).balanced
 
 

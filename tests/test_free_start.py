@@ -52,8 +52,8 @@ def test_free_start_is_at_least_as_good_as_any_fixed_start() -> None:
     fixed = baloco.solve(
         replace(stepping(), initial_acceleration=free.com_acceleration[0]), method="fppsca", subproblems=3
     )
-    assert free.jerk_plan is not None and fixed.jerk_plan is not None
-    assert free.jerk_plan.objective <= fixed.jerk_plan.objective * (1 + 1e-4)
+    assert free.details.jerk_plan is not None and fixed.details.jerk_plan is not None
+    assert free.details.jerk_plan.objective <= fixed.details.jerk_plan.objective * (1 + 1e-4)
 
 
 def test_fixed_start_pins_a0_to_the_scenario() -> None:

@@ -327,9 +327,12 @@ def test_ipm_and_clarabel_give_the_same_plan_on_the_built_ins(name: str) -> None
     scenario = baloco.load_scenario(name)
     fast = baloco.solve(scenario, method="fppsca", solver="ipm")
     reference = baloco.solve(scenario, method="fppsca", solver="clarabel")
-    assert fast.status is reference.status and len(fast.iterations) == len(reference.iterations)
-    assert fast.jerk_plan is not None and reference.jerk_plan is not None
-    assert abs(fast.jerk_plan.objective - reference.jerk_plan.objective) <= 1e-5 * reference.jerk_plan.objective
+    assert fast.status is reference.status and len(fast.solver.iterations) == len(reference.solver.iterations)
+    assert fast.details.jerk_plan is not None and reference.details.jerk_plan is not None
+    assert (
+        abs(fast.details.jerk_plan.objective - reference.details.jerk_plan.objective)
+        <= 1e-5 * reference.details.jerk_plan.objective
+    )
     assert np.abs(fast.com - reference.com).max() <= 5e-5
     assert reference.status is Status.BALANCED or name == "stairs-grasp"
 
@@ -352,9 +355,12 @@ def test_a_failed_interior_point_solve_falls_back_to_clarabel(monkeypatch: pytes
     reference = baloco.solve(scenario, method="fppsca", solver="clarabel")
     monkeypatch.setattr(ipm, "solve", _ipm_fails)
     fallback = baloco.solve(scenario, method="fppsca")
-    assert fallback.status is reference.status and len(fallback.iterations) == len(reference.iterations)
-    assert fallback.jerk_plan is not None and reference.jerk_plan is not None
-    assert abs(fallback.jerk_plan.objective - reference.jerk_plan.objective) <= 1e-5 * reference.jerk_plan.objective
+    assert fallback.status is reference.status and len(fallback.solver.iterations) == len(reference.solver.iterations)
+    assert fallback.details.jerk_plan is not None and reference.details.jerk_plan is not None
+    assert (
+        abs(fallback.details.jerk_plan.objective - reference.details.jerk_plan.objective)
+        <= 1e-5 * reference.details.jerk_plan.objective
+    )
 
 
 def test_when_both_solvers_fail_the_plan_reports_solver_failed(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -372,7 +378,7 @@ def test_when_both_solvers_fail_the_plan_reports_solver_failed(monkeypatch: pyte
     monkeypatch.setattr(clarabel, "DefaultSolver", Failing)
     scenario = baloco.load_scenario("fpp-walk")
     trajectory = baloco.solve(scenario, method="fppsca")
-    assert trajectory.termination is Termination.SOLVER_FAILED and "NumericalError" in trajectory.message
+    assert trajectory.solver.termination is Termination.SOLVER_FAILED and "NumericalError" in trajectory.solver.message
     assert len(trajectory.com) == scenario.num_intervals + 1
 
 

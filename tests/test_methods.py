@@ -57,20 +57,20 @@ def test_subproblems_n_solves_exactly_n_past_convergence(method: str) -> None:
     """subproblems=N records exactly N subproblems, even when the default run converges in fewer."""
     scenario = baloco.load_scenario(SCENARIO[method])
     converged = baloco.solve(scenario, method=method)
-    assert converged.termination is Termination.CONVERGED
-    n = len(converged.iterations) + 2
-    assert len(baloco.solve(scenario, method=method, subproblems=n).iterations) == n
+    assert converged.solver.termination is Termination.CONVERGED
+    n = len(converged.solver.iterations) + 2
+    assert len(baloco.solve(scenario, method=method, subproblems=n).solver.iterations) == n
 
 
 @pytest.mark.parametrize("method", sorted(SCENARIO))
 def test_max_subproblems_caps_a_run_that_needs_more(method: str) -> None:
     """max_subproblems=N below the converged count stops after exactly N with termination subproblem_limit."""
     scenario = baloco.load_scenario(SCENARIO[method])
-    needed = len(baloco.solve(scenario, method=method).iterations)
+    needed = len(baloco.solve(scenario, method=method).solver.iterations)
     assert needed >= 2
     capped = baloco.solve(scenario, method=method, max_subproblems=needed - 1)
-    assert len(capped.iterations) == needed - 1
-    assert capped.termination is Termination.SUBPROBLEM_LIMIT
+    assert len(capped.solver.iterations) == needed - 1
+    assert capped.solver.termination is Termination.SUBPROBLEM_LIMIT
 
 
 def test_cli_max_subproblems_reaches_the_solver(tmp_path: Path) -> None:
@@ -108,9 +108,9 @@ def test_failed_aqp_socp_returns_the_last_iterate_with_the_reason() -> None:
     the iterate before it, full length, with SOLVER_FAILED and Clarabel's status in the message."""
     scenario = baloco.load_scenario("jump-reach")
     trajectory = baloco.solve(scenario)
-    assert trajectory.termination is Termination.SOLVER_FAILED
-    assert "NumericalError" in trajectory.message and "clarabel" in trajectory.message
-    assert [i.kind for i in trajectory.iterations] == ["alpha"]
+    assert trajectory.solver.termination is Termination.SOLVER_FAILED
+    assert "NumericalError" in trajectory.solver.message and "clarabel" in trajectory.solver.message
+    assert [i.kind for i in trajectory.solver.iterations] == ["alpha"]
     np.testing.assert_allclose(trajectory.com, scenario.straight_line(scenario.times))
 
 
@@ -140,8 +140,8 @@ def test_failed_fppsca_subproblem_raises_and_the_solve_still_returns() -> None:
         backends.solve(sub)
     assert info.value.method == "fppsca"
     trajectory = baloco.solve(scenario, method="fppsca", solver="clarabel")
-    assert trajectory.termination is Termination.SOLVER_FAILED and "NumericalError" in trajectory.message
-    assert not trajectory.iterations and len(trajectory.com) == scenario.num_intervals + 1
+    assert trajectory.solver.termination is Termination.SOLVER_FAILED and "NumericalError" in trajectory.solver.message
+    assert not trajectory.solver.iterations and len(trajectory.com) == scenario.num_intervals + 1
 
 
 def test_every_baloco_exception_derives_from_balocoerror() -> None:

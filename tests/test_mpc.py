@@ -170,7 +170,7 @@ def test_undisturbed_closed_loop_walks_balanced() -> None:
     assert report.kinematic_error < 1e-9
     assert report.balanced
     assert np.linalg.norm(closed.true_com[-1] - np.array([0.27, 0.0, 0.6])) < 0.02
-    block = trajectory.closed_loop
+    block = trajectory.details.closed_loop
     assert block is not None
     assert len(block.solve_seconds) == len(block.subproblems) == scenario.num_intervals
     # documented rows: velocity rows are the plant's true velocities at the samples
@@ -200,7 +200,7 @@ def test_cli_mpc_writes_the_closed_loop(tmp_path: Any) -> None:
     assert block["pushes"] == [{"time": 0.3, "impulse": [0.0, 80.0, 0.0]}]
     for key in ("solve_seconds", "subproblems", "commanded_acceleration", "realized_acceleration"):
         assert len(block[key]) == 16
-    loaded = Trajectory.load(out).closed_loop
+    loaded = Trajectory.load(out).details.closed_loop
     assert loaded is not None and loaded.fell and loaded.pushes[0].time == 0.3
     assert len(loaded.commanded_acceleration) == 16
 

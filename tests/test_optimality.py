@@ -101,7 +101,7 @@ def test_j1_never_rises_on_random_walks(seed: int) -> None:
     """On the study's random walks and double supports (any seed), J1 never rises from one subproblem to the next."""
     (drawn,) = random_scenarios(1, seed=seed)
     trajectory = baloco.solve(drawn.scenario(), method="aqp", max_subproblems=60)
-    assert rises([record.objective for record in trajectory.iterations]) == 0
+    assert rises([record.objective for record in trajectory.solver.iterations]) == 0
 
 
 def standing() -> baloco.Scenario:
@@ -125,7 +125,7 @@ def test_aqp_and_ipopt_both_reach_j1_zero_on_a_standing_robot() -> None:
     scenario = standing()
     trajectory = baloco.solve(scenario, method="aqp")
     assert balanced(scenario, trajectory) and check_balance(scenario, trajectory).max_residual < 1e-3 * MASS * GRAVITY
-    assert trajectory.iterations[-1].objective < 1e-6 * (MASS * GRAVITY) ** 2
+    assert trajectory.solver.iterations[-1].objective < 1e-6 * (MASS * GRAVITY) ** 2
     starts = multi_start(problem8(scenario), scenario, OptimalityOptions(starts=4), seed=1)
     assert all(starts.balanced)
     assert max(starts.objectives) < 1e-6 * (MASS * GRAVITY) ** 2

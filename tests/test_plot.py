@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import struct
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +18,7 @@ from scipy.spatial import Delaunay
 import baloco
 from baloco.model import Scenario
 from baloco.plot.figures import flight_intervals, footprints, plot_trajectory
-from baloco.trajectory import ClosedLoopDetails, JerkPlanDetails, Push, Trajectory
+from baloco.trajectory import ClosedLoopDetails, Details, JerkPlanDetails, Push, Trajectory
 
 
 @pytest.fixture(scope="module")
@@ -139,7 +140,7 @@ def test_hand_contact_is_a_marker_at_the_hand(tmp_path: Path) -> None:
 
 def test_unbalanced_samples_are_marked_at_their_com(walk_converged: Trajectory, walk: Scenario) -> None:
     """The highlighted samples are the CoM rows of the trajectory's unbalanced times, and only those."""
-    flagged = walk_converged.with_(unbalanced_times=[1.0, 2.3])
+    flagged = walk_converged.with_verdict(replace(walk_converged.verdict, unbalanced_times=(1.0, 2.3)))
     line = _line(_top(plot_trajectory(flagged, walk)), "unbalanced")
     np.testing.assert_allclose(_xy(line), walk_converged.com[[10, 23], :2])
     assert not [x for x in _top(plot_trajectory(walk_converged, walk)).get_lines() if x.get_gid() == "unbalanced"]
@@ -175,7 +176,7 @@ def test_reference_is_drawn_dashed_when_the_trajectory_has_one(walk_converged: T
     plan = JerkPlanDetails(
         np.zeros((k, 3)), reference, np.zeros(k + 1), 0.0, "hull", np.zeros(k + 1, np.int64), "zero", 1
     )
-    figure = plot_trajectory(walk_converged.with_(jerk_plan=plan), walk)
+    figure = plot_trajectory(walk_converged.with_(details=Details(jerk_plan=plan)), walk)
     for d, ax in enumerate(figure.axes[1:4]):
         line = _line(ax, f"reference_{'xyz'[d]}")
         assert line.get_linestyle() == "--"
@@ -196,7 +197,7 @@ def test_closed_loop_draws_the_open_loop_plan_and_the_pushes(walk_converged: Tra
     """The open-loop plan is a thin dashed line with its own data; each push is an arrow starting at the CoM then."""
     open_loop = baloco.solve(walk, subproblems=2)
     pushes = (Push(1.25, np.array([0.0, 5.0, 0.0])), Push(3.0, np.array([2.0, -1.0, 0.0])))
-    closed = walk_converged.with_(closed_loop=closed_loop_with(pushes))
+    closed = walk_converged.with_(details=Details(closed_loop=closed_loop_with(pushes)))
     figure = plot_trajectory(closed, walk, closed_loop_of=open_loop)
     line = _line(_top(figure), "open_loop")
     np.testing.assert_array_equal(_xy(line), open_loop.com[:, :2])

@@ -12,7 +12,7 @@ from matplotlib.figure import Figure
 import baloco
 from baloco.model import Scenario
 from baloco.plot.figures import finish_legend, new_figure, plot_trajectory, zmp_points
-from baloco.trajectory import ClosedLoopDetails, Push, Trajectory
+from baloco.trajectory import ClosedLoopDetails, Details, Push, Trajectory
 
 FALL_TIME = 2.25  # [s]
 
@@ -35,7 +35,7 @@ def _fallen(trajectory: Trajectory) -> Trajectory:
     after = trajectory.t > FALL_TIME
     com[after, 2] -= np.cumsum(after[after]) * 1.0
     block = closed_loop(trajectory, pushes=(Push(1.0, np.array([0.0, 9.0, 0.0])),), fall_time=FALL_TIME)
-    return trajectory.with_(com=com, closed_loop=block)
+    return trajectory.with_(com=com, details=Details(closed_loop=block))
 
 
 def closed_loop(
@@ -118,7 +118,8 @@ def test_zmp_skips_push_rows_and_near_horizontal_g_minus_a(walk: tuple[Scenario,
     acceleration[5] = [2 * 9.81, 0, 0]
     acceleration[6] = [0.5 * 9.81, 0, 0]
     pushed = plan.with_(
-        com_acceleration=acceleration, closed_loop=closed_loop(plan, pushes=(Push(1.05, np.array([1.0, 0.0, 0.0])),))
+        com_acceleration=acceleration,
+        details=Details(closed_loop=closed_loop(plan, pushes=(Push(1.05, np.array([1.0, 0.0, 0.0])),))),
     )
     zmp = zmp_points(pushed, scenario)
     assert np.isnan(zmp[10]).all() and np.isnan(zmp[5]).all()
@@ -164,6 +165,6 @@ def test_closed_loop_title_counts_subproblems_per_period(walk: tuple[Scenario, T
     _scenario, plan = walk
     block = closed_loop(plan, fall_time=None)
     block = dataclasses.replace(block, subproblems=np.full(len(plan.com_acceleration), 3, dtype=np.int64))
-    title = describe(plan.with_(closed_loop=block))
+    title = describe(plan.with_(details=Details(closed_loop=block)))
     assert "median 3 subproblems per period" in title and "did not fall" in title
     assert f"{3 * len(plan.com_acceleration)} subproblems" not in title

@@ -52,12 +52,12 @@ def test_plotted_norms_and_vertical_components_match_alpha(walk: Trajectory) -> 
 
 def test_vertical_components_sum_to_mass_times_acceleration_at_a_balanced_row(walk: Trajectory) -> None:
     """At the best-balanced row, the drawn f_z of all contacts sum to M (a_z - g_z) within the check's residual."""
-    assert walk.residuals is not None
+    assert walk.verdict.residuals is not None
     lines = _lines(plot_forces(walk))
-    row = int(np.argmin(walk.residuals))
+    row = int(np.argmin(walk.verdict.residuals))
     total = sum(values[row] for gid, values in lines.items() if gid.startswith("vertical:"))
     needed = walk.mass * (walk.com_acceleration[row, 2] - walk.gravity[2])
-    assert abs(total - needed) <= float(walk.residuals[row]) + 1e-6 * walk.mass * 9.81
+    assert abs(total - needed) <= float(walk.verdict.residuals[row]) + 1e-6 * walk.mass * 9.81
 
 
 def test_weight_line_is_m_g(walk: Trajectory) -> None:

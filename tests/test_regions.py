@@ -408,7 +408,7 @@ def test_j1_never_increases_with_regions(
         position_weight=weight,
         preferred_positions={("left_foot", 0): preferred},
     )
-    objectives = [i.objective for i in plan.iterations]
+    objectives = [i.objective for i in plan.solver.iterations]
     for before, after in itertools.pairwise(objectives):
         assert after <= before * (1 + 1e-6) + 1e-6, objectives
     assert plan.contact_positions is not None

@@ -90,8 +90,8 @@ def test_j1_ratio_agrees_with_an_independent_recomputation(run: tuple[Path, list
         pushes = trajectory.alpha[i] @ (trajectory.contact_points[i] - x) if len(trajectory.alpha[i]) else np.zeros(3)
         eps.append(walk.mass * (walk.gravity - acc) - pushes)
     j1_after_4 = float(np.sum(np.square(eps)))
-    assert j1_after_4 == pytest.approx(trajectory.iterations[3].objective, rel=1e-6)
-    ratio = trajectory.iterations[0].objective / j1_after_4
+    assert j1_after_4 == pytest.approx(trajectory.solver.iterations[3].objective, rel=1e-6)
+    ratio = trajectory.solver.iterations[0].objective / j1_after_4
     cells = _row(run[0].read_text(), "S3-J1-ratio")
     reported = float(re.search(r"ratio ([0-9.e+-]+)", cells[2]).group(1))  # type: ignore[union-attr]
     assert reported == pytest.approx(ratio, rel=1e-2)

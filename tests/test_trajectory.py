@@ -18,13 +18,16 @@ from numpy.typing import NDArray
 from baloco.exceptions import TrajectoryFormatError
 from baloco.trajectory import (
     ClosedLoopDetails,
+    Details,
     Discretization,
     Iteration,
     JerkPlanDetails,
     Push,
+    SolverHistory,
     Status,
     Termination,
     Trajectory,
+    Verdict,
 )
 
 REQUIRED = {
@@ -106,7 +109,6 @@ def trajectories(draw: st.DrawFn) -> Trajectory:
         scenario=draw(names),
         method=draw(st.sampled_from(["aqp", "fppsca", "mpc"])),
         discretization=discretization,
-        status=draw(st.sampled_from(list(Status))),
         mass=draw(st.floats(0.1, 200.0)),
         gravity=np.array([0.0, 0.0, -draw(st.floats(0.0, 20.0))]),
         dt=dt,
@@ -117,24 +119,27 @@ def trajectories(draw: st.DrawFn) -> Trajectory:
         contact_points=[rows(draw, n) for n in counts],
         contact_names=[[draw(names) for _ in range(n)] for n in counts],
         alpha=[np.array([draw(st.floats(0.0, 1e4)) for _ in range(n)], dtype=float) for n in counts],
-        iterations=[
-            Iteration(
-                draw(maybe_finite),
-                draw(maybe_finite),
-                draw(st.floats(0.0, 10.0)),
-                draw(st.sampled_from(["", "alpha", "com"])),
-            )
-            for _ in range(draw(st.integers(0, 4)))
-        ],
-        solve_seconds=draw(st.floats(0.0, 100.0)),
-        max_residual=draw(maybe_finite),
-        unbalanced_times=sorted(draw(st.lists(st.floats(0.0, 10.0), max_size=3))),
-        termination=draw(st.sampled_from(list(Termination))),
-        message=draw(st.text(max_size=20)),
-        residuals=None if residuals is None else np.array(residuals, dtype=float),
-        jerk_plan=jerk_plan,
-        closed_loop=closed_loop,
-        other_keys=other_keys,
+        verdict=Verdict(
+            status=draw(st.sampled_from(list(Status))),
+            max_residual=draw(maybe_finite),
+            unbalanced_times=tuple(sorted(draw(st.lists(st.floats(0.0, 10.0), max_size=3)))),
+            residuals=None if residuals is None else np.array(residuals, dtype=float),
+        ),
+        solver=SolverHistory(
+            iterations=tuple(
+                Iteration(
+                    draw(maybe_finite),
+                    draw(maybe_finite),
+                    draw(st.floats(0.0, 10.0)),
+                    draw(st.sampled_from(["", "alpha", "com"])),
+                )
+                for _ in range(draw(st.integers(0, 4)))
+            ),
+            termination=draw(st.sampled_from(list(Termination))),
+            message=draw(st.text(max_size=20)),
+            seconds=draw(st.floats(0.0, 100.0)),
+        ),
+        details=Details(jerk_plan=jerk_plan, closed_loop=closed_loop, other_keys=other_keys),
     )
 
 
@@ -150,11 +155,11 @@ def assert_same(loaded: Trajectory, original: Trajectory) -> None:
         "status",
         "mass",
         "dt",
-        "solve_seconds",
-        "termination",
-        "message",
     ):
         assert getattr(loaded, key) == getattr(original, key), key
+    assert loaded.solver.seconds == original.solver.seconds
+    assert loaded.solver.termination == original.solver.termination
+    assert loaded.solver.message == original.solver.message
     for key in ("gravity", "t", "com", "com_velocity", "com_acceleration"):
         np.testing.assert_array_equal(getattr(loaded, key), getattr(original, key), err_msg=key)
     assert len(loaded.contact_points) == len(original.contact_points)
@@ -164,26 +169,26 @@ def assert_same(loaded: Trajectory, original: Trajectory) -> None:
     assert loaded.contact_names == original.contact_names
     for a, b in zip(loaded.alpha, original.alpha, strict=True):
         np.testing.assert_array_equal(a, b)
-    assert len(loaded.iterations) == len(original.iterations)
-    for a, b in zip(loaded.iterations, original.iterations, strict=True):
+    assert len(loaded.solver.iterations) == len(original.solver.iterations)
+    for a, b in zip(loaded.solver.iterations, original.solver.iterations, strict=True):
         assert same_number(a.objective, b.objective) and same_number(a.max_violation_ratio, b.max_violation_ratio)
         assert (a.seconds, a.kind) == (b.seconds, b.kind)
     assert same_number(loaded.max_residual, original.max_residual)
-    assert loaded.unbalanced_times == original.unbalanced_times
-    if original.residuals is None:
-        assert loaded.residuals is None
+    assert loaded.verdict.unbalanced_times == original.verdict.unbalanced_times
+    if original.verdict.residuals is None:
+        assert loaded.verdict.residuals is None
     else:
-        assert loaded.residuals is not None
-        finite_rows = np.isfinite(original.residuals)
-        np.testing.assert_array_equal(loaded.residuals[finite_rows], original.residuals[finite_rows])
-        assert np.all(np.isnan(loaded.residuals[~finite_rows]))  # inf is written as null
+        assert loaded.verdict.residuals is not None
+        finite_rows = np.isfinite(original.verdict.residuals)
+        np.testing.assert_array_equal(loaded.verdict.residuals[finite_rows], original.verdict.residuals[finite_rows])
+        assert np.all(np.isnan(loaded.verdict.residuals[~finite_rows]))  # inf is written as null
     for key in ("jerk_plan", "closed_loop"):
         details = getattr(original, key)
         again = getattr(loaded, key)
         assert (again is None) == (details is None), key
         if details is not None:  # same file keys and numbers (non-finite ones are null in both)
             assert json.dumps(again.to_dict(), sort_keys=True) == json.dumps(details.to_dict(), sort_keys=True), key
-    assert loaded.other_keys == original.other_keys
+    assert loaded.details.other_keys == original.details.other_keys
 
 
 @pytest.mark.slow
@@ -213,9 +218,9 @@ def test_written_file_has_the_contract_keys_and_shapes(tmp_path: Path, trajector
     path = tmp_path / "trajectory.json"
     trajectory.save(path)
     data = strict_json(path.read_text(encoding="utf-8"))
-    details = set(JerkPlanDetails.KEYS) if trajectory.jerk_plan is not None else set()
-    details |= {"closed_loop"} if trajectory.closed_loop is not None else set()
-    assert set(data) == REQUIRED | DOCUMENTED_OPTIONAL | details | set(trajectory.other_keys)
+    details = set(JerkPlanDetails.KEYS) if trajectory.details.jerk_plan is not None else set()
+    details |= {"closed_loop"} if trajectory.details.closed_loop is not None else set()
+    assert set(data) == REQUIRED | DOCUMENTED_OPTIONAL | details | set(trajectory.details.other_keys)
     assert data["format"] == "baloco-trajectory/1"
     k = len(data["t"]) - 1
     expected_rows = k if data["discretization"] == "finite-difference" else k + 1
@@ -233,7 +238,7 @@ def test_written_file_has_the_contract_keys_and_shapes(tmp_path: Path, trajector
         assert {"objective", "max_violation", "seconds"} <= set(record)
     assert data["status"] in ("balanced", "not_balanced")
     assert data["termination"] in ("converged", "subproblem_limit", "solver_failed")
-    if trajectory.residuals is not None:
+    if trajectory.verdict.residuals is not None:
         assert len(data["balance"]["residuals"]) == expected_rows
 
 
@@ -242,7 +247,6 @@ def small_trajectory(k: int = 3) -> Trajectory:
         scenario="walk",
         method="aqp",
         discretization=Discretization.FINITE_DIFFERENCE,
-        status=Status.BALANCED,
         mass=36.66,
         gravity=np.array([0.0, 0.0, -9.81]),
         dt=0.1,
@@ -253,8 +257,8 @@ def small_trajectory(k: int = 3) -> Trajectory:
         contact_points=[np.zeros((2, 3)) for _ in range(k)],
         contact_names=[["left_foot", "left_foot"] for _ in range(k)],
         alpha=[np.ones(2) for _ in range(k)],
-        iterations=[Iteration(1.0, 0.5, 0.001, "alpha")],
-        max_residual=0.0,
+        verdict=Verdict(status=Status.BALANCED, max_residual=0.0),
+        solver=SolverHistory((Iteration(1.0, 0.5, 0.001, "alpha"),)),
     )
 
 
@@ -262,10 +266,9 @@ def test_non_finite_numbers_are_written_as_null(tmp_path: Path) -> None:
     """NaN and inf (unknown objective, residual of a failed row) are written as null: the file is
     standard JSON, and null reads back as NaN."""
     trajectory = small_trajectory().with_(
-        max_residual=math.nan,
-        residuals=np.array([0.0, math.inf, math.nan]),
-        iterations=[Iteration(math.nan, math.inf, 0.0, "com")],
-        other_keys={"slacks": [1.0, math.nan]},
+        verdict=Verdict(max_residual=math.nan, residuals=np.array([0.0, math.inf, math.nan])),
+        solver=SolverHistory((Iteration(math.nan, math.inf, 0.0, "com"),)),
+        details=Details(other_keys={"slacks": [1.0, math.nan]}),
     )
     path = tmp_path / "nan.json"
     trajectory.save(path)
@@ -277,7 +280,7 @@ def test_non_finite_numbers_are_written_as_null(tmp_path: Path) -> None:
     assert data["iterations"][0]["objective"] is None and data["iterations"][0]["max_violation"] is None
     assert data["slacks"] == [1.0, None]
     loaded = Trajectory.load(path)
-    assert math.isnan(loaded.max_residual) and math.isnan(loaded.iterations[0].objective)
+    assert math.isnan(loaded.max_residual) and math.isnan(loaded.solver.iterations[0].objective)
 
 
 def test_file_without_optional_keys_loads_with_defaults(tmp_path: Path) -> None:
@@ -289,7 +292,11 @@ def test_file_without_optional_keys_loads_with_defaults(tmp_path: Path) -> None:
     path = tmp_path / "minimal.json"
     path.write_text(json.dumps(data), encoding="utf-8")
     loaded = Trajectory.load(path)
-    assert loaded.termination is Termination.CONVERGED and loaded.message == "" and loaded.residuals is None
+    assert (
+        loaded.solver.termination is Termination.CONVERGED
+        and loaded.solver.message == ""
+        and loaded.verdict.residuals is None
+    )
 
 
 def bad(change: Any) -> dict[str, Any]:
@@ -364,8 +371,9 @@ def test_with_changes_the_named_fields_as_dataclasses_replace_does(
 ) -> None:
     """with_ gives the trajectory dataclasses.replace builds: the named fields changed, every other one kept."""
     before = {f.name: getattr(trajectory, f.name) for f in dataclasses.fields(Trajectory)}
-    changed = trajectory.with_(solve_seconds=seconds, message=message, status=Status.BALANCED)
-    expected = dataclasses.replace(trajectory, solve_seconds=seconds, message=message, status=Status.BALANCED)
+    solver = SolverHistory(message=message, seconds=seconds)
+    changed = trajectory.with_(solver=solver, com=trajectory.com[::-1])
+    expected = dataclasses.replace(trajectory, solver=solver, com=changed.com)
     assert type(changed) is type(expected)
     for f in dataclasses.fields(Trajectory):
         assert getattr(changed, f.name) is getattr(expected, f.name), f.name

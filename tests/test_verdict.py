@@ -12,7 +12,7 @@ from baloco.balance import check_balance
 from baloco.balance.usage import contact_warnings
 from baloco.balance.verdict import FINAL_POSITION_TOLERANCE, check_stop, task_verdict
 from baloco.model import Scenario, parse_scenario
-from baloco.trajectory import Discretization, Status, StopRows, Terminal, Trajectory
+from baloco.trajectory import Discretization, StopRows, Terminal, Trajectory, Verdict
 
 MASS = 30.0
 G = 9.81
@@ -43,7 +43,6 @@ def standing(scenario: Scenario, terminal: Terminal | None = None) -> Trajectory
         scenario=scenario.name,
         method="hand",
         discretization=Discretization.FINITE_DIFFERENCE,
-        status=Status.NOT_BALANCED,
         mass=scenario.mass,
         gravity=scenario.gravity,
         dt=scenario.dt,
@@ -54,7 +53,7 @@ def standing(scenario: Scenario, terminal: Terminal | None = None) -> Trajectory
         contact_points=[s.points for s in sets],
         contact_names=[list(s.names) for s in sets],
         alpha=[np.zeros(s.size) for s in sets],
-        terminal=terminal,
+        verdict=Verdict(terminal=terminal),
     )
 
 
@@ -124,7 +123,7 @@ def test_standing_plan_with_its_one_sample_stop_is_done() -> None:
     scenario = pad_scenario(final=[0.0, 0.0, 0.6])
     plan = standing(scenario)
     stop = StopRows(plan.t[-1:], plan.com[-1:], plan.com_velocity[-1:], np.zeros((1, 3)))
-    plan = plan.with_(terminal=Terminal(True, stop))
+    plan = plan.with_verdict(Verdict(terminal=Terminal(True, stop)))
     task = task_verdict(scenario, plan, check_balance(scenario, plan))
     assert task.done and task.reasons == ()
 
@@ -135,7 +134,7 @@ def test_an_extra_reason_makes_a_done_plan_not_done() -> None:
     scenario = pad_scenario(final=[0.0, 0.0, 0.6])
     plan = standing(scenario)
     stop = StopRows(plan.t[-1:], plan.com[-1:], plan.com_velocity[-1:], np.zeros((1, 3)))
-    plan = plan.with_(terminal=Terminal(True, stop))
+    plan = plan.with_verdict(Verdict(terminal=Terminal(True, stop)))
     extra = "the CoM is outside the kinematic limits of romeo at t = 1 s"
     task = task_verdict(scenario, plan, check_balance(scenario, plan), extra_reasons=[extra])
     assert not task.done and task.reasons == (extra,)
@@ -146,7 +145,7 @@ def test_missing_the_final_position_is_a_reason() -> None:
     scenario = pad_scenario(final=[0.05, 0.0, 0.6])
     plan = standing(scenario)
     stop = StopRows(plan.t[-1:], plan.com[-1:], plan.com_velocity[-1:], np.zeros((1, 3)))
-    plan = plan.with_(terminal=Terminal(True, stop))
+    plan = plan.with_verdict(Verdict(terminal=Terminal(True, stop)))
     task = task_verdict(scenario, plan, check_balance(scenario, plan))
     assert FINAL_POSITION_TOLERANCE < 0.05
     assert not task.done and any("from its final position" in r for r in task.reasons)

@@ -105,7 +105,7 @@ def test_closed_loop_shows_push_and_fall_and_stops_there(pushed: tuple[Scenario,
     """The pushed closed loop carries its push (time, impulse) and its fall; its path ends at the first sample
     at or after the fall."""
     scenario, plan, closed = pushed
-    block = closed.closed_loop
+    block = closed.details.closed_loop
     assert block is not None and block.fell and block.fall_time is not None
     data = scene(scenario, [Overlay(plan, "plan"), Overlay(closed, "closed")])
     drawn = data["trajectories"][1]

@@ -193,7 +193,7 @@ def check_balance(
             usable.take(rest, axis=0),
         )
     residuals = np.where(np.isfinite(residuals), residuals, np.inf)
-    stored = trajectory.contact_forces
+    stored = trajectory.details.stored_forces
     times = scenario.times
     sizes = contacts.sizes.tolist()
     return BalanceReport(

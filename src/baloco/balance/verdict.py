@@ -19,14 +19,14 @@ Each failing condition becomes one sentence of ``task.reasons``, with its times.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..model import Scenario
-from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajectory
+from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajectory, Verdict
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
 from .criterion import TOLERANCE_RATIO, cone_residuals
 from .placement import placement
@@ -224,8 +224,8 @@ def task_verdict(
     placed = placement(scenario, trajectory)
     scenario = placed.scenario
     reasons: list[str] = list(report.placement_problems)
-    if trajectory.termination is Termination.SOLVER_FAILED:
-        reasons.append(f"the method failed: {trajectory.message}")
+    if trajectory.solver.termination is Termination.SOLVER_FAILED:
+        reasons.append(f"the method failed: {trajectory.solver.message}")
     if not report.consistent:
         reasons.append(
             f"the rows are inconsistent with their discretization, the initial state or the time grid "
@@ -293,23 +293,28 @@ def judge(scenario: Scenario, trajectory: Trajectory, warn: bool = False) -> Tra
     warnings, which cost more than the check, matter only for the final one).
     """
     report = check_balance(scenario, trajectory)
-    message = trajectory.message
+    solver = trajectory.solver
     if not report.forces_valid:
-        note = f"stored contact_forces depart from a valid force distribution by {report.force_error:.3g} N"
-        message = f"{message}; {note}" if message else note
+        solver = solver.noted(
+            f"stored contact_forces depart from a valid force distribution by {report.force_error:.3g} N"
+        )
     if not report.consistent:
-        note = (
+        solver = solver.noted(
             f"rows depart from the {trajectory.discretization.value} discretization by {report.kinematic_error:.3g}"
             f" (tolerance {KINEMATIC_TOLERANCE:g}) or their times from i dt by {report.time_error:.3g} s"
         )
-        message = f"{message}; {note}" if message else note
     judged = trajectory.with_(
-        status=Status.BALANCED if report.balanced else Status.NOT_BALANCED,
-        max_residual=report.max_residual,
-        unbalanced_times=report.unbalanced_times,
-        residuals=report.residuals,
         alpha=report.alpha,
-        contact_forces=None,  # derived from the check's multipliers from now on
-        message=message,
+        solver=solver,
+        details=replace(trajectory.details, stored_forces=None),  # derived from the check's multipliers from now on
     )
-    return judged.with_(task=task_verdict(scenario, judged, report, warn=warn))
+    return judged.with_verdict(
+        Verdict(
+            status=Status.BALANCED if report.balanced else Status.NOT_BALANCED,
+            max_residual=report.max_residual,
+            unbalanced_times=tuple(report.unbalanced_times),
+            residuals=report.residuals,
+            task=task_verdict(scenario, judged, report, warn=warn),
+            terminal=trajectory.terminal,
+        )
+    )

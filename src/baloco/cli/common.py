@@ -136,14 +136,14 @@ def _progress(label: str) -> Callable[[Iteration], None]:
 def _summary(trajectory: Trajectory, out: Path | None) -> None:
     print(
         f"{trajectory.scenario}: {trajectory.method} {trajectory.status.value} after "
-        f"{len(trajectory.iterations)} subproblems in {trajectory.solve_seconds * 1e3:.1f} ms, "
-        f"max residual {trajectory.max_residual:.3g} N ({trajectory.termination.value})"
+        f"{len(trajectory.solver.iterations)} subproblems in {trajectory.solver.seconds * 1e3:.1f} ms, "
+        f"max residual {trajectory.max_residual:.3g} N ({trajectory.solver.termination.value})"
     )
-    if trajectory.message:
-        print(f"  {trajectory.message}")
-    if trajectory.unbalanced_times:
-        shown = ", ".join(f"{t:g}" for t in trajectory.unbalanced_times[:20])
-        more = " ..." if len(trajectory.unbalanced_times) > 20 else ""
+    if trajectory.solver.message:
+        print(f"  {trajectory.solver.message}")
+    if trajectory.verdict.unbalanced_times:
+        shown = ", ".join(f"{t:g}" for t in trajectory.verdict.unbalanced_times[:20])
+        more = " ..." if len(trajectory.verdict.unbalanced_times) > 20 else ""
         print(f"  unbalanced at t = {shown}{more} s")
     _task_lines(trajectory.task, trajectory.terminal)
     if out is not None:

@@ -59,7 +59,7 @@ def cmd_mpc(args: argparse.Namespace) -> int:
 
 def _closed_loop_rows(trajectory: Trajectory, push_times: list[float], dt: float) -> str:
     """How the closed loop's rows fare, the rows of the push periods apart (their accelerations hold the impulse)."""
-    bad = list(trajectory.unbalanced_times)
+    bad = list(trajectory.verdict.unbalanced_times)
     if not push_times:
         return f"rows {trajectory.status.value}, max residual {trajectory.max_residual:.3g} N"
     pushed = [t for t in bad if any(t - 1e-9 <= p < t + dt - 1e-9 for p in push_times)]

@@ -8,6 +8,7 @@ is bad input (exit 2) naming the install command, unless ``--no-robot-limits`` i
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from ..balance import check_balance
@@ -68,4 +69,4 @@ def judge_limits(scenario: Scenario, trajectory: Trajectory, robot: RobotModel |
     if not reasons:
         return trajectory, []
     task = task_verdict(original, trajectory, check_balance(original, trajectory), extra_reasons=reasons)
-    return trajectory.with_(task=task), reasons
+    return trajectory.with_verdict(replace(trajectory.verdict, task=task)), reasons

@@ -32,7 +32,7 @@ from ..methods import solve
 from ..model import Scenario
 from ..model.positions import ContactPositions
 from ..model.timing import PhaseTimes, phase_times, with_phase_times
-from ..trajectory import ClosedLoopDetails, Discretization, Iteration, Trajectory
+from ..trajectory import ClosedLoopDetails, Discretization, Iteration, SolverHistory, Trajectory
 from .controller import Controller, MpcOptions, WindowPlan, command
 from .plant import Disturbances, FallCriterion, PeriodRecord, Plant, State, constant
 from .window import chosen_positions, cut_window, positions_with
@@ -124,7 +124,7 @@ class ClosedLoop:
         iterations: list[Iteration] = []
         for p in periods:
             if p.plan is not None and p.plan.trajectory is not None:
-                iterations.extend(p.plan.trajectory.iterations)
+                iterations.extend(p.plan.trajectory.solver.iterations)
         true_com = self.true_com
         placed: dict[str, Any] = {}
         if self.contact_positions is not None:
@@ -139,9 +139,9 @@ class ClosedLoop:
             com_velocity=velocity,
             com_acceleration=acceleration,
             alpha=alpha,
-            iterations=iterations,
-            solve_seconds=float(np.sum(self.solve_seconds)),
-            message="fell" if self.fell else "",
+            solver=SolverHistory(
+                tuple(iterations), message="fell" if self.fell else "", seconds=float(np.sum(self.solve_seconds))
+            ),
             closed_loop=self.block(row_offset=float(np.max(np.abs(position - true_com[: k + 1])))),
             **placed,
         )

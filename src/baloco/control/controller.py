@@ -284,13 +284,13 @@ class Controller:
             kept = cut_window(placed, state.time, o.horizon, state, o.support_margin, free, delay)
             attempt = self._solve(kept, extra)
             if attempt.is_balanced or not free_regions:
-                return kept, attempt, len(attempt.iterations)
-            subproblems = len(attempt.iterations)
+                return kept, attempt, len(attempt.solver.iterations)
+            subproblems = len(attempt.solver.iterations)
         if window.has_regions and o.method == "aqp":  # prefer (and start from) the latest choice
             extra.setdefault("preferred_positions", preferred_in(original, state.time, window, self.positions))
             extra.setdefault("position_weight", FOOTHOLD_WEIGHT)
         plan = self._solve(window, extra)
-        return window, plan, subproblems + len(plan.iterations)
+        return window, plan, subproblems + len(plan.solver.iterations)
 
     def _solve(self, window: Scenario, extra: dict[str, Any]) -> Trajectory:
         """The method's plan of ``window``, its wall time added to the period's solve time."""

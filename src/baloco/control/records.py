@@ -1,13 +1,13 @@
 """Reading what a closed-loop or FPP-SCA run adds to a trajectory file: pushes, the fall, the reference.
 
-The one place where figures and viewers read ``Trajectory.closed_loop`` and
-``Trajectory.jerk_plan`` for what they draw.
+The one place where figures and viewers read ``Trajectory.details.closed_loop`` and
+``Trajectory.details.jerk_plan`` for what they draw.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,13 +30,13 @@ class FallMark:
 
 def pushes(trajectory: Trajectory) -> list[Push]:
     """The pushes of a closed-loop run, in time order (none for a plan)."""
-    block = trajectory.closed_loop
+    block = trajectory.details.closed_loop
     return [] if block is None else sorted(block.pushes, key=lambda push: push.time)
 
 
 def fall(trajectory: Trajectory) -> FallMark | None:
     """The fall of a closed-loop run, ``None`` when it did not fall (or is a plan)."""
-    block = trajectory.closed_loop
+    block = trajectory.details.closed_loop
     if block is None or not block.fell or block.fall_time is None:
         return None
     return FallMark(float(block.fall_time), block.fall_reason)
@@ -54,7 +54,7 @@ def push_rows(trajectory: Trajectory) -> NDArray[np.bool_]:
 
 def reference_rows(trajectory: Trajectory) -> NDArray[np.float64] | None:
     """The reference positions [m] the method tracked, one per sample, ``None`` when not stored."""
-    return None if trajectory.jerk_plan is None else trajectory.jerk_plan.reference
+    return None if trajectory.details.jerk_plan is None else trajectory.details.jerk_plan.reference
 
 
 def until_fall(trajectory: Trajectory) -> int:
@@ -73,6 +73,7 @@ def before_fall(trajectory: Trajectory) -> Trajectory:
         return trajectory
     rows = min(samples, len(trajectory.com_acceleration))
     last = float(trajectory.t[samples - 1])
+    verdict = trajectory.verdict
     return trajectory.with_(
         t=trajectory.t[:samples],
         com=trajectory.com[:samples],
@@ -81,6 +82,9 @@ def before_fall(trajectory: Trajectory) -> Trajectory:
         contact_points=trajectory.contact_points[:rows],
         contact_names=trajectory.contact_names[:rows],
         alpha=trajectory.alpha[:rows],
-        unbalanced_times=[t for t in trajectory.unbalanced_times if t <= last + 1e-9],
-        residuals=None if trajectory.residuals is None else trajectory.residuals[:samples],
+        verdict=replace(
+            verdict,
+            unbalanced_times=tuple(t for t in verdict.unbalanced_times if t <= last + 1e-9),
+            residuals=None if verdict.residuals is None else verdict.residuals[:samples],
+        ),
     )

@@ -228,7 +228,7 @@ def warm_start(method: str, previous: Trajectory) -> dict[str, Any]:
             "initial_guess": shift(jerk),
             "previous_acceleration": previous.com_acceleration[1].copy(),
         }
-        plan = previous.jerk_plan
+        plan = previous.details.jerk_plan
         if plan is not None and plan.multipliers is not None:
             options["dual_start"] = plan.multipliers.shifted(1)
         return options

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from ..balance import judge
 from ..exceptions import SolverError
 from ..model import Scenario
-from ..trajectory import Discretization, Iteration, Termination, Trajectory
+from ..trajectory import Discretization, Iteration, SolverHistory, Termination, Trajectory
 
 Progress = Callable[[Iteration], None]
 
@@ -122,7 +122,7 @@ class SubproblemLoop:
         """The planned trajectory with the loop's records, judged by the independent balance check.
 
         ``unmet`` and ``fallback`` word the message (see :meth:`message`);
-        ``details`` are further fields of :class:`Trajectory` (e.g. ``jerk_plan``).
+        ``details`` are further arguments of :meth:`Trajectory.planned` (e.g. ``jerk_plan``).
         """
         planned = Trajectory.planned(
             scenario,
@@ -132,10 +132,9 @@ class SubproblemLoop:
             com_velocity=com_velocity,
             com_acceleration=com_acceleration,
             alpha=alpha,
-            iterations=list(self.history),
-            solve_seconds=time.perf_counter() - self.started,
-            termination=self.termination,
-            message=self.message(unmet, fallback),
+            solver=SolverHistory(
+                tuple(self.history), self.termination, self.message(unmet, fallback), time.perf_counter() - self.started
+            ),
             **details,
         )
         return judge(scenario, planned)

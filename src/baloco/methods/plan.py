@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 from ..balance import judge
@@ -32,4 +33,6 @@ def solve(scenario: Scenario, method: str = "aqp", *, terminal: bool = True, **o
     if not terminal:
         return planned
     placed = scenario if planned.contact_positions is None else scenario.with_positions(planned.contact_positions)
-    return judge(scenario, planned.with_(terminal=certificate(placed, planned)), warn=True)
+    return judge(
+        scenario, planned.with_verdict(replace(planned.verdict, terminal=certificate(placed, planned))), warn=True
+    )

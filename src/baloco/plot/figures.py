@@ -107,7 +107,7 @@ __all__ = [
 
 def describe(trajectory: Trajectory) -> str:
     """One-line summary: scenario, method, subproblems (per period for a closed loop) and the verdict."""
-    closed = trajectory.closed_loop
+    closed = trajectory.details.closed_loop
     if closed is not None and len(closed.subproblems):
         fate = f"fell at {closed.fall_time:g} s" if closed.fell and closed.fall_time is not None else "did not fall"
         return (
@@ -115,7 +115,7 @@ def describe(trajectory: Trajectory) -> str:
             f"subproblems per period — {fate}"
         )
     return (
-        f"{trajectory.scenario} — {trajectory.method}, {len(trajectory.iterations)} subproblems — "
+        f"{trajectory.scenario} — {trajectory.method}, {len(trajectory.solver.iterations)} subproblems — "
         f"{trajectory.status.value.replace('_', ' ')}"
     )
 
@@ -144,7 +144,7 @@ def plot_trajectory(
     with style():
         figure = new_figure(13.0, 8.2 if side_view else 5.6)
         top, coords = top_view_and_coordinates(figure, 1.55, side_view)
-        closed = closed_loop_of is not None or trajectory.closed_loop is not None
+        closed = closed_loop_of is not None or trajectory.details.closed_loop is not None
         draw_top_view(top, trajectory, scenario, label="CoM (closed loop)" if closed else "CoM")
         draw_coordinates(coords, trajectory, label="CoM (closed loop)" if closed else "CoM")
         draw_fall(top, coords, whole)

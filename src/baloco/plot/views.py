@@ -101,8 +101,8 @@ def draw_top_view(
             zorder=3,
             gid="zmp" if gid == "com" else f"zmp:{gid}",
         )
-    if unbalanced and trajectory.unbalanced_times:
-        rows = [round(t / trajectory.dt) for t in trajectory.unbalanced_times]
+    if unbalanced and trajectory.verdict.unbalanced_times:
+        rows = [round(t / trajectory.dt) for t in trajectory.verdict.unbalanced_times]
         ax.plot(
             trajectory.com[rows, 0],
             trajectory.com[rows, 1],

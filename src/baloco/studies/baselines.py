@@ -49,7 +49,7 @@ from ..balance import check_balance
 from ..exceptions import BalocoError, ScenarioError
 from ..model import Scenario
 from ..model.stacked import reach_limits
-from ..trajectory import Discretization, Status, Trajectory
+from ..trajectory import Discretization, Trajectory
 
 MAX_ITERATIONS = 3000
 ACCELERATION_SLACK = 1e-6  # relative excess of |a|_inf over a_max still counted as within the bound
@@ -326,7 +326,6 @@ def problem8(scenario: Scenario, friction_margin: float = 1e-4) -> HeadOn:
             scenario=scenario.name,
             method="ipopt-problem-8",
             discretization=Discretization.FINITE_DIFFERENCE,
-            status=Status.NOT_BALANCED,
             mass=mass,
             gravity=p.gravity.copy(),
             dt=dt,

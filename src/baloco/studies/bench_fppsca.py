@@ -46,9 +46,9 @@ def bench_large_headon(budget: Budget, progress: Callable[[str], None], quick: b
     row.update(
         status="ok",
         method_seconds=statistics.median(times[0]),
-        method_subproblems=len(method.iterations),
+        method_subproblems=len(method.solver.iterations),
         method_status=method.status.value,
-        method_objective=method.jerk_plan.objective if method.jerk_plan else None,
+        method_objective=method.details.jerk_plan.objective if method.details.jerk_plan else None,
         ipopt_seconds=statistics.median(times[1]),
         ipopt_iterations=ipopt.iterations,
         ipopt_status=ipopt.status,

@@ -103,7 +103,8 @@ def summary(times: list[float]) -> dict[str, float]:
 
 
 def _per_subproblem(trajectory: Trajectory) -> float:
-    return statistics.median(i.seconds for i in trajectory.iterations) if trajectory.iterations else float("nan")
+    iterations = trajectory.solver.iterations
+    return statistics.median(i.seconds for i in iterations) if iterations else float("nan")
 
 
 def subproblems_to_balanced(scenario: Scenario, method: str, limit: int) -> int | None:
@@ -145,21 +146,21 @@ def bench_scenarios(budget: Budget, progress: Callable[[str], None]) -> list[dic
             }
             progress(f"bench: {name} {label}")
             first = solve(scenario, method=method, terminal=False, **options)
-            slow = first.solve_seconds > 0.05
+            slow = first.solver.seconds > 0.05
             times, results = timed(
                 partial(solve, scenario, method=method, terminal=False, **options),
                 budget.warmup if not slow else 1,
                 budget.slow_repeats if slow else budget.repeats,
             )
             trajectory = results[-1]
-            solve_times = [trajectory.solve_seconds]
-            limit = len(first.iterations) if method == "aqp" else FPPSCA_SUBPROBLEMS
+            solve_times = [trajectory.solver.seconds]
+            limit = len(first.solver.iterations) if method == "aqp" else FPPSCA_SUBPROBLEMS
             row.update(
                 status=trajectory.status.value,
                 repeats=len(times),
                 wall=summary(times),
                 method_seconds=float(np.median(solve_times)),
-                subproblems=len(trajectory.iterations),
+                subproblems=len(trajectory.solver.iterations),
                 per_subproblem_seconds=_per_subproblem(trajectory),
                 subproblems_to_balanced=subproblems_to_balanced(scenario, method, max(limit, 1))
                 if not {"subproblems", "max_subproblems"} & set(options)
@@ -216,7 +217,8 @@ def bench_baselines(budget: Budget, progress: Callable[[str], None], quick: bool
         # IPOPT to a solution as good as the method's: balanced, and J2 within 1 % of fppsca's (problem 13).
         target_objective = None
         if method == "fppsca":
-            target_objective = 1.01 * (converged.jerk_plan.objective if converged.jerk_plan else float("nan"))
+            jerk_plan = converged.details.jerk_plan
+            target_objective = 1.01 * (jerk_plan.objective if jerk_plan else float("nan"))
         to_match = to_balanced
         if target_objective is not None:
             to_match = _run_at(problem, target_objective, ipopt_reps)
@@ -226,9 +228,9 @@ def bench_baselines(budget: Budget, progress: Callable[[str], None], quick: bool
             method_subproblems_to_balanced=k,
             method_converged_seconds=statistics.median(method_converged),
             method_converged_setting=_label(method, converged_options),
-            method_objective=converged.jerk_plan.objective
-            if converged.jerk_plan is not None
-            else converged.iterations[-1].objective,
+            method_objective=converged.details.jerk_plan.objective
+            if converged.details.jerk_plan is not None
+            else converged.solver.iterations[-1].objective,
             ipopt_setup_seconds=problem.setup_seconds,
             ipopt_converged_seconds=statistics.median(ipopt_converged),
             ipopt_converged_iterations=full.iterations,
@@ -291,8 +293,8 @@ def bench_scaling(budget: Budget, progress: Callable[[str], None], quick: bool) 
                     "steps": steps,
                     "K": scenario.num_intervals,
                     "wall_seconds": statistics.median(times),
-                    "method_seconds": trajectory.solve_seconds,
-                    "subproblems": len(trajectory.iterations),
+                    "method_seconds": trajectory.solver.seconds,
+                    "subproblems": len(trajectory.solver.iterations),
                     "per_subproblem_seconds": statistics.median(_per_subproblem(t) for t in solved),
                     "status": trajectory.status.value,
                     "repeats": len(times),

@@ -133,10 +133,10 @@ def run_cell(task: FeasibilityTask) -> CellResult:
         status=CellStatus(trajectory.status.value),
         task="" if verdict is None else str(getattr(verdict, "value", verdict)),
         max_residual=float(trajectory.max_residual),
-        subproblems=len(trajectory.iterations),
-        solve_seconds=float(trajectory.solve_seconds),
-        termination=trajectory.termination.value,
-        message=trajectory.message,
+        subproblems=len(trajectory.solver.iterations),
+        solve_seconds=float(trajectory.solver.seconds),
+        termination=trajectory.solver.termination.value,
+        message=trajectory.solver.message,
     )
 
 

@@ -122,7 +122,7 @@ def push_figure(out: Path, scenario: Scenario, outcome: PushOutcome) -> Path:
             legend.remove()
         finish_legend(coords[1], fontsize=7, loc="lower left")
         push = outcome.push
-        unbalanced = closed.unbalanced_times
+        unbalanced = closed.verdict.unbalanced_times
         push_period = round(math.floor(push.time / scenario.dt + 1e-9) * scenario.dt, 9)
         figure.suptitle(
             f"{scenario.name}, {outcome.method}, H = {DEFAULT_HORIZON:g} s: "
@@ -131,7 +131,7 @@ def push_figure(out: Path, scenario: Scenario, outcome: PushOutcome) -> Path:
             f"{outcome_text(outcome.closed)}, full plan replayed open loop {outcome_text(replayed)}"
             + (
                 f"\n(closed loop unbalanced at t = {', '.join(f'{u:g}' for u in unbalanced)} s"
-                + (": the push period, an external impulse acted)" if unbalanced == [push_period] else ")")
+                + (": the push period, an external impulse acted)" if unbalanced == (push_period,) else ")")
                 if unbalanced
                 else ""
             ),

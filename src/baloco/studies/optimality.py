@@ -215,7 +215,7 @@ def multi_start(head_on: Any, scenario: Scenario, options: OptimalityOptions, se
 
 
 def _objectives(trajectory: Trajectory) -> list[float]:
-    return [record.objective for record in trajectory.iterations]
+    return [record.objective for record in trajectory.solver.iterations]
 
 
 def aqp_run(scenario: Scenario, options: OptimalityOptions, seed: int) -> MethodRun:
@@ -254,10 +254,11 @@ def fppsca_run(scenario: Scenario, options: OptimalityOptions, seed: int) -> Met
     if len(history) <= MAX_JUDGED_ITERATES:
         for k in range(1, len(history) + 1):
             partial = solve(scenario, method="fppsca", subproblems=k)
-            if not math.isclose(partial.iterations[-1].objective, history[k - 1], rel_tol=1e-9, abs_tol=1e-12):
+            if not math.isclose(partial.solver.iterations[-1].objective, history[k - 1], rel_tol=1e-9, abs_tol=1e-12):
                 raise RuntimeError(f"fppsca stopped after {k} subproblems differs from the full run's iterate {k}")
             iterates.append(balanced(scenario, partial))
-    objective = trajectory.jerk_plan.objective if trajectory.jerk_plan is not None and history else math.nan
+    jerk_plan = trajectory.details.jerk_plan
+    objective = jerk_plan.objective if jerk_plan is not None and history else math.nan
     ipopt = multi_start(problem13(scenario), scenario, options, seed)
     return MethodRun(
         "fppsca",

@@ -47,8 +47,8 @@ def run_solve(
     trajectory = solve(scenario, method=method, **options)
     results.runs.append((label, trajectory, scenario))
     progress(
-        f"{label}: {trajectory.status.value}, {len(trajectory.iterations)} subproblems, "
-        f"max residual {trajectory.max_residual / weight(scenario):.4g} M|g|, {trajectory.solve_seconds * 1e3:.1f} ms"
+        f"{label}: {trajectory.status.value}, {len(trajectory.solver.iterations)} subproblems, "
+        f"max residual {trajectory.max_residual / weight(scenario):.4g} M|g|, {trajectory.solver.seconds * 1e3:.1f} ms"
     )
     return trajectory
 
@@ -60,7 +60,7 @@ def time_solves(scenario: Scenario, label: str, paper_ms: float | None, repeats:
         tick = time.perf_counter()
         trajectory = solve(scenario, terminal=False, **options)
         call.append(time.perf_counter() - tick)
-        solver.append(trajectory.solve_seconds)
+        solver.append(trajectory.solver.seconds)
     return Timing(label, paper_ms, solver, call)
 
 
@@ -82,13 +82,13 @@ def section3(out: Path, results: Results, progress: Progress, repeats: int) -> t
 
     ratios = {name: j1_ratio(t) for name, t in (("walk", walk4), ("walk-hand", hand10), ("jump", jump10))}
     results.numbers["j1_ratio_after_4"] = ratios
-    results.numbers["j1_walk"] = [i.objective for i in walk10.iterations]
+    results.numbers["j1_walk"] = [i.objective for i in walk10.solver.iterations]
     results.claims.append(
         Claim(
             "S3-J1-ratio",
             "J1 more than 1000 times smaller than its initial value after 4 optimizations (walk)",
-            f"walk: J1 {walk4.iterations[0].objective:.4g} N² after the first subproblem → "
-            f"{walk4.iterations[3].objective:.4g} N² after 4, ratio {ratios['walk']:.3g} "
+            f"walk: J1 {walk4.solver.iterations[0].objective:.4g} N² after the first subproblem → "
+            f"{walk4.solver.iterations[3].objective:.4g} N² after 4, ratio {ratios['walk']:.3g} "
             f"(walk-hand {ratios['walk-hand']:.3g}, jump {ratios['jump']:.3g})",
             ratios["walk"] > 1000,
         )
@@ -102,8 +102,8 @@ def section3(out: Path, results: Results, progress: Progress, repeats: int) -> t
                 "almost converged after the first 2 optimizations; Fig. 3: 2- and 6-step trajectories almost exactly "
                 "the same",
                 f"{name}: max CoM distance between the 2- and 6-subproblem trajectories {mm(gap)} "
-                f"(criterion < {mm(SAME_CURVE)}); J1 {two.iterations[-1].objective:.3g} N² after 2 vs "
-                f"{six.iterations[-1].objective:.3g} N² after 6; after 2: {status_text(two, scenario)}",
+                f"(criterion < {mm(SAME_CURVE)}); J1 {two.solver.iterations[-1].objective:.3g} N² after 2 vs "
+                f"{six.solver.iterations[-1].objective:.3g} N² after 6; after 2: {status_text(two, scenario)}",
                 gap < SAME_CURVE,
             )
         )
@@ -187,7 +187,8 @@ def _reach_observation(results: Results, trajectory: Trajectory, scenario: Scena
     z = trajectory.com[:, 2]
     results.observations.append(
         f"jump-reach (the jump with the optional contact key `reach: 0.75` on both feet): {trajectory.status.value} "
-        f"after {len(trajectory.iterations)} subproblems in {trajectory.solve_seconds * 1e3:.0f} ms; the CoM crouches "
+        f"after {len(trajectory.solver.iterations)} subproblems in {trajectory.solver.seconds * 1e3:.0f} ms; "
+        "the CoM crouches "
         f"to {z.min():.2f} m before the push-off and peaks at {z.max():.2f} m; the farthest CoM-to-foot-centre "
         f"distance in contact is {farthest:.3f} m."
     )
@@ -236,17 +237,18 @@ def section4(
             )
         )
         at = converged_at(trajectory)
-        slacks = ", ".join(f"{i.max_violation_ratio:.2g}" for i in trajectory.iterations)
-        objectives = ", ".join(f"{i.objective:.5g}" for i in trajectory.iterations)
+        slacks = ", ".join(f"{i.max_violation_ratio:.2g}" for i in trajectory.solver.iterations)
+        objectives = ", ".join(f"{i.objective:.5g}" for i in trajectory.solver.iterations)
         results.numbers[f"fppsca_converged_at:{name}"] = at
         results.claims.append(
             Claim(
                 f"S4-converged:{name}",
                 "5 successive QCQPs; convergence typically in fewer than 3 successions",
-                f"{name}: converged at succession {at if at is not None else 'none'} of {len(trajectory.iterations)} "
+                f"{name}: converged at succession {at if at is not None else 'none'} of "
+                f"{len(trajectory.solver.iterations)} "
                 f"(largest slack ≤ {SLACK_ZERO:g}, i.e. within the check's tolerance, and J2 within {J2_SETTLED:g} "
                 f"of its final value from then on); largest slack per succession: {slacks}; J2 per succession: "
-                f"{objectives}; the method's own stop: {trajectory.termination.value}",
+                f"{objectives}; the method's own stop: {trajectory.solver.termination.value}",
                 at is not None and at < 3,
             )
         )

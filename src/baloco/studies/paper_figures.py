@@ -121,19 +121,19 @@ def convergence_figure(out: Path, runs: Sequence[tuple[str, Trajectory, Scenario
         right = figure.add_subplot(1, 2, 2, sharex=left)
         colors = [COM_COLOR, SECOND_COLOR, "tab:green"]
         for (name, trajectory, _scenario), color in zip(runs, colors, strict=False):
-            k = np.arange(1, len(trajectory.iterations) + 1)
-            j1 = np.array([i.objective for i in trajectory.iterations])
-            worst = np.array([i.max_violation_ratio for i in trajectory.iterations])
+            k = np.arange(1, len(trajectory.solver.iterations) + 1)
+            j1 = np.array([i.objective for i in trajectory.solver.iterations])
+            worst = np.array([i.max_violation_ratio for i in trajectory.solver.iterations])
             left.semilogy(k, j1, marker="o", color=color, label=name, gid=f"j1:{name}")
             right.semilogy(k, worst, marker="o", color=color, label=name, gid=f"residual:{name}")
         first = runs[0][1]
-        start = first.iterations[0].objective
+        start = first.solver.iterations[0].objective
         left.axhline(start / 1000, color="0.4", linestyle="--", linewidth=1.0, label=f"{runs[0][0]}: J1(1) / 1000")
         left.axvline(4, color="0.6", linestyle=":", linewidth=1.0)
         left.annotate(
             f"{runs[0][0]}: ÷{j1_ratio(first):.2g} after 4",
-            xy=(4, first.iterations[3].objective),
-            xytext=(5.0, first.iterations[3].objective * 3e3),
+            xy=(4, first.solver.iterations[3].objective),
+            xytext=(5.0, first.solver.iterations[3].objective * 3e3),
             fontsize=8,
             arrowprops={"arrowstyle": "->", "color": "0.3"},
         )
@@ -144,7 +144,7 @@ def convergence_figure(out: Path, runs: Sequence[tuple[str, Trajectory, Scenario
         right.set_ylabel("largest residual ||ε_i|| / (M|g|)")
         left.set_title("objective J1")
         right.set_title("largest balance residual")
-        left.set_xticks(range(1, len(first.iterations) + 1))
+        left.set_xticks(range(1, len(first.solver.iterations) + 1))
         finish_legend(left, fontsize=8)
         finish_legend(right, fontsize=8)
         figure.suptitle("Convergence of the AQP method — J1 against the number of convex subproblems")
@@ -163,7 +163,7 @@ def fig6(out: Path, fpp: Trajectory, scenario: Scenario) -> Path:
         figure = new_figure(9.0, 4.4)
         ax = figure.add_subplot()
         draw_top_view(ax, fpp, scenario, label="CoM", reference=True)
-        ax.set_title(f"Fig. 6 — fpp-walk, FPP-SCA, {len(fpp.iterations)} subproblems ({fpp.status.value})")
+        ax.set_title(f"Fig. 6 — fpp-walk, FPP-SCA, {len(fpp.solver.iterations)} subproblems ({fpp.status.value})")
         finish_legend(ax, below=True)
         return save_figure(figure, out / "fig6_fpp_walk.png")
 
@@ -204,7 +204,8 @@ def fig8(out: Path, stairs: Trajectory, scenario: Scenario) -> Path:
         side.set_title("CoM height, reference and foot heights (dotted: swing)")
         finish_legend(side, below=True, ncol=2)
         figure.suptitle(
-            f"Fig. 8 — stairs (2 steps of 15 cm, hand on the rail), FPP-SCA, {len(stairs.iterations)} subproblems"
+            "Fig. 8 — stairs (2 steps of 15 cm, hand on the rail), FPP-SCA, "
+            f"{len(stairs.solver.iterations)} subproblems"
         )
         return save_figure(figure, out / "fig8_stairs.png")
 
@@ -233,9 +234,9 @@ def compare_methods(out: Path, aqp: Trajectory, walk: Scenario, fpp: Trajectory,
         y_ax = figure.add_subplot(grid[2, 0])
         z_ax = figure.add_subplot(grid[2, 1], sharex=y_ax)
         draw_top_view(left, aqp, walk, label="CoM")
-        left.set_title(f"AQP (Section 3) on walk, {len(aqp.iterations)} subproblems — as Fig. 2")
+        left.set_title(f"AQP (Section 3) on walk, {len(aqp.solver.iterations)} subproblems — as Fig. 2")
         draw_top_view(right, fpp, fpp_scenario, label="CoM", reference=True)
-        right.set_title(f"FPP-SCA (Section 4) on fpp-walk, {len(fpp.iterations)} subproblems — as Fig. 6")
+        right.set_title(f"FPP-SCA (Section 4) on fpp-walk, {len(fpp.solver.iterations)} subproblems — as Fig. 6")
         _same_limits(left, right)
         finish_legend(left, right=True)
         finish_legend(right, right=True)

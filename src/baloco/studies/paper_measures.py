@@ -39,7 +39,7 @@ def j1_ratio(trajectory: Trajectory, after: int = 4) -> float:
     The first subproblem is the alpha step on the straight-line guess, so its J1
     is the smallest J1 the initial guess admits: the conservative "initial value".
     """
-    return trajectory.iterations[0].objective / trajectory.iterations[after - 1].objective
+    return trajectory.solver.iterations[0].objective / trajectory.solver.iterations[after - 1].objective
 
 
 def path_distance(first: NDArray[np.float64], second: NDArray[np.float64], subdivisions: int = 20) -> float:
@@ -73,8 +73,8 @@ def max_y_between(trajectory: Trajectory, window: tuple[float, float]) -> float:
 
 def reference_rows(trajectory: Trajectory, scenario: Scenario) -> NDArray[np.float64] | None:
     """The reference position of every sample, from the trajectory or else the scenario, ``(K+1, 3)``."""
-    if trajectory.jerk_plan is not None:
-        return trajectory.jerk_plan.reference
+    if trajectory.details.jerk_plan is not None:
+        return trajectory.details.jerk_plan.reference
     if scenario.reference is not None:
         return scenario.reference.at(trajectory.t)
     return None
@@ -91,7 +91,7 @@ def settling_time(t: NDArray[np.float64], error: NDArray[np.float64], band: floa
 
 def converged_at(trajectory: Trajectory) -> int | None:
     """First subproblem (1-based) from which the largest slack has vanished and J2 no longer changes."""
-    history = trajectory.iterations
+    history = trajectory.solver.iterations
     if not history:
         return None
     final = history[-1].objective

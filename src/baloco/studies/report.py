@@ -65,9 +65,9 @@ def markdown(results: Results, repeats: int) -> str:
         "|---|---|---|---|---|",
     ]
     for label, trajectory, scenario in results.runs:
-        failing = ", ".join(f"{t:g}" for t in trajectory.unbalanced_times[:8]) or "—"
+        failing = ", ".join(f"{t:g}" for t in trajectory.verdict.unbalanced_times[:8]) or "—"
         lines.append(
-            f"| {label} | {trajectory.status.value} | {len(trajectory.iterations)} | "
+            f"| {label} | {trajectory.status.value} | {len(trajectory.solver.iterations)} | "
             f"{trajectory.max_residual / weight(scenario):.4g} | {failing} |"
         )
     lines += ["", "## Figures", ""]
@@ -101,7 +101,7 @@ def _paper_setting_notes(results: Results) -> list[str]:
         return []
     parts = "; ".join(
         f"{label.split(',')[0]} {t.max_residual / weight(sc):.4g} M|g| at t = "
-        + ", ".join(f"{x:g}" for x in t.unbalanced_times)
+        + ", ".join(f"{x:g}" for x in t.verdict.unbalanced_times)
         + " s"
         for label, t, sc in failing
     )
@@ -125,9 +125,9 @@ def results_json(results: Results) -> dict[str, Any]:
                 "scenario": trajectory.scenario,
                 "method": trajectory.method,
                 "status": trajectory.status.value,
-                "subproblems": len(trajectory.iterations),
+                "subproblems": len(trajectory.solver.iterations),
                 "max_residual_over_mg": trajectory.max_residual / weight(scenario),
-                "objectives": [i.objective for i in trajectory.iterations],
+                "objectives": [i.objective for i in trajectory.solver.iterations],
             }
             for label, trajectory, scenario in results.runs
         ],

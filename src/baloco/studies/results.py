@@ -111,9 +111,9 @@ def range_ms(seconds: Sequence[float]) -> str:
 def status_text(trajectory: Trajectory, scenario: Scenario) -> str:
     """The check's verdict on ``trajectory`` with its largest residual and the first failing times."""
     text = f"{trajectory.status.value} (max residual {trajectory.max_residual / weight(scenario):.4g} M|g|"
-    if trajectory.unbalanced_times:
-        text += ", failing at t = " + ", ".join(f"{t:g}" for t in trajectory.unbalanced_times[:6])
-        text += " s" if len(trajectory.unbalanced_times) <= 6 else " ... s"
+    if trajectory.verdict.unbalanced_times:
+        text += ", failing at t = " + ", ".join(f"{t:g}" for t in trajectory.verdict.unbalanced_times[:6])
+        text += " s" if len(trajectory.verdict.unbalanced_times) <= 6 else " ... s"
     return text + ")"
 
 

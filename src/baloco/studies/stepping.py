@@ -158,7 +158,7 @@ class Comparison:
 
 
 def _median_ms(plan: Trajectory, kind: str) -> float:
-    times = [i.seconds for i in plan.iterations if i.kind == kind]
+    times = [i.seconds for i in plan.solver.iterations if i.kind == kind]
     return 1e3 * statistics.median(times) if times else float("nan")
 
 
@@ -169,8 +169,8 @@ def compare(scenario: Scenario) -> Comparison:
     return Comparison(
         scenario.name,
         (done[0], done[1]),
-        (plans[0].iterations[-1].objective, plans[1].iterations[-1].objective),
-        (len(plans[0].iterations), len(plans[1].iterations)),
+        (plans[0].solver.iterations[-1].objective, plans[1].solver.iterations[-1].objective),
+        (len(plans[0].solver.iterations), len(plans[1].solver.iterations)),
         (_median_ms(plans[0], "com"), _median_ms(plans[1], "com")),
         (_median_ms(plans[0], "alpha"), _median_ms(plans[1], "alpha")),
     )

@@ -128,7 +128,7 @@ def limit_cost(scenario: Scenario, method: str, robot: RobotModel, repeats: int)
             start = time.process_time()
             plan = solve(scenario, method=method, com_limits=limits if limited else None)
             seconds.append(time.process_time() - start)
-            counts.append(len(plan.iterations))
+            counts.append(len(plan.solver.iterations))
         measured[limited] = (float(np.median(seconds)), int(np.median(counts)))
     rows = sum(len(c.b) for c in limits.samples)
     return LimitCost(

@@ -1,22 +1,28 @@
 """Planned CoM trajectories, their file format (``baloco-trajectory/1``) and the exact triple integrator."""
 
-from .details import ClosedLoopDetails, JerkPlanDetails, Push, RowMultipliers
-from .trajectory import FORMAT, Discretization, Iteration, Status, Termination, Trajectory
-from .verdict import REST_SPEED, StopRows, Task, Terminal
+from .details import ClosedLoopDetails, Details, JerkPlanDetails, Push, RowMultipliers
+from .history import Iteration, SolverHistory, Termination
+from .io import FORMAT
+from .record import Discretization
+from .trajectory import Trajectory
+from .verdict import REST_SPEED, Status, StopRows, Task, Terminal, Verdict
 
 __all__ = [
     "FORMAT",
     "REST_SPEED",
     "ClosedLoopDetails",
+    "Details",
     "Discretization",
     "Iteration",
     "JerkPlanDetails",
     "Push",
     "RowMultipliers",
+    "SolverHistory",
     "Status",
     "StopRows",
     "Task",
     "Terminal",
     "Termination",
     "Trajectory",
+    "Verdict",
 ]

@@ -292,3 +292,21 @@ class ClosedLoopDetails:
             seed=int(need["seed"]),
             row_position_offset=None if offset is None else float(offset),
         )
+
+
+@dataclass(frozen=True)
+class Details:
+    """The optional parts of a trajectory beyond its plan, verdict and solver history.
+
+    Attributes:
+        jerk_plan: What a jerk plan (``fppsca``) adds: jerks, reference, slacks, ...
+        closed_loop: What a closed-loop run adds (the ``closed_loop`` block).
+        stored_forces: The forces a loaded file stores (its ``contact_forces``, ``{name: (rows, 3)}`` [N]),
+            ``None`` to derive them from the multipliers (:meth:`~baloco.trajectory.Trajectory.forces`).
+        other_keys: Top-level keys of a loaded file that baloco does not know, written back unchanged.
+    """
+
+    jerk_plan: JerkPlanDetails | None = None
+    closed_loop: ClosedLoopDetails | None = None
+    stored_forces: Mapping[str, NDArray[np.float64]] | None = None
+    other_keys: Mapping[str, Any] = field(default_factory=dict)

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import TrajectoryFormatError
+from .record import Record
 
 
 def point_forces(
@@ -57,3 +58,13 @@ def read_forces(data: Any, rows: int, source: str) -> dict[str, NDArray[np.float
             raise TrajectoryFormatError(source, key, "expected finite numbers (no NaN or Infinity)")
         out[str(name)] = array
     return out
+
+
+def force_table(record: Record) -> dict[str, NDArray[np.float64]]:
+    """The force on the robot of every contact of ``record``: ``{name: (rows, 3)}`` [N], world frame, one row
+    per acceleration row, zero while the contact is inactive; the stored ones for a loaded file that has them."""
+    stored = record.details.stored_forces
+    if stored is not None:
+        return {name: np.array(force) for name, force in stored.items()}
+    names = record.contacts or tuple(dict.fromkeys(n for row in record.contact_names for n in row))
+    return per_contact(names, record.contact_names, point_forces(record.com, record.contact_points, record.alpha))

@@ -1,14 +1,17 @@
-"""What a trajectory file says about the task: the verdict and the capturability certificate.
+"""What the independent check says about a plan: its :class:`Verdict`.
 
-The ``task`` and ``terminal`` keys of ``baloco-trajectory/1`` (see
-``docs/formats.md``): whether the plan does what the scenario asks, and a
-stopping continuation that proves its final state can be brought to rest.
+The ``status``, ``balance``, ``task`` and ``terminal`` keys of
+``baloco-trajectory/1`` (see ``docs/formats.md``): whether every sample is
+balanced, whether the plan does what the scenario asks, and a stopping
+continuation that proves its final state can be brought to rest.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from enum import Enum
 from typing import Any
 
 import numpy as np
@@ -17,6 +20,13 @@ from numpy.typing import NDArray
 from ..exceptions import TrajectoryFormatError
 
 REST_SPEED = 1e-3  # [m/s] largest speed of a state counted as at rest (trajectory contract)
+
+
+class Status(str, Enum):
+    """Whether the independent check found every sample dynamically balanced."""
+
+    BALANCED = "balanced"
+    NOT_BALANCED = "not_balanced"
 
 
 @dataclass(frozen=True)
@@ -172,3 +182,31 @@ def _finite(value: Any, source: str, key: str, shape: tuple[int, ...]) -> NDArra
 
 def _shape(shape: tuple[int, ...]) -> str:
     return "(" + ", ".join("n" if s == -1 else str(s) for s in shape) + ")"
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The independent check's judgement of a plan, set as a whole by :func:`baloco.balance.judge`.
+
+    A plan not judged yet carries the default: not balanced, no residual, no task verdict.
+
+    Attributes:
+        status: Whether every acceleration row passed the balance check.
+        max_residual: Largest balance residual found by the check [N] (NaN before it ran).
+        unbalanced_times: Times of the samples that fail the check [s].
+        residuals: The check's residual of each acceleration row [N], ``None`` before it ran.
+        task: Whether the plan does the scenario's task, and why not (``None`` before it was judged).
+        terminal: Capturability of the final state, with its certificate (``None`` when not searched).
+    """
+
+    status: Status = Status.NOT_BALANCED
+    max_residual: float = math.nan
+    unbalanced_times: tuple[float, ...] = ()
+    residuals: NDArray[np.float64] | None = None
+    task: Task | None = None
+    terminal: Terminal | None = None
+
+    @property
+    def is_balanced(self) -> bool:
+        """Whether the independent check passed."""
+        return self.status is Status.BALANCED

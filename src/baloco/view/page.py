@@ -74,7 +74,7 @@ def _overlays(trajectories: Sequence[Trajectory | Overlay], labels: Sequence[str
         if labels is not None and k < len(labels):
             text = labels[k]
         else:
-            text = "closed loop" if item.closed_loop is not None else f"plan ({item.method})"
+            text = "closed loop" if item.details.closed_loop is not None else f"plan ({item.method})"
         out.append(Overlay(item, text))
     return out
 

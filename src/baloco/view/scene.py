@@ -159,7 +159,7 @@ def overlay(scenario: Scenario, item: Overlay, index: int) -> dict[str, Any]:
         "com": _r(tr.com),
         "forces": contact_forces(tr),
         "zmp": _r(zmp_rows(placement(scenario, tr).scenario, tr)),
-        "failing": [[float(t), *_r(_at(tr, t))] for t in tr.unbalanced_times],
+        "failing": [[float(t), *_r(_at(tr, t))] for t in tr.verdict.unbalanced_times],
         "pushes": [{"time": p.time, "impulse": _r(p.impulse), "at": _r(_at(tr, p.time))} for p in pushes(tr)],
         "fall": None if fell is None else {"time": fell.time, "reason": fell.reason, "at": _r(_at(tr, fell.time))},
     }
