@@ -4,9 +4,11 @@ from .builder import foot, hand
 from .com_limits import ComConstraint, ComLimits
 from .contacts import TIME_EPS, Contact, ContactSet, Phase, Shape, ShapeKind, Support
 from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario, parse_scenario_text
+from .reference import Reference, Weights
 from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
-from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
+from .scenario import Scenario
 from .stacked import StackedContacts
+from .values import DEFAULT_GRAVITY
 from .write import save_scenario, scenario_mapping
 
 __all__ = [

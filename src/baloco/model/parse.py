@@ -13,10 +13,11 @@ import numpy as np
 
 from ..exceptions import ScenarioError
 from .contacts import Contact, Phase, Shape
+from .reference import Reference, Weights
 from .regions import ContactRegion
 from .robot_spec import model_mass, parse_robot_spec
-from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
-from .values import shown, within
+from .scenario import Scenario
+from .values import DEFAULT_GRAVITY, shown, within
 from .yaml12 import MAX_DEPTH, MAX_INTEGER_DIGITS, read_yaml
 from .yaml12 import key_path as key_path
 

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from ..exceptions import ScenarioError
 
 IN_MEMORY = "<memory>"  # source of errors raised by objects built in Python
+DEFAULT_GRAVITY = (0.0, 0.0, -9.81)  # [m/s^2] robot.gravity when a file does not give it
 
 
 @dataclass(frozen=True)

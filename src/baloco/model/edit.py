@@ -1,0 +1,63 @@
+"""Changing one contact of a scenario: finding it by name, replacing it, moving one of its phases.
+
+These work on a scenario's contact tuple; :class:`~baloco.model.Scenario`'s
+``contact``, ``with_contact`` and ``move_phase`` apply them, so that the
+result is validated as a file would be.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import replace
+from typing import Any
+
+from ..exceptions import ScenarioError
+from .contacts import Contact
+from .values import within
+
+
+def named(contacts: tuple[Contact, ...], name: str) -> Contact:
+    """The contact called ``name``.
+
+    Raises:
+        KeyError: when there is none.
+    """
+    for contact in contacts:
+        if contact.name == name:
+            return contact
+    raise KeyError(f"no contact {name!r}; contacts: {', '.join(c.name for c in contacts)}")
+
+
+def with_contact(contacts: tuple[Contact, ...], contact: Contact) -> tuple[Contact, ...]:
+    """``contacts`` with ``contact`` added, or replacing the contact of the same name (in its place)."""
+    names = [c.name for c in contacts]
+    if contact.name in names:
+        j = names.index(contact.name)
+        return (*contacts[:j], contact, *contacts[j + 1 :])
+    return (*contacts, contact)
+
+
+def moved_phase(
+    contacts: tuple[Contact, ...], source: str, name: str, index: int, changes: Mapping[str, Any]
+) -> Contact:
+    """Contact ``name`` with its phase ``index`` (in time order) changed by ``changes`` (``position``,
+    ``start``, ``end``, ``yaw``), validated; errors name ``contacts[j].phases[k]`` of ``source``.
+
+    Raises:
+        KeyError: when there is no such contact.
+        IndexError: when the contact has no phase ``index``.
+        ScenarioError: when a changed value or the phases it makes break the format's rules.
+    """
+    contact = named(contacts, name)
+    if not -len(contact.phases) <= index < len(contact.phases):
+        raise IndexError(f"contact {name!r} has {len(contact.phases)} phase(s), no phase {index}")
+    phase = contact.phases[index]
+    j = contacts.index(contact)
+    try:
+        moved = replace(phase, **changes)
+    except ScenarioError as error:
+        raise within(error, source, f"contacts[{j}].phases[{contact.listed[index]}]") from None
+    try:
+        return contact.with_phases([moved if p is phase else p for p in contact.phases])
+    except ScenarioError as error:
+        raise within(error, source, f"contacts[{j}]") from None

@@ -1,0 +1,69 @@
+"""The tracking target x_r(t) of Section 4 and the weights of its objective J2 (keys ``reference`` and
+``weights`` of a scenario file)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..exceptions import ScenarioError
+from .values import IN_MEMORY, SLACK, TIME, WEIGHT, number, shown, vector
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Piecewise-linear reference CoM trajectory x_r(t), held constant outside.
+
+    Validated on construction; errors name ``reference.waypoints[k].t`` and
+    ``reference.waypoints[k].position``.
+
+    Attributes:
+        times: Strictly increasing waypoint times [s], ``(m,)``, m >= 2.
+        positions: Waypoint positions [m], ``(m, 3)``.
+    """
+
+    times: NDArray[np.float64]
+    positions: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        where = "reference.waypoints"
+        if not isinstance(self.times, list | tuple | np.ndarray) or len(self.times) < 2:
+            raise ScenarioError(IN_MEMORY, where, f"expected a list with at least 2 waypoints, got {shown(self.times)}")
+        times = np.array([number(t, f"{where}[{k}].t", TIME) for k, t in enumerate(self.times)])
+        for k in range(1, len(times)):
+            if times[k] <= times[k - 1]:
+                raise ScenarioError(
+                    IN_MEMORY,
+                    f"{where}[{k}].t",
+                    f"expected strictly increasing times, got {times[k]} after {times[k - 1]}",
+                )
+        positions = self.positions
+        if not isinstance(positions, list | tuple | np.ndarray) or len(positions) != len(times):
+            raise ScenarioError(
+                IN_MEMORY, where, f"expected one position per time ({len(times)}), got {shown(positions)}"
+            )
+        rows = [vector(row, f"{where}[{k}].position") for k, row in enumerate(positions)]
+        object.__setattr__(self, "times", times)
+        object.__setattr__(self, "positions", np.array(rows, dtype=np.float64))
+
+    def at(self, t: NDArray[np.float64] | float) -> NDArray[np.float64]:
+        """Reference positions at times ``t``, shape ``(len(t), 3)`` or ``(3,)``."""
+        tt = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.stack([np.interp(tt, self.times, self.positions[:, k]) for k in range(3)], axis=1)
+        return out[0] if np.ndim(t) == 0 else out
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Weights of the Section 4 objective J2 and of the FPP-SCA slack penalty (validated; keys ``weights.*``)."""
+
+    tracking: float = 1.0  # Q1
+    jerk: float = 1.0e-4  # Q2
+    slack: float = 1.0e4  # lambda
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "tracking", number(self.tracking, "weights.tracking", WEIGHT))
+        object.__setattr__(self, "jerk", number(self.jerk, "weights.jerk", WEIGHT))
+        object.__setattr__(self, "slack", number(self.slack, "weights.slack", SLACK))

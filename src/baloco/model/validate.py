@@ -1,0 +1,145 @@
+"""The rules a scenario obeys as a whole, checked when a :class:`~baloco.model.Scenario` is made.
+
+The same rules as a scenario file's (docs/formats.md), with the file's key
+paths in the errors, so that a scenario built in Python and one read from a
+file are refused alike. Each part (contact, phase, reference, weights) checks
+itself; these are the rules across parts: names, the time grid, phases within
+the horizon and covering a sample, and a bound that leaves flight feasible.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..exceptions import ScenarioError
+from .contacts import TIME_EPS, Contact, ContactSet
+from .reference import Reference, Weights
+from .sizes import check_grid, uncovered_phase
+from .values import (
+    ACCELERATION,
+    COORDINATES,
+    DT,
+    DURATION,
+    GRAVITY,
+    IN_MEMORY,
+    MASS,
+    MAX_ACCELERATION,
+    MIN_GRAVITY,
+    VELOCITY,
+    number,
+    shown,
+    text,
+    vector,
+)
+
+
+def checked_fields(fields: Mapping[str, Any]) -> dict[str, Any]:
+    """A scenario's fields (by name, as given) checked in the file's key order and coerced: numbers as floats,
+    vectors as float arrays ``(3,)``, contacts as a tuple, the duration rounded to K dt.
+
+    Raises:
+        ScenarioError: at the first bad key, e.g. ``robot.mass`` or ``contacts[1].phases[0].start``.
+    """
+    text(fields["source"], "source", non_empty=True)
+    out: dict[str, Any] = {
+        "name": text(fields["name"], "name", non_empty=True),
+        "description": text(fields["description"], "description", non_empty=False),
+        "mass": number(fields["mass"], "robot.mass", MASS),
+    }
+    gravity = vector(fields["gravity"], "robot.gravity", GRAVITY)
+    if float(np.linalg.norm(gravity)) < MIN_GRAVITY:
+        raise ScenarioError(
+            IN_MEMORY,
+            "robot.gravity",
+            f"expected a gravity of at least {MIN_GRAVITY:g} m/s^2 (without it nothing can be balanced), "
+            f"got {gravity.tolist()}",
+        )
+    out["gravity"] = gravity
+    contacts = out["contacts"] = contact_tuple(fields["contacts"])
+    points = sum(contact.shape.num_points for contact in contacts)
+    dt = out["dt"] = number(fields["dt"], "timing.dt", DT)
+    duration = out["duration"] = check_grid(dt, number(fields["duration"], "timing.duration", DURATION), points)
+    out["initial_position"] = vector(fields["initial_position"], "com.initial_position")
+    out["initial_velocity"] = vector(fields["initial_velocity"], "com.initial_velocity", VELOCITY)
+    for key, bound in (
+        ("initial_acceleration", ACCELERATION),
+        ("final_position", COORDINATES),
+        ("final_velocity", VELOCITY),
+        ("final_acceleration", ACCELERATION),
+    ):
+        if fields[key] is not None:
+            out[key] = vector(fields[key], f"com.{key}", bound)
+    out["max_acceleration"] = number(fields["max_acceleration"], "com.max_acceleration", MAX_ACCELERATION)
+    if fields["reference"] is not None and not isinstance(fields["reference"], Reference):
+        raise ScenarioError(IN_MEMORY, "reference", f"expected a Reference, got {shown(fields['reference'])}")
+    if not isinstance(fields["weights"], Weights):
+        raise ScenarioError(IN_MEMORY, "weights", f"expected Weights, got {shown(fields['weights'])}")
+    check_contacts(contacts, dt, duration)
+    return out
+
+
+def contact_tuple(contacts: Any) -> tuple[Contact, ...]:
+    """``contacts`` as a tuple, once it is a list or tuple of :class:`Contact`.
+
+    Raises:
+        ScenarioError: at ``contacts`` or ``contacts[j]``.
+    """
+    if not isinstance(contacts, list | tuple):
+        raise ScenarioError(IN_MEMORY, "contacts", f"expected a list of contacts, got {shown(contacts)}")
+    for j, contact in enumerate(contacts):
+        if not isinstance(contact, Contact):
+            raise ScenarioError(IN_MEMORY, f"contacts[{j}]", f"expected a Contact, got {shown(contact)}")
+    return tuple(contacts)
+
+
+def check_contacts(contacts: Sequence[Contact], dt: float, duration: float) -> None:
+    """Unique contact names, and every phase starting within the horizon and covering a sample.
+
+    Raises:
+        ScenarioError: at ``contacts[j].name`` or ``contacts[j].phases[k].start``.
+    """
+    names: set[str] = set()
+    for j, contact in enumerate(contacts):
+        if contact.name in names:
+            raise ScenarioError(
+                IN_MEMORY, f"contacts[{j}].name", f"expected a unique contact name, {contact.name!r} is used twice"
+            )
+        names.add(contact.name)
+        for k, phase in enumerate(contact.phases):
+            key = f"contacts[{j}].phases[{contact.listed[k]}].start"
+            if phase.start > duration + TIME_EPS:
+                raise ScenarioError(
+                    IN_MEMORY, key, f"expected a start within the horizon [0, {duration}], got {phase.start}"
+                )
+            reason = uncovered_phase(phase, dt, round(duration / dt))
+            if reason:
+                raise ScenarioError(IN_MEMORY, key, reason)
+
+
+def check_flight(
+    gravity: NDArray[np.float64],
+    max_acceleration: float,
+    times: NDArray[np.float64],
+    contact_sets: Sequence[ContactSet],
+) -> None:
+    """In flight a = g exactly: a ``max_acceleration`` below g's largest component makes a task with a flight
+    sample (among ``times`` t_1..t_K and their ``contact_sets``) infeasible.
+
+    Raises:
+        ScenarioError: at ``com.max_acceleration``.
+    """
+    needed = float(np.max(np.abs(gravity)))
+    if needed <= max_acceleration:
+        return
+    flight = [float(t) for t, contacts in zip(times, contact_sets, strict=True) if contacts.is_flight]
+    if flight:
+        raise ScenarioError(
+            IN_MEMORY,
+            "com.max_acceleration",
+            f"expected at least {needed:g} m/s^2: in flight (first at t = {flight[0]:g} s) the CoM falls with "
+            f"a = g, so max_acceleration {max_acceleration:g} m/s^2 makes the task infeasible",
+        )

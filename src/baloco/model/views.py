@@ -1,0 +1,76 @@
+"""What a scenario's contacts are over time: per sample, at any time, past the horizon, and where the
+planner chooses a position (the region phases).
+
+:class:`ContactViews` is a base of :class:`~baloco.model.Scenario`: every
+view is derived from the scenario's ``contacts``, ``dt`` and ``duration``
+and computed once.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .contacts import Contact, ContactSet, contact_set_at, contact_sets, continued
+from .positions import ContactPositions, FreePhase, current_positions, free_phases
+from .stacked import StackedContacts, stack
+
+
+class ContactViews:
+    """The time grid of a scenario and the views of its contacts on it (a base of ``Scenario``)."""
+
+    contacts: tuple[Contact, ...]
+    dt: float
+    duration: float
+
+    @property
+    def num_intervals(self) -> int:
+        """Number K of sampling intervals."""
+        return round(self.duration / self.dt)
+
+    @property
+    def times(self) -> NDArray[np.float64]:
+        """Sample times t_i = i dt, i = 0..K."""
+        return np.arange(self.num_intervals + 1, dtype=np.float64) * self.dt
+
+    @cached_property
+    def contact_sets(self) -> tuple[ContactSet, ...]:
+        """Active contact points at each sample t_0..t_K."""
+        return contact_sets(self.contacts, self.times)
+
+    @cached_property
+    def stacked_contacts(self) -> StackedContacts:
+        """The contact sets of all samples t_0..t_K, padded into arrays."""
+        return stack(self.contact_sets)
+
+    def contact_points_at(self, t: float) -> ContactSet:
+        """Active contact points at any time ``t`` (not only at samples)."""
+        return contact_set_at(self.contacts, t)
+
+    @cached_property
+    def continued_contacts(self) -> tuple[Contact, ...]:
+        """The contacts continued past t_K: every phase active at the last sample lasts forever
+        (:func:`~baloco.model.contacts.continued`); how a closed-loop run sees the scenario after its end."""
+        return continued(self.contacts, self.duration)
+
+    def continued_contact_points_at(self, t: float) -> ContactSet:
+        """Active contact points at any time ``t >= 0``, past t_K those of the last sample."""
+        return contact_set_at(self.continued_contacts, t)
+
+    @cached_property
+    def free_phases(self) -> tuple[FreePhase, ...]:
+        """The phases whose position a planner chooses inside a region (``phases[k].region``)."""
+        return free_phases(self.contacts)
+
+    @property
+    def has_regions(self) -> bool:
+        """Whether some phase gives a region instead of a fixed position."""
+        return bool(self.free_phases)
+
+    @property
+    def positions(self) -> ContactPositions:
+        """The position of every phase of the contacts with a region phase, a region phase at its
+        default: the centre of its region inset by the margin and the shape (empty without regions)."""
+        return current_positions(self.contacts)
