@@ -281,7 +281,8 @@ def _warnings(scenario: Scenario, trajectory: Trajectory) -> tuple[str, ...]:
 
 
 def judge(scenario: Scenario, trajectory: Trajectory, warn: bool = False) -> Trajectory:
-    """``trajectory`` with its status, balance block, multipliers and task verdict set by the independent check.
+    """``trajectory`` judged by the independent check: a new :class:`~baloco.trajectory.Verdict` (status,
+    residuals, task verdict; the ``terminal`` certificate the trajectory carries kept) and the check's multipliers.
 
     The multipliers written are the check's: the method's own where they
     certify a row, the NNLS ones elsewhere. A method may therefore leave its
