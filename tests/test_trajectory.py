@@ -25,6 +25,9 @@ from baloco.trajectory import (
     Push,
     SolverHistory,
     Status,
+    StopRows,
+    Task,
+    Terminal,
     Termination,
     Trajectory,
     Verdict,
@@ -105,6 +108,17 @@ def trajectories(draw: st.DrawFn) -> Trajectory:
             seed=draw(st.integers(0, 99)),
             row_position_offset=draw(st.one_of(st.none(), st.floats(0.0, 0.1))),
         )
+    task = draw(
+        st.one_of(
+            st.none(),
+            st.builds(Task, st.booleans(), st.tuples(names), st.lists(names, max_size=2).map(tuple)),
+        )
+    )
+    terminal = None
+    if draw(st.booleans()):
+        n = draw(st.integers(1, 3))
+        stop = StopRows(np.arange(n) * dt, rows(draw, n), rows(draw, n), rows(draw, n)) if draw(st.booleans()) else None
+        terminal = Terminal(stop is not None, stop, draw(st.sampled_from(["", "no continuation"])))
     return Trajectory(
         scenario=draw(names),
         method=draw(st.sampled_from(["aqp", "fppsca", "mpc"])),
@@ -124,6 +138,8 @@ def trajectories(draw: st.DrawFn) -> Trajectory:
             max_residual=draw(maybe_finite),
             unbalanced_times=tuple(sorted(draw(st.lists(st.floats(0.0, 10.0), max_size=3)))),
             residuals=None if residuals is None else np.array(residuals, dtype=float),
+            task=task,
+            terminal=terminal,
         ),
         solver=SolverHistory(
             iterations=tuple(
@@ -183,12 +199,20 @@ def assert_same(loaded: Trajectory, original: Trajectory) -> None:
         np.testing.assert_array_equal(loaded.verdict.residuals[finite_rows], original.verdict.residuals[finite_rows])
         assert np.all(np.isnan(loaded.verdict.residuals[~finite_rows]))  # inf is written as null
     for key in ("jerk_plan", "closed_loop"):
-        details = getattr(original, key)
-        again = getattr(loaded, key)
+        details = getattr(original.details, key)
+        again = getattr(loaded.details, key)
         assert (again is None) == (details is None), key
         if details is not None:  # same file keys and numbers (non-finite ones are null in both)
             assert json.dumps(again.to_dict(), sort_keys=True) == json.dumps(details.to_dict(), sort_keys=True), key
     assert loaded.details.other_keys == original.details.other_keys
+    assert loaded.task == original.task
+    assert (loaded.terminal is None) == (original.terminal is None)
+    if loaded.terminal is not None and original.terminal is not None:
+        assert json.dumps(loaded.terminal.to_dict()) == json.dumps(original.terminal.to_dict())
+    forces, again_forces = original.contact_force_table(), loaded.contact_force_table()
+    assert list(again_forces) == list(forces)
+    for name, force in forces.items():
+        np.testing.assert_array_equal(again_forces[name], force, err_msg=name)
 
 
 @pytest.mark.slow
@@ -213,13 +237,15 @@ def strict_json(text: str) -> Any:
 @given(trajectories())
 def test_written_file_has_the_contract_keys_and_shapes(tmp_path: Path, trajectory: Trajectory) -> None:
     """The file holds exactly the contract's keys (plus termination, message, the jerk plan's and
-    closed loop's keys and any passed-through keys), K+1 rows for t/com/com_velocity, K
-    (finite-difference) or K+1 (jerk) acceleration rows, and one contact list per acceleration row."""
+    closed loop's keys, the task verdict and certificate when given, and any passed-through keys), K+1
+    rows for t/com/com_velocity, K (finite-difference) or K+1 (jerk) acceleration rows, and one contact
+    list per acceleration row."""
     path = tmp_path / "trajectory.json"
     trajectory.save(path)
     data = strict_json(path.read_text(encoding="utf-8"))
     details = set(JerkPlanDetails.KEYS) if trajectory.details.jerk_plan is not None else set()
     details |= {"closed_loop"} if trajectory.details.closed_loop is not None else set()
+    details |= {key for key in ("task", "terminal") if getattr(trajectory, key) is not None}
     assert set(data) == REQUIRED | DOCUMENTED_OPTIONAL | details | set(trajectory.details.other_keys)
     assert data["format"] == "baloco-trajectory/1"
     k = len(data["t"]) - 1
