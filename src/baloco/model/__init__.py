@@ -15,9 +15,11 @@ from .generators import (
     with_regions,
 )
 from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario, parse_scenario_text
+from .reference import Reference, Weights
 from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
-from .scenario import DEFAULT_GRAVITY, Reference, Scenario, Weights
+from .scenario import Scenario
 from .stacked import StackedContacts
+from .values import DEFAULT_GRAVITY
 from .write import save_scenario, scenario_mapping
 
 __all__ = [
