@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 
 import baloco
 from baloco.exceptions import OptionError
-from baloco.methods.aqp_problem import build
-from baloco.methods.aqp_regions import moved, region_terms
+from baloco.methods.aqp.problem import build
+from baloco.methods.aqp.regions import moved, region_terms
 from baloco.model import ComConstraint, ComLimits, Scenario, parse_scenario
 
 REACH = 0.11  # [m] the left foot may be at most this far left of the CoM: p_y - y <= REACH

@@ -4,17 +4,88 @@ Implements Perrin, Lau and Padois, "Effective Generation of Dynamically Balanced
 Locomotion with Multiple Non-coplanar Contacts" (ISRR 2015).
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Literal
+
 from .balance import BalanceReport, check_balance
 from .exceptions import BalocoError, OptionError, ScenarioError, SolverError, TrajectoryFormatError
-from .methods import solve
-from .model import Scenario, builtin_names, foot, hand, load_scenario, save_scenario
+from .methods import DEFAULT_METHOD, WarmStart
+from .methods import solve as plan_solve
+from .model import ComLimits, Scenario, builtin_names, foot, hand, load_scenario, save_scenario
+from .model.robot_spec import EXTRA_HINT
 from .trajectory import Discretization, Iteration, Status, Termination, Trajectory
 
+if TYPE_CHECKING:
+    from .robot.models import RobotModel
+
 __version__ = "0.1.0"
+
+
+def robot_limits(scenario: Scenario, robot: str | RobotModel | Literal[False] | None = None) -> ComLimits | None:
+    """The kinematic limits on ``scenario``'s samples of ``robot``: a built-in's name (``romeo``, ``talos``),
+    a loaded model, or ``None`` for the scenario's own (``robot.model`` / ``robot.urdf``); ``None`` when no
+    robot applies (``robot=False``, or neither names one).
+
+    Raises:
+        OptionError: when the robot extra (Pinocchio) is not installed.
+        RobotError: when the robot cannot be loaded or lacks a frame for a contact.
+    """
+    if robot is False or (robot is None and scenario.robot is None):
+        return None
+    named = robot if isinstance(robot, str) else scenario.robot.name if robot is None and scenario.robot else ""
+    try:
+        from .robot.limits import planner_limits
+        from .robot.models import scenario_robot
+    except ImportError as exc:
+        raise OptionError(
+            "robot",
+            f"the kinematic limits of {named or 'the robot'} need the robot extra ({EXTRA_HINT}): {exc}; "
+            "robot=False (baloco solve --no-robot-limits) plans without them",
+        ) from None
+    model = robot if robot is not None and not isinstance(robot, str) else scenario_robot(scenario, robot)
+    return planner_limits(scenario, model)
+
+
+def solve(
+    scenario: Scenario,
+    method: str = DEFAULT_METHOD,
+    *,
+    robot: str | RobotModel | Literal[False] | None = None,
+    limits: ComLimits | None = None,
+    warm_start: WarmStart | None = None,
+    terminal: bool = True,
+    **options: Any,
+) -> Trajectory:
+    """Plan a CoM trajectory for ``scenario`` with ``method`` and judge it: the full verdict.
+
+    The trajectory's status and task verdict are decided by the independent check
+    (:func:`check_balance`): balance of every sample, the bounds, the boundary conditions, the
+    capturability certificate and, when the plan is made for a robot, its kinematic limits. A
+    scenario that names its robot is planned within that robot's limits (``robot=None``, the default),
+    ``robot`` a built-in's name or a loaded model plans within that robot's, and ``robot=False`` plans
+    the point mass alone (the CLI's ``--no-robot-limits``). ``limits`` gives linear CoM limits directly
+    instead (then no robot is read). The other arguments are :func:`baloco.methods.solve`'s; ``options``
+    are the method's (:data:`baloco.methods.METHODS`).
+
+    Raises:
+        OptionError: for an unknown method or option, a bad option value, a robot given with ``limits``,
+            or a robot's limits without the robot extra (naming the install command).
+        ScenarioError: when the scenario lacks what the method needs.
+        RobotError: when the robot cannot be loaded or lacks a frame for a contact.
+    """
+    if limits is not None:
+        if robot is not None and robot is not False:
+            raise OptionError("robot", "expected either a robot or limits, not both")
+    else:
+        limits = robot_limits(scenario, robot)
+    return plan_solve(scenario, method, limits=limits, warm_start=warm_start, terminal=terminal, **options)
+
 
 __all__ = [
     "BalanceReport",
     "BalocoError",
+    "ComLimits",
     "Discretization",
     "Iteration",
     "OptionError",
@@ -25,12 +96,14 @@ __all__ = [
     "Termination",
     "Trajectory",
     "TrajectoryFormatError",
+    "WarmStart",
     "__version__",
     "builtin_names",
     "check_balance",
     "foot",
     "hand",
     "load_scenario",
+    "robot_limits",
     "save_scenario",
     "solve",
 ]

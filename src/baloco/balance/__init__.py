@@ -16,17 +16,21 @@ from .criterion import (
     projected_zmp,
     usable_mask,
 )
-from .verdict import judge, task_verdict
+from .limits import LIMIT_TOLERANCE, LimitReport, check_limits, placed_limits
+from .verdict import judge, limit_reasons, limit_reasons_of, task_verdict
 
 __all__ = [
     "GROUND_NORMAL_MIN_Z",
     "KINEMATIC_TOLERANCE",
+    "LIMIT_TOLERANCE",
     "TOLERANCE_RATIO",
     "ZMP_MAX_TILT",
     "BalanceReport",
+    "LimitReport",
     "balance_residual",
     "bounded_least_squares",
     "check_balance",
+    "check_limits",
     "cone_residual",
     "cone_residuals",
     "contact_set_residual",
@@ -34,7 +38,10 @@ __all__ = [
     "inside_cones",
     "judge",
     "kinematic_error",
+    "limit_reasons",
+    "limit_reasons_of",
     "multiplier_bounds",
+    "placed_limits",
     "projected_zmp",
     "task_verdict",
     "usable_mask",

@@ -11,7 +11,10 @@ A plan is *done* (trajectory contract, ``task.done``) only when
 - the method did not fail;
 - its final state is *capturable*: the file carries a stopping continuation
   (``terminal.stop``) that :func:`check_stop` accepts on the contacts active
-  at the last sample.
+  at the last sample;
+- when the plan was made within linear CoM limits (e.g. a robot's kinematic
+  limits, :class:`~baloco.model.ComLimits`), its CoM stays inside them
+  (:mod:`.limits`).
 
 Each failing condition becomes one sentence of ``task.reasons``, with its times.
 """
@@ -25,10 +28,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..model import Scenario
+from ..model import ComLimits, Scenario
 from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajectory
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
 from .criterion import TOLERANCE_RATIO, cone_residuals
+from .limits import check_limits
 from .placement import placement
 from .usage import contact_warnings
 
@@ -200,6 +204,27 @@ def bound_reasons(scenario: Scenario, trajectory: Trajectory) -> list[str]:
     return reasons
 
 
+def limit_reasons(scenario: Scenario, trajectory: Trajectory, limits: ComLimits) -> list[str]:
+    """The reason of a plan whose CoM leaves ``limits``, with its times (none when inside); rows anchored to a
+    region phase are read where the file made it (:func:`~baloco.balance.limits.check_limits`)."""
+    report = check_limits(scenario, trajectory, limits)
+    times = report.violating_times
+    if not times:
+        return []
+    excess = float(np.max(report.excess)) * 1e3
+    return [f"{_outside(limits)}{times_text(times)} (largest excess {excess:.3g} mm)"]
+
+
+def limit_reasons_of(task: Task | None, limits: ComLimits) -> list[str]:
+    """The reasons of ``task`` that :func:`limit_reasons` gave for ``limits`` (none when they were met)."""
+    return [] if task is None else [reason for reason in task.reasons if reason.startswith(_outside(limits))]
+
+
+def _outside(limits: ComLimits) -> str:
+    what = f"the kinematic limits of {limits.source}" if limits.source else "its CoM limits"
+    return f"the CoM is outside {what} at "
+
+
 def final_target(scenario: Scenario) -> NDArray[np.float64] | None:
     """Where the plan must end: the final position, else the reference's end, else nowhere in particular."""
     return scenario.target(scenario.duration)
@@ -209,18 +234,19 @@ def task_verdict(
     scenario: Scenario,
     trajectory: Trajectory,
     report: BalanceReport,
-    extra_reasons: Sequence[str] = (),
+    limits: ComLimits | None = None,
     warn: bool = True,
 ) -> Task:
     """Whether ``trajectory`` does ``scenario``'s task, with one reason per failing condition.
 
-    ``extra_reasons`` are failing conditions judged above this layer (e.g. a robot's kinematic limits,
-    :func:`baloco.robot.limits.limit_reasons`); each one makes the task not done. With ``warn`` the
+    With ``limits`` (the linear CoM limits the plan was made within, e.g. a robot's kinematic limits) a CoM
+    outside them is a reason, the last one (:func:`limit_reasons`). With ``warn`` the
     contacts no CoM position of the plan (nor the straight-line guess) can use are named. On a scenario
     with regions every condition is judged on the file's ``contact_positions``, and a position outside
     its region (or missing) is a reason; with ``contact_times`` on the contacts made at those times, each
     phase made or broken at another time than the scenario's being a warning (given even without ``warn``).
     """
+    original = scenario
     placed = placement(scenario, trajectory)
     scenario = placed.scenario
     reasons: list[str] = list(report.placement_problems)
@@ -267,7 +293,8 @@ def task_verdict(
         problems = check_stop(scenario, trajectory, terminal.stop, report.tolerance).problems()
         if problems:
             reasons.append("the stopping continuation fails the check: " + "; ".join(problems))
-    reasons += extra_reasons
+    if limits is not None:
+        reasons += limit_reasons(original, trajectory, limits)
     warnings = (*placed.retimed, *(_warnings(scenario, trajectory) if warn else ()))
     return Task(done=not reasons, reasons=tuple(reasons), warnings=warnings)
 
@@ -280,7 +307,9 @@ def _warnings(scenario: Scenario, trajectory: Trajectory) -> tuple[str, ...]:
     return tuple(str(w) for w in contact_warnings(scenario, plans))
 
 
-def judge(scenario: Scenario, trajectory: Trajectory, warn: bool = False) -> Trajectory:
+def judge(
+    scenario: Scenario, trajectory: Trajectory, warn: bool = False, limits: ComLimits | None = None
+) -> Trajectory:
     """``trajectory`` with its status, balance block, multipliers and task verdict set by the independent check.
 
     The multipliers written are the check's: the method's own where they
@@ -289,8 +318,9 @@ def judge(scenario: Scenario, trajectory: Trajectory, warn: bool = False) -> Tra
     (:func:`task_verdict`) judges the trajectory's ``terminal`` certificate
     when it carries one; with ``warn`` it names the contacts no CoM position
     of the plan (nor the straight-line guess) can use (off by default: the
-    method loops and the controller's windows judge every plan, and the
-    warnings, which cost more than the check, matter only for the final one).
+    controller's windows judge every plan, and the warnings, which cost more
+    than the check, matter only for a final one); with ``limits`` it judges the
+    CoM against them too.
     """
     report = check_balance(scenario, trajectory)
     message = trajectory.message
@@ -312,4 +342,4 @@ def judge(scenario: Scenario, trajectory: Trajectory, warn: bool = False) -> Tra
         contact_forces=None,  # derived from the check's multipliers from now on
         message=message,
     )
-    return judged.with_(task=task_verdict(scenario, judged, report, warn=warn))
+    return judged.with_(task=task_verdict(scenario, judged, report, limits, warn=warn))

@@ -18,7 +18,7 @@ from typing import Any, cast
 from .. import __version__
 from ..exceptions import BalocoError
 from . import control, plan, scene, studies
-from .common import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_NOT_BALANCED, EXIT_OK, Command, _err
+from .common import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_NOT_BALANCED, EXIT_OK, Command, err
 from .export import add_parser as add_export
 
 PARSERS = [*plan.PARSERS, studies.PARSERS[0], control.PARSERS[0], *studies.PARSERS[1:], *scene.PARSERS]
@@ -79,10 +79,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.flush()  # inside the try: a pipe whose reader has gone fails here, not at the exit's flush
         return status
     except BalocoError as exc:
-        _err(f"baloco: error: {exc}")
+        err(f"baloco: error: {exc}")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        _err("baloco: interrupted")
+        err("baloco: interrupted")
         return 130
     except BrokenPipeError:  # the reader of stdout left (``baloco ... | head``): the shell's SIGPIPE status
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # so that the exit's flush is silent

@@ -21,7 +21,8 @@ EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a writer whose
 Command = Callable[[argparse.Namespace], int]
 
 
-def _err(text: str) -> None:
+def err(text: str) -> None:
+    """Print ``text`` to stderr at once."""
     print(text, file=sys.stderr, flush=True)
 
 
@@ -120,12 +121,13 @@ class ProgressBar:
         self.close()
 
 
-def _progress(label: str) -> Callable[[Iteration], None]:
+def progress_printer(label: str) -> Callable[[Iteration], None]:
+    """A ``progress`` callback that prints one stderr line per subproblem, labelled ``label``."""
     count = [0]
 
     def report(record: Iteration) -> None:
         count[0] += 1
-        _err(
+        err(
             f"{label}: subproblem {count[0]:3d} {record.kind:6s} objective {record.objective:11.4g}"
             f"  max violation / (M g) {record.max_violation_ratio:10.3g}  {record.seconds * 1e3:7.2f} ms"
         )
@@ -133,7 +135,8 @@ def _progress(label: str) -> Callable[[Iteration], None]:
     return report
 
 
-def _summary(trajectory: Trajectory, out: Path | None) -> None:
+def print_summary(trajectory: Trajectory, out: Path | None) -> None:
+    """Print a plan's verdict, its message, unbalanced times, task and certificate (and where it was written)."""
     print(
         f"{trajectory.scenario}: {trajectory.method} {trajectory.status.value} after "
         f"{len(trajectory.iterations)} subproblems in {trajectory.solve_seconds * 1e3:.1f} ms, "
@@ -145,12 +148,12 @@ def _summary(trajectory: Trajectory, out: Path | None) -> None:
         shown = ", ".join(f"{t:g}" for t in trajectory.unbalanced_times[:20])
         more = " ..." if len(trajectory.unbalanced_times) > 20 else ""
         print(f"  unbalanced at t = {shown}{more} s")
-    _task_lines(trajectory.task, trajectory.terminal)
+    print_task(trajectory.task, trajectory.terminal)
     if out is not None:
         print(f"  written to {out}")
 
 
-def _task_lines(task: Task | None, terminal: Terminal | None) -> None:
+def print_task(task: Task | None, terminal: Terminal | None) -> None:
     """Print the task verdict, the capturability certificate and the contact warnings (to stderr)."""
     if task is not None:
         print("  task: done" if task.done else "  task: NOT done")
@@ -163,7 +166,7 @@ def _task_lines(task: Task | None, terminal: Terminal | None) -> None:
         print(f"  capturable: brought to rest in {stop.duration:.2f} s over {stop.travel * 1e3:.0f} mm")
 
 
-def _scenario_files(*names: str | None) -> list[str]:
+def scenario_files(*names: str | None) -> list[str]:
     """The arguments that name existing files (not built-in names): inputs never to overwrite."""
     return [name for name in names if name is not None and Path(name).exists()]
 

@@ -6,14 +6,14 @@ import argparse
 from collections.abc import Callable
 
 from ..control.mpc import MIN_SWING
-from ..methods import METHODS
+from ..methods import DEFAULT_METHOD, METHODS
 from ..model import load_scenario
 from ..trajectory import Trajectory
 from .common import (
     EXIT_OK,
     ProgressBar,
-    _scenario_files,
     add_horizon,
+    scenario_files,
 )
 from .paths import output_file
 
@@ -27,7 +27,7 @@ def cmd_mpc(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     pushes = tuple(parse_push(text) for text in args.push or ())
-    out = output_file(args.out or f"{scenario.name}-mpc-{args.method}.json", "--out", _scenario_files(args.scenario))
+    out = output_file(args.out or f"{scenario.name}-mpc-{args.method}.json", "--out", scenario_files(args.scenario))
     disturbances = Disturbances(pushes=pushes, mass_error=args.mass_error, noise=args.noise, seed=args.seed)
     options = MpcOptions(
         method=args.method, horizon=args.horizon, step_timing=args.step_timing, min_swing=args.min_swing
@@ -75,7 +75,7 @@ def _closed_loop_rows(trajectory: Trajectory, push_times: list[float], dt: float
 def _add_mpc(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("mpc", help="run a scenario in closed loop with a simulated, pushed robot")
     p.add_argument("scenario", help="scenario file or built-in name")
-    p.add_argument("--method", choices=sorted(METHODS), default="aqp", help="planning method")
+    p.add_argument("--method", choices=sorted(METHODS), default=DEFAULT_METHOD, help="planning method")
     add_horizon(p)
     p.add_argument(
         "--push", nargs="+", action="extend", metavar="T:IX,IY,IZ", help="impulse [N s] applied at time T [s]"

@@ -8,42 +8,42 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ..balance import check_balance
+from .. import robot_limits, solve
+from ..balance import check_balance, limit_reasons_of
 from ..balance.verdict import task_verdict
 from ..exceptions import OptionError
-from ..methods import METHODS, solve
+from ..methods import DEFAULT_METHOD, METHODS
 from ..model import builtin_names, builtin_text, load_scenario
 from ..trajectory import Trajectory
 from .common import (
     EXIT_NOT_BALANCED,
     EXIT_OK,
-    _progress,
-    _scenario_files,
-    _summary,
-    _task_lines,
+    print_summary,
+    print_task,
+    progress_printer,
+    scenario_files,
 )
-from .limits import judge_limits, limit_options, planning_robot
 from .paths import first_sentence, output_file, write_new_file
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
-    """Plan a scenario and write the trajectory."""
+    """Plan a scenario (within its robot's kinematic limits, if any) and write the trajectory."""
     scenario = load_scenario(args.scenario)
-    out = output_file(args.out or f"{scenario.name}-{args.method}.json", "--out", _scenario_files(args.scenario))
+    out = output_file(args.out or f"{scenario.name}-{args.method}.json", "--out", scenario_files(args.scenario))
     options: dict[str, Any] = {}
     if args.subproblems is not None:
         options["subproblems"] = args.subproblems
     if args.max_subproblems is not None:
         options["max_subproblems"] = args.max_subproblems
     if not args.quiet:
-        options["progress"] = _progress(f"{scenario.name} [{args.method}]")
-    robot = planning_robot(scenario, args.robot, args.no_robot_limits)
-    options.update(limit_options(scenario, robot))
-    trajectory, reasons = judge_limits(scenario, solve(scenario, method=args.method, **options), robot)
+        options["progress"] = progress_printer(f"{scenario.name} [{args.method}]")
+    limits = robot_limits(scenario, False if args.no_robot_limits else args.robot)
+    trajectory = solve(scenario, method=args.method, limits=limits, **options)
     trajectory.save(out)
-    _summary(trajectory, out)
-    if robot is not None:
-        print(f"  kinematic limits of {robot.name}: " + ("; ".join(reasons) if reasons else "met at every sample"))
+    print_summary(trajectory, out)
+    if limits is not None:
+        reasons = limit_reasons_of(trajectory.task, limits)
+        print(f"  kinematic limits of {limits.source}: " + ("; ".join(reasons) if reasons else "met at every sample"))
     return EXIT_OK if trajectory.task is not None and trajectory.task.done else EXIT_NOT_BALANCED
 
 
@@ -73,7 +73,7 @@ def cmd_check(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
     task = task_verdict(scenario, trajectory, report)
-    _task_lines(task, trajectory.terminal)
+    print_task(task, trajectory.terminal)
     return EXIT_OK if task.done else EXIT_NOT_BALANCED
 
 
@@ -82,7 +82,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     from ..plot.figures import plot_trajectory
     from ..plot.forces import plot_forces
 
-    inputs = _scenario_files(args.trajectory, args.scenario, args.open_loop)
+    inputs = scenario_files(args.trajectory, args.scenario, args.open_loop)
     out = output_file(args.out or Path(args.trajectory).with_suffix(".png"), "--out", inputs)
     trajectory = Trajectory.load(args.trajectory)
     scenario = load_scenario(args.scenario) if args.scenario else None
@@ -123,7 +123,7 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
 def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("solve", help="plan a CoM trajectory for a scenario")
     p.add_argument("scenario", help="scenario file or built-in name")
-    p.add_argument("--method", choices=sorted(METHODS), default="aqp", help="planning method")
+    p.add_argument("--method", choices=sorted(METHODS), default=DEFAULT_METHOD, help="planning method")
     p.add_argument(
         "--subproblems", type=int, default=None, metavar="N", help="solve exactly N convex subproblems (no early stop)"
     )

@@ -8,13 +8,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..exceptions import OptionError
-from ..methods import METHODS
+from ..methods import DEFAULT_METHOD, METHODS
 from ..model import load_scenario
 from .common import (
     EXIT_OK,
     ProgressBar,
-    _err,
     add_horizon,
+    err,
 )
 
 if TYPE_CHECKING:
@@ -70,9 +70,9 @@ def _runner(args: argparse.Namespace) -> RunnerOptions:
 
 def _report_unfinished(rows: Sequence[dict[str, str]], table: Path) -> None:
     for row in rows:
-        _err(f"  {row['cell']}: {row['status']}: {row['message']}")
+        err(f"  {row['cell']}: {row['status']}: {row['message']}")
     if any(row["status"] == "lost" for row in rows):
-        _err(f"  lost cells are re-run by the same command with --resume (finished cells are kept in {table})")
+        err(f"  lost cells are re-run by the same command with --resume (finished cells are kept in {table})")
 
 
 def cmd_push_sweep(args: argparse.Namespace) -> int:
@@ -84,8 +84,10 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
     methods = tuple(args.method) if args.method else ("aqp", "fppsca")
     times = dict(_named_time(text) for text in args.time) if args.time else None
     directions = tuple(args.direction) if args.direction else SweepOptions.directions
-    if args.footholds and "aqp" not in methods:
-        raise OptionError("footholds", "foothold adaptation needs aqp among the methods (fppsca refuses regions)")
+    adapting = tuple(name for name in methods if METHODS[name].regions)  # those that choose footholds
+    if args.footholds and not adapting:
+        choosing = ", ".join(name for name in sorted(METHODS) if METHODS[name].regions)
+        raise OptionError("footholds", f"foothold adaptation needs a method that chooses footholds ({choosing})")
     options = SweepOptions(
         methods=methods,
         directions=directions,
@@ -94,11 +96,11 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
         times=times,
         upper=args.upper,
         resolution=args.resolution,
-        footholds=("aqp",) if args.footholds else (),
+        footholds=adapting if args.footholds else (),
     )
     runner = _runner(args)
     if not args.quiet:
-        _err(f"push-sweep {scenario.name}: {runner.describe()}")
+        err(f"push-sweep {scenario.name}: {runner.describe()}")
     bar = ProgressBar(None, f"push-sweep {scenario.name}", quiet=args.quiet)
 
     def progress(line: str) -> None:
@@ -112,7 +114,7 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
     print(study.map.table())
     print(f"written: {study.table}, {', '.join(str(p) for p in paths)}")
     if study.failed:
-        _err(f"{len(study.failed)} cells gave no result:")
+        err(f"{len(study.failed)} cells gave no result:")
         _report_unfinished(study.failed, study.table)
     return EXIT_OK
 
@@ -128,7 +130,7 @@ def cmd_feasibility(args: argparse.Namespace) -> int:
         cells = 1
         for axis in axes:
             cells *= len(axis.values)
-        _err(f"feasibility {name}: {cells} cells, {args.method}, {runner.describe()}")
+        err(f"feasibility {name}: {cells} cells, {args.method}, {runner.describe()}")
     folder = Path(args.out)
     result = feasibility_study(
         base,
@@ -140,7 +142,7 @@ def cmd_feasibility(args: argparse.Namespace) -> int:
         folder,
         seed=args.seed,
         resume=args.resume,
-        progress=None if args.quiet else _err,
+        progress=None if args.quiet else err,
     )
     print(result.markdown())
     print(f"written: {result.table}, {folder / 'feasibility.md'}, {folder / 'feasibility.png'}")
@@ -168,8 +170,8 @@ def cmd_optimality(args: argparse.Namespace) -> int:
         raise OptionError("starts", f"expected a whole number >= 1, got {options.starts}")
     runner = _runner(args)
     if not args.quiet:
-        _err(f"optimality: {len(options.builtins) + options.random_count} scenarios, {runner.describe()}")
-    report = write_optimality(Path(args.out), options, runner, (lambda _line: None) if args.quiet else _err)
+        err(f"optimality: {len(options.builtins) + options.random_count} scenarios, {runner.describe()}")
+    report = write_optimality(Path(args.out), options, runner, (lambda _line: None) if args.quiet else err)
     print(f"optimality study written to {report} (with optimality.json)")
     return EXIT_OK
 
@@ -245,7 +247,7 @@ def _add_feasibility(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
         help="a key path into the scenario and N grid values (repeatable), e.g. "
         "contacts.right_foot.phases.1.position.z=0:0.3:7, robot.mass=30:45:4, reference.height=0.5:0.8:4",
     )
-    p.add_argument("--method", choices=sorted(METHODS), default="aqp", help="planning method of every cell")
+    p.add_argument("--method", choices=sorted(METHODS), default=DEFAULT_METHOD, help="planning method of every cell")
     p.add_argument("--seed", type=int, default=0, help="seed recorded with every cell")
     p.add_argument("--out", default="feasibility", metavar="DIR", help="output folder (default feasibility)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")

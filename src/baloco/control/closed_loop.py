@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from ..balance import judge
 from ..exceptions import BalocoError
-from ..methods import solve
+from ..methods import DEFAULT_METHOD, solve
 from ..model import Scenario
 from ..model.positions import ContactPositions
 from ..model.timing import PhaseTimes, phase_times, with_phase_times
@@ -313,7 +313,7 @@ def closeness(closed: ClosedLoop, plan: Trajectory) -> float:
 
 
 def full_plan(
-    scenario: Scenario, method: str = "aqp", support_margin: float = 0.01, **solver_options: Any
+    scenario: Scenario, method: str = DEFAULT_METHOD, support_margin: float = 0.01, **solver_options: Any
 ) -> Trajectory:
     """The full-horizon plan of ``scenario`` on the same shrunk feet the controller's windows use.
 

@@ -8,12 +8,21 @@ At each control period t_k = k dt the controller
    -t_k and clipped to the window, the measured state as initial conditions,
    and a window end defined from the scenario
    (:func:`~baloco.control.window.target`),
-3. plans the window with ``aqp`` or ``fppsca``, warm-started from the previous
-   window's plan shifted by one period
-   (:func:`~baloco.control.window.warm_start`),
+3. plans the window with a registered method (``aqp``, ``fppsca``, ...),
+   warm-started from the previous window's plan shifted by one period (the
+   method's :attr:`~baloco.methods.Method.warm_start`), with the options the
+   method takes for the controller's request
+   (:attr:`~baloco.methods.Method.window_options`),
 4. sends the first period of the plan to the plant as the commanded
-   acceleration: constant a_0 for the finite-difference plan of ``aqp``,
-   a_0 + j_0 tau for the jerk plan of ``fppsca``.
+   acceleration: constant a_0 for a finite-difference plan (``aqp``),
+   a_0 + j_0 tau for a jerk plan (``fppsca``).
+
+What the controller does differently per method it reads from the method's
+registration, never from its name: a method whose plan has a continuous
+acceleration (:attr:`~baloco.methods.Formulation.continuous_acceleration`)
+gets a free start and the touch-down delay; one that chooses region positions
+(:attr:`~baloco.methods.Method.regions`) is first tried with the kept
+footholds and then prefers the latest choice.
 
 A contact phase with a region (``phases[k].region``) that has not started
 stays free in every window, so each window plan chooses its position again
@@ -41,18 +50,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import BalocoError, OptionError, UnsupportedError
-from ..methods import METHODS, solve
+from ..methods import COLD, DEFAULT_METHOD, METHODS, Method, WarmStart, WindowRequest, get, solve
 from ..model import TIME_EPS, Scenario
 from ..model.positions import ContactPositions
 from ..model.timing import earlier_step, earlier_touch_downs, next_steps
 from ..trajectory import Discretization, Trajectory
 from .estimator import Feedback
 from .plant import Command, State, constant, linear
-from .window import chosen_positions, cut_window, initial_height, positions_with, preferred_in, warm_start
+from .window import chosen_positions, cut_window, initial_height, positions_with, preferred_in
 
 DEFAULT_HORIZON = 1.6  # [s] preview window H of the controller
 MIN_SWING = 0.4  # [s] shortest swing of a step the timing adaptation makes earlier (docs/mpc.md, Step timing)
-FOOTHOLD_WEIGHT = 1.0  # [N^2/m^2] aqp's position cost towards the latest choice (docs/mpc.md, Foothold adaptation)
+FOOTHOLD_WEIGHT = 1.0  # [N^2/m^2] the position cost towards the latest choice (docs/mpc.md, Foothold adaptation)
 
 
 @dataclass(frozen=True)
@@ -60,7 +69,7 @@ class MpcOptions:
     """Options of the receding-horizon controller.
 
     Attributes:
-        method: Planning method of each window, ``aqp`` or ``fppsca``.
+        method: Planning method of each window, a registered one (:data:`~baloco.methods.METHODS`).
         horizon: Window length H [s].
         warm_start: Start each window from the previous plan shifted by one period.
         solver_options: Further options of the method (e.g. ``max_subproblems``).
@@ -69,11 +78,11 @@ class MpcOptions:
             horizon would hide is still seen.
         stop_on_fall: End the run at the fall (no trajectory can then be written).
         support_margin: Shrink of the feet in every window [m] (see :func:`cut_window`).
-        free_start: ``fppsca`` windows leave a_0 free (see docs/mpc.md); else
-            they start from the plant's last realised acceleration.
-        boundary_jerk: ``fppsca`` windows count the jerk across the period
-            boundary (``FppscaOptions.previous_acceleration``).
-        touch_down_delay: ``fppsca`` windows make each new contact one period
+        free_start: Windows of a method with a continuous acceleration (``fppsca``) leave a_0 free (see
+            docs/mpc.md); else they start from the plant's last realised acceleration.
+        boundary_jerk: Such windows count the jerk across the period boundary (the warm start's
+            ``previous_acceleration``).
+        touch_down_delay: Such windows make each new contact one period
             after its start (see :func:`cut_window`): the sample at touch-down
             is balanced without it.
         sensor_noise: Position measurement sigma [m] the state filter assumes
@@ -85,10 +94,9 @@ class MpcOptions:
         innovation_gate: Velocity innovation [sigmas] that resets the filter (a push).
         mass_adaptation: Rate of the mass-ratio estimate per period, 0 for none
             (:class:`~baloco.control.estimator.MassRatio`).
-        min_height_ratio: ``fppsca`` windows keep the CoM at least this
-            fraction of its initial height above the supports
-            (``FppscaOptions.min_height``: the legs' shortest length; the
-            plant's collapse criterion is at 0.5); 0 for none.
+        min_height_ratio: Windows keep the CoM at least this fraction of its initial height above the
+            supports (:attr:`~baloco.methods.WindowRequest.min_height`, ``fppsca``'s ``min_height``: the
+            legs' shortest length; the plant's collapse criterion is at 0.5); 0 for none.
         keep_footholds: Plan each window with the region phases ahead at their latest chosen positions
             first, and free them only when that plan is not balanced (see :meth:`Controller.plan`); else
             every window chooses them afresh.
@@ -98,7 +106,7 @@ class MpcOptions:
             foot earlier when its swing would be shorter.
     """
 
-    method: str = "aqp"
+    method: str = DEFAULT_METHOD
     horizon: float = DEFAULT_HORIZON
     warm_start: bool = True
     solver_options: Mapping[str, Any] = field(default_factory=dict)
@@ -266,37 +274,47 @@ class Controller:
         """The window of ``scenario`` (``original`` with the started region phases fixed) from ``state``, its
         plan, and the subproblems solved for it (see :meth:`plan`); without ``free_regions`` the region
         phases stay at their latest chosen positions."""
-        o = self.options
-        free = o.free_start and o.method == "fppsca"
-        delay = scenario.dt if o.method == "fppsca" and o.touch_down_delay else 0.0
+        o, method = self.options, self.method
+        continuous = method.formulation.continuous_acceleration
+        free = o.free_start and continuous
+        delay = scenario.dt if continuous and o.touch_down_delay else 0.0
         window = cut_window(scenario, state.time, o.horizon, state, o.support_margin, free, delay)
         extra: dict[str, Any] = dict(o.solver_options)
-        if o.method == "fppsca" and o.min_height_ratio > 0:
-            extra.setdefault("min_height", o.min_height_ratio * initial_height(scenario))
+        height = o.min_height_ratio * initial_height(scenario) if o.min_height_ratio > 0 else 0.0
+        for name, value in method.window_options(WindowRequest(min_height=height)).items():
+            extra.setdefault(name, value)
+        warm = COLD
         if o.warm_start and self.previous is not None and len(self.previous.com) == window.num_intervals + 1:
-            extra.update(warm_start(o.method, self.previous))
+            warm = method.warm_start(self.previous)
             if not o.boundary_jerk:
-                extra.pop("previous_acceleration", None)
+                warm = replace(warm, previous_acceleration=None)
         subproblems = 0
-        # fppsca refuses regions: its solve of the free window below says so (an error, not kept footholds)
-        if (o.keep_footholds or not free_regions) and window.has_regions and o.method != "fppsca":
+        # a method that cannot choose positions refuses regions: its solve of the free window below says so
+        if (o.keep_footholds or not free_regions) and window.has_regions and method.regions:
             placed = original.with_positions(self.positions)
             kept = cut_window(placed, state.time, o.horizon, state, o.support_margin, free, delay)
-            attempt = self._solve(kept, extra)
+            attempt = self._solve(kept, extra, warm)
             if attempt.is_balanced or not free_regions:
                 return kept, attempt, len(attempt.iterations)
             subproblems = len(attempt.iterations)
-        if window.has_regions and o.method == "aqp":  # prefer (and start from) the latest choice
-            extra.setdefault("preferred_positions", preferred_in(original, state.time, window, self.positions))
-            extra.setdefault("position_weight", FOOTHOLD_WEIGHT)
-        plan = self._solve(window, extra)
+        if window.has_regions and method.regions:  # prefer (and start from) the latest choice
+            preferred = preferred_in(original, state.time, window, self.positions)
+            warm = replace(warm, preferred_positions=preferred)
+            for name, value in method.window_options(WindowRequest(height, FOOTHOLD_WEIGHT)).items():
+                extra.setdefault(name, value)
+        plan = self._solve(window, extra, warm)
         return window, plan, subproblems + len(plan.iterations)
 
-    def _solve(self, window: Scenario, extra: dict[str, Any]) -> Trajectory:
+    @property
+    def method(self) -> Method[Any, Any]:
+        """The registered method that plans the windows."""
+        return get(self.options.method)
+
+    def _solve(self, window: Scenario, extra: dict[str, Any], warm: WarmStart) -> Trajectory:
         """The method's plan of ``window``, its wall time added to the period's solve time."""
         tick = time.perf_counter()
         try:
-            return solve(window, method=self.options.method, terminal=False, **extra)
+            return solve(window, method=self.options.method, warm_start=warm, terminal=False, **extra)
         finally:
             self._solve_seconds += time.perf_counter() - tick
 

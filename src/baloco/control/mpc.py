@@ -3,7 +3,7 @@
 The controller's public names in one place:
 
 - :mod:`baloco.control.window`: the window of one period (:func:`cut_window`,
-  :func:`target`, :func:`warm_start`);
+  :func:`target`); :func:`shift` advances a plan's rows by a period (the methods' warm starts);
 - :mod:`baloco.control.controller`: :class:`MpcOptions`, :class:`Controller`,
   :class:`WindowPlan`, :func:`command`, :func:`makes_contact`;
 - :mod:`baloco.control.closed_loop`: closed-loop runs (:func:`run`,
@@ -14,9 +14,10 @@ The controller's public names in one place:
 from __future__ import annotations
 
 from ..methods import solve as solve  # tests plan windows with mpc.solve
+from ..methods.warm import shift
 from .closed_loop import ClosedLoop, Period, Run, closeness, full_plan, replay, run, start
 from .controller import DEFAULT_HORIZON, MIN_SWING, Controller, MpcOptions, WindowPlan, command, makes_contact
-from .window import cut_window, initial_height, shift, target, warm_start
+from .window import cut_window, initial_height, target
 
 __all__ = [
     "DEFAULT_HORIZON",
@@ -38,5 +39,4 @@ __all__ = [
     "shift",
     "start",
     "target",
-    "warm_start",
 ]

@@ -1,16 +1,15 @@
-"""The window of one control period: the scenario cut to the preview, its target and warm start.
+"""The window of one control period: the scenario cut to the preview and its target.
 
 :func:`cut_window` cuts the scenario to [t_k, t_k + H] from the measured
-state, with the window end defined from the scenario (:func:`target`);
-:func:`warm_start` starts the window's solve from the previous window's plan
-shifted by one period.
+state, with the window end defined from the scenario (:func:`target`). How a
+window's solve starts from the previous window's plan is the method's
+(:attr:`baloco.methods.Method.warm_start`).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -201,35 +200,3 @@ def initial_height(scenario: Scenario) -> float:
         return 0.0
     up = -scenario.gravity / float(np.linalg.norm(scenario.gravity))
     return float(scenario.initial_position @ up - np.min(points @ up))
-
-
-def shift(rows: NDArray[np.float64], steps: int = 1) -> NDArray[np.float64]:
-    """``rows`` advanced by ``steps`` samples, the last row repeated to keep the shape."""
-    rows = np.asarray(rows, dtype=float)
-    if steps <= 0:
-        return rows.copy()
-    tail = np.repeat(rows[-1:], min(steps, len(rows)), axis=0)
-    return np.vstack([rows[steps:], tail])[: len(rows)]
-
-
-def warm_start(method: str, previous: Trajectory) -> dict[str, Any]:
-    """Solver options that start ``method`` from ``previous`` (last window's plan) shifted by one period.
-
-    ``aqp`` gets the CoM rows shifted (it pins the first to the measured
-    position and the last to the new window end); ``fppsca`` gets the jerks
-    j_i = (a_{i+1} - a_i) / dt shifted, and the multipliers of the plan's last
-    subproblem shifted (its interior-point method's start, ``dual_start``).
-    """
-    if method == "aqp":
-        return {"initial_guess": shift(previous.com)}
-    if method == "fppsca":
-        jerk = np.diff(previous.com_acceleration, axis=0) / previous.dt
-        options: dict[str, Any] = {
-            "initial_guess": shift(jerk),
-            "previous_acceleration": previous.com_acceleration[1].copy(),
-        }
-        plan = previous.jerk_plan
-        if plan is not None and plan.multipliers is not None:
-            options["dual_start"] = plan.multipliers.shifted(1)
-        return options
-    return {}

@@ -1,7 +1,10 @@
 """The planning methods behind :func:`baloco.solve`, registered in :data:`METHODS`.
 
-- :mod:`.registry`: the method contract (:class:`Method`) and :func:`register`;
-- :mod:`.plan`: :func:`solve`, a method's solve with the capturability certificate (:mod:`.terminal`);
+- :mod:`.registry`: the method contract (:class:`Method`, what a method is and what it can do) and
+  :func:`register`;
+- :mod:`.plan`: :func:`solve`, the one solve: a method's plan judged once, with the capturability
+  certificate (:mod:`.terminal`);
+- :mod:`.warm`: :class:`WarmStart`, a solve's start from a previous plan;
 - :mod:`.loop`: the subproblem loop's shared bookkeeping;
 - :mod:`.conic`: the Clarabel rows (friction cones, normal rows, reach limits), settings and status test;
 - :mod:`.nnls`: batched non-negative least squares;
@@ -9,11 +12,37 @@
 """
 
 from . import aqp, fppsca
-from .registry import METHODS, Method, parse_options, register
+from .registry import (
+    DEFAULT_METHOD,
+    METHODS,
+    Formulation,
+    Method,
+    WindowRequest,
+    get,
+    parse_options,
+    register,
+    registered,
+    unregister,
+)
+from .warm import COLD, WarmStart
 
 register(aqp.METHOD)
 register(fppsca.METHOD)
 
 from .plan import solve  # noqa: E402  (after registration: it plans with the registered methods)
 
-__all__ = ["METHODS", "Method", "parse_options", "register", "solve"]
+__all__ = [
+    "COLD",
+    "DEFAULT_METHOD",
+    "METHODS",
+    "Formulation",
+    "Method",
+    "WarmStart",
+    "WindowRequest",
+    "get",
+    "parse_options",
+    "register",
+    "registered",
+    "solve",
+    "unregister",
+]

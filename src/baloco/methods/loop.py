@@ -5,8 +5,8 @@ solves exactly N subproblems (no early stop); otherwise the loop stops on the
 method's own test, after at most ``max_subproblems``. The loop times each
 subproblem, records it as an :class:`Iteration`, reports it to ``progress``,
 turns a :class:`SolverError` (or numpy's ``LinAlgError``) into ``Termination.SOLVER_FAILED`` (the last
-iterate is kept), words the termination, and has the result judged by the
-independent balance check.
+iterate is kept) and words the termination. It only builds the trajectory: its verdict is
+:func:`baloco.methods.solve`'s, by the independent balance check.
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..balance import judge
 from ..exceptions import SolverError
 from ..model import Scenario
 from ..trajectory import Discretization, Iteration, Termination, Trajectory
@@ -119,12 +118,12 @@ class SubproblemLoop:
         fallback: str = "the first guess",
         **details: Any,
     ) -> Trajectory:
-        """The planned trajectory with the loop's records, judged by the independent balance check.
+        """The planned trajectory with the loop's records (not judged).
 
         ``unmet`` and ``fallback`` word the message (see :meth:`message`);
         ``details`` are further fields of :class:`Trajectory` (e.g. ``jerk_plan``).
         """
-        planned = Trajectory.planned(
+        return Trajectory.planned(
             scenario,
             method,
             discretization,
@@ -138,4 +137,3 @@ class SubproblemLoop:
             message=self.message(unmet, fallback),
             **details,
         )
-        return judge(scenario, planned)

@@ -1,35 +1,56 @@
-"""Planning with a certificate: a method's solve, then the capturability of its final state."""
+"""The one solve: a registered method's plan, judged once (balance, bounds, boundary conditions, the
+capturability certificate and, when given, linear CoM limits)."""
 
 from __future__ import annotations
 
 from typing import Any
 
 from ..balance import judge
-from ..model import Scenario
+from ..exceptions import UnsupportedError
+from ..model import ComLimits, Scenario
+from ..model.com_limits import check_com_limits
 from ..trajectory import Trajectory
-from .registry import get
+from .registry import DEFAULT_METHOD, get
 from .terminal import terminal as certificate
+from .warm import COLD, WarmStart
 
 
-def solve(scenario: Scenario, method: str = "aqp", *, terminal: bool = True, **options: Any) -> Trajectory:
+def solve(
+    scenario: Scenario,
+    method: str = DEFAULT_METHOD,
+    *,
+    limits: ComLimits | None = None,
+    warm_start: WarmStart | None = None,
+    terminal: bool = True,
+    **options: Any,
+) -> Trajectory:
     """Plan a CoM trajectory for ``scenario`` with ``method`` (see :data:`~baloco.methods.METHODS`).
 
-    The returned trajectory's status and task verdict are decided by the
-    independent check (:func:`baloco.balance.judge`). With ``terminal`` (the
-    default) the file also carries a capturability certificate: a stopping
-    continuation from the final state to rest on the last sample's contacts
-    (:mod:`baloco.methods.terminal`); without one the task is not done. A
-    receding-horizon window may skip it (``terminal=False``). A solve whose
-    solver fails still returns its last iterate, with ``termination``
+    The method builds the trajectory; its status and task verdict are then decided once by the
+    independent check (:func:`baloco.balance.judge`). ``limits`` are linear limits on the CoM of every
+    sample (e.g. a robot's kinematic limits, :func:`baloco.robot.limits.planner_limits`): the method plans
+    within them and the verdict judges them. ``warm_start`` starts the method from a previous plan
+    (a receding-horizon window's, :class:`~baloco.methods.warm.WarmStart`). With ``terminal`` (the
+    default) the file also carries a capturability certificate: a stopping continuation from the final
+    state to rest on the last sample's contacts (:mod:`baloco.methods.terminal`); without one the task is
+    not done, and the contact warnings are left out (a receding-horizon window skips both,
+    ``terminal=False``). A solve whose solver fails still returns its last iterate, with ``termination``
     ``solver_failed`` and the reason in ``message``. On a scenario with regions the trajectory records
     where the method made each region phase (``contact_positions``); the certificate and the check use them.
 
     Raises:
         OptionError: for an unknown method or option, or a bad option value.
         ScenarioError: when the scenario lacks what the method needs.
+        UnsupportedError: when the method cannot plan a feature of the scenario.
     """
-    planned = get(method).solve(scenario, **options)
-    if not terminal:
-        return planned
-    placed = scenario if planned.contact_positions is None else scenario.with_positions(planned.contact_positions)
-    return judge(scenario, planned.with_(terminal=certificate(placed, planned)), warn=True)
+    chosen = get(method)
+    check_com_limits(limits)
+    if not chosen.force_limits and scenario.stacked_contacts.has_force_bounds:
+        raise UnsupportedError(
+            chosen.name, "force limits", "its plans do not bound the contact forces (max_force) nor let points pull"
+        )
+    planned = chosen.plan(scenario, limits, warm_start or COLD, **options)
+    if terminal:
+        placed = scenario if planned.contact_positions is None else scenario.with_positions(planned.contact_positions)
+        planned = planned.with_(terminal=certificate(placed, planned))
+    return judge(scenario, planned, warn=terminal, limits=limits)

@@ -1,31 +1,82 @@
-"""The method contract: each planning method registers its options, its transcription and its solver loop.
+"""The method contract: each planning method registers what it is, how it plans, and what its users may ask of it.
 
 A :class:`Method` ties together
 
 - ``options``: a frozen dataclass of keyword options, whose ``__post_init__``
   checks each value (naming the option and what it expects);
-- ``build(scenario) -> problem``: the transcription of the scenario into the
-  method's arrays, done once;
-- ``run(problem, options) -> Trajectory``: the solver loop, judged by the
-  independent balance check.
+- ``build(scenario, limits) -> problem``: the transcription of the scenario (and
+  of optional linear CoM limits) into the method's arrays, done once;
+- ``run(problem, options, warm_start) -> Trajectory``: the solver loop, which
+  builds the trajectory and leaves its verdict to :func:`baloco.methods.solve`;
 
-:func:`solve` is their composition, with the options checked once by
-:func:`parse_options`. A new method registers itself with :func:`register`.
+and what the CLI and the receding-horizon controller ask about it: its
+:class:`Formulation`, whether it chooses contact positions in regions and
+honours force limits, how it starts from a previous window's plan
+(``warm_start``) and which options it takes in a controller's window
+(``window_options``). A new method registers itself with :func:`register`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
+from enum import Enum
 from typing import Any, Generic, TypeVar
 
 from ..exceptions import OptionError
-from ..model import Scenario
+from ..model import ComLimits, Scenario
 from ..trajectory import Trajectory
+from .warm import COLD, WarmStart
 
 OptionsT = TypeVar("OptionsT")
 ProblemT = TypeVar("ProblemT")
+
+DEFAULT_METHOD = "aqp"
+"""The method of :func:`baloco.solve`, the CLI and the controller when none is named."""
+
+
+class Formulation(Enum):
+    """What a method's plan decides between samples.
+
+    ``ACCELERATION``: finite differences, each acceleration held over its interval. ``JERK``: a
+    piecewise-constant jerk, so the acceleration is continuous: a receding-horizon window may then
+    leave its initial acceleration to the plan (free start) and make a new contact one period late, the
+    touch-down sample being balanced without it as the robot is just before (docs/mpc.md).
+    """
+
+    ACCELERATION = "acceleration"
+    JERK = "jerk"
+
+    @property
+    def continuous_acceleration(self) -> bool:
+        """Whether the plan's acceleration is continuous across samples."""
+        return self is Formulation.JERK
+
+
+@dataclass(frozen=True)
+class WindowRequest:
+    """What a receding-horizon controller asks of one window's plan, in the methods' terms.
+
+    Attributes:
+        min_height: Least height of the CoM above the supports [m] (the legs' shortest length), 0 for none.
+        foothold_weight: Weight of a cost towards the preferred region positions [N^2/m^2] (the warm start's
+            ``preferred_positions``), 0 when the window has no region phase.
+    """
+
+    min_height: float = 0.0
+    foothold_weight: float = 0.0
+
+
+def cold(_previous: Trajectory) -> WarmStart:
+    """No warm start from a previous plan."""
+    return COLD
+
+
+def no_window_options(_request: WindowRequest) -> dict[str, Any]:
+    """No window options: the method plans a controller's window as any scenario."""
+    return {}
 
 
 @dataclass(frozen=True)
@@ -33,18 +84,31 @@ class Method(Generic[OptionsT, ProblemT]):
     """A planning method.
 
     Attributes:
-        name: Its name, as given to :func:`solve` and written to the trajectory file.
-        options: Its options dataclass (keyword options of :func:`solve`).
-        build: Transcription of a scenario into its problem.
-        run: Its solver loop on a built problem.
+        name: Its name, as given to :func:`baloco.solve` and written to the trajectory file.
+        options: Its options dataclass (keyword options of :func:`baloco.solve`).
+        build: Transcription of a scenario and optional linear CoM limits (hard constraints) into its problem.
+        run: Its solver loop on a built problem, from a warm start (:data:`~.warm.COLD` for none).
         summary: One line on what it solves.
+        formulation: What its plan decides between samples (the controller's command and window follow it).
+        regions: Whether it chooses the positions of region phases; without, its ``build`` refuses a scenario
+            with regions (:class:`~baloco.exceptions.UnsupportedError`) and a controller plans such windows
+            with the latest positions only.
+        force_limits: Whether it honours contact force limits and grasps; :func:`baloco.solve` refuses a
+            scenario with them otherwise.
+        warm_start: Its start from a previous control window's plan, shifted by one period.
+        window_options: The options it takes to honour a controller's :class:`WindowRequest`.
     """
 
     name: str
     options: type[OptionsT]
-    build: Callable[[Scenario], ProblemT]
-    run: Callable[[ProblemT, OptionsT], Trajectory]
+    build: Callable[[Scenario, ComLimits | None], ProblemT]
+    run: Callable[[ProblemT, OptionsT, WarmStart], Trajectory]
     summary: str = ""
+    formulation: Formulation = Formulation.ACCELERATION
+    regions: bool = False
+    force_limits: bool = False
+    warm_start: Callable[[Trajectory], WarmStart] = cold
+    window_options: Callable[[WindowRequest], Mapping[str, Any]] = no_window_options
 
     def option_names(self) -> list[str]:
         """Its option names, sorted."""
@@ -54,10 +118,13 @@ class Method(Generic[OptionsT, ProblemT]):
         """``options`` as its options dataclass; see :func:`parse_options`."""
         return parse_options(self, options)
 
-    def solve(self, scenario: Scenario, **options: Any) -> Trajectory:
-        """Check ``options``, transcribe ``scenario`` and run the solver loop."""
+    def plan(
+        self, scenario: Scenario, limits: ComLimits | None = None, warm_start: WarmStart = COLD, **options: Any
+    ) -> Trajectory:
+        """Check ``options``, transcribe ``scenario`` and run the solver loop: the trajectory as the method
+        builds it, not judged (:func:`baloco.methods.solve` judges it)."""
         parsed = self.parse(options)
-        return self.run(self.build(scenario), parsed)
+        return self.run(self.build(scenario, limits), parsed, warm_start)
 
 
 METHODS: dict[str, Method[Any, Any]] = {}
@@ -75,6 +142,21 @@ def register(method: Method[Any, Any]) -> Method[Any, Any]:
         raise ValueError(f"a method named {method.name!r} is already registered")
     METHODS[method.name] = method
     return method
+
+
+def unregister(name: str) -> None:
+    """Remove the method called ``name`` from :data:`METHODS` (nothing when there is none)."""
+    METHODS.pop(name, None)
+
+
+@contextmanager
+def registered(method: Method[Any, Any]) -> Iterator[Method[Any, Any]]:
+    """``method`` registered for the ``with`` block, unregistered after it (e.g. a test's method)."""
+    register(method)
+    try:
+        yield method
+    finally:
+        unregister(method.name)
 
 
 def parse_options(method: Method[OptionsT, Any], options: Mapping[str, Any]) -> OptionsT:
@@ -100,20 +182,6 @@ def get(method: str) -> Method[Any, Any]:
     if method not in METHODS:
         raise OptionError("method", f"expected one of {', '.join(sorted(METHODS))}, got {method!r}")
     return METHODS[method]
-
-
-def solve(scenario: Scenario, method: str = "aqp", **options: Any) -> Trajectory:
-    """Plan a CoM trajectory for ``scenario`` with ``method`` (see :data:`METHODS`).
-
-    The returned trajectory's status is decided by :func:`baloco.check_balance`;
-    a solve whose solver fails still returns its last iterate, with
-    ``termination`` ``solver_failed`` and the reason in ``message``.
-
-    Raises:
-        OptionError: for an unknown method or option, or a bad option value.
-        ScenarioError: when the scenario lacks what the method needs.
-    """
-    return get(method).solve(scenario, **options)
 
 
 def check_count(name: str, value: object, optional: bool = False) -> None:

@@ -121,7 +121,7 @@ def terminal(scenario: Scenario, plan: Trajectory) -> Terminal:
     for duration in STOP_DURATIONS:
         problem = stop_scenario(scenario, plan, rest, duration)
         try:
-            continuation = aqp.solve(problem)
+            continuation = aqp.METHOD.plan(problem)
         except BalocoError as exc:
             last_problem = str(exc)
             continue

@@ -7,7 +7,7 @@ from: this module only holds the rows, so that the methods never import the robo
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -98,6 +98,21 @@ class ComLimits:
         """The anchor of each row of :meth:`stacked` (same arguments), ``None`` for an unanchored row."""
         end = self.num_samples - 1 if last is None else last
         return tuple(anchor for c in self.samples[first : end + 1] for anchor in (c.anchors or (None,) * len(c.b)))
+
+    def moved(self, displacements: Mapping[tuple[str, int], NDArray[np.float64]]) -> ComLimits:
+        """These limits with each contact phase ``(contact, listed phase index)`` of ``displacements`` moved by
+        its displacement d [m]: the bound of every row anchored to it grows by a . d (the others unchanged)."""
+        if not displacements:
+            return self
+        moved = []
+        for c in self.samples:
+            shifts = [None if a is None else displacements.get(a) for a in c.anchors]
+            if not any(d is not None for d in shifts):
+                moved.append(c)
+                continue
+            d = np.array([np.zeros(3) if v is None else v for v in shifts], dtype=float)
+            moved.append(ComConstraint(c.A, c.b + np.einsum("rd,rd->r", c.A, d), c.anchors))
+        return ComLimits(tuple(moved), self.source)
 
     def excess(self, com: NDArray[np.float64]) -> NDArray[np.float64]:
         """Per sample, the largest ``A_i x_i - b_i`` of CoM positions ``com`` ``(K+1, 3)``, 0 where inside [m]."""

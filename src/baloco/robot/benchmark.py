@@ -43,7 +43,7 @@ def bench_ik(
     for name in scenarios:
         scenario = load_scenario(name)
         for method in methods:
-            trajectory = solve(scenario, method=method, com_limits=planner_limits(scenario, model))
+            trajectory = solve(scenario, method=method, limits=planner_limits(scenario, model))
             whole = execute(scenario, trajectory, model)
             assert whole.ik_cpu_seconds is not None and whole.ik_seconds is not None
             assert whole.iterations is not None

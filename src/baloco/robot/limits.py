@@ -24,16 +24,14 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..balance.verdict import times_text
+from ..balance.limits import LIMIT_TOLERANCE
 from ..model import ComConstraint, ComLimits, Scenario
-from ..trajectory import Trajectory
 from .ik import rotation_z
 from .models import RobotModel
 from .motion import heading, phase_rotation
 
 SAMPLER_VERSION = 3  # bump when the sampling rule changes: it is part of the cache key
 NUM_DIRECTIONS = 48  # facet normals of the polytope (plus the six axis directions)
-FEASIBILITY_TOLERANCE = 1e-6  # [m] slack of the checker
 OVER_RADIUS = 0.10  # [m] a CoM this close to the normal through the contact centre is "over" the contact
 
 
@@ -78,7 +76,7 @@ class Region:
         normal = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]])
         return np.vstack([self.A, normal]), np.concatenate([self.b, [-low, high]])
 
-    def contains(self, y: NDArray[np.float64], band: bool = False, tolerance: float = FEASIBILITY_TOLERANCE) -> bool:
+    def contains(self, y: NDArray[np.float64], band: bool = False, tolerance: float = LIMIT_TOLERANCE) -> bool:
         """Whether ``y`` (contact frame) is in the region (and, with ``band``, in its height band)."""
         A, b = self.rows(band)
         return bool(np.all(A @ y <= b + tolerance))
@@ -220,46 +218,7 @@ def com_constraints(scenario: Scenario, robot: RobotModel, options: LimitOptions
     return out
 
 
-@dataclass(frozen=True)
-class LimitReport:
-    """How far a plan's CoM goes past the kinematic limits: per sample the largest excess [m] (0 inside)."""
-
-    t: NDArray[np.float64]
-    excess: NDArray[np.float64]
-
-    @property
-    def violating_times(self) -> list[float]:
-        """Times [s] of the samples outside the limits."""
-        return [float(t) for t in self.t[self.excess > FEASIBILITY_TOLERANCE]]
-
-    @property
-    def feasible(self) -> bool:
-        """Whether every sample is inside."""
-        return not self.violating_times
-
-
-def check_limits(
-    scenario: Scenario, trajectory: Trajectory, robot: RobotModel, options: LimitOptions | None = None
-) -> LimitReport:
-    """Check a plan's CoM against the kinematic limits of ``robot`` at every sample."""
-    excess = ComLimits.of(com_constraints(scenario, robot, options)).excess(trajectory.com)
-    return LimitReport(scenario.times, excess)
-
-
 def planner_limits(scenario: Scenario, robot: RobotModel, options: LimitOptions | None = None) -> ComLimits:
-    """The kinematic limits of ``robot`` on ``scenario``'s samples as the planners' ``com_limits`` option."""
+    """The kinematic limits of ``robot`` on ``scenario``'s samples, as the planners take them (``limits``) and the
+    verdict judges them (:func:`baloco.balance.limits.check_limits`)."""
     return ComLimits.of(com_constraints(scenario, robot, options), robot.name)
-
-
-def limit_reasons(
-    scenario: Scenario, trajectory: Trajectory, robot: RobotModel, options: LimitOptions | None = None
-) -> list[str]:
-    """The task-verdict reason of a plan outside ``robot``'s kinematic limits, with its times (none when inside)."""
-    report = check_limits(scenario, trajectory, robot, options)
-    times = report.violating_times
-    if not times:
-        return []
-    return [
-        f"the CoM is outside the kinematic limits of {robot.name} at {times_text(times)} "
-        f"(largest excess {float(np.max(report.excess)) * 1e3:.3g} mm)"
-    ]

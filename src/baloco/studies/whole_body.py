@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..balance import check_limits, limit_reasons
 from ..methods import solve
 from ..model import ComLimits, Scenario, load_scenario
 from ..model.robot_spec import EXTRA_HINT, example_robot_data_dir
@@ -43,7 +44,7 @@ class WholeBodyRow:
         method: Planning method.
         limits: Whether it was planned within the robot's kinematic limits.
         balanced: The balance check's verdict on the plan.
-        limit_hits: Samples outside the kinematic limits (:func:`baloco.robot.limits.check_limits`).
+        limit_hits: Samples outside the kinematic limits (:func:`baloco.balance.limits.check_limits`).
         max_com_error: Largest CoM error of the execution [m].
         max_contact_error: Largest distance of an active contact from its placement [m].
         max_velocity_ratio: Largest joint speed over its limit.
@@ -89,9 +90,10 @@ def execute_row(
 ) -> tuple[WholeBodyRow, Trajectory, WholeBody]:
     """Plan ``scenario`` with ``method`` (within ``limits`` when given), execute it with ``robot``, and judge it."""
     from ..robot.execute import execute
-    from ..robot.limits import check_limits, limit_reasons
+    from ..robot.limits import planner_limits
 
-    plan = solve(scenario, method=method, com_limits=limits)
+    plan = solve(scenario, method=method, limits=limits)
+    kinematic = limits if limits is not None else planner_limits(scenario, robot)
     whole = execute(scenario, plan, robot)
     _, reasons = whole.failures()
     contact = max((_nan_max(errors) for errors in whole.contact_errors.values()), default=0.0)
@@ -100,13 +102,13 @@ def execute_row(
         method=method,
         limits=limits is not None,
         balanced=plan.is_balanced,
-        limit_hits=len(check_limits(scenario, plan, robot).violating_times),
+        limit_hits=len(check_limits(scenario, plan, kinematic).violating_times),
         max_com_error=float(np.max(whole.com_error)),
         max_contact_error=contact,
         max_velocity_ratio=_nan_max(whole.velocity_ratio),
         max_trunk_tilt=float(np.max(whole.trunk_tilt)),
         executable=whole.executable,
-        reasons=(*reasons, *limit_reasons(scenario, plan, robot)),
+        reasons=(*reasons, *limit_reasons(scenario, plan, kinematic)),
     )
     return row, plan, whole
 
@@ -126,7 +128,7 @@ def limit_cost(scenario: Scenario, method: str, robot: RobotModel, repeats: int)
         seconds, counts = [], []
         for _ in range(repeats):
             start = time.process_time()
-            plan = solve(scenario, method=method, com_limits=limits if limited else None)
+            plan = solve(scenario, method=method, limits=limits if limited else None)
             seconds.append(time.process_time() - start)
             counts.append(len(plan.iterations))
         measured[limited] = (float(np.median(seconds)), int(np.median(counts)))

@@ -98,7 +98,7 @@ class RowMultipliers:
     sample, so that another subproblem's rows (another layout, a later
     window) can find theirs. Kept in memory only (never written to a file):
     the next control period's solve starts its interior-point method from
-    them (:func:`~baloco.control.window.warm_start`).
+    them (a :class:`~baloco.methods.warm.WarmStart`'s ``dual_start``).
     """
 
     keys: NDArray[np.integer[Any]]

@@ -10,7 +10,7 @@
 
 from .facets import FacetCache, Facets, PaperFacetsError
 from .problem import NAME, FppscaOptions, FppscaProblem, build, reference_positions
-from .solver import METHOD, FppscaSolver, run, solve
+from .solver import METHOD, FppscaSolver, run, warm_start, window_options
 
 __all__ = [
     "METHOD",
@@ -24,5 +24,6 @@ __all__ = [
     "build",
     "reference_positions",
     "run",
-    "solve",
+    "warm_start",
+    "window_options",
 ]

@@ -24,10 +24,9 @@ from numpy.typing import NDArray
 
 from ...exceptions import OptionError, ScenarioError, UnsupportedError
 from ...model import ComLimits, ContactSet, Scenario
-from ...model.com_limits import check_com_limits
 from ...model.geometry import convex_hull_ccw, cross
 from ...model.stacked import reach_limits
-from ...trajectory import Iteration, RowMultipliers
+from ...trajectory import Iteration
 from ...trajectory.integrator import integrate
 from ..registry import check_count, check_margin
 from .forces import without_grasps
@@ -50,8 +49,9 @@ class FppscaOptions:
             (4 corners / toe-heel points, one or two rectangular supports only).
         initial_guess: First iterate z0: ``reference`` (the reference
             positions at rest), ``tracking`` (the jerk minimising J2 with no
-            constraint), ``zero`` (zero jerk, the paper's z0 = 0), ``aqp`` (the
-            Section 3 solution) or an array of jerks ``(K, 3)`` [m/s^3].
+            constraint), ``zero`` (zero jerk, the paper's z0 = 0) or ``aqp`` (the
+            Section 3 solution); a warm start's jerks ``(K, 3)`` [m/s^3] replace it
+            (:class:`~baloco.methods.warm.WarmStart`).
         slack_tolerance: Slacks at or below this count as vanished (with
             ``scaling='facet'``: a violation of the facet by this fraction of |g|).
         objective_tolerance: Relative change of J2 counted as settled.
@@ -68,16 +68,7 @@ class FppscaOptions:
         scaling: ``facet`` divides each triple product by |w_k x w_l| |g| at
             the iterate, so that a slack is the violation as a fraction of |g|
             in every scenario; ``none`` keeps the paper's raw products [m^3/s^2].
-        com_limits: Linear limits A_i x_i <= b_i on the CoM of every sample
-            (one per sample t_0..t_K; that of the fixed x_0 is left to the
-            verdict), e.g. a robot's kinematic limits; hard constraints.
         progress: Called after every subproblem with its record.
-        previous_acceleration: The acceleration commanded at the end of the
-            previous control period [m/s^2], for a scenario that leaves the
-            initial acceleration free: J2 then includes the jerk across the
-            period boundary, Q2 |(a_0 - previous) / dt|^2, and the first
-            iterate starts from it (default: none, the first iterate from zero,
-            g in flight). Ignored when the scenario fixes a_0.
         screen: Leave the |a| <= a_max and normal-distance rows out of the
             subproblems while the iterate keeps a margin to them, and (on large
             subproblems, :mod:`.screen`) the interior-point method's facet and
@@ -87,17 +78,20 @@ class FppscaOptions:
         solver: The SOCP solver of the subproblems: ``ipm``, the banded
             interior-point method of :mod:`.ipm` (Clarabel when it fails), or
             ``clarabel``. Both solve the same subproblems to the same tolerances.
-        dual_start: Multipliers of a previous plan's last subproblem, named by
-            their rows (:class:`~baloco.trajectory.RowMultipliers`, e.g. the
-            previous control period's shifted by one sample): the interior-point
-            method's first point takes those of the rows they name (a start
-            only: the same subproblems and answers, to the solver's tolerance).
+
+    A warm start (:class:`~baloco.methods.warm.WarmStart`) brings the rest: its
+    ``previous_acceleration`` (for a scenario that leaves the initial
+    acceleration free: J2 then includes the jerk across the period boundary,
+    Q2 |(a_0 - previous) / dt|^2, and the first iterate starts from it; ignored
+    when the scenario fixes a_0) and its ``dual_start`` (the interior-point
+    method's first point takes the multipliers of the rows they name: a start
+    only, the same subproblems and answers, to the solver's tolerance).
     """
 
     subproblems: int | None = None
     max_subproblems: int = 5
     facets: FacetConstruction = "hull"
-    initial_guess: str | NDArray[np.float64] = "reference"
+    initial_guess: str = "reference"
     slack_tolerance: float = 1e-4
     objective_tolerance: float = 1e-3
     min_normal_distance: float = 0.1
@@ -105,24 +99,19 @@ class FppscaOptions:
     friction_margin: float = 1e-3
     slack_weight: float | None = None
     scaling: Literal["facet", "none"] = "facet"
-    com_limits: ComLimits | None = None
     progress: Callable[[Iteration], None] | None = None
-    previous_acceleration: NDArray[np.float64] | None = None
     screen: bool = True
     solver: Literal["ipm", "clarabel"] = "ipm"
-    dual_start: RowMultipliers | None = None
 
     def __post_init__(self) -> None:
         check_count("subproblems", self.subproblems, optional=True)
-        if self.previous_acceleration is not None:
-            guess = np.asarray(self.previous_acceleration, dtype=float)
-            if guess.shape != (3,) or not np.isfinite(guess).all():
-                raise OptionError("previous_acceleration", f"expected 3 finite numbers [m/s^2], got {guess!r}")
         check_count("max_subproblems", self.max_subproblems)
         if self.facets not in ("hull", "paper"):
             raise OptionError("facets", f"expected 'hull' or 'paper', got {self.facets!r}")
-        if isinstance(self.initial_guess, str) and self.initial_guess not in GUESSES:
-            raise OptionError("initial_guess", f"expected one of {', '.join(GUESSES)} or a (K, 3) jerk array")
+        if not isinstance(self.initial_guess, str) or self.initial_guess not in GUESSES:
+            raise OptionError(
+                "initial_guess", f"expected one of {', '.join(GUESSES)} (a jerk array is a warm start's initial_guess)"
+            )
         for name in ("slack_tolerance", "objective_tolerance"):
             if not getattr(self, name) > 0:
                 raise OptionError(name, f"expected a positive number, got {getattr(self, name)!r}")
@@ -137,9 +126,6 @@ class FppscaOptions:
             raise OptionError("scaling", f"expected 'facet' or 'none', got {self.scaling!r}")
         if self.slack_weight is not None and not self.slack_weight > 0:
             raise OptionError("slack_weight", f"expected a positive number, got {self.slack_weight!r}")
-        check_com_limits(self.com_limits)
-        if self.dual_start is not None and not isinstance(self.dual_start, RowMultipliers):
-            raise OptionError("dual_start", f"expected RowMultipliers, got {type(self.dual_start).__name__}")
 
 
 @dataclass(frozen=True)
@@ -159,6 +145,8 @@ class FppscaProblem:
         free_start: The scenario leaves a_0 free (``initial_acceleration`` is ``None``).
         previous_acceleration: With a free start, the previous period's final
             command: J2 then counts the jerk from it to a_0 (``None``: no such term).
+        limits: Linear limits A_i x_i <= b_i on the CoM of every sample (one per sample t_0..t_K; that of
+            the fixed x_0 is left to the verdict), e.g. a robot's kinematic limits; hard constraints.
     """
 
     scenario: Scenario
@@ -171,6 +159,7 @@ class FppscaProblem:
     points: PointConstraints
     free_start: bool = False
     previous_acceleration: NDArray[np.float64] | None = None
+    limits: ComLimits | None = None
 
     def with_start_acceleration(self, acceleration: NDArray[np.float64]) -> FppscaProblem:
         """The same problem with a0 of ``initial_state`` replaced (the free start's current iterate)."""
@@ -218,8 +207,8 @@ def reference_positions(scenario: Scenario) -> NDArray[np.float64]:
     return positions
 
 
-def build(scenario: Scenario) -> FppscaProblem:
-    """Transcribe ``scenario`` into an :class:`FppscaProblem`.
+def build(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
+    """Transcribe ``scenario`` (and linear CoM ``limits``, when given) into an :class:`FppscaProblem`.
 
     Raises:
         ScenarioError: without a reference or final position, or when a flight
@@ -262,6 +251,7 @@ def build(scenario: Scenario) -> FppscaProblem:
         slack=scenario.weights.slack,
         points=point_constraints(scenario.contact_sets),
         free_start=free_start,
+        limits=limits,
     )
 
 

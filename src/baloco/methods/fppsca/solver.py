@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -19,11 +18,11 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from ...exceptions import OptionError
-from ...model import Scenario
 from ...trajectory import Discretization, JerkPlanDetails, RowMultipliers, Trajectory
 from .. import aqp
 from ..loop import Outcome, SubproblemLoop
-from ..registry import Method
+from ..registry import Formulation, Method, WindowRequest
+from ..warm import COLD, WarmStart, shift
 from . import backends, layout, socp
 from .facets import FacetCache, Facets
 from .forces import HeldForces
@@ -43,6 +42,7 @@ class FppscaSolver:
 
     problem: FppscaProblem
     options: FppscaOptions = field(default_factory=FppscaOptions)
+    warm: WarmStart = COLD
     builds: int = 0
     cache: FacetCache | None = None
     screening: bool = False  # whether subproblems leave the screened rows out (socp.assemble)
@@ -60,13 +60,13 @@ class FppscaSolver:
         self.held = HeldForces.of(self.problem.scenario)
         if self.options.slack_weight is not None:
             self.problem = replace(self.problem, slack=float(self.options.slack_weight))
-        previous = self.options.previous_acceleration
+        previous = self.warm.previous_acceleration
         if self.problem.free_start and previous is not None:
             previous = np.asarray(previous, dtype=float)
             self.problem = replace(self.problem, previous_acceleration=previous).with_start_acceleration(previous)
         if self.cache is None:
             self.cache = FacetCache(self.problem.scenario, self.options.facets)
-        self.known = self.options.dual_start
+        self.known = self.warm.dual_start
 
     def facets(self, com: NDArray[np.float64], acc: NDArray[np.float64] | None = None) -> list[Facets]:
         """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none.
@@ -108,7 +108,7 @@ class FppscaSolver:
         start = self.cache.at(0, p.initial_state[0]) if p.free_start else None
         o = self.options
         sub = socp.assemble(
-            p, slots, o.friction_margin, self.distance_margins(), start, self.screening, o.com_limits, o.solver
+            p, slots, o.friction_margin, self.distance_margins(), start, self.screening, p.limits, o.solver
         )
         sub.screen_cones = o.screen
         return sub
@@ -135,7 +135,7 @@ class FppscaSolver:
         return solution
 
     def last_known(self) -> RowMultipliers | None:
-        """The multipliers of the last interior-point solution (named by rows), else the option ``dual_start``;
+        """The multipliers of the last interior-point solution (named by rows), else the warm start's ``dual_start``;
         read only when a new layout starts, so not every subproblem pays for naming them."""
         if self.solved is not None:
             self.known, self.solved = self.solved.multipliers(), None
@@ -146,7 +146,7 @@ class FppscaSolver:
         p, guess = self.problem, self.options.initial_guess
         k = p.num_intervals
         zero = np.zeros((k, 3))
-        if isinstance(guess, str):
+        if self.warm.initial_guess is None:
             if guess == "zero":
                 x, _, a = p.states(zero)
                 return x, a, zero
@@ -161,7 +161,7 @@ class FppscaSolver:
             acc = np.where(p.flight[:, None], p.gravity[None, :], 0.0)
             acc[0] = p.initial_state[2]
             return com, acc, zero
-        jerk = np.asarray(guess, dtype=float)
+        jerk = np.asarray(self.warm.initial_guess, dtype=float)
         if jerk.shape != (k, 3) or not np.isfinite(jerk).all():
             raise OptionError("initial_guess", f"expected a finite jerk array of shape {(k, 3)}, got {jerk.shape}")
         x, _, a = p.states(jerk)
@@ -180,14 +180,14 @@ class FppscaSolver:
 
     def _aqp_guess(self) -> Iterate:
         p = self.problem
-        result = aqp.solve(p.scenario, com_limits=self.options.com_limits)
+        result = aqp.METHOD.plan(p.scenario, p.limits)
         com = result.com.copy()
         acc = np.vstack([result.com_acceleration, result.com_acceleration[-1:]])
         com[0], acc[0] = p.initial_state[0], p.initial_state[2]
         return com, acc, np.zeros((p.num_intervals, 3))
 
     def run(self) -> Trajectory:
-        """Solve by successive convex restrictions, then judge the result with the balance check."""
+        """Solve by successive convex restrictions: the planned trajectory, not judged."""
         p, opt = self.problem, self.options
         loop = SubproblemLoop(NAME, opt.subproblems, opt.max_subproblems, opt.progress)
         com, acc, jerk = self.initial_guess()
@@ -258,11 +258,11 @@ class FppscaSolver:
             objective=objective,
             facets=opt.facets,
             facet_counts=sub.slots,
-            initial_guess=opt.initial_guess if isinstance(opt.initial_guess, str) else "array",
+            initial_guess=opt.initial_guess if self.warm.initial_guess is None else "array",
             solver_builds=self.builds,
             multipliers=backends.last_multipliers(sub),
         )
-        return loop.result(  # multipliers left at zero: judge() fills in the check's
+        return loop.result(  # multipliers left at zero: the verdict fills in the check's
             p.scenario,
             NAME,
             Discretization.JERK,
@@ -276,21 +276,38 @@ class FppscaSolver:
         )
 
 
-def run(problem: FppscaProblem, options: FppscaOptions) -> Trajectory:
+def run(problem: FppscaProblem, options: FppscaOptions, warm: WarmStart = COLD) -> Trajectory:
     """The FPP-SCA loop on a built problem."""
-    return FppscaSolver(problem, options).run()
+    return FppscaSolver(problem, options, warm).run()
+
+
+def warm_start(previous: Trajectory) -> WarmStart:
+    """The start from ``previous`` (the last window's plan) shifted by one period: its jerks
+    j_i = (a_{i+1} - a_i) / dt shifted, the acceleration it commanded at the period's end, and the multipliers
+    of its last subproblem shifted (the interior-point method's start)."""
+    jerk = np.diff(previous.com_acceleration, axis=0) / previous.dt
+    plan = previous.jerk_plan
+    return WarmStart(
+        initial_guess=shift(jerk),
+        previous_acceleration=previous.com_acceleration[1].copy(),
+        dual_start=None if plan is None or plan.multipliers is None else plan.multipliers.shifted(1),
+    )
+
+
+def window_options(request: WindowRequest) -> dict[str, float]:
+    """The least CoM height above the supports the controller asks for (``min_height``)."""
+    return {"min_height": request.min_height} if request.min_height > 0 else {}
 
 
 METHOD: Method[FppscaOptions, FppscaProblem] = Method(
-    NAME, FppscaOptions, build, run, "Section 4: jerk MPC with non-convex balance constraints, by FPP-SCA"
+    NAME,
+    FppscaOptions,
+    build,
+    run,
+    "Section 4: jerk MPC with non-convex balance constraints, by FPP-SCA",
+    formulation=Formulation.JERK,
+    regions=False,
+    force_limits=True,
+    warm_start=warm_start,
+    window_options=window_options,
 )
-
-
-def solve(scenario: Scenario, **options: Any) -> Trajectory:
-    """Plan ``scenario`` with FPP-SCA; see :class:`FppscaOptions` for ``options``.
-
-    Raises:
-        OptionError: for an unknown option or a bad value.
-        ScenarioError: when the scenario has neither a reference nor a final position.
-    """
-    return METHOD.solve(scenario, **options)

@@ -2,19 +2,18 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..balance import usable_mask
-from ..exceptions import OptionError, ScenarioError
-from ..model import ComLimits, Scenario
-from ..model.com_limits import check_com_limits
-from ..model.stacked import reach_limits
-from ..trajectory import Iteration
-from .registry import check_count, check_margin
+from ...balance import usable_mask
+from ...exceptions import OptionError, ScenarioError
+from ...model import ComLimits, Scenario
+from ...model.stacked import reach_limits
+from ...trajectory import Iteration
+from ..registry import check_count, check_margin
 
 NAME = "aqp"
 
@@ -35,17 +34,11 @@ class AqpOptions:
         friction_margin: Relative tightening of the friction coefficients (and
             of the reach radii) in the CoM step, so that the result lies
             strictly inside the cones the check uses.
-        initial_guess: CoM positions ``(K+1, 3)`` to start from [m]; default
-            the straight line from x0 to xf.
-        com_limits: Linear limits A_i x_i <= b_i on the CoM of every sample
-            (one per sample t_0..t_K; those of the fixed x_0 and x_K are left
-            to the verdict), e.g. a robot's kinematic limits.
         position_weight: rho of the position cost rho sum_r |p_r - p_ref_r|^2 [N^2/m^2] that the CoM step
             adds to J1 with contact regions (docs/aqp.md, "Optimised contact positions"): small, so that it
-            chooses among the positions that balance and hardly trades balance for it.
-        preferred_positions: Each region phase's preferred position p_ref [m],
-            ``{(contact, listed phase index): (3,)}``, also the position it starts from (when inside its inset
-            region); a phase not in it prefers the centre of its inset region.
+            chooses among the positions that balance and hardly trades balance for it. p_ref is the warm
+            start's ``preferred_positions`` (:class:`~baloco.methods.warm.WarmStart`), else each inset
+            region's centre.
         progress: Called after every subproblem with its record.
     """
 
@@ -53,25 +46,18 @@ class AqpOptions:
     max_subproblems: int = 200
     tolerance: float | None = None
     friction_margin: float = 1e-4
-    initial_guess: NDArray[np.float64] | None = None
-    com_limits: ComLimits | None = None
     position_weight: float = 0.0
-    preferred_positions: Mapping[tuple[str, int], NDArray[np.float64]] | None = None
     progress: Callable[[Iteration], None] | None = None
 
     def __post_init__(self) -> None:
         check_count("subproblems", self.subproblems, optional=True)
         check_count("max_subproblems", self.max_subproblems)
-        check_com_limits(self.com_limits)
         if self.tolerance is not None and not self.tolerance > 0:
             raise OptionError("tolerance", f"expected a positive number of newtons, got {self.tolerance!r}")
         check_margin("friction_margin", self.friction_margin)
         weight = self.position_weight
         if isinstance(weight, bool) or not isinstance(weight, int | float) or not 0 <= weight < np.inf:
             raise OptionError("position_weight", f"expected a finite number >= 0 of N^2/m^2, got {weight!r}")
-        for key, position in (self.preferred_positions or {}).items():
-            if np.shape(position) != (3,) or not np.all(np.isfinite(position)):
-                raise OptionError("preferred_positions", f"expected a finite (3,) position [m] at {key!r}")
 
 
 @dataclass(frozen=True)
@@ -80,7 +66,7 @@ class AqpProblem:
 
     Contact points are padded to ``n`` per row; ``valid`` marks the real ones.
     ``reach_*`` are the contacts' reach limits, ``limit_*`` the linear CoM
-    limits a . x_i <= b of the free samples (the ``com_limits`` option).
+    limits a . x_i <= b of the free samples (``build``'s ``limits``).
 
     Attributes:
         scenario: The scenario it was built from.
@@ -182,12 +168,14 @@ class AqpProblem:
         return np.asarray(demand - np.einsum("kn,knd->kd", alpha, generators))
 
 
-def build(scenario: Scenario) -> AqpProblem:
-    """Transcribe ``scenario`` into an :class:`AqpProblem`.
+def build(scenario: Scenario, limits: ComLimits | None = None) -> AqpProblem:
+    """Transcribe ``scenario`` into an :class:`AqpProblem`, with linear CoM ``limits`` (e.g. a robot's
+    kinematic limits; those of the fixed x_0 and x_K are left to the verdict) when given.
 
     Raises:
         ScenarioError: when the scenario has no final CoM position, or a final
             acceleration without a final velocity.
+        OptionError: when ``limits`` has not one constraint per sample.
     """
     if scenario.final_position is None:
         raise ScenarioError(scenario.source, "com.final_position", "required by the aqp method (problem 8)")
@@ -208,7 +196,7 @@ def build(scenario: Scenario) -> AqpProblem:
         )
     stacked = scenario.stacked_contacts.head(scenario.num_intervals)
     reach_rows, reach_centers, reach_radii = reach_limits(scenario.contact_sets[: scenario.num_intervals], first=1)
-    return AqpProblem(
+    problem = AqpProblem(
         scenario=scenario,
         points=stacked.points,
         normals=stacked.normals,
@@ -223,6 +211,7 @@ def build(scenario: Scenario) -> AqpProblem:
         force_limits=stacked.force_limits if stacked.has_force_bounds else None,
         grasp=stacked.grasp if stacked.has_force_bounds else None,
     )
+    return problem if limits is None else problem.with_limits(limits)
 
 
 def usable(problem: AqpProblem, com: NDArray[np.float64], friction_margin: float) -> NDArray[np.bool_]:

@@ -26,7 +26,7 @@ alpha step of such a row is a bounded least squares; with alpha fixed, the
 force limit is the ball ||x_i - c_ij|| <= F_ij / |alpha_ij| in the CoM step.
 Rows without either keep the exact batched NNLS.
 
-The transcription is in :mod:`.aqp_problem`, the two steps in :mod:`.aqp_steps`.
+The transcription is in :mod:`.problem`, the two steps in :mod:`.steps`.
 """
 
 from __future__ import annotations
@@ -36,12 +36,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from ..exceptions import OptionError
-from ..model import Scenario
-from ..trajectory import Discretization, Trajectory
-from .aqp_problem import NAME, AqpOptions, AqpProblem, build, usable
-from .aqp_regions import RegionTerms, moved, region_terms
-from .aqp_steps import (
+from ...exceptions import OptionError
+from ...trajectory import Discretization, Trajectory
+from ..loop import Outcome, SubproblemLoop
+from ..registry import Formulation, Method, WindowRequest
+from ..warm import COLD, WarmStart, shift
+from .problem import NAME, AqpOptions, AqpProblem, build, usable
+from .regions import RegionTerms, moved, region_terms
+from .steps import (
     BACKTRACK,
     SOCP_BUFFER,
     alpha_step,
@@ -52,10 +54,8 @@ from .aqp_steps import (
     feasible,
     feasible_along,
 )
-from .loop import Outcome, SubproblemLoop
-from .registry import Method
 
-__all__ = ["METHOD", "NAME", "AqpOptions", "AqpProblem", "AqpSolver", "alpha_step", "build", "run", "solve", "usable"]
+__all__ = ["METHOD", "NAME", "AqpOptions", "AqpProblem", "AqpSolver", "alpha_step", "build", "run", "usable"]
 
 
 @dataclass
@@ -64,27 +64,26 @@ class AqpSolver:
 
     problem: AqpProblem
     options: AqpOptions = field(default_factory=AqpOptions)
+    warm: WarmStart = COLD
 
     terms: RegionTerms | None = field(init=False, default=None)
     w: NDArray[np.float64] = field(init=False, default_factory=lambda: np.zeros((0, 2)))
 
     def __post_init__(self) -> None:
-        if self.options.com_limits is not None:
-            self.problem = self.problem.with_limits(self.options.com_limits)
         terms = region_terms(self.problem)
         if terms is not None:
-            self.terms = terms.preferring(self.options.position_weight, self.options.preferred_positions)
+            self.terms = terms.preferring(self.options.position_weight, self.warm.preferred_positions)
             self.w = self.terms.start()
 
     def initial_guess(self) -> NDArray[np.float64]:
-        """The straight line from x0 to xf, or the user's guess with its ends pinned."""
+        """The straight line from x0 to xf, or the warm start's guess with its ends pinned."""
         p = self.problem
-        if self.options.initial_guess is None:
+        if self.warm.initial_guess is None:
             line = p.scenario.straight_line(p.scenario.times)
             assert line is not None  # build() requires a final position
             line[len(line) - len(p.tail) :] = p.tail
             return line
-        guess = np.array(self.options.initial_guess, dtype=float)
+        guess = np.array(self.warm.initial_guess, dtype=float)
         if guess.shape != (p.num_rows + 1, 3):
             raise OptionError("initial_guess", f"expected an array of shape {(p.num_rows + 1, 3)}, got {guess.shape}")
         guess[0], guess[len(guess) - len(p.tail) :] = p.x0, p.tail
@@ -158,7 +157,7 @@ class AqpSolver:
         return self.problem if self.terms is None else moved(self.problem, self.terms, w)
 
     def run(self) -> Trajectory:
-        """Solve, then judge the result with the independent balance check."""
+        """Solve: the planned trajectory, not judged."""
         p, options = self.problem, self.options
         loop = SubproblemLoop(NAME, options.subproblems, options.max_subproblems, options.progress)
         tolerance = options.tolerance
@@ -200,16 +199,31 @@ class AqpSolver:
         )
 
 
-def run(problem: AqpProblem, options: AqpOptions) -> Trajectory:
+def run(problem: AqpProblem, options: AqpOptions, warm: WarmStart = COLD) -> Trajectory:
     """The aqp solver loop on a built problem."""
-    return AqpSolver(problem, options).run()
+    return AqpSolver(problem, options, warm).run()
+
+
+def warm_start(previous: Trajectory) -> WarmStart:
+    """The start from ``previous`` (the last window's plan) shifted by one period: its CoM rows (the first is
+    then pinned to the measured position, the last to the new window's end)."""
+    return WarmStart(initial_guess=shift(previous.com))
+
+
+def window_options(request: WindowRequest) -> dict[str, float]:
+    """The position cost towards the latest foothold choice, in a window with region phases."""
+    return {"position_weight": request.foothold_weight} if request.foothold_weight > 0 else {}
 
 
 METHOD: Method[AqpOptions, AqpProblem] = Method(
-    NAME, AqpOptions, build, run, "Section 3: bilinear J1 by alternating convex QPs (finite differences)"
+    NAME,
+    AqpOptions,
+    build,
+    run,
+    "Section 3: bilinear J1 by alternating convex QPs (finite differences)",
+    formulation=Formulation.ACCELERATION,
+    regions=True,
+    force_limits=True,
+    warm_start=warm_start,
+    window_options=window_options,
 )
-
-
-def solve(scenario: Scenario, **options: object) -> Trajectory:
-    """Plan ``scenario`` with alternating QPs; see :class:`AqpOptions` for ``options``."""
-    return METHOD.solve(scenario, **options)

@@ -10,12 +10,12 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dpbsv
 
-from ..balance import bounded_least_squares, multiplier_bounds
-from ..exceptions import SolverError
-from . import conic
-from .aqp_problem import NAME, AqpProblem, usable
-from .aqp_regions import RegionTerms, polygon_rows, position_columns
-from .nnls import batched_nnls
+from ...balance import bounded_least_squares, multiplier_bounds
+from ...exceptions import SolverError
+from .. import conic
+from ..nnls import batched_nnls
+from .problem import NAME, AqpProblem, usable
+from .regions import RegionTerms, polygon_rows, position_columns
 
 LIMIT_BUFFER = 1e-7  # [m] the SOCP keeps the CoM this far inside them, beyond the solver's tolerance
 
@@ -209,7 +209,7 @@ def conic_com_step(
     the current coordinates w; ``problem`` is at w) the region phases' positions are
     decisions too: eps_i gains -sum_j alpha_ij B_r^T dw_r, every row on x_i - c_ij
     gains its dw columns (a CoM limit row anchored to a region phase too), and the inset polygons bound
-    w + dw (:mod:`.aqp_regions`); the objective gains the position cost rho |w + dw - w_ref|^2
+    w + dw (:mod:`.regions`); the objective gains the position cost rho |w + dw - w_ref|^2
     (``terms.weight``, ``terms.preferred``).
 
     Raises:

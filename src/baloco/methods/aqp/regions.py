@@ -24,9 +24,9 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ..model.positions import ContactPositions, FreePhase
-from .aqp_problem import AqpProblem
-from .conic import ConeRows
+from ...model.positions import ContactPositions, FreePhase
+from ..conic import ConeRows
+from .problem import AqpProblem
 
 
 @dataclass(frozen=True)
