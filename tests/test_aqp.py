@@ -278,6 +278,6 @@ def test_a_balanced_guess_beyond_a_max_is_not_accepted_as_is() -> None:
     problem = build(scenario)
     assert np.max(np.abs(problem.accelerations(guess))) == pytest.approx(6.0)
     assert np.max(np.abs(problem.residuals(guess, alpha_step(problem, guess, 0.0)))) < 1e-6  # balanced as it is
-    plan = baloco.solve(scenario, method="aqp", initial_guess=guess)
+    plan = baloco.solve(scenario, method="aqp", warm_start=baloco.WarmStart(initial_guess=guess))
     assert plan.status is Status.BALANCED
     assert np.max(np.abs(problem.accelerations(plan.com))) <= 5.0 * (1 + 1e-9)

@@ -49,7 +49,7 @@ def test_both_methods_keep_the_walk_inside_a_lateral_band(method: str) -> None:
     scenario = load_scenario("walk")
     free = solve(scenario, method=method)
     assert np.max(np.abs(free.com[:, 1])) > LATERAL + 1e-3
-    limited = solve(scenario, method=method, com_limits=lateral_band(scenario.num_intervals + 1))
+    limited = solve(scenario, method=method, limits=lateral_band(scenario.num_intervals + 1))
     assert np.max(np.abs(limited.com[:, 1])) <= LATERAL + 1e-6
     assert limited.is_balanced
 
@@ -59,13 +59,13 @@ def test_limits_for_another_grid_are_an_option_error(method: str) -> None:
     """Limits with one constraint too few for the scenario's samples are rejected, naming com_limits."""
     scenario = load_scenario("walk")
     with pytest.raises(OptionError, match="com_limits"):
-        solve(scenario, method=method, com_limits=lateral_band(scenario.num_intervals))
+        solve(scenario, method=method, limits=lateral_band(scenario.num_intervals))
 
 
 def test_limits_of_the_wrong_type_are_an_option_error() -> None:
     """A bare list of arrays is not ComLimits: the option names com_limits and what it expects."""
     with pytest.raises(OptionError, match="ComLimits"):
-        solve(load_scenario("walk"), com_limits=[np.zeros((0, 3))])
+        solve(load_scenario("walk"), limits=[np.zeros((0, 3))])
 
 
 def test_a_constraint_with_mismatched_rows_is_rejected() -> None:

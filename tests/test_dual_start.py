@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -9,6 +11,7 @@ import scipy.sparse as sp
 import baloco
 from baloco.control import mpc
 from baloco.control.plant import State
+from baloco.methods import WarmStart, fppsca
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, backends, build, cones, ipm, kkt, rows, screen, socp
 from baloco.trajectory import RowMultipliers, Trajectory
 
@@ -28,16 +31,18 @@ def windows() -> tuple[baloco.Scenario, Trajectory, baloco.Scenario]:
     return first, plan, mpc.cut_window(scenario, dt, HORIZON, moved, free_start=True)
 
 
-def first_subproblem(window: baloco.Scenario, plan: Trajectory) -> tuple[socp.Subproblem, np.ndarray, FppscaOptions]:
-    """The next window's first subproblem (warm-started from ``plan``), filled, and its iterate's columns."""
-    options = FppscaOptions(**mpc.warm_start("fppsca", plan))
-    solver = FppscaSolver(build(window), options)
+def first_subproblem(window: baloco.Scenario, plan: Trajectory) -> tuple[socp.Subproblem, np.ndarray, WarmStart]:
+    """The next window's first subproblem (warm-started from ``plan``), filled, its iterate's columns and the
+    warm start."""
+    options = FppscaOptions()
+    warm = fppsca.warm_start(plan)
+    solver = FppscaSolver(build(window), options, warm)
     com, acc, _ = solver.initial_guess()
     solver.screening = False
     facets = solver.facets(com, acc)
     sub = solver.assemble(np.array([f.size for f in facets], dtype=np.int64))
     socp.fill(solver.problem, sub, facets, com, acc, options.scaling, solver.gravity_rows)
-    return sub, backends.guess(sub, com, acc), options
+    return sub, backends.guess(sub, com, acc), warm
 
 
 def conic_data(sub: socp.Subproblem) -> ipm.ConicData:
@@ -56,11 +61,11 @@ def test_started_from_the_previous_periods_multipliers_the_subproblem_has_the_sa
     plan's multipliers shifted by one period, reaches the same optimum (objective to 1e-7 relative, the CoM
     columns to 1e-3) and the same one as Clarabel's default solver."""
     _first, plan, window = windows()
-    sub, guess, options = first_subproblem(window, plan)
-    assert options.dual_start is not None
+    sub, guess, warm_start = first_subproblem(window, plan)
+    assert warm_start.dual_start is not None
     data = conic_data(sub)
     cold = ipm.solve(data, ipm.primal_start(data, guess))
-    warm = ipm.solve(data, ipm.primal_dual_start(data, guess, *rows.matched(sub.row_keys, options.dual_start)))
+    warm = ipm.solve(data, ipm.primal_dual_start(data, guess, *rows.matched(sub.row_keys, warm_start.dual_start)))
     reference = backends.solve_clarabel(sub)
     for x in (warm.x, reference):
         assert abs(cost(sub, x) - cost(sub, cold.x)) <= 1e-7 * max(1.0, abs(cost(sub, cold.x)))
@@ -72,11 +77,10 @@ def test_a_window_planned_from_the_previous_multipliers_is_the_same_plan() -> No
     """The next window's plan with and without the previous plan's multipliers (``dual_start``): the same
     status, J2 to 1e-6 relative and CoM to 1e-5 m (the subproblems are the same, solved to tolerance)."""
     _first, plan, window = windows()
-    options = mpc.warm_start("fppsca", plan)
-    assert "dual_start" in options
-    warm = mpc.solve(window, method="fppsca", terminal=False, **options)
-    options.pop("dual_start")
-    cold = mpc.solve(window, method="fppsca", terminal=False, **options)
+    start = fppsca.warm_start(plan)
+    assert start.dual_start is not None
+    warm = mpc.solve(window, method="fppsca", terminal=False, warm_start=start)
+    cold = mpc.solve(window, method="fppsca", terminal=False, warm_start=replace(start, dual_start=None))
     assert warm.status == cold.status and warm.is_balanced == cold.is_balanced
     assert warm.jerk_plan is not None and cold.jerk_plan is not None
     assert abs(warm.jerk_plan.objective - cold.jerk_plan.objective) <= 1e-6 * abs(cold.jerk_plan.objective)
@@ -114,7 +118,7 @@ def test_dynamics_rows_are_named_by_their_latest_sample() -> None:
     np.testing.assert_array_equal(np.sort(dynamics[:, 1]), np.repeat(np.arange(1, k + 1), 3))
 
 
-def test_dual_start_option_is_checked() -> None:
-    """A ``dual_start`` that is not RowMultipliers is refused with an OptionError naming it."""
+def test_dual_start_is_checked() -> None:
+    """A warm start's ``dual_start`` that is not RowMultipliers is refused with an OptionError naming it."""
     with pytest.raises(baloco.exceptions.OptionError, match="dual_start"):
-        FppscaOptions(dual_start=np.zeros(3))  # type: ignore[arg-type]
+        WarmStart(dual_start=np.zeros(3))  # type: ignore[arg-type]

@@ -237,7 +237,9 @@ def test_bad_options_and_missing_reference() -> None:
         with pytest.raises(OptionError):
             baloco.solve(scenario, method="fppsca", **options)
     with pytest.raises(OptionError):
-        baloco.solve(scenario, method="fppsca", initial_guess=np.zeros((3, 3)))
+        baloco.solve(scenario, method="fppsca", warm_start=baloco.WarmStart(initial_guess=np.zeros((3, 3))))
+    with pytest.raises(OptionError, match="initial_guess"):
+        baloco.solve(scenario, method="fppsca", initial_guess=np.zeros((scenario.num_intervals, 3)))
     data = scenario_data([foot("feet", friction=None)])
     with pytest.raises(ScenarioError) as info:
         baloco.solve(parse_scenario(data, source="bare.yaml"), method="fppsca")

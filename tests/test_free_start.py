@@ -90,8 +90,12 @@ def test_free_start_dynamics_match_the_integrator() -> None:
 def test_boundary_jerk_pulls_a0_to_the_previous_command() -> None:
     """The boundary-jerk term Q2 |(a_0 - a_prev)/dt|^2 moves a_0 towards a_prev (a larger a_prev, a larger a_0)."""
     scenario = replace(stepping(), initial_acceleration=None)
-    low = baloco.solve(scenario, method="fppsca", previous_acceleration=np.array([0.0, -1.0, 0.0]))
-    high = baloco.solve(scenario, method="fppsca", previous_acceleration=np.array([0.0, 1.0, 0.0]))
+    low = baloco.solve(
+        scenario, method="fppsca", warm_start=baloco.WarmStart(previous_acceleration=np.array([0.0, -1.0, 0.0]))
+    )
+    high = baloco.solve(
+        scenario, method="fppsca", warm_start=baloco.WarmStart(previous_acceleration=np.array([0.0, 1.0, 0.0]))
+    )
     assert high.com_acceleration[0, 1] > low.com_acceleration[0, 1]
 
 
@@ -99,7 +103,7 @@ def test_boundary_jerk_pulls_a0_to_the_previous_command() -> None:
 def test_previous_acceleration_must_be_three_numbers(value: list[float]) -> None:
     """A bad previous_acceleration is an OptionError naming the option."""
     with pytest.raises(baloco.OptionError, match="previous_acceleration"):
-        baloco.solve(stepping(), method="fppsca", previous_acceleration=np.array(value))
+        baloco.WarmStart(previous_acceleration=np.array(value))
 
 
 def test_min_height_keeps_the_com_above_the_supports() -> None:

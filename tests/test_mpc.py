@@ -12,6 +12,7 @@ from baloco.balance import check_balance
 from baloco.cli import main
 from baloco.control import mpc
 from baloco.control.plant import Disturbances, Push, State
+from baloco.methods import METHODS
 from baloco.model import Scenario, load_scenario, parse_scenario
 from baloco.trajectory import Trajectory
 from conftest import SHORT
@@ -143,9 +144,10 @@ def test_warm_start_of_a_jerk_plan_is_the_same_motion() -> None:
     scenario = short()
     window = mpc.cut_window(scenario, 0.0, 0.8, at_rest(scenario, 0.0))
     plan = mpc.solve(window, method="fppsca")
-    options = mpc.warm_start("fppsca", plan)
-    jerk = options["initial_guess"]
-    np.testing.assert_array_equal(options["previous_acceleration"], plan.com_acceleration[1])
+    warm = METHODS["fppsca"].warm_start(plan)
+    jerk = warm.initial_guess
+    assert jerk is not None and warm.previous_acceleration is not None
+    np.testing.assert_array_equal(warm.previous_acceleration, plan.com_acceleration[1])
     dt = plan.dt
     x, v, a = plan.com[1].copy(), plan.com_velocity[1].copy(), plan.com_acceleration[1].copy()
     for i in range(len(jerk) - 1):
@@ -157,7 +159,9 @@ def test_warm_start_of_aqp_is_the_shifted_com() -> None:
     """aqp is warm-started with the previous CoM rows shifted by one period."""
     scenario = short()
     plan = mpc.solve(mpc.cut_window(scenario, 0.0, 0.8, at_rest(scenario, 0.0)), method="aqp")
-    np.testing.assert_array_equal(mpc.warm_start("aqp", plan)["initial_guess"], mpc.shift(plan.com))
+    guess = METHODS["aqp"].warm_start(plan).initial_guess
+    assert guess is not None
+    np.testing.assert_array_equal(guess, mpc.shift(plan.com))
 
 
 def test_undisturbed_closed_loop_walks_balanced() -> None:

@@ -68,7 +68,7 @@ def test_an_anchored_limit_follows_the_chosen_foothold() -> None:
     of every free CoM sample (p_y - y_i <= REACH from the recorded position, which the default 0.15 m cannot
     meet with y_i <= 0.005 m); with the same rows unanchored (the foot's reach fixed at the default) it is not."""
     scenario = parse_scenario(scenario_data())
-    plan = baloco.solve(scenario, "aqp", com_limits=reach_limits(scenario, anchored=True))
+    plan = baloco.solve(scenario, "aqp", limits=reach_limits(scenario, anchored=True))
     assert plan.task is not None and plan.task.done, plan.task
     assert plan.contact_positions is not None
     chosen = plan.contact_positions["left_foot"][0]
@@ -76,7 +76,7 @@ def test_an_anchored_limit_follows_the_chosen_foothold() -> None:
     assert np.all(chosen[1] - free[:, 1] <= REACH + 1e-6), (chosen, free[:, 1])
     assert np.all(free[:, 1] <= RIGHT_REACH - 0.15 + 1e-6)
     assert chosen[1] <= REACH + RIGHT_REACH - 0.15 + 1e-6 < scenario.positions["left_foot"][0][1]
-    fixed = baloco.solve(scenario, "aqp", com_limits=reach_limits(scenario, anchored=False))
+    fixed = baloco.solve(scenario, "aqp", limits=reach_limits(scenario, anchored=False))
     assert fixed.task is not None and not fixed.task.done
 
 

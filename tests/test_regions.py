@@ -406,7 +406,7 @@ def test_j1_never_increases_with_regions(
         "aqp",
         subproblems=12,
         position_weight=weight,
-        preferred_positions={("left_foot", 0): preferred},
+        warm_start=baloco.WarmStart(preferred_positions={("left_foot", 0): preferred}),
     )
     objectives = [i.objective for i in plan.iterations]
     for before, after in itertools.pairwise(objectives):
@@ -438,7 +438,9 @@ def test_positions_stay_at_the_preferred_ones_when_those_balance(offset: tuple[f
     assert not fixed.has_regions
     fixed_plan = baloco.solve(fixed, "aqp")
     assert check_balance(fixed, fixed_plan).balanced
-    plan = baloco.solve(scenario, "aqp", position_weight=100.0, preferred_positions=preferred)
+    plan = baloco.solve(
+        scenario, "aqp", position_weight=100.0, warm_start=baloco.WarmStart(preferred_positions=preferred)
+    )
     assert plan.is_balanced and plan.contact_positions is not None
     for (name, listed), position in preferred.items():
         np.testing.assert_allclose(plan.contact_positions[name][listed], position, atol=1e-3)
@@ -456,5 +458,8 @@ def test_bad_position_cost_option_names_it(option: str, value: object) -> None:
     """A negative or infinite position_weight, or a preferred position that is not a 3-vector, raises OptionError
     naming the option."""
     with pytest.raises(OptionError) as info:
-        baloco.solve(parse_scenario(region_data()), "aqp", **{option: value})
+        if option == "preferred_positions":
+            baloco.solve(parse_scenario(region_data()), "aqp", warm_start=baloco.WarmStart(preferred_positions=value))  # type: ignore[arg-type]
+        else:
+            baloco.solve(parse_scenario(region_data()), "aqp", **{option: value})
     assert info.value.option == option

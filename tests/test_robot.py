@@ -21,7 +21,8 @@ from baloco.model.robot_spec import example_robot_data_dir, urdf_total_mass  # n
 if example_robot_data_dir() is None:
     pytest.skip("example-robot-data is not installed", allow_module_level=True)
 
-from baloco.robot.limits import LimitOptions, check_limits, com_constraints, derive_region, region  # noqa: E402
+from baloco.balance import check_limits  # noqa: E402
+from baloco.robot.limits import LimitOptions, com_constraints, derive_region, region  # noqa: E402
 from baloco.robot.models import RobotError, load_robot, scenario_robot  # noqa: E402
 from baloco.robot.motion import MotionOptions, _swing, heading  # noqa: E402
 
@@ -175,11 +176,12 @@ def test_checker_reports_the_times_a_plan_leaves_the_limits(romeo: Any, limits_c
     from baloco.robot.limits import planner_limits
 
     scenario = load_scenario(name)
-    plan = solve(scenario, method="aqp", com_limits=planner_limits(scenario, romeo))
-    assert check_limits(scenario, plan, romeo).feasible
+    limits = planner_limits(scenario, romeo)
+    plan = solve(scenario, method="aqp", limits=limits)
+    assert check_limits(scenario, plan, limits).feasible
     com = plan.com.copy()
     com[5, 2] += 0.5
-    report = check_limits(scenario, plan.with_(com=com), romeo)
+    report = check_limits(scenario, plan.with_(com=com), limits)
     assert report.violating_times == pytest.approx([0.5])
 
 

@@ -70,7 +70,7 @@ def test_the_paper_s_walk_planned_within_romeo_s_limits_stays_inside_them(romeo:
     scenario = load_scenario("walk")
     free = solve(scenario, method=method)
     assert outside_times(scenario, free.com, romeo, FEW)
-    limited = solve(scenario, method=method, com_limits=planner_limits(scenario, romeo, FEW))
+    limited = solve(scenario, method=method, limits=planner_limits(scenario, romeo, FEW))
     assert outside_times(scenario, limited.com, romeo, FEW) == []
     assert limited.is_balanced
 
@@ -82,7 +82,7 @@ def test_fitted_plans_lie_inside_romeo_s_regions(romeo: Any, name: str, method: 
     """Each robot-fitted built-in, planned with Romeo's limits, has every CoM sample inside the region of every
     contact active there (checked contact by contact in its own frame), and is balanced."""
     scenario = load_scenario(name)
-    plan = solve(scenario, method=method, com_limits=planner_limits(scenario, romeo))
+    plan = solve(scenario, method=method, limits=planner_limits(scenario, romeo))
     assert outside_times(scenario, plan.com, romeo, None) == []
     assert plan.is_balanced
 
@@ -183,8 +183,34 @@ def test_a_chosen_foothold_keeps_the_com_inside_romeo_s_regions(romeo: Any) -> N
         [x + 0.2, y - 0.1, 0.0],
     ]
     scenario = parse_scenario(data)
-    plan = solve(scenario, method="aqp", com_limits=planner_limits(scenario, romeo, FEW))
+    plan = solve(scenario, method="aqp", limits=planner_limits(scenario, romeo, FEW))
     assert plan.task is not None and plan.task.done, plan.task
     assert plan.contact_positions is not None
     chosen = scenario.with_positions(plan.contact_positions)
     assert outside_times(chosen, plan.com, romeo, FEW) == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_baloco_solve_gives_the_cli_s_robot_limit_verdict(romeo: Any, tmp_path: Path, method: str) -> None:
+    """baloco.solve on the scenario that names Romeo (robot left to the scenario), with robot="romeo" and with the
+    loaded model gives the task `baloco solve --robot romeo` writes (for aqp, which must end there: not done, with
+    the limits' reason at t = 1 s); robot=False plans the point mass, whose task has no such reason and is the
+    one --no-robot-limits writes."""
+    import baloco
+
+    path = tmp_path / "too-high.json"
+    path.write_text(json.dumps(too_high(0.80)))
+    out = tmp_path / "plan.json"
+    assert main(["solve", str(path), "--method", method, "--robot", "romeo", "--quiet", "--out", str(out)]) == 3
+    written = json.loads(out.read_text())["task"]
+    scenario = parse_scenario(too_high(0.80))
+    for robot in (None, "romeo", romeo):
+        task = baloco.solve(scenario, method, robot=robot).task
+        assert task is not None and task.to_dict() == written
+    assert any("kinematic limits of romeo at t = 1 s" in r for r in written["reasons"]) == (method == "aqp")
+    alone = baloco.solve(scenario, method, robot=False).task
+    assert alone is not None and not any("kinematic limits" in r for r in alone.reasons)
+    unlimited = tmp_path / "alone.json"
+    main(["solve", str(path), "--method", method, "--no-robot-limits", "--quiet", "--out", str(unlimited)])
+    assert json.loads(unlimited.read_text())["task"] == alone.to_dict()

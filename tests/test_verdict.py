@@ -10,8 +10,8 @@ from numpy.typing import NDArray
 
 from baloco.balance import check_balance
 from baloco.balance.usage import contact_warnings
-from baloco.balance.verdict import FINAL_POSITION_TOLERANCE, check_stop, task_verdict
-from baloco.model import Scenario, parse_scenario
+from baloco.balance.verdict import FINAL_POSITION_TOLERANCE, check_stop, limit_reasons_of, task_verdict
+from baloco.model import ComConstraint, ComLimits, Scenario, parse_scenario
 from baloco.trajectory import Discretization, Status, StopRows, Terminal, Trajectory
 
 MASS = 30.0
@@ -129,16 +129,25 @@ def test_standing_plan_with_its_one_sample_stop_is_done() -> None:
     assert task.done and task.reasons == ()
 
 
-def test_an_extra_reason_makes_a_done_plan_not_done() -> None:
-    """The standing plan that meets every condition is not done once a condition judged elsewhere (a robot's
-    kinematic limits) fails, and that reason is listed last."""
+def test_com_limits_the_plan_leaves_make_a_done_plan_not_done() -> None:
+    """The standing plan at 0.6 m that meets every condition is not done within limits z <= 0.5 m on every
+    sample (named romeo's): one reason, listed last, with every sample's time and the 100 mm excess; within
+    z <= 0.7 m it stays done, and limits_reasons_of finds exactly the limits' reason."""
     scenario = pad_scenario(final=[0.0, 0.0, 0.6])
     plan = standing(scenario)
     stop = StopRows(plan.t[-1:], plan.com[-1:], plan.com_velocity[-1:], np.zeros((1, 3)))
     plan = plan.with_(terminal=Terminal(True, stop))
-    extra = "the CoM is outside the kinematic limits of romeo at t = 1 s"
-    task = task_verdict(scenario, plan, check_balance(scenario, plan), extra_reasons=[extra])
-    assert not task.done and task.reasons == (extra,)
+
+    def ceiling(height: float) -> ComLimits:
+        row = ComConstraint(np.array([[0.0, 0.0, 1.0]]), np.array([height]))
+        return ComLimits.of([row] * len(plan.com), "romeo")
+
+    task = task_verdict(scenario, plan, check_balance(scenario, plan), ceiling(0.5))
+    assert not task.done and len(task.reasons) == 1
+    assert task.reasons[0].startswith("the CoM is outside the kinematic limits of romeo at t = 0, ")
+    assert "(largest excess 100 mm)" in task.reasons[0]
+    assert limit_reasons_of(task, ceiling(0.5)) == list(task.reasons)
+    assert task_verdict(scenario, plan, check_balance(scenario, plan), ceiling(0.7)).done
 
 
 def test_missing_the_final_position_is_a_reason() -> None:

@@ -38,7 +38,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if not args.quiet:
         options["progress"] = progress_printer(f"{scenario.name} [{args.method}]")
     limits = robot_limits(scenario, False if args.no_robot_limits else args.robot)
-    trajectory = solve(scenario, method=args.method, limits=limits, **options)
+    trajectory = solve(scenario, method=args.method, robot=False, limits=limits, **options)  # the robot read once
     trajectory.save(out)
     print_summary(trajectory, out)
     if limits is not None:
