@@ -459,7 +459,7 @@ def test_bad_position_cost_option_names_it(option: str, value: object) -> None:
     naming the option."""
     with pytest.raises(OptionError) as info:
         if option == "preferred_positions":
-            baloco.solve(parse_scenario(region_data()), "aqp", warm_start=baloco.WarmStart(preferred_positions=value))  # type: ignore[arg-type]
+            baloco.solve(parse_scenario(region_data()), "aqp", warm_start=baloco.WarmStart(preferred_positions=value))
         else:
             baloco.solve(parse_scenario(region_data()), "aqp", **{option: value})
     assert info.value.option == option
