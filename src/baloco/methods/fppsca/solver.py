@@ -11,15 +11,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ...model import Scenario
 from ...trajectory import Discretization, JerkPlanDetails, RowMultipliers, Trajectory
 from ..loop import Outcome, SubproblemLoop
-from ..registry import Method
+from ..registry import Formulation, Method, WindowRequest
+from ..warm import COLD, WarmStart, shift
 from . import socp, subsolve
 from .facets import FacetCache, Facets
 from .forces import HeldForces
@@ -37,6 +36,7 @@ class FppscaSolver:
 
     problem: FppscaProblem
     options: FppscaOptions = field(default_factory=FppscaOptions)
+    warm: WarmStart = COLD
     builds: int = 0
     cache: FacetCache | None = None
     screening: bool = False  # whether subproblems leave the screened rows out (socp.assemble)
@@ -54,13 +54,13 @@ class FppscaSolver:
         self.held = HeldForces.of(self.problem.scenario)
         if self.options.slack_weight is not None:
             self.problem = replace(self.problem, slack=float(self.options.slack_weight))
-        previous = self.options.previous_acceleration
+        previous = self.warm.previous_acceleration
         if self.problem.free_start and previous is not None:
             previous = np.asarray(previous, dtype=float)
             self.problem = replace(self.problem, previous_acceleration=previous).with_start_acceleration(previous)
         if self.cache is None:
             self.cache = FacetCache(self.problem.scenario, self.options.facets)
-        self.known = self.options.dual_start
+        self.known = self.warm.dual_start
 
     def facets(self, com: NDArray[np.float64], acc: NDArray[np.float64] | None = None) -> list[Facets]:
         """Facets of every sample at CoM positions ``com`` ``(K+1, 3)``; row 0 (fixed) gets none.
@@ -102,7 +102,7 @@ class FppscaSolver:
         start = self.cache.at(0, p.initial_state[0]) if p.free_start else None
         o = self.options
         sub = socp.assemble(
-            p, slots, o.friction_margin, self.distance_margins(), start, self.screening, o.com_limits, o.solver
+            p, slots, o.friction_margin, self.distance_margins(), start, self.screening, p.limits, o.solver
         )
         sub.screen_cones = o.screen
         return sub
@@ -131,7 +131,7 @@ class FppscaSolver:
         return solution
 
     def last_known(self) -> RowMultipliers | None:
-        """The multipliers of the last interior-point solution (named by rows), else the option ``dual_start``;
+        """The multipliers of the last interior-point solution (named by rows), else the warm start's ``dual_start``;
         read only when a new layout starts, so not every subproblem pays for naming them."""
         if self.solved is not None:
             self.known, self.solved = self.solved.multipliers(), None
@@ -139,10 +139,10 @@ class FppscaSolver:
 
     def initial_guess(self) -> Iterate:
         """First iterate: CoM positions and accelerations ``(K+1, 3)``, and a consistent jerk ``(K, 3)``."""
-        return initial_guess(self.problem, self.options)
+        return initial_guess(self.problem, self.options, self.warm)
 
     def run(self) -> Trajectory:
-        """Solve by successive convex restrictions, then judge the result with the balance check."""
+        """Solve by successive convex restrictions: the planned trajectory, not judged."""
         p, opt = self.problem, self.options
         loop = SubproblemLoop(NAME, opt.subproblems, opt.max_subproblems, opt.progress)
         com, acc, jerk = self.initial_guess()
@@ -213,11 +213,11 @@ class FppscaSolver:
             objective=objective,
             facets=opt.facets,
             facet_counts=sub.slots,
-            initial_guess=opt.initial_guess if isinstance(opt.initial_guess, str) else "array",
+            initial_guess=opt.initial_guess if self.warm.initial_guess is None else "array",
             solver_builds=self.builds,
             multipliers=subsolve.last_multipliers(sub),
         )
-        return loop.result(  # multipliers left at zero: judge() fills in the check's
+        return loop.result(  # multipliers left at zero: the verdict fills in the check's
             p.scenario,
             NAME,
             Discretization.JERK,
@@ -231,21 +231,38 @@ class FppscaSolver:
         )
 
 
-def run(problem: FppscaProblem, options: FppscaOptions) -> Trajectory:
+def run(problem: FppscaProblem, options: FppscaOptions, warm: WarmStart = COLD) -> Trajectory:
     """The FPP-SCA loop on a built problem."""
-    return FppscaSolver(problem, options).run()
+    return FppscaSolver(problem, options, warm).run()
+
+
+def warm_start(previous: Trajectory) -> WarmStart:
+    """The start from ``previous`` (the last window's plan) shifted by one period: its jerks
+    j_i = (a_{i+1} - a_i) / dt shifted, the acceleration it commanded at the period's end, and the multipliers
+    of its last subproblem shifted (the interior-point method's start)."""
+    jerk = np.diff(previous.com_acceleration, axis=0) / previous.dt
+    plan = previous.details.jerk_plan
+    return WarmStart(
+        initial_guess=shift(jerk),
+        previous_acceleration=previous.com_acceleration[1].copy(),
+        dual_start=None if plan is None or plan.multipliers is None else plan.multipliers.shifted(1),
+    )
+
+
+def window_options(request: WindowRequest) -> dict[str, float]:
+    """The least CoM height above the supports the controller asks for (``min_height``)."""
+    return {"min_height": request.min_height} if request.min_height > 0 else {}
 
 
 METHOD: Method[FppscaOptions, FppscaProblem] = Method(
-    NAME, FppscaOptions, build, run, "Section 4: jerk MPC with non-convex balance constraints, by FPP-SCA"
+    NAME,
+    FppscaOptions,
+    build,
+    run,
+    "Section 4: jerk MPC with non-convex balance constraints, by FPP-SCA",
+    formulation=Formulation.JERK,
+    regions=False,
+    force_limits=True,
+    warm_start=warm_start,
+    window_options=window_options,
 )
-
-
-def solve(scenario: Scenario, **options: Any) -> Trajectory:
-    """Plan ``scenario`` with FPP-SCA; see :class:`FppscaOptions` for ``options``.
-
-    Raises:
-        OptionError: for an unknown option or a bad value.
-        ScenarioError: when the scenario has neither a reference nor a final position.
-    """
-    return METHOD.solve(scenario, **options)
