@@ -1,128 +1,16 @@
-"""Shared test settings and scenario builders.
+"""Shared test settings: Hypothesis profiles.
 
-Hypothesis profiles: ``default`` keeps the suite quick; set
-``HYPOTHESIS_PROFILE=thorough`` for a long search before a release.
-
-The builders write scenarios in the scenario format (``docs/formats.md``) and
-parse them, so every test scenario goes through the same reader as a file:
-:func:`scenario_data` gives the mapping, :func:`make_scenario` the parsed scenario,
-:func:`foot`, :func:`point_contact` and :func:`phase_data` its contacts.
-Test modules import them with ``from conftest import ...``.
+``default`` keeps the suite quick; set ``HYPOTHESIS_PROFILE=thorough`` for a
+long search before a release. The scenario builders are in ``builders.py``
+(``from builders import ...``: ``tests/`` is on pytest's ``pythonpath``).
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
-from typing import Any
 
 from hypothesis import HealthCheck, settings
-
-from baloco.model import Scenario, parse_scenario
 
 settings.register_profile("default", max_examples=60, deadline=None)
 settings.register_profile("thorough", max_examples=2000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
-
-MASS = 36.66  # [kg] Romeo, the paper's robot
-FOOT = {"rectangle": [0.283, 0.1045]}  # [m] Romeo's sole, length x width
-
-
-def phase_data(start: float, position: Sequence[float], end: float | None = None, **extra: Any) -> dict[str, Any]:
-    """One phase mapping; ``end`` omitted when ``None`` (the horizon's end)."""
-    out: dict[str, Any] = {"start": start, "position": [float(v) for v in position], **extra}
-    if end is not None:
-        out["end"] = end
-    return out
-
-
-def foot(
-    name: str,
-    position: Sequence[float] | None = None,
-    friction: float | None = 0.8,
-    phases: list[dict[str, Any]] | None = None,
-    shape: dict[str, Any] | None = None,
-    **extra: Any,
-) -> dict[str, Any]:
-    """A rectangular contact (Romeo's sole unless ``shape``), down from 0 at ``position`` unless ``phases``."""
-    out: dict[str, Any] = {"name": name, "shape": shape or FOOT, **extra}
-    if friction is not None:
-        out["friction"] = friction
-    out["phases"] = phases if phases is not None else [phase_data(0.0, position or (0.0, 0.0, 0.0))]
-    return out
-
-
-def point_contact(
-    name: str,
-    position: Sequence[float] | None = None,
-    normal: Sequence[float] | None = None,
-    friction: float | None = None,
-    phases: list[dict[str, Any]] | None = None,
-) -> dict[str, Any]:
-    """A single-point contact (a hand), made from 0 at ``position`` unless ``phases``."""
-    out: dict[str, Any] = {"name": name, "shape": {"point": True}}
-    if normal is not None:
-        out["normal"] = [float(v) for v in normal]
-    if friction is not None:
-        out["friction"] = friction
-    out["phases"] = phases if phases is not None else [phase_data(0.0, position or (0.0, 0.0, 0.0))]
-    return out
-
-
-def scenario_data(
-    contacts: list[dict[str, Any]],
-    *,
-    mass: float = MASS,
-    dt: float = 0.1,
-    duration: float = 1.0,
-    initial_position: Sequence[float] = (0.0, 0.0, 0.6),
-    final_position: Sequence[float] | None = None,
-    max_acceleration: float = 5.0,
-    reference: list[tuple[float, Sequence[float]]] | None = None,
-    name: str | None = None,
-    **com: Any,
-) -> dict[str, Any]:
-    """A scenario mapping; ``reference`` as ``(t, position)`` waypoints, ``com`` any further ``com`` keys."""
-    data: dict[str, Any] = {}
-    if name is not None:
-        data["name"] = name
-    data["robot"] = {"mass": mass}
-    data["timing"] = {"dt": dt, "duration": duration}
-    block: dict[str, Any] = {"initial_position": [float(v) for v in initial_position]}
-    if final_position is not None:
-        block["final_position"] = [float(v) for v in final_position]
-    block["max_acceleration"] = max_acceleration
-    data["com"] = {**block, **com}
-    if reference is not None:
-        data["reference"] = {"waypoints": [{"t": t, "position": [float(v) for v in p]} for t, p in reference]}
-    data["contacts"] = contacts
-    return data
-
-
-def make_scenario(contacts: list[dict[str, Any]], source: str = "test", **options: Any) -> Scenario:
-    """The parsed :func:`scenario_data` scenario."""
-    return parse_scenario(scenario_data(contacts, **options), source=source)
-
-
-def one_phase_scenario(start: float, end: float | None, dt: float = 0.1, duration: float = 1.0) -> Scenario:
-    """One point contact active over the single phase [start, end) (no end: to the horizon's end)."""
-    return make_scenario(
-        [point_contact("foot", phases=[phase_data(start, (0.0, 0.0, 0.0), end)])],
-        mass=1.0,
-        dt=dt,
-        duration=duration,
-        initial_position=(0.0, 0.0, 1.0),
-        max_acceleration=10.0,  # [m/s^2] at least |g|: the phase leaves flight samples
-    )
-
-
-SHORT: dict[str, Any] = scenario_data(  # a 1.6 s step of the left foot, for closed-loop runs
-    [
-        foot("left_foot", phases=[phase_data(0.0, (0.14, 0.1, 0.0), end=0.5), phase_data(1.0, (0.4, 0.1, 0.0))]),
-        foot("right_foot", (0.14, -0.1, 0.0)),
-    ],
-    name="short-step",
-    duration=1.6,
-    initial_position=(0.14, 0.0, 0.6),
-    final_position=(0.27, 0.0, 0.6),
-)

@@ -226,3 +226,28 @@ def test_every_study_module_is_imported() -> None:
     study_modules = {m for m in edges if layer(m) == "studies" and m.count(".") == 3}
     assert sorted(study_modules - imported) == []
     assert "baloco.studies.reproduce" in imported
+
+
+TESTS = Path(__file__).resolve().parent
+
+
+def test_the_tests_mirror_the_package() -> None:
+    """Every folder of tests/ is named after a subpackage of baloco, and every test module lives in one."""
+    folders = {p.name for p in TESTS.iterdir() if p.is_dir() and not p.name.startswith((".", "_"))}
+    assert sorted(folders - set(RANKS)) == []
+    loose = sorted(p.name for p in TESTS.glob("test_*.py") if p.name != Path(__file__).name)
+    assert loose == []
+
+
+def test_a_library_test_imports_no_study() -> None:
+    """Tests outside tests/studies and tests/cli import no ``baloco.studies`` module (lazy imports included)."""
+    offenders = []
+    for path in sorted(TESTS.rglob("test_*.py")):
+        if path.parent.name in ("studies", "cli") or path.parent == TESTS:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            if isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module, *(f"{node.module}.{a.name}" for a in node.names)]
+            offenders += [f"{path.relative_to(TESTS)}: {n}" for n in names if n.startswith("baloco.studies")]
+    assert offenders == []

@@ -19,7 +19,7 @@ from baloco.studies.bench.optimality import OptimalityOptions, balanced, multi_s
 from baloco.studies.bench.optimality_report import gap_statistics, optimality_section, relative_gap
 from baloco.studies.runner.cells import RunnerOptions
 from baloco.studies.runner.results import Results
-from conftest import MASS, foot, make_scenario
+from builders import MASS, foot, make_scenario
 
 GRAVITY = 9.81
 

@@ -18,7 +18,7 @@ from baloco.balance import balance_residual, check_balance, inside_cones, judge,
 from baloco.exceptions import BalocoError
 from baloco.model import Scenario
 from baloco.trajectory import Discretization, Status, Trajectory
-from conftest import foot, make_scenario
+from builders import foot, make_scenario
 
 G = np.array([0.0, 0.0, -9.81])
 MASS = 30.0

@@ -20,9 +20,9 @@ from baloco.methods.fppsca.facets import facet_quadratic
 from baloco.methods.fppsca.problem import point_rows
 from baloco.model import load_scenario, parse_scenario
 from baloco.trajectory import Discretization, Status, Termination, Trajectory
-from conftest import foot, make_scenario, phase_data, point_contact, scenario_data
+from builders import foot, make_scenario, phase_data, point_contact, scenario_data
 
-EXAMPLES = sorted((Path(__file__).parent.parent / "examples" / "scenarios").glob("*.yaml"))
+EXAMPLES = sorted((Path(__file__).parents[2] / "examples" / "scenarios").glob("*.yaml"))
 
 
 def scenario_from(contacts: list[dict[str, Any]], duration: float = 2.0, **com: Any) -> baloco.Scenario:

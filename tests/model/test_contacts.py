@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from baloco.model import load_scenario, parse_scenario
 from baloco.model.contacts import ContactSet
 from baloco.model.stacked import stack
-from conftest import one_phase_scenario
+from builders import one_phase_scenario
 
 LEFT, RIGHT, HAND = "left_foot", "right_foot", "right_hand"
 

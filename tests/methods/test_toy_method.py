@@ -24,7 +24,7 @@ from baloco.methods import METHODS, Formulation, Method, WarmStart, registered
 from baloco.methods.aqp import AqpProblem, build
 from baloco.model import ComLimits, Scenario, parse_scenario
 from baloco.trajectory import Discretization, Iteration, SolverHistory, Termination, Trajectory
-from conftest import SHORT, foot, scenario_data
+from builders import SHORT, foot, scenario_data
 
 SWAY = scenario_data(  # both feet down, the CoM 2 cm sideways over 1 s: the straight line is balanced
     [foot("left_foot", (0.0, 0.1, 0.0)), foot("right_foot", (0.0, -0.1, 0.0))],

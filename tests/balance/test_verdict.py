@@ -275,7 +275,7 @@ def test_both_methods_read_the_issue_scenarios_alike(name: str) -> None:
 
     import baloco
 
-    scenario = baloco.load_scenario(Path(__file__).parents[1] / "examples" / "scenarios" / f"{name}.yaml")
+    scenario = baloco.load_scenario(Path(__file__).parents[2] / "examples" / "scenarios" / f"{name}.yaml")
     verdicts = [baloco.solve(scenario, method=m).task for m in ("aqp", "fppsca")]
     assert all(v is not None for v in verdicts)
     assert verdicts[0].done == verdicts[1].done  # type: ignore[union-attr]

@@ -11,7 +11,7 @@ import pytest
 from baloco.cli import main
 from baloco.model import load_scenario, parse_scenario
 from baloco.studies.mpc import push_sweep
-from conftest import SHORT
+from builders import SHORT
 
 pytestmark = pytest.mark.slow  # the studies run whole experiments
 

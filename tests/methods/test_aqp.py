@@ -14,7 +14,7 @@ import baloco
 from baloco.methods.aqp import AqpOptions, AqpSolver, alpha_step, build, usable
 from baloco.model import Scenario
 from baloco.trajectory import Status, Termination
-from conftest import MASS, foot, make_scenario, point_contact
+from builders import MASS, foot, make_scenario, point_contact
 
 
 def two_feet(

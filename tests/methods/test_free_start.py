@@ -14,7 +14,7 @@ from baloco.methods.fppsca import layout
 from baloco.methods.fppsca.problem import build
 from baloco.methods.fppsca.solver import FppscaSolver
 from baloco.model import Scenario
-from conftest import foot, make_scenario, phase_data
+from builders import foot, make_scenario, phase_data
 
 
 def stepping() -> Scenario:

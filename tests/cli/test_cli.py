@@ -14,7 +14,7 @@ import yaml
 
 import baloco
 from baloco.cli import EXIT_BAD_INPUT, EXIT_NOT_BALANCED, EXIT_OK, main
-from conftest import scenario_data
+from builders import scenario_data
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:

@@ -15,7 +15,7 @@ from baloco.control.plant import Disturbances, Push, State
 from baloco.methods import METHODS
 from baloco.model import Scenario, load_scenario, parse_scenario
 from baloco.trajectory import Trajectory
-from conftest import SHORT
+from builders import SHORT
 
 
 def short() -> Scenario:

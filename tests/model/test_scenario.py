@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from baloco.exceptions import ScenarioError
 from baloco.model import Phase, Scenario, builtin_names, builtin_text, load_scenario, parse_scenario
-from conftest import one_phase_scenario
+from builders import one_phase_scenario
 
 TIME_EPS = 1e-9  # [s] the contract's tolerance of the phase rule
 
