@@ -14,9 +14,9 @@ from hypothesis import strategies as st
 import baloco
 from baloco.balance import check_balance
 from baloco.cli import EXIT_BAD_INPUT, EXIT_OK, main
-from baloco.model import random_scenarios
 from baloco.studies.bench.optimality import OptimalityOptions, balanced, multi_start, rises
 from baloco.studies.bench.optimality_report import gap_statistics, optimality_section, relative_gap
+from baloco.studies.bench.random_scenarios import random_scenarios
 from baloco.studies.runner.cells import RunnerOptions
 from baloco.studies.runner.results import Results
 from builders import MASS, foot, make_scenario

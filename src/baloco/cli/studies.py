@@ -84,7 +84,7 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
     from ..studies.mpc.push_sweep import SweepOptions
 
     scenario = load_scenario(args.scenario)
-    methods = tuple(args.method) if args.method else ("aqp", "fppsca")
+    methods = tuple(args.method) if args.method else tuple(sorted(METHODS))
     times = dict(_named_time(text) for text in args.time) if args.time else None
     directions = tuple(args.direction) if args.direction else SweepOptions.directions
     adapting = tuple(name for name in methods if METHODS[name].regions)  # those that choose footholds

@@ -4,11 +4,9 @@ from .builder import foot, hand
 from .com_limits import ComConstraint, ComLimits
 from .contacts import TIME_EPS, Contact, ContactSet, Phase, Shape, ShapeKind, Support
 from .generators import (
-    RandomScenario,
     fixed_centres,
     long_walk,
     long_walk_data,
-    random_scenarios,
     stepping_stones,
     stepping_stones_data,
     with_foothold_regions,
@@ -32,7 +30,6 @@ __all__ = [
     "ContactFrameSpec",
     "ContactSet",
     "Phase",
-    "RandomScenario",
     "Reference",
     "RobotSpec",
     "Scenario",
@@ -52,7 +49,6 @@ __all__ = [
     "long_walk_data",
     "parse_scenario",
     "parse_scenario_text",
-    "random_scenarios",
     "save_scenario",
     "scenario_mapping",
     "stepping_stones",

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..methods import solve
+from ..methods import METHODS, solve
 from ..model import load_scenario
 from .execute import execute
 from .limits import planner_limits
@@ -34,15 +34,15 @@ class IkTiming:
 
 
 def bench_ik(
-    scenarios: Sequence[str] = FITTED_SCENARIOS, methods: Sequence[str] = ("aqp", "fppsca"), robot: str = "romeo"
+    scenarios: Sequence[str] = FITTED_SCENARIOS, methods: Sequence[str] | None = None, robot: str = "romeo"
 ) -> list[IkTiming]:
-    """Plan each scenario with each method within ``robot``'s kinematic limits, execute it, and time the IK per
-    sample."""
+    """Plan each scenario with each method (default: every registered one) within ``robot``'s kinematic limits,
+    execute it, and time the IK per sample."""
     model = load_robot(robot)
     rows: list[IkTiming] = []
     for name in scenarios:
         scenario = load_scenario(name)
-        for method in methods:
+        for method in sorted(METHODS) if methods is None else methods:
             trajectory = solve(scenario, method=method, limits=planner_limits(scenario, model))
             whole = execute(scenario, trajectory, model)
             assert whole.ik_cpu_seconds is not None and whole.ik_seconds is not None

@@ -5,8 +5,6 @@
   region variants of any scenario (:func:`fixed_centres`, :func:`with_regions`).
 - :mod:`.footholds`: the next footholds after a time turned into regions a controller chooses in
   (:func:`with_foothold_regions`).
-- :mod:`.random_scenarios`: seeded random walks, weight shifts and scenarios infeasible by construction
-  (:func:`random_scenarios`).
 
 Each returns a :class:`~baloco.model.Scenario` (or its mapping in the scenario file format, ``*_data``), validated
 exactly as a file is.
@@ -14,18 +12,15 @@ exactly as a file is.
 
 from .footholds import FOOTHOLD_REGION, displacements, next_footholds, with_foothold_regions
 from .long_walk import long_walk, long_walk_data
-from .random_scenarios import RandomScenario, random_scenarios
 from .stepping_stones import fixed_centres, stepping_stones, stepping_stones_data, with_regions
 
 __all__ = [
     "FOOTHOLD_REGION",
-    "RandomScenario",
     "displacements",
     "fixed_centres",
     "long_walk",
     "long_walk_data",
     "next_footholds",
-    "random_scenarios",
     "stepping_stones",
     "stepping_stones_data",
     "with_foothold_regions",

@@ -1,7 +1,7 @@
 """How complete aqp and how optimal fppsca are, against the best of many IPOPT starts on the same problems.
 
 The paper's Section 6 leaves open how optimal AQP and FPP-SCA are. On the built-in scenarios and on the seeded
-random ones of :func:`baloco.model.random_scenarios` (some infeasible by construction), this study solves every
+random ones of :func:`.random_scenarios.random_scenarios` (some infeasible by construction), this study solves every
 scenario with
 
 - ``aqp`` and with IPOPT on problem (8) (:func:`.baselines.problem8`) from ``starts`` start points: the first
@@ -32,8 +32,8 @@ from ...balance import check_balance
 from ...balance.verdict import bound_reasons
 from ...methods import solve
 from ...model import Scenario, load_scenario, parse_scenario
-from ...model.generators.random_scenarios import COUNT, SEED, random_scenarios
 from ...trajectory import Trajectory
+from .random_scenarios import COUNT, SEED, random_scenarios
 
 BUILTINS = ("walk", "walk-hand", "stairs", "jump", "fpp-walk", "fpp-walk-hand", "jump-reach", "stairs-grasp")
 START_SEED = 8  # seed of the IPOPT start perturbations (one Generator per scenario and problem, from this seed)
@@ -49,7 +49,7 @@ class OptimalityOptions:
 
     Attributes:
         builtins: Built-in scenarios.
-        random_count: Random scenarios (:func:`baloco.model.random_scenarios`).
+        random_count: Random scenarios (:func:`baloco.studies.bench.random_scenarios.random_scenarios`).
         seed: Seed of the random scenarios.
         starts: IPOPT start points per scenario and problem (the first guess counts as one).
         start_seed: Seed of the start perturbations.
@@ -83,7 +83,7 @@ class Case:
     Attributes:
         name: Scenario name.
         origin: ``built-in`` or ``random``.
-        kind: The random kind (:mod:`baloco.model.generators.random_scenarios`), ``built-in`` for the built-ins.
+        kind: The random kind (:mod:`baloco.studies.bench.random_scenarios`), ``built-in`` for the built-ins.
         mapping: The random scenario's mapping; ``None`` for a built-in (loaded by name).
         infeasible_for: Methods whose problem has no balanced solution, by construction.
         options: The study's options.

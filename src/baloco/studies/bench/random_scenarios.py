@@ -32,8 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from ..parse import parse_scenario
-from ..scenario import Scenario
+from ...model import Scenario, parse_scenario
 
 SEED = 20151015  # ISRR 2015
 COUNT = 50
