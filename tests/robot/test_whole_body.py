@@ -2,7 +2,9 @@
 
 The check below shares no code with baloco.robot: it builds the model from the URDF the file names, recomputes
 the CoM and the contact frames from q with Pinocchio, and compares them with the trajectory file and the
-scenario's contact placements (model layer), the URDF's limits and the contract's tolerances.
+scenario's contact placements (model layer), the URDF's limits and the contract's tolerances. It judges the
+kinematic criteria; the dynamic ones (torques, base wrench, speeds between samples) are checked independently in
+test_dynamics.py, and here read from the file's own per-row arrays against its stated tolerances.
 """
 
 from __future__ import annotations
@@ -84,6 +86,19 @@ def independent_verdict(scenario_name: str | Path, trajectory_path: Path, whole_
     return {"executable": not bool(bad.any()), "failing_times": [float(t) for t in times[bad]], "file": whole}
 
 
+def dynamic_failing_times(whole: dict[str, Any]) -> list[float]:
+    """The samples the file's dynamic arrays fail at (a row at its sample, an interval at the sample ending it),
+    against the contract's limits and the file's tolerances."""
+    times = np.array(whole["t"])
+    tol = whole["tolerances"]
+    limit = np.array([tol["base_force"]] * 3 + [tol["base_torque"]] * 3)
+    rows = (np.array(whole["torque_ratio"]) > 1.0) | np.any(
+        np.abs(np.array(whole["base_wrench_residual"])) > limit, axis=1
+    )
+    bad = np.append(rows, False) | np.concatenate([[False], np.array(whole["velocity_ratio_interpolated"]) > 1.0])
+    return [float(t) for t in times[bad]]
+
+
 def plan_and_execute(tmp_path: Path, scenario: str | Path, method: str) -> tuple[int, Path, Path]:
     plan = tmp_path / f"plan-{method}.json"
     assert main(["solve", str(scenario), "--method", method, "--quiet", "--out", str(plan)]) == EXIT_OK
@@ -92,27 +107,47 @@ def plan_and_execute(tmp_path: Path, scenario: str | Path, method: str) -> tuple
     return status, plan, out / "whole_body.json"
 
 
+BINDING = {  # the joint of the largest torque ratio, measured (docs/robot.md, "Dynamic verdict")
+    ("walk-romeo", "aqp"): "RAnklePitch",
+    ("walk-romeo", "fppsca"): "RAnklePitch",
+    ("walk-hand-romeo", "aqp"): "RAnklePitch",
+    ("walk-hand-romeo", "fppsca"): "RAnklePitch",
+    ("stairs-romeo", "aqp"): "RAnklePitch",
+    ("stairs-romeo", "fppsca"): "RAnklePitch",
+    ("jump-romeo", "aqp"): "RAnklePitch",
+    ("jump-romeo", "fppsca"): "RAnklePitch",
+}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo"])
 @pytest.mark.parametrize("method", ["aqp", "fppsca"])
-def test_fitted_scenarios_are_executable_and_the_check_agrees(tmp_path: Path, name: str, method: str) -> None:
-    """Each robot-fitted built-in, planned by each method, executes upright (exit 0), and forward kinematics of
-    the written q confirms every criterion at every sample."""
+def test_fitted_scenarios_are_followed_kinematically_but_not_executable(tmp_path: Path, name: str, method: str) -> None:
+    """Each robot-fitted built-in, planned by each method, is tracked upright: forward kinematics of the written q
+    confirms every kinematic criterion at every sample. It is not executable (exit 3): a joint torque exceeds its
+    URDF limit, the reason names the binding joint, and the file's failing times are exactly those of its
+    dynamic arrays."""
     status, plan, whole = plan_and_execute(tmp_path, name, method)
     verdict = independent_verdict(name, plan, whole)
-    assert verdict["file"]["executable"] is True and status == EXIT_OK
     assert verdict["executable"] is True and verdict["failing_times"] == []
+    file = verdict["file"]
+    assert file["executable"] is False and status == EXIT_NOT_BALANCED
+    assert file["failing_times"] == pytest.approx(dynamic_failing_times(file))
+    torque = next(r for r in file["reasons"] if r.startswith("joint torque over its limit"))
+    assert f"worst {BINDING[name, method]} " in torque and max(file["torque_ratio"]) > 1.0
 
 
 @pytest.mark.slow
 def test_paper_walk_is_not_executable_upright_and_the_check_agrees(tmp_path: Path) -> None:
-    """The paper's walk (CoM 0.6 m, 0.355 m strides) is not executable by Romeo upright (exit 3); the forward
-    kinematics check finds the same failing times, and the file gives the CoM error as a reason."""
+    """The paper's walk (CoM 0.6 m, 0.355 m strides) is not executable by Romeo upright (exit 3); the file's
+    failing times are those the forward kinematics check finds together with its dynamic failures, and the file
+    gives the CoM error as a reason."""
     status, plan, whole = plan_and_execute(tmp_path, "walk", "aqp")
     verdict = independent_verdict("walk", plan, whole)
     assert status == EXIT_NOT_BALANCED
     assert verdict["executable"] is False and verdict["file"]["executable"] is False
-    assert verdict["failing_times"] == pytest.approx(verdict["file"]["failing_times"])
+    expected = sorted(set(verdict["failing_times"]) | set(dynamic_failing_times(verdict["file"])))
+    assert verdict["file"]["failing_times"] == pytest.approx(expected)
     assert any(reason.startswith("CoM off the plan") for reason in verdict["file"]["reasons"])
 
 

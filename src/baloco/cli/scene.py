@@ -64,6 +64,16 @@ def cmd_execute(args: argparse.Namespace) -> int:
         f"max CoM error {max(whole.com_error) * 1e3:.1f} mm, max trunk tilt {math.degrees(max(whole.trunk_tilt)):.1f} "
         f"deg, IK {sum(seconds) * 1e3 / len(seconds):.2f} ms per sample)"
     )
+    dyn = whole.dynamics
+    if dyn is not None and len(dyn.torque_ratio):
+        joint = dyn.joints[int(dyn.joint_ratio.max(axis=0).argmax())]
+        residual = abs(dyn.base_wrench_residual)
+        print(
+            f"  dynamics: largest torque {max(dyn.torque_ratio):.2f}x its limit ({joint}), base residual up to "
+            f"{residual[:, :3].max():.1f} N / {residual[:, 3:].max():.1f} N m (tolerance {dyn.base_tolerance[0]:.1f} N "
+            f"/ {dyn.base_tolerance[3]:.1f} N m), joint speed between samples up to "
+            f"{max(dyn.velocity_ratio_interpolated):.2f}x its limit"
+        )
     for reason in reasons:
         print(f"  {reason}")
     print(f"  written to {out / 'whole_body.json'}")

@@ -1,6 +1,8 @@
 """Whole-body execution of a CoM plan: IK at every sample, then the verdict of the whole-body format.
 
-The verdict is computed from the configurations alone (forward kinematics), never from what the IK believed.
+The verdict is computed from the configurations alone (forward kinematics and inverse dynamics,
+:mod:`baloco.robot.dynamics`), never from what the IK believed: "executable" means kinematically and
+dynamically.
 """
 
 from __future__ import annotations
@@ -22,7 +24,9 @@ from ..balance.placement import placement
 from ..exceptions import TrajectoryFormatError
 from ..model import Scenario
 from ..trajectory import Trajectory
+from .dynamics import Dynamics, base_tolerance, dynamics
 from .ik import IkOptions, WholeBodyIk
+from .interpolation import describe
 from .models import RobotModel
 from .motion import ContactMotion, MotionOptions, phase_rotation
 
@@ -37,6 +41,8 @@ class Tolerances:
     contact: float = 0.005  # [m] contact centre from its placement
     angle: float = math.radians(3.0)  # [rad] contact normal and rectangle yaw
     trunk_tilt: float = math.radians(15.0)  # [rad] root z axis from vertical
+    base_force: float = 0.01  # fraction of M g: each force component of the base wrench residual
+    base_torque_arm: float = 0.005  # [m] M g times this: each torque component of the residual (a CoP shift)
 
 
 class Verdict(str, Enum):
@@ -62,6 +68,8 @@ class WholeBody:
         velocity_ratio: Largest |dq/dt| / velocity limit over the actuated joints, per interval.
         trunk_tilt: Angle of the root's z axis from vertical [rad].
         tolerances: The tolerances of the verdict.
+        dynamics: Torques, contact wrenches, base residual and interpolated joint speeds (``None``: judged
+            kinematically only, which no longer makes a motion executable).
         iterations: IK iterations per sample.
         ik_seconds: IK wall time per sample [s].
         ik_cpu_seconds: IK processor time per sample [s] (what the IK costs on a loaded machine).
@@ -78,6 +86,7 @@ class WholeBody:
     velocity_ratio: NDArray[np.float64]
     trunk_tilt: NDArray[np.float64]
     tolerances: Tolerances = field(default_factory=Tolerances)
+    dynamics: Dynamics | None = None
     iterations: NDArray[np.int_] | None = None
     ik_seconds: NDArray[np.float64] | None = None
     ik_cpu_seconds: NDArray[np.float64] | None = None
@@ -112,11 +121,17 @@ class WholeBody:
         tilt = self.trunk_tilt
         worst_tilt = f"{math.degrees(np.max(tilt)):.1f} deg > {math.degrees(tol.trunk_tilt):.1f}"
         record("trunk tilted", tilt > tol.trunk_tilt, worst_tilt)
+        if self.dynamics is None:
+            failing[:] = True
+            reasons.append("no dynamic verdict (torques, base wrench, speeds between samples) was computed")
+        else:
+            for name, bad, worst in self.dynamics.reasons(self.t):
+                record(name, bad, worst)
         return failing, reasons
 
     @property
     def executable(self) -> bool:
-        """Whether every sample passes."""
+        """Whether every sample passes, kinematically and dynamically."""
         return not bool(self.failures()[0].any())
 
     @property
@@ -132,7 +147,7 @@ class WholeBody:
             return [None if math.isnan(v) else float(v) for v in values]
 
         tol = self.tolerances
-        return {
+        out: dict[str, Any] = {
             "format": FORMAT,
             "robot": self.robot.name,
             "urdf": self.robot.urdf,
@@ -160,6 +175,31 @@ class WholeBody:
                 "trunk_tilt": tol.trunk_tilt,
             },
         }
+        dyn = self.dynamics
+        if dyn is not None:
+
+            def rows(values: NDArray[np.float64]) -> list[list[float]]:
+                return [[float(v) for v in row] for row in values]
+
+            out["tolerances"] |= {
+                "torque_ratio": 1.0,
+                "velocity_ratio_interpolated": 1.0,
+                "base_force": float(dyn.base_tolerance[0]),
+                "base_torque": float(dyn.base_tolerance[3]),
+                "base_force_fraction_of_weight": tol.base_force,
+                "base_torque_arm": tol.base_torque_arm,
+            }
+            out |= {
+                "interpolation": describe(float(self.t[1] - self.t[0])),
+                "tau": rows(dyn.tau),
+                "torque_ratio": [float(v) for v in dyn.torque_ratio],
+                "contact_wrenches": {name: rows(w) for name, w in dyn.contact_wrenches.items()},
+                "base_wrench_residual": rows(dyn.base_wrench_residual),
+                "velocity_ratio_interpolated": [float(v) for v in dyn.velocity_ratio_interpolated],
+                "robot_mass": dyn.robot_mass,
+                "joint_names": list(dyn.joints),
+            }
+        return out
 
     def save(self, path: str | Path) -> None:
         """Write the whole-body file."""
@@ -179,7 +219,8 @@ def judge(
     q: NDArray[np.float64],
     tolerances: Tolerances | None = None,
 ) -> WholeBody:
-    """Measure configurations ``q`` (one per sample) against the plan's CoM and the scenario's contacts."""
+    """Measure configurations ``q`` (one per sample) against the plan's CoM and the scenario's contacts, and their
+    dynamics (:func:`baloco.robot.dynamics.dynamics`) against the robot's torque and speed limits."""
     model = robot.model
     data = model.createData()
     times = scenario.times
@@ -212,10 +253,13 @@ def judge(
         tilt[i] = trunk_tilt(q[i])
     velocity = np.array([np.asarray(pin.difference(model, a, b))[6:] for a, b in itertools.pairwise(q)])
     ratio = np.max(np.abs(velocity) / scenario.dt / robot.velocity_limit, axis=1) if len(velocity) else np.zeros(0)
+    tol = tolerances or Tolerances()
+    dyn = None
+    if n > 1:
+        dyn, _ = dynamics(scenario, robot, q, base_tolerance(robot.mass, tol.base_force, tol.base_torque_arm))
     return WholeBody(
-        robot, times, q, com_error, contact_errors, normal_errors, yaw_errors, margin, ratio, tilt,
-        tolerances or Tolerances(),
-    )  # fmt: skip
+        robot, times, q, com_error, contact_errors, normal_errors, yaw_errors, margin, ratio, tilt, tol, dyn
+    )
 
 
 def execute(

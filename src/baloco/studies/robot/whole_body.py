@@ -1,6 +1,8 @@
 """The whole-body section of ``baloco reproduce``: the paper's and the Romeo-fitted plans executed by Romeo.
 
-Every plan is executed by whole-body IK (:func:`baloco.robot.execute.execute`) and judged sample by sample. The
+Every plan is executed by whole-body IK (:func:`baloco.robot.execute.execute`) and judged sample by sample,
+kinematically and dynamically (joint torques against the URDF's effort limits with the best contact wrenches, the
+base wrench no contact can supply, joint speeds on the interpolation between samples). The
 paper's scenarios are planned as the paper plans them (no robot limits) and also within Romeo's kinematic limits
 (as ``baloco solve NAME --robot romeo`` does); the fitted ones, which name Romeo, within its limits. The section
 also measures what the limits cost the planners (time per solve and subproblems, with and without them) and
@@ -49,7 +51,13 @@ class WholeBodyRow:
         max_contact_error: Largest distance of an active contact from its placement [m].
         max_velocity_ratio: Largest joint speed over its limit.
         max_trunk_tilt: Largest trunk tilt [rad].
-        executable: The whole-body verdict.
+        max_torque_ratio: Largest joint torque over its effort limit, over the acceleration rows.
+        torque_joint: The joint where it is reached.
+        torque_rows_over: Acceleration rows with a joint torque over its limit.
+        max_base_force: Largest force component of the base wrench residual [N].
+        max_base_torque: Largest torque component of the base wrench residual [N m].
+        max_velocity_ratio_interpolated: Largest joint speed over its limit between samples.
+        executable: The whole-body verdict (kinematic and dynamic).
         reasons: Why it is not executable, and the limit reasons.
     """
 
@@ -62,6 +70,12 @@ class WholeBodyRow:
     max_contact_error: float
     max_velocity_ratio: float
     max_trunk_tilt: float
+    max_torque_ratio: float
+    torque_joint: str
+    torque_rows_over: int
+    max_base_force: float
+    max_base_torque: float
+    max_velocity_ratio_interpolated: float
     executable: bool
     reasons: tuple[str, ...]
 
@@ -97,6 +111,9 @@ def execute_row(
     whole = execute(scenario, plan, robot)
     _, reasons = whole.failures()
     contact = max((_nan_max(errors) for errors in whole.contact_errors.values()), default=0.0)
+    dyn = whole.dynamics
+    assert dyn is not None
+    residual = np.abs(dyn.base_wrench_residual)
     row = WholeBodyRow(
         scenario=scenario.name,
         method=method,
@@ -107,6 +124,12 @@ def execute_row(
         max_contact_error=contact,
         max_velocity_ratio=_nan_max(whole.velocity_ratio),
         max_trunk_tilt=float(np.max(whole.trunk_tilt)),
+        max_torque_ratio=float(np.max(dyn.torque_ratio, initial=0.0)),
+        torque_joint=dyn.joints[int(np.argmax(np.max(dyn.joint_ratio, axis=0)))],
+        torque_rows_over=int(np.sum(dyn.torque_ratio > 1.0)),
+        max_base_force=float(np.max(residual[:, :3], initial=0.0)),
+        max_base_torque=float(np.max(residual[:, 3:], initial=0.0)),
+        max_velocity_ratio_interpolated=float(np.max(dyn.velocity_ratio_interpolated, initial=0.0)),
         executable=whole.executable,
         reasons=(*reasons, *limit_reasons(scenario, plan, kinematic)),
     )
@@ -153,15 +176,17 @@ def row_table(rows: list[WholeBodyRow]) -> list[str]:
     """The Markdown table of the executed plans."""
     lines = [
         "| scenario | method | planned within limits | balanced | limit hits | max CoM error | max contact error "
-        "| max velocity ratio | max trunk tilt | executable | reasons |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| max velocity ratio (samples / between) | max trunk tilt | max torque ratio (joint, rows over) "
+        "| max base residual | executable | reasons |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
             f"| {r.scenario} | {r.method} | {'yes' if r.limits else 'no'} | {'yes' if r.balanced else 'no'} | "
             f"{r.limit_hits} | {r.max_com_error * 1e3:.1f} mm | {r.max_contact_error * 1e3:.1f} mm | "
-            f"{r.max_velocity_ratio:.2f} | {math.degrees(r.max_trunk_tilt):.1f}° | "
-            f"{'yes' if r.executable else 'no'} | {_cell('; '.join(r.reasons)) or '—'} |"
+            f"{r.max_velocity_ratio:.2f} / {r.max_velocity_ratio_interpolated:.2f} | "
+            f"{math.degrees(r.max_trunk_tilt):.1f}° | {r.max_torque_ratio:.2f} ({r.torque_joint}, {r.torque_rows_over}) | "
+            f"{r.max_base_force:.1f} N, {r.max_base_torque:.1f} N m | {'yes' if r.executable else 'no'} | {_cell('; '.join(r.reasons)) or '—'} |"
         )
     return lines
 
@@ -220,7 +245,11 @@ def whole_body_section(out: Path, results: Results, progress: Progress, repeats:
             [
                 "Each plan executed by whole-body IK on Romeo (`baloco execute`), judged at every sample: CoM within "
                 "10 mm, contacts within 5 mm and 3°, joints within their position and velocity limits, trunk within "
-                "15° of vertical. *Limit hits*: samples outside Romeo's kinematic limits (a necessary condition).",
+                "15° of vertical; and dynamically (docs/robot.md, \"Dynamic verdict\"): at every acceleration row "
+                "every joint torque within its URDF effort limit with the best contact wrenches (corner forces in "
+                "friction pyramids), the base wrench residual within 1 % of M g per force component and M g x 5 mm "
+                "per torque component, and joint speeds within their limits on the interpolation between samples. "
+                "*Limit hits*: samples outside Romeo's kinematic limits (a necessary condition).",
                 "",
                 *row_table(rows),
                 "",
