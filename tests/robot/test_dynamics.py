@@ -25,14 +25,13 @@ from baloco.model.robot_spec import example_robot_data_dir  # noqa: E402
 if example_robot_data_dir() is None:
     pytest.skip("example-robot-data is not installed", allow_module_level=True)
 
-from builders import foot, make_scenario, phase_data  # noqa: E402
-
 from baloco.balance.placement import placement  # noqa: E402
 from baloco.cli import EXIT_NOT_BALANCED, EXIT_OK, main  # noqa: E402
 from baloco.robot.dynamics import base_tolerance, dynamics  # noqa: E402
 from baloco.robot.interpolation import derivatives, spline_speeds  # noqa: E402
 from baloco.robot.models import load_robot  # noqa: E402
 from baloco.trajectory import Trajectory  # noqa: E402
+from builders import foot, make_scenario, phase_data  # noqa: E402
 
 RATIO_TOL = 1e-3  # agreement of the file's torque ratios with the LP's optimum
 
@@ -155,6 +154,7 @@ def independent_dynamics(scenario_name: str, plan_path: Path, whole: dict[str, A
             at_centre = J[:3] - pin.skew(centre - origin) @ J[3:]
             recomputed -= at_centre.T @ wrench[:3] + J[3:].T @ wrench[3:]
             n, mu = support.normal, support.friction
+            assert mu is not None
             t1 = np.cross(n, [1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.cross(n, [0.0, 1.0, 0.0])
             t1 /= np.linalg.norm(t1)
             t2 = np.cross(n, t1)
@@ -194,8 +194,7 @@ def test_the_torque_ratios_of_walk_romeo_agree_with_an_independent_lp(tmp_path: 
     check = independent_dynamics("walk-romeo", plan, whole)
     tau = np.array(whole["tau"])
     np.testing.assert_allclose(tau, check["tau"], atol=1e-6 * np.max(np.abs(tau)))
-    effort = np.array(pin.buildModelFromUrdf(str(example_robot_data_dir() / whole["urdf"]),  # type: ignore[operator]
-                                             pin.JointModelFreeFlyer()).effortLimit[6:])  # fmt: skip
+    effort = load_robot("romeo").model.effortLimit[6:]
     np.testing.assert_allclose(whole["torque_ratio"], np.max(np.abs(tau) / effort, axis=1), rtol=1e-9)
     tol = np.array([whole["tolerances"]["base_force"]] * 3 + [whole["tolerances"]["base_torque"]] * 3)
     level = np.max(np.abs(np.array(whole["base_wrench_residual"])) / tol, axis=1)

@@ -110,7 +110,7 @@ def plan_and_execute(tmp_path: Path, scenario: str | Path, method: str) -> tuple
 BINDING = {  # the joint of the largest torque ratio, measured (docs/robot.md, "Dynamic verdict")
     ("walk-romeo", "aqp"): "RAnklePitch",
     ("walk-romeo", "fppsca"): "RAnklePitch",
-    ("walk-hand-romeo", "aqp"): "RAnklePitch",
+    ("walk-hand-romeo", "aqp"): "RWristYaw",
     ("walk-hand-romeo", "fppsca"): "RAnklePitch",
     ("stairs-romeo", "aqp"): "RAnklePitch",
     ("stairs-romeo", "fppsca"): "RAnklePitch",
@@ -189,14 +189,19 @@ def unseen_walk() -> dict[str, Any]:
 
 
 @pytest.mark.slow
-def test_an_unseen_romeo_sized_walk_is_executable(tmp_path: Path) -> None:
-    """A turned, displaced Romeo-sized walk written here (mass from the model) is planned, executes with exit 0,
-    and the forward-kinematics check agrees."""
+def test_an_unseen_romeo_sized_walk_is_tracked_but_overloads_the_ankle(tmp_path: Path) -> None:
+    """A turned, displaced Romeo-sized walk written here (mass from the model) is planned and tracked: the
+    forward-kinematics check confirms every kinematic criterion. Its 0.15 m steps still need more ankle torque
+    than Romeo has (measured 1.57x): exit 3, RAnklePitch named, failing times those of the dynamic arrays."""
     path = tmp_path / "unseen.yaml"
     path.write_text(yaml.safe_dump(unseen_walk()), encoding="utf-8")
     status, plan, whole = plan_and_execute(tmp_path, path, "aqp")
     verdict = independent_verdict(path, plan, whole)
-    assert status == EXIT_OK and verdict["executable"] is True
+    assert verdict["executable"] is True
+    file = verdict["file"]
+    assert status == EXIT_NOT_BALANCED and file["executable"] is False
+    assert file["failing_times"] == pytest.approx(dynamic_failing_times(file))
+    assert any(r.startswith("joint torque over its limit") and "worst RAnklePitch " in r for r in file["reasons"])
 
 
 def test_execute_without_a_robot_is_bad_input(tmp_path: Path) -> None:

@@ -75,10 +75,11 @@ class Dynamics:
         the worst case in words). A row fails at its sample, an interval at the sample ending it."""
         out: list[tuple[str, NDArray[np.bool_], str]] = []
         rows = times[: len(self.torque_ratio)]
+        dt = float(times[1] - times[0])
         over = self.torque_ratio > 1.0
         if over.any():
             row, joint = np.unravel_index(int(np.argmax(self.joint_ratio)), self.joint_ratio.shape)
-            when = _span(rows[self.joint_ratio[:, joint] > 1.0])
+            when = _span(rows[self.joint_ratio[:, joint] > 1.0], dt)
             worst = (
                 f"{self.joints[joint]} {self.joint_ratio[row, joint]:.2f}x its "
                 f"{self.effort_limit[joint]:.1f} N m limit at t = {when}"
@@ -97,7 +98,7 @@ class Dynamics:
         fast = self.velocity_ratio_interpolated > 1.0
         if fast.any():
             interval, joint = np.unravel_index(int(np.argmax(self.speed_ratio)), self.speed_ratio.shape)
-            when = _span(rows[self.speed_ratio[:, joint] > 1.0], end=float(times[1] - times[0]))
+            when = _span(rows[self.speed_ratio[:, joint] > 1.0], dt, end=dt)
             worst = (
                 f"{self.joints[joint]} {self.speed_ratio[interval, joint]:.2f}x its "
                 f"{self.velocity_limit[joint]:.2f} rad/s limit at t = {when}"
@@ -106,8 +107,16 @@ class Dynamics:
         return out
 
 
-def _span(times: NDArray[np.float64], end: float = 0.0) -> str:
-    return f"{times[0]:.2f}-{times[-1] + end:.2f} s"
+def _span(times: NDArray[np.float64], dt: float, end: float = 0.0) -> str:
+    """``times`` (sorted, on a grid of step ``dt``) as runs of consecutive samples, ``0.50-1.20, 3.20 s``;
+    ``end`` is added to each run's last time (an interval's length, for intervals named by their start)."""
+    runs: list[list[float]] = []
+    for t in times:
+        if runs and abs(t - runs[-1][-1] - dt) <= 1e-6 * dt:
+            runs[-1].append(float(t))
+        else:
+            runs.append([float(t)])
+    return ", ".join(f"{r[0]:.2f}-{r[-1] + end:.2f}" if len(r) > 1 or end else f"{r[0]:.2f}" for r in runs) + " s"
 
 
 def joint_names(model: Any) -> tuple[str, ...]:

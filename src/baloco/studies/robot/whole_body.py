@@ -185,8 +185,10 @@ def row_table(rows: list[WholeBodyRow]) -> list[str]:
             f"| {r.scenario} | {r.method} | {'yes' if r.limits else 'no'} | {'yes' if r.balanced else 'no'} | "
             f"{r.limit_hits} | {r.max_com_error * 1e3:.1f} mm | {r.max_contact_error * 1e3:.1f} mm | "
             f"{r.max_velocity_ratio:.2f} / {r.max_velocity_ratio_interpolated:.2f} | "
-            f"{math.degrees(r.max_trunk_tilt):.1f}° | {r.max_torque_ratio:.2f} ({r.torque_joint}, {r.torque_rows_over}) | "
-            f"{r.max_base_force:.1f} N, {r.max_base_torque:.1f} N m | {'yes' if r.executable else 'no'} | {_cell('; '.join(r.reasons)) or '—'} |"
+            f"{math.degrees(r.max_trunk_tilt):.1f}° | "
+            f"{r.max_torque_ratio:.2f} ({r.torque_joint}, {r.torque_rows_over}) | "
+            f"{r.max_base_force:.1f} N, {r.max_base_torque:.1f} N m | "
+            f"{'yes' if r.executable else 'no'} | {_cell('; '.join(r.reasons)) or '—'} |"
         )
     return lines
 
@@ -245,7 +247,7 @@ def whole_body_section(out: Path, results: Results, progress: Progress, repeats:
             [
                 "Each plan executed by whole-body IK on Romeo (`baloco execute`), judged at every sample: CoM within "
                 "10 mm, contacts within 5 mm and 3°, joints within their position and velocity limits, trunk within "
-                "15° of vertical; and dynamically (docs/robot.md, \"Dynamic verdict\"): at every acceleration row "
+                '15° of vertical; and dynamically (docs/robot.md, "Dynamic verdict"): at every acceleration row '
                 "every joint torque within its URDF effort limit with the best contact wrenches (corner forces in "
                 "friction pyramids), the base wrench residual within 1 % of M g per force component and M g x 5 mm "
                 "per torque component, and joint speeds within their limits on the interpolation between samples. "
