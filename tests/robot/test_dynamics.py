@@ -96,23 +96,30 @@ def test_the_spline_passes_the_finite_differences_and_a_steady_motion_keeps_its_
     never."""
     model = romeo.model
     dt, speed = 0.1, 0.5
-    steady = np.array([pin.integrate(model, romeo.reference, np.r_[np.zeros(6), np.full(model.nv - 6, speed * dt * k)])
-                       for k in range(5)])  # fmt: skip
+    steady = np.array(
+        [
+            pin.integrate(model, romeo.reference, np.r_[np.zeros(6), np.full(model.nv - 6, speed * dt * k)])
+            for k in range(5)
+        ]
+    )
     d = derivatives(model, steady, dt, np.r_[np.zeros(6), np.full(model.nv - 6, speed)])
     np.testing.assert_allclose(d.acceleration[:, 6:], 0.0, atol=1e-9)
     np.testing.assert_allclose(spline_speeds(d), speed, rtol=1e-9)
     steps = [0.0, 1.0, 1.0, 2.0]
-    jerky = np.array([pin.integrate(model, romeo.reference, np.r_[np.zeros(6), np.full(model.nv - 6, speed * dt * s)])
-                      for s in steps])  # fmt: skip
+    jerky = np.array(
+        [
+            pin.integrate(model, romeo.reference, np.r_[np.zeros(6), np.full(model.nv - 6, speed * dt * s)])
+            for s in steps
+        ]
+    )
     d = derivatives(model, jerky, dt, np.zeros(model.nv))
     assert np.max(np.abs(d.steps[:, 6:])) / dt == pytest.approx(speed)
     assert np.max(spline_speeds(d)) > 1.05 * speed
 
 
-def lp(cost: np.ndarray, rows: list[np.ndarray], bounds: list[np.ndarray], free: int) -> Any:
-    """``min cost x`` s.t. ``rows[k] x <= bounds[k]``, the first ``free`` variables >= 0, the rest >= 0."""
-    result = linprog(cost, A_ub=np.vstack(rows), b_ub=np.concatenate(bounds), bounds=[(0, None)] * free + [(0, None)],
-                     method="highs")  # fmt: skip
+def lp(cost: np.ndarray, rows: list[np.ndarray], bounds: list[np.ndarray]) -> Any:
+    """``min cost x`` s.t. ``rows[k] x <= bounds[k]`` and ``x >= 0`` (pyramid coefficients and one bound)."""
+    result = linprog(cost, A_ub=np.vstack(rows), b_ub=np.concatenate(bounds), bounds=(0, None), method="highs")
     assert result.status == 0
     return result
 
@@ -167,14 +174,20 @@ def independent_dynamics(scenario_name: str, plan_path: Path, whole: dict[str, A
         n = G.shape[1]
         base_map, base = (T @ G[:6]) / tol[:, None], (T @ need[:6]) / tol
         one = np.ones((6, 1))
-        first = lp(np.r_[np.zeros(n), 1.0], [np.hstack([-base_map, -one]), np.hstack([base_map, -one])],
-                   [-base, base], n)  # fmt: skip
+        first = lp(np.r_[np.zeros(n), 1.0], [np.hstack([-base_map, -one]), np.hstack([base_map, -one])], [-base, base])
         allowed = np.abs(np.array(whole["base_wrench_residual"][i])) / tol + 1e-5
         joint_map, joint = G[6:] / effort[:, None], need[6:] / effort
         tall, flat = np.ones((len(effort), 1)), np.zeros((6, 1))
-        second = lp(np.r_[np.zeros(n), 1.0], [np.hstack([-base_map, flat]), np.hstack([base_map, flat]),
-                    np.hstack([-joint_map, -tall]), np.hstack([joint_map, -tall])],
-                    [allowed - base, allowed + base, -joint, joint], n)  # fmt: skip
+        second = lp(
+            np.r_[np.zeros(n), 1.0],
+            [
+                np.hstack([-base_map, flat]),
+                np.hstack([base_map, flat]),
+                np.hstack([-joint_map, -tall]),
+                np.hstack([joint_map, -tall]),
+            ],
+            [allowed - base, allowed + base, -joint, joint],
+        )
         out["residual_level"].append(first.fun)
         out["ratio"].append(second.fun)
         out["tau"].append(recomputed[6:])

@@ -7,11 +7,14 @@ rectangle (the scenario's rectangle, placed at the robot's contact centre) and e
 each force in the inscribed four-sided friction pyramid of its surface (edges on the cone), so that a rectangle's
 centre of pressure stays inside it; a point without friction limit has free tangential forces; a grasp's force is
 free in sign, each component within ``max_force / (n sqrt 3)`` (a box inside its ball); a push's ``max_force``
-bounds the sum of its pyramid coefficients (inside the ball). Two linear programs (HiGHS) choose the forces:
+bounds the sum of its pyramid coefficients (inside the ball). Linear programs (HiGHS) choose the forces,
+lexicographically:
 
 1. the least base residual: ``min max_k |r_k| / tol_k``, with ``r`` the floating-base wrench (the six first rows,
-   world frame, about the CoM) no contact force supplies, and ``tol`` the tolerances (force, torque);
-2. then, keeping every ``|r_k| / tol_k`` within that minimum, the least largest ``|tau_j| / effort_limit_j``.
+   world frame, about the CoM) no contact force supplies, and ``tol`` the tolerances (force, torque); then,
+   within that optimum, the least ``sum_k |r_k| / tol_k`` (the components that can be zero are);
+2. then, keeping each ``|r_k| / tol_k`` within what step 1 found, the least largest ``|tau_j| / effort_limit_j``
+   over the joints with an effort limit.
 
 The joint torques are the other rows, ``tau = (M a + h)[6:] - sum J_c^T f_c``.
 """
@@ -157,8 +160,9 @@ def _point_forces(support: Support, centre: NDArray[np.float64]) -> list[_Point]
             box = limit / np.sqrt(3.0)
             out.append(_Point(position, np.eye(3), np.full(3, -box), np.full(3, box), None))
         elif support.friction is None:
-            E = np.column_stack([n, t1, t2])
-            out.append(_Point(position, E, np.array([0.0, -np.inf, -np.inf]), np.full(3, np.inf), None))
+            box = limit / np.sqrt(3.0)
+            lower, upper = np.array([0.0, -box, -box]), np.full(3, box)
+            out.append(_Point(position, np.column_stack([n, t1, t2]), lower, upper, None))
         else:
             mu = support.friction
             E = np.column_stack([n + mu * t1, n - mu * t1, n + mu * t2, n - mu * t2])
@@ -177,8 +181,14 @@ class _Row:
     points: list[tuple[str, NDArray[np.float64], _Point]]  # (contact, centre, point)
 
 
-def _row(robot: RobotModel, data: Any, q: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64],
-         supports: Sequence[Support]) -> _Row:  # fmt: skip
+def _row(
+    robot: RobotModel,
+    data: Any,
+    q: NDArray[np.float64],
+    v: NDArray[np.float64],
+    a: NDArray[np.float64],
+    supports: Sequence[Support],
+) -> _Row:
     model = robot.model
     b = np.asarray(pin.rnea(model, data, q, v, a), dtype=float).copy()
     pin.computeJointJacobians(model, data, q)
@@ -203,12 +213,15 @@ def _row(robot: RobotModel, data: Any, q: NDArray[np.float64], v: NDArray[np.flo
 
 
 def _bounds(lower: NDArray[np.float64], upper: NDArray[np.float64]) -> list[tuple[float | None, float | None]]:
-    return [(float(lo) if np.isfinite(lo) else None, float(hi) if np.isfinite(hi) else None) for lo, hi in
-            zip(lower, upper, strict=True)]  # fmt: skip
+    return [
+        (float(lo) if np.isfinite(lo) else None, float(hi) if np.isfinite(hi) else None)
+        for lo, hi in zip(lower, upper, strict=True)
+    ]
 
 
 def _distribute(row: _Row, weight: NDArray[np.float64], effort: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The force coefficients the two linear programs choose (module docstring)."""
+    """The force coefficients the linear programs choose (module docstring); ``effort`` is inf for a joint
+    without a limit."""
     G, n = row.G, row.G.shape[1]
     if n == 0:
         return np.zeros(0)
@@ -245,8 +258,9 @@ def _distribute(row: _Row, weight: NDArray[np.float64], effort: NDArray[np.float
     )
     each = (spread.x[n:] if spread.status == 0 else np.full(6, level)) + RESIDUAL_SLACK
     # stage 2: within those residuals, the least max_j |tau_j| / effort_j (variables x, t)
-    joint_map, joint = G[6:] / effort[:, None], row.b[6:] / effort
-    flat, tall = np.zeros((6, 1)), np.ones((len(effort), 1))
+    limited = np.isfinite(effort)
+    joint_map, joint = G[6:][limited] / effort[limited, None], row.b[6:][limited] / effort[limited]
+    flat, tall = np.zeros((6, 1)), np.ones((len(joint), 1))
     second = linprog(
         cost,
         A_ub=np.vstack(
@@ -262,12 +276,13 @@ def _distribute(row: _Row, weight: NDArray[np.float64], effort: NDArray[np.float
         bounds=[*bounds, (0, None)],
         method="highs",
     )
-    x = second.x if second.status == 0 else first.x
-    return np.asarray(x[:n], dtype=float)
+    best = next(result for result in (second, spread, first) if result.status == 0)
+    return np.asarray(best.x[:n], dtype=float)
 
 
-def start_velocity(robot: RobotModel, q: NDArray[np.float64], com_velocity: NDArray[np.float64],
-                   supports: Sequence[Support]) -> NDArray[np.float64]:  # fmt: skip
+def start_velocity(
+    robot: RobotModel, q: NDArray[np.float64], com_velocity: NDArray[np.float64], supports: Sequence[Support]
+) -> NDArray[np.float64]:
     """The least-norm velocity at ``q`` giving the CoM ``com_velocity`` with the contact frames of ``supports``
     still (zero for a CoM at rest)."""
     model = robot.model
@@ -305,7 +320,7 @@ def dynamics(
     rows = len(q) - 1
     effort = np.asarray(model.effortLimit[6:], dtype=float)
     limited = (effort > 0) & np.isfinite(effort)
-    safe = np.where(limited, effort, 1.0)
+    safe = np.where(limited, effort, np.inf)
     tau = np.zeros((rows, model.nv - 6))
     residual = np.zeros((rows, 6))
     wrenches = {c.name: np.zeros((rows, 6)) for c in scenario.contacts}
@@ -321,7 +336,7 @@ def dynamics(
             force = point.E @ x[k : k + point.E.shape[1]]
             k += point.E.shape[1]
             wrenches[name][i] += np.concatenate([force, np.cross(point.position - centre, force)])
-    joint_ratio = np.where(limited, np.abs(tau) / safe, 0.0)
+    joint_ratio = np.abs(tau) / safe
     speeds = np.max(spline_speeds(d), axis=1) / robot.velocity_limit
     verdict = Dynamics(
         tau=tau,
