@@ -195,14 +195,20 @@ def independent_dynamics(scenario_name: str, plan_path: Path, whole: dict[str, A
 
 
 @pytest.mark.slow
-def test_the_torque_ratios_of_walk_romeo_agree_with_an_independent_lp(tmp_path: Path) -> None:
+def test_the_torque_ratios_of_walk_romeo_agree_with_an_independent_lp(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     """walk-romeo planned by aqp and executed (exit 3): the file's tau is RNEA minus its contact wrenches through
     the contact Jacobians; its residual is the least an LP over corner forces in friction pyramids finds (max
     norm, in tolerance units); its torque ratios are the LP's least ratios with that residual, within 1e-3; the
-    verdict names RAnklePitch over its limit, as the issue's independent measurement found (2.88x)."""
+    verdict, in the file and in the printed summary, names RAnklePitch over its limit, as the issue's independent
+    measurement found (2.88x)."""
     plan, out = tmp_path / "plan.json", tmp_path / "run"
     assert main(["solve", "walk-romeo", "--method", "aqp", "--quiet", "--out", str(plan)]) == EXIT_OK
+    capsys.readouterr()
     assert main(["execute", "walk-romeo", str(plan), "--out", str(out)]) == EXIT_NOT_BALANCED
+    printed = capsys.readouterr().out
+    assert "not_executable" in printed and "largest torque 2.88x its limit (RAnklePitch)" in printed
     whole = json.loads((out / "whole_body.json").read_text())
     check = independent_dynamics("walk-romeo", plan, whole)
     tau = np.array(whole["tau"])
