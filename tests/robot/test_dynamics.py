@@ -64,7 +64,7 @@ def test_a_still_stand_needs_the_gravity_torques_and_no_base_wrench(romeo: Any) 
     torques are the gravity torques minus the feet's wrenches through the foot Jacobians."""
     scenario, q = standing(romeo)
     tol = base_tolerance(romeo.mass, 0.01, 0.005)
-    dyn, _ = dynamics(scenario, romeo, q, tol)
+    dyn = dynamics(scenario, romeo, q, tol)
     model, data = romeo.model, romeo.model.createData()
     gravity = np.asarray(pin.computeGeneralizedGravity(model, data, q[0]))
     pin.computeJointJacobians(model, data, q[0])

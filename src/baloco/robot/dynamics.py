@@ -32,7 +32,7 @@ from scipy.optimize import linprog
 
 from ..model import Scenario
 from ..model.contacts import Support
-from .interpolation import Derivatives, derivatives, spline_speeds
+from .interpolation import derivatives, spline_speeds
 from .models import RobotModel
 
 RESIDUAL_SLACK = 1e-6  # stage 2 keeps the base residual within stage 1's optimum plus this (in tolerance units)
@@ -307,9 +307,7 @@ def base_tolerance(mass: float, force_fraction: float, torque_arm: float) -> NDA
     return np.array([force_fraction * weight] * 3 + [torque_arm * weight] * 3)
 
 
-def dynamics(
-    scenario: Scenario, robot: RobotModel, q: NDArray[np.float64], tolerance: NDArray[np.float64]
-) -> tuple[Dynamics, Derivatives]:
+def dynamics(scenario: Scenario, robot: RobotModel, q: NDArray[np.float64], tolerance: NDArray[np.float64]) -> Dynamics:
     """The dynamic verdict's measures of the motion ``q`` ``(K+1, nq)`` executing ``scenario`` (its contacts
     where the plan placed them), with ``tolerance`` (:func:`base_tolerance`) on the base residual."""
     model = robot.model
@@ -338,7 +336,7 @@ def dynamics(
             wrenches[name][i] += np.concatenate([force, np.cross(point.position - centre, force)])
     joint_ratio = np.abs(tau) / safe
     speeds = np.max(spline_speeds(d), axis=1) / robot.velocity_limit
-    verdict = Dynamics(
+    return Dynamics(
         tau=tau,
         torque_ratio=np.max(joint_ratio, axis=1, initial=0.0),
         joint_ratio=joint_ratio,
@@ -352,4 +350,3 @@ def dynamics(
         velocity_limit=robot.velocity_limit,
         base_tolerance=tolerance,
     )
-    return verdict, d

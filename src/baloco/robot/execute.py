@@ -41,7 +41,7 @@ class Tolerances:
     contact: float = 0.005  # [m] contact centre from its placement
     angle: float = math.radians(3.0)  # [rad] contact normal and rectangle yaw
     trunk_tilt: float = math.radians(15.0)  # [rad] root z axis from vertical
-    base_force: float = 0.01  # fraction of M g: each force component of the base wrench residual
+    base_force_fraction: float = 0.01  # of M g: each force component of the base wrench residual
     base_torque_arm: float = 0.005  # [m] M g times this: each torque component of the residual (a CoP shift)
 
 
@@ -186,7 +186,7 @@ class WholeBody:
                 "velocity_ratio_interpolated": 1.0,
                 "base_force": float(dyn.base_tolerance[0]),
                 "base_torque": float(dyn.base_tolerance[3]),
-                "base_force_fraction_of_weight": tol.base_force,
+                "base_force_fraction_of_weight": tol.base_force_fraction,
                 "base_torque_arm": tol.base_torque_arm,
             }
             out |= {
@@ -256,7 +256,7 @@ def judge(
     tol = tolerances or Tolerances()
     dyn = None
     if n > 1:
-        dyn, _ = dynamics(scenario, robot, q, base_tolerance(robot.mass, tol.base_force, tol.base_torque_arm))
+        dyn = dynamics(scenario, robot, q, base_tolerance(robot.mass, tol.base_force_fraction, tol.base_torque_arm))
     return WholeBody(
         robot, times, q, com_error, contact_errors, normal_errors, yaw_errors, margin, ratio, tilt, tol, dyn
     )
