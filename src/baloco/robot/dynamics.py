@@ -5,7 +5,8 @@ At every acceleration row (:mod:`baloco.robot.interpolation`), Pinocchio's RNEA 
 generalised force ``M(q) a + h(q, v)``. The contacts active there supply forces at their points: each corner of a
 rectangle (the scenario's rectangle, placed at the robot's contact centre) and each point of a point contact,
 each force in the inscribed four-sided friction pyramid of its surface (edges on the cone), so that a rectangle's
-centre of pressure stays inside it; a point without friction limit has free tangential forces; a grasp's force is
+centre of pressure stays inside it; a point without friction limit has free tangential forces (boxed like a
+grasp's when it has a ``max_force``); a grasp's force is
 free in sign, each component within ``max_force / (n sqrt 3)`` (a box inside its ball); a push's ``max_force``
 bounds the sum of its pyramid coefficients (inside the ball). Linear programs (HiGHS) choose the forces,
 lexicographically:
