@@ -32,6 +32,11 @@ class TrajectoryFormatError(FileFormatError):
     """A trajectory file does not follow the trajectory format."""
 
 
+class TrajectoryMismatchError(TrajectoryFormatError):
+    """A trajectory contradicts the scenario it is checked against in a way no plan of it could (another
+    time grid, mass, gravity or contacts): it is not a plan of that scenario."""
+
+
 class OptionError(BalocoError):
     """A solver or command option has an invalid value."""
 

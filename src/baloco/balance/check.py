@@ -15,6 +15,7 @@ from ..model.stacked import StackedContacts
 from ..trajectory import Discretization, Trajectory
 from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, usable_mask, vector_norm
 from .forces import force_error
+from .keys import filed_rows, match_scenario, row_problems
 from .placement import placement
 
 KINEMATIC_TOLERANCE = 1e-6  # [m], [m/s], [m/s^2]: rows must follow their discretization this closely, each in its unit
@@ -39,6 +40,8 @@ class BalanceReport:
             (:func:`~baloco.balance.forces.force_error`), 0 when it stores none.
         placement_problems: What is wrong with the file's ``contact_positions``
             (:func:`~baloco.balance.placement.placement`): a position outside its region, missing positions.
+        key_problems: What is wrong with the file's contact rows and stored forces
+            (:func:`~baloco.balance.keys.row_problems`): moved points, multipliers outside their bounds, ...
     """
 
     times: NDArray[np.float64]
@@ -50,6 +53,7 @@ class BalanceReport:
     time_error: float = 0.0
     force_error: float = 0.0
     placement_problems: tuple[str, ...] = ()
+    key_problems: tuple[str, ...] = ()
 
     @cached_property
     def failing(self) -> NDArray[np.bool_]:
@@ -79,9 +83,15 @@ class BalanceReport:
 
     @property
     def balanced(self) -> bool:
-        """Whether every row is balanced, the rows are consistent, the stored forces are valid and the contact
-        positions lie in their regions."""
-        return self.consistent and self.forces_valid and not self.failing.any() and not self.placement_problems
+        """Whether every row is balanced, the rows are consistent, the stored forces are valid, the contact
+        positions lie in their regions and the contact rows are the scenario's."""
+        return (
+            self.consistent
+            and self.forces_valid
+            and not self.failing.any()
+            and not self.placement_problems
+            and not self.key_problems
+        )
 
 
 def kinematic_error(scenario: Scenario, trajectory: Trajectory) -> float:
@@ -114,6 +124,8 @@ def check_balance(
     trajectory: Trajectory,
     tolerance: float | None = None,
     use_multipliers: bool = True,
+    *,
+    require_forces: bool = False,
 ) -> BalanceReport:
     """Judge every acceleration row of ``trajectory`` against ``scenario``'s contacts.
 
@@ -131,21 +143,24 @@ def check_balance(
     must lie in their regions (:func:`~baloco.balance.placement.placement`; its problems make the
     trajectory not balanced).
 
+    Every other key is judged against the scenario too (:mod:`~baloco.balance.keys`): the contact names,
+    points and multipliers of each row, the stored ``contact_forces`` (valid, and those of the multipliers);
+    their problems (``key_problems``) make the trajectory not balanced.
+
     Args:
         scenario: The scenario the trajectory claims to solve.
         trajectory: Any trajectory on the scenario's time grid.
         tolerance: Largest residual counted as balanced [N]; default 1e-3 M |g|.
         use_multipliers: Try the file's multipliers before NNLS.
+        require_forces: A trajectory that stores no ``contact_forces`` is a problem (a file read back: the
+            key is the contract's; a plan in memory derives its forces from its multipliers).
 
     Raises:
-        BalocoError: when the trajectory is not on the scenario's time grid.
+        TrajectoryMismatchError: when the trajectory is not a plan of the scenario: another time grid,
+            ``mass`` or ``gravity``, a row naming other contacts than those active there, forces of a
+            contact the scenario does not have (:func:`~baloco.balance.keys.match_scenario`).
     """
-    k = scenario.num_intervals
-    if len(trajectory.t) != k + 1 or not math.isclose(trajectory.dt, scenario.dt, rel_tol=1e-9):
-        raise BalocoError(
-            f"trajectory has {len(trajectory.t) - 1} intervals of {trajectory.dt} s, "
-            f"scenario {scenario.name!r} has {k} of {scenario.dt} s"
-        )
+    match_scenario(scenario, trajectory)
     if tolerance is None:
         tolerance = TOLERANCE_RATIO * scenario.mass * vector_norm(scenario.gravity)
     placed = placement(scenario, trajectory)
@@ -153,12 +168,24 @@ def check_balance(
     rows = len(trajectory.com_acceleration)
     contacts = scenario.stacked_contacts.head(rows)
     com = trajectory.com[:rows]
+    filed = filed_rows(trajectory, contacts, scenario.contact_sets[:rows])
+    problems = row_problems(
+        scenario,
+        trajectory,
+        contacts,
+        filed,
+        tolerance,
+        require_forces=require_forces,
+        strict_names=not placed.problems,
+    )
     usable = usable_mask(contacts.points, contacts.normals, contacts.friction, com, contacts.grasp) & contacts.valid
     demand = scenario.mass * (scenario.gravity[None, :] - trajectory.com_acceleration)
     alpha = np.zeros(contacts.valid.shape)
     residuals = np.full(rows, np.inf)
     if use_multipliers:
-        certified = _certificates(trajectory, contacts, alpha)
+        same = (np.abs(filed.points - contacts.points) <= 1e-9).reshape(rows, -1).all(axis=1)
+        certified = filed.matched & same & np.isfinite(filed.alpha).all(axis=1)
+        alpha = filed.alpha
         if certified.any():
             if contacts.has_force_bounds:
                 low, high = multiplier_bounds(contacts.points, com, contacts.force_limits, contacts.grasp)
@@ -206,35 +233,5 @@ def check_balance(
         time_error=float(np.abs(trajectory.t - times).max()),
         force_error=0.0 if stored is None else force_error(scenario, trajectory, stored, residuals <= tolerance),
         placement_problems=placed.problems,
+        key_problems=problems,
     )
-
-
-def _certificates(trajectory: Trajectory, contacts: StackedContacts, alpha: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """Fill ``alpha`` with the file's multipliers; True on rows whose points are the scenario's ``contacts``."""
-    rows = contacts.num_rows
-    if len(trajectory.alpha) != rows or len(trajectory.contact_points) != rows:
-        return np.zeros(rows, dtype=bool)
-    sizes = contacts.sizes.tolist()
-    certified = np.array(
-        [
-            len(multipliers) == m and contact_points.shape == (m, 3)
-            for multipliers, contact_points, m in zip(trajectory.alpha, trajectory.contact_points, sizes, strict=True)
-        ],
-        dtype=bool,
-    )
-    if not certified.any():
-        return certified
-    points = contacts.points
-    filed = np.zeros_like(points)
-    if certified.all():
-        entries = contacts.valid
-        alpha[entries] = np.concatenate(trajectory.alpha)
-        filed[entries] = np.concatenate(trajectory.contact_points)
-    else:
-        entries = contacts.valid & certified[:, None]
-        kept = np.flatnonzero(certified)
-        alpha[entries] = np.concatenate([trajectory.alpha[i] for i in kept])
-        filed[entries] = np.concatenate([trajectory.contact_points[i] for i in kept])
-    same = (np.abs(filed - points) <= 1e-9).reshape(rows, -1).all(axis=1)
-    finite = np.isfinite(alpha).all(axis=1)
-    return np.asarray(certified & same & finite, dtype=bool)

@@ -9,6 +9,7 @@ A plan is *done* (trajectory contract, ``task.done``) only when
   ``FINAL_POSITION_TOLERANCE`` of its final position (the reference's end when the
   scenario gives no final position);
 - the method did not fail;
+- its contact rows and stored forces are the scenario's and valid (:mod:`.keys`, :mod:`.forces`);
 - its final state is *capturable*: the file carries a stopping continuation
   (``terminal.stop``) that :func:`check_stop` accepts on the contacts active
   at the last sample;
@@ -21,7 +22,6 @@ Each failing condition becomes one sentence of ``task.reasons``, with its times.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -32,6 +32,7 @@ from ..model import ComLimits, Scenario
 from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajectory, Verdict
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
 from .criterion import TOLERANCE_RATIO, cone_residuals
+from .keys import times_text
 from .limits import check_limits
 from .placement import placement
 from .usage import contact_warnings
@@ -44,7 +45,6 @@ STOP_START_TOLERANCE = 1e-6  # [s], [m], [m/s]: the continuation starts at the p
 FINAL_POSITION_TOLERANCE = 0.01  # [m] how close to its final position a plan must end
 FINAL_VELOCITY_TOLERANCE = 1e-3  # [m/s] how close to com.final_velocity, when required
 FINAL_ACCELERATION_TOLERANCE = 1e-2  # [m/s^2] how close to com.final_acceleration, when required
-SHOWN_TIMES = 8  # times listed in one reason
 
 
 @dataclass(frozen=True)
@@ -170,13 +170,6 @@ def check_stop(
     )
 
 
-def times_text(times: Sequence[float] | NDArray[np.float64]) -> str:
-    """``t = 0.1, 0.2 and 3 more s``: the times of a reason, the first :data:`SHOWN_TIMES` of them."""
-    shown = ", ".join(f"{t:g}" for t in list(times)[:SHOWN_TIMES])
-    more = f" and {len(times) - SHOWN_TIMES} more" if len(times) > SHOWN_TIMES else ""
-    return f"t = {shown}{more} s"
-
-
 def bound_reasons(scenario: Scenario, trajectory: Trajectory) -> list[str]:
     """The acceleration-bound and reach-limit violations of ``trajectory``'s rows, one sentence each."""
     reasons = []
@@ -225,6 +218,22 @@ def _outside(limits: ComLimits) -> str:
     return f"the CoM is outside {what} at "
 
 
+def capturability_reason(scenario: Scenario, trajectory: Trajectory, tolerance: float | None = None) -> str | None:
+    """Why ``trajectory``'s ``terminal`` block does not prove its final state capturable on ``scenario``, or
+    None when its stopping continuation passes :func:`check_stop`. ``scenario`` has its contacts placed and
+    timed as the file says (:func:`~baloco.balance.placement.placement`)."""
+    terminal = trajectory.terminal
+    if terminal is None:
+        return "capturability not established: the file has no terminal block"
+    if not terminal.capturable or terminal.stop is None:
+        why = f": {terminal.reason}" if terminal.reason else ""
+        return f"the final state is not capturable{why}"
+    problems = check_stop(scenario, trajectory, terminal.stop, tolerance).problems()
+    if problems:
+        return "the stopping continuation fails the check: " + "; ".join(problems)
+    return None
+
+
 def final_target(scenario: Scenario) -> NDArray[np.float64] | None:
     """Where the plan must end: the final position, else the reference's end, else nowhere in particular."""
     return scenario.target(scenario.duration)
@@ -249,7 +258,12 @@ def task_verdict(
     original = scenario
     placed = placement(scenario, trajectory)
     scenario = placed.scenario
-    reasons: list[str] = list(report.placement_problems)
+    reasons: list[str] = [*report.placement_problems, *report.key_problems]
+    if not report.forces_valid:
+        reasons.append(
+            f"the stored contact_forces depart from a valid force distribution by {report.force_error:.3g} N "
+            "(their sum, a contact's cone or max_force, or a force of an inactive contact)"
+        )
     if trajectory.solver.termination is Termination.SOLVER_FAILED:
         reasons.append(f"the method failed: {trajectory.solver.message}")
     if not report.consistent:
@@ -283,16 +297,9 @@ def task_verdict(
             miss = float(np.linalg.norm(reached - wanted))
             if miss > tolerance:
                 reasons.append(f"ends {miss:.3g} {unit} from its {key} (tolerance {tolerance:g} {unit})")
-    terminal = trajectory.terminal
-    if terminal is None:
-        reasons.append("capturability not established: the file has no terminal block")
-    elif not terminal.capturable or terminal.stop is None:
-        why = f": {terminal.reason}" if terminal.reason else ""
-        reasons.append(f"the final state is not capturable{why}")
-    else:
-        problems = check_stop(scenario, trajectory, terminal.stop, report.tolerance).problems()
-        if problems:
-            reasons.append("the stopping continuation fails the check: " + "; ".join(problems))
+    capturability = capturability_reason(scenario, trajectory, report.tolerance)
+    if capturability is not None:
+        reasons.append(capturability)
     if limits is not None:
         reasons += limit_reasons(original, trajectory, limits)
     warnings = (*placed.retimed, *(_warnings(scenario, trajectory) if warn else ()))

@@ -153,8 +153,9 @@ def print_summary(trajectory: Trajectory, out: Path | None) -> None:
         print(f"  written to {out}")
 
 
-def print_task(task: Task | None, terminal: Terminal | None) -> None:
-    """Print the task verdict, the capturability certificate and the contact warnings (to stderr)."""
+def print_task(task: Task | None, terminal: Terminal | None, certified: bool = True) -> None:
+    """Print the task verdict, the capturability certificate (``certified``: whether its stopping continuation
+    passes the check) and the contact warnings (to stderr)."""
     if task is not None:
         print("  task: done" if task.done else "  task: NOT done")
         for reason in task.reasons:
@@ -163,7 +164,10 @@ def print_task(task: Task | None, terminal: Terminal | None) -> None:
             print(f"baloco: warning: {warning}", file=sys.stderr)
     if terminal is not None and terminal.stop is not None:
         stop = terminal.stop
-        print(f"  capturable: brought to rest in {stop.duration:.2f} s over {stop.travel * 1e3:.0f} mm")
+        if certified:
+            print(f"  capturable: brought to rest in {stop.duration:.2f} s over {stop.travel * 1e3:.0f} mm")
+        else:
+            print("  capturable: not established (the file's stopping continuation fails the check)")
 
 
 def scenario_files(*names: str | None) -> list[str]:

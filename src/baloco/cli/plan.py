@@ -10,8 +10,9 @@ from typing import Any
 
 from .. import robot_limits, solve
 from ..balance import check_balance, limit_reasons_of
-from ..balance.verdict import task_verdict
-from ..exceptions import OptionError
+from ..balance.placement import placement
+from ..balance.verdict import capturability_reason, task_verdict
+from ..exceptions import OptionError, TrajectoryMismatchError
 from ..methods import DEFAULT_METHOD, METHODS
 from ..model import builtin_names, builtin_text, load_scenario
 from ..trajectory import Trajectory
@@ -48,10 +49,17 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    """Judge a trajectory file against a scenario with the independent check."""
+    """Judge a trajectory file against a scenario with the independent check: every key of the file.
+
+    Exit 0 only when the task is done with valid stored forces, 3 when the plan is not done (with the
+    reasons), 2 when the file is not a plan of the scenario (another time grid, mass, gravity or contacts).
+    """
     scenario = load_scenario(args.scenario)
     trajectory = Trajectory.load(args.trajectory)
-    report = check_balance(scenario, trajectory)
+    try:
+        report = check_balance(scenario, trajectory, require_forces=True)
+    except TrajectoryMismatchError as error:
+        raise TrajectoryMismatchError(args.trajectory, error.key, error.expected) from None
     verdict = "balanced" if report.balanced else "not_balanced"
     print(
         f"{args.trajectory}: {verdict} on {scenario.name} ({len(trajectory.t)} samples, "
@@ -60,8 +68,6 @@ def cmd_check(args: argparse.Namespace) -> int:
     )
     if not report.consistent:
         print(f"  rows depart from their discretization or the initial state by {report.kinematic_error:.3g}")
-    if not report.forces_valid:
-        print(f"  stored contact_forces depart from a valid force distribution by {report.force_error:.3g} N")
     for t, r in zip(report.times[report.failing], report.residuals[report.failing], strict=True):
         print(f"  t = {t:7.3f} s  residual {r:.3g} N")
     if trajectory.status.value != verdict:
@@ -73,7 +79,8 @@ def cmd_check(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
     task = task_verdict(scenario, trajectory, report)
-    print_task(task, trajectory.terminal)
+    stop = capturability_reason(placement(scenario, trajectory).scenario, trajectory, report.tolerance)
+    print_task(task, trajectory.terminal, certified=stop is None)
     return EXIT_OK if task.done else EXIT_NOT_BALANCED
 
 
