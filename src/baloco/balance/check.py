@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..exceptions import BalocoError
 from ..model import Scenario
-from ..model.stacked import StackedContacts
 from ..trajectory import Discretization, Trajectory
 from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, usable_mask, vector_norm
 from .forces import force_error
