@@ -15,7 +15,7 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
 from baloco.balance import balance_residual, check_balance, inside_cones, judge, projected_zmp, usable_mask
-from baloco.exceptions import BalocoError
+from baloco.exceptions import TrajectoryMismatchError
 from baloco.model import Scenario
 from baloco.trajectory import Discretization, Status, Trajectory
 from builders import foot, make_scenario
@@ -497,8 +497,9 @@ def test_check_balance_rejects_a_trajectory_on_another_grid() -> None:
     other = box_scenario(duration=2.0)
     k = other.num_intervals
     x = np.tile(other.initial_position, (k + 1, 1))
-    with pytest.raises(BalocoError, match="intervals"):
+    with pytest.raises(TrajectoryMismatchError, match="expected the scenario's 11 samples") as caught:
         check_balance(scenario, trajectory(other, x, np.zeros((k + 1, 3)), np.zeros((k, 3))))
+    assert caught.value.key == "t"
 
 
 def test_judge_sets_not_balanced_when_one_sample_fails() -> None:
