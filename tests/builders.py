@@ -9,6 +9,7 @@ Test modules import them with ``from builders import ...``.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from typing import Any
 
@@ -116,3 +117,53 @@ SHORT: dict[str, Any] = scenario_data(  # a 1.6 s step of the left foot, for clo
     initial_position=(0.14, 0.0, 0.6),
     final_position=(0.27, 0.0, 0.6),
 )
+
+
+SWAP_FEET = {"left_foot": "right_foot", "right_foot": "left_foot"}
+
+
+def tamperings(data: dict[str, Any], row: int = 12) -> dict[str, tuple[dict[str, Any], str]]:
+    """Tampered copies of a trajectory file's mapping ``data`` (a two-footed plan with ``contact_forces``),
+    each with the key a bad-input error names (``"mass"``) or a words of the reason it is not done with.
+
+    ``row`` is a single-support acceleration row of the plan (the walk's t = 1.2 s).
+    """
+    forces = data["contact_forces"]
+    out: dict[str, tuple[dict[str, Any], str]] = {}
+
+    def edit(name: str, expected: str, **keys: Any) -> None:
+        out[name] = ({**copy.deepcopy(data), **keys}, expected)
+
+    edit(
+        "forces scaled 1.1",
+        "valid force distribution",
+        contact_forces={k: [[1.1 * f for f in r] for r in v] for k, v in forces.items()},
+    )
+    edit(
+        "forces swapped between the feet",
+        "valid force distribution",
+        contact_forces={SWAP_FEET.get(k, k): v for k, v in forces.items()},
+    )
+    zeroed = copy.deepcopy(forces)
+    for rows in zeroed.values():
+        rows[row] = [0.0, 0.0, 0.0]
+    edit("a row of forces zeroed", "valid force distribution", contact_forces=zeroed)
+    moved = [[[p[0] + 0.05, p[1], p[2]] for p in r] for r in data["contact_points"]]
+    edit("points moved 5 cm", "contact_points depart", contact_points=moved)
+    one = copy.deepcopy(data["contact_points"])
+    one[row] = [[p[0], p[1] + 0.3, p[2]] for p in one[row]]
+    edit("one row moved 30 cm", "contact_points depart", contact_points=one)
+    emptied = {key: [[] if i == row else r for i, r in enumerate(data[key])] for key in ("contact_points", "alpha")}
+    names = [[] if i == row else r for i, r in enumerate(data["contact_names"])]
+    edit("a row emptied", f"contact_names[{row}]", contact_names=names, **emptied)
+    swapped = [[SWAP_FEET.get(n, n) for n in r] for r in data["contact_names"]]
+    edit("names swapped", "contact_names[", contact_names=swapped)
+    edit("negative multipliers", "alpha leaves its bounds", alpha=[[-a for a in r] for r in data["alpha"]])
+    edit("mass doubled", "mass", mass=2 * data["mass"])
+    edit("Moon gravity", "gravity", gravity=[0.0, 0.0, -1.62])
+    out["contact_forces removed"] = ({k: v for k, v in data.items() if k != "contact_forces"}, "no contact_forces")
+    return out
+
+
+BAD_INPUT_TAMPERINGS = ("a row emptied", "names swapped", "mass doubled", "Moon gravity")
+"""The tamperings of :func:`tamperings` that no plan of the scenario could be (bad input, exit 2)."""

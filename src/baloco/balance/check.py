@@ -180,8 +180,7 @@ def check_balance(
     alpha = np.zeros(contacts.valid.shape)
     residuals = np.full(rows, np.inf)
     if use_multipliers:
-        same = (np.abs(filed.points - contacts.points) <= 1e-9).reshape(rows, -1).all(axis=1)
-        certified = filed.matched & same & np.isfinite(filed.alpha).all(axis=1)
+        certified = (filed.offset <= 1e-9) & np.isfinite(filed.alpha).all(axis=1)
         alpha = filed.alpha
         if certified.any():
             if contacts.has_force_bounds:

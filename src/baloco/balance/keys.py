@@ -25,7 +25,7 @@ from ..model import ContactSet, Scenario
 from ..model.stacked import StackedContacts
 from ..trajectory import Trajectory
 from ..trajectory.forces import per_contact, point_forces
-from .criterion import multiplier_bounds
+from .criterion import multiplier_bounds, vector_norm
 
 POINT_TOLERANCE = 1e-6  # [m] how far a file's contact point may lie from the scenario's
 SHOWN_TIMES = 8  # times listed in one reason
@@ -41,11 +41,13 @@ class FiledRows:
             point a row names ``c`` is the k-th point of ``c``), zero where padded or unmatched.
         alpha: The file's multipliers ``(R, n)``, laid out alike.
         matched: Rows that name the contacts the scenario has active there, as many points each ``(R,)``.
+        offset: Largest distance of a row's points from the scenario's [m] ``(R,)``, ``inf`` where unmatched.
     """
 
     points: NDArray[np.float64]
     alpha: NDArray[np.float64]
     matched: NDArray[np.bool_]
+    offset: NDArray[np.float64]
 
 
 def _order(filed: Sequence[str], wanted: tuple[str, ...]) -> list[int] | None:
@@ -67,28 +69,29 @@ def _order(filed: Sequence[str], wanted: tuple[str, ...]) -> list[int] | None:
 def filed_rows(trajectory: Trajectory, contacts: StackedContacts, sets: Sequence[ContactSet]) -> FiledRows:
     """``trajectory``'s contact rows laid out as ``contacts`` (the scenario's rows, ``sets`` their sets)."""
     rows = contacts.num_rows
-    points = np.zeros_like(contacts.points)
+    points = np.zeros(contacts.points.shape)
     alpha = np.zeros(contacts.valid.shape)
-    if len(trajectory.contact_points) != rows or len(trajectory.alpha) != rows or len(trajectory.contact_names) != rows:
-        return FiledRows(points, alpha, np.zeros(rows, dtype=bool))
     names = trajectory.contact_names
-    shaped = [
-        len(a) == len(n) == len(p) for a, n, p in zip(trajectory.alpha, names, trajectory.contact_points, strict=True)
-    ]
-    if all(shaped) and all(tuple(n) == s.names for n, s in zip(names, sets, strict=True)):
+    if len(trajectory.contact_points) != rows or len(trajectory.alpha) != rows or len(names) != rows:
+        return FiledRows(points, alpha, np.zeros(rows, dtype=bool), np.full(rows, np.inf))
+    listed = zip(trajectory.alpha, trajectory.contact_points, names, sets, strict=True)
+    if all(len(a) == len(p) == len(s.names) and tuple(n) == s.names for a, p, n, s in listed):
         points[contacts.valid] = np.concatenate(trajectory.contact_points)
         alpha[contacts.valid] = np.concatenate(trajectory.alpha)
-        return FiledRows(points, alpha, np.ones(rows, dtype=bool))
-    matched = np.zeros(rows, dtype=bool)
-    for i, (row_names, contact_set) in enumerate(zip(names, sets, strict=True)):
-        order = _order(row_names, contact_set.names) if shaped[i] else None
-        if order is None:
-            continue
-        m = len(order)
-        points[i, :m] = trajectory.contact_points[i][order]
-        alpha[i, :m] = trajectory.alpha[i][order]
-        matched[i] = True
-    return FiledRows(points, alpha, matched)
+        matched = np.ones(rows, dtype=bool)
+    else:
+        matched = np.zeros(rows, dtype=bool)
+        for i, (row_names, contact_set) in enumerate(zip(names, sets, strict=True)):
+            shaped = len(trajectory.alpha[i]) == len(trajectory.contact_points[i]) == len(row_names)
+            order = _order(row_names, contact_set.names) if shaped else None
+            if order is None:
+                continue
+            points[i, : len(order)] = trajectory.contact_points[i][order]
+            alpha[i, : len(order)] = trajectory.alpha[i][order]
+            matched[i] = True
+    gap = points - contacts.points
+    offset = np.sqrt(np.einsum("rnd,rnd->rn", gap, gap).max(axis=1, initial=0.0))
+    return FiledRows(points, alpha, matched, np.where(matched, offset, np.inf))
 
 
 def _listed(names: Sequence[str]) -> str:
@@ -126,7 +129,7 @@ def match_scenario(scenario: Scenario, trajectory: Trajectory) -> None:
             SOURCE, "mass", f"expected the scenario's mass {scenario.mass:g} kg, got {trajectory.mass:g} kg{elsewhere}"
         )
     gravity = np.asarray(trajectory.gravity, dtype=float)
-    if gravity.shape != (3,) or not np.allclose(gravity, scenario.gravity, rtol=1e-9, atol=1e-12):
+    if gravity.shape != (3,) or float(np.abs(gravity - scenario.gravity).max()) > 1e-9 * vector_norm(scenario.gravity):
         raise TrajectoryMismatchError(
             SOURCE,
             "gravity",
@@ -170,8 +173,7 @@ def row_problems(
         if strict_names:
             raise TrajectoryMismatchError(SOURCE, f"contact_names[{i}]", expected)
         problems.append(f"contact_names[{i}]: {expected} ({len(unmatched)} such row(s))")
-    valid = contacts.valid & filed.matched[:, None]
-    offset = np.where(valid, np.linalg.norm(filed.points - contacts.points, axis=-1), 0.0).max(axis=1, initial=0.0)
+    offset = np.where(filed.matched, filed.offset, 0.0)
     moved = np.flatnonzero(offset > POINT_TOLERANCE)
     if len(moved):
         problems.append(
@@ -179,17 +181,19 @@ def row_problems(
             f"(moved points, or names swapped) at {times_text(times[moved])} (first contact_points[{moved[0]}])"
         )
     com = trajectory.com[: contacts.num_rows]
-    low, high = multiplier_bounds(contacts.points, com, contacts.force_limits, contacts.grasp)
-    lever = np.linalg.norm(com[:, None, :] - contacts.points, axis=-1)
-    with np.errstate(invalid="ignore"):
-        outside = np.maximum(np.maximum(low - filed.alpha, filed.alpha - high), 0.0) * lever
-    pull = np.where(valid, np.nan_to_num(outside), 0.0).max(axis=1, initial=0.0)
-    bad = np.flatnonzero(pull > tolerance)
-    if len(bad):
-        problems.append(
-            f"alpha leaves its bounds (alpha >= 0, or within a grasp's or max_force's) by a force of up to "
-            f"{pull.max():.3g} N at {times_text(times[bad])} (first alpha[{bad[0]}])"
-        )
+    if contacts.has_force_bounds or bool(np.any(filed.alpha < 0)):
+        low, high = multiplier_bounds(contacts.points, com, contacts.force_limits, contacts.grasp)
+        lever = np.linalg.norm(com[:, None, :] - contacts.points, axis=-1)
+        with np.errstate(invalid="ignore"):
+            outside = np.maximum(np.maximum(low - filed.alpha, filed.alpha - high), 0.0) * lever
+        valid = contacts.valid & filed.matched[:, None]
+        pull = np.where(valid, np.nan_to_num(outside), 0.0).max(axis=1, initial=0.0)
+        bad = np.flatnonzero(pull > tolerance)
+        if len(bad):
+            problems.append(
+                f"alpha leaves its bounds (alpha >= 0, or within a grasp's or max_force's) by a force of up to "
+                f"{pull.max():.3g} N at {times_text(times[bad])} (first alpha[{bad[0]}])"
+            )
     stored = trajectory.details.stored_forces
     if stored is None:
         if require_forces:
