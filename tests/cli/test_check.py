@@ -6,9 +6,9 @@ import json
 from pathlib import Path
 
 import pytest
-from builders import BAD_INPUT_TAMPERINGS, tamperings
 
 from baloco.cli import EXIT_BAD_INPUT, EXIT_NOT_BALANCED, EXIT_OK, main
+from builders import BAD_INPUT_TAMPERINGS, tamperings
 
 PLANS = [
     pytest.param("walk", "aqp", id="walk-aqp"),
