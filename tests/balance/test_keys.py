@@ -125,3 +125,14 @@ def test_random_tamperings_are_rejected(kind: str, row: int, size: float, sign: 
         assert error.key in ("mass", "gravity")
         return
     assert not balanced and reasons
+
+
+@pytest.mark.slow
+def test_a_jerk_plans_keys_are_judged() -> None:
+    """fppsca's com_jerk must be the accelerations' differences over dt and its reference the scenario's
+    target: either one changed makes the plan not balanced with that key named."""
+    for key, change in (("com_jerk", 0.5), ("reference", 0.05)):
+        data = copy.deepcopy(plan_data("fpp-walk", "fppsca"))
+        data[key][10][0] += change
+        balanced, reasons = judged("fpp-walk", data)
+        assert not balanced and any(reason.startswith(f"{key} departs") for reason in reasons), key

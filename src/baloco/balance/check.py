@@ -12,7 +12,7 @@ from ..model import Scenario
 from ..trajectory import Discretization, Trajectory
 from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, usable_mask, vector_norm
 from .forces import force_error
-from .keys import filed_rows, match_scenario, row_problems
+from .keys import filed_rows, jerk_problems, match_scenario, row_problems
 from .placement import placement
 
 KINEMATIC_TOLERANCE = 1e-6  # [m], [m/s], [m/s^2]: rows must follow their discretization this closely, each in its unit
@@ -174,7 +174,7 @@ def check_balance(
         tolerance,
         require_forces=require_forces,
         strict_names=not placed.problems,
-    )
+    ) + jerk_problems(scenario, trajectory, KINEMATIC_TOLERANCE)
     usable = usable_mask(contacts.points, contacts.normals, contacts.friction, com, contacts.grasp) & contacts.valid
     demand = scenario.mass * (scenario.gravity[None, :] - trajectory.com_acceleration)
     alpha = np.zeros(contacts.valid.shape)

@@ -227,6 +227,30 @@ def row_problems(
     return tuple(problems)
 
 
+def jerk_problems(scenario: Scenario, trajectory: Trajectory, tolerance: float) -> tuple[str, ...]:
+    """What is wrong with a jerk plan's keys (``com_jerk``, ``reference``) on ``scenario``: the jerks must be
+    the accelerations' differences over dt (``tolerance`` in [m/s^3]), the reference the scenario's target at
+    every sample (``tolerance`` in [m]). None for a trajectory without them."""
+    plan = trajectory.details.jerk_plan
+    if plan is None:
+        return ()
+    problems = []
+    a = trajectory.com_acceleration
+    jerk = np.diff(a, axis=0) / trajectory.dt
+    if plan.com_jerk.shape != jerk.shape:
+        problems.append(f"com_jerk has {len(plan.com_jerk)} rows, expected {len(jerk)} (one per interval)")
+    elif (miss := float(np.abs(plan.com_jerk - jerk).max(initial=0.0))) > tolerance:
+        problems.append(f"com_jerk departs from the accelerations' differences over dt by {miss:.3g} m/s^3")
+    target = scenario.target(scenario.times)
+    if target is not None and plan.reference.shape == target.shape:
+        miss = float(np.abs(plan.reference - target).max(initial=0.0))
+        if miss > tolerance:
+            problems.append(f"reference departs from the scenario's target by {miss * 1e3:.3g} mm")
+    elif target is not None:
+        problems.append(f"reference has {len(plan.reference)} rows, expected {len(target)} (one per sample)")
+    return tuple(problems)
+
+
 def times_text(times: Sequence[float] | NDArray[np.float64]) -> str:
     """``t = 0.1, 0.2 and 3 more s``: the times of a reason, the first :data:`SHOWN_TIMES` of them."""
     shown = ", ".join(f"{t:g}" for t in list(times)[:SHOWN_TIMES])
