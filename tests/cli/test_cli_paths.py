@@ -131,9 +131,11 @@ def test_mpc_with_a_push_reports_the_fall_first_and_names_the_push_rows(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """`mpc walk-hand --push 2.25:0,-20,0`: the first line says whether it fell, the next that the push
-    period's row (its acceleration holds the impulse) is the one not balanced."""
+    period's row (its acceleration holds the impulse) is the one not balanced, not counted against the task:
+    the robot survives, the task is done and the command exits 0."""
     assert main(["mpc", "walk-hand", "--push", "2.25:0,-20,0", "--out", str(tmp_path / "m.json")]) == EXIT_OK
     lines = capsys.readouterr().out.splitlines()
     assert "survived" in lines[0] or "FELL" in lines[0]
     assert "rows" not in lines[0]
-    assert "include the push impulses" in lines[1] and "1 push row(s)" in lines[1]
+    assert "include the impulse" in lines[1] and "1 push row(s), 1 of them not balanced" in lines[1]
+    assert "every other row balanced" in lines[1] and "  task: done" in lines

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from typing import Any
 
 import numpy as np
@@ -193,12 +194,17 @@ def test_closed_loop_recovers_where_open_loop_falls() -> None:
     assert mpc.replay(scenario, plan, disturbances, settle=0.5).fell
 
 
-def test_cli_mpc_writes_the_closed_loop(tmp_path: Any) -> None:
-    """`baloco mpc` writes a trajectory file with the closed_loop block and exits 0 even after a fall."""
+def test_cli_mpc_writes_the_closed_loop_and_a_fall_exits_3(tmp_path: Any, capsys: pytest.CaptureFixture[str]) -> None:
+    """`baloco mpc` writes a trajectory file with the closed_loop block after a fall, exits 3 (not done)
+    and prints the fall's criterion with its numbers as the task's reason."""
     path = tmp_path / "short.yaml"
     path.write_text(__import__("json").dumps(SHORT), encoding="utf-8")
     out = tmp_path / "cl.json"
-    assert main(["mpc", str(path), "--horizon", "0.8", "--push", "0.3:0,80,0", "--out", str(out)]) == 0
+    assert main(["mpc", str(path), "--horizon", "0.8", "--push", "0.3:0,80,0", "--out", str(out)]) == 3
+    printed = capsys.readouterr().out
+    assert "task: NOT done" in printed
+    assert re.search(r"the robot fell at t = [\d.]+ s \(uncatchable: .* [\d.]+ mm outside .* [\d.]+ m/s", printed)
+    assert not json.loads(out.read_text(encoding="utf-8"))["task"]["done"]
     block = json.loads(out.read_text(encoding="utf-8"))["closed_loop"]
     assert block["fell"] is True and block["fall_time"] is not None
     assert block["pushes"] == [{"time": 0.3, "impulse": [0.0, 80.0, 0.0]}]

@@ -5,23 +5,27 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 
+import numpy as np
+
 from ..control.mpc import MIN_SWING
+from ..control.records import push_rows
 from ..methods import DEFAULT_METHOD, METHODS
 from ..model import load_scenario
 from ..trajectory import Trajectory
 from .common import (
+    EXIT_NOT_BALANCED,
     EXIT_OK,
     ProgressBar,
     add_horizon,
+    print_task,
     scenario_files,
 )
 from .paths import output_file
 
 
 def cmd_mpc(args: argparse.Namespace) -> int:
-    """Run a scenario in closed loop (receding-horizon control of a simulated robot)."""
-    import numpy as np
-
+    """Run a scenario in closed loop (receding-horizon control of a simulated robot): exit 0 only when the
+    robot survived and the closed-loop task is done (:func:`baloco.control.verdict.closed_loop_task`)."""
     from ..control.mpc import MpcOptions, start
     from ..control.plant import Disturbances, parse_push
 
@@ -41,35 +45,36 @@ def cmd_mpc(args: argparse.Namespace) -> int:
     trajectory = closed.trajectory()
     trajectory.save(out)
     seconds = closed.solve_seconds * 1e3
-    verdict = (
-        f"FELL at t = {closed.fall_time:.2f} s ({closed.fall_reason})" if closed.fell else "survived (did not fall)"
-    )
+    fate = f"FELL at t = {closed.fall_time:.2f} s" if closed.fell else "survived (did not fall)"
     print(
         f"{scenario.name}: mpc {args.method} H = {args.horizon:g} s, "
-        f"{len(closed.periods)} periods of {scenario.dt:g} s: {verdict}"
+        f"{len(closed.periods)} periods of {scenario.dt:g} s: {fate}"
     )
-    print(f"  {_closed_loop_rows(trajectory, [push.time for push in pushes], scenario.dt)}")
+    print(f"  {_closed_loop_rows(trajectory)}")
     print(
         f"  solve per period: median {np.median(seconds):.1f} ms, max {np.max(seconds):.1f} ms; "
         f"subproblems per period: median {np.median(closed.subproblems):g}, max {np.max(closed.subproblems)}"
     )
+    print_task(trajectory.task, trajectory.terminal)
     print(f"  written to {out}")
-    return EXIT_OK
+    return EXIT_OK if not closed.fell and trajectory.task is not None and trajectory.task.done else EXIT_NOT_BALANCED
 
 
-def _closed_loop_rows(trajectory: Trajectory, push_times: list[float], dt: float) -> str:
+def _closed_loop_rows(trajectory: Trajectory) -> str:
     """How the closed loop's rows fare, the rows of the push periods apart (their accelerations hold the impulse)."""
-    bad = list(trajectory.verdict.unbalanced_times)
-    if not push_times:
+    failing = np.isin(trajectory.t[: len(trajectory.com_acceleration)], trajectory.verdict.unbalanced_times)
+    pushed = push_rows(trajectory)
+    if not pushed.any():
         return f"rows {trajectory.status.value}, max residual {trajectory.max_residual:.3g} N"
-    pushed = [t for t in bad if any(t - 1e-9 <= p < t + dt - 1e-9 for p in push_times)]
-    others = [t for t in bad if t not in pushed]
-    shown = ", ".join(f"{t:g}" for t in others[:10]) + (" ..." if len(others) > 10 else "")
-    rest = f"{len(others)} other row(s) not balanced (t = {shown} s)" if others else "every other row balanced"
-    return (
-        f"the closed loop's rows include the push impulses: {len(pushed)} push row(s) not balanced by construction, "
-        f"{rest}; max residual {trajectory.max_residual:.3g} N"
+    others = int(np.count_nonzero(failing & ~pushed))
+    rest = f"{others} other row(s) not balanced (see the task)" if others else "every other row balanced"
+    hit = int(np.count_nonzero(failing & pushed))
+    push = (
+        f"{hit} of them not balanced (their accelerations include the impulse; not counted against the task)"
+        if hit
+        else "balanced"
     )
+    return f"{int(np.count_nonzero(pushed))} push row(s), {push}, {rest}; max residual {trajectory.max_residual:.3g} N"
 
 
 def _add_mpc(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:

@@ -6,7 +6,8 @@
 the same plant.
 
 The closed loop is written as a ``baloco-trajectory/1`` file (see
-:meth:`ClosedLoop.trajectory`) with ``finite-difference`` rows: acceleration
+:meth:`ClosedLoop.trajectory`), judged by the closed-loop task verdict
+(:func:`baloco.control.verdict.closed_loop_task`), with ``finite-difference`` rows: acceleration
 row k is the plant's realized mean acceleration over [t_k, t_k+1] (pushes
 included), so velocity row k is the plant's true velocity at t_k, and the
 position rows integrate them by the finite-difference rule
@@ -20,21 +21,24 @@ offset is stored as ``row_position_offset`` and the true positions as
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..balance import judge
+from ..balance.placement import placement
 from ..exceptions import BalocoError
 from ..methods import DEFAULT_METHOD, solve
+from ..methods.terminal import terminal
 from ..model import Scenario
 from ..model.positions import ContactPositions
 from ..model.timing import PhaseTimes, phase_times, with_phase_times
-from ..trajectory import ClosedLoopDetails, Discretization, Iteration, SolverHistory, Trajectory
+from ..trajectory import ClosedLoopDetails, Discretization, Iteration, SolverHistory, Terminal, Trajectory
 from .controller import Controller, MpcOptions, WindowPlan, command
 from .plant import Disturbances, FallCriterion, PeriodRecord, Plant, State, constant
+from .verdict import closed_loop_task
 from .window import chosen_positions, cut_window, positions_with
 
 
@@ -104,7 +108,9 @@ class ClosedLoop:
         return np.array(rows)
 
     def trajectory(self) -> Trajectory:
-        """The run as a ``baloco-trajectory/1`` trajectory on the scenario's grid, judged by the check.
+        """The run as a ``baloco-trajectory/1`` trajectory on the scenario's grid, judged by the check, with the
+        capturability certificate of its final state (``terminal``) and the closed-loop task verdict
+        (:func:`~baloco.control.verdict.closed_loop_task`).
 
         Raises:
             BalocoError: when the run stopped before the scenario's end.
@@ -145,7 +151,17 @@ class ClosedLoop:
             closed_loop=self.block(row_offset=float(np.max(np.abs(position - true_com[: k + 1])))),
             **placed,
         )
-        return judge(s, trajectory)
+        trajectory = trajectory.with_verdict(replace(trajectory.verdict, terminal=self.certificate(trajectory)))
+        judged = judge(s, trajectory)
+        return judged.with_verdict(replace(judged.verdict, task=closed_loop_task(s, judged)))
+
+    def certificate(self, trajectory: Trajectory) -> Terminal:
+        """The capturability certificate of the closed loop's final state (as for plans,
+        :func:`baloco.methods.terminal.terminal`), on the contacts where and when the run made them; none
+        searched after a fall."""
+        if self.fell:
+            return Terminal(False, None, f"the robot fell at t = {self.fall_time:.2f} s")
+        return terminal(placement(self.scenario, trajectory).scenario, trajectory)
 
     def block(self, row_offset: float | None = None) -> ClosedLoopDetails:
         """The ``closed_loop`` block of the trajectory file (one entry per simulated period)."""

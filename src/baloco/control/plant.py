@@ -331,12 +331,20 @@ class Plant:
             here = self._basis @ position
             outward = here - hull_projection(planar, here)
             distance = float(np.linalg.norm(outward))
-            if distance > self.criterion.margin and float(outward @ (self._basis @ velocity)) >= 0:
-                return f"uncatchable: CoM {distance * 1e3:.0f} mm outside the hull of all remaining contacts"
+            away = float(outward @ (self._basis @ velocity)) / distance if distance > 0 else 0.0
+            if distance > self.criterion.margin and away >= 0:
+                return (
+                    f"uncatchable: the CoM's projection across gravity is {distance * 1e3:.3g} mm outside the "
+                    f"hull of every contact point active now or later (margin {self.criterion.margin * 1e3:g} mm) "
+                    f"and moves away from it at {away:.3g} m/s: no remaining contact can bring it back"
+                )
         height = self._height(t, position)
         if height < self.criterion.height_ratio * self._initial_height:
             ratio, initial = self.criterion.height_ratio, self._initial_height
-            return f"collapse: CoM height {height:.3f} m below {ratio:g} x {initial:.3f} m"
+            return (
+                f"collapse: the CoM is {height:.3f} m above the lowest contact point, below {ratio:g} x its "
+                f"initial {initial:.3f} m = {ratio * initial:.3f} m"
+            )
         return ""
 
 
