@@ -167,3 +167,21 @@ def test_the_fall_message_gives_the_criterion_and_its_numbers() -> None:
     assert "0.4 mm outside" in reason and "0.3 m/s" in reason
     reason = Plant(walk).fall_check(4.4, np.array([0.85, 0.0, 0.25]), np.zeros(3))
     assert reason.startswith("collapse: ") and "0.250 m" in reason and "0.300 m" in reason
+
+
+def test_max_acceleration_bounds_the_rows_but_not_the_push_rows() -> None:
+    """The short step's closed loop judged with max_acceleration just below its largest |a|_inf row is not
+    done, naming max_acceleration; a push declared in that row's period exempts it (its acceleration holds
+    the impulse)."""
+    trajectory = short_closed_loop()
+    peak = np.abs(trajectory.com_acceleration).max(axis=1)
+    row = int(np.argmax(peak))
+    tight = replace(short(), max_acceleration=float(peak[row]) * 0.99)
+    assert int(np.count_nonzero(peak > tight.max_acceleration * (1 + 1e-6))) == 1  # that row only
+    task = closed_loop_task(tight, trajectory)
+    assert not task.done and any(r.startswith("|a| exceeds max_acceleration") for r in task.reasons), task.reasons
+    block = trajectory.details.closed_loop
+    assert block is not None
+    pushed = replace(block, pushes=(Push(float(trajectory.t[row]) + 0.01, np.zeros(3)),))
+    exempt = trajectory.with_(details=replace(trajectory.details, closed_loop=pushed))
+    assert not any(r.startswith("|a| exceeds") for r in closed_loop_task(tight, exempt).reasons)

@@ -5,7 +5,8 @@ A closed loop (``baloco mpc``) is *done* (``task.done`` of its file) only when
 - the robot survived: the plant's fall criterion was never met (``closed_loop.fell``);
 - every acceleration row is balanced except the push rows: a row whose period holds a push includes the
   impulse, an external force the contacts did not exert, so it is named (``task.warnings``) and not counted;
-  the rows are consistent with their discretization and the contacts made where and when the file says;
+  the rows are consistent with their discretization and the contacts made where and when the file says,
+  and they respect ``max_acceleration`` (the push rows apart) and every contact's ``reach``;
 - the final state is capturable: the file carries a stopping continuation (``terminal.stop``, searched by
   :func:`baloco.methods.terminal.terminal` as for plans) that the independent check
   (:func:`baloco.balance.verdict.check_stop`) accepts on the contacts of the last sample;
@@ -23,7 +24,7 @@ from numpy.typing import NDArray
 
 from ..balance import BalanceReport, check_balance
 from ..balance.placement import placement
-from ..balance.verdict import check_stop, final_target, times_text
+from ..balance.verdict import bound_reasons, check_stop, final_target, times_text
 from ..model import Scenario
 from ..trajectory import Task, Trajectory
 from .records import push_rows
@@ -66,6 +67,9 @@ def closed_loop_task(
         warnings.append(push_warning(report, pushed))
     if (report.failing & ~pushed).any():
         reasons.append(unbalanced_reason(trajectory, report, pushed))
+    # the push rows' accelerations hold the impulse: max_acceleration bounds the others (and reach every row)
+    unpushed = np.where(pushed[:, None], 0.0, trajectory.com_acceleration[: len(pushed)])
+    reasons += bound_reasons(placed.scenario, trajectory.with_(com_acceleration=unpushed))
     reasons += _terminal_reasons(placed.scenario, trajectory, report)
     target = final_target(placed.scenario)
     if target is not None:
@@ -92,8 +96,9 @@ def push_warning(report: BalanceReport, pushed: NDArray[np.bool_]) -> str:
 def unbalanced_reason(trajectory: Trajectory, report: BalanceReport, pushed: NDArray[np.bool_]) -> str:
     """The rows outside the push periods that are not balanced, and what the plant did in those periods."""
     rows = report.failing & ~pushed
+    where = "outside the push periods at" if pushed.any() else "at"
     text = (
-        f"not balanced outside the push periods at {times_text(report.times[rows])} (largest residual "
+        f"not balanced {where} {times_text(report.times[rows])} (largest residual "
         f"{float(np.max(report.residuals[rows])):.3g} N, tolerance {report.tolerance:.3g} N)"
     )
     block = trajectory.details.closed_loop
