@@ -184,12 +184,14 @@ def test_grasp_pulls_when_pushing_cannot_hold() -> None:
 
 @pytest.mark.slow
 def test_force_limit_enforced_by_aqp_on_a_foot() -> None:
-    """With max_force = 370 N on the right foot (the weight is 360 N), aqp balances walk with every corner
-    force of that foot at most 370/4 N, recomputed from the multipliers and the points."""
+    """With max_force = 370 N on the right foot (the weight is 360 N), aqp does the task on walk (balanced,
+    converged: its CoM steps all solved) with every corner force of that foot at most 370/4 N, recomputed
+    from the multipliers and the points."""
     scenario = baloco.load_scenario("walk")
     limited = scenario.with_contact(replace(scenario.contact("right_foot"), max_force=370.0))
     trajectory = baloco.solve(limited)
     assert trajectory.is_balanced
+    assert trajectory.task.done, trajectory.task.reasons
     for i, names in enumerate(trajectory.contact_names):
         mine = np.array([n == "right_foot" for n in names], dtype=bool)
         if mine.any():

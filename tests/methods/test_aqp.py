@@ -131,6 +131,36 @@ def test_com_step_with_binding_acceleration_bound_matches_a_dense_qp() -> None:
     assert j1(stepped[1:-1].reshape(-1)) <= dense.fun * (1 + 1e-4) + 1e-6
 
 
+def test_com_step_residual_form_gives_the_quadratic_form_minimiser(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The CoM step's second form (the residual as variables, tried when Clarabel does not solve the quadratic
+    form) has the same minimiser: on a step with a binding |a| <= a_max, J1 of both agree to 1e-6 relative."""
+    from baloco.exceptions import SolverError
+    from baloco.methods.aqp import steps
+
+    scenario = two_feet(end=(0.3, 0.0, 0.6), duration=1.0, max_acceleration=1.5)
+    problem = build(scenario)
+    solver = AqpSolver(problem, AqpOptions(friction_margin=0.0))
+    com = solver.initial_guess()
+    alpha = alpha_step(problem, com, 0.0)
+    quadratic = solver.com_step(alpha, com)
+    real = steps.conic.solve_clarabel
+    forms: list[str] = []
+
+    def first_fails(*args: object) -> np.ndarray:
+        forms.append(str(args[-1]))
+        if len(forms) == 1:
+            raise SolverError("aqp", "forced")
+        return real(*args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(steps.conic, "solve_clarabel", first_fails)
+    residual = solver.com_step(alpha, com)
+    assert forms == ["CoM step SOCP", "CoM step SOCP (residual form)"]
+    assert not isinstance(quadratic, str) and not isinstance(residual, str)
+    j1 = [float(np.sum(problem.residuals(x, alpha) ** 2)) for x in (quadratic, residual)]
+    assert j1[1] == pytest.approx(j1[0], rel=1e-6, abs=1e-6)
+    assert np.max(np.abs(problem.accelerations(residual))) <= 1.5 + 1e-6
+
+
 def test_subproblems_option_solves_exactly_that_many_alternating_steps() -> None:
     """subproblems=N records N subproblems, alternating alpha and CoM steps, alpha first (paper's Fig. 2 = 2)."""
     for n in (1, 2, 5):

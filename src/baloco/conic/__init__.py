@@ -17,7 +17,7 @@ a failure raises :class:`~baloco.exceptions.SolverError`. Behind it:
 It imports nothing from baloco but :mod:`baloco.exceptions`.
 """
 
-from .clarabel_calls import clarabel_cones, clarabel_settings, nonnegative, second_order, solve_clarabel
+from .clarabel_calls import clarabel_cones, clarabel_settings, nonnegative, second_order, solve_clarabel, zero
 from .compiled import compile_kernels, kernel
 from .kkt import StructureError
 from .pattern import compressed
@@ -46,4 +46,5 @@ __all__ = [
     "second_order",
     "solve_clarabel",
     "solve_socp",
+    "zero",
 ]

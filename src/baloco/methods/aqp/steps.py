@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -234,13 +235,12 @@ def conic_com_step(
     residual = sp.kron(sp.identity(3), e, format="csc")
     if terms is not None:
         residual = sp.hstack([residual, -moving_columns(terms, alpha, rows)], format="csc")
-    hessian = 2 * (residual.T @ residual)
     start = np.concatenate([origin.T.reshape(-1), np.zeros(2 * len(w))])
-    linear = 2 * (residual.T @ current.T.reshape(-1))
+    extra_hessian, extra_linear = sp.csc_matrix((total, total)), np.zeros(total)
     if terms is not None and terms.weight > 0:  # rho |w + dw - w_ref|^2
         position = np.concatenate([np.zeros(3 * n), np.ones(2 * len(w))])
-        hessian = hessian + sp.diags(2 * terms.weight * position, format="csc")
-        linear = linear + np.concatenate([np.zeros(3 * n), 2 * terms.weight * (w - terms.preferred).reshape(-1)])
+        extra_hessian = sp.diags(2 * terms.weight * position, format="csc")
+        extra_linear = np.concatenate([np.zeros(3 * n), 2 * terms.weight * (w - terms.preferred).reshape(-1)])
     # a = G u + h per axis
     g = sp.diags([np.ones(n), -2 * np.ones(n), np.ones(r2)], [0, -1, -2], shape=(rows, n)) / dt**2
     h = fixed_accelerations(problem)
@@ -292,16 +292,63 @@ def conic_com_step(
         rhs.append(bounds)
         cones += conic.nonnegative(len(bounds))
     constraints = sp.vstack(blocks, format="csc")
-    step = conic.solve_clarabel(
-        sp.triu(hessian, format="csc"),
-        linear,
+    step = least_squares_socp(
+        LeastSquares(residual, current.T.reshape(-1), extra_hessian, extra_linear),
         constraints,
         np.concatenate(rhs) - constraints @ start,
         cones,
-        NAME,
-        "CoM step SOCP",
     )
     return np.asarray(start[: 3 * n] + step[: 3 * n]).reshape(3, n).T, np.asarray(step[3 * n :]).reshape(-1, 2)
+
+
+@dataclass(frozen=True)
+class LeastSquares:
+    """The objective ||R z + r0||^2 + z' H z / 2 + h' z of a conic step, R and r0 apart from the extra terms."""
+
+    matrix: sp.csc_matrix
+    offset: NDArray[np.float64]
+    extra_hessian: sp.csc_matrix
+    extra_linear: NDArray[np.float64]
+
+
+def least_squares_socp(
+    objective: LeastSquares, constraints: sp.csc_matrix, rhs: NDArray[np.float64], cones: list[Any]
+) -> NDArray[np.float64]:
+    """The minimiser z of ``objective`` subject to rhs - constraints z in ``cones``, by Clarabel.
+
+    First as a quadratic cost, P = 2 R'R + H. Anything but solved is solved again with the residual as
+    variables (min |r|^2 + ..., r = R z + r0 as equality rows): R's entries are about M / dt^2, so P's
+    are about (M / dt^2)^2 (1e8 to 1e11 on the built-ins) against constraint rows of order 1, beyond
+    Clarabel's equilibration (it scales by at most 1e4), and near a step of zero Clarabel can stall there
+    (InsufficientProgress); the residual form leaves P = 2 I on r and R in the rows, which it equilibrates.
+    The first form is kept for every step it solves, whose plans it has always made.
+
+    Raises:
+        SolverError: when Clarabel solves neither form.
+    """
+    r, r0 = objective.matrix, objective.offset
+    hessian = 2 * (r.T @ r) + objective.extra_hessian
+    linear = 2 * (r.T @ r0) + objective.extra_linear
+    try:
+        return conic.solve_clarabel(
+            sp.triu(hessian, format="csc"), linear, constraints, rhs, cones, NAME, "CoM step SOCP"
+        )
+    except SolverError:
+        pass
+    m, total = r.shape
+    eye = sp.identity(m, format="csc")
+    solution = conic.solve_clarabel(
+        sp.triu(sp.block_diag([objective.extra_hessian, 2 * eye], format="csc"), format="csc"),
+        np.concatenate([objective.extra_linear, np.zeros(m)]),
+        sp.vstack(
+            [sp.hstack([r, -eye]), sp.hstack([constraints, sp.csc_matrix((constraints.shape[0], m))])], format="csc"
+        ),
+        np.concatenate([-r0, rhs]),
+        conic.zero(m) + cones,
+        NAME,
+        "CoM step SOCP (residual form)",
+    )
+    return solution[:total]
 
 
 def moving_columns(terms: RegionTerms, alpha: NDArray[np.float64], rows: int) -> sp.csc_matrix:
