@@ -37,15 +37,32 @@ def _equal(a: Any, b: Any) -> bool:
 def _roundtrip(scenario: baloco.Scenario, folder: Path) -> baloco.Scenario:
     path = folder / "s.yaml"
     baloco.save_scenario(scenario, path)
-    loaded = baloco.load_scenario(path)
-    return dataclasses.replace(loaded, source=scenario.source)
+    return baloco.load_scenario(path)
 
 
-@pytest.mark.parametrize("name", [n for n in builtin_names() if "romeo" not in n])
+@pytest.mark.parametrize("name", builtin_names())
 def test_builtin_round_trip(name: str, tmp_path: Path) -> None:
-    """Every built-in scenario saved with save_scenario loads back to a field-by-field equal scenario."""
+    """Every built-in scenario saved with save_scenario loads back to a scenario that is ``==`` to it (with
+    the same hash), as the field-by-field comparison finds (the source aside, which is where it came from)."""
     scenario = baloco.load_scenario(name)
-    assert _equal(_roundtrip(scenario, tmp_path), scenario)
+    loaded = _roundtrip(scenario, tmp_path)
+    assert loaded == scenario and hash(loaded) == hash(scenario)
+    if scenario.robot is not None:  # the same robot, its relative paths read from another folder
+        loaded = dataclasses.replace(loaded, robot=scenario.robot)
+    assert _equal(dataclasses.replace(loaded, source=scenario.source), scenario)
+
+
+def test_scenarios_differing_in_one_array_value_are_not_equal() -> None:
+    """``==`` compares arrays by value: moving one phase by 1 mm, or the initial CoM by 1e-12 m, makes the
+    scenario unequal; an equal copy built anew is equal, and ``==`` never raises."""
+    scenario = baloco.load_scenario("walk")
+    phase = scenario.contact("left_foot").phases[1]
+    moved = scenario.move_phase("left_foot", 1, position=phase.position + np.array([0.001, 0.0, 0.0]))
+    assert moved != scenario and scenario != moved
+    nudged = dataclasses.replace(scenario, initial_position=scenario.initial_position + [0.0, 0.0, 1e-12])
+    assert nudged != scenario
+    assert dataclasses.replace(scenario, initial_position=list(scenario.initial_position)) == scenario
+    assert scenario != "walk"
 
 
 coordinate = st.floats(-5.0, 5.0, allow_nan=False)
@@ -96,11 +113,14 @@ def scenarios(draw: st.DrawFn) -> baloco.Scenario:
 @pytest.mark.slow
 @given(scenarios())
 def test_builder_round_trip(scenario: baloco.Scenario) -> None:
-    """Any scenario the builder accepts, written by save_scenario and read by the YAML reader, is equal to it."""
+    """Any scenario the builder accepts, written by save_scenario and read by the YAML reader, is ``==`` to it
+    (same hash), as the field-by-field comparison finds (README: it loads back to an equal scenario)."""
     import tempfile
 
     with tempfile.TemporaryDirectory() as folder:
-        assert _equal(_roundtrip(scenario, Path(folder)), scenario)
+        loaded = _roundtrip(scenario, Path(folder))
+    assert loaded == scenario and hash(loaded) == hash(scenario)
+    assert _equal(dataclasses.replace(loaded, source=scenario.source), scenario)
 
 
 def test_builder_errors_match_the_parser() -> None:
@@ -132,6 +152,18 @@ def test_move_phase_moves_the_contact_points() -> None:
     assert np.array_equal(after.points[~mine], before.points[~mine])
     with pytest.raises(ScenarioError, match=r"contacts\[0\]\.phases\[1\]"):
         scenario.move_phase("left_foot", 1, end=-1.0)
+
+
+@pytest.mark.parametrize("index", [3, -4, 10])
+def test_move_phase_with_no_such_phase_is_a_scenario_error(index: int) -> None:
+    """move_phase with an index outside the contact's phases raises ScenarioError (not IndexError) with the
+    scenario's source, the key contacts[j].phases and the valid range; left_foot of walk has 3 phases."""
+    scenario = baloco.load_scenario("walk")
+    assert len(scenario.contact("left_foot").phases) == 3
+    with pytest.raises(ScenarioError) as error:
+        scenario.move_phase("left_foot", index, position=[0.0, 0.0, 0.0])
+    assert (error.value.source, error.value.key) == ("builtin:walk", "contacts[0].phases")
+    assert "[-3, 3)" in error.value.expected and repr(index) in error.value.expected
 
 
 @pytest.mark.slow

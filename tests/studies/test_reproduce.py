@@ -269,3 +269,16 @@ def test_stairs_section_agrees_with_fresh_solves(run: tuple[Path, list[str]], re
             prefix = next((k for k, ok in enumerate(balanced) if not ok), len(balanced))
             expected = grid.heights[prefix - 1] if prefix else None
             assert found[method]["hand" if hand else "no hand"][f"{length:g}"] == expected
+
+
+@pytest.mark.parametrize("repeats", [0, -3])
+def test_reproduce_refuses_fewer_than_one_repeat_as_an_option_error(repeats: int, tmp_path: Path) -> None:
+    """reproduce(repeats < 1) raises OptionError (a BalocoError) naming the option and the value given, before
+    it writes anything."""
+    from baloco.exceptions import OptionError
+    from baloco.studies.reproduce import reproduce
+
+    with pytest.raises(OptionError) as error:
+        reproduce(tmp_path / "out", repeats=repeats)
+    assert error.value.option == "repeats" and str(repeats) in error.value.expected
+    assert not (tmp_path / "out").exists()

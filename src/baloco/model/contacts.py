@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
+from .equality import ValueEquality
 from .geometry import rectangle_axes
 from .regions import ContactRegion, Foothold, foothold
 from .values import (
@@ -48,8 +49,8 @@ def _set(obj: object, name: str, value: Any) -> None:
     object.__setattr__(obj, name, value)
 
 
-@dataclass(frozen=True)
-class Shape:
+@dataclass(frozen=True, eq=False)
+class Shape(ValueEquality):
     """Contact points of a contact, relative to a phase's position.
 
     Validated on construction; errors name the format's keys below the shape
@@ -87,8 +88,8 @@ class Shape:
         return 1 if self.offsets is None else len(self.offsets)
 
 
-@dataclass(frozen=True)
-class Phase:
+@dataclass(frozen=True, eq=False)
+class Phase(ValueEquality):
     """One interval during which a contact is made at a fixed place.
 
     Validated on construction (array-likes are coerced); errors name the
@@ -155,8 +156,8 @@ class Phase:
         return self.end is None or t < self.end - TIME_EPS
 
 
-@dataclass(frozen=True)
-class Contact:
+@dataclass(frozen=True, eq=False)
+class Contact(ValueEquality):
     """A robot body (foot, hand) that touches the environment in phases.
 
     Validated on construction; errors name the format's keys of a contact

@@ -11,6 +11,8 @@ from collections.abc import Mapping
 from dataclasses import replace
 from typing import Any
 
+import numpy as np
+
 from ..exceptions import ScenarioError
 from .contacts import Contact
 from .values import within
@@ -45,14 +47,19 @@ def moved_phase(
 
     Raises:
         KeyError: when there is no such contact.
-        IndexError: when the contact has no phase ``index``.
-        ScenarioError: when a changed value or the phases it makes break the format's rules.
+        ScenarioError: at ``contacts[j].phases`` when the contact has no phase ``index``; when a changed
+            value or the phases it makes break the format's rules.
     """
     contact = named(contacts, name)
-    if not -len(contact.phases) <= index < len(contact.phases):
-        raise IndexError(f"contact {name!r} has {len(contact.phases)} phase(s), no phase {index}")
-    phase = contact.phases[index]
     j = contacts.index(contact)
+    count = len(contact.phases)
+    if isinstance(index, bool) or not isinstance(index, int | np.integer) or not -count <= index < count:
+        raise ScenarioError(
+            source,
+            f"contacts[{j}].phases",
+            f"expected a phase index in [{-count}, {count}) (contact {name!r} has {count} phase(s)), got {index!r}",
+        )
+    phase = contact.phases[index]
     try:
         moved = replace(phase, **changes)
     except ScenarioError as error:

@@ -9,11 +9,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
+from .equality import ValueEquality
 from .values import IN_MEMORY, SLACK, TIME, WEIGHT, number, shown, vector
 
 
-@dataclass(frozen=True)
-class Reference:
+@dataclass(frozen=True, eq=False)
+class Reference(ValueEquality):
     """Piecewise-linear reference CoM trajectory x_r(t), held constant outside.
 
     Validated on construction; errors name ``reference.waypoints[k].t`` and
@@ -55,8 +56,8 @@ class Reference:
         return out[0] if np.ndim(t) == 0 else out
 
 
-@dataclass(frozen=True)
-class Weights:
+@dataclass(frozen=True, eq=False)
+class Weights(ValueEquality):
     """Weights of the Section 4 objective J2 and of the FPP-SCA slack penalty (validated; keys ``weights.*``)."""
 
     tracking: float = 1.0  # Q1

@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
+from .equality import ValueEquality
 from .geometry import tangent_bases
 from .values import COORDINATE, IN_MEMORY, Bound, number, vectors
 
@@ -28,8 +29,8 @@ MIN_AREA = 1e-10  # [m^2] smallest polygon area (below: degenerate, e.g. colline
 INSIDE_TOLERANCE = 1e-6  # [m] how far a chosen position's shape may poke past its inset region (the check's)
 
 
-@dataclass(frozen=True)
-class ContactRegion:
+@dataclass(frozen=True, eq=False)
+class ContactRegion(ValueEquality):
     """A convex polygon of vertices on one plane, with the margin the contact's shape keeps from its edges.
 
     Validated on construction; errors name the phase's keys ``region``, ``region[k]`` and ``region_margin``.

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import ScenarioError
+from .equality import ValueEquality
 from .values import shown, text, vector
 
 EXTRA_HINT = "pip install 'baloco[robot]'"
@@ -33,15 +34,15 @@ BUILTIN_ROBOTS: dict[str, BuiltinRobot] = {
 }
 
 
-@dataclass(frozen=True)
-class ContactFrameSpec:
+@dataclass(frozen=True, eq=False)
+class ContactFrameSpec(ValueEquality):
     """Where a scenario contact sits on the robot: a frame of the URDF and an offset in that frame [m]."""
 
     frame: str
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RobotSpec:
     """The robot a scenario names (``robot.model`` or ``robot.urdf``), not yet loaded.
 
@@ -65,6 +66,26 @@ class RobotSpec:
     def name(self) -> str:
         """The robot's name: the built-in name, or the URDF file's stem."""
         return self.model if self.model is not None else Path(str(self.urdf)).stem
+
+    def identity(self) -> tuple[Any, ...]:
+        """What names the robot: the model, the files (relative paths taken from ``base_dir``, so the same
+        robot read from two folders is the same) and the contact frames; equality and hash compare it."""
+
+        def placed(path: str | None) -> str | None:
+            if path is None or path.startswith("package://"):
+                return path
+            return str((Path(self.base_dir) / path).resolve())
+
+        frames = tuple(sorted(self.contact_frames.items()))
+        return self.model, placed(self.urdf), tuple(placed(p) for p in self.package_dirs), placed(self.srdf), frames
+
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        return self.identity() == other.identity()  # type: ignore[attr-defined]
+
+    def __hash__(self) -> int:
+        return hash(self.identity())
 
 
 def example_robot_data_dir() -> Path | None:

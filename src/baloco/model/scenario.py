@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from ..exceptions import ScenarioError
 from .contacts import Contact
 from .edit import moved_phase, named, with_contact
+from .equality import ValueEquality
 from .positions import ContactPositions, fixed_at, positions_from
 from .reference import Reference, Weights
 from .robot_spec import RobotSpec
@@ -26,8 +27,8 @@ from .values import DEFAULT_GRAVITY, IN_MEMORY, within
 from .views import ContactViews
 
 
-@dataclass(frozen=True)
-class Scenario(ContactViews):
+@dataclass(frozen=True, eq=False)
+class Scenario(ContactViews, ValueEquality):
     """A CoM planning problem: robot, time grid, boundary conditions, contacts.
 
     Validated on construction by the rules of a scenario file (docs/formats.md),
@@ -73,7 +74,7 @@ class Scenario(ContactViews):
     reference: Reference | None = None
     weights: Weights = field(default_factory=Weights)
     description: str = ""
-    source: str = "<memory>"
+    source: str = field(default="<memory>", compare=False)
     robot: RobotSpec | None = None
     final_velocity: NDArray[np.float64] | None = None
     final_acceleration: NDArray[np.float64] | None = None
@@ -179,7 +180,8 @@ class Scenario(ContactViews):
 
         Raises:
             KeyError: when there is no such contact.
-            IndexError: when the contact has no phase ``index``.
+            ScenarioError: at ``contacts[j].phases`` when the contact has no phase ``index`` (its data: the
+                scenario's source, that key, the valid range).
         """
         changes = {
             key: value for key, value in (("position", position), ("start", start), ("yaw", yaw)) if value is not None

@@ -69,10 +69,10 @@ def reproduce(
         The path of ``results.md``.
 
     Raises:
-        OptionError: when ``out_dir`` holds other files than a previous run's.
+        OptionError: when ``out_dir`` holds other files than a previous run's, or ``repeats`` is below 1.
     """
     if repeats < 1:
-        raise ValueError(f"repeats must be at least 1, got {repeats}")
+        raise OptionError("repeats", f"expected a whole number of timed solves >= 1, got {repeats!r}")
     report: Progress = progress if progress is not None else (lambda _line: None)
     final = Path(out_dir)
     if final.exists() and (not final.is_dir() or (any(final.iterdir()) and not (final / "results.md").exists())):
