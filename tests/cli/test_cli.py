@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
@@ -62,6 +63,50 @@ def test_unbalanceable_scenario_exits_3_and_still_writes_the_file(tmp_path: Path
     data = json.loads(out.read_text())
     assert data["status"] == "not_balanced"
     assert len(data["balance"]["unbalanced_times"]) > 0
+
+
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_flight_below_g_exits_3_with_the_reason_and_writes_the_file(
+    method: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A jump whose max_acceleration (5 m/s^2) is below g in flight is a task that cannot be done, not bad
+    input: `baloco solve` exits 3, says why on its output, and writes the file with task.done false and that
+    reason."""
+    data = yaml.safe_load(baloco.model.builtin_text("jump"))
+    data["com"]["max_acceleration"] = 5.0
+    path = tmp_path / "low.yaml"
+    path.write_text(yaml.safe_dump(data))
+    out = tmp_path / "low.json"
+    assert main(["solve", str(path), "--method", method, "--out", str(out)]) == EXIT_NOT_BALANCED
+    printed = capsys.readouterr()
+    assert "the task cannot be done" in printed.out + printed.err
+    written = json.loads(out.read_text())
+    assert written["task"]["done"] is False
+    assert any("the task cannot be done" in reason for reason in written["task"]["reasons"])
+
+
+@pytest.mark.parametrize(
+    ("edit", "key"),
+    [
+        (lambda d: d["contacts"][0].__setitem__("friction", None), "contacts[0].friction"),
+        (lambda d: d["contacts"][1].__setitem__("name", "right\u202efoot"), "contacts[1].name"),
+        (lambda d: d["contacts"][1].__setitem__("name", "right\x00foot"), "contacts[1].name"),
+    ],
+)
+def test_null_friction_and_control_characters_in_names_exit_2_with_the_key(
+    edit: Any, key: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`friction: null` and a contact name with NUL or a right-to-left override (written as JSON escapes)
+    make `baloco solve` exit 2 with the file and the key path, no traceback, and no file written."""
+    data = yaml.safe_load(baloco.model.builtin_text("walk"))
+    edit(data)
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    out = tmp_path / "bad-out.json"
+    assert main(["solve", str(path), "--out", str(out), "--quiet"]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert f"{path}: {key}" in err and "Traceback" not in err
+    assert not out.exists()
 
 
 def test_check_flags_a_tampered_trajectory(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -156,3 +156,20 @@ def test_every_baloco_exception_derives_from_balocoerror() -> None:
                 found.append(value)
     assert PaperFacetsError in found and SolverError in found
     assert all(issubclass(cls, BalocoError) for cls in found), [c for c in found if not issubclass(c, BalocoError)]
+
+
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_a_task_that_cannot_be_done_is_not_planned_and_not_done_with_the_reason(method: str) -> None:
+    """jump with max_acceleration 5 m/s^2 (flight needs a = g): solve plans nothing (no subproblem), returns
+    a trajectory on the scenario's grid, solver_failed, whose task is not done with the scenario's reason;
+    an unknown option is still refused first."""
+    scenario = dataclasses.replace(baloco.load_scenario("jump"), max_acceleration=5.0)
+    trajectory = baloco.solve(scenario, method=method)
+    assert trajectory.solver.iterations == ()
+    assert trajectory.solver.termination is baloco.Termination.SOLVER_FAILED
+    assert not trajectory.task.done
+    assert scenario.infeasibility is not None
+    assert any(scenario.infeasibility in reason for reason in trajectory.task.reasons)
+    assert len(trajectory.com) == scenario.num_intervals + 1
+    with pytest.raises(OptionError):
+        baloco.solve(scenario, method=method, no_such_option=1)

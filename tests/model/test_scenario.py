@@ -651,3 +651,70 @@ def test_straight_line_and_target_follow_their_definitions() -> None:
     tracked = load_scenario("fpp-walk")
     assert tracked.reference is not None
     np.testing.assert_allclose(tracked.target(2.0), tracked.reference.at(2.0))
+
+
+def test_flight_with_max_acceleration_below_g_is_a_valid_scenario_whose_task_cannot_be_done() -> None:
+    """jump with max_acceleration 5 m/s^2 parses (the format allows it: a task, not bad input), and its
+    infeasibility names the first flight sample, found from the phases independently: the first t_i >= t_1
+    at which no contact's phase is active."""
+    data = yaml.safe_load(builtin_text("jump"))
+    data["com"]["max_acceleration"] = 5.0
+    scenario = parse_scenario(data, "low.yaml")
+    times = np.arange(1, round(scenario.duration / scenario.dt) + 1) * scenario.dt
+    active = [any(p.is_active(t) for c in scenario.contacts for p in c.phases) for t in times]
+    first = float(times[active.index(False)])
+    reason = scenario.infeasibility
+    assert reason is not None and f"first at t = {first:g} s" in reason and "5 m/s^2" in reason
+    assert load_scenario("jump").infeasibility is None  # 5 m/s^2 below g in flight is the only trigger
+    data["com"]["max_acceleration"] = 9.81
+    assert parse_scenario(data, "g.yaml").infeasibility is None
+
+
+@pytest.mark.parametrize(
+    ("edit", "key"),
+    [
+        (lambda d: d["contacts"][0].__setitem__("friction", None), "contacts[0].friction"),
+        (lambda d: d["contacts"][1]["phases"][0].__setitem__("friction", None), "contacts[1].phases[0].friction"),
+        (lambda d: d["contacts"][0].__setitem__("max_force", None), "contacts[0].max_force"),
+        (lambda d: d["contacts"][0].__setitem__("reach", None), "contacts[0].reach"),
+        (lambda d: d["com"].__setitem__("initial_acceleration", None), "com.initial_acceleration"),
+        (lambda d: d["com"].__setitem__("final_position", None), "com.final_position"),
+    ],
+)
+def test_null_for_a_key_is_bad_input_at_that_key(edit: Callable[[dict[str, Any]], None], key: str) -> None:
+    """The format defines no null: `friction: null` (mu > 0 expected; absent means no limit), and null for
+    any other key but a phase's end, is a ScenarioError at that key, not read as the key left out."""
+    data = yaml.safe_load(builtin_text("walk"))
+    edit(data)
+    with pytest.raises(ScenarioError) as error:
+        parse_scenario(data, "null.yaml")
+    assert (error.value.source, error.value.key) == ("null.yaml", key)
+    assert "got null" in error.value.expected
+
+
+def test_a_phase_end_of_null_is_the_horizon_end() -> None:
+    """`end: null` stays the horizon's end (as `contact_times` writes it), the one null the format reads."""
+    data = yaml.safe_load(builtin_text("walk"))
+    data["contacts"][0]["phases"][-1]["end"] = None
+    assert parse_scenario(data, "end.yaml") == load_scenario("walk")
+
+
+@pytest.mark.parametrize("char", ["\x00", "\n", "\x1b", "\u202e", "\u200f", "\u2028", "\ufeff"])
+@pytest.mark.parametrize("where", ["start", "middle", "end"])
+def test_a_contact_name_with_a_control_character_is_bad_input(char: str, where: str) -> None:
+    """A contact name holding a control, format or line-separator character (NUL, ESC, a right-to-left
+    override or mark, U+2028, a BOM) anywhere is a ScenarioError at contacts[j].name naming its code point;
+    so is the scenario's name; printable Unicode (é, 足) is accepted."""
+    name = {"start": char + "foot", "middle": "fo" + char + "ot", "end": "foot" + char}[where]
+    data = yaml.safe_load(builtin_text("walk"))
+    data["contacts"][1]["name"] = name
+    with pytest.raises(ScenarioError) as error:
+        parse_scenario(data, "names.yaml")
+    assert error.value.key == "contacts[1].name" and f"U+{ord(char):04X}" in error.value.expected
+    data["contacts"][1]["name"] = "walk"
+    data["name"] = name
+    with pytest.raises(ScenarioError) as error:
+        parse_scenario(data, "names.yaml")
+    assert error.value.key == "name"
+    data["name"], data["contacts"][1]["name"] = "pied-é", "右足"
+    assert parse_scenario(data, "names.yaml").contacts[1].name == "右足"

@@ -6,11 +6,14 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Any
 
+import numpy as np
+
 from ..balance import judge
 from ..exceptions import UnsupportedError
 from ..model import ComLimits, Scenario
 from ..model.com_limits import check_com_limits
-from ..trajectory import Trajectory
+from ..trajectory import Discretization, SolverHistory, Termination, Trajectory
+from ..trajectory.integrator import integrate
 from .registry import DEFAULT_METHOD, get
 from .terminal import terminal as certificate
 from .warm import COLD, WarmStart
@@ -36,8 +39,10 @@ def solve(
     state to rest on the last sample's contacts (:mod:`baloco.methods.terminal`); without one the task is
     not done, and the contact warnings are left out (a receding-horizon window skips both,
     ``terminal=False``). A solve whose solver fails still returns its last iterate, with ``termination``
-    ``solver_failed`` and the reason in ``message``. On a scenario with regions the trajectory records
-    where the method made each region phase (``contact_positions``); the certificate and the check use them.
+    ``solver_failed`` and the reason in ``message``; so does a scenario whose task cannot be done
+    (:attr:`~baloco.model.Scenario.infeasibility`), for which nothing is planned (:func:`unplanned`). On a
+    scenario with regions the trajectory records where the method made each region phase
+    (``contact_positions``); the certificate and the check use them.
 
     Raises:
         OptionError: for an unknown method or option, or a bad option value.
@@ -50,8 +55,34 @@ def solve(
         raise UnsupportedError(
             chosen.name, "force limits", "its plans do not bound the contact forces (max_force) nor let points pull"
         )
+    impossible = scenario.infeasibility
+    if impossible is not None:
+        chosen.parse(options)
+        return judge(scenario, unplanned(scenario, chosen.name, impossible), warn=terminal, limits=limits)
     planned = chosen.plan(scenario, limits, warm_start or COLD, **options)
     if terminal:
         placed = scenario if planned.contact_positions is None else scenario.with_positions(planned.contact_positions)
         planned = planned.with_verdict(replace(planned.verdict, terminal=certificate(placed, planned)))
     return judge(scenario, planned, warn=terminal, limits=limits)
+
+
+def unplanned(scenario: Scenario, method: str, reason: str) -> Trajectory:
+    """The trajectory of a task that cannot be done (``reason``): nothing planned, the zero-jerk motion from the
+    initial state, ``solver_failed`` with the reason in its message, so that the verdict says why."""
+    start = scenario.initial_acceleration
+    if start is None:
+        start = scenario.gravity if scenario.contact_sets[0].is_flight else np.zeros(3)
+    initial = np.stack([scenario.initial_position, scenario.initial_velocity, start])
+    com, velocity, acceleration = integrate(initial, np.zeros((scenario.num_intervals, 3)), scenario.dt)
+    return Trajectory.planned(
+        scenario,
+        method,
+        Discretization.JERK,
+        com=com,
+        com_velocity=velocity,
+        com_acceleration=acceleration,
+        alpha=[np.zeros(s.size) for s in scenario.contact_sets],
+        solver=SolverHistory(
+            (), Termination.SOLVER_FAILED, f"not planned: {reason}; the trajectory is the zero-jerk motion", 0.0
+        ),
+    )

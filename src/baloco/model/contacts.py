@@ -195,7 +195,7 @@ class Contact(ValueEquality):
     footholds: tuple[Foothold | None, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        text(self.name, "name", non_empty=True)
+        text(self.name, "name", non_empty=True, printable=True)
         if not isinstance(self.shape, Shape):
             raise ScenarioError(IN_MEMORY, "shape", f"expected a Shape, got {type(self.shape).__name__}")
         _set(self, "normal", unit_normal(self.normal, "normal"))

@@ -65,6 +65,10 @@ def _schema_error(error: jsonschema.ValidationError, source: str) -> ScenarioErr
         missing = [k for k in schema.get("required", []) if k not in instance]
         wanted = _describe(schema.get("properties", {}).get(missing[0], {}))
         return ScenarioError(source, key_path([*path, missing[0]]), f"required key is missing; expected {wanted}")
+    if validator == "not" and instance is None:  # the format defines no null; absent keys have their defaults
+        return ScenarioError(
+            source, key_path(path), f"expected {_describe(schema)}, got null (leave the key out for its default)"
+        )
     if validator in ("minProperties", "maxProperties"):
         options = " | ".join(sorted(schema.get("properties", {})))
         return ScenarioError(source, key_path(path), f"expected exactly one of: {options}")

@@ -22,7 +22,7 @@ from .equality import ValueEquality
 from .positions import ContactPositions, fixed_at, positions_from
 from .reference import Reference, Weights
 from .robot_spec import RobotSpec
-from .validate import check_flight, checked_fields
+from .validate import checked_fields, flight_infeasibility
 from .values import DEFAULT_GRAVITY, IN_MEMORY, within
 from .views import ContactViews
 
@@ -83,7 +83,6 @@ class Scenario(ContactViews, ValueEquality):
         try:
             for name, value in checked_fields(vars(self)).items():
                 object.__setattr__(self, name, value)
-            check_flight(self.gravity, self.max_acceleration, self.times[1:], self.contact_sets[1:])
         except ScenarioError as error:
             if self.source == IN_MEMORY:
                 raise
@@ -204,6 +203,13 @@ class Scenario(ContactViews, ValueEquality):
             ScenarioError: at ``contact_positions.NAME`` for an unknown contact or a wrong number of positions.
         """
         return replace(self, contacts=fixed_at(self.contacts, positions_from(positions), which))
+
+    @property
+    def infeasibility(self) -> str | None:
+        """Why no plan can do this scenario's task, ``None`` when nothing in the scenario alone says so: a flight
+        sample (t_1..t_K, and t_0 when the initial acceleration is free) with ``max_acceleration`` below g."""
+        first = 0 if self.initial_acceleration is None else 1
+        return flight_infeasibility(self.gravity, self.max_acceleration, self.times[first:], self.contact_sets[first:])
 
     def straight_line(self, t: NDArray[np.float64] | float) -> NDArray[np.float64] | None:
         """The line from the initial to the final position at constant speed over the duration, held

@@ -46,7 +46,7 @@ def checked_fields(fields: Mapping[str, Any]) -> dict[str, Any]:
     """
     text(fields["source"], "source", non_empty=True)
     out: dict[str, Any] = {
-        "name": text(fields["name"], "name", non_empty=True),
+        "name": text(fields["name"], "name", non_empty=True, printable=True),
         "description": text(fields["description"], "description", non_empty=False),
         "mass": number(fields["mass"], "robot.mass", MASS),
     }
@@ -120,26 +120,23 @@ def check_contacts(contacts: Sequence[Contact], dt: float, duration: float) -> N
                 raise ScenarioError(IN_MEMORY, key, reason)
 
 
-def check_flight(
+def flight_infeasibility(
     gravity: NDArray[np.float64],
     max_acceleration: float,
     times: NDArray[np.float64],
     contact_sets: Sequence[ContactSet],
-) -> None:
-    """In flight a = g exactly: a ``max_acceleration`` below g's largest component makes a task with a flight
-    sample (among ``times`` t_1..t_K and their ``contact_sets``) infeasible.
-
-    Raises:
-        ScenarioError: at ``com.max_acceleration``.
-    """
+) -> str | None:
+    """Why no plan can do a task with a flight sample among ``times`` (and their ``contact_sets``), ``None``
+    when nothing says so: in flight a = g exactly, so a ``max_acceleration`` below g's largest component
+    cannot be met there. The format allows it (a task, not bad input): :func:`baloco.methods.solve` plans
+    nothing and reports the task not done with this reason (:attr:`Scenario.infeasibility`)."""
     needed = float(np.max(np.abs(gravity)))
     if needed <= max_acceleration:
-        return
+        return None
     flight = [float(t) for t, contacts in zip(times, contact_sets, strict=True) if contacts.is_flight]
-    if flight:
-        raise ScenarioError(
-            IN_MEMORY,
-            "com.max_acceleration",
-            f"expected at least {needed:g} m/s^2: in flight (first at t = {flight[0]:g} s) the CoM falls with "
-            f"a = g, so max_acceleration {max_acceleration:g} m/s^2 makes the task infeasible",
-        )
+    if not flight:
+        return None
+    return (
+        f"the task cannot be done: in flight (first at t = {flight[0]:g} s) the CoM falls with a = g, and "
+        f"com.max_acceleration {max_acceleration:g} m/s^2 is below g's largest component {needed:g} m/s^2"
+    )

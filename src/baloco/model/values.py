@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import reprlib
+import unicodedata
 from dataclasses import dataclass
 from typing import Any
 
@@ -199,8 +200,18 @@ def unit_normal(value: Any, key: str, source: str = IN_MEMORY) -> NDArray[np.flo
     return normal / norm
 
 
-def text(value: Any, key: str, non_empty: bool, source: str = IN_MEMORY) -> str:
-    """``value`` as a string (non-empty when asked)."""
+def text(value: Any, key: str, non_empty: bool, source: str = IN_MEMORY, printable: bool = False) -> str:
+    """``value`` as a string (non-empty when asked; with ``printable``, a name: no control, format or
+    separator character, such as NUL, a newline or a right-to-left override)."""
     if not isinstance(value, str) or (non_empty and not value):
         raise ScenarioError(source, key, f"expected a {'non-empty ' if non_empty else ''}string, got {shown(value)}")
+    if printable:
+        for index, char in enumerate(value):
+            if unicodedata.category(char)[0] == "C" or unicodedata.category(char) in ("Zl", "Zp"):
+                raise ScenarioError(
+                    source,
+                    key,
+                    f"expected a name of printable characters, got {shown(value)}: U+{ord(char):04X} "
+                    f"({unicodedata.name(char, unicodedata.category(char))}) at index {index} is not printable",
+                )
     return value
