@@ -59,7 +59,7 @@ def test_scenarios_differing_in_one_array_value_are_not_equal() -> None:
     phase = scenario.contact("left_foot").phases[1]
     moved = scenario.move_phase("left_foot", 1, position=phase.position + np.array([0.001, 0.0, 0.0]))
     assert moved != scenario and scenario != moved
-    nudged = dataclasses.replace(scenario, initial_position=scenario.initial_position + [0.0, 0.0, 1e-12])
+    nudged = dataclasses.replace(scenario, initial_position=scenario.initial_position + np.array([0.0, 0.0, 1e-12]))
     assert nudged != scenario
     assert dataclasses.replace(scenario, initial_position=list(scenario.initial_position)) == scenario
     assert scenario != "walk"
