@@ -22,21 +22,25 @@ if TYPE_CHECKING:
 __version__ = "0.1.0"
 
 
-def robot_limits(scenario: Scenario, robot: str | RobotModel | Literal[False] | None = None) -> ComLimits | None:
+def robot_limits(
+    scenario: Scenario, robot: str | RobotModel | Literal[False] | None = None, *, mass_from_plan: bool = False
+) -> ComLimits | None:
     """The kinematic limits on ``scenario``'s samples of ``robot``: a built-in's name (``romeo``, ``talos``),
     a loaded model, or ``None`` for the scenario's own (``robot.model`` / ``robot.urdf``); ``None`` when no
-    robot applies (``robot=False``, or neither names one).
+    robot applies (``robot=False``, or neither names one). The scenario's mass must be the robot's (its URDF's
+    total mass, within 1 %) unless ``mass_from_plan`` accepts the scenario's.
 
     Raises:
         OptionError: when the robot extra (Pinocchio) is not installed.
-        RobotError: when the robot cannot be loaded or lacks a frame for a contact.
+        RobotError: when the robot cannot be loaded or lacks a frame for a contact; ``MassMismatchError`` (a
+            RobotError, with both masses) when the scenario's mass is not the robot's.
     """
     if robot is False or (robot is None and scenario.robot is None):
         return None
     named = robot if isinstance(robot, str) else scenario.robot.name if robot is None and scenario.robot else ""
     try:
         from .robot.limits import planner_limits
-        from .robot.models import scenario_robot
+        from .robot.models import check_mass, scenario_robot
     except ImportError as exc:
         raise OptionError(
             "robot",
@@ -44,6 +48,8 @@ def robot_limits(scenario: Scenario, robot: str | RobotModel | Literal[False] | 
             "robot=False (baloco solve --no-robot-limits) plans without them",
         ) from None
     model = robot if robot is not None and not isinstance(robot, str) else scenario_robot(scenario, robot)
+    if not mass_from_plan:
+        check_mass(scenario.mass, model, scenario.source, what="scenario")
     return planner_limits(scenario, model)
 
 
@@ -55,6 +61,7 @@ def solve(
     limits: ComLimits | None = None,
     warm_start: WarmStart | None = None,
     terminal: bool = True,
+    mass_from_plan: bool = False,
     **options: Any,
 ) -> Trajectory:
     """Plan a CoM trajectory for ``scenario`` with ``method`` and judge it: the full verdict.
@@ -65,20 +72,23 @@ def solve(
     scenario that names its robot is planned within that robot's limits (``robot=None``, the default),
     ``robot`` a built-in's name or a loaded model plans within that robot's, and ``robot=False`` plans
     the point mass alone (the CLI's ``--no-robot-limits``). ``limits`` gives linear CoM limits directly
-    instead (then no robot is read). The other arguments are :func:`baloco.methods.solve`'s; ``options``
-    are the method's (:data:`baloco.methods.METHODS`).
+    instead (then no robot is read). A robot's plan must be for its mass: a scenario whose mass differs from
+    the robot's (its URDF's total mass) by more than 1 % is refused, unless ``mass_from_plan`` accepts the
+    scenario's (the CLI's ``--mass-from-plan``). The other arguments are :func:`baloco.methods.solve`'s;
+    ``options`` are the method's (:data:`baloco.methods.METHODS`).
 
     Raises:
         OptionError: for an unknown method or option, a bad option value, a robot given with ``limits``,
             or a robot's limits without the robot extra (naming the install command).
         ScenarioError: when the scenario lacks what the method needs.
-        RobotError: when the robot cannot be loaded or lacks a frame for a contact.
+        RobotError: when the robot cannot be loaded or lacks a frame for a contact, or (``MassMismatchError``)
+            when the scenario's mass is not the robot's.
     """
     if limits is not None:
         if robot is not None and robot is not False:
             raise OptionError("robot", "expected either a robot or limits, not both")
     else:
-        limits = robot_limits(scenario, robot)
+        limits = robot_limits(scenario, robot, mass_from_plan=mass_from_plan)
     return plan_solve(scenario, method, limits=limits, warm_start=warm_start, terminal=terminal, **options)
 
 

@@ -84,11 +84,14 @@ def independent_verdict(scenario_name: str | Path, trajectory_path: Path, whole_
     return {"executable": not bool(bad.any()), "failing_times": [float(t) for t in times[bad]], "file": whole}
 
 
-def plan_and_execute(tmp_path: Path, scenario: str | Path, method: str) -> tuple[int, Path, Path]:
+def plan_and_execute(
+    tmp_path: Path, scenario: str | Path, method: str, mass_from_plan: bool = False
+) -> tuple[int, Path, Path]:
     plan = tmp_path / f"plan-{method}.json"
     assert main(["solve", str(scenario), "--method", method, "--quiet", "--out", str(plan)]) == EXIT_OK
     out = tmp_path / f"exec-{method}"
-    status = main(["execute", str(scenario), str(plan), "--robot", "romeo", "--out", str(out)])
+    flags = ["--mass-from-plan"] if mass_from_plan else []
+    status = main(["execute", str(scenario), str(plan), "--robot", "romeo", "--out", str(out), *flags])
     return status, plan, out / "whole_body.json"
 
 
@@ -106,9 +109,10 @@ def test_fitted_scenarios_are_executable_and_the_check_agrees(tmp_path: Path, na
 
 @pytest.mark.slow
 def test_paper_walk_is_not_executable_upright_and_the_check_agrees(tmp_path: Path) -> None:
-    """The paper's walk (CoM 0.6 m, 0.355 m strides) is not executable by Romeo upright (exit 3); the forward
-    kinematics check finds the same failing times, and the file gives the CoM error as a reason."""
-    status, plan, whole = plan_and_execute(tmp_path, "walk", "aqp")
+    """The paper's walk (CoM 0.6 m, 0.355 m strides; its 36.66 kg accepted with --mass-from-plan) is not
+    executable by Romeo upright (exit 3); the forward kinematics check finds the same failing times, and the
+    file gives the CoM error as a reason."""
+    status, plan, whole = plan_and_execute(tmp_path, "walk", "aqp", mass_from_plan=True)
     verdict = independent_verdict("walk", plan, whole)
     assert status == EXIT_NOT_BALANCED
     assert verdict["executable"] is False and verdict["file"]["executable"] is False

@@ -37,7 +37,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         options["max_subproblems"] = args.max_subproblems
     if not args.quiet:
         options["progress"] = progress_printer(f"{scenario.name} [{args.method}]")
-    limits = robot_limits(scenario, False if args.no_robot_limits else args.robot)
+    limits = robot_limits(scenario, False if args.no_robot_limits else args.robot, mass_from_plan=args.mass_from_plan)
     trajectory = solve(scenario, method=args.method, robot=False, limits=limits, **options)  # the robot read once
     trajectory.save(out)
     print_summary(trajectory, out)
@@ -140,6 +140,11 @@ def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     )
     p.add_argument(
         "--no-robot-limits", action="store_true", help="plan the point mass alone, without any robot's kinematic limits"
+    )
+    p.add_argument(
+        "--mass-from-plan",
+        action="store_true",
+        help="accept a scenario whose mass differs from the robot's by more than 1 %% (refused otherwise, exit 2)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_solve)

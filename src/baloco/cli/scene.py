@@ -53,7 +53,9 @@ def cmd_execute(args: argparse.Namespace) -> int:
     robot = scenario_robot(scenario, args.robot)
     motion = MotionOptions(clearance=args.clearance)
     tolerances = Tolerances(trunk_tilt=math.radians(args.max_tilt))
-    whole = execute(scenario, trajectory, robot, motion=motion, tolerances=tolerances)
+    whole = execute(
+        scenario, trajectory, robot, motion=motion, tolerances=tolerances, mass_from_plan=args.mass_from_plan
+    )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     whole.save(out / "whole_body.json")
@@ -78,6 +80,11 @@ def _add_execute(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> No
     p.add_argument("--out", required=True, metavar="DIR", help="folder for whole_body.json")
     p.add_argument("--clearance", type=float, default=0.05, metavar="M", help="swing-foot clearance [m] (default 0.05)")
     p.add_argument("--max-tilt", type=float, default=15.0, metavar="DEG", help="trunk tilt allowed [deg] (default 15)")
+    p.add_argument(
+        "--mass-from-plan",
+        action="store_true",
+        help="accept a plan whose mass differs from the robot's by more than 1 %% (refused otherwise, exit 2)",
+    )
     p.set_defaults(func=cmd_execute)
 
 

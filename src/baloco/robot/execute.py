@@ -23,7 +23,7 @@ from ..exceptions import TrajectoryFormatError
 from ..model import Scenario
 from ..trajectory import Trajectory
 from .ik import IkOptions, WholeBodyIk
-from .models import RobotModel
+from .models import RobotModel, check_mass
 from .motion import ContactMotion, MotionOptions, phase_rotation
 
 FORMAT = "baloco-whole-body/1"
@@ -225,14 +225,20 @@ def execute(
     motion: MotionOptions | None = None,
     ik: IkOptions | None = None,
     tolerances: Tolerances | None = None,
+    mass_from_plan: bool = False,
 ) -> WholeBody:
     """Track a CoM plan with the whole body: the contact motions of ``motion``, IK warm-started at every sample;
     the contacts are where and when the plan made them (its ``contact_positions`` and ``contact_times``,
-    :func:`baloco.balance.placement`).
+    :func:`baloco.balance.placement`). The plan (its ``mass``) and the scenario must be for the robot's mass
+    (its URDF's total, within 1 %), unless ``mass_from_plan`` accepts theirs.
 
     Raises:
         TrajectoryFormatError: when the trajectory is not on the scenario's time grid.
+        MassMismatchError: when the plan's or the scenario's mass is not the robot's (before any IK).
     """
+    if not mass_from_plan:
+        check_mass(trajectory.mass, robot, f"the plan for {trajectory.scenario}", "mass", "plan")
+        check_mass(scenario.mass, robot, scenario.source, what="scenario")
     scenario = placement(scenario, trajectory).scenario
     times = scenario.times
     if len(trajectory.t) != len(times) or not np.allclose(trajectory.t, times, atol=1e-9):

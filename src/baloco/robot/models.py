@@ -42,6 +42,45 @@ class RobotError(ScenarioError):
     """A robot cannot be loaded or does not have what a scenario asks of it."""
 
 
+MASS_TOLERANCE = 0.01  # largest relative difference of a plan's mass from its robot's (the URDF's total mass)
+
+
+class MassMismatchError(RobotError):
+    """A plan or scenario is for another mass than its robot's.
+
+    Attributes:
+        mass: The plan's (or scenario's) mass [kg].
+        robot: The robot's name.
+        robot_mass: The robot's total mass (its URDF's, by Pinocchio) [kg].
+        tolerance: The relative difference accepted.
+    """
+
+    def __init__(self, source: str, key: str, mass: float, robot: str, robot_mass: float, what: str) -> None:
+        self.mass = mass
+        self.robot = robot
+        self.robot_mass = robot_mass
+        self.tolerance = MASS_TOLERANCE
+        off = (mass - robot_mass) / robot_mass
+        super().__init__(
+            source,
+            key,
+            f"expected a {what} for {robot}'s mass {robot_mass:.6g} kg (its URDF's total mass, within "
+            f"{MASS_TOLERANCE:.0%}), got {mass:.6g} kg ({off:+.1%}); --mass-from-plan (mass_from_plan=True) "
+            f"accepts the {what}'s mass",
+        )
+
+
+def check_mass(mass: float, robot: RobotModel, source: str, key: str = "robot.mass", what: str = "plan") -> None:
+    """Refuse ``mass`` [kg] (a plan's or scenario's, at ``key`` of ``source``) when it differs from ``robot``'s
+    total mass by more than :data:`MASS_TOLERANCE` of it.
+
+    Raises:
+        MassMismatchError: with both masses.
+    """
+    if abs(mass - robot.mass) > MASS_TOLERANCE * robot.mass:
+        raise MassMismatchError(source, key, mass, robot.name, robot.mass, what)
+
+
 @dataclass(frozen=True)
 class ContactFrame:
     """A contact's frame on the robot: the URDF frame, its Pinocchio id and the offset of the contact in it [m]."""
@@ -212,4 +251,12 @@ def scenario_robot(scenario: Scenario, name: str | None = None) -> RobotModel:
     return robot
 
 
-__all__ = ["RobotError", "RobotModel", "load_robot", "scenario_robot"]
+__all__ = [
+    "MASS_TOLERANCE",
+    "MassMismatchError",
+    "RobotError",
+    "RobotModel",
+    "check_mass",
+    "load_robot",
+    "scenario_robot",
+]

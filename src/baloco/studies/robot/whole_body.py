@@ -2,7 +2,8 @@
 
 Every plan is executed by whole-body IK (:func:`baloco.robot.execute.execute`) and judged sample by sample. The
 paper's scenarios are planned as the paper plans them (no robot limits) and also within Romeo's kinematic limits
-(as ``baloco solve NAME --robot romeo`` does); the fitted ones, which name Romeo, within its limits. The section
+(as ``baloco solve NAME --robot romeo --mass-from-plan`` does: their mass is the paper's 36.66 kg, Romeo's
+40.53 kg); the fitted ones, which name Romeo, within its limits. The section
 also measures what the limits cost the planners (time per solve and subproblems, with and without them) and
 draws one side view per fitted scenario. It is skipped, with a note, when the ``robot`` extra is not installed.
 """
@@ -94,7 +95,7 @@ def execute_row(
 
     plan = solve(scenario, method=method, limits=limits)
     kinematic = limits if limits is not None else planner_limits(scenario, robot)
-    whole = execute(scenario, plan, robot)
+    whole = execute(scenario, plan, robot, mass_from_plan=scenario.name in PAPER)  # the paper's robot: 36.66 kg
     _, reasons = whole.failures()
     contact = max((_nan_max(errors) for errors in whole.contact_errors.values()), default=0.0)
     row = WholeBodyRow(
