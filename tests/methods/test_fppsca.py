@@ -453,3 +453,31 @@ def test_screened_violation_is_the_largest_violation_of_the_left_out_rows() -> N
             height = float(p.points.distance_normals[row] @ v[lay.x[sample]])
             worst = max(worst, p.points.distance_offsets[row] + d[row] - height)
         assert socp.screened_violation(p, sub, v, margin) == pytest.approx(worst, rel=1e-12, abs=1e-12)
+
+
+def test_a_force_limited_single_support_is_refused_as_unsupported(tmp_path: Path) -> None:
+    """walk with max_force 370 N on the right foot: fppsca refuses it with UnsupportedError (method, feature, and
+    the first time and count of the samples at which the right foot is the only active contact, found from the
+    phases independently); `baloco solve --method fppsca` exits 2 (bad input, no traceback)."""
+    from dataclasses import replace
+
+    from baloco.cli import EXIT_BAD_INPUT, main
+    from baloco.exceptions import UnsupportedError
+
+    scenario = baloco.load_scenario("walk")
+    limited = scenario.with_contact(replace(scenario.contact("right_foot"), max_force=370.0))
+    alone = [
+        float(t)
+        for t in scenario.times[1:]
+        if [c.name for c in scenario.contacts if any(p.is_active(t) for p in c.phases)] == ["right_foot"]
+    ]
+    assert alone, "walk has a single support on the right foot"
+    with pytest.raises(UnsupportedError) as info:
+        baloco.solve(limited, method="fppsca")
+    assert (info.value.method, info.value.feature) == ("fppsca", "force limits on every contact of a sample")
+    assert f"at t = {alone[0]:g} s and {len(alone) - 1} more" in info.value.reason
+    path = tmp_path / "limited.yaml"
+    baloco.save_scenario(limited, path)
+    assert main(["solve", str(path), "--method", "fppsca", "--quiet", "--out", str(tmp_path / "x.json")]) == (
+        EXIT_BAD_INPUT
+    )

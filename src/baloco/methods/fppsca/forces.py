@@ -16,8 +16,17 @@ splits the points of each sample in two:
 
 At a fixed point of the iteration x_i equals the iterate and the held forces
 are exact; the balance check judges the result with the true geometry. Grasp
-points have no friction cone and no normal-distance row (the hand grips), and
-every sample with contacts needs at least one free point.
+points have no friction cone and no normal-distance row (the hand grips).
+
+Every sample with contacts needs at least one free point, and fppsca refuses
+(:class:`~baloco.exceptions.UnsupportedError`, :func:`only_held`) a scenario
+with a sample whose every contact is limited, such as a limited foot in single
+support: there the held forces leave no facet, so the subproblem would pin
+a_i = g'_i and nothing would tie x_i to balance (the restriction's guarantee,
+a balanced iterate stays feasible, is lost); bounding the force instead needs
+the facets of a zonotope whose generators c_j - x_i move with x_i, not the
+bilinear form (w_k x w_l).(g - a) that FPP-SCA restricts. Plan such a scenario
+with aqp, which bounds every force.
 """
 
 from __future__ import annotations
@@ -28,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...balance import contact_set_residual
-from ...exceptions import ScenarioError
+from ...exceptions import UnsupportedError
 from ...model import ContactSet, Scenario
 
 
@@ -46,6 +55,25 @@ def without_grasps(contacts: ContactSet) -> ContactSet:
     return ContactSet.from_supports(tuple(s for s in contacts.supports if not s.grasp))
 
 
+def only_held(scenario: Scenario) -> UnsupportedError | None:
+    """The refusal of a scenario with a sample among t_1..t_K whose every active contact has ``max_force``
+    (see the module docstring), ``None`` when every sample with contacts has a free point."""
+    sets = scenario.contact_sets
+    samples = [i for i in range(1, len(sets)) if free_points(sets[i]).is_flight and not sets[i].is_flight]
+    if not samples:
+        return None
+    names = sorted({s.name for i in samples for s in sets[i].supports})
+    more = f" and {len(samples) - 1} more sample(s)" if len(samples) > 1 else ""
+    return UnsupportedError(
+        "fppsca",
+        "force limits on every contact of a sample",
+        f"at t = {scenario.times[samples[0]]:g} s{more} every active contact ({', '.join(names)}) has max_force, "
+        "and fppsca holds the forces of limited contacts at the iterate, leaving balance to the contacts without "
+        'one (docs/fppsca.md, "Force limits"); plan with aqp, which bounds every force, or give one active '
+        "contact no max_force",
+    )
+
+
 @dataclass(frozen=True)
 class HeldForces:
     """The held forces of a scenario with force limits or grasps (see the module docstring).
@@ -60,23 +88,12 @@ class HeldForces:
 
     @classmethod
     def of(cls, scenario: Scenario) -> HeldForces | None:
-        """The held forces of ``scenario``, ``None`` when no contact has a force limit.
-
-        Raises:
-            ScenarioError: when a sample with contacts has only held points.
-        """
+        """The held forces of ``scenario``, ``None`` when no contact has a force limit (``build`` has refused
+        a sample with only held points, :func:`only_held`)."""
         sets = scenario.contact_sets
         samples = [i for i in range(1, len(sets)) if sets[i].has_force_bounds]
         if not samples:
             return None
-        for i in samples:
-            if free_points(sets[i]).is_flight:
-                raise ScenarioError(
-                    scenario.source,
-                    "contacts",
-                    f"method fppsca needs, at every sample with contacts, one contact without max_force; at t = "
-                    f"{scenario.times[i]:g} s all have one (use method aqp)",
-                )
         return cls(scenario, np.array(samples, dtype=np.intp))
 
     def gravity(self, com: NDArray[np.float64], acc: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -29,7 +29,7 @@ from ...model.stacked import reach_limits
 from ...trajectory import Iteration
 from ...trajectory.integrator import integrate
 from ..registry import check_count, check_margin
-from .forces import without_grasps
+from .forces import only_held, without_grasps
 
 NAME = "fppsca"
 FacetConstruction = Literal["hull", "paper"]
@@ -213,6 +213,8 @@ def build(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
     Raises:
         ScenarioError: without a reference or final position, or when a flight
             sample needs a = g beyond ``com.max_acceleration``.
+        UnsupportedError: for contact regions, or a sample whose every contact has ``max_force``
+            (:func:`.forces.only_held`).
     """
     if scenario.has_regions:
         names = ", ".join(sorted({free.contact for free in scenario.free_phases}))
@@ -224,6 +226,9 @@ def build(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
             "(docs/fppsca.md). Plan with aqp, which chooses the positions, or fix them first "
             "(Scenario.with_positions)",
         )
+    refused = only_held(scenario)
+    if refused is not None:
+        raise refused
     reference = reference_positions(scenario)
     flight = np.array([s.is_flight for s in scenario.contact_sets], dtype=bool)
     free_start = scenario.initial_acceleration is None
