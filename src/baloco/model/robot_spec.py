@@ -82,7 +82,7 @@ class RobotSpec:
     def __eq__(self, other: object) -> bool:
         if type(other) is not type(self):
             return NotImplemented
-        return self.identity() == other.identity()  # type: ignore[attr-defined]
+        return self.identity() == other.identity()
 
     def __hash__(self) -> int:
         return hash(self.identity())
