@@ -23,8 +23,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..balance import BalanceReport, check_balance
+from ..balance.keys import times_text
 from ..balance.placement import placement
-from ..balance.verdict import bound_reasons, check_stop, final_target, times_text
+from ..balance.verdict import bound_reasons, check_stop, final_target
 from ..model import Scenario
 from ..trajectory import Task, Trajectory
 from .records import push_rows
