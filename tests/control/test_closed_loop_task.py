@@ -185,3 +185,20 @@ def test_max_acceleration_bounds_the_rows_but_not_the_push_rows() -> None:
     pushed = replace(block, pushes=(Push(float(trajectory.t[row]) + 0.01, np.zeros(3)),))
     exempt = trajectory.with_(details=replace(trajectory.details, closed_loop=pushed))
     assert not any(r.startswith("|a| exceeds") for r in closed_loop_task(tight, exempt).reasons)
+
+
+@pytest.mark.slow
+def test_cli_check_judges_a_closed_loop_file_by_the_closed_loop_task(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`baloco check` of the files `baloco mpc` wrote agrees with mpc's exit code: the survivor of a 20 N s
+    side push on walk-hand is done (its push row named, not counted), the 60 N s fall on walk is not, with the
+    fall as its reason."""
+    survived, fell = tmp_path / "survived.json", tmp_path / "fell.json"
+    assert main(["mpc", "walk-hand", "--quiet", "--push", "2.25:0,-20,0", "--out", str(survived)]) == 0
+    assert main(["mpc", "walk", "--quiet", "--push", "2.0:0,-60,0", "--out", str(fell)]) == 3
+    capsys.readouterr()
+    assert main(["check", "walk-hand", str(survived)]) == 0
+    assert "  task: done" in capsys.readouterr().out.splitlines()
+    assert main(["check", "walk", str(fell)]) == 3
+    assert "- the robot fell at t = 2.04 s" in capsys.readouterr().out

@@ -12,6 +12,7 @@ from .. import robot_limits, solve
 from ..balance import check_balance, limit_reasons_of
 from ..balance.placement import placement
 from ..balance.verdict import capturability_reason, task_verdict
+from ..control.verdict import closed_loop_task
 from ..exceptions import OptionError, TrajectoryMismatchError
 from ..methods import DEFAULT_METHOD, METHODS
 from ..model import builtin_names, builtin_text, load_scenario
@@ -51,6 +52,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
 def cmd_check(args: argparse.Namespace) -> int:
     """Judge a trajectory file against a scenario with the independent check: every key of the file.
 
+    A closed-loop file (``baloco mpc``) is judged by the closed-loop task (push rows named, not counted).
     Exit 0 only when the task is done with valid stored forces, 3 when the plan is not done (with the
     reasons), 2 when the file is not a plan of the scenario (another time grid, mass, gravity or contacts).
     """
@@ -78,7 +80,8 @@ def cmd_check(args: argparse.Namespace) -> int:
             f"{scenario.name!r}",
             file=sys.stderr,
         )
-    task = task_verdict(scenario, trajectory, report)
+    closed = trajectory.details.closed_loop is not None
+    task = closed_loop_task(scenario, trajectory, report) if closed else task_verdict(scenario, trajectory, report)
     stop = capturability_reason(placement(scenario, trajectory).scenario, trajectory, report.tolerance)
     print_task(task, trajectory.terminal, certified=stop is None)
     return EXIT_OK if task.done else EXIT_NOT_BALANCED
