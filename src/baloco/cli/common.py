@@ -135,8 +135,9 @@ def progress_printer(label: str) -> Callable[[Iteration], None]:
     return report
 
 
-def print_summary(trajectory: Trajectory, out: Path | None) -> None:
-    """Print a plan's verdict, its message, unbalanced times, task and certificate (and where it was written)."""
+def print_summary(trajectory: Trajectory, out: Path | None, certified: bool = True) -> None:
+    """Print a plan's verdict, its message, unbalanced times, task and certificate (``certified``: whether its
+    stopping continuation passes the check) and where it was written."""
     print(
         f"{trajectory.scenario}: {trajectory.method} {trajectory.status.value} after "
         f"{len(trajectory.solver.iterations)} subproblems in {trajectory.solver.seconds * 1e3:.1f} ms, "
@@ -148,7 +149,7 @@ def print_summary(trajectory: Trajectory, out: Path | None) -> None:
         shown = ", ".join(f"{t:g}" for t in trajectory.verdict.unbalanced_times[:20])
         more = " ..." if len(trajectory.verdict.unbalanced_times) > 20 else ""
         print(f"  unbalanced at t = {shown}{more} s")
-    print_task(trajectory.task, trajectory.terminal)
+    print_task(trajectory.task, trajectory.terminal, certified)
     if out is not None:
         print(f"  written to {out}")
 

@@ -42,7 +42,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
     limits = robot_limits(scenario, False if args.no_robot_limits else args.robot, mass_from_plan=args.mass_from_plan)
     trajectory = solve(scenario, method=args.method, robot=False, limits=limits, **options)  # the robot read once
     trajectory.save(out)
-    print_summary(trajectory, out)
+    certified = capturability_reason(placement(scenario, trajectory).scenario, trajectory) is None
+    print_summary(trajectory, out, certified)
     if limits is not None:
         reasons = limit_reasons_of(trajectory.task, limits)
         print(f"  kinematic limits of {limits.source}: " + ("; ".join(reasons) if reasons else "met at every sample"))
