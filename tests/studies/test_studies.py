@@ -198,6 +198,19 @@ def test_without_dask_only_the_sequential_path_runs(monkeypatch: pytest.MonkeyPa
     assert main([*args, str(tmp_path / "c"), "--scheduler", "tcp://127.0.0.1:1"]) == 2
 
 
+def test_without_dask_the_default_runs_in_this_process(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    """With distributed not importable and no --workers, a study runs in this process and says so in one line."""
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    monkeypatch.delenv(runner.SCHEDULER_ENV, raising=False)
+    assert runner.runner_options(environ={}) == runner.RunnerOptions(workers=1, without_dask=True)
+    assert main(["feasibility", "walk", "--vary", "robot.mass=30:40:2", "--out", str(tmp_path / "a")]) == 0
+    assert len(table.read_rows(tmp_path / "a" / "feasibility.csv")) == 2
+    notes = [line for line in capsys.readouterr().err.splitlines() if "Dask is not installed" in line]
+    assert len(notes) == 1 and "--workers N > 1" in notes[0]
+
+
 # -- feasibility cells ------------------------------------------------------------------------------------------
 
 

@@ -18,6 +18,7 @@ in this process, with the same cell function.
 from __future__ import annotations
 
 import concurrent.futures
+import importlib.util
 import logging
 import os
 import signal
@@ -43,10 +44,13 @@ class RunnerOptions:
     Attributes:
         workers: Local worker processes; ``None``: one per core. 1 runs in this process.
         scheduler: Address of an existing Dask scheduler (``tcp://HOST:PORT``); overrides ``workers``.
+        without_dask: True when no count was asked for and Dask is not installed, so the cells run in this
+            process (:meth:`describe` says so).
     """
 
     workers: int | None = None
     scheduler: str | None = None
+    without_dask: bool = False
 
     @property
     def sequential(self) -> bool:
@@ -62,6 +66,8 @@ class RunnerOptions:
         """Human-readable summary, e.g. ``local cluster of 2 workers``."""
         if self.scheduler is not None:
             return f"Dask cluster at {self.scheduler}"
+        if self.without_dask:
+            return f"sequential, in this process (Dask is not installed: --workers N > 1 needs it, {INSTALL_HINT})"
         if self.sequential:
             return "sequential, in this process"
         return f"local Dask cluster of {self.local_workers} workers"
@@ -71,6 +77,9 @@ def runner_options(
     workers: int | None = None, scheduler: str | None = None, environ: Mapping[str, str] | None = None
 ) -> RunnerOptions:
     """Validated options; without ``scheduler`` the ``DASK_SCHEDULER_ADDRESS`` environment variable is used.
+
+    With neither a worker count nor a scheduler and Dask not installed, the cells run in this process
+    (``without_dask``); an explicit count above 1 or a scheduler is what needs Dask.
 
     Raises:
         OptionError: for a worker count below 1 or an address that is not ``PROTOCOL://HOST:PORT``.
@@ -84,7 +93,14 @@ def runner_options(
         scheme, sep, rest = scheduler.partition("://")
         if not sep or not scheme or ":" not in rest:
             raise OptionError("scheduler", f"expected an address like tcp://HOST:PORT, got {scheduler!r}")
+    if scheduler is None and workers is None and not dask_installed():
+        return RunnerOptions(workers=1, without_dask=True)
     return RunnerOptions(workers=workers, scheduler=scheduler)
+
+
+def dask_installed() -> bool:
+    """Whether ``dask.distributed`` can be imported (the ``studies`` extra)."""
+    return importlib.util.find_spec("distributed") is not None
 
 
 SEQUENTIAL_BELOW = 10  # cells: fewer run in this process, where starting a local cluster costs more than it saves
@@ -93,11 +109,7 @@ SEQUENTIAL_BELOW = 10  # cells: fewer run in this process, where starting a loca
 def default_runner(cells: int) -> RunnerOptions:
     """For ``cells`` cells: one worker per core (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed and
     there are at least :data:`SEQUENTIAL_BELOW` cells, else in this process."""
-    if cells < SEQUENTIAL_BELOW:
-        return RunnerOptions(workers=1)
-    try:
-        import distributed  # noqa: F401
-    except ImportError:
+    if cells < SEQUENTIAL_BELOW or not dask_installed():
         return RunnerOptions(workers=1)
     return runner_options()
 
