@@ -229,12 +229,15 @@ def test_every_study_module_is_imported() -> None:
 
 
 TESTS = Path(__file__).resolve().parent
+# Folders of tests/ that test what lies outside the package, as a user runs it: the gallery and the site.
+BEYOND_THE_PACKAGE = {"examples"}
 
 
 def test_the_tests_mirror_the_package() -> None:
-    """Every folder of tests/ is named after a subpackage of baloco, and every test module lives in one."""
+    """Every folder of tests/ is named after a subpackage of baloco (or is the gallery's), and every test module
+    lives in one."""
     folders = {p.name for p in TESTS.iterdir() if p.is_dir() and not p.name.startswith((".", "_"))}
-    assert sorted(folders - set(RANKS)) == []
+    assert sorted(folders - set(RANKS) - BEYOND_THE_PACKAGE) == []
     loose = sorted(p.name for p in TESTS.glob("test_*.py") if p.name != Path(__file__).name)
     assert loose == []
 

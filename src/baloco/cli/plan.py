@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -11,9 +12,9 @@ from typing import Any
 from .. import robot_limits, solve
 from ..balance import check_balance, limit_reasons_of
 from ..balance.verdict import task_verdict
-from ..exceptions import OptionError
+from ..exceptions import BalocoError, OptionError, ScenarioError
 from ..methods import DEFAULT_METHOD, METHODS
-from ..model import builtin_names, builtin_text, load_scenario
+from ..model import ComLimits, Scenario, builtin_names, builtin_text, load_scenario
 from ..trajectory import Trajectory
 from .common import (
     EXIT_NOT_BALANCED,
@@ -26,9 +27,49 @@ from .common import (
 from .paths import first_sentence, output_file, write_new_file
 
 
+METHOD_COMMENT = re.compile(r"#\s*method:\s*([\w-]+)\s*$")
+
+
+def named_method(scenario_arg: str) -> str | None:
+    """The method a scenario file names in a leading ``# method: NAME`` comment line, if any."""
+    path = Path(scenario_arg)
+    if not path.is_file():
+        return None
+    with path.open(encoding="utf-8", errors="replace") as lines:
+        for line in lines:
+            if not line.startswith("#"):
+                return None
+            match = METHOD_COMMENT.match(line.strip())
+            if match:
+                if match.group(1) not in METHODS:
+                    raise ScenarioError(
+                        str(path), "# method", f"expected one of {', '.join(sorted(METHODS))}, got {match.group(1)!r}"
+                    )
+                return match.group(1)
+    return None
+
+
+def with_method_hint(exc: ScenarioError, method: str, scenario: Scenario, limits: ComLimits | None) -> ScenarioError:
+    """``exc`` (raised by ``method``'s transcription) naming the registered methods that transcribe the scenario."""
+    others = []
+    for name in sorted(METHODS):
+        if name == method:
+            continue
+        try:
+            METHODS[name].build(scenario, limits)
+        except BalocoError:
+            continue
+        others.append(name)
+    if not others:
+        return exc
+    hint = "; ".join(f"{name} plans without it: --method {name}" for name in others)
+    return ScenarioError(exc.source, exc.key, f"{exc.expected}; {hint}")
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
     """Plan a scenario (within its robot's kinematic limits, if any) and write the trajectory."""
     scenario = load_scenario(args.scenario)
+    args.method = args.method or named_method(args.scenario) or DEFAULT_METHOD
     out = output_file(args.out or f"{scenario.name}-{args.method}.json", "--out", scenario_files(args.scenario))
     options: dict[str, Any] = {}
     if args.subproblems is not None:
@@ -38,7 +79,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if not args.quiet:
         options["progress"] = progress_printer(f"{scenario.name} [{args.method}]")
     limits = robot_limits(scenario, False if args.no_robot_limits else args.robot)
-    trajectory = solve(scenario, method=args.method, robot=False, limits=limits, **options)  # the robot read once
+    try:
+        trajectory = solve(scenario, method=args.method, robot=False, limits=limits, **options)  # the robot read once
+    except ScenarioError as exc:
+        raise with_method_hint(exc, args.method, scenario, limits) from None
     trajectory.save(out)
     print_summary(trajectory, out)
     if limits is not None:
@@ -123,7 +167,12 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
 def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("solve", help="plan a CoM trajectory for a scenario")
     p.add_argument("scenario", help="scenario file or built-in name")
-    p.add_argument("--method", choices=sorted(METHODS), default=DEFAULT_METHOD, help="planning method")
+    p.add_argument(
+        "--method",
+        choices=sorted(METHODS),
+        default=None,
+        help=f"planning method (default: the file's '# method: NAME' line, else {DEFAULT_METHOD})",
+    )
     p.add_argument(
         "--subproblems", type=int, default=None, metavar="N", help="solve exactly N convex subproblems (no early stop)"
     )
