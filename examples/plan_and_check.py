@@ -21,7 +21,7 @@ def main(out: Path) -> None:
         report = baloco.check_balance(scenario, trajectory)
         print(
             f"{scenario.name:12s} {method:7s} {trajectory.status.value:13s} "
-            f"{len(trajectory.iterations)} subproblems, {trajectory.solve_seconds * 1e3:6.1f} ms, "
+            f"{len(trajectory.solver.iterations)} subproblems, {trajectory.solver.seconds * 1e3:6.1f} ms, "
             f"worst sample {report.max_residual:.2g} N (tolerance {report.tolerance:.2g} N)"
         )
         trajectory.save(out / f"{scenario.name}-{method}.json")

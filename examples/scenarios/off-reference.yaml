@@ -1,3 +1,4 @@
+# method: fppsca
 name: off-reference
 description: >
   The fpp-walk contacts with the CoM starting away from the reference: 0.1 m

@@ -1,3 +1,4 @@
+# method: aqp
 name: ramp-step
 description: >
   A step of the right foot onto a 10 degree ramp (normal tilted about y,

@@ -1,3 +1,4 @@
+# method: aqp
 name: side-step-wall
 description: >
   One side-step to the left (+y) with the left hand pressed on a wall at

@@ -1,3 +1,4 @@
+# method: aqp
 name: side-steps-wall
 description: >
   Three side-steps to the left (+y) facing a wall 0.45 m ahead, with the right
@@ -10,6 +11,7 @@ timing:
   duration: 4.5
 com:
   initial_position: [0.0, 0.0, 0.7]
+  final_position: [0.0, 0.4, 0.6]
   max_acceleration: 5.0
 reference:
   waypoints:

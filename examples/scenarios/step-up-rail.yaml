@@ -1,3 +1,4 @@
+# method: fppsca
 name: step-up-rail
 description: >
   A step up onto a 0.2 m platform whose edge is at x = 0.3 m: the left foot

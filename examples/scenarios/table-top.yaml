@@ -1,3 +1,4 @@
+# method: aqp
 name: table-top
 description: >
   Both hands on a table top 0.72 m high (normal +z), above the CoM at 0.6 m:

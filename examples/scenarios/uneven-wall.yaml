@@ -1,3 +1,4 @@
+# method: fppsca
 name: uneven-wall
 description: >
   A walk with the left foot on a 0.12 m ledge and the right foot on the floor
