@@ -19,9 +19,15 @@ def main(out: Path) -> int:
     trajectory = baloco.solve(scenario)  # aqp, the default method
     report = baloco.check_balance(scenario, trajectory)  # the same check, run again by hand
     assert trajectory.task is not None and trajectory.terminal is not None
-    print(f"{scenario.name}: {len(scenario.times)} samples over {scenario.duration:g} s, {len(scenario.contacts)} contacts")
+    print(
+        f"{scenario.name}: {len(scenario.times)} samples over {scenario.duration:g} s, "
+        f"{len(scenario.contacts)} contacts"
+    )
     print(f"worst sample {report.max_residual:.2g} N (tolerance {report.tolerance:.2g} N)")
-    print(f"brought to rest in {trajectory.terminal.stop.duration:.2f} s over {trajectory.terminal.stop.travel * 1e3:.0f} mm")
+    print(
+        f"proven capturable: brought to rest in {trajectory.terminal.stop.duration:.2f} s "
+        f"over {trajectory.terminal.stop.travel * 1e3:.0f} mm"
+    )
     path = out / "walk-aqp.json"
     trajectory.save(path)
     print(f"status {trajectory.status.value}, task done {trajectory.task.done}, written to {path}")

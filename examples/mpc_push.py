@@ -4,7 +4,8 @@ with noise.
 ``walk-hand`` is pushed 15 N s towards the wall at t = 2.25 s, in single support with the hand on the wall; the
 simulated robot is 5 % heavier than the controller's model and its CoM is measured with 1 mm of noise. Every
 0.1 s the controller replans 1.6 s ahead from the estimated state and applies the first control. The closed loop
-is written as a trajectory file (``baloco plot`` and ``baloco view`` read it). Run: python examples/mpc_push.py [OUT_DIR]
+is written as a trajectory file (``baloco plot`` and ``baloco view`` read it).
+Run: python examples/mpc_push.py [OUT_DIR]
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ def main(out: Path) -> int:
     closed.trajectory().save(out / "walk-hand-mpc.json")
     print(f"{len(closed.periods)} control periods, median solve {np.median(closed.solve_seconds) * 1e3:.1f} ms")
     print(f"largest sideways CoM excursion |y|: {np.max(np.abs(closed.true_com[:, 1])):.3f} m")
-    print("survived: " + ("no, fell at %.2f s (%s)" % (closed.fall_time, closed.fall_reason) if closed.fell else "yes"))
+    print("survived: " + (f"no, fell at {closed.fall_time:.2f} s ({closed.fall_reason})" if closed.fell else "yes"))
     return 3 if closed.fell else 0
 
 

@@ -10,7 +10,7 @@ Shows the four things a new robot needs and what baloco reads from each:
   ``half_sitting`` state, written here from the standing posture that example-robot-data ships;
 - **mass**: left out of the scenario, ``robot.mass`` is the sum of the URDF's link masses, printed beside it.
 
-The quadruple shifts its CoM over three feet, lifts its front-left foot, puts it 3 cm further forward and comes
+The quadruped shifts its CoM over three feet, lifts its front-left foot, puts it 3 cm further forward and comes
 back over all four; the plan is executed with the whole body (``baloco.robot.execute``). Needs the ``robot``
 extra. Run: python examples/own_urdf.py [OUT_DIR]
 """
@@ -41,14 +41,13 @@ def srdf_text() -> str:
         for leg in LEGS.values()
         for joint, value in STANDING.items()
     )
-    return f'<?xml version="1.0"?>\n<robot name="go1">\n  <group_state name="half_sitting" group="all">\n{joints}\n  </group_state>\n</robot>\n'
+    state = f'  <group_state name="half_sitting" group="all">\n{joints}\n  </group_state>'
+    return f'<?xml version="1.0"?>\n<robot name="go1">\n{state}\n</robot>\n'
 
 
 def scenario_text(urdf: Path) -> str:
     """The scenario: four point feet, the front-left one stepping 3 cm forward between 1.0 s and 1.4 s."""
-    frames = "\n".join(
-        f"    {name}: {{frame: {leg}_foot, offset: [0.0, 0.0, -0.02]}}" for name, leg in LEGS.items()
-    )
+    frames = "\n".join(f"    {name}: {{frame: {leg}_foot, offset: [0.0, 0.0, -0.02]}}" for name, leg in LEGS.items())
     contacts = []
     for name, (x, y) in FEET.items():
         phases = f"      - {{start: 0.0, position: [{x}, {y}, 0.0]}}"
@@ -57,10 +56,9 @@ def scenario_text(urdf: Path) -> str:
                 f"      - {{start: 0.0, end: 1.0, position: [{x}, {y}, 0.0]}}\n"
                 f"      - {{start: 1.4, position: [{x + 0.03}, {y}, 0.0]}}"
             )
-        contacts.append(
-            f"  - name: {name}\n    shape: {{point: true}}\n    friction: 1.0\n    phases:\n{phases}"
-        )
-    return f"""name: go1-step
+        contacts.append(f"  - name: {name}\n    shape: {{point: true}}\n    friction: 1.0\n    phases:\n{phases}")
+    return (
+        f"""name: go1-step
 description: Go1 shifts over three feet and steps its front-left foot 3 cm forward.
 robot:
   urdf: {urdf}
@@ -81,7 +79,10 @@ reference:
     - {{t: 1.5, position: [-0.02, -0.035, {COM_HEIGHT}]}}
     - {{t: 2.4, position: [0.015, 0.0, {COM_HEIGHT}]}}
 contacts:
-""" + "\n".join(contacts) + "\n"
+"""
+        + "\n".join(contacts)
+        + "\n"
+    )
 
 
 def main(out: Path) -> int:
@@ -101,7 +102,10 @@ def main(out: Path) -> int:
 
     scenario = baloco.load_scenario(path)
     robot = scenario_robot(scenario)
-    print(f"mass: {scenario.mass:.3f} kg in the scenario, {urdf_total_mass(urdf):.3f} kg in the URDF, model {robot.mass:.3f} kg")
+    print(
+        f"mass: {scenario.mass:.3f} kg in the scenario, {urdf_total_mass(urdf):.3f} kg in the URDF, "
+        f"model {robot.mass:.3f} kg"
+    )
     for name, frame in robot.contact_frames.items():
         print(f"  {name}: frame {frame.frame}, offset {frame.offset.tolist()} m")
     limits = baloco.robot_limits(scenario, robot)  # the CoM regions Go1's joint limits allow, from the URDF

@@ -102,7 +102,7 @@ def server(site: Path) -> Iterator[str]:
 class QuietHandler(SimpleHTTPRequestHandler):
     """A static file handler that keeps the request log off the test output."""
 
-    def log_message(self, format: str, *args: object) -> None:  # noqa: A002 (the base class's name)
+    def log_message(self, format: str, *args: object) -> None:
         pass
 
 

@@ -26,7 +26,6 @@ from .common import (
 )
 from .paths import first_sentence, output_file, write_new_file
 
-
 METHOD_COMMENT = re.compile(r"#\s*method:\s*([\w-]+)\s*$")
 
 
