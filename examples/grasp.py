@@ -1,9 +1,9 @@
 """A grasp: a hand that grips a rail may pull, which a hand that only presses cannot.
 
-The CoM leans 20 cm to the left, past the edge of the left foot, while the right hand holds a rail 0.45 m to the
-right. Pressing on the rail (friction 0.8) can only push the CoM further left: the plan may balance on its way,
-but it cannot end where the robot can be brought to rest, so the task is not done. Gripping it (``grasp=True``,
-which needs ``max_force``), the hand pulls and holds the lean: done. Run: python examples/grasp.py
+The robot stands leaning 20 cm to the left, past the edge of its left foot, its right hand on a rail 0.45 m to
+the right. Pressing on the rail (friction 0.8) could only push the CoM further left: no sample is balanced.
+Gripping it (``grasp=True``, which needs ``max_force``), the hand pulls and holds the lean: balanced, and done.
+Run: python examples/grasp.py
 """
 
 from __future__ import annotations
@@ -14,6 +14,8 @@ import numpy as np
 
 import baloco
 
+LEAN = [0.0, 0.2, 0.6]  # [m] the CoM, held still
+
 
 def lean(grasp: bool) -> baloco.Scenario:
     """Standing still, leaning to the left, the right hand on a rail (normal +y) 0.45 m to the right."""
@@ -21,9 +23,9 @@ def lean(grasp: bool) -> baloco.Scenario:
     return baloco.Scenario.build(
         mass=36.66,
         dt=0.1,
-        duration=2.0,
-        com=[0.0, 0.0, 0.6],
-        final_com=[0.0, 0.2, 0.6],
+        duration=1.0,
+        com=LEAN,
+        final_com=LEAN,
         contacts=[
             baloco.foot("left_foot").phase(0.0, position=[0.0, 0.1, 0.0]),
             baloco.foot("right_foot").phase(0.0, position=[0.0, -0.1, 0.0]),
@@ -33,20 +35,16 @@ def lean(grasp: bool) -> baloco.Scenario:
 
 
 def main() -> int:
-    verdicts = {}
-    for grasp in (False, True):
-        scenario = lean(grasp)
-        trajectory = baloco.solve(scenario)
-        force = trajectory.forces("right_hand")
-        pull = -float(np.min(force @ np.array([0.0, 1.0, 0.0])))  # along -normal: away from the rail's surface
-        assert trajectory.task is not None
-        verdicts[grasp] = trajectory.task.done
-        label = "grips  " if grasp else "presses"
-        print(f"hand {label}: task done {trajectory.task.done!s:5s} largest pull {max(pull, 0.0):6.1f} N")
-        for reason in trajectory.task.reasons:
-            print(f"  {reason}")
-    print(f"only the grip holds the lean: {verdicts[True] and not verdicts[False]}")
-    return 0 if verdicts[True] and not verdicts[False] else 3
+    # pressing: not balanced at any sample, so no capturability proof is searched for (terminal=False)
+    pressing = baloco.solve(lean(grasp=False), terminal=False)
+    print(f"hand presses: {pressing.status.value}, largest residual {pressing.max_residual:.1f} N")
+    gripping = baloco.solve(lean(grasp=True))
+    assert gripping.task is not None
+    pull = -float(np.min(gripping.forces("right_hand") @ np.array([0.0, 1.0, 0.0])))  # against the rail's normal
+    print(f"hand grips: {gripping.status.value}, task done {gripping.task.done}, largest pull {pull:.1f} N")
+    held = gripping.task.done and not pressing.is_balanced
+    print(f"only the grip holds the lean: {held}")
+    return 0 if held else 3
 
 
 if __name__ == "__main__":

@@ -1,8 +1,8 @@
 """A push map (small): the largest push that closed-loop MPC survives, with the hand on the wall and without.
 
 One push time (mid single support, t = 2.25 s), one direction (left, towards the wall), a coarse bisection
-(5 N s) up to 30 N s: two cells (with the hand, without), run in this process, each also replaying the open-loop
-plan under the same pushes. The full map (``baloco push-sweep walk-hand``) has 2 times x 3
+(8 N s) up to 30 N s: four cells (closed loop and the open-loop plan replayed, with the hand and without), run in
+this process. The full map (``baloco push-sweep walk-hand``) has 2 times x 3
 directions at 2 N s, on every core. Writes push-map-walk-hand.{csv,md,json,png}.
 Run: python examples/push_map.py [OUT_DIR]
 """
@@ -20,7 +20,7 @@ def main(out: Path) -> int:
     code = baloco(
         [
             "push-sweep", "walk-hand", "--method", "aqp", "--time", "single=2.25", "--direction", "left",
-            "--upper", "30", "--resolution", "5", "--workers", "1", "--quiet", "--out", str(out),
+            "--upper", "30", "--resolution", "8", "--workers", "1", "--quiet", "--out", str(out),
         ]
     )  # fmt: skip
     with (out / "push-map-walk-hand.csv").open(encoding="utf-8") as table:

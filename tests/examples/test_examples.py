@@ -18,11 +18,13 @@ from pathlib import Path
 
 import pytest
 
+from baloco.model.robot_spec import example_robot_data_dir
+
 pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
-HAS_ROBOT = importlib.util.find_spec("pinocchio") is not None and importlib.util.find_spec("example_robot_data")
+HAS_ROBOT = importlib.util.find_spec("pinocchio") is not None and example_robot_data_dir() is not None
 needs_robot = pytest.mark.skipif(not HAS_ROBOT, reason="the robot extra (pinocchio, example-robot-data) is missing")
 
 
@@ -86,10 +88,10 @@ def test_contact_forces(tmp_path: Path) -> None:
 
 
 def test_grasp(tmp_path: Path) -> None:
-    """Only the gripping hand holds the lean, and it does so by pulling (a pull above 1 N)."""
+    """The pressing hand cannot balance the lean; the gripping hand holds it, done, by pulling (above 1 N)."""
     out = run("grasp.py", cwd=tmp_path)
-    assert "only the grip holds the lean: True" in out
-    pull = float(re.search(r"grips\s+: task done True\s+largest pull\s+([\d.]+) N", out).group(1))  # type: ignore[union-attr]
+    assert "hand presses: not_balanced" in out and "only the grip holds the lean: True" in out
+    pull = float(re.search(r"hand grips: balanced, task done True, largest pull ([\d.]+) N", out).group(1))  # type: ignore[union-attr]
     assert pull > 1.0
 
 
@@ -121,13 +123,16 @@ def test_push_recovery(tmp_path: Path) -> None:
 
 
 def test_push_map(tmp_path: Path) -> None:
-    """The small push map writes its table with both cells done, the hand surviving at least what no hand does."""
+    """The small push map writes its four cells done; closed loop survives more than the open-loop plan, and with
+    the hand at least what it survives without."""
     run("push_map.py", str(tmp_path), cwd=tmp_path)
     with (tmp_path / "push-map-walk-hand.csv").open(encoding="utf-8") as table:
-        rows = {row["scenario"]: row for row in csv.DictReader(table)}
-    assert set(rows) == {"walk-hand", "walk-hand (no hand)"}
-    assert all(row["status"] == "done" for row in rows.values())
-    assert float(rows["walk-hand"]["survived"]) >= float(rows["walk-hand (no hand)"]["survived"])
+        rows = {(row["scenario"], row["method"]): row for row in csv.DictReader(table)}
+    assert len(rows) == 4 and all(row["status"] == "done" for row in rows.values())
+    survived = {key: float(row["survived"]) for key, row in rows.items()}
+    for scenario in ("walk-hand", "walk-hand (no hand)"):
+        assert survived[(scenario, "aqp")] > survived[(scenario, "open-loop:aqp")]
+    assert survived[("walk-hand", "aqp")] >= survived[("walk-hand (no hand)", "aqp")]
     assert (tmp_path / "push-map-walk-hand.md").is_file()
 
 
