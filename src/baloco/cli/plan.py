@@ -50,6 +50,8 @@ def named_method(scenario_arg: str) -> str | None:
 
 def with_method_hint(exc: ScenarioError, method: str, scenario: Scenario, limits: ComLimits | None) -> ScenarioError:
     """``exc`` (raised by ``method``'s transcription) naming the registered methods that transcribe the scenario."""
+    if type(exc) is not ScenarioError:  # a subclass (a robot's error) is not about what the method needs
+        return exc
     others = []
     for name in sorted(METHODS):
         if name == method:
