@@ -306,3 +306,21 @@ def test_required_final_velocity_and_acceleration_are_met(method: str) -> None:
     np.testing.assert_allclose(last_velocity, 0.0, atol=1e-6)
     np.testing.assert_allclose(plan.com_acceleration[-1], 0.0, atol=1e-6)
     assert plan.is_balanced
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_the_wide_table_edge_is_not_done_with_either_method(method: str) -> None:
+    """The table edge with the hands 0.2 m either side of the CoM's path (the shipped example has them at 0.1 m):
+    at the final CoM the hands leave their friction cones and the feet alone cannot hold the CoM past the toe
+    edge, so no rest position exists: the plan is not done with either method, whatever its residuals."""
+    from pathlib import Path
+
+    import baloco
+
+    scenario = baloco.load_scenario(Path(__file__).parents[2] / "examples" / "scenarios" / "table-edge.yaml")
+    for name, y in (("left_hand", 0.2), ("right_hand", -0.2)):
+        scenario = scenario.move_phase(name, 0, position=[0.35, y, 0.7])
+    plan = baloco.solve(scenario, method=method)
+    assert plan.task is not None and not plan.task.done
+    assert any(reason.startswith("the final state is not capturable") for reason in plan.task.reasons)
