@@ -11,7 +11,8 @@ head-on (CasADi) in the same process:
 - the long walk of 153 steps (K = 1995): whole ``solve`` against IPOPT (as
   ``baloco.studies.bench.fppsca.bench_large_headon``), and per subproblem against the 3-step walk (K = 45,
   as ``baloco.studies.bench.timing.bench_scaling``);
-- the closed loop (walk, H = 1.6 s, period 0.1 s): median and p99 per period.
+- the closed loop (walk, H = 1.6 s, period 0.1 s): median, p99 and largest per period (the studies' one
+  percentile, ``baloco.studies.runner.results.median_p99_max``: linear interpolation, never above the largest).
 
 The medians over all rounds are printed per tree. ``--quick`` skips K = 1995.
 """
@@ -25,6 +26,8 @@ import statistics
 import subprocess
 import sys
 from typing import Any
+
+from baloco.studies.runner.results import median_p99_max
 
 PROBE = r"""
 import json, statistics, sys, time
@@ -106,7 +109,7 @@ def main() -> None:
         ipo = med(t for r in results for t in r["k45_ipopt"])
         sub45 = med(t for r in results for t in r["k45_per_subproblem"])
         periods = [t for r in results for t in r["closed_loop"]]
-        p99 = statistics.quantiles(periods, n=100)[98] if len(periods) > 1 else periods[0]
+        median_period, p99, largest = median_p99_max(periods)
         print(f"== {src}")
         print(f"K=45 whole solve: fppsca {fpp * 1e3:.2f} ms, IPOPT {ipo * 1e3:.2f} ms, ratio {ipo / fpp:.2f}x")
         print(f"     J2 {results[-1]['k45_objective']:.6f}, per subproblem (3-step walk) {sub45 * 1e3:.3f} ms")
@@ -116,8 +119,8 @@ def main() -> None:
         )
         print("     slowest periods (ms, round, period):", [(round(t * 1e3, 1), n, i) for t, n, i in slowest[:4]])
         print(
-            f"closed loop: median {med(periods) * 1e3:.2f} ms, p99 {p99 * 1e3:.2f} ms, "
-            f"max {max(periods) * 1e3:.2f} ms over {len(periods)} periods, fell {fell}"
+            f"closed loop: median {median_period * 1e3:.2f} ms, p99 {p99 * 1e3:.2f} ms, "
+            f"max {largest * 1e3:.2f} ms over {len(periods)} periods, fell {fell}"
         )
         if not args.quick:
             fpp_l = med(r["k1995_fppsca"] for r in results)

@@ -126,6 +126,27 @@ def test_stairs_scene_has_steps_at_their_heights_and_a_vertical_surface(stairs: 
     assert "wall" not in hand["label"] and "vertical surface" in hand["label"]
 
 
+def test_stairs_treads_are_steps_and_the_floor_is_the_ground(stairs: tuple[Scenario, Trajectory]) -> None:
+    """A foot phase at z = 0 is labelled on the ground; one on a tread (0.15 m, 0.30 m) on a step at its height,
+    never on the ground."""
+    scenario, trajectory = stairs
+    for support in scene(scenario, [Overlay(trajectory, "plan")])["supports"]:
+        if support["role"] != "foot":
+            continue
+        z = support["position"][2]
+        expected = "on the ground" if z == 0.0 else "on a step"
+        assert expected in support["label"] and f"z = {z:.2f} m" in support["label"], support["label"]
+
+
+def test_trajectory_carries_its_task_verdict(stairs: tuple[Scenario, Trajectory]) -> None:
+    """The scene's trajectory holds the plan's own task verdict (done and reasons), for the legend."""
+    scenario, trajectory = stairs
+    assert trajectory.task is not None
+    drawn = scene(scenario, [Overlay(trajectory, "plan")])["trajectories"][0]
+    assert drawn["task"]["done"] is trajectory.task.done
+    assert drawn["task"]["reasons"] == list(trajectory.task.reasons)
+
+
 def test_surface_kind_reads_the_name_then_the_normal() -> None:
     """A surface word in the name wins; otherwise the normal says ground, vertical or inclined."""
     assert surface_kind("right_hand_rail", np.array([0.0, 1.0, 0.0])) == "rail"

@@ -6,10 +6,14 @@ stay in the test's temporary folder.
 
 from __future__ import annotations
 
+import base64
+import html
+import json
 import re
 import shutil
 import subprocess
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -17,9 +21,12 @@ from matplotlib.image import imread
 from numpy.typing import NDArray
 
 import baloco
+from baloco.cli import main
 from baloco.model import Scenario
+from baloco.model.contacts import make_support
 from baloco.trajectory import Trajectory
 from baloco.view import COLORS, write_view
+from baloco.view.robot import robot_scene
 from baloco.view.scene import MARKER_COLORS, PATH_COLORS
 
 pytestmark = pytest.mark.slow
@@ -73,6 +80,31 @@ def page_errors(tmp: Path, page: Path) -> tuple[bool, str]:
     return ready, "" if errors is None else errors.group(1).strip()
 
 
+def page_state(tmp: Path, page: Path, fragment: str = "") -> tuple[dict[str, Any], str]:
+    """The page's ``data-*`` attributes of its body after drawing (JSON-decoded where JSON), and its legend text."""
+    dom = _chromium(tmp, f"{page.as_uri()}#{fragment}", "--dump-dom")
+    body = re.search(r"<body([^>]*)>", dom)
+    assert body is not None
+    state: dict[str, Any] = {}
+    for key, value in re.findall(r'data-([a-z]+)="([^"]*)"', body.group(1)):
+        text = html.unescape(value)
+        state[key] = json.loads(text) if text[:1] in "[{" else text
+    legend = re.search(r'<div id="baloco-legend">(.*?)</div><div id="baloco-scale">', dom, re.S)
+    assert legend is not None
+    return state, html.unescape(re.sub(r"<[^>]+>", " ", legend.group(1)))
+
+
+def assert_framed(frame: dict[str, Any], points: NDArray[np.float64]) -> None:
+    """The page's framing box holds ``points`` and each of its corners projects inside the view, in front of
+    the camera (normalised device coordinates within [-1, 1])."""
+    low, high = (np.array(corner) for corner in frame["box"])
+    assert np.all(points >= low - 1e-3) and np.all(points <= high + 1e-3), "the box misses part of the scene"
+    corners = np.array(frame["corners"])
+    assert corners.shape == (8, 3)
+    assert np.all(np.abs(corners) < 1.0), f"a corner of the scene's box is outside the view: {corners.tolist()}"
+    assert np.abs(corners[:, :2]).max() > 0.6, "the scene fills less than a small part of the view"
+
+
 def mask(pixels: NDArray[np.float64], color: str) -> NDArray[np.bool_]:
     """Pixels within :data:`COLOR_TOLERANCE` of the hex ``color``."""
     rgb = np.array([int(color[k : k + 2], 16) for k in (1, 3, 5)], dtype=float)
@@ -121,3 +153,66 @@ def test_built_in_views_render_without_errors(name: str, tmp_path: Path) -> None
     ready, errors = page_errors(tmp_path, page)
     assert errors == ""
     assert ready
+
+
+def test_default_camera_frames_the_stairs_and_labels_treads_as_steps(
+    stairs_page: tuple[Path, Scenario, Trajectory],
+) -> None:
+    """The default camera shows the whole box of the supports and the CoM path; a tread's label says a step at
+    its height, and no label puts a raised foot on the ground."""
+    page, scenario, trajectory = stairs_page
+    state, _ = page_state(page.parent, page)
+    supports = [make_support(contact, phase) for contact in scenario.contacts for phase in contact.phases]
+    points = np.vstack([trajectory.com, *(s.points for s in supports)])
+    assert_framed(state["frame"], points)
+    labels = state["labels"]
+    assert any("on a step, z = 0.30 m" in text for text in labels)
+    assert not any("on the ground, z = 0.15" in text or "on the ground, z = 0.30" in text for text in labels)
+
+
+@pytest.fixture(scope="module")
+def failed_whole_body(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any], Trajectory]:
+    """``walk`` (not fitted to Romeo) planned by aqp and executed on Romeo: not executable (docs/robot.md)."""
+    pytest.importorskip("pinocchio")
+    pytest.importorskip("pink")
+    folder = tmp_path_factory.mktemp("whole-body")
+    scenario = baloco.load_scenario("walk")
+    plan = baloco.solve(scenario, robot=False)
+    plan.save(folder / "walk.json")
+    assert main(["execute", "walk", str(folder / "walk.json"), "--robot", "romeo", "--out", str(folder / "wb")]) == 3
+    whole_body = json.loads((folder / "wb" / "whole_body.json").read_text(encoding="utf-8"))
+    page = folder / "wb.html"
+    assert (
+        main(["view", "walk", str(folder / "walk.json"), "--whole-body", str(folder / "wb"), "--out", str(page)]) == 0
+    )
+    return page, whole_body, plan
+
+
+def test_legend_gives_a_failed_whole_body_runs_verdict(
+    failed_whole_body: tuple[Path, dict[str, Any], Trajectory],
+) -> None:
+    """Over a whole-body run whose file says ``executable: false``, the legend says NOT executable with the
+    file's first reason, beside the plan's own (balanced) verdict."""
+    page, whole_body, plan = failed_whole_body
+    assert whole_body["executable"] is False and whole_body["reasons"]
+    _, legend = page_state(page.parent, page)
+    assert "robot romeo (whole body): NOT executable" in legend
+    assert whole_body["reasons"][0] in legend
+    assert plan.is_balanced and "balanced" in legend
+
+
+def test_default_camera_frames_the_robot_in_every_pose(
+    failed_whole_body: tuple[Path, dict[str, Any], Trajectory],
+) -> None:
+    """The default camera's box holds the CoM path and the origin of every robot mesh in every pose (its head
+    and trunk included), and each corner of the box projects inside the view; a screenshot shows the robot."""
+    page, _, plan = failed_whole_body
+    state, _ = page_state(page.parent, page)
+    robot = robot_scene(page.parent / "wb")
+    poses = np.frombuffer(base64.b64decode(robot["poses"]), dtype="<f4").reshape(len(robot["t"]), -1, 7)
+    origins = poses[:, :, :3].reshape(-1, 3).astype(float)
+    assert origins[:, 2].max() > 1.0, "Romeo's head should be above 1 m"
+    assert_framed(state["frame"], np.vstack([plan.com, origins]))
+    pixels = screenshot(page.parent, page, "t=1.5", "whole-body.png")
+    canvas = pixels[: HEIGHT - 60]
+    assert not np.all(canvas == canvas[0, 0])

@@ -73,3 +73,14 @@ def test_wrong_configuration_size_is_bad_input(tmp_path: Path, capsys: pytest.Ca
     (tmp_path / "whole_body.json").write_text(json.dumps(data), encoding="utf-8")
     assert main(["view", "walk", "--whole-body", str(tmp_path), "--out", str(tmp_path / "v.html")]) == 2
     assert "whole_body.json: q" in capsys.readouterr().err
+
+
+def test_robot_scene_carries_the_runs_verdict(tmp_path: Path) -> None:
+    """The robot part of the scene holds the whole-body file's own verdict (executable, reasons) for the legend."""
+    pytest.importorskip("pinocchio")
+    (tmp_path / "two_boxes.urdf").write_text(URDF, encoding="utf-8")
+    reasons = ["CoM off the plan at 3 samples (t = 0.10-0.30 s), worst 20.0 mm > 10 mm"]
+    data = {"format": "baloco-whole-body/1", "urdf": "two_boxes.urdf", "t": [0.0], "q": [[0, 0, 0, 0, 0, 0, 1, 0]]}
+    (tmp_path / "whole_body.json").write_text(json.dumps({**data, "executable": False, "reasons": reasons}))
+    robot = robot_scene(tmp_path)
+    assert robot["executable"] is False and robot["reasons"] == reasons

@@ -199,6 +199,7 @@ def robot_scene(folder: str | Path) -> dict[str, Any]:
         "name": str(data.get("robot", urdf.stem)),
         "t": [float(t) for t in data["t"]],
         "executable": data.get("executable"),
+        "reasons": [str(reason) for reason in data.get("reasons") or []],
         "meshes": meshes,
         "poses": _b64(poses.reshape(-1)),
     }

@@ -23,6 +23,7 @@ from ..model.contacts import make_support, surface_kind
 from ..trajectory import Trajectory
 
 DIGITS = 4
+RAISED = 0.01  # [m] a horizontal surface this far above the ground is a step, not the ground
 FORCE_SCALE_WEIGHT = 0.5  # [m] arrow length of a force equal to the robot's weight M |g|
 PATH_COLORS = ("#1f77b4", "#9467bd", "#17becf", "#8c564b", "#7f7f7f")
 MARKER_COLORS = ("#ff7f0e", "#e377c2", "#bcbd22", "#2ca02c", "#000000")
@@ -62,12 +63,27 @@ def _direction(normal: NDArray[np.float64]) -> str:
     return "(" + ", ".join(f"{v:.2f}" for v in normal) + ")"
 
 
-def support_label(support: Support) -> str:
-    """A support's label: its name, what it rests on, its height and, off the ground, its normal."""
+def ground_level(scenario: Scenario) -> float:
+    """Height of the ground [m]: z = 0, or the lowest horizontal support when one is lower (the viewer draws
+    raised feet on blocks down to it)."""
+    heights = [
+        float(support.points[:, 2].min())
+        for contact in scenario.contacts
+        for phase in contact.phases
+        if surface_kind(contact.name, (support := make_support(contact, phase)).normal) == "ground"
+    ]
+    return min([0.0, *heights])
+
+
+def support_label(support: Support, ground: float = 0.0) -> str:
+    """A support's label: its name, what it rests on (a horizontal surface above the ``ground`` height [m] is a
+    step), its height and, unless horizontal, its normal."""
     surface = surface_kind(support.name, support.normal)
+    if surface == "ground" and float(support.points[:, 2].min()) > ground + RAISED:
+        surface = "step"
     text = f"{support.name.replace('_', ' ')} on {'the ' if surface == 'ground' else 'a '}{surface}"
     text += f", z = {support.position[2]:.2f} m"
-    if surface != "ground":
+    if surface not in ("ground", "step"):
         text += f", normal {_direction(support.normal)}"
     return text
 
@@ -91,6 +107,7 @@ def _nan_to_none(value: Any) -> Any:
 def supports(scenario: Scenario) -> list[dict[str, Any]]:
     """One entry per contact phase: geometry, friction, label and when it is active."""
     out = []
+    ground = ground_level(scenario)
     for contact in scenario.contacts:
         for phase in contact.phases:
             support = make_support(contact, phase)
@@ -101,7 +118,7 @@ def supports(scenario: Scenario) -> list[dict[str, Any]]:
                     "name": support.name,
                     "kind": support.kind,
                     "role": "hand" if hand else "foot",
-                    "label": support_label(support),
+                    "label": support_label(support, ground),
                     "position": _r(support.position),
                     "normal": _r(support.normal),
                     "points": _r(support.points),
@@ -152,6 +169,7 @@ def overlay(scenario: Scenario, item: Overlay, index: int) -> dict[str, Any]:
         "label": item.label,
         "method": tr.method,
         "status": tr.status.value,
+        "task": None if tr.task is None else tr.task.to_dict(),
         "color": PATH_COLORS[index % len(PATH_COLORS)],
         "marker": MARKER_COLORS[index % len(MARKER_COLORS)],
         "dt": tr.dt,

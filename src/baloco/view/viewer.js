@@ -31,7 +31,9 @@
   }
 
   // ---- text labels: canvas sprites, a constant size in the scene ----
+  const labelTexts = []; // every label drawn, written to the page's data-labels for headless checks
   function label(text, position, color, height) {
+    labelTexts.push(text);
     const pad = 6, font = 28;
     const canvas = document.createElement("canvas");
     const ctx = canvas.getContext("2d");
@@ -284,7 +286,64 @@
   }
 
   // ---- camera: orbit about a target, drag to turn, shift-drag or right-drag to pan, wheel to zoom ----
-  const orbit = { target: centre.clone(), distance: 1.6 * Math.max(1.2, size.length()), azimuth: -1.95, elevation: 0.42 };
+  const orbit = { target: new THREE.Vector3(), distance: 1, azimuth: -1.95, elevation: 0.42 }; // target and distance: frameScene
+  let framed = true; // until the user turns, pans or zooms, a resize frames the scene again
+
+  // what the default view shows: every support (with its block and backing), CoM path, failing sample, push,
+  // fall and the robot in every pose, not the labels nor the forces of one time
+  function sceneBox() {
+    scene.updateMatrixWorld(true);
+    const box = new THREE.Box3();
+    [surfaces].concat(trajectories.map((tr) => groups["trajectory:" + tr.data.label])).forEach((g) => box.expandByObject(g));
+    if (robot) {
+      const frames = robot.data.t.length, n = robot.meshes.length, q = robot.poses, m = new THREE.Matrix4();
+      robot.meshes.forEach((mesh, k) => {
+        if (!mesh.geometry.boundingBox) mesh.geometry.computeBoundingBox();
+        for (let frame = 0; frame < frames; frame++) {
+          const o = 7 * (frame * n + k);
+          m.compose(new THREE.Vector3(q[o], q[o + 1], q[o + 2]), new THREE.Quaternion(q[o + 3], q[o + 4], q[o + 5], q[o + 6]), new THREE.Vector3(1, 1, 1));
+          box.union(mesh.geometry.boundingBox.clone().applyMatrix4(m));
+        }
+      });
+    }
+    if (box.isEmpty()) box.expandByPoint(new THREE.Vector3(0, 0, 0));
+    return box;
+  }
+  const frameBox = sceneBox();
+  const corners = [0, 1, 2, 3, 4, 5, 6, 7].map((k) => new THREE.Vector3(
+    k & 1 ? frameBox.max.x : frameBox.min.x, k & 2 ? frameBox.max.y : frameBox.min.y, k & 4 ? frameBox.max.z : frameBox.min.z));
+  const FRAME_MARGIN = 0.9; // of the half-width and half-height of the view the box's corners may reach
+
+  function projected() {
+    camera.updateMatrixWorld(true);
+    return corners.map((c) => c.clone().project(camera));
+  }
+  function inView(points) {
+    return points.every((p) => Math.abs(p.x) <= FRAME_MARGIN && Math.abs(p.y) <= FRAME_MARGIN && p.z > -1 && p.z < 1);
+  }
+  // the camera on its default direction, looking at the box's centre from the nearest distance at which every
+  // corner of the box (so the whole box, a convex set) projects inside the view
+  function frameScene() {
+    const sphere = frameBox.getBoundingSphere(new THREE.Sphere());
+    const radius = Math.max(sphere.radius, 0.05);
+    const half = (Math.PI / 360) * camera.fov, wide = Math.atan(Math.tan(half) * camera.aspect);
+    let far = radius / Math.sin(FRAME_MARGIN * Math.min(half, wide)) + radius, near = radius;
+    orbit.target.copy(sphere.center);
+    camera.far = far + 4 * radius;
+    camera.updateProjectionMatrix();
+    for (let k = 0; k < 40; k++) {
+      orbit.distance = (near + far) / 2;
+      placeCamera();
+      if (inView(projected())) far = orbit.distance;
+      else near = orbit.distance;
+    }
+    orbit.distance = far;
+    placeCamera();
+    document.body.dataset.frame = JSON.stringify({
+      box: [frameBox.min.toArray(), frameBox.max.toArray()],
+      corners: projected().map((p) => p.toArray()),
+    });
+  }
   function placeCamera() {
     const c = Math.cos(orbit.elevation);
     camera.position.set(
@@ -297,6 +356,7 @@
   let drag = null;
   renderer.domElement.addEventListener("pointerdown", (e) => {
     drag = { x: e.clientX, y: e.clientY, pan: e.shiftKey || e.button === 2 };
+    framed = false;
     renderer.domElement.setPointerCapture(e.pointerId);
   });
   renderer.domElement.addEventListener("pointermove", (e) => {
@@ -320,6 +380,7 @@
   renderer.domElement.addEventListener("contextmenu", (e) => e.preventDefault());
   renderer.domElement.addEventListener("wheel", (e) => {
     e.preventDefault();
+    framed = false;
     orbit.distance *= Math.exp(e.deltaY * 0.001);
     placeCamera();
     render();
@@ -385,9 +446,21 @@
     const fell = tr.fall ? `, fell at ${tr.fall.time.toFixed(2)} s` : "";
     const pushed = tr.pushes.length ? `, ${tr.pushes.length} push${tr.pushes.length > 1 ? "es" : ""}` : "";
     line.innerHTML = `<span class="sw" style="background:${tr.color}"></span><span class="sw dot" style="background:${tr.marker}"></span>`;
-    line.appendChild(document.createTextNode(`${tr.label}: ${tr.method}, ${tr.status.replace("_", " ")}${pushed}${fell}` + (tr.failing.length ? `, ${tr.failing.length} failing samples (red)` : "")));
+    const task = tr.task === null ? "" : tr.task.done ? ", task done" : `, task NOT done (${tr.task.reasons.length} reason${tr.task.reasons.length === 1 ? "" : "s"})`;
+    line.appendChild(document.createTextNode(`${tr.label}: ${tr.method}, ${tr.status.replace("_", " ")}${task}${pushed}${fell}` + (tr.failing.length ? `, ${tr.failing.length} failing samples (red)` : "")));
     legend.appendChild(line);
   });
+  if (DATA.robot) {
+    // the whole-body run's own verdict: a balanced CoM plan says nothing of whether the robot executed it
+    const r = DATA.robot, line = document.createElement("div");
+    line.id = "baloco-robot-verdict";
+    const reasons = r.reasons.length ? `: ${r.reasons[0]}` + (r.reasons.length > 1 ? ` (+${r.reasons.length - 1} more)` : "") : "";
+    if (r.executable === true) line.textContent = `robot ${r.name} (whole body): executable`;
+    else if (r.executable === false) line.textContent = `robot ${r.name} (whole body): NOT executable${reasons}`;
+    else line.textContent = `robot ${r.name} (whole body): no verdict in the file`;
+    if (r.executable !== true) line.style.color = C.fall;
+    legend.appendChild(line);
+  }
   document.getElementById("baloco-scale").textContent =
     `force arrows: ${(0.1 / DATA.force_scale).toFixed(0)} N per 0.1 m (weight M|g| = ${DATA.weight.toFixed(0)} N)`;
 
@@ -396,6 +469,7 @@
     renderer.setSize(box.clientWidth, box.clientHeight);
     camera.aspect = box.clientWidth / Math.max(1, box.clientHeight);
     camera.updateProjectionMatrix();
+    if (framed) frameScene();
     render();
   }
   function render() {
@@ -403,10 +477,10 @@
   }
   window.addEventListener("resize", resize);
 
-  placeCamera();
   applyToggles();
   resize();
   setTime(parseFloat(params.get("t") || "0"));
   if (params.get("play") === "1") setPlaying(true);
+  document.body.dataset.labels = JSON.stringify(labelTexts);
   document.body.dataset.ready = "1";
 })();

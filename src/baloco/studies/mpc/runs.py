@@ -18,7 +18,7 @@ from ...control import mpc
 from ...control.mpc import DEFAULT_HORIZON, MpcOptions
 from ...model import Scenario, load_scenario
 from ...trajectory import Trajectory
-from ..runner.results import Claim, Progress, Results, weight
+from ..runner.results import Claim, Progress, Results, median_p99_max, weight
 
 SCENARIOS = ("walk", "walk-hand")
 
@@ -68,8 +68,8 @@ class ClosedLoopRun:
     @property
     def solve_ms(self) -> tuple[float, float, float]:
         """Median, 99th percentile (linear interpolation) and largest solve time per period [ms]."""
-        ms = 1e3 * np.array(self.solve_seconds)
-        return float(np.median(ms)), float(np.percentile(ms, 99)), float(np.max(ms))
+        median, p99, largest = median_p99_max(self.solve_seconds)
+        return 1e3 * median, 1e3 * p99, 1e3 * largest
 
     @property
     def over_period(self) -> int:

@@ -92,6 +92,13 @@ def add_figure(
         results.views[png.name] = view.name
 
 
+def median_p99_max(values: Sequence[float]) -> tuple[float, float, float]:
+    """Median, 99th percentile and largest of ``values``: the studies' one percentile (numpy's linear
+    interpolation between order statistics, so never above the largest)."""
+    array = np.asarray(values, dtype=float)
+    return float(np.median(array)), float(np.percentile(array, 99)), float(np.max(array))
+
+
 def weight(scenario: Scenario) -> float:
     """The robot's weight M |g| [N], the unit of the reports' residuals."""
     return scenario.mass * float(np.linalg.norm(scenario.gravity))
