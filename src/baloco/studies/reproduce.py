@@ -98,6 +98,7 @@ def reproduce(
         stairs_section(out, results, report, stairs)
     if optimality is not None:
         optimality_section(results, report, optimality, default_runner(optimality.case_count))
+    results.numbers["seconds"] = time.perf_counter() - start
     (out / "results.md").write_text(markdown(results, repeats), encoding="utf-8")
     (out / "results.json").write_text(json.dumps(results_json(results), indent=1) + "\n", encoding="utf-8")
     _replace(final, out)

@@ -110,6 +110,13 @@ def largest_heights(result: FeasibilityMap) -> dict[tuple[float, bool], float]:
     return out
 
 
+def _listed(values: Sequence[float]) -> str:
+    """``values`` in increasing order, the middle elided past three: ``0.1, 0.2, ..., 1.5``."""
+    ordered = sorted(values)
+    shown = ordered if len(ordered) <= 3 else [*ordered[:2], "...", ordered[-1]]
+    return ", ".join(v if isinstance(v, str) else f"{v:g}" for v in shown)
+
+
 @dataclass(frozen=True)
 class StairsStepMap:
     """What :func:`stairs_step_map` found.
@@ -133,7 +140,7 @@ class StairsStepMap:
         columns = [(m, hand) for m in self.best for hand in (True, False)]
         lines = [
             "Largest step-up height [m] of `stairs` against the step length (tread) [m]: the highest rise of the "
-            f"grid {min(self.heights):g}, {sorted(self.heights)[1]:g}, ..., {top:g} m up to which every rise is "
+            f"grid {_listed(self.heights)} m up to which every rise is "
             f"balanced (>= {top:g}: the whole grid; -: not even the lowest). Balance only: the scenario has no leg "
             "kinematics.",
             "",
@@ -227,12 +234,14 @@ def stairs_section(out: Path, results: Results, progress: Callable[[str], None],
     found = stairs_step_map(
         out, default_runner(grid.cells), grid.methods, grid.lengths, grid.heights, progress=progress
     )
+    seconds = time.perf_counter() - start
     lines = [
         *found.markdown().splitlines(),
         "",
         f"{grid.cells} cells per method, every cell in `stairs-steps-METHOD.csv` "
-        f"({time.perf_counter() - start:.1f} s for this section; docs/studies.md).",
+        f"({seconds:.1f} s for this section; docs/studies.md).",
     ]
     results.sections.append((TITLE, lines))
     add_figure(results, "stairs: largest step-up height against the step length", found.figure)
     results.numbers["stairs_steps"] = found.numbers()
+    results.numbers["stairs_steps_seconds"] = seconds

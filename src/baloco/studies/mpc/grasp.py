@@ -87,12 +87,17 @@ def grasp_section(
     start = time.perf_counter()
     progress("what a grasp buys: push sweep of stairs-grasp")
     found = grasp_pushes(methods, progress=progress)
+    seconds = time.perf_counter() - start
     lines = [
         *grasp_markdown(found, methods).splitlines(),
         "",
-        f"({time.perf_counter() - start:.1f} s for this section; docs/scenarios.md, stairs-grasp.)",
+        f"({seconds:.1f} s for this section; docs/scenarios.md, stairs-grasp.)",
     ]
     results.sections.append((TITLE, lines))
     results.numbers["grasp"] = jsonable(
-        {"push_time": PUSH_TIME, "survived": {m: {v: found.get((v, m), math.nan) for v in VARIANTS} for m in methods}}
+        {
+            "push_time": PUSH_TIME,
+            "survived": {m: {v: found.get((v, m), math.nan) for v in VARIANTS} for m in methods},
+            "seconds": seconds,
+        }
     )

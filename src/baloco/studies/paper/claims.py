@@ -185,6 +185,14 @@ def _reach_observation(results: Results, trajectory: Trajectory, scenario: Scena
         default=math.nan,
     )
     z = trajectory.com[:, 2]
+    results.numbers["jump_reach"] = {
+        "status": trajectory.status.value,
+        "subproblems": len(trajectory.solver.iterations),
+        "solve_seconds": trajectory.solver.seconds,
+        "lowest_m": float(z.min()),
+        "highest_m": float(z.max()),
+        "farthest_m": farthest,
+    }
     results.observations.append(
         f"jump-reach (the jump with the optional contact key `reach: 0.75` on both feet): {trajectory.status.value} "
         f"after {len(trajectory.solver.iterations)} subproblems in {trajectory.solver.seconds * 1e3:.0f} ms; "
@@ -204,6 +212,12 @@ def _jump_observations(results: Results, jump2: Trajectory, jump: Scenario) -> N
     stance = jump.contact_sets[takeoff]
     above = float(z[takeoff] - np.min(stance.points[:, 2])) if stance.size else math.nan
     horizontal = float(np.min(np.linalg.norm(stance.points[:, :2] - jump2.com[takeoff, :2], axis=1)))
+    results.numbers["jump_apex"] = {
+        "start_m": float(z[0]),
+        "apex_m": float(z[apex]),
+        "apex_t": float(jump2.t[apex]),
+        "takeoff_above_foot_m": above,
+    }
     results.observations.append(
         f"jump (2 subproblems): the CoM rises from {z[0]:.2f} m to {z[apex]:.2f} m at t = {jump2.t[apex]:.1f} s; "
         f"at t = {jump2.t[takeoff]:.1f} s, the last sample before the flight, it is {above:.2f} m above the stance "
