@@ -45,6 +45,7 @@ RESULTS_MD = ROOT / "docs" / "results.md"
 # figures, kept for comparison, stand under their own headings): each figure of a run's shape in it is marked
 SCOPE = (
     ("README.md", "Command line"),
+    ("docs/aqp.md", "Optimised contact positions"),
     ("docs/scenarios.md", "What the model does not know"),
     ("docs/scenarios.md", "stairs-grasp: what the grasp buys"),
     ("docs/studies.md", "Built-in example: step-up height of `stairs`"),
