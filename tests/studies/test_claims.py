@@ -42,7 +42,10 @@ RESULTS_JSON = ROOT / "docs" / "results.json"
 RESULTS_MD = ROOT / "docs" / "results.md"
 
 # (file, heading) of every section that quotes the committed run (the text up to the next heading; earlier runs'
-# figures, kept for comparison, stand under their own headings): each figure of a run's shape in it is marked
+# figures, kept for comparison, stand under their own headings): each figure of a run's shape in it is marked.
+# Not yet in scope: docs/benchmarks.md (`baloco bench`'s bench.json, not reproduce's results.json), docs/mpc.md
+# (its tables predate the issue-12 controller and the committed run has no push map), docs/fppsca.md and the
+# rest of docs/robot.md (figures of runs reproduce does not make); their marked figures are checked all the same.
 SCOPE = (
     ("README.md", "Command line"),
     ("docs/aqp.md", "Optimised contact positions"),
