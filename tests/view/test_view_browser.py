@@ -172,19 +172,21 @@ def test_default_camera_frames_the_stairs_and_labels_treads_as_steps(
 
 @pytest.fixture(scope="module")
 def failed_whole_body(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any], Trajectory]:
-    """``walk`` (not fitted to Romeo) planned by aqp and executed on Romeo: not executable (docs/robot.md)."""
+    """``walk`` (not fitted to Romeo, only given its mass) planned by aqp and executed on Romeo: not executable
+    (docs/robot.md, "The paper's scenarios on Romeo")."""
     pytest.importorskip("pinocchio")
     pytest.importorskip("pink")
+    from baloco.robot.models import load_robot
+
     folder = tmp_path_factory.mktemp("whole-body")
-    scenario = baloco.load_scenario("walk")
-    plan = baloco.solve(scenario, robot=False)
+    walk = str(folder / "walk.yaml")  # the paper's walk with Romeo's mass, so that only the motion fails
+    baloco.save_scenario(baloco.load_scenario("walk").with_mass(load_robot("romeo").mass), walk)
+    plan = baloco.solve(baloco.load_scenario(walk), robot=False)
     plan.save(folder / "walk.json")
-    assert main(["execute", "walk", str(folder / "walk.json"), "--robot", "romeo", "--out", str(folder / "wb")]) == 3
+    assert main(["execute", walk, str(folder / "walk.json"), "--robot", "romeo", "--out", str(folder / "wb")]) == 3
     whole_body = json.loads((folder / "wb" / "whole_body.json").read_text(encoding="utf-8"))
     page = folder / "wb.html"
-    assert (
-        main(["view", "walk", str(folder / "walk.json"), "--whole-body", str(folder / "wb"), "--out", str(page)]) == 0
-    )
+    assert main(["view", walk, str(folder / "walk.json"), "--whole-body", str(folder / "wb"), "--out", str(page)]) == 0
     return page, whole_body, plan
 
 
