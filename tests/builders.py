@@ -9,8 +9,12 @@ Test modules import them with ``from builders import ...``.
 
 from __future__ import annotations
 
+import errno
+import os
 from collections.abc import Sequence
 from typing import Any
+
+import pytest
 
 from baloco.model import Scenario, parse_scenario
 
@@ -116,3 +120,13 @@ SHORT: dict[str, Any] = scenario_data(  # a 1.6 s step of the left foot, for clo
     initial_position=(0.14, 0.0, 0.6),
     final_position=(0.27, 0.0, 0.6),
 )
+
+
+def no_space(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Make every file sync fail as on a full disk (``ENOSPC``: a delayed-allocation file system reports it
+    when the data reaches the disk), so that a write in progress fails after some of its bytes went out."""
+
+    def full(_descriptor: int) -> None:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(os, "fsync", full)

@@ -14,6 +14,7 @@ SOURCE = Path(__file__).resolve().parent.parent / "src" / "baloco"
 # Bottom to top; a package may import only packages of a lower rank (same-rank packages not each other).
 RANKS = {
     "exceptions": 0,
+    "files": 0.5,
     "model": 1,
     "trajectory": 2,
     "balance": 3,

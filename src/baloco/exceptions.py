@@ -69,3 +69,17 @@ class SolverError(BalocoError):
         self.method = method
         self.reason = reason
         super().__init__(f"{method}: {reason}")
+
+
+class OutputError(BalocoError):
+    """A file or folder could not be written; what was there before is kept.
+
+    Attributes:
+        path: The file or folder.
+        reason: Why, in the system's words where available.
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"cannot write {path!r}: {reason}")

@@ -11,6 +11,7 @@ import pytest
 from baloco.cli import EXIT_BAD_INPUT, EXIT_OK, main
 from baloco.cli.paths import first_sentence
 from baloco.model import builtin_names, builtin_text
+from builders import no_space
 
 
 def test_solve_into_a_missing_folder_creates_it(tmp_path: Path) -> None:
@@ -90,6 +91,65 @@ def test_export_never_writes_through_a_symlink(tmp_path: Path) -> None:
     assert target.read_text() == "keep me"
     assert not (folder / "walk.yaml").is_symlink() and (folder / "walk.yaml").read_text() == builtin_text("walk")
     assert sorted(p.name for p in folder.iterdir()) == sorted(f"{n}.yaml" for n in builtin_names())
+
+
+def test_solve_refuses_a_symlinked_output_before_solving(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`ln -s precious.txt p.json; solve --out p.json` exits 2 naming the link, before any subproblem; the link
+    and its target are as they were."""
+    precious = tmp_path / "precious.txt"
+    precious.write_text("keep me")
+    link = tmp_path / "p.json"
+    link.symlink_to(precious)
+    assert main(["solve", "walk", "--out", str(link)]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert "symbolic link" in err and str(link) in err and "subproblem" not in err
+    assert link.is_symlink() and precious.read_text() == "keep me"
+
+
+def test_a_link_to_a_missing_folder_is_refused_before_solving(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """An --out that is a dangling link (into a folder that does not exist) exits 2 before any subproblem."""
+    link = tmp_path / "q.json"
+    link.symlink_to(tmp_path / "missing" / "x.json")
+    assert main(["mpc", "walk", "--out", str(link)]) == EXIT_BAD_INPUT
+    assert "symbolic link" in capsys.readouterr().err and not (tmp_path / "missing").exists()
+
+
+@pytest.mark.parametrize("command", [["solve", "walk"], ["view", "walk"], ["mpc", "walk"]])
+def test_a_device_output_is_refused_before_any_work(command: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    """--out /dev/full (a device, where every write fails) exits 2 saying it is not a regular file."""
+    assert main([*command, "--out", "/dev/full"]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert "not a regular file" in err and "subproblem" not in err
+
+
+def test_view_never_overwrites_its_inputs(tmp_path: Path) -> None:
+    """`view walk t.json --out t.json` and `view s.yaml --out s.yaml` exit 2, leaving both files byte for byte."""
+    trajectory = tmp_path / "t.json"
+    assert main(["solve", "walk", "--subproblems", "1", "--out", str(trajectory), "--quiet"]) in (0, 3)
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(builtin_text("walk"))
+    before = trajectory.read_bytes()
+    assert main(["view", "walk", str(trajectory), "--out", str(trajectory)]) == EXIT_BAD_INPUT
+    assert main(["view", str(scenario), "--out", str(scenario)]) == EXIT_BAD_INPUT
+    assert trajectory.read_bytes() == before and scenario.read_text() == builtin_text("walk")
+
+
+def test_solve_on_a_full_disk_keeps_the_previous_result(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`solve --out t.json` over a previous t.json on a full disk exits 2 with "No space left on device" and no
+    traceback; the previous t.json is unchanged and no temporary file is left."""
+    out = tmp_path / "t.json"
+    assert main(["solve", "walk", "--subproblems", "1", "--out", str(out), "--quiet"]) in (0, 3)
+    before = out.read_bytes()
+    capsys.readouterr()
+    no_space(monkeypatch)
+    assert main(["solve", "walk", "--subproblems", "2", "--out", str(out), "--quiet"]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert "No space left on device" in err and str(out) in err and "Traceback" not in err
+    assert out.read_bytes() == before and [p.name for p in tmp_path.iterdir()] == ["t.json"]
 
 
 def test_check_counts_samples_and_rows(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

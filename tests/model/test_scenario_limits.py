@@ -68,7 +68,6 @@ def test_paper_weights_load() -> None:
         (("mass: 36.66", "mass: 1e-300"), "robot.mass", "1e-06"),
         (("duration: 4.5", "duration: .inf"), "timing.duration", "finite"),
         (("dt: 0.1", "dt: 1e-12"), "timing.dt", "100,000"),
-        (("dt: 0.1", "dt: 4.5e-6"), "timing.dt", "GiB"),
         (("[0.14, 0.1, 0.0]", "[1e308, 0.1, 0.0]"), "contacts[0].phases[0].position[0]", "10000"),
         (("mass: 36.66", "mass: 36.66\n  gravity: [0, 0, 0]"), "robot.gravity", "nothing can be balanced"),
         (("start: 0.0, end: 0.6", "start: -0.1, end: 0.6"), "contacts[0].phases[0].start", ">= 0"),

@@ -102,7 +102,7 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
         folder = Path(args.export)
         targets = [folder / f"{name}.yaml" for name in names]
         for target in targets:
-            output_file(target, "--export")
+            output_file(target, "--export", replace_link=True)
         existing = [target.name for target in targets if target.exists() or target.is_symlink()]
         if existing and not args.force:
             raise OptionError(

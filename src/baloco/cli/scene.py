@@ -12,7 +12,9 @@ from ..trajectory import Trajectory
 from .common import (
     EXIT_NOT_BALANCED,
     EXIT_OK,
+    scenario_files,
 )
+from .paths import output_file, output_folder
 
 
 def cmd_view(args: argparse.Namespace) -> int:
@@ -20,10 +22,15 @@ def cmd_view(args: argparse.Namespace) -> int:
     from ..view import write_view
     from ..view.robot import robot_scene
 
+    inputs = [*scenario_files(args.scenario), *args.trajectory]
+    if args.whole_body:
+        whole_body = Path(args.whole_body)
+        inputs.append(whole_body if whole_body.is_file() else whole_body / "whole_body.json")
+    out = output_file(args.out, "--out", inputs)
     scenario = load_scenario(args.scenario)
     trajectories = [Trajectory.load(path) for path in args.trajectory]
     robot = robot_scene(args.whole_body) if args.whole_body else None
-    out = write_view(Path(args.out), scenario, trajectories, labels=args.label, robot=robot)
+    out = write_view(out, scenario, trajectories, labels=args.label, robot=robot)
     print(f"viewer written to {out} ({out.stat().st_size / 1e6:.2f} MB, opens offline in a browser)")
     return EXIT_OK
 
@@ -42,6 +49,7 @@ def cmd_execute(args: argparse.Namespace) -> int:
     """Execute a CoM plan with a robot's whole body and write DIR/whole_body.json with its verdict."""
     import math
 
+    out = output_folder(args.out, "--out", ["whole_body.json"], [*scenario_files(args.scenario), args.trajectory])
     scenario = load_scenario(args.scenario)
     trajectory = Trajectory.load(args.trajectory)
     try:
@@ -54,7 +62,6 @@ def cmd_execute(args: argparse.Namespace) -> int:
     motion = MotionOptions(clearance=args.clearance)
     tolerances = Tolerances(trunk_tilt=math.radians(args.max_tilt))
     whole = execute(scenario, trajectory, robot, motion=motion, tolerances=tolerances)
-    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     whole.save(out / "whole_body.json")
     failing, reasons = whole.failures()

@@ -15,7 +15,9 @@ from .common import (
     ProgressBar,
     add_horizon,
     err,
+    scenario_files,
 )
+from .paths import output_folder, replaced_folder_path
 
 if TYPE_CHECKING:
     from ..studies.runner.cells import RunnerOptions
@@ -27,10 +29,11 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from ..studies.feasibility.stairs import StairsGrid
     from ..studies.reproduce import reproduce
 
+    out = replaced_folder_path(args.out, "--out")
     with ProgressBar(None, "reproduce", quiet=args.quiet) as bar:
         if args.quick:
             results = reproduce(
-                Path(args.out),
+                out,
                 progress=bar.report,
                 push_map=False,
                 control_periods=(0.1,),
@@ -39,7 +42,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
                 stairs=StairsGrid.quick(),
             )
         else:
-            results = reproduce(Path(args.out), progress=bar.report)
+            results = reproduce(out, progress=bar.report)
     print(f"figures and {results} written")
     return EXIT_OK
 
@@ -48,8 +51,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     """Time both methods, against the paper and IPOPT head-on, and write bench.md, bench.json and figures."""
     from ..studies.bench.run import run_bench
 
+    out = output_folder(args.out, "--out", ("bench.md", "bench.json", "scaling.png", "comparison.png"))
     with ProgressBar(None, "bench", quiet=args.quiet) as bar:
-        report = run_bench(Path(args.out), quick=args.quick, progress=bar.report)
+        report = run_bench(out, quick=args.quick, progress=bar.report)
     print(f"benchmarks written to {report} (with bench.json and figures in {report.parent})")
     return EXIT_OK
 
@@ -84,6 +88,9 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
     from ..studies.mpc.push_sweep import SweepOptions
 
     scenario = load_scenario(args.scenario)
+    stem = f"push-map-{scenario.name}"
+    suffixes = (".csv", ".study.json", ".md", ".json", ".png")
+    out = output_folder(args.out, "--out", [stem + s for s in suffixes], scenario_files(args.scenario))
     methods = tuple(args.method) if args.method else tuple(sorted(METHODS))
     times = dict(_named_time(text) for text in args.time) if args.time else None
     directions = tuple(args.direction) if args.direction else SweepOptions.directions
@@ -110,10 +117,8 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
         (bar.note if bar.total is None else bar.report)(line)
 
     with bar:
-        study = push_study(
-            scenario, options, runner, Path(args.out), resume=args.resume, progress=progress, started=bar.start
-        )
-    paths = study.map.write(Path(args.out))
+        study = push_study(scenario, options, runner, out, resume=args.resume, progress=progress, started=bar.start)
+    paths = study.map.write(out)
     print(study.map.table())
     print(f"written: {study.table}, {', '.join(str(p) for p in paths)}")
     if study.failed:
@@ -134,7 +139,8 @@ def cmd_feasibility(args: argparse.Namespace) -> int:
         for axis in axes:
             cells *= len(axis.values)
         err(f"feasibility {name}: {cells} cells, {args.method}, {runner.describe()}")
-    folder = Path(args.out)
+    suffixes = (".csv", ".study.json", ".md", ".png")
+    folder = output_folder(args.out, "--out", [f"feasibility{s}" for s in suffixes], scenario_files(args.scenario))
     result = feasibility_study(
         base,
         source,
@@ -171,10 +177,11 @@ def cmd_optimality(args: argparse.Namespace) -> int:
         raise OptionError("random", f"expected a whole number >= 0, got {options.random_count}")
     if options.starts < 1:
         raise OptionError("starts", f"expected a whole number >= 1, got {options.starts}")
+    out = output_folder(args.out, "--out", ("optimality.md", "optimality.json"))
     runner = _runner(args)
     if not args.quiet:
         err(f"optimality: {len(options.builtins) + options.random_count} scenarios, {runner.describe()}")
-    report = write_optimality(Path(args.out), options, runner, (lambda _line: None) if args.quiet else err)
+    report = write_optimality(out, options, runner, (lambda _line: None) if args.quiet else err)
     print(f"optimality study written to {report} (with optimality.json)")
     return EXIT_OK
 

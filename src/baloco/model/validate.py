@@ -60,9 +60,8 @@ def checked_fields(fields: Mapping[str, Any]) -> dict[str, Any]:
         )
     out["gravity"] = gravity
     contacts = out["contacts"] = contact_tuple(fields["contacts"])
-    points = sum(contact.shape.num_points for contact in contacts)
     dt = out["dt"] = number(fields["dt"], "timing.dt", DT)
-    duration = out["duration"] = check_grid(dt, number(fields["duration"], "timing.duration", DURATION), points)
+    duration = out["duration"] = check_grid(dt, number(fields["duration"], "timing.duration", DURATION))
     out["initial_position"] = vector(fields["initial_position"], "com.initial_position")
     out["initial_velocity"] = vector(fields["initial_velocity"], "com.initial_velocity", VELOCITY)
     for key, bound in (

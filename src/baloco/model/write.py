@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ..files import write_file
 from .contacts import Contact, Phase
 from .scenario import Scenario
 
@@ -189,5 +190,4 @@ def save_scenario(scenario: Scenario, path: str | Path) -> Path:
     to an equal scenario (the same values, bit for bit); returns the path."""
     target = Path(path)
     header = "# baloco scenario (docs/formats.md), written by baloco.save_scenario\n"
-    target.write_text(header + to_yaml(scenario_mapping(scenario, target.parent)), encoding="utf-8")
-    return target
+    return write_file(target, header + to_yaml(scenario_mapping(scenario, target.parent)))

@@ -15,6 +15,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
+from ..files import write_file
 from ..model import Scenario
 from ..robot.execute import WholeBody
 
@@ -82,5 +83,4 @@ def draw_side_view(
     figure.suptitle(f"{scenario.name} with {whole.robot.name}, side view ({verdict}); red: CoM, dashed: planned CoM")
     path = Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=DPI, bbox_inches="tight")
-    return path
+    return write_file(path, lambda stream: figure.savefig(stream, dpi=DPI, bbox_inches="tight", format="png"))

@@ -14,6 +14,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.container import BarContainer
 from matplotlib.figure import Figure
 
+from ..files import write_file
+
 DPI = 150
 COM_COLOR = "tab:blue"
 ZMP_COLOR = "tab:red"
@@ -58,8 +60,7 @@ def save_figure(figure: Figure, out: str | Path) -> Path:
     """Write ``figure`` as a PNG at :data:`DPI` and return its path."""
     path = Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=DPI, format="png")
-    return path
+    return write_file(path, lambda stream: figure.savefig(stream, dpi=DPI, format="png"))
 
 
 def short_name(name: str) -> str:

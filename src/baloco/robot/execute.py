@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from ..balance.placement import placement
 from ..exceptions import TrajectoryFormatError
+from ..files import write_file
 from ..model import Scenario
 from ..trajectory import Trajectory
 from .ik import IkOptions, WholeBodyIk
@@ -162,8 +163,8 @@ class WholeBody:
         }
 
     def save(self, path: str | Path) -> None:
-        """Write the whole-body file."""
-        Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n", encoding="utf-8")
+        """Write the whole-body file (atomically, :func:`baloco.files.write_file`)."""
+        write_file(path, json.dumps(self.to_dict(), indent=1) + "\n")
 
 
 def trunk_tilt(q: NDArray[np.float64]) -> float:

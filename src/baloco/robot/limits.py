@@ -25,6 +25,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from ..balance.limits import LIMIT_TOLERANCE
+from ..files import write_file
 from ..model import ComConstraint, ComLimits, Scenario
 from .ik import rotation_z
 from .models import RobotModel
@@ -178,9 +179,7 @@ def region(robot: RobotModel, contact: str, surface: bool, options: LimitOptions
     found = derive_region(robot, contact, surface, options)
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = {"A": found.A.tolist(), "b": found.b.tolist(), "samples": found.samples, "height_band": found.height_band}
-    temporary = path.with_suffix(f".{os.getpid()}.tmp")
-    temporary.write_text(json.dumps(payload), encoding="utf-8")
-    temporary.replace(path)
+    write_file(path, json.dumps(payload))
     return found
 
 

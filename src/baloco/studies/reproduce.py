@@ -13,13 +13,12 @@ own numbers.
 from __future__ import annotations
 
 import json
-import shutil
-import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
 from ..exceptions import OptionError
+from ..files import replaced_folder, write_file
 from .bench.optimality import OptimalityOptions
 from .bench.optimality_report import optimality_section
 from .feasibility.stairs import StairsGrid, stairs_section
@@ -79,39 +78,26 @@ def reproduce(
         raise OptionError(
             "out", f"expected a new or empty folder, or one written by baloco reproduce (with results.md), got {final}"
         )
-    final.parent.mkdir(parents=True, exist_ok=True)
-    # Everything is written to a fresh folder beside the target and moved into place at the end, so an
-    # interrupted run never leaves new figures beside an older results.md (it leaves a .partial folder).
-    out = Path(tempfile.mkdtemp(prefix=f".{final.name}.partial-", dir=final.parent))
-    results = Results()
     start = time.perf_counter()
-    aqp_walk, walk = section3(out, results, report, repeats)
-    section4(out, results, report, repeats, aqp_walk, walk)
-    stepping_section(results, report)
-    if mpc:
-        mpc_section(out, results, report, control_periods, push_map)
-    if whole_body:
-        whole_body_section(out, results, report, min(repeats, 5))
-    if grasp:
-        grasp_section(results, report)
-    if stairs is not None:
-        stairs_section(out, results, report, stairs)
-    if optimality is not None:
-        optimality_section(results, report, optimality, default_runner(optimality.case_count))
-    (out / "results.md").write_text(markdown(results, repeats), encoding="utf-8")
-    (out / "results.json").write_text(json.dumps(results_json(results), indent=1) + "\n", encoding="utf-8")
-    _replace(final, out)
+    # Everything is written to a fresh folder beside the target and moved into place at the end, so an
+    # interrupted or failed run (a full disk) leaves the previous results as they were, and no partial folder.
+    with replaced_folder(final) as out:
+        results = Results()
+        aqp_walk, walk = section3(out, results, report, repeats)
+        section4(out, results, report, repeats, aqp_walk, walk)
+        stepping_section(results, report)
+        if mpc:
+            mpc_section(out, results, report, control_periods, push_map)
+        if whole_body:
+            whole_body_section(out, results, report, min(repeats, 5))
+        if grasp:
+            grasp_section(results, report)
+        if stairs is not None:
+            stairs_section(out, results, report, stairs)
+        if optimality is not None:
+            optimality_section(results, report, optimality, default_runner(optimality.case_count))
+        write_file(out / "results.md", markdown(results, repeats))
+        write_file(out / "results.json", json.dumps(results_json(results), indent=1) + "\n")
     path = final / "results.md"
     report(f"results written to {path} ({time.perf_counter() - start:.1f} s)")
     return path
-
-
-def _replace(final: Path, fresh: Path) -> None:
-    """Put the folder ``fresh`` where ``final`` is, removing what was there (files of a previous run)."""
-    if final.exists():
-        old = final.with_name(f".{final.name}.old-{fresh.name.rsplit('-', 1)[-1]}")
-        final.rename(old)
-        fresh.rename(final)
-        shutil.rmtree(old)
-    else:
-        fresh.rename(final)

@@ -10,12 +10,14 @@ in the CSV and NaN in the npz table.
 from __future__ import annotations
 
 import csv
+import io
 import json
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..files import write_file
 from .trajectory import Trajectory
 
 AXES = ("x", "y", "z")
@@ -48,13 +50,12 @@ def table(trajectory: Trajectory) -> tuple[list[str], NDArray[np.float64]]:
 def write_csv(trajectory: Trajectory, path: str | Path) -> Path:
     """Write :func:`table` as CSV (header row of column names with units; empty cell for no value)."""
     names, values = table(trajectory)
-    target = Path(path)
-    with target.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(names)
-        for row in values:
-            writer.writerow(["" if np.isnan(v) else repr(float(v)) for v in row])
-    return target
+    buffer = io.StringIO()
+    writer = csv.writer(buffer)
+    writer.writerow(names)
+    for row in values:
+        writer.writerow(["" if np.isnan(v) else repr(float(v)) for v in row])
+    return write_file(path, buffer.getvalue())
 
 
 def write_npz(trajectory: Trajectory, path: str | Path) -> Path:
@@ -64,7 +65,6 @@ def write_npz(trajectory: Trajectory, path: str | Path) -> Path:
     forces = trajectory.contact_force_table()
     units = {"t": "s", "com": "m", "com_velocity": "m/s", "com_acceleration": "m/s^2"}
     units.update({f"force_{name}": "N" for name in forces})
-    target = Path(path)
     arrays: dict[str, NDArray[np.generic]] = {
         "table": values,
         "columns": np.array(names),
@@ -75,6 +75,4 @@ def write_npz(trajectory: Trajectory, path: str | Path) -> Path:
         "units": np.array(json.dumps(units)),
     }
     arrays.update({f"force_{name}": force for name, force in forces.items()})
-    with target.open("wb") as handle:
-        np.savez(handle, **arrays)  # type: ignore[arg-type]
-    return target
+    return write_file(path, lambda stream: np.savez(stream, **arrays))  # type: ignore[arg-type]

@@ -18,6 +18,7 @@ import jsonschema
 import numpy as np
 
 from ..exceptions import TrajectoryFormatError
+from ..files import write_file
 from ..model.positions import ContactPositions
 from ..model.timing import PhaseTimes
 from .details import ClosedLoopDetails, Details, JerkPlanDetails, finite_or_none, jsonable, nan_if_none
@@ -96,8 +97,12 @@ def to_dict(record: Record) -> dict[str, Any]:
 
 
 def save(record: Record, path: str | Path) -> None:
-    """Write ``record`` as JSON (``baloco-trajectory/1``)."""
-    Path(path).write_text(json.dumps(to_dict(record), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    """Write ``record`` as JSON (``baloco-trajectory/1``), atomically (:func:`baloco.files.write_file`).
+
+    Raises:
+        OutputError: when the file cannot be written; a previous file there is kept.
+    """
+    write_file(path, json.dumps(to_dict(record), indent=1, allow_nan=False) + "\n")
 
 
 def acceleration_rows(data: Any, source: str) -> int:

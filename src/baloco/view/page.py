@@ -18,6 +18,7 @@ from pathlib import Path
 from string import Template
 from typing import Any
 
+from ..files import write_file
 from ..model import Scenario
 from ..trajectory import Trajectory
 from .scene import Overlay, scene
@@ -93,8 +94,7 @@ class View:
         """Write the page to ``path`` and return it."""
         out = Path(path)
         out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(self.html, encoding="utf-8")
-        return out
+        return write_file(out, self.html)
 
     def _repr_html_(self) -> str:
         return (

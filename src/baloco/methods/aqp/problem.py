@@ -11,11 +11,14 @@ from numpy.typing import NDArray
 from ...balance import usable_mask
 from ...exceptions import OptionError, ScenarioError
 from ...model import ComLimits, Scenario
+from ...model.sizes import MemoryModel, check_memory
 from ...model.stacked import reach_limits
 from ...trajectory import Iteration
 from ..registry import check_count, check_margin
 
 NAME = "aqp"
+# Peak memory of a solve above the interpreter's (peak RSS, docs/formats.md "Sizes"), with margin.
+MEMORY = MemoryModel(fixed=128 * 2**20, per_sample=8_000, per_point=1_000)
 
 
 LIMIT_SLACK = 1e-9  # [m] round-off allowed on the linear CoM limits (the verdict's is 1e-6 m)
@@ -176,9 +179,11 @@ def build(scenario: Scenario, limits: ComLimits | None = None) -> AqpProblem:
         ScenarioError: when the scenario has no final CoM position, or a final
             acceleration without a final velocity.
         OptionError: when ``limits`` has not one constraint per sample.
+        ScenarioError: when the solve's estimated memory exceeds the budget (:func:`~baloco.model.sizes.check_memory`).
     """
     if scenario.final_position is None:
         raise ScenarioError(scenario.source, "com.final_position", "required by the aqp method (problem 8)")
+    check_memory(scenario, MEMORY, NAME)
     tail = [scenario.final_position.copy()]
     dt = scenario.dt
     if scenario.final_velocity is not None:

@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 from ...exceptions import OptionError, ScenarioError, UnsupportedError
 from ...model import ComLimits, ContactSet, Scenario
 from ...model.geometry import convex_hull_ccw, cross
+from ...model.sizes import MemoryModel, check_memory
 from ...model.stacked import reach_limits
 from ...trajectory import Iteration
 from ...trajectory.integrator import integrate
@@ -32,6 +33,8 @@ from ..registry import check_count, check_margin
 from .forces import without_grasps
 
 NAME = "fppsca"
+# Peak memory of a solve above the interpreter's (peak RSS, docs/formats.md "Sizes"), with margin.
+MEMORY = MemoryModel(fixed=160 * 2**20, per_sample=40_000, per_point=5_000)
 FacetConstruction = Literal["hull", "paper"]
 GUESSES = ("reference", "tracking", "zero", "aqp")
 
@@ -212,7 +215,8 @@ def build(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
 
     Raises:
         ScenarioError: without a reference or final position, or when a flight
-            sample needs a = g beyond ``com.max_acceleration``.
+            sample needs a = g beyond ``com.max_acceleration``, or when the solve's estimated memory exceeds
+            the budget (:func:`~baloco.model.sizes.check_memory`).
     """
     if scenario.has_regions:
         names = ", ".join(sorted({free.contact for free in scenario.free_phases}))
@@ -224,6 +228,7 @@ def build(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
             "(docs/fppsca.md). Plan with aqp, which chooses the positions, or fix them first "
             "(Scenario.with_positions)",
         )
+    check_memory(scenario, MEMORY, NAME)
     reference = reference_positions(scenario)
     flight = np.array([s.is_flight for s in scenario.contact_sets], dtype=bool)
     free_start = scenario.initial_acceleration is None

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ...files import write_file
 from ...trajectory.details import jsonable
 from ..runner.cells import Outcome, RunnerOptions, run_cells
 from ..runner.results import Progress, Results
@@ -273,7 +274,7 @@ def write_optimality(out: Path, options: OptimalityOptions, runner: RunnerOption
     out.mkdir(parents=True, exist_ok=True)
     lines = [f"# {TITLE}", "", *section_lines(found, options, seconds, runner.describe())]
     lines += ["", "Every scenario:", "", *scenario_table(found, options.starts)]
-    (out / "optimality.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_file(out / "optimality.md", "\n".join(lines) + "\n")
     data = numbers(found, options, seconds)
-    (out / "optimality.json").write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
+    write_file(out / "optimality.json", json.dumps(data, indent=1) + "\n")
     return out / "optimality.md"

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from ...files import write_file
 from .dask_scaling import scaling_markdown
 from .timing import FPPSCA_SUBPROBLEMS, PAPER_HARDWARE
 from .whole_body_ik import ik_markdown
@@ -303,7 +304,7 @@ def figures(data: dict[str, Any], out: Path) -> list[str]:
         ax.set_title(title)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()
-    figure.savefig(out / "scaling.png", dpi=110)
+    write_file(out / "scaling.png", lambda stream: figure.savefig(stream, dpi=110, format="png"))
     names.append("scaling.png")
 
     figure = Figure(figsize=(8, 4), layout="constrained")
@@ -326,6 +327,6 @@ def figures(data: dict[str, Any], out: Path) -> list[str]:
     ax.set_ylabel("seconds (median)")
     ax.legend(fontsize="small")
     ax.grid(True, axis="y", which="both", alpha=0.3)
-    figure.savefig(out / "comparison.png", dpi=110)
+    write_file(out / "comparison.png", lambda stream: figure.savefig(stream, dpi=110, format="png"))
     names.append("comparison.png")
     return names

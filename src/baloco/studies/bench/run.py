@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from ...exceptions import BalocoError
+from ...files import write_file
 from ...trajectory.details import jsonable
 from .dask_scaling import bench_dask_scaling
 from .fppsca import bench_fppsca
@@ -75,7 +76,5 @@ def run_bench(out: str | Path = "bench", quick: bool = False, progress: Callable
     data["dask_scaling"] = bench_dask_scaling(quick, say)
     data["targets"] = targets(data)
     data["figures"] = figures(data, folder)
-    (folder / "bench.json").write_text(json.dumps(jsonable(data), indent=1, allow_nan=False) + "\n", encoding="utf-8")
-    report = folder / "bench.md"
-    report.write_text(markdown(data), encoding="utf-8")
-    return report
+    write_file(folder / "bench.json", json.dumps(jsonable(data), indent=1, allow_nan=False) + "\n")
+    return write_file(folder / "bench.md", markdown(data))

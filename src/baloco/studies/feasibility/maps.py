@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from ...files import write_file
+
 
 class CellStatus(str, Enum):
     """How a cell of a feasibility map ended."""
@@ -49,9 +51,9 @@ class FeasibilityMap:
     table: Path
 
     def counts(self) -> dict[str, int]:
-        """Number of cells of each status."""
-        found = [row["status"] for row in self.rows]
-        return {status.value: found.count(status.value) for status in CellStatus if status.value in found}
+        """Number of cells of each map verdict (:func:`verdict`)."""
+        found = [verdict(row) for row in self.rows]
+        return {name: found.count(name) for name in VERDICTS if name in found}
 
     def markdown(self) -> str:
         """Markdown: a grid of verdicts for two axes, one line per cell otherwise."""
@@ -62,15 +64,34 @@ class FeasibilityMap:
         figure(self, path)
 
 
-STATUSES = tuple(status.value for status in CellStatus)
-SHORT = {"balanced": "ok", "not_balanced": "no", "invalid": "inv", "failed": "err", "lost": "lost"}
+DONE = "done"
+# A cell's verdict on the map: ``done`` (balanced and the task done), else its status.
+VERDICTS = (DONE, *(status.value for status in CellStatus))
+SHORT = {DONE: "ok", "balanced": "bal", "not_balanced": "no", "invalid": "inv", "failed": "err", "lost": "lost"}
+LEGEND = (
+    "ok: balanced and the task done, bal: balanced but the task not done (the table's reasons say why), "
+    "no: not balanced, inv: invalid scenario, err: the cell raised, lost: worker lost."
+)
+LABELS = {
+    DONE: "task done",
+    "balanced": "balanced, task not done",
+    **{s.value: s.value for s in CellStatus if s.value != "balanced"},
+}
 COLOURS = {
-    "balanced": "#4c9a2a",
+    DONE: "#4c9a2a",
+    "balanced": "#b5c22b",
     "not_balanced": "#e08a1e",
     "invalid": "#9e9e9e",
     "failed": "#b22222",
     "lost": "#5b5bd6",
 }
+
+
+def verdict(row: Mapping[str, str]) -> str:
+    """The map's verdict of a table row: ``done`` when it is balanced and its task done, else its status."""
+    if row["status"] == CellStatus.BALANCED.value and row.get("done") == "true":
+        return DONE
+    return row["status"]
 
 
 def _residual(row: Mapping[str, str]) -> float:
@@ -87,37 +108,40 @@ def markdown(result: FeasibilityMap) -> str:
     ]
     if len(result.axes) == 2:
         first, second = result.axes
-        lookup = {(float(r[first.key]), float(r[second.key])): r["status"] for r in result.rows}
+        lookup = {(float(r[first.key]), float(r[second.key])): verdict(r) for r in result.rows}
         lines.append(f"| {first.key} \\ {second.key} | " + " | ".join(f"{v:g}" for v in second.values) + " |")
         lines.append("|---|" + "---|" * len(second.values))
         for a in first.values:
             shown = [SHORT.get(lookup.get((a, b), ""), "") for b in second.values]
             lines.append(f"| {a:g} | " + " | ".join(shown) + " |")
-        lines += ["", "ok: balanced, no: not balanced, inv: invalid scenario, err: the cell raised, lost: worker lost."]
+        lines += ["", LEGEND]
         return "\n".join(lines)
     keys = [a.key for a in result.axes]
-    lines.append("| " + " | ".join(keys) + " | status | max residual [N] | subproblems | message |")
-    lines.append("|" + "---|" * (len(keys) + 4))
+    lines.append("| " + " | ".join(keys) + " | status | task done | max residual [N] | subproblems | message |")
+    lines.append("|" + "---|" * (len(keys) + 5))
     for row in result.rows:
         message = row["message"].replace("|", "/").replace("\n", " ")[:80]
         values = " | ".join(f"{float(row[k]):g}" for k in keys)
-        lines.append(f"| {values} | {row['status']} | {_residual(row):.3g} | {row['subproblems'] or ''} | {message} |")
+        done = {"true": "yes", "false": "no"}.get(row.get("done", ""), "")
+        lines.append(
+            f"| {values} | {row['status']} | {done} | {_residual(row):.3g} | {row['subproblems'] or ''} | {message} |"
+        )
     return "\n".join(lines)
 
 
 def _grid(result: FeasibilityMap) -> NDArray[np.float64]:
-    """Fraction of balanced cells per (first, second) value, over the other axes; NaN where none ran."""
+    """Fraction of cells with the task done per (first, second) value, over the other axes; NaN where none ran."""
     first, second = result.axes[0], result.axes[1]
-    balanced = np.zeros((len(first.values), len(second.values)))
-    total = np.zeros_like(balanced)
+    done = np.zeros((len(first.values), len(second.values)))
+    total = np.zeros_like(done)
     index_a = {v: i for i, v in enumerate(first.values)}
     index_b = {v: j for j, v in enumerate(second.values)}
     for row in result.rows:
         i, j = index_a[float(row[first.key])], index_b[float(row[second.key])]
         total[i, j] += 1
-        balanced[i, j] += row["status"] == "balanced"
+        done[i, j] += verdict(row) == DONE
     with np.errstate(invalid="ignore", divide="ignore"):
-        out: NDArray[np.float64] = np.where(total > 0, balanced / np.maximum(total, 1), np.nan)
+        out: NDArray[np.float64] = np.where(total > 0, done / np.maximum(total, 1), np.nan)
     return out
 
 
@@ -134,12 +158,12 @@ def figure(result: FeasibilityMap, path: Path) -> None:
     title = f"feasibility of {result.scenario} ({result.method})"
     if len(result.axes) == 1:
         axis = result.axes[0]
-        for status in STATUSES:
-            rows = [r for r in result.rows if r["status"] == status]
+        for status in VERDICTS:
+            rows = [r for r in result.rows if verdict(r) == status]
             if rows:
                 x = [float(r[axis.key]) for r in rows]
                 y = [_residual(r) if math.isfinite(_residual(r)) else 1e-9 for r in rows]
-                ax.scatter(x, y, color=COLOURS[status], label=status, zorder=3)
+                ax.scatter(x, y, color=COLOURS[status], label=LABELS[status], zorder=3)
         ordered = sorted(result.rows, key=lambda r: float(r[axis.key]))
         ax.plot([float(r[axis.key]) for r in ordered], [_residual(r) for r in ordered], color="0.6", zorder=2)
         ax.set_yscale("log")
@@ -150,15 +174,15 @@ def figure(result: FeasibilityMap, path: Path) -> None:
         first, second = result.axes[0], result.axes[1]
         extent = (-0.5, len(second.values) - 0.5, -0.5, len(first.values) - 0.5)
         if len(result.axes) == 2:
-            code = {s: k for k, s in enumerate(STATUSES)}
+            code = {s: k for k, s in enumerate(VERDICTS)}
             grid = np.full((len(first.values), len(second.values)), np.nan)
             index_a = {v: i for i, v in enumerate(first.values)}
             index_b = {v: j for j, v in enumerate(second.values)}
             for row in result.rows:
-                grid[index_a[float(row[first.key])], index_b[float(row[second.key])]] = code[row["status"]]
-            cmap = ListedColormap([COLOURS[s] for s in STATUSES])
+                grid[index_a[float(row[first.key])], index_b[float(row[second.key])]] = code[verdict(row)]
+            cmap = ListedColormap([COLOURS[s] for s in VERDICTS])
             ax.imshow(
-                grid, cmap=cmap, vmin=-0.5, vmax=len(STATUSES) - 0.5, extent=extent, aspect="auto", origin="lower"
+                grid, cmap=cmap, vmin=-0.5, vmax=len(VERDICTS) - 0.5, extent=extent, aspect="auto", origin="lower"
             )
             if grid.size <= 225:
                 title += "; numbers: max residual [N]"
@@ -167,18 +191,22 @@ def figure(result: FeasibilityMap, path: Path) -> None:
                     if math.isfinite(residual):
                         i, j = index_a[float(row[first.key])], index_b[float(row[second.key])]
                         ax.text(j, i, f"{residual:.1g}", ha="center", va="center", fontsize=6, color="white")
-            present = [s for s in STATUSES if any(r["status"] == s for r in result.rows)]
-            ax.legend(handles=[Patch(color=COLOURS[s], label=s) for s in present], fontsize=8, loc="upper right")
+            present = [s for s in VERDICTS if any(verdict(r) == s for r in result.rows)]
+            ax.legend(
+                handles=[Patch(color=COLOURS[s], label=LABELS[s]) for s in present], fontsize=8, loc="upper right"
+            )
         else:
             image = ax.imshow(
                 _grid(result), cmap="RdYlGn", vmin=0.0, vmax=1.0, extent=extent, aspect="auto", origin="lower"
             )
-            fig.colorbar(image, ax=ax, label=f"fraction balanced over {', '.join(a.key for a in result.axes[2:])}")
+            fig.colorbar(
+                image, ax=ax, label=f"fraction with the task done over {', '.join(a.key for a in result.axes[2:])}"
+            )
         ax.set_xticks(range(len(second.values)), [f"{v:g}" for v in second.values], fontsize=7, rotation=45)
         ax.set_yticks(range(len(first.values)), [f"{v:g}" for v in first.values], fontsize=7)
         ax.set_xlabel(second.key)
         ax.set_ylabel(first.key)
     ax.set_title(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    write_file(path, lambda stream: fig.savefig(stream, dpi=120, format="png"))
     plt.close(fig)

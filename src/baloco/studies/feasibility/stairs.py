@@ -17,6 +17,7 @@ from typing import Any
 
 import yaml
 
+from ...files import write_file
 from ...model import builtin_text
 from ...trajectory.details import jsonable
 from ..runner.cells import RunnerOptions, default_runner
@@ -216,7 +217,7 @@ def _plot_largest(lengths: Sequence[float], best: Mapping[str, Mapping[tuple[flo
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    write_file(path, lambda stream: fig.savefig(stream, dpi=120, format="png"))
     plt.close(fig)
 
 

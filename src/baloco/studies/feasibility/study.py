@@ -17,9 +17,12 @@ that a study stays reproducible when a stochastic option is used.
 
 from __future__ import annotations
 
+import ast
 import copy
 import itertools
+import json
 import math
+import re
 from collections.abc import Callable, Mapping, MutableMapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,10 +32,11 @@ import numpy as np
 import yaml
 
 from ...exceptions import OptionError, ScenarioError
+from ...files import write_file
 from ...methods import solve
 from ...model import builtin_names, builtin_text, load_scenario, parse_scenario
 from ..runner.cells import Outcome, RunnerOptions, run_cells
-from ..runner.table import CellTable, check_study
+from ..runner.table import CellTable, check_study, read_rows, table_header, write_table
 from .keys import apply_keys
 from .maps import Axis, CellStatus, FeasibilityMap
 
@@ -41,7 +45,8 @@ RESULT_COLUMNS = (
     "method",
     "seed",
     "status",
-    "task",
+    "done",
+    "reasons",
     "max_residual",
     "subproblems",
     "solve_seconds",
@@ -96,7 +101,8 @@ class CellResult:
 
     Attributes:
         status: Verdict of the independent check, or why there is none.
-        task: The trajectory's task verdict, empty when it has none.
+        done: Whether the plan does the scenario's task (its task verdict), ``None`` without a plan.
+        reasons: Why the task is not done, one sentence per failing condition.
         max_residual: Largest balance residual [N].
         subproblems: Convex subproblems solved.
         solve_seconds: Wall time of the solve [s].
@@ -105,7 +111,8 @@ class CellResult:
     """
 
     status: CellStatus
-    task: str = ""
+    done: bool | None = None
+    reasons: tuple[str, ...] = ()
     max_residual: float = math.nan
     subproblems: int = 0
     solve_seconds: float = math.nan
@@ -128,10 +135,11 @@ def run_cell(task: FeasibilityTask) -> CellResult:
     except (ScenarioError, OptionError) as exc:
         return CellResult(CellStatus.INVALID, message=str(exc))
     trajectory = solve(scenario, method=task.method)
-    verdict = getattr(trajectory, "task", None)
+    verdict = trajectory.task
     return CellResult(
         status=CellStatus(trajectory.status.value),
-        task="" if verdict is None else str(getattr(verdict, "value", verdict)),
+        done=None if verdict is None else verdict.done,
+        reasons=() if verdict is None else verdict.reasons,
         max_residual=float(trajectory.max_residual),
         subproblems=len(trajectory.solver.iterations),
         solve_seconds=float(trajectory.solver.seconds),
@@ -188,7 +196,8 @@ def _row(task: FeasibilityTask, outcome: Outcome[CellResult]) -> dict[str, objec
         method=task.method,
         seed=task.seed,
         status=result.status.value,
-        task=result.task,
+        done="" if result.done is None else str(result.done).lower(),
+        reasons=json.dumps(list(result.reasons)) if result.done is not None else "",
         max_residual=result.max_residual,
         subproblems=result.subproblems,
         solve_seconds=result.solve_seconds,
@@ -197,6 +206,32 @@ def _row(task: FeasibilityTask, outcome: Outcome[CellResult]) -> dict[str, objec
         message=result.message,
     )
     return row
+
+
+_LEGACY_TASK = re.compile(r"Task\(done=(True|False), reasons=(\(.*\)), warnings=\(.*\)\)", re.DOTALL)
+
+
+def upgrade_table(path: Path) -> None:
+    """Rewrite a table of baloco 0.2, whose ``task`` column holds a Python ``Task(...)`` text, with the
+    ``done`` and ``reasons`` columns; a row whose text cannot be read is marked ``lost``, so that resuming
+    runs its cell again. Other tables are left as they are."""
+    header = table_header(path) if path.is_file() else ()
+    if "task" not in header or "done" in header:
+        return
+    rows = []
+    for row in read_rows(path).values():
+        found = _LEGACY_TASK.fullmatch(row.pop("task"))
+        try:
+            reasons = [str(r) for r in ast.literal_eval(found[2])] if found else None
+        except (ValueError, SyntaxError):
+            reasons = None
+        if found is not None and reasons is not None:
+            row.update(done=found[1].lower(), reasons=json.dumps(reasons))
+        elif row["status"] in (CellStatus.BALANCED.value, CellStatus.NOT_BALANCED.value):
+            row.update(status=CellStatus.LOST.value, message="task verdict unreadable in the old table; run again")
+        rows.append(row)
+    position = header.index("task")
+    write_table(path, (*header[:position], "done", "reasons", *header[position + 1 :]), rows)
 
 
 def _name(edit: Edit) -> str:
@@ -237,6 +272,8 @@ def feasibility_study(
     }
     check_study(folder / f"{stem}.study.json", definition, resume)
     columns = ("cell", *(a.key for a in axes), *RESULT_COLUMNS)
+    if resume:
+        upgrade_table(folder / f"{stem}.csv")
     table = CellTable(folder / f"{stem}.csv", columns, resume)
     tasks = [
         FeasibilityTask(base, source, name, tuple(zip((a.key for a in axes), values, strict=True)), method, seed, edit)
@@ -256,6 +293,6 @@ def feasibility_study(
     run_cells(run_cell, todo, runner, record)
     rows = table.rows()
     result = FeasibilityMap(name, method, tuple(axes), [rows[t.key] for t in tasks if t.key in rows], table.path)
-    (folder / f"{stem}.md").write_text(result.markdown() + "\n", encoding="utf-8")
+    write_file(folder / f"{stem}.md", result.markdown() + "\n")
     result.figure(folder / f"{stem}.png")
     return result

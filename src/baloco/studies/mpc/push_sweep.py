@@ -34,6 +34,7 @@ import numpy as np
 
 from ...control.mpc import DEFAULT_HORIZON, MpcOptions, Run, full_plan, replay, start
 from ...control.plant import Disturbances, Push
+from ...files import write_file
 from ...model import TIME_EPS, Scenario
 from ...model.generators.footholds import FOOTHOLD_REGION, displacements, with_foothold_regions
 from ...model.timing import PhaseTimes, phase_times
@@ -296,7 +297,7 @@ class PushMap:
         ax.set_title(f"push recovery map: {self.scenario}")
         finish_legend(ax, fontsize=8)
         fig.tight_layout()
-        fig.savefig(path, dpi=120)
+        write_file(path, lambda stream: fig.savefig(stream, dpi=120, format="png"))
         plt.close(fig)
 
     def write(self, folder: Path) -> list[Path]:
@@ -310,8 +311,8 @@ class PushMap:
             f"noise {self.options.noise:g} m, seed {self.options.seed}). `open-loop:M` is the full-horizon plan of M "
             "replayed without feedback in the same plant.\n\n"
         )
-        md.write_text(header + self.table() + "\n", encoding="utf-8")
-        js.write_text(json.dumps(self.to_dict(), indent=1) + "\n", encoding="utf-8")
+        write_file(md, header + self.table() + "\n")
+        write_file(js, json.dumps(self.to_dict(), indent=1) + "\n")
         self.figure(png)
         return [md, js, png]
 

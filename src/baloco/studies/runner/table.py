@@ -3,7 +3,11 @@
 Each row is appended, flushed and synced to disk as its cell arrives, so a
 study stopped at any moment (a dead worker, Ctrl-C, a killed process) leaves
 a readable table of every cell finished before. A row torn by a kill during
-its write (no final newline) is dropped when the table is reopened. The
+its write (no final newline) is dropped when the table is reopened; a row that
+cannot be written whole (a full disk) is cut off at once and the study stops
+with the error (:func:`baloco.files.append_line`). The header is written
+atomically; a table left without a whole header line (empty) holds no row and
+is started again on resume. The
 first column, ``cell``, identifies the cell; when a cell appears more than
 once (re-run after being lost), its last row counts.
 
@@ -16,11 +20,11 @@ import csv
 import io
 import json
 import math
-import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from ...exceptions import OptionError
+from ...files import append_line, write_file
 
 CELL = "cell"
 
@@ -51,44 +55,61 @@ class CellTable:
         self.path = path
         self.columns = tuple(columns)
         path.parent.mkdir(parents=True, exist_ok=True)
-        if resume and path.exists():
-            self._drop_torn_row()
-            header = self._header()
+        if resume and path.exists() and self._drop_torn_row():
+            header = table_header(path)
             if header != self.columns:
                 raise OptionError(
-                    "resume", f"{path} has columns {', '.join(header)}; this study writes {', '.join(self.columns)}"
+                    "resume",
+                    f"{path} has the columns {', '.join(header) or '(none)'}; this study writes "
+                    f"{', '.join(self.columns)}: run it without --resume to start afresh, or into another folder",
                 )
         else:
-            self._write_line(self.columns, mode="w")
+            write_file(path, _line(self.columns))
 
-    def _header(self) -> tuple[str, ...]:
-        with self.path.open(newline="", encoding="utf-8") as handle:
-            return tuple(next(csv.reader(handle), []))
-
-    def _drop_torn_row(self) -> None:
-        data = self.path.read_bytes()
-        if data and not data.endswith(b"\n"):
+    def _drop_torn_row(self) -> bool:
+        """Cut a torn last row off; ``False`` when the file has no whole header line (nothing to keep)."""
+        try:
+            data = self.path.read_bytes()
+        except OSError as exc:
+            raise OptionError("resume", f"cannot read {self.path}: {exc.strerror}") from None
+        if b"\n" not in data:
+            return False
+        if not data.endswith(b"\n"):
             with self.path.open("r+b") as handle:
                 handle.truncate(data.rfind(b"\n") + 1)
-
-    def _write_line(self, values: Sequence[object], mode: str = "a") -> None:
-        buffer = io.StringIO()
-        csv.writer(buffer, lineterminator="\n").writerow([_text(v) for v in values])
-        with self.path.open(mode, newline="", encoding="utf-8") as handle:
-            handle.write(buffer.getvalue())
-            handle.flush()
-            os.fsync(handle.fileno())
+        return True
 
     def append(self, row: Mapping[str, object]) -> None:
         """Append one row (missing columns are empty) and sync it to disk."""
         unknown = set(row) - set(self.columns)
         if unknown:
             raise ValueError(f"unknown columns {sorted(unknown)}")
-        self._write_line([row.get(name) for name in self.columns])
+        append_line(self.path, _line([row.get(name) for name in self.columns]))
 
     def rows(self) -> dict[str, dict[str, str]]:
         """The last row of each cell, by cell id, in the order the cells first appear."""
         return read_rows(self.path)
+
+
+def _line(values: Sequence[object]) -> str:
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerow([_text(v) for v in values])
+    return buffer.getvalue()
+
+
+def write_table(path: Path, columns: Sequence[str], rows: Sequence[Mapping[str, object]]) -> None:
+    """Write a whole table at once, atomically (missing columns are empty).
+
+    Raises:
+        OutputError: when it cannot be written; the previous file is kept.
+    """
+    write_file(path, "".join(_line(values) for values in [columns, *([r.get(c) for c in columns] for r in rows)]))
+
+
+def table_header(path: Path) -> tuple[str, ...]:
+    """The column names of the table at ``path`` (empty for an empty file)."""
+    with path.open(newline="", encoding="utf-8") as handle:
+        return tuple(next(csv.reader(handle), []))
 
 
 def read_rows(path: Path) -> dict[str, dict[str, str]]:
@@ -127,4 +148,4 @@ def check_study(path: Path, definition: Mapping[str, object], resume: bool) -> N
             )
         return
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(wanted, indent=1, sort_keys=True) + "\n", encoding="utf-8")
+    write_file(path, json.dumps(wanted, indent=1, sort_keys=True) + "\n")
