@@ -154,12 +154,12 @@ def check_memory(scenario: Sized, model: MemoryModel, method: str) -> None:
         raise ScenarioError(
             source,
             "timing.dt",
-            f"expected a problem that fits the memory budget of {_bytes(budget[0])} ({budget[1]}); {method} "
-            f"at K = {intervals:,} samples with {points} contact points would need about {_bytes(need)}",
+            f"expected a problem that fits the memory budget of {shown_bytes(budget[0])} ({budget[1]}); {method} "
+            f"at K = {intervals:,} samples with {points} contact points would need about {shown_bytes(need)}",
         )
 
 
-def _bytes(value: float) -> str:
+def shown_bytes(value: float) -> str:
     for unit, scale in (("PiB", 2**50), ("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
         if value >= scale:
             return f"{value / scale:.3g} {unit}"
