@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any, Literal
 
 from .balance import BalanceReport, check_balance
-from .exceptions import BalocoError, OptionError, ScenarioError, SolverError, TrajectoryFormatError
+from .exceptions import BalocoError, OptionError, OutputError, ScenarioError, SolverError, TrajectoryFormatError
 from .methods import DEFAULT_METHOD, WarmStart
 from .methods import solve as plan_solve
 from .model import ComLimits, Scenario, builtin_names, foot, hand, load_scenario, save_scenario
@@ -89,6 +89,7 @@ __all__ = [
     "Discretization",
     "Iteration",
     "OptionError",
+    "OutputError",
     "Scenario",
     "ScenarioError",
     "SolverError",

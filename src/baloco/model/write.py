@@ -187,7 +187,8 @@ def to_yaml(data: Any, indent: int = 0) -> str:
 
 def save_scenario(scenario: Scenario, path: str | Path) -> Path:
     """Write ``scenario`` as a YAML scenario file that :func:`~baloco.model.load_scenario` reads back
-    to an equal scenario (the same values, bit for bit); returns the path."""
+    to an equal scenario (the same values, bit for bit); returns the path. Written atomically
+    (:func:`baloco.files.write_file`: a failed write keeps the previous file and raises ``OutputError``)."""
     target = Path(path)
     header = "# baloco scenario (docs/formats.md), written by baloco.save_scenario\n"
     return write_file(target, header + to_yaml(scenario_mapping(scenario, target.parent)))

@@ -166,7 +166,8 @@ class Trajectory(Record):
         return io.to_dict(self)
 
     def save(self, path: str | Path) -> None:
-        """Write the trajectory as JSON (``baloco-trajectory/1``)."""
+        """Write the trajectory as JSON (``baloco-trajectory/1``), whole or not at all: a failed write keeps
+        the previous file and raises :class:`~baloco.exceptions.OutputError`; a link at ``path`` is replaced."""
         io.save(self, path)
 
     @classmethod

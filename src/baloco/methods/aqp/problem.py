@@ -18,7 +18,7 @@ from ..registry import check_count, check_margin
 
 NAME = "aqp"
 # Peak memory of a solve above the interpreter's (peak RSS, docs/formats.md "Sizes"), with margin.
-MEMORY = MemoryModel(fixed=128 * 2**20, per_sample=8_000, per_point=1_000)
+MEMORY = MemoryModel(fixed=128 * 2**20, per_sample=16_000, per_point=1_500)
 
 
 LIMIT_SLACK = 1e-9  # [m] round-off allowed on the linear CoM limits (the verdict's is 1e-6 m)

@@ -34,7 +34,7 @@ from .forces import without_grasps
 
 NAME = "fppsca"
 # Peak memory of a solve above the interpreter's (peak RSS, docs/formats.md "Sizes"), with margin.
-MEMORY = MemoryModel(fixed=160 * 2**20, per_sample=40_000, per_point=5_000)
+MEMORY = MemoryModel(fixed=160 * 2**20, per_sample=80_000, per_point=5_000)
 FacetConstruction = Literal["hull", "paper"]
 GUESSES = ("reference", "tracking", "zero", "aqp")
 
