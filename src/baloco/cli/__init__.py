@@ -2,8 +2,10 @@
 
 Exit status: 0 done, 2 bad input, 3 solved (or checked) but not balanced (``execute``: not executable).
 Output paths are checked before any work (a missing folder is created; a
-folder, an unwritable place or one of the command's input files is bad input,
-exit 2), so a long solve is never lost and an input is never overwritten.
+folder, a symbolic link, a device, an unwritable place or one of the command's
+input files is bad input, exit 2), so a long solve is never lost and an input is
+never overwritten. Every file is written atomically (:mod:`baloco.files`): a
+failed write (a full disk) keeps the previous file and exits 2 with the reason.
 The commands live in :mod:`.plan`, :mod:`.control`, :mod:`.studies`, :mod:`.scene` and :mod:`.export`.
 """
 
