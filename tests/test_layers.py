@@ -176,8 +176,8 @@ def test_only_the_cli_imports_the_studies() -> None:
 
 @pytest.mark.parametrize("package", sorted(RANKS))
 def test_each_layer_imports_only_layers_below_it(package: str) -> None:
-    """Each subpackage imports only lower layers: exceptions < model < trajectory < balance < conic < methods < control
-    < robot < plot, view < studies < cli (absent packages pass)."""
+    """Each subpackage imports only lower layers: exceptions < files < model < trajectory < balance < conic < methods
+    < control < robot < plot, view < studies < cli (absent packages pass)."""
     offenders = sorted(
         f"{source} -> {target}"
         for source, targets in graph().items()
