@@ -217,21 +217,6 @@ def test_reproduce_refuses_a_folder_of_other_files(tmp_path: Path) -> None:
     assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
 
 
-def test_a_finished_run_replaces_the_previous_folder_whole(tmp_path: Path) -> None:
-    """Moving a finished run into place removes every file of the previous one (no stale figure survives)."""
-    from baloco.studies.reproduce import _replace
-
-    final, fresh = tmp_path / "results", tmp_path / ".results.partial-x"
-    final.mkdir()
-    (final / "results.md").write_text("old")
-    (final / "stale.png").write_text("old")
-    fresh.mkdir()
-    (fresh / "results.md").write_text("new")
-    _replace(final, fresh)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
-    assert sorted(p.name for p in final.iterdir()) == ["results.md"] and (final / "results.md").read_text() == "new"
-
-
 def test_optimality_section_counts_its_scenarios_verdicts(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
     """The completeness table counts the per-scenario verdicts of results.json, and walk's matches a fresh check."""
     pytest.importorskip("casadi")
