@@ -77,9 +77,11 @@ class OutputError(BalocoError):
     Attributes:
         path: The file or folder.
         reason: Why, in the system's words where available.
+        kept: What was kept, e.g. ``the previous file, if any, is unchanged``; empty when nothing was written.
     """
 
-    def __init__(self, path: str, reason: str) -> None:
+    def __init__(self, path: str, reason: str, kept: str = "") -> None:
         self.path = path
         self.reason = reason
-        super().__init__(f"cannot write {path!r}: {reason}")
+        self.kept = kept
+        super().__init__(f"cannot write {path!r}: {reason}" + (f"; {kept}" if kept else ""))

@@ -22,6 +22,7 @@ from typing import BinaryIO
 from .exceptions import OutputError
 
 Content = str | bytes | Callable[[BinaryIO], None]
+KEPT_FOLDER = "the previous folder, if any, is unchanged"
 
 
 def _reason(exc: OSError) -> str:
@@ -101,7 +102,7 @@ def write_file(path: str | Path, content: Content) -> Path:
         os.replace(temporary, target)
     except OSError as exc:
         Path(temporary).unlink(missing_ok=True)
-        raise OutputError(str(target), f"{_reason(exc)}; the previous file, if any, is unchanged") from None
+        raise OutputError(str(target), _reason(exc), "the previous file, if any, is unchanged") from None
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
@@ -127,7 +128,7 @@ def append_line(path: str | Path, line: str) -> None:
                 stream.truncate(size)
                 raise
     except OSError as exc:
-        raise OutputError(str(target), f"{_reason(exc)}; the rows written before are kept") from None
+        raise OutputError(str(target), _reason(exc), "the rows written before are kept") from None
 
 
 @contextmanager
@@ -157,9 +158,14 @@ def replaced_folder(path: str | Path) -> Iterator[Path]:
             shutil.rmtree(old, ignore_errors=True)
         else:
             fresh.rename(final)
+    except OutputError as exc:
+        shutil.rmtree(fresh, ignore_errors=True)
+        inner = Path(exc.path)
+        name = inner.relative_to(fresh) if inner.is_relative_to(fresh) else inner
+        raise OutputError(str(final), f"{name}: {exc.reason}", KEPT_FOLDER) from None
     except OSError as exc:
         shutil.rmtree(fresh, ignore_errors=True)
-        raise OutputError(str(final), f"{_reason(exc)}; the previous folder, if any, is unchanged") from None
+        raise OutputError(str(final), _reason(exc), KEPT_FOLDER) from None
     except BaseException:
         shutil.rmtree(fresh, ignore_errors=True)
         raise

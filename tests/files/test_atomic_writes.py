@@ -101,14 +101,15 @@ def test_a_replaced_file_keeps_its_permissions(tmp_path: Path) -> None:
 
 
 def test_a_failed_folder_leaves_the_previous_one(tmp_path: Path) -> None:
-    """A folder filled in a replaced_folder block that raises is removed; the previous folder is unchanged and
-    no partial folder is left beside it."""
+    """A folder filled in a replaced_folder block whose write fails is removed; the previous folder is unchanged,
+    no partial folder is left beside it, and the error names the folder and the file within it."""
     final = tmp_path / "results"
     final.mkdir()
     (final / "results.md").write_text("old\n")
-    with pytest.raises(OutputError), replaced_folder(final) as fresh:
+    with pytest.raises(OutputError) as caught, replaced_folder(final) as fresh:
         (fresh / "figure.png").write_bytes(b"png")
         raise OutputError(str(fresh / "results.md"), "No space left on device")
+    assert caught.value.path == str(final) and caught.value.reason == "results.md: No space left on device"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
     assert [p.name for p in final.iterdir()] == ["results.md"] and (final / "results.md").read_text() == "old\n"
 
