@@ -69,6 +69,8 @@ def reproduce(
 
     Raises:
         OptionError: when ``out_dir`` holds other files than a previous run's.
+        OutputError: when a file cannot be written (a full disk); ``out_dir`` is then as it was, and the
+            fresh folder is removed.
     """
     if repeats < 1:
         raise ValueError(f"repeats must be at least 1, got {repeats}")
