@@ -10,8 +10,12 @@ Test modules import them with ``from builders import ...``.
 from __future__ import annotations
 
 import copy
+import errno
+import os
 from collections.abc import Sequence
 from typing import Any
+
+import pytest
 
 from baloco.model import Scenario, parse_scenario
 
@@ -167,3 +171,13 @@ def tamperings(data: dict[str, Any], row: int = 12) -> dict[str, tuple[dict[str,
 
 BAD_INPUT_TAMPERINGS = ("a row emptied", "names swapped", "mass doubled", "Moon gravity")
 """The tamperings of :func:`tamperings` that no plan of the scenario could be (bad input, exit 2)."""
+
+
+def no_space(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Make every file sync fail as on a full disk (``ENOSPC``: a delayed-allocation file system reports it
+    when the data reaches the disk), so that a write in progress fails after some of its bytes went out."""
+
+    def full(_descriptor: int) -> None:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(os, "fsync", full)

@@ -74,3 +74,19 @@ class SolverError(BalocoError):
         self.method = method
         self.reason = reason
         super().__init__(f"{method}: {reason}")
+
+
+class OutputError(BalocoError):
+    """A file or folder could not be written; what was there before is kept.
+
+    Attributes:
+        path: The file or folder.
+        reason: Why, in the system's words where available.
+        kept: What was kept, e.g. ``the previous file, if any, is unchanged``; empty when nothing was written.
+    """
+
+    def __init__(self, path: str, reason: str, kept: str = "") -> None:
+        self.path = path
+        self.reason = reason
+        self.kept = kept
+        super().__init__(f"cannot write {path!r}: {reason}" + (f"; {kept}" if kept else ""))

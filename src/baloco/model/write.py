@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ..files import write_file
 from .contacts import Contact, Phase
 from .scenario import Scenario
 
@@ -186,8 +187,8 @@ def to_yaml(data: Any, indent: int = 0) -> str:
 
 def save_scenario(scenario: Scenario, path: str | Path) -> Path:
     """Write ``scenario`` as a YAML scenario file that :func:`~baloco.model.load_scenario` reads back
-    to an equal scenario (the same values, bit for bit); returns the path."""
+    to an equal scenario (the same values, bit for bit); returns the path. Written atomically
+    (:func:`baloco.files.write_file`: a failed write keeps the previous file and raises ``OutputError``)."""
     target = Path(path)
     header = "# baloco scenario (docs/formats.md), written by baloco.save_scenario\n"
-    target.write_text(header + to_yaml(scenario_mapping(scenario, target.parent)), encoding="utf-8")
-    return target
+    return write_file(target, header + to_yaml(scenario_mapping(scenario, target.parent)))
