@@ -5,10 +5,13 @@ on the contacts active at its last sample brings the CoM to rest. A
 continuation is searched as a plan of its own: the contacts of the last
 sample held, the plan's final position and velocity as initial state, a
 statically balanced rest position x* as final position and zero final
-velocity, planned by ``aqp`` on a fine grid for a few durations, shortest
-first. The first continuation that the independent check
-(:func:`baloco.balance.verdict.check_stop`) accepts is the certificate; when
-none is accepted the state is reported not capturable, with the reason.
+velocity, sampled on a fine grid for a few durations, shortest first. The closed-form
+continuation (:func:`polynomial_rows`, a quartic per axis) is tried first at
+every duration; where the check refuses it, the continuation is planned as a
+problem of its own by ``aqp``. The first continuation that the independent
+check (:func:`baloco.balance.verdict.check_stop`) accepts, sample by sample, is
+the certificate; when none is accepted the state is reported not capturable,
+with the reason.
 """
 
 from __future__ import annotations
@@ -39,6 +42,11 @@ MIN_HEIGHT = 0.05  # [m] pendulum height floor of the capture-point aim
 def stop_dt(scenario: Scenario) -> float:
     """Sampling period of a continuation: at most ``STOP_DT``, and fine enough for the trapezoidal rule."""
     return min(STOP_DT, math.sqrt(2 * TRAPEZOID_BUDGET / scenario.max_acceleration))
+
+
+def stop_steps(scenario: Scenario, duration: float) -> int:
+    """Intervals of a continuation of about ``duration`` seconds, at least two."""
+    return max(2, math.ceil(duration / stop_dt(scenario) - 1e-9))
 
 
 def rest_position(
@@ -83,8 +91,7 @@ def stop_scenario(scenario: Scenario, plan: Trajectory, rest: NDArray[np.float64
         phases = tuple(replace(p, start=0.0, end=None) for p in contact.phases if p.is_active(last))
         if phases:
             contacts.append(replace(contact, phases=phases))
-    dt = stop_dt(scenario)
-    steps = max(2, math.ceil(duration / dt - 1e-9))
+    dt, steps = stop_dt(scenario), stop_steps(scenario, duration)
     return replace(
         scenario,
         name=f"{scenario.name}:stop",
@@ -98,6 +105,31 @@ def stop_scenario(scenario: Scenario, plan: Trajectory, rest: NDArray[np.float64
         reference=None,
         contacts=tuple(contacts),
     )
+
+
+# Quartic p(s) = b s^2 + c s^3 + d s^4 (s = t / T) added to x0 + v0 t: p(1), p'(1) and p''(1) set.
+_QUARTIC = np.linalg.inv(np.array([[1.0, 1.0, 1.0], [2.0, 3.0, 4.0], [2.0, 6.0, 12.0]]))
+
+
+def polynomial_rows(
+    start: NDArray[np.float64],
+    velocity: NDArray[np.float64],
+    rest: NDArray[np.float64],
+    t0: float,
+    steps: int,
+    dt: float,
+) -> StopRows:
+    """The closed-form continuation: from (``start``, ``velocity``) at ``t0`` to ``rest`` with zero velocity and
+    acceleration after ``steps`` samples of ``dt``, a quartic in time per axis, sampled exactly."""
+    duration = steps * dt
+    gap = rest - start - velocity * duration
+    b, c, d = _QUARTIC @ np.vstack([gap, -velocity * duration, np.zeros(3)])  # (3,) each
+    s = (np.arange(steps + 1) / steps)[:, None]
+    com = start + velocity * (s * duration) + b * s**2 + c * s**3 + d * s**4
+    speed = velocity + (2 * b * s + 3 * c * s**2 + 4 * d * s**3) / duration
+    acceleration = (2 * b + 6 * c * s + 12 * d * s**2) / duration**2
+    com[-1], speed[-1], acceleration[-1] = rest, 0.0, 0.0
+    return StopRows(t0 + dt * np.arange(steps + 1), com, speed, acceleration)
 
 
 def _rows(stop: Trajectory, t0: float) -> StopRows:
@@ -117,6 +149,11 @@ def terminal(scenario: Scenario, plan: Trajectory) -> Terminal:
     here = StopRows(plan.t[-1:], plan.com[-1:], plan.com_velocity[-1:], np.zeros((1, 3)))
     if float(np.linalg.norm(plan.com_velocity[-1])) <= REST_SPEED and check_stop(scenario, plan, here).valid:
         return Terminal(True, here)
+    for duration in STOP_DURATIONS:
+        steps = stop_steps(scenario, duration)
+        rows = polynomial_rows(start, plan.com_velocity[-1], rest, t0, steps, stop_dt(scenario))
+        if check_stop(scenario, plan, rows).valid:
+            return Terminal(True, rows)
     last_problem = ""
     for duration in STOP_DURATIONS:
         problem = stop_scenario(scenario, plan, rest, duration)
