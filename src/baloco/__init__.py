@@ -6,18 +6,43 @@ Locomotion with Multiple Non-coplanar Contacts" (ISRR 2015).
 
 from __future__ import annotations
 
+from importlib import import_module
 from typing import TYPE_CHECKING, Any, Literal
 
-from .balance import BalanceReport, check_balance
 from .exceptions import BalocoError, OptionError, ScenarioError, SolverError, TrajectoryFormatError
-from .methods import DEFAULT_METHOD, WarmStart
-from .methods import solve as plan_solve
-from .model import ComLimits, Scenario, builtin_names, foot, hand, load_scenario, save_scenario
-from .model.robot_spec import EXTRA_HINT
-from .trajectory import Discretization, Iteration, Status, Termination, Trajectory
 
 if TYPE_CHECKING:
+    from .balance import BalanceReport, check_balance
+    from .methods import DEFAULT_METHOD, WarmStart
+    from .model import ComLimits, Scenario, builtin_names, foot, hand, load_scenario, save_scenario
     from .robot.models import RobotModel
+    from .trajectory import Discretization, Iteration, Status, Termination, Trajectory
+
+# Where each re-exported name lives: loaded on first use (PEP 562), so that ``import baloco`` (and ``baloco
+# --help``) does not pay for numpy, scipy, Clarabel and the schemas before a name is asked for.
+_EXPORTS = {
+    "BalanceReport": "balance",
+    "check_balance": "balance",
+    "DEFAULT_METHOD": "methods",
+    "WarmStart": "methods",
+    **dict.fromkeys(
+        ("ComLimits", "Scenario", "builtin_names", "foot", "hand", "load_scenario", "save_scenario"), "model"
+    ),
+    **dict.fromkeys(("Discretization", "Iteration", "Status", "Termination", "Trajectory"), "trajectory"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        value = getattr(import_module(f".{_EXPORTS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_EXPORTS})
+
 
 __version__ = "0.1.0"
 
@@ -31,6 +56,8 @@ def robot_limits(scenario: Scenario, robot: str | RobotModel | Literal[False] | 
         OptionError: when the robot extra (Pinocchio) is not installed.
         RobotError: when the robot cannot be loaded or lacks a frame for a contact.
     """
+    from .model.robot_spec import EXTRA_HINT
+
     if robot is False or (robot is None and scenario.robot is None):
         return None
     named = robot if isinstance(robot, str) else scenario.robot.name if robot is None and scenario.robot else ""
@@ -49,7 +76,7 @@ def robot_limits(scenario: Scenario, robot: str | RobotModel | Literal[False] | 
 
 def solve(
     scenario: Scenario,
-    method: str = DEFAULT_METHOD,
+    method: str | None = None,
     *,
     robot: str | RobotModel | Literal[False] | None = None,
     limits: ComLimits | None = None,
@@ -57,7 +84,8 @@ def solve(
     terminal: bool = True,
     **options: Any,
 ) -> Trajectory:
-    """Plan a CoM trajectory for ``scenario`` with ``method`` and judge it: the full verdict.
+    """Plan a CoM trajectory for ``scenario`` with ``method`` (``None``: :data:`baloco.DEFAULT_METHOD`, aqp)
+    and judge it: the full verdict.
 
     The trajectory's status and task verdict are decided by the independent check
     (:func:`check_balance`): balance of every sample, the bounds, the boundary conditions, the
@@ -74,15 +102,20 @@ def solve(
         ScenarioError: when the scenario lacks what the method needs.
         RobotError: when the robot cannot be loaded or lacks a frame for a contact.
     """
+    from .methods import DEFAULT_METHOD
+    from .methods import solve as plan_solve
+
     if limits is not None:
         if robot is not None and robot is not False:
             raise OptionError("robot", "expected either a robot or limits, not both")
     else:
         limits = robot_limits(scenario, robot)
-    return plan_solve(scenario, method, limits=limits, warm_start=warm_start, terminal=terminal, **options)
+    chosen = DEFAULT_METHOD if method is None else method
+    return plan_solve(scenario, chosen, limits=limits, warm_start=warm_start, terminal=terminal, **options)
 
 
 __all__ = [
+    "DEFAULT_METHOD",
     "BalanceReport",
     "BalocoError",
     "ComLimits",

@@ -21,7 +21,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import lsq_linear
 
 from ..model import ContactSet
 from .lawson import solve_rows
@@ -202,6 +201,8 @@ def bounded_least_squares(
     A column with no finite bound on either side and low = 0 is the NNLS case;
     an unbounded grasp column (low = -inf) is a free variable.
     """
+    from scipy.optimize import lsq_linear  # here: scipy.optimize takes most of a bare import's time
+
     if not len(low):
         return np.zeros(0)
     best = _in_box(lsq_linear(matrix, target, bounds=(low, high), method="bvls", tol=1e-12).x, low, high)

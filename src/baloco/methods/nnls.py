@@ -13,7 +13,6 @@ from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import nnls
 
 _SINGULAR = 1e-10  # relative size below which a support's columns count as linearly dependent
 _MAX_ENUMERATED = 12  # points per row up to which batched_nnls enumerates supports (220 triples)
@@ -136,6 +135,8 @@ def looped_nnls(
     generators: NDArray[np.float64], demand: NDArray[np.float64], mask: NDArray[np.bool_]
 ) -> NDArray[np.float64]:
     """:func:`batched_nnls` one row at a time with scipy, for rows with many points."""
+    from scipy.optimize import nnls  # here: scipy.optimize takes most of a bare import's time
+
     alpha = np.zeros(mask.shape)
     for k in range(len(demand)):
         columns = np.flatnonzero(mask[k])

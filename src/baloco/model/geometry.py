@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import nnls
 
 
 def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -30,6 +29,8 @@ def tangent_bases(normals: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def hull_projection(points: NDArray[np.float64], target: NDArray[np.float64]) -> NDArray[np.float64]:
     """Closest point to ``target`` in the convex hull of ``points`` (rows, any dimension)."""
+    from scipy.optimize import nnls  # here: scipy.optimize takes most of a bare import's time
+
     weight = 1e4 * (1.0 + float(np.max(np.abs(points))) + float(np.max(np.abs(target))))
     matrix = np.vstack([points.T, weight * np.ones(len(points))])
     lam, _ = nnls(matrix, np.concatenate([target, [weight]]))
