@@ -23,6 +23,7 @@ TOP_KEYS = {
     "scaling",
     "memory",
     "fppsca",
+    "headline",
     "dask_scaling",
     "targets",
     "figures",
@@ -55,8 +56,18 @@ def test_quick_bench_writes_json_with_the_documented_keys(bench_folder: Path) ->
     assert {t["target"] for t in data["targets"]}
     for target in data["targets"]:
         assert {"target", "value", "threshold", "met", "detail"} <= set(target)
-    assert {"large_headon", "closed_loop"} <= set(data["fppsca"])
-    assert data["fppsca"]["closed_loop"]["p99_seconds"] >= data["fppsca"]["closed_loop"]["median_seconds"]
+    assert "solver_iterations" in data["fppsca"]
+    headline = data["headline"]
+    assert {(r["method"], r["K"] > 45) for r in headline["default_calls"]} == {
+        (m, large) for m in ("aqp", "fppsca") for large in (False, True)
+    }
+    for row in headline["default_calls"]:
+        assert {"default_seconds", "method_seconds", "status", "task_done"} <= set(row)
+    for loop in headline["closed_loops"]:
+        assert loop["median_seconds"] <= loop["p99_seconds"] <= loop["max_seconds"]
+    assert {loop["method"] for loop in headline["closed_loops"]} == {"aqp", "fppsca"}
+    assert {"import_seconds", "help_seconds", "solve_walk_seconds"} <= set(headline["startup"])
+    assert headline["startup"]["solve_walk_exit"] == 0
 
 
 def test_quick_bench_writes_the_report_and_figures(bench_folder: Path) -> None:
@@ -64,8 +75,9 @@ def test_quick_bench_writes_the_report_and_figures(bench_folder: Path) -> None:
     text = (bench_folder / "bench.md").read_text()
     for heading in (
         "## Targets",
+        "## Headline: the default call against IPOPT head-on",
         "## Built-in scenarios",
-        "## Against IPOPT head-on",
+        "against IPOPT head-on (same problem",
         "## Scaling",
         "## Peak memory",
         "## Study runner on Dask",

@@ -62,6 +62,8 @@ from .window import chosen_positions, cut_window, initial_height, positions_with
 DEFAULT_HORIZON = 1.6  # [s] preview window H of the controller
 MIN_SWING = 0.4  # [s] shortest swing of a step the timing adaptation makes earlier (docs/mpc.md, Step timing)
 FOOTHOLD_WEIGHT = 1.0  # [N^2/m^2] the position cost towards the latest choice (docs/mpc.md, Foothold adaptation)
+WINDOW_TOLERANCE = 5e-4  # a window's stop test: largest residual / (M |g|), half the contract's 1e-3
+WINDOW_BUDGET = 150  # subproblems a window may take (issue 27: no built-in closed loop's window reaches it)
 
 
 @dataclass(frozen=True)
@@ -281,7 +283,9 @@ class Controller:
         window = cut_window(scenario, state.time, o.horizon, state, o.support_margin, free, delay)
         extra: dict[str, Any] = dict(o.solver_options)
         height = o.min_height_ratio * initial_height(scenario) if o.min_height_ratio > 0 else 0.0
-        for name, value in method.window_options(WindowRequest(min_height=height)).items():
+        tolerance = WINDOW_TOLERANCE * window.mass * float(np.linalg.norm(window.gravity))
+        request = WindowRequest(min_height=height, tolerance=tolerance, budget=WINDOW_BUDGET)
+        for name, value in method.window_options(request).items():
             extra.setdefault(name, value)
         warm = COLD
         if o.warm_start and self.previous is not None and len(self.previous.com) == window.num_intervals + 1:
@@ -300,7 +304,7 @@ class Controller:
         if window.has_regions and method.regions:  # prefer (and start from) the latest choice
             preferred = preferred_in(original, state.time, window, self.positions)
             warm = replace(warm, preferred_positions=preferred)
-            for name, value in method.window_options(WindowRequest(height, FOOTHOLD_WEIGHT)).items():
+            for name, value in method.window_options(replace(request, foothold_weight=FOOTHOLD_WEIGHT)).items():
                 extra.setdefault(name, value)
         plan = self._solve(window, extra, warm)
         return window, plan, subproblems + len(plan.solver.iterations)

@@ -2,56 +2,99 @@
 
 The alpha step of aqp solves one such problem per sample (the contact
 multipliers that best produce M (g - a_i)); :func:`batched_nnls` solves all
-of them with array operations instead of a Python loop.
+of them in one compiled call (numba, loaded on first use through
+:func:`baloco.conic.compile_kernels`). It is the planner's own: the
+independent check solves its NNLS with its own code (:mod:`baloco.balance.lawson`).
 """
 
 from __future__ import annotations
 
-import itertools
-from dataclasses import dataclass
-from functools import cache
-
 import numpy as np
 from numpy.typing import NDArray
 
-_SINGULAR = 1e-10  # relative size below which a support's columns count as linearly dependent
-_MAX_ENUMERATED = 12  # points per row up to which batched_nnls enumerates supports (220 triples)
+from ..conic import compile_kernels, kernel
+
+SINGULAR = 1e-10  # relative size below which a support's columns count as linearly dependent
+MAX_ENUMERATED = 12  # points per row up to which batched_nnls enumerates supports (220 triples)
 
 
-@dataclass(frozen=True)
-class _Supports:
-    """Every support of one, two or three of ``n`` columns, as index arrays.
+@kernel
+def enumerate_supports(
+    generators: NDArray[np.float64], demand: NDArray[np.float64], mask: NDArray[np.bool_], alpha: NDArray[np.float64]
+) -> None:
+    """Fill ``alpha`` ``(K, n)`` with :func:`batched_nnls`'s solution, row by row (compiled).
 
-    ``columns`` lists the candidates in the order empty, singles, pairs,
-    triples, three columns each, padded with the dummy column ``n``; ``kind``
-    (0 to 3) and ``local`` give each candidate's size and index among its size.
-    ``triple_pairs[t]`` indexes into ``pairs`` the pairs (b, c), (a, c) and
-    (a, b) of triple t = (a, b, c), for Cramer's rule from pair cross products.
+    Supports are tried in the order empty, singles, pairs, triples (each in
+    lexicographic order), and a later one wins only with a strictly smaller
+    residual.
     """
-
-    pairs: NDArray[np.intp]
-    triples: NDArray[np.intp]
-    triple_pairs: NDArray[np.intp]
-    columns: NDArray[np.intp]
-    kind: NDArray[np.intp]
-    local: NDArray[np.intp]
-
-
-@cache
-def _supports(n: int) -> _Supports:
-    pairs = list(itertools.combinations(range(n), 2))
-    triples = list(itertools.combinations(range(n), 3))
-    index = {pair: p for p, pair in enumerate(pairs)}
-    triple_pairs = [(index[(b, c)], index[(a, c)], index[(a, b)]) for a, b, c in triples]
-    columns = [(n, n, n)] + [(a, n, n) for a in range(n)] + [(a, b, n) for a, b in pairs] + triples
-    return _Supports(
-        pairs=np.array(pairs, dtype=np.intp).reshape(-1, 2),
-        triples=np.array(triples, dtype=np.intp).reshape(-1, 3),
-        triple_pairs=np.array(triple_pairs, dtype=np.intp).reshape(-1, 3),
-        columns=np.array(columns, dtype=np.intp).reshape(-1, 3),
-        kind=np.repeat(np.arange(4), [1, n, len(pairs), len(triples)]).astype(np.intp),
-        local=np.concatenate([np.arange(m, dtype=np.intp) for m in (1, n, len(pairs), len(triples))]),
-    )
+    rows, n = mask.shape
+    tiny = SINGULAR * SINGULAR
+    g = np.zeros((n, 3))
+    gg = np.zeros(n)
+    gb = np.zeros(n)
+    cross = np.zeros((n, n, 3))
+    bcross = np.zeros((n, n))
+    for k in range(rows):
+        bx, by, bz = demand[k, 0], demand[k, 1], demand[k, 2]
+        for a in range(n):
+            for d in range(3):
+                g[a, d] = generators[k, a, d] if mask[k, a] else 0.0
+            gg[a] = g[a, 0] * g[a, 0] + g[a, 1] * g[a, 1] + g[a, 2] * g[a, 2]
+            gb[a] = g[a, 0] * bx + g[a, 1] * by + g[a, 2] * bz
+        best = bx * bx + by * by + bz * bz
+        kind, first, second, third = 0, 0, 0, 0
+        w0, w1, w2 = 0.0, 0.0, 0.0
+        for a in range(n):
+            if mask[k, a] and gg[a] > 0:
+                w = gb[a] / gg[a]
+                if w >= 0:
+                    rx, ry, rz = bx - w * g[a, 0], by - w * g[a, 1], bz - w * g[a, 2]
+                    residual = rx * rx + ry * ry + rz * rz
+                    if residual < best:
+                        best, kind, first, w0 = residual, 1, a, w
+        for i in range(n):
+            for j in range(i + 1, n):
+                cx = g[i, 1] * g[j, 2] - g[i, 2] * g[j, 1]
+                cy = g[i, 2] * g[j, 0] - g[i, 0] * g[j, 2]
+                cz = g[i, 0] * g[j, 1] - g[i, 1] * g[j, 0]
+                cross[i, j, 0], cross[i, j, 1], cross[i, j, 2] = cx, cy, cz
+                det2 = cx * cx + cy * cy + cz * cz
+                gij = g[i, 0] * g[j, 0] + g[i, 1] * g[j, 1] + g[i, 2] * g[j, 2]
+                ni = gg[j] * gb[i] - gij * gb[j]
+                nj = gg[i] * gb[j] - gij * gb[i]
+                b_cross = cx * bx + cy * by + cz * bz
+                bcross[i, j] = b_cross
+                if det2 > tiny * gg[i] * gg[j] and ni >= 0 and nj >= 0:
+                    residual = b_cross * b_cross / det2
+                    if residual < best:
+                        best, kind, first, second = residual, 2, i, j
+                        w0, w1 = ni / det2, nj / det2
+        if best > 0:
+            found = False
+            for a in range(n):
+                for b in range(a + 1, n):
+                    for c in range(b + 1, n):
+                        det3 = g[a, 0] * cross[b, c, 0] + g[a, 1] * cross[b, c, 1] + g[a, 2] * cross[b, c, 2]
+                        if not det3 * det3 > tiny * gg[a] * gg[b] * gg[c]:
+                            continue
+                        if bcross[b, c] * det3 >= 0 and bcross[a, c] * det3 <= 0 and bcross[a, b] * det3 >= 0:
+                            kind, first, second, third = 3, a, b, c
+                            w0, w1, w2 = bcross[b, c] / det3, -bcross[a, c] / det3, bcross[a, b] / det3
+                            found = True
+                            break
+                    if found:
+                        break
+                if found:
+                    break
+        for a in range(n):
+            alpha[k, a] = 0.0
+        if kind >= 1:
+            alpha[k, first] = w0
+        if kind >= 2:
+            alpha[k, second] = w1
+        if kind == 3:
+            alpha[k, third] = w2
 
 
 def batched_nnls(
@@ -68,66 +111,16 @@ def batched_nnls(
     least-squares weights are non-negative are kept, and the one with the
     smallest residual wins.
     """
-    rows, n, _ = generators.shape
-    if n > _MAX_ENUMERATED:
+    if generators.shape[1] > MAX_ENUMERATED:
         return looped_nnls(generators, demand, mask)
-    supports = _supports(n)
-    # Candidates along the first axis, rows along the last, so that gathers copy contiguous rows.
-    # Masked columns are zeroed, so any pair or triple holding one fails its determinant test.
-    gx, gy, gz = (np.where(mask, generators[..., d], 0.0).T for d in range(3))  # (n, K) each
-    bx, by, bz = demand.T  # (K,) each
-    gg = gx * gx + gy * gy + gz * gz
-    allowed = mask.T & (gg > 0)
-    gb = gx * bx + gy * by + gz * bz
-
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # One column: projection on a ray.
-        w1 = np.where(allowed, gb / gg, -1.0)
-        rx, ry, rz = bx - w1 * gx, by - w1 * gy, bz - w1 * gz
-        residual1 = np.where(w1 >= 0, rx * rx + ry * ry + rz * rz, np.inf)
-
-        # Two columns: projection on their plane, at squared distance (b . g_i x g_j)^2 / |g_i x g_j|^2,
-        # when the 2x2 normal equations (determinant |g_i x g_j|^2) give non-negative weights.
-        i, j = supports.pairs.T
-        cx = gy[i] * gz[j] - gz[i] * gy[j]
-        cy = gz[i] * gx[j] - gx[i] * gz[j]
-        cz = gx[i] * gy[j] - gy[i] * gx[j]
-        det2 = cx * cx + cy * cy + cz * cz
-        gij = gx[i] * gx[j] + gy[i] * gy[j] + gz[i] * gz[j]
-        ni = gg[j] * gb[i] - gij * gb[j]
-        nj = gg[i] * gb[j] - gij * gb[i]
-        b_cross = cx * bx + cy * by + cz * bz
-        ok2 = (det2 > _SINGULAR**2 * gg[i] * gg[j]) & (ni >= 0) & (nj >= 0)
-        residual2 = np.where(ok2, b_cross * b_cross / det2, np.inf)
-
-        # Three independent columns reach b exactly; by Cramer's rule the weights are
-        # (b . g_b x g_c, -b . g_a x g_c, b . g_a x g_b) / det, non-negative when their signs agree with det.
-        a, b, c = supports.triples.T
-        bc, ac, ab = supports.triple_pairs.T
-        det3 = gx[a] * cx[bc] + gy[a] * cy[bc] + gz[a] * cz[bc]
-        ok3 = det3 * det3 > _SINGULAR**2 * gg[a] * gg[b] * gg[c]
-        ok3 &= (b_cross[bc] * det3 >= 0) & (b_cross[ac] * det3 <= 0) & (b_cross[ab] * det3 >= 0)
-        residual3 = np.where(ok3, 0.0, np.inf)
-
-        squared = np.concatenate([(bx * bx + by * by + bz * bz)[None, :], residual1, residual2, residual3])
-        best = np.argmin(squared, axis=0)  # candidate of each row, in the order of supports.columns
-        kind, local = supports.kind[best], supports.local[best]
-        weights = np.zeros((rows, 3))
-        k = np.flatnonzero(kind == 1)
-        weights[k, 0] = w1[local[k], k]
-        k = np.flatnonzero(kind == 2)
-        weights[k, 0] = ni[local[k], k] / det2[local[k], k]
-        weights[k, 1] = nj[local[k], k] / det2[local[k], k]
-        k = np.flatnonzero(kind == 3)
-        t, d = local[k], det3[local[k], k]
-        weights[k, 0] = b_cross[bc[t], k] / d
-        weights[k, 1] = -b_cross[ac[t], k] / d
-        weights[k, 2] = b_cross[ab[t], k] / d
-    alpha = np.zeros((rows, n + 1))  # the last column takes the padding of supports.columns
-    columns, k = supports.columns[best], np.arange(rows)
-    for m in (2, 1, 0):
-        alpha[k, columns[:, m]] = weights[:, m]
-    alpha = alpha[:, :n]
+    compile_kernels()
+    alpha = np.zeros(mask.shape)
+    enumerate_supports(
+        np.ascontiguousarray(generators, dtype=float),
+        np.ascontiguousarray(demand, dtype=float),
+        np.ascontiguousarray(mask, dtype=np.bool_),
+        alpha,
+    )
     return alpha
 
 

@@ -63,10 +63,17 @@ class WindowRequest:
         min_height: Least height of the CoM above the supports [m] (the legs' shortest length), 0 for none.
         foothold_weight: Weight of a cost towards the preferred region positions [N^2/m^2] (the warm start's
             ``preferred_positions``), 0 when the window has no region phase.
+        tolerance: Largest balance residual at which the window's plan is good enough [N] (a window is planned
+            again one period later, so it stops well inside the contract's tolerance rather than at the
+            method's default), 0 for the method's own default.
+        budget: Most subproblems the window may take, 0 for the method's own cap; a window that has not met
+            ``tolerance`` by then hands on its last iterate with the reason.
     """
 
     min_height: float = 0.0
     foothold_weight: float = 0.0
+    tolerance: float = 0.0
+    budget: int = 0
 
 
 def cold(_previous: Trajectory) -> WarmStart:

@@ -158,8 +158,12 @@ class AqpProblem:
 
     def accelerations(self, com: NDArray[np.float64]) -> NDArray[np.float64]:
         """Accelerations a_0..a_{K-1} of CoM positions ``com`` (eqs. 6-7)."""
-        velocity = np.vstack([self.v0, np.diff(com, axis=0) / self.dt])
-        return np.asarray(np.diff(velocity, axis=0) / self.dt)
+        dt = self.scenario.dt
+        velocity = (com[1:] - com[:-1]) / dt  # v_1..v_K; the same operations as np.diff, without its overhead
+        out = np.empty_like(velocity)
+        out[0] = (velocity[0] - self.v0) / dt
+        out[1:] = (velocity[1:] - velocity[:-1]) / dt
+        return out
 
     def residuals(self, com: NDArray[np.float64], alpha: NDArray[np.float64]) -> NDArray[np.float64]:
         """eps_i of every row, ``(K, 3)`` [N]."""

@@ -211,8 +211,16 @@ def warm_start(previous: Trajectory) -> WarmStart:
 
 
 def window_options(request: WindowRequest) -> dict[str, float]:
-    """The position cost towards the latest foothold choice, in a window with region phases."""
-    return {"position_weight": request.foothold_weight} if request.foothold_weight > 0 else {}
+    """The window's stop test and budget, and the position cost towards the latest foothold choice in a window
+    with region phases."""
+    options: dict[str, float] = {}
+    if request.tolerance > 0:
+        options["tolerance"] = request.tolerance
+    if request.budget > 0:
+        options["max_subproblems"] = request.budget
+    if request.foothold_weight > 0:
+        options["position_weight"] = request.foothold_weight
+    return options
 
 
 METHOD: Method[AqpOptions, AqpProblem] = Method(

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from .dask_scaling import scaling_markdown
+from .headline import PROCESS_REPEATS
 from .timing import FPPSCA_SUBPROBLEMS, PAPER_HARDWARE
 from .whole_body_ik import ik_markdown
 
@@ -20,58 +21,51 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
         met = None if value is None else (value >= threshold if higher_is_better else value <= threshold)
         out.append({"target": name, "value": value, "threshold": threshold, "met": met, "detail": detail})
 
-    base = {(r["scenario"], r["method"]): r for r in data["baselines"]}
-    walk = base.get(("walk", "aqp"), {})
-    add(
-        "aqp on walk to balanced, speed-up over IPOPT head-on (8) to balanced",
-        walk.get("ratio_to_balanced"),
-        50.0,
-        True,
-        _times(walk, "ipopt_to_balanced_seconds", "method_to_balanced_seconds"),
-    )
-    two: dict[str, Any] = next(
-        (r for r in data["scenarios"] if r["scenario"] == "walk" and r["setting"] == "aqp:2"), {}
-    )
-    value = two.get("wall", {}).get("median")
-    add(
-        "aqp, 2 subproblems, on walk: wall time [ms]",
-        None if value is None else value * 1e3,
-        2.0,
-        False,
-        "full baloco.solve call (transcription, 2 subproblems, independent balance check)"
-        + (f"; method alone {two['method_seconds'] * 1e3:.2f} ms" if "method_seconds" in two else ""),
-    )
-    fpp = base.get(("fpp-walk", "fppsca"), {})
-    add(
-        "fppsca on fpp-walk (K=45), 5 subproblems, whole solve: speed-up over IPOPT head-on (13) to convergence",
-        fpp.get("ratio_converged"),
-        4.0,
-        True,
-        _times(fpp, "ipopt_converged_seconds", "method_converged_seconds") if fpp else "not available",
-    )
-    fpp_data = data.get("fppsca", {})
-    large = fpp_data.get("large_headon", {})
-    add(
-        f"fppsca at K={large.get('K')}, 5 subproblems, whole solve: speed-up over IPOPT head-on (13)",
-        large.get("ratio"),
-        3.0,
-        True,
-        f"IPOPT {large['ipopt_seconds']:.2f} s vs {large['method_seconds']:.2f} s, same run"
-        if large.get("status") == "ok"
-        else str(large.get("status", "not measured")),
-    )
-    loop = fpp_data.get("closed_loop", {})
-    p99 = loop.get("p99_seconds")
-    add(
-        "fppsca closed loop, H = 1.6 s, period 0.1 s (walk): p99 solve per period [ms]",
-        None if p99 is None else p99 * 1e3,
-        10.0,
-        False,
-        f"median {loop['median_seconds'] * 1e3:.1f} ms, max {loop['max_seconds'] * 1e3:.1f} ms "
-        f"over {loop['periods']} periods"
-        if p99 is not None
-        else "not measured",
-    )
+    headline = data.get("headline", {})
+    limits = {("aqp", False): 50.0, ("aqp", True): 50.0, ("fppsca", False): 6.0, ("fppsca", True): 20.0}
+    for row in headline.get("default_calls", []):
+        large = row["K"] > 500
+        add(
+            f"{row['method']} on {row['scenario']} (K={row['K']}): default baloco.solve call (certificate "
+            "included) against IPOPT head-on, speed-up",
+            row.get("ratio_default"),
+            limits[(row["method"], large)],
+            True,
+            f"IPOPT {_ms(row.get('ipopt_seconds'), 1)} ms vs default call {_ms(row['default_seconds'])} ms "
+            f"(method alone {_ms(row['method_seconds'])} ms, ratio {_fmt(row.get('ratio_method'), '.1f')})"
+            if row.get("ratio_default") is not None
+            else str(row.get("ipopt_status")),
+        )
+    walk = next((r for r in headline.get("default_calls", []) if r["scenario"] == "walk"), None)
+    if walk is not None:
+        add(
+            "aqp on walk: the certificate's share of the default call [%]",
+            100 * walk["certificate_share"],
+            15.0,
+            False,
+            f"default {_ms(walk['default_seconds'])} ms, terminal=False {_ms(walk['method_seconds'])} ms (medians)",
+        )
+    for loop in headline.get("closed_loops", []):
+        add(
+            f"{loop['method']} closed loop, H = {loop['horizon']} s, period {loop['control_period']} s "
+            f"({loop['scenario']}): p99 wall time per period, first included [ms]",
+            loop["p99_seconds"] * 1e3,
+            10.0,
+            False,
+            f"first {_ms(loop['first_seconds'], 1)} ms, median {_ms(loop['median_seconds'], 1)} ms, max "
+            f"{_ms(loop['max_seconds'], 1)} ms over {loop['periods']} periods; subproblems per window: median "
+            f"{loop['subproblems_median']:g}, max {loop['subproblems_max']}",
+        )
+    startup = headline.get("startup")
+    if startup is not None:
+        add(
+            "import baloco (-X importtime, fresh interpreter) [s]",
+            startup["import_seconds"],
+            0.3,
+            False,
+            f"median of fresh interpreters; baloco --help {startup['help_seconds']:.2f} s, baloco solve walk "
+            f"{startup['solve_walk_seconds']:.2f} s as whole processes",
+        )
     for method, limit in (("aqp", 50.0), ("fppsca", 60.0)):
         scaling = data["scaling"].get(method, {})
         ratio = scaling.get("per_subproblem_ratio")
@@ -133,8 +127,10 @@ def markdown(data: dict[str, Any]) -> str:
         f"Run {data['date']} ({'quick' if data['quick'] else 'full'}) on {m['cpu']}, {m['cpus']} CPUs "
         f"(shared; load average {', '.join(f'{x:.2f}' for x in m['load_average'] or [])}), Python {m['python']}, "
         f"numpy {m['numpy']}, scipy {m['scipy']}, clarabel {m['clarabel']}, CasADi {m['casadi'] or '-'}.",
-        f"Medians after {data['budget']['warmup']} warm-up runs; wall time of the whole `baloco.solve` call "
-        "(transcription, subproblems, independent balance check). The paper's column is other hardware: "
+        f"Medians after {data['budget']['warmup']} warm-up runs. The headline is the default `baloco.solve` "
+        "call (transcription, subproblems, capturability certificate, the independent check and the contact "
+        "warnings); 'method alone' is the same call with `terminal=False` (no certificate, no warnings), which "
+        "the tables below time. The paper's column is other hardware: "
         f"{PAPER_HARDWARE}.",
         "",
         "## Targets",
@@ -145,9 +141,10 @@ def markdown(data: dict[str, Any]) -> str:
     for t in data["targets"]:
         met = {True: "met", False: "**not met**", None: "n/a"}[t["met"]]
         lines.append(f"| {t['target']} | {_fmt(t['value'])} | {t['threshold']:g} | {met} | {t['detail']} |")
+    lines += headline_markdown(data.get("headline", {}))
     lines += [
         "",
-        "## Built-in scenarios",
+        "## Built-in scenarios, method alone (`terminal=False`)",
         "",
         "| scenario | K | method | status | repeats | wall median [ms] | IQR [ms] | min-max [ms] | "
         "subproblems | per subproblem [ms] | subproblems to balanced | max residual [N] | "
@@ -167,7 +164,7 @@ def markdown(data: dict[str, Any]) -> str:
         )
     lines += [
         "",
-        "## Against IPOPT head-on (same problem, same first guess, same run)",
+        "## Method alone (`terminal=False`) against IPOPT head-on (same problem, same first guess, same run)",
         "",
         "| scenario | method vs problem | method to balanced [ms] | IPOPT to balanced [ms] (iterations) | ratio | "
         "method converged [ms] | IPOPT converged [ms] (iterations, status) | ratio | IPOPT setup [ms] |",
@@ -234,18 +231,6 @@ def markdown(data: dict[str, Any]) -> str:
         )
     lines += ik_markdown(data.get("whole_body_ik", {}))
     lines += scaling_markdown(data.get("dask_scaling", {}))
-    large = data.get("fppsca", {}).get("large_headon", {})
-    if large.get("status") == "ok":
-        lines += [
-            "",
-            f"## fppsca against IPOPT head-on at K={large['K']} (same run, interleaved, {large['repeats']} repeats)",
-            "",
-            f"fppsca {large['method_seconds']:.3f} s ({large['method_subproblems']} subproblems, "
-            f"{large['method_status']}, J2 {_fmt(large['method_objective'], '.6g')}); "
-            f"IPOPT {large['ipopt_seconds']:.3f} s ({large['ipopt_iterations']} iterations, {large['ipopt_status']}, "
-            f"J2 {_fmt(large['ipopt_objective'], '.6g')}); "
-            f"ratio {large['ratio']:.2f}.",
-        ]
     counts = data.get("fppsca", {}).get("solver_iterations", [])
     if counts:
         lines += [
@@ -273,6 +258,47 @@ def markdown(data: dict[str, Any]) -> str:
     ]
     lines += ["", "Figures: " + ", ".join(f"`{f}`" for f in data["figures"]), ""]
     return "\n".join(lines)
+
+
+def headline_markdown(headline: dict[str, Any]) -> list[str]:
+    """bench.md's headline: the default call and the method alone against IPOPT, closed loops, start-up."""
+    if not headline:
+        return []
+    lines = [
+        "",
+        "## Headline: the default call against IPOPT head-on (same problem, same run, interleaved)",
+        "",
+        "| method | scenario | K | default call [ms] | method alone, terminal=False [ms] | IPOPT head-on [ms] "
+        "(iterations, status) | default / IPOPT | method alone / IPOPT | status | task done |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in headline.get("default_calls", []):
+        lines.append(
+            f"| {r['method']} | {r['scenario']} | {r['K']} | {_ms(r['default_seconds'])} | "
+            f"{_ms(r['method_seconds'])} | {_ms(r.get('ipopt_seconds'), 1)} ({_fmt(r.get('ipopt_iterations'))}, "
+            f"{r.get('ipopt_status')}) | {_fmt(r.get('ratio_default'), '.1f')}x | "
+            f"{_fmt(r.get('ratio_method'), '.1f')}x | {r['status']} | {r['task_done']} |"
+        )
+    lines += [
+        "",
+        "| closed loop | periods | first [ms] | median [ms] | p99 [ms] | max [ms] | subproblems (median, max) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in headline.get("closed_loops", []):
+        lines.append(
+            f"| {r['method']} on {r['scenario']}, H = {r['horizon']} s | {r['periods']} | "
+            f"{_ms(r['first_seconds'], 1)} | {_ms(r['median_seconds'], 1)} | {_ms(r['p99_seconds'], 1)} | "
+            f"{_ms(r['max_seconds'], 1)} | {r['subproblems_median']:g}, {r['subproblems_max']} |"
+        )
+    s = headline.get("startup")
+    if s is not None:
+        lines += [
+            "",
+            f"Start-up, fresh interpreters (median of {PROCESS_REPEATS}): `import baloco` {s['import_seconds']:.3f} s "
+            f"(`-X importtime`), `baloco --help` {s['help_seconds']:.2f} s, `baloco solve walk` "
+            f"{s['solve_walk_seconds']:.2f} s (exit {s['solve_walk_exit']}), whole processes.",
+        ]
+    return lines
 
 
 def figures(data: dict[str, Any], out: Path) -> list[str]:

@@ -2,7 +2,9 @@
 
 :func:`run_bench` (``baloco bench [--out DIR] [--quick]``) writes into DIR:
 
-- ``bench.md``: the tables and the targets, met or not, with numbers (:mod:`.report`);
+- ``bench.md``: the targets, met or not, with numbers, the headline (the default ``baloco.solve`` call,
+  certificate included, and the method alone beside it, against IPOPT head-on; closed loops; start-up;
+  :mod:`.headline`) and the tables (:mod:`.report`);
 - ``bench.json`` (``baloco-bench/1``, keys in docs/benchmarks.md);
 - ``scaling.png``: time per subproblem and per solve against K, log-log, fitted slopes;
 - ``comparison.png``: each method against IPOPT head-on, to balanced and to convergence.
@@ -24,6 +26,7 @@ from ...exceptions import BalocoError
 from ...trajectory.details import jsonable
 from .dask_scaling import bench_dask_scaling
 from .fppsca import bench_fppsca
+from .headline import bench_headline
 from .report import figures, markdown, targets
 from .timing import (
     FULL,
@@ -66,12 +69,13 @@ def run_bench(out: str | Path = "bench", quick: bool = False, progress: Callable
             "large_repeats": budget.large_repeats,
         },
     }
+    data["headline"] = bench_headline(budget, say, quick)
     data["scenarios"] = bench_scenarios(budget, say)
     data["baselines"] = bench_baselines(budget, say, quick)
     data["scaling"] = bench_scaling(budget, say, quick)
     data["memory"] = bench_memory(say, quick)
     data["whole_body_ik"] = bench_whole_body_ik(say)
-    data["fppsca"] = bench_fppsca(budget, say, quick)
+    data["fppsca"] = bench_fppsca(say, quick)
     data["dask_scaling"] = bench_dask_scaling(quick, say)
     data["targets"] = targets(data)
     data["figures"] = figures(data, folder)

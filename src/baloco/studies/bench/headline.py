@@ -1,0 +1,158 @@
+"""The headline: what a user calls, against IPOPT head-on, the closed loop's worst period, and start-up.
+
+- the default ``baloco.solve`` call (certificate and contact warnings included) and the method alone
+  (``terminal=False``) beside it, interleaved with IPOPT head-on on the same problem, at K = 45 (the paper's
+  walks) and K = 1995 (a long walk), for both methods;
+- the closed loop's per-period time (median, p99 by linear interpolation, max; the first period included)
+  for both methods on the undisturbed walk;
+- start-up as whole processes: ``import baloco`` (``-X importtime``), ``baloco --help`` and ``baloco solve
+  walk`` (its plan written to a temporary folder), each a fresh interpreter.
+"""
+
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ... import solve
+from ...control import mpc
+from ...model import Scenario, load_scenario, long_walk
+from .timing import FPPSCA_SUBPROBLEMS, Budget, casadi_available, interleaved
+
+LARGE_STEPS_FULL = 153  # K = 1995
+LARGE_STEPS_QUICK = 10  # K = 136: the same code path, seconds instead of minutes
+CLOSED_LOOP = ("walk", 1.6)  # scenario and horizon H [s] of the period-time target (dt = the scenario's 0.1 s)
+PROCESS_REPEATS = 3
+
+
+def _problems(quick: bool) -> list[tuple[str, str, Scenario]]:
+    steps = LARGE_STEPS_QUICK if quick else LARGE_STEPS_FULL
+    return [
+        ("aqp", "walk", load_scenario("walk")),
+        ("aqp", f"long walk {steps}", long_walk(steps, initial_height=0.6)),
+        ("fppsca", "fpp-walk", load_scenario("fpp-walk")),
+        ("fppsca", f"long walk {steps}", long_walk(steps, initial_height=0.75)),
+    ]
+
+
+def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: bool) -> list[dict[str, Any]]:
+    """The default call and the method alone against IPOPT head-on, interleaved, one row per problem."""
+    missing = casadi_available()
+    rows: list[dict[str, Any]] = []
+    for method, name, scenario in _problems(quick):
+        row: dict[str, Any] = {"method": method, "scenario": name, "K": scenario.num_intervals}
+        progress(f"bench: default call of {method} on {name} (K={scenario.num_intervals}) against IPOPT")
+        large = scenario.num_intervals > 500
+        calls: list[Callable[[], Any]] = [
+            partial(solve, scenario, method=method),
+            partial(solve, scenario, method=method, terminal=False),
+        ]
+        if missing is None:
+            from .baselines import head_on
+
+            problem = head_on(scenario, method)
+            calls.append(problem.run)
+        repeats = budget.large_repeats if large else budget.slow_repeats
+        times, results = interleaved(calls, 1, repeats)
+        default, alone = results[:2]
+        row.update(
+            repeats=repeats,
+            default_seconds=statistics.median(times[0]),
+            default_min_seconds=min(times[0]),
+            method_seconds=statistics.median(times[1]),
+            method_min_seconds=min(times[1]),
+            certificate_share=1.0 - statistics.median(times[1]) / statistics.median(times[0]),
+            status=default.status.value,
+            task_done=default.task.done,
+            capturable=default.terminal.capturable if default.terminal is not None else None,
+            subproblems=len(alone.solver.iterations),
+        )
+        if missing is None:
+            ipopt = results[2]
+            row.update(
+                ipopt_seconds=statistics.median(times[2]),
+                ipopt_iterations=ipopt.iterations,
+                ipopt_status=ipopt.status,
+                ratio_default=statistics.median(times[2]) / row["default_seconds"],
+                ratio_method=statistics.median(times[2]) / row["method_seconds"],
+            )
+        else:
+            row["ipopt_status"] = missing
+        rows.append(row)
+    return rows
+
+
+def bench_closed_loops(progress: Callable[[str], None]) -> list[dict[str, Any]]:
+    """Wall time per control period of both methods in closed loop (undisturbed walk, H = 1.6 s, dt = 0.1 s)."""
+    name, horizon = CLOSED_LOOP
+    scenario = load_scenario(name)
+    rows = []
+    for method in ("aqp", "fppsca"):
+        progress(f"bench: {method} closed loop on {name}, H = {horizon} s")
+        closed = mpc.run(scenario, mpc.MpcOptions(method=method, horizon=horizon))
+        seconds = np.asarray(closed.solve_seconds)
+        rows.append(
+            {
+                "method": method,
+                "scenario": name,
+                "horizon": horizon,
+                "control_period": scenario.dt,
+                "periods": len(seconds),
+                "fell": closed.fell,
+                "first_seconds": float(seconds[0]),
+                "median_seconds": float(np.median(seconds)),
+                "p99_seconds": float(np.percentile(seconds, 99)),
+                "max_seconds": float(np.max(seconds)),
+                "subproblems_median": float(np.median(closed.subproblems)),
+                "subproblems_max": int(np.max(closed.subproblems)),
+            }
+        )
+    return rows
+
+
+def _process_seconds(arguments: list[str]) -> tuple[float, int]:
+    start = time.perf_counter()
+    done = subprocess.run(arguments, capture_output=True, text=True, check=False, timeout=900)
+    return time.perf_counter() - start, done.returncode
+
+
+def import_seconds() -> float:
+    """``import baloco``'s cumulative time in a fresh interpreter, read from ``-X importtime`` [s]."""
+    done = subprocess.run(
+        [sys.executable, "-X", "importtime", "-c", "import baloco"], capture_output=True, text=True, check=True
+    )
+    last = [line for line in done.stderr.splitlines() if line.rstrip().endswith("| baloco")][-1]
+    return int(last.split("|")[1]) * 1e-6
+
+
+def bench_startup(progress: Callable[[str], None]) -> dict[str, Any]:
+    """Start-up as whole processes, medians over fresh interpreters."""
+    progress("bench: start-up (import baloco, baloco --help, baloco solve walk)")
+    imports = [import_seconds() for _ in range(PROCESS_REPEATS)]
+    out: dict[str, Any] = {"import_seconds": statistics.median(imports), "import_min_seconds": min(imports)}
+    with tempfile.TemporaryDirectory() as folder:
+        plan = str(Path(folder) / "walk-aqp.json")
+        for key, arguments in (("help", ["--help"]), ("solve_walk", ["solve", "walk", "--out", plan])):
+            runs = [_process_seconds([sys.executable, "-m", "baloco", *arguments]) for _ in range(PROCESS_REPEATS)]
+            out[f"{key}_seconds"] = statistics.median(s for s, _ in runs)
+            out[f"{key}_exit"] = runs[-1][1]
+    return out
+
+
+def bench_headline(budget: Budget, progress: Callable[[str], None], quick: bool) -> dict[str, Any]:
+    """Everything of :mod:`.headline`, in one run."""
+    return {
+        "default_calls": bench_default_calls(budget, progress, quick),
+        "closed_loops": bench_closed_loops(progress),
+        "startup": bench_startup(progress),
+        "fppsca_subproblems": FPPSCA_SUBPROBLEMS,
+    }
