@@ -4,7 +4,8 @@ Exit status: 0 done, 2 bad input, 3 solved (or checked) but not balanced (``exec
 Output paths are checked before any work (a missing folder is created; a
 folder, an unwritable place or one of the command's input files is bad input,
 exit 2), so a long solve is never lost and an input is never overwritten.
-The commands live in :mod:`.plan`, :mod:`.control`, :mod:`.studies`, :mod:`.scene` and :mod:`.export`.
+The commands live in :mod:`.plan`, :mod:`.control`, :mod:`.studies`, :mod:`.scene`, :mod:`.export` and
+:mod:`.warm`.
 """
 
 from __future__ import annotations
@@ -20,8 +21,9 @@ from ..exceptions import BalocoError
 from . import control, plan, scene, studies
 from .common import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_NOT_BALANCED, EXIT_OK, Command, err
 from .export import add_parser as add_export
+from .warm import add_parser as add_warm_up
 
-PARSERS = [*plan.PARSERS, studies.PARSERS[0], control.PARSERS[0], *studies.PARSERS[1:], *scene.PARSERS]
+PARSERS = [*plan.PARSERS, studies.PARSERS[0], control.PARSERS[0], *studies.PARSERS[1:], *scene.PARSERS, add_warm_up]
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_NOT_BALANCED", "EXIT_OK", "main", "parser"]
 

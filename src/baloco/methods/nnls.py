@@ -17,6 +17,8 @@ from ..conic import compile_kernels, kernel
 SINGULAR = 1e-10  # relative size below which a support's columns count as linearly dependent
 MAX_ENUMERATED = 12  # points per row up to which batched_nnls enumerates supports (220 triples)
 
+_loaded: list[bool] = []
+
 
 @kernel
 def enumerate_supports(
@@ -97,6 +99,15 @@ def enumerate_supports(
             alpha[k, third] = w2
 
 
+def load_kernels() -> None:
+    """Compile the NNLS kernel (or load it from numba's disk cache) now, once per process, so that a solver
+    can do it before its timed loop: no ``solve_seconds`` includes it."""
+    if not _loaded:
+        compile_kernels()
+        enumerate_supports(np.zeros((1, 1, 3)), np.zeros((1, 3)), np.zeros((1, 1), dtype=np.bool_), np.zeros((1, 1)))
+        _loaded.append(True)
+
+
 def batched_nnls(
     generators: NDArray[np.float64], demand: NDArray[np.float64], mask: NDArray[np.bool_]
 ) -> NDArray[np.float64]:
@@ -113,7 +124,7 @@ def batched_nnls(
     """
     if generators.shape[1] > MAX_ENUMERATED:
         return looped_nnls(generators, demand, mask)
-    compile_kernels()
+    load_kernels()
     alpha = np.zeros(mask.shape)
     enumerate_supports(
         np.ascontiguousarray(generators, dtype=float),

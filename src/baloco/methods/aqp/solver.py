@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 from ...exceptions import OptionError
 from ...trajectory import Discretization, Trajectory
 from ..loop import Outcome, SubproblemLoop
+from ..nnls import load_kernels
 from ..registry import Formulation, Method, WindowRequest
 from ..warm import COLD, WarmStart, shift
 from .problem import NAME, AqpOptions, AqpProblem, build, usable
@@ -159,6 +160,7 @@ class AqpSolver:
     def run(self) -> Trajectory:
         """Solve: the planned trajectory, not judged."""
         p, options = self.problem, self.options
+        load_kernels()  # before the loop starts its clock: compiling or loading is not solving
         loop = SubproblemLoop(NAME, options.subproblems, options.max_subproblems, options.progress)
         tolerance = options.tolerance
         if tolerance is None:

@@ -54,14 +54,17 @@ def run_solve(
 
 
 def time_solves(scenario: Scenario, label: str, paper_ms: float | None, repeats: int, **options: Any) -> Timing:
-    solve(scenario, terminal=False, **options)  # warm-up: imports, caches (timed: the planner alone)
-    solver, call = [], []
-    for _ in range(repeats):
+    solve(scenario, **options)  # warm-up: imports, caches
+    solver, call, default = [], [], []
+    for _ in range(repeats):  # in turns, so that both calls see the same load
+        tick = time.perf_counter()
+        solve(scenario, **options)
+        default.append(time.perf_counter() - tick)
         tick = time.perf_counter()
         trajectory = solve(scenario, terminal=False, **options)
         call.append(time.perf_counter() - tick)
         solver.append(trajectory.solver.seconds)
-    return Timing(label, paper_ms, solver, call)
+    return Timing(label, paper_ms, solver, call, default)
 
 
 def section3(out: Path, results: Results, progress: Progress, repeats: int) -> tuple[Trajectory, Scenario]:

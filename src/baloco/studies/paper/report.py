@@ -40,18 +40,22 @@ def markdown(results: Results, repeats: int) -> str:
         "## Timings",
         "",
         f"The paper's times were measured on {PAPER_MACHINE}. Ours are medians over N repeats on this machine after "
-        f"one warm-up solve (N = {repeats} for aqp), with the range [min\u2013max]. *Solver* is the method's own time "
-        "(`solve_seconds`: the convex subproblems); *call* adds building the problem and the independent balance "
-        "check.",
+        f"one warm-up solve (N = {repeats} for aqp), with the range [min\u2013max]. *Default call* is what a user "
+        "calls, `baloco.solve(scenario)`: building the problem, the subproblems, the capturability certificate "
+        "and the independent check with its contact warnings. *Method alone* is the same call with "
+        "`terminal=False` (no certificate), timed in turns with it; *solver* is the method's own time "
+        "(`solve_seconds`: the convex subproblems).",
         "",
-        "| configuration | paper [ms] | solver median [ms] | solver range [ms] | call median [ms] | N |",
-        "|---|---|---|---|---|---|",
+        "| configuration | paper [ms] | default call median [ms] | method alone, call median [ms] | "
+        "solver median [ms] | solver range [ms] | N |",
+        "|---|---|---|---|---|---|---|",
     ]
     for t in results.timings:
         paper = "—" if t.paper_ms is None else f"{t.paper_ms:g}"
+        default = f"{1e3 * statistics.median(t.default):.2f}" if t.default else "—"
         lines.append(
-            f"| {t.label} | {paper} | {t.median_ms:.2f} | {range_ms(t.solver)} | "
-            f"{1e3 * statistics.median(t.call):.2f} | {len(t.solver)} |"
+            f"| {t.label} | {paper} | {default} | {1e3 * statistics.median(t.call):.2f} | {t.median_ms:.2f} | "
+            f"{range_ms(t.solver)} | {len(t.solver)} |"
         )
     for title, body in results.sections:
         lines += ["", f"## {title}", "", *body]
@@ -116,7 +120,13 @@ def results_json(results: Results) -> dict[str, Any]:
     return {
         "claims": [{"key": c.key, "paper": c.paper, "measured": c.measured, "holds": c.holds} for c in results.claims],
         "timings": [
-            {"label": t.label, "paper_ms": t.paper_ms, "solver_seconds": t.solver, "call_seconds": t.call}
+            {
+                "label": t.label,
+                "paper_ms": t.paper_ms,
+                "solver_seconds": t.solver,
+                "call_seconds": t.call,
+                "default_call_seconds": t.default,
+            }
             for t in results.timings
         ],
         "runs": [

@@ -48,13 +48,17 @@ class Timing:
         label: What was solved, e.g. ``walk, 2 subproblems``.
         paper_ms: The paper's time [ms], ``None`` when it gives none.
         solver: The methods' own solve times (``solve_seconds``) [s].
-        call: The whole ``baloco.solve`` call incl. building the problem and the independent check [s].
+        call: The method alone: the ``baloco.solve`` call with ``terminal=False`` (building the problem, the
+            subproblems and the independent check, no certificate) [s].
+        default: The default ``baloco.solve`` call, capturability certificate and contact warnings included [s],
+            timed in turns with ``call``.
     """
 
     label: str
     paper_ms: float | None
     solver: list[float]
     call: list[float]
+    default: list[float] = field(default_factory=list)
 
     @property
     def median_ms(self) -> float:
