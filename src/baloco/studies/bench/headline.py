@@ -61,7 +61,7 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
 
             problem = head_on(scenario, method)
             calls.append(problem.run)
-        repeats = budget.large_repeats if large else budget.slow_repeats
+        repeats = budget.large_repeats if large else budget.repeats
         times, results = interleaved(calls, 1, repeats)
         default, alone = results[:2]
         row.update(
@@ -70,7 +70,9 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
             default_min_seconds=min(times[0]),
             method_seconds=statistics.median(times[1]),
             method_min_seconds=min(times[1]),
-            certificate_share=1.0 - statistics.median(times[1]) / statistics.median(times[0]),
+            # From the minima: on a shared machine a call of a few ms is often preempted, and a median of
+            # a difference of two such calls can even turn negative; the least time is the call's own cost.
+            certificate_share=1.0 - min(times[1]) / min(times[0]),
             status=default.status.value,
             task_done=default.task.done,
             capturable=default.terminal.capturable if default.terminal is not None else None,
@@ -82,8 +84,10 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
                 ipopt_seconds=statistics.median(times[2]),
                 ipopt_iterations=ipopt.iterations,
                 ipopt_status=ipopt.status,
+                ipopt_min_seconds=min(times[2]),
                 ratio_default=statistics.median(times[2]) / row["default_seconds"],
                 ratio_method=statistics.median(times[2]) / row["method_seconds"],
+                ratio_default_minima=min(times[2]) / row["default_min_seconds"],
             )
         else:
             row["ipopt_status"] = missing

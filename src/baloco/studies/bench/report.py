@@ -32,7 +32,8 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
             limits[(row["method"], large)],
             True,
             f"IPOPT {_ms(row.get('ipopt_seconds'), 1)} ms vs default call {_ms(row['default_seconds'])} ms "
-            f"(method alone {_ms(row['method_seconds'])} ms, ratio {_fmt(row.get('ratio_method'), '.1f')})"
+            f"(method alone {_ms(row['method_seconds'])} ms, ratio {_fmt(row.get('ratio_method'), '.1f')}); "
+            f"ratio of the minima {_fmt(row.get('ratio_default_minima'), '.1f')}"
             if row.get("ratio_default") is not None
             else str(row.get("ipopt_status")),
         )
@@ -43,7 +44,9 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
             100 * walk["certificate_share"],
             15.0,
             False,
-            f"default {_ms(walk['default_seconds'])} ms, terminal=False {_ms(walk['method_seconds'])} ms (medians)",
+            f"from the minima: default {_ms(walk['default_min_seconds'])} ms, terminal=False "
+            f"{_ms(walk['method_min_seconds'])} ms (medians {_ms(walk['default_seconds'])}, "
+            f"{_ms(walk['method_seconds'])} ms)",
         )
     for loop in headline.get("closed_loops", []):
         add(
@@ -269,15 +272,17 @@ def headline_markdown(headline: dict[str, Any]) -> list[str]:
         "## Headline: the default call against IPOPT head-on (same problem, same run, interleaved)",
         "",
         "| method | scenario | K | default call [ms] | method alone, terminal=False [ms] | IPOPT head-on [ms] "
-        "(iterations, status) | default / IPOPT | method alone / IPOPT | status | task done |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "(iterations, status) | default / IPOPT | method alone / IPOPT | default / IPOPT, minima | status | "
+        "task done |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in headline.get("default_calls", []):
         lines.append(
             f"| {r['method']} | {r['scenario']} | {r['K']} | {_ms(r['default_seconds'])} | "
             f"{_ms(r['method_seconds'])} | {_ms(r.get('ipopt_seconds'), 1)} ({_fmt(r.get('ipopt_iterations'))}, "
             f"{r.get('ipopt_status')}) | {_fmt(r.get('ratio_default'), '.1f')}x | "
-            f"{_fmt(r.get('ratio_method'), '.1f')}x | {r['status']} | {r['task_done']} |"
+            f"{_fmt(r.get('ratio_method'), '.1f')}x | {_fmt(r.get('ratio_default_minima'), '.1f')}x | {r['status']} | "
+            f"{r['task_done']} |"
         )
     lines += [
         "",
