@@ -9,7 +9,7 @@ head-on (CasADi) in the same process:
 
 - fpp-walk (K = 45), 5 subproblems, ``terminal=False``: whole ``solve`` against IPOPT;
 - the long walk of 153 steps (K = 1995): whole ``solve`` against IPOPT (as
-  ``baloco.studies.bench.fppsca.bench_large_headon``), and per subproblem against the 3-step walk (K = 45,
+  ``baloco.studies.bench.headline.bench_default_calls``), and per subproblem against the 3-step walk (K = 45,
   as ``baloco.studies.bench.timing.bench_scaling``);
 - the closed loop (walk, H = 1.6 s, period 0.1 s): median and p99 per period.
 

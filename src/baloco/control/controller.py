@@ -63,7 +63,7 @@ DEFAULT_HORIZON = 1.6  # [s] preview window H of the controller
 MIN_SWING = 0.4  # [s] shortest swing of a step the timing adaptation makes earlier (docs/mpc.md, Step timing)
 FOOTHOLD_WEIGHT = 1.0  # [N^2/m^2] the position cost towards the latest choice (docs/mpc.md, Foothold adaptation)
 WINDOW_TOLERANCE = 5e-4  # a window's stop test: largest residual / (M |g|), half the contract's 1e-3
-WINDOW_BUDGET = 150  # subproblems a window may take (issue 27: no built-in closed loop's window reaches it)
+WINDOW_BUDGET = 200  # subproblems a window may take: a plan's cap, so that a window is balanced whenever a plan is
 
 
 @dataclass(frozen=True)
