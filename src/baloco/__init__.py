@@ -6,18 +6,43 @@ Locomotion with Multiple Non-coplanar Contacts" (ISRR 2015).
 
 from __future__ import annotations
 
+from importlib import import_module
 from typing import TYPE_CHECKING, Any, Literal
 
-from .balance import BalanceReport, check_balance
 from .exceptions import BalocoError, OptionError, OutputError, ScenarioError, SolverError, TrajectoryFormatError
-from .methods import DEFAULT_METHOD, WarmStart
-from .methods import solve as plan_solve
-from .model import ComLimits, Scenario, builtin_names, foot, hand, load_scenario, save_scenario
-from .model.robot_spec import EXTRA_HINT
-from .trajectory import Discretization, Iteration, Status, Termination, Trajectory
 
 if TYPE_CHECKING:
+    from .balance import BalanceReport, check_balance
+    from .methods import DEFAULT_METHOD, WarmStart
+    from .model import ComLimits, Scenario, builtin_names, foot, hand, load_scenario, save_scenario
     from .robot.models import RobotModel
+    from .trajectory import Discretization, Iteration, Status, Termination, Trajectory
+
+# Where each re-exported name lives: loaded on first use (PEP 562), so that ``import baloco`` (and ``baloco
+# --help``) does not pay for numpy, scipy, Clarabel and the schemas before a name is asked for.
+_EXPORTS = {
+    "BalanceReport": "balance",
+    "check_balance": "balance",
+    "DEFAULT_METHOD": "methods",
+    "WarmStart": "methods",
+    **dict.fromkeys(
+        ("ComLimits", "Scenario", "builtin_names", "foot", "hand", "load_scenario", "save_scenario"), "model"
+    ),
+    **dict.fromkeys(("Discretization", "Iteration", "Status", "Termination", "Trajectory"), "trajectory"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        value = getattr(import_module(f".{_EXPORTS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_EXPORTS})
+
 
 __version__ = "0.1.0"
 
@@ -35,6 +60,8 @@ def robot_limits(
         RobotError: when the robot cannot be loaded or lacks a frame for a contact; ``MassMismatchError`` (a
             RobotError, with both masses) when the scenario's mass is not the robot's.
     """
+    from .model.robot_spec import EXTRA_HINT
+
     if robot is False or (robot is None and scenario.robot is None):
         return None
     named = robot if isinstance(robot, str) else scenario.robot.name if robot is None and scenario.robot else ""
@@ -55,7 +82,7 @@ def robot_limits(
 
 def solve(
     scenario: Scenario,
-    method: str = DEFAULT_METHOD,
+    method: str | None = None,
     *,
     robot: str | RobotModel | Literal[False] | None = None,
     limits: ComLimits | None = None,
@@ -64,7 +91,8 @@ def solve(
     mass_from_plan: bool = False,
     **options: Any,
 ) -> Trajectory:
-    """Plan a CoM trajectory for ``scenario`` with ``method`` and judge it: the full verdict.
+    """Plan a CoM trajectory for ``scenario`` with ``method`` (``None``: :data:`baloco.DEFAULT_METHOD`, aqp)
+    and judge it: the full verdict.
 
     The trajectory's status and task verdict are decided by the independent check
     (:func:`check_balance`): balance of every sample, the bounds, the boundary conditions, the
@@ -84,15 +112,20 @@ def solve(
         RobotError: when the robot cannot be loaded or lacks a frame for a contact, or (``MassMismatchError``)
             when the scenario's mass is not the robot's.
     """
+    from .methods import DEFAULT_METHOD
+    from .methods import solve as plan_solve
+
     if limits is not None:
         if robot is not None and robot is not False:
             raise OptionError("robot", "expected either a robot or limits, not both")
     else:
         limits = robot_limits(scenario, robot, mass_from_plan=mass_from_plan)
-    return plan_solve(scenario, method, limits=limits, warm_start=warm_start, terminal=terminal, **options)
+    chosen = DEFAULT_METHOD if method is None else method
+    return plan_solve(scenario, chosen, limits=limits, warm_start=warm_start, terminal=terminal, **options)
 
 
 __all__ = [
+    "DEFAULT_METHOD",
     "BalanceReport",
     "BalocoError",
     "ComLimits",

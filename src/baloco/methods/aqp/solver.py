@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 from ...exceptions import OptionError
 from ...trajectory import Discretization, Trajectory
 from ..loop import Outcome, SubproblemLoop
+from ..nnls import load_kernels
 from ..registry import Formulation, Method, WindowRequest
 from ..warm import COLD, WarmStart, shift
 from .problem import NAME, AqpOptions, AqpProblem, build, usable
@@ -159,6 +160,7 @@ class AqpSolver:
     def run(self) -> Trajectory:
         """Solve: the planned trajectory, not judged."""
         p, options = self.problem, self.options
+        load_kernels()  # before the loop starts its clock: compiling or loading is not solving
         loop = SubproblemLoop(NAME, options.subproblems, options.max_subproblems, options.progress)
         tolerance = options.tolerance
         if tolerance is None:
@@ -211,8 +213,16 @@ def warm_start(previous: Trajectory) -> WarmStart:
 
 
 def window_options(request: WindowRequest) -> dict[str, float]:
-    """The position cost towards the latest foothold choice, in a window with region phases."""
-    return {"position_weight": request.foothold_weight} if request.foothold_weight > 0 else {}
+    """The window's stop test and budget, and the position cost towards the latest foothold choice in a window
+    with region phases."""
+    options: dict[str, float] = {}
+    if request.tolerance > 0:
+        options["tolerance"] = request.tolerance
+    if request.budget > 0:
+        options["max_subproblems"] = request.budget
+    if request.foothold_weight > 0:
+        options["position_weight"] = request.foothold_weight
+    return options
 
 
 METHOD: Method[AqpOptions, AqpProblem] = Method(
