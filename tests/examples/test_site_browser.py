@@ -139,7 +139,7 @@ def test_api_reference_and_figure_render(server: str, tmp_path: Path) -> None:
     found = json.loads(html.unescape(result.group(1)))
     signature = " ".join(found["signature"].split())
     assert signature.startswith("solve(")
-    for parameter in ("scenario: Scenario", "method: str = DEFAULT_METHOD", "robot:", "**options: Any"):
+    for parameter in ("scenario: Scenario", "method: str | None = None", "robot:", "**options: Any"):
         assert parameter in signature
     assert signature.endswith("-> Trajectory")
     widths = dict(entry.rsplit("=", 1) for entry in found["images"])
