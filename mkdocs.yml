@@ -36,6 +36,11 @@ markdown_extensions:
   - pymdownx.superfences
   - pymdownx.highlight
 
+# docs/results.md is the committed reproduce run the claims test reads (tests/studies/test_claims.py), not a page:
+# its figures stay in the run's own folder.
+exclude_docs: |
+  results.md
+
 nav:
   - Home: index.md
   - Getting started: getting-started.md
