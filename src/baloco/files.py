@@ -53,9 +53,14 @@ def _mode(path: Path) -> int:
             return stat.S_IMODE(st.st_mode)
     except OSError:
         pass
+    return 0o666 & ~_umask()
+
+
+def _umask() -> int:
+    """The process's umask (read by setting it, then restoring it)."""
     mask = os.umask(0)
     os.umask(mask)
-    return 0o666 & ~mask
+    return mask
 
 
 def _sync_folder(folder: Path) -> None:
@@ -134,7 +139,8 @@ def append_line(path: str | Path, line: str) -> None:
 @contextmanager
 def replaced_folder(path: str | Path) -> Iterator[Path]:
     """A fresh folder beside ``path`` to fill; when the block ends normally it replaces ``path`` as a whole
-    (files of a previous run removed), and when it raises it is removed and ``path`` is kept as it was.
+    (files of a previous run removed), and when it raises it is removed and ``path`` is kept as it was. The
+    folder gets the permissions of a new folder (0o777 less the umask).
 
     Raises:
         OutputError: when the fresh folder cannot be made, filled (no space) or moved into place.
@@ -143,6 +149,7 @@ def replaced_folder(path: str | Path) -> Iterator[Path]:
     try:
         final.parent.mkdir(parents=True, exist_ok=True)
         fresh = Path(tempfile.mkdtemp(prefix=f".{final.name}.partial-", dir=final.parent))
+        os.chmod(fresh, 0o777 & ~_umask())  # mkdtemp makes it 0o700: the folder a user asked for gets their umask
     except OSError as exc:
         raise OutputError(str(final), _reason(exc)) from None
     try:

@@ -123,3 +123,18 @@ def test_a_finished_folder_replaces_the_previous_one(tmp_path: Path) -> None:
         write_file(fresh / "results.md", "new\n")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
     assert [p.name for p in final.iterdir()] == ["results.md"]
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077, 0o002])
+def test_a_replaced_folder_gets_the_users_umask(tmp_path: Path, umask: int) -> None:
+    """The folder ``replaced_folder`` leaves has the mode of a folder made by ``os.mkdir`` under the same umask
+    (0o777 less the umask), not the 0o700 of a temporary folder."""
+    previous = os.umask(umask)
+    try:
+        os.mkdir(tmp_path / "reference")
+        with replaced_folder(tmp_path / "out") as fresh:
+            (fresh / "a.txt").write_text("a")
+    finally:
+        os.umask(previous)
+    expected = stat.S_IMODE((tmp_path / "reference").stat().st_mode)
+    assert stat.S_IMODE((tmp_path / "out").stat().st_mode) == expected == 0o777 & ~umask
