@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 from ..balance import BalanceReport, check_balance
 from ..balance.keys import times_text
 from ..balance.placement import placement
-from ..balance.verdict import bound_reasons, check_stop, final_target
+from ..balance.verdict import bound_reasons, capturability_reason, final_target
 from ..model import Scenario
 from ..trajectory import Task, Trajectory
 from .records import push_rows
@@ -71,7 +71,8 @@ def closed_loop_task(
     # the push rows' accelerations hold the impulse: max_acceleration bounds the others (and reach every row)
     unpushed = np.where(pushed[:, None], 0.0, trajectory.com_acceleration[: len(pushed)])
     reasons += bound_reasons(placed.scenario, trajectory.with_(com_acceleration=unpushed))
-    reasons += _terminal_reasons(placed.scenario, trajectory, report)
+    stop = capturability_reason(placed.scenario, trajectory, report.tolerance)
+    reasons += [] if stop is None else [stop]
     target = final_target(placed.scenario)
     if target is not None:
         miss = float(np.linalg.norm(trajectory.com[-1] - target))
@@ -124,17 +125,3 @@ def unbalanced_reason(trajectory: Trajectory, report: BalanceReport, pushed: NDA
             f"({unplanned} of these {len(index)} periods had no balanced window plan)"
         )
     return f"{text}: {cause}; read as a plan, the file is not balanced there"
-
-
-def _terminal_reasons(scenario: Scenario, trajectory: Trajectory, report: BalanceReport) -> list[str]:
-    """Why the final state is not proven capturable (none when the certificate passes the check)."""
-    terminal = trajectory.terminal
-    if terminal is None:
-        return ["capturability not established: the file has no terminal block"]
-    if not terminal.capturable or terminal.stop is None:
-        why = f": {terminal.reason}" if terminal.reason else ""
-        return [f"the final state is not capturable{why}"]
-    problems = check_stop(scenario, trajectory, terminal.stop, report.tolerance).problems()
-    if problems:
-        return ["the stopping continuation fails the check: " + "; ".join(problems)]
-    return []
