@@ -9,10 +9,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..model import Scenario
-from ..trajectory import Discretization, Trajectory
+from ..trajectory import BalanceMargins, Discretization, Trajectory
 from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, usable_mask, vector_norm
 from .forces import force_error
 from .keys import filed_rows, jerk_problems, match_scenario, row_problems
+from .margins import achieved_margins
 from .placement import placement
 
 KINEMATIC_TOLERANCE = 1e-6  # [m], [m/s], [m/s^2]: rows must follow their discretization this closely, each in its unit
@@ -39,6 +40,9 @@ class BalanceReport:
             (:func:`~baloco.balance.placement.placement`): a position outside its region, missing positions.
         key_problems: What is wrong with the file's contact rows and stored forces
             (:func:`~baloco.balance.keys.row_problems`): moved points, multipliers outside their bounds, ...
+        margins: The balance margin achieved at each row on the real contacts
+            (:func:`~baloco.balance.margins.achieved_margins`), from the file's stored forces when it has them,
+            else from the check's multipliers.
     """
 
     times: NDArray[np.float64]
@@ -51,6 +55,7 @@ class BalanceReport:
     force_error: float = 0.0
     placement_problems: tuple[str, ...] = ()
     key_problems: tuple[str, ...] = ()
+    margins: BalanceMargins | None = None
 
     @cached_property
     def failing(self) -> NDArray[np.bool_]:
@@ -230,4 +235,5 @@ def check_balance(
         force_error=0.0 if stored is None else force_error(scenario, trajectory, stored, residuals <= tolerance),
         placement_problems=placed.problems,
         key_problems=problems,
+        margins=achieved_margins(scenario, com, alpha, stored, tolerance),
     )

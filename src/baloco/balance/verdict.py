@@ -354,5 +354,6 @@ def judge(
             residuals=report.residuals,
             task=task_verdict(scenario, judged, report, limits, warn=warn),
             terminal=trajectory.terminal,
+            margins=report.margins,
         )
     )

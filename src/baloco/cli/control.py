@@ -20,6 +20,7 @@ from .common import (
     print_task,
     scenario_files,
 )
+from .margin import add_margin, margin_text, with_margin
 from .paths import output_file
 
 
@@ -29,7 +30,7 @@ def cmd_mpc(args: argparse.Namespace) -> int:
     from ..control.mpc import MpcOptions, start
     from ..control.plant import Disturbances, parse_push
 
-    scenario = load_scenario(args.scenario)
+    scenario = with_margin(load_scenario(args.scenario), args)
     pushes = tuple(parse_push(text) for text in args.push or ())
     out = output_file(args.out or f"{scenario.name}-mpc-{args.method}.json", "--out", scenario_files(args.scenario))
     disturbances = Disturbances(pushes=pushes, mass_error=args.mass_error, noise=args.noise, seed=args.seed)
@@ -55,6 +56,9 @@ def cmd_mpc(args: argparse.Namespace) -> int:
         f"  solve per period: median {np.median(seconds):.1f} ms, max {np.max(seconds):.1f} ms; "
         f"subproblems per period: median {np.median(closed.subproblems):g}, max {np.max(closed.subproblems)}"
     )
+    achieved = margin_text(trajectory.verdict.margins)
+    if achieved is not None:
+        print(f"  {achieved}")
     print_task(trajectory.task, trajectory.terminal)
     print(f"  written to {out}")
     return EXIT_OK if not closed.fell and trajectory.task is not None and trajectory.task.done else EXIT_NOT_BALANCED
@@ -102,6 +106,7 @@ def _add_mpc(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         metavar="S",
         help=f"shortest swing of a step made earlier [s] (default {MIN_SWING:g})",
     )
+    add_margin(p)
     p.add_argument("--out", help="closed-loop trajectory file (default SCENARIO-mpc-METHOD.json)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_mpc)

@@ -26,6 +26,7 @@ from .common import (
     progress_printer,
     scenario_files,
 )
+from .margin import add_margin, margin_text, with_margin
 from .paths import first_sentence, output_file, write_new_file
 
 METHOD_COMMENT = re.compile(r"#\s*method:\s*([\w-]+)\s*$")
@@ -71,7 +72,7 @@ def with_method_hint(exc: ScenarioError, method: str, scenario: Scenario, limits
 
 def cmd_solve(args: argparse.Namespace) -> int:
     """Plan a scenario (within its robot's kinematic limits, if any) and write the trajectory."""
-    scenario = load_scenario(args.scenario)
+    scenario = with_margin(load_scenario(args.scenario), args)
     args.method = args.method or named_method(args.scenario) or DEFAULT_METHOD
     out = output_file(args.out or f"{scenario.name}-{args.method}.json", "--out", scenario_files(args.scenario))
     options: dict[str, Any] = {}
@@ -89,6 +90,12 @@ def cmd_solve(args: argparse.Namespace) -> int:
     trajectory.save(out)
     certified = capturability_reason(placement(scenario, trajectory).scenario, trajectory) is None
     print_summary(trajectory, out, certified)
+    margin = scenario.margin
+    if not margin.is_zero:
+        print(f"  planned with balance margin cop {margin.cop:g}, friction_angle {margin.friction_angle:g} rad")
+    achieved = margin_text(trajectory.verdict.margins)
+    if achieved is not None:
+        print(f"  {achieved}")
     if limits is not None:
         reasons = limit_reasons_of(trajectory.task, limits)
         print(f"  kinematic limits of {limits.source}: " + ("; ".join(reasons) if reasons else "met at every sample"))
@@ -118,6 +125,9 @@ def cmd_check(args: argparse.Namespace) -> int:
         print(f"  rows depart from their discretization or the initial state by {report.kinematic_error:.3g}")
     for t, r in zip(report.times[report.failing], report.residuals[report.failing], strict=True):
         print(f"  t = {t:7.3f} s  residual {r:.3g} N")
+    achieved = margin_text(report.margins)
+    if achieved is not None:
+        print(f"  {achieved}")
     if trajectory.status.value != verdict:
         print(f"  note: the file says {trajectory.status.value!r}")
     if trajectory.scenario != scenario.name:
@@ -207,6 +217,7 @@ def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         action="store_true",
         help="accept a scenario whose mass differs from the robot's by more than 1 %% (refused otherwise, exit 2)",
     )
+    add_margin(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_solve)
 

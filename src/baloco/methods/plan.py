@@ -14,6 +14,7 @@ from ..model import ComLimits, Scenario
 from ..model.com_limits import check_com_limits
 from ..trajectory import Discretization, SolverHistory, Termination, Trajectory
 from ..trajectory.integrator import integrate
+from .margin import on_real_contacts
 from .registry import DEFAULT_METHOD, get
 from .terminal import terminal as certificate
 from .warm import COLD, WarmStart
@@ -42,7 +43,9 @@ def solve(
     ``solver_failed`` and the reason in ``message``; so does a scenario whose task cannot be done
     (:attr:`~baloco.model.Scenario.infeasibility`), for which nothing is planned (:func:`unplanned`). On a
     scenario with regions the trajectory records where the method made each region phase
-    (``contact_positions``); the certificate and the check use them.
+    (``contact_positions``); the certificate and the check use them. With a balance margin
+    (:attr:`~baloco.model.Scenario.margin`) the method plans on the margin contacts and its forces are
+    written on the real ones (:func:`~baloco.methods.margin.on_real_contacts`), which the check judges.
 
     Raises:
         OptionError: for an unknown method or option, or a bad option value.
@@ -59,7 +62,7 @@ def solve(
     if impossible is not None:
         chosen.parse(options)
         return judge(scenario, unplanned(scenario, chosen.name, impossible), warn=terminal, limits=limits)
-    planned = chosen.plan(scenario, limits, warm_start or COLD, **options)
+    planned = on_real_contacts(scenario, chosen.plan(scenario, limits, warm_start or COLD, **options))
     if terminal:
         placed = scenario if planned.contact_positions is None else scenario.with_positions(planned.contact_positions)
         planned = planned.with_verdict(replace(planned.verdict, terminal=certificate(placed, planned)))

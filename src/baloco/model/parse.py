@@ -13,6 +13,7 @@ import numpy as np
 
 from ..exceptions import ScenarioError
 from .contacts import Contact, Phase, Shape
+from .margin import BalanceMargin
 from .reference import Reference, Weights
 from .regions import ContactRegion
 from .robot_spec import model_mass, parse_robot_spec
@@ -202,6 +203,10 @@ def parse_scenario(
         times, positions = [w["t"] for w in waypoints], [w["position"] for w in waypoints]
         reference = reader.build("", lambda: Reference(times, positions))  # type: ignore[arg-type]
     weights = reader.build("", lambda: Weights(**data.get("weights", {})))
+    margin = None
+    if "margin" in data.get("balance", {}):
+        given = data["balance"]["margin"]
+        margin = reader.build("balance.margin", lambda: BalanceMargin(**given))
     return reader.build(
         "",
         lambda: Scenario(
@@ -223,6 +228,7 @@ def parse_scenario(
             weights=weights,
             source=source,
             robot=robot_spec,
+            balance_margin=margin,
         ),
     )
 

@@ -19,6 +19,7 @@ from ..exceptions import ScenarioError
 from .contacts import Contact
 from .edit import moved_phase, named, with_contact
 from .equality import ValueEquality
+from .margin import BalanceMargin
 from .positions import ContactPositions, fixed_at, positions_from
 from .reference import Reference, Weights
 from .robot_spec import RobotSpec
@@ -58,6 +59,7 @@ class Scenario(ContactViews, ValueEquality):
         final_velocity: v(t_K) [m/s] both methods must reach, ``None`` when not required.
         final_acceleration: a at the end [m/s^2] both methods must reach, ``None`` when not required
             (finite differences: the last acceleration row a_{K-1}; jerk: a_K).
+        balance_margin: ``balance.margin``, ``None`` when not given (:attr:`margin`: the default rule).
     """
 
     name: str
@@ -78,6 +80,7 @@ class Scenario(ContactViews, ValueEquality):
     robot: RobotSpec | None = None
     final_velocity: NDArray[np.float64] | None = None
     final_acceleration: NDArray[np.float64] | None = None
+    balance_margin: BalanceMargin | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -151,6 +154,10 @@ class Scenario(ContactViews, ValueEquality):
     def with_mass(self, mass: float) -> Scenario:
         """This scenario with robot mass ``mass`` [kg] (validated as ``robot.mass``)."""
         return replace(self, mass=mass)
+
+    def with_margin(self, margin: BalanceMargin | None) -> Scenario:
+        """This scenario with ``balance.margin`` ``margin`` (``None``: the default rule), validated as the file."""
+        return replace(self, balance_margin=margin)
 
     def with_contact(self, contact: Contact) -> Scenario:
         """This scenario with ``contact`` added, or replacing the contact of the same name (validated)."""

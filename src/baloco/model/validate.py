@@ -9,6 +9,7 @@ the horizon and covering a sample, and a bound that leaves flight feasible.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -17,6 +18,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
 from .contacts import TIME_EPS, Contact, ContactSet
+from .margin import BalanceMargin
 from .reference import Reference, Weights
 from .sizes import check_grid, uncovered_phase
 from .values import (
@@ -78,7 +80,38 @@ def checked_fields(fields: Mapping[str, Any]) -> dict[str, Any]:
     if not isinstance(fields["weights"], Weights):
         raise ScenarioError(IN_MEMORY, "weights", f"expected Weights, got {shown(fields['weights'])}")
     check_contacts(contacts, dt, duration)
+    check_margin(fields["balance_margin"], contacts)
     return out
+
+
+def check_margin(margin: Any, contacts: Sequence[Contact]) -> None:
+    """A ``balance.margin`` that every contact can keep: its friction angle below atan(mu) of each
+    contact and phase with a friction limit (grasps have no cone).
+
+    Raises:
+        ScenarioError: at ``balance.margin`` or ``balance.margin.friction_angle``.
+    """
+    if margin is None:
+        return
+    if not isinstance(margin, BalanceMargin):
+        raise ScenarioError(IN_MEMORY, "balance.margin", f"expected a BalanceMargin, got {shown(margin)}")
+    for j, contact in enumerate(contacts):
+        if contact.grasp:
+            continue
+        given = [
+            (f"contacts[{j}].phases[{contact.listed[k]}].friction", phase.friction)
+            if phase.friction is not None
+            else (f"contacts[{j}].friction", contact.friction)
+            for k, phase in enumerate(contact.phases)
+        ]
+        for key, mu in given:
+            if mu is not None and margin.friction_angle >= math.atan(mu):
+                raise ScenarioError(
+                    IN_MEMORY,
+                    "balance.margin.friction_angle",
+                    f"expected an angle below atan(mu) = {math.atan(mu):.4g} rad of {key} = {mu:g} "
+                    f"(the cone's half-angle), got {margin.friction_angle:g}",
+                )
 
 
 def contact_tuple(contacts: Any) -> tuple[Contact, ...]:

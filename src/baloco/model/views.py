@@ -14,7 +14,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .contacts import Contact, ContactSet, contact_set_at, contact_sets, continued
+from .margin import DEFAULT_MARGIN, NO_MARGIN, BalanceMargin, planning_sets
 from .positions import ContactPositions, FreePhase, current_positions, free_phases
+from .robot_spec import RobotSpec
 from .stacked import StackedContacts, stack
 
 
@@ -24,6 +26,8 @@ class ContactViews:
     contacts: tuple[Contact, ...]
     dt: float
     duration: float
+    balance_margin: BalanceMargin | None
+    robot: RobotSpec | None
 
     @property
     def num_intervals(self) -> int:
@@ -44,6 +48,27 @@ class ContactViews:
     def stacked_contacts(self) -> StackedContacts:
         """The contact sets of all samples t_0..t_K, padded into arrays."""
         return stack(self.contact_sets)
+
+    @property
+    def margin(self) -> BalanceMargin:
+        """The balance margin the planners keep: ``balance_margin`` when given, else
+        :data:`~baloco.model.margin.DEFAULT_MARGIN` when the scenario names a robot, else none."""
+        if self.balance_margin is not None:
+            return self.balance_margin
+        return NO_MARGIN if self.robot is None else DEFAULT_MARGIN
+
+    @cached_property
+    def planner_contact_sets(self) -> tuple[ContactSet, ...]:
+        """The contact sets the planners use at each sample t_0..t_K: :attr:`contact_sets` inset by
+        :attr:`margin` (:mod:`~baloco.model.margin`), the same objects without a margin."""
+        return planning_sets(self.contact_sets, self.margin)
+
+    @cached_property
+    def planner_stacked_contacts(self) -> StackedContacts:
+        """:attr:`planner_contact_sets` padded into arrays (:attr:`stacked_contacts` without a margin)."""
+        if self.margin.is_zero:
+            return self.stacked_contacts
+        return stack(self.planner_contact_sets)
 
     def contact_points_at(self, t: float) -> ContactSet:
         """Active contact points at any time ``t`` (not only at samples)."""

@@ -115,6 +115,9 @@ def scenario_mapping(scenario: Scenario, folder: str | Path = ".") -> dict[str, 
         }
     w = scenario.weights
     data["weights"] = {"tracking": w.tracking, "jerk": w.jerk, "slack": w.slack}
+    margin = scenario.balance_margin
+    if margin is not None:
+        data["balance"] = {"margin": {"cop": margin.cop, "friction_angle": margin.friction_angle}}
     data["contacts"] = [_contact(c) for c in scenario.contacts]
     return data
 

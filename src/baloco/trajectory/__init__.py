@@ -5,11 +5,12 @@ from .history import Iteration, SolverHistory, Termination
 from .io import FORMAT
 from .record import Discretization
 from .trajectory import Trajectory
-from .verdict import REST_SPEED, Status, StopRows, Task, Terminal, Verdict
+from .verdict import REST_SPEED, BalanceMargins, Status, StopRows, Task, Terminal, Verdict
 
 __all__ = [
     "FORMAT",
     "REST_SPEED",
+    "BalanceMargins",
     "ClosedLoopDetails",
     "Details",
     "Discretization",

@@ -25,7 +25,7 @@ from .details import ClosedLoopDetails, Details, JerkPlanDetails, finite_or_none
 from .forces import force_table, read_forces
 from .history import Iteration, SolverHistory, Termination
 from .record import Discretization, Record
-from .verdict import Status, Task, Terminal, Verdict
+from .verdict import BalanceMargins, Status, Task, Terminal, Verdict
 
 FORMAT = "baloco-trajectory/1"
 
@@ -87,6 +87,8 @@ def to_dict(record: Record) -> dict[str, Any]:
         data["task"] = verdict.task.to_dict()
     if verdict.terminal is not None:
         data["terminal"] = verdict.terminal.to_dict()
+    if verdict.margins is not None:
+        data["balance_margin"] = verdict.margins.to_dict()
     if record.contact_positions is not None:
         data["contact_positions"] = record.contact_positions.to_dict()
     if record.contact_times is not None:
@@ -162,6 +164,7 @@ def from_dict(cls: type[R], data: Any, source: str = "<memory>") -> R:
         residuals=None if residuals is None else np.array([nan_if_none(r) for r in residuals]),
         task=None if data.get("task") is None else Task.from_dict(data["task"], source),
         terminal=None if data.get("terminal") is None else Terminal.from_dict(data["terminal"], source),
+        margins=BalanceMargins.from_dict(data["balance_margin"], rows, source) if "balance_margin" in data else None,
     )
     solver = SolverHistory(
         iterations=tuple(
@@ -177,7 +180,13 @@ def from_dict(cls: type[R], data: Any, source: str = "<memory>") -> R:
         message=str(data.get("message", "")),
         seconds=float(data["solve_seconds"]),
     )
-    known = set(SCHEMA["properties"]) | {"closed_loop", "contact_forces", "contact_positions", "contact_times"}
+    known = set(SCHEMA["properties"]) | {
+        "closed_loop",
+        "contact_forces",
+        "contact_positions",
+        "contact_times",
+        "balance_margin",
+    }
     if "com_jerk" in data:
         known |= set(JerkPlanDetails.KEYS)
     details = Details(

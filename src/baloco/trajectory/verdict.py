@@ -185,6 +185,70 @@ def _shape(shape: tuple[int, ...]) -> str:
 
 
 @dataclass(frozen=True)
+class BalanceMargins:
+    """The balance margin a plan achieves at each acceleration row (the file's ``balance_margin``).
+
+    Attributes:
+        cop: The smallest centre-of-pressure margin of the row's loaded rectangles: the distance of each
+            one's centre of pressure inside it as a fraction of its half-size (the smaller of length and
+            width), negative when outside; NaN where no rectangle carries a load ``(rows,)``.
+        friction_angle: The smallest angle [rad] by which a loaded contact's force lies inside its friction
+            cone (atan(mu) minus its angle to the normal), negative when outside; NaN where no loaded contact
+            has a cone ``(rows,)``.
+    """
+
+    cop: NDArray[np.float64]
+    friction_angle: NDArray[np.float64]
+
+    @property
+    def smallest_cop(self) -> float | None:
+        """The smallest centre-of-pressure margin over the rows, ``None`` when no row has one."""
+        return _smallest(self.cop)
+
+    @property
+    def smallest_friction_angle(self) -> float | None:
+        """The smallest friction-cone margin [rad] over the rows, ``None`` when no row has one."""
+        return _smallest(self.friction_angle)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``balance_margin`` block: ``{"cop": [...], "friction_angle": [...]}``, null where none."""
+        return {key: [None if math.isnan(v) else float(v) for v in getattr(self, key)] for key in _MARGIN_KEYS}
+
+    @classmethod
+    def from_dict(cls, data: Any, rows: int, source: str) -> BalanceMargins:
+        """Read a ``balance_margin`` block of ``rows`` acceleration rows.
+
+        Raises:
+            TrajectoryFormatError: naming ``source`` and the key.
+        """
+        if not isinstance(data, Mapping):
+            raise TrajectoryFormatError(
+                source, "balance_margin", "expected a mapping {cop: [...], friction_angle: [...]}"
+            )
+        columns = []
+        for key in _MARGIN_KEYS:
+            values = data.get(key)
+            if not isinstance(values, list) or len(values) != rows or not all(map(_number_or_null, values)):
+                raise TrajectoryFormatError(
+                    source, f"balance_margin.{key}", f"expected {rows} numbers or nulls, one per acceleration row"
+                )
+            columns.append(np.array([math.nan if v is None else float(v) for v in values]))
+        return cls(columns[0], columns[1])
+
+
+_MARGIN_KEYS = ("cop", "friction_angle")
+
+
+def _number_or_null(value: Any) -> bool:
+    return value is None or (isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value))
+
+
+def _smallest(values: NDArray[np.float64]) -> float | None:
+    known = values[~np.isnan(values)]
+    return float(known.min()) if len(known) else None
+
+
+@dataclass(frozen=True)
 class Verdict:
     """The independent check's judgement of a plan, set as a whole by :func:`baloco.balance.judge`.
 
@@ -197,6 +261,7 @@ class Verdict:
         residuals: The check's residual of each acceleration row [N], ``None`` before it ran.
         task: Whether the plan does the scenario's task, and why not (``None`` before it was judged).
         terminal: Capturability of the final state, with its certificate (``None`` when not searched).
+        margins: The balance margin achieved at each row (``None`` before the check ran).
     """
 
     status: Status = Status.NOT_BALANCED
@@ -205,6 +270,7 @@ class Verdict:
     residuals: NDArray[np.float64] | None = None
     task: Task | None = None
     terminal: Terminal | None = None
+    margins: BalanceMargins | None = None
 
     @property
     def is_balanced(self) -> bool:

@@ -203,7 +203,7 @@ def build(scenario: Scenario, limits: ComLimits | None = None) -> AqpProblem:
         raise ScenarioError(
             scenario.source, "timing.duration", f"expected more than {len(tail)} intervals for the final conditions"
         )
-    stacked = scenario.stacked_contacts.head(scenario.num_intervals)
+    stacked = scenario.planner_stacked_contacts.head(scenario.num_intervals)
     reach_rows, reach_centers, reach_radii = reach_limits(scenario.contact_sets[: scenario.num_intervals], first=1)
     problem = AqpProblem(
         scenario=scenario,

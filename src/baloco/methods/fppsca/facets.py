@@ -445,7 +445,7 @@ class FacetCache:
         """Per sample: a point and the normal of its contact set's plane (NaN if none) and twice the set's key
         (its facets' key below the plane)."""
         if self.stacked_planes is None:
-            distinct, index = distinct_sets(self.scenario.contact_sets)
+            distinct, index = distinct_sets(self.scenario.planner_contact_sets)
             centres = np.full((len(distinct), 3), np.nan)
             normals = np.full((len(distinct), 3), np.nan)
             for i, contacts in enumerate(distinct):
@@ -472,7 +472,7 @@ class FacetCache:
             OptionError: when ``construction`` is ``paper`` and the sample's contacts are not covered.
         """
         scenario, gravity = self.scenario, self.scenario.gravity
-        contacts = scenario.contact_sets[sample]
+        contacts = scenario.planner_contact_sets[sample]
         if contacts.is_flight:
             return no_facets("flight")
         if gravity_row is not None and contacts.has_force_bounds:

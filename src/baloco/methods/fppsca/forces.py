@@ -90,7 +90,7 @@ class HeldForces:
     def of(cls, scenario: Scenario) -> HeldForces | None:
         """The held forces of ``scenario``, ``None`` when no contact has a force limit (``build`` has refused
         a sample with only held points, :func:`only_held`)."""
-        sets = scenario.contact_sets
+        sets = scenario.planner_contact_sets
         samples = [i for i in range(1, len(sets)) if sets[i].has_force_bounds]
         if not samples:
             return None
@@ -102,7 +102,7 @@ class HeldForces:
         s = self.scenario
         out = np.tile(s.gravity, (len(com), 1))
         for i in self.samples:
-            contacts = s.contact_sets[i]
+            contacts = s.planner_contact_sets[i]
             _, alpha, _ = contact_set_residual(contacts, com[i], s.mass * (s.gravity - acc[i]))
             held = np.isfinite(contacts.force_limits) | contacts.grasp
             out[i] += alpha[held] @ (com[i][None, :] - contacts.points[held]) / s.mass

@@ -259,7 +259,7 @@ def build(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
         tracking=scenario.weights.tracking,
         jerk=scenario.weights.jerk,
         slack=scenario.weights.slack,
-        points=point_constraints(scenario.contact_sets),
+        points=point_constraints(scenario.planner_contact_sets),
         free_start=free_start,
         limits=limits,
     )

@@ -92,7 +92,7 @@ class PointUsage:
     @classmethod
     def of(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
         """The index of ``scenario``'s points and of the rows of ``points``."""
-        stacked = scenario.stacked_contacts  # shared with the check, which pads the same sets
+        stacked = scenario.planner_stacked_contacts  # without a margin shared with the check, which pads the same sets
         valid, sizes = stacked.valid, stacked.sizes
         starts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
         sample = np.repeat(np.arange(len(sizes), dtype=np.int64), sizes)
