@@ -144,3 +144,16 @@ def test_multipliers_on_the_real_corners_exert_the_same_force(
         pressure = alpha[:4] @ real.points[:4] / alpha[:4].sum() - real.supports[0].position
         half = np.array(real.supports[0].size) / 2
         assert np.all(np.abs(real.supports[0].axes @ pressure) <= (1 - cop) * half + 1e-9)
+
+
+def test_default_margin_must_fit_the_friction_too() -> None:
+    """A robot scenario whose contact has mu = 0.04 (atan 0.04 < the default's 0.05 rad) is refused at
+    ``balance.margin.friction_angle``, saying the default applied and how to choose another."""
+    data = scenario_data([foot("left_foot", (0.0, 0.1, 0.0), friction=0.04)], final_position=(0.0, 0.0, 0.6))
+    data["robot"]["model"] = "romeo"
+    with pytest.raises(ScenarioError) as raised:
+        parse_scenario(data)
+    assert raised.value.key == "balance.margin.friction_angle"
+    assert "the default of a scenario that names a robot" in raised.value.expected
+    data["balance"] = {"margin": {"cop": 0.15, "friction_angle": 0.01}}
+    assert parse_scenario(data).margin == BalanceMargin(0.15, 0.01)

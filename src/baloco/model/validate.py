@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
 from .contacts import TIME_EPS, Contact, ContactSet
-from .margin import BalanceMargin
+from .margin import DEFAULT_MARGIN, BalanceMargin
 from .reference import Reference, Weights
 from .sizes import check_grid, uncovered_phase
 from .values import (
@@ -80,19 +80,23 @@ def checked_fields(fields: Mapping[str, Any]) -> dict[str, Any]:
     if not isinstance(fields["weights"], Weights):
         raise ScenarioError(IN_MEMORY, "weights", f"expected Weights, got {shown(fields['weights'])}")
     check_contacts(contacts, dt, duration)
-    check_margin(fields["balance_margin"], contacts)
+    check_margin(fields["balance_margin"], contacts, fields["robot"] is not None)
     return out
 
 
-def check_margin(margin: Any, contacts: Sequence[Contact]) -> None:
+def check_margin(margin: Any, contacts: Sequence[Contact], robot: bool) -> None:
     """A ``balance.margin`` that every contact can keep: its friction angle below atan(mu) of each
-    contact and phase with a friction limit (grasps have no cone).
+    contact and phase with a friction limit (grasps have no cone); without one, the default of a scenario
+    that names a ``robot``.
 
     Raises:
         ScenarioError: at ``balance.margin`` or ``balance.margin.friction_angle``.
     """
-    if margin is None:
-        return
+    default = margin is None
+    if default:
+        if not robot:
+            return
+        margin = DEFAULT_MARGIN
     if not isinstance(margin, BalanceMargin):
         raise ScenarioError(IN_MEMORY, "balance.margin", f"expected a BalanceMargin, got {shown(margin)}")
     for j, contact in enumerate(contacts):
@@ -110,7 +114,8 @@ def check_margin(margin: Any, contacts: Sequence[Contact]) -> None:
                     IN_MEMORY,
                     "balance.margin.friction_angle",
                     f"expected an angle below atan(mu) = {math.atan(mu):.4g} rad of {key} = {mu:g} "
-                    f"(the cone's half-angle), got {margin.friction_angle:g}",
+                    f"(the cone's half-angle), got {margin.friction_angle:g}"
+                    + (" (the default of a scenario that names a robot: give balance.margin)" if default else ""),
                 )
 
 
