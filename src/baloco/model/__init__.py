@@ -17,6 +17,7 @@ from .reference import Reference, Weights
 from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
 from .scenario import Scenario
 from .stacked import StackedContacts
+from .terrain import Box, Cylinder, Solid
 from .values import DEFAULT_GRAVITY
 from .write import save_scenario, scenario_mapping
 
@@ -24,17 +25,20 @@ __all__ = [
     "BUILTIN_ROBOTS",
     "DEFAULT_GRAVITY",
     "TIME_EPS",
+    "Box",
     "ComConstraint",
     "ComLimits",
     "Contact",
     "ContactFrameSpec",
     "ContactSet",
+    "Cylinder",
     "Phase",
     "Reference",
     "RobotSpec",
     "Scenario",
     "Shape",
     "ShapeKind",
+    "Solid",
     "StackedContacts",
     "Support",
     "Weights",

@@ -17,6 +17,7 @@ from .reference import Reference, Weights
 from .regions import ContactRegion
 from .robot_spec import model_mass, parse_robot_spec
 from .scenario import Scenario
+from .terrain import Box, Cylinder, Solid
 from .values import DEFAULT_GRAVITY, shown, within
 from .yaml12 import MAX_DEPTH, MAX_INTEGER_DIGITS, read_yaml
 from .yaml12 import key_path as key_path
@@ -149,6 +150,13 @@ class _Reader:
             ),
         )
 
+    def solid(self, raw: Mapping[str, Any], prefix: str) -> Solid:
+        if "box" in raw:
+            box = raw["box"]
+            return self.build(f"{prefix}.box", lambda: Box(box["center"], box["size"], box.get("yaw", 0.0)))
+        rail = raw["cylinder"]
+        return self.build(f"{prefix}.cylinder", lambda: Cylinder(rail["from"], rail["to"], rail["radius"]))
+
     def contact(self, raw: Mapping[str, Any], prefix: str) -> Contact:
         shape = self.shape(raw["shape"], f"{prefix}.shape")
         phases = tuple(self.phase(rp, f"{prefix}.phases[{k}]") for k, rp in enumerate(raw["phases"]))
@@ -196,6 +204,7 @@ def parse_scenario(
     else:
         mass = model_mass(robot_spec, source)
     contacts = tuple(reader.contact(raw, f"contacts[{j}]") for j, raw in enumerate(data["contacts"]))
+    terrain = tuple(reader.solid(raw, f"terrain[{i}]") for i, raw in enumerate(data.get("terrain", [])))
     reference = None
     if "reference" in data:
         waypoints = data["reference"]["waypoints"]
@@ -223,6 +232,7 @@ def parse_scenario(
             weights=weights,
             source=source,
             robot=robot_spec,
+            terrain=terrain,
         ),
     )
 

@@ -22,6 +22,7 @@ from .equality import ValueEquality
 from .positions import ContactPositions, fixed_at, positions_from
 from .reference import Reference, Weights
 from .robot_spec import RobotSpec
+from .terrain import Solid
 from .validate import checked_fields, flight_infeasibility
 from .values import DEFAULT_GRAVITY, IN_MEMORY, within
 from .views import ContactViews
@@ -58,6 +59,7 @@ class Scenario(ContactViews, ValueEquality):
         final_velocity: v(t_K) [m/s] both methods must reach, ``None`` when not required.
         final_acceleration: a at the end [m/s^2] both methods must reach, ``None`` when not required
             (finite differences: the last acceleration row a_{K-1}; jerk: a_K).
+        terrain: The solids the contacts rest on (:mod:`~baloco.model.terrain`); empty: the floor z = 0 (0.2).
     """
 
     name: str
@@ -78,6 +80,7 @@ class Scenario(ContactViews, ValueEquality):
     robot: RobotSpec | None = None
     final_velocity: NDArray[np.float64] | None = None
     final_acceleration: NDArray[np.float64] | None = None
+    terrain: tuple[Solid, ...] = ()
 
     def __post_init__(self) -> None:
         try:

@@ -19,6 +19,7 @@ from ..exceptions import ScenarioError
 from .contacts import TIME_EPS, Contact, ContactSet
 from .reference import Reference, Weights
 from .sizes import check_grid, uncovered_phase
+from .terrain import terrain_tuple
 from .values import (
     ACCELERATION,
     COORDINATES,
@@ -78,6 +79,7 @@ def checked_fields(fields: Mapping[str, Any]) -> dict[str, Any]:
     if not isinstance(fields["weights"], Weights):
         raise ScenarioError(IN_MEMORY, "weights", f"expected Weights, got {shown(fields['weights'])}")
     check_contacts(contacts, dt, duration)
+    out["terrain"] = terrain_tuple(fields["terrain"])
     return out
 
 

@@ -19,6 +19,7 @@ import numpy as np
 from ..files import write_file
 from .contacts import Contact, Phase
 from .scenario import Scenario
+from .terrain import Box, Solid
 
 
 def _vector(value: Any) -> list[float]:
@@ -60,6 +61,12 @@ def _contact(contact: Contact) -> dict[str, Any]:
         out["grasp"] = True
     out["phases"] = [_phase(contact.phases[k]) for k in np.argsort(contact.listed, kind="stable")]
     return out
+
+
+def _solid(solid: Solid) -> dict[str, Any]:
+    if isinstance(solid, Box):
+        return {"box": {"center": list(solid.center), "size": list(solid.size), "yaw": solid.yaw}}
+    return {"cylinder": {"from": list(solid.start), "to": list(solid.end), "radius": solid.radius}}
 
 
 def _robot(scenario: Scenario, folder: Path) -> dict[str, Any]:
@@ -116,6 +123,8 @@ def scenario_mapping(scenario: Scenario, folder: str | Path = ".") -> dict[str, 
     w = scenario.weights
     data["weights"] = {"tracking": w.tracking, "jerk": w.jerk, "slack": w.slack}
     data["contacts"] = [_contact(c) for c in scenario.contacts]
+    if scenario.terrain:  # only when given: a 0.2 reader refuses the key, and no terrain is its meaning
+        data["terrain"] = [_solid(solid) for solid in scenario.terrain]
     return data
 
 
