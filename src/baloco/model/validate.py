@@ -21,6 +21,7 @@ from .contacts import TIME_EPS, Contact, ContactSet
 from .margin import DEFAULT_MARGIN, BalanceMargin
 from .reference import Reference, Weights
 from .sizes import check_grid, uncovered_phase
+from .terrain import terrain_tuple
 from .values import (
     ACCELERATION,
     COORDINATES,
@@ -81,6 +82,7 @@ def checked_fields(fields: Mapping[str, Any]) -> dict[str, Any]:
         raise ScenarioError(IN_MEMORY, "weights", f"expected Weights, got {shown(fields['weights'])}")
     check_contacts(contacts, dt, duration)
     check_margin(fields["balance_margin"], contacts, fields["robot"] is not None)
+    out["terrain"] = terrain_tuple(fields["terrain"])
     return out
 
 
