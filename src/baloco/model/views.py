@@ -1,9 +1,9 @@
-"""What a scenario's contacts are over time: per sample, at any time, past the horizon, and where the
-planner chooses a position (the region phases).
+"""What a scenario's contacts are over time: per sample, at any time, past the horizon, where the
+planner chooses a position (the region phases), and as the planners see them (with the balance margin).
 
 :class:`ContactViews` is a base of :class:`~baloco.model.Scenario`: every
 view is derived from the scenario's ``contacts``, ``dt`` and ``duration``
-and computed once.
+(the planners' also from its ``balance_margin`` and ``robot``) and computed once.
 """
 
 from __future__ import annotations
