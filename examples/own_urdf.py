@@ -9,6 +9,10 @@ Shows the four things a new robot needs and what baloco reads from each:
   robot's kinematic limits) and the whole-body execution; the reference posture comes from an SRDF's
   ``half_sitting`` state, written here from the standing posture that example-robot-data ships;
 - **mass**: left out of the scenario, ``robot.mass`` is the sum of the URDF's link masses, printed beside it.
+- **margin**: a scenario that names a robot is planned with a balance margin (docs/formats.md,
+  ``balance.margin``); Go1's point feet, 0.23 m across from a CoM 0.245 m high, push 0.75 rad from the
+  vertical when it stands still, only 0.04 rad inside their friction cones (mu = 1), so the default 0.05 rad
+  leaves no plan and this scenario turns the margin off.
 
 The quadruped shifts its CoM over three feet, lifts its front-left foot, puts it 3 cm further forward and comes
 back over all four; the plan is executed with the whole body (``baloco.robot.execute``). Needs the ``robot``
@@ -78,6 +82,8 @@ reference:
     - {{t: 0.9, position: [-0.02, -0.035, {COM_HEIGHT}]}}
     - {{t: 1.5, position: [-0.02, -0.035, {COM_HEIGHT}]}}
     - {{t: 2.4, position: [0.015, 0.0, {COM_HEIGHT}]}}
+balance:
+  margin: {{cop: 0.0, friction_angle: 0.0}}
 contacts:
 """
         + "\n".join(contacts)

@@ -202,9 +202,9 @@ def test_the_torque_ratios_of_walk_romeo_agree_with_an_independent_lp(
     the contact Jacobians; its residual is the least an LP over corner forces in friction pyramids finds (max
     norm, in tolerance units); its torque ratios are the LP's least ratios with that residual, within 1e-3; the
     verdict, in the file and in the printed summary, names RAnklePitch over its limit, as the issue's independent
-    measurement found (2.88x)."""
+    measurement found (2.88x, on the plan made without a balance margin)."""
     plan, out = tmp_path / "plan.json", tmp_path / "run"
-    assert main(["solve", "walk-romeo", "--method", "aqp", "--quiet", "--out", str(plan)]) == EXIT_OK
+    assert main(["solve", "walk-romeo", "--method", "aqp", "--no-margin", "--quiet", "--out", str(plan)]) == EXIT_OK
     capsys.readouterr()
     assert main(["execute", "walk-romeo", str(plan), "--out", str(out)]) == EXIT_NOT_BALANCED
     printed = capsys.readouterr().out

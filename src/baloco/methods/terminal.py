@@ -28,6 +28,7 @@ from ..balance.verdict import check_stop
 from ..exceptions import BalocoError
 from ..model import ContactSet, Scenario
 from ..model.geometry import hull_projection, tangent_bases
+from ..model.margin import NO_MARGIN
 from ..trajectory import REST_SPEED, StopRows, Terminal, Trajectory
 from . import aqp
 
@@ -104,6 +105,7 @@ def stop_scenario(scenario: Scenario, plan: Trajectory, rest: NDArray[np.float64
         final_velocity=np.zeros(3),
         reference=None,
         contacts=tuple(contacts),
+        balance_margin=NO_MARGIN,  # a certificate on the real contacts, which the check judges it on
     )
 
 
