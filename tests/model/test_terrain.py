@@ -153,11 +153,11 @@ def test_box_corners_and_faces_follow_its_yaw() -> None:
     corners = box.corners()
     np.testing.assert_allclose(np.sort(np.abs(corners - [1.0, 2.0, 3.0]), axis=0)[0], [0.5, 1.0, 0.25], atol=1e-12)
     np.testing.assert_allclose(np.abs(corners - [1.0, 2.0, 3.0]).max(axis=0), [0.5, 1.0, 0.25], atol=1e-12)
-    faces = {face.name: face for face in box.faces()}
-    np.testing.assert_allclose(faces["top"].centre, [1.0, 2.0, 3.25], atol=1e-12)
-    np.testing.assert_allclose(faces["top"].normal, [0.0, 0.0, 1.0], atol=1e-12)
-    np.testing.assert_allclose(faces["+x side"].normal, [0.0, 1.0, 0.0], atol=1e-12)
-    np.testing.assert_allclose(faces["+x side"].centre, [1.0, 3.0, 3.0], atol=1e-12)
+    faces = {face.name: face for face in box.faces}
+    np.testing.assert_allclose(faces["top face"].centre, [1.0, 2.0, 3.25], atol=1e-12)
+    np.testing.assert_allclose(faces["top face"].normal, [0.0, 0.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(faces["+x face"].normal, [0.0, 1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(faces["+x face"].centre, [1.0, 3.0, 3.0], atol=1e-12)
 
 
 def test_depth_inside_a_box_and_a_cylinder_is_the_distance_to_the_nearest_surface() -> None:

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import html
+import itertools
 import json
+import math
 import re
 from html.parser import HTMLParser
 from pathlib import Path
@@ -16,10 +18,11 @@ import baloco
 from baloco.cli import main
 from baloco.control.mpc import run
 from baloco.control.plant import Disturbances, Push
-from baloco.model import Scenario
+from baloco.model import Scenario, parse_scenario
 from baloco.model.contacts import surface_kind
 from baloco.trajectory import Trajectory
 from baloco.view import Overlay, build_view, scene, show, write_view
+from builders import foot, scenario_data
 
 MAX_BYTES = 5_000_000
 
@@ -195,3 +198,36 @@ def test_write_view_returns_the_written_path(tmp_path: Path, stairs: tuple[Scena
     path = write_view(tmp_path / "figs" / "fig8_stairs.html", stairs[0], [stairs[1]], labels=["FPP-SCA plan"])
     assert path == tmp_path / "figs" / "fig8_stairs.html"
     assert _data(path.read_text(encoding="utf-8"))["trajectories"][0]["label"] == "FPP-SCA plan"
+
+
+def yawed_terrain() -> Scenario:
+    """A foot on a box turned by 0.5 rad, beside a sloping rail."""
+    data = scenario_data([foot("left_foot", (1.0, 2.0, 0.3))])
+    data["terrain"] = [
+        {"box": {"center": [1.0, 2.0, 0.15], "size": [0.8, 0.4, 0.3], "yaw": 0.5}},
+        {"cylinder": {"from": [0.0, 1.5, 0.8], "to": [2.0, 1.5, 1.2], "radius": 0.03}},
+    ]
+    return parse_scenario(data)
+
+
+def test_scene_terrain_gives_each_box_its_corners_and_each_rail_its_ends() -> None:
+    """The scene's terrain names each solid by its key; a box's corners are its centre plus (±lx/2, ±ly/2, ±lz/2)
+    turned by its yaw about z (computed here with an explicit rotation matrix), a rail's ends and radius are the
+    file's."""
+    scenario = yawed_terrain()
+    box, rail = scene(scenario, [])["terrain"]
+    assert (box["name"], box["kind"], rail["name"], rail["kind"]) == ("terrain[0]", "box", "terrain[1]", "cylinder")
+    c, s = math.cos(0.5), math.sin(0.5)
+    turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    half = np.array([0.4, 0.2, 0.15])
+    expected = [np.array([1.0, 2.0, 0.15]) + turn @ (half * signs) for signs in itertools.product((1, -1), repeat=3)]
+    got = np.array(box["corners"])
+    assert got.shape == (8, 3)
+    for corner in expected:
+        assert np.min(np.linalg.norm(got - corner, axis=1)) < 1e-4  # rounded to 0.1 mm
+    assert rail["from"] == [0.0, 1.5, 0.8] and rail["to"] == [2.0, 1.5, 1.2] and rail["radius"] == 0.03
+
+
+def test_a_scene_without_terrain_has_none() -> None:
+    """A scenario without terrain (the 0.2 meaning) gives an empty terrain list."""
+    assert scene(baloco.load_scenario("walk"), [])["terrain"] == []

@@ -22,12 +22,13 @@ from numpy.typing import NDArray
 
 import baloco
 from baloco.cli import main
-from baloco.model import Scenario
+from baloco.model import Scenario, parse_scenario
 from baloco.model.contacts import make_support
 from baloco.trajectory import Trajectory
 from baloco.view import COLORS, write_view
 from baloco.view.robot import robot_scene
 from baloco.view.scene import MARKER_COLORS, PATH_COLORS
+from builders import foot, scenario_data
 
 pytestmark = pytest.mark.slow
 
@@ -218,3 +219,26 @@ def test_default_camera_frames_the_robot_in_every_pose(
     pixels = screenshot(page.parent, page, "t=1.5", "whole-body.png")
     canvas = pixels[: HEIGHT - 60]
     assert not np.all(canvas == canvas[0, 0])
+
+
+def test_the_page_draws_every_solid_of_the_terrain_where_the_scenario_puts_it(tmp_path: Path) -> None:
+    """A page of a foot on a box turned by 0.5 rad beside a sloping rail has one mesh per solid, named by its key:
+    the box mesh's world corners are the box's (:meth:`Box.corners`, within 0.1 mm, any order) and the rail
+    mesh's axis runs between the file's ends; the stairs page draws its four solids."""
+    data = scenario_data([foot("left_foot", (1.0, 2.0, 0.3))])
+    data["terrain"] = [
+        {"box": {"center": [1.0, 2.0, 0.15], "size": [0.8, 0.4, 0.3], "yaw": 0.5}},
+        {"cylinder": {"from": [0.0, 1.5, 0.8], "to": [2.0, 1.5, 1.2], "radius": 0.03}},
+    ]
+    scenario = parse_scenario(data)
+    page = write_view(tmp_path / "terrain.html", scenario, [])
+    state, _ = page_state(tmp_path, page)
+    box, rail = state["terrain"]
+    assert (box["name"], rail["name"]) == ("terrain[0]", "terrain[1]")
+    drawn, expected = np.array(box["corners"]), scenario.terrain[0].corners()  # type: ignore[union-attr]
+    assert all(np.min(np.linalg.norm(drawn - corner, axis=1)) < 1e-4 for corner in expected)
+    ends = np.array(rail["ends"])
+    np.testing.assert_allclose(sorted(ends.tolist()), [[0.0, 1.5, 0.8], [2.0, 1.5, 1.2]], atol=1e-5)
+    stairs = write_view(tmp_path / "stairs.html", baloco.load_scenario("stairs"), [])
+    names = [solid["name"] for solid in page_state(tmp_path, stairs)[0]["terrain"]]
+    assert names == [f"terrain[{i}]" for i in range(4)]

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -20,7 +21,7 @@ from ..exceptions import ScenarioError
 from .values import IN_MEMORY, LENGTHS, YAW, number, numbers, vector
 
 MIN_AXIS = 1e-9  # [m] shortest cylinder axis: closer ends coincide
-FACE_NAMES = ("+x side", "-x side", "+y side", "-y side", "top", "bottom")
+FACE_NAMES = ("+x face", "-x face", "+y face", "-y face", "top face", "bottom face")
 
 
 def _triple(values: NDArray[np.float64]) -> tuple[float, float, float]:
@@ -32,7 +33,7 @@ class Face:
     """One flat rectangular face of a box.
 
     Attributes:
-        name: ``top``, ``bottom``, or ``+x side`` ... ``-y side`` (the box's own axes, turned by its yaw).
+        name: ``top face``, ``bottom face``, or ``+x face`` ... ``-y face`` (the box's own axes, turned by its yaw).
         centre: Centre of the face [m], ``(3,)``.
         normal: Outward unit normal, ``(3,)``.
         axes: Two unit vectors spanning the face, ``(2, 3)``.
@@ -82,6 +83,7 @@ class Box:
         c, s = math.cos(self.yaw), math.sin(self.yaw)
         return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
 
+    @cached_property
     def faces(self) -> tuple[Face, ...]:
         """The six faces, in the order of :data:`FACE_NAMES`."""
         axes, half, centre = self.axes, np.array(self.size) / 2, np.array(self.center)
@@ -127,12 +129,12 @@ class Cylinder:
         object.__setattr__(self, "end", _triple(end))
         object.__setattr__(self, "radius", number(self.radius, "radius", LENGTHS))
 
-    @property
+    @cached_property
     def length(self) -> float:
         """Length of the axis [m]."""
         return float(np.linalg.norm(np.subtract(self.end, self.start)))
 
-    @property
+    @cached_property
     def direction(self) -> NDArray[np.float64]:
         """Unit vector from ``start`` to ``end``."""
         return np.subtract(self.end, self.start) / self.length

@@ -3,7 +3,7 @@
 The same rules as a scenario file's (docs/formats.md), with the file's key
 paths in the errors, so that a scenario built in Python and one read from a
 file are refused alike. Each part (contact, phase, reference, weights) checks
-itself; these are the rules across parts: names, the time grid, phases within
+itself; these are the rules across parts: names, the time grid, contacts on the terrain, phases within
 the horizon and covering a sample, and a bound that leaves flight feasible.
 """
 
@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
 from .contacts import TIME_EPS, Contact, ContactSet
+from .footing import check_footing
 from .reference import Reference, Weights
 from .sizes import check_grid, uncovered_phase
 from .terrain import terrain_tuple
@@ -79,7 +80,8 @@ def checked_fields(fields: Mapping[str, Any]) -> dict[str, Any]:
     if not isinstance(fields["weights"], Weights):
         raise ScenarioError(IN_MEMORY, "weights", f"expected Weights, got {shown(fields['weights'])}")
     check_contacts(contacts, dt, duration)
-    out["terrain"] = terrain_tuple(fields["terrain"])
+    out["terrain"] = terrain = terrain_tuple(fields["terrain"])
+    check_footing(contacts, terrain)
     return out
 
 

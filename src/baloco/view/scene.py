@@ -1,4 +1,4 @@
-"""The viewer's scene: contacts, CoM paths, forces, ZMP, pushes and falls as plain JSON-ready data.
+"""The viewer's scene: terrain, contacts, CoM paths, forces, ZMP, pushes and falls as plain JSON-ready data.
 
 Everything the page draws is computed here, in Python, from the scenario and
 the trajectories; the page's JavaScript only places it. Numbers are rounded to
@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from ..balance import ZMP_MAX_TILT, ground_height, projected_zmp
 from ..balance.placement import placement
 from ..control.records import before_fall, fall, push_rows, pushes
-from ..model import Scenario, Support
+from ..model import Box, Scenario, Support
 from ..model.contacts import make_support, surface_kind
 from ..trajectory import Trajectory
 
@@ -39,6 +39,7 @@ COLORS = {
     "push": "#111111",
     "fall": "#b00000",
     "block": "#d9d4cc",
+    "rail": "#8c8c8c",
     "background": "#ffffff",
 }
 
@@ -130,6 +131,20 @@ def supports(scenario: Scenario) -> list[dict[str, Any]]:
     return out
 
 
+def terrain(scenario: Scenario) -> list[dict[str, Any]]:
+    """One entry per solid of the scenario's terrain, named by its key (``terrain[i]``): a box's centre, size,
+    yaw and eight corners (:meth:`~baloco.model.Box.corners`), a cylinder's ends and radius."""
+    out: list[dict[str, Any]] = []
+    for i, solid in enumerate(scenario.terrain):
+        if isinstance(solid, Box):
+            entry = {"kind": "box", "center": _r(solid.center), "size": _r(solid.size), "yaw": solid.yaw}
+            entry["corners"] = _r(solid.corners())
+        else:
+            entry = {"kind": "cylinder", "from": _r(solid.start), "to": _r(solid.end), "radius": solid.radius}
+        out.append({"name": f"terrain[{i}]", **entry})
+    return out
+
+
 def contact_forces(trajectory: Trajectory) -> list[list[list[float]]]:
     """Per acceleration row, each contact point's force on the robot f_j = alpha_j (x - c_j) [N],
     as ``[cx, cy, cz, fx, fy, fz]``; points with zero force are left out."""
@@ -197,6 +212,7 @@ def scene(scenario: Scenario, overlays: Sequence[Overlay], title: str = "") -> d
         "weight": weight,
         "force_scale": FORCE_SCALE_WEIGHT / weight,
         "colors": COLORS,
+        "terrain": terrain(scenario),
         "supports": supports(made),
         "trajectories": [overlay(scenario, item, k) for k, item in enumerate(overlays)],
         "robot": None,

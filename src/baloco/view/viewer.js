@@ -86,6 +86,41 @@
     return square;
   }
 
+  // ---- terrain: the scenario's solid boxes and rails; their world geometry goes to data-terrain for checks ----
+  const terrain = group("terrain");
+  const TERRAIN = DATA.terrain || [];
+  const solids = [];
+  TERRAIN.forEach((t) => {
+    let mesh, ends;
+    if (t.kind === "box") {
+      mesh = new THREE.Mesh(new THREE.BoxGeometry(t.size[0], t.size[1], t.size[2]), new THREE.MeshLambertMaterial({ color: C.block, transparent: true, opacity: 0.55, depthWrite: false }));
+      mesh.position.copy(vec(t.center));
+      mesh.rotation.z = t.yaw;
+    } else {
+      const a = vec(t.from), b = vec(t.to), length = a.distanceTo(b);
+      mesh = new THREE.Mesh(new THREE.CylinderGeometry(t.radius, t.radius, length, 24), new THREE.MeshLambertMaterial({ color: C.rail }));
+      mesh.position.copy(a.clone().add(b).multiplyScalar(0.5));
+      mesh.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), b.clone().sub(a).normalize());
+      ends = [new THREE.Vector3(0, -length / 2, 0), new THREE.Vector3(0, length / 2, 0)];
+    }
+    mesh.name = t.name;
+    terrain.add(mesh);
+    const edges = new THREE.LineSegments(new THREE.EdgesGeometry(mesh.geometry, 30), new THREE.LineBasicMaterial({ color: C.normal }));
+    edges.position.copy(mesh.position);
+    edges.quaternion.copy(mesh.quaternion);
+    terrain.add(edges);
+    solids.push({ mesh: mesh, ends: ends, kind: t.kind });
+  });
+  function terrainState() {
+    terrain.updateMatrixWorld(true);
+    return solids.map((s) => {
+      if (s.kind === "cylinder") return { name: s.mesh.name, kind: s.kind, ends: s.ends.map((p) => p.clone().applyMatrix4(s.mesh.matrixWorld).toArray()) };
+      const box = s.mesh.geometry.boundingBox || (s.mesh.geometry.computeBoundingBox(), s.mesh.geometry.boundingBox);
+      const corners = [0, 1, 2, 3, 4, 5, 6, 7].map((k) => new THREE.Vector3(k & 1 ? box.max.x : box.min.x, k & 2 ? box.max.y : box.min.y, k & 4 ? box.max.z : box.min.z).applyMatrix4(s.mesh.matrixWorld).toArray());
+      return { name: s.mesh.name, kind: s.kind, corners: corners };
+    });
+  }
+
   // ---- contact surfaces, normals and friction cones ----
   const surfaces = group("surfaces"), labels = group("labels"), cones = group("cones");
   const patches = [];
@@ -108,7 +143,7 @@
       });
     }
     surfaces.add(mesh);
-    if (s.role === "foot" && s.position[2] > 1e-3) surfaces.add(block(s.points));
+    if (s.role === "foot" && s.position[2] > 1e-3 && !TERRAIN.length) surfaces.add(block(s.points)); // the terrain holds it
     if (s.role === "hand") surfaces.add(backing(s));
     patches.push({ support: s, material: material, color: new THREE.Color(color) });
     const centre = vec(s.position);
@@ -482,5 +517,6 @@
   setTime(parseFloat(params.get("t") || "0"));
   if (params.get("play") === "1") setPlaying(true);
   document.body.dataset.labels = JSON.stringify(labelTexts);
+  document.body.dataset.terrain = JSON.stringify(terrainState());
   document.body.dataset.ready = "1";
 })();

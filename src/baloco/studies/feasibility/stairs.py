@@ -67,8 +67,10 @@ def stairs_edit(data: MutableMapping[str, Any], params: Mapping[str, float]) -> 
     CoM x by L / L0; every foot z (rectangle contacts) is scaled by h / h0; the CoM reference, the final
     CoM and the hand's z are scaled by h / h0 about the initial CoM z, so the CoM stays as high above the
     stair it stands on and the rail as high above the first stair. ``hand = 0`` removes every contact that
-    is not a foot.
+    is not a foot. The terrain is left out: the map's treads go below a sole's length, which no solid stairs
+    hold, so it maps the point-mass balance of the footholds alone.
     """
+    data.pop("terrain", None)
     com = data["com"]
     x0, z0 = float(com["initial_position"][0]), float(com["initial_position"][2])
     scale_x = params[STEP_LENGTH] / ((float(com["final_position"][0]) - x0) / 2)

@@ -5,7 +5,8 @@ description: >
   the CoM. Otherwise as stairs: Paper Section 4.3, scenario 3 (Fig. 8), the 3-step walk of walk-hand up two
   stairs of 0.15 m, one foot per stair (the left foot steps onto stair 1, the
   right foot onto stair 2, the left foot joins it), with the right hand on a
-  side rail during step 2. The reference moves forward in a straight line and
+  side rail during step 2 (terrain: the floor, two solid stairs of treads
+  0.4 and 0.5 m that hold every foothold, and the rail). The reference moves forward in a straight line and
   stays 0.6 m above the stair the robot stands on, rising during the double
   supports in which the feet change stair. Values the paper leaves out are
   documented in docs/fppsca.md.
@@ -48,3 +49,8 @@ contacts:
     max_force: 150.0
     phases:
       - {start: 1.9, end: 2.6, position: [0.55, -0.45, 0.75]}
+terrain:
+  - {box: {center: [0.5, 0.0, -0.05], size: [2.0, 2.0, 0.1]}}      # floor, top face z = 0
+  - {box: {center: [0.5, 0.0, 0.075], size: [0.4, 1.0, 0.15]}}     # stair 1: x 0.3-0.7, top face z = 0.15
+  - {box: {center: [0.95, 0.0, 0.15], size: [0.5, 1.0, 0.3]}}      # stair 2: x 0.7-1.2, top face z = 0.3
+  - {cylinder: {from: [0.0, -0.47, 0.75], to: [1.2, -0.47, 0.75], radius: 0.02}}   # side rail, the hand on its +y side
