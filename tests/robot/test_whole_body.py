@@ -116,7 +116,7 @@ BINDING = {  # the joint of the largest torque ratio, measured (docs/robot.md, "
     ("walk-hand-romeo", "aqp"): "RWristYaw",
     ("walk-hand-romeo", "fppsca"): "RAnklePitch",
     ("stairs-romeo", "aqp"): "RAnklePitch",
-    ("stairs-romeo", "fppsca"): "RAnklePitch",
+    ("stairs-romeo", "fppsca"): "RWristYaw",
     ("jump-romeo", "aqp"): "RAnklePitch",
     ("jump-romeo", "fppsca"): "RAnklePitch",
 }

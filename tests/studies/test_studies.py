@@ -49,8 +49,10 @@ def test_axis_rejects_bad_text(text: str) -> None:
 
 
 def test_contact_phase_coordinate_reaches_the_scenario() -> None:
-    """contacts.right_foot.phases.1.position.z sets exactly that phase's z in the parsed scenario."""
+    """contacts.right_foot.phases.1.position.z sets exactly that phase's z in the parsed scenario (stairs without
+    its terrain, which would refuse a foot lifted off stair 2: such a cell is invalid)."""
     data = mapping("stairs")
+    data.pop("terrain")
     keys.set_key(data, "contacts.right_foot.phases.1.position.z", 0.42)
     keys.set_key(data, "contacts.left_foot.phases.0.end", 0.7)
     keys.set_key(data, "contacts.right_hand.friction", 0.3)
