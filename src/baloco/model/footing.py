@@ -20,21 +20,21 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
-from .contacts import Contact, Phase, shape_points
-from .regions import NORMAL_TOLERANCE
+from .contacts import Contact, Phase, Shape, shape_points
+from .regions import NORMAL_TOLERANCE, ContactRegion
 from .terrain import Box, Cylinder, Face, Solid, solid_kind
 from .values import IN_MEMORY
 
 TOLERANCE = 0.005  # [m] how far a contact may be off a surface, overhang it, or sink into a solid
 BODY = 0.02  # [m] thickness of the slab above a flat contact (a sole) that must be free of solids too
 GRID = 5  # samples per direction of each triangle (centre, edge) of a flat contact's outline
-MEMO_SIZE = 4096  # phases whose verdict is remembered (the oldest forgotten first)
-_MEMO: dict[tuple[object, ...], str] = {}
+MEMO_SIZE = 4096  # phases whose verdict is remembered (the least recently used forgotten first)
 _COS_NORMAL = float(np.cos(NORMAL_TOLERANCE))
 
 
@@ -138,22 +138,26 @@ def _body(outline: NDArray[np.float64], normal: NDArray[np.float64]) -> NDArray[
 
 
 def phase_footing(contact: Contact, phase: Phase, terrain: Sequence[Solid]) -> str:
-    """Why ``phase`` of ``contact`` does not rest on ``terrain`` (the module's rules); empty when it does.
-
-    Remembered (the last :data:`MEMO_SIZE` phases): a scenario is validated again at every edit, with the same
-    phases."""
+    """Why ``phase`` of ``contact`` does not rest on ``terrain`` (the module's rules); empty when it does."""
     normal = contact.normal if phase.normal is None else phase.normal
-    region = None if phase.region is None else phase.region.vertices.tobytes()
-    key = (contact.name, contact.shape, phase.position.tobytes(), phase.yaw, normal.tobytes(), region, tuple(terrain))
-    if key not in _MEMO:
-        if len(_MEMO) >= MEMO_SIZE:
-            _MEMO.pop(next(iter(_MEMO)))
-        if phase.region is not None:
-            _MEMO[key] = _placed(contact.name, "region", phase.region.vertices, normal, tuple(terrain))
-        else:
-            points = phase.position + shape_points(contact.shape, normal, phase.yaw)
-            _MEMO[key] = _placed(contact.name, contact.shape.kind, points, normal, tuple(terrain))
-    return _MEMO[key]
+    geometry = (phase.position.tobytes(), phase.yaw, normal.tobytes())
+    return _remembered(contact.name, contact.shape, geometry, phase.region, tuple(terrain))
+
+
+@lru_cache(maxsize=MEMO_SIZE)
+def _remembered(
+    name: str,
+    shape: Shape,
+    geometry: tuple[bytes, float, bytes],
+    region: ContactRegion | None,
+    terrain: tuple[Solid, ...],
+) -> str:
+    """:func:`phase_footing` of a phase at ``geometry`` (its position's and normal's bytes, its yaw), remembered:
+    a scenario is validated again at every edit (an MPC window, a study's cell), with the same phases."""
+    position, normal = np.frombuffer(geometry[0]), np.frombuffer(geometry[2])
+    if region is not None:
+        return _placed(name, "region", region.vertices, normal, terrain)
+    return _placed(name, shape.kind, position + shape_points(shape, normal, geometry[1]), normal, terrain)
 
 
 def _placed(
