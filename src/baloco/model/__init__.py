@@ -17,6 +17,7 @@ from .reference import Reference, Weights
 from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
 from .scenario import Scenario
 from .stacked import StackedContacts
+from .torque_limits import TorqueConstraint, TorqueLimits
 from .values import DEFAULT_GRAVITY
 from .write import save_scenario, scenario_mapping
 
@@ -37,6 +38,8 @@ __all__ = [
     "ShapeKind",
     "StackedContacts",
     "Support",
+    "TorqueConstraint",
+    "TorqueLimits",
     "Weights",
     "builtin_names",
     "builtin_text",

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import OptionError
+from .torque_limits import TorqueLimits
 
 
 @dataclass(frozen=True)
@@ -61,15 +62,24 @@ class ComLimits:
     Attributes:
         samples: One :class:`ComConstraint` per sample, in time order.
         source: What the rows stand for, for messages (e.g. ``"romeo"``).
+        torques: The torque limits of the joints nearest the contacts (:class:`~baloco.model.TorqueLimits`),
+            which the methods plan within and the verdict judges, ``None`` for none.
     """
 
     samples: tuple[ComConstraint, ...]
     source: str = ""
+    torques: TorqueLimits | None = None
 
     @classmethod
-    def of(cls, constraints: Sequence[ComConstraint], source: str = "") -> ComLimits:
-        """The limits of a per-sample sequence of constraints."""
-        return cls(tuple(constraints), source)
+    def of(
+        cls, constraints: Sequence[ComConstraint], source: str = "", torques: TorqueLimits | None = None
+    ) -> ComLimits:
+        """The limits of a per-sample sequence of constraints (and torque limits)."""
+        return cls(tuple(constraints), source, torques)
+
+    def without_torques(self) -> ComLimits:
+        """These CoM limits alone."""
+        return ComLimits(self.samples, self.source)
 
     @property
     def num_samples(self) -> int:
@@ -104,6 +114,7 @@ class ComLimits:
         its displacement d [m]: the bound of every row anchored to it grows by a . d (the others unchanged)."""
         if not displacements:
             return self
+        torques = None if self.torques is None else self.torques.moved(displacements)
         moved = []
         for c in self.samples:
             shifts = [None if a is None else displacements.get(a) for a in c.anchors]
@@ -112,7 +123,7 @@ class ComLimits:
                 continue
             d = np.array([np.zeros(3) if v is None else v for v in shifts], dtype=float)
             moved.append(ComConstraint(c.A, c.b + np.einsum("rd,rd->r", c.A, d), c.anchors))
-        return ComLimits(tuple(moved), self.source)
+        return ComLimits(tuple(moved), self.source, torques)
 
     def excess(self, com: NDArray[np.float64]) -> NDArray[np.float64]:
         """Per sample, the largest ``A_i x_i - b_i`` of CoM positions ``com`` ``(K+1, 3)``, 0 where inside [m]."""
@@ -126,6 +137,8 @@ class ComLimits:
             raise OptionError(
                 "com_limits", f"expected one constraint per sample ({num_samples}), got {self.num_samples}"
             )
+        if self.torques is not None:
+            self.torques.check_samples(num_samples)
 
 
 def check_com_limits(value: object) -> None:

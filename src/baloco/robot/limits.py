@@ -30,6 +30,7 @@ from ..model import ComConstraint, ComLimits, Scenario
 from .ik import rotation_z
 from .models import RobotModel
 from .motion import heading, phase_rotation
+from .torques import torque_limits
 
 SAMPLER_VERSION = 3  # bump when the sampling rule changes: it is part of the cache key
 NUM_DIRECTIONS = 48  # facet normals of the polytope (plus the six axis directions)
@@ -217,7 +218,11 @@ def com_constraints(scenario: Scenario, robot: RobotModel, options: LimitOptions
     return out
 
 
-def planner_limits(scenario: Scenario, robot: RobotModel, options: LimitOptions | None = None) -> ComLimits:
+def planner_limits(
+    scenario: Scenario, robot: RobotModel, options: LimitOptions | None = None, torques: bool = True
+) -> ComLimits:
     """The kinematic limits of ``robot`` on ``scenario``'s samples, as the planners take them (``limits``) and the
-    verdict judges them (:func:`baloco.balance.limits.check_limits`)."""
-    return ComLimits.of(com_constraints(scenario, robot, options), robot.name)
+    verdict judges them (:func:`baloco.balance.limits.check_limits`), with (``torques``) the torque limits of the
+    joints nearest the contacts (:func:`baloco.robot.torques.torque_limits`)."""
+    found = torque_limits(scenario, robot) if torques else None
+    return ComLimits.of(com_constraints(scenario, robot, options), robot.name, found)

@@ -9,12 +9,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...balance import usable_mask
-from ...exceptions import OptionError, ScenarioError
+from ...exceptions import OptionError, ScenarioError, UnsupportedError
 from ...model import ComLimits, Scenario
 from ...model.sizes import MemoryModel, check_memory
 from ...model.stacked import reach_limits
 from ...trajectory import Iteration
 from ..registry import check_count, check_margin
+from .torques import AqpTorques
 
 NAME = "aqp"
 # Peak memory of a solve above the interpreter's (peak RSS, docs/formats.md "Sizes"), with margin.
@@ -108,6 +109,7 @@ class AqpProblem:
     limit_normals: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
     limit_bounds: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     limit_anchors: tuple[tuple[str, int] | None, ...] = ()  # the contact phase each limit row moves with
+    torques: AqpTorques | None = None  # the joints' torque limits of each row (.torques)
 
     def with_limits(self, limits: ComLimits) -> AqpProblem:
         """This problem with ``limits`` on the free samples x_1..x_{K-m}.
@@ -118,7 +120,24 @@ class AqpProblem:
         limits.check_samples(self.num_rows + 1)
         samples, normals, bounds = limits.stacked(first=1, last=self.num_free)
         anchors = limits.stacked_anchors(first=1, last=self.num_free)
-        return replace(self, limit_samples=samples, limit_normals=normals, limit_bounds=bounds, limit_anchors=anchors)
+        torques = None
+        if limits.torques is not None and limits.torques.any:
+            if self.scenario.has_regions:
+                raise UnsupportedError(
+                    NAME,
+                    "torque limits with contact regions",
+                    "the joints' points would move with the region phases; fix the positions first "
+                    "(Scenario.with_positions) or plan without the torque limits",
+                )
+            torques = AqpTorques.of(limits.torques, self.scenario.contact_sets[: self.num_rows], self.points.shape[1])
+        return replace(
+            self,
+            limit_samples=samples,
+            limit_normals=normals,
+            limit_bounds=bounds,
+            limit_anchors=anchors,
+            torques=torques,
+        )
 
     def within_limits(self, com: NDArray[np.float64]) -> bool:
         """Whether CoM positions ``com`` ``(K+1, 3)`` meet the linear CoM limits of the free samples."""

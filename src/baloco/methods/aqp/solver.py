@@ -42,6 +42,7 @@ from ..loop import Outcome, SubproblemLoop
 from ..nnls import load_kernels
 from ..registry import Formulation, Method, WindowRequest
 from ..warm import COLD, WarmStart, shift
+from .limited import limited_alpha_step
 from .problem import NAME, AqpOptions, AqpProblem, build, usable
 from .regions import RegionTerms, moved, region_terms
 from .steps import (
@@ -173,7 +174,9 @@ class AqpSolver:
         def step(k: int) -> Outcome:
             nonlocal com, alpha
             if k % 2 == 0:
-                alpha, kind = alpha_step(self.at(self.w), com, options.friction_margin), "alpha"
+                at = self.at(self.w)
+                alpha, kind = alpha_step(at, com, options.friction_margin), "alpha"
+                alpha = limited_alpha_step(at, com, options.friction_margin, alpha)
             elif self.terms is None:
                 com, kind = self.com_step(alpha, com), "com"
             else:

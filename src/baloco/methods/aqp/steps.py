@@ -160,6 +160,9 @@ def feasible(
             return False
     if not problem.within_limits(com):
         return False
+    torques = problem.torques
+    if alpha is not None and torques is not None and not torques.within(problem.points, com, alpha, friction_margin):
+        return False
     return bool(np.all(usable(problem, com, friction_margin)[used]))
 
 
@@ -275,6 +278,10 @@ def conic_com_step(
         bounds = problem.limit_bounds - LIMIT_BUFFER
         families.append(cone_rows.linear_rows(problem.limit_samples, problem.limit_normals, bounds))
         owners.append(np.full(len(bounds), -1, dtype=np.intp) if terms is None else terms.limit_owner)
+    if problem.torques is not None:
+        samples, normals, bounds = problem.torques.com_rows(problem.points, alpha, friction_margin, n)
+        families.append(cone_rows.linear_rows(samples, normals, bounds - LIMIT_BUFFER))
+        owners.append(np.full(len(bounds), -1, dtype=np.intp))
     # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
     blocks = [sp.hstack([g3, sp.csc_matrix((3 * rows, total - 3 * n))]) for g3 in (g3, -g3)]
     for f, f_owners in zip(families, owners, strict=True):
