@@ -48,12 +48,18 @@ __version__ = "0.1.0"
 
 
 def robot_limits(
-    scenario: Scenario, robot: str | RobotModel | Literal[False] | None = None, *, mass_from_plan: bool = False
+    scenario: Scenario,
+    robot: str | RobotModel | Literal[False] | None = None,
+    *,
+    mass_from_plan: bool = False,
+    torques: bool = True,
 ) -> ComLimits | None:
     """The kinematic limits on ``scenario``'s samples of ``robot``: a built-in's name (``romeo``, ``talos``),
     a loaded model, or ``None`` for the scenario's own (``robot.model`` / ``robot.urdf``); ``None`` when no
-    robot applies (``robot=False``, or neither names one). The scenario's mass must be the robot's (its URDF's
-    total mass, within 1 %) unless ``mass_from_plan`` accepts the scenario's.
+    robot applies (``robot=False``, or neither names one). With ``torques`` (the default) they carry the torque
+    limits of the joints nearest the contacts (ankles, wrists: :class:`~baloco.model.TorqueLimits`). The
+    scenario's mass must be the robot's (its URDF's total mass, within 1 %) unless ``mass_from_plan`` accepts
+    the scenario's.
 
     Raises:
         OptionError: when the robot extra (Pinocchio) is not installed.
@@ -77,7 +83,7 @@ def robot_limits(
     model = robot if robot is not None and not isinstance(robot, str) else scenario_robot(scenario, robot)
     if not mass_from_plan:
         check_mass(scenario.mass, model, scenario.source, what="scenario")
-    return planner_limits(scenario, model)
+    return planner_limits(scenario, model, torques=torques)
 
 
 def solve(
@@ -89,6 +95,7 @@ def solve(
     warm_start: WarmStart | None = None,
     terminal: bool = True,
     mass_from_plan: bool = False,
+    torque_limits: bool = True,
     **options: Any,
 ) -> Trajectory:
     """Plan a CoM trajectory for ``scenario`` with ``method`` (``None``: :data:`baloco.DEFAULT_METHOD`, aqp)
@@ -99,7 +106,9 @@ def solve(
     capturability certificate and, when the plan is made for a robot, its kinematic limits. A
     scenario that names its robot is planned within that robot's limits (``robot=None``, the default),
     ``robot`` a built-in's name or a loaded model plans within that robot's, and ``robot=False`` plans
-    the point mass alone (the CLI's ``--no-robot-limits``). ``limits`` gives linear CoM limits directly
+    the point mass alone (the CLI's ``--no-robot-limits``). A robot's plan also keeps the torques of the joints
+    nearest the contacts (ankles, wrists) within their effort limits, to first order (docs/robot.md), unless
+    ``torque_limits=False`` (the CLI's ``--no-torque-limits``). ``limits`` gives linear CoM limits directly
     instead (then no robot is read). A robot's plan must be for its mass: a scenario whose mass differs from
     the robot's (its URDF's total mass) by more than 1 % is refused, unless ``mass_from_plan`` accepts the
     scenario's (the CLI's ``--mass-from-plan``). The other arguments are :func:`baloco.methods.solve`'s;
@@ -119,7 +128,7 @@ def solve(
         if robot is not None and robot is not False:
             raise OptionError("robot", "expected either a robot or limits, not both")
     else:
-        limits = robot_limits(scenario, robot, mass_from_plan=mass_from_plan)
+        limits = robot_limits(scenario, robot, mass_from_plan=mass_from_plan, torques=torque_limits)
     chosen = DEFAULT_METHOD if method is None else method
     return plan_solve(scenario, chosen, limits=limits, warm_start=warm_start, terminal=terminal, **options)
 

@@ -42,7 +42,7 @@ from ..loop import Outcome, SubproblemLoop
 from ..nnls import load_kernels
 from ..registry import Formulation, Method, WindowRequest
 from ..warm import COLD, WarmStart, shift
-from .limited import limited_alpha_step
+from .limited import extrapolated, limited_alpha_step, settled
 from .problem import NAME, AqpOptions, AqpProblem, build, usable
 from .regions import RegionTerms, moved, region_terms
 from .steps import (
@@ -170,14 +170,19 @@ class AqpSolver:
         com = self.initial_guess()
         alpha = np.zeros(p.valid.shape)
         largest = [np.inf]  # the largest residual [N] after the last subproblem
+        previous: NDArray[np.float64] | None = None  # the CoM before the last CoM step
+        objectives: list[float] = []
 
         def step(k: int) -> Outcome:
-            nonlocal com, alpha
+            nonlocal com, alpha, previous
             if k % 2 == 0:
                 at = self.at(self.w)
                 alpha, kind = alpha_step(at, com, options.friction_margin), "alpha"
                 alpha = limited_alpha_step(at, com, options.friction_margin, alpha)
+                if at.torques is not None and previous is not None:
+                    com, alpha = extrapolated(at, com, previous, alpha, options.friction_margin)
             elif self.terms is None:
+                previous = com
                 com, kind = self.com_step(alpha, com), "com"
             else:
                 (com, self.w), kind = self.joint_step(alpha, com), "com"
@@ -187,7 +192,10 @@ class AqpSolver:
             # only a CoM step puts the plan inside them.
             bounded = self.at(self.w).within_limits(com) and p.within_acceleration(com)  # limits move with w
             cost = 0.0 if self.terms is None else self.terms.cost(self.w)  # the objective is J1 + position cost
-            return Outcome(float(eps @ eps) + cost, largest[0] / weight, kind, largest[0] <= tolerance and bounded)
+            objective = float(eps @ eps) + cost
+            objectives.append(objective)
+            done = largest[0] <= tolerance or (p.torques is not None and settled(objectives, largest[0], weight))
+            return Outcome(objective, largest[0] / weight, kind, done and bounded)
 
         loop.run(step)
         sizes = [s.size for s in p.scenario.contact_sets[: p.num_rows]]
