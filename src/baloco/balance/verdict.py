@@ -33,8 +33,9 @@ from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajec
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
 from .criterion import TOLERANCE_RATIO, cone_residuals
 from .keys import times_text
-from .limits import check_limits
+from .limits import check_limits, placed_limits
 from .placement import placement
+from .torques import torque_reasons
 from .usage import contact_warnings
 
 ACCELERATION_SLACK = 1e-6  # relative excess of |a|_inf over max_acceleration still within the bound
@@ -249,9 +250,10 @@ def task_verdict(
     """Whether ``trajectory`` does ``scenario``'s task, with one reason per failing condition.
 
     With ``limits`` (the linear CoM limits the plan was made within, e.g. a robot's kinematic limits) a CoM
-    outside them is a reason, the last one (:func:`limit_reasons`). With ``warn`` the
-    contacts no CoM position of the plan (nor the straight-line guess) can use are named. On a scenario
-    with regions every condition is judged on the file's ``contact_positions``, and a position outside
+    outside them is a reason (:func:`limit_reasons`), and then, when they carry torque limits, a contact force
+    asking a joint for more than its limit, the last one (:func:`~baloco.balance.torques.torque_reasons`).
+    With ``warn`` the contacts no CoM position of the plan (nor the straight-line guess) can use are named.
+    On a scenario with regions every condition is judged on the file's ``contact_positions``, and a position outside
     its region (or missing) is a reason; with ``contact_times`` on the contacts made at those times, each
     phase made or broken at another time than the scenario's being a warning (given even without ``warn``).
     """
@@ -302,6 +304,9 @@ def task_verdict(
         reasons.append(capturability)
     if limits is not None:
         reasons += limit_reasons(original, trajectory, limits)
+        torques = placed_limits(original, trajectory, limits).torques
+        if torques is not None:
+            reasons += torque_reasons(scenario, trajectory, torques)
     warnings = (*placed.retimed, *(_warnings(scenario, trajectory) if warn else ()))
     return Task(done=not reasons, reasons=tuple(reasons), warnings=warnings)
 

@@ -12,6 +12,7 @@ from typing import Any
 from .. import robot_limits, solve
 from ..balance import check_balance, limit_reasons_of
 from ..balance.placement import placement
+from ..balance.torques import torque_reasons_of
 from ..balance.verdict import capturability_reason, task_verdict
 from ..control.verdict import closed_loop_task
 from ..exceptions import BalocoError, OptionError, ScenarioError, TrajectoryMismatchError
@@ -81,7 +82,12 @@ def cmd_solve(args: argparse.Namespace) -> int:
         options["max_subproblems"] = args.max_subproblems
     if not args.quiet:
         options["progress"] = progress_printer(f"{scenario.name} [{args.method}]")
-    limits = robot_limits(scenario, False if args.no_robot_limits else args.robot, mass_from_plan=args.mass_from_plan)
+    limits = robot_limits(
+        scenario,
+        False if args.no_robot_limits else args.robot,
+        mass_from_plan=args.mass_from_plan,
+        torques=not args.no_torque_limits,
+    )
     try:
         trajectory = solve(scenario, method=args.method, robot=False, limits=limits, **options)  # the robot read once
     except ScenarioError as exc:
@@ -92,6 +98,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if limits is not None:
         reasons = limit_reasons_of(trajectory.task, limits)
         print(f"  kinematic limits of {limits.source}: " + ("; ".join(reasons) if reasons else "met at every sample"))
+    if limits is not None and limits.torques is not None:
+        found = [] if trajectory.task is None else torque_reasons_of(trajectory.task.reasons, limits.torques)
+        print(f"  torque limits of {limits.source} (ankles, wrists): " + ("; ".join(found) or "met at every sample"))
     return EXIT_OK if trajectory.task is not None and trajectory.task.done else EXIT_NOT_BALANCED
 
 
@@ -201,6 +210,11 @@ def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     )
     p.add_argument(
         "--no-robot-limits", action="store_true", help="plan the point mass alone, without any robot's kinematic limits"
+    )
+    p.add_argument(
+        "--no-torque-limits",
+        action="store_true",
+        help="plan within the robot's kinematic limits only, not the torque limits of its ankles and wrists",
     )
     p.add_argument(
         "--mass-from-plan",
