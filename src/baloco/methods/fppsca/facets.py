@@ -67,12 +67,14 @@ class Facets:
             ``flight`` (no contact, no facet: a = g instead).
         vertices: Indices of the contact points on the cone's edges, in order;
             the combinatorial structure, to tell whether it changed.
+        shifts: s_k of rows (e_k + d_k x x) . (g - a) + s_k >= 0 [m^3/s^2] (torque limits, :mod:`.torques`).
     """
 
     offsets: NDArray[np.float64]
     directions: NDArray[np.float64]
     kind: FacetKind
     vertices: tuple[int, ...] = ()
+    shifts: NDArray[np.float64] | None = None
 
     @property
     def size(self) -> int:

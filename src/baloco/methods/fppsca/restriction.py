@@ -110,6 +110,9 @@ def facet_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray
     used = np.zeros(n_f, dtype=bool)
     used[slots] = True
     _, lin, const = facet_quadratic(e, d, gravity)
+    shifted = [fac.shifts if fac.shifts is not None else np.zeros(fac.size) for fac in present]
+    if any(fac.shifts is not None for fac in present):
+        const[slots] += np.concatenate(shifted)
     f_plus, g_minus = facet_split(d)
     return FacetParts(tuple(facets), e, d, used, lin, const, f_plus, g_minus)
 

@@ -24,6 +24,7 @@ from .facets import FacetCache, Facets
 from .forces import HeldForces
 from .guess import Iterate, initial_guess
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
+from .torques import facet_cache, result_multipliers
 from .usable import PointUsage, UsedPoints, kept
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
@@ -59,7 +60,7 @@ class FppscaSolver:
             previous = np.asarray(previous, dtype=float)
             self.problem = replace(self.problem, previous_acceleration=previous).with_start_acceleration(previous)
         if self.cache is None:
-            self.cache = FacetCache(self.problem.scenario, self.options.facets)
+            self.cache = facet_cache(self.problem, self.options.facets, self.options.friction_margin)
         self.known = self.warm.dual_start
 
     def facets(self, com: NDArray[np.float64], acc: NDArray[np.float64] | None = None) -> list[Facets]:
@@ -217,14 +218,14 @@ class FppscaSolver:
             solver_builds=self.builds,
             multipliers=subsolve.last_multipliers(sub),
         )
-        return loop.result(  # multipliers left at zero: the verdict fills in the check's
+        return loop.result(  # multipliers left at zero but within torque limits: the verdict fills in the check's
             p.scenario,
             NAME,
             Discretization.JERK,
             com=com,
             com_velocity=vel,
             com_acceleration=acc,
-            alpha=[np.zeros(s.size) for s in p.scenario.contact_sets],
+            alpha=result_multipliers(p, com, acc, opt.friction_margin),
             unmet=lambda: "; ".join(unmet),
             fallback="the zero-jerk motion",
             jerk_plan=details,
