@@ -24,7 +24,7 @@ from .facets import FacetCache, Facets
 from .forces import HeldForces
 from .guess import Iterate, initial_guess
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
-from .torques import facet_cache, result_multipliers
+from .torques import facet_cache, held_forces, result_multipliers
 from .usable import PointUsage, UsedPoints, kept
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
@@ -52,7 +52,7 @@ class FppscaSolver:
     margins: tuple[PointConstraints, float | NDArray[np.float64]] | None = None  # distance_margins' last answer
 
     def __post_init__(self) -> None:
-        self.held = HeldForces.of(self.problem.scenario)
+        self.held = held_forces(self.problem, self.options.friction_margin)
         if self.options.slack_weight is not None:
             self.problem = replace(self.problem, slack=float(self.options.slack_weight))
         previous = self.warm.previous_acceleration
@@ -60,7 +60,7 @@ class FppscaSolver:
             previous = np.asarray(previous, dtype=float)
             self.problem = replace(self.problem, previous_acceleration=previous).with_start_acceleration(previous)
         if self.cache is None:
-            self.cache = facet_cache(self.problem, self.options.facets, self.options.friction_margin)
+            self.cache = facet_cache(self.problem, self.options.facets, self.options.friction_margin, self.held)
         self.known = self.warm.dual_start
 
     def facets(self, com: NDArray[np.float64], acc: NDArray[np.float64] | None = None) -> list[Facets]:
