@@ -18,6 +18,7 @@ from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
 from .scenario import Scenario
 from .stacked import StackedContacts
 from .terrain import Box, Cylinder, Solid
+from .torque_limits import TorqueConstraint, TorqueLimits
 from .values import DEFAULT_GRAVITY
 from .write import save_scenario, scenario_mapping
 
@@ -41,6 +42,8 @@ __all__ = [
     "Solid",
     "StackedContacts",
     "Support",
+    "TorqueConstraint",
+    "TorqueLimits",
     "Weights",
     "builtin_names",
     "builtin_text",
