@@ -12,11 +12,9 @@ from typing import TextIO
 
 from ..control.mpc import DEFAULT_HORIZON
 from ..trajectory import Iteration, Task, Terminal, Trajectory
-
-EXIT_OK = 0
-EXIT_BAD_INPUT = 2
-EXIT_NOT_BALANCED = 3
-EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a writer whose reader left
+from .status import EXIT_BAD_INPUT as EXIT_BAD_INPUT
+from .status import EXIT_NOT_BALANCED as EXIT_NOT_BALANCED
+from .status import EXIT_OK as EXIT_OK
 
 Command = Callable[[argparse.Namespace], int]
 

@@ -19,14 +19,10 @@ def cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(
-    sub: argparse._SubParsersAction[argparse.ArgumentParser], formatter: type[argparse.HelpFormatter]
-) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register ``export``."""
     p = sub.add_parser(
-        "export",
-        help="write a trajectory as a table (CSV or npz): t, CoM, velocity, acceleration, contact forces",
-        formatter_class=formatter,
+        "export", help="write a trajectory as a table (CSV or npz): t, CoM, velocity, acceleration, contact forces"
     )
     p.add_argument("trajectory", help="trajectory JSON file (required)")
     p.add_argument("--format", choices=("csv", "npz"), default="csv", help="table format")
