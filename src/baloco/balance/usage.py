@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -10,7 +11,7 @@ from numpy.typing import NDArray
 
 from ..model import Scenario
 from ..model.contacts import make_support
-from .criterion import usable_mask
+from .criterion import inside_cones
 
 
 @dataclass(frozen=True)
@@ -46,28 +47,113 @@ def contact_warnings(scenario: Scenario, plans: Sequence[NDArray[np.float64]]) -
     from every CoM position of every plan (n . (x - c) <= 0: the robot is
     behind the surface, usually a sign error).
     """
+    phases = _phase_points(scenario)
+    count = len(phases.labels)
+    behind = np.ones(count, dtype=bool)
+    used = np.zeros(count, dtype=bool)
+    for com in plans:
+        behind &= _behind(phases, com)
+        pairs = phases.pair_sample < len(com)
+        sample, point = phases.pair_sample[pairs], phases.pair_point[pairs]
+        usable = inside_cones(com[sample] - phases.points[point], *phases.cones(point))
+        used |= np.bincount(phases.pair_phase[pairs][usable], minlength=count) > 0
     out: list[ContactWarning] = []
+    for f, (name, index, start, end) in enumerate(phases.labels):
+        if behind[f]:
+            reason = "its normal points away from every CoM position of the plan (is its sign wrong?)"
+        elif phases.ever_active[f] and not used[f]:
+            reason = "its friction cone never contains the CoM, so it never carries force"
+        else:
+            continue
+        out.append(ContactWarning(name, index, start, end, reason))
+    return out
+
+
+BEHIND_SCREEN = 1e-6  # [m] a phase whose CoM height, computed at once for all phases, exceeds this is not behind
+
+
+@dataclass(frozen=True)
+class _PhasePoints:
+    """Every contact phase of a scenario with its points and the samples where it is active, flattened.
+
+    ``labels``, ``positions`` and ``normals`` have one row per phase (contact by contact, phase by phase);
+    ``points``, ``point_normals`` and ``point_friction`` one per point of every phase; ``pair_*`` one per
+    (active sample, point) pair: the sample, the point and its phase."""
+
+    labels: list[tuple[str, int, float, float | None]]
+    positions: NDArray[np.float64]
+    normals: NDArray[np.float64]
+    ever_active: NDArray[np.bool_]
+    points: NDArray[np.float64]
+    point_normals: NDArray[np.float64]
+    point_friction: NDArray[np.float64]
+    pair_sample: NDArray[np.int64]
+    pair_point: NDArray[np.int64]
+    pair_phase: NDArray[np.int64]
+
+    def cones(self, point: NDArray[np.int64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        """The normals, finite friction limits (0 where infinite) and unbounded flags of ``point``, as
+        :func:`~baloco.balance.criterion.inside_cones` takes them."""
+        friction = self.point_friction[point]
+        bounded = np.isfinite(friction)
+        return self.point_normals[point], np.where(bounded, friction, 0.0), ~bounded
+
+
+_PHASE_POINTS: dict[int, tuple[weakref.ref[Scenario], _PhasePoints]] = {}  # by identity: a scenario's hash is its value
+
+
+def _phase_points(scenario: Scenario) -> _PhasePoints:
+    """The flattened phases of ``scenario``, built once per scenario (a scenario does not change)."""
+    cached = _PHASE_POINTS.get(id(scenario))
+    if cached is not None and cached[0]() is scenario:
+        return cached[1]
     times = scenario.times
+    labels, positions, normals, ever, points, point_normals, friction = [], [], [], [], [], [], []
+    samples, owners, phase_of = [], [], []
+    first = 0
     for contact in scenario.contacts:
         for index, phase in enumerate(contact.phases):
             support = make_support(contact, phase)
-            active = phase.active_at(times)
-            behind = True
-            used = False
+            active = np.flatnonzero(phase.active_at(times))
             n = len(support.points)
-            normals = np.tile(support.normal, (n, 1))
-            friction = np.full(n, np.inf if support.friction is None else support.friction)
-            for com in plans:
-                heights = (com - support.position) @ support.normal
-                behind &= bool(np.all(heights <= 0))
-                rows = com[: len(times)][active]
-                if len(rows):
-                    used |= bool(usable_mask(support.points, normals, friction, rows).any())
-            if behind:
-                reason = "its normal points away from every CoM position of the plan (is its sign wrong?)"
-            elif active.any() and not used:
-                reason = "its friction cone never contains the CoM, so it never carries force"
-            else:
-                continue
-            out.append(ContactWarning(contact.name, index, phase.start, phase.end, reason))
-    return out
+            f = len(labels)
+            labels.append((contact.name, index, phase.start, phase.end))
+            positions.append(support.position)
+            normals.append(support.normal)
+            ever.append(len(active) > 0)
+            points.append(support.points)
+            point_normals.append(np.tile(support.normal, (n, 1)))
+            friction.append(np.full(n, np.inf if support.friction is None else support.friction))
+            samples.append(np.repeat(active, n))
+            owners.append(np.tile(np.arange(first, first + n), len(active)))
+            phase_of.append(np.full(len(active) * n, f))
+            first += n
+    built = _PhasePoints(
+        labels,
+        np.reshape(positions, (-1, 3)),
+        np.reshape(normals, (-1, 3)),
+        np.array(ever, dtype=bool),
+        np.concatenate(points) if points else np.zeros((0, 3)),
+        np.concatenate(point_normals) if points else np.zeros((0, 3)),
+        np.concatenate(friction) if points else np.zeros(0),
+        np.concatenate(samples).astype(np.int64) if points else np.zeros(0, dtype=np.int64),
+        np.concatenate(owners).astype(np.int64) if points else np.zeros(0, dtype=np.int64),
+        np.concatenate(phase_of).astype(np.int64) if points else np.zeros(0, dtype=np.int64),
+    )
+    _PHASE_POINTS[id(scenario)] = (weakref.ref(scenario), built)
+    weakref.finalize(scenario, _PHASE_POINTS.pop, id(scenario), None)
+    return built
+
+
+def _behind(phases: _PhasePoints, com: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Whether each phase's normal points away from every CoM position of ``com``: n . (x - c) <= 0.
+
+    The heights of all phases at once (x . n - c . n) screen out the phases the CoM is clearly in front
+    of; the others are decided by the exact expression, (x - c) . n, one phase at a time."""
+    behind = np.zeros(len(phases.labels), dtype=bool)
+    if not len(phases.labels) or not len(com):
+        return ~behind if not len(com) else behind
+    screened = (com @ phases.normals.T - np.sum(phases.positions * phases.normals, axis=1)).max(axis=0)
+    for f in np.flatnonzero(screened <= BEHIND_SCREEN):
+        behind[f] = bool(np.all((com - phases.positions[f]) @ phases.normals[f] <= 0))
+    return behind

@@ -1,0 +1,59 @@
+"""Contact warnings: the flattened, cached computation against a direct phase-by-phase one."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.typing import NDArray
+
+from baloco.balance.criterion import usable_mask
+from baloco.balance.usage import contact_warnings
+from baloco.model import Scenario, load_scenario
+from baloco.model.contacts import make_support
+
+SCENARIOS = ("walk", "walk-hand", "stairs-grasp", "jump", "stepping-stones")
+
+
+def phase_by_phase(scenario: Scenario, plans: list[NDArray[np.float64]]) -> list[tuple[str, int, str]]:
+    """The warned phases computed one phase and one plan at a time, straight from their definition."""
+    out = []
+    times = scenario.times
+    for contact in scenario.contacts:
+        for index, phase in enumerate(contact.phases):
+            support = make_support(contact, phase)
+            active = phase.active_at(times)
+            n = len(support.points)
+            normals = np.tile(support.normal, (n, 1))
+            friction = np.full(n, np.inf if support.friction is None else support.friction)
+            behind = all(bool(np.all((com - support.position) @ support.normal <= 0)) for com in plans)
+            used = any(
+                bool(usable_mask(support.points, normals, friction, com[active]).any()) for com in plans if active.any()
+            )
+            if behind:
+                out.append((contact.name, index, "behind"))
+            elif active.any() and not used:
+                out.append((contact.name, index, "unused"))
+    return out
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    name=st.sampled_from(SCENARIOS),
+    seed=st.integers(0, 2**31),
+    spread=st.sampled_from([0.05, 0.5, 3.0]),
+    lift=st.sampled_from([-2.0, 0.0, 0.8]),
+)
+def test_warnings_match_a_phase_by_phase_computation(name: str, seed: int, spread: float, lift: float) -> None:
+    """On random CoM plans (above, on and below the contacts), the same phases are warned about, for the
+    same reason, as a direct phase-by-phase computation finds."""
+    scenario = load_scenario(name)
+    rng = np.random.default_rng(seed)
+    rows = len(scenario.times)
+    centre = np.mean([p.position for c in scenario.contacts for p in c.phases], axis=0) + np.array([0.0, 0.0, lift])
+    plans = [centre + rng.normal(0.0, spread, (rows, 3)) for _ in range(rng.integers(1, 3))]
+    got = [
+        (w.contact, w.phase, "behind" if "normal points away" in w.reason else "unused")
+        for w in contact_warnings(scenario, plans)
+    ]
+    assert got == phase_by_phase(scenario, plans)
