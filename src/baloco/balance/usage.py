@@ -108,8 +108,9 @@ def _phase_points(scenario: Scenario) -> _PhasePoints:
     if cached is not None and cached[0]() is scenario:
         return cached[1]
     times = scenario.times
-    labels, positions, normals, ever, points, point_normals, friction = [], [], [], [], [], [], []
-    samples, owners, phase_of = [], [], []
+    labels: list[tuple[str, int, float, float | None]] = []
+    ever: list[bool] = []
+    positions, normals, points, point_normals, friction, samples, owners, phase_of = ([] for _ in range(8))
     first = 0
     for contact in scenario.contacts:
         for index, phase in enumerate(contact.phases):
