@@ -97,3 +97,42 @@ def test_bounded_rows_among_many_are_the_one_row_answer(seed: int) -> None:
     for i in range(rows):
         alone, _, _ = cone_residual(points[i], normals[i], friction[i], com[i], demand[i], limits[i])
         assert abs(residuals[i] - alone) <= 1e-9 * (1.0 + float(np.linalg.norm(demand[i])))
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(1, 9),
+    rows=st.integers(1, 12),
+    frictionless=st.booleans(),
+)
+def test_shared_rows_are_the_many_row_form_exactly(seed: int, n: int, rows: int, frictionless: bool) -> None:
+    """Rows sharing their points, solved in one compiled call with their cone tests, give exactly (bit for bit)
+    the residuals, multipliers and usable masks of :func:`cone_residuals` on the same points tiled."""
+    from baloco.balance.lawson import solve_shared_rows
+
+    rng = np.random.default_rng(seed)
+    points = rng.normal(0.0, 0.3, (n, 3))
+    normals = rng.normal(0.0, 1.0, (n, 3)) + np.array([0.0, 0.0, 2.0])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    friction = np.full(n, np.inf) if frictionless else rng.choice([0.3, 1.0, np.inf], n)
+    com = rng.normal(0.0, 0.4, (rows, 3)) + np.array([0.0, 0.0, 0.7])
+    demand = rng.normal(0.0, 100.0, (rows, 3)) + np.array([0.0, 0.0, -300.0])
+    alpha, residuals, usable = solve_shared_rows(points, normals, friction, com, -demand)
+    tile = (rows, n)
+    expected = cone_residuals(
+        np.broadcast_to(points, (*tile, 3)),
+        np.broadcast_to(normals, (*tile, 3)),
+        np.broadcast_to(friction, tile),
+        com,
+        demand,
+    )
+    assert np.array_equal(residuals, expected[0])
+    assert np.array_equal(alpha, expected[1])
+    assert np.array_equal(usable, expected[2])
+    for i in range(rows):
+        columns = np.flatnonzero(usable[i])
+        scipy_distance = (
+            nnls((com[i] - points[columns]).T, -demand[i])[1] if len(columns) else np.linalg.norm(demand[i])
+        )
+        assert abs(residuals[i] - scipy_distance) <= 1e-10 * (1.0 + float(np.linalg.norm(demand[i])))

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..model import ContactSet
-from .lawson import solve_rows
+from .lawson import solve_rows, solve_shared_rows
 
 TOLERANCE_RATIO = 1e-3  # balance tolerance as a fraction of M |g| (trajectory contract)
 GROUND_NORMAL_MIN_Z = 0.9  # a support whose normal has at least this z component counts as ground for eq. 10
@@ -243,9 +243,33 @@ def contact_set_residual(
     contacts: ContactSet, com: NDArray[np.float64], demand: NDArray[np.float64]
 ) -> tuple[float, NDArray[np.float64], NDArray[np.bool_]]:
     """:func:`cone_residual` of all the points of ``contacts``, with their force limits and grasps."""
-    return cone_residual(
-        contacts.points, contacts.normals, contacts.friction, com, demand, contacts.force_limits, contacts.grasp
-    )
+    residuals, alpha, usable = contact_set_residuals(contacts, com[None], demand[None])
+    return float(residuals[0]), alpha[0], usable[0]
+
+
+def contact_set_residuals(
+    contacts: ContactSet, com: NDArray[np.float64], demand: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """:func:`cone_residuals` of many rows on the same ``contacts`` (``com``, ``demand`` ``(r, 3)``): without
+    force limits or grasps the usable masks and NNLS of all rows in one compiled call
+    (:func:`.lawson.solve_shared_rows`, the same arithmetic)."""
+    if contacts.has_force_bounds:
+        rows = len(com)
+
+        def tiled(values: NDArray[Any]) -> NDArray[Any]:
+            return np.broadcast_to(values, (rows, *values.shape))
+
+        return cone_residuals(
+            tiled(contacts.points),
+            tiled(contacts.normals),
+            tiled(contacts.friction),
+            com,
+            demand,
+            tiled(contacts.force_limits),
+            tiled(contacts.grasp),
+        )
+    alpha, residuals, usable = solve_shared_rows(contacts.points, contacts.normals, contacts.friction, com, -demand)
+    return residuals, alpha, usable
 
 
 def balance_residual(

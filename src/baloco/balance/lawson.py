@@ -169,22 +169,59 @@ def nnls_rows(
             weights[i, columns[k]] = solution[k]
 
 
+def shared_rows(
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    limits: NDArray[np.float64],
+    unbounded: NDArray[np.bool_],
+    com: NDArray[np.float64],
+    targets: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    residuals: NDArray[np.float64],
+    usable: NDArray[np.bool_],
+) -> None:
+    """:func:`nnls_rows` of rows that share their points: row i's generators are ``com[i] - points`` and its
+    usable points those with ``com[i]`` inside their friction cone, the test of
+    :func:`~baloco.balance.criterion.inside_cones` done here in the same arithmetic (``limits`` the finite
+    friction coefficients, 0 where ``unbounded``). Fills ``weights`` ``(r, n)``, ``residuals`` ``(r,)`` and
+    ``usable`` ``(r, n)``."""
+    rows, n = usable.shape
+    generators = np.zeros((1, n, 3))
+    for i in range(rows):
+        for j in range(n):
+            o0, o1, o2 = com[i, 0] - points[j, 0], com[i, 1] - points[j, 1], com[i, 2] - points[j, 2]
+            n0, n1, n2 = normals[j, 0], normals[j, 1], normals[j, 2]
+            normal_part = o0 * n0 + o1 * n1 + o2 * n2
+            t0, t1, t2 = o0 - normal_part * n0, o1 - normal_part * n1, o2 - normal_part * n2
+            tangential = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+            usable[i, j] = normal_part > 0 and (tangential <= limits[j] * normal_part or unbounded[j])
+            generators[0, j, 0], generators[0, j, 1], generators[0, j, 2] = o0, o1, o2
+        nnls_rows(generators, usable[i : i + 1], targets[i : i + 1], weights[i : i + 1], residuals[i : i + 1])
+
+
 _compiled: list[Callable[..., Any]] = []
+
+
+def _compile() -> None:
+    """Compile the kernels (or load them from numba's disk cache), once per process."""
+    if _compiled:
+        return
+    import numba
+
+    options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
+    global _passive_solution, _gap, nnls_columns, nnls_rows
+    _passive_solution = numba.njit(**options)(_passive_solution)
+    _gap = numba.njit(**options)(_gap)
+    nnls_columns = numba.njit(**options)(nnls_columns)
+    nnls_rows = numba.njit(**options)(nnls_rows)
+    _compiled.extend([nnls_rows, numba.njit(**options)(shared_rows)])
 
 
 def solve_rows(
     generators: NDArray[np.float64], usable: NDArray[np.bool_], targets: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The weights ``(r, n)`` and residual distances ``(r,)`` of :func:`nnls_rows`, by its compiled form."""
-    if not _compiled:
-        import numba
-
-        options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
-        global _passive_solution, _gap, nnls_columns
-        _passive_solution = numba.njit(**options)(_passive_solution)
-        _gap = numba.njit(**options)(_gap)
-        nnls_columns = numba.njit(**options)(nnls_columns)
-        _compiled.append(numba.njit(**options)(nnls_rows))
+    _compile()
     weights = np.zeros(usable.shape)
     residuals = np.zeros(len(usable))
     _compiled[0](
@@ -195,3 +232,32 @@ def solve_rows(
         residuals,
     )
     return weights, residuals
+
+
+def solve_shared_rows(
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    friction: NDArray[np.float64],
+    com: NDArray[np.float64],
+    targets: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """The weights ``(r, n)``, residual distances ``(r,)`` and usable masks ``(r, n)`` of :func:`shared_rows`
+    (``points``, ``normals`` ``(n, 3)``, ``friction`` ``(n,)``, infinite for no limit; ``com``, ``targets``
+    ``(r, 3)``), by its compiled form."""
+    _compile()
+    bounded = np.isfinite(friction)
+    weights = np.zeros((len(com), len(points)))
+    residuals = np.zeros(len(com))
+    usable = np.zeros(weights.shape, dtype=np.bool_)
+    _compiled[1](
+        np.ascontiguousarray(points, dtype=float),
+        np.ascontiguousarray(normals, dtype=float),
+        np.where(bounded, friction, 0.0),
+        ~bounded,
+        np.ascontiguousarray(com, dtype=float),
+        np.ascontiguousarray(targets, dtype=float),
+        weights,
+        residuals,
+        usable,
+    )
+    return weights, residuals, usable

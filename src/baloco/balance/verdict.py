@@ -22,6 +22,7 @@ Each failing condition becomes one sentence of ``task.reasons``, with its times.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -31,7 +32,7 @@ from numpy.typing import NDArray
 from ..model import ComLimits, Scenario
 from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajectory, Verdict
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
-from .criterion import TOLERANCE_RATIO, cone_residuals
+from .criterion import TOLERANCE_RATIO, contact_set_residuals
 from .keys import times_text
 from .limits import check_limits
 from .placement import placement
@@ -127,23 +128,27 @@ def check_stop(
     """
     if tolerance is None:
         tolerance = TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
+    key = (tolerance, float(trajectory.t[-1]), trajectory.com[-1].tobytes(), trajectory.com_velocity[-1].tobytes())
+    known = _STOP_REPORTS.get(id(stop))
+    if known is not None and known[0]() is stop and known[1]() is scenario and known[2] == key:
+        return known[3]
+    report = _stop_report(scenario, trajectory, stop, tolerance)
+    _STOP_REPORTS[id(stop)] = (weakref.ref(stop), weakref.ref(scenario), key, report)
+    weakref.finalize(stop, _STOP_REPORTS.pop, id(stop), None)
+    return report
+
+
+# The last report of each continuation (by identity), for the same scenario, plan end and tolerance: the
+# certificate's search checks the continuation it keeps, and the verdict checks it again on the same data.
+_STOP_REPORTS: dict[int, tuple[weakref.ref[StopRows], weakref.ref[Scenario], tuple[Any, ...], StopReport]] = {}
+
+
+def _stop_report(scenario: Scenario, trajectory: Trajectory, stop: StopRows, tolerance: float) -> StopReport:
     contacts = scenario.contact_sets[-1]
     x, v, a = stop.com, stop.com_velocity, stop.com_acceleration
     positions, accelerations = np.vstack([x, x[-1:]]), np.vstack([a, np.zeros((1, 3))])  # the last also at rest
-    rows = len(positions)
-
-    def tiled(values: NDArray[Any]) -> NDArray[Any]:
-        return np.broadcast_to(values, (rows, *values.shape))
-
-    residuals = cone_residuals(
-        tiled(contacts.points),
-        tiled(contacts.normals),
-        tiled(contacts.friction),
-        positions,
-        scenario.mass * (scenario.gravity[None, :] - accelerations),
-        tiled(contacts.force_limits),
-        tiled(contacts.grasp),
-    )[0]
+    demand = scenario.mass * (scenario.gravity[None, :] - accelerations)
+    residuals = contact_set_residuals(contacts, positions, demand)[0]
     steps = np.diff(stop.t)
     increasing = bool(np.all(steps > 0))
     start_error = max(
