@@ -6,6 +6,7 @@ differences): a method of one line, so that every verdict it gets is the library
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -19,8 +20,8 @@ from baloco.balance import check_balance
 from baloco.cli import EXIT_NOT_BALANCED, EXIT_OK, main
 from baloco.control import mpc
 from baloco.control.plant import State
-from baloco.exceptions import UnsupportedError
-from baloco.methods import METHODS, Formulation, Method, WarmStart, registered
+from baloco.exceptions import OptionError, UnsupportedError
+from baloco.methods import METHODS, Formulation, Method, WarmStart, prepare, registered
 from baloco.methods.aqp import AqpProblem, build
 from baloco.model import ComLimits, Scenario, parse_scenario
 from baloco.trajectory import Discretization, Iteration, SolverHistory, Termination, Trajectory
@@ -140,3 +141,27 @@ def test_the_cli_solves_and_runs_the_toy(toy: Method[ToyOptions, AqpProblem], tm
     sway = tmp_path / "sway.json"
     assert main(["mpc", str(sway), "--method", "toy", "--horizon", "0.8", "--quiet", "--out", str(closed)]) == EXIT_OK
     assert json.loads(closed.read_text(encoding="utf-8"))["closed_loop"]["method"] == "toy"
+
+
+def test_kernels_load_once_before_any_clock() -> None:
+    """A method's kernels are loaded once per process, before its first run (so outside every timed solve and
+    every controller period); a second prepare takes no time and an unknown method is refused."""
+    calls: list[str] = []
+
+    def kernels() -> None:
+        calls.append("kernels")
+
+    def counted_run(problem: AqpProblem, options: ToyOptions, warm: WarmStart) -> Trajectory:
+        calls.append("run")
+        return toy_run(problem, options, warm)
+
+    method = dataclasses.replace(TOY, name="toy-kernels", run=counted_run, kernels=kernels)
+    with registered(method):
+        mpc.Controller(parse_scenario(SWAY), mpc.MpcOptions(method="toy-kernels"))
+        assert calls == ["kernels"]
+        baloco.solve(parse_scenario(SWAY), method="toy-kernels")
+        baloco.solve(parse_scenario(SWAY), method="toy-kernels")
+        assert calls == ["kernels", "run", "run"]
+        assert prepare("toy-kernels") == 0.0
+    with pytest.raises(OptionError):
+        prepare("toy-kernels")

@@ -217,6 +217,12 @@ def _compile() -> None:
     _compiled.extend([nnls_rows, numba.njit(**options)(shared_rows)])
 
 
+def load_kernels() -> None:
+    """Compile the check's kernels (or load them from numba's disk cache) now, by one call of each on a row."""
+    solve_rows(np.ones((1, 1, 3)), np.ones((1, 1), dtype=np.bool_), np.ones((1, 3)))
+    solve_shared_rows(np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]), np.ones(1), np.ones((1, 3)), np.ones((1, 3)))
+
+
 def solve_rows(
     generators: NDArray[np.float64], usable: NDArray[np.bool_], targets: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -50,7 +50,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import BalocoError, OptionError, UnsupportedError
-from ..methods import COLD, DEFAULT_METHOD, METHODS, Method, WarmStart, WindowRequest, get, solve
+from ..methods import COLD, DEFAULT_METHOD, METHODS, Method, WarmStart, WindowRequest, get, prepare, solve
 from ..model import TIME_EPS, Scenario
 from ..model.positions import ContactPositions
 from ..model.timing import earlier_step, earlier_touch_downs, next_steps
@@ -217,6 +217,8 @@ class Controller:
         chosen: The latest chosen position of each region phase,
             ``{(contact, listed phase index): position [m]}``.
         started: The region phases fixed so far.
+        load_seconds: Wall time spent loading (or compiling) the method's kernels before the first period [s],
+            0 when this process had loaded them (:func:`~baloco.methods.registry.prepare`); no period includes it.
     """
 
     def __init__(self, scenario: Scenario, options: MpcOptions | None = None) -> None:
@@ -228,6 +230,7 @@ class Controller:
         self.started: set[tuple[str, int]] = set()
         self._solve_seconds = 0.0
         o = self.options
+        self.load_seconds = prepare(o.method) if o.method in METHODS else 0.0
         self.feedback = Feedback(
             scenario.dt, scenario.gravity, o.sensor_noise, o.process_noise, o.innovation_gate, o.mass_adaptation
         )

@@ -14,7 +14,7 @@ from ..model import ComLimits, Scenario
 from ..model.com_limits import check_com_limits
 from ..trajectory import Discretization, SolverHistory, Termination, Trajectory
 from ..trajectory.integrator import integrate
-from .registry import DEFAULT_METHOD, get
+from .registry import DEFAULT_METHOD, get, prepare
 from .terminal import terminal as certificate
 from .warm import COLD, WarmStart
 
@@ -42,7 +42,8 @@ def solve(
     ``solver_failed`` and the reason in ``message``; so does a scenario whose task cannot be done
     (:attr:`~baloco.model.Scenario.infeasibility`), for which nothing is planned (:func:`unplanned`). On a
     scenario with regions the trajectory records where the method made each region phase
-    (``contact_positions``); the certificate and the check use them.
+    (``contact_positions``); the certificate and the check use them. The compiled kernels are loaded first
+    (:func:`~baloco.methods.registry.prepare`, once per process), outside the method's ``solve_seconds``.
 
     Raises:
         OptionError: for an unknown method or option, or a bad option value.
@@ -50,6 +51,7 @@ def solve(
         UnsupportedError: when the method cannot plan a feature of the scenario.
     """
     chosen = get(method)
+    prepare(method)
     check_com_limits(limits)
     if not chosen.force_limits and scenario.stacked_contacts.has_force_bounds:
         raise UnsupportedError(

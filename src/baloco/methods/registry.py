@@ -19,6 +19,7 @@ honours force limits, how it starts from a previous window's plan
 from __future__ import annotations
 
 import dataclasses
+import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -81,6 +82,10 @@ def cold(_previous: Trajectory) -> WarmStart:
     return COLD
 
 
+def no_kernels() -> None:
+    """No compiled kernels of its own."""
+
+
 def no_window_options(_request: WindowRequest) -> dict[str, Any]:
     """No window options: the method plans a controller's window as any scenario."""
     return {}
@@ -104,6 +109,7 @@ class Method(Generic[OptionsT, ProblemT]):
             scenario with them otherwise.
         warm_start: Its start from a previous control window's plan, shifted by one period.
         window_options: The options it takes to honour a controller's :class:`WindowRequest`.
+        kernels: Loads (or compiles) its compiled kernels; :func:`prepare` calls it once per process.
     """
 
     name: str
@@ -116,6 +122,7 @@ class Method(Generic[OptionsT, ProblemT]):
     force_limits: bool = False
     warm_start: Callable[[Trajectory], WarmStart] = cold
     window_options: Callable[[WindowRequest], Mapping[str, Any]] = no_window_options
+    kernels: Callable[[], None] = no_kernels
 
     def option_names(self) -> list[str]:
         """Its option names, sorted."""
@@ -154,6 +161,7 @@ def register(method: Method[Any, Any]) -> Method[Any, Any]:
 def unregister(name: str) -> None:
     """Remove the method called ``name`` from :data:`METHODS` (nothing when there is none)."""
     METHODS.pop(name, None)
+    _PREPARED.discard(name)
 
 
 @contextmanager
@@ -178,6 +186,31 @@ def parse_options(method: Method[OptionsT, Any], options: Mapping[str, Any]) -> 
         if name not in valid:
             raise OptionError(name, f"unknown option of method {method.name}; expected one of {', '.join(valid)}")
     return method.options(**options)
+
+
+_PREPARED: set[str] = set()
+
+
+def prepare(method: str) -> float:
+    """Load the compiled kernels of ``method`` and of the independent check (from numba's disk cache, or compile
+    them), once per process: the seconds it took, 0 when done before.
+
+    :func:`baloco.methods.solve` calls it before the method's clock starts and a controller before its first
+    period, so that neither a ``solve_seconds`` nor a period's time includes loading or compiling.
+
+    Raises:
+        OptionError: when no method is called ``method``.
+    """
+    chosen = get(method)
+    if method in _PREPARED:
+        return 0.0
+    from ..balance.lawson import load_kernels  # here: numba is imported only when a method first runs
+
+    start = time.perf_counter()
+    load_kernels()
+    chosen.kernels()
+    _PREPARED.add(method)
+    return time.perf_counter() - start
 
 
 def get(method: str) -> Method[Any, Any]:

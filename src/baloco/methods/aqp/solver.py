@@ -236,4 +236,5 @@ METHOD: Method[AqpOptions, AqpProblem] = Method(
     force_limits=True,
     warm_start=warm_start,
     window_options=window_options,
+    kernels=load_kernels,
 )

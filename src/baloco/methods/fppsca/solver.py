@@ -249,6 +249,14 @@ def warm_start(previous: Trajectory) -> WarmStart:
     )
 
 
+def load_kernels() -> None:
+    """Compile (or load from numba's disk cache) the kernels of an ordinary solve, by solving ``fpp-walk``:
+    between them its subproblems call every kernel of a solve without grasps, force limits or regions."""
+    from ...model import load_scenario
+
+    run(build(load_scenario("fpp-walk"), None), FppscaOptions())
+
+
 def window_options(request: WindowRequest) -> dict[str, float]:
     """The least CoM height above the supports the controller asks for (``min_height``)."""
     return {"min_height": request.min_height} if request.min_height > 0 else {}
@@ -265,4 +273,5 @@ METHOD: Method[FppscaOptions, FppscaProblem] = Method(
     force_limits=True,
     warm_start=warm_start,
     window_options=window_options,
+    kernels=load_kernels,
 )
