@@ -3,14 +3,17 @@
 - the default ``baloco.solve`` call (certificate and contact warnings included) and the method alone
   (``terminal=False``) beside it, interleaved with IPOPT head-on on the same problem, at K = 45 (the paper's
   walks) and K = 1995 (a long walk), for both methods;
+- the capturability certificate alone (its search and its check), to give its share of the default call;
 - the closed loop's per-period time (median, p99 by linear interpolation, max; the first period included)
-  for both methods on the undisturbed walk;
+  for both methods on the undisturbed walk, each in a fresh interpreter (its kernels loaded before the first
+  period, the time that takes reported apart);
 - start-up as whole processes: ``import baloco`` (``-X importtime``), ``baloco --help`` and ``baloco solve
   walk`` (its plan written to a temporary folder), each a fresh interpreter.
 """
 
 from __future__ import annotations
 
+import json
 import statistics
 import subprocess
 import sys
@@ -24,7 +27,8 @@ from typing import Any
 import numpy as np
 
 from ... import solve
-from ...control import mpc
+from ...methods import get
+from ...methods.terminal import terminal
 from ...model import Scenario, load_scenario, long_walk
 from .timing import FPPSCA_SUBPROBLEMS, Budget, casadi_available, interleaved
 
@@ -55,6 +59,7 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
         calls: list[Callable[[], Any]] = [
             partial(solve, scenario, method=method),
             partial(solve, scenario, method=method, terminal=False),
+            partial(terminal, scenario, get(method).plan(scenario)),
         ]
         if missing is None:
             from .baselines import head_on
@@ -70,24 +75,26 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
             default_min_seconds=min(times[0]),
             method_seconds=statistics.median(times[1]),
             method_min_seconds=min(times[1]),
-            # From the minima: on a shared machine a call of a few ms is often preempted, and a median of
-            # a difference of two such calls can even turn negative; the least time is the call's own cost.
-            certificate_share=1.0 - min(times[1]) / min(times[0]),
+            certificate_seconds=statistics.median(times[2]),
+            certificate_min_seconds=min(times[2]),
+            # From the minima: on a shared machine a call of a few ms is often preempted; the least time is
+            # the call's own cost. The verdict's second check of the certificate reuses the search's report.
+            certificate_share=min(times[2]) / min(times[0]),
             status=default.status.value,
             task_done=default.task.done,
             capturable=default.terminal.capturable if default.terminal is not None else None,
             subproblems=len(alone.solver.iterations),
         )
         if missing is None:
-            ipopt = results[2]
+            ipopt = results[3]
             row.update(
-                ipopt_seconds=statistics.median(times[2]),
+                ipopt_seconds=statistics.median(times[3]),
                 ipopt_iterations=ipopt.iterations,
                 ipopt_status=ipopt.status,
-                ipopt_min_seconds=min(times[2]),
-                ratio_default=statistics.median(times[2]) / row["default_seconds"],
-                ratio_method=statistics.median(times[2]) / row["method_seconds"],
-                ratio_default_minima=min(times[2]) / row["default_min_seconds"],
+                ipopt_min_seconds=min(times[3]),
+                ratio_default=statistics.median(times[3]) / row["default_seconds"],
+                ratio_method=statistics.median(times[3]) / row["method_seconds"],
+                ratio_default_minima=min(times[3]) / row["default_min_seconds"],
             )
         else:
             row["ipopt_status"] = missing
@@ -95,15 +102,37 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
     return rows
 
 
+CLOSED_LOOP_RUN = """
+import json, sys, time
+import numpy as np
+from baloco.control import mpc
+from baloco.methods import prepare
+from baloco.model import load_scenario
+method, name, horizon = sys.argv[1], sys.argv[2], float(sys.argv[3])
+load = prepare(method)  # what the controller does before its first period, timed here to report it apart
+closed = mpc.run(load_scenario(name), mpc.MpcOptions(method=method, horizon=horizon))
+print(json.dumps({"load_seconds": load, "seconds": list(map(float, closed.solve_seconds)),
+                  "subproblems": list(map(int, closed.subproblems)), "fell": bool(closed.fell)}))
+"""
+
+
 def bench_closed_loops(progress: Callable[[str], None]) -> list[dict[str, Any]]:
-    """Wall time per control period of both methods in closed loop (undisturbed walk, H = 1.6 s, dt = 0.1 s)."""
+    """Wall time per control period of both methods in closed loop (undisturbed walk, H = 1.6 s, dt = 0.1 s),
+    each run in a fresh interpreter: its first period is a fresh process's."""
     name, horizon = CLOSED_LOOP
     scenario = load_scenario(name)
     rows = []
     for method in ("aqp", "fppsca"):
-        progress(f"bench: {method} closed loop on {name}, H = {horizon} s")
-        closed = mpc.run(scenario, mpc.MpcOptions(method=method, horizon=horizon))
-        seconds = np.asarray(closed.solve_seconds)
+        progress(f"bench: {method} closed loop on {name}, H = {horizon} s, in a fresh interpreter")
+        done = subprocess.run(
+            [sys.executable, "-c", CLOSED_LOOP_RUN, method, name, str(horizon)],
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=1800,
+        )
+        run = json.loads(done.stdout.strip().splitlines()[-1])
+        seconds = np.asarray(run["seconds"])
         rows.append(
             {
                 "method": method,
@@ -111,13 +140,14 @@ def bench_closed_loops(progress: Callable[[str], None]) -> list[dict[str, Any]]:
                 "horizon": horizon,
                 "control_period": scenario.dt,
                 "periods": len(seconds),
-                "fell": closed.fell,
+                "fell": run["fell"],
+                "load_seconds": run["load_seconds"],
                 "first_seconds": float(seconds[0]),
                 "median_seconds": float(np.median(seconds)),
                 "p99_seconds": float(np.percentile(seconds, 99)),
                 "max_seconds": float(np.max(seconds)),
-                "subproblems_median": float(np.median(closed.subproblems)),
-                "subproblems_max": int(np.max(closed.subproblems)),
+                "subproblems_median": float(np.median(run["subproblems"])),
+                "subproblems_max": int(np.max(run["subproblems"])),
             }
         )
     return rows

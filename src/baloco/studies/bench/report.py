@@ -45,9 +45,9 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
             100 * walk["certificate_share"],
             15.0,
             False,
-            f"from the minima: default {_ms(walk['default_min_seconds'])} ms, terminal=False "
-            f"{_ms(walk['method_min_seconds'])} ms (medians {_ms(walk['default_seconds'])}, "
-            f"{_ms(walk['method_seconds'])} ms)",
+            f"from the minima: certificate (search and check) {_ms(walk['certificate_min_seconds'])} ms, default "
+            f"call {_ms(walk['default_min_seconds'])} ms (medians {_ms(walk['certificate_seconds'])}, "
+            f"{_ms(walk['default_seconds'])} ms)",
         )
     for loop in headline.get("closed_loops", []):
         add(
@@ -56,9 +56,10 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
             loop["p99_seconds"] * 1e3,
             10.0,
             False,
-            f"first {_ms(loop['first_seconds'], 1)} ms, median {_ms(loop['median_seconds'], 1)} ms, max "
-            f"{_ms(loop['max_seconds'], 1)} ms over {loop['periods']} periods; subproblems per window: median "
-            f"{loop['subproblems_median']:g}, max {loop['subproblems_max']}",
+            f"a fresh interpreter: first {_ms(loop['first_seconds'], 1)} ms, median "
+            f"{_ms(loop['median_seconds'], 1)} ms, max {_ms(loop['max_seconds'], 1)} ms over {loop['periods']} "
+            f"periods (kernels loaded before the first period in {loop.get('load_seconds', 0.0):.2f} s); "
+            f"subproblems per window: median {loop['subproblems_median']:g}, max {loop['subproblems_max']}",
         )
     startup = headline.get("startup")
     if startup is not None:
@@ -285,16 +286,25 @@ def headline_markdown(headline: dict[str, Any]) -> list[str]:
             f"{_fmt(r.get('ratio_method'), '.1f')}x | {_fmt(r.get('ratio_default_minima'), '.1f')}x | {r['status']} | "
             f"{r['task_done']} |"
         )
+    lines += [""] + [
+        f"- {r['method']} on {r['scenario']} (K = {r['K']}): the capturability certificate (its search and its "
+        f"check) {_ms(r['certificate_min_seconds'])} ms, {100 * r['certificate_share']:.0f} % of the default call "
+        f"(minima; medians {_ms(r['certificate_seconds'])} and {_ms(r['default_seconds'])} ms)"
+        for r in headline.get("default_calls", [])
+        if "certificate_share" in r
+    ]
     lines += [
         "",
-        "| closed loop | periods | first [ms] | median [ms] | p99 [ms] | max [ms] | subproblems (median, max) |",
-        "|---|---|---|---|---|---|---|",
+        "| closed loop, fresh interpreter | periods | kernels loaded before the first period [s] | first [ms] | "
+        "median [ms] | p99, first included [ms] | max [ms] | subproblems (median, max) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in headline.get("closed_loops", []):
         lines.append(
             f"| {r['method']} on {r['scenario']}, H = {r['horizon']} s | {r['periods']} | "
-            f"{_ms(r['first_seconds'], 1)} | {_ms(r['median_seconds'], 1)} | {_ms(r['p99_seconds'], 1)} | "
-            f"{_ms(r['max_seconds'], 1)} | {r['subproblems_median']:g}, {r['subproblems_max']} |"
+            f"{r.get('load_seconds', 0.0):.2f} | {_ms(r['first_seconds'], 1)} | {_ms(r['median_seconds'], 1)} | "
+            f"{_ms(r['p99_seconds'], 1)} | {_ms(r['max_seconds'], 1)} | {r['subproblems_median']:g}, "
+            f"{r['subproblems_max']} |"
         )
     s = headline.get("startup")
     if s is not None:
