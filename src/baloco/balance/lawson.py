@@ -186,8 +186,11 @@ def shared_rows(
     friction coefficients, 0 where ``unbounded``). Fills ``weights`` ``(r, n)``, ``residuals`` ``(r,)`` and
     ``usable`` ``(r, n)``."""
     rows, n = usable.shape
-    generators = np.zeros((1, n, 3))
+    columns = np.zeros(n, dtype=np.int64)
+    matrix = np.zeros((3, n))
+    solution = np.zeros(n)
     for i in range(rows):
+        m = 0
         for j in range(n):
             o0, o1, o2 = com[i, 0] - points[j, 0], com[i, 1] - points[j, 1], com[i, 2] - points[j, 2]
             n0, n1, n2 = normals[j, 0], normals[j, 1], normals[j, 2]
@@ -195,8 +198,14 @@ def shared_rows(
             t0, t1, t2 = o0 - normal_part * n0, o1 - normal_part * n1, o2 - normal_part * n2
             tangential = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
             usable[i, j] = normal_part > 0 and (tangential <= limits[j] * normal_part or unbounded[j])
-            generators[0, j, 0], generators[0, j, 1], generators[0, j, 2] = o0, o1, o2
-        nnls_rows(generators, usable[i : i + 1], targets[i : i + 1], weights[i : i + 1], residuals[i : i + 1])
+            if usable[i, j]:  # the usable generators, in order, as nnls_rows gathers them
+                columns[m] = j
+                matrix[0, m], matrix[1, m], matrix[2, m] = o0, o1, o2
+                m += 1
+        solution[:m] = 0.0
+        residuals[i] = nnls_columns(matrix[:, :m], targets[i], solution[:m])
+        for k in range(m):
+            weights[i, columns[k]] = solution[k]
 
 
 _compiled: list[Callable[..., Any]] = []

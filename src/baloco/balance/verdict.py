@@ -108,11 +108,20 @@ def _segment_distance(
 ) -> NDArray[np.float64]:
     """Distance of each row of ``change`` to the segment from ``first`` to ``second`` (rows), ``(n,)``."""
     span = second - first
-    length = np.sum(span * span, axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(length > 0, np.sum((change - first) * span, axis=1) / length, 0.0)
-    closest = first + np.clip(s, 0.0, 1.0)[:, None] * span
-    return np.asarray(np.linalg.norm(change - closest, axis=1))
+    length = _row_dots(span, span)
+    along = _row_dots(change - first, span)
+    positive = length > 0
+    s = np.zeros(len(length))
+    np.divide(along, length, out=s, where=positive)
+    closest = first + np.minimum(np.maximum(s, 0.0), 1.0)[:, None] * span
+    gap = change - closest
+    return np.asarray(np.sqrt(_row_dots(gap, gap)))
+
+
+def _row_dots(first: NDArray[np.float64], second: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Dot products of the rows of two ``(n, 3)`` arrays, summed left to right as ``np.sum(..., axis=1)`` does."""
+    product = first * second
+    return np.asarray(product[:, 0] + product[:, 1] + product[:, 2])
 
 
 def check_stop(

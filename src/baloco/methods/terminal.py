@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -64,8 +65,7 @@ def rest_position(
     if contacts.is_flight:
         return None
     tolerance = REST_RESIDUAL * TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
-    down = scenario.gravity / np.linalg.norm(scenario.gravity)
-    basis = tangent_bases(-down)
+    down, basis = _across_gravity(tuple(scenario.gravity.tolist()))
     planar = contacts.points @ basis.T
     height = float((contacts.points.mean(axis=0) - start) @ down)
     across = velocity - (velocity @ down) * down
@@ -81,6 +81,17 @@ def rest_position(
         if residual <= tolerance:
             return np.asarray(candidate)
     return None
+
+
+@lru_cache(maxsize=16)
+def _across_gravity(gravity: tuple[float, ...]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The unit vector along ``gravity`` and a basis ``(2, 3)`` of the plane across it (read-only, shared)."""
+    vector = np.array(gravity)
+    down = vector / np.linalg.norm(vector)
+    basis = tangent_bases(-down)
+    down.setflags(write=False)
+    basis.setflags(write=False)
+    return down, basis
 
 
 def stop_scenario(scenario: Scenario, plan: Trajectory, rest: NDArray[np.float64], duration: float) -> Scenario:
@@ -124,12 +135,22 @@ def polynomial_rows(
     duration = steps * dt
     gap = rest - start - velocity * duration
     b, c, d = _QUARTIC @ np.vstack([gap, -velocity * duration, np.zeros(3)])  # (3,) each
-    s = (np.arange(steps + 1) / steps)[:, None]
-    com = start + velocity * (s * duration) + b * s**2 + c * s**3 + d * s**4
-    speed = velocity + (2 * b * s + 3 * c * s**2 + 4 * d * s**3) / duration
-    acceleration = (2 * b + 6 * c * s + 12 * d * s**2) / duration**2
+    s, s2, s3, s4 = _powers(steps)
+    com = start + velocity * (s * duration) + b * s2 + c * s3 + d * s4
+    speed = velocity + (2 * b * s + 3 * c * s2 + 4 * d * s3) / duration
+    acceleration = (2 * b + 6 * c * s + 12 * d * s2) / duration**2
     com[-1], speed[-1], acceleration[-1] = rest, 0.0, 0.0
     return StopRows(t0 + dt * np.arange(steps + 1), com, speed, acceleration)
+
+
+@lru_cache(maxsize=64)
+def _powers(steps: int) -> tuple[NDArray[np.float64], ...]:
+    """s = i / steps (i = 0..steps) as a column and its powers 2 to 4 (read-only, shared)."""
+    s = (np.arange(steps + 1) / steps)[:, None]
+    out = (s, s**2, s**3, s**4)
+    for power in out:
+        power.setflags(write=False)
+    return out
 
 
 def _rows(stop: Trajectory, t0: float) -> StopRows:
