@@ -15,7 +15,7 @@ from ..model.com_limits import check_com_limits
 from ..trajectory import Discretization, SolverHistory, Termination, Trajectory
 from ..trajectory.integrator import integrate
 from .margin import on_real_contacts
-from .registry import DEFAULT_METHOD, get
+from .registry import DEFAULT_METHOD, get, prepare
 from .terminal import terminal as certificate
 from .warm import COLD, WarmStart
 
@@ -46,6 +46,8 @@ def solve(
     (``contact_positions``); the certificate and the check use them. With a balance margin
     (:attr:`~baloco.model.Scenario.margin`) the method plans on the margin contacts and its forces are
     written on the real ones (:func:`~baloco.methods.margin.on_real_contacts`), which the check judges.
+    The compiled kernels are loaded first (:func:`~baloco.methods.registry.prepare`, once per process),
+    outside the method's ``solve_seconds``.
 
     Raises:
         OptionError: for an unknown method or option, or a bad option value.
@@ -53,6 +55,7 @@ def solve(
         UnsupportedError: when the method cannot plan a feature of the scenario.
     """
     chosen = get(method)
+    prepare(method)
     check_com_limits(limits)
     if not chosen.force_limits and scenario.stacked_contacts.has_force_bounds:
         raise UnsupportedError(
