@@ -122,6 +122,9 @@ def scenario_mapping(scenario: Scenario, folder: str | Path = ".") -> dict[str, 
         }
     w = scenario.weights
     data["weights"] = {"tracking": w.tracking, "jerk": w.jerk, "slack": w.slack}
+    margin = scenario.balance_margin
+    if margin is not None:
+        data["balance"] = {"margin": {"cop": margin.cop, "friction_angle": margin.friction_angle}}
     data["contacts"] = [_contact(c) for c in scenario.contacts]
     if scenario.terrain:  # only when given: a 0.2 reader refuses the key, and no terrain is its meaning
         data["terrain"] = [_solid(solid) for solid in scenario.terrain]
