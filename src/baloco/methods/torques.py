@@ -51,21 +51,22 @@ def limited_multipliers(samples: Sequence[LimitedSample], method: str) -> list[N
     Raises:
         SolverError: when Clarabel does not solve it.
     """
-    blocks_eq, blocks_in, rhs_eq, rhs_in = [], [], [], []
-    sizes = []
+    eq, ineq, rhs_eq, rhs_in, sizes = [], [], [], [], []
+    column = row_eq = row_in = 0
     for s in samples:
         m = s.generators.shape[1]
         sizes.append(m)
-        blocks_eq.append(sp.hstack([sp.csc_matrix(s.generators), -sp.identity(3)]))
+        eq.append(_entries(np.hstack([s.generators, -np.eye(3)]), row_eq, column))
         rhs_eq.append(s.demand)
         finite_low, finite_high = np.isfinite(s.low), np.isfinite(s.high)
         eye = np.eye(m)
         rows = np.vstack([s.torque, -s.torque, -eye[finite_low], eye[finite_high]])
-        blocks_in.append(sp.hstack([sp.csc_matrix(rows), sp.csc_matrix((len(rows), 3))]))
+        ineq.append(_entries(rows, row_in, column))
         rhs_in.append(np.concatenate([s.limits, s.limits, -s.low[finite_low], s.high[finite_high]]))
-    zero = sp.block_diag(blocks_eq, format="csc")
-    inequalities = sp.block_diag(blocks_in, format="csc")
-    total = zero.shape[1]
+        column, row_eq, row_in = column + m + 3, row_eq + 3, row_in + len(rows)
+    total = column
+    zero = _matrix(eq, row_eq, total)
+    inequalities = _matrix(ineq, row_in, total)
     residual = np.concatenate([np.concatenate([np.zeros(m), np.ones(3)]) for m in sizes])
     hessian = sp.diags(2.0 * residual, format="csc")
     solution = conic.solve_clarabel(
@@ -85,3 +86,19 @@ def limited_multipliers(samples: Sequence[LimitedSample], method: str) -> list[N
         out.append(alpha)
         start += m + 3
     return out
+
+
+def _entries(
+    block: NDArray[np.float64], row: int, column: int
+) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]]:
+    """The nonzero entries of a dense ``block`` placed at (``row``, ``column``)."""
+    rows, cols = np.nonzero(block)
+    return rows + row, cols + column, block[rows, cols]
+
+
+def _matrix(
+    entries: list[tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]]], rows: int, columns: int
+) -> sp.csc_matrix:
+    """The sparse matrix of placed ``entries``."""
+    r, c, v = (np.concatenate(part) for part in zip(*entries, strict=True))
+    return sp.csc_matrix((v, (r, c)), shape=(rows, columns))

@@ -24,38 +24,67 @@ from ...model import ContactSet, TorqueConstraint, TorqueLimits
 from ..torques import LimitedSample, limited_multipliers
 
 
+def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Cross products along the last axis (numpy's np.cross costs more than the arithmetic on small arrays)."""
+    return np.stack(
+        [
+            a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+            a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+            a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0],
+        ],
+        axis=-1,
+    )
+
+
 @dataclass(frozen=True)
 class AqpTorques:
-    """The torque rows of every acceleration row i = 0..K-1, with the padded points each owns.
+    """The torque rows of every acceleration row i = 0..K-1, stacked, with the padded points each owns.
 
     Attributes:
         constraints: Row i's :class:`~baloco.model.TorqueConstraint`.
-        members: Row i's ``(r, n)`` mask over the padded points of :class:`~.problem.AqpProblem`.
+        sample: The acceleration row of each stacked torque row ``(R,)``.
+        points: Its joint's point ``(R, 3)`` [m]; ``axes`` its axis ``(R, 3)``; ``limits`` its limit ``(R,)``.
+        members: Its contact's points among the row's padded points ``(R, n)``.
     """
 
     constraints: tuple[TorqueConstraint, ...]
-    members: tuple[NDArray[np.bool_], ...]
+    sample: NDArray[np.intp]
+    points: NDArray[np.float64]
+    axes: NDArray[np.float64]
+    limits: NDArray[np.float64]
+    members: NDArray[np.bool_]
 
     @classmethod
     def of(cls, limits: TorqueLimits, sets: tuple[ContactSet, ...], width: int) -> AqpTorques:
         """The rows of ``limits`` on the acceleration rows of contact ``sets``, padded to ``width`` points."""
+        chosen = limits.samples[: len(sets)]
         members = []
-        for constraint, contacts in zip(limits.samples, sets, strict=False):
+        for constraint, contacts in zip(chosen, sets, strict=True):
             own = np.zeros((constraint.num_rows, width), dtype=bool)
             own[:, : contacts.size] = constraint.members(contacts)
             members.append(own)
-        return cls(limits.samples[: len(sets)], tuple(members))
+        sample = np.repeat(np.arange(len(chosen), dtype=np.intp), [c.num_rows for c in chosen])
+        return cls(
+            chosen,
+            sample,
+            np.vstack([c.points for c in chosen]),
+            np.vstack([c.axes for c in chosen]),
+            np.concatenate([c.limits for c in chosen]),
+            np.vstack(members),
+        )
+
+    def coefficients(self, points: NDArray[np.float64], com: NDArray[np.float64]) -> NDArray[np.float64]:
+        """T ``(R, n)`` of every stacked row: e . ((c_k - p) x (x_i - p)) on its contact's points, 0 elsewhere."""
+        arm = points[self.sample] - self.points[:, None, :]
+        lever = _cross(arm, (com[self.sample] - self.points)[:, None, :])
+        return np.asarray(np.einsum("rd,rkd->rk", self.axes, lever) * self.members)
 
     def ratios(self, points: NDArray[np.float64], com: NDArray[np.float64], alpha: NDArray[np.float64]) -> list[float]:
         """Per row i, the largest |e . tau| / L of multipliers ``alpha`` ``(K, n)`` at CoM ``com`` (0 for none)."""
-        out = []
-        for i, (c, own) in enumerate(zip(self.constraints, self.members, strict=True)):
-            if not c.num_rows:
-                out.append(0.0)
-                continue
-            tau = c.coefficients(points[i], own, com[i]) @ alpha[i]
-            out.append(float(np.max(np.abs(tau) / c.limits)))
-        return out
+        tau = np.einsum("rk,rk->r", self.coefficients(points, com), alpha[self.sample])
+        out = np.zeros(len(self.constraints))
+        np.maximum.at(out, self.sample, np.abs(tau) / self.limits)
+        return [float(v) for v in out]
 
     def within(
         self, points: NDArray[np.float64], com: NDArray[np.float64], alpha: NDArray[np.float64], margin: float
@@ -81,16 +110,16 @@ class AqpTorques:
         if not over:
             return alpha
         low, high = bounds
+        coefficients = self.coefficients(points, com)
         samples = []
         for i in over:
-            c, columns = self.constraints[i], np.flatnonzero(mask[i])
-            torque = c.coefficients(points[i], self.members[i], com[i])[:, columns]
+            mine, columns = self.sample == i, np.flatnonzero(mask[i])
             samples.append(
                 LimitedSample(
                     (points[i, columns] - com[i]).T,
                     demand[i],
-                    torque,
-                    c.limits * (1.0 - margin),
+                    coefficients[mine][:, columns],
+                    self.limits[mine] * (1.0 - margin),
                     low[i, columns],
                     high[i, columns],
                 )
@@ -105,20 +134,21 @@ class AqpTorques:
         self, points: NDArray[np.float64], alpha: NDArray[np.float64], margin: float, last: int
     ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
         """The CoM step's rows a . x_i <= b on the free samples 1..``last`` for fixed ``alpha``: samples,
-        unit normals and bounds [m] (two rows per joint whose contact carries force)."""
-        samples, normals, bounds = [], [], []
-        for i in range(1, min(last, len(self.constraints) - 1) + 1):
-            c = self.constraints[i]
-            if not c.num_rows:
-                continue
-            a, b = c.com_rows(points[i], self.members[i], alpha[i])
-            size = np.linalg.norm(a, axis=1)
-            keep = size > 0
-            a, b, size, limit = a[keep], b[keep], size[keep], c.limits[keep] * (1.0 - margin)
-            unit = a / size[:, None]
-            samples.append(np.full(2 * len(a), i, dtype=np.int64))
-            normals.append(np.vstack([unit, -unit]))
-            bounds.append(np.concatenate([(limit + b) / size, (limit - b) / size]))
-        if not samples:
-            return np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0)
-        return np.concatenate(samples), np.vstack(normals), np.concatenate(bounds)
+        unit normals and bounds [m] (two rows per joint whose contact carries force). With
+        m = sum_k alpha_k (c_k - p) over the joint's contact, e . tau = a . x_i - a . p for a = e x m."""
+        free = (self.sample >= 1) & (self.sample <= last)
+        sample, p = self.sample[free], self.points[free]
+        weights = self.members[free] * alpha[sample]
+        m = np.einsum("rk,rkd->rd", weights, points[sample]) - weights.sum(axis=1)[:, None] * p
+        a = _cross(self.axes[free], m)
+        size = np.linalg.norm(a, axis=1)
+        keep = size > 0
+        a, size, sample = a[keep], size[keep], sample[keep].astype(np.int64)
+        b = np.einsum("rd,rd->r", a, p[keep])
+        limit = self.limits[free][keep] * (1.0 - margin)
+        unit = a / size[:, None]
+        return (
+            np.concatenate([sample, sample]),
+            np.vstack([unit, -unit]),
+            np.concatenate([(limit + b) / size, (limit - b) / size]),
+        )

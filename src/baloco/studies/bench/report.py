@@ -11,6 +11,7 @@ from ...files import write_file
 from .dask_scaling import scaling_markdown
 from .headline import PROCESS_REPEATS
 from .timing import FPPSCA_SUBPROBLEMS, PAPER_HARDWARE
+from .torque_limits import torque_markdown
 from .whole_body_ik import ik_markdown
 
 
@@ -234,6 +235,7 @@ def markdown(data: dict[str, Any]) -> str:
             f"{_fmt(r.get('rss_before_solve_mb'), '.1f')} | {_fmt(r.get('tracemalloc_peak_mb'), '.1f')} |"
         )
     lines += ik_markdown(data.get("whole_body_ik", {}))
+    lines += torque_markdown(data.get("torque_limits", {}))
     lines += scaling_markdown(data.get("dask_scaling", {}))
     counts = data.get("fppsca", {}).get("solver_iterations", [])
     if counts:

@@ -39,6 +39,7 @@ from .timing import (
     bench_scenarios,
     machine,
 )
+from .torque_limits import bench_torque_limits
 from .whole_body_ik import bench_whole_body_ik
 
 FORMAT = "baloco-bench/1"
@@ -76,6 +77,7 @@ def run_bench(out: str | Path = "bench", quick: bool = False, progress: Callable
     data["scaling"] = bench_scaling(budget, say, quick)
     data["memory"] = bench_memory(say, quick)
     data["whole_body_ik"] = bench_whole_body_ik(say)
+    data["torque_limits"] = bench_torque_limits(budget, say)
     data["fppsca"] = bench_fppsca(say, quick)
     data["dask_scaling"] = bench_dask_scaling(quick, say)
     data["targets"] = targets(data)
