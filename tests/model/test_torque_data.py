@@ -26,7 +26,7 @@ def ankle_rows(position: np.ndarray) -> TorqueConstraint:
     )
 
 
-@given(st.floats(-0.1, 0.1), st.floats(-0.04, 0.04), st.floats(0.4, 0.9))
+@given(st.floats(-0.08, 0.18), st.floats(-0.04, 0.04), st.floats(0.4, 0.9))
 @settings(max_examples=30, deadline=None)
 def test_a_static_com_over_an_offset_from_the_ankle_needs_the_offset_times_the_weight(
     dx: float, dy: float, height: float
