@@ -29,7 +29,7 @@ def limited_alpha_step(
     return problem.torques.alpha_step(problem.points, com[:rows], demand, mask, bounds, alpha, friction_margin, NAME)
 
 
-EXTRAPOLATION = (8.0, 4.0, 2.0)  # multiples of the last CoM step tried beyond it
+EXTRAPOLATION = (64.0, 16.0, 4.0, 2.0)  # multiples of the last CoM step tried beyond it
 
 
 def extrapolated(
@@ -45,7 +45,8 @@ def extrapolated(
     slabs, for fixed CoM the multipliers sit on them), and the alternation crawls. So the positions
     com + s (com - ``previous``) are tried for each s of :data:`EXTRAPOLATION` (every bound on the CoM alone
     kept), each with its own limited alpha step; the first with a smaller J1 than (``com``, ``alpha``) is
-    kept, else ``com`` and ``alpha``: J1 never increases.
+    kept, else ``com`` and ``alpha``: J1 never increases. The long steps first: on the Romeo built-ins they
+    save the most subproblems.
     """
     from .steps import alpha_step, feasible
 

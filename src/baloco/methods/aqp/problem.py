@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...balance import usable_mask
-from ...exceptions import OptionError, ScenarioError, UnsupportedError
+from ...exceptions import OptionError, ScenarioError
 from ...model import ComLimits, Scenario
 from ...model.sizes import MemoryModel, check_memory
 from ...model.stacked import reach_limits
@@ -122,13 +122,6 @@ class AqpProblem:
         anchors = limits.stacked_anchors(first=1, last=self.num_free)
         torques = None
         if limits.torques is not None and limits.torques.any:
-            if self.scenario.has_regions:
-                raise UnsupportedError(
-                    NAME,
-                    "torque limits with contact regions",
-                    "the joints' points would move with the region phases; fix the positions first "
-                    "(Scenario.with_positions) or plan without the torque limits",
-                )
             torques = AqpTorques.of(limits.torques, self.scenario.contact_sets[: self.num_rows], self.points.shape[1])
         return replace(
             self,

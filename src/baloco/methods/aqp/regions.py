@@ -42,6 +42,8 @@ class RegionTerms:
         reach_centers: The reach centres likewise ``(m, 3)`` [m].
         limit_owner: The region phase each linear CoM limit row is anchored to (``limit_*`` order), -1 for none.
         limit_bounds: Those rows' bounds with every region phase at its origin ``(l,)`` [m].
+        torque_owner: The region phase of each stacked torque row (:class:`~.torques.AqpTorques`), -1 for none;
+            ``torque_points`` their joints' points with every region phase at its origin ``(R, 3)`` [m].
         preferred: Each phase's preferred position p_ref as plane coordinates ``(R, 2)`` (default the inset
             centre): the position cost is ``weight`` sum_r |w_r - preferred_r|^2 = sum_r |p_r - p_ref_r|^2 times
             ``weight`` (the axes B_r are orthonormal, p_ref projected on the plane).
@@ -56,6 +58,8 @@ class RegionTerms:
     reach_centers: NDArray[np.float64]
     limit_owner: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     limit_bounds: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    torque_owner: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
+    torque_points: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
     preferred: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
     weight: float = 0.0
 
@@ -137,8 +141,12 @@ def region_terms(problem: AqpProblem) -> RegionTerms | None:
     start = terms.centres()
     valid = problem.valid[..., None]
     limit_owner = anchored_limits(problem, phases)
+    torques = problem.torques
+    torque_owner = np.zeros(0, dtype=np.intp) if torques is None else torques.owners(owner)
     return replace(
         terms,
+        torque_owner=torque_owner,
+        torque_points=np.zeros((0, 3)) if torques is None else torques.points - terms.shifts(torque_owner, start),
         points=np.where(valid, problem.points - terms.shifts(owner, start), problem.points),
         reach_centers=problem.reach_centers - terms.shifts(reach_owner, start),
         limit_owner=limit_owner,
@@ -170,6 +178,9 @@ def moved(problem: AqpProblem, terms: RegionTerms, w: NDArray[np.float64]) -> Aq
         points=points,
         reach_centers=terms.reach_centers + terms.shifts(terms.reach_owner, w),
         limit_bounds=terms.limit_bounds + limit_shifts(problem, terms, terms.limit_owner, w),
+        torques=None
+        if problem.torques is None
+        else problem.torques.at(terms.torque_points + terms.shifts(terms.torque_owner, w)),
     )
 
 

@@ -279,9 +279,9 @@ def conic_com_step(
         families.append(cone_rows.linear_rows(problem.limit_samples, problem.limit_normals, bounds))
         owners.append(np.full(len(bounds), -1, dtype=np.intp) if terms is None else terms.limit_owner)
     if problem.torques is not None:
-        samples, normals, bounds = problem.torques.com_rows(problem.points, alpha, friction_margin, n)
+        samples, normals, bounds, index = problem.torques.com_rows(problem.points, alpha, friction_margin, n)
         families.append(cone_rows.linear_rows(samples, normals, bounds - LIMIT_BUFFER))
-        owners.append(np.full(len(bounds), -1, dtype=np.intp))
+        owners.append(np.full(len(bounds), -1, dtype=np.intp) if terms is None else terms.torque_owner[index])
     # x_i's columns on the axis-major free positions u = x_1..x_{K-1}
     blocks = [sp.hstack([g3, sp.csc_matrix((3 * rows, total - 3 * n))]) for g3 in (g3, -g3)]
     for f, f_owners in zip(families, owners, strict=True):

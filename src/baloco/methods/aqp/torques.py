@@ -15,7 +15,7 @@ the ones the verdict judges.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -72,6 +72,16 @@ class AqpTorques:
             np.concatenate([c.limits for c in chosen]),
             np.vstack(members),
         )
+
+    def owners(self, owner: NDArray[np.intp]) -> NDArray[np.intp]:
+        """The region phase of each stacked row, from ``owner`` (the region phase of each padded point,
+        ``(K, n)``, -1 for none): its contact's points all move with the same phase."""
+        first = np.argmax(self.members, axis=1)
+        return np.asarray(owner[self.sample, first], dtype=np.intp)
+
+    def at(self, points: NDArray[np.float64]) -> AqpTorques:
+        """These rows with their joints' points at ``points`` ``(R, 3)`` (moved with their region phases)."""
+        return replace(self, points=points)
 
     def coefficients(self, points: NDArray[np.float64], com: NDArray[np.float64]) -> NDArray[np.float64]:
         """T ``(R, n)`` of every stacked row: e . ((c_k - p) x (x_i - p)) on its contact's points, 0 elsewhere."""
@@ -132,18 +142,19 @@ class AqpTorques:
 
     def com_rows(
         self, points: NDArray[np.float64], alpha: NDArray[np.float64], margin: float, last: int
-    ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], NDArray[np.intp]]:
         """The CoM step's rows a . x_i <= b on the free samples 1..``last`` for fixed ``alpha``: samples,
-        unit normals and bounds [m] (two rows per joint whose contact carries force). With
+        unit normals, bounds [m] and the stacked row of each (two rows per joint whose contact carries force). With
         m = sum_k alpha_k (c_k - p) over the joint's contact, e . tau = a . x_i - a . p for a = e x m."""
         free = (self.sample >= 1) & (self.sample <= last)
+        index = np.flatnonzero(free)
         sample, p = self.sample[free], self.points[free]
         weights = self.members[free] * alpha[sample]
         m = np.einsum("rk,rkd->rd", weights, points[sample]) - weights.sum(axis=1)[:, None] * p
         a = _cross(self.axes[free], m)
         size = np.linalg.norm(a, axis=1)
         keep = size > 0
-        a, size, sample = a[keep], size[keep], sample[keep].astype(np.int64)
+        a, size, sample, index = a[keep], size[keep], sample[keep].astype(np.int64), index[keep]
         b = np.einsum("rd,rd->r", a, p[keep])
         limit = self.limits[free][keep] * (1.0 - margin)
         unit = a / size[:, None]
@@ -151,4 +162,5 @@ class AqpTorques:
             np.concatenate([sample, sample]),
             np.vstack([unit, -unit]),
             np.concatenate([(limit + b) / size, (limit - b) / size]),
+            np.concatenate([index, index]),
         )
