@@ -3,12 +3,13 @@
 The same rules as a scenario file's (docs/formats.md), with the file's key
 paths in the errors, so that a scenario built in Python and one read from a
 file are refused alike. Each part (contact, phase, reference, weights) checks
-itself; these are the rules across parts: names, the time grid, phases within
+itself; these are the rules across parts: names, the time grid, contacts on the terrain, phases within
 the horizon and covering a sample, and a bound that leaves flight feasible.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -17,8 +18,11 @@ from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
 from .contacts import TIME_EPS, Contact, ContactSet
+from .footing import check_footing
+from .margin import DEFAULT_MARGIN, BalanceMargin
 from .reference import Reference, Weights
 from .sizes import check_grid, uncovered_phase
+from .terrain import terrain_tuple
 from .values import (
     ACCELERATION,
     COORDINATES,
@@ -78,7 +82,45 @@ def checked_fields(fields: Mapping[str, Any]) -> dict[str, Any]:
     if not isinstance(fields["weights"], Weights):
         raise ScenarioError(IN_MEMORY, "weights", f"expected Weights, got {shown(fields['weights'])}")
     check_contacts(contacts, dt, duration)
+    check_margin(fields["balance_margin"], contacts, fields["robot"] is not None)
+    out["terrain"] = terrain = terrain_tuple(fields["terrain"])
+    check_footing(contacts, terrain)
     return out
+
+
+def check_margin(margin: Any, contacts: Sequence[Contact], robot: bool) -> None:
+    """A ``balance.margin`` that every contact can keep: its friction angle below atan(mu) of each
+    contact and phase with a friction limit (grasps have no cone); without one, the default of a scenario
+    that names a ``robot``.
+
+    Raises:
+        ScenarioError: at ``balance.margin`` or ``balance.margin.friction_angle``.
+    """
+    default = margin is None
+    if default:
+        if not robot:
+            return
+        margin = DEFAULT_MARGIN
+    if not isinstance(margin, BalanceMargin):
+        raise ScenarioError(IN_MEMORY, "balance.margin", f"expected a BalanceMargin, got {shown(margin)}")
+    for j, contact in enumerate(contacts):
+        if contact.grasp:
+            continue
+        given = [
+            (f"contacts[{j}].phases[{contact.listed[k]}].friction", phase.friction)
+            if phase.friction is not None
+            else (f"contacts[{j}].friction", contact.friction)
+            for k, phase in enumerate(contact.phases)
+        ]
+        for key, mu in given:
+            if mu is not None and margin.friction_angle >= math.atan(mu):
+                raise ScenarioError(
+                    IN_MEMORY,
+                    "balance.margin.friction_angle",
+                    f"expected an angle below atan(mu) = {math.atan(mu):.4g} rad of {key} = {mu:g} "
+                    f"(the cone's half-angle), got {margin.friction_angle:g}"
+                    + (" (the default of a scenario that names a robot: give balance.margin)" if default else ""),
+                )
 
 
 def contact_tuple(contacts: Any) -> tuple[Contact, ...]:
