@@ -22,8 +22,8 @@ forces within the limits wherever some balance the sample.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,7 +33,7 @@ from ...model import Scenario, TorqueLimits
 from ..torques import LimitedSample, limited_multipliers
 from .facets import FacetCache, Facets, hull_facets
 from .forces import HeldForces
-from .problem import NAME, FppscaProblem
+from .problem import NAME, FacetConstruction, FppscaProblem
 
 
 def torque_facets(scenario: Scenario, torques: TorqueLimits, margin: float) -> dict[tuple[int, str], Facets]:
@@ -153,7 +153,11 @@ class TorqueFacetCache(FacetCache):
     joins: dict[int, tuple[Facets, Facets]] = field(default_factory=dict)  # per sample: (base, joined)
 
     def facets(
-        self, com: NDArray[np.float64], gravity_rows: Any = None, used: Any = None, complete: Any = None
+        self,
+        com: NDArray[np.float64],
+        gravity_rows: NDArray[np.float64] | None = None,
+        used: Sequence[NDArray[np.bool_]] | None = None,
+        complete: NDArray[np.bool_] | None = None,
     ) -> list[Facets]:
         """:meth:`FacetCache.facets` with the torque rows (each joined set kept while its facets are)."""
         out = super().facets(com, gravity_rows, used, complete)
@@ -171,11 +175,14 @@ class TorqueFacetCache(FacetCache):
                 own = np.array([n == name for n in sets[i].names])
                 mine = own & (used[i] if used is not None else True)
                 points = sets[i].points[mine if mine.any() else own]
+                assert gravity_rows is not None  # free is only filled with them
                 out[i] = joined(hull_facets(points, com[i], gravity_rows[i]), extra)
         return out
 
 
-def facet_cache(problem: FppscaProblem, construction: Any, margin: float, held: HeldForces | None) -> FacetCache:
+def facet_cache(
+    problem: FppscaProblem, construction: FacetConstruction, margin: float, held: HeldForces | None
+) -> FacetCache:
     """The facet cache of ``problem``: with its torque limits' rows when it has some."""
     torques = None if problem.limits is None else problem.limits.torques
     if torques is None or not torques.any:
