@@ -122,7 +122,8 @@ class AqpProblem:
         anchors = limits.stacked_anchors(first=1, last=self.num_free)
         torques = None
         if limits.torques is not None and limits.torques.any:
-            torques = AqpTorques.of(limits.torques, self.scenario.contact_sets[: self.num_rows], self.points.shape[1])
+            sets = self.scenario.planner_contact_sets[: self.num_rows]
+            torques = AqpTorques.of(limits.torques, sets, self.points.shape[1])
         return replace(
             self,
             limit_samples=samples,

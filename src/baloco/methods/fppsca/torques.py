@@ -40,7 +40,7 @@ def torque_facets(scenario: Scenario, torques: TorqueLimits, margin: float) -> d
     """The shifted facet rows of every contact with torque rows at every sample t_1..t_K without force limits,
     the limits tightened by the relative ``margin``."""
     out: dict[tuple[int, str], Facets] = {}
-    for i, (constraint, contacts) in enumerate(zip(torques.samples, scenario.contact_sets, strict=False)):
+    for i, (constraint, contacts) in enumerate(zip(torques.samples, scenario.planner_contact_sets, strict=False)):
         if i == 0 or not constraint.num_rows or contacts.has_force_bounds:
             continue
         for name in dict.fromkeys(constraint.contacts):
@@ -73,7 +73,7 @@ def limited_forces(
     (``com``, ``acc``), on each sample's usable points, the limits tightened by ``margin``."""
     chosen, problems = [], []
     for i in samples:
-        constraint, contacts = torques.samples[i], scenario.contact_sets[i]
+        constraint, contacts = torques.samples[i], scenario.planner_contact_sets[i]
         mask = usable_mask(contacts.points, contacts.normals, contacts.friction * (1 - margin), com[i], contacts.grasp)
         columns = np.flatnonzero(mask)
         if not columns.size:
@@ -93,7 +93,7 @@ def limited_forces(
     out: dict[int, NDArray[np.float64]] = {}
     if problems:
         for (i, columns), alpha in zip(chosen, limited_multipliers(problems, NAME), strict=True):
-            out[i] = np.zeros(scenario.contact_sets[i].size)
+            out[i] = np.zeros(scenario.planner_contact_sets[i].size)
             out[i][columns] = alpha
     return out
 
@@ -114,7 +114,7 @@ class TorqueHeldForces(HeldForces):
         assert self.torques is not None
         s = self.scenario
         for i, alpha in limited_forces(s, self.torques, com, acc, self.margin, list(self.shared)).items():
-            contacts = s.contact_sets[i]
+            contacts = s.planner_contact_sets[i]
             forces = alpha[:, None] * (com[i][None, :] - contacts.points)
             names = np.array(contacts.names, dtype=object)
             loads = {n: float(np.linalg.norm(forces[names == n].sum(axis=0))) for n in dict.fromkeys(contacts.names)}
@@ -131,7 +131,7 @@ def held_forces(problem: FppscaProblem, margin: float) -> HeldForces | None:
     torques = None if problem.limits is None else problem.limits.torques
     if torques is None or not torques.any:
         return base
-    sets = problem.scenario.contact_sets
+    sets = problem.scenario.planner_contact_sets
     shared = tuple(
         i
         for i, c in enumerate(torques.samples)
@@ -161,7 +161,7 @@ class TorqueFacetCache(FacetCache):
     ) -> list[Facets]:
         """:meth:`FacetCache.facets` with the torque rows (each joined set kept while its facets are)."""
         out = super().facets(com, gravity_rows, used, complete)
-        sets = self.scenario.contact_sets
+        sets = self.scenario.planner_contact_sets
         free = self.held.free if isinstance(self.held, TorqueHeldForces) and gravity_rows is not None else {}
         for (i, name), extra in self.torques.items():
             names = set(sets[i].names)
@@ -197,11 +197,11 @@ def result_multipliers(
     """The multipliers the result carries: zero (the verdict then finds the check's), but at the samples with
     torque rows those of the limited QP at (``com``, ``acc``), limits tightened by ``margin``."""
     scenario = problem.scenario
-    out = [np.zeros(s.size) for s in scenario.contact_sets]
+    out = [np.zeros(s.size) for s in scenario.planner_contact_sets]
     torques = None if problem.limits is None else problem.limits.torques
     if torques is None or not torques.any:
         return out
-    sets = scenario.contact_sets
+    sets = scenario.planner_contact_sets
     samples = [i for i, c in enumerate(torques.samples) if c.num_rows and not sets[i].has_force_bounds]
     for i, alpha in limited_forces(scenario, torques, com, acc, margin, samples).items():
         out[i] = alpha
