@@ -53,10 +53,8 @@ def contact_warnings(scenario: Scenario, plans: Sequence[NDArray[np.float64]]) -
     used = np.zeros(count, dtype=bool)
     for com in plans:
         behind &= _behind(phases, com)
-        pairs = phases.pair_sample < len(com)
-        sample, point = phases.pair_sample[pairs], phases.pair_point[pairs]
-        usable = inside_cones(com[sample] - phases.points[point], *phases.cones(point))
-        used |= np.bincount(phases.pair_phase[pairs][usable], minlength=count) > 0
+        usable = inside_cones(com[phases.pair_sample] - phases.pair_points, *phases.pair_cones)
+        used |= np.bincount(phases.pair_phase[usable], minlength=count) > 0
     out: list[ContactWarning] = []
     for f, (name, index, start, end) in enumerate(phases.labels):
         if behind[f]:
@@ -76,27 +74,27 @@ BEHIND_SCREEN = 1e-6  # [m] a phase whose CoM height, computed at once for all p
 class _PhasePoints:
     """Every contact phase of a scenario with its points and the samples where it is active, flattened.
 
-    ``labels``, ``positions`` and ``normals`` have one row per phase (contact by contact, phase by phase);
-    ``points``, ``point_normals`` and ``point_friction`` one per point of every phase; ``pair_*`` one per
-    (active sample, point) pair: the sample, the point and its phase."""
+    ``labels``, ``positions``, ``normals`` and ``ever_active`` have one row per phase (contact by contact,
+    phase by phase); ``pair_*`` one per (active sample, point of the phase) pair: the sample, the phase, the
+    point's position and its cone (:func:`_cones`)."""
 
     labels: list[tuple[str, int, float, float | None]]
     positions: NDArray[np.float64]
     normals: NDArray[np.float64]
     ever_active: NDArray[np.bool_]
-    points: NDArray[np.float64]
-    point_normals: NDArray[np.float64]
-    point_friction: NDArray[np.float64]
     pair_sample: NDArray[np.int64]
-    pair_point: NDArray[np.int64]
     pair_phase: NDArray[np.int64]
+    pair_points: NDArray[np.float64]
+    pair_cones: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]
 
-    def cones(self, point: NDArray[np.int64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
-        """The normals, finite friction limits (0 where infinite) and unbounded flags of ``point``, as
-        :func:`~baloco.balance.criterion.inside_cones` takes them."""
-        friction = self.point_friction[point]
-        bounded = np.isfinite(friction)
-        return self.point_normals[point], np.where(bounded, friction, 0.0), ~bounded
+
+def _cones(
+    normals: NDArray[np.float64], friction: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """Points' normals, finite friction limits (0 where infinite) and unbounded flags, as
+    :func:`~baloco.balance.criterion.inside_cones` takes them."""
+    bounded = np.isfinite(friction)
+    return normals, np.where(bounded, friction, 0.0), ~bounded
 
 
 _PHASE_POINTS: dict[int, tuple[weakref.ref[Scenario], _PhasePoints]] = {}  # by identity: a scenario's hash is its value
@@ -129,17 +127,19 @@ def _phase_points(scenario: Scenario) -> _PhasePoints:
             owners.append(np.tile(np.arange(first, first + n), len(active)))
             phase_of.append(np.full(len(active) * n, f))
             first += n
+    flat = np.concatenate(points) if points else np.zeros((0, 3))
+    flat_normals = np.concatenate(point_normals) if points else np.zeros((0, 3))
+    flat_friction = np.concatenate(friction) if points else np.zeros(0)
+    pair_point = np.concatenate(owners).astype(np.int64) if points else np.zeros(0, dtype=np.int64)
     built = _PhasePoints(
         labels,
         np.reshape(positions, (-1, 3)),
         np.reshape(normals, (-1, 3)),
         np.array(ever, dtype=bool),
-        np.concatenate(points) if points else np.zeros((0, 3)),
-        np.concatenate(point_normals) if points else np.zeros((0, 3)),
-        np.concatenate(friction) if points else np.zeros(0),
         np.concatenate(samples).astype(np.int64) if points else np.zeros(0, dtype=np.int64),
-        np.concatenate(owners).astype(np.int64) if points else np.zeros(0, dtype=np.int64),
         np.concatenate(phase_of).astype(np.int64) if points else np.zeros(0, dtype=np.int64),
+        flat[pair_point],
+        _cones(flat_normals[pair_point], flat_friction[pair_point]),
     )
     _PHASE_POINTS[id(scenario)] = (weakref.ref(scenario), built)
     weakref.finalize(scenario, _PHASE_POINTS.pop, id(scenario), None)
