@@ -1,10 +1,21 @@
-"""The progress bar of the long commands: k of N, elapsed and time left on a terminal, nothing elsewhere."""
+"""The progress bar of the long commands: k of N, elapsed and time left on a terminal, nothing elsewhere; ``solve``
+quiet by default, ``reproduce`` a line per section."""
 
 from __future__ import annotations
 
 import io
+import re
+import time
+from pathlib import Path
 
+import pytest
+
+from baloco.cli import main
 from baloco.cli.common import ProgressBar
+from baloco.cli.studies import ReproduceProgress
+from baloco.model import load_scenario
+from baloco.studies.runner.sections import Event, Section, SectionUpdate
+from baloco.trajectory import Trajectory
 
 
 class Terminal(io.StringIO):
@@ -98,3 +109,56 @@ def test_start_counts_again_from_now() -> None:
     assert "1/4" in last
     assert "0:05 elapsed" in last
     assert "0:15 left" in last
+
+
+def test_solve_is_quiet_off_a_terminal_and_verbose_prints_each_subproblem(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Off a terminal ``baloco solve`` writes no progress (the summary only); with ``-v`` one stderr line per
+    subproblem of the plan, its violation in newtons being the recorded fraction of M |g| times walk's weight."""
+    out = tmp_path / "walk.json"
+    assert main(["solve", "walk", "--out", str(out)]) == 0
+    assert capsys.readouterr().err == ""
+    assert main(["solve", "walk", "--out", str(out), "-v"]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    plan = Trajectory.load(out)
+    assert len(lines) == len(plan.solver.iterations)
+    walk = load_scenario("walk")
+    for line, record in zip(lines, plan.solver.iterations, strict=True):
+        newtons = float(re.search(r"max violation +([0-9.e+-]+) N", line).group(1))  # type: ignore[union-attr]
+        assert newtons == pytest.approx(record.max_violation_ratio * walk.mass * 9.81, rel=2e-3, abs=1e-12)
+
+
+def test_solve_draws_a_bar_on_a_terminal(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """On a terminal ``baloco solve`` redraws one line per subproblem (the count of subproblems so far) and ends
+    it, without a line per subproblem."""
+    stream = Terminal(tty=True)
+    monkeypatch.setattr("sys.stderr", stream)
+    assert main(["solve", "walk", "--out", str(tmp_path / "walk.json")]) == 0
+    drawn = stream.getvalue()
+    count = len(Trajectory.load(tmp_path / "walk.json").solver.iterations)
+    assert drawn.count("\r") >= count and f"{count} subproblems" in drawn.split("\r")[-1]
+    assert drawn.endswith("\n") and drawn.count("\n") == 1
+
+
+class Update:
+    """Section updates of a fake run of three sections."""
+
+    @staticmethod
+    def of(index: int, event: Event, seconds: float | None = None) -> SectionUpdate:
+        section = Section(f"s{index}", f"section {index}", {}, 10.0, lambda _o, _r, _p: None)
+        return SectionUpdate(index, 3, section, event, seconds, time.monotonic(), 60.0, 120.0)
+
+
+def test_reproduce_prints_a_line_per_section_off_a_terminal(capsys: pytest.CaptureFixture[str]) -> None:
+    """Off a terminal, ``baloco reproduce`` prints one line per section as it starts (with its estimate and the
+    run's time left) or is kept, none per step (unless verbose)."""
+    shown = ReproduceProgress(quiet=False, verbose=False)
+    shown.section(Update.of(1, Event.KEPT, 5.0))
+    shown.section(Update.of(2, Event.STARTED))
+    shown.step("a step")
+    shown.section(Update.of(2, Event.FINISHED, 61.0))
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 2
+    assert lines[0].startswith("[1/3] section 1: kept") and "left in the run" in lines[0]
+    assert lines[1].startswith("[2/3] section 2: about 1:00;") and "about 3:00 left" in lines[1]

@@ -327,7 +327,7 @@ def test_the_committed_run_is_current(tmp_path: Path) -> None:
     path = reproduce(
         tmp_path / "run",
         repeats=1,
-        push_map=False,
+        push_map=None,
         control_periods=(0.1,),
         optimality=None,
         stairs=None,

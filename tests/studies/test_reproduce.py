@@ -39,7 +39,7 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[str]]:
         out,
         progress=lines.append,
         repeats=2,
-        push_map=False,
+        push_map=None,
         control_periods=(0.1,),
         optimality=OptimalityOptions.quick(),
         grasp=False,

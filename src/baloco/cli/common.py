@@ -29,7 +29,7 @@ def err(text: str) -> None:
 SPINNER = "|/-\\"
 
 
-def _clock_text(seconds: float) -> str:
+def clock_text(seconds: float) -> str:
     """``m:ss`` (or ``h:mm:ss``) of a duration [s]."""
     whole = round(seconds)
     hours, rest = divmod(whole, 3600)
@@ -38,7 +38,11 @@ def _clock_text(seconds: float) -> str:
 
 class ProgressBar:
     """One redrawn line on a terminal: k of N steps, elapsed time and estimated time left (a spinner with the
-    step count and elapsed time when N is unknown); draws nothing when ``stream`` is not a TTY or ``quiet``."""
+    step count and elapsed time when N is unknown); draws nothing when ``stream`` is not a TTY or ``quiet``.
+
+    The time left is the elapsed time per step times the steps left, or what ``left`` returns when it is set
+    (a caller that knows its steps' lengths).
+    """
 
     def __init__(
         self,
@@ -47,8 +51,10 @@ class ProgressBar:
         stream: TextIO | None = None,
         quiet: bool = False,
         clock: Callable[[], float] = time.monotonic,
+        unit: str = "steps",
     ) -> None:
         self.total = total
+        self.unit = unit
         self.label = label
         self.stream = stream if stream is not None else sys.stderr
         self.quiet = quiet
@@ -56,6 +62,7 @@ class ProgressBar:
         self.clock = clock
         self.count = 0
         self.started = clock()
+        self.left: Callable[[], float | None] | None = None
         self._drawn = False
 
     def start(self, total: int | None) -> None:
@@ -68,21 +75,28 @@ class ProgressBar:
         """The line drawn after ``self.count`` steps, ending with ``text``."""
         elapsed = self.clock() - self.started
         if self.total is None:
-            head = f"{self.label} {SPINNER[self.count % len(SPINNER)]} {self.count} steps, {_clock_text(elapsed)}"
+            head = f"{self.label} {SPINNER[self.count % len(SPINNER)]} {self.count} {self.unit}, {clock_text(elapsed)}"
         else:
             width = 20
             filled = width * min(self.count, self.total) // max(self.total, 1)
-            left = elapsed / self.count * max(self.total - self.count, 0) if self.count else None
-            eta = _clock_text(left) if left is not None else "?"
+            if self.left is not None:
+                left = self.left()
+            else:
+                left = elapsed / self.count * max(self.total - self.count, 0) if self.count else None
+            eta = clock_text(left) if left is not None else "?"
             head = (
                 f"{self.label} [{'#' * filled}{'.' * (width - filled)}] {self.count}/{self.total} "
-                f"{_clock_text(elapsed)} elapsed, {eta} left"
+                f"{clock_text(elapsed)} elapsed, {eta} left"
             )
         return f"{head}  {text}" if text else head
 
     def advance(self, text: str = "") -> None:
         """Count one step done and redraw the line (on a terminal)."""
         self.count += 1
+        self.draw(text)
+
+    def draw(self, text: str = "") -> None:
+        """Redraw the line (on a terminal), ending with ``text``, without counting a step."""
         if self.active:
             columns = shutil.get_terminal_size().columns
             self.stream.write("\r" + self.line(text)[: columns - 1] + "\x1b[K")
@@ -121,16 +135,34 @@ class ProgressBar:
         self.close()
 
 
-def progress_printer(label: str) -> Callable[[Iteration], None]:
-    """A ``progress`` callback that prints one stderr line per subproblem, labelled ``label``."""
+def subproblem_text(record: Iteration, weight: float) -> str:
+    """One subproblem's record: its kind, objective, largest violation in newtons (and as a fraction of the
+    robot's weight ``weight`` = M |g| [N]) and wall time."""
+    violation = record.max_violation_ratio * weight
+    return (
+        f"{record.kind:6s} objective {record.objective:11.4g}  max violation {violation:10.3g} N "
+        f"({record.max_violation_ratio:.3g} M|g|)  {record.seconds * 1e3:7.2f} ms"
+    )
+
+
+def progress_printer(label: str, weight: float) -> Callable[[Iteration], None]:
+    """A ``progress`` callback that prints one stderr line per subproblem, labelled ``label`` (``weight``: the
+    robot's M |g| [N], the unit the methods record violations in)."""
     count = [0]
 
     def report(record: Iteration) -> None:
         count[0] += 1
-        err(
-            f"{label}: subproblem {count[0]:3d} {record.kind:6s} objective {record.objective:11.4g}"
-            f"  max violation / (M g) {record.max_violation_ratio:10.3g}  {record.seconds * 1e3:7.2f} ms"
-        )
+        err(f"{label}: subproblem {count[0]:3d} {subproblem_text(record, weight)}")
+
+    return report
+
+
+def progress_bar(bar: ProgressBar, weight: float, cap: int | None) -> Callable[[Iteration], None]:
+    """A ``progress`` callback that advances ``bar`` by one step per subproblem (``cap``: at most that many, when
+    the method may stop earlier)."""
+
+    def report(record: Iteration) -> None:
+        bar.advance(("" if cap is None else f"(at most {cap}) ") + subproblem_text(record, weight))
 
     return report
 

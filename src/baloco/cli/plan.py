@@ -16,13 +16,15 @@ from ..balance.verdict import capturability_reason, task_verdict
 from ..control.verdict import closed_loop_task
 from ..exceptions import BalocoError, OptionError, ScenarioError, TrajectoryMismatchError
 from ..methods import DEFAULT_METHOD, METHODS
-from ..model import ComLimits, Scenario, builtin_names, builtin_text, load_scenario
+from ..model import ComLimits, Scenario, builtin_names, builtin_text, load_scenario, weight
 from ..trajectory import Trajectory
 from .common import (
     EXIT_NOT_BALANCED,
     EXIT_OK,
+    ProgressBar,
     print_summary,
     print_task,
+    progress_bar,
     progress_printer,
     scenario_files,
 )
@@ -69,6 +71,12 @@ def with_method_hint(exc: ScenarioError, method: str, scenario: Scenario, limits
     return ScenarioError(exc.source, exc.key, f"{exc.expected}; {hint}")
 
 
+def default_cap(method: str) -> int | None:
+    """The most subproblems ``method`` solves by default (its ``max_subproblems`` option), if it has one."""
+    cap = getattr(METHODS[method].options(), "max_subproblems", None)
+    return cap if isinstance(cap, int) else None
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
     """Plan a scenario (within its robot's kinematic limits, if any) and write the trajectory."""
     scenario = load_scenario(args.scenario)
@@ -79,11 +87,17 @@ def cmd_solve(args: argparse.Namespace) -> int:
         options["subproblems"] = args.subproblems
     if args.max_subproblems is not None:
         options["max_subproblems"] = args.max_subproblems
-    if not args.quiet:
-        options["progress"] = progress_printer(f"{scenario.name} [{args.method}]")
+    label = f"{scenario.name} [{args.method}]"
+    cap = None if args.subproblems is not None else (args.max_subproblems or default_cap(args.method))
+    bar = ProgressBar(args.subproblems, label, quiet=args.quiet or args.verbose, unit="subproblems")
+    if args.verbose:
+        options["progress"] = progress_printer(label, weight(scenario))
+    elif bar.active:
+        options["progress"] = progress_bar(bar, weight(scenario), cap)
     limits = robot_limits(scenario, False if args.no_robot_limits else args.robot, mass_from_plan=args.mass_from_plan)
     try:
-        trajectory = solve(scenario, method=args.method, robot=False, limits=limits, **options)  # the robot read once
+        with bar:
+            trajectory = solve(scenario, method=args.method, robot=False, limits=limits, **options)  # robot read once
     except ScenarioError as exc:
         raise with_method_hint(exc, args.method, scenario, limits) from None
     trajectory.save(out)
@@ -207,7 +221,10 @@ def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         action="store_true",
         help="accept a scenario whose mass differs from the robot's by more than 1 %% (refused otherwise, exit 2)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "-v", "--verbose", action="store_true", help="print each subproblem (its objective, violation in N, time)"
+    )
     p.set_defaults(func=cmd_solve)
 
 

@@ -5,15 +5,16 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from ..exceptions import OptionError
+from ..exceptions import BalocoError, OptionError
 from ..methods import DEFAULT_METHOD, METHODS
 from ..model import load_scenario
 from .common import (
     EXIT_OK,
     ProgressBar,
     add_horizon,
+    clock_text,
     err,
     scenario_files,
 )
@@ -21,28 +22,85 @@ from .paths import output_folder, replaced_folder_path
 
 if TYPE_CHECKING:
     from ..studies.runner.cells import RunnerOptions
+    from ..studies.runner.sections import SectionUpdate
+
+
+class ReproduceProgress:
+    """What ``baloco reproduce`` shows: on a terminal one redrawn line (sections done, elapsed time, the estimate of
+    the time left, the last step); elsewhere a line per section (and, with ``verbose``, every step)."""
+
+    def __init__(self, quiet: bool, verbose: bool) -> None:
+        self.bar = ProgressBar(None, "reproduce", quiet=quiet)
+        self.bar.left = self.left
+        self.verbose = verbose
+        self.current: SectionUpdate | None = None
+
+    def left(self) -> float | None:
+        """The estimated time left in the run [s]."""
+        return None if self.current is None else self.current.left()
+
+    def section(self, update: SectionUpdate) -> None:
+        """A section starts, finishes or is kept."""
+        from ..studies.runner.sections import Event
+
+        self.current = update
+        self.bar.total = update.count
+        self.bar.count = update.index - (1 if update.event is Event.STARTED else 0)
+        head = f"[{update.index}/{update.count}] {update.section.title}"
+        left = f"about {clock_text(update.left())} left in the run"
+        if update.event is Event.STARTED:
+            line = f"{head}: about {clock_text(update.expected)}; {left}"
+        elif update.event is Event.KEPT:
+            line = f"{head}: kept from the earlier run ({update.seconds or 0.0:.1f} s then); {left}"
+        else:
+            line = f"{head}: done in {update.seconds or 0.0:.1f} s; {left}"
+        if self.bar.active:
+            if update.event is not Event.STARTED:
+                self.bar.note(line)
+            self.bar.draw(update.section.title)
+        elif update.event is not Event.FINISHED or self.verbose:
+            self.bar.note(line)
+
+    def step(self, text: str) -> None:
+        """A step of the current section."""
+        if self.bar.active:
+            self.bar.draw(text)
+        elif self.verbose:
+            self.bar.note(text)
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    """Regenerate the paper's figures and results.md."""
+    """Regenerate the paper's figures and results.md, section by section (``--resume`` continues a run)."""
     from ..studies.bench.optimality import OptimalityOptions
     from ..studies.feasibility.stairs import StairsGrid
+    from ..studies.mpc.push_claims import FULL_MAP
     from ..studies.reproduce import reproduce
+    from ..studies.runner.sections import STATE_FILE
 
-    out = replaced_folder_path(args.out, "--out")
-    with ProgressBar(None, "reproduce", quiet=args.quiet) as bar:
-        if args.quick:
+    if args.resume is not None and args.out is not None and Path(args.out) != Path(args.resume):
+        raise OptionError("out", f"expected no --out with --resume, or the same folder; got {args.out}")
+    out = replaced_folder_path(args.resume or args.out or "results", "--resume" if args.resume else "--out")
+    options: dict[str, Any] = {}
+    if args.quick:
+        options = {
+            "push_map": None,
+            "control_periods": (0.1,),
+            "optimality": OptimalityOptions.quick(),
+            "grasp": False,
+            "stairs": StairsGrid.quick(),
+        }
+    elif args.full:
+        options = {"push_map": FULL_MAP}
+    shown = ReproduceProgress(args.quiet, args.verbose)
+    try:
+        with shown.bar:
             results = reproduce(
-                out,
-                progress=bar.report,
-                push_map=False,
-                control_periods=(0.1,),
-                optimality=OptimalityOptions.quick(),
-                grasp=False,
-                stairs=StairsGrid.quick(),
+                out, progress=shown.step, sections=shown.section, resume=args.resume is not None, **options
             )
-        else:
-            results = reproduce(out, progress=bar.report)
+    except (KeyboardInterrupt, BalocoError):
+        if (out / STATE_FILE).is_file():
+            err(f"baloco: the sections finished are kept in {out}; `baloco reproduce --resume {out}` continues")
+        raise
     print(f"figures and {results} written")
     return EXIT_OK
 
@@ -204,14 +262,27 @@ def _add_runner_options(p: argparse.ArgumentParser, resume: bool = True) -> None
 
 def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("reproduce", help="regenerate the paper's figures and results.md")
-    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.add_argument("--out", help="output folder, emptied first (default: results)")
     p.add_argument(
+        "--resume",
+        metavar="DIR",
+        help="continue the run in DIR: keep its finished sections whose options are the same, compute the rest",
+    )
+    size = p.add_mutually_exclusive_group()
+    size.add_argument(
         "--quick",
         action="store_true",
         help="skip the push-recovery map, the 0.05 s control period and the grasp table; a small optimality study "
         "and a coarse stairs step-up map",
     )
+    size.add_argument(
+        "--full",
+        action="store_true",
+        help="the full-resolution push map (bisection to 2 N s) with its foothold-adaptation column and the push "
+        "bounds: about 8 more minutes on a quiet 2-core machine (the default maps to 4 N s, without that column)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
+    p.add_argument("-v", "--verbose", action="store_true", help="also print every step (when not on a terminal)")
     p.set_defaults(func=cmd_reproduce)
 
 

@@ -15,7 +15,7 @@ from .generators import (
 from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario, parse_scenario_text
 from .reference import Reference, Weights
 from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
-from .scenario import Scenario
+from .scenario import Scenario, weight
 from .stacked import StackedContacts
 from .values import DEFAULT_GRAVITY
 from .write import save_scenario, scenario_mapping
@@ -53,6 +53,7 @@ __all__ = [
     "scenario_mapping",
     "stepping_stones",
     "stepping_stones_data",
+    "weight",
     "with_foothold_regions",
     "with_regions",
 ]

@@ -225,3 +225,8 @@ class Scenario(ContactViews, ValueEquality):
         if self.reference is not None:
             return self.reference.at(t)
         return self.straight_line(t)
+
+
+def weight(scenario: Scenario) -> float:
+    """The robot's weight M |g| [N], the unit the paper gives residuals in (as fractions of it)."""
+    return scenario.mass * float(np.linalg.norm(scenario.gravity))

@@ -41,6 +41,10 @@ REPLAY_COLOR = "tab:brown"
 SETTLE = 1.0  # [s] the pushed closed loop runs past the end, so that a fall the end would hide is seen
 
 # the map's cells re-run with the same seed to show it is reproducible
+# The push map of ``baloco reproduce --full`` (bisection to 2 N s, with aqp's foothold-adaptation column, whose
+# cells take 20 times longer), and the coarse one of the default run (docs/studies.md, "How long the main job takes").
+FULL_MAP = SweepOptions(footholds=("aqp",))
+COARSE_MAP = replace(FULL_MAP, resolution=4.0, footholds=())
 RERUN_METHOD = "aqp"
 
 RERUN_DIRECTION = "right"
@@ -307,11 +311,14 @@ def push_map_summary(results: Results, scenario: Scenario, push_map: PushMap, me
     return lines
 
 
-def run_push_map(out: Path, progress: Progress, scenario: Scenario, methods: Sequence[str]) -> PushMap:
-    """The push map of ``scenario`` (default options, and the foothold-adaptation column of aqp), its files written
-    into ``out``."""
-    progress(f"push map of {scenario.name} (bisection per cell, with the foothold-adaptation column: minutes)")
-    adapted = ("aqp",) if "aqp" in methods else ()
-    push_map = sweep(scenario, SweepOptions(methods=tuple(methods), footholds=adapted), progress=progress)
+def run_push_map(
+    out: Path, progress: Progress, scenario: Scenario, methods: Sequence[str], options: SweepOptions
+) -> PushMap:
+    """The push map of ``scenario`` with ``options`` for ``methods`` (the foothold-adaptation column of aqp where
+    ``options`` asks for it), its files written into ``out``."""
+    progress(f"push map of {scenario.name}: bisection to {options.resolution:g} N s per cell")
+    methods = tuple(m for m in options.methods if m in methods)
+    footholds = tuple(m for m in options.footholds if m in methods)
+    push_map = sweep(scenario, replace(options, methods=methods, footholds=footholds), progress=progress)
     push_map.write(out)
     return push_map

@@ -16,9 +16,9 @@ import numpy as np
 from ...balance import check_balance
 from ...control import mpc
 from ...control.mpc import DEFAULT_HORIZON, MpcOptions
-from ...model import Scenario, load_scenario
+from ...model import Scenario, load_scenario, weight
 from ...trajectory import Trajectory
-from ..runner.results import Claim, Progress, Results, median_p99_max, weight
+from ..runner.results import Claim, Progress, Results, median_p99_max
 
 SCENARIOS = ("walk", "walk-hand")
 
@@ -40,7 +40,8 @@ class ClosedLoopRun:
         fell: Whether the fall criterion was met.
         fall_time: When [s], ``None`` if never.
         balanced: Verdict of ``check_balance`` on the closed-loop trajectory.
-        max_residual_over_mg: Its largest residual / (M|g|).
+        max_residual: Its largest residual [N].
+        max_residual_over_mg: The same / (M|g|).
         plans_balanced: Window plans that passed the check.
         closeness: Largest distance of the plant's CoM to the full-horizon plan [m].
         open_loop_fell: Whether the full plan replayed open loop (no push) fell.
@@ -55,6 +56,7 @@ class ClosedLoopRun:
     fell: bool
     fall_time: float | None
     balanced: bool
+    max_residual: float
     max_residual_over_mg: float
     plans_balanced: int
     closeness: float
@@ -108,6 +110,7 @@ def measure_run(
         fell=closed.fell,
         fall_time=closed.fall_time,
         balanced=report.balanced,
+        max_residual=float(report.max_residual),
         max_residual_over_mg=report.max_residual / weight(scenario),
         plans_balanced=sum(1 for p in closed.periods if p.plan is not None and p.plan.balanced),
         closeness=mpc.closeness(closed, plan),
@@ -161,7 +164,7 @@ def undisturbed_claims(results: Results, runs: Sequence[ClosedLoopRun]) -> None:
                     f"{r.label}: {r.periods}/{expected[r.scenario]} periods, "
                     f"{'**fell** at ' + format(r.fall_time, '.2f') + ' s' if r.fell else 'no fall'}, closed-loop file "
                     f"{'balanced' if r.balanced else 'not balanced'} (check_balance, max residual "
-                    f"{r.max_residual_over_mg:.2g} M|g|)"
+                    f"{r.max_residual:.2g} N, {r.max_residual_over_mg:.2g} M|g|)"
                     for r in at
                 ),
                 all(not r.fell and r.balanced and r.periods == expected[r.scenario] for r in at),
@@ -226,7 +229,8 @@ def runs_table(runs: Sequence[ClosedLoopRun]) -> list[str]:
     ]
     for r in runs:
         median, p99, largest = r.solve_ms
-        check = f"{'balanced' if r.balanced else 'not balanced'} ({r.max_residual_over_mg:.2g} M\\|g\\|)"
+        verdict = "balanced" if r.balanced else "not balanced"
+        check = f"{verdict} ({r.max_residual:.2g} N, {r.max_residual_over_mg:.2g} M\\|g\\|)"
         cells = [
             f"{r.dt:g}",
             r.scenario,

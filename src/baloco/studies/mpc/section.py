@@ -21,6 +21,7 @@ from .footholds import adaptation_summary
 from .push_bound import bound_lines
 from .push_claims import (
     DEMO_DIRECTION,
+    FULL_MAP,
     outcome_text,
     push_claim,
     push_figure,
@@ -29,6 +30,7 @@ from .push_claims import (
     reproducible_claim,
     run_push_map,
 )
+from .push_sweep import SweepOptions
 from .runs import runs_table, undisturbed_claims, undisturbed_runs
 
 
@@ -37,9 +39,10 @@ def mpc_section(
     results: Results,
     progress: Progress,
     control_periods: Sequence[float] = (0.1, 0.05),
-    push_map: bool = True,
+    push_map: SweepOptions | None = FULL_MAP,
 ) -> None:
-    """Add the receding-horizon control claims, tables, figures and numbers to ``results``."""
+    """Add the receding-horizon control claims, tables, figures and numbers to ``results``: with ``push_map``, the
+    push map of ``walk-hand`` with those options (and, at the full map's resolution, the push bounds)."""
     methods = tuple(METHODS)
     runs = undisturbed_runs(progress, methods, control_periods)
     undisturbed_claims(results, runs)
@@ -55,7 +58,7 @@ def mpc_section(
         [shown.plan, shown.closed.trajectory()],
         ["open-loop plan", "closed loop, pushed"],
     )
-    mapped = run_push_map(out, progress, scenario, methods) if push_map else None
+    mapped = run_push_map(out, progress, scenario, methods, push_map) if push_map is not None else None
     bound_rows: list[dict[str, Any]] = []
     reproducible_claim(results, progress, scenario, mapped)
 
@@ -101,11 +104,17 @@ def mpc_section(
             *push_map_summary(results, scenario, mapped, methods),
             *adaptation_summary(results, mapped, scenario),
         ]
-        bounds, bound_rows = bound_lines(progress)
-        lines += ["", "### Push bounds", "", *bounds]
+        if mapped.options.resolution <= FULL_MAP.resolution:
+            bounds, bound_rows = bound_lines(progress)
+            lines += ["", "### Push bounds", "", *bounds]
+        else:
+            results.notes.append(
+                f"Push map at {mapped.options.resolution:g} N s, without the push bounds; `baloco reproduce --full` "
+                f"maps to {FULL_MAP.resolution:g} N s and measures the bounds."
+            )
         results.figures.append((f"push recovery map, {mapped.scenario}", f"{stem}.png"))
     else:
-        results.notes.append("Push map skipped (`push_map=False`); `baloco push-sweep walk-hand` makes it.")
+        results.notes.append("Push map skipped (`push_map=None`); `baloco push-sweep walk-hand` makes it.")
     results.sections.append(("Receding-horizon control (mpc)", lines))
     results.numbers["mpc"] = {
         "horizon": DEFAULT_HORIZON,

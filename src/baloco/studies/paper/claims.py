@@ -17,9 +17,19 @@ import numpy as np
 from ...balance import TOLERANCE_RATIO
 from ...exceptions import BalocoError
 from ...methods import solve
-from ...model import Scenario, load_scenario
+from ...model import Scenario, load_scenario, weight
 from ...trajectory import Trajectory
-from ..runner.results import Claim, Progress, Results, Timing, add_figure, mm, range_ms, status_text, weight
+from ..runner.results import (
+    Claim,
+    Progress,
+    Results,
+    Timing,
+    add_figure,
+    mm,
+    range_ms,
+    residual_text,
+    status_text,
+)
 from .figures import compare_methods, convergence_figure, fig2, fig3, fig4, fig6, fig7, fig8
 from .measures import (
     HEIGHT_BAND,
@@ -45,10 +55,11 @@ def run_solve(
     results: Results, progress: Progress, scenario: Scenario, label: str, method: str = "aqp", **options: Any
 ) -> Trajectory:
     trajectory = solve(scenario, method=method, **options)
-    results.runs.append((label, trajectory, scenario))
+    results.add_run(label, trajectory, scenario)
     progress(
         f"{label}: {trajectory.status.value}, {len(trajectory.solver.iterations)} subproblems, "
-        f"max residual {trajectory.max_residual / weight(scenario):.4g} M|g|, {trajectory.solver.seconds * 1e3:.1f} ms"
+        f"max residual {residual_text(trajectory.max_residual, weight(scenario))}, "
+        f"{trajectory.solver.seconds * 1e3:.1f} ms"
     )
     return trajectory
 

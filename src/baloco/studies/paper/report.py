@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import platform
 import statistics
+from collections.abc import Sequence
 from datetime import datetime, timezone
 from typing import Any
 
 from ... import __version__
 from ...balance import TOLERANCE_RATIO
-from ..runner.results import Results, cpu_name, range_ms, weight
+from ..runner.results import Results, cpu_name, range_ms, residual_text
 from .measures import PAPER_MACHINE
 
 
@@ -21,7 +22,10 @@ def _cell(text: str) -> str:
     return text.replace("|", "\\|").replace("\n", " ")
 
 
-def markdown(results: Results, repeats: int) -> str:
+def markdown(
+    results: Results, repeats: int, missing: Sequence[str] = (), times: Sequence[tuple[str, float]] = ()
+) -> str:
+    """``results.md``: ``missing`` names the sections not yet computed, ``times`` each finished one's time [s]."""
     lines = [
         "# Reproduction of Perrin, Lau, Padois (ISRR 2015) with baloco",
         "",
@@ -29,6 +33,14 @@ def markdown(results: Results, repeats: int) -> str:
         f"{datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}, Python {platform.python_version()}, "
         f"CPU: {cpu_name()}. Every *holds?* verdict is computed from this run.",
         "",
+    ]
+    if missing:
+        lines += [
+            f"**Incomplete run**: not yet computed: {', '.join(missing)}. `baloco reproduce --resume DIR` computes "
+            "them and keeps the sections below.",
+            "",
+        ]
+    lines += [
         "## Claims",
         "",
         "| id | paper says | this run measured | holds? |",
@@ -65,14 +77,14 @@ def markdown(results: Results, repeats: int) -> str:
         "",
         f"Status from `baloco.check_balance` (tolerance {TOLERANCE_RATIO:g} M|g| per sample, trajectory contract).",
         "",
-        "| run | status | subproblems | max residual / (M|g|) | unbalanced samples |",
-        "|---|---|---|---|---|",
+        "| run | status | subproblems | max residual [N] | max residual / (M|g|) | unbalanced samples |",
+        "|---|---|---|---|---|---|",
     ]
-    for label, trajectory, scenario in results.runs:
-        failing = ", ".join(f"{t:g}" for t in trajectory.verdict.unbalanced_times[:8]) or "—"
+    for run in results.runs:
+        failing = ", ".join(f"{t:g}" for t in run.unbalanced_times[:8]) or "—"
         lines.append(
-            f"| {label} | {trajectory.status.value} | {len(trajectory.solver.iterations)} | "
-            f"{trajectory.max_residual / weight(scenario):.4g} | {failing} |"
+            f"| {run.label} | {run.status} | {run.subproblems} | {run.max_residual:.4g} | {run.over_mg:.4g} | "
+            f"{failing} |"
         )
     lines += ["", "## Figures", ""]
     lines += [
@@ -91,23 +103,22 @@ def markdown(results: Results, repeats: int) -> str:
     ]
     lines += [f"- {text}" for text in _paper_setting_notes(results)]
     lines += [f"- {text}" for text in results.notes]
+    if times:
+        lines += ["", "## Sections of this run", "", "| section | time [s] |", "|---|---|"]
+        lines += [f"| {name} | {seconds:.1f} |" for name, seconds in times]
     return "\n".join(lines) + "\n"
 
 
 def _paper_setting_notes(results: Results) -> list[str]:
     """What the check says of the runs at the paper's 2-subproblem setting that it does not call balanced."""
-    failing = [
-        (label, t, sc)
-        for label, t, sc in results.runs
-        if t.method == "aqp" and "2 subproblems" in label and not t.is_balanced
-    ]
+    failing = [r for r in results.runs if r.method == "aqp" and "2 subproblems" in r.label and not r.balanced]
     if not failing:
         return []
     parts = "; ".join(
-        f"{label.split(',')[0]} {t.max_residual / weight(sc):.4g} M|g| at t = "
-        + ", ".join(f"{x:g}" for x in t.verdict.unbalanced_times)
+        f"{r.label.split(',')[0]} {residual_text(r.max_residual, r.weight)} at t = "
+        + ", ".join(f"{x:g}" for x in r.unbalanced_times)
         + " s"
-        for label, t, sc in failing
+        for r in failing
     )
     return [
         f"At the paper's setting of 2 subproblems the independent check finds {len(failing)} AQP run(s) not balanced, "
@@ -131,15 +142,16 @@ def results_json(results: Results) -> dict[str, Any]:
         ],
         "runs": [
             {
-                "label": label,
-                "scenario": trajectory.scenario,
-                "method": trajectory.method,
-                "status": trajectory.status.value,
-                "subproblems": len(trajectory.solver.iterations),
-                "max_residual_over_mg": trajectory.max_residual / weight(scenario),
-                "objectives": [i.objective for i in trajectory.solver.iterations],
+                "label": r.label,
+                "scenario": r.scenario,
+                "method": r.method,
+                "status": r.status,
+                "subproblems": r.subproblems,
+                "max_residual": r.max_residual,
+                "max_residual_over_mg": r.over_mg,
+                "objectives": r.objectives,
             }
-            for label, trajectory, scenario in results.runs
+            for r in results.runs
         ],
         "figures": [name for _, name in results.figures],
         "numbers": results.numbers,
