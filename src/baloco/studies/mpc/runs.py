@@ -45,6 +45,7 @@ class ClosedLoopRun:
         plans_balanced: Window plans that passed the check.
         closeness: Largest distance of the plant's CoM to the full-horizon plan [m].
         open_loop_fell: Whether the full plan replayed open loop (no push) fell.
+        task_done: Whether the closed loop did the task (:func:`baloco.control.verdict.closed_loop_task`).
     """
 
     dt: float
@@ -61,6 +62,7 @@ class ClosedLoopRun:
     plans_balanced: int
     closeness: float
     open_loop_fell: bool
+    task_done: bool
 
     @property
     def periods(self) -> int:
@@ -99,7 +101,8 @@ def measure_run(
 ) -> ClosedLoopRun:
     """Run ``scenario`` undisturbed in closed loop at the default horizon and measure it."""
     closed = mpc.run(scenario, MpcOptions(method=method, horizon=DEFAULT_HORIZON, warm_start=warm_start))
-    report = check_balance(scenario, closed.trajectory())
+    trajectory = closed.trajectory()
+    report = check_balance(scenario, trajectory)
     return ClosedLoopRun(
         dt=scenario.dt,
         scenario=scenario.name,
@@ -115,6 +118,7 @@ def measure_run(
         plans_balanced=sum(1 for p in closed.periods if p.plan is not None and p.plan.balanced),
         closeness=mpc.closeness(closed, plan),
         open_loop_fell=open_loop_fell,
+        task_done=trajectory.task is not None and trajectory.task.done,
     )
 
 
@@ -224,8 +228,8 @@ def runs_table(runs: Sequence[ClosedLoopRun]) -> list[str]:
     lines = [
         "| dt [s] | scenario | method | warm start | solve per period median / p99 / max [ms] | periods over dt | "
         "subproblems per period median (mean, max) | fell | closed-loop file (check_balance) | window plans balanced | "
-        "max CoM distance to full plan [mm] | full plan replayed open loop, no push |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "max CoM distance to full plan [mm] | full plan replayed open loop, no push | closed-loop task |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in runs:
         median, p99, largest = r.solve_ms
@@ -244,6 +248,7 @@ def runs_table(runs: Sequence[ClosedLoopRun]) -> list[str]:
             f"{r.plans_balanced}/{r.periods}",
             f"{r.closeness * 1e3:.1f}",
             "falls" if r.open_loop_fell else "survives",
+            "done" if r.task_done else "**not done**",
         ]
         lines.append("| " + " | ".join(cells) + " |")
     return lines

@@ -30,8 +30,21 @@ from .push_claims import (
     reproducible_claim,
     run_push_map,
 )
-from .push_sweep import SweepOptions
+from .push_sweep import Cell, SweepOptions
 from .runs import runs_table, undisturbed_claims, undisturbed_runs
+
+
+def map_cell(cell: Cell) -> dict[str, Any]:
+    """A push-map cell as results.json lists it: where, when, which way, and the bisection's bracket [N s]."""
+    return {
+        "scenario": cell.scenario,
+        "method": cell.method,
+        "phase": cell.phase,
+        "time": cell.time,
+        "direction": cell.direction,
+        "survived": cell.survived,
+        "fallen": cell.fallen,
+    }
 
 
 def mpc_section(
@@ -121,5 +134,7 @@ def mpc_section(
         "runs": [asdict(r) for r in runs],
         "push_demo": [o.to_dict() for o in outcomes],
         "push_map": None if mapped is None else f"push-map-{mapped.scenario}.json",
+        "push_map_resolution": None if mapped is None else mapped.options.resolution,
+        "push_map_cells": [] if mapped is None else [map_cell(c) for c in mapped.cells],
         "push_bounds": bound_rows,
     }
