@@ -42,12 +42,15 @@ RESULTS_JSON = ROOT / "docs" / "results.json"
 RESULTS_MD = ROOT / "docs" / "results.md"
 
 # (file, heading) of every section that quotes the committed run (the text up to the next heading; earlier runs'
-# figures, kept for comparison, stand under their own headings): each figure of a run's shape in it is marked.
-# Not yet in scope: docs/benchmarks.md (`baloco bench`'s bench.json, not reproduce's results.json), docs/mpc.md
-# (its tables predate the issue-12 controller and the committed run has no push map), docs/fppsca.md and the
-# rest of docs/robot.md (figures of runs reproduce does not make); their marked figures are checked all the same.
+# figures, kept for comparison, stand under their own headings that say so): each figure of a run's shape in it
+# is marked. Not in scope: docs/benchmarks.md (`baloco bench`'s bench.json, not reproduce's results.json) and
+# the rest of docs/robot.md (figures of runs reproduce does not make); their marked figures are checked all the
+# same.
 SCOPE = (
     ("README.md", "Command line"),
+    ("docs/mpc.md", "Measured numbers"),
+    ("docs/mpc.md", "Push recovery map (`baloco reproduce`)"),
+    ("docs/fppsca.md", "Measured (`baloco reproduce`)"),
     ("docs/aqp.md", "Optimised contact positions"),
     ("docs/scenarios.md", "What the model does not know"),
     ("docs/scenarios.md", "stairs-grasp: what the grasp buys"),
@@ -283,6 +286,7 @@ def test_the_percentile_never_exceeds_the_largest(values: list[float]) -> None:
 
 
 TIMING = re.compile(r"seconds|(^|_)ms$")  # keys of wall and processor times, which no second run repeats
+UNMAPPED = ("push_map", "push_map_resolution", "push_map_cells")  # the push map's, which the fresh run leaves out
 TIMING_CLAIMS = ("S3-time", "MPC-solve-time")
 IDENTITY = ("label", "dt", "scenario", "method", "warm_start", "limits")  # what names an item of a list of runs
 
@@ -292,7 +296,7 @@ def differences(fresh: Any, committed: Any, where: str) -> Iterator[str]:
     the items ``fresh`` has (a shorter run measures fewer control periods)."""
     if isinstance(fresh, dict) and isinstance(committed, dict):
         for key, value in fresh.items():
-            if TIMING.search(str(key)):
+            if TIMING.search(str(key)) or key in UNMAPPED:
                 continue
             if key not in committed:
                 yield f"{where}.{key}: not in docs/results.json"
@@ -322,8 +326,8 @@ def differences(fresh: Any, committed: Any, where: str) -> Iterator[str]:
 @pytest.mark.slow
 def test_the_committed_run_is_current(tmp_path: Path) -> None:
     """A fresh run of reproduce's deterministic sections (the paper's, the contact regions, the closed loops at
-    0.1 s, the whole-body execution, the grasp table) gives every number of docs/results.json but the times:
-    the same runs, verdicts, subproblems and residuals."""
+    0.1 s, the whole-body execution, the grasp table) gives every number of docs/results.json but the times and
+    the push map's (a minute more to run): the same runs, verdicts, subproblems and residuals."""
     path = reproduce(
         tmp_path / "run",
         repeats=1,

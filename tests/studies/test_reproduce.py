@@ -112,13 +112,15 @@ def test_sway_numbers_agree_with_the_trajectories(run: tuple[Path, list[str]]) -
 
 
 def test_check_table_matches_the_independent_check(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
-    """The Fig. 2 run's status and residual in results.md are what check_balance finds on a fresh solve."""
+    """The Fig. 2 run's status and residual in results.md (in newtons, and as a fraction of M|g|) are what
+    check_balance finds on a fresh solve."""
     walk = baloco.load_scenario("walk")
     report = check_balance(walk, baloco.solve(walk, subproblems=2))
     row = _row(run[0].read_text(), "walk, aqp, 2 subproblems (Fig. 2)")
     assert row[1] == ("balanced" if report.balanced else "not_balanced")
     mg = walk.mass * float(np.linalg.norm(walk.gravity))
-    assert float(row[3]) == pytest.approx(report.max_residual / mg, rel=1e-2)
+    assert float(row[3]) == pytest.approx(report.max_residual, rel=1e-2)
+    assert float(row[4]) == pytest.approx(report.max_residual / mg, rel=1e-2)
 
 
 def test_holds_column_is_computed_and_consistent(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:

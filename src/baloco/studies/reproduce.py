@@ -131,15 +131,11 @@ def reproduce(
         data["sections"] = [{"name": item.name, "seconds": item.seconds} for item in done]
         write_file(folder / "results.json", json.dumps(data, indent=1) + "\n")
 
-    run_sections(
-        final,
-        plan,
-        write,
-        progress if progress is not None else (lambda _line: None),
-        sections if sections is not None else (lambda _update: None),
-        earlier,
-    )
-    return final / "results.md"
+    report: Progress = progress if progress is not None else (lambda _line: None)
+    run_sections(final, plan, write, report, sections if sections is not None else (lambda _u: None), earlier)
+    path = final / "results.md"
+    report(f"results written to {path}")
+    return path
 
 
 def planned_sections(

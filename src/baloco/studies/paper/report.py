@@ -77,7 +77,7 @@ def markdown(
         "",
         f"Status from `baloco.check_balance` (tolerance {TOLERANCE_RATIO:g} M|g| per sample, trajectory contract).",
         "",
-        "| run | status | subproblems | max residual [N] | max residual / (M|g|) | unbalanced samples |",
+        "| run | status | subproblems | max residual [N] | max residual / (M\\|g\\|) | unbalanced samples |",
         "|---|---|---|---|---|---|",
     ]
     for run in results.runs:
