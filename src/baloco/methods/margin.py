@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..balance import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, usable_mask
+from ..balance import cone_residuals, multiplier_bounds, usable_mask
 from ..balance.placement import placement
 from ..model import Scenario
 from ..trajectory import Trajectory
@@ -20,10 +20,11 @@ from ..trajectory import Trajectory
 def on_real_contacts(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
     """``trajectory``, planned on ``scenario``'s margin contacts, with multipliers on its real points.
 
-    Rows whose multipliers balance the margin points within the tolerance keep them; the others (a method
-    that leaves its multipliers at zero, as fppsca does) get the NNLS ones on the margin points. Each is
-    then the same force on the real corners (:meth:`~baloco.model.margin.BalanceMargin.multipliers`), kept
-    within the real points' force bounds. Without a margin the trajectory is returned as it is.
+    Rows where the method gave multipliers keep them (its forces, e.g. within torque limits); rows where it
+    gave none (a method that leaves them to the check, as fppsca does) get the NNLS ones on the margin points.
+    Each is then the same force on the real corners (:meth:`~baloco.model.margin.BalanceMargin.multipliers`),
+    kept within the real points' force bounds; where it does not balance the row within the tolerance, the
+    check finds its own, as without a margin. Without a margin the trajectory is returned as it is.
     """
     margin = scenario.margin
     if margin.is_zero:
@@ -32,33 +33,28 @@ def on_real_contacts(scenario: Scenario, trajectory: Trajectory) -> Trajectory:
     rows = len(trajectory.com_acceleration)
     planned = placed.planner_stacked_contacts.head(rows)
     com = trajectory.com[:rows]
-    demand = placed.mass * (placed.gravity[None, :] - trajectory.com_acceleration)
     alpha = np.zeros(planned.valid.shape)
     for i, row in enumerate(trajectory.alpha):
         alpha[i, : len(row)] = row
-    usable = usable_mask(planned.points, planned.normals, planned.friction, com, planned.grasp) & planned.valid
-    low, high = multiplier_bounds(planned.points, com, planned.force_limits, planned.grasp)
-    alpha = np.where(usable, np.clip(alpha, low, high), 0.0)
-    gap = np.linalg.norm(demand - np.einsum("rn,rnd->rd", alpha, planned.points - com[:, None, :]), axis=1)
-    tolerance = TOLERANCE_RATIO * placed.mass * float(np.linalg.norm(placed.gravity))
-    rest = np.flatnonzero(~(gap <= tolerance))
+    rest = np.flatnonzero(~(alpha != 0).any(axis=1) & planned.valid.any(axis=1))
     if len(rest):
+        demand = placed.mass * (placed.gravity[None, :] - trajectory.com_acceleration[rest])
+        usable = usable_mask(planned.points, planned.normals, planned.friction, com, planned.grasp) & planned.valid
         _, alpha[rest], _ = cone_residuals(
             planned.points[rest],
             planned.normals[rest],
             planned.friction[rest],
             com[rest],
-            demand[rest],
+            demand,
             planned.force_limits[rest],
             planned.grasp[rest],
             usable[rest],
         )
-    real = placed.contact_sets[:rows]
     written = []
-    for i, contacts in enumerate(real):
+    for i, contacts in enumerate(placed.contact_sets[:rows]):
         weights = margin.multipliers(contacts, alpha[i, : contacts.size])
         if contacts.has_force_bounds:
-            low_i, high_i = multiplier_bounds(contacts.points, com[i], contacts.force_limits, contacts.grasp)
-            weights = np.clip(weights, low_i, high_i)
+            low, high = multiplier_bounds(contacts.points, com[i], contacts.force_limits, contacts.grasp)
+            weights = np.clip(weights, low, high)
         written.append(weights)
     return trajectory.with_(alpha=written)
