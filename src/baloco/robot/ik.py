@@ -54,7 +54,7 @@ class IkOptions:
 
     com_cost: float = 100.0
     contact_cost: float = 300.0
-    moving_cost: float = 3.0
+    moving_cost: float = 30.0  # lighter lets a swing foot lag 15-25 mm, caught up at touchdown over the speed limits
     trunk_cost: float = 3.0
     posture_cost: float = 0.3
     max_iterations: int = 10
