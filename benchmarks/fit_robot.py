@@ -55,7 +55,7 @@ def main() -> None:
     parser.add_argument("scenario", nargs="+")
     parser.add_argument("--method", action="append", choices=["aqp", "fppsca"])
     parser.add_argument("--out", type=Path)
-    parser.add_argument("--moving-cost", type=float, help="the IK's weight on moving contacts (IkOptions)")
+    parser.add_argument("--swing-cost", type=float, help="the IK's weight on swing feet (IkOptions.swing_cost)")
     args = parser.parse_args()
     print(
         "| scenario | method | plan | worst torque ratio | samples over | worst speed ratio (interp.) |"
@@ -64,7 +64,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|---|")
     for name in args.scenario:
         for method in args.method or ["aqp", "fppsca"]:
-            ik = None if args.moving_cost is None else IkOptions(moving_cost=args.moving_cost)
+            ik = None if args.swing_cost is None else IkOptions(swing_cost=args.swing_cost)
             print(run(name, method, args.out, ik), flush=True)
 
 

@@ -54,7 +54,8 @@ class IkOptions:
 
     com_cost: float = 100.0
     contact_cost: float = 300.0
-    moving_cost: float = 30.0  # lighter lets a swing foot lag 15-25 mm, caught up at touchdown over the speed limits
+    moving_cost: float = 3.0  # a moving point (a hand's approach)
+    swing_cost: float = 10.0  # a moving rectangle (a swing foot): at 3 it lags 15-25 mm and jumps at touchdown
     trunk_cost: float = 3.0
     posture_cost: float = 0.3
     max_iterations: int = 10
@@ -123,7 +124,8 @@ class WholeBodyIk:
         o = self.options
         task = self.frame_tasks[name]
         frame = self.robot.contact_frames[name]
-        cost = o.contact_cost if target.in_contact else o.moving_cost
+        moving = o.moving_cost if target.rotation is None else o.swing_cost
+        cost = o.contact_cost if target.in_contact else moving
         current = configuration.get_transform_frame_to_world(frame.frame)
         rotation = current.rotation if target.rotation is None else target.rotation
         task.set_position_cost(cost)

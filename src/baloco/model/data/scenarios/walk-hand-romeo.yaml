@@ -1,42 +1,49 @@
 name: walk-hand-romeo
 description: >
   The paper's walk with the right hand on a wall (Section 3.3, scenario 2)
-  fitted to Romeo: the walk of walk-romeo, and the right hand on a wall at
-  y = -0.32 m (facing +y), 0.7 m high, during the right foot's swing, a point
-  within the arm's reach of the shoulder (the paper's y = -0.45 is 0.50-0.52 m
-  from it, beyond the arm's 0.478 m). Executable upright by `baloco execute`;
-  see docs/robot.md.
+  fitted to Romeo: the walk of walk-romeo (soles under the ankles, 0.15 m
+  half steps, 1.5 s single supports, CoM at 0.67 m), and the right hand on a
+  wall at y = -0.32 m (facing +y), 0.7 m high, during the right foot's swing,
+  a point within the arm's reach of the shoulder (the paper's y = -0.45 is
+  0.50-0.52 m from it, beyond the arm's 0.478 m). Not executable by
+  `baloco execute`: the plans lean about 30 N on the hand, and Romeo's wrist
+  (0.6 N m in pitch, 0.9 N m in yaw, 0.095 m from the gripper) holds about
+  6 N; capping the hand's force (max_force: 10) makes the fppsca plan
+  executable, but aqp then does not balance (docs/robot.md).
 robot:
   model: romeo
   mass: 40.52937
+  contact_frames:
+    left_foot: {frame: l_sole, offset: [0.0, 0.0, 0.0]}
+    right_foot: {frame: r_sole, offset: [0.0, 0.0, 0.0]}
 timing:
   dt: 0.1
-  duration: 4.5
+  duration: 7.7
 com:
-  initial_position: [0.0, 0.0, 0.645]
-  final_position: [0.4, 0.0, 0.645]
+  initial_position: [0.0, 0.0, 0.67]
+  final_position: [0.3, 0.0, 0.67]
   max_acceleration: 5.0
 reference:
   waypoints:
-    - {t: 0.0, position: [0.0, 0.0, 0.645]}
-    - {t: 4.5, position: [0.4, 0.0, 0.645]}
+    - {t: 0.0, position: [0.0, 0.0, 0.67]}
+    - {t: 7.7, position: [0.3, 0.0, 0.67]}
 contacts:
   - name: left_foot
-    shape: {rectangle: [0.283, 0.1045]}
+    shape: {rectangle: [0.08, 0.05]}
     friction: 0.8
     phases:
-      - {start: 0.0, end: 0.6, position: [0.0, 0.1, 0.0]}
-      - {start: 1.3, end: 3.2, position: [0.2, 0.1, 0.0]}
-      - {start: 3.9, position: [0.4, 0.1, 0.0]}
+      - {start: 0.0, end: 0.8, position: [0.0, 0.1, 0.0]}
+      - {start: 2.3, end: 5.4, position: [0.15, 0.1, 0.0]}
+      - {start: 6.9, position: [0.3, 0.1, 0.0]}
   - name: right_foot
-    shape: {rectangle: [0.283, 0.1045]}
+    shape: {rectangle: [0.08, 0.05]}
     friction: 0.8
     phases:
-      - {start: 0.0, end: 1.9, position: [0.0, -0.1, 0.0]}
-      - {start: 2.6, position: [0.4, -0.1, 0.0]}
+      - {start: 0.0, end: 3.1, position: [0.0, -0.1, 0.0]}
+      - {start: 4.6, position: [0.3, -0.1, 0.0]}
   - name: right_hand
     shape: {point: true}
     normal: [0.0, 1.0, 0.0]
     friction: 0.8
     phases:
-      - {start: 1.9, end: 2.6, position: [0.3, -0.32, 0.7]}
+      - {start: 3.1, end: 4.6, position: [0.3, -0.32, 0.7]}
