@@ -1,0 +1,188 @@
+"""An inverse-dynamics check of a whole-body motion written from the file contracts alone (whole-body-format.md,
+trajectory-format.md, scenario-format.md), not from baloco's code.
+
+It reads ``q`` from whole_body.json and each contact's force from the plan's ``contact_forces``, builds the URDF
+with a free-flyer root in Pinocchio, and at each acceleration row i (rows 1..K-1, where the finite differences
+of both neighbours exist, and row 0 when the plan starts at rest: the robot still before t_0):
+
+- ``v+ = difference(q[i], q[i+1]) / dt``, ``v- = -difference(q[i], q[i-1]) / dt`` (both in the tangent space at
+  ``q[i]``), ``v = (v- + v+) / 2``, ``a = (v+ - v-) / dt``; ``b = rnea(q[i], v, a)``;
+- each active contact's plan force is split over its points (the plan's ``contact_points`` of that row, moved to
+  the robot's contact centre: the frame's placement applied to its ``offset``), each point's force in a
+  four-sided friction pyramid of the scenario's ``friction`` about its ``normal`` (its edges on the cone, turned
+  so that one edge plane holds the plan's force: every force of the cone is reachable), summing to the plan's;
+- a linear program (HiGHS) first finds the least largest base torque residual (the free-flyer rows' wrench, in
+  the world frame about the CoM, over its tolerance), then, allowing the residual up to that or to the
+  tolerance, the least largest ``|tau_j| / effort_j``.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import yaml
+from numpy.typing import NDArray
+from scipy.optimize import linprog
+
+
+@dataclass(frozen=True)
+class Check:
+    """What the check found.
+
+    Attributes:
+        times: The rows' times [s].
+        torque_ratio: Largest ``|tau_j| / effort_j`` per row.
+        joint: The joint of each row's largest ratio.
+        base_torque: Least largest base torque residual component per row [N m] (the first program's).
+        base_force: Largest base force residual component per row [N] (the plan's forces against the motion's).
+        torque_tolerance: The whole-body file's base torque tolerance [N m].
+    """
+
+    times: NDArray[np.float64]
+    torque_ratio: NDArray[np.float64]
+    joint: list[str]
+    base_torque: NDArray[np.float64]
+    base_force: NDArray[np.float64]
+    torque_tolerance: float
+
+
+def _skew(r: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+
+
+def _pyramid(normal: NDArray[np.float64], mu: float, force: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The four edges (columns) of the pyramid inscribed in the cone, one edge plane through ``force``."""
+    n = normal / np.linalg.norm(normal)
+    tangent = force - (force @ n) * n
+    if np.linalg.norm(tangent) < 1e-9:
+        tangent = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+    t1 = tangent / np.linalg.norm(tangent)
+    t2 = np.cross(n, t1)
+    return np.column_stack([n + mu * t1, n - mu * t1, n + mu * t2, n - mu * t2])
+
+
+def _urdf(name: str) -> Path:
+    robots = Path(pin.__file__).resolve()
+    for parent in robots.parents:
+        candidate = parent / "share" / "example-robot-data" / "robots" / name
+        if candidate.is_file():
+            return candidate
+    raise FileNotFoundError(name)
+
+
+def _contacts(scenario: Path) -> dict[str, dict[str, Any]]:
+    document = yaml.safe_load(scenario.read_text())
+    return {c["name"]: c for c in document["contacts"]}
+
+
+def check(whole_body: Path, trajectory: Path, scenario: Path) -> Check:
+    """Run the check on the three files (module docstring)."""
+    body = json.loads(whole_body.read_text())
+    plan = json.loads(trajectory.read_text())
+    contacts = _contacts(scenario)
+    model = pin.buildModelFromUrdf(str(_urdf(body["urdf"])), pin.JointModelFreeFlyer())
+    data = model.createData()
+    q = np.array(body["q"], dtype=float)
+    t = np.array(body["t"], dtype=float)
+    dt = float(t[1] - t[0])
+    effort = np.asarray(model.effortLimit[6:], dtype=float)
+    names = [
+        model.names[j] + ("" if model.joints[j].nv == 1 else f"[{k}]")
+        for j in range(2, model.njoints)
+        for k in range(model.joints[j].nv)
+    ]
+    tolerance = float(body["tolerances"]["base_torque"])
+    forces = {name: np.array(rows, dtype=float) for name, rows in plan["contact_forces"].items()}
+    ratios, joints, torques, residual_forces, times = [], [], [], [], []
+    at_rest = not np.any(plan["com_velocity"][0])
+    for i in range(0 if at_rest else 1, len(q) - 1):
+        after = np.asarray(pin.difference(model, q[i], q[i + 1])) / dt
+        before = -np.asarray(pin.difference(model, q[i], q[i - 1])) / dt if i else np.zeros(model.nv)
+        b = np.asarray(pin.rnea(model, data, q[i], (after + before) / 2.0, (after - before) / dt), dtype=float)
+        pin.computeJointJacobians(model, data, q[i])
+        pin.updateFramePlacements(model, data)
+        com = np.asarray(pin.centerOfMass(model, data, q[i]), dtype=float)
+        points = np.array(plan["contact_points"][i], dtype=float).reshape(-1, 3)
+        owners = plan["contact_names"][i]
+        columns, equalities, targets = [], [], []
+        for name in dict.fromkeys(owners):
+            contact = contacts[name]
+            frame = body["contact_frames"][name]
+            frame_id = model.getFrameId(frame["frame"])
+            placement = data.oMf[frame_id]
+            centre = np.asarray(placement.act(np.array(frame["offset"], dtype=float)))
+            J = np.asarray(pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED))
+            mine = points[[k for k, owner in enumerate(owners) if owner == name]]
+            force = forces[name][i]
+            edges = _pyramid(np.array(contact.get("normal", [0.0, 0.0, 1.0]), dtype=float), contact["friction"], force)
+            first = sum(c.shape[1] for c in columns)
+            for point in mine:
+                at = centre + point - mine.mean(axis=0)
+                linear = J[:3] - _skew(at - placement.translation) @ J[3:]
+                columns.append(linear.T @ edges)
+            equalities.append((first, len(mine), edges))
+            targets.append(force)
+        G = np.hstack(columns) if columns else np.zeros((model.nv, 0))
+        n = G.shape[1]
+        A_eq = np.zeros((3 * len(equalities), n + 1))
+        for r, (first, count, edges) in enumerate(equalities):
+            for k in range(count):
+                A_eq[3 * r : 3 * r + 3, first + 4 * k : first + 4 * k + 4] = edges
+        b_eq = np.concatenate(targets) if targets else np.zeros(0)
+        # the base rows as a world wrench about the CoM: residual = W (b[:6] - G[:6] x)
+        shift = np.eye(6)
+        shift[3:, :3] = -_skew(com)
+        W = shift @ np.asarray(data.oMi[1].toDualActionMatrix())
+        base, base_map = W @ b[:6], W @ G[:6]
+        cost = np.zeros(n + 1)
+        cost[-1] = 1.0
+        column = np.ones((3, 1))
+        torque_rows = np.vstack([np.hstack([-base_map[3:], -column]), np.hstack([base_map[3:], -column])])
+        first_lp = linprog(
+            cost,
+            A_ub=torque_rows,
+            b_ub=np.concatenate([-base[3:], base[3:]]),
+            A_eq=A_eq if n else None,
+            b_eq=b_eq if n else None,
+            bounds=[(0, None)] * (n + 1),
+            method="highs",
+        )
+        assert first_lp.status == 0, f"row {i}: no distribution of the plan's forces ({first_lp.message})"
+        allowed = max(float(first_lp.x[-1]), tolerance) + 1e-9
+        limited = np.isfinite(effort) & (effort > 0)
+        joint_map, joint_b = G[6:][limited] / effort[limited, None], b[6:][limited] / effort[limited]
+        tall = np.ones((int(limited.sum()), 1))
+        flat = np.zeros((3, 1))
+        second = linprog(
+            cost,
+            A_ub=np.vstack(
+                [
+                    np.hstack([-base_map[3:], flat]),
+                    np.hstack([base_map[3:], flat]),
+                    np.hstack([-joint_map, -tall]),
+                    np.hstack([joint_map, -tall]),
+                ]
+            ),
+            b_ub=np.concatenate([allowed - base[3:], allowed + base[3:], -joint_b, joint_b]),
+            A_eq=A_eq if n else None,
+            b_eq=b_eq if n else None,
+            bounds=[(0, None)] * (n + 1),
+            method="highs",
+        )
+        assert second.status == 0, f"row {i}: {second.message}"
+        x = second.x[:n]
+        tau = b[6:] - G[6:] @ x
+        ratio = np.where(limited, np.abs(tau) / np.where(limited, effort, 1.0), 0.0)
+        ratios.append(float(ratio.max()))
+        joints.append(names[int(ratio.argmax())])
+        torques.append(float(first_lp.x[-1]))
+        residual_forces.append(float(np.abs(base[:3] - base_map[:3] @ x).max()))
+        times.append(float(t[i]))
+    return Check(
+        np.array(times), np.array(ratios), joints, np.array(torques), np.array(residual_forces), tolerance
+    )

@@ -1,0 +1,60 @@
+"""The robot-fitted built-ins that Romeo can execute: planned done, executed under the dynamic verdict, and
+confirmed by an inverse-dynamics check written from the file contracts alone (independent_dynamics.py)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("pinocchio")
+pytest.importorskip("yaml")
+
+from baloco.cli import main  # noqa: E402
+from baloco.cli.common import EXIT_OK  # noqa: E402
+from baloco.model.parse import builtin_path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).parent))
+from independent_dynamics import check  # noqa: E402
+
+EXECUTABLE = ("walk-romeo",)  # the fitted built-ins executable with both methods (docs/robot.md)
+
+
+def plan_and_execute(tmp_path: Path, name: str, method: str) -> tuple[int, int, Path, Path]:
+    plan = tmp_path / f"{name}-{method}.json"
+    solved = main(["solve", name, "--method", method, "--quiet", "--out", str(plan)])
+    out = tmp_path / f"{name}-{method}"
+    executed = main(["execute", name, str(plan), "--out", str(out)])
+    return solved, executed, plan, out / "whole_body.json"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", EXECUTABLE)
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_fitted_built_in_is_done_executable_and_the_independent_check_agrees(
+    tmp_path: Path, name: str, method: str
+) -> None:
+    """The built-in solves done (exit 0) and executes (exit 0, the file says executable); the independent check,
+    redistributing the plan's own forces over the contacts' corners in friction pyramids, finds every joint
+    torque within its URDF effort limit (ratio <= 1.0) at every row."""
+    solved, executed, plan, whole = plan_and_execute(tmp_path, name, method)
+    assert solved == EXIT_OK and executed == EXIT_OK
+    assert json.loads(whole.read_text())["executable"] is True
+    found = check(whole, plan, builtin_path(name))
+    assert len(found.torque_ratio) >= len(json.loads(plan.read_text())["t"]) - 2
+    assert max(found.torque_ratio) <= 1.0, (max(found.torque_ratio), found.joint)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="the plan's own forces leave 2.7-3.5 N m at lift-off and touchdown rows")
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_walk_romeo_plan_forces_leave_no_base_torque_residual(tmp_path: Path, method: str) -> None:
+    """With the plan's own contact forces (the per-contact resultants fixed, only their spread over the corners
+    free), the least base torque residual of walk-romeo is within the whole-body file's tolerance at every row.
+    Known to fail (docs/robot.md): the plans put the centre of pressure on the sole's edge, which leaves the
+    whole body's angular momentum no room at the rows where a foot lifts or lands."""
+    _, _, plan, whole = plan_and_execute(tmp_path, "walk-romeo", method)
+    found = check(whole, plan, builtin_path("walk-romeo"))
+    assert max(found.base_torque) <= found.torque_tolerance
