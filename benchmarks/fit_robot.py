@@ -35,7 +35,7 @@ def run(name: str, method: str, out: Path | None, ik: IkOptions | None = None) -
     sj = int(dyn.speed_ratio.max(axis=0).argmax())
     over = int((dyn.torque_ratio > 1.0).sum())
     excess = float(np.max(np.abs(dyn.base_wrench_residual) / dyn.base_tolerance, initial=0.0))
-    failing, reasons = whole.failures()
+    _, reasons = whole.failures()
     kinds = "; ".join(r.split(" at ")[0] for r in reasons) or "-"
     row += (
         f" {dyn.torque_ratio.max():.2f} {dyn.joints[tj]} | {over}/{len(dyn.torque_ratio)} |"

@@ -5,8 +5,9 @@ from the URDF's joint limits). Meeting those limits is necessary, not sufficient
 whole-body inverse kinematics sample by sample, judges the configurations (CoM within 10 mm of the plan,
 contacts within 5 mm and 3 degrees, joint position and velocity limits, trunk within 15 degrees of vertical),
 then the dynamics: the joint torques of whole-body inverse dynamics, with the contact wrenches distributed over
-the soles, against the URDF's effort limits. Today's plan is tracked kinematically but needs about three times
-the ankles' torque: the example prints that verdict and its reasons (docs/robot.md, "Dynamic verdict").
+the soles, against the URDF's effort limits. walk-romeo is fitted to Romeo's motors (soles under the ankles,
+slow steps, straight knees): the example prints its verdict, executable, and the largest torque ratio
+(docs/robot.md, "Robot-fitted scenarios").
 Needs the ``robot`` extra. Run: python examples/execute_romeo.py [OUT_DIR]
 """
 
@@ -43,7 +44,7 @@ def main(out: Path) -> int:
     )
     ratio = max(whole.dynamics.torque_ratio) if whole.dynamics is not None else float("nan")
     print(f"largest joint torque: {ratio:.2f} of its limit")
-    return 0 if trajectory.task.done else 3
+    return 0 if trajectory.task.done and whole.executable else 3
 
 
 if __name__ == "__main__":

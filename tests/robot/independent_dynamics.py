@@ -109,7 +109,9 @@ def check(whole_body: Path, trajectory: Path, scenario: Path) -> Check:
         com = np.asarray(pin.centerOfMass(model, data, q[i]), dtype=float)
         points = np.array(plan["contact_points"][i], dtype=float).reshape(-1, 3)
         owners = plan["contact_names"][i]
-        columns, equalities, targets = [], [], []
+        columns: list[NDArray[np.float64]] = []
+        equalities: list[tuple[int, int, NDArray[np.float64]]] = []
+        targets: list[NDArray[np.float64]] = []
         for name in dict.fromkeys(owners):
             contact = contacts[name]
             frame = body["contact_frames"][name]
@@ -183,6 +185,4 @@ def check(whole_body: Path, trajectory: Path, scenario: Path) -> Check:
         torques.append(float(first_lp.x[-1]))
         residual_forces.append(float(np.abs(base[:3] - base_map[:3] @ x).max()))
         times.append(float(t[i]))
-    return Check(
-        np.array(times), np.array(ratios), joints, np.array(torques), np.array(residual_forces), tolerance
-    )
+    return Check(np.array(times), np.array(ratios), joints, np.array(torques), np.array(residual_forces), tolerance)

@@ -195,22 +195,22 @@ def independent_dynamics(scenario_name: str, plan_path: Path, whole: dict[str, A
 
 
 @pytest.mark.slow
-def test_the_torque_ratios_of_walk_romeo_agree_with_an_independent_lp(
+def test_the_torque_ratios_of_walk_hand_romeo_agree_with_an_independent_lp(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """walk-romeo planned by aqp and executed (exit 3): the file's tau is RNEA minus its contact wrenches through
-    the contact Jacobians; its residual is the least an LP over corner forces in friction pyramids finds (max
-    norm, in tolerance units); its torque ratios are the LP's least ratios with that residual, within 1e-3; the
-    verdict, in the file and in the printed summary, names RAnklePitch over its limit, as the issue's independent
-    measurement found (2.88x)."""
+    """walk-hand-romeo planned by aqp and executed (exit 3): the file's tau is RNEA minus its contact wrenches
+    through the contact Jacobians; its residual is the least an LP over corner forces in friction pyramids finds
+    (max norm, in tolerance units); its torque ratios are the LP's least ratios with that residual, within 1e-3;
+    the verdict, in the file and in the printed summary, names the LP's binding joint, RWristYaw, over its limit
+    (the hand the plan leans on, docs/robot.md)."""
     plan, out = tmp_path / "plan.json", tmp_path / "run"
-    assert main(["solve", "walk-romeo", "--method", "aqp", "--quiet", "--out", str(plan)]) == EXIT_OK
+    assert main(["solve", "walk-hand-romeo", "--method", "aqp", "--quiet", "--out", str(plan)]) == EXIT_OK
     capsys.readouterr()
-    assert main(["execute", "walk-romeo", str(plan), "--out", str(out)]) == EXIT_NOT_BALANCED
+    assert main(["execute", "walk-hand-romeo", str(plan), "--out", str(out)]) == EXIT_NOT_BALANCED
     printed = capsys.readouterr().out
-    assert "not_executable" in printed and "largest torque 2.88x its limit (RAnklePitch)" in printed
+    assert "not_executable" in printed and "x its limit (RWristYaw)" in printed
     whole = json.loads((out / "whole_body.json").read_text())
-    check = independent_dynamics("walk-romeo", plan, whole)
+    check = independent_dynamics("walk-hand-romeo", plan, whole)
     tau = np.array(whole["tau"])
     np.testing.assert_allclose(tau, check["tau"], atol=1e-6 * np.max(np.abs(tau)))
     effort = load_robot("romeo").model.effortLimit[6:]
@@ -221,5 +221,6 @@ def test_the_torque_ratios_of_walk_romeo_agree_with_an_independent_lp(
     np.testing.assert_allclose(whole["torque_ratio"], check["ratio"], atol=RATIO_TOL)
     assert whole["executable"] is False
     torque = next(r for r in whole["reasons"] if r.startswith("joint torque over its limit"))
-    assert "worst RAnklePitch 2.88x its 25.8 N m limit" in torque
-    assert np.max(check["ratio"]) == pytest.approx(2.88, abs=0.01)
+    worst = max(whole["torque_ratio"])
+    assert f"worst RWristYaw {worst:.2f}x its 0.9 N m limit" in torque and f"largest torque {worst:.2f}x" in printed
+    assert np.max(check["ratio"]) == pytest.approx(worst, abs=RATIO_TOL) and worst > 1.0

@@ -4,7 +4,6 @@ confirmed by an inverse-dynamics check written from the file contracts alone (in
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import pytest
@@ -12,14 +11,26 @@ import pytest
 pytest.importorskip("pinocchio")
 pytest.importorskip("yaml")
 
-from baloco.cli import main  # noqa: E402
-from baloco.cli.common import EXIT_OK  # noqa: E402
-from baloco.model.parse import builtin_path  # noqa: E402
+from independent_dynamics import check  # tests/robot is the test's own folder, on sys.path (rootdir import mode)
 
-sys.path.insert(0, str(Path(__file__).parent))
-from independent_dynamics import check  # noqa: E402
+from baloco.cli import main
+from baloco.cli.common import EXIT_OK
+from baloco.model.parse import builtin_text
 
-EXECUTABLE = ("walk-romeo",)  # the fitted built-ins executable with both methods (docs/robot.md)
+EXECUTABLE = (  # the fitted built-ins executable with both methods (docs/robot.md)
+    "walk-romeo",
+    "walk-talos",
+    "walk-hand-talos",
+    "stairs-talos",
+    "step-up-talos",
+)
+
+
+def scenario_file(tmp_path: Path, name: str) -> Path:
+    """The built-in's YAML as a file (what the check reads: the contacts' friction and normals)."""
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(builtin_text(name))
+    return path
 
 
 def plan_and_execute(tmp_path: Path, name: str, method: str) -> tuple[int, int, Path, Path]:
@@ -42,13 +53,23 @@ def test_fitted_built_in_is_done_executable_and_the_independent_check_agrees(
     solved, executed, plan, whole = plan_and_execute(tmp_path, name, method)
     assert solved == EXIT_OK and executed == EXIT_OK
     assert json.loads(whole.read_text())["executable"] is True
-    found = check(whole, plan, builtin_path(name))
+    found = check(whole, plan, scenario_file(tmp_path, name))
     assert len(found.torque_ratio) >= len(json.loads(plan.read_text())["t"]) - 2
     assert max(found.torque_ratio) <= 1.0, (max(found.torque_ratio), found.joint)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the plan's own forces leave 2.7-3.5 N m at lift-off and touchdown rows")
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_walk_talos_plan_forces_leave_no_base_torque_residual(tmp_path: Path, method: str) -> None:
+    """With the plan's own contact forces (the per-contact resultants fixed, only their spread over the corners
+    free), the least base torque residual of walk-talos is within the whole-body file's tolerance at every row."""
+    _, _, plan, whole = plan_and_execute(tmp_path, "walk-talos", method)
+    found = check(whole, plan, scenario_file(tmp_path, "walk-talos"))
+    assert max(found.base_torque) <= found.torque_tolerance
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="the plan's own forces leave 3.2-3.6 N m at lift-off and touchdown rows")
 @pytest.mark.parametrize("method", ["aqp", "fppsca"])
 def test_walk_romeo_plan_forces_leave_no_base_torque_residual(tmp_path: Path, method: str) -> None:
     """With the plan's own contact forces (the per-contact resultants fixed, only their spread over the corners
@@ -56,5 +77,5 @@ def test_walk_romeo_plan_forces_leave_no_base_torque_residual(tmp_path: Path, me
     Known to fail (docs/robot.md): the plans put the centre of pressure on the sole's edge, which leaves the
     whole body's angular momentum no room at the rows where a foot lifts or lands."""
     _, _, plan, whole = plan_and_execute(tmp_path, "walk-romeo", method)
-    found = check(whole, plan, builtin_path("walk-romeo"))
+    found = check(whole, plan, scenario_file(tmp_path, "walk-romeo"))
     assert max(found.base_torque) <= found.torque_tolerance

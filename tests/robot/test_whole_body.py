@@ -111,25 +111,23 @@ def plan_and_execute(
 
 
 BINDING = {  # the joint of the largest torque ratio, measured (docs/robot.md, "Dynamic verdict")
-    ("walk-romeo", "aqp"): "RAnklePitch",
-    ("walk-romeo", "fppsca"): "RAnklePitch",
     ("walk-hand-romeo", "aqp"): "RWristYaw",
-    ("walk-hand-romeo", "fppsca"): "RAnklePitch",
-    ("stairs-romeo", "aqp"): "RAnklePitch",
-    ("stairs-romeo", "fppsca"): "RAnklePitch",
-    ("jump-romeo", "aqp"): "RAnklePitch",
-    ("jump-romeo", "fppsca"): "RAnklePitch",
+    ("walk-hand-romeo", "fppsca"): "RWristYaw",
+    ("stairs-romeo", "aqp"): "RWristYaw",
+    ("stairs-romeo", "fppsca"): "RWristYaw",
+    ("jump-romeo", "aqp"): "LKneePitch",
+    ("jump-romeo", "fppsca"): "LKneePitch",
 }
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo"])
+@pytest.mark.parametrize("name", ["walk-hand-romeo", "stairs-romeo", "jump-romeo"])
 @pytest.mark.parametrize("method", ["aqp", "fppsca"])
 def test_fitted_scenarios_are_followed_kinematically_but_not_executable(tmp_path: Path, name: str, method: str) -> None:
-    """Each robot-fitted built-in, planned by each method, is tracked upright: forward kinematics of the written q
-    confirms every kinematic criterion at every sample. It is not executable (exit 3): a joint torque exceeds its
-    URDF limit, the reason names the binding joint, and the file's failing times are exactly those of its
-    dynamic arrays."""
+    """Each robot-fitted built-in Romeo cannot execute (walk-romeo can: test_fitted.py), planned by each method, is
+    tracked upright: forward kinematics of the written q confirms every kinematic criterion at every sample. It is
+    not executable (exit 3): a joint torque exceeds its URDF limit, the reason names the binding joint, and the
+    file's failing times are exactly those of its dynamic arrays."""
     status, plan, whole = plan_and_execute(tmp_path, name, method)
     verdict = independent_verdict(name, plan, whole)
     assert verdict["executable"] is True and verdict["failing_times"] == []
@@ -252,7 +250,8 @@ def test_whole_body_puts_a_region_foot_where_the_plan_chose(tmp_path: Path) -> N
     model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
     data = model.createData()
     spec = whole["contact_frames"]["right_foot"]
-    landed = [i for i, t in enumerate(whole["t"]) if t >= 2.6 - 1e-9]
+    lands = next(c for c in scenario.contacts if c.name == "right_foot").phases[1].start
+    landed = [i for i, t in enumerate(whole["t"]) if t >= lands - 1e-9]
     for i in landed:
         pin.framesForwardKinematics(model, data, np.array(whole["q"][i]))
         centre = data.oMf[model.getFrameId(spec["frame"])].act(np.array(spec["offset"]))

@@ -31,20 +31,23 @@ def test_without_the_robot_extra_the_section_is_a_skip_note(tmp_path: Path, monk
 @pytest.mark.slow
 def test_the_section_executes_every_plan_and_draws_the_fitted_ones(tmp_path: Path) -> None:
     """With the extra, the section has one row per plan (paper's scenarios without and with the limits, fitted
-    ones with them, both methods), one side view per fitted scenario; no plan is executable: the fitted ones are
-    tracked within the kinematic tolerances but need more joint torque than Romeo's URDF allows (a torque ratio
-    over 1 and a torque reason on every fitted row), and the paper's walk is not executable either."""
+    ones with them, both methods), one side view per Romeo-fitted scenario; every fitted plan is tracked within
+    the kinematic tolerances; walk-romeo and the Talos built-ins are executable, the other Romeo-fitted ones are
+    not (a torque ratio over 1 and a torque reason naming the joint), and the paper's walk is not executable."""
     pytest.importorskip("pinocchio")
     pytest.importorskip("pink")
     results = Results()
     whole_body_section(tmp_path, results, lambda _line: None, repeats=1)
     rows = results.numbers["whole_body"]
-    assert len(rows) == 4 * 2 * 2 + 4 * 2
-    fitted = [r for r in rows if r["scenario"].endswith("-romeo")]
-    assert fitted and not any(r["executable"] for r in fitted)
+    assert len(rows) == 4 * 2 * 2 + 8 * 2
+    fitted = [r for r in rows if r["scenario"].endswith(("-romeo", "-talos"))]
     assert all(r["max_com_error"] <= 0.010 and r["max_trunk_tilt"] <= math.radians(15.0) for r in fitted)
-    assert all(r["max_torque_ratio"] > 1.0 for r in fitted)
-    assert all(any(x.startswith("joint torque over its limit") for x in r["reasons"]) for r in fitted)
+    passing = [r for r in fitted if r["scenario"] == "walk-romeo" or r["scenario"].endswith("-talos")]
+    failing = [r for r in fitted if r not in passing]
+    assert len(passing) == 10 and all(r["executable"] and r["max_torque_ratio"] <= 1.0 for r in passing)
+    assert len(failing) == 6 and not any(r["executable"] for r in failing)
+    assert all(r["max_torque_ratio"] > 1.0 for r in failing)
+    assert all(any(x.startswith("joint torque over its limit") for x in r["reasons"]) for r in failing)
     assert not any(r["executable"] for r in rows if r["scenario"] == "walk")
     assert sorted(p.name for p in tmp_path.glob("*-side.png")) == sorted(
         f"{name}-side.png" for name in ("walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo")

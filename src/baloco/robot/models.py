@@ -230,12 +230,13 @@ def load_robot(spec: RobotSpec | str, source: str = "robot") -> RobotModel:
 
 
 def scenario_robot(scenario: Scenario, name: str | None = None) -> RobotModel:
-    """The robot to execute ``scenario`` with: ``name`` (a built-in) when given, else the one the scenario names.
+    """The robot to execute ``scenario`` with: ``name`` (a built-in) when given, else the one the scenario names
+    (and the scenario's, its contact frames included, when ``name`` is the built-in it names).
 
     Raises:
         RobotError: when neither names a robot, or it lacks a frame for one of the scenario's contacts.
     """
-    if name is not None:
+    if name is not None and (scenario.robot is None or scenario.robot.model != name):
         robot = load_robot(name, scenario.source)
     elif scenario.robot is not None:
         robot = load_robot(scenario.robot, scenario.source)

@@ -1,11 +1,12 @@
-"""The whole-body section of ``baloco reproduce``: the paper's and the Romeo-fitted plans executed by Romeo.
+"""The whole-body section of ``baloco reproduce``: the paper's and the Romeo-fitted plans executed by Romeo, and
+the Talos built-ins by Talos.
 
 Every plan is executed by whole-body IK (:func:`baloco.robot.execute.execute`) and judged sample by sample,
 kinematically and dynamically (joint torques against the URDF's effort limits with the best contact wrenches, the
 base wrench no contact can supply, joint speeds on the interpolation between samples). The
 paper's scenarios are planned as the paper plans them (no robot limits) and also within Romeo's kinematic limits
 (as ``baloco solve NAME --robot romeo --mass-from-plan`` does: their mass is the paper's 36.66 kg, Romeo's
-40.53 kg); the fitted ones, which name Romeo, within its limits. The section
+40.53 kg); the fitted ones, which name their robot (and its contact frames), within its limits. The section
 also measures what the limits cost the planners (time per solve and subproblems, with and without them) and
 draws one side view per fitted scenario. It is skipped, with a note, when the ``robot`` extra is not installed.
 """
@@ -33,6 +34,7 @@ if TYPE_CHECKING:
 
 TITLE = "Whole-body execution on Romeo"
 FITTED = ("walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo")
+TALOS = ("walk-talos", "walk-hand-talos", "stairs-talos", "step-up-talos")
 PAPER = ("walk", "walk-hand", "stairs", "jump")
 METHODS = ("aqp", "fppsca")
 COST_SCENARIOS = (*FITTED, "walk")
@@ -216,7 +218,7 @@ def whole_body_section(out: Path, results: Results, progress: Progress, repeats:
     try:
         from ...plot.robot_side import draw_side_view
         from ...robot.limits import planner_limits
-        from ...robot.models import load_robot
+        from ...robot.models import load_robot, scenario_robot
     except ImportError as exc:
         results.sections.append((TITLE, [f"Skipped: the robot extra is not installed ({EXTRA_HINT}): {exc}."]))
         return
@@ -225,13 +227,14 @@ def whole_body_section(out: Path, results: Results, progress: Progress, repeats:
         return
     robot = load_robot("romeo")
     rows: list[WholeBodyRow] = []
-    for name in (*PAPER, *FITTED):
+    for name in (*PAPER, *FITTED, *TALOS):
         scenario = load_scenario(name)
-        limits = planner_limits(scenario, robot)
+        own = robot if name in PAPER else scenario_robot(scenario)
+        limits = planner_limits(scenario, own)
         for method in METHODS:
             for limited in (False, True) if name in PAPER else (True,):
                 progress(f"whole body: {name} {method}{' within the limits' if limited else ''}")
-                row, plan, whole = execute_row(scenario, method, robot, limits if limited else None)
+                row, plan, whole = execute_row(scenario, method, own, limits if limited else None)
                 rows.append(row)
                 if name in FITTED and method == "aqp":
                     figure = f"{name}-side.png"
@@ -241,7 +244,9 @@ def whole_body_section(out: Path, results: Results, progress: Progress, repeats:
     for name in COST_SCENARIOS:
         for method in METHODS:
             progress(f"limit cost: {name} {method}")
-            costs.append(limit_cost(load_scenario(name), method, robot, repeats))
+            scenario = load_scenario(name)
+            own = robot if name in PAPER else scenario_robot(scenario)
+            costs.append(limit_cost(scenario, method, own, repeats))
     results.sections.append(
         (
             TITLE,
@@ -252,7 +257,11 @@ def whole_body_section(out: Path, results: Results, progress: Progress, repeats:
                 "every joint torque within its URDF effort limit with the best contact wrenches (corner forces in "
                 "friction pyramids), the base wrench residual within 1 % of M g per force component and M g x 5 mm "
                 "per torque component, and joint speeds within their limits on the interpolation between samples. "
-                "*Limit hits*: samples outside Romeo's kinematic limits (a necessary condition).",
+                "*Limit hits*: samples outside Romeo's kinematic limits (a necessary condition). The Talos "
+                "built-ins (walk-talos, walk-hand-talos, stairs-talos, step-up-talos) are executed by Talos. Where a "
+                "row is not executable, its reasons name the binding joint and its ratio: Romeo cannot lean on its "
+                "wrist (0.6-0.9 N m, walk-hand-romeo and stairs-romeo) nor jump with its knees' 38.2 N m "
+                "(jump-romeo); the paper's scenarios are not executable on Romeo (docs/robot.md).",
                 "",
                 *row_table(rows),
                 "",
