@@ -24,6 +24,7 @@ from .facets import FacetCache, Facets
 from .forces import HeldForces
 from .guess import Iterate, initial_guess
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
+from .torques import facet_cache, held_forces, result_multipliers
 from .usable import PointUsage, UsedPoints, kept
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
@@ -51,7 +52,7 @@ class FppscaSolver:
     margins: tuple[PointConstraints, float | NDArray[np.float64]] | None = None  # distance_margins' last answer
 
     def __post_init__(self) -> None:
-        self.held = HeldForces.of(self.problem.scenario)
+        self.held = held_forces(self.problem, self.options.friction_margin)
         if self.options.slack_weight is not None:
             self.problem = replace(self.problem, slack=float(self.options.slack_weight))
         previous = self.warm.previous_acceleration
@@ -59,7 +60,7 @@ class FppscaSolver:
             previous = np.asarray(previous, dtype=float)
             self.problem = replace(self.problem, previous_acceleration=previous).with_start_acceleration(previous)
         if self.cache is None:
-            self.cache = FacetCache(self.problem.scenario, self.options.facets)
+            self.cache = facet_cache(self.problem, self.options.facets, self.options.friction_margin, self.held)
         self.known = self.warm.dual_start
 
     def facets(self, com: NDArray[np.float64], acc: NDArray[np.float64] | None = None) -> list[Facets]:
@@ -217,14 +218,14 @@ class FppscaSolver:
             solver_builds=self.builds,
             multipliers=subsolve.last_multipliers(sub),
         )
-        return loop.result(  # multipliers left at zero: the verdict fills in the check's
+        return loop.result(  # multipliers left at zero but within torque limits: the verdict fills in the check's
             p.scenario,
             NAME,
             Discretization.JERK,
             com=com,
             com_velocity=vel,
             com_acceleration=acc,
-            alpha=[np.zeros(s.size) for s in p.scenario.contact_sets],
+            alpha=result_multipliers(p, com, acc, opt.friction_margin),
             unmet=lambda: "; ".join(unmet),
             fallback="the zero-jerk motion",
             jerk_plan=details,
@@ -249,6 +250,14 @@ def warm_start(previous: Trajectory) -> WarmStart:
     )
 
 
+def load_kernels() -> None:
+    """Compile (or load from numba's disk cache) the kernels of an ordinary solve, by solving ``fpp-walk``:
+    between them its subproblems call every kernel of a solve without grasps, force limits or regions."""
+    from ...model import load_scenario
+
+    run(build(load_scenario("fpp-walk"), None), FppscaOptions())
+
+
 def window_options(request: WindowRequest) -> dict[str, float]:
     """The least CoM height above the supports the controller asks for (``min_height``)."""
     return {"min_height": request.min_height} if request.min_height > 0 else {}
@@ -265,4 +274,5 @@ METHOD: Method[FppscaOptions, FppscaProblem] = Method(
     force_limits=True,
     warm_start=warm_start,
     window_options=window_options,
+    kernels=load_kernels,
 )
