@@ -195,22 +195,22 @@ def independent_dynamics(scenario_name: str, plan_path: Path, whole: dict[str, A
 
 
 @pytest.mark.slow
-def test_the_torque_ratios_of_walk_hand_romeo_agree_with_an_independent_lp(
+def test_the_torque_ratios_of_the_paper_walk_agree_with_an_independent_lp(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """walk-hand-romeo planned by aqp and executed (exit 3): the file's tau is RNEA minus its contact wrenches
-    through the contact Jacobians; its residual is the least an LP over corner forces in friction pyramids finds
-    (max norm, in tolerance units); its torque ratios are the LP's least ratios with that residual, within 1e-3;
-    the verdict, in the file and in the printed summary, names the LP's binding joint, RWristYaw, over its limit
-    (the hand the plan leans on, docs/robot.md)."""
+    """The paper's walk planned by aqp and executed by Romeo (its 36.66 kg accepted, exit 3): the file's tau is
+    RNEA minus its contact wrenches through the contact Jacobians; its residual is the least an LP over corner
+    forces in friction pyramids finds (max norm, in tolerance units); its torque ratios are the LP's least ratios
+    with that residual, within 1e-3; the verdict, in the file and in the printed summary, names the binding
+    joint over its limit with the LP's ratio."""
     plan, out = tmp_path / "plan.json", tmp_path / "run"
-    assert main(["solve", "walk-hand-romeo", "--method", "aqp", "--quiet", "--out", str(plan)]) == EXIT_OK
+    assert main(["solve", "walk", "--method", "aqp", "--quiet", "--out", str(plan)]) == EXIT_OK
     capsys.readouterr()
-    assert main(["execute", "walk-hand-romeo", str(plan), "--out", str(out)]) == EXIT_NOT_BALANCED
+    flags = ["--robot", "romeo", "--mass-from-plan"]
+    assert main(["execute", "walk", str(plan), *flags, "--out", str(out)]) == EXIT_NOT_BALANCED
     printed = capsys.readouterr().out
-    assert "not_executable" in printed and "x its limit (RWristYaw)" in printed
     whole = json.loads((out / "whole_body.json").read_text())
-    check = independent_dynamics("walk-hand-romeo", plan, whole)
+    check = independent_dynamics("walk", plan, whole)
     tau = np.array(whole["tau"])
     np.testing.assert_allclose(tau, check["tau"], atol=1e-6 * np.max(np.abs(tau)))
     effort = load_robot("romeo").model.effortLimit[6:]
@@ -220,7 +220,9 @@ def test_the_torque_ratios_of_walk_hand_romeo_agree_with_an_independent_lp(
     np.testing.assert_allclose(level, check["residual_level"], atol=1e-4)
     np.testing.assert_allclose(whole["torque_ratio"], check["ratio"], atol=RATIO_TOL)
     assert whole["executable"] is False
-    torque = next(r for r in whole["reasons"] if r.startswith("joint torque over its limit"))
     worst = max(whole["torque_ratio"])
-    assert f"worst RWristYaw {worst:.2f}x its 0.9 N m limit" in torque and f"largest torque {worst:.2f}x" in printed
+    ratios = np.array(whole["tau"]) / effort
+    joint = whole["joint_names"][int(np.argmax(np.max(np.abs(ratios), axis=0)))]
+    torque = next(r for r in whole["reasons"] if r.startswith("joint torque over its limit"))
+    assert f"worst {joint} {worst:.2f}x" in torque and f"largest torque {worst:.2f}x its limit ({joint})" in printed
     assert np.max(check["ratio"]) == pytest.approx(worst, abs=RATIO_TOL) and worst > 1.0

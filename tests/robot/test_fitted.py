@@ -1,5 +1,6 @@
-"""The robot-fitted built-ins that Romeo can execute: planned done, executed under the dynamic verdict, and
-confirmed by an inverse-dynamics check written from the file contracts alone (independent_dynamics.py)."""
+"""The robot-fitted built-ins that their robot can execute: planned done, executed under the dynamic verdict, and
+confirmed by an inverse-dynamics check written from the file contracts alone (independent_dynamics.py, found on
+``tests/robot``, the test's own folder, which pytest's rootdir import mode puts on sys.path)."""
 
 from __future__ import annotations
 
@@ -11,19 +12,17 @@ import pytest
 pytest.importorskip("pinocchio")
 pytest.importorskip("yaml")
 
-from independent_dynamics import check  # tests/robot is the test's own folder, on sys.path (rootdir import mode)
+from independent_dynamics import check
 
 from baloco.cli import main
 from baloco.cli.common import EXIT_OK
 from baloco.model.parse import builtin_text
 
-EXECUTABLE = (  # the fitted built-ins executable with both methods (docs/robot.md)
-    "walk-romeo",
-    "walk-talos",
-    "walk-hand-talos",
-    "stairs-talos",
-    "step-up-talos",
-)
+TALOS = ("walk-talos", "walk-hand-talos", "stairs-talos", "step-up-talos")
+EXECUTABLE = [  # the fitted built-ins' plans the robot executes (docs/robot.md)
+    *((name, method) for name in ("walk-romeo", *TALOS) for method in ("aqp", "fppsca")),
+    ("walk-hand-romeo", "fppsca"),
+]
 
 
 def scenario_file(tmp_path: Path, name: str) -> Path:
@@ -42,8 +41,7 @@ def plan_and_execute(tmp_path: Path, name: str, method: str) -> tuple[int, int, 
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", EXECUTABLE)
-@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+@pytest.mark.parametrize(("name", "method"), EXECUTABLE)
 def test_fitted_built_in_is_done_executable_and_the_independent_check_agrees(
     tmp_path: Path, name: str, method: str
 ) -> None:
@@ -58,24 +56,24 @@ def test_fitted_built_in_is_done_executable_and_the_independent_check_agrees(
     assert max(found.torque_ratio) <= 1.0, (max(found.torque_ratio), found.joint)
 
 
+RESIDUAL_FREE = [("walk-talos", "aqp"), ("walk-talos", "fppsca"), ("walk-romeo", "fppsca")]  # docs/robot.md
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("method", ["aqp", "fppsca"])
-def test_walk_talos_plan_forces_leave_no_base_torque_residual(tmp_path: Path, method: str) -> None:
+@pytest.mark.parametrize(("name", "method"), RESIDUAL_FREE)
+def test_plan_forces_leave_no_base_torque_residual(tmp_path: Path, name: str, method: str) -> None:
     """With the plan's own contact forces (the per-contact resultants fixed, only their spread over the corners
-    free), the least base torque residual of walk-talos is within the whole-body file's tolerance at every row."""
-    _, _, plan, whole = plan_and_execute(tmp_path, "walk-talos", method)
-    found = check(whole, plan, scenario_file(tmp_path, "walk-talos"))
+    free), the least base torque residual is within the whole-body file's tolerance at every row."""
+    _, _, plan, whole = plan_and_execute(tmp_path, name, method)
+    found = check(whole, plan, scenario_file(tmp_path, name))
     assert max(found.base_torque) <= found.torque_tolerance
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the plan's own forces leave 3.2-3.6 N m at lift-off and touchdown rows")
-@pytest.mark.parametrize("method", ["aqp", "fppsca"])
-def test_walk_romeo_plan_forces_leave_no_base_torque_residual(tmp_path: Path, method: str) -> None:
-    """With the plan's own contact forces (the per-contact resultants fixed, only their spread over the corners
-    free), the least base torque residual of walk-romeo is within the whole-body file's tolerance at every row.
-    Known to fail (docs/robot.md): the plans put the centre of pressure on the sole's edge, which leaves the
-    whole body's angular momentum no room at the rows where a foot lifts or lands."""
-    _, _, plan, whole = plan_and_execute(tmp_path, "walk-romeo", method)
+@pytest.mark.xfail(strict=True, reason="the plan's own forces leave 4.0 N m at one touchdown row (docs/robot.md)")
+def test_walk_romeo_aqp_plan_forces_leave_no_base_torque_residual(tmp_path: Path) -> None:
+    """The same for walk-romeo planned by aqp. Known to fail (docs/robot.md): at one touchdown row the plan's
+    forces leave the whole body's angular momentum no room within the soles."""
+    _, _, plan, whole = plan_and_execute(tmp_path, "walk-romeo", "aqp")
     found = check(whole, plan, scenario_file(tmp_path, "walk-romeo"))
     assert max(found.base_torque) <= found.torque_tolerance

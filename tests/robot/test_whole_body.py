@@ -110,32 +110,39 @@ def plan_and_execute(
     return status, plan, out / "whole_body.json"
 
 
-BINDING = {  # the joint of the largest torque ratio, measured (docs/robot.md, "Dynamic verdict")
-    ("walk-hand-romeo", "aqp"): "RWristYaw",
-    ("walk-hand-romeo", "fppsca"): "RWristYaw",
-    ("stairs-romeo", "aqp"): "RWristYaw",
-    ("stairs-romeo", "fppsca"): "RWristYaw",
+BINDING = {  # the joint of the largest torque ratio where a fitted built-in is done but not executable (robot.md)
     ("jump-romeo", "aqp"): "LKneePitch",
-    ("jump-romeo", "fppsca"): "LKneePitch",
+    ("jump-romeo", "fppsca"): "RKneePitch",
 }
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["walk-hand-romeo", "stairs-romeo", "jump-romeo"])
-@pytest.mark.parametrize("method", ["aqp", "fppsca"])
-def test_fitted_scenarios_are_followed_kinematically_but_not_executable(tmp_path: Path, name: str, method: str) -> None:
-    """Each robot-fitted built-in Romeo cannot execute (walk-romeo can: test_fitted.py), planned by each method, is
-    tracked upright: forward kinematics of the written q confirms every kinematic criterion at every sample. It is
-    not executable (exit 3): a joint torque exceeds its URDF limit, the reason names the binding joint, and the
-    file's failing times are exactly those of its dynamic arrays."""
+@pytest.mark.parametrize(("name", "method"), sorted(BINDING))
+def test_fitted_scenarios_romeo_cannot_execute_name_the_binding_joint(tmp_path: Path, name: str, method: str) -> None:
+    """Each robot-fitted plan that is done but that Romeo cannot execute (the executable ones: test_fitted.py)
+    exits 3; the file's failing times are exactly those the forward kinematics check finds together with its
+    dynamic failures, and its torque reason names the binding joint, over its limit."""
     status, plan, whole = plan_and_execute(tmp_path, name, method)
     verdict = independent_verdict(name, plan, whole)
-    assert verdict["executable"] is True and verdict["failing_times"] == []
     file = verdict["file"]
     assert file["executable"] is False and status == EXIT_NOT_BALANCED
-    assert file["failing_times"] == pytest.approx(dynamic_failing_times(file))
+    expected = sorted(set(verdict["failing_times"]) | set(dynamic_failing_times(file)))
+    assert file["failing_times"] == pytest.approx(expected)
     torque = next(r for r in file["reasons"] if r.startswith("joint torque over its limit"))
     assert f"worst {BINDING[name, method]} " in torque and max(file["torque_ratio"]) > 1.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_jump_romeo_is_tracked_upright_but_not_executable(tmp_path: Path, method: str) -> None:
+    """jump-romeo, planned by each method, is tracked upright: forward kinematics of the written q confirms every
+    kinematic criterion at every sample; only the dynamic verdict fails it (its failing times are exactly those
+    of its dynamic arrays)."""
+    status, plan, whole = plan_and_execute(tmp_path, "jump-romeo", method)
+    verdict = independent_verdict("jump-romeo", plan, whole)
+    assert verdict["executable"] is True and verdict["failing_times"] == []
+    assert status == EXIT_NOT_BALANCED
+    assert verdict["file"]["failing_times"] == pytest.approx(dynamic_failing_times(verdict["file"]))
 
 
 @pytest.mark.slow

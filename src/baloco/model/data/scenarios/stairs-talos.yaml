@@ -17,19 +17,19 @@ timing:
   dt: 0.1
   duration: 6.0
 com:
-  initial_position: [0.0, 0.0, 0.84]
-  final_position: [0.6, 0.0, 1.04]
+  initial_position: [0.0, 0.0, 0.82]
+  final_position: [0.6, 0.0, 1.02]
   max_acceleration: 5.0
 reference:
   waypoints:
-    - {t: 0, position: [0.0, 0.0, 0.84]}
-    - {t: 0.6, position: [0.06, 0.0, 0.84]}
-    - {t: 1.5, position: [0.15, 0.0, 0.86]}
-    - {t: 2.3, position: [0.23, 0.0, 0.86]}
-    - {t: 3.2, position: [0.32, 0.0, 0.96]}
-    - {t: 4.0, position: [0.4, 0.0, 0.96]}
-    - {t: 5.2, position: [0.52, 0.0, 1.04]}
-    - {t: 6.0, position: [0.6, 0.0, 1.04]}
+    - {t: 0, position: [0.0, 0.0, 0.82]}
+    - {t: 0.6, position: [0.06, 0.0, 0.82]}
+    - {t: 1.5, position: [0.15, 0.0, 0.84]}
+    - {t: 2.3, position: [0.23, 0.0, 0.84]}
+    - {t: 3.2, position: [0.32, 0.0, 0.94]}
+    - {t: 4.0, position: [0.4, 0.0, 0.94]}
+    - {t: 5.2, position: [0.52, 0.0, 1.02]}
+    - {t: 6.0, position: [0.6, 0.0, 1.02]}
 terrain:
   - {box: {center: [-0.5, 0.0, -0.05], size: [1.3, 1.6, 0.1]}}
   - {box: {center: [0.3, 0.0, 0.05], size: [0.3, 1.6, 0.1]}}

@@ -3,7 +3,7 @@ description: >
   Talos steps up onto a 0.2 m platform (from x = 0.2 m), left foot first, with
   the right hand on the side of a rail (radius 0.02 m, axis at y = -0.45 m,
   0.95 m high; at most 40 N, within the friction cone) from 0.4 s until the
-  right foot is up. The CoM stands at 0.82 m and rises by the step while the
+  right foot is up. The CoM stands at 0.80 m and rises by the step while the
   rear foot swings up. Executable by `baloco execute` with both methods; a
   grasp of the rail (grasp: true, pulling allowed) plans with aqp (executable)
   but fppsca's first subproblem is infeasible (docs/robot.md).
@@ -14,17 +14,17 @@ timing:
   dt: 0.1
   duration: 5.6
 com:
-  initial_position: [0.0, 0.0, 0.82]
-  final_position: [0.35, 0.0, 1.02]
+  initial_position: [0.0, 0.0, 0.8]
+  final_position: [0.35, 0.0, 1.0]
   max_acceleration: 5.0
 reference:
   waypoints:
-    - {t: 0, position: [0, 0.0, 0.82]}
-    - {t: 0.8, position: [0.0, 0.0, 0.82]}
-    - {t: 2.2, position: [0.175, 0.0, 0.84]}
-    - {t: 3.2, position: [0.175, 0.0, 0.84]}
-    - {t: 4.6, position: [0.35, 0.0, 1.02]}
-    - {t: 5.6, position: [0.35, 0.0, 1.02]}
+    - {t: 0, position: [0, 0.0, 0.8]}
+    - {t: 0.8, position: [0.0, 0.0, 0.8]}
+    - {t: 2.2, position: [0.175, 0.0, 0.82]}
+    - {t: 3.2, position: [0.175, 0.0, 0.82]}
+    - {t: 4.6, position: [0.35, 0.0, 1.0]}
+    - {t: 5.6, position: [0.35, 0.0, 1.0]}
 terrain:
   - {box: {center: [-0.4, 0.0, -0.05], size: [1.2, 1.6, 0.1]}}
   - {box: {center: [0.5, 0.0, 0.1], size: [0.6, 1.6, 0.2]}}

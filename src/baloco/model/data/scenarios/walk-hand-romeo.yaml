@@ -5,11 +5,12 @@ description: >
   half steps, 1.5 s single supports, CoM at 0.67 m), and the right hand on a
   wall at y = -0.32 m (facing +y), 0.7 m high, during the right foot's swing,
   a point within the arm's reach of the shoulder (the paper's y = -0.45 is
-  0.50-0.52 m from it, beyond the arm's 0.478 m). Not executable by
-  `baloco execute`: the plans lean about 30 N on the hand, and Romeo's wrist
-  (0.6 N m in pitch, 0.9 N m in yaw, 0.095 m from the gripper) holds about
-  6 N; capping the hand's force (max_force: 10) makes the fppsca plan
-  executable, but aqp then does not balance (docs/robot.md).
+  0.50-0.52 m from it, beyond the arm's 0.478 m). The hand presses at most
+  8 N: Romeo's wrist (RWristYaw 0.86 N m, 0.095 m from the gripper) holds
+  about that much. The fppsca plan is executable by `baloco execute`; aqp
+  does not balance with the capped hand (about 22 N short after 200
+  subproblems), and uncapped its plan leans on the wrist beyond its limit
+  (docs/robot.md).
 robot:
   model: romeo
   mass: 40.52937
@@ -43,6 +44,7 @@ contacts:
       - {start: 4.6, position: [0.3, -0.1, 0.0]}
   - name: right_hand
     shape: {point: true}
+    max_force: 8.0
     normal: [0.0, 1.0, 0.0]
     friction: 0.8
     phases:
