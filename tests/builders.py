@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import copy
 import errno
+import math
 import os
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
 import pytest
 
 from baloco.model import Scenario, parse_scenario
@@ -181,3 +183,40 @@ def no_space(monkeypatch: pytest.MonkeyPatch) -> None:
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     monkeypatch.setattr(os, "fsync", full)
+
+
+def romeo_unseen_walk() -> dict[str, Any]:
+    """A Romeo-sized walk not from baloco's files: two 0.15 m steps, elsewhere on the floor, turned by 0.3 rad."""
+    yaw = 0.3
+    forward = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    left = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
+    origin = np.array([1.0, -0.5, 0.0])
+
+    def at(x: float, y: float, z: float = 0.0) -> list[float]:
+        return [float(v) for v in origin + x * forward + y * left + np.array([0.0, 0.0, z])]
+
+    foot = {"shape": {"rectangle": [0.25, 0.1]}, "friction": 0.7}
+    return {
+        "name": "unseen-walk",
+        "robot": {"model": "romeo"},
+        "timing": {"dt": 0.1, "duration": 3.4},
+        "com": {"initial_position": at(0.0, 0.0, 0.65), "final_position": at(0.15, 0.0, 0.65), "max_acceleration": 4},
+        "contacts": [
+            {
+                "name": "left_foot",
+                **foot,
+                "phases": [
+                    {"start": 0.0, "end": 0.5, "position": at(0.0, 0.1), "yaw": yaw},
+                    {"start": 1.2, "position": at(0.15, 0.1), "yaw": yaw},
+                ],
+            },
+            {
+                "name": "right_foot",
+                **foot,
+                "phases": [
+                    {"start": 0.0, "end": 1.7, "position": at(0.0, -0.1), "yaw": yaw},
+                    {"start": 2.4, "position": at(0.15, -0.1), "yaw": yaw},
+                ],
+            },
+        ],
+    }

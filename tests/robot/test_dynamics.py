@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+import yaml
 from scipy.optimize import linprog
 
 pin = pytest.importorskip("pinocchio")
@@ -31,7 +32,7 @@ from baloco.robot.dynamics import base_tolerance, dynamics  # noqa: E402
 from baloco.robot.interpolation import derivatives, spline_speeds  # noqa: E402
 from baloco.robot.models import load_robot  # noqa: E402
 from baloco.trajectory import Trajectory  # noqa: E402
-from builders import foot, make_scenario, phase_data  # noqa: E402
+from builders import foot, make_scenario, phase_data, romeo_unseen_walk  # noqa: E402
 
 RATIO_TOL = 1e-3  # agreement of the file's torque ratios with the LP's optimum
 
@@ -195,22 +196,22 @@ def independent_dynamics(scenario_name: str, plan_path: Path, whole: dict[str, A
 
 
 @pytest.mark.slow
-def test_the_torque_ratios_of_the_paper_walk_agree_with_an_independent_lp(
+def test_the_torque_ratios_of_an_unseen_walk_agree_with_an_independent_lp(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """The paper's walk planned by aqp and executed by Romeo (its 36.66 kg accepted, exit 3): the file's tau is
-    RNEA minus its contact wrenches through the contact Jacobians; its residual is the least an LP over corner
-    forces in friction pyramids finds (max norm, in tolerance units); its torque ratios are the LP's least ratios
-    with that residual, within 1e-3; the verdict, in the file and in the printed summary, names the binding
-    joint over its limit with the LP's ratio."""
-    plan, out = tmp_path / "plan.json", tmp_path / "run"
-    assert main(["solve", "walk", "--method", "aqp", "--quiet", "--out", str(plan)]) == EXIT_OK
+    """A Romeo-sized walk not from baloco's files (builders.romeo_unseen_walk), planned by aqp and executed (exit
+    3): the file's tau is RNEA minus its contact wrenches through the contact Jacobians; its residual is the
+    least an LP over corner forces in friction pyramids finds (max norm, in tolerance units); its torque ratios
+    are the LP's least ratios with that residual, within 1e-3; the verdict, in the file and in the printed
+    summary, names the binding joint over its limit with the LP's ratio."""
+    scenario, plan, out = tmp_path / "unseen.yaml", tmp_path / "plan.json", tmp_path / "run"
+    scenario.write_text(yaml.safe_dump(romeo_unseen_walk()), encoding="utf-8")
+    assert main(["solve", str(scenario), "--method", "aqp", "--quiet", "--out", str(plan)]) == EXIT_OK
     capsys.readouterr()
-    flags = ["--robot", "romeo", "--mass-from-plan"]
-    assert main(["execute", "walk", str(plan), *flags, "--out", str(out)]) == EXIT_NOT_BALANCED
+    assert main(["execute", str(scenario), str(plan), "--out", str(out)]) == EXIT_NOT_BALANCED
     printed = capsys.readouterr().out
     whole = json.loads((out / "whole_body.json").read_text())
-    check = independent_dynamics("walk", plan, whole)
+    check = independent_dynamics(str(scenario), plan, whole)
     tau = np.array(whole["tau"])
     np.testing.assert_allclose(tau, check["tau"], atol=1e-6 * np.max(np.abs(tau)))
     effort = load_robot("romeo").model.effortLimit[6:]
@@ -221,8 +222,7 @@ def test_the_torque_ratios_of_the_paper_walk_agree_with_an_independent_lp(
     np.testing.assert_allclose(whole["torque_ratio"], check["ratio"], atol=RATIO_TOL)
     assert whole["executable"] is False
     worst = max(whole["torque_ratio"])
-    ratios = np.array(whole["tau"]) / effort
-    joint = whole["joint_names"][int(np.argmax(np.max(np.abs(ratios), axis=0)))]
+    joint = whole["joint_names"][int(np.argmax(np.max(np.abs(tau) / effort, axis=0)))]
     torque = next(r for r in whole["reasons"] if r.startswith("joint torque over its limit"))
     assert f"worst {joint} {worst:.2f}x" in torque and f"largest torque {worst:.2f}x its limit ({joint})" in printed
     assert np.max(check["ratio"]) == pytest.approx(worst, abs=RATIO_TOL) and worst > 1.0

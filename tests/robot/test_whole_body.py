@@ -25,6 +25,7 @@ from baloco.cli import EXIT_BAD_INPUT, EXIT_NOT_BALANCED, EXIT_OK, main  # noqa:
 from baloco.model import load_scenario  # noqa: E402
 from baloco.model.robot_spec import example_robot_data_dir  # noqa: E402
 from baloco.trajectory import Trajectory  # noqa: E402
+from builders import romeo_unseen_walk  # noqa: E402
 
 if example_robot_data_dir() is None:
     pytest.skip("example-robot-data is not installed", allow_module_level=True)
@@ -159,57 +160,21 @@ def test_paper_walk_is_not_executable_upright_and_the_check_agrees(tmp_path: Pat
     assert any(reason.startswith("CoM off the plan") for reason in verdict["file"]["reasons"])
 
 
-def unseen_walk() -> dict[str, Any]:
-    """A Romeo-sized walk not from baloco's files: two 0.15 m steps, elsewhere on the floor, turned by 0.3 rad."""
-    yaw = 0.3
-    forward = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-    left = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
-    origin = np.array([1.0, -0.5, 0.0])
-
-    def at(x: float, y: float, z: float = 0.0) -> list[float]:
-        return [float(v) for v in origin + x * forward + y * left + np.array([0.0, 0.0, z])]
-
-    foot = {"shape": {"rectangle": [0.25, 0.1]}, "friction": 0.7}
-    return {
-        "name": "unseen-walk",
-        "robot": {"model": "romeo"},
-        "timing": {"dt": 0.1, "duration": 3.4},
-        "com": {"initial_position": at(0.0, 0.0, 0.65), "final_position": at(0.15, 0.0, 0.65), "max_acceleration": 4},
-        "contacts": [
-            {
-                "name": "left_foot",
-                **foot,
-                "phases": [
-                    {"start": 0.0, "end": 0.5, "position": at(0.0, 0.1), "yaw": yaw},
-                    {"start": 1.2, "position": at(0.15, 0.1), "yaw": yaw},
-                ],
-            },
-            {
-                "name": "right_foot",
-                **foot,
-                "phases": [
-                    {"start": 0.0, "end": 1.7, "position": at(0.0, -0.1), "yaw": yaw},
-                    {"start": 2.4, "position": at(0.15, -0.1), "yaw": yaw},
-                ],
-            },
-        ],
-    }
-
-
 @pytest.mark.slow
-def test_an_unseen_romeo_sized_walk_is_tracked_but_overloads_the_ankle(tmp_path: Path) -> None:
+def test_an_unseen_romeo_sized_walk_is_tracked_but_overloads_the_knee(tmp_path: Path) -> None:
     """A turned, displaced Romeo-sized walk written here (mass from the model) is planned and tracked: the
-    forward-kinematics check confirms every kinematic criterion. Its 0.15 m steps still need more ankle torque
-    than Romeo has (measured 1.57x): exit 3, RAnklePitch named, failing times those of the dynamic arrays."""
+    forward-kinematics check confirms every kinematic criterion. Planned within Romeo's ankle limits, its bent
+    knees (CoM 0.65 m on full feet) need more torque than Romeo has (measured 1.21x): exit 3, LKneePitch named,
+    failing times those of the dynamic arrays."""
     path = tmp_path / "unseen.yaml"
-    path.write_text(yaml.safe_dump(unseen_walk()), encoding="utf-8")
+    path.write_text(yaml.safe_dump(romeo_unseen_walk()), encoding="utf-8")
     status, plan, whole = plan_and_execute(tmp_path, path, "aqp")
     verdict = independent_verdict(path, plan, whole)
     assert verdict["executable"] is True
     file = verdict["file"]
     assert status == EXIT_NOT_BALANCED and file["executable"] is False
     assert file["failing_times"] == pytest.approx(dynamic_failing_times(file))
-    assert any(r.startswith("joint torque over its limit") and "worst RAnklePitch " in r for r in file["reasons"])
+    assert any(r.startswith("joint torque over its limit") and "worst LKneePitch " in r for r in file["reasons"])
 
 
 def test_execute_without_a_robot_is_bad_input(tmp_path: Path) -> None:
@@ -222,7 +187,7 @@ def test_execute_without_a_robot_is_bad_input(tmp_path: Path) -> None:
 def test_execute_of_a_plan_for_another_grid_is_bad_input(tmp_path: Path) -> None:
     """A trajectory planned on another time grid (3.4 s against walk-romeo's 4.5 s) exits 2."""
     path = tmp_path / "unseen.yaml"
-    path.write_text(yaml.safe_dump(unseen_walk()), encoding="utf-8")
+    path.write_text(yaml.safe_dump(romeo_unseen_walk()), encoding="utf-8")
     plan = tmp_path / "unseen.json"
     assert main(["solve", str(path), "--quiet", "--out", str(plan)]) == EXIT_OK
     assert main(["execute", "walk-romeo", str(plan), "--out", str(tmp_path / "out")]) == EXIT_BAD_INPUT
