@@ -25,6 +25,7 @@ from baloco.cli import EXIT_BAD_INPUT, EXIT_NOT_BALANCED, EXIT_OK, main  # noqa:
 from baloco.model import load_scenario  # noqa: E402
 from baloco.model.robot_spec import example_robot_data_dir  # noqa: E402
 from baloco.trajectory import Trajectory  # noqa: E402
+from builders import romeo_unseen_walk  # noqa: E402
 
 if example_robot_data_dir() is None:
     pytest.skip("example-robot-data is not installed", allow_module_level=True)
@@ -110,34 +111,40 @@ def plan_and_execute(
     return status, plan, out / "whole_body.json"
 
 
-BINDING = {  # the joint of the largest torque ratio, measured (docs/robot.md, "Dynamic verdict")
-    ("walk-romeo", "aqp"): "RAnklePitch",
-    ("walk-romeo", "fppsca"): "RAnklePitch",
-    ("walk-hand-romeo", "aqp"): "RWristYaw",
-    ("walk-hand-romeo", "fppsca"): "RAnklePitch",
-    ("stairs-romeo", "aqp"): "RAnklePitch",
-    ("stairs-romeo", "fppsca"): "RWristYaw",
-    ("jump-romeo", "aqp"): "RAnklePitch",
-    ("jump-romeo", "fppsca"): "RAnklePitch",
+BINDING = {  # the joint of the largest torque ratio where a fitted built-in is done but not executable (robot.md)
+    ("jump-romeo", "aqp"): "LKneePitch",
+    ("jump-romeo", "fppsca"): "RKneePitch",
+    ("stairs-romeo", "fppsca"): "RKneePitch",
 }
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo"])
-@pytest.mark.parametrize("method", ["aqp", "fppsca"])
-def test_fitted_scenarios_are_followed_kinematically_but_not_executable(tmp_path: Path, name: str, method: str) -> None:
-    """Each robot-fitted built-in, planned by each method, is tracked upright: forward kinematics of the written q
-    confirms every kinematic criterion at every sample. It is not executable (exit 3): a joint torque exceeds its
-    URDF limit, the reason names the binding joint, and the file's failing times are exactly those of its
-    dynamic arrays."""
+@pytest.mark.parametrize(("name", "method"), sorted(BINDING))
+def test_fitted_scenarios_romeo_cannot_execute_name_the_binding_joint(tmp_path: Path, name: str, method: str) -> None:
+    """Each robot-fitted plan that is done but that Romeo cannot execute (the executable ones: test_fitted.py)
+    exits 3; the file's failing times are exactly those the forward kinematics check finds together with its
+    dynamic failures, and its torque reason names the binding joint, over its limit."""
     status, plan, whole = plan_and_execute(tmp_path, name, method)
     verdict = independent_verdict(name, plan, whole)
-    assert verdict["executable"] is True and verdict["failing_times"] == []
     file = verdict["file"]
     assert file["executable"] is False and status == EXIT_NOT_BALANCED
-    assert file["failing_times"] == pytest.approx(dynamic_failing_times(file))
+    expected = sorted(set(verdict["failing_times"]) | set(dynamic_failing_times(file)))
+    assert file["failing_times"] == pytest.approx(expected)
     torque = next(r for r in file["reasons"] if r.startswith("joint torque over its limit"))
     assert f"worst {BINDING[name, method]} " in torque and max(file["torque_ratio"]) > 1.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_jump_romeo_is_tracked_upright_but_not_executable(tmp_path: Path, method: str) -> None:
+    """jump-romeo, planned by each method, is tracked upright: forward kinematics of the written q confirms every
+    kinematic criterion at every sample; only the dynamic verdict fails it (its failing times are exactly those
+    of its dynamic arrays)."""
+    status, plan, whole = plan_and_execute(tmp_path, "jump-romeo", method)
+    verdict = independent_verdict("jump-romeo", plan, whole)
+    assert verdict["executable"] is True and verdict["failing_times"] == []
+    assert status == EXIT_NOT_BALANCED
+    assert verdict["file"]["failing_times"] == pytest.approx(dynamic_failing_times(verdict["file"]))
 
 
 @pytest.mark.slow
@@ -154,57 +161,21 @@ def test_paper_walk_is_not_executable_upright_and_the_check_agrees(tmp_path: Pat
     assert any(reason.startswith("CoM off the plan") for reason in verdict["file"]["reasons"])
 
 
-def unseen_walk() -> dict[str, Any]:
-    """A Romeo-sized walk not from baloco's files: two 0.15 m steps, elsewhere on the floor, turned by 0.3 rad."""
-    yaw = 0.3
-    forward = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-    left = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
-    origin = np.array([1.0, -0.5, 0.0])
-
-    def at(x: float, y: float, z: float = 0.0) -> list[float]:
-        return [float(v) for v in origin + x * forward + y * left + np.array([0.0, 0.0, z])]
-
-    foot = {"shape": {"rectangle": [0.25, 0.1]}, "friction": 0.7}
-    return {
-        "name": "unseen-walk",
-        "robot": {"model": "romeo"},
-        "timing": {"dt": 0.1, "duration": 3.4},
-        "com": {"initial_position": at(0.0, 0.0, 0.65), "final_position": at(0.15, 0.0, 0.65), "max_acceleration": 4},
-        "contacts": [
-            {
-                "name": "left_foot",
-                **foot,
-                "phases": [
-                    {"start": 0.0, "end": 0.5, "position": at(0.0, 0.1), "yaw": yaw},
-                    {"start": 1.2, "position": at(0.15, 0.1), "yaw": yaw},
-                ],
-            },
-            {
-                "name": "right_foot",
-                **foot,
-                "phases": [
-                    {"start": 0.0, "end": 1.7, "position": at(0.0, -0.1), "yaw": yaw},
-                    {"start": 2.4, "position": at(0.15, -0.1), "yaw": yaw},
-                ],
-            },
-        ],
-    }
-
-
 @pytest.mark.slow
-def test_an_unseen_romeo_sized_walk_is_tracked_but_overloads_the_ankle(tmp_path: Path) -> None:
+def test_an_unseen_romeo_sized_walk_is_tracked_but_overloads_the_knee(tmp_path: Path) -> None:
     """A turned, displaced Romeo-sized walk written here (mass from the model) is planned and tracked: the
-    forward-kinematics check confirms every kinematic criterion. Its 0.15 m steps still need more ankle torque
-    than Romeo has (measured 1.57x): exit 3, RAnklePitch named, failing times those of the dynamic arrays."""
+    forward-kinematics check confirms every kinematic criterion. Planned within Romeo's ankle limits, its bent
+    knees (CoM 0.65 m on full feet) need more torque than Romeo has (measured 1.21x): exit 3, LKneePitch named,
+    failing times those of the dynamic arrays."""
     path = tmp_path / "unseen.yaml"
-    path.write_text(yaml.safe_dump(unseen_walk()), encoding="utf-8")
+    path.write_text(yaml.safe_dump(romeo_unseen_walk()), encoding="utf-8")
     status, plan, whole = plan_and_execute(tmp_path, path, "aqp")
     verdict = independent_verdict(path, plan, whole)
     assert verdict["executable"] is True
     file = verdict["file"]
     assert status == EXIT_NOT_BALANCED and file["executable"] is False
     assert file["failing_times"] == pytest.approx(dynamic_failing_times(file))
-    assert any(r.startswith("joint torque over its limit") and "worst RAnklePitch " in r for r in file["reasons"])
+    assert any(r.startswith("joint torque over its limit") and "worst LKneePitch " in r for r in file["reasons"])
 
 
 def test_execute_without_a_robot_is_bad_input(tmp_path: Path) -> None:
@@ -217,7 +188,7 @@ def test_execute_without_a_robot_is_bad_input(tmp_path: Path) -> None:
 def test_execute_of_a_plan_for_another_grid_is_bad_input(tmp_path: Path) -> None:
     """A trajectory planned on another time grid (3.4 s against walk-romeo's 4.5 s) exits 2."""
     path = tmp_path / "unseen.yaml"
-    path.write_text(yaml.safe_dump(unseen_walk()), encoding="utf-8")
+    path.write_text(yaml.safe_dump(romeo_unseen_walk()), encoding="utf-8")
     plan = tmp_path / "unseen.json"
     assert main(["solve", str(path), "--quiet", "--out", str(plan)]) == EXIT_OK
     assert main(["execute", "walk-romeo", str(plan), "--out", str(tmp_path / "out")]) == EXIT_BAD_INPUT
@@ -252,7 +223,8 @@ def test_whole_body_puts_a_region_foot_where_the_plan_chose(tmp_path: Path) -> N
     model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
     data = model.createData()
     spec = whole["contact_frames"]["right_foot"]
-    landed = [i for i, t in enumerate(whole["t"]) if t >= 2.6 - 1e-9]
+    lands = next(c for c in scenario.contacts if c.name == "right_foot").phases[1].start
+    landed = [i for i, t in enumerate(whole["t"]) if t >= lands - 1e-9]
     for i in landed:
         pin.framesForwardKinematics(model, data, np.array(whole["q"][i]))
         centre = data.oMf[model.getFrameId(spec["frame"])].act(np.array(spec["offset"]))
