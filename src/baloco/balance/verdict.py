@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 from ..model import ComLimits, Scenario
 from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajectory, Verdict
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
-from .criterion import TOLERANCE_RATIO, contact_set_residuals
+from .criterion import TOLERANCE_RATIO, contact_set_residuals, vector_norm
 from .keys import times_text
 from .limits import check_limits
 from .placement import placement
@@ -152,10 +152,14 @@ def check_stop(
 _STOP_REPORTS: dict[int, tuple[weakref.ref[StopRows], weakref.ref[Scenario], tuple[Any, ...], StopReport]] = {}
 
 
+_AT_REST = np.zeros((1, 3))
+_AT_REST.setflags(write=False)
+
+
 def _stop_report(scenario: Scenario, trajectory: Trajectory, stop: StopRows, tolerance: float) -> StopReport:
     contacts = scenario.contact_sets[-1]
     x, v, a = stop.com, stop.com_velocity, stop.com_acceleration
-    positions, accelerations = np.vstack([x, x[-1:]]), np.vstack([a, np.zeros((1, 3))])  # the last also at rest
+    positions, accelerations = np.concatenate((x, x[-1:])), np.concatenate((a, _AT_REST))  # the last also at rest
     demand = scenario.mass * (scenario.gravity[None, :] - accelerations)
     residuals = contact_set_residuals(contacts, positions, demand)[0]
     steps = np.diff(stop.t)
@@ -168,7 +172,8 @@ def _stop_report(scenario: Scenario, trajectory: Trajectory, stop: StopRows, tol
     position_error = velocity_error = 0.0
     if len(steps) and increasing:
         trapezoid = x[:-1] + (v[:-1] + v[1:]) * steps[:, None] / 2
-        position_error = float(np.max(np.linalg.norm(x[1:] - trapezoid, axis=1)))
+        miss = x[1:] - trapezoid
+        position_error = float(np.sqrt(_row_dots(miss, miss)).max())
         rate = np.diff(v, axis=0) / steps[:, None]
         velocity_error = float(np.max(_segment_distance(rate, a[:-1], a[1:]) * steps))
     return StopReport(
@@ -179,7 +184,7 @@ def _stop_report(scenario: Scenario, trajectory: Trajectory, stop: StopRows, tol
         position_error=position_error,
         velocity_error=velocity_error,
         acceleration_excess=max(0.0, float(np.max(np.abs(a))) - scenario.max_acceleration * (1 + ACCELERATION_SLACK)),
-        final_speed=float(np.linalg.norm(v[-1])),
+        final_speed=vector_norm(v[-1]),
         times_increasing=increasing,
     )
 
