@@ -43,19 +43,19 @@ from .runner.cells import default_runner
 from .runner.results import Progress, Results
 from .runner.sections import Finished, Section, SectionUpdate, read_state, run_sections
 
-# Each section's time [s] in a default run on a quiet 2-core machine, for the estimate of the time left; the
-# push maps' are per cell of the map (docs/studies.md, "How long the main job takes").
+# Each section's time [s] in a default run on a quiet 2-core machine, for the estimate of the time left (the
+# committed run of 207.7 s without a push map, docs/studies.md, "The main job"); the push map's per cell.
 ESTIMATES = {
-    "paper-3": 6.0,
-    "paper-4": 8.0,
-    "stepping": 17.0,
-    "mpc": 15.0,
-    "whole-body": 60.0,
-    "grasp": 20.0,
-    "stairs": 60.0,
-    "optimality": 25.0,
+    "paper-3": 1.0,
+    "paper-4": 1.0,
+    "stepping": 4.0,
+    "mpc": 12.0,
+    "whole-body": 17.0,
+    "grasp": 16.5,
+    "stairs": 20.2,
+    "optimality": 137.5,
 }
-PUSH_MAP_CELL = 1.6  # a cell of the push map at the full resolution
+PUSH_MAP_CELL = 1.65  # a cell of the push map at the full resolution
 ADAPTED_CELL = 30.0  # a cell of its foothold-adaptation column
 
 
