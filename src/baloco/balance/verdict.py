@@ -22,6 +22,7 @@ Each failing condition becomes one sentence of ``task.reasons``, with its times.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -31,10 +32,11 @@ from numpy.typing import NDArray
 from ..model import ComLimits, Scenario
 from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajectory, Verdict
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
-from .criterion import TOLERANCE_RATIO, cone_residuals
+from .criterion import TOLERANCE_RATIO, contact_set_residuals
 from .keys import times_text
-from .limits import check_limits
+from .limits import check_limits, placed_limits
 from .placement import placement
+from .torques import torque_reasons
 from .usage import contact_warnings
 
 ACCELERATION_SLACK = 1e-6  # relative excess of |a|_inf over max_acceleration still within the bound
@@ -107,11 +109,20 @@ def _segment_distance(
 ) -> NDArray[np.float64]:
     """Distance of each row of ``change`` to the segment from ``first`` to ``second`` (rows), ``(n,)``."""
     span = second - first
-    length = np.sum(span * span, axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(length > 0, np.sum((change - first) * span, axis=1) / length, 0.0)
-    closest = first + np.clip(s, 0.0, 1.0)[:, None] * span
-    return np.asarray(np.linalg.norm(change - closest, axis=1))
+    length = _row_dots(span, span)
+    along = _row_dots(change - first, span)
+    positive = length > 0
+    s = np.zeros(len(length))
+    np.divide(along, length, out=s, where=positive)
+    closest = first + np.minimum(np.maximum(s, 0.0), 1.0)[:, None] * span
+    gap = change - closest
+    return np.asarray(np.sqrt(_row_dots(gap, gap)))
+
+
+def _row_dots(first: NDArray[np.float64], second: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Dot products of the rows of two ``(n, 3)`` arrays, summed left to right as ``np.sum(..., axis=1)`` does."""
+    product = first * second
+    return np.asarray(product[:, 0] + product[:, 1] + product[:, 2])
 
 
 def check_stop(
@@ -127,23 +138,27 @@ def check_stop(
     """
     if tolerance is None:
         tolerance = TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
+    key = (tolerance, float(trajectory.t[-1]), trajectory.com[-1].tobytes(), trajectory.com_velocity[-1].tobytes())
+    known = _STOP_REPORTS.get(id(stop))
+    if known is not None and known[0]() is stop and known[1]() is scenario and known[2] == key:
+        return known[3]
+    report = _stop_report(scenario, trajectory, stop, tolerance)
+    _STOP_REPORTS[id(stop)] = (weakref.ref(stop), weakref.ref(scenario), key, report)
+    weakref.finalize(stop, _STOP_REPORTS.pop, id(stop), None)
+    return report
+
+
+# The last report of each continuation (by identity), for the same scenario, plan end and tolerance: the
+# certificate's search checks the continuation it keeps, and the verdict checks it again on the same data.
+_STOP_REPORTS: dict[int, tuple[weakref.ref[StopRows], weakref.ref[Scenario], tuple[Any, ...], StopReport]] = {}
+
+
+def _stop_report(scenario: Scenario, trajectory: Trajectory, stop: StopRows, tolerance: float) -> StopReport:
     contacts = scenario.contact_sets[-1]
     x, v, a = stop.com, stop.com_velocity, stop.com_acceleration
     positions, accelerations = np.vstack([x, x[-1:]]), np.vstack([a, np.zeros((1, 3))])  # the last also at rest
-    rows = len(positions)
-
-    def tiled(values: NDArray[Any]) -> NDArray[Any]:
-        return np.broadcast_to(values, (rows, *values.shape))
-
-    residuals = cone_residuals(
-        tiled(contacts.points),
-        tiled(contacts.normals),
-        tiled(contacts.friction),
-        positions,
-        scenario.mass * (scenario.gravity[None, :] - accelerations),
-        tiled(contacts.force_limits),
-        tiled(contacts.grasp),
-    )[0]
+    demand = scenario.mass * (scenario.gravity[None, :] - accelerations)
+    residuals = contact_set_residuals(contacts, positions, demand)[0]
     steps = np.diff(stop.t)
     increasing = bool(np.all(steps > 0))
     start_error = max(
@@ -249,9 +264,10 @@ def task_verdict(
     """Whether ``trajectory`` does ``scenario``'s task, with one reason per failing condition.
 
     With ``limits`` (the linear CoM limits the plan was made within, e.g. a robot's kinematic limits) a CoM
-    outside them is a reason, the last one (:func:`limit_reasons`). With ``warn`` the
-    contacts no CoM position of the plan (nor the straight-line guess) can use are named. On a scenario
-    with regions every condition is judged on the file's ``contact_positions``, and a position outside
+    outside them is a reason (:func:`limit_reasons`), and then, when they carry torque limits, a contact force
+    asking a joint for more than its limit, the last one (:func:`~baloco.balance.torques.torque_reasons`).
+    With ``warn`` the contacts no CoM position of the plan (nor the straight-line guess) can use are named.
+    On a scenario with regions every condition is judged on the file's ``contact_positions``, and a position outside
     its region (or missing) is a reason; with ``contact_times`` on the contacts made at those times, each
     phase made or broken at another time than the scenario's being a warning (given even without ``warn``).
     """
@@ -302,6 +318,9 @@ def task_verdict(
         reasons.append(capturability)
     if limits is not None:
         reasons += limit_reasons(original, trajectory, limits)
+        torques = placed_limits(original, trajectory, limits).torques
+        if torques is not None:
+            reasons += torque_reasons(scenario, trajectory, torques)
     warnings = (*placed.retimed, *(_warnings(scenario, trajectory) if warn else ()))
     return Task(done=not reasons, reasons=tuple(reasons), warnings=warnings)
 
@@ -354,5 +373,6 @@ def judge(
             residuals=report.residuals,
             task=task_verdict(scenario, judged, report, limits, warn=warn),
             terminal=trajectory.terminal,
+            margins=report.margins,
         )
     )

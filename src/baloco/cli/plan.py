@@ -12,6 +12,7 @@ from typing import Any
 from .. import robot_limits, solve
 from ..balance import check_balance, limit_reasons_of
 from ..balance.placement import placement
+from ..balance.torques import torque_reasons_of
 from ..balance.verdict import capturability_reason, task_verdict
 from ..control.verdict import closed_loop_task
 from ..exceptions import BalocoError, OptionError, ScenarioError, TrajectoryMismatchError
@@ -28,6 +29,7 @@ from .common import (
     progress_printer,
     scenario_files,
 )
+from .margin import add_margin, margin_text, with_margin
 from .paths import first_sentence, output_file, write_new_file
 
 METHOD_COMMENT = re.compile(r"#\s*method:\s*([\w-]+)\s*$")
@@ -79,7 +81,7 @@ def default_cap(method: str) -> int | None:
 
 def cmd_solve(args: argparse.Namespace) -> int:
     """Plan a scenario (within its robot's kinematic limits, if any) and write the trajectory."""
-    scenario = load_scenario(args.scenario)
+    scenario = with_margin(load_scenario(args.scenario), args)
     args.method = args.method or named_method(args.scenario) or DEFAULT_METHOD
     out = output_file(args.out or f"{scenario.name}-{args.method}.json", "--out", scenario_files(args.scenario))
     options: dict[str, Any] = {}
@@ -94,7 +96,12 @@ def cmd_solve(args: argparse.Namespace) -> int:
         options["progress"] = progress_printer(label, weight(scenario))
     elif bar.active:
         options["progress"] = progress_bar(bar, weight(scenario), cap)
-    limits = robot_limits(scenario, False if args.no_robot_limits else args.robot, mass_from_plan=args.mass_from_plan)
+    limits = robot_limits(
+        scenario,
+        False if args.no_robot_limits else args.robot,
+        mass_from_plan=args.mass_from_plan,
+        torques=not args.no_torque_limits,
+    )
     try:
         with bar:
             trajectory = solve(scenario, method=args.method, robot=False, limits=limits, **options)  # robot read once
@@ -103,9 +110,18 @@ def cmd_solve(args: argparse.Namespace) -> int:
     trajectory.save(out)
     certified = capturability_reason(placement(scenario, trajectory).scenario, trajectory) is None
     print_summary(trajectory, out, certified)
+    margin = scenario.margin
+    if not margin.is_zero:
+        print(f"  planned with balance margin cop {margin.cop:g}, friction_angle {margin.friction_angle:g} rad")
+    achieved = margin_text(trajectory.verdict.margins)
+    if achieved is not None:
+        print(f"  {achieved}")
     if limits is not None:
         reasons = limit_reasons_of(trajectory.task, limits)
         print(f"  kinematic limits of {limits.source}: " + ("; ".join(reasons) if reasons else "met at every sample"))
+    if limits is not None and limits.torques is not None:
+        found = [] if trajectory.task is None else torque_reasons_of(trajectory.task.reasons, limits.torques)
+        print(f"  torque limits of {limits.source} (ankles, wrists): " + ("; ".join(found) or "met at every sample"))
     return EXIT_OK if trajectory.task is not None and trajectory.task.done else EXIT_NOT_BALANCED
 
 
@@ -132,6 +148,9 @@ def cmd_check(args: argparse.Namespace) -> int:
         print(f"  rows depart from their discretization or the initial state by {report.kinematic_error:.3g}")
     for t, r in zip(report.times[report.failing], report.residuals[report.failing], strict=True):
         print(f"  t = {t:7.3f} s  residual {r:.3g} N")
+    achieved = margin_text(report.margins)
+    if achieved is not None:
+        print(f"  {achieved}")
     if trajectory.status.value != verdict:
         print(f"  note: the file says {trajectory.status.value!r}")
     if trajectory.scenario != scenario.name:
@@ -217,10 +236,16 @@ def _add_solve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--no-robot-limits", action="store_true", help="plan the point mass alone, without any robot's kinematic limits"
     )
     p.add_argument(
+        "--no-torque-limits",
+        action="store_true",
+        help="plan within the robot's kinematic limits only, not the torque limits of its ankles and wrists",
+    )
+    p.add_argument(
         "--mass-from-plan",
         action="store_true",
         help="accept a scenario whose mass differs from the robot's by more than 1 %% (refused otherwise, exit 2)",
     )
+    add_margin(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument(
         "-v", "--verbose", action="store_true", help="print each subproblem (its objective, violation in N, time)"

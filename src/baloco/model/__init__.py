@@ -17,6 +17,8 @@ from .reference import Reference, Weights
 from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
 from .scenario import Scenario, weight
 from .stacked import StackedContacts
+from .terrain import Box, Cylinder, Solid
+from .torque_limits import TorqueConstraint, TorqueLimits
 from .values import DEFAULT_GRAVITY
 from .write import save_scenario, scenario_mapping
 
@@ -24,19 +26,24 @@ __all__ = [
     "BUILTIN_ROBOTS",
     "DEFAULT_GRAVITY",
     "TIME_EPS",
+    "Box",
     "ComConstraint",
     "ComLimits",
     "Contact",
     "ContactFrameSpec",
     "ContactSet",
+    "Cylinder",
     "Phase",
     "Reference",
     "RobotSpec",
     "Scenario",
     "Shape",
     "ShapeKind",
+    "Solid",
     "StackedContacts",
     "Support",
+    "TorqueConstraint",
+    "TorqueLimits",
     "Weights",
     "builtin_names",
     "builtin_text",

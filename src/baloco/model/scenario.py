@@ -19,9 +19,11 @@ from ..exceptions import ScenarioError
 from .contacts import Contact
 from .edit import moved_phase, named, with_contact
 from .equality import ValueEquality
+from .margin import BalanceMargin
 from .positions import ContactPositions, fixed_at, positions_from
 from .reference import Reference, Weights
 from .robot_spec import RobotSpec
+from .terrain import Solid
 from .validate import checked_fields, flight_infeasibility
 from .values import DEFAULT_GRAVITY, IN_MEMORY, within
 from .views import ContactViews
@@ -58,6 +60,8 @@ class Scenario(ContactViews, ValueEquality):
         final_velocity: v(t_K) [m/s] both methods must reach, ``None`` when not required.
         final_acceleration: a at the end [m/s^2] both methods must reach, ``None`` when not required
             (finite differences: the last acceleration row a_{K-1}; jerk: a_K).
+        balance_margin: ``balance.margin``, ``None`` when not given (:attr:`margin`: the default rule).
+        terrain: The solids the contacts rest on (:mod:`~baloco.model.terrain`); empty: the floor z = 0 (0.2).
     """
 
     name: str
@@ -78,6 +82,8 @@ class Scenario(ContactViews, ValueEquality):
     robot: RobotSpec | None = None
     final_velocity: NDArray[np.float64] | None = None
     final_acceleration: NDArray[np.float64] | None = None
+    balance_margin: BalanceMargin | None = None
+    terrain: tuple[Solid, ...] = ()
 
     def __post_init__(self) -> None:
         try:
@@ -151,6 +157,10 @@ class Scenario(ContactViews, ValueEquality):
     def with_mass(self, mass: float) -> Scenario:
         """This scenario with robot mass ``mass`` [kg] (validated as ``robot.mass``)."""
         return replace(self, mass=mass)
+
+    def with_margin(self, margin: BalanceMargin | None) -> Scenario:
+        """This scenario with ``balance.margin`` ``margin`` (``None``: the default rule), validated as the file."""
+        return replace(self, balance_margin=margin)
 
     def with_contact(self, contact: Contact) -> Scenario:
         """This scenario with ``contact`` added, or replacing the contact of the same name (validated)."""
