@@ -14,6 +14,7 @@ from .exceptions import BalocoError, OptionError, OutputError, ScenarioError, So
 if TYPE_CHECKING:
     from .balance import BalanceReport, check_balance
     from .methods import DEFAULT_METHOD, WarmStart
+    from .methods.diagnose import Diagnosis, RepairBounds
     from .model import ComLimits, Scenario, builtin_names, foot, hand, load_scenario, save_scenario
     from .robot.models import RobotModel
     from .trajectory import Discretization, Iteration, Status, Termination, Trajectory
@@ -124,6 +125,40 @@ def solve(
     return plan_solve(scenario, chosen, limits=limits, warm_start=warm_start, terminal=terminal, **options)
 
 
+def diagnose(
+    scenario: Scenario,
+    method: str | None = None,
+    *,
+    robot: str | RobotModel | Literal[False] | None = None,
+    bounds: RepairBounds | None = None,
+    mass_from_plan: bool = False,
+    **options: Any,
+) -> Diagnosis:
+    """Why ``scenario``'s plan with ``method`` is not done and the smallest repairs that make it done, each
+    verified by planning the amended scenario with the independent check
+    (:func:`baloco.methods.diagnose.diagnose`); ``robot`` as :func:`solve` takes it (the amended scenarios
+    planned within that robot's limits, and the CoM heights lowered as a repair), ``bounds`` how far the
+    repairs may go.
+
+    Raises:
+        OptionError: for an unknown method or option, or a robot's limits without the robot extra.
+        RobotError: when the robot cannot be loaded or its mass is not the scenario's.
+    """
+    from .methods import DEFAULT_METHOD
+    from .methods.diagnose import diagnose as run_diagnosis
+
+    robot_limits(scenario, robot, mass_from_plan=mass_from_plan)  # a bad robot is refused before any plan
+    named = robot is not False and (robot is not None or scenario.robot is not None)
+    return run_diagnosis(
+        scenario,
+        DEFAULT_METHOD if method is None else method,
+        limits_for=lambda s: robot_limits(s, robot, mass_from_plan=mass_from_plan),
+        robot=named,
+        bounds=bounds,
+        **options,
+    )
+
+
 __all__ = [
     "DEFAULT_METHOD",
     "BalanceReport",
@@ -144,6 +179,7 @@ __all__ = [
     "__version__",
     "builtin_names",
     "check_balance",
+    "diagnose",
     "foot",
     "hand",
     "load_scenario",
