@@ -61,7 +61,7 @@ def diagnose(
         assert plan is not None
         return Diagnosis(name, method, DiagnosisStatus.DONE, (), (), objective(plan), (), (), (), (), planner.solves)
     base = objective(plan)
-    times = () if plan is None else tuple(plan.verdict.unbalanced_times)
+    times = () if plan is None else tuple(round(t, 9) for t in plan.verdict.unbalanced_times)
     residuals: tuple[float, ...] = ()
     if plan is not None and plan.verdict.residuals is not None:
         rows = [round(t / scenario.dt) for t in times]
@@ -84,7 +84,11 @@ def diagnose(
                     amendments.append(move(scenario, *name_k, way, b.radius))
         amendments += retimed(scenario, *name_k, b.max_shift)
     amendments += global_amendments(scenario, b, robot)
-    repairs = [r for r in (search(planner, a, b.steps) for a in amendments) if r is not None]
+    repairs: dict[str, Repair] = {}  # by words: two directions that snap to one axis make one repair
+    for amendment in amendments:
+        found = search(planner, amendment, b.steps)
+        if found is not None and (found.words not in repairs or found.amount < repairs[found.words].amount):
+            repairs[found.words] = found
     status = DiagnosisStatus.REPAIRED if repairs else DiagnosisStatus.UNREPAIRED
     return Diagnosis(
         name,
@@ -96,7 +100,7 @@ def diagnose(
         tuple(reasons),
         found_bindings,
         ranked,
-        tuple(repairs),
+        tuple(repairs.values()),
         planner.solves,
     )
 
