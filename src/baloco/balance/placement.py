@@ -14,7 +14,7 @@ from ..exceptions import ScenarioError
 from ..model import TIME_EPS, Scenario
 from ..model.positions import ContactPositions
 from ..model.regions import INSIDE_TOLERANCE
-from ..model.timing import PhaseTimes, phase_times, with_phase_times
+from ..model.timing import PhaseTimes, phase_times, range_of, with_phase_times
 from ..trajectory import Trajectory
 
 
@@ -46,21 +46,40 @@ def placement(scenario: Scenario, trajectory: Trajectory, tolerance: float = INS
         made = with_phase_times(placed.scenario, times)
     except ScenarioError as error:
         return replace(placed, problems=(*placed.problems, f"{error.key}: {error.expected}"))
-    return replace(placed, scenario=made, retimed=tuple(retimed_phases(scenario, times)))
+    outside = tuple(outside_ranges(scenario, times))
+    return replace(
+        placed, scenario=made, problems=(*placed.problems, *outside), retimed=tuple(retimed_phases(scenario, times))
+    )
 
 
 def retimed_phases(scenario: Scenario, times: PhaseTimes) -> Iterator[str]:
-    """A sentence for each phase of ``scenario`` whose start or end ``times`` change."""
+    """A sentence for each phase of ``scenario`` whose start or end ``times`` change, a time the scenario
+    gives as a range (the planner's choice) excepted."""
     given = phase_times(scenario)
     for name, rows in times.items():
         for k, (old, new) in enumerate(zip(given.get(name, ()), rows, strict=False)):
             where = f"{name}'s phase {k} (contact_times.{name}[{k}])"
-            if abs(old[0] - new[0]) > TIME_EPS:
+            if abs(old[0] - new[0]) > TIME_EPS and range_of(scenario, name, k, end=False) is None:
                 yield f"{where} was made at {new[0]:g} s instead of {old[0]:g} s"
-            if (old[1] is None) != (new[1] is None) or (
-                old[1] is not None and new[1] is not None and abs(old[1] - new[1]) > TIME_EPS
-            ):
+            if (
+                (old[1] is None) != (new[1] is None)
+                or (old[1] is not None and new[1] is not None and abs(old[1] - new[1]) > TIME_EPS)
+            ) and range_of(scenario, name, k, end=True) is None:
                 yield f"{where} was broken at {_end(new[1])} instead of {_end(old[1])}"
+
+
+def outside_ranges(scenario: Scenario, times: PhaseTimes) -> Iterator[str]:
+    """A sentence for each time of ``times`` outside the range the scenario gives it."""
+    for name, rows in times.items():
+        for k, (start, end) in enumerate(rows):
+            for t, is_end in ((start, False), (end, True)):
+                allowed = range_of(scenario, name, k, end=is_end)
+                if allowed is not None and (t is None or not allowed.contains(t)):
+                    which = "end" if is_end else "start"
+                    yield (
+                        f"contact_times.{name}[{k}]: the {which} {_end(t)} lies outside the scenario's range "
+                        f"[{allowed.min:g}, {allowed.max:g}] s"
+                    )
 
 
 def _end(end: float | None) -> str:

@@ -12,10 +12,12 @@ from ..balance import judge
 from ..exceptions import UnsupportedError
 from ..model import ComLimits, Scenario
 from ..model.com_limits import check_com_limits
+from ..model.timing import free_times, with_phase_times
 from ..trajectory import Discretization, SolverHistory, Termination, Trajectory
 from ..trajectory.integrator import integrate
-from .registry import DEFAULT_METHOD, get
+from .registry import DEFAULT_METHOD, Formulation, Method, get
 from .terminal import terminal as certificate
+from .timing import choose_times
 from .warm import COLD, WarmStart
 
 
@@ -55,15 +57,42 @@ def solve(
         raise UnsupportedError(
             chosen.name, "force limits", "its plans do not bound the contact forces (max_force) nor let points pull"
         )
-    impossible = scenario.infeasibility
+    impossible = None if free_times(scenario) else scenario.infeasibility  # a timing may avoid it
     if impossible is not None:
         chosen.parse(options)
         return judge(scenario, unplanned(scenario, chosen.name, impossible), warn=terminal, limits=limits)
-    planned = chosen.plan(scenario, limits, warm_start or COLD, **options)
+    if free_times(scenario):
+        planned = timed(scenario, chosen, limits, warm_start or COLD, options)
+    else:
+        planned = chosen.plan(scenario, limits, warm_start or COLD, **options)
     if terminal:
         placed = scenario if planned.contact_positions is None else scenario.with_positions(planned.contact_positions)
+        if planned.contact_times is not None:
+            placed = with_phase_times(placed, planned.contact_times)
         planned = planned.with_verdict(replace(planned.verdict, terminal=certificate(placed, planned)))
     return judge(scenario, planned, warn=terminal, limits=limits)
+
+
+def timed(
+    scenario: Scenario, chosen: Method[Any, Any], limits: ComLimits | None, warm: WarmStart, options: dict[str, Any]
+) -> Trajectory:
+    """The plan of a scenario whose phase times are free (ranges) at the times the outer search chooses
+    (:func:`~baloco.methods.timing.choose_times`), with those times as its ``contact_times``; a method of the
+    acceleration formulation starts each plan from the best so far (when that one was planned)."""
+
+    def plan(fixed: Scenario, best: Trajectory | None) -> Trajectory:
+        impossible = fixed.infeasibility
+        if impossible is not None:
+            return judge(fixed, unplanned(fixed, chosen.name, impossible), warn=False, limits=limits)
+        start = warm
+        planned = best is not None and best.solver.termination is not Termination.SOLVER_FAILED  # not unplanned
+        if planned and chosen.formulation is Formulation.ACCELERATION:
+            assert best is not None
+            start = replace(warm, initial_guess=best.com)
+        return judge(fixed, chosen.plan(fixed, limits, start, **options), warn=False, limits=limits)
+
+    choice = choose_times(scenario, plan)
+    return choice.plan.with_(contact_times=choice.contact_times)
 
 
 def unplanned(scenario: Scenario, method: str, reason: str) -> Trajectory:

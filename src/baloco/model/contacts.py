@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from ..exceptions import ScenarioError
 from .equality import ValueEquality
 from .geometry import rectangle_axes
+from .ranges import TimeRange
 from .regions import ContactRegion, Foothold, foothold
 from .values import (
     FORCE,
@@ -107,6 +108,9 @@ class Phase(ValueEquality):
         friction: Friction coefficient override, ``None`` to use the contact's.
         region: Where a planner may choose the position (``region`` and ``region_margin`` of the format),
             ``None`` for a fixed position.
+        start_range: When a planner may choose ``start`` (a range of the format), ``None`` for a fixed time;
+            ``start`` is then the nominal time (:attr:`~baloco.model.ranges.TimeRange.nominal`).
+        end_range: Likewise for ``end``.
     """
 
     start: float
@@ -116,8 +120,15 @@ class Phase(ValueEquality):
     normal: NDArray[np.float64] | None = None
     friction: float | None = None
     region: ContactRegion | None = None
+    start_range: TimeRange | None = None
+    end_range: TimeRange | None = None
 
     def __post_init__(self) -> None:
+        for key in ("start_range", "end_range"):
+            if getattr(self, key) is not None and not isinstance(getattr(self, key), TimeRange):
+                raise ScenarioError(
+                    IN_MEMORY, key[: -len("_range")], f"expected a TimeRange, got {shown(getattr(self, key))}"
+                )
         start = number(self.start, "start", TIME)
         if start < 0:
             raise ScenarioError(

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..exceptions import ScenarioError
 from .contacts import Contact, Phase, Shape
+from .ranges import time_range
 from .reference import Reference, Weights
 from .regions import ContactRegion
 from .robot_spec import model_mass, parse_robot_spec
@@ -136,11 +137,17 @@ class _Reader:
         region = None
         if "region" in raw:
             region = self.build(prefix, lambda: ContactRegion(raw["region"], raw.get("region_margin", 0.0)))
+        start_range = self.build(f"{prefix}.start", lambda: time_range(raw["start"]))
+        end_range = self.build(f"{prefix}.end", lambda: time_range(raw.get("end")))
+        start = raw["start"] if start_range is None else start_range.nominal
+        end = raw.get("end") if end_range is None else end_range.nominal
         return self.build(
             prefix,
             lambda: Phase(
-                start=raw["start"],
-                end=raw.get("end"),
+                start=start,
+                end=end,
+                start_range=start_range,
+                end_range=end_range,
                 position=position,
                 yaw=raw.get("yaw", 0.0),
                 normal=raw.get("normal"),

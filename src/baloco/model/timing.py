@@ -1,4 +1,9 @@
-"""Step timing: a scenario's next steps, and the scenario with one of them made earlier.
+"""Contact timing: a scenario's phase times, its free times (ranges), its next steps, and the scenario with
+some of them moved.
+
+A phase's ``start`` or ``end`` given as a range (:class:`~baloco.model.ranges.TimeRange`) is a *free time*
+(:func:`free_times`): a planner that chooses the timing (:mod:`baloco.methods.timing`) tries the grid's
+times inside each range (:func:`with_free_times`).
 
 A *step* of a contact is the phase it makes next (its touch-down) together with the phase it breaks
 before it (its lift-off), when there is one. A controller that adapts the step timing
@@ -16,10 +21,9 @@ from dataclasses import dataclass, replace
 
 from ..exceptions import ScenarioError
 from .contacts import TIME_EPS, Contact
+from .ranges import TIME_DIGITS, TimeRange
 from .scenario import Scenario
 from .values import within
-
-TIME_DIGITS = 9  # decimals [s] of the times a step is moved to: the grid's times without round-off
 
 PhaseTimes = Mapping[str, tuple[tuple[float, float | None], ...]]
 """Each contact's phase times ``{name: ((start, end), ...)}`` [s], its phases in the scenario's phase order
@@ -133,3 +137,87 @@ def _supported(contacts: list[Contact], start: float, end: float) -> bool:
         for contact in contacts
         for phase in contact.phases
     )
+
+
+@dataclass(frozen=True)
+class FreeTime:
+    """A phase's start or end that the planner chooses.
+
+    Attributes:
+        contact: The contact's name.
+        index: The phase's index in time order.
+        end: Whether it is the phase's end (else its start).
+        range: The times it may take [s].
+    """
+
+    contact: str
+    index: int
+    end: bool
+    range: TimeRange
+
+
+def free_times(scenario: Scenario) -> tuple[FreeTime, ...]:
+    """Every phase start and end of ``scenario`` given as a range, contact by contact, in time order."""
+    out = []
+    for contact in scenario.contacts:
+        for k, phase in enumerate(contact.phases):
+            if phase.start_range is not None:
+                out.append(FreeTime(contact.name, k, False, phase.start_range))
+            if phase.end_range is not None:
+                out.append(FreeTime(contact.name, k, True, phase.end_range))
+    return tuple(out)
+
+
+def with_free_times(scenario: Scenario, free: tuple[FreeTime, ...], times: tuple[float, ...]) -> Scenario:
+    """``scenario`` with each of ``free`` made at the matching one of ``times`` [s] (the ranges kept).
+
+    Raises:
+        ScenarioError: when those times break the format's rules (an end before its start, overlapping
+            phases of one contact).
+    """
+    contacts = {c.name: list(c.phases) for c in scenario.contacts}
+    for chosen, t in zip(free, times, strict=True):
+        phases = contacts[chosen.contact]
+        phase, t = phases[chosen.index], round(t, TIME_DIGITS)
+        phases[chosen.index] = replace(phase, end=t) if chosen.end else replace(phase, start=t)
+    out = scenario
+    for name in dict.fromkeys(f.contact for f in free):
+        out = out.with_contact(scenario.contact(name).with_phases(contacts[name]))
+    return out
+
+
+def chosen_times(scenario: Scenario, free: tuple[FreeTime, ...]) -> PhaseTimes:
+    """The phase times of the contacts with a free time (a trajectory's ``contact_times``)."""
+    names = {f.contact for f in free}
+    return {name: rows for name, rows in phase_times(scenario).items() if name in names}
+
+
+def range_of(scenario: Scenario, name: str, listed: int, end: bool) -> TimeRange | None:
+    """The range of the start (or ``end``) of the phase listed ``listed``-th of contact ``name``, ``None``
+    for a fixed time or an unknown phase."""
+    try:
+        contact = scenario.contact(name)
+    except KeyError:
+        return None
+    if listed not in contact.listed:
+        return None
+    phase = contact.phases[contact.listed.index(listed)]
+    return phase.end_range if end else phase.start_range
+
+
+def with_time_range(scenario: Scenario, name: str, index: int, span: TimeRange, end: bool = False) -> Scenario:
+    """``scenario`` with the start (or ``end``) of phase ``index`` (time order) of contact ``name`` free in
+    ``span``, made at its nominal time (as a file's ``start: {min, max}`` reads).
+
+    Raises:
+        KeyError: when there is no such contact.
+        ScenarioError: when the nominal time breaks the format's rules (an overlap, an end before its start).
+    """
+    contact = scenario.contact(name)
+    phases = list(contact.phases)
+    phase = phases[index]
+    if end:
+        phases[index] = replace(phase, end=span.nominal, end_range=span)
+    else:
+        phases[index] = replace(phase, start=span.nominal, start_range=span)
+    return scenario.with_contact(contact.with_phases(phases))

@@ -26,9 +26,9 @@ def _vector(value: Any) -> list[float]:
 
 
 def _phase(phase: Phase) -> dict[str, Any]:
-    out: dict[str, Any] = {"start": phase.start}
+    out: dict[str, Any] = {"start": phase.start if phase.start_range is None else phase.start_range.to_dict()}
     if phase.end is not None:
-        out["end"] = phase.end
+        out["end"] = phase.end if phase.end_range is None else phase.end_range.to_dict()
     if phase.region is None:
         out["position"] = _vector(phase.position)
     else:

@@ -9,6 +9,7 @@ import numpy as np
 
 from ...files import write_file
 from .dask_scaling import scaling_markdown
+from .decisions import decisions_markdown
 from .headline import PROCESS_REPEATS
 from .timing import FPPSCA_SUBPROBLEMS, PAPER_HARDWARE
 from .whole_body_ik import ik_markdown
@@ -235,6 +236,7 @@ def markdown(data: dict[str, Any]) -> str:
         )
     lines += ik_markdown(data.get("whole_body_ik", {}))
     lines += scaling_markdown(data.get("dask_scaling", {}))
+    lines += decisions_markdown(data.get("decisions", {}))
     counts = data.get("fppsca", {}).get("solver_iterations", [])
     if counts:
         lines += [

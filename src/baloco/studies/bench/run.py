@@ -26,6 +26,7 @@ from ...exceptions import BalocoError
 from ...files import write_file
 from ...trajectory.details import jsonable
 from .dask_scaling import bench_dask_scaling
+from .decisions import bench_decisions
 from .fppsca import bench_fppsca
 from .headline import bench_headline
 from .report import figures, markdown, targets
@@ -78,6 +79,7 @@ def run_bench(out: str | Path = "bench", quick: bool = False, progress: Callable
     data["whole_body_ik"] = bench_whole_body_ik(say)
     data["fppsca"] = bench_fppsca(say, quick)
     data["dask_scaling"] = bench_dask_scaling(quick, say)
+    data["decisions"] = bench_decisions(budget, say, quick)
     data["targets"] = targets(data)
     data["figures"] = figures(data, folder)
     write_file(folder / "bench.json", json.dumps(jsonable(data), indent=1, allow_nan=False) + "\n")
