@@ -53,7 +53,7 @@ from ..exceptions import BalocoError, OptionError, UnsupportedError
 from ..methods import COLD, DEFAULT_METHOD, METHODS, Method, WarmStart, WindowRequest, get, solve
 from ..model import TIME_EPS, Scenario
 from ..model.positions import ContactPositions
-from ..model.timing import earlier_step, earlier_touch_downs, next_steps
+from ..model.timing import at_nominal_times, earlier_step, earlier_touch_downs, next_steps
 from ..trajectory import Discretization, Trajectory
 from .estimator import Feedback
 from .plant import Command, State, constant, linear
@@ -220,6 +220,7 @@ class Controller:
     """
 
     def __init__(self, scenario: Scenario, options: MpcOptions | None = None) -> None:
+        scenario = at_nominal_times(scenario)  # a window's times are not chosen afresh: the plant's are nominal
         self.original = scenario
         self.scenario = scenario
         self.options = options or MpcOptions()

@@ -47,12 +47,15 @@ class TimeRange:
         """Whether ``t`` [s] lies in the range (within ``eps``)."""
         return self.min - eps <= t <= self.max + eps
 
-    def grid(self, dt: float) -> tuple[float, ...]:
-        """The sample times i dt inside the range, the times that give different contact sets [s]; the
-        range's nominal time alone when no sample lies in it."""
+    def samples(self, dt: float) -> tuple[float, ...]:
+        """The sample times i dt inside the range [s], in order (none when no sample lies in it)."""
         first, last = math.ceil(self.min / dt - 1e-9), math.floor(self.max / dt + 1e-9)
-        times = tuple(round(i * dt, TIME_DIGITS) for i in range(first, last + 1))
-        return times or (self.nominal,)
+        return tuple(round(i * dt, TIME_DIGITS) for i in range(first, last + 1))
+
+    def grid(self, dt: float) -> tuple[float, ...]:
+        """The times a planner tries: the :meth:`samples`, the times that give different contact sets [s];
+        the range's nominal time alone when no sample lies in it."""
+        return self.samples(dt) or (self.nominal,)
 
     def to_dict(self) -> dict[str, float]:
         """The range as the scenario file writes it."""

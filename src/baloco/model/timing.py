@@ -57,37 +57,46 @@ def next_steps(scenario: Scenario, t: float, until: float = math.inf) -> list[St
     return sorted(steps, key=lambda step: step.touch_down)
 
 
-def earlier_touch_downs(step: Step, now: float, min_swing: float, dt: float) -> Iterator[float]:
-    """The touch-down times a step can be advanced to from ``now`` [s], one period ``dt`` [s] apart, latest
-    first: after ``now`` by at least one period, and a swing of at least ``min_swing`` [s] after a lift-off
-    that has already happened."""
+def advance_range(step: Step, now: float, min_swing: float, dt: float) -> TimeRange | None:
+    """The touch-down times [s] a step can be advanced to from ``now`` [s]: after ``now`` by at least one
+    period ``dt`` [s], at least one period before its touch-down, and a swing of at least ``min_swing`` [s]
+    after a lift-off that has already happened; ``None`` when there is none."""
     earliest = now + dt
     if step.lift_off is not None and step.lift_off <= now + TIME_EPS:
         earliest = max(earliest, step.lift_off + min_swing)
-    k = 1
-    while step.touch_down - k * dt >= earliest - TIME_EPS:
-        yield round(step.touch_down - k * dt, TIME_DIGITS)
-        k += 1
+    latest = step.touch_down - dt
+    if latest < earliest - TIME_EPS:
+        return None
+    return TimeRange(max(0.0, min(earliest, latest)), latest)
+
+
+def earlier_touch_downs(step: Step, now: float, min_swing: float, dt: float) -> Iterator[float]:
+    """The touch-down times a step can be advanced to from ``now`` [s] (:func:`advance_range`), the grid's
+    times (one period ``dt`` [s] apart, as a free time's, :meth:`TimeRange.samples`), latest first."""
+    span = advance_range(step, now, min_swing, dt)
+    yield from () if span is None else reversed(span.samples(dt))
 
 
 def earlier_step(scenario: Scenario, step: Step, touch_down: float, min_swing: float, now: float) -> Scenario | None:
     """``scenario`` with ``step`` made at ``touch_down`` [s], its lift-off moved earlier when the swing would
     be shorter than ``min_swing`` [s], never before ``now`` [s] nor before its phase's start; ``None`` when
-    the swing cannot be that short, or when the earlier lift-off would leave the robot in the air."""
+    the swing cannot be that short, or when the earlier lift-off would leave the robot in the air. The
+    moved times are free times made at their new values (:func:`with_free_times`), as a plan's are."""
     contact = scenario.contact(step.contact)
-    phases = list(contact.phases)
-    phases[step.index] = replace(phases[step.index], start=touch_down)
+    free = [FreeTime(step.contact, step.index, False, TimeRange(touch_down, step.touch_down))]
+    times = [touch_down]
     if step.lift_off is not None:
-        before = phases[step.index - 1]
+        before = contact.phases[step.index - 1]
         lift_off = min(step.lift_off, round(touch_down - min_swing, TIME_DIGITS))
         if lift_off < step.lift_off - TIME_EPS:
             if lift_off < now - TIME_EPS or lift_off <= before.start + TIME_EPS:
                 return None
-            phases[step.index - 1] = replace(before, end=lift_off)
             others = [c for c in scenario.contacts if c.name != step.contact]
             if not _supported(others, lift_off, step.lift_off):
                 return None
-    return scenario.with_contact(contact.with_phases(phases))
+            free.append(FreeTime(step.contact, step.index - 1, True, TimeRange(lift_off, step.lift_off)))
+            times.append(lift_off)
+    return with_free_times(scenario, tuple(free), tuple(times))
 
 
 def phase_times(scenario: Scenario) -> PhaseTimes:
@@ -183,6 +192,17 @@ def with_free_times(scenario: Scenario, free: tuple[FreeTime, ...], times: tuple
     out = scenario
     for name in dict.fromkeys(f.contact for f in free):
         out = out.with_contact(scenario.contact(name).with_phases(contacts[name]))
+    return out
+
+
+def at_nominal_times(scenario: Scenario) -> Scenario:
+    """``scenario`` with every free time fixed at its nominal time (its ranges dropped)."""
+    out = scenario
+    for name in dict.fromkeys(f.contact for f in free_times(scenario)):
+        contact = scenario.contact(name)
+        out = out.with_contact(
+            contact.with_phases([replace(p, start_range=None, end_range=None) for p in contact.phases])
+        )
     return out
 
 
