@@ -48,6 +48,7 @@ nav:
   - Methods:
       - aqp (Section 3): aqp.md
       - fppsca (Section 4): fppsca.md
+      - Diagnose and free timing: diagnose.md
   - Scenarios: scenarios.md
   - Formats: formats.md
   - Robots: robot.md

@@ -4,7 +4,7 @@ The switching times enter a method only through the per-sample contact sets
 (:attr:`~baloco.model.Scenario.contact_sets`, the phase rule of :mod:`baloco.model.contacts`), and those change
 only when a time crosses a sample: each free time (:func:`~baloco.model.timing.free_times`) therefore takes
 the grid's times inside its range. :func:`choose_times` runs coordinate descent over them: from the
-nominal times (each range's middle, on the grid), each free time in turn is set to every time of its
+phases' times (a file's range: its middle), on the grid, each free time in turn is set to every time of its
 range and kept where the plan's elastic objective (the check's sum |eps_i|^2, docs/diagnose.md) is lowest,
 each plan warm-started from the best so far; sweeps repeat until a sweep improves nothing or a plan is
 balanced. The chosen times are the trajectory's ``contact_times``, and the one verdict judges the plan on
@@ -56,8 +56,13 @@ def elastic_objective(plan: Trajectory) -> float:
 
 
 def nominal_times(scenario: Scenario, free: tuple[FreeTime, ...]) -> tuple[float, ...]:
-    """Each free time's grid time nearest its range's middle."""
-    return tuple(_nearest(f.range.grid(scenario.dt), f.range.nominal) for f in free)
+    """Each free time's grid time nearest the phase's time (a file's range: its middle)."""
+    out = []
+    for f in free:
+        phase = scenario.contact(f.contact).phases[f.index]
+        t = phase.end if f.end and phase.end is not None else phase.start
+        out.append(_nearest(f.range.grid(scenario.dt), t))
+    return tuple(out)
 
 
 def _nearest(times: tuple[float, ...], t: float) -> float:

@@ -1,0 +1,223 @@
+"""Free contact timing as a study: which scenarios become done when their touch-downs are the planner's.
+
+For each case the scenario is planned as given (*fixed*) and with every touch-down (each phase start after
+t = 0) free within ``slack`` of its time (*free*, :mod:`baloco.methods.timing`): over the built-ins and two
+families of walks, *shortened* (every phase time and the duration scaled down) and *pushed* (an initial CoM
+velocity, a push just before t = 0). Both plans are judged by the one verdict; the free one on the scenario
+made at the times it chose.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from functools import partial
+from typing import Any
+
+import numpy as np
+
+from ... import solve
+from ...exceptions import BalocoError
+from ...model import Scenario, builtin_names, load_scenario
+from ...model.ranges import TIME_DIGITS, TimeRange
+from ..runner.results import Results
+
+TITLE = "Free contact timing"
+
+
+@dataclass(frozen=True)
+class TimingStudyOptions:
+    """What the study plans.
+
+    Attributes:
+        slack: How far each touch-down may move either way [s].
+        builtins: The built-in scenarios planned (default: all).
+        shortened: The factors walk's phase times and duration are scaled by.
+        pushes: The initial forward CoM velocities [m/s] of the pushed walks.
+        method: The planning method.
+    """
+
+    slack: float = 0.2
+    builtins: tuple[str, ...] | None = None
+    shortened: tuple[float, ...] = (0.8, 0.7, 0.6, 0.5)
+    pushes: tuple[float, ...] = (0.3, 0.5, 0.7, 0.9)
+    method: str = "aqp"
+
+    @classmethod
+    def quick(cls) -> TimingStudyOptions:
+        """A small study: two built-ins, one shortened and one pushed walk."""
+        return cls(builtins=("walk", "walk-hand"), shortened=(0.6,), pushes=(0.7,))
+
+
+@dataclass(frozen=True)
+class TimingCase:
+    """One scenario planned with fixed and with free touch-downs.
+
+    Attributes:
+        name: The case.
+        family: ``builtin``, ``shortened`` or ``pushed``.
+        fixed_done: Whether the fixed plan's task is done.
+        free_done: Whether the free plan's task is done.
+        fixed_seconds: The fixed solve's wall time [s].
+        free_seconds: The free solve's wall time [s] (its search included).
+        moved: The touch-downs the free plan moved, in words.
+    """
+
+    name: str
+    family: str
+    fixed_done: bool
+    free_done: bool
+    fixed_seconds: float
+    free_seconds: float
+    moved: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class TimingStudy:
+    """The study's cases and what they add up to.
+
+    Attributes:
+        cases: Every case planned.
+        newly_done: The cases done with free timing and not with fixed timing.
+        lost: The cases done with fixed timing and not with free timing (none expected).
+        median_ratio: The median over the cases of the free solve's wall time over the fixed one's.
+    """
+
+    cases: tuple[TimingCase, ...]
+    newly_done: tuple[str, ...]
+    lost: tuple[str, ...]
+    median_ratio: float
+
+
+def free_touch_downs(scenario: Scenario, slack: float) -> Scenario:
+    """``scenario`` with every phase start after t = 0 free within ``slack`` [s] (a range kept inside the
+    horizon), each made at the scenario's time until the planner chooses."""
+    out = scenario
+    for contact in scenario.contacts:
+        phases = list(contact.phases)
+        for k, phase in enumerate(phases):
+            if phase.start > 0 and phase.start_range is None:
+                low = round(max(0.0, phase.start - slack), TIME_DIGITS)
+                high = round(min(scenario.duration, phase.start + slack), TIME_DIGITS)
+                phases[k] = replace(phase, start_range=TimeRange(low, high))
+        out = out.with_contact(contact.with_phases(phases))
+    return out
+
+
+def shortened(factor: float) -> Scenario:
+    """walk with every phase time and the duration scaled by ``factor``, on its grid."""
+    walk = load_scenario("walk")
+    dt = walk.dt
+
+    def on_grid(t: float) -> float:
+        return round(round(t * factor / dt) * dt, TIME_DIGITS)
+
+    out = replace(walk, duration=on_grid(walk.duration), name=f"walk x{factor:g}")
+    for contact in walk.contacts:
+        phases = [
+            replace(p, start=on_grid(p.start), end=None if p.end is None else on_grid(p.end)) for p in contact.phases
+        ]
+        out = out.with_contact(contact.with_phases(phases))
+    return out
+
+
+def pushed(velocity: float) -> Scenario:
+    """walk starting with the CoM moving forward at ``velocity`` [m/s]."""
+    walk = load_scenario("walk")
+    return replace(walk, initial_velocity=np.array([velocity, 0.0, 0.0]), name=f"walk pushed {velocity:g} m/s")
+
+
+def run_case(name: str, family: str, scenario: Scenario, options: TimingStudyOptions) -> TimingCase:
+    """Plan ``scenario`` fixed and with its touch-downs free."""
+    free = free_touch_downs(scenario, options.slack)
+    tick = time.perf_counter()
+    fixed_plan = solve(scenario, options.method)
+    fixed_seconds = time.perf_counter() - tick
+    tick = time.perf_counter()
+    free_plan = solve(free, options.method)
+    free_seconds = time.perf_counter() - tick
+    moved = []
+    for contact, rows in (free_plan.contact_times or {}).items():
+        given = scenario.contact(contact)
+        for k, (start, _end) in enumerate(rows):
+            before = given.phases[given.listed.index(k)].start
+            if abs(start - before) > 1e-9:
+                moved.append(f"{contact}[{k}] {before:g} -> {start:g} s")
+    return TimingCase(
+        name,
+        family,
+        bool(fixed_plan.task and fixed_plan.task.done),
+        bool(free_plan.task and free_plan.task.done),
+        fixed_seconds,
+        free_seconds,
+        tuple(moved),
+    )
+
+
+def timing_study(
+    options: TimingStudyOptions | None = None, progress: Callable[[str], None] | None = None
+) -> tuple[TimingStudy, list[str]]:
+    """Run the study; its result and its section of ``results.md`` (markdown lines)."""
+    o = options or TimingStudyOptions()
+    say = progress or (lambda _line: None)
+    cases: list[tuple[str, str, Callable[[], Scenario]]] = []
+    for name in o.builtins if o.builtins is not None else tuple(builtin_names()):
+        cases.append((name, "builtin", partial(load_scenario, name)))
+    cases += [(f"walk x{f:g}", "shortened", partial(shortened, f)) for f in o.shortened]
+    cases += [(f"walk pushed {v:g} m/s", "pushed", partial(pushed, v)) for v in o.pushes]
+    found = []
+    for name, family, make in cases:
+        say(f"free timing: {name}")
+        try:
+            found.append(run_case(name, family, make(), o))
+        except BalocoError as error:  # a built-in this method refuses (e.g. its robot extra missing)
+            say(f"  skipped {name}: {error}")
+    study = TimingStudy(
+        tuple(found),
+        tuple(c.name for c in found if c.free_done and not c.fixed_done),
+        tuple(c.name for c in found if c.fixed_done and not c.free_done),
+        statistics.median(c.free_seconds / c.fixed_seconds for c in found) if found else float("nan"),
+    )
+    return study, timing_markdown(study, o)
+
+
+def timing_markdown(study: TimingStudy, options: TimingStudyOptions) -> list[str]:
+    """The section's lines."""
+    lines = [
+        f"Each scenario planned with {options.method} as given (*fixed*) and with every touch-down free within "
+        f"+-{options.slack:g} s (*free*: the planner's coordinate descent over the grid, docs/diagnose.md); both "
+        "judged by the one verdict, the free plan at the times it chose. *shortened*: walk with every phase time "
+        "and the duration scaled; *pushed*: walk with an initial forward CoM velocity. Wall times of one run.",
+        "",
+        "| case | family | done (fixed / free) | fixed [ms] | free [ms] | free / fixed | touch-downs moved |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for c in study.cases:
+        lines.append(
+            f"| {c.name} | {c.family} | {'yes' if c.fixed_done else 'no'} / {'yes' if c.free_done else 'no'} | "
+            f"{c.fixed_seconds * 1e3:.0f} | {c.free_seconds * 1e3:.0f} | {c.free_seconds / c.fixed_seconds:.2g} | "
+            f"{'; '.join(c.moved) or '-'} |"
+        )
+    lines += [
+        "",
+        f"Done with free timing and not with fixed timing: {len(study.newly_done)} of {len(study.cases)} "
+        f"({', '.join(study.newly_done) or 'none'}); done with fixed and not with free: {len(study.lost)} "
+        f"({', '.join(study.lost) or 'none'}). Median cost ratio free / fixed: {study.median_ratio:.3g}.",
+    ]
+    return lines
+
+
+def timing_section(results: Results, progress: Callable[[str], None], options: TimingStudyOptions) -> TimingStudy:
+    """Run the study and add its section and numbers to ``results``."""
+    study, lines = timing_study(options, progress)
+    results.sections.append((TITLE, lines))
+    numbers: dict[str, Any] = {
+        "cases": [c.__dict__ for c in study.cases],
+        "newly_done": list(study.newly_done),
+        "lost": list(study.lost),
+        "median_ratio": study.median_ratio,
+    }
+    results.numbers["free_timing"] = numbers
+    return study
