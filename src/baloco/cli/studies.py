@@ -27,6 +27,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     """Regenerate the paper's figures and results.md."""
     from ..studies.bench.optimality import OptimalityOptions
     from ..studies.feasibility.stairs import StairsGrid
+    from ..studies.feasibility.timing import TimingStudyOptions
     from ..studies.reproduce import reproduce
 
     out = replaced_folder_path(args.out, "--out")
@@ -40,9 +41,10 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
                 optimality=OptimalityOptions.quick(),
                 grasp=False,
                 stairs=StairsGrid.quick(),
+                free_timing=TimingStudyOptions.quick(),
             )
         else:
-            results = reproduce(out, progress=bar.report)
+            results = reproduce(out, progress=bar.report, free_timing=TimingStudyOptions())
     print(f"figures and {results} written")
     return EXIT_OK
 
@@ -209,7 +211,7 @@ def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
         "--quick",
         action="store_true",
         help="skip the push-recovery map, the 0.05 s control period and the grasp table; a small optimality study "
-        "and a coarse stairs step-up map",
+        "a coarse stairs step-up map and a small free-timing study",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
     p.set_defaults(func=cmd_reproduce)

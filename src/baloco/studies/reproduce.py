@@ -4,7 +4,8 @@
 the convergence of J1) and the Section 4.3 ones with ``fppsca`` (Figs. 6-8 and
 both methods side by side) (:mod:`.paper.claims`), then receding-horizon
 control (:mod:`.mpc.section`), the whole-body execution (:mod:`.robot.whole_body`), what a grasp buys
-(:mod:`.mpc.grasp`), the step-up map of ``stairs`` (:mod:`.feasibility.stairs`) and the optimality study
+(:mod:`.mpc.grasp`), the step-up map of ``stairs`` (:mod:`.feasibility.stairs`), free contact timing
+(:mod:`.feasibility.timing`) and the optimality study
 (:mod:`.bench.optimality`): each room's section of ``results.md``. Every "holds?" verdict in ``results.md`` is
 computed from this run; nothing is copied from the paper except the paper's
 own numbers.
@@ -23,6 +24,7 @@ from .bench.optimality import OptimalityOptions
 from .bench.optimality_report import optimality_section
 from .feasibility.stairs import StairsGrid, stairs_section
 from .feasibility.stepping import stepping_section
+from .feasibility.timing import TimingStudyOptions, timing_section
 from .mpc.grasp import grasp_section
 from .mpc.section import mpc_section
 from .paper.claims import section3, section4
@@ -43,6 +45,7 @@ def reproduce(
     optimality: OptimalityOptions | None = OptimalityOptions(),  # noqa: B008 - frozen, never mutated
     grasp: bool = True,
     stairs: StairsGrid | None = StairsGrid(),  # noqa: B008 - frozen, never mutated
+    free_timing: TimingStudyOptions | None = None,
 ) -> Path:
     """Run the paper's experiments; write their figures (PNG), ``results.md`` and ``results.json`` to ``out_dir``.
 
@@ -63,6 +66,9 @@ def reproduce(
         grasp: Also measure what a grasp buys on ``stairs-grasp`` (:mod:`.mpc.grasp`; a push sweep, about 20 s).
         stairs: The grid of the ``stairs`` step-up map (:mod:`.feasibility.stairs`), ``None`` to leave it out;
             :meth:`StairsGrid.quick` for a coarse one. Its cells and figure are written beside ``results.md``.
+        free_timing: The free contact timing study's options (:mod:`.feasibility.timing`; minutes), ``None``
+            (the default) to leave it out; :meth:`TimingStudyOptions.quick` for a small one. ``baloco
+            reproduce`` runs it.
 
     Returns:
         The path of ``results.md``.
@@ -96,6 +102,8 @@ def reproduce(
             grasp_section(results, report)
         if stairs is not None:
             stairs_section(out, results, report, stairs)
+        if free_timing is not None:
+            timing_section(results, report, free_timing)
         if optimality is not None:
             optimality_section(results, report, optimality, default_runner(optimality.case_count))
         results.numbers["seconds"] = time.perf_counter() - start

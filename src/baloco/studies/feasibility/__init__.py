@@ -4,5 +4,6 @@
   written as it runs; :mod:`.maps` turns the cells into the verdict grid and its figure;
 - :mod:`.stairs`: the largest step-up height of ``stairs`` against its step length, with and without the hand;
 - :mod:`.stepping`: aqp choosing footholds inside regions against fixed footholds, and the largest stone
-  spacing each plans.
+  spacing each plans;
+- :mod:`.timing`: which scenarios become done when the planner chooses their touch-downs (free timing).
 """
