@@ -1,14 +1,16 @@
 """Contact timing as a decision: the phase times a scenario gives as ranges, chosen by an outer search.
 
 The switching times enter a method only through the per-sample contact sets
-(:attr:`~baloco.model.Scenario.contact_sets`, the phase rule of :mod:`baloco.model.contacts`), and those change
-only when a time crosses a sample: each free time (:func:`~baloco.model.timing.free_times`) therefore takes
-the grid's times inside its range. :func:`choose_times` runs coordinate descent over them: from the
-phases' times (a file's range: its middle), on the grid, each free time in turn is set to every time of its
-range and kept where the plan's elastic objective (the check's sum |eps_i|^2, docs/diagnose.md) is lowest,
-each plan warm-started from the best so far; sweeps repeat until a sweep improves nothing or a plan is
-balanced. The chosen times are the trajectory's ``contact_times``, and the one verdict judges the plan on
-the scenario made at them.
+(:attr:`~baloco.model.Scenario.contact_sets`, the phase rule of :mod:`baloco.model.contacts`), and those
+change only when a time crosses a sample: each free time (:func:`~baloco.model.timing.free_times`) therefore
+takes the grid's times inside its range. :func:`choose_times` runs coordinate descent over them: from the
+phases' times (a file's range: its middle), on the grid, each free time in turn is moved one period earlier,
+and on while the plan's elastic objective (the check's sum |eps_i|^2, docs/diagnose.md) does not rise, keeping
+the lowest; when that way lowered nothing, one period later and on (a line search on the grid that crosses
+plateaus, such as a flight either way), each plan warm-started from the best so far; sweeps repeat (at most
+:data:`MAX_SWEEPS`) until a sweep improves nothing, and the search stops at the first balanced plan. The
+chosen times are the trajectory's ``contact_times``, and the one verdict judges the plan on the scenario made
+at them.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from ..model import Scenario
 from ..model.timing import FreeTime, chosen_times, free_times, with_free_times
 from ..trajectory import Trajectory
 
-MAX_SWEEPS = 3  # coordinate-descent sweeps over the free times
+MAX_SWEEPS = 2  # coordinate-descent sweeps over the free times
 IMPROVEMENT = 1e-9  # [relative] a change of time is kept only when it lowers the objective by more
 
 
@@ -66,7 +68,11 @@ def nominal_times(scenario: Scenario, free: tuple[FreeTime, ...]) -> tuple[float
 
 
 def _nearest(times: tuple[float, ...], t: float) -> float:
-    return min(times, key=lambda s: abs(s - t))
+    return times[_nearest_index(times, t)]
+
+
+def _nearest_index(times: tuple[float, ...], t: float) -> int:
+    return min(range(len(times)), key=lambda k: abs(times[k] - t))
 
 
 def choose_times(
@@ -89,23 +95,29 @@ def choose_times(
     for _ in range(MAX_SWEEPS):
         improved = False
         for j, chosen in enumerate(free):
-            if best.is_balanced:
-                break
-            for t in chosen.range.grid(scenario.dt):
-                if abs(t - times[j]) < 1e-9:
-                    continue
-                trial = (*times[:j], t, *times[j + 1 :])
-                try:
-                    amended = with_free_times(scenario, free, trial)
-                except ScenarioError:
-                    continue  # an end before its start or overlapping phases: not a timing
-                found = plan(amended, best)
-                plans += 1
-                objective = elastic_objective(found)
-                if objective < value * (1 - IMPROVEMENT) or (found.is_balanced and not best.is_balanced):
-                    times, made, best, value, improved = trial, amended, found, objective, True
-                    if best.is_balanced:
+            grid = chosen.range.grid(scenario.dt)
+            for direction in (-1, 1):
+                moved, here, level = False, _nearest_index(grid, times[j]), value
+                while not best.is_balanced:
+                    here += direction
+                    if not 0 <= here < len(grid):
                         break
+                    trial = (*times[:j], grid[here], *times[j + 1 :])
+                    try:
+                        amended = with_free_times(scenario, free, trial)
+                    except ScenarioError:
+                        break  # an end before its start or overlapping phases: not a timing
+                    found = plan(amended, best)
+                    plans += 1
+                    objective = elastic_objective(found)
+                    if objective < value * (1 - IMPROVEMENT) or (found.is_balanced and not best.is_balanced):
+                        times, made, best, value, moved = trial, amended, found, objective, True
+                    elif objective > level * (1 + IMPROVEMENT):
+                        break  # worse than the last time tried: the line search ends
+                    level = objective  # no worse (a plateau, e.g. a flight either way): step on
+                if moved:
+                    improved = True
+                    break  # this way lowered it: the other way starts from higher ground
         if not improved or best.is_balanced:
             break
     return TimingChoice(made, best, times, plans)

@@ -114,13 +114,13 @@ def shortened(factor: float) -> Scenario:
     def on_grid(t: float) -> float:
         return round(round(t * factor / dt) * dt, TIME_DIGITS)
 
-    out = replace(walk, duration=on_grid(walk.duration), name=f"walk x{factor:g}")
-    for contact in walk.contacts:
-        phases = [
-            replace(p, start=on_grid(p.start), end=None if p.end is None else on_grid(p.end)) for p in contact.phases
-        ]
-        out = out.with_contact(contact.with_phases(phases))
-    return out
+    contacts = tuple(
+        contact.with_phases(
+            [replace(p, start=on_grid(p.start), end=None if p.end is None else on_grid(p.end)) for p in contact.phases]
+        )
+        for contact in walk.contacts
+    )
+    return replace(walk, duration=on_grid(walk.duration), contacts=contacts, name=f"walk x{factor:g}")
 
 
 def pushed(velocity: float) -> Scenario:
@@ -167,6 +167,7 @@ def timing_study(
         cases.append((name, "builtin", partial(load_scenario, name)))
     cases += [(f"walk x{f:g}", "shortened", partial(shortened, f)) for f in o.shortened]
     cases += [(f"walk pushed {v:g} m/s", "pushed", partial(pushed, v)) for v in o.pushes]
+    solve(load_scenario("walk"), o.method)  # compiled kernels loaded before the first timed solve
     found = []
     for name, family, make in cases:
         say(f"free timing: {name}")
