@@ -1,0 +1,50 @@
+"""The free-timing study: its scenarios are what they say, and its verdicts are the one solve's."""
+
+from __future__ import annotations
+
+import pytest
+
+from baloco import load_scenario, solve
+from baloco.model import builtin_names
+from baloco.model.timing import free_times
+from baloco.studies.feasibility.timing import TimingStudyOptions, free_touch_downs, pushed, shortened, timing_study
+
+
+@pytest.mark.parametrize("name", builtin_names())
+def test_every_touch_down_is_free_around_its_time(name: str) -> None:
+    """Each phase start after t = 0 becomes a free start whose range holds its time, spans at most twice the
+    slack and lies in [0, duration]; nothing else is free, and the phases keep their times."""
+    scenario = load_scenario(name)
+    free = free_touch_downs(scenario, 0.2)
+    starts = [(c.name, k) for c in scenario.contacts for k, p in enumerate(c.phases) if p.start > 0]
+    found = free_times(free)
+    assert [(f.contact, f.index) for f in found] == starts and not any(f.end for f in found)
+    for f in found:
+        t = scenario.contact(f.contact).phases[f.index].start
+        assert f.range.contains(t) and f.range.max - f.range.min <= 0.4 + 1e-9
+        assert 0 <= f.range.min and f.range.max <= scenario.duration + 1e-9
+        assert free.contact(f.contact).phases[f.index].start == t
+
+
+def test_a_shortened_walk_scales_every_time_on_its_grid() -> None:
+    """walk x0.5: the duration and every phase time are half walk's, rounded to the 0.1 s grid."""
+    walk, short = load_scenario("walk"), shortened(0.5)
+    assert short.duration == pytest.approx(round(walk.duration * 0.5 / 0.1) * 0.1)
+    for a, b in zip(walk.contacts, short.contacts, strict=True):
+        for p, q in zip(a.phases, b.phases, strict=True):
+            assert q.start == pytest.approx(round(p.start * 0.5 / 0.1) * 0.1)
+
+
+@pytest.mark.slow
+def test_the_study_reports_the_solves_verdicts() -> None:
+    """A small study: each case's fixed and free verdicts are those of a fresh solve of the same scenarios,
+    and walk (done as given) stays done with nothing moved."""
+    options = TimingStudyOptions(builtins=("walk",), shortened=(0.6,), pushes=(0.5,))
+    study, lines = timing_study(options)
+    cases = {c.name: c for c in study.cases}
+    assert cases["walk"].fixed_done and cases["walk"].free_done and not cases["walk"].moved
+    for name, scenario in (("walk x0.6", shortened(0.6)), ("walk pushed 0.5 m/s", pushed(0.5))):
+        fresh_fixed, fresh_free = solve(scenario), solve(free_touch_downs(scenario, options.slack))
+        assert cases[name].fixed_done == bool(fresh_fixed.task and fresh_fixed.task.done)
+        assert cases[name].free_done == bool(fresh_free.task and fresh_free.task.done)
+    assert any(line.startswith("| walk x0.6 |") for line in lines)
