@@ -1,10 +1,10 @@
 """Free contact timing as a study: which scenarios become done when their touch-downs are the planner's.
 
-For each case the scenario is planned as given (*fixed*) and with every touch-down (each phase start after
-t = 0) free within ``slack`` of its time (*free*, :mod:`baloco.methods.timing`): over the built-ins and two
-families of walks, *shortened* (every phase time and the duration scaled down) and *pushed* (an initial CoM
-velocity, a push just before t = 0). Both plans are judged by the one verdict; the free one on the scenario
-made at the times it chose.
+For each case the scenario is planned as given (*fixed*) and with every touch-down (each phase start after t =
+0) free within ``slack`` of its time (*free*, :mod:`baloco.methods.timing`): over the built-ins and three
+families of walks, *shortened* (every phase time and the duration scaled down), *pushed* (an initial CoM
+velocity, a push just before t = 0) and *far* (the middle left step moved forward). Both plans are judged by
+the one verdict; the free one on the scenario made at the times it chose.
 """
 
 from __future__ import annotations
@@ -36,19 +36,21 @@ class TimingStudyOptions:
         builtins: The built-in scenarios planned (default: all).
         shortened: The factors walk's phase times and duration are scaled by.
         pushes: The initial forward CoM velocities [m/s] of the pushed walks.
+        far: The x [m] of the far walks' middle left step (walk's: 0.495 m).
         method: The planning method.
     """
 
-    slack: float = 0.2
+    slack: float = 0.3
     builtins: tuple[str, ...] | None = None
-    shortened: tuple[float, ...] = (0.8, 0.7, 0.6, 0.5)
-    pushes: tuple[float, ...] = (0.3, 0.5, 0.7, 0.9)
+    shortened: tuple[float, ...] = (0.5, 0.4, 0.3)
+    pushes: tuple[float, ...] = (0.8, 0.9, 1.0)
+    far: tuple[float, ...] = (1.8, 2.0, 2.2)
     method: str = "aqp"
 
     @classmethod
     def quick(cls) -> TimingStudyOptions:
         """A small study: two built-ins, one shortened and one pushed walk."""
-        return cls(builtins=("walk", "walk-hand"), shortened=(0.6,), pushes=(0.7,))
+        return cls(builtins=("walk", "walk-hand"), shortened=(0.4,), pushes=(0.8,), far=(2.0,))
 
 
 @dataclass(frozen=True)
@@ -57,7 +59,7 @@ class TimingCase:
 
     Attributes:
         name: The case.
-        family: ``builtin``, ``shortened`` or ``pushed``.
+        family: ``builtin``, ``shortened``, ``pushed`` or ``far``.
         fixed_done: Whether the fixed plan's task is done.
         free_done: Whether the free plan's task is done.
         fixed_seconds: The fixed solve's wall time [s].
@@ -129,6 +131,11 @@ def pushed(velocity: float) -> Scenario:
     return replace(walk, initial_velocity=np.array([velocity, 0.0, 0.0]), name=f"walk pushed {velocity:g} m/s")
 
 
+def far(x: float) -> Scenario:
+    """walk with the left foot's middle step at ``x`` [m]."""
+    return load_scenario("walk").move_phase("left_foot", 1, position=[x, 0.1, 0.0])
+
+
 def run_case(name: str, family: str, scenario: Scenario, options: TimingStudyOptions) -> TimingCase:
     """Plan ``scenario`` fixed and with its touch-downs free."""
     free = free_touch_downs(scenario, options.slack)
@@ -167,6 +174,7 @@ def timing_study(
         cases.append((name, "builtin", partial(load_scenario, name)))
     cases += [(f"walk x{f:g}", "shortened", partial(shortened, f)) for f in o.shortened]
     cases += [(f"walk pushed {v:g} m/s", "pushed", partial(pushed, v)) for v in o.pushes]
+    cases += [(f"walk far step x = {x:g} m", "far", partial(far, x)) for x in o.far]
     solve(load_scenario("walk"), o.method)  # compiled kernels loaded before the first timed solve
     found = []
     for name, family, make in cases:
@@ -190,7 +198,8 @@ def timing_markdown(study: TimingStudy, options: TimingStudyOptions) -> list[str
         f"Each scenario planned with {options.method} as given (*fixed*) and with every touch-down free within "
         f"+-{options.slack:g} s (*free*: the planner's coordinate descent over the grid, docs/diagnose.md); both "
         "judged by the one verdict, the free plan at the times it chose. *shortened*: walk with every phase time "
-        "and the duration scaled; *pushed*: walk with an initial forward CoM velocity. Wall times of one run.",
+        "and the duration scaled; *pushed*: walk with an initial forward CoM velocity; *far*: walk with its middle "
+        "left step moved forward to x. Wall times of one run.",
         "",
         "| case | family | done (fixed / free) | fixed [ms] | free [ms] | free / fixed | touch-downs moved |",
         "|---|---|---|---|---|---|---|",
