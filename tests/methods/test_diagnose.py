@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from baloco import check_balance, solve
+from baloco import OptionError, check_balance, solve
 from baloco.methods.diagnose import Bound, DiagnosisStatus, RepairBounds, diagnose
 from baloco.model import Scenario, load_scenario
 from builders import foot, make_scenario, phase_data, point_contact
@@ -100,3 +100,11 @@ def test_a_done_plan_needs_no_repair() -> None:
 def test_bound_names_are_the_json_values() -> None:
     """Every bound's value is its lower-case name (diagnosis.json's ``binding`` strings)."""
     assert all(b.value == b.name.lower() for b in Bound)
+
+
+@pytest.mark.parametrize(("key", "value"), [("radius", -0.1), ("max_shift", float("inf")), ("steps", 1.5)])
+def test_a_bad_bound_names_itself(key: str, value: float) -> None:
+    """A negative, infinite or fractional bound is refused with an OptionError naming it."""
+    with pytest.raises(OptionError) as error:
+        RepairBounds(**{key: value})  # type: ignore[arg-type]
+    assert error.value.option == key

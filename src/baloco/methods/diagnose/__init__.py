@@ -15,6 +15,7 @@ from typing import Any
 
 from ...exceptions import ScenarioError
 from ...model import ComLimits, Scenario
+from ...model.ranges import TIME_DIGITS
 from ..registry import DEFAULT_METHOD
 from .elastic import Planner, bindings, is_done, move_directions, objective, ranking, relevant_phases
 from .repairs import Amendment, RepairBounds, axis_name, global_amendments, move, retimed, search, snapped
@@ -118,9 +119,10 @@ def _small_changes(
             scenario.move_phase, name, k, position=phase.position + bounds.radius * direction
         )
     if phase.end is not None:
-        tried["extend"] = lambda: scenario.move_phase(name, k, end=round(phase.end + 2 * scenario.dt, 9))  # type: ignore[operator]
+        tried["extend"] = partial(scenario.move_phase, name, k, end=round(phase.end + 2 * scenario.dt, TIME_DIGITS))
     if phase.start > 0:
-        tried["earlier"] = lambda: scenario.move_phase(name, k, start=round(max(0.0, phase.start - 2 * scenario.dt), 9))
+        earlier = round(max(0.0, phase.start - 2 * scenario.dt), TIME_DIGITS)
+        tried["earlier"] = partial(scenario.move_phase, name, k, start=earlier)
     if len(contact.phases) > 1:
         kept = contact.phases[:k] + contact.phases[k + 1 :]
         tried["remove"] = lambda: scenario.with_contact(replace(contact, phases=kept))

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ...exceptions import ScenarioError
+from ...exceptions import OptionError, ScenarioError
 from ...model import Scenario
 from ...trajectory import Trajectory
 from .elastic import Planner, is_done
@@ -26,7 +26,7 @@ SNAP = 0.9  # a direction this close to an axis is named after it
 
 @dataclass(frozen=True)
 class RepairBounds:
-    """How far the repairs may go (the search's bounds).
+    """How far the repairs may go (the search's bounds), checked on construction (``OptionError``).
 
     Attributes:
         radius: Largest foothold move [m].
@@ -43,6 +43,16 @@ class RepairBounds:
     max_lowering: float = 0.1
     steps: int = 5
     phases: int = 3
+
+    def __post_init__(self) -> None:
+        for key in ("radius", "max_shift", "max_extension", "max_lowering"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not 0 <= value < np.inf:
+                raise OptionError(key, f"expected a finite number >= 0, got {value!r}")
+        for key in ("steps", "phases"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise OptionError(key, f"expected a whole number >= 0, got {value!r}")
 
 
 @dataclass(frozen=True)

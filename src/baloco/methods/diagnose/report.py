@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from ...files import write_file
+from ...model import Scenario
 from ...model.write import save_scenario
 from ...trajectory.details import jsonable
 
@@ -100,7 +101,7 @@ class Repair:
     done: bool
     max_residual: float
     file: str | None = None
-    scenario: Any = field(default=None, repr=False, compare=False)
+    scenario: Scenario | None = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
         """The repair as ``diagnosis.json`` writes it."""
@@ -198,7 +199,8 @@ def write_diagnosis(diagnosis: Diagnosis, folder: str | Path) -> Diagnosis:
     repairs = []
     for n, repair in enumerate(diagnosis.repairs, start=1):
         name = f"repair-{n}-{repair.kind}.yaml"
-        save_scenario(repair.scenario, out / name)
+        if repair.scenario is not None:
+            save_scenario(repair.scenario, out / name)
         repairs.append(replace(repair, file=name))
     written = replace(diagnosis, repairs=tuple(repairs))
     write_file(out / "diagnosis.json", json.dumps(jsonable(written.to_dict()), indent=1) + "\n")
