@@ -22,7 +22,7 @@ def test_every_touch_down_is_free_around_its_time(name: str) -> None:
     for f in found:
         t = scenario.contact(f.contact).phases[f.index].start
         assert f.range.contains(t) and f.range.max - f.range.min <= 0.4 + 1e-9
-        assert 0 <= f.range.min and f.range.max <= scenario.duration + 1e-9
+        assert f.range.min >= 0 and f.range.max <= scenario.duration + 1e-9
         assert free.contact(f.contact).phases[f.index].start == t
 
 

@@ -15,7 +15,8 @@ from ..model.com_limits import check_com_limits
 from ..model.timing import free_times, with_phase_times
 from ..trajectory import Discretization, SolverHistory, Termination, Trajectory
 from ..trajectory.integrator import integrate
-from .registry import DEFAULT_METHOD, Formulation, Method, get
+from .margin import on_real_contacts
+from .registry import DEFAULT_METHOD, Formulation, Method, get, prepare
 from .terminal import terminal as certificate
 from .timing import choose_times
 from .warm import COLD, WarmStart
@@ -44,7 +45,11 @@ def solve(
     ``solver_failed`` and the reason in ``message``; so does a scenario whose task cannot be done
     (:attr:`~baloco.model.Scenario.infeasibility`), for which nothing is planned (:func:`unplanned`). On a
     scenario with regions the trajectory records where the method made each region phase
-    (``contact_positions``); the certificate and the check use them.
+    (``contact_positions``); the certificate and the check use them. With a balance margin
+    (:attr:`~baloco.model.Scenario.margin`) the method plans on the margin contacts and its forces are
+    written on the real ones (:func:`~baloco.methods.margin.on_real_contacts`), which the check judges.
+    The compiled kernels are loaded first (:func:`~baloco.methods.registry.prepare`, once per process),
+    outside the method's ``solve_seconds``.
 
     Raises:
         OptionError: for an unknown method or option, or a bad option value.
@@ -52,6 +57,7 @@ def solve(
         UnsupportedError: when the method cannot plan a feature of the scenario.
     """
     chosen = get(method)
+    prepare(method)
     check_com_limits(limits)
     if not chosen.force_limits and scenario.stacked_contacts.has_force_bounds:
         raise UnsupportedError(
@@ -64,7 +70,7 @@ def solve(
     if free_times(scenario):
         planned = timed(scenario, chosen, limits, warm_start or COLD, options)
     else:
-        planned = chosen.plan(scenario, limits, warm_start or COLD, **options)
+        planned = on_real_contacts(scenario, chosen.plan(scenario, limits, warm_start or COLD, **options))
     if terminal:
         placed = scenario if planned.contact_positions is None else scenario.with_positions(planned.contact_positions)
         if planned.contact_times is not None:
@@ -89,7 +95,8 @@ def timed(
         if planned and chosen.formulation is Formulation.ACCELERATION:
             assert best is not None
             start = replace(warm, initial_guess=best.com)
-        return judge(fixed, chosen.plan(fixed, limits, start, **options), warn=False, limits=limits)
+        made = on_real_contacts(fixed, chosen.plan(fixed, limits, start, **options))
+        return judge(fixed, made, warn=False, limits=limits)
 
     choice = choose_times(scenario, plan)
     return choice.plan.with_(contact_times=choice.contact_times)

@@ -15,8 +15,10 @@ from .generators import (
 from .parse import builtin_names, builtin_text, key_path, load_scenario, parse_scenario, parse_scenario_text
 from .reference import Reference, Weights
 from .robot_spec import BUILTIN_ROBOTS, ContactFrameSpec, RobotSpec
-from .scenario import Scenario
+from .scenario import Scenario, weight
 from .stacked import StackedContacts
+from .terrain import Box, Cylinder, Solid
+from .torque_limits import TorqueConstraint, TorqueLimits
 from .values import DEFAULT_GRAVITY
 from .write import save_scenario, scenario_mapping
 
@@ -24,19 +26,24 @@ __all__ = [
     "BUILTIN_ROBOTS",
     "DEFAULT_GRAVITY",
     "TIME_EPS",
+    "Box",
     "ComConstraint",
     "ComLimits",
     "Contact",
     "ContactFrameSpec",
     "ContactSet",
+    "Cylinder",
     "Phase",
     "Reference",
     "RobotSpec",
     "Scenario",
     "Shape",
     "ShapeKind",
+    "Solid",
     "StackedContacts",
     "Support",
+    "TorqueConstraint",
+    "TorqueLimits",
     "Weights",
     "builtin_names",
     "builtin_text",
@@ -53,6 +60,7 @@ __all__ = [
     "scenario_mapping",
     "stepping_stones",
     "stepping_stones_data",
+    "weight",
     "with_foothold_regions",
     "with_regions",
 ]

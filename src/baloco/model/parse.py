@@ -13,11 +13,13 @@ import numpy as np
 
 from ..exceptions import ScenarioError
 from .contacts import Contact, Phase, Shape
+from .margin import BalanceMargin
 from .ranges import time_range
 from .reference import Reference, Weights
 from .regions import ContactRegion
 from .robot_spec import model_mass, parse_robot_spec
 from .scenario import Scenario
+from .terrain import Box, Cylinder, Solid
 from .values import DEFAULT_GRAVITY, shown, within
 from .yaml12 import MAX_DEPTH, MAX_INTEGER_DIGITS, read_yaml
 from .yaml12 import key_path as key_path
@@ -156,6 +158,13 @@ class _Reader:
             ),
         )
 
+    def solid(self, raw: Mapping[str, Any], prefix: str) -> Solid:
+        if "box" in raw:
+            box = raw["box"]
+            return self.build(f"{prefix}.box", lambda: Box(box["center"], box["size"], box.get("yaw", 0.0)))
+        rail = raw["cylinder"]
+        return self.build(f"{prefix}.cylinder", lambda: Cylinder(rail["from"], rail["to"], rail["radius"]))
+
     def contact(self, raw: Mapping[str, Any], prefix: str) -> Contact:
         shape = self.shape(raw["shape"], f"{prefix}.shape")
         phases = tuple(self.phase(rp, f"{prefix}.phases[{k}]") for k, rp in enumerate(raw["phases"]))
@@ -203,12 +212,17 @@ def parse_scenario(
     else:
         mass = model_mass(robot_spec, source)
     contacts = tuple(reader.contact(raw, f"contacts[{j}]") for j, raw in enumerate(data["contacts"]))
+    terrain = tuple(reader.solid(raw, f"terrain[{i}]") for i, raw in enumerate(data.get("terrain", [])))
     reference = None
     if "reference" in data:
         waypoints = data["reference"]["waypoints"]
         times, positions = [w["t"] for w in waypoints], [w["position"] for w in waypoints]
         reference = reader.build("", lambda: Reference(times, positions))  # type: ignore[arg-type]
     weights = reader.build("", lambda: Weights(**data.get("weights", {})))
+    margin = None
+    if "margin" in data.get("balance", {}):
+        given = data["balance"]["margin"]
+        margin = reader.build("balance.margin", lambda: BalanceMargin(**given))
     return reader.build(
         "",
         lambda: Scenario(
@@ -230,6 +244,8 @@ def parse_scenario(
             weights=weights,
             source=source,
             robot=robot_spec,
+            balance_margin=margin,
+            terrain=terrain,
         ),
     )
 

@@ -219,7 +219,7 @@ def timing_markdown(study: TimingStudy, options: TimingStudyOptions) -> list[str
     return lines
 
 
-def timing_section(results: Results, progress: Callable[[str], None], options: TimingStudyOptions) -> TimingStudy:
+def timing_section(results: Results, progress: Callable[[str], None], options: TimingStudyOptions) -> None:
     """Run the study and add its section and numbers to ``results``."""
     study, lines = timing_study(options, progress)
     results.sections.append((TITLE, lines))
@@ -230,4 +230,3 @@ def timing_section(results: Results, progress: Callable[[str], None], options: T
         "median_ratio": study.median_ratio,
     }
     results.numbers["free_timing"] = numbers
-    return study
