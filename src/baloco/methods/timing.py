@@ -26,6 +26,7 @@ from ..model.timing import FreeTime, chosen_times, free_times, with_free_times
 from ..trajectory import Trajectory
 
 MAX_SWEEPS = 2  # coordinate-descent sweeps over the free times
+EXHAUSTIVE = 7  # a free time with at most this many grid times tries them all, else a line search
 IMPROVEMENT = 1e-9  # [relative] a change of time is kept only when it lowers the objective by more
 
 
@@ -96,12 +97,15 @@ def choose_times(
         improved = False
         for j, chosen in enumerate(free):
             grid = chosen.range.grid(scenario.dt)
+            origin = _nearest_index(grid, times[j])
             for direction in (-1, 1):
-                moved, here, level = False, _nearest_index(grid, times[j]), value
+                moved, here, level = False, origin, value
                 while not best.is_balanced:
                     here += direction
                     if not 0 <= here < len(grid):
                         break
+                    if len(grid) <= EXHAUSTIVE:
+                        level = np.inf  # a small range: every time of it is tried, humps and all
                     trial = (*times[:j], grid[here], *times[j + 1 :])
                     try:
                         amended = with_free_times(scenario, free, trial)
@@ -117,7 +121,8 @@ def choose_times(
                     level = objective  # no worse (a plateau, e.g. a flight either way): step on
                 if moved:
                     improved = True
-                    break  # this way lowered it: the other way starts from higher ground
+                    if len(grid) > EXHAUSTIVE:
+                        break  # this way lowered it: the other way starts from higher ground
         if not improved or best.is_balanced:
             break
     return TimingChoice(made, best, times, plans)
