@@ -55,7 +55,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     """Register ``diagnose``."""
     p = sub.add_parser(
         "diagnose",
-        help="say why a plan is not done and find the smallest repairs (each amended scenario planned done)",
+        help="say why a plan is not done and find the smallest repairs, each planned done",
     )
     p.add_argument("scenario", help="scenario file or built-in name")
     p.add_argument("--method", default=None, help="planning method (aqp or fppsca; default aqp)")
