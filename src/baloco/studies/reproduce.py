@@ -4,7 +4,8 @@
 the convergence of J1) and the Section 4.3 ones with ``fppsca`` (Figs. 6-8 and
 both methods side by side) (:mod:`.paper.claims`), then receding-horizon
 control (:mod:`.mpc.section`), the whole-body execution (:mod:`.robot.whole_body`), what a grasp buys
-(:mod:`.mpc.grasp`), the step-up map of ``stairs`` (:mod:`.feasibility.stairs`) and the optimality study
+(:mod:`.mpc.grasp`), the step-up map of ``stairs`` (:mod:`.feasibility.stairs`), free contact timing
+(:mod:`.feasibility.timing`, with ``free_timing``) and the optimality study
 (:mod:`.bench.optimality`): each room's section of ``results.md``. Every "holds?" verdict in ``results.md`` is
 computed from this run; nothing is copied from the paper except the paper's
 own numbers.
@@ -32,6 +33,7 @@ from .bench.optimality import OptimalityOptions
 from .bench.optimality_report import optimality_section
 from .feasibility.stairs import StairsGrid, stairs_section
 from .feasibility.stepping import stepping_section
+from .feasibility.timing import TimingStudyOptions, timing_section
 from .mpc.grasp import grasp_section
 from .mpc.push_claims import COARSE_MAP, DEMO_SCENARIO, FULL_MAP
 from .mpc.push_sweep import SweepOptions, cell_tasks
@@ -54,6 +56,7 @@ ESTIMATES = {
     "grasp": 16.5,
     "stairs": 20.2,
     "optimality": 137.5,
+    "free-timing": 120.0,
 }
 PUSH_MAP_CELL = 1.65  # a cell of the push map at the full resolution
 ADAPTED_CELL = 30.0  # a cell of its foothold-adaptation column
@@ -70,6 +73,7 @@ def reproduce(
     optimality: OptimalityOptions | None = OptimalityOptions(),  # noqa: B008 - frozen, never mutated
     grasp: bool = True,
     stairs: StairsGrid | None = StairsGrid(),  # noqa: B008 - frozen, never mutated
+    free_timing: TimingStudyOptions | None = None,
     resume: bool = False,
     sections: Callable[[SectionUpdate], None] | None = None,
 ) -> Path:
@@ -95,6 +99,9 @@ def reproduce(
         grasp: Also measure what a grasp buys on ``stairs-grasp`` (:mod:`.mpc.grasp`; a push sweep, about 20 s).
         stairs: The grid of the ``stairs`` step-up map (:mod:`.feasibility.stairs`), ``None`` to leave it out;
             :meth:`StairsGrid.quick` for a coarse one. Its cells and figure are written beside ``results.md``.
+        free_timing: The free contact timing study's options (:mod:`.feasibility.timing`; minutes), ``None``
+            (the default) to leave it out; :meth:`TimingStudyOptions.quick` for a small one. ``baloco
+            reproduce`` runs it.
         resume: Continue the run in ``out_dir``: keep each section its state file (``reproduce.json``) holds
             with the same options and baloco version (not computed again), compute the others.
         sections: Called as each section starts, finishes or is kept, with the estimate of the time left.
@@ -111,6 +118,8 @@ def reproduce(
     if repeats < 1:
         raise OptionError("repeats", f"expected a whole number of timed solves >= 1, got {repeats!r}")
     plan = planned_sections(repeats, mpc, push_map, control_periods, whole_body, optimality, grasp, stairs)
+    if free_timing is not None:
+        plan.append(timing_plan(free_timing))
     final = Path(out_dir)
     earlier: dict[str, Finished] | None = None
     if resume:
@@ -214,6 +223,17 @@ def planned_sections(
             )
         )
     return plan
+
+
+def timing_plan(options: TimingStudyOptions) -> Section:
+    """The free contact timing section (:mod:`.feasibility.timing`)."""
+    return Section(
+        "free-timing",
+        "free contact timing",
+        asdict(options),
+        ESTIMATES["free-timing"],
+        lambda o, r, p: timing_section(r, p, options),
+    )
 
 
 def push_map_estimate(options: SweepOptions) -> tuple[int, float]:

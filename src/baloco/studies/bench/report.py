@@ -9,6 +9,7 @@ import numpy as np
 
 from ...files import write_file
 from .dask_scaling import scaling_markdown
+from .decisions import decisions_markdown
 from .headline import PROCESS_REPEATS
 from .timing import FPPSCA_SUBPROBLEMS, PAPER_HARDWARE
 from .torque_limits import torque_markdown
@@ -238,6 +239,7 @@ def markdown(data: dict[str, Any]) -> str:
     lines += ik_markdown(data.get("whole_body_ik", {}))
     lines += torque_markdown(data.get("torque_limits", {}))
     lines += scaling_markdown(data.get("dask_scaling", {}))
+    lines += decisions_markdown(data.get("decisions", {}))
     counts = data.get("fppsca", {}).get("solver_iterations", [])
     if counts:
         lines += [
