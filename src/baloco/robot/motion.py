@@ -137,6 +137,12 @@ class ContactMotion:
             return np.asarray(phase.position + smoothstep(2 * away) * (standoff - phase.position))
         return np.asarray(standoff + smoothstep(2 * away - 1) * (rest - standoff))
 
+    def frame_target(self, name: str, t: float, com: NDArray[np.float64]) -> FrameTarget | None:
+        """Where contact ``name``'s frame should be at any time ``t`` [s] with the CoM at ``com`` (``None``: free)."""
+        contact = next(c for c in self.scenario.contacts if c.name == name)
+        target = self._target(contact, t, com, heading(self.scenario, t))
+        return None if target is None else FrameTarget(*target)
+
     def targets(self, index: int, com: NDArray[np.float64]) -> SampleTargets:
         """Targets of sample ``index`` with the plan's CoM ``com`` there."""
         t = float(self.scenario.times[index])

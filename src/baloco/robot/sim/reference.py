@@ -1,0 +1,146 @@
+"""What the whole-body controller tracks, at any time: the plan's CoM and the whole-body motion ``q(t)``, each a C2
+quintic Hermite spline through its samples (the whole-body file's own interpolation,
+:mod:`baloco.robot.interpolation`), held at its last sample after the plan; and the contact schedule the plan made
+(where and when, :func:`baloco.balance.placement`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from ...balance.placement import placement
+from ...model import Phase, Scenario
+from ...trajectory import Trajectory
+from ..interpolation import derivatives
+from ..models import RobotModel
+from ..motion import ContactMotion
+
+SWING_STEP = 1e-3  # [s] of the central differences of a swing contact's path
+
+_END_CONDITIONS = np.linalg.inv(np.array([[1.0, 1.0, 1.0], [3.0, 4.0, 5.0], [6.0, 12.0, 20.0]]))
+
+
+def quintic(
+    step: NDArray[np.float64],
+    v0: NDArray[np.float64],
+    v1: NDArray[np.float64],
+    a0: NDArray[np.float64],
+    a1: NDArray[np.float64],
+    h: float,
+    s: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Displacement, velocity and acceleration at progress ``s`` in [0, 1] of the quintic over an interval of
+    ``h`` [s] with displacement ``step`` and the given end velocities and accelerations."""
+    c1, c2 = v0 * h, a0 * h * h / 2.0
+    rest = np.stack([step - c1 - c2, v1 * h - c1 - 2.0 * c2, a1 * h * h - 2.0 * c2], axis=-1)
+    c3, c4, c5 = np.moveaxis(rest @ _END_CONDITIONS.T, -1, 0)
+    p = c1 * s + c2 * s**2 + c3 * s**3 + c4 * s**4 + c5 * s**5
+    v = c1 + 2 * c2 * s + 3 * c3 * s**2 + 4 * c4 * s**3 + 5 * c5 * s**4
+    a = 2 * c2 + 6 * c3 * s + 12 * c4 * s**2 + 20 * c5 * s**3
+    return p, v / h, a / (h * h)
+
+
+@dataclass(frozen=True)
+class FrameReference:
+    """Where a swing contact's frame (a rectangle's) or point should be: position [m], rotation (``None`` for a
+    point), velocity and acceleration (linear, then angular for a rectangle; world frame)."""
+
+    position: NDArray[np.float64]
+    rotation: NDArray[np.float64] | None
+    velocity: NDArray[np.float64]
+    acceleration: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Sampled:
+    """A sampled motion with its velocities and accelerations at the samples (``(K+1, n)`` each)."""
+
+    t: NDArray[np.float64]
+    position: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    acceleration: NDArray[np.float64]
+
+    def interval(self, t: float) -> tuple[int, float]:
+        """The interval holding ``t`` and the progress in it (the last sample's index and 0 past the end)."""
+        if t >= self.t[-1]:
+            return len(self.t) - 1, 0.0
+        i = max(int(np.searchsorted(self.t, t, side="right")) - 1, 0)
+        return i, (t - float(self.t[i])) / float(self.t[i + 1] - self.t[i])
+
+
+class Reference:
+    """The plan's CoM and the whole-body motion at any time, and the contact schedule.
+
+    Attributes:
+        scenario: The scenario with the contacts where and when the plan made them.
+        contacts: Its contacts by name, continued past its end.
+        end: The plan's last sample time [s].
+    """
+
+    def __init__(self, scenario: Scenario, trajectory: Trajectory, robot: RobotModel, q: NDArray[np.float64]) -> None:
+        self.scenario = placement(scenario, trajectory).scenario
+        self.contacts = {c.name: c for c in self.scenario.continued_contacts}
+        self.model = model = robot.model
+        self.motion = ContactMotion(self.scenario, robot)
+        self.end = float(trajectory.t[-1])
+        self._com = Sampled(trajectory.t, trajectory.com, trajectory.com_velocity, trajectory.com_acceleration)
+        dt = float(trajectory.t[1] - trajectory.t[0])
+        d = derivatives(model, q, dt, np.zeros(q.shape[1] - 1))
+        self._q = q
+        self._steps = d.steps
+        self._posture = Sampled(trajectory.t, q, d.velocity, d.acceleration)
+
+    def com(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """The plan's CoM position, velocity and acceleration at ``t`` (held at rest at its end after the plan)."""
+        c = self._com
+        i, s = c.interval(t)
+        if i == len(c.t) - 1:
+            return c.position[i].copy(), np.zeros(3), np.zeros(3)
+        h = float(c.t[i + 1] - c.t[i])
+        step = c.position[i + 1] - c.position[i]
+        p, v, a = quintic(step, c.velocity[i], c.velocity[i + 1], c.acceleration[i], c.acceleration[i + 1], h, s)
+        return c.position[i] + p, v, a
+
+    def posture(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """The whole-body configuration, velocity and acceleration at ``t`` (held at rest after the plan)."""
+        m = self._posture
+        i, s = m.interval(t)
+        if i == len(m.t) - 1:
+            zero = np.zeros(m.velocity.shape[1])
+            return self._q[i].copy(), zero, zero.copy()
+        h = float(m.t[i + 1] - m.t[i])
+        p, v, a = quintic(
+            self._steps[i], m.velocity[i], m.velocity[i + 1], m.acceleration[i], m.acceleration[i + 1], h, s
+        )
+        return np.asarray(pin.integrate(self.model, self._q[i], p)), v, a
+
+    def swing(self, contact: str, t: float) -> FrameReference | None:
+        """Where a contact not bearing forces should be at ``t`` (its swing path or hand approach, the paths of
+        :class:`baloco.robot.motion.ContactMotion`; on its placement during its phase); ``None`` when free."""
+        h = SWING_STEP
+        samples = [self.motion.frame_target(contact, s, self.com(s)[0]) for s in (t - h, t, t + h)]
+        if any(s is None for s in samples):
+            return None
+        before, now, after = samples
+        assert before is not None and now is not None and after is not None
+        velocity = (after.position - before.position) / (2 * h)
+        acceleration = (after.position - 2 * now.position + before.position) / (h * h)
+        if now.rotation is None or before.rotation is None or after.rotation is None:
+            return FrameReference(now.position, None, velocity, acceleration)
+        w_before = np.asarray(pin.log3(now.rotation @ before.rotation.T)) / h
+        w_after = np.asarray(pin.log3(after.rotation @ now.rotation.T)) / h
+        return FrameReference(
+            now.position,
+            now.rotation,
+            np.concatenate([velocity, (w_before + w_after) / 2]),
+            np.concatenate([acceleration, (w_after - w_before) / h]),
+        )
+
+    def phase(self, contact: str, t: float) -> Phase | None:
+        """The contact's planned phase active at ``t`` (those of the last sample continue after the plan), else
+        ``None``."""
+        return next((p for p in self.contacts[contact].phases if p.is_active(t)), None)

@@ -1,0 +1,231 @@
+"""A plan run on the simulated robot: the engine at :data:`~.engine.TIMESTEP`, the whole-body controller at its
+rate, the contacts switched on the plan's schedule and confirmed by touch, until the plan's end plus a standing
+period, or a fall.
+
+Contacts: a contact bears forces from the start of its planned phase once its box touches the environment (a
+touch before the phase waits for it; a contact not yet touching keeps tracking its placement, lowered along the
+surface normal at :data:`SEARCH_SPEED`, so that a late touchdown is searched for), and stops at the phase's end,
+where the plan's force on it has gone to zero (lift-off).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from ...model import Scenario
+from ...trajectory import Trajectory
+from ..execute import trunk_tilt
+from ..models import RobotModel
+from ..motion import phase_normal
+from .controller import ContactState, Gains, Targets, WholeBodyController
+from .engine import ARMATURE, DAMPING, TIMESTEP, Perturbation, build_engine
+from .reference import Reference
+from .result import FALL_HEIGHT, FALL_TILT, PUSH_DURATION, Metrics, Push, SimTolerances, Simulation
+
+SEARCH_SPEED = 0.1  # [m/s] a late touchdown's placement is lowered along the normal at this speed
+SEARCH_DEPTH = 0.03  # [m] ... by at most this
+DEFAULT_FRICTION = 1.0  # a contact without a friction coefficient
+
+
+@dataclass(frozen=True)
+class SimOptions:
+    """How a plan is simulated.
+
+    Attributes:
+        stand: Standing period after the plan [s].
+        rate: Controller rate [Hz] (a multiple of the engine's step).
+        pushes: Impulses on the trunk.
+        perturbation: What the simulated robot has that the plan did not assume.
+        gains: The controller's gains.
+        tolerances: What ``survived`` allows.
+    """
+
+    stand: float = 1.0
+    rate: float = 500.0
+    pushes: tuple[Push, ...] = ()
+    perturbation: Perturbation = field(default_factory=Perturbation)
+    gains: Gains = field(default_factory=Gains)
+    tolerances: SimTolerances = field(default_factory=SimTolerances)
+
+
+class _Contacts:
+    """Each contact's state through a run: bearing forces or not, where it touched down, its slip."""
+
+    def __init__(self, reference: Reference, states: dict[str, ContactState], robot: RobotModel) -> None:
+        self.reference = reference
+        self.states = states
+        self.robot = robot
+        self.landed: dict[str, NDArray[np.float64]] = {}
+        self.slip = 0.0
+        self.touchdown_error = 0.0
+
+    def update(self, t: float, touched: dict[str, bool], data: object) -> list[ContactState]:
+        """The contacts of the period at ``t``, after the touches of the last one (frame placements in ``data``)."""
+        out = []
+        for name, state in self.states.items():
+            phase = self.reference.phase(name, t)
+            centre = self.robot.frame(name).placement(data)[0]
+            active = phase is not None and (state.active or touched[name])
+            if active and not state.active and phase is not None:
+                self.landed[name] = centre
+                self.touchdown_error = max(self.touchdown_error, float(np.linalg.norm(centre - phase.position)))
+            if active:
+                self.slip = max(self.slip, float(np.linalg.norm(centre - self.landed[name])))
+            descent = 0.0 if phase is None or active else min(SEARCH_SPEED * (t - phase.start), SEARCH_DEPTH)
+            normal = state.normal if phase is None else phase_normal(self.reference.contacts[name], phase)
+            state = ContactState(
+                name, state.frame_id, state.points, state.rectangle, active, normal, state.friction, descent
+            )
+            self.states[name] = state
+            out.append(state)
+        return out
+
+
+def _fall(q: NDArray[np.float64], nominal: float) -> str | None:
+    """Why ``q`` is a fall, or ``None``."""
+    if q[2] < FALL_HEIGHT * nominal:
+        return f"base at {q[2]:.3f} m, below {FALL_HEIGHT:.0%} of its nominal {nominal:.3f} m"
+    tilt = trunk_tilt(q)
+    if tilt > FALL_TILT:
+        return f"trunk tilted {math.degrees(tilt):.1f} deg > {math.degrees(FALL_TILT):.0f} deg"
+    return None
+
+
+def simulate(
+    scenario: Scenario,
+    trajectory: Trajectory,
+    robot: RobotModel,
+    motion: NDArray[np.float64],
+    options: SimOptions | None = None,
+) -> Simulation:
+    """Run ``trajectory`` (a plan for ``scenario``) on the simulated ``robot``, tracking the CoM plan and the
+    whole-body motion ``motion`` (one configuration per plan sample, e.g. ``baloco execute``'s)."""
+    o = options or SimOptions()
+    engine = build_engine(robot, scenario, o.perturbation)
+    model_robot = engine.robot
+    reference = Reference(scenario, trajectory, model_robot, motion)
+    period = 1.0 / o.rate
+    substeps = max(round(period / TIMESTEP), 1)
+    controller = WholeBodyController(model_robot, o.gains, period)
+    data = controller.data
+    friction = o.perturbation.friction
+    states = {}
+    for contact in reference.scenario.contacts:
+        geom = engine.contacts[contact.name]
+        phase0 = reference.phase(contact.name, 0.0)
+        mu = friction if friction is not None else contact.friction
+        states[contact.name] = ContactState(
+            contact.name,
+            model_robot.frame(contact.name).frame_id,
+            geom.corners,
+            contact.shape.kind == "rectangle",
+            phase0 is not None,
+            contact.normal if phase0 is None else phase_normal(contact, phase0),
+            DEFAULT_FRICTION if mu is None else float(mu),
+        )
+    contacts = _Contacts(reference, states, model_robot)
+    q0 = motion[0].copy()
+    engine.set_state(q0, np.zeros(model_robot.model.nv))
+    nominal = float(q0[2])
+    for name, state in states.items():
+        if state.active:
+            contacts.landed[name] = model_robot.frame(name).placement(_placed(model_robot, q0))[0]
+    ticks = round((reference.end + o.stand) / period)
+    records: dict[str, list[NDArray[np.float64]]] = {k: [] for k in ("t", "q", "v", "tau", "com", "plan_com")}
+    wrenches: dict[str, list[NDArray[np.float64]]] = {name: [] for name in states}
+    failures, fall_time, reasons = 0, None, []
+    touched = dict.fromkeys(states, False)
+    effort = engine.effort_limit
+    start = time.perf_counter()
+    for k in range(ticks):
+        t = k * period
+        q, v = engine.state()
+        why = _fall(q, nominal)
+        if why is not None:
+            fall_time, reasons = t, [f"fell at t = {t:.3f} s: {why}"]
+            break
+        com = np.asarray(pin.centerOfMass(model_robot.model, data, q))
+        pin.framesForwardKinematics(model_robot.model, data, q)
+        active = contacts.update(t, touched, data)
+        swings = {s.name: reference.swing(s.name, t) for s in active if not s.active}
+        frames = {name: target for name, target in swings.items() if target is not None}
+        targets = Targets(reference.com(t), reference.posture(t), frames)
+        command = controller.step(q, v, targets, active)
+        failures += not command.solved
+        applied = engine.apply(command.tau)
+        force = sum(
+            (np.array(p.impulse) / PUSH_DURATION for p in o.pushes if p.t <= t < p.t + PUSH_DURATION), np.zeros(3)
+        )
+        engine.data.xfrc_applied[engine.trunk_body, :3] = force
+        touched = dict.fromkeys(states, False)
+        for _ in range(substeps):
+            mujoco.mj_step(engine.model, engine.data)
+            for name in states:
+                touched[name] |= engine.touching(name)
+        for name in states:
+            wrenches[name].append(engine.contact_wrench(name, model_robot.frame(name).placement(data)[0]))
+        for key, value in (("t", np.array([t])), ("q", q), ("v", v), ("tau", applied), ("com", com)):
+            records[key].append(value)
+        records["plan_com"].append(targets.com[0])
+    wall = time.perf_counter() - start
+    arrays = {key: np.array(rows) for key, rows in records.items()}
+    times = arrays["t"].reshape(-1)
+    error = np.linalg.norm(arrays["com"] - arrays["plan_com"], axis=1) if len(times) else np.zeros(1)
+    limited = effort > 0
+    ratio = np.abs(arrays["tau"][:, limited]) / effort[limited] if len(times) else np.zeros(1)
+    metrics = Metrics(
+        com_error_max=float(np.max(error)),
+        com_error_rms=float(np.sqrt(np.mean(error**2))),
+        slip_max=contacts.slip,
+        touchdown_error_max=contacts.touchdown_error,
+        torque_ratio_max=float(np.max(ratio, initial=0.0)),
+        qp_failures=failures,
+        real_time_factor=(len(times) * period) / wall if wall > 0 else math.inf,
+    )
+    return Simulation(
+        robot=robot.name,
+        urdf=robot.urdf,
+        engine={
+            "name": "mujoco",
+            "version": mujoco.__version__,
+            "timestep": TIMESTEP,
+            "armature": ARMATURE,
+            "damping": DAMPING,
+        },
+        controller={"rate": o.rate, "qp_solver": "daqp", "gains": o.gains.to_dict()},
+        perturbations={
+            "pushes": [{"t": p.t, "impulse": list(p.impulse), "body": "trunk"} for p in o.pushes],
+            "mass_error": o.perturbation.mass_error,
+            "friction": friction,
+            "sole_scale": o.perturbation.sole_scale,
+            "seed": o.perturbation.seed,
+        },
+        t=times,
+        q=arrays["q"],
+        v=arrays["v"],
+        tau=arrays["tau"],
+        contact_wrenches={name: np.array(rows).reshape(-1, 6) for name, rows in wrenches.items()},
+        com=arrays["com"],
+        plan_com=arrays["plan_com"],
+        fell=fall_time is not None,
+        fall_time=fall_time,
+        reasons=reasons,
+        metrics=metrics,
+        tolerances=o.tolerances,
+    )
+
+
+def _placed(robot: RobotModel, q: NDArray[np.float64]) -> object:
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    return data
+
+
+__all__ = ["SimOptions", "simulate"]
