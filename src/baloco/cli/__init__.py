@@ -23,9 +23,11 @@ from ..exceptions import BalocoError
 from . import control, plan, scene, studies
 from .common import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_NOT_BALANCED, EXIT_OK, Command, err
 from .export import add_parser as add_export
+from .simulate import add_parser as add_simulate
 from .warm import add_parser as add_warm_up
 
 PARSERS = [*plan.PARSERS, studies.PARSERS[0], control.PARSERS[0], *studies.PARSERS[1:], *scene.PARSERS, add_warm_up]
+PARSERS.append(add_simulate)
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_NOT_BALANCED", "EXIT_OK", "main", "parser"]
 

@@ -6,15 +6,19 @@ quintic Hermite spline through its samples (the whole-body file's own interpolat
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
 from ...balance.placement import placement
+from ...exceptions import FileFormatError
 from ...model import Phase, Scenario
 from ...trajectory import Trajectory
+from ..execute import FORMAT as WHOLE_BODY_FORMAT
 from ..interpolation import derivatives
 from ..models import RobotModel
 from ..motion import ContactMotion
@@ -144,3 +148,39 @@ class Reference:
         """The contact's planned phase active at ``t`` (those of the last sample continue after the plan), else
         ``None``."""
         return next((p for p in self.contacts[contact].phases if p.is_active(t)), None)
+
+
+def load_motion(path: str | Path, robot: RobotModel, times: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The configurations ``(K+1, nq)`` of a whole-body file (``baloco execute``'s ``whole_body.json``, or the
+    folder holding it) for ``robot`` on the plan's sample ``times``.
+
+    Raises:
+        FileFormatError: naming the file and key when it is not such a file, or is for another robot or grid.
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "whole_body.json"
+    source = str(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileFormatError(source, "", "no such file (expected the whole_body.json of baloco execute)") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise FileFormatError(source, "", f"expected a JSON file: {exc}") from None
+    if not isinstance(data, dict) or data.get("format") != WHOLE_BODY_FORMAT:
+        got = data.get("format") if isinstance(data, dict) else type(data).__name__
+        raise FileFormatError(source, "format", f"expected {WHOLE_BODY_FORMAT!r}, got {got!r}")
+    if data.get("urdf") != robot.urdf:
+        raise FileFormatError(
+            source, "urdf", f"expected robot {robot.name}'s URDF {robot.urdf!r}, got {data.get('urdf')!r}"
+        )
+    try:
+        t = np.asarray(data["t"], dtype=float)
+        q = np.asarray(data["q"], dtype=float)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise FileFormatError(source, "q", f"expected t and q, one configuration per sample: {exc}") from None
+    if t.shape != times.shape or not np.allclose(t, times, atol=1e-9):
+        raise FileFormatError(source, "t", f"expected the plan's {len(times)} sample times")
+    if q.shape != (len(times), robot.model.nq) or not np.all(np.isfinite(q)):
+        raise FileFormatError(source, "q", f"expected {len(times)} finite configurations of {robot.model.nq} numbers")
+    return q
