@@ -91,7 +91,9 @@ class Reference:
         self.model = model = robot.model
         self.motion = ContactMotion(self.scenario, robot)
         self.end = float(trajectory.t[-1])
-        self._com = Sampled(trajectory.t, trajectory.com, trajectory.com_velocity, trajectory.com_acceleration)
+        rows = trajectory.com_acceleration  # one per acceleration row: zero after the last sample
+        acceleration = np.vstack([rows, np.zeros((len(trajectory.t) - len(rows), 3))])
+        self._com = Sampled(trajectory.t, trajectory.com, trajectory.com_velocity, acceleration)
         dt = float(trajectory.t[1] - trajectory.t[0])
         d = derivatives(model, q, dt, np.zeros(q.shape[1] - 1))
         self._q = q

@@ -1,0 +1,112 @@
+"""Oracles of the MuJoCo simulation (``baloco.robot.sim``): the engine's model against Pinocchio's, a standing
+robot, and the simulation file checked independently of the code that wrote it."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+pin = pytest.importorskip("pinocchio")
+pytest.importorskip("daqp")
+
+from baloco.methods import solve  # noqa: E402
+from baloco.robot.models import load_robot  # noqa: E402
+from baloco.robot.sim.engine import build_engine  # noqa: E402
+from baloco.robot.sim.result import FORMAT  # noqa: E402
+from baloco.robot.sim.run import SimOptions, simulate  # noqa: E402
+from builders import foot, make_scenario, phase_data  # noqa: E402
+
+CONTRACT_KEYS = {
+    "format", "robot", "urdf", "engine", "controller", "perturbations", "t", "q", "v", "tau", "contact_wrenches",
+    "com", "plan_com", "fell", "fall_time", "reasons", "metrics", "survived",
+}  # fmt: skip
+METRICS = {"com_error_max", "com_error_rms", "slip_max", "touchdown_error_max", "torque_ratio_max", "qp_failures"}
+
+
+@pytest.fixture(scope="module")
+def romeo() -> Any:
+    return load_robot("romeo")
+
+
+def standing(robot: Any, duration: float) -> Any:
+    """A scenario with Romeo's feet where its reference posture puts them and its CoM still above them."""
+    data = robot.model.createData()
+    com = pin.centerOfMass(robot.model, data, robot.reference)
+    pin.updateFramePlacements(robot.model, data)
+    feet = []
+    for name in ("left_foot", "right_foot"):
+        centre, rotation = robot.frame(name).placement(data)
+        yaw = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+        feet.append(foot(name, phases=[phase_data(0.0, (centre[0], centre[1], 0.0), yaw=yaw)]))
+    return make_scenario(feet, mass=robot.mass, duration=duration, initial_position=com, final_position=com)
+
+
+@pytest.mark.parametrize("name", ["romeo", "talos"])
+def test_the_engine_has_pinocchios_com_and_gravity_torques(name: str) -> None:
+    """On random configurations, MuJoCo's centre of mass and gravity torques (its bias forces at rest) are
+    Pinocchio's on the same URDF (an independent implementation of the same rigid-body model)."""
+    robot = load_robot(name)
+    scenario = standing(robot, 0.2)
+    engine = build_engine(robot, scenario)
+    model = engine.robot.model
+    data = model.createData()
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        lower = np.maximum(model.lowerPositionLimit, -2.0)
+        upper = np.minimum(model.upperPositionLimit, 2.0)
+        q = np.asarray(pin.randomConfiguration(model, lower, upper))
+        q[:3] = rng.uniform(-1, 1, 3)
+        engine.set_state(q, np.zeros(model.nv))
+        com = pin.centerOfMass(model, data, q)
+        assert np.allclose(engine.data.subtree_com[engine.trunk_body], com, atol=1e-9)
+        gravity = pin.computeGeneralizedGravity(model, data, q)
+        rotation = pin.Quaternion(q[6], q[3], q[4], q[5]).normalized().toRotationMatrix()
+        bias = engine.data.qfrc_bias
+        mine = np.concatenate([rotation.T @ bias[:3], bias[3:6], bias[engine.dof_index]])
+        assert np.allclose(mine, gravity, atol=1e-8 * max(1.0, float(np.abs(gravity).max())))
+        back, _ = engine.state()
+        assert np.allclose(back, q * np.sign(q[6] * back[6] or 1.0), atol=1e-12)
+
+
+def check_file(path: Path, robot: Any) -> dict[str, Any]:
+    """The simulation file's fields per the contract, its CoM recomputed from q with Pinocchio and every torque
+    within the URDF's effort limits."""
+    data = json.loads(path.read_text())
+    assert CONTRACT_KEYS <= set(data)
+    assert data["format"] == FORMAT
+    assert METRICS <= set(data["metrics"])
+    model = robot.model
+    pdata = model.createData()
+    q, tau = np.array(data["q"]), np.array(data["tau"])
+    assert q.shape == (len(data["t"]), model.nq)
+    assert np.array(data["v"]).shape == (len(data["t"]), model.nv)
+    assert tau.shape == (len(data["t"]), model.nv - 6)
+    for name, rows in data["contact_wrenches"].items():
+        assert np.array(rows).shape == (len(data["t"]), 6), name
+    for qk, com in zip(q, np.array(data["com"]), strict=True):
+        assert np.allclose(pin.centerOfMass(model, pdata, qk), com, atol=1e-9)
+    assert np.all(np.abs(tau) <= np.asarray(model.effortLimit[6:]) * (1 + 1e-12))
+    assert data["survived"] == (not data["fell"] and not data["reasons"])
+    assert (data["fall_time"] is None) == (not data["fell"])
+    return data
+
+
+@pytest.mark.slow
+def test_a_standing_robot_survives_and_its_file_checks_out(romeo: Any, tmp_path: Path) -> None:
+    """Romeo standing still on both feet, its CoM planned constant, survives the plan and a standing period with
+    its CoM within a few millimetres of the plan, and the file passes the independent check."""
+    scenario = standing(romeo, 0.5)
+    trajectory = solve(scenario, "aqp")
+    motion = np.tile(romeo.reference, (len(trajectory.t), 1))
+    sim = simulate(scenario, trajectory, romeo, motion, SimOptions(stand=0.5))
+    sim.save(tmp_path / "simulation.json")
+    data = check_file(tmp_path / "simulation.json", romeo)
+    assert data["survived"], data["reasons"]
+    assert data["metrics"]["com_error_max"] < 0.005
+    weight = sum(np.array(w)[-1, 2] for w in data["contact_wrenches"].values())
+    assert weight == pytest.approx(romeo.mass * 9.81, rel=0.05)
