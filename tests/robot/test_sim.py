@@ -77,9 +77,9 @@ def check_file(path: Path, robot: Any) -> dict[str, Any]:
     """The simulation file's fields per the contract, its CoM recomputed from q with Pinocchio and every torque
     within the URDF's effort limits."""
     data = json.loads(path.read_text())
-    assert CONTRACT_KEYS <= set(data)
+    assert set(data) >= CONTRACT_KEYS
     assert data["format"] == FORMAT
-    assert METRICS <= set(data["metrics"])
+    assert set(data["metrics"]) >= METRICS
     model = robot.model
     pdata = model.createData()
     q, tau = np.array(data["q"]), np.array(data["tau"])
