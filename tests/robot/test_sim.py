@@ -3,6 +3,7 @@ robot, and the simulation file checked independently of the code that wrote it."
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 from typing import Any
@@ -110,3 +111,20 @@ def test_a_standing_robot_survives_and_its_file_checks_out(romeo: Any, tmp_path:
     assert data["metrics"]["com_error_max"] < 0.005
     weight = sum(np.array(w)[-1, 2] for w in data["contact_wrenches"].values())
     assert weight == pytest.approx(romeo.mass * 9.81, rel=0.05)
+
+
+def test_the_terrain_becomes_static_geometry_where_the_scenario_puts_it(romeo: Any) -> None:
+    """A scenario's box and cylinder are in the engine where and as large as the scenario says (no floor then),
+    and a flat scenario gets the floor plane z = 0."""
+    from baloco.model.terrain import Box, Cylinder
+
+    scenario = standing(romeo, 0.2)
+    flat = build_engine(romeo, scenario).model
+    assert int(flat.geom("floor").type[0]) == int(mujoco.mjtGeom.mjGEOM_PLANE)
+    solids = (Box((0.5, 0.0, 0.1), (0.4, 0.6, 0.2), yaw=0.3), Cylinder((1.0, -0.5, 0.8), (1.0, 0.5, 0.8), 0.02))
+    model = build_engine(romeo, dataclasses.replace(scenario, terrain=solids)).model
+    box, bar = model.geom("terrain_0"), model.geom("terrain_1")
+    assert np.allclose(box.pos, (0.5, 0.0, 0.1)) and np.allclose(box.size, (0.2, 0.3, 0.1))
+    assert np.allclose(box.quat, (np.cos(0.15), 0.0, 0.0, np.sin(0.15)))
+    assert np.allclose(bar.pos, (1.0, 0.0, 0.8)) and np.allclose(bar.size[:2], (0.02, 0.5))
+    assert all(model.geom(i).name != "floor" for i in range(model.ngeom))

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from ...model import Scenario
+from ...model.terrain import Cylinder
 from ..motion import phase_normal
 
 PAD = 0.15  # [m] side of a plate under an off-floor placement
@@ -47,13 +48,13 @@ def add_terrain(spec: Any, scenario: Scenario, friction: float | None = None) ->
         geom.rgba = [0.6, 0.6, 0.6, 1.0]
         names.append(name)
 
-    terrain = tuple(getattr(scenario, "terrain", ()))
+    terrain = scenario.terrain
     for i, piece in enumerate(terrain):
-        if hasattr(piece, "radius"):
+        if isinstance(piece, Cylinder):
             start, end = np.asarray(piece.start, dtype=float), np.asarray(piece.end, dtype=float)
             add(f"terrain_{i}", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[piece.radius, 0, 0], fromto=[*start, *end])
         else:
-            yaw = float(getattr(piece, "yaw", 0.0))
+            yaw = float(piece.yaw)
             add(
                 f"terrain_{i}",
                 type=mujoco.mjtGeom.mjGEOM_BOX,
