@@ -59,7 +59,7 @@ class Gains:
     momentum: Task = field(default_factory=lambda: Task(0.0, 10.0, 1.0))  # kd: rate -kd L
     trunk: Task = field(default_factory=lambda: Task(100.0, 20.0, 10.0))
     swing: Task = field(default_factory=lambda: Task(400.0, 40.0, 100.0))
-    posture: Task = field(default_factory=lambda: Task(50.0, 14.0, 1.0))
+    posture: Task = field(default_factory=lambda: Task(50.0, 14.0, 0.1))
     contact_kd: float = 20.0  # [1/s] a contact frame's acceleration is -contact_kd times its velocity
     regularization: float = 1e-4  # on dv
     force_regularization: float = 1e-6  # on beta [1/N^2]

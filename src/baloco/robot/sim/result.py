@@ -50,7 +50,7 @@ class Metrics:
     touchdown_error_max: float
     torque_ratio_max: float
     qp_failures: int
-    real_time_factor: float  # simulated time over wall time
+    real_time_factor: float  # simulated time over the processor time the run took (engine and controller)
 
 
 @dataclass
@@ -80,15 +80,15 @@ class Simulation:
         m, tol = self.metrics, self.tolerances
         out = list(self.reasons)
         checks = (
-            ("CoM error max", m.com_error_max, tol.com_error_max, 1e3, "mm"),
-            ("CoM error rms", m.com_error_rms, tol.com_error_rms, 1e3, "mm"),
-            ("stance slip", m.slip_max, tol.slip_max, 1e3, "mm"),
-            ("touchdown error", m.touchdown_error_max, tol.touchdown_error_max, 1e3, "mm"),
-            ("QP failures", m.qp_failures, tol.qp_failures, 1, ""),
+            ("CoM error max", m.com_error_max, tol.com_error_max, True),
+            ("CoM error rms", m.com_error_rms, tol.com_error_rms, True),
+            ("stance slip", m.slip_max, tol.slip_max, True),
+            ("touchdown error", m.touchdown_error_max, tol.touchdown_error_max, True),
+            ("QP failures", m.qp_failures, tol.qp_failures, False),
         )
-        for name, value, limit, scale, unit in checks:
+        for name, value, limit, length in checks:
             if value > limit:
-                out.append(f"{name} {value * scale:.4g} {unit} > {limit * scale:.4g} {unit}".replace("  ", " "))
+                out.append(f"{name} {value * 1e3:.1f} mm > {limit * 1e3:.0f} mm" if length else f"{name} {value} > {limit}")
         return out
 
     @property

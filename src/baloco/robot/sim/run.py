@@ -143,7 +143,7 @@ def simulate(
     failures, fall_time, reasons = 0, None, []
     touched = dict.fromkeys(states, False)
     effort = engine.effort_limit
-    start = time.perf_counter()
+    start = time.process_time()
     for k in range(ticks):
         t = k * period
         q, v = engine.state()
@@ -174,7 +174,7 @@ def simulate(
         for key, value in (("t", np.array([t])), ("q", q), ("v", v), ("tau", applied), ("com", com)):
             records[key].append(value)
         records["plan_com"].append(targets.com[0])
-    wall = time.perf_counter() - start
+    cpu = time.process_time() - start
     arrays = {key: np.array(rows) for key, rows in records.items()}
     times = arrays["t"].reshape(-1)
     error = np.linalg.norm(arrays["com"] - arrays["plan_com"], axis=1) if len(times) else np.zeros(1)
@@ -187,7 +187,7 @@ def simulate(
         touchdown_error_max=contacts.touchdown_error,
         torque_ratio_max=float(np.max(ratio, initial=0.0)),
         qp_failures=failures,
-        real_time_factor=(len(times) * period) / wall if wall > 0 else math.inf,
+        real_time_factor=(len(times) * period) / cpu if cpu > 0 else math.inf,
     )
     return Simulation(
         robot=robot.name,
