@@ -88,7 +88,9 @@ class Simulation:
         )
         for name, value, limit, length in checks:
             if value > limit:
-                out.append(f"{name} {value * 1e3:.1f} mm > {limit * 1e3:.0f} mm" if length else f"{name} {value} > {limit}")
+                out.append(
+                    f"{name} {value * 1e3:.1f} mm > {limit * 1e3:.0f} mm" if length else f"{name} {value} > {limit}"
+                )
         return out
 
     @property

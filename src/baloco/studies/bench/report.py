@@ -10,6 +10,7 @@ import numpy as np
 from ...files import write_file
 from .dask_scaling import scaling_markdown
 from .headline import PROCESS_REPEATS
+from .simulation import REAL_TIME, simulation_markdown
 from .timing import FPPSCA_SUBPROBLEMS, PAPER_HARDWARE
 from .whole_body_ik import ik_markdown
 
@@ -100,6 +101,16 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
         5.0,
         False,
         "Romeo, warm-started, the first sample excluded" if ik else str(data.get("whole_body_ik", {}).get("skipped")),
+    )
+    sim = data.get("simulation", {}).get("rows")
+    add(
+        "MuJoCo simulation of Romeo, smallest real-time factor over the fitted walks",
+        min(r["real_time_factor"] for r in sim) if sim else None,
+        REAL_TIME,
+        True,
+        "simulated over processor time, engine and controller"
+        if sim
+        else str(data.get("simulation", {}).get("skipped")),
     )
     return out
 
@@ -234,6 +245,7 @@ def markdown(data: dict[str, Any]) -> str:
             f"{_fmt(r.get('rss_before_solve_mb'), '.1f')} | {_fmt(r.get('tracemalloc_peak_mb'), '.1f')} |"
         )
     lines += ik_markdown(data.get("whole_body_ik", {}))
+    lines += simulation_markdown(data.get("simulation", {}))
     lines += scaling_markdown(data.get("dask_scaling", {}))
     counts = data.get("fppsca", {}).get("solver_iterations", [])
     if counts:

@@ -29,6 +29,7 @@ from .dask_scaling import bench_dask_scaling
 from .fppsca import bench_fppsca
 from .headline import bench_headline
 from .report import figures, markdown, targets
+from .simulation import bench_simulation
 from .timing import (
     FULL,
     PAPER_HARDWARE,
@@ -76,6 +77,7 @@ def run_bench(out: str | Path = "bench", quick: bool = False, progress: Callable
     data["scaling"] = bench_scaling(budget, say, quick)
     data["memory"] = bench_memory(say, quick)
     data["whole_body_ik"] = bench_whole_body_ik(say)
+    data["simulation"] = bench_simulation(say)
     data["fppsca"] = bench_fppsca(say, quick)
     data["dask_scaling"] = bench_dask_scaling(quick, say)
     data["targets"] = targets(data)
