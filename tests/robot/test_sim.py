@@ -128,3 +128,20 @@ def test_the_terrain_becomes_static_geometry_where_the_scenario_puts_it(romeo: A
     assert np.allclose(box.quat, (np.cos(0.15), 0.0, 0.0, np.sin(0.15)))
     assert np.allclose(bar.pos, (1.0, 0.0, 0.8)) and np.allclose(bar.size[:2], (0.02, 0.5))
     assert all(model.geom(i).name != "floor" for i in range(model.ngeom))
+
+
+@pytest.mark.slow
+def test_with_mpc_every_plan_period_is_replanned_and_a_push_is_survived(romeo: Any) -> None:
+    """With ``mpc``, the CoM is replanned once per plan period of the plan (from the measured state, every window
+    balanced), and standing Romeo survives a 5 N s side push at mid-plan."""
+    from baloco.control.controller import MpcOptions
+    from baloco.robot.sim.result import Push
+
+    scenario = standing(romeo, 0.6)
+    trajectory = solve(scenario, "aqp")
+    motion = np.tile(romeo.reference, (len(trajectory.t), 1))
+    options = SimOptions(stand=0.5, mpc=MpcOptions(method="aqp", sensor_noise=0.0), pushes=(Push(0.3, (0, 5, 0)),))
+    sim = simulate(scenario, trajectory, romeo, motion, options)
+    mpc = sim.controller["mpc"]
+    assert mpc["replans"] == len(trajectory.t) - 1 and mpc["unbalanced"] == 0
+    assert sim.survived, sim.failures()

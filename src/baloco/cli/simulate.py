@@ -68,7 +68,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         robot.frame(name)
     if args.sole_scale <= 0 or (args.friction is not None and args.friction <= 0) or args.stand < 0:
         raise OptionError("--sole-scale/--friction/--stand", "expected a sole scale > 0, a friction > 0, a stand >= 0")
+    mpc = None
+    if args.mpc:
+        from ..control.controller import MpcOptions
+
+        mpc = MpcOptions(method=trajectory.method, sensor_noise=0.0)
     options = SimOptions(
+        mpc=mpc,
         stand=args.stand,
         pushes=tuple(Push(t, impulse) for t, impulse in args.push),
         perturbation=Perturbation(args.mass_error, args.friction, args.sole_scale, args.seed),
@@ -118,4 +124,10 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--sole-scale", type=float, default=1.0, help="factor on the size of the contact boxes")
     p.add_argument("--seed", type=int, default=0, help="seed of the mass error's distribution over the links")
     p.add_argument("--stand", type=float, default=1.0, metavar="S", help="standing period after the plan [s]")
+    p.add_argument(
+        "--mpc",
+        action="store_true",
+        help="replan the CoM every plan period from the simulated robot's measured state (baloco mpc's controller, "
+        "the plan's method) and track the newest plan",
+    )
     p.set_defaults(func=cmd_simulate)

@@ -100,6 +100,12 @@ class Reference:
         self._steps = d.steps
         self._posture = Sampled(trajectory.t, q, d.velocity, d.acceleration)
 
+    def replan(self, start: float, plan: Trajectory) -> None:
+        """Track ``plan`` (a window planned from ``start`` [s], its times from 0) from ``start`` on."""
+        rows = plan.com_acceleration
+        acceleration = np.vstack([rows, np.zeros((len(plan.t) - len(rows), 3))])
+        self._com = Sampled(start + plan.t, plan.com, plan.com_velocity, acceleration)
+
     def com(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """The plan's CoM position, velocity and acceleration at ``t`` (held at rest at its end after the plan)."""
         c = self._com

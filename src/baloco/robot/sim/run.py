@@ -19,6 +19,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from ...control.controller import Controller, MpcOptions
+from ...control.plant import State
 from ...model import Scenario
 from ...trajectory import Trajectory
 from ..execute import trunk_tilt
@@ -45,6 +47,9 @@ class SimOptions:
         perturbation: What the simulated robot has that the plan did not assume.
         gains: The controller's gains.
         tolerances: What ``survived`` allows.
+        mpc: Replan the CoM every plan period from the simulated robot's measured CoM state with the project's
+            receding-horizon controller (:class:`baloco.control.controller.Controller`, these options), and track
+            the newest window plan; ``None``: track the plan as given.
     """
 
     stand: float = 1.0
@@ -53,6 +58,35 @@ class SimOptions:
     perturbation: Perturbation = field(default_factory=Perturbation)
     gains: Gains = field(default_factory=Gains)
     tolerances: SimTolerances = field(default_factory=SimTolerances)
+    mpc: MpcOptions | None = None
+
+
+class _Replanner:
+    """The receding-horizon controller in the loop: a window plan from the measured CoM state every plan period."""
+
+    def __init__(self, reference: Reference, options: MpcOptions) -> None:
+        self.reference = reference
+        self.options = options
+        self.controller = Controller(reference.scenario, options)
+        self.dt = reference.scenario.dt
+        self.replans = 0
+        self.unbalanced = 0
+
+    def replan(self, t: float, com: NDArray[np.float64], velocity: NDArray[np.float64]) -> None:
+        """Plan the window from ``t`` and track it (an unbalanced window keeps the previous plan)."""
+        state = State(t, com, velocity, self.reference.com(t)[2])
+        plan = self.controller.control(state)
+        self.controller.start_phases(t + self.dt)
+        self.replans += 1
+        if plan.trajectory is not None and plan.balanced:
+            self.reference.replan(t, plan.trajectory)
+        else:
+            self.unbalanced += 1
+
+    def describe(self) -> dict[str, object]:
+        """The ``controller.mpc`` block of the simulation file."""
+        o = self.options
+        return {"method": o.method, "horizon": o.horizon, "replans": self.replans, "unbalanced": self.unbalanced}
 
 
 class _Contacts:
@@ -138,6 +172,8 @@ def simulate(
         if state.active:
             contacts.landed[name] = model_robot.frame(name).placement(_placed(model_robot, q0))[0]
     ticks = round((reference.end + o.stand) / period)
+    replanner = None if o.mpc is None else _Replanner(reference, o.mpc)
+    every = max(round(reference.scenario.dt / period), 1)
     records: dict[str, list[NDArray[np.float64]]] = {k: [] for k in ("t", "q", "v", "tau", "com", "plan_com")}
     wrenches: dict[str, list[NDArray[np.float64]]] = {name: [] for name in states}
     failures, fall_time, reasons = 0, None, []
@@ -151,7 +187,9 @@ def simulate(
         if why is not None:
             fall_time, reasons = t, [f"fell at t = {t:.3f} s: {why}"]
             break
-        com = np.asarray(pin.centerOfMass(model_robot.model, data, q))
+        com = np.asarray(pin.centerOfMass(model_robot.model, data, q, v))
+        if replanner is not None and k % every == 0 and t < reference.end - 1e-9:
+            replanner.replan(t, com, np.asarray(data.vcom[0]))
         pin.framesForwardKinematics(model_robot.model, data, q)
         active = contacts.update(t, touched, data)
         swings = {s.name: reference.swing(s.name, t) for s in active if not s.active}
@@ -199,7 +237,8 @@ def simulate(
             "armature": ARMATURE,
             "damping": DAMPING,
         },
-        controller={"rate": o.rate, "qp_solver": "daqp", "gains": o.gains.to_dict()},
+        controller={"rate": o.rate, "qp_solver": "daqp", "gains": o.gains.to_dict()}
+        | ({} if replanner is None else {"mpc": replanner.describe()}),
         perturbations={
             "pushes": [{"t": p.t, "impulse": list(p.impulse), "body": "trunk"} for p in o.pushes],
             "mass_error": o.perturbation.mass_error,
