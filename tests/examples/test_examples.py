@@ -51,6 +51,7 @@ TESTED = {
     "feasibility_dask.py",
     "execute_romeo.py",
     "own_urdf.py",
+    "simulate_romeo.py",
     "export_csv.py",
     "plan_and_check.py",
     "example_scenarios.py",
@@ -160,6 +161,18 @@ def test_execute_romeo(tmp_path: Path) -> None:
 
 
 @needs_robot
+@pytest.mark.skipif(not HAS_ROBOT or importlib.util.find_spec("mujoco") is None, reason="the sim extra is missing")
+def test_simulate_romeo(tmp_path: Path) -> None:
+    """Both runs survive in MuJoCo, the pushed one with the larger CoM error, and each file says it survived with
+    the torques within their limits."""
+    out = run("simulate_romeo.py", str(tmp_path), cwd=tmp_path)
+    errors = [float(v) for v in re.findall(r": survived, CoM error max ([\d.]+) mm", out)]
+    assert len(errors) == 2 and errors[0] < errors[1]
+    for folder in ("as", "pushed"):
+        data = json.loads((tmp_path / folder / "simulation.json").read_text(encoding="utf-8"))
+        assert data["survived"] is True and data["metrics"]["torque_ratio_max"] <= 1.0
+
+
 def test_own_urdf(tmp_path: Path) -> None:
     """On Go1 (not built in): the mass is the URDF's, every foot has its frame and offset, the plan is done within
     the kinematic limits and the whole body executes it."""
