@@ -3,13 +3,15 @@ Pinocchio's.
 
 The URDF's visual and collision meshes are dropped (romeo's are Collada, which MuJoCo cannot load; no mesh is
 needed for the dynamics: the masses and inertias are the URDF's ``<inertial>``). Collision geometry is added only
-where the plan touches: each contact of the scenario gets a box of its shape (a rectangle's length and width, a
-point's sphere of radius :data:`POINT_SIZE` about its point) on its frame, ``density=0`` so the URDF's masses stay
+where the plan touches: each contact of the scenario gets a box of its shape (a rectangle's length and width; a
+point's sphere of radius :data:`POINT_SIZE` touching its point from inside, against its first phase's normal as
+the frame is turned at the motion's first sample there) on its frame, ``density=0`` so the URDF's masses stay
 exact, and the links stay separate bodies (``fusestatic="false"``) so that the contact frames survive. The
 environment is the scenario's terrain (:mod:`.terrain`). Every joint gets the same :data:`ARMATURE` and
 :data:`DAMPING` as the controller's Pinocchio model, and a motor limited to the URDF's effort limit. MuJoCo's
 ``balanceinertia`` repairs a link inertia that violates the triangle inequality (Romeo's RShoulderYawLink): there
-the engine's rotational inertia differs slightly from the URDF's (not its mass or centre of mass).
+the engine's rotational inertia differs slightly from the URDF's (not its mass or centre of mass); so does a
+placeholder link's inertia that is not positive definite (Go1's ``base``, 1e-6 kg), made isotropic.
 """
 
 from __future__ import annotations
@@ -170,9 +172,27 @@ class Engine:
         return out
 
 
+def _repair_inertia(inertia: ET.Element) -> None:
+    """An inertia that is not positive definite (a placeholder link's) made isotropic with its diagonal's mean,
+    which MuJoCo accepts (others are kept: MuJoCo's ``balanceinertia`` repairs the triangle inequality)."""
+    names = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+    try:
+        xx, xy, xz, yy, yz, zz = (float(inertia.get(n, "0")) for n in names)
+    except ValueError:
+        return
+    matrix = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    if np.linalg.eigvalsh(matrix)[0] > 0:
+        return
+    mean = max((xx + yy + zz) / 3, 1e-9)
+    for n in names:
+        inertia.set(n, repr(mean) if n in ("ixx", "iyy", "izz") else "0")
+
+
 def _urdf_without_meshes(robot: RobotModel) -> str:
     """The URDF's text without visual or collision elements, with MuJoCo's compiler options."""
     root = ET.parse(robot.urdf_path).getroot()
+    for inertia in root.iter("inertia"):
+        _repair_inertia(inertia)
     for link in root.iter("link"):
         for tag in ("visual", "collision"):
             for element in link.findall(tag):
@@ -201,8 +221,32 @@ def _contact_corners(scenario: Scenario, name: str, scale: float) -> NDArray[np.
     return np.array([[sx * half[0], sy * half[1], 0.0] for sx, sy in ((1, 1), (1, -1), (-1, -1), (-1, 1))])
 
 
-def build_engine(robot: RobotModel, scenario: Scenario, perturbation: Perturbation | None = None) -> Engine:
-    """The robot and the scenario's terrain in MuJoCo, and the controller's model of the robot.
+def _sphere_centre(robot: RobotModel, scenario: Scenario, name: str, motion: NDArray[np.float64] | None) -> Any:
+    """Where a point contact's sphere is centred in its frame: the point moved inwards, against the normal of the
+    contact's first phase as the frame is turned at the first sample of that phase (the reference posture
+    without a motion)."""
+    contact = next(c for c in scenario.contacts if c.name == name)
+    frame = robot.frame(name)
+    phase = contact.phases[0]
+    q = robot.reference
+    if motion is not None:
+        index = int(np.clip(np.searchsorted(scenario.times, phase.start - 1e-9), 0, len(motion) - 1))
+        q = motion[index]
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    rotation = np.asarray(data.oMf[frame.frame_id].rotation)
+    normal = contact.normal if phase.normal is None else phase.normal
+    return frame.offset - POINT_SIZE * (rotation.T @ normal)
+
+
+def build_engine(
+    robot: RobotModel,
+    scenario: Scenario,
+    perturbation: Perturbation | None = None,
+    motion: NDArray[np.float64] | None = None,
+) -> Engine:
+    """The robot and the scenario's terrain in MuJoCo, and the controller's model of the robot (``motion``: the
+    whole-body motion to be tracked, one configuration per sample, which orients the point contacts' spheres).
 
     Raises:
         RobotError: for a URDF MuJoCo cannot compile or whose joints are not all one-degree-of-freedom.
@@ -245,7 +289,8 @@ def build_engine(robot: RobotModel, scenario: Scenario, perturbation: Perturbati
             size = [float(np.max(corners[:, 0])), float(np.max(corners[:, 1])), SOLE_THICKNESS / 2]
             centre = frame.offset + np.array([0.0, 0.0, SOLE_THICKNESS / 2])
         else:
-            kind, size, centre = mujoco.mjtGeom.mjGEOM_SPHERE, [POINT_SIZE, 0.0, 0.0], frame.offset
+            kind, size = mujoco.mjtGeom.mjGEOM_SPHERE, [POINT_SIZE, 0.0, 0.0]
+            centre = _sphere_centre(robot, scenario, contact.name, motion)
         geom = body.add_geom(name=f"contact_{contact.name}", type=kind, size=size, pos=list(centre))
         geom.density = 0.0
         geom.friction = [mu, 0.005, 0.0001]

@@ -142,7 +142,7 @@ def simulate(
     """Run ``trajectory`` (a plan for ``scenario``) on the simulated ``robot``, tracking the CoM plan and the
     whole-body motion ``motion`` (one configuration per plan sample, e.g. ``baloco execute``'s)."""
     o = options or SimOptions()
-    engine = build_engine(robot, scenario, o.perturbation)
+    engine = build_engine(robot, scenario, o.perturbation, motion)
     model_robot = engine.robot
     reference = Reference(scenario, trajectory, model_robot, motion)
     period = 1.0 / o.rate

@@ -22,7 +22,6 @@ from ..motion import phase_normal
 PAD = 0.15  # [m] side of a plate under an off-floor placement
 PAD_THICKNESS = 0.02  # [m]
 FLOOR_TOLERANCE = 1e-3  # [m] a placement this close to z = 0 with a vertical normal is on the floor
-POINT_STANDOFF = 0.01  # [m] a point contact's sphere reaches this far past its point (the engine's POINT_SIZE)
 
 
 def _frame_quaternion(normal: np.ndarray) -> list[float]:
@@ -70,7 +69,7 @@ def add_terrain(spec: Any, scenario: Scenario, friction: float | None = None) ->
             normal = phase_normal(contact, phase)
             if abs(float(phase.position[2])) <= FLOOR_TOLERANCE and normal[2] > 1 - 1e-9:
                 continue
-            face = phase.position - (POINT_STANDOFF if contact.shape.kind != "rectangle" else 0.0) * normal
+            face = phase.position
             add(
                 f"pad_{contact.name}_{k}",
                 type=mujoco.mjtGeom.mjGEOM_BOX,
