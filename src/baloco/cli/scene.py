@@ -20,16 +20,20 @@ from .paths import output_file, output_folder
 def cmd_view(args: argparse.Namespace) -> int:
     """Write the 3D viewer page of a scenario and trajectory files."""
     from ..view import write_view
-    from ..view.robot import robot_scene
+    from ..view.robot import robot_scene, simulation_scene
 
+    if args.whole_body and args.simulation:
+        raise OptionError("--simulation", "expected either --whole-body or --simulation, not both")
     inputs = [*scenario_files(args.scenario), *args.trajectory]
-    if args.whole_body:
-        whole_body = Path(args.whole_body)
-        inputs.append(whole_body if whole_body.is_file() else whole_body / "whole_body.json")
+    for folder, name in ((args.whole_body, "whole_body.json"), (args.simulation, "simulation.json")):
+        if folder:
+            inputs.append(Path(folder) if Path(folder).is_file() else Path(folder) / name)
     out = output_file(args.out, "--out", inputs)
     scenario = load_scenario(args.scenario)
     trajectories = [Trajectory.load(path) for path in args.trajectory]
     robot = robot_scene(args.whole_body) if args.whole_body else None
+    if args.simulation:
+        robot = simulation_scene(args.simulation)
     out = write_view(out, scenario, trajectories, labels=args.label, robot=robot)
     print(f"viewer written to {out} ({out.stat().st_size / 1e6:.2f} MB, opens offline in a browser)")
     return EXIT_OK
@@ -41,6 +45,9 @@ def _add_view(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("trajectory", nargs="*", help="trajectory JSON files to overlay (plans, closed loops)")
     p.add_argument("--label", action="append", help="legend text of each trajectory, in order (repeatable)")
     p.add_argument("--whole-body", metavar="DIR", help="output folder of baloco execute: animate the robot")
+    p.add_argument(
+        "--simulation", metavar="DIR", help="output folder of baloco simulate: animate the simulated robot, its verdict"
+    )
     p.add_argument("--out", default="view.html", help="HTML file to write (default view.html)")
     p.set_defaults(func=cmd_view)
 

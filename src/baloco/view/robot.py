@@ -23,6 +23,9 @@ from ..exceptions import FileFormatError, OptionError
 
 FORMAT = "baloco-whole-body/1"
 FILE_NAME = "whole_body.json"
+SIMULATION_FORMAT = "baloco-simulation/1"
+SIMULATION_FILE = "simulation.json"
+SIMULATION_FRAME = 0.02  # [s] between the simulated configurations the page animates (every 10th tick at 500 Hz)
 ROUND_SEGMENTS = 24  # sides of a tessellated cylinder, meridians of a sphere
 
 Triangles = tuple[NDArray[np.float64], NDArray[np.int64]]
@@ -147,6 +150,60 @@ def _b64(array: NDArray[Any]) -> str:
     return base64.b64encode(np.ascontiguousarray(array).astype(array.dtype.newbyteorder("<")).tobytes()).decode()
 
 
+def simulation_verdict(data: dict[str, Any]) -> str:
+    """The viewer's line for a simulation file: survived, or fell (when) or did not track, with the first reason."""
+    name = data.get("robot", "robot")
+    reasons = [str(r) for r in data.get("reasons") or []]
+    more = f": {reasons[0]}" + (f" (+{len(reasons) - 1} more)" if len(reasons) > 1 else "") if reasons else ""
+    if data.get("survived") is True:
+        return f"robot {name} (simulated in MuJoCo): survived"
+    if data.get("fell"):
+        return f"robot {name} (simulated in MuJoCo): FELL at t = {float(data.get('fall_time') or 0.0):.2f} s{more}"
+    return f"robot {name} (simulated in MuJoCo): did NOT track the plan{more}"
+
+
+def simulation_scene(folder: str | Path) -> dict[str, Any]:
+    """The robot part of the viewer's scene for ``baloco simulate``'s output in ``folder`` (or its
+    ``simulation.json``): the simulated configurations every :data:`SIMULATION_FRAME`, and the run's verdict.
+
+    Raises:
+        OptionError: when Pinocchio is not installed.
+        FileFormatError: when the file or its URDF is wrong.
+    """
+    path = Path(folder)
+    if path.is_dir():
+        path = path / SIMULATION_FILE
+    source = str(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileFormatError(source, "", f"no such file (expected the {SIMULATION_FILE} of baloco simulate)") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise FileFormatError(source, "", f"expected a JSON file: {exc}") from None
+    if not isinstance(data, dict) or data.get("format") != SIMULATION_FORMAT:
+        got = data.get("format") if isinstance(data, dict) else type(data).__name__
+        raise FileFormatError(source, "format", f"expected {SIMULATION_FORMAT!r}, got {got!r}")
+    for key in ("urdf", "t", "q", "survived"):
+        if key not in data:
+            raise FileFormatError(source, key, "required key is missing")
+    t = data["t"]
+    if not isinstance(t, list) or not isinstance(data["q"], list) or len(t) != len(data["q"]) or not t:
+        raise FileFormatError(source, "q", "expected one configuration per tick t")
+    step = max(1, round(SIMULATION_FRAME / (t[1] - t[0]))) if len(t) > 1 else 1
+    sampled = {
+        **data,
+        "t": [float(v) - float(t[0]) for v in t[::step]],
+        "q": data["q"][::step],
+        "executable": None,
+        "_source": source,
+        "_folder": str(path.parent),
+    }
+    scene = _robot_scene(sampled, "simulation")
+    scene["verdict"] = simulation_verdict(data)
+    scene["ok"] = data["survived"] is True
+    return scene
+
+
 def robot_scene(folder: str | Path) -> dict[str, Any]:
     """The robot part of the viewer's scene for the whole-body output in ``folder``.
 
@@ -154,11 +211,15 @@ def robot_scene(folder: str | Path) -> dict[str, Any]:
         OptionError: when Pinocchio is not installed.
         FileFormatError: when the file or its URDF is wrong.
     """
+    return _robot_scene(read_whole_body(folder), "whole-body")
+
+
+def _robot_scene(data: dict[str, Any], option: str) -> dict[str, Any]:
+    """The meshes and their poses for the configurations ``data["q"]`` of the URDF ``data["urdf"]``."""
     try:
         import pinocchio as pin
     except ImportError:
-        raise OptionError("whole-body", "needs Pinocchio: pip install pin (or baloco[robot])") from None
-    data = read_whole_body(folder)
+        raise OptionError(option, "needs Pinocchio: pip install pin (or baloco[robot])") from None
     source = data["_source"]
     urdf, packages = resolve_urdf(str(data["urdf"]), Path(data["_folder"]), source)
     try:

@@ -455,10 +455,11 @@
     const r = DATA.robot, line = document.createElement("div");
     line.id = "baloco-robot-verdict";
     const reasons = r.reasons.length ? `: ${r.reasons[0]}` + (r.reasons.length > 1 ? ` (+${r.reasons.length - 1} more)` : "") : "";
-    if (r.executable === true) line.textContent = `robot ${r.name} (whole body): executable`;
+    if (r.verdict) line.textContent = r.verdict;  // a simulated run (baloco view --simulation): its own verdict
+    else if (r.executable === true) line.textContent = `robot ${r.name} (whole body): executable`;
     else if (r.executable === false) line.textContent = `robot ${r.name} (whole body): NOT executable${reasons}`;
     else line.textContent = `robot ${r.name} (whole body): no verdict in the file`;
-    if (r.executable !== true) line.style.color = C.fall;
+    if (r.verdict ? r.ok !== true : r.executable !== true) line.style.color = C.fall;
     legend.appendChild(line);
   }
   document.getElementById("baloco-scale").textContent =
