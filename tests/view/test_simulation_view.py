@@ -11,9 +11,9 @@ import pytest
 
 pytest.importorskip("pinocchio")
 
-from baloco.cli import EXIT_OK, main  # noqa: E402
-from baloco.robot.models import load_robot  # noqa: E402
-from baloco.view.robot import simulation_scene  # noqa: E402
+from baloco.cli import EXIT_OK, main
+from baloco.robot.models import load_robot
+from baloco.view.robot import simulation_scene
 
 
 def write_run(folder: Path, survived: bool, fell: bool, ticks: int = 101) -> Path:
