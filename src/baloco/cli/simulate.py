@@ -119,9 +119,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="T:IX,IY,IZ",
         help="impulse [N s] on the trunk at T [s] (repeatable)",
     )
-    p.add_argument("--mass-error", type=float, default=0.0, help="relative error of the simulated robot's mass")
-    p.add_argument("--friction", type=float, help="friction of every contact (default: each contact's)")
-    p.add_argument("--sole-scale", type=float, default=1.0, help="factor on the size of the contact boxes")
+    p.add_argument(
+        "--mass-error", type=float, default=0.0, help="error of the simulated robot's mass [fraction of the URDF's]"
+    )
+    p.add_argument("--friction", type=float, help="friction coefficient of every contact [-] (default: each contact's)")
+    p.add_argument("--sole-scale", type=float, default=1.0, help="factor on the size of the contact boxes [-]")
     p.add_argument("--seed", type=int, default=0, help="seed of the mass error's distribution over the links")
     p.add_argument("--stand", type=float, default=1.0, metavar="S", help="standing period after the plan [s]")
     p.add_argument(
