@@ -40,9 +40,10 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
                 optimality=OptimalityOptions.quick(),
                 grasp=False,
                 stairs=StairsGrid.quick(),
+                physics=args.physics,
             )
         else:
-            results = reproduce(out, progress=bar.report)
+            results = reproduce(out, progress=bar.report, physics=args.physics)
     print(f"figures and {results} written")
     return EXIT_OK
 
@@ -210,6 +211,11 @@ def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
         action="store_true",
         help="skip the push-recovery map, the 0.05 s control period and the grasp table; a small optimality study "
         "and a coarse stairs step-up map",
+    )
+    p.add_argument(
+        "--physics",
+        action="store_true",
+        help="also simulate the Romeo-fitted plans in MuJoCo, as planned and perturbed (the sim extra; minutes)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
     p.set_defaults(func=cmd_reproduce)

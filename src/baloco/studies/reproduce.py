@@ -27,6 +27,7 @@ from .mpc.grasp import grasp_section
 from .mpc.section import mpc_section
 from .paper.claims import section3, section4
 from .paper.report import markdown, results_json
+from .robot.physics import physics_section
 from .robot.whole_body import whole_body_section
 from .runner.cells import default_runner
 from .runner.results import Progress, Results
@@ -40,6 +41,7 @@ def reproduce(
     push_map: bool = True,
     control_periods: Sequence[float] = (0.1, 0.05),
     whole_body: bool = True,
+    physics: bool = False,
     optimality: OptimalityOptions | None = OptimalityOptions(),  # noqa: B008 - frozen, never mutated
     grasp: bool = True,
     stairs: StairsGrid | None = StairsGrid(),  # noqa: B008 - frozen, never mutated
@@ -57,6 +59,8 @@ def reproduce(
             push bounds of docs/mpc.md (:mod:`.mpc.push_bound`; minutes).
         control_periods: With ``mpc``, the control periods [s] the walks are run at.
         whole_body: Also execute the plans on Romeo (:mod:`.robot.whole_body`; skipped without the robot extra).
+        physics: Also simulate the fitted plans on Romeo in MuJoCo, as planned and perturbed (:mod:`.robot.physics`;
+            skipped without the sim extra; minutes).
         optimality: The optimality study's options (:mod:`.bench.optimality`; skipped without CasADi), ``None``
             to leave it out; :meth:`OptimalityOptions.quick` for a small one. Its cells run on the local
             cores (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed.
@@ -92,6 +96,8 @@ def reproduce(
             mpc_section(out, results, report, control_periods, push_map)
         if whole_body:
             whole_body_section(out, results, report, min(repeats, 5))
+        if physics:
+            physics_section(results, report)
         if grasp:
             grasp_section(results, report)
         if stairs is not None:

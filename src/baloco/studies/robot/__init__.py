@@ -1,2 +1,2 @@
-"""Whole-body studies on robot models: the plans executed by Romeo's whole-body IK (:mod:`.whole_body`), the
-whole-body section of ``results.md``."""
+"""Whole-body studies on robot models: the plans executed by Romeo's whole-body IK (:mod:`.whole_body`) and
+simulated in MuJoCo (:mod:`.physics`), the whole-body and physics sections of ``results.md``."""
