@@ -23,6 +23,7 @@ limits as soft constraints, and the run counts a QP failure; the engine clips th
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -116,6 +117,12 @@ class Command:
 
 def pyramid(normal: NDArray[np.float64], friction: float) -> NDArray[np.float64]:
     """The four unit edges ``(3, 4)`` of the friction pyramid inscribed in the cone of ``normal`` and ``friction``."""
+    return _pyramid(tuple(float(x) for x in normal), friction)
+
+
+@functools.lru_cache(maxsize=64)
+def _pyramid(normal_tuple: tuple[float, ...], friction: float) -> NDArray[np.float64]:
+    normal = np.array(normal_tuple)
     helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     t1 = np.cross(normal, helper)
     t1 /= np.linalg.norm(t1)
@@ -215,15 +222,14 @@ class WholeBodyController:
         rotation = self.data.oMi[1].rotation
         rotation_ref = pin.Quaternion(q_ref[6], q_ref[3], q_ref[4], q_ref[5]).normalized().toRotationMatrix()
         omega = rotation @ v[3:6]
+        # tasks on coordinates (A^T A the identity on them): the trunk's world angular acceleration R dv[3:6]
+        # (rotation R) and the joints' accelerations, as (coordinates, A^T b, weight)
         t = g.trunk
-        trunk = np.zeros((3, nv))
-        trunk[:, 3:6] = rotation
-        rows.append((trunk, t.kp * np.asarray(pin.log3(rotation_ref @ rotation.T)) - t.kd * omega, t.weight))
-        posture = np.zeros((nv - 6, nv))
-        posture[:, 6:] = np.eye(nv - 6)
-        t = g.posture
+        trunk = t.kp * np.asarray(pin.log3(rotation_ref @ rotation.T)) - t.kd * omega
+        t_posture = g.posture
         error = np.asarray(pin.difference(m, q, q_ref))[6:]
-        rows.append((posture, a_ref[6:] + t.kp * error + t.kd * (v_ref[6:] - v[6:]), t.weight))
+        posture = a_ref[6:] + t_posture.kp * error + t_posture.kd * (v_ref[6:] - v[6:])
+        coordinates = [(slice(3, 6), rotation.T @ trunk, t.weight), (slice(6, nv), posture, t_posture.weight)]
 
         equalities: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []  # (A on dv, b) with A dv = b
         force_maps: list[NDArray[np.float64]] = []  # per active contact: J^T G (nv, 4 n)
@@ -263,6 +269,10 @@ class WholeBodyController:
         for A, b, w in rows:
             H[:nv, :nv] += w * A.T @ A
             f[:nv] -= w * A.T @ b
+        for block, target, w in coordinates:
+            indices = np.arange(nv)[block]
+            H[indices, indices] += w
+            f[block] -= w * target
         H[np.diag_indices(nv)] += g.regularization
         H[np.arange(nv, n), np.arange(nv, n)] += g.force_regularization
 

@@ -134,7 +134,8 @@ class Reference:
         """Where a contact not bearing forces should be at ``t`` (its swing path or hand approach, the paths of
         :class:`baloco.robot.motion.ContactMotion`; on its placement during its phase); ``None`` when free."""
         h = SWING_STEP
-        samples = [self.motion.frame_target(contact, s, self.com(s)[0]) for s in (t - h, t, t + h)]
+        com = self.com(t)[0]  # (what a hand's rest position follows: its change over 2 ms is negligible)
+        samples = [self.motion.frame_target(contact, s, com) for s in (t - h, t, t + h)]
         if any(s is None for s in samples):
             return None
         before, now, after = samples
