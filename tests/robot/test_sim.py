@@ -121,10 +121,10 @@ def test_the_terrain_becomes_static_geometry_where_the_scenario_puts_it(romeo: A
     scenario = standing(romeo, 0.2)
     flat = build_engine(romeo, scenario).model
     assert int(flat.geom("floor").type[0]) == int(mujoco.mjtGeom.mjGEOM_PLANE)
-    solids = (Box((0.5, 0.0, 0.1), (0.4, 0.6, 0.2), yaw=0.3), Cylinder((1.0, -0.5, 0.8), (1.0, 0.5, 0.8), 0.02))
+    solids = (Box((0.0, 0.0, -0.1), (2.0, 1.6, 0.2), yaw=0.3), Cylinder((1.0, -0.5, 0.8), (1.0, 0.5, 0.8), 0.02))
     model = build_engine(romeo, dataclasses.replace(scenario, terrain=solids)).model
     box, bar = model.geom("terrain_0"), model.geom("terrain_1")
-    assert np.allclose(box.pos, (0.5, 0.0, 0.1)) and np.allclose(box.size, (0.2, 0.3, 0.1))
+    assert np.allclose(box.pos, (0.0, 0.0, -0.1)) and np.allclose(box.size, (1.0, 0.8, 0.1))
     assert np.allclose(box.quat, (np.cos(0.15), 0.0, 0.0, np.sin(0.15)))
     assert np.allclose(bar.pos, (1.0, 0.0, 0.8)) and np.allclose(bar.size[:2], (0.02, 0.5))
     assert all(model.geom(i).name != "floor" for i in range(model.ngeom))

@@ -100,7 +100,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     """Register ``simulate``."""
     p = sub.add_parser(
         "simulate",
-        help="run a plan on the full robot in MuJoCo with a whole-body controller (needs the sim extra)",
+        help="run a plan on the full robot in MuJoCo under a whole-body controller (the sim extra)",
     )
     p.add_argument("scenario", help="scenario file or built-in name")
     p.add_argument("trajectory", help="trajectory JSON file planned for it")

@@ -14,7 +14,8 @@ from ..model import ComLimits, Scenario
 from ..model.com_limits import check_com_limits
 from ..trajectory import Discretization, SolverHistory, Termination, Trajectory
 from ..trajectory.integrator import integrate
-from .registry import DEFAULT_METHOD, get
+from .margin import on_real_contacts
+from .registry import DEFAULT_METHOD, get, prepare
 from .terminal import terminal as certificate
 from .warm import COLD, WarmStart
 
@@ -42,7 +43,11 @@ def solve(
     ``solver_failed`` and the reason in ``message``; so does a scenario whose task cannot be done
     (:attr:`~baloco.model.Scenario.infeasibility`), for which nothing is planned (:func:`unplanned`). On a
     scenario with regions the trajectory records where the method made each region phase
-    (``contact_positions``); the certificate and the check use them.
+    (``contact_positions``); the certificate and the check use them. With a balance margin
+    (:attr:`~baloco.model.Scenario.margin`) the method plans on the margin contacts and its forces are
+    written on the real ones (:func:`~baloco.methods.margin.on_real_contacts`), which the check judges.
+    The compiled kernels are loaded first (:func:`~baloco.methods.registry.prepare`, once per process),
+    outside the method's ``solve_seconds``.
 
     Raises:
         OptionError: for an unknown method or option, or a bad option value.
@@ -50,6 +55,7 @@ def solve(
         UnsupportedError: when the method cannot plan a feature of the scenario.
     """
     chosen = get(method)
+    prepare(method)
     check_com_limits(limits)
     if not chosen.force_limits and scenario.stacked_contacts.has_force_bounds:
         raise UnsupportedError(
@@ -59,7 +65,7 @@ def solve(
     if impossible is not None:
         chosen.parse(options)
         return judge(scenario, unplanned(scenario, chosen.name, impossible), warn=terminal, limits=limits)
-    planned = chosen.plan(scenario, limits, warm_start or COLD, **options)
+    planned = on_real_contacts(scenario, chosen.plan(scenario, limits, warm_start or COLD, **options))
     if terminal:
         placed = scenario if planned.contact_positions is None else scenario.with_positions(planned.contact_positions)
         planned = planned.with_verdict(replace(planned.verdict, terminal=certificate(placed, planned)))
