@@ -57,8 +57,8 @@ def test_a_whole_body_file_for_another_grid_is_bad_input(
 
 @pytest.mark.slow
 def test_a_plan_not_executable_does_not_pass(walk_plan: Path, tmp_path: Path) -> None:
-    """walk-romeo's plan, which ``execute``'s dynamic verdict calls not executable (the ankles need about 3x their
-    torque limits), does not survive in simulation with the torque limits: exit 3 and a file saying so."""
+    """walk-romeo's plan, which ``execute``'s dynamic verdict calls not executable (joints need more than their
+    torque limits), does not pass in simulation with the torque limits either: exit 3 and a file saying why."""
     pytest.importorskip("mujoco")
     pytest.importorskip("pinocchio")
     out = tmp_path / "sim"
