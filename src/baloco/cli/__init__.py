@@ -44,6 +44,7 @@ COMMANDS: tuple[tuple[str, str, str], ...] = (  # (command, its module in baloco
     ),
     ("export", "export", "write a trajectory as a table (CSV or npz): t, CoM, velocity, acceleration, contact forces"),
     ("diagnose", "diagnose", "say why a plan is not done and find the smallest repairs, each planned done"),
+    ("simulate", "simulate", "run a plan on the full robot in MuJoCo under a whole-body controller (the sim extra)"),
 )
 """Every command, in the order ``baloco --help`` lists them. A module names its commands' parser builders in
 ``PARSERS`` (several commands) or defines ``add_parser(sub)`` (one); a new command is one line here."""

@@ -40,6 +40,7 @@ from .mpc.push_sweep import SweepOptions, cell_tasks
 from .mpc.section import mpc_section
 from .paper.claims import section3, section4
 from .paper.report import markdown, results_json
+from .robot.physics import physics_section
 from .robot.whole_body import whole_body_section
 from .runner.cells import default_runner
 from .runner.results import Progress, Results
@@ -57,6 +58,7 @@ ESTIMATES = {
     "stairs": 20.2,
     "optimality": 137.5,
     "free-timing": 120.0,
+    "physics": 300.0,
 }
 PUSH_MAP_CELL = 1.65  # a cell of the push map at the full resolution
 ADAPTED_CELL = 30.0  # a cell of its foothold-adaptation column
@@ -70,6 +72,7 @@ def reproduce(
     push_map: SweepOptions | None = COARSE_MAP,
     control_periods: Sequence[float] = (0.1, 0.05),
     whole_body: bool = True,
+    physics: bool = False,
     optimality: OptimalityOptions | None = OptimalityOptions(),  # noqa: B008 - frozen, never mutated
     grasp: bool = True,
     stairs: StairsGrid | None = StairsGrid(),  # noqa: B008 - frozen, never mutated
@@ -93,6 +96,8 @@ def reproduce(
             full-resolution map with the push bounds of docs/mpc.md (``baloco reproduce --full``), ``None`` for none.
         control_periods: With ``mpc``, the control periods [s] the walks are run at.
         whole_body: Also execute the plans on Romeo (:mod:`.robot.whole_body`; skipped without the robot extra).
+        physics: Also simulate the fitted plans on Romeo in MuJoCo, as planned and perturbed (:mod:`.robot.physics`;
+            skipped without the sim extra; minutes).
         optimality: The optimality study's options (:mod:`.bench.optimality`; skipped without CasADi), ``None``
             to leave it out; :meth:`OptimalityOptions.quick` for a small one. Its cells run on the local
             cores (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed.
@@ -117,7 +122,7 @@ def reproduce(
     """
     if repeats < 1:
         raise OptionError("repeats", f"expected a whole number of timed solves >= 1, got {repeats!r}")
-    plan = planned_sections(repeats, mpc, push_map, control_periods, whole_body, optimality, grasp, stairs)
+    plan = planned_sections(repeats, mpc, push_map, control_periods, whole_body, physics, optimality, grasp, stairs)
     if free_timing is not None:
         plan.append(timing_plan(free_timing))
     final = Path(out_dir)
@@ -153,6 +158,7 @@ def planned_sections(
     push_map: SweepOptions | None,
     control_periods: Sequence[float],
     whole_body: bool,
+    physics: bool,
     optimality: OptimalityOptions | None,
     grasp: bool,
     stairs: StairsGrid | None,
@@ -196,6 +202,16 @@ def planned_sections(
                 {"repeats": runs},
                 ESTIMATES["whole-body"],
                 lambda o, r, p: whole_body_section(o, r, p, runs),
+            )
+        )
+    if physics:
+        plan.append(
+            Section(
+                "physics",
+                "physics simulation on Romeo",
+                {},
+                ESTIMATES["physics"],
+                lambda o, r, p: physics_section(r, p),
             )
         )
     if grasp:

@@ -30,6 +30,7 @@ from .decisions import bench_decisions
 from .fppsca import bench_fppsca
 from .headline import bench_headline
 from .report import figures, markdown, targets
+from .simulation import bench_simulation
 from .timing import (
     FULL,
     PAPER_HARDWARE,
@@ -79,6 +80,7 @@ def run_bench(out: str | Path = "bench", quick: bool = False, progress: Callable
     data["memory"] = bench_memory(say, quick)
     data["whole_body_ik"] = bench_whole_body_ik(say)
     data["torque_limits"] = bench_torque_limits(budget, say)
+    data["simulation"] = bench_simulation(say)
     data["fppsca"] = bench_fppsca(say, quick)
     data["dask_scaling"] = bench_dask_scaling(quick, say)
     data["decisions"] = bench_decisions(budget, say, quick)
