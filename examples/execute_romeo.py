@@ -1,12 +1,13 @@
 """Execute on Romeo: a CoM plan made within Romeo's kinematic limits, then judged on the whole body.
 
 ``walk-romeo`` names its robot, so ``baloco.solve`` plans it within Romeo's kinematic limits (linear CoM regions
-from the URDF's joint limits). Meeting those limits is necessary, not sufficient: ``execute`` solves the
+from the URDF's joint limits) and its ankles' torque limits, to first order (docs/robot.md, "Torque limits").
+Meeting those limits is necessary, not sufficient: ``execute`` solves the
 whole-body inverse kinematics sample by sample, judges the configurations (CoM within 10 mm of the plan,
 contacts within 5 mm and 3 degrees, joint position and velocity limits, trunk within 15 degrees of vertical),
 then the dynamics: the joint torques of whole-body inverse dynamics, with the contact wrenches distributed over
-the soles, against the URDF's effort limits. Today's plan is tracked kinematically but needs about three times
-the ankles' torque: the example prints that verdict and its reasons (docs/robot.md, "Dynamic verdict").
+the soles, against the URDF's effort limits. Today's plan is tracked kinematically but needs about 1.5 times
+the stance knee's torque: the example prints that verdict and its reasons (docs/robot.md, "Dynamic verdict").
 Needs the ``robot`` extra. Run: python examples/execute_romeo.py [OUT_DIR]
 """
 

@@ -108,7 +108,8 @@ def main(out: Path) -> int:
     )
     for name, frame in robot.contact_frames.items():
         print(f"  {name}: frame {frame.frame}, offset {frame.offset.tolist()} m")
-    limits = baloco.robot_limits(scenario, robot)  # the CoM regions Go1's joint limits allow, from the URDF
+    # the CoM regions Go1's joint limits allow, from the URDF (its knees' torque limits left out: docs/robot.md)
+    limits = baloco.robot_limits(scenario, robot, torques=False)
     trajectory = baloco.solve(scenario, robot=False, limits=limits)
     trajectory.save(out / "go1-step-aqp.json")
     assert trajectory.task is not None

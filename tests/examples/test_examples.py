@@ -149,10 +149,11 @@ def test_feasibility_dask(tmp_path: Path) -> None:
 
 @needs_robot
 def test_execute_romeo(tmp_path: Path) -> None:
-    """walk-romeo is planned done within Romeo's limits and tracked by the whole body, but is not executable: its
-    file says so, and the torque ratio it prints is the file's largest ``torque_ratio`` (above 1)."""
+    """walk-romeo is planned done within Romeo's limits (its ankles' torques among them) and tracked by the whole
+    body, but is not executable (its stance knee's torque): its file says so, and the torque ratio it prints is
+    the file's largest ``torque_ratio`` (above 1)."""
     out = run("execute_romeo.py", str(tmp_path), cwd=tmp_path)
-    assert "task done True" in out and "whole body: not_executable" in out and "RAnklePitch" in out
+    assert "task done True" in out and "whole body: not_executable" in out and "RKneePitch" in out
     data = json.loads((tmp_path / "whole_body.json").read_text(encoding="utf-8"))
     assert data["executable"] is False
     printed = float(re.search(r"largest joint torque: ([\d.]+) of its limit", out).group(1))  # type: ignore[union-attr]
