@@ -198,8 +198,8 @@ def independent_dynamics(scenario_name: str, plan_path: Path, whole: dict[str, A
 def test_the_torque_ratios_of_walk_romeo_agree_with_an_independent_lp(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """walk-romeo planned by aqp without its torque limits and executed (exit 3): the file's tau is RNEA minus its
-    contact wrenches through the contact Jacobians; its residual is the least an LP over corner forces in friction
+    """walk-romeo planned by aqp without its torque limits nor margin, executed (exit 3): the file's tau is RNEA minus
+    its contact wrenches through the contact Jacobians; its residual is the least an LP over corner forces in friction
     pyramids finds (max norm, in tolerance units); its torque ratios are the LP's least ratios with that
     residual, within 1e-3; the verdict, in the file and in the printed summary, names RAnklePitch over its limit,
     as the issue's independent measurement found (2.88x)."""
