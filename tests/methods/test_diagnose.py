@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from baloco import OptionError, check_balance, solve
-from baloco.methods.diagnose import Bound, DiagnosisStatus, RepairBounds, diagnose
+from baloco.methods.diagnose import Bound, Diagnosis, DiagnosisStatus, RepairBounds, diagnose
 from baloco.model import Scenario, load_scenario
 from builders import foot, make_scenario, phase_data, point_contact
 
@@ -34,7 +34,7 @@ def lean(hand_end: float) -> Scenario:
     )
 
 
-def repaired(scenario: Scenario) -> None:
+def repaired(scenario: Scenario) -> Diagnosis:
     """The scenario is not done, diagnose repairs it, and every repair's scenario is done by check_balance."""
     assert not checked_done(scenario)
     found = diagnose(scenario, bounds=FAST)
@@ -42,7 +42,8 @@ def repaired(scenario: Scenario) -> None:
     assert found.unbalanced_times
     for repair in found.repairs:
         assert 0 < repair.amount <= repair.bound
-        assert checked_done(repair.scenario), repair.words
+        assert repair.scenario is not None and checked_done(repair.scenario), repair.words
+    return found
 
 
 @pytest.mark.slow
@@ -50,8 +51,7 @@ def test_a_foothold_moved_too_far_is_moved_back() -> None:
     """walk with the left foot's middle step at x = 2.0 m (1.5 m too far): a foothold move back by at most
     the 0.4 m radius is among the repairs, and each repair's scenario is done by the check."""
     far = load_scenario("walk").move_phase("left_foot", 1, position=[2.0, 0.1, 0.0])
-    repaired(far)
-    moves = [r for r in diagnose(far, bounds=FAST).repairs if r.kind == "move_foothold"]
+    moves = [r for r in repaired(far).repairs if r.kind == "move_foothold"]
     assert moves and all(r.direction is not None and r.direction[0] < 0 for r in moves)
 
 
