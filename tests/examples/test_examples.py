@@ -51,6 +51,7 @@ TESTED = {
     "feasibility_dask.py",
     "execute_romeo.py",
     "own_urdf.py",
+    "simulate_romeo.py",
     "export_csv.py",
     "plan_and_check.py",
     "example_scenarios.py",
@@ -149,17 +150,29 @@ def test_feasibility_dask(tmp_path: Path) -> None:
 
 @needs_robot
 def test_execute_romeo(tmp_path: Path) -> None:
-    """walk-romeo is planned done within Romeo's limits and tracked by the whole body, but is not executable: its
-    file says so, and the torque ratio it prints is the file's largest ``torque_ratio`` (above 1)."""
+    """walk-romeo is planned done within Romeo's limits and executed by the whole body: its file says executable,
+    and the torque ratio it prints is the file's largest ``torque_ratio`` (at most 1)."""
     out = run("execute_romeo.py", str(tmp_path), cwd=tmp_path)
-    assert "task done True" in out and "whole body: not_executable" in out and "RAnklePitch" in out
+    assert "task done True" in out and "whole body: executable" in out
     data = json.loads((tmp_path / "whole_body.json").read_text(encoding="utf-8"))
-    assert data["executable"] is False
+    assert data["executable"] is True
     printed = float(re.search(r"largest joint torque: ([\d.]+) of its limit", out).group(1))  # type: ignore[union-attr]
-    assert printed == pytest.approx(max(data["torque_ratio"]), abs=0.005) and printed > 1
+    assert printed == pytest.approx(max(data["torque_ratio"]), abs=0.005) and printed <= 1
 
 
 @needs_robot
+@pytest.mark.skipif(not HAS_ROBOT or importlib.util.find_spec("mujoco") is None, reason="the sim extra is missing")
+def test_simulate_romeo(tmp_path: Path) -> None:
+    """Both runs survive in MuJoCo, the pushed one with the larger CoM error, and each file says it survived with
+    the torques within their limits."""
+    out = run("simulate_romeo.py", str(tmp_path), cwd=tmp_path)
+    errors = [float(v) for v in re.findall(r": survived, CoM error max ([\d.]+) mm", out)]
+    assert len(errors) == 2 and errors[0] < errors[1]
+    for folder in ("as", "pushed"):
+        data = json.loads((tmp_path / folder / "simulation.json").read_text(encoding="utf-8"))
+        assert data["survived"] is True and data["metrics"]["torque_ratio_max"] <= 1.0
+
+
 def test_own_urdf(tmp_path: Path) -> None:
     """On Go1 (not built in): the mass is the URDF's, every foot has its frame and offset, the plan is done within
     the kinematic limits and the whole body executes it."""

@@ -95,6 +95,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         options = {"push_map": FULL_MAP, "free_timing": TimingStudyOptions()}
     else:
         options = {"free_timing": TimingStudyOptions()}
+    options["physics"] = args.physics
     shown = ReproduceProgress(args.quiet, args.verbose)
     try:
         with shown.bar:
@@ -284,6 +285,11 @@ def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
         action="store_true",
         help="the full-resolution push map (bisection to 2 N s) with its foothold-adaptation column and the push "
         "bounds: about 8 more minutes on a quiet 2-core machine (the default maps to 4 N s, without that column)",
+    )
+    p.add_argument(
+        "--physics",
+        action="store_true",
+        help="also simulate the Romeo-fitted plans in MuJoCo, as planned and perturbed (the sim extra; minutes)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
     p.add_argument("-v", "--verbose", action="store_true", help="also print every step (when not on a terminal)")

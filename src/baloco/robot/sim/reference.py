@@ -1,0 +1,195 @@
+"""What the whole-body controller tracks, at any time: the plan's CoM and the whole-body motion ``q(t)``, each a C2
+quintic Hermite spline through its samples (the whole-body file's own interpolation,
+:mod:`baloco.robot.interpolation`), held at its last sample after the plan; and the contact schedule the plan made
+(where and when, :func:`baloco.balance.placement`).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from ...balance.placement import placement
+from ...exceptions import FileFormatError
+from ...model import Phase, Scenario
+from ...trajectory import Trajectory
+from ..execute import FORMAT as WHOLE_BODY_FORMAT
+from ..interpolation import derivatives
+from ..models import RobotModel
+from ..motion import ContactMotion
+
+SWING_STEP = 1e-3  # [s] of the central differences of a swing contact's path
+
+_END_CONDITIONS = np.linalg.inv(np.array([[1.0, 1.0, 1.0], [3.0, 4.0, 5.0], [6.0, 12.0, 20.0]]))
+
+
+def quintic(
+    step: NDArray[np.float64],
+    v0: NDArray[np.float64],
+    v1: NDArray[np.float64],
+    a0: NDArray[np.float64],
+    a1: NDArray[np.float64],
+    h: float,
+    s: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Displacement, velocity and acceleration at progress ``s`` in [0, 1] of the quintic over an interval of
+    ``h`` [s] with displacement ``step`` and the given end velocities and accelerations."""
+    c1, c2 = v0 * h, a0 * h * h / 2.0
+    rest = np.stack([step - c1 - c2, v1 * h - c1 - 2.0 * c2, a1 * h * h - 2.0 * c2], axis=-1)
+    c3, c4, c5 = np.moveaxis(rest @ _END_CONDITIONS.T, -1, 0)
+    p = c1 * s + c2 * s**2 + c3 * s**3 + c4 * s**4 + c5 * s**5
+    v = c1 + 2 * c2 * s + 3 * c3 * s**2 + 4 * c4 * s**3 + 5 * c5 * s**4
+    a = 2 * c2 + 6 * c3 * s + 12 * c4 * s**2 + 20 * c5 * s**3
+    return p, v / h, a / (h * h)
+
+
+@dataclass(frozen=True)
+class FrameReference:
+    """Where a swing contact's frame (a rectangle's) or point should be: position [m], rotation (``None`` for a
+    point), velocity and acceleration (linear, then angular for a rectangle; world frame)."""
+
+    position: NDArray[np.float64]
+    rotation: NDArray[np.float64] | None
+    velocity: NDArray[np.float64]
+    acceleration: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Sampled:
+    """A sampled motion with its velocities and accelerations at the samples (``(K+1, n)`` each)."""
+
+    t: NDArray[np.float64]
+    position: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    acceleration: NDArray[np.float64]
+
+    def interval(self, t: float) -> tuple[int, float]:
+        """The interval holding ``t`` and the progress in it (the last sample's index and 0 past the end)."""
+        if t >= self.t[-1]:
+            return len(self.t) - 1, 0.0
+        i = max(int(np.searchsorted(self.t, t, side="right")) - 1, 0)
+        return i, (t - float(self.t[i])) / float(self.t[i + 1] - self.t[i])
+
+
+class Reference:
+    """The plan's CoM and the whole-body motion at any time, and the contact schedule.
+
+    Attributes:
+        scenario: The scenario with the contacts where and when the plan made them.
+        contacts: Its contacts by name, continued past its end.
+        end: The plan's last sample time [s].
+    """
+
+    def __init__(self, scenario: Scenario, trajectory: Trajectory, robot: RobotModel, q: NDArray[np.float64]) -> None:
+        self.scenario = placement(scenario, trajectory).scenario
+        self.contacts = {c.name: c for c in self.scenario.continued_contacts}
+        self.model = model = robot.model
+        self.motion = ContactMotion(self.scenario, robot)
+        self.end = float(trajectory.t[-1])
+        rows = trajectory.com_acceleration  # one per acceleration row: zero after the last sample
+        acceleration = np.vstack([rows, np.zeros((len(trajectory.t) - len(rows), 3))])
+        self._com = Sampled(trajectory.t, trajectory.com, trajectory.com_velocity, acceleration)
+        dt = float(trajectory.t[1] - trajectory.t[0])
+        d = derivatives(model, q, dt, np.zeros(q.shape[1] - 1))
+        self._q = q
+        self._steps = d.steps
+        self._posture = Sampled(trajectory.t, q, d.velocity, d.acceleration)
+
+    def replan(self, start: float, plan: Trajectory) -> None:
+        """Track ``plan`` (a window planned from ``start`` [s], its times from 0) from ``start`` on."""
+        rows = plan.com_acceleration
+        acceleration = np.vstack([rows, np.zeros((len(plan.t) - len(rows), 3))])
+        self._com = Sampled(start + plan.t, plan.com, plan.com_velocity, acceleration)
+
+    def com(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """The plan's CoM position, velocity and acceleration at ``t`` (held at rest at its end after the plan)."""
+        c = self._com
+        i, s = c.interval(t)
+        if i == len(c.t) - 1:
+            return c.position[i].copy(), np.zeros(3), np.zeros(3)
+        h = float(c.t[i + 1] - c.t[i])
+        step = c.position[i + 1] - c.position[i]
+        p, v, a = quintic(step, c.velocity[i], c.velocity[i + 1], c.acceleration[i], c.acceleration[i + 1], h, s)
+        return c.position[i] + p, v, a
+
+    def posture(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """The whole-body configuration, velocity and acceleration at ``t`` (held at rest after the plan)."""
+        m = self._posture
+        i, s = m.interval(t)
+        if i == len(m.t) - 1:
+            zero = np.zeros(m.velocity.shape[1])
+            return self._q[i].copy(), zero, zero.copy()
+        h = float(m.t[i + 1] - m.t[i])
+        p, v, a = quintic(
+            self._steps[i], m.velocity[i], m.velocity[i + 1], m.acceleration[i], m.acceleration[i + 1], h, s
+        )
+        return np.asarray(pin.integrate(self.model, self._q[i], p)), v, a
+
+    def swing(self, contact: str, t: float) -> FrameReference | None:
+        """Where a contact not bearing forces should be at ``t`` (its swing path or hand approach, the paths of
+        :class:`baloco.robot.motion.ContactMotion`; on its placement during its phase); ``None`` when free."""
+        h = SWING_STEP
+        com = self.com(t)[0]  # (what a hand's rest position follows: its change over 2 ms is negligible)
+        samples = [self.motion.frame_target(contact, s, com) for s in (t - h, t, t + h)]
+        if any(s is None for s in samples):
+            return None
+        before, now, after = samples
+        assert before is not None and now is not None and after is not None
+        velocity = (after.position - before.position) / (2 * h)
+        acceleration = (after.position - 2 * now.position + before.position) / (h * h)
+        if now.rotation is None or before.rotation is None or after.rotation is None:
+            return FrameReference(now.position, None, velocity, acceleration)
+        w_before = np.asarray(pin.log3(now.rotation @ before.rotation.T)) / h
+        w_after = np.asarray(pin.log3(after.rotation @ now.rotation.T)) / h
+        return FrameReference(
+            now.position,
+            now.rotation,
+            np.concatenate([velocity, (w_before + w_after) / 2]),
+            np.concatenate([acceleration, (w_after - w_before) / h]),
+        )
+
+    def phase(self, contact: str, t: float) -> Phase | None:
+        """The contact's planned phase active at ``t`` (those of the last sample continue after the plan), else
+        ``None``."""
+        return next((p for p in self.contacts[contact].phases if p.is_active(t)), None)
+
+
+def load_motion(path: str | Path, robot: RobotModel, times: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The configurations ``(K+1, nq)`` of a whole-body file (``baloco execute``'s ``whole_body.json``, or the
+    folder holding it) for ``robot`` on the plan's sample ``times``.
+
+    Raises:
+        FileFormatError: naming the file and key when it is not such a file, or is for another robot or grid.
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "whole_body.json"
+    source = str(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileFormatError(source, "", "no such file (expected the whole_body.json of baloco execute)") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise FileFormatError(source, "", f"expected a JSON file: {exc}") from None
+    if not isinstance(data, dict) or data.get("format") != WHOLE_BODY_FORMAT:
+        got = data.get("format") if isinstance(data, dict) else type(data).__name__
+        raise FileFormatError(source, "format", f"expected {WHOLE_BODY_FORMAT!r}, got {got!r}")
+    if data.get("urdf") != robot.urdf:
+        raise FileFormatError(
+            source, "urdf", f"expected robot {robot.name}'s URDF {robot.urdf!r}, got {data.get('urdf')!r}"
+        )
+    try:
+        t = np.asarray(data["t"], dtype=float)
+        q = np.asarray(data["q"], dtype=float)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise FileFormatError(source, "q", f"expected t and q, one configuration per sample: {exc}") from None
+    if t.shape != times.shape or not np.allclose(t, times, atol=1e-9):
+        raise FileFormatError(source, "t", f"expected the plan's {len(times)} sample times")
+    if q.shape != (len(times), robot.model.nq) or not np.all(np.isfinite(q)):
+        raise FileFormatError(source, "q", f"expected {len(times)} finite configurations of {robot.model.nq} numbers")
+    return q
