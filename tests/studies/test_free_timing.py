@@ -39,7 +39,7 @@ def test_a_shortened_walk_scales_every_time_on_its_grid() -> None:
 def test_the_study_reports_the_solves_verdicts() -> None:
     """A small study: each case's fixed and free verdicts are those of a fresh solve of the same scenarios,
     and walk (done as given) stays done with nothing moved."""
-    options = TimingStudyOptions(builtins=("walk",), shortened=(0.6,), pushes=(0.5,))
+    options = TimingStudyOptions(builtins=("walk",), shortened=(0.6,), pushes=(0.5,), far=())
     study, lines = timing_study(options)
     cases = {c.name: c for c in study.cases}
     assert cases["walk"].fixed_done and cases["walk"].free_done and not cases["walk"].moved
