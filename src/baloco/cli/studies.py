@@ -73,6 +73,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     """Regenerate the paper's figures and results.md, section by section (``--resume`` continues a run)."""
     from ..studies.bench.optimality import OptimalityOptions
     from ..studies.feasibility.stairs import StairsGrid
+    from ..studies.feasibility.timing import TimingStudyOptions
     from ..studies.mpc.push_claims import FULL_MAP
     from ..studies.reproduce import reproduce
     from ..studies.runner.sections import STATE_FILE
@@ -88,9 +89,13 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
             "optimality": OptimalityOptions.quick(),
             "grasp": False,
             "stairs": StairsGrid.quick(),
+            "free_timing": TimingStudyOptions.quick(),
         }
     elif args.full:
-        options = {"push_map": FULL_MAP}
+        options = {"push_map": FULL_MAP, "free_timing": TimingStudyOptions()}
+    else:
+        options = {"free_timing": TimingStudyOptions()}
+    options["physics"] = args.physics
     shown = ReproduceProgress(args.quiet, args.verbose)
     try:
         with shown.bar:
@@ -273,13 +278,18 @@ def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
         "--quick",
         action="store_true",
         help="skip the push-recovery map, the 0.05 s control period and the grasp table; a small optimality study "
-        "and a coarse stairs step-up map",
+        "a coarse stairs step-up map and a small free-timing study",
     )
     size.add_argument(
         "--full",
         action="store_true",
         help="the full-resolution push map (bisection to 2 N s) with its foothold-adaptation column and the push "
         "bounds: about 8 more minutes on a quiet 2-core machine (the default maps to 4 N s, without that column)",
+    )
+    p.add_argument(
+        "--physics",
+        action="store_true",
+        help="also simulate the Romeo-fitted plans in MuJoCo, as planned and perturbed (the sim extra; minutes)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
     p.add_argument("-v", "--verbose", action="store_true", help="also print every step (when not on a terminal)")

@@ -9,7 +9,9 @@ import numpy as np
 
 from ...files import write_file
 from .dask_scaling import scaling_markdown
+from .decisions import decisions_markdown
 from .headline import PROCESS_REPEATS
+from .simulation import REAL_TIME, simulation_markdown
 from .timing import FPPSCA_SUBPROBLEMS, PAPER_HARDWARE
 from .torque_limits import torque_markdown
 from .whole_body_ik import ik_markdown
@@ -102,6 +104,16 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
         5.0,
         False,
         "Romeo, warm-started, the first sample excluded" if ik else str(data.get("whole_body_ik", {}).get("skipped")),
+    )
+    sim = data.get("simulation", {}).get("rows")
+    add(
+        "MuJoCo simulation of Romeo, smallest real-time factor over the fitted walks",
+        min(r["real_time_factor"] for r in sim) if sim else None,
+        REAL_TIME,
+        True,
+        "simulated over processor time, engine and controller"
+        if sim
+        else str(data.get("simulation", {}).get("skipped")),
     )
     return out
 
@@ -237,7 +249,9 @@ def markdown(data: dict[str, Any]) -> str:
         )
     lines += ik_markdown(data.get("whole_body_ik", {}))
     lines += torque_markdown(data.get("torque_limits", {}))
+    lines += simulation_markdown(data.get("simulation", {}))
     lines += scaling_markdown(data.get("dask_scaling", {}))
+    lines += decisions_markdown(data.get("decisions", {}))
     counts = data.get("fppsca", {}).get("solver_iterations", [])
     if counts:
         lines += [
