@@ -14,11 +14,12 @@ limit only the centre of pressure.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..model import Scenario, Support
+from ..model import Scenario
 from ..model.stacked import distinct_sets
 from ..trajectory import BalanceMargins
 
@@ -38,45 +39,81 @@ def achieved_margins(
     rows = len(alpha)
     cop = np.full(rows, np.nan)
     angle = np.full(rows, np.nan)
-    distinct, index = distinct_sets(scenario.contact_sets[:rows])
-    for d, contacts in enumerate(distinct):
-        where = np.flatnonzero(index == d)
-        x = com[where]
-        for s, support in enumerate(contacts.supports):
-            if support.grasp:
-                continue
-            if stored is None:
-                mine = np.flatnonzero(contacts.support_index == s)
-                arms = x[:, None, :] - contacts.points[mine][None, :, :]
-                force = np.einsum("rk,rkd->rd", alpha[where][:, mine], arms)
-            elif support.name in stored:
-                force = np.asarray(stored[support.name], dtype=float)[where]
-            else:
-                continue
-            normal = force @ support.normal
-            loaded = normal > load
-            if not loaded.any():
-                continue
-            cop[where] = np.fmin(cop[where], np.where(loaded, _cop_margin(support, x, force, normal), np.nan))
-            if support.friction is not None:
-                tangential = np.linalg.norm(force - normal[:, None] * support.normal, axis=1)
-                inside = np.arctan(support.friction) - np.arctan2(tangential, normal)
-                angle[where] = np.fmin(angle[where], np.where(loaded, inside, np.nan))
+    table = _supports(scenario, rows)
+    if table is None:
+        return BalanceMargins(cop, angle)
+    row, entry = np.nonzero(table.index[:rows, None] == table.owner[None, :])
+    x = com[row]
+    if stored is None:
+        weights = alpha[row] * table.columns[entry]
+        points = scenario.stacked_contacts.points[row]
+        force = np.einsum("pn,pnd->pd", weights, x[:, None, :] - points)
+    else:
+        force = np.full((len(row), 3), np.nan)
+        for e, name in enumerate(table.names):
+            if name in stored:
+                mine = entry == e
+                force[mine] = np.asarray(stored[name], dtype=float)[row[mine]]
+    normal = table.normals[entry]
+    pushing = np.einsum("pd,pd->p", force, normal)
+    loaded = pushing > load
+    with np.errstate(divide="ignore", invalid="ignore"):
+        height = np.einsum("pd,pd->p", x - table.positions[entry], normal)
+        offset = x - force * (height / pushing)[:, None] - table.positions[entry]
+        along = np.abs(np.einsum("pd,pd->p", offset, table.axes[entry, 0])) / table.halves[entry, 0]
+        across = np.abs(np.einsum("pd,pd->p", offset, table.axes[entry, 1])) / table.halves[entry, 1]
+        tangential = np.linalg.norm(force - pushing[:, None] * normal, axis=1)
+        inside = table.cones[entry] - np.arctan2(tangential, pushing)
+    np.fmin.at(cop, row, np.where(loaded, 1.0 - np.maximum(along, across), np.nan))
+    np.fmin.at(angle, row, np.where(loaded, inside, np.nan))
     return BalanceMargins(cop, angle)
 
 
-def _cop_margin(
-    support: Support, com: NDArray[np.float64], force: NDArray[np.float64], normal: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """The centre-of-pressure margin of a rectangle ``support`` at each row (NaN for another shape or where
-    the force has no normal component)."""
-    if support.kind != "rectangle":
-        return np.full(len(com), np.nan)
-    assert support.axes is not None and support.size is not None
-    height = (com - support.position) @ support.normal
-    with np.errstate(divide="ignore", invalid="ignore"):
-        pressure = com - force * (height / normal)[:, None]
-    offset = pressure - support.position
-    along = np.abs(offset @ support.axes[0]) / (support.size[0] / 2)
-    across = np.abs(offset @ support.axes[1]) / (support.size[1] / 2)
-    return np.asarray(1.0 - np.maximum(along, across))
+@dataclass(frozen=True)
+class _Supports:
+    """The non-grasp supports of a scenario's distinct contact sets, one entry each (NaN where a quantity does
+    not apply: the axes and half-sizes of a point, the cone of a contact without friction)."""
+
+    index: NDArray[np.intp]  # the distinct set of each sample
+    owner: NDArray[np.intp]  # the distinct set of each entry
+    columns: NDArray[np.float64]  # 1 on the entry's points in the padded layout, (E, n)
+    names: tuple[str, ...]
+    normals: NDArray[np.float64]
+    positions: NDArray[np.float64]
+    axes: NDArray[np.float64]  # (E, 2, 3)
+    halves: NDArray[np.float64]  # (E, 2) [m]
+    cones: NDArray[np.float64]  # atan(mu) [rad]
+
+
+def _supports(scenario: Scenario, rows: int) -> _Supports | None:
+    distinct, index = distinct_sets(scenario.contact_sets[:rows])
+    width = scenario.stacked_contacts.points.shape[1]
+    owner, columns, names, normals, positions, axes, halves, cones = [], [], [], [], [], [], [], []
+    for d, contacts in enumerate(distinct):
+        for s, support in enumerate(contacts.supports):
+            if support.grasp:
+                continue
+            owner.append(d)
+            mask = np.zeros(width)
+            mask[: contacts.size][contacts.support_index == s] = 1.0
+            columns.append(mask)
+            names.append(support.name)
+            normals.append(support.normal)
+            positions.append(support.position)
+            rectangle = support.kind == "rectangle" and support.axes is not None and support.size is not None
+            axes.append(support.axes if rectangle else np.full((2, 3), np.nan))
+            halves.append(np.array(support.size) / 2 if rectangle else np.full(2, np.nan))
+            cones.append(np.nan if support.friction is None else np.arctan(support.friction))
+    if not owner:
+        return None
+    return _Supports(
+        index,
+        np.array(owner, dtype=np.intp),
+        np.array(columns),
+        tuple(names),
+        np.array(normals),
+        np.array(positions),
+        np.array(axes),
+        np.array(halves),
+        np.array(cones),
+    )
