@@ -8,12 +8,12 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 import baloco
 from baloco.balance import check_balance, task_verdict
-from baloco.exceptions import TrajectoryMismatchError
+from baloco.exceptions import TrajectoryFormatError, TrajectoryMismatchError
 from baloco.trajectory.io import from_dict, to_dict
 from builders import BAD_INPUT_TAMPERINGS, tamperings
 
@@ -102,6 +102,7 @@ KINDS = ("force", "point", "alpha", "mass", "gravity")
     sign=st.sampled_from((-1.0, 1.0)),
     axis=st.integers(0, 2),
 )
+@example(kind="mass", row=0, size=1.0, sign=-1.0, axis=0)  # a mass of 0: refused by the format itself
 def test_random_tamperings_are_rejected(kind: str, row: int, size: float, sign: float, axis: int) -> None:
     """Any one of: a contact's force at a row scaled by 1 +- size (1-100 %), a contact point moved by
     size x 1 cm along an axis, a multiplier made negative, the mass scaled by 1 +- size, the gravity tilted by
@@ -121,7 +122,7 @@ def test_random_tamperings_are_rejected(kind: str, row: int, size: float, sign: 
         data["gravity"][axis] += sign * size
     try:
         balanced, reasons = judged("walk", data)
-    except TrajectoryMismatchError as error:
+    except (TrajectoryMismatchError, TrajectoryFormatError) as error:  # a mass scaled to 0 breaks the format
         assert error.key in ("mass", "gravity")
         return
     assert not balanced and reasons
