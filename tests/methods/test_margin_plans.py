@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 from baloco.methods import solve
 from baloco.model import Scenario, load_scenario
 from baloco.model.margin import NO_MARGIN, BalanceMargin
+from baloco.trajectory import Termination
 from builders import foot, make_scenario
 
 HEIGHT = 0.6  # [m] the CoM above the floor
@@ -30,11 +31,11 @@ def _two_feet(start: tuple[float, float], end: tuple[float, float], margin: Bala
 def test_a_plan_keeps_the_margin_it_was_planned_with(
     start: tuple[float, float], end: tuple[float, float], cop: float, angle: float
 ) -> None:
-    """A balanced aqp plan made with margin (cop, angle) achieves at least that margin at every row, judged
-    by the check on the real feet."""
+    """An aqp plan made with margin (cop, angle), converged (every row balanced on the margin contacts), achieves
+    at least that margin at every row, judged by the check on the real feet."""
     margin = BalanceMargin(cop, angle)
     plan = solve(_two_feet(start, end, margin), method="aqp")
-    assume(plan.is_balanced)
+    assume(plan.is_balanced and plan.solver.termination is Termination.CONVERGED)  # balanced on the margin feet
     margins = plan.verdict.margins
     assert margins is not None
     assert np.nanmin(margins.cop) >= cop - 1e-6
