@@ -115,8 +115,8 @@ BINDING = {  # the joint of the largest torque ratio, measured (docs/robot.md, "
     ("walk-romeo", "fppsca"): "RAnklePitch",
     ("walk-hand-romeo", "aqp"): "RWristYaw",
     ("walk-hand-romeo", "fppsca"): "RAnklePitch",
-    ("stairs-romeo", "aqp"): "RAnklePitch",
-    ("stairs-romeo", "fppsca"): "RWristYaw",
+    ("stairs-romeo", "aqp"): "LHipYaw",
+    ("stairs-romeo", "fppsca"): "RKneePitch",
     ("jump-romeo", "aqp"): "RAnklePitch",
     ("jump-romeo", "fppsca"): "RAnklePitch",
 }

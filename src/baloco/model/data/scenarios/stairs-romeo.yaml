@@ -4,15 +4,15 @@ description: >
   walk-romeo up two solid stairs of 0.10 m with treads of 0.30 m (one foot
   per stair: the left foot steps onto stair 1, the right foot from the floor
   onto stair 2, the left foot joins it), with the right hand on a side rail
-  at y = -0.32 m, 0.7 m above stair 1 (at x = 0.25 m, beside the CoM),
-  during the right foot's swing. Each tread is longer than the sole (0.283
-  m), so the terrain holds every foothold; the feet are 0.3 m apart in the
-  double supports. The reference moves forward in a straight line and stays
-  0.635 m above the stair the robot stands on; in the double support with
-  the feet on different stairs it is 0.0625 m above the lower one, as the
-  rear leg cannot reach a CoM raised further, and it rises to the upper
-  stair while the rear foot swings up. Planned within Romeo's kinematic
-  limits (see docs/robot.md).
+  at y = -0.32 m, 0.7 m above stair 1 (at x = 0.2 m, behind the CoM: ahead
+  of it the wrist's torque limits bind), during the right foot's swing. Each
+  tread is longer than the sole (0.283 m), so the terrain holds every
+  foothold; the feet are 0.3 m apart in the double supports. The reference
+  moves forward in a straight line and stays 0.635 m above the stair the
+  robot stands on; in the double support with the feet on different stairs
+  it is 0.0625 m above the lower one, as the rear leg cannot reach a CoM
+  raised further, and it rises to the upper stair while the rear foot swings
+  up. Planned within Romeo's kinematic limits (see docs/robot.md).
 robot:
   model: romeo
   mass: 40.52937
@@ -52,7 +52,7 @@ contacts:
     normal: [0.0, 1.0, 0.0]
     friction: 0.8
     phases:
-      - {start: 1.9, end: 2.6, position: [0.25, -0.32, 0.8]}
+      - {start: 1.9, end: 2.6, position: [0.2, -0.32, 0.8]}
 terrain:
   - {box: {center: [0.3, 0.0, -0.05], size: [1.6, 1.2, 0.1]}}      # floor, top face z = 0
   - {box: {center: [0.3, 0.0, 0.05], size: [0.3, 1.0, 0.1]}}       # stair 1: x 0.15-0.45, top face z = 0.1
