@@ -108,3 +108,17 @@ def test_a_bad_bound_names_itself(key: str, value: float) -> None:
     with pytest.raises(OptionError) as error:
         RepairBounds(**{key: value})  # type: ignore[arg-type]
     assert error.value.option == key
+
+
+def test_a_robot_s_torque_limits_are_relaxed_alone() -> None:
+    """With a robot, the bounds relaxed in turn include its torque limits alone (the scenario unchanged, its
+    kinematic limits kept, its torque limits dropped) besides all of its limits (both dropped); without a
+    robot, neither."""
+    from baloco.methods.diagnose.elastic import relaxations
+
+    scenario = load_scenario("walk")
+    with_robot = {bound: (relaxed, limits, torques) for bound, relaxed, limits, torques in relaxations(scenario, True)}
+    assert with_robot[Bound.TORQUE_LIMITS] == (scenario, True, False)
+    assert with_robot[Bound.COM_LIMITS] == (scenario, False, False)
+    without = {bound for bound, *_ in relaxations(scenario, False)}
+    assert Bound.TORQUE_LIMITS not in without and Bound.COM_LIMITS not in without

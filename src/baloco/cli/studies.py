@@ -94,7 +94,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     elif args.full:
         options = {"push_map": FULL_MAP, "free_timing": TimingStudyOptions()}
     else:
-        options = {"free_timing": TimingStudyOptions()}
+        options = {"free_timing": TimingStudyOptions.main_job()}
     options["physics"] = args.physics
     shown = ReproduceProgress(args.quiet, args.verbose)
     try:

@@ -42,9 +42,10 @@ class Planner:
     options: dict[str, Any] = field(default_factory=dict)
     solves: int = 0
 
-    def __call__(self, scenario: Scenario, limits: bool = True) -> Trajectory | None:
-        """The judged plan of ``scenario`` (within the robot's limits unless ``limits`` is false), ``None``
-        when the scenario cannot be planned (an amendment the method or the robot refuses).
+    def __call__(self, scenario: Scenario, limits: bool = True, torques: bool = True) -> Trajectory | None:
+        """The judged plan of ``scenario`` (within the robot's limits unless ``limits`` is false, its torque limits
+        among them unless ``torques`` is false), ``None`` when the scenario cannot be planned (an amendment the
+        method or the robot refuses).
 
         Raises:
             OptionError: for a bad method option (nothing the amendment did).
@@ -52,6 +53,8 @@ class Planner:
         self.solves += 1
         try:
             found = self.limits_for(scenario) if limits else None
+            if found is not None and not torques:
+                found = found.without_torques()
             return solve(scenario, self.method, limits=found, **self.options)
         except OptionError:
             raise
@@ -71,27 +74,30 @@ def is_done(plan: Trajectory | None) -> bool:
     return plan is not None and plan.task is not None and plan.task.done
 
 
-def relaxations(scenario: Scenario, robot: bool) -> Iterator[tuple[Bound, Scenario, bool]]:
-    """Each bound ``scenario`` has, with the scenario it is relaxed in and whether the robot's limits stay."""
+def relaxations(scenario: Scenario, robot: bool) -> Iterator[tuple[Bound, Scenario, bool, bool]]:
+    """Each bound ``scenario`` has, with the scenario it is relaxed in, whether the robot's limits stay and
+    whether its torque limits stay."""
     if np.isfinite(scenario.max_acceleration):
-        yield Bound.ACCELERATION, replace(scenario, max_acceleration=10 * scenario.max_acceleration), True
+        yield Bound.ACCELERATION, replace(scenario, max_acceleration=10 * scenario.max_acceleration), True, True
     if any(c.reach is not None for c in scenario.contacts):
-        yield Bound.REACH, replace(scenario, contacts=tuple(replace(c, reach=None) for c in scenario.contacts)), True
+        unreached = tuple(replace(c, reach=None) for c in scenario.contacts)
+        yield Bound.REACH, replace(scenario, contacts=unreached), True, True
     if robot:
-        yield Bound.COM_LIMITS, scenario, False
+        yield Bound.COM_LIMITS, scenario, False, False
+        yield Bound.TORQUE_LIMITS, scenario, True, False
     if any(c.max_force is not None for c in scenario.contacts):
         contacts = tuple(c if c.max_force is None else replace(c, max_force=RELAXED_FORCE) for c in scenario.contacts)
-        yield Bound.FORCE_LIMIT, replace(scenario, contacts=contacts), True
+        yield Bound.FORCE_LIMIT, replace(scenario, contacts=contacts), True, True
     if scenario.final_velocity is not None or scenario.final_acceleration is not None:
-        yield Bound.FINAL_CONDITIONS, replace(scenario, final_velocity=None, final_acceleration=None), True
+        yield Bound.FINAL_CONDITIONS, replace(scenario, final_velocity=None, final_acceleration=None), True, True
 
 
 def bindings(planner: Planner, scenario: Scenario, base: float, robot: bool) -> tuple[Binding, ...]:
     """Each bound of ``scenario`` relaxed in turn, with the objective then and whether it binds (``base``:
     the objective of the plan as given)."""
     out = []
-    for bound, relaxed, limits in relaxations(scenario, robot):
-        value = objective(planner(relaxed, limits=limits))
+    for bound, relaxed, limits, torques in relaxations(scenario, robot):
+        value = objective(planner(relaxed, limits=limits, torques=torques))
         out.append(Binding(bound, value, value < RELIEF * base))
     return tuple(out)
 

@@ -34,7 +34,8 @@ class Bound(str, Enum):
     SUPPORT = "support"  # the contacts' cones themselves: where and when the contacts are made
     ACCELERATION = "acceleration"  # |a_i| <= max_acceleration
     REACH = "reach"  # a contact's reach
-    COM_LIMITS = "com_limits"  # a robot's kinematic regions and height band
+    COM_LIMITS = "com_limits"  # a robot's kinematic regions and height band (its torque limits with them)
+    TORQUE_LIMITS = "torque_limits"  # a robot's ankle and wrist torque limits alone
     FORCE_LIMIT = "force_limit"  # max_force and grasps
     FINAL_CONDITIONS = "final_conditions"  # final velocity and acceleration
 

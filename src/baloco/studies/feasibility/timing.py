@@ -27,6 +27,9 @@ from ..runner.results import Results
 TITLE = "Free contact timing"
 
 
+SLOW_BUILTINS = ("walk-hand-romeo",)  # left out of the main job's study (TimingStudyOptions.main_job)
+
+
 @dataclass(frozen=True)
 class TimingStudyOptions:
     """What the study plans.
@@ -51,6 +54,13 @@ class TimingStudyOptions:
     def quick(cls) -> TimingStudyOptions:
         """A small study: two built-ins, one shortened and one pushed walk."""
         return cls(builtins=("walk", "walk-hand"), shortened=(0.4,), pushes=(0.8,), far=(2.0,))
+
+    @classmethod
+    def main_job(cls) -> TimingStudyOptions:
+        """The study of ``baloco reproduce``: every built-in but walk-hand-romeo, whose aqp plan is not done with
+        fixed or free timing (its hand's 8 N cap, docs/robot.md) and whose search alone takes minutes; ``--full``
+        plans it too."""
+        return cls(builtins=tuple(name for name in builtin_names() if name not in SLOW_BUILTINS))
 
 
 @dataclass(frozen=True)
