@@ -53,11 +53,11 @@ ESTIMATES = {
     "paper-4": 1.0,
     "stepping": 4.0,
     "mpc": 12.0,
-    "whole-body": 17.0,
+    "whole-body": 76.0,
     "grasp": 16.5,
     "stairs": 20.2,
     "optimality": 137.5,
-    "free-timing": 120.0,
+    "free-timing": 130.0,
     "physics": 300.0,
 }
 PUSH_MAP_CELL = 1.65  # a cell of the push map at the full resolution

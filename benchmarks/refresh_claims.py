@@ -1,0 +1,118 @@
+"""Rewrite the figures and tables that README and docs/ quote from the committed run after a fresh one.
+
+Run after copying a fresh ``baloco reproduce`` run's results.json and results.md into docs/ (docs/studies.md,
+"The main job"): every figure marked ``<!-- claim: PATH -->`` is rewritten from docs/results.json, rounded as it
+was quoted, and every row of a table marked ``<!-- claim-table: TITLE -->`` that docs/results.md no longer has is
+replaced by the row of that section sharing the most leading cells with it. Prose around the figures is not
+touched: read the diff (``git diff docs README.md``) before committing, and let tests/studies/test_claims.py
+name what is left. Run: python benchmarks/refresh_claims.py
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests" / "studies"))
+
+from test_claims import (  # noqa: E402  (the claims test's own reading of markers, not a second one)
+    CLAIM,
+    DOCS,
+    QUOTED,
+    RESULTS_MD,
+    TABLE,
+    normalised,
+    prose,
+    resolve,
+    results,
+    rounded_as,
+    section,
+)
+
+
+def refreshed_line(line: str) -> str:
+    """``line`` with the figure before each claim marker rewritten from docs/results.json."""
+    pieces, start = [], 0
+    masked = prose(line)
+    for match in CLAIM.finditer(masked):
+        before = QUOTED.search(masked[: match.start()].rstrip())
+        if before is None:
+            continue
+        try:
+            value = resolve(results(), match["path"])
+        except (KeyError, IndexError, TypeError, ValueError):
+            continue
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            continue
+        scale = float(match["scale"]) if match["scale"] else 1.0
+        if match["tolerance"]:
+            tolerance = float(match["tolerance"]) / 100 * abs(value * scale)
+            if abs(float(before["figure"]) - value * scale) <= tolerance:
+                continue
+        figure = rounded_as(before["figure"], float(value) * scale)
+        pieces += [line[start : before.start("figure")], figure]
+        start = before.end("figure")
+    return "".join(pieces) + line[start:]
+
+
+def results_rows(title: str) -> list[str]:
+    """The table rows of docs/results.md's section ``title``, as written."""
+    lines = list(enumerate(RESULTS_MD.read_text(encoding="utf-8").splitlines(), start=1))
+    return [line for _, line in section(lines, title) if line.startswith("|")]
+
+
+def closest(row: str, candidates: list[str]) -> str | None:
+    """The candidate sharing the most leading cells with ``row`` (at least one), if only one does."""
+    cells = normalised(row).split("|")
+    best, score = [], 0
+    for candidate in candidates:
+        other = normalised(candidate).split("|")
+        shared = next((k for k, (a, b) in enumerate(zip(cells, other, strict=False)) if a != b), len(cells))
+        if shared > score:
+            best, score = [candidate], shared
+        elif shared == score and shared:
+            best.append(candidate)
+    return best[0] if score > 1 and len(best) == 1 else None
+
+
+def refresh(doc: Path) -> int:
+    """Rewrite ``doc``'s quoted figures and table rows; returns how many lines changed."""
+    lines = doc.read_text(encoding="utf-8").splitlines(keepends=True)
+    changed, fenced, title = 0, False, None
+    for k, line in enumerate(lines):
+        if line.startswith("```"):
+            fenced = not fenced
+        if fenced:
+            continue
+        marker = TABLE.match(line.strip())
+        if marker:
+            title = marker["title"]
+            continue
+        if title is not None and line.startswith("|"):
+            rows = results_rows(title)
+            if normalised(line) not in {normalised(r) for r in rows}:
+                found = closest(line, rows)
+                if found is not None:
+                    lines[k], changed = found + "\n", changed + 1
+            continue
+        if title is not None and line.strip():
+            title = None
+        new = refreshed_line(line)
+        if new != line:
+            lines[k], changed = new, changed + 1
+    doc.write_text("".join(lines), encoding="utf-8")
+    return changed
+
+
+def main() -> int:
+    for doc in DOCS:
+        if doc != RESULTS_MD:
+            count = refresh(doc)
+            if count:
+                print(f"{doc.relative_to(ROOT)}: {count} lines rewritten")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
