@@ -220,3 +220,19 @@ def romeo_unseen_walk() -> dict[str, Any]:
             },
         ],
     }
+
+
+def romeo_standing(robot: Any, duration: float) -> Scenario:
+    """A scenario with the robot's feet where its reference posture puts them and its CoM still above them
+    (``robot``: a loaded :class:`baloco.robot.RobotModel`; needs pinocchio)."""
+    import pinocchio as pin
+
+    data = robot.model.createData()
+    com = pin.centerOfMass(robot.model, data, robot.reference)
+    pin.updateFramePlacements(robot.model, data)
+    feet = []
+    for name in ("left_foot", "right_foot"):
+        centre, rotation = robot.frame(name).placement(data)
+        yaw = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+        feet.append(foot(name, phases=[phase_data(0.0, (centre[0], centre[1], 0.0), yaw=yaw)]))
+    return make_scenario(feet, mass=robot.mass, duration=duration, initial_position=com, final_position=com)

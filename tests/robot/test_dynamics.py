@@ -32,7 +32,7 @@ from baloco.robot.dynamics import base_tolerance, dynamics  # noqa: E402
 from baloco.robot.interpolation import derivatives, spline_speeds  # noqa: E402
 from baloco.robot.models import load_robot  # noqa: E402
 from baloco.trajectory import Trajectory  # noqa: E402
-from builders import foot, make_scenario, phase_data, romeo_unseen_walk  # noqa: E402
+from builders import romeo_standing, romeo_unseen_walk  # noqa: E402
 
 RATIO_TOL = 1e-3  # agreement of the file's torque ratios with the LP's optimum
 
@@ -45,18 +45,7 @@ def romeo() -> Any:
 def standing(robot: Any, samples: int = 4) -> tuple[Any, np.ndarray]:
     """Romeo in its reference posture, still, on flat ground: a scenario with both feet where the reference
     puts them, and ``samples`` identical configurations."""
-    data = robot.model.createData()
-    com = pin.centerOfMass(robot.model, data, robot.reference)
-    pin.updateFramePlacements(robot.model, data)
-    feet = []
-    for name in ("left_foot", "right_foot"):
-        centre, rotation = robot.frame(name).placement(data)
-        yaw = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
-        feet.append(foot(name, phases=[phase_data(0.0, (centre[0], centre[1], 0.0), yaw=yaw)]))
-    scenario = make_scenario(
-        feet, mass=robot.mass, duration=0.1 * (samples - 1), initial_position=com, final_position=com
-    )
-    return scenario, np.tile(robot.reference, (samples, 1))
+    return romeo_standing(robot, 0.1 * (samples - 1)), np.tile(robot.reference, (samples, 1))
 
 
 def test_a_still_stand_needs_the_gravity_torques_and_no_base_wrench(romeo: Any) -> None:

@@ -20,7 +20,7 @@ from baloco.robot.models import load_robot  # noqa: E402
 from baloco.robot.sim.engine import build_engine  # noqa: E402
 from baloco.robot.sim.result import FORMAT  # noqa: E402
 from baloco.robot.sim.run import SimOptions, simulate  # noqa: E402
-from builders import foot, make_scenario, phase_data  # noqa: E402
+from builders import romeo_standing  # noqa: E402
 
 CONTRACT_KEYS = {
     "format", "robot", "urdf", "engine", "controller", "perturbations", "t", "q", "v", "tau", "contact_wrenches",
@@ -34,25 +34,12 @@ def romeo() -> Any:
     return load_robot("romeo")
 
 
-def standing(robot: Any, duration: float) -> Any:
-    """A scenario with Romeo's feet where its reference posture puts them and its CoM still above them."""
-    data = robot.model.createData()
-    com = pin.centerOfMass(robot.model, data, robot.reference)
-    pin.updateFramePlacements(robot.model, data)
-    feet = []
-    for name in ("left_foot", "right_foot"):
-        centre, rotation = robot.frame(name).placement(data)
-        yaw = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
-        feet.append(foot(name, phases=[phase_data(0.0, (centre[0], centre[1], 0.0), yaw=yaw)]))
-    return make_scenario(feet, mass=robot.mass, duration=duration, initial_position=com, final_position=com)
-
-
 @pytest.mark.parametrize("name", ["romeo", "talos"])
 def test_the_engine_has_pinocchios_com_and_gravity_torques(name: str) -> None:
     """On random configurations, MuJoCo's centre of mass and gravity torques (its bias forces at rest) are
     Pinocchio's on the same URDF (an independent implementation of the same rigid-body model)."""
     robot = load_robot(name)
-    scenario = standing(robot, 0.2)
+    scenario = romeo_standing(robot, 0.2)
     engine = build_engine(robot, scenario)
     model = engine.robot.model
     data = model.createData()
@@ -101,7 +88,7 @@ def check_file(path: Path, robot: Any) -> dict[str, Any]:
 def test_a_standing_robot_survives_and_its_file_checks_out(romeo: Any, tmp_path: Path) -> None:
     """Romeo standing still on both feet, its CoM planned constant, survives the plan and a standing period with
     its CoM within a few millimetres of the plan, and the file passes the independent check."""
-    scenario = standing(romeo, 0.5)
+    scenario = romeo_standing(romeo, 0.5)
     trajectory = solve(scenario, "aqp")
     motion = np.tile(romeo.reference, (len(trajectory.t), 1))
     sim = simulate(scenario, trajectory, romeo, motion, SimOptions(stand=0.5))
@@ -118,7 +105,7 @@ def test_the_terrain_becomes_static_geometry_where_the_scenario_puts_it(romeo: A
     and a flat scenario gets the floor plane z = 0."""
     from baloco.model.terrain import Box, Cylinder
 
-    scenario = standing(romeo, 0.2)
+    scenario = romeo_standing(romeo, 0.2)
     flat = build_engine(romeo, scenario).model
     assert int(flat.geom("floor").type[0]) == int(mujoco.mjtGeom.mjGEOM_PLANE)
     solids = (Box((0.0, 0.0, -0.1), (2.0, 1.6, 0.2), yaw=0.3), Cylinder((1.0, -0.5, 0.8), (1.0, 0.5, 0.8), 0.02))
@@ -137,7 +124,7 @@ def test_with_mpc_every_plan_period_is_replanned_and_a_push_is_survived(romeo: A
     from baloco.control.controller import MpcOptions
     from baloco.robot.sim.result import Push
 
-    scenario = standing(romeo, 0.6)
+    scenario = romeo_standing(romeo, 0.6)
     trajectory = solve(scenario, "aqp")
     motion = np.tile(romeo.reference, (len(trajectory.t), 1))
     options = SimOptions(stand=0.5, mpc=MpcOptions(method="aqp", sensor_noise=0.0), pushes=(Push(0.3, (0, 5, 0)),))
