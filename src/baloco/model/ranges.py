@@ -48,9 +48,9 @@ class TimeRange:
         return self.min - eps <= t <= self.max + eps
 
     def samples(self, dt: float) -> tuple[float, ...]:
-        """The sample times i dt inside the range [s], in order (none when no sample lies in it)."""
-        first, last = math.ceil(self.min / dt - 1e-9), math.floor(self.max / dt + 1e-9)
-        return tuple(round(i * dt, TIME_DIGITS) for i in range(first, last + 1))
+        """The sample times i dt that the range :meth:`contains` [s], in order (none when no sample lies in it)."""
+        first, last = math.floor(self.min / dt) - 1, math.ceil(self.max / dt) + 1
+        return tuple(round(i * dt, TIME_DIGITS) for i in range(max(first, 0), last + 1) if self.contains(i * dt))
 
     def grid(self, dt: float) -> tuple[float, ...]:
         """The times a planner tries: the :meth:`samples`, the times that give different contact sets [s];
