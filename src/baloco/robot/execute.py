@@ -11,7 +11,7 @@ import itertools
 import json
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from pathlib import Path
 from typing import Any
@@ -26,7 +26,9 @@ from ..files import write_file
 from ..model import Scenario
 from ..trajectory import Trajectory
 from .dynamics import Dynamics, base_tolerance, dynamics
+from .flight import ballistic_com, carried, flight_samples, near_flight
 from .ik import IkOptions, WholeBodyIk
+from .momentum import FlightRow
 from .interpolation import describe
 from .models import RobotModel, check_mass
 from .motion import ContactMotion, MotionOptions, phase_rotation
@@ -292,6 +294,11 @@ def execute(
         )
     motions = ContactMotion(scenario, robot, motion)
     solver = WholeBodyIk(robot, ik)
+    tol = tolerances or Tolerances()
+    limits = base_tolerance(robot.mass, tol.base_force_fraction, tol.base_torque_arm)
+    com = ballistic_com(scenario, trajectory.com)
+    flight = flight_samples(scenario)
+    near = near_flight(scenario, solver.options.momentum_window)
     q = np.zeros((len(times), robot.model.nq))
     iterations = np.zeros(len(times), dtype=int)
     seconds = np.zeros(len(times))
@@ -300,8 +307,14 @@ def execute(
     current[:2] += trajectory.com[0, :2] - pin.centerOfMass(robot.model, robot.model.createData(), current)[:2]
     for i in range(len(times)):
         start, cpu_start = time.perf_counter(), time.process_time()
-        targets = motions.targets(i, trajectory.com[i])
-        current, iterations[i] = solver.solve(current, targets, scenario.dt if i > 0 else math.inf)
+        targets = motions.targets(i, com[i])
+        if i >= 1 and flight[i]:
+            targets = carried(targets, robot, q[i - 1])
+        elif i >= 2 and flight[i - 1]:
+            targets = replace(targets, posture=q[i - 1])
+        row = FlightRow(q[i - 2], q[i - 1], scenario.dt, limits) if i >= 2 and flight[i - 1] else None
+        dt = scenario.dt if i > 0 else math.inf
+        current, iterations[i] = solver.solve(current, targets, dt, row, bool(near[i]))
         seconds[i] = time.perf_counter() - start
         cpu_seconds[i] = time.process_time() - cpu_start
         q[i] = current

@@ -13,6 +13,7 @@ from pink import Configuration, solve_ik
 from pink.limits import ConfigurationLimit, Limit
 from pink.tasks import ComTask, FrameTask, PostureTask
 
+from .momentum import AngularMomentumTask, FlightRow, FlightRowTask
 from .models import RobotModel
 
 FIRST_SAMPLE_ITERATIONS = 200  # the first sample starts from the reference posture, maybe far from the plan
@@ -37,11 +38,13 @@ class FrameTarget:
 
 @dataclass(frozen=True)
 class SampleTargets:
-    """The IK targets of one sample: the plan's CoM, the contact frames that are tracked, the trunk heading [rad]."""
+    """The IK targets of one sample: the plan's CoM, the contact frames that are tracked, the trunk heading [rad],
+    and the posture (``None``: the robot's reference posture, else held with ``IkOptions.held_posture_cost``)."""
 
     com: NDArray[np.float64]
     frames: Mapping[str, FrameTarget]
     heading: float
+    posture: NDArray[np.float64] | None = None
 
 
 @dataclass(frozen=True)
@@ -58,10 +61,15 @@ class IkOptions:
     swing_cost: float = 10.0  # a moving rectangle (a swing foot): at 3 it lags 15-25 mm and jumps at touchdown
     trunk_cost: float = 3.0
     posture_cost: float = 0.3
+    held_posture_cost: float = 3.0  # a posture held from the previous sample (in flight and at its touchdown)
+    momentum_cost: float = 0.03  # [1/(N m s)] near a flight: the centroidal angular momentum of each interval
+    momentum_window: float = 0.5  # [s] how near a flight sample
+    flight_cost: float = 10.0  # a flight row's base wrench, per tolerance unit: over the CoM (0.25 mm there at 0.05 s)
     max_iterations: int = 10
     com_tolerance: float = 2e-3  # [m] stop when the CoM and every contact are this close
     contact_tolerance: float = 1e-3  # [m]
     angle_tolerance: float = 5e-3  # [rad]
+    flight_tolerance: float = 0.2  # a flight row's base wrench, in tolerance units
     damping: float = 1e-8
     solver: str = "daqp"
 
@@ -116,6 +124,8 @@ class WholeBodyIk:
             name: FrameTask(frame.frame, position_cost=o.contact_cost, orientation_cost=o.contact_cost)
             for name, frame in robot.contact_frames.items()
         }
+        self.flight_task = FlightRowTask(robot, o.flight_cost)
+        self.momentum_task = AngularMomentumTask(robot, o.momentum_cost)
         self.velocity = SampleVelocityLimit(robot)
         self.limits = [ConfigurationLimit(robot.model, config_limit_gain=0.9), self.velocity]
         self.data = robot.model.createData()
@@ -133,9 +143,11 @@ class WholeBodyIk:
         task.set_target(pin.SE3(rotation, target.position - rotation @ frame.offset))
         return task
 
-    def _converged(self, configuration: Any, targets: SampleTargets) -> bool:
+    def _converged(self, configuration: Any, targets: SampleTargets, flight: FlightRow | None) -> bool:
         o = self.options
         if np.linalg.norm(self.com_task.compute_error(configuration)) > o.com_tolerance:
+            return False
+        if flight is not None and np.max(np.abs(self.flight_task.compute_error(configuration))) > o.flight_tolerance:
             return False
         for name, target in targets.frames.items():
             if not target.in_contact:
@@ -147,21 +159,39 @@ class WholeBodyIk:
                 return False
         return True
 
-    def solve(self, q_prev: NDArray[np.float64], targets: SampleTargets, dt: float) -> tuple[NDArray[np.float64], int]:
+    def solve(
+        self,
+        q_prev: NDArray[np.float64],
+        targets: SampleTargets,
+        dt: float,
+        flight: FlightRow | None = None,
+        near_flight: bool = False,
+    ) -> tuple[NDArray[np.float64], int]:
         """The configuration at one sample, from the previous sample's ``q_prev`` with ``dt`` [s] between them
         (``dt = inf`` lifts the velocity limits and allows more iterations, for the first sample); returns it and
-        the iterations used."""
+        the iterations used. After a flight row, ``flight`` is that row, whose base wrench the sample keeps
+        (:class:`baloco.robot.flight.FlightRowTask`); ``near_flight`` damps the interval's centroidal angular
+        momentum (:class:`baloco.robot.flight.AngularMomentumTask`), which a flight row must keep."""
         o = self.options
         limit = o.max_iterations if np.isfinite(dt) else FIRST_SAMPLE_ITERATIONS
         configuration = Configuration(self.robot.model, self.data, q_prev.copy(), copy_data=False)
         self.velocity.start(q_prev, dt)
         self.com_task.set_target(targets.com)
         self.trunk_task.set_target(pin.SE3(rotation_z(targets.heading), np.zeros(3)))
+        held = targets.posture is not None
+        self.posture_task.set_target(targets.posture if held else self.robot.reference)
+        self.posture_task.cost = o.held_posture_cost if held else o.posture_cost
         tasks: list[Any] = [self.com_task, self.trunk_task, self.posture_task]
         tasks += [self._frame_task(name, target, configuration) for name, target in targets.frames.items()]
+        if near_flight and np.isfinite(dt):
+            self.momentum_task.set_interval(q_prev, dt)
+            tasks.append(self.momentum_task)
+        if flight is not None:
+            self.flight_task.set_row(flight)
+            tasks.append(self.flight_task)
         iterations = 0
         while iterations < limit:
-            if iterations > 0 and self._converged(configuration, targets):
+            if iterations > 0 and self._converged(configuration, targets, flight):
                 break
             step = solve_ik(
                 configuration, tasks, 1.0, solver=o.solver, damping=o.damping, limits=self.limits, safety_break=False
