@@ -22,6 +22,7 @@ TALOS = ("walk-talos", "walk-hand-talos", "stairs-talos", "step-up-talos")
 EXECUTABLE = [  # the fitted built-ins' plans the robot executes (docs/robot.md)
     *((name, method) for name in ("walk-romeo", *TALOS) for method in ("aqp", "fppsca")),
     ("walk-hand-romeo", "fppsca"),
+    ("jump-romeo", "aqp"),
 ]
 
 

@@ -28,9 +28,9 @@ from ..trajectory import Trajectory
 from .dynamics import Dynamics, base_tolerance, dynamics
 from .flight import ballistic_com, carried, flight_samples, near_flight
 from .ik import IkOptions, WholeBodyIk
-from .momentum import FlightRow
 from .interpolation import describe
 from .models import RobotModel, check_mass
+from .momentum import FlightRow
 from .motion import ContactMotion, MotionOptions, phase_rotation
 
 FORMAT = "baloco-whole-body/1"

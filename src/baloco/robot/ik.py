@@ -13,8 +13,8 @@ from pink import Configuration, solve_ik
 from pink.limits import ConfigurationLimit, Limit
 from pink.tasks import ComTask, FrameTask, PostureTask
 
-from .momentum import AngularMomentumTask, FlightRow, FlightRowTask
 from .models import RobotModel
+from .momentum import AngularMomentumTask, FlightRow, FlightRowTask
 
 FIRST_SAMPLE_ITERATIONS = 200  # the first sample starts from the reference posture, maybe far from the plan
 BUDGET_MARGIN = 1e-4  # fraction of the velocity budget kept free, so QP round-off never exceeds a limit
@@ -64,7 +64,7 @@ class IkOptions:
     held_posture_cost: float = 3.0  # a posture held from the previous sample (in flight and at its touchdown)
     momentum_cost: float = 0.03  # [1/(N m s)] near a flight: the centroidal angular momentum of each interval
     momentum_window: float = 0.5  # [s] how near a flight sample
-    flight_cost: float = 10.0  # a flight row's base wrench, per tolerance unit: over the CoM (0.25 mm there at 0.05 s)
+    flight_cost: float = 10.0  # a flight row's base wrench, per tolerance unit (one is 0.25 mm of CoM at 0.05 s)
     max_iterations: int = 10
     com_tolerance: float = 2e-3  # [m] stop when the CoM and every contact are this close
     contact_tolerance: float = 1e-3  # [m]
@@ -170,8 +170,8 @@ class WholeBodyIk:
         """The configuration at one sample, from the previous sample's ``q_prev`` with ``dt`` [s] between them
         (``dt = inf`` lifts the velocity limits and allows more iterations, for the first sample); returns it and
         the iterations used. After a flight row, ``flight`` is that row, whose base wrench the sample keeps
-        (:class:`baloco.robot.flight.FlightRowTask`); ``near_flight`` damps the interval's centroidal angular
-        momentum (:class:`baloco.robot.flight.AngularMomentumTask`), which a flight row must keep."""
+        (:class:`baloco.robot.momentum.FlightRowTask`); ``near_flight`` damps the interval's centroidal angular
+        momentum (:class:`baloco.robot.momentum.AngularMomentumTask`), which a flight row must keep."""
         o = self.options
         limit = o.max_iterations if np.isfinite(dt) else FIRST_SAMPLE_ITERATIONS
         configuration = Configuration(self.robot.model, self.data, q_prev.copy(), copy_data=False)
