@@ -180,7 +180,7 @@ def test_checker_reports_the_times_a_plan_leaves_the_limits(romeo: Any, limits_c
     plan = solve(scenario, method="aqp", limits=limits)
     assert check_limits(scenario, plan, limits).feasible
     com = plan.com.copy()
-    com[5, 2] += 0.5
+    com[round(0.5 / scenario.dt), 2] += 0.5
     report = check_limits(scenario, plan.with_(com=com), limits)
     assert report.violating_times == pytest.approx([0.5])
 
