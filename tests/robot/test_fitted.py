@@ -23,6 +23,7 @@ EXECUTABLE = [  # the fitted built-ins' plans the robot executes (docs/robot.md)
     *((name, method) for name in ("walk-romeo", *TALOS) for method in ("aqp", "fppsca")),
     ("walk-hand-romeo", "fppsca"),
     ("jump-romeo", "aqp"),
+    ("jump-romeo", "fppsca"),
 ]
 
 

@@ -112,7 +112,6 @@ def plan_and_execute(
 
 
 BINDING = {  # the joint of the largest torque ratio where a fitted built-in is done but not executable (robot.md)
-    ("jump-romeo", "fppsca"): "LShoulderYaw",
     ("stairs-romeo", "aqp"): "RWristYaw",
     ("stairs-romeo", "fppsca"): "RKneePitch",
 }
@@ -132,19 +131,6 @@ def test_fitted_scenarios_romeo_cannot_execute_name_the_binding_joint(tmp_path: 
     assert file["failing_times"] == pytest.approx(expected)
     torque = next(r for r in file["reasons"] if r.startswith("joint torque over its limit"))
     assert f"worst {BINDING[name, method]} " in torque and max(file["torque_ratio"]) > 1.0
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("method", ["fppsca"])
-def test_jump_romeo_is_tracked_upright_but_not_executable(tmp_path: Path, method: str) -> None:
-    """jump-romeo, planned by fppsca (aqp's plan is executable: test_fitted.py), is tracked upright: forward
-    kinematics of the written q confirms every kinematic criterion at every sample; only the dynamic verdict
-    fails it (its failing times are exactly those of its dynamic arrays)."""
-    status, plan, whole = plan_and_execute(tmp_path, "jump-romeo", method)
-    verdict = independent_verdict("jump-romeo", plan, whole)
-    assert verdict["executable"] is True and verdict["failing_times"] == []
-    assert status == EXIT_NOT_BALANCED
-    assert verdict["file"]["failing_times"] == pytest.approx(dynamic_failing_times(verdict["file"]))
 
 
 @pytest.mark.slow

@@ -31,10 +31,10 @@ def test_without_the_robot_extra_the_section_is_a_skip_note(tmp_path: Path, monk
 @pytest.mark.slow
 def test_the_section_executes_every_plan_and_draws_the_fitted_ones(tmp_path: Path) -> None:
     """With the extra, the section has one row per plan (paper's scenarios without and with the limits, fitted
-    ones with them, both methods), one side view per Romeo-fitted scenario; walk-romeo, walk-hand-romeo (fppsca),
-    jump-romeo (aqp) and the Talos built-ins are executable and tracked within the kinematic tolerances, the other
-    Romeo-fitted plans are not executable (jump-romeo's fppsca plan: a torque ratio over 1 and a torque reason),
-    nor is the paper's walk."""
+    ones with them, both methods), one side view per Romeo-fitted scenario; walk-romeo, jump-romeo, walk-hand-romeo
+    (fppsca) and the Talos built-ins are executable and tracked within the kinematic tolerances, the other
+    Romeo-fitted plans are not executable (stairs-romeo: a torque ratio over 1 and a torque reason), nor is the
+    paper's walk."""
     pytest.importorskip("pinocchio")
     pytest.importorskip("pink")
     results = Results()
@@ -42,15 +42,16 @@ def test_the_section_executes_every_plan_and_draws_the_fitted_ones(tmp_path: Pat
     rows = results.numbers["whole_body"]
     assert len(rows) == 4 * 2 * 2 + 8 * 2
     fitted = [r for r in rows if r["scenario"].endswith(("-romeo", "-talos"))]
-    executable = {("walk-romeo", "aqp"), ("walk-romeo", "fppsca"), ("walk-hand-romeo", "fppsca"), ("jump-romeo", "aqp")}
+    executable = {(name, method) for name in ("walk-romeo", "jump-romeo") for method in ("aqp", "fppsca")}
+    executable.add(("walk-hand-romeo", "fppsca"))
     passing = [r for r in fitted if (r["scenario"], r["method"]) in executable or r["scenario"].endswith("-talos")]
-    assert len(passing) == 12 and all(r["executable"] and r["max_torque_ratio"] <= 1.0 for r in passing)
+    assert len(passing) == 13 and all(r["executable"] and r["max_torque_ratio"] <= 1.0 for r in passing)
     assert all(r["max_com_error"] <= 0.010 and r["max_trunk_tilt"] <= math.radians(15.0) for r in passing)
     failing = [r for r in fitted if r not in passing]
-    assert len(failing) == 4 and not any(r["executable"] for r in failing)
-    jump = [r for r in failing if r["scenario"] == "jump-romeo"]
-    assert len(jump) == 1 and all(r["max_torque_ratio"] > 1.0 for r in jump)
-    assert all(any(x.startswith("joint torque over its limit") for x in r["reasons"]) for r in jump)
+    assert len(failing) == 3 and not any(r["executable"] for r in failing)
+    stairs = [r for r in failing if r["scenario"] == "stairs-romeo"]
+    assert len(stairs) == 2 and all(r["max_torque_ratio"] > 1.0 for r in stairs)
+    assert all(any(x.startswith("joint torque over its limit") for x in r["reasons"]) for r in stairs)
     assert not any(r["executable"] for r in rows if r["scenario"] == "walk")
     assert sorted(p.name for p in tmp_path.glob("*-side.png")) == sorted(
         f"{name}-side.png" for name in ("walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo")

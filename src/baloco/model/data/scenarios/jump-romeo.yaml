@@ -7,9 +7,11 @@ description: >
   CoM for 0.25 m/s at take-off and landing (0.49 m/s at 0.1 s); each sole is
   the 0.08 x 0.05 m rectangle under the ankle (as in walk-romeo); both legs
   share the push-off and the landing, which one of Romeo's knees (38.2 N m)
-  cannot take alone. fppsca tracks the CoM height with weight 100. aqp's plan
-  is executable by `baloco execute`: in flight the whole body moves as one
-  rigid body and keeps its momentum (docs/robot.md); fppsca's is not.
+  cannot take alone. fppsca tracks the CoM height with weight 100 and a jerk
+  weight of 1e-6: at the default 1e-4 the jerk of the flight sample dominates
+  its objective and it decelerates before the take-off, rising faster than the
+  legs follow. Executable by `baloco execute` with both methods: in flight the
+  whole body moves as one rigid body and keeps its momentum (docs/robot.md).
 robot:
   model: romeo
   mass: 40.52937
@@ -44,3 +46,4 @@ contacts:
       - {start: 2.05, position: [0.0, -0.1, 0.0]}
 weights:
   tracking: 100
+  jerk: 1e-6
