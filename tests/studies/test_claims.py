@@ -1,13 +1,15 @@
 """The figures the docs quote from runs are those of a committed ``baloco reproduce`` run (``docs/results.json``,
-``docs/results.md``), and that run is current.
+``docs/results.md``), and that run is current; the speed figures, those of a committed ``baloco bench`` run
+(``docs/bench.json``).
 
 A quoted figure is marked where it stands, right after the number (or after its unit):
 
 - ``16.9<!-- claim: numbers.grasp.survived.fppsca.grasp -->``: the figure equals the value at that path of
-  docs/results.json, rounded as quoted (as many decimals, or significant digits in ``e`` notation). A path is
-  dotted keys; ``[KEY]`` is a key holding dots or a list index, ``[field=value&other=value]`` the one list
-  item whose fields have those values, a final ``#`` the length. ``*1e3`` after the path scales the value
-  (m to mm, say), ``~20%`` accepts the figure within that relative tolerance (a time of the committed run);
+  docs/results.json (``bench:PATH``: of docs/bench.json), rounded as quoted (as many decimals, or significant
+  digits in ``e`` notation). A path is dotted keys; ``[KEY]`` is a key holding dots or a list index,
+  ``[field=value&other=value]`` the one list item whose fields have those values, a final ``#`` the length.
+  ``*1e3`` after the path scales the value (m to mm, say), ``~20%`` accepts the figure within that relative
+  tolerance (a time of the committed run);
 - ``<!-- claim-table: TITLE -->`` on the line before a markdown table: every row of the table is a row of
   docs/results.md's section TITLE;
 - ``<!-- input -->`` after a figure that is an input of the run (a push time, a bisection step), not a result.
@@ -40,6 +42,8 @@ ROOT = Path(__file__).resolve().parents[2]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 RESULTS_JSON = ROOT / "docs" / "results.json"
 RESULTS_MD = ROOT / "docs" / "results.md"
+BENCH_JSON = ROOT / "docs" / "bench.json"
+SOURCES = {"": RESULTS_JSON, "bench:": BENCH_JSON}  # a claim's path prefix: the committed run it quotes
 
 # (file, heading) of every section that quotes the committed run (the text up to the next heading; earlier runs'
 # figures, kept for comparison, stand under their own headings that say so): each figure of a run's shape in it
@@ -58,7 +62,9 @@ SCOPE = (
     ("docs/studies.md", "Optimality and completeness"),
 )
 
-CLAIM = re.compile(r"<!-- claim: (?P<path>.+?)(?: \*(?P<scale>[0-9.e+-]+))?(?: ~(?P<tolerance>[0-9.]+)%)? -->")
+CLAIM = re.compile(
+    r"<!-- claim: (?P<source>bench:)?(?P<path>.+?)(?: \*(?P<scale>[0-9.e+-]+))?(?: ~(?P<tolerance>[0-9.]+)%)? -->"
+)
 TABLE = re.compile(r"^<!-- claim-table: (?P<title>.+?) -->$")
 FIGURE = r"-?\d+(?:\.\d+)?(?:e[+-]?\d+)?"
 QUOTED = re.compile(rf"(?P<figure>{FIGURE})(?: ?(?:N s|ms|mm|s|%|m|N|x))?$")
@@ -76,11 +82,13 @@ class Quote:
     path: str
     scale: float
     tolerance: float | None
+    source: Path = RESULTS_JSON
 
 
 @cache
-def results() -> dict[str, Any]:
-    data: dict[str, Any] = json.loads(RESULTS_JSON.read_text(encoding="utf-8"))
+def committed(source: Path) -> dict[str, Any]:
+    """The committed run ``source`` (docs/results.json or docs/bench.json)."""
+    data: dict[str, Any] = json.loads(source.read_text(encoding="utf-8"))
     return data
 
 
@@ -148,7 +156,8 @@ def quotes() -> list[Quote]:
                 assert before is not None, f"{where}: no figure before {match.group(0)}"
                 scale = float(match["scale"]) if match["scale"] else 1.0
                 tolerance = float(match["tolerance"]) if match["tolerance"] else None
-                found.append(Quote(where, before["figure"], match["path"], scale, tolerance))
+                source = SOURCES[match["source"] or ""]
+                found.append(Quote(where, before["figure"], match["path"], scale, tolerance, source))
     return found
 
 
@@ -207,19 +216,20 @@ def results_md_section(title: str) -> set[str]:
 
 
 def test_every_marked_figure_is_the_committed_runs() -> None:
-    """Each figure marked ``claim`` in README and docs/ is the value its path names in docs/results.json,
-    rounded as quoted (or within its stated tolerance)."""
+    """Each figure marked ``claim`` in README and docs/ is the value its path names in its committed run
+    (docs/results.json, or docs/bench.json for ``bench:``), rounded as quoted (or within its stated tolerance)."""
     found = quotes()
     assert len(found) > 20
     wrong = []
     for quote in found:
+        name = quote.source.relative_to(ROOT)
         try:
-            value = resolve(results(), quote.path)
-        except (KeyError, IndexError, TypeError, ValueError) as exc:
-            wrong.append(f"{quote.where}: {quote.path} leads nowhere ({exc})")
+            value = resolve(committed(quote.source), quote.path)
+        except (KeyError, IndexError, TypeError, ValueError, FileNotFoundError) as exc:
+            wrong.append(f"{quote.where}: {name} {quote.path} leads nowhere ({exc})")
             continue
         if not agrees(quote, value):
-            wrong.append(f"{quote.where}: quotes {quote.figure}, docs/results.json has {value!r} at {quote.path}")
+            wrong.append(f"{quote.where}: quotes {quote.figure}, {name} has {value!r} at {quote.path}")
     assert not wrong, "\n".join(wrong)
 
 
@@ -273,6 +283,11 @@ def test_marker_reading_against_hand_made_cases() -> None:
     assert agrees(Quote("here", "1.23e-03", "p", 1.0, None), 0.0012345)
     assert agrees(Quote("here", "1.2", "p", 1e3, None), 0.0012) and not agrees(quote, True)
     assert agrees(Quote("here", "20", "p", 1.0, 20.0), 23.0) and not agrees(Quote("here", "20", "p", 1.0, 10.0), 23.0)
+    marker = CLAIM.search("1.5<!-- claim: bench:headline.rows[K=45].ms *1e3 ~20% -->")
+    assert marker is not None and SOURCES[marker["source"]] == BENCH_JSON
+    assert (marker["path"], marker["scale"], marker["tolerance"]) == ("headline.rows[K=45].ms", "1e3", "20")
+    plain = CLAIM.search("1.5<!-- claim: numbers.x -->")
+    assert plain is not None and plain["source"] is None and plain["path"] == "numbers.x"
 
 
 @given(st.lists(st.floats(min_value=0.0, max_value=1.0, allow_nan=False), min_size=1, max_size=200))
@@ -337,10 +352,10 @@ def test_the_committed_run_is_current(tmp_path: Path) -> None:
         stairs=None,
     )
     fresh = json.loads((path.parent / "results.json").read_text(encoding="utf-8"))
-    committed = results()
-    found = list(differences(fresh["runs"], committed["runs"], "runs"))
-    found += differences(fresh["numbers"], committed["numbers"], "numbers")
-    holds = {c["key"]: c["holds"] for c in committed["claims"]}
+    kept = committed(RESULTS_JSON)
+    found = list(differences(fresh["runs"], kept["runs"], "runs"))
+    found += differences(fresh["numbers"], kept["numbers"], "numbers")
+    holds = {c["key"]: c["holds"] for c in kept["claims"]}
     found += [
         f"claim {c['key']}: holds {c['holds']}, docs/results.json {holds.get(c['key'])}"
         for c in fresh["claims"]
