@@ -1,11 +1,12 @@
 """Rewrite the figures and tables that README and docs/ quote from the committed run after a fresh one.
 
 Run after copying a fresh ``baloco reproduce`` run's results.json and results.md into docs/ (docs/studies.md,
-"The main job"): every figure marked ``<!-- claim: PATH -->`` is rewritten from docs/results.json, rounded as it
-was quoted, and every row of a table marked ``<!-- claim-table: TITLE -->`` that docs/results.md no longer has is
-replaced by the row of that section sharing the most leading cells with it. Prose around the figures is not
-touched: read the diff (``git diff docs README.md``) before committing, and let tests/studies/test_claims.py
-name what is left. Run: python benchmarks/refresh_claims.py
+"The main job"), or a fresh ``baloco bench`` run's bench.json: every figure marked ``<!-- claim: PATH -->`` is
+rewritten from docs/results.json (``bench:PATH``: from docs/bench.json), rounded as it was quoted, and every row
+of a table marked ``<!-- claim-table: TITLE -->`` that docs/results.md no longer has is replaced by the row of
+that section sharing the most leading cells with it. Prose around the figures is not touched: read the diff
+(``git diff docs README.md``) before committing, and let tests/studies/test_claims.py name what is left.
+Run: python benchmarks/refresh_claims.py
 """
 
 from __future__ import annotations
@@ -21,18 +22,19 @@ from test_claims import (  # noqa: E402  (the claims test's own reading of marke
     DOCS,
     QUOTED,
     RESULTS_MD,
+    SOURCES,
     TABLE,
+    committed,
     normalised,
     prose,
     resolve,
-    results,
     rounded_as,
     section,
 )
 
 
 def refreshed_line(line: str) -> str:
-    """``line`` with the figure before each claim marker rewritten from docs/results.json."""
+    """``line`` with the figure before each claim marker rewritten from its committed run."""
     pieces, start = [], 0
     masked = prose(line)
     for match in CLAIM.finditer(masked):
@@ -40,8 +42,8 @@ def refreshed_line(line: str) -> str:
         if before is None:
             continue
         try:
-            value = resolve(results(), match["path"])
-        except (KeyError, IndexError, TypeError, ValueError):
+            value = resolve(committed(SOURCES[match["source"] or ""]), match["path"])
+        except (KeyError, IndexError, TypeError, ValueError, FileNotFoundError):
             continue
         if isinstance(value, bool) or not isinstance(value, int | float):
             continue
