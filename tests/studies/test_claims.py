@@ -60,6 +60,7 @@ SCOPE = (
     ("docs/scenarios.md", "stairs-grasp: what the grasp buys"),
     ("docs/studies.md", "Built-in example: step-up height of `stairs`"),
     ("docs/studies.md", "Optimality and completeness"),
+    ("docs/diagnose.md", "Measured: which scenarios become done with free timing"),
 )
 
 CLAIM = re.compile(
