@@ -222,6 +222,61 @@ def romeo_unseen_walk() -> dict[str, Any]:
     }
 
 
+FITTED_ROBOTS = {  # what a fitted walk takes from its robot: URDF mass [kg], ankles' y [m], sole, contact frames
+    "romeo": {
+        "mass": 40.52937,
+        "y": 0.1,
+        "sole": [0.08, 0.05],
+        "contact_frames": {
+            "left_foot": {"frame": "l_sole", "offset": [0.0, 0.0, 0.0]},
+            "right_foot": {"frame": "r_sole", "offset": [0.0, 0.0, 0.0]},
+        },
+    },
+    "talos": {"mass": 90.272192, "y": 0.085, "sole": [0.2, 0.12]},
+}
+
+
+def fitted_walk(robot: str, half_step: float, single: float, double: float, height: float) -> dict[str, Any]:
+    """A three-step walk fitted to ``robot`` (``romeo`` or ``talos``, as its built-in walk: its mass, ankles and
+    soles), not among baloco's files: the left foot ``half_step`` [m] ahead, the right one twice that, the left
+    one joining it; each step ``single`` [s] of single support, ``double`` [s] of double support between them,
+    the CoM at ``height`` [m] (times rounded to the 0.1 s grid)."""
+    spec = FITTED_ROBOTS[robot]
+    y, step = float(spec["y"]), round(half_step, 3)
+    ticks = [0.8 if robot == "romeo" else 0.6]
+    for gap in (single, double, single, double, single, ticks[0]):
+        ticks.append(round(ticks[-1] + gap, 1))
+    lift_left, down_left, lift_right, down_right, lift_last, down_last, end = ticks
+
+    def sole(name: str, phases: list[dict[str, Any]]) -> dict[str, Any]:
+        return {"name": name, "shape": {"rectangle": spec["sole"]}, "friction": 0.8, "phases": phases}
+
+    start, goal = [0.0, 0.0, height], [2 * step, 0.0, height]
+    robot_key: dict[str, Any] = {"model": robot, "mass": spec["mass"]}
+    if "contact_frames" in spec:
+        robot_key["contact_frames"] = spec["contact_frames"]
+    return {
+        "name": f"fitted-walk-{robot}",
+        "robot": robot_key,
+        "timing": {"dt": 0.1, "duration": end},
+        "com": {"initial_position": start, "final_position": goal, "max_acceleration": 5.0},
+        "reference": {"waypoints": [{"t": 0.0, "position": start}, {"t": end, "position": goal}]},
+        "contacts": [
+            sole(
+                "left_foot",
+                [
+                    phase_data(0.0, (0.0, y, 0.0), lift_left),
+                    phase_data(down_left, (step, y, 0.0), lift_last),
+                    phase_data(down_last, (2 * step, y, 0.0)),
+                ],
+            ),
+            sole(
+                "right_foot", [phase_data(0.0, (0.0, -y, 0.0), lift_right), phase_data(down_right, (2 * step, -y, 0.0))]
+            ),
+        ],
+    }
+
+
 def romeo_standing(robot: Any, duration: float) -> Scenario:
     """A scenario with the robot's feet where its reference posture puts them and its CoM still above them
     (``robot``: a loaded :class:`baloco.robot.RobotModel`; needs pinocchio)."""

@@ -186,3 +186,94 @@ def check(whole_body: Path, trajectory: Path, scenario: Path) -> Check:
         residual_forces.append(float(np.abs(base[:3] - base_map[:3] @ x).max()))
         times.append(float(t[i]))
     return Check(np.array(times), np.array(ratios), joints, np.array(torques), np.array(residual_forces), tolerance)
+
+
+def _hermite_slopes(s: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Derivatives of the six quintic Hermite basis functions at ``s`` (rows: p0, v0, a0, a1, v1, p1)."""
+    return np.array(
+        [
+            -30 * s**2 + 60 * s**3 - 30 * s**4,
+            1 - 18 * s**2 + 32 * s**3 - 15 * s**4,
+            (2 * s - 9 * s**2 + 12 * s**3 - 5 * s**4) / 2,
+            (3 * s**2 - 8 * s**3 + 5 * s**4) / 2,
+            -12 * s**2 + 28 * s**3 - 15 * s**4,
+            30 * s**2 - 60 * s**3 + 30 * s**4,
+        ]
+    )
+
+
+def kinematic_failures(whole_body: Path, trajectory: Path, scenario: Path) -> list[str]:
+    """The whole-body contract's kinematic criteria the motion fails, from ``q`` alone: the CoM within 10 mm of the
+    plan's; each active contact's centre within 5 mm of its phase's position and, for a rectangle on a flat phase,
+    its normal and yaw within 3 degrees; every joint within its URDF limits; the joint speeds between samples
+    (``difference(q[i], q[i+1]) / dt``) and on the quintic Hermite spline the file's ``interpolation`` states
+    (velocity and acceleration at each sample the finite differences, at t_K the last interval's velocity and
+    zero acceleration; 41 points per interval) within the URDF's velocity limits; the root's z axis within the
+    file's trunk tilt of vertical. Each failure is named once, with its first sample time."""
+    body = json.loads(whole_body.read_text())
+    plan = json.loads(trajectory.read_text())
+    contacts = _contacts(scenario)
+    model = pin.buildModelFromUrdf(str(_urdf(body["urdf"])), pin.JointModelFreeFlyer())
+    data = model.createData()
+    q = np.array(body["q"], dtype=float)
+    t = np.array(body["t"], dtype=float)
+    dt = float(t[1] - t[0])
+    tilt = float(body.get("tolerances", {}).get("trunk_tilt", np.radians(15.0)))
+    angle = np.radians(3.0)
+    found: dict[str, float] = {}
+
+    def fail(name: str, when: float) -> None:
+        found.setdefault(name, when)
+
+    for i, when in enumerate(t):
+        com = pin.centerOfMass(model, data, q[i])
+        pin.framesForwardKinematics(model, data, q[i])
+        if np.linalg.norm(com - np.array(plan["com"][i])) > 0.010:
+            fail("CoM off the plan", when)
+        for name, contact in contacts.items():
+            active = [
+                p for p in contact["phases"] if p["start"] - 1e-9 <= when and ("end" not in p or when < p["end"] - 1e-9)
+            ]
+            if not active:
+                continue
+            frame = body["contact_frames"][name]
+            placement = data.oMf[model.getFrameId(frame["frame"])]
+            if np.linalg.norm(placement.act(np.array(frame["offset"], dtype=float)) - active[0]["position"]) > 0.005:
+                fail(f"{name} off its placement", when)
+            normal = np.array(active[0].get("normal", contact.get("normal", [0.0, 0.0, 1.0])), dtype=float)
+            if "rectangle" in contact["shape"] and abs(normal[2]) > 1.0 - 1e-9:
+                z_axis, x_axis = placement.rotation[:, 2], placement.rotation[:, 0]
+                yaw = float(active[0].get("yaw", 0.0))
+                if np.arccos(min(1.0, float(z_axis[2]))) > angle:
+                    fail(f"{name} normal off", when)
+                if abs(np.arctan2(x_axis[1], x_axis[0]) - yaw) > angle:
+                    fail(f"{name} yaw off", when)
+        if np.any(q[i, 7:] < model.lowerPositionLimit[7:]) or np.any(q[i, 7:] > model.upperPositionLimit[7:]):
+            fail("joint past a position limit", when)
+        rotation = pin.Quaternion(q[i, 6], q[i, 3], q[i, 4], q[i, 5]).normalized().toRotationMatrix()
+        if np.arccos(min(1.0, rotation[2, 2])) > tilt:
+            fail("trunk tilted", when)
+    limit = np.asarray(model.velocityLimit[6:], dtype=float)
+    steps = np.array([np.asarray(pin.difference(model, q[i], q[i + 1]))[6:] for i in range(len(q) - 1)])
+    for i in np.flatnonzero(np.max(np.abs(steps) / dt / limit, axis=1) > 1.0)[:1]:
+        fail("joint speed over its limit", float(t[i + 1]))
+    after = steps / dt
+    before = np.vstack([np.zeros((1, after.shape[1])), after[:-1]])  # the plans start at rest
+    velocity = np.vstack([(before + after) / 2.0, after[-1:]])
+    acceleration = np.vstack([(after - before) / dt, np.zeros((1, after.shape[1]))])
+    basis = _hermite_slopes(np.linspace(0.0, 1.0, 41))  # (6, 41)
+    for i in range(len(steps)):
+        ends = np.array(
+            [
+                np.zeros_like(steps[i]),
+                velocity[i] * dt,
+                acceleration[i] * dt * dt,
+                acceleration[i + 1] * dt * dt,
+                velocity[i + 1] * dt,
+                steps[i],
+            ]
+        )
+        if np.max(np.abs(basis.T @ ends) / dt / limit) > 1.0:
+            fail("joint speed over its limit between samples", float(t[i + 1]))
+            break
+    return [f"{name} (first at t = {when:.2f} s)" for name, when in found.items()]
