@@ -5,6 +5,8 @@ confirmed by an inverse-dynamics check written from the file contracts alone (in
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -12,7 +14,7 @@ import pytest
 pytest.importorskip("pinocchio")
 pytest.importorskip("yaml")
 
-from independent_dynamics import check
+from independent_dynamics import Check, check
 
 from baloco.cli import main
 from baloco.cli.common import EXIT_OK
@@ -32,48 +34,71 @@ def scenario_file(tmp_path: Path, name: str) -> Path:
     return path
 
 
-def plan_and_execute(tmp_path: Path, name: str, method: str) -> tuple[int, int, Path, Path]:
-    plan = tmp_path / f"{name}-{method}.json"
-    solved = main(["solve", name, "--method", method, "--quiet", "--out", str(plan)])
-    out = tmp_path / f"{name}-{method}"
-    executed = main(["execute", name, str(plan), "--out", str(out)])
-    return solved, executed, plan, out / "whole_body.json"
+@dataclass(frozen=True)
+class Run:
+    """One fitted built-in planned and executed, and what the independent check found."""
+
+    solved: int
+    executed: int
+    plan: Path
+    whole: Path
+    found: Check
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str, str], Run]:
+    """Plan, execute and check a built-in with a method, once per module."""
+    done: dict[tuple[str, str], Run] = {}
+
+    def go(name: str, method: str) -> Run:
+        if (name, method) not in done:
+            tmp_path = tmp_path_factory.mktemp(f"{name}-{method}")
+            plan = tmp_path / f"{name}-{method}.json"
+            solved = main(["solve", name, "--method", method, "--quiet", "--out", str(plan)])
+            out = tmp_path / f"{name}-{method}"
+            executed = main(["execute", name, str(plan), "--out", str(out)])
+            whole = out / "whole_body.json"
+            done[name, method] = Run(solved, executed, plan, whole, check(whole, plan, scenario_file(tmp_path, name)))
+        return done[name, method]
+
+    return go
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize(("name", "method"), EXECUTABLE)
 def test_fitted_built_in_is_done_executable_and_the_independent_check_agrees(
-    tmp_path: Path, name: str, method: str
+    run: Callable[[str, str], Run], name: str, method: str
 ) -> None:
     """The built-in solves done (exit 0) and executes (exit 0, the file says executable); the independent check,
     redistributing the plan's own forces over the contacts' corners in friction pyramids, finds every joint
     torque within its URDF effort limit (ratio <= 1.0) at every row."""
-    solved, executed, plan, whole = plan_and_execute(tmp_path, name, method)
-    assert solved == EXIT_OK and executed == EXIT_OK
-    assert json.loads(whole.read_text())["executable"] is True
-    found = check(whole, plan, scenario_file(tmp_path, name))
-    assert len(found.torque_ratio) >= len(json.loads(plan.read_text())["t"]) - 2
+    done = run(name, method)
+    assert done.solved == EXIT_OK and done.executed == EXIT_OK
+    assert json.loads(done.whole.read_text())["executable"] is True
+    found = done.found
+    assert len(found.torque_ratio) >= len(json.loads(done.plan.read_text())["t"]) - 2
     assert max(found.torque_ratio) <= 1.0, (max(found.torque_ratio), found.joint)
 
 
-RESIDUAL_FREE = [("walk-talos", "aqp"), ("walk-talos", "fppsca"), ("walk-romeo", "fppsca")]  # docs/robot.md
+RESIDUAL_OVER = {  # the rows where the plan's own forces leave more than the tolerance (docs/robot.md)
+    ("walk-romeo", "aqp"): "4.0 N m of 2.0 at the touchdown row t = 4.6 s",
+    ("stairs-talos", "aqp"): "6.5 N m of 4.4 at t = 3.2 s (touchdown and the hand's release)",
+    ("step-up-talos", "aqp"): "6.5 N m of 4.4 at t = 3.3 s (after the rear foot's lift-off)",
+}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "method"), RESIDUAL_FREE)
-def test_plan_forces_leave_no_base_torque_residual(tmp_path: Path, name: str, method: str) -> None:
+@pytest.mark.parametrize(
+    ("name", "method"),
+    [
+        pytest.param(*case, marks=pytest.mark.xfail(strict=True, reason=RESIDUAL_OVER[case]))
+        if case in RESIDUAL_OVER
+        else case
+        for case in EXECUTABLE
+    ],
+)
+def test_plan_forces_leave_no_base_torque_residual(run: Callable[[str, str], Run], name: str, method: str) -> None:
     """With the plan's own contact forces (the per-contact resultants fixed, only their spread over the corners
     free), the least base torque residual is within the whole-body file's tolerance at every row."""
-    _, _, plan, whole = plan_and_execute(tmp_path, name, method)
-    found = check(whole, plan, scenario_file(tmp_path, name))
-    assert max(found.base_torque) <= found.torque_tolerance
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the plan's own forces leave 4.0 N m at one touchdown row (docs/robot.md)")
-def test_walk_romeo_aqp_plan_forces_leave_no_base_torque_residual(tmp_path: Path) -> None:
-    """The same for walk-romeo planned by aqp. Known to fail (docs/robot.md): at one touchdown row the plan's
-    forces leave the whole body's angular momentum no room within the soles."""
-    _, _, plan, whole = plan_and_execute(tmp_path, "walk-romeo", "aqp")
-    found = check(whole, plan, scenario_file(tmp_path, "walk-romeo"))
-    assert max(found.base_torque) <= found.torque_tolerance
+    found = run(name, method).found
+    assert max(found.base_torque) <= found.torque_tolerance, (max(found.base_torque), found.torque_tolerance)
