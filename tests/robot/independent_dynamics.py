@@ -246,7 +246,7 @@ def kinematic_failures(whole_body: Path, trajectory: Path, scenario: Path) -> li
                 yaw = float(active[0].get("yaw", 0.0))
                 if np.arccos(min(1.0, float(z_axis[2]))) > angle:
                     fail(f"{name} normal off", when)
-                if abs(np.arctan2(x_axis[1], x_axis[0]) - yaw) > angle:
+                if abs(np.angle(np.exp(1j * (np.arctan2(x_axis[1], x_axis[0]) - yaw)))) > angle:
                     fail(f"{name} yaw off", when)
         if np.any(q[i, 7:] < model.lowerPositionLimit[7:]) or np.any(q[i, 7:] > model.upperPositionLimit[7:]):
             fail("joint past a position limit", when)
