@@ -80,23 +80,8 @@ def test_fitted_built_in_is_done_executable_and_the_independent_check_agrees(
     assert max(found.torque_ratio) <= 1.0, (max(found.torque_ratio), found.joint)
 
 
-RESIDUAL_OVER = {  # the rows where the plan's own forces leave more than the tolerance (docs/robot.md)
-    ("walk-romeo", "aqp"): "4.0 N m of 2.0 at the touchdown row t = 4.6 s",
-    ("stairs-talos", "aqp"): "6.5 N m of 4.4 at t = 3.2 s (touchdown and the hand's release)",
-    ("step-up-talos", "aqp"): "6.5 N m of 4.4 at t = 3.3 s (after the rear foot's lift-off)",
-}
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    ("name", "method"),
-    [
-        pytest.param(*case, marks=pytest.mark.xfail(strict=True, reason=RESIDUAL_OVER[case]))
-        if case in RESIDUAL_OVER
-        else case
-        for case in EXECUTABLE
-    ],
-)
+@pytest.mark.parametrize(("name", "method"), EXECUTABLE)
 def test_plan_forces_leave_no_base_torque_residual(run: Callable[[str, str], Run], name: str, method: str) -> None:
     """With the plan's own contact forces (the per-contact resultants fixed, only their spread over the corners
     free), the least base torque residual is within the whole-body file's tolerance at every row."""

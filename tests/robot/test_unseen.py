@@ -51,7 +51,6 @@ def walks() -> list[tuple[str, tuple[float, float, float, float]]]:
 CASES = walks()
 IDS = [f"{k}-{robot}-{'-'.join(str(v) for v in values)}" for k, (robot, values) in enumerate(CASES)]
 EXECUTABLE = [1, 3, 6, 7, 9]  # the cases execute finds executable (measured; docs/robot.md)
-RESIDUAL_OVER = {6: "the plan's own forces leave 2.9 N m of 2.0 at a touchdown row (docs/robot.md)"}
 
 
 @dataclass(frozen=True)
@@ -109,14 +108,7 @@ def test_execute_verdict_agrees_with_the_independent_check(outcome: Callable[[in
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "k",
-    [
-        pytest.param(k, marks=pytest.mark.xfail(strict=True, reason=RESIDUAL_OVER[k])) if k in RESIDUAL_OVER else k
-        for k in EXECUTABLE
-    ],
-    ids=[IDS[k] for k in EXECUTABLE],
-)
+@pytest.mark.parametrize("k", EXECUTABLE, ids=[IDS[k] for k in EXECUTABLE])
 def test_executable_walks_plan_forces_leave_no_base_torque_residual(outcome: Callable[[int], Outcome], k: int) -> None:
     """Each walk execute finds executable is also executable with the plan's own contact forces: the least base
     torque residual (the resultants fixed, only their spread over the corners free) is within the tolerance."""

@@ -57,7 +57,7 @@ class IkOptions:
     moving_cost: float = 3.0  # a moving point (a hand's approach)
     swing_cost: float = 10.0  # a moving rectangle (a swing foot): at 3 it lags 15-25 mm and jumps at touchdown
     trunk_cost: float = 3.0
-    posture_cost: float = 0.3
+    posture_cost: float = 0.3  # on every joint but those of a placed rectangle's own limb (a foot's leg)
     max_iterations: int = 10
     com_tolerance: float = 2e-3  # [m] stop when the CoM and every contact are this close
     contact_tolerance: float = 1e-3  # [m]
@@ -95,6 +95,24 @@ class SampleVelocityLimit(Limit):  # type: ignore[misc]  # pink is untyped
         return self.G, h
 
 
+def limbs(robot: RobotModel) -> dict[str, NDArray[np.int_]]:
+    """Per contact frame, the actuated velocity coordinates (from 0, the root's excluded) of its own limb when its
+    placement fixes them: the joints between the root and the frame that carry no other contact frame (a foot's
+    leg; the trunk, which carries both hands, belongs to neither), at most six (a 7-joint arm keeps one free)."""
+    model = robot.model
+    chains = {
+        name: {int(j) for j in model.supports[model.frames[frame.frame_id].parentJoint] if j > 1}
+        for name, frame in robot.contact_frames.items()
+    }
+    out = {}
+    for name, chain in chains.items():
+        shared = set().union(*(other for key, other in chains.items() if key != name))
+        own = sorted(chain - shared)
+        columns = [model.joints[j].idx_v + k - 6 for j in own for k in range(model.joints[j].nv)]
+        out[name] = np.array(columns if len(columns) <= 6 else [], dtype=int)
+    return out
+
+
 def rotation_z(angle: float) -> NDArray[np.float64]:
     """Rotation by ``angle`` [rad] about the world z axis."""
     c, s = np.cos(angle), np.sin(angle)
@@ -112,6 +130,7 @@ class WholeBodyIk:
         self.trunk_task = FrameTask(robot.base_frame, position_cost=0.0, orientation_cost=o.trunk_cost)
         self.posture_task = PostureTask(cost=o.posture_cost)
         self.posture_task.set_target(robot.reference)
+        self.limbs = limbs(robot)
         self.frame_tasks = {
             name: FrameTask(frame.frame, position_cost=o.contact_cost, orientation_cost=o.contact_cost)
             for name, frame in robot.contact_frames.items()
@@ -157,6 +176,11 @@ class WholeBodyIk:
         self.velocity.start(q_prev, dt)
         self.com_task.set_target(targets.com)
         self.trunk_task.set_target(pin.SE3(rotation_z(targets.heading), np.zeros(3)))
+        posture = np.full(self.robot.model.nv - 6, o.posture_cost)
+        for name, target in targets.frames.items():
+            if target.rotation is not None:  # a placed rectangle: its pose fixes its limb, the posture would drag it
+                posture[self.limbs[name]] = 0.0
+        self.posture_task.cost = posture
         tasks: list[Any] = [self.com_task, self.trunk_task, self.posture_task]
         tasks += [self._frame_task(name, target, configuration) for name, target in targets.frames.items()]
         iterations = 0

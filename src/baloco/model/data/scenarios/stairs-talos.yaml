@@ -2,8 +2,9 @@ name: stairs-talos
 description: >
   Talos up two stairs of 0.10 m (stair 1 from x = 0.15 to 0.45 m, stair 2 from
   0.45 to 0.9 m), one foot per stair, the right hand on the side of a rail
-  (radius 0.02 m, axis at y = -0.45 m, 0.9 m high) during the right foot's
-  swing, pressing at most 20 N. The reference rises 0.02 m in the double support with the feet on
+  (radius 0.02 m, axis at y = -0.45 m, 0.9 m high) from the right foot's
+  lift-off until 0.2 s after its touchdown (a release in the touchdown's
+  sample swings the arms), pressing at most 20 N. The reference rises 0.02 m in the double support with the feet on
   different levels (where the rear leg limits it) and by the stair while the
   rear foot swings up; the last step takes 1.2 s. Executable by `baloco
   execute` with both methods; the paper's 0.15 m stairs are not (aqp's plan,
@@ -55,4 +56,4 @@ contacts:
     normal: [0.0, 1.0, 0.0]
     friction: 0.8
     phases:
-      - {start: 2.3, end: 3.2, position: [0.45, -0.43, 0.9]}
+      - {start: 2.3, end: 3.4, position: [0.45, -0.43, 0.9]}
