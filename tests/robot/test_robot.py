@@ -188,3 +188,24 @@ def test_checker_reports_the_times_a_plan_leaves_the_limits(romeo: Any, limits_c
 def test_motion_options_default_clearance_is_five_centimetres() -> None:
     """The swing clearance defaults to 5 cm, as issue 10 asks."""
     assert MotionOptions().clearance == 0.05
+
+
+LEGS = {  # each robot's left leg, root to sole, from its URDF
+    "romeo": ["LHipYaw", "LHipRoll", "LHipPitch", "LKneePitch", "LAnklePitch", "LAnkleRoll"],
+    "talos": [f"leg_left_{k}_joint" for k in range(1, 7)],
+}
+
+
+@pytest.mark.parametrize("name", sorted(LEGS))
+def test_a_foot_s_limb_is_its_leg_and_a_seven_joint_arm_has_none(name: str) -> None:
+    """The IK leaves out of its posture task the limb a placed rectangle's pose fixes: for each foot, its leg's
+    six joints (the URDF's, root to sole); a hand's arm has seven, so none."""
+    from baloco.robot.ik import limbs
+
+    robot = load_robot(name)
+    names = [robot.model.names[j] for j in range(2, robot.model.njoints)]
+    found = limbs(robot)
+    assert [names[k] for k in found["left_foot"]] == LEGS[name]
+    right = [n.replace("L", "R", 1) if name == "romeo" else n.replace("left", "right") for n in LEGS[name]]
+    assert [names[k] for k in found["right_foot"]] == right
+    assert len(found["left_hand"]) == len(found["right_hand"]) == 0
