@@ -60,7 +60,7 @@ class IkOptions:
     moving_cost: float = 3.0  # a moving point (a hand's approach)
     swing_cost: float = 10.0  # a moving rectangle (a swing foot): at 3 it lags 15-25 mm and jumps at touchdown
     trunk_cost: float = 3.0
-    posture_cost: float = 0.3
+    posture_cost: float = 0.3  # on every joint but those of a placed rectangle's own limb (a foot's leg)
     held_posture_cost: float = 3.0  # a posture held from the previous sample (in flight and at its touchdown)
     momentum_cost: float = 0.03  # [1/(N m s)] near a flight: the centroidal angular momentum of each interval
     momentum_window: float = 0.5  # [s] how near a flight sample
@@ -103,6 +103,24 @@ class SampleVelocityLimit(Limit):  # type: ignore[misc]  # pink is untyped
         return self.G, h
 
 
+def limbs(robot: RobotModel) -> dict[str, NDArray[np.int_]]:
+    """Per contact frame, the actuated velocity coordinates (from 0, the root's excluded) of its own limb when its
+    placement fixes them: the joints between the root and the frame that carry no other contact frame (a foot's
+    leg; the trunk, which carries both hands, belongs to neither), at most six (a 7-joint arm keeps one free)."""
+    model = robot.model
+    chains = {
+        name: {int(j) for j in model.supports[model.frames[frame.frame_id].parentJoint] if j > 1}
+        for name, frame in robot.contact_frames.items()
+    }
+    out = {}
+    for name, chain in chains.items():
+        shared = set().union(*(other for key, other in chains.items() if key != name))
+        own = sorted(chain - shared)
+        columns = [model.joints[j].idx_v + k - 6 for j in own for k in range(model.joints[j].nv)]
+        out[name] = np.array(columns if len(columns) <= 6 else [], dtype=int)
+    return out
+
+
 def rotation_z(angle: float) -> NDArray[np.float64]:
     """Rotation by ``angle`` [rad] about the world z axis."""
     c, s = np.cos(angle), np.sin(angle)
@@ -120,6 +138,7 @@ class WholeBodyIk:
         self.trunk_task = FrameTask(robot.base_frame, position_cost=0.0, orientation_cost=o.trunk_cost)
         self.posture_task = PostureTask(cost=o.posture_cost)
         self.posture_task.set_target(robot.reference)
+        self.limbs = limbs(robot)
         self.frame_tasks = {
             name: FrameTask(frame.frame, position_cost=o.contact_cost, orientation_cost=o.contact_cost)
             for name, frame in robot.contact_frames.items()
@@ -180,7 +199,11 @@ class WholeBodyIk:
         self.trunk_task.set_target(pin.SE3(rotation_z(targets.heading), np.zeros(3)))
         held = targets.posture is not None
         self.posture_task.set_target(targets.posture if held else self.robot.reference)
-        self.posture_task.cost = o.held_posture_cost if held else o.posture_cost
+        posture = np.full(self.robot.model.nv - 6, o.held_posture_cost if held else o.posture_cost)
+        for name, target in targets.frames.items():
+            if target.rotation is not None:  # a placed rectangle: its pose fixes its limb, the posture would drag it
+                posture[self.limbs[name]] = 0.0
+        self.posture_task.cost = posture
         tasks: list[Any] = [self.com_task, self.trunk_task, self.posture_task]
         tasks += [self._frame_task(name, target, configuration) for name, target in targets.frames.items()]
         if near_flight and np.isfinite(dt):
