@@ -201,8 +201,8 @@ class WholeBodyIk:
         self.posture_task.set_target(targets.posture if held else self.robot.reference)
         posture = np.full(self.robot.model.nv - 6, o.held_posture_cost if held else o.posture_cost)
         for name, target in targets.frames.items():
-            if target.rotation is not None:  # a placed rectangle: its pose fixes its limb, the posture would drag it
-                posture[self.limbs[name]] = 0.0
+            if target.rotation is not None and not held:  # a placed rectangle fixes its limb; a held posture is
+                posture[self.limbs[name]] = 0.0  # the previous sample's, which the limb keeps
         self.posture_task.cost = posture
         tasks: list[Any] = [self.com_task, self.trunk_task, self.posture_task]
         tasks += [self._frame_task(name, target, configuration) for name, target in targets.frames.items()]
