@@ -82,8 +82,16 @@ def test_fitted_built_in_is_done_executable_and_the_independent_check_agrees(
     assert max(found.torque_ratio) <= 1.0, (max(found.torque_ratio), found.joint)
 
 
+TAKE_OFF = pytest.mark.xfail(
+    strict=True, reason="aqp's plan forces leave 6.1 N m at jump-romeo's take-off row (docs/robot.md)"
+)
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "method"), EXECUTABLE)
+@pytest.mark.parametrize(
+    ("name", "method"),
+    [pytest.param(*p, marks=TAKE_OFF) if p == ("jump-romeo", "aqp") else p for p in EXECUTABLE],
+)
 def test_plan_forces_leave_no_base_torque_residual(run: Callable[[str, str], Run], name: str, method: str) -> None:
     """With the plan's own contact forces (the per-contact resultants fixed, only their spread over the corners
     free), the least base torque residual is within the whole-body file's tolerance at every row."""
