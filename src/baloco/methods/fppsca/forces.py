@@ -58,6 +58,8 @@ def without_grasps(contacts: ContactSet) -> ContactSet:
 def only_held(scenario: Scenario) -> UnsupportedError | None:
     """The refusal of a scenario with a sample among t_1..t_K whose every active contact has ``max_force``
     (see the module docstring), ``None`` when every sample with contacts has a free point."""
+    if not scenario.stacked_contacts.has_force_bounds:  # every point is free: no sample to refuse
+        return None
     sets = scenario.contact_sets
     samples = [i for i in range(1, len(sets)) if free_points(sets[i]).is_flight and not sets[i].is_flight]
     if not samples:
@@ -90,6 +92,8 @@ class HeldForces:
     def of(cls, scenario: Scenario) -> HeldForces | None:
         """The held forces of ``scenario``, ``None`` when no contact has a force limit (``build`` has refused
         a sample with only held points, :func:`only_held`)."""
+        if not scenario.planner_stacked_contacts.has_force_bounds:
+            return None
         sets = scenario.planner_contact_sets
         samples = [i for i in range(1, len(sets)) if sets[i].has_force_bounds]
         if not samples:
