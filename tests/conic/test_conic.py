@@ -260,6 +260,33 @@ def test_cones_far_inside_are_left_out_and_the_optimum_kept(monkeypatch: pytest.
         assert abs(solution.objective - reference) <= 1e-6 * max(1.0, abs(reference))
 
 
+def test_at_a_first_guess_only_the_marked_cones_are_left_out(monkeypatch: pytest.MonkeyPatch) -> None:
+    """From a primal guess without multipliers, a rule that marks no cone for a first guess leaves none out; one
+    that marks every other cone leaves out only marked ones (those further inside than 1.5 times the threshold
+    at the guess, computed directly), and the solution is feasible for the whole problem to 1e-6 with
+    Clarabel's objective on the whole problem to 1e-6 relative."""
+    monkeypatch.setattr(screen, "MIN_CONES", 0)
+    problem, x0 = staged_problem(8, 30, 3, 3, False)
+    _, reference = clarabel_reference(problem)
+    count = len(problem.dims.soc)
+    marked = np.arange(count) % 2 == 0
+    for first_guess in (np.zeros(count, dtype=bool), marked):
+        rule = ScreenRule(
+            np.full(count, Margin.EIGENVALUE, dtype=np.int64), np.full(count, 0.2), np.ones(count),
+            np.full(count, -1, dtype=np.int64), first_guess,
+        )  # fmt: skip
+        screened = SocpProblem(
+            problem.hessian, problem.linear, problem.constraints, problem.rhs, problem.dims, problem.stage,
+            problem.eliminable, rule,
+        )  # fmt: skip
+        expected = first_guess & (screen.margins(problem, rule, x0) > 0.2 * screen.NEW_LAYOUT)
+        solution = solve_socp(screened, Start(x=x0))
+        assert solution.history[0].left_out == int(expected.sum())
+        assert cone_violation(problem, solution.x) <= 1e-6
+        assert abs(solution.objective - reference) <= 1e-6 * max(1.0, abs(reference))
+    assert expected.any()
+
+
 @settings(max_examples=30, deadline=None)
 @given(seed=st.integers(0, 10**6), scale=st.floats(0.0, 2.0))
 def test_quadratic_margin_is_the_spare_of_the_quadratic_constraint(seed: int, scale: float) -> None:

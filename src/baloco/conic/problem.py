@@ -53,12 +53,16 @@ class ScreenRule:
         threshold: The margin above which it is left out ``(c,)``.
         scale: The factor of a :attr:`Margin.QUADRATIC` margin ``(c,)`` (0: vacuous, always left out).
         column: A column only this cone holds, left out with it (its optimum is then 0) ``(c,)``; -1 for none.
+        first_guess: Which cones may be left out at a first guess (a start that is no solution, without
+            multipliers) ``(c,)``, with the thresholds of a new sparsity (:data:`~.screen.NEW_LAYOUT`);
+            ``None``: none (the cones are chosen at solutions only).
     """
 
     margin: NDArray[np.int64]
     threshold: NDArray[np.float64]
     scale: NDArray[np.float64]
     column: NDArray[np.int64]
+    first_guess: NDArray[np.bool_] | None = None
 
 
 @dataclass(frozen=True)

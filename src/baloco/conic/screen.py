@@ -10,7 +10,7 @@ relaxation, and a relaxation's optimum that meets the constraints left out is
 an optimum of the whole problem. The cones are chosen at starts that are
 solutions of a related problem, and kept while none left out comes close, so
 that the solves of one sparsity share one KKT structure and warm-start from
-each other."""
+each other; at a first guess only the cones a rule marks (``ScreenRule.first_guess``)."""
 
 from __future__ import annotations
 
@@ -189,6 +189,15 @@ def chosen(rule: ScreenRule, margin: NDArray[np.float64], factor: float = 1.0) -
     thresholds times ``factor``; ``None`` for none far inside."""
     out = margin > factor * rule.threshold
     return out if out.any() else None
+
+
+def at_first_guess(problem: SocpProblem, rule: ScreenRule, x: NDArray[np.float64]) -> NDArray[np.bool_] | None:
+    """The cones to leave out at a first guess ``x``: those of ``rule.first_guess`` further inside than their
+    thresholds times :data:`NEW_LAYOUT` (``None`` for none)."""
+    if rule.first_guess is None or not rule.first_guess.any():
+        return None
+    margin = np.where(rule.first_guess, margins(problem, rule, x), -np.inf)
+    return chosen(rule, margin, NEW_LAYOUT)
 
 
 def fewer(rule: ScreenRule, screen: Screen, margin: NDArray[np.float64]) -> NDArray[np.bool_] | None:

@@ -105,7 +105,8 @@ def _solve_ipm(
 
     The cones to leave out are chosen at the primal guess ``start.x`` when it is a solution: of another
     sparsity (with known multipliers; with wider margins, and chosen again on the next solve) or of this
-    sparsity's previous solve, not a first guess; again when one left out has come close to its threshold.
+    sparsity's previous solve; at a first guess only among the rule's ``first_guess`` cones (with the wider
+    margins, chosen again on the next solve); again when one left out has come close to its threshold.
     When one left out is violated, the problem is solved again from the same start without those left out
     that are no longer far inside, then (violated again) with every cone; the next solve chooses again.
     """
@@ -114,8 +115,11 @@ def _solve_ipm(
     previous, before = workspace.point, workspace.screen
     if workspace.data is None or before is None:
         left_out = None
-        if choose and first is not None and rule is not None and start.duals is not None:
-            left_out = screen.chosen(rule, screen.margins(problem, rule, first), screen.NEW_LAYOUT)
+        if choose and first is not None and rule is not None:
+            if start.duals is not None:
+                left_out = screen.chosen(rule, screen.margins(problem, rule, first), screen.NEW_LAYOUT)
+            else:
+                left_out = screen.at_first_guess(problem, rule, first)
         _keep(problem, workspace, Screen.of(problem, left_out, provisional=True), method)
         begin = _first_point(workspace, start)
     elif choose and first is not None and rule is not None and previous is not None:

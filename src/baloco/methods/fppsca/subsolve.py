@@ -7,7 +7,10 @@ than :data:`FACET_MARGIN` |g| to spare at the iterate, and a friction cone whose
 :data:`FRICTION_MARGIN` inside it, are left out with the facet's slack column; so is a facet slot no facet
 fills (its cone only says s_k >= 0). A facet cone ((t + 1) / 2, w, (t - 1) / 2) is the quadratic constraint
 |w|^2 <= t, whose spare t - |w|^2 (times the facet's units) is its margin; a friction cone's is s_0 - |s_1|
-[m]; the other cones (reach) are never left out (docs/fppsca.md).
+[m]; the other cones (reach) are never left out (docs/fppsca.md). At the first guess (no solution yet) only
+friction cones are left out: the CoM moves little against their margin between the first guess and the
+solution, while a facet's margin at the reference at rest says little about the planned accelerations (leaving
+facets out there too was violated and solved again on the long walk).
 """
 
 from __future__ import annotations
@@ -79,7 +82,7 @@ def _fixed_rule(sub: Subproblem) -> ScreenRule:
     if n_f:
         column[facet] = sub.layout.s
     threshold = np.where(family == _FACETS, FACET_MARGIN, FRICTION_MARGIN)
-    return ScreenRule(margin, threshold, scale, column)
+    return ScreenRule(margin, threshold, scale, column, first_guess=family == _FRICTION)
 
 
 def conic_problem(sub: Subproblem) -> SocpProblem:
