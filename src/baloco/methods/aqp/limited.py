@@ -1,7 +1,10 @@
-"""aqp's alpha step within torque limits (:mod:`.torques`): the unlimited step's answer, its rows past a limit
-solved again as small QPs."""
+"""aqp within force and torque limits: the alpha step within torque limits (:mod:`.torques`: the unlimited step's
+answer, its rows past a limit solved again as small QPs), the extrapolated CoM of the alpha step, the released CoM
+step and the settled stop."""
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -79,3 +82,67 @@ def settled(objectives: list[float], largest: float, weight: float) -> bool:
     if len(objectives) < 3 or largest > SETTLED * weight:
         return False
     return objectives[-3] - objectives[-1] <= STALL * objectives[-3]
+
+
+PINNED = 0.5  # a CoM step that lowers J1 by less than this fraction of it is pinned: releasing a contact is tried
+
+
+def limited_contacts(problem: AqpProblem) -> tuple[NDArray[np.bool_], ...]:
+    """Per contact with a force limit, a grasp or torque rows, the mask ``(K, n)`` of its points in every row,
+    in the order of the contacts' names."""
+    width = problem.points.shape[1]
+    names = np.full((problem.num_rows, width), "", dtype=object)
+    for i, contacts in enumerate(problem.scenario.planner_contact_sets[: problem.num_rows]):
+        names[i, : contacts.size] = contacts.names
+    chosen: set[str] = set()
+    if problem.force_limits is not None and problem.grasp is not None:
+        chosen |= set(names[problem.valid & (np.isfinite(problem.force_limits) | problem.grasp)])
+    if problem.torques is not None:
+        chosen |= {name for constraint in problem.torques.constraints for name in constraint.contacts}
+    return tuple(np.asarray(problem.valid & (names == name), dtype=bool) for name in sorted(chosen))
+
+
+CoMStep = Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]
+
+
+def released(
+    problem: AqpProblem,
+    contacts: tuple[NDArray[np.bool_], ...],
+    alpha: NDArray[np.float64],
+    com: NDArray[np.float64],
+    stepped: NDArray[np.float64],
+    com_step: CoMStep,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The CoM step ``stepped`` from ``com`` with ``alpha``, or, where the limits pin it, the CoM step with one
+    limited contact (of ``contacts``, :func:`limited_contacts`) released: the CoM positions and multipliers kept.
+
+    For fixed multipliers a force limit is a ball about its point and a torque limit a pair of slabs, and the
+    alpha step leaves each of them through the current CoM when it puts the force or the torque on its limit. The
+    CoM cannot cross them, and the alternation stalls at a point that is not stationary for the pair (x, alpha):
+    the contact's force could shrink while the CoM moves. So when ``stepped`` lowers J1 by less than
+    :data:`PINNED` of it, each limited contact carrying force, the lightest first, has its multipliers set to 0 in
+    every row and ``com_step`` is solved again with them; the first pair with a smaller J1 than (``stepped``,
+    ``alpha``) is kept, else that one. ``com`` is feasible for the released multipliers too (a contact less is a
+    support, balls and slabs less), so the CoM step keeps J1 from rising, and J1 never increases. A contact whose
+    release cannot win (J1's unconstrained minimum over the CoM already above) is skipped without a conic solve.
+    """
+    from .steps import banded_solution, com_from_free, com_system
+
+    def j1(x: NDArray[np.float64], a: NDArray[np.float64]) -> float:
+        return float(np.sum(problem.residuals(x, a) ** 2))
+
+    best = j1(stepped, alpha)
+    if not contacts or best < (1.0 - PINNED) * j1(com, alpha):
+        return stepped, alpha
+    lever = np.linalg.norm(problem.points - com[: problem.num_rows, None, :], axis=2)
+    carried = np.array([np.sum(np.abs(alpha[mask]) * lever[mask]) for mask in contacts])
+    for k in np.argsort(carried, kind="stable"):
+        if carried[k] == 0:
+            continue
+        free = np.where(contacts[k], 0.0, alpha)
+        if j1(com_from_free(problem, banded_solution(com_system(problem, free))), free) >= best:
+            continue
+        x = com_step(free, com)
+        if j1(x, free) < best:
+            return x, free
+    return stepped, alpha

@@ -42,7 +42,7 @@ from ..loop import Outcome, SubproblemLoop
 from ..nnls import load_kernels
 from ..registry import Formulation, Method, WindowRequest
 from ..warm import COLD, WarmStart, shift
-from .limited import extrapolated, limited_alpha_step, settled
+from .limited import extrapolated, limited_alpha_step, limited_contacts, released, settled
 from .problem import NAME, AqpOptions, AqpProblem, build, usable
 from .regions import RegionTerms, moved, region_terms
 from .steps import (
@@ -70,8 +70,10 @@ class AqpSolver:
 
     terms: RegionTerms | None = field(init=False, default=None)
     w: NDArray[np.float64] = field(init=False, default_factory=lambda: np.zeros((0, 2)))
+    limited: tuple[NDArray[np.bool_], ...] = field(init=False, default=())  # the contacts a CoM step may release
 
     def __post_init__(self) -> None:
+        self.limited = limited_contacts(self.problem)
         terms = region_terms(self.problem)
         if terms is not None:
             self.terms = terms.preferring(self.options.position_weight, self.warm.preferred_positions)
@@ -183,7 +185,8 @@ class AqpSolver:
                     com, alpha = extrapolated(at, com, previous, alpha, options.friction_margin)
             elif self.terms is None:
                 previous = com
-                com, kind = self.com_step(alpha, com), "com"
+                com, alpha = released(p, self.limited, alpha, com, self.com_step(alpha, com), self.com_step)
+                kind = "com"
             else:
                 (com, self.w), kind = self.joint_step(alpha, com), "com"
             eps = np.linalg.norm(self.at(self.w).residuals(com, alpha), axis=1)
