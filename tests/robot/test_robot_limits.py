@@ -75,12 +75,10 @@ def test_the_paper_s_walk_planned_within_romeo_s_limits_stays_inside_them(romeo:
     assert limited.is_balanced
 
 
-FITTED_BALANCED = [  # every Romeo built-in and method but walk-hand-romeo's aqp, which does not balance with its
-    # 8 N hand cap (docs/robot.md, "Measured on the fitted plans"; test_walk_hand_romeo_aqp_is_honestly_not_balanced)
+FITTED_BALANCED = [
     (name, method)
     for name in ("walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo")
     for method in ("aqp", "fppsca")
-    if (name, method) != ("walk-hand-romeo", "aqp")
 ]
 
 
@@ -93,19 +91,6 @@ def test_fitted_plans_lie_inside_romeo_s_regions(romeo: Any, name: str, method: 
     plan = solve(scenario, method=method, limits=planner_limits(scenario, romeo))
     assert outside_times(scenario, plan.com, romeo, None) == []
     assert plan.is_balanced
-
-
-@pytest.mark.slow
-def test_walk_hand_romeo_aqp_is_honestly_not_balanced(romeo: Any) -> None:
-    """walk-hand-romeo planned by aqp within Romeo's limits is not balanced, and its trajectory says so: the
-    independent check finds rows whose residual exceeds the contract's 1e-3 M|g|, and the task is not done."""
-    from baloco.balance import check_balance
-
-    scenario = load_scenario("walk-hand-romeo")
-    plan = solve(scenario, method="aqp", limits=planner_limits(scenario, romeo))
-    report = check_balance(scenario, plan)
-    assert not plan.is_balanced and plan.task is not None and not plan.task.done
-    assert report.max_residual > report.tolerance >= 1e-3 * scenario.mass * 9.81 * (1 - 1e-9)
 
 
 def too_high(final_height: float) -> dict[str, Any]:

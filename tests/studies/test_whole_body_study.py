@@ -31,7 +31,7 @@ def test_without_the_robot_extra_the_section_is_a_skip_note(tmp_path: Path, monk
 @pytest.mark.slow
 def test_the_section_executes_every_plan_and_draws_the_fitted_ones(tmp_path: Path) -> None:
     """With the extra, the section has one row per plan (paper's scenarios without and with the limits, fitted
-    ones with them, both methods), one side view per Romeo-fitted scenario; walk-romeo, walk-hand-romeo (fppsca)
+    ones with them, both methods), one side view per Romeo-fitted scenario; walk-romeo, walk-hand-romeo
     and the Talos built-ins are executable and tracked within the kinematic tolerances, the other Romeo-fitted
     plans are not executable (jump-romeo: a torque ratio over 1 and a torque reason), nor is the paper's walk."""
     pytest.importorskip("pinocchio")
@@ -41,12 +41,12 @@ def test_the_section_executes_every_plan_and_draws_the_fitted_ones(tmp_path: Pat
     rows = results.numbers["whole_body"]
     assert len(rows) == 4 * 2 * 2 + 8 * 2
     fitted = [r for r in rows if r["scenario"].endswith(("-romeo", "-talos"))]
-    executable = {("walk-romeo", "aqp"), ("walk-romeo", "fppsca"), ("walk-hand-romeo", "fppsca")}
+    executable = {(name, method) for name in ("walk-romeo", "walk-hand-romeo") for method in ("aqp", "fppsca")}
     passing = [r for r in fitted if (r["scenario"], r["method"]) in executable or r["scenario"].endswith("-talos")]
-    assert len(passing) == 11 and all(r["executable"] and r["max_torque_ratio"] <= 1.0 for r in passing)
+    assert len(passing) == 12 and all(r["executable"] and r["max_torque_ratio"] <= 1.0 for r in passing)
     assert all(r["max_com_error"] <= 0.010 and r["max_trunk_tilt"] <= math.radians(15.0) for r in passing)
     failing = [r for r in fitted if r not in passing]
-    assert len(failing) == 5 and not any(r["executable"] for r in failing)
+    assert len(failing) == 4 and not any(r["executable"] for r in failing)
     jump = [r for r in failing if r["scenario"] == "jump-romeo"]
     assert len(jump) == 2 and all(r["max_torque_ratio"] > 1.0 for r in jump)
     assert all(any(x.startswith("joint torque over its limit") for x in r["reasons"]) for r in jump)

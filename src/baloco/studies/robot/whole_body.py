@@ -260,7 +260,7 @@ def whole_body_section(out: Path, results: Results, progress: Progress, repeats:
                 "*Limit hits*: samples outside Romeo's kinematic limits (a necessary condition). The Talos "
                 "built-ins (walk-talos, walk-hand-talos, stairs-talos, step-up-talos) are executed by Talos. Where a "
                 "row is not executable, its reasons name the binding joint and its ratio: Romeo cannot lean on its "
-                "wrist (0.6-0.9 N m, walk-hand-romeo and stairs-romeo) nor jump with its knees' 38.2 N m "
+                "wrist (0.6-0.9 N m, stairs-romeo) nor jump with its knees' 38.2 N m "
                 "(jump-romeo); the paper's scenarios are not executable on Romeo (docs/robot.md).",
                 "",
                 *row_table(rows),

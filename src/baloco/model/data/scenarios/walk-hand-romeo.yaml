@@ -7,10 +7,9 @@ description: >
   a point within the arm's reach of the shoulder (the paper's y = -0.45 is
   0.50-0.52 m from it, beyond the arm's 0.478 m). The hand presses at most
   8 N: Romeo's wrist (RWristYaw 0.86 N m, 0.095 m from the gripper) holds
-  about that much. The fppsca plan is executable by `baloco execute`; aqp
-  does not balance with the capped hand (about 22 N short after 200
-  subproblems), and uncapped its plan leans on the wrist beyond its limit
-  (docs/robot.md).
+  about that much. Both plans are executable by `baloco execute`, each
+  pressing the hand at its 8 N (aqp's by its released CoM step, docs/aqp.md);
+  uncapped, the plans leaned on the wrist beyond its limit (docs/robot.md).
 robot:
   model: romeo
   mass: 40.52937
