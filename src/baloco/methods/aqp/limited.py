@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 
 from ...balance import multiplier_bounds
 from .problem import NAME, AqpProblem, usable
+from .steps import alpha_step, banded_solution, com_from_free, com_system, feasible
 
 
 def limited_alpha_step(
@@ -51,7 +52,6 @@ def extrapolated(
     kept, else ``com`` and ``alpha``: J1 never increases. The long steps first: on the Romeo built-ins they
     save the most subproblems.
     """
-    from .steps import alpha_step, feasible
 
     def j1(x: NDArray[np.float64], a: NDArray[np.float64]) -> float:
         return float(np.sum(problem.residuals(x, a) ** 2))
@@ -126,7 +126,6 @@ def released(
     support, balls and slabs less), so the CoM step keeps J1 from rising, and J1 never increases. A contact whose
     release cannot win (J1's unconstrained minimum over the CoM already above) is skipped without a conic solve.
     """
-    from .steps import banded_solution, com_from_free, com_system
 
     def j1(x: NDArray[np.float64], a: NDArray[np.float64]) -> float:
         return float(np.sum(problem.residuals(x, a) ** 2))
