@@ -84,7 +84,7 @@ def settled(objectives: list[float], largest: float, weight: float) -> bool:
     return objectives[-3] - objectives[-1] <= STALL * objectives[-3]
 
 
-PINNED = 0.5  # a CoM step that lowers J1 by less than this fraction of it is pinned: releasing a contact is tried
+PINNED = 0.25  # a CoM step that lowers J1 by less than this fraction of it is pinned: releasing a contact is tried
 
 
 def limited_contacts(problem: AqpProblem) -> tuple[NDArray[np.bool_], ...]:
