@@ -114,7 +114,7 @@ def plan_and_execute(
 BINDING = {  # the joint of the largest torque ratio where a fitted built-in is done but not executable (robot.md)
     ("jump-romeo", "aqp"): "LKneePitch",
     ("jump-romeo", "fppsca"): "RKneePitch",
-    ("stairs-romeo", "aqp"): "RWristYaw",
+    ("stairs-romeo", "aqp"): "LHipYaw",
     ("stairs-romeo", "fppsca"): "RKneePitch",
 }
 
