@@ -22,8 +22,7 @@ from baloco.model.parse import builtin_text
 
 TALOS = ("walk-talos", "walk-hand-talos", "stairs-talos", "step-up-talos")
 EXECUTABLE = [  # the fitted built-ins' plans the robot executes (docs/robot.md)
-    *((name, method) for name in ("walk-romeo", *TALOS) for method in ("aqp", "fppsca")),
-    ("walk-hand-romeo", "fppsca"),
+    *((name, method) for name in ("walk-romeo", "walk-hand-romeo", *TALOS) for method in ("aqp", "fppsca")),
     ("jump-romeo", "aqp"),
     ("jump-romeo", "fppsca"),
 ]
@@ -82,15 +81,21 @@ def test_fitted_built_in_is_done_executable_and_the_independent_check_agrees(
     assert max(found.torque_ratio) <= 1.0, (max(found.torque_ratio), found.joint)
 
 
-TAKE_OFF = pytest.mark.xfail(
-    strict=True, reason="aqp's plan forces leave 6.1 N m at jump-romeo's take-off row (docs/robot.md)"
-)
+RESIDUAL_OVER = {  # plans whose forces leave a base torque residual over the tolerance at one row (docs/robot.md)
+    ("jump-romeo", "aqp"): "aqp's plan forces leave 6.1 N m at jump-romeo's take-off row",
+    ("walk-hand-romeo", "aqp"): "3.2 / 2.2 N m of 2.0 at the right foot's touchdown, t = 4.5 / 4.6 s",
+}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "method"),
-    [pytest.param(*p, marks=TAKE_OFF) if p == ("jump-romeo", "aqp") else p for p in EXECUTABLE],
+    [
+        pytest.param(*plan, marks=pytest.mark.xfail(strict=True, reason=RESIDUAL_OVER[plan]))
+        if plan in RESIDUAL_OVER
+        else plan
+        for plan in EXECUTABLE
+    ],
 )
 def test_plan_forces_leave_no_base_torque_residual(run: Callable[[str, str], Run], name: str, method: str) -> None:
     """With the plan's own contact forces (the per-contact resultants fixed, only their spread over the corners

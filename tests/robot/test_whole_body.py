@@ -112,7 +112,7 @@ def plan_and_execute(
 
 
 BINDING = {  # the joint of the largest torque ratio where a fitted built-in is done but not executable (robot.md)
-    ("stairs-romeo", "aqp"): "RWristYaw",
+    ("stairs-romeo", "aqp"): "LHipYaw",
     ("stairs-romeo", "fppsca"): "RKneePitch",
 }
 
