@@ -15,6 +15,7 @@ from ...model.sizes import MemoryModel, check_memory
 from ...model.stacked import reach_limits
 from ...trajectory import Iteration
 from ..registry import check_count, check_margin
+from . import fast
 from .torques import AqpTorques
 
 NAME = "aqp"
@@ -43,6 +44,11 @@ class AqpOptions:
             chooses among the positions that balance and hardly trades balance for it. p_ref is the warm
             start's ``preferred_positions`` (:class:`~baloco.methods.warm.WarmStart`), else each inset
             region's centre.
+        extrapolate: After every alpha step that follows a CoM step, also try the CoM further along that
+            step (each try with its own alpha step) and keep the first try that lowers J1
+            (:func:`~.limited.extrapolated`; always on with torque limits). The plain alternation converges
+            linearly, slowly near a balanced plan: a receding-horizon window asks for it
+            (:func:`~.solver.window_options`).
         progress: Called after every subproblem with its record.
     """
 
@@ -51,6 +57,7 @@ class AqpOptions:
     tolerance: float | None = None
     friction_margin: float = 1e-4
     position_weight: float = 0.0
+    extrapolate: bool = False
     progress: Callable[[Iteration], None] | None = None
 
     def __post_init__(self) -> None:
@@ -62,6 +69,8 @@ class AqpOptions:
         weight = self.position_weight
         if isinstance(weight, bool) or not isinstance(weight, int | float) or not 0 <= weight < np.inf:
             raise OptionError("position_weight", f"expected a finite number >= 0 of N^2/m^2, got {weight!r}")
+        if not isinstance(self.extrapolate, bool):
+            raise OptionError("extrapolate", f"expected true or false, got {self.extrapolate!r}")
 
 
 @dataclass(frozen=True)
@@ -140,7 +149,11 @@ class AqpProblem:
 
     def within_acceleration(self, com: NDArray[np.float64]) -> bool:
         """Whether CoM positions ``com`` ``(K+1, 3)`` keep every |a_i| component within the scenario's a_max."""
-        return bool(np.max(np.abs(self.accelerations(com))) <= self.scenario.max_acceleration * (1 + 1e-9))
+        return self.within_bound(fast.peak_acceleration(com, self.v0, self.dt))
+
+    def within_bound(self, peak: float) -> bool:
+        """Whether ``peak``, the largest |a_i| component of a plan, is within the scenario's a_max."""
+        return bool(peak <= self.scenario.max_acceleration * (1 + 1e-9))
 
     @property
     def num_rows(self) -> int:
@@ -180,6 +193,12 @@ class AqpProblem:
         out[0] = (velocity[0] - self.v0) / dt
         out[1:] = (velocity[1:] - velocity[:-1]) / dt
         return out
+
+    def residual_norms(self, com: NDArray[np.float64], alpha: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
+        """||eps_i|| of every row ``(K,)`` [N] and the largest |a_i| component [m/s^2]."""
+        norms = np.empty(self.num_rows)
+        peak = fast.residual_norms(self.points, com, alpha, self.v0, self.dt, self.mass, self.gravity, norms)
+        return norms, float(peak)
 
     def residuals(self, com: NDArray[np.float64], alpha: NDArray[np.float64]) -> NDArray[np.float64]:
         """eps_i of every row, ``(K, 3)`` [N]."""

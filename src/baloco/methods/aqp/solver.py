@@ -39,9 +39,9 @@ from numpy.typing import NDArray
 from ...exceptions import OptionError
 from ...trajectory import Discretization, Trajectory
 from ..loop import Outcome, SubproblemLoop
-from ..nnls import load_kernels
 from ..registry import Formulation, Method, WindowRequest
 from ..warm import COLD, WarmStart, shift
+from .fast import load_kernels
 from .limited import extrapolated, limited_alpha_step, settled
 from .problem import NAME, AqpOptions, AqpProblem, build, usable
 from .regions import RegionTerms, moved, region_terms
@@ -179,18 +179,19 @@ class AqpSolver:
                 at = self.at(self.w)
                 alpha, kind = alpha_step(at, com, options.friction_margin), "alpha"
                 alpha = limited_alpha_step(at, com, options.friction_margin, alpha)
-                if at.torques is not None and previous is not None:
+                if (at.torques is not None or options.extrapolate) and previous is not None:
                     com, alpha = extrapolated(at, com, previous, alpha, options.friction_margin)
             elif self.terms is None:
                 previous = com
                 com, kind = self.com_step(alpha, com), "com"
             else:
                 (com, self.w), kind = self.joint_step(alpha, com), "com"
-            eps = np.linalg.norm(self.at(self.w).residuals(com, alpha), axis=1)
+            at = self.at(self.w)
+            eps, peak = at.residual_norms(com, alpha)
             largest[0] = float(eps.max())
             # The first guess need not meet the CoM limits nor |a| <= a_max (a warm start from a pushed state):
             # only a CoM step puts the plan inside them.
-            bounded = self.at(self.w).within_limits(com) and p.within_acceleration(com)  # limits move with w
+            bounded = at.within_limits(com) and p.within_bound(peak)  # limits move with w
             cost = 0.0 if self.terms is None else self.terms.cost(self.w)  # the objective is J1 + position cost
             objective = float(eps @ eps) + cost
             objectives.append(objective)
@@ -223,14 +224,15 @@ def warm_start(previous: Trajectory) -> WarmStart:
     return WarmStart(initial_guess=shift(previous.com))
 
 
-def window_options(request: WindowRequest) -> dict[str, float]:
+def window_options(request: WindowRequest) -> dict[str, float | bool]:
     """The window's stop test and budget, and the position cost towards the latest foothold choice in a window
     with region phases."""
-    options: dict[str, float] = {}
+    options: dict[str, float | bool] = {}
     if request.tolerance > 0:
         options["tolerance"] = request.tolerance
     if request.budget > 0:
         options["max_subproblems"] = request.budget
+    options["extrapolate"] = True  # a window starts near a balanced plan, where the plain alternation crawls
     if request.foothold_weight > 0:
         options["position_weight"] = request.foothold_weight
     return options

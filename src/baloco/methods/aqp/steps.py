@@ -15,7 +15,8 @@ from ... import conic
 from ...balance import bounded_least_squares, multiplier_bounds
 from ...exceptions import SolverError
 from .. import rows as cone_rows
-from ..nnls import batched_nnls
+from ..nnls import MAX_ENUMERATED, batched_nnls
+from . import fast
 from .problem import NAME, AqpProblem, usable
 from .regions import RegionTerms, polygon_rows, position_columns
 
@@ -25,6 +26,22 @@ LIMIT_BUFFER = 1e-7  # [m] the SOCP keeps the CoM this far inside them, beyond t
 def alpha_step(problem: AqpProblem, com: NDArray[np.float64], friction_margin: float) -> NDArray[np.float64]:
     """Optimal multipliers for fixed CoM positions, ``(K, n)``: one NNLS problem per row, a bounded
     least squares on the rows with force limits or grasps (tightened by ``friction_margin``)."""
+    if problem.force_limits is None and problem.points.shape[1] <= MAX_ENUMERATED:
+        alpha = np.zeros(problem.valid.shape)
+        fast.alpha_rows(
+            problem.points,
+            problem.normals,
+            problem.friction,
+            problem.valid,
+            1.0 - friction_margin,
+            com,
+            problem.v0,
+            problem.dt,
+            problem.mass,
+            problem.gravity,
+            alpha,
+        )
+        return alpha
     mask = usable(problem, com, friction_margin)
     demand = problem.mass * (problem.gravity[None, :] - problem.accelerations(com))
     generators = problem.points - com[: problem.num_rows, None, :]
@@ -163,6 +180,9 @@ def feasible(
     torques = problem.torques
     if alpha is not None and torques is not None and not torques.within(problem.points, com, alpha, friction_margin):
         return False
+    if problem.grasp is None:
+        scale = 1.0 - friction_margin
+        return bool(fast.used_usable(problem.points, problem.normals, problem.friction, scale, com, used))
     return bool(np.all(usable(problem, com, friction_margin)[used]))
 
 
