@@ -13,6 +13,7 @@ limit only the centre of pressure.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -39,31 +40,30 @@ def achieved_margins(
     rows = len(alpha)
     cop = np.full(rows, np.nan)
     angle = np.full(rows, np.nan)
-    table = _supports(scenario, rows)
-    if table is None:
+    pairs = _pairs(scenario, rows)
+    if pairs is None:
         return BalanceMargins(cop, angle)
-    row, entry = np.nonzero(table.index[:rows, None] == table.owner[None, :])
+    table, row, entry = pairs.table, pairs.row, pairs.entry
     x = com[row]
     if stored is None:
-        weights = alpha[row] * table.columns[entry]
-        points = scenario.stacked_contacts.points[row]
-        force = np.einsum("pn,pnd->pd", weights, x[:, None, :] - points)
+        weights = alpha[row] * pairs.columns
+        force = np.einsum("pn,pnd->pd", weights, x[:, None, :] - pairs.points)
     else:
         force = np.full((len(row), 3), np.nan)
         for e, name in enumerate(table.names):
             if name in stored:
                 mine = entry == e
                 force[mine] = np.asarray(stored[name], dtype=float)[row[mine]]
-    normal = table.normals[entry]
+    normal = pairs.normals
     pushing = np.einsum("pd,pd->p", force, normal)
     loaded = pushing > load
     with np.errstate(divide="ignore", invalid="ignore"):
-        height = np.einsum("pd,pd->p", x - table.positions[entry], normal)
-        offset = x - force * (height / pushing)[:, None] - table.positions[entry]
-        along = np.abs(np.einsum("pd,pd->p", offset, table.axes[entry, 0])) / table.halves[entry, 0]
-        across = np.abs(np.einsum("pd,pd->p", offset, table.axes[entry, 1])) / table.halves[entry, 1]
+        height = np.einsum("pd,pd->p", x - pairs.positions, normal)
+        offset = x - force * (height / pushing)[:, None] - pairs.positions
+        along = np.abs(np.einsum("pd,pd->p", offset, pairs.along)) / pairs.half_along
+        across = np.abs(np.einsum("pd,pd->p", offset, pairs.across)) / pairs.half_across
         tangential = np.linalg.norm(force - pushing[:, None] * normal, axis=1)
-        inside = table.cones[entry] - np.arctan2(tangential, pushing)
+        inside = pairs.cones - np.arctan2(tangential, pushing)
     np.fmin.at(cop, row, np.where(loaded, 1.0 - np.maximum(along, across), np.nan))
     np.fmin.at(angle, row, np.where(loaded, inside, np.nan))
     return BalanceMargins(cop, angle)
@@ -83,6 +83,57 @@ class _Supports:
     axes: NDArray[np.float64]  # (E, 2, 3)
     halves: NDArray[np.float64]  # (E, 2) [m]
     cones: NDArray[np.float64]  # atan(mu) [rad]
+
+
+@dataclass(frozen=True)
+class _Pairs:
+    """The (row, support) pairs of a plan's first rows: each row's supports (``entry`` in ``table``) with what
+    the margins read of them, gathered once."""
+
+    table: _Supports
+    row: NDArray[np.intp]
+    entry: NDArray[np.intp]
+    columns: NDArray[np.float64]  # (P, n)
+    points: NDArray[np.float64]  # the row's padded points, (P, n, 3)
+    normals: NDArray[np.float64]
+    positions: NDArray[np.float64]
+    along: NDArray[np.float64]  # the rectangle's first axis, (P, 3)
+    across: NDArray[np.float64]
+    half_along: NDArray[np.float64]
+    half_across: NDArray[np.float64]
+    cones: NDArray[np.float64]
+
+
+_PAIRS: dict[tuple[int, int], tuple[weakref.ref[Scenario], _Pairs | None]] = {}  # by identity, as usage's
+
+
+def _pairs(scenario: Scenario, rows: int) -> _Pairs | None:
+    """The pairs of ``scenario``'s first ``rows`` samples, built once per scenario (a scenario does not change)."""
+    key = (id(scenario), rows)
+    cached = _PAIRS.get(key)
+    if cached is not None and cached[0]() is scenario:
+        return cached[1]
+    table = _supports(scenario, rows)
+    built = None
+    if table is not None:
+        row, entry = np.nonzero(table.index[:rows, None] == table.owner[None, :])
+        built = _Pairs(
+            table,
+            row,
+            entry,
+            table.columns[entry],
+            scenario.stacked_contacts.points[row],
+            table.normals[entry],
+            table.positions[entry],
+            table.axes[entry, 0],
+            table.axes[entry, 1],
+            table.halves[entry, 0],
+            table.halves[entry, 1],
+            table.cones[entry],
+        )
+    _PAIRS[key] = (weakref.ref(scenario), built)
+    weakref.finalize(scenario, _PAIRS.pop, key, None)
+    return built
 
 
 def _supports(scenario: Scenario, rows: int) -> _Supports | None:

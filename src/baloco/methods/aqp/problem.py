@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -144,6 +145,8 @@ class AqpProblem:
 
     def within_limits(self, com: NDArray[np.float64]) -> bool:
         """Whether CoM positions ``com`` ``(K+1, 3)`` meet the linear CoM limits of the free samples."""
+        if not len(self.limit_samples):
+            return True
         rows = np.einsum("md,md->m", self.limit_normals, com[self.limit_samples])
         return bool(np.all(rows <= self.limit_bounds + LIMIT_SLACK))
 
@@ -193,6 +196,24 @@ class AqpProblem:
         out[0] = (velocity[0] - self.v0) / dt
         out[1:] = (velocity[1:] - velocity[:-1]) / dt
         return out
+
+    @cached_property
+    def fixed_accelerations(self) -> NDArray[np.float64]:
+        """The part of a_0..a_{K-1} due to the fixed x_0, v_0 and tail, ``(K, 3)`` [m/s^2] (read-only)."""
+        rows, dt = self.num_rows, self.dt
+        fixed = np.zeros((rows, 3))
+        fixed[0] = -self.x0 / dt**2 - self.v0 / dt
+        fixed[1] += self.x0 / dt**2
+        first = self.num_free + 1
+        for q, position in enumerate(self.tail):
+            sample = first + q
+            fixed[sample - 1] += position / dt**2
+            if sample < rows:
+                fixed[sample] -= 2 * position / dt**2
+            if sample + 1 < rows:
+                fixed[sample + 1] += position / dt**2
+        fixed.setflags(write=False)
+        return fixed
 
     def residual_norms(self, com: NDArray[np.float64], alpha: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
         """||eps_i|| of every row ``(K,)`` [N] and the largest |a_i| component [m/s^2]."""

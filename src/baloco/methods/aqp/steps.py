@@ -121,20 +121,8 @@ def fixed_tail(problem: AqpProblem) -> list[tuple[int, NDArray[np.float64]]]:
 
 
 def fixed_accelerations(problem: AqpProblem) -> NDArray[np.float64]:
-    """The part of a_0..a_{K-1} due to the fixed x_0, v_0 and tail, ``(K, 3)`` [m/s^2]."""
-    rows, dt = problem.num_rows, problem.dt
-    fixed = np.zeros((rows, 3))
-    fixed[0] = -problem.x0 / dt**2 - problem.v0 / dt
-    fixed[1] += problem.x0 / dt**2
-    first = problem.num_free + 1
-    for q, position in enumerate(problem.tail):
-        sample = first + q
-        fixed[sample - 1] += position / dt**2
-        if sample < rows:
-            fixed[sample] -= 2 * position / dt**2
-        if sample + 1 < rows:
-            fixed[sample + 1] += position / dt**2
-    return fixed
+    """The part of a_0..a_{K-1} due to the fixed x_0, v_0 and tail, ``(K, 3)`` [m/s^2] (read-only)."""
+    return problem.fixed_accelerations
 
 
 def banded_solution(system: CoMSystem) -> NDArray[np.float64]:
@@ -168,10 +156,11 @@ def feasible(
 ) -> bool:
     if not problem.within_acceleration(com):
         return False
-    distance = np.linalg.norm(com[problem.reach_rows] - problem.reach_centers, axis=1)
-    if np.any(distance > problem.reach_radii * (1 - friction_margin)):
-        return False
-    if alpha is not None:
+    if len(problem.reach_rows):
+        distance = np.linalg.norm(com[problem.reach_rows] - problem.reach_centers, axis=1)
+        if np.any(distance > problem.reach_radii * (1 - friction_margin)):
+            return False
+    if alpha is not None and problem.force_limits is not None:
         rows, centers, radii = force_balls(problem, alpha)
         if np.any(np.linalg.norm(com[rows] - centers, axis=1) > radii * (1 - friction_margin)):
             return False
