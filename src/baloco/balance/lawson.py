@@ -1,4 +1,5 @@
-"""Lawson-Hanson non-negative least squares in R^3, many rows in one compiled call (numba, loaded lazily).
+"""Lawson-Hanson non-negative least squares in R^3, many rows in one compiled call (numba, loaded lazily), and
+the stopping continuation's consistency tests (:func:`stop_errors`).
 
 Each row is min ||G w - b|| over w >= 0 with the columns of G the row's usable generators
 (:func:`baloco.balance.criterion.cone_residuals`). The active-set method of Lawson and Hanson
@@ -208,6 +209,38 @@ def shared_rows(
             weights[i, columns[k]] = solution[k]
 
 
+def stop_errors(
+    t: NDArray[np.float64], x: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64]
+) -> tuple[bool, float, float, float]:
+    """Whether the times ``t`` ``(n,)`` increase, and, when they do, the largest departure of the positions ``x``
+    from the trapezoidal rule on the velocities ``v`` [m] and of each velocity change from dt times an
+    acceleration between its two samples' (``a``, all ``(n, 3)``) [m/s]; and the largest |a| component
+    (:func:`~baloco.balance.verdict.check_stop`'s consistency tests, in numpy's arithmetic; compiled)."""
+    n = len(t)
+    peak = 0.0
+    for i in range(n):
+        for d in range(3):
+            peak = max(peak, abs(a[i, d]))
+    for i in range(n - 1):
+        if not t[i + 1] - t[i] > 0:
+            return False, 0.0, 0.0, peak
+    position = velocity = 0.0
+    for i in range(n - 1):
+        step = t[i + 1] - t[i]
+        m0 = x[i + 1, 0] - (x[i, 0] + (v[i, 0] + v[i + 1, 0]) * step / 2)
+        m1 = x[i + 1, 1] - (x[i, 1] + (v[i, 1] + v[i + 1, 1]) * step / 2)
+        m2 = x[i + 1, 2] - (x[i, 2] + (v[i, 2] + v[i + 1, 2]) * step / 2)
+        position = max(position, math.sqrt(m0 * m0 + m1 * m1 + m2 * m2))
+        r0, r1, r2 = (v[i + 1, 0] - v[i, 0]) / step, (v[i + 1, 1] - v[i, 1]) / step, (v[i + 1, 2] - v[i, 2]) / step
+        s0, s1, s2 = a[i + 1, 0] - a[i, 0], a[i + 1, 1] - a[i, 1], a[i + 1, 2] - a[i, 2]
+        length = s0 * s0 + s1 * s1 + s2 * s2
+        along = (r0 - a[i, 0]) * s0 + (r1 - a[i, 1]) * s1 + (r2 - a[i, 2]) * s2
+        w = min(max(along / length, 0.0), 1.0) if length > 0 else 0.0
+        g0, g1, g2 = r0 - (a[i, 0] + w * s0), r1 - (a[i, 1] + w * s1), r2 - (a[i, 2] + w * s2)
+        velocity = max(velocity, math.sqrt(g0 * g0 + g1 * g1 + g2 * g2) * step)
+    return True, position, velocity, peak
+
+
 _compiled: list[Callable[..., Any]] = []
 
 
@@ -223,13 +256,28 @@ def _compile() -> None:
     _gap = numba.njit(**options)(_gap)
     nnls_columns = numba.njit(**options)(nnls_columns)
     nnls_rows = numba.njit(**options)(nnls_rows)
-    _compiled.extend([nnls_rows, numba.njit(**options)(shared_rows)])
+    _compiled.extend([nnls_rows, numba.njit(**options)(shared_rows), numba.njit(**options)(stop_errors)])
 
 
 def load_kernels() -> None:
     """Compile the check's kernels (or load them from numba's disk cache) now, by one call of each on a row."""
     solve_rows(np.ones((1, 1, 3)), np.ones((1, 1), dtype=np.bool_), np.ones((1, 3)))
     solve_shared_rows(np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]), np.ones(1), np.ones((1, 3)), np.ones((1, 3)))
+    consistency(np.arange(2.0), np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 3)))
+
+
+def consistency(
+    t: NDArray[np.float64], x: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64]
+) -> tuple[bool, float, float, float]:
+    """:func:`stop_errors` by its compiled form."""
+    _compile()
+    increasing, position, velocity, peak = _compiled[2](
+        np.ascontiguousarray(t, dtype=float),
+        np.ascontiguousarray(x, dtype=float),
+        np.ascontiguousarray(v, dtype=float),
+        np.ascontiguousarray(a, dtype=float),
+    )
+    return bool(increasing), float(position), float(velocity), float(peak)
 
 
 def solve_rows(

@@ -34,6 +34,7 @@ from ..trajectory import REST_SPEED, Status, StopRows, Task, Termination, Trajec
 from .check import KINEMATIC_TOLERANCE, BalanceReport, check_balance
 from .criterion import TOLERANCE_RATIO, contact_set_residuals, vector_norm
 from .keys import times_text
+from .lawson import consistency
 from .limits import check_limits, placed_limits
 from .placement import placement
 from .torques import torque_reasons
@@ -104,27 +105,6 @@ class StopReport:
         return not self.problems()
 
 
-def _segment_distance(
-    change: NDArray[np.float64], first: NDArray[np.float64], second: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """Distance of each row of ``change`` to the segment from ``first`` to ``second`` (rows), ``(n,)``."""
-    span = second - first
-    length = _row_dots(span, span)
-    along = _row_dots(change - first, span)
-    positive = length > 0
-    s = np.zeros(len(length))
-    np.divide(along, length, out=s, where=positive)
-    closest = first + np.minimum(np.maximum(s, 0.0), 1.0)[:, None] * span
-    gap = change - closest
-    return np.asarray(np.sqrt(_row_dots(gap, gap)))
-
-
-def _row_dots(first: NDArray[np.float64], second: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Dot products of the rows of two ``(n, 3)`` arrays, summed left to right as ``np.sum(..., axis=1)`` does."""
-    product = first * second
-    return np.asarray(product[:, 0] + product[:, 1] + product[:, 2])
-
-
 def check_stop(
     scenario: Scenario, trajectory: Trajectory, stop: StopRows, tolerance: float | None = None
 ) -> StopReport:
@@ -163,20 +143,12 @@ def _stop_report(scenario: Scenario, trajectory: Trajectory, stop: StopRows, tol
     positions, accelerations = np.concatenate((x, x[-1:])), np.concatenate((a, _AT_REST))  # the last also at rest
     demand = scenario.mass * (scenario.gravity[None, :] - accelerations)
     residuals = contact_set_residuals(contacts, positions, demand)[0]
-    steps = np.diff(stop.t)
-    increasing = bool(np.all(steps > 0))
+    increasing, position_error, velocity_error, peak = consistency(stop.t, x, v, a)
     start_error = max(
         abs(float(stop.t[0] - trajectory.t[-1])),
         float(np.max(np.abs(x[0] - trajectory.com[-1]))),
         float(np.max(np.abs(v[0] - trajectory.com_velocity[-1]))),
     )
-    position_error = velocity_error = 0.0
-    if len(steps) and increasing:
-        trapezoid = x[:-1] + (v[:-1] + v[1:]) * steps[:, None] / 2
-        miss = x[1:] - trapezoid
-        position_error = float(np.sqrt(_row_dots(miss, miss)).max())
-        rate = np.diff(v, axis=0) / steps[:, None]
-        velocity_error = float(np.max(_segment_distance(rate, a[:-1], a[1:]) * steps))
     return StopReport(
         residuals=residuals[:-1],
         static_residual=float(residuals[-1]),
@@ -184,7 +156,7 @@ def _stop_report(scenario: Scenario, trajectory: Trajectory, stop: StopRows, tol
         start_error=start_error,
         position_error=position_error,
         velocity_error=velocity_error,
-        acceleration_excess=max(0.0, float(np.max(np.abs(a))) - scenario.max_acceleration * (1 + ACCELERATION_SLACK)),
+        acceleration_excess=max(0.0, peak - scenario.max_acceleration * (1 + ACCELERATION_SLACK)),
         final_speed=vector_norm(v[-1]),
         times_increasing=increasing,
     )

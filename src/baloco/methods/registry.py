@@ -29,6 +29,7 @@ from typing import Any, Generic, TypeVar
 from ..exceptions import OptionError
 from ..model import ComLimits, Scenario
 from ..trajectory import Trajectory
+from .quartic import load_kernels as load_quartic
 from .warm import COLD, WarmStart
 
 OptionsT = TypeVar("OptionsT")
@@ -208,6 +209,7 @@ def prepare(method: str) -> float:
 
     start = time.perf_counter()
     load_kernels()
+    load_quartic()
     chosen.kernels()
     _PREPARED.add(method)
     return time.perf_counter() - start

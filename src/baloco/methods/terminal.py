@@ -31,7 +31,7 @@ from ..model import ContactSet, Scenario
 from ..model.geometry import hull_projection, tangent_bases
 from ..model.margin import NO_MARGIN
 from ..trajectory import REST_SPEED, StopRows, Terminal, Trajectory
-from . import aqp
+from . import aqp, quartic
 
 STOP_DURATIONS = (0.6, 1.0, 1.6, 2.4)  # [s] continuation lengths tried, shortest first
 STOP_DT = 0.02  # [s] sampling period of a continuation (at most; smaller for a large max_acceleration)
@@ -137,10 +137,8 @@ def polynomial_rows(
     duration = steps * dt
     gap = rest - start - velocity * duration
     b, c, d = _QUARTIC @ np.vstack([gap, -velocity * duration, np.zeros(3)])  # (3,) each
-    s, s2, s3, s4 = _powers(steps)
-    com = start + velocity * (s * duration) + b * s2 + c * s3 + d * s4
-    speed = velocity + (2 * b * s + 3 * c * s2 + 4 * d * s3) / duration
-    acceleration = (2 * b + 6 * c * s + 12 * d * s2) / duration**2
+    com, speed, acceleration = np.empty((steps + 1, 3)), np.empty((steps + 1, 3)), np.empty((steps + 1, 3))
+    quartic.quartic(start, velocity, b, c, d, *_powers(steps), duration, duration**2, com, speed, acceleration)
     com[-1], speed[-1], acceleration[-1] = rest, 0.0, 0.0
     return StopRows(t0 + dt * np.arange(steps + 1), com, speed, acceleration)
 

@@ -11,6 +11,7 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import Any, Literal, get_args
 
 import numpy as np
@@ -359,7 +360,7 @@ class ContactSet:
         if len(self.grasp) != n:
             _set(self, "grasp", np.zeros(n, dtype=bool))
 
-    @property
+    @cached_property
     def has_force_bounds(self) -> bool:
         """Whether some point has a force limit or may pull (the multipliers are then boxed, not only >= 0)."""
         return bool(np.isfinite(self.force_limits).any() or self.grasp.any())
