@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from numpy.typing import NDArray
 from scipy.optimize import nnls
 
-from baloco.balance import cone_residual, cone_residuals, usable_mask
+from baloco.balance import cone_residual, cone_residuals, lawson, usable_mask
 from baloco.balance.lawson import solve_rows
 
 
@@ -136,3 +136,33 @@ def test_shared_rows_are_the_many_row_form_exactly(seed: int, n: int, rows: int,
             nnls((com[i] - points[columns]).T, -demand[i])[1] if len(columns) else np.linalg.norm(demand[i])
         )
         assert abs(residuals[i] - scipy_distance) <= 1e-10 * (1.0 + float(np.linalg.norm(demand[i])))
+
+
+def numpy_stop_errors(t: np.ndarray, x: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[float, float]:
+    """The consistency errors of a continuation as numpy computes them (the trapezoidal rule, the distance of each
+    velocity change rate to the segment between its two accelerations, times dt)."""
+    steps = np.diff(t)
+    miss = x[1:] - (x[:-1] + (v[:-1] + v[1:]) * steps[:, None] / 2)
+    rate = np.diff(v, axis=0) / steps[:, None]
+    span = a[1:] - a[:-1]
+    length = np.sum(span * span, axis=1)
+    s = np.divide(np.sum((rate - a[:-1]) * span, axis=1), length, out=np.zeros(len(length)), where=length > 0)
+    gap = rate - (a[:-1] + np.clip(s, 0.0, 1.0)[:, None] * span)
+    return float(np.linalg.norm(miss, axis=1).max()), float((np.linalg.norm(gap, axis=1) * steps).max())
+
+
+@settings(max_examples=100)
+@given(st.integers(2, 12), st.integers(0, 2**32 - 1), st.booleans())
+def test_stop_errors_match_numpy(n: int, seed: int, constant: bool) -> None:
+    """The compiled consistency tests of a continuation give numpy's errors (to round-off) and its largest |a|,
+    and refuse times that do not increase."""
+    rng = np.random.default_rng(seed)
+    t = np.cumsum(rng.uniform(0.01, 0.05, n))
+    x, v, a = rng.normal(size=(3, n, 3))
+    if constant:
+        a[:] = a[0]  # zero-length segments
+    increasing, position, velocity, peak = lawson.consistency(t, x, v, a)
+    expected = numpy_stop_errors(t, x, v, a)
+    assert increasing and peak == np.max(np.abs(a))
+    np.testing.assert_allclose([position, velocity], expected, rtol=1e-12, atol=1e-15)
+    assert not lawson.consistency(t[::-1].copy(), x, v, a)[0]
