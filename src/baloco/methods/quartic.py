@@ -42,8 +42,8 @@ def load_kernels() -> None:
     """Compile the kernel (or load it from numba's disk cache) now, once per process."""
     if not _loaded:
         compile_kernels()
-        one, rows = np.ones((2, 1)), np.zeros((2, 3))
-        quartic(*np.zeros((5, 3)), one, one, one, one, 1.0, 1.0, rows, rows, rows)
+        one, rows, zero = np.ones((2, 1)), np.zeros((2, 3)), np.zeros(3)
+        quartic(zero, zero, zero, zero, zero, one, one, one, one, 1.0, 1.0, rows, rows, rows)
         _loaded.append(True)
 
 

@@ -138,7 +138,8 @@ def polynomial_rows(
     gap = rest - start - velocity * duration
     b, c, d = _QUARTIC @ np.vstack([gap, -velocity * duration, np.zeros(3)])  # (3,) each
     com, speed, acceleration = np.empty((steps + 1, 3)), np.empty((steps + 1, 3)), np.empty((steps + 1, 3))
-    quartic.quartic(start, velocity, b, c, d, *_powers(steps), duration, duration**2, com, speed, acceleration)
+    s, s2, s3, s4 = _powers(steps)
+    quartic.quartic(start, velocity, b, c, d, s, s2, s3, s4, duration, duration**2, com, speed, acceleration)
     com[-1], speed[-1], acceleration[-1] = rest, 0.0, 0.0
     return StopRows(t0 + dt * np.arange(steps + 1), com, speed, acceleration)
 

@@ -24,7 +24,7 @@ def acceleration(com: NDArray[np.float64], v0: NDArray[np.float64], dt: float, i
     """a_i along axis d of CoM positions ``com``, as :meth:`~.problem.AqpProblem.accelerations` (compiled)."""
     after = (com[i + 1, d] - com[i, d]) / dt
     before = v0[d] if i == 0 else (com[i, d] - com[i - 1, d]) / dt
-    return (after - before) / dt
+    return float((after - before) / dt)
 
 
 @kernel
