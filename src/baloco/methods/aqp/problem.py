@@ -152,7 +152,7 @@ class AqpProblem:
 
     def within_acceleration(self, com: NDArray[np.float64]) -> bool:
         """Whether CoM positions ``com`` ``(K+1, 3)`` keep every |a_i| component within the scenario's a_max."""
-        return self.within_bound(fast.peak_acceleration(com, self.v0, self.dt))
+        return self.within_bound(fast.peak_acceleration(np.ascontiguousarray(com), self.v0, self.dt))
 
     def within_bound(self, peak: float) -> bool:
         """Whether ``peak``, the largest |a_i| component of a plan, is within the scenario's a_max."""
@@ -218,7 +218,8 @@ class AqpProblem:
     def residual_norms(self, com: NDArray[np.float64], alpha: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
         """||eps_i|| of every row ``(K,)`` [N] and the largest |a_i| component [m/s^2]."""
         norms = np.empty(self.num_rows)
-        peak = fast.residual_norms(self.points, com, alpha, self.v0, self.dt, self.mass, self.gravity, norms)
+        at = np.ascontiguousarray(com)  # one compiled signature: a warm start's rows may come in Fortran order
+        peak = fast.residual_norms(self.points, at, alpha, self.v0, self.dt, self.mass, self.gravity, norms)
         return norms, float(peak)
 
     def residuals(self, com: NDArray[np.float64], alpha: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -34,7 +34,7 @@ def alpha_step(problem: AqpProblem, com: NDArray[np.float64], friction_margin: f
             problem.friction,
             problem.valid,
             1.0 - friction_margin,
-            com,
+            np.ascontiguousarray(com),  # one compiled signature: a warm start's rows may come in Fortran order
             problem.v0,
             problem.dt,
             problem.mass,
@@ -171,7 +171,8 @@ def feasible(
         return False
     if problem.grasp is None:
         scale = 1.0 - friction_margin
-        return bool(fast.used_usable(problem.points, problem.normals, problem.friction, scale, com, used))
+        at = np.ascontiguousarray(com)
+        return bool(fast.used_usable(problem.points, problem.normals, problem.friction, scale, at, used))
     return bool(np.all(usable(problem, com, friction_margin)[used]))
 
 
