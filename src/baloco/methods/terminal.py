@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..balance import TOLERANCE_RATIO
-from ..balance.criterion import contact_set_residual
+from ..balance.criterion import contact_set_residual, vector_norm
 from ..balance.verdict import check_stop
 from ..exceptions import BalocoError
 from ..model import ContactSet, Scenario
@@ -65,16 +65,18 @@ def rest_position(
     """
     if contacts.is_flight:
         return None
-    tolerance = REST_RESIDUAL * TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
+    weight = vector_norm(scenario.gravity)  # |g|, as np.linalg.norm computes it
+    tolerance = REST_RESIDUAL * TOLERANCE_RATIO * scenario.mass * weight
     down, basis = _across_gravity(tuple(scenario.gravity.tolist()))
     planar = contacts.points @ basis.T
-    height = float((contacts.points.mean(axis=0) - start) @ down)
+    count = len(contacts.points)
+    height = float((contacts.points.sum(axis=0) / count - start) @ down)  # the mean, as np.mean computes it
     across = velocity - (velocity @ down) * down
-    omega = math.sqrt(float(np.linalg.norm(scenario.gravity)) / max(height, MIN_HEIGHT))
+    omega = math.sqrt(weight / max(height, MIN_HEIGHT))
     aim = start + across / omega
     here = basis @ aim
     edge = hull_projection(planar, here)
-    centre = planar.mean(axis=0)
+    centre = planar.sum(axis=0) / count
     for margin in REST_MARGINS:
         target = edge + margin * (centre - edge)
         candidate = aim + (target - here) @ basis
@@ -169,7 +171,7 @@ def terminal(scenario: Scenario, plan: Trajectory) -> Terminal:
     if rest is None:
         return Terminal(False, None, "no statically balanced position on the last sample's contacts")
     here = StopRows(plan.t[-1:], plan.com[-1:], plan.com_velocity[-1:], np.zeros((1, 3)))
-    if float(np.linalg.norm(plan.com_velocity[-1])) <= REST_SPEED and check_stop(scenario, plan, here).valid:
+    if vector_norm(plan.com_velocity[-1]) <= REST_SPEED and check_stop(scenario, plan, here).valid:
         return Terminal(True, here)
     for duration in STOP_DURATIONS:
         steps = stop_steps(scenario, duration)
