@@ -13,10 +13,10 @@ from baloco.model import load_scenario
 
 def test_aqp_takes_the_window_tolerance_and_budget() -> None:
     """aqp's window options carry the request's tolerance and budget as its own options, and none of them
-    when the request leaves them at 0 (the method's defaults); every window extrapolates."""
+    when the request leaves them at 0 (the method's defaults)."""
     options = aqp.METHOD.window_options(WindowRequest(tolerance=0.5, budget=7))
-    assert options == {"tolerance": 0.5, "max_subproblems": 7, "extrapolate": True}
-    assert aqp.METHOD.window_options(WindowRequest()) == {"extrapolate": True}
+    assert options == {"tolerance": 0.5, "max_subproblems": 7}
+    assert aqp.METHOD.window_options(WindowRequest()) == {}
     assert aqp.AqpOptions(**options).max_subproblems == 7
 
 

@@ -48,8 +48,8 @@ class AqpOptions:
         extrapolate: After every alpha step that follows a CoM step, also try the CoM further along that
             step (each try with its own alpha step) and keep the first try that lowers J1
             (:func:`~.limited.extrapolated`; always on with torque limits). The plain alternation converges
-            linearly, slowly near a balanced plan: a receding-horizon window asks for it
-            (:func:`~.solver.window_options`).
+            linearly, slowly near a balanced plan such as a receding-horizon window's warm start
+            (``MpcOptions(solver_options={"extrapolate": True})``; docs/aqp.md, "Extrapolated alternation").
         progress: Called after every subproblem with its record.
     """
 

@@ -224,15 +224,14 @@ def warm_start(previous: Trajectory) -> WarmStart:
     return WarmStart(initial_guess=shift(previous.com))
 
 
-def window_options(request: WindowRequest) -> dict[str, float | bool]:
+def window_options(request: WindowRequest) -> dict[str, float]:
     """The window's stop test and budget, and the position cost towards the latest foothold choice in a window
     with region phases."""
-    options: dict[str, float | bool] = {}
+    options: dict[str, float] = {}
     if request.tolerance > 0:
         options["tolerance"] = request.tolerance
     if request.budget > 0:
         options["max_subproblems"] = request.budget
-    options["extrapolate"] = True  # a window starts near a balanced plan, where the plain alternation crawls
     if request.foothold_weight > 0:
         options["position_weight"] = request.foothold_weight
     return options
