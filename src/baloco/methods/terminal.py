@@ -24,14 +24,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..balance import TOLERANCE_RATIO
-from ..balance.criterion import contact_set_residual
+from ..balance.criterion import contact_set_residual, vector_norm
 from ..balance.verdict import check_stop
 from ..exceptions import BalocoError
 from ..model import ContactSet, Scenario
 from ..model.geometry import hull_projection, tangent_bases
 from ..model.margin import NO_MARGIN
 from ..trajectory import REST_SPEED, StopRows, Terminal, Trajectory
-from . import aqp
+from . import aqp, quartic
 
 STOP_DURATIONS = (0.6, 1.0, 1.6, 2.4)  # [s] continuation lengths tried, shortest first
 STOP_DT = 0.02  # [s] sampling period of a continuation (at most; smaller for a large max_acceleration)
@@ -65,16 +65,18 @@ def rest_position(
     """
     if contacts.is_flight:
         return None
-    tolerance = REST_RESIDUAL * TOLERANCE_RATIO * scenario.mass * float(np.linalg.norm(scenario.gravity))
+    weight = vector_norm(scenario.gravity)  # |g|, as np.linalg.norm computes it
+    tolerance = REST_RESIDUAL * TOLERANCE_RATIO * scenario.mass * weight
     down, basis = _across_gravity(tuple(scenario.gravity.tolist()))
     planar = contacts.points @ basis.T
-    height = float((contacts.points.mean(axis=0) - start) @ down)
+    count = len(contacts.points)
+    height = float((contacts.points.sum(axis=0) / count - start) @ down)  # the mean, as np.mean computes it
     across = velocity - (velocity @ down) * down
-    omega = math.sqrt(float(np.linalg.norm(scenario.gravity)) / max(height, MIN_HEIGHT))
+    omega = math.sqrt(weight / max(height, MIN_HEIGHT))
     aim = start + across / omega
     here = basis @ aim
     edge = hull_projection(planar, here)
-    centre = planar.mean(axis=0)
+    centre = planar.sum(axis=0) / count
     for margin in REST_MARGINS:
         target = edge + margin * (centre - edge)
         candidate = aim + (target - here) @ basis
@@ -137,10 +139,9 @@ def polynomial_rows(
     duration = steps * dt
     gap = rest - start - velocity * duration
     b, c, d = _QUARTIC @ np.vstack([gap, -velocity * duration, np.zeros(3)])  # (3,) each
+    com, speed, acceleration = np.empty((steps + 1, 3)), np.empty((steps + 1, 3)), np.empty((steps + 1, 3))
     s, s2, s3, s4 = _powers(steps)
-    com = start + velocity * (s * duration) + b * s2 + c * s3 + d * s4
-    speed = velocity + (2 * b * s + 3 * c * s2 + 4 * d * s3) / duration
-    acceleration = (2 * b + 6 * c * s + 12 * d * s2) / duration**2
+    quartic.quartic(start, velocity, b, c, d, s, s2, s3, s4, duration, duration**2, com, speed, acceleration)
     com[-1], speed[-1], acceleration[-1] = rest, 0.0, 0.0
     return StopRows(t0 + dt * np.arange(steps + 1), com, speed, acceleration)
 
@@ -170,7 +171,7 @@ def terminal(scenario: Scenario, plan: Trajectory) -> Terminal:
     if rest is None:
         return Terminal(False, None, "no statically balanced position on the last sample's contacts")
     here = StopRows(plan.t[-1:], plan.com[-1:], plan.com_velocity[-1:], np.zeros((1, 3)))
-    if float(np.linalg.norm(plan.com_velocity[-1])) <= REST_SPEED and check_stop(scenario, plan, here).valid:
+    if vector_norm(plan.com_velocity[-1]) <= REST_SPEED and check_stop(scenario, plan, here).valid:
         return Terminal(True, here)
     for duration in STOP_DURATIONS:
         steps = stop_steps(scenario, duration)

@@ -15,7 +15,8 @@ from ... import conic
 from ...balance import bounded_least_squares, multiplier_bounds
 from ...exceptions import SolverError
 from .. import rows as cone_rows
-from ..nnls import batched_nnls
+from ..nnls import MAX_ENUMERATED, batched_nnls
+from . import fast
 from .problem import NAME, AqpProblem, usable
 from .regions import RegionTerms, polygon_rows, position_columns
 
@@ -25,6 +26,22 @@ LIMIT_BUFFER = 1e-7  # [m] the SOCP keeps the CoM this far inside them, beyond t
 def alpha_step(problem: AqpProblem, com: NDArray[np.float64], friction_margin: float) -> NDArray[np.float64]:
     """Optimal multipliers for fixed CoM positions, ``(K, n)``: one NNLS problem per row, a bounded
     least squares on the rows with force limits or grasps (tightened by ``friction_margin``)."""
+    if problem.force_limits is None and problem.points.shape[1] <= MAX_ENUMERATED:
+        alpha = np.zeros(problem.valid.shape)
+        fast.alpha_rows(
+            problem.points,
+            problem.normals,
+            problem.friction,
+            problem.valid,
+            1.0 - friction_margin,
+            np.ascontiguousarray(com),  # one compiled signature: a warm start's rows may come in Fortran order
+            problem.v0,
+            problem.dt,
+            problem.mass,
+            problem.gravity,
+            alpha,
+        )
+        return alpha
     mask = usable(problem, com, friction_margin)
     demand = problem.mass * (problem.gravity[None, :] - problem.accelerations(com))
     generators = problem.points - com[: problem.num_rows, None, :]
@@ -104,20 +121,8 @@ def fixed_tail(problem: AqpProblem) -> list[tuple[int, NDArray[np.float64]]]:
 
 
 def fixed_accelerations(problem: AqpProblem) -> NDArray[np.float64]:
-    """The part of a_0..a_{K-1} due to the fixed x_0, v_0 and tail, ``(K, 3)`` [m/s^2]."""
-    rows, dt = problem.num_rows, problem.dt
-    fixed = np.zeros((rows, 3))
-    fixed[0] = -problem.x0 / dt**2 - problem.v0 / dt
-    fixed[1] += problem.x0 / dt**2
-    first = problem.num_free + 1
-    for q, position in enumerate(problem.tail):
-        sample = first + q
-        fixed[sample - 1] += position / dt**2
-        if sample < rows:
-            fixed[sample] -= 2 * position / dt**2
-        if sample + 1 < rows:
-            fixed[sample + 1] += position / dt**2
-    return fixed
+    """The part of a_0..a_{K-1} due to the fixed x_0, v_0 and tail, ``(K, 3)`` [m/s^2] (read-only)."""
+    return problem.fixed_accelerations
 
 
 def banded_solution(system: CoMSystem) -> NDArray[np.float64]:
@@ -151,10 +156,11 @@ def feasible(
 ) -> bool:
     if not problem.within_acceleration(com):
         return False
-    distance = np.linalg.norm(com[problem.reach_rows] - problem.reach_centers, axis=1)
-    if np.any(distance > problem.reach_radii * (1 - friction_margin)):
-        return False
-    if alpha is not None:
+    if len(problem.reach_rows):
+        distance = np.linalg.norm(com[problem.reach_rows] - problem.reach_centers, axis=1)
+        if np.any(distance > problem.reach_radii * (1 - friction_margin)):
+            return False
+    if alpha is not None and problem.force_limits is not None:
         rows, centers, radii = force_balls(problem, alpha)
         if np.any(np.linalg.norm(com[rows] - centers, axis=1) > radii * (1 - friction_margin)):
             return False
@@ -163,6 +169,10 @@ def feasible(
     torques = problem.torques
     if alpha is not None and torques is not None and not torques.within(problem.points, com, alpha, friction_margin):
         return False
+    if problem.grasp is None:
+        scale = 1.0 - friction_margin
+        at = np.ascontiguousarray(com)
+        return bool(fast.used_usable(problem.points, problem.normals, problem.friction, scale, at, used))
     return bool(np.all(usable(problem, com, friction_margin)[used]))
 
 
