@@ -4,6 +4,7 @@ robot, and the simulation file checked independently of the code that wrote it."
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 from pathlib import Path
 from typing import Any
@@ -121,14 +122,60 @@ def test_the_terrain_becomes_static_geometry_where_the_scenario_puts_it(romeo: A
 def test_with_mpc_every_plan_period_is_replanned_and_a_push_is_survived(romeo: Any) -> None:
     """With ``mpc``, the CoM is replanned once per plan period of the plan (from the measured state, every window
     balanced), and standing Romeo survives a 5 N s side push at mid-plan."""
-    from baloco.control.controller import MpcOptions
     from baloco.robot.sim.result import Push
+    from baloco.robot.sim.run import robot_mpc
 
     scenario = romeo_standing(romeo, 0.6)
     trajectory = solve(scenario, "aqp")
     motion = np.tile(romeo.reference, (len(trajectory.t), 1))
-    options = SimOptions(stand=0.5, mpc=MpcOptions(method="aqp", sensor_noise=0.0), pushes=(Push(0.3, (0, 5, 0)),))
+    options = SimOptions(stand=0.5, mpc=robot_mpc("aqp"), pushes=(Push(0.3, (0, 5, 0)),))
     sim = simulate(scenario, trajectory, romeo, motion, options)
     mpc = sim.controller["mpc"]
     assert mpc["replans"] == len(trajectory.t) - 1 and mpc["unbalanced"] == 0
     assert sim.survived, sim.failures()
+
+
+def ankle_torques(robot: Any, plan: Any, contact: str, position: Any) -> Any:
+    """The largest ratio |e . tau| / L over the rows of ``plan`` of the torques the plan's forces on ``contact``
+    (placed at ``position``, flat, unturned) ask of its ankle pitch and roll joints, each joint's point and axis
+    taken from Pinocchio at the reference posture moved onto the foot (computed here, not by baloco.robot.torques)."""
+    model, data = robot.model, robot.model.createData()
+    pin.computeJointJacobians(model, data, robot.reference)
+    pin.framesForwardKinematics(model, data, robot.reference)
+    centre = robot.frame(contact).placement(data)[0]
+    side = "R" if contact.startswith("right") else "L"
+    ratios = []
+    for name in (f"{side}AnklePitch", f"{side}AnkleRoll"):
+        j = model.getJointId(name)
+        point = np.asarray(position) + (data.oMi[j].translation - centre)
+        axis = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)[3:, model.joints[j].idx_v]
+        for points, names, forces in zip(plan.contact_points, plan.contact_names, plan.point_forces(), strict=True):
+            mine = np.array([n == contact for n in names], dtype=bool)
+            moment = np.cross(points[mine] - point, forces[mine]).sum(axis=0)
+            ratios.append(abs(float(axis @ moment)) / float(model.effortLimit[model.joints[j].idx_v]))
+    return max(ratios)
+
+
+@pytest.mark.slow
+def test_mpc_windows_keep_the_ankles_within_their_torque_limits(romeo: Any) -> None:
+    """A ``--mpc`` window of walk-romeo in its first single support (from the plan's state at t = 1.0 s, aqp) keeps
+    the stance ankle's pitch and roll torques within the URDF's effort limits, by an independent computation of the
+    torques from the window plan's forces; the same window planned for the point mass alone (``baloco mpc``'s) asks
+    the ankle for more than its limit."""
+    from baloco.control.controller import Controller
+    from baloco.control.plant import State
+    from baloco.model import load_scenario
+    from baloco.robot.limits import planner_limits
+    from baloco.robot.sim.run import robot_mpc
+
+    scenario = load_scenario("walk-romeo")
+    plan = solve(scenario, "aqp", limits=planner_limits(scenario, romeo))
+    k = 10
+    state = State(1.0, plan.com[k], plan.com_velocity[k], plan.com_acceleration[k])
+    stance = scenario.contact("right_foot").phases[0].position
+    ratios = []
+    for limits in (functools.partial(planner_limits, robot=romeo), None):
+        window = Controller(scenario, robot_mpc("aqp"), limits).plan(state)
+        assert window.trajectory is not None and window.balanced
+        ratios.append(ankle_torques(romeo, window.trajectory, "right_foot", stance))
+    assert ratios[0] <= 1.0 + 1e-3 < ratios[1], ratios

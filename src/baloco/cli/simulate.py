@@ -52,7 +52,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from ..robot.sim.engine import Perturbation
         from ..robot.sim.reference import load_motion
         from ..robot.sim.result import Push
-        from ..robot.sim.run import SimOptions, simulate
+        from ..robot.sim.run import SimOptions, robot_mpc, simulate
     except ImportError as exc:
         raise OptionError("simulate", f"expected the sim extra (pip install 'baloco[sim]': MuJoCo): {exc}") from None
     spec = None if args.robot is None else _robot_spec(args.robot, scenario)
@@ -68,13 +68,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         robot.frame(name)
     if args.sole_scale <= 0 or (args.friction is not None and args.friction <= 0) or args.stand < 0:
         raise OptionError("--sole-scale/--friction/--stand", "expected a sole scale > 0, a friction > 0, a stand >= 0")
-    mpc = None
-    if args.mpc:
-        from ..control.controller import MpcOptions
-
-        mpc = MpcOptions(method=trajectory.method, sensor_noise=0.0)
     options = SimOptions(
-        mpc=mpc,
+        mpc=robot_mpc(trajectory.method) if args.mpc else None,
         stand=args.stand,
         pushes=tuple(Push(t, impulse) for t, impulse in args.push),
         perturbation=Perturbation(args.mass_error, args.friction, args.sole_scale, args.seed),

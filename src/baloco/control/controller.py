@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -51,7 +51,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import BalocoError, OptionError, UnsupportedError
 from ..methods import COLD, DEFAULT_METHOD, METHODS, Method, WarmStart, WindowRequest, get, prepare, solve
-from ..model import TIME_EPS, Scenario
+from ..model import TIME_EPS, ComLimits, Scenario
 from ..model.positions import ContactPositions
 from ..model.timing import at_nominal_times, earlier_step, earlier_touch_downs, next_steps
 from ..trajectory import Discretization, Trajectory
@@ -64,6 +64,10 @@ MIN_SWING = 0.4  # [s] shortest swing of a step the timing adaptation makes earl
 FOOTHOLD_WEIGHT = 1.0  # [N^2/m^2] the position cost towards the latest choice (docs/mpc.md, Foothold adaptation)
 WINDOW_TOLERANCE = 5e-4  # a window's stop test: largest residual / (M |g|), half the contract's 1e-3
 WINDOW_BUDGET = 200  # subproblems a window may take: a plan's cap, so that a window is balanced whenever a plan is
+
+WindowLimits = Callable[[Scenario], ComLimits | None]
+"""The linear CoM limits (and torque limits) a window scenario is planned within, e.g. a robot's
+(:func:`baloco.robot.limits.planner_limits` of the window); ``None`` for none."""
 
 
 @dataclass(frozen=True)
@@ -160,8 +164,8 @@ class WindowPlan:
         window: The window scenario that was planned.
         trajectory: The window's plan, ``None`` when the solver failed.
         command: What was sent to the plant for the period.
-        seconds: Wall time of the window's solves [s]: every solve call of the period (cutting a window, a
-            median 0.5 ms for the walk's, is not counted).
+        seconds: Wall time of the window's solves [s]: every solve call of the period, with its limits
+            (:attr:`Controller.limits`) built (cutting a window, a median 0.5 ms for the walk's, is not counted).
         subproblems: Convex subproblems solved.
         message: Why the solver failed, else ``""``.
     """
@@ -219,13 +223,18 @@ class Controller:
         started: The region phases fixed so far.
         load_seconds: Wall time spent loading (or compiling) the method's kernels before the first period [s],
             0 when this process had loaded them (:func:`~baloco.methods.registry.prepare`); no period includes it.
+        limits: The limits each window is planned within (computed from the window, their time counted in the
+            period's), ``None``: the point mass alone.
     """
 
-    def __init__(self, scenario: Scenario, options: MpcOptions | None = None) -> None:
+    def __init__(
+        self, scenario: Scenario, options: MpcOptions | None = None, limits: WindowLimits | None = None
+    ) -> None:
         scenario = at_nominal_times(scenario)  # a window's times are not chosen afresh: the plant's are nominal
         self.original = scenario
         self.scenario = scenario
         self.options = options or MpcOptions()
+        self.limits = limits
         self.previous: Trajectory | None = None
         self.chosen: dict[tuple[str, int], NDArray[np.float64]] = {}
         self.started: set[tuple[str, int]] = set()
@@ -322,7 +331,8 @@ class Controller:
         """The method's plan of ``window``, its wall time added to the period's solve time."""
         tick = time.perf_counter()
         try:
-            return solve(window, method=self.options.method, warm_start=warm, terminal=False, **extra)
+            limits = None if self.limits is None else self.limits(window)
+            return solve(window, method=self.options.method, limits=limits, warm_start=warm, terminal=False, **extra)
         finally:
             self._solve_seconds += time.perf_counter() - tick
 

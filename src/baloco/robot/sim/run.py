@@ -10,6 +10,7 @@ where the plan's force on it has gone to zero (lift-off).
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -24,6 +25,7 @@ from ...control.plant import State
 from ...model import Scenario
 from ...trajectory import Trajectory
 from ..execute import trunk_tilt
+from ..limits import planner_limits
 from ..models import RobotModel
 from ..motion import phase_normal
 from .controller import ContactState, Gains, Targets, WholeBodyController
@@ -50,6 +52,9 @@ class SimOptions:
         mpc: Replan the CoM every plan period from the simulated robot's measured CoM state with the project's
             receding-horizon controller (:class:`baloco.control.controller.Controller`, these options), and track
             the newest window plan; ``None``: track the plan as given.
+        window_limits: With ``mpc``, plan each window within the robot's kinematic limits and the torque limits
+            of its ankles and wrists (:func:`baloco.robot.limits.planner_limits` of the window, as
+            ``baloco.solve(..., robot=...)`` plans); else for the point mass alone (as ``baloco mpc`` plans).
     """
 
     stand: float = 1.0
@@ -59,15 +64,26 @@ class SimOptions:
     gains: Gains = field(default_factory=Gains)
     tolerances: SimTolerances = field(default_factory=SimTolerances)
     mpc: MpcOptions | None = None
+    window_limits: bool = True
+
+
+def robot_mpc(method: str) -> MpcOptions:
+    """The receding-horizon controller's options in a simulation of a robot: ``method``'s windows planned from the
+    measured state (no state filter) within the robot's balance margin alone (no further shrink of the feet: the
+    margin keeps the forces inside the soles, and the plan was made within it)."""
+    return MpcOptions(method=method, sensor_noise=0.0, support_margin=0.0)
 
 
 class _Replanner:
-    """The receding-horizon controller in the loop: a window plan from the measured CoM state every plan period."""
+    """The receding-horizon controller in the loop: a window plan from the measured CoM state every plan period
+    (within ``robot``'s limits, or for the point mass when ``robot`` is ``None``)."""
 
-    def __init__(self, reference: Reference, options: MpcOptions) -> None:
+    def __init__(self, reference: Reference, options: MpcOptions, robot: RobotModel | None) -> None:
         self.reference = reference
         self.options = options
-        self.controller = Controller(reference.scenario, options)
+        self.robot = robot
+        limits = None if robot is None else functools.partial(planner_limits, robot=robot)
+        self.controller = Controller(reference.scenario, options, limits)
         self.dt = reference.scenario.dt
         self.replans = 0
         self.unbalanced = 0
@@ -86,7 +102,13 @@ class _Replanner:
     def describe(self) -> dict[str, object]:
         """The ``controller.mpc`` block of the simulation file."""
         o = self.options
-        return {"method": o.method, "horizon": o.horizon, "replans": self.replans, "unbalanced": self.unbalanced}
+        return {
+            "method": o.method,
+            "horizon": o.horizon,
+            "limits": None if self.robot is None else self.robot.name,
+            "replans": self.replans,
+            "unbalanced": self.unbalanced,
+        }
 
 
 class _Contacts:
@@ -172,7 +194,7 @@ def simulate(
         if state.active:
             contacts.landed[name] = model_robot.frame(name).placement(_placed(model_robot, q0))[0]
     ticks = round((reference.end + o.stand) / period)
-    replanner = None if o.mpc is None else _Replanner(reference, o.mpc)
+    replanner = None if o.mpc is None else _Replanner(reference, o.mpc, robot if o.window_limits else None)
     every = max(round(reference.scenario.dt / period), 1)
     records: dict[str, list[NDArray[np.float64]]] = {k: [] for k in ("t", "q", "v", "tau", "com", "plan_com")}
     wrenches: dict[str, list[NDArray[np.float64]]] = {name: [] for name in states}
@@ -267,4 +289,4 @@ def _placed(robot: RobotModel, q: NDArray[np.float64]) -> object:
     return data
 
 
-__all__ = ["SimOptions", "simulate"]
+__all__ = ["SimOptions", "robot_mpc", "simulate"]
