@@ -5,8 +5,19 @@ from __future__ import annotations
 import sys
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
-from baloco.studies.robot.physics import PhysicsRow, physics_section, physics_table
+from baloco.studies.robot.physics import (
+    PUSH_RESOLUTION,
+    PUSH_UPPER,
+    PhysicsRow,
+    PushRow,
+    largest_push,
+    physics_section,
+    physics_table,
+    push_table,
+)
 from baloco.studies.runner.results import Results
 
 
@@ -28,3 +39,24 @@ def test_without_the_sim_extra_the_section_is_a_note(monkeypatch: pytest.MonkeyP
     physics_section(results, lambda _line: None)
     ((title, lines),) = results.sections
     assert "MuJoCo" in title and "baloco[sim]" in lines[0] and lines[0].startswith("Skipped")
+
+
+@given(st.floats(0.0, 40.0))
+def test_the_bisection_finds_the_largest_push_within_its_resolution(threshold: float) -> None:
+    """For a robot that stands every push up to a threshold, the bisection's largest push is at most the threshold
+    and within the resolution of it (the upper end when the threshold is beyond it), and every probe's verdict is
+    the threshold's."""
+    largest, probes = largest_push(lambda impulse: impulse <= threshold)
+    assert largest is not None and largest <= threshold
+    assert min(threshold, PUSH_UPPER) - largest <= PUSH_RESOLUTION + 1e-9
+    assert all(fell == (impulse > threshold) for impulse, fell in probes)
+
+
+def test_a_plan_that_falls_unpushed_has_no_largest_push() -> None:
+    """A plan that falls without a push gets no largest push, after one probe, and its row says so."""
+    largest, probes = largest_push(lambda impulse: False)
+    assert largest is None and probes == ((0.0, True),)
+    lines = push_table(
+        [PushRow("walk-romeo", "aqp", 3.85, largest, probes), PushRow("w", "f", 2.0, 6.0, ((7.0, True),))]
+    )
+    assert "falls without one" in lines[2] and "| 6 (falls at 7) |" in lines[3]
