@@ -56,14 +56,19 @@ def test_a_whole_body_file_for_another_grid_is_bad_input(
 
 
 @pytest.mark.slow
-def test_a_plan_not_executable_does_not_pass(walk_plan: Path, tmp_path: Path) -> None:
-    """walk-romeo's plan, which ``execute``'s dynamic verdict calls not executable (joints need more than their
-    torque limits), does not pass in simulation with the torque limits either: exit 3 and a file saying why."""
+def test_a_plan_not_executable_does_not_pass(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """walk-romeo planned without the torque limits, which ``execute``'s dynamic verdict calls not executable (the
+    ankles need about 3 times their torque limits), does not pass in simulation either: exit 3, a line saying
+    execute's verdict, and the file's ``execute`` block recording it beside the run's own reasons."""
     pytest.importorskip("mujoco")
     pytest.importorskip("pinocchio")
+    plan = tmp_path / "plan.json"
+    assert main(["solve", "walk-romeo", "--method", "aqp", "--no-torque-limits", "--out", str(plan), "--quiet"]) == 0
     out = tmp_path / "sim"
-    status = main(["simulate", "walk-romeo", str(walk_plan), "--robot", "romeo", "--out", str(out), "--stand", "0"])
+    status = main(["simulate", "walk-romeo", str(plan), "--robot", "romeo", "--out", str(out), "--stand", "0"])
     assert status == EXIT_NOT_BALANCED
+    assert "execute's verdict calls the plan not executable" in capsys.readouterr().out
     data = json.loads((out / "simulation.json").read_text())
+    assert data["execute"]["executable"] is False and data["execute"]["reasons"]
     assert not data["survived"] and data["reasons"]
     assert data["metrics"]["torque_ratio_max"] <= 1.0

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from dataclasses import replace
 from pathlib import Path
 
 from ..exceptions import OptionError
@@ -50,8 +51,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from ..robot.execute import execute
         from ..robot.models import check_mass, load_robot, scenario_robot
         from ..robot.sim.engine import Perturbation
-        from ..robot.sim.reference import load_motion
-        from ..robot.sim.result import Push
+        from ..robot.sim.reference import load_motion, load_verdict
+        from ..robot.sim.result import ExecuteVerdict, Push
         from ..robot.sim.run import SimOptions, robot_mpc, simulate
     except ImportError as exc:
         raise OptionError("simulate", f"expected the sim extra (pip install 'baloco[sim]': MuJoCo): {exc}") from None
@@ -60,9 +61,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     check_mass(trajectory.mass, robot, f"the plan for {trajectory.scenario}", "mass", "plan")
     if args.whole_body is not None:
         motion = load_motion(args.whole_body, robot, trajectory.t)
+        verdict = load_verdict(args.whole_body)
         source = str(args.whole_body)
     else:
-        motion = execute(scenario, trajectory, robot).q
+        whole = execute(scenario, trajectory, robot)
+        motion = whole.q
+        verdict = ExecuteVerdict(whole.executable, tuple(whole.failures()[1]))
         source = "baloco execute's IK, computed now"
     for name in (c.name for c in scenario.contacts):
         robot.frame(name)
@@ -74,21 +78,27 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         pushes=tuple(Push(t, impulse) for t, impulse in args.push),
         perturbation=Perturbation(args.mass_error, args.friction, args.sole_scale, args.seed),
     )
-    sim = simulate(scenario, trajectory, robot, motion, options)
+    sim = replace(simulate(scenario, trajectory, robot, motion, options), execute=verdict)
     out.mkdir(parents=True, exist_ok=True)
     sim.save(out / "simulation.json")
     m = sim.metrics
-    verdict = "survived" if sim.survived else "fell" if sim.fell else "did not track the plan"
+    outcome = "survived" if sim.survived else "fell" if sim.fell else "did not track the plan"
     print(
-        f"{scenario.name} on {robot.name} (MuJoCo, whole-body motion: {source}): {verdict}; CoM error max "
+        f"{scenario.name} on {robot.name} (MuJoCo, whole-body motion: {source}): {outcome}; CoM error max "
         f"{m.com_error_max * 1e3:.1f} mm, rms {m.com_error_rms * 1e3:.1f} mm, slip {m.slip_max * 1e3:.1f} mm, "
         f"largest torque {m.torque_ratio_max:.2f}x its limit, {m.qp_failures} QP failures, "
         f"{m.real_time_factor:.2f}x real time"
     )
     for reason in sim.failures():
         print(f"  {reason}")
+    if not verdict.executable:
+        print(
+            f"  not passed: execute's verdict calls the plan not executable "
+            f"({verdict.reasons[0] if verdict.reasons else 'no reason recorded'})"
+            + ("; it survived here all the same" if sim.survived else "")
+        )
     print(f"  written to {out / 'simulation.json'}")
-    return EXIT_OK if sim.survived else EXIT_NOT_BALANCED
+    return EXIT_OK if sim.survived and verdict.executable else EXIT_NOT_BALANCED
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -22,6 +23,7 @@ from ..execute import FORMAT as WHOLE_BODY_FORMAT
 from ..interpolation import derivatives
 from ..models import RobotModel
 from ..motion import ContactMotion
+from .result import ExecuteVerdict
 
 SWING_STEP = 1e-3  # [s] of the central differences of a swing contact's path
 
@@ -166,19 +168,7 @@ def load_motion(path: str | Path, robot: RobotModel, times: NDArray[np.float64])
     Raises:
         FileFormatError: naming the file and key when it is not such a file, or is for another robot or grid.
     """
-    path = Path(path)
-    if path.is_dir():
-        path = path / "whole_body.json"
-    source = str(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise FileFormatError(source, "", "no such file (expected the whole_body.json of baloco execute)") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise FileFormatError(source, "", f"expected a JSON file: {exc}") from None
-    if not isinstance(data, dict) or data.get("format") != WHOLE_BODY_FORMAT:
-        got = data.get("format") if isinstance(data, dict) else type(data).__name__
-        raise FileFormatError(source, "format", f"expected {WHOLE_BODY_FORMAT!r}, got {got!r}")
+    source, data = _whole_body_file(path)
     if data.get("urdf") != robot.urdf:
         raise FileFormatError(
             source, "urdf", f"expected robot {robot.name}'s URDF {robot.urdf!r}, got {data.get('urdf')!r}"
@@ -193,3 +183,34 @@ def load_motion(path: str | Path, robot: RobotModel, times: NDArray[np.float64])
     if q.shape != (len(times), robot.model.nq) or not np.all(np.isfinite(q)):
         raise FileFormatError(source, "q", f"expected {len(times)} finite configurations of {robot.model.nq} numbers")
     return q
+
+
+def load_verdict(path: str | Path) -> ExecuteVerdict:
+    """The verdict a whole-body file (as :func:`load_motion` takes it) records: ``executable`` and ``reasons``.
+
+    Raises:
+        FileFormatError: naming the file and key when it is not such a file or lacks a verdict.
+    """
+    source, data = _whole_body_file(path)
+    executable, reasons = data.get("executable"), data.get("reasons", [])
+    if not isinstance(executable, bool) or not isinstance(reasons, list):
+        raise FileFormatError(source, "executable", "expected execute's verdict: a boolean, with a list of reasons")
+    return ExecuteVerdict(executable, tuple(str(r) for r in reasons))
+
+
+def _whole_body_file(path: str | Path) -> tuple[str, dict[str, Any]]:
+    """The whole-body file at ``path`` (or in the folder ``path``): its name and its mapping."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "whole_body.json"
+    source = str(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileFormatError(source, "", "no such file (expected the whole_body.json of baloco execute)") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise FileFormatError(source, "", f"expected a JSON file: {exc}") from None
+    if not isinstance(data, dict) or data.get("format") != WHOLE_BODY_FORMAT:
+        got = data.get("format") if isinstance(data, dict) else type(data).__name__
+        raise FileFormatError(source, "format", f"expected {WHOLE_BODY_FORMAT!r}, got {got!r}")
+    return source, data

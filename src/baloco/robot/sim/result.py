@@ -53,6 +53,19 @@ class Metrics:
     real_time_factor: float  # simulated time over the processor time the run took (engine and controller)
 
 
+@dataclass(frozen=True)
+class ExecuteVerdict:
+    """What ``baloco execute``'s verdict said of the whole-body motion tracked: executable (kinematically and
+    dynamically) or not, and why not."""
+
+    executable: bool
+    reasons: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``execute`` block of the simulation file."""
+        return {"executable": self.executable, "reasons": list(self.reasons)}
+
+
 @dataclass
 class Simulation:
     """A simulated run at the controller's rate and its verdict (the fields of the simulation file)."""
@@ -74,6 +87,7 @@ class Simulation:
     reasons: list[str]
     metrics: Metrics
     tolerances: SimTolerances = field(default_factory=SimTolerances)
+    execute: ExecuteVerdict | None = None
 
     def failures(self) -> list[str]:
         """Why the run did not survive within the tolerances (empty: it survived)."""
@@ -124,7 +138,7 @@ class Simulation:
             "metrics": asdict(self.metrics),
             "survived": self.survived,
             "tolerances": asdict(self.tolerances),
-        }
+        } | ({} if self.execute is None else {"execute": self.execute.to_dict()})
 
     def save(self, path: str | Path) -> None:
         """Write the simulation file (atomically, :func:`baloco.files.write_file`)."""
