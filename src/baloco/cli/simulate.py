@@ -135,6 +135,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--mpc",
         action="store_true",
         help="replan the CoM every plan period from the simulated robot's measured state (baloco mpc's controller, "
-        "the plan's method) and track the newest plan",
+        "the plan's method, each window within the robot's kinematic and torque limits and balance margin) and "
+        "track the newest plan",
     )
     p.set_defaults(func=cmd_simulate)

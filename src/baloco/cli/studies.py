@@ -289,7 +289,8 @@ def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
     p.add_argument(
         "--physics",
         action="store_true",
-        help="also simulate the Romeo-fitted plans in MuJoCo, as planned and perturbed (the sim extra; minutes)",
+        help="also simulate the Romeo- and Talos-fitted plans in MuJoCo, as planned, perturbed and pushed (the sim "
+        "extra; about 15 minutes on a quiet 2-core machine)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar nor progress lines")
     p.add_argument("-v", "--verbose", action="store_true", help="also print every step (when not on a terminal)")
