@@ -58,7 +58,7 @@ ESTIMATES = {
     "stairs": 20.2,
     "optimality": 137.5,
     "free-timing": 130.0,
-    "physics": 300.0,
+    "physics": 360.0,  # the 72 simulations and 20 pushes of 16 plans: 336 s of processor time (2350 s wall, shared)
 }
 PUSH_MAP_CELL = 1.65  # a cell of the push map at the full resolution
 ADAPTED_CELL = 30.0  # a cell of its foothold-adaptation column
