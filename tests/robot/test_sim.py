@@ -132,3 +132,24 @@ def test_with_mpc_every_plan_period_is_replanned_and_a_push_is_survived(romeo: A
     mpc = sim.controller["mpc"]
     assert mpc["replans"] == len(trajectory.t) - 1 and mpc["unbalanced"] == 0
     assert sim.survived, sim.failures()
+
+
+@pytest.mark.slow
+def test_a_fitted_talos_walk_survives_with_its_torque_limits_and_its_file_checks_out(tmp_path: Path) -> None:
+    """walk-talos planned by fppsca and executed by the IK (executable, docs/robot.md) survives on Talos with the
+    URDF's torque limits in the QP, within every tolerance of the contract (CoM error, slip, touchdowns, no QP
+    failure, the standing second), and its file passes the independent check (the CoM of every q with
+    Pinocchio, every torque within its effort limit)."""
+    import baloco
+    from baloco.robot.execute import execute
+
+    talos = load_robot("talos")
+    scenario = baloco.load_scenario("walk-talos")
+    trajectory = baloco.solve(scenario, "fppsca")  # within Talos's limits, as baloco solve plans it
+    motion = execute(scenario, trajectory, talos).q
+    sim = simulate(scenario, trajectory, talos, motion)
+    sim.save(tmp_path / "simulation.json")
+    data = check_file(tmp_path / "simulation.json", talos)
+    assert data["survived"], data["reasons"]
+    assert data["t"][-1] >= float(trajectory.t[-1]) + 1.0 - 0.01
+    assert data["metrics"]["qp_failures"] == 0

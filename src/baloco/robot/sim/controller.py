@@ -10,11 +10,13 @@ it by construction. With ``f = G beta`` the forces and ``J`` the points' Jacobia
   acceleration ``-K_d`` times its velocity: six rows for a rectangle, three for a point);
 - inequalities: the torques ``tau = M_a dv + h_a - (J^T G)_a beta`` within the URDF's effort limits; bounds on the
   joint accelerations keeping the joints within their position limits over :data:`LOOKAHEAD` and within their
-  velocity limits over one period;
+  velocity limits over one period; each point of a contact with a ``max_force`` within its share of it;
 - cost (weighted least squares, :class:`Gains`): the CoM's acceleration toward the plan's plus PD feedback; the
   centroidal angular momentum's rate toward ``-k L``; the trunk's orientation toward the whole-body motion's; the
   swing contacts' frames toward the whole-body motion's (which puts them on their placements); the posture toward
-  ``q(t)``; a small regularisation of ``dv`` and ``beta``.
+  ``q(t)``; each bearing contact's resultant force toward the plan's (so the load moves between contacts as
+  planned: a contact is unloaded as its planned force goes to zero at its lift-off, and a hand pushes where the plan
+  pushes rather than leaning on friction); a small regularisation of ``dv`` and ``beta``.
 
 ``h = C(q, v) v + g(q) + DAMPING v`` (the engine's joint friction), and ``M`` includes the engine's armature. When
 the QP is infeasible (the torque limits and the contacts cannot all hold), it is solved again with the torque
@@ -64,6 +66,7 @@ class Gains:
     contact_kd: float = 20.0  # [1/s] a contact frame's acceleration is -contact_kd times its velocity
     regularization: float = 1e-4  # on dv
     force_regularization: float = 1e-6  # on beta [1/N^2]
+    force: float = 4.0  # on each bearing contact's force's deviation from the plan's, over what it can bear, squared
 
     def to_dict(self) -> dict[str, Any]:
         """The gains as a JSON mapping."""
@@ -83,6 +86,8 @@ class ContactState:
         normal: The surface normal (world) of its friction pyramids.
         friction: Its friction coefficient.
         descent: How far below its placement a swing contact is sent, along ``-normal`` [m] (a late touchdown).
+        max_force: Largest force on each of its points [N] (the scenario's ``max_force`` shared by its points),
+            ``None`` for no limit.
     """
 
     name: str
@@ -93,16 +98,18 @@ class ContactState:
     normal: NDArray[np.float64]
     friction: float
     descent: float = 0.0
+    max_force: float | None = None
 
 
 @dataclass(frozen=True)
 class Targets:
-    """The references of one period: the CoM's ``(p, v, a)``, the whole-body motion's ``(q, v, a)`` and where
-    each swing contact should be (a contact without one is left free)."""
+    """The references of one period: the CoM's ``(p, v, a)``, the whole-body motion's ``(q, v, a)``, where each
+    swing contact should be (a contact without one is left free) and the plan's force on each contact [N]."""
 
     com: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
     posture: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
     frames: Mapping[str, FrameReference]
+    forces: Mapping[str, NDArray[np.float64]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -184,16 +191,38 @@ class WholeBodyController:
         self.kinematics_data = self.model.createData()
         self.effort = np.asarray(self.model.effortLimit[6:], dtype=float)
         self.base_frame = int(self.model.getFrameId(robot.base_frame))
+        self.weight = float(pin.computeTotalMass(self.model)) * float(np.linalg.norm(self.model.gravity.linear))
 
     def _bounds(self, q: NDArray[np.float64], v: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
-        """Bounds on the joint accelerations from the position limits (over LOOKAHEAD) and the velocity limits."""
+        """Bounds on the joint accelerations from the position limits (over LOOKAHEAD) and the velocity limits (a
+        joint within them stays within them over one period; one past them, after an impact, returns over
+        LOOKAHEAD rather than in one period, which the contacts and the torque limits might not allow)."""
         r = self.robot
         joints, speed, T = q[7:], v[6:], LOOKAHEAD
-        upper = np.minimum(2 * (r.upper - joints - speed * T) / T**2, (r.velocity_limit - speed) / self.period)
-        lower = np.maximum(2 * (r.lower - joints - speed * T) / T**2, (-r.velocity_limit - speed) / self.period)
+        room_up, room_down = r.velocity_limit - speed, -r.velocity_limit - speed
+        speed_up = room_up / np.where(room_up < 0, T, self.period)
+        speed_down = room_down / np.where(room_down > 0, T, self.period)
+        upper = np.minimum(2 * (r.upper - joints - speed * T) / T**2, speed_up)
+        lower = np.maximum(2 * (r.lower - joints - speed * T) / T**2, speed_down)
         crossed = lower > upper  # past a limit faster than it can stop: the least violation
         middle = (upper + lower) / 2
         return np.where(crossed, middle, lower), np.where(crossed, middle, upper)
+
+    @staticmethod
+    def _force_caps(active: Sequence[ContactState], n: int, nv: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Rows bounding the sum of each capped point's pyramid coefficients (which bounds its force's norm, the
+        edges being unit vectors) by its ``max_force``: ``(rows (m, n), upper (m,))``."""
+        rows, caps = [], []
+        k = nv
+        for contact in active:
+            for _ in contact.points:
+                if contact.max_force is not None:
+                    row = np.zeros(n)
+                    row[k : k + 4] = 1.0
+                    rows.append(row)
+                    caps.append(contact.max_force)
+                k += 4
+        return (np.array(rows) if rows else np.zeros((0, n))), np.array(caps)
 
     def step(
         self, q: NDArray[np.float64], v: NDArray[np.float64], targets: Targets, contacts: Sequence[ContactState]
@@ -275,21 +304,41 @@ class WholeBodyController:
             f[block] -= w * target
         H[np.diag_indices(nv)] += g.regularization
         H[np.arange(nv, n), np.arange(nv, n)] += g.force_regularization
+        k = nv
+        for contact, generators in zip([c for c in contacts if c.active], edges, strict=True):
+            count = len(contact.points)
+            planned = targets.forces.get(contact.name)
+            if planned is not None:
+                resultant = np.tile(generators, count)  # (3, 4 n): the contact's force from its coefficients
+                bearable = self.weight if contact.max_force is None else contact.max_force * count
+                w = g.force / bearable**2
+                H[k : k + 4 * count, k : k + 4 * count] += w * resultant.T @ resultant
+                f[k : k + 4 * count] -= w * resultant.T @ planned
+            k += 4 * count
 
         lower_dv, upper_dv = self._bounds(q, v)
         joints = np.zeros((nv - 6, n))
         joints[:, 6:nv] = np.eye(nv - 6)
+        capped = self._force_caps([c for c in contacts if c.active], n, nv)
         A = np.vstack(
             [np.hstack([M[:6], -JtG[:6]])]
             + [np.hstack([a, np.zeros((len(b), nf))]) for a, b in equalities]
-            + [np.hstack([M[6:], -JtG[6:]]), joints]
+            + [np.hstack([M[6:], -JtG[6:]]), joints, capped[0]]
         )
         n_equal = 6 + sum(len(b) for _, b in equalities)
         blower = np.concatenate(
-            [np.full(nv, -INFINITY), np.zeros(nf), -h[:6], *(b for _, b in equalities), -self.effort - h[6:], lower_dv]
+            [
+                np.full(nv, -INFINITY),
+                np.zeros(nf),
+                -h[:6],
+                *(b for _, b in equalities),
+                -self.effort - h[6:],
+                lower_dv,
+                np.zeros(len(capped[1])),
+            ]
         )
         bupper = np.concatenate(
-            [np.full(n, INFINITY), -h[:6], *(b for _, b in equalities), self.effort - h[6:], upper_dv]
+            [np.full(n, INFINITY), -h[:6], *(b for _, b in equalities), self.effort - h[6:], upper_dv, capped[1]]
         )
         sense = np.zeros(len(blower), dtype=np.int32)
         sense[n : n + n_equal] = 5

@@ -4,11 +4,13 @@ Pinocchio's.
 The URDF's visual and collision meshes are dropped (romeo's are Collada, which MuJoCo cannot load; no mesh is
 needed for the dynamics: the masses and inertias are the URDF's ``<inertial>``). Collision geometry is added only
 where the plan touches: each contact of the scenario gets a box of its shape (a rectangle's length and width; a
-point's sphere of radius :data:`POINT_SIZE` touching its point from inside, against its first phase's normal as
-the frame is turned at the motion's first sample there) on its frame, ``density=0`` so the URDF's masses stay
-exact, and the links stay separate bodies (``fusestatic="false"``) so that the contact frames survive. The
-environment is the scenario's terrain (:mod:`.terrain`). Every joint gets the same :data:`ARMATURE` and
-:data:`DAMPING` as the controller's Pinocchio model, and a motor limited to the URDF's effort limit. MuJoCo's
+point's sphere of radius :data:`POINT_SIZE` touching its point from inside, moved along its first phase's normal
+away from the surface, as the frame is turned at the motion's first sample there) on its frame, ``density=0`` so
+the URDF's masses stay exact, and the links stay separate bodies (``fusestatic="false"``) so that the contact
+frames survive. The environment is the scenario's terrain (:mod:`.terrain`). Every joint gets the same
+:data:`ARMATURE` and :data:`DAMPING` as the controller's Pinocchio model, and a motor limited to the URDF's effort
+limit. Friction is nearly as hard as the normal contact (:data:`IMPRATIO`, MuJoCo's advice against the creep of
+its soft friction: with its default of 1 a stance sole creeps about 1 cm in a walk's single support). MuJoCo's
 ``balanceinertia`` repairs a link inertia that violates the triangle inequality (Romeo's RShoulderYawLink): there
 the engine's rotational inertia differs slightly from the URDF's (not its mass or centre of mass); so does a
 placeholder link's inertia that is not positive definite (Go1's ``base``, 1e-6 kg), made isotropic.
@@ -35,6 +37,8 @@ ARMATURE = 0.05  # [kg m^2] rotor inertia added to every joint, in the engine an
 DAMPING = 0.1  # [N m s/rad] viscous friction of every joint, in the engine and in the controller's model
 SOLE_THICKNESS = 0.01  # [m] of a rectangle contact's box, above its contact surface
 POINT_SIZE = 0.01  # [m] radius of a point contact's sphere
+IMPRATIO = 10.0  # MuJoCo's frictional-to-normal impedance ratio: friction nearly as hard as the normal (default 1)
+CONTACT_TIMECONST = 0.005  # [s] of MuJoCo's soft contacts (solref, critically damped; MuJoCo's default 0.02)
 
 
 @dataclass(frozen=True)
@@ -222,9 +226,9 @@ def _contact_corners(scenario: Scenario, name: str, scale: float) -> NDArray[np.
 
 
 def _sphere_centre(robot: RobotModel, scenario: Scenario, name: str, motion: NDArray[np.float64] | None) -> Any:
-    """Where a point contact's sphere is centred in its frame: the point moved inwards, against the normal of the
-    contact's first phase as the frame is turned at the first sample of that phase (the reference posture
-    without a motion)."""
+    """Where a point contact's sphere is centred in its frame: the point moved inwards, along the normal of the
+    contact's first phase (which points from the surface to the robot) as the frame is turned at the first sample
+    of that phase (the reference posture without a motion), so that the sphere touches the surface at the point."""
     contact = next(c for c in scenario.contacts if c.name == name)
     frame = robot.frame(name)
     phase = contact.phases[0]
@@ -236,7 +240,7 @@ def _sphere_centre(robot: RobotModel, scenario: Scenario, name: str, motion: NDA
     pin.framesForwardKinematics(robot.model, data, q)
     rotation = np.asarray(data.oMf[frame.frame_id].rotation)
     normal = contact.normal if phase.normal is None else phase.normal
-    return frame.offset - POINT_SIZE * (rotation.T @ normal)
+    return frame.offset + POINT_SIZE * (rotation.T @ normal)
 
 
 def build_engine(
@@ -262,6 +266,7 @@ def build_engine(
         raise RobotError("robot", "robot.urdf", f"a URDF MuJoCo can read: {exc}") from None
     spec.option.timestep = TIMESTEP
     spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
+    spec.option.impratio = IMPRATIO
     root = spec.worldbody.first_body()
     root.add_freejoint()
     for joint in spec.joints:
@@ -301,6 +306,7 @@ def build_engine(
         model = spec.compile()
     except ValueError as exc:
         raise RobotError("robot", "robot.urdf", f"a model MuJoCo can compile: {exc}") from None
+    model.geom_solref[:] = (CONTACT_TIMECONST, 1.0)
     if perturbation.mass_error:
         factors = perturbation.mass_factors(np.asarray(model.body_mass, dtype=float))
         model.body_mass[:] *= factors

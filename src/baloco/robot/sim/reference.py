@@ -94,6 +94,7 @@ class Reference:
         rows = trajectory.com_acceleration  # one per acceleration row: zero after the last sample
         acceleration = np.vstack([rows, np.zeros((len(trajectory.t) - len(rows), 3))])
         self._com = Sampled(trajectory.t, trajectory.com, trajectory.com_velocity, acceleration)
+        self._forces = _forces(trajectory, 0.0)
         dt = float(trajectory.t[1] - trajectory.t[0])
         d = derivatives(model, q, dt, np.zeros(q.shape[1] - 1))
         self._q = q
@@ -105,6 +106,16 @@ class Reference:
         rows = plan.com_acceleration
         acceleration = np.vstack([rows, np.zeros((len(plan.t) - len(rows), 3))])
         self._com = Sampled(start + plan.t, plan.com, plan.com_velocity, acceleration)
+        self._forces = _forces(plan, start)
+
+    def forces(self, t: float) -> dict[str, NDArray[np.float64]]:
+        """The plan's force on the robot of each contact at ``t`` [N] (world frame), linear between the
+        acceleration rows' forces at their start times (so a contact's goes to zero at the end of its phase, as
+        the CoM's acceleration goes to the next row's), the last row's after the plan."""
+        times, table = self._forces
+        i = min(max(int(np.searchsorted(times, t, side="right")) - 1, 0), len(times) - 1)
+        s = 0.0 if i == len(times) - 1 else float(np.clip((t - times[i]) / (times[i + 1] - times[i]), 0.0, 1.0))
+        return {name: (1.0 - s) * f[i] + s * f[min(i + 1, len(f) - 1)] for name, f in table.items()}
 
     def com(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """The plan's CoM position, velocity and acceleration at ``t`` (held at rest at its end after the plan)."""
@@ -157,6 +168,15 @@ class Reference:
         """The contact's planned phase active at ``t`` (those of the last sample continue after the plan), else
         ``None``."""
         return next((p for p in self.contacts[contact].phases if p.is_active(t)), None)
+
+
+def _forces(plan: Trajectory, start: float) -> tuple[NDArray[np.float64], dict[str, NDArray[np.float64]]]:
+    """A plan's contact forces by acceleration row and the rows' start times (from ``start``), the last row's
+    repeated at the plan's end."""
+    table = plan.contact_force_table()
+    rows = len(plan.com_acceleration)
+    times = start + np.asarray(plan.t[: rows + 1], dtype=float)
+    return times, {name: np.vstack([f, f[-1:]]) for name, f in table.items()}
 
 
 def load_motion(path: str | Path, robot: RobotModel, times: NDArray[np.float64]) -> NDArray[np.float64]:

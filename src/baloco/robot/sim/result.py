@@ -51,6 +51,8 @@ class Metrics:
     torque_ratio_max: float
     qp_failures: int
     real_time_factor: float  # simulated time over the processor time the run took (engine and controller)
+    slip_by_contact: dict[str, float] = field(default_factory=dict)  # each contact's slip_max [m]
+    touchdown_error_by_contact: dict[str, float] = field(default_factory=dict)  # each contact's [m]
 
 
 @dataclass

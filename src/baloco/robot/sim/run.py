@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -27,7 +27,7 @@ from ..execute import trunk_tilt
 from ..models import RobotModel
 from ..motion import phase_normal
 from .controller import ContactState, Gains, Targets, WholeBodyController
-from .engine import ARMATURE, DAMPING, TIMESTEP, Perturbation, build_engine
+from .engine import ARMATURE, DAMPING, IMPRATIO, TIMESTEP, Perturbation, build_engine
 from .reference import Reference
 from .result import FALL_HEIGHT, FALL_TILT, PUSH_DURATION, Metrics, Push, SimTolerances, Simulation
 
@@ -97,8 +97,8 @@ class _Contacts:
         self.states = states
         self.robot = robot
         self.landed: dict[str, NDArray[np.float64]] = {}
-        self.slip = 0.0
-        self.touchdown_error = 0.0
+        self.slip = dict.fromkeys(states, 0.0)
+        self.touchdown_error = dict.fromkeys(states, 0.0)
 
     def update(self, t: float, touched: dict[str, bool], data: object) -> list[ContactState]:
         """The contacts of the period at ``t``, after the touches of the last one (frame placements in ``data``)."""
@@ -109,14 +109,13 @@ class _Contacts:
             active = phase is not None and (state.active or touched[name])
             if active and not state.active and phase is not None:
                 self.landed[name] = centre
-                self.touchdown_error = max(self.touchdown_error, float(np.linalg.norm(centre - phase.position)))
+                error = float(np.linalg.norm(centre - phase.position))
+                self.touchdown_error[name] = max(self.touchdown_error[name], error)
             if active:
-                self.slip = max(self.slip, float(np.linalg.norm(centre - self.landed[name])))
+                self.slip[name] = max(self.slip[name], float(np.linalg.norm(centre - self.landed[name])))
             descent = 0.0 if phase is None or active else min(SEARCH_SPEED * (t - phase.start), SEARCH_DEPTH)
             normal = state.normal if phase is None else phase_normal(self.reference.contacts[name], phase)
-            state = ContactState(
-                name, state.frame_id, state.points, state.rectangle, active, normal, state.friction, descent
-            )
+            state = replace(state, active=active, normal=normal, descent=descent)
             self.states[name] = state
             out.append(state)
         return out
@@ -163,6 +162,7 @@ def simulate(
             phase0 is not None,
             contact.normal if phase0 is None else phase_normal(contact, phase0),
             DEFAULT_FRICTION if mu is None else float(mu),
+            max_force=None if contact.max_force is None else contact.max_force / len(geom.corners),
         )
     contacts = _Contacts(reference, states, model_robot)
     q0 = motion[0].copy()
@@ -194,7 +194,7 @@ def simulate(
         active = contacts.update(t, touched, data)
         swings = {s.name: reference.swing(s.name, t) for s in active if not s.active}
         frames = {name: target for name, target in swings.items() if target is not None}
-        targets = Targets(reference.com(t), reference.posture(t), frames)
+        targets = Targets(reference.com(t), reference.posture(t), frames, reference.forces(t))
         command = controller.step(q, v, targets, active)
         failures += not command.solved
         applied = engine.apply(command.tau)
@@ -221,11 +221,13 @@ def simulate(
     metrics = Metrics(
         com_error_max=float(np.max(error)),
         com_error_rms=float(np.sqrt(np.mean(error**2))),
-        slip_max=contacts.slip,
-        touchdown_error_max=contacts.touchdown_error,
+        slip_max=max(contacts.slip.values(), default=0.0),
+        touchdown_error_max=max(contacts.touchdown_error.values(), default=0.0),
         torque_ratio_max=float(np.max(ratio, initial=0.0)),
         qp_failures=failures,
         real_time_factor=(len(times) * period) / cpu if cpu > 0 else math.inf,
+        slip_by_contact=dict(contacts.slip),
+        touchdown_error_by_contact=dict(contacts.touchdown_error),
     )
     return Simulation(
         robot=robot.name,
@@ -236,6 +238,7 @@ def simulate(
             "timestep": TIMESTEP,
             "armature": ARMATURE,
             "damping": DAMPING,
+            "impratio": IMPRATIO,
         },
         controller={"rate": o.rate, "qp_solver": "daqp", "gains": o.gains.to_dict()}
         | ({} if replanner is None else {"mpc": replanner.describe()}),
