@@ -66,7 +66,7 @@ class Gains:
     contact_kd: float = 20.0  # [1/s] a contact frame's acceleration is -contact_kd times its velocity
     regularization: float = 1e-4  # on dv
     force_regularization: float = 1e-6  # on beta [1/N^2]
-    force: float = 4.0  # on each bearing contact's force's deviation from the plan's, over what it can bear, squared
+    force: float = 40.0  # on each bearing contact's force's deviation from the plan's, over what it can bear, squared
 
     def to_dict(self) -> dict[str, Any]:
         """The gains as a JSON mapping."""

@@ -27,7 +27,7 @@ from ..execute import trunk_tilt
 from ..models import RobotModel
 from ..motion import phase_normal
 from .controller import ContactState, Gains, Targets, WholeBodyController
-from .engine import ARMATURE, DAMPING, IMPRATIO, TIMESTEP, Perturbation, build_engine
+from .engine import ARMATURE, CONTACT_TIMECONST, DAMPING, IMPRATIO, TIMESTEP, Perturbation, build_engine
 from .reference import Reference
 from .result import FALL_HEIGHT, FALL_TILT, PUSH_DURATION, Metrics, Push, SimTolerances, Simulation
 
@@ -239,6 +239,7 @@ def simulate(
             "armature": ARMATURE,
             "damping": DAMPING,
             "impratio": IMPRATIO,
+            "contact_timeconst": CONTACT_TIMECONST,
         },
         controller={"rate": o.rate, "qp_solver": "daqp", "gains": o.gains.to_dict()}
         | ({} if replanner is None else {"mpc": replanner.describe()}),
