@@ -153,3 +153,23 @@ def test_a_fitted_talos_walk_survives_with_its_torque_limits_and_its_file_checks
     assert data["survived"], data["reasons"]
     assert data["t"][-1] >= float(trajectory.t[-1]) + 1.0 - 0.01
     assert data["metrics"]["qp_failures"] == 0
+
+
+def test_a_point_contacts_sphere_touches_the_surface_at_its_point() -> None:
+    """A point contact's sphere (walk-hand-talos's hand on the wall) is centred one radius from the contact point
+    along the phase's normal, on the robot's side, so that it touches the surface at the point: the sphere's
+    farthest point against the normal is the point."""
+    from baloco.model import load_scenario
+    from baloco.robot.sim.engine import POINT_SIZE
+
+    talos = load_robot("talos")
+    scenario = load_scenario("walk-hand-talos")
+    engine = build_engine(talos, scenario)
+    engine.set_state(talos.reference, np.zeros(talos.model.nv))
+    data = talos.model.createData()
+    pin.framesForwardKinematics(talos.model, data, talos.reference)
+    point = talos.frame("right_hand").placement(data)[0]
+    hand = next(c for c in scenario.contacts if c.name == "right_hand")
+    normal = np.asarray(hand.normal if hand.phases[0].normal is None else hand.phases[0].normal, dtype=float)
+    centre = engine.data.geom_xpos[engine.contacts["right_hand"].geom]
+    assert np.allclose(centre - POINT_SIZE * normal, point, atol=1e-9)
