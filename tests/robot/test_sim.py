@@ -179,3 +179,44 @@ def test_mpc_windows_keep_the_ankles_within_their_torque_limits(romeo: Any) -> N
         assert window.trajectory is not None and window.balanced
         ratios.append(ankle_torques(romeo, window.trajectory, "right_foot", stance))
     assert ratios[0] <= 1.0 + 1e-3 < ratios[1], ratios
+
+
+@pytest.mark.slow
+def test_a_fitted_talos_walk_survives_with_its_torque_limits_and_its_file_checks_out(tmp_path: Path) -> None:
+    """walk-talos planned by fppsca and executed by the IK (executable, docs/robot.md) survives on Talos with the
+    URDF's torque limits in the QP, within every tolerance of the contract (CoM error, slip, touchdowns, no QP
+    failure, the standing second), and its file passes the independent check (the CoM of every q with
+    Pinocchio, every torque within its effort limit)."""
+    import baloco
+    from baloco.robot.execute import execute
+
+    talos = load_robot("talos")
+    scenario = baloco.load_scenario("walk-talos")
+    trajectory = baloco.solve(scenario, "fppsca")  # within Talos's limits, as baloco solve plans it
+    motion = execute(scenario, trajectory, talos).q
+    sim = simulate(scenario, trajectory, talos, motion)
+    sim.save(tmp_path / "simulation.json")
+    data = check_file(tmp_path / "simulation.json", talos)
+    assert data["survived"], data["reasons"]
+    assert data["t"][-1] >= float(trajectory.t[-1]) + 1.0 - 0.01
+    assert data["metrics"]["qp_failures"] == 0
+
+
+def test_a_point_contacts_sphere_touches_the_surface_at_its_point() -> None:
+    """A point contact's sphere (walk-hand-talos's hand on the wall) is centred one radius from the contact point
+    along the phase's normal, on the robot's side, so that it touches the surface at the point: the sphere's
+    farthest point against the normal is the point."""
+    from baloco.model import load_scenario
+    from baloco.robot.sim.engine import POINT_SIZE
+
+    talos = load_robot("talos")
+    scenario = load_scenario("walk-hand-talos")
+    engine = build_engine(talos, scenario)
+    engine.set_state(talos.reference, np.zeros(talos.model.nv))
+    data = talos.model.createData()
+    pin.framesForwardKinematics(talos.model, data, talos.reference)
+    point = talos.frame("right_hand").placement(data)[0]
+    hand = next(c for c in scenario.contacts if c.name == "right_hand")
+    normal = np.asarray(hand.normal if hand.phases[0].normal is None else hand.phases[0].normal, dtype=float)
+    centre = engine.data.geom_xpos[engine.contacts["right_hand"].geom]
+    assert np.allclose(centre - POINT_SIZE * normal, point, atol=1e-9)
