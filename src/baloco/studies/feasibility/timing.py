@@ -57,8 +57,8 @@ class TimingStudyOptions:
 
     @classmethod
     def main_job(cls) -> TimingStudyOptions:
-        """The study of ``baloco reproduce``: every built-in but walk-hand-romeo, whose aqp plan is not done with
-        fixed or free timing (its hand's 8 N cap, docs/robot.md) and whose search alone takes minutes; ``--full``
+        """The study of ``baloco reproduce``: every built-in but walk-hand-romeo, whose aqp plan was done with
+        neither fixed nor free timing before aqp's released CoM step and whose search took minutes; ``--full``
         plans it too."""
         return cls(builtins=tuple(name for name in builtin_names() if name not in SLOW_BUILTINS))
 
