@@ -80,12 +80,20 @@ def _contacts(scenario: Path) -> dict[str, dict[str, Any]]:
     return {c["name"]: c for c in document["contacts"]}
 
 
-def check(whole_body: Path, trajectory: Path, scenario: Path) -> Check:
-    """Run the check on the three files (module docstring)."""
+def _read(
+    whole_body: Path, trajectory: Path, scenario: Path
+) -> tuple[dict[str, Any], dict[str, Any], dict[str, dict[str, Any]], Any]:
+    """The whole-body file, the trajectory, the scenario's contacts by name, and the URDF's model with a free
+    flyer."""
     body = json.loads(whole_body.read_text())
     plan = json.loads(trajectory.read_text())
-    contacts = _contacts(scenario)
     model = pin.buildModelFromUrdf(str(_urdf(body["urdf"])), pin.JointModelFreeFlyer())
+    return body, plan, _contacts(scenario), model
+
+
+def check(whole_body: Path, trajectory: Path, scenario: Path) -> Check:
+    """Run the check on the three files (module docstring)."""
+    body, plan, contacts, model = _read(whole_body, trajectory, scenario)
     data = model.createData()
     q = np.array(body["q"], dtype=float)
     t = np.array(body["t"], dtype=float)
@@ -210,10 +218,7 @@ def kinematic_failures(whole_body: Path, trajectory: Path, scenario: Path) -> li
     (velocity and acceleration at each sample the finite differences, at t_K the last interval's velocity and
     zero acceleration; 41 points per interval) within the URDF's velocity limits; the root's z axis within the
     file's trunk tilt of vertical. Each failure is named once, with its first sample time."""
-    body = json.loads(whole_body.read_text())
-    plan = json.loads(trajectory.read_text())
-    contacts = _contacts(scenario)
-    model = pin.buildModelFromUrdf(str(_urdf(body["urdf"])), pin.JointModelFreeFlyer())
+    body, plan, contacts, model = _read(whole_body, trajectory, scenario)
     data = model.createData()
     q = np.array(body["q"], dtype=float)
     t = np.array(body["t"], dtype=float)
