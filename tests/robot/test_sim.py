@@ -220,3 +220,39 @@ def test_a_point_contacts_sphere_touches_the_surface_at_its_point() -> None:
     normal = np.asarray(hand.normal if hand.phases[0].normal is None else hand.phases[0].normal, dtype=float)
     centre = engine.data.geom_xpos[engine.contacts["right_hand"].geom]
     assert np.allclose(centre - POINT_SIZE * normal, point, atol=1e-9)
+
+
+@pytest.mark.parametrize("discretization", ["finite-difference", "jerk"])
+def test_the_com_reference_of_a_constant_acceleration_plan_is_that_motion(discretization: str) -> None:
+    """A CoM moving with a constant acceleration, written as either discretization's rows (finite-difference: the
+    file's backward-difference velocities and second differences; jerk: the exact states), gives a CoM reference
+    that is that motion (position, velocity, acceleration) between the samples, on every interval whose both ends
+    have the motion's acceleration row (the finite-difference plan's first row pairs the initial velocity with the
+    first position step, its last sample has no row)."""
+    from baloco.robot.sim.reference import com_samples
+    from baloco.trajectory import Discretization, Trajectory
+    from builders import one_phase_scenario
+
+    scenario = one_phase_scenario(0.0, None, dt=0.1, duration=1.0)
+    t = scenario.times
+    v0, a = np.array([0.2, -0.1, 0.0]), np.array([0.3, -0.2, 0.1])
+    com = np.array([0.0, 0.0, 1.0]) + np.outer(t, v0) + np.outer(t**2 / 2, a)
+    kind = Discretization(discretization)
+    if kind is Discretization.FINITE_DIFFERENCE:
+        velocity = np.vstack([v0, np.diff(com, axis=0) / scenario.dt])
+        acceleration = np.diff(velocity, axis=0) / scenario.dt
+        intervals = range(1, len(t) - 2)
+    else:
+        velocity = v0 + np.outer(t, a)
+        acceleration = np.tile(a, (len(t), 1))
+        intervals = range(len(t) - 1)
+    alpha = [np.zeros(1) for _ in acceleration]
+    plan = Trajectory.planned(scenario, "test", kind, com, velocity, acceleration, alpha)
+    spline = com_samples(plan, 0.0)
+    for i in intervals:
+        for s in (0.25, 0.5, 0.75):
+            time = float(t[i] + s * scenario.dt)
+            p, v, acc = spline.at(time)
+            assert np.allclose(p, com[0] + v0 * time + a * time**2 / 2, atol=1e-12)
+            assert np.allclose(v, v0 + a * time, atol=1e-10)
+            assert np.allclose(acc, a, atol=1e-8)

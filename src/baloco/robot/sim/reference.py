@@ -2,6 +2,12 @@
 quintic Hermite spline through its samples (the whole-body file's own interpolation,
 :mod:`baloco.robot.interpolation`), held at its last sample after the plan; and the contact schedule the plan made
 (where and when, :func:`baloco.balance.placement`).
+
+The CoM spline's velocity and acceleration at each sample are those the plan pairs with that sample's position:
+a ``jerk`` plan's rows as they are (its exact piecewise cubic), a ``finite-difference`` plan's (aqp) acceleration
+row ``a_i`` with the centred velocity ``(v_i + v_{i+1}) / 2`` (the file's ``v_i`` is the backward difference,
+half a period late: a spline through it would swing the CoM's acceleration, and so the centre of pressure it
+asks for, by several times the plan's within every period), as the whole-body interpolation does.
 """
 
 from __future__ import annotations
@@ -18,7 +24,7 @@ from numpy.typing import NDArray
 from ...balance.placement import placement
 from ...exceptions import FileFormatError
 from ...model import Phase, Scenario
-from ...trajectory import Trajectory
+from ...trajectory import Discretization, Trajectory
 from ..execute import FORMAT as WHOLE_BODY_FORMAT
 from ..interpolation import derivatives
 from ..models import RobotModel
@@ -77,6 +83,19 @@ class Sampled:
         i = max(int(np.searchsorted(self.t, t, side="right")) - 1, 0)
         return i, (t - float(self.t[i])) / float(self.t[i + 1] - self.t[i])
 
+    def at(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Position, velocity and acceleration of the spline through the samples at ``t`` (of a vector motion:
+        positions add), held at rest at the last sample after it."""
+        i, s = self.interval(t)
+        if i == len(self.t) - 1:
+            zero = np.zeros_like(self.velocity[i])
+            return self.position[i].copy(), zero, zero.copy()
+        h = float(self.t[i + 1] - self.t[i])
+        v, a = self.velocity, self.acceleration
+        step = self.position[i + 1] - self.position[i]
+        p, dp, ddp = quintic(step, v[i], v[i + 1], a[i], a[i + 1], h, s)
+        return self.position[i] + p, dp, ddp
+
 
 class Reference:
     """The plan's CoM and the whole-body motion at any time, and the contact schedule.
@@ -93,9 +112,7 @@ class Reference:
         self.model = model = robot.model
         self.motion = ContactMotion(self.scenario, robot)
         self.end = float(trajectory.t[-1])
-        rows = trajectory.com_acceleration  # one per acceleration row: zero after the last sample
-        acceleration = np.vstack([rows, np.zeros((len(trajectory.t) - len(rows), 3))])
-        self._com = Sampled(trajectory.t, trajectory.com, trajectory.com_velocity, acceleration)
+        self._com = com_samples(trajectory, 0.0)
         self._forces = _forces(trajectory, 0.0)
         dt = float(trajectory.t[1] - trajectory.t[0])
         d = derivatives(model, q, dt, np.zeros(q.shape[1] - 1))
@@ -105,9 +122,7 @@ class Reference:
 
     def replan(self, start: float, plan: Trajectory) -> None:
         """Track ``plan`` (a window planned from ``start`` [s], its times from 0) from ``start`` on."""
-        rows = plan.com_acceleration
-        acceleration = np.vstack([rows, np.zeros((len(plan.t) - len(rows), 3))])
-        self._com = Sampled(start + plan.t, plan.com, plan.com_velocity, acceleration)
+        self._com = com_samples(plan, start)
         self._forces = _forces(plan, start)
 
     def forces(self, t: float) -> dict[str, NDArray[np.float64]]:
@@ -121,14 +136,7 @@ class Reference:
 
     def com(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """The plan's CoM position, velocity and acceleration at ``t`` (held at rest at its end after the plan)."""
-        c = self._com
-        i, s = c.interval(t)
-        if i == len(c.t) - 1:
-            return c.position[i].copy(), np.zeros(3), np.zeros(3)
-        h = float(c.t[i + 1] - c.t[i])
-        step = c.position[i + 1] - c.position[i]
-        p, v, a = quintic(step, c.velocity[i], c.velocity[i + 1], c.acceleration[i], c.acceleration[i + 1], h, s)
-        return c.position[i] + p, v, a
+        return self._com.at(t)
 
     def posture(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """The whole-body configuration, velocity and acceleration at ``t`` (held at rest after the plan)."""
@@ -170,6 +178,17 @@ class Reference:
         """The contact's planned phase active at ``t`` (those of the last sample continue after the plan), else
         ``None``."""
         return next((p for p in self.contacts[contact].phases if p.is_active(t)), None)
+
+
+def com_samples(plan: Trajectory, start: float) -> Sampled:
+    """The plan's CoM samples (times from ``start``) with the velocity and acceleration its spline takes at each
+    (the module docstring): zero acceleration after the last acceleration row."""
+    rows = plan.com_acceleration
+    acceleration = np.vstack([rows, np.zeros((len(plan.t) - len(rows), 3))])
+    velocity = plan.com_velocity.copy()
+    if plan.discretization is Discretization.FINITE_DIFFERENCE:
+        velocity[:-1] = (plan.com_velocity[:-1] + plan.com_velocity[1:]) / 2.0
+    return Sampled(start + plan.t, plan.com, velocity, acceleration)
 
 
 def _forces(plan: Trajectory, start: float) -> tuple[NDArray[np.float64], dict[str, NDArray[np.float64]]]:
