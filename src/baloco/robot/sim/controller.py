@@ -58,9 +58,9 @@ class Task:
 class Gains:
     """The controller's gains (written to ``simulation.json``)."""
 
-    com: Task = field(default_factory=lambda: Task(50.0, 20.0, 100.0))  # overdamped: no overshoot into a torque limit
+    com: Task = field(default_factory=lambda: Task(50.0, 20.0, 1000.0))  # overdamped: no overshoot into a torque limit
     momentum: Task = field(default_factory=lambda: Task(0.0, 10.0, 0.1))  # kd: rate -kd L
-    trunk: Task = field(default_factory=lambda: Task(100.0, 20.0, 10.0))
+    trunk: Task = field(default_factory=lambda: Task(100.0, 20.0, 1.0))
     swing: Task = field(default_factory=lambda: Task(400.0, 40.0, 100.0))
     posture: Task = field(default_factory=lambda: Task(50.0, 14.0, 0.1))
     contact_kd: float = 20.0  # [1/s] a contact frame's acceleration is -contact_kd times its velocity
