@@ -26,12 +26,13 @@ from baloco.robot.sim.run import SimOptions, simulate
 
 FITTED = (  # the fitted built-ins execute calls executable with both methods (docs/robot.md)
     "walk-romeo",
+    "walk-hand-romeo",
     "walk-talos",
     "walk-hand-talos",
     "stairs-talos",
     "step-up-talos",
 )
-ONE_METHOD = {"walk-hand-romeo": ("fppsca",)}  # executable with this method only
+ONE_METHOD: dict[str, tuple[str, ...]] = {}  # a built-in executable with these methods only
 CASES = {
     "nominal": Perturbation(),
     "friction": Perturbation(friction=0.5),
