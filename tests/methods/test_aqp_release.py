@@ -67,7 +67,7 @@ def test_without_the_release_the_capped_hand_pins_the_alternation(monkeypatch: p
     """The stall is the alternation's, not the problem's: with every CoM step kept as it is (no release), the same
     scenario is not balanced after the 200-subproblem cap, though a balanced plan exists (the module's docstring)."""
     monkeypatch.setattr(
-        solver_module, "released", lambda problem, contacts, alpha, com, stepped, step: (stepped, alpha)
+        solver_module, "released", lambda problem, contacts, alpha, com, stepped, objectives, step: (stepped, alpha)
     )
     scenario = capped_walk_hand(8.0)
     plan = baloco.solve(scenario, "aqp")

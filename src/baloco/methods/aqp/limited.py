@@ -90,13 +90,16 @@ PINNED = 0.25  # a CoM step that lowers J1 by less than this fraction of it is p
 def limited_contacts(problem: AqpProblem) -> tuple[NDArray[np.bool_], ...]:
     """Per contact with a force limit, a grasp or torque rows, the mask ``(K, n)`` of its points in every row,
     in the order of the contacts' names."""
+    limits, grasp = problem.force_limits, problem.grasp
+    if (limits is None or grasp is None) and problem.torques is None:
+        return ()
     width = problem.points.shape[1]
     names = np.full((problem.num_rows, width), "", dtype=object)
     for i, contacts in enumerate(problem.scenario.planner_contact_sets[: problem.num_rows]):
         names[i, : contacts.size] = contacts.names
     chosen: set[str] = set()
-    if problem.force_limits is not None and problem.grasp is not None:
-        chosen |= set(names[problem.valid & (np.isfinite(problem.force_limits) | problem.grasp)])
+    if limits is not None and grasp is not None:
+        chosen |= set(names[problem.valid & (np.isfinite(limits) | grasp)])
     if problem.torques is not None:
         chosen |= {name for constraint in problem.torques.constraints for name in constraint.contacts}
     return tuple(np.asarray(problem.valid & (names == name), dtype=bool) for name in sorted(chosen))
@@ -111,10 +114,13 @@ def released(
     alpha: NDArray[np.float64],
     com: NDArray[np.float64],
     stepped: NDArray[np.float64],
+    objectives: tuple[float, float],
     com_step: CoMStep,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The CoM step ``stepped`` from ``com`` with ``alpha``, or, where the limits pin it, the CoM step with one
     limited contact (of ``contacts``, :func:`limited_contacts`) released: the CoM positions and multipliers kept.
+    ``objectives`` are J1 at (``com``, ``alpha``) and at (``stepped``, ``alpha``), which the loop has already
+    computed (:meth:`~.problem.AqpProblem.residual_norms`, as every J1 here).
 
     For fixed multipliers a force limit is a ball about its point and a torque limit a pair of slabs, and the
     alpha step leaves each of them through the current CoM when it puts the force or the torque on its limit. The
@@ -128,10 +134,11 @@ def released(
     """
 
     def j1(x: NDArray[np.float64], a: NDArray[np.float64]) -> float:
-        return float(np.sum(problem.residuals(x, a) ** 2))
+        norms, _ = problem.residual_norms(x, a)
+        return float(norms @ norms)
 
-    best = j1(stepped, alpha)
-    if not contacts or best < (1.0 - PINNED) * j1(com, alpha):
+    here, best = objectives
+    if not contacts or best < (1.0 - PINNED) * here:
         return stepped, alpha
     lever = np.linalg.norm(problem.points - com[: problem.num_rows, None, :], axis=2)
     carried = np.array([np.sum(np.abs(alpha[mask]) * lever[mask]) for mask in contacts])

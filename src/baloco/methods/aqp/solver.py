@@ -177,6 +177,7 @@ class AqpSolver:
 
         def step(k: int) -> Outcome:
             nonlocal com, alpha, previous
+            eps: NDArray[np.float64] | None = None
             if k % 2 == 0:
                 at = self.at(self.w)
                 alpha, kind = alpha_step(at, com, options.friction_margin), "alpha"
@@ -184,13 +185,18 @@ class AqpSolver:
                 if (at.torques is not None or options.extrapolate) and previous is not None:
                     com, alpha = extrapolated(at, com, previous, alpha, options.friction_margin)
             elif self.terms is None:
-                previous = com
-                com, alpha = released(p, self.limited, alpha, com, self.com_step(alpha, com), self.com_step)
-                kind = "com"
+                previous, kind = com, "com"
+                stepped = self.com_step(alpha, com)
+                eps, peak = p.residual_norms(stepped, alpha)
+                pair = (objectives[-1], float(eps @ eps))  # J1 before and after the step, alpha held
+                com, alpha = released(p, self.limited, alpha, previous, stepped, pair, self.com_step)
+                if com is not stepped:  # a contact released: other multipliers, other residuals
+                    eps = None
             else:
                 (com, self.w), kind = self.joint_step(alpha, com), "com"
             at = self.at(self.w)
-            eps, peak = at.residual_norms(com, alpha)
+            if eps is None:
+                eps, peak = at.residual_norms(com, alpha)
             largest[0] = float(eps.max())
             # The first guess need not meet the CoM limits nor |a| <= a_max (a warm start from a pushed state):
             # only a CoM step puts the plan inside them.
