@@ -6,6 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from baloco.balance.criterion import contact_set_residual
 from baloco.balance.verdict import check_stop
 from baloco.methods import aqp, solve
 from baloco.methods import terminal as certificate
@@ -51,3 +52,38 @@ def test_walk_certificate_is_checked_and_matches_a_planned_continuation() -> Non
     planned = aqp.METHOD.plan(certificate.stop_scenario(scenario, plan, rest, found.stop.duration))
     assert len(planned.com) == len(found.stop.com)
     assert np.allclose(planned.com[-1], found.stop.com[-1]) and np.allclose(planned.com[0], found.stop.com[0])
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(-0.6, 0.6), st.floats(-0.4, 0.4), st.floats(-1.5, 1.5), st.floats(-1.5, 1.5))
+def test_rest_position_is_the_capture_point_projected_on_the_hull_by_nnls(
+    dx: float, dy: float, vx: float, vy: float
+) -> None:
+    """The rest position (whose hull projection skips the NNLS for an aim inside the hull) is the one of the
+    textbook construction with scipy's NNLS projection: the capture point start + v / omega moved onto the hull
+    of the last contacts seen along gravity, then towards its centre, the first statically balanced one."""
+    from scipy.optimize import nnls
+
+    scenario = load_scenario("walk")
+    contacts = scenario.contact_sets[-1]
+    start = contacts.points.mean(axis=0) + np.array([dx, dy, 0.8])
+    velocity = np.array([vx, vy, 0.0])
+    got = certificate.rest_position(scenario, contacts, start, velocity)
+    planar = contacts.points[:, :2]
+    weight = float(np.linalg.norm(scenario.gravity))
+    omega = np.sqrt(weight / 0.8)
+    aim = start + velocity / omega
+    matrix = np.vstack([planar.T, 1e4 * np.ones(len(planar))])
+    weights, _ = nnls(matrix, np.concatenate([aim[:2], [1e4]]))
+    edge = weights @ planar / weights.sum()
+    centre = planar.mean(axis=0)
+    tolerance = certificate.REST_RESIDUAL * 1e-3 * scenario.mass * weight
+    expected = None
+    for margin in certificate.REST_MARGINS:
+        candidate = np.concatenate([edge + margin * (centre - edge), aim[2:]])
+        if contact_set_residual(contacts, candidate, scenario.mass * scenario.gravity)[0] <= tolerance:
+            expected = candidate
+            break
+    assert (got is None) == (expected is None)
+    if got is not None and expected is not None:
+        assert np.allclose(got, expected, rtol=0, atol=1e-7)

@@ -28,7 +28,7 @@ from ..balance.criterion import contact_set_residual, vector_norm
 from ..balance.verdict import check_stop
 from ..exceptions import BalocoError
 from ..model import ContactSet, Scenario
-from ..model.geometry import hull_projection, tangent_bases
+from ..model.geometry import convex_hull_ccw, hull_projection, tangent_bases
 from ..model.margin import NO_MARGIN
 from ..trajectory import REST_SPEED, StopRows, Terminal, Trajectory
 from . import aqp, quartic
@@ -75,7 +75,7 @@ def rest_position(
     omega = math.sqrt(weight / max(height, MIN_HEIGHT))
     aim = start + across / omega
     here = basis @ aim
-    edge = hull_projection(planar, here)
+    edge = here if _inside(planar, here) else hull_projection(planar, here)
     centre = planar.sum(axis=0) / count
     for margin in REST_MARGINS:
         target = edge + margin * (centre - edge)
@@ -84,6 +84,31 @@ def rest_position(
         if residual <= tolerance:
             return np.asarray(candidate)
     return None
+
+
+def _inside(planar: NDArray[np.float64], point: NDArray[np.float64]) -> bool:
+    """Whether ``point`` is inside the convex hull of the rows of ``planar`` ``(n, 2)``, clear of its edges (then
+    it is its own projection on the hull)."""
+    normals, offsets = _hull_planes(planar.tobytes(), len(planar))
+    return bool(np.all(normals @ point < offsets))
+
+
+@lru_cache(maxsize=64)
+def _hull_planes(planar: bytes, count: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The half-planes n . p < o ``(m, 2)``, ``(m,)`` of the convex hull of ``count`` points (``planar``: their
+    bytes, rows ``(count, 2)``), each pulled 1e-9 of the points' extent inside; none when the hull is flat."""
+    points = np.frombuffer(planar).reshape(count, 2)
+    hull = points[convex_hull_ccw(points)]
+    if len(hull) < 3:
+        return np.zeros((1, 2)), -np.ones(1)  # no interior: nothing is inside
+    edges = np.roll(hull, -1, axis=0) - hull
+    normals = np.stack([edges[:, 1], -edges[:, 0]], axis=1)  # outward for a counter-clockwise hull
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    extent = float(np.ptp(points, axis=0).max())
+    offsets = np.einsum("md,md->m", normals, hull) - 1e-9 * extent
+    normals.setflags(write=False)
+    offsets.setflags(write=False)
+    return normals, offsets
 
 
 @lru_cache(maxsize=16)
