@@ -44,7 +44,7 @@ def main() -> None:
         "the verdict, with warnings": lambda: judge(scenario, certified, warn=True),
         "the verdict, no warnings": lambda: judge(scenario, certified, warn=False),
         "check_balance": lambda: check_balance(scenario, certified),
-        "contact warnings": lambda: contact_warnings(scenario, plans),
+        "contact warnings": lambda: contact_warnings(scenario, [planned.com], with_line=line is not None),
         "rest position": lambda: rest_position(scenario, contacts, planned.com[-1], planned.com_velocity[-1]),
     }
     times: dict[str, list[float]] = {part: [] for part in parts}

@@ -57,3 +57,27 @@ def test_warnings_match_a_phase_by_phase_computation(name: str, seed: int, sprea
         for w in contact_warnings(scenario, plans)
     ]
     assert got == phase_by_phase(scenario, plans)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    name=st.sampled_from(SCENARIOS),
+    seed=st.integers(0, 2**31),
+    spread=st.sampled_from([0.05, 0.5, 3.0]),
+    lift=st.sampled_from([-2.0, 0.0, 0.8]),
+)
+def test_the_cached_straight_line_counts_as_one_more_plan(name: str, seed: int, spread: float, lift: float) -> None:
+    """With the straight-line guess (``with_line``, its part cached per scenario) the warned phases are those of
+    the phase-by-phase computation over the plan and the line."""
+    scenario = load_scenario(name)
+    rng = np.random.default_rng(seed)
+    centre = np.mean([p.position for c in scenario.contacts for p in c.phases], axis=0) + np.array([0.0, 0.0, lift])
+    plan = centre + rng.normal(0.0, spread, (len(scenario.times), 3))
+    line = scenario.straight_line(scenario.times)
+    assert line is not None
+    for _ in range(2):  # the second call reads the cache
+        got = [
+            (w.contact, w.phase, "behind" if "normal points away" in w.reason else "unused")
+            for w in contact_warnings(scenario, [plan], with_line=True)
+        ]
+        assert got == phase_by_phase(scenario, [plan, line])

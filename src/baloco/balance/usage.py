@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import weakref
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,24 +37,25 @@ class ContactWarning:
         return f"contact {self.contact!r}, phase {self.phase} ({self.start:g} s to {end}): {self.reason}"
 
 
-def contact_warnings(scenario: Scenario, plans: Sequence[NDArray[np.float64]]) -> list[ContactWarning]:
-    """The contact phases of ``scenario`` that none of ``plans`` can use.
+def contact_warnings(
+    scenario: Scenario, plans: Sequence[NDArray[np.float64]], with_line: bool = False
+) -> list[ContactWarning]:
+    """The contact phases of ``scenario`` that none of ``plans`` (and, ``with_line``, the scenario's straight-line
+    guess, when it has one) can use.
 
     Each plan is CoM positions at the samples t_0..t_K, ``(K+1, 3)`` [m] (for
     instance the straight-line guess and a result). A phase is reported when
     none of its points is usable (the CoM inside its friction cone) at any
     sample where it is active, in any plan; or when its normal points away
     from every CoM position of every plan (n . (x - c) <= 0: the robot is
-    behind the surface, usually a sign error).
+    behind the surface, usually a sign error). The straight line's part is
+    computed once per scenario.
     """
     phases = _phase_points(scenario)
-    count = len(phases.labels)
-    behind = np.ones(count, dtype=bool)
-    used = np.zeros(count, dtype=bool)
+    behind, used = phases.line if with_line else _usage(phases, [])
     for com in plans:
-        behind &= _behind(phases, com)
-        usable = inside_cones(com[phases.pair_sample] - phases.pair_points, *phases.pair_cones)
-        used |= np.bincount(phases.pair_phase[usable], minlength=count) > 0
+        here_behind, here_used = _usage(phases, [com])
+        behind, used = behind & here_behind, used | here_used
     out: list[ContactWarning] = []
     for f, (name, index, start, end) in enumerate(phases.labels):
         if behind[f]:
@@ -65,6 +66,19 @@ def contact_warnings(scenario: Scenario, plans: Sequence[NDArray[np.float64]]) -
             continue
         out.append(ContactWarning(name, index, start, end, reason))
     return out
+
+
+def _usage(phases: _PhasePoints, plans: Sequence[NDArray[np.float64]]) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Per phase, whether its normal points away from every CoM position of ``plans``, and whether some plan
+    can use one of its points."""
+    count = len(phases.labels)
+    behind = np.ones(count, dtype=bool)
+    used = np.zeros(count, dtype=bool)
+    for com in plans:
+        behind &= _behind(phases, com)
+        usable = inside_cones(com[phases.pair_sample] - phases.pair_points, *phases.pair_cones)
+        used |= np.bincount(phases.pair_phase[usable], minlength=count) > 0
+    return behind, used
 
 
 BEHIND_SCREEN = 1e-6  # [m] a phase whose CoM height, computed at once for all phases, exceeds this is not behind
@@ -86,6 +100,8 @@ class _PhasePoints:
     pair_phase: NDArray[np.int64]
     pair_points: NDArray[np.float64]
     pair_cones: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]
+    line: tuple[NDArray[np.bool_], NDArray[np.bool_]] = (np.zeros(0, dtype=bool), np.zeros(0, dtype=bool))
+    """:func:`_usage` of the scenario's straight-line guess (of no plan without one)."""
 
 
 def _cones(
@@ -141,6 +157,8 @@ def _phase_points(scenario: Scenario) -> _PhasePoints:
         flat[pair_point],
         _cones(flat_normals[pair_point], flat_friction[pair_point]),
     )
+    line = scenario.straight_line(times)
+    built = replace(built, line=_usage(built, [] if line is None else [line]))
     _PHASE_POINTS[id(scenario)] = (weakref.ref(scenario), built)
     weakref.finalize(scenario, _PHASE_POINTS.pop, id(scenario), None)
     return built

@@ -303,11 +303,8 @@ def task_verdict(
 
 
 def _warnings(scenario: Scenario, trajectory: Trajectory) -> tuple[str, ...]:
-    plans = [trajectory.com]
-    line = scenario.straight_line(scenario.times)
-    if line is not None and len(line) == len(trajectory.com):
-        plans.append(line)
-    return tuple(str(w) for w in contact_warnings(scenario, plans))
+    with_line = len(scenario.times) == len(trajectory.com)  # the straight-line guess on the same samples
+    return tuple(str(w) for w in contact_warnings(scenario, [trajectory.com], with_line))
 
 
 def judge(

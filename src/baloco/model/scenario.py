@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -214,7 +215,7 @@ class Scenario(ContactViews, ValueEquality):
         """
         return replace(self, contacts=fixed_at(self.contacts, positions_from(positions), which))
 
-    @property
+    @cached_property
     def infeasibility(self) -> str | None:
         """Why no plan can do this scenario's task, ``None`` when nothing in the scenario alone says so: a flight
         sample (t_1..t_K, and t_0 when the initial acceleration is free) with ``max_acceleration`` below g."""

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ... import solve
 from ...methods import get
@@ -49,7 +50,11 @@ def _problems(quick: bool) -> list[tuple[str, str, Scenario]]:
 
 
 def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: bool) -> list[dict[str, Any]]:
-    """The default call and the method alone against IPOPT head-on, interleaved, one row per problem."""
+    """The default call and the method alone against IPOPT head-on, one row per problem: wall and CPU times
+    (medians and minima) of one run, interleaved at K = 45; at a large K, where one IPOPT solve takes seconds to
+    minutes (at K = 1995 on problem 8 it runs into its iteration cap), IPOPT is solved once, after the method's
+    calls, and its status says whether it converged (a ratio against a capped run is against its time to the
+    cap, a lower bound of the speed-up)."""
     missing = casadi_available()
     rows: list[dict[str, Any]] = []
     for method, name, scenario in _problems(quick):
@@ -61,39 +66,59 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
             partial(solve, scenario, method=method, terminal=False),
             partial(terminal, scenario, get(method).plan(scenario)),
         ]
+        baseline = None
         if missing is None:
             from .baselines import head_on
 
-            problem = head_on(scenario, method)
-            calls.append(problem.run)
+            baseline = head_on(scenario, method).run
+            if not large:
+                calls.append(baseline)
         repeats = budget.large_repeats if large else budget.repeats
-        times, results = interleaved(calls, 1, repeats)
+        cpu: list[list[float]] = [[] for _ in calls]
+        times, results = interleaved(calls, 1, repeats, cpu)
+        if baseline is not None and large:
+            once: list[list[float]] = [[]]
+            ipopt_wall, ipopt_results = interleaved([baseline], 0, 1, once)
+            times.append(ipopt_wall[0])
+            cpu.append(once[0])
+            results.append(ipopt_results[0])
         default, alone = results[:2]
+        medians = [statistics.median(t) for t in cpu]
         row.update(
             repeats=repeats,
             default_seconds=statistics.median(times[0]),
             default_min_seconds=min(times[0]),
+            default_cpu_seconds=medians[0],
             method_seconds=statistics.median(times[1]),
             method_min_seconds=min(times[1]),
+            method_cpu_seconds=medians[1],
             certificate_seconds=statistics.median(times[2]),
             certificate_min_seconds=min(times[2]),
+            certificate_cpu_seconds=medians[2],
             # From the minima: on a shared machine a call of a few ms is often preempted; the least time is
             # the call's own cost. The verdict's second check of the certificate reuses the search's report.
             certificate_share=min(times[2]) / min(times[0]),
+            certificate_share_cpu=medians[2] / medians[0],
             status=default.status.value,
             task_done=default.task.done,
             capturable=default.terminal.capturable if default.terminal is not None else None,
             subproblems=len(alone.solver.iterations),
         )
-        if missing is None:
+        if baseline is not None:
             ipopt = results[3]
             row.update(
+                ipopt_repeats=len(times[3]),
                 ipopt_seconds=statistics.median(times[3]),
+                ipopt_cpu_seconds=medians[3],
                 ipopt_iterations=ipopt.iterations,
                 ipopt_status=ipopt.status,
+                ipopt_converged=ipopt.status == "Solve_Succeeded",
+                ipopt_balanced=ipopt.balanced,
                 ipopt_min_seconds=min(times[3]),
                 ratio_default=statistics.median(times[3]) / row["default_seconds"],
+                ratio_default_cpu=medians[3] / medians[0],
                 ratio_method=statistics.median(times[3]) / row["method_seconds"],
+                ratio_method_cpu=medians[3] / medians[1],
                 ratio_default_minima=min(times[3]) / row["default_min_seconds"],
             )
         else:
@@ -106,19 +131,41 @@ CLOSED_LOOP_RUN = """
 import json, sys, time
 import numpy as np
 from baloco.control import mpc
+from baloco.control.controller import Controller
 from baloco.methods import prepare
 from baloco.model import load_scenario
 method, name, horizon = sys.argv[1], sys.argv[2], float(sys.argv[3])
 load = prepare(method)  # what the controller does before its first period, timed here to report it apart
+planned, wall, cpu = Controller.plan, [], []
+def timed_plan(self, state):
+    start, start_cpu = time.perf_counter(), time.process_time()
+    try:
+        return planned(self, state)
+    finally:
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+Controller.plan = timed_plan
 closed = mpc.run(load_scenario(name), mpc.MpcOptions(method=method, horizon=horizon))
-print(json.dumps({"load_seconds": load, "seconds": list(map(float, closed.solve_seconds)),
-                  "subproblems": list(map(int, closed.subproblems)), "fell": bool(closed.fell)}))
+print(json.dumps({"load_seconds": load, "seconds": list(map(float, closed.solve_seconds)), "period_seconds": wall,
+                  "period_cpu_seconds": cpu, "subproblems": list(map(int, closed.subproblems)),
+                  "fell": bool(closed.fell)}))
 """
 
 
+def _percentiles(prefix: str, seconds: NDArray[np.float64]) -> dict[str, float]:
+    return {
+        f"{prefix}first_seconds": float(seconds[0]),
+        f"{prefix}median_seconds": float(np.median(seconds)),
+        f"{prefix}p99_seconds": float(np.percentile(seconds, 99)),
+        f"{prefix}max_seconds": float(np.max(seconds)),
+    }
+
+
 def bench_closed_loops(progress: Callable[[str], None]) -> list[dict[str, Any]]:
-    """Wall time per control period of both methods in closed loop (undisturbed walk, H = 1.6 s, dt = 0.1 s),
-    each run in a fresh interpreter: its first period is a fresh process's."""
+    """Time per control period of both methods in closed loop (undisturbed walk, H = 1.6 s, dt = 0.1 s), each
+    run in a fresh interpreter (its first period is a fresh process's): the method's solve (``solve_seconds``,
+    wall) and the whole period's planning (``Controller.plan``: the window cut, the solve and its verdict), wall
+    and CPU."""
     name, horizon = CLOSED_LOOP
     scenario = load_scenario(name)
     rows = []
@@ -142,10 +189,9 @@ def bench_closed_loops(progress: Callable[[str], None]) -> list[dict[str, Any]]:
                 "periods": len(seconds),
                 "fell": run["fell"],
                 "load_seconds": run["load_seconds"],
-                "first_seconds": float(seconds[0]),
-                "median_seconds": float(np.median(seconds)),
-                "p99_seconds": float(np.percentile(seconds, 99)),
-                "max_seconds": float(np.max(seconds)),
+                **_percentiles("", seconds),
+                **_percentiles("period_", np.asarray(run["period_seconds"])),
+                **_percentiles("period_cpu_", np.asarray(run["period_cpu_seconds"])),
                 "subproblems_median": float(np.median(run["subproblems"])),
                 "subproblems_max": int(np.max(run["subproblems"])),
             }

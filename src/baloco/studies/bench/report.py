@@ -35,11 +35,7 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
             row.get("ratio_default"),
             limits[(row["method"], large)],
             True,
-            f"IPOPT {_ms(row.get('ipopt_seconds'), 1)} ms vs default call {_ms(row['default_seconds'])} ms "
-            f"(method alone {_ms(row['method_seconds'])} ms, ratio {_fmt(row.get('ratio_method'), '.1f')}); "
-            f"ratio of the minima {_fmt(row.get('ratio_default_minima'), '.1f')}"
-            if row.get("ratio_default") is not None
-            else str(row.get("ipopt_status")),
+            _speed_up(row) if row.get("ratio_default") is not None else str(row.get("ipopt_status")),
         )
     walk = next((r for r in headline.get("default_calls", []) if r["scenario"] == "walk"), None)
     if walk is not None:
@@ -50,19 +46,21 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
             False,
             f"from the minima: certificate (search and check) {_ms(walk['certificate_min_seconds'])} ms, default "
             f"call {_ms(walk['default_min_seconds'])} ms (medians {_ms(walk['certificate_seconds'])}, "
-            f"{_ms(walk['default_seconds'])} ms)",
+            f"{_ms(walk['default_seconds'])} ms; CPU medians {_ms(walk.get('certificate_cpu_seconds'))}, "
+            f"{_ms(walk.get('default_cpu_seconds'))} ms: {_fmt(_percent(walk.get('certificate_share_cpu')), '.1f')} %)",
         )
     for loop in headline.get("closed_loops", []):
         add(
             f"{loop['method']} closed loop, H = {loop['horizon']} s, period {loop['control_period']} s "
-            f"({loop['scenario']}): p99 wall time per period, first included [ms]",
-            loop["p99_seconds"] * 1e3,
+            f"({loop['scenario']}): p99 wall time of a period's planning (window, solve, verdict), first included "
+            "[ms]",
+            1e3 * loop.get("period_p99_seconds", loop["p99_seconds"]),
             10.0,
             False,
-            f"a fresh interpreter: first {_ms(loop['first_seconds'], 1)} ms, median "
-            f"{_ms(loop['median_seconds'], 1)} ms, max {_ms(loop['max_seconds'], 1)} ms over {loop['periods']} "
-            f"periods (kernels loaded before the first period in {loop.get('load_seconds', 0.0):.2f} s); "
-            f"subproblems per window: median {loop['subproblems_median']:g}, max {loop['subproblems_max']}",
+            f"a fresh interpreter, {loop['periods']} periods: the period's planning {_period(loop, 'period_')}; its "
+            f"CPU time {_period(loop, 'period_cpu_')}; the solve alone (solve_seconds) {_period(loop, '')}; "
+            f"kernels loaded before the first period in {loop.get('load_seconds', 0.0):.2f} s; subproblems per "
+            f"window: median {loop['subproblems_median']:g}, max {loop['subproblems_max']}",
         )
     startup = headline.get("startup")
     if startup is not None:
@@ -281,6 +279,38 @@ def markdown(data: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _speed_up(row: dict[str, Any]) -> str:
+    """A default-call target's detail: IPOPT against the call, wall and CPU, and whether IPOPT converged."""
+    capped = row.get("ipopt_converged") is False
+    ipopt = f"IPOPT {_ms(row.get('ipopt_seconds'), 1)} ms ({_ms(row.get('ipopt_cpu_seconds'), 1)} ms CPU"
+    ipopt += f", {row.get('ipopt_iterations')} iterations, {row.get('ipopt_status')}"
+    ipopt += f", median of {row['ipopt_repeats']})" if "ipopt_repeats" in row else ")"
+    text = (
+        f"{ipopt} vs default call {_ms(row['default_seconds'])} ms ({_ms(row.get('default_cpu_seconds'))} ms CPU), "
+        f"medians of one run: {_fmt(row.get('ratio_default'), '.1f')}x wall, "
+        f"{_fmt(row.get('ratio_default_cpu'), '.1f')}x CPU, {_fmt(row.get('ratio_default_minima'), '.1f')}x of the "
+        f"minima; method alone {_ms(row['method_seconds'])} ms ({_fmt(row.get('ratio_method'), '.1f')}x wall, "
+        f"{_fmt(row.get('ratio_method_cpu'), '.1f')}x CPU)"
+    )
+    if capped:
+        text += "; IPOPT did not converge: its time is to its stop, so the speed-up is a lower bound"
+    return text
+
+
+def _period(loop: dict[str, Any], prefix: str) -> str:
+    """First, median, p99 and max of one of a closed loop's per-period times [ms]."""
+    if f"{prefix}p99_seconds" not in loop:
+        return "n/a"
+    return (
+        " / ".join(f"{part} {_ms(loop[f'{prefix}{part}_seconds'], 1)}" for part in ("first", "median", "p99", "max"))
+        + " ms"
+    )
+
+
+def _percent(share: float | None) -> float | None:
+    return None if share is None else 100 * share
+
+
 def headline_markdown(headline: dict[str, Any]) -> list[str]:
     """bench.md's headline: the default call and the method alone against IPOPT, closed loops, start-up."""
     if not headline:
@@ -289,6 +319,9 @@ def headline_markdown(headline: dict[str, Any]) -> list[str]:
         "",
         "## Headline: the default call against IPOPT head-on (same problem, same run, interleaved)",
         "",
+        "Medians of one run, wall time and, in brackets, CPU time (`time.process_time`, which a neighbour's "
+        "preemption does not count). At a large K IPOPT is solved once, after the method's calls.",
+        "",
         "| method | scenario | K | default call [ms] | method alone, terminal=False [ms] | IPOPT head-on [ms] "
         "(iterations, status) | default / IPOPT | method alone / IPOPT | default / IPOPT, minima | status | "
         "task done |",
@@ -296,31 +329,34 @@ def headline_markdown(headline: dict[str, Any]) -> list[str]:
     ]
     for r in headline.get("default_calls", []):
         lines.append(
-            f"| {r['method']} | {r['scenario']} | {r['K']} | {_ms(r['default_seconds'])} | "
-            f"{_ms(r['method_seconds'])} | {_ms(r.get('ipopt_seconds'), 1)} ({_fmt(r.get('ipopt_iterations'))}, "
-            f"{r.get('ipopt_status')}) | {_fmt(r.get('ratio_default'), '.1f')}x | "
-            f"{_fmt(r.get('ratio_method'), '.1f')}x | {_fmt(r.get('ratio_default_minima'), '.1f')}x | {r['status']} | "
-            f"{r['task_done']} |"
+            f"| {r['method']} | {r['scenario']} | {r['K']} | {_ms(r['default_seconds'])} "
+            f"({_ms(r.get('default_cpu_seconds'))}) | {_ms(r['method_seconds'])} ({_ms(r.get('method_cpu_seconds'))}) "
+            f"| {_ms(r.get('ipopt_seconds'), 1)} ({_ms(r.get('ipopt_cpu_seconds'), 1)}; "
+            f"{_fmt(r.get('ipopt_iterations'))}, {r.get('ipopt_status')}) | {_fmt(r.get('ratio_default'), '.1f')}x "
+            f"({_fmt(r.get('ratio_default_cpu'), '.1f')}x) | {_fmt(r.get('ratio_method'), '.1f')}x "
+            f"({_fmt(r.get('ratio_method_cpu'), '.1f')}x) | {_fmt(r.get('ratio_default_minima'), '.1f')}x | "
+            f"{r['status']} | {r['task_done']} |"
         )
     lines += [""] + [
         f"- {r['method']} on {r['scenario']} (K = {r['K']}): the capturability certificate (its search and its "
         f"check) {_ms(r['certificate_min_seconds'])} ms, {100 * r['certificate_share']:.0f} % of the default call "
-        f"(minima; medians {_ms(r['certificate_seconds'])} and {_ms(r['default_seconds'])} ms)"
+        f"(minima; medians {_ms(r['certificate_seconds'])} and {_ms(r['default_seconds'])} ms; CPU medians "
+        f"{_ms(r.get('certificate_cpu_seconds'))} and {_ms(r.get('default_cpu_seconds'))} ms)"
         for r in headline.get("default_calls", [])
         if "certificate_share" in r
     ]
     lines += [
         "",
-        "| closed loop, fresh interpreter | periods | kernels loaded before the first period [s] | first [ms] | "
-        "median [ms] | p99, first included [ms] | max [ms] | subproblems (median, max) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| closed loop, fresh interpreter | periods | kernels loaded before the first period [s] | "
+        "a period's planning, wall: first / median / p99 / max [ms] | its CPU time [ms] | "
+        "the solve alone (solve_seconds), wall [ms] | subproblems (median, max) |",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in headline.get("closed_loops", []):
         lines.append(
             f"| {r['method']} on {r['scenario']}, H = {r['horizon']} s | {r['periods']} | "
-            f"{r.get('load_seconds', 0.0):.2f} | {_ms(r['first_seconds'], 1)} | {_ms(r['median_seconds'], 1)} | "
-            f"{_ms(r['p99_seconds'], 1)} | {_ms(r['max_seconds'], 1)} | {r['subproblems_median']:g}, "
-            f"{r['subproblems_max']} |"
+            f"{r.get('load_seconds', 0.0):.2f} | {_period(r, 'period_')} | {_period(r, 'period_cpu_')} | "
+            f"{_period(r, '')} | {r['subproblems_median']:g}, {r['subproblems_max']} |"
         )
     s = headline.get("startup")
     if s is not None:

@@ -82,17 +82,23 @@ def timed(call: Callable[[], Any], warmup: int, repeats: int) -> tuple[list[floa
     return times, results
 
 
-def interleaved(calls: list[Callable[[], Any]], warmup: int, repeats: int) -> tuple[list[list[float]], list[Any]]:
-    """Like :func:`timed` for several calls, taking turns so that all see the same machine load."""
+def interleaved(
+    calls: list[Callable[[], Any]], warmup: int, repeats: int, cpu: list[list[float]] | None = None
+) -> tuple[list[list[float]], list[Any]]:
+    """Like :func:`timed` for several calls, taking turns so that all see the same machine load; with ``cpu``
+    (one empty list per call) each call's CPU time too (``time.process_time``: what a preemption by a
+    neighbour does not count) [s]."""
     results: list[Any] = [None] * len(calls)
     for _ in range(warmup):
         results = [call() for call in calls]
     times: list[list[float]] = [[] for _ in calls]
     for _ in range(repeats):
         for n, call in enumerate(calls):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             results[n] = call()
             times[n].append(time.perf_counter() - start)
+            if cpu is not None:
+                cpu[n].append(time.process_time() - start_cpu)
     return times, results
 
 
