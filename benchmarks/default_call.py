@@ -35,7 +35,6 @@ def main() -> None:
     certified = planned.with_verdict(replace(planned.verdict, terminal=terminal(scenario, planned)))
     contacts = scenario.contact_sets[-1]
     line = scenario.straight_line(scenario.times)
-    plans = [planned.com] if line is None else [planned.com, line]
     parts: dict[str, Callable[[], Any]] = {
         "default call": lambda: solve(scenario, method=method),
         "method alone (terminal=False)": lambda: solve(scenario, method=method, terminal=False),
