@@ -47,10 +47,12 @@ def main() -> None:
     last: dict[str, Any] = {}
     for round_ in range(repeats + 1):  # the first round warms up
         for part, call in calls.items():
-            start, start_cpu = time.perf_counter(), time.process_time()
+            start_cpu = time.process_time()  # a system call, where a loaded machine may preempt: outside the wall
+            start = time.perf_counter()
             last[part] = call()
+            seconds = time.perf_counter() - start
             if round_:
-                wall[part].append(time.perf_counter() - start)
+                wall[part].append(seconds)
                 cpu[part].append(time.process_time() - start_cpu)
     run = last[ipopt]
     print(f"{method}, K = {scenario.num_intervals}, {repeats} repeats; IPOPT {run.status}, {run.iterations} iterations")

@@ -138,7 +138,8 @@ method, name, horizon = sys.argv[1], sys.argv[2], float(sys.argv[3])
 load = prepare(method)  # what the controller does before its first period, timed here to report it apart
 planned, wall, cpu = Controller.plan, [], []
 def timed_plan(self, state):
-    start, start_cpu = time.perf_counter(), time.process_time()
+    start_cpu = time.process_time()  # a system call, where a loaded machine may preempt: outside the wall clock
+    start = time.perf_counter()
     try:
         return planned(self, state)
     finally:

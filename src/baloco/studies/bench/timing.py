@@ -94,7 +94,9 @@ def interleaved(
     times: list[list[float]] = [[] for _ in calls]
     for _ in range(repeats):
         for n, call in enumerate(calls):
-            start, start_cpu = time.perf_counter(), time.process_time()
+            # the CPU clock is a system call, where a loaded machine may preempt: read it outside the wall clock
+            start_cpu = time.process_time() if cpu is not None else 0.0
+            start = time.perf_counter()
             results[n] = call()
             times[n].append(time.perf_counter() - start)
             if cpu is not None:
