@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,6 +33,7 @@ class StackedContacts:
     grasp: NDArray[np.bool_]
     sizes: NDArray[np.int64]
     has_force_bounds: bool
+    _heads: dict[int, StackedContacts] = field(default_factory=dict, init=False, compare=False, repr=False)
 
     @property
     def num_rows(self) -> int:
@@ -40,19 +41,22 @@ class StackedContacts:
         return int(self.points.shape[0])
 
     def head(self, rows: int) -> StackedContacts:
-        """The first ``rows`` samples."""
+        """The first ``rows`` samples (built once per ``rows``: the arrays are views of these)."""
         if rows >= self.num_rows:
             return self
-        return StackedContacts(
-            self.points[:rows],
-            self.normals[:rows],
-            self.friction[:rows],
-            self.valid[:rows],
-            self.force_limits[:rows],
-            self.grasp[:rows],
-            self.sizes[:rows],
-            _force_bounds(self.force_limits[:rows], self.grasp[:rows]),
-        )
+        cached = self._heads.get(rows)
+        if cached is None:
+            cached = self._heads[rows] = StackedContacts(
+                self.points[:rows],
+                self.normals[:rows],
+                self.friction[:rows],
+                self.valid[:rows],
+                self.force_limits[:rows],
+                self.grasp[:rows],
+                self.sizes[:rows],
+                _force_bounds(self.force_limits[:rows], self.grasp[:rows]),
+            )
+        return cached
 
 
 def _force_bounds(force_limits: NDArray[np.float64], grasp: NDArray[np.bool_]) -> bool:
