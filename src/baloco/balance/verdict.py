@@ -123,8 +123,12 @@ def check_stop(
     if known is not None and known[0]() is stop and known[1]() is scenario and known[2] == key:
         return known[3]
     report = _stop_report(scenario, trajectory, stop, tolerance)
-    _STOP_REPORTS[id(stop)] = (weakref.ref(stop), weakref.ref(scenario), key, report)
-    weakref.finalize(stop, _STOP_REPORTS.pop, id(stop), None)
+    name = id(stop)
+
+    def forget(_: weakref.ref[StopRows]) -> None:  # the entry goes with the continuation (a finalizer costs more)
+        _STOP_REPORTS.pop(name, None)
+
+    _STOP_REPORTS[name] = (weakref.ref(stop, forget), weakref.ref(scenario), key, report)
     return report
 
 
