@@ -40,7 +40,7 @@ def main() -> None:
         "default call": partial(solve, scenario, method=method),
         "method alone": partial(solve, scenario, method=method, terminal=False),
         "certificate": partial(terminal, scenario, get(method).plan(scenario)),
-        ipopt: head_on(scenario, method).run,
+        ipopt: head_on(scenario, method).solve,  # IPOPT's solve alone, not the judging of its answer
     }
     wall: dict[str, list[float]] = {part: [] for part in calls}
     cpu: dict[str, list[float]] = {part: [] for part in calls}
@@ -54,8 +54,8 @@ def main() -> None:
             if round_:
                 wall[part].append(seconds)
                 cpu[part].append(time.process_time() - start_cpu)
-    run = last[ipopt]
-    print(f"{method}, K = {scenario.num_intervals}, {repeats} repeats; IPOPT {run.status}, {run.iterations} iterations")
+    _, _, iterations, status = last[ipopt]
+    print(f"{method}, K = {scenario.num_intervals}, {repeats} repeats; IPOPT {status}, {iterations} iterations")
     for part in calls:
         print(
             f"{part:14s} wall median {statistics.median(wall[part]) * 1e3:9.3f} ms  min {min(wall[part]) * 1e3:9.3f} ms"

@@ -66,22 +66,22 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
             partial(solve, scenario, method=method, terminal=False),
             partial(terminal, scenario, get(method).plan(scenario)),
         ]
-        baseline = None
         if missing is None:
             from .baselines import head_on
 
-            baseline = head_on(scenario, method).run
+            problem = head_on(scenario, method)
             if not large:
-                calls.append(baseline)
+                calls.append(problem.solve)  # IPOPT's solve alone: judging its answer is not IPOPT's time
         repeats = budget.large_repeats if large else budget.repeats
         cpu: list[list[float]] = [[] for _ in calls]
         times, results = interleaved(calls, 1, repeats, cpu)
-        if baseline is not None and large:
+        ipopt = None
+        if missing is None and large:  # one solve, its own wall time (the solve call alone) and its CPU time
             once: list[list[float]] = [[]]
-            ipopt_wall, ipopt_results = interleaved([baseline], 0, 1, once)
-            times.append(ipopt_wall[0])
+            _, runs = interleaved([problem.run], 0, 1, once)
+            ipopt = runs[0]
+            times.append([ipopt.seconds])
             cpu.append(once[0])
-            results.append(ipopt_results[0])
         default, alone = results[:2]
         medians = [statistics.median(t) for t in cpu]
         row.update(
@@ -104,8 +104,9 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
             capturable=default.terminal.capturable if default.terminal is not None else None,
             subproblems=len(alone.solver.iterations),
         )
-        if baseline is not None:
-            ipopt = results[3]
+        if missing is None:
+            if ipopt is None:
+                ipopt = problem.run()  # its status, iterations and verdict (a solve of its own, not timed here)
             row.update(
                 ipopt_repeats=len(times[3]),
                 ipopt_seconds=statistics.median(times[3]),
