@@ -123,8 +123,12 @@ def check_stop(
     if known is not None and known[0]() is stop and known[1]() is scenario and known[2] == key:
         return known[3]
     report = _stop_report(scenario, trajectory, stop, tolerance)
-    _STOP_REPORTS[id(stop)] = (weakref.ref(stop), weakref.ref(scenario), key, report)
-    weakref.finalize(stop, _STOP_REPORTS.pop, id(stop), None)
+    name = id(stop)
+
+    def forget(_: weakref.ref[StopRows]) -> None:  # the entry goes with the continuation (a finalizer costs more)
+        _STOP_REPORTS.pop(name, None)
+
+    _STOP_REPORTS[name] = (weakref.ref(stop, forget), weakref.ref(scenario), key, report)
     return report
 
 
@@ -303,11 +307,8 @@ def task_verdict(
 
 
 def _warnings(scenario: Scenario, trajectory: Trajectory) -> tuple[str, ...]:
-    plans = [trajectory.com]
-    line = scenario.straight_line(scenario.times)
-    if line is not None and len(line) == len(trajectory.com):
-        plans.append(line)
-    return tuple(str(w) for w in contact_warnings(scenario, plans))
+    with_line = len(scenario.times) == len(trajectory.com)  # the straight-line guess on the same samples
+    return tuple(str(w) for w in contact_warnings(scenario, [trajectory.com], with_line))
 
 
 def judge(
