@@ -15,9 +15,10 @@ from typing import Any
 
 from ..exceptions import ScenarioError
 from .equality import ValueEquality
-from .values import shown, text, vector
+from .values import TIME, Bound, is_number, number, shown, text, vector
 
 EXTRA_HINT = "pip install 'baloco[robot]'"
+LEAN = Bound(-0.5, 0.5, "rad")  # a trunk lean beyond ~29 degrees is no longer an upright walk
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,8 @@ class RobotSpec:
         package_dirs: Folders that ``package://NAME/...`` URIs are looked up in.
         srdf: SRDF file whose ``half_sitting`` state is the reference posture, or ``None``.
         contact_frames: Contact name to frame and offset, overriding the robot's defaults.
+        trunk_lean: The whole-body motion's forward trunk lean, ``(t [s], angle [rad])`` waypoints interpolated
+            linearly (held before the first and after the last); empty: upright. Not part of the robot's identity.
     """
 
     model: str | None
@@ -61,6 +64,7 @@ class RobotSpec:
     package_dirs: tuple[str, ...] = ()
     srdf: str | None = None
     contact_frames: Mapping[str, ContactFrameSpec] = field(default_factory=dict)
+    trunk_lean: tuple[tuple[float, float], ...] = ()
 
     @property
     def name(self) -> str:
@@ -125,7 +129,7 @@ def parse_robot_spec(raw: Mapping[str, Any], source: str, base_dir: str) -> Robo
     if "model" in raw and "urdf" in raw:
         raise ScenarioError(source, "robot.urdf", "expected either robot.model or robot.urdf, not both")
     if "model" not in raw and "urdf" not in raw:
-        for key in ("package_dirs", "srdf", "contact_frames"):
+        for key in ("package_dirs", "srdf", "contact_frames", "trunk_lean"):
             if key in raw:
                 raise ScenarioError(source, f"robot.{key}", "expected robot.model or robot.urdf beside it")
         return None
@@ -152,6 +156,7 @@ def parse_robot_spec(raw: Mapping[str, Any], source: str, base_dir: str) -> Robo
         dx, dy, dz = (float(v) for v in vector(value.get("offset", (0.0, 0.0, 0.0)), f"{where}.offset", source=source))
         frames[str(name)] = ContactFrameSpec(frame, (dx, dy, dz))
     return RobotSpec(
+        trunk_lean=parse_trunk_lean(raw.get("trunk_lean", ()), source),
         model=None if raw.get("model") is None else str(raw["model"]),
         urdf=None if raw.get("urdf") is None else str(raw["urdf"]),
         base_dir=base_dir,
@@ -159,6 +164,31 @@ def parse_robot_spec(raw: Mapping[str, Any], source: str, base_dir: str) -> Robo
         srdf=None if raw.get("srdf") is None else str(raw["srdf"]),
         contact_frames=frames,
     )
+
+
+def parse_trunk_lean(value: Any, source: str) -> tuple[tuple[float, float], ...]:
+    """``robot.trunk_lean``: an angle [rad] (held throughout) or a list of ``{t, angle}`` waypoints, strictly
+    increasing in ``t``, as ``(t, angle)`` pairs.
+
+    Raises:
+        ScenarioError: at the key of the first value that is not.
+    """
+    if is_number(value):
+        return ((0.0, number(value, "robot.trunk_lean", LEAN, source)),)
+    if not isinstance(value, list | tuple):
+        raise ScenarioError(
+            source, "robot.trunk_lean", f"expected an angle [rad] or a list of {{t, angle}}, got {shown(value)}"
+        )
+    waypoints: list[tuple[float, float]] = []
+    for i, item in enumerate(value):
+        where = f"robot.trunk_lean[{i}]"
+        if not isinstance(item, Mapping) or set(item) != {"t", "angle"}:
+            raise ScenarioError(source, where, f"expected a mapping with t and angle, got {shown(item)}")
+        t = number(item["t"], f"{where}.t", TIME, source)
+        if waypoints and t <= waypoints[-1][0]:
+            raise ScenarioError(source, f"{where}.t", f"expected a time after {waypoints[-1][0]:g}, got {t:g}")
+        waypoints.append((t, number(item["angle"], f"{where}.angle", LEAN, source)))
+    return tuple(waypoints)
 
 
 def urdf_path(spec: RobotSpec) -> Path | None:

@@ -93,6 +93,8 @@ def _robot(scenario: Scenario, folder: Path) -> dict[str, Any]:
         out["contact_frames"] = {
             name: {"frame": f.frame, "offset": list(f.offset)} for name, f in spec.contact_frames.items()
         }
+    if spec.trunk_lean:
+        out["trunk_lean"] = [{"t": t, "angle": angle} for t, angle in spec.trunk_lean]
     return out
 
 

@@ -74,4 +74,4 @@ def carried(targets: SampleTargets, robot: RobotModel, previous: NDArray[np.floa
     for name, target in targets.frames.items():
         centre, rotation = robot.frame(name).placement(data)
         frames[name] = FrameTarget(centre + shift, None if target.rotation is None else rotation, True)
-    return SampleTargets(com=targets.com, frames=frames, heading=targets.heading, posture=previous)
+    return SampleTargets(com=targets.com, frames=frames, heading=targets.heading, posture=previous, lean=targets.lean)

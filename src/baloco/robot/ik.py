@@ -39,12 +39,14 @@ class FrameTarget:
 @dataclass(frozen=True)
 class SampleTargets:
     """The IK targets of one sample: the plan's CoM, the contact frames that are tracked, the trunk heading [rad],
-    and the posture (``None``: the robot's reference posture, else held with ``IkOptions.held_posture_cost``)."""
+    the posture (``None``: the robot's reference posture, else held with ``IkOptions.held_posture_cost``) and
+    the trunk's forward lean [rad] (a pitch about the heading's lateral axis; 0: upright)."""
 
     com: NDArray[np.float64]
     frames: Mapping[str, FrameTarget]
     heading: float
     posture: NDArray[np.float64] | None = None
+    lean: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -127,6 +129,12 @@ def rotation_z(angle: float) -> NDArray[np.float64]:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def trunk_rotation(heading: float, lean: float) -> NDArray[np.float64]:
+    """The trunk's target orientation: facing ``heading`` [rad], its z axis leaning ``lean`` [rad] forward."""
+    c, s = np.cos(lean), np.sin(lean)
+    return rotation_z(heading) @ np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
 class WholeBodyIk:
     """Per-sample IK of one robot: call :meth:`solve` in time order, each from the previous solution."""
 
@@ -196,7 +204,7 @@ class WholeBodyIk:
         configuration = Configuration(self.robot.model, self.data, q_prev.copy(), copy_data=False)
         self.velocity.start(q_prev, dt)
         self.com_task.set_target(targets.com)
-        self.trunk_task.set_target(pin.SE3(rotation_z(targets.heading), np.zeros(3)))
+        self.trunk_task.set_target(pin.SE3(trunk_rotation(targets.heading, targets.lean), np.zeros(3)))
         held = targets.posture is not None
         self.posture_task.set_target(targets.posture if held else self.robot.reference)
         posture = np.full(self.robot.model.nv - 6, o.held_posture_cost if held else o.posture_cost)

@@ -68,6 +68,16 @@ def heading(scenario: Scenario, t: float) -> float:
     return float(np.arctan2(np.mean(np.sin(yaws)), np.mean(np.cos(yaws))))
 
 
+def trunk_lean(scenario: Scenario, t: float) -> float:
+    """Forward lean [rad] of the trunk at ``t``: the scenario's ``robot.trunk_lean`` waypoints interpolated
+    linearly, 0 without any."""
+    waypoints = () if scenario.robot is None else scenario.robot.trunk_lean
+    if not waypoints:
+        return 0.0
+    times, angles = zip(*waypoints, strict=True)
+    return float(np.interp(t, times, angles))
+
+
 def _swing(
     contact: Contact, before: Phase, after: Phase, s: float, clearance: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
@@ -152,4 +162,4 @@ class ContactMotion:
             target = self._target(contact, t, com, yaw)
             if target is not None:
                 frames[contact.name] = FrameTarget(*target)
-        return SampleTargets(com=com, frames=frames, heading=yaw)
+        return SampleTargets(com=com, frames=frames, heading=yaw, lean=trunk_lean(self.scenario, t))
