@@ -91,6 +91,15 @@ def test_given_mass_wins_over_the_model() -> None:
         ({"urdf": "missing.urdf"}, "robot.mass", "not found"),
         ({}, "robot.mass", "required key is missing"),
         ({"model": "romeo", "mass": 1.0, "contact_frames": {"left_foot": {"offset": [0, 0, 0]}}}, "robot", "frame"),
+        ({"mass": 1.0, "trunk_lean": 0.1}, "robot.trunk_lean", "robot.model or robot.urdf"),
+        ({"model": "romeo", "mass": 1.0, "trunk_lean": 0.9}, "robot.trunk_lean", "-0.5"),
+        ({"model": "romeo", "mass": 1.0, "trunk_lean": "x"}, "robot.trunk_lean", "{t, angle}"),
+        ({"model": "romeo", "mass": 1.0, "trunk_lean": [{"t": 0.0}]}, "robot.trunk_lean[0]", "t and angle"),
+        (
+            {"model": "romeo", "mass": 1.0, "trunk_lean": [{"t": 1.0, "angle": 0.1}, {"t": 1.0, "angle": 0.2}]},
+            "robot.trunk_lean[1].t",
+            "after 1",
+        ),
     ],
 )
 def test_bad_robot_keys_are_rejected(robot: dict[str, Any], key: str, phrase: str) -> None:
@@ -99,3 +108,17 @@ def test_bad_robot_keys_are_rejected(robot: dict[str, Any], key: str, phrase: st
         parse_scenario(base(robot), source="bad.yaml")
     assert info.value.key.startswith(key)
     assert phrase in str(info.value)
+
+
+def test_trunk_lean_reads_an_angle_or_waypoints_and_writes_them_back() -> None:
+    """robot.trunk_lean: one angle is held from t = 0, waypoints are kept in order, and the written scenario
+    reads back to the same waypoints."""
+    from baloco.model.write import scenario_mapping
+
+    held = parse_scenario(base({"model": "romeo", "mass": 40.0, "trunk_lean": 0.15}))
+    assert held.robot is not None and held.robot.trunk_lean == ((0.0, 0.15),)
+    lean = [{"t": 0.5, "angle": 0.0}, {"t": 1.0, "angle": 0.2}]
+    scenario = parse_scenario(base({"model": "romeo", "mass": 40.0, "trunk_lean": lean}))
+    assert scenario.robot is not None and scenario.robot.trunk_lean == ((0.5, 0.0), (1.0, 0.2))
+    again = parse_scenario(scenario_mapping(scenario))
+    assert again.robot is not None and again.robot.trunk_lean == scenario.robot.trunk_lean

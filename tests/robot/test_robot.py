@@ -209,3 +209,33 @@ def test_a_foot_s_limb_is_its_leg_and_a_seven_joint_arm_has_none(name: str) -> N
     right = [n.replace("L", "R", 1) if name == "romeo" else n.replace("left", "right") for n in LEGS[name]]
     assert [names[k] for k in found["right_foot"]] == right
     assert len(found["left_hand"]) == len(found["right_hand"]) == 0
+
+
+def test_trunk_lean_is_interpolated_between_its_waypoints_and_held_beyond() -> None:
+    """robot.trunk_lean's waypoints are linear in time between them and held before the first and after the last;
+    a scenario without them is upright."""
+    from baloco.robot.motion import trunk_lean
+
+    data: dict[str, Any] = {
+        "robot": {"model": "romeo", "mass": 40.0, "trunk_lean": [{"t": 1.0, "angle": 0.0}, {"t": 2.0, "angle": 0.2}]},
+        "timing": {"dt": 0.1, "duration": 3.0},
+        "com": {"initial_position": [0, 0, 0.6], "max_acceleration": 10.0},
+        "contacts": [],
+    }
+    leaning = parse_scenario(data)
+    assert [trunk_lean(leaning, t) for t in (0.0, 1.5, 1.75, 3.0)] == pytest.approx([0.0, 0.1, 0.15, 0.2])
+    del data["robot"]["trunk_lean"]
+    assert trunk_lean(parse_scenario(data), 1.5) == 0.0
+
+
+@given(st.floats(-math.pi, math.pi), st.floats(-0.5, 0.5))
+def test_trunk_rotation_leans_the_z_axis_forward_along_the_heading(heading_angle: float, lean: float) -> None:
+    """The trunk's target z axis is at ``lean`` from vertical, tilted along the heading's forward axis
+    (sin(lean) (cos h, sin h), cos(lean)), and its y axis stays horizontal: a pitch, no roll."""
+    from baloco.robot.ik import trunk_rotation
+
+    rotation = trunk_rotation(heading_angle, lean)
+    expected = [math.sin(lean) * math.cos(heading_angle), math.sin(lean) * math.sin(heading_angle), math.cos(lean)]
+    assert rotation[:, 2] == pytest.approx(expected, abs=1e-12)
+    assert rotation[2, 1] == pytest.approx(0.0, abs=1e-12)
+    assert rotation.T @ rotation == pytest.approx(np.eye(3), abs=1e-12)

@@ -132,7 +132,7 @@ def rotation_z(angle: float) -> NDArray[np.float64]:
 def trunk_rotation(heading: float, lean: float) -> NDArray[np.float64]:
     """The trunk's target orientation: facing ``heading`` [rad], its z axis leaning ``lean`` [rad] forward."""
     c, s = np.cos(lean), np.sin(lean)
-    return rotation_z(heading) @ np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return np.asarray(rotation_z(heading) @ np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]))
 
 
 class WholeBodyIk:
