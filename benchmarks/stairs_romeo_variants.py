@@ -39,6 +39,8 @@ class Variant:
     hand_step: int | None = 0  # which swing (0-3) the right hand is on the rail; None: no hand
     hand: tuple[float, float, float] = (0.08, -0.28, 0.68)
     max_force: float | None = None
+    sole: tuple[float, float] = (0.08, 0.05)  # [m] the sole rectangle's length and width
+    lean: float | None = None  # [rad] robot.trunk_lean, the IK trunk's forward lean; None: upright
 
 
 def scenario(v: Variant) -> dict[str, Any]:
@@ -67,7 +69,7 @@ def scenario(v: Variant) -> dict[str, Any]:
     end = round(starts["right_foot"] + v.double, 3)
     top = [2 * v.tread + v.offset, 0.0, 2 * v.rise + v.height]
     waypoints.append((end, top))
-    sole: dict[str, Any] = {"shape": {"rectangle": [0.08, 0.05]}, "friction": 0.8}
+    sole: dict[str, Any] = {"shape": {"rectangle": list(v.sole)}, "friction": 0.8}
     if v.reach is not None:
         sole["reach"] = v.reach
     contacts: list[dict[str, Any]] = [{"name": n, **sole, "phases": phases[n]} for n in ("left_foot", "right_foot")]
@@ -87,10 +89,13 @@ def scenario(v: Variant) -> dict[str, Any]:
         x, y, z = v.hand
         terrain.append({"cylinder": {"from": [-0.3, y - 0.02, z], "to": [1.05, y - 0.02, z], "radius": 0.02}})
     frames = {n: {"frame": f"{n[0]}_sole", "offset": [v.offset, 0.0, 0.0]} for n in ("left_foot", "right_foot")}
+    robot: dict[str, Any] = {"model": "romeo", "mass": MASS, "contact_frames": frames}
+    if v.lean is not None:
+        robot["trunk_lean"] = v.lean
     return {
         "name": "stairs-romeo",
         "description": f"stairs-romeo re-fit variant {asdict(v)}",
-        "robot": {"model": "romeo", "mass": MASS, "contact_frames": frames},
+        "robot": robot,
         "timing": {"dt": 0.1, "duration": end},
         "com": {"initial_position": [v.offset, 0.0, v.height], "final_position": top, "max_acceleration": 5.0},
         "reference": {"waypoints": [{"t": round(s, 3), "position": [round(c, 4) for c in p]} for s, p in waypoints]},
@@ -104,6 +109,12 @@ VARIANTS = {  # the measured ones (docs/robot.md, "stairs-romeo")
     "stairs-step-to-h0.05-no-hand": replace(Variant(), hand_step=None),
     "stairs-step-to-h0.03-no-hand": replace(Variant(), rise=0.03, hand_step=None),
     "stairs-step-to-tread0.30-h0.08": Variant(rise=0.08, tread=0.3, riser=0.205, offset=0.0, reach=None),
+    "stairs-step-to-h0.04-lean0.14": Variant(
+        rise=0.04, riser=0.2, offset=0.03, single=2.0, hand_step=None, sole=(0.08, 0.06), lean=0.14
+    ),
+    "stairs-step-to-h0.05-lean0.14": Variant(
+        rise=0.05, riser=0.2, offset=0.03, single=2.0, hand_step=None, sole=(0.08, 0.06), lean=0.14
+    ),
 }
 
 
