@@ -22,7 +22,11 @@ from baloco.model.parse import builtin_text
 
 TALOS = ("walk-talos", "walk-hand-talos", "stairs-talos", "step-up-talos")
 EXECUTABLE = [  # the fitted built-ins' plans the robot executes (docs/robot.md)
-    *((name, method) for name in ("walk-romeo", "walk-hand-romeo", *TALOS) for method in ("aqp", "fppsca")),
+    *(
+        (name, method)
+        for name in ("walk-romeo", "walk-hand-romeo", "stairs-romeo", *TALOS)
+        for method in ("aqp", "fppsca")
+    ),
     ("jump-romeo", "aqp"),
     ("jump-romeo", "fppsca"),
 ]

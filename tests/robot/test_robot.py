@@ -83,7 +83,8 @@ def test_a_contact_without_a_frame_is_rejected(romeo: Any) -> None:
 
 
 def test_swing_path_rises_by_the_clearance_above_the_higher_placement() -> None:
-    """A swing from z = 0 to a stair at z = 0.05 starts and ends on the placements and peaks 0.05 above the stair."""
+    """A swing from z = 0 onto stairs-romeo's first stair starts and ends on the placements and peaks 0.05 above
+    the stair."""
     scenario = load_scenario("stairs-romeo")
     foot = scenario.contacts[0]
     before, after = foot.phases[0], foot.phases[1]

@@ -111,28 +111,6 @@ def plan_and_execute(
     return status, plan, out / "whole_body.json"
 
 
-BINDING = {  # the joint of the largest torque ratio where a fitted built-in is done but not executable (robot.md)
-    ("stairs-romeo", "aqp"): "LHipYaw",
-    ("stairs-romeo", "fppsca"): "RKneePitch",
-}
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize(("name", "method"), sorted(BINDING))
-def test_fitted_scenarios_romeo_cannot_execute_name_the_binding_joint(tmp_path: Path, name: str, method: str) -> None:
-    """Each robot-fitted plan that is done but that Romeo cannot execute (the executable ones: test_fitted.py)
-    exits 3; the file's failing times are exactly those the forward kinematics check finds together with its
-    dynamic failures, and its torque reason names the binding joint, over its limit."""
-    status, plan, whole = plan_and_execute(tmp_path, name, method)
-    verdict = independent_verdict(name, plan, whole)
-    file = verdict["file"]
-    assert file["executable"] is False and status == EXIT_NOT_BALANCED
-    expected = sorted(set(verdict["failing_times"]) | set(dynamic_failing_times(file)))
-    assert file["failing_times"] == pytest.approx(expected)
-    torque = next(r for r in file["reasons"] if r.startswith("joint torque over its limit"))
-    assert f"worst {BINDING[name, method]} " in torque and max(file["torque_ratio"]) > 1.0
-
-
 @pytest.mark.slow
 def test_paper_walk_is_not_executable_upright_and_the_check_agrees(tmp_path: Path) -> None:
     """The paper's walk (CoM 0.6 m, 0.355 m strides; its 36.66 kg accepted with --mass-from-plan) is not

@@ -31,9 +31,8 @@ def test_without_the_robot_extra_the_section_is_a_skip_note(tmp_path: Path, monk
 @pytest.mark.slow
 def test_the_section_executes_every_plan_and_draws_the_fitted_ones(tmp_path: Path) -> None:
     """With the extra, the section has one row per plan (paper's scenarios without and with the limits, fitted
-    ones with them, both methods), one side view per Romeo-fitted scenario; walk-romeo, walk-hand-romeo,
-    jump-romeo and the Talos built-ins are executable and tracked within the kinematic tolerances, stairs-romeo's
-    plans are not executable (a torque ratio over 1 and a torque reason), nor is the paper's walk."""
+    ones with them, both methods), one side view per Romeo-fitted scenario; every fitted built-in (the four Romeo
+    and four Talos ones) is executable and tracked within the kinematic tolerances, the paper's walk is not."""
     pytest.importorskip("pinocchio")
     pytest.importorskip("pink")
     results = Results()
@@ -41,16 +40,8 @@ def test_the_section_executes_every_plan_and_draws_the_fitted_ones(tmp_path: Pat
     rows = results.numbers["whole_body"]
     assert len(rows) == 4 * 2 * 2 + 8 * 2
     fitted = [r for r in rows if r["scenario"].endswith(("-romeo", "-talos"))]
-    romeo = ("walk-romeo", "walk-hand-romeo", "jump-romeo")
-    executable = {(name, method) for name in romeo for method in ("aqp", "fppsca")}
-    passing = [r for r in fitted if (r["scenario"], r["method"]) in executable or r["scenario"].endswith("-talos")]
-    assert len(passing) == 14 and all(r["executable"] and r["max_torque_ratio"] <= 1.0 for r in passing)
-    assert all(r["max_com_error"] <= 0.010 and r["max_trunk_tilt"] <= math.radians(15.0) for r in passing)
-    failing = [r for r in fitted if r not in passing]
-    assert len(failing) == 2 and not any(r["executable"] for r in failing)
-    stairs = [r for r in failing if r["scenario"] == "stairs-romeo"]
-    assert len(stairs) == 2 and all(r["max_torque_ratio"] > 1.0 for r in stairs)
-    assert all(any(x.startswith("joint torque over its limit") for x in r["reasons"]) for r in stairs)
+    assert len(fitted) == 16 and all(r["executable"] and r["max_torque_ratio"] <= 1.0 for r in fitted)
+    assert all(r["max_com_error"] <= 0.010 and r["max_trunk_tilt"] <= math.radians(15.0) for r in fitted)
     assert not any(r["executable"] for r in rows if r["scenario"] == "walk")
     assert sorted(p.name for p in tmp_path.glob("*-side.png")) == sorted(
         f"{name}-side.png" for name in ("walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo")

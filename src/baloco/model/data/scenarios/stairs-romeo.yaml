@@ -1,60 +1,67 @@
 name: stairs-romeo
 description: >
-  The paper's stairs (Section 4.3, scenario 3) fitted to Romeo: the walk of
-  walk-romeo up two solid stairs of 0.10 m with treads of 0.30 m (one foot
-  per stair: the left foot steps onto stair 1, the right foot from the floor
-  onto stair 2, the left foot joins it), with the right hand on a side rail
-  at y = -0.32 m, 0.7 m above stair 1 (at x = 0.2 m, behind the CoM: ahead
-  of it the wrist's torque limits bind), during the right foot's swing. Each
-  tread is longer than the sole (0.283 m), so the terrain holds every
-  foothold; the feet are 0.3 m apart in the double supports. The reference
-  moves forward in a straight line and stays 0.635 m above the stair the
-  robot stands on; in the double support with the feet on different stairs
-  it is 0.0625 m above the lower one, as the rear leg cannot reach a CoM
-  raised further, and it rises to the upper stair while the rear foot swings
-  up. Planned within Romeo's kinematic limits (see docs/robot.md).
+  The paper's stairs (Section 4.3, scenario 3) fitted to what Romeo's motors
+  can do: two solid stairs of 0.03 m (the paper: 0.15 m) with 0.21 m treads,
+  climbed step-to (the left foot up, the right foot joins it, on each stair),
+  the trunk leaning 0.15 rad forward (robot.trunk_lean). Romeo's knee (38.2
+  N m) binds when the rear foot leaves the lower stair: no static posture
+  holds that lift-off upright from a stair of 0.04 m, nor at a 14 degree lean
+  from one of 0.1 m (docs/robot.md, "stairs-romeo"). The feet are 0.14 m
+  apart (ankles at y = +-0.07, the rear leg's reach shorter across); each sole
+  is the 0.07 x 0.06 m rectangle from 0.01 m behind the ankle to 0.06 m ahead
+  of it, so the heel of the foot on the upper stair overhangs its nose, and
+  the rear foot's toe (0.197 m ahead of its ankle) stays behind the riser;
+  `reach: 0.69` keeps the CoM where the rear leg still bends. The CoM
+  reference (fppsca) stays 0.12 m behind the upper foot and 0.015 m higher
+  in each double support across stairs until the rear foot lifts off (the
+  CoM still moving forward, with the knee straighter), then moves over it
+  and rises by the stair. Executable by `baloco execute` with both methods.
 robot:
   model: romeo
   mass: 40.52937
+  trunk_lean: 0.15
+  contact_frames:
+    left_foot: {frame: l_sole, offset: [0.025, 0.0, 0.0]}
+    right_foot: {frame: r_sole, offset: [0.025, 0.0, 0.0]}
 timing:
   dt: 0.1
-  duration: 4.5
+  duration: 12.4
 com:
-  initial_position: [0.0, 0.0, 0.635]
-  final_position: [0.6, 0.0, 0.835]
+  initial_position: [0.025, 0.0, 0.67]
+  final_position: [0.445, 0.0, 0.73]
   max_acceleration: 5.0
 reference:
   waypoints:
-    - {t: 0.0, position: [0.0, 0.0, 0.635]}
-    - {t: 0.6, position: [0.08, 0.0, 0.635]}
-    - {t: 1.3, position: [0.173333, 0.0, 0.6975]}
-    - {t: 1.9, position: [0.253333, 0.0, 0.6975]}
-    - {t: 2.6, position: [0.346667, 0.0, 0.785]}
-    - {t: 3.2, position: [0.426667, 0.0, 0.785]}
-    - {t: 3.9, position: [0.52, 0.0, 0.835]}
-    - {t: 4.5, position: [0.6, 0.0, 0.835]}
+    - {t: 0.0, position: [0.025, 0.0, 0.67]}
+    - {t: 2.8, position: [0.025, 0.0, 0.67]}
+    - {t: 3.4, position: [0.115, 0.0, 0.685]}
+    - {t: 3.8, position: [0.115, 0.0, 0.685]}
+    - {t: 4.2, position: [0.235, 0.0, 0.685]}
+    - {t: 5.2, position: [0.235, 0.0, 0.7]}
+    - {t: 8.6, position: [0.235, 0.0, 0.7]}
+    - {t: 9.2, position: [0.325, 0.0, 0.715]}
+    - {t: 9.6, position: [0.325, 0.0, 0.715]}
+    - {t: 10.0, position: [0.445, 0.0, 0.715]}
+    - {t: 11.0, position: [0.445, 0.0, 0.73]}
+    - {t: 12.4, position: [0.445, 0.0, 0.73]}
 contacts:
   - name: left_foot
-    shape: {rectangle: [0.283, 0.1045]}
+    shape: {rectangle: [0.07, 0.06]}
     friction: 0.8
+    reach: 0.69
     phases:
-      - {start: 0.0, end: 0.6, position: [0.0, 0.1, 0.0]}
-      - {start: 1.3, end: 3.2, position: [0.3, 0.1, 0.1]}
-      - {start: 3.9, position: [0.6, 0.1, 0.2]}
+      - {start: 0.0, end: 0.8, position: [0.025, 0.07, 0.0]}
+      - {start: 2.8, end: 6.6, position: [0.235, 0.07, 0.03]}
+      - {start: 8.6, position: [0.445, 0.07, 0.06]}
   - name: right_foot
-    shape: {rectangle: [0.283, 0.1045]}
+    shape: {rectangle: [0.07, 0.06]}
     friction: 0.8
+    reach: 0.69
     phases:
-      - {start: 0.0, end: 1.9, position: [0.0, -0.1, 0.0]}
-      - {start: 2.6, position: [0.6, -0.1, 0.2]}
-  - name: right_hand
-    shape: {point: true}
-    normal: [0.0, 1.0, 0.0]
-    friction: 0.8
-    phases:
-      - {start: 1.9, end: 2.6, position: [0.2, -0.32, 0.8]}
+      - {start: 0.0, end: 3.8, position: [0.025, -0.07, 0.0]}
+      - {start: 5.8, end: 9.6, position: [0.235, -0.07, 0.03]}
+      - {start: 11.6, position: [0.445, -0.07, 0.06]}
 terrain:
-  - {box: {center: [0.3, 0.0, -0.05], size: [1.6, 1.2, 0.1]}}      # floor, top face z = 0
-  - {box: {center: [0.3, 0.0, 0.05], size: [0.3, 1.0, 0.1]}}       # stair 1: x 0.15-0.45, top face z = 0.1
-  - {box: {center: [0.75, 0.0, 0.1], size: [0.6, 1.0, 0.2]}}       # stair 2: x 0.45-1.05, top face z = 0.2
-  - {cylinder: {from: [-0.3, -0.34, 0.8], to: [1.05, -0.34, 0.8], radius: 0.02}}   # side rail, the hand on its +y side
+  - {box: {center: [0.3, 0.0, -0.05], size: [1.6, 1.2, 0.1]}}       # floor, top face z = 0
+  - {box: {center: [0.304, 0.0, 0.015], size: [0.21, 1.0, 0.03]}}   # stair 1: x 0.199-0.409, top face z = 0.03
+  - {box: {center: [0.709, 0.0, 0.03], size: [0.6, 1.0, 0.06]}}     # stair 2: x 0.409-1.009, top face z = 0.06
