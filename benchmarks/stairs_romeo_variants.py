@@ -1,4 +1,4 @@
-"""Write the stairs-romeo re-fit variants measured for issue 25 (none executable yet), to run through fit_robot.py.
+"""Write the stairs-romeo re-fit variants measured for issue 25 (none executable: the built-in is), for fit_robot.py.
 
     python benchmarks/stairs_romeo_variants.py OUT_DIR
     PYTHONPATH=src python benchmarks/fit_robot.py OUT_DIR/stairs-step-to-h0.05.yaml
