@@ -67,6 +67,7 @@ class PhysicsRow:
     com_error_max: float
     com_error_rms: float
     slip_max: float
+    touchdown_error_max: float
     torque_ratio_max: float
     qp_failures: int
     real_time_factor: float
@@ -85,6 +86,7 @@ class PhysicsRow:
             m.com_error_max,
             m.com_error_rms,
             m.slip_max,
+            m.touchdown_error_max,
             m.torque_ratio_max,
             m.qp_failures,
             m.real_time_factor,
@@ -192,7 +194,7 @@ def _stands(run: Callable[[float], Simulation], impulse: float) -> bool:
 def physics_table(rows: list[PhysicsRow]) -> list[str]:
     """The Markdown table of the simulated runs."""
     lines = [
-        "| scenario | method | variant | survived | fall [s] | CoM error max / rms [mm] | slip [mm] "
+        "| scenario | method | variant | survived | fall [s] | CoM error max / rms [mm] | slip / touchdown [mm] "
         "| max torque ratio | QP failures | real-time factor |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
@@ -200,7 +202,8 @@ def physics_table(rows: list[PhysicsRow]) -> list[str]:
         fall = "-" if r.fall_time is None else f"{r.fall_time:.2f}"
         lines.append(
             f"| {r.scenario} | {r.method} | {r.variant} | {'yes' if r.survived else 'no'} | {fall} | "
-            f"{r.com_error_max * 1e3:.1f} / {r.com_error_rms * 1e3:.1f} | {r.slip_max * 1e3:.1f} | "
+            f"{r.com_error_max * 1e3:.1f} / {r.com_error_rms * 1e3:.1f} | {r.slip_max * 1e3:.1f} / "
+            f"{r.touchdown_error_max * 1e3:.1f} | "
             f"{r.torque_ratio_max:.2f} | {r.qp_failures} | {r.real_time_factor:.2f} |"
         )
     return lines
