@@ -4,9 +4,12 @@ Run after copying a fresh ``baloco reproduce`` run's results.json and results.md
 "The main job"), or a fresh ``baloco bench`` run's bench.json: every figure marked ``<!-- claim: PATH -->`` is
 rewritten from docs/results.json (``bench:PATH``: from docs/bench.json), rounded as it was quoted, and every row
 of a table marked ``<!-- claim-table: TITLE -->`` that docs/results.md no longer has is replaced by the row of
-that section sharing the most leading cells with it. Prose around the figures is not touched: read the diff
-(``git diff docs README.md``) before committing, and let tests/studies/test_claims.py name what is left.
-Run: python benchmarks/refresh_claims.py
+that section sharing the most leading cells with it. First it rewrites the generated blocks of docs/benchmarks.md
+(benchmarks/bench_tables.py, from docs/bench.json) and docs/robot.md (benchmarks/robot_tables.py, from
+docs/results.json), leaving a block as it is, with a note, when its run lacks the data. Prose around the figures
+is not touched: read the diff (``git diff docs README.md``) before committing, and let tests/studies/test_claims.py
+name what is left.
+Run: PYTHONPATH=src python benchmarks/refresh_claims.py
 """
 
 from __future__ import annotations
@@ -16,7 +19,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "studies"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
+import bench_tables  # noqa: E402  (the generated blocks, written before their figures are refreshed)
+import robot_tables  # noqa: E402
+from doc_blocks import read_run, regenerate  # noqa: E402
 from test_claims import (  # noqa: E402  (the claims test's own reading of markers, not a second one)
     CLAIM,
     DOCS,
@@ -107,7 +114,24 @@ def refresh(doc: Path) -> int:
     return changed
 
 
+def refresh_blocks() -> None:
+    """Rewrite the generated blocks of docs/benchmarks.md and docs/robot.md from their committed runs."""
+    for module, source in ((bench_tables, bench_tables.BENCH), (robot_tables, robot_tables.RESULTS)):
+        if not source.exists():
+            print(f"{source.relative_to(ROOT)} missing: the blocks of {module.DOC.name} left as they are")
+            continue
+        where = str(module.DOC.relative_to(ROOT))
+        text = module.DOC.read_text(encoding="utf-8")
+        new, notes = regenerate(text, module.BLOCKS, read_run(source), where)
+        for note in notes:
+            print(note)
+        if new != text:
+            module.DOC.write_text(new, encoding="utf-8")
+            print(f"{where}: generated blocks rewritten from {source.relative_to(ROOT)}")
+
+
 def main() -> int:
+    refresh_blocks()
     for doc in DOCS:
         if doc != RESULTS_MD:
             count = refresh(doc)

@@ -12,11 +12,16 @@ A quoted figure is marked where it stands, right after the number (or after its 
   tolerance (a time of the committed run);
 - ``<!-- claim-table: TITLE -->`` on the line before a markdown table: every row of the table is a row of
   docs/results.md's section TITLE;
-- ``<!-- input -->`` after a figure that is an input of the run (a push time, a bisection step), not a result.
+- ``<!-- input -->`` after a figure that is an input of the run (a push time, a bisection step), not a result;
+- ``<!-- generated: NAME -->`` ... ``<!-- end generated: NAME -->``: a block that benchmarks/bench_tables.py
+  (docs/benchmarks.md, from docs/bench.json) or benchmarks/robot_tables.py (docs/robot.md, from docs/results.json)
+  writes, its figures marked as claims; ``--check`` says whether the block is still what the committed run gives
+  (the words too: survived, met, the rows).
 
 In the sections of :data:`SCOPE` every figure of the shapes runs quote (N ms, N s, N N s, N mm, N %, Nx) must be
 marked. Refresh the run with ``baloco reproduce --out results && cp results/results.json results/results.md docs/``
-and update the figures the test then names.
+and update the figures the test then names; ``PYTHONPATH=src python benchmarks/refresh_claims.py`` rewrites the marked
+figures and the generated blocks (benchmarks/README.md).
 """
 
 from __future__ import annotations
@@ -24,6 +29,8 @@ from __future__ import annotations
 import json
 import math
 import re
+import subprocess
+import sys
 from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import cache
@@ -61,12 +68,18 @@ SCOPE = (
     ("docs/studies.md", "Built-in example: step-up height of `stairs`"),
     ("docs/studies.md", "Optimality and completeness"),
     ("docs/diagnose.md", "Measured: which scenarios become done with free timing"),
+    ("docs/benchmarks.md", "Current figures"),
+    ("docs/benchmarks.md", "The default call against IPOPT head-on (same problem, same run, interleaved)"),
+    ("docs/benchmarks.md", "Targets"),
+    ("docs/benchmarks.md", "Decisions: diagnose and free timing"),
 )
+GENERATORS = ("benchmarks/bench_tables.py", "benchmarks/robot_tables.py")  # the scripts of the generated blocks
 
 CLAIM = re.compile(
     r"<!-- claim: (?P<source>bench:)?(?P<path>.+?)(?: \*(?P<scale>[0-9.e+-]+))?(?: ~(?P<tolerance>[0-9.]+)%)? -->"
 )
 TABLE = re.compile(r"^<!-- claim-table: (?P<title>.+?) -->$")
+BLOCK = re.compile(r"^<!-- (?P<end>end )?generated: (?P<name>[\w.-]+) -->$")
 FIGURE = r"-?\d+(?:\.\d+)?(?:e[+-]?\d+)?"
 QUOTED = re.compile(rf"(?P<figure>{FIGURE})(?: ?(?:N s|ms|mm|s|%|m|N|x))?$")
 SHAPE = re.compile(rf"(?<![\w.=-])(?P<figure>{FIGURE})(?P<unit> ?(?:N s|ms|mm|s|%)(?![\w])|x(?![\w]))")
@@ -247,13 +260,19 @@ def test_every_marked_table_is_in_the_committed_results_md() -> None:
 
 
 def test_no_unmarked_figure_in_the_quoting_sections() -> None:
-    """In every section of :data:`SCOPE`, outside marked tables, each figure shaped like a run's (N ms, N s,
-    N N s, N mm, N %, Nx) is marked as a claim or an input."""
+    """In every section of :data:`SCOPE`, outside marked tables and generated blocks, each figure shaped like a
+    run's (N ms, N s, N N s, N mm, N %, Nx) is marked as a claim or an input."""
     unmarked = []
     for name, heading in SCOPE:
         lines = section(list(lines_of(ROOT / name)), heading, nested=False)
         quoted_tables = set()
-        for k, (_, line) in enumerate(lines):
+        inside = False
+        for k, (number, line) in enumerate(lines):
+            block = BLOCK.match(line.strip())
+            if block is not None:
+                inside = not block["end"]
+            if block is not None or inside:
+                quoted_tables.add(number)  # a generated block: its figures are claims, the rest --check's
             if TABLE.match(line.strip()):
                 rows = len(table_rows([text for _, text in lines], k + 1))
                 tail = [n for n, text in lines[k + 1 :] if text.startswith("|")][:rows]
@@ -270,6 +289,30 @@ def test_no_unmarked_figure_in_the_quoting_sections() -> None:
                     continue
                 unmarked.append(f"{name}:{number}: {match.group(0).strip()!r} in {line.strip()[:100]!r}")
     assert not unmarked, "unmarked figures:\n" + "\n".join(unmarked)
+
+
+@pytest.mark.parametrize("script", GENERATORS)
+def test_the_generated_blocks_are_the_committed_runs(script: str) -> None:
+    """Each generated block of docs/ is what its script writes from the committed run, words and rows included
+    (the script's ``--check``, which exits 1 naming the block otherwise)."""
+    done = subprocess.run(
+        [sys.executable, str(ROOT / script), "--check"], capture_output=True, text=True, check=False, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+
+
+def test_generated_blocks_stand_where_a_generator_checks_them() -> None:
+    """Generated blocks stand only in the docs whose script checks them (a block elsewhere would go unchecked;
+    each script refuses a block name it does not write)."""
+    checked = {"docs/benchmarks.md", "docs/robot.md"}
+    found = {
+        f"{doc.relative_to(ROOT)}:{number}"
+        for doc in DOCS
+        if str(doc.relative_to(ROOT)) not in checked
+        for number, line in lines_of(doc)
+        if BLOCK.match(line.strip())
+    }
+    assert not found, f"generated blocks no script checks: {sorted(found)}"
 
 
 def test_marker_reading_against_hand_made_cases() -> None:
