@@ -103,8 +103,8 @@ def simulation(data: dict[str, Any], _current: list[str]) -> list[str]:
     survived = sum(r["survived"] for r in runs)
     executable = [r for r in runs if plans[(r["scenario"], r["method"])]["executable"]]
     out = [
-        f"Survived: {survived} of {len(runs)} runs, {sum(r['survived'] for r in executable)} of the "
-        f"{len(executable)} of the plans that `execute` calls executable.",
+        f"Survived: {survived} of {len(runs)} runs; {sum(r['survived'] for r in executable)} of the "
+        f"{len(executable)} runs of the plans that `execute` calls executable.",
         "",
         "| scenario | method | executable | case | outcome | CoM error max / rms [mm] | slip / touchdown [mm] | "
         "max torque ratio | QP failures |",
