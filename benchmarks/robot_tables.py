@@ -127,8 +127,7 @@ def largest(push: dict[str, Any]) -> str:
         return "- (falls without one)"
     if push["largest"] >= PUSH_UPPER:
         return f">= {claim(push['largest'], p + '.largest', 0)}"
-    fell = min((k for k, (_, down) in enumerate(push["probes"]) if down), key=lambda k: push["probes"][k][0])
-    falls = claim(push["probes"][fell][0], f"{p}.probes[{fell}][0]", 0)
+    falls = claim(push["falls_at"], p + ".falls_at", 0)
     return f"{claim(push['largest'], p + '.largest', 0)} (falls at {falls})"
 
 

@@ -46,12 +46,17 @@ def test_without_the_sim_extra_the_section_is_a_note(monkeypatch: pytest.MonkeyP
 @given(st.floats(0.0, 40.0))
 def test_the_bisection_finds_the_largest_push_within_its_resolution(threshold: float) -> None:
     """For a robot that stands every push up to a threshold, the bisection's largest push is at most the threshold
-    and within the resolution of it (the upper end when the threshold is beyond it), and every probe's verdict is
-    the threshold's."""
+    and within the resolution of it (the upper end when the threshold is beyond it), every probe's verdict is the
+    threshold's, and the smallest push fallen with lies past the threshold, within the resolution of the largest."""
     largest, probes = largest_push(lambda impulse: impulse <= threshold)
     assert largest is not None and largest <= threshold
     assert min(threshold, PUSH_UPPER) - largest <= PUSH_RESOLUTION + 1e-9
     assert all(fell == (impulse > threshold) for impulse, fell in probes)
+    falls_at = PushRow.of("walk", "aqp", 1.0, (largest, probes)).falls_at
+    if threshold < PUSH_UPPER:
+        assert falls_at is not None and threshold < falls_at <= largest + PUSH_RESOLUTION + 1e-9
+    else:
+        assert falls_at is None
 
 
 def test_a_plan_that_falls_unpushed_has_no_largest_push() -> None:
@@ -59,6 +64,6 @@ def test_a_plan_that_falls_unpushed_has_no_largest_push() -> None:
     largest, probes = largest_push(lambda impulse: False)
     assert largest is None and probes == ((0.0, True),)
     lines = push_table(
-        [PushRow("walk-romeo", "aqp", 3.85, largest, probes), PushRow("w", "f", 2.0, 6.0, ((7.0, True),))]
+        [PushRow.of("walk-romeo", "aqp", 3.85, (largest, probes)), PushRow.of("w", "f", 2.0, (6.0, ((7.0, True),)))]
     )
     assert "falls without one" in lines[2] and "| 6 (falls at 7) |" in lines[3]

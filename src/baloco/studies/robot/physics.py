@@ -104,6 +104,16 @@ class PushRow:
     at: float
     largest: float | None
     probes: tuple[tuple[float, bool], ...]  # (impulse [N s], fell)
+    falls_at: float | None = None  # [N s] the smallest push tried that it fell with (None: none did)
+
+    @classmethod
+    def of(
+        cls, scenario: str, method: str, at: float, found: tuple[float | None, tuple[tuple[float, bool], ...]]
+    ) -> PushRow:
+        """The row of a bisection's result ``(largest, probes)``."""
+        largest, probes = found
+        fell = [impulse for impulse, down in probes if down]
+        return cls(scenario, method, at, largest, probes, min(fell) if fell else None)
 
 
 def largest_push(
@@ -158,8 +168,7 @@ def physics_rows(progress: Progress) -> tuple[list[PhysicsRow], list[PushRow]]:
                 continue
             at = float(plan.t[-1]) / 2
             run = functools.partial(_pushed, progress, f"{name} {method}", scenario, plan, robot, motion, at)
-            largest, probes = largest_push(functools.partial(_stands, run))
-            pushes.append(PushRow(name, method, at, largest, probes))
+            pushes.append(PushRow.of(name, method, at, largest_push(functools.partial(_stands, run))))
             rows.append(PhysicsRow.of(name, method, MPC_VARIANT, run(MPC_PUSH, mpc=True)))
     return rows, pushes
 
@@ -216,7 +225,7 @@ def push_table(rows: list[PushRow]) -> list[str]:
     for r in rows:
         largest = "falls without one" if r.largest is None else f">= {r.largest:g}"
         if r.largest is not None and r.largest < PUSH_UPPER:
-            largest = f"{r.largest:g} (falls at {min(i for i, fell in r.probes if fell):g})"
+            largest = f"{r.largest:g} (falls at {r.falls_at:g})"
         tried = ", ".join(f"{i:g}{' (fell)' if fell else ''}" for i, fell in r.probes)
         lines.append(f"| {r.scenario} | {r.method} | {r.at:.2f} | {largest} | {tried} |")
     return lines
