@@ -296,7 +296,12 @@ def test_the_generated_blocks_are_the_committed_runs(script: str) -> None:
     """Each generated block of docs/ is what its script writes from the committed run, words and rows included
     (the script's ``--check``, which exits 1 naming the block otherwise)."""
     done = subprocess.run(
-        [sys.executable, str(ROOT / script), "--check"], capture_output=True, text=True, check=False, timeout=120
+        [sys.executable, str(ROOT / script), "--check"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,
+        cwd=ROOT,
     )
     assert done.returncode == 0, done.stderr
 
