@@ -67,6 +67,7 @@ class PhysicsRow:
     com_error_max: float
     com_error_rms: float
     slip_max: float
+    touchdown_error_max: float
     torque_ratio_max: float
     qp_failures: int
     real_time_factor: float
@@ -85,6 +86,7 @@ class PhysicsRow:
             m.com_error_max,
             m.com_error_rms,
             m.slip_max,
+            m.touchdown_error_max,
             m.torque_ratio_max,
             m.qp_failures,
             m.real_time_factor,
@@ -102,6 +104,16 @@ class PushRow:
     at: float
     largest: float | None
     probes: tuple[tuple[float, bool], ...]  # (impulse [N s], fell)
+    falls_at: float | None = None  # [N s] the smallest push tried that it fell with (None: none did)
+
+    @classmethod
+    def of(
+        cls, scenario: str, method: str, at: float, found: tuple[float | None, tuple[tuple[float, bool], ...]]
+    ) -> PushRow:
+        """The row of a bisection's result ``(largest, probes)``."""
+        largest, probes = found
+        fell = [impulse for impulse, down in probes if down]
+        return cls(scenario, method, at, largest, probes, min(fell) if fell else None)
 
 
 def largest_push(
@@ -156,8 +168,7 @@ def physics_rows(progress: Progress) -> tuple[list[PhysicsRow], list[PushRow]]:
                 continue
             at = float(plan.t[-1]) / 2
             run = functools.partial(_pushed, progress, f"{name} {method}", scenario, plan, robot, motion, at)
-            largest, probes = largest_push(functools.partial(_stands, run))
-            pushes.append(PushRow(name, method, at, largest, probes))
+            pushes.append(PushRow.of(name, method, at, largest_push(functools.partial(_stands, run))))
             rows.append(PhysicsRow.of(name, method, MPC_VARIANT, run(MPC_PUSH, mpc=True)))
     return rows, pushes
 
@@ -192,7 +203,7 @@ def _stands(run: Callable[[float], Simulation], impulse: float) -> bool:
 def physics_table(rows: list[PhysicsRow]) -> list[str]:
     """The Markdown table of the simulated runs."""
     lines = [
-        "| scenario | method | variant | survived | fall [s] | CoM error max / rms [mm] | slip [mm] "
+        "| scenario | method | variant | survived | fall [s] | CoM error max / rms [mm] | slip / touchdown [mm] "
         "| max torque ratio | QP failures | real-time factor |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
@@ -200,7 +211,8 @@ def physics_table(rows: list[PhysicsRow]) -> list[str]:
         fall = "-" if r.fall_time is None else f"{r.fall_time:.2f}"
         lines.append(
             f"| {r.scenario} | {r.method} | {r.variant} | {'yes' if r.survived else 'no'} | {fall} | "
-            f"{r.com_error_max * 1e3:.1f} / {r.com_error_rms * 1e3:.1f} | {r.slip_max * 1e3:.1f} | "
+            f"{r.com_error_max * 1e3:.1f} / {r.com_error_rms * 1e3:.1f} | {r.slip_max * 1e3:.1f} / "
+            f"{r.touchdown_error_max * 1e3:.1f} | "
             f"{r.torque_ratio_max:.2f} | {r.qp_failures} | {r.real_time_factor:.2f} |"
         )
     return lines
@@ -213,7 +225,7 @@ def push_table(rows: list[PushRow]) -> list[str]:
     for r in rows:
         largest = "falls without one" if r.largest is None else f">= {r.largest:g}"
         if r.largest is not None and r.largest < PUSH_UPPER:
-            largest = f"{r.largest:g} (falls at {min(i for i, fell in r.probes if fell):g})"
+            largest = f"{r.largest:g} (falls at {r.falls_at:g})"
         tried = ", ".join(f"{i:g}{' (fell)' if fell else ''}" for i, fell in r.probes)
         lines.append(f"| {r.scenario} | {r.method} | {r.at:.2f} | {largest} | {tried} |")
     return lines
