@@ -136,20 +136,25 @@ def ldl(band: Floats, bandwidth: int, last: Ints) -> int:  # pragma: no cover - 
     entries below it are zero and stay zero, so they are skipped.
     """
     rows = bandwidth + 1
+    column = np.empty(rows)  # column j of L, apart from the band, so that the update's loads and stores do not alias
     for j in range(len(last)):
-        d = band[j * rows]
+        base = j * rows
+        d = band[base]
         if not abs(d) > 1e-300:  # zero or NaN
             return j
-        end = last[j]
+        length = last[j] - j
         # column j of L: l_ij = a_ij / d; then the trailing update a_ik -= l_ij d l_kj
         inverse = 1.0 / d
-        for i in range(j + 1, end + 1):
-            band[(i - j) + j * rows] *= inverse
-        for k in range(j + 1, end + 1):
-            lkj = band[(k - j) + j * rows] * d
+        for t in range(1, length + 1):
+            value = band[base + t] * inverse
+            band[base + t] = value
+            column[t] = value
+        for t in range(1, length + 1):
+            lkj = column[t] * d
             if lkj != 0.0:
-                for i in range(k, end + 1):
-                    band[(i - k) + k * rows] -= band[(i - j) + j * rows] * lkj
+                start = (j + t) * rows - t  # A[i, j + t] at start + (i - j)
+                for i in range(t, length + 1):
+                    band[start + i] -= column[i] * lkj
     return -1
 
 

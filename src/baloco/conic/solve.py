@@ -181,6 +181,8 @@ def structure_of(kept: Screen, method: str) -> tuple[kkt.KktStructure, sp.csr_ma
         StructureError: when the kept problem is not local in its stages.
     """
     p, a = kept.hessian, kept.constraints
+    if a.shape[1] > CACHED_COLUMNS:  # never kept, so never found: no key to compute
+        return kkt.KktStructure.of(p, a, kept.dims, kept.stage, kept.eliminable, method), kkt.symmetric(p)
     key = hashlib.blake2b(digest_size=16)
     for part in (a.indptr, a.indices, p.indptr, p.indices, p.data, kept.stage, kept.eliminable):
         key.update(np.ascontiguousarray(part).tobytes())
@@ -190,8 +192,7 @@ def structure_of(kept: Screen, method: str) -> tuple[kkt.KktStructure, sp.csr_ma
     if found is None:
         full = kkt.symmetric(p)
         found = (kkt.KktStructure.of(p, a, kept.dims, kept.stage, kept.eliminable, method), full)
-        if a.shape[1] <= CACHED_COLUMNS:
-            STRUCTURES[digest] = found
+        STRUCTURES[digest] = found
         while len(STRUCTURES) > CACHED_STRUCTURES:
             STRUCTURES.popitem(last=False)
     else:
