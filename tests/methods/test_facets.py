@@ -280,3 +280,30 @@ def test_convex_hull_of_a_point_first_in_the_sort_by_rounding() -> None:
     hull = convex_hull_ccw(points)
     assert 0 in hull and 1 in hull and (3 in hull or 4 in hull) and 2 not in hull
     assert _inside_hull(points, hull)
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_facets_of_partly_used_contacts_asked_again_equal_a_fresh_cache_sample_by_sample(seed: int) -> None:
+    """On fpp-walk with random points unused at some samples (at least one used) and random CoMs above the
+    feet, a cache asked twice (the second time from its caches) gives, at every sample, facets with the rows
+    of a fresh cache's ``at`` for that sample alone."""
+    scenario = load_scenario("fpp-walk")
+    rng = np.random.default_rng(seed)
+    k = scenario.num_intervals
+    com = np.column_stack([rng.uniform(0.0, 0.9, k + 1), rng.uniform(-0.1, 0.1, k + 1), rng.uniform(0.5, 0.9, k + 1)])
+    used = []
+    for contacts in scenario.planner_contact_sets:
+        mask = rng.random(contacts.size) < 0.7
+        if contacts.size and not mask.any():
+            mask[rng.integers(contacts.size)] = True
+        used.append(mask)
+    cache = facets_module.FacetCache(scenario)
+    cache.facets(com, None, used)
+    again = cache.facets(com, None, used)
+    fresh = facets_module.FacetCache(scenario)
+    for i in range(1, k + 1):
+        expected = fresh.at(i, com[i], None, used[i])
+        assert again[i].structure == expected.structure
+        np.testing.assert_array_equal(again[i].offsets, expected.offsets)
+        np.testing.assert_array_equal(again[i].directions, expected.directions)

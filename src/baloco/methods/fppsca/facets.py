@@ -405,8 +405,10 @@ class FacetCache:
         coplanar, sides, keep = self.coplanar, side.tolist(), shared.tolist()
         out: list[Facets | None] = [no_facets("flight")]
         out += [coplanar.get(sides[i]) if keep[i] else None for i in range(1, k + 1)]
-        for i in [i for i, found in enumerate(out) if found is None]:  # at() fills coplanar for the next ones
+        for i in [i for i, found in enumerate(out) if found is None]:  # at() fills the caches for the next ones
             found = coplanar.get(sides[i]) if keep[i] else None
+            if found is None and used is not None and sides[i] >= 0:  # some points unused: _used_only's cache
+                found = self.subsets.get((sides[i] // 2, sides[i] % 2 == 1, used[i].tobytes()))
             out[i] = found if found is not None else self.at(i, com[i], None, None if used is None else used[i])
         return [found for found in out if found is not None]
 
