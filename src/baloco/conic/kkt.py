@@ -195,7 +195,9 @@ class KktStructure:
         kept_p = ~eliminated[p_row] & ~eliminated[p_col]
         pairs_i.append(column_position[p_row[kept_p]])
         pairs_j.append(column_position[p_col[kept_p]])
-        banded_entry = ~ineq & banded_row[np.minimum(rows, max(m_e - 1, 0))] if m_e else np.zeros(nnz, dtype=bool)
+        equality_entry = np.flatnonzero(~ineq)  # few: most entries are the cones'
+        banded_entry = np.zeros(nnz, dtype=bool)
+        banded_entry[equality_entry] = banded_row[rows[equality_entry]]
         pairs_i.append(row_position[rows[banded_entry]])
         pairs_j.append(column_position[cols[banded_entry]])
         cone_stages = np.flatnonzero(np.bincount(cone_stage, minlength=num_stages))  # sorted, each once
@@ -242,7 +244,7 @@ class KktStructure:
         structure.equality_entries = (e_data, structure.band_index(ei, ej), structure.band_index(ej, ei))
         border_index = np.full(m_e, -1, dtype=np.int64)
         border_index[structure.border] = np.arange(len(structure.border))
-        b_data = np.flatnonzero(~ineq & (border_index[np.minimum(rows, max(m_e - 1, 0))] >= 0)) if m_e else e_data[:0]
+        b_data = equality_entry[border_index[rows[equality_entry]] >= 0]
         structure.border_entries = (b_data, border_index[rows[b_data]], column_position[cols[b_data]])
 
         # The cone groups: dense per-cone coefficient blocks on the stage's kept columns.
