@@ -81,22 +81,8 @@ def test_fitted_built_in_is_done_executable_and_the_independent_check_agrees(
     assert max(found.torque_ratio) <= 1.0, (max(found.torque_ratio), found.joint)
 
 
-RESIDUAL_OVER = {  # plans whose forces leave a base torque residual over the tolerance at one row (docs/robot.md)
-    ("jump-romeo", "aqp"): "aqp's plan forces leave 6.1 N m at jump-romeo's take-off row",
-    ("walk-hand-romeo", "aqp"): "3.2 / 2.2 N m of 2.0 at the right foot's touchdown, t = 4.5 / 4.6 s",
-}
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    ("name", "method"),
-    [
-        pytest.param(*plan, marks=pytest.mark.xfail(strict=True, reason=RESIDUAL_OVER[plan]))
-        if plan in RESIDUAL_OVER
-        else plan
-        for plan in EXECUTABLE
-    ],
-)
+@pytest.mark.parametrize(("name", "method"), EXECUTABLE)
 def test_plan_forces_leave_no_base_torque_residual(run: Callable[[str, str], Run], name: str, method: str) -> None:
     """With the plan's own contact forces (the per-contact resultants fixed, only their spread over the corners
     free), the least base torque residual is within the whole-body file's tolerance at every row."""

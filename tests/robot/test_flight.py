@@ -16,7 +16,7 @@ from pink import Configuration
 
 from baloco import load_scenario
 from baloco.robot.dynamics import base_tolerance, dynamics
-from baloco.robot.flight import ballistic_com, flight_samples, near_flight
+from baloco.robot.flight import ballistic_com, flight_samples, landing_intervals, momentum_weights
 from baloco.robot.models import RobotModel, load_robot
 from baloco.robot.momentum import AngularMomentumTask, FlightRow, FlightRowTask
 
@@ -38,11 +38,20 @@ def test_ballistic_com_has_gravity_as_its_flight_rows_finite_differences(offset:
         assert second == pytest.approx(scenario.gravity, abs=1e-9)
 
 
-def test_near_flight_is_the_samples_within_the_window() -> None:
-    """The samples near jump-romeo's flight sample (t = 2.0 s) are those within the window, 21 at 0.5 s."""
+def test_momentum_weights_fall_from_the_flight_sample_over_the_window() -> None:
+    """jump-romeo's momentum weights (its one flight sample at t = 2.0 s, samples 0.05 s apart) are 1 - gap / 0.5
+    at gap seconds from it: 1 at the flight, 0.9 at its neighbours, 0 from 0.5 s away, on 19 samples."""
     scenario = load_scenario("jump-romeo")
-    near = near_flight(scenario, 0.5)
-    assert near.sum() == 21 and scenario.times[near].min() == pytest.approx(1.5)
+    weights = momentum_weights(scenario, 0.5)
+    gap = np.abs(scenario.times - 2.0)
+    assert weights == pytest.approx(np.clip(1.0 - gap / 0.5, 0.0, 1.0), abs=1e-9)
+    assert (weights > 0).sum() == 19 and weights[np.argmin(gap)] == pytest.approx(1.0)
+
+
+def test_landing_interval_is_the_one_after_the_touchdown_sample() -> None:
+    """jump-romeo's landing interval ends at t = 2.10 s: the flight sample is 2.0 s, the touchdown 2.05 s."""
+    scenario = load_scenario("jump-romeo")
+    assert scenario.times[landing_intervals(scenario)] == pytest.approx([2.10])
 
 
 @pytest.fixture(scope="module")

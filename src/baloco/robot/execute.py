@@ -26,7 +26,7 @@ from ..files import write_file
 from ..model import Scenario
 from ..trajectory import Trajectory
 from .dynamics import Dynamics, base_tolerance, dynamics
-from .flight import ballistic_com, carried, flight_samples, near_flight
+from .flight import ballistic_com, carried, flight_samples, landing_intervals, momentum_weights
 from .ik import IkOptions, WholeBodyIk
 from .interpolation import describe
 from .models import RobotModel, check_mass
@@ -298,7 +298,8 @@ def execute(
     limits = base_tolerance(robot.mass, tol.base_force_fraction, tol.base_torque_arm)
     com = ballistic_com(scenario, trajectory.com)
     flight = flight_samples(scenario)
-    near = near_flight(scenario, solver.options.momentum_window)
+    momentum = momentum_weights(scenario, solver.options.momentum_window)
+    landing = landing_intervals(scenario)
     q = np.zeros((len(times), robot.model.nq))
     iterations = np.zeros(len(times), dtype=int)
     seconds = np.zeros(len(times))
@@ -314,7 +315,7 @@ def execute(
             targets = replace(targets, posture=q[i - 1])
         row = FlightRow(q[i - 2], q[i - 1], scenario.dt, limits) if i >= 2 and flight[i - 1] else None
         dt = scenario.dt if i > 0 else math.inf
-        current, iterations[i] = solver.solve(current, targets, dt, row, bool(near[i]))
+        current, iterations[i] = solver.solve(current, targets, dt, row, float(momentum[i]), bool(landing[i]))
         seconds[i] = time.perf_counter() - start
         cpu_seconds[i] = time.process_time() - cpu_start
         q[i] = current

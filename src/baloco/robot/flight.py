@@ -24,13 +24,27 @@ def flight_samples(scenario: Scenario) -> NDArray[np.bool_]:
     return np.array([not s.supports for s in scenario.contact_sets], dtype=bool)
 
 
-def near_flight(scenario: Scenario, window: float = NEAR_FLIGHT) -> NDArray[np.bool_]:
-    """Which samples ``(K+1,)`` are within ``window`` [s] of a flight sample (the push-off and the landing)."""
+def momentum_weights(scenario: Scenario, window: float = NEAR_FLIGHT) -> NDArray[np.float64]:
+    """The weight ``(K+1,)`` of the IK's task on each sample's interval angular momentum: ``1 - gap / window`` at
+    ``gap`` [s] from the nearest flight sample (1 at a flight sample), 0 beyond ``window``.
+
+    A flight keeps the momentum of its rigid body, about zero, so the push-off must bring it there and the
+    landing start from it: a task weighted by the window alone, on at once at its edges, moves the jump of the
+    momentum to the edges; rising to the flight and falling after it, it spreads the change over the window."""
     flight = scenario.times[flight_samples(scenario)]
     if not len(flight):
-        return np.zeros(len(scenario.times), dtype=bool)
+        return np.zeros(len(scenario.times))
     gap = np.min(np.abs(scenario.times[:, None] - flight[None, :]), axis=1)
-    return np.asarray(gap <= window + 1e-9, dtype=bool)
+    return np.asarray(np.clip(1.0 - gap / window, 0.0, 1.0), dtype=float)
+
+
+def landing_intervals(scenario: Scenario) -> NDArray[np.bool_]:
+    """Which samples ``(K+1,)`` end the first interval after a touchdown sample (the sample after a flight's
+    last): the interval in which the legs start to take the landing, from the flight's still joints."""
+    flight = flight_samples(scenario)
+    out = np.zeros(len(flight), dtype=bool)
+    out[2:] = flight[:-2] & ~flight[1:-1] & ~flight[2:]
+    return out
 
 
 def ballistic_com(scenario: Scenario, com: NDArray[np.float64]) -> NDArray[np.float64]:

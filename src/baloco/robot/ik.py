@@ -62,8 +62,9 @@ class IkOptions:
     trunk_cost: float = 3.0
     posture_cost: float = 0.3  # on every joint but those of a placed rectangle's own limb (a foot's leg)
     held_posture_cost: float = 3.0  # a posture held from the previous sample (in flight and at its touchdown)
-    momentum_cost: float = 0.03  # [1/(N m s)] near a flight: the centroidal angular momentum of each interval
-    momentum_window: float = 0.5  # [s] how near a flight sample
+    momentum_cost: float = 0.1  # [1/(N m s)] at a flight: the centroidal angular momentum of each interval
+    momentum_window: float = 0.5  # [s] how near a flight sample (the momentum cost falls to 0 over it)
+    landing_speed: float = 0.75  # of each velocity limit, between samples in the interval that takes a landing
     flight_cost: float = 10.0  # a flight row's base wrench, per tolerance unit (one is 0.25 mm of CoM at 0.05 s)
     max_iterations: int = 10
     com_tolerance: float = 2e-3  # [m] stop when the CoM and every contact are this close
@@ -88,11 +89,12 @@ class SampleVelocityLimit(Limit):  # type: ignore[misc]  # pink is untyped
         self.G[:n, nv - n :] = np.eye(n)
         self.G[n:, nv - n :] = -np.eye(n)
 
-    def start(self, q_prev: NDArray[np.float64], dt: float) -> None:
-        """Measure later steps from ``q_prev``, with ``dt`` [s] to the next sample."""
+    def start(self, q_prev: NDArray[np.float64], dt: float, fraction: float = 1.0) -> None:
+        """Measure later steps from ``q_prev``, with ``dt`` [s] to the next sample, each joint within
+        ``fraction`` of its velocity limit."""
         self.q_prev = q_prev.copy()
         if np.isfinite(dt):
-            self.budget = self.velocity_limit * dt * (1.0 - BUDGET_MARGIN)
+            self.budget = self.velocity_limit * dt * (fraction - BUDGET_MARGIN)
         else:
             self.budget = np.full(len(self.velocity_limit), UNBOUNDED)
 
@@ -184,17 +186,22 @@ class WholeBodyIk:
         targets: SampleTargets,
         dt: float,
         flight: FlightRow | None = None,
-        near_flight: bool = False,
+        momentum: float = 0.0,
+        landing: bool = False,
     ) -> tuple[NDArray[np.float64], int]:
         """The configuration at one sample, from the previous sample's ``q_prev`` with ``dt`` [s] between them
         (``dt = inf`` lifts the velocity limits and allows more iterations, for the first sample); returns it and
         the iterations used. After a flight row, ``flight`` is that row, whose base wrench the sample keeps
-        (:class:`baloco.robot.momentum.FlightRowTask`); ``near_flight`` damps the interval's centroidal angular
-        momentum (:class:`baloco.robot.momentum.AngularMomentumTask`), which a flight row must keep."""
+        (:class:`baloco.robot.momentum.FlightRowTask`); a positive ``momentum`` (a weight in [0, 1] of
+        ``IkOptions.momentum_cost``, :func:`baloco.robot.flight.momentum_weights`) damps the interval's centroidal
+        angular momentum (:class:`baloco.robot.momentum.AngularMomentumTask`), which a flight row must keep;
+        ``landing`` keeps the joints within ``IkOptions.landing_speed`` of their limits over the interval that
+        takes a landing, where the joints start from the flight's stillness and the smooth motion through the
+        samples (:mod:`baloco.robot.interpolation`) overshoots their speeds between the samples."""
         o = self.options
         limit = o.max_iterations if np.isfinite(dt) else FIRST_SAMPLE_ITERATIONS
         configuration = Configuration(self.robot.model, self.data, q_prev.copy(), copy_data=False)
-        self.velocity.start(q_prev, dt)
+        self.velocity.start(q_prev, dt, o.landing_speed if landing else 1.0)
         self.com_task.set_target(targets.com)
         self.trunk_task.set_target(pin.SE3(rotation_z(targets.heading), np.zeros(3)))
         held = targets.posture is not None
@@ -206,8 +213,9 @@ class WholeBodyIk:
         self.posture_task.cost = posture
         tasks: list[Any] = [self.com_task, self.trunk_task, self.posture_task]
         tasks += [self._frame_task(name, target, configuration) for name, target in targets.frames.items()]
-        if near_flight and np.isfinite(dt):
+        if momentum > 0.0 and np.isfinite(dt):
             self.momentum_task.set_interval(q_prev, dt)
+            self.momentum_task.cost = o.momentum_cost * momentum
             tasks.append(self.momentum_task)
         if flight is not None:
             self.flight_task.set_row(flight)

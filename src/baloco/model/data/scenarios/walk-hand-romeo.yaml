@@ -10,12 +10,19 @@ description: >
   about that much. Both plans are executable by `baloco execute`, each
   pressing the hand at its 8 N (aqp's by its released CoM step, docs/aqp.md);
   uncapped, the plans leaned on the wrist beyond its limit (docs/robot.md).
+  The right foot's reach (0.69 m) keeps aqp's CoM within what the swing
+  leg reaches before its touchdown, and the centre of pressure stays 20 %
+  inside the soles (the default 15 % left no room for the legs' angular
+  momentum at the touchdown): so the plans' own forces, spread over the
+  soles, supply the whole body's base wrench (docs/robot.md).
 robot:
   model: romeo
   mass: 40.52937
   contact_frames:
     left_foot: {frame: l_sole, offset: [0.0, 0.0, 0.0]}
     right_foot: {frame: r_sole, offset: [0.0, 0.0, 0.0]}
+balance:
+  margin: {cop: 0.2, friction_angle: 0.05}
 timing:
   dt: 0.1
   duration: 7.7
@@ -38,6 +45,7 @@ contacts:
   - name: right_foot
     shape: {rectangle: [0.08, 0.05]}
     friction: 0.8
+    reach: 0.69
     phases:
       - {start: 0.0, end: 3.1, position: [0.0, -0.1, 0.0]}
       - {start: 4.6, position: [0.3, -0.1, 0.0]}
