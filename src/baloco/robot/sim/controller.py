@@ -7,7 +7,8 @@ friction pyramid (inscribed in the cone), so that friction holds and a rectangle
 it by construction. With ``f = G beta`` the forces and ``J`` the points' Jacobians:
 
 - equalities: the floating base, ``M_u dv + h_u = (J^T G)_u beta``; every active contact frame still (its
-  acceleration ``-K_d`` times its velocity: six rows for a rectangle, three for a point);
+  acceleration ``-K_d`` times its velocity plus ``K_p`` times its drift from where it touched down: six rows for
+  a rectangle, three for a point);
 - inequalities: the torques ``tau = M_a dv + h_a - (J^T G)_a beta`` within the URDF's effort limits; bounds on the
   joint accelerations keeping the joints within their position limits over :data:`LOOKAHEAD` and within their
   velocity limits over one period; each point of a contact with a ``max_force`` within its share of it;
@@ -63,7 +64,8 @@ class Gains:
     trunk: Task = field(default_factory=lambda: Task(100.0, 20.0, 10.0))
     swing: Task = field(default_factory=lambda: Task(400.0, 40.0, 100.0))
     posture: Task = field(default_factory=lambda: Task(50.0, 14.0, 0.1))
-    contact_kd: float = 20.0  # [1/s] a contact frame's acceleration is -contact_kd times its velocity
+    contact_kd: float = 20.0  # [1/s] a contact frame's acceleration is -contact_kd times its velocity ...
+    contact_kp: float = 100.0  # [1/s^2] ... plus contact_kp times its drift from where it touched down
     regularization: float = 1e-4  # on dv
     force_regularization: float = 1e-6  # on beta [1/N^2]
     force: float = 40.0  # on each bearing contact's force's deviation from the plan's, over what it can bear, squared
@@ -88,6 +90,8 @@ class ContactState:
         descent: How far below its placement a swing contact is sent, along ``-normal`` [m] (a late touchdown).
         max_force: Largest force on each of its points [N] (the scenario's ``max_force`` shared by its points),
             ``None`` for no limit.
+        anchor: Where a bearing contact touched down (its centre's world position and its frame's rotation),
+            which it is held at; ``None``: held still from where it is.
     """
 
     name: str
@@ -99,6 +103,7 @@ class ContactState:
     friction: float
     descent: float = 0.0
     max_force: float | None = None
+    anchor: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
 
 
 @dataclass(frozen=True)
@@ -273,7 +278,12 @@ class WholeBodyController:
                 vel = np.concatenate([vel, frame_vel[3:]])
                 acc = np.concatenate([acc, frame_acc[3:]])
             if contact.active:
-                equalities.append((jac, -g.contact_kd * vel - acc))
+                drift = np.zeros(len(vel))
+                if contact.anchor is not None:
+                    drift[:3] = contact.anchor[0] - position
+                    if contact.rectangle:
+                        drift[3:] = pin.log3(contact.anchor[1] @ placement.rotation.T)
+                equalities.append((jac, g.contact_kp * drift - g.contact_kd * vel - acc))
                 generators = pyramid(contact.normal, contact.friction)
                 blocks = [kin.point(contact.frame_id, p)[1].T @ generators for p in contact.points]
                 force_maps.append(np.hstack(blocks))

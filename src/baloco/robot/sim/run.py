@@ -3,9 +3,11 @@ rate, the contacts switched on the plan's schedule and confirmed by touch, until
 period, or a fall.
 
 Contacts: a contact bears forces from the start of its planned phase once its box touches the environment (a
-touch before the phase waits for it; a contact not yet touching keeps tracking its placement, lowered along the
-surface normal at :data:`SEARCH_SPEED`, so that a late touchdown is searched for), and stops at the phase's end,
-where the plan's force on it has gone to zero (lift-off).
+touch in the last :data:`EARLY_FRACTION` of the gap before the phase, near its placement, is an early touchdown
+and bears forces from then on, rather than bouncing off; an earlier touch waits for the phase; a contact not yet
+touching keeps tracking its placement, lowered along the surface normal at :data:`SEARCH_SPEED`, so that a late
+touchdown is searched for), and stops at the phase's end, where the plan's force on it has gone to zero
+(lift-off).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from numpy.typing import NDArray
 
 from ...control.controller import Controller, MpcOptions
 from ...control.plant import State
-from ...model import Scenario
+from ...model import Phase, Scenario
 from ...trajectory import Trajectory
 from ..execute import trunk_tilt
 from ..limits import planner_limits
@@ -36,6 +38,8 @@ from .result import FALL_HEIGHT, FALL_TILT, PUSH_DURATION, Metrics, Push, SimTol
 SEARCH_SPEED = 0.1  # [m/s] a late touchdown's placement is lowered along the normal at this speed
 SEARCH_DEPTH = 0.03  # [m] ... by at most this
 DEFAULT_FRICTION = 1.0  # a contact without a friction coefficient
+EARLY_FRACTION = 0.5  # a touch in this last fraction of the gap before a phase is its (early) touchdown
+EARLY_DISTANCE = 0.02  # [m] ... when this close to its placement
 
 
 @dataclass(frozen=True)
@@ -118,26 +122,40 @@ class _Contacts:
         self.reference = reference
         self.states = states
         self.robot = robot
-        self.landed: dict[str, NDArray[np.float64]] = {}
+        self.landed: dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
         self.slip = dict.fromkeys(states, 0.0)
         self.touchdown_error = dict.fromkeys(states, 0.0)
+
+    def _early(self, name: str, t: float, touched: bool, centre: NDArray[np.float64]) -> Phase | None:
+        """The phase a contact touching down early makes: the next one, when the touch is in the last
+        :data:`EARLY_FRACTION` of the gap before it within :data:`EARLY_DISTANCE` of its placement."""
+        if not touched:
+            return None
+        phase = self.reference.approaching(name, t, EARLY_FRACTION)
+        if phase is None or np.linalg.norm(centre - phase.position) > EARLY_DISTANCE:
+            return None
+        return phase
 
     def update(self, t: float, touched: dict[str, bool], data: object) -> list[ContactState]:
         """The contacts of the period at ``t``, after the touches of the last one (frame placements in ``data``)."""
         out = []
         for name, state in self.states.items():
-            phase = self.reference.phase(name, t)
-            centre = self.robot.frame(name).placement(data)[0]
-            active = phase is not None and (state.active or touched[name])
+            centre, rotation = self.robot.frame(name).placement(data)
+            phase = self.reference.phase(name, t) or self._early(name, t, state.active or touched[name], centre)
+            bearing = phase is not None and self.reference.loaded(name, phase)
+            active = bearing and (state.active or touched[name])
             if active and not state.active and phase is not None:
-                self.landed[name] = centre
+                self.landed[name] = (centre, rotation)
                 error = float(np.linalg.norm(centre - phase.position))
                 self.touchdown_error[name] = max(self.touchdown_error[name], error)
             if active:
-                self.slip[name] = max(self.slip[name], float(np.linalg.norm(centre - self.landed[name])))
-            descent = 0.0 if phase is None or active else min(SEARCH_SPEED * (t - phase.start), SEARCH_DEPTH)
+                self.slip[name] = max(self.slip[name], float(np.linalg.norm(centre - self.landed[name][0])))
+            descent = (
+                0.0 if phase is None or not bearing or active else min(SEARCH_SPEED * (t - phase.start), SEARCH_DEPTH)
+            )
             normal = state.normal if phase is None else phase_normal(self.reference.contacts[name], phase)
-            state = replace(state, active=active, normal=normal, descent=descent)
+            anchor = self.landed[name] if active else None
+            state = replace(state, active=active, normal=normal, descent=descent, anchor=anchor)
             self.states[name] = state
             out.append(state)
         return out
@@ -192,7 +210,7 @@ def simulate(
     nominal = float(q0[2])
     for name, state in states.items():
         if state.active:
-            contacts.landed[name] = model_robot.frame(name).placement(_placed(model_robot, q0))[0]
+            contacts.landed[name] = model_robot.frame(name).placement(_placed(model_robot, q0))
     ticks = round((reference.end + o.stand) / period)
     replanner = None if o.mpc is None else _Replanner(reference, o.mpc, robot if o.window_limits else None)
     every = max(round(reference.scenario.dt / period), 1)
