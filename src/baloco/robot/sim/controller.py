@@ -15,9 +15,10 @@ it by construction. With ``f = G beta`` the forces and ``J`` the points' Jacobia
 - cost (weighted least squares, :class:`Gains`): the CoM's acceleration toward the plan's plus PD feedback; the
   centroidal angular momentum's rate toward ``-k L``; the trunk's orientation toward the whole-body motion's; the
   swing contacts' frames toward the whole-body motion's (which puts them on their placements); the posture toward
-  ``q(t)``; each bearing contact's resultant force toward the plan's (so the load moves between contacts as
-  planned: a contact is unloaded as its planned force goes to zero at its lift-off, and a hand pushes where the plan
-  pushes rather than leaning on friction); a small regularisation of ``dv`` and ``beta``.
+  ``q(t)``; each bearing point contact's frame rotation toward the one it touched down with (its sphere does not
+  roll along the surface); each bearing contact's resultant force toward the plan's (so the load moves between
+  contacts as planned: a contact is unloaded as its planned force goes to zero at its lift-off, and a hand pushes
+  where the plan pushes rather than leaning on friction); a small regularisation of ``dv`` and ``beta``.
 
 ``h = C(q, v) v + g(q) + DAMPING v`` (the engine's joint friction), and ``M`` includes the engine's armature. When
 the QP is infeasible (the torque limits and the contacts cannot all hold), it is solved again with the torque
@@ -64,6 +65,7 @@ class Gains:
     trunk: Task = field(default_factory=lambda: Task(100.0, 20.0, 10.0))
     swing: Task = field(default_factory=lambda: Task(400.0, 40.0, 100.0))
     posture: Task = field(default_factory=lambda: Task(50.0, 14.0, 0.1))
+    grip: Task = field(default_factory=lambda: Task(100.0, 20.0, 1.0))  # a bearing point's frame: no rolling
     contact_kd: float = 20.0  # [1/s] a contact frame's acceleration is -contact_kd times its velocity ...
     contact_kp: float = 100.0  # [1/s^2] ... plus contact_kp times its drift from where it touched down
     regularization: float = 1e-4  # on dv
@@ -284,6 +286,11 @@ class WholeBodyController:
                     if contact.rectangle:
                         drift[3:] = pin.log3(contact.anchor[1] @ placement.rotation.T)
                 equalities.append((jac, g.contact_kp * drift - g.contact_kd * vel - acc))
+                if contact.anchor is not None and not contact.rectangle:
+                    placement, frame_jac, frame_vel, frame_acc = kin.frame(contact.frame_id)
+                    turn = np.asarray(pin.log3(contact.anchor[1] @ placement.rotation.T))
+                    grip = g.grip
+                    rows.append((frame_jac[3:], grip.kp * turn - grip.kd * frame_vel[3:] - frame_acc[3:], grip.weight))
                 generators = pyramid(contact.normal, contact.friction)
                 blocks = [kin.point(contact.frame_id, p)[1].T @ generators for p in contact.points]
                 force_maps.append(np.hstack(blocks))

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -182,14 +183,20 @@ class Reference:
         return next((p for p in self.contacts[contact].phases if p.is_active(t)), None)
 
     def approaching(self, contact: str, t: float, fraction: float) -> Phase | None:
-        """The contact's next phase when ``t`` is in the last ``fraction`` of the gap before it (from the end of
-        the phase before, or from 0), else ``None``."""
-        before = 0.0
-        for p in self.contacts[contact].phases:
-            if p.start > t:
-                return p if t >= p.start - fraction * (p.start - before) else None
-            before = p.end if p.end is not None else math.inf
-        return None
+        """The contact's next phase when ``t`` is in the last ``fraction`` of the gap before it, else ``None``
+        (:func:`approaching`)."""
+        return approaching(self.contacts[contact].phases, t, fraction)
+
+
+def approaching(phases: Sequence[Phase], t: float, fraction: float) -> Phase | None:
+    """The first of ``phases`` (in time order) starting after ``t`` when ``t`` is in the last ``fraction`` of the
+    gap before it (from the end of the phase before, or from 0), else ``None``."""
+    before = 0.0
+    for phase in phases:
+        if phase.start > t:
+            return phase if t >= phase.start - fraction * (phase.start - before) else None
+        before = math.inf if phase.end is None else phase.end
+    return None
 
 
 def _forces(plan: Trajectory, start: float) -> tuple[NDArray[np.float64], dict[str, NDArray[np.float64]]]:
