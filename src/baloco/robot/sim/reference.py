@@ -27,7 +27,6 @@ from ..models import RobotModel
 from ..motion import ContactMotion
 from .result import ExecuteVerdict
 
-UNLOADED = 1.0  # [N] a contact phase whose planned force never exceeds this is not a support
 SWING_STEP = 1e-3  # [s] of the central differences of a swing contact's path
 
 _END_CONDITIONS = np.linalg.inv(np.array([[1.0, 1.0, 1.0], [3.0, 4.0, 5.0], [6.0, 12.0, 20.0]]))
@@ -121,14 +120,6 @@ class Reference:
         i = min(max(int(np.searchsorted(times, t, side="right")) - 1, 0), len(times) - 1)
         s = 0.0 if i == len(times) - 1 else float(np.clip((t - times[i]) / (times[i + 1] - times[i]), 0.0, 1.0))
         return {name: (1.0 - s) * f[i] + s * f[min(i + 1, len(f) - 1)] for name, f in table.items()}
-
-    def loaded(self, contact: str, phase: Phase) -> bool:
-        """Whether the plan puts a force on the contact in any acceleration row of ``phase`` (more than
-        :data:`UNLOADED` [N])."""
-        times, table = self._forces
-        end = math.inf if phase.end is None else phase.end
-        rows = (times >= phase.start - 1e-9) & (times < end - 1e-9)
-        return bool(np.any(np.linalg.norm(table[contact][: len(times)][rows], axis=1) > UNLOADED))
 
     def com(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """The plan's CoM position, velocity and acceleration at ``t`` (held at rest at its end after the plan)."""

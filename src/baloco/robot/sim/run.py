@@ -2,12 +2,14 @@
 rate, the contacts switched on the plan's schedule and confirmed by touch, until the plan's end plus a standing
 period, or a fall.
 
-Contacts: a contact bears forces from the start of its planned phase once its box touches the environment (a
-touch in the last :data:`EARLY_FRACTION` of the gap before the phase, near its placement, is an early touchdown
-and bears forces from then on, rather than bouncing off; an earlier touch waits for the phase; a contact not yet
-touching keeps tracking its placement, lowered along the surface normal at :data:`SEARCH_SPEED`, so that a late
-touchdown is searched for), and stops at the phase's end, where the plan's force on it has gone to zero
-(lift-off).
+Contacts: a contact bears forces from the start of its planned phase once its box touches the environment, while
+the plan loads it (more than :data:`UNLOADED`; a contact the plan leaves unloaded, such as a hand on a rail it does
+not push, is held at its placement like a swing, for a contact that bears nothing holds nothing). A touch in the
+last :data:`EARLY_FRACTION` of the gap before the phase, near its placement, is an early touchdown and bears
+forces from then on, rather than bouncing off (a hop's landing); an earlier touch waits for the phase. A contact
+the plan loads but that has not touched keeps tracking its placement, lowered along the surface normal at
+:data:`SEARCH_SPEED`, so that a late touchdown is searched for. A bearing contact is held where it touched down.
+It stops bearing at the phase's end, where the plan's force on it has gone to zero (lift-off).
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ from .result import FALL_HEIGHT, FALL_TILT, PUSH_DURATION, Metrics, Push, SimTol
 SEARCH_SPEED = 0.1  # [m/s] a late touchdown's placement is lowered along the normal at this speed
 SEARCH_DEPTH = 0.03  # [m] ... by at most this
 DEFAULT_FRICTION = 1.0  # a contact without a friction coefficient
+UNLOADED = 1.0  # [N] a contact the plan loads less than this bears no forces (it is held at its placement)
 EARLY_FRACTION = 0.5  # a touch in this last fraction of the gap before a phase is its (early) touchdown
 EARLY_DISTANCE = 0.02  # [m] ... when this close to its placement
 
@@ -125,6 +128,7 @@ class _Contacts:
         self.landed: dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
         self.slip = dict.fromkeys(states, 0.0)
         self.touchdown_error = dict.fromkeys(states, 0.0)
+        self.wanted: dict[str, float] = {}  # since when a contact the plan loads has not touched down
 
     def _early(self, name: str, t: float, touched: bool, centre: NDArray[np.float64]) -> Phase | None:
         """The phase a contact touching down early makes: the next one, when the touch is in the last
@@ -139,20 +143,24 @@ class _Contacts:
     def update(self, t: float, touched: dict[str, bool], data: object) -> list[ContactState]:
         """The contacts of the period at ``t``, after the touches of the last one (frame placements in ``data``)."""
         out = []
+        planned = self.reference.forces(t)
         for name, state in self.states.items():
             centre, rotation = self.robot.frame(name).placement(data)
             phase = self.reference.phase(name, t) or self._early(name, t, state.active or touched[name], centre)
-            bearing = phase is not None and self.reference.loaded(name, phase)
+            bearing = phase is not None and float(np.linalg.norm(planned[name])) > UNLOADED
             active = bearing and (state.active or touched[name])
+            if not bearing or active:
+                self.wanted.pop(name, None)
+            else:
+                self.wanted.setdefault(name, t)
             if active and not state.active and phase is not None:
                 self.landed[name] = (centre, rotation)
                 error = float(np.linalg.norm(centre - phase.position))
                 self.touchdown_error[name] = max(self.touchdown_error[name], error)
             if active:
                 self.slip[name] = max(self.slip[name], float(np.linalg.norm(centre - self.landed[name][0])))
-            descent = (
-                0.0 if phase is None or not bearing or active else min(SEARCH_SPEED * (t - phase.start), SEARCH_DEPTH)
-            )
+            since = self.wanted.get(name)
+            descent = 0.0 if since is None else min(SEARCH_SPEED * (t - since), SEARCH_DEPTH)
             normal = state.normal if phase is None else phase_normal(self.reference.contacts[name], phase)
             anchor = self.landed[name] if active else None
             state = replace(state, active=active, normal=normal, descent=descent, anchor=anchor)
