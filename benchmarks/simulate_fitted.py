@@ -30,6 +30,7 @@ FITTED = (  # the fitted built-ins execute calls executable with both methods (d
     "walk-hand-talos",
     "stairs-talos",
     "step-up-talos",
+    "jump-romeo",
 )
 ONE_METHOD = {"walk-hand-romeo": ("fppsca",)}  # executable with this method only
 CASES = {

@@ -10,7 +10,9 @@ description: >
   execute` with both methods; the paper's 0.15 m stairs are not (aqp's plan,
   which starts from the straight line, is too high for the rear leg in the
   first double support: the IK raises the arms and arm_left_2_joint needs
-  1.42x its 22.3 N m; docs/robot.md).
+  1.42x its 22.3 N m; docs/robot.md). The balance margin is 0.3 (with the
+  default 0.15 Talos fell in simulation on soles at 0.9x, in the 1.2 s single
+  support on the upper stair: docs/robot.md, "Simulation").
 robot:
   model: talos
   mass: 90.272192
@@ -57,3 +59,5 @@ contacts:
     friction: 0.8
     phases:
       - {start: 2.3, end: 3.4, position: [0.45, -0.43, 0.9]}
+balance:
+  margin: {cop: 0.3, friction_angle: 0.05}

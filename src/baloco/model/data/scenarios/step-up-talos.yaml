@@ -6,7 +6,10 @@ description: >
   right foot is up. The CoM stands at 0.80 m and rises by the step while the
   rear foot swings up. Executable by `baloco execute` with both methods; a
   grasp of the rail (grasp: true, pulling allowed) plans with aqp (executable)
-  but fppsca's first subproblem is infeasible (docs/robot.md).
+  but fppsca's first subproblem is infeasible (docs/robot.md). The balance
+  margin is 0.3 (the default 0.15 left the centre of pressure 9 mm from the
+  stance sole's inner edge through the 1.4 s single supports, too little for
+  the whole body in simulation: docs/robot.md, "Simulation").
 robot:
   model: talos
   mass: 90.272192
@@ -49,3 +52,5 @@ contacts:
     friction: 0.8
     phases:
       - {start: 0.4, end: 4.6, position: [0.2, -0.43, 0.95]}
+balance:
+  margin: {cop: 0.3, friction_angle: 0.05}
