@@ -118,6 +118,26 @@ def test_the_terrain_becomes_static_geometry_where_the_scenario_puts_it(romeo: A
     assert all(model.geom(i).name != "floor" for i in range(model.ngeom))
 
 
+def test_a_sole_on_the_floor_touches_a_surface_whose_normal_points_up_to_the_robot(romeo: Any) -> None:
+    """Romeo's soles pressed 1 mm into the floor z = 0 touch a surface of normal +z (from the floor toward the
+    robot), and raised 1 cm touch nothing."""
+    scenario = romeo_standing(romeo, 0.2)
+    engine = build_engine(romeo, scenario)
+    model = engine.robot.model
+    data = model.createData()
+    q = romeo.reference.copy()
+    pin.framesForwardKinematics(model, data, q)
+    lowest = min(engine.robot.frame(name).placement(data)[0][2] for name in ("left_foot", "right_foot"))
+    for height, touching in ((-0.001, True), (0.01, False)):
+        q[2] = romeo.reference[2] - lowest + height
+        engine.set_state(q, np.zeros(model.nv))
+        for name in ("left_foot", "right_foot"):
+            normal = engine.surface_normal(name)
+            assert (normal is not None) == touching, (name, height)
+            if normal is not None:
+                assert np.allclose(normal, (0.0, 0.0, 1.0), atol=1e-9)
+
+
 @pytest.mark.slow
 def test_with_mpc_every_plan_period_is_replanned_and_a_push_is_survived(romeo: Any) -> None:
     """With ``mpc``, the CoM is replanned once per plan period of the plan (from the measured state, every window

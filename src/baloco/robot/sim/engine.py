@@ -149,6 +149,21 @@ class Engine:
                 return True
         return False
 
+    def surface_normal(self, contact: str) -> NDArray[np.float64] | None:
+        """The mean normal (unit, from the environment toward the robot) of the contact's box's touches, ``None``
+        when it touches nothing."""
+        geom = self.contacts[contact].geom
+        d = self.data
+        total = np.zeros(3)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if c.geom1 == geom and c.geom2 in self.terrain_geoms:
+                total -= c.frame[:3]  # MuJoCo's normal points from geom1 (the box) to geom2
+            elif c.geom2 == geom and c.geom1 in self.terrain_geoms:
+                total += c.frame[:3]
+        norm = float(np.linalg.norm(total))
+        return None if norm < 1e-9 else np.asarray(total / norm)
+
     def contact_wrench(self, contact: str, centre: NDArray[np.float64]) -> NDArray[np.float64]:
         """The environment's wrench on the contact's box, world frame, about ``centre``: ``[f, torque]``."""
         geom = self.contacts[contact].geom

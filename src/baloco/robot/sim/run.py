@@ -8,7 +8,8 @@ not push, is held at its placement like a swing, for a contact that bears nothin
 last :data:`EARLY_FRACTION` of the gap before the phase, near its placement, is an early touchdown and bears
 forces from then on, rather than bouncing off (a hop's landing); an earlier touch waits for the phase. A contact
 the plan loads but that has not touched keeps tracking its placement, lowered along the surface normal at
-:data:`SEARCH_SPEED`, so that a late touchdown is searched for. A bearing contact is held where it touched down.
+:data:`SEARCH_SPEED`, so that a late touchdown is searched for. A bearing contact is held where it touched down;
+a bearing point contact's friction pyramid is about the normal of the surface it touches (a rail's cylinder).
 It stops bearing at the phase's end, where the plan's force on it has gone to zero (lift-off).
 """
 
@@ -140,8 +141,11 @@ class _Contacts:
             return None
         return phase
 
-    def update(self, t: float, touched: dict[str, bool], data: object) -> list[ContactState]:
-        """The contacts of the period at ``t``, after the touches of the last one (frame placements in ``data``)."""
+    def update(
+        self, t: float, touched: dict[str, bool], data: object, surfaces: dict[str, NDArray[np.float64] | None]
+    ) -> list[ContactState]:
+        """The contacts of the period at ``t``, after the touches of the last one (frame placements in ``data``;
+        ``surfaces``: the normal of the surface each point contact touches, which its friction pyramid follows)."""
         out = []
         planned = self.reference.forces(t)
         for name, state in self.states.items():
@@ -162,6 +166,9 @@ class _Contacts:
             since = self.wanted.get(name)
             descent = 0.0 if since is None else min(SEARCH_SPEED * (t - since), SEARCH_DEPTH)
             normal = state.normal if phase is None else phase_normal(self.reference.contacts[name], phase)
+            surface = surfaces.get(name)
+            if active and surface is not None:
+                normal = surface
             anchor = self.landed[name] if active else None
             state = replace(state, active=active, normal=normal, descent=descent, anchor=anchor)
             self.states[name] = state
@@ -239,7 +246,8 @@ def simulate(
         if replanner is not None and k % every == 0 and t < reference.end - 1e-9:
             replanner.replan(t, com, np.asarray(data.vcom[0]))
         pin.framesForwardKinematics(model_robot.model, data, q)
-        active = contacts.update(t, touched, data)
+        surfaces = {name: engine.surface_normal(name) for name, s in states.items() if not s.rectangle}
+        active = contacts.update(t, touched, data, surfaces)
         swings = {s.name: reference.swing(s.name, t) for s in active if not s.active}
         frames = {name: target for name, target in swings.items() if target is not None}
         targets = Targets(reference.com(t), reference.posture(t), frames, reference.forces(t))
