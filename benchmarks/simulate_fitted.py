@@ -31,6 +31,7 @@ FITTED = (  # the fitted built-ins execute calls executable with both methods (d
     "walk-hand-talos",
     "stairs-talos",
     "step-up-talos",
+    "jump-romeo",
 )
 ONE_METHOD: dict[str, tuple[str, ...]] = {}  # a built-in executable with these methods only
 CASES = {

@@ -13,6 +13,8 @@ asks for, by several times the plan's within every period), as the whole-body in
 from __future__ import annotations
 
 import json
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -178,6 +180,22 @@ class Reference:
         """The contact's planned phase active at ``t`` (those of the last sample continue after the plan), else
         ``None``."""
         return next((p for p in self.contacts[contact].phases if p.is_active(t)), None)
+
+    def approaching(self, contact: str, t: float, fraction: float) -> Phase | None:
+        """The contact's next phase when ``t`` is in the last ``fraction`` of the gap before it, else ``None``
+        (:func:`approaching`)."""
+        return approaching(self.contacts[contact].phases, t, fraction)
+
+
+def approaching(phases: Sequence[Phase], t: float, fraction: float) -> Phase | None:
+    """The first of ``phases`` (in time order) starting after ``t`` when ``t`` is in the last ``fraction`` of the
+    gap before it (from the end of the phase before, or from 0), else ``None``."""
+    before = 0.0
+    for phase in phases:
+        if phase.start > t:
+            return phase if t >= phase.start - fraction * (phase.start - before) else None
+        before = math.inf if phase.end is None else phase.end
+    return None
 
 
 def com_samples(plan: Trajectory, start: float) -> Sampled:
