@@ -162,3 +162,20 @@ def test_reproduce_prints_a_line_per_section_off_a_terminal(capsys: pytest.Captu
     assert len(lines) == 2
     assert lines[0].startswith("[1/3] section 1: kept") and "left in the run" in lines[0]
     assert lines[1].startswith("[2/3] section 2: about 1:00;") and "about 3:00 left" in lines[1]
+
+
+def test_reproduce_on_a_terminal_counts_the_time_left_down_within_a_section(monkeypatch: pytest.MonkeyPatch) -> None:
+    """On a terminal, 20 s into a section expected to take 60 s with 120 s of sections after it, the line drawn
+    reads 2:40 left (60 - 20 + 120 s); 90 s in, past its estimate, 2:00 (the sections after it)."""
+    stream, clock = Terminal(tty=True), Clock()
+    monkeypatch.setattr("sys.stderr", stream)
+    monkeypatch.setattr("baloco.studies.runner.sections.time.monotonic", clock)
+    shown = ReproduceProgress(quiet=False, verbose=False)
+    section = Section("s1", "section 1", {}, 60.0, lambda _o, _r, _p: None)
+    shown.section(SectionUpdate(1, 2, section, Event.STARTED, None, clock.now, 60.0, 120.0))
+    clock.now = 20.0
+    shown.step("a step")
+    assert "2:40 left" in stream.getvalue().split("\r")[-1]
+    clock.now = 90.0
+    shown.step("a later step")
+    assert "2:00 left" in stream.getvalue().split("\r")[-1]

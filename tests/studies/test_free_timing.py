@@ -7,7 +7,14 @@ import pytest
 from baloco import load_scenario, solve
 from baloco.model import builtin_names
 from baloco.model.timing import free_times
-from baloco.studies.feasibility.timing import TimingStudyOptions, free_touch_downs, pushed, shortened, timing_study
+from baloco.studies.feasibility.timing import (
+    TimingStudyOptions,
+    case_names,
+    free_touch_downs,
+    pushed,
+    shortened,
+    timing_study,
+)
 
 
 @pytest.mark.parametrize("name", builtin_names())
@@ -48,3 +55,14 @@ def test_the_study_reports_the_solves_verdicts() -> None:
         assert cases[name].fixed_done == bool(fresh_fixed.task and fresh_fixed.task.done)
         assert cases[name].free_done == bool(fresh_free.task and fresh_free.task.done)
     assert any(line.startswith("| walk x0.6 |") for line in lines)
+
+
+def test_the_main_job_plans_the_whole_study_but_the_cases_full_adds() -> None:
+    """The main job's study is the whole study's cases in its order without those :meth:`full_only` names, and
+    it plans every built-in and every shortened walk."""
+    whole, main_job = case_names(TimingStudyOptions()), case_names(TimingStudyOptions.main_job())
+    added = TimingStudyOptions.full_only()
+    assert added and set(added) <= set(whole)
+    assert main_job == [name for name in whole if name not in added]
+    assert set(builtin_names()) <= set(main_job)
+    assert {f"walk x{f:g}" for f in TimingStudyOptions().shortened} <= set(main_job)

@@ -6,6 +6,7 @@ import copy
 import functools
 import json
 import math
+import operator
 import sys
 from pathlib import Path
 from typing import Any
@@ -211,6 +212,30 @@ def test_without_dask_the_default_runs_in_this_process(
     assert len(table.read_rows(tmp_path / "a" / "feasibility.csv")) == 2
     notes = [line for line in capsys.readouterr().err.splitlines() if "Dask is not installed" in line]
     assert len(notes) == 1 and "--workers N > 1" in notes[0]
+
+
+def test_without_dask_the_main_job_sections_use_a_pool_of_local_processes(monkeypatch: pytest.MonkeyPatch) -> None:
+    """With distributed not importable, reproduce's runner for a study of many cells is the standard library's
+    pool (one process per core, no Dask needed); for a few cells it is this process."""
+    monkeypatch.setattr(runner, "dask_installed", lambda: False)
+    many = runner.default_runner(runner.SEQUENTIAL_BELOW)
+    assert many == runner.RunnerOptions(pool=True) and "without Dask" in many.describe()
+    assert runner.default_runner(runner.SEQUENTIAL_BELOW - 1) == runner.RunnerOptions(workers=1)
+
+
+@pytest.mark.slow
+def test_the_pool_gives_the_sequential_outcomes() -> None:
+    """On a pool of two local processes each task's outcome (value, or the message of what it raised) is the
+    one the sequential runner gives, every task exactly once."""
+    reciprocal = functools.partial(operator.truediv, 1.0)  # picklable by reference, for the spawned processes
+    tasks = [2.0, 0.0, 4.0, 5.0, -8.0]
+    alone: list[runner.Outcome[float]] = []
+    pooled: list[runner.Outcome[float]] = []
+    runner.run_cells(reciprocal, tasks, runner.RunnerOptions(workers=1), alone.append)
+    runner.run_cells(reciprocal, tasks, runner.RunnerOptions(workers=2, pool=True), pooled.append)
+    assert sorted(o.index for o in pooled) == list(range(len(tasks)))
+    key = sorted((o.index, o.value, o.error, o.lost) for o in pooled)
+    assert key == [(o.index, o.value, o.error, o.lost) for o in alone]
 
 
 # -- feasibility cells ------------------------------------------------------------------------------------------

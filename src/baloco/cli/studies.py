@@ -284,7 +284,8 @@ def _add_reproduce(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
         "--full",
         action="store_true",
         help="the full-resolution push map (bisection to 2 N s) with its foothold-adaptation column and the push "
-        "bounds: about 8 more minutes on a quiet 2-core machine (the default maps to 4 N s, without that column)",
+        "bounds (the default maps to 4 N s, without that column), and the whole free-timing study (also the pushed "
+        "and far walks whose search ends not done): about 10 more minutes on a quiet 2-core machine",
     )
     p.add_argument(
         "--physics",

@@ -33,7 +33,7 @@ from .bench.optimality import OptimalityOptions
 from .bench.optimality_report import optimality_section
 from .feasibility.stairs import StairsGrid, stairs_section
 from .feasibility.stepping import stepping_section
-from .feasibility.timing import TimingStudyOptions, timing_section
+from .feasibility.timing import TimingStudyOptions, case_names, timing_section
 from .mpc.grasp import grasp_section
 from .mpc.push_claims import COARSE_MAP, DEMO_SCENARIO, FULL_MAP
 from .mpc.push_sweep import SweepOptions, cell_tasks
@@ -46,21 +46,24 @@ from .runner.cells import default_runner
 from .runner.results import Progress, Results
 from .runner.sections import Finished, Section, SectionUpdate, read_state, run_sections
 
-# Each section's time [s] in a default run on a quiet 2-core machine, for the estimate of the time left (the
-# committed run of 207.7 s without a push map, docs/studies.md, "The main job"); the push map's per cell.
+# Each section's time [s] in a default run on a quiet 2-core machine, for the estimate of the time left: the
+# committed quiet run (docs/results.json, "sections"; the stairs and optimality cells on two local processes), mpc
+# without its push map, free-timing that of the main job's cases (TimingStudyOptions.main_job); the push map's per
+# cell (the coarse map took 52 s of that run's 64.2 s of mpc).
 ESTIMATES = {
-    "paper-3": 1.0,
-    "paper-4": 1.0,
-    "stepping": 4.0,
+    "paper-3": 1.6,
+    "paper-4": 1.1,
+    "stepping": 11.6,
     "mpc": 12.0,
-    "whole-body": 76.0,
-    "grasp": 16.5,
-    "stairs": 20.2,
-    "optimality": 137.5,
-    "free-timing": 130.0,
+    "whole-body": 19.1,
+    "grasp": 19.0,
+    "stairs": 22.5,
+    "optimality": 125.9,
+    "free-timing": 52.0,
     "physics": 360.0,  # the 72 simulations and 20 pushes of 16 plans: 336 s of processor time (2350 s wall, shared)
 }
-PUSH_MAP_CELL = 1.65  # a cell of the push map at the full resolution
+PUSH_MAP_CELL = 1.3  # a cell of the push map at the full resolution
+FULL_ONLY_TIMING = 160.0  # the free-timing cases that --full adds (TimingStudyOptions.full_only)
 ADAPTED_CELL = 30.0  # a cell of its foothold-adaptation column
 
 
@@ -247,9 +250,19 @@ def timing_plan(options: TimingStudyOptions) -> Section:
         "free-timing",
         "free contact timing",
         asdict(options),
-        ESTIMATES["free-timing"],
+        timing_estimate(options),
         lambda o, r, p: timing_section(r, p, options),
     )
+
+
+def timing_estimate(options: TimingStudyOptions) -> float:
+    """The free contact timing section's time on a quiet machine [s]: the main job's cases and those ``--full``
+    adds, each part in proportion to how many of its cases ``options`` plans."""
+    planned = set(case_names(options))
+    main = case_names(TimingStudyOptions.main_job())
+    added = TimingStudyOptions.full_only()
+    share = sum(name in planned for name in main) / len(main)
+    return ESTIMATES["free-timing"] * share + FULL_ONLY_TIMING * sum(name in planned for name in added) / len(added)
 
 
 def push_map_estimate(options: SweepOptions) -> tuple[int, float]:

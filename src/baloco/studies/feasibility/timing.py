@@ -27,7 +27,12 @@ from ..runner.results import Results
 TITLE = "Free contact timing"
 
 
-SLOW_BUILTINS = ("walk-hand-romeo",)  # left out of the main job's study (TimingStudyOptions.main_job)
+# The walks whose free search ends not done, 30-46 s of search each on a quiet machine (2 of the 3 minutes of the
+# full study): left out of the main job's study, whose headline (what free timing makes done, and that it loses
+# nothing) the others carry.
+MAIN_JOB_PUSHES = (0.8,)
+MAIN_JOB_FAR = (1.8,)
+FULL_ONLY_MINUTES = 2.5  # the cases --full adds: 157 s in the last quiet run of the whole study
 
 
 @dataclass(frozen=True)
@@ -57,10 +62,16 @@ class TimingStudyOptions:
 
     @classmethod
     def main_job(cls) -> TimingStudyOptions:
-        """The study of ``baloco reproduce``: every built-in but walk-hand-romeo, whose aqp plan was done with
-        neither fixed nor free timing before aqp's released CoM step and whose search took minutes; ``--full``
-        plans it too."""
-        return cls(builtins=tuple(name for name in builtin_names() if name not in SLOW_BUILTINS))
+        """The study of ``baloco reproduce``: every built-in, every shortened walk, and the pushed and far walks
+        that free timing makes done (0.8 m/s, x = 1.8 m); ``--full`` plans the whole study (:meth:`full_only`
+        names what it adds)."""
+        return cls(pushes=MAIN_JOB_PUSHES, far=MAIN_JOB_FAR)
+
+    @classmethod
+    def full_only(cls) -> tuple[str, ...]:
+        """The cases of the whole study (``--full``) that the main job's leaves out."""
+        main = set(case_names(cls.main_job()))
+        return tuple(name for name in case_names(cls()) if name not in main)
 
 
 @dataclass(frozen=True)
@@ -146,6 +157,23 @@ def far(x: float) -> Scenario:
     return load_scenario("walk").move_phase("left_foot", 1, position=[x, 0.1, 0.0])
 
 
+def case_names(options: TimingStudyOptions) -> list[str]:
+    """The names of the study's cases, in its order."""
+    return [name for name, _family, _make in study_cases(options)]
+
+
+def study_cases(options: TimingStudyOptions) -> list[tuple[str, str, Callable[[], Scenario]]]:
+    """Each case of the study: its name, its family and how to make its scenario."""
+    o = options
+    cases: list[tuple[str, str, Callable[[], Scenario]]] = []
+    for name in o.builtins if o.builtins is not None else tuple(builtin_names()):
+        cases.append((name, "builtin", partial(load_scenario, name)))
+    cases += [(f"walk x{f:g}", "shortened", partial(shortened, f)) for f in o.shortened]
+    cases += [(f"walk pushed {v:g} m/s", "pushed", partial(pushed, v)) for v in o.pushes]
+    cases += [(f"walk far step x = {x:g} m", "far", partial(far, x)) for x in o.far]
+    return cases
+
+
 def run_case(name: str, family: str, scenario: Scenario, options: TimingStudyOptions) -> TimingCase:
     """Plan ``scenario`` fixed and with its touch-downs free."""
     free = free_touch_downs(scenario, options.slack)
@@ -179,12 +207,7 @@ def timing_study(
     """Run the study; its result and its section of ``results.md`` (markdown lines)."""
     o = options or TimingStudyOptions()
     say = progress or (lambda _line: None)
-    cases: list[tuple[str, str, Callable[[], Scenario]]] = []
-    for name in o.builtins if o.builtins is not None else tuple(builtin_names()):
-        cases.append((name, "builtin", partial(load_scenario, name)))
-    cases += [(f"walk x{f:g}", "shortened", partial(shortened, f)) for f in o.shortened]
-    cases += [(f"walk pushed {v:g} m/s", "pushed", partial(pushed, v)) for v in o.pushes]
-    cases += [(f"walk far step x = {x:g} m", "far", partial(far, x)) for x in o.far]
+    cases = study_cases(o)
     solve(load_scenario("walk"), o.method)  # compiled kernels loaded before the first timed solve
     found = []
     for name, family, make in cases:
@@ -226,6 +249,13 @@ def timing_markdown(study: TimingStudy, options: TimingStudyOptions) -> list[str
         f"({', '.join(study.newly_done) or 'none'}); done with fixed and not with free: {len(study.lost)} "
         f"({', '.join(study.lost) or 'none'}). Median cost ratio free / fixed: {study.median_ratio:.3g}.",
     ]
+    if options == TimingStudyOptions.main_job():
+        lines += [
+            "",
+            f"The main job leaves out {', '.join(TimingStudyOptions.full_only())}, whose searches end not done "
+            f"(30-46 s each on a quiet 2-core machine); `baloco reproduce --full` plans them too, about "
+            f"{FULL_ONLY_MINUTES:g} minutes more.",
+        ]
     return lines
 
 

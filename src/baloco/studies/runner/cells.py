@@ -1,4 +1,5 @@
-"""Running the cells of a study: in this process, on a local Dask cluster, or on an existing one.
+"""Running the cells of a study: in this process, on a local Dask cluster, on an existing one, or (the main job's
+sections without Dask) on a pool of local processes of the standard library.
 
 A *cell* is one independent unit of a study (one bisection of closed-loop
 runs, one planning solve). :func:`run_cells` calls a cell function on every
@@ -12,7 +13,10 @@ Ctrl-C the pending futures are cancelled, the cluster is closed and the
 
 Dask (``dask[distributed]``, the ``studies`` extra) is imported only when a
 parallel or cluster run is asked for; ``workers=1`` runs the cells in order,
-in this process, with the same cell function.
+in this process, with the same cell function. :func:`default_runner` (``baloco
+reproduce``'s sections) uses one local process per core without Dask too
+(``pool``: :mod:`concurrent.futures`), so that the README's install, which has
+no Dask, runs the main job on every core.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from __future__ import annotations
 import concurrent.futures
 import importlib.util
 import logging
+import multiprocessing
 import os
 import signal
 import time
@@ -46,11 +51,14 @@ class RunnerOptions:
         scheduler: Address of an existing Dask scheduler (``tcp://HOST:PORT``); overrides ``workers``.
         without_dask: True when no count was asked for and Dask is not installed, so the cells run in this
             process (:meth:`describe` says so).
+        pool: True when the local workers are processes of the standard library's pool, not a Dask cluster
+            (:func:`default_runner` without Dask).
     """
 
     workers: int | None = None
     scheduler: str | None = None
     without_dask: bool = False
+    pool: bool = False
 
     @property
     def sequential(self) -> bool:
@@ -70,6 +78,8 @@ class RunnerOptions:
             return f"sequential, in this process (Dask is not installed: --workers N > 1 needs it, {INSTALL_HINT})"
         if self.sequential:
             return "sequential, in this process"
+        if self.pool:
+            return f"local pool of {self.local_workers} processes (without Dask)"
         return f"local Dask cluster of {self.local_workers} workers"
 
 
@@ -107,10 +117,13 @@ SEQUENTIAL_BELOW = 10  # cells: fewer run in this process, where starting a loca
 
 
 def default_runner(cells: int) -> RunnerOptions:
-    """For ``cells`` cells: one worker per core (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed and
-    there are at least :data:`SEQUENTIAL_BELOW` cells, else in this process."""
-    if cells < SEQUENTIAL_BELOW or not dask_installed():
+    """For ``cells`` cells: in this process below :data:`SEQUENTIAL_BELOW` cells, else one worker per core: a
+    local Dask cluster (or ``$DASK_SCHEDULER_ADDRESS``) when Dask is installed, a pool of local processes when
+    it is not."""
+    if cells < SEQUENTIAL_BELOW:
         return RunnerOptions(workers=1)
+    if not dask_installed():
+        return RunnerOptions(pool=True)
     return runner_options()
 
 
@@ -234,6 +247,9 @@ def run_cells(
     if client is not None:
         _run_on(client, fn, tasks, on_outcome)
         return
+    if options.pool and options.scheduler is None:
+        _run_in_pool(fn, tasks, options.local_workers, on_outcome)
+        return
     with dask_client(options) as own:
         _run_on(own, fn, tasks, on_outcome)
 
@@ -255,3 +271,35 @@ def _run_on(client: Any, fn: Callable[[T], R], tasks: Sequence[T], on_outcome: C
     except BaseException:
         client.cancel(futures)
         raise
+
+
+def _ignore_interrupt() -> None:
+    """Initializer of a pool's processes: Ctrl-C is the parent's to handle (it stops the pool)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_in_pool(
+    fn: Callable[[T], R], tasks: Sequence[T], workers: int, on_outcome: Callable[[Outcome[R]], None]
+) -> None:
+    """:func:`run_cells` on ``workers`` fresh local processes (``spawn``); a cell whose process died is lost.
+    On any exception (Ctrl-C) the pending cells are cancelled and the processes stopped."""
+    before = set(multiprocessing.active_children())
+    pool = concurrent.futures.ProcessPoolExecutor(
+        workers, mp_context=multiprocessing.get_context("spawn"), initializer=_ignore_interrupt
+    )
+    futures = {pool.submit(_guarded, fn, index, task): index for index, task in enumerate(tasks)}
+    try:
+        for future in concurrent.futures.as_completed(futures):
+            try:
+                outcome: Outcome[R] = future.result()
+            except concurrent.futures.process.BrokenProcessPool as exc:
+                outcome = Outcome(futures[future], None, error=f"{type(exc).__name__}: {exc}", lost=True)
+            except Exception as exc:  # the cell never ran: e.g. a process that cannot unpickle (import) it
+                outcome = Outcome(futures[future], None, error=f"{type(exc).__name__}: {exc}")
+            on_outcome(outcome)
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in set(multiprocessing.active_children()) - before:  # the pool's: a cell may run for long
+            process.terminate()
+        raise
+    pool.shutdown()
