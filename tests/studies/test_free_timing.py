@@ -66,3 +66,17 @@ def test_the_main_job_plans_the_whole_study_but_the_cases_full_adds() -> None:
     assert main_job == [name for name in whole if name not in added]
     assert set(builtin_names()) <= set(main_job)
     assert {f"walk x{f:g}" for f in TimingStudyOptions().shortened} <= set(main_job)
+
+
+def test_the_section_estimate_adds_what_full_adds() -> None:
+    """reproduce's estimate of the section is the main job's for its cases, that plus the time of the cases
+    ``--full`` adds for the whole study, and in between for a study of some of those."""
+    from baloco.studies.feasibility.timing import FULL_ONLY_SECONDS
+    from baloco.studies.reproduce import ESTIMATES, timing_estimate
+
+    main_job = timing_estimate(TimingStudyOptions.main_job())
+    assert main_job == pytest.approx(ESTIMATES["free-timing"])
+    assert timing_estimate(TimingStudyOptions()) == pytest.approx(main_job + FULL_ONLY_SECONDS)
+    one_more = TimingStudyOptions(pushes=(0.8, 0.9), far=TimingStudyOptions.main_job().far)
+    added = len(TimingStudyOptions.full_only())
+    assert timing_estimate(one_more) == pytest.approx(main_job + FULL_ONLY_SECONDS / added)

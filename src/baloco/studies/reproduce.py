@@ -33,7 +33,7 @@ from .bench.optimality import OptimalityOptions
 from .bench.optimality_report import optimality_section
 from .feasibility.stairs import StairsGrid, stairs_section
 from .feasibility.stepping import stepping_section
-from .feasibility.timing import TimingStudyOptions, case_names, timing_section
+from .feasibility.timing import FULL_ONLY_SECONDS, TimingStudyOptions, case_names, timing_section
 from .mpc.grasp import grasp_section
 from .mpc.push_claims import COARSE_MAP, DEMO_SCENARIO, FULL_MAP
 from .mpc.push_sweep import SweepOptions, cell_tasks
@@ -63,7 +63,6 @@ ESTIMATES = {
     "physics": 360.0,  # the 72 simulations and 20 pushes of 16 plans: 336 s of processor time (2350 s wall, shared)
 }
 PUSH_MAP_CELL = 1.3  # a cell of the push map at the full resolution
-FULL_ONLY_TIMING = 160.0  # the free-timing cases that --full adds (TimingStudyOptions.full_only)
 ADAPTED_CELL = 30.0  # a cell of its foothold-adaptation column
 
 
@@ -262,7 +261,7 @@ def timing_estimate(options: TimingStudyOptions) -> float:
     main = case_names(TimingStudyOptions.main_job())
     added = TimingStudyOptions.full_only()
     share = sum(name in planned for name in main) / len(main)
-    return ESTIMATES["free-timing"] * share + FULL_ONLY_TIMING * sum(name in planned for name in added) / len(added)
+    return ESTIMATES["free-timing"] * share + FULL_ONLY_SECONDS * sum(name in planned for name in added) / len(added)
 
 
 def push_map_estimate(options: SweepOptions) -> tuple[int, float]:

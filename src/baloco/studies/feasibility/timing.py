@@ -32,7 +32,7 @@ TITLE = "Free contact timing"
 # nothing) the others carry.
 MAIN_JOB_PUSHES = (0.8,)
 MAIN_JOB_FAR = (1.8,)
-FULL_ONLY_MINUTES = 2.5  # the cases --full adds: 157 s in the last quiet run of the whole study
+FULL_ONLY_SECONDS = 160.0  # the cases --full adds, on a quiet machine: 159.5 s in the last quiet run of the study
 
 
 @dataclass(frozen=True)
@@ -253,8 +253,8 @@ def timing_markdown(study: TimingStudy, options: TimingStudyOptions) -> list[str
         lines += [
             "",
             f"The main job leaves out {', '.join(TimingStudyOptions.full_only())}, whose searches end not done "
-            f"(30-46 s each on a quiet 2-core machine); `baloco reproduce --full` plans them too, about "
-            f"{FULL_ONLY_MINUTES:g} minutes more.",
+            f"(31-46 s each on a quiet 2-core machine); `baloco reproduce --full` plans them too, about "
+            f"{FULL_ONLY_SECONDS / 60:.1f} minutes more.",
         ]
     return lines
 
