@@ -57,8 +57,9 @@ class TimingStudyOptions:
 
     @classmethod
     def quick(cls) -> TimingStudyOptions:
-        """A small study: two built-ins, one shortened and one pushed walk."""
-        return cls(builtins=("walk", "walk-hand"), shortened=(0.4,), pushes=(0.8,), far=(2.0,))
+        """A small study: two built-ins, one shortened walk, and the pushed and far walks of the main job (each
+        made done by free timing)."""
+        return cls(builtins=("walk", "walk-hand"), shortened=(0.4,), pushes=MAIN_JOB_PUSHES, far=MAIN_JOB_FAR)
 
     @classmethod
     def main_job(cls) -> TimingStudyOptions:
