@@ -26,7 +26,6 @@ import yaml
 distributed = pytest.importorskip("distributed")
 import dask  # noqa: E402
 import psutil  # noqa: E402
-from test_mpc import SHORT  # noqa: E402
 
 from baloco.cli import main  # noqa: E402
 from baloco.model import builtin_text, parse_scenario  # noqa: E402
@@ -35,6 +34,7 @@ from baloco.studies.feasibility import study as feasibility  # noqa: E402
 from baloco.studies.mpc import push_sweep  # noqa: E402
 from baloco.studies.runner import cells as runner  # noqa: E402
 from baloco.studies.runner import table  # noqa: E402
+from builders import SHORT  # noqa: E402
 
 pytestmark = pytest.mark.slow  # every test starts or uses a cluster of worker processes (seconds)
 

@@ -141,6 +141,7 @@ def reproduce(
 
     def write(folder: Path, results: Results, done: Sequence[Finished], missing: Sequence[Section]) -> None:
         results.numbers["seconds"] = sum(item.seconds for item in done)
+        results.numbers["seconds_without_physics"] = sum(item.seconds for item in done if item.name != "physics")
         times = [(item.name, item.seconds) for item in done]
         write_file(folder / "results.md", markdown(results, repeats, [s.title for s in missing], times))
         data = results_json(results)
