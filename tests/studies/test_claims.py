@@ -72,6 +72,13 @@ SCOPE = (
     ("docs/benchmarks.md", "The default call against IPOPT head-on (same problem, same run, interleaved)"),
     ("docs/benchmarks.md", "Targets"),
     ("docs/benchmarks.md", "Decisions: diagnose and free timing"),
+    ("docs/benchmarks.md", "What is timed"),
+    ("docs/benchmarks.md", "First use"),
+    ("docs/benchmarks.md", "Where the time goes"),
+    ("docs/benchmarks.md", "The default call's parts"),
+    ("docs/benchmarks.md", "The closed loop's periods"),
+    ("docs/benchmarks.md", "Study runner on Dask"),
+    ("docs/benchmarks.md", "How to reproduce"),
 )
 GENERATORS = ("benchmarks/bench_tables.py", "benchmarks/robot_tables.py")  # the scripts of the generated blocks
 
