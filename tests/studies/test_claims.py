@@ -53,10 +53,10 @@ BENCH_JSON = ROOT / "docs" / "bench.json"
 SOURCES = {"": RESULTS_JSON, "bench:": BENCH_JSON}  # a claim's path prefix: the committed run it quotes
 
 # (file, heading) of every section that quotes the committed run (the text up to the next heading; earlier runs'
-# figures, kept for comparison, stand under their own headings that say so): each figure of a run's shape in it
-# is marked. Not in scope: docs/benchmarks.md (`baloco bench`'s bench.json, not reproduce's results.json) and
-# the rest of docs/robot.md (figures of runs reproduce does not make); their marked figures are checked all the
-# same.
+# figures belong to git history, not to the pages), and of docs/benchmarks.md's, which quote `baloco bench`'s
+# bench.json: each figure of a run's shape in it is marked (a claim, or an input). Not yet in scope: other sections,
+# docs/robot.md's
+# "Simulation" (its prose is rewritten with each physics run); its marked figures are checked all the same.
 SCOPE = (
     ("README.md", "Command line"),
     ("docs/mpc.md", "Measured numbers"),
@@ -79,6 +79,19 @@ SCOPE = (
     ("docs/benchmarks.md", "The closed loop's periods"),
     ("docs/benchmarks.md", "Study runner on Dask"),
     ("docs/benchmarks.md", "How to reproduce"),
+    ("docs/robot.md", "Robots: kinematic limits and whole-body execution"),
+    ("docs/robot.md", "Install"),
+    ("docs/robot.md", "Robots, frames and offsets"),
+    ("docs/robot.md", "Kinematic limits"),
+    ("docs/robot.md", "Whole-body execution"),
+    ("docs/robot.md", "Dynamic verdict"),
+    ("docs/robot.md", "Measured on the fitted plans"),
+    ("docs/robot.md", "Balance margin"),
+    ("docs/robot.md", "Torque limits (ankles, wrists)"),
+    ("docs/robot.md", "Robot-fitted scenarios"),
+    ("docs/robot.md", "The paper's scenarios on Romeo"),
+    ("docs/robot.md", "Side-view figure"),
+    ("docs/robot.md", "The limits inside the planners"),
 )
 GENERATORS = ("benchmarks/bench_tables.py", "benchmarks/robot_tables.py")  # the scripts of the generated blocks
 
