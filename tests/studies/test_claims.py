@@ -54,9 +54,9 @@ SOURCES = {"": RESULTS_JSON, "bench:": BENCH_JSON}  # a claim's path prefix: the
 
 # (file, heading) of every section that quotes the committed run (the text up to the next heading; earlier runs'
 # figures belong to git history, not to the pages), and of docs/benchmarks.md's, which quote `baloco bench`'s
-# bench.json: each figure of a run's shape in it is marked (a claim, or an input). Not yet in scope: other sections,
-# docs/robot.md's
-# "Simulation" (its prose is rewritten with each physics run); its marked figures are checked all the same.
+# bench.json: each figure of a run's shape in it is marked (a claim, or an input). Not yet in scope: the sections
+# not listed (docs/robot.md's "Simulation": its prose is rewritten with each physics run); their marked figures are
+# checked all the same.
 SCOPE = (
     ("README.md", "Command line"),
     ("docs/mpc.md", "Measured numbers"),
