@@ -92,6 +92,17 @@ SCOPE = (
     ("docs/robot.md", "The paper's scenarios on Romeo"),
     ("docs/robot.md", "Side-view figure"),
     ("docs/robot.md", "The limits inside the planners"),
+    ("docs/mpc.md", "Receding-horizon control (`baloco mpc`, `baloco push-sweep`)"),
+    ("docs/mpc.md", "Design"),
+    ("docs/mpc.md", "The plant (`baloco.control.plant`)"),
+    ("docs/mpc.md", "The closed-loop file"),
+    ("docs/mpc.md", "The closed-loop task (`baloco.control.verdict.closed_loop_task`)"),
+    ("docs/mpc.md", "Robustness: causes and fixes (issue 12)"),
+    ("docs/mpc.md", "Causes"),
+    ("docs/mpc.md", "Fixes (`MpcOptions`, defaults)"),
+    ("docs/mpc.md", "The push map: causes and fixes (issue 12, last bullet)"),
+    ("docs/mpc.md", "Foothold adaptation (issue 15)"),
+    ("docs/mpc.md", "Left out"),
 )
 GENERATORS = ("benchmarks/bench_tables.py", "benchmarks/robot_tables.py")  # the scripts of the generated blocks
 
