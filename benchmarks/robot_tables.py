@@ -3,8 +3,7 @@
 Three generated blocks (benchmarks/doc_blocks.py), every figure a claim on docs/results.json:
 
 - ``robot-fitted-plans`` ("Measured on the fitted plans"): each fitted built-in's whole-body execution,
-  ``numbers.whole_body`` (within the limits); the column of release 0.2's built-ins is an earlier run's, kept as
-  the block has it (``(new)`` for a scenario it lacks);
+  ``numbers.whole_body`` (within the limits);
 - ``robot-simulation`` ("Simulation", "Measured"): each fitted plan simulated in MuJoCo as planned and under the
   perturbations, ``numbers.physics``;
 - ``robot-pushes`` ("Pushes and ``--mpc``"): the walks' largest side push tracked as planned and the push with
@@ -42,17 +41,13 @@ def executed(data: dict[str, Any]) -> dict[tuple[str, str], dict[str, Any]]:
     return {(r["scenario"], r["method"]): r for r in rows if r["limits"]}
 
 
-def fitted_plans(data: dict[str, Any], current: list[str]) -> list[str]:
+def fitted_plans(data: dict[str, Any], _current: list[str]) -> list[str]:
     """The fitted-plans table: worst torque ratio, rows over a limit, speed, base residual, executable."""
     rows = executed(data)
-    earlier = {}
-    for line in current[2:]:
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        earlier[(cells[0], cells[1])] = cells[2]
     out = [
-        "| scenario | method | worst torque ratio, release 0.2's built-in | worst torque ratio now (joint) | rows over "
-        "a limit | speed ratio between samples | base residual [N m] | executable |",
-        "|---|---|---|---|---|---|---|---|",
+        "| scenario | method | worst torque ratio (joint) | rows over a limit | speed ratio between samples "
+        "| base residual [N m] | executable |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name in FITTED:
         for method in ("aqp", "fppsca"):
@@ -61,7 +56,7 @@ def fitted_plans(data: dict[str, Any], current: list[str]) -> list[str]:
                 raise MissingDataError(f"numbers.whole_body has no {name} {method} within the limits")
             p = f"numbers.whole_body[scenario={name}&method={method}&limits=True]"
             out.append(
-                f"| {name} | {method} | {earlier.get((name, method), '(new)')} | {r['torque_joint']} "
+                f"| {name} | {method} | {r['torque_joint']} "
                 f"{claim(r['max_torque_ratio'], p + '.max_torque_ratio')} | "
                 f"{claim(r['torque_rows_over'], p + '.torque_rows_over')} | "
                 f"{claim(r['max_velocity_ratio_interpolated'], p + '.max_velocity_ratio_interpolated')} | "
