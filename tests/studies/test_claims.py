@@ -18,7 +18,7 @@ A quoted figure is marked where it stands, right after the number (or after its 
   writes, its figures marked as claims; ``--check`` says whether the block is still what the committed run gives
   (the words too: survived, met, the rows).
 
-In the sections of :data:`SCOPE` every figure of the shapes runs quote (N ms, N s, N N s, N mm, N %, Nx) must be
+In every doc of :data:`QUOTING` every figure of the shapes runs quote (N ms, N s, N N s, N mm, N %, Nx) must be
 marked. Refresh the run with ``baloco reproduce --out results && cp results/results.json results/results.md docs/``
 and update the figures the test then names; ``PYTHONPATH=src python benchmarks/refresh_claims.py`` rewrites the marked
 figures and the generated blocks (benchmarks/README.md).
@@ -52,161 +52,9 @@ RESULTS_MD = ROOT / "docs" / "results.md"
 BENCH_JSON = ROOT / "docs" / "bench.json"
 SOURCES = {"": RESULTS_JSON, "bench:": BENCH_JSON}  # a claim's path prefix: the committed run it quotes
 
-# (file, heading) of every section that quotes the committed run (the text up to the next heading; earlier runs'
-# figures belong to git history, not to the pages), and of docs/benchmarks.md's, which quote `baloco bench`'s
-# bench.json: each figure of a run's shape in it is marked (a claim, or an input). Not yet in scope: the sections
-# not listed (docs/robot.md's "Simulation": its prose is rewritten with each physics run); their marked figures are
-# checked all the same.
-SCOPE = (
-    ("README.md", "Command line"),
-    ("docs/mpc.md", "Measured numbers"),
-    ("docs/mpc.md", "Push recovery map (`baloco reproduce`)"),
-    ("docs/fppsca.md", "Measured (`baloco reproduce`)"),
-    ("docs/fppsca.md", "Method `fppsca`: balance as constraints, solved by FPP-SCA (paper, Section 4)"),
-    ("docs/fppsca.md", "Problem (13)"),
-    ("docs/fppsca.md", "Facets of the balance cone (`baloco.facets`)"),
-    ("docs/fppsca.md", "Contacts that cannot push: one reading with the check (`methods/fppsca/usable.py`)"),
-    ("docs/fppsca.md", "Scaling"),
-    ("docs/fppsca.md", "Robustness"),
-    ("docs/fppsca.md", "Force limits and grasps: held forces (`methods/fppsca/forces.py`)"),
-    ("docs/fppsca.md", "Torque limits: shifted facets (`methods/fppsca/torques.py`)"),
-    ("docs/fppsca.md", "Contact regions: refused"),
-    ("docs/fppsca.md", "Options (`FppscaOptions`, keyword arguments of `solve`)"),
-    ("docs/fppsca.md", "Result"),
-    ("docs/fppsca.md", "Scenarios"),
-    ("docs/fppsca.md", "Other scenarios and degenerate cones (not re-run by `baloco reproduce`)"),
-    ("docs/aqp.md", "Optimised contact positions"),
-    ("docs/scenarios.md", "What the model does not know"),
-    ("docs/scenarios.md", "stairs-grasp: what the grasp buys"),
-    ("docs/studies.md", "Built-in example: step-up height of `stairs`"),
-    ("docs/studies.md", "Optimality and completeness"),
-    ("docs/studies.md", "Studies: push maps, feasibility maps and the optimality study, locally or on a Dask cluster"),
-    ("docs/studies.md", "Where the cells run"),
-    ("docs/studies.md", "On a cluster"),
-    ("docs/studies.md", "Fault behaviour"),
-    ("docs/studies.md", "`baloco feasibility`"),
-    ("docs/studies.md", "Keys"),
-    ("docs/studies.md", "Output (`DIR/`)"),
-    ("docs/studies.md", "`baloco push-sweep`"),
-    ("docs/studies.md", "Speed"),
-    ("docs/diagnose.md", "Measured: which scenarios become done with free timing"),
-    ("docs/diagnose.md", "Diagnose and free contact timing"),
-    ("docs/diagnose.md", "`baloco diagnose`"),
-    ("docs/diagnose.md", "Where it binds: the elastic form"),
-    ("docs/diagnose.md", "The smallest repairs"),
-    ("docs/diagnose.md", "Cost"),
-    ("docs/diagnose.md", "What `--full` adds (a run of the whole study, not the committed one)"),
-    ("docs/design.md", "Design"),
-    ("docs/design.md", "Layers"),
-    ("docs/design.md", "Where new things go"),
-    ("docs/design.md", "The independent check"),
-    ("docs/design.md", "Dependencies"),
-    ("docs/design.md", "Methods"),
-    ("docs/scenarios.md", "Built-in scenarios and the values the paper leaves out"),
-    ("docs/scenarios.md", "Section 3 scenarios (`aqp`)"),
-    ("docs/scenarios.md", "stepping-stones: contact regions (issue 15)"),
-    ("docs/scenarios.md", "walk-footholds: foothold adaptation (issue 15)"),
-    (
-        "docs/scenarios.md",
-        "Robot-fitted scenarios (`walk-romeo`, `walk-hand-romeo`, `stairs-romeo`, `jump-romeo`, `walk-talos`, "
-        "`walk-hand-talos`, `stairs-talos`, `step-up-talos`)",
-    ),
-    ("docs/scenarios.md", "Terrain: stairs you can stand on (0.3)"),
-    ("docs/scenarios.md", "Scenario generators (`baloco.model`)"),
-    ("README.md", "baloco — balanced locomotion"),
-    ("README.md", "Set up (fresh clone)"),
-    ("README.md", "Python"),
-    ("README.md", "Building scenarios in code"),
-    ("README.md", "Documentation"),
-    ("docs/index.md", "baloco — balanced locomotion"),
-    ("docs/index.md", "Where to start"),
-    ("docs/getting-started.md", "Getting started"),
-    ("docs/getting-started.md", "Install"),
-    ("docs/getting-started.md", "A first plan on the command line"),
-    ("docs/getting-started.md", "A first plan in Python"),
-    ("docs/getting-started.md", "The gallery"),
-    ("docs/viewer.md", "The 3D viewer: `baloco view`"),
-    ("docs/viewer.md", "What it shows"),
-    ("docs/viewer.md", "Controls"),
-    ("docs/viewer.md", "Size"),
-    ("docs/viewer.md", "Jupyter"),
-    ("docs/viewer.md", "The browser test"),
-    ("docs/mpc.md", "`mpc` section for results.md"),
-    ("docs/benchmarks.md", "Current figures"),
-    ("docs/benchmarks.md", "The default call against IPOPT head-on (same problem, same run, interleaved)"),
-    ("docs/benchmarks.md", "Targets"),
-    ("docs/benchmarks.md", "Decisions: diagnose and free timing"),
-    ("docs/benchmarks.md", "What is timed"),
-    ("docs/benchmarks.md", "First use"),
-    ("docs/benchmarks.md", "Where the time goes"),
-    ("docs/benchmarks.md", "The default call's parts"),
-    ("docs/benchmarks.md", "The closed loop's periods"),
-    ("docs/benchmarks.md", "Study runner on Dask"),
-    ("docs/benchmarks.md", "How to reproduce"),
-    ("docs/robot.md", "Robots: kinematic limits and whole-body execution"),
-    ("docs/robot.md", "Install"),
-    ("docs/robot.md", "Robots, frames and offsets"),
-    ("docs/robot.md", "Kinematic limits"),
-    ("docs/robot.md", "Whole-body execution"),
-    ("docs/robot.md", "Dynamic verdict"),
-    ("docs/robot.md", "Measured on the fitted plans"),
-    ("docs/robot.md", "Balance margin"),
-    ("docs/robot.md", "Torque limits (ankles, wrists)"),
-    ("docs/robot.md", "Robot-fitted scenarios"),
-    ("docs/robot.md", "The paper's scenarios on Romeo"),
-    ("docs/robot.md", "Side-view figure"),
-    ("docs/robot.md", "The limits inside the planners"),
-    ("docs/mpc.md", "Receding-horizon control (`baloco mpc`, `baloco push-sweep`)"),
-    ("docs/mpc.md", "Design"),
-    ("docs/mpc.md", "The plant (`baloco.control.plant`)"),
-    ("docs/mpc.md", "The closed-loop file"),
-    ("docs/mpc.md", "The closed-loop task (`baloco.control.verdict.closed_loop_task`)"),
-    ("docs/mpc.md", "Robustness: causes and fixes (issue 12)"),
-    ("docs/mpc.md", "Causes"),
-    ("docs/mpc.md", "Fixes (`MpcOptions`, defaults)"),
-    ("docs/mpc.md", "The push map: causes and fixes (issue 12, last bullet)"),
-    ("docs/mpc.md", "Foothold adaptation (issue 15)"),
-    ("docs/mpc.md", "Left out"),
-    ("docs/aqp.md", "`aqp`: alternating QPs on the balance objective (paper, Section 3)"),
-    ("docs/aqp.md", "Problem (8) as solved"),
-    ("docs/aqp.md", "The two convex subproblems"),
-    ("docs/aqp.md", "Why J1 never increases: block-coordinate descent"),
-    ("docs/aqp.md", "Stopping"),
-    ("docs/aqp.md", "Extrapolated alternation (`extrapolate`, receding-horizon windows)"),
-    ("docs/aqp.md", "Compiled steps"),
-    ("docs/aqp.md", "Measured (`walk`, the committed `baloco reproduce` run, docs/results.md)"),
-    ("docs/aqp.md", "Torque limits (`methods/aqp/torques.py`, `limited.py`)"),
-    ("docs/aqp.md", "Released CoM step (force and torque limits; `methods/aqp/limited.py`, `released`)"),
-    ("docs/scope.md", "The model and its scope"),
-    ("docs/scope.md", "What is modelled"),
-    ("docs/scope.md", "What is not modelled"),
-    ("docs/scope.md", "The balance margin"),
-    ("docs/scope.md", "What each verdict means"),
-    ("docs/scope.md", "Units and frames"),
-    ("docs/formats.md", "File formats"),
-    ("docs/formats.md", "Scenario files (version 1)"),
-    ("docs/formats.md", "Phase times as ranges (optional, release 0.3)"),
-    ("docs/formats.md", "What the keys mean"),
-    ("docs/formats.md", "The method a file names (a comment, not a key)"),
-    ("docs/formats.md", "Numbers and YAML (YAML 1.2 core schema)"),
-    ("docs/formats.md", "Bounds and size limits"),
-    ("docs/formats.md", "Bad input"),
-    ("docs/formats.md", "Trajectory files (`baloco-trajectory/1`)"),
-    ("docs/formats.md", "Contract keys (all required)"),
-    ("docs/formats.md", "The task verdict: `task` and `terminal` (contract keys of 0.2)"),
-    ("docs/formats.md", "Contact positions: `contact_positions` (contract key of 0.2)"),
-    ("docs/formats.md", "The balance margin achieved: `balance_margin` (0.3 contract key)"),
-    ("docs/formats.md", "Contact times: `contact_times` (optional key baloco adds)"),
-    ("docs/formats.md", "How `baloco check` judges each key"),
-    ("docs/formats.md", "Optional keys baloco adds"),
-    ("docs/formats.md", "Method options"),
-    ("docs/formats.md", "Numbers that are not finite"),
-    ("docs/formats.md", "Bad trajectory files"),
-    ("docs/formats.md", "Diagnosis files (`baloco-diagnosis/1`)"),
-    ("docs/formats.md", "Study tables (`baloco feasibility`, `baloco push-sweep`)"),
-    ("docs/formats.md", "Whole-body files (`baloco-whole-body/1`)"),
-    ("docs/formats.md", "Simulation files (`baloco-simulation/1`)"),
-)
+# Every doc but docs/results.md (which is the run) quotes only the committed runs: each figure of a run's shape in
+# it is marked (a claim, or an input); earlier runs' figures belong to git history, not to the pages.
+QUOTING = [path for path in DOCS if path != RESULTS_MD]
 GENERATORS = ("benchmarks/bench_tables.py", "benchmarks/robot_tables.py")  # the scripts of the generated blocks
 
 CLAIM = re.compile(
@@ -314,16 +162,15 @@ def heading_level(line: str) -> int:
     return level if level and line[level : level + 1] == " " else 0
 
 
-def section(lines: list[tuple[int, str]], heading: str, nested: bool = True) -> list[tuple[int, str]]:
-    """The lines under the markdown ``heading`` (any level) up to the next heading of its level or higher, or
-    without ``nested`` up to the next heading of any level."""
+def section(lines: list[tuple[int, str]], heading: str) -> list[tuple[int, str]]:
+    """The lines under the markdown ``heading`` (any level) up to the next heading of its level or higher."""
     for k, (_, line) in enumerate(lines):
         level = heading_level(line)
         if level and line[level:].strip() == heading:
             body = []
             for item in lines[k + 1 :]:
                 other = heading_level(item[1])
-                if other and (other <= level or not nested):
+                if other and other <= level:
                     break
                 body.append(item)
             return body
@@ -394,11 +241,12 @@ def test_every_marked_table_is_in_the_committed_results_md() -> None:
 
 
 def test_no_unmarked_figure_in_the_quoting_sections() -> None:
-    """In every section of :data:`SCOPE`, outside marked tables and generated blocks, each figure shaped like a
+    """In every doc of :data:`QUOTING`, outside marked tables and generated blocks, each figure shaped like a
     run's (N ms, N s, N N s, N mm, N %, Nx) is marked as a claim or an input."""
     unmarked = []
-    for name, heading in SCOPE:
-        lines = section(list(lines_of(ROOT / name)), heading, nested=False)
+    for path in QUOTING:
+        name = path.relative_to(ROOT).as_posix()
+        lines = [item for item in lines_of(path) if not heading_level(item[1])]
         quoted_tables = set()
         inside = False
         for k, (number, line) in enumerate(lines):
