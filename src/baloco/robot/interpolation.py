@@ -58,19 +58,36 @@ def derivatives(model: object, q: NDArray[np.float64], dt: float, start: NDArray
     return Derivatives(steps, velocity, acceleration, dt)
 
 
+def quintic(
+    step: NDArray[np.float64],
+    v0: NDArray[np.float64],
+    v1: NDArray[np.float64],
+    a0: NDArray[np.float64],
+    a1: NDArray[np.float64],
+    h: float,
+    s: float | NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Displacement, velocity and acceleration at progress ``s`` in [0, 1] of the quintic over an interval of
+    ``h`` [s] with displacement ``step`` and the given end velocities and accelerations (``s`` an array
+    broadcasts against them)."""
+    c1, c2 = v0 * h, a0 * h * h / 2.0
+    rest = np.stack([step - c1 - c2, v1 * h - c1 - 2.0 * c2, a1 * h * h - 2.0 * c2], axis=-1)
+    c3, c4, c5 = np.moveaxis(rest @ _END_CONDITIONS.T, -1, 0)
+    p = c1 * s + c2 * s**2 + c3 * s**3 + c4 * s**4 + c5 * s**5
+    v = c1 + 2 * c2 * s + 3 * c3 * s**2 + 4 * c4 * s**3 + 5 * c5 * s**4
+    a = 2 * c2 + 6 * c3 * s + 12 * c4 * s**2 + 20 * c5 * s**3
+    return p, v / h, a / (h * h)
+
+
 def spline_speeds(d: Derivatives, columns: slice = slice(6, None)) -> NDArray[np.float64]:
     """|velocity| of the quintic spline on each interval's grid, ``(K, GRID, n)`` for the tangent ``columns``
     (by default the actuated joints)."""
-    h = d.dt
-    p = d.steps[:, columns]
-    v0, v1 = d.velocity[:-1, columns] * h, d.velocity[1:, columns] * h
-    a0, a1 = d.acceleration[:-1, columns] * h * h, d.acceleration[1:, columns] * h * h
-    c1, c2 = v0, a0 / 2.0
-    rest = np.stack([p - c1 - c2, v1 - c1 - 2.0 * c2, a1 - 2.0 * c2], axis=-1)
-    c3, c4, c5 = np.moveaxis(rest @ _END_CONDITIONS.T, -1, 0)
-    s = np.linspace(0.0, 1.0, GRID)[None, :, None]
-    slope = c1[:, None] + 2 * c2[:, None] * s + 3 * c3[:, None] * s**2 + 4 * c4[:, None] * s**3 + 5 * c5[:, None] * s**4
-    return np.asarray(np.abs(slope) / h)
+    velocity, acceleration = d.velocity[:, columns], d.acceleration[:, columns]
+    s = np.linspace(0.0, 1.0, GRID)[:, None, None]
+    _, speed, _ = quintic(
+        d.steps[:, columns], velocity[:-1], velocity[1:], acceleration[:-1], acceleration[1:], d.dt, s
+    )
+    return np.asarray(np.abs(np.moveaxis(speed, 0, 1)))
 
 
 def describe(dt: float) -> dict[str, object]:

@@ -28,34 +28,12 @@ from ...exceptions import FileFormatError
 from ...model import Phase, Scenario
 from ...trajectory import Discretization, Trajectory
 from ..execute import FORMAT as WHOLE_BODY_FORMAT
-from ..interpolation import derivatives
+from ..interpolation import derivatives, quintic
 from ..models import RobotModel
 from ..motion import ContactMotion
 from .result import ExecuteVerdict
 
 SWING_STEP = 1e-3  # [s] of the central differences of a swing contact's path
-
-_END_CONDITIONS = np.linalg.inv(np.array([[1.0, 1.0, 1.0], [3.0, 4.0, 5.0], [6.0, 12.0, 20.0]]))
-
-
-def quintic(
-    step: NDArray[np.float64],
-    v0: NDArray[np.float64],
-    v1: NDArray[np.float64],
-    a0: NDArray[np.float64],
-    a1: NDArray[np.float64],
-    h: float,
-    s: float,
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Displacement, velocity and acceleration at progress ``s`` in [0, 1] of the quintic over an interval of
-    ``h`` [s] with displacement ``step`` and the given end velocities and accelerations."""
-    c1, c2 = v0 * h, a0 * h * h / 2.0
-    rest = np.stack([step - c1 - c2, v1 * h - c1 - 2.0 * c2, a1 * h * h - 2.0 * c2], axis=-1)
-    c3, c4, c5 = np.moveaxis(rest @ _END_CONDITIONS.T, -1, 0)
-    p = c1 * s + c2 * s**2 + c3 * s**3 + c4 * s**4 + c5 * s**5
-    v = c1 + 2 * c2 * s + 3 * c3 * s**2 + 4 * c4 * s**3 + 5 * c5 * s**4
-    a = 2 * c2 + 6 * c3 * s + 12 * c4 * s**2 + 20 * c5 * s**3
-    return p, v / h, a / (h * h)
 
 
 @dataclass(frozen=True)
