@@ -68,3 +68,27 @@ class Weights(ValueEquality):
         object.__setattr__(self, "tracking", number(self.tracking, "weights.tracking", WEIGHT))
         object.__setattr__(self, "jerk", number(self.jerk, "weights.jerk", WEIGHT))
         object.__setattr__(self, "slack", number(self.slack, "weights.slack", SLACK))
+
+
+class Targets:
+    """Where a scenario wants the CoM over time (a base of ``Scenario``)."""
+
+    initial_position: NDArray[np.float64]
+    final_position: NDArray[np.float64] | None
+    duration: float
+    reference: Reference | None
+
+    def straight_line(self, t: NDArray[np.float64] | float) -> NDArray[np.float64] | None:
+        """The line from the initial to the final position at constant speed over the duration, held
+        after it, at times ``t`` (``(len(t), 3)`` or ``(3,)``); ``None`` without a final position."""
+        if self.final_position is None:
+            return None
+        s = np.clip(np.asarray(t, dtype=float) / self.duration, 0.0, 1.0)[..., None]
+        return np.asarray(self.initial_position + s * (self.final_position - self.initial_position))
+
+    def target(self, t: NDArray[np.float64] | float) -> NDArray[np.float64] | None:
+        """Where the scenario wants the CoM at times ``t``: the reference when it has one, else the
+        straight line to the final position; ``None`` with neither."""
+        if self.reference is not None:
+            return self.reference.at(t)
+        return self.straight_line(t)

@@ -22,7 +22,7 @@ from .edit import moved_phase, named, with_contact
 from .equality import ValueEquality
 from .margin import BalanceMargin
 from .positions import ContactPositions, fixed_at, positions_from
-from .reference import Reference, Weights
+from .reference import Reference, Targets, Weights
 from .robot_spec import RobotSpec
 from .terrain import Solid
 from .validate import checked_fields, flight_infeasibility
@@ -31,7 +31,7 @@ from .views import ContactViews
 
 
 @dataclass(frozen=True, eq=False)
-class Scenario(ContactViews, ValueEquality):
+class Scenario(ContactViews, Targets, ValueEquality):
     """A CoM planning problem: robot, time grid, boundary conditions, contacts.
 
     Validated on construction by the rules of a scenario file (docs/formats.md),
@@ -221,21 +221,6 @@ class Scenario(ContactViews, ValueEquality):
         sample (t_1..t_K, and t_0 when the initial acceleration is free) with ``max_acceleration`` below g."""
         first = 0 if self.initial_acceleration is None else 1
         return flight_infeasibility(self.gravity, self.max_acceleration, self.times[first:], self.contact_sets[first:])
-
-    def straight_line(self, t: NDArray[np.float64] | float) -> NDArray[np.float64] | None:
-        """The line from the initial to the final position at constant speed over the duration, held
-        after it, at times ``t`` (``(len(t), 3)`` or ``(3,)``); ``None`` without a final position."""
-        if self.final_position is None:
-            return None
-        s = np.clip(np.asarray(t, dtype=float) / self.duration, 0.0, 1.0)[..., None]
-        return np.asarray(self.initial_position + s * (self.final_position - self.initial_position))
-
-    def target(self, t: NDArray[np.float64] | float) -> NDArray[np.float64] | None:
-        """Where the scenario wants the CoM at times ``t``: the reference when it has one, else the
-        straight line to the final position; ``None`` with neither."""
-        if self.reference is not None:
-            return self.reference.at(t)
-        return self.straight_line(t)
 
 
 def weight(scenario: Scenario) -> float:
