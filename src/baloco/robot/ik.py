@@ -10,9 +10,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 from pink import Configuration, solve_ik
-from pink.limits import ConfigurationLimit, Limit
+from pink.limits import Limit
 from pink.tasks import ComTask, FrameTask, PostureTask
 
+from .ikqp import JointPositionLimit, StepQp
 from .models import RobotModel
 from .momentum import AngularMomentumTask, FlightRow, FlightRowTask
 
@@ -74,7 +75,7 @@ class IkOptions:
     angle_tolerance: float = 5e-3  # [rad]
     flight_tolerance: float = 0.2  # a flight row's base wrench, in tolerance units
     damping: float = 1e-8
-    solver: str = "daqp"
+    solver: str = "daqp"  # DAQP: the step's own QP build (baloco.robot.ikqp); another: pink's solve_ik
 
 
 class SampleVelocityLimit(Limit):  # type: ignore[misc]  # pink is untyped
@@ -156,8 +157,9 @@ class WholeBodyIk:
         self.flight_task = FlightRowTask(robot, o.flight_cost)
         self.momentum_task = AngularMomentumTask(robot, o.momentum_cost)
         self.velocity = SampleVelocityLimit(robot)
-        self.limits = [ConfigurationLimit(robot.model, config_limit_gain=0.9), self.velocity]
+        self.limits = [JointPositionLimit(robot.model, config_limit_gain=0.9), self.velocity]
         self.data = robot.model.createData()
+        self.qp = StepQp(robot.model, self.data, self.limits, self.options.damping)
 
     def _frame_task(self, name: str, target: FrameTarget, configuration: Any) -> FrameTask:
         o = self.options
@@ -181,7 +183,7 @@ class WholeBodyIk:
         for name, target in targets.frames.items():
             if not target.in_contact:
                 continue
-            error = self.frame_tasks[name].compute_error(configuration)
+            error = self.qp.frame_error(self.frame_tasks[name])
             if np.linalg.norm(error[:3]) > o.contact_tolerance:
                 return False
             if target.rotation is not None and np.linalg.norm(error[3:]) > o.angle_tolerance:
@@ -232,9 +234,10 @@ class WholeBodyIk:
         while iterations < limit:
             if iterations > 0 and self._converged(configuration, targets, flight):
                 break
-            step = solve_ik(
-                configuration, tasks, 1.0, solver=o.solver, damping=o.damping, limits=self.limits, safety_break=False
-            )
+            if o.solver == "daqp":
+                step = self.qp.step(configuration, tasks)
+            else:
+                step = solve_ik(configuration, tasks, 1.0, o.solver, o.damping, self.limits, safety_break=False)
             configuration.integrate_inplace(step, 1.0)
             iterations += 1
             for name, target in targets.frames.items():
