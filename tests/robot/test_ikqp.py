@@ -25,7 +25,7 @@ from pink.tasks import ComTask, FrameTask, PostureTask  # noqa: E402
 from baloco.robot.ik import SampleVelocityLimit  # noqa: E402
 from baloco.robot.ikqp import JointPositionLimit, StepQp  # noqa: E402
 from baloco.robot.models import load_robot  # noqa: E402
-from baloco.robot.momentum import AngularMomentumTask  # noqa: E402
+from baloco.robot.momentum import AngularMomentumTask, FlightRow, FlightRowTask  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +62,9 @@ def random_problem(robot: Any, seed: int) -> tuple[Any, list[Any], list[Any], li
     posture.cost = rng.choice([0.0, 0.3, 3.0], model.nv - 6)
     momentum = AngularMomentumTask(robot, float(rng.uniform(0.0, 0.1)))
     momentum.set_interval(robot.reference, 0.1)
-    tasks += [posture, momentum]
+    flight = FlightRowTask(robot, float(rng.uniform(0.0, 10.0)))
+    flight.set_row(FlightRow(robot.reference, q, 0.1, rng.uniform(1.0, 5.0, 6)))
+    tasks += [posture, momentum, flight]
     velocity = SampleVelocityLimit(robot)
     velocity.start(robot.reference, 0.1)
     configuration = Configuration(model, model.createData(), q, copy_data=False)

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Sequence
-from ctypes import c_int
 from typing import Any
 
 import daqp
@@ -16,11 +15,18 @@ import qpsolvers
 from numpy.typing import NDArray
 from pink.exceptions import NoSolutionFound
 from pink.limits import ConfigurationLimit, Limit
-from pink.tasks import ComTask, FrameTask, PostureTask
+from pink.tasks import ComTask, FrameTask, PostureTask, Task
 from pink.utils import get_root_joint_dim
 
 LIMIT_TOLERANCE = 1e-6  # [rad] pink's ``Configuration.check_limits`` tolerance
 NO_LOWER_BOUND = -1e30  # qpsolvers' lower bound of a one-sided DAQP row
+
+
+def weights(cost: Any, rows: int) -> NDArray[np.float64]:
+    """The diagonal of pink's task weight matrix (``Task.compute_qp_objective``) for ``rows`` error rows."""
+    if cost is None:
+        return np.ones(rows)
+    return np.full(rows, cost) if isinstance(cost, float) else np.asarray(cost, dtype=float)
 
 
 class JointPositionLimit(ConfigurationLimit):  # type: ignore[misc]  # pink is untyped
@@ -38,7 +44,7 @@ class JointPositionLimit(ConfigurationLimit):  # type: ignore[misc]  # pink is u
             return None
         p_max = self.config_limit_gain * pin.difference(self.model, configuration.q, self.model.upperPositionLimit)
         p_min = self.config_limit_gain * pin.difference(self.model, configuration.q, self.model.lowerPositionLimit)
-        return self.G, np.hstack([p_max[self.indices], -p_min[self.indices]])
+        return self.G, np.concatenate([p_max[self.indices], -p_min[self.indices]])
 
 
 class StepQp:
@@ -49,18 +55,18 @@ class StepQp:
         self.model = model
         self.data = data
         self.limits = list(limits)
-        eye = np.eye(model.nv)
-        eye.setflags(write=False)
-        self.eye = eye
-        self.damped = damping * eye
+        self.damped = damping * np.eye(model.nv)
         self.frame_ids: dict[str, int] = {}
         root_nq, self.root_nv = get_root_joint_dim(model)
         upper, lower = np.asarray(model.upperPositionLimit), np.asarray(model.lowerPositionLimit)
-        self.limited = upper > lower + LIMIT_TOLERANCE
-        self.limited[:root_nq] = False
+        limited = upper > lower + LIMIT_TOLERANCE
+        limited[:root_nq] = False
+        self.low = np.where(limited, lower - LIMIT_TOLERANCE, -np.inf)
+        self.high = np.where(limited, upper + LIMIT_TOLERANCE, np.inf)
         self.posture_diagonal = np.arange(self.root_nv, model.nv)
         self.G_parts: list[NDArray[np.float64]] = []
         self.G = np.zeros((0, model.nv))
+        self.lower_bounds, self.senses = np.zeros(0), np.zeros(0, dtype=np.intc)
 
     def _frame_id(self, frame: str) -> int:
         if frame not in self.frame_ids:
@@ -70,18 +76,19 @@ class StepQp:
     def warn_outside_limits(self, q: NDArray[np.float64]) -> None:
         """Log each coordinate of ``q`` outside its position limits, as pink's ``check_limits`` does without a
         safety break."""
-        upper, lower = self.model.upperPositionLimit, self.model.lowerPositionLimit
-        outside = self.limited & ((q < lower - LIMIT_TOLERANCE) | (q > upper + LIMIT_TOLERANCE))
-        for i in np.flatnonzero(outside):
-            logging.warning("Value %f at index %d is out of limits: [%f, %f]", q[i], i, lower[i], upper[i])
+        outside = (q < self.low) | (q > self.high)
+        if outside.any():
+            upper, lower = self.model.upperPositionLimit, self.model.lowerPositionLimit
+            for i in np.flatnonzero(outside):
+                logging.warning("Value %f at index %d is out of limits: [%f, %f]", q[i], i, lower[i], upper[i])
 
     def frame_error(self, task: FrameTask) -> NDArray[np.float64]:
         """``task.compute_error`` at the data's frame placements."""
         current = self.data.oMf[self._frame_id(task.frame)]
-        return np.asarray(pin.log(current.actInv(task.transform_target_to_world)).vector)
+        return np.asarray(pin.log6(current.actInv(task.transform_target_to_world)).vector)
 
-    def _jacobian_error(self, task: Any, configuration: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
-        """A task's Jacobian and error, in pink's order of evaluation (``None``: a task of another kind)."""
+    def _jacobian_error(self, task: Any, configuration: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """A task's Jacobian and error, in pink's order of evaluation."""
         kind = type(task)
         if kind is ComTask:
             assert task.target_com is not None
@@ -95,35 +102,35 @@ class StepQp:
             target = task.transform_target_to_world
             local = pin.getFrameJacobian(self.model, self.data, frame_id, pin.ReferenceFrame.LOCAL)
             jacobian = -pin.Jlog6(target.actInv(current)) @ local
-            return jacobian, np.asarray(pin.log(current.actInv(target)).vector)
-        return None
+            return jacobian, np.asarray(pin.log6(current.actInv(target)).vector)
+        return task.compute_jacobian(configuration), task.compute_error(configuration)
 
     def objective(self, configuration: Any, tasks: Sequence[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """The Hessian and linear term of pink's objective (``__compute_qp_objective``), bit for bit."""
+        """The Hessian and linear term of pink's objective (``__compute_qp_objective``), bit for bit: each task's
+        diagonal weight applied as a vector, the posture task's identity Jacobian as the diagonal it adds."""
         H = self.damped.copy()
         c = np.zeros(self.model.nv)
         for task in tasks:
-            cost = task.cost
-            fast = task.lm_damping == 0.0 and isinstance(cost, np.ndarray)
-            if fast and type(task) is PostureTask:
-                assert task.target_q is not None
-                error = pin.difference(self.model, task.target_q, configuration.q)[self.root_nv :]
-                weighted_error = cost * (-task.gain * error)
-                d = self.posture_diagonal
-                H[d, d] += cost * cost
-                c[self.root_nv :] += -weighted_error * cost
-                continue
-            pair = self._jacobian_error(task, configuration) if fast else None
-            if pair is None:
+            if task.lm_damping != 0.0 or type(task).compute_qp_objective is not Task.compute_qp_objective:
                 H_task, c_task = task.compute_qp_objective(configuration)
                 H += H_task
                 c += c_task
                 continue
-            jacobian, error = pair
-            weighted_jacobian = np.multiply(cost[:, None], jacobian, order="C")
-            weighted_error = cost * (-task.gain * error)
+            if type(task) is PostureTask:
+                assert task.target_q is not None
+                error = pin.difference(self.model, task.target_q, configuration.q)[self.root_nv :]
+                weight = weights(task.cost, len(error))
+                weighted_error = weight * (-task.gain * error)
+                d = self.posture_diagonal
+                H[d, d] += weight * weight
+                c[self.root_nv :] += -weighted_error * weight
+                continue
+            jacobian, error = self._jacobian_error(task, configuration)
+            weight = weights(task.cost, len(jacobian))
+            weighted_jacobian = np.multiply(weight[:, None], jacobian, order="C")
+            weighted_error = weight * (-task.gain * error)
             H += weighted_jacobian.T @ weighted_jacobian
-            c += -weighted_error.T @ weighted_jacobian
+            c += -weighted_error @ weighted_jacobian
         return H, c
 
     def inequalities(self, configuration: Any, dt: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -136,7 +143,9 @@ class StepQp:
         ):
             self.G_parts = matrices
             self.G = np.vstack(matrices) if matrices else np.zeros((0, self.model.nv))
-        return self.G, np.hstack([h for _, h in pairs]) if pairs else np.zeros(0)
+            rows = len(self.G)
+            self.lower_bounds, self.senses = np.full(rows, NO_LOWER_BOUND), np.zeros(rows, dtype=np.intc)
+        return self.G, np.concatenate([h for _, h in pairs]) if pairs else np.zeros(0)
 
     def step(self, configuration: Any, tasks: Sequence[Any]) -> NDArray[np.float64]:
         """The configuration step of pink's ``solve_ik(configuration, tasks, 1.0, "daqp", damping, limits)``.
@@ -147,10 +156,7 @@ class StepQp:
         self.warn_outside_limits(configuration.q)
         H, c = self.objective(configuration, tasks)
         G, h = self.inequalities(configuration, 1.0)
-        rows = len(h)
-        x, _, exitflag, _ = daqp.solve(
-            H, c, G, h, np.full(rows, NO_LOWER_BOUND), np.zeros(rows, dtype=c_int), primal_start=None
-        )
+        x, _, exitflag, _ = daqp.solve(H, c, G, h, self.lower_bounds, self.senses, primal_start=None)
         if exitflag <= 0:
             problem = qpsolvers.Problem(H, c, G, h)
             raise NoSolutionFound(problem, qpsolvers.Solution(problem))

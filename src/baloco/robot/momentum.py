@@ -40,23 +40,27 @@ class FlightRowTask(Task):  # type: ignore[misc]  # pink is untyped
         self.model = robot.model
         self.data = robot.model.createData()
         self.flight: FlightRow | None = None
+        self.before: NDArray[np.float64] = np.zeros(robot.model.nv)
+        self.transform: NDArray[np.float64] = np.eye(6)
 
     def set_row(self, flight: FlightRow) -> None:
         """Keep ``flight``'s row from now on."""
         self.flight = flight
+        self.before = np.asarray(pin.difference(self.model, flight.before, flight.row)) / flight.dt
+        pin.forwardKinematics(self.model, self.data, flight.row)
+        com = np.asarray(pin.centerOfMass(self.model, self.data, flight.row), dtype=float)
+        shift = np.eye(6)
+        shift[3:, :3] = -pin.skew(com)
+        T = shift @ np.asarray(self.data.oMi[1].toDualActionMatrix())
+        self.transform = T / flight.tolerance[:, None]
 
     def _terms(self, q: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """The row's velocity and acceleration with ``q`` after it, and its base wrench transform."""
         f = self.flight
         assert f is not None
-        before = np.asarray(pin.difference(self.model, f.before, f.row)) / f.dt
+        before = self.before
         after = np.asarray(pin.difference(self.model, f.row, q)) / f.dt
-        pin.forwardKinematics(self.model, self.data, f.row)
-        com = np.asarray(pin.centerOfMass(self.model, self.data, f.row), dtype=float)
-        shift = np.eye(6)
-        shift[3:, :3] = -pin.skew(com)
-        T = shift @ np.asarray(self.data.oMi[1].toDualActionMatrix())
-        return (before + after) / 2.0, (after - before) / f.dt, T / f.tolerance[:, None]
+        return (before + after) / 2.0, (after - before) / f.dt, self.transform
 
     def compute_error(self, configuration: Any) -> NDArray[np.float64]:
         f = self.flight
