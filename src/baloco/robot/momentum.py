@@ -42,6 +42,7 @@ class FlightRowTask(Task):  # type: ignore[misc]  # pink is untyped
         self.flight: FlightRow | None = None
         self.before: NDArray[np.float64] = np.zeros(robot.model.nv)
         self.transform: NDArray[np.float64] = np.eye(6)
+        self.upper = np.triu(np.ones((6, robot.model.nv), dtype=bool))
 
     def set_row(self, flight: FlightRow) -> None:
         """Keep ``flight``'s row from now on."""
@@ -75,10 +76,10 @@ class FlightRowTask(Task):  # type: ignore[misc]  # pink is untyped
         v, a, T = self._terms(q)
         pin.computeRNEADerivatives(self.model, self.data, f.row, v, a)
         dv = np.asarray(self.data.dtau_dv)[:6]
-        M = np.asarray(self.data.M)
-        M = np.triu(M) + np.triu(M, 1).T
+        M = np.asarray(self.data.M)  # its upper triangle; + 0.0 turns -0 to 0 as adding the zeros of the other did
+        base_rows = np.where(self.upper, M[:6], M[:, :6].T) + 0.0
         d_after = np.asarray(pin.dDifference(self.model, f.row, q, pin.ArgumentPosition.ARG1)) / f.dt
-        return np.asarray(T @ (0.5 * dv + M[:6] / f.dt) @ d_after)
+        return np.asarray(T @ (0.5 * dv + base_rows / f.dt) @ d_after)
 
     def __repr__(self) -> str:
         return f"FlightRowTask(cost={self.cost})"
