@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -79,9 +80,15 @@ def trunk_lean(scenario: Scenario, t: float) -> float:
 
 
 def _swing(
-    contact: Contact, before: Phase, after: Phase, s: float, clearance: float
+    contact: Contact,
+    before: Phase,
+    after: Phase,
+    s: float,
+    clearance: float,
+    rotation_of: Callable[[Contact, Phase], NDArray[np.float64]] = phase_rotation,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
-    """Point of the swing path from ``before``'s placement to ``after``'s at progress ``s`` in [0, 1]."""
+    """Point of the swing path from ``before``'s placement to ``after``'s at progress ``s`` in [0, 1] (``rotation_of``
+    gives a phase's frame orientation: :func:`phase_rotation`)."""
     lift = phase_normal(contact, before) + phase_normal(contact, after)
     lift = lift / np.linalg.norm(lift)
     p0, p1 = before.position, after.position
@@ -92,7 +99,7 @@ def _swing(
     position = across + height * lift
     if contact.shape.kind != "rectangle":
         return position, None
-    r0, r1 = phase_rotation(contact, before), phase_rotation(contact, after)
+    r0, r1 = rotation_of(contact, before), rotation_of(contact, after)
     rotation = r0 @ pin.exp3(smoothstep(s) * pin.log3(r0.T @ r1))
     return position, np.asarray(rotation)
 
@@ -108,6 +115,16 @@ class ContactMotion:
         com = np.asarray(pin.centerOfMass(robot.model, data, robot.reference), dtype=float)
         pin.updateFramePlacements(robot.model, data)
         self.rest = {name: frame.placement(data)[0] - com for name, frame in robot.contact_frames.items()}
+        self.rotations = {
+            id(phase): phase_rotation(contact, phase)
+            for contact in scenario.contacts
+            if contact.shape.kind == "rectangle"
+            for phase in contact.phases
+        }
+
+    def _rotation(self, contact: Contact, phase: Phase) -> NDArray[np.float64]:
+        """:func:`phase_rotation` of one of the scenario's phases (a copy: the targets' arrays are their own)."""
+        return self.rotations[id(phase)].copy()
 
     def _rest(self, name: str, com: NDArray[np.float64], yaw: float) -> NDArray[np.float64]:
         """Where the frame sits in the reference posture, carried along with the CoM and the heading."""
@@ -119,7 +136,7 @@ class ContactMotion:
         o = self.options
         for phase in contact.phases:
             if phase.is_active(t):
-                rotation = phase_rotation(contact, phase) if contact.shape.kind == "rectangle" else None
+                rotation = self._rotation(contact, phase) if contact.shape.kind == "rectangle" else None
                 return phase.position, rotation, True
         before = [p for p in contact.phases if p.end is not None and p.end <= t + 1e-9]
         after = [p for p in contact.phases if p.start > t]
@@ -128,7 +145,7 @@ class ContactMotion:
         if last is not None and following is not None and contact.shape.kind == "rectangle":
             assert last.end is not None
             s = (t - last.end) / (following.start - last.end)
-            position, rotation = _swing(contact, last, following, s, o.clearance)
+            position, rotation = _swing(contact, last, following, s, o.clearance, self._rotation)
             return position, rotation, False
         rest = self._rest(contact.name, com, yaw)
         if following is not None and t > following.start - o.approach_time:
@@ -136,7 +153,7 @@ class ContactMotion:
         if last is not None and last.end is not None and t < last.end + o.approach_time:
             return self._approach(contact, last, (t - last.end) / o.approach_time, rest), None, False
         if last is not None and contact.shape.kind == "rectangle":
-            return self._approach(contact, last, 0.5, rest), phase_rotation(contact, last), False
+            return self._approach(contact, last, 0.5, rest), self._rotation(contact, last), False
         return None
 
     def _approach(self, contact: Contact, phase: Phase, away: float, rest: NDArray[np.float64]) -> NDArray[np.float64]:
