@@ -11,7 +11,7 @@ from ..methods import METHODS, solve
 from ..model import load_scenario
 from .execute import execute
 from .limits import planner_limits
-from .models import load_robot
+from .models import scenario_robot
 
 FITTED_SCENARIOS = ("walk-romeo", "walk-hand-romeo", "stairs-romeo", "jump-romeo")
 IK_BUDGET = 5e-3  # [s] per sample, the target of issue 10
@@ -37,11 +37,12 @@ def bench_ik(
     scenarios: Sequence[str] = FITTED_SCENARIOS, methods: Sequence[str] | None = None, robot: str = "romeo"
 ) -> list[IkTiming]:
     """Plan each scenario with each method (default: every registered one) within ``robot``'s kinematic limits,
-    execute it, and time the IK per sample."""
-    model = load_robot(robot)
+    execute it, and time the IK per sample; the robot's contact frames are the scenario's when it names ``robot``
+    (:func:`baloco.robot.models.scenario_robot`), as ``baloco solve`` and ``baloco execute`` take them."""
     rows: list[IkTiming] = []
     for name in scenarios:
         scenario = load_scenario(name)
+        model = scenario_robot(scenario, robot)
         for method in sorted(METHODS) if methods is None else methods:
             trajectory = solve(scenario, method=method, limits=planner_limits(scenario, model))
             whole = execute(scenario, trajectory, model)
