@@ -78,7 +78,7 @@ def test_the_step_qp_is_pinks_to_the_bit(romeo: Any, seed: int) -> None:
     bits of pink's ``build_ik`` with the same tasks, damping and limits."""
     configuration, tasks, pink_limits, limits = random_problem(romeo, seed)
     problem = build_ik(configuration, tasks, 1.0, 1e-8, pink_limits)
-    qp = StepQp(romeo.model, configuration.data, limits, 1e-8)
+    qp = StepQp(romeo.model, limits, 1e-8)
     H, c = qp.objective(configuration, tasks)
     G, h = qp.inequalities(configuration, 1.0)
     assert [bits(H), bits(c), bits(G), bits(h)] == [bits(problem.P), bits(problem.q), bits(problem.G), bits(problem.h)]
@@ -89,7 +89,7 @@ def test_the_step_is_pinks_solve_ik_to_the_bit(romeo: Any, seed: int) -> None:
     """On random problems, the step has the bits of pink's ``solve_ik`` with DAQP, repeated calls included (the
     inequality matrix built once)."""
     configuration, tasks, pink_limits, limits = random_problem(romeo, seed)
-    qp = StepQp(romeo.model, configuration.data, limits, 1e-8)
+    qp = StepQp(romeo.model, limits, 1e-8)
     for _ in range(2):
         expected = solve_ik(configuration, tasks, 1.0, "daqp", 1e-8, pink_limits, safety_break=False)
         assert bits(qp.step(configuration, tasks)) == bits(expected)

@@ -159,7 +159,7 @@ class WholeBodyIk:
         self.velocity = SampleVelocityLimit(robot)
         self.limits = [JointPositionLimit(robot.model, config_limit_gain=0.9), self.velocity]
         self.data = robot.model.createData()
-        self.qp = StepQp(robot.model, self.data, self.limits, self.options.damping)
+        self.qp = StepQp(robot.model, self.limits, self.options.damping)
 
     def _frame_task(self, name: str, target: FrameTarget, configuration: Any) -> FrameTask:
         o = self.options
@@ -183,7 +183,7 @@ class WholeBodyIk:
         for name, target in targets.frames.items():
             if not target.in_contact:
                 continue
-            error = self.qp.frame_error(self.frame_tasks[name])
+            error = self.qp.frame_error(self.frame_tasks[name], configuration)
             if np.linalg.norm(error[:3]) > o.contact_tolerance:
                 return False
             if target.rotation is not None and np.linalg.norm(error[3:]) > o.angle_tolerance:

@@ -48,12 +48,12 @@ class JointPositionLimit(ConfigurationLimit):  # type: ignore[misc]  # pink is u
 
 
 class StepQp:
-    """Builds and solves the QP of one IK step for one Pinocchio model and data: the tasks' weighted least
-    squares plus a Tikhonov ``damping``, under the ``limits``' inequalities."""
+    """Builds and solves the QP of one IK step for one Pinocchio model, at a pink configuration (its data after
+    its update): the tasks' weighted least squares plus a Tikhonov ``damping``, under the ``limits``'
+    inequalities."""
 
-    def __init__(self, model: Any, data: Any, limits: Sequence[Limit], damping: float) -> None:
+    def __init__(self, model: Any, limits: Sequence[Limit], damping: float) -> None:
         self.model = model
-        self.data = data
         self.limits = list(limits)
         self.damped = damping * np.eye(model.nv)
         self.frame_ids: dict[str, int] = {}
@@ -82,25 +82,25 @@ class StepQp:
             for i in np.flatnonzero(outside):
                 logging.warning("Value %f at index %d is out of limits: [%f, %f]", q[i], i, lower[i], upper[i])
 
-    def frame_error(self, task: FrameTask) -> NDArray[np.float64]:
-        """``task.compute_error`` at the data's frame placements."""
-        current = self.data.oMf[self._frame_id(task.frame)]
+    def frame_error(self, task: FrameTask, configuration: Any) -> NDArray[np.float64]:
+        """``task.compute_error(configuration)``."""
+        current = configuration.data.oMf[self._frame_id(task.frame)]
         return np.asarray(pin.log6(current.actInv(task.transform_target_to_world)).vector)
 
     def _jacobian_error(self, task: Any, configuration: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """A task's Jacobian and error, in pink's order of evaluation."""
-        kind = type(task)
+        kind, data = type(task), configuration.data
         if kind is ComTask:
             assert task.target_com is not None
             q = configuration.q
-            jacobian = pin.jacobianCenterOfMass(self.model, self.data, q)
-            return jacobian, pin.centerOfMass(self.model, self.data, q) - task.target_com
+            jacobian = pin.jacobianCenterOfMass(self.model, data, q)
+            return jacobian, pin.centerOfMass(self.model, data, q) - task.target_com
         if kind is FrameTask:
             assert task.transform_target_to_world is not None
             frame_id = self._frame_id(task.frame)
-            current = self.data.oMf[frame_id]
+            current = data.oMf[frame_id]
             target = task.transform_target_to_world
-            local = pin.getFrameJacobian(self.model, self.data, frame_id, pin.ReferenceFrame.LOCAL)
+            local = pin.getFrameJacobian(self.model, data, frame_id, pin.ReferenceFrame.LOCAL)
             jacobian = -pin.Jlog6(target.actInv(current)) @ local
             return jacobian, np.asarray(pin.log6(current.actInv(target)).vector)
         return task.compute_jacobian(configuration), task.compute_error(configuration)
