@@ -305,12 +305,13 @@ def execute(
     seconds = np.zeros(len(times))
     cpu_seconds = np.zeros(len(times))
     current = robot.reference.copy()
-    current[:2] += trajectory.com[0, :2] - pin.centerOfMass(robot.model, robot.model.createData(), current)[:2]
+    kinematics = robot.model.createData()
+    current[:2] += trajectory.com[0, :2] - pin.centerOfMass(robot.model, kinematics, current)[:2]
     for i in range(len(times)):
         start, cpu_start = time.perf_counter(), time.process_time()
         targets = motions.targets(i, com[i])
         if i >= 1 and flight[i]:
-            targets = carried(targets, robot, q[i - 1])
+            targets = carried(targets, robot, q[i - 1], kinematics)
         elif i >= 2 and flight[i - 1]:
             targets = replace(targets, posture=q[i - 1])
         row = FlightRow(q[i - 2], q[i - 1], scenario.dt, limits) if i >= 2 and flight[i - 1] else None

@@ -8,6 +8,8 @@ whole-body motion's CoM must be ballistic at the samples, and the next sample mu
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
@@ -76,11 +78,11 @@ def ballistic_com(scenario: Scenario, com: NDArray[np.float64]) -> NDArray[np.fl
     return out
 
 
-def carried(targets: SampleTargets, robot: RobotModel, previous: NDArray[np.float64]) -> SampleTargets:
+def carried(targets: SampleTargets, robot: RobotModel, previous: NDArray[np.float64], data: Any) -> SampleTargets:
     """The targets of a flight sample: every tracked frame where ``previous`` (the sample before) has it, moved
     with the CoM to ``targets.com``, and tracked as in contact, so that the robot flies as one rigid body
-    (its legs neither extend nor fold in the air, which would change its angular momentum)."""
-    data = robot.model.createData()
+    (its legs neither extend nor fold in the air, which would change its angular momentum). ``data`` is a
+    Pinocchio data of the robot's model, whose kinematics it overwrites."""
     com = np.asarray(pin.centerOfMass(robot.model, data, previous), dtype=float)
     pin.updateFramePlacements(robot.model, data)
     shift = targets.com - com
