@@ -228,8 +228,9 @@ def multipliers(data: ConicData, point: Point) -> NDArray[np.float64]:
     return np.concatenate([point.y, _flat(data.structure, point.z)[m_e:]])
 
 
-def solve(data: ConicData, start: Point | None, method: str, what: str) -> Point:
-    """The optimum of ``data`` to Clarabel's default tolerances, from ``start`` (warm) or a cold start.
+def solve(data: ConicData, start: Point | None, method: str, what: str, tolerance: float = TOLERANCE) -> Point:
+    """The optimum of ``data`` to Clarabel's test at ``tolerance`` (default: Clarabel's default tolerances), from
+    ``start`` (warm) or a cold start.
 
     ``start`` with negative ``iterations`` (:func:`primal_start`) is taken as
     it is; another is a previous solution, pushed into the cones.
@@ -261,10 +262,10 @@ def solve(data: ConicData, start: Point | None, method: str, what: str) -> Point
         (q, b_e, h),
         _norm(b),
         max(st.dims.degree, 1),
-        SETTINGS,
+        SETTINGS if tolerance == SETTINGS.tolerance else SETTINGS._replace(tolerance=tolerance),
     )
     best = None if iterations < 0 else (worst, Point(x, y, s, z, iterations, worst, cost))
-    if best is not None and best[0] <= REDUCED_TOLERANCE:
+    if best is not None and best[0] <= max(REDUCED_TOLERANCE, tolerance):
         return best[1]
     raise SolverError(
         method,

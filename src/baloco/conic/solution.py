@@ -35,12 +35,15 @@ class SocpSettings:
             :class:`~.problem.ScreenRule`, large problems only: :mod:`.screen`).
         method: The caller, named in :class:`~baloco.exceptions.SolverError`.
         what: The problem, named in the error's reason.
+        tolerance: The interior-point method's termination tolerance (Clarabel's test; Clarabel's backend keeps
+            its defaults): looser for a problem whose solution only leads to the next one.
     """
 
     backend: Backend = "ipm"
     screen: bool = True
     method: str = "conic"
     what: str = "SOCP"
+    tolerance: float = ipm.TOLERANCE
 
 
 @dataclass
@@ -108,9 +111,12 @@ class Start:
         duals: Multipliers, one per row of A (used with a primal guess, where ``known``).
         known: Which of ``duals`` are known.
         previous: The solution of a previous problem of the same sparsity (a warm start, its structure reused).
+        resume: Whether ``previous`` solved these very numbers (to a looser tolerance): its interior-point
+            point is continued as it is, not pushed into the cones, and its cones left out are kept.
     """
 
     x: NDArray[np.float64] | None = None
     duals: NDArray[np.float64] | None = None
     known: NDArray[np.bool_] | None = None
     previous: Solution | None = None
+    resume: bool = False

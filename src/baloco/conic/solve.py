@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 from collections import OrderedDict
+from dataclasses import replace
 from typing import Any
 
 import clarabel
@@ -34,7 +35,7 @@ def solve_socp(problem: SocpProblem, start: Start | None = None, settings: SocpS
     """Solve ``problem`` from ``start`` with ``settings``' backend.
 
     ``ipm`` (:mod:`.ipm`): the banded interior-point method, warm-started from the point of
-    ``start.previous`` (a solution of the same sparsity), else from the primal guess ``start.x`` with the
+    ``start.previous`` (a solution of the same sparsity; continued as it is with ``start.resume``), else from the primal guess ``start.x`` with the
     multipliers ``start.duals`` where ``start.known`` (:func:`.ipm.primal_dual_start`), else cold; when it
     fails (or the problem is not local in its stages) Clarabel with its default settings solves it and its
     outcome counts. ``clarabel``: Clarabel without iterative refinement first (about 40 % of its time on a
@@ -109,11 +110,15 @@ def _solve_ipm(
     margins, chosen again on the next solve); again when one left out has come close to its threshold.
     When one left out is violated, the problem is solved again from the same start without those left out
     that are no longer far inside, then (violated again) with every cone; the next solve chooses again.
+    A resumed solve keeps the previous point and its cones left out.
     """
     first, rule, method = start.x, problem.screen, settings.method
     choose = settings.screen and first is not None and screen.applies(problem)
     previous, before = workspace.point, workspace.screen
-    if workspace.data is None or before is None:
+    begin: ipm.Point | None
+    if start.resume and workspace.data is not None and previous is not None and before is not None:
+        begin = replace(previous, iterations=-1)
+    elif workspace.data is None or before is None:
         left_out = None
         if choose and first is not None and rule is not None:
             if start.duals is not None:
@@ -133,7 +138,7 @@ def _solve_ipm(
         begin = previous
     data, kept = _current(workspace)
     data.constraints, data.rhs = kept.refreshed(problem)
-    point = ipm.solve(data, begin, method, settings.what)
+    point = ipm.solve(data, begin, method, settings.what, settings.tolerance)
     history.append(Attempt("ipm", point.iterations, _count(kept)))
     iterations = point.iterations
     solution = kept.full(point.x)
@@ -151,12 +156,12 @@ def _solve_ipm(
         else:
             begin = _moved(problem, workspace, previous, before, again, method)
         data, kept = _current(workspace)
-        point = ipm.solve(data, begin, method, settings.what)
+        point = ipm.solve(data, begin, method, settings.what, settings.tolerance)
         history.append(Attempt("ipm", point.iterations, _count(kept)))
         iterations += point.iterations
         solution = kept.full(point.x)
     workspace.point = point
-    status = SolveStatus.SOLVED if point.residual <= ipm.TOLERANCE else SolveStatus.ALMOST_SOLVED
+    status = SolveStatus.SOLVED if point.residual <= settings.tolerance else SolveStatus.ALMOST_SOLVED
     return Solution(
         status, solution, point.objective, iterations, "ipm", tuple(history), workspace,
         lambda: kept.full_rows(ipm.multipliers(data, point)),

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from ...conic import SocpSettings
 from ...trajectory import Discretization, JerkPlanDetails, RowMultipliers, Trajectory
 from ..loop import Outcome, SubproblemLoop
 from ..registry import Formulation, Method, WindowRequest
@@ -29,6 +30,7 @@ from .usable import PointUsage, UsedPoints, kept
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
 SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
+INTERMEDIATE_TOLERANCE = 1e-6  # an SOCP whose solution only leads to the next subproblem is solved to this
 
 
 @dataclass
@@ -109,23 +111,56 @@ class FppscaSolver:
         return sub
 
     def solve(
-        self, sub: socp.Subproblem, facets: list[Facets], com: NDArray[np.float64], acc: NDArray[np.float64]
+        self,
+        sub: socp.Subproblem,
+        facets: list[Facets],
+        com: NDArray[np.float64],
+        acc: NDArray[np.float64],
+        tolerance: float = SocpSettings.tolerance,
     ) -> tuple[socp.Subproblem, NDArray[np.float64]]:
-        """Fill and solve ``sub`` about the iterate; a screened row violated puts them all back and re-solves."""
+        """Fill and solve ``sub`` about the iterate to the interior-point ``tolerance``; a screened row violated
+        puts them all back and re-solves."""
         p, o = self.problem, self.options
         socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-        solution = self._solved(sub, com, acc)
+        solution = self._solved(sub, com, acc, tolerance)
+        return self._screened(sub, facets, com, acc, solution, tolerance)
+
+    def polish(
+        self, sub: socp.Subproblem, facets: list[Facets], com: NDArray[np.float64], acc: NDArray[np.float64]
+    ) -> tuple[socp.Subproblem, NDArray[np.float64]]:
+        """``sub``'s solution to :data:`INTERMEDIATE_TOLERANCE` continued to the default tolerance (its numbers,
+        filled about the iterate ``com``, ``acc``, unchanged); its iterations counted with the subproblem's."""
+        loose = sub.solution
+        solution = subsolve.polish(sub)
+        if sub.solution is not loose and sub.solution is not None:
+            self.solver_iterations[-1] += sub.solution.iterations
+            self.solved = subsolve.solved(sub) or self.solved
+        return self._screened(sub, facets, com, acc, solution, SocpSettings.tolerance)
+
+    def _screened(
+        self,
+        sub: socp.Subproblem,
+        facets: list[Facets],
+        com: NDArray[np.float64],
+        acc: NDArray[np.float64],
+        solution: NDArray[np.float64],
+        tolerance: float,
+    ) -> tuple[socp.Subproblem, NDArray[np.float64]]:
+        """``solution`` of ``sub``, or, when it violates a screened row, that of ``sub`` with them all put back."""
+        p, o = self.problem, self.options
         if socp.screened_violation(p, sub, solution, self.distance_margins()) > socp.SCREEN_TOLERANCE:
             self.screening = False
             sub = self.assemble(sub.slots)
             socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-            solution = self._solved(sub, com, acc)
+            solution = self._solved(sub, com, acc, tolerance)
         return sub, solution
 
-    def _solved(self, sub: socp.Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -> NDArray[np.float64]:
+    def _solved(
+        self, sub: socp.Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64], tolerance: float
+    ) -> NDArray[np.float64]:
         """The solution of ``sub``'s filled numbers; a new layout starts from the iterate and the last multipliers."""
         known = None if subsolve.warm(sub) else self.last_known()
-        solution = subsolve.solve(sub, subsolve.guess(sub, com, acc), known)
+        solution = subsolve.solve(sub, subsolve.guess(sub, com, acc), known, tolerance)
         assert sub.solution is not None
         self.solver_iterations.append(sub.solution.iterations)
         self.solved = subsolve.solved(sub) or self.solved
@@ -156,17 +191,30 @@ class FppscaSolver:
         unmet: list[str] = []
         planned: tuple[FppscaProblem, Iterate, NDArray[np.float64], float] | None = None  # the last step's motion
 
-        def step(_index: int) -> Outcome:
-            nonlocal p, com, acc, jerk, facets, sub, slacks, start_slacks, largest, previous, unmet, built_for
-            nonlocal planned
-            p = self.problem  # its rows follow the points used at the iterate (.usable)
+        def step(index: int) -> Outcome:
+            nonlocal sub, built_for, facets, com, acc, previous
+            base = self.problem  # its rows follow the points used at the iterate (.usable)
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any() or self.used is not built_for:
                 self.last_known()  # named before its solver data goes, as the new layout starts from them
                 sub.release()  # its solver data goes before the new layout's is built (peak memory at large K)
                 sub = self.assemble(np.maximum(sizes, sub.slots))
                 built_for = self.used
-            sub, solution = self.solve(sub, facets, com, acc)
+            about, last = (facets, com, acc), index == loop.count - 1
+            sub, solution = self.solve(sub, *about, SocpSettings.tolerance if last else INTERMEDIATE_TOLERANCE)
+            saved = (self.used, self.gravity_rows, previous)
+            outcome = measured(base, solution)
+            if outcome.converged and not last:  # the plan comes from a subproblem solved to the default tolerance
+                self.problem, (self.used, self.gravity_rows, previous) = base, saved
+                facets, com, acc = about
+                sub, solution = self.polish(sub, *about)
+                outcome = measured(base, solution)
+            return outcome
+
+        def measured(base: FppscaProblem, solution: NDArray[np.float64]) -> Outcome:
+            """The next iterate from the subproblem's ``solution`` about the current one, and the stopping test."""
+            nonlocal p, com, acc, jerk, facets, slacks, start_slacks, largest, previous, unmet, planned
+            p = base
             if sub.layout.free_start:
                 p = self.problem = p.with_start_acceleration(
                     sub.layout.start_acceleration(solution, p.initial_state[2])
@@ -174,17 +222,16 @@ class FppscaSolver:
             jerk = sub.layout.jerk(solution, p.initial_state[2], p.scenario.dt)
             slacks = sub.layout.slacks(solution)
             start_slacks = sub.layout.start_slacks(solution)
-            com, vel, acc = p.states(jerk)
-            objective = p.objective(com, jerk)
-            planned = (p, (com, acc, jerk), vel, objective)
+            new_com, vel, new_acc = p.states(jerk)
+            objective = p.objective(new_com, jerk)
+            planned = (p, (new_com, new_acc, jerk), vel, objective)
             largest = max(float(slacks.max()) if len(slacks) else 0.0, float(start_slacks.max(initial=0.0)))
             ratios = np.concatenate([slacks if opt.scaling == "facet" else slacks * sub.facet_scale, start_slacks])
-            new_facets = self.facets(com, acc)
+            new_facets = self.facets(new_com, new_acc)
             settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
             same = self.used is built_for and all(
                 a is b or a.structure == b.structure for a, b in zip(facets, new_facets, strict=True)
             )
-            facets, previous = new_facets, objective
             ratio = float(ratios.max()) if len(ratios) else 0.0
             unmet = []
             if largest > opt.slack_tolerance:
@@ -193,6 +240,7 @@ class FppscaSolver:
                 unmet.append("J2 still changing")
             if not same:
                 unmet.append("the facets' structure still changing")
+            com, acc, facets, previous = new_com, new_acc, new_facets, objective
             return Outcome(objective, ratio, "qcqp", not unmet)
 
         loop.run(step)

@@ -93,18 +93,47 @@ def conic_problem(sub: Subproblem) -> SocpProblem:
 
 
 def solve(
-    sub: Subproblem, first: NDArray[np.float64] | None = None, known: RowMultipliers | None = None
+    sub: Subproblem,
+    first: NDArray[np.float64] | None = None,
+    known: RowMultipliers | None = None,
+    tolerance: float = SocpSettings.tolerance,
 ) -> NDArray[np.float64]:
-    """Solve the subproblem's current numbers with its backend (:func:`baloco.conic.solve_socp`): from its
-    previous solution, else from the iterate's columns ``first`` with the multipliers ``known`` of the rows
-    they name (e.g. another layout's or the previous control period's).
+    """Solve the subproblem's current numbers with its backend (:func:`baloco.conic.solve_socp`) to the
+    interior-point method's ``tolerance``: from its previous solution, else from the iterate's columns ``first``
+    with the multipliers ``known`` of the rows they name (e.g. another layout's or the previous control
+    period's).
 
     Raises:
         SolverError: when the subproblem is not solved.
     """
     duals, found = (None, None) if known is None else matched(sub.row_keys, known)
     start = Start(first, duals, found, previous=sub.solution)
-    settings = SocpSettings(sub.backend, sub.screen_cones, NAME, "subproblem SOCP")
+    settings = SocpSettings(sub.backend, sub.screen_cones, NAME, "subproblem SOCP", tolerance)
+    return _solved(sub, start, settings)
+
+
+def polish(sub: Subproblem) -> NDArray[np.float64]:
+    """``sub``'s last solution (of its current numbers, to a looser tolerance) continued to the default tolerance;
+    that solution itself when the continuation fails (it met the looser test) or there is nothing to continue
+    (another backend's solution)."""
+    loose = sub.solution
+    assert loose is not None
+    if not warm(sub):
+        return loose.x
+    start = Start(previous=loose, resume=True)
+    try:
+        return _solved(sub, start, SocpSettings(sub.backend, sub.screen_cones, NAME, "subproblem SOCP"))
+    except SolverError:
+        sub.solution = loose
+        return loose.x
+
+
+def _solved(sub: Subproblem, start: Start, settings: SocpSettings) -> NDArray[np.float64]:
+    """The solution of ``sub`` from ``start`` (kept as ``sub.solution``).
+
+    Raises:
+        SolverError: when the subproblem is not solved (``sub.solution`` is then ``None``).
+    """
     try:
         sub.solution = solve_socp(conic_problem(sub), start, settings)
     except SolverError:
