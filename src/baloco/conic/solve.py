@@ -34,15 +34,15 @@ CACHED_COLUMNS = 5000  # only structures this small are kept (a window's: 16 MB 
 def solve_socp(problem: SocpProblem, start: Start | None = None, settings: SocpSettings | None = None) -> Solution:
     """Solve ``problem`` from ``start`` with ``settings``' backend.
 
-    ``ipm`` (:mod:`.ipm`): the banded interior-point method, warm-started from the point of
-    ``start.previous`` (a solution of the same sparsity; continued as it is with ``start.resume``), else from the primal guess ``start.x`` with the
-    multipliers ``start.duals`` where ``start.known`` (:func:`.ipm.primal_dual_start`), else cold; when it
-    fails (or the problem is not local in its stages) Clarabel with its default settings solves it and its
-    outcome counts. ``clarabel``: Clarabel without iterative refinement first (about 40 % of its time on a
-    banded problem: the KKT has almost no fill, so every pass over it costs as much as the factorisation;
-    the termination tolerances are Clarabel's defaults either way), updated in place from the previous
-    solve; anything but ``Solved`` is solved again from scratch with the default settings, whose outcome
-    then counts.
+    ``ipm`` (:mod:`.ipm`): the banded interior-point method to ``settings.tolerance``, warm-started from the point
+    of ``start.previous`` (a solution of the same sparsity; continued as it is with ``start.resume``), else from the
+    primal guess ``start.x`` with the multipliers ``start.duals`` where ``start.known``
+    (:func:`.ipm.primal_dual_start`), else cold; when it fails (or the problem is not local in its stages) Clarabel
+    with its default settings solves it and its outcome counts. ``clarabel``: Clarabel without iterative refinement
+    first (about 40 % of its time on a banded problem: the KKT has almost no fill, so every pass over it costs as
+    much as the factorisation; the termination tolerances are Clarabel's defaults either way), updated in place from
+    the previous solve; anything but ``Solved`` is solved again from scratch with the default settings, whose
+    outcome then counts.
 
     Raises:
         SolverError: when the problem is not solved (naming ``settings.method``).
