@@ -31,6 +31,7 @@ from .usable import PointUsage, UsedPoints, kept
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
 SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
 INTERMEDIATE_TOLERANCE = 1e-6  # an SOCP whose solution only leads to the next subproblem is solved to this
+About = tuple[list[Facets], NDArray[np.float64], NDArray[np.float64]]  # an iterate's facets, CoM and acceleration
 
 
 @dataclass
@@ -111,56 +112,42 @@ class FppscaSolver:
         return sub
 
     def solve(
-        self,
-        sub: socp.Subproblem,
-        facets: list[Facets],
-        com: NDArray[np.float64],
-        acc: NDArray[np.float64],
-        tolerance: float = SocpSettings.tolerance,
+        self, sub: socp.Subproblem, about: About, tolerance: float = SocpSettings.tolerance
     ) -> tuple[socp.Subproblem, NDArray[np.float64]]:
-        """Fill and solve ``sub`` about the iterate to the interior-point ``tolerance``; a screened row violated
-        puts them all back and re-solves."""
-        p, o = self.problem, self.options
-        socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-        solution = self._solved(sub, com, acc, tolerance)
-        return self._screened(sub, facets, com, acc, solution, tolerance)
+        """Fill and solve ``sub`` about the iterate (its facets, CoM and acceleration) to the interior-point
+        ``tolerance``; a screened row violated puts them all back and re-solves."""
+        facets, com, acc = about
+        socp.fill(self.problem, sub, facets, com, acc, self.options.scaling, self.gravity_rows)
+        return self._screened(sub, about, self._solved(sub, com, acc, tolerance), tolerance)
 
-    def polish(
-        self, sub: socp.Subproblem, facets: list[Facets], com: NDArray[np.float64], acc: NDArray[np.float64]
-    ) -> tuple[socp.Subproblem, NDArray[np.float64]]:
+    def polish(self, sub: socp.Subproblem, about: About) -> tuple[socp.Subproblem, NDArray[np.float64]]:
         """``sub``'s solution to :data:`INTERMEDIATE_TOLERANCE` continued to the default tolerance (its numbers,
-        filled about the iterate ``com``, ``acc``, unchanged); its iterations counted with the subproblem's."""
+        filled ``about`` the iterate, unchanged); its iterations counted with the subproblem's."""
         loose = sub.solution
         solution = subsolve.polish(sub)
         if sub.solution is not loose and sub.solution is not None:
             self.solver_iterations[-1] += sub.solution.iterations
             self.solved = subsolve.solved(sub) or self.solved
-        return self._screened(sub, facets, com, acc, solution, SocpSettings.tolerance)
+        return self._screened(sub, about, solution, SocpSettings.tolerance)
 
     def _screened(
-        self,
-        sub: socp.Subproblem,
-        facets: list[Facets],
-        com: NDArray[np.float64],
-        acc: NDArray[np.float64],
-        solution: NDArray[np.float64],
-        tolerance: float,
+        self, sub: socp.Subproblem, about: About, solution: NDArray[np.float64], tolerance: float
     ) -> tuple[socp.Subproblem, NDArray[np.float64]]:
         """``solution`` of ``sub``, or, when it violates a screened row, that of ``sub`` with them all put back."""
-        p, o = self.problem, self.options
+        p, (facets, com, acc) = self.problem, about
         if socp.screened_violation(p, sub, solution, self.distance_margins()) > socp.SCREEN_TOLERANCE:
             self.screening = False
             sub = self.assemble(sub.slots)
-            socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
+            socp.fill(p, sub, facets, com, acc, self.options.scaling, self.gravity_rows)
             solution = self._solved(sub, com, acc, tolerance)
         return sub, solution
 
     def _solved(
-        self, sub: socp.Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64], tolerance: float
+        self, sub: socp.Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64], tol: float
     ) -> NDArray[np.float64]:
         """The solution of ``sub``'s filled numbers; a new layout starts from the iterate and the last multipliers."""
         known = None if subsolve.warm(sub) else self.last_known()
-        solution = subsolve.solve(sub, subsolve.guess(sub, com, acc), known, tolerance)
+        solution = subsolve.solve(sub, subsolve.guess(sub, com, acc), known, tol)
         assert sub.solution is not None
         self.solver_iterations.append(sub.solution.iterations)
         self.solved = subsolve.solved(sub) or self.solved
@@ -201,13 +188,13 @@ class FppscaSolver:
                 sub = self.assemble(np.maximum(sizes, sub.slots))
                 built_for = self.used
             about, last = (facets, com, acc), index == loop.count - 1
-            sub, solution = self.solve(sub, *about, SocpSettings.tolerance if last else INTERMEDIATE_TOLERANCE)
+            sub, solution = self.solve(sub, about, SocpSettings.tolerance if last else INTERMEDIATE_TOLERANCE)
             saved = (self.used, self.gravity_rows, previous)
             outcome = measured(base, solution)
             if outcome.converged and not last:  # the plan comes from a subproblem solved to the default tolerance
                 self.problem, (self.used, self.gravity_rows, previous) = base, saved
                 facets, com, acc = about
-                sub, solution = self.polish(sub, *about)
+                sub, solution = self.polish(sub, about)
                 outcome = measured(base, solution)
             return outcome
 
@@ -233,13 +220,7 @@ class FppscaSolver:
                 a is b or a.structure == b.structure for a, b in zip(facets, new_facets, strict=True)
             )
             ratio = float(ratios.max()) if len(ratios) else 0.0
-            unmet = []
-            if largest > opt.slack_tolerance:
-                unmet.append(f"largest slack {largest:.3g} above the tolerance {opt.slack_tolerance:g}")
-            if not settled:
-                unmet.append("J2 still changing")
-            if not same:
-                unmet.append("the facets' structure still changing")
+            unmet = unmet_tests(opt, largest, settled, same)
             com, acc, facets, previous = new_com, new_acc, new_facets, objective
             return Outcome(objective, ratio, "qcqp", not unmet)
 
@@ -251,33 +232,66 @@ class FppscaSolver:
         else:
             com, vel, acc = p.states(jerk)
             objective = p.objective(com, jerk)
-        per_sample = np.zeros(p.num_intervals + 1)
-        if len(slacks) == len(sub.facet_sample):
-            np.maximum.at(per_sample, sub.facet_sample, slacks)
-        per_sample[0] = float(start_slacks.max(initial=0.0))
-        details = JerkPlanDetails(
-            com_jerk=jerk,
-            reference=p.reference,
-            slacks=per_sample,
-            objective=objective,
-            facets=opt.facets,
-            facet_counts=sub.slots,
-            initial_guess=opt.initial_guess if self.warm.initial_guess is None else "array",
-            solver_builds=self.builds,
-            multipliers=subsolve.last_multipliers(sub),
-        )
-        return loop.result(  # multipliers left at zero but within torque limits: the verdict fills in the check's
-            p.scenario,
-            NAME,
-            Discretization.JERK,
-            com=com,
-            com_velocity=vel,
-            com_acceleration=acc,
-            alpha=result_multipliers(p, com, acc, opt.friction_margin),
-            unmet=lambda: "; ".join(unmet),
-            fallback="the zero-jerk motion",
-            jerk_plan=details,
-        )
+        motion = (com, vel, acc, jerk, objective)
+        return planned_trajectory(loop, p, opt, sub, motion, (slacks, start_slacks), unmet, self.warm, self.builds)
+
+
+def unmet_tests(options: FppscaOptions, largest: float, settled: bool, same: bool) -> list[str]:
+    """The stopping tests that fail after a subproblem with the ``largest`` slack, J2 ``settled`` or not and the
+    facets' structure the ``same`` or not, in words (none: converged)."""
+    unmet = []
+    if largest > options.slack_tolerance:
+        unmet.append(f"largest slack {largest:.3g} above the tolerance {options.slack_tolerance:g}")
+    if not settled:
+        unmet.append("J2 still changing")
+    if not same:
+        unmet.append("the facets' structure still changing")
+    return unmet
+
+
+def planned_trajectory(
+    loop: SubproblemLoop,
+    p: FppscaProblem,
+    opt: FppscaOptions,
+    sub: socp.Subproblem,
+    motion: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float],
+    slack_sets: tuple[NDArray[np.float64], NDArray[np.float64]],
+    unmet: list[str],
+    warm: WarmStart,
+    builds: int,
+) -> Trajectory:
+    """The loop's planned trajectory: the ``motion`` (CoM, velocity, acceleration, jerk, J2) of the last
+    subproblem ``sub`` with its facet and start slacks, from the start ``warm`` after ``builds`` layouts, not
+    judged."""
+    com, vel, acc, jerk, objective = motion
+    slacks, start_slacks = slack_sets
+    per_sample = np.zeros(p.num_intervals + 1)
+    if len(slacks) == len(sub.facet_sample):
+        np.maximum.at(per_sample, sub.facet_sample, slacks)
+    per_sample[0] = float(start_slacks.max(initial=0.0))
+    details = JerkPlanDetails(
+        com_jerk=jerk,
+        reference=p.reference,
+        slacks=per_sample,
+        objective=objective,
+        facets=opt.facets,
+        facet_counts=sub.slots,
+        initial_guess=opt.initial_guess if warm.initial_guess is None else "array",
+        solver_builds=builds,
+        multipliers=subsolve.last_multipliers(sub),
+    )
+    return loop.result(  # multipliers left at zero but within torque limits: the verdict fills in the check's
+        p.scenario,
+        NAME,
+        Discretization.JERK,
+        com=com,
+        com_velocity=vel,
+        com_acceleration=acc,
+        alpha=result_multipliers(p, com, acc, opt.friction_margin),
+        unmet=lambda: "; ".join(unmet),
+        fallback="the zero-jerk motion",
+        jerk_plan=details,
+    )
 
 
 def run(problem: FppscaProblem, options: FppscaOptions, warm: WarmStart = COLD) -> Trajectory:
