@@ -98,8 +98,8 @@ def _checked_solves(monkeypatch: pytest.MonkeyPatch) -> list[tuple[float, float,
     seen: list[tuple[float, float, int]] = []
     solve = subsolve.solve
 
-    def checked(sub: socp.Subproblem, first: Any = None, known: Any = None) -> np.ndarray:
-        x = solve(sub, first, known)
+    def checked(sub: socp.Subproblem, first: Any = None, known: Any = None, *tolerance: float) -> np.ndarray:
+        x = solve(sub, first, known, *tolerance)
         _, reference = full_solution(sub)
         assert sub.solution is not None
         seen.append((objective(sub, x), reference, sub.solution.history[-1].left_out))
