@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from ...conic import SocpSettings
 from ...trajectory import Discretization, JerkPlanDetails, RowMultipliers, Trajectory
 from ..loop import Outcome, SubproblemLoop
 from ..registry import Formulation, Method, WindowRequest
@@ -29,6 +30,8 @@ from .usable import PointUsage, UsedPoints, kept
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
 SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
+INTERMEDIATE_TOLERANCE = 1e-6  # an SOCP whose solution only leads to the next subproblem is solved to this
+About = tuple[list[Facets], NDArray[np.float64], NDArray[np.float64]]  # an iterate's facets, CoM and acceleration
 
 
 @dataclass
@@ -109,23 +112,42 @@ class FppscaSolver:
         return sub
 
     def solve(
-        self, sub: socp.Subproblem, facets: list[Facets], com: NDArray[np.float64], acc: NDArray[np.float64]
+        self, sub: socp.Subproblem, about: About, tolerance: float = SocpSettings.tolerance
     ) -> tuple[socp.Subproblem, NDArray[np.float64]]:
-        """Fill and solve ``sub`` about the iterate; a screened row violated puts them all back and re-solves."""
-        p, o = self.problem, self.options
-        socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-        solution = self._solved(sub, com, acc)
+        """Fill and solve ``sub`` about the iterate (its facets, CoM and acceleration) to the interior-point
+        ``tolerance``; a screened row violated puts them all back and re-solves."""
+        facets, com, acc = about
+        socp.fill(self.problem, sub, facets, com, acc, self.options.scaling, self.gravity_rows)
+        return self._screened(sub, about, self._solved(sub, com, acc, tolerance), tolerance)
+
+    def polish(self, sub: socp.Subproblem, about: About) -> tuple[socp.Subproblem, NDArray[np.float64]]:
+        """``sub``'s solution to :data:`INTERMEDIATE_TOLERANCE` continued to the default tolerance (its numbers,
+        filled ``about`` the iterate, unchanged); its iterations counted with the subproblem's."""
+        loose = sub.solution
+        solution = subsolve.polish(sub)
+        if sub.solution is not loose and sub.solution is not None:
+            self.solver_iterations[-1] += sub.solution.iterations
+            self.solved = subsolve.solved(sub) or self.solved
+        return self._screened(sub, about, solution, SocpSettings.tolerance)
+
+    def _screened(
+        self, sub: socp.Subproblem, about: About, solution: NDArray[np.float64], tolerance: float
+    ) -> tuple[socp.Subproblem, NDArray[np.float64]]:
+        """``solution`` of ``sub``, or, when it violates a screened row, that of ``sub`` with them all put back."""
+        p, (facets, com, acc) = self.problem, about
         if socp.screened_violation(p, sub, solution, self.distance_margins()) > socp.SCREEN_TOLERANCE:
             self.screening = False
             sub = self.assemble(sub.slots)
-            socp.fill(p, sub, facets, com, acc, o.scaling, self.gravity_rows)
-            solution = self._solved(sub, com, acc)
+            socp.fill(p, sub, facets, com, acc, self.options.scaling, self.gravity_rows)
+            solution = self._solved(sub, com, acc, tolerance)
         return sub, solution
 
-    def _solved(self, sub: socp.Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -> NDArray[np.float64]:
+    def _solved(
+        self, sub: socp.Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64], tol: float
+    ) -> NDArray[np.float64]:
         """The solution of ``sub``'s filled numbers; a new layout starts from the iterate and the last multipliers."""
         known = None if subsolve.warm(sub) else self.last_known()
-        solution = subsolve.solve(sub, subsolve.guess(sub, com, acc), known)
+        solution = subsolve.solve(sub, subsolve.guess(sub, com, acc), known, tol)
         assert sub.solution is not None
         self.solver_iterations.append(sub.solution.iterations)
         self.solved = subsolve.solved(sub) or self.solved
@@ -156,17 +178,30 @@ class FppscaSolver:
         unmet: list[str] = []
         planned: tuple[FppscaProblem, Iterate, NDArray[np.float64], float] | None = None  # the last step's motion
 
-        def step(_index: int) -> Outcome:
-            nonlocal p, com, acc, jerk, facets, sub, slacks, start_slacks, largest, previous, unmet, built_for
-            nonlocal planned
-            p = self.problem  # its rows follow the points used at the iterate (.usable)
+        def step(index: int) -> Outcome:
+            nonlocal sub, built_for, facets, com, acc, previous
+            base = self.problem  # its rows follow the points used at the iterate (.usable)
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any() or self.used is not built_for:
                 self.last_known()  # named before its solver data goes, as the new layout starts from them
                 sub.release()  # its solver data goes before the new layout's is built (peak memory at large K)
                 sub = self.assemble(np.maximum(sizes, sub.slots))
                 built_for = self.used
-            sub, solution = self.solve(sub, facets, com, acc)
+            about, last = (facets, com, acc), index == loop.count - 1
+            sub, solution = self.solve(sub, about, SocpSettings.tolerance if last else INTERMEDIATE_TOLERANCE)
+            saved = (self.used, self.gravity_rows, previous)
+            outcome = measured(base, solution)
+            if outcome.converged and not last:  # the plan comes from a subproblem solved to the default tolerance
+                self.problem, (self.used, self.gravity_rows, previous) = base, saved
+                facets, com, acc = about
+                sub, solution = self.polish(sub, about)
+                outcome = measured(base, solution)
+            return outcome
+
+        def measured(base: FppscaProblem, solution: NDArray[np.float64]) -> Outcome:
+            """The next iterate from the subproblem's ``solution`` about the current one, and the stopping test."""
+            nonlocal p, com, acc, jerk, facets, slacks, start_slacks, largest, previous, unmet, planned
+            p = base
             if sub.layout.free_start:
                 p = self.problem = p.with_start_acceleration(
                     sub.layout.start_acceleration(solution, p.initial_state[2])
@@ -174,25 +209,19 @@ class FppscaSolver:
             jerk = sub.layout.jerk(solution, p.initial_state[2], p.scenario.dt)
             slacks = sub.layout.slacks(solution)
             start_slacks = sub.layout.start_slacks(solution)
-            com, vel, acc = p.states(jerk)
-            objective = p.objective(com, jerk)
-            planned = (p, (com, acc, jerk), vel, objective)
+            new_com, vel, new_acc = p.states(jerk)
+            objective = p.objective(new_com, jerk)
+            planned = (p, (new_com, new_acc, jerk), vel, objective)
             largest = max(float(slacks.max()) if len(slacks) else 0.0, float(start_slacks.max(initial=0.0)))
             ratios = np.concatenate([slacks if opt.scaling == "facet" else slacks * sub.facet_scale, start_slacks])
-            new_facets = self.facets(com, acc)
+            new_facets = self.facets(new_com, new_acc)
             settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
             same = self.used is built_for and all(
                 a is b or a.structure == b.structure for a, b in zip(facets, new_facets, strict=True)
             )
-            facets, previous = new_facets, objective
             ratio = float(ratios.max()) if len(ratios) else 0.0
-            unmet = []
-            if largest > opt.slack_tolerance:
-                unmet.append(f"largest slack {largest:.3g} above the tolerance {opt.slack_tolerance:g}")
-            if not settled:
-                unmet.append("J2 still changing")
-            if not same:
-                unmet.append("the facets' structure still changing")
+            unmet = unmet_tests(opt, largest, settled, same)
+            com, acc, facets, previous = new_com, new_acc, new_facets, objective
             return Outcome(objective, ratio, "qcqp", not unmet)
 
         loop.run(step)
@@ -203,33 +232,66 @@ class FppscaSolver:
         else:
             com, vel, acc = p.states(jerk)
             objective = p.objective(com, jerk)
-        per_sample = np.zeros(p.num_intervals + 1)
-        if len(slacks) == len(sub.facet_sample):
-            np.maximum.at(per_sample, sub.facet_sample, slacks)
-        per_sample[0] = float(start_slacks.max(initial=0.0))
-        details = JerkPlanDetails(
-            com_jerk=jerk,
-            reference=p.reference,
-            slacks=per_sample,
-            objective=objective,
-            facets=opt.facets,
-            facet_counts=sub.slots,
-            initial_guess=opt.initial_guess if self.warm.initial_guess is None else "array",
-            solver_builds=self.builds,
-            multipliers=subsolve.last_multipliers(sub),
-        )
-        return loop.result(  # multipliers left at zero but within torque limits: the verdict fills in the check's
-            p.scenario,
-            NAME,
-            Discretization.JERK,
-            com=com,
-            com_velocity=vel,
-            com_acceleration=acc,
-            alpha=result_multipliers(p, com, acc, opt.friction_margin),
-            unmet=lambda: "; ".join(unmet),
-            fallback="the zero-jerk motion",
-            jerk_plan=details,
-        )
+        motion = (com, vel, acc, jerk, objective)
+        return planned_trajectory(loop, p, opt, sub, motion, (slacks, start_slacks), unmet, self.warm, self.builds)
+
+
+def unmet_tests(options: FppscaOptions, largest: float, settled: bool, same: bool) -> list[str]:
+    """The stopping tests that fail after a subproblem with the ``largest`` slack, J2 ``settled`` or not and the
+    facets' structure the ``same`` or not, in words (none: converged)."""
+    unmet = []
+    if largest > options.slack_tolerance:
+        unmet.append(f"largest slack {largest:.3g} above the tolerance {options.slack_tolerance:g}")
+    if not settled:
+        unmet.append("J2 still changing")
+    if not same:
+        unmet.append("the facets' structure still changing")
+    return unmet
+
+
+def planned_trajectory(
+    loop: SubproblemLoop,
+    p: FppscaProblem,
+    opt: FppscaOptions,
+    sub: socp.Subproblem,
+    motion: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float],
+    slack_sets: tuple[NDArray[np.float64], NDArray[np.float64]],
+    unmet: list[str],
+    warm: WarmStart,
+    builds: int,
+) -> Trajectory:
+    """The loop's planned trajectory: the ``motion`` (CoM, velocity, acceleration, jerk, J2) of the last
+    subproblem ``sub`` with its facet and start slacks, from the start ``warm`` after ``builds`` layouts, not
+    judged."""
+    com, vel, acc, jerk, objective = motion
+    slacks, start_slacks = slack_sets
+    per_sample = np.zeros(p.num_intervals + 1)
+    if len(slacks) == len(sub.facet_sample):
+        np.maximum.at(per_sample, sub.facet_sample, slacks)
+    per_sample[0] = float(start_slacks.max(initial=0.0))
+    details = JerkPlanDetails(
+        com_jerk=jerk,
+        reference=p.reference,
+        slacks=per_sample,
+        objective=objective,
+        facets=opt.facets,
+        facet_counts=sub.slots,
+        initial_guess=opt.initial_guess if warm.initial_guess is None else "array",
+        solver_builds=builds,
+        multipliers=subsolve.last_multipliers(sub),
+    )
+    return loop.result(  # multipliers left at zero but within torque limits: the verdict fills in the check's
+        p.scenario,
+        NAME,
+        Discretization.JERK,
+        com=com,
+        com_velocity=vel,
+        com_acceleration=acc,
+        alpha=result_multipliers(p, com, acc, opt.friction_margin),
+        unmet=lambda: "; ".join(unmet),
+        fallback="the zero-jerk motion",
+        jerk_plan=details,
+    )
 
 
 def run(problem: FppscaProblem, options: FppscaOptions, warm: WarmStart = COLD) -> Trajectory:
