@@ -37,6 +37,10 @@ LARGE_STEPS_FULL = 153  # K = 1995
 LARGE_STEPS_QUICK = 10  # K = 136: the same code path, seconds instead of minutes
 CLOSED_LOOP = ("walk", 1.6)  # scenario and horizon H [s] of the period-time target (dt = the scenario's 0.1 s)
 PROCESS_REPEATS = 3
+# Calls per turn at K = 45: a call of a millisecond timed right after IPOPT's finds its code and data evicted
+# from the caches and costs about twice its steady-state time; in blocks each solver is timed as a user calling
+# it repeatedly sees it (the first call of each block is the cold one), and the turns still share the load.
+HEAD_ON_BLOCK = 5
 
 
 def _problems(quick: bool) -> list[tuple[str, str, Scenario]]:
@@ -51,10 +55,10 @@ def _problems(quick: bool) -> list[tuple[str, str, Scenario]]:
 
 def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: bool) -> list[dict[str, Any]]:
     """The default call and the method alone against IPOPT head-on, one row per problem: wall and CPU times
-    (medians and minima) of one run, interleaved at K = 45; at a large K, where one IPOPT solve takes seconds to
-    minutes (at K = 1995 on problem 8 it runs into its iteration cap), IPOPT is solved once, after the method's
-    calls, and its status says whether it converged (a ratio against a capped run is against its time to the
-    cap, a lower bound of the speed-up)."""
+    (medians and minima) of one run, interleaved at K = 45 in blocks of :data:`HEAD_ON_BLOCK` calls; at a
+    large K, where one IPOPT solve takes seconds to minutes (at K = 1995 on problem 8 it runs into its
+    iteration cap), IPOPT is solved once, after the method's calls, and its status says whether it converged
+    (a ratio against a capped run is against its time to the cap, a lower bound of the speed-up)."""
     missing = casadi_available()
     rows: list[dict[str, Any]] = []
     for method, name, scenario in _problems(quick):
@@ -74,7 +78,7 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
                 calls.append(problem.solve)  # IPOPT's solve alone: judging its answer is not IPOPT's time
         repeats = budget.large_repeats if large else budget.repeats
         cpu: list[list[float]] = [[] for _ in calls]
-        times, results = interleaved(calls, 1, repeats, cpu)
+        times, results = interleaved(calls, 1, repeats, cpu, 1 if large else HEAD_ON_BLOCK)
         ipopt = None
         if missing is None and large:  # one solve, its own wall time (the solve call alone) and its CPU time
             once: list[list[float]] = [[]]

@@ -83,24 +83,32 @@ def timed(call: Callable[[], Any], warmup: int, repeats: int) -> tuple[list[floa
 
 
 def interleaved(
-    calls: list[Callable[[], Any]], warmup: int, repeats: int, cpu: list[list[float]] | None = None
+    calls: list[Callable[[], Any]],
+    warmup: int,
+    repeats: int,
+    cpu: list[list[float]] | None = None,
+    block: int = 1,
 ) -> tuple[list[list[float]], list[Any]]:
     """Like :func:`timed` for several calls, taking turns so that all see the same machine load; with ``cpu``
     (one empty list per call) each call's CPU time too (``time.process_time``: what a preemption by a
-    neighbour does not count) [s]."""
+    neighbour does not count) [s]. Each turn runs a call ``block`` times in a row (the last turn fewer), all
+    timed: a call of a millisecond made right after another solver's finds its code and data evicted from the
+    caches, and blocks time each call in its own steady state, as a user calling it repeatedly sees it (the
+    first call of each block is the cold one)."""
     results: list[Any] = [None] * len(calls)
     for _ in range(warmup):
         results = [call() for call in calls]
     times: list[list[float]] = [[] for _ in calls]
-    for _ in range(repeats):
+    for done in range(0, repeats, block):
         for n, call in enumerate(calls):
-            # the CPU clock is a system call, where a loaded machine may preempt: read it outside the wall clock
-            start_cpu = time.process_time() if cpu is not None else 0.0
-            start = time.perf_counter()
-            results[n] = call()
-            times[n].append(time.perf_counter() - start)
-            if cpu is not None:
-                cpu[n].append(time.process_time() - start_cpu)
+            for _ in range(min(block, repeats - done)):
+                # the CPU clock is a system call, where a loaded machine may preempt: read it outside the wall clock
+                start_cpu = time.process_time() if cpu is not None else 0.0
+                start = time.perf_counter()
+                results[n] = call()
+                times[n].append(time.perf_counter() - start)
+                if cpu is not None:
+                    cpu[n].append(time.process_time() - start_cpu)
     return times, results
 
 
