@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from functools import partial
+from typing import Any
+
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -19,7 +23,7 @@ def test_interleaved_blocks_take_turns(count: int, warmup: int, repeats: int, bl
         order.append(n)
         return len(order)
 
-    calls = [lambda n=n: call(n) for n in range(count)]
+    calls: list[Callable[[], Any]] = [partial(call, n) for n in range(count)]
     cpu: list[list[float]] = [[] for _ in calls]
     times, results = interleaved(calls, warmup, repeats, cpu, block)
     expected = list(range(count)) * warmup
