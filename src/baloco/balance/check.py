@@ -10,7 +10,8 @@ from numpy.typing import NDArray
 
 from ..model import Scenario
 from ..trajectory import BalanceMargins, Discretization, Trajectory
-from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, usable_mask, vector_norm
+from .certified import certify
+from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, vector_norm
 from .forces import force_error
 from .keys import filed_rows, jerk_problems, match_scenario, row_problems
 from .margins import achieved_margins
@@ -180,23 +181,29 @@ def check_balance(
         require_forces=require_forces,
         strict_names=not placed.problems,
     ) + jerk_problems(scenario, trajectory, KINEMATIC_TOLERANCE)
-    usable = usable_mask(contacts.points, contacts.normals, contacts.friction, com, contacts.grasp) & contacts.valid
     demand = scenario.mass * (scenario.gravity[None, :] - trajectory.com_acceleration)
-    alpha = np.zeros(contacts.valid.shape)
-    residuals = np.full(rows, np.inf)
     if use_multipliers:
         certified = (filed.offset <= 1e-9) & np.isfinite(filed.alpha).all(axis=1)
-        alpha = filed.alpha
-        if certified.any():
-            if contacts.has_force_bounds:
-                low, high = multiplier_bounds(contacts.points, com, contacts.force_limits, contacts.grasp)
-                clipped = np.clip(alpha, low, high)
-            else:  # the bounds are 0 and inf
-                clipped = np.clip(alpha, 0.0, np.inf)
-            alpha = np.where(usable & certified[:, None], clipped, 0.0)
-            generators = contacts.points - com[:, None, :]
-            gap = np.linalg.norm(demand - np.einsum("rn,rnd->rd", alpha, generators), axis=1)
-            residuals = np.where(certified & (gap <= tolerance), gap, np.inf)
+    else:
+        certified = np.zeros(rows, dtype=bool)
+    bounds = None
+    if contacts.has_force_bounds and certified.any():
+        bounds = multiplier_bounds(contacts.points, com, contacts.force_limits, contacts.grasp)
+    # The usable points, and the file's multipliers clipped to their bounds and kept on them where their
+    # residual certifies the row (inf elsewhere), in one compiled pass.
+    usable, alpha, residuals = certify(
+        contacts.points,
+        contacts.normals,
+        contacts.friction,
+        contacts.grasp,
+        contacts.valid,
+        com,
+        demand,
+        filed.alpha,
+        bounds,
+        certified,
+        tolerance,
+    )
     rest = np.flatnonzero(~(residuals <= tolerance))
     if 0 < len(rest) == rows:
         residuals, alpha, _ = cone_residuals(

@@ -1,0 +1,104 @@
+"""The check's first pass over a plan's rows, compiled (numba, loaded lazily with the check's other kernels):
+which points are usable and whether the file's own multipliers certify each row.
+
+:func:`certify` is :func:`~baloco.balance.check.check_balance`'s use of the file's multipliers
+(:func:`~baloco.balance.criterion.usable_mask`, the multipliers clipped to their bounds and kept on the
+usable points of the certified rows, their residual) in one compiled pass over the rows, in numpy's
+arithmetic and order of operations: the same masks, multipliers and residuals, bit for bit. It is the
+check's own code, apart from every planner's.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+def certify_rows(
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    friction: NDArray[np.float64],
+    grasp: NDArray[np.bool_],
+    valid: NDArray[np.bool_],
+    com: NDArray[np.float64],
+    demand: NDArray[np.float64],
+    alpha: NDArray[np.float64],
+    bounds: tuple[NDArray[np.float64], NDArray[np.float64]] | None,
+    certified: NDArray[np.bool_],
+    tolerance: float,
+    usable: NDArray[np.bool_],
+    kept: NDArray[np.float64],
+    residuals: NDArray[np.float64],
+) -> None:
+    """Fill ``usable`` ``(R, n)`` (x_i inside the point's friction cone, or a grasp; on valid points),
+    ``kept`` (the multipliers ``alpha`` clipped to ``bounds`` (low, high; ``None``: 0 and inf) on the usable
+    points of the ``certified`` rows, 0 elsewhere) and ``residuals`` ``(R,)`` (|demand - sum_j kept_ij
+    (c_ij - x_i)| on the certified rows where it is at most ``tolerance``, inf elsewhere)."""
+    rows, width = valid.shape
+    for i in range(rows):
+        s0 = s1 = s2 = 0.0
+        for j in range(width):
+            o0, o1, o2 = com[i, 0] - points[i, j, 0], com[i, 1] - points[i, j, 1], com[i, 2] - points[i, j, 2]
+            n0, n1, n2 = normals[i, j, 0], normals[i, j, 1], normals[i, j, 2]
+            normal = o0 * n0 + o1 * n1 + o2 * n2
+            t0, t1, t2 = o0 - normal * n0, o1 - normal * n1, o2 - normal * n2
+            tangential = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+            mu = friction[i, j]
+            inside = not math.isfinite(mu) or tangential <= mu * normal
+            usable[i, j] = ((normal > 0 and inside) or grasp[i, j]) and valid[i, j]
+            value = 0.0
+            if usable[i, j] and certified[i]:
+                value = alpha[i, j]
+                low, high = (0.0, math.inf) if bounds is None else (bounds[0][i, j], bounds[1][i, j])
+                if not math.isnan(value):  # numpy's clip: max then min, a NaN kept
+                    value = value if value > low else low
+                    value = value if value < high else high
+            kept[i, j] = value
+            s0 += value * (points[i, j, 0] - com[i, 0])
+            s1 += value * (points[i, j, 1] - com[i, 1])
+            s2 += value * (points[i, j, 2] - com[i, 2])
+        g0, g1, g2 = demand[i, 0] - s0, demand[i, 1] - s1, demand[i, 2] - s2
+        gap = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+        residuals[i] = gap if certified[i] and gap <= tolerance else math.inf
+
+
+_compiled: list[Callable[..., Any]] = []
+
+
+def load_kernels() -> None:
+    """Compile :func:`certify_rows` (or load it from numba's disk cache) now, once per process."""
+    if _compiled:
+        return
+    import numba
+
+    _compiled.append(numba.njit(cache=True, nogil=True, error_model="numpy")(certify_rows))
+
+
+def certify(
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    friction: NDArray[np.float64],
+    grasp: NDArray[np.bool_],
+    valid: NDArray[np.bool_],
+    com: NDArray[np.float64],
+    demand: NDArray[np.float64],
+    alpha: NDArray[np.float64],
+    bounds: tuple[NDArray[np.float64], NDArray[np.float64]] | None,
+    certified: NDArray[np.bool_],
+    tolerance: float,
+) -> tuple[NDArray[np.bool_], NDArray[np.float64], NDArray[np.float64]]:
+    """The usable mask, kept multipliers and certified residuals of :func:`certify_rows`, by its compiled form
+    (shapes: ``points``, ``normals`` ``(R, n, 3)``; ``friction``, ``grasp``, ``valid``, ``alpha`` and the
+    bounds ``(R, n)``; ``com``, ``demand`` ``(R, 3)``; ``certified`` ``(R,)``)."""
+    load_kernels()
+    usable = np.zeros(valid.shape, dtype=np.bool_)
+    kept = np.zeros(valid.shape)
+    residuals = np.zeros(len(valid))
+    contiguous = [np.ascontiguousarray(a) for a in (points, normals, friction, grasp, valid, com, demand, alpha)]
+    pair = None if bounds is None else (np.ascontiguousarray(bounds[0]), np.ascontiguousarray(bounds[1]))
+    _compiled[0](*contiguous, pair, np.ascontiguousarray(certified), tolerance, usable, kept, residuals)
+    return usable, kept, residuals

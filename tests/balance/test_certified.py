@@ -1,0 +1,74 @@
+"""The check's compiled first pass (usable points, the file's multipliers as a certificate) against numpy."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.typing import NDArray
+
+from baloco.balance.certified import certify
+from baloco.balance.criterion import multiplier_bounds, usable_mask
+
+
+def reference(
+    arrays: dict[str, NDArray[Any]], bounded: bool, tolerance: float
+) -> tuple[NDArray[np.bool_], NDArray[np.float64], NDArray[np.float64]]:
+    """The numpy form check_balance used before the pass was compiled."""
+    points, com, alpha, certified = arrays["points"], arrays["com"], arrays["alpha"], arrays["certified"]
+    usable = usable_mask(points, arrays["normals"], arrays["friction"], com, arrays["grasp"]) & arrays["valid"]
+    if bounded:
+        low, high = multiplier_bounds(points, com, arrays["force_limits"], arrays["grasp"])
+        clipped = np.clip(alpha, low, high)
+    else:
+        clipped = np.clip(alpha, 0.0, np.inf)
+    kept = np.where(usable & certified[:, None], clipped, 0.0)
+    gap = np.linalg.norm(arrays["demand"] - np.einsum("rn,rnd->rd", kept, points - com[:, None, :]), axis=1)
+    return usable, kept, np.where(certified & (gap <= tolerance), gap, np.inf)
+
+
+@settings(deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 12), st.integers(1, 9), st.booleans())
+def test_certify_is_numpys_bit_for_bit(seed: int, rows: int, width: int, bounded: bool) -> None:
+    """On random rows (points around and above the CoM, unit normals, finite and infinite friction, grasps,
+    padding, negative and huge multipliers, certified or not, force limits or none) the compiled pass gives
+    numpy's usable mask, kept multipliers and residuals exactly."""
+    rng = np.random.default_rng(seed)
+    normals = rng.normal(size=(rows, width, 3)) + np.array([0.0, 0.0, 2.0])
+    normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
+    friction = np.where(rng.random((rows, width)) < 0.2, np.inf, rng.uniform(0.1, 1.5, (rows, width)))
+    arrays: dict[str, NDArray[Any]] = {
+        "points": rng.normal(scale=0.3, size=(rows, width, 3)),
+        "normals": normals,
+        "friction": friction,
+        "grasp": rng.random((rows, width)) < 0.15,
+        "valid": rng.random((rows, width)) < 0.85,
+        "com": rng.normal(scale=0.3, size=(rows, 3)) + np.array([0.0, 0.0, 0.8]),
+        "demand": rng.normal(scale=300.0, size=(rows, 3)),
+        "alpha": rng.normal(scale=200.0, size=(rows, width)),
+        "certified": rng.random(rows) < 0.7,
+        "force_limits": np.where(rng.random((rows, width)) < 0.5, np.inf, rng.uniform(10, 500, (rows, width))),
+    }
+    tolerance = float(rng.choice([0.0, 1.0, np.inf]))
+    bounds = None
+    if bounded:
+        bounds = multiplier_bounds(arrays["points"], arrays["com"], arrays["force_limits"], arrays["grasp"])
+    usable, kept, residuals = certify(
+        arrays["points"],
+        arrays["normals"],
+        arrays["friction"],
+        arrays["grasp"],
+        arrays["valid"],
+        arrays["com"],
+        arrays["demand"],
+        arrays["alpha"],
+        bounds,
+        arrays["certified"],
+        tolerance,
+    )
+    expected = reference(arrays, bounded, tolerance)
+    np.testing.assert_array_equal(usable, expected[0])
+    assert kept.tobytes() == expected[1].tobytes()  # the signs of zeros too
+    assert residuals.tobytes() == expected[2].tobytes()
