@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.typing import NDArray
 
-from baloco.balance.certified import certify
-from baloco.balance.criterion import multiplier_bounds, usable_mask
+from baloco.balance.certified import certify, phases_used
+from baloco.balance.criterion import inside_cones, multiplier_bounds, usable_mask
 
 
 def reference(
@@ -72,3 +72,23 @@ def test_certify_is_numpys_bit_for_bit(seed: int, rows: int, width: int, bounded
     np.testing.assert_array_equal(usable, expected[0])
     assert kept.tobytes() == expected[1].tobytes()  # the signs of zeros too
     assert residuals.tobytes() == expected[2].tobytes()
+
+
+@settings(deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 30), st.integers(0, 60), st.integers(1, 6))
+def test_phases_used_is_the_numpy_cone_test(seed: int, samples: int, pairs: int, count: int) -> None:
+    """On random (sample, point) pairs of random phases (finite and infinite friction, CoM on either side) the
+    compiled test marks exactly the phases whose pairs numpy's inside_cones finds usable."""
+    rng = np.random.default_rng(seed)
+    com = rng.normal(scale=0.4, size=(samples, 3)) + np.array([0.0, 0.0, 0.5])
+    sample = rng.integers(0, samples, pairs).astype(np.int64)
+    phase = rng.integers(0, count, pairs).astype(np.int64)
+    points = rng.normal(scale=0.3, size=(pairs, 3))
+    normals = rng.normal(size=(pairs, 3)) + np.array([0.0, 0.0, 1.5])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    friction = np.where(rng.random(pairs) < 0.25, np.inf, rng.uniform(0.1, 1.5, pairs))
+    bounded = np.isfinite(friction)
+    cones = (normals, np.where(bounded, friction, 0.0), ~bounded)
+    usable = inside_cones(com[sample] - points, *cones)
+    expected = np.bincount(phase[usable], minlength=count) > 0
+    np.testing.assert_array_equal(phases_used(com, sample, points, cones, phase, count), expected)

@@ -1,11 +1,13 @@
 """The check's first pass over a plan's rows, compiled (numba, loaded lazily with the check's other kernels):
-which points are usable and whether the file's own multipliers certify each row.
+which points are usable and whether the file's own multipliers certify each row; and which contact phases a
+plan can use (the contact warnings, :mod:`.usage`).
 
 :func:`certify` is :func:`~baloco.balance.check.check_balance`'s use of the file's multipliers
 (:func:`~baloco.balance.criterion.usable_mask`, the multipliers clipped to their bounds and kept on the
 usable points of the certified rows, their residual) in one compiled pass over the rows, in numpy's
-arithmetic and order of operations: the same masks, multipliers and residuals, bit for bit. It is the
-check's own code, apart from every planner's.
+arithmetic and order of operations: the same masks, multipliers and residuals, bit for bit; :func:`phases_used`
+is the contact warnings' cone test of every (sample, point) pair of a phase alike. Both are the check's own code,
+apart from every planner's.
 """
 
 from __future__ import annotations
@@ -66,16 +68,40 @@ def certify_rows(
         residuals[i] = gap if certified[i] and gap <= tolerance else math.inf
 
 
+def pairs_used(
+    com: NDArray[np.float64],
+    sample: NDArray[np.int64],
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    limits: NDArray[np.float64],
+    unbounded: NDArray[np.bool_],
+    phase: NDArray[np.int64],
+    used: NDArray[np.bool_],
+) -> None:
+    """Set ``used[phase[p]]`` for every (sample, point) pair p whose point is usable at ``com[sample[p]]``
+    (:func:`~baloco.balance.criterion.inside_cones`: friction ``limits``, 0 where ``unbounded``)."""
+    for p in range(len(sample)):
+        i = sample[p]
+        o0, o1, o2 = com[i, 0] - points[p, 0], com[i, 1] - points[p, 1], com[i, 2] - points[p, 2]
+        n0, n1, n2 = normals[p, 0], normals[p, 1], normals[p, 2]
+        normal = o0 * n0 + o1 * n1 + o2 * n2
+        t0, t1, t2 = o0 - normal * n0, o1 - normal * n1, o2 - normal * n2
+        if normal > 0 and (math.sqrt(t0 * t0 + t1 * t1 + t2 * t2) <= limits[p] * normal or unbounded[p]):
+            used[phase[p]] = True
+
+
 _compiled: list[Callable[..., Any]] = []
 
 
 def load_kernels() -> None:
-    """Compile :func:`certify_rows` (or load it from numba's disk cache) now, once per process."""
+    """Compile :func:`certify_rows` and :func:`pairs_used` (or load them from numba's disk cache) now, once per
+    process."""
     if _compiled:
         return
     import numba
 
-    _compiled.append(numba.njit(cache=True, nogil=True, error_model="numpy")(certify_rows))
+    options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
+    _compiled.extend([numba.njit(**options)(certify_rows), numba.njit(**options)(pairs_used)])
 
 
 def certify(
@@ -102,3 +128,20 @@ def certify(
     pair = None if bounds is None else (np.ascontiguousarray(bounds[0]), np.ascontiguousarray(bounds[1]))
     _compiled[0](*contiguous, pair, np.ascontiguousarray(certified), tolerance, usable, kept, residuals)
     return usable, kept, residuals
+
+
+def phases_used(
+    com: NDArray[np.float64],
+    sample: NDArray[np.int64],
+    points: NDArray[np.float64],
+    cones: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]],
+    phase: NDArray[np.int64],
+    count: int,
+) -> NDArray[np.bool_]:
+    """Which of ``count`` phases have a usable point at some sample of ``com`` (:func:`pairs_used`, compiled;
+    ``cones``: the pairs' normals, finite friction limits and unbounded flags)."""
+    load_kernels()
+    used = np.zeros(count, dtype=np.bool_)
+    normals, limits, unbounded = cones
+    _compiled[1](np.ascontiguousarray(com, dtype=float), sample, points, normals, limits, unbounded, phase, used)
+    return used

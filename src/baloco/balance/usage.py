@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 
 from ..model import Scenario
 from ..model.contacts import make_support
-from .criterion import inside_cones
+from .certified import phases_used
 
 
 @dataclass(frozen=True)
@@ -76,8 +76,7 @@ def _usage(phases: _PhasePoints, plans: Sequence[NDArray[np.float64]]) -> tuple[
     used = np.zeros(count, dtype=bool)
     for com in plans:
         behind &= _behind(phases, com)
-        usable = inside_cones(com[phases.pair_sample] - phases.pair_points, *phases.pair_cones)
-        used |= np.bincount(phases.pair_phase[usable], minlength=count) > 0
+        used |= phases_used(com, phases.pair_sample, phases.pair_points, phases.pair_cones, phases.pair_phase, count)
     return behind, used
 
 
