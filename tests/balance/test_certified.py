@@ -5,12 +5,15 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.typing import NDArray
 
+from baloco.balance import certified
 from baloco.balance.certified import certify, phases_used
 from baloco.balance.criterion import inside_cones, multiplier_bounds, usable_mask
+from baloco.model import load_scenario
 
 
 def reference(
@@ -92,3 +95,17 @@ def test_phases_used_is_the_numpy_cone_test(seed: int, samples: int, pairs: int,
     usable = inside_cones(com[sample] - points, *cones)
     expected = np.bincount(phase[usable], minlength=count) > 0
     np.testing.assert_array_equal(phases_used(com, sample, points, cones, phase, count), expected)
+
+
+@pytest.mark.slow
+def test_load_kernels_leaves_nothing_to_load_for_a_judged_plan() -> None:
+    """After load_kernels, judging plans with and without force bounds (walk, stairs-grasp) and their contact
+    warnings calls only the kernels' loaded specializations: no call loads or compiles one (the first period
+    of a closed loop and the first default call count no loading)."""
+    from baloco import solve
+
+    certified.load_kernels()
+    before = certified.loaded()
+    for name in ("walk", "stairs-grasp"):
+        solve(load_scenario(name), robot=False)
+    assert certified.loaded() == before == (2, 1)

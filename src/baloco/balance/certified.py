@@ -93,15 +93,29 @@ def pairs_used(
 _compiled: list[Callable[..., Any]] = []
 
 
-def load_kernels() -> None:
-    """Compile :func:`certify_rows` and :func:`pairs_used` (or load them from numba's disk cache) now, once per
-    process."""
+def _compile() -> None:
     if _compiled:
         return
     import numba
 
     options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
     _compiled.extend([numba.njit(**options)(certify_rows), numba.njit(**options)(pairs_used)])
+
+
+def loaded() -> tuple[int, ...]:
+    """How many specializations each kernel has loaded or compiled in this process (none before the first)."""
+    return tuple(len(kernel.signatures) for kernel in _compiled)  # type: ignore[attr-defined]
+
+
+def load_kernels() -> None:
+    """Compile :func:`certify_rows` (without and with bounds) and :func:`pairs_used` (or load them from numba's
+    disk cache) now, by one call of each on a row, so that no later call loads them."""
+    row, point = np.zeros((1, 1)), np.zeros((1, 1, 3))
+    flags = np.zeros((1, 1), dtype=np.bool_)
+    for bounds in (None, (row, row)):
+        certify(point, point, row, flags, flags, np.zeros((1, 3)), np.zeros((1, 3)), row, bounds, flags[0], 0.0)
+    pair = np.zeros(1, dtype=np.int64)
+    phases_used(np.zeros((1, 3)), pair, np.zeros((1, 3)), (np.zeros((1, 3)), np.zeros(1), flags[0]), pair, 1)
 
 
 def certify(
@@ -120,7 +134,7 @@ def certify(
     """The usable mask, kept multipliers and certified residuals of :func:`certify_rows`, by its compiled form
     (shapes: ``points``, ``normals`` ``(R, n, 3)``; ``friction``, ``grasp``, ``valid``, ``alpha`` and the
     bounds ``(R, n)``; ``com``, ``demand`` ``(R, 3)``; ``certified`` ``(R,)``)."""
-    load_kernels()
+    _compile()
     usable = np.zeros(valid.shape, dtype=np.bool_)
     kept = np.zeros(valid.shape)
     residuals = np.zeros(len(valid))
@@ -140,8 +154,8 @@ def phases_used(
 ) -> NDArray[np.bool_]:
     """Which of ``count`` phases have a usable point at some sample of ``com`` (:func:`pairs_used`, compiled;
     ``cones``: the pairs' normals, finite friction limits and unbounded flags)."""
-    load_kernels()
+    _compile()
     used = np.zeros(count, dtype=np.bool_)
-    normals, limits, unbounded = cones
-    _compiled[1](np.ascontiguousarray(com, dtype=float), sample, points, normals, limits, unbounded, phase, used)
+    arrays = (com, sample, points, *cones, phase)
+    _compiled[1](*(np.ascontiguousarray(a) for a in arrays), used)
     return used
