@@ -108,7 +108,7 @@ def test_shared_coplanar_facets_are_exact_at_any_com_on_their_side(
     com_b = second + np.array([0.0, 0.0, 1.2])
     assume(np.linalg.norm(demand) > 1e-3)
     kept = coplanar_facets(ground, UP, com_a, GRAVITY, True)
-    assume(kept.kind == "cone")
+    assume(any(found is kept for found in facets_module.SHARED.values()))  # a wedge or ray at com_a is not kept
     assert coplanar_facets(ground, UP, com_b, GRAVITY, True) is kept  # no second hull
     for com in (com_a, com_b):
         assert_membership_agrees(kept, ground, com, demand)
