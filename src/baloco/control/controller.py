@@ -57,7 +57,7 @@ from ..model.timing import at_nominal_times, earlier_step, earlier_touch_downs, 
 from ..trajectory import Discretization, Trajectory
 from .estimator import Feedback
 from .plant import Command, State, constant, linear
-from .window import chosen_positions, cut_window, initial_height, positions_with, preferred_in
+from .window import chosen_positions, cut_window, guide_window, initial_height, positions_with, preferred_in
 
 DEFAULT_HORIZON = 1.6  # [s] preview window H of the controller
 MIN_SWING = 0.4  # [s] shortest swing of a step the timing adaptation makes earlier (docs/mpc.md, Step timing)
@@ -225,16 +225,25 @@ class Controller:
             0 when this process had loaded them (:func:`~baloco.methods.registry.prepare`); no period includes it.
         limits: The limits each window is planned within (computed from the window, their time counted in the
             period's), ``None``: the point mass alone.
+        guide: A plan of the scenario each window's solve starts from (its first iterate: the method's warm
+            start from ``guide`` over the window, :func:`~baloco.control.window.guide_window`), in place of the
+            previous window's plan, whose other warm-start parts (its boundary acceleration, its multipliers)
+            are kept; ``None``: the previous window's plan alone.
     """
 
     def __init__(
-        self, scenario: Scenario, options: MpcOptions | None = None, limits: WindowLimits | None = None
+        self,
+        scenario: Scenario,
+        options: MpcOptions | None = None,
+        limits: WindowLimits | None = None,
+        guide: Trajectory | None = None,
     ) -> None:
         scenario = at_nominal_times(scenario)  # a window's times are not chosen afresh: the plant's are nominal
         self.original = scenario
         self.scenario = scenario
         self.options = options or MpcOptions()
         self.limits = limits
+        self.guide = guide
         self.previous: Trajectory | None = None
         self.chosen: dict[tuple[str, int], NDArray[np.float64]] = {}
         self.started: set[tuple[str, int]] = set()
@@ -305,6 +314,9 @@ class Controller:
             warm = method.warm_start(self.previous)
             if not o.boundary_jerk:
                 warm = replace(warm, previous_acceleration=None)
+        if self.guide is not None:
+            guided = method.warm_start(guide_window(self.guide, state.time, window.num_intervals))
+            warm = replace(warm, initial_guess=guided.initial_guess)
         subproblems = 0
         # a method that cannot choose positions refuses regions: its solve of the free window below says so
         if (o.keep_footholds or not free_regions) and window.has_regions and method.regions:

@@ -130,6 +130,29 @@ def cut_window(
     )
 
 
+def guide_window(guide: Trajectory, start: float, intervals: int) -> Trajectory:
+    """``guide`` seen as the plan of the window before the one starting at ``start`` [s] (``intervals`` long):
+    its samples from one period before ``start`` on, held at rest after its end, so that a method's warm start
+    from it (:attr:`~baloco.methods.Method.warm_start`, which shifts a plan by one period) is ``guide`` over the
+    window."""
+    first = round(start / guide.dt) - 1
+    indices = np.arange(first, first + intervals + 1)
+    samples = np.clip(indices, 0, len(guide.t) - 1)
+    velocity = guide.com_velocity[samples].copy()
+    velocity[indices >= len(guide.t)] = 0.0
+    extra = len(guide.com_acceleration) - (len(guide.t) - 1)  # a jerk plan has a row at its last sample too
+    rows = np.arange(first, first + intervals + extra)
+    acceleration = guide.com_acceleration[np.clip(rows, 0, len(guide.com_acceleration) - 1)].copy()
+    acceleration[(rows < 0) | (rows >= len(guide.com_acceleration))] = 0.0
+    return guide.with_(
+        t=np.arange(intervals + 1) * guide.dt,
+        com=guide.com[samples].copy(),
+        com_velocity=velocity,
+        com_acceleration=acceleration,
+        details=replace(guide.details, jerk_plan=None),
+    )
+
+
 def _regions_for_real_shape(contact: Contact, shrunk: Shape, phases: list[Phase]) -> list[Phase]:
     """``phases`` (sorted by start) with each region's margin raised so that a position feasible for the
     ``shrunk`` shape is feasible for ``contact``'s own: by the largest loosening of an inset edge that the

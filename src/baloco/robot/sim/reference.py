@@ -77,6 +77,41 @@ class Sampled:
         return self.position[i] + p, dp, ddp
 
 
+Motion = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+
+
+def smoothstep(s: float) -> tuple[float, float, float]:
+    """The quintic 10 s^3 - 15 s^4 + 6 s^5 from 0 at ``s`` = 0 to 1 at ``s`` = 1 with its first and second
+    derivatives in ``s`` (both zero at either end), clamped outside [0, 1]."""
+    if s <= 0.0:
+        return 0.0, 0.0, 0.0
+    if s >= 1.0:
+        return 1.0, 0.0, 0.0
+    return s**3 * (10 - 15 * s + 6 * s * s), 30 * s * s * (1 - s) ** 2, 60 * s * (1 - s) * (1 - 2 * s)
+
+
+@dataclass(frozen=True)
+class Blend:
+    """A reference going from ``old`` to ``new`` over [``start``, ``start + duration``] (:func:`smoothstep`
+    weights): position, velocity and acceleration continuous at both ends."""
+
+    old: Sampled | Blend
+    new: Sampled
+    start: float
+    duration: float
+
+    def at(self, t: float) -> Motion:
+        """Position, velocity and acceleration at ``t``."""
+        p1, v1, a1 = self.new.at(t)
+        if t >= self.start + self.duration:
+            return p1, v1, a1
+        p0, v0, a0 = self.old.at(t)
+        s, ds, dds = smoothstep((t - self.start) / self.duration)
+        ds, dds = ds / self.duration, dds / self.duration**2
+        dp, dv, da = p1 - p0, v1 - v0, a1 - a0
+        return p0 + s * dp, v0 + s * dv + ds * dp, a0 + s * da + 2 * ds * dv + dds * dp
+
+
 class Reference:
     """The plan's CoM and the whole-body motion at any time, and the contact schedule.
 
@@ -92,7 +127,7 @@ class Reference:
         self.model = model = robot.model
         self.motion = ContactMotion(self.scenario, robot)
         self.end = float(trajectory.t[-1])
-        self._com = com_samples(trajectory, 0.0)
+        self._com: Sampled | Blend = com_samples(trajectory, 0.0)
         self._forces = _forces(trajectory, 0.0)
         dt = float(trajectory.t[1] - trajectory.t[0])
         d = derivatives(model, q, dt, np.zeros(q.shape[1] - 1))
@@ -100,9 +135,15 @@ class Reference:
         self._steps = d.steps
         self._posture = Sampled(trajectory.t, q, d.velocity, d.acceleration)
 
-    def replan(self, start: float, plan: Trajectory) -> None:
-        """Track ``plan`` (a window planned from ``start`` [s], its times from 0) from ``start`` on."""
-        self._com = com_samples(plan, start)
+    def replan(self, start: float, plan: Trajectory, at: float | None = None, blend: float = 0.0) -> None:
+        """Track ``plan`` (its times from ``start`` [s]) from ``at`` on (default ``start``), going over to it from
+        the CoM tracked so far over ``blend`` seconds (:class:`Blend`; 0: at once)."""
+        begin = start if at is None else at
+        new = com_samples(plan, start)
+        old = self._com
+        if isinstance(old, Blend) and begin >= old.start + old.duration:
+            old = old.new  # (a finished blend is its new reference: no chain of them)
+        self._com = Blend(old, new, begin, blend) if blend > 0 else new
         self._forces = _forces(plan, start)
 
     def forces(self, t: float) -> dict[str, NDArray[np.float64]]:

@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 from ...control.controller import Controller, MpcOptions
 from ...control.plant import State
 from ...model import Phase, Scenario
+from ...model import Reference as ComReference
 from ...trajectory import Trajectory
 from ..execute import trunk_tilt
 from ..limits import planner_limits
@@ -44,6 +45,7 @@ DEFAULT_FRICTION = 1.0  # a contact without a friction coefficient
 UNLOADED = 1.0  # [N] a contact the plan loads less than this bears no forces (it is held at its placement)
 EARLY_FRACTION = 0.5  # a touch in this last fraction of the gap before a phase is its (early) touchdown
 EARLY_DISTANCE = 0.02  # [m] ... when this close to its placement
+REJOIN = 0.5  # [s] with --mpc, the reference goes over to the plan given in this time (a fallback, the plan's end)
 
 
 @dataclass(frozen=True)
@@ -79,33 +81,59 @@ def robot_mpc(method: str) -> MpcOptions:
     """The receding-horizon controller's options in a simulation of a robot: ``method``'s windows planned from the
     measured state (no state filter) within the robot's balance margin alone (no further shrink of the feet: the
     margin keeps the forces inside the soles, and the plan was made within it)."""
-    return MpcOptions(method=method, sensor_noise=0.0, support_margin=0.0)
+    return MpcOptions(method=method, sensor_noise=0.0, support_margin=0.0, warm_start=False)
+
+
+def rejoining(scenario: Scenario, plan: Trajectory) -> Scenario:
+    """``scenario`` with ``plan``'s CoM samples as its reference and its last as the final position: the
+    scenario the windows are cut from, so that each window, from the measured state, heads back to the plan being
+    tracked (its target at the window's end is the plan's CoM there), not to the scenario's own reference."""
+    return replace(scenario, reference=ComReference(plan.t, plan.com), final_position=plan.com[-1].copy())
 
 
 class _Replanner:
     """The receding-horizon controller in the loop: a window plan from the measured CoM state every plan period
     (within ``robot``'s limits, or for the point mass when ``robot`` is ``None``)."""
 
-    def __init__(self, reference: Reference, options: MpcOptions, robot: RobotModel | None) -> None:
+    def __init__(self, reference: Reference, plan: Trajectory, options: MpcOptions, robot: RobotModel | None) -> None:
         self.reference = reference
+        self.plan = plan
         self.options = options
         self.robot = robot
         limits = None if robot is None else functools.partial(planner_limits, robot=robot)
-        self.controller = Controller(reference.scenario, options, limits)
+        self.controller = Controller(rejoining(reference.scenario, plan), options, limits, guide=plan)
         self.dt = reference.scenario.dt
         self.replans = 0
-        self.unbalanced = 0
+        self.fallbacks: list[dict[str, object]] = []
+
+    @property
+    def unbalanced(self) -> int:
+        """The windows whose plan was not balanced (each kept the previous plan)."""
+        return len(self.fallbacks)
 
     def replan(self, t: float, com: NDArray[np.float64], velocity: NDArray[np.float64]) -> None:
-        """Plan the window from ``t`` and track it (an unbalanced window keeps the previous plan)."""
+        """Plan the window from ``t`` and track it; when its plan is not balanced, track the plan given instead
+        (balanced, and what the robot was tracking the windows back to), the time and reason recorded in
+        :attr:`fallbacks`."""
         state = State(t, com, velocity, self.reference.com(t)[2])
         plan = self.controller.control(state)
         self.controller.start_phases(t + self.dt)
         self.replans += 1
         if plan.trajectory is not None and plan.balanced:
             self.reference.replan(t, plan.trajectory)
+            return
+        if plan.trajectory is None:
+            reason = f"the window's solve failed: {plan.message}"
         else:
-            self.unbalanced += 1
+            status, residual = plan.trajectory.status.value, plan.trajectory.max_residual
+            reason = f"the window's plan is not balanced ({status}, largest residual {residual:.3g} N)"
+        self.fallbacks.append({"t": t, "reason": f"{reason}: tracking the plan given"})
+        self.rejoin(t)
+
+    def rejoin(self, t: float) -> None:
+        """Track the plan given again from ``t`` (after its end: its last sample, at rest), going over to it in
+        :data:`REJOIN`."""
+        self.reference.replan(0.0, self.plan, at=t, blend=REJOIN)
 
     def describe(self) -> dict[str, object]:
         """The ``controller.mpc`` block of the simulation file."""
@@ -116,6 +144,7 @@ class _Replanner:
             "limits": None if self.robot is None else self.robot.name,
             "replans": self.replans,
             "unbalanced": self.unbalanced,
+            "fallbacks": self.fallbacks,
         }
 
 
@@ -227,7 +256,9 @@ def simulate(
         if state.active:
             contacts.landed[name] = model_robot.frame(name).placement(_placed(model_robot, q0))
     ticks = round((reference.end + o.stand) / period)
-    replanner = None if o.mpc is None else _Replanner(reference, o.mpc, robot if o.window_limits else None)
+    replanner = None
+    if o.mpc is not None:
+        replanner = _Replanner(reference, trajectory, o.mpc, robot if o.window_limits else None)
     every = max(round(reference.scenario.dt / period), 1)
     records: dict[str, list[NDArray[np.float64]]] = {k: [] for k in ("t", "q", "v", "tau", "com", "plan_com")}
     wrenches: dict[str, list[NDArray[np.float64]]] = {name: [] for name in states}
@@ -245,6 +276,8 @@ def simulate(
         com = np.asarray(pin.centerOfMass(model_robot.model, data, q, v))
         if replanner is not None and k % every == 0 and t < reference.end - 1e-9:
             replanner.replan(t, com, np.asarray(data.vcom[0]))
+        elif replanner is not None and k % every == 0 and t < reference.end + 1e-9:
+            replanner.rejoin(t)  # the standing period holds the plan's last state
         pin.framesForwardKinematics(model_robot.model, data, q)
         surfaces = {name: engine.surface_normal(name) for name, s in states.items() if not s.rectangle}
         active = contacts.update(t, touched, data, surfaces)
