@@ -140,8 +140,9 @@ def test_a_sole_on_the_floor_touches_a_surface_whose_normal_points_up_to_the_rob
 
 @pytest.mark.slow
 def test_with_mpc_every_plan_period_is_replanned_and_a_push_is_survived(romeo: Any) -> None:
-    """With ``mpc``, the CoM is replanned once per plan period of the plan (from the measured state, every window
-    balanced), and standing Romeo survives a 5 N s side push at mid-plan."""
+    """With ``mpc``, the CoM is replanned once per plan period of the plan and of the standing period after it (from
+    the measured state, every window balanced: no fallback), and standing Romeo survives a 5 N s side push at
+    mid-plan."""
     from baloco.robot.sim.result import Push
     from baloco.robot.sim.run import robot_mpc
 
@@ -151,7 +152,8 @@ def test_with_mpc_every_plan_period_is_replanned_and_a_push_is_survived(romeo: A
     options = SimOptions(stand=0.5, mpc=robot_mpc("aqp"), pushes=(Push(0.3, (0, 5, 0)),))
     sim = simulate(scenario, trajectory, romeo, motion, options)
     mpc = sim.controller["mpc"]
-    assert mpc["replans"] == len(trajectory.t) - 1 and mpc["unbalanced"] == 0
+    assert mpc["replans"] == round((float(trajectory.t[-1]) + options.stand) / trajectory.dt)
+    assert mpc["unbalanced"] == 0 and mpc["fallbacks"] == []
     assert sim.survived, sim.failures()
 
 

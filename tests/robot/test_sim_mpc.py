@@ -15,7 +15,7 @@ from baloco.control.plant import State
 from baloco.control.window import cut_window
 from baloco.methods import solve
 from baloco.model import parse_scenario
-from baloco.robot.sim.reference import Blend, Sampled, smoothstep
+from baloco.robot.sim.reference import Blend, Sampled, com_samples, planned_velocity, smoothstep
 from baloco.robot.sim.run import rejoining
 from builders import SHORT
 
@@ -72,3 +72,16 @@ def test_windows_head_back_to_the_plan_given() -> None:
         assert window.final_position is not None
         np.testing.assert_allclose(window.final_position, plan.com[end], atol=1e-12)
         np.testing.assert_allclose(window.initial_position, state.position)
+
+
+@pytest.mark.parametrize("method", ["aqp", "fppsca"])
+def test_a_measured_velocity_is_given_back_in_the_plans_convention(method: str) -> None:
+    """At every sample of a plan, the velocity of the spline the simulation tracks, turned back with the
+    acceleration row there, is the plan's own velocity row (aqp's backward difference, fppsca's exact one): a
+    window planned from the plan's own state starts from the plan's own initial conditions."""
+    plan = solve(parse_scenario(SHORT), method)
+    spline = com_samples(plan, 0.0)
+    for k in range(len(plan.t) - 1):  # (past the last sample the spline is held at rest)
+        _, velocity, acceleration = spline.at(float(plan.t[k]))
+        np.testing.assert_allclose(acceleration, plan.com_acceleration[k], atol=1e-12)
+        np.testing.assert_allclose(planned_velocity(plan, velocity, acceleration), plan.com_velocity[k], atol=1e-12)

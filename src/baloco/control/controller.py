@@ -315,7 +315,7 @@ class Controller:
             if not o.boundary_jerk:
                 warm = replace(warm, previous_acceleration=None)
         if self.guide is not None:
-            guided = method.warm_start(guide_window(self.guide, state.time, window.num_intervals))
+            guided = method.warm_start(guide_window(self.guide, state.time, window.num_intervals, state))
             warm = replace(warm, initial_guess=guided.initial_guess)
         subproblems = 0
         # a method that cannot choose positions refuses regions: its solve of the free window below says so

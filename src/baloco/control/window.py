@@ -130,11 +130,13 @@ def cut_window(
     )
 
 
-def guide_window(guide: Trajectory, start: float, intervals: int) -> Trajectory:
+def guide_window(guide: Trajectory, start: float, intervals: int, state: State | None = None) -> Trajectory:
     """``guide`` seen as the plan of the window before the one starting at ``start`` [s] (``intervals`` long):
     its samples from one period before ``start`` on, held at rest after its end, so that a method's warm start
     from it (:attr:`~baloco.methods.Method.warm_start`, which shifts a plan by one period) is ``guide`` over the
-    window."""
+    window. With ``state``, the guide's error at ``start`` (``state``'s position and velocity less the guide's)
+    is added, going to zero by the window's end (:func:`rejoining_error`): a first iterate that starts at
+    ``state`` and rejoins the guide."""
     first = round(start / guide.dt) - 1
     indices = np.arange(first, first + intervals + 1)
     samples = np.clip(indices, 0, len(guide.t) - 1)
@@ -144,13 +146,34 @@ def guide_window(guide: Trajectory, start: float, intervals: int) -> Trajectory:
     rows = np.arange(first, first + intervals + extra)
     acceleration = guide.com_acceleration[np.clip(rows, 0, len(guide.com_acceleration) - 1)].copy()
     acceleration[(rows < 0) | (rows >= len(guide.com_acceleration))] = 0.0
+    com = guide.com[samples].copy()
+    if state is not None:
+        error, rate = state.position - com[1], state.velocity - velocity[1]
+        horizon = intervals * guide.dt
+        at_samples = rejoining_error(error, rate, np.asarray((indices - first - 1) * guide.dt, float), horizon)
+        com += at_samples[0]
+        velocity += at_samples[1]
+        acceleration += rejoining_error(error, rate, np.asarray((rows - first - 1) * guide.dt, float), horizon)[2]
     return guide.with_(
         t=np.arange(intervals + 1) * guide.dt,
-        com=guide.com[samples].copy(),
+        com=com,
         com_velocity=velocity,
         com_acceleration=acceleration,
         details=replace(guide.details, jerk_plan=None),
     )
+
+
+def rejoining_error(
+    error: NDArray[np.float64], rate: NDArray[np.float64], tau: NDArray[np.float64], horizon: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The cubic Hermite curve from ``error`` [m] with slope ``rate`` [m/s] at time 0 to zero with zero slope at
+    ``horizon`` [s]: its values, first and second derivatives at the times ``tau`` (clamped to [0, horizon]),
+    ``(len(tau), 3)`` each."""
+    s = np.clip(tau / horizon, 0.0, 1.0)[:, None]
+    p = error * (1 - 3 * s**2 + 2 * s**3) + rate * horizon * (s - 2 * s**2 + s**3)
+    v = error * (-6 * s + 6 * s**2) / horizon + rate * (1 - 4 * s + 3 * s**2)
+    a = error * (-6 + 12 * s) / horizon**2 + rate * (-4 + 6 * s) / horizon
+    return p, v, a
 
 
 def _regions_for_real_shape(contact: Contact, shrunk: Shape, phases: list[Phase]) -> list[Phase]:

@@ -228,6 +228,18 @@ def com_samples(plan: Trajectory, start: float) -> Sampled:
     return Sampled(start + plan.t, plan.com, velocity, acceleration)
 
 
+def planned_velocity(
+    plan: Trajectory, velocity: NDArray[np.float64], acceleration: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The velocity ``plan``'s discretisation pairs with a sample where the CoM moves at ``velocity`` [m/s] with
+    ``acceleration`` (the row starting there) [m/s^2]: the inverse of :func:`com_samples`' velocity, so a
+    ``finite-difference`` plan's backward difference ``velocity - acceleration dt / 2``, a ``jerk`` plan's
+    ``velocity``. A window planned from a measured state takes it as its initial velocity."""
+    if plan.discretization is Discretization.FINITE_DIFFERENCE:
+        return velocity - acceleration * plan.dt / 2.0
+    return velocity.copy()
+
+
 def _forces(plan: Trajectory, start: float) -> tuple[NDArray[np.float64], dict[str, NDArray[np.float64]]]:
     """A plan's contact forces by acceleration row and the rows' start times (from ``start``), the last row's
     repeated at the plan's end."""

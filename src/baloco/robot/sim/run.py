@@ -36,7 +36,7 @@ from ..models import RobotModel
 from ..motion import phase_normal
 from .controller import ContactState, Gains, Targets, WholeBodyController
 from .engine import ARMATURE, CONTACT_TIMECONST, DAMPING, IMPRATIO, TIMESTEP, Perturbation, build_engine
-from .reference import Reference
+from .reference import Reference, planned_velocity
 from .result import FALL_HEIGHT, FALL_TILT, PUSH_DURATION, Metrics, Push, SimTolerances, Simulation
 
 SEARCH_SPEED = 0.1  # [m/s] a late touchdown's placement is lowered along the normal at this speed
@@ -115,7 +115,8 @@ class _Replanner:
         """Plan the window from ``t`` and track it; when its plan is not balanced, track the plan given instead
         (balanced, and what the robot was tracking the windows back to), the time and reason recorded in
         :attr:`fallbacks`."""
-        state = State(t, com, velocity, self.reference.com(t)[2])
+        acceleration = self.reference.com(t)[2]
+        state = State(t, com, planned_velocity(self.plan, velocity, acceleration), acceleration)
         plan = self.controller.control(state)
         self.controller.start_phases(t + self.dt)
         self.replans += 1
@@ -274,10 +275,8 @@ def simulate(
             fall_time, reasons = t, [f"fell at t = {t:.3f} s: {why}"]
             break
         com = np.asarray(pin.centerOfMass(model_robot.model, data, q, v))
-        if replanner is not None and k % every == 0 and t < reference.end - 1e-9:
+        if replanner is not None and k % every == 0:
             replanner.replan(t, com, np.asarray(data.vcom[0]))
-        elif replanner is not None and k % every == 0 and t < reference.end + 1e-9:
-            replanner.rejoin(t)  # the standing period holds the plan's last state
         pin.framesForwardKinematics(model_robot.model, data, q)
         surfaces = {name: engine.surface_normal(name) for name, s in states.items() if not s.rectangle}
         active = contacts.update(t, touched, data, surfaces)
