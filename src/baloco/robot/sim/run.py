@@ -59,9 +59,11 @@ class SimOptions:
         perturbation: What the simulated robot has that the plan did not assume.
         gains: The controller's gains.
         tolerances: What ``survived`` allows.
-        mpc: Replan the CoM every plan period from the simulated robot's measured CoM state with the project's
-            receding-horizon controller (:class:`baloco.control.controller.Controller`, these options), and track
-            the newest window plan; ``None``: track the plan as given.
+        mpc: Replan the CoM every plan period (through the standing period too) from the simulated robot's
+            measured CoM state with the project's receding-horizon controller
+            (:class:`baloco.control.controller.Controller`, these options), each window heading back to the plan
+            given (:func:`rejoining`, guided by it), and track the newest balanced window, else go back to the plan
+            given; ``None``: track the plan as given.
         window_limits: With ``mpc``, plan each window within the robot's kinematic limits and the torque limits
             of its ankles and wrists (:func:`baloco.robot.limits.planner_limits` of the window, as
             ``baloco.solve(..., robot=...)`` plans); else for the point mass alone (as ``baloco mpc`` plans).

@@ -253,7 +253,8 @@ def physics_section(results: Results, progress: Progress) -> None:
                 f"touchdowns within 10 mm, no QP failure. {survived} of {len(rows)} runs survived. The walks' rows "
                 f'"{MPC_VARIANT}" are pushed sideways (+y) on the trunk at mid-plan with the CoM replanned every '
                 "plan period from the measured state (`baloco simulate --mpc`, the windows within the robot's "
-                "limits; the CoM error is then against the newest window plan).",
+                "limits, each heading back to the plan; the CoM error is then against the reference tracked: the "
+                "newest balanced window, or the plan when a window is not balanced).",
                 "",
                 *physics_table(rows),
                 "",
