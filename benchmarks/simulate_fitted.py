@@ -27,6 +27,7 @@ from baloco.robot.sim.run import SimOptions, simulate
 FITTED = (  # the fitted built-ins execute calls executable with both methods (docs/robot.md)
     "walk-romeo",
     "walk-hand-romeo",
+    "stairs-romeo",
     "walk-talos",
     "walk-hand-talos",
     "stairs-talos",

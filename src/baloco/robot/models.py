@@ -93,7 +93,7 @@ class ContactFrame:
     def placement(self, data: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """World position of the contact centre (or point) and the frame's rotation, after frame placements."""
         oMf = data.oMf[self.frame_id]
-        return np.asarray(oMf.act(self.offset)), np.asarray(oMf.rotation)
+        return np.asarray(oMf.act(self.offset)), np.array(oMf.rotation)  # a copy: oMf.rotation views the data
 
 
 @dataclass(frozen=True)

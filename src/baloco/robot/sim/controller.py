@@ -71,6 +71,9 @@ class Gains:
     regularization: float = 1e-4  # on dv
     force_regularization: float = 1e-6  # on beta [1/N^2]
     force: float = 40.0  # on each bearing contact's force's deviation from the plan's, over what it can bear, squared
+    height_ki: float = 100.0  # [1/s^3] on the integral of the CoM's height error (a model's missing weight)
+    height_integral_limit: float = 1.0  # [m/s^2] largest vertical acceleration that integral adds
+    friction_factor: float = 0.7  # the pyramids use this fraction of each contact's friction (a margin against slip)
 
     def to_dict(self) -> dict[str, Any]:
         """The gains as a JSON mapping."""
@@ -199,6 +202,7 @@ class WholeBodyController:
         self.effort = np.asarray(self.model.effortLimit[6:], dtype=float)
         self.base_frame = int(self.model.getFrameId(robot.base_frame))
         self.weight = float(pin.computeTotalMass(self.model)) * float(np.linalg.norm(self.model.gravity.linear))
+        self.height_integral = 0.0  # [m s] of the CoM's height error, while a contact bears (not in flight)
 
     def _bounds(self, q: NDArray[np.float64], v: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
         """Bounds on the joint accelerations from the position limits (over LOOKAHEAD) and the velocity limits (a
@@ -253,7 +257,14 @@ class WholeBodyController:
         rows: list[tuple[NDArray[np.float64], NDArray[np.float64], float]] = []  # (A on dv, b, weight)
         c_ref, cv_ref, ca_ref = targets.com
         t = g.com
-        rows.append((Jcom, ca_ref + t.kp * (c_ref - com) + t.kd * (cv_ref - com_velocity) - com_drift, t.weight))
+        if g.height_ki > 0 and any(c.active for c in contacts):
+            bound = g.height_integral_limit / g.height_ki
+            self.height_integral = float(
+                np.clip(self.height_integral + (c_ref[2] - com[2]) * self.period, -bound, bound)
+            )
+        feedback = t.kp * (c_ref - com) + t.kd * (cv_ref - com_velocity)
+        feedback[2] += g.height_ki * self.height_integral
+        rows.append((Jcom, ca_ref + feedback - com_drift, t.weight))
         rows.append((Ag, -g.momentum.kd * (Ag @ v) - dAg @ v, g.momentum.weight))
         rotation = self.data.oMi[1].rotation
         rotation_ref = pin.Quaternion(q_ref[6], q_ref[3], q_ref[4], q_ref[5]).normalized().toRotationMatrix()
@@ -291,7 +302,7 @@ class WholeBodyController:
                     turn = np.asarray(pin.log3(contact.anchor[1] @ placement.rotation.T))
                     grip = g.grip
                     rows.append((frame_jac[3:], grip.kp * turn - grip.kd * frame_vel[3:] - frame_acc[3:], grip.weight))
-                generators = pyramid(contact.normal, contact.friction)
+                generators = pyramid(contact.normal, g.friction_factor * contact.friction)
                 blocks = [kin.point(contact.frame_id, p)[1].T @ generators for p in contact.points]
                 force_maps.append(np.hstack(blocks))
                 edges.append(generators)
