@@ -69,6 +69,25 @@ def test_reference_posture_stands_on_the_floor_at_half_sitting_height(romeo: Any
     assert com[2] == pytest.approx(0.663, abs=1e-3)
 
 
+def test_a_contact_s_placement_is_kept_when_the_data_moves_on(romeo: Any) -> None:
+    """A contact frame's placement taken at one configuration is still that configuration's (recomputed in fresh
+    data) after the same data is placed at another: a touchdown's anchor, kept over a simulation, stays where the
+    contact touched down."""
+    data = romeo.model.createData()
+    frame = romeo.frame("left_foot")
+    pin.framesForwardKinematics(romeo.model, data, romeo.reference)
+    centre, rotation = frame.placement(data)
+    moved = romeo.reference.copy()
+    moved[3:7] = pin.Quaternion(pin.rpy.rpyToMatrix(0.3, -0.2, 0.5)).coeffs()
+    pin.framesForwardKinematics(romeo.model, data, moved)
+    fresh = romeo.model.createData()
+    pin.framesForwardKinematics(romeo.model, fresh, romeo.reference)
+    expected = fresh.oMf[frame.frame_id]
+    assert not np.allclose(data.oMf[frame.frame_id].rotation, expected.rotation)
+    np.testing.assert_allclose(rotation, expected.rotation, atol=1e-12)
+    np.testing.assert_allclose(centre, expected.act(frame.offset), atol=1e-12)
+
+
 def test_a_contact_without_a_frame_is_rejected(romeo: Any) -> None:
     """A scenario contact the robot has no frame for is a RobotError naming it."""
     data = {

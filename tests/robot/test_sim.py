@@ -276,3 +276,52 @@ def test_the_com_reference_of_a_constant_acceleration_plan_is_that_motion(discre
             assert np.allclose(p, com[0] + v0 * time + a * time**2 / 2, atol=1e-12)
             assert np.allclose(v, v0 + a * time, atol=1e-10)
             assert np.allclose(acc, a, atol=1e-8)
+
+
+def test_the_controller_s_forces_keep_a_margin_inside_each_contact_s_friction(romeo: Any) -> None:
+    """Romeo standing on both feet, asked (the contact-force task) for opposed horizontal forces of 0.6 times
+    their normal ones on a floor of friction 0.5, gets no more than ``friction_factor`` x 0.5 at any corner (the
+    edge of its friction pyramid), and does use that much (the requested forces pull to the edge)."""
+    from baloco.robot.sim.controller import ContactState, Gains, Targets, WholeBodyController
+
+    scenario = romeo_standing(romeo, 0.5)
+    engine = build_engine(romeo, scenario)
+    robot = engine.robot
+    controller = WholeBodyController(robot)
+    data = robot.model.createData()
+    q, v = robot.reference, np.zeros(robot.model.nv)
+    pin.framesForwardKinematics(robot.model, data, q)
+    com = np.asarray(pin.centerOfMass(robot.model, data, q))
+    up, half = np.array([0.0, 0.0, 1.0]), robot.mass * 9.81 / 2
+    contacts, forces = [], {}
+    for name, sign in (("left_foot", 1.0), ("right_foot", -1.0)):
+        frame = robot.frame(name)
+        contacts.append(
+            ContactState(name, frame.frame_id, engine.contacts[name].corners, True, True, up, 0.5,
+                         anchor=frame.placement(data))
+        )  # fmt: skip
+        forces[name] = np.array([0.6 * sign * half, 0.0, half])
+    zero = np.zeros(3)
+    targets = Targets((com, zero, zero), (q, v, np.zeros(robot.model.nv)), {}, forces)
+    command = controller.step(q, v, targets, contacts)
+    assert command.solved
+    ratios = [np.linalg.norm(f[:2]) / f[2] for name in forces for f in command.forces[name] if f[2] > 1.0]
+    limit = Gains().friction_factor * 0.5
+    assert max(ratios) <= limit + 1e-6
+    assert max(ratios) > 0.9 * limit
+
+
+@pytest.mark.slow
+def test_a_heavier_robot_than_its_model_stands_at_the_planned_height(romeo: Any) -> None:
+    """Romeo 5 % heavier than the controller's model, standing: the CoM's height error ends within 1 mm of the
+    plan (the integral of the height error supplies the missing weight: a constant disturbance leaves no
+    steady-state error), where the CoM task's PD alone (``height_ki = 0``) leaves it about 4 mm low."""
+    from baloco.robot.sim.engine import Perturbation
+
+    scenario = romeo_standing(romeo, 0.5)
+    trajectory = solve(scenario, "aqp")
+    motion = np.tile(romeo.reference, (len(trajectory.t), 1))
+    sim = simulate(scenario, trajectory, romeo, motion, SimOptions(stand=1.5, perturbation=Perturbation(0.05)))
+    assert sim.survived, sim.reasons
+    last = sim.t > sim.t[-1] - 0.2
+    assert np.max(np.abs(sim.com[last, 2] - sim.plan_com[last, 2])) < 0.001
