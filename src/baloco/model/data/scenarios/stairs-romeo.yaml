@@ -16,6 +16,10 @@ description: >
   in each double support across stairs until the rear foot lifts off (the
   CoM still moving forward, with the knee straighter), then moves over it
   and rises by the stair. Executable by `baloco execute` with both methods.
+  The balance margin is 0.3 (the default 0.15 kept the centre of pressure
+  on the margin, 0.85 of the sole's half-length and half-width, through the
+  single supports: 0.94 of a sole at 0.9x its size, with no room left for
+  the whole body in simulation: docs/robot.md, "Simulation").
 robot:
   model: romeo
   mass: 40.52937
@@ -65,3 +69,5 @@ terrain:
   - {box: {center: [0.3, 0.0, -0.05], size: [1.6, 1.2, 0.1]}}       # floor, top face z = 0
   - {box: {center: [0.304, 0.0, 0.015], size: [0.21, 1.0, 0.03]}}   # stair 1: x 0.199-0.409, top face z = 0.03
   - {box: {center: [0.709, 0.0, 0.03], size: [0.6, 1.0, 0.06]}}     # stair 2: x 0.409-1.009, top face z = 0.06
+balance:
+  margin: {cop: 0.3, friction_angle: 0.05}
