@@ -20,6 +20,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 
+def in_cone(com: NDArray[np.float64], point: NDArray[np.float64], normal: NDArray[np.float64], limit: float) -> bool:
+    """Whether x - p (``com`` less ``point``, ``(3,)``) lies strictly above the plane of unit ``normal`` and inside
+    its friction cone |t| <= mu n (``limit`` mu; not finite: no friction bound), in the arithmetic of
+    :func:`~baloco.balance.criterion.inside_cones`: the one cone test of both kernels."""
+    o0, o1, o2 = com[0] - point[0], com[1] - point[1], com[2] - point[2]
+    along = o0 * normal[0] + o1 * normal[1] + o2 * normal[2]
+    t0, t1, t2 = o0 - along * normal[0], o1 - along * normal[1], o2 - along * normal[2]
+    return along > 0 and (not math.isfinite(limit) or math.sqrt(t0 * t0 + t1 * t1 + t2 * t2) <= limit * along)
+
+
 def certify_rows(
     points: NDArray[np.float64],
     normals: NDArray[np.float64],
@@ -44,14 +54,8 @@ def certify_rows(
     for i in range(rows):
         s0 = s1 = s2 = 0.0
         for j in range(width):
-            o0, o1, o2 = com[i, 0] - points[i, j, 0], com[i, 1] - points[i, j, 1], com[i, 2] - points[i, j, 2]
-            n0, n1, n2 = normals[i, j, 0], normals[i, j, 1], normals[i, j, 2]
-            normal = o0 * n0 + o1 * n1 + o2 * n2
-            t0, t1, t2 = o0 - normal * n0, o1 - normal * n1, o2 - normal * n2
-            tangential = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
-            mu = friction[i, j]
-            inside = not math.isfinite(mu) or tangential <= mu * normal
-            usable[i, j] = ((normal > 0 and inside) or grasp[i, j]) and valid[i, j]
+            inside = in_cone(com[i], points[i, j], normals[i, j], friction[i, j])
+            usable[i, j] = (inside or grasp[i, j]) and valid[i, j]
             value = 0.0
             if usable[i, j] and certified[i]:
                 value = alpha[i, j]
@@ -81,12 +85,7 @@ def pairs_used(
     """Set ``used[phase[p]]`` for every (sample, point) pair p whose point is usable at ``com[sample[p]]``
     (:func:`~baloco.balance.criterion.inside_cones`: friction ``limits``, 0 where ``unbounded``)."""
     for p in range(len(sample)):
-        i = sample[p]
-        o0, o1, o2 = com[i, 0] - points[p, 0], com[i, 1] - points[p, 1], com[i, 2] - points[p, 2]
-        n0, n1, n2 = normals[p, 0], normals[p, 1], normals[p, 2]
-        normal = o0 * n0 + o1 * n1 + o2 * n2
-        t0, t1, t2 = o0 - normal * n0, o1 - normal * n1, o2 - normal * n2
-        if normal > 0 and (math.sqrt(t0 * t0 + t1 * t1 + t2 * t2) <= limits[p] * normal or unbounded[p]):
+        if in_cone(com[sample[p]], points[p], normals[p], math.inf if unbounded[p] else limits[p]):
             used[phase[p]] = True
 
 
@@ -99,6 +98,7 @@ def _compile() -> None:
     import numba
 
     options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
+    globals()["in_cone"] = numba.njit(**options)(in_cone)  # the kernels below call the compiled form
     _compiled.extend([numba.njit(**options)(certify_rows), numba.njit(**options)(pairs_used)])
 
 
