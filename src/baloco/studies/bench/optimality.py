@@ -240,11 +240,16 @@ def aqp_run(scenario: Scenario, options: OptimalityOptions, seed: int) -> Method
     )
 
 
+SAME_SUBPROBLEM = 1e-3  # J2 of one subproblem solved to 1e-6 and to 1e-8: measured apart by at most 1.1e-4
+
+
 def fppsca_run(scenario: Scenario, options: OptimalityOptions, seed: int) -> MethodRun:
     """fppsca against IPOPT on problem (13); every iterate judged by re-running exactly k subproblems.
 
-    The loop is deterministic, so the run stopped after k subproblems returns the k-th iterate of the full run
-    (its J2 is compared with the full run's record to make sure).
+    The loop is deterministic, so the run stopped after k subproblems solves the k-th subproblem of the full run;
+    the full run solved it to :data:`~baloco.methods.fppsca.solver.INTERMEDIATE_TOLERANCE` and the stopped run,
+    whose last it is, to the default tolerance, so their J2 are compared to :data:`SAME_SUBPROBLEM` (relative)
+    to make sure, and the iterate judged is the one solved to the default tolerance.
     """
     from .baselines import problem13
 
@@ -256,7 +261,8 @@ def fppsca_run(scenario: Scenario, options: OptimalityOptions, seed: int) -> Met
     if len(history) <= MAX_JUDGED_ITERATES:
         for k in range(1, len(history) + 1):
             partial = solve(scenario, method="fppsca", subproblems=k)
-            if not math.isclose(partial.solver.iterations[-1].objective, history[k - 1], rel_tol=1e-9, abs_tol=1e-12):
+            objective = partial.solver.iterations[-1].objective
+            if not math.isclose(objective, history[k - 1], rel_tol=SAME_SUBPROBLEM, abs_tol=1e-12):
                 raise RuntimeError(f"fppsca stopped after {k} subproblems differs from the full run's iterate {k}")
             iterates.append(balanced(scenario, partial))
     jerk_plan = trajectory.details.jerk_plan
