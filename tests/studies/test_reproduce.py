@@ -233,6 +233,18 @@ def test_optimality_section_counts_its_scenarios_verdicts(run: tuple[Path, list[
     assert walk["runs"]["aqp"]["balanced"] == check_balance(scenario, baloco.solve(scenario, method="aqp")).balanced
 
 
+def test_optimality_section_runs_fppsca_everywhere(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
+    """No cell of the optimality section errors (both methods ran on every scenario), and walk's fppsca verdict
+    matches a fresh check."""
+    pytest.importorskip("casadi")
+    scenarios = results["numbers"]["optimality"]["scenarios"]
+    assert [s["error"] for s in scenarios if s["error"]] == []
+    walk = next(s for s in scenarios if s["name"] == "walk")
+    scenario = baloco.load_scenario("walk")
+    fresh = check_balance(scenario, baloco.solve(scenario, method="fppsca")).balanced
+    assert walk["runs"]["fppsca"]["balanced"] == fresh
+
+
 def test_stairs_section_agrees_with_fresh_solves(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
     """The step-up map's largest heights in results.json follow fresh solves of the rebuilt stairs: a height is
     listed only if it and every lower height of the grid are balanced by the independent check, and the next
