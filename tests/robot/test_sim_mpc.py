@@ -15,7 +15,7 @@ from baloco.control.plant import State
 from baloco.control.window import cut_window
 from baloco.methods import solve
 from baloco.model import parse_scenario
-from baloco.robot.sim.reference import Blend, Sampled, com_samples, planned_velocity, smoothstep
+from baloco.robot.sim.reference import Blend, Sampled, com_samples, planned_velocity, smootherstep
 from baloco.robot.sim.run import rejoining
 from builders import SHORT
 
@@ -52,10 +52,11 @@ def test_a_blend_is_continuous_and_its_derivatives_are_its_own(old: list[float],
 
 def test_smoothstep_goes_from_zero_to_one_with_flat_ends() -> None:
     """The blend's weight is 0 and 1 at its ends with zero first and second derivatives there, and 1/2 midway."""
-    assert smoothstep(0.0) == (0.0, 0.0, 0.0) and smoothstep(1.0) == (1.0, 0.0, 0.0)
-    assert smoothstep(0.5)[0] == pytest.approx(0.5)
+    assert smootherstep(0.0) == (0.0, 0.0, 0.0) and smootherstep(1.0) == (1.0, 0.0, 0.0)
+    assert smootherstep(0.5)[0] == pytest.approx(0.5)
     for s in (1e-9, 1 - 1e-9):
-        assert smoothstep(s)[1] == pytest.approx(0.0, abs=1e-12) and smoothstep(s)[2] == pytest.approx(0.0, abs=1e-6)
+        _, slope, curvature = smootherstep(s)
+        assert slope == pytest.approx(0.0, abs=1e-12) and curvature == pytest.approx(0.0, abs=1e-6)
 
 
 def test_windows_head_back_to_the_plan_given() -> None:

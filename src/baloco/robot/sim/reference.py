@@ -80,7 +80,7 @@ class Sampled:
 Motion = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 
 
-def smoothstep(s: float) -> tuple[float, float, float]:
+def smootherstep(s: float) -> tuple[float, float, float]:
     """The quintic 10 s^3 - 15 s^4 + 6 s^5 from 0 at ``s`` = 0 to 1 at ``s`` = 1 with its first and second
     derivatives in ``s`` (both zero at either end), clamped outside [0, 1]."""
     if s <= 0.0:
@@ -92,7 +92,7 @@ def smoothstep(s: float) -> tuple[float, float, float]:
 
 @dataclass(frozen=True)
 class Blend:
-    """A reference going from ``old`` to ``new`` over [``start``, ``start + duration``] (:func:`smoothstep`
+    """A reference going from ``old`` to ``new`` over [``start``, ``start + duration``] (:func:`smootherstep`
     weights): position, velocity and acceleration continuous at both ends."""
 
     old: Sampled | Blend
@@ -106,7 +106,7 @@ class Blend:
         if t >= self.start + self.duration:
             return p1, v1, a1
         p0, v0, a0 = self.old.at(t)
-        s, ds, dds = smoothstep((t - self.start) / self.duration)
+        s, ds, dds = smootherstep((t - self.start) / self.duration)
         ds, dds = ds / self.duration, dds / self.duration**2
         dp, dv, da = p1 - p0, v1 - v0, a1 - a0
         return p0 + s * dp, v0 + s * dv + ds * dp, a0 + s * da + 2 * ds * dv + dds * dp
