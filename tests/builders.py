@@ -10,6 +10,7 @@ Test modules import them with ``from builders import ...``.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import errno
 import math
 import os
@@ -19,7 +20,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from baloco.model import Scenario, parse_scenario
+from baloco.model import Scenario, load_scenario, parse_scenario
 
 MASS = 36.66  # [kg] Romeo, the paper's robot
 FOOT = {"rectangle": [0.283, 0.1045]}  # [m] Romeo's sole, length x width
@@ -94,6 +95,24 @@ def scenario_data(
         data["reference"] = {"waypoints": [{"t": t, "position": [float(v) for v in p]} for t, p in reference]}
     data["contacts"] = contacts
     return data
+
+
+_READ: dict[str, Scenario] = {}  # the built-in scenarios read so far, by name
+
+
+def builtin(name: str) -> Scenario:
+    """The built-in scenario ``name``, equal to ``load_scenario(name)``: a new :class:`Scenario` of its own (its
+    views and every cache keyed by it computed afresh) over the values of one reading per session, for tests
+    where the scenario is the input, not the reader under test (the file reading is most of a load;
+    tests/conftest.py checks at the end that no test changed the values in place)."""
+    if name not in _READ:
+        _READ[name] = load_scenario(name)
+    return dataclasses.replace(_READ[name])
+
+
+def builtins_read() -> dict[str, Scenario]:
+    """The built-in scenarios :func:`builtin` has read, by name."""
+    return dict(_READ)
 
 
 def make_scenario(contacts: list[dict[str, Any]], source: str = "test", **options: Any) -> Scenario:

@@ -18,7 +18,7 @@ from baloco.balance import balance_residual, check_balance, inside_cones, judge,
 from baloco.exceptions import TrajectoryMismatchError
 from baloco.model import Scenario
 from baloco.trajectory import Discretization, Status, Trajectory
-from builders import foot, make_scenario
+from builders import builtin, foot, make_scenario
 
 G = np.array([0.0, 0.0, -9.81])
 MASS = 30.0
@@ -535,7 +535,7 @@ def test_forged_multipliers_cannot_make_an_unbalanced_row_pass(seed: int, scale:
     """Whatever multipliers a file carries, the verdict per row equals the NNLS-only verdict."""
     import baloco
 
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     honest = baloco.solve(scenario)
     rng = np.random.default_rng(seed)
     com = honest.com.copy()
@@ -553,7 +553,7 @@ def test_multipliers_of_other_contact_points_are_ignored() -> None:
     """Multipliers filed against contact points that are not the scenario's are not used as a certificate."""
     import baloco
 
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     honest = baloco.solve(scenario)
     moved = [p + np.array([0.0, 0.0, 0.3]) for p in honest.contact_points]
     report = check_balance(scenario, honest.with_(contact_points=moved))

@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 from baloco.balance import certified
 from baloco.balance.certified import certify, phases_used
 from baloco.balance.criterion import inside_cones, multiplier_bounds, usable_mask
-from baloco.model import load_scenario
+from builders import builtin
 
 
 def reference(
@@ -107,5 +107,5 @@ def test_load_kernels_leaves_nothing_to_load_for_a_judged_plan() -> None:
     certified.load_kernels()
     before = certified.loaded()
     for name in ("walk", "stairs-grasp"):
-        solve(load_scenario(name), robot=False)
+        solve(builtin(name), robot=False)
     assert certified.loaded() == before == (2, 1)

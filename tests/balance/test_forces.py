@@ -15,6 +15,7 @@ from scipy.optimize import linprog, lsq_linear, minimize
 import baloco
 from baloco.balance import check_balance, cone_residual, multiplier_bounds
 from baloco.exceptions import ScenarioError
+from builders import builtin
 
 
 def _lp_feasible(scenario: baloco.Scenario, trajectory: baloco.Trajectory, row: int, tol: float) -> bool:
@@ -53,7 +54,7 @@ def _lp_feasible(scenario: baloco.Scenario, trajectory: baloco.Trajectory, row: 
 def test_stairs_grasp_balanced_by_lp_and_forces_sum(method: str) -> None:
     """stairs-grasp is balanced by both methods: every row is LP-feasible with the bounds, the stored
     forces sum to M (a - g), and the hand's force stays within its max_force."""
-    scenario = baloco.load_scenario("stairs-grasp")
+    scenario = builtin("stairs-grasp")
     trajectory = baloco.solve(scenario, method=method)
     assert trajectory.is_balanced
     tol = 1e-3 * scenario.mass * 9.81
@@ -68,7 +69,7 @@ def test_stairs_grasp_balanced_by_lp_and_forces_sum(method: str) -> None:
 
 def test_check_rejects_forces_that_do_not_sum(tmp_path: Path) -> None:
     """A file whose stored contact_forces are scaled by 1.1 no longer sums to M (a - g): the check rejects it."""
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     path = tmp_path / "walk.json"
     baloco.solve(scenario).save(path)
     assert check_balance(scenario, baloco.Trajectory.load(path)).balanced
@@ -82,7 +83,7 @@ def test_check_rejects_forces_that_do_not_sum(tmp_path: Path) -> None:
 def test_check_rejects_forces_outside_their_cone(tmp_path: Path) -> None:
     """Moving all of one foot's force to the other foot keeps the sum but leaves the foot's cone on
     rows where the other foot is not in contact: the check rejects it."""
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     path = tmp_path / "walk.json"
     baloco.solve(scenario).save(path)
     data = json.loads(path.read_text())
@@ -187,7 +188,7 @@ def test_force_limit_enforced_by_aqp_on_a_foot() -> None:
     """With max_force = 370 N on the right foot (the weight is 360 N), aqp does the task on walk (balanced,
     converged: its CoM steps all solved) with every corner force of that foot at most 370/4 N, recomputed
     from the multipliers and the points."""
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     limited = scenario.with_contact(replace(scenario.contact("right_foot"), max_force=370.0))
     trajectory = baloco.solve(limited)
     assert trajectory.is_balanced

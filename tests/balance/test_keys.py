@@ -15,7 +15,7 @@ import baloco
 from baloco.balance import check_balance, task_verdict
 from baloco.exceptions import TrajectoryFormatError, TrajectoryMismatchError
 from baloco.trajectory.io import from_dict, to_dict
-from builders import BAD_INPUT_TAMPERINGS, tamperings
+from builders import BAD_INPUT_TAMPERINGS, builtin, tamperings
 
 PLANS = [
     pytest.param("walk", "aqp", id="walk-aqp"),
@@ -26,12 +26,12 @@ PLANS = [
 @cache
 def plan_data(name: str, method: str) -> dict[str, Any]:
     """The file mapping of the default plan of built-in ``name`` with ``method``."""
-    return to_dict(baloco.solve(baloco.load_scenario(name), method=method))
+    return to_dict(baloco.solve(builtin(name), method=method))
 
 
 def judged(name: str, data: dict[str, Any]) -> tuple[bool, tuple[str, ...]]:
     """Whether the file ``data`` checks balanced on ``name``, and its task's reasons (none when done)."""
-    scenario = baloco.load_scenario(name)
+    scenario = builtin(name)
     trajectory = from_dict(baloco.Trajectory, copy.deepcopy(data), "tampered.json")
     report = check_balance(scenario, trajectory, require_forces=True)
     return report.balanced, task_verdict(scenario, trajectory, report, warn=False).reasons

@@ -9,8 +9,9 @@ from numpy.typing import NDArray
 
 from baloco.balance.criterion import usable_mask
 from baloco.balance.usage import contact_warnings
-from baloco.model import Scenario, load_scenario
+from baloco.model import Scenario
 from baloco.model.contacts import make_support
+from builders import builtin
 
 SCENARIOS = ("walk", "walk-hand", "stairs-grasp", "jump", "stepping-stones")
 
@@ -47,7 +48,7 @@ def phase_by_phase(scenario: Scenario, plans: list[NDArray[np.float64]]) -> list
 def test_warnings_match_a_phase_by_phase_computation(name: str, seed: int, spread: float, lift: float) -> None:
     """On random CoM plans (above, on and below the contacts), the same phases are warned about, for the
     same reason, as a direct phase-by-phase computation finds."""
-    scenario = load_scenario(name)
+    scenario = builtin(name)
     rng = np.random.default_rng(seed)
     rows = len(scenario.times)
     centre = np.mean([p.position for c in scenario.contacts for p in c.phases], axis=0) + np.array([0.0, 0.0, lift])
@@ -69,7 +70,7 @@ def test_warnings_match_a_phase_by_phase_computation(name: str, seed: int, sprea
 def test_the_cached_straight_line_counts_as_one_more_plan(name: str, seed: int, spread: float, lift: float) -> None:
     """With the straight-line guess (``with_line``, its part cached per scenario) the warned phases are those of
     the phase-by-phase computation over the plan and the line."""
-    scenario = load_scenario(name)
+    scenario = builtin(name)
     rng = np.random.default_rng(seed)
     centre = np.mean([p.position for c in scenario.contacts for p in c.phases], axis=0) + np.array([0.0, 0.0, lift])
     plan = centre + rng.normal(0.0, spread, (len(scenario.times), 3))

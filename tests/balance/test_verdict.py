@@ -13,6 +13,7 @@ from baloco.balance.usage import contact_warnings
 from baloco.balance.verdict import FINAL_POSITION_TOLERANCE, check_stop, limit_reasons_of, task_verdict
 from baloco.model import ComConstraint, ComLimits, Scenario, parse_scenario
 from baloco.trajectory import Discretization, StopRows, Terminal, Trajectory, Verdict
+from builders import builtin
 
 MASS = 30.0
 G = 9.81
@@ -242,7 +243,7 @@ def test_builtin_stops_are_balanced_by_an_independent_lp(name: str, method: str)
     import baloco
     from baloco.balance import usable_mask
 
-    scenario = baloco.load_scenario(name)
+    scenario = builtin(name)
     plan = baloco.solve(scenario, method=method)
     assert plan.terminal is not None and plan.terminal.capturable and plan.terminal.stop is not None
     stop = plan.terminal.stop
@@ -294,9 +295,7 @@ def test_required_final_velocity_and_acceleration_are_met(method: str) -> None:
 
     import baloco
 
-    scenario = dataclasses.replace(
-        baloco.load_scenario("walk"), final_velocity=np.zeros(3), final_acceleration=np.zeros(3)
-    )
+    scenario = dataclasses.replace(builtin("walk"), final_velocity=np.zeros(3), final_acceleration=np.zeros(3))
     plan = baloco.solve(scenario, method=method, terminal=False)
     if method == "aqp":
         last_velocity = (plan.com[-1] - plan.com[-2]) / plan.dt

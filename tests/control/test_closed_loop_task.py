@@ -17,9 +17,9 @@ from baloco.control import mpc
 from baloco.control.plant import Disturbances, Plant, Push
 from baloco.control.records import push_rows
 from baloco.control.verdict import FINAL_POSITION_TOLERANCE, closed_loop_task
-from baloco.model import Scenario, load_scenario, parse_scenario
+from baloco.model import Scenario, parse_scenario
 from baloco.trajectory import StopRows, Terminal, Trajectory
-from builders import SHORT
+from builders import SHORT, builtin
 
 
 def short() -> Scenario:
@@ -116,7 +116,7 @@ def test_a_pushed_fall_is_not_done_and_says_why() -> None:
 def test_push_rows_are_named_and_other_unbalanced_rows_make_the_task_not_done() -> None:
     """walk, aqp, 15 N s forward at 1.6 s: it survives, and the rows the check finds unbalanced split into
     the push rows (warnings, not counted) and the others, whose times are exactly those of the reason."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     closed = mpc.run(scenario, mpc.MpcOptions(), Disturbances(pushes=(Push(1.6, np.array([15.0, 0, 0])),)))
     assert not closed.fell
     trajectory = closed.trajectory()
@@ -138,7 +138,7 @@ def test_push_rows_are_named_and_other_unbalanced_rows_make_the_task_not_done() 
 def test_undisturbed_walks_in_closed_loop_are_done(name: str, method: str) -> None:
     """The built-in walks, undisturbed, in closed loop with either method: survived, every row balanced,
     capturable by a certificate the check accepts, within the tolerance of the target: done."""
-    scenario = load_scenario(name)
+    scenario = builtin(name)
     trajectory = mpc.run(scenario, mpc.MpcOptions(method=method)).trajectory()
     assert trajectory.task is not None and trajectory.task.done, trajectory.task
     assert trajectory.terminal is not None and trajectory.terminal.stop is not None
@@ -160,7 +160,7 @@ def test_the_fall_message_gives_the_criterion_and_its_numbers() -> None:
     """A CoM 0.4 mm past the front edge of the walk's last feet, moving forward at 0.3 m/s, is uncatchable
     and the message says 0.4 mm and 0.3 m/s (it said "0 mm" before); a CoM 0.25 m above the feet (half the
     initial 0.6 m is 0.3 m) is a collapse and the message gives both heights."""
-    walk = load_scenario("walk")
+    walk = builtin("walk")
     front = float(walk.contact_sets[-1].points[:, 0].max())
     reason = Plant(walk).fall_check(4.4, np.array([front + 4e-4, 0.0, 0.6]), np.array([0.3, 0.0, 0.0]))
     assert reason.startswith("uncatchable: ")

@@ -13,7 +13,7 @@ from baloco.control import mpc
 from baloco.control.estimator import MassRatio, SteadyKalman, increments, steady_gain
 from baloco.control.plant import Disturbances
 from baloco.exceptions import OptionError
-from baloco.model import load_scenario
+from builders import builtin
 
 
 @given(st.floats(0.01, 0.2), st.floats(0.01, 5.0), st.floats(1e-4, 0.05))
@@ -95,9 +95,7 @@ def test_mass_ratio_converges_on_a_synthetic_plant(mass_error: float) -> None:
 )
 def test_fppsca_closed_loop_survives_mass_error_and_noise(name: str, mass_error: float, noise: float) -> None:
     """fppsca in closed loop does not fall (the plant's physical fall criterion) with a mass error and noise."""
-    closed = mpc.run(
-        load_scenario(name), mpc.MpcOptions(method="fppsca"), Disturbances(mass_error=mass_error, noise=noise)
-    )
+    closed = mpc.run(builtin(name), mpc.MpcOptions(method="fppsca"), Disturbances(mass_error=mass_error, noise=noise))
     assert not closed.fell, closed.fall_reason
 
 
@@ -107,14 +105,14 @@ def test_fppsca_closed_loop_survives_the_lateral_push() -> None:
     from baloco.control.plant import Push
 
     push = Push(1.0, np.array([0.0, -8.0, 0.0]))
-    closed = mpc.run(load_scenario("fpp-walk"), mpc.MpcOptions(method="fppsca"), Disturbances(pushes=(push,)))
+    closed = mpc.run(builtin("fpp-walk"), mpc.MpcOptions(method="fppsca"), Disturbances(pushes=(push,)))
     assert not closed.fell, closed.fall_reason
 
 
 @pytest.mark.slow
 def test_fppsca_closed_loop_lands_the_jump() -> None:
     """fppsca in closed loop lands the jump (windows keep the CoM above 60 % of its initial height)."""
-    closed = mpc.run(load_scenario("jump"), mpc.MpcOptions(method="fppsca"))
+    closed = mpc.run(builtin("jump"), mpc.MpcOptions(method="fppsca"))
     assert not closed.fell, closed.fall_reason
 
 

@@ -12,15 +12,16 @@ from baloco.balance import check_balance
 from baloco.control import mpc
 from baloco.control.plant import Disturbances, Plant, Push, State
 from baloco.exceptions import UnsupportedError
-from baloco.model import Scenario, load_scenario, with_foothold_regions
+from baloco.model import Scenario, with_foothold_regions
 from baloco.model.generators import FOOTHOLD_REGION
+from builders import builtin
 
 NOISE = 0.0005  # [m] the push map's measurement noise
 FOOT = (0.283, 0.1045)  # [m] walk's foot rectangle (length, width)
 
 
 def region_walk(after: float = 1.6) -> Scenario:
-    return with_foothold_regions(load_scenario("walk"), after)
+    return with_foothold_regions(builtin("walk"), after)
 
 
 def corners(position: NDArray[np.float64], size: tuple[float, float] = FOOT) -> NDArray[np.float64]:
@@ -88,7 +89,7 @@ def test_fppsca_refuses_regions_in_closed_loop() -> None:
 
 def test_plant_counts_a_region_foot_anywhere_in_its_region() -> None:
     """A CoM just past the fixed feet's front edge but inside the next footholds' regions is not uncatchable."""
-    walk, variant = load_scenario("walk"), region_walk()
+    walk, variant = builtin("walk"), region_walk()
     front = 0.85 + FOOTHOLD_REGION[0] / 2  # the regions' front edge; the fixed feet end at 0.85 + 0.1415
     com, velocity = np.array([front - 0.004, 0.0, 0.6]), np.array([0.1, 0.0, 0.0])
     assert Plant(walk).fall_check(2.0, com, velocity).startswith("uncatchable")
@@ -168,7 +169,7 @@ def test_a_push_to_the_right_moves_the_next_right_foothold_right(
 ) -> None:
     """After a push to the right in single support the next right foothold (2.6 s) is made right of its original."""
     _, _, at_start = pushed
-    original = load_scenario("walk").contact("right_foot").phases[1].position
+    original = builtin("walk").contact("right_foot").phases[1].position
     assert at_start[("right_foot", 1)][1] < original[1] - 0.01
 
 
@@ -179,10 +180,10 @@ def test_a_forward_double_support_push_moves_the_next_foothold_forward() -> None
     The region gives the foot 30 cm of play along the walk and none across (the issue's 30 x 20 cm region leaves
     it 1.7 cm along), so that the choice is about where the step lands, not how wide.
     """
-    variant = with_foothold_regions(load_scenario("walk"), 1.6, (0.30, 0.002), play=True)
+    variant = with_foothold_regions(builtin("walk"), 1.6, (0.30, 0.002), play=True)
     disturbances = Disturbances(pushes=(Push(1.6, np.array([15.0, 0.0, 0.0])),), noise=NOISE, seed=0)
     _, at_start = run_recording(variant, disturbances, settle=1.0)
-    original = load_scenario("walk").contact("right_foot").phases[1].position
+    original = builtin("walk").contact("right_foot").phases[1].position
     assert at_start[("right_foot", 1)][0] > original[0] + 0.005
 
 
@@ -194,13 +195,13 @@ def test_foothold_adaptation_survives_a_push_fixed_feet_do_not(
     _, run, _ = pushed
     assert not run.plant.fell
     options = mpc.MpcOptions(method="aqp", settle=1.0, stop_on_fall=True).for_sensor(NOISE)
-    assert mpc.run(load_scenario("walk"), options, Disturbances(pushes=(PUSH,), noise=NOISE, seed=0)).fell
+    assert mpc.run(builtin("walk"), options, Disturbances(pushes=(PUSH,), noise=NOISE, seed=0)).fell
 
 
 @pytest.mark.slow
 def test_without_regions_the_new_path_changes_nothing() -> None:
     """On walk (no regions) keep_footholds on and off give the same closed loop, and the plant keeps its scenario."""
-    walk = load_scenario("walk")
+    walk = builtin("walk")
     disturbances = Disturbances(pushes=(Push(1.6, np.array([10.0, 0.0, 0.0])),), noise=NOISE, seed=0)
     runs = []
     for keep in (True, False):

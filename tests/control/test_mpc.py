@@ -14,9 +14,9 @@ from baloco.cli import main
 from baloco.control import mpc
 from baloco.control.plant import Disturbances, Push, State
 from baloco.methods import METHODS
-from baloco.model import Scenario, load_scenario, parse_scenario
+from baloco.model import Scenario, parse_scenario
 from baloco.trajectory import Trajectory
-from builders import SHORT
+from builders import SHORT, builtin
 
 
 def short() -> Scenario:
@@ -39,7 +39,7 @@ def at_rest(scenario: Scenario, t: float) -> State:
 )
 def test_window_contacts_match_the_scenario(start: float, horizon: float) -> None:
     """Window sample m has the scenario's contact points at start + m dt (past the end: its last sample's)."""
-    scenario = load_scenario("walk-hand")
+    scenario = builtin("walk-hand")
     window = mpc.cut_window(scenario, start, horizon, at_rest(scenario, start))
     assert window.num_intervals == round(horizon / scenario.dt)
     for m, contacts in enumerate(window.contact_sets):
@@ -58,7 +58,7 @@ def test_touch_down_delay_makes_a_new_contact_one_period_late(start: float) -> N
     start + m dt and one period before (a touch-down sample lacks the new contact, a lift-off sample
     the lifted one), except at an exchange, where a contact is placed as another lifts: there it has
     the scenario's contacts."""
-    scenario = load_scenario("walk-hand")
+    scenario = builtin("walk-hand")
     dt = scenario.dt
     window = mpc.cut_window(scenario, start, 1.6, at_rest(scenario, start), touch_down_delay=dt)
 
@@ -77,7 +77,7 @@ def test_touch_down_delay_makes_a_new_contact_one_period_late(start: float) -> N
 
 def test_window_margin_shrinks_feet() -> None:
     """A support margin moves every foot corner that far inwards along both foot axes."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     plain = mpc.cut_window(scenario, 0.0, 0.4, at_rest(scenario, 0.0))
     shrunk = mpc.cut_window(scenario, 0.0, 0.4, at_rest(scenario, 0.0), support_margin=0.01)
     delta = np.abs(plain.contact_sets[0].points - shrunk.contact_sets[0].points)
@@ -226,7 +226,7 @@ def test_fppsca_commands_are_realised_only_with_the_touch_down_delay() -> None:
     """Undisturbed on walk, the plant realises every fppsca command (largest shortfall of its NNLS below
     1e-9 m/s^2) with the touch-down delay; without it the jerk plan ramps, in the period before a foot
     lands, towards an acceleration that needs that foot (shortfall above 0.1 m/s^2)."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
 
     def largest_shortfall(delay: bool) -> float:
         closed = mpc.run(scenario, mpc.MpcOptions(method="fppsca", touch_down_delay=delay))
@@ -241,7 +241,7 @@ def test_fppsca_commands_are_realised_where_the_hand_replaces_a_foot() -> None:
     """Undisturbed on walk-hand, where the hand is placed as the right foot lifts (1.9 s) and lifts as
     it lands (2.6 s), the plant realises every fppsca command (largest shortfall below 1e-9 m/s^2): the
     period before such an exchange holds a_0 instead of ramping to an a_1 that needs the new contact."""
-    closed = mpc.run(load_scenario("walk-hand"), mpc.MpcOptions(method="fppsca"))
+    closed = mpc.run(builtin("walk-hand"), mpc.MpcOptions(method="fppsca"))
     held = [period.plan is not None and mpc.makes_contact(period.plan.window) for period in closed.periods]
     assert sum(held) == 2
     assert max(period.record.shortfall for period in closed.periods) < 1e-9
@@ -254,5 +254,5 @@ def test_fppsca_catches_a_push_before_touch_down_that_aqp_catches() -> None:
     disturbances = Disturbances(pushes=(Push(2.25, np.array([0.0, -3.75, 0.0])),), noise=0.0005)
     for method in ("aqp", "fppsca"):
         options = mpc.MpcOptions(method=method, settle=1.0).for_sensor(0.0005)
-        closed = mpc.run(load_scenario("walk"), options, disturbances)
+        closed = mpc.run(builtin("walk"), options, disturbances)
         assert not closed.fell, (method, closed.fall_reason)

@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 
 from baloco.control.plant import Disturbances, FallCriterion, Plant, Push, closest_force, constant, parse_push
 from baloco.exceptions import OptionError
-from baloco.model import load_scenario
 from baloco.model.contacts import ContactSet, Support
+from builders import builtin
 
 unit = st.floats(-1.0, 1.0)
 
@@ -72,7 +72,7 @@ def test_force_is_the_closest_realizable(case: tuple[ContactSet, np.ndarray, np.
 def test_push_in_flight_is_ballistic(substeps: int) -> None:
     """With no contact, a push changes the velocity by I / M_true and the CoM follows the parabola exactly,
     whatever the number of fine steps (odd ones included)."""
-    scenario = replace(load_scenario("walk"), contacts=(), max_acceleration=10.0)
+    scenario = replace(builtin("walk"), contacts=(), max_acceleration=10.0)
     impulse = np.array([3.0, -6.0, 9.0])
     plant = Plant(scenario, Disturbances(pushes=(Push(0.03, impulse),), mass_error=0.5), substeps=substeps)
     plant.advance(constant(np.zeros(3)), 0.1)
@@ -87,7 +87,7 @@ def test_push_in_flight_is_ballistic(substeps: int) -> None:
 
 def test_mass_error_scales_the_contact_force() -> None:
     """A realizable command computed with the model mass accelerates the heavier plant by g + (M / M_true)(a - g)."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     plant = Plant(scenario, Disturbances(mass_error=0.25))
     command = np.array([0.1, 0.0, 0.0])
     applied = plant.force(0.0, scenario.initial_position, command)
@@ -97,7 +97,7 @@ def test_mass_error_scales_the_contact_force() -> None:
 
 def test_standing_still_does_not_fall() -> None:
     """Standing in double support with a zero command (realizable: CoM above the feet) is not a fall."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     plant = Plant(scenario)
     for _ in range(5):
         plant.advance(constant(np.zeros(3)), 0.1)
@@ -107,7 +107,7 @@ def test_standing_still_does_not_fall() -> None:
 
 def test_collapse_when_unsupported() -> None:
     """Commanding free fall (a = g, zero force) collapses at the analytic time sqrt(2 * 0.3 m / |g|)."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     plant = Plant(scenario, substeps=100)
     for _ in range(4):
         plant.advance(constant(scenario.gravity), 0.1)
@@ -117,7 +117,7 @@ def test_collapse_when_unsupported() -> None:
 
 def test_large_lateral_push_is_uncatchable() -> None:
     """A 60 N s sideways push at rest carries the CoM out of the hull of every remaining contact: a fall."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     plant = Plant(scenario, Disturbances(pushes=(Push(0.0, np.array([0.0, 60.0, 0.0])),)))
     for _ in range(10):
         plant.advance(constant(np.zeros(3)), 0.1)
@@ -128,7 +128,7 @@ def test_large_lateral_push_is_uncatchable() -> None:
 
 def test_fall_criterion_is_rigorous_outside_the_hull() -> None:
     """Outside the hull and moving away, the CoM keeps moving away whatever force the plant applies."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     plant = Plant(scenario, criterion=FallCriterion())
     x = np.array([0.14, 0.2, 0.6])
     assert plant.fall_check(0.0, x, np.zeros(3))
@@ -140,7 +140,7 @@ def test_fall_criterion_is_rigorous_outside_the_hull() -> None:
 
 def test_measurement_noise_is_seeded() -> None:
     """The same seed gives the same noisy measurements, another seed others."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     first = [Plant(scenario, Disturbances(noise=0.01, seed=s)).measure().position for s in (3, 3, 4)]
     np.testing.assert_array_equal(first[0], first[1])
     assert not np.allclose(first[0], first[2])

@@ -14,15 +14,16 @@ from baloco.balance import judge
 from baloco.control import mpc
 from baloco.control.plant import Disturbances, Push, State
 from baloco.exceptions import ScenarioError, TrajectoryFormatError
-from baloco.model import TIME_EPS, Scenario, load_scenario
+from baloco.model import TIME_EPS, Scenario
 from baloco.model.timing import Step, earlier_step, earlier_touch_downs, next_steps, phase_times, with_phase_times
 from baloco.view import Overlay, scene
+from builders import builtin
 
 NOISE = 0.0005  # [m] the push map's measurement noise
 
 
 def walk() -> Scenario:
-    return load_scenario("walk")
+    return builtin("walk")
 
 
 def test_next_steps_of_the_walk_in_double_support():
@@ -34,7 +35,7 @@ def test_next_steps_of_the_walk_in_double_support():
 
 def test_a_first_contact_is_a_step_without_lift_off():
     """walk-hand's hand touches the wall first at 1.9 s: after 1.6 s that is its next step, with no lift-off."""
-    hand = [step for step in next_steps(load_scenario("walk-hand"), 1.6) if step.contact == "right_hand"]
+    hand = [step for step in next_steps(builtin("walk-hand"), 1.6) if step.contact == "right_hand"]
     assert hand == [Step("right_hand", 0, None, 1.9)]
 
 

@@ -8,7 +8,7 @@ import pytest
 from baloco.control import mpc
 from baloco.control.controller import WINDOW_BUDGET, WINDOW_TOLERANCE
 from baloco.methods import WindowRequest, aqp
-from baloco.model import load_scenario
+from builders import builtin
 
 
 def test_aqp_takes_the_window_tolerance_and_budget() -> None:
@@ -24,7 +24,7 @@ def test_aqp_takes_the_window_tolerance_and_budget() -> None:
 def test_no_window_of_the_walk_closed_loop_reaches_its_budget() -> None:
     """In aqp's undisturbed closed loop on walk every window stops on its tolerance (inside the contract's
     1e-3 M|g|) before the budget, and the robot does not fall."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     closed = mpc.run(scenario, mpc.MpcOptions(method="aqp", horizon=1.6))
     assert not closed.fell
     assert int(np.max(closed.subproblems)) < WINDOW_BUDGET

@@ -14,7 +14,7 @@ import baloco
 from baloco.methods.aqp import AqpOptions, AqpSolver, alpha_step, build, usable
 from baloco.model import Scenario
 from baloco.trajectory import Status, Termination
-from builders import MASS, foot, make_scenario, point_contact
+from builders import MASS, builtin, foot, make_scenario, point_contact
 
 
 def two_feet(
@@ -48,7 +48,7 @@ def distance_to_cone(points: np.ndarray, com: np.ndarray, demand: np.ndarray) ->
 
 def test_alpha_step_reaches_the_bounded_least_squares_optimum() -> None:
     """Each sample's alpha is optimal: its residual equals that of an independent bounded least-squares solver."""
-    problem = build(baloco.load_scenario("walk-hand"))
+    problem = build(builtin("walk-hand"))
     com = AqpSolver(problem).initial_guess()
     com = com + np.random.default_rng(0).normal(scale=0.02, size=com.shape)
     com[0], com[-1] = problem.x0, problem.xf
@@ -64,7 +64,7 @@ def test_alpha_step_reaches_the_bounded_least_squares_optimum() -> None:
 
 def test_com_step_is_the_least_squares_optimum_when_constraints_are_inactive() -> None:
     """The banded CoM step equals the dense least-squares optimum built from the residual definition."""
-    problem = build(baloco.load_scenario("walk"))
+    problem = build(builtin("walk"))
     solver = AqpSolver(problem)
     com = solver.initial_guess()
     alpha = alpha_step(problem, com, 1e-4)
@@ -164,21 +164,21 @@ def test_com_step_residual_form_gives_the_quadratic_form_minimiser(monkeypatch: 
 def test_subproblems_option_solves_exactly_that_many_alternating_steps() -> None:
     """subproblems=N records N subproblems, alternating alpha and CoM steps, alpha first (paper's Fig. 2 = 2)."""
     for n in (1, 2, 5):
-        trajectory = baloco.solve(baloco.load_scenario("walk"), subproblems=n)
+        trajectory = baloco.solve(builtin("walk"), subproblems=n)
         kinds = [record.kind for record in trajectory.solver.iterations]
         assert kinds == ["alpha" if k % 2 == 0 else "com" for k in range(n)]
 
 
 def test_j1_after_four_subproblems_is_over_1000_times_smaller() -> None:
     """The paper's claim on the walk: J1 after 4 optimisations is more than 1000 times smaller than after the first."""
-    history = baloco.solve(baloco.load_scenario("walk"), subproblems=4).solver.iterations
+    history = baloco.solve(builtin("walk"), subproblems=4).solver.iterations
     assert history[3].objective < history[0].objective / 1000
 
 
 @pytest.mark.parametrize("name", ["walk", "walk-hand", "jump"])
 def test_builtin_scenarios_solve_to_balanced_by_an_lp_check(name: str) -> None:
     """Every built-in Section 3 scenario ends balanced, and a BVLS distance to the cone agrees on each sample."""
-    scenario = baloco.load_scenario(name)
+    scenario = builtin(name)
     trajectory = baloco.solve(scenario)
     assert trajectory.status is Status.BALANCED
     tolerance = 1e-3 * MASS * 9.81
@@ -194,7 +194,7 @@ def test_builtin_scenarios_solve_to_balanced_by_an_lp_check(name: str) -> None:
 
 def test_jump_flight_follows_gravity() -> None:
     """During the jump's flight (no contact) the CoM acceleration equals g."""
-    scenario = baloco.load_scenario("jump")
+    scenario = builtin("jump")
     trajectory = baloco.solve(scenario)
     flight = [i for i in range(scenario.num_intervals) if scenario.contact_sets[i].is_flight]
     assert len(flight) == 4
@@ -203,7 +203,7 @@ def test_jump_flight_follows_gravity() -> None:
 
 def test_used_multipliers_keep_the_com_in_their_friction_cones() -> None:
     """Every point given a positive multiplier has the CoM within its friction angle (independent angle test)."""
-    scenario = baloco.load_scenario("walk-hand")
+    scenario = builtin("walk-hand")
     trajectory = baloco.solve(scenario)
     for i, alpha in enumerate(trajectory.alpha):
         contacts = scenario.contact_sets[i]
@@ -271,7 +271,7 @@ def test_whatever_aqp_calls_balanced_passes_an_independent_check(
 def test_unknown_option_is_a_clear_error() -> None:
     """A misspelt option raises OptionError naming it."""
     with pytest.raises(baloco.OptionError, match="subproblem"):
-        baloco.solve(baloco.load_scenario("walk"), subproblem=2)
+        baloco.solve(builtin("walk"), subproblem=2)
 
 
 def test_missing_final_position_is_a_scenario_error() -> None:
@@ -286,7 +286,7 @@ def test_missing_final_position_is_a_scenario_error() -> None:
 
 def test_reach_limit_keeps_the_com_within_leg_length_and_balanced() -> None:
     """With `reach` on the feet, the jump stays within reach of every foot in contact and is still balanced."""
-    scenario = baloco.load_scenario("jump-reach")
+    scenario = builtin("jump-reach")
     trajectory = baloco.solve(scenario, max_subproblems=100)
     assert trajectory.status is Status.BALANCED
     for i in range(1, scenario.num_intervals):
@@ -294,7 +294,7 @@ def test_reach_limit_keeps_the_com_within_leg_length_and_balanced() -> None:
             for phase in contact.phases:
                 if contact.reach is not None and phase.is_active(float(scenario.times[i])):
                     assert np.linalg.norm(trajectory.com[i] - phase.position) <= contact.reach + 1e-9
-    unlimited = baloco.solve(baloco.load_scenario("jump"))
+    unlimited = baloco.solve(builtin("jump"))
     assert trajectory.com[:, 2].max() < unlimited.com[:, 2].max() - 0.1
 
 

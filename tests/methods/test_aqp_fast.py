@@ -9,9 +9,9 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.optimize import nnls
 
-import baloco
 from baloco.methods.aqp import alpha_step, build, usable
 from baloco.methods.nnls import batched_nnls, looped_nnls
+from builders import builtin
 
 # Millimetre-scale coordinates: no subnormal numbers, whose squares vanish, yet plenty of exact ties.
 coordinate = st.integers(-2000, 2000).map(lambda i: i / 1000)
@@ -66,7 +66,7 @@ def test_batched_nnls_reaches_the_scipy_optimum(batch: tuple[np.ndarray, np.ndar
 def test_batched_nnls_matches_the_loop_on_the_built_in_scenarios() -> None:
     """On walk, walk-hand and jump at the straight-line first guess, both alpha steps reach the same residuals."""
     for name in ("walk", "walk-hand", "jump"):
-        problem = build(baloco.load_scenario(name))
+        problem = build(builtin(name))
         com = np.linspace(problem.x0, problem.xf, problem.num_rows + 1)
         mask = usable(problem, com, 1e-4)
         demand = problem.mass * (problem.gravity[None, :] - problem.accelerations(com))

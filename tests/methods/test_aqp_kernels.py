@@ -14,8 +14,8 @@ from baloco.balance import usable_mask
 from baloco.methods import WarmStart, prepare
 from baloco.methods.aqp import AqpOptions, build, fast, run
 from baloco.methods.nnls import batched_nnls
-from baloco.model import load_scenario
 from baloco.trajectory import Termination
+from builders import builtin
 
 coordinate = st.integers(-1500, 1500).map(lambda i: i / 1000)
 
@@ -82,7 +82,7 @@ def test_compiled_residuals_match_numpy(case: dict[str, np.ndarray], weights: np
 def test_extrapolated_windows_keep_j1_falling_and_end_balanced() -> None:
     """With ``extrapolate`` (what a window asks) J1 never rises from one subproblem to the next (round-off 1e-9
     relative) and the plan meets the tolerance, from the straight line and from a perturbed warm start."""
-    problem = build(load_scenario("walk"))
+    problem = build(builtin("walk"))
     options = AqpOptions(extrapolate=True, tolerance=0.18)
     line = run(problem, options)
     shaken = line.com + 0.004 * np.sin(np.arange(len(line.com)))[:, None]

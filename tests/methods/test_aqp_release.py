@@ -21,13 +21,14 @@ import baloco.methods.aqp.solver as solver_module
 from baloco.balance import check_balance
 from baloco.model import Scenario
 from baloco.trajectory import Trajectory
+from builders import builtin
 
 HAND = "right_hand"
 
 
 def capped_walk_hand(max_force: float) -> Scenario:
     """The paper's walk-hand with its hand pressing at most ``max_force`` [N]."""
-    scenario = baloco.load_scenario("walk-hand")
+    scenario = builtin("walk-hand")
     return scenario.with_contact(replace(scenario.contact(HAND), max_force=max_force))
 
 

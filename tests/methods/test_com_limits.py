@@ -15,7 +15,8 @@ from baloco.cli import main
 from baloco.exceptions import OptionError
 from baloco.methods import rows as cone_rows
 from baloco.methods import solve
-from baloco.model import ComConstraint, ComLimits, load_scenario
+from baloco.model import ComConstraint, ComLimits
+from builders import builtin
 
 LATERAL = 0.033  # [m] |y| bound on the walk's CoM; the unconstrained plans sway to 0.035-0.038 m
 finite = st.floats(-10.0, 10.0, allow_nan=False)
@@ -47,7 +48,7 @@ def lateral_band(num_samples: int) -> ComLimits:
 def test_both_methods_keep_the_walk_inside_a_lateral_band(method: str) -> None:
     """With |y_i| <= 0.033 m as com_limits, every planned CoM sample of the paper's walk is inside the band
     (to 1e-6 m), where the plan without limits leaves it, and the plan stays balanced."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     free = solve(scenario, method=method)
     assert np.max(np.abs(free.com[:, 1])) > LATERAL + 1e-3
     limited = solve(scenario, method=method, limits=lateral_band(scenario.num_intervals + 1))
@@ -58,7 +59,7 @@ def test_both_methods_keep_the_walk_inside_a_lateral_band(method: str) -> None:
 @pytest.mark.parametrize("method", ["aqp", "fppsca"])
 def test_limits_for_another_grid_are_an_option_error(method: str) -> None:
     """Limits with one constraint too few for the scenario's samples are rejected, naming com_limits."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     with pytest.raises(OptionError, match="com_limits"):
         solve(scenario, method=method, limits=lateral_band(scenario.num_intervals))
 
@@ -66,7 +67,7 @@ def test_limits_for_another_grid_are_an_option_error(method: str) -> None:
 def test_limits_of_the_wrong_type_are_an_option_error() -> None:
     """A bare list of arrays is not ComLimits: the option names com_limits and what it expects."""
     with pytest.raises(OptionError, match="ComLimits"):
-        solve(load_scenario("walk"), limits=[np.zeros((0, 3))])
+        solve(builtin("walk"), limits=[np.zeros((0, 3))])
 
 
 def test_a_constraint_with_mismatched_rows_is_rejected() -> None:

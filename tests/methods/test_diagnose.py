@@ -7,8 +7,8 @@ import pytest
 
 from baloco import OptionError, check_balance, solve
 from baloco.methods.diagnose import Bound, Diagnosis, DiagnosisStatus, RepairBounds, diagnose
-from baloco.model import Scenario, load_scenario
-from builders import foot, make_scenario, phase_data, point_contact
+from baloco.model import Scenario
+from builders import builtin, foot, make_scenario, phase_data, point_contact
 
 FAST = RepairBounds(radius=0.4, max_shift=0.3, max_extension=0.5, steps=3, phases=1)
 
@@ -50,7 +50,7 @@ def repaired(scenario: Scenario) -> Diagnosis:
 def test_a_foothold_moved_too_far_is_moved_back() -> None:
     """walk with the left foot's middle step at x = 2.0 m (1.5 m too far): a foothold move back by at most
     the 0.4 m radius is among the repairs, and each repair's scenario is done by the check."""
-    far = load_scenario("walk").move_phase("left_foot", 1, position=[2.0, 0.1, 0.0])
+    far = builtin("walk").move_phase("left_foot", 1, position=[2.0, 0.1, 0.0])
     moves = [r for r in repaired(far).repairs if r.kind == "move_foothold"]
     assert moves and all(r.direction is not None and r.direction[0] < 0 for r in moves)
 
@@ -67,7 +67,7 @@ def test_a_hand_phase_cut_short_is_kept_longer() -> None:
 def test_a_step_raised_too_high_is_repaired() -> None:
     """walk with legs of 0.75 m reach and the left foot's middle step raised to z = 1.0 m: repaired, each
     repair checked done."""
-    data = load_scenario("walk")
+    data = builtin("walk")
     legs = data
     for contact in data.contacts:
         legs = legs.with_contact(contact.__class__(**{**_fields(contact), "reach": 0.75}))
@@ -84,7 +84,7 @@ def _fields(contact: object) -> dict[str, object]:
 def test_no_repair_within_the_bounds() -> None:
     """A foothold 3 m beyond the walk cannot be brought back within a 5 cm radius nor repaired in time:
     unrepaired, with the unbalanced times and a binding reason."""
-    far = load_scenario("walk").move_phase("left_foot", 1, position=[3.5, 0.1, 0.0])
+    far = builtin("walk").move_phase("left_foot", 1, position=[3.5, 0.1, 0.0])
     found = diagnose(far, bounds=RepairBounds(radius=0.05, max_shift=0.1, max_extension=0.1, steps=1, phases=1))
     assert found.status is DiagnosisStatus.UNREPAIRED
     assert not found.repairs
@@ -93,7 +93,7 @@ def test_no_repair_within_the_bounds() -> None:
 
 def test_a_done_plan_needs_no_repair() -> None:
     """walk is planned done: the diagnosis says so after one plan."""
-    found = diagnose(load_scenario("walk"))
+    found = diagnose(builtin("walk"))
     assert found.status is DiagnosisStatus.DONE and found.solves == 1 and not found.repairs
 
 
@@ -116,7 +116,7 @@ def test_a_robot_s_torque_limits_are_relaxed_alone() -> None:
     robot, neither."""
     from baloco.methods.diagnose.elastic import relaxations
 
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     with_robot = {bound: (relaxed, limits, torques) for bound, relaxed, limits, torques in relaxations(scenario, True)}
     assert with_robot[Bound.TORQUE_LIMITS] == (scenario, True, False)
     assert with_robot[Bound.COM_LIMITS] == (scenario, False, False)

@@ -15,6 +15,7 @@ from baloco.control.plant import State
 from baloco.methods import WarmStart, fppsca
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, rows, socp, subsolve
 from baloco.trajectory import RowMultipliers, Trajectory
+from builders import builtin
 
 compile_kernels()
 
@@ -23,7 +24,7 @@ HORIZON = 1.6  # [s] the closed loop's default preview
 
 def windows() -> tuple[baloco.Scenario, Trajectory, baloco.Scenario]:
     """The walk's window at 0, its plan, and the next window one period later from the plan's state there."""
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     rest = State(0.0, scenario.initial_position, scenario.initial_velocity, scenario.initial_acceleration)
     first = mpc.cut_window(scenario, 0.0, HORIZON, rest, free_start=True)
     plan = mpc.solve(first, method="fppsca", terminal=False)

@@ -18,7 +18,7 @@ from baloco.methods.fppsca.facets import (
     paper_facets,
     paper_points,
 )
-from baloco.model import load_scenario
+from builders import builtin
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 coord = st.floats(-1.0, 1.0, allow_nan=False)
@@ -173,7 +173,7 @@ def test_one_point_makes_a_ray() -> None:
 
 def test_paper_single_support_is_the_corner_cone() -> None:
     """The paper's 4-corner facets of a single foot agree with NNLS membership over its corners."""
-    scenario = load_scenario("fpp-walk")
+    scenario = builtin("fpp-walk")
     t = round(0.8 / scenario.dt)
     contacts = scenario.contact_sets[t]
     assert len(contacts.supports) == 1
@@ -192,7 +192,7 @@ def test_paper_single_support_is_the_corner_cone() -> None:
 
 def test_paper_double_support_is_a_subset_of_the_cone() -> None:
     """Inside the paper's toe/heel facets implies inside the 8-corner cone (NNLS); exact on the 4 points."""
-    scenario = load_scenario("fpp-walk")
+    scenario = builtin("fpp-walk")
     contacts = scenario.contact_sets[round(1.5 / scenario.dt)]
     assert len(contacts.supports) == 2
     rng = np.random.default_rng(2)
@@ -288,7 +288,7 @@ def test_facets_of_partly_used_contacts_asked_again_equal_a_fresh_cache_sample_b
     """On fpp-walk with random points unused at some samples (at least one used) and random CoMs above the
     feet, a cache asked twice (the second time from its caches) gives, at every sample, facets with the rows
     of a fresh cache's ``at`` for that sample alone."""
-    scenario = load_scenario("fpp-walk")
+    scenario = builtin("fpp-walk")
     rng = np.random.default_rng(seed)
     k = scenario.num_intervals
     com = np.column_stack([rng.uniform(0.0, 0.9, k + 1), rng.uniform(-0.1, 0.1, k + 1), rng.uniform(0.5, 0.9, k + 1)])

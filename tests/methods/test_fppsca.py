@@ -20,7 +20,7 @@ from baloco.methods.fppsca.facets import facet_quadratic
 from baloco.methods.fppsca.problem import point_rows
 from baloco.model import load_scenario, parse_scenario
 from baloco.trajectory import Discretization, Status, Termination, Trajectory
-from builders import foot, make_scenario, phase_data, point_contact, scenario_data
+from builders import builtin, foot, make_scenario, phase_data, point_contact, scenario_data
 
 EXAMPLES = sorted((Path(__file__).parents[2] / "examples" / "scenarios").glob("*.yaml"))
 
@@ -45,7 +45,7 @@ def assert_independently_balanced(scenario: baloco.Scenario, trajectory: Traject
 @pytest.mark.parametrize("name", ["fpp-walk", "fpp-walk-hand", "stairs"])
 def test_builtin_section4_scenarios_are_balanced(name: str) -> None:
     """Every built-in Section 4 scenario ends balanced under the independent check, with J2/slack histories."""
-    scenario = load_scenario(name)
+    scenario = builtin(name)
     trajectory = baloco.solve(scenario, method="fppsca")
     assert_independently_balanced(scenario, trajectory)
     k = scenario.num_intervals
@@ -61,14 +61,14 @@ def test_builtin_section4_scenarios_are_balanced(name: str) -> None:
 
 def test_fpp_walk_lowers_from_0_75_to_the_reference_height() -> None:
     """The CoM starts at 0.75 m and ends within 1 cm of the 0.6 m reference height (Fig. 7 right)."""
-    trajectory = baloco.solve(load_scenario("fpp-walk"), method="fppsca")
+    trajectory = baloco.solve(builtin("fpp-walk"), method="fppsca")
     assert trajectory.com[0, 2] == pytest.approx(0.75)
     assert abs(trajectory.com[-10:, 2] - 0.6).max() < 0.01
 
 
 def test_stairs_track_the_height_above_the_stairs() -> None:
     """On the stairs the CoM ends within 1 cm of 0.6 m above the top stair (0.3 m)."""
-    trajectory = baloco.solve(load_scenario("stairs"), method="fppsca")
+    trajectory = baloco.solve(builtin("stairs"), method="fppsca")
     assert abs(trajectory.com[-5:, 2] - 0.9).max() < 0.01
 
 
@@ -207,16 +207,16 @@ def test_com_keeps_its_distance_from_a_hand_contact() -> None:
 @pytest.mark.parametrize("guess", ["zero", "tracking", "reference"])
 def test_every_first_iterate_reaches_balance(guess: str) -> None:
     """The paper's z0 = 0 and the other first iterates all end balanced on fpp-walk-hand."""
-    scenario = load_scenario("fpp-walk-hand")
+    scenario = builtin("fpp-walk-hand")
     assert_independently_balanced(scenario, baloco.solve(scenario, method="fppsca", initial_guess=guess))
 
 
 def test_paper_facets_balance_the_flat_walk_and_refuse_a_hand() -> None:
     """facets='paper' balances fpp-walk; it has no construction for a hand, which is an OptionError."""
-    scenario = load_scenario("fpp-walk")
+    scenario = builtin("fpp-walk")
     assert_independently_balanced(scenario, baloco.solve(scenario, method="fppsca", facets="paper"))
     with pytest.raises(OptionError):
-        baloco.solve(load_scenario("fpp-walk-hand"), method="fppsca", facets="paper")
+        baloco.solve(builtin("fpp-walk-hand"), method="fppsca", facets="paper")
 
 
 def test_unsolvable_subproblem_is_wrapped() -> None:
@@ -232,7 +232,7 @@ def test_unsolvable_subproblem_is_wrapped() -> None:
 
 def test_bad_options_and_missing_reference() -> None:
     """Unknown or invalid options raise OptionError; no reference and no final position raise ScenarioError."""
-    scenario = load_scenario("fpp-walk")
+    scenario = builtin("fpp-walk")
     for options in ({"subproblem": 3}, {"subproblems": 0}, {"facets": "box"}, {"initial_guess": "aqp2"}):
         with pytest.raises(OptionError):
             baloco.solve(scenario, method="fppsca", **options)
@@ -248,7 +248,7 @@ def test_bad_options_and_missing_reference() -> None:
 
 def test_trajectory_file_round_trip(tmp_path: Path) -> None:
     """The result saves as baloco-trajectory/1 with discretization jerk and reads back to the same rows."""
-    scenario = load_scenario("fpp-walk")
+    scenario = builtin("fpp-walk")
     trajectory = baloco.solve(scenario, method="fppsca")
     path = tmp_path / "out.json"
     trajectory.save(path)
@@ -332,7 +332,7 @@ def test_socp_dynamics_are_the_exact_integrator() -> None:
 
 def test_tracking_guess_solves_the_unconstrained_tracking_problem() -> None:
     """The banded tracking first iterate equals the dense least-squares solution through the integrator's linear map."""
-    scenario = load_scenario("fpp-walk")
+    scenario = builtin("fpp-walk")
     problem = fppsca.build(scenario)
     solver = fppsca.FppscaSolver(problem, fppsca.FppscaOptions(initial_guess="tracking"))
     k = problem.num_intervals
@@ -350,7 +350,7 @@ def test_tracking_guess_solves_the_unconstrained_tracking_problem() -> None:
 
 def test_reach_limit_holds_in_fppsca_and_stays_balanced() -> None:
     """With `reach` on the feet, fppsca keeps the CoM within reach of every foot in contact, and balanced."""
-    scenario = baloco.load_scenario("jump-reach")
+    scenario = builtin("jump-reach")
     trajectory = baloco.solve(scenario, method="fppsca")
     assert trajectory.status is Status.BALANCED
     for i, t in enumerate(scenario.times[1:], start=1):
@@ -367,7 +367,7 @@ def test_shared_point_rows_are_those_of_each_contact_set() -> None:
 
     problem_module.SHARED_ROWS.clear()
     for name in ("stairs", "fpp-walk-hand", "fpp-walk", "stairs"):
-        for contacts in load_scenario(name).contact_sets:
+        for contacts in builtin(name).contact_sets:
             shared = problem_module.shared_point_rows(contacts)
             fresh = problem_module.point_rows(without_grasps(contacts))
             for got, want in zip(vars(shared).values(), vars(fresh).values(), strict=True):
@@ -377,7 +377,7 @@ def test_shared_point_rows_are_those_of_each_contact_set() -> None:
 def test_refill_with_the_same_facets_equals_a_fresh_fill() -> None:
     """Filling a subproblem again about a new iterate (facet numbers kept) gives the A and b of a fresh assembly
     filled once about that iterate (everything recomputed)."""
-    scenario = load_scenario("fpp-walk-hand")
+    scenario = builtin("fpp-walk-hand")
     solver = fppsca.FppscaSolver(fppsca.build(scenario), fppsca.FppscaOptions())
     x, acc, _ = solver.initial_guess()
     facets = solver.facets(x, acc)
@@ -400,7 +400,7 @@ def test_filled_facet_cones_encode_restriction_15_at_any_point() -> None:
     (s0 - s3)(s0 + s3) - s1^2 - s2^2 = s_k - sigma_k r_k(u): the cone holds exactly when the scaled restriction
     (15) about the iterate z, r_k(u) = u'(A - A-)u + (q + 2 A- z)'u - b + ... recomputed from the facet's
     quadratic and its concave part, is at most the slack."""
-    scenario = load_scenario("fpp-walk-hand")
+    scenario = builtin("fpp-walk-hand")
     solver = fppsca.FppscaSolver(fppsca.build(scenario), fppsca.FppscaOptions())
     com, acc, _ = solver.initial_guess()
     facets = solver.facets(com, acc)
@@ -434,7 +434,7 @@ def test_filled_facet_cones_encode_restriction_15_at_any_point() -> None:
 def test_screened_violation_is_the_largest_violation_of_the_left_out_rows() -> None:
     """On any solution vector, screened_violation is the largest violation, row by row, of |a_i| <= a_max and of
     n . x_i >= offset + d over the rows a screened subproblem leaves out (0 when none is violated)."""
-    solver = fppsca.FppscaSolver(fppsca.build(load_scenario("fpp-walk")), fppsca.FppscaOptions())
+    solver = fppsca.FppscaSolver(fppsca.build(builtin("fpp-walk")), fppsca.FppscaOptions())
     com, acc, _ = solver.initial_guess()
     facets = solver.facets(com, acc)
     solver.screening = True
@@ -464,7 +464,7 @@ def test_a_force_limited_single_support_is_refused_as_unsupported(tmp_path: Path
     from baloco.cli import EXIT_BAD_INPUT, main
     from baloco.exceptions import UnsupportedError
 
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     limited = scenario.with_contact(replace(scenario.contact("right_foot"), max_force=370.0))
     alone = [
         float(t)

@@ -18,6 +18,7 @@ import baloco
 from baloco.conic import SolveStatus, clarabel_cones, clarabel_settings, ipm, kkt
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, solver, subsolve
 from baloco.model import long_walk
+from builders import builtin
 
 LOOSE = 1e-4  # looser than ipm.REDUCED_TOLERANCE: such a stop is accepted, not a failure
 
@@ -68,7 +69,7 @@ def test_a_resumed_loose_solve_reaches_clarabels_optimum(steps: int, noise: floa
 def test_a_stop_at_a_tolerance_above_the_reduced_one_is_accepted() -> None:
     """ipm.solve to a tolerance looser than REDUCED_TOLERANCE returns a point whose worst residual is within it
     (not a SolverError), and its objective is Clarabel's to that tolerance relative."""
-    sub, _ = filled(baloco.load_scenario("fpp-walk"), 0.01, 1)
+    sub, _ = filled(builtin("fpp-walk"), 0.01, 1)
     structure = kkt.KktStructure.of(sub.p, sub.a, sub.dims, sub.layout.sample, subsolve.slack_columns(sub), "fppsca")
     data = ipm.ConicData(structure, (sub.p + sp.triu(sub.p, k=1).T).tocsr(), sub.q, sub.a, sub.b)
     point = ipm.solve(data, None, "fppsca", "SOCP", LOOSE)
@@ -79,7 +80,7 @@ def test_a_stop_at_a_tolerance_above_the_reduced_one_is_accepted() -> None:
 
 def _plans(name: str, monkeypatch: pytest.MonkeyPatch, **options: Any) -> tuple[baloco.Trajectory, baloco.Trajectory]:
     """The plan of ``name`` as fppsca makes it, and with every subproblem solved to the default tolerance."""
-    scenario = baloco.load_scenario(name)
+    scenario = builtin(name)
     fast = baloco.solve(scenario, method="fppsca", **options)
     with monkeypatch.context() as patch:
         patch.setattr(solver, "INTERMEDIATE_TOLERANCE", ipm.TOLERANCE)
@@ -106,7 +107,7 @@ def test_plans_equal_those_of_subproblems_all_solved_to_the_default_tolerance(
 def test_the_last_of_a_fixed_count_of_subproblems_is_solved_to_the_default_tolerance() -> None:
     """With ``subproblems=2`` (no early stop) the last subproblem's solution meets the default test (SOLVED),
     though the first was solved to the looser tolerance."""
-    fpp = FppscaSolver(build(baloco.load_scenario("fpp-walk")), FppscaOptions(subproblems=2))
+    fpp = FppscaSolver(build(builtin("fpp-walk")), FppscaOptions(subproblems=2))
     fpp.run()
     assert fpp.solved is not None and fpp.solved.solution.status is SolveStatus.SOLVED
     assert fpp.solved.solution.history[-1].iterations > 0 and len(fpp.solver_iterations) == 2

@@ -19,6 +19,7 @@ from baloco.exceptions import SolverError
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, subsolve
 from baloco.model import long_walk
 from baloco.trajectory import Status, Termination
+from builders import builtin
 
 compile_kernels()  # the tests call the kernels directly, compiled as the solver runs them
 
@@ -113,7 +114,7 @@ def test_ipm_reaches_clarabels_optimum_on_random_subproblems(
 def test_ipm_point_satisfies_the_kkt_conditions(name: str) -> None:
     """At the returned point, computed independently from Clarabel's data: A x + s = b, s and z in their cones,
     P x + q + A'(y, z) = 0 and s'z = 0, each to 1e-6 of the data's scale."""
-    sub = subproblem(baloco.load_scenario(name), 0.01, 3)
+    sub = subproblem(builtin(name), 0.01, 3)
     data = conic_data(sub)
     point = ipm.solve(data, None, "fppsca", "SOCP")
     st_ = data.structure
@@ -134,7 +135,7 @@ def test_ipm_point_satisfies_the_kkt_conditions(name: str) -> None:
 def test_ipm_with_a_border_reaches_clarabels_optimum() -> None:
     """With a final-velocity constraint (equality rows bordering the band), the IPM's objective equals Clarabel's
     to 1e-6 relative and its point is feasible to 1e-6."""
-    scenario = replace(baloco.load_scenario("fpp-walk"), final_velocity=np.zeros(3))
+    scenario = replace(builtin("fpp-walk"), final_velocity=np.zeros(3))
     sub = subproblem(scenario, 0.01, 2)
     data = conic_data(sub)
     assert len(data.structure.border) == 3
@@ -147,7 +148,7 @@ def test_ipm_with_a_border_reaches_clarabels_optimum() -> None:
 def test_primal_start_is_b_minus_a_x_pushed_into_the_cones() -> None:
     """primal_start's s is b - A x (scipy's product) on every inequality row, except that each cone whose
     smallest eigenvalue s_0 - |s_1| is below the margin has s_0 raised to reach it exactly."""
-    sub = subproblem(baloco.load_scenario("fpp-walk"), 0.01, 4)
+    sub = subproblem(builtin("fpp-walk"), 0.01, 4)
     data = conic_data(sub)
     x = np.random.default_rng(3).normal(size=sub.a.shape[1])
     margin = 0.05
@@ -168,7 +169,7 @@ def test_primal_start_is_b_minus_a_x_pushed_into_the_cones() -> None:
 
 def test_infeasible_subproblem_raises_solver_error() -> None:
     """A subproblem whose CoM must be 50 m above the feet one sample after rest has no feasible point: SolverError."""
-    sub = subproblem(baloco.load_scenario("fpp-walk"), min_normal_distance=50.0)
+    sub = subproblem(builtin("fpp-walk"), min_normal_distance=50.0)
     with pytest.raises(SolverError) as info:
         ipm.solve(conic_data(sub), None, "fppsca", "SOCP")
     assert info.value.method == "fppsca"
@@ -181,7 +182,7 @@ def test_infeasible_subproblem_raises_solver_error() -> None:
 def test_reduced_kkt_solve_equals_the_dense_newton_system(name: str, free: bool) -> None:
     """The banded reduced solve (slacks eliminated, a final-velocity border) equals a dense solve of
     [P + G'W^2G, A_E'; A_E, 0] built from the data and the scaling's W^2 = beta^2 (2 w w' - J)."""
-    scenario = baloco.load_scenario(name)
+    scenario = builtin(name)
     changes: dict[str, Any] = {"final_velocity": np.zeros(3)}
     if free:
         changes["initial_acceleration"] = None
@@ -225,7 +226,7 @@ def test_reduced_kkt_solve_equals_the_dense_newton_system(name: str, free: bool)
 def test_ipm_and_clarabel_give_the_same_plan_on_the_built_ins(name: str) -> None:
     """solver='ipm' and solver='clarabel' give the same status, subproblem count and J2 (to 1e-5 relative) and
     CoM (to 5e-5 m) on every built-in scenario fppsca plans."""
-    scenario = baloco.load_scenario(name)
+    scenario = builtin(name)
     fast = baloco.solve(scenario, method="fppsca", solver="ipm")
     reference = baloco.solve(scenario, method="fppsca", solver="clarabel")
     assert fast.status is reference.status and len(fast.solver.iterations) == len(reference.solver.iterations)
@@ -252,7 +253,7 @@ def _ipm_fails(*_args: Any, **_kwargs: Any) -> ipm.Point:
 def test_a_failed_interior_point_solve_falls_back_to_clarabel(monkeypatch: pytest.MonkeyPatch) -> None:
     """When the IPM raises SolverError, Clarabel solves the subproblems: the plan is the solver='clarabel' one
     (same status and subproblem count, J2 to 1e-5 relative)."""
-    scenario = baloco.load_scenario("fpp-walk")
+    scenario = builtin("fpp-walk")
     reference = baloco.solve(scenario, method="fppsca", solver="clarabel")
     monkeypatch.setattr(ipm, "solve", _ipm_fails)
     fallback = baloco.solve(scenario, method="fppsca")
@@ -277,7 +278,7 @@ def test_when_both_solvers_fail_the_plan_reports_solver_failed(monkeypatch: pyte
 
     monkeypatch.setattr(ipm, "solve", _ipm_fails)
     monkeypatch.setattr(clarabel, "DefaultSolver", Failing)
-    scenario = baloco.load_scenario("fpp-walk")
+    scenario = builtin("fpp-walk")
     trajectory = baloco.solve(scenario, method="fppsca")
     assert trajectory.solver.termination is Termination.SOLVER_FAILED and "NumericalError" in trajectory.solver.message
     assert len(trajectory.com) == scenario.num_intervals + 1

@@ -7,10 +7,10 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from baloco.methods import solve
-from baloco.model import Scenario, load_scenario
+from baloco.model import Scenario
 from baloco.model.margin import NO_MARGIN, BalanceMargin
 from baloco.trajectory import Termination
-from builders import foot, make_scenario
+from builders import builtin, foot, make_scenario
 
 HEIGHT = 0.6  # [m] the CoM above the floor
 
@@ -45,7 +45,7 @@ def test_a_plan_keeps_the_margin_it_was_planned_with(
 def test_fppsca_plans_keep_the_margin() -> None:
     """fppsca's plan of fpp-walk with margin (0.15, 0.05) is balanced on the real feet and keeps that margin
     at every row (its forces are found on the margin contacts and written on the real ones)."""
-    plan = solve(load_scenario("fpp-walk").with_margin(BalanceMargin(0.15, 0.05)), method="fppsca")
+    plan = solve(builtin("fpp-walk").with_margin(BalanceMargin(0.15, 0.05)), method="fppsca")
     assert plan.is_balanced
     margins = plan.verdict.margins
     assert margins is not None
@@ -56,7 +56,7 @@ def test_fppsca_plans_keep_the_margin() -> None:
 def test_without_a_margin_the_zmp_reaches_the_edge() -> None:
     """Planned without a margin, walk's aqp plan presses on a foot's edge (J1's optimum lies on the boundary:
     the smallest CoP margin is 0) and never outside; with cop 0.15 its smallest margin is 0.15."""
-    walk = load_scenario("walk")
+    walk = builtin("walk")
     plain = solve(walk.with_margin(NO_MARGIN), method="aqp").verdict.margins
     kept = solve(walk.with_margin(BalanceMargin(0.15, 0.0)), method="aqp").verdict.margins
     assert plain is not None and kept is not None

@@ -22,6 +22,7 @@ from baloco.methods.fppsca import FppscaOptions, FppscaSolver, socp, subsolve
 from baloco.methods.fppsca import build as build_fppsca
 from baloco.methods.fppsca.facets import PaperFacetsError
 from baloco.trajectory import Termination
+from builders import builtin
 
 SCENARIO = {"aqp": "walk", "fppsca": "fpp-walk"}
 
@@ -31,7 +32,7 @@ def test_unknown_option_lists_the_valid_ones_sorted(method: str) -> None:
     """A misspelt option raises OptionError naming it and listing the method's option fields, sorted."""
     valid = sorted(f.name for f in dataclasses.fields(METHODS[method].options))
     with pytest.raises(OptionError) as info:
-        baloco.solve(baloco.load_scenario(SCENARIO[method]), method=method, subproblem=3)
+        baloco.solve(builtin(SCENARIO[method]), method=method, subproblem=3)
     assert info.value.option == "subproblem"
     assert ", ".join(valid) in info.value.expected
 
@@ -41,21 +42,21 @@ def test_unknown_option_lists_the_valid_ones_sorted(method: str) -> None:
 def test_bad_option_value_names_the_option(method: str, option: str, value: object) -> None:
     """A shared option with a bad value raises OptionError naming that option and what it expects."""
     with pytest.raises(OptionError) as info:
-        baloco.solve(baloco.load_scenario(SCENARIO[method]), method=method, **{option: value})
+        baloco.solve(builtin(SCENARIO[method]), method=method, **{option: value})
     assert info.value.option == option and info.value.expected.startswith("expected")
 
 
 def test_unknown_method_lists_the_registered_ones() -> None:
     """An unknown method name raises OptionError listing every registered method."""
     with pytest.raises(OptionError) as info:
-        baloco.solve(baloco.load_scenario("walk"), method="ipopt")
+        baloco.solve(builtin("walk"), method="ipopt")
     assert all(name in info.value.expected for name in METHODS)
 
 
 @pytest.mark.parametrize("method", sorted(SCENARIO))
 def test_subproblems_n_solves_exactly_n_past_convergence(method: str) -> None:
     """subproblems=N records exactly N subproblems, even when the default run converges in fewer."""
-    scenario = baloco.load_scenario(SCENARIO[method])
+    scenario = builtin(SCENARIO[method])
     converged = baloco.solve(scenario, method=method)
     assert converged.solver.termination is Termination.CONVERGED
     n = len(converged.solver.iterations) + 2
@@ -65,7 +66,7 @@ def test_subproblems_n_solves_exactly_n_past_convergence(method: str) -> None:
 @pytest.mark.parametrize("method", sorted(SCENARIO))
 def test_max_subproblems_caps_a_run_that_needs_more(method: str) -> None:
     """max_subproblems=N below the converged count stops after exactly N with termination subproblem_limit."""
-    scenario = baloco.load_scenario(SCENARIO[method])
+    scenario = builtin(SCENARIO[method])
     needed = len(baloco.solve(scenario, method=method).solver.iterations)
     assert needed >= 2
     capped = baloco.solve(scenario, method=method, max_subproblems=needed - 1)
@@ -106,7 +107,7 @@ def clarabel_fails(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_failed_aqp_socp_returns_the_last_iterate_with_the_reason() -> None:
     """When Clarabel fails on aqp's SOCP CoM step (jump-reach: reach limits bind at once), the solve returns
     the iterate before it, full length, with SOLVER_FAILED and Clarabel's status in the message."""
-    scenario = baloco.load_scenario("jump-reach")
+    scenario = builtin("jump-reach")
     trajectory = baloco.solve(scenario)
     assert trajectory.solver.termination is Termination.SOLVER_FAILED
     assert "NumericalError" in trajectory.solver.message and "clarabel" in trajectory.solver.message
@@ -117,7 +118,7 @@ def test_failed_aqp_socp_returns_the_last_iterate_with_the_reason() -> None:
 @pytest.mark.usefixtures("clarabel_fails")
 def test_aqp_com_step_raises_solver_error() -> None:
     """The CoM step itself raises SolverError (method aqp) when its SOCP is not solved."""
-    problem = aqp.build(baloco.load_scenario("jump-reach"))
+    problem = aqp.build(builtin("jump-reach"))
     solver = aqp.AqpSolver(problem)
     com = solver.initial_guess()
     alpha = aqp.alpha_step(problem, com, solver.options.friction_margin)
@@ -130,7 +131,7 @@ def test_aqp_com_step_raises_solver_error() -> None:
 def test_failed_fppsca_subproblem_raises_and_the_solve_still_returns() -> None:
     """With solver='clarabel', the fppsca subproblem solve raises SolverError when Clarabel fails; the whole
     solve returns a full trajectory, SOLVER_FAILED."""
-    scenario = baloco.load_scenario("fpp-walk")
+    scenario = builtin("fpp-walk")
     solver = FppscaSolver(build_fppsca(scenario), FppscaOptions(solver="clarabel"))
     com, acc, _ = solver.initial_guess()
     facets = solver.facets(com)
@@ -163,7 +164,7 @@ def test_a_task_that_cannot_be_done_is_not_planned_and_not_done_with_the_reason(
     """jump with max_acceleration 5 m/s^2 (flight needs a = g): solve plans nothing (no subproblem), returns
     a trajectory on the scenario's grid, solver_failed, whose task is not done with the scenario's reason;
     an unknown option is still refused first."""
-    scenario = dataclasses.replace(baloco.load_scenario("jump"), max_acceleration=5.0)
+    scenario = dataclasses.replace(builtin("jump"), max_acceleration=5.0)
     trajectory = baloco.solve(scenario, method=method)
     assert trajectory.solver.iterations == ()
     assert trajectory.solver.termination is baloco.Termination.SOLVER_FAILED

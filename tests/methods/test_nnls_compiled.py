@@ -19,6 +19,7 @@ from test_aqp_fast import nnls_batches
 import baloco
 from baloco.methods.aqp import build, usable
 from baloco.methods.nnls import SINGULAR, batched_nnls
+from builders import builtin
 
 
 @dataclass(frozen=True)
@@ -146,7 +147,7 @@ def test_compiled_nnls_equals_the_array_enumeration_on_the_built_in_scenarios() 
     """On the built-in scenarios with a final position, at the straight-line first guess, both give the same
     multipliers to round-off."""
     for name in baloco.builtin_names():
-        scenario = baloco.load_scenario(name)
+        scenario = builtin(name)
         if scenario.final_position is None:
             continue
         problem = build(scenario)

@@ -17,11 +17,12 @@ from baloco.conic import clarabel_cones, clarabel_settings, screen
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, subsolve
 from baloco.methods.fppsca.rows import ROW_FAMILIES
 from baloco.model import long_walk
+from builders import builtin
 
 
 def filled(name: str) -> tuple[socp.Subproblem, np.ndarray]:
     """The first subproblem of ``name`` filled about the first guess, and the guess's columns."""
-    solver = FppscaSolver(build(baloco.load_scenario(name)), FppscaOptions())
+    solver = FppscaSolver(build(builtin(name)), FppscaOptions())
     com, acc, _ = solver.initial_guess()
     facets = solver.facets(com, acc)
     sub = solver.assemble(np.array([f.size for f in facets], dtype=np.int64))
@@ -115,7 +116,7 @@ def test_screened_subproblems_have_the_whole_subproblems_optimum(monkeypatch: py
     monkeypatch.setattr(screen, "MIN_CONES", 0)
     seen = _checked_solves(monkeypatch)
     for name in ("fpp-walk", "jump", "stairs"):
-        baloco.solve(baloco.load_scenario(name), method="fppsca", max_subproblems=5)
+        baloco.solve(builtin(name), method="fppsca", max_subproblems=5)
     assert sum(left for _, _, left in seen) > 0
     for value, reference, _ in seen:
         assert abs(value - reference) <= 1e-6 * max(1.0, abs(reference))
@@ -136,7 +137,7 @@ def test_a_violated_cone_left_out_is_put_back(monkeypatch: pytest.MonkeyPatch) -
 
     monkeypatch.setattr(screen, "violated", spied)
     seen = _checked_solves(monkeypatch)
-    baloco.solve(baloco.load_scenario("jump"), method="fppsca", max_subproblems=5)
+    baloco.solve(builtin("jump"), method="fppsca", max_subproblems=5)
     assert any(violations)
     for value, reference, _ in seen:
         assert abs(value - reference) <= 1e-6 * max(1.0, abs(reference))
@@ -145,7 +146,7 @@ def test_a_violated_cone_left_out_is_put_back(monkeypatch: pytest.MonkeyPatch) -
 def test_small_subproblems_keep_every_cone(monkeypatch: pytest.MonkeyPatch) -> None:
     """Below MIN_CONES second-order cones no cone is left out: fpp-walk's subproblems keep them all."""
     seen = _checked_solves(monkeypatch)
-    baloco.solve(baloco.load_scenario("fpp-walk"), method="fppsca", max_subproblems=5)
+    baloco.solve(builtin("fpp-walk"), method="fppsca", max_subproblems=5)
     assert seen and all(left == 0 for _, _, left in seen)
 
 

@@ -10,7 +10,7 @@ from baloco.balance.criterion import contact_set_residual
 from baloco.balance.verdict import check_stop
 from baloco.methods import aqp, solve
 from baloco.methods import terminal as certificate
-from baloco.model import load_scenario
+from builders import builtin
 
 vectors = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).map(np.array)
 
@@ -42,7 +42,7 @@ def test_walk_certificate_is_checked_and_matches_a_planned_continuation() -> Non
     """On the paper walk the certificate is accepted by the independent check, and it reaches the same rest
     position from the same state as the aqp-planned continuation of the same duration (the closed form is
     a shortcut for the same question, not a different one)."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     plan = solve(scenario, terminal=False)
     found = certificate.terminal(scenario, plan)
     assert found.capturable and found.stop is not None
@@ -64,7 +64,7 @@ def test_rest_position_is_the_capture_point_projected_on_the_hull_by_nnls(
     of the last contacts seen along gravity, then towards its centre, the first statically balanced one."""
     from scipy.optimize import nnls
 
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     contacts = scenario.contact_sets[-1]
     start = contacts.points.mean(axis=0) + np.array([dx, dy, 0.8])
     velocity = np.array([vx, vy, 0.0])

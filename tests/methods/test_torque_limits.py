@@ -14,7 +14,8 @@ from scipy.optimize import linprog
 
 from baloco.methods import solve
 from baloco.methods.torques import LimitedSample, limited_multipliers
-from baloco.model import ComConstraint, ComLimits, Scenario, TorqueConstraint, TorqueLimits, load_scenario
+from baloco.model import ComConstraint, ComLimits, Scenario, TorqueConstraint, TorqueLimits
+from builders import builtin
 
 ANKLE = np.array([-0.055, 0.0, 0.068])  # [m] in the sole's frame (u, v, n), Romeo's
 LIMIT = 25.76  # [N m] Romeo's ankle pitch and roll effort limits
@@ -87,7 +88,7 @@ def test_the_walk_is_planned_within_the_ankles_torque_limits(method: str) -> Non
     at some sample, even with the best distribution of its forces (linprog's least ratio > 1); the plan within
     them is done, its judged multipliers balance every row and ask every ankle for at most the limit (torques
     computed from scratch), and linprog's least ratio is at most 1 at every row."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     limits = ankle_limits(scenario)
     free = solve(scenario, method, limits=limits.without_torques())
     assert max(least_ratio(scenario, free, limits, i) for i in range(scenario.num_intervals)) > 1.05
@@ -105,7 +106,7 @@ def test_the_walk_is_planned_within_the_ankles_torque_limits(method: str) -> Non
 def test_the_verdict_names_the_binding_joint() -> None:
     """A plan made without the ankle limits, judged with them, is not done, and the reason names the joint, the
     contact and the time of the largest torque and its ratio, as computed from scratch on the judged forces."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     limits = ankle_limits(scenario)
     judged = solve(scenario, "fppsca", limits=limits.without_torques())
     assert limits.torques is not None

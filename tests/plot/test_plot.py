@@ -19,11 +19,12 @@ import baloco
 from baloco.model import Scenario
 from baloco.plot.figures import flight_intervals, footprints, plot_trajectory
 from baloco.trajectory import ClosedLoopDetails, Details, JerkPlanDetails, Push, Trajectory
+from builders import builtin
 
 
 @pytest.fixture(scope="module")
 def walk() -> Scenario:
-    return baloco.load_scenario("walk")
+    return builtin("walk")
 
 
 @pytest.fixture(scope="module")
@@ -128,7 +129,7 @@ def test_supports_from_the_file_alone_match_the_scenario(walk_converged: Traject
 
 def test_hand_contact_is_a_marker_at_the_hand(tmp_path: Path) -> None:
     """walk-hand's right hand is drawn as one marker at its (x, y), with a label naming it."""
-    scenario = baloco.load_scenario("walk-hand")
+    scenario = builtin("walk-hand")
     trajectory = baloco.solve(scenario, subproblems=4)
     figure = plot_trajectory(trajectory, scenario)
     marker = _line(_top(figure), "point_contact:right_hand")
@@ -148,7 +149,7 @@ def test_unbalanced_samples_are_marked_at_their_com(walk_converged: Trajectory, 
 
 def test_flight_phase_is_shaded_where_no_contact_is_active() -> None:
     """jump's flight (right foot off at 2.0 s, left foot down at 2.4 s) is the one shaded interval."""
-    scenario = baloco.load_scenario("jump")
+    scenario = builtin("jump")
     trajectory = baloco.solve(scenario, subproblems=4)
     np.testing.assert_allclose(flight_intervals(trajectory), [(2.0, 2.4)], atol=1e-9)
     figure = plot_trajectory(trajectory, scenario)

@@ -13,19 +13,20 @@ import baloco
 from baloco.model import Scenario
 from baloco.plot.figures import finish_legend, new_figure, plot_trajectory, zmp_points
 from baloco.trajectory import ClosedLoopDetails, Details, Push, Trajectory
+from builders import builtin
 
 FALL_TIME = 2.25  # [s]
 
 
 @pytest.fixture(scope="module")
 def walk() -> tuple[Scenario, Trajectory]:
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     return scenario, baloco.solve(scenario)
 
 
 @pytest.fixture(scope="module")
 def stairs() -> tuple[Scenario, Trajectory]:
-    scenario = baloco.load_scenario("stairs")
+    scenario = builtin("stairs")
     return scenario, baloco.solve(scenario, method="fppsca")
 
 

@@ -12,11 +12,12 @@ import baloco
 from baloco.cli import EXIT_OK, main
 from baloco.plot.forces import plot_forces
 from baloco.trajectory import Trajectory
+from builders import builtin
 
 
 @pytest.fixture(scope="module")
 def walk() -> Trajectory:
-    return baloco.solve(baloco.load_scenario("walk"))
+    return baloco.solve(builtin("walk"))
 
 
 def _independent_forces(trajectory: Trajectory) -> dict[str, np.ndarray]:

@@ -14,11 +14,11 @@ from hypothesis import strategies as st
 from numpy.typing import NDArray
 from pink import Configuration
 
-from baloco import load_scenario
 from baloco.robot.dynamics import base_tolerance, dynamics
 from baloco.robot.flight import ballistic_com, flight_samples, landing_intervals, momentum_weights
 from baloco.robot.models import RobotModel, load_robot
 from baloco.robot.momentum import AngularMomentumTask, FlightRow, FlightRowTask
+from builders import builtin
 
 
 @settings(max_examples=20, deadline=None)
@@ -26,7 +26,7 @@ from baloco.robot.momentum import AngularMomentumTask, FlightRow, FlightRowTask
 def test_ballistic_com_has_gravity_as_its_flight_rows_finite_differences(offset: list[float], height: float) -> None:
     """On jump-romeo (one flight sample), any CoM path becomes, at its flight samples, one whose second finite
     differences there are exactly g, and every sample in contact keeps its position."""
-    scenario = load_scenario("jump-romeo")
+    scenario = builtin("jump-romeo")
     flight = flight_samples(scenario)
     assert flight.sum() == 1
     t = scenario.times
@@ -41,7 +41,7 @@ def test_ballistic_com_has_gravity_as_its_flight_rows_finite_differences(offset:
 def test_momentum_weights_fall_from_the_flight_sample_over_the_window() -> None:
     """jump-romeo's momentum weights (its one flight sample at t = 2.0 s, samples 0.05 s apart) are 1 - gap / 0.5
     at gap seconds from it: 1 at the flight, 0.9 at its neighbours, 0 from 0.5 s away, on 19 samples."""
-    scenario = load_scenario("jump-romeo")
+    scenario = builtin("jump-romeo")
     weights = momentum_weights(scenario, 0.5)
     gap = np.abs(scenario.times - 2.0)
     assert weights == pytest.approx(np.clip(1.0 - gap / 0.5, 0.0, 1.0), abs=1e-9)
@@ -50,7 +50,7 @@ def test_momentum_weights_fall_from_the_flight_sample_over_the_window() -> None:
 
 def test_landing_interval_is_the_one_after_the_touchdown_sample() -> None:
     """jump-romeo's landing interval ends at t = 2.10 s: the flight sample is 2.0 s, the touchdown 2.05 s."""
-    scenario = load_scenario("jump-romeo")
+    scenario = builtin("jump-romeo")
     assert scenario.times[landing_intervals(scenario)] == pytest.approx([2.10])
 
 
@@ -76,7 +76,7 @@ def _configurations(robot: RobotModel, seed: int) -> list[NDArray[np.float64]]:
 def test_flight_row_task_is_the_verdicts_flight_residual_and_its_jacobian_its_derivative(robot: RobotModel) -> None:
     """The task's error at the third of three configurations is the dynamic verdict's base residual of the
     middle row in flight (no contact), in tolerance units; its Jacobian matches central finite differences."""
-    scenario = load_scenario("jump-romeo")
+    scenario = builtin("jump-romeo")
     flight_at = int(np.flatnonzero(flight_samples(scenario))[0])
     before, row, after = _configurations(robot, 3)
     tolerance = base_tolerance(robot.mass, 0.01, 0.005)

@@ -14,6 +14,7 @@ pytest.importorskip("pink")
 import baloco
 from baloco.cli import EXIT_BAD_INPUT, main
 from baloco.model.robot_spec import example_robot_data_dir, urdf_total_mass
+from builders import builtin
 
 if example_robot_data_dir() is None:
     pytest.skip("example-robot-data is not installed", allow_module_level=True)
@@ -38,7 +39,7 @@ def test_solving_the_paper_walk_for_talos_is_refused_with_both_masses(talos: Any
     message."""
     urdf_mass = urdf_total_mass(talos.urdf_path)
     assert urdf_mass == pytest.approx(90.27, abs=0.01)
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     for robot in ("talos", talos):
         with pytest.raises(MassMismatchError) as error:
             baloco.solve(scenario, robot=robot)
@@ -53,7 +54,7 @@ def test_solving_the_paper_walk_for_talos_is_refused_with_both_masses(talos: Any
 def test_the_mass_check_accepts_exactly_within_one_percent(romeo: Any, factor: float, refused: bool) -> None:
     """A scenario's mass within 1 % of the robot's total mass passes robot_limits' check, beyond it is refused,
     on either side (Romeo, 40.53 kg)."""
-    scenario = baloco.load_scenario("walk-romeo").with_mass(romeo.mass * factor)
+    scenario = builtin("walk-romeo").with_mass(romeo.mass * factor)
     assert MASS_TOLERANCE == 0.01
     if refused:
         with pytest.raises(MassMismatchError):
@@ -74,7 +75,7 @@ def test_cli_solve_for_another_robot_s_mass_exits_2_before_planning(tmp_path: Pa
 def test_executing_a_romeo_plan_with_talos_is_refused_before_any_ik(romeo: Any, talos: Any, tmp_path: Path) -> None:
     """A walk-romeo plan (40.53 kg) executed by Talos (90.27 kg): execute raises MassMismatchError at the plan's
     mass; `baloco execute ... --robot talos` exits 2 and writes no whole_body.json."""
-    scenario = baloco.load_scenario("walk-romeo")
+    scenario = builtin("walk-romeo")
     plan = baloco.solve(scenario, robot=False)
     with pytest.raises(MassMismatchError) as error:
         execute(scenario, plan, talos)
@@ -89,7 +90,7 @@ def test_executing_a_romeo_plan_with_talos_is_refused_before_any_ik(romeo: Any, 
 def test_a_plan_whose_file_mass_is_not_the_scenario_robot_s_is_refused(romeo: Any) -> None:
     """A walk-romeo plan whose file says 36.66 kg (the paper's robot) is not Romeo's: execute refuses it at the
     plan's mass even though the scenario's mass is Romeo's."""
-    scenario = baloco.load_scenario("walk-romeo")
+    scenario = builtin("walk-romeo")
     plan = baloco.solve(scenario, robot=False)
     light = plan.with_(mass=36.66)
     with pytest.raises(MassMismatchError) as error:

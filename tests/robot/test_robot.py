@@ -15,8 +15,9 @@ from hypothesis import strategies as st
 pin = pytest.importorskip("pinocchio")
 pytest.importorskip("pink")
 
-from baloco.model import load_scenario, parse_scenario  # noqa: E402
+from baloco.model import parse_scenario  # noqa: E402
 from baloco.model.robot_spec import example_robot_data_dir, urdf_total_mass  # noqa: E402
+from builders import builtin  # noqa: E402
 
 if example_robot_data_dir() is None:
     pytest.skip("example-robot-data is not installed", allow_module_level=True)
@@ -54,7 +55,7 @@ def test_model_mass_is_the_sum_of_the_urdf_link_masses(name: str) -> None:
 @pytest.mark.parametrize("name", FITTED)
 def test_fitted_scenarios_carry_romeo_s_mass(name: str, romeo: Any) -> None:
     """Each robot-fitted built-in names Romeo and gives Romeo's model mass."""
-    scenario = load_scenario(name)
+    scenario = builtin(name)
     assert scenario.robot is not None and scenario.robot.model == "romeo"
     assert scenario.mass == pytest.approx(romeo.mass, abs=1e-4)
 
@@ -104,7 +105,7 @@ def test_a_contact_without_a_frame_is_rejected(romeo: Any) -> None:
 def test_swing_path_rises_by_the_clearance_above_the_higher_placement() -> None:
     """A swing from z = 0 onto stairs-romeo's first stair starts and ends on the placements and peaks 0.05 above
     the stair."""
-    scenario = load_scenario("stairs-romeo")
+    scenario = builtin("stairs-romeo")
     foot = scenario.contacts[0]
     before, after = foot.phases[0], foot.phases[1]
     start, _ = _swing(foot, before, after, 0.0, 0.05)
@@ -195,7 +196,7 @@ def test_checker_reports_the_times_a_plan_leaves_the_limits(romeo: Any, limits_c
     from baloco.methods import solve
     from baloco.robot.limits import planner_limits
 
-    scenario = load_scenario(name)
+    scenario = builtin(name)
     limits = planner_limits(scenario, romeo)
     plan = solve(scenario, method="aqp", limits=limits)
     assert check_limits(scenario, plan, limits).feasible

@@ -17,9 +17,10 @@ pytest.importorskip("pink")
 
 from baloco.cli import EXIT_NOT_BALANCED, EXIT_OK, main  # noqa: E402
 from baloco.methods import solve  # noqa: E402
-from baloco.model import Scenario, load_scenario, parse_scenario  # noqa: E402
+from baloco.model import Scenario, parse_scenario  # noqa: E402
 from baloco.model.parse import builtin_text  # noqa: E402
 from baloco.model.robot_spec import example_robot_data_dir  # noqa: E402
+from builders import builtin  # noqa: E402
 
 if example_robot_data_dir() is None:
     pytest.skip("example-robot-data is not installed", allow_module_level=True)
@@ -67,7 +68,7 @@ def outside_times(scenario: Scenario, com: np.ndarray, robot: Any, options: Limi
 def test_the_paper_s_walk_planned_within_romeo_s_limits_stays_inside_them(romeo: Any, method: str) -> None:
     """The paper's walk planned without limits leaves Romeo's foot regions (the rear leg at t = 1.6-1.8 s); planned
     with them, every CoM sample lies in the region of every active contact, and the plan is still balanced."""
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     free = solve(scenario, method=method)
     assert outside_times(scenario, free.com, romeo, FEW)
     limited = solve(scenario, method=method, limits=planner_limits(scenario, romeo, FEW))
@@ -87,7 +88,7 @@ FITTED_BALANCED = [
 def test_fitted_plans_lie_inside_romeo_s_regions(romeo: Any, name: str, method: str) -> None:
     """Each robot-fitted built-in, planned with Romeo's limits, has every CoM sample inside the region of every
     contact active there (checked contact by contact in its own frame), and is balanced."""
-    scenario = load_scenario(name)
+    scenario = builtin(name)
     plan = solve(scenario, method=method, limits=planner_limits(scenario, romeo))
     assert outside_times(scenario, plan.com, romeo, None) == []
     assert plan.is_balanced

@@ -21,7 +21,7 @@ from baloco.robot.models import load_robot  # noqa: E402
 from baloco.robot.sim.engine import build_engine  # noqa: E402
 from baloco.robot.sim.result import FORMAT  # noqa: E402
 from baloco.robot.sim.run import SimOptions, simulate  # noqa: E402
-from builders import romeo_standing  # noqa: E402
+from builders import builtin, romeo_standing  # noqa: E402
 
 CONTRACT_KEYS = {
     "format", "robot", "urdf", "engine", "controller", "perturbations", "t", "q", "v", "tau", "contact_wrenches",
@@ -186,11 +186,10 @@ def test_mpc_windows_keep_the_ankles_within_their_torque_limits(romeo: Any) -> N
     the ankle for more than its limit."""
     from baloco.control.controller import Controller
     from baloco.control.plant import State
-    from baloco.model import load_scenario
     from baloco.robot.limits import planner_limits
     from baloco.robot.sim.run import robot_mpc
 
-    scenario = load_scenario("walk-romeo")
+    scenario = builtin("walk-romeo")
     plan = solve(scenario, "aqp", limits=planner_limits(scenario, romeo))
     k = 10
     state = State(1.0, plan.com[k], plan.com_velocity[k], plan.com_acceleration[k])
@@ -213,7 +212,7 @@ def test_a_fitted_talos_walk_survives_with_its_torque_limits_and_its_file_checks
     from baloco.robot.execute import execute
 
     talos = load_robot("talos")
-    scenario = baloco.load_scenario("walk-talos")
+    scenario = builtin("walk-talos")
     trajectory = baloco.solve(scenario, "fppsca")  # within Talos's limits, as baloco solve plans it
     motion = execute(scenario, trajectory, talos).q
     sim = simulate(scenario, trajectory, talos, motion)
@@ -228,11 +227,10 @@ def test_a_point_contacts_sphere_touches_the_surface_at_its_point() -> None:
     """A point contact's sphere (walk-hand-talos's hand on the wall) is centred one radius from the contact point
     along the phase's normal, on the robot's side, so that it touches the surface at the point: the sphere's
     farthest point against the normal is the point."""
-    from baloco.model import load_scenario
     from baloco.robot.sim.engine import POINT_SIZE
 
     talos = load_robot("talos")
-    scenario = load_scenario("walk-hand-talos")
+    scenario = builtin("walk-hand-talos")
     engine = build_engine(talos, scenario)
     engine.set_state(talos.reference, np.zeros(talos.model.nv))
     data = talos.model.createData()

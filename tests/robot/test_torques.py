@@ -10,9 +10,9 @@ import pytest
 pytest.importorskip("pinocchio")
 
 from baloco import robot_limits
-from baloco.model import load_scenario
 from baloco.robot.models import load_robot
 from baloco.robot.torques import nearest_joints
+from builders import builtin
 
 
 def urdf_efforts(path: str) -> dict[str, float]:
@@ -52,7 +52,7 @@ def test_romeo_hands_have_their_wrist() -> None:
 def test_a_named_robot_brings_torque_limits_unless_turned_off() -> None:
     """walk-romeo's robot limits carry a pitch and a roll row per active foot at every sample (four in double
     support at t = 0), and none with torques=False."""
-    scenario = load_scenario("walk-romeo")
+    scenario = builtin("walk-romeo")
     limits = robot_limits(scenario)
     assert limits is not None and limits.torques is not None
     assert limits.torques.num_samples == scenario.num_intervals + 1

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from baloco import load_scenario, solve
+from baloco import solve
 from baloco.model import builtin_names
 from baloco.model.timing import free_times
 from baloco.studies.feasibility.timing import (
@@ -15,13 +15,14 @@ from baloco.studies.feasibility.timing import (
     shortened,
     timing_study,
 )
+from builders import builtin
 
 
 @pytest.mark.parametrize("name", builtin_names())
 def test_every_touch_down_is_free_around_its_time(name: str) -> None:
     """Each phase start after t = 0 becomes a free start whose range holds its time, spans at most twice the
     slack and lies in [0, duration]; nothing else is free, and the phases keep their times."""
-    scenario = load_scenario(name)
+    scenario = builtin(name)
     free = free_touch_downs(scenario, 0.2)
     starts = [(c.name, k) for c in scenario.contacts for k, p in enumerate(c.phases) if p.start > 0]
     found = free_times(free)
@@ -35,7 +36,7 @@ def test_every_touch_down_is_free_around_its_time(name: str) -> None:
 
 def test_a_shortened_walk_scales_every_time_on_its_grid() -> None:
     """walk x0.5: the duration and every phase time are half walk's, rounded to the 0.1 s grid."""
-    walk, short = load_scenario("walk"), shortened(0.5)
+    walk, short = builtin("walk"), shortened(0.5)
     assert short.duration == pytest.approx(round(walk.duration * 0.5 / 0.1) * 0.1)
     for a, b in zip(walk.contacts, short.contacts, strict=True):
         for p, q in zip(a.phases, b.phases, strict=True):

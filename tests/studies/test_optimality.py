@@ -19,7 +19,7 @@ from baloco.studies.bench.optimality_report import gap_statistics, optimality_se
 from baloco.studies.bench.random_scenarios import random_scenarios
 from baloco.studies.runner.cells import RunnerOptions
 from baloco.studies.runner.results import Results
-from builders import MASS, foot, make_scenario
+from builders import MASS, builtin, foot, make_scenario
 
 GRAVITY = 9.81
 
@@ -129,7 +129,7 @@ def test_cli_quick_study_writes_its_rows_with_the_independent_verdicts(tmp_path:
     data = json.loads((tmp_path / "optimality.json").read_text())
     names = [row["name"] for row in data["scenarios"]]
     assert names == ["walk", "jump"] + [r.name for r in random_scenarios(5)]
-    walk = baloco.load_scenario("walk")
+    walk = builtin("walk")
     fresh = check_balance(walk, baloco.solve(walk, method="aqp")).balanced
     assert data["scenarios"][0]["runs"]["aqp"]["balanced"] == fresh
     assert "| walk |" in (tmp_path / "optimality.md").read_text()

@@ -9,25 +9,25 @@ import numpy as np
 import pytest
 
 from baloco.cli import main
-from baloco.model import load_scenario, parse_scenario
+from baloco.model import parse_scenario
 from baloco.studies.mpc import push_sweep
-from builders import SHORT
+from builders import SHORT, builtin
 
 pytestmark = pytest.mark.slow  # the studies run whole experiments
 
 
 def test_push_times_follow_the_phases() -> None:
     """On walk the single-foot push falls mid step 2 (1.9-2.6 s) and the double-foot one mid 1.3-1.9 s."""
-    times = push_sweep.push_times(load_scenario("walk"))
+    times = push_sweep.push_times(builtin("walk"))
     assert times == {"single": 2.25, "double": 1.6}
-    assert push_sweep.push_times(load_scenario("walk-hand")) == times
+    assert push_sweep.push_times(builtin("walk-hand")) == times
 
 
 def test_without_hand_is_walk() -> None:
     """walk-hand without its hand has walk's contact points at every sample."""
-    bare = push_sweep.without_extra_contacts(load_scenario("walk-hand"))
+    bare = push_sweep.without_extra_contacts(builtin("walk-hand"))
     assert bare is not None
-    walk = load_scenario("walk")
+    walk = builtin("walk")
     for a, b in zip(bare.contact_sets, walk.contact_sets, strict=True):
         assert a.names == b.names
         np.testing.assert_array_equal(a.points, b.points)

@@ -21,6 +21,7 @@ from baloco.studies.mpc import push_sweep
 from baloco.studies.mpc.push_claims import DEMO_DIRECTION, DEMO_IMPULSE, DEMO_SCENARIO
 from baloco.studies.paper.measures import STEP2, path_distance, settling_time
 from baloco.studies.reproduce import reproduce
+from builders import builtin
 
 pytestmark = pytest.mark.slow  # the studies run whole experiments
 
@@ -85,7 +86,7 @@ def test_progress_reports_each_step(run: tuple[Path, list[str]]) -> None:
 
 def test_j1_ratio_agrees_with_an_independent_recomputation(run: tuple[Path, list[str]]) -> None:
     """results.md's J1 ratio equals J1(1)/J1(4) of a fresh walk solve, with J1(4) recomputed from its rows."""
-    walk = baloco.load_scenario("walk")
+    walk = builtin("walk")
     trajectory = baloco.solve(walk, subproblems=4)
     eps = []
     for i, acc in enumerate(trajectory.com_acceleration):
@@ -106,7 +107,7 @@ def test_sway_numbers_agree_with_the_trajectories(run: tuple[Path, list[str]]) -
     cells = _row(run[0].read_text(), "S3-hand-sway")
     numbers = [float(v) for v in re.findall(r"(-?[0-9.]+) mm without hand, (-?[0-9.]+) mm with", cells[2])[0]]
     for name, reported in zip(("walk", "walk-hand"), numbers, strict=True):
-        trajectory = baloco.solve(baloco.load_scenario(name), subproblems=2)
+        trajectory = baloco.solve(builtin(name), subproblems=2)
         window = (trajectory.t >= STEP2[0] - 1e-9) & (trajectory.t <= STEP2[1] + 1e-9)
         assert reported == pytest.approx(1e3 * trajectory.com[window, 1].max(), abs=0.051)
 
@@ -114,7 +115,7 @@ def test_sway_numbers_agree_with_the_trajectories(run: tuple[Path, list[str]]) -
 def test_check_table_matches_the_independent_check(run: tuple[Path, list[str]], results: dict[str, Any]) -> None:
     """The Fig. 2 run's status and residual in results.md (in newtons, and as a fraction of M|g|) are what
     check_balance finds on a fresh solve."""
-    walk = baloco.load_scenario("walk")
+    walk = builtin("walk")
     report = check_balance(walk, baloco.solve(walk, subproblems=2))
     row = _row(run[0].read_text(), "walk, aqp, 2 subproblems (Fig. 2)")
     assert row[1] == ("balanced" if report.balanced else "not_balanced")
@@ -183,7 +184,7 @@ def test_mpc_rows_have_one_entry_per_period(run: tuple[Path, list[str]], results
 def test_mpc_walk_row_agrees_with_a_fresh_closed_loop(run: tuple[Path, list[str]]) -> None:
     """The walk/aqp/warm row's subproblems, fall, check verdict and distance to the full plan are those of a fresh
     closed-loop run measured independently (check_balance, CoM distance to a fresh full plan)."""
-    walk = baloco.load_scenario("walk")
+    walk = builtin("walk")
     closed = mpc.run(walk, mpc.MpcOptions(method="aqp", horizon=DEFAULT_HORIZON))
     plan = mpc.full_plan(walk, "aqp")
     distance = float(np.max(np.linalg.norm(closed.true_com - plan.com, axis=1)))
@@ -229,7 +230,7 @@ def test_optimality_section_counts_its_scenarios_verdicts(run: tuple[Path, list[
     count = sum(s["runs"]["aqp"]["balanced"] for s in built)
     assert f"| built-in | {len(built)} | {count} |" in text
     walk = next(s for s in built if s["name"] == "walk")
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     assert walk["runs"]["aqp"]["balanced"] == check_balance(scenario, baloco.solve(scenario, method="aqp")).balanced
 
 
@@ -240,7 +241,7 @@ def test_optimality_section_runs_fppsca_everywhere(run: tuple[Path, list[str]], 
     scenarios = results["numbers"]["optimality"]["scenarios"]
     assert [s["error"] for s in scenarios if s["error"]] == []
     walk = next(s for s in scenarios if s["name"] == "walk")
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     fresh = check_balance(scenario, baloco.solve(scenario, method="fppsca")).balanced
     assert walk["runs"]["fppsca"]["balanced"] == fresh
 

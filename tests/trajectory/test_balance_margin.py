@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 from baloco.exceptions import TrajectoryFormatError
-from baloco.model import load_scenario
 from baloco.trajectory import BalanceMargins, Discretization, Trajectory
+from builders import builtin
 
 
 def _plan(margins: BalanceMargins | None) -> Trajectory:
-    scenario = load_scenario("walk")
+    scenario = builtin("walk")
     k = scenario.num_intervals
     plan = Trajectory.planned(
         scenario,

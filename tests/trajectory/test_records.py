@@ -14,11 +14,12 @@ import baloco
 from baloco.balance import check_balance, judge, task_verdict
 from baloco.model import Scenario
 from baloco.trajectory import Status, Task, Terminal, Trajectory, Verdict
+from builders import builtin
 
 
 @pytest.fixture(scope="module")
 def walk() -> tuple[Scenario, Trajectory]:
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     return scenario, baloco.solve(scenario)
 
 
@@ -76,7 +77,7 @@ def test_a_saved_plan_loads_and_saves_to_the_same_bytes(tmp_path: Path, name: st
     """save, load, save writes the same file, byte for byte, for a grasp plan, a plan with chosen
     footholds (contact_positions) and a jerk plan: loading loses nothing the writer writes."""
     first, second = tmp_path / "first.json", tmp_path / "second.json"
-    baloco.solve(baloco.load_scenario(name), method=method).save(first)
+    baloco.solve(builtin(name), method=method).save(first)
     Trajectory.load(first).save(second)
     assert second.read_bytes() == first.read_bytes()
 
@@ -88,7 +89,7 @@ def test_a_saved_plan_loads_and_saves_to_the_same_bytes(tmp_path: Path, name: st
 )
 def test_the_shortcuts_read_the_verdict(status: Status, residual: float, done: bool) -> None:
     """status, max_residual, task, terminal and is_balanced are the verdict's own values, whatever it is."""
-    scenario = baloco.load_scenario("walk")
+    scenario = builtin("walk")
     k = scenario.num_intervals
     plan = Trajectory.planned(
         scenario,

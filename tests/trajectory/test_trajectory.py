@@ -32,6 +32,7 @@ from baloco.trajectory import (
     Trajectory,
     Verdict,
 )
+from builders import builtin
 
 REQUIRED = {
     "format", "scenario", "method", "discretization", "status", "mass", "gravity", "dt", "t", "com",
@@ -382,7 +383,7 @@ def test_flight_rows_are_the_rows_with_no_contact_point() -> None:
     """Trajectory.flight_rows marks exactly the jump's samples 2.0-2.3 s, where the scenario has no contact."""
     import baloco
 
-    scenario = baloco.load_scenario("jump")
+    scenario = builtin("jump")
     rows = baloco.solve(scenario).flight_rows
     expected = [
         not any(p.is_active(float(t)) for c in scenario.contacts for p in c.phases) for t in scenario.times[:-1]

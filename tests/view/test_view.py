@@ -22,21 +22,21 @@ from baloco.model import Scenario, parse_scenario
 from baloco.model.contacts import surface_kind
 from baloco.trajectory import Trajectory
 from baloco.view import Overlay, build_view, scene, show, write_view
-from builders import foot, scenario_data
+from builders import builtin, foot, scenario_data
 
 MAX_BYTES = 5_000_000
 
 
 @pytest.fixture(scope="module")
 def stairs() -> tuple[Scenario, Trajectory]:
-    scenario = baloco.load_scenario("stairs")
+    scenario = builtin("stairs")
     return scenario, baloco.solve(scenario, method="fppsca")
 
 
 @pytest.fixture(scope="module")
 def pushed() -> tuple[Scenario, Trajectory, Trajectory]:
     """walk-hand planned by aqp, and its closed loop pushed hard sideways at 2.2 s (it falls)."""
-    scenario = baloco.load_scenario("walk-hand")
+    scenario = builtin("walk-hand")
     plan = baloco.solve(scenario)
     closed = run(scenario, disturbances=Disturbances(pushes=(Push(2.2, np.array([0.0, 80.0, 0.0])),))).trajectory()
     return scenario, plan, closed
@@ -230,4 +230,4 @@ def test_scene_terrain_gives_each_box_its_corners_and_each_rail_its_ends() -> No
 
 def test_a_scene_without_terrain_has_none() -> None:
     """A scenario without terrain (the 0.2 meaning) gives an empty terrain list."""
-    assert scene(baloco.load_scenario("walk"), [])["terrain"] == []
+    assert scene(builtin("walk"), [])["terrain"] == []

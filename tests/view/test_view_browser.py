@@ -28,7 +28,7 @@ from baloco.trajectory import Trajectory
 from baloco.view import COLORS, write_view
 from baloco.view.robot import robot_scene
 from baloco.view.scene import MARKER_COLORS, PATH_COLORS
-from builders import foot, scenario_data
+from builders import builtin, foot, scenario_data
 
 pytestmark = pytest.mark.slow
 
@@ -114,7 +114,7 @@ def mask(pixels: NDArray[np.float64], color: str) -> NDArray[np.bool_]:
 
 @pytest.fixture(scope="module")
 def stairs_page(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Scenario, Trajectory]:
-    scenario = baloco.load_scenario("stairs")
+    scenario = builtin("stairs")
     trajectory = baloco.solve(scenario, method="fppsca")
     folder = tmp_path_factory.mktemp("browser")
     return write_view(folder / "stairs.html", scenario, [trajectory]), scenario, trajectory
@@ -148,7 +148,7 @@ def test_slider_time_moves_the_com_marker(stairs_page: tuple[Path, Scenario, Tra
 @pytest.mark.parametrize("name", ["walk", "walk-hand", "jump", "jump-reach", "stairs", "fpp-walk", "fpp-walk-hand"])
 def test_built_in_views_render_without_errors(name: str, tmp_path: Path) -> None:
     """The viewer of every built-in scenario with its plan draws to the end with no error logged."""
-    scenario = baloco.load_scenario(name)
+    scenario = builtin(name)
     method = "fppsca" if name.startswith("fpp") or name == "stairs" else "aqp"
     page = write_view(tmp_path / f"{name}.html", scenario, [baloco.solve(scenario, method=method)])
     ready, errors = page_errors(tmp_path, page)
@@ -181,7 +181,7 @@ def failed_whole_body(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, d
 
     folder = tmp_path_factory.mktemp("whole-body")
     walk = str(folder / "walk.yaml")  # the paper's walk with Romeo's mass, so that only the motion fails
-    baloco.save_scenario(baloco.load_scenario("walk").with_mass(load_robot("romeo").mass), walk)
+    baloco.save_scenario(builtin("walk").with_mass(load_robot("romeo").mass), walk)
     plan = baloco.solve(baloco.load_scenario(walk), robot=False)
     plan.save(folder / "walk.json")
     assert main(["execute", walk, str(folder / "walk.json"), "--robot", "romeo", "--out", str(folder / "wb")]) == 3
@@ -239,6 +239,6 @@ def test_the_page_draws_every_solid_of_the_terrain_where_the_scenario_puts_it(tm
     assert all(np.min(np.linalg.norm(drawn - corner, axis=1)) < 1e-4 for corner in expected)
     ends = np.array(rail["ends"])
     np.testing.assert_allclose(sorted(ends.tolist()), [[0.0, 1.5, 0.8], [2.0, 1.5, 1.2]], atol=1e-5)
-    stairs = write_view(tmp_path / "stairs.html", baloco.load_scenario("stairs"), [])
+    stairs = write_view(tmp_path / "stairs.html", builtin("stairs"), [])
     names = [solid["name"] for solid in page_state(tmp_path, stairs)[0]["terrain"]]
     assert names == [f"terrain[{i}]" for i in range(4)]
