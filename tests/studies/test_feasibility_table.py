@@ -6,9 +6,11 @@ from __future__ import annotations
 import csv
 import functools
 import json
+import shutil
 from pathlib import Path
 from typing import Any
 
+import pytest
 import yaml
 
 from baloco.methods import solve
@@ -38,11 +40,26 @@ def _counting_edit(marks: list[str], data: Any, params: Any) -> None:
     keys.apply_keys(data, params)
 
 
-def test_done_and_reasons_are_the_task_verdict(tmp_path: Path) -> None:
+@pytest.fixture(scope="module")
+def fresh(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, maps.FeasibilityMap]:
+    """One study run from nothing (every cell run once), shared by the tests: its folder and its map."""
+    folder = tmp_path_factory.mktemp("fresh")
+    marks: list[str] = []
+    result = run(folder, edit=functools.partial(_counting_edit, marks))
+    assert len(marks) == 2
+    return folder, result
+
+
+def copied(fresh: tuple[Path, maps.FeasibilityMap], tmp_path: Path) -> Path:
+    """A copy of the fresh run's folder in ``tmp_path``, for a test to change and resume."""
+    return Path(shutil.copytree(fresh[0], tmp_path / "study"))
+
+
+def test_done_and_reasons_are_the_task_verdict(fresh: tuple[Path, maps.FeasibilityMap]) -> None:
     """Each row's ``done`` is ``true``/``false`` and ``reasons`` a JSON list, equal to the task verdict of the
     same scenario solved directly; no column holds Python text."""
-    result = run(tmp_path)
-    header = next(csv.reader((tmp_path / "feasibility.csv").open()))
+    folder, result = fresh
+    header = next(csv.reader((folder / "feasibility.csv").open()))
     assert "task" not in header and {"done", "reasons"} <= set(header)
     for row in result.rows:
         data = walk()
@@ -66,33 +83,31 @@ def test_the_map_says_ok_only_where_the_task_is_done() -> None:
     assert "| 1 | ok | bal | no |" in text
 
 
-def test_resume_recovers_an_empty_table(tmp_path: Path) -> None:
+def test_resume_recovers_an_empty_table(fresh: tuple[Path, maps.FeasibilityMap], tmp_path: Path) -> None:
     """A table left empty (0 bytes, as a full disk used to leave it) is started again by resume: every cell
     runs once and the table is whole."""
     marks: list[str] = []
-    run(tmp_path, edit=functools.partial(_counting_edit, marks))
-    (tmp_path / "feasibility.csv").write_bytes(b"")
-    marks.clear()
-    result = run(tmp_path, resume=True, edit=functools.partial(_counting_edit, marks))
+    folder = copied(fresh, tmp_path)
+    (folder / "feasibility.csv").write_bytes(b"")
+    result = run(folder, resume=True, edit=functools.partial(_counting_edit, marks))
     assert len(marks) == 2 and len(result.rows) == 2
 
 
-def test_resume_reads_a_table_of_baloco_0_2(tmp_path: Path) -> None:
+def test_resume_reads_a_table_of_baloco_0_2(fresh: tuple[Path, maps.FeasibilityMap], tmp_path: Path) -> None:
     """A table whose ``task`` column holds ``Task(done=..., reasons=(...), warnings=())`` is rewritten with
     ``done`` and ``reasons`` on resume, with the same verdicts, and no finished cell runs again."""
     marks: list[str] = []
-    fresh = run(tmp_path, edit=functools.partial(_counting_edit, marks))
-    marks.clear()
-    path = tmp_path / "feasibility.csv"
+    folder = copied(fresh, tmp_path)
+    path = folder / "feasibility.csv"
     header = next(csv.reader(path.open()))
     old_header = [c for c in header if c != "reasons"]
     old_header[old_header.index("done")] = "task"
     with path.open("w", newline="") as handle:
         writer = csv.writer(handle, lineterminator="\n")
         writer.writerow(old_header)
-        for row in fresh.rows:
+        for row in fresh[1].rows:
             task = Task(row["done"] == "true", tuple(json.loads(row["reasons"])))
             writer.writerow([str(task) if c == "task" else row[c] for c in old_header])
-    resumed = run(tmp_path, resume=True, edit=functools.partial(_counting_edit, marks))
+    resumed = run(folder, resume=True, edit=functools.partial(_counting_edit, marks))
     assert marks == []
-    assert [(r["done"], r["reasons"]) for r in resumed.rows] == [(r["done"], r["reasons"]) for r in fresh.rows]
+    assert [(r["done"], r["reasons"]) for r in resumed.rows] == [(r["done"], r["reasons"]) for r in fresh[1].rows]
