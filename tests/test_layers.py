@@ -247,9 +247,10 @@ def test_a_library_test_imports_no_study() -> None:
     """Tests outside tests/studies and tests/cli import no ``baloco.studies`` module (lazy imports included)."""
     offenders = []
     for path in sorted(TESTS.rglob("test_*.py")):
-        if path.parent.name in ("studies", "cli") or path.parent == TESTS:
-            continue
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        text = path.read_text(encoding="utf-8")
+        if path.parent.name in ("studies", "cli") or path.parent == TESTS or "studies" not in text:
+            continue  # an import of baloco.studies names it, so a file without the word imports none
+        for node in ast.walk(ast.parse(text)):
             names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
             if isinstance(node, ast.ImportFrom) and node.module:
                 names = [node.module, *(f"{node.module}.{a.name}" for a in node.names)]

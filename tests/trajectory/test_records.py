@@ -72,9 +72,17 @@ def test_judging_keeps_the_plan_and_its_history(walk: tuple[Scenario, Trajectory
     assert again.verdict.unbalanced_times == plan.verdict.unbalanced_times
 
 
-@pytest.mark.parametrize(("name", "method"), [("walk-hand", "aqp"), ("stepping-stones", "aqp"), ("fpp-walk", "fppsca")])
+@pytest.mark.parametrize(
+    ("name", "method"),
+    [
+        ("walk-hand", "aqp"),
+        ("walk-footholds", "aqp"),
+        pytest.param("stepping-stones", "aqp", marks=pytest.mark.slow),  # its solve takes ~1.4 s
+        ("fpp-walk", "fppsca"),
+    ],
+)
 def test_a_saved_plan_loads_and_saves_to_the_same_bytes(tmp_path: Path, name: str, method: str) -> None:
-    """save, load, save writes the same file, byte for byte, for a grasp plan, a plan with chosen
+    """save, load, save writes the same file, byte for byte, for a grasp plan, plans with chosen
     footholds (contact_positions) and a jerk plan: loading loses nothing the writer writes."""
     first, second = tmp_path / "first.json", tmp_path / "second.json"
     baloco.solve(builtin(name), method=method).save(first)

@@ -36,8 +36,14 @@ def write_run(folder: Path, survived: bool, fell: bool, ticks: int = 101) -> Pat
     return folder
 
 
-@pytest.mark.parametrize(("survived", "fell", "word"), [(True, False, "survived"), (False, True, "FELL at t = 0.15 s"),
-                                                        (False, False, "did NOT track")])  # fmt: skip
+@pytest.mark.parametrize(
+    ("survived", "fell", "word"),
+    [  # each case loads Romeo's meshes (~0.3 s): the quick loop judges one failed run, the CLI test below a fall
+        pytest.param(True, False, "survived", marks=pytest.mark.slow),
+        pytest.param(False, True, "FELL at t = 0.15 s", marks=pytest.mark.slow),
+        (False, False, "did NOT track"),
+    ],
+)
 def test_the_verdict_is_the_runs_own(tmp_path: Path, survived: bool, fell: bool, word: str) -> None:
     """The robot's line says survived only for a run that survived, and a failed one is never called balanced; the
     page animates every 10th tick (50 frames a second)."""
