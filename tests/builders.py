@@ -22,6 +22,15 @@ import pytest
 
 from baloco.model import Scenario, load_scenario, parse_scenario
 
+QUICK = False
+"""Whether this run is the quick loop, ``pytest -m "not slow"`` (tests/conftest.py sets it before collection)."""
+
+
+def examples(n: int) -> int:
+    """A property's ``max_examples``: ``n`` in the whole suite, a third of it (at least 5) in the quick loop."""
+    return max(5, n // 3) if QUICK else n
+
+
 MASS = 36.66  # [kg] Romeo, the paper's robot
 FOOT = {"rectangle": [0.283, 0.1045]}  # [m] Romeo's sole, length x width
 

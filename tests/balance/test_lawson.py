@@ -10,6 +10,7 @@ from scipy.optimize import nnls
 
 from baloco.balance import cone_residual, cone_residuals, lawson, usable_mask
 from baloco.balance.lawson import solve_rows
+from builders import examples
 
 
 @st.composite
@@ -35,7 +36,7 @@ def _solve(matrix: NDArray[np.float64], target: NDArray[np.float64]) -> tuple[ND
     return weights[0], float(residuals[0])
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(300), deadline=None)
 @given(nnls_cases())
 def test_compiled_nnls_distance_is_scipys(case: tuple[NDArray[np.float64], NDArray[np.float64]]) -> None:
     """The compiled NNLS finds the distance scipy's NNLS finds, to round-off of the target's size."""
@@ -45,7 +46,7 @@ def test_compiled_nnls_distance_is_scipys(case: tuple[NDArray[np.float64], NDArr
     assert abs(distance - expected) <= 1e-10 * (1.0 + float(np.linalg.norm(target)))
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(300), deadline=None)
 @given(nnls_cases())
 def test_compiled_nnls_meets_the_kkt_conditions(case: tuple[NDArray[np.float64], NDArray[np.float64]]) -> None:
     """Its weights are non-negative, give the distance it reports, and no column can shorten the residual."""
@@ -60,7 +61,7 @@ def test_compiled_nnls_meets_the_kkt_conditions(case: tuple[NDArray[np.float64],
     assert np.all(np.abs(gradient[weights > 0]) <= scale)
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=examples(100), deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(1, 12))
 def test_many_rows_are_each_rows_nnls_on_its_usable_points(seed: int, rows: int) -> None:
     """cone_residuals of padded rows gives, row by row, scipy's NNLS distance over the row's usable points only."""
@@ -81,7 +82,7 @@ def test_many_rows_are_each_rows_nnls_on_its_usable_points(seed: int, rows: int)
         assert np.all(alpha[i][~usable[i]] == 0.0) and np.all(alpha[i] >= 0.0)
 
 
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=examples(50), deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_bounded_rows_among_many_are_the_one_row_answer(seed: int) -> None:
     """With force limits on some rows, cone_residuals gives each row what cone_residual gives it alone."""
@@ -99,7 +100,7 @@ def test_bounded_rows_among_many_are_the_one_row_answer(seed: int) -> None:
         assert abs(residuals[i] - alone) <= 1e-9 * (1.0 + float(np.linalg.norm(demand[i])))
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),
     n=st.integers(1, 9),
@@ -151,7 +152,7 @@ def numpy_stop_errors(t: np.ndarray, x: np.ndarray, v: np.ndarray, a: np.ndarray
     return float(np.linalg.norm(miss, axis=1).max()), float((np.linalg.norm(gap, axis=1) * steps).max())
 
 
-@settings(max_examples=100)
+@settings(max_examples=examples(100))
 @given(st.integers(2, 12), st.integers(0, 2**32 - 1), st.booleans())
 def test_stop_errors_match_numpy(n: int, seed: int, constant: bool) -> None:
     """The compiled consistency tests of a continuation give numpy's errors (to round-off) and its largest |a|,

@@ -11,7 +11,7 @@ from baloco.balance.criterion import usable_mask
 from baloco.balance.usage import contact_warnings
 from baloco.model import Scenario
 from baloco.model.contacts import make_support
-from builders import builtin
+from builders import builtin, examples
 
 SCENARIOS = ("walk", "walk-hand", "stairs-grasp", "jump", "stepping-stones")
 
@@ -38,7 +38,7 @@ def phase_by_phase(scenario: Scenario, plans: list[NDArray[np.float64]]) -> list
     return out
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(
     name=st.sampled_from(SCENARIOS),
     seed=st.integers(0, 2**31),
@@ -60,7 +60,7 @@ def test_warnings_match_a_phase_by_phase_computation(name: str, seed: int, sprea
     assert got == phase_by_phase(scenario, plans)
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(
     name=st.sampled_from(SCENARIOS),
     seed=st.integers(0, 2**31),

@@ -25,6 +25,7 @@ from baloco.conic import (
     solve_socp,
 )
 from baloco.exceptions import SolverError
+from builders import examples
 
 
 def inside(rng: np.random.Generator, dim: int) -> np.ndarray:
@@ -132,7 +133,7 @@ def objective(problem: SocpProblem, x: np.ndarray) -> float:
     return float(0.5 * x @ (full @ x) + problem.linear @ x)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(40), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     seed=st.integers(0, 10**6),
     stages=st.integers(1, 12),
@@ -159,7 +160,7 @@ def test_solve_socp_reaches_clarabels_optimum(
     assert np.abs(solution.x - reference_x).max() <= 1e-4 * max(1.0, float(np.abs(reference_x).max()))
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(25), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 10**6), stages=st.integers(1, 8), socs=st.integers(1, 3))
 def test_the_duals_satisfy_the_kkt_conditions(seed: int, stages: int, socs: int) -> None:
     """The interior-point solution's duals (one per row) are dual feasible and complementary, independently
@@ -287,7 +288,7 @@ def test_at_a_first_guess_only_the_marked_cones_are_left_out(monkeypatch: pytest
     assert expected.any()
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(seed=st.integers(0, 10**6), scale=st.floats(0.0, 2.0))
 def test_quadratic_margin_is_the_spare_of_the_quadratic_constraint(seed: int, scale: float) -> None:
     """A QUADRATIC margin of the cone ((t + 1) / 2, w, (t - 1) / 2) at random t, w equals (t - |w|^2) times the

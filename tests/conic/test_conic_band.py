@@ -11,11 +11,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from baloco.conic import ConeDims, StructureError, band, compile_kernels, compressed, cones, ipm, kkt
+from builders import examples
 
 compile_kernels()  # the tests call the kernels directly, compiled as the solver runs them
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(
     size=st.integers(1, 40),
     bandwidth=st.integers(1, 6),
@@ -80,7 +81,7 @@ def _jordan(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.concatenate([[u @ v], u[0] * v[1:] + v[0] * u[1:]])
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(seed=st.integers(0, 10_000), step=st.floats(0.05, 1.0), target=st.floats(1e-6, 1.0))
 def test_centrality_correction_moves_the_trial_complementarity_into_the_band(
     seed: int, step: float, target: float
@@ -117,7 +118,7 @@ def test_centrality_correction_moves_the_trial_complementarity_into_the_band(
     assert corrected.tolist() == outside
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(size=st.integers(1, 30), density=st.floats(0.0, 0.5), seed=st.integers(0, 10_000))
 def test_symmetric_and_upper_triangle_equal_scipys(size: int, density: float, seed: int) -> None:
     """On random sparse matrices, kkt.upper_triangle equals sp.triu and kkt.symmetric of the upper triangle
@@ -128,7 +129,7 @@ def test_symmetric_and_upper_triangle_equal_scipys(size: int, density: float, se
     np.testing.assert_array_equal(kkt.symmetric(upper).toarray(), (upper + sp.triu(upper, k=1).T).toarray())
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(rows=st.integers(1, 20), extra=st.integers(0, 10), columns=st.integers(1, 25), seed=st.integers(0, 10_000))
 def test_equality_arrays_equal_scipys_row_slice(rows: int, extra: int, columns: int, seed: int) -> None:
     """ipm.equality_arrays of a random csc matrix equal scipy's CSR of its first rows and of their transpose."""
@@ -145,7 +146,7 @@ def test_equality_arrays_equal_scipys_row_slice(rows: int, extra: int, columns: 
         np.testing.assert_array_equal(arrays[2], expected.data)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(
     rows=st.integers(1, 40),
     cols=st.integers(1, 40),

@@ -13,7 +13,7 @@ from baloco.methods import fppsca, solve
 from baloco.methods.aqp import METHOD as AQP
 from baloco.model import parse_scenario
 from baloco.trajectory import Trajectory
-from builders import SHORT
+from builders import SHORT, examples
 
 INTERVALS = 6
 
@@ -25,7 +25,7 @@ def plans() -> dict[str, Trajectory]:
     return {method: solve(scenario, method) for method in ("aqp", "fppsca")}
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=examples(20), deadline=None)
 @given(k=st.integers(min_value=0, max_value=18))
 def test_aqp_starts_from_the_guide_over_the_window(plans: dict[str, Trajectory], k: int) -> None:
     """aqp's warm start from the guide window at sample k is the guide's CoM at samples k, k+1, ... (indexed here
@@ -37,7 +37,7 @@ def test_aqp_starts_from_the_guide_over_the_window(plans: dict[str, Trajectory],
     np.testing.assert_allclose(guess[:INTERVALS], expected, atol=1e-15)
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=examples(20), deadline=None)
 @given(k=st.integers(min_value=1, max_value=18))
 def test_fppsca_starts_from_the_guide_jerks_over_the_window(plans: dict[str, Trajectory], k: int) -> None:
     """fppsca's warm start from the guide window at sample k is the guide's jerk (a_{i+1} - a_i) / dt from row
@@ -54,7 +54,7 @@ def test_fppsca_starts_from_the_guide_jerks_over_the_window(plans: dict[str, Tra
 finite = st.floats(min_value=-1.0, max_value=1.0, allow_nan=False)
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(e=st.lists(finite, min_size=3, max_size=3), r=st.lists(finite, min_size=3, max_size=3))
 def test_the_rejoining_error_goes_from_the_state_to_zero(e: list[float], r: list[float]) -> None:
     """The error added to the guide starts at the given error and rate and ends at zero with zero slope at the

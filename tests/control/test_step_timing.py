@@ -17,7 +17,7 @@ from baloco.exceptions import ScenarioError, TrajectoryFormatError
 from baloco.model import TIME_EPS, Scenario
 from baloco.model.timing import Step, earlier_step, earlier_touch_downs, next_steps, phase_times, with_phase_times
 from baloco.view import Overlay, scene
-from builders import builtin
+from builders import builtin, examples
 
 NOISE = 0.0005  # [m] the push map's measurement noise
 
@@ -44,7 +44,7 @@ def test_no_step_after_the_last_touch_down():
     assert next_steps(walk(), 3.9) == []
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(
     now=st.integers(min_value=0, max_value=25).map(lambda k: k / 10),
     min_swing=st.sampled_from([0.0, 0.2, 0.4, 0.6]),

@@ -14,7 +14,7 @@ import baloco
 from baloco.methods.aqp import AqpOptions, AqpSolver, alpha_step, build, usable
 from baloco.model import Scenario
 from baloco.trajectory import Status, Termination
-from builders import MASS, builtin, foot, make_scenario, point_contact
+from builders import MASS, builtin, examples, foot, make_scenario, point_contact
 
 
 def two_feet(
@@ -233,7 +233,7 @@ def test_wall_only_contact_cannot_hold_the_robot_up() -> None:
     assert baloco.solve(scenario, max_subproblems=30).status is Status.NOT_BALANCED
 
 
-@settings(max_examples=15)
+@settings(max_examples=examples(15))
 @given(
     dx=st.floats(-0.15, 0.15),
     dy=st.floats(-0.08, 0.08),

@@ -11,7 +11,7 @@ from scipy.optimize import nnls
 
 from baloco.methods.aqp import alpha_step, build, usable
 from baloco.methods.nnls import batched_nnls, looped_nnls
-from builders import builtin
+from builders import builtin, examples
 
 # Millimetre-scale coordinates: no subnormal numbers, whose squares vanish, yet plenty of exact ties.
 coordinate = st.integers(-2000, 2000).map(lambda i: i / 1000)
@@ -49,7 +49,7 @@ def nnls_batches(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @pytest.mark.slow
-@settings(max_examples=300)
+@settings(max_examples=examples(300))
 @given(nnls_batches())
 def test_batched_nnls_reaches_the_scipy_optimum(batch: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
     """The batched solver's residual equals scipy NNLS's on every row, with w >= 0 and zero off the mask."""

@@ -15,7 +15,7 @@ from baloco.methods import WarmStart, prepare
 from baloco.methods.aqp import AqpOptions, build, fast, run
 from baloco.methods.nnls import batched_nnls
 from baloco.trajectory import Termination
-from builders import builtin
+from builders import builtin, examples
 
 coordinate = st.integers(-1500, 1500).map(lambda i: i / 1000)
 
@@ -42,7 +42,7 @@ def numpy_accelerations(com: np.ndarray, v0: np.ndarray, dt: float) -> np.ndarra
     return out
 
 
-@settings(max_examples=150)
+@settings(max_examples=examples(150))
 @given(rows_of_points(), st.sampled_from([0.0, 1e-4, 0.05]))
 def test_compiled_alpha_step_is_the_numpy_one_bit_for_bit(case: dict[str, np.ndarray], margin: float) -> None:
     """The compiled alpha step's multipliers equal, bit for bit, the batched NNLS on the numpy usable mask,
@@ -61,7 +61,7 @@ def test_compiled_alpha_step_is_the_numpy_one_bit_for_bit(case: dict[str, np.nda
     assert fast.used_usable(points, normals, friction, 1.0 - margin, com, used) == bool(np.all(mask[used]))
 
 
-@settings(max_examples=100)
+@settings(max_examples=examples(100))
 @given(rows_of_points(), arrays(np.float64, (6, 8), elements=st.floats(0.0, 50.0)))
 def test_compiled_residuals_match_numpy(case: dict[str, np.ndarray], weights: np.ndarray) -> None:
     """||eps_i|| and the largest |a| component of the kernel match the numpy residuals M (g - a_i) -

@@ -21,7 +21,7 @@ import baloco.methods.aqp.solver as solver_module
 from baloco.balance import check_balance
 from baloco.model import Scenario
 from baloco.trajectory import Trajectory
-from builders import builtin
+from builders import builtin, examples
 
 HAND = "right_hand"
 
@@ -76,7 +76,7 @@ def test_without_the_release_the_capped_hand_pins_the_alternation(monkeypatch: p
     assert not plan.is_balanced
 
 
-@settings(max_examples=6, deadline=None)
+@settings(max_examples=examples(6), deadline=None)
 @given(max_force=st.floats(0.5, 60.0), friction=st.sampled_from([0.3, 0.8]))
 def test_j1_never_rises_with_a_capped_hand(max_force: float, friction: float) -> None:
     """On walk-hand with a random hand cap and hand friction, J1 never rises over the subproblems (release steps

@@ -18,7 +18,7 @@ from baloco.methods.fppsca.facets import (
     paper_facets,
     paper_points,
 )
-from builders import builtin
+from builders import builtin, examples
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 coord = st.floats(-1.0, 1.0, allow_nan=False)
@@ -36,7 +36,7 @@ def facet_margin(values: np.ndarray, normals: np.ndarray, demand: np.ndarray) ->
 
 
 @pytest.mark.slow
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=examples(150), deadline=None)
 @given(
     points=arrays(np.float64, st.tuples(st.integers(3, 9), st.just(3)), elements=coord),
     com=arrays(np.float64, 3, elements=coord),
@@ -56,7 +56,7 @@ def test_hull_facets_agree_with_nnls_membership(points: np.ndarray, com: np.ndar
         assert distance > 1e-9
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(
     points=arrays(np.float64, st.tuples(st.integers(3, 8), st.just(2)), elements=coord),
     first=arrays(np.float64, 3, elements=coord),
@@ -90,7 +90,7 @@ def assert_membership_agrees(facets: Facets, points: np.ndarray, com: np.ndarray
 UP = np.array([0.0, 0.0, 1.0])
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(
     points=arrays(np.float64, st.tuples(st.integers(3, 8), st.just(2)), elements=coord),
     first=arrays(np.float64, 3, elements=coord),
@@ -212,7 +212,7 @@ def test_paper_double_support_is_a_subset_of_the_cone() -> None:
     assert inside_count > 10
 
 
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=examples(50), deadline=None)
 @given(
     pair=arrays(np.float64, (2, 3), elements=coord),
     com=arrays(np.float64, 3, elements=coord),
@@ -240,7 +240,7 @@ def _inside_hull(points: np.ndarray, hull: list[int]) -> bool:
     return bool((turns >= -1e-8 * extent**2).all())
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @given(
     base=arrays(np.float64, st.tuples(st.integers(3, 6), st.just(2)), elements=st.floats(-1.0, 1.0)),
     steps=st.lists(st.floats(0.0, 1.0), min_size=0, max_size=3),
@@ -282,7 +282,7 @@ def test_convex_hull_of_a_point_first_in_the_sort_by_rounding() -> None:
     assert _inside_hull(points, hull)
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=examples(10), deadline=None)
 @given(seed=st.integers(0, 10**6))
 def test_facets_of_partly_used_contacts_asked_again_equal_a_fresh_cache_sample_by_sample(seed: int) -> None:
     """On fpp-walk with random points unused at some samples (at least one used) and random CoMs above the

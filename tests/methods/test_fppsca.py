@@ -20,7 +20,7 @@ from baloco.methods.fppsca.facets import facet_quadratic
 from baloco.methods.fppsca.problem import point_rows
 from baloco.model import load_scenario, parse_scenario
 from baloco.trajectory import Discretization, Status, Termination, Trajectory
-from builders import builtin, foot, make_scenario, phase_data, point_contact, scenario_data
+from builders import builtin, examples, foot, make_scenario, phase_data, point_contact, scenario_data
 
 EXAMPLES = sorted((Path(__file__).parents[2] / "examples" / "scenarios").glob("*.yaml"))
 
@@ -109,7 +109,7 @@ def test_unbalanceable_scenario_reports_failing_times() -> None:
     assert slacks[8:12].min() > 1e-2
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(directions=arrays(np.float64, (4, 3), elements=st.floats(-2, 2, allow_nan=False)))
 def test_split_parts_are_semidefinite_and_add_up(directions: np.ndarray) -> None:
     """F'F - G'G = A (facet_quadratic's block), and F'F is A's positive part from its eigen-decomposition."""
@@ -127,7 +127,7 @@ def test_split_parts_are_semidefinite_and_add_up(directions: np.ndarray) -> None
         assert np.sum(np.linalg.eigvalsh(block) > 1e-9 * (1 + np.linalg.norm(d))) <= 2
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(
     pair=arrays(np.float64, (2, 3), elements=st.floats(-1, 1, allow_nan=False)),
     u=arrays(np.float64, 6, elements=st.floats(-3, 3, allow_nan=False)),
@@ -281,7 +281,7 @@ def test_two_point_supports_of_a_trot_are_balanced() -> None:
     assert_independently_balanced(scenario, trajectory)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(
     corners=arrays(np.float64, (6, 2), elements=st.floats(-0.3, 0.3, allow_nan=False)),
     com=arrays(np.float64, 3, elements=st.floats(-0.8, 0.8, allow_nan=False)),

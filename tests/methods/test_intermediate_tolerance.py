@@ -18,7 +18,7 @@ import baloco
 from baloco.conic import SolveStatus, clarabel_cones, clarabel_settings, ipm, kkt
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, solver, subsolve
 from baloco.model import long_walk
-from builders import builtin
+from builders import builtin, examples
 
 LOOSE = 1e-4  # looser than ipm.REDUCED_TOLERANCE: such a stop is accepted, not a failure
 
@@ -48,7 +48,7 @@ def cost(sub: socp.Subproblem, x: np.ndarray) -> float:
 
 
 @pytest.mark.slow
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(12), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(steps=st.integers(1, 3), noise=st.floats(0.0, 0.03), seed=st.integers(0, 1000), tracking=st.floats(0.1, 10.0))
 def test_a_resumed_loose_solve_reaches_clarabels_optimum(steps: int, noise: float, seed: int, tracking: float) -> None:
     """On random subproblems, a solve to 1e-6 continued from its own point meets the default test (status SOLVED)

@@ -19,7 +19,7 @@ from baloco.exceptions import SolverError
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, subsolve
 from baloco.model import long_walk
 from baloco.trajectory import Status, Termination
-from builders import builtin
+from builders import builtin, examples
 
 compile_kernels()  # the tests call the kernels directly, compiled as the solver runs them
 
@@ -82,7 +82,7 @@ def flat_cones(structure: kkt.KktStructure, blocks: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.slow
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(15), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     steps=st.integers(1, 2),
     noise=st.floats(0.0, 0.03),

@@ -10,7 +10,7 @@ from baloco.methods import solve
 from baloco.model import Scenario
 from baloco.model.margin import NO_MARGIN, BalanceMargin
 from baloco.trajectory import Termination
-from builders import builtin, foot, make_scenario
+from builders import builtin, examples, foot, make_scenario
 
 HEIGHT = 0.6  # [m] the CoM above the floor
 
@@ -21,7 +21,7 @@ def _two_feet(start: tuple[float, float], end: tuple[float, float], margin: Bala
     return scenario.with_margin(margin)
 
 
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(15), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     start=st.tuples(st.floats(-0.08, 0.12), st.floats(-0.12, 0.12)),
     end=st.tuples(st.floats(-0.08, 0.12), st.floats(-0.12, 0.12)),

@@ -19,7 +19,7 @@ from test_aqp_fast import nnls_batches
 import baloco
 from baloco.methods.aqp import build, usable
 from baloco.methods.nnls import SINGULAR, batched_nnls
-from builders import builtin
+from builders import builtin, examples
 
 
 @dataclass(frozen=True)
@@ -134,7 +134,7 @@ def numpy_nnls(
 
 
 @pytest.mark.slow
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(300), deadline=None)
 @given(nnls_batches())
 def test_compiled_nnls_equals_the_array_enumeration(batch: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
     """On random batches (masks, parallel and coplanar columns, exact ties) the compiled enumeration picks the

@@ -16,6 +16,7 @@ from baloco.exceptions import OptionError
 from baloco.methods.aqp.problem import build
 from baloco.methods.aqp.regions import moved, region_terms
 from baloco.model import ComConstraint, ComLimits, Scenario, parse_scenario
+from builders import examples
 
 REACH = 0.11  # [m] the left foot may be at most this far left of the CoM: p_y - y <= REACH
 RIGHT_REACH = 0.155  # [m] the CoM at most this far left of the fixed right foot (y <= 0.005 at y_right = -0.15)
@@ -80,7 +81,7 @@ def test_an_anchored_limit_follows_the_chosen_foothold() -> None:
     assert fixed.task is not None and not fixed.task.done
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=examples(20), deadline=None)
 @given(st.floats(-0.03, 0.03), st.floats(0.10, 0.20))
 def test_moved_shifts_each_anchored_bound_by_its_row_times_the_displacement(x: float, y: float) -> None:
     """With the left foothold at (x, y), every limit row anchored to it has its bound shifted by a . (p - p0),

@@ -7,9 +7,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from baloco.methods.fppsca.rows import ROW_FAMILIES, row_keys
+from builders import examples
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(rows=st.integers(1, 60), entries=st.integers(0, 200), seed=st.integers(0, 10_000))
 def test_row_keys_rank_rows_within_family_and_sample(rows: int, entries: int, seed: int) -> None:
     """On random rows and entries, row_keys names each row by its family, the largest sample of its entries

@@ -17,7 +17,7 @@ from baloco.conic import clarabel_cones, clarabel_settings, screen
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, subsolve
 from baloco.methods.fppsca.rows import ROW_FAMILIES
 from baloco.model import long_walk
-from builders import builtin
+from builders import builtin, examples
 
 
 def filled(name: str) -> tuple[socp.Subproblem, np.ndarray]:
@@ -53,7 +53,7 @@ def objective(sub: socp.Subproblem, x: np.ndarray) -> float:
     return float(0.5 * x @ (full @ x) + sub.q @ x)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(25), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(name=st.sampled_from(["fpp-walk", "jump", "stairs"]), noise=st.floats(0.0, 0.3), seed=st.integers(0, 10**6))
 def test_a_margin_is_nonnegative_exactly_where_the_cone_holds(name: str, noise: float, seed: int) -> None:
     """At random columns, a facet or friction cone's margin is >= 0 exactly where s = b - A x is in the cone

@@ -10,12 +10,12 @@ from baloco.balance.criterion import contact_set_residual
 from baloco.balance.verdict import check_stop
 from baloco.methods import aqp, solve
 from baloco.methods import terminal as certificate
-from builders import builtin
+from builders import builtin, examples
 
 vectors = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).map(np.array)
 
 
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=examples(50), deadline=None)
 @given(vectors, vectors, vectors, st.integers(2, 80), st.floats(0.005, 0.05))
 def test_polynomial_rows_meet_their_ends_and_follow_their_derivatives(
     start: np.ndarray, velocity: np.ndarray, rest: np.ndarray, steps: int, dt: float
@@ -54,7 +54,7 @@ def test_walk_certificate_is_checked_and_matches_a_planned_continuation() -> Non
     assert np.allclose(planned.com[-1], found.stop.com[-1]) and np.allclose(planned.com[0], found.stop.com[0])
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(st.floats(-0.6, 0.6), st.floats(-0.4, 0.4), st.floats(-1.5, 1.5), st.floats(-1.5, 1.5))
 def test_rest_position_is_the_capture_point_projected_on_the_hull_by_nnls(
     dx: float, dy: float, vx: float, vy: float

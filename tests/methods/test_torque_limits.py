@@ -15,7 +15,7 @@ from scipy.optimize import linprog
 from baloco.methods import solve
 from baloco.methods.torques import LimitedSample, limited_multipliers
 from baloco.model import ComConstraint, ComLimits, Scenario, TorqueConstraint, TorqueLimits
-from builders import builtin
+from builders import builtin, examples
 
 ANKLE = np.array([-0.055, 0.0, 0.068])  # [m] in the sole's frame (u, v, n), Romeo's
 LIMIT = 25.76  # [N m] Romeo's ankle pitch and roll effort limits
@@ -128,7 +128,7 @@ def test_the_verdict_names_the_binding_joint() -> None:
 
 
 @given(st.integers(0, 2**32 - 1), st.floats(0.05, 2.0))
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 def test_limited_multipliers_meet_random_limits_and_beat_any_lp_point(seed: int, fraction: float) -> None:
     """On random samples (4-8 points under a CoM, random torque rows and limits a random fraction of the
     unlimited answer's torques), the limited QP's multipliers are >= 0, within every limit (to 1e-6 relative),

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from baloco.exceptions import ScenarioError
 from baloco.model import load_scenario, parse_scenario, save_scenario
 from baloco.model.margin import DEFAULT_MARGIN, NO_MARGIN, BalanceMargin
-from builders import foot, point_contact, scenario_data
+from builders import examples, foot, point_contact, scenario_data
 
 
 def _data(margin: Any = None, **extra: Any) -> dict[str, Any]:
@@ -120,7 +120,7 @@ def test_grasps_keep_their_contact() -> None:
     assert scenario.planner_contact_sets[0].supports[1] == scenario.contact_sets[0].supports[1]
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(
     cop=st.floats(0.0, 0.95),
     weights=st.lists(st.floats(0.0, 100.0), min_size=4, max_size=4),

@@ -24,6 +24,7 @@ from baloco.model import fixed_centres, load_scenario, parse_scenario, with_foot
 from baloco.model.contacts import make_support
 from baloco.model.positions import ContactPositions
 from baloco.trajectory import Discretization, Trajectory
+from builders import examples
 
 SQUARE = [[0.1, 0.1, 0.0], [-0.1, 0.1, 0.0], [-0.1, -0.1, 0.0], [0.1, -0.1, 0.0]]  # 20 x 20 cm about the origin
 FOOT = [0.12, 0.08]
@@ -166,7 +167,7 @@ def shape_inside(
 
 
 @pytest.mark.slow
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(
     st.floats(0.05, 0.4),
     st.floats(0.05, 0.4),
@@ -360,7 +361,7 @@ def test_cli_solves_stepping_stones(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@settings(max_examples=5, deadline=None)
+@settings(max_examples=examples(5), deadline=None)
 @given(
     st.floats(0.0, 0.15),
     st.floats(-0.1, 0.1),

@@ -17,10 +17,11 @@ from hypothesis import strategies as st
 from baloco.exceptions import ScenarioError
 from baloco.model import Scenario, builtin_names, builtin_text, parse_scenario, parse_scenario_text
 from baloco.model.yaml12 import read_yaml
+from builders import examples
 
 TEXTS = {name: builtin_text(name) for name in builtin_names()}
 DATA = {name: read_yaml(text, name) for name, text in TEXTS.items()}
-FUZZ = settings(max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
+FUZZ = settings(max_examples=examples(1000), deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
 
 
 def _self_list() -> list[Any]:
@@ -190,7 +191,7 @@ def respell(number: str, style: int) -> str:
 
 
 @pytest.mark.slow
-@settings(max_examples=100, deadline=None, database=None)
+@settings(max_examples=examples(100), deadline=None, database=None)
 @given(st.sampled_from(sorted(TEXTS)), st.data())
 def test_respelled_numbers_load_to_the_same_scenario(name: str, data: st.DataObject) -> None:
     """A valid mutation (numbers respelled as 1.4e-01, 1.4E-01, +0.14) loads to the scenario of the original text."""

@@ -9,7 +9,7 @@ from hypothesis.extra.numpy import arrays
 from scipy.optimize import nnls
 
 from baloco.model import TorqueConstraint
-from builders import foot, make_scenario
+from builders import examples, foot, make_scenario
 
 WEIGHT = 400.0  # [N]
 ANKLE = np.array([-0.055, 0.007, 0.068])  # [m] from the sole's centre, Romeo's right ankle
@@ -27,7 +27,7 @@ def ankle_rows(position: np.ndarray) -> TorqueConstraint:
 
 
 @given(st.floats(-0.08, 0.18), st.floats(-0.04, 0.04), st.floats(0.4, 0.9))
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 def test_a_static_com_over_an_offset_from_the_ankle_needs_the_offset_times_the_weight(
     dx: float, dy: float, height: float
 ) -> None:
@@ -46,7 +46,7 @@ def test_a_static_com_over_an_offset_from_the_ankle_needs_the_offset_times_the_w
     arrays(np.float64, 4, elements=st.floats(0.0, 1000.0)),
     arrays(np.float64, 3, elements=st.floats(-1.0, 1.0)),
 )
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=examples(50), deadline=None)
 def test_torque_is_linear_in_the_multipliers_and_in_the_com(alpha: np.ndarray, shift: np.ndarray) -> None:
     """For fixed multipliers the rows a . x - b of com_rows give the same torques as the coefficients T(x) alpha
     at any CoM, and both equal sum_k alpha_k (c_k - p) x (x - c_k) . e computed directly."""

@@ -18,10 +18,10 @@ from baloco.robot.dynamics import base_tolerance, dynamics
 from baloco.robot.flight import ballistic_com, flight_samples, landing_intervals, momentum_weights
 from baloco.robot.models import RobotModel, load_robot
 from baloco.robot.momentum import AngularMomentumTask, FlightRow, FlightRowTask
-from builders import builtin
+from builders import builtin, examples
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=examples(20), deadline=None)
 @given(st.lists(st.floats(-0.5, 0.5), min_size=3, max_size=3), st.floats(0.3, 0.9))
 def test_ballistic_com_has_gravity_as_its_flight_rows_finite_differences(offset: list[float], height: float) -> None:
     """On jump-romeo (one flight sample), any CoM path becomes, at its flight samples, one whose second finite

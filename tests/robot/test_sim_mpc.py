@@ -17,7 +17,7 @@ from baloco.methods import solve
 from baloco.model import parse_scenario
 from baloco.robot.sim.reference import Blend, Sampled, com_samples, planned_velocity, smootherstep
 from baloco.robot.sim.run import rejoining
-from builders import SHORT
+from builders import SHORT, examples
 
 finite = st.floats(min_value=-2.0, max_value=2.0, allow_nan=False)
 
@@ -33,7 +33,7 @@ def cubic(c: list[float], start: float) -> Sampled:
     return Sampled(t, np.tile(p[:, None], 3), np.tile(v[:, None], 3), np.tile(a[:, None], 3))
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(old=st.lists(finite, min_size=4, max_size=4), new=st.lists(finite, min_size=4, max_size=4))
 def test_a_blend_is_continuous_and_its_derivatives_are_its_own(old: list[float], new: list[float]) -> None:
     """A blend from one reference to another over [0.5, 0.8] s starts with the old one's position, velocity and

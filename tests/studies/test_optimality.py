@@ -19,7 +19,7 @@ from baloco.studies.bench.optimality_report import gap_statistics, optimality_se
 from baloco.studies.bench.random_scenarios import random_scenarios
 from baloco.studies.runner.cells import RunnerOptions
 from baloco.studies.runner.results import Results
-from builders import MASS, builtin, foot, make_scenario
+from builders import MASS, builtin, examples, foot, make_scenario
 
 GRAVITY = 9.81
 
@@ -52,7 +52,7 @@ def test_section_is_skipped_with_a_note_without_casadi(monkeypatch: pytest.Monke
 
 
 @pytest.mark.slow
-@settings(max_examples=8)
+@settings(max_examples=examples(8))
 @given(seed=st.integers(0, 10_000))
 def test_j1_never_rises_on_random_walks(seed: int) -> None:
     """On the study's random walks and double supports (any seed), J1 never rises from one subproblem to the next."""

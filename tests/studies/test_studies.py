@@ -24,6 +24,7 @@ from baloco.studies.feasibility import keys, maps, stairs
 from baloco.studies.feasibility import study as feasibility
 from baloco.studies.runner import cells as runner
 from baloco.studies.runner import table
+from builders import examples
 
 
 def mapping(name: str) -> dict[str, Any]:
@@ -120,7 +121,7 @@ def test_cli_bad_vary_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]
 # -- the cell table ---------------------------------------------------------------------------------------------
 
 
-@settings(max_examples=25)
+@settings(max_examples=examples(25))
 @given(st.lists(st.floats(allow_nan=False), min_size=1, max_size=5))
 def test_table_floats_read_back_exactly(values: list[float]) -> None:
     """Every float written to the table reads back bit for bit."""

@@ -10,6 +10,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 from baloco.trajectory.integrator import integrate, transition
+from builders import examples
 
 finite = st.floats(-5.0, 5.0, allow_nan=False)
 
@@ -25,7 +26,7 @@ def test_transition_is_the_matrix_exponential() -> None:
     np.testing.assert_allclose(b, exact[:3, 3], atol=1e-14)
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=examples(15), deadline=None)
 @given(
     initial=arrays(np.float64, (3, 3), elements=finite),
     jerk=arrays(np.float64, (6, 3), elements=st.floats(-50.0, 50.0, allow_nan=False)),
@@ -48,7 +49,7 @@ def test_integrator_matches_fine_step_integration(initial: np.ndarray, jerk: np.
         np.testing.assert_allclose(a[i + 1], state[2], atol=1e-8 * scale)
 
 
-@settings(max_examples=5, deadline=None)
+@settings(max_examples=examples(5), deadline=None)
 @given(
     initial=arrays(np.float64, (3, 3), elements=finite),
     jerk=arrays(np.float64, (9, 3), elements=st.floats(-50.0, 50.0, allow_nan=False)),
@@ -79,7 +80,7 @@ def test_zero_jerk_is_the_constant_acceleration_parabola() -> None:
     np.testing.assert_allclose(a, np.broadcast_to(initial[2], (11, 3)), atol=0)
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(
     initial=arrays(np.float64, (3, 3), elements=finite),
     jerk=arrays(np.float64, st.tuples(st.integers(0, 40), st.just(3)), elements=st.floats(-50.0, 50.0)),

@@ -14,7 +14,7 @@ import baloco
 from baloco.balance import check_balance, judge, task_verdict
 from baloco.model import Scenario
 from baloco.trajectory import Status, Task, Terminal, Trajectory, Verdict
-from builders import builtin
+from builders import builtin, examples
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +33,7 @@ FORGED = Verdict(
 )
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(25), deadline=None)
 @given(st.integers(0, 10**6), st.lists(st.floats(-8.0, 8.0), min_size=3, max_size=3))
 def test_judged_verdict_is_the_check_of_the_rows(
     walk: tuple[Scenario, Trajectory], row: int, kick: list[float]
