@@ -20,7 +20,7 @@ from baloco.studies.feasibility import study as feasibility
 from baloco.studies.runner import cells as runner
 from baloco.trajectory.verdict import Task
 
-AXES = [maps.Axis("com.max_acceleration", (0.1, 5.0))]
+AXES = [maps.Axis("com.max_acceleration", (0.05, 5.0))]  # 0.05 m/s^2: its solve fails at once (a 0.1 one takes 0.8 s)
 
 
 def walk() -> dict[str, Any]:
@@ -68,7 +68,7 @@ def test_done_and_reasons_are_the_task_verdict(fresh: tuple[Path, maps.Feasibili
         assert task is not None
         assert row["done"] == ("true" if task.done else "false")
         assert json.loads(row["reasons"]) == list(task.reasons)
-    assert {row["done"] for row in result.rows} == {"true", "false"}  # a_max 0.1 cannot do the walk
+    assert {row["done"] for row in result.rows} == {"true", "false"}  # a_max 0.05 cannot do the walk
 
 
 def test_the_map_says_ok_only_where_the_task_is_done() -> None:
