@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import html
+import importlib.util
 import json
 import re
 import shutil
@@ -67,8 +68,9 @@ for (const id of ["api", "home"]) document.getElementById(id).addEventListener("
 
 if BROWSER is None:
     pytest.skip("chromium is not installed (run .ci/browser to install Debian's package)", allow_module_level=True)
-pytest.importorskip("mkdocs", reason="the docs extra (mkdocs) is not installed")
-pytest.importorskip("mkdocstrings", reason="the docs extra (mkdocstrings) is not installed")
+for extra in ("mkdocs", "mkdocstrings"):  # found, not imported (the build runs in a subprocess)
+    if importlib.util.find_spec(extra) is None:
+        pytest.skip(f"the docs extra ({extra}) is not installed", allow_module_level=True)
 
 
 @pytest.fixture(scope="module")

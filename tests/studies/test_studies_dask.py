@@ -6,6 +6,7 @@ Skipped when dask.distributed (the ``studies`` extra) is not installed.
 from __future__ import annotations
 
 import functools
+import importlib.util
 import json
 import logging
 import os
@@ -23,18 +24,17 @@ from typing import Any
 import pytest
 import yaml
 
-distributed = pytest.importorskip("distributed")
-import dask  # noqa: E402
-import psutil  # noqa: E402
+from baloco.cli import main
+from baloco.model import builtin_text, parse_scenario
+from baloco.studies.feasibility import keys, maps
+from baloco.studies.feasibility import study as feasibility
+from baloco.studies.mpc import push_sweep
+from baloco.studies.runner import cells as runner
+from baloco.studies.runner import table
+from builders import SHORT
 
-from baloco.cli import main  # noqa: E402
-from baloco.model import builtin_text, parse_scenario  # noqa: E402
-from baloco.studies.feasibility import keys, maps  # noqa: E402
-from baloco.studies.feasibility import study as feasibility  # noqa: E402
-from baloco.studies.mpc import push_sweep  # noqa: E402
-from baloco.studies.runner import cells as runner  # noqa: E402
-from baloco.studies.runner import table  # noqa: E402
-from builders import SHORT  # noqa: E402
+if importlib.util.find_spec("distributed") is None:  # found, not imported: the quick loop collects this module too
+    pytest.skip("dask.distributed is not installed (the studies extra)", allow_module_level=True)
 
 pytestmark = pytest.mark.slow  # every test starts or uses a cluster of worker processes (seconds)
 
@@ -71,6 +71,8 @@ def without_timing(rows: list[dict[str, str]]) -> list[dict[str, str]]:
 
 
 def _listening(pid: int) -> set[str]:
+    import psutil
+
     return {c.laddr.ip for c in psutil.Process(pid).net_connections(kind="inet") if c.status == psutil.CONN_LISTEN}
 
 
@@ -163,6 +165,8 @@ def cell_name(row: dict[str, str]) -> str:
 
 def test_a_cell_that_keeps_killing_workers_is_recorded_lost_and_resumed(tmp_path: Path) -> None:
     """A cell whose worker always dies is recorded lost, every cell is in the table; --resume reruns just the lost."""
+    import dask
+
     marks = tmp_path / "marks"
     marks.mkdir()
     with (
