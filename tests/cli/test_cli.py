@@ -15,7 +15,7 @@ import yaml
 
 import baloco
 from baloco.cli import EXIT_BAD_INPUT, EXIT_NOT_BALANCED, EXIT_OK, main
-from builders import scenario_data
+from builders import builtin, scenario_data
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
@@ -150,7 +150,7 @@ def test_scenarios_export_round_trips(tmp_path: Path) -> None:
     assert main(["scenarios", "--export", str(tmp_path)]) == EXIT_OK
     for name in baloco.builtin_names():
         from_file = baloco.load_scenario(tmp_path / f"{name}.yaml")
-        by_name = baloco.load_scenario(name)
+        by_name = builtin(name)
         assert from_file.name == by_name.name
         assert from_file.num_intervals == by_name.num_intervals
         assert len(from_file.contacts) == len(by_name.contacts)

@@ -17,6 +17,7 @@ import baloco
 from baloco.cli import main
 from baloco.exceptions import ScenarioError
 from baloco.model import builtin_names, parse_scenario_text
+from builders import builtin
 
 
 def _equal(a: Any, b: Any) -> bool:
@@ -44,7 +45,7 @@ def _roundtrip(scenario: baloco.Scenario, folder: Path) -> baloco.Scenario:
 def test_builtin_round_trip(name: str, tmp_path: Path) -> None:
     """Every built-in scenario saved with save_scenario loads back to a scenario that is ``==`` to it (with
     the same hash), as the field-by-field comparison finds (the source aside, which is where it came from)."""
-    scenario = baloco.load_scenario(name)
+    scenario = builtin(name)
     loaded = _roundtrip(scenario, tmp_path)
     assert loaded == scenario and hash(loaded) == hash(scenario)
     if scenario.robot is not None:  # the same robot, its relative paths read from another folder

@@ -59,10 +59,16 @@ def test_integrator_matches_many_tiny_steps(initial: np.ndarray, jerk: np.ndarra
     dt, substeps = 0.05, 2000
     x, v, a = integrate(initial, jerk, dt)
     h = dt / substeps
-    px, pv, pa = initial[0].copy(), initial[1].copy(), initial[2].copy()
+    steps = np.empty((len(jerk), 3, 3))  # x, v, a after each interval's small steps, axis by axis in floats:
+    for axis in range(3):  # the same operations as on 3-vectors, several times faster
+        px, pv, pa = (float(initial[k, axis]) for k in range(3))
+        for i in range(len(jerk)):
+            j = float(jerk[i, axis])
+            for _ in range(substeps):
+                px, pv, pa = px + h * pv + h * h / 2 * pa, pv + h * pa, pa + h * j
+            steps[i, :, axis] = px, pv, pa
     for i in range(len(jerk)):
-        for _ in range(substeps):
-            px, pv, pa = px + h * pv + h * h / 2 * pa, pv + h * pa, pa + h * jerk[i]
+        px, pv, pa = steps[i]
         elapsed = (i + 1) * dt
         bound = h * elapsed * (1.0 + float(np.abs(jerk).max())) * (1.0 + elapsed)
         np.testing.assert_allclose(x[i + 1], px, atol=bound)
