@@ -1,8 +1,9 @@
 """Shared test settings: Hypothesis profiles, and the check that the shared built-in scenarios stayed unchanged.
 
 ``default`` keeps the suite quick and its examples the same on every run (CI
-judges the code, not the draw); set ``HYPOTHESIS_PROFILE=thorough`` for a long
-random search before a release. The scenario builders are in ``builders.py``
+judges the code, not the draw); the quick loop ``pytest -m "not slow"`` loads
+``quick``, a third of the examples (:func:`pytest_configure`); set
+``HYPOTHESIS_PROFILE=thorough`` for a long random search before a release. The scenario builders are in ``builders.py``
 (``from builders import ...``: ``tests/`` is on pytest's ``pythonpath``).
 """
 
