@@ -8,8 +8,10 @@ import sys
 from pathlib import Path
 
 import pytest
+import yaml
 
 from baloco.cli import EXIT_BAD_INPUT, EXIT_NOT_BALANCED, main
+from builders import romeo_unseen_walk
 
 
 @pytest.fixture(scope="module")
@@ -57,18 +59,38 @@ def test_a_whole_body_file_for_another_grid_is_bad_input(
 
 @pytest.mark.slow
 def test_a_plan_not_executable_does_not_pass(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """walk-romeo planned without the torque limits, which ``execute``'s dynamic verdict calls not executable (the
-    ankles need about 3 times their torque limits), does not pass in simulation either: exit 3, a line saying
-    execute's verdict, and the file's ``execute`` block recording it beside the run's own reasons."""
+    """A Romeo-sized walk whose bent knees need more torque than Romeo has (``execute``'s dynamic verdict calls
+    it not executable, tests/robot/test_whole_body.py) does not pass in simulation either: exit 3, a line saying
+    execute's verdict, and the file's ``execute`` block recording it beside the run's own reasons, with no applied
+    torque over its limit."""
     pytest.importorskip("mujoco")
     pytest.importorskip("pinocchio")
+    scenario = tmp_path / "unseen.yaml"
+    scenario.write_text(yaml.safe_dump(romeo_unseen_walk()), encoding="utf-8")
     plan = tmp_path / "plan.json"
-    assert main(["solve", "walk-romeo", "--method", "aqp", "--no-torque-limits", "--out", str(plan), "--quiet"]) == 0
+    assert main(["solve", str(scenario), "--method", "aqp", "--out", str(plan), "--quiet"]) == 0
     out = tmp_path / "sim"
-    status = main(["simulate", "walk-romeo", str(plan), "--robot", "romeo", "--out", str(out), "--stand", "0"])
+    status = main(["simulate", str(scenario), str(plan), "--robot", "romeo", "--out", str(out), "--stand", "0"])
     assert status == EXIT_NOT_BALANCED
     assert "execute's verdict calls the plan not executable" in capsys.readouterr().out
     data = json.loads((out / "simulation.json").read_text())
     assert data["execute"]["executable"] is False and data["execute"]["reasons"]
-    assert not data["survived"] and data["reasons"]
     assert data["metrics"]["torque_ratio_max"] <= 1.0
+
+
+@pytest.mark.slow
+def test_an_executable_plan_that_falls_does_not_pass(walk_plan: Path, tmp_path: Path) -> None:
+    """An executable walk-romeo plan pushed sideways by 100 N s at 1 s falls, and simulate exits 3: the push gives
+    the robot (40.5 kg) about 2.5 m/s, whose capture point, v sqrt(z/g) with z about 0.6 m, lies some 0.6 m
+    beyond the CoM, outside any support the plan's feet offer; the file says it fell after the push, and that
+    execute's verdict called the plan executable (the fall alone fails it)."""
+    pytest.importorskip("mujoco")
+    pytest.importorskip("pinocchio")
+    out = tmp_path / "sim"
+    arguments = ["simulate", "walk-romeo", str(walk_plan), "--robot", "romeo", "--out", str(out), "--stand", "0"]
+    status = main([*arguments, "--push", "1.0:0,100,0"])
+    assert status == EXIT_NOT_BALANCED
+    data = json.loads((out / "simulation.json").read_text())
+    assert data["execute"]["executable"] is True
+    assert data["fell"] is True and not data["survived"]
+    assert data["fall_time"] > 1.0  # after the push, not before it

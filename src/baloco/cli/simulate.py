@@ -30,10 +30,8 @@ def _push(text: str) -> tuple[float, tuple[float, float, float]]:
     return t, (x, y, z)
 
 
-def _robot_spec(name: str, scenario: Scenario) -> RobotSpec:
-    """``--robot``: a built-in name, or a URDF path (with the scenario's contact frames)."""
-    if name in BUILTIN_ROBOTS:
-        return RobotSpec(model=name)
+def _urdf_spec(name: str, scenario: Scenario) -> RobotSpec:
+    """``--robot`` naming a URDF path: that model with the scenario's contact frames."""
     if not name.endswith(".urdf"):
         known = ", ".join(sorted(BUILTIN_ROBOTS))
         raise OptionError("--robot", f"expected a built-in robot ({known}) or a .urdf file, got {name!r}")
@@ -56,8 +54,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from ..robot.sim.run import SimOptions, robot_mpc, simulate
     except ImportError as exc:
         raise OptionError("simulate", f"expected the sim extra (pip install 'baloco[sim]': MuJoCo): {exc}") from None
-    spec = None if args.robot is None else _robot_spec(args.robot, scenario)
-    robot = scenario_robot(scenario) if spec is None else load_robot(spec, "--robot")
+    if args.robot is None or args.robot in BUILTIN_ROBOTS:
+        # The scenario's own robot (its fitted contact frames) when --robot names the built-in it names, as execute.
+        robot = scenario_robot(scenario, args.robot)
+    else:
+        robot = load_robot(_urdf_spec(args.robot, scenario), "--robot")
     check_mass(trajectory.mass, robot, f"the plan for {trajectory.scenario}", "mass", "plan")
     if args.whole_body is not None:
         motion = load_motion(args.whole_body, robot, trajectory.t)
