@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 import baloco
 from baloco.conic import clarabel_cones, clarabel_settings, screen
+from baloco.conic.solve import structure_of
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, subsolve
 from baloco.methods.fppsca.rows import ROW_FAMILIES
 from baloco.model import long_walk
@@ -71,26 +72,25 @@ def test_a_margin_is_nonnegative_exactly_where_the_cone_holds(name: str, noise: 
 
 
 def test_the_kept_problem_is_the_whole_one_without_the_cones_left_out() -> None:
-    """Screen.of keeps A's rows of the cones kept and the columns but the left-out facets' slacks, with their
-    numbers (dense comparison), and refreshed() picks up new numbers of the subproblem."""
+    """Screen.of keeps the rows of the equalities, the non-negative rows and the cones kept (counted row by row)
+    and every column but the left-out facets' slacks; the kept KKT structure's cones hold exactly those rows."""
     sub, _ = filled("fpp-walk")
     rng = np.random.default_rng(5)
     left_out = rng.random(len(sub.dims.soc)) < 0.5
-    kept = screen.Screen.of(subsolve.conic_problem(sub), left_out)
+    problem = subsolve.conic_problem(sub)
+    kept = screen.Screen.of(problem, left_out)
     starts = sub.dims.zero + sub.dims.nonneg + np.cumsum(sub.dims.soc) - sub.dims.soc
     rows = [np.arange(sub.dims.zero + sub.dims.nonneg)]
     rows += [np.arange(r, r + d) for r, d, out in zip(starts, sub.dims.soc, left_out, strict=True) if not out]
     facet_out = left_out[len(left_out) - sub.layout.num_facets :]
     columns = np.setdiff1d(np.arange(sub.layout.size), sub.layout.s[facet_out])
-    expected = sub.a.toarray()[np.concatenate(rows)][:, columns]
-    assert np.array_equal(kept.constraints.toarray(), expected)
-    assert np.array_equal(kept.hessian.toarray(), sub.p.toarray()[columns][:, columns])
+    assert np.array_equal(kept.rows, np.concatenate(rows))
+    assert np.array_equal(kept.columns, columns)
     assert kept.dims.soc == tuple(d for d, out in zip(sub.dims.soc, left_out, strict=True) if not out)
-    sub.a.data[:] = rng.normal(size=sub.a.nnz)
-    sub.b[:] = rng.normal(size=len(sub.b))
-    a, b = kept.refreshed(subsolve.conic_problem(sub))
-    assert np.array_equal(a.toarray(), sub.a.toarray()[np.concatenate(rows)][:, columns])
-    assert np.array_equal(b, sub.b[np.concatenate(rows)])
+    structure, _ = structure_of(problem, "fppsca")
+    part = structure.subset(kept.cones, kept.dims)
+    held = part.cones.rows[part.cones.rows < part.num_inequalities] + sub.dims.zero
+    assert np.array_equal(np.sort(held), np.concatenate(rows)[sub.dims.zero :])
 
 
 def _checked_solves(monkeypatch: pytest.MonkeyPatch) -> list[tuple[float, float, int]]:

@@ -260,7 +260,7 @@ def solve(data: ConicData, start: Point | None, method: str, what: str, toleranc
         ext,
         (point.x, point.y, point.s, point.z),
         (q, b_e, h),
-        _norm(b),
+        max(_norm(b_e), _norm(h)),  # the rows of the cones kept
         max(st.dims.degree, 1),
         SETTINGS if tolerance == SETTINGS.tolerance else SETTINGS._replace(tolerance=tolerance),
     )

@@ -25,7 +25,7 @@ border the band and are solved by their Schur complement.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -139,6 +139,13 @@ class KktStructure:
         """Where each cone's numbers are, for the kernels."""
         c = self.cones
         return ConeArrays(c.columns, c.slack, c.slots, c.widths, c.dims, c.lower)
+
+    def subset(self, kept: NDArray[np.int64], dims: ConeDims) -> KktStructure:
+        """This structure with only the cones ``kept`` (indices among its cones, in order) of ``dims``: the same
+        band, columns and rows, so that a column only a cone left out holds (eliminated with it) takes no step."""
+        c = self.cones
+        parts = (c.rows, c.entries, c.slack_entries, c.slack, c.columns, c.slots, c.widths, c.dims, c.lower)
+        return replace(self, dims=dims, cones=ConeGroup(*(part[kept] for part in parts)))
 
     @classmethod
     def of(

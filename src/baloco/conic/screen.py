@@ -17,10 +17,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from .problem import ConeDims, Margin, ScreenRule, SocpProblem
+from .compiled import Floats, Ints, compile_kernels, kernel
+from .problem import ConeDims, ScreenRule, SocpProblem
 
 NEW_LAYOUT = 1.5  # the thresholds times this at a sparsity's first solve (from another one's solution: more moves)
 STALE = 0.5  # a cone left out whose margin at a later start is below this fraction of its threshold: choose again
@@ -30,99 +30,77 @@ TOLERANCE = 1e-7  # a cone left out and violated by more than this (in its margi
 
 @dataclass(frozen=True)
 class Screen:
-    """The rows and columns of a problem the interior-point method keeps, and where their numbers are.
+    """The cones of a problem the interior-point method keeps and the columns it leaves out with the others.
+
+    The interior-point method keeps the whole problem's KKT structure and runs over the kept cones only
+    (:meth:`.kkt.KktStructure.subset`); a column left out is fixed at 0 (its optimum): eliminated with its
+    cone, it takes no step.
 
     Attributes:
         left_out: Which second-order cones are left out ``(c,)``, in the order of ``ConeDims.soc``;
             ``None``: none.
         provisional: Whether the next solve chooses again: none chosen yet (at a first guess, after a
             violation) or chosen with the wider margins of a new sparsity.
-        rows: The rows kept, in order; ``columns`` likewise.
-        entries: Position in the problem's ``constraints.data`` of every entry of the kept matrix
-            ``constraints`` (``None`` when it keeps everything: ``constraints`` is then the problem's own).
-        hessian: P on the kept columns (upper triangle); ``constraints`` A on the kept rows and columns.
-        dims: The kept rows' cones; ``stage`` and ``eliminable`` the kept columns'.
+        dims: The kept rows' cones; ``whole`` the problem's.
+        cones: The kept cones (non-negative rows, then second-order cones) as indices among all the problem's.
+        columns_out: The columns left out with their cones.
         num_rows: The problem's number of rows; ``num_columns`` its columns.
     """
 
     left_out: NDArray[np.bool_] | None
     provisional: bool
-    rows: NDArray[np.int64]
-    columns: NDArray[np.int64]
-    entries: NDArray[np.int64] | None
-    hessian: sp.csc_matrix
-    constraints: sp.csc_matrix
     dims: ConeDims
-    stage: NDArray[np.int64]
-    eliminable: NDArray[np.bool_]
+    whole: ConeDims
+    cones: NDArray[np.int64]
+    columns_out: NDArray[np.int64]
     num_rows: int
     num_columns: int
 
     @classmethod
     def of(cls, problem: SocpProblem, left_out: NDArray[np.bool_] | None, provisional: bool = False) -> Screen:
         """The screen of ``problem`` without the second-order cones ``left_out`` (and the columns they alone hold)."""
-        a, dims = problem.constraints, problem.dims
-        m, n = a.shape
-        stage, eliminable = staging(problem)
-        if left_out is None or not left_out.any():  # the problem's own matrices, refreshed by its new numbers
+        dims = problem.dims
+        m, n = problem.constraints.shape
+        count = dims.nonneg + len(dims.soc)
+        if left_out is None or not left_out.any():
             return cls(
-                None, provisional, np.arange(m), np.arange(n), None, problem.hessian, a, dims, stage, eliminable, m, n
+                None, provisional, dims, dims, np.arange(count, dtype=np.int64), np.zeros(0, dtype=np.int64), m, n
             )
         assert problem.screen is not None
-        _, dim = cones(dims)
-        kept_row = np.concatenate([np.ones(dims.zero + dims.nonneg, dtype=bool), ~np.repeat(left_out, dim)])
-        kept_column = np.ones(n, dtype=bool)
         column = problem.screen.column
-        kept_column[column[left_out & (column >= 0)]] = False
-        constraints, entries = _kept_part(a, kept_row, kept_column)
-        hessian, _ = _kept_part(problem.hessian, kept_column, kept_column)
-        kept_rows, kept_columns = np.flatnonzero(kept_row), np.flatnonzero(kept_column)
+        kept = np.flatnonzero(~left_out)
+        soc = np.array(dims.soc, dtype=np.int64)
         return cls(
             left_out=left_out,
             provisional=provisional,
-            rows=kept_rows,
-            columns=kept_columns,
-            entries=entries,
-            hessian=hessian,
-            constraints=constraints,
-            dims=ConeDims(dims.zero, dims.nonneg, tuple(int(d) for d in dim[~left_out])),
-            stage=stage[kept_columns],
-            eliminable=eliminable[kept_columns],
+            dims=ConeDims(dims.zero, dims.nonneg, tuple(soc[kept].tolist())),
+            whole=dims,
+            cones=np.concatenate([np.arange(dims.nonneg), dims.nonneg + kept]).astype(np.int64),
+            columns_out=column[left_out & (column >= 0)].astype(np.int64),
             num_rows=m,
             num_columns=n,
         )
 
-    def refreshed(self, problem: SocpProblem) -> tuple[sp.csc_matrix, NDArray[np.float64]]:
-        """A and b of the kept rows and columns with ``problem``'s current numbers (``constraints`` updated in
-        place)."""
-        if self.entries is None:
-            return problem.constraints, problem.rhs
-        self.constraints.data[:] = problem.constraints.data[self.entries]
-        return self.constraints, problem.rhs[self.rows]
+    @property
+    def rows(self) -> NDArray[np.int64]:
+        """The rows kept, in order: the equalities, the non-negative rows and the kept cones' rows."""
+        if self.left_out is None:
+            return np.arange(self.num_rows, dtype=np.int64)
+        start, dim = cones(self.whole)
+        kept = ~self.left_out
+        head = [np.arange(self.dims.zero + self.dims.nonneg, dtype=np.int64)]
+        return np.concatenate(head + [np.arange(r, r + d) for r, d in zip(start[kept], dim[kept], strict=True)])
 
-    def full(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
-        """The problem's columns from the kept ones ``x`` (a column left out is 0: its optimum)."""
-        if self.entries is None:
-            return x
-        out = np.zeros(self.num_columns)
-        out[self.columns] = x
-        return out
-
-    def full_rows(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
-        """One value per row of the problem from the kept rows' ``values`` (0 on the rows left out: their
-        multipliers' optimum)."""
-        if self.entries is None:
-            return values
-        out = np.zeros(self.num_rows)
-        out[self.rows] = values
-        return out
+    @property
+    def columns(self) -> NDArray[np.int64]:
+        """The columns kept, in order."""
+        kept = np.ones(self.num_columns, dtype=bool)
+        kept[self.columns_out] = False
+        return np.flatnonzero(kept)
 
     def cone_ids(self) -> NDArray[np.int64]:
         """The kept cones (non-negative rows, then second-order cones) as indices among all the problem's."""
-        m_n = self.dims.nonneg
-        count = len(self.dims.soc) if self.left_out is None else len(self.left_out)
-        kept = np.arange(count) if self.left_out is None else np.flatnonzero(~self.left_out)
-        return np.concatenate([np.arange(m_n), m_n + kept]).astype(np.int64)
+        return self.cones
 
 
 def staging(problem: SocpProblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
@@ -131,22 +109,6 @@ def staging(problem: SocpProblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]
     stage = np.zeros(n, dtype=np.int64) if problem.stage is None else problem.stage
     eliminable = np.zeros(n, dtype=bool) if problem.eliminable is None else problem.eliminable
     return stage, eliminable
-
-
-def _kept_part(
-    matrix: sp.csc_matrix, kept_row: NDArray[np.bool_], kept_column: NDArray[np.bool_]
-) -> tuple[sp.csc_matrix, NDArray[np.int64]]:
-    """The rows and columns of ``matrix`` (csc, sorted indices) marked kept, and the position in ``matrix.data``
-    of each of its entries."""
-    column = np.repeat(np.arange(matrix.shape[1]), np.diff(matrix.indptr))
-    entries = np.flatnonzero(kept_row[matrix.indices] & kept_column[column])
-    new_row = np.cumsum(kept_row) - 1
-    new_column = np.cumsum(kept_column) - 1
-    counts = np.bincount(new_column[column[entries]], minlength=int(kept_column.sum()))
-    indptr = np.concatenate([[0], np.cumsum(counts)])
-    shape = (int(kept_row.sum()), int(kept_column.sum()))
-    part = sp.csc_matrix((matrix.data[entries], new_row[matrix.indices[entries]], indptr), shape=shape)
-    return part, entries.astype(np.int64)
 
 
 def cones(dims: ConeDims) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
@@ -159,22 +121,27 @@ def cones(dims: ConeDims) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
 def margins(problem: SocpProblem, rule: ScreenRule, x: NDArray[np.float64]) -> NDArray[np.float64]:
     """How far inside its cone every second-order cone of ``problem`` is at columns ``x`` (:class:`Margin`)."""
     start, dim = cones(problem.dims)
-    s = problem.rhs - problem.constraints @ x
+    s = np.asarray(problem.rhs - problem.constraints @ x, dtype=np.float64)
+    compile_kernels()
+    return cone_margins(s, start, dim, rule.margin, rule.scale)
+
+
+@kernel
+def cone_margins(s: Floats, start: Ints, dim: Ints, kind: Ints, scale: Floats) -> Floats:  # pragma: no cover - compiled
+    """:func:`margins` of the slacks ``s`` (every row) of the cones at rows ``start`` of dimensions ``dim``."""
     out = np.full(len(dim), -np.inf)
-    for size in np.unique(dim):
-        eigen = np.flatnonzero((rule.margin == Margin.EIGENVALUE) & (dim == size))
-        if len(eigen):
-            rows = start[eigen][:, None] + np.arange(size)
-            tail = np.sqrt(sum((s[rows[:, m]] ** 2 for m in range(1, size)), np.zeros(len(eigen))))
-            out[eigen] = s[rows[:, 0]] - tail
-        quadratic = np.flatnonzero((rule.margin == Margin.QUADRATIC) & (dim == size))
-        if len(quadratic):
-            rows = start[quadratic][:, None] + np.arange(size)
-            spare = s[rows[:, 0]] + s[rows[:, size - 1]]
+    for c in range(len(dim)):
+        r, size = start[c], dim[c]
+        if kind[c] == 1:  # Margin.EIGENVALUE
+            tail = 0.0
+            for m in range(1, size):
+                tail += s[r + m] ** 2
+            out[c] = s[r] - np.sqrt(tail)
+        elif kind[c] == 2:  # Margin.QUADRATIC
+            spare = s[r] + s[r + size - 1]
             for m in range(1, size - 1):
-                spare = spare - s[rows[:, m]] ** 2
-            scale = rule.scale[quadratic]
-            out[quadratic] = np.where(scale > 0, spare * scale, np.inf)
+                spare = spare - s[r + m] ** 2
+            out[c] = spare * scale[c] if scale[c] > 0 else np.inf
     return out
 
 

@@ -9,9 +9,10 @@ from functools import cached_property
 from typing import Any, Literal
 
 import numpy as np
+import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from . import ipm
+from . import ipm, kkt
 from .screen import Screen
 
 Backend = Literal["ipm", "clarabel"]
@@ -49,10 +50,12 @@ class SocpSettings:
 @dataclass
 class Workspace:
     """What a solve leaves for the next solve of a problem of the same sparsity: Clarabel's solver (the
-    ``clarabel`` backend), the interior-point method's data, its last point (``None`` after a failure)
-    and the screen of the cones left out. Handed on from solution to solution, not copied."""
+    ``clarabel`` backend), the KKT structure, the interior-point method's data on the cones kept, its last
+    point (``None`` after a failure) and the screen of the cones left out.
+    Handed on from solution to solution, not copied."""
 
     clarabel: Any = None
+    structure: tuple[kkt.KktStructure, sp.csr_matrix] | None = None  # on every cone, with P in full
     data: ipm.ConicData | None = None
     point: ipm.Point | None = None
     screen: Screen | None = None

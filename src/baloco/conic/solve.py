@@ -110,11 +110,14 @@ def _solve_ipm(
     margins, chosen again on the next solve); again when one left out has come close to its threshold.
     When one left out is violated, the problem is solved again from the same start without those left out
     that are no longer far inside, then (violated again) with every cone; the next solve chooses again.
-    A resumed solve keeps the previous point and its cones left out.
+    A resumed solve keeps the previous point and its cones left out. Every screen of a sparsity shares its
+    KKT structure (built once, on every cone).
     """
     first, rule, method = start.x, problem.screen, settings.method
     choose = settings.screen and first is not None and screen.applies(problem)
     previous, before = workspace.point, workspace.screen
+    if workspace.structure is None:
+        workspace.structure = structure_of(problem, method)
     begin: ipm.Point | None
     if start.resume and workspace.data is not None and previous is not None and before is not None:
         begin = replace(previous, iterations=-1)
@@ -125,46 +128,44 @@ def _solve_ipm(
                 left_out = screen.chosen(rule, screen.margins(problem, rule, first), screen.NEW_LAYOUT)
             else:
                 left_out = screen.at_first_guess(problem, rule, first)
-        _keep(problem, workspace, Screen.of(problem, left_out, provisional=True), method)
+        _keep(problem, workspace, Screen.of(problem, left_out, provisional=True))
         begin = _first_point(workspace, start)
     elif choose and first is not None and rule is not None and previous is not None:
         begin, margin = previous, screen.margins(problem, rule, first)
         if before.provisional or screen.stale(rule, before, margin):
             left_out = screen.chosen(rule, margin)
-            same = left_out is None and before.left_out is None  # nothing to leave out: keep the structure
+            same = left_out is None and before.left_out is None  # nothing to leave out: keep the screen
             if not same:
-                begin = _moved(problem, workspace, previous, before, Screen.of(problem, left_out), method)
+                begin = _moved(problem, workspace, previous, before, Screen.of(problem, left_out))
     else:
         begin = previous
     data, kept = _current(workspace)
-    data.constraints, data.rhs = kept.refreshed(problem)
+    data.constraints, data.rhs = problem.constraints, problem.rhs
     point = ipm.solve(data, begin, method, settings.what, settings.tolerance)
     history.append(Attempt("ipm", point.iterations, _count(kept)))
     iterations = point.iterations
-    solution = kept.full(point.x)
     for fewer in (True, False):
         if kept.left_out is None or rule is None:
             break
-        margin = screen.margins(problem, rule, solution)
+        margin = screen.margins(problem, rule, point.x)
         if not screen.violated(kept, margin):
             break
         left_out = screen.fewer(rule, kept, margin) if fewer else None
         again = Screen.of(problem, left_out, provisional=True)
         if previous is None or before is None:
-            _keep(problem, workspace, again, method)
+            _keep(problem, workspace, again)
             begin = _first_point(workspace, start)
         else:
-            begin = _moved(problem, workspace, previous, before, again, method)
+            begin = _moved(problem, workspace, previous, before, again)
         data, kept = _current(workspace)
         point = ipm.solve(data, begin, method, settings.what, settings.tolerance)
         history.append(Attempt("ipm", point.iterations, _count(kept)))
         iterations += point.iterations
-        solution = kept.full(point.x)
     workspace.point = point
     status = SolveStatus.SOLVED if point.residual <= settings.tolerance else SolveStatus.ALMOST_SOLVED
     return Solution(
-        status, solution, point.objective, iterations, "ipm", tuple(history), workspace,
-        lambda: kept.full_rows(ipm.multipliers(data, point)),
+        status, point.x, point.objective, iterations, "ipm", tuple(history), workspace,
+        lambda: ipm.multipliers(data, point),
     )  # fmt: skip
 
 
@@ -173,30 +174,31 @@ def _count(kept: Screen) -> int:
 
 
 def _current(workspace: Workspace) -> tuple[ipm.ConicData, Screen]:
-    """The interior-point problem and the rows and columns it keeps."""
+    """The interior-point problem and the cones it keeps."""
     assert workspace.data is not None and workspace.screen is not None
     return workspace.data, workspace.screen
 
 
-def structure_of(kept: Screen, method: str) -> tuple[kkt.KktStructure, sp.csr_matrix]:
-    """The KKT structure of the kept problem's sparsity (and P, whose values it holds) and P in full (both
-    triangles), reused when seen recently.
+def structure_of(problem: SocpProblem, method: str) -> tuple[kkt.KktStructure, sp.csr_matrix]:
+    """The KKT structure of ``problem``'s sparsity (and P, whose values it holds) on every cone, and P in full
+    (both triangles), reused when seen recently.
 
     Raises:
-        StructureError: when the kept problem is not local in its stages.
+        StructureError: when the problem is not local in its stages.
     """
-    p, a = kept.hessian, kept.constraints
+    p, a = problem.hessian, problem.constraints
+    stage, eliminable = screen.staging(problem)
     if a.shape[1] > CACHED_COLUMNS:  # never kept, so never found: no key to compute
-        return kkt.KktStructure.of(p, a, kept.dims, kept.stage, kept.eliminable, method), kkt.symmetric(p)
+        return kkt.KktStructure.of(p, a, problem.dims, stage, eliminable, method), kkt.symmetric(p)
     key = hashlib.blake2b(digest_size=16)
-    for part in (a.indptr, a.indices, p.indptr, p.indices, p.data, kept.stage, kept.eliminable):
+    for part in (a.indptr, a.indices, p.indptr, p.indices, p.data, stage, eliminable):
         key.update(np.ascontiguousarray(part).tobytes())
-    key.update(repr(kept.dims).encode())
+    key.update(repr(problem.dims).encode())
     digest = key.digest()
     found = STRUCTURES.get(digest)
     if found is None:
         full = kkt.symmetric(p)
-        found = (kkt.KktStructure.of(p, a, kept.dims, kept.stage, kept.eliminable, method), full)
+        found = (kkt.KktStructure.of(p, a, problem.dims, stage, eliminable, method), full)
         STRUCTURES[digest] = found
         while len(STRUCTURES) > CACHED_STRUCTURES:
             STRUCTURES.popitem(last=False)
@@ -205,25 +207,35 @@ def structure_of(kept: Screen, method: str) -> tuple[kkt.KktStructure, sp.csr_ma
     return found
 
 
-def _keep(problem: SocpProblem, workspace: Workspace, kept: Screen, method: str) -> None:
-    """Solve ``problem`` from now on with the rows and columns ``kept`` (a new interior-point problem, no point)."""
-    constraints, rhs = kept.refreshed(problem)
-    workspace.screen, workspace.point = kept, None
-    workspace.data = ipm.ConicData(*structure_of(kept, method), problem.linear[kept.columns], constraints, rhs)
-
-
-def _moved(
-    problem: SocpProblem, workspace: Workspace, point: ipm.Point, of: Screen, kept: Screen, method: str
-) -> ipm.Point:
-    """Solve ``problem`` from now on with ``kept``, warm-started from ``point`` of the rows and columns ``of``:
-    the same x and y, and s and z on the cones both keep (0 on the others: :func:`.ipm.solve` pushes them into
-    their cones).
+def _keep(problem: SocpProblem, workspace: Workspace, kept: Screen) -> None:
+    """Solve ``problem`` from now on with the cones ``kept`` (a new interior-point problem, no point).
 
     Raises:
-        StructureError: when the kept problem is not local in its stages.
+        StructureError: when a column left out is not eliminated with its cone (it would keep a step).
     """
-    full = of.full(point.x)
-    _keep(problem, workspace, kept, method)
+    assert workspace.structure is not None
+    structure, full = workspace.structure
+    linear = problem.linear
+    if kept.left_out is not None:
+        if (structure.column_position[kept.columns_out] >= 0).any():
+            raise kkt.StructureError("conic", "a column left out with its cone is not eliminated with it")
+        structure = structure.subset(kept.cones, kept.dims)
+        linear = linear.copy()
+        linear[kept.columns_out] = 0.0
+    csr = None if workspace.data is None else workspace.data.csr
+    workspace.screen, workspace.point = kept, None
+    workspace.data = ipm.ConicData(structure, full, linear, problem.constraints, problem.rhs, csr)
+
+
+def _moved(problem: SocpProblem, workspace: Workspace, point: ipm.Point, of: Screen, kept: Screen) -> ipm.Point:
+    """Solve ``problem`` from now on with ``kept``, warm-started from ``point`` of the cones ``of``: the same x
+    (0 on the columns left out) and y, and s and z on the cones both keep (0 on the others: :func:`.ipm.solve`
+    pushes them into their cones).
+
+    Raises:
+        StructureError: when a column left out is not eliminated with its cone.
+    """
+    _keep(problem, workspace, kept)
     data, _ = _current(workspace)
     before, after = of.cone_ids(), kept.cone_ids()
     width, new_width = point.s.shape[1], data.structure.cones.rows.shape[1]
@@ -233,17 +245,20 @@ def _moved(
     s, z = np.zeros((len(after), new_width)), np.zeros((len(after), new_width))
     s[found, :common] = point.s[at[found], :common]
     z[found, :common] = point.z[at[found], :common]
-    return ipm.Point(full[kept.columns], point.y.copy(), s, z)
+    x = point.x.copy()
+    x[kept.columns_out] = 0.0
+    return ipm.Point(x, point.y.copy(), s, z)
 
 
 def _first_point(workspace: Workspace, start: Start) -> ipm.Point | None:
-    """A first point of the kept problem from the columns ``start.x`` and, where they are known, the
-    multipliers ``start.duals`` (``None`` without ``start.x``: a cold start)."""
+    """A first point of the kept problem from the columns ``start.x`` (0 on the columns left out) and, where
+    they are known, the multipliers ``start.duals`` (``None`` without ``start.x``: a cold start)."""
     data, kept = _current(workspace)
     if start.x is None:
         return None
-    x = start.x[kept.columns]
+    x = start.x.copy()
+    x[kept.columns_out] = 0.0
     if start.duals is None:
         return ipm.primal_start(data, x)
     known = np.ones(len(start.duals), dtype=bool) if start.known is None else start.known
-    return ipm.primal_dual_start(data, x, start.duals[kept.rows], known[kept.rows])
+    return ipm.primal_dual_start(data, x, start.duals, known)
