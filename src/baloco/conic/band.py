@@ -24,7 +24,7 @@ def cone_blocks(
     parts of its block, fixed while the data is: G on its kept columns ``(c, M, w)``, g_s on its eliminated
     slack ``(c, M)`` (0 on padding), G'J g_s ``(c, w)`` on its active columns, g_s'J g_s ``(c,)`` and G'JG
     (J = diag(1, -1, ..., -1)) on the pairs i <= j of active columns, packed row by row ``(c, w (w + 1) / 2)``
-    (``dims``: each cone's dimension, :func:`pair_positions`)."""
+    (``dims``: each cone's dimension, :func:`~.setup_kernels.cone_layout`)."""
     cones, dim, width = entries.shape
     pairs = width * (width + 1) // 2
     g = np.zeros((cones, dim, width))
@@ -57,31 +57,6 @@ def cone_blocks(
                     jgs -= g[c, m, k] * gs[c, m]
                 gjs[c, k] = jgs
     return g, gs, gjs, jss, gjg
-
-
-@kernel
-def pair_positions(
-    rows: Ints, padding: int, widths: Ints, block_positions: Ints
-) -> tuple[Ints, Ints]:  # pragma: no cover - compiled
-    """The parts of :func:`cone_blocks`' layout fixed by the sparsity: each cone's dimension (its ``rows``
-    before the ``padding`` row) ``(c,)`` and the band position of each packed pair i <= j of active columns
-    (of (i, j) and (j, i), the one in the band, from ``block_positions``) ``(c, w (w + 1) / 2)``."""
-    cones, dim = rows.shape
-    width = block_positions.shape[1]
-    dims = np.zeros(cones, dtype=np.int64)
-    lower = np.zeros((cones, width * (width + 1) // 2), dtype=np.int64)
-    for c in range(cones):
-        d = 0
-        for m in range(dim):
-            if rows[c, m] < padding:
-                d += 1
-        dims[c] = d
-        pair = 0
-        for i in range(widths[c]):
-            for j in range(i, widths[c]):
-                lower[c, pair] = min(block_positions[c, i, j], block_positions[c, j, i])
-                pair += 1
-    return dims, lower
 
 
 @kernel
@@ -321,47 +296,4 @@ def expand(
                 if slots[c, k] >= 0:
                     total -= coupling[c, k] * solution[slots[c, k]]
             out[slack[c]] = total / pivot[c]
-    return out
-
-
-@kernel
-def block_positions(slots: Ints, rows: int, trash: int) -> Ints:  # pragma: no cover - compiled
-    """Band positions of every cone's (w, w) block on its kept columns' reduced positions ``slots``
-    ``(c, w)``: (i - j) + j rows for i >= j, ``trash`` above the diagonal and on padding (-1)."""
-    cones, width = slots.shape
-    out = np.full((cones, width, width), trash, dtype=np.int64)
-    for c in range(cones):
-        for a in range(width):
-            i = slots[c, a]
-            if i < 0:
-                continue
-            for b in range(width):
-                j = slots[c, b]
-                if 0 <= j <= i:
-                    out[c, a, b] = (i - j) + j * rows
-    return out
-
-
-@kernel
-def entry_positions(
-    indptr: Ints, indices: Ints, rows: Ints, columns: Ints, missing: int
-) -> Ints:  # pragma: no cover - compiled
-    """Positions in a CSC matrix's data (sorted indices) of the entries (rows[c, m], columns[c, k]),
-    ``(c, M, w)``; ``missing`` where there is none or the row or column is -1."""
-    cones, dim = rows.shape
-    width = columns.shape[1]
-    out = np.full((cones, dim, width), missing, dtype=np.int64)
-    for c in range(cones):
-        for k in range(width):
-            col = columns[c, k]
-            if col < 0:
-                continue
-            low, high = indptr[col], indptr[col + 1]
-            for m in range(dim):
-                row = rows[c, m]
-                if row < 0:
-                    continue
-                at = low + np.searchsorted(indices[low:high], row)
-                if at < high and indices[at] == row:
-                    out[c, m, k] = at
     return out

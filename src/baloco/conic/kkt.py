@@ -264,20 +264,18 @@ class KktStructure:
         m_i = constraints.shape[0] - m_e
         within_cone = np.arange(dim)[None, :]
         cone_rows = np.where(within_cone < cone_dim[:, None], cone_start[:, None] + within_cone, m_i)
-        stage_cols = _columns_of(slots[cone_stage], column_position, kept)
-        padded = cone_rows >= m_i
-        global_rows = np.where(padded, -1, m_e + cone_rows)
-        entries = band.entry_positions(indptr, indices, global_rows, stage_cols, nnz)
-        slack_entries = band.entry_positions(indptr, indices, global_rows, cone_slack[:, None], nnz)[:, :, 0]
         cone_slots = slots[cone_stage]
+        stage_cols = _columns_of(cone_slots, column_position, kept)
+        last = np.arange(size, dtype=np.int64)
         # Each cone's columns with coefficients first (it need not touch all its stage's): the kernels stop at widths.
-        entries, stage_cols, cone_slots, widths = setup_kernels.active_first(entries, stage_cols, cone_slots, nnz)
-        positions = band.block_positions(cone_slots, structure.rows, trash)
-        dims_of, lower = band.pair_positions(cone_rows, m_i, widths, positions)
+        entries, slack_entries, stage_cols, cone_slots, widths, lower = setup_kernels.cone_layout(
+            indptr, indices, m_e, cone_of_row, cone_start, cone_dim, stage_cols, cone_slots, cone_slack,
+            structure.rows, last,
+        )  # fmt: skip
         structure.cones = ConeGroup(
-            cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, widths, dims_of, lower
+            cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, widths, cone_dim, lower
         )
-        structure.envelope = envelope([where, positions, *structure.equality_entries[1:]], structure.rows, size)
+        structure.envelope = envelope([where, *structure.equality_entries[1:]], structure.rows, size, last)
         return structure
 
 
@@ -312,16 +310,19 @@ def symmetric(upper: sp.spmatrix) -> sp.csr_matrix:
     return full
 
 
-def envelope(positions: Sequence[NDArray[np.int64]], rows: int, size: int) -> NDArray[np.int64]:
+def envelope(
+    positions: Sequence[NDArray[np.int64]], rows: int, size: int, last: NDArray[np.int64] | None = None
+) -> NDArray[np.int64]:
     """The last row of each column of L in the L D L' of a symmetric band matrix (lower storage, ``rows`` per
     column) whose lower entries can be nonzero at the flat ``positions`` only (any shape; the trash slot
-    ``rows * size`` ignored): the envelope, a superset of L's pattern.
+    ``rows * size`` ignored) and at the last rows ``last`` of A's columns found so far (default: the diagonal):
+    the envelope, a superset of L's pattern.
 
     Column j of L reaches the last row of A's column j and, through the update by any earlier column k it
     touches (L[j, k] != 0, so k's last row is >= j), k's last row: the running maximum of A's last rows.
     """
     compile_kernels()
-    last = np.arange(size, dtype=np.int64)
+    last = np.arange(size, dtype=np.int64) if last is None else last.copy()
     for part in positions:
         setup_kernels.last_rows(last, np.ascontiguousarray(part, dtype=np.int64).ravel(), rows)
     return np.maximum.accumulate(last)

@@ -11,17 +11,59 @@ from .compiled import Ints, kernel
 
 
 @kernel
-def active_first(
-    entries: Ints, columns: Ints, slots: Ints, missing: int
-) -> tuple[Ints, Ints, Ints, Ints]:  # pragma: no cover - compiled
-    """Each cone's columns with a coefficient first, in their order: the cone's ``entries`` ``(c, M, w)``
-    (``missing`` where none), ``columns`` and ``slots`` ``(c, w)`` (-1 after the active ones) reordered, and
-    the number of active columns ``(c,)``."""
-    cones, dim, width = entries.shape
-    out_entries = np.full((cones, dim, width), missing, dtype=np.int64)
+def cone_layout(
+    indptr: Ints,
+    indices: Ints,
+    equalities: int,
+    cone_of_row: Ints,
+    cone_start: Ints,
+    cone_dim: Ints,
+    columns: Ints,
+    slots: Ints,
+    slack: Ints,
+    band_rows: int,
+    last: Ints,
+) -> tuple[Ints, Ints, Ints, Ints, Ints, Ints]:  # pragma: no cover - compiled
+    """Where each cone's coefficients are in a CSC matrix's data (``indptr``/``indices``) and in the band, from
+    the cone of every inequality row (``cone_of_row``; the matrix's row is ``equalities`` further), each cone's
+    first inequality row and dimension ``(c,)``, its stage's kept columns ``columns`` and their reduced positions
+    ``slots`` ``(c, w)`` (-1: padding; the same for every cone of a stage) and its eliminated column ``slack``
+    ``(c,)`` (-1: none).
+
+    Returns, per cone, with the columns holding a coefficient first (in their order) and the rest padding:
+    the data positions on those columns ``(c, M, w)`` and on the slack ``(c, M)`` (the data's length where
+    there is none; M the largest dimension), the columns and slots ``(c, w)``, how many hold a coefficient
+    ``(c,)`` and the band position ``(hi - lo) + lo band_rows`` of each packed pair i <= j of their slots
+    ``(c, w (w + 1) / 2)``; ``last`` (the last row of each band column) is raised to every pair's row.
+    """
+    cones, width = columns.shape
+    dim = 1
+    for c in range(cones):
+        dim = max(dim, cone_dim[c])
+    missing = len(indices)
+    index_of = np.full(len(indptr) - 1, -1, dtype=np.int64)  # a kept column's place among its stage's
+    for c in range(cones):
+        for k in range(width):
+            if columns[c, k] >= 0:
+                index_of[columns[c, k]] = k
+    found = np.full((cones, dim, width), missing, dtype=np.int64)
+    slack_entries = np.full((cones, dim), missing, dtype=np.int64)
+    for j in range(len(indptr) - 1):
+        for e in range(indptr[j], indptr[j + 1]):
+            row = indices[e] - equalities
+            if row < 0:
+                continue
+            c = cone_of_row[row]
+            m = row - cone_start[c]
+            if j == slack[c]:
+                slack_entries[c, m] = e
+            elif index_of[j] >= 0 and columns[c, index_of[j]] == j:
+                found[c, m, index_of[j]] = e
+    entries = np.full((cones, dim, width), missing, dtype=np.int64)
     out_columns = np.full((cones, width), -1, dtype=np.int64)
     out_slots = np.full((cones, width), -1, dtype=np.int64)
     widths = np.zeros(cones, dtype=np.int64)
+    lower = np.zeros((cones, width * (width + 1) // 2), dtype=np.int64)
     for c in range(cones):
         at = 0
         for k in range(width):
@@ -29,18 +71,24 @@ def active_first(
                 continue
             active = False
             for m in range(dim):
-                if entries[c, m, k] != missing:
-                    active = True
-                    break
+                active = active or found[c, m, k] != missing
             if not active:
                 continue
             for m in range(dim):
-                out_entries[c, m, at] = entries[c, m, k]
+                entries[c, m, at] = found[c, m, k]
             out_columns[c, at] = columns[c, k]
             out_slots[c, at] = slots[c, k]
             at += 1
         widths[c] = at
-    return out_entries, out_columns, out_slots, widths
+        pair = 0
+        for i in range(at):
+            for j in range(i, at):
+                low, high = min(out_slots[c, i], out_slots[c, j]), max(out_slots[c, i], out_slots[c, j])
+                lower[c, pair] = (high - low) + low * band_rows
+                if high > last[low]:
+                    last[low] = high
+                pair += 1
+    return entries, slack_entries, out_columns, out_slots, widths, lower
 
 
 @kernel
