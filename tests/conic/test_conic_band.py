@@ -47,31 +47,6 @@ def test_banded_ldl_solve_equals_a_dense_solve(size: int, bandwidth: int, densit
     )
 
 
-@settings(max_examples=40, deadline=None)
-@given(
-    count=st.integers(1, 30),
-    spread=st.floats(0.0, 8.0),
-    factor=st.sampled_from([1.0, 10.0]),
-    seed=st.integers(0, 10**6),
-)
-def test_capped_multipliers_bound_each_cones_complementarity(
-    count: int, spread: float, factor: float, seed: int
-) -> None:
-    """Of random s and z inside their cones (s'z spread over decades), capped() scales z down exactly in the cones
-    whose s'z exceeds factor times the median s'z (computed here with numpy), to that bound, and leaves the others."""
-    rng = np.random.default_rng(seed)
-    s, z = rng.normal(size=(count, 4)), rng.normal(size=(count, 4)) * 10.0 ** rng.uniform(0, spread, (count, 1))
-    s[:, 0] = np.linalg.norm(s[:, 1:], axis=1) + rng.uniform(0.01, 1.0, count)
-    z[:, 0] = np.linalg.norm(z[:, 1:], axis=1) * 1.01 + 0.01
-    products = np.sum(s * z, axis=1)
-    bound = factor * np.median(products)
-    out = cones.capped(s, z, factor)
-    over = products > bound
-    np.testing.assert_array_equal(out[~over], z[~over])
-    np.testing.assert_allclose(np.sum(s * out, axis=1)[over], bound, rtol=1e-12)
-    np.testing.assert_allclose(out[over], z[over] * (bound / products[over])[:, None], rtol=1e-12)
-
-
 def test_nesterov_todd_scaling_maps_s_and_z_to_the_same_point() -> None:
     """W s = W^-1 z = lambda, for random points inside second-order cones of dimension 1, 3 and 4 (padded)."""
     rng = np.random.default_rng(7)

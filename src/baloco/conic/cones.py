@@ -214,27 +214,6 @@ def push(u: Floats, margin: float) -> Floats:  # pragma: no cover - compiled
 
 
 @kernel
-def capped(s: Floats, z: Floats, factor: float) -> Floats:  # pragma: no cover - compiled
-    """``z`` scaled down, cone by cone, where s'z is above ``factor`` times the median of every cone's s'z (s
-    and z inside their cones: a scaled z stays inside)."""
-    cones, dim = s.shape
-    products = np.zeros(cones)
-    for c in range(cones):
-        for m in range(dim):
-            products[c] += s[c, m] * z[c, m]
-    out = z.copy()
-    if cones == 0:
-        return out
-    bound = factor * np.median(products)
-    for c in range(cones):
-        if products[c] > bound > 0.0:
-            ratio = bound / products[c]
-            for m in range(dim):
-                out[c, m] *= ratio
-    return out
-
-
-@kernel
 def step_dot(s: Floats, ds: Floats, z: Floats, dz: Floats, alpha: float) -> float:  # pragma: no cover - compiled
     """(s + alpha ds) . (z + alpha dz) of flat arrays."""
     total = 0.0

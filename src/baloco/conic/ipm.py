@@ -42,7 +42,6 @@ MAX_ITERATIONS = 50
 PRIMAL_MU = 1.0  # of a first point from a primal guess (iterations fpp-walk 9, jump 17, K = 526 12; 0.1: 8, 21, 16)
 PRIMAL_MARGIN = 1e-2
 STEP_FRACTION = 0.99  # of the longest step to the cones' boundary
-DUAL_CAP = 10.0  # a first point's known multipliers keep s'z within this factor of the median cone's
 WARM_MARGIN = 1e-2  # a warm start's s and z are pushed at least this far into their cones
 SETTINGS = IpmSettings(
     MAX_ITERATIONS, TOLERANCE, STEP_FRACTION, correctors=2, trigger=0.8, lengthening=0.3, spread=10.0
@@ -212,23 +211,15 @@ def primal_dual_start(
     """A first point from a primal guess ``x`` and multipliers (one per row of A, in its order) where ``known``.
 
     s as :func:`primal_start`; y and z the known multipliers (else 0), z
-    pushed at least ``margin`` into the cones, then scaled down in every cone
-    whose complementarity s'z is above :data:`DUAL_CAP` times the median
-    cone's to that bound.
-
-    A multiplier of another problem can belong to a constraint that is far
-    from active here (a facet replaced by another at the same place): its
-    large s'z alone would set mu, and the many cones far below it would
-    stop the first steps at a fraction of a percent (the long walk's second
-    layout: 10 iterations, 7 with the cap).
+    pushed at least ``margin`` into the cones.
     """
     point = primal_start(data, x, margin)
     st = data.structure
     m_e = st.dims.zero
     y = np.where(known[:m_e], multipliers[:m_e], 0.0)
     inside = _padded(st, known[m_e:].astype(float)) > 0.5
-    z = cones.push(np.where(inside, _padded(st, multipliers[m_e:]), 0.0), margin)
-    return Point(point.x, y, point.s, cones.capped(point.s, z, DUAL_CAP), iterations=-1)
+    z = np.where(inside, _padded(st, multipliers[m_e:]), 0.0)
+    return Point(point.x, y, point.s, cones.push(z, margin), iterations=-1)
 
 
 def multipliers(data: ConicData, point: Point) -> NDArray[np.float64]:
