@@ -242,7 +242,7 @@ class KktStructure:
         where = np.concatenate([structure.band_index(ci, cj), structure.band_index(cj[~diagonal], ci[~diagonal])])
         structure.constant = np.bincount(
             where, weights=np.concatenate([values, values[~diagonal]]), minlength=trash + 1
-        ).astype(np.float64)
+        )
         slack_diag = p_row == p_col
         structure.slack_hessian[p_row[slack_diag]] = p_data[slack_diag]
         structure.slack_hessian[~eliminated] = 0.0
@@ -256,7 +256,7 @@ class KktStructure:
 
         # The cone groups: dense per-cone coefficient blocks on the stage's kept columns.
         indptr = constraints.indptr.astype(np.int64)
-        indices = constraints.indices.astype(np.int64)
+        indices = rows  # A's row indices, as int64 above
 
         # One group of all cones, padded to the largest dimension M: a non-negative row is a cone
         # (s_0) of dimension 1 and a padded row is fixed at 0 (coefficients, b, s and z all zero there).
