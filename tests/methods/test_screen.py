@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import baloco
-from baloco.conic import clarabel_cones, clarabel_settings, screen
+from baloco.conic import clarabel_cones, clarabel_settings, kkt, screen
 from baloco.conic.solve import structure_of
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, subsolve
 from baloco.methods.fppsca.rows import ROW_FAMILIES
@@ -88,7 +88,7 @@ def test_the_kept_problem_is_the_whole_one_without_the_cones_left_out() -> None:
     assert np.array_equal(kept.columns, columns)
     assert kept.dims.soc == tuple(d for d, out in zip(sub.dims.soc, left_out, strict=True) if not out)
     structure, _ = structure_of(problem, "fppsca")
-    part = structure.subset(kept.cones, kept.dims)
+    part = kkt.subset(structure, kept.cones, kept.dims)
     held = part.cones.rows[part.cones.rows < part.num_inequalities] + sub.dims.zero
     assert np.array_equal(np.sort(held), np.concatenate(rows)[sub.dims.zero :])
 

@@ -140,13 +140,6 @@ class KktStructure:
         c = self.cones
         return ConeArrays(c.columns, c.slack, c.slots, c.widths, c.dims, c.lower)
 
-    def subset(self, kept: NDArray[np.int64], dims: ConeDims) -> KktStructure:
-        """This structure with only the cones ``kept`` (indices among its cones, in order) of ``dims``: the same
-        band, columns and rows, so that a column only a cone left out holds (eliminated with it) takes no step."""
-        c = self.cones
-        parts = (c.rows, c.entries, c.slack_entries, c.slack, c.columns, c.slots, c.widths, c.dims, c.lower)
-        return replace(self, dims=dims, cones=ConeGroup(*(part[kept] for part in parts)))
-
     @classmethod
     def of(
         cls,
@@ -240,8 +233,9 @@ class KktStructure:
         values = p_data[kept_p]
         diagonal = ci == cj
         where = np.concatenate([structure.band_index(ci, cj), structure.band_index(cj[~diagonal], ci[~diagonal])])
-        structure.constant = np.bincount(
-            where, weights=np.concatenate([values, values[~diagonal]]), minlength=trash + 1
+        structure.constant = np.asarray(
+            np.bincount(where, weights=np.concatenate([values, values[~diagonal]]), minlength=trash + 1),
+            dtype=np.float64,
         )
         slack_diag = p_row == p_col
         structure.slack_hessian[p_row[slack_diag]] = p_data[slack_diag]
@@ -277,6 +271,14 @@ class KktStructure:
         )
         structure.envelope = envelope([where, *structure.equality_entries[1:]], structure.rows, size, last)
         return structure
+
+
+def subset(structure: KktStructure, kept: NDArray[np.int64], dims: ConeDims) -> KktStructure:
+    """``structure`` with only the cones ``kept`` (indices among its cones, in order) of ``dims``: the same band,
+    columns and rows, so that a column only a cone left out holds (eliminated with it) takes no step."""
+    c = structure.cones
+    parts = (c.rows, c.entries, c.slack_entries, c.slack, c.columns, c.slots, c.widths, c.dims, c.lower)
+    return replace(structure, dims=dims, cones=ConeGroup(*(part[kept] for part in parts)))
 
 
 def upper_entries(

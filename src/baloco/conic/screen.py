@@ -33,7 +33,7 @@ class Screen:
     """The cones of a problem the interior-point method keeps and the columns it leaves out with the others.
 
     The interior-point method keeps the whole problem's KKT structure and runs over the kept cones only
-    (:meth:`.kkt.KktStructure.subset`); a column left out is fixed at 0 (its optimum): eliminated with its
+    (:func:`.kkt.subset`); a column left out is fixed at 0 (its optimum): eliminated with its
     cone, it takes no step.
 
     Attributes:

@@ -219,7 +219,7 @@ def _keep(problem: SocpProblem, workspace: Workspace, kept: Screen) -> None:
     if kept.left_out is not None:
         if (structure.column_position[kept.columns_out] >= 0).any():
             raise kkt.StructureError("conic", "a column left out with its cone is not eliminated with it")
-        structure = structure.subset(kept.cones, kept.dims)
+        structure = kkt.subset(structure, kept.cones, kept.dims)
         linear = linear.copy()
         linear[kept.columns_out] = 0.0
     csr = None if workspace.data is None else workspace.data.csr
