@@ -27,8 +27,8 @@ QUICK = False
 
 
 def examples(n: int) -> int:
-    """A property's ``max_examples``: ``n`` in the whole suite, a third of it (at least 5) in the quick loop."""
-    return max(5, n // 3) if QUICK else n
+    """A property's ``max_examples``: ``n`` in the whole suite, a fifth of it (at least 5) in the quick loop."""
+    return max(5, n // 5) if QUICK else n
 
 
 MASS = 36.66  # [kg] Romeo, the paper's robot

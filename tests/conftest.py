@@ -2,7 +2,7 @@
 
 ``default`` keeps the suite quick and its examples the same on every run (CI
 judges the code, not the draw); the quick loop ``pytest -m "not slow"`` loads
-``quick``, a third of the examples (:func:`pytest_configure`); set
+``quick``, a fifth of the examples (:func:`pytest_configure`); set
 ``HYPOTHESIS_PROFILE=thorough`` for a long random search before a release. The scenario builders are in ``builders.py``
 (``from builders import ...``: ``tests/`` is on pytest's ``pythonpath``).
 """
@@ -24,13 +24,13 @@ import builders  # noqa: E402
 from baloco.model import load_scenario  # noqa: E402
 
 settings.register_profile("default", max_examples=60, deadline=None, derandomize=True)
-settings.register_profile("quick", max_examples=20, deadline=None, derandomize=True)
+settings.register_profile("quick", max_examples=12, deadline=None, derandomize=True)
 settings.register_profile("thorough", max_examples=2000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 
 def pytest_configure(config: pytest.Config) -> None:
-    """The quick loop (``-m "not slow"``, no ``HYPOTHESIS_PROFILE``) draws a third of the examples of each property
+    """The quick loop (``-m "not slow"``, no ``HYPOTHESIS_PROFILE``) draws a fifth of the examples of each property
     (the ``quick`` profile, and ``builders.examples`` for the counts a test sets); the whole suite draws them all."""
     if "HYPOTHESIS_PROFILE" not in os.environ and config.getoption("markexpr") == "not slow":
         builders.QUICK = True
