@@ -176,6 +176,7 @@ def test_mpc_rejects_a_malformed_push(capsys: pytest.CaptureFixture[str]) -> Non
     assert "T:IX,IY,IZ" in capsys.readouterr().err
 
 
+@pytest.mark.slow  # a fresh interpreter importing baloco, as the module's other subprocess tests
 def test_a_reader_that_leaves_early_gets_no_traceback() -> None:
     """``baloco scenarios | head -1``: when the reader of stdout has gone (here: before the first write), the
     command stops with the shell's SIGPIPE status (141) and writes no traceback."""

@@ -273,6 +273,7 @@ def test_no_unmarked_figure_in_the_quoting_sections() -> None:
     assert not unmarked, "unmarked figures:\n" + "\n".join(unmarked)
 
 
+@pytest.mark.slow  # each script in a fresh interpreter (~0.6 s); the blocks change only with a committed run
 @pytest.mark.parametrize("script", GENERATORS)
 def test_the_generated_blocks_are_the_committed_runs(script: str) -> None:
     """Each generated block of docs/ is what its script writes from the committed run, words and rows included
