@@ -22,6 +22,7 @@ from .compiled import compile_kernels, kernel
 from .kkt import StructureError
 from .pattern import compressed
 from .problem import ConeDims, Margin, ScreenRule, SocpProblem
+from .screen import screenable
 from .solution import Attempt, Backend, SocpSettings, Solution, SolveStatus, Start
 from .solve import solve_socp
 
@@ -43,6 +44,7 @@ __all__ = [
     "compressed",
     "kernel",
     "nonnegative",
+    "screenable",
     "second_order",
     "solve_clarabel",
     "solve_socp",

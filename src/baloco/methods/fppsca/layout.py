@@ -88,11 +88,11 @@ class Layout:
 
     def slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:
         """The facet slacks of a solution, clipped at 0."""
-        return np.clip(solution[self.s], 0.0, None)
+        return np.maximum(solution[self.s], 0.0)
 
     def start_slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:
         """The slacks of the facets at x_0 (free start), clipped at 0."""
-        return np.clip(solution[self.start_s], 0.0, None)
+        return np.maximum(solution[self.start_s], 0.0)
 
 
 def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> ConeRows:

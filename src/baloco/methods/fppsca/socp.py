@@ -227,11 +227,12 @@ def _screened_margin(
 ) -> float:
     """:func:`screening_margin` of the CoM at each normal-distance row and the free accelerations."""
     pc = p.points
-    margins = [p.scenario.max_acceleration - float(np.max(np.abs(acc), initial=0.0))]
+    margin = p.scenario.max_acceleration - (float(abs(acc).max()) if acc.size else 0.0)
     if len(pc.distance_samples):
-        heights = np.einsum("md,md->m", pc.distance_normals, distance_com)
-        margins.append(float(np.min(heights - pc.distance_offsets - min_normal_distance)))
-    return min(margins)
+        n, x = pc.distance_normals, distance_com
+        heights = n[:, 0] * x[:, 0] + n[:, 1] * x[:, 1] + n[:, 2] * x[:, 2]
+        margin = min(margin, float((heights - pc.distance_offsets - min_normal_distance).min()))
+    return margin
 
 
 def screened_violation(
