@@ -3,7 +3,6 @@ of methods/fppsca/subsolve.py)."""
 
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import Any
 
 import clarabel
@@ -14,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import baloco
-from baloco.conic import SocpProblem, clarabel_cones, clarabel_settings, screen
+from baloco.conic import clarabel_cones, clarabel_settings, screen
 from baloco.methods.fppsca import FppscaOptions, FppscaSolver, build, socp, subsolve
 from baloco.methods.fppsca.rows import ROW_FAMILIES
 from baloco.model import long_walk
@@ -48,11 +47,6 @@ def full_solution(sub: socp.Subproblem) -> tuple[np.ndarray, float]:
     return np.asarray(solution.x), float(solution.obj_val)
 
 
-def ruled(sub: socp.Subproblem) -> SocpProblem:
-    """``sub``'s conic problem with its screen rule, whatever its size (a small one's carries none)."""
-    return replace(subsolve.conic_problem(sub), screen=subsolve.screen_rule(sub))
-
-
 def objective(sub: socp.Subproblem, x: np.ndarray) -> float:
     full = sub.p + sp.triu(sub.p, k=1).T
     return float(0.5 * x @ (full @ x) + sub.q @ x)
@@ -82,7 +76,7 @@ def test_the_kept_problem_is_the_whole_one_without_the_cones_left_out() -> None:
     sub, _ = filled("fpp-walk")
     rng = np.random.default_rng(5)
     left_out = rng.random(len(sub.dims.soc)) < 0.5
-    kept = screen.Screen.of(ruled(sub), left_out)
+    kept = screen.Screen.of(subsolve.conic_problem(sub), left_out)
     starts = sub.dims.zero + sub.dims.nonneg + np.cumsum(sub.dims.soc) - sub.dims.soc
     rows = [np.arange(sub.dims.zero + sub.dims.nonneg)]
     rows += [np.arange(r, r + d) for r, d, out in zip(starts, sub.dims.soc, left_out, strict=True) if not out]
@@ -164,16 +158,3 @@ def test_a_long_walk_leaves_cones_out_and_keeps_the_optimum(monkeypatch: pytest.
     assert any(left > 0 for _, _, left in seen)
     for value, reference, _ in seen:
         assert abs(value - reference) <= 1e-6 * max(1.0, abs(reference))
-
-
-def test_a_subproblem_too_small_to_screen_carries_no_rule(monkeypatch: pytest.MonkeyPatch) -> None:
-    """fpp-walk's subproblem (fewer than MIN_CONES second-order cones) goes to the solver without a screen rule,
-    since none would be read; with MIN_CONES lowered below its count it carries the rule of screen_rule."""
-    sub, _ = filled("fpp-walk")
-    assert len(sub.dims.soc) < screen.MIN_CONES
-    assert subsolve.conic_problem(sub).screen is None
-    monkeypatch.setattr(screen, "MIN_CONES", len(sub.dims.soc))
-    rule, expected = subsolve.conic_problem(sub).screen, subsolve.screen_rule(sub)
-    assert rule is not None
-    for name in ("margin", "threshold", "scale", "column", "first_guess"):
-        assert np.array_equal(getattr(rule, name), getattr(expected, name))

@@ -22,7 +22,6 @@ from .compiled import compile_kernels, kernel
 from .kkt import StructureError
 from .pattern import compressed
 from .problem import ConeDims, Margin, ScreenRule, SocpProblem
-from .screen import screenable
 from .solution import Attempt, Backend, SocpSettings, Solution, SolveStatus, Start
 from .solve import solve_socp
 
@@ -44,7 +43,6 @@ __all__ = [
     "compressed",
     "kernel",
     "nonnegative",
-    "screenable",
     "second_order",
     "solve_clarabel",
     "solve_socp",

@@ -181,13 +181,7 @@ def margins(problem: SocpProblem, rule: ScreenRule, x: NDArray[np.float64]) -> N
 def applies(problem: SocpProblem) -> bool:
     """Whether cones may be left out of ``problem``: it has a rule and at least :data:`MIN_CONES` second-order
     cones."""
-    return problem.screen is not None and screenable(problem.dims)
-
-
-def screenable(dims: ConeDims) -> bool:
-    """Whether a problem of cones ``dims`` is large enough for cones to be left out (:data:`MIN_CONES`); a
-    smaller problem's screen rule is never read."""
-    return len(dims.soc) >= MIN_CONES
+    return problem.screen is not None and len(problem.dims.soc) >= MIN_CONES
 
 
 def chosen(rule: ScreenRule, margin: NDArray[np.float64], factor: float = 1.0) -> NDArray[np.bool_] | None:

@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from ...conic import Margin, ScreenRule, SocpProblem, SocpSettings, Solution, Start, screenable, solve_socp
+from ...conic import Margin, ScreenRule, SocpProblem, SocpSettings, Solution, Start, solve_socp
 from ...exceptions import SolverError
 from ...trajectory import RowMultipliers
 from .problem import NAME
@@ -86,12 +86,10 @@ def _fixed_rule(sub: Subproblem) -> ScreenRule:
 
 
 def conic_problem(sub: Subproblem) -> SocpProblem:
-    """``sub``'s current numbers as :mod:`baloco.conic`'s problem (with no screen rule when it has too few
-    second-order cones for any to be left out: the rule would never be read)."""
+    """``sub``'s current numbers as :mod:`baloco.conic`'s problem."""
     if sub.eliminable is None:
         sub.eliminable = slack_columns(sub)
-    rule = screen_rule(sub) if screenable(sub.dims) else None
-    return SocpProblem(sub.p, sub.q, sub.a, sub.b, sub.dims, sub.layout.sample, sub.eliminable, rule)
+    return SocpProblem(sub.p, sub.q, sub.a, sub.b, sub.dims, sub.layout.sample, sub.eliminable, screen_rule(sub))
 
 
 def solve(
