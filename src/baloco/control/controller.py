@@ -248,6 +248,7 @@ class Controller:
         self.chosen: dict[tuple[str, int], NDArray[np.float64]] = {}
         self.started: set[tuple[str, int]] = set()
         self._solve_seconds = 0.0
+        self._height: tuple[Scenario, float] | None = None  # the last scenario's initial_height
         o = self.options
         self.load_seconds = prepare(o.method) if o.method in METHODS else 0.0
         self.feedback = Feedback(
@@ -304,7 +305,7 @@ class Controller:
         delay = scenario.dt if continuous and o.touch_down_delay else 0.0
         window = cut_window(scenario, state.time, o.horizon, state, o.support_margin, free, delay)
         extra: dict[str, Any] = dict(o.solver_options)
-        height = o.min_height_ratio * initial_height(scenario) if o.min_height_ratio > 0 else 0.0
+        height = o.min_height_ratio * self._initial_height(scenario) if o.min_height_ratio > 0 else 0.0
         tolerance = WINDOW_TOLERANCE * window.mass * float(np.linalg.norm(window.gravity))
         request = WindowRequest(min_height=height, tolerance=tolerance, budget=WINDOW_BUDGET)
         for name, value in method.window_options(request).items():
@@ -333,6 +334,13 @@ class Controller:
                 extra.setdefault(name, value)
         plan = self._solve(window, extra, warm)
         return window, plan, subproblems + len(plan.solver.iterations)
+
+    def _initial_height(self, scenario: Scenario) -> float:
+        """:func:`~.window.initial_height` of ``scenario``, computed once per scenario (a scenario does not change;
+        the controller's changes only with a started region phase or an earlier step)."""
+        if self._height is None or self._height[0] is not scenario:
+            self._height = (scenario, initial_height(scenario))
+        return self._height[1]
 
     @property
     def method(self) -> Method[Any, Any]:

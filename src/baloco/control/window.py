@@ -241,7 +241,7 @@ def positions_with(scenario: Scenario, chosen: dict[tuple[str, int], NDArray[np.
 
 def initial_height(scenario: Scenario) -> float:
     """The CoM's initial height above its lowest contact point at t = 0 [m] (0 with none)."""
-    points = scenario.contact_sets[0].points
+    points = scenario.contact_points_at(0.0).points  # not contact_sets[0]: a closed loop's first period would build all
     if len(points) == 0:
         return 0.0
     up = -scenario.gravity / float(np.linalg.norm(scenario.gravity))
