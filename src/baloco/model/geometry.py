@@ -67,15 +67,14 @@ def convex_hull_ccw(points: NDArray[np.float64]) -> list[int]:
     n = len(points)
     if n <= 1:
         return list(range(n))
-    order = sorted(range(n), key=lambda k: (points[k, 0], points[k, 1]))
+    xy = points.tolist()  # Python floats: the same arithmetic as numpy's scalars, without their overhead
+    order = sorted(range(n), key=lambda k: (xy[k][0], xy[k][1]))
     extent = float(np.ptp(points, axis=0).max())
     tol = 1e-9 * max(extent, 1e-12) ** 2
 
     def turn(o: int, a: int, b: int) -> float:
-        return float(
-            (points[a, 0] - points[o, 0]) * (points[b, 1] - points[o, 1])
-            - (points[a, 1] - points[o, 1]) * (points[b, 0] - points[o, 0])
-        )
+        po, pa, pb = xy[o], xy[a], xy[b]
+        return float((pa[0] - po[0]) * (pb[1] - po[1]) - (pa[1] - po[1]) * (pb[0] - po[0]))
 
     lower: list[int] = []
     for k in order:
