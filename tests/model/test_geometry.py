@@ -1,4 +1,4 @@
-"""The 2-D convex hull of the facet and certificate constructions against scipy's (Qhull)."""
+"""The 2-D convex hull of the facet and certificate constructions against scipy's (Qhull); a rectangle's support."""
 
 from __future__ import annotations
 
@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
-from baloco.model.geometry import convex_hull_ccw
+from baloco.model.contacts import Contact, Phase, Shape, make_support, shape_points
+from baloco.model.geometry import convex_hull_ccw, rectangle_axes
 
 
 @settings(max_examples=200, deadline=None)
@@ -29,3 +30,22 @@ def test_points_on_an_edge_and_repeated_points_are_left_out() -> None:
     points = np.array([*square, [0.5, 0.0], [1.0, 0.5], [0.5, 1.0], [0.0, 0.5], [1.0, 1.0], [0.5, 0.5]])
     hull = convex_hull_ccw(points)
     assert sorted(points[hull].tolist()) == sorted(square) and len(hull) == 4
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    normal=st.tuples(*[st.floats(-1.0, 1.0)] * 3).filter(lambda n: np.linalg.norm(n) > 0.1),
+    yaw=st.floats(-3.2, 3.2),
+    size=st.tuples(st.floats(0.01, 0.5), st.floats(0.01, 0.5)),
+)
+def test_a_rectangles_support_is_its_shape_placed(
+    normal: tuple[float, float, float], yaw: float, size: tuple[float, float]
+) -> None:
+    """A rectangle's support (make_support) has the corners shape_points gives at its position and the axes
+    rectangle_axes gives, exactly (one computation of the axes serves both)."""
+    unit = np.array(normal) / np.linalg.norm(normal)
+    position = np.array([0.3, -0.2, 0.1])
+    contact = Contact("foot", Shape("rectangle", size=size), unit, 0.7, (Phase(0.0, None, position, yaw=yaw),))
+    support = make_support(contact, contact.phases[0])
+    assert np.array_equal(support.points, contact.phases[0].position + shape_points(contact.shape, contact.normal, yaw))
+    assert support.axes is not None and np.array_equal(support.axes, rectangle_axes(contact.normal, yaw))

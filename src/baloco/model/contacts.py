@@ -412,15 +412,19 @@ def shape_points(shape: Shape, normal: NDArray[np.float64], yaw: float) -> NDArr
     """The offsets of ``shape``'s points from a phase's position on a surface of unit ``normal`` at ``yaw``
     [m], ``(k, 3)``; a rectangle's corners counter-clockwise about the normal, starting at (+u, +v)."""
     if shape.kind == "rectangle":
-        assert shape.size is not None
-        length, width = shape.size
-        axes = rectangle_axes(normal, yaw)
-        signs = ((1, 1), (-1, 1), (-1, -1), (1, -1))
-        return np.array([su * length / 2 * axes[0] + sv * width / 2 * axes[1] for su, sv in signs])
+        return _corners(shape, rectangle_axes(normal, yaw))
     if shape.kind == "points":
         assert shape.offsets is not None
         return np.array(shape.offsets)
     return np.zeros((1, 3))
+
+
+def _corners(shape: Shape, axes: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A rectangle's corner offsets along its ``axes`` (u, v) (:func:`shape_points`)."""
+    assert shape.size is not None
+    length, width = shape.size
+    signs = ((1, 1), (-1, 1), (-1, -1), (1, -1))
+    return np.array([su * length / 2 * axes[0] + sv * width / 2 * axes[1] for su, sv in signs])
 
 
 def make_support(contact: Contact, phase: Phase) -> Support:
@@ -428,9 +432,9 @@ def make_support(contact: Contact, phase: Phase) -> Support:
     normal = contact.normal if phase.normal is None else phase.normal
     friction = contact.friction if phase.friction is None else phase.friction
     shape = contact.shape
-    points = phase.position + shape_points(shape, normal, phase.yaw)
     if shape.kind == "rectangle":
-        axes = rectangle_axes(normal, phase.yaw)
+        axes = rectangle_axes(normal, phase.yaw)  # once: the corners' and the support's
+        points = phase.position + _corners(shape, axes)
         return Support(
             contact.name,
             "rectangle",
@@ -443,6 +447,7 @@ def make_support(contact: Contact, phase: Phase) -> Support:
             contact.reach,
             contact.max_force,
         )
+    points = phase.position + shape_points(shape, normal, phase.yaw)
     return Support(
         contact.name,
         shape.kind,
