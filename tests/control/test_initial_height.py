@@ -12,15 +12,16 @@ from baloco.control import controller, mpc
 from baloco.control.plant import State
 from baloco.exceptions import BalocoError
 from baloco.methods import WindowRequest
-from baloco.model import Scenario, builtin_names, load_scenario
+from baloco.model import Scenario, builtin_names
+from builders import builtin
 
 
 @pytest.mark.parametrize("name", builtin_names())
 def test_initial_height_is_that_of_the_first_samples_contact_set(name: str) -> None:
     """On every built-in, initial_height is the initial CoM's height above the lowest point of the first
     sample's contact set (contact_sets[0], computed independently here), along -g."""
-    scenario = load_scenario(name)
-    points = load_scenario(name).contact_sets[0].points
+    scenario = builtin(name)
+    points = builtin(name).contact_sets[0].points
     up = -scenario.gravity / np.linalg.norm(scenario.gravity)
     expected = float(scenario.initial_position @ up - np.min(points @ up)) if len(points) else 0.0
     assert mpc.initial_height(scenario) == expected
@@ -36,7 +37,7 @@ def test_each_window_asks_for_its_scenarios_height_computed_once_per_scenario(mo
         heights.append(scenario)
         return mpc.initial_height(scenario)
 
-    walk = load_scenario("walk")
+    walk = builtin("walk")
     options = mpc.MpcOptions(method="aqp")
     planner = controller.Controller(walk, options)
 

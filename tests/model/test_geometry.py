@@ -9,9 +9,10 @@ from scipy.spatial import ConvexHull
 
 from baloco.model.contacts import Contact, Phase, Shape, make_support, shape_points
 from baloco.model.geometry import convex_hull_ccw, rectangle_axes
+from builders import examples
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @given(count=st.integers(3, 12), seed=st.integers(0, 10**6))
 def test_the_hull_is_qhulls_counter_clockwise_from_any_vertex(count: int, seed: int) -> None:
     """Of points in general position (random normal), convex_hull_ccw gives Qhull's vertices in the same
@@ -32,7 +33,7 @@ def test_points_on_an_edge_and_repeated_points_are_left_out() -> None:
     assert sorted(points[hull].tolist()) == sorted(square) and len(hull) == 4
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=examples(100), deadline=None)
 @given(
     normal=st.tuples(*[st.floats(-1.0, 1.0)] * 3).filter(lambda n: np.linalg.norm(n) > 0.1),
     yaw=st.floats(-3.2, 3.2),
