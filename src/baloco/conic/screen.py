@@ -98,10 +98,6 @@ class Screen:
         kept[self.columns_out] = False
         return np.flatnonzero(kept)
 
-    def cone_ids(self) -> NDArray[np.int64]:
-        """The kept cones (non-negative rows, then second-order cones) as indices among all the problem's."""
-        return self.cones
-
 
 def staging(problem: SocpProblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
     """The stage of every column of ``problem`` and which columns may be eliminated (:mod:`.kkt`)."""

@@ -237,7 +237,7 @@ def _moved(problem: SocpProblem, workspace: Workspace, point: ipm.Point, of: Scr
     """
     _keep(problem, workspace, kept)
     data, _ = _current(workspace)
-    before, after = of.cone_ids(), kept.cone_ids()
+    before, after = of.cones, kept.cones
     width, new_width = point.s.shape[1], data.structure.cones.rows.shape[1]
     at = np.minimum(np.searchsorted(before, after), max(len(before) - 1, 0))
     found = before[at] == after if len(before) else np.zeros(len(after), dtype=bool)
