@@ -165,7 +165,7 @@ class KktStructure:
         cols = np.repeat(np.arange(n, dtype=np.int64), np.diff(constraints.indptr))
         m_e = dims.zero
         ineq = rows >= m_e
-        soc = np.array(dims.soc, dtype=np.int64)
+        soc = dims.soc_dims
         cone_of_row = np.concatenate(
             [np.arange(dims.nonneg), dims.nonneg + np.repeat(np.arange(len(soc)), soc)]
         ).astype(np.int64)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -29,6 +30,13 @@ class ConeDims:
     def degree(self) -> int:
         """The barrier degree: one per non-negative row and per second-order cone."""
         return self.nonneg + len(self.soc)
+
+    @cached_property
+    def soc_dims(self) -> NDArray[np.int64]:
+        """``soc`` as a read-only array (converted once: a long horizon has some 20000 cones)."""
+        out = np.array(self.soc, dtype=np.int64)
+        out.flags.writeable = False
+        return out
 
 
 class Margin(IntEnum):

@@ -69,7 +69,7 @@ class Screen:
         assert problem.screen is not None
         column = problem.screen.column
         kept = np.flatnonzero(~left_out)
-        soc = np.array(dims.soc, dtype=np.int64)
+        soc = dims.soc_dims
         return cls(
             left_out=left_out,
             provisional=provisional,
@@ -109,7 +109,7 @@ def staging(problem: SocpProblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]
 
 def cones(dims: ConeDims) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """First row and dimension of every second-order cone of ``dims``."""
-    dim = np.array(dims.soc, dtype=np.int64)
+    dim = dims.soc_dims
     start = dims.zero + dims.nonneg + np.cumsum(dim) - dim
     return start.astype(np.int64), dim
 
