@@ -46,9 +46,10 @@ def cone_layout(
         for k in range(width):
             if columns[c, k] >= 0:
                 index_of[columns[c, k]] = k
-    found = np.full((cones, dim, width), missing, dtype=np.int64)
+    entries = np.full((cones, dim, width), missing, dtype=np.int64)  # by stage column first, compacted below
     slack_entries = np.full((cones, dim), missing, dtype=np.int64)
     for j in range(len(indptr) - 1):
+        place = index_of[j]  # read once: the stores below may alias it for the compiler
         for e in range(indptr[j], indptr[j + 1]):
             row = indices[e] - equalities
             if row < 0:
@@ -57,9 +58,8 @@ def cone_layout(
             m = row - cone_start[c]
             if j == slack[c]:
                 slack_entries[c, m] = e
-            elif index_of[j] >= 0 and columns[c, index_of[j]] == j:
-                found[c, m, index_of[j]] = e
-    entries = np.full((cones, dim, width), missing, dtype=np.int64)
+            elif place >= 0 and columns[c, place] == j:
+                entries[c, m, place] = e
     out_columns = np.full((cones, width), -1, dtype=np.int64)
     out_slots = np.full((cones, width), -1, dtype=np.int64)
     widths = np.zeros(cones, dtype=np.int64)
@@ -71,14 +71,17 @@ def cone_layout(
                 continue
             active = False
             for m in range(dim):
-                active = active or found[c, m, k] != missing
+                active = active or entries[c, m, k] != missing
             if not active:
                 continue
-            for m in range(dim):
-                entries[c, m, at] = found[c, m, k]
+            for m in range(dim):  # moved left in place: at <= k
+                entries[c, m, at] = entries[c, m, k]
             out_columns[c, at] = columns[c, k]
             out_slots[c, at] = slots[c, k]
             at += 1
+        for k in range(at, width):
+            for m in range(dim):
+                entries[c, m, k] = missing
         widths[c] = at
         pair = 0
         for i in range(at):
