@@ -1,6 +1,6 @@
 """Oracles for baloco.conic's kernels and setup: the banded L D L', the Nesterov-Todd scaling, Gondzio's
 correction, the CSR/CSC helpers and compressed matrices (against dense numpy and scipy), the KKT structure's
-locality test."""
+locality test and its cone blocks (against the dense A)."""
 
 from __future__ import annotations
 
@@ -183,3 +183,62 @@ def test_a_cone_on_two_stages_is_not_banded() -> None:
         kkt.KktStructure.of(hessian, constraints, dims, np.array([0, 0, 1]), no_slack, "conic")
     structure = kkt.KktStructure.of(hessian, constraints, dims, np.array([1, 1, 1]), no_slack, "conic")
     assert structure.size == 3 and int(structure.cones.widths[0]) == 3
+
+
+@settings(max_examples=examples(40), deadline=None)
+@given(
+    stages=st.integers(1, 6),
+    width=st.integers(1, 4),
+    socs=st.integers(0, 3),
+    density=st.sampled_from([1.0, 0.6, 0.3]),
+    slacks=st.booleans(),
+    seed=st.integers(0, 10**6),
+)
+def test_the_cone_blocks_hold_each_cones_rows_of_a(
+    stages: int, width: int, socs: int, density: float, slacks: bool, seed: int
+) -> None:
+    """For random staged cones touching a random subset of their stage's columns (and a private slack column
+    each with ``slacks``), every cone's block in the KKT structure reads from A.data exactly the dense A's
+    entries on the cone's rows: its active columns are the stage's columns with a nonzero there, in the reduced
+    order, the other stage columns are zero there, the slack column's entries are its own, and the padding
+    reads the zero sentinel."""
+    rng = np.random.default_rng(seed)
+    n_main = stages * width
+    dims_soc = [int(d) for d in rng.choice([3, 4], size=stages * socs)]
+    n = n_main + (len(dims_soc) if slacks else 0)
+    stage = np.concatenate([np.repeat(np.arange(stages), width), np.repeat(np.arange(stages), socs)[: n - n_main]])
+    rows: list[np.ndarray] = []
+    cone_stage: list[int] = []
+    for k in range(stages):  # one non-negative row per stage, then its second-order cones
+        row = np.zeros(n)
+        row[k * width : (k + 1) * width] = rng.normal(size=width)
+        rows.append(row)
+    for c, d in enumerate(dims_soc):
+        k = c // socs
+        block = np.zeros((d, n))
+        block[:, k * width : (k + 1) * width] = rng.normal(size=(d, width)) * (rng.random((d, width)) < density)
+        if slacks:
+            block[0, n_main + c] = -1.0
+        rows.extend(block)
+        cone_stage.append(k)
+    a = sp.csc_matrix(np.array(rows).reshape(-1, n))
+    a.sort_indices()
+    dense = a.toarray()
+    eliminable = np.arange(n) >= n_main
+    dims = ConeDims(0, stages, tuple(dims_soc))
+    structure = kkt.KktStructure.of(sp.csc_matrix(np.eye(n)), a, dims, stage, eliminable, "conic")
+    group, data = structure.cones, np.concatenate([a.data, [0.0]])
+    cone_of = list(range(stages)) + cone_stage
+    for c in range(len(cone_of)):
+        d, w = int(group.dims[c]), int(group.widths[c])
+        r = group.rows[c, :d]
+        kept = [j for j in range(n_main) if stage[j] == cone_of[c]]
+        active = [j for j in kept if np.any(dense[r, j] != 0.0)]
+        assert list(group.columns[c, :w]) == sorted(active, key=lambda j: structure.column_position[j])
+        np.testing.assert_array_equal(data[group.entries[c, :d, :w]], dense[np.ix_(r, group.columns[c, :w])])
+        others = np.array([j for j in kept if j not in active], dtype=np.int64)
+        assert np.all(dense[np.ix_(r, others)] == 0.0)
+        assert np.all(group.entries[c, d:, :] == len(a.data)) and np.all(group.entries[c, :, w:] == len(a.data))
+        if group.slack[c] >= 0:
+            np.testing.assert_array_equal(data[group.slack_entries[c, :d]], dense[r, group.slack[c]])
+        assert (group.slack[c] >= 0) == (slacks and c >= stages)
