@@ -16,7 +16,7 @@ import copy
 import math
 from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Literal
 
 import numpy as np
@@ -31,6 +31,7 @@ from ...trajectory import Iteration
 from ...trajectory.integrator import integrate
 from ..registry import check_count, check_margin
 from .forces import only_held, without_grasps
+from .memo import derived
 
 NAME = "fppsca"
 # Peak memory of a solve above the interpreter's (peak RSS, docs/formats.md "Sizes"), with margin.
@@ -211,6 +212,28 @@ def reference_positions(scenario: Scenario) -> NDArray[np.float64]:
 
 
 def build(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
+    """Transcribe ``scenario`` (and linear CoM ``limits``, when given) into an :class:`FppscaProblem`; without
+    ``limits``, once per scenario object (:mod:`.memo`; its arrays then read-only).
+
+    Raises:
+        ScenarioError: as :func:`transcribed`.
+        UnsupportedError: as :func:`transcribed`.
+    """
+    if limits is not None:
+        return transcribed(scenario, limits)
+    return derived(scenario, "problem", lambda: read_only(transcribed(scenario)))
+
+
+def read_only(problem: FppscaProblem) -> FppscaProblem:
+    """``problem`` with its arrays made read-only (shared by every solve of its scenario)."""
+    arrays = [problem.initial_state, problem.reference, problem.flight]
+    arrays += [getattr(problem.points, f.name) for f in fields(problem.points)]
+    for array in arrays:
+        array.setflags(write=False)
+    return problem
+
+
+def transcribed(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
     """Transcribe ``scenario`` (and linear CoM ``limits``, when given) into an :class:`FppscaProblem`.
 
     Raises:

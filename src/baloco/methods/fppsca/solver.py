@@ -24,6 +24,7 @@ from . import socp, subsolve
 from .facets import FacetCache, Facets
 from .forces import HeldForces
 from .guess import Iterate, initial_guess
+from .memo import derived
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
 from .torques import facet_cache, held_forces, result_multipliers
 from .usable import PointUsage, UsedPoints, kept
@@ -79,12 +80,16 @@ class FppscaSolver:
         """Read which points are used at ``com`` and keep only their rows in the problem; the sets found."""
         if self.all_points is None:
             self.all_points = self.problem.points
+        points, scenario, margin = self.all_points, self.problem.scenario, self.options.friction_margin
         if self.usage is None:
-            self.usage = PointUsage.of(self.problem.scenario, self.all_points, self.options.friction_margin)
+            self.usage = derived(
+                scenario, ("usage", id(points), margin), lambda: (points, PointUsage.of(scenario, points, margin))
+            )[1]
         used = self.usage.at(com)
         if not used.same(self.used):
             self.used = used
-            self.problem = replace(self.problem, points=kept(self.all_points, used))
+            rows = derived(scenario, ("kept", id(points), id(used)), lambda: (points, used, kept(points, used)))[2]
+            self.problem = replace(self.problem, points=rows)
         return used
 
     def distance_margins(self) -> float | NDArray[np.float64]:

@@ -24,6 +24,8 @@ from ...balance import inside_cones
 from ...model import Scenario
 from .problem import PointConstraints
 
+KEPT_SETS = 4  # the point sets PointUsage.at remembers: an iterate often returns to an earlier one
+
 
 @dataclass(frozen=True)
 class UsedPoints:
@@ -87,7 +89,7 @@ class PointUsage:
     distance_pairs: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]
     num_cones: int
     distance_offsets: NDArray[np.float64]
-    last: list[UsedPoints] = field(default_factory=list, compare=False)  # the sets of the last call to at()
+    last: list[UsedPoints] = field(default_factory=list, compare=False)  # the last sets at() found, newest first
 
     @classmethod
     def of(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
@@ -135,8 +137,10 @@ class PointUsage:
         num_samples = len(self.starts) - 1
         any_usable = np.bincount(self.sample[mask], minlength=num_samples) > 0
         mask |= ~any_usable[self.sample]  # a sample with no usable point keeps them all (the paper's reading)
-        if self.last and self.last[0].flat.tobytes() == mask.tobytes():
-            return self.last[0]  # everything below is a function of the mask
+        known = mask.tobytes()
+        for found in self.last:
+            if found.flat.tobytes() == known:
+                return found  # everything below is a function of the mask
         per_sample = tuple(mask[a:b] for a, b in pairwise(self.starts.tolist()))
         cone_rows, cone_points = self.cone_pairs
         cones = np.bincount(cone_rows[mask[cone_points]], minlength=self.num_cones) > 0
@@ -152,7 +156,7 @@ class PointUsage:
             distances
         ]  # a table top above the CoM shares the feet's normal: it must not lift their row
         complete = np.bincount(self.sample[~mask], minlength=num_samples) == 0
-        self.last[:] = [UsedPoints(per_sample, cones, distances, offsets, mask, complete)]
+        self.last[:] = [UsedPoints(per_sample, cones, distances, offsets, mask, complete), *self.last[: KEPT_SETS - 1]]
         return self.last[0]
 
 
