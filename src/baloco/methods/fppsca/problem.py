@@ -16,7 +16,7 @@ import copy
 import math
 from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -213,7 +213,7 @@ def reference_positions(scenario: Scenario) -> NDArray[np.float64]:
 
 def build(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
     """Transcribe ``scenario`` (and linear CoM ``limits``, when given) into an :class:`FppscaProblem`; without
-    ``limits``, once per scenario object (:mod:`.memo`; its arrays then read-only).
+    ``limits``, once per scenario object (:mod:`.memo`: every solve of it shares the problem, which none changes).
 
     Raises:
         ScenarioError: as :func:`transcribed`.
@@ -221,16 +221,7 @@ def build(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
     """
     if limits is not None:
         return transcribed(scenario, limits)
-    return derived(scenario, "problem", lambda: read_only(transcribed(scenario)))
-
-
-def read_only(problem: FppscaProblem) -> FppscaProblem:
-    """``problem`` with its arrays made read-only (shared by every solve of its scenario)."""
-    arrays = [problem.initial_state, problem.reference, problem.flight]
-    arrays += [getattr(problem.points, f.name) for f in fields(problem.points)]
-    for array in arrays:
-        array.setflags(write=False)
-    return problem
+    return derived(scenario, "problem", lambda: transcribed(scenario))
 
 
 def transcribed(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:

@@ -13,7 +13,7 @@ the numbers of the facet cones change between subproblems (:func:`fill`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -203,6 +203,39 @@ def assemble(
         backend=backend,
         row_keys=row_keys(np.concatenate(family), all_rows, lay.sample[all_cols]),
     )
+
+
+REUSED_COLUMNS = 5000  # a layout this small is kept for the next solve of its scenario (:class:`Assembled`)
+
+
+@dataclass(frozen=True)
+class Assembled:
+    """A layout's subproblem as :func:`assemble` made it, kept for another solve of the same numbers.
+
+    Attributes:
+        named: The objects its key names by identity (kept alive with it, so that no id is reused).
+        first: The subproblem (the structure-only parts its first solve adds, e.g. its screen rule, come along).
+        data: Its ``a.data`` before any fill; ``rhs`` its ``b``.
+    """
+
+    named: tuple[object, ...]
+    first: Subproblem
+    data: NDArray[np.float64]
+    rhs: NDArray[np.float64]
+
+    @classmethod
+    def of(cls, sub: Subproblem, named: tuple[object, ...]) -> Assembled:
+        """``sub`` kept as assembled (call before its first fill); its copies share the arrays no fill or solve
+        writes (columns, rows, P, q)."""
+        return cls(named, sub, sub.a.data.copy(), sub.b.copy())
+
+    def copy(self) -> Subproblem:
+        """A subproblem as :func:`assemble` would make it again: new numbers to fill, no solution."""
+        a = self.first.a.copy()
+        a.data[:] = self.data
+        return replace(
+            self.first, a=a, b=self.rhs.copy(), solution=None, facet_scale=np.zeros(0), facet_units=np.zeros(0)
+        )
 
 
 SCREEN_TOLERANCE = 1e-7  # [m/s^2, m] a screened row violated by more than this is put back

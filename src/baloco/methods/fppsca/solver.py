@@ -10,6 +10,8 @@ J2 has settled and the facets' structure no longer changes (or after exactly
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -31,6 +33,7 @@ from .usable import PointUsage, UsedPoints, kept
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
 SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
+KEPT_LAYOUTS = 8  # the subproblems kept per scenario for its next solves (.socp.Assembled)
 INTERMEDIATE_TOLERANCE = 1e-6  # an SOCP whose solution only leads to the next subproblem is solved to this
 About = tuple[list[Facets], NDArray[np.float64], NDArray[np.float64]]  # an iterate's facets, CoM and acceleration
 
@@ -106,14 +109,41 @@ class FppscaSolver:
     def assemble(self, slots: NDArray[np.int64]) -> socp.Subproblem:
         """The subproblem's SOCP for ``slots`` facets per sample (counted in ``builds``)."""
         self.builds += 1
-        p = self.problem
+        p, o = self.problem, self.options
         assert self.cache is not None
         start = self.cache.at(0, p.initial_state[0]) if p.free_start else None
-        o = self.options
-        sub = socp.assemble(
-            p, slots, o.friction_margin, self.distance_margins(), start, self.screening, p.limits, o.solver
-        )
+        margins, screening = self.distance_margins(), self.screening
+
+        def make() -> socp.Subproblem:
+            return socp.assemble(p, slots, o.friction_margin, margins, start, screening, p.limits, o.solver)
+
+        sub = make() if p.free_start or p.limits is not None else self.reused(make, slots, margins)
         sub.screen_cones = o.screen
+        return sub
+
+    def reused(
+        self, make: Callable[[], socp.Subproblem], slots: NDArray[np.int64], margins: float | NDArray[np.float64]
+    ) -> socp.Subproblem:
+        """The subproblem ``make`` assembles, or a copy of the one it assembled for an earlier solve of this
+        scenario with the same numbers (a fixed start, no CoM limits: the rest of them named here)."""
+        p, o = self.problem, self.options
+        key = (
+            *(id(part) for part in (p.points, p.reference, p.flight)),
+            p.initial_state.tobytes(),
+            (p.jerk, p.tracking, p.slack, o.friction_margin, self.screening, o.solver),
+            slots.tobytes(),
+            np.asarray(margins).tobytes(),
+        )
+        kept: OrderedDict[Hashable, socp.Assembled] = derived(p.scenario, "subproblems", OrderedDict)
+        found = kept.get(key)
+        if found is not None:
+            kept.move_to_end(key)
+            return found.copy()
+        sub = make()
+        if sub.layout.size <= socp.REUSED_COLUMNS:
+            kept[key] = socp.Assembled.of(sub, (p.points, p.reference, p.flight))
+            while len(kept) > KEPT_LAYOUTS:
+                kept.popitem(last=False)
         return sub
 
     def solve(
