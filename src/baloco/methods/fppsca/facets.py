@@ -370,6 +370,16 @@ class FacetCache:
     coplanar: dict[int, Facets] = field(default_factory=dict)
     stacked_planes: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]] | None = None
     subsets: dict[tuple[int, bool, bytes], Facets] = field(default_factory=dict)
+    cones: dict[int, Facets] = field(default_factory=dict)  # the cone facets of ``coplanar``: CoM-free
+
+    def fresh(self) -> FacetCache:
+        """A cache for another solve of the same scenario: what depends on the scenario alone (the planes, the
+        cone facets of coplanar sets, the used points' cones) shared, the facets built at a CoM its own."""
+        self._planes()
+        planes = self.stacked_planes
+        return FacetCache(
+            self.scenario, self.construction, self.planes, dict(self.cones), planes, self.subsets, self.cones
+        )
 
     def facets(
         self,
@@ -494,6 +504,11 @@ class FacetCache:
         if plane is not None and abs(height) > 1e-6:
             key = 2 * key + int(height > 0)
             if key not in self.coplanar:
-                self.coplanar[key] = coplanar_facets(contacts.points, plane[1], com, gravity, height > 0)
+                found = self.cones.get(key)
+                if found is None:
+                    found = coplanar_facets(contacts.points, plane[1], com, gravity, height > 0)
+                    if found.kind == "cone":
+                        self.cones[key] = found
+                self.coplanar[key] = found
             return self.coplanar[key]
         return hull_facets(contacts.points, com, gravity)

@@ -13,6 +13,7 @@ the numbers of the facet cones change between subproblems (:func:`fill`).
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
@@ -231,8 +232,8 @@ class Assembled:
 
     def copy(self) -> Subproblem:
         """A subproblem as :func:`assemble` would make it again: new numbers to fill, no solution."""
-        a = self.first.a.copy()
-        a.data[:] = self.data
+        a = copy.copy(self.first.a)  # its own data; the pattern arrays, never written, shared
+        a.data = self.data.copy()
         return replace(
             self.first, a=a, b=self.rhs.copy(), solution=None, facet_scale=np.zeros(0), facet_units=np.zeros(0)
         )

@@ -33,6 +33,7 @@ from ...model import Scenario, TorqueLimits
 from ..torques import LimitedSample, limited_multipliers
 from .facets import FacetCache, Facets, hull_facets
 from .forces import HeldForces
+from .memo import derived
 from .problem import NAME, FacetConstruction, FppscaProblem
 
 
@@ -183,10 +184,12 @@ class TorqueFacetCache(FacetCache):
 def facet_cache(
     problem: FppscaProblem, construction: FacetConstruction, margin: float, held: HeldForces | None
 ) -> FacetCache:
-    """The facet cache of ``problem``: with its torque limits' rows when it has some."""
+    """The facet cache of ``problem``: with its torque limits' rows when it has some; without, sharing what its
+    scenario alone fixes with the other solves of it (:meth:`FacetCache.fresh`)."""
     torques = None if problem.limits is None else problem.limits.torques
     if torques is None or not torques.any:
-        return FacetCache(problem.scenario, construction)
+        scenario = problem.scenario
+        return derived(scenario, ("facets", construction), lambda: FacetCache(scenario, construction)).fresh()
     rows = torque_facets(problem.scenario, torques, margin)
     return TorqueFacetCache(problem.scenario, construction, torques=rows, held=held)
 
