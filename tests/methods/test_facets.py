@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.optimize import nnls
 
+from baloco.methods.fppsca import FacetCache
 from baloco.methods.fppsca import facets as facets_module
 from baloco.methods.fppsca.facets import (
     Facets,
@@ -298,10 +299,10 @@ def test_facets_of_partly_used_contacts_asked_again_equal_a_fresh_cache_sample_b
         if contacts.size and not mask.any():
             mask[rng.integers(contacts.size)] = True
         used.append(mask)
-    cache = facets_module.FacetCache(scenario)
+    cache = FacetCache(scenario)
     cache.facets(com, None, used)
     again = cache.facets(com, None, used)
-    fresh = facets_module.FacetCache(scenario)
+    fresh = FacetCache(scenario)
     for i in range(1, k + 1):
         expected = fresh.at(i, com[i], None, used[i])
         assert again[i].structure == expected.structure

@@ -1,5 +1,5 @@
-"""Oracles for what fppsca keeps per scenario object (methods/fppsca/memo.py): solving one scenario again gives
-exactly the plan of a first solve."""
+"""Oracles for what fppsca keeps between solves (methods/fppsca/memo.py per scenario object, pattern.py by
+structure): solving one scenario again gives exactly the plan of a first solve."""
 
 from __future__ import annotations
 
@@ -8,9 +8,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-from baloco.methods import fppsca, solve
-from baloco.methods.fppsca import memo, socp
-from baloco.methods.fppsca.socp import Assembled
+from baloco.conic import compressed
+from baloco.methods import solve
+from baloco.methods.fppsca import memo
+from baloco.methods.fppsca.pattern import patterned
 from builders import builtin
 
 OPTION_SEQUENCE: list[dict[str, Any]] = [{}, {"initial_guess": "zero"}, {"slack_weight": 1e4}, {}]
@@ -50,21 +51,21 @@ def test_derived_by_identity_for_the_last_few() -> None:
     assert memo.derived(scenario, "test", make) is not first  # pushed out, made again
 
 
-def test_a_kept_subproblem_copies_as_assembled() -> None:
-    """A copy of a kept subproblem has the numbers of a new assembly, and writing into the copy (as a fill does)
-    leaves the kept numbers and the next copy unchanged."""
-    problem = fppsca.build(builtin("fpp-walk"))
-    slots = np.full(problem.num_intervals + 1, 3, dtype=np.int64)
-    slots[0] = 0
-    kept = Assembled.of(socp.assemble(problem, slots, 0.0, 0.0), ())
-    copy = kept.copy()
-    fresh = socp.assemble(problem, slots, 0.0, 0.0)
-    np.testing.assert_array_equal(copy.a.toarray(), fresh.a.toarray())
-    np.testing.assert_array_equal(copy.b, fresh.b)
-    np.testing.assert_array_equal(copy.row_keys, fresh.row_keys)
-    assert copy.solution is None and copy.dims == fresh.dims
-    copy.a.data[:] = 7.0
-    copy.b[:] = 7.0
-    again = kept.copy()
-    np.testing.assert_array_equal(again.a.toarray(), fresh.a.toarray())
-    np.testing.assert_array_equal(again.b, fresh.b)
+def test_a_kept_pattern_is_compressed() -> None:
+    """A matrix built again on a kept pattern equals baloco.conic.compressed's of the same entries with the new
+    numbers (data, indices, pointers), has data of its own, and entries at other places do not take the pattern."""
+    rng = np.random.default_rng(3)
+    places = rng.permutation(20 * 30)[:120]
+    rows, cols = places // 30, places % 30
+    first, _, known = patterned(rows, cols, rng.normal(size=120), (20, 30), "test pattern")
+    values = rng.normal(size=120)
+    again, pattern, known = patterned(rows, cols, values, (20, 30), "test pattern")
+    expected, _ = compressed(rows, cols, values, (20, 30))
+    assert known
+    np.testing.assert_array_equal(again.data, expected.data)
+    np.testing.assert_array_equal(again.indices, expected.indices)
+    np.testing.assert_array_equal(again.indptr, expected.indptr)
+    again.data[:] = 0.0
+    assert first.data.any()
+    assert not pattern.fits(rows, (cols + 1) % 30, (20, 30))
+    assert not patterned(rows, (cols + 1) % 30, values, (20, 30), "test pattern")[2]

@@ -7,9 +7,12 @@
 - :mod:`.subsolve`: the SOCP handed to :func:`baloco.conic.solve_socp` (its banded interior-point method, or
   Clarabel), with the rule of the cones a large subproblem leaves out;
 - :mod:`.guess` and :mod:`.solver`: first guess, loop and result.
+- :mod:`.memo`: what a scenario alone fixes (its transcription, point use, facet planes), kept per scenario object;
+  :mod:`.pattern`: sparse patterns kept by structure.
 """
 
-from .facets import FacetCache, Facets, PaperFacetsError
+from .facet_cache import FacetCache
+from .facets import Facets, PaperFacetsError
 from .problem import NAME, FppscaOptions, FppscaProblem, build, reference_positions
 from .solver import METHOD, FppscaSolver, run, warm_start, window_options
 

@@ -11,10 +11,10 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ...conic import compressed
 from ...model import ComLimits
 from ..rows import ConeRows, linear_rows
 from .facets import Facets
+from .pattern import patterned
 from .problem import FppscaProblem
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
@@ -246,7 +246,9 @@ def objective_terms(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArr
         rows.append(lay.start_s)
         cols.append(lay.start_s)
         vals.append(np.full(len(lay.start_s), 2.0 * p.slack))
-    hessian, _ = compressed(np.concatenate(rows), np.concatenate(cols), np.concatenate(vals), (lay.size, lay.size))
+    rows_p, cols_p = np.concatenate(rows), np.concatenate(cols)
+    key = ("objective", lay.k, lay.num_facets, len(lay.start_s), lay.free_start)
+    hessian, _, _ = patterned(rows_p, cols_p, np.concatenate(vals), (lay.size, lay.size), key)
     gradient = np.zeros(lay.size)
     gradient[lay.x[1:].ravel()] = -2.0 * p.tracking * p.reference[1:].ravel()
     if not lay.free_start:

@@ -10,6 +10,7 @@ computes only what depends on the iterate.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -91,6 +92,28 @@ class FacetParts:
         return len(facets) == len(self.facets) and all(
             a is b or not (a.size or b.size) for a, b in zip(facets, self.facets, strict=True)
         )
+
+
+KEPT_PARTS = 8
+PARTS_FACETS = 5000  # the parts of more facet slots are not kept (a long walk's would stay in memory)
+SHARED_PARTS: OrderedDict[tuple[bytes, bytes, tuple[int, ...]], FacetParts] = OrderedDict()
+"""The last parts computed under one gravity, by slots, gravity and the facets' identities (the facets of coplanar
+contact sets are shared objects, :func:`~.facets.coplanar_facets`: every solve and window that meets them)."""
+
+
+def shared_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray[np.float64]) -> FacetParts:
+    """:func:`facet_parts` under one ``gravity`` ``(3,)``, computed once per slots and facet objects."""
+    key = (slots.tobytes(), gravity.tobytes(), tuple(id(f) for f in facets))
+    found = SHARED_PARTS.get(key)
+    if found is not None:  # its facets hold the ids of the key
+        SHARED_PARTS.move_to_end(key)
+        return found
+    found = facet_parts(slots, facets, gravity)
+    if int(slots.sum()) <= PARTS_FACETS:
+        SHARED_PARTS[key] = found
+        while len(SHARED_PARTS) > KEPT_PARTS:
+            SHARED_PARTS.popitem(last=False)
+    return found
 
 
 def facet_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray[np.float64]) -> FacetParts:

@@ -13,15 +13,15 @@ the numbers of the facet cones change between subproblems (:func:`fill`).
 
 from __future__ import annotations
 
-import copy
-from dataclasses import dataclass, field, replace
+from collections import OrderedDict
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ...conic import Backend, ConeDims, ScreenRule, Solution, compile_kernels, compressed
+from ...conic import Backend, ConeDims, ScreenRule, Solution, compile_kernels
 from ...model import ComLimits
 from ..rows import ConeRows, friction_cones, normal_rows, reach_rows
 from . import restriction
@@ -35,11 +35,15 @@ from .layout import (
     objective_terms,
     start_facet_rows,
 )
+from .pattern import KEPT_PATTERNS, Pattern, patterned
 from .problem import FppscaProblem
-from .restriction import FacetParts, facet_parts
+from .restriction import FacetParts, facet_parts, shared_parts
 from .rows import ROW_FAMILIES, row_keys
 
 _ROWS_PER_FACET = 4
+NAMES: OrderedDict[int, tuple[Pattern, NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]] = OrderedDict()
+"""Per kept pattern of A (by id, the pattern kept alongside): its rows' families, the facet blocks' places in its
+data and the rows' names, which the rows and columns fix."""
 
 
 @dataclass
@@ -180,12 +184,19 @@ def assemble(
     rhs.append(np.zeros(_ROWS_PER_FACET * n_f))
     grow(_ROWS_PER_FACET * n_f, "facets")
 
-    all_rows, all_cols = np.concatenate(rows), np.concatenate(cols)
-    a, order = compressed(all_rows, all_cols, np.concatenate(vals), (row, lay.size))
-    position = np.empty(len(all_rows), dtype=np.int64)
-    position[order] = np.arange(len(all_rows))
-    facet_entries = position[first_facet : first_facet + 26 * n_f].reshape(n_f, 26)
-
+    all_rows, all_cols, families = np.concatenate(rows), np.concatenate(cols), np.concatenate(family)
+    start_size = None if start is None else start.size
+    key = ("subproblem", slots.tobytes(), start_size, screened, first_facet)
+    a, pattern, known = patterned(all_rows, all_cols, np.concatenate(vals), (row, lay.size), key)
+    names = NAMES.get(id(pattern))
+    if not known or names is None or names[0] is not pattern or not np.array_equal(names[1], families):
+        position = np.empty(len(all_rows), dtype=np.int64)
+        position[pattern.order] = np.arange(len(all_rows))
+        facet_entries = position[first_facet : first_facet + 26 * n_f].reshape(n_f, 26)
+        names = (pattern, families, facet_entries, row_keys(families, all_rows, lay.sample[all_cols]))
+        NAMES[id(pattern)] = names
+        while len(NAMES) > KEPT_PATTERNS:
+            NAMES.popitem(last=False)
     hessian, gradient = objective_terms(p, lay)
     return Subproblem(
         layout=lay,
@@ -195,48 +206,15 @@ def assemble(
         q=gradient,
         a=a,
         b=np.concatenate(rhs),
-        facet_entries=facet_entries,
+        facet_entries=names[2],
         facet_row0=facet_row0,
         screened=screened,
         dims=ConeDims(
             zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach.num_blocks + (_ROWS_PER_FACET,) * n_f
         ),
         backend=backend,
-        row_keys=row_keys(np.concatenate(family), all_rows, lay.sample[all_cols]),
+        row_keys=names[3],
     )
-
-
-REUSED_COLUMNS = 5000  # a layout this small is kept for the next solve of its scenario (:class:`Assembled`)
-
-
-@dataclass(frozen=True)
-class Assembled:
-    """A layout's subproblem as :func:`assemble` made it, kept for another solve of the same numbers.
-
-    Attributes:
-        named: The objects its key names by identity (kept alive with it, so that no id is reused).
-        first: The subproblem (the structure-only parts its first solve adds, e.g. its screen rule, come along).
-        data: Its ``a.data`` before any fill; ``rhs`` its ``b``.
-    """
-
-    named: tuple[object, ...]
-    first: Subproblem
-    data: NDArray[np.float64]
-    rhs: NDArray[np.float64]
-
-    @classmethod
-    def of(cls, sub: Subproblem, named: tuple[object, ...]) -> Assembled:
-        """``sub`` kept as assembled (call before its first fill); its copies share the arrays no fill or solve
-        writes (columns, rows, P, q)."""
-        return cls(named, sub, sub.a.data.copy(), sub.b.copy())
-
-    def copy(self) -> Subproblem:
-        """A subproblem as :func:`assemble` would make it again: new numbers to fill, no solution."""
-        a = copy.copy(self.first.a)  # its own data; the pattern arrays, never written, shared
-        a.data = self.data.copy()
-        return replace(
-            self.first, a=a, b=self.rhs.copy(), solution=None, facet_scale=np.zeros(0), facet_units=np.zeros(0)
-        )
 
 
 SCREEN_TOLERANCE = 1e-7  # [m/s^2, m] a screened row violated by more than this is put back
@@ -296,9 +274,11 @@ def fill(
     ``gravity_rows`` ``(K+1, 3)``, each sample's facets use its shifted gravity (:mod:`.forces`)."""
     n_f = sub.layout.num_facets
     parts = sub.facet_parts
-    if gravity_rows is not None or parts is None or not parts.holds(facets):
-        parts = facet_parts(sub.slots, facets, p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample])
-        sub.facet_parts = None if gravity_rows is not None else parts
+    if gravity_rows is not None:
+        parts = facet_parts(sub.slots, facets, gravity_rows[sub.facet_sample])
+        sub.facet_parts = None
+    elif parts is None or not parts.holds(facets):
+        parts = sub.facet_parts = shared_parts(sub.slots, facets, p.gravity)
     compile_kernels()
     sub.facet_scale = np.empty(n_f)
     restriction.restricted(

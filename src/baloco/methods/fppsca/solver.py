@@ -10,8 +10,6 @@ J2 has settled and the facets' structure no longer changes (or after exactly
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
-from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -23,17 +21,16 @@ from ..loop import Outcome, SubproblemLoop
 from ..registry import Formulation, Method, WindowRequest
 from ..warm import COLD, WarmStart, shift
 from . import socp, subsolve
-from .facets import FacetCache, Facets
+from .facet_cache import FacetCache
+from .facets import Facets
 from .forces import HeldForces
 from .guess import Iterate, initial_guess
-from .memo import derived
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
 from .torques import facet_cache, held_forces, result_multipliers
-from .usable import PointUsage, UsedPoints, kept
+from .usable import PointUsage, UsedPoints
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
 SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
-KEPT_LAYOUTS = 8  # the subproblems kept per scenario for its next solves (.socp.Assembled)
 INTERMEDIATE_TOLERANCE = 1e-6  # an SOCP whose solution only leads to the next subproblem is solved to this
 About = tuple[list[Facets], NDArray[np.float64], NDArray[np.float64]]  # an iterate's facets, CoM and acceleration
 
@@ -83,16 +80,12 @@ class FppscaSolver:
         """Read which points are used at ``com`` and keep only their rows in the problem; the sets found."""
         if self.all_points is None:
             self.all_points = self.problem.points
-        points, scenario, margin = self.all_points, self.problem.scenario, self.options.friction_margin
         if self.usage is None:
-            self.usage = derived(
-                scenario, ("usage", id(points), margin), lambda: (points, PointUsage.of(scenario, points, margin))
-            )[1]
+            self.usage = PointUsage.shared(self.problem.scenario, self.all_points, self.options.friction_margin)
         used = self.usage.at(com)
         if not used.same(self.used):
             self.used = used
-            rows = derived(scenario, ("kept", id(points), id(used)), lambda: (points, used, kept(points, used)))[2]
-            self.problem = replace(self.problem, points=rows)
+            self.problem = replace(self.problem, points=self.usage.kept(self.all_points, used))
         return used
 
     def distance_margins(self) -> float | NDArray[np.float64]:
@@ -109,41 +102,14 @@ class FppscaSolver:
     def assemble(self, slots: NDArray[np.int64]) -> socp.Subproblem:
         """The subproblem's SOCP for ``slots`` facets per sample (counted in ``builds``)."""
         self.builds += 1
-        p, o = self.problem, self.options
+        p = self.problem
         assert self.cache is not None
         start = self.cache.at(0, p.initial_state[0]) if p.free_start else None
-        margins, screening = self.distance_margins(), self.screening
-
-        def make() -> socp.Subproblem:
-            return socp.assemble(p, slots, o.friction_margin, margins, start, screening, p.limits, o.solver)
-
-        sub = make() if p.free_start or p.limits is not None else self.reused(make, slots, margins)
-        sub.screen_cones = o.screen
-        return sub
-
-    def reused(
-        self, make: Callable[[], socp.Subproblem], slots: NDArray[np.int64], margins: float | NDArray[np.float64]
-    ) -> socp.Subproblem:
-        """The subproblem ``make`` assembles, or a copy of the one it assembled for an earlier solve of this
-        scenario with the same numbers (a fixed start, no CoM limits: the rest of them named here)."""
-        p, o = self.problem, self.options
-        key = (
-            *(id(part) for part in (p.points, p.reference, p.flight)),
-            p.initial_state.tobytes(),
-            (p.jerk, p.tracking, p.slack, o.friction_margin, self.screening, o.solver),
-            slots.tobytes(),
-            np.asarray(margins).tobytes(),
+        o = self.options
+        sub = socp.assemble(
+            p, slots, o.friction_margin, self.distance_margins(), start, self.screening, p.limits, o.solver
         )
-        kept: OrderedDict[Hashable, socp.Assembled] = derived(p.scenario, "subproblems", OrderedDict)
-        found = kept.get(key)
-        if found is not None:
-            kept.move_to_end(key)
-            return found.copy()
-        sub = make()
-        if sub.layout.size <= socp.REUSED_COLUMNS:
-            kept[key] = socp.Assembled.of(sub, (p.points, p.reference, p.flight))
-            while len(kept) > KEPT_LAYOUTS:
-                kept.popitem(last=False)
+        sub.screen_cones = o.screen
         return sub
 
     def solve(

@@ -31,7 +31,8 @@ from numpy.typing import NDArray
 from ...balance import usable_mask
 from ...model import Scenario, TorqueLimits
 from ..torques import LimitedSample, limited_multipliers
-from .facets import FacetCache, Facets, hull_facets
+from .facet_cache import FacetCache
+from .facets import Facets, hull_facets
 from .forces import HeldForces
 from .memo import derived
 from .problem import NAME, FacetConstruction, FppscaProblem

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from ...balance import inside_cones
 from ...model import Scenario
+from .memo import derived
 from .problem import PointConstraints
 
 KEPT_SETS = 4  # the point sets PointUsage.at remembers: an iterate often returns to an earlier one
@@ -129,6 +130,17 @@ class PointUsage:
             len(points.cone_samples),
             points.distance_offsets,
         )
+
+    @classmethod
+    def shared(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
+        """:meth:`of`, made once per scenario object and rows ``points`` (:mod:`.memo`)."""
+        key = ("usage", id(points), friction_margin)  # the entry holds ``points``: its id is not reused
+        return derived(scenario, key, lambda: (points, cls.of(scenario, points, friction_margin)))[1]
+
+    def kept(self, points: PointConstraints, used: UsedPoints) -> PointConstraints:
+        """:func:`kept`, made once per scenario object, rows ``points`` and set ``used``."""
+        key = ("kept", id(points), id(used))
+        return derived(self.scenario, key, lambda: (points, used, kept(points, used)))[2]
 
     def at(self, com: NDArray[np.float64]) -> UsedPoints:
         """The points used at CoM positions ``com`` ``(K+1, 3)`` (all of a sample's when none is usable)."""
