@@ -64,6 +64,11 @@ class Layout:
         within = np.arange(len(sample)) - (np.cumsum(slots) - slots)[sample]
         return cls(k, len(sample), x, a, start[sample] + 6 + within, start_s, np.repeat(np.arange(k + 1), width))
 
+    @classmethod
+    def shared(cls, slots: NDArray[np.int64], start_facets: int | None = None) -> Layout:
+        """:meth:`of`, one object for the same slots among the last few (no solve changes a layout)."""
+        return _shared_layout(np.asarray(slots, dtype=np.int64).tobytes(), start_facets)
+
     @cached_property
     def free_start(self) -> bool:
         """Whether a_0 is a decision (has columns)."""
@@ -93,6 +98,12 @@ class Layout:
     def start_slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:
         """The slacks of the facets at x_0 (free start), clipped at 0."""
         return np.maximum(solution[self.start_s], 0.0)
+
+
+@lru_cache(maxsize=16)
+def _shared_layout(slots: bytes, start_facets: int | None) -> Layout:
+    """:meth:`Layout.of` of the slots given as their int64 bytes."""
+    return Layout.of(np.frombuffer(slots, dtype=np.int64).copy(), start_facets)
 
 
 def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> ConeRows:

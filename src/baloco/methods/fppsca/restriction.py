@@ -103,9 +103,9 @@ contact sets are shared objects, :func:`~.facets.coplanar_facets`: every solve a
 
 def shared_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray[np.float64]) -> FacetParts:
     """:func:`facet_parts` under one ``gravity`` ``(3,)``, computed once per slots and facet objects."""
-    key = (slots.tobytes(), gravity.tobytes(), tuple(id(f) for f in facets))
+    key = (slots.tobytes(), gravity.tobytes(), tuple(id(f) if f.size else -1 for f in facets))
     found = SHARED_PARTS.get(key)
-    if found is not None:  # its facets hold the ids of the key
+    if found is not None:  # its facets hold the ids of the key (no facets, as holds() reads them: -1)
         SHARED_PARTS.move_to_end(key)
         return found
     found = facet_parts(slots, facets, gravity)

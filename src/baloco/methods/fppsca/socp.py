@@ -104,7 +104,7 @@ def assemble(
     k = p.num_intervals
     if p.free_start and start is None:
         start = no_facets()
-    lay = Layout.of(slots, start.size if p.free_start and start is not None else None)
+    lay = Layout.shared(slots, start.size if p.free_start and start is not None else None)
     rows: list[NDArray[np.int64]] = []
     cols: list[NDArray[np.int64]] = []
     vals: list[NDArray[np.float64]] = []
