@@ -10,8 +10,9 @@ import pytest
 
 from baloco.conic import compressed
 from baloco.methods import solve
-from baloco.methods.fppsca import memo
+from baloco.methods.fppsca import FppscaSolver, build, memo, restriction, socp
 from baloco.methods.fppsca.pattern import patterned
+from baloco.methods.rows import friction_cones
 from builders import builtin
 
 OPTION_SEQUENCE: list[dict[str, Any]] = [{}, {"initial_guess": "zero"}, {"slack_weight": 1e4}, {}]
@@ -69,3 +70,26 @@ def test_a_kept_pattern_is_compressed() -> None:
     assert first.data.any()
     assert not pattern.fits(rows, (cols + 1) % 30, (20, 30))
     assert not patterned(rows, (cols + 1) % 30, values, (20, 30), "test pattern")[2]
+
+
+def test_shared_transcriptions_are_computed_ones() -> None:
+    """The friction rows and facet parts found again by their numbers or facet objects equal those computed
+    afresh (friction_cones, facet_parts), and other numbers are not given the kept ones."""
+    problem = build(builtin("fpp-walk"))
+    pc = problem.points
+    for margin in (0.0, 0.1):
+        for _ in range(2):
+            found = socp.shared_friction(pc, margin)
+            expected = friction_cones(pc.cone_samples, pc.cone_points, pc.cone_normals, pc.cone_friction, margin)
+            np.testing.assert_array_equal(found.coefficients, expected.coefficients)
+            np.testing.assert_array_equal(found.offsets, expected.offsets)
+    solver = FppscaSolver(problem)
+    com, acc, _ = solver.initial_guess()
+    facets = solver.facets(com, acc)
+    slots = np.array([f.size for f in facets], dtype=np.int64)
+    for gravity in (problem.gravity, 2.0 * problem.gravity):
+        kept = restriction.shared_parts(slots, facets, gravity)
+        assert restriction.shared_parts(slots, facets, gravity) is kept
+        fresh = restriction.facet_parts(slots, facets, gravity)
+        for name in ("offsets", "directions", "used", "linear", "constant", "plus", "minus"):
+            np.testing.assert_array_equal(getattr(kept, name), getattr(fresh, name))

@@ -36,7 +36,7 @@ from .layout import (
     start_facet_rows,
 )
 from .pattern import KEPT_PATTERNS, Pattern, patterned
-from .problem import FppscaProblem
+from .problem import FppscaProblem, PointConstraints
 from .restriction import FacetParts, facet_parts, shared_parts
 from .rows import ROW_FAMILIES, row_keys
 
@@ -167,7 +167,7 @@ def assemble(
         add_rows(limit_rows(p, com_limits), "limits")
     nonneg_rows = row - zero_rows
     # Second-order cones: friction (3 rows per point with a finite coefficient), the optional reach limits.
-    friction = friction_cones(pc.cone_samples, pc.cone_points, pc.cone_normals, pc.cone_friction, friction_margin)
+    friction = shared_friction(pc, friction_margin)
     add_rows(friction, "friction")
     reach = reach_rows(pc.reach_samples, pc.reach_centers, pc.reach_radii)
     add_rows(reach, "reach")
@@ -215,6 +215,29 @@ def assemble(
         backend=backend,
         row_keys=names[3],
     )
+
+
+SHARED_FRICTION: OrderedDict[bytes, ConeRows] = OrderedDict()
+"""The friction cones of the last few sets of cone rows, by their numbers (a solve's next layouts, a repeat, a
+control window meeting the same contacts)."""
+KEPT_FRICTION = 16
+FRICTION_CONES = 20_000  # the rows of more cones are not kept
+
+
+def shared_friction(points: PointConstraints, friction_margin: float) -> ConeRows:
+    """:func:`~baloco.methods.rows.friction_cones` of ``points``' cones, computed once per their numbers."""
+    parts = (points.cone_samples, points.cone_points, points.cone_normals, points.cone_friction)
+    key = b"".join([*(np.ascontiguousarray(a).tobytes() for a in parts), np.float64(friction_margin).tobytes()])
+    found = SHARED_FRICTION.get(key)
+    if found is not None:
+        SHARED_FRICTION.move_to_end(key)
+        return found
+    found = friction_cones(*parts, friction_margin)
+    if len(points.cone_samples) <= FRICTION_CONES:
+        SHARED_FRICTION[key] = found
+        while len(SHARED_FRICTION) > KEPT_FRICTION:
+            SHARED_FRICTION.popitem(last=False)
+    return found
 
 
 SCREEN_TOLERANCE = 1e-7  # [m/s^2, m] a screened row violated by more than this is put back
