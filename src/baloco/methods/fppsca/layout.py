@@ -11,10 +11,10 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ...conic import compressed
 from ...model import ComLimits
 from ..rows import ConeRows, linear_rows
 from .facets import Facets
+from .pattern import patterned
 from .problem import FppscaProblem
 
 MIN_FACET_NORM = 1e-4  # [m^2] floor of |w_k x w_l| in the constraint scale, for a CoM near a facet's edge
@@ -64,6 +64,11 @@ class Layout:
         within = np.arange(len(sample)) - (np.cumsum(slots) - slots)[sample]
         return cls(k, len(sample), x, a, start[sample] + 6 + within, start_s, np.repeat(np.arange(k + 1), width))
 
+    @classmethod
+    def shared(cls, slots: NDArray[np.int64], start_facets: int | None = None) -> Layout:
+        """:meth:`of`, one object for the same slots among the last few (no solve changes a layout)."""
+        return _shared_layout(np.asarray(slots, dtype=np.int64).tobytes(), start_facets)
+
     @cached_property
     def free_start(self) -> bool:
         """Whether a_0 is a decision (has columns)."""
@@ -93,6 +98,12 @@ class Layout:
     def start_slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:
         """The slacks of the facets at x_0 (free start), clipped at 0."""
         return np.maximum(solution[self.start_s], 0.0)
+
+
+@lru_cache(maxsize=16)
+def _shared_layout(slots: bytes, start_facets: int | None) -> Layout:
+    """:meth:`Layout.of` of the slots given as their int64 bytes."""
+    return Layout.of(np.frombuffer(slots, dtype=np.int64).copy(), start_facets)
 
 
 def limit_rows(p: FppscaProblem, com_limits: ComLimits) -> ConeRows:
@@ -246,7 +257,9 @@ def objective_terms(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArr
         rows.append(lay.start_s)
         cols.append(lay.start_s)
         vals.append(np.full(len(lay.start_s), 2.0 * p.slack))
-    hessian, _ = compressed(np.concatenate(rows), np.concatenate(cols), np.concatenate(vals), (lay.size, lay.size))
+    rows_p, cols_p = np.concatenate(rows), np.concatenate(cols)
+    key = ("objective", lay.k, lay.num_facets, len(lay.start_s), lay.free_start)
+    hessian, _, _ = patterned(rows_p, cols_p, np.concatenate(vals), (lay.size, lay.size), key)
     gradient = np.zeros(lay.size)
     gradient[lay.x[1:].ravel()] = -2.0 * p.tracking * p.reference[1:].ravel()
     if not lay.free_start:

@@ -31,6 +31,7 @@ from ...trajectory import Iteration
 from ...trajectory.integrator import integrate
 from ..registry import check_count, check_margin
 from .forces import only_held, without_grasps
+from .memo import derived
 
 NAME = "fppsca"
 # Peak memory of a solve above the interpreter's (peak RSS, docs/formats.md "Sizes"), with margin.
@@ -211,6 +212,19 @@ def reference_positions(scenario: Scenario) -> NDArray[np.float64]:
 
 
 def build(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
+    """Transcribe ``scenario`` (and linear CoM ``limits``, when given) into an :class:`FppscaProblem`; without
+    ``limits``, once per scenario object (:mod:`.memo`: every solve of it shares the problem, which none changes).
+
+    Raises:
+        ScenarioError: as :func:`transcribed`.
+        UnsupportedError: as :func:`transcribed`.
+    """
+    if limits is not None:
+        return transcribed(scenario, limits)
+    return derived(scenario, "problem", lambda: transcribed(scenario))
+
+
+def transcribed(scenario: Scenario, limits: ComLimits | None = None) -> FppscaProblem:
     """Transcribe ``scenario`` (and linear CoM ``limits``, when given) into an :class:`FppscaProblem`.
 
     Raises:

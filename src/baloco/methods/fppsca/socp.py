@@ -13,6 +13,7 @@ the numbers of the facet cones change between subproblems (:func:`fill`).
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -20,7 +21,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ...conic import Backend, ConeDims, ScreenRule, Solution, compile_kernels, compressed
+from ...conic import Backend, ConeDims, ScreenRule, Solution, compile_kernels
 from ...model import ComLimits
 from ..rows import ConeRows, friction_cones, normal_rows, reach_rows
 from . import restriction
@@ -34,11 +35,15 @@ from .layout import (
     objective_terms,
     start_facet_rows,
 )
-from .problem import FppscaProblem
-from .restriction import FacetParts, facet_parts
+from .pattern import KEPT_PATTERNS, Pattern, patterned
+from .problem import FppscaProblem, PointConstraints
+from .restriction import FacetParts, facet_parts, shared_parts
 from .rows import ROW_FAMILIES, row_keys
 
 _ROWS_PER_FACET = 4
+NAMES: OrderedDict[int, tuple[Pattern, NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]] = OrderedDict()
+"""Per kept pattern of A (by id, the pattern kept alongside): its rows' families, the facet blocks' places in its
+data and the rows' names, which the rows and columns fix."""
 
 
 @dataclass
@@ -99,7 +104,7 @@ def assemble(
     k = p.num_intervals
     if p.free_start and start is None:
         start = no_facets()
-    lay = Layout.of(slots, start.size if p.free_start and start is not None else None)
+    lay = Layout.shared(slots, start.size if p.free_start and start is not None else None)
     rows: list[NDArray[np.int64]] = []
     cols: list[NDArray[np.int64]] = []
     vals: list[NDArray[np.float64]] = []
@@ -162,7 +167,7 @@ def assemble(
         add_rows(limit_rows(p, com_limits), "limits")
     nonneg_rows = row - zero_rows
     # Second-order cones: friction (3 rows per point with a finite coefficient), the optional reach limits.
-    friction = friction_cones(pc.cone_samples, pc.cone_points, pc.cone_normals, pc.cone_friction, friction_margin)
+    friction = shared_friction(pc, friction_margin)
     add_rows(friction, "friction")
     reach = reach_rows(pc.reach_samples, pc.reach_centers, pc.reach_radii)
     add_rows(reach, "reach")
@@ -179,12 +184,19 @@ def assemble(
     rhs.append(np.zeros(_ROWS_PER_FACET * n_f))
     grow(_ROWS_PER_FACET * n_f, "facets")
 
-    all_rows, all_cols = np.concatenate(rows), np.concatenate(cols)
-    a, order = compressed(all_rows, all_cols, np.concatenate(vals), (row, lay.size))
-    position = np.empty(len(all_rows), dtype=np.int64)
-    position[order] = np.arange(len(all_rows))
-    facet_entries = position[first_facet : first_facet + 26 * n_f].reshape(n_f, 26)
-
+    all_rows, all_cols, families = np.concatenate(rows), np.concatenate(cols), np.concatenate(family)
+    start_size = None if start is None else start.size
+    key = ("subproblem", slots.tobytes(), start_size, screened, first_facet)
+    a, pattern, known = patterned(all_rows, all_cols, np.concatenate(vals), (row, lay.size), key)
+    names = NAMES.get(id(pattern))
+    if not known or names is None or names[0] is not pattern or not np.array_equal(names[1], families):
+        position = np.empty(len(all_rows), dtype=np.int64)
+        position[pattern.order] = np.arange(len(all_rows))
+        facet_entries = position[first_facet : first_facet + 26 * n_f].reshape(n_f, 26)
+        names = (pattern, families, facet_entries, row_keys(families, all_rows, lay.sample[all_cols]))
+        NAMES[id(pattern)] = names
+        while len(NAMES) > KEPT_PATTERNS:
+            NAMES.popitem(last=False)
     hessian, gradient = objective_terms(p, lay)
     return Subproblem(
         layout=lay,
@@ -194,15 +206,38 @@ def assemble(
         q=gradient,
         a=a,
         b=np.concatenate(rhs),
-        facet_entries=facet_entries,
+        facet_entries=names[2],
         facet_row0=facet_row0,
         screened=screened,
         dims=ConeDims(
             zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach.num_blocks + (_ROWS_PER_FACET,) * n_f
         ),
         backend=backend,
-        row_keys=row_keys(np.concatenate(family), all_rows, lay.sample[all_cols]),
+        row_keys=names[3],
     )
+
+
+SHARED_FRICTION: OrderedDict[bytes, ConeRows] = OrderedDict()
+"""The friction cones of the last few sets of cone rows, by their numbers (a solve's next layouts, a repeat, a
+control window meeting the same contacts)."""
+KEPT_FRICTION = 16
+FRICTION_CONES = 20_000  # the rows of more cones are not kept
+
+
+def shared_friction(points: PointConstraints, friction_margin: float) -> ConeRows:
+    """:func:`~baloco.methods.rows.friction_cones` of ``points``' cones, computed once per their numbers."""
+    parts = (points.cone_samples, points.cone_points, points.cone_normals, points.cone_friction)
+    key = b"".join([*(np.ascontiguousarray(a).tobytes() for a in parts), np.float64(friction_margin).tobytes()])
+    found = SHARED_FRICTION.get(key)
+    if found is not None:
+        SHARED_FRICTION.move_to_end(key)
+        return found
+    found = friction_cones(*parts, friction_margin)
+    if len(points.cone_samples) <= FRICTION_CONES:
+        SHARED_FRICTION[key] = found
+        while len(SHARED_FRICTION) > KEPT_FRICTION:
+            SHARED_FRICTION.popitem(last=False)
+    return found
 
 
 SCREEN_TOLERANCE = 1e-7  # [m/s^2, m] a screened row violated by more than this is put back
@@ -262,9 +297,11 @@ def fill(
     ``gravity_rows`` ``(K+1, 3)``, each sample's facets use its shifted gravity (:mod:`.forces`)."""
     n_f = sub.layout.num_facets
     parts = sub.facet_parts
-    if gravity_rows is not None or parts is None or not parts.holds(facets):
-        parts = facet_parts(sub.slots, facets, p.gravity if gravity_rows is None else gravity_rows[sub.facet_sample])
-        sub.facet_parts = None if gravity_rows is not None else parts
+    if gravity_rows is not None:
+        parts = facet_parts(sub.slots, facets, gravity_rows[sub.facet_sample])
+        sub.facet_parts = None
+    elif parts is None or not parts.holds(facets):
+        parts = sub.facet_parts = shared_parts(sub.slots, facets, p.gravity)
     compile_kernels()
     sub.facet_scale = np.empty(n_f)
     restriction.restricted(

@@ -21,12 +21,13 @@ from ..loop import Outcome, SubproblemLoop
 from ..registry import Formulation, Method, WindowRequest
 from ..warm import COLD, WarmStart, shift
 from . import socp, subsolve
-from .facets import FacetCache, Facets
+from .facet_cache import FacetCache
+from .facets import Facets
 from .forces import HeldForces
 from .guess import Iterate, initial_guess
 from .problem import NAME, FppscaOptions, FppscaProblem, PointConstraints, build
 from .torques import facet_cache, held_forces, result_multipliers
-from .usable import PointUsage, UsedPoints, kept
+from .usable import PointUsage, UsedPoints
 
 SUPPORT_COS = math.cos(math.pi / 4)  # a contact normal within 45 degrees of -g is a support for min_height
 SCREEN_MARGIN = 0.05  # [m/s^2, m] screen only while the first iterate keeps this margin to every screened row
@@ -80,11 +81,11 @@ class FppscaSolver:
         if self.all_points is None:
             self.all_points = self.problem.points
         if self.usage is None:
-            self.usage = PointUsage.of(self.problem.scenario, self.all_points, self.options.friction_margin)
+            self.usage = PointUsage.shared(self.problem.scenario, self.all_points, self.options.friction_margin)
         used = self.usage.at(com)
         if not used.same(self.used):
             self.used = used
-            self.problem = replace(self.problem, points=kept(self.all_points, used))
+            self.problem = replace(self.problem, points=self.usage.kept(self.all_points, used))
         return used
 
     def distance_margins(self) -> float | NDArray[np.float64]:

@@ -22,7 +22,10 @@ from numpy.typing import NDArray
 
 from ...balance import inside_cones
 from ...model import Scenario
+from .memo import derived
 from .problem import PointConstraints
+
+KEPT_SETS = 4  # the point sets PointUsage.at remembers: an iterate often returns to an earlier one
 
 
 @dataclass(frozen=True)
@@ -87,7 +90,7 @@ class PointUsage:
     distance_pairs: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]
     num_cones: int
     distance_offsets: NDArray[np.float64]
-    last: list[UsedPoints] = field(default_factory=list, compare=False)  # the sets of the last call to at()
+    last: list[UsedPoints] = field(default_factory=list, compare=False)  # the last sets at() found, newest first
 
     @classmethod
     def of(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
@@ -128,6 +131,17 @@ class PointUsage:
             points.distance_offsets,
         )
 
+    @classmethod
+    def shared(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
+        """:meth:`of`, made once per scenario object and rows ``points`` (:mod:`.memo`)."""
+        key = ("usage", id(points), friction_margin)  # the entry holds ``points``: its id is not reused
+        return derived(scenario, key, lambda: (points, cls.of(scenario, points, friction_margin)))[1]
+
+    def kept(self, points: PointConstraints, used: UsedPoints) -> PointConstraints:
+        """:func:`kept`, made once per scenario object, rows ``points`` and set ``used``."""
+        key = ("kept", id(points), id(used))
+        return derived(self.scenario, key, lambda: (points, used, kept(points, used)))[2]
+
     def at(self, com: NDArray[np.float64]) -> UsedPoints:
         """The points used at CoM positions ``com`` ``(K+1, 3)`` (all of a sample's when none is usable)."""
         mask = inside_cones(com.take(self.sample, axis=0) - self.points, self.normals, self.limits, self.unbounded)
@@ -135,8 +149,10 @@ class PointUsage:
         num_samples = len(self.starts) - 1
         any_usable = np.bincount(self.sample[mask], minlength=num_samples) > 0
         mask |= ~any_usable[self.sample]  # a sample with no usable point keeps them all (the paper's reading)
-        if self.last and self.last[0].flat.tobytes() == mask.tobytes():
-            return self.last[0]  # everything below is a function of the mask
+        known = mask.tobytes()
+        for found in self.last:
+            if found.flat.tobytes() == known:
+                return found  # everything below is a function of the mask
         per_sample = tuple(mask[a:b] for a, b in pairwise(self.starts.tolist()))
         cone_rows, cone_points = self.cone_pairs
         cones = np.bincount(cone_rows[mask[cone_points]], minlength=self.num_cones) > 0
@@ -152,7 +168,7 @@ class PointUsage:
             distances
         ]  # a table top above the CoM shares the feet's normal: it must not lift their row
         complete = np.bincount(self.sample[~mask], minlength=num_samples) == 0
-        self.last[:] = [UsedPoints(per_sample, cones, distances, offsets, mask, complete)]
+        self.last[:] = [UsedPoints(per_sample, cones, distances, offsets, mask, complete), *self.last[: KEPT_SETS - 1]]
         return self.last[0]
 
 

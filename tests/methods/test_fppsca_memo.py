@@ -1,0 +1,95 @@
+"""Oracles for what fppsca keeps between solves (methods/fppsca/memo.py per scenario object, pattern.py by
+structure): solving one scenario again gives exactly the plan of a first solve."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from baloco.conic import compressed
+from baloco.methods import solve
+from baloco.methods.fppsca import FppscaSolver, build, memo, restriction, socp
+from baloco.methods.fppsca.pattern import patterned
+from baloco.methods.rows import friction_cones
+from builders import builtin
+
+OPTION_SEQUENCE: list[dict[str, Any]] = [{}, {"initial_guess": "zero"}, {"slack_weight": 1e4}, {}]
+
+
+@pytest.mark.parametrize("name", ["fpp-walk", pytest.param("stairs-grasp", marks=pytest.mark.slow)])
+def test_solving_again_is_a_first_solve(name: str) -> None:
+    """Each solve of one scenario object, in a sequence with other options in between, gives bit for bit the plan
+    (positions, accelerations, every subproblem's J2, status) of the same options' solve of a new object."""
+    again = builtin(name)
+    for options in OPTION_SEQUENCE:
+        kept = solve(again, "fppsca", **options)
+        first = solve(builtin(name), "fppsca", **options)
+        np.testing.assert_array_equal(kept.com, first.com)
+        np.testing.assert_array_equal(kept.com_acceleration, first.com_acceleration)
+        assert [it.objective for it in kept.solver.iterations] == [it.objective for it in first.solver.iterations]
+        assert kept.status == first.status
+
+
+def test_derived_by_identity_for_the_last_few() -> None:
+    """What is derived is made once per scenario object (an equal but new object gets its own), and only the
+    last KEPT_SCENARIOS scenarios keep theirs."""
+    made: list[int] = []
+
+    def make() -> list[int]:
+        made.append(1)
+        return [len(made)]
+
+    scenario = builtin("walk")
+    first = memo.derived(scenario, "test", make)
+    assert memo.derived(scenario, "test", make) is first and len(made) == 1
+    other = builtin("walk")
+    assert memo.derived(other, "test", make) is not first and len(made) == 2
+    for _ in range(memo.KEPT_SCENARIOS):
+        memo.derived(builtin("walk"), "test", make)
+    assert len(memo.KEPT) <= memo.KEPT_SCENARIOS
+    assert memo.derived(scenario, "test", make) is not first  # pushed out, made again
+
+
+def test_a_kept_pattern_is_compressed() -> None:
+    """A matrix built again on a kept pattern equals baloco.conic.compressed's of the same entries with the new
+    numbers (data, indices, pointers), has data of its own, and entries at other places do not take the pattern."""
+    rng = np.random.default_rng(3)
+    places = rng.permutation(20 * 30)[:120]
+    rows, cols = places // 30, places % 30
+    first, _, known = patterned(rows, cols, rng.normal(size=120), (20, 30), "test pattern")
+    values = rng.normal(size=120)
+    again, pattern, known = patterned(rows, cols, values, (20, 30), "test pattern")
+    expected, _ = compressed(rows, cols, values, (20, 30))
+    assert known
+    np.testing.assert_array_equal(again.data, expected.data)
+    np.testing.assert_array_equal(again.indices, expected.indices)
+    np.testing.assert_array_equal(again.indptr, expected.indptr)
+    again.data[:] = 0.0
+    assert first.data.any()
+    assert not pattern.fits(rows, (cols + 1) % 30, (20, 30))
+    assert not patterned(rows, (cols + 1) % 30, values, (20, 30), "test pattern")[2]
+
+
+def test_shared_transcriptions_are_computed_ones() -> None:
+    """The friction rows and facet parts found again by their numbers or facet objects equal those computed
+    afresh (friction_cones, facet_parts), and other numbers are not given the kept ones."""
+    problem = build(builtin("fpp-walk"))
+    pc = problem.points
+    for margin in (0.0, 0.1):
+        for _ in range(2):
+            found = socp.shared_friction(pc, margin)
+            expected = friction_cones(pc.cone_samples, pc.cone_points, pc.cone_normals, pc.cone_friction, margin)
+            np.testing.assert_array_equal(found.coefficients, expected.coefficients)
+            np.testing.assert_array_equal(found.offsets, expected.offsets)
+    solver = FppscaSolver(problem)
+    com, acc, _ = solver.initial_guess()
+    facets = solver.facets(com, acc)
+    slots = np.array([f.size for f in facets], dtype=np.int64)
+    for gravity in (problem.gravity, 2.0 * problem.gravity):
+        kept = restriction.shared_parts(slots, facets, gravity)
+        assert restriction.shared_parts(slots, facets, gravity) is kept
+        fresh = restriction.facet_parts(slots, facets, gravity)
+        for name in ("offsets", "directions", "used", "linear", "constant", "plus", "minus"):
+            np.testing.assert_array_equal(getattr(kept, name), getattr(fresh, name))
