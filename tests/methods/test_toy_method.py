@@ -145,7 +145,8 @@ def test_the_cli_solves_and_runs_the_toy(toy: Method[ToyOptions, AqpProblem], tm
 
 def test_kernels_load_once_before_any_clock() -> None:
     """A method's kernels are loaded once per process, before its first run (so outside every timed solve and
-    every controller period); a second prepare takes no time and an unknown method is refused."""
+    every controller period), and a process's first controller of it then plans its warm-up windows before any
+    period (a second one none); a second prepare takes no time and an unknown method is refused."""
     calls: list[str] = []
 
     def kernels() -> None:
@@ -158,10 +159,12 @@ def test_kernels_load_once_before_any_clock() -> None:
     method = dataclasses.replace(TOY, name="toy-kernels", run=counted_run, kernels=kernels)
     with registered(method):
         mpc.Controller(parse_scenario(SWAY), mpc.MpcOptions(method="toy-kernels"))
-        assert calls == ["kernels"]
+        warm_up = ["run"] * mpc.WARM_UP_PERIODS
+        assert calls == ["kernels", *warm_up]
+        mpc.Controller(parse_scenario(SWAY), mpc.MpcOptions(method="toy-kernels"))
         baloco.solve(parse_scenario(SWAY), method="toy-kernels")
         baloco.solve(parse_scenario(SWAY), method="toy-kernels")
-        assert calls == ["kernels", "run", "run"]
+        assert calls == ["kernels", *warm_up, "run", "run"]
         assert prepare("toy-kernels") == 0.0
     with pytest.raises(OptionError):
         prepare("toy-kernels")

@@ -141,6 +141,8 @@ from baloco.methods import prepare
 from baloco.model import load_scenario
 method, name, horizon = sys.argv[1], sys.argv[2], float(sys.argv[3])
 load = prepare(method)  # what the controller does before its first period, timed here to report it apart
+loop = mpc.start(load_scenario(name), mpc.MpcOptions(method=method, horizon=horizon))
+load += loop.controller.load_seconds  # its warm-up, before the first period
 planned, wall, cpu = Controller.plan, [], []
 def timed_plan(self, state):
     start_cpu = time.process_time()  # a system call, where a loaded machine may preempt: outside the wall clock
@@ -151,7 +153,7 @@ def timed_plan(self, state):
         wall.append(time.perf_counter() - start)
         cpu.append(time.process_time() - start_cpu)
 Controller.plan = timed_plan
-closed = mpc.run(load_scenario(name), mpc.MpcOptions(method=method, horizon=horizon))
+closed = loop.finish()
 print(json.dumps({"load_seconds": load, "seconds": list(map(float, closed.solve_seconds)), "period_seconds": wall,
                   "period_cpu_seconds": cpu, "subproblems": list(map(int, closed.subproblems)),
                   "fell": bool(closed.fell)}))
