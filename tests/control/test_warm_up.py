@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
 from baloco.control import controller, mpc
 from baloco.model import Scenario, with_foothold_regions
+from baloco.trajectory import Trajectory
 from builders import builtin
 
 
@@ -58,9 +61,9 @@ def test_only_a_processs_first_controller_of_a_method_warms_up(monkeypatch: pyte
     calls: list[float] = []
     solve = controller.solve
 
-    def counted(window: Scenario, **kwargs: object) -> object:
+    def counted(window: Scenario, **kwargs: Any) -> Trajectory:
         calls.append(window.duration)
-        return solve(window, **kwargs)  # type: ignore[arg-type]
+        return solve(window, **kwargs)
 
     monkeypatch.setattr(controller, "solve", counted)
     first = mpc.Controller(builtin("walk"), mpc.MpcOptions(method="aqp"))

@@ -68,7 +68,7 @@ WINDOW_BUDGET = 200  # subproblems a window may take: a plan's cap, so that a wi
 WARM_UP_PERIODS = 4  # windows a process's first controller of a method plans before its first period, discarded
 
 WARMED: set[str] = set()
-"""The methods whose first controller windows this process has planned (:meth:`Controller.warm_up`)."""
+"""The methods whose first controller windows this process has planned (:func:`warm_up`)."""
 
 WindowLimits = Callable[[Scenario], ComLimits | None]
 """The linear CoM limits (and torque limits) a window scenario is planned within, e.g. a robot's
@@ -227,7 +227,7 @@ class Controller:
             ``{(contact, listed phase index): position [m]}``.
         started: The region phases fixed so far.
         load_seconds: Wall time spent before the first period loading (or compiling) the method's kernels
-            (:func:`~baloco.methods.registry.prepare`) and warming up (:meth:`warm_up`) [s], 0 when this process
+            (:func:`~baloco.methods.registry.prepare`) and warming up (:func:`warm_up`) [s], 0 when this process
             had done both; no period includes it.
         limits: The limits each window is planned within (computed from the window, their time counted in the
             period's), ``None``: the point mass alone.
@@ -260,37 +260,7 @@ class Controller:
         self.feedback = Feedback(
             scenario.dt, scenario.gravity, o.sensor_noise, o.process_noise, o.innovation_gate, o.mass_adaptation
         )
-        self.load_seconds += self.warm_up()
-
-    def warm_up(self) -> float:
-        """Plan this scenario's first :data:`WARM_UP_PERIODS` windows from its initial state, each from the last
-        one's plan, and discard them, the first time this process runs a controller of the method: the wall
-        time it took [s], 0 when done before.
-
-        A process's first plans run code and fill caches (the supports' facets, the KKT structures, the
-        interpreter's own) for the first time, which would otherwise slow its first periods by about a third
-        (docs/benchmarks.md, "The closed loop's periods"). The plans are discarded and every cache is keyed by
-        value, so no plan changes: the periods then plan exactly what they would have planned. A window the
-        method cannot plan ends the warm-up (the first period then meets the same error).
-        """
-        o, s = self.options, self.original
-        if o.method not in METHODS or o.method in WARMED:
-            return 0.0
-        start = time.perf_counter()
-        trial = copy.copy(self)  # its own plans, choices and scenarios; this one's stay as constructed
-        trial.chosen, trial.started = {}, set()
-        initial = np.zeros(3) if s.initial_acceleration is None else s.initial_acceleration
-        state = State(0.0, s.initial_position, s.initial_velocity, initial)
-        try:
-            for k in range(WARM_UP_PERIODS):
-                plan = trial.plan(state).trajectory
-                if plan is None:
-                    break
-                state = State((k + 1) * s.dt, plan.com[1], plan.com_velocity[1], plan.com_acceleration[1])
-        except BalocoError:
-            return time.perf_counter() - start
-        WARMED.add(o.method)
-        return time.perf_counter() - start
+        self.load_seconds += warm_up(self)
 
     def control(self, measured: State) -> WindowPlan:
         """Estimate the state from ``measured``, plan the window, and return the plan with the command to send."""
@@ -429,3 +399,34 @@ class Controller:
         if starting:
             self.started |= starting
             self.scenario = self.original.with_positions(self.positions, which=self.started)
+
+
+def warm_up(planner: Controller) -> float:
+    """Plan ``planner``'s first :data:`WARM_UP_PERIODS` windows from its scenario's initial state, each from the
+    last one's plan, and discard them, the first time this process runs a controller of the method
+    (:data:`WARMED`): the wall time it took [s], 0 when done before. The constructor calls it.
+
+    A process's first plans run code and fill caches (the supports' facets, the KKT structures, the
+    interpreter's own) for the first time, which would otherwise slow its first periods by about half
+    (docs/benchmarks.md, "The closed loop's periods"). The plans are discarded and every cache is keyed by
+    value, so no plan changes: the periods then plan exactly what they would have planned. A window the
+    method cannot plan ends the warm-up (the first period then meets the same error).
+    """
+    o, s = planner.options, planner.original
+    if o.method not in METHODS or o.method in WARMED:
+        return 0.0
+    start = time.perf_counter()
+    trial = copy.copy(planner)  # its own plans, choices and scenarios; the planner's stay as constructed
+    trial.chosen, trial.started = {}, set()
+    initial = np.zeros(3) if s.initial_acceleration is None else s.initial_acceleration
+    state = State(0.0, s.initial_position, s.initial_velocity, initial)
+    try:
+        for k in range(WARM_UP_PERIODS):
+            plan = trial.plan(state).trajectory
+            if plan is None:
+                break
+            state = State((k + 1) * s.dt, plan.com[1], plan.com_velocity[1], plan.com_acceleration[1])
+    except BalocoError:
+        return time.perf_counter() - start
+    WARMED.add(o.method)
+    return time.perf_counter() - start
