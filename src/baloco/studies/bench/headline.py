@@ -5,8 +5,9 @@
   walks) and K = 1995 (a long walk), for both methods;
 - the capturability certificate alone (its search and its check), to give its share of the default call;
 - the closed loop's per-period time (median, p99 by linear interpolation, max; the first period included)
-  for both methods on the undisturbed walk, each in a fresh interpreter (its kernels loaded before the first
-  period, the time that takes reported apart);
+  for both methods on the undisturbed walk, each in a fresh interpreter (its kernels loaded and its controller's
+  first windows warmed up before the first period, :func:`baloco.control.controller.warm_up`, the time that takes
+  reported apart);
 - start-up as whole processes: ``import baloco`` (``-X importtime``), ``baloco --help`` and ``baloco solve
   walk`` (its plan written to a temporary folder), each a fresh interpreter.
 """

@@ -59,8 +59,8 @@ def targets(data: dict[str, Any]) -> list[dict[str, Any]]:
             False,
             f"a fresh interpreter, {loop['periods']} periods: the period's planning {_period(loop, 'period_')}; its "
             f"CPU time {_period(loop, 'period_cpu_')}; the solve alone (solve_seconds) {_period(loop, '')}; "
-            f"kernels loaded before the first period in {loop.get('load_seconds', 0.0):.2f} s; subproblems per "
-            f"window: median {loop['subproblems_median']:g}, max {loop['subproblems_max']}",
+            f"kernels loaded and windows warmed up before the first period in {loop.get('load_seconds', 0.0):.2f} s; "
+            f"subproblems per window: median {loop['subproblems_median']:g}, max {loop['subproblems_max']}",
         )
     startup = headline.get("startup")
     if startup is not None:
@@ -347,8 +347,8 @@ def headline_markdown(headline: dict[str, Any]) -> list[str]:
     ]
     lines += [
         "",
-        "| closed loop, fresh interpreter | periods | kernels loaded before the first period [s] | "
-        "a period's planning, wall: first / median / p99 / max [ms] | its CPU time [ms] | "
+        "| closed loop, fresh interpreter | periods | kernels loaded and windows warmed up before the first period "
+        "[s] | a period's planning, wall: first / median / p99 / max [ms] | its CPU time [ms] | "
         "the solve alone (solve_seconds), wall [ms] | subproblems (median, max) |",
         "|---|---|---|---|---|---|---|",
     ]
