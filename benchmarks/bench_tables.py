@@ -98,8 +98,8 @@ def default_calls(data: dict[str, Any]) -> list[str]:
 def closed_loops(data: dict[str, Any]) -> list[str]:
     """The closed loops' periods, each loop in a fresh interpreter."""
     out = [
-        "| closed loop, fresh interpreter | periods | kernels loaded before the first period [s] | first [ms] | "
-        "median [ms] | p99, first included [ms] | max [ms] | subproblems (median, max) |",
+        "| closed loop, fresh interpreter | periods | kernels loaded and windows warmed up before the first period [s] "
+        "| first [ms] | median [ms] | p99, first included [ms] | max [ms] | subproblems (median, max) |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in section(data, "headline")["closed_loops"]:
