@@ -62,9 +62,9 @@ def default_calls(data: dict[str, Any]) -> list[str]:
     rows = section(data, "headline")["default_calls"]
     out = [
         "| method | scenario | K | default call [ms] | method alone, terminal=False [ms] | IPOPT head-on [ms] "
-        "(iterations, status) | default / IPOPT | method alone / IPOPT | default / IPOPT, minima | status | "
-        "task done |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "(iterations, status) | default / IPOPT | method alone / IPOPT | default / IPOPT, minima | first call on "
+        "a new scenario [ms] | IPOPT setup + solve / first call | status | task done |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         p = f"headline.default_calls[method={r['method']}&K={r['K']}]"
@@ -72,6 +72,9 @@ def default_calls(data: dict[str, Any]) -> list[str]:
             f"{mark(r.get(key), f'{p}.{key}', 1)}{'x' if r.get(key) is not None else ''}"
             for key in ("ratio_default", "ratio_method", "ratio_default_minima")
         ]
+        ratios.append(mark(r.get("first_call_seconds"), p + ".first_call_seconds", 2, 1e3))
+        first = r.get("ratio_first_call")
+        ratios.append(f"{mark(first, p + '.ratio_first_call', 1)}{'x' if first is not None else ''}")
         ipopt = (
             f"{mark(r.get('ipopt_seconds'), p + '.ipopt_seconds', 1, 1e3)} "
             f"({mark(r.get('ipopt_iterations'), p + '.ipopt_iterations')}, {r.get('ipopt_status')})"

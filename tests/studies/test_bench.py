@@ -62,7 +62,7 @@ def test_quick_bench_writes_json_with_the_documented_keys(bench_folder: Path) ->
         (m, large) for m in ("aqp", "fppsca") for large in (False, True)
     }
     for row in headline["default_calls"]:
-        assert {"default_seconds", "method_seconds", "status", "task_done"} <= set(row)
+        assert {"default_seconds", "method_seconds", "first_call_seconds", "status", "task_done"} <= set(row)
     for loop in headline["closed_loops"]:
         assert loop["median_seconds"] <= loop["p99_seconds"] <= loop["max_seconds"]
     assert {loop["method"] for loop in headline["closed_loops"]} == {"aqp", "fppsca"}

@@ -43,14 +43,28 @@ PROCESS_REPEATS = 3
 HEAD_ON_BLOCK = 5
 
 
-def _problems(quick: bool) -> list[tuple[str, str, Scenario]]:
+def _problems(quick: bool) -> list[tuple[str, str, Callable[[], Scenario]]]:
+    """Each problem's method, name and a maker of new scenario objects of it."""
     steps = LARGE_STEPS_QUICK if quick else LARGE_STEPS_FULL
     return [
-        ("aqp", "walk", load_scenario("walk")),
-        ("aqp", f"long walk {steps}", long_walk(steps, initial_height=0.6)),
-        ("fppsca", "fpp-walk", load_scenario("fpp-walk")),
-        ("fppsca", f"long walk {steps}", long_walk(steps, initial_height=0.75)),
+        ("aqp", "walk", partial(load_scenario, "walk")),
+        ("aqp", f"long walk {steps}", partial(long_walk, steps, initial_height=0.6)),
+        ("fppsca", "fpp-walk", partial(load_scenario, "fpp-walk")),
+        ("fppsca", f"long walk {steps}", partial(long_walk, steps, initial_height=0.75)),
     ]
+
+
+class FirstCalls:
+    """The default call, each time on a scenario object not solved before (made ahead, outside the timing): what
+    derives from a scenario alone and is kept on its object (contact sets, the transcription's structure) is
+    computed in every call, as in a user's first solve of a scenario."""
+
+    def __init__(self, make: Callable[[], Scenario], method: str, calls: int) -> None:
+        self.method = method
+        self.scenarios = [make() for _ in range(calls)]
+
+    def __call__(self) -> Any:
+        return solve(self.scenarios.pop(), method=self.method)
 
 
 def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: bool) -> list[dict[str, Any]]:
@@ -61,14 +75,17 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
     (a ratio against a capped run is against its time to the cap, a lower bound of the speed-up)."""
     missing = casadi_available()
     rows: list[dict[str, Any]] = []
-    for method, name, scenario in _problems(quick):
+    for method, name, make in _problems(quick):
+        scenario = make()
         row: dict[str, Any] = {"method": method, "scenario": name, "K": scenario.num_intervals}
         progress(f"bench: default call of {method} on {name} (K={scenario.num_intervals}) against IPOPT")
         large = scenario.num_intervals > 500
+        repeats = budget.large_repeats if large else budget.repeats
         calls: list[Callable[[], Any]] = [
             partial(solve, scenario, method=method),
             partial(solve, scenario, method=method, terminal=False),
             partial(terminal, scenario, get(method).plan(scenario)),
+            FirstCalls(make, method, repeats + 1),  # the warm-up call and the timed ones
         ]
         if missing is None:
             from .baselines import head_on
@@ -76,7 +93,6 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
             problem = head_on(scenario, method)
             if not large:
                 calls.append(problem.solve)  # IPOPT's solve alone: judging its answer is not IPOPT's time
-        repeats = budget.large_repeats if large else budget.repeats
         cpu: list[list[float]] = [[] for _ in calls]
         times, results = interleaved(calls, 1, repeats, cpu, 1 if large else HEAD_ON_BLOCK)
         ipopt = None
@@ -107,24 +123,30 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
             task_done=default.task.done,
             capturable=default.terminal.capturable if default.terminal is not None else None,
             subproblems=len(alone.solver.iterations),
+            first_call_seconds=statistics.median(times[3]),
+            first_call_cpu_seconds=medians[3],
         )
         if missing is None:
             if ipopt is None:
                 ipopt = problem.run()  # its status, iterations and verdict (a solve of its own, not timed here)
+            ipopt_seconds = statistics.median(times[4])
             row.update(
-                ipopt_repeats=len(times[3]),
-                ipopt_seconds=statistics.median(times[3]),
-                ipopt_cpu_seconds=medians[3],
+                ipopt_repeats=len(times[4]),
+                ipopt_seconds=ipopt_seconds,
+                ipopt_cpu_seconds=medians[4],
+                ipopt_setup_seconds=problem.setup_seconds,
                 ipopt_iterations=ipopt.iterations,
                 ipopt_status=ipopt.status,
                 ipopt_converged=ipopt.status == "Solve_Succeeded",
                 ipopt_balanced=ipopt.balanced,
-                ipopt_min_seconds=min(times[3]),
-                ratio_default=statistics.median(times[3]) / row["default_seconds"],
-                ratio_default_cpu=medians[3] / medians[0],
-                ratio_method=statistics.median(times[3]) / row["method_seconds"],
-                ratio_method_cpu=medians[3] / medians[1],
-                ratio_default_minima=min(times[3]) / row["default_min_seconds"],
+                ipopt_min_seconds=min(times[4]),
+                ratio_default=ipopt_seconds / row["default_seconds"],
+                ratio_default_cpu=medians[4] / medians[0],
+                ratio_method=ipopt_seconds / row["method_seconds"],
+                ratio_method_cpu=medians[4] / medians[1],
+                ratio_default_minima=min(times[4]) / row["default_min_seconds"],
+                # a first solve of a problem against IPOPT's first: its one-off CasADi setup and its solve
+                ratio_first_call=(problem.setup_seconds + ipopt_seconds) / row["first_call_seconds"],
             )
         else:
             row["ipopt_status"] = missing

@@ -323,9 +323,9 @@ def headline_markdown(headline: dict[str, Any]) -> list[str]:
         "preemption does not count). At a large K IPOPT is solved once, after the method's calls.",
         "",
         "| method | scenario | K | default call [ms] | method alone, terminal=False [ms] | IPOPT head-on [ms] "
-        "(iterations, status) | default / IPOPT | method alone / IPOPT | default / IPOPT, minima | status | "
-        "task done |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "(iterations, status) | default / IPOPT | method alone / IPOPT | default / IPOPT, minima | first call on "
+        "a new scenario [ms] | IPOPT setup + solve / first call | status | task done |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in headline.get("default_calls", []):
         lines.append(
@@ -335,7 +335,8 @@ def headline_markdown(headline: dict[str, Any]) -> list[str]:
             f"{_fmt(r.get('ipopt_iterations'))}, {r.get('ipopt_status')}) | {_fmt(r.get('ratio_default'), '.1f')}x "
             f"({_fmt(r.get('ratio_default_cpu'), '.1f')}x) | {_fmt(r.get('ratio_method'), '.1f')}x "
             f"({_fmt(r.get('ratio_method_cpu'), '.1f')}x) | {_fmt(r.get('ratio_default_minima'), '.1f')}x | "
-            f"{r['status']} | {r['task_done']} |"
+            f"{_ms(r.get('first_call_seconds'))} ({_ms(r.get('first_call_cpu_seconds'))}) | "
+            f"{_fmt(r.get('ratio_first_call'), '.1f')}x | {r['status']} | {r['task_done']} |"
         )
     lines += [""] + [
         f"- {r['method']} on {r['scenario']} (K = {r['K']}): the capturability certificate (its search and its "
