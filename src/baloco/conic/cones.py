@@ -2,7 +2,8 @@
 algebra.
 
 Every inequality cone is a block of M rows (second-order cones of any dimension, non-negative rows as
-cones of dimension 1, padded with zero rows that stay zero). The kernels loop over the cones, each
+cones of dimension 1, padded with zero rows that stay zero). The kernels loop over the cones, each over its
+own dimension ``dims[c]`` only (the padding's zeros change no sum; at K = 45 most cones are rows), each
 touching the kept columns of one stage and at most one eliminated column (:mod:`.kkt`), so that an
 interior-point iteration costs a few compiled passes over the data instead of hundreds of small numpy
 calls (measured: 1-2 ms per iteration at K = 45 with numpy, docs/benchmarks.md). J = diag(1, -1, ..., -1);
@@ -19,74 +20,76 @@ from .compiled import Floats, Ints, kernel
 
 
 @kernel
-def scaling(s: Floats, z: Floats) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
-    """Nesterov-Todd scaling of every cone: beta ``(c,)``, w ``(c, M)`` and lambda = W s ``(c, M)``."""
+def scaling(s: Floats, z: Floats, dims: Ints) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
+    """Nesterov-Todd scaling of every cone (of dimension ``dims[c]``): beta ``(c,)``, w ``(c, M)`` and
+    lambda = W s ``(c, M)`` (zero on the padding)."""
     cones, dim = s.shape
     beta = np.empty(cones)
     w = np.zeros((cones, dim))
     lam = np.zeros((cones, dim))
     for c in range(cones):
-        s_norm = math.sqrt(jnorm2(s, c))
-        z_norm = math.sqrt(jnorm2(z, c))
+        d = dims[c]
+        s_norm = math.sqrt(jnorm2(s, c, d))
+        z_norm = math.sqrt(jnorm2(z, c, d))
         dot = 0.0
-        for m in range(dim):
+        for m in range(d):
             dot += s[c, m] * z[c, m]
         gamma = math.sqrt((1.0 + dot / (s_norm * z_norm)) / 2.0)
         w[c, 0] = (z[c, 0] / z_norm + s[c, 0] / s_norm) / (2.0 * gamma)
-        for m in range(1, dim):
+        for m in range(1, d):
             w[c, m] = (z[c, m] / z_norm - s[c, m] / s_norm) / (2.0 * gamma)
         beta[c] = math.sqrt(z_norm / s_norm)
-        apply_bar(w, s, c, 1.0, lam, c)
-        for m in range(dim):
+        apply_bar(w, s, c, d, 1.0, lam, c)
+        for m in range(d):
             lam[c, m] *= beta[c]
     return beta, w, lam
 
 
 @kernel
-def jnorm2(u: Floats, c: int) -> float:  # pragma: no cover - compiled
-    """u'Ju of cone ``c`` (a row of ``u``) as (u_0 - |u_1|)(u_0 + |u_1|), without the cancellation of
-    u_0^2 - |u_1|^2."""
+def jnorm2(u: Floats, c: int, d: int) -> float:  # pragma: no cover - compiled
+    """u'Ju of cone ``c`` (the first ``d`` entries of a row of ``u``) as (u_0 - |u_1|)(u_0 + |u_1|), without
+    the cancellation of u_0^2 - |u_1|^2."""
     tail = 0.0
-    for m in range(1, u.shape[1]):
+    for m in range(1, d):
         tail += u[c, m] * u[c, m]
     tail = math.sqrt(tail)
     return float((u[c, 0] - tail) * (u[c, 0] + tail))
 
 
 @kernel
-def apply_bar(w: Floats, v: Floats, c: int, sign: float, out: Floats, row: int) -> None:  # pragma: no cover
-    """out[row] = W_bar J' v[c] J' for cone ``c`` with J' = diag(1, sign, ..., sign) (sign -1: J W_bar J),
-    rows of ``(c, M)`` arrays (``out``: any 2-d array of M columns).
+def apply_bar(w: Floats, v: Floats, c: int, d: int, sign: float, out: Floats, row: int) -> None:  # pragma: no cover
+    """out[row] = W_bar J' v[c] J' for cone ``c`` of dimension ``d`` with J' = diag(1, sign, ..., sign)
+    (sign -1: J W_bar J), rows of ``(c, M)`` arrays (``out``: any 2-d array of M columns; its padding untouched).
 
     Written on whole arrays with a row index: numba builds no array views in the loops over cones.
     """
-    dim = w.shape[1]
     dot = 0.0
-    for m in range(1, dim):
+    for m in range(1, d):
         dot += w[c, m] * v[c, m]
     dot *= sign
     out[row, 0] = w[c, 0] * v[c, 0] + dot
     factor = v[c, 0] + dot / (1.0 + w[c, 0])
-    for m in range(1, dim):
+    for m in range(1, d):
         out[row, m] = v[c, m] + sign * w[c, m] * factor
 
 
 @kernel
-def max_step(u: Floats, du: Floats) -> float:  # pragma: no cover - compiled
-    """Longest alpha with u + alpha du in every cone (u inside); ``inf`` when unbounded.
+def max_step(u: Floats, du: Floats, dims: Ints) -> float:  # pragma: no cover - compiled
+    """Longest alpha with u + alpha du in every cone (of dimension ``dims[c]``, u inside); ``inf`` when
+    unbounded.
 
     With c = u'Ju, b = u'J du, a = du'J du the boundary is the smallest
     positive root of a t^2 + 2 b t + c, which is c / (sqrt(b^2 - a c) - b)
     whenever that denominator is positive; u_0 + alpha du_0 >= 0 is imposed as
     well (on a row of dimension 1 the discriminant is 0 and rounding can make it negative).
     """
-    cones, dim = u.shape
     best = np.inf
-    for c in range(cones):
-        cc = jnorm2(u, c)
+    for c in range(u.shape[0]):
+        d = dims[c]
+        cc = jnorm2(u, c, d)
         bb = u[c, 0] * du[c, 0]
         aa = du[c, 0] * du[c, 0]
-        for m in range(1, dim):
+        for m in range(1, d):
             bb -= u[c, m] * du[c, m]
             aa -= du[c, m] * du[c, m]
         if du[c, 0] < 0.0 and -u[c, 0] / du[c, 0] < best:  # u_0 >= 0 (exact for the non-negative rows)
@@ -103,40 +106,51 @@ def max_step(u: Floats, du: Floats) -> float:  # pragma: no cover - compiled
 
 @kernel
 def corrector(
-    lam: Floats, beta: Floats, w: Floats, ds: Floats, dz: Floats, centring: float
+    lam: Floats, beta: Floats, w: Floats, ds: Floats, dz: Floats, dims: Ints, centring: float
 ) -> Floats:  # pragma: no cover - compiled
     """lambda \\ (-lambda o lambda - (W ds) o (W^-1 dz) + centring e): the combined step's r_4 for the affine
-    step (``ds``, ``dz``) in the scaling (``beta``, ``w``)."""
+    step (``ds``, ``dz``) in the scaling (``beta``, ``w``) of cones of dimension ``dims[c]`` (zero on the
+    padding)."""
     cones, dim = lam.shape
     out = np.zeros((cones, dim))
     r = np.empty(dim)
     scaled = np.empty((2, dim))  # W ds, W^-1 dz of one cone
     for c in range(cones):
-        apply_bar(w, ds, c, 1.0, scaled, 0)
-        apply_bar(w, dz, c, -1.0, scaled, 1)
-        for m in range(dim):
+        d = dims[c]
+        apply_bar(w, ds, c, d, 1.0, scaled, 0)
+        apply_bar(w, dz, c, d, -1.0, scaled, 1)
+        for m in range(d):
             scaled[0, m] *= beta[c]
             scaled[1, m] /= beta[c]
         dot_ll = 0.0
         dot_dd = 0.0
-        for m in range(dim):
+        for m in range(d):
             dot_ll += lam[c, m] * lam[c, m]
             dot_dd += scaled[0, m] * scaled[1, m]
         r[0] = -dot_ll - dot_dd + centring
-        for m in range(1, dim):
+        for m in range(1, d):
             r[m] = -2.0 * lam[c, 0] * lam[c, m] - (scaled[0, 0] * scaled[1, m] + scaled[1, 0] * scaled[0, m])
-        jordan_divide(lam, c, r, out)
+        jordan_divide(lam, c, d, r, out)
     return out
 
 
 @kernel
 def centrality_correction(
-    lam: Floats, beta: Floats, w: Floats, ds: Floats, dz: Floats, step: float, target: float, spread: float
+    lam: Floats,
+    beta: Floats,
+    w: Floats,
+    ds: Floats,
+    dz: Floats,
+    dims: Ints,
+    step: float,
+    target: float,
+    spread: float,
 ) -> tuple[Floats, Ints]:  # pragma: no cover - compiled
-    """Gondzio's centrality corrector in every cone: lambda \\ (t - v), where v = (lambda + step W ds) o
-    (lambda + step W^-1 dz) is the scaled complementarity after a trial ``step`` along (``ds``, ``dz``) and
-    t is v with its eigenvalues v_0 +- |v_1| clipped to [``target`` / ``spread``, ``target`` * ``spread``]
-    (t - v at least -``target`` * ``spread`` along e); and the cones corrected, those outside that band."""
+    """Gondzio's centrality corrector in every cone (of dimension ``dims[c]``): lambda \\ (t - v), where
+    v = (lambda + step W ds) o (lambda + step W^-1 dz) is the scaled complementarity after a trial ``step``
+    along (``ds``, ``dz``) and t is v with its eigenvalues v_0 +- |v_1| clipped to [``target`` / ``spread``,
+    ``target`` * ``spread``] (t - v at least -``target`` * ``spread`` along e); and the cones corrected, those
+    outside that band."""
     cones, dim = lam.shape
     out = np.zeros((cones, dim))
     corrected = np.empty(cones, dtype=np.int64)
@@ -145,16 +159,17 @@ def centrality_correction(
     v = np.empty(dim)
     lowest, highest = target / spread, target * spread
     for c in range(cones):
-        apply_bar(w, ds, c, 1.0, scaled, 0)
-        apply_bar(w, dz, c, -1.0, scaled, 1)
-        for m in range(dim):
+        d = dims[c]
+        apply_bar(w, ds, c, d, 1.0, scaled, 0)
+        apply_bar(w, dz, c, d, -1.0, scaled, 1)
+        for m in range(d):
             scaled[0, m] = lam[c, m] + step * beta[c] * scaled[0, m]
             scaled[1, m] = lam[c, m] + step * scaled[1, m] / beta[c]
         v[0] = 0.0
-        for m in range(dim):
+        for m in range(d):
             v[0] += scaled[0, m] * scaled[1, m]
         tail = 0.0
-        for m in range(1, dim):
+        for m in range(1, d):
             v[m] = scaled[0, 0] * scaled[1, m] + scaled[1, 0] * scaled[0, m]
             tail += v[m] * v[m]
         tail = math.sqrt(tail)
@@ -167,45 +182,46 @@ def centrality_correction(
         low_t = min(max(low, lowest), highest)
         ratio = (high_t - low_t) / (2.0 * tail) if tail > 0.0 else 0.0
         v[0] = max((high_t + low_t) / 2.0 - v[0], -highest)
-        for m in range(1, dim):
+        for m in range(1, d):
             v[m] = v[m] * ratio - v[m]
-        jordan_divide(lam, c, v, out)
+        jordan_divide(lam, c, d, v, out)
     return out, corrected[:count]
 
 
 @kernel
-def jordan_divide(lam: Floats, c: int, u: Floats, out: Floats) -> None:  # pragma: no cover - compiled
-    """out[c] = lambda[c] \\ u: the x with lambda[c] o x = u (o the Jordan product of the cone)."""
-    dim = lam.shape[1]
+def jordan_divide(lam: Floats, c: int, d: int, u: Floats, out: Floats) -> None:  # pragma: no cover - compiled
+    """out[c] = lambda[c] \\ u: the x with lambda[c] o x = u (o the Jordan product of the cone, of dimension
+    ``d``; the padding of out[c] untouched)."""
     jll = lam[c, 0] * lam[c, 0]
     dot1 = 0.0
-    for m in range(1, dim):
+    for m in range(1, d):
         jll -= lam[c, m] * lam[c, m]
         dot1 += lam[c, m] * u[m]
     x0 = (lam[c, 0] * u[0] - dot1) / jll
     out[c, 0] = x0
-    for m in range(1, dim):
+    for m in range(1, d):
         out[c, m] = (u[m] - lam[c, m] * x0) / lam[c, 0]
 
 
 @kernel
-def dot(u: Floats, v: Floats) -> float:  # pragma: no cover - compiled
-    """u . v of flat arrays, without BLAS (whose threads cost milliseconds on a loaded machine at K ~ 2000)."""
+def dot(u: Floats, v: Floats, dims: Ints) -> float:  # pragma: no cover - compiled
+    """u . v of padded cone blocks ``(c, M)`` over each cone's ``dims[c]`` entries, without BLAS (whose threads
+    cost milliseconds on a loaded machine at K ~ 2000)."""
     total = 0.0
-    flat_u, flat_v = u.ravel(), v.ravel()
-    for i in range(len(flat_u)):
-        total += flat_u[i] * flat_v[i]
+    for c in range(u.shape[0]):
+        for m in range(dims[c]):
+            total += u[c, m] * v[c, m]
     return total
 
 
 @kernel
-def push(u: Floats, margin: float) -> Floats:  # pragma: no cover - compiled
-    """Each cone's vector moved along e until its smallest eigenvalue u_0 - |u_1| is at least ``margin``."""
-    cones, dim = u.shape
+def push(u: Floats, dims: Ints, margin: float) -> Floats:  # pragma: no cover - compiled
+    """Each cone's vector (of dimension ``dims[c]``) moved along e until its smallest eigenvalue u_0 - |u_1| is
+    at least ``margin``."""
     out = u.copy()
-    for c in range(cones):
+    for c in range(u.shape[0]):
         tail = 0.0
-        for m in range(1, dim):
+        for m in range(1, dims[c]):
             tail += u[c, m] * u[c, m]
         lift = margin - (u[c, 0] - math.sqrt(tail))
         if lift > 0.0 or lift != lift:
@@ -214,10 +230,12 @@ def push(u: Floats, margin: float) -> Floats:  # pragma: no cover - compiled
 
 
 @kernel
-def step_dot(s: Floats, ds: Floats, z: Floats, dz: Floats, alpha: float) -> float:  # pragma: no cover - compiled
-    """(s + alpha ds) . (z + alpha dz) of flat arrays."""
+def step_dot(
+    s: Floats, ds: Floats, z: Floats, dz: Floats, dims: Ints, alpha: float
+) -> float:  # pragma: no cover - compiled
+    """(s + alpha ds) . (z + alpha dz) of padded cone blocks over each cone's ``dims[c]`` entries."""
     total = 0.0
-    flat_s, flat_ds, flat_z, flat_dz = s.ravel(), ds.ravel(), z.ravel(), dz.ravel()
-    for i in range(len(flat_s)):
-        total += (flat_s[i] + alpha * flat_ds[i]) * (flat_z[i] + alpha * flat_dz[i])
+    for c in range(s.shape[0]):
+        for m in range(dims[c]):
+            total += (s[c, m] + alpha * ds[c, m]) * (z[c, m] + alpha * dz[c, m])
     return total

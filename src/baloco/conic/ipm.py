@@ -182,9 +182,14 @@ def _warm_start(data: ConicData, previous: Point) -> Point:
     """The previous point with s = b - A x of the new data, s and z pushed into the cones."""
     st = data.structure
     s = _slack(data, previous.x)
-    scale = math.sqrt(max(cones.dot(previous.s, previous.z) / max(st.dims.degree, 1), 0.0))
+    scale = math.sqrt(max(cones.dot(previous.s, previous.z, st.cones.dims) / max(st.dims.degree, 1), 0.0))
     margin = max(WARM_MARGIN, scale)
-    return Point(previous.x.copy(), previous.y.copy(), cones.push(s, margin), cones.push(previous.z, margin))
+    return Point(
+        previous.x.copy(),
+        previous.y.copy(),
+        cones.push(s, st.cones.dims, margin),
+        cones.push(previous.z, st.cones.dims, margin),
+    )
 
 
 def primal_start(data: ConicData, x: NDArray[np.float64], margin: float = PRIMAL_MARGIN) -> Point:
@@ -194,7 +199,7 @@ def primal_start(data: ConicData, x: NDArray[np.float64], margin: float = PRIMAL
     """
     st = data.structure
     m_e = st.dims.zero
-    s = cones.push(_slack(data, x), margin)
+    s = cones.push(_slack(data, x), st.cones.dims, margin)
     inverse = s.copy()
     inverse[:, 1:] *= -1.0
     inverse /= jdot(s, s)[:, None]
@@ -219,7 +224,7 @@ def primal_dual_start(
     y = np.where(known[:m_e], multipliers[:m_e], 0.0)
     inside = _padded(st, known[m_e:].astype(float)) > 0.5
     z = np.where(inside, _padded(st, multipliers[m_e:]), 0.0)
-    return Point(point.x, y, point.s, cones.push(z, margin), iterations=-1)
+    return Point(point.x, y, point.s, cones.push(z, st.cones.dims, margin), iterations=-1)
 
 
 def multipliers(data: ConicData, point: Point) -> NDArray[np.float64]:

@@ -84,29 +84,29 @@ def iterate(
             best_iteration, best_worst, best_cost = iteration, worst, primal_cost
         if worst <= tolerance or iteration == max_iterations:
             break
-        beta, w, lam = scaling(s, z)
+        beta, w, lam = scaling(s, z, cones.dims)
         if not np.isfinite(beta).all():
             break
         factors, failed = factorization(data, blocks, cones, arrays, beta, w, work)
         if failed >= 0:
             break
-        mu = dot(s, z) / degree
+        mu = dot(s, z, cones.dims) / degree
         dx, dy, ds, dz = direction(blocks, cones, arrays, factors, beta, w, -lam, r_ineq, r_dual, r_eq, every_cone)
-        alpha = min(1.0, max_step(s, ds), max_step(z, dz))
-        mu_affine = step_dot(s, ds, z, dz, alpha) / degree
+        alpha = min(1.0, max_step(s, ds, cones.dims), max_step(z, dz, cones.dims))
+        mu_affine = step_dot(s, ds, z, dz, cones.dims, alpha) / degree
         sigma = 0.0
         if mu > 0:
             ratio = mu_affine / mu
             clipped = ratio if ratio > 0.0 else 0.0
             sigma = (clipped if clipped < 1.0 else 1.0) ** 3.0
-        r4 = corrector(lam, beta, w, ds, dz, sigma * mu)
+        r4 = corrector(lam, beta, w, ds, dz, cones.dims, sigma * mu)
         dx, dy, ds, dz = direction(blocks, cones, arrays, factors, beta, w, r4, r_ineq, r_dual, r_eq, every_cone)
-        longest = min(max_step(s, ds), max_step(z, dz))
+        longest = min(max_step(s, ds, cones.dims), max_step(z, dz, cones.dims))
         for _ in range(correctors):
             if not longest < trigger:
                 break
             trial = min(1.0, longest + lengthening)
-            r4_c, corrected = centrality_correction(lam, beta, w, ds, dz, trial, sigma * mu, spread)
+            r4_c, corrected = centrality_correction(lam, beta, w, ds, dz, cones.dims, trial, sigma * mu, spread)
             # The direction is linear in its right-hand sides: the correction's alone, which is zero outside
             # the corrected cones, added to the current one.
             dx_c, dy_c, ds_c, dz_c = direction(
@@ -116,7 +116,7 @@ def iterate(
             dy_c += dy
             ds_c += ds
             dz_c += dz
-            longest_c = min(max_step(s, ds_c), max_step(z, dz_c))
+            longest_c = min(max_step(s, ds_c, cones.dims), max_step(z, dz_c, cones.dims))
             if not longest_c >= longest + 0.1 * lengthening:
                 break
             dx, dy, ds, dz, longest = dx_c, dy_c, ds_c, dz_c, longest_c
