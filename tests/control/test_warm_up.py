@@ -39,8 +39,10 @@ def same_plans(first: mpc.ClosedLoop, second: mpc.ClosedLoop) -> bool:
 
 @pytest.mark.parametrize(
     ("scenario", "method"),
-    [(builtin("walk"), "fppsca"), (with_foothold_regions(builtin("walk"), 1.6), "aqp")],
-    ids=["walk-fppsca", "walk-regions-aqp"],
+    [
+        pytest.param(builtin("walk"), "fppsca", id="walk-fppsca", marks=pytest.mark.slow),
+        pytest.param(with_foothold_regions(builtin("walk"), 1.6), "aqp", id="walk-regions-aqp"),
+    ],
 )
 def test_the_warm_up_changes_no_plan(scenario: Scenario, method: str) -> None:
     """A closed loop whose controller warmed up first (its process had not planned this method's windows) plans
