@@ -86,7 +86,6 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
             partial(solve, scenario, method=method),
             partial(solve, scenario, method=method, terminal=False),
             partial(terminal, scenario, get(method).plan(scenario)),
-            FirstCalls(make, method, repeats + 1),  # the warm-up call and the timed ones
         ]
         if missing is None:
             from .baselines import head_on
@@ -103,6 +102,9 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
             ipopt = runs[0]
             times.append([ipopt.seconds])
             cpu.append(once[0])
+        # apart: a new scenario per call would push the repeated object out of what a method keeps of the last few
+        first_cpu: list[list[float]] = [[]]
+        first, _ = interleaved([FirstCalls(make, method, repeats + 1)], 1, repeats, first_cpu)
         default, alone = results[:2]
         medians = [statistics.median(t) for t in cpu]
         row.update(
@@ -124,28 +126,28 @@ def bench_default_calls(budget: Budget, progress: Callable[[str], None], quick: 
             task_done=default.task.done,
             capturable=default.terminal.capturable if default.terminal is not None else None,
             subproblems=len(alone.solver.iterations),
-            first_call_seconds=statistics.median(times[3]),
-            first_call_cpu_seconds=medians[3],
+            first_call_seconds=statistics.median(first[0]),
+            first_call_cpu_seconds=statistics.median(first_cpu[0]),
         )
         if missing is None:
             if ipopt is None:
                 ipopt = problem.run()  # its status, iterations and verdict (a solve of its own, not timed here)
-            ipopt_seconds = statistics.median(times[4])
+            ipopt_seconds = statistics.median(times[3])
             row.update(
-                ipopt_repeats=len(times[4]),
+                ipopt_repeats=len(times[3]),
                 ipopt_seconds=ipopt_seconds,
-                ipopt_cpu_seconds=medians[4],
+                ipopt_cpu_seconds=medians[3],
                 ipopt_setup_seconds=problem.setup_seconds,
                 ipopt_iterations=ipopt.iterations,
                 ipopt_status=ipopt.status,
                 ipopt_converged=ipopt.status == "Solve_Succeeded",
                 ipopt_balanced=ipopt.balanced,
-                ipopt_min_seconds=min(times[4]),
+                ipopt_min_seconds=min(times[3]),
                 ratio_default=ipopt_seconds / row["default_seconds"],
-                ratio_default_cpu=medians[4] / medians[0],
+                ratio_default_cpu=medians[3] / medians[0],
                 ratio_method=ipopt_seconds / row["method_seconds"],
-                ratio_method_cpu=medians[4] / medians[1],
-                ratio_default_minima=min(times[4]) / row["default_min_seconds"],
+                ratio_method_cpu=medians[3] / medians[1],
+                ratio_default_minima=min(times[3]) / row["default_min_seconds"],
                 # a first solve of a problem against IPOPT's first: its one-off CasADi setup and its solve
                 ratio_first_call=(problem.setup_seconds + ipopt_seconds) / row["first_call_seconds"],
             )
