@@ -5,7 +5,6 @@ solve of a layout, a control window of the same shape, whatever its scenario) re
 from __future__ import annotations
 
 import copy
-from collections import OrderedDict
 from collections.abc import Hashable
 from dataclasses import dataclass
 
@@ -14,6 +13,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ...conic import compressed
+from .memo import Recent
 
 KEPT_PATTERNS = 16
 PATTERN_ENTRIES = 100_000  # a larger pattern is not kept (a long walk's would stay in memory for nothing)
@@ -41,7 +41,7 @@ class Pattern:
         return matrix
 
 
-PATTERNS: OrderedDict[Hashable, Pattern] = OrderedDict()
+PATTERNS: Recent[Hashable, Pattern] = Recent(KEPT_PATTERNS)
 """The last patterns built, by the caller's key (checked against the entries, so a key need only tell most apart)."""
 
 
@@ -56,12 +56,9 @@ def patterned(
     pattern was the one kept under ``key``."""
     found = PATTERNS.get(key)
     if found is not None and found.fits(rows, cols, shape):
-        PATTERNS.move_to_end(key)
         return found.filled(values), found, True
     matrix, order = compressed(rows, cols, values, shape)
     found = Pattern(rows, cols, copy.copy(matrix), order)
     if len(rows) <= PATTERN_ENTRIES:
-        PATTERNS[key] = found
-        while len(PATTERNS) > KEPT_PATTERNS:
-            PATTERNS.popitem(last=False)
+        PATTERNS.put(key, found)
     return matrix, found, False

@@ -10,7 +10,6 @@ computes only what depends on the iterate.
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +17,7 @@ from numpy.typing import NDArray
 
 from ...conic import compile_kernels, kernel
 from .facets import Facets, facet_quadratic
+from .memo import Recent
 
 Floats = NDArray[np.float64]
 
@@ -96,7 +96,7 @@ class FacetParts:
 
 KEPT_PARTS = 8
 PARTS_FACETS = 5000  # the parts of more facet slots are not kept (a long walk's would stay in memory)
-SHARED_PARTS: OrderedDict[tuple[bytes, bytes, tuple[int, ...]], FacetParts] = OrderedDict()
+SHARED_PARTS: Recent[tuple[bytes, bytes, tuple[int, ...]], FacetParts] = Recent(KEPT_PARTS)
 """The last parts computed under one gravity, by slots, gravity and the facets' identities (the facets of coplanar
 contact sets are shared objects, :func:`~.facets.coplanar_facets`: every solve and window that meets them)."""
 
@@ -106,14 +106,9 @@ def shared_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArra
     key = (slots.tobytes(), gravity.tobytes(), tuple(id(f) if f.size else -1 for f in facets))
     found = SHARED_PARTS.get(key)
     if found is not None:  # its facets hold the ids of the key (no facets, as holds() reads them: -1)
-        SHARED_PARTS.move_to_end(key)
         return found
     found = facet_parts(slots, facets, gravity)
-    if int(slots.sum()) <= PARTS_FACETS:
-        SHARED_PARTS[key] = found
-        while len(SHARED_PARTS) > KEPT_PARTS:
-            SHARED_PARTS.popitem(last=False)
-    return found
+    return SHARED_PARTS.put(key, found) if int(slots.sum()) <= PARTS_FACETS else found
 
 
 def facet_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray[np.float64]) -> FacetParts:

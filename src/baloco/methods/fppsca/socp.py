@@ -13,7 +13,6 @@ the numbers of the facet cones change between subproblems (:func:`fill`).
 
 from __future__ import annotations
 
-from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -35,13 +34,14 @@ from .layout import (
     objective_terms,
     start_facet_rows,
 )
+from .memo import Recent
 from .pattern import KEPT_PATTERNS, Pattern, patterned
 from .problem import FppscaProblem, PointConstraints
 from .restriction import FacetParts, facet_parts, shared_parts
 from .rows import ROW_FAMILIES, row_keys
 
 _ROWS_PER_FACET = 4
-NAMES: OrderedDict[int, tuple[Pattern, NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]] = OrderedDict()
+NAMES: Recent[int, tuple[Pattern, NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]] = Recent(KEPT_PATTERNS)
 """Per kept pattern of A (by id, the pattern kept alongside): its rows' families, the facet blocks' places in its
 data and the rows' names, which the rows and columns fix."""
 
@@ -193,10 +193,8 @@ def assemble(
         position = np.empty(len(all_rows), dtype=np.int64)
         position[pattern.order] = np.arange(len(all_rows))
         facet_entries = position[first_facet : first_facet + 26 * n_f].reshape(n_f, 26)
-        names = (pattern, families, facet_entries, row_keys(families, all_rows, lay.sample[all_cols]))
-        NAMES[id(pattern)] = names
-        while len(NAMES) > KEPT_PATTERNS:
-            NAMES.popitem(last=False)
+        keys = row_keys(families, all_rows, lay.sample[all_cols])
+        names = NAMES.put(id(pattern), (pattern, families, facet_entries, keys))
     hessian, gradient = objective_terms(p, lay)
     return Subproblem(
         layout=lay,
@@ -217,27 +215,21 @@ def assemble(
     )
 
 
-SHARED_FRICTION: OrderedDict[bytes, ConeRows] = OrderedDict()
+KEPT_FRICTION = 16
+SHARED_FRICTION: Recent[bytes, ConeRows] = Recent(KEPT_FRICTION)
 """The friction cones of the last few sets of cone rows, by their numbers (a solve's next layouts, a repeat, a
 control window meeting the same contacts)."""
-KEPT_FRICTION = 16
 FRICTION_CONES = 20_000  # the rows of more cones are not kept
 
 
 def shared_friction(points: PointConstraints, friction_margin: float) -> ConeRows:
     """:func:`~baloco.methods.rows.friction_cones` of ``points``' cones, computed once per their numbers."""
     parts = (points.cone_samples, points.cone_points, points.cone_normals, points.cone_friction)
+    if len(points.cone_samples) > FRICTION_CONES:  # never kept: not worth the key's bytes either
+        return friction_cones(*parts, friction_margin)
     key = b"".join([*(np.ascontiguousarray(a).tobytes() for a in parts), np.float64(friction_margin).tobytes()])
     found = SHARED_FRICTION.get(key)
-    if found is not None:
-        SHARED_FRICTION.move_to_end(key)
-        return found
-    found = friction_cones(*parts, friction_margin)
-    if len(points.cone_samples) <= FRICTION_CONES:
-        SHARED_FRICTION[key] = found
-        while len(SHARED_FRICTION) > KEPT_FRICTION:
-            SHARED_FRICTION.popitem(last=False)
-    return found
+    return found if found is not None else SHARED_FRICTION.put(key, friction_cones(*parts, friction_margin))
 
 
 SCREEN_TOLERANCE = 1e-7  # [m/s^2, m] a screened row violated by more than this is put back
