@@ -10,7 +10,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..model import Scenario
-from ..model.contacts import make_support
 from .certified import phases_used
 
 
@@ -120,43 +119,33 @@ def _phase_points(scenario: Scenario) -> _PhasePoints:
     cached = _PHASE_POINTS.get(id(scenario))
     if cached is not None and cached[0]() is scenario:
         return cached[1]
-    times = scenario.times
-    labels: list[tuple[str, int, float, float | None]] = []
-    ever: list[bool] = []
-    positions, normals, points, point_normals, friction, samples, owners, phase_of = ([] for _ in range(8))
-    first = 0
-    for contact in scenario.contacts:
-        for index, phase in enumerate(contact.phases):
-            support = make_support(contact, phase)
-            active = np.flatnonzero(phase.active_at(times))
-            n = len(support.points)
-            f = len(labels)
-            labels.append((contact.name, index, phase.start, phase.end))
-            positions.append(support.position)
-            normals.append(support.normal)
-            ever.append(len(active) > 0)
-            points.append(support.points)
-            point_normals.append(np.tile(support.normal, (n, 1)))
-            friction.append(np.full(n, np.inf if support.friction is None else support.friction))
-            samples.append(np.repeat(active, n))
-            owners.append(np.tile(np.arange(first, first + n), len(active)))
-            phase_of.append(np.full(len(active) * n, f))
-            first += n
-    flat = np.concatenate(points) if points else np.zeros((0, 3))
-    flat_normals = np.concatenate(point_normals) if points else np.zeros((0, 3))
-    flat_friction = np.concatenate(friction) if points else np.zeros(0)
-    pair_point = np.concatenate(owners).astype(np.int64) if points else np.zeros(0, dtype=np.int64)
+    supports, activity = scenario.phase_supports, scenario.phase_activity
+    labels = [
+        (contact.name, index, phase.start, phase.end)
+        for contact in scenario.contacts
+        for index, phase in enumerate(contact.phases)
+    ]
+    counts = np.array([len(support.points) for support in supports], dtype=np.int64)
+    first = np.cumsum(counts) - counts
+    normals = np.reshape([support.normal for support in supports], (-1, 3))
+    mu = np.array([np.inf if support.friction is None else support.friction for support in supports], dtype=float)
+    flat = np.concatenate([support.points for support in supports]) if supports else np.zeros((0, 3))
+    phase, sample = np.nonzero(activity)  # phase by phase, its active samples in order
+    size = counts[phase]
+    pair_phase = np.repeat(phase, size)
+    start = np.cumsum(size) - size  # each (phase, sample) pair's first point pair
+    pair_point = np.repeat(first[phase] - start, size) + np.arange(len(pair_phase))
     built = _PhasePoints(
         labels,
-        np.reshape(positions, (-1, 3)),
-        np.reshape(normals, (-1, 3)),
-        np.array(ever, dtype=bool),
-        np.concatenate(samples).astype(np.int64) if points else np.zeros(0, dtype=np.int64),
-        np.concatenate(phase_of).astype(np.int64) if points else np.zeros(0, dtype=np.int64),
+        np.reshape([support.position for support in supports], (-1, 3)),
+        normals,
+        np.any(activity, axis=1),
+        np.repeat(sample, size).astype(np.int64),
+        pair_phase.astype(np.int64),
         flat[pair_point],
-        _cones(flat_normals[pair_point], flat_friction[pair_point]),
+        _cones(np.repeat(normals, counts, axis=0)[pair_point], np.repeat(mu, counts)[pair_point]),
     )
-    line = scenario.straight_line(times)
+    line = scenario.straight_line(scenario.times)
     built = replace(built, line=_usage(built, [] if line is None else [line]))
     _PHASE_POINTS[id(scenario)] = (weakref.ref(scenario), built)
     weakref.finalize(scenario, _PHASE_POINTS.pop, id(scenario), None)

@@ -44,6 +44,8 @@ TIME_EPS = 1e-9  # [s] tolerance of the phase activity rule and of duration / dt
 SURFACE_WORDS = ("rail", "wall", "bar", "handle", "table", "ledge", "step", "stair")
 
 ShapeKind = Literal["rectangle", "point", "points"]
+Frames = dict[tuple[object, ...], tuple[NDArray[np.float64], NDArray[np.float64]]]
+"""A rectangle's axes and corner offsets by shape size, normal and yaw (:func:`make_support`)."""
 
 
 def _set(obj: object, name: str, value: Any) -> None:
@@ -385,11 +387,11 @@ class ContactSet:
         mu = [np.inf if s.friction is None else s.friction for s in supports]
         return cls(
             supports=supports,
-            points=np.vstack([s.points for s in supports]),
-            normals=np.vstack([np.tile(s.normal, (n, 1)) for s, n in zip(supports, counts, strict=True)]),
+            points=np.concatenate([s.points for s in supports]),
+            normals=np.repeat(np.array([s.normal for s in supports], dtype=float), counts, axis=0),
             friction=np.repeat(np.array(mu, dtype=float), counts),
             names=tuple(s.name for s, n in zip(supports, counts, strict=True) for _ in range(n)),
-            support_index=np.repeat(np.arange(len(supports)), counts).astype(np.int64),
+            support_index=np.repeat(np.arange(len(supports), dtype=np.int64), counts),
             force_limits=np.repeat(np.array([s.point_force_limit for s in supports], dtype=float), counts),
             grasp=np.repeat(np.array([s.grasp for s in supports], dtype=bool), counts),
         )
@@ -427,21 +429,28 @@ def _corners(shape: Shape, axes: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.array([su * length / 2 * axes[0] + sv * width / 2 * axes[1] for su, sv in signs])
 
 
-def make_support(contact: Contact, phase: Phase) -> Support:
-    """Geometry of ``contact`` during ``phase``."""
+def make_support(contact: Contact, phase: Phase, frames: Frames | None = None) -> Support:
+    """Geometry of ``contact`` during ``phase``; ``frames`` keeps the rectangle axes and corner offsets
+    computed for each shape size, normal and yaw, for the supports of one scenario to share."""
     normal = contact.normal if phase.normal is None else phase.normal
     friction = contact.friction if phase.friction is None else phase.friction
     shape = contact.shape
     if shape.kind == "rectangle":
-        axes = rectangle_axes(normal, phase.yaw)  # once: the corners' and the support's
-        points = phase.position + _corners(shape, axes)
+        key = (shape.size, normal.tobytes(), float(phase.yaw).hex())  # hex: a yaw of -0.0 is not 0.0's
+        frame = None if frames is None else frames.get(key)
+        if frame is None:
+            axes = rectangle_axes(normal, phase.yaw)  # once: the corners' and the support's
+            frame = (axes, _corners(shape, axes))
+            if frames is not None:
+                frames[key] = frame
+        axes, corners = frame
         return Support(
             contact.name,
             "rectangle",
             phase.position,
             normal,
             friction,
-            points,
+            phase.position + corners,
             axes,
             shape.size,
             contact.reach,
@@ -484,16 +493,4 @@ def continued(contacts: tuple[Contact, ...], end: float) -> tuple[Contact, ...]:
             if phase.start <= end + TIME_EPS
         )
         out.append(replace(contact, phases=phases))
-    return tuple(out)
-
-
-def contact_sets(contacts: tuple[Contact, ...], times: NDArray[np.float64]) -> tuple[ContactSet, ...]:
-    """Contact points of ``contacts`` active at each of ``times``."""
-    cache: dict[tuple[int, ...], ContactSet] = {}
-    out = []
-    for t in times:
-        key = tuple(id(phase) for contact in contacts for phase in contact.phases if phase.is_active(float(t)))
-        if key not in cache:
-            cache[key] = contact_set_at(contacts, float(t))
-        out.append(cache[key])
     return tuple(out)

@@ -13,10 +13,11 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from .contacts import Contact, ContactSet, contact_set_at, contact_sets, continued
+from .contacts import Contact, ContactSet, Support, contact_set_at, continued
 from .margin import DEFAULT_MARGIN, NO_MARGIN, BalanceMargin, planning_sets
 from .positions import ContactPositions, FreePhase, current_positions, free_phases
 from .robot_spec import RobotSpec
+from .sampled import phase_activity, phase_supports, sampled_sets
 from .stacked import StackedContacts, stack
 
 
@@ -40,9 +41,20 @@ class ContactViews:
         return np.arange(self.num_intervals + 1, dtype=np.float64) * self.dt
 
     @cached_property
+    def phase_supports(self) -> tuple[Support, ...]:
+        """The support of every phase, contact by contact, phase by phase (:mod:`~baloco.model.sampled`)."""
+        return phase_supports(self.contacts)
+
+    @cached_property
+    def phase_activity(self) -> NDArray[np.bool_]:
+        """Whether each phase (in :attr:`phase_supports`' order) is active at each sample t_0..t_K,
+        ``(phases, K+1)``."""
+        return phase_activity(self.contacts, self.times)
+
+    @cached_property
     def contact_sets(self) -> tuple[ContactSet, ...]:
         """Active contact points at each sample t_0..t_K."""
-        return contact_sets(self.contacts, self.times)
+        return sampled_sets(self.phase_supports, self.phase_activity)
 
     @cached_property
     def stacked_contacts(self) -> StackedContacts:
