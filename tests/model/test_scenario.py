@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from baloco.exceptions import ScenarioError
 from baloco.model import Phase, Scenario, builtin_names, builtin_text, load_scenario, parse_scenario
-from builders import one_phase_scenario
+from builders import builtin, one_phase_scenario
 
 TIME_EPS = 1e-9  # [s] the contract's tolerance of the phase rule
 
@@ -718,3 +718,16 @@ def test_a_contact_name_with_a_control_character_is_bad_input(char: str, where: 
     assert error.value.key == "name"
     data["name"], data["contacts"][1]["name"] = "pied-é", "右足"
     assert parse_scenario(data, "names.yaml").contacts[1].name == "右足"
+
+
+@pytest.mark.parametrize("name", ["walk", "fpp-walk", "jump"])
+def test_the_sampled_target_is_the_target_at_the_samples_and_read_only(name: str) -> None:
+    """``sampled_target`` (computed once per scenario) is ``target(times)`` bit for bit (the reference, or the
+    straight line without one) and cannot be written in place."""
+    scenario = builtin(name)
+    expected = scenario.target(scenario.times)
+    assert expected is not None
+    assert scenario.sampled_target is not None
+    assert scenario.sampled_target.tobytes() == expected.tobytes()
+    with pytest.raises(ValueError):
+        scenario.sampled_target[0, 0] = 1.0

@@ -241,7 +241,7 @@ def jerk_problems(scenario: Scenario, trajectory: Trajectory, tolerance: float) 
         problems.append(f"com_jerk has {len(plan.com_jerk)} rows, expected {len(jerk)} (one per interval)")
     elif (miss := float(np.abs(plan.com_jerk - jerk).max(initial=0.0))) > tolerance:
         problems.append(f"com_jerk departs from the accelerations' differences over dt by {miss:.3g} m/s^3")
-    target = scenario.target(scenario.times)
+    target = scenario.sampled_target
     if target is not None and plan.reference.shape == target.shape:
         miss = float(np.abs(plan.reference - target).max(initial=0.0))
         if miss > tolerance:

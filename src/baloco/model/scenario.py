@@ -216,6 +216,14 @@ class Scenario(ContactViews, Targets, ValueEquality):
         return replace(self, contacts=fixed_at(self.contacts, positions_from(positions), which))
 
     @cached_property
+    def sampled_target(self) -> NDArray[np.float64] | None:
+        """:meth:`target` at the samples t_0..t_K ``(K+1, 3)`` [m], computed once (read-only)."""
+        target = self.target(self.times)
+        if target is not None:
+            target.flags.writeable = False
+        return target
+
+    @cached_property
     def infeasibility(self) -> str | None:
         """Why no plan can do this scenario's task, ``None`` when nothing in the scenario alone says so: a flight
         sample (t_1..t_K, and t_0 when the initial acceleration is free) with ``max_acceleration`` below g."""
