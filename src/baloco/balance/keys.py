@@ -74,8 +74,12 @@ def filed_rows(trajectory: Trajectory, contacts: StackedContacts, sets: Sequence
     names = trajectory.contact_names
     if len(trajectory.contact_points) != rows or len(trajectory.alpha) != rows or len(names) != rows:
         return FiledRows(points, alpha, np.zeros(rows, dtype=bool), np.full(rows, np.inf))
-    listed = zip(trajectory.alpha, trajectory.contact_points, names, sets, strict=True)
-    if all(len(a) == len(p) == len(s.names) and tuple(n) == s.names for a, p, n, s in listed):
+    sizes = contacts.sizes.tolist()
+    if (
+        list(map(len, trajectory.alpha)) == sizes
+        and list(map(len, trajectory.contact_points)) == sizes
+        and list(map(tuple, names)) == [contact_set.names for contact_set in sets]
+    ):
         points[contacts.valid] = np.concatenate(trajectory.contact_points)
         alpha[contacts.valid] = np.concatenate(trajectory.alpha)
         matched = np.ones(rows, dtype=bool)

@@ -138,32 +138,37 @@ def _pairs(scenario: Scenario, rows: int) -> _Pairs | None:
 
 def _supports(scenario: Scenario, rows: int) -> _Supports | None:
     distinct, index = distinct_sets(scenario.contact_sets[:rows])
-    width = scenario.stacked_contacts.points.shape[1]
-    owner, columns, names, normals, positions, axes, halves, cones = [], [], [], [], [], [], [], []
-    for d, contacts in enumerate(distinct):
-        for s, support in enumerate(contacts.supports):
-            if support.grasp:
-                continue
-            owner.append(d)
-            mask = np.zeros(width)
-            mask[: contacts.size][contacts.support_index == s] = 1.0
-            columns.append(mask)
-            names.append(support.name)
-            normals.append(support.normal)
-            positions.append(support.position)
-            rectangle = support.kind == "rectangle" and support.axes is not None and support.size is not None
-            axes.append(support.axes if rectangle else np.full((2, 3), np.nan))
-            halves.append(np.array(support.size) / 2 if rectangle else np.full(2, np.nan))
-            cones.append(np.nan if support.friction is None else np.arctan(support.friction))
-    if not owner:
+    entries = [
+        (d, s, support)
+        for d, contacts in enumerate(distinct)
+        for s, support in enumerate(contacts.supports)
+        if not support.grasp
+    ]
+    if not entries:
         return None
+    padded = np.full((len(distinct), scenario.stacked_contacts.points.shape[1]), -1, dtype=np.int64)
+    for d, contacts in enumerate(distinct):
+        padded[d, : contacts.size] = contacts.support_index
+    owner = np.array([d for d, _, _ in entries], dtype=np.intp)
+    mine = np.array([s for _, s, _ in entries], dtype=np.int64)
+    axes, halves, cones = [], [], []
+    angles: dict[float, np.float64] = {}  # atan(mu), once per coefficient
+    for _, _, support in entries:
+        rectangle = support.kind == "rectangle" and support.axes is not None and support.size is not None
+        size = support.size if rectangle else None
+        axes.append(support.axes if rectangle else np.full((2, 3), np.nan))
+        halves.append((np.nan, np.nan) if size is None else (size[0] / 2, size[1] / 2))
+        mu = support.friction
+        if mu is not None and mu not in angles:
+            angles[mu] = np.arctan(mu)
+        cones.append(np.nan if mu is None else angles[mu])
     return _Supports(
         index,
-        np.array(owner, dtype=np.intp),
-        np.array(columns),
-        tuple(names),
-        np.array(normals),
-        np.array(positions),
+        owner,
+        (padded[owner] == mine[:, None]).astype(np.float64),
+        tuple(support.name for _, _, support in entries),
+        np.array([support.normal for _, _, support in entries]),
+        np.array([support.position for _, _, support in entries]),
         np.array(axes),
         np.array(halves),
         np.array(cones),
