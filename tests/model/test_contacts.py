@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from baloco.model import builtin_names, load_scenario, parse_scenario
+from baloco.model import load_scenario, parse_scenario
 from baloco.model.contacts import ContactSet
 from baloco.model.stacked import stack
 from builders import builtin, one_phase_scenario
@@ -257,25 +257,26 @@ def test_stacked_rows_are_each_samples_contact_set_padded(name: str) -> None:
     assert head.has_force_bounds == any(c.has_force_bounds for c in sets[: len(sets) // 2])
 
 
-def test_each_samples_set_is_the_phase_rule_at_its_time_bit_for_bit() -> None:
-    """On every built-in scenario, sample i's contact set (built once per scenario from the phases' supports, the
-    rectangles' frames shared) is the set the phase rule gives at t_i support by support (names, kinds, positions,
-    normals, friction, points, axes, sizes, limits), bit for bit."""
+@pytest.mark.parametrize("name", ["walk", "fpp-walk-hand", "stairs-grasp", "jump", "walk-footholds", "stairs-talos"])
+def test_each_samples_set_is_the_phase_rule_at_its_time_bit_for_bit(name: str) -> None:
+    """On built-in scenarios of every shape kind (rectangles, points, a grasp, a flight, regions), sample i's
+    contact set (built once per scenario from the phases' supports, the rectangles' frames shared) is the set the
+    phase rule gives at t_i support by support (names, kinds, positions, normals, friction, points, axes, sizes,
+    limits), bit for bit."""
     fields = ("points", "normals", "friction", "support_index", "force_limits", "grasp")
-    for name in builtin_names():
-        scenario = builtin(name)
-        for t, contacts in zip(scenario.times, scenario.contact_sets, strict=True):
-            direct = scenario.contact_points_at(float(t))
-            assert contacts.names == direct.names
-            for key in fields:
-                assert getattr(contacts, key).tobytes() == getattr(direct, key).tobytes(), (name, t, key)
-            for mine, theirs in zip(contacts.supports, direct.supports, strict=True):
-                assert (mine.name, mine.kind, mine.size, mine.friction) == (
-                    theirs.name,
-                    theirs.kind,
-                    theirs.size,
-                    theirs.friction,
-                )
-                assert (mine.reach, mine.max_force, mine.grasp) == (theirs.reach, theirs.max_force, theirs.grasp)
-                for key in ("position", "normal", "points", "axes"):
-                    assert np.asarray(getattr(mine, key)).tobytes() == np.asarray(getattr(theirs, key)).tobytes()
+    scenario = builtin(name)
+    for t, contacts in zip(scenario.times, scenario.contact_sets, strict=True):
+        direct = scenario.contact_points_at(float(t))
+        assert contacts.names == direct.names
+        for key in fields:
+            assert getattr(contacts, key).tobytes() == getattr(direct, key).tobytes(), (name, t, key)
+        for mine, theirs in zip(contacts.supports, direct.supports, strict=True):
+            assert (mine.name, mine.kind, mine.size, mine.friction) == (
+                theirs.name,
+                theirs.kind,
+                theirs.size,
+                theirs.friction,
+            )
+            assert (mine.reach, mine.max_force, mine.grasp) == (theirs.reach, theirs.max_force, theirs.grasp)
+            for key in ("position", "normal", "points", "axes"):
+                assert np.asarray(getattr(mine, key)).tobytes() == np.asarray(getattr(theirs, key)).tobytes()

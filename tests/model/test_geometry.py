@@ -9,6 +9,7 @@ from scipy.spatial import ConvexHull
 
 from baloco.model.contacts import Contact, Phase, Shape, make_support, shape_points
 from baloco.model.geometry import convex_hull_ccw, rectangle_axes
+from baloco.model.sampled import phase_supports
 from builders import examples
 
 
@@ -50,3 +51,32 @@ def test_a_rectangles_support_is_its_shape_placed(
     support = make_support(contact, contact.phases[0])
     assert np.array_equal(support.points, contact.phases[0].position + shape_points(contact.shape, contact.normal, yaw))
     assert support.axes is not None and np.array_equal(support.axes, rectangle_axes(contact.normal, yaw))
+
+
+@settings(max_examples=examples(100), deadline=None)
+@given(
+    phases=st.lists(
+        st.tuples(
+            st.sampled_from([(0.0, 0.0, 1.0), (0.0, 0.0, -1.0), (1.0, 0.0, 0.0), (0.3, -0.2, 0.9), (-0.0, 0.0, 1.0)]),
+            st.sampled_from([0.0, -0.0, 0.5, -0.5, 3.1]),
+            st.sampled_from([(0.2, 0.1), (0.1, 0.2), (0.2, 0.1000001)]),
+        ),
+        min_size=1,
+        max_size=6,
+    )
+)
+def test_shared_rectangle_frames_are_each_supports_own(
+    phases: list[tuple[tuple[float, float, float], float, tuple[float, float]]],
+) -> None:
+    """The supports of a scenario's phases built with one shared memo of rectangle frames (phase_supports) are,
+    bit for bit, those built one at a time, whatever the repeats and near-repeats of normal (signed zeros
+    included), yaw and size among the phases."""
+    contacts = tuple(
+        Contact(f"c{k}", Shape("rectangle", size=size), normal, 0.7, (Phase(0.0, None, (0.1 * k, 0.0, 0.0), yaw=yaw),))
+        for k, (normal, yaw, size) in enumerate(phases)
+    )
+    shared = phase_supports(contacts)
+    alone = [make_support(contact, contact.phases[0]) for contact in contacts]
+    for mine, theirs in zip(shared, alone, strict=True):
+        assert mine.points.tobytes() == theirs.points.tobytes()
+        assert mine.axes is not None and theirs.axes is not None and mine.axes.tobytes() == theirs.axes.tobytes()
