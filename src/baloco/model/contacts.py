@@ -384,16 +384,16 @@ class ContactSet:
             empty = np.zeros((0, 3))
             return cls((), empty, empty.copy(), np.zeros(0), (), np.zeros(0, dtype=np.int64))
         counts = [len(s.points) for s in supports]
-        mu = [np.inf if s.friction is None else s.friction for s in supports]
+        owner = [k for k, n in enumerate(counts) for _ in range(n)]  # the support of each point
         return cls(
             supports=supports,
             points=np.concatenate([s.points for s in supports]),
-            normals=np.repeat(np.array([s.normal for s in supports], dtype=float), counts, axis=0),
-            friction=np.repeat(np.array(mu, dtype=float), counts),
-            names=tuple(s.name for s, n in zip(supports, counts, strict=True) for _ in range(n)),
-            support_index=np.repeat(np.arange(len(supports), dtype=np.int64), counts),
-            force_limits=np.repeat(np.array([s.point_force_limit for s in supports], dtype=float), counts),
-            grasp=np.repeat(np.array([s.grasp for s in supports], dtype=bool), counts),
+            normals=np.array([s.normal for s in supports], dtype=float)[owner],
+            friction=np.array([np.inf if supports[k].friction is None else supports[k].friction for k in owner]),
+            names=tuple(supports[k].name for k in owner),
+            support_index=np.array(owner, dtype=np.int64),
+            force_limits=np.array([supports[k].point_force_limit for k in owner], dtype=float),
+            grasp=np.array([supports[k].grasp for k in owner], dtype=bool),
         )
 
 
