@@ -3,14 +3,18 @@ structure): solving one scenario again gives exactly the plan of a first solve."
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from typing import Any
 
 import numpy as np
 import pytest
 
 from baloco.conic import compressed
+from baloco.conic import solve as conic_solve
 from baloco.methods import solve
 from baloco.methods.fppsca import FppscaSolver, build, memo, restriction, socp
+from baloco.methods.fppsca import pattern as patterns
+from baloco.methods.fppsca.memo import Recent
 from baloco.methods.fppsca.pattern import patterned
 from baloco.methods.rows import friction_cones
 from builders import builtin
@@ -30,6 +34,27 @@ def test_solving_again_is_a_first_solve(name: str) -> None:
         np.testing.assert_array_equal(kept.com_acceleration, first.com_acceleration)
         assert [it.objective for it in kept.solver.iterations] == [it.objective for it in first.solver.iterations]
         assert kept.status == first.status
+
+
+def test_large_structures_kept_give_a_first_solve(monkeypatch: pytest.MonkeyPatch) -> None:
+    """With every pattern and KKT structure counted as large (the long walks' caches), solving a new object again
+    gives bit for bit the plan of a solve with nothing kept, and only the last few large ones are kept."""
+    monkeypatch.setattr(patterns, "PATTERN_ENTRIES", 0)
+    monkeypatch.setattr(conic_solve, "CACHED_COLUMNS", 0)
+    monkeypatch.setattr(conic_solve, "LARGE_STRUCTURES", OrderedDict())
+    monkeypatch.setattr(patterns, "LARGE_PATTERNS", Recent(patterns.KEPT_LARGE_PATTERNS))
+    plans = []
+    for _ in range(2):
+        plans.append(solve(builtin("fpp-walk"), "fppsca"))
+        assert 0 < len(conic_solve.LARGE_STRUCTURES) <= conic_solve.CACHED_LARGE_STRUCTURES
+        assert 0 < len(patterns.LARGE_PATTERNS) <= patterns.KEPT_LARGE_PATTERNS
+    monkeypatch.setattr(conic_solve, "CACHED_LARGE_STRUCTURES", 0)
+    monkeypatch.setattr(patterns, "LARGE_PATTERNS", Recent(0))
+    plans.append(solve(builtin("fpp-walk"), "fppsca"))
+    for kept in plans[1:]:
+        np.testing.assert_array_equal(kept.com, plans[-1].com)
+        np.testing.assert_array_equal(kept.com_acceleration, plans[-1].com_acceleration)
+        assert [it.objective for it in kept.solver.iterations] == [it.objective for it in plans[-1].solver.iterations]
 
 
 def test_derived_by_identity_for_the_last_few() -> None:

@@ -28,7 +28,10 @@ STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = Ordered
 """The last few small KKT structures built and their full P, by sparsity and P: a controller's windows
 repeat a few."""
 CACHED_STRUCTURES = 8
-CACHED_COLUMNS = 5000  # only structures this small are kept (a window's: 16 MB each at K = 1995 would stay in memory)
+CACHED_COLUMNS = 5000  # a larger structure is one of the few large ones kept (13 MB each at K = 1995)
+LARGE_STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()
+"""The same for the last structures of more than :data:`CACHED_COLUMNS` columns: one long solve's layouts."""
+CACHED_LARGE_STRUCTURES = 2
 
 
 def solve_socp(problem: SocpProblem, start: Start | None = None, settings: SocpSettings | None = None) -> Solution:
@@ -188,22 +191,22 @@ def structure_of(problem: SocpProblem, method: str) -> tuple[kkt.KktStructure, s
     """
     p, a = problem.hessian, problem.constraints
     stage, eliminable = screen.staging(problem)
-    if a.shape[1] > CACHED_COLUMNS:  # never kept, so never found: no key to compute
-        return kkt.KktStructure.of(p, a, problem.dims, stage, eliminable, method), kkt.symmetric(p)
+    large = a.shape[1] > CACHED_COLUMNS
+    kept, limit = (LARGE_STRUCTURES, CACHED_LARGE_STRUCTURES) if large else (STRUCTURES, CACHED_STRUCTURES)
     key = hashlib.blake2b(digest_size=16)
     for part in (a.indptr, a.indices, p.indptr, p.indices, p.data, stage, eliminable):
         key.update(np.ascontiguousarray(part).tobytes())
     key.update(repr(problem.dims).encode())
     digest = key.digest()
-    found = STRUCTURES.get(digest)
+    found = kept.get(digest)
     if found is None:
         full = kkt.symmetric(p)
         found = (kkt.KktStructure.of(p, a, problem.dims, stage, eliminable, method), full)
-        STRUCTURES[digest] = found
-        while len(STRUCTURES) > CACHED_STRUCTURES:
-            STRUCTURES.popitem(last=False)
+        kept[digest] = found
+        while len(kept) > limit:
+            kept.popitem(last=False)
     else:
-        STRUCTURES.move_to_end(digest)
+        kept.move_to_end(digest)
     return found
 
 

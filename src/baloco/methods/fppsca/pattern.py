@@ -16,7 +16,8 @@ from ...conic import compressed
 from .memo import Recent
 
 KEPT_PATTERNS = 16
-PATTERN_ENTRIES = 100_000  # a larger pattern is not kept (a long walk's would stay in memory for nothing)
+PATTERN_ENTRIES = 100_000  # a larger pattern is one of the few large ones kept (a long walk's layouts: 10 MB each)
+KEPT_LARGE_PATTERNS = 2
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,8 @@ class Pattern:
 
 PATTERNS: Recent[Hashable, Pattern] = Recent(KEPT_PATTERNS)
 """The last patterns built, by the caller's key (checked against the entries, so a key need only tell most apart)."""
+LARGE_PATTERNS: Recent[Hashable, Pattern] = Recent(KEPT_LARGE_PATTERNS)
+"""The same for patterns of more than :data:`PATTERN_ENTRIES` entries (one long solve's layouts)."""
 
 
 def patterned(
@@ -54,11 +57,10 @@ def patterned(
 ) -> tuple[sp.csc_matrix, Pattern, bool]:
     """:func:`baloco.conic.compressed` of the entries (no two at the same place), its pattern, and whether that
     pattern was the one kept under ``key``."""
-    found = PATTERNS.get(key)
+    kept = PATTERNS if len(rows) <= PATTERN_ENTRIES else LARGE_PATTERNS
+    found = kept.get(key)
     if found is not None and found.fits(rows, cols, shape):
         return found.filled(values), found, True
     matrix, order = compressed(rows, cols, values, shape)
-    found = Pattern(rows, cols, copy.copy(matrix), order)
-    if len(rows) <= PATTERN_ENTRIES:
-        PATTERNS.put(key, found)
+    found = kept.put(key, Pattern(rows, cols, copy.copy(matrix), order))
     return matrix, found, False
