@@ -194,9 +194,10 @@ def structure_of(problem: SocpProblem, method: str) -> tuple[kkt.KktStructure, s
     large = a.shape[1] > CACHED_COLUMNS
     kept, limit = (LARGE_STRUCTURES, CACHED_LARGE_STRUCTURES) if large else (STRUCTURES, CACHED_STRUCTURES)
     key = hashlib.blake2b(digest_size=16)
-    for part in (a.indptr, a.indices, p.indptr, p.indices, p.data, stage, eliminable):
+    dims = problem.dims
+    for part in (a.indptr, a.indices, p.indptr, p.indices, p.data, stage, eliminable, dims.soc_dims):
         key.update(np.ascontiguousarray(part).tobytes())
-    key.update(repr(problem.dims).encode())
+    key.update(f"{dims.zero} {dims.nonneg} {len(dims.soc)}".encode())
     digest = key.digest()
     found = kept.get(digest)
     if found is None:
