@@ -3,7 +3,6 @@ structure): solving one scenario again gives exactly the plan of a first solve."
 
 from __future__ import annotations
 
-from collections import OrderedDict
 from typing import Any
 
 import numpy as np
@@ -41,7 +40,7 @@ def test_large_structures_kept_give_a_first_solve(monkeypatch: pytest.MonkeyPatc
     gives bit for bit the plan of a solve with nothing kept, and only the last few large ones are kept."""
     monkeypatch.setattr(patterns, "PATTERN_ENTRIES", 0)
     monkeypatch.setattr(conic_solve, "CACHED_COLUMNS", 0)
-    monkeypatch.setattr(conic_solve, "LARGE_STRUCTURES", OrderedDict())
+    monkeypatch.setattr(conic_solve, "LARGE_STRUCTURES", [])
     monkeypatch.setattr(patterns, "LARGE_PATTERNS", Recent(patterns.KEPT_LARGE_PATTERNS))
     plans = []
     for _ in range(2):

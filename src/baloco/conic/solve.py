@@ -15,6 +15,7 @@ from typing import Any
 import clarabel
 import numpy as np
 import scipy.sparse as sp
+from numpy.typing import NDArray
 
 from ..exceptions import SolverError
 from . import ipm, kkt, screen
@@ -29,8 +30,9 @@ STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = Ordered
 repeat a few."""
 CACHED_STRUCTURES = 8
 CACHED_COLUMNS = 5000  # a larger structure is one of the few large ones kept (13 MB each at K = 1995)
-LARGE_STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()
-"""The same for the last structures of more than :data:`CACHED_COLUMNS` columns: one long solve's layouts."""
+LARGE_STRUCTURES: list[tuple[tuple[NDArray[Any], ...], kkt.KktStructure, sp.csr_matrix]] = []
+"""The last structures of more than :data:`CACHED_COLUMNS` columns (one long solve's layouts), most recent
+last, each with the sparsity and P it was built for (compared in full: hashing them costs more)."""
 CACHED_LARGE_STRUCTURES = 2
 
 
@@ -191,24 +193,41 @@ def structure_of(problem: SocpProblem, method: str) -> tuple[kkt.KktStructure, s
     """
     p, a = problem.hessian, problem.constraints
     stage, eliminable = screen.staging(problem)
-    large = a.shape[1] > CACHED_COLUMNS
-    kept, limit = (LARGE_STRUCTURES, CACHED_LARGE_STRUCTURES) if large else (STRUCTURES, CACHED_STRUCTURES)
-    key = hashlib.blake2b(digest_size=16)
     dims = problem.dims
-    for part in (a.indptr, a.indices, p.indptr, p.indices, p.data, stage, eliminable, dims.soc_dims):
+    parts = (a.indptr, a.indices, p.indptr, p.indices, p.data, stage, eliminable, dims.soc_dims)
+    counts = np.array([dims.zero, dims.nonneg, *a.shape, *p.shape])
+    if a.shape[1] > CACHED_COLUMNS:
+        return _large_structure((*parts, counts), problem, method)
+    key = hashlib.blake2b(digest_size=16)
+    for part in (*parts, counts):
         key.update(np.ascontiguousarray(part).tobytes())
-    key.update(f"{dims.zero} {dims.nonneg} {len(dims.soc)}".encode())
     digest = key.digest()
-    found = kept.get(digest)
+    found = STRUCTURES.get(digest)
     if found is None:
-        full = kkt.symmetric(p)
-        found = (kkt.KktStructure.of(p, a, problem.dims, stage, eliminable, method), full)
-        kept[digest] = found
-        while len(kept) > limit:
-            kept.popitem(last=False)
+        found = (kkt.KktStructure.of(p, a, dims, stage, eliminable, method), kkt.symmetric(p))
+        STRUCTURES[digest] = found
+        while len(STRUCTURES) > CACHED_STRUCTURES:
+            STRUCTURES.popitem(last=False)
     else:
-        kept.move_to_end(digest)
+        STRUCTURES.move_to_end(digest)
     return found
+
+
+def _large_structure(
+    parts: tuple[NDArray[Any], ...], problem: SocpProblem, method: str
+) -> tuple[kkt.KktStructure, sp.csr_matrix]:
+    """:func:`structure_of` a large problem, whose sparsity and P are ``parts``."""
+    for at, (kept, structure, full) in enumerate(LARGE_STRUCTURES):
+        if all(k.dtype == v.dtype and np.array_equal(k, v) for k, v in zip(kept, parts, strict=True)):
+            LARGE_STRUCTURES.append(LARGE_STRUCTURES.pop(at))
+            return structure, full
+    stage, eliminable = screen.staging(problem)
+    p = problem.hessian
+    structure = kkt.KktStructure.of(p, problem.constraints, problem.dims, stage, eliminable, method)
+    full = kkt.symmetric(p)
+    LARGE_STRUCTURES.append((tuple(np.array(v) for v in parts), structure, full))
+    del LARGE_STRUCTURES[: max(len(LARGE_STRUCTURES) - CACHED_LARGE_STRUCTURES, 0)]
+    return structure, full
 
 
 def _keep(problem: SocpProblem, workspace: Workspace, kept: Screen) -> None:
