@@ -134,10 +134,11 @@ def test_symmetric_and_upper_triangle_equal_scipys(size: int, density: float, se
 @settings(max_examples=examples(30), deadline=None)
 @given(rows=st.integers(1, 20), extra=st.integers(0, 10), columns=st.integers(1, 25), seed=st.integers(0, 10_000))
 def test_equality_arrays_equal_scipys_row_slice(rows: int, extra: int, columns: int, seed: int) -> None:
-    """ipm.equality_arrays of a random csc matrix equal scipy's CSR of its first rows and of their transpose."""
+    """ipm.equality_arrays of a random csc matrix by its equality_pattern equal scipy's CSR of its first rows and
+    of their transpose."""
     matrix = sp.random(rows + extra, columns, density=0.3, random_state=seed, format="csc")
     matrix.sort_indices()
-    own, transposed = ipm.equality_arrays(matrix, rows)
+    own, transposed = ipm.equality_arrays(matrix, ipm.equality_pattern(matrix, rows))
     top = matrix[:rows].tocsr()
     top.sort_indices()
     flipped = top.T.tocsr()

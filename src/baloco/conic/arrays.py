@@ -21,6 +21,26 @@ class Csr(NamedTuple):
     values: Floats
 
 
+class EqualityPattern(NamedTuple):
+    """The equality rows of A as CSR arrays and as their transpose's, without values: fixed by the sparsity.
+
+    Attributes:
+        indptr: The rows' pointers.
+        columns: Their entries' columns.
+        entries: Their entries' positions in ``A.data``.
+        transposed_indptr: The transpose's pointers (one per column of A).
+        rows: The transpose's entries' rows.
+        transposed_entries: Their positions in ``A.data``.
+    """
+
+    indptr: Ints
+    columns: Ints
+    entries: Ints
+    transposed_indptr: Ints
+    rows: Ints
+    transposed_entries: Ints
+
+
 class ConeBlocks(NamedTuple):
     """The cones' coefficients for one ``A.data`` and the scaling-free parts of their blocks
     (:func:`~.band.cone_blocks`): computed once per data, used by every interior-point iteration.

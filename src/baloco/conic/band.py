@@ -15,6 +15,8 @@ import numpy as np
 from .arrays import BandArrays, ConeArrays, ConeBlocks, Factors
 from .compiled import Floats, Ints, kernel
 
+U = np.uint64  # band positions as unsigned integers: numba then skips the wraparound of negative indices (2x faster)
+
 
 @kernel
 def cone_blocks(
@@ -36,8 +38,8 @@ def cone_blocks(
         d = dims[c]
         for m in range(d):
             for k in range(width):
-                g[c, m, k] = data[entries[c, m, k]]
-            gs[c, m] = data[slack_entries[c, m]]
+                g[c, m, k] = data[U(entries[c, m, k])]
+            gs[c, m] = data[U(slack_entries[c, m])]
         pair = 0
         for i in range(widths[c]):
             for j in range(i, widths[c]):
@@ -110,25 +112,26 @@ def ldl(band: Floats, bandwidth: int, last: Ints) -> int:  # pragma: no cover - 
     ``last[j]``: the last row column j of L can reach (:func:`~.kkt.envelope`; at most j + bandwidth): the
     entries below it are zero and stay zero, so they are skipped.
     """
-    rows = bandwidth + 1
-    column = np.empty(rows)  # column j of L, apart from the band, so that the update's loads and stores do not alias
+    rows = U(bandwidth + 1)
+    column = np.empty(bandwidth + 1)  # column j of L, apart from the band: the update's loads and stores do not alias
     for j in range(len(last)):
-        base = j * rows
+        uj = U(j)
+        base = uj * rows
         d = band[base]
         if not abs(d) > 1e-300:  # zero or NaN
             return j
-        length = last[j] - j
+        length = U(last[j] - j)
         # column j of L: l_ij = a_ij / d; then the trailing update a_ik -= l_ij d l_kj
         inverse = 1.0 / d
-        for t in range(1, length + 1):
+        for t in range(U(1), length + U(1)):
             value = band[base + t] * inverse
             band[base + t] = value
             column[t] = value
-        for t in range(1, length + 1):
+        for t in range(U(1), length + U(1)):
             lkj = column[t] * d
             if lkj != 0.0:
-                start = (j + t) * rows - t  # A[i, j + t] at start + (i - j)
-                for i in range(t, length + 1):
+                start = (uj + t) * rows - t  # A[i, j + t] at start + (i - j)
+                for i in range(t, length + U(1)):
                     band[start + i] -= column[i] * lkj
     return -1
 
@@ -136,20 +139,22 @@ def ldl(band: Floats, bandwidth: int, last: Ints) -> int:  # pragma: no cover - 
 @kernel
 def band_solve(band: Floats, bandwidth: int, last: Ints, rhs: Floats) -> Floats:  # pragma: no cover - compiled
     """Solve L D L' x = rhs with the factors of :func:`ldl` (``last``: its envelope)."""
-    rows = bandwidth + 1
+    rows = U(bandwidth + 1)
     size = len(rhs)
     x = rhs.copy()
     for j in range(size):
         xj = x[j]
         if xj != 0.0:
-            for i in range(j + 1, last[j] + 1):
-                x[i] -= band[(i - j) + j * rows] * xj
+            base = U(j) * rows - U(j)  # L[i, j] at base + i
+            for i in range(U(j + 1), U(last[j] + 1)):
+                x[i] -= band[base + i] * xj
     for j in range(size):
-        x[j] /= band[j * rows]
+        x[j] /= band[U(j) * rows]
     for j in range(size - 1, -1, -1):
         total = x[j]
-        for i in range(j + 1, last[j] + 1):
-            total -= band[(i - j) + j * rows] * x[i]
+        base = U(j) * rows - U(j)
+        for i in range(U(j + 1), U(last[j] + 1)):
+            total -= band[base + i] * x[i]
         x[j] = total
     return x
 
@@ -181,7 +186,7 @@ def kkt_solve(
     dual = np.zeros(len(equalities))
     for r in range(len(row_position)):
         if row_position[r] >= 0:
-            dual[r] = solution[row_position[r]]
+            dual[r] = solution[U(row_position[r])]
     if nb:
         for k in range(nb):
             dual[border[k]] = border_y[k]
@@ -228,17 +233,21 @@ def assemble(
             for k in range(active):
                 coupling[c, k] = b2 * (2.0 * u[k] * us - gjs[c, k])
         pair = 0
-        for i in range(active):
-            for j in range(i, active):
-                value = b2 * (2.0 * u[i] * u[j] - gjg[c, pair])
-                if slack[c] >= 0:
-                    value -= coupling[c, i] * coupling[c, j] * inverse
-                band[lower[c, pair]] += value
-                pair += 1
+        if slack[c] >= 0:
+            for i in range(active):
+                for j in range(i, active):
+                    value = b2 * (2.0 * u[i] * u[j] - gjg[c, pair]) - coupling[c, i] * coupling[c, j] * inverse
+                    band[U(lower[c, pair])] += value
+                    pair += 1
+        else:
+            for i in range(active):
+                for j in range(i, active):
+                    band[U(lower[c, pair])] += b2 * (2.0 * u[i] * u[j] - gjg[c, pair])
+                    pair += 1
     for e in range(len(arrays.equality_data)):
-        value = data[arrays.equality_data[e]]
-        band[arrays.equality_positions[e]] += value
-        band[arrays.equality_transposed[e]] += value
+        value = data[U(arrays.equality_data[e])]
+        band[U(arrays.equality_positions[e])] += value
+        band[U(arrays.equality_transposed[e])] += value
     return band, pivot, coupling
 
 
@@ -258,17 +267,17 @@ def reduce_rhs(
     """The right-hand side of the banded system: the slacks' rows substituted, equalities in place."""
     out = np.zeros(size)
     for col in kept:
-        out[column_position[col]] = columns[col]
+        out[U(column_position[col])] = columns[U(col)]
     cones, width = slots.shape
     for c in range(cones):
         if slack[c] >= 0:
-            ratio = columns[slack[c]] / pivot[c]
+            ratio = columns[U(slack[c])] / pivot[c]
             for k in range(width):
                 if slots[c, k] >= 0:
-                    out[slots[c, k]] -= coupling[c, k] * ratio
+                    out[U(slots[c, k])] -= coupling[c, k] * ratio
     for r in range(len(row_position)):
         if row_position[r] >= 0:
-            out[row_position[r]] = equalities[r]
+            out[U(row_position[r])] = equalities[r]
     return out
 
 
@@ -287,13 +296,13 @@ def expand(
     """All columns of the step: the kept ones from the banded solution, each slack from its cone's row."""
     out = np.zeros(num_columns)
     for col in kept:
-        out[col] = solution[column_position[col]]
+        out[U(col)] = solution[U(column_position[col])]
     cones, width = slots.shape
     for c in range(cones):
         if slack[c] >= 0:
-            total = columns[slack[c]]
+            total = columns[U(slack[c])]
             for k in range(width):
                 if slots[c, k] >= 0:
-                    total -= coupling[c, k] * solution[slots[c, k]]
-            out[slack[c]] = total / pivot[c]
+                    total -= coupling[c, k] * solution[U(slots[c, k])]
+            out[U(slack[c])] = total / pivot[c]
     return out

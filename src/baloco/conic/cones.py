@@ -74,19 +74,37 @@ def apply_bar(w: Floats, v: Floats, c: int, d: int, sign: float, out: Floats, ro
 
 
 @kernel
-def max_step(u: Floats, du: Floats, dims: Ints) -> float:  # pragma: no cover - compiled
-    """Longest alpha with u + alpha du in every cone (of dimension ``dims[c]``, u inside); ``inf`` when
-    unbounded.
+def jnorms(u: Floats, dims: Ints) -> Floats:  # pragma: no cover - compiled
+    """u'Ju of every cone (of dimension ``dims[c]``, :func:`jnorm2`) ``(c,)``: fixed while the iterate is,
+    shared by every step length of an iteration (:func:`longest_step`)."""
+    out = np.empty(u.shape[0])
+    for c in range(u.shape[0]):
+        out[c] = jnorm2(u, c, dims[c])
+    return out
+
+
+@kernel
+def longest_step(
+    s: Floats, ds: Floats, z: Floats, dz: Floats, dims: Ints, s_norms: Floats, z_norms: Floats
+) -> float:  # pragma: no cover - compiled
+    """Longest alpha with s + alpha ds and z + alpha dz in every cone (of dimension ``dims[c]``, s and z
+    inside; ``s_norms``, ``z_norms``: their :func:`jnorms`); ``inf`` when unbounded."""
+    return max_step(z, dz, dims, z_norms, max_step(s, ds, dims, s_norms, np.inf))
+
+
+@kernel
+def max_step(u: Floats, du: Floats, dims: Ints, norms: Floats, best: float) -> float:  # pragma: no cover
+    """The smaller of ``best`` and the longest alpha with u + alpha du in every cone (of dimension ``dims[c]``,
+    u inside, u'Ju = ``norms[c]``).
 
     With c = u'Ju, b = u'J du, a = du'J du the boundary is the smallest
     positive root of a t^2 + 2 b t + c, which is c / (sqrt(b^2 - a c) - b)
     whenever that denominator is positive; u_0 + alpha du_0 >= 0 is imposed as
     well (on a row of dimension 1 the discriminant is 0 and rounding can make it negative).
     """
-    best = np.inf
     for c in range(u.shape[0]):
         d = dims[c]
-        cc = jnorm2(u, c, d)
+        cc = norms[c]
         bb = u[c, 0] * du[c, 0]
         aa = du[c, 0] * du[c, 0]
         for m in range(1, d):

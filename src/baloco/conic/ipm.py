@@ -24,6 +24,7 @@ infeasible problem ends there).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -33,7 +34,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import SolverError
 from . import cones, kkt, newton
-from .arrays import Csr, IpmSettings
+from .arrays import Csr, EqualityPattern, IpmSettings
 from .compiled import compile_kernels
 
 TOLERANCE = 1e-8  # Clarabel's tol_gap_abs, tol_gap_rel and tol_feas
@@ -100,14 +101,18 @@ class ConicData:
     def arrays(self) -> tuple[Csr, Csr, Csr]:
         """P, A_E and A_E' as CSR arrays for the kernels (built once: new numbers in A change neither)."""
         if self.csr is None:
-            if self.structure.hessian_csr is None:
-                self.structure.hessian_csr = _csr(self.hessian)
-            self.csr = (self.structure.hessian_csr, *equality_arrays(self.constraints, self.structure.dims.zero))
+            st = self.structure
+            if st.hessian_csr is None:
+                st.hessian_csr = _csr(self.hessian)
+            if st.equality_pattern is None:
+                st.equality_pattern = equality_pattern(self.constraints, st.dims.zero)
+            self.csr = (st.hessian_csr, *equality_arrays(self.constraints, st.equality_pattern))
         return self.csr
 
 
-def equality_arrays(constraints: sp.csc_matrix, rows: int) -> tuple[Csr, Csr]:
-    """The first ``rows`` rows of ``constraints`` (csc, sorted indices) as CSR arrays, and their transpose's.
+def equality_pattern(constraints: sp.csc_matrix, rows: int) -> EqualityPattern:
+    """Where the first ``rows`` rows of ``constraints`` (csc, sorted indices) are as CSR arrays and as their
+    transpose's, with the positions of their entries in ``constraints.data``.
 
     The csc entries of those rows, in column order, are the transpose's CSR;
     a stable sort by row gives the rows' own.
@@ -115,10 +120,20 @@ def equality_arrays(constraints: sp.csc_matrix, rows: int) -> tuple[Csr, Csr]:
     n = constraints.shape[1]
     indices = constraints.indices.astype(np.int64)
     columns = np.repeat(np.arange(n, dtype=np.int64), np.diff(constraints.indptr))
-    kept = indices < rows
-    row, column, value = indices[kept], columns[kept], np.asarray(constraints.data[kept], dtype=np.float64)
+    entries = np.flatnonzero(indices < rows)
+    row, column = indices[entries], columns[entries]
     order = np.argsort(row, kind="stable")
-    return Csr(_pointers(row, rows), column[order], value[order]), Csr(_pointers(column, n), row, value)
+    return EqualityPattern(_pointers(row, rows), column[order], entries[order], _pointers(column, n), row, entries)
+
+
+def equality_arrays(constraints: sp.csc_matrix, pattern: EqualityPattern) -> tuple[Csr, Csr]:
+    """The equality rows of ``constraints`` laid out by ``pattern`` (:func:`equality_pattern`) as CSR arrays,
+    and their transpose's."""
+    data = np.asarray(constraints.data, dtype=np.float64)
+    return (
+        Csr(pattern.indptr, pattern.columns, data[pattern.entries]),
+        Csr(pattern.transposed_indptr, pattern.rows, data[pattern.transposed_entries]),
+    )
 
 
 def _pointers(major: NDArray[np.int64], count: int) -> NDArray[np.int64]:
@@ -265,9 +280,9 @@ def solve(data: ConicData, start: Point | None, method: str, what: str, toleranc
         ext,
         (point.x, point.y, point.s, point.z),
         (q, b_e, h),
-        max(_norm(b_e), _norm(h)),  # the rows of the cones kept
+        max(newton.largest(b_e), newton.largest(h.ravel())),  # the rows of the cones kept
         max(st.dims.degree, 1),
-        SETTINGS if tolerance == SETTINGS.tolerance else SETTINGS._replace(tolerance=tolerance),
+        _settings(tolerance),
     )
     best = None if iterations < 0 else (worst, Point(x, y, s, z, iterations, worst, cost))
     if best is not None and best[0] <= max(REDUCED_TOLERANCE, tolerance):
@@ -279,5 +294,7 @@ def solve(data: ConicData, start: Point | None, method: str, what: str, toleranc
     )
 
 
-def _norm(v: NDArray[np.float64]) -> float:
-    return float(np.abs(v).max(initial=0.0))
+@functools.cache
+def _settings(tolerance: float) -> IpmSettings:
+    """:data:`SETTINGS` at ``tolerance``."""
+    return SETTINGS._replace(tolerance=tolerance)

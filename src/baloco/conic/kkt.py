@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import SolverError
 from . import band, setup_kernels
-from .arrays import BandArrays, ConeArrays, ConeBlocks, Csr, Factors
+from .arrays import BandArrays, ConeArrays, ConeBlocks, Csr, EqualityPattern, Factors
 from .compiled import compile_kernels
 from .pattern import compressed
 from .problem import ConeDims
@@ -96,6 +96,7 @@ class KktStructure:
         slack_hessian: P's diagonal on the eliminated columns ``(n,)`` (0 elsewhere).
         num_inequalities: Rows after the equalities (also the padding's row index).
         hessian_csr: P (both triangles) as CSR arrays, set by the first solve (:mod:`.ipm`).
+        equality_pattern: Where A's equality rows are as CSR arrays, set by the first solve (:mod:`.ipm`).
         envelope: The last row each column of L can reach (:func:`envelope`), ``(size,)``.
     """
 
@@ -114,6 +115,7 @@ class KktStructure:
     slack_hessian: NDArray[np.float64]
     num_inequalities: int = 0
     hessian_csr: Csr | None = None  # P, full, in CSR
+    equality_pattern: EqualityPattern | None = None
     envelope: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property

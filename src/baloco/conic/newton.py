@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from .arrays import BandArrays, ConeArrays, ConeBlocks, Csr, Factors, IpmSettings
-from .band import factorization, kkt_solve
+from .band import U, factorization, kkt_solve
 from .compiled import Floats, Ints, kernel
-from .cones import centrality_correction, corrector, dot, max_step, scaling, step_dot
+from .cones import centrality_correction, corrector, dot, jnorms, longest_step, scaling, step_dot
 
 
 @kernel
@@ -25,7 +25,7 @@ def inequality_slack(
     product = np.zeros(len(rhs))
     for j in range(len(indptr) - 1):
         for k in range(indptr[j], indptr[j + 1]):
-            product[indices[k]] += values[k] * x[j]
+            product[U(indices[k])] += values[k] * x[j]
     padding = len(rhs) - equalities
     cones, dim = rows.shape
     out = np.zeros((cones, dim))
@@ -91,8 +91,9 @@ def iterate(
         if failed >= 0:
             break
         mu = dot(s, z, cones.dims) / degree
+        s_norms, z_norms = jnorms(s, cones.dims), jnorms(z, cones.dims)
         dx, dy, ds, dz = direction(blocks, cones, arrays, factors, beta, w, -lam, r_ineq, r_dual, r_eq, every_cone)
-        alpha = min(1.0, max_step(s, ds, cones.dims), max_step(z, dz, cones.dims))
+        alpha = min(1.0, longest_step(s, ds, z, dz, cones.dims, s_norms, z_norms))
         mu_affine = step_dot(s, ds, z, dz, cones.dims, alpha) / degree
         sigma = 0.0
         if mu > 0:
@@ -101,7 +102,7 @@ def iterate(
             sigma = (clipped if clipped < 1.0 else 1.0) ** 3.0
         r4 = corrector(lam, beta, w, ds, dz, cones.dims, sigma * mu)
         dx, dy, ds, dz = direction(blocks, cones, arrays, factors, beta, w, r4, r_ineq, r_dual, r_eq, every_cone)
-        longest = min(max_step(s, ds, cones.dims), max_step(z, dz, cones.dims))
+        longest = longest_step(s, ds, z, dz, cones.dims, s_norms, z_norms)
         for _ in range(correctors):
             if not longest < trigger:
                 break
@@ -116,7 +117,7 @@ def iterate(
             dy_c += dy
             ds_c += ds
             dz_c += dz
-            longest_c = min(max_step(s, ds_c, cones.dims), max_step(z, dz_c, cones.dims))
+            longest_c = longest_step(s, ds_c, z, dz_c, cones.dims, s_norms, z_norms)
             if not longest_c >= longest + 0.1 * lengthening:
                 break
             dx, dy, ds, dz, longest = dx_c, dy_c, ds_c, dz_c, longest_c
@@ -156,26 +157,40 @@ def residuals(
             total = 0.0
             for m in range(dims[c]):
                 total += g[c, m, k] * z[c, m]
-            gtz[columns[c, k]] += total
+            gtz[U(columns[c, k])] += total
         if sc >= 0:
             total = 0.0
             for m in range(dims[c]):
                 total += gs[c, m] * z[c, m]
-            gtz[sc] += total
+            gtz[U(sc)] += total
         for m in range(dims[c]):
             total = 0.0
             for k in range(widths[c]):
-                total += g[c, m, k] * x[columns[c, k]]
+                total += g[c, m, k] * x[U(columns[c, k])]
             if sc >= 0:
-                total += gs[c, m] * x[sc]
+                total += gs[c, m] * x[U(sc)]
             r_ineq[c, m] = total + s[c, m] - h[c, m]
-    aty += gtz
-    r_dual = px + q + aty
-    r_eq = csr_times(equalities.indptr, equalities.indices, equalities.values, x) - b_e
-    xpx = np.sum(x * px)
+    # The costs' dot products summed in order from 0, as numpy's sum of the products is in a kernel.
+    r_dual = np.empty(len(x))
+    xpx = 0.0
+    qx = 0.0
+    for i in range(len(x)):
+        aty[i] += gtz[i]
+        r_dual[i] = px[i] + q[i] + aty[i]
+        xpx += x[i] * px[i]
+        qx += q[i] * x[i]
+    r_eq = csr_times(equalities.indptr, equalities.indices, equalities.values, x)
+    by = 0.0
+    for i in range(len(r_eq)):
+        r_eq[i] -= b_e[i]
+        by += b_e[i] * y[i]
+    hz = 0.0
+    for c in range(count):
+        for m in range(dim):
+            hz += h[c, m] * z[c, m]
     stats = np.empty(10)
-    stats[0] = 0.5 * xpx + np.sum(q * x)
-    stats[1] = -0.5 * xpx - np.sum(b_e * y) - np.sum(h * z)
+    stats[0] = 0.5 * xpx + qx
+    stats[1] = -0.5 * xpx - by - hz
     for k, v in enumerate((r_eq, r_ineq.ravel(), x, s.ravel(), px, q, aty, r_dual)):
         stats[2 + k] = largest(v)
     return r_dual, r_eq, r_ineq, stats
@@ -201,8 +216,8 @@ def csr_times(indptr: Ints, indices: Ints, values: Floats, x: Floats) -> Floats:
     out = np.zeros(rows)
     for r in range(rows):
         total = 0.0
-        for k in range(indptr[r], indptr[r + 1]):
-            total += values[k] * x[indices[k]]
+        for k in range(U(indptr[r]), U(indptr[r + 1])):
+            total += values[k] * x[U(indices[k])]
         out[r] = total
     return out
 
@@ -254,12 +269,12 @@ def direction(
             total = 0.0
             for m in range(d):
                 total += g[c, m, k] * t[c, m]
-            rhs[columns[c, k]] += total
+            rhs[U(columns[c, k])] += total
         if slack[c] >= 0:
             total = 0.0
             for m in range(d):
                 total += gs[c, m] * t[c, m]
-            rhs[slack[c]] += total
+            rhs[U(slack[c])] += total
     rhs -= r_dual
     dx, dy = kkt_solve(factors, arrays, cones, rhs, -r_eq)
     ds = np.zeros((count, dim))
@@ -269,9 +284,9 @@ def direction(
         for m in range(d):
             total = 0.0
             for k in range(widths[c]):
-                total += g[c, m, k] * dx[columns[c, k]]
+                total += g[c, m, k] * dx[U(columns[c, k])]
             if slack[c] >= 0:
-                total += gs[c, m] * dx[slack[c]]
+                total += gs[c, m] * dx[U(slack[c])]
             u[m] = total
             ds[c, m] = -r_ineq[c, m] - total
         b2 = beta[c] * beta[c]
