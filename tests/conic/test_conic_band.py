@@ -60,7 +60,7 @@ def test_nesterov_todd_scaling_maps_s_and_z_to_the_same_point() -> None:
     s[:, 0] = np.linalg.norm(s[:, 1:], axis=1) + rng.uniform(0.01, 2.0, 30)
     z[:, 0] = np.linalg.norm(z[:, 1:], axis=1) + rng.uniform(0.01, 2.0, 30)
     dims = np.repeat([4, 1, 3], 10)
-    beta, w, lam = cones.scaling(s, z, dims)
+    beta, w, lam, _, _ = cones.scaling(s, z, dims)
     for c in range(30):  # W = beta [[w_0, w_1'], [w_1, I + w_1 w_1' / (1 + w_0)]], dense
         w0, w1 = w[c, 0], w[c, 1:]
         corner = np.eye(3) + np.outer(w1, w1) / (1 + w0)
@@ -98,7 +98,7 @@ def test_centrality_correction_moves_the_trial_complementarity_into_the_band(
     ds[: count // 3, 1:] = dz[: count // 3, 1:] = 0.0
     ds[count // 3 : 2 * count // 3, 3] = dz[count // 3 : 2 * count // 3, 3] = 0.0
     dims = np.repeat([1, 3, 4], [count // 3, 2 * count // 3 - count // 3, count - 2 * count // 3])
-    beta, w, lam = cones.scaling(s, z, dims)
+    beta, w, lam, _, _ = cones.scaling(s, z, dims)
     out, corrected = cones.centrality_correction(lam, beta, w, ds, dz, dims, step, target, 10.0)
     outside = []
     for c in range(count):

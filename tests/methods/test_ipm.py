@@ -199,7 +199,7 @@ def test_reduced_kkt_solve_equals_the_dense_newton_system(name: str, free: bool)
     z[:, 0] = np.linalg.norm(z[:, 1:], axis=1) + rng.uniform(0.1, 1.0, count)
     pad = structure.cones.rows >= structure.num_inequalities
     s[pad], z[pad] = 0.0, 0.0
-    beta, w, _ = cones.scaling(s, z, structure.cones.dims)
+    beta, w, _, _, _ = cones.scaling(s, z, structure.cones.dims)
     ext = np.concatenate([sub.a.data, [0.0]])
     factor = kkt.factor(structure, ext, beta, w, "fppsca")
     m_e = sub.dims.zero

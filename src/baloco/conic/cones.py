@@ -20,17 +20,24 @@ from .compiled import Floats, Ints, kernel
 
 
 @kernel
-def scaling(s: Floats, z: Floats, dims: Ints) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
+def scaling(
+    s: Floats, z: Floats, dims: Ints
+) -> tuple[Floats, Floats, Floats, Floats, Floats]:  # pragma: no cover - compiled
     """Nesterov-Todd scaling of every cone (of dimension ``dims[c]``): beta ``(c,)``, w ``(c, M)`` and
-    lambda = W s ``(c, M)`` (zero on the padding)."""
+    lambda = W s ``(c, M)`` (zero on the padding); and s'Js and z'Jz ``(c,)`` (:func:`jnorm2`, for
+    :func:`longest_step`)."""
     cones, dim = s.shape
     beta = np.empty(cones)
     w = np.zeros((cones, dim))
     lam = np.zeros((cones, dim))
+    s_norms = np.empty(cones)
+    z_norms = np.empty(cones)
     for c in range(cones):
         d = dims[c]
-        s_norm = math.sqrt(jnorm2(s, c, d))
-        z_norm = math.sqrt(jnorm2(z, c, d))
+        s_norms[c] = jnorm2(s, c, d)
+        z_norms[c] = jnorm2(z, c, d)
+        s_norm = math.sqrt(s_norms[c])
+        z_norm = math.sqrt(z_norms[c])
         dot = 0.0
         for m in range(d):
             dot += s[c, m] * z[c, m]
@@ -42,7 +49,7 @@ def scaling(s: Floats, z: Floats, dims: Ints) -> tuple[Floats, Floats, Floats]: 
         apply_bar(w, s, c, d, 1.0, lam, c)
         for m in range(d):
             lam[c, m] *= beta[c]
-    return beta, w, lam
+    return beta, w, lam, s_norms, z_norms
 
 
 @kernel
@@ -74,21 +81,11 @@ def apply_bar(w: Floats, v: Floats, c: int, d: int, sign: float, out: Floats, ro
 
 
 @kernel
-def jnorms(u: Floats, dims: Ints) -> Floats:  # pragma: no cover - compiled
-    """u'Ju of every cone (of dimension ``dims[c]``, :func:`jnorm2`) ``(c,)``: fixed while the iterate is,
-    shared by every step length of an iteration (:func:`longest_step`)."""
-    out = np.empty(u.shape[0])
-    for c in range(u.shape[0]):
-        out[c] = jnorm2(u, c, dims[c])
-    return out
-
-
-@kernel
 def longest_step(
     s: Floats, ds: Floats, z: Floats, dz: Floats, dims: Ints, s_norms: Floats, z_norms: Floats
 ) -> float:  # pragma: no cover - compiled
     """Longest alpha with s + alpha ds and z + alpha dz in every cone (of dimension ``dims[c]``, s and z
-    inside; ``s_norms``, ``z_norms``: their :func:`jnorms`); ``inf`` when unbounded."""
+    inside; ``s_norms``, ``z_norms``: their u'Ju, :func:`scaling`'s); ``inf`` when unbounded."""
     return max_step(z, dz, dims, z_norms, max_step(s, ds, dims, s_norms, np.inf))
 
 

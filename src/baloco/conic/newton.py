@@ -13,7 +13,7 @@ import numpy as np
 from .arrays import BandArrays, ConeArrays, ConeBlocks, Csr, Factors, IpmSettings
 from .band import U, factorization, kkt_solve
 from .compiled import Floats, Ints, kernel
-from .cones import centrality_correction, corrector, dot, jnorms, longest_step, scaling, step_dot
+from .cones import centrality_correction, corrector, dot, longest_step, scaling, step_dot
 
 
 @kernel
@@ -84,14 +84,13 @@ def iterate(
             best_iteration, best_worst, best_cost = iteration, worst, primal_cost
         if worst <= tolerance or iteration == max_iterations:
             break
-        beta, w, lam = scaling(s, z, cones.dims)
+        beta, w, lam, s_norms, z_norms = scaling(s, z, cones.dims)
         if not np.isfinite(beta).all():
             break
         factors, failed = factorization(data, blocks, cones, arrays, beta, w, work)
         if failed >= 0:
             break
         mu = dot(s, z, cones.dims) / degree
-        s_norms, z_norms = jnorms(s, cones.dims), jnorms(z, cones.dims)
         dx, dy, ds, dz = direction(blocks, cones, arrays, factors, beta, w, -lam, r_ineq, r_dual, r_eq, every_cone)
         alpha = min(1.0, longest_step(s, ds, z, dz, cones.dims, s_norms, z_norms))
         mu_affine = step_dot(s, ds, z, dz, cones.dims, alpha) / degree
