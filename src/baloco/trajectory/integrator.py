@@ -28,7 +28,7 @@ def integrate(
         jerk: Jerk of each step, ``(K, 3)`` [m/s^3].
         dt: Sampling period [s].
     """
-    x0, v0, a0 = (np.asarray(row, dtype=float) for row in initial)
+    x0, v0, a0 = np.asarray(initial, dtype=float)
     jerk = np.asarray(jerk, dtype=float).reshape(-1, 3)
     steps = np.zeros((len(jerk) + 1, 3))
     # The steps of s_{i+1} = A s_i + B j_i, summed: a first, then v (which needs a_i), then x.

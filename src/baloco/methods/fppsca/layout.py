@@ -87,9 +87,10 @@ class Layout:
         self, solution: NDArray[np.float64], initial_acceleration: NDArray[np.float64], dt: float
     ) -> NDArray[np.float64]:
         """The jerks ``(K, 3)`` of a solution: j_i = (a_{i+1} - a_i) / dt (a_0 from the solution if free)."""
-        first = self.start_acceleration(solution, initial_acceleration)
-        acc = np.vstack([first[None, :], solution[self.a[1:]]])
-        return np.asarray(np.diff(acc, axis=0) / dt)
+        acc = solution[self.a]
+        if not self.free_start:
+            acc[0] = initial_acceleration
+        return np.asarray((acc[1:] - acc[:-1]) / dt)
 
     def slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:
         """The facet slacks of a solution, clipped at 0."""

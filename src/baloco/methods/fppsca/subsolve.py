@@ -15,7 +15,7 @@ facets out there too was violated and solved again on the long walk).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -64,7 +64,7 @@ def screen_rule(sub: Subproblem) -> ScreenRule:
         return rule
     scale = rule.scale.copy()
     scale[len(scale) - sub.layout.num_facets :] = sub.facet_units
-    return replace(rule, scale=scale)
+    return ScreenRule(rule.margin, rule.threshold, scale, rule.column, rule.first_guess)  # replace() costs more
 
 
 def _fixed_rule(sub: Subproblem) -> ScreenRule:
