@@ -63,11 +63,12 @@ def solve(
         raise UnsupportedError(
             chosen.name, "force limits", "its plans do not bound the contact forces (max_force) nor let points pull"
         )
-    impossible = None if free_times(scenario) else scenario.infeasibility  # a timing may avoid it
+    free = free_times(scenario)
+    impossible = None if free else scenario.infeasibility  # a timing may avoid it
     if impossible is not None:
         chosen.parse(options)
         return judge(scenario, unplanned(scenario, chosen.name, impossible), warn=terminal, limits=limits)
-    if free_times(scenario):
+    if free:
         planned = timed(scenario, chosen, limits, warm_start or COLD, options)
     else:
         planned = on_real_contacts(scenario, chosen.plan(scenario, limits, warm_start or COLD, **options))

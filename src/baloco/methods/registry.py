@@ -182,7 +182,7 @@ def parse_options(method: Method[OptionsT, Any], options: Mapping[str, Any]) -> 
         OptionError: for an unknown option (listing the valid ones, sorted) or
             a bad value (naming the option and what it expects).
     """
-    valid = method.option_names()
+    valid = method.option_names() if options else []
     for name in options:
         if name not in valid:
             raise OptionError(name, f"unknown option of method {method.name}; expected one of {', '.join(valid)}")
