@@ -197,7 +197,7 @@ def structure_of(problem: SocpProblem, method: str) -> tuple[kkt.KktStructure, s
     parts = (a.indptr, a.indices, p.indptr, p.indices, p.data, stage, eliminable, dims.soc_dims)
     counts = np.array([dims.zero, dims.nonneg, *a.shape, *p.shape])
     if a.shape[1] > CACHED_COLUMNS:
-        return _large_structure((*parts, counts), problem, method)
+        return _large_structure((*parts, counts), problem, stage, eliminable, method)
     key = hashlib.blake2b(digest_size=16)
     for part in (*parts, counts):
         key.update(np.ascontiguousarray(part).tobytes())
@@ -214,14 +214,18 @@ def structure_of(problem: SocpProblem, method: str) -> tuple[kkt.KktStructure, s
 
 
 def _large_structure(
-    parts: tuple[NDArray[Any], ...], problem: SocpProblem, method: str
+    parts: tuple[NDArray[Any], ...],
+    problem: SocpProblem,
+    stage: NDArray[np.int64],
+    eliminable: NDArray[np.bool_],
+    method: str,
 ) -> tuple[kkt.KktStructure, sp.csr_matrix]:
-    """:func:`structure_of` a large problem, whose sparsity and P are ``parts``."""
+    """:func:`structure_of` a large problem, whose sparsity and P are ``parts`` (its staging ``stage`` and
+    ``eliminable`` among them)."""
     for at, (kept, structure, full) in enumerate(LARGE_STRUCTURES):
         if all(k.dtype == v.dtype and np.array_equal(k, v) for k, v in zip(kept, parts, strict=True)):
             LARGE_STRUCTURES.append(LARGE_STRUCTURES.pop(at))
             return structure, full
-    stage, eliminable = screen.staging(problem)
     p = problem.hessian
     structure = kkt.KktStructure.of(p, problem.constraints, problem.dims, stage, eliminable, method)
     full = kkt.symmetric(p)

@@ -88,8 +88,7 @@ class Layout:
     ) -> NDArray[np.float64]:
         """The jerks ``(K, 3)`` of a solution: j_i = (a_{i+1} - a_i) / dt (a_0 from the solution if free)."""
         acc = solution[self.a]
-        if not self.free_start:
-            acc[0] = initial_acceleration
+        acc[0] = self.start_acceleration(solution, initial_acceleration)
         return np.asarray((acc[1:] - acc[:-1]) / dt)
 
     def slacks(self, solution: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -64,7 +64,9 @@ def screen_rule(sub: Subproblem) -> ScreenRule:
         return rule
     scale = rule.scale.copy()
     scale[len(scale) - sub.layout.num_facets :] = sub.facet_units
-    return ScreenRule(rule.margin, rule.threshold, scale, rule.column, rule.first_guess)  # replace() costs more
+    return ScreenRule(  # not replace(): it costs more, on every solve
+        margin=rule.margin, threshold=rule.threshold, scale=scale, column=rule.column, first_guess=rule.first_guess
+    )
 
 
 def _fixed_rule(sub: Subproblem) -> ScreenRule:
