@@ -155,12 +155,15 @@ def _phase_points(scenario: Scenario) -> _PhasePoints:
 def _behind(phases: _PhasePoints, com: NDArray[np.float64]) -> NDArray[np.bool_]:
     """Whether each phase's normal points away from every CoM position of ``com``: n . (x - c) <= 0.
 
-    The heights of all phases at once (x . n - c . n) screen out the phases the CoM is clearly in front
-    of; the others are decided by the exact expression, (x - c) . n, one phase at a time."""
+    The highest CoM of all phases at once (max x . n - c . n, per distinct normal: phases share a few) screens
+    out the phases the CoM is clearly in front of; the others are decided by the exact expression,
+    (x - c) . n, one phase at a time."""
     behind = np.zeros(len(phases.labels), dtype=bool)
     if not len(phases.labels) or not len(com):
         return ~behind if not len(com) else behind
-    screened = (com @ phases.normals.T - np.sum(phases.positions * phases.normals, axis=1)).max(axis=0)
+    normals, index = np.unique(phases.normals, axis=0, return_inverse=True)
+    highest = (com[:, :1] * normals[:, 0] + com[:, 1:2] * normals[:, 1] + com[:, 2:] * normals[:, 2]).max(axis=0)
+    screened = highest[index.ravel()] - np.sum(phases.positions * phases.normals, axis=1)
     for f in np.flatnonzero(screened <= BEHIND_SCREEN):
         behind[f] = bool(np.all((com - phases.positions[f]) @ phases.normals[f] <= 0))
     return behind

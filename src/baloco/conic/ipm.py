@@ -101,7 +101,7 @@ class ConicData:
     def arrays(self) -> tuple[Csr, Csr, Csr]:
         """P, A_E and A_E' as CSR arrays for the kernels (built once: new numbers in A change neither)."""
         if self.csr is None:
-            st = self.structure
+            st = self.structure.whole or self.structure  # a subset has its whole structure's rows and columns
             if st.hessian_csr is None:
                 st.hessian_csr = _csr(self.hessian)
             if st.equality_pattern is None:

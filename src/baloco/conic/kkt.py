@@ -98,6 +98,8 @@ class KktStructure:
         hessian_csr: P (both triangles) as CSR arrays, set by the first solve (:mod:`.ipm`).
         equality_pattern: Where A's equality rows are as CSR arrays, set by the first solve (:mod:`.ipm`).
         envelope: The last row each column of L can reach (:func:`envelope`), ``(size,)``.
+        whole: The structure a :func:`subset` was cut from (``None``: this one), which keeps ``hessian_csr``
+            and ``equality_pattern`` for all its subsets.
     """
 
     num_columns: int
@@ -117,6 +119,7 @@ class KktStructure:
     hessian_csr: Csr | None = None  # P, full, in CSR
     equality_pattern: EqualityPattern | None = None
     envelope: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    whole: KktStructure | None = None
 
     @property
     def rows(self) -> int:
@@ -280,7 +283,8 @@ def subset(structure: KktStructure, kept: NDArray[np.int64], dims: ConeDims) -> 
     columns and rows, so that a column only a cone left out holds (eliminated with it) takes no step."""
     c = structure.cones
     parts = (c.rows, c.entries, c.slack_entries, c.slack, c.columns, c.slots, c.widths, c.dims, c.lower)
-    return replace(structure, dims=dims, cones=ConeGroup(*(part[kept] for part in parts)))
+    whole = structure.whole or structure
+    return replace(structure, dims=dims, cones=ConeGroup(*(part[kept] for part in parts)), whole=whole)
 
 
 def upper_entries(

@@ -29,7 +29,7 @@ Two constructions:
 from __future__ import annotations
 
 from collections import OrderedDict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -64,6 +64,7 @@ class Facets:
         vertices: Indices of the contact points on the cone's edges, in order;
             the combinatorial structure, to tell whether it changed.
         shifts: s_k of rows (e_k + d_k x x) . (g - a) + s_k >= 0 [m^3/s^2] (torque limits, :mod:`.torques`).
+        size: The number of inequalities (set from ``offsets``; read per sample on every subproblem).
     """
 
     offsets: NDArray[np.float64]
@@ -71,11 +72,10 @@ class Facets:
     kind: FacetKind
     vertices: tuple[int, ...] = ()
     shifts: NDArray[np.float64] | None = None
+    size: int = field(init=False, repr=False, compare=False)
 
-    @property
-    def size(self) -> int:
-        """Number of inequalities."""
-        return len(self.offsets)
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "size", len(self.offsets))
 
     @property
     def structure(self) -> tuple[str, tuple[int, ...]]:
@@ -289,9 +289,17 @@ def facet_quadratic(
     a = np.zeros((n, 6, 6))
     a[:, :3, 3:] = 0.5 * np.transpose(skew, (0, 2, 1))
     a[:, 3:, :3] = 0.5 * skew
+    q, b = facet_linear(offsets, directions, gravity)
+    return a, q, b
+
+
+def facet_linear(
+    offsets: NDArray[np.float64], directions: NDArray[np.float64], gravity: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """q ``(n, 6)`` and b ``(n,)`` of :func:`facet_quadratic`, under ``gravity`` ``(3,)`` or one row per facet."""
     q = np.concatenate([-cross(np.atleast_2d(gravity), directions), offsets], axis=1)
     b = offsets @ gravity if gravity.ndim == 1 else np.einsum("fi,fi->f", offsets, gravity)  # per-facet gravity rows
-    return a, q, b
+    return q, b
 
 
 def contact_plane(contacts: ContactSet) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:

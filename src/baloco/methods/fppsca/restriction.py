@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...conic import compile_kernels, kernel
-from .facets import Facets, facet_quadratic
+from .facets import Facets, facet_linear
 from .memo import Recent
 
 Floats = NDArray[np.float64]
@@ -127,10 +127,10 @@ def facet_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray
         d[slots] = np.concatenate([fac.directions for fac in present])
     used = np.zeros(n_f, dtype=bool)
     used[slots] = True
-    _, lin, const = facet_quadratic(e, d, gravity)
-    shifted = [fac.shifts if fac.shifts is not None else np.zeros(fac.size) for fac in present]
+    lin, const = facet_linear(e, d, gravity)
     if any(fac.shifts is not None for fac in present):
-        const[slots] += np.concatenate(shifted)
+        shifts = [np.zeros(fac.size) if fac.shifts is None else fac.shifts for fac in present]
+        const[slots] += np.concatenate(shifts)
     f_plus, g_minus = facet_split(d)
     return FacetParts(tuple(facets), e, d, used, lin, const, f_plus, g_minus)
 
