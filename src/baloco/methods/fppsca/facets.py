@@ -326,6 +326,10 @@ SHARED: OrderedDict[bytes, Facets] = OrderedDict()
 """Facets of coplanar points seen from one side, by the points, gravity and side: the same for every CoM on
 that side, so shared by every solve that meets the same contacts (each :class:`FacetCache` is one solve's)."""
 
+NO_CONES: OrderedDict[bytes, None] = OrderedDict()
+"""The keys of :data:`SHARED` whose points span no cone from their fixed CoM (a wedge, a ray): built at once at
+the CoM asked for."""
+
 
 def coplanar_facets(
     points: NDArray[np.float64],
@@ -348,10 +352,16 @@ def coplanar_facets(
     if found is not None:
         SHARED.move_to_end(key)
         return found
+    if key in NO_CONES:
+        NO_CONES.move_to_end(key)
+        return hull_facets(points, com, gravity)
     centre = points.mean(axis=0)
     reach = max(1.0, float(np.linalg.norm(points - centre, axis=1).max(initial=0.0)))
     found = hull_facets(points, centre + (reach if above else -reach) * normal, gravity)
     if found.kind != "cone":
+        NO_CONES[key] = None
+        while len(NO_CONES) > SHARED_FACETS:
+            NO_CONES.popitem(last=False)
         return hull_facets(points, com, gravity)
     SHARED[key] = found
     while len(SHARED) > SHARED_FACETS:
