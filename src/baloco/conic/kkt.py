@@ -95,11 +95,9 @@ class KktStructure:
             reduced column position.
         slack_hessian: P's diagonal on the eliminated columns ``(n,)`` (0 elsewhere).
         num_inequalities: Rows after the equalities (also the padding's row index).
-        hessian_csr: P (both triangles) as CSR arrays, set by the first solve (:mod:`.ipm`).
-        equality_pattern: Where A's equality rows are as CSR arrays, set by the first solve (:mod:`.ipm`).
+        hessian_csr, equality_pattern: P in full as CSR, where A's equality rows are as CSR (:mod:`.ipm`).
         envelope: The last row each column of L can reach (:func:`envelope`), ``(size,)``.
-        whole: The structure a :func:`subset` was cut from (``None``: this one), which keeps ``hessian_csr``
-            and ``equality_pattern`` for all its subsets.
+        whole: The structure a :func:`subset` was cut from, which keeps the CSR arrays for it (``None``: none).
     """
 
     num_columns: int

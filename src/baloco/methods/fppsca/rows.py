@@ -85,7 +85,23 @@ def matched(row_keys: NDArray[np.int64], known: RowMultipliers) -> tuple[NDArray
     order = np.argsort(codes)
     codes = codes[order]
     wanted = _codes(row_keys)
-    at = np.minimum(np.searchsorted(codes, wanted), len(codes) - 1)
+    compile_kernels()
+    at = first_not_below(codes, wanted)
     found = codes[at] == wanted
     values[found] = known.values[order[at[found]]]
     return values, found
+
+
+@kernel
+def first_not_below(codes: Ints, wanted: Ints) -> Ints:  # pragma: no cover - compiled
+    """``np.searchsorted(codes, wanted)`` of sorted, non-empty ``codes``, clamped to their last index: a merge
+    while ``wanted`` ascends (rows name their samples in order), a binary search where it does not."""
+    out = np.empty(len(wanted), dtype=np.int64)
+    j = 0
+    for i in range(len(wanted)):
+        if i and wanted[i] < wanted[i - 1]:
+            j = np.searchsorted(codes, wanted[i])
+        while j < len(codes) and codes[j] < wanted[i]:
+            j += 1
+        out[i] = min(j, len(codes) - 1)
+    return out

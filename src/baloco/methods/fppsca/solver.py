@@ -15,12 +15,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from ...conic import SocpSettings
+from ...conic import SocpSettings, compile_kernels
 from ...trajectory import Discretization, JerkPlanDetails, RowMultipliers, Trajectory
 from ..loop import Outcome, SubproblemLoop
 from ..registry import Formulation, Method, WindowRequest
 from ..warm import COLD, WarmStart, shift
-from . import socp, subsolve
+from . import rows, socp, subsolve
 from .facet_cache import FacetCache
 from .facets import Facets
 from .forces import HeldForces
@@ -315,10 +315,13 @@ def warm_start(previous: Trajectory) -> WarmStart:
 
 def load_kernels() -> None:
     """Compile (or load from numba's disk cache) the kernels of an ordinary solve, by solving ``fpp-walk``:
-    between them its subproblems call every kernel of a solve without grasps, force limits or regions."""
+    between them its subproblems call every kernel of a solve without grasps, force limits or regions, but the
+    look-up of a new layout's multipliers (its one layout needs none), called here."""
     from ...model import load_scenario
 
     run(build(load_scenario("fpp-walk"), None), FppscaOptions())
+    compile_kernels()
+    rows.first_not_below(np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64))
 
 
 def window_options(request: WindowRequest) -> dict[str, float]:
