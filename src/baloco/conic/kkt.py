@@ -282,7 +282,7 @@ def subset(structure: KktStructure, kept: NDArray[np.int64], dims: ConeDims) -> 
     c = structure.cones
     parts = (c.rows, c.entries, c.slack_entries, c.slack, c.columns, c.slots, c.widths, c.dims, c.lower)
     whole = structure.whole or structure
-    return replace(structure, dims=dims, cones=ConeGroup(*(part[kept] for part in parts)), whole=whole)
+    return replace(structure, dims=dims, cones=ConeGroup(*(part.take(kept, axis=0) for part in parts)), whole=whole)
 
 
 def upper_entries(

@@ -126,7 +126,7 @@ def assemble(
         vals.append(np.full(r.size, v) if isinstance(v, float) else np.asarray(v, dtype=float).ravel())
 
     def add_rows(rows_of: ConeRows, name: str) -> None:
-        r, c, v = rows_of.entries(lay.x[rows_of.samples])
+        r, c, v = rows_of.entries(lay.x.take(rows_of.samples, axis=0))
         add(row + r, c, v)
         rhs.append(rows_of.offsets.ravel())
         grow(rows_of.num_rows, name)
@@ -175,7 +175,7 @@ def assemble(
     facet_row0 = row
     facet_sample = np.repeat(np.arange(k + 1), slots)
     n_f = lay.num_facets
-    block = np.concatenate([lay.x[facet_sample], lay.a[facet_sample]], axis=1)
+    block = np.concatenate([lay.x.take(facet_sample, axis=0), lay.a.take(facet_sample, axis=0)], axis=1)
     slack_col = lay.s[:, None]
     facet_cols = np.concatenate([block, slack_col, block, block, block, slack_col], axis=1)  # (F, 26)
     facet_rows = row + _ROWS_PER_FACET * np.arange(n_f)[:, None] + np.repeat([0, 1, 2, 3], [7, 6, 6, 7])[None, :]
@@ -243,7 +243,7 @@ def screening_margin(
 ) -> float:
     """Smallest margin of the screened rows at an iterate: a_max - |a_i| [m/s^2] and n . x_i - offset [m]."""
     first = 0 if p.free_start else 1
-    return _screened_margin(p, com[p.points.distance_samples], acc[first:], min_normal_distance)
+    return _screened_margin(p, com.take(p.points.distance_samples, axis=0), acc[first:], min_normal_distance)
 
 
 def _screened_margin(
@@ -273,7 +273,8 @@ def screened_violation(
         return 0.0
     lay = sub.layout  # the distance rows are on samples 1..K, which have columns
     acc = solution[lay.a if lay.free_start else lay.a[1:]]
-    return max(0.0, -_screened_margin(p, solution[lay.x[p.points.distance_samples]], acc, min_normal_distance))
+    distance_com = solution[lay.x.take(p.points.distance_samples, axis=0)]
+    return max(0.0, -_screened_margin(p, distance_com, acc, min_normal_distance))
 
 
 def fill(
@@ -290,7 +291,7 @@ def fill(
     n_f = sub.layout.num_facets
     parts = sub.facet_parts
     if gravity_rows is not None:
-        parts = facet_parts(sub.slots, facets, gravity_rows[sub.facet_sample])
+        parts = facet_parts(sub.slots, facets, gravity_rows.take(sub.facet_sample, axis=0))
         sub.facet_parts = None
     elif parts is None or not parts.holds(facets):
         parts = sub.facet_parts = shared_parts(sub.slots, facets, p.gravity)
@@ -298,8 +299,8 @@ def fill(
     sub.facet_scale = np.empty(n_f)
     restriction.restricted(
         (parts.offsets, parts.directions, parts.used, parts.linear, parts.constant, parts.plus, parts.minus),
-        com[sub.facet_sample],
-        acc[sub.facet_sample],
+        com.take(sub.facet_sample, axis=0),  # take: a row gather several times faster than indexing
+        acc.take(sub.facet_sample, axis=0),
         MIN_FACET_NORM,
         float(np.linalg.norm(p.gravity)),
         scaling == "facet",
