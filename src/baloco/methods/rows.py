@@ -65,8 +65,8 @@ class ConeRows:
         stored = np.flatnonzero(self.structure)  # block by block, in G's (row, axis) order
         row, axis = np.divmod(stored, 3)
         rows = (r * np.arange(m, dtype=np.int64)[:, None] + row).ravel()
-        cols = np.asarray(columns, dtype=np.int64)[:, axis].reshape(-1)
-        return rows, cols, -self.coefficients.reshape(m, 3 * r)[:, stored].ravel()
+        cols = np.asarray(columns, dtype=np.int64).take(axis, axis=1).reshape(-1)  # take: faster than indexing
+        return rows, cols, -self.coefficients.reshape(m, 3 * r).take(stored, axis=1).ravel()
 
     def matrix(self, columns: NDArray[np.int64], num_columns: int) -> sp.csc_matrix:
         """A = -G as a sparse ``(m r, num_columns)`` block."""
