@@ -88,7 +88,7 @@ class _PhasePoints:
 
     ``labels``, ``positions``, ``normals`` and ``ever_active`` have one row per phase (contact by contact,
     phase by phase); ``pair_*`` one per (active sample, point of the phase) pair: the sample, the phase, the
-    point's position and its cone (:func:`_cones`)."""
+    point's position and its cone (:func:`_cones`); ``distinct`` the distinct normals and each phase's among them."""
 
     labels: list[tuple[str, int, float, float | None]]
     positions: NDArray[np.float64]
@@ -98,6 +98,7 @@ class _PhasePoints:
     pair_phase: NDArray[np.int64]
     pair_points: NDArray[np.float64]
     pair_cones: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]
+    distinct: tuple[NDArray[np.float64], NDArray[np.int64]]
     line: tuple[NDArray[np.bool_], NDArray[np.bool_]] = (np.zeros(0, dtype=bool), np.zeros(0, dtype=bool))
     """:func:`_usage` of the scenario's straight-line guess (of no plan without one)."""
 
@@ -144,12 +145,21 @@ def _phase_points(scenario: Scenario) -> _PhasePoints:
         pair_phase.astype(np.int64),
         flat[pair_point],
         _cones(np.repeat(normals, counts, axis=0)[pair_point], np.repeat(mu, counts)[pair_point]),
+        _distinct(normals),
     )
     line = scenario.straight_line(scenario.times)
     built = replace(built, line=_usage(built, [] if line is None else [line]))
     _PHASE_POINTS[id(scenario)] = (weakref.ref(scenario), built)
     weakref.finalize(scenario, _PHASE_POINTS.pop, id(scenario), None)
     return built
+
+
+def _distinct(normals: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """The distinct rows of ``normals`` ``(u, 3)`` and each row's among them ``(n,)``."""
+    if not len(normals):
+        return np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
+    distinct, index = np.unique(normals, axis=0, return_inverse=True)
+    return distinct, index.ravel().astype(np.int64)
 
 
 def _behind(phases: _PhasePoints, com: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -161,9 +171,9 @@ def _behind(phases: _PhasePoints, com: NDArray[np.float64]) -> NDArray[np.bool_]
     behind = np.zeros(len(phases.labels), dtype=bool)
     if not len(phases.labels) or not len(com):
         return ~behind if not len(com) else behind
-    normals, index = np.unique(phases.normals, axis=0, return_inverse=True)
+    normals, index = phases.distinct
     highest = (com[:, :1] * normals[:, 0] + com[:, 1:2] * normals[:, 1] + com[:, 2:] * normals[:, 2]).max(axis=0)
-    screened = highest[index.ravel()] - np.sum(phases.positions * phases.normals, axis=1)
+    screened = highest[index] - np.sum(phases.positions * phases.normals, axis=1)
     for f in np.flatnonzero(screened <= BEHIND_SCREEN):
         behind[f] = bool(np.all((com - phases.positions[f]) @ phases.normals[f] <= 0))
     return behind

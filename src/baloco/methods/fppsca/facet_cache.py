@@ -84,18 +84,11 @@ class FacetCache:
         if complete is None:
             complete = np.ones(k + 1, dtype=bool) if used is None else np.array([bool(u.all()) for u in used])
         shared = (side >= 0) & complete
-        shared[0] = False
         coplanar, sides, keep = self.coplanar, side.tolist(), shared.tolist()
-        distinct, which = np.unique(side[shared], return_inverse=True)  # a few sets and sides: one look-up each
-        table = np.empty(len(distinct) + 1, dtype=object)
-        for j, key in enumerate(distinct.tolist()):
-            table[j] = coplanar.get(key)
-        choice = np.full(k + 1, len(distinct))
-        choice[shared] = which.ravel()
-        out: list[Facets | None] = table[choice].tolist()
-        out[0] = no_facets("flight")
-        known = np.array([found is not None for found in table])
-        for i in (np.flatnonzero(~known[choice[1:]]) + 1).tolist():  # at() fills the caches for the next ones
+        out: list[Facets | None] = [no_facets("flight")]
+        get = coplanar.get
+        out += [get(at) if kept else None for at, kept in zip(sides[1:], keep[1:], strict=True)]
+        for i in [i for i, found in enumerate(out) if found is None]:  # at() fills the caches for the next ones
             found = coplanar.get(sides[i]) if keep[i] else None
             if found is None and used is not None and sides[i] >= 0:  # some points unused: _used_only's cache
                 found = self.subsets.get((sides[i] // 2, sides[i] % 2 == 1, used[i].tobytes()))
