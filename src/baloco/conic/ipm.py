@@ -41,6 +41,7 @@ TOLERANCE = 1e-8  # Clarabel's tol_gap_abs, tol_gap_rel and tol_feas
 REDUCED_TOLERANCE = 5e-5  # accepted when the iterations stall there (Clarabel's "AlmostSolved")
 MAX_ITERATIONS = 50
 PRIMAL_MU = 1.0  # of a first point from a primal guess (iterations fpp-walk 9, jump 17, K = 526 12; 0.1: 8, 21, 16)
+NEAR_MU = 0.5  # of one from a related solution's columns (K = 1995's second layout: 6 it., 10 from its multipliers)
 PRIMAL_MARGIN = 1e-2
 STEP_FRACTION = 0.99  # of the longest step to the cones' boundary
 WARM_MARGIN = 1e-2  # a warm start's s and z are pushed at least this far into their cones
@@ -207,8 +208,10 @@ def _warm_start(data: ConicData, previous: Point) -> Point:
     )
 
 
-def primal_start(data: ConicData, x: NDArray[np.float64], margin: float = PRIMAL_MARGIN) -> Point:
-    """A first point from a primal guess ``x``: s = b - A x pushed into the cones, z = mu s^-1 (centred).
+def primal_start(
+    data: ConicData, x: NDArray[np.float64], margin: float = PRIMAL_MARGIN, mu: float = PRIMAL_MU
+) -> Point:
+    """A first point from a primal guess ``x``: s = b - A x pushed into the cones, z = ``mu`` s^-1 (centred).
 
     s^-1 = J s / (s'Js) per cone, so that s o z = mu e.
     """
@@ -218,7 +221,7 @@ def primal_start(data: ConicData, x: NDArray[np.float64], margin: float = PRIMAL
     inverse = s.copy()
     inverse[:, 1:] *= -1.0
     inverse /= jdot(s, s)[:, None]
-    return Point(x.copy(), np.zeros(m_e), s, PRIMAL_MU * inverse, iterations=-1)
+    return Point(x.copy(), np.zeros(m_e), s, mu * inverse, iterations=-1)
 
 
 def primal_dual_start(

@@ -116,6 +116,9 @@ class Start:
         previous: The solution of a previous problem of the same sparsity (a warm start, its structure reused).
         resume: Whether ``previous`` solved these very numbers (to a looser tolerance): its interior-point
             point is continued as it is, not pushed into the cones, and its cones left out are kept.
+        near: Whether ``x`` is near this problem's solution (the columns of a related problem's solution): the
+            cones are chosen as from another sparsity's solution and the first point is centred closer
+            (:data:`~.ipm.NEAR_MU`).
     """
 
     x: NDArray[np.float64] | None = None
@@ -123,3 +126,4 @@ class Start:
     known: NDArray[np.bool_] | None = None
     previous: Solution | None = None
     resume: bool = False
+    near: bool = False

@@ -110,9 +110,10 @@ def _solve_ipm(
     """:func:`solve_socp` by the interior-point method on the cones kept (:mod:`.screen`).
 
     The cones to leave out are chosen at the primal guess ``start.x`` when it is a solution: of another
-    sparsity (with known multipliers; with wider margins, and chosen again on the next solve) or of this
-    sparsity's previous solve; at a first guess only among the rule's ``first_guess`` cones (with the wider
-    margins, chosen again on the next solve); again when one left out has come close to its threshold.
+    sparsity (with known multipliers, or ``start.near``; with wider margins, and chosen again on the next
+    solve) or of this sparsity's previous solve; at a first guess only among the rule's ``first_guess`` cones
+    (with the wider margins, chosen again on the next solve); again when one left out has come close to its
+    threshold.
     When one left out is violated, the problem is solved again from the same start without those left out
     that are no longer far inside, then (violated again) with every cone; the next solve chooses again.
     A resumed solve keeps the previous point and its cones left out. Every screen of a sparsity shares its
@@ -129,7 +130,7 @@ def _solve_ipm(
     elif workspace.data is None or before is None:
         left_out = None
         if choose and first is not None and rule is not None:
-            if start.duals is not None:
+            if start.duals is not None or start.near:
                 left_out = screen.chosen(rule, screen.margins(problem, rule, first), screen.NEW_LAYOUT)
             else:
                 left_out = screen.at_first_guess(problem, rule, first)
@@ -286,6 +287,6 @@ def _first_point(workspace: Workspace, start: Start) -> ipm.Point | None:
     x = start.x.copy()
     x[kept.columns_out] = 0.0
     if start.duals is None:
-        return ipm.primal_start(data, x)
+        return ipm.primal_start(data, x, mu=ipm.NEAR_MU if start.near else ipm.PRIMAL_MU)
     known = np.ones(len(start.duals), dtype=bool) if start.known is None else start.known
     return ipm.primal_dual_start(data, x, start.duals, known)

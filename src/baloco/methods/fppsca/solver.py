@@ -51,8 +51,9 @@ class FppscaSolver:
     gravity_rows: NDArray[np.float64] | None = None  # shifted gravity of the last facets
     usage: PointUsage | None = None  # the index used_points reads (.usable), built once
     solver_iterations: list[int] = field(default_factory=list)  # interior-point iterations of each SOCP solve
-    known: RowMultipliers | None = None  # the last multipliers met, a new layout's first start (.subsolve)
-    solved: subsolve.Solved | None = None  # the last interior-point solution, whose multipliers replace known
+    known: RowMultipliers | None = None  # the warm start's multipliers, the first layout's start (.subsolve)
+    solved: subsolve.Solved | None = None  # the last interior-point solution
+    moved: bool = False  # whether the iterate comes from a subproblem's solution (a new layout starts near it)
     margins: tuple[PointConstraints, float | NDArray[np.float64]] | None = None  # distance_margins' last answer
 
     def __post_init__(self) -> None:
@@ -146,20 +147,15 @@ class FppscaSolver:
     def _solved(
         self, sub: socp.Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64], tol: float
     ) -> NDArray[np.float64]:
-        """The solution of ``sub``'s filled numbers; a new layout starts from the iterate and the last multipliers."""
-        known = None if subsolve.warm(sub) else self.last_known()
-        solution = subsolve.solve(sub, subsolve.guess(sub, com, acc), known, tol)
+        """The solution of ``sub``'s filled numbers; a new layout starts from the iterate, with the warm start's
+        multipliers at the first guess (a solved iterate is nearer its solution than another layout's multipliers
+        are: at K = 1995 the second layout took 10 iterations from them, 5 from the iterate alone)."""
+        known = None if subsolve.warm(sub) or self.moved else self.known
+        solution = subsolve.solve(sub, subsolve.guess(sub, com, acc), known, tol, self.moved)
         assert sub.solution is not None
         self.solver_iterations.append(sub.solution.iterations)
         self.solved = subsolve.solved(sub) or self.solved
         return solution
-
-    def last_known(self) -> RowMultipliers | None:
-        """The multipliers of the last interior-point solution (named by rows), else the warm start's ``dual_start``;
-        read only when a new layout starts, so not every subproblem pays for naming them."""
-        if self.solved is not None:
-            self.known, self.solved = self.solved.multipliers(), None
-        return self.known
 
     def initial_guess(self) -> Iterate:
         """First iterate: CoM positions and accelerations ``(K+1, 3)``, and a consistent jerk ``(K, 3)``."""
@@ -184,8 +180,8 @@ class FppscaSolver:
             base = self.problem  # its rows follow the points used at the iterate (.usable)
             sizes = np.array([f.size for f in facets], dtype=np.int64)
             if (sizes > sub.slots).any() or self.used is not built_for:
-                self.last_known()  # named before its solver data goes, as the new layout starts from them
-                sub.release()  # its solver data goes before the new layout's is built (peak memory at large K)
+                self.solved = None  # its solver data goes before the new layout's is built (peak memory at large K)
+                sub.release()
                 sub = self.assemble(np.maximum(sizes, sub.slots))
                 built_for = self.used
             about, last = (facets, com, acc), index == loop.count - 1
@@ -208,6 +204,7 @@ class FppscaSolver:
                     sub.layout.start_acceleration(solution, p.initial_state[2])
                 )
             jerk = sub.layout.jerk(solution, p.initial_state[2], p.scenario.dt)
+            self.moved = True
             slacks = sub.layout.slacks(solution)
             start_slacks = sub.layout.start_slacks(solution)
             new_com, vel, new_acc = p.states(jerk)

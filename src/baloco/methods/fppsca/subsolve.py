@@ -99,17 +99,18 @@ def solve(
     first: NDArray[np.float64] | None = None,
     known: RowMultipliers | None = None,
     tolerance: float = SocpSettings.tolerance,
+    near: bool = False,
 ) -> NDArray[np.float64]:
     """Solve the subproblem's current numbers with its backend (:func:`baloco.conic.solve_socp`) to the
     interior-point method's ``tolerance``: from its previous solution, else from the iterate's columns ``first``
-    with the multipliers ``known`` of the rows they name (e.g. another layout's or the previous control
-    period's).
+    with the multipliers ``known`` of the rows they name (the previous control period's), ``near`` a solution
+    or not (an iterate from another layout's subproblem: :attr:`baloco.conic.Start.near`).
 
     Raises:
         SolverError: when the subproblem is not solved.
     """
     duals, found = (None, None) if known is None else matched(sub.row_keys, known)
-    start = Start(first, duals, found, previous=sub.solution)
+    start = Start(first, duals, found, previous=sub.solution, near=near)
     settings = SocpSettings(sub.backend, sub.screen_cones, NAME, "subproblem SOCP", tolerance)
     return _solved(sub, start, settings)
 
