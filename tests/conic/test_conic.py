@@ -208,6 +208,35 @@ def test_a_start_from_the_optimal_duals_reaches_the_same_optimum() -> None:
     assert abs(guided.objective - alone.objective) <= 1e-7 * max(1.0, abs(alone.objective))
 
 
+def test_a_start_near_a_related_solution_screens_as_from_one_and_reaches_the_optimum(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """From the columns of a related problem's solution marked ``near`` (no multipliers), a rule that marks no
+    cone for a first guess still leaves out those further inside than 1.5 times the threshold at those columns
+    (computed directly, as from another sparsity's solution), and the solution is feasible for the whole problem
+    to 1e-6 with Clarabel's objective to 1e-6 relative."""
+    monkeypatch.setattr(screen, "MIN_CONES", 0)
+    problem, _ = staged_problem(8, 30, 3, 3, False)
+    related = solve_socp(problem).x
+    rng = np.random.default_rng(4)
+    shifted = problem.rhs + rng.uniform(0.0, 0.01, len(problem.rhs)) * (np.arange(len(problem.rhs)) >= 30)
+    count = len(problem.dims.soc)
+    rule = ScreenRule(
+        np.full(count, Margin.EIGENVALUE, dtype=np.int64), np.full(count, 0.2), np.ones(count),
+        np.full(count, -1, dtype=np.int64), np.zeros(count, dtype=bool),
+    )  # fmt: skip
+    moved = SocpProblem(
+        problem.hessian, problem.linear, problem.constraints, shifted, problem.dims, problem.stage,
+        problem.eliminable, rule,
+    )  # fmt: skip
+    _, reference = clarabel_reference(moved)
+    expected = screen.margins(moved, rule, related) > 0.2 * screen.NEW_LAYOUT
+    solution = solve_socp(moved, Start(x=related, near=True))
+    assert expected.any() and solution.history[0].left_out == int(expected.sum())
+    assert cone_violation(moved, solution.x) <= 1e-6
+    assert abs(solution.objective - reference) <= 1e-6 * max(1.0, abs(reference))
+
+
 def test_an_infeasible_problem_raises_solver_error_naming_the_caller() -> None:
     """Two contradicting non-negative rows (x >= 1 and x <= -1) have no feasible point: SolverError, naming the
     settings' method, from either backend (the interior-point method falls back to Clarabel, which agrees)."""
