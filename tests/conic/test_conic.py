@@ -21,6 +21,7 @@ from baloco.conic import (
     Start,
     clarabel_cones,
     clarabel_settings,
+    resume_socp,
     screen,
     solve_socp,
 )
@@ -259,6 +260,66 @@ def test_cones_far_inside_are_left_out_and_the_optimum_kept(monkeypatch: pytest.
             assert len(solution.history) > 1  # violated: solved again
         assert cone_violation(problem, solution.x) <= 1e-6
         assert abs(solution.objective - reference) <= 1e-6 * max(1.0, abs(reference))
+
+
+def test_a_resumed_solve_reaches_the_default_test_on_the_numbers_it_solved() -> None:
+    """A solve to 1e-4 resumed to the default tolerance meets it (SOLVED) with Clarabel's objective to 1e-7
+    relative, and its x is bit for bit the same when the problem's arrays (A's values, b, q) were overwritten
+    in place between the two: the resume continues the numbers solved."""
+    problem, _ = staged_problem(21, 25, 3, 2, True)
+    _, reference = clarabel_reference(problem)
+    loose = SocpSettings(tolerance=1e-4)
+    untouched = resume_socp(solve_socp(problem, settings=loose))
+    assert untouched.status is SolveStatus.SOLVED
+    assert abs(untouched.objective - reference) <= 1e-7 * max(1.0, abs(reference))
+    changed, _ = staged_problem(21, 25, 3, 2, True)
+    first = solve_socp(changed, settings=loose)
+    changed.constraints.data[:] *= 2.0
+    changed.rhs[:] += 1.0
+    changed.linear[:] = 0.0
+    resumed = resume_socp(first)
+    assert np.array_equal(resumed.x, untouched.x) and resumed.iterations == untouched.iterations
+
+
+def test_only_the_last_solve_of_a_workspace_can_be_resumed() -> None:
+    """A solve followed by another of its workspace, a solve already resumed and Clarabel's solution cannot be
+    resumed (SolverError naming the caller); the last solve can."""
+    problem, _ = staged_problem(4, 10, 2, 2, True)
+    settings = SocpSettings(method="caller", tolerance=1e-4)
+    first = solve_socp(problem, settings=settings)
+    second = solve_socp(problem, Start(previous=first), settings)
+    resume_socp(second)
+    for done in (first, second, solve_socp(problem, settings=SocpSettings("clarabel", method="caller"))):
+        with pytest.raises(SolverError) as info:
+            resume_socp(done, settings)
+        assert info.value.method == "caller"
+
+
+def test_a_resumed_solve_keeps_its_cones_left_out_and_the_optimum(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A solve to 1e-4 that leaves cones out (a rule of smallest eigenvalues above 0.2 at the start), resumed
+    after the problem's arrays were overwritten in place, leaves as many out, is feasible for the original
+    problem to 1e-6 and has its Clarabel objective to 1e-6 relative."""
+    monkeypatch.setattr(screen, "MIN_CONES", 0)
+    problem, x0 = staged_problem(8, 30, 3, 3, False)
+    original = SocpProblem(
+        problem.hessian, problem.linear.copy(), problem.constraints.copy(), problem.rhs.copy(), problem.dims
+    )
+    _, reference = clarabel_reference(original)
+    count = len(problem.dims.soc)
+    rule = ScreenRule(
+        np.full(count, Margin.EIGENVALUE, dtype=np.int64), np.full(count, 0.2), np.ones(count),
+        np.full(count, -1, dtype=np.int64),
+    )  # fmt: skip
+    screened = SocpProblem(
+        problem.hessian, problem.linear, problem.constraints, problem.rhs, problem.dims, problem.stage,
+        problem.eliminable, rule,
+    )  # fmt: skip
+    first = solve_socp(screened, Start(x=x0, duals=np.zeros(len(problem.rhs))), SocpSettings(tolerance=1e-4))
+    problem.rhs[:] -= 5.0
+    resumed = resume_socp(first)
+    assert first.history[-1].left_out > 0 and resumed.history[0].left_out == first.history[-1].left_out
+    assert cone_violation(original, resumed.x) <= 1e-6
+    assert abs(resumed.objective - reference) <= 1e-6 * max(1.0, abs(reference))
 
 
 def test_at_a_first_guess_only_the_marked_cones_are_left_out(monkeypatch: pytest.MonkeyPatch) -> None:

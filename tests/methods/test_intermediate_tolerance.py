@@ -1,5 +1,5 @@
 """Oracles for fppsca's inexact intermediate subproblems (methods/fppsca/solver.py ``INTERMEDIATE_TOLERANCE``):
-a subproblem solved to the looser tolerance and continued (``subsolve.polish``, ``Start.resume``) reaches the
+a subproblem solved to the looser tolerance and continued (``subsolve.polish``, ``conic.resume_socp``) reaches the
 same optimum as one solved to the default tolerance, and the plans equal those of every subproblem solved to it."""
 
 from __future__ import annotations

@@ -255,7 +255,7 @@ def test_a_failed_interior_point_solve_falls_back_to_clarabel(monkeypatch: pytes
     (same status and subproblem count, J2 to 1e-5 relative)."""
     scenario = builtin("fpp-walk")
     reference = baloco.solve(scenario, method="fppsca", solver="clarabel")
-    monkeypatch.setattr(ipm, "solve", _ipm_fails)
+    monkeypatch.setattr(ipm.Prepared, "solve", _ipm_fails)
     fallback = baloco.solve(scenario, method="fppsca")
     assert fallback.status is reference.status and len(fallback.solver.iterations) == len(reference.solver.iterations)
     assert fallback.details.jerk_plan is not None and reference.details.jerk_plan is not None
@@ -276,7 +276,7 @@ def test_when_both_solvers_fail_the_plan_reports_solver_failed(monkeypatch: pyte
         def solve(self) -> Any:
             return type("Solution", (), {"status": "NumericalError", "iterations": 0, "x": []})()
 
-    monkeypatch.setattr(ipm, "solve", _ipm_fails)
+    monkeypatch.setattr(ipm.Prepared, "solve", _ipm_fails)
     monkeypatch.setattr(clarabel, "DefaultSolver", Failing)
     scenario = builtin("fpp-walk")
     trajectory = baloco.solve(scenario, method="fppsca")

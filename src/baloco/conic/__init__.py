@@ -4,7 +4,8 @@ constraints are local in a chain of stages (a trajectory's samples), with Clarab
 One call, :func:`solve_socp`, solves a :class:`SocpProblem` (Clarabel's form: min x'Px/2 + q'x subject to
 b - A x in a product of zero, non-negative and second-order cones) from a :class:`Start` (a primal guess,
 known multipliers, a previous :class:`Solution` of the same sparsity) and returns a :class:`Solution`;
-a failure raises :class:`~baloco.exceptions.SolverError`. Behind it:
+a failure raises :class:`~baloco.exceptions.SolverError`; :func:`resume_socp` continues the last solve of an
+interior-point solution to a tighter tolerance, on the numbers it solved. Behind it:
 
 - :mod:`.ipm`: Mehrotra's predictor-corrector in the Nesterov-Todd scaling, Clarabel's termination test;
 - :mod:`.kkt`: its reduced KKT system, banded stage by stage, with compiled kernels (:mod:`.band`,
@@ -23,7 +24,7 @@ from .kkt import StructureError
 from .pattern import compressed
 from .problem import ConeDims, Margin, ScreenRule, SocpProblem
 from .solution import Attempt, Backend, SocpSettings, Solution, SolveStatus, Start
-from .solve import solve_socp
+from .solve import resume_socp, solve_socp
 
 __all__ = [
     "Attempt",
@@ -43,6 +44,7 @@ __all__ = [
     "compressed",
     "kernel",
     "nonnegative",
+    "resume_socp",
     "second_order",
     "solve_clarabel",
     "solve_socp",

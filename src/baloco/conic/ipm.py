@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import SolverError
 from . import cones, kkt, newton
-from .arrays import Csr, EqualityPattern, IpmSettings
+from .arrays import ConeBlocks, Csr, EqualityPattern, IpmSettings
 from .compiled import compile_kernels
 
 TOLERANCE = 1e-8  # Clarabel's tol_gap_abs, tol_gap_rel and tol_feas
@@ -250,48 +250,100 @@ def multipliers(data: ConicData, point: Point) -> NDArray[np.float64]:
 
 def solve(data: ConicData, start: Point | None, method: str, what: str, tolerance: float = TOLERANCE) -> Point:
     """The optimum of ``data`` to Clarabel's test at ``tolerance`` (default: Clarabel's default tolerances), from
-    ``start`` (warm) or a cold start.
-
-    ``start`` with negative ``iterations`` (:func:`primal_start`) is taken as
-    it is; another is a previous solution, pushed into the cones.
+    ``start`` (warm) or a cold start (:meth:`Prepared.solve` of :func:`prepare`).
 
     Raises:
         SolverError: when the iterations do not converge (e.g. an infeasible problem), naming ``method`` and
             ``what``.
     """
+    return prepare(data).solve(start, method, what, tolerance)
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """The numbers of one :class:`ConicData` as the compiled loop takes them (:func:`prepare`), in arrays of its
+    own: what the arrays of ``data`` held when it was prepared, whatever they hold later. A solve of them is
+    continued by :meth:`resume`, which prepares nothing again.
+
+    Attributes:
+        data: The problem prepared (its structure; its arrays as they were then for a first point, read at once).
+        matrices: P, A_E and A_E' as CSR arrays (fixed by the sparsity: :meth:`ConicData.arrays`).
+        values: A's values with a trailing 0.
+        blocks: The cones' blocks of ``values`` (:func:`.kkt.cone_blocks`).
+        linear: q.
+        rhs: b.
+        h: b's inequality rows as the cones' padded blocks.
+        norm_b: The largest |b_i| of the rows kept.
+    """
+
+    data: ConicData
+    matrices: tuple[Csr, Csr, Csr]
+    values: NDArray[np.float64]
+    blocks: ConeBlocks
+    linear: NDArray[np.float64]
+    rhs: NDArray[np.float64]
+    h: NDArray[np.float64]
+    norm_b: float
+
+    def solve(self, start: Point | None, method: str, what: str, tolerance: float = TOLERANCE) -> Point:
+        """The optimum to Clarabel's test at ``tolerance`` from ``start``: one with negative ``iterations``
+        (:func:`primal_start`) taken as it is, another (a previous solution) pushed into the cones, ``None``: a
+        cold start. Call it before the arrays of ``data`` change (the first point reads them).
+
+        Raises:
+            SolverError: when the iterations do not converge (e.g. an infeasible problem), naming ``method`` and
+                ``what``.
+        """
+        if start is None:
+            point = _cold_start(self.data, method)
+        elif start.iterations < 0:
+            point = start
+        else:
+            point = _warm_start(self.data, start)
+        return self.resume(point, method, what, tolerance)
+
+    def resume(self, point: Point, method: str, what: str, tolerance: float = TOLERANCE) -> Point:
+        """The optimum to Clarabel's test at ``tolerance`` from ``point`` taken as it is (e.g. a solution of these
+        numbers to a looser tolerance).
+
+        Raises:
+            SolverError: when the iterations do not converge, naming ``method`` and ``what``.
+        """
+        st = self.data.structure
+        m_e = st.dims.zero
+        x, y, s, z, iterations, worst, cost = newton.iterate(
+            self.matrices,
+            self.blocks,
+            st.cone_arrays(),
+            st.band_arrays(),
+            self.values,
+            (point.x, point.y, point.s, point.z),
+            (self.linear, self.rhs[:m_e], self.h),
+            self.norm_b,
+            max(st.dims.degree, 1),
+            _settings(tolerance),
+        )
+        best = None if iterations < 0 else (worst, Point(x, y, s, z, iterations, worst, cost))
+        if best is not None and best[0] <= max(REDUCED_TOLERANCE, tolerance):
+            return best[1]
+        raise SolverError(
+            method,
+            f"{what}: interior-point method did not converge"
+            + ("" if best is None else f" (worst residual {best[0]:.3g} after {best[1].iterations} iterations)"),
+        )
+
+
+def prepare(data: ConicData) -> Prepared:
+    """``data``'s numbers as the compiled loop takes them, copied."""
     compile_kernels()
     st = data.structure
     m_e = st.dims.zero
-    a, b, q = data.constraints, data.rhs, data.linear
-    ext = np.concatenate([a.data, [0.0]])
-    hessian, equality_rows, equality_columns = data.arrays()
-    b_e, h = b[:m_e], _padded(st, b[m_e:])
-    if start is None:
-        point = _cold_start(data, method)
-    elif start.iterations < 0:
-        point = start
-    else:
-        point = _warm_start(data, start)
-    x, y, s, z, iterations, worst, cost = newton.iterate(
-        (hessian, equality_rows, equality_columns),
-        kkt.cone_blocks(st, ext),
-        st.cone_arrays(),
-        st.band_arrays(),
-        ext,
-        (point.x, point.y, point.s, point.z),
-        (q, b_e, h),
-        max(newton.largest(b_e), newton.largest(h.ravel())),  # the rows of the cones kept
-        max(st.dims.degree, 1),
-        _settings(tolerance),
-    )
-    best = None if iterations < 0 else (worst, Point(x, y, s, z, iterations, worst, cost))
-    if best is not None and best[0] <= max(REDUCED_TOLERANCE, tolerance):
-        return best[1]
-    raise SolverError(
-        method,
-        f"{what}: interior-point method did not converge"
-        + ("" if best is None else f" (worst residual {best[0]:.3g} after {best[1].iterations} iterations)"),
-    )
+    rhs = data.rhs.copy()
+    values = np.concatenate([data.constraints.data, [0.0]])
+    h = _padded(st, rhs[m_e:])
+    norm_b = max(newton.largest(rhs[:m_e]), newton.largest(h.ravel()))  # the rows of the cones kept
+    blocks = kkt.cone_blocks(st, values)
+    return Prepared(data, data.arrays(), values, blocks, data.linear.copy(), rhs, h, norm_b)
 
 
 @functools.cache

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from functools import cached_property
 from typing import Any, Literal
@@ -13,6 +13,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from . import ipm, kkt
+from .problem import SocpProblem
 from .screen import Screen
 
 Backend = Literal["ipm", "clarabel"]
@@ -59,6 +60,36 @@ class Workspace:
     data: ipm.ConicData | None = None
     point: ipm.Point | None = None
     screen: Screen | None = None
+    resumable: Resumable | None = None  # the last interior-point solve's, released by the next solve
+
+
+@dataclass
+class Resumable:
+    """What an interior-point solve leaves to continue it (:func:`~.solve.resume_socp`): the numbers it solved as
+    :mod:`.ipm` prepared them (its own copies: the problem's arrays may change in place since), its point and
+    the cones it kept, until the next solve of its workspace releases them (``prepared`` then ``None``: they are
+    large on a long horizon).
+
+    Attributes:
+        prepared: The numbers of the cones kept, ready for the compiled loop.
+        point: The solve's point.
+        screen: The cones it kept.
+        source: The problem solved: its sparsity, P (which the KKT structure holds), cones, stages and screen rule.
+        linear: Its q as solved.
+    """
+
+    prepared: ipm.Prepared | None
+    point: ipm.Point
+    screen: Screen
+    source: SocpProblem
+    linear: NDArray[np.float64]
+
+    def problem(self) -> SocpProblem:
+        """The problem as it was solved (``source`` with q, A's values and b as they were); not once released."""
+        assert self.prepared is not None
+        a = self.source.constraints
+        constraints = sp.csc_matrix((self.prepared.values[:-1], a.indices, a.indptr), shape=a.shape)
+        return replace(self.source, linear=self.linear, constraints=constraints, rhs=self.prepared.rhs)
 
 
 @dataclass(frozen=True)
@@ -86,6 +117,7 @@ class Solution:
         history: Every attempt, in order (a failed one included).
         workspace: What the next solve of the same sparsity starts from (:attr:`Start.previous`).
         compute_duals: Computes :attr:`duals` (when first read: naming them costs a pass over the rows).
+        resumable: What continues its solve (:func:`~.solve.resume_socp`); ``None`` for Clarabel's.
     """
 
     status: SolveStatus
@@ -96,6 +128,7 @@ class Solution:
     history: tuple[Attempt, ...]
     workspace: Workspace = field(repr=False, compare=False)
     compute_duals: Callable[[], NDArray[np.float64]] = field(repr=False, compare=False)
+    resumable: Resumable | None = field(default=None, repr=False, compare=False)
 
     @cached_property
     def duals(self) -> NDArray[np.float64]:
@@ -114,12 +147,9 @@ class Start:
         duals: Multipliers, one per row of A (used with a primal guess, where ``known``).
         known: Which of ``duals`` are known.
         previous: The solution of a previous problem of the same sparsity (a warm start, its structure reused).
-        resume: Whether ``previous`` solved these very numbers (to a looser tolerance): its interior-point
-            point is continued as it is, not pushed into the cones, and its cones left out are kept.
     """
 
     x: NDArray[np.float64] | None = None
     duals: NDArray[np.float64] | None = None
     known: NDArray[np.bool_] | None = None
     previous: Solution | None = None
-    resume: bool = False

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import hashlib
 from collections import OrderedDict
-from dataclasses import replace
+from collections.abc import Callable
 from typing import Any
 
 import clarabel
@@ -23,7 +23,7 @@ from .clarabel_calls import clarabel_cones, clarabel_settings, solution_of
 from .compiled import compile_kernels
 from .problem import SocpProblem
 from .screen import Screen
-from .solution import Attempt, SocpSettings, Solution, SolveStatus, Start, Workspace
+from .solution import Attempt, Resumable, SocpSettings, Solution, SolveStatus, Start, Workspace
 
 STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()
 """The last few small KKT structures built and their full P, by sparsity and P: a controller's windows
@@ -40,14 +40,13 @@ def solve_socp(problem: SocpProblem, start: Start | None = None, settings: SocpS
     """Solve ``problem`` from ``start`` with ``settings``' backend.
 
     ``ipm`` (:mod:`.ipm`): the banded interior-point method to ``settings.tolerance``, warm-started from the point
-    of ``start.previous`` (a solution of the same sparsity; continued as it is with ``start.resume``), else from the
-    primal guess ``start.x`` with the multipliers ``start.duals`` where ``start.known``
-    (:func:`.ipm.primal_dual_start`), else cold; when it fails (or the problem is not local in its stages) Clarabel
-    with its default settings solves it and its outcome counts. ``clarabel``: Clarabel without iterative refinement
-    first (about 40 % of its time on a banded problem: the KKT has almost no fill, so every pass over it costs as
-    much as the factorisation; the termination tolerances are Clarabel's defaults either way), updated in place from
-    the previous solve; anything but ``Solved`` is solved again from scratch with the default settings, whose
-    outcome then counts.
+    of ``start.previous`` (a solution of the same sparsity), else from the primal guess ``start.x`` with the
+    multipliers ``start.duals`` where ``start.known`` (:func:`.ipm.primal_dual_start`), else cold; when it fails
+    (or the problem is not local in its stages) Clarabel with its default settings solves it and its outcome
+    counts. ``clarabel``: Clarabel without iterative refinement first (about 40 % of its time on a banded problem:
+    the KKT has almost no fill, so every pass over it costs as much as the factorisation; the termination
+    tolerances are Clarabel's defaults either way), updated in place from the previous solve; anything but
+    ``Solved`` is solved again from scratch with the default settings, whose outcome then counts.
 
     Raises:
         SolverError: when the problem is not solved (naming ``settings.method``).
@@ -55,17 +54,73 @@ def solve_socp(problem: SocpProblem, start: Start | None = None, settings: SocpS
     start = Start() if start is None else start
     settings = SocpSettings() if settings is None else settings
     workspace = Workspace() if start.previous is None else start.previous.workspace
+    _release(workspace)
     if settings.backend == "clarabel":
         return _solve_clarabel(problem, workspace, settings)
+    return _or_clarabel(
+        lambda: problem, workspace, settings, lambda history: _solve_ipm(problem, start, workspace, settings, history)
+    )
+
+
+def resume_socp(solution: Solution, settings: SocpSettings | None = None) -> Solution:
+    """The interior-point solve that gave ``solution`` continued to ``settings.tolerance`` on the numbers it solved
+    (its own copies, whatever the problem's arrays hold since: :class:`~.solution.Resumable`): from its point as it
+    is, with its cones left out, which are checked as :func:`solve_socp` checks them; when it fails, Clarabel
+    solves those numbers. Only the last solve of a workspace can be resumed (the next one releases it).
+
+    Raises:
+        SolverError: when ``solution`` cannot be resumed (Clarabel's, or its workspace has solved since) or the
+            problem is not solved (naming ``settings.method``).
+    """
+    settings = SocpSettings() if settings is None else settings
+    resumable, workspace = solution.resumable, solution.workspace
+    prepared = None if resumable is None else resumable.prepared
+    if resumable is None or prepared is None:
+        raise SolverError(settings.method, f"{settings.what}: this solve cannot be resumed (not the last ipm solve)")
+    workspace.resumable = None  # released once resumed
+
+    def resumed(history: list[Attempt]) -> Solution:
+        point = prepared.resume(resumable.point, settings.method, settings.what, settings.tolerance)
+        last = (resumable.point, resumable.screen)
+        solved = (prepared, point, resumable.screen)
+        numbers = (resumable.source, resumable.problem, resumable.linear)
+        return _checked(numbers, Start(), workspace, settings, history, solved, last)
+
+    try:
+        return _or_clarabel(resumable.problem, workspace, settings, resumed)
+    finally:
+        resumable.prepared = None
+
+
+def _release(workspace: Workspace) -> None:
+    """Release the last solve of ``workspace`` (:class:`~.solution.Resumable`): another one starts."""
+    if workspace.resumable is not None:
+        workspace.resumable.prepared = None
+        workspace.resumable = None
+
+
+def _or_clarabel(
+    problem: Callable[[], SocpProblem],
+    workspace: Workspace,
+    settings: SocpSettings,
+    solve: Callable[[list[Attempt]], Solution],
+) -> Solution:
+    """The interior-point method's ``solve`` (given the attempts' list to fill), else Clarabel's solution of
+    ``problem()`` with its default settings.
+
+    Raises:
+        SolverError: when Clarabel does not solve it either.
+    """
     compile_kernels()
     history: list[Attempt] = []
     try:
-        return _solve_ipm(problem, start, workspace, settings, history)
+        return solve(history)
     except SolverError:  # includes kkt.StructureError
         workspace.point = None
         history.append(Attempt("ipm", 0, failed=True))
-        cones = clarabel_cones(problem.dims)
-        p, q, a, b = problem.hessian, problem.linear, problem.constraints, problem.rhs
+        whole = problem()
+        p, q, a, b = whole.hessian, whole.linear, whole.constraints, whole.rhs
+        cones = clarabel_cones(whole.dims)
         found = clarabel.DefaultSolver(p, q, a, b, cones, clarabel_settings(updatable=True)).solve()
         iterations = int(found.iterations)
         return _clarabel_solution(found, iterations, workspace, settings, (*history, Attempt("clarabel", iterations)))
@@ -113,10 +168,8 @@ def _solve_ipm(
     sparsity (with known multipliers; with wider margins, and chosen again on the next solve) or of this
     sparsity's previous solve; at a first guess only among the rule's ``first_guess`` cones (with the wider
     margins, chosen again on the next solve); again when one left out has come close to its threshold.
-    When one left out is violated, the problem is solved again from the same start without those left out
-    that are no longer far inside, then (violated again) with every cone; the next solve chooses again.
-    A resumed solve keeps the previous point and its cones left out. Every screen of a sparsity shares its
-    KKT structure (built once, on every cone).
+    The solution is checked against the cones left out (:func:`_checked`). Every screen of a sparsity shares
+    its KKT structure (built once, on every cone).
     """
     first, rule, method = start.x, problem.screen, settings.method
     choose = settings.screen and first is not None and screen.applies(problem)
@@ -124,9 +177,7 @@ def _solve_ipm(
     if workspace.structure is None:
         workspace.structure = structure_of(problem, method)
     begin: ipm.Point | None
-    if start.resume and workspace.data is not None and previous is not None and before is not None:
-        begin = replace(previous, iterations=-1)
-    elif workspace.data is None or before is None:
+    if workspace.data is None or before is None:
         left_out = None
         if choose and first is not None and rule is not None:
             if start.duals is not None:
@@ -146,31 +197,60 @@ def _solve_ipm(
         begin = previous
     data, kept = _current(workspace)
     data.constraints, data.rhs = problem.constraints, problem.rhs
-    point = ipm.solve(data, begin, method, settings.what, settings.tolerance)
+    prepared = ipm.prepare(data)
+    point = prepared.solve(begin, method, settings.what, settings.tolerance)
+    numbers = (problem, lambda: problem, problem.linear.copy())
+    return _checked(numbers, start, workspace, settings, history, (prepared, point, kept), (previous, before))
+
+
+def _checked(
+    numbers: tuple[SocpProblem, Callable[[], SocpProblem], NDArray[np.float64]],
+    start: Start,
+    workspace: Workspace,
+    settings: SocpSettings,
+    history: list[Attempt],
+    solved: tuple[ipm.Prepared, ipm.Point, Screen],
+    last: tuple[ipm.Point | None, Screen | None],
+) -> Solution:
+    """The solution whose interior-point ``solved`` is (the numbers prepared, the point and the cones kept),
+    checked against the cones left out; ``numbers``: the problem given (its sparsity, P and screen rule), the
+    problem as solved and its q as solved (a copy).
+
+    When one left out is violated, the problem is solved again without those left out that are no longer far
+    inside, then (violated again) with every cone: from the workspace's ``last`` point and screen (before the
+    solve), else (none) from ``start``. The next solve chooses again.
+    """
+    (source, problem, linear), (prepared, point, kept), (previous, before) = numbers, solved, last
+    rule, method = source.screen, settings.method
     history.append(Attempt("ipm", point.iterations, _count(kept)))
     iterations = point.iterations
     for fewer in (True, False):
         if kept.left_out is None or rule is None:
             break
-        margin = screen.margins(problem, rule, point.x)
+        whole = problem()
+        margin = screen.margins(whole, rule, point.x)
         if not screen.violated(kept, margin):
             break
         left_out = screen.fewer(rule, kept, margin) if fewer else None
-        again = Screen.of(problem, left_out, provisional=True)
+        again = Screen.of(whole, left_out, provisional=True)
+        begin: ipm.Point | None
         if previous is None or before is None:
-            _keep(problem, workspace, again)
+            _keep(whole, workspace, again)
             begin = _first_point(workspace, start)
         else:
-            begin = _moved(problem, workspace, previous, before, again)
+            begin = _moved(whole, workspace, previous, before, again)
         data, kept = _current(workspace)
-        point = ipm.solve(data, begin, method, settings.what, settings.tolerance)
+        prepared = ipm.prepare(data)
+        point = prepared.solve(begin, method, settings.what, settings.tolerance)
         history.append(Attempt("ipm", point.iterations, _count(kept)))
         iterations += point.iterations
     workspace.point = point
+    data = prepared.data
+    resumable = workspace.resumable = Resumable(prepared, point, kept, source, linear)
     status = SolveStatus.SOLVED if point.residual <= settings.tolerance else SolveStatus.ALMOST_SOLVED
     return Solution(
         status, point.x, point.objective, iterations, "ipm", tuple(history), workspace,
-        lambda: ipm.multipliers(data, point),
+        lambda: ipm.multipliers(data, point), resumable,
     )  # fmt: skip
 
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ...conic import Margin, ScreenRule, SocpProblem, SocpSettings, Solution, Start, solve_socp
+from ...conic import Margin, ScreenRule, SocpProblem, SocpSettings, Solution, Start, resume_socp, solve_socp
 from ...exceptions import SolverError
 from ...trajectory import RowMultipliers
 from .problem import NAME
@@ -115,16 +115,16 @@ def solve(
 
 
 def polish(sub: Subproblem) -> NDArray[np.float64]:
-    """``sub``'s last solution (of its current numbers, to a looser tolerance) continued to the default tolerance;
-    that solution itself when the continuation fails (it met the looser test) or there is nothing to continue
-    (another backend's solution)."""
+    """``sub``'s last solution (to a looser tolerance) continued to the default tolerance on the numbers it solved
+    (:func:`baloco.conic.resume_socp`); that solution itself when the continuation fails (it met the looser test)
+    or there is nothing to continue (another backend's solution)."""
     loose = sub.solution
     assert loose is not None
     if not warm(sub):
         return loose.x
-    start = Start(previous=loose, resume=True)
     try:
-        return _solved(sub, start, SocpSettings(sub.backend, sub.screen_cones, NAME, "subproblem SOCP"))
+        sub.solution = resume_socp(loose, SocpSettings(sub.backend, sub.screen_cones, NAME, "subproblem SOCP"))
+        return sub.solution.x
     except SolverError:
         sub.solution = loose
         return loose.x
