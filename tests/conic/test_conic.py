@@ -25,6 +25,7 @@ from baloco.conic import (
     screen,
     solve_socp,
 )
+from baloco.conic import solve as solve_module
 from baloco.exceptions import SolverError
 from builders import examples
 
@@ -320,6 +321,27 @@ def test_a_resumed_solve_keeps_its_cones_left_out_and_the_optimum(monkeypatch: p
     assert first.history[-1].left_out > 0 and resumed.history[0].left_out == first.history[-1].left_out
     assert cone_violation(original, resumed.x) <= 1e-6
     assert abs(resumed.objective - reference) <= 1e-6 * max(1.0, abs(reference))
+
+
+def test_a_kept_structure_is_that_of_the_same_sparsity_and_p() -> None:
+    """structure_of gives the structure it built for a problem of equal arrays (new objects, the values of A and
+    b changed) again, and another for P's values changed or another stage of one column."""
+    problem, _ = staged_problem(9, 6, 3, 2, True)
+    first, _ = solve_module.structure_of(problem, "caller")
+    copied = SocpProblem(
+        problem.hessian.copy(), problem.linear, problem.constraints * 2.0, problem.rhs + 1.0, problem.dims,
+        None if problem.stage is None else problem.stage.copy(), problem.eliminable,
+    )  # fmt: skip
+    assert solve_module.structure_of(copied, "caller")[0] is first
+    scaled = SocpProblem(problem.hessian * 2.0, problem.linear, problem.constraints, problem.rhs, problem.dims,
+                         problem.stage, problem.eliminable)  # fmt: skip
+    assert problem.stage is not None
+    restaged = problem.stage.copy()
+    restaged[-1] = restaged[-1] - 1  # a slack column moved to the previous stage: still staged
+    moved = SocpProblem(problem.hessian, problem.linear, problem.constraints, problem.rhs, problem.dims, restaged,
+                        problem.eliminable)  # fmt: skip
+    for other in (scaled, moved):
+        assert solve_module.structure_of(other, "caller")[0] is not first
 
 
 def test_at_a_first_guess_only_the_marked_cones_are_left_out(monkeypatch: pytest.MonkeyPatch) -> None:

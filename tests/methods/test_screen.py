@@ -3,6 +3,7 @@ of methods/fppsca/subsolve.py)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import clarabel
@@ -78,7 +79,7 @@ def test_the_kept_problem_is_the_whole_one_without_the_cones_left_out() -> None:
     sub, _ = filled("fpp-walk")
     rng = np.random.default_rng(5)
     left_out = rng.random(len(sub.dims.soc)) < 0.5
-    problem = subsolve.conic_problem(sub)
+    problem = replace(subsolve.conic_problem(sub), screen=subsolve.screen_rule(sub))  # small: no rule of its own
     kept = screen.Screen.of(problem, left_out)
     starts = sub.dims.zero + sub.dims.nonneg + np.cumsum(sub.dims.soc) - sub.dims.soc
     rows = [np.arange(sub.dims.zero + sub.dims.nonneg)]

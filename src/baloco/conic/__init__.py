@@ -23,6 +23,7 @@ from .compiled import compile_kernels, kernel
 from .kkt import StructureError
 from .pattern import compressed
 from .problem import ConeDims, Margin, ScreenRule, SocpProblem
+from .screen import may_leave_out
 from .solution import Attempt, Backend, SocpSettings, Solution, SolveStatus, Start
 from .solve import resume_socp, solve_socp
 
@@ -43,6 +44,7 @@ __all__ = [
     "compile_kernels",
     "compressed",
     "kernel",
+    "may_leave_out",
     "nonnegative",
     "resume_socp",
     "second_order",

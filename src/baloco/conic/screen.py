@@ -142,9 +142,14 @@ def cone_margins(s: Floats, start: Ints, dim: Ints, kind: Ints, scale: Floats) -
 
 
 def applies(problem: SocpProblem) -> bool:
-    """Whether cones may be left out of ``problem``: it has a rule and at least :data:`MIN_CONES` second-order
-    cones."""
-    return problem.screen is not None and len(problem.dims.soc) >= MIN_CONES
+    """Whether cones may be left out of ``problem``: it has a rule and :func:`may_leave_out` holds."""
+    return problem.screen is not None and may_leave_out(problem.dims)
+
+
+def may_leave_out(dims: ConeDims) -> bool:
+    """Whether cones may be left out of a problem of cones ``dims`` with a rule: it has at least
+    :data:`MIN_CONES` second-order cones (a smaller problem's rule is never read)."""
+    return len(dims.soc) >= MIN_CONES
 
 
 def chosen(rule: ScreenRule, margin: NDArray[np.float64], factor: float = 1.0) -> NDArray[np.bool_] | None:

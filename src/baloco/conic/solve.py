@@ -7,8 +7,6 @@ far inside (:mod:`.screen`) and falls back to Clarabel when it fails.
 
 from __future__ import annotations
 
-import hashlib
-from collections import OrderedDict
 from collections.abc import Callable
 from typing import Any
 
@@ -25,14 +23,14 @@ from .problem import SocpProblem
 from .screen import Screen
 from .solution import Attempt, Resumable, SocpSettings, Solution, SolveStatus, Start, Workspace
 
-STRUCTURES: OrderedDict[bytes, tuple[kkt.KktStructure, sp.csr_matrix]] = OrderedDict()
-"""The last few small KKT structures built and their full P, by sparsity and P: a controller's windows
-repeat a few."""
+Kept = list[tuple[tuple[NDArray[Any], ...], kkt.KktStructure, sp.csr_matrix]]
+STRUCTURES: Kept = []
+"""The last few small KKT structures built and their full P, most recent last, each with the sparsity and P it
+was built for (compared in full, which costs less than hashing them): a controller's windows repeat a few."""
 CACHED_STRUCTURES = 8
 CACHED_COLUMNS = 5000  # a larger structure is one of the few large ones kept (13 MB each at K = 1995)
-LARGE_STRUCTURES: list[tuple[tuple[NDArray[Any], ...], kkt.KktStructure, sp.csr_matrix]] = []
-"""The last structures of more than :data:`CACHED_COLUMNS` columns (one long solve's layouts), most recent
-last, each with the sparsity and P it was built for (compared in full: hashing them costs more)."""
+LARGE_STRUCTURES: Kept = []
+"""The last structures of more than :data:`CACHED_COLUMNS` columns (one long solve's layouts), likewise."""
 CACHED_LARGE_STRUCTURES = 2
 
 
@@ -274,43 +272,19 @@ def structure_of(problem: SocpProblem, method: str) -> tuple[kkt.KktStructure, s
     p, a = problem.hessian, problem.constraints
     stage, eliminable = screen.staging(problem)
     dims = problem.dims
-    parts = (a.indptr, a.indices, p.indptr, p.indices, p.data, stage, eliminable, dims.soc_dims)
     counts = np.array([dims.zero, dims.nonneg, *a.shape, *p.shape])
-    if a.shape[1] > CACHED_COLUMNS:
-        return _large_structure((*parts, counts), problem, stage, eliminable, method)
-    key = hashlib.blake2b(digest_size=16)
-    for part in (*parts, counts):
-        key.update(np.ascontiguousarray(part).tobytes())
-    digest = key.digest()
-    found = STRUCTURES.get(digest)
-    if found is None:
-        found = (kkt.KktStructure.of(p, a, dims, stage, eliminable, method), kkt.symmetric(p))
-        STRUCTURES[digest] = found
-        while len(STRUCTURES) > CACHED_STRUCTURES:
-            STRUCTURES.popitem(last=False)
-    else:
-        STRUCTURES.move_to_end(digest)
-    return found
-
-
-def _large_structure(
-    parts: tuple[NDArray[Any], ...],
-    problem: SocpProblem,
-    stage: NDArray[np.int64],
-    eliminable: NDArray[np.bool_],
-    method: str,
-) -> tuple[kkt.KktStructure, sp.csr_matrix]:
-    """:func:`structure_of` a large problem, whose sparsity and P are ``parts`` (its staging ``stage`` and
-    ``eliminable`` among them)."""
-    for at, (kept, structure, full) in enumerate(LARGE_STRUCTURES):
-        if all(k.dtype == v.dtype and np.array_equal(k, v) for k, v in zip(kept, parts, strict=True)):
-            LARGE_STRUCTURES.append(LARGE_STRUCTURES.pop(at))
+    parts = (a.indptr, a.indices, p.indptr, p.indices, p.data, stage, eliminable, dims.soc_dims, counts)
+    large = a.shape[1] > CACHED_COLUMNS
+    kept, count = (LARGE_STRUCTURES, CACHED_LARGE_STRUCTURES) if large else (STRUCTURES, CACHED_STRUCTURES)
+    for at in range(len(kept) - 1, -1, -1):
+        known, structure, full = kept[at]
+        if all(k.dtype == v.dtype and np.array_equal(k, v) for k, v in zip(known, parts, strict=True)):
+            kept.append(kept.pop(at))
             return structure, full
-    p = problem.hessian
-    structure = kkt.KktStructure.of(p, problem.constraints, problem.dims, stage, eliminable, method)
+    structure = kkt.KktStructure.of(p, a, dims, stage, eliminable, method)
     full = kkt.symmetric(p)
-    LARGE_STRUCTURES.append((tuple(np.array(v) for v in parts), structure, full))
-    del LARGE_STRUCTURES[: max(len(LARGE_STRUCTURES) - CACHED_LARGE_STRUCTURES, 0)]
+    kept.append((tuple(np.array(v) for v in parts), structure, full))
+    del kept[: max(len(kept) - count, 0)]
     return structure, full
 
 

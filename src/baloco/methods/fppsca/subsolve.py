@@ -20,7 +20,17 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ...conic import Margin, ScreenRule, SocpProblem, SocpSettings, Solution, Start, resume_socp, solve_socp
+from ...conic import (
+    Margin,
+    ScreenRule,
+    SocpProblem,
+    SocpSettings,
+    Solution,
+    Start,
+    may_leave_out,
+    resume_socp,
+    solve_socp,
+)
 from ...exceptions import SolverError
 from ...trajectory import RowMultipliers
 from .problem import NAME
@@ -88,10 +98,12 @@ def _fixed_rule(sub: Subproblem) -> ScreenRule:
 
 
 def conic_problem(sub: Subproblem) -> SocpProblem:
-    """``sub``'s current numbers as :mod:`baloco.conic`'s problem."""
+    """``sub``'s current numbers as :mod:`baloco.conic`'s problem (with its screen rule when cones may be left out
+    of it)."""
     if sub.eliminable is None:
         sub.eliminable = slack_columns(sub)
-    return SocpProblem(sub.p, sub.q, sub.a, sub.b, sub.dims, sub.layout.sample, sub.eliminable, screen_rule(sub))
+    rule = screen_rule(sub) if may_leave_out(sub.dims) else None
+    return SocpProblem(sub.p, sub.q, sub.a, sub.b, sub.dims, sub.layout.sample, sub.eliminable, rule)
 
 
 def solve(
