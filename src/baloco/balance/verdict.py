@@ -231,7 +231,11 @@ def capturability_reason(scenario: Scenario, trajectory: Trajectory, tolerance: 
 
 
 def final_target(scenario: Scenario) -> NDArray[np.float64] | None:
-    """Where the plan must end: the final position, else the reference's end, else nowhere in particular."""
+    """Where the plan must end: the final position, else the reference's end, else nowhere in particular
+    (read-only)."""
+    sampled = scenario.sampled_target
+    if sampled is not None and scenario.num_intervals * scenario.dt == scenario.duration:
+        return sampled[-1]  # the target at the same last time, kept
     return scenario.target(scenario.duration)
 
 
