@@ -266,6 +266,20 @@ def test_a_problem_not_local_in_its_stages_is_solved_by_clarabel() -> None:
     assert abs(solution.objective - reference) <= 1e-7 * max(1.0, abs(reference))
 
 
+def eigenvalue_screened(problem: SocpProblem, threshold: float) -> SocpProblem:
+    """``problem`` with a rule that leaves out every second-order cone whose smallest eigenvalue exceeds
+    ``threshold`` at the start."""
+    count = len(problem.dims.soc)
+    rule = ScreenRule(
+        np.full(count, Margin.EIGENVALUE, dtype=np.int64), np.full(count, threshold), np.ones(count),
+        np.full(count, -1, dtype=np.int64),
+    )  # fmt: skip
+    return SocpProblem(
+        problem.hessian, problem.linear, problem.constraints, problem.rhs, problem.dims, problem.stage,
+        problem.eliminable, rule,
+    )  # fmt: skip
+
+
 def test_cones_far_inside_are_left_out_and_the_optimum_kept(monkeypatch: pytest.MonkeyPatch) -> None:
     """With a rule that leaves out every second-order cone whose smallest eigenvalue exceeds 0.2 at the start
     (here on a small problem), some cones are left out, x is feasible for the whole problem to 1e-6 and the
@@ -274,16 +288,8 @@ def test_cones_far_inside_are_left_out_and_the_optimum_kept(monkeypatch: pytest.
     monkeypatch.setattr(screen, "MIN_CONES", 0)
     problem, x0 = staged_problem(8, 30, 3, 3, False)
     _, reference = clarabel_reference(problem)
-    count = len(problem.dims.soc)
     for threshold in (0.2, -np.inf):
-        rule = ScreenRule(
-            np.full(count, Margin.EIGENVALUE, dtype=np.int64), np.full(count, threshold), np.ones(count),
-            np.full(count, -1, dtype=np.int64),
-        )  # fmt: skip
-        screened = SocpProblem(
-            problem.hessian, problem.linear, problem.constraints, problem.rhs, problem.dims, problem.stage,
-            problem.eliminable, rule,
-        )  # fmt: skip
+        screened = eigenvalue_screened(problem, threshold)
         solution = solve_socp(screened, Start(x=x0, duals=np.zeros(len(problem.rhs))))
         assert solution.history[0].left_out > 0
         if threshold == -np.inf:
@@ -335,15 +341,7 @@ def test_a_resumed_solve_keeps_its_cones_left_out_and_the_optimum(monkeypatch: p
         problem.hessian, problem.linear.copy(), problem.constraints.copy(), problem.rhs.copy(), problem.dims
     )
     _, reference = clarabel_reference(original)
-    count = len(problem.dims.soc)
-    rule = ScreenRule(
-        np.full(count, Margin.EIGENVALUE, dtype=np.int64), np.full(count, 0.2), np.ones(count),
-        np.full(count, -1, dtype=np.int64),
-    )  # fmt: skip
-    screened = SocpProblem(
-        problem.hessian, problem.linear, problem.constraints, problem.rhs, problem.dims, problem.stage,
-        problem.eliminable, rule,
-    )  # fmt: skip
+    screened = eigenvalue_screened(problem, 0.2)
     first = solve_socp(screened, Start(x=x0, duals=np.zeros(len(problem.rhs))), SocpSettings(tolerance=1e-4))
     problem.rhs[:] -= 5.0
     resumed = resume_socp(first)
