@@ -152,16 +152,12 @@ def _supports(scenario: Scenario, rows: int) -> _Supports | None:
     owner = np.array([d for d, _, _ in entries], dtype=np.intp)
     mine = np.array([s for _, s, _ in entries], dtype=np.int64)
     axes, halves, cones = [], [], []
-    angles: dict[float, np.float64] = {}  # atan(mu), once per coefficient
     for _, _, support in entries:
         rectangle = support.kind == "rectangle" and support.axes is not None and support.size is not None
         size = support.size if rectangle else None
         axes.append(support.axes if rectangle else np.full((2, 3), np.nan))
         halves.append((np.nan, np.nan) if size is None else (size[0] / 2, size[1] / 2))
-        mu = support.friction
-        if mu is not None and mu not in angles:
-            angles[mu] = np.arctan(mu)
-        cones.append(np.nan if mu is None else angles[mu])
+        cones.append(np.nan if support.friction is None else np.arctan(support.friction))
     return _Supports(
         index,
         owner,

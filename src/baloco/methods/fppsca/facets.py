@@ -38,6 +38,7 @@ from numpy.typing import NDArray
 from ...exceptions import BalocoError
 from ...model.contacts import ContactSet
 from ...model.geometry import convex_hull_ccw, cross, hull_projection, tangent_bases
+from .memo import Recent
 
 Vectors = NDArray[np.float64]
 
@@ -326,7 +327,7 @@ SHARED: OrderedDict[bytes, Facets] = OrderedDict()
 """Facets of coplanar points seen from one side, by the points, gravity and side: the same for every CoM on
 that side, so shared by every solve that meets the same contacts (each :class:`FacetCache` is one solve's)."""
 
-NO_CONES: OrderedDict[bytes, None] = OrderedDict()
+NO_CONES: Recent[bytes, bool] = Recent(SHARED_FACETS)
 """The keys of :data:`SHARED` whose points span no cone from their fixed CoM (a wedge, a ray): built at once at
 the CoM asked for."""
 
@@ -352,16 +353,13 @@ def coplanar_facets(
     if found is not None:
         SHARED.move_to_end(key)
         return found
-    if key in NO_CONES:
-        NO_CONES.move_to_end(key)
+    if NO_CONES.get(key):
         return hull_facets(points, com, gravity)
     centre = points.mean(axis=0)
     reach = max(1.0, float(np.linalg.norm(points - centre, axis=1).max(initial=0.0)))
     found = hull_facets(points, centre + (reach if above else -reach) * normal, gravity)
     if found.kind != "cone":
-        NO_CONES[key] = None
-        while len(NO_CONES) > SHARED_FACETS:
-            NO_CONES.popitem(last=False)
+        NO_CONES.put(key, True)
         return hull_facets(points, com, gravity)
     SHARED[key] = found
     while len(SHARED) > SHARED_FACETS:
