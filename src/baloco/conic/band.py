@@ -13,9 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .arrays import BandArrays, ConeArrays, ConeBlocks, Factors
-from .compiled import Floats, Ints, kernel
-
-U = np.uint64  # band positions as unsigned integers: numba then skips the wraparound of negative indices (2x faster)
+from .compiled import Floats, Ints, U, kernel
 
 
 @kernel
@@ -214,36 +212,38 @@ def assemble(
     pivot = np.ones(count)
     coupling = np.zeros((count, width))
     u = np.empty(width)
-    for c in range(count):
-        active = widths[c]
+    for c in range(U(count)):  # unsigned indices: no wraparound of negative ones, fewer live registers
+        active, d, sc = U(widths[c]), U(dims[c]), slack[c]
         b2 = beta[c] * beta[c]
         us = 0.0
-        for m in range(dims[c]):
+        for m in range(d):
             us += gs[c, m] * w[c, m]
         for k in range(active):
             total = 0.0
-            for m in range(dims[c]):
+            for m in range(d):
                 total += g[c, m, k] * w[c, m]
             u[k] = total
         inverse = 0.0
-        if slack[c] >= 0:
-            h_ss = slack_hessian[slack[c]] + b2 * (2.0 * us * us - jss[c])
+        if sc >= 0:
+            h_ss = slack_hessian[U(sc)] + b2 * (2.0 * us * us - jss[c])
             pivot[c] = h_ss
             inverse = 1.0 / h_ss
             for k in range(active):
                 coupling[c, k] = b2 * (2.0 * u[k] * us - gjs[c, k])
-        pair = 0
-        if slack[c] >= 0:
+        pair = U(0)
+        if sc >= 0:
             for i in range(active):
+                u_i, coupling_i = u[i], coupling[c, i]
                 for j in range(i, active):
-                    value = b2 * (2.0 * u[i] * u[j] - gjg[c, pair]) - coupling[c, i] * coupling[c, j] * inverse
+                    value = b2 * (2.0 * u_i * u[j] - gjg[c, pair]) - coupling_i * coupling[c, j] * inverse
                     band[U(lower[c, pair])] += value
-                    pair += 1
+                    pair += U(1)
         else:
             for i in range(active):
+                u_i = u[i]
                 for j in range(i, active):
-                    band[U(lower[c, pair])] += b2 * (2.0 * u[i] * u[j] - gjg[c, pair])
-                    pair += 1
+                    band[U(lower[c, pair])] += b2 * (2.0 * u_i * u[j] - gjg[c, pair])
+                    pair += U(1)
     for e in range(len(arrays.equality_data)):
         value = data[U(arrays.equality_data[e])]
         band[U(arrays.equality_positions[e])] += value

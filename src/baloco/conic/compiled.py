@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,10 +19,12 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 Floats = NDArray[np.float64]
 Ints = NDArray[np.int64]
+U = np.uint64  # indices as unsigned integers: numba then skips the wraparound of negative ones (2x faster)
 
 
 KERNELS: list[Callable[..., Any]] = []
 """Every registered kernel, as written (plain Python until compiled)."""
+INLINED: set[int] = set()  # ids of the kernels inlined into their callers (:func:`inlined_kernel`)
 compiled: list[int] = [0]  # how many of KERNELS have a dispatcher
 DISPATCHERS: dict[int, Any] = {}  # id of a kernel as written -> its numba dispatcher
 
@@ -31,6 +33,16 @@ def kernel(function: F) -> F:
     """Register ``function`` for compilation by :func:`compile_kernels` (numba is imported only then)."""
     KERNELS.append(function)
     return function
+
+
+def inlined_kernel(function: F) -> F:
+    """Register ``function`` as a :func:`kernel` that numba inlines into every compiled caller.
+
+    For small per-cone helpers called once per cone: as a call, each costs more than its arithmetic
+    (measured: 2x on a pass over the cones at K = 1995), and LLVM does not inline it by itself.
+    """
+    INLINED.add(id(function))
+    return kernel(function)
 
 
 def compile_kernels() -> None:
@@ -44,7 +56,8 @@ def compile_kernels() -> None:
     import numba
 
     for f in KERNELS[compiled[0] :]:
-        DISPATCHERS[id(f)] = numba.njit(cache=True, nogil=True, error_model="numpy")(f)
+        inline: Literal["always", "never"] = "always" if id(f) in INLINED else "never"
+        DISPATCHERS[id(f)] = numba.njit(cache=True, nogil=True, error_model="numpy", inline=inline)(f)
     for module in {sys.modules[f.__module__] for f in KERNELS}:
         for name, value in list(vars(module).items()):
             if id(value) in DISPATCHERS:

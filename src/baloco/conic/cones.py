@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from .compiled import Floats, Ints, kernel
+from .compiled import Floats, Ints, U, inlined_kernel, kernel
 
 
 @kernel
@@ -32,8 +32,8 @@ def scaling(
     lam = np.zeros((cones, dim))
     s_norms = np.empty(cones)
     z_norms = np.empty(cones)
-    for c in range(cones):
-        d = dims[c]
+    for c in range(U(cones)):
+        d = U(dims[c])
         s_norms[c] = jnorm2(s, c, d)
         z_norms[c] = jnorm2(z, c, d)
         s_norm = math.sqrt(s_norms[c])
@@ -43,7 +43,7 @@ def scaling(
             dot += s[c, m] * z[c, m]
         gamma = math.sqrt((1.0 + dot / (s_norm * z_norm)) / 2.0)
         w[c, 0] = (z[c, 0] / z_norm + s[c, 0] / s_norm) / (2.0 * gamma)
-        for m in range(1, d):
+        for m in range(U(1), d):
             w[c, m] = (z[c, m] / z_norm - s[c, m] / s_norm) / (2.0 * gamma)
         beta[c] = math.sqrt(z_norm / s_norm)
         apply_bar(w, s, c, d, 1.0, lam, c)
@@ -52,31 +52,33 @@ def scaling(
     return beta, w, lam, s_norms, z_norms
 
 
-@kernel
-def jnorm2(u: Floats, c: int, d: int) -> float:  # pragma: no cover - compiled
+@inlined_kernel
+def jnorm2(u: Floats, c: int, d: np.uint64) -> float:  # pragma: no cover - compiled
     """u'Ju of cone ``c`` (the first ``d`` entries of a row of ``u``) as (u_0 - |u_1|)(u_0 + |u_1|), without
     the cancellation of u_0^2 - |u_1|^2."""
     tail = 0.0
-    for m in range(1, d):
+    for m in range(U(1), d):
         tail += u[c, m] * u[c, m]
     tail = math.sqrt(tail)
     return float((u[c, 0] - tail) * (u[c, 0] + tail))
 
 
-@kernel
-def apply_bar(w: Floats, v: Floats, c: int, d: int, sign: float, out: Floats, row: int) -> None:  # pragma: no cover
+@inlined_kernel
+def apply_bar(
+    w: Floats, v: Floats, c: int, d: np.uint64, sign: float, out: Floats, row: int
+) -> None:  # pragma: no cover
     """out[row] = W_bar J' v[c] J' for cone ``c`` of dimension ``d`` with J' = diag(1, sign, ..., sign)
     (sign -1: J W_bar J), rows of ``(c, M)`` arrays (``out``: any 2-d array of M columns; its padding untouched).
 
     Written on whole arrays with a row index: numba builds no array views in the loops over cones.
     """
     dot = 0.0
-    for m in range(1, d):
+    for m in range(U(1), d):
         dot += w[c, m] * v[c, m]
     dot *= sign
     out[row, 0] = w[c, 0] * v[c, 0] + dot
     factor = v[c, 0] + dot / (1.0 + w[c, 0])
-    for m in range(1, d):
+    for m in range(U(1), d):
         out[row, m] = v[c, m] + sign * w[c, m] * factor
 
 
@@ -99,12 +101,12 @@ def max_step(u: Floats, du: Floats, dims: Ints, norms: Floats, best: float) -> f
     whenever that denominator is positive; u_0 + alpha du_0 >= 0 is imposed as
     well (on a row of dimension 1 the discriminant is 0 and rounding can make it negative).
     """
-    for c in range(u.shape[0]):
-        d = dims[c]
+    for c in range(U(u.shape[0])):
+        d = U(dims[c])
         cc = norms[c]
         bb = u[c, 0] * du[c, 0]
         aa = du[c, 0] * du[c, 0]
-        for m in range(1, d):
+        for m in range(U(1), d):
             bb -= u[c, m] * du[c, m]
             aa -= du[c, m] * du[c, m]
         if du[c, 0] < 0.0 and -u[c, 0] / du[c, 0] < best:  # u_0 >= 0 (exact for the non-negative rows)
@@ -130,8 +132,8 @@ def corrector(
     out = np.zeros((cones, dim))
     r = np.empty(dim)
     scaled = np.empty((2, dim))  # W ds, W^-1 dz of one cone
-    for c in range(cones):
-        d = dims[c]
+    for c in range(U(cones)):
+        d = U(dims[c])
         apply_bar(w, ds, c, d, 1.0, scaled, 0)
         apply_bar(w, dz, c, d, -1.0, scaled, 1)
         for m in range(d):
@@ -143,7 +145,7 @@ def corrector(
             dot_ll += lam[c, m] * lam[c, m]
             dot_dd += scaled[0, m] * scaled[1, m]
         r[0] = -dot_ll - dot_dd + centring
-        for m in range(1, d):
+        for m in range(U(1), d):
             r[m] = -2.0 * lam[c, 0] * lam[c, m] - (scaled[0, 0] * scaled[1, m] + scaled[1, 0] * scaled[0, m])
         jordan_divide(lam, c, d, r, out)
     return out
@@ -173,8 +175,8 @@ def centrality_correction(
     scaled = np.empty((2, dim))  # the trial W s and W^-1 z of one cone
     v = np.empty(dim)
     lowest, highest = target / spread, target * spread
-    for c in range(cones):
-        d = dims[c]
+    for c in range(U(cones)):
+        d = U(dims[c])
         apply_bar(w, ds, c, d, 1.0, scaled, 0)
         apply_bar(w, dz, c, d, -1.0, scaled, 1)
         for m in range(d):
@@ -184,7 +186,7 @@ def centrality_correction(
         for m in range(d):
             v[0] += scaled[0, m] * scaled[1, m]
         tail = 0.0
-        for m in range(1, d):
+        for m in range(U(1), d):
             v[m] = scaled[0, 0] * scaled[1, m] + scaled[1, 0] * scaled[0, m]
             tail += v[m] * v[m]
         tail = math.sqrt(tail)
@@ -197,24 +199,24 @@ def centrality_correction(
         low_t = min(max(low, lowest), highest)
         ratio = (high_t - low_t) / (2.0 * tail) if tail > 0.0 else 0.0
         v[0] = max((high_t + low_t) / 2.0 - v[0], -highest)
-        for m in range(1, d):
+        for m in range(U(1), d):
             v[m] = v[m] * ratio - v[m]
         jordan_divide(lam, c, d, v, out)
     return out, corrected[:count]
 
 
-@kernel
-def jordan_divide(lam: Floats, c: int, d: int, u: Floats, out: Floats) -> None:  # pragma: no cover - compiled
+@inlined_kernel
+def jordan_divide(lam: Floats, c: int, d: np.uint64, u: Floats, out: Floats) -> None:  # pragma: no cover - compiled
     """out[c] = lambda[c] \\ u: the x with lambda[c] o x = u (o the Jordan product of the cone, of dimension
     ``d``; the padding of out[c] untouched)."""
     jll = lam[c, 0] * lam[c, 0]
     dot1 = 0.0
-    for m in range(1, d):
+    for m in range(U(1), d):
         jll -= lam[c, m] * lam[c, m]
         dot1 += lam[c, m] * u[m]
     x0 = (lam[c, 0] * u[0] - dot1) / jll
     out[c, 0] = x0
-    for m in range(1, d):
+    for m in range(U(1), d):
         out[c, m] = (u[m] - lam[c, m] * x0) / lam[c, 0]
 
 
@@ -223,8 +225,8 @@ def dot(u: Floats, v: Floats, dims: Ints) -> float:  # pragma: no cover - compil
     """u . v of padded cone blocks ``(c, M)`` over each cone's ``dims[c]`` entries, without BLAS (whose threads
     cost milliseconds on a loaded machine at K ~ 2000)."""
     total = 0.0
-    for c in range(u.shape[0]):
-        for m in range(dims[c]):
+    for c in range(U(u.shape[0])):
+        for m in range(U(dims[c])):
             total += u[c, m] * v[c, m]
     return total
 
@@ -234,9 +236,9 @@ def push(u: Floats, dims: Ints, margin: float) -> Floats:  # pragma: no cover - 
     """Each cone's vector (of dimension ``dims[c]``) moved along e until its smallest eigenvalue u_0 - |u_1| is
     at least ``margin``."""
     out = u.copy()
-    for c in range(u.shape[0]):
+    for c in range(U(u.shape[0])):
         tail = 0.0
-        for m in range(1, dims[c]):
+        for m in range(U(1), U(dims[c])):
             tail += u[c, m] * u[c, m]
         lift = margin - (u[c, 0] - math.sqrt(tail))
         if lift > 0.0 or lift != lift:
@@ -250,7 +252,7 @@ def step_dot(
 ) -> float:  # pragma: no cover - compiled
     """(s + alpha ds) . (z + alpha dz) of padded cone blocks over each cone's ``dims[c]`` entries."""
     total = 0.0
-    for c in range(s.shape[0]):
-        for m in range(dims[c]):
+    for c in range(U(s.shape[0])):
+        for m in range(U(dims[c])):
             total += (s[c, m] + alpha * ds[c, m]) * (z[c, m] + alpha * dz[c, m])
     return total

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 from .arrays import BandArrays, ConeArrays, ConeBlocks, Csr, Factors, IpmSettings
-from .band import U, factorization, kkt_solve
-from .compiled import Floats, Ints, kernel
+from .band import factorization, kkt_solve
+from .compiled import Floats, Ints, U, kernel
 from .cones import centrality_correction, corrector, dot, longest_step, scaling, step_dot
 
 
@@ -150,21 +150,21 @@ def residuals(
     count, dim = g.shape[0], g.shape[1]
     gtz = np.zeros(len(x))
     r_ineq = np.zeros((count, dim))
-    for c in range(count):  # G'z and G x + s - h, cone by cone
-        sc = slack[c]
-        for k in range(widths[c]):
+    for c in range(U(count)):  # G'z and G x + s - h, cone by cone
+        d, active, sc = U(dims[c]), U(widths[c]), slack[c]
+        for k in range(active):
             total = 0.0
-            for m in range(dims[c]):
+            for m in range(d):
                 total += g[c, m, k] * z[c, m]
             gtz[U(columns[c, k])] += total
         if sc >= 0:
             total = 0.0
-            for m in range(dims[c]):
+            for m in range(d):
                 total += gs[c, m] * z[c, m]
             gtz[U(sc)] += total
-        for m in range(dims[c]):
+        for m in range(d):
             total = 0.0
-            for k in range(widths[c]):
+            for k in range(active):
                 total += g[c, m, k] * x[U(columns[c, k])]
             if sc >= 0:
                 total += gs[c, m] * x[U(sc)]
@@ -247,45 +247,50 @@ def direction(
     t = np.zeros((count, dim))
     rhs = np.zeros(len(r_dual))
     u = np.empty(dim)
-    for c in nonzero:  # t = W^2 (r_3 - W^-1 r_4) and G't, cone by cone
+    gathered = np.empty(g.shape[2])  # dx on one cone's columns
+    for cone in nonzero:  # t = W^2 (r_3 - W^-1 r_4) and G't, cone by cone (unsigned indices: no wraparound)
+        c, d, sc = U(cone), U(dims[cone]), slack[cone]
         b2 = beta[c] * beta[c]
-        d = dims[c]
         bar = 0.0
-        for m in range(1, d):
+        for m in range(U(1), d):
             bar += w[c, m] * r4[c, m]
         bar *= -1.0
         u[0] = -r_ineq[c, 0] - (w[c, 0] * r4[c, 0] + bar) / beta[c]
         along = r4[c, 0] + bar / (1.0 + w[c, 0])
-        for m in range(1, d):
+        for m in range(U(1), d):
             u[m] = -r_ineq[c, m] - (r4[c, m] + -1.0 * w[c, m] * along) / beta[c]
         total = 0.0
         for m in range(d):
             total += w[c, m] * u[m]
         t[c, 0] = b2 * (2.0 * w[c, 0] * total - u[0])
-        for m in range(1, d):
+        for m in range(U(1), d):
             t[c, m] = b2 * (2.0 * w[c, m] * total + u[m])
-        for k in range(widths[c]):
+    for cone in nonzero:  # a second pass: each cone's chain of divisions above overlaps its neighbours' in the first
+        c, d, sc = U(cone), U(dims[cone]), slack[cone]
+        for k in range(U(widths[c])):
             total = 0.0
             for m in range(d):
                 total += g[c, m, k] * t[c, m]
             rhs[U(columns[c, k])] += total
-        if slack[c] >= 0:
+        if sc >= 0:
             total = 0.0
             for m in range(d):
                 total += gs[c, m] * t[c, m]
-            rhs[U(slack[c])] += total
+            rhs[U(sc)] += total
     rhs -= r_dual
     dx, dy = kkt_solve(factors, arrays, cones, rhs, -r_eq)
     ds = np.zeros((count, dim))
     dz = np.zeros((count, dim))
-    for c in range(count):  # G dx, ds = r_3 - G dx and dz = W^2 G dx - t, cone by cone
-        d = dims[c]
+    for cone in range(U(count)):  # G dx, ds = r_3 - G dx and dz = W^2 G dx - t, cone by cone
+        c, d, active, sc = U(cone), U(dims[cone]), U(widths[cone]), slack[cone]
+        for k in range(active):
+            gathered[k] = dx[U(columns[c, k])]
         for m in range(d):
             total = 0.0
-            for k in range(widths[c]):
-                total += g[c, m, k] * dx[U(columns[c, k])]
-            if slack[c] >= 0:
-                total += gs[c, m] * dx[U(slack[c])]
+            for k in range(active):
+                total += g[c, m, k] * gathered[k]
+            if sc >= 0:
+                total += gs[c, m] * dx[U(sc)]
             u[m] = total
             ds[c, m] = -r_ineq[c, m] - total
         b2 = beta[c] * beta[c]
@@ -293,6 +298,6 @@ def direction(
         for m in range(d):
             total += w[c, m] * u[m]
         dz[c, 0] = b2 * (2.0 * w[c, 0] * total - u[0]) - t[c, 0]
-        for m in range(1, d):
+        for m in range(U(1), d):
             dz[c, m] = b2 * (2.0 * w[c, m] * total + u[m]) - t[c, m]
     return dx, dy, ds, dz
