@@ -138,22 +138,27 @@ def ldl(band: Floats, bandwidth: int, last: Ints) -> int:  # pragma: no cover - 
 def band_solve(band: Floats, bandwidth: int, last: Ints, rhs: Floats) -> Floats:  # pragma: no cover - compiled
     """Solve L D L' x = rhs with the factors of :func:`ldl` (``last``: its envelope)."""
     rows = U(bandwidth + 1)
-    size = len(rhs)
+    size = U(len(rhs))
     x = rhs.copy()
-    for j in range(size):
+    for j in range(size):  # L z = rhs by columns, each pivot of D applied once its column is done
         xj = x[j]
         if xj != 0.0:
-            base = U(j) * rows - U(j)  # L[i, j] at base + i
-            for i in range(U(j + 1), U(last[j] + 1)):
+            base = j * rows - j  # L[i, j] at base + i
+            for i in range(j + U(1), U(last[j] + 1)):
                 x[i] -= band[base + i] * xj
-    for j in range(size):
-        x[j] /= band[U(j) * rows]
-    for j in range(size - 1, -1, -1):
+        x[j] = xj / band[j * rows]
+    newest = 0.0  # x[j + 1], kept out of memory: it starts the chain of row j's products
+    for back in range(size):  # L' x = y
+        j = size - U(1) - back
         total = x[j]
-        base = U(j) * rows - U(j)
-        for i in range(U(j + 1), U(last[j] + 1)):
-            total -= band[base + i] * x[i]
+        base = j * rows - j
+        end = U(last[j] + 1)
+        if j + U(1) < end:
+            total -= band[base + j + U(1)] * newest
+            for i in range(j + U(2), end):
+                total -= band[base + i] * x[i]
         x[j] = total
+        newest = total
     return x
 
 
