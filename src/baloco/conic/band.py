@@ -140,7 +140,8 @@ def band_solve(band: Floats, bandwidth: int, last: Ints, rhs: Floats) -> Floats:
     rows = U(bandwidth + 1)
     size = U(len(rhs))
     x = rhs.copy()
-    for j in range(size):  # L z = rhs by columns, each pivot of D applied once its column is done
+    for column in range(size):  # L z = rhs by columns, each pivot of D applied once its column is done
+        j = U(column)
         xj = x[j]
         if xj != 0.0:
             base = j * rows - j  # L[i, j] at base + i
