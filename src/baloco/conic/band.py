@@ -61,12 +61,20 @@ def cone_blocks(
 
 @kernel
 def factorization(
-    data: Floats, blocks: ConeBlocks, cones: ConeArrays, arrays: BandArrays, beta: Floats, w: Floats, work: Floats
+    data: Floats,
+    fixed: Floats,
+    blocks: ConeBlocks,
+    cones: ConeArrays,
+    arrays: BandArrays,
+    beta: Floats,
+    w: Floats,
+    work: Floats,
 ) -> tuple[Factors, int]:  # pragma: no cover - compiled
-    """The reduced KKT for ``data`` (``A.data`` with a trailing 0) in the scaling (``beta``, ``w``), factored:
-    :func:`factor`, then the border's Schur complement (:func:`border_factor`); and the row of a vanishing
-    pivot (-1: none; the border is then left empty). ``work`` (``arrays.constant``'s length) receives the band."""
-    band, pivot, coupling, failed = factor(data, blocks, cones, arrays, beta, w, work)
+    """The reduced KKT for ``data`` (``A.data`` with a trailing 0; ``fixed``: its :func:`fixed_band`) in the
+    scaling (``beta``, ``w``), factored: :func:`factor`, then the border's Schur complement
+    (:func:`border_factor`); and the row of a vanishing pivot (-1: none; the border is then left empty).
+    ``work`` (``arrays.constant``'s length) receives the band."""
+    band, pivot, coupling, failed = factor(fixed, blocks, cones, arrays, beta, w, work)
     if failed >= 0:
         empty = np.zeros((0, 0))
         return Factors(band, pivot, coupling, empty, empty, empty), failed
@@ -76,12 +84,12 @@ def factorization(
 
 @kernel
 def factor(
-    data: Floats, blocks: ConeBlocks, cones: ConeArrays, arrays: BandArrays, beta: Floats, w: Floats, band: Floats
+    fixed: Floats, blocks: ConeBlocks, cones: ConeArrays, arrays: BandArrays, beta: Floats, w: Floats, band: Floats
 ) -> tuple[Floats, Floats, Floats, int]:  # pragma: no cover - compiled
     """The reduced KKT (:func:`assemble`) factored in place as L D L' (lower band storage), the slack
     pivots and couplings, and the row of a vanishing pivot (-1: none); ``band`` is the work array
     (``arrays.constant``'s length) that receives the factors."""
-    band, pivot, coupling = assemble(data, blocks, cones, arrays, beta, w, band)
+    band, pivot, coupling = assemble(fixed, blocks, cones, arrays, beta, w, band)
     return band, pivot, coupling, ldl(band, arrays.bandwidth, arrays.last)
 
 
@@ -198,11 +206,25 @@ def kkt_solve(
 
 
 @kernel
+def fixed_band(data: Floats, arrays: BandArrays) -> Floats:  # pragma: no cover - compiled
+    """The band's entries that stay for ``data`` (``A.data`` with a trailing 0) at any scaling: P's
+    (``arrays.constant``) and the banded equality rows' (A_E and A_E'), which no cone's block touches (a row
+    of A_E is no column), so that adding them before the cones' (:func:`assemble`) changes no sum."""
+    band = arrays.constant.copy()
+    for e in range(len(arrays.equality_data)):
+        value = data[U(arrays.equality_data[e])]
+        band[U(arrays.equality_positions[e])] += value
+        band[U(arrays.equality_transposed[e])] += value
+    return band
+
+
+@kernel
 def assemble(
-    data: Floats, blocks: ConeBlocks, cones: ConeArrays, arrays: BandArrays, beta: Floats, w: Floats, band: Floats
+    fixed: Floats, blocks: ConeBlocks, cones: ConeArrays, arrays: BandArrays, beta: Floats, w: Floats, band: Floats
 ) -> tuple[Floats, Floats, Floats]:  # pragma: no cover - compiled
-    """The reduced KKT in band storage (flat, with a trash slot last; written into ``band``), each cone's slack
-    pivot and coupling.
+    """The reduced KKT in band storage (flat, with a trash slot last; written into ``band``): the entries that
+    do not change in a solve (``fixed``, :func:`fixed_band`) and each cone's block; each cone's slack pivot and
+    coupling.
 
     Per cone, G'W^2G = beta^2 (2 (G'w)(G'w)' - G'JG) on its stage's kept
     columns; with an eliminated slack sigma, H_ss = P_ss + g_s'W^2 g_s and
@@ -214,7 +236,7 @@ def assemble(
     slack, lower, widths, dims = cones.slack, cones.lower, cones.widths, cones.dims
     slack_hessian = arrays.slack_hessian
     count, width = g.shape[0], g.shape[2]
-    band[:] = arrays.constant
+    band[:] = fixed
     pivot = np.ones(count)
     coupling = np.zeros((count, width))
     u = np.empty(width)
@@ -250,10 +272,6 @@ def assemble(
                 for j in range(i, active):
                     band[U(lower[c, pair])] += b2 * (2.0 * u_i * u[j] - gjg[c, pair])
                     pair += U(1)
-    for e in range(len(arrays.equality_data)):
-        value = data[U(arrays.equality_data[e])]
-        band[U(arrays.equality_positions[e])] += value
-        band[U(arrays.equality_transposed[e])] += value
     return band, pivot, coupling
 
 

@@ -381,7 +381,9 @@ def factor(
     st = structure
     b = cone_blocks(st, data) if blocks is None else blocks
     work = np.empty_like(st.constant)
-    factors, failed = band.factorization(data, b, st.cone_arrays(), st.band_arrays(), beta, w, work)
+    arrays = st.band_arrays()
+    fixed = band.fixed_band(data, arrays)
+    factors, failed = band.factorization(data, fixed, b, st.cone_arrays(), arrays, beta, w, work)
     if failed >= 0:
         raise SolverError(method, f"the reduced KKT matrix has a vanishing pivot at row {failed}")
     return Factor(st, factors)

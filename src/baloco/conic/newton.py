@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .arrays import BandArrays, ConeArrays, ConeBlocks, Csr, Factors, IpmSettings
-from .band import factorization, kkt_solve
+from .band import factorization, fixed_band, kkt_solve
 from .compiled import Floats, Ints, U, kernel
 from .cones import centrality_correction, corrector, dot, longest_step, scaling, step_dot
 
@@ -67,6 +67,7 @@ def iterate(
     best_worst = np.inf
     best_cost = np.nan
     work = np.empty_like(arrays.constant)  # the factors, every iteration
+    fixed = fixed_band(data, arrays)
     every_cone = np.arange(blocks.g.shape[0])
     zero_ineq, zero_dual, zero_eq = np.zeros_like(s), np.zeros(len(x)), np.zeros(len(y))
     for iteration in range(max_iterations + 1):
@@ -87,7 +88,7 @@ def iterate(
         beta, w, lam, s_norms, z_norms = scaling(s, z, cones.dims)
         if not np.isfinite(beta).all():
             break
-        factors, failed = factorization(data, blocks, cones, arrays, beta, w, work)
+        factors, failed = factorization(data, fixed, blocks, cones, arrays, beta, w, work)
         if failed >= 0:
             break
         mu = dot(s, z, cones.dims) / degree
