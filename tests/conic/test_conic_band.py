@@ -10,7 +10,7 @@ import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from baloco.conic import ConeDims, StructureError, band, compile_kernels, compressed, cones, ipm, kkt
+from baloco.conic import ConeDims, StructureError, band, compile_kernels, compressed, cones, ipm, kkt, newton
 from builders import examples
 
 compile_kernels()  # the tests call the kernels directly, compiled as the solver runs them
@@ -46,6 +46,22 @@ def test_banded_ldl_solve_equals_a_dense_solve(size: int, bandwidth: int, densit
     np.testing.assert_allclose(
         band.band_solve(storage, bandwidth, last, rhs), np.linalg.solve(matrix, rhs), rtol=1e-9, atol=1e-10
     )
+
+
+@settings(max_examples=examples(60), deadline=None)
+@given(
+    values=st.lists(st.floats(allow_nan=False, allow_infinity=True, width=64), max_size=13),
+    nan_at=st.one_of(st.none(), st.integers(0, 12)),
+)
+def test_largest_is_numpys_largest_magnitude(values: list[float], nan_at: int | None) -> None:
+    """The kernels' largest |v_i| equals numpy's max of |v| (0 when empty) and is NaN when any entry is, for
+    every length (the kernel runs four maxima, then the rest)."""
+    v = np.array(values, dtype=float)
+    if nan_at is not None and nan_at < len(v):
+        v[nan_at] = np.nan
+    expected = float(np.max(np.abs(v))) if len(v) else 0.0
+    result = newton.largest(v)
+    assert (np.isnan(result) and np.isnan(expected)) or result == expected
 
 
 def test_nesterov_todd_scaling_maps_s_and_z_to_the_same_point() -> None:
