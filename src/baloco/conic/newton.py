@@ -144,32 +144,17 @@ def residuals(
     """The residuals P x + q + A'(y, z), A_E x - b_E and G x + s - h, and the numbers of Clarabel's test:
     primal and dual cost, then the largest |r_eq|, |r_ineq|, |x|, |s|, |P x|, |q|, |A'(y, z)|, |r_dual|."""
     hessian, equalities, equalities_t = matrices
-    g, gs = blocks.g, blocks.slack
-    columns, slack, widths, dims = cones.columns, cones.slack, cones.widths, cones.dims
+    g, dims = blocks.g, cones.dims
     px = csr_times(hessian.indptr, hessian.indices, hessian.values, x)
     aty = csr_times(equalities_t.indptr, equalities_t.indices, equalities_t.values, y)
     count, dim = g.shape[0], g.shape[1]
     gtz = np.zeros(len(x))
+    add_transposed(blocks, cones, z, np.arange(count), gtz)
+    gx = product(blocks, cones, x)
     r_ineq = np.zeros((count, dim))
-    for c in range(U(count)):  # G'z and G x + s - h, cone by cone
-        d, active, sc = U(dims[c]), U(widths[c]), slack[c]
-        for k in range(active):
-            total = 0.0
-            for m in range(d):
-                total += g[c, m, k] * z[c, m]
-            gtz[U(columns[c, k])] += total
-        if sc >= 0:
-            total = 0.0
-            for m in range(d):
-                total += gs[c, m] * z[c, m]
-            gtz[U(sc)] += total
-        for m in range(d):
-            total = 0.0
-            for k in range(active):
-                total += g[c, m, k] * x[U(columns[c, k])]
-            if sc >= 0:
-                total += gs[c, m] * x[U(sc)]
-            r_ineq[c, m] = total + s[c, m] - h[c, m]
+    for c in range(U(count)):  # G x + s - h
+        for m in range(U(dims[c])):
+            r_ineq[c, m] = gx[c, m] + s[c, m] - h[c, m]
     # The costs' dot products summed in order from 0, as numpy's sum of the products is in a kernel.
     r_dual = np.empty(len(x))
     xpx = 0.0
@@ -255,15 +240,13 @@ def direction(
     dz = W^2 (G dx - r_3 + W^-1 r_4) and ds = r_3 - G dx with r_3 = -r_ineq,
     where (P + G'W^2G) dx + A_E'dy = -r_dual + G'W^2 (r_3 - W^-1 r_4) and A_E dx = -r_eq.
     """
-    g, gs = blocks.g, blocks.slack
-    columns, slack, widths, dims = cones.columns, cones.slack, cones.widths, cones.dims
-    count, dim = g.shape[0], g.shape[1]
+    dims = cones.dims
+    count, dim = blocks.g.shape[0], blocks.g.shape[1]
     t = np.zeros((count, dim))
     rhs = np.zeros(len(r_dual))
     u = np.empty(dim)
-    gathered = np.empty(g.shape[2])  # dx on one cone's columns
-    for cone in nonzero:  # t = W^2 (r_3 - W^-1 r_4) and G't, cone by cone (unsigned indices: no wraparound)
-        c, d, sc = U(cone), U(dims[cone]), slack[cone]
+    for cone in nonzero:  # t = W^2 (r_3 - W^-1 r_4), cone by cone (unsigned indices: no wraparound)
+        c, d = U(cone), U(dims[cone])
         b2 = beta[c] * beta[c]
         bar = 0.0
         for m in range(U(1), d):
@@ -279,39 +262,82 @@ def direction(
         t[c, 0] = b2 * (2.0 * w[c, 0] * total - u[0])
         for m in range(U(1), d):
             t[c, m] = b2 * (2.0 * w[c, m] * total + u[m])
-    for cone in nonzero:  # a second pass: each cone's chain of divisions above overlaps its neighbours' in the first
-        c, d, sc = U(cone), U(dims[cone]), slack[cone]
-        for k in range(U(widths[c])):
-            total = 0.0
-            for m in range(d):
-                total += g[c, m, k] * t[c, m]
-            rhs[U(columns[c, k])] += total
-        if sc >= 0:
-            total = 0.0
-            for m in range(d):
-                total += gs[c, m] * t[c, m]
-            rhs[U(sc)] += total
+    add_transposed(blocks, cones, t, nonzero, rhs)  # a pass of its own: the chains above overlap across cones
     rhs -= r_dual
     dx, dy = kkt_solve(factors, arrays, cones, rhs, -r_eq)
+    gdx = product(blocks, cones, dx)
     ds = np.zeros((count, dim))
     dz = np.zeros((count, dim))
-    for cone in range(U(count)):  # G dx, ds = r_3 - G dx and dz = W^2 G dx - t, cone by cone
-        c, d, active, sc = U(cone), U(dims[cone]), U(widths[cone]), slack[cone]
-        for k in range(active):
-            gathered[k] = dx[U(columns[c, k])]
+    for cone in range(U(count)):  # ds = r_3 - G dx and dz = W^2 G dx - t, cone by cone
+        c, d = U(cone), U(dims[cone])
         for m in range(d):
-            total = 0.0
-            for k in range(active):
-                total += g[c, m, k] * gathered[k]
-            if sc >= 0:
-                total += gs[c, m] * dx[U(sc)]
-            u[m] = total
-            ds[c, m] = -r_ineq[c, m] - total
+            ds[c, m] = -r_ineq[c, m] - gdx[c, m]
         b2 = beta[c] * beta[c]
         total = 0.0
         for m in range(d):
-            total += w[c, m] * u[m]
-        dz[c, 0] = b2 * (2.0 * w[c, 0] * total - u[0]) - t[c, 0]
+            total += w[c, m] * gdx[c, m]
+        dz[c, 0] = b2 * (2.0 * w[c, 0] * total - gdx[c, 0]) - t[c, 0]
         for m in range(U(1), d):
-            dz[c, m] = b2 * (2.0 * w[c, m] * total + u[m]) - t[c, m]
+            dz[c, m] = b2 * (2.0 * w[c, m] * total + gdx[c, m]) - t[c, m]
     return dx, dy, ds, dz
+
+
+@kernel
+def add_transposed(
+    blocks: ConeBlocks, cones: ConeArrays, v: Floats, nonzero: Ints, out: Floats
+) -> None:  # pragma: no cover
+    """out += G'v for the padded cone blocks ``v`` ``(c, M)`` of the cones ``nonzero``, cone by cone (each
+    column's sum over the cone's rows in order from 0)."""
+    g, gs = blocks.g, blocks.slack
+    columns, slack, widths, dims = cones.columns, cones.slack, cones.widths, cones.dims
+    for cone in nonzero:
+        c = U(cone)
+        d, active, sc = U(dims[c]), U(widths[c]), slack[c]
+        if d == U(4):  # the common cone written out, the same sums: 1.6x faster than the loop over its rows
+            v0, v1, v2, v3 = v[c, 0], v[c, 1], v[c, 2], v[c, 3]
+            for k in range(active):
+                out[U(columns[c, k])] += 0.0 + g[c, 0, k] * v0 + g[c, 1, k] * v1 + g[c, 2, k] * v2 + g[c, 3, k] * v3
+            if sc >= 0:
+                out[U(sc)] += 0.0 + gs[c, 0] * v0 + gs[c, 1] * v1 + gs[c, 2] * v2 + gs[c, 3] * v3
+            continue
+        for k in range(active):
+            total = 0.0
+            for m in range(d):
+                total += g[c, m, k] * v[c, m]
+            out[U(columns[c, k])] += total
+        if sc >= 0:
+            total = 0.0
+            for m in range(d):
+                total += gs[c, m] * v[c, m]
+            out[U(sc)] += total
+
+
+@kernel
+def product(blocks: ConeBlocks, cones: ConeArrays, x: Floats) -> Floats:  # pragma: no cover - compiled
+    """G x as the cones' padded blocks ``(c, M)`` (zero on the padding): each row's sum over the cone's columns
+    in order from 0, then its eliminated column's term."""
+    g, gs = blocks.g, blocks.slack
+    columns, slack, widths, dims = cones.columns, cones.slack, cones.widths, cones.dims
+    count, dim = g.shape[0], g.shape[1]
+    out = np.zeros((count, dim))
+    for c in range(U(count)):
+        d, active, sc = U(dims[c]), U(widths[c]), slack[c]
+        x_s = x[U(sc)] if sc >= 0 else 0.0
+        if active == U(6):  # the common cone written out, the same sums: faster than the loop over its columns
+            x0, x1, x2 = x[U(columns[c, 0])], x[U(columns[c, 1])], x[U(columns[c, 2])]
+            x3, x4, x5 = x[U(columns[c, 3])], x[U(columns[c, 4])], x[U(columns[c, 5])]
+            for m in range(d):
+                total = 0.0 + g[c, m, 0] * x0 + g[c, m, 1] * x1 + g[c, m, 2] * x2
+                total = total + g[c, m, 3] * x3 + g[c, m, 4] * x4 + g[c, m, 5] * x5
+                if sc >= 0:
+                    total += gs[c, m] * x_s
+                out[c, m] = total
+            continue
+        for m in range(d):
+            total = 0.0
+            for k in range(active):
+                total += g[c, m, k] * x[U(columns[c, k])]
+            if sc >= 0:
+                total += gs[c, m] * x_s
+            out[c, m] = total
+    return out
