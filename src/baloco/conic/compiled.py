@@ -39,7 +39,8 @@ def inlined_kernel(function: F) -> F:
     """Register ``function`` as a :func:`kernel` that numba inlines into every compiled caller.
 
     For small per-cone helpers called once per cone: as a call, each costs more than its arithmetic
-    (measured: 2x on a pass over the cones at K = 1995), and LLVM does not inline it by itself.
+    (measured at K = 1995: the scaling 1.2x and the corrector 1.5x faster inlined), and LLVM does not inline
+    it by itself.
     """
     INLINED.add(id(function))
     return kernel(function)
