@@ -96,6 +96,31 @@ def test_a_kept_pattern_is_compressed() -> None:
     assert not patterned(rows, (cols + 1) % 30, values, (20, 30), "test pattern")[2]
 
 
+def test_placeholders_take_their_places_in_a_kept_pattern() -> None:
+    """A pattern with placeholders after the entries is compressed's of both, the placeholders 0 (built or kept);
+    writing values at the placeholders' positions gives compressed's matrix of all the values, and a kept pattern
+    does not build its placeholders again."""
+    rng = np.random.default_rng(4)
+    places = rng.permutation(20 * 30)[:150]
+    rows, cols = places // 30, places % 30
+    made: list[int] = []
+
+    def extra() -> tuple[np.ndarray, np.ndarray]:
+        made.append(1)
+        return rows[120:], cols[120:]
+
+    for _ in range(2):
+        values, more = rng.normal(size=120), rng.normal(size=30)
+        matrix, pattern, _ = patterned(rows[:120], cols[:120], values, (20, 30), "placeholders", (30, extra))
+        expected, _ = compressed(rows, cols, np.concatenate([values, np.zeros(30)]), (20, 30))
+        np.testing.assert_array_equal(matrix.toarray(), expected.toarray())
+        np.testing.assert_array_equal(matrix.indices, expected.indices)
+        matrix.data[pattern.position[120:]] = more
+        whole, _ = compressed(rows, cols, np.concatenate([values, more]), (20, 30))
+        np.testing.assert_array_equal(matrix.data, whole.data)
+    assert len(made) == 1
+
+
 def test_shared_transcriptions_are_computed_ones() -> None:
     """The friction rows and facet parts found again by their numbers or facet objects equal those computed
     afresh (friction_cones, facet_parts), and other numbers are not given the kept ones."""

@@ -14,6 +14,7 @@ the numbers of the facet cones change between subproblems (:func:`fill`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cache
 from typing import Literal
 
 import numpy as np
@@ -41,6 +42,8 @@ from .restriction import FacetParts, facet_parts, shared_parts
 from .rows import ROW_FAMILIES, row_keys
 
 _ROWS_PER_FACET = 4
+_FACET_ENTRIES = 26  # of a facet cone's 4 rows: (x, a, s), (x, a), (x, a), (x, a, s)
+_FACET_ROWS = np.repeat(np.arange(_ROWS_PER_FACET), [7, 6, 6, 7])[None, :]
 NAMES: Recent[int, tuple[Pattern, NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]] = Recent(KEPT_PATTERNS)
 """Per kept pattern of A (by id, the pattern kept alongside): its rows' families, the facet blocks' places in its
 data and the rows' names, which the rows and columns fix."""
@@ -171,30 +174,34 @@ def assemble(
     add_rows(friction, "friction")
     reach = reach_rows(pc.reach_samples, pc.reach_centers, pc.reach_radii)
     add_rows(reach, "reach")
-    # Second-order cones of the facets: 4 rows per facet, data filled per subproblem.
+    # Second-order cones of the facets: 4 rows per facet, data filled per subproblem (placeholders until then).
     facet_row0 = row
     facet_sample = np.repeat(np.arange(k + 1), slots)
     n_f = lay.num_facets
-    block = np.concatenate([lay.x.take(facet_sample, axis=0), lay.a.take(facet_sample, axis=0)], axis=1)
-    slack_col = lay.s[:, None]
-    facet_cols = np.concatenate([block, slack_col, block, block, block, slack_col], axis=1)  # (F, 26)
-    facet_rows = row + _ROWS_PER_FACET * np.arange(n_f)[:, None] + np.repeat([0, 1, 2, 3], [7, 6, 6, 7])[None, :]
     first_facet = sum(len(v) for v in vals)
-    add(facet_rows, facet_cols, 1.0)
     rhs.append(np.zeros(_ROWS_PER_FACET * n_f))
     grow(_ROWS_PER_FACET * n_f, "facets")
 
-    all_rows, all_cols, families = np.concatenate(rows), np.concatenate(cols), np.concatenate(family)
+    @cache
+    def facet_entries() -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        block = np.concatenate([lay.x.take(facet_sample, axis=0), lay.a.take(facet_sample, axis=0)], axis=1)
+        slack_col = lay.s[:, None]
+        facet_cols = np.concatenate([block, slack_col, block, block, block, slack_col], axis=1)  # (F, 26)
+        facet_rows = facet_row0 + _ROWS_PER_FACET * np.arange(n_f)[:, None] + _FACET_ROWS
+        return facet_rows.ravel(), facet_cols.ravel()
+
+    given_rows, given_cols, families = np.concatenate(rows), np.concatenate(cols), np.concatenate(family)
     start_size = None if start is None else start.size
-    key = ("subproblem", slots.tobytes(), start_size, screened, first_facet)
-    a, pattern, known = patterned(all_rows, all_cols, np.concatenate(vals), (row, lay.size), key)
+    key = ("subproblem", slots.tobytes(), start_size, screened, first_facet, facet_row0)
+    placeholders = (_FACET_ENTRIES * n_f, facet_entries)
+    a, pattern, known = patterned(given_rows, given_cols, np.concatenate(vals), (row, lay.size), key, placeholders)
     names = NAMES.get(id(pattern))
     if not known or names is None or names[0] is not pattern or not np.array_equal(names[1], families):
-        position = np.empty(len(all_rows), dtype=np.int64)
-        position[pattern.order] = np.arange(len(all_rows))
-        facet_entries = position[first_facet : first_facet + 26 * n_f].reshape(n_f, 26)
+        facet_places = pattern.position[first_facet:].reshape(n_f, _FACET_ENTRIES)
+        extra_rows, extra_cols = facet_entries()
+        all_rows, all_cols = np.concatenate([given_rows, extra_rows]), np.concatenate([given_cols, extra_cols])
         keys = row_keys(families, all_rows, lay.sample[all_cols])
-        names = NAMES.put(id(pattern), (pattern, families, facet_entries, keys))
+        names = NAMES.put(id(pattern), (pattern, families, facet_places, keys))
     hessian, gradient = objective_terms(p, lay)
     return Subproblem(
         layout=lay,
