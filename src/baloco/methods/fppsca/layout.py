@@ -79,6 +79,25 @@ class Layout:
         """Number of columns."""
         return 6 * self.k + self.num_facets + (3 + len(self.start_s) if self.free_start else 0)
 
+    @cached_property
+    def objective_entries(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Rows and columns of the upper triangle of P (:func:`objective_terms`), in the order of its values: the
+        positions, the accelerations and the slacks on the diagonal, a_i a_{i+1} (i >= 1), then with a free
+        start a_0 a_0, a_0 a_1 and the start slacks."""
+        rows = [self.x[1:].ravel(), self.a[1:].ravel(), self.s]
+        cols = [self.x[1:].ravel(), self.a[1:].ravel(), self.s]
+        if self.k >= 2:
+            first, second = self.a[1:-1].ravel(), self.a[2:].ravel()
+            rows.append(np.minimum(first, second))
+            cols.append(np.maximum(first, second))
+        if self.free_start:
+            rows += [self.a[0], self.a[0], self.start_s]
+            cols += [self.a[0], self.a[1], self.start_s]
+        entries = np.concatenate(rows), np.concatenate(cols)
+        for part in entries:
+            part.setflags(write=False)  # shared by every solve of the layout
+        return entries
+
     def start_acceleration(self, solution: NDArray[np.float64], fixed: NDArray[np.float64]) -> NDArray[np.float64]:
         """a_0 of a solution: its columns with a free start, else ``fixed``."""
         return np.asarray(solution[self.a[0]]) if self.free_start else fixed
@@ -237,27 +256,14 @@ def objective_terms(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArr
     w = p.jerk / (p.scenario.dt * p.scenario.dt)
     a_diag = np.full(k, 4.0 * w)
     a_diag[-1] = 2.0 * w
-    rows = [lay.x[1:].ravel(), lay.a[1:].ravel(), lay.s]
-    cols = [lay.x[1:].ravel(), lay.a[1:].ravel(), lay.s]
-    vals = [
-        np.full(3 * k, 2.0 * p.tracking),
-        np.repeat(a_diag, 3),
-        np.full(lay.num_facets, 2.0 * p.slack),
-    ]
+    vals = [np.full(3 * k, 2.0 * p.tracking), np.repeat(a_diag, 3), np.full(lay.num_facets, 2.0 * p.slack)]
     if k >= 2:
-        first, second = lay.a[1:-1].ravel(), lay.a[2:].ravel()
-        rows.append(np.minimum(first, second))
-        cols.append(np.maximum(first, second))
-        vals.append(np.full(len(first), -2.0 * w))
+        vals.append(np.full(3 * (k - 1), -2.0 * w))
     if lay.free_start:
         anchored = p.previous_acceleration is not None  # the jerk from the previous command to a_0
-        rows += [lay.a[0], lay.a[0]]
-        cols += [lay.a[0], lay.a[1]]
         vals += [np.full(3, (4.0 if anchored else 2.0) * w), np.full(3, -2.0 * w)]
-        rows.append(lay.start_s)
-        cols.append(lay.start_s)
         vals.append(np.full(len(lay.start_s), 2.0 * p.slack))
-    rows_p, cols_p = np.concatenate(rows), np.concatenate(cols)
+    rows_p, cols_p = lay.objective_entries
     key = ("objective", lay.k, lay.num_facets, len(lay.start_s), lay.free_start)
     hessian, _, _ = patterned(rows_p, cols_p, np.concatenate(vals), (lay.size, lay.size), key)
     gradient = np.zeros(lay.size)

@@ -33,7 +33,11 @@ class Pattern:
 
     def fits(self, rows: NDArray[np.int64], cols: NDArray[np.int64], shape: tuple[int, int]) -> bool:
         """Whether entries at ``rows`` and ``cols`` of a ``shape`` matrix have this pattern."""
-        return self.matrix.shape == shape and np.array_equal(self.rows, rows) and np.array_equal(self.cols, cols)
+        return (
+            self.matrix.shape == shape
+            and (self.rows is rows or np.array_equal(self.rows, rows))
+            and (self.cols is cols or np.array_equal(self.cols, cols))
+        )
 
     def filled(self, values: NDArray[np.float64]) -> sp.csc_matrix:
         """The matrix of this pattern with the entries' ``values`` (the placeholders 0): its own data, the index

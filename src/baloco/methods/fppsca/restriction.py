@@ -103,12 +103,13 @@ contact sets are shared objects, :func:`~.facets.coplanar_facets`: every solve a
 
 def shared_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray[np.float64]) -> FacetParts:
     """:func:`facet_parts` under one ``gravity`` ``(3,)``, computed once per slots and facet objects."""
+    if len(slots) and int(slots.sum()) > PARTS_FACETS:  # never kept: not worth the key either
+        return facet_parts(slots, facets, gravity)
     key = (slots.tobytes(), gravity.tobytes(), tuple(id(f) if f.size else -1 for f in facets))
     found = SHARED_PARTS.get(key)
     if found is not None:  # its facets hold the ids of the key (no facets, as holds() reads them: -1)
         return found
-    found = facet_parts(slots, facets, gravity)
-    return SHARED_PARTS.put(key, found) if int(slots.sum()) <= PARTS_FACETS else found
+    return SHARED_PARTS.put(key, facet_parts(slots, facets, gravity))
 
 
 def facet_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray[np.float64]) -> FacetParts:

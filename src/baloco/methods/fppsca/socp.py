@@ -21,7 +21,9 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ...conic import Backend, ConeDims, ScreenRule, Solution, compile_kernels
+from ...balance.criterion import vector_norm
+from ...conic import Backend, ConeDims, ScreenRule, Solution, compile_kernels, kernel
+from ...conic.compiled import Floats, Ints
 from ...model import ComLimits
 from ..rows import ConeRows, friction_cones, normal_rows, reach_rows
 from . import restriction
@@ -77,6 +79,7 @@ class Subproblem:
     screen_cones: bool = True  # the interior-point method leaves out the cones far inside (.subsolve)
     eliminable: NDArray[np.bool_] | None = None  # the facet slacks' columns, set by the first solve (.subsolve)
     screen_rule: ScreenRule | None = None  # the rule of the cones left out but its scales, likewise
+    screened_columns: tuple[PointConstraints, NDArray[np.int64], NDArray[np.int64]] | None = None  # the rows' x, a
 
     def release(self) -> None:
         """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""
@@ -250,22 +253,49 @@ def screening_margin(
 ) -> float:
     """Smallest margin of the screened rows at an iterate: a_max - |a_i| [m/s^2] and n . x_i - offset [m]."""
     first = 0 if p.free_start else 1
-    return _screened_margin(p, com.take(p.points.distance_samples, axis=0), acc[first:], min_normal_distance)
+    x_columns = 3 * p.points.distance_samples[:, None] + np.arange(3, dtype=np.int64)
+    a_columns = np.arange(3 * first, acc.size, dtype=np.int64)
+    return _screened_margin(p, (com.ravel(), x_columns), (acc.ravel(), a_columns), min_normal_distance)
 
 
 def _screened_margin(
     p: FppscaProblem,
-    distance_com: NDArray[np.float64],
-    acc: NDArray[np.float64],
+    positions: tuple[NDArray[np.float64], NDArray[np.int64]],
+    accelerations: tuple[NDArray[np.float64], NDArray[np.int64]],
     min_normal_distance: float | NDArray[np.float64],
 ) -> float:
-    """:func:`screening_margin` of the CoM at each normal-distance row and the free accelerations."""
+    """:func:`screening_margin` of the CoM at each normal-distance row and the free accelerations, each given as
+    values and the places in them of the rows' (x_i, ``(n, 3)``) and of the accelerations."""
     pc = p.points
-    margin = p.scenario.max_acceleration - (float(abs(acc).max()) if acc.size else 0.0)
-    if len(pc.distance_samples):
-        n, x = pc.distance_normals, distance_com
-        heights = n[:, 0] * x[:, 0] + n[:, 1] * x[:, 1] + n[:, 2] * x[:, 2]
-        margin = min(margin, float((heights - pc.distance_offsets - min_normal_distance).min()))
+    d = min_normal_distance
+    distance = np.full(len(pc.distance_offsets), float(d)) if isinstance(d, (int, float)) else np.asarray(d)
+    compile_kernels()
+    return screened_rows_margin(
+        *positions, *accelerations, pc.distance_normals, pc.distance_offsets, distance, p.scenario.max_acceleration
+    )
+
+
+@kernel
+def screened_rows_margin(
+    x: Floats,
+    x_columns: Ints,
+    a: Floats,
+    a_columns: Ints,
+    normals: Floats,
+    offsets: Floats,
+    distance: Floats,
+    max_acceleration: float,
+) -> float:  # pragma: no cover - compiled
+    """min(a_max - max |a|, min (n . x - offset - d)) over the accelerations at ``a_columns`` of ``a`` and the
+    normal-distance rows with CoM at ``x_columns`` ``(n, 3)`` of ``x``, summed as numpy's elementwise form."""
+    largest = 0.0
+    for i in range(len(a_columns)):
+        largest = max(largest, abs(a[a_columns[i]]))
+    margin = max_acceleration - largest
+    for r in range(len(offsets)):
+        c = x_columns[r]
+        height = normals[r, 0] * x[c[0]] + normals[r, 1] * x[c[1]] + normals[r, 2] * x[c[2]]
+        margin = min(margin, (height - offsets[r]) - distance[r])
     return margin
 
 
@@ -278,10 +308,12 @@ def screened_violation(
     """Largest violation of the rows ``sub`` left out, on ``solution`` (0 when none was left out)."""
     if not sub.screened:
         return 0.0
-    lay = sub.layout  # the distance rows are on samples 1..K, which have columns
-    acc = solution[lay.a if lay.free_start else lay.a[1:]]
-    distance_com = solution[lay.x.take(p.points.distance_samples, axis=0)]
-    return max(0.0, -_screened_margin(p, distance_com, acc, min_normal_distance))
+    pc, lay = p.points, sub.layout  # the distance rows are on samples 1..K, which have columns
+    if sub.screened_columns is None or sub.screened_columns[0] is not pc:
+        accelerations = (lay.a if lay.free_start else lay.a[1:]).ravel()
+        sub.screened_columns = (pc, lay.x.take(pc.distance_samples, axis=0), accelerations)
+    _, x_columns, a_columns = sub.screened_columns
+    return max(0.0, -_screened_margin(p, (solution, x_columns), (solution, a_columns), min_normal_distance))
 
 
 def fill(
@@ -309,7 +341,7 @@ def fill(
         com.take(sub.facet_sample, axis=0),  # take: a row gather several times faster than indexing
         acc.take(sub.facet_sample, axis=0),
         MIN_FACET_NORM,
-        float(np.linalg.norm(p.gravity)),
+        vector_norm(p.gravity),
         scaling == "facet",
         sub.a.data,
         sub.facet_entries,
