@@ -26,6 +26,8 @@ from .facets import (
 )
 from .forces import free_points
 
+FLIGHT = no_facets("flight")  # sample 0's (fixed) facets: none
+
 
 @dataclass
 class FacetCache:
@@ -85,15 +87,13 @@ class FacetCache:
             complete = np.ones(k + 1, dtype=bool) if used is None else np.array([bool(u.all()) for u in used])
         shared = (side >= 0) & complete
         coplanar, sides, keep = self.coplanar, side.tolist(), shared.tolist()
-        out: list[Facets | None] = [no_facets("flight")]
-        get = coplanar.get
-        out += [get(at) if kept else None for at, kept in zip(sides[1:], keep[1:], strict=True)]
-        for i in [i for i, found in enumerate(out) if found is None]:  # at() fills the caches for the next ones
+        out = [FLIGHT]
+        for i in range(1, k + 1):  # in order: at() fills the caches for the next ones
             found = coplanar.get(sides[i]) if keep[i] else None
             if found is None and used is not None and sides[i] >= 0:  # some points unused: _used_only's cache
                 found = self.subsets.get((sides[i] // 2, sides[i] % 2 == 1, used[i].tobytes()))
-            out[i] = found if found is not None else self.at(i, com[i], None, None if used is None else used[i])
-        return [found for found in out if found is not None]
+            out.append(found if found is not None else self.at(i, com[i], None, None if used is None else used[i]))
+        return out
 
     def _used_only(self, contacts: ContactSet, com: NDArray[np.float64], used: NDArray[np.bool_]) -> Facets:
         """Facets of the used points of ``contacts``; for coplanar contacts seen from off their plane, the

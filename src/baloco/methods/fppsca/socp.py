@@ -14,7 +14,6 @@ the numbers of the facet cones change between subproblems (:func:`fill`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cache
 from typing import Literal
 
 import numpy as np
@@ -145,9 +144,10 @@ def assemble(
     flight = np.flatnonzero(p.flight[1:]) + 1
     if lay.free_start and p.flight[0]:
         flight = np.concatenate([[0], flight])
-    add(row + 3 * np.arange(len(flight))[:, None] + np.arange(3), lay.a[flight], 1.0)
-    rhs.append(np.tile(p.gravity, len(flight)))
-    grow(3 * len(flight), "flight")
+    if len(flight):
+        add(row + 3 * np.arange(len(flight))[:, None] + np.arange(3), lay.a[flight], 1.0)
+        rhs.append(np.tile(p.gravity, len(flight)))
+        grow(3 * len(flight), "flight")
     for end_rows, end_cols, end_vals, end_rhs in final_state_rows(p, lay):
         add(row + end_rows, end_cols, end_vals)
         rhs.append(end_rhs)
@@ -166,17 +166,18 @@ def assemble(
         rhs.append(start_rhs)
         grow(len(start_rhs), "start facets")
     pc = p.points
-    distance = normal_rows(pc.distance_samples, pc.distance_normals, pc.distance_offsets + min_normal_distance)
     if not screened:
-        add_rows(distance, "distance")
+        offsets = pc.distance_offsets + min_normal_distance
+        add_rows(normal_rows(pc.distance_samples, pc.distance_normals, offsets), "distance")
     if com_limits is not None:
         add_rows(limit_rows(p, com_limits), "limits")
     nonneg_rows = row - zero_rows
     # Second-order cones: friction (3 rows per point with a finite coefficient), the optional reach limits.
     friction = shared_friction(pc, friction_margin)
     add_rows(friction, "friction")
-    reach = reach_rows(pc.reach_samples, pc.reach_centers, pc.reach_radii)
-    add_rows(reach, "reach")
+    reach_cones = len(pc.reach_samples)
+    if reach_cones:
+        add_rows(reach_rows(pc.reach_samples, pc.reach_centers, pc.reach_radii), "reach")
     # Second-order cones of the facets: 4 rows per facet, data filled per subproblem (placeholders until then).
     facet_row0 = row
     facet_sample = np.repeat(np.arange(k + 1), slots)
@@ -185,7 +186,6 @@ def assemble(
     rhs.append(np.zeros(_ROWS_PER_FACET * n_f))
     grow(_ROWS_PER_FACET * n_f, "facets")
 
-    @cache
     def facet_entries() -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         block = np.concatenate([lay.x.take(facet_sample, axis=0), lay.a.take(facet_sample, axis=0)], axis=1)
         slack_col = lay.s[:, None]
@@ -218,7 +218,7 @@ def assemble(
         facet_row0=facet_row0,
         screened=screened,
         dims=ConeDims(
-            zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach.num_blocks + (_ROWS_PER_FACET,) * n_f
+            zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach_cones + (_ROWS_PER_FACET,) * n_f
         ),
         backend=backend,
         row_keys=names[3],
