@@ -38,6 +38,14 @@ class ConeDims:
         out.flags.writeable = False
         return out
 
+    @cached_property
+    def soc_starts(self) -> NDArray[np.int64]:
+        """The first row of every second-order cone, read-only."""
+        dim = self.soc_dims
+        out = (self.zero + self.nonneg + np.cumsum(dim) - dim).astype(np.int64)
+        out.flags.writeable = False
+        return out
+
 
 class Margin(IntEnum):
     """How far inside its cone a second-order cone is at s = b - A x (:class:`ScreenRule`)."""

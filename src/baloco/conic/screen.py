@@ -109,9 +109,7 @@ def staging(problem: SocpProblem) -> tuple[NDArray[np.int64], NDArray[np.bool_]]
 
 def cones(dims: ConeDims) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """First row and dimension of every second-order cone of ``dims``."""
-    dim = dims.soc_dims
-    start = dims.zero + dims.nonneg + np.cumsum(dim) - dim
-    return start.astype(np.int64), dim
+    return dims.soc_starts, dims.soc_dims
 
 
 def margins(problem: SocpProblem, rule: ScreenRule, x: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -10,7 +10,9 @@ computes only what depends on the iterate.
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -89,8 +91,9 @@ class FacetParts:
 
     def holds(self, facets: list[Facets]) -> bool:
         """Whether these parts are those of ``facets`` (the same objects, or none, sample by sample)."""
-        return len(facets) == len(self.facets) and all(
-            a is b or not (a.size or b.size) for a, b in zip(facets, self.facets, strict=True)
+        return len(facets) == len(self.facets) and (
+            all(map(operator.is_, facets, self.facets))  # the usual case, at C speed
+            or all(a is b or not (a.size or b.size) for a, b in zip(facets, self.facets, strict=True))
         )
 
 
@@ -129,9 +132,8 @@ def facet_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray
     used = np.zeros(n_f, dtype=bool)
     used[slots] = True
     lin, const = facet_linear(e, d, gravity)
-    if any(fac.shifts is not None for fac in present):
-        shifts = [np.zeros(fac.size) if fac.shifts is None else fac.shifts for fac in present]
-        const[slots] += np.concatenate(shifts)
+    if any(map(partial(operator.is_not, None), [fac.shifts for fac in present])):  # C speed: 4000 at K = 1995
+        const[slots] += np.concatenate([np.zeros(fac.size) if fac.shifts is None else fac.shifts for fac in present])
     f_plus, g_minus = facet_split(d)
     return FacetParts(tuple(facets), e, d, used, lin, const, f_plus, g_minus)
 

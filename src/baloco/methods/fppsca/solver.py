@@ -10,6 +10,7 @@ J2 has settled and the facets' structure no longer changes (or after exactly
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -214,8 +215,9 @@ class FppscaSolver:
             ratios = np.concatenate([slacks if opt.scaling == "facet" else slacks * sub.facet_scale, start_slacks])
             new_facets = self.facets(new_com, new_acc)
             settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
-            same = self.used is built_for and all(
-                a is b or a.structure == b.structure for a, b in zip(facets, new_facets, strict=True)
+            same = self.used is built_for and (
+                all(map(operator.is_, facets, new_facets))  # the usual case, at C speed
+                or all(a is b or a.structure == b.structure for a, b in zip(facets, new_facets, strict=True))
             )
             ratio = float(ratios.max()) if len(ratios) else 0.0
             unmet = unmet_tests(opt, largest, settled, same)
