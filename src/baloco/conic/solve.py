@@ -26,7 +26,8 @@ from .solution import Attempt, Resumable, SocpSettings, Solution, SolveStatus, S
 Kept = list[tuple[tuple[NDArray[Any], ...], kkt.KktStructure, sp.csr_matrix]]
 STRUCTURES: Kept = []
 """The last few small KKT structures built and their full P, most recent last, each with the sparsity and P it
-was built for (compared in full, which costs less than hashing them): a controller's windows repeat a few."""
+was built for (compared in full, which costs less than hashing them; a read-only array kept as it is, and the
+same array seen again taken as equal): a controller's windows repeat a few."""
 CACHED_STRUCTURES = 8
 CACHED_COLUMNS = 5000  # a larger structure is one of the few large ones kept (13 MB each at K = 1995)
 LARGE_STRUCTURES: Kept = []
@@ -278,12 +279,12 @@ def structure_of(problem: SocpProblem, method: str) -> tuple[kkt.KktStructure, s
     kept, count = (LARGE_STRUCTURES, CACHED_LARGE_STRUCTURES) if large else (STRUCTURES, CACHED_STRUCTURES)
     for at in range(len(kept) - 1, -1, -1):
         known, structure, full = kept[at]
-        if all(k.dtype == v.dtype and np.array_equal(k, v) for k, v in zip(known, parts, strict=True)):
+        if all(k is v or (k.dtype == v.dtype and np.array_equal(k, v)) for k, v in zip(known, parts, strict=True)):
             kept.append(kept.pop(at))
             return structure, full
     structure = kkt.KktStructure.of(p, a, dims, stage, eliminable, method)
     full = kkt.symmetric(p)
-    kept.append((tuple(np.array(v) for v in parts), structure, full))
+    kept.append((tuple(v if not v.flags.writeable else np.array(v) for v in parts), structure, full))
     del kept[: max(len(kept) - count, 0)]
     return structure, full
 

@@ -62,7 +62,9 @@ class Layout:
             start_s = 3 + np.arange(start_facets, dtype=np.int64)
         sample = np.repeat(np.arange(k + 1), slots)
         within = np.arange(len(sample)) - (np.cumsum(slots) - slots)[sample]
-        return cls(k, len(sample), x, a, start[sample] + 6 + within, start_s, np.repeat(np.arange(k + 1), width))
+        stage = np.repeat(np.arange(k + 1), width)
+        stage.flags.writeable = False  # shared by every solve of the layout (its KKT structure's key)
+        return cls(k, len(sample), x, a, start[sample] + 6 + within, start_s, stage)
 
     @classmethod
     def shared(cls, slots: NDArray[np.int64], start_facets: int | None = None) -> Layout:
@@ -78,6 +80,15 @@ class Layout:
     def size(self) -> int:
         """Number of columns."""
         return 6 * self.k + self.num_facets + (3 + len(self.start_s) if self.free_start else 0)
+
+    @cached_property
+    def slack_columns(self) -> NDArray[np.bool_]:
+        """Which columns are facet slacks, read-only (shared by every solve of the layout)."""
+        slack = np.zeros(self.size, dtype=bool)
+        slack[self.s] = True
+        slack[self.start_s] = True
+        slack.flags.writeable = False
+        return slack
 
     @cached_property
     def objective_entries(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:

@@ -78,6 +78,8 @@ def patterned(
         all_rows, all_cols = np.concatenate([rows, extra_rows]), np.concatenate([cols, extra_cols])
         all_values = np.concatenate([values, np.zeros(len(extra_rows))])
     matrix, order = compressed(all_rows, all_cols, all_values, shape)
+    for index in (matrix.indices, matrix.indptr):
+        index.flags.writeable = False  # shared by every matrix of the pattern
     position = np.empty(len(order), dtype=np.int64)
     position[order] = np.arange(len(order))
     found = kept.put(key, Pattern(rows, cols, copy.copy(matrix), position))

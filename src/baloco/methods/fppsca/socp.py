@@ -76,7 +76,6 @@ class Subproblem:
     row_keys: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))  # (m, 3)
     facet_units: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))  # a facet row's value to |g|s
     screen_cones: bool = True  # the interior-point method leaves out the cones far inside (.subsolve)
-    eliminable: NDArray[np.bool_] | None = None  # the facet slacks' columns, set by the first solve (.subsolve)
     screen_rule: ScreenRule | None = None  # the rule of the cones left out but its scales, likewise
     screened_columns: tuple[PointConstraints, NDArray[np.int64], NDArray[np.int64]] | None = None  # the rows' x, a
 

@@ -57,11 +57,7 @@ def guess(sub: Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -
 
 def slack_columns(sub: Subproblem) -> NDArray[np.bool_]:
     """Which columns of ``sub`` are facet slacks (the columns the interior-point method may eliminate)."""
-    lay = sub.layout
-    slack = np.zeros(lay.size, dtype=bool)
-    slack[lay.s] = True
-    slack[lay.start_s] = True
-    return slack
+    return sub.layout.slack_columns
 
 
 def screen_rule(sub: Subproblem) -> ScreenRule:
@@ -100,10 +96,8 @@ def _fixed_rule(sub: Subproblem) -> ScreenRule:
 def conic_problem(sub: Subproblem) -> SocpProblem:
     """``sub``'s current numbers as :mod:`baloco.conic`'s problem (with its screen rule when cones may be left out
     of it)."""
-    if sub.eliminable is None:
-        sub.eliminable = slack_columns(sub)
     rule = screen_rule(sub) if may_leave_out(sub.dims) else None
-    return SocpProblem(sub.p, sub.q, sub.a, sub.b, sub.dims, sub.layout.sample, sub.eliminable, rule)
+    return SocpProblem(sub.p, sub.q, sub.a, sub.b, sub.dims, sub.layout.sample, slack_columns(sub), rule)
 
 
 def solve(
