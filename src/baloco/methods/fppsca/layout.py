@@ -82,6 +82,13 @@ class Layout:
         return 6 * self.k + self.num_facets + (3 + len(self.start_s) if self.free_start else 0)
 
     @cached_property
+    def facet_sample(self) -> NDArray[np.int64]:
+        """The sample of every facet slot, read-only."""
+        sample = self.sample[self.s]
+        sample.flags.writeable = False
+        return sample
+
+    @cached_property
     def slack_columns(self) -> NDArray[np.bool_]:
         """Which columns are facet slacks, read-only (shared by every solve of the layout)."""
         slack = np.zeros(self.size, dtype=bool)

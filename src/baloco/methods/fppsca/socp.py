@@ -105,7 +105,6 @@ def assemble(
     violated, which by convexity gives the same optimum. ``com_limits`` (a
     robot's kinematic limits) are never screened.
     """
-    k = p.num_intervals
     if p.free_start and start is None:
         start = no_facets()
     lay = Layout.shared(slots, start.size if p.free_start and start is not None else None)
@@ -114,11 +113,13 @@ def assemble(
     vals: list[NDArray[np.float64]] = []
     rhs: list[NDArray[np.float64]] = []
     row = 0
-    family: list[NDArray[np.int64]] = []  # the family (ROW_FAMILIES) of every row
+    family: list[int] = []  # the family (ROW_FAMILIES) of each block of rows
+    counts: list[int] = []  # and its rows
 
     def grow(count: int, name: str) -> None:
         nonlocal row
-        family.append(np.full(count, ROW_FAMILIES.index(name), dtype=np.int64))
+        family.append(ROW_FAMILIES.index(name))
+        counts.append(count)
         row += count
 
     def add(r: NDArray[np.int64], c: NDArray[np.int64], v: NDArray[np.float64] | float) -> None:
@@ -179,7 +180,7 @@ def assemble(
         add_rows(reach_rows(pc.reach_samples, pc.reach_centers, pc.reach_radii), "reach")
     # Second-order cones of the facets: 4 rows per facet, data filled per subproblem (placeholders until then).
     facet_row0 = row
-    facet_sample = np.repeat(np.arange(k + 1), slots)
+    facet_sample = lay.facet_sample
     n_f = lay.num_facets
     first_facet = sum(len(v) for v in vals)
     rhs.append(np.zeros(_ROWS_PER_FACET * n_f))
@@ -192,7 +193,7 @@ def assemble(
         facet_rows = facet_row0 + _ROWS_PER_FACET * np.arange(n_f)[:, None] + _FACET_ROWS
         return facet_rows.ravel(), facet_cols.ravel()
 
-    given_rows, given_cols, families = np.concatenate(rows), np.concatenate(cols), np.concatenate(family)
+    given_rows, given_cols, families = np.concatenate(rows), np.concatenate(cols), np.repeat(family, counts)
     start_size = None if start is None else start.size
     key = ("subproblem", slots.tobytes(), start_size, screened, first_facet, facet_row0)
     placeholders = (_FACET_ENTRIES * n_f, facet_entries)

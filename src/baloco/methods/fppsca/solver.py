@@ -212,14 +212,16 @@ class FppscaSolver:
             objective = p.objective(new_com, jerk)
             planned = (p, (new_com, new_acc, jerk), vel, objective)
             largest = max(float(slacks.max()) if len(slacks) else 0.0, float(start_slacks.max(initial=0.0)))
-            ratios = np.concatenate([slacks if opt.scaling == "facet" else slacks * sub.facet_scale, start_slacks])
+            ratio = largest  # with facet scaling the slacks are the ratios (both sets clipped at 0)
+            if opt.scaling != "facet":
+                ratios = np.concatenate([slacks * sub.facet_scale, start_slacks])
+                ratio = float(ratios.max()) if len(ratios) else 0.0
             new_facets = self.facets(new_com, new_acc)
             settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
             same = self.used is built_for and (
                 all(map(operator.is_, facets, new_facets))  # the usual case, at C speed
                 or all(a is b or a.structure == b.structure for a, b in zip(facets, new_facets, strict=True))
             )
-            ratio = float(ratios.max()) if len(ratios) else 0.0
             unmet = unmet_tests(opt, largest, settled, same)
             com, acc, facets, previous = new_com, new_acc, new_facets, objective
             return Outcome(objective, ratio, "qcqp", not unmet)

@@ -48,10 +48,8 @@ def guess(sub: Subproblem, com: NDArray[np.float64], acc: NDArray[np.float64]) -
     """The columns of an iterate: its positions and accelerations, zero slacks."""
     lay = sub.layout
     x = np.zeros(lay.size)
-    x[lay.x[1:]] = com[1:]
-    x[lay.a[1:]] = acc[1:]
-    if lay.free_start:
-        x[lay.a[0]] = acc[0]
+    x[lay.x[1:].ravel()] = com[1:].ravel()
+    x[lay.a[0 if lay.free_start else 1 :].ravel()] = acc[0 if lay.free_start else 1 :].ravel()
     return x
 
 

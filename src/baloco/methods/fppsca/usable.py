@@ -91,6 +91,10 @@ class PointUsage:
     num_cones: int
     distance_offsets: NDArray[np.float64]
     last: list[UsedPoints] = field(default_factory=list, compare=False)  # the last sets at() found, newest first
+    grasps: bool = field(init=False, compare=False)  # whether any point is a grasp
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "grasps", bool(self.grasp.any()))
 
     @classmethod
     def of(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
@@ -145,7 +149,8 @@ class PointUsage:
     def at(self, com: NDArray[np.float64]) -> UsedPoints:
         """The points used at CoM positions ``com`` ``(K+1, 3)`` (all of a sample's when none is usable)."""
         mask = inside_cones(com.take(self.sample, axis=0) - self.points, self.normals, self.limits, self.unbounded)
-        mask |= self.grasp
+        if self.grasps:
+            mask |= self.grasp
         num_samples = len(self.starts) - 1
         any_usable = np.bincount(self.sample[mask], minlength=num_samples) > 0
         mask |= ~any_usable[self.sample]  # a sample with no usable point keeps them all (the paper's reading)
