@@ -45,6 +45,7 @@ NEAR_MU = 0.5  # of one from a related solution's columns (K = 1995's second lay
 PRIMAL_MARGIN = 1e-2
 STEP_FRACTION = 0.99  # of the longest step to the cones' boundary
 WARM_MARGIN = 1e-2  # a warm start's s and z are pushed at least this far into their cones
+_ZERO = np.zeros(1)  # the padding's value, appended (never written)
 SETTINGS = IpmSettings(
     MAX_ITERATIONS, TOLERANCE, STEP_FRACTION, correctors=2, trigger=0.8, lengthening=0.3, spread=10.0
 )  # Gondzio's correctors: at most 2 per iteration, below a step of 0.8, trial step + 0.3, band 10
@@ -150,7 +151,7 @@ def _csr(matrix: sp.csr_matrix) -> Csr:
 
 def _padded(structure: kkt.KktStructure, v: NDArray[np.float64]) -> NDArray[np.float64]:
     """Inequality rows ``(m_I,)`` as the cones' padded ``(c, M)`` blocks (zero in the padding)."""
-    return np.concatenate([v, [0.0]])[structure.cones.rows]
+    return np.concatenate([v, _ZERO])[structure.cones.rows]
 
 
 def _flat(structure: kkt.KktStructure, blocks: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -342,7 +343,7 @@ def prepare(data: ConicData) -> Prepared:
     st = data.structure
     m_e = st.dims.zero
     rhs = data.rhs.copy()
-    values = np.concatenate([data.constraints.data, [0.0]])
+    values = np.concatenate([data.constraints.data, _ZERO])
     h = _padded(st, rhs[m_e:])
     norm_b = max(newton.largest(rhs[:m_e]), newton.largest(h.ravel()))  # the rows of the cones kept
     blocks = kkt.cone_blocks(st, values)

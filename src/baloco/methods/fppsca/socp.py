@@ -14,6 +14,7 @@ the numbers of the facet cones change between subproblems (:func:`fill`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -217,12 +218,17 @@ def assemble(
         facet_entries=names[2],
         facet_row0=facet_row0,
         screened=screened,
-        dims=ConeDims(
-            zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach_cones + (_ROWS_PER_FACET,) * n_f
-        ),
+        dims=cone_dims(zero_rows, nonneg_rows, friction.num_blocks, reach_cones, n_f),
         backend=backend,
         row_keys=names[3],
     )
+
+
+@lru_cache(maxsize=KEPT_PATTERNS)
+def cone_dims(zero: int, nonneg: int, friction: int, reach: int, facets: int) -> ConeDims:
+    """The cones of a subproblem with these rows and cones, one object for the same numbers among the last few
+    (its arrays converted once: the KKT structure's key reads them)."""
+    return ConeDims(zero, nonneg, (3,) * friction + (4,) * reach + (_ROWS_PER_FACET,) * facets)
 
 
 KEPT_FRICTION = 16
