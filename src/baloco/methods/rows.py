@@ -14,6 +14,7 @@ b holds h_m; each method only says where x_i's columns are.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -61,12 +62,22 @@ class ConeRows:
 
     def entries(self, columns: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
         """Rows (from 0), columns and values of A = -G, with ``columns[m]`` the three columns of x_{i_m}."""
+        rows, axis, values = self._stored
+        cols = np.asarray(columns, dtype=np.int64).take(axis, axis=1).reshape(-1)  # take: faster than indexing
+        return rows, cols, values
+
+    @cached_property
+    def _stored(self) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+        """The rows (from 0) and values of the stored entries of A = -G and the axis of each block's, read-only
+        (computed once: a set of rows is shared while its numbers are, :func:`~.fppsca.socp.shared_friction`)."""
         m, r, _ = self.coefficients.shape
         stored = np.flatnonzero(self.structure)  # block by block, in G's (row, axis) order
         row, axis = np.divmod(stored, 3)
         rows = (r * np.arange(m, dtype=np.int64)[:, None] + row).ravel()
-        cols = np.asarray(columns, dtype=np.int64).take(axis, axis=1).reshape(-1)  # take: faster than indexing
-        return rows, cols, -self.coefficients.reshape(m, 3 * r).take(stored, axis=1).ravel()
+        values = -self.coefficients.reshape(m, 3 * r).take(stored, axis=1).ravel()
+        for part in (rows, axis, values):
+            part.flags.writeable = False
+        return rows, axis, values
 
     def matrix(self, columns: NDArray[np.int64], num_columns: int) -> sp.csc_matrix:
         """A = -G as a sparse ``(m r, num_columns)`` block."""
