@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import operator
 from dataclasses import dataclass
-from functools import partial
+from functools import cached_property, partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -88,6 +88,13 @@ class FacetParts:
     constant: NDArray[np.float64]
     plus: NDArray[np.float64]
     minus: NDArray[np.float64]
+
+    @cached_property
+    def units(self) -> NDArray[np.float64]:
+        """1 in the used slots, 0 in the others (a facet row's value to |g|s with facet scaling), read-only."""
+        units = np.where(self.used, 1.0, 0.0)
+        units.flags.writeable = False
+        return units
 
     def holds(self, facets: list[Facets]) -> bool:
         """Whether these parts are those of ``facets`` (the same objects, or none, sample by sample)."""

@@ -354,4 +354,4 @@ def fill(
         sub.b[sub.facet_row0 : sub.facet_row0 + _ROWS_PER_FACET * n_f],
         sub.facet_scale,
     )
-    sub.facet_units = np.where(parts.used, 1.0 if scaling == "facet" else sub.facet_scale, 0.0)
+    sub.facet_units = parts.units if scaling == "facet" else np.where(parts.used, sub.facet_scale, 0.0)

@@ -268,8 +268,9 @@ def planned_trajectory(
     com, vel, acc, jerk, objective = motion
     slacks, start_slacks = slack_sets
     per_sample = np.zeros(p.num_intervals + 1)
-    if len(slacks) == len(sub.facet_sample):
-        np.maximum.at(per_sample, sub.facet_sample, slacks)
+    if len(slacks) and len(slacks) == len(sub.facet_sample):  # the slots are in sample order
+        filled = sub.slots > 0
+        per_sample[filled] = np.maximum(np.maximum.reduceat(slacks, (np.cumsum(sub.slots) - sub.slots)[filled]), 0.0)
     per_sample[0] = float(start_slacks.max(initial=0.0))
     details = JerkPlanDetails(
         com_jerk=jerk,
