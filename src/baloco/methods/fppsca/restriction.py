@@ -10,7 +10,9 @@ computes only what depends on the iterate.
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
+from functools import cached_property, partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -87,10 +89,18 @@ class FacetParts:
     plus: NDArray[np.float64]
     minus: NDArray[np.float64]
 
+    @cached_property
+    def units(self) -> NDArray[np.float64]:
+        """1 in the used slots, 0 in the others (a facet row's value to |g|s with facet scaling), read-only."""
+        units = np.where(self.used, 1.0, 0.0)
+        units.flags.writeable = False
+        return units
+
     def holds(self, facets: list[Facets]) -> bool:
         """Whether these parts are those of ``facets`` (the same objects, or none, sample by sample)."""
-        return len(facets) == len(self.facets) and all(
-            a is b or not (a.size or b.size) for a, b in zip(facets, self.facets, strict=True)
+        return len(facets) == len(self.facets) and (
+            all(map(operator.is_, facets, self.facets))  # the usual case, at C speed
+            or all(a is b or not (a.size or b.size) for a, b in zip(facets, self.facets, strict=True))
         )
 
 
@@ -103,12 +113,13 @@ contact sets are shared objects, :func:`~.facets.coplanar_facets`: every solve a
 
 def shared_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray[np.float64]) -> FacetParts:
     """:func:`facet_parts` under one ``gravity`` ``(3,)``, computed once per slots and facet objects."""
+    if len(slots) and int(slots.sum()) > PARTS_FACETS:  # never kept: not worth the key either
+        return facet_parts(slots, facets, gravity)
     key = (slots.tobytes(), gravity.tobytes(), tuple(id(f) if f.size else -1 for f in facets))
     found = SHARED_PARTS.get(key)
     if found is not None:  # its facets hold the ids of the key (no facets, as holds() reads them: -1)
         return found
-    found = facet_parts(slots, facets, gravity)
-    return SHARED_PARTS.put(key, found) if int(slots.sum()) <= PARTS_FACETS else found
+    return SHARED_PARTS.put(key, facet_parts(slots, facets, gravity))
 
 
 def facet_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray[np.float64]) -> FacetParts:
@@ -128,9 +139,8 @@ def facet_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray
     used = np.zeros(n_f, dtype=bool)
     used[slots] = True
     lin, const = facet_linear(e, d, gravity)
-    if any(fac.shifts is not None for fac in present):
-        shifts = [np.zeros(fac.size) if fac.shifts is None else fac.shifts for fac in present]
-        const[slots] += np.concatenate(shifts)
+    if any(map(partial(operator.is_not, None), [fac.shifts for fac in present])):  # C speed: 4000 at K = 1995
+        const[slots] += np.concatenate([np.zeros(fac.size) if fac.shifts is None else fac.shifts for fac in present])
     f_plus, g_minus = facet_split(d)
     return FacetParts(tuple(facets), e, d, used, lin, const, f_plus, g_minus)
 

@@ -14,13 +14,16 @@ the numbers of the facet cones change between subproblems (:func:`fill`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ...conic import Backend, ConeDims, ScreenRule, Solution, compile_kernels
+from ...balance.criterion import vector_norm
+from ...conic import Backend, ConeDims, ScreenRule, Solution, compile_kernels, kernel
+from ...conic.compiled import Floats, Ints
 from ...model import ComLimits
 from ..rows import ConeRows, friction_cones, normal_rows, reach_rows
 from . import restriction
@@ -41,6 +44,8 @@ from .restriction import FacetParts, facet_parts, shared_parts
 from .rows import ROW_FAMILIES, row_keys
 
 _ROWS_PER_FACET = 4
+_FACET_ENTRIES = 26  # of a facet cone's 4 rows: (x, a, s), (x, a), (x, a), (x, a, s)
+_FACET_ROWS = np.repeat(np.arange(_ROWS_PER_FACET), [7, 6, 6, 7])[None, :]
 NAMES: Recent[int, tuple[Pattern, NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]] = Recent(KEPT_PATTERNS)
 """Per kept pattern of A (by id, the pattern kept alongside): its rows' families, the facet blocks' places in its
 data and the rows' names, which the rows and columns fix."""
@@ -72,8 +77,8 @@ class Subproblem:
     row_keys: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))  # (m, 3)
     facet_units: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))  # a facet row's value to |g|s
     screen_cones: bool = True  # the interior-point method leaves out the cones far inside (.subsolve)
-    eliminable: NDArray[np.bool_] | None = None  # the facet slacks' columns, set by the first solve (.subsolve)
     screen_rule: ScreenRule | None = None  # the rule of the cones left out but its scales, likewise
+    screened_columns: tuple[PointConstraints, NDArray[np.int64], NDArray[np.int64]] | None = None  # the rows' x, a
 
     def release(self) -> None:
         """Drop the solvers' data (Clarabel's object, the interior-point structure and point) of this layout."""
@@ -101,7 +106,6 @@ def assemble(
     violated, which by convexity gives the same optimum. ``com_limits`` (a
     robot's kinematic limits) are never screened.
     """
-    k = p.num_intervals
     if p.free_start and start is None:
         start = no_facets()
     lay = Layout.shared(slots, start.size if p.free_start and start is not None else None)
@@ -110,11 +114,13 @@ def assemble(
     vals: list[NDArray[np.float64]] = []
     rhs: list[NDArray[np.float64]] = []
     row = 0
-    family: list[NDArray[np.int64]] = []  # the family (ROW_FAMILIES) of every row
+    family: list[int] = []  # the family (ROW_FAMILIES) of each block of rows
+    counts: list[int] = []  # and its rows
 
     def grow(count: int, name: str) -> None:
         nonlocal row
-        family.append(np.full(count, ROW_FAMILIES.index(name), dtype=np.int64))
+        family.append(ROW_FAMILIES.index(name))
+        counts.append(count)
         row += count
 
     def add(r: NDArray[np.int64], c: NDArray[np.int64], v: NDArray[np.float64] | float) -> None:
@@ -139,9 +145,10 @@ def assemble(
     flight = np.flatnonzero(p.flight[1:]) + 1
     if lay.free_start and p.flight[0]:
         flight = np.concatenate([[0], flight])
-    add(row + 3 * np.arange(len(flight))[:, None] + np.arange(3), lay.a[flight], 1.0)
-    rhs.append(np.tile(p.gravity, len(flight)))
-    grow(3 * len(flight), "flight")
+    if len(flight):
+        add(row + 3 * np.arange(len(flight))[:, None] + np.arange(3), lay.a[flight], 1.0)
+        rhs.append(np.tile(p.gravity, len(flight)))
+        grow(3 * len(flight), "flight")
     for end_rows, end_cols, end_vals, end_rhs in final_state_rows(p, lay):
         add(row + end_rows, end_cols, end_vals)
         rhs.append(end_rhs)
@@ -160,41 +167,45 @@ def assemble(
         rhs.append(start_rhs)
         grow(len(start_rhs), "start facets")
     pc = p.points
-    distance = normal_rows(pc.distance_samples, pc.distance_normals, pc.distance_offsets + min_normal_distance)
     if not screened:
-        add_rows(distance, "distance")
+        offsets = pc.distance_offsets + min_normal_distance
+        add_rows(normal_rows(pc.distance_samples, pc.distance_normals, offsets), "distance")
     if com_limits is not None:
         add_rows(limit_rows(p, com_limits), "limits")
     nonneg_rows = row - zero_rows
     # Second-order cones: friction (3 rows per point with a finite coefficient), the optional reach limits.
     friction = shared_friction(pc, friction_margin)
     add_rows(friction, "friction")
-    reach = reach_rows(pc.reach_samples, pc.reach_centers, pc.reach_radii)
-    add_rows(reach, "reach")
-    # Second-order cones of the facets: 4 rows per facet, data filled per subproblem.
+    reach_cones = len(pc.reach_samples)
+    if reach_cones:
+        add_rows(reach_rows(pc.reach_samples, pc.reach_centers, pc.reach_radii), "reach")
+    # Second-order cones of the facets: 4 rows per facet, data filled per subproblem (placeholders until then).
     facet_row0 = row
-    facet_sample = np.repeat(np.arange(k + 1), slots)
+    facet_sample = lay.facet_sample
     n_f = lay.num_facets
-    block = np.concatenate([lay.x.take(facet_sample, axis=0), lay.a.take(facet_sample, axis=0)], axis=1)
-    slack_col = lay.s[:, None]
-    facet_cols = np.concatenate([block, slack_col, block, block, block, slack_col], axis=1)  # (F, 26)
-    facet_rows = row + _ROWS_PER_FACET * np.arange(n_f)[:, None] + np.repeat([0, 1, 2, 3], [7, 6, 6, 7])[None, :]
     first_facet = sum(len(v) for v in vals)
-    add(facet_rows, facet_cols, 1.0)
     rhs.append(np.zeros(_ROWS_PER_FACET * n_f))
     grow(_ROWS_PER_FACET * n_f, "facets")
 
-    all_rows, all_cols, families = np.concatenate(rows), np.concatenate(cols), np.concatenate(family)
+    def facet_entries() -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        block = np.concatenate([lay.x.take(facet_sample, axis=0), lay.a.take(facet_sample, axis=0)], axis=1)
+        slack_col = lay.s[:, None]
+        facet_cols = np.concatenate([block, slack_col, block, block, block, slack_col], axis=1)  # (F, 26)
+        facet_rows = facet_row0 + _ROWS_PER_FACET * np.arange(n_f)[:, None] + _FACET_ROWS
+        return facet_rows.ravel(), facet_cols.ravel()
+
+    given_rows, given_cols, families = np.concatenate(rows), np.concatenate(cols), np.repeat(family, counts)
     start_size = None if start is None else start.size
-    key = ("subproblem", slots.tobytes(), start_size, screened, first_facet)
-    a, pattern, known = patterned(all_rows, all_cols, np.concatenate(vals), (row, lay.size), key)
+    key = ("subproblem", slots.tobytes(), start_size, screened, first_facet, facet_row0)
+    placeholders = (_FACET_ENTRIES * n_f, facet_entries)
+    a, pattern, known = patterned(given_rows, given_cols, np.concatenate(vals), (row, lay.size), key, placeholders)
     names = NAMES.get(id(pattern))
     if not known or names is None or names[0] is not pattern or not np.array_equal(names[1], families):
-        position = np.empty(len(all_rows), dtype=np.int64)
-        position[pattern.order] = np.arange(len(all_rows))
-        facet_entries = position[first_facet : first_facet + 26 * n_f].reshape(n_f, 26)
+        facet_places = pattern.position[first_facet:].reshape(n_f, _FACET_ENTRIES)
+        extra_rows, extra_cols = facet_entries()
+        all_rows, all_cols = np.concatenate([given_rows, extra_rows]), np.concatenate([given_cols, extra_cols])
         keys = row_keys(families, all_rows, lay.sample[all_cols])
-        names = NAMES.put(id(pattern), (pattern, families, facet_entries, keys))
+        names = NAMES.put(id(pattern), (pattern, families, facet_places, keys))
     hessian, gradient = objective_terms(p, lay)
     return Subproblem(
         layout=lay,
@@ -207,12 +218,17 @@ def assemble(
         facet_entries=names[2],
         facet_row0=facet_row0,
         screened=screened,
-        dims=ConeDims(
-            zero_rows, nonneg_rows, (3,) * friction.num_blocks + (4,) * reach.num_blocks + (_ROWS_PER_FACET,) * n_f
-        ),
+        dims=cone_dims(zero_rows, nonneg_rows, friction.num_blocks, reach_cones, n_f),
         backend=backend,
         row_keys=names[3],
     )
+
+
+@lru_cache(maxsize=KEPT_PATTERNS)
+def cone_dims(zero: int, nonneg: int, friction: int, reach: int, facets: int) -> ConeDims:
+    """The cones of a subproblem with these rows and cones, one object for the same numbers among the last few
+    (its arrays converted once: the KKT structure's key reads them)."""
+    return ConeDims(zero, nonneg, (3,) * friction + (4,) * reach + (_ROWS_PER_FACET,) * facets)
 
 
 KEPT_FRICTION = 16
@@ -243,22 +259,49 @@ def screening_margin(
 ) -> float:
     """Smallest margin of the screened rows at an iterate: a_max - |a_i| [m/s^2] and n . x_i - offset [m]."""
     first = 0 if p.free_start else 1
-    return _screened_margin(p, com.take(p.points.distance_samples, axis=0), acc[first:], min_normal_distance)
+    x_columns = 3 * p.points.distance_samples[:, None] + np.arange(3, dtype=np.int64)
+    a_columns = np.arange(3 * first, acc.size, dtype=np.int64)
+    return _screened_margin(p, (com.ravel(), x_columns), (acc.ravel(), a_columns), min_normal_distance)
 
 
 def _screened_margin(
     p: FppscaProblem,
-    distance_com: NDArray[np.float64],
-    acc: NDArray[np.float64],
+    positions: tuple[NDArray[np.float64], NDArray[np.int64]],
+    accelerations: tuple[NDArray[np.float64], NDArray[np.int64]],
     min_normal_distance: float | NDArray[np.float64],
 ) -> float:
-    """:func:`screening_margin` of the CoM at each normal-distance row and the free accelerations."""
+    """:func:`screening_margin` of the CoM at each normal-distance row and the free accelerations, each given as
+    values and the places in them of the rows' (x_i, ``(n, 3)``) and of the accelerations."""
     pc = p.points
-    margin = p.scenario.max_acceleration - (float(abs(acc).max()) if acc.size else 0.0)
-    if len(pc.distance_samples):
-        n, x = pc.distance_normals, distance_com
-        heights = n[:, 0] * x[:, 0] + n[:, 1] * x[:, 1] + n[:, 2] * x[:, 2]
-        margin = min(margin, float((heights - pc.distance_offsets - min_normal_distance).min()))
+    d = min_normal_distance
+    distance = np.full(len(pc.distance_offsets), float(d)) if isinstance(d, (int, float)) else np.asarray(d)
+    compile_kernels()
+    return screened_rows_margin(
+        *positions, *accelerations, pc.distance_normals, pc.distance_offsets, distance, p.scenario.max_acceleration
+    )
+
+
+@kernel
+def screened_rows_margin(
+    x: Floats,
+    x_columns: Ints,
+    a: Floats,
+    a_columns: Ints,
+    normals: Floats,
+    offsets: Floats,
+    distance: Floats,
+    max_acceleration: float,
+) -> float:  # pragma: no cover - compiled
+    """min(a_max - max |a|, min (n . x - offset - d)) over the accelerations at ``a_columns`` of ``a`` and the
+    normal-distance rows with CoM at ``x_columns`` ``(n, 3)`` of ``x``, summed as numpy's elementwise form."""
+    largest = 0.0
+    for i in range(len(a_columns)):
+        largest = max(largest, abs(a[a_columns[i]]))
+    margin = max_acceleration - largest
+    for r in range(len(offsets)):
+        c = x_columns[r]
+        height = normals[r, 0] * x[c[0]] + normals[r, 1] * x[c[1]] + normals[r, 2] * x[c[2]]
+        margin = min(margin, (height - offsets[r]) - distance[r])
     return margin
 
 
@@ -271,10 +314,12 @@ def screened_violation(
     """Largest violation of the rows ``sub`` left out, on ``solution`` (0 when none was left out)."""
     if not sub.screened:
         return 0.0
-    lay = sub.layout  # the distance rows are on samples 1..K, which have columns
-    acc = solution[lay.a if lay.free_start else lay.a[1:]]
-    distance_com = solution[lay.x.take(p.points.distance_samples, axis=0)]
-    return max(0.0, -_screened_margin(p, distance_com, acc, min_normal_distance))
+    pc, lay = p.points, sub.layout  # the distance rows are on samples 1..K, which have columns
+    if sub.screened_columns is None or sub.screened_columns[0] is not pc:
+        accelerations = (lay.a if lay.free_start else lay.a[1:]).ravel()
+        sub.screened_columns = (pc, lay.x.take(pc.distance_samples, axis=0), accelerations)
+    _, x_columns, a_columns = sub.screened_columns
+    return max(0.0, -_screened_margin(p, (solution, x_columns), (solution, a_columns), min_normal_distance))
 
 
 def fill(
@@ -302,11 +347,11 @@ def fill(
         com.take(sub.facet_sample, axis=0),  # take: a row gather several times faster than indexing
         acc.take(sub.facet_sample, axis=0),
         MIN_FACET_NORM,
-        float(np.linalg.norm(p.gravity)),
+        vector_norm(p.gravity),
         scaling == "facet",
         sub.a.data,
         sub.facet_entries,
         sub.b[sub.facet_row0 : sub.facet_row0 + _ROWS_PER_FACET * n_f],
         sub.facet_scale,
     )
-    sub.facet_units = np.where(parts.used, 1.0 if scaling == "facet" else sub.facet_scale, 0.0)
+    sub.facet_units = parts.units if scaling == "facet" else np.where(parts.used, sub.facet_scale, 0.0)

@@ -10,6 +10,7 @@ J2 has settled and the facets' structure no longer changes (or after exactly
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -211,13 +212,16 @@ class FppscaSolver:
             objective = p.objective(new_com, jerk)
             planned = (p, (new_com, new_acc, jerk), vel, objective)
             largest = max(float(slacks.max()) if len(slacks) else 0.0, float(start_slacks.max(initial=0.0)))
-            ratios = np.concatenate([slacks if opt.scaling == "facet" else slacks * sub.facet_scale, start_slacks])
+            ratio = largest  # with facet scaling the slacks are the ratios (both sets clipped at 0)
+            if opt.scaling != "facet":
+                ratios = np.concatenate([slacks * sub.facet_scale, start_slacks])
+                ratio = float(ratios.max()) if len(ratios) else 0.0
             new_facets = self.facets(new_com, new_acc)
             settled = abs(previous - objective) <= opt.objective_tolerance * max(abs(objective), 1e-12)
-            same = self.used is built_for and all(
-                a is b or a.structure == b.structure for a, b in zip(facets, new_facets, strict=True)
+            same = self.used is built_for and (
+                all(map(operator.is_, facets, new_facets))  # the usual case, at C speed
+                or all(a is b or a.structure == b.structure for a, b in zip(facets, new_facets, strict=True))
             )
-            ratio = float(ratios.max()) if len(ratios) else 0.0
             unmet = unmet_tests(opt, largest, settled, same)
             com, acc, facets, previous = new_com, new_acc, new_facets, objective
             return Outcome(objective, ratio, "qcqp", not unmet)
@@ -264,8 +268,9 @@ def planned_trajectory(
     com, vel, acc, jerk, objective = motion
     slacks, start_slacks = slack_sets
     per_sample = np.zeros(p.num_intervals + 1)
-    if len(slacks) == len(sub.facet_sample):
-        np.maximum.at(per_sample, sub.facet_sample, slacks)
+    if len(slacks) and len(slacks) == len(sub.facet_sample):  # the slots are in sample order
+        filled = sub.slots > 0
+        per_sample[filled] = np.maximum(np.maximum.reduceat(slacks, (np.cumsum(sub.slots) - sub.slots)[filled]), 0.0)
     per_sample[0] = float(start_slacks.max(initial=0.0))
     details = JerkPlanDetails(
         com_jerk=jerk,
