@@ -29,7 +29,8 @@ class BalanceReport:
         times: Time of each acceleration row [s].
         residuals: Balance residual of each row [N].
         alpha: Multipliers of each row's active points (zero where unusable).
-        usable: Usable mask of each row's active points.
+        usable_rows: Usable mask of each row's points in the scenario's padded layout ``(R, n)``
+            (False on padding; :attr:`usable` gives each row's active points).
         tolerance: Largest residual still counted as balanced [N].
         kinematic_error: Largest departure of the rows from their
             discretization and from the scenario's initial state, each
@@ -49,7 +50,7 @@ class BalanceReport:
     times: NDArray[np.float64]
     residuals: NDArray[np.float64]
     alpha: list[NDArray[np.float64]]
-    usable: list[NDArray[np.bool_]]
+    usable_rows: NDArray[np.bool_]
     tolerance: float
     kinematic_error: float
     time_error: float = 0.0
@@ -57,6 +58,11 @@ class BalanceReport:
     placement_problems: tuple[str, ...] = ()
     key_problems: tuple[str, ...] = ()
     margins: BalanceMargins | None = None
+
+    @cached_property
+    def usable(self) -> list[NDArray[np.bool_]]:
+        """Usable mask of each row's active points."""
+        return [row[: len(alpha)] for row, alpha in zip(self.usable_rows, self.alpha, strict=True)]
 
     @cached_property
     def failing(self) -> NDArray[np.bool_]:
@@ -230,12 +236,11 @@ def check_balance(
     residuals = np.where(np.isfinite(residuals), residuals, np.inf)
     stored = trajectory.details.stored_forces
     times = scenario.times
-    sizes = contacts.sizes.tolist()
     return BalanceReport(
         times=times[:rows],
         residuals=residuals,
-        alpha=[alpha[i, :m] for i, m in enumerate(sizes)],
-        usable=[usable[i, :m] for i, m in enumerate(sizes)],
+        alpha=[row[:m] for row, m in zip(alpha, contacts.sizes.tolist(), strict=True)],
+        usable_rows=usable,
         tolerance=tolerance,
         kinematic_error=kinematic_error(scenario, trajectory),
         time_error=float(np.abs(trajectory.t - times).max()),

@@ -74,23 +74,35 @@ def _gap(
     return math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
 
 
-def nnls_columns(matrix: NDArray[np.float64], target: NDArray[np.float64], weights: NDArray[np.float64]) -> float:
+def scratch(n: int) -> tuple[NDArray[np.bool_], NDArray[np.int64], NDArray[np.float64]]:
+    """The working arrays of :func:`nnls_columns` for up to ``n`` columns: two masks ``(2, n)``, the passive
+    columns ``(3,)`` and the floats ``(8, 3)`` (q, r, the passive solution and the gap), allocated once per
+    many-row call."""
+    return np.zeros((2, n), dtype=np.bool_), np.zeros(3, dtype=np.int64), np.zeros((8, 3))
+
+
+def nnls_columns(
+    matrix: NDArray[np.float64],
+    target: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    flags: NDArray[np.bool_],
+    passive: NDArray[np.int64],
+    floats: NDArray[np.float64],
+) -> float:
     """argmin ||matrix w - target|| over w >= 0 for ``matrix`` ``(3, m)`` (Lawson-Hanson) into ``weights`` ``(m,)``
-    (zero on entry); the distance."""
+    (zero on entry); the distance. ``flags``, ``passive``, ``floats``: :func:`scratch` of at least m columns
+    (every value read is written first)."""
     m = matrix.shape[1]
-    passive = np.zeros(3, dtype=np.int64)
-    q = np.zeros((3, 3))
-    r = np.zeros((3, 3))
-    solution = np.zeros(3)
-    gap = np.zeros(3)
+    q, r, solution, gap = floats[0:3], floats[3:6], floats[6], floats[7]
     count = 0
     scale = 0.0
     for j in range(m):
         scale = max(scale, math.sqrt(matrix[0, j] ** 2 + matrix[1, j] ** 2 + matrix[2, j] ** 2))
     size = math.sqrt(target[0] ** 2 + target[1] ** 2 + target[2] ** 2)
     tolerance = 10.0 * (m + 3) * EPSILON * scale * size  # round-off of the gradient
-    excluded = np.zeros(m, dtype=np.bool_)
-    in_passive = np.zeros(m, dtype=np.bool_)
+    excluded, in_passive = flags[0, :m], flags[1, :m]
+    excluded[:] = False
+    in_passive[:] = False
     for _ in range(3 * m + 3):
         _gap(matrix, weights, target, gap)
         entering, best = -1, tolerance
@@ -157,6 +169,7 @@ def nnls_rows(
     columns = np.zeros(n, dtype=np.int64)
     matrix = np.zeros((3, n))
     solution = np.zeros(n)
+    flags, passive, floats = scratch(n)
     for i in range(rows):
         m = 0
         for j in range(n):
@@ -165,7 +178,7 @@ def nnls_rows(
                 matrix[0, m], matrix[1, m], matrix[2, m] = generators[i, j, 0], generators[i, j, 1], generators[i, j, 2]
                 m += 1
         solution[:m] = 0.0
-        residuals[i] = nnls_columns(matrix[:, :m], targets[i], solution[:m])
+        residuals[i] = nnls_columns(matrix[:, :m], targets[i], solution[:m], flags, passive, floats)
         for k in range(m):
             weights[i, columns[k]] = solution[k]
 
@@ -190,6 +203,7 @@ def shared_rows(
     columns = np.zeros(n, dtype=np.int64)
     matrix = np.zeros((3, n))
     solution = np.zeros(n)
+    flags, passive, floats = scratch(n)
     for i in range(rows):
         m = 0
         for j in range(n):
@@ -204,7 +218,7 @@ def shared_rows(
                 matrix[0, m], matrix[1, m], matrix[2, m] = o0, o1, o2
                 m += 1
         solution[:m] = 0.0
-        residuals[i] = nnls_columns(matrix[:, :m], targets[i], solution[:m])
+        residuals[i] = nnls_columns(matrix[:, :m], targets[i], solution[:m], flags, passive, floats)
         for k in range(m):
             weights[i, columns[k]] = solution[k]
 
@@ -251,8 +265,9 @@ def _compile() -> None:
     import numba
 
     options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
-    global _passive_solution, _gap, nnls_columns, nnls_rows
+    global _passive_solution, _gap, scratch, nnls_columns, nnls_rows
     _passive_solution = numba.njit(**options)(_passive_solution)
+    scratch = numba.njit(**options)(scratch)
     _gap = numba.njit(**options)(_gap)
     nnls_columns = numba.njit(**options)(nnls_columns)
     nnls_rows = numba.njit(**options)(nnls_rows)
