@@ -108,4 +108,81 @@ def test_load_kernels_leaves_nothing_to_load_for_a_judged_plan() -> None:
     before = certified.loaded()
     for name in ("walk", "stairs-grasp"):
         solve(builtin(name), robot=False)
-    assert certified.loaded() == before == (2, 1)
+    assert certified.loaded() == before == (2, 1, 1, 1)
+
+
+@settings(deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 40), st.booleans(), st.booleans())
+def test_discretization_errors_are_numpys_bit_for_bit(seed: int, steps: int, jerk: bool, nan: bool) -> None:
+    """On random rows at a random dt (a NaN somewhere or not) the compiled departures of the rows from their
+    discretization are numpy's expressions of them exactly, the NaN kept."""
+    rng = np.random.default_rng(seed)
+    x, v = rng.normal(size=(steps + 1, 3)), rng.normal(size=(steps + 1, 3))
+    a = rng.normal(size=(steps + jerk, 3))
+    dt = float(rng.uniform(1e-3, 0.2))
+    if nan:
+        x[rng.integers(steps + 1), rng.integers(3)] = np.nan
+    if jerk:
+        head, change = a[:-1], (a[1:] - a[:-1]) / dt
+        first = np.abs(x[:-1] + v[:-1] * dt + head * dt**2 / 2 + change * dt**3 / 6 - x[1:]).max()
+        second = np.abs(v[:-1] + head * dt + change * dt**2 / 2 - v[1:]).max()
+    else:
+        first = np.abs(v[1:] - (x[1:] - x[:-1]) / dt).max()
+        second = np.abs(a - (v[1:] - v[:-1]) / dt).max()
+    got = certified.discretization_errors(x, v, a, dt, jerk)
+    np.testing.assert_array_equal(got, [first, second])
+
+
+def margins_reference(
+    com: NDArray[np.float64], alpha: NDArray[np.float64], pairs: tuple[NDArray[Any], ...], load: float, rows: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The numpy form achieved_margins used before its pass was compiled (forces of the multipliers)."""
+    row, columns, points, normal, position, along, across, half_along, half_across, cones = pairs
+    x = com[row]
+    force = np.einsum("pn,pnd->pd", alpha[row] * columns, x[:, None, :] - points)
+    pushing = np.einsum("pd,pd->p", force, normal)
+    loaded = pushing > load
+    with np.errstate(divide="ignore", invalid="ignore"):
+        height = np.einsum("pd,pd->p", x - position, normal)
+        offset = x - force * (height / pushing)[:, None] - position
+        first = np.abs(np.einsum("pd,pd->p", offset, along)) / half_along
+        second = np.abs(np.einsum("pd,pd->p", offset, across)) / half_across
+        inside = cones - np.arctan2(np.linalg.norm(force - pushing[:, None] * normal, axis=1), pushing)
+    cop, angle = np.full(rows, np.nan), np.full(rows, np.nan)
+    np.fmin.at(cop, row, np.where(loaded, 1.0 - np.maximum(first, second), np.nan))
+    np.fmin.at(angle, row, np.where(loaded, inside, np.nan))
+    return cop, angle
+
+
+@settings(deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 12), st.integers(1, 9))
+def test_pair_margins_are_numpys_bit_for_bit(seed: int, rows: int, width: int) -> None:
+    """On random (row, support) pairs (random multipliers and columns, points, unit normals, rectangles and
+    points, cones and none) the compiled margins are numpy's exactly, NaN where no pair of a row is loaded."""
+    rng = np.random.default_rng(seed)
+    count = int(rng.integers(1, 3 * rows + 1))
+    row = np.sort(rng.integers(0, rows, count)).astype(np.int64)
+    normal = rng.normal(size=(count, 3)) + np.array([0.0, 0.0, 2.0])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    halves = rng.uniform(0.01, 0.2, (2, count))
+    halves[:, rng.random(count) < 0.3] = np.nan  # point contacts
+    cones = np.where(rng.random(count) < 0.2, np.nan, np.arctan(rng.uniform(0.2, 1.5, count)))
+    pairs = (
+        row,
+        (rng.random((count, width)) < 0.6).astype(float),
+        rng.normal(size=(count, width, 3)) * 0.2,
+        normal,
+        rng.normal(size=(count, 3)) * 0.2,
+        rng.normal(size=(count, 3)),
+        rng.normal(size=(count, 3)),
+        halves[0],
+        halves[1],
+        cones,
+    )
+    com = rng.normal(size=(rows, 3)) * 0.2 + np.array([0.0, 0.0, 0.8])
+    alpha = rng.uniform(-20.0, 200.0, (rows, width))
+    load = float(rng.uniform(0.0, 5.0))
+    got = certified.margins_of_pairs(com, alpha, None, pairs, load, rows)
+    expected = margins_reference(com, alpha, pairs, load, rows)
+    np.testing.assert_array_equal(got[0], expected[0])
+    np.testing.assert_array_equal(got[1], expected[1])

@@ -89,6 +89,88 @@ def pairs_used(
             used[phase[p]] = True
 
 
+def row_errors(
+    x: NDArray[np.float64],
+    v: NDArray[np.float64],
+    a: NDArray[np.float64],
+    dt: float,
+    powers: NDArray[np.float64],
+    jerk: bool,
+    errors: NDArray[np.float64],
+) -> None:
+    """Fill ``errors`` ``(2,)`` with the largest departure of the rows from their discretization: positions [m]
+    then velocities [m/s] for ``jerk`` rows (``powers``: dt**2, dt**3), else velocities [m/s] then accelerations
+    [m/s^2]; each as numpy's ``np.abs(...).max()`` of :func:`~baloco.balance.check.kinematic_error` computes it
+    (its arithmetic, and a NaN kept)."""
+    first = second = -math.inf
+    for i in range(len(x) - 1):
+        for d in range(3):
+            if jerk:
+                head = a[i, d]
+                change = (a[i + 1, d] - head) / dt
+                one = abs(x[i, d] + v[i, d] * dt + head * powers[0] / 2 + change * powers[1] / 6 - x[i + 1, d])
+                two = abs(v[i, d] + head * dt + change * powers[0] / 2 - v[i + 1, d])
+            else:
+                one = abs(v[i + 1, d] - (x[i + 1, d] - x[i, d]) / dt)
+                two = abs(a[i, d] - (v[i + 1, d] - v[i, d]) / dt)
+            if not math.isnan(first) and (one > first or math.isnan(one)):
+                first = one
+            if not math.isnan(second) and (two > second or math.isnan(two)):
+                second = two
+    errors[0], errors[1] = first, second
+
+
+def _dot(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float) -> float:
+    """a . b in the order numpy's ``einsum("pd,pd->p")`` sums three terms: (a0 b0 + a2 b2) + a1 b1."""
+    return (a0 * b0 + a2 * b2) + a1 * b1
+
+
+def pair_margins(
+    com: NDArray[np.float64],
+    alpha: NDArray[np.float64],
+    stored: NDArray[np.float64],
+    pairs: tuple[NDArray[Any], ...],
+    load: float,
+    cop: NDArray[np.float64],
+    angle: NDArray[np.float64],
+) -> None:
+    """Lower ``cop`` and ``angle`` ``(rows,)`` (NaN on entry) to each loaded (row, support) pair's margins
+    (:func:`~baloco.balance.margins.achieved_margins`, in its numpy arithmetic): its force that of the
+    multipliers ``alpha`` ``(rows, n)`` on the support's points, or ``stored`` ``(P, 3)`` when it has pairs' rows.
+    ``pairs``: each pair's row, columns ``(P, n)``, padded points ``(P, n, 3)``, normal, position, axes
+    ``(P, 3)`` each, half-sizes and cone ``(P,)`` each."""
+    row, columns, points, normals, positions, along, across, half_along, half_across, cones = pairs
+    width = columns.shape[1]
+    for p in range(len(row)):
+        i = row[p]
+        x0, x1, x2 = com[i, 0], com[i, 1], com[i, 2]
+        if len(stored):
+            f0, f1, f2 = stored[p, 0], stored[p, 1], stored[p, 2]
+        else:
+            f0 = f1 = f2 = 0.0
+            for j in range(width):
+                w = alpha[i, j] * columns[p, j]
+                f0 += w * (x0 - points[p, j, 0])
+                f1 += w * (x1 - points[p, j, 1])
+                f2 += w * (x2 - points[p, j, 2])
+        n0, n1, n2 = normals[p, 0], normals[p, 1], normals[p, 2]
+        pushing = _dot(f0, f1, f2, n0, n1, n2)
+        if not pushing > load:
+            continue
+        c0, c1, c2 = positions[p, 0], positions[p, 1], positions[p, 2]
+        scale = _dot(x0 - c0, x1 - c1, x2 - c2, n0, n1, n2) / pushing
+        o0, o1, o2 = x0 - f0 * scale - c0, x1 - f1 * scale - c1, x2 - f2 * scale - c2
+        first = abs(_dot(o0, o1, o2, along[p, 0], along[p, 1], along[p, 2])) / half_along[p]
+        second = abs(_dot(o0, o1, o2, across[p, 0], across[p, 1], across[p, 2])) / half_across[p]
+        centre = 1.0 - (first if math.isnan(first) or first >= second else second)  # numpy's maximum: NaN kept
+        t0, t1, t2 = f0 - pushing * n0, f1 - pushing * n1, f2 - pushing * n2
+        inside = cones[p] - math.atan2(math.sqrt(t0 * t0 + t1 * t1 + t2 * t2), pushing)
+        if not math.isnan(centre) and not cop[i] <= centre:  # numpy's fmin: a NaN left out
+            cop[i] = centre
+        if not math.isnan(inside) and not angle[i] <= inside:
+            angle[i] = inside
+
+
 _compiled: list[Callable[..., Any]] = []
 
 
@@ -98,8 +180,10 @@ def _compile() -> None:
     import numba
 
     options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
-    globals()["in_cone"] = numba.njit(**options)(in_cone)  # the kernels below call the compiled form
-    _compiled.extend([numba.njit(**options)(certify_rows), numba.njit(**options)(pairs_used)])
+    for name in ("in_cone", "_dot"):  # the kernels below call the compiled forms
+        globals()[name] = numba.njit(**options)(globals()[name])
+    kernels = (certify_rows, pairs_used, row_errors, pair_margins)
+    _compiled.extend(numba.njit(**options)(kernel) for kernel in kernels)
 
 
 def loaded() -> tuple[int, ...]:
@@ -108,14 +192,20 @@ def loaded() -> tuple[int, ...]:
 
 
 def load_kernels() -> None:
-    """Compile :func:`certify_rows` (without and with bounds) and :func:`pairs_used` (or load them from numba's
-    disk cache) now, by one call of each on a row, so that no later call loads them."""
+    """Compile :func:`certify_rows` (without and with bounds), :func:`pairs_used`, :func:`row_errors` and
+    :func:`pair_margins` (or load them from numba's disk cache) now, by one call of each on a row, so that no
+    later call loads them."""
     row, point = np.zeros((1, 1)), np.zeros((1, 1, 3))
     flags = np.zeros((1, 1), dtype=np.bool_)
     for bounds in (None, (row, row)):
         certify(point, point, row, flags, flags, np.zeros((1, 3)), np.zeros((1, 3)), row, bounds, flags[0], 0.0)
     pair = np.zeros(1, dtype=np.int64)
     phases_used(np.zeros((1, 3)), pair, np.zeros((1, 3)), (np.zeros((1, 3)), np.zeros(1), flags[0]), pair, 1)
+    for jerk in (False, True):
+        discretization_errors(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((1 + jerk, 3)), 1.0, jerk)
+    single = (pair.copy(), row, point, *(np.zeros((1, 3)),) * 4, *(np.ones(1),) * 3)
+    for stored in (None, np.zeros((1, 3))):
+        margins_of_pairs(np.zeros((1, 3)), row, stored, single, 0.0, 1)
 
 
 def certify(
@@ -159,3 +249,38 @@ def phases_used(
     arrays = (com, sample, points, *cones, phase)
     _compiled[1](*(np.ascontiguousarray(a) for a in arrays), used)
     return used
+
+
+def discretization_errors(
+    x: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64], dt: float, jerk: bool
+) -> tuple[float, float]:
+    """The two departures of :func:`row_errors` (``x``, ``v`` ``(K+1, 3)``; ``a`` ``(K+1, 3)`` for ``jerk`` rows,
+    else ``(K, 3)``), by its compiled form.
+
+    Raises:
+        ValueError: for rows of other shapes (as numpy's broadcasting would).
+    """
+    if x.shape[1:] != (3,) or v.shape != x.shape or a.shape != (len(x) - (not jerk), 3):
+        raise ValueError(f"rows of shapes {x.shape}, {v.shape}, {a.shape} do not form a {'jerk' if jerk else ''} plan")
+    _compile()
+    errors = np.zeros(2)
+    arrays = (np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(v, dtype=float))
+    _compiled[2](*arrays, np.ascontiguousarray(a, dtype=float), dt, np.array([dt**2, dt**3]), jerk, errors)
+    return float(errors[0]), float(errors[1])
+
+
+def margins_of_pairs(
+    com: NDArray[np.float64],
+    alpha: NDArray[np.float64],
+    stored: NDArray[np.float64] | None,
+    pairs: tuple[NDArray[Any], ...],
+    load: float,
+    rows: int,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The centre-of-pressure and friction margins ``(rows,)`` of :func:`pair_margins`, by its compiled form."""
+    _compile()
+    cop, angle = np.full(rows, np.nan), np.full(rows, np.nan)
+    forces = np.zeros((0, 3)) if stored is None else np.ascontiguousarray(stored, dtype=float)
+    arrays = (np.ascontiguousarray(com, dtype=float), np.ascontiguousarray(alpha, dtype=float))
+    _compiled[3](*arrays, forces, pairs, float(load), cop, angle)
+    return cop, angle

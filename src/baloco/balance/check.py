@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from ..model import Scenario
 from ..trajectory import BalanceMargins, Discretization, Trajectory
-from .certified import certify
+from .certified import certify, discretization_errors
 from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, vector_norm
 from .forces import force_error
 from .keys import filed_rows, jerk_problems, match_scenario, row_problems
@@ -109,22 +109,15 @@ def kinematic_error(scenario: Scenario, trajectory: Trajectory) -> float:
     Positions are compared in [m], velocities in [m/s], accelerations in
     [m/s^2], so that a tolerance means the same at any dt.
     """
-    x, v, a, dt = trajectory.com, trajectory.com_velocity, trajectory.com_acceleration, trajectory.dt
+    x, v, a = trajectory.com, trajectory.com_velocity, trajectory.com_acceleration
+    jerk = trajectory.discretization is Discretization.JERK
     errors = [
         np.abs(x[0] - scenario.initial_position).max(),
         np.abs(v[0] - scenario.initial_velocity).max(),
+        *discretization_errors(x, v, a, trajectory.dt, jerk),
     ]
-    if trajectory.discretization is Discretization.FINITE_DIFFERENCE:
-        errors.append(np.abs(v[1:] - (x[1:] - x[:-1]) / dt).max())
-        errors.append(np.abs(a - (v[1:] - v[:-1]) / dt).max())
-    else:
-        head, jerk = a[:-1], (a[1:] - a[:-1]) / dt
-        x_next = x[:-1] + v[:-1] * dt + head * dt**2 / 2 + jerk * dt**3 / 6
-        v_next = v[:-1] + head * dt + jerk * dt**2 / 2
-        errors.append(np.abs(x_next - x[1:]).max())
-        errors.append(np.abs(v_next - v[1:]).max())
-        if scenario.initial_acceleration is not None:  # None: a_0 was the planner's to choose
-            errors.append(np.abs(a[0] - scenario.initial_acceleration).max())
+    if jerk and scenario.initial_acceleration is not None:  # None: a_0 was the planner's to choose
+        errors.append(np.abs(a[0] - scenario.initial_acceleration).max())
     return float(max(errors))
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,6 +24,7 @@ from numpy.typing import NDArray
 from ..model import Scenario
 from ..model.stacked import distinct_sets
 from ..trajectory import BalanceMargins
+from .certified import margins_of_pairs
 
 
 def achieved_margins(
@@ -38,35 +40,17 @@ def achieved_margins(
     the layout of ``scenario.stacked_contacts``. A contact counts when its normal force exceeds ``load`` [N].
     """
     rows = len(alpha)
-    cop = np.full(rows, np.nan)
-    angle = np.full(rows, np.nan)
     pairs = _pairs(scenario, rows)
     if pairs is None:
-        return BalanceMargins(cop, angle)
-    table, row, entry = pairs.table, pairs.row, pairs.entry
-    x = com[row]
-    if stored is None:
-        weights = alpha[row] * pairs.columns
-        force = np.einsum("pn,pnd->pd", weights, x[:, None, :] - pairs.points)
-    else:
-        force = np.full((len(row), 3), np.nan)
-        for e, name in enumerate(table.names):
+        return BalanceMargins(np.full(rows, np.nan), np.full(rows, np.nan))
+    force = None
+    if stored is not None:
+        force = np.full((len(pairs.row), 3), np.nan)
+        for e, name in enumerate(pairs.table.names):
             if name in stored:
-                mine = entry == e
-                force[mine] = np.asarray(stored[name], dtype=float)[row[mine]]
-    normal = pairs.normals
-    pushing = np.einsum("pd,pd->p", force, normal)
-    loaded = pushing > load
-    with np.errstate(divide="ignore", invalid="ignore"):
-        height = np.einsum("pd,pd->p", x - pairs.positions, normal)
-        offset = x - force * (height / pushing)[:, None] - pairs.positions
-        along = np.abs(np.einsum("pd,pd->p", offset, pairs.along)) / pairs.half_along
-        across = np.abs(np.einsum("pd,pd->p", offset, pairs.across)) / pairs.half_across
-        tangential = np.linalg.norm(force - pushing[:, None] * normal, axis=1)
-        inside = pairs.cones - np.arctan2(tangential, pushing)
-    np.fmin.at(cop, row, np.where(loaded, 1.0 - np.maximum(along, across), np.nan))
-    np.fmin.at(angle, row, np.where(loaded, inside, np.nan))
-    return BalanceMargins(cop, angle)
+                mine = pairs.entry == e
+                force[mine] = np.asarray(stored[name], dtype=float)[pairs.row[mine]]
+    return BalanceMargins(*margins_of_pairs(com, alpha, force, pairs.arrays, load, rows))
 
 
 @dataclass(frozen=True)
@@ -93,15 +77,10 @@ class _Pairs:
     table: _Supports
     row: NDArray[np.intp]
     entry: NDArray[np.intp]
-    columns: NDArray[np.float64]  # (P, n)
-    points: NDArray[np.float64]  # the row's padded points, (P, n, 3)
-    normals: NDArray[np.float64]
-    positions: NDArray[np.float64]
-    along: NDArray[np.float64]  # the rectangle's first axis, (P, 3)
-    across: NDArray[np.float64]
-    half_along: NDArray[np.float64]
-    half_across: NDArray[np.float64]
-    cones: NDArray[np.float64]
+    arrays: tuple[NDArray[Any], ...]
+    """What :func:`~baloco.balance.certified.pair_margins` reads of each pair: its row, its columns ``(P, n)``,
+    the row's padded points ``(P, n, 3)``, the support's normal, position, the rectangle's two axes ``(P, 3)``
+    each, its half-sizes and cone ``(P,)`` each."""
 
 
 _PAIRS: dict[tuple[int, int], tuple[weakref.ref[Scenario], _Pairs | None]] = {}  # by identity, as usage's
@@ -117,10 +96,8 @@ def _pairs(scenario: Scenario, rows: int) -> _Pairs | None:
     built = None
     if table is not None:
         row, entry = np.nonzero(table.index[:rows, None] == table.owner[None, :])
-        built = _Pairs(
-            table,
-            row,
-            entry,
+        arrays = (
+            row.astype(np.int64),
             table.columns[entry],
             scenario.stacked_contacts.points[row],
             table.normals[entry],
@@ -131,6 +108,7 @@ def _pairs(scenario: Scenario, rows: int) -> _Pairs | None:
             table.halves[entry, 1],
             table.cones[entry],
         )
+        built = _Pairs(table, row, entry, tuple(np.ascontiguousarray(a) for a in arrays))
     _PAIRS[key] = (weakref.ref(scenario), built)
     weakref.finalize(scenario, _PAIRS.pop, key, None)
     return built
