@@ -108,7 +108,7 @@ def test_load_kernels_leaves_nothing_to_load_for_a_judged_plan() -> None:
     before = certified.loaded()
     for name in ("walk", "stairs-grasp"):
         solve(builtin(name), robot=False)
-    assert certified.loaded() == before == (2, 1, 1, 1)
+    assert certified.loaded() == before == (2, 1, 1, 1, 1)
 
 
 @settings(deadline=None)
@@ -186,3 +186,24 @@ def test_pair_margins_are_numpys_bit_for_bit(seed: int, rows: int, width: int) -
     expected = margins_reference(com, alpha, pairs, load, rows)
     np.testing.assert_array_equal(got[0], expected[0])
     np.testing.assert_array_equal(got[1], expected[1])
+
+
+@settings(deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 12), st.integers(1, 9))
+def test_laid_out_rows_are_numpys_bit_for_bit(seed: int, rows: int, width: int) -> None:
+    """Random concatenated rows (random sizes, a NaN or not) laid out in the padded layout give numpy's padded
+    points and multipliers and its largest distances from the expected points, exactly."""
+    rng = np.random.default_rng(seed)
+    sizes = rng.integers(0, width + 1, rows).astype(np.int64)
+    valid = np.arange(width)[None, :] < sizes[:, None]
+    flat_points, flat_alpha = rng.normal(size=(int(sizes.sum()), 3)), rng.normal(size=int(sizes.sum()))
+    if len(flat_points) and rng.random() < 0.3:
+        flat_points[rng.integers(len(flat_points)), rng.integers(3)] = np.nan
+    expected = np.where(valid[..., None], rng.normal(size=(rows, width, 3)), 0.0)
+    points, alpha = np.zeros((rows, width, 3)), np.zeros((rows, width))
+    points[valid], alpha[valid] = flat_points, flat_alpha
+    gap = points - expected
+    offset = np.sqrt(np.einsum("rnd,rnd->rn", gap, gap).max(axis=1, initial=0.0))
+    got = certified.laid_out(flat_points, flat_alpha, sizes, expected)
+    for mine, theirs in zip(got, (points, alpha, offset), strict=True):
+        np.testing.assert_array_equal(mine, theirs)

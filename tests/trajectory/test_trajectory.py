@@ -407,3 +407,24 @@ def test_with_changes_the_named_fields_as_dataclasses_replace_does(
     assert all(getattr(trajectory, name) is value for name, value in before.items())  # the original is untouched
     with pytest.raises(TypeError, match="no field"):
         trajectory.with_(colour="red")
+
+
+def test_planned_contact_points_are_read_only_copies_of_the_scenarios() -> None:
+    """A planned trajectory's contact points are its scenario's points of each row, in arrays of its own that
+    cannot be written: writing the scenario's arrays (or trying to write the trajectory's) changes neither."""
+    scenario = builtin("walk")
+    rows = scenario.num_intervals
+    zero = np.zeros((scenario.num_intervals + 1, 3))
+    sets = scenario.contact_sets[:rows]
+    plan = Trajectory.planned(
+        scenario, "test", Discretization.FINITE_DIFFERENCE, zero, zero, zero[:rows], [np.zeros(s.size) for s in sets]
+    )
+    again = Trajectory.planned(
+        scenario, "test", Discretization.FINITE_DIFFERENCE, zero, zero, zero[:rows], [np.zeros(s.size) for s in sets]
+    )
+    assert plan.contact_points is not again.contact_points
+    for points, contact_set in zip(plan.contact_points, sets, strict=True):
+        np.testing.assert_array_equal(points, contact_set.points)
+        assert not np.shares_memory(points, contact_set.points)
+        with pytest.raises(ValueError, match="read-only"):
+            points[...] = 0.0

@@ -171,6 +171,38 @@ def pair_margins(
             angle[i] = inside
 
 
+def scatter_rows(
+    flat_points: NDArray[np.float64],
+    flat_alpha: NDArray[np.float64],
+    sizes: NDArray[np.int64],
+    expected: NDArray[np.float64],
+    points: NDArray[np.float64],
+    alpha: NDArray[np.float64],
+    offset: NDArray[np.float64],
+) -> None:
+    """Lay the rows' points ``(N, 3)`` and multipliers ``(N,)``, concatenated, out as ``points`` ``(R, n, 3)``
+    and ``alpha`` ``(R, n)`` (row i's ``sizes[i]`` first, zero after), and fill ``offset`` ``(R,)`` with each
+    row's largest distance of its padded points from ``expected`` ``(R, n, 3)`` (numpy's ``einsum`` then
+    ``max`` then ``sqrt`` of :func:`~baloco.balance.keys.filed_rows`, a NaN kept)."""
+    rows, width = alpha.shape
+    k = 0
+    for i in range(rows):
+        largest = 0.0
+        for j in range(width):
+            if j < sizes[i]:
+                for d in range(3):
+                    points[i, j, d] = flat_points[k, d]
+                alpha[i, j] = flat_alpha[k]
+                k += 1
+            g0 = points[i, j, 0] - expected[i, j, 0]
+            g1 = points[i, j, 1] - expected[i, j, 1]
+            g2 = points[i, j, 2] - expected[i, j, 2]
+            square = _dot(g0, g1, g2, g0, g1, g2)
+            if not math.isnan(largest) and (square > largest or math.isnan(square)):
+                largest = square
+        offset[i] = math.sqrt(largest)
+
+
 _compiled: list[Callable[..., Any]] = []
 
 
@@ -182,7 +214,7 @@ def _compile() -> None:
     options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
     for name in ("in_cone", "_dot"):  # the kernels below call the compiled forms
         globals()[name] = numba.njit(**options)(globals()[name])
-    kernels = (certify_rows, pairs_used, row_errors, pair_margins)
+    kernels = (certify_rows, pairs_used, row_errors, pair_margins, scatter_rows)
     _compiled.extend(numba.njit(**options)(kernel) for kernel in kernels)
 
 
@@ -192,9 +224,9 @@ def loaded() -> tuple[int, ...]:
 
 
 def load_kernels() -> None:
-    """Compile :func:`certify_rows` (without and with bounds), :func:`pairs_used`, :func:`row_errors` and
-    :func:`pair_margins` (or load them from numba's disk cache) now, by one call of each on a row, so that no
-    later call loads them."""
+    """Compile :func:`certify_rows` (without and with bounds), :func:`pairs_used`, :func:`row_errors`,
+    :func:`pair_margins` and :func:`scatter_rows` (or load them from numba's disk cache) now, by one call of
+    each on a row, so that no later call loads them."""
     row, point = np.zeros((1, 1)), np.zeros((1, 1, 3))
     flags = np.zeros((1, 1), dtype=np.bool_)
     for bounds in (None, (row, row)):
@@ -203,6 +235,7 @@ def load_kernels() -> None:
     phases_used(np.zeros((1, 3)), pair, np.zeros((1, 3)), (np.zeros((1, 3)), np.zeros(1), flags[0]), pair, 1)
     for jerk in (False, True):
         discretization_errors(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((1 + jerk, 3)), 1.0, jerk)
+    laid_out(np.zeros((1, 3)), np.zeros(1), pair + 1, point)
     single = (pair.copy(), row, point, *(np.zeros((1, 3)),) * 4, *(np.ones(1),) * 3)
     for stored in (None, np.zeros((1, 3))):
         margins_of_pairs(np.zeros((1, 3)), row, stored, single, 0.0, 1)
@@ -284,3 +317,21 @@ def margins_of_pairs(
     arrays = (np.ascontiguousarray(com, dtype=float), np.ascontiguousarray(alpha, dtype=float))
     _compiled[3](*arrays, forces, pairs, float(load), cop, angle)
     return cop, angle
+
+
+def laid_out(
+    flat_points: NDArray[np.float64], flat_alpha: NDArray[np.float64], sizes: NDArray[np.int64], expected: NDArray[Any]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The padded points, multipliers and offsets of :func:`scatter_rows`, by its compiled form (``sizes``
+    summing to the concatenated rows' length).
+
+    Raises:
+        ValueError: when the concatenated points are not ``(sum(sizes), 3)``.
+    """
+    if flat_points.shape != (int(sizes.sum()), 3) or flat_alpha.shape != (len(flat_points),):
+        raise ValueError(f"{flat_points.shape} points and {flat_alpha.shape} multipliers for {sizes.sum()} entries")
+    _compile()
+    points, alpha, offset = np.zeros(expected.shape), np.zeros(expected.shape[:2]), np.zeros(len(expected))
+    arrays = (flat_points, flat_alpha, sizes, expected)
+    _compiled[4](*(np.ascontiguousarray(a) for a in arrays), points, alpha, offset)
+    return points, alpha, offset

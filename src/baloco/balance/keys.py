@@ -25,6 +25,7 @@ from ..model import ContactSet, Scenario
 from ..model.stacked import StackedContacts
 from ..trajectory import Trajectory
 from ..trajectory.forces import per_contact, point_forces
+from .certified import laid_out
 from .criterion import multiplier_bounds, vector_norm
 
 POINT_TOLERANCE = 1e-6  # [m] how far a file's contact point may lie from the scenario's
@@ -80,19 +81,19 @@ def filed_rows(trajectory: Trajectory, contacts: StackedContacts, sets: Sequence
         and list(map(len, trajectory.contact_points)) == sizes
         and list(map(tuple, names)) == [contact_set.names for contact_set in sets]
     ):
-        points[contacts.valid] = np.concatenate(trajectory.contact_points)
-        alpha[contacts.valid] = np.concatenate(trajectory.alpha)
-        matched = np.ones(rows, dtype=bool)
-    else:
-        matched = np.zeros(rows, dtype=bool)
-        for i, (row_names, contact_set) in enumerate(zip(names, sets, strict=True)):
-            shaped = len(trajectory.alpha[i]) == len(trajectory.contact_points[i]) == len(row_names)
-            order = _order(row_names, contact_set.names) if shaped else None
-            if order is None:
-                continue
-            points[i, : len(order)] = trajectory.contact_points[i][order]
-            alpha[i, : len(order)] = trajectory.alpha[i][order]
-            matched[i] = True
+        flat_points = np.concatenate(trajectory.contact_points, dtype=float).reshape(-1, 3)
+        flat_alpha = np.concatenate(trajectory.alpha, dtype=float)
+        points, alpha, offset = laid_out(flat_points, flat_alpha, contacts.sizes, contacts.points)
+        return FiledRows(points, alpha, np.ones(rows, dtype=bool), offset)
+    matched = np.zeros(rows, dtype=bool)
+    for i, (row_names, contact_set) in enumerate(zip(names, sets, strict=True)):
+        shaped = len(trajectory.alpha[i]) == len(trajectory.contact_points[i]) == len(row_names)
+        order = _order(row_names, contact_set.names) if shaped else None
+        if order is None:
+            continue
+        points[i, : len(order)] = trajectory.contact_points[i][order]
+        alpha[i, : len(order)] = trajectory.alpha[i][order]
+        matched[i] = True
     gap = points - contacts.points
     offset = np.sqrt(np.einsum("rnd,rnd->rn", gap, gap).max(axis=1, initial=0.0))
     return FiledRows(points, alpha, matched, np.where(matched, offset, np.inf))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -62,7 +63,8 @@ class Trajectory(Record):
             made = scenario.with_positions(contact_positions)
         if contact_times is not None:
             made = with_phase_times(made, contact_times)
-        sets = made.contact_sets[: len(com_acceleration)]
+        rows = len(com_acceleration)
+        sets = made.contact_sets[:rows]
         return cls(
             scenario=scenario.name,
             method=method,
@@ -74,7 +76,7 @@ class Trajectory(Record):
             com=com,
             com_velocity=com_velocity,
             com_acceleration=com_acceleration,
-            contact_points=[s.points.copy() for s in sets],
+            contact_points=list(_point_rows(made, rows)),
             contact_names=[list(s.names) for s in sets],
             alpha=alpha,
             contacts=tuple(contact.name for contact in scenario.contacts),
@@ -190,3 +192,25 @@ class Trajectory(Record):
 
 
 _FIELDS = frozenset(f.name for f in fields(Trajectory))
+
+
+# By identity (a scenario's hash is its value): the read-only point rows of a scenario's first rows.
+_POINT_ROWS: dict[tuple[int, int], tuple[weakref.ref[Scenario], tuple[NDArray[np.float64], ...]]] = {}
+
+
+def _point_rows(scenario: Scenario, rows: int) -> tuple[NDArray[np.float64], ...]:
+    """The points of each of ``scenario``'s first ``rows`` contact sets, one read-only copy per distinct set
+    (rows of one phase share theirs), built once per scenario (a scenario does not change)."""
+    key = (id(scenario), rows)
+    cached = _POINT_ROWS.get(key)
+    if cached is not None and cached[0]() is scenario:
+        return cached[1]
+    sets = scenario.contact_sets[:rows]
+    copies = {id(s): s.points for s in sets}
+    for name, points in copies.items():
+        copies[name] = points.copy()
+        copies[name].setflags(write=False)
+    built = tuple(copies[id(s)] for s in sets)
+    _POINT_ROWS[key] = (weakref.ref(scenario), built)
+    weakref.finalize(scenario, _POINT_ROWS.pop, key, None)
+    return built
