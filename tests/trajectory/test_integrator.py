@@ -103,3 +103,29 @@ def test_integrator_is_the_recursion_of_the_transition(initial: np.ndarray, jerk
         np.testing.assert_allclose(np.stack([x[i], v[i], a[i]]), state, rtol=0, atol=1e-12 * scale * (i + 1))
         if i < len(jerk):
             state = a_step @ state + b_step[:, None] * jerk[i][None, :]
+
+
+@settings(max_examples=examples(30), deadline=None)
+@given(
+    initial=arrays(np.float64, (3, 3), elements=finite),
+    steps=st.integers(0, 40),
+    dt=st.floats(1e-3, 0.3),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_integrator_is_the_numpy_sum_of_its_steps_bit_for_bit(
+    initial: np.ndarray, steps: int, dt: float, seed: int
+) -> None:
+    """The compiled integrator gives, bit for bit (signed zeros too), the numpy form: each quantity its initial
+    value plus the cumulative sum of its steps, a first, then v (from a_i), then x."""
+    jerk = np.random.default_rng(seed).normal(size=(steps, 3)) * 30.0
+    x0, v0, a0 = initial
+    step = np.zeros((steps + 1, 3))
+    step[1:] = dt * jerk
+    acc = a0 + np.cumsum(step, axis=0)
+    step[1:] = dt * acc[:-1] + (dt * dt / 2.0) * jerk
+    vel = v0 + np.cumsum(step, axis=0)
+    step[1:] = dt * vel[:-1] + (dt * dt / 2.0) * acc[:-1] + (dt**3 / 6.0) * jerk
+    com = x0 + np.cumsum(step, axis=0)
+    for got, expected in zip(integrate(initial, jerk, dt), (com, vel, acc), strict=True):
+        np.testing.assert_array_equal(got, expected)
+        np.testing.assert_array_equal(np.signbit(got), np.signbit(expected))

@@ -275,10 +275,13 @@ def _compile() -> None:
 
 
 def load_kernels() -> None:
-    """Compile the check's kernels (or load them from numba's disk cache) now, by one call of each on a row."""
+    """Compile the check's kernels and the integrator's, which every jerk plan's rows come from (or load them
+    from numba's disk cache) now, by one call of each on a row."""
+    from ..trajectory.integrator import load_kernels as load_integrator
     from .certified import load_kernels as load_certify
 
     load_certify()
+    load_integrator()
     solve_rows(np.ones((1, 1, 3)), np.ones((1, 1), dtype=np.bool_), np.ones((1, 3)))
     solve_shared_rows(np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]), np.ones(1), np.ones((1, 3)), np.ones((1, 3)))
     consistency(np.arange(2.0), np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 3)))
