@@ -108,7 +108,7 @@ def test_load_kernels_leaves_nothing_to_load_for_a_judged_plan() -> None:
     before = certified.loaded()
     for name in ("walk", "stairs-grasp"):
         solve(builtin(name), robot=False)
-    assert certified.loaded() == before == (2, 1, 1, 1, 1)
+    assert certified.loaded() == before == (2, 1, 1, 1, 1, 1)
 
 
 @settings(deadline=None)
@@ -207,3 +207,20 @@ def test_laid_out_rows_are_numpys_bit_for_bit(seed: int, rows: int, width: int) 
     got = certified.laid_out(flat_points, flat_alpha, sizes, expected)
     for mine, theirs in zip(got, (points, alpha, offset), strict=True):
         np.testing.assert_array_equal(mine, theirs)
+
+
+@settings(deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(0, 40))
+def test_compiled_cone_test_is_the_numpy_one(seed: int, count: int) -> None:
+    """inside_cones of flat rows (the compiled test) equals its numpy form (the same rows with a leading axis):
+    random offsets, unit normals, finite and unbounded cones, a NaN offset or not."""
+    rng = np.random.default_rng(seed)
+    offsets, normals = rng.normal(size=(count, 3)), rng.normal(size=(count, 3)) + np.array([0.0, 0.0, 1.0])
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+    unbounded = rng.random(count) < 0.2
+    limits = np.where(unbounded, 0.0, rng.uniform(0.0, 2.0, count))
+    if count and rng.random() < 0.3:
+        offsets[rng.integers(count), rng.integers(3)] = np.nan
+    flat = inside_cones(offsets, normals, limits, unbounded)
+    stacked = inside_cones(offsets[None], normals[None], limits[None], unbounded[None])[0]
+    np.testing.assert_array_equal(flat, stacked)

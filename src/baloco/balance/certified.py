@@ -72,6 +72,24 @@ def certify_rows(
         residuals[i] = gap if certified[i] and gap <= tolerance else math.inf
 
 
+def cone_test(
+    offsets: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    limits: NDArray[np.float64],
+    unbounded: NDArray[np.bool_],
+    inside: NDArray[np.bool_],
+) -> None:
+    """Fill ``inside`` ``(P,)`` with :func:`~baloco.balance.criterion.inside_cones` of offsets ``(P, 3)`` from
+    points of ``normals`` ``(P, 3)``, ``limits`` and ``unbounded`` ``(P,)``, in its arithmetic."""
+    for p in range(len(inside)):
+        o0, o1, o2 = offsets[p, 0], offsets[p, 1], offsets[p, 2]
+        n0, n1, n2 = normals[p, 0], normals[p, 1], normals[p, 2]
+        along = o0 * n0 + o1 * n1 + o2 * n2
+        t0, t1, t2 = o0 - along * n0, o1 - along * n1, o2 - along * n2
+        tangential = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        inside[p] = along > 0 and (tangential <= limits[p] * along or unbounded[p])
+
+
 def pairs_used(
     com: NDArray[np.float64],
     sample: NDArray[np.int64],
@@ -214,7 +232,7 @@ def _compile() -> None:
     options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
     for name in ("in_cone", "_dot"):  # the kernels below call the compiled forms
         globals()[name] = numba.njit(**options)(globals()[name])
-    kernels = (certify_rows, pairs_used, row_errors, pair_margins, scatter_rows)
+    kernels = (certify_rows, pairs_used, row_errors, pair_margins, scatter_rows, cone_test)
     _compiled.extend(numba.njit(**options)(kernel) for kernel in kernels)
 
 
@@ -225,8 +243,8 @@ def loaded() -> tuple[int, ...]:
 
 def load_kernels() -> None:
     """Compile :func:`certify_rows` (without and with bounds), :func:`pairs_used`, :func:`row_errors`,
-    :func:`pair_margins` and :func:`scatter_rows` (or load them from numba's disk cache) now, by one call of
-    each on a row, so that no later call loads them."""
+    :func:`pair_margins`, :func:`scatter_rows` and :func:`cone_test` (or load them from numba's disk cache)
+    now, by one call of each on a row, so that no later call loads them."""
     row, point = np.zeros((1, 1)), np.zeros((1, 1, 3))
     flags = np.zeros((1, 1), dtype=np.bool_)
     for bounds in (None, (row, row)):
@@ -236,6 +254,7 @@ def load_kernels() -> None:
     for jerk in (False, True):
         discretization_errors(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((1 + jerk, 3)), 1.0, jerk)
     laid_out(np.zeros((1, 3)), np.zeros(1), pair + 1, point)
+    cones_of_rows(np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(1), flags[0])
     single = (pair.copy(), row, point, *(np.zeros((1, 3)),) * 4, *(np.ones(1),) * 3)
     for stored in (None, np.zeros((1, 3))):
         margins_of_pairs(np.zeros((1, 3)), row, stored, single, 0.0, 1)
@@ -335,3 +354,14 @@ def laid_out(
     arrays = (flat_points, flat_alpha, sizes, expected)
     _compiled[4](*(np.ascontiguousarray(a) for a in arrays), points, alpha, offset)
     return points, alpha, offset
+
+
+def cones_of_rows(
+    offsets: NDArray[np.float64], normals: NDArray[np.float64], limits: NDArray[np.float64], unbounded: NDArray[Any]
+) -> NDArray[np.bool_]:
+    """:func:`cone_test` of ``(P, 3)`` offsets and normals and ``(P,)`` limits and flags, by its compiled form."""
+    _compile()
+    inside = np.empty(len(offsets), dtype=np.bool_)
+    arrays = (np.ascontiguousarray(offsets, dtype=float), np.ascontiguousarray(normals, dtype=float))
+    _compiled[5](*arrays, np.ascontiguousarray(limits, dtype=float), np.ascontiguousarray(unbounded, bool), inside)
+    return inside

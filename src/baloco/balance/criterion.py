@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..model import ContactSet
+from .certified import cones_of_rows
 from .lawson import solve_rows, solve_shared_rows
 
 TOLERANCE_RATIO = 1e-3  # balance tolerance as a fraction of M |g| (trajectory contract)
@@ -60,7 +61,11 @@ def inside_cones(
 ) -> NDArray[np.bool_]:
     """The cone test of :func:`usable_mask` on offsets x - c ``(..., 3)`` from the points of unit ``normals``,
     their friction coefficients as ``limits`` where finite (0 elsewhere) and ``unbounded`` where infinite; for a
-    caller that tests the same points at many CoM positions and keeps the last two."""
+    caller that tests the same points at many CoM positions and keeps the last two; rows ``(P, 3)`` and
+    ``(P,)`` of each are tested by the compiled form (:func:`~.certified.cone_test`, the same arithmetic)."""
+    rows = offsets.shape[:1]
+    if offsets.shape == normals.shape == (*rows, 3) and limits.shape == unbounded.shape == rows:
+        return cones_of_rows(offsets, normals, limits, unbounded)
     normal_part = _dot(offsets, normals)
     tangent = offsets - normal_part[..., None] * normals
     tangential = np.sqrt(_dot(tangent, tangent))
