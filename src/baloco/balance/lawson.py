@@ -266,9 +266,9 @@ def _compile() -> None:
 
     options: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
     global _passive_solution, _gap, scratch, nnls_columns, nnls_rows
-    _passive_solution = numba.njit(**options)(_passive_solution)
+    _passive_solution = numba.njit(**options, inline="always")(_passive_solution)
     scratch = numba.njit(**options)(scratch)
-    _gap = numba.njit(**options)(_gap)
+    _gap = numba.njit(**options, inline="always")(_gap)
     nnls_columns = numba.njit(**options)(nnls_columns)
     nnls_rows = numba.njit(**options)(nnls_rows)
     _compiled.extend([nnls_rows, numba.njit(**options)(shared_rows), numba.njit(**options)(stop_errors)])
