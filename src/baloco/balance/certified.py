@@ -1,13 +1,15 @@
-"""The check's first pass over a plan's rows, compiled (numba, loaded lazily with the check's other kernels):
-which points are usable and whether the file's own multipliers certify each row; and which contact phases a
-plan can use (the contact warnings, :mod:`.usage`).
+"""The check's compiled passes over a plan's rows (numba, loaded lazily with the check's other kernels): which
+points are usable and whether the file's own multipliers certify each row; the file's rows laid out as the
+scenario's; the rows' departure from their discretization; the margins they achieve; the cone test of flat
+rows; and which contact phases a plan can use (the contact warnings, :mod:`.usage`).
 
 :func:`certify` is :func:`~baloco.balance.check.check_balance`'s use of the file's multipliers
 (:func:`~baloco.balance.criterion.usable_mask`, the multipliers clipped to their bounds and kept on the
 usable points of the certified rows, their residual) in one compiled pass over the rows, in numpy's
-arithmetic and order of operations: the same masks, multipliers and residuals, bit for bit; :func:`phases_used`
-is the contact warnings' cone test of every (sample, point) pair of a phase alike. Both are the check's own code,
-apart from every planner's.
+arithmetic and order of operations: the same masks, multipliers and residuals, bit for bit; :func:`laid_out`,
+:func:`discretization_errors`, :func:`margins_of_pairs` (:mod:`.margins`), :func:`cones_of_rows`
+(:func:`~baloco.balance.criterion.inside_cones`) and :func:`phases_used` (the contact warnings' cone test of
+every (sample, point) pair of a phase) are alike. All are the check's own code, apart from every planner's.
 """
 
 from __future__ import annotations

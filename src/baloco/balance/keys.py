@@ -164,13 +164,12 @@ def row_problems(
         TrajectoryMismatchError: at ``contact_names[i]`` or ``contact_forces.NAME``.
     """
     problems: list[str] = []
-    times = scenario.times[: contacts.num_rows]
     sets = scenario.contact_sets[: contacts.num_rows]
     unmatched = np.flatnonzero(~filed.matched)
     if len(unmatched):
         i = int(unmatched[0])
         expected = (
-            f"expected the contacts of scenario {scenario.name!r} active at t = {times[i]:g} s "
+            f"expected the contacts of scenario {scenario.name!r} active at t = {scenario.times[i]:g} s "
             f"({_listed(sets[i].names)}), with as many names, points and multipliers, got "
             f"{_listed(trajectory.contact_names[i]) if i < len(trajectory.contact_names) else 'no row'}"
             f"{_elsewhere(scenario, trajectory)}"
@@ -183,7 +182,8 @@ def row_problems(
     if len(moved):
         problems.append(
             f"contact_points depart from the scenario's contact points by up to {offset.max() * 1e3:.3g} mm "
-            f"(moved points, or names swapped) at {times_text(times[moved])} (first contact_points[{moved[0]}])"
+            f"(moved points, or names swapped) at {times_text(scenario.times[moved])} "
+            f"(first contact_points[{moved[0]}])"
         )
     com = trajectory.com[: contacts.num_rows]
     if contacts.has_force_bounds or bool(np.any(filed.alpha < 0)):
@@ -197,7 +197,7 @@ def row_problems(
         if len(bad):
             problems.append(
                 f"alpha leaves its bounds (alpha >= 0, or within a grasp's or max_force's) by a force of up to "
-                f"{pull.max():.3g} N at {times_text(times[bad])} (first alpha[{bad[0]}])"
+                f"{pull.max():.3g} N at {times_text(scenario.times[bad])} (first alpha[{bad[0]}])"
             )
     stored = trajectory.details.stored_forces
     if stored is None:
@@ -227,7 +227,7 @@ def row_problems(
         if len(apart):
             problems.append(
                 f"contact_forces depart from the forces of the file's multipliers, alpha_j (x - c_j), by up to "
-                f"{gap.max():.3g} N at {times_text(times[apart])}"
+                f"{gap.max():.3g} N at {times_text(scenario.times[apart])}"
             )
     return tuple(problems)
 
@@ -241,7 +241,7 @@ def jerk_problems(scenario: Scenario, trajectory: Trajectory, tolerance: float) 
         return ()
     problems = []
     a = trajectory.com_acceleration
-    jerk = np.diff(a, axis=0) / trajectory.dt
+    jerk = (a[1:] - a[:-1]) / trajectory.dt  # np.diff's arithmetic
     if plan.com_jerk.shape != jerk.shape:
         problems.append(f"com_jerk has {len(plan.com_jerk)} rows, expected {len(jerk)} (one per interval)")
     elif (miss := float(np.abs(plan.com_jerk - jerk).max(initial=0.0))) > tolerance:
