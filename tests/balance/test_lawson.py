@@ -32,7 +32,8 @@ def nnls_cases(draw: st.DrawFn) -> tuple[NDArray[np.float64], NDArray[np.float64
 
 
 def _solve(matrix: NDArray[np.float64], target: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
-    weights, residuals = solve_rows(matrix.T[None], np.ones((1, matrix.shape[1]), dtype=bool), target[None])
+    usable = np.ones((1, matrix.shape[1]), dtype=bool)
+    weights, residuals = solve_rows(-matrix.T[None], np.zeros((1, 3)), usable, target[None])  # 0 - (-g) = g
     return weights[0], float(residuals[0])
 
 

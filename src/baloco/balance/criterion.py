@@ -167,20 +167,19 @@ def cone_residuals(
     if usable is None:
         usable = usable_mask(points, normals, friction, com, grasp)
     usable = np.asarray(usable, dtype=bool)
-    generators = com[:, None, :] - points
     bounded = np.zeros(len(points), dtype=bool)
     if force_limits is not None:
         bounded |= np.isfinite(force_limits).any(axis=1)
     if grasp is not None:
         bounded |= grasp.any(axis=1)
     if not bounded.any():
-        alpha, residuals = solve_rows(generators, usable, -demand)
+        alpha, residuals = solve_rows(points, com, usable, -demand)
         return residuals, alpha, usable
     alpha = np.zeros(usable.shape)
     residuals = np.zeros(len(points))
     plain = np.flatnonzero(~bounded)
     if len(plain):
-        alpha[plain], residuals[plain] = solve_rows(generators[plain], usable[plain], -demand[plain])
+        alpha[plain], residuals[plain] = solve_rows(points[plain], com[plain], usable[plain], -demand[plain])
     limits = np.full(usable.shape, np.inf) if force_limits is None else force_limits
     pulls = np.zeros(usable.shape, dtype=bool) if grasp is None else grasp
     for i in np.flatnonzero(bounded):
@@ -188,7 +187,7 @@ def cone_residuals(
         if not mask.any():
             residuals[i] = float(np.linalg.norm(demand[i]))
             continue
-        matrix = generators[i, mask].T
+        matrix = (com[i] - points[i, mask]).T
         low, high = multiplier_bounds(points[i, mask], com[i], limits[i, mask], pulls[i, mask])
         weights = bounded_least_squares(matrix, -demand[i], low, high)
         alpha[i, mask] = weights

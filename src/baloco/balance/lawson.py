@@ -154,7 +154,8 @@ def nnls_columns(
 
 
 def nnls_rows(
-    generators: NDArray[np.float64],
+    points: NDArray[np.float64],
+    com: NDArray[np.float64],
     usable: NDArray[np.bool_],
     targets: NDArray[np.float64],
     weights: NDArray[np.float64],
@@ -162,8 +163,9 @@ def nnls_rows(
 ) -> None:
     """Fill ``weights`` ``(r, n)`` and ``residuals`` ``(r,)`` with each row's NNLS of its usable generators.
 
-    Row i solves min ||sum_j w_j generators[i, j] - targets[i]|| over w >= 0 on the j with ``usable[i, j]``
-    (``generators`` ``(r, n, 3)``, ``targets`` ``(r, 3)``); the other weights are left as they are (zero).
+    Row i solves min ||sum_j w_j g_ij - targets[i]|| over w >= 0 on the j with ``usable[i, j]``, the generators
+    g_ij = com[i] - points[i, j] (``points`` ``(r, n, 3)``, ``com`` and ``targets`` ``(r, 3)``); the other
+    weights are left as they are (zero).
     """
     rows, n = usable.shape
     columns = np.zeros(n, dtype=np.int64)
@@ -175,7 +177,9 @@ def nnls_rows(
         for j in range(n):
             if usable[i, j]:
                 columns[m] = j
-                matrix[0, m], matrix[1, m], matrix[2, m] = generators[i, j, 0], generators[i, j, 1], generators[i, j, 2]
+                matrix[0, m] = com[i, 0] - points[i, j, 0]
+                matrix[1, m] = com[i, 1] - points[i, j, 1]
+                matrix[2, m] = com[i, 2] - points[i, j, 2]
                 m += 1
         solution[:m] = 0.0
         residuals[i] = nnls_columns(matrix[:, :m], targets[i], solution[:m], flags, passive, floats)
@@ -282,7 +286,7 @@ def load_kernels() -> None:
 
     load_certify()
     load_integrator()
-    solve_rows(np.ones((1, 1, 3)), np.ones((1, 1), dtype=np.bool_), np.ones((1, 3)))
+    solve_rows(np.zeros((1, 1, 3)), np.ones((1, 3)), np.ones((1, 1), dtype=np.bool_), np.ones((1, 3)))
     solve_shared_rows(np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]), np.ones(1), np.ones((1, 3)), np.ones((1, 3)))
     consistency(np.arange(2.0), np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 3)))
 
@@ -302,14 +306,15 @@ def consistency(
 
 
 def solve_rows(
-    generators: NDArray[np.float64], usable: NDArray[np.bool_], targets: NDArray[np.float64]
+    points: NDArray[np.float64], com: NDArray[np.float64], usable: NDArray[np.bool_], targets: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The weights ``(r, n)`` and residual distances ``(r,)`` of :func:`nnls_rows`, by its compiled form."""
     _compile()
     weights = np.zeros(usable.shape)
     residuals = np.zeros(len(usable))
     _compiled[0](
-        np.ascontiguousarray(generators, dtype=float),
+        np.ascontiguousarray(points, dtype=float),
+        np.ascontiguousarray(com, dtype=float),
         np.ascontiguousarray(usable, dtype=np.bool_),
         np.ascontiguousarray(targets, dtype=float),
         weights,
