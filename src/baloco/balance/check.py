@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from ..model import Scenario
 from ..trajectory import BalanceMargins, Discretization, Trajectory
-from .certified import certify
+from .certified import certify, discretization_errors
 from .criterion import TOLERANCE_RATIO, cone_residuals, multiplier_bounds, vector_norm
 from .forces import force_error
 from .keys import filed_rows, jerk_problems, match_scenario, row_problems
@@ -29,7 +29,8 @@ class BalanceReport:
         times: Time of each acceleration row [s].
         residuals: Balance residual of each row [N].
         alpha: Multipliers of each row's active points (zero where unusable).
-        usable: Usable mask of each row's active points.
+        usable_rows: Usable mask of each row's points in the scenario's padded layout ``(R, n)``
+            (False on padding; :attr:`usable` gives each row's active points).
         tolerance: Largest residual still counted as balanced [N].
         kinematic_error: Largest departure of the rows from their
             discretization and from the scenario's initial state, each
@@ -49,7 +50,7 @@ class BalanceReport:
     times: NDArray[np.float64]
     residuals: NDArray[np.float64]
     alpha: list[NDArray[np.float64]]
-    usable: list[NDArray[np.bool_]]
+    usable_rows: NDArray[np.bool_]
     tolerance: float
     kinematic_error: float
     time_error: float = 0.0
@@ -57,6 +58,11 @@ class BalanceReport:
     placement_problems: tuple[str, ...] = ()
     key_problems: tuple[str, ...] = ()
     margins: BalanceMargins | None = None
+
+    @cached_property
+    def usable(self) -> list[NDArray[np.bool_]]:
+        """Usable mask of each row's active points."""
+        return [row[: len(alpha)] for row, alpha in zip(self.usable_rows, self.alpha, strict=True)]
 
     @cached_property
     def failing(self) -> NDArray[np.bool_]:
@@ -103,22 +109,15 @@ def kinematic_error(scenario: Scenario, trajectory: Trajectory) -> float:
     Positions are compared in [m], velocities in [m/s], accelerations in
     [m/s^2], so that a tolerance means the same at any dt.
     """
-    x, v, a, dt = trajectory.com, trajectory.com_velocity, trajectory.com_acceleration, trajectory.dt
+    x, v, a = trajectory.com, trajectory.com_velocity, trajectory.com_acceleration
+    jerk = trajectory.discretization is Discretization.JERK
     errors = [
         np.abs(x[0] - scenario.initial_position).max(),
         np.abs(v[0] - scenario.initial_velocity).max(),
+        *discretization_errors(x, v, a, trajectory.dt, jerk),
     ]
-    if trajectory.discretization is Discretization.FINITE_DIFFERENCE:
-        errors.append(np.abs(v[1:] - (x[1:] - x[:-1]) / dt).max())
-        errors.append(np.abs(a - (v[1:] - v[:-1]) / dt).max())
-    else:
-        head, jerk = a[:-1], (a[1:] - a[:-1]) / dt
-        x_next = x[:-1] + v[:-1] * dt + head * dt**2 / 2 + jerk * dt**3 / 6
-        v_next = v[:-1] + head * dt + jerk * dt**2 / 2
-        errors.append(np.abs(x_next - x[1:]).max())
-        errors.append(np.abs(v_next - v[1:]).max())
-        if scenario.initial_acceleration is not None:  # None: a_0 was the planner's to choose
-            errors.append(np.abs(a[0] - scenario.initial_acceleration).max())
+    if jerk and scenario.initial_acceleration is not None:  # None: a_0 was the planner's to choose
+        errors.append(np.abs(a[0] - scenario.initial_acceleration).max())
     return float(max(errors))
 
 
@@ -230,12 +229,11 @@ def check_balance(
     residuals = np.where(np.isfinite(residuals), residuals, np.inf)
     stored = trajectory.details.stored_forces
     times = scenario.times
-    sizes = contacts.sizes.tolist()
     return BalanceReport(
         times=times[:rows],
         residuals=residuals,
-        alpha=[alpha[i, :m] for i, m in enumerate(sizes)],
-        usable=[usable[i, :m] for i, m in enumerate(sizes)],
+        alpha=[row[:m] for row, m in zip(alpha, contacts.sizes.tolist(), strict=True)],
+        usable_rows=usable,
         tolerance=tolerance,
         kinematic_error=kinematic_error(scenario, trajectory),
         time_error=float(np.abs(trajectory.t - times).max()),
