@@ -46,8 +46,9 @@ PRIMAL_MARGIN = 1e-2
 STEP_FRACTION = 0.99  # of the longest step to the cones' boundary
 WARM_MARGIN = 1e-2  # a warm start's s and z are pushed at least this far into their cones
 SETTINGS = IpmSettings(
-    MAX_ITERATIONS, TOLERANCE, STEP_FRACTION, correctors=2, trigger=0.8, lengthening=0.3, spread=10.0
-)  # Gondzio's correctors: at most 2 per iteration, below a step of 0.8, trial step + 0.3, band 10
+    MAX_ITERATIONS, TOLERANCE, STEP_FRACTION, correctors=2, trigger=0.9, lengthening=0.3, spread=10.0
+)  # Gondzio's correctors: at most 2 per iteration, below a step of 0.9, trial step + 0.3, band 10
+# (0.9, not 0.8: the long walks' steps of 0.85-0.9 lengthen to 0.92-0.98; K = 1995's call 27 -> 24 iterations)
 
 
 @dataclass
