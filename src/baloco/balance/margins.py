@@ -13,7 +13,6 @@ limit only the centre of pressure.
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -22,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..model import Scenario
+from ..model.kept import per_scenario
 from ..model.stacked import distinct_sets
 from ..trajectory import BalanceMargins
 from .certified import margins_of_pairs
@@ -83,15 +83,13 @@ class _Pairs:
     each, its half-sizes and cone ``(P,)`` each."""
 
 
-_PAIRS: dict[tuple[int, int], tuple[weakref.ref[Scenario], _Pairs | None]] = {}  # by identity, as usage's
-
-
 def _pairs(scenario: Scenario, rows: int) -> _Pairs | None:
     """The pairs of ``scenario``'s first ``rows`` samples, built once per scenario (a scenario does not change)."""
-    key = (id(scenario), rows)
-    cached = _PAIRS.get(key)
-    if cached is not None and cached[0]() is scenario:
-        return cached[1]
+    return per_scenario(scenario, ("margin pairs", rows), lambda: _built_pairs(scenario, rows))
+
+
+def _built_pairs(scenario: Scenario, rows: int) -> _Pairs | None:
+    """The pairs of :func:`_pairs`, built."""
     table = _supports(scenario, rows)
     built = None
     if table is not None:
@@ -109,8 +107,6 @@ def _pairs(scenario: Scenario, rows: int) -> _Pairs | None:
             table.cones[entry],
         )
         built = _Pairs(table, row, entry, tuple(np.ascontiguousarray(a) for a in arrays))
-    _PAIRS[key] = (weakref.ref(scenario), built)
-    weakref.finalize(scenario, _PAIRS.pop, key, None)
     return built
 
 

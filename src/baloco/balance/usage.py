@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -10,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..model import Scenario
+from ..model.kept import per_scenario
 from .certified import phases_used
 
 
@@ -112,14 +112,13 @@ def _cones(
     return normals, np.where(bounded, friction, 0.0), ~bounded
 
 
-_PHASE_POINTS: dict[int, tuple[weakref.ref[Scenario], _PhasePoints]] = {}  # by identity: a scenario's hash is its value
-
-
 def _phase_points(scenario: Scenario) -> _PhasePoints:
     """The flattened phases of ``scenario``, built once per scenario (a scenario does not change)."""
-    cached = _PHASE_POINTS.get(id(scenario))
-    if cached is not None and cached[0]() is scenario:
-        return cached[1]
+    return per_scenario(scenario, "phase points", lambda: _built_phase_points(scenario))
+
+
+def _built_phase_points(scenario: Scenario) -> _PhasePoints:
+    """The flattened phases of :func:`_phase_points`, built."""
     supports, activity = scenario.phase_supports, scenario.phase_activity
     labels = [
         (contact.name, index, phase.start, phase.end)
@@ -149,8 +148,6 @@ def _phase_points(scenario: Scenario) -> _PhasePoints:
     )
     line = scenario.straight_line(scenario.times)
     built = replace(built, line=_usage(built, [] if line is None else [line]))
-    _PHASE_POINTS[id(scenario)] = (weakref.ref(scenario), built)
-    weakref.finalize(scenario, _PHASE_POINTS.pop, id(scenario), None)
     return built
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -11,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..model import Scenario
+from ..model.kept import per_scenario
 from ..model.positions import ContactPositions
 from ..model.timing import PhaseTimes, with_phase_times
 from . import io
@@ -194,23 +194,17 @@ class Trajectory(Record):
 _FIELDS = frozenset(f.name for f in fields(Trajectory))
 
 
-# By identity (a scenario's hash is its value): the read-only point rows of a scenario's first rows.
-_POINT_ROWS: dict[tuple[int, int], tuple[weakref.ref[Scenario], tuple[NDArray[np.float64], ...]]] = {}
-
-
 def _point_rows(scenario: Scenario, rows: int) -> tuple[NDArray[np.float64], ...]:
     """The points of each of ``scenario``'s first ``rows`` contact sets, one read-only copy per distinct set
     (rows of one phase share theirs), built once per scenario (a scenario does not change)."""
-    key = (id(scenario), rows)
-    cached = _POINT_ROWS.get(key)
-    if cached is not None and cached[0]() is scenario:
-        return cached[1]
+    return per_scenario(scenario, ("point rows", rows), lambda: _built_point_rows(scenario, rows))
+
+
+def _built_point_rows(scenario: Scenario, rows: int) -> tuple[NDArray[np.float64], ...]:
+    """The point rows of :func:`_point_rows`, built."""
     sets = scenario.contact_sets[:rows]
     copies = {id(s): s.points for s in sets}
     for name, points in copies.items():
         copies[name] = points.copy()
         copies[name].setflags(write=False)
-    built = tuple(copies[id(s)] for s in sets)
-    _POINT_ROWS[key] = (weakref.ref(scenario), built)
-    weakref.finalize(scenario, _POINT_ROWS.pop, key, None)
-    return built
+    return tuple(copies[id(s)] for s in sets)
