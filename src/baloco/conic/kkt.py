@@ -163,11 +163,9 @@ class KktStructure:
         """
         compile_kernels()
         n = constraints.shape[1]
-        nnz = constraints.nnz
         rows = constraints.indices.astype(np.int64)
         cols = np.repeat(np.arange(n, dtype=np.int64), np.diff(constraints.indptr))
         m_e = dims.zero
-        ineq = rows >= m_e
         soc = dims.soc_dims
         cone_of_row = np.concatenate(
             [np.arange(dims.nonneg), dims.nonneg + np.repeat(np.arange(len(soc)), soc)]
@@ -191,65 +189,11 @@ class KktStructure:
             raise StructureError(method, "a cone touches the columns of two stages")
         kept = np.flatnonzero(~eliminated)
         size = len(kept) + int(np.count_nonzero(banded_row))
-        num_stages, width = slots.shape
-
-        # Bandwidth over every entry the reduced matrix can hold.
-        pairs_i, pairs_j = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
-        kept_p = ~eliminated[p_row] & ~eliminated[p_col]
-        pairs_i.append(column_position[p_row[kept_p]])
-        pairs_j.append(column_position[p_col[kept_p]])
-        equality_entry = np.flatnonzero(~ineq)  # few: most entries are the cones'
-        banded_entry = np.zeros(nnz, dtype=bool)
-        banded_entry[equality_entry] = banded_row[rows[equality_entry]]
-        pairs_i.append(row_position[rows[banded_entry]])
-        pairs_j.append(column_position[cols[banded_entry]])
-        cone_stages = np.flatnonzero(np.bincount(cone_stage, minlength=num_stages))  # sorted, each once
-        stage_slots = slots[cone_stages] if num_cones else np.zeros((0, width), dtype=np.int64)
-        a_slots = np.where(stage_slots >= 0, stage_slots, stage_slots.max(axis=1, keepdims=True))
-        pairs_i.append(np.repeat(a_slots, width, axis=1).ravel())
-        pairs_j.append(np.tile(a_slots, (1, width)).ravel())
-        spread = np.abs(np.concatenate(pairs_i) - np.concatenate(pairs_j))
-        bandwidth = max(int(spread.max(initial=0)), 1)
-
-        structure = cls(
-            num_columns=n,
-            dims=dims,
-            kept=kept,
-            column_position=column_position,
-            row_position=row_position,
-            border=np.flatnonzero(~banded_row),
-            size=size,
-            bandwidth=bandwidth,
-            cones=ConeGroup(
-                *(np.zeros((0, 1), dtype=np.int64),) * 6,
-                *(np.zeros(0, dtype=np.int64),) * 2,
-                np.zeros((0, 1), dtype=np.int64),
-            ),
-            constant=np.zeros(0),
-            equality_entries=(np.zeros(0, dtype=np.int64),) * 3,
-            border_entries=(np.zeros(0, dtype=np.int64),) * 3,
-            slack_hessian=np.zeros(n),
-            num_inequalities=constraints.shape[0] - m_e,
-        )
-        trash = structure.rows * size  # one slot past the band: padding contributions go there
-        ci, cj = column_position[p_row[kept_p]], column_position[p_col[kept_p]]
-        values = p_data[kept_p]
-        diagonal = ci == cj
-        where = np.concatenate([structure.band_index(ci, cj), structure.band_index(cj[~diagonal], ci[~diagonal])])
-        structure.constant = np.asarray(
-            np.bincount(where, weights=np.concatenate([values, values[~diagonal]]), minlength=trash + 1),
-            dtype=np.float64,
-        )
-        slack_diag = p_row == p_col
-        structure.slack_hessian[p_row[slack_diag]] = p_data[slack_diag]
-        structure.slack_hessian[~eliminated] = 0.0
-        e_data = np.flatnonzero(banded_entry)
-        ei, ej = row_position[rows[e_data]], column_position[cols[e_data]]
-        structure.equality_entries = (e_data, structure.band_index(ei, ej), structure.band_index(ej, ei))
-        border_index = np.full(m_e, -1, dtype=np.int64)
-        border_index[structure.border] = np.arange(len(structure.border))
-        b_data = equality_entry[border_index[rows[equality_entry]] >= 0]
-        structure.border_entries = (b_data, border_index[rows[b_data]], column_position[cols[b_data]])
+        bandwidth, constant, where, slack_hessian, *equality, b_data, b_row, b_col = setup_kernels.band_entries(
+            p_row, p_col, p_data, eliminated, column_position, row_position, banded_row, rows, cols, m_e, slots,
+            cone_stage, size,
+        )  # fmt: skip
+        band_rows = bandwidth + 1
 
         # The cone groups: dense per-cone coefficient blocks on the stage's kept columns.
         indptr = constraints.indptr.astype(np.int64)
@@ -267,13 +211,27 @@ class KktStructure:
         # Each cone's columns with coefficients first (it need not touch all its stage's): the kernels stop at widths.
         entries, slack_entries, stage_cols, cone_slots, widths, lower = setup_kernels.cone_layout(
             indptr, indices, m_e, cone_of_row, cone_start, cone_dim, stage_cols, cone_slots, cone_slack,
-            structure.rows, last,
+            band_rows, last,
         )  # fmt: skip
-        structure.cones = ConeGroup(
-            cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, widths, cone_dim, lower
+        return cls(
+            num_columns=n,
+            dims=dims,
+            kept=kept,
+            column_position=column_position,
+            row_position=row_position,
+            border=np.flatnonzero(~banded_row),
+            size=size,
+            bandwidth=bandwidth,
+            cones=ConeGroup(
+                cone_rows, entries, slack_entries, cone_slack, stage_cols, cone_slots, widths, cone_dim, lower
+            ),
+            constant=constant,
+            equality_entries=(equality[0], equality[1], equality[2]),
+            border_entries=(b_data, b_row, b_col),
+            slack_hessian=slack_hessian,
+            num_inequalities=constraints.shape[0] - m_e,
+            envelope=envelope([where, equality[1], equality[2]], band_rows, size, last),
         )
-        structure.envelope = envelope([where, *structure.equality_entries[1:]], structure.rows, size, last)
-        return structure
 
 
 def subset(structure: KktStructure, kept: NDArray[np.int64], dims: ConeDims) -> KktStructure:

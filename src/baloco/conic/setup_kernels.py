@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .compiled import Ints, kernel
+from .compiled import Floats, Ints, kernel
 
 
 @kernel
@@ -243,3 +243,126 @@ def reduced_order(
             row_position[r] = start[key]
             start[key] += 1
     return eliminated, cone_slack, cone_stage, banded, column_position, row_position, slots, split
+
+
+@kernel
+def band_entries(
+    p_row: Ints,
+    p_col: Ints,
+    p_data: Floats,
+    eliminated: NDArray[np.bool_],
+    column_position: Ints,
+    row_position: Ints,
+    banded_row: NDArray[np.bool_],
+    rows: Ints,
+    cols: Ints,
+    num_equalities: int,
+    slots: Ints,
+    cone_stage: Ints,
+    size: int,
+) -> tuple[int, Floats, Ints, Floats, Ints, Ints, Ints, Ints, Ints, Ints]:  # pragma: no cover - compiled
+    """Where the fixed numbers of :meth:`.kkt.KktStructure.of`'s band go, from P's upper entries (``p_row``,
+    ``p_col``, ``p_data``), A's entries (``rows``, ``cols``) and the reduced order of :func:`reduced_order`
+    (``cone_stage``: each cone's stage; ``size``: the band's order).
+
+    Returns the bandwidth (the largest spread of an entry the band can hold: P's, the banded equalities' and
+    every pair of a cone's stage's slots, at least 1); the band's constant values (P on the kept columns, its
+    lower entries and the transposes of its upper ones, summed in that order; entries above the diagonal in
+    the trash slot) and their flat positions; P's diagonal on the eliminated columns (0 elsewhere); the
+    banded equality entries (positions in A's data, in order) with the band positions of each and its
+    transpose; and the border's entries (likewise), their border row and reduced column position.
+    """
+    n = len(eliminated)
+    spread = 0
+    for k in range(len(p_row)):
+        if not eliminated[p_row[k]] and not eliminated[p_col[k]]:
+            spread = max(spread, abs(column_position[p_row[k]] - column_position[p_col[k]]))
+    banded_count = 0
+    border_count = 0
+    for k in range(len(rows)):
+        r = rows[k]
+        if r < num_equalities:
+            if banded_row[r]:
+                spread = max(spread, abs(row_position[r] - column_position[cols[k]]))
+                banded_count += 1
+            else:
+                border_count += 1
+    num_stages, width = slots.shape
+    has_cone = np.zeros(num_stages, dtype=np.bool_)
+    for c in range(len(cone_stage)):
+        has_cone[cone_stage[c]] = True
+    for s in range(num_stages):
+        if has_cone[s]:
+            high = slots[s, 0]
+            for k in range(width):
+                high = max(high, slots[s, k])
+            low = high
+            for k in range(width):
+                if slots[s, k] >= 0:
+                    low = min(low, slots[s, k])
+            spread = max(spread, high - low)
+    bandwidth = max(spread, 1)
+    band_rows = bandwidth + 1
+    trash = band_rows * size
+    kept = 0
+    off = 0
+    for k in range(len(p_row)):
+        if not eliminated[p_row[k]] and not eliminated[p_col[k]]:
+            kept += 1
+            if column_position[p_row[k]] != column_position[p_col[k]]:
+                off += 1
+    where = np.empty(kept + off, dtype=np.int64)
+    weights = np.empty(kept + off)
+    at = 0
+    for k in range(len(p_row)):
+        if not eliminated[p_row[k]] and not eliminated[p_col[k]]:
+            i, j = column_position[p_row[k]], column_position[p_col[k]]
+            where[at] = (i - j) + j * band_rows if i >= j else trash
+            weights[at] = p_data[k]
+            at += 1
+    for k in range(len(p_row)):
+        if not eliminated[p_row[k]] and not eliminated[p_col[k]]:
+            i, j = column_position[p_row[k]], column_position[p_col[k]]
+            if i != j:
+                where[at] = (j - i) + i * band_rows if j >= i else trash
+                weights[at] = p_data[k]
+                at += 1
+    constant = np.zeros(trash + 1)
+    for t in range(len(where)):
+        constant[where[t]] += weights[t]
+    slack_hessian = np.zeros(n)
+    for k in range(len(p_row)):
+        if p_row[k] == p_col[k]:
+            slack_hessian[p_row[k]] = p_data[k]
+    for c in range(n):
+        if not eliminated[c]:
+            slack_hessian[c] = 0.0
+    e_data = np.empty(banded_count, dtype=np.int64)
+    e_pos = np.empty(banded_count, dtype=np.int64)
+    e_pos_t = np.empty(banded_count, dtype=np.int64)
+    border_index = np.full(num_equalities, -1, dtype=np.int64)
+    count = 0
+    for r in range(num_equalities):
+        if not banded_row[r]:
+            border_index[r] = count
+            count += 1
+    b_data = np.empty(border_count, dtype=np.int64)
+    b_row = np.empty(border_count, dtype=np.int64)
+    b_col = np.empty(border_count, dtype=np.int64)
+    at = 0
+    at_border = 0
+    for k in range(len(rows)):
+        r = rows[k]
+        if r < num_equalities:
+            i, j = row_position[r], column_position[cols[k]]
+            if banded_row[r]:
+                e_data[at] = k
+                e_pos[at] = (i - j) + j * band_rows if i >= j else trash
+                e_pos_t[at] = (j - i) + i * band_rows if j >= i else trash
+                at += 1
+            else:
+                b_data[at_border] = k
+                b_row[at_border] = border_index[r]
+                b_col[at_border] = j
+                at_border += 1
+    return bandwidth, constant, where, slack_hessian, e_data, e_pos, e_pos_t, b_data, b_row, b_col
