@@ -217,13 +217,11 @@ def primal_start(
 
     s^-1 = J s / (s'Js) per cone, so that s o z = mu e.
     """
-    st = data.structure
-    m_e = st.dims.zero
-    s = cones.push(_slack(data, x), st.cones.dims, margin)
+    s = _pushed_slack(data, x, margin)
     inverse = s.copy()
     inverse[:, 1:] *= -1.0
     inverse /= jdot(s, s)[:, None]
-    return Point(x.copy(), np.zeros(m_e), s, mu * inverse, iterations=-1)
+    return Point(x.copy(), np.zeros(data.structure.dims.zero), s, mu * inverse, iterations=-1)
 
 
 def primal_dual_start(
@@ -238,13 +236,18 @@ def primal_dual_start(
     s as :func:`primal_start`; y and z the known multipliers (else 0), z
     pushed at least ``margin`` into the cones.
     """
-    point = primal_start(data, x, margin)
     st = data.structure
     m_e = st.dims.zero
+    s = _pushed_slack(data, x, margin)
     y = np.where(known[:m_e], multipliers[:m_e], 0.0)
-    inside = _padded(st, known[m_e:].astype(float)) > 0.5
+    inside = np.concatenate([known[m_e:], [False]])[st.cones.rows]
     z = np.where(inside, _padded(st, multipliers[m_e:]), 0.0)
-    return Point(point.x, y, point.s, cones.push(z, st.cones.dims, margin), iterations=-1)
+    return Point(x.copy(), y, s, cones.push(z, st.cones.dims, margin), iterations=-1)
+
+
+def _pushed_slack(data: ConicData, x: NDArray[np.float64], margin: float) -> NDArray[np.float64]:
+    """s = b - A x pushed at least ``margin`` into the cones, as their padded blocks."""
+    return cones.push(_slack(data, x), data.structure.cones.dims, margin)
 
 
 def multipliers(data: ConicData, point: Point) -> NDArray[np.float64]:
