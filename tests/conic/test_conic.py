@@ -354,12 +354,12 @@ def test_a_kept_structure_is_that_of_the_same_sparsity_and_p() -> None:
     """structure_of gives the structure it built for a problem of equal arrays (new objects, the values of A and
     b changed) again, and another for P's values changed or another stage of one column."""
     problem, _ = staged_problem(9, 6, 3, 2, True)
-    first, _ = solve_module.structure_of(problem, "caller")
+    first = solve_module.structure_of(problem, "caller")
     copied = SocpProblem(
         problem.hessian.copy(), problem.linear, problem.constraints * 2.0, problem.rhs + 1.0, problem.dims,
         None if problem.stage is None else problem.stage.copy(), problem.eliminable,
     )  # fmt: skip
-    assert solve_module.structure_of(copied, "caller")[0] is first
+    assert solve_module.structure_of(copied, "caller") is first
     scaled = SocpProblem(problem.hessian * 2.0, problem.linear, problem.constraints, problem.rhs, problem.dims,
                          problem.stage, problem.eliminable)  # fmt: skip
     assert problem.stage is not None
@@ -368,7 +368,7 @@ def test_a_kept_structure_is_that_of_the_same_sparsity_and_p() -> None:
     moved = SocpProblem(problem.hessian, problem.linear, problem.constraints, problem.rhs, problem.dims, restaged,
                         problem.eliminable)  # fmt: skip
     for other in (scaled, moved):
-        assert solve_module.structure_of(other, "caller")[0] is not first
+        assert solve_module.structure_of(other, "caller") is not first
 
 
 def test_at_a_first_guess_only_the_marked_cones_are_left_out(monkeypatch: pytest.MonkeyPatch) -> None:

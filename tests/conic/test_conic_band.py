@@ -140,21 +140,24 @@ def test_centrality_correction_moves_the_trial_complementarity_into_the_band(
 @given(size=st.integers(1, 30), density=st.floats(0.0, 0.5), seed=st.integers(0, 10_000))
 def test_symmetric_and_upper_triangle_equal_scipys(size: int, density: float, seed: int) -> None:
     """On random sparse matrices, kkt.upper_triangle equals sp.triu and kkt.symmetric of the upper triangle
-    equals U + triu(U, 1)' (as dense arrays)."""
+    equals U + triu(U, 1)' (as dense arrays), its indices sorted in every row."""
     matrix = sp.random(size, size, density=density, random_state=seed, format="csc")
     upper = sp.triu(matrix, format="csc")
     np.testing.assert_array_equal(kkt.upper_triangle(matrix).toarray(), upper.toarray())
-    np.testing.assert_array_equal(kkt.symmetric(upper).toarray(), (upper + sp.triu(upper, k=1).T).toarray())
+    full = kkt.symmetric(upper)
+    own = sp.csr_matrix((full.values, full.indices, full.indptr), shape=upper.shape)
+    assert all(np.all(np.diff(full.indices[a:b]) > 0) for a, b in zip(full.indptr[:-1], full.indptr[1:], strict=True))
+    np.testing.assert_array_equal(own.toarray(), (upper + sp.triu(upper, k=1).T).toarray())
 
 
 @settings(max_examples=examples(30), deadline=None)
 @given(rows=st.integers(1, 20), extra=st.integers(0, 10), columns=st.integers(1, 25), seed=st.integers(0, 10_000))
 def test_equality_arrays_equal_scipys_row_slice(rows: int, extra: int, columns: int, seed: int) -> None:
-    """ipm.equality_arrays of a random csc matrix by its equality_pattern equal scipy's CSR of its first rows and
-    of their transpose."""
+    """ipm.equality_arrays of a random csc matrix by its kkt.equality_pattern equal scipy's CSR of its first rows
+    and of their transpose."""
     matrix = sp.random(rows + extra, columns, density=0.3, random_state=seed, format="csc")
     matrix.sort_indices()
-    own, transposed = ipm.equality_arrays(matrix, ipm.equality_pattern(matrix, rows))
+    own, transposed = ipm.equality_arrays(matrix, kkt.equality_pattern(matrix, rows))
     top = matrix[:rows].tocsr()
     top.sort_indices()
     flipped = top.T.tocsr()

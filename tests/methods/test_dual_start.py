@@ -49,10 +49,9 @@ def first_subproblem(window: baloco.Scenario, plan: Trajectory) -> tuple[socp.Su
 
 def conic_data(sub: socp.Subproblem) -> ipm.ConicData:
     """The interior-point method's data of the whole subproblem, its stages fppsca's."""
-    full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
     slack = subsolve.slack_columns(sub)
     structure = kkt.KktStructure.of(sub.p, sub.a, sub.dims, sub.layout.sample, slack, "fppsca")
-    return ipm.ConicData(structure, full, sub.q, sub.a, sub.b)
+    return ipm.ConicData(structure, sub.q, sub.a, sub.b)
 
 
 def cost(sub: socp.Subproblem, x: np.ndarray) -> float:

@@ -71,7 +71,7 @@ def test_a_stop_at_a_tolerance_above_the_reduced_one_is_accepted() -> None:
     (not a SolverError), and its objective is Clarabel's to that tolerance relative."""
     sub, _ = filled(builtin("fpp-walk"), 0.01, 1)
     structure = kkt.KktStructure.of(sub.p, sub.a, sub.dims, sub.layout.sample, subsolve.slack_columns(sub), "fppsca")
-    data = ipm.ConicData(structure, (sub.p + sp.triu(sub.p, k=1).T).tocsr(), sub.q, sub.a, sub.b)
+    data = ipm.ConicData(structure, sub.q, sub.a, sub.b)
     point = ipm.solve(data, None, "fppsca", "SOCP", LOOSE)
     assert point.residual <= LOOSE
     reference = clarabel_cost(sub)

@@ -51,8 +51,7 @@ def clarabel_solution(sub: socp.Subproblem) -> tuple[np.ndarray, float]:
 def conic_data(sub: socp.Subproblem) -> ipm.ConicData:
     """The interior-point method's data of the whole subproblem (every cone), its stages fppsca's."""
     structure = kkt.KktStructure.of(sub.p, sub.a, sub.dims, sub.layout.sample, subsolve.slack_columns(sub), "fppsca")
-    full = (sub.p + sp.triu(sub.p, k=1).T).tocsr()
-    return ipm.ConicData(structure, full, sub.q, sub.a, sub.b)
+    return ipm.ConicData(structure, sub.q, sub.a, sub.b)
 
 
 def objective(sub: socp.Subproblem, x: np.ndarray) -> float:

@@ -89,7 +89,7 @@ def test_the_kept_problem_is_the_whole_one_without_the_cones_left_out() -> None:
     assert np.array_equal(kept.rows, np.concatenate(rows))
     assert np.array_equal(kept.columns, columns)
     assert kept.dims.soc == tuple(d for d, out in zip(sub.dims.soc, left_out, strict=True) if not out)
-    structure, _ = structure_of(problem, "fppsca")
+    structure = structure_of(problem, "fppsca")
     part = kkt.subset(structure, kept.cones, kept.dims)
     held = part.cones.rows[part.cones.rows < part.num_inequalities] + sub.dims.zero
     assert np.array_equal(np.sort(held), np.concatenate(rows)[sub.dims.zero :])

@@ -87,15 +87,13 @@ class ConicData:
     """One conic QP in Clarabel's form with its banded KKT structure.
 
     Attributes:
-        structure: :class:`~.kkt.KktStructure` of the sparsity.
-        hessian: P, full (symmetric) ``(n, n)``.
+        structure: :class:`~.kkt.KktStructure` of the sparsity (and of P, whose values it holds).
         linear: q.
         constraints: A (csc, sorted indices; the pattern of ``structure``).
         rhs: b.
     """
 
     structure: kkt.KktStructure
-    hessian: sp.csr_matrix
     linear: NDArray[np.float64]
     constraints: sp.csc_matrix
     rhs: NDArray[np.float64]
@@ -104,49 +102,18 @@ class ConicData:
     def arrays(self) -> tuple[Csr, Csr, Csr]:
         """P, A_E and A_E' as CSR arrays for the kernels (built once: new numbers in A change neither)."""
         if self.csr is None:
-            st = self.structure.whole or self.structure  # a subset has its whole structure's rows and columns
-            if st.hessian_csr is None:
-                st.hessian_csr = _csr(self.hessian)
-            if st.equality_pattern is None:
-                st.equality_pattern = equality_pattern(self.constraints, st.dims.zero)
+            st = self.structure
             self.csr = (st.hessian_csr, *equality_arrays(self.constraints, st.equality_pattern))
         return self.csr
 
 
-def equality_pattern(constraints: sp.csc_matrix, rows: int) -> EqualityPattern:
-    """Where the first ``rows`` rows of ``constraints`` (csc, sorted indices) are as CSR arrays and as their
-    transpose's, with the positions of their entries in ``constraints.data``.
-
-    The csc entries of those rows, in column order, are the transpose's CSR;
-    a stable sort by row gives the rows' own.
-    """
-    n = constraints.shape[1]
-    indices = constraints.indices.astype(np.int64)
-    columns = np.repeat(np.arange(n, dtype=np.int64), np.diff(constraints.indptr))
-    entries = np.flatnonzero(indices < rows)
-    row, column = indices[entries], columns[entries]
-    order = np.argsort(row, kind="stable")
-    return EqualityPattern(_pointers(row, rows), column[order], entries[order], _pointers(column, n), row, entries)
-
-
 def equality_arrays(constraints: sp.csc_matrix, pattern: EqualityPattern) -> tuple[Csr, Csr]:
-    """The equality rows of ``constraints`` laid out by ``pattern`` (:func:`equality_pattern`) as CSR arrays,
-    and their transpose's."""
+    """The equality rows of ``constraints`` laid out by ``pattern`` (:func:`.kkt.equality_pattern`) as CSR
+    arrays, and their transpose's."""
     data = np.asarray(constraints.data, dtype=np.float64)
     return (
         Csr(pattern.indptr, pattern.columns, data[pattern.entries]),
         Csr(pattern.transposed_indptr, pattern.rows, data[pattern.transposed_entries]),
-    )
-
-
-def _pointers(major: NDArray[np.int64], count: int) -> NDArray[np.int64]:
-    """CSR/CSC pointers of entries with these major indices (0..count-1), stored in major order."""
-    return np.concatenate([[0], np.cumsum(np.bincount(major, minlength=count))]).astype(np.int64)
-
-
-def _csr(matrix: sp.csr_matrix) -> Csr:
-    return Csr(
-        matrix.indptr.astype(np.int64), matrix.indices.astype(np.int64), np.asarray(matrix.data, dtype=np.float64)
     )
 
 

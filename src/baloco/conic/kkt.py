@@ -35,7 +35,6 @@ from ..exceptions import SolverError
 from . import band, setup_kernels
 from .arrays import BandArrays, ConeArrays, ConeBlocks, Csr, EqualityPattern, Factors
 from .compiled import compile_kernels
-from .pattern import compressed
 from .problem import ConeDims
 
 BORDER_SPAN = 2  # an equality row spanning more stages than this borders the band
@@ -94,10 +93,10 @@ class KktStructure:
         border_entries: Positions in ``A.data`` of the border's entries, their border row and
             reduced column position.
         slack_hessian: P's diagonal on the eliminated columns ``(n,)`` (0 elsewhere).
+        hessian_csr: P in full (both triangles) as CSR arrays (:func:`symmetric`).
+        equality_pattern: Where A's equality rows are as CSR arrays (:func:`equality_pattern`).
         num_inequalities: Rows after the equalities (also the padding's row index).
-        hessian_csr, equality_pattern: P in full as CSR, where A's equality rows are as CSR (:mod:`.ipm`).
         envelope: The last row each column of L can reach (:func:`envelope`), ``(size,)``.
-        whole: The structure a :func:`subset` was cut from, which keeps the CSR arrays for it (``None``: none).
     """
 
     num_columns: int
@@ -113,11 +112,10 @@ class KktStructure:
     equality_entries: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
     border_entries: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
     slack_hessian: NDArray[np.float64]
+    hessian_csr: Csr
+    equality_pattern: EqualityPattern
     num_inequalities: int = 0
-    hessian_csr: Csr | None = None  # P, full, in CSR
-    equality_pattern: EqualityPattern | None = None
     envelope: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
-    whole: KktStructure | None = None
 
     @property
     def rows(self) -> int:
@@ -229,6 +227,8 @@ class KktStructure:
             equality_entries=(equality[0], equality[1], equality[2]),
             border_entries=(b_data, b_row, b_col),
             slack_hessian=slack_hessian,
+            hessian_csr=symmetric(hessian),
+            equality_pattern=equality_pattern(constraints, m_e),
             num_inequalities=constraints.shape[0] - m_e,
             envelope=envelope([where, equality[1], equality[2]], band_rows, size, last),
         )
@@ -239,8 +239,7 @@ def subset(structure: KktStructure, kept: NDArray[np.int64], dims: ConeDims) -> 
     columns and rows, so that a column only a cone left out holds (eliminated with it) takes no step."""
     c = structure.cones
     parts = (c.rows, c.entries, c.slack_entries, c.slack, c.columns, c.slots, c.widths, c.dims, c.lower)
-    whole = structure.whole or structure
-    return replace(structure, dims=dims, cones=ConeGroup(*(part.take(kept, axis=0) for part in parts)), whole=whole)
+    return replace(structure, dims=dims, cones=ConeGroup(*(part.take(kept, axis=0) for part in parts)))
 
 
 def upper_entries(
@@ -264,14 +263,37 @@ def upper_triangle(matrix: sp.spmatrix) -> sp.coo_matrix:
     return sp.coo_matrix((data, (rows, cols)), shape=matrix.shape)
 
 
-def symmetric(upper: sp.spmatrix) -> sp.csr_matrix:
-    """The full symmetric matrix whose upper triangle is ``upper`` (which holds no entry below the diagonal)."""
+def symmetric(upper: sp.spmatrix) -> Csr:
+    """The full symmetric matrix whose upper triangle is ``upper`` (which holds no entry below the diagonal) as
+    CSR arrays with sorted indices."""
+    compile_kernels()
     row, col, data = upper_entries(upper)
     off = row != col
     rows = np.concatenate([row, col[off]])
     cols = np.concatenate([col, row[off]])
-    full, _ = compressed(rows, cols, np.concatenate([data, data[off]]), upper.shape, "csr")
-    return full
+    indptr, order = setup_kernels.compressed_order(rows, cols, upper.shape[0])
+    return Csr(indptr, cols[order], np.concatenate([data, data[off]])[order])
+
+
+def equality_pattern(constraints: sp.csc_matrix, rows: int) -> EqualityPattern:
+    """Where the first ``rows`` rows of ``constraints`` (csc, sorted indices) are as CSR arrays and as their
+    transpose's, with the positions of their entries in ``constraints.data``.
+
+    The csc entries of those rows, in column order, are the transpose's CSR;
+    a stable sort by row gives the rows' own.
+    """
+    n = constraints.shape[1]
+    indices = constraints.indices.astype(np.int64)
+    columns = np.repeat(np.arange(n, dtype=np.int64), np.diff(constraints.indptr))
+    entries = np.flatnonzero(indices < rows)
+    row, column = indices[entries], columns[entries]
+    order = np.argsort(row, kind="stable")
+    return EqualityPattern(_pointers(row, rows), column[order], entries[order], _pointers(column, n), row, entries)
+
+
+def _pointers(major: NDArray[np.int64], count: int) -> NDArray[np.int64]:
+    """CSR/CSC pointers of entries with these major indices (0..count-1), stored in major order."""
+    return np.concatenate([[0], np.cumsum(np.bincount(major, minlength=count))]).astype(np.int64)
 
 
 def envelope(

@@ -56,7 +56,7 @@ class Workspace:
     Handed on from solution to solution, not copied."""
 
     clarabel: Any = None
-    structure: tuple[kkt.KktStructure, sp.csr_matrix] | None = None  # on every cone, with P in full
+    structure: kkt.KktStructure | None = None  # on every cone
     data: ipm.ConicData | None = None
     point: ipm.Point | None = None
     screen: Screen | None = None

@@ -12,7 +12,6 @@ from typing import Any
 
 import clarabel
 import numpy as np
-import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from ..exceptions import SolverError
@@ -23,11 +22,11 @@ from .problem import SocpProblem
 from .screen import Screen
 from .solution import Attempt, Resumable, SocpSettings, Solution, SolveStatus, Start, Workspace
 
-Kept = list[tuple[tuple[NDArray[Any], ...], kkt.KktStructure, sp.csr_matrix]]
+Kept = list[tuple[tuple[NDArray[Any], ...], kkt.KktStructure]]
 STRUCTURES: Kept = []
-"""The last few small KKT structures built and their full P, most recent last, each with the sparsity and P it
-was built for (compared in full, which costs less than hashing them; a read-only array kept as it is, and the
-same array seen again taken as equal): a controller's windows repeat a few."""
+"""The last few small KKT structures built, most recent last, each with the sparsity and P it was built for
+(compared in full, which costs less than hashing them; a read-only array kept as it is, and the same array seen
+again taken as equal): a controller's windows repeat a few."""
 CACHED_STRUCTURES = 8
 CACHED_COLUMNS = 5000  # a larger structure is one of the few large ones kept (13 MB each at K = 1995)
 LARGE_STRUCTURES: Kept = []
@@ -263,9 +262,9 @@ def _current(workspace: Workspace) -> tuple[ipm.ConicData, Screen]:
     return workspace.data, workspace.screen
 
 
-def structure_of(problem: SocpProblem, method: str) -> tuple[kkt.KktStructure, sp.csr_matrix]:
-    """The KKT structure of ``problem``'s sparsity (and P, whose values it holds) on every cone, and P in full
-    (both triangles), reused when seen recently.
+def structure_of(problem: SocpProblem, method: str) -> kkt.KktStructure:
+    """The KKT structure of ``problem``'s sparsity (and P, whose values it holds) on every cone, reused when seen
+    recently.
 
     Raises:
         StructureError: when the problem is not local in its stages.
@@ -278,15 +277,14 @@ def structure_of(problem: SocpProblem, method: str) -> tuple[kkt.KktStructure, s
     large = a.shape[1] > CACHED_COLUMNS
     kept, count = (LARGE_STRUCTURES, CACHED_LARGE_STRUCTURES) if large else (STRUCTURES, CACHED_STRUCTURES)
     for at in range(len(kept) - 1, -1, -1):
-        known, structure, full = kept[at]
+        known, structure = kept[at]
         if all(k is v or (k.dtype == v.dtype and np.array_equal(k, v)) for k, v in zip(known, parts, strict=True)):
             kept.append(kept.pop(at))
-            return structure, full
+            return structure
     structure = kkt.KktStructure.of(p, a, dims, stage, eliminable, method)
-    full = kkt.symmetric(p)
-    kept.append((tuple(v if not v.flags.writeable else np.array(v) for v in parts), structure, full))
+    kept.append((tuple(v if not v.flags.writeable else np.array(v) for v in parts), structure))
     del kept[: max(len(kept) - count, 0)]
-    return structure, full
+    return structure
 
 
 def _keep(problem: SocpProblem, workspace: Workspace, kept: Screen) -> None:
@@ -296,7 +294,7 @@ def _keep(problem: SocpProblem, workspace: Workspace, kept: Screen) -> None:
         StructureError: when a column left out is not eliminated with its cone (it would keep a step).
     """
     assert workspace.structure is not None
-    structure, full = workspace.structure
+    structure = workspace.structure
     linear = problem.linear
     if kept.left_out is not None:
         if (structure.column_position[kept.columns_out] >= 0).any():
@@ -306,7 +304,7 @@ def _keep(problem: SocpProblem, workspace: Workspace, kept: Screen) -> None:
         linear[kept.columns_out] = 0.0
     csr = None if workspace.data is None else workspace.data.csr
     workspace.screen, workspace.point = kept, None
-    workspace.data = ipm.ConicData(structure, full, linear, problem.constraints, problem.rhs, csr)
+    workspace.data = ipm.ConicData(structure, linear, problem.constraints, problem.rhs, csr)
 
 
 def _moved(problem: SocpProblem, workspace: Workspace, point: ipm.Point, of: Screen, kept: Screen) -> ipm.Point:
