@@ -164,13 +164,11 @@ class KktStructure:
         rows = constraints.indices.astype(np.int64)
         cols = np.repeat(np.arange(n, dtype=np.int64), np.diff(constraints.indptr))
         m_e = dims.zero
-        soc = dims.soc_dims
-        cone_of_row = np.concatenate(
-            [np.arange(dims.nonneg), dims.nonneg + np.repeat(np.arange(len(soc)), soc)]
-        ).astype(np.int64)
-        num_cones = dims.nonneg + len(soc)
-        cone_start = np.concatenate([np.arange(dims.nonneg), dims.nonneg + np.cumsum(soc) - soc])
-        cone_dim = np.concatenate([np.ones(dims.nonneg, dtype=np.int64), soc])
+        num_cones = dims.nonneg + len(dims.soc)
+        m_i = constraints.shape[0] - m_e
+        # One group of all cones, padded to the largest dimension M: a non-negative row is a cone
+        # (s_0) of dimension 1 and a padded row is fixed at 0 (coefficients, b, s and z all zero there).
+        cone_of_row, cone_start, cone_dim, cone_rows = setup_kernels.cone_geometry(dims.nonneg, dims.soc_dims, m_i)
 
         # Eliminable columns: in one cone only, in no equality row, no off-diagonal Hessian entry.
         p_row, p_col, p_data = upper_entries(hessian)
@@ -195,20 +193,11 @@ class KktStructure:
 
         # The cone groups: dense per-cone coefficient blocks on the stage's kept columns.
         indptr = constraints.indptr.astype(np.int64)
-        indices = rows  # A's row indices, as int64 above
-
-        # One group of all cones, padded to the largest dimension M: a non-negative row is a cone
-        # (s_0) of dimension 1 and a padded row is fixed at 0 (coefficients, b, s and z all zero there).
-        dim = int(cone_dim.max(initial=1))
-        m_i = constraints.shape[0] - m_e
-        within_cone = np.arange(dim)[None, :]
-        cone_rows = np.where(within_cone < cone_dim[:, None], cone_start[:, None] + within_cone, m_i)
-        cone_slots = slots[cone_stage]
-        stage_cols = _columns_of(cone_slots, column_position, kept)
+        cone_slots, stage_cols = setup_kernels.stage_columns(slots, cone_stage, column_position, size)
         last = np.arange(size, dtype=np.int64)
         # Each cone's columns with coefficients first (it need not touch all its stage's): the kernels stop at widths.
         entries, slack_entries, stage_cols, cone_slots, widths, lower = setup_kernels.cone_layout(
-            indptr, indices, m_e, cone_of_row, cone_start, cone_dim, stage_cols, cone_slots, cone_slack,
+            indptr, rows, m_e, cone_of_row, cone_start, cone_dim, stage_cols, cone_slots, cone_slack,
             band_rows, last,
         )  # fmt: skip
         return cls(
@@ -227,9 +216,9 @@ class KktStructure:
             equality_entries=(equality[0], equality[1], equality[2]),
             border_entries=(b_data, b_row, b_col),
             slack_hessian=slack_hessian,
-            hessian_csr=symmetric(hessian),
-            equality_pattern=equality_pattern(constraints, m_e),
-            num_inequalities=constraints.shape[0] - m_e,
+            hessian_csr=_symmetric(p_row, p_col, p_data, n),
+            equality_pattern=_equality_pattern(rows, cols, m_e, n),
+            num_inequalities=m_i,
             envelope=envelope([where, equality[1], equality[2]], band_rows, size, last),
         )
 
@@ -267,11 +256,15 @@ def symmetric(upper: sp.spmatrix) -> Csr:
     """The full symmetric matrix whose upper triangle is ``upper`` (which holds no entry below the diagonal) as
     CSR arrays with sorted indices."""
     compile_kernels()
-    row, col, data = upper_entries(upper)
+    return _symmetric(*upper_entries(upper), upper.shape[0])
+
+
+def _symmetric(row: NDArray[np.int64], col: NDArray[np.int64], data: NDArray[np.float64], n: int) -> Csr:
+    """:func:`symmetric` of the upper entries (``row``, ``col``, ``data``) of an ``(n, n)`` matrix."""
     off = row != col
     rows = np.concatenate([row, col[off]])
     cols = np.concatenate([col, row[off]])
-    indptr, order = setup_kernels.compressed_order(rows, cols, upper.shape[0])
+    indptr, order = setup_kernels.compressed_order(rows, cols, n)
     return Csr(indptr, cols[order], np.concatenate([data, data[off]])[order])
 
 
@@ -283,8 +276,12 @@ def equality_pattern(constraints: sp.csc_matrix, rows: int) -> EqualityPattern:
     a stable sort by row gives the rows' own.
     """
     n = constraints.shape[1]
-    indices = constraints.indices.astype(np.int64)
     columns = np.repeat(np.arange(n, dtype=np.int64), np.diff(constraints.indptr))
+    return _equality_pattern(constraints.indices.astype(np.int64), columns, rows, n)
+
+
+def _equality_pattern(indices: NDArray[np.int64], columns: NDArray[np.int64], rows: int, n: int) -> EqualityPattern:
+    """:func:`equality_pattern` of the entries (``indices``, ``columns``) of a csc matrix of ``n`` columns."""
     entries = np.flatnonzero(indices < rows)
     row, column = indices[entries], columns[entries]
     order = np.argsort(row, kind="stable")
@@ -312,15 +309,6 @@ def envelope(
     for part in positions:
         setup_kernels.last_rows(last, np.ascontiguousarray(part, dtype=np.int64).ravel(), rows)
     return np.maximum.accumulate(last)
-
-
-def _columns_of(
-    slot_positions: NDArray[np.int64], column_position: NDArray[np.int64], kept: NDArray[np.int64]
-) -> NDArray[np.int64]:
-    """The columns at reduced positions ``slot_positions`` (-1 stays -1)."""
-    column_at = np.full(int(column_position.max(initial=-1)) + 2, -1, dtype=np.int64)
-    column_at[column_position[kept]] = kept
-    return np.where(slot_positions >= 0, column_at[np.maximum(slot_positions, 0)], -1)
 
 
 @dataclass(frozen=True)

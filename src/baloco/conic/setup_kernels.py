@@ -366,3 +366,51 @@ def band_entries(
                 b_col[at_border] = j
                 at_border += 1
     return bandwidth, constant, where, slack_hessian, e_data, e_pos, e_pos_t, b_data, b_row, b_col
+
+
+@kernel
+def cone_geometry(nonneg: int, soc: Ints, inequalities: int) -> tuple[Ints, Ints, Ints, Ints]:  # pragma: no cover
+    """The cones of ``nonneg`` non-negative rows (each a cone of dimension 1) and second-order cones of dimensions
+    ``soc``, in that order, over ``inequalities`` inequality rows: the cone of every inequality row, each cone's
+    first row and dimension ``(c,)``, and its rows padded to the largest dimension ``(c, M)`` (padding:
+    ``inequalities``)."""
+    count = nonneg + len(soc)
+    cone_start = np.empty(count, dtype=np.int64)
+    cone_dim = np.empty(count, dtype=np.int64)
+    dim = 1
+    row = 0
+    for c in range(count):
+        size = 1 if c < nonneg else soc[c - nonneg]
+        cone_start[c] = row
+        cone_dim[c] = size
+        dim = max(dim, size)
+        row += size
+    cone_of_row = np.empty(row, dtype=np.int64)
+    cone_rows = np.full((count, dim), inequalities, dtype=np.int64)
+    for c in range(count):
+        for m in range(cone_dim[c]):
+            cone_of_row[cone_start[c] + m] = c
+            cone_rows[c, m] = cone_start[c] + m
+    return cone_of_row, cone_start, cone_dim, cone_rows
+
+
+@kernel
+def stage_columns(
+    slots: Ints, cone_stage: Ints, column_position: Ints, size: int
+) -> tuple[Ints, Ints]:  # pragma: no cover
+    """Each cone's stage's reduced positions ``slots[cone_stage]`` ``(c, w)`` and the columns at them (-1 stays
+    -1), from the reduced position of every column (-1: eliminated) and the band's order ``size``."""
+    column_at = np.full(size, -1, dtype=np.int64)
+    for j in range(len(column_position)):
+        if column_position[j] >= 0:
+            column_at[column_position[j]] = j
+    cones, width = len(cone_stage), slots.shape[1]
+    cone_slots = np.empty((cones, width), dtype=np.int64)
+    columns = np.full((cones, width), -1, dtype=np.int64)
+    for c in range(cones):
+        for k in range(width):
+            slot = slots[cone_stage[c], k]
+            cone_slots[c, k] = slot
+            if slot >= 0:
+                columns[c, k] = column_at[slot]
+    return cone_slots, columns
