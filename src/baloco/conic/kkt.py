@@ -161,8 +161,7 @@ class KktStructure:
         """
         compile_kernels()
         n = constraints.shape[1]
-        rows = constraints.indices.astype(np.int64)
-        cols = np.repeat(np.arange(n, dtype=np.int64), np.diff(constraints.indptr))
+        rows, cols = setup_kernels.csc_entries(constraints.indptr, constraints.indices)
         m_e = dims.zero
         num_cones = dims.nonneg + len(dims.soc)
         m_i = constraints.shape[0] - m_e
@@ -171,11 +170,9 @@ class KktStructure:
         cone_of_row, cone_start, cone_dim, cone_rows = setup_kernels.cone_geometry(dims.nonneg, dims.soc_dims, m_i)
 
         # Eliminable columns: in one cone only, in no equality row, no off-diagonal Hessian entry.
-        p_row, p_col, p_data = upper_entries(hessian)
-        off = p_row != p_col
-        hessian_links = np.zeros(n, dtype=bool)
-        hessian_links[p_row[off]] = True
-        hessian_links[p_col[off]] = True
+        p_row, p_col, p_data, hessian_links = setup_kernels.upper_csc_entries(
+            hessian.indptr, hessian.indices, np.asarray(hessian.data, dtype=np.float64)
+        )
         eliminated, cone_slack, cone_stage, banded_row, column_position, row_position, slots, split = (
             setup_kernels.reduced_order(
                 rows, cols, m_e, cone_of_row, num_cones, eliminable, hessian_links, stage, BORDER_SPAN

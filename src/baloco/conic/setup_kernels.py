@@ -4,6 +4,8 @@ where numpy would make a dozen small calls, for every new sparsity (e.g. every c
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -414,3 +416,46 @@ def stage_columns(
             if slot >= 0:
                 columns[c, k] = column_at[slot]
     return cone_slots, columns
+
+
+@kernel
+def csc_entries(
+    indptr: NDArray[np.integer[Any]], indices: NDArray[np.integer[Any]]
+) -> tuple[Ints, Ints]:  # pragma: no cover - compiled
+    """The row and column of every entry of a CSC matrix, in storage order."""
+    rows = np.empty(len(indices), dtype=np.int64)
+    cols = np.empty(len(indices), dtype=np.int64)
+    for j in range(len(indptr) - 1):
+        for k in range(indptr[j], indptr[j + 1]):
+            rows[k] = indices[k]
+            cols[k] = j
+    return rows, cols
+
+
+@kernel
+def upper_csc_entries(
+    indptr: NDArray[np.integer[Any]], indices: NDArray[np.integer[Any]], data: Floats
+) -> tuple[Ints, Ints, Floats, NDArray[np.bool_]]:  # pragma: no cover - compiled
+    """Rows, columns and values of a square CSC matrix's entries on and above the diagonal, in storage order, and
+    which columns hold an entry of them off the diagonal (in its row or column)."""
+    n = len(indptr) - 1
+    count = 0
+    for j in range(n):
+        for k in range(indptr[j], indptr[j + 1]):
+            if indices[k] <= j:
+                count += 1
+    rows = np.empty(count, dtype=np.int64)
+    cols = np.empty(count, dtype=np.int64)
+    values = np.empty(count)
+    links = np.zeros(n, dtype=np.bool_)
+    at = 0
+    for j in range(n):
+        for k in range(indptr[j], indptr[j + 1]):
+            i = indices[k]
+            if i <= j:
+                rows[at], cols[at], values[at] = i, j, data[k]
+                at += 1
+                if i != j:
+                    links[i] = True
+                    links[j] = True
+    return rows, cols, values, links
