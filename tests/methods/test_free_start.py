@@ -86,6 +86,27 @@ def test_free_start_dynamics_match_the_integrator() -> None:
     np.testing.assert_allclose(lay.jerk(z, np.zeros(3), scenario.dt), jerk, atol=1e-9)
 
 
+def test_start_facet_rows_read_a0_and_their_slacks() -> None:
+    """The free start's facet rows at any (a_0, s) are sigma_k n_k . a_0 - s_k, with n_k the facets' normals at
+    x_0 and sigma_k = 1 / (|n_k| |g|), whatever the layout's slots."""
+    scenario = replace(stepping(), initial_acceleration=None)
+    problem = build(scenario)
+    start = FppscaSolver(problem).cache.at(0, problem.initial_state[0])  # type: ignore[union-attr]
+    assert start.size > 0
+    rng = np.random.default_rng(5)
+    for slots in (np.zeros(scenario.num_intervals + 1, dtype=np.int64), rng.integers(0, 5, scenario.num_intervals + 1)):
+        slots[0] = 0
+        lay = layout.Layout.of(slots, start_facets=start.size)
+        (rows, cols, vals), _ = layout.start_facet_rows(problem, lay, start)
+        z = rng.normal(size=lay.size)
+        got = np.zeros(start.size)
+        np.add.at(got, rows, vals * z[cols])
+        x0 = problem.initial_state[0]
+        normals = np.array([o + np.cross(d, x0) for o, d in zip(start.offsets, start.directions, strict=True)])
+        sigma = 1.0 / (np.linalg.norm(normals, axis=1) * np.linalg.norm(problem.gravity))
+        np.testing.assert_allclose(got, sigma * (normals @ z[lay.a[0]]) - z[lay.start_s], atol=1e-12)
+
+
 @pytest.mark.slow
 def test_boundary_jerk_pulls_a0_to_the_previous_command() -> None:
     """The boundary-jerk term Q2 |(a_0 - a_prev)/dt|^2 moves a_0 towards a_prev (a larger a_prev, a larger a_0)."""

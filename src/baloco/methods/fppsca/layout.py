@@ -194,11 +194,20 @@ def start_facet_rows(
     normals = start.normals(p.initial_state[0])
     sigma = 1.0 / (np.maximum(np.linalg.norm(normals, axis=1), MIN_FACET_NORM) * float(np.linalg.norm(p.gravity)))
     m = start.size
-    index = np.arange(m)
-    rows = np.concatenate([np.repeat(index, 3), index])
-    cols = np.concatenate([np.tile(lay.a[0], m), lay.start_s])
+    rows, cols = _start_facet_pattern(m)  # with a free start a_0 is columns 0..2, its slacks the next m
     vals = np.concatenate([(sigma[:, None] * normals).ravel(), np.full(m, -1.0)])
     return (rows, cols, vals), sigma * (normals @ p.gravity)
+
+
+@lru_cache(maxsize=16)
+def _start_facet_pattern(m: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Rows and columns of :func:`start_facet_rows`' ``m`` facets in any free-start :class:`Layout`, read-only."""
+    index = np.arange(m)
+    rows = np.concatenate([np.repeat(index, 3), index])
+    cols = np.concatenate([np.tile(np.arange(3), m), 3 + index])
+    for part in (rows, cols):
+        part.setflags(write=False)  # shared by every layout's call
+    return rows, cols
 
 
 def dynamics_entries(

@@ -187,12 +187,16 @@ def assemble(
     rhs.append(np.zeros(_ROWS_PER_FACET * n_f))
     grow(_ROWS_PER_FACET * n_f, "facets")
 
+    made: list[tuple[NDArray[np.int64], NDArray[np.int64]]] = []  # facet_entries' answer, made at most once
+
     def facet_entries() -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-        block = np.concatenate([lay.x.take(facet_sample, axis=0), lay.a.take(facet_sample, axis=0)], axis=1)
-        slack_col = lay.s[:, None]
-        facet_cols = np.concatenate([block, slack_col, block, block, block, slack_col], axis=1)  # (F, 26)
-        facet_rows = facet_row0 + _ROWS_PER_FACET * np.arange(n_f)[:, None] + _FACET_ROWS
-        return facet_rows.ravel(), facet_cols.ravel()
+        if not made:
+            block = np.concatenate([lay.x.take(facet_sample, axis=0), lay.a.take(facet_sample, axis=0)], axis=1)
+            slack_col = lay.s[:, None]
+            facet_cols = np.concatenate([block, slack_col, block, block, block, slack_col], axis=1)  # (F, 26)
+            facet_rows = facet_row0 + _ROWS_PER_FACET * np.arange(n_f)[:, None] + _FACET_ROWS
+            made.append((facet_rows.ravel(), facet_cols.ravel()))
+        return made[0]
 
     given_rows, given_cols, families = np.concatenate(rows), np.concatenate(cols), np.repeat(family, counts)
     start_size = None if start is None else start.size
