@@ -3,6 +3,7 @@ structure): solving one scenario again gives exactly the plan of a first solve."
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -121,17 +122,26 @@ def test_placeholders_take_their_places_in_a_kept_pattern() -> None:
     assert len(made) == 1
 
 
+CONE_FIELDS = ("cone_samples", "cone_points", "cone_normals", "cone_friction")
+
+
 def test_shared_transcriptions_are_computed_ones() -> None:
     """The friction rows and facet parts found again by their numbers or facet objects equal those computed
-    afresh (friction_cones, facet_parts), and other numbers are not given the kept ones."""
+    afresh (friction_cones, facet_parts), for any rows in any order (a later window's), and other numbers
+    (another margin) are not given the kept ones."""
     problem = build(builtin("fpp-walk"))
-    pc = problem.points
+    whole = problem.points
+    rng = np.random.default_rng(2)
     for margin in (0.0, 0.1):
-        for _ in range(2):
+        for rows in (np.arange(len(whole.cone_samples)), rng.permutation(len(whole.cone_samples))[:7], []):
+            taken = np.asarray(rows, dtype=np.int64)
+            pc = replace(whole, **{name: getattr(whole, name)[taken] for name in CONE_FIELDS})
             found = socp.shared_friction(pc, margin)
             expected = friction_cones(pc.cone_samples, pc.cone_points, pc.cone_normals, pc.cone_friction, margin)
+            np.testing.assert_array_equal(found.samples, expected.samples)
             np.testing.assert_array_equal(found.coefficients, expected.coefficients)
             np.testing.assert_array_equal(found.offsets, expected.offsets)
+            np.testing.assert_array_equal(found.structure, expected.structure)
     solver = FppscaSolver(problem)
     com, acc, _ = solver.initial_guess()
     facets = solver.facets(com, acc)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Literal
+from typing import Literal, cast
 
 import numpy as np
 import scipy.sparse as sp
@@ -235,21 +235,64 @@ def cone_dims(zero: int, nonneg: int, friction: int, reach: int, facets: int) ->
     return ConeDims(zero, nonneg, (3,) * friction + (4,) * reach + (_ROWS_PER_FACET,) * facets)
 
 
-KEPT_FRICTION = 16
-SHARED_FRICTION: Recent[bytes, ConeRows] = Recent(KEPT_FRICTION)
-"""The friction cones of the last few sets of cone rows, by their numbers (a solve's next layouts, a repeat, a
-control window meeting the same contacts)."""
-FRICTION_CONES = 20_000  # the rows of more cones are not kept
+KEPT_CONE_ROWS = 4096
+
+
+@dataclass
+class ConeRowBank:
+    """The friction-cone rows (:func:`~baloco.methods.rows.friction_cones`) of the last few thousand contact
+    points, each by its numbers: a control window meets its samples' contact points again, shifted by a sample, in
+    the next window, and a solve's next layouts keep most of them."""
+
+    places: dict[bytes, int] = field(default_factory=dict)  # a cone's point, normal, coefficient and margin
+    basis: NDArray[np.float64] = field(default_factory=lambda: np.empty((KEPT_CONE_ROWS, 3, 3)))
+    offsets: NDArray[np.float64] = field(default_factory=lambda: np.empty((KEPT_CONE_ROWS, 3)))
+
+    def rows(self, points: PointConstraints, friction_margin: float) -> ConeRows:
+        """The friction cones of ``points``, each cone's rows computed at its first meeting."""
+        m = len(points.cone_samples)
+        numbers = np.empty((m, 8))
+        numbers[:, 0:3], numbers[:, 3:6] = points.cone_points, points.cone_normals
+        numbers[:, 6], numbers[:, 7] = points.cone_friction, friction_margin
+        keys = cast(list[bytes], numbers.view(np.dtype((np.void, 64))).ravel().tolist())  # one per cone
+        places = self.places
+        found = [places.get(key, -1) for key in keys]
+        if -1 in found:
+            new = list(dict.fromkeys(key for key, at in zip(keys, found, strict=True) if at < 0))
+            if len(new) + len(places) > KEPT_CONE_ROWS:
+                if len(new) > KEPT_CONE_ROWS:  # too many to keep: computed as they are
+                    parts = (points.cone_samples, points.cone_points, points.cone_normals, points.cone_friction)
+                    return friction_cones(*parts, friction_margin)
+                places.clear()
+                new = list(dict.fromkeys(keys))
+            first = {key: index for index, key in enumerate(keys)}
+            chosen = np.array([first[key] for key in new], dtype=np.int64)
+            made = friction_cones(
+                points.cone_samples.take(chosen),
+                points.cone_points.take(chosen, axis=0),
+                points.cone_normals.take(chosen, axis=0),
+                points.cone_friction.take(chosen),
+                friction_margin,
+            )
+            start = len(places)
+            self.basis[start : start + len(new)] = made.coefficients
+            self.offsets[start : start + len(new)] = made.offsets
+            places.update(zip(new, range(start, start + len(new)), strict=True))
+            found = [places[key] for key in keys]
+        taken = np.array(found, dtype=np.int64)
+        basis, offsets = self.basis.take(taken, axis=0), self.offsets.take(taken, axis=0)
+        return ConeRows(points.cone_samples, basis, offsets, FULL, second_order=True)
+
+
+FULL = np.ones((3, 3), dtype=bool)  # every entry of a friction cone's G is stored (friction_cones)
+FULL.flags.writeable = False
+FRICTION_ROWS = ConeRowBank()
 
 
 def shared_friction(points: PointConstraints, friction_margin: float) -> ConeRows:
-    """:func:`~baloco.methods.rows.friction_cones` of ``points``' cones, computed once per their numbers."""
-    parts = (points.cone_samples, points.cone_points, points.cone_normals, points.cone_friction)
-    if len(points.cone_samples) > FRICTION_CONES:  # never kept: not worth the key's bytes either
-        return friction_cones(*parts, friction_margin)
-    key = b"".join([*(np.ascontiguousarray(a).tobytes() for a in parts), np.float64(friction_margin).tobytes()])
-    found = SHARED_FRICTION.get(key)
-    return found if found is not None else SHARED_FRICTION.put(key, friction_cones(*parts, friction_margin))
+    """:func:`~baloco.methods.rows.friction_cones` of ``points``' cones, each cone computed once per its numbers
+    (:class:`ConeRowBank`)."""
+    return FRICTION_ROWS.rows(points, friction_margin)
 
 
 SCREEN_TOLERANCE = 1e-7  # [m/s^2, m] a screened row violated by more than this is put back

@@ -21,6 +21,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...balance import inside_cones
+from ...conic import compile_kernels, kernel
+from ...conic.compiled import Ints
 from ...model import Scenario
 from .memo import derived
 from .problem import PointConstraints
@@ -100,20 +102,22 @@ class PointUsage:
     def of(cls, scenario: Scenario, points: PointConstraints, friction_margin: float) -> PointUsage:
         """The index of ``scenario``'s points and of the rows of ``points``."""
         stacked = scenario.planner_stacked_contacts  # without a margin shared with the check, which pads the same sets
-        valid, sizes = stacked.valid, stacked.sizes
-        starts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-        sample = np.repeat(np.arange(len(sizes), dtype=np.int64), sizes)
-        all_points = stacked.points[valid]
-        all_normals = stacked.normals[valid]
-        friction = stacked.friction[valid] * (1 - friction_margin)
-        grasp = stacked.grasp[valid]
+        compile_kernels()
+        starts, sample = point_starts(np.ascontiguousarray(stacked.sizes, dtype=np.int64))
+        valid = np.flatnonzero(stacked.valid)  # a gather of the real points, as a boolean index, faster
+        all_points = stacked.points.reshape(-1, 3).take(valid, axis=0)
+        all_normals = stacked.normals.reshape(-1, 3).take(valid, axis=0)
+        friction = stacked.friction.reshape(-1).take(valid) * (1 - friction_margin)
+        grasp = stacked.grasp.reshape(-1).take(valid)
         bounded = np.isfinite(friction)
-        cone_rows, cone_points = _pairs(starts, points.cone_samples)
+        cone_rows, cone_points = point_pairs(starts, np.ascontiguousarray(points.cone_samples, dtype=np.int64))
         close = np.abs(all_points.take(cone_points, axis=0) - points.cone_points.take(cone_rows, axis=0)) <= 1e-12
         match = close[:, 0] & close[:, 1] & close[:, 2]
         cone_rows, cone_points = cone_rows[match], cone_points[match]
         unmatched = np.bincount(cone_rows, minlength=len(points.cone_samples)) == 0
-        distance_rows, distance_points = _pairs(starts, points.distance_samples)
+        distance_rows, distance_points = point_pairs(
+            starts, np.ascontiguousarray(points.distance_samples, dtype=np.int64)
+        )
         normals = points.distance_normals.take(distance_rows, axis=0)
         mine = np.abs(_dot(all_normals.take(distance_points, axis=0), normals) - 1.0) <= 1e-9
         distance_rows, distance_points = distance_rows[mine], distance_points[mine]
@@ -182,12 +186,35 @@ def _dot(first: NDArray[np.float64], second: NDArray[np.float64]) -> NDArray[np.
     return np.asarray(first[:, 0] * second[:, 0] + first[:, 1] * second[:, 1] + first[:, 2] * second[:, 2])
 
 
-def _pairs(starts: NDArray[np.int64], samples: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """(row, stacked point) for every row of ``samples`` and every point of its sample."""
-    sizes = (starts[1:] - starts[:-1])[samples]
-    rows = np.repeat(np.arange(len(samples), dtype=np.int64), sizes)
-    first = np.repeat(starts[samples] - (np.cumsum(sizes) - sizes), sizes)
-    return rows, first + np.arange(len(rows), dtype=np.int64)
+@kernel
+def point_starts(sizes: Ints) -> tuple[Ints, Ints]:  # pragma: no cover - compiled
+    """The first stacked point of each sample ``(K+2,)`` and the sample of every point, for ``sizes`` points per
+    sample stacked sample by sample."""
+    starts = np.zeros(len(sizes) + 1, dtype=np.int64)
+    for i in range(len(sizes)):
+        starts[i + 1] = starts[i] + sizes[i]
+    sample = np.empty(starts[-1], dtype=np.int64)
+    for i in range(len(sizes)):
+        sample[starts[i] : starts[i + 1]] = i
+    return starts, sample
+
+
+@kernel
+def point_pairs(starts: Ints, samples: Ints) -> tuple[Ints, Ints]:  # pragma: no cover - compiled
+    """(row, stacked point) for every row of ``samples`` and every point of its sample, in row order, the points
+    of sample i being ``starts[i]`` to ``starts[i + 1] - 1``."""
+    count = 0
+    for s in samples:
+        count += starts[s + 1] - starts[s]
+    rows = np.empty(count, dtype=np.int64)
+    points = np.empty(count, dtype=np.int64)
+    at = 0
+    for r in range(len(samples)):
+        for j in range(starts[samples[r]], starts[samples[r] + 1]):
+            rows[at] = r
+            points[at] = j
+            at += 1
+    return rows, points
 
 
 def used_points(
