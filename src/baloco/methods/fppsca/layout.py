@@ -281,18 +281,21 @@ def objective_terms(p: FppscaProblem, lay: Layout) -> tuple[sp.csc_matrix, NDArr
     """
     k = p.num_intervals
     w = p.jerk / (p.scenario.dt * p.scenario.dt)
-    a_diag = np.full(k, 4.0 * w)
-    a_diag[-1] = 2.0 * w
-    vals = [np.full(3 * k, 2.0 * p.tracking), np.repeat(a_diag, 3), np.full(lay.num_facets, 2.0 * p.slack)]
+    # The values in the order of objective_entries: x_i, a_i (4w, the last 2w), slacks; a_i a_{i+1}; free start.
+    runs = [(3 * k, 2.0 * p.tracking), (3 * (k - 1), 4.0 * w), (3, 2.0 * w), (lay.num_facets, 2.0 * p.slack)]
     if k >= 2:
-        vals.append(np.full(3 * (k - 1), -2.0 * w))
+        runs.append((3 * (k - 1), -2.0 * w))
     if lay.free_start:
         anchored = p.previous_acceleration is not None  # the jerk from the previous command to a_0
-        vals += [np.full(3, (4.0 if anchored else 2.0) * w), np.full(3, -2.0 * w)]
-        vals.append(np.full(len(lay.start_s), 2.0 * p.slack))
+        runs += [(3, (4.0 if anchored else 2.0) * w), (3, -2.0 * w), (len(lay.start_s), 2.0 * p.slack)]
     rows_p, cols_p = lay.objective_entries
+    values = np.empty(len(rows_p))
+    first = 0
+    for count, value in runs:
+        values[first : first + count] = value
+        first += count
     key = ("objective", lay.k, lay.num_facets, len(lay.start_s), lay.free_start)
-    hessian, _, _ = patterned(rows_p, cols_p, np.concatenate(vals), (lay.size, lay.size), key)
+    hessian, _, _ = patterned(rows_p, cols_p, values, (lay.size, lay.size), key)
     gradient = np.zeros(lay.size)
     gradient[lay.x[1:].ravel()] = -2.0 * p.tracking * p.reference[1:].ravel()
     if not lay.free_start:
