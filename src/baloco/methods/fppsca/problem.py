@@ -186,10 +186,10 @@ class FppscaProblem:
     def objective(self, com: NDArray[np.float64], jerk: NDArray[np.float64]) -> float:
         """J2 of positions ``(K+1, 3)`` and jerks ``(K, 3)``."""
         error = com[1:] - self.reference[1:]
-        value = self.tracking * np.sum(error * error) + self.jerk * np.sum(jerk * jerk)
+        value = self.tracking * (error * error).sum() + self.jerk * (jerk * jerk).sum()  # np.sum's reduction
         if self.free_start and self.previous_acceleration is not None:
             boundary = (self.initial_state[2] - self.previous_acceleration) / self.scenario.dt
-            value += self.jerk * np.sum(boundary * boundary)
+            value += self.jerk * (boundary * boundary).sum()
         return float(value)
 
     def states(self, jerk: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:

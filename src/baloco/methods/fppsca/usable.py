@@ -226,13 +226,14 @@ def used_points(
 
 def kept(points: PointConstraints, used: UsedPoints) -> PointConstraints:
     """``points`` with the friction cones and normal-distance rows of unused points left out."""
+    distances, cones = np.flatnonzero(used.distances), np.flatnonzero(used.cones)  # gathers: faster than masks
     return replace(
         points,
-        distance_samples=points.distance_samples[used.distances],
-        distance_normals=points.distance_normals[used.distances],
-        distance_offsets=used.offsets[used.distances],
-        cone_samples=points.cone_samples[used.cones],
-        cone_points=points.cone_points[used.cones],
-        cone_normals=points.cone_normals[used.cones],
-        cone_friction=points.cone_friction[used.cones],
+        distance_samples=points.distance_samples.take(distances),
+        distance_normals=points.distance_normals.take(distances, axis=0),
+        distance_offsets=used.offsets.take(distances),
+        cone_samples=points.cone_samples.take(cones),
+        cone_points=points.cone_points.take(cones, axis=0),
+        cone_normals=points.cone_normals.take(cones, axis=0),
+        cone_friction=points.cone_friction.take(cones),
     )
