@@ -125,24 +125,44 @@ def shared_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArra
 def facet_parts(slots: NDArray[np.int64], facets: list[Facets], gravity: NDArray[np.float64]) -> FacetParts:
     """The iterate-free numbers of ``facets`` in ``slots`` facet slots per sample, under ``gravity``
     (``(3,)`` or one row per slot)."""
-    n_f = int(slots.sum())
-    e = np.zeros((n_f, 3))
-    d = np.zeros((n_f, 3))
-    start = np.concatenate([[0], np.cumsum(slots)[:-1]])
     sizes = np.array([fac.size for fac in facets], dtype=np.int64)
-    within = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-    slots = np.repeat(start, sizes) + within
     present = [fac for fac in facets if fac.size]
-    if present:
-        e[slots] = np.concatenate([fac.offsets for fac in present])
-        d[slots] = np.concatenate([fac.directions for fac in present])
-    used = np.zeros(n_f, dtype=bool)
-    used[slots] = True
+    offsets = np.concatenate([fac.offsets for fac in present]) if present else np.zeros((0, 3))
+    directions = np.concatenate([fac.directions for fac in present]) if present else np.zeros((0, 3))
+    compile_kernels()
+    e, d, used, placed = slotted(np.ascontiguousarray(slots, dtype=np.int64), sizes, offsets, directions)
     lin, const = facet_linear(e, d, gravity)
     if any(map(partial(operator.is_not, None), [fac.shifts for fac in present])):  # C speed: 4000 at K = 1995
-        const[slots] += np.concatenate([np.zeros(fac.size) if fac.shifts is None else fac.shifts for fac in present])
+        const[placed] += np.concatenate([np.zeros(fac.size) if fac.shifts is None else fac.shifts for fac in present])
     f_plus, g_minus = facet_split(d)
     return FacetParts(tuple(facets), e, d, used, lin, const, f_plus, g_minus)
+
+
+@kernel
+def slotted(
+    slots: NDArray[np.int64], sizes: NDArray[np.int64], offsets: Floats, directions: Floats
+) -> tuple[Floats, Floats, NDArray[np.bool_], NDArray[np.int64]]:  # pragma: no cover - compiled
+    """Each sample's ``sizes`` facets (their ``offsets`` and ``directions`` end to end) in the first of its ``slots``
+    slots: e and d of every slot ``(F, 3)``, 0 in the unused ones, which slots are used, and the slot of each facet."""
+    n_f = 0
+    for count in slots:
+        n_f += count
+    e = np.zeros((n_f, 3))
+    d = np.zeros((n_f, 3))
+    used = np.zeros(n_f, dtype=np.bool_)
+    slot_of = np.empty(len(offsets), dtype=np.int64)
+    first, facet = 0, 0
+    for i in range(len(slots)):
+        for j in range(sizes[i]):
+            slot = first + j
+            for axis in range(3):
+                e[slot, axis] = offsets[facet, axis]
+                d[slot, axis] = directions[facet, axis]
+            used[slot] = True
+            slot_of[facet] = slot
+            facet += 1
+        first += slots[i]
+    return e, d, used, slot_of
 
 
 @kernel
