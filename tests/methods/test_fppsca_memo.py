@@ -132,10 +132,10 @@ def test_shared_transcriptions_are_computed_ones() -> None:
     problem = build(builtin("fpp-walk"))
     whole = problem.points
     rng = np.random.default_rng(2)
-    for margin in (0.0, 0.1):
-        for rows in (np.arange(len(whole.cone_samples)), rng.permutation(len(whole.cone_samples))[:7], []):
-            taken = np.asarray(rows, dtype=np.int64)
-            pc = replace(whole, **{name: getattr(whole, name)[taken] for name in CONE_FIELDS})
+    for rows in (np.arange(len(whole.cone_samples)), rng.permutation(len(whole.cone_samples))[:7], []):
+        taken = np.asarray(rows, dtype=np.int64)
+        pc = replace(whole, **{name: getattr(whole, name)[taken] for name in CONE_FIELDS})
+        for margin in (0.0, 0.1, 0.1, 0.0):
             found = socp.shared_friction(pc, margin)
             expected = friction_cones(pc.cone_samples, pc.cone_points, pc.cone_normals, pc.cone_friction, margin)
             np.testing.assert_array_equal(found.samples, expected.samples)
