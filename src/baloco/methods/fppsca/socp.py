@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Literal
+from typing import Literal, cast
 
 import numpy as np
 import scipy.sparse as sp
@@ -187,12 +187,16 @@ def assemble(
     rhs.append(np.zeros(_ROWS_PER_FACET * n_f))
     grow(_ROWS_PER_FACET * n_f, "facets")
 
+    made: list[tuple[NDArray[np.int64], NDArray[np.int64]]] = []  # facet_entries' answer, made at most once
+
     def facet_entries() -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-        block = np.concatenate([lay.x.take(facet_sample, axis=0), lay.a.take(facet_sample, axis=0)], axis=1)
-        slack_col = lay.s[:, None]
-        facet_cols = np.concatenate([block, slack_col, block, block, block, slack_col], axis=1)  # (F, 26)
-        facet_rows = facet_row0 + _ROWS_PER_FACET * np.arange(n_f)[:, None] + _FACET_ROWS
-        return facet_rows.ravel(), facet_cols.ravel()
+        if not made:
+            block = np.concatenate([lay.x.take(facet_sample, axis=0), lay.a.take(facet_sample, axis=0)], axis=1)
+            slack_col = lay.s[:, None]
+            facet_cols = np.concatenate([block, slack_col, block, block, block, slack_col], axis=1)  # (F, 26)
+            facet_rows = facet_row0 + _ROWS_PER_FACET * np.arange(n_f)[:, None] + _FACET_ROWS
+            made.append((facet_rows.ravel(), facet_cols.ravel()))
+        return made[0]
 
     given_rows, given_cols, families = np.concatenate(rows), np.concatenate(cols), np.repeat(family, counts)
     start_size = None if start is None else start.size
@@ -231,21 +235,76 @@ def cone_dims(zero: int, nonneg: int, friction: int, reach: int, facets: int) ->
     return ConeDims(zero, nonneg, (3,) * friction + (4,) * reach + (_ROWS_PER_FACET,) * facets)
 
 
-KEPT_FRICTION = 16
-SHARED_FRICTION: Recent[bytes, ConeRows] = Recent(KEPT_FRICTION)
-"""The friction cones of the last few sets of cone rows, by their numbers (a solve's next layouts, a repeat, a
-control window meeting the same contacts)."""
-FRICTION_CONES = 20_000  # the rows of more cones are not kept
+KEPT_CONE_ROWS = 4096
+BANKED_CONES = 2000  # the cones of more points are computed at once (a long walk's 10 000: 1.3x faster)
+
+
+@dataclass
+class ConeRowBank:
+    """The friction-cone rows (:func:`~baloco.methods.rows.friction_cones`) of the last few thousand contact
+    points, each by its numbers: a control window meets its samples' contact points again, shifted by a sample, in
+    the next window, and a solve's next layouts keep most of them."""
+
+    places: dict[bytes, int] = field(default_factory=dict)  # a cone's point, normal, coefficient and margin
+    basis: NDArray[np.float64] = field(default_factory=lambda: np.empty((KEPT_CONE_ROWS, 3, 3)))
+    offsets: NDArray[np.float64] = field(default_factory=lambda: np.empty((KEPT_CONE_ROWS, 3)))
+    last: tuple[PointConstraints, float, ConeRows] | None = None  # the last answer (a solve's next layouts')
+
+    def rows(self, points: PointConstraints, friction_margin: float) -> ConeRows:
+        """The friction cones of ``points``, each cone's rows computed at its first meeting."""
+        if self.last is not None and self.last[0] is points and self.last[1] == friction_margin:
+            return self.last[2]
+        m = len(points.cone_samples)
+        if m > BANKED_CONES:  # a long walk's: the look-ups would cost more than the rows
+            parts = (points.cone_samples, points.cone_points, points.cone_normals, points.cone_friction)
+            return self._kept(points, friction_margin, friction_cones(*parts, friction_margin))
+        numbers = np.empty((m, 8))
+        numbers[:, 0:3], numbers[:, 3:6] = points.cone_points, points.cone_normals
+        numbers[:, 6], numbers[:, 7] = points.cone_friction, friction_margin
+        keys = cast(list[bytes], numbers.view(np.dtype((np.void, 64))).ravel().tolist())  # one per cone
+        places = self.places
+        found = [places.get(key, -1) for key in keys]
+        if -1 in found:
+            new = list(dict.fromkeys(key for key, at in zip(keys, found, strict=True) if at < 0))
+            if len(new) + len(places) > KEPT_CONE_ROWS:
+                if len(new) > KEPT_CONE_ROWS:  # too many to keep: computed as they are
+                    parts = (points.cone_samples, points.cone_points, points.cone_normals, points.cone_friction)
+                    return self._kept(points, friction_margin, friction_cones(*parts, friction_margin))
+                places.clear()
+                new = list(dict.fromkeys(keys))
+            first = {key: index for index, key in enumerate(keys)}
+            chosen = np.array([first[key] for key in new], dtype=np.int64)
+            made = friction_cones(
+                points.cone_samples.take(chosen),
+                points.cone_points.take(chosen, axis=0),
+                points.cone_normals.take(chosen, axis=0),
+                points.cone_friction.take(chosen),
+                friction_margin,
+            )
+            start = len(places)
+            self.basis[start : start + len(new)] = made.coefficients
+            self.offsets[start : start + len(new)] = made.offsets
+            places.update(zip(new, range(start, start + len(new)), strict=True))
+            found = [places[key] for key in keys]
+        taken = np.array(found, dtype=np.int64)
+        basis, offsets = self.basis.take(taken, axis=0), self.offsets.take(taken, axis=0)
+        return self._kept(points, friction_margin, ConeRows(points.cone_samples, basis, offsets, FULL, True))
+
+    def _kept(self, points: PointConstraints, friction_margin: float, rows: ConeRows) -> ConeRows:
+        """``rows``, kept as the last answer, for ``points`` (the object: no solve changes it)."""
+        self.last = (points, friction_margin, rows)
+        return rows
+
+
+FULL = np.ones((3, 3), dtype=bool)  # every entry of a friction cone's G is stored (friction_cones)
+FULL.flags.writeable = False
+FRICTION_ROWS = ConeRowBank()
 
 
 def shared_friction(points: PointConstraints, friction_margin: float) -> ConeRows:
-    """:func:`~baloco.methods.rows.friction_cones` of ``points``' cones, computed once per their numbers."""
-    parts = (points.cone_samples, points.cone_points, points.cone_normals, points.cone_friction)
-    if len(points.cone_samples) > FRICTION_CONES:  # never kept: not worth the key's bytes either
-        return friction_cones(*parts, friction_margin)
-    key = b"".join([*(np.ascontiguousarray(a).tobytes() for a in parts), np.float64(friction_margin).tobytes()])
-    found = SHARED_FRICTION.get(key)
-    return found if found is not None else SHARED_FRICTION.put(key, friction_cones(*parts, friction_margin))
+    """:func:`~baloco.methods.rows.friction_cones` of ``points``' cones, each cone computed once per its numbers
+    (:class:`ConeRowBank`)."""
+    return FRICTION_ROWS.rows(points, friction_margin)
 
 
 SCREEN_TOLERANCE = 1e-7  # [m/s^2, m] a screened row violated by more than this is put back
