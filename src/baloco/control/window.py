@@ -16,8 +16,10 @@ from numpy.typing import NDArray
 
 from ..exceptions import OptionError
 from ..model import TIME_EPS, Contact, Phase, Reference, Scenario, Shape
+from ..model.contacts import retimed, with_retimed_phases
 from ..model.positions import ContactPositions, FreePhase
 from ..model.regions import ContactRegion
+from ..model.scenario import cut_scenario
 from ..trajectory import Trajectory
 from .plant import State
 
@@ -106,18 +108,18 @@ def cut_window(
                 shifted_start += touch_down_delay
             if shifted_start > length + TIME_EPS or (end is not None and end <= shifted_start + TIME_EPS):
                 continue
-            phases.append(replace(phase, start=max(shifted_start, 0.0), end=end))
+            phases.append(retimed(phase, max(shifted_start, 0.0), end))
         shape = contact.shape
         if support_margin > 0 and shape.kind == "rectangle" and shape.size is not None:
             size = (max(shape.size[0] - 2 * support_margin, 0.0), max(shape.size[1] - 2 * support_margin, 0.0))
             shape = replace(shape, size=size)
             if any(phase.region is not None for phase in phases):
                 phases = _regions_for_real_shape(contact, shape, phases)
-        contacts.append(replace(contact, shape=shape, phases=tuple(phases)))
+        contacts.append(with_retimed_phases(contact, shape, phases))
     inner = [b - start for b in _breakpoints(scenario) if TIME_EPS < b - start < length - TIME_EPS]
     times = np.array([0.0, *inner, length])
     reference = Reference(times, np.array([target(scenario, start + tau) for tau in times]))
-    return replace(
+    return cut_scenario(
         scenario,
         name=f"{scenario.name}@{start:.3f}",
         duration=length,

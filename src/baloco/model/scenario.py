@@ -9,7 +9,7 @@ immutable; :attr:`Scenario.contact_sets` turns its contact timing into one
 from __future__ import annotations
 
 from collections.abc import Collection, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from functools import cached_property
 from typing import Any
 
@@ -25,7 +25,7 @@ from .positions import ContactPositions, fixed_at, positions_from
 from .reference import Reference, Targets, Weights
 from .robot_spec import RobotSpec
 from .terrain import Solid
-from .validate import checked_fields, flight_infeasibility
+from .validate import checked_cut, checked_fields, flight_infeasibility
 from .values import DEFAULT_GRAVITY, IN_MEMORY, within
 from .views import ContactViews
 
@@ -229,6 +229,49 @@ class Scenario(ContactViews, Targets, ValueEquality):
         sample (t_1..t_K, and t_0 when the initial acceleration is free) with ``max_acceleration`` below g."""
         first = 0 if self.initial_acceleration is None else 1
         return flight_infeasibility(self.gravity, self.max_acceleration, self.times[first:], self.contact_sets[first:])
+
+
+_FIELDS = tuple(f.name for f in fields(Scenario))
+_CUT = frozenset(
+    (
+        "name",
+        "duration",
+        "initial_position",
+        "initial_velocity",
+        "initial_acceleration",
+        "final_position",
+        "reference",
+        "contacts",
+    )
+)
+
+
+def cut_scenario(scenario: Scenario, **changes: Any) -> Scenario:
+    """``dataclasses.replace(scenario, **changes)`` for a scenario the library cuts from ``scenario`` (a
+    receding-horizon window): another ``name``, ``duration``, CoM state (``initial_*``, ``final_position``) and
+    ``reference`` (a :class:`Reference`), and ``contacts`` whose phases are ``scenario``'s own retimed or dropped
+    (:func:`~baloco.model.contacts.with_retimed_phases`). Checked in what such a cut can break
+    (:func:`~baloco.model.validate.checked_cut`), with the errors of a scenario built afresh; ``scenario``
+    itself was checked when it was made.
+
+    Raises:
+        ScenarioError: as :class:`Scenario` would, e.g. at ``com.initial_position`` for a NaN state.
+        TypeError: for a change a cut does not make.
+    """
+    other = changes.keys() - _CUT
+    if other:
+        raise TypeError(f"a cut does not change {', '.join(sorted(other))}")
+    values = {name: getattr(scenario, name) for name in _FIELDS}
+    values.update(changes)
+    try:
+        values.update(checked_cut(values))
+    except ScenarioError as error:
+        if scenario.source == IN_MEMORY:
+            raise
+        raise within(error, scenario.source, "") from None
+    cut = object.__new__(Scenario)
+    vars(cut).update(values)
+    return cut
 
 
 def weight(scenario: Scenario) -> float:

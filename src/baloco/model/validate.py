@@ -64,10 +64,44 @@ def checked_fields(fields: Mapping[str, Any]) -> dict[str, Any]:
         )
     out["gravity"] = gravity
     contacts = out["contacts"] = contact_tuple(fields["contacts"])
-    dt = out["dt"] = number(fields["dt"], "timing.dt", DT)
-    duration = out["duration"] = check_grid(dt, number(fields["duration"], "timing.duration", DURATION))
-    out["initial_position"] = vector(fields["initial_position"], "com.initial_position")
-    out["initial_velocity"] = vector(fields["initial_velocity"], "com.initial_velocity", VELOCITY)
+    out["dt"] = number(fields["dt"], "timing.dt", DT)
+    out.update(_checked_grid_and_state(fields, out["dt"]))
+    duration = out["duration"]
+    out["max_acceleration"] = number(fields["max_acceleration"], "com.max_acceleration", MAX_ACCELERATION)
+    if fields["reference"] is not None and not isinstance(fields["reference"], Reference):
+        raise ScenarioError(IN_MEMORY, "reference", f"expected a Reference, got {shown(fields['reference'])}")
+    if not isinstance(fields["weights"], Weights):
+        raise ScenarioError(IN_MEMORY, "weights", f"expected Weights, got {shown(fields['weights'])}")
+    check_contacts(contacts, out["dt"], duration)
+    check_margin(fields["balance_margin"], contacts, fields["robot"] is not None)
+    out["terrain"] = terrain = terrain_tuple(fields["terrain"])
+    check_footing(contacts, terrain)
+    return out
+
+
+def checked_cut(fields: Mapping[str, Any]) -> dict[str, Any]:
+    """The fields of a scenario the library cut from a valid one (:func:`~baloco.model.scenario.cut_scenario`)
+    checked and coerced as :func:`checked_fields` does, in what a cut can break: the duration, the CoM state, and
+    its contacts' phases (within the horizon, covering a sample, on the terrain). The rest is the valid
+    scenario's: its robot, grid step, bounds, weights, margin and terrain, and contacts (names, frictions) whose
+    phases are its own retimed or dropped.
+
+    Raises:
+        ScenarioError: at the first bad key, the same as :func:`checked_fields` would name.
+    """
+    out = _checked_grid_and_state(fields, fields["dt"])
+    check_contacts(fields["contacts"], fields["dt"], out["duration"])
+    check_footing(fields["contacts"], fields["terrain"])
+    return out
+
+
+def _checked_grid_and_state(fields: Mapping[str, Any], dt: float) -> dict[str, Any]:
+    """The duration (rounded to K ``dt``) and the CoM boundary conditions of ``fields``, checked and coerced."""
+    out: dict[str, Any] = {
+        "duration": check_grid(dt, number(fields["duration"], "timing.duration", DURATION)),
+        "initial_position": vector(fields["initial_position"], "com.initial_position"),
+        "initial_velocity": vector(fields["initial_velocity"], "com.initial_velocity", VELOCITY),
+    }
     for key, bound in (
         ("initial_acceleration", ACCELERATION),
         ("final_position", COORDINATES),
@@ -76,15 +110,6 @@ def checked_fields(fields: Mapping[str, Any]) -> dict[str, Any]:
     ):
         if fields[key] is not None:
             out[key] = vector(fields[key], f"com.{key}", bound)
-    out["max_acceleration"] = number(fields["max_acceleration"], "com.max_acceleration", MAX_ACCELERATION)
-    if fields["reference"] is not None and not isinstance(fields["reference"], Reference):
-        raise ScenarioError(IN_MEMORY, "reference", f"expected a Reference, got {shown(fields['reference'])}")
-    if not isinstance(fields["weights"], Weights):
-        raise ScenarioError(IN_MEMORY, "weights", f"expected Weights, got {shown(fields['weights'])}")
-    check_contacts(contacts, dt, duration)
-    check_margin(fields["balance_margin"], contacts, fields["robot"] is not None)
-    out["terrain"] = terrain = terrain_tuple(fields["terrain"])
-    check_footing(contacts, terrain)
     return out
 
 
