@@ -191,6 +191,8 @@ class WindowPlan:
 def makes_contact(window: Scenario) -> bool:
     """Whether ``window``'s sample 1 has a contact point its sample 0 lacks (one made during the first period)."""
     before, after = window.contact_sets[0], window.contact_sets[1]
+    if after is before:  # the same active phases
+        return False
     known = {(name, tuple(point)) for name, point in zip(before.names, before.points, strict=True)}
     return any((name, tuple(point)) not in known for name, point in zip(after.names, after.points, strict=True))
 

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from ..exceptions import OptionError
 from ..model import TIME_EPS, Contact, Phase, Reference, Scenario, Shape
 from ..model.contacts import retimed, with_retimed_phases
+from ..model.kept import per_scenario
 from ..model.positions import ContactPositions, FreePhase
 from ..model.regions import ContactRegion
 from ..model.scenario import cut_scenario
@@ -24,8 +25,8 @@ from ..trajectory import Trajectory
 from .plant import State
 
 
-def target(scenario: Scenario, t: float) -> NDArray[np.float64]:
-    """Where the scenario wants the CoM at time ``t`` [m].
+def target(scenario: Scenario, t: float | NDArray[np.float64]) -> NDArray[np.float64]:
+    """Where the scenario wants the CoM at time ``t`` [m], ``(3,)``, or at each of the times ``t`` ``(n, 3)``.
 
     The reference x_r(t) when the scenario has one (held after its last
     waypoint); otherwise the straight line from the initial to the final
@@ -33,8 +34,13 @@ def target(scenario: Scenario, t: float) -> NDArray[np.float64]:
     held after it (the paper's initial guess for ``aqp``); otherwise the
     initial position.
     """
-    position = scenario.target(float(t))
-    return scenario.initial_position.copy() if position is None else position
+    times = np.asarray(t, dtype=float) if np.ndim(t) else float(t)
+    position = scenario.target(times)
+    if position is not None:
+        return position
+    if np.ndim(times) == 0:
+        return scenario.initial_position.copy()
+    return np.repeat(scenario.initial_position[None, :], len(times), axis=0)
 
 
 def _breakpoints(scenario: Scenario) -> NDArray[np.float64]:
@@ -97,7 +103,7 @@ def cut_window(
     ends = [phase.end for contact in scenario.continued_contacts for phase in contact.phases if phase.end is not None]
     breaks = {_first_sample(end - start, dt) for end in ends}  # samples where a contact is no longer active
     contacts: list[Contact] = []
-    for contact in scenario.continued_contacts:
+    for contact, shape in zip(scenario.continued_contacts, _window_shapes(scenario, support_margin), strict=True):
         phases = []
         for phase in contact.phases:
             end = None if phase.end is None else phase.end - start
@@ -109,16 +115,12 @@ def cut_window(
             if shifted_start > length + TIME_EPS or (end is not None and end <= shifted_start + TIME_EPS):
                 continue
             phases.append(retimed(phase, max(shifted_start, 0.0), end))
-        shape = contact.shape
-        if support_margin > 0 and shape.kind == "rectangle" and shape.size is not None:
-            size = (max(shape.size[0] - 2 * support_margin, 0.0), max(shape.size[1] - 2 * support_margin, 0.0))
-            shape = replace(shape, size=size)
-            if any(phase.region is not None for phase in phases):
-                phases = _regions_for_real_shape(contact, shape, phases)
+        if shape is not contact.shape and any(phase.region is not None for phase in phases):
+            phases = _regions_for_real_shape(contact, shape, phases)
         contacts.append(with_retimed_phases(contact, shape, phases))
     inner = [b - start for b in _breakpoints(scenario) if TIME_EPS < b - start < length - TIME_EPS]
     times = np.array([0.0, *inner, length])
-    reference = Reference(times, np.array([target(scenario, start + tau) for tau in times]))
+    reference = Reference(times, target(scenario, start + times))
     return cut_scenario(
         scenario,
         name=f"{scenario.name}@{start:.3f}",
@@ -130,6 +132,24 @@ def cut_window(
         reference=reference,
         contacts=tuple(contacts),
     )
+
+
+def _window_shapes(scenario: Scenario, support_margin: float) -> tuple[Shape, ...]:
+    """The shape of each of ``scenario``'s continued contacts in its windows: each rectangle shrunk by
+    ``support_margin`` [m] on each side (to no less than zero), the others as they are; made once per scenario
+    and margin (a scenario does not change)."""
+
+    def shrunk() -> tuple[Shape, ...]:
+        shapes = []
+        for contact in scenario.continued_contacts:
+            shape = contact.shape
+            if support_margin > 0 and shape.kind == "rectangle" and shape.size is not None:
+                size = (max(shape.size[0] - 2 * support_margin, 0.0), max(shape.size[1] - 2 * support_margin, 0.0))
+                shape = replace(shape, size=size)
+            shapes.append(shape)
+        return tuple(shapes)
+
+    return per_scenario(scenario, ("window shapes", support_margin), shrunk)
 
 
 def guide_window(guide: Trajectory, start: float, intervals: int, state: State | None = None) -> Trajectory:

@@ -4,13 +4,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
 from .equality import ValueEquality
-from .values import IN_MEMORY, SLACK, TIME, WEIGHT, number, shown, vector
+from .values import COORDINATES, IN_MEMORY, SLACK, TIME, WEIGHT, all_inside, number, shown, vector
 
 
 @dataclass(frozen=True, eq=False)
@@ -30,6 +31,10 @@ class Reference(ValueEquality):
 
     def __post_init__(self) -> None:
         where = "reference.waypoints"
+        if _valid_arrays(self.times, self.positions):
+            object.__setattr__(self, "times", np.array(self.times, dtype=np.float64))
+            object.__setattr__(self, "positions", np.array(self.positions, dtype=np.float64))
+            return
         if not isinstance(self.times, list | tuple | np.ndarray) or len(self.times) < 2:
             raise ScenarioError(IN_MEMORY, where, f"expected a list with at least 2 waypoints, got {shown(self.times)}")
         times = np.array([number(t, f"{where}[{k}].t", TIME) for k, t in enumerate(self.times)])
@@ -54,6 +59,22 @@ class Reference(ValueEquality):
         tt = np.atleast_1d(np.asarray(t, dtype=float))
         out = np.stack([np.interp(tt, self.times, self.positions[:, k]) for k in range(3)], axis=1)
         return out[0] if np.ndim(t) == 0 else out
+
+
+def _valid_arrays(times: Any, positions: Any) -> bool:
+    """Whether ``times`` and ``positions`` are float arrays the checks of :class:`Reference` accept as they are."""
+    return (
+        isinstance(times, np.ndarray)
+        and isinstance(positions, np.ndarray)
+        and times.dtype.kind == "f"
+        and positions.dtype.kind == "f"
+        and times.ndim == 1
+        and len(times) >= 2
+        and positions.shape == (len(times), 3)
+        and all_inside(times, TIME)
+        and bool(np.all(times[1:] > times[:-1]))
+        and all_inside(positions, COORDINATES)
+    )
 
 
 @dataclass(frozen=True, eq=False)

@@ -137,6 +137,12 @@ def optional_number(value: Any, key: str, bound: Bound, source: str = IN_MEMORY)
     return None if value is None else number(value, key, bound, source)
 
 
+def all_inside(array: NDArray[np.float64], bound: Bound) -> bool:
+    """Whether every number of ``array`` is finite and inside ``bound`` (what :func:`number` accepts)."""
+    inside = array > bound.low if bound.open_low else array >= bound.low
+    return bool(np.all(inside & (array <= bound.high) & np.isfinite(array)))
+
+
 def _is_sequence(value: Any) -> bool:
     if isinstance(value, np.ndarray):
         return value.ndim > 0
@@ -153,10 +159,8 @@ def numbers(
     """
     if isinstance(value, np.ndarray) and value.dtype.kind == "f" and value.ndim == 1:
         array = np.array(value, dtype=np.float64)
-        if (length is None or len(array) == length) and bool(np.all(np.isfinite(array))):
-            inside = array > bound.low if bound.open_low else array >= bound.low
-            if bool(np.all(inside & (array <= bound.high))):
-                return array
+        if (length is None or len(array) == length) and all_inside(array, bound):
+            return array
     if not _is_sequence(value):
         raise ScenarioError(source, key, f"expected {what}, got {shown(value)}")
     items = list(value)

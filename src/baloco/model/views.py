@@ -35,10 +35,12 @@ class ContactViews:
         """Number K of sampling intervals."""
         return round(self.duration / self.dt)
 
-    @property
+    @cached_property
     def times(self) -> NDArray[np.float64]:
-        """Sample times t_i = i dt, i = 0..K."""
-        return np.arange(self.num_intervals + 1, dtype=np.float64) * self.dt
+        """Sample times t_i = i dt, i = 0..K, computed once (read-only)."""
+        times = np.arange(self.num_intervals + 1, dtype=np.float64) * self.dt
+        times.flags.writeable = False
+        return times
 
     @cached_property
     def phase_supports(self) -> tuple[Support, ...]:
