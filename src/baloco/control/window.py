@@ -9,17 +9,18 @@ window's solve starts from the previous window's plan is the method's
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import OptionError
 from ..model import TIME_EPS, Contact, Phase, Reference, Scenario, Shape
-from ..model.contacts import retimed, with_retimed_phases
+from ..model.contacts import Frames, Support, make_support, retimed, with_retimed_phases
 from ..model.kept import per_scenario
 from ..model.positions import ContactPositions, FreePhase
 from ..model.regions import ContactRegion
+from ..model.sampled import SetMemo
 from ..model.scenario import cut_scenario
 from ..trajectory import Trajectory
 from .plant import State
@@ -34,13 +35,12 @@ def target(scenario: Scenario, t: float | NDArray[np.float64]) -> NDArray[np.flo
     held after it (the paper's initial guess for ``aqp``); otherwise the
     initial position.
     """
-    times = np.asarray(t, dtype=float) if np.ndim(t) else float(t)
-    position = scenario.target(times)
-    if position is not None:
-        return position
-    if np.ndim(times) == 0:
-        return scenario.initial_position.copy()
-    return np.repeat(scenario.initial_position[None, :], len(times), axis=0)
+    if np.ndim(t) == 0:
+        position = scenario.target(float(t))
+        return scenario.initial_position.copy() if position is None else position
+    times = np.asarray(t, dtype=float)
+    positions = scenario.target(times)
+    return np.repeat(scenario.initial_position[None, :], len(times), axis=0) if positions is None else positions
 
 
 def _breakpoints(scenario: Scenario) -> NDArray[np.float64]:
@@ -102,10 +102,12 @@ def cut_window(
     dt = scenario.dt
     ends = [phase.end for contact in scenario.continued_contacts for phase in contact.phases if phase.end is not None]
     breaks = {_first_sample(end - start, dt) for end in ends}  # samples where a contact is no longer active
+    parts = _window_parts(scenario, support_margin)
     contacts: list[Contact] = []
-    for contact, shape in zip(scenario.continued_contacts, _window_shapes(scenario, support_margin), strict=True):
+    supports: list[Support | None] = []
+    for contact, shape, own in zip(scenario.continued_contacts, parts.shapes, parts.supports, strict=True):
         phases = []
-        for phase in contact.phases:
+        for phase, support in zip(contact.phases, own, strict=True):
             end = None if phase.end is None else phase.end - start
             if end is not None and end <= TIME_EPS:
                 continue
@@ -115,14 +117,18 @@ def cut_window(
             if shifted_start > length + TIME_EPS or (end is not None and end <= shifted_start + TIME_EPS):
                 continue
             phases.append(retimed(phase, max(shifted_start, 0.0), end))
+            supports.append(support)
         if shape is not contact.shape and any(phase.region is not None for phase in phases):
             phases = _regions_for_real_shape(contact, shape, phases)
         contacts.append(with_retimed_phases(contact, shape, phases))
     inner = [b - start for b in _breakpoints(scenario) if TIME_EPS < b - start < length - TIME_EPS]
     times = np.array([0.0, *inner, length])
     reference = Reference(times, target(scenario, start + times))
+    known = [support for support in supports if support is not None]
     return cut_scenario(
         scenario,
+        tuple(known) if len(known) == len(supports) else None,
+        parts.sets,
         name=f"{scenario.name}@{start:.3f}",
         duration=length,
         initial_position=np.array(state.position, dtype=float),
@@ -134,22 +140,36 @@ def cut_window(
     )
 
 
-def _window_shapes(scenario: Scenario, support_margin: float) -> tuple[Shape, ...]:
-    """The shape of each of ``scenario``'s continued contacts in its windows: each rectangle shrunk by
-    ``support_margin`` [m] on each side (to no less than zero), the others as they are; made once per scenario
-    and margin (a scenario does not change)."""
+@dataclass(frozen=True)
+class _WindowParts:
+    """What the windows of a scenario take from it, made once per scenario and support margin."""
 
-    def shrunk() -> tuple[Shape, ...]:
-        shapes = []
+    shapes: tuple[Shape, ...]  # of each continued contact, its rectangle shrunk by the margin
+    supports: tuple[tuple[Support | None, ...], ...]  # of each phase of each continued contact in that shape (a
+    # region phase's None: its foothold moves with the shrink)
+    sets: SetMemo  # the windows' contact sets by their supports
+
+
+def _window_parts(scenario: Scenario, support_margin: float) -> _WindowParts:
+    """The shape of each of ``scenario``'s continued contacts in its windows (each rectangle shrunk by
+    ``support_margin`` [m] on each side, to no less than zero), the support of each of their phases in it, and
+    the memo of the windows' contact sets, made once per scenario and margin (a scenario does not change)."""
+
+    def made() -> _WindowParts:
+        shapes, supports = [], []
+        frames: Frames = {}
         for contact in scenario.continued_contacts:
             shape = contact.shape
             if support_margin > 0 and shape.kind == "rectangle" and shape.size is not None:
                 size = (max(shape.size[0] - 2 * support_margin, 0.0), max(shape.size[1] - 2 * support_margin, 0.0))
                 shape = replace(shape, size=size)
             shapes.append(shape)
-        return tuple(shapes)
+            fixed = [phase for phase in contact.phases if phase.region is None]
+            shrunk = with_retimed_phases(contact, shape, fixed)
+            supports.append(tuple(None if p.region else make_support(shrunk, p, frames) for p in contact.phases))
+        return _WindowParts(tuple(shapes), tuple(supports), {})
 
-    return per_scenario(scenario, ("window shapes", support_margin), shrunk)
+    return per_scenario(scenario, ("window parts", support_margin), made)
 
 
 def guide_window(guide: Trajectory, start: float, intervals: int, state: State | None = None) -> Trajectory:

@@ -26,16 +26,32 @@ def phase_activity(contacts: tuple[Contact, ...], times: NDArray[np.float64]) ->
     return np.array(rows, dtype=bool).reshape(len(rows), len(times))
 
 
-def sampled_sets(supports: tuple[Support, ...], activity: NDArray[np.bool_]) -> tuple[ContactSet, ...]:
+SetMemo = dict[tuple[int, ...], tuple[tuple[Support, ...], ContactSet]]
+"""Contact sets by the identities of their supports (the supports kept with each, so that they stay alive)."""
+
+
+def sampled_sets(
+    supports: tuple[Support, ...], activity: NDArray[np.bool_], memo: SetMemo | None = None
+) -> tuple[ContactSet, ...]:
     """The contact set of each sample (a column of ``activity``, :func:`phase_activity`) from the phases'
-    ``supports`` (:func:`phase_supports`): one object per distinct set of active phases."""
+    ``supports`` (:func:`phase_supports`): one object per distinct set of active phases, and with ``memo``
+    (kept across scenarios whose phases share their support objects) one per distinct set of supports across
+    them."""
     known: dict[bytes, ContactSet] = {}
     out = []
     for active in np.ascontiguousarray(activity.T):
         key = active.tobytes()
         if key not in known:
-            known[key] = ContactSet.from_supports(
-                tuple(support for support, on in zip(supports, active.tolist(), strict=True) if on)
-            )
+            chosen = tuple(support for support, on in zip(supports, active.tolist(), strict=True) if on)
+            known[key] = ContactSet.from_supports(chosen) if memo is None else _kept_set(chosen, memo)
         out.append(known[key])
     return tuple(out)
+
+
+def _kept_set(supports: tuple[Support, ...], memo: SetMemo) -> ContactSet:
+    """The contact set of ``supports``, made once per ``memo``."""
+    key = tuple(map(id, supports))
+    kept = memo.get(key)
+    if kept is None:
+        kept = memo[key] = (supports, ContactSet.from_supports(supports))
+    return kept[1]

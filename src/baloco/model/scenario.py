@@ -17,13 +17,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import ScenarioError
-from .contacts import Contact
+from .contacts import Contact, Support
 from .edit import moved_phase, named, with_contact
 from .equality import ValueEquality
 from .margin import BalanceMargin
 from .positions import ContactPositions, fixed_at, positions_from
 from .reference import Reference, Targets, Weights
 from .robot_spec import RobotSpec
+from .sampled import SetMemo, sampled_sets
 from .terrain import Solid
 from .validate import checked_cut, checked_fields, flight_infeasibility
 from .values import DEFAULT_GRAVITY, IN_MEMORY, within
@@ -246,13 +247,18 @@ _CUT = frozenset(
 )
 
 
-def cut_scenario(scenario: Scenario, **changes: Any) -> Scenario:
+def cut_scenario(
+    scenario: Scenario, supports: tuple[Support, ...] | None = None, memo: SetMemo | None = None, **changes: Any
+) -> Scenario:
     """``dataclasses.replace(scenario, **changes)`` for a scenario the library cuts from ``scenario`` (a
     receding-horizon window): another ``name``, ``duration``, CoM state (``initial_*``, ``final_position``) and
     ``reference`` (a :class:`Reference`), and ``contacts`` whose phases are ``scenario``'s own retimed or dropped
     (:func:`~baloco.model.contacts.with_retimed_phases`). Checked in what such a cut can break
     (:func:`~baloco.model.validate.checked_cut`), with the errors of a scenario built afresh; ``scenario``
-    itself was checked when it was made.
+    itself was checked when it was made. ``supports``, when the caller has them, are the cut's
+    :attr:`~Scenario.phase_supports` (those of ``scenario``'s phases: a retiming does not move them), and its
+    contact sets are then made from them, one object per distinct set of supports in ``memo``
+    (:func:`~baloco.model.sampled.sampled_sets`).
 
     Raises:
         ScenarioError: as :class:`Scenario` would, e.g. at ``com.initial_position`` for a NaN state.
@@ -271,6 +277,9 @@ def cut_scenario(scenario: Scenario, **changes: Any) -> Scenario:
         raise within(error, scenario.source, "") from None
     cut = object.__new__(Scenario)
     vars(cut).update(values)
+    if supports is not None:
+        vars(cut)["phase_supports"] = supports
+        vars(cut)["contact_sets"] = sampled_sets(supports, cut.phase_activity, memo)
     return cut
 
 
