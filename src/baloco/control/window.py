@@ -9,7 +9,7 @@ window's solve starts from the previous window's plan is the method's
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -105,9 +105,9 @@ def cut_window(
     parts = _window_parts(scenario, support_margin)
     contacts: list[Contact] = []
     supports: list[Support | None] = []
-    for contact, shape, own in zip(scenario.continued_contacts, parts.shapes, parts.supports, strict=True):
+    for j, (contact, shape) in enumerate(zip(scenario.continued_contacts, parts.shapes, strict=True)):
         phases = []
-        for phase, support in zip(contact.phases, own, strict=True):
+        for k, phase in enumerate(contact.phases):
             end = None if phase.end is None else phase.end - start
             if end is not None and end <= TIME_EPS:
                 continue
@@ -117,7 +117,7 @@ def cut_window(
             if shifted_start > length + TIME_EPS or (end is not None and end <= shifted_start + TIME_EPS):
                 continue
             phases.append(retimed(phase, max(shifted_start, 0.0), end))
-            supports.append(support)
+            supports.append(parts.support(j, k, phase))
         if shape is not contact.shape and any(phase.region is not None for phase in phases):
             phases = _regions_for_real_shape(contact, shape, phases)
         contacts.append(with_retimed_phases(contact, shape, phases))
@@ -145,29 +145,37 @@ class _WindowParts:
     """What the windows of a scenario take from it, made once per scenario and support margin."""
 
     shapes: tuple[Shape, ...]  # of each continued contact, its rectangle shrunk by the margin
-    supports: tuple[tuple[Support | None, ...], ...]  # of each phase of each continued contact in that shape (a
-    # region phase's None: its foothold moves with the shrink)
-    sets: SetMemo  # the windows' contact sets by their supports
+    contacts: tuple[Contact, ...]  # each continued contact in that shape, with its phases without a region
+    sets: SetMemo = field(default_factory=dict)  # the windows' contact sets by their supports
+    supports: dict[tuple[int, int], Support] = field(default_factory=dict)
+    frames: Frames = field(default_factory=dict)
+
+    def support(self, j: int, k: int, phase: Phase) -> Support | None:
+        """The support of ``phase`` (phase ``k`` of continued contact ``j``) in the shrunk shape, made once;
+        ``None`` for a region phase (its foothold moves with the shrink)."""
+        if phase.region is not None:
+            return None
+        made = self.supports.get((j, k))
+        if made is None:
+            made = self.supports[j, k] = make_support(self.contacts[j], phase, self.frames)
+        return made
 
 
 def _window_parts(scenario: Scenario, support_margin: float) -> _WindowParts:
     """The shape of each of ``scenario``'s continued contacts in its windows (each rectangle shrunk by
-    ``support_margin`` [m] on each side, to no less than zero), the support of each of their phases in it, and
-    the memo of the windows' contact sets, made once per scenario and margin (a scenario does not change)."""
+    ``support_margin`` [m] on each side, to no less than zero), with the supports of their phases in it and the
+    memo of the windows' contact sets, made once per scenario and margin (a scenario does not change)."""
 
     def made() -> _WindowParts:
-        shapes, supports = [], []
-        frames: Frames = {}
+        shapes, contacts = [], []
         for contact in scenario.continued_contacts:
             shape = contact.shape
             if support_margin > 0 and shape.kind == "rectangle" and shape.size is not None:
                 size = (max(shape.size[0] - 2 * support_margin, 0.0), max(shape.size[1] - 2 * support_margin, 0.0))
                 shape = replace(shape, size=size)
             shapes.append(shape)
-            fixed = [phase for phase in contact.phases if phase.region is None]
-            shrunk = with_retimed_phases(contact, shape, fixed)
-            supports.append(tuple(None if p.region else make_support(shrunk, p, frames) for p in contact.phases))
-        return _WindowParts(tuple(shapes), tuple(supports), {})
+            contacts.append(with_retimed_phases(contact, shape, [p for p in contact.phases if p.region is None]))
+        return _WindowParts(tuple(shapes), tuple(contacts))
 
     return per_scenario(scenario, ("window parts", support_margin), made)
 
