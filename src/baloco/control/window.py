@@ -16,7 +16,8 @@ from numpy.typing import NDArray
 
 from ..exceptions import OptionError
 from ..model import TIME_EPS, Contact, Phase, Reference, Scenario, Shape
-from ..model.contacts import Frames, Support, make_support, retimed, with_retimed_phases
+from ..model.contacts import Frames, Support, make_support
+from ..model.edit import retimed, with_retimed_phases
 from ..model.kept import per_scenario
 from ..model.positions import ContactPositions, FreePhase
 from ..model.regions import ContactRegion

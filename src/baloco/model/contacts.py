@@ -293,28 +293,6 @@ class Contact(ValueEquality):
         return replace(self, phases=(*self.phases, added))
 
 
-def retimed(phase: Phase, start: float, end: float | None) -> Phase:
-    """``phase`` made from ``start`` to ``end`` [s] (``None``: the horizon's end) instead, for times the library
-    derives from a valid phase's (a window's shift and clip, 0 <= ``start`` < ``end``): not validated again."""
-    out = object.__new__(Phase)
-    vars(out).update(vars(phase), start=start, end=end)
-    return out
-
-
-def with_retimed_phases(contact: Contact, shape: Shape, phases: Sequence[Phase]) -> Contact:
-    """``contact`` with ``shape`` (valid, of its shape's kind) and ``phases`` (its own in time order, some
-    dropped, the others :func:`retimed`): validated as any contact when a phase has a region (its foothold
-    depends on the shape and the region's margin), else not again (nothing the change can break)."""
-    if any(phase.region is not None for phase in phases):
-        return replace(contact, shape=shape, phases=tuple(phases))
-    out = object.__new__(Contact)
-    count = len(phases)
-    vars(out).update(
-        vars(contact), shape=shape, phases=tuple(phases), listed=tuple(range(count)), footholds=(None,) * count
-    )
-    return out
-
-
 @dataclass(frozen=True)
 class Support:
     """One contact in one of its phases: a foot on the ground, a hand on a wall.

@@ -1,20 +1,21 @@
-"""Changing one contact of a scenario: finding it by name, replacing it, moving one of its phases.
+"""Changing one contact of a scenario: finding it by name, replacing it, moving one of its phases; and
+retiming the phases of a contact the library derives from a valid one (a window's, :func:`retimed`).
 
-These work on a scenario's contact tuple; :class:`~baloco.model.Scenario`'s
+The first work on a scenario's contact tuple; :class:`~baloco.model.Scenario`'s
 ``contact``, ``with_contact`` and ``move_phase`` apply them, so that the
 result is validated as a file would be.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from ..exceptions import ScenarioError
-from .contacts import Contact
+from .contacts import Contact, Phase, Shape
 from .values import within
 
 
@@ -68,3 +69,25 @@ def moved_phase(
         return contact.with_phases([moved if p is phase else p for p in contact.phases])
     except ScenarioError as error:
         raise within(error, source, f"contacts[{j}]") from None
+
+
+def retimed(phase: Phase, start: float, end: float | None) -> Phase:
+    """``phase`` made from ``start`` to ``end`` [s] (``None``: the horizon's end) instead, for times the library
+    derives from a valid phase's (a window's shift and clip, 0 <= ``start`` < ``end``): not validated again."""
+    out = object.__new__(Phase)
+    vars(out).update(vars(phase), start=start, end=end)
+    return out
+
+
+def with_retimed_phases(contact: Contact, shape: Shape, phases: Sequence[Phase]) -> Contact:
+    """``contact`` with ``shape`` (valid, of its shape's kind) and ``phases`` (its own in time order, some
+    dropped, the others :func:`retimed`): validated as any contact when a phase has a region (its foothold
+    depends on the shape and the region's margin), else not again (nothing the change can break)."""
+    if any(phase.region is not None for phase in phases):
+        return replace(contact, shape=shape, phases=tuple(phases))
+    out = object.__new__(Contact)
+    count = len(phases)
+    vars(out).update(
+        vars(contact), shape=shape, phases=tuple(phases), listed=tuple(range(count)), footholds=(None,) * count
+    )
+    return out
