@@ -253,7 +253,7 @@ def cut_scenario(
     """``dataclasses.replace(scenario, **changes)`` for a scenario the library cuts from ``scenario`` (a
     receding-horizon window): another ``name``, ``duration``, CoM state (``initial_*``, ``final_position``) and
     ``reference`` (a :class:`Reference`), and ``contacts`` whose phases are ``scenario``'s own retimed or dropped
-    (:func:`~baloco.model.contacts.with_retimed_phases`). Checked in what such a cut can break
+    (:func:`~baloco.model.edit.with_retimed_phases`). Checked in what such a cut can break
     (:func:`~baloco.model.validate.checked_cut`), with the errors of a scenario built afresh; ``scenario``
     itself was checked when it was made. ``supports``, when the caller has them, are the cut's
     :attr:`~Scenario.phase_supports` (those of ``scenario``'s phases: a retiming does not move them), and its
