@@ -9,21 +9,26 @@ window's solve starts from the previous window's plan is the method's
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import OptionError
 from ..model import TIME_EPS, Contact, Phase, Reference, Scenario, Shape
+from ..model.contacts import Frames, Support, make_support
+from ..model.edit import retimed, with_retimed_phases
+from ..model.kept import per_scenario
 from ..model.positions import ContactPositions, FreePhase
 from ..model.regions import ContactRegion
+from ..model.sampled import SetMemo
+from ..model.scenario import cut_scenario
 from ..trajectory import Trajectory
 from .plant import State
 
 
-def target(scenario: Scenario, t: float) -> NDArray[np.float64]:
-    """Where the scenario wants the CoM at time ``t`` [m].
+def target(scenario: Scenario, t: float | NDArray[np.float64]) -> NDArray[np.float64]:
+    """Where the scenario wants the CoM at time ``t`` [m], ``(3,)``, or at each of the times ``t`` ``(n, 3)``.
 
     The reference x_r(t) when the scenario has one (held after its last
     waypoint); otherwise the straight line from the initial to the final
@@ -31,8 +36,12 @@ def target(scenario: Scenario, t: float) -> NDArray[np.float64]:
     held after it (the paper's initial guess for ``aqp``); otherwise the
     initial position.
     """
-    position = scenario.target(float(t))
-    return scenario.initial_position.copy() if position is None else position
+    if np.ndim(t) == 0:
+        position = scenario.target(float(t))
+        return scenario.initial_position.copy() if position is None else position
+    times = np.asarray(t, dtype=float)
+    positions = scenario.target(times)
+    return np.repeat(scenario.initial_position[None, :], len(times), axis=0) if positions is None else positions
 
 
 def _breakpoints(scenario: Scenario) -> NDArray[np.float64]:
@@ -94,10 +103,12 @@ def cut_window(
     dt = scenario.dt
     ends = [phase.end for contact in scenario.continued_contacts for phase in contact.phases if phase.end is not None]
     breaks = {_first_sample(end - start, dt) for end in ends}  # samples where a contact is no longer active
+    parts = _window_parts(scenario, support_margin)
     contacts: list[Contact] = []
-    for contact in scenario.continued_contacts:
+    supports: list[Support | None] = []
+    for j, (contact, shape) in enumerate(zip(scenario.continued_contacts, parts.shapes, strict=True)):
         phases = []
-        for phase in contact.phases:
+        for k, phase in enumerate(contact.phases):
             end = None if phase.end is None else phase.end - start
             if end is not None and end <= TIME_EPS:
                 continue
@@ -106,19 +117,19 @@ def cut_window(
                 shifted_start += touch_down_delay
             if shifted_start > length + TIME_EPS or (end is not None and end <= shifted_start + TIME_EPS):
                 continue
-            phases.append(replace(phase, start=max(shifted_start, 0.0), end=end))
-        shape = contact.shape
-        if support_margin > 0 and shape.kind == "rectangle" and shape.size is not None:
-            size = (max(shape.size[0] - 2 * support_margin, 0.0), max(shape.size[1] - 2 * support_margin, 0.0))
-            shape = replace(shape, size=size)
-            if any(phase.region is not None for phase in phases):
-                phases = _regions_for_real_shape(contact, shape, phases)
-        contacts.append(replace(contact, shape=shape, phases=tuple(phases)))
+            phases.append(retimed(phase, max(shifted_start, 0.0), end))
+            supports.append(parts.support(j, k, phase))
+        if shape is not contact.shape and any(phase.region is not None for phase in phases):
+            phases = _regions_for_real_shape(contact, shape, phases)
+        contacts.append(with_retimed_phases(contact, shape, phases))
     inner = [b - start for b in _breakpoints(scenario) if TIME_EPS < b - start < length - TIME_EPS]
     times = np.array([0.0, *inner, length])
-    reference = Reference(times, np.array([target(scenario, start + tau) for tau in times]))
-    return replace(
+    reference = Reference(times, target(scenario, start + times))
+    known = [support for support in supports if support is not None]
+    return cut_scenario(
         scenario,
+        tuple(known) if len(known) == len(supports) else None,
+        parts.sets,
         name=f"{scenario.name}@{start:.3f}",
         duration=length,
         initial_position=np.array(state.position, dtype=float),
@@ -128,6 +139,46 @@ def cut_window(
         reference=reference,
         contacts=tuple(contacts),
     )
+
+
+@dataclass(frozen=True)
+class _WindowParts:
+    """What the windows of a scenario take from it, made once per scenario and support margin."""
+
+    shapes: tuple[Shape, ...]  # of each continued contact, its rectangle shrunk by the margin
+    contacts: tuple[Contact, ...]  # each continued contact in that shape, with its phases without a region
+    sets: SetMemo = field(default_factory=dict)  # the windows' contact sets by their supports
+    supports: dict[tuple[int, int], Support] = field(default_factory=dict)
+    frames: Frames = field(default_factory=dict)
+
+    def support(self, j: int, k: int, phase: Phase) -> Support | None:
+        """The support of ``phase`` (phase ``k`` of continued contact ``j``) in the shrunk shape, made once;
+        ``None`` for a region phase (its foothold moves with the shrink)."""
+        if phase.region is not None:
+            return None
+        made = self.supports.get((j, k))
+        if made is None:
+            made = self.supports[j, k] = make_support(self.contacts[j], phase, self.frames)
+        return made
+
+
+def _window_parts(scenario: Scenario, support_margin: float) -> _WindowParts:
+    """The shape of each of ``scenario``'s continued contacts in its windows (each rectangle shrunk by
+    ``support_margin`` [m] on each side, to no less than zero), with the supports of their phases in it and the
+    memo of the windows' contact sets, made once per scenario and margin (a scenario does not change)."""
+
+    def made() -> _WindowParts:
+        shapes, contacts = [], []
+        for contact in scenario.continued_contacts:
+            shape = contact.shape
+            if support_margin > 0 and shape.kind == "rectangle" and shape.size is not None:
+                size = (max(shape.size[0] - 2 * support_margin, 0.0), max(shape.size[1] - 2 * support_margin, 0.0))
+                shape = replace(shape, size=size)
+            shapes.append(shape)
+            contacts.append(with_retimed_phases(contact, shape, [p for p in contact.phases if p.region is None]))
+        return _WindowParts(tuple(shapes), tuple(contacts))
+
+    return per_scenario(scenario, ("window parts", support_margin), made)
 
 
 def guide_window(guide: Trajectory, start: float, intervals: int, state: State | None = None) -> Trajectory:
