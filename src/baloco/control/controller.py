@@ -65,6 +65,7 @@ MIN_SWING = 0.4  # [s] shortest swing of a step the timing adaptation makes earl
 FOOTHOLD_WEIGHT = 1.0  # [N^2/m^2] the position cost towards the latest choice (docs/mpc.md, Foothold adaptation)
 WINDOW_TOLERANCE = 5e-4  # a window's stop test: largest residual / (M |g|), half the contract's 1e-3
 WINDOW_BUDGET = 200  # subproblems a window may take: a plan's cap, so that a window is balanced whenever a plan is
+WINDOW_OBJECTIVE_TOLERANCE = 2e-2  # a window's J2 settle (relative change), 20x a plan's (docs/mpc.md)
 WARM_UP_PERIODS = 4  # windows a process's first controller of a method plans before its first period, discarded
 
 WARMED: set[str] = set()
@@ -314,7 +315,9 @@ class Controller:
         extra: dict[str, Any] = dict(o.solver_options)
         height = o.min_height_ratio * self._initial_height(scenario) if o.min_height_ratio > 0 else 0.0
         tolerance = WINDOW_TOLERANCE * window.mass * float(np.linalg.norm(window.gravity))
-        request = WindowRequest(min_height=height, tolerance=tolerance, budget=WINDOW_BUDGET)
+        request = WindowRequest(
+            min_height=height, tolerance=tolerance, budget=WINDOW_BUDGET, objective_tolerance=WINDOW_OBJECTIVE_TOLERANCE
+        )
         for name, value in method.window_options(request).items():
             extra.setdefault(name, value)
         warm = COLD

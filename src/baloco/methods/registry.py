@@ -70,12 +70,16 @@ class WindowRequest:
             method's default), 0 for the method's own default.
         budget: Most subproblems the window may take, 0 for the method's own cap; a window that has not met
             ``tolerance`` by then hands on its last iterate with the reason.
+        objective_tolerance: Relative change of the objective between subproblems at which the window's plan
+            has settled (a window is planned again one period later, starting from this plan), 0 for the
+            method's own default.
     """
 
     min_height: float = 0.0
     foothold_weight: float = 0.0
     tolerance: float = 0.0
     budget: int = 0
+    objective_tolerance: float = 0.0
 
 
 def cold(_previous: Trajectory) -> WarmStart:

@@ -327,8 +327,14 @@ def load_kernels() -> None:
 
 
 def window_options(request: WindowRequest) -> dict[str, float]:
-    """The least CoM height above the supports the controller asks for (``min_height``)."""
-    return {"min_height": request.min_height} if request.min_height > 0 else {}
+    """The least CoM height above the supports (``min_height``) and the window's J2 settle
+    (``objective_tolerance``) the controller asks for."""
+    options: dict[str, float] = {}
+    if request.min_height > 0:
+        options["min_height"] = request.min_height
+    if request.objective_tolerance > 0:
+        options["objective_tolerance"] = request.objective_tolerance
+    return options
 
 
 METHOD: Method[FppscaOptions, FppscaProblem] = Method(
