@@ -69,7 +69,8 @@ class ConeRows:
     @cached_property
     def _stored(self) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
         """The rows (from 0) and values of the stored entries of A = -G and the axis of each block's, read-only
-        (computed once: a set of rows is shared while its numbers are, :func:`~.fppsca.socp.shared_friction`)."""
+        (computed once per object: a solve's layouts share one for the same points,
+        :class:`~.fppsca.socp.ConeRowBank`)."""
         m, r, _ = self.coefficients.shape
         stored = np.flatnonzero(self.structure)  # block by block, in G's (row, axis) order
         row, axis = np.divmod(stored, 3)
