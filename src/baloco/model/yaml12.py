@@ -13,11 +13,17 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar
 
 import yaml
+from yaml.composer import Composer
+from yaml.constructor import SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+from yaml.parser import Parser
+from yaml.reader import Reader
+from yaml.resolver import Resolver
+from yaml.scanner import Scanner
 
 from ..exceptions import ScenarioError
 
@@ -73,16 +79,18 @@ def _construct_float(loader: ScenarioLoader, node: ScalarNode) -> float:
     return float(value)
 
 
-class ScenarioLoader(yaml.SafeLoader):
-    """A PyYAML loader with YAML 1.2 core-schema scalars that stops a document deeper than
-    :data:`MAX_DEPTH` or larger than :data:`MAX_NODES` while composing it."""
+class ScenarioLoader(Composer, SafeConstructor, Resolver):
+    """A PyYAML composer with YAML 1.2 core-schema scalars that stops a document deeper than :data:`MAX_DEPTH` or
+    larger than :data:`MAX_NODES` while composing it, on a scanner and parser that :func:`loader` adds."""
 
     yaml_implicit_resolvers: dict[Any, Any] = {}  # noqa: RUF012 (PyYAML's class-level registries)
     yaml_constructors: ClassVar[dict[Any, Any]] = {}
     yaml_multi_constructors: ClassVar[dict[Any, Any]] = {}
 
-    def __init__(self, stream: str, source: str) -> None:
-        super().__init__(stream)
+    def __init__(self, source: str) -> None:
+        Composer.__init__(self)
+        SafeConstructor.__init__(self)
+        Resolver.__init__(self)
         self.source = source
         self._path: list[str | int] = []
         self._composed = 0
@@ -110,6 +118,32 @@ class ScenarioLoader(yaml.SafeLoader):
             if parent is not None:
                 self._path.pop()
 
+    def dispose(self) -> None:
+        """Drop the parser's state."""
+        raise NotImplementedError
+
+
+class PythonLoader(ScenarioLoader, Reader, Scanner, Parser):
+    """:class:`ScenarioLoader` on PyYAML's Python scanner and parser."""
+
+    def __init__(self, stream: str, source: str) -> None:
+        Reader.__init__(self, stream)
+        Scanner.__init__(self)
+        Parser.__init__(self)
+        ScenarioLoader.__init__(self, source)
+
+    def dispose(self) -> None:
+        """Drop the parser's state."""
+        Parser.dispose(self)
+
+
+def loader(text: str, source: str) -> ScenarioLoader:
+    """A :class:`ScenarioLoader` of ``text`` on libyaml's scanner and parser when PyYAML has them (its wheels do),
+    which read a scenario about three times as fast, else on :class:`PythonLoader`. Where both read a document,
+    they read the same value; libyaml also reads a few that the Python scanner refuses (a tab after a colon, as
+    YAML 1.2 allows), and :func:`read_yaml` reads again on the Python parser what libyaml refuses."""
+    return _LOADER(text, source)
+
 
 _RESOLVERS = [
     (NULL, r"^(?:~|null|Null|NULL|)$", ["~", "n", "N", ""]),
@@ -123,13 +157,31 @@ _RESOLVERS = [
 ]
 for _tag, _pattern, _first in _RESOLVERS:
     ScenarioLoader.add_implicit_resolver(_tag, re.compile(_pattern), _first)
-ScenarioLoader.add_constructor(NULL, _construct_null)
-ScenarioLoader.add_constructor(BOOL, _construct_bool)
-ScenarioLoader.add_constructor(INT, _construct_int)
-ScenarioLoader.add_constructor(FLOAT, _construct_float)
+ScenarioLoader.add_constructor(NULL, _construct_null)  # type: ignore[type-var]
+ScenarioLoader.add_constructor(BOOL, _construct_bool)  # type: ignore[type-var]
+ScenarioLoader.add_constructor(INT, _construct_int)  # type: ignore[type-var]
+ScenarioLoader.add_constructor(FLOAT, _construct_float)  # type: ignore[type-var]
 ScenarioLoader.add_constructor(STR, ScenarioLoader.construct_yaml_str)  # type: ignore[type-var]
 ScenarioLoader.add_constructor(SEQ, ScenarioLoader.construct_yaml_seq)  # type: ignore[type-var]
 ScenarioLoader.add_constructor(MAP, ScenarioLoader.construct_yaml_map)  # type: ignore[type-var]
+
+
+_LOADER: Callable[[str, str], ScenarioLoader] = PythonLoader
+if yaml.__with_libyaml__:
+    from yaml._yaml import CParser
+
+    class _LibyamlLoader(ScenarioLoader, CParser):
+        """:class:`ScenarioLoader` on libyaml's scanner and parser."""
+
+        def __init__(self, stream: str, source: str) -> None:
+            CParser.__init__(self, stream)
+            ScenarioLoader.__init__(self, source)
+
+        def dispose(self) -> None:
+            """Drop libyaml's parser state."""
+            CParser.dispose(self)
+
+    _LOADER = _LibyamlLoader
 
 
 def _scalar_kind(node: ScalarNode) -> str:
@@ -214,26 +266,37 @@ def check_graph(root: Node, source: str) -> None:
             )
 
 
+def _value(reader: ScenarioLoader) -> Any:
+    """The value of the document ``reader`` reads, checked by :func:`check_graph`; the reader disposed."""
+    try:
+        root = reader.get_single_node()
+        if root is None:
+            return None
+        check_graph(root, reader.source)
+        return reader.construct_document(root)
+    finally:
+        reader.dispose()
+
+
 def read_yaml(text: str, source: str) -> Any:
     """The value of the YAML (or JSON) document ``text``; ``None`` for an empty document.
+
+    A document libyaml refuses is read again by PyYAML's Python parser, so that what is refused, and the message,
+    do not depend on the parser (libyaml, for one, has its own nesting limit).
 
     Raises:
         ScenarioError: naming ``source`` (and the line, or the key path) when ``text`` is not YAML
             or breaks a limit of :func:`check_graph`.
     """
-    loader: ScenarioLoader | None = None
     try:
-        loader = ScenarioLoader(text, source)
-        root = loader.get_single_node()
-        if root is None:
-            return None
-        check_graph(root, source)
-        return loader.construct_document(root)
+        try:
+            return _value(loader(text, source))
+        except (yaml.YAMLError, UnicodeError):  # libyaml encodes the text first: a lone surrogate is refused there
+            if _LOADER is PythonLoader:
+                raise
+            return _value(PythonLoader(text, source))
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         problem = " ".join(str(getattr(exc, "problem", None) or exc).split())
         raise ScenarioError(source, "", f"expected valid YAML{where}: {problem}") from None
-    finally:
-        if loader is not None:
-            loader.dispose()
