@@ -35,6 +35,10 @@ def _outcome(text: str) -> tuple[str, Any]:
         return "error", str(error)
 
 
+def _is_syntax_error(outcome: tuple[str, Any]) -> bool:
+    return outcome[0] == "error" and "expected valid YAML" in outcome[1]
+
+
 def _python_outcome(text: str, monkeypatch: pytest.MonkeyPatch) -> tuple[str, Any]:
     with monkeypatch.context() as patched:
         patched.setattr(yaml12, "_LOADER", yaml12.PythonLoader)
@@ -66,8 +70,9 @@ def test_edited_documents_are_read_or_refused_as_the_python_parser_does(
     document: Any, edits: list[tuple[int, str]]
 ) -> None:
     """A document with YAML's special characters inserted is refused with the Python parser's message, or read to
-    its value, whichever parser reads it first; the one difference allowed is libyaml's reading a document that
-    the Python scanner refuses (a tab after a colon, which YAML 1.2 allows)."""
+    its value, whichever parser reads it first; the one difference allowed is libyaml's parsing a document that
+    the Python scanner refuses (a tab as a separator, which YAML 1.2 allows), whose value is then read or refused
+    by baloco's own checks."""
     text = yaml.safe_dump({"walk": document}, default_flow_style=False, allow_unicode=True)
     for position, character in edits:
         at = position % (len(text) + 1)
@@ -75,7 +80,7 @@ def test_edited_documents_are_read_or_refused_as_the_python_parser_does(
     with pytest.MonkeyPatch.context() as monkeypatch:
         expected = _python_outcome(text, monkeypatch)
     got = _outcome(text)
-    assume(not (got[0] == "value" and expected[0] == "error"))
+    assume(not (_is_syntax_error(expected) and not _is_syntax_error(got)))
     assert got == expected
 
 

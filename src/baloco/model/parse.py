@@ -19,6 +19,7 @@ from .reference import Reference, Weights
 from .regions import ContactRegion
 from .robot_spec import model_mass, parse_robot_spec
 from .scenario import Scenario
+from .schema import compile_schema
 from .terrain import Box, Cylinder, Solid
 from .values import DEFAULT_GRAVITY, shown, within
 from .yaml12 import MAX_DEPTH, MAX_INTEGER_DIGITS, read_yaml
@@ -33,7 +34,9 @@ def _schema() -> dict[str, Any]:
     return schema
 
 
-_VALIDATOR = jsonschema.Draft202012Validator(_schema())
+_SCHEMA = _schema()
+_VALIDATOR = jsonschema.Draft202012Validator(_SCHEMA)
+_VALID = compile_schema(_SCHEMA)
 
 
 def _describe(schema: Mapping[str, Any]) -> str:
@@ -183,6 +186,10 @@ class _Reader:
         )
 
 
+def _error_order(error: jsonschema.ValidationError) -> tuple[int, list[str]]:
+    return len(error.absolute_path), list(map(str, error.absolute_path))
+
+
 def parse_scenario(
     data: Any, source: str = "<memory>", default_name: str = "scenario", base_dir: str = "."
 ) -> Scenario:
@@ -198,7 +205,7 @@ def parse_scenario(
     if not isinstance(data, Mapping):
         raise ScenarioError(source, "", "expected a mapping at the top level of the scenario")
     data = _plain(data, [], source)
-    errors = sorted(_VALIDATOR.iter_errors(data), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path))))
+    errors = [] if _VALID(data) else sorted(_VALIDATOR.iter_errors(data), key=_error_order)
     if errors:
         best = jsonschema.exceptions.best_match(errors)
         raise _schema_error(best if best is not None else errors[0], source)

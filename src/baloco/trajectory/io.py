@@ -20,6 +20,7 @@ import numpy as np
 from ..exceptions import TrajectoryFormatError
 from ..files import write_file
 from ..model.positions import ContactPositions
+from ..model.schema import compile_schema
 from ..model.timing import PhaseTimes
 from .details import ClosedLoopDetails, Details, JerkPlanDetails, finite_or_none, jsonable, nan_if_none
 from .forces import force_table, read_forces
@@ -37,6 +38,7 @@ SCHEMA: dict[str, Any] = json.loads(
 """The JSON Schema of the format (``schemas/trajectory.schema.json``): structure only."""
 
 _VALIDATOR = jsonschema.Draft202012Validator(SCHEMA)
+_VALID = compile_schema(SCHEMA)
 
 
 def to_dict(record: Record) -> dict[str, Any]:
@@ -114,7 +116,7 @@ def acceleration_rows(data: Any, source: str) -> int:
     Raises:
         TrajectoryFormatError: naming ``source`` and the offending key.
     """
-    error = jsonschema.exceptions.best_match(_VALIDATOR.iter_errors(data))
+    error = None if _VALID(data) else jsonschema.exceptions.best_match(_VALIDATOR.iter_errors(data))
     if error is not None:
         parts = list(error.absolute_path)
         if error.validator == "required" and isinstance(error.instance, dict):
