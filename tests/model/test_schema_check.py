@@ -136,3 +136,15 @@ def test_a_boolean_string_or_null_among_a_trajectorys_numbers_is_refused(path: t
     parent[path[-1]] = value
     assert not jsonschema.Draft202012Validator(TRAJECTORY_SCHEMA).is_valid(document)
     assert not compile_schema(TRAJECTORY_SCHEMA)(document)
+
+
+@pytest.mark.parametrize("key", ["mass", "dt"])
+@pytest.mark.parametrize("value", [0, 0.0, -1.0, 1e-12])
+def test_an_exclusive_bound_is_judged_as_jsonschema_judges_it(key: str, value: float) -> None:
+    """A trajectory's mass and dt at, below and just above their exclusive minimum 0 are valid for the compiled
+    test exactly when they are for jsonschema (valid only above 0)."""
+    document = copy.deepcopy(_trajectory_document())
+    document[key] = value
+    expected = jsonschema.Draft202012Validator(TRAJECTORY_SCHEMA).is_valid(document)
+    assert expected == (value > 0)
+    assert compile_schema(TRAJECTORY_SCHEMA)(document) == expected

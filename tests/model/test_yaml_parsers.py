@@ -39,8 +39,8 @@ def _is_syntax_error(outcome: tuple[str, Any]) -> bool:
     return outcome[0] == "error" and "expected valid YAML" in outcome[1]
 
 
-def _python_outcome(text: str, monkeypatch: pytest.MonkeyPatch) -> tuple[str, Any]:
-    with monkeypatch.context() as patched:
+def _python_outcome(text: str) -> tuple[str, Any]:
+    with pytest.MonkeyPatch.context() as patched:
         patched.setattr(yaml12, "_LOADER", yaml12.PythonLoader)
         return _outcome(text)
 
@@ -52,8 +52,7 @@ def test_dumped_documents_read_to_the_python_parsers_values(document: Any, flow:
     on PyYAML's Python parser, or is refused with the same message (a YAML 1.1 writer leaves ``0E0`` unquoted,
     a number key in YAML 1.2)."""
     text = yaml.safe_dump(document, default_flow_style=flow, allow_unicode=True)
-    with pytest.MonkeyPatch.context() as monkeypatch:
-        expected = _python_outcome(text, monkeypatch)
+    expected = _python_outcome(text)
     assert _outcome(text) == expected
 
 
@@ -77,8 +76,7 @@ def test_edited_documents_are_read_or_refused_as_the_python_parser_does(
     for position, character in edits:
         at = position % (len(text) + 1)
         text = text[:at] + character + text[at:]
-    with pytest.MonkeyPatch.context() as monkeypatch:
-        expected = _python_outcome(text, monkeypatch)
+    expected = _python_outcome(text)
     got = _outcome(text)
     assume(not (_is_syntax_error(expected) and not _is_syntax_error(got)))
     assert got == expected

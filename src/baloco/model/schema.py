@@ -130,11 +130,13 @@ class _Compiler:
             return _size(_TYPES["array"], argument, at_least=name == "minItems")
         if name == "items":
             return self.items(argument)
-        bound = argument  # exclusiveMinimum, the one keyword left
-        return lambda value: not _is_number(value) or value > bound
+        if name == "exclusiveMinimum":
+            return lambda value: not _is_number(value) or value > argument
+        raise ValueError(f"expected a keyword of baloco.model.schema.KEYWORDS, got {name!r}")
 
     def items(self, schema: Any) -> Check:
-        """``items``, with the common cases of numbers and of lists of three numbers written out."""
+        """``items``; a list of numbers (most of a plan file) tests its items' exact types first, about three
+        times as fast as the general test."""
         if schema == {"type": "number"}:
             return lambda value: (
                 not isinstance(value, list) or all(type(item) in (float, int) or _is_number(item) for item in value)

@@ -81,7 +81,8 @@ def _construct_float(loader: ScenarioLoader, node: ScalarNode) -> float:
 
 class ScenarioLoader(Composer, SafeConstructor, Resolver):
     """A PyYAML composer with YAML 1.2 core-schema scalars that stops a document deeper than :data:`MAX_DEPTH` or
-    larger than :data:`MAX_NODES` while composing it, on a scanner and parser that :func:`loader` adds."""
+    larger than :data:`MAX_NODES` while composing it, on the scanner and parser a subclass adds
+    (:class:`PythonLoader`, or libyaml's)."""
 
     yaml_implicit_resolvers: dict[Any, Any] = {}  # noqa: RUF012 (PyYAML's class-level registries)
     yaml_constructors: ClassVar[dict[Any, Any]] = {}
@@ -137,14 +138,6 @@ class PythonLoader(ScenarioLoader, Reader, Scanner, Parser):
         Parser.dispose(self)
 
 
-def loader(text: str, source: str) -> ScenarioLoader:
-    """A :class:`ScenarioLoader` of ``text`` on libyaml's scanner and parser when PyYAML has them (its wheels do),
-    which read a scenario about three times as fast, else on :class:`PythonLoader`. Where both read a document,
-    they read the same value; libyaml also reads a few that the Python scanner refuses (a tab after a colon, as
-    YAML 1.2 allows), and :func:`read_yaml` reads again on the Python parser what libyaml refuses."""
-    return _LOADER(text, source)
-
-
 _RESOLVERS = [
     (NULL, r"^(?:~|null|Null|NULL|)$", ["~", "n", "N", ""]),
     (BOOL, r"^(?:true|True|TRUE|false|False|FALSE)$", list("tTfF")),
@@ -167,6 +160,9 @@ ScenarioLoader.add_constructor(MAP, ScenarioLoader.construct_yaml_map)  # type: 
 
 
 _LOADER: Callable[[str, str], ScenarioLoader] = PythonLoader
+"""The loader :func:`read_yaml` reads with first: on libyaml's scanner and parser when PyYAML has them (its
+wheels do), about three times as fast. Where both parsers read a document they read the same value; libyaml
+also reads a few that the Python scanner refuses (a tab as a separator, as YAML 1.2 allows)."""
 if yaml.__with_libyaml__:
     from yaml._yaml import CParser
 
@@ -290,7 +286,7 @@ def read_yaml(text: str, source: str) -> Any:
     """
     try:
         try:
-            return _value(loader(text, source))
+            return _value(_LOADER(text, source))
         except (yaml.YAMLError, UnicodeError):  # libyaml encodes the text first: a lone surrogate is refused there
             if _LOADER is PythonLoader:
                 raise
